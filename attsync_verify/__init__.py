@@ -1,0 +1,53 @@
+"""attsync-verify: verification toolkit for Wang & Xie (2011), "On Attitude
+Synchronization of Multiple Rigid Bodies with Time Delays" (IFAC World Congress).
+
+Nothing runs at import time; submodules are imported explicitly below.
+"""
+
+from __future__ import annotations
+
+from .errors import (
+    AttsyncError,
+    ConfigError,
+    GraphError,
+    IntegrationError,
+    NotSO3Error,
+    NotSPDError,
+    ShapeError,
+)
+from .metrics import edge_angles, max_edge_angle, max_omega, sync_error
+from .network import Network, named_topology, network_from
+from .presets import PRESETS, Scenario, preset
+from .simulate import Trajectory, simulate
+from .system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "__version__",
+    "AttsyncError",
+    "ConfigError",
+    "GraphError",
+    "IntegrationError",
+    "NotSO3Error",
+    "NotSPDError",
+    "ShapeError",
+    "Network",
+    "named_topology",
+    "network_from",
+    "System",
+    "Gains",
+    "PAPER_INERTIA",
+    "theorem1_K_D",
+    "theorem1_margin",
+    "meets_theorem1",
+    "simulate",
+    "Trajectory",
+    "Scenario",
+    "PRESETS",
+    "preset",
+    "sync_error",
+    "edge_angles",
+    "max_edge_angle",
+    "max_omega",
+]
