@@ -192,7 +192,8 @@ def _normalise_inputs(systems, R0, w0, history):
 def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
              history: HistorySpec | Sequence[HistorySpec] = "rest", dt: float = 0.01, t_end: float = 80.0,
              sample_dt: float | None = None, error_estimate: bool = False,
-             divergence_omega: float = DIVERGENCE_OMEGA) -> Trajectory:
+             divergence_omega: float = DIVERGENCE_OMEGA,
+             progress: Callable[[float], None] | None = None) -> Trajectory:
     """Simulate the delayed closed loop (1), (2), (6).
 
     Parameters
@@ -207,6 +208,7 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     t_end : final time.
     sample_dt : sampling interval (a multiple of dt; default ``max(dt, 0.1)`` rounded to one).
     error_estimate : also run at ``dt/2`` and attach per-run Richardson error estimates.
+    progress : optional callback receiving the completed fraction (0..1) about 100 times.
 
     Returns
     -------
@@ -248,12 +250,17 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     # history times: the half-step grid on [-T, 0]
     hist_times = (np.arange(-2 * m, 1) * 0.5 * dt).astype(np.float64)
     HR, Hw, R_left0, w_left0 = _build_history(hist_b, R0b, w0b, hist_times, sys_b[0].delay)
-    traj = _integrate(sys_b, R0b, w0b, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega)
+    if progress is not None and error_estimate:
+        outer = progress
+        progress = lambda f: outer(f / 3.0)  # noqa: E731  the dt/2 rerun is twice the work
+    traj = _integrate(sys_b, R0b, w0b, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega,
+                      progress)
     ee = None
     if error_estimate:
+        fine_progress = None if progress is None else (lambda f: outer(1.0 / 3.0 + 2.0 * f / 3.0))
         fine = _integrate(sys_b, R0b, w0b, *_build_history(hist_b, R0b, w0b, np.arange(-4 * m, 1) * 0.25 * dt,
                                                            sys_b[0].delay), 2 * m, dt / 2, 2 * N,
-                          2 * sample_every, divergence_omega)
+                          2 * sample_every, divergence_omega, fine_progress)
         ee = _richardson(traj, fine, sys_b[0].network)
     out = Trajectory(systems=sys_b, dt=dt, history=tuple(h if isinstance(h, str) else "callable" for h in hist_b),
                      batched=True, error_estimate=ee, **traj)
@@ -271,7 +278,8 @@ def _richardson(coarse: dict, fine: dict, network) -> dict:
     return {"R": dR, "w": dw, "sync_error": ds}
 
 
-def _integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega) -> dict:
+def _integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega,
+               progress=None) -> dict:
     params = ControlParams.from_systems(systems)
     B, n = R0.shape[:2]
     L = 2 * m + 4  # ring buffer of half-step values covering [t - T, t + dt]
@@ -380,6 +388,10 @@ def _integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every
         bufv[s] = np.einsum("bnij,bnj->bni", R, w)
         if not np.any(alive):
             break
+        if progress is not None and (k + 1) % max(1, N // 100) == 0:
+            progress((k + 1) / N)
+    if progress is not None:
+        progress(1.0)
     status = ["ok" if a else "diverged" for a in alive]
     if not np.all(np.isfinite(orth)):
         raise IntegrationError("orthogonality error is not finite")

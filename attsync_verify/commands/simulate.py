@@ -1,0 +1,68 @@
+"""``attsync-verify simulate``: one scenario, JSON and an SVG plot like the paper's Figs. 2-5."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from .. import so3
+from ..config import resolve_scenario
+from ..io import check_writable, dumps, write_atomic
+from ..presets import PRESETS
+from ..progress import ProgressBar
+from ..records import simulation_record
+from ..simulate import simulate
+
+NAME = "simulate"
+HELP = "simulate one scenario of the delayed closed loop (1), (2), (6)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--preset", choices=sorted(PRESETS), help="a built-in scenario")
+    src.add_argument("--config", metavar="FILE.toml", help="a scenario file (see README)")
+    p.add_argument("--t-end", type=float, metavar="S", help="final time [s]")
+    p.add_argument("--dt", type=float, metavar="S", help="integration step [s]; must divide the delay")
+    p.add_argument("--sample-dt", type=float, metavar="S", help="sampling interval [s], a multiple of dt")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--plot", metavar="FILE.svg", help="write an SVG of skew_vee(R_i) over time")
+    p.add_argument("--error-estimate", action="store_true", help="rerun at dt/2 and report an error estimate")
+
+
+def _overrides(args) -> dict:
+    out = {}
+    for key, val in (("dt", args.dt), ("t_end", args.t_end), ("sample_dt", args.sample_dt)):
+        if val is not None:
+            out[key] = val
+    return out
+
+
+def run(args) -> int:
+    # validate everything before any work
+    scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=_overrides(args))
+    json_path = check_writable(args.json) if args.json else None
+    plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
+    with ProgressBar(f"simulate {scenario.name}") as bar:
+        traj = simulate(scenario.system, scenario.R0, scenario.w0, history=scenario.history, dt=scenario.dt,
+                        t_end=scenario.t_end, sample_dt=scenario.sample_dt, error_estimate=args.error_estimate,
+                        progress=bar)
+    rec = simulation_record(scenario, traj)
+    fin = rec["final"]
+    line = (f"{scenario.name}: status {rec['status']}, t = {fin['t']:g} s, sync error {fin['sync_error']:.3e}, "
+            f"max edge angle {fin['max_edge_angle_deg']:.3g} deg, max |w| {fin['max_omega']:.3e} rad/s, "
+            f"orthogonality error {rec['orthogonality_error']:.1e}")
+    if rec["error_estimate"] is not None:
+        line += f", error estimate (sync error) {rec['error_estimate']['sync_error']:.1e}"
+    print(line)
+    if json_path is not None:
+        write_atomic(json_path, dumps(rec))
+        print(f"wrote {json_path}")
+    if plot_path is not None:
+        from ..report.figures import attitude_figure
+
+        svg = attitude_figure(rec["t"], np.asarray(so3.skew_vee(traj.R)), rec["sync_error"],
+                              title=f"{scenario.name}: skew_vee(R_i)")
+        write_atomic(plot_path, svg)
+        print(f"wrote {plot_path}")
+    return 0
