@@ -35,7 +35,7 @@ class Network:
     n : int
         number of nodes (bodies).
     edges : ndarray, shape (E, 2)
-        undirected edges ``(i, j)`` with ``i < j``, zero-based, sorted.
+        undirected edges ``(i, j)``, zero-based, in the order given (named topologies: sorted).
     src, dst : ndarray, shape (2E,)
         the ordered pairs of the paper's double sums ``sum_i sum_{j in N_i}``: each edge
         appears twice, as ``(i, j)`` and ``(j, i)``; ``src`` is ``i``, ``dst`` is ``j``.

@@ -125,3 +125,21 @@ def test_console_script_entry_point():
     out = subprocess.run([sys.executable, "-m", "attsync_verify.cli", "simulate", "--help"], capture_output=True,
                          text=True, check=True)
     assert "--preset" in out.stdout and "--error-estimate" in out.stdout
+
+
+@pytest.mark.parametrize("content, match", [
+    pytest.param("{not json", "malformed JSON", id="malformed"),
+    pytest.param("[1, 2]", "no 'kind'", id="no-kind"),
+    pytest.param('{"kind": "no-such-kind"}', "unknown case kind", id="unknown-kind"),
+])
+def test_replay_bad_case_file(content, match, tmp_path, capsys):
+    case = tmp_path / "case.json"
+    case.write_text(content)
+    assert main(["replay", str(case)]) == 2
+    err = capsys.readouterr().err
+    assert match in err and len(err.strip().splitlines()) == 1
+
+
+def test_check_unknown_claim_is_bad_input(capsys):
+    assert main(["check", "no.such.claim"]) == 2
+    assert "unknown claim or group" in capsys.readouterr().err
