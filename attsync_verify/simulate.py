@@ -32,7 +32,8 @@ from .control import ControlParams, angular_acceleration, control_torque, cross
 from .errors import ConfigError, IntegrationError, ShapeError
 from .system import System
 
-__all__ = ["simulate", "Trajectory", "HistorySpec", "HISTORIES", "dt_divides", "DIVERGENCE_OMEGA"]
+__all__ = ["simulate", "Trajectory", "HistorySpec", "HISTORIES", "BACKENDS", "dt_divides", "DIVERGENCE_OMEGA",
+           "numba_available"]
 
 FloatArray = NDArray[np.float64]
 HistoryFn = Callable[[float], tuple[ArrayLike, ArrayLike]]
@@ -40,6 +41,32 @@ HistorySpec = Union[str, HistoryFn]
 HISTORIES = ("rest", "constant-velocity")
 #: A run is declared diverged when any |w_i| exceeds this (rad/s) or a value is not finite.
 DIVERGENCE_OMEGA = 1e4
+#: Time-loop implementations: "auto" (numba when importable, else numpy), "numpy", "numba".
+BACKENDS = ("auto", "numpy", "numba")
+
+
+def numba_available() -> bool:
+    """Whether the compiled time loop (:mod:`attsync_verify._fast`, numba) can be imported."""
+    try:
+        from . import _fast  # noqa: F401  (imports numba)
+    except ImportError:
+        return False
+    return True
+
+
+def _integrator(backend: object) -> Callable:
+    """The time loop for ``backend``: :func:`_integrate` (numpy) or ``_fast.integrate`` (numba)."""
+    if not isinstance(backend, str) or backend not in BACKENDS:
+        raise ConfigError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend == "numpy":
+        return _integrate
+    try:
+        from . import _fast
+    except ImportError as exc:
+        if backend == "numba":
+            raise ConfigError(f"backend='numba' needs numba (pip install 'numba>=0.59'): {exc}") from None
+        return _integrate
+    return _fast.integrate
 
 
 def dt_divides(delay: float, dt: float) -> int:
@@ -193,7 +220,7 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
              history: HistorySpec | Sequence[HistorySpec] = "rest", dt: float = 0.01, t_end: float = 80.0,
              sample_dt: float | None = None, error_estimate: bool = False,
              divergence_omega: float = DIVERGENCE_OMEGA,
-             progress: Callable[[float], None] | None = None) -> Trajectory:
+             progress: Callable[[float], None] | None = None, backend: str = "auto") -> Trajectory:
     """Simulate the delayed closed loop (1), (2), (6).
 
     Parameters
@@ -209,6 +236,9 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     sample_dt : sampling interval (a multiple of dt; default ``max(dt, 0.1)`` rounded to one).
     error_estimate : also run at ``dt/2`` and attach per-run Richardson error estimates.
     progress : optional callback receiving the completed fraction (0..1) about 100 times.
+    backend : "auto" (the compiled numba loop when numba is importable, else numpy), "numpy"
+        (the pure-numpy loop) or "numba" (ConfigError if numba is missing). Both implement the
+        same algorithm and agree to rounding (about 1e-14); see :mod:`attsync_verify._fast`.
 
     Returns
     -------
@@ -219,6 +249,7 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     ConfigError, ShapeError, NotSO3Error
         for invalid steps, shapes, rotations or histories, before any integration.
     """
+    integrator = _integrator(backend)
     sys_b, R0b, w0b, hist_b, batched = _normalise_inputs(system, R0, w0, history)
     try:
         dt = float(dt)
@@ -253,12 +284,12 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     if progress is not None and error_estimate:
         outer = progress
         progress = lambda f: outer(f / 3.0)  # noqa: E731  the dt/2 rerun is twice the work
-    traj = _integrate(sys_b, R0b, w0b, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega,
+    traj = integrator(sys_b, R0b, w0b, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega,
                       progress)
     ee = None
     if error_estimate:
         fine_progress = None if progress is None else (lambda f: outer(1.0 / 3.0 + 2.0 * f / 3.0))
-        fine = _integrate(sys_b, R0b, w0b, *_build_history(hist_b, R0b, w0b, np.arange(-4 * m, 1) * 0.25 * dt,
+        fine = integrator(sys_b, R0b, w0b, *_build_history(hist_b, R0b, w0b, np.arange(-4 * m, 1) * 0.25 * dt,
                                                            sys_b[0].delay), 2 * m, dt / 2, 2 * N,
                           2 * sample_every, divergence_omega, fine_progress)
         ee = _richardson(traj, fine, sys_b[0].network)
