@@ -31,6 +31,7 @@ flushed line per run), ``--resume`` from that file, replayable ``cases/*.json``.
 
 from __future__ import annotations
 
+import inspect
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -112,8 +113,11 @@ class SearchConfig:
     confirm: str = "non-sync"
     confirm_factor: float = 1.5
     criteria: SyncCriteria = field(default_factory=SyncCriteria)
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.backend not in ("auto", "numpy", "numba"):
+            raise ConfigError(f"backend must be auto, numpy or numba, got {self.backend!r}")
         if not self.graphs:
             raise ConfigError("a search needs at least one graph")
         for g in self.graphs:
@@ -255,10 +259,34 @@ def build_system(graph: str, delay: float, factor: float) -> System:
     return System.build(net, inertia=PAPER_INERTIA, k_v=g["k_v"], k_P=g["k_P"], P=g["P"], K_D=KD, delay=delay)
 
 
+#: RK4's stability interval on the negative real axis is about 2.78; the step keeps ``dt * rho`` below this.
+STIFFNESS_LIMIT = 2.0
+
+
+def stiffness(system: System) -> float:
+    """A bound ``rho`` on the fastest rate of the linearised loop (6):
+    ``max_i (lambda_max(K_D,i + P_i) + (k_v + k_P) |N_i|) / lambda_min(H_i)`` [1/s]."""
+    g = system.gains
+    kdp = np.linalg.eigvalsh(g.K_D + g.P)[:, -1]
+    h = np.linalg.eigvalsh(system.inertia)[:, 0]
+    return float(np.max((kdp + (g.k_v + g.k_P) * system.network.degrees) / h))
+
+
+def batch_dt(config: SearchConfig, specs: list[dict]) -> float:
+    """The batch's step: ``config.dt`` halved until ``dt * rho <= STIFFNESS_LIMIT`` for the stiffest
+    run of the batch (large ``K_D`` on high-degree nodes is stiff; an unstable explicit step
+    would be reported as a divergence of the loop). Depends on the batch's samples only."""
+    rho = max(stiffness(build_system(s["graph"], s["delay"], s["K_D_factor"])) for s in specs)
+    dt = config.dt
+    while dt * rho > STIFFNESS_LIMIT:
+        dt /= 2.0
+    return dt
+
+
 def build_payload(config: SearchConfig, batch: list[int]) -> dict:
     """Everything a worker needs to run one batch (plain data and arrays; picklable)."""
     specs = [sample_spec(config, k) for k in batch]
-    return {"config": config.as_dict(), "specs": specs}
+    return {"config": config.as_dict(), "specs": specs, "dt": batch_dt(config, specs)}
 
 
 def classify(meets_rule: bool, analysis: dict, confirm: dict | None) -> dict:
@@ -274,11 +302,12 @@ def classify(meets_rule: bool, analysis: dict, confirm: dict | None) -> dict:
             "counterexample": counter}
 
 
-def _simulate_specs(specs, systems, dt, t_end, sample_dt):
+def _simulate_specs(specs, systems, dt, t_end, sample_dt, backend="auto"):
     R0 = np.stack([s["R0"] for s in specs])
     w0 = np.stack([s["w0"] for s in specs])
+    kw = {} if backend == "auto" or "backend" not in inspect.signature(simulate).parameters else {"backend": backend}
     return simulate(list(systems), R0, w0, history=[s["history"] for s in specs], dt=dt, t_end=t_end,
-                    sample_dt=sample_dt)
+                    sample_dt=sample_dt, **kw)
 
 
 def _brief(analysis: dict) -> dict:
@@ -300,10 +329,11 @@ def run_batch(payload: dict) -> dict:
     t0 = time.perf_counter()
     cfg = SearchConfig.from_dict(payload["config"])
     specs = payload["specs"]
+    dt = float(payload["dt"])
     crit = cfg.criteria
     try:
         systems = [build_system(s["graph"], s["delay"], s["K_D_factor"]) for s in specs]
-        traj = _simulate_specs(specs, systems, cfg.dt, cfg.t_end, cfg.sample_dt)
+        traj = _simulate_specs(specs, systems, dt, cfg.t_end, cfg.sample_dt, cfg.backend)
         analyses = [analyse_arrays(traj.t, traj.R[b], traj.w[b], systems[b].network, status=traj.status[b],
                                    criteria=crit) for b in range(len(specs))]
         rules = [meets_theorem1(s) for s in systems]
@@ -311,14 +341,14 @@ def run_batch(payload: dict) -> dict:
                 and (cfg.confirm == "non-sync" or (rules[b] and a["assumption"]["held_throughout"]))]
         confirms: dict[int, dict] = {}
         if need:
-            ct = _simulate_specs([specs[b] for b in need], [systems[b] for b in need], cfg.dt / 2,
-                                 cfg.t_end * cfg.confirm_factor, cfg.sample_dt)
+            ct = _simulate_specs([specs[b] for b in need], [systems[b] for b in need], dt / 2,
+                                 cfg.t_end * cfg.confirm_factor, cfg.sample_dt, cfg.backend)
             for j, b in enumerate(need):
                 ca = analyse_arrays(ct.t, ct.R[j], ct.w[j], systems[b].network, status=ct.status[j], criteria=crit)
                 k_end = int(round(cfg.t_end / cfg.sample_dt))
                 same = analyse_arrays(ct.t[:k_end + 1], ct.R[j, :k_end + 1], ct.w[j, :k_end + 1],
                                       systems[b].network, status=ct.status[j], criteria=crit)
-                confirms[b] = {"dt": cfg.dt / 2, "t_end": cfg.t_end * cfg.confirm_factor,
+                confirms[b] = {"dt": dt / 2, "t_end": cfg.t_end * cfg.confirm_factor,
                                "state": ca["sync"]["state"], "synchronized": ca["sync"]["synchronized"],
                                "settled_unsynchronized": ca["sync"]["settled_unsynchronized"],
                                "assumption_held_throughout": ca["assumption"]["held_throughout"],
@@ -330,7 +360,7 @@ def run_batch(payload: dict) -> dict:
         results = []
         for b, s in enumerate(specs):
             res = {k: v for k, v in s.items() if k not in ("R0", "w0")}
-            res.update(seed=cfg.seed, meets_rule=bool(rules[b]), status=traj.status[b],
+            res.update(seed=cfg.seed, dt=dt, meets_rule=bool(rules[b]), status=traj.status[b],
                        diverged_time=None if not np.isfinite(traj.diverged_time[b]) else float(traj.diverged_time[b]),
                        **_brief(analyses[b]), confirm=confirms.get(b),
                        classification=classify(rules[b], analyses[b], confirms.get(b)))
@@ -378,7 +408,7 @@ def make_case(config: SearchConfig, spec: dict, result: dict) -> dict:
         "label": "counterexample" if cls["counterexample"] else "non-synchronizing",
         "index": spec["index"], "seed": config.seed, "graph": spec["graph"], "family": spec["family"],
         "system": system.describe(), "K_D_factor": spec["K_D_factor"], "meets_rule": result["meets_rule"],
-        "init": spec["init"], "history": spec["history"], "dt": config.dt, "t_end": config.t_end,
+        "init": spec["init"], "history": spec["history"], "dt": result["dt"], "t_end": config.t_end,
         "sample_dt": config.sample_dt, "confirm_factor": config.confirm_factor, "criteria": config.criteria.as_dict(),
         "R0": spec["R0"], "w0": spec["w0"], "rotation_vectors": so3.log(spec["R0"]),
         "expected": {"classification": cls, "assumption": result["assumption"], "sync": result["sync"],
@@ -393,7 +423,7 @@ def summarize(results: list) -> dict:
         key = r["family"] if r.get("gain_group") == "rule" else f"{r['family']} (below rule)"
         row = rows.setdefault(key, {"runs": 0, "synchronized": 0, "held_throughout": 0, "held/sync": 0,
                                     "held/no-sync": 0, "failed/sync": 0, "failed/no-sync": 0, "non_synchronizing": 0,
-                                    "equilibria": 0, "confirmed_equilibria": 0, "diverged": 0, "errors": 0,
+                                    "unsettled": 0, "equilibria": 0, "confirmed_equilibria": 0, "diverged": 0, "errors": 0,
                                     "counterexamples": 0, "graphs": []})
         row["runs"] += 1
         if r["graph"] not in row["graphs"]:
@@ -407,6 +437,7 @@ def summarize(results: list) -> dict:
         row[c["cell"]] += 1
         row["non_synchronizing"] += c["non_synchronizing"]
         row["equilibria"] += bool(r["sync"]["settled_unsynchronized"])
+        row["unsettled"] += r["sync"]["state"] == "unsettled"
         row["confirmed_equilibria"] += c["confirmed_equilibrium"]
         row["diverged"] += r["status"] == "diverged"
         row["counterexamples"] += c["counterexample"]
@@ -414,7 +445,7 @@ def summarize(results: list) -> dict:
 
 
 SUMMARY_COLUMNS = ("runs", "synchronized", "held_throughout", "held/sync", "held/no-sync", "failed/sync",
-                   "failed/no-sync", "non_synchronizing", "equilibria", "diverged", "counterexamples")
+                   "failed/no-sync", "non_synchronizing", "equilibria", "unsettled", "diverged", "counterexamples")
 
 
 def format_summary(summary: dict) -> str:
