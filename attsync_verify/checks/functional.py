@@ -1,0 +1,257 @@
+"""Claims about the Lyapunov-Krasovskii functional V of (13) along trajectories, the proof
+steps (16), (18), (20), and the corrected functional W (issue 4).
+
+What the proof claims and what a reader assumes are recorded separately:
+
+* ``proof.eq16`` -- (16) is an identity for dV/dt (checked against a 4th-order numerical
+  derivative of V; the residual must shrink with the step like the integrator's error);
+* ``functional.monotone`` -- the reader's assumption dV/dt <= 0 pointwise (the proof never
+  claims it: (16) carries the sign-indefinite ``k_P sum X_ij``);
+* ``functional.V_le_V0`` -- V(t) <= V(0), the consequence of (20);
+* ``proof.eq20`` / ``.rest`` / ``.nonrest`` and ``proof.eq18`` / ``.rest`` / ``.nonrest`` --
+  the integrated balance and bound, separately for rest histories (``w = 0`` on [-T, 0]) and
+  for non-rest histories consistent with the kinematics (constant velocity, axis profiles);
+* ``proof.eq18.corrected`` -- (18) with the boundary remainder ``(Q_j(0) - Q_j(t))/2`` that
+  the swap of integration order drops (holds for every history);
+* ``proof.eq20.below_rule`` and ``functional.V_le_V0.below_rule`` -- gains below Theorem 1's
+  rule: (20) never uses the rule, so it still holds; what fails is ``D_i >= 0``, and with it
+  the bound ``V(t) <= V(0)``;
+* ``functional.W_monotone``, ``functional.W_balance``, ``functional.W_monotone.sum_rule`` and
+  ``functional.dW_symbolic`` -- the corrected functional W (docs/functional.md).
+
+Sampling: :func:`~attsync_verify.checks._functional_cases.draw_groups` (seeded by the budget):
+groups of 12 runs on path:2, random trees, rings and random cyclic graphs, delays 0.5 or 1,
+random SPD inertias and gains meeting the rule, random attitudes, and the four histories
+rest with w(0) = 0, rest with w(0) != 0, constant velocity, axis profile (bumps of speed about
+fixed axes, R consistent with (1)). One batched simulate call per group at dt (and one at
+dt/2 for error estimates); a violation is confirmed on its single case at dt, dt/2, dt/4.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..claims import Budget, Claim, ClaimResult
+from . import _functional_cases as fc
+
+__all__ = ["CLAIMS", "REPLAYERS", "check_nonpositive", "check_identity"]
+
+REST_KINDS = ("rest0", "rest")
+NONREST_KINDS = ("constant-velocity", "axis-profile")
+ALL_KINDS = fc.HISTORY_CYCLE
+KIND_ORDER = {"rest0": 0, "rest": 1, "constant-velocity": 2, "axis-profile": 3}
+STRATEGY = ("groups of runs on path:2, random trees (n 3-6), rings (n 3-5), random cyclic graphs (n 4-6, "
+            "1-2 cycles); delay 0.5 or 1 s; random SPD inertia (eigenvalues 3-40); k_v in [0.5, 10], k_P in "
+            "[1, 30], P_i SPD, K_D,i = T k_P |N_i| I (+ random PSD); random attitudes (angles up to 2.5 rad "
+            "norm-scaled), velocities N(0, sigma^2), sigma in [0.1, 1.5]; histories {kinds}; dt = T/m, "
+            "sample_dt = dt, horizon {horizon} T")
+
+
+def _strategy(level: str, kinds) -> str:
+    c = fc.LEVELS[level]
+    return STRATEGY.format(kinds=", ".join(kinds), horizon=c["horizon"])
+
+
+def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KINDS, rule: str = "meets",
+                      mutant=None, max_confirm: int = 3, note: str = "") -> ClaimResult:
+    """Sampled check that the quantity ``name`` (see ``QUANTITIES``) is <= 0 along every run
+    of the given history kinds. A positive value above the rounding level is re-run at dt,
+    dt/2, dt/4 (smallest network first); one that survives gives ``violated``."""
+    groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level, rule=rule)
+    cands, n_runs, worst, per_kind = [], 0, -np.inf, {}
+    for gi, (g, (_, fs)) in enumerate(zip(groups, runs)):
+        q = fc.quantity(name, fs, mutant)
+        tol = fc.rounding_tol(fs, name)
+        for b in range(g.B):
+            if g.kinds[b] not in kinds:
+                continue
+            n_runs += 1
+            qb = q[b]
+            mx = float(np.nanmax(qb)) if np.any(np.isfinite(qb)) else np.nan
+            rel = mx / float(fs.scale[b])
+            k = per_kind.setdefault(g.kinds[b], {"runs": 0, "positive_runs": 0, "max": -np.inf, "max_rel": -np.inf})
+            k["runs"] += 1
+            k["max"] = max(k["max"], mx)
+            k["max_rel"] = max(k["max_rel"], rel)
+            worst = max(worst, mx)
+            if mx > 100 * tol[b]:
+                k["positive_runs"] += 1
+                cands.append((g.network.n, -rel, gi, b))
+    details = {"quantity": fc.QUANTITIES[name][1], "per_history": per_kind, "strategy": _strategy(budget.level, kinds),
+               "rule": rule, "positive_means": "above 100x the rounding level at dt (unrefined)"}
+    cands.sort()
+    tried = []
+    # smallest network first, but only among clearly positive candidates (1e-6 of the scale)
+    robust = [c for c in cands if -c[1] > 1e-6] or cands
+    for n, negrel, gi, b in robust[:max_confirm]:
+        conf = fc.confirm(groups[gi], b, name, mutant=mutant)
+        tried.append({"group": gi, "run": b, "n": n, "history": groups[gi].kinds[b], **conf})
+        if conf["survives"]:
+            case = fc.case_dict(groups[gi], b, name, conf, claim.id)
+            details["confirmations"] = tried
+            msg = (f"violated on {len(cands)}/{n_runs} runs at dt; smallest confirmed: n={n} "
+                   f"({groups[gi].network.name}), {groups[gi].kinds[b]} history, t={conf['t']:.3g} s, "
+                   f"value {conf['value_dt4']:.3e} vs error estimate {conf['error_estimate_dt2']:.1e}{note}")
+            return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=-worst,
+                                tolerance=conf["rounding_tol"], counterexample=case, details=details,
+                                message=msg)
+    details["confirmations"] = tried
+    if tried:
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=-worst, details=details,
+                            message=f"{len(cands)} runs positive at dt but none survived dt/2, dt/4 beyond 10x "
+                                    f"the error estimate{note}")
+    return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=-worst,
+                        details=details,
+                        message=f"max {fc.QUANTITIES[name][1]} = {worst:.3e} over {n_runs} runs "
+                                f"(margin = -max; 0 is attained at t = 0){note}")
+
+
+def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=None) -> ClaimResult:
+    """Sampled check of an identity whose residual ``|q|`` must vanish with the step:
+    holds when, for every run, max |q(dt/2)| <= max est + rounding with est the Richardson
+    estimate |q(dt) - q(dt/2)| 16/15; a run whose residual does not shrink is confirmed at dt/4."""
+    groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level)
+    _, runs2 = fc.evaluate(budget.samples, budget.seed, budget.level, factor=2)
+    n_runs, worst_ratio, orders, cands = 0, 0.0, [], []
+    worst_abs, worst_rel = 0.0, 0.0
+    for gi, (g, (_, fs), (_, fs2)) in enumerate(zip(groups, runs, runs2)):
+        q1 = fc.quantity(name, fs, mutant)
+        q2 = fc.quantity(name, fs2, mutant)[:, ::2]
+        tol = fc.rounding_tol(fs2, name)
+        mag = np.nanmax(np.abs(fs.dV_kv) + np.abs(fs.dV_damping) + np.abs(fs.dV_X), axis=-1) + 1e-300
+        for b in range(g.B):
+            n_runs += 1
+            m1, m2 = np.nanmax(q1[b]), np.nanmax(q2[b])
+            est = np.nanmax(np.abs(q1[b] - q2[b])) * 16.0 / 15.0
+            ratio = m2 / (est + tol[b])
+            worst_ratio = max(worst_ratio, ratio)
+            worst_abs, worst_rel = max(worst_abs, m2), max(worst_rel, m2 / mag[b])
+            if m2 > tol[b] and m1 > tol[b]:
+                orders.append(np.log2(m1 / m2))
+            if ratio > 10:
+                cands.append((g.network.n, -ratio, gi, b))
+    details = {"quantity": fc.QUANTITIES[name][1], "strategy": _strategy(budget.level, ALL_KINDS),
+               "worst_ratio_residual_to_estimate": worst_ratio, "max_residual_dt2": worst_abs,
+               "max_relative_residual_dt2": worst_rel,
+               "observed_order": {"min": float(np.min(orders)) if orders else None,
+                                  "median": float(np.median(orders)) if orders else None}}
+    cands.sort()
+    for n, _, gi, b in cands[:2]:
+        conf = fc.confirm(groups[gi], b, name, mutant=mutant)
+        details.setdefault("confirmations", []).append(conf)
+        if conf["survives"]:
+            return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                                tolerance=conf["rounding_tol"], counterexample=fc.case_dict(groups[gi], b, name, conf,
+                                                                                           claim.id),
+                                details=details,
+                                message=f"residual {conf['value_dt4']:.3e} does not shrink with the step "
+                                        f"(estimate {conf['error_estimate_dt2']:.1e})")
+    if worst_ratio <= 1.0:
+        med = details["observed_order"]["median"]
+        return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=-worst_abs,
+                            tolerance=None, details=details,
+                            message=f"residual at dt/2 within its step-halving estimate on {n_runs} runs "
+                                    f"(max {worst_abs:.2e}, relative {worst_rel:.1e}, observed order "
+                                    f"{med:.2f} median)" if med is not None else "residual at rounding level")
+    return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=-worst_abs, details=details,
+                        message=f"residual/estimate ratio up to {worst_ratio:.2g} but not confirmed at dt/4")
+
+
+def _combined(claim: Claim, budget: Budget, name: str, assumption: str) -> ClaimResult:
+    """A paper claim split by history: conditional when it holds for rest histories and is
+    violated for non-rest ones (the paper does not say which history it assumes)."""
+    rest = check_nonpositive(claim, budget, name, kinds=REST_KINDS)
+    nonrest = check_nonpositive(claim, budget, name, kinds=NONREST_KINDS)
+    details = {"rest": {"verdict": rest.verdict, "message": rest.message, **rest.details},
+               "nonrest": {"verdict": nonrest.verdict, "message": nonrest.message, **nonrest.details}}
+    n = (rest.samples or 0) + (nonrest.samples or 0)
+    if rest.verdict == "holds-on-samples" and nonrest.verdict == "violated":
+        return claim.result("conditional", samples=n, seed=budget.seed, worst_margin=nonrest.worst_margin,
+                            counterexample=nonrest.counterexample, details=details,
+                            message=f"holds only under the assumption: {assumption} ({rest.samples} rest runs); "
+                                    f"fails otherwise: {nonrest.message}")
+    if rest.verdict == "violated":
+        return claim.result("violated", samples=n, seed=budget.seed, worst_margin=rest.worst_margin,
+                            counterexample=rest.counterexample, details=details,
+                            message=f"fails even for rest histories: {rest.message}")
+    verdict = "holds-on-samples" if (rest.verdict == nonrest.verdict == "holds-on-samples") else "inconclusive"
+    return claim.result(verdict, samples=n, seed=budget.seed, worst_margin=min(rest.worst_margin, nonrest.worst_margin),
+                        details=details, message=f"rest: {rest.message}; non-rest: {nonrest.message}")
+
+
+def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
+    from ..symbolic_functional import dW_steps
+
+    steps = dW_steps()
+    ok = all(s["residual"] == "0" for s in steps)
+    return claim.result("proved" if ok else "inconclusive", details={"steps": steps},
+                        method="sympy: residuals of each algebraic step reduced to exactly 0",
+                        message=f"{sum(s['residual'] == '0' for s in steps)}/{len(steps)} steps reduce to 0: "
+                                + "; ".join(s["name"] for s in steps))
+
+
+REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
+
+_S = "simulation + hypothesis-free random sampling; violations confirmed at dt, dt/2, dt/4"
+
+
+def _c(id, group, eq, statement, fn, method=_S):
+    return Claim(id=id, group=group, equation=eq, statement=statement, method=method, check=fn)
+
+
+CLAIMS: tuple[Claim, ...] = (
+    _c("proof.eq16", "functional", "(16)",
+       "dV/dt = -(k_v/2) sum sum |w_i - R_i^T R_j(t-T) w_j(t-T)|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum sum X_ij",
+       lambda b: check_identity(CLAIMS_BY_ID["proof.eq16"], b),
+       method="4th-order central difference of V (13) vs (16) on dense samples, at dt and dt/2 (Richardson)"),
+    _c("functional.monotone", "functional", "(13)",
+       "V of (13) is non-increasing along trajectories (dV/dt <= 0); the reader's assumption, not the proof's",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone"], b, "dVdt")),
+    _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0"], b, "V-V0")),
+    _c("proof.eq20", "functional", "(20)",
+       "V(t) + dissipation integrals <= V(0), D_i = K_D,i - k_P T |N_i| I",
+       lambda b: _combined(CLAIMS_BY_ID["proof.eq20"], b, "balance20", REST_ASSUMPTION)),
+    _c("proof.eq20.rest", "functional", "(20)", "(20) along trajectories with a rest history (w = 0 on [-T, 0])",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.rest"], b, "balance20", kinds=REST_KINDS)),
+    _c("proof.eq20.nonrest", "functional", "(20)",
+       "(20) along trajectories with non-rest histories consistent with (1) (constant velocity, axis profiles)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.nonrest"], b, "balance20", kinds=NONREST_KINDS)),
+    _c("proof.eq18", "functional", "(18)", "int_0^t X_ij dr <= (T/2) int_0^t (w_i^T w_i + w_j^T w_j) dr",
+       lambda b: _combined(CLAIMS_BY_ID["proof.eq18"], b, "eq18", REST_ASSUMPTION)),
+    _c("proof.eq18.rest", "functional", "(18)", "(18) for every ordered pair, rest history",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.rest"], b, "eq18", kinds=REST_KINDS)),
+    _c("proof.eq18.nonrest", "functional", "(18)", "(18) for every ordered pair, non-rest histories",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.nonrest"], b, "eq18", kinds=NONREST_KINDS)),
+    _c("proof.eq18.corrected", "functional", "(18)",
+       "int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2, "
+       "Q_j(t) = int_{t-T}^t (s - t + T)|w_j(s)|^2 ds, for every history",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.corrected"], b, "eq18corr")),
+    _c("proof.eq20.below_rule", "functional", "(20)",
+       "with K_D,i below T k_P |N_i| I (D_i indefinite), (20) still holds for rest histories",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.below_rule"], b, "balance20", kinds=REST_KINDS,
+                                   rule="below",
+                                   note="; (20) never uses the rule: what fails below it is D_i >= 0, see "
+                                        "functional.V_le_V0.below_rule")),
+    _c("functional.V_le_V0.below_rule", "functional", "(20)",
+       "with K_D,i below T k_P |N_i| I, V(t) <= V(0) still holds (rest histories)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0.below_rule"], b, "V-V0", kinds=REST_KINDS,
+                                   rule="below")),
+    _c("functional.W_monotone", "functional", "W",
+       "W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta has dW/dt <= 0 along "
+       "every trajectory, every history, under Theorem 1's rule",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone"], b, "dWdt")),
+    _c("functional.W_balance", "functional", "W",
+       "W(t) + dissipation integrals of (20) <= W(0) for every history (the corrected (20))",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_balance"], b, "Wbalance")),
+    _c("functional.W_monotone.sum_rule", "functional", "W",
+       "dW/dt <= 0 already when K_D,i + P_i >= T k_P |N_i| I (K_D,i itself below the rule)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone.sum_rule"], b, "dWdt", rule="sum")),
+    _c("functional.dW_symbolic", "functional", "W",
+       "dW/dt = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i - k_P sum_ij [(a_ij - b_j)^2/2 + "
+       "(a_ij b_j - X_ij)] with a_ij = sqrt(T)|w_i|, b_j = (int_{t-T}^t |w_j|^2)^(1/2); each algebraic step",
+       _symbolic, method="sympy"),
+)
+CLAIMS_BY_ID = {c.id: c for c in CLAIMS}
+
+REPLAYERS = {"functional-case": fc.replay_case}
