@@ -1,0 +1,171 @@
+"""Report section: Theorem 2's assumption along trajectories and the counterexample search.
+
+Plain data only (the section schema of ``attsync_verify.sections``): the assumption's margin
+over time for representative runs, the four-cell table per graph family from a bounded
+search, and the unsynchronized runs with a figure each (edge angles and margin over time).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..checks.theorem2 import (THEOREM1, THEOREM2, WITHOUT, bounded_search, case_system, search_config)
+from ..claims import Budget, run_claim
+from ..metrics import edge_angles
+from ..search import SUMMARY_COLUMNS, make_case, sample_spec
+from ..simulate import simulate
+from ..theorem2 import pair_margins
+
+SECTION_ID = "theorem2"
+TITLE = "Theorem 2 on cyclic graphs: where the assumption fails, and a counterexample search"
+ORDER = 40
+
+MAX_CASE_FIGURES = 4
+
+
+def _series_of(case: dict) -> dict:
+    """Re-simulate a case; min pair margin, max edge angle and per-edge angles over time."""
+    system = case_system(case)
+    tr = simulate(system, np.array(case["R0"]), np.array(case["w0"]), history=case["history"], dt=case["dt"],
+                  t_end=case["t_end"], sample_dt=1.0)
+    M = pair_margins(tr.R)
+    n = M.shape[-1]
+    iu = np.triu_indices(n, k=1)
+    ang = np.degrees(edge_angles(tr.R, system.network))
+    return {"t": tr.t.tolist(), "margin": M[:, iu[0], iu[1]].min(axis=-1).tolist(),
+            "max_angle": ang.max(axis=-1).tolist(), "edge_angles": ang.T.tolist(),
+            "edges": system.network.edge_labels()}
+
+
+def _describe(r: dict) -> str:
+    init = r["init"]
+    extra = "".join(f", {k} {v:.3g}" if isinstance(v, float) else f", {k} {v}" for k, v in init.items()
+                    if k in ("q", "alpha_deg", "sigma"))
+    return f"{r['graph']} #{r['index']} ({init['kind']}{extra}; K_D = {r['K_D_factor']:g} x rule, T = {r['delay']:g} s)"
+
+
+def _pick(results: list) -> list[dict]:
+    """Representative runs: assumption held and synchronized; failed early then held; a settled equilibrium."""
+    picks = []
+    tests = (lambda r: r["classification"]["cell"] == "held/sync" and r["init"]["kind"].startswith("cone"),
+             lambda r: r["assumption"]["holds"] == "eventually" and r["classification"]["synchronized"],
+             lambda r: r["classification"]["confirmed_equilibrium"] and r["family"] == "ring")
+    for test in tests:
+        for r in results:
+            if r.get("status") != "error" and r["meets_rule"] and test(r):
+                picks.append(r)
+                break
+    return picks
+
+
+def compute(budget: Budget, progress=None) -> dict:
+    progress = progress or (lambda f: None)
+    level = budget.level
+    cyc = bounded_search("cyclic", level, budget.seed)
+    progress(0.4)
+    trees = bounded_search("trees", level, budget.seed)
+    progress(0.6)
+    cfg = cyc.config
+    rows = []
+    for out in (cyc, trees):
+        for fam, row in out.summary.items():
+            rows.append([fam, ", ".join(row["graphs"])] + [row[c] for c in SUMMARY_COLUMNS])
+    table = {"title": f"Four cells per family (bounded search, seed {budget.seed}, level {level})",
+             "columns": ["family", "graphs"] + list(SUMMARY_COLUMNS), "rows": rows}
+
+    def case_of(out, r):
+        return make_case(out.config, sample_spec(out.config, r["index"]), r)
+
+    picks = _pick(cyc.results)
+    labels = ["assumption held, synchronized", "assumption failed early, held later, synchronized",
+              "assumption never held, settled unsynchronized equilibrium"]
+    rep_series = []
+    for r in picks:
+        s = _series_of(case_of(cyc, r))
+        lab = next(lab for lab, test in zip(labels, ("held/sync", "eventually", "eq")) if
+                   (test == "held/sync" and r["classification"]["cell"] == "held/sync") or
+                   (test == "eventually" and r["assumption"]["holds"] == "eventually") or
+                   (test == "eq" and r["classification"]["confirmed_equilibrium"]))
+        rep_series.append((f"{lab}: {_describe(r)}", s))
+    progress(0.75)
+    figures = [{
+        "id": "theorem2-margin", "title": "The assumption's margin over time (representative runs)",
+        "caption": "min over all pairs (i, l) of lambda_min(R_l^T R_i + R_i^T R_l) = 2 cos(theta_il); the "
+                   "assumption holds while it is positive (dashed zero line). Lower panel: largest edge angle.",
+        "kind": "lines", "xlabel": "t [s]",
+        "panels": [{"ylabel": "min pair margin", "yscale": "linear",
+                    "series": [{"label": lab, "x": s["t"], "y": s["margin"], "style": "line"} for lab, s in rep_series]
+                    + ([{"label": "0", "x": [0.0, cfg.t_end], "y": [0.0, 0.0], "style": "dashed"}] if rep_series else [])},
+                   {"ylabel": "max edge angle [deg]", "yscale": "log",
+                    "series": [{"label": lab, "x": s["t"], "y": [max(v, 1e-6) for v in s["max_angle"]], "style": "line"}
+                               for lab, s in rep_series]}]}]
+    nonsync = [(out, r) for out in (cyc, trees) for r in out.results
+               if r.get("status") != "error" and r["classification"]["non_synchronizing"]]
+    ns_rows = [[_describe(r), r["gain_group"], r["sync"]["state"], r["classification"]["cell"],
+                r["confirm"]["state"] if r["confirm"] else "",
+                ", ".join(f"{a:.1f}" for a in r["sync"]["edge_angles_deg_final"]),
+                str(r["assumption"]["worst_pair"]), round(r["assumption"]["min_margin"], 4),
+                r["assumption"]["first_failure_time"], r["classification"]["counterexample"]] for out, r in nonsync]
+    tables = [table, {"title": "Runs that did not synchronize by t_end",
+                      "columns": ["run", "gains", "state", "cell", f"state after {cfg.confirm_factor:g} x t_end at dt/2",
+                                  "final edge angles [deg]", "worst pair", "min margin", "first failure [s]",
+                                  "counterexample"], "rows": ns_rows}]
+    # one figure per distinct (graph, state) of the settled / confirmed cases, counterexamples first
+    shown, cases = set(), []
+    ordered = sorted(nonsync, key=lambda x: (not x[1]["classification"]["counterexample"],
+                                             not x[1]["classification"]["confirmed_equilibrium"], x[1]["index"]))
+    for out, r in ordered:
+        key = (r["graph"], r["sync"]["state"], r["gain_group"])
+        if key in shown or len(shown) >= MAX_CASE_FIGURES:
+            continue
+        shown.add(key)
+        case = case_of(out, r)
+        s = _series_of(case)
+        fid = f"theorem2-case-{r['graph'].replace(':', '-')}-{r['index']}"
+        figures.append({
+            "id": fid, "title": f"{case['label']}: {_describe(r)}",
+            "caption": (f"state {r['sync']['state']}; final edge angles "
+                        f"{', '.join(f'{a:.1f}' for a in r['sync']['edge_angles_deg_final'])} deg; assumption worst "
+                        f"pair {r['assumption']['worst_pair']} with margin {r['assumption']['min_margin']:.3f}"),
+            "kind": "lines", "xlabel": "t [s]",
+            "panels": [{"ylabel": "edge angle [deg]", "yscale": "linear",
+                        "series": [{"label": f"{e[0]}-{e[1]}", "x": s["t"], "y": y, "style": "line"}
+                                   for e, y in zip(s["edges"], s["edge_angles"])]},
+                       {"ylabel": "min pair margin", "yscale": "linear",
+                        "series": [{"label": "margin", "x": s["t"], "y": s["margin"], "style": "line"}]}]})
+        cases.append({"title": f"{case['label']}: {_describe(r)}", "json": case,
+                      "replay": f"attsync-verify replay {fid}.json"})
+    progress(0.85)
+    verdicts = []
+    for claim in (THEOREM1, THEOREM2, WITHOUT):
+        res = run_claim(claim, budget)
+        verdicts.append({"claim": res.claim, "verdict": res.verdict, "text": res.message})
+    progress(1.0)
+    n_cx = sum(r["classification"]["counterexample"] for r in cyc.results if r.get("status") != "error")
+    eq = [r for r in cyc.results if r.get("status") != "error" and r["classification"]["confirmed_equilibrium"]
+          and r["meets_rule"]]
+    paragraphs = [
+        "Theorem 2 assumes R_l^T R_i + R_i^T R_l positive definite for ALL pairs (i, l). Its smallest eigenvalue is "
+        "2 cos(theta_il) = tr(R_l^T R_i) - 1, so the assumption holds exactly while every relative angle, between "
+        "any two bodies, is below 90 degrees. The paper does not say whether it must hold for all t or only in the "
+        "limit; we record both (held at every sample, or only eventually).",
+        f"Definitions: {cfg.criteria.describe()}. Angles are used, not |skew_vee| = sin(theta), which also "
+        f"vanishes at 180 degrees.",
+        f"Bounded search (seed {budget.seed}, level {level}): {len(cyc.results)} runs on "
+        f"{', '.join(cfg.graphs)} and {len(trees.results)} on trees ({', '.join(trees.config.graphs)}), "
+        f"t_end {cfg.t_end:g} s, dt {cfg.dt:g} s (halved per batch where the gains are stiff), delay 1 s, "
+        f"paper gains with K_D = 1, 1.5 or 3 x Theorem 1's rule and a 15% control group below it. Initial states: "
+        f"Haar, cones of half-angle 10-85 deg, twisted ring states R_k = exp(2 pi q k / n S(a)) and perturbations. "
+        f"Every unsynchronized run was re-run at dt/2 over {cfg.confirm_factor:g} x t_end.",
+        f"Counterexamples to Theorem 2 (rule gains, assumption held at every sample, confirmed unsynchronized "
+        f"equilibrium): {n_cx}. Settled unsynchronized equilibria with rule gains: {len(eq)}, of which "
+        f"{sum(not r['classification']['assumption_held_throughout'] for r in eq)} with the assumption failing" + (f" (e.g. {_describe(eq[0])}: edge angles "
+                                 f"{', '.join(f'{a:.1f}' for a in eq[0]['sync']['edge_angles_deg_final'])} deg, "
+                                 f"worst pair {eq[0]['assumption']['worst_pair']}, margin "
+                                 f"{eq[0]['assumption']['min_margin']:.3f})" if eq else "") +
+        (": the assumption cannot simply be dropped." if any(not r["classification"]["assumption_held_throughout"]
+                                                              for r in eq) else "."),
+    ]
+    if search_config("cyclic", level, budget.seed).samples < 50:
+        paragraphs.append("Quick level: a small search; the default level runs 150 cyclic and 48 tree runs.")
+    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdicts, "cases": cases}
