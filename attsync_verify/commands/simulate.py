@@ -48,6 +48,9 @@ def run(args) -> int:
                         t_end=scenario.t_end, sample_dt=scenario.sample_dt, error_estimate=args.error_estimate,
                         progress=bar)
     rec = simulation_record(scenario, traj)
+    from ..theorem2 import simulate_json_object
+
+    rec["theorem2"] = simulate_json_object(traj)  # Theorem 2's assumption and the sync verdict (theorem2.py)
     fin = rec["final"]
     line = (f"{scenario.name}: status {rec['status']}, t = {fin['t']:g} s, sync error {fin['sync_error']:.3e}, "
             f"max edge angle {fin['max_edge_angle_deg']:.3g} deg, max |w| {fin['max_omega']:.3e} rad/s, "
