@@ -74,12 +74,18 @@ def _network(rng, k: int) -> Network:
 def _gains(rng, net: Network, delay: float, rule: str):
     """Random gains. ``rule``: "meets" (K_D,i >= T k_P |N_i| I), "below" (K_D,i = f T k_P |N_i| I,
     f in [0, 0.8]) or "sum" (K_D,i below the rule but K_D,i + P_i >= T k_P |N_i| I)."""
-    k_v = float(rng.uniform(0.5, 10.0))
-    k_P = float(rng.uniform(1.0, 30.0))
+    edge = rule == "meets" and rng.uniform() < 0.5   # at the rule's boundary, little extra damping
+    if edge:
+        k_v = float(np.exp(rng.uniform(np.log(0.1), np.log(3.0))))
+        k_P = float(rng.uniform(5.0, 40.0))
+    else:
+        k_v = float(np.exp(rng.uniform(np.log(0.1), np.log(10.0))))
+        k_P = float(rng.uniform(1.0, 40.0))
     c = delay * k_P * net.degrees.astype(float)
     if rule == "meets":
-        P = [_spd(rng, 0.2, 8.0) for _ in range(net.n)]
-        extra = rng.uniform(0.0, 1.0) if rng.uniform() < 0.7 else 0.0
+        p = float(np.exp(rng.uniform(np.log(0.01), np.log(1.0 if edge else 8.0))))
+        P = [_spd(rng, 0.2 * p, p) for _ in range(net.n)]
+        extra = rng.uniform(0.0, 1.0) if (rng.uniform() < 0.7 and not edge) else 0.0
         K_D = [ci * np.eye(3) + extra * _spd(rng, 0.0, ci) for ci in c]
     elif rule == "below":
         P = [_spd(rng, 0.2, 8.0) for _ in range(net.n)]
@@ -105,6 +111,8 @@ def _initial(rng, n, kind, delay):
         return R0, sigma * rng.normal(size=(n, 3)), {"type": "rest"}
     if kind == "constant-velocity":
         return R0, sigma * rng.normal(size=(n, 3)), {"type": "constant-velocity"}
+    if rng.uniform() < 0.5:  # nearly synchronized now, moving before: the history's effect dominates
+        R0 = so3.exp(0.2 * rng.normal(size=(n, 3)) / np.sqrt(3.0)) @ so3.exp(rng.normal(size=3))
     axes = rng.normal(size=(n, 3))
     axes /= np.linalg.norm(axes, axis=-1, keepdims=True)
     alpha = sigma * rng.normal(size=n) * (rng.uniform() < 0.5)
@@ -215,8 +223,8 @@ def confirm(group: Group, b: int, name: str, *, mutant=None) -> dict:
     v1, v2, v4 = float(q1[k]), float(q2[k]), float(q4[k])
     est1 = abs(v1 - v2) * 16.0 / 15.0
     est2 = abs(v2 - v4) * 16.0 / 15.0
-    survives = bool(min(v1, v2, v4) > 0 and v4 > 10 * max(est2, tol) and v2 > 10 * max(est2, tol)
-                    and v1 > 10 * max(est1, tol))
+    # DESIGN.md: positive at dt, dt/2 and dt/4, and 10x above the error estimate of the refined values
+    survives = bool(min(v1, v2, v4) > 0 and v4 > 10 * max(est2, tol) and v2 > 10 * max(est2, tol))
     return {"t": float(group.dt * k), "index": k, "value_dt": v1, "value_dt2": v2, "value_dt4": v4,
             "error_estimate_dt": est1, "error_estimate_dt2": est2, "rounding_tol": tol, "survives": survives,
             "ratio": v4 / max(est2, tol, 1e-300)}

@@ -41,8 +41,10 @@ NONREST_KINDS = ("constant-velocity", "axis-profile")
 ALL_KINDS = fc.HISTORY_CYCLE
 KIND_ORDER = {"rest0": 0, "rest": 1, "constant-velocity": 2, "axis-profile": 3}
 STRATEGY = ("groups of runs on path:2, random trees (n 3-6), rings (n 3-5), random cyclic graphs (n 4-6, "
-            "1-2 cycles); delay 0.5 or 1 s; random SPD inertia (eigenvalues 3-40); k_v in [0.5, 10], k_P in "
-            "[1, 30], P_i SPD, K_D,i = T k_P |N_i| I (+ random PSD); random attitudes (angles up to 2.5 rad "
+            "1-2 cycles); delay 0.5 or 1 s; random SPD inertia (eigenvalues 3-40); k_v log-uniform in [0.1, 10], k_P in "
+            "[1, 40], P_i SPD (scale log-uniform in [0.01, 8]), K_D,i = T k_P |N_i| I (+ random PSD); half the runs at "
+            "the rule's boundary (K_D,i = T k_P |N_i| I exactly, k_v in [0.1, 3], k_P in [5, 40], P_i scale in "
+            "[0.01, 1]); random attitudes (angles up to 2.5 rad "
             "norm-scaled), velocities N(0, sigma^2), sigma in [0.1, 1.5]; histories {kinds}; dt = T/m, "
             "sample_dt = dt, horizon {horizon} T")
 
@@ -92,15 +94,15 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
             msg = (f"violated on {len(cands)}/{n_runs} runs at dt; smallest confirmed: n={n} "
                    f"({groups[gi].network.name}), {groups[gi].kinds[b]} history, t={conf['t']:.3g} s, "
                    f"value {conf['value_dt4']:.3e} vs error estimate {conf['error_estimate_dt2']:.1e}{note}")
-            return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=-worst,
+            return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
                                 tolerance=conf["rounding_tol"], counterexample=case, details=details,
                                 message=msg)
     details["confirmations"] = tried
     if tried:
-        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=-worst, details=details,
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst, details=details,
                             message=f"{len(cands)} runs positive at dt but none survived dt/2, dt/4 beyond 10x "
                                     f"the error estimate{note}")
-    return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=-worst,
+    return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
                         details=details,
                         message=f"max {fc.QUANTITIES[name][1]} = {worst:.3e} over {n_runs} runs "
                                 f"(margin = -max; 0 is attained at t = 0){note}")
@@ -128,15 +130,17 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
             worst_abs, worst_rel = max(worst_abs, m2), max(worst_rel, m2 / mag[b])
             if m2 > tol[b] and m1 > tol[b]:
                 orders.append(np.log2(m1 / m2))
-            if ratio > 10:
-                cands.append((g.network.n, -ratio, gi, b))
+            if ratio > 1:
+                cands.append((-ratio, g.network.n, gi, b))
     details = {"quantity": fc.QUANTITIES[name][1], "strategy": _strategy(budget.level, ALL_KINDS),
                "worst_ratio_residual_to_estimate": worst_ratio, "max_residual_dt2": worst_abs,
                "max_relative_residual_dt2": worst_rel,
                "observed_order": {"min": float(np.min(orders)) if orders else None,
-                                  "median": float(np.median(orders)) if orders else None}}
+                                  "median": float(np.median(orders)) if orders else None},
+               "runs_not_yet_converging_at_dt2": len(cands)}
     cands.sort()
-    for n, _, gi, b in cands[:2]:
+    resolved = 0
+    for _, n, gi, b in cands[:3]:
         conf = fc.confirm(groups[gi], b, name, mutant=mutant)
         details.setdefault("confirmations", []).append(conf)
         if conf["survives"]:
@@ -146,6 +150,10 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
                                 details=details,
                                 message=f"residual {conf['value_dt4']:.3e} does not shrink with the step "
                                         f"(estimate {conf['error_estimate_dt2']:.1e})")
+        resolved += conf["value_dt4"] <= 0.5 * conf["value_dt2"] or conf["value_dt4"] <= conf["rounding_tol"]
+    if cands and resolved == len(cands):
+        worst_ratio = 1.0  # every slow run converges at dt/4
+        details["resolved_at_dt4"] = resolved
     if worst_ratio <= 1.0:
         med = details["observed_order"]["median"]
         return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=-worst_abs,
@@ -207,6 +215,12 @@ CLAIMS: tuple[Claim, ...] = (
     _c("functional.monotone", "functional", "(13)",
        "V of (13) is non-increasing along trajectories (dV/dt <= 0); the reader's assumption, not the proof's",
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone"], b, "dVdt")),
+    _c("functional.monotone.rest", "functional", "(13)",
+       "dV/dt <= 0 along trajectories with a rest history (w = 0 on [-T, 0]; w(0) = 0 or not)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest"], b, "dVdt", kinds=REST_KINDS)),
+    _c("functional.monotone.rest0", "functional", "(13)",
+       "dV/dt <= 0 along trajectories with the rest history and w(0) = 0 (the paper's simulation setting)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest0"], b, "dVdt", kinds=("rest0",))),
     _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0"], b, "V-V0")),
     _c("proof.eq20", "functional", "(20)",
@@ -250,7 +264,7 @@ CLAIMS: tuple[Claim, ...] = (
     _c("functional.dW_symbolic", "functional", "W",
        "dW/dt = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i - k_P sum_ij [(a_ij - b_j)^2/2 + "
        "(a_ij b_j - X_ij)] with a_ij = sqrt(T)|w_i|, b_j = (int_{t-T}^t |w_j|^2)^(1/2); each algebraic step",
-       _symbolic, method="sympy"),
+       lambda b: _symbolic(CLAIMS_BY_ID["functional.dW_symbolic"], b), method="sympy"),
 )
 CLAIMS_BY_ID = {c.id: c for c in CLAIMS}
 
