@@ -12,6 +12,7 @@ when a Dask executor is opened.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import multiprocessing as mp
 import signal
 from typing import Any, Callable, Iterable
 
@@ -59,13 +60,18 @@ class InlineExecutor:
 
 
 class LocalExecutor:
-    """A ``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes."""
+    """A ``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes.
+
+    Workers are started with ``spawn``: forking a parent whose compiled time loop already
+    runs an OpenMP thread pool (numba's threading layer) is unsafe and aborts the child.
+    """
 
     kind = "local"
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
-        self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+        self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
+                                            mp_context=mp.get_context("spawn"))
 
     def submit(self, fn: Callable, arg: Any) -> cf.Future:
         return self._pool.submit(fn, arg)

@@ -1,0 +1,169 @@
+"""The counterexample search: determinism across executors, resume, cases, CLI, and what it finds."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attsync_verify.claims import Budget, run_claim
+from attsync_verify.cli import main
+from attsync_verify.errors import ConfigError, GraphError
+from attsync_verify.search import (RESULTS_FILE, SearchConfig, classify, parse_graphs, plan_batches, run_search,
+                                   sample_spec)
+from attsync_verify.theorem2 import SyncCriteria
+
+SMALL = dict(graphs=("ring:5", "wheel:6"), samples=10, seed=11, t_end=20.0, dt=0.05, sample_dt=0.25,
+             delays=(0.5, 1.0), batch_size=3, criteria=SyncCriteria(window=5.0))
+
+
+def _lines(path: Path) -> list[dict]:
+    out = [json.loads(x) for x in path.read_text().splitlines()]
+    for x in out:
+        x.pop("timing")
+    return sorted(out, key=lambda x: x["index"])
+
+
+def test_parse_graphs():
+    assert parse_graphs("ring:5-7,wheel:6,random:8:2") == ("ring:5", "ring:6", "ring:7", "wheel:6", "random:8:2")
+    assert parse_graphs("ring:5, ring:5") == ("ring:5",)
+    for bad in ("", "ring:7-5", "ring:a-b", "bogus:3", "ring:5,,wheel:6"):
+        with pytest.raises((ConfigError, GraphError)):
+            parse_graphs(bad)
+
+
+def test_samples_depend_on_seed_and_index_only():
+    a = sample_spec(SearchConfig(**SMALL), 7)
+    b = sample_spec(SearchConfig(**{**SMALL, "samples": 500, "batch_size": 50}), 7)
+    np.testing.assert_array_equal(a["R0"], b["R0"])
+    assert a["init"] == b["init"] and a["delay"] == b["delay"]
+    c = sample_spec(SearchConfig(**{**SMALL, "seed": 12}), 7)
+    assert not np.array_equal(a["R0"], c["R0"])
+    batches = plan_batches(SearchConfig(**SMALL))
+    assert sorted(k for b in batches for k in b) == list(range(10))
+    for b in batches:  # one batch = one (graph, delay)
+        assert len({(sample_spec(SearchConfig(**SMALL), k)["graph"], sample_spec(SearchConfig(**SMALL), k)["delay"])
+                    for k in b}) == 1
+
+
+def test_bad_config():
+    with pytest.raises(ConfigError, match="does not divide"):
+        SearchConfig(**{**SMALL, "delays": (0.33,)})
+    with pytest.raises(ConfigError, match="samples"):
+        SearchConfig(**{**SMALL, "samples": 0})
+    with pytest.raises(ConfigError, match="inits"):
+        SearchConfig(**{**SMALL, "inits": ("spiral",)})
+
+
+def test_same_results_on_every_executor(tmp_path):
+    """Same seed -> identical JSONL lines (timing aside): inline, local x1, local x2, dask x1, dask x2."""
+    from distributed import LocalCluster
+
+    cfg = SearchConfig(**SMALL)
+    ref = run_search(cfg, tmp_path / "inline", executor="inline")
+    assert len(ref.results) == 10
+    want = _lines(tmp_path / "inline" / RESULTS_FILE)
+    for workers in (1, 2):
+        run_search(cfg, tmp_path / f"local{workers}", executor="local", workers=workers)
+        assert _lines(tmp_path / f"local{workers}" / RESULTS_FILE) == want
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=False, host="127.0.0.1",
+                          protocol="tcp", dashboard_address=None) as cluster:
+            run_search(cfg, tmp_path / f"dask{workers}", executor="dask", scheduler=cluster.scheduler_address)
+        assert _lines(tmp_path / f"dask{workers}" / RESULTS_FILE) == want
+
+
+def test_interrupted_search_resumes_to_the_same_results(tmp_path):
+    cfg = SearchConfig(**SMALL)
+    full = run_search(cfg, tmp_path / "full")
+    seen = []
+
+    def stop_after_four(line):
+        seen.append(line["index"])
+        if len(seen) == 4:
+            raise KeyboardInterrupt
+
+    part = run_search(cfg, tmp_path / "part", on_result=stop_after_four)
+    assert part.interrupted and len(part.results) == 4
+    res = tmp_path / "part" / RESULTS_FILE
+    assert len(res.read_text().splitlines()) == 4
+    with res.open("a") as fh:  # a line cut short by the interruption
+        fh.write('{"index": 9, "graph": "ri')
+    with pytest.raises(ConfigError, match="already holds results"):
+        run_search(cfg, tmp_path / "part")
+    with pytest.raises(ConfigError, match="different search"):
+        run_search(SearchConfig(**{**SMALL, "seed": 12}), tmp_path / "part", resume=True)
+    done = run_search(cfg, tmp_path / "part", resume=True)
+    assert not done.interrupted and done.new_runs == 6
+    assert _lines(res) == _lines(tmp_path / "full" / RESULTS_FILE)
+    assert done.summary == full.summary
+
+
+def test_search_finds_a_ring_equilibrium_and_it_replays(tmp_path, capsys):
+    """The search itself (random sampling of its space) finds a settled unsynchronized equilibrium on a ring,
+    confirmed at dt/2 over a longer horizon, with the assumption's failure recorded; the case replays."""
+    cfg = SearchConfig(graphs=("ring:5", "ring:6"), samples=8, seed=0, t_end=50.0, dt=0.05, delays=(1.0,),
+                       below_rule_fraction=0.0, batch_size=4, criteria=SyncCriteria(window=5.0))
+    out = run_search(cfg, tmp_path / "s")
+    eq = [r for r in out.results if r["classification"]["confirmed_equilibrium"] and r["meets_rule"]]
+    assert eq, out.summary
+    r = eq[0]
+    assert r["confirm"]["state"] == "equilibrium" and r["confirm"]["dt"] == cfg.dt / 2
+    assert r["sync"]["residual24"] < cfg.criteria.eps_residual and r["sync"]["max_omega"] < cfg.criteria.eps_omega
+    assert min(r["sync"]["edge_angles_deg_final"]) > 30.0
+    assert not r["assumption"]["held_throughout"] and r["assumption"]["min_margin"] < 0
+    assert len(r["assumption"]["worst_pair"]) == 2
+    assert r["classification"]["cell"] == "failed/no-sync" and not r["classification"]["counterexample"]
+    cases = sorted((tmp_path / "s" / "cases").glob("*.json"))
+    assert len(cases) == sum(x["classification"]["non_synchronizing"] for x in out.results)
+    case = next(c for c in cases if f"{r['index']:06d}" in c.name)
+    capsys.readouterr()
+    assert main(["replay", str(case), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["matches_saved"] and rep["state"] == "equilibrium" and rep["cell"] == "failed/no-sync"
+
+
+def test_classify_counterexample_rule():
+    an = {"assumption": {"held_throughout": True}, "sync": {"synchronized": False}}
+    conf = {"settled_unsynchronized": True, "assumption_held_throughout": True}
+    assert classify(True, an, conf)["counterexample"]
+    assert not classify(False, an, conf)["counterexample"]  # gains below the rule: control group
+    assert not classify(True, an, {**conf, "settled_unsynchronized": False})["counterexample"]  # not confirmed
+    assert not classify(True, an, {**conf, "assumption_held_throughout": False})["counterexample"]
+    assert not classify(True, {**an, "sync": {"synchronized": True}}, conf)["counterexample"]
+
+
+def test_search_cli(tmp_path, capsys):
+    out = tmp_path / "cli"
+    args = ["search", "--graphs", "ring:5,paper-tree", "--samples", "4", "--seed", "2", "--t-end", "20",
+            "--delays", "1", "--window", "5", "--out", str(out), "--executor", "inline"]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "held/no-sync" in text and "counterexamples" in text and "ring" in text
+    assert len((out / RESULTS_FILE).read_text().splitlines()) == 4
+    assert main(args) == 2  # existing results without --resume
+    assert main(args + ["--resume"]) == 0
+    for bad in (["--graphs", "bogus:3"], ["--samples", "0"], ["--scheduler", "tcp://127.0.0.1:1"],
+                ["--delays", "x"], ["--workers", "0"]):
+        a = list(args)
+        i = a.index(bad[0]) if bad[0] in a else None
+        if i is not None:
+            a[i + 1] = bad[1]
+        else:
+            a += bad
+        a[a.index("--out") + 1] = str(tmp_path / "bad")
+        assert main(a) == 2, bad
+
+
+def test_claims_quick():
+    from attsync_verify.checks.theorem2 import CLAIMS, REPLAYERS
+
+    res = {c.id: run_claim(c, Budget(samples=10, seed=0, level="quick")) for c in CLAIMS}
+    assert all(r.verdict != "error" for r in res.values()), {k: r.message for k, r in res.items()}
+    w = res["theorem2.without_assumption"]
+    assert w.verdict == "violated"
+    cx = w.counterexample
+    assert cx["kind"] in REPLAYERS and cx["persistence"]["persists"] and cx["persistence"]["exceeds_10x_error"]
+    assert REPLAYERS[cx["kind"]](cx)["matches_saved"]
+    assert res["theorem2"].verdict in ("holds-on-samples", "inconclusive", "violated")
