@@ -7,7 +7,8 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["attitude_figure", "svg_from_figure"]
+__all__ = ["attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
+           "trajectory_figure", "has_trajectory"]
 
 
 def _plt():
@@ -19,9 +20,15 @@ def _plt():
     return plt
 
 
-def svg_from_figure(fig) -> str:
+def svg_from_figure(fig, *, salt: str = "attsync-verify", tight: bool = True) -> str:
+    """The figure as an inline ``<svg>`` string, deterministic: no date in the metadata, text kept
+    as text (``svg.fonttype = none``), element ids hashed from ``salt`` (give each figure of a page
+    its own salt so ids stay unique)."""
+    import matplotlib
+
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight")
+    with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "none"}):
+        fig.savefig(buf, format="svg", bbox_inches="tight" if tight else None, metadata={"Date": None})
     _plt().close(fig)
     text = buf.getvalue()
     start = text.find("<svg")
@@ -59,3 +66,184 @@ def attitude_figure(t: Sequence[float], sk: np.ndarray, sync_error: Sequence[flo
     if title:
         axes[0].set_title(title)
     return svg_from_figure(fig)
+
+
+# -- the report's generic figure kinds (section schema: "lines" and "heatmap") ----------------------
+
+_STYLES = {"line": {"ls": "-"}, "dashed": {"ls": "--"}, "markers": {"ls": "none", "marker": "o", "ms": 3}}
+_TAB = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
+        "#17becf")
+MAX_LEGEND = 12
+
+
+def _text(s) -> str:
+    """Plain text for matplotlib: no mathtext (``$`` escaped)."""
+    return str(s).replace("$", r"\$")
+
+
+def _floats(values) -> np.ndarray:
+    """A JSON list (null = NaN) as a float array; anything non-numeric becomes NaN."""
+    out = np.full(len(values), np.nan)
+    for k, v in enumerate(values):
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            out[k] = float(v)
+    return out
+
+
+def _axis_values(values) -> np.ndarray:
+    """x values: numbers, or (for categories) positions 0..n-1."""
+    arr = _floats(values)
+    return arr if np.all(np.isfinite(arr)) or not len(values) else np.arange(len(values), dtype=float)
+
+
+def _set_scale(ax, yscale: str, ys: list[np.ndarray]) -> None:
+    if yscale == "log":
+        if any(np.any(np.isfinite(y) & (y > 0)) for y in ys):
+            ax.set_yscale("log")
+    elif yscale == "symlog":
+        ax.set_yscale("symlog", linthresh=1e-6)
+
+
+def lines_figure(spec: dict) -> str:
+    """A ``kind: lines`` figure of the section schema: stacked panels sharing x, one colour per
+    distinct series label (legend of distinct labels, omitted beyond 12), NaN/null as gaps;
+    on a log axis non-positive values are gaps too."""
+    plt = _plt()
+    panels = list(spec.get("panels") or [])
+    fig, axes = plt.subplots(max(1, len(panels)), 1, figsize=(7.2, 2.1 * max(1, len(panels)) + 0.3), sharex=True,
+                             squeeze=False)
+    axes = axes[:, 0]
+    for ax, panel in zip(axes, panels):
+        colours: dict[str, str] = {}
+        ys = []
+        for s in panel.get("series") or []:
+            x = _axis_values(s.get("x") or [])
+            y = _floats(s.get("y") or [])
+            m = min(len(x), len(y))
+            x, y = x[:m], y[:m]
+            if panel.get("yscale") == "log":
+                y = np.where(y > 0, y, np.nan)
+            ys.append(y)
+            label = str(s.get("label", ""))
+            style = dict(_STYLES.get(s.get("style", "line"), _STYLES["line"]))
+            if s.get("style") == "dashed":
+                colour = "0.35"
+            else:
+                colour = colours.setdefault(label, _TAB[len(colours) % len(_TAB)])
+            first = label not in [h.get_label() for h in ax.get_lines()]
+            ax.plot(x, y, color=colour, lw=1.0, label=_text(label) if first and label else "_nolegend_", **style)
+        _set_scale(ax, panel.get("yscale", "linear"), ys)
+        ax.set_ylabel(_text(panel.get("ylabel", "")))
+        ax.grid(alpha=0.3, which="both")
+        handles, labels = ax.get_legend_handles_labels()
+        if 0 < len(labels) <= MAX_LEGEND:
+            ax.legend(fontsize=7, ncol=min(3, len(labels)), loc="best")
+    axes[-1].set_xlabel(_text(spec.get("xlabel", "")))
+    return svg_from_figure(fig, salt=f"attsync-{spec.get('id', '')}")
+
+
+def heatmap_figure(spec: dict) -> str:
+    """A ``kind: heatmap`` figure: ``z`` (len(y) rows x len(x) cols, null = blank) over x and y,
+    a colour bar labelled ``zlabel`` and optional overlay lines/markers."""
+    plt = _plt()
+    x = _axis_values(spec.get("x") or [])
+    y = _axis_values(spec.get("y") or [])
+    rows = spec.get("z") or []
+    z = np.full((len(y), len(x)), np.nan)
+    for r, row in enumerate(rows[:len(y)]):
+        vals = _floats(list(row)[:len(x)])
+        z[r, :len(vals)] = vals
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    if z.size and np.any(np.isfinite(z)):
+        mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), shading="flat", cmap="viridis")
+        cb = fig.colorbar(mesh, ax=ax)
+        cb.set_label(_text(spec.get("zlabel", "")))
+    else:
+        ax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=ax.transAxes)
+    for k, ov in enumerate(spec.get("overlays") or []):
+        ox, oy = _floats(ov.get("x") or []), _floats(ov.get("y") or [])
+        m = min(len(ox), len(oy))
+        style = dict(_STYLES.get(ov.get("style", "line"), _STYLES["line"]))
+        ax.plot(ox[:m], oy[:m], color=("w", "r", "k", "m")[k % 4], lw=1.2, label=_text(ov.get("label", "")), **style)
+    if spec.get("overlays"):
+        ax.legend(fontsize=7, loc="best")
+    ax.set_xlabel(_text(spec.get("xlabel", "")))
+    ax.set_ylabel(_text(spec.get("ylabel", "")))
+    _categories(ax, spec.get("x") or [], "x")
+    _categories(ax, spec.get("y") or [], "y")
+    return svg_from_figure(fig, salt=f"attsync-{spec.get('id', '')}")
+
+
+def _edges(c: np.ndarray) -> np.ndarray:
+    """Cell edges around centres ``c`` (midpoints; unit width for a single cell)."""
+    if c.size == 0:
+        return np.array([0.0, 1.0])
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = (c[1:] + c[:-1]) / 2
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def _categories(ax, values, which: str) -> None:
+    if values and not np.all(np.isfinite(_floats(values))):
+        pos = np.arange(len(values))
+        labels = [_text(v) for v in values]
+        (ax.set_xticks if which == "x" else ax.set_yticks)(pos, labels, fontsize=7,
+                                                             **({"rotation": 30} if which == "x" else {}))
+
+
+def figure_svg(spec: dict) -> str:
+    """Dispatch a section figure to :func:`lines_figure` or :func:`heatmap_figure`."""
+    kind = spec.get("kind")
+    if kind == "lines":
+        return lines_figure(spec)
+    if kind == "heatmap":
+        return heatmap_figure(spec)
+    raise ValueError(f"unknown figure kind {kind!r}")
+
+
+def _trajectory_data(case: dict) -> dict | None:
+    traj = case.get("trajectory") if isinstance(case.get("trajectory"), dict) else case
+    t = traj.get("t") if isinstance(traj, dict) else None
+    if not isinstance(t, list) or len(t) < 2:
+        return None
+    series = {}
+    for key, val in traj.items():
+        if key == "t" or not isinstance(val, list) or len(val) != len(t):
+            continue
+        arr = _floats([v if not isinstance(v, list) else None for v in val])
+        if np.any(np.isfinite(arr)):
+            series[key] = arr
+        elif val and all(isinstance(v, list) for v in val):  # (S, k) rows: one series per column
+            width = min(len(v) for v in val)
+            for c in range(min(width, 12)):
+                col = _floats([v[c] for v in val])
+                if np.any(np.isfinite(col)):
+                    series[f"{key}[{c}]"] = col
+    return {"t": _floats(t), "series": series} if series else None
+
+
+def has_trajectory(case: dict) -> bool:
+    """Whether a counterexample / case dict carries time-series data to plot."""
+    return isinstance(case, dict) and _trajectory_data(case) is not None
+
+
+def trajectory_figure(case: dict, *, salt: str) -> str | None:
+    """A figure of a counterexample's time series: ``case["trajectory"]`` (or the case itself)
+    with ``t`` and same-length numeric lists, one panel per quantity (at most 6), log axis when a
+    quantity is positive and spans more than two decades. None when there is nothing to plot."""
+    data = _trajectory_data(case)
+    if data is None:
+        return None
+    plt = _plt()
+    items = list(data["series"].items())[:6]
+    fig, axes = plt.subplots(len(items), 1, figsize=(6.4, 1.8 * len(items) + 0.3), sharex=True, squeeze=False)
+    for ax, (name, y) in zip(axes[:, 0], items):
+        ax.plot(data["t"], y, lw=1.0, color="#1f77b4")
+        fin = y[np.isfinite(y)]
+        if fin.size and np.all(fin > 0) and fin.max() / fin.min() > 100:
+            ax.set_yscale("log")
+        ax.set_ylabel(_text(name), fontsize=8)
+        ax.grid(alpha=0.3, which="both")
+    axes[-1, 0].set_xlabel("t")
+    return svg_from_figure(fig, salt=salt)

@@ -1,0 +1,26 @@
+"""``attsync-verify render report.json --out DIR``: rebuild the HTML page from the JSON alone."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "render"
+HELP = "rebuild index.html from a report.json (recomputes nothing)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("report", metavar="report.json", help="a report.json written by `attsync-verify report`")
+    p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: the JSON's directory)")
+
+
+def run(args) -> int:
+    from ..report.render import load_report, write_site
+    from .report import check_out_dir
+
+    report = load_report(args.report)  # validates schema_version before any work
+    out = check_out_dir(args.out if args.out is not None else str(Path(args.report).parent))
+    out.mkdir(parents=False, exist_ok=True)
+    page = write_site(report, out)
+    print(f"wrote {page}")
+    return 0
