@@ -18,8 +18,12 @@ What differs (exactly equivalent in exact arithmetic)
   factorisation of eq. (6) used by :mod:`attsync_verify.control`) are computed once, when a
   half-step slot is written, from the CSR adjacency built from ``network.src/dst``, instead of
   at every stage that reads the slot. Cost per step is O(n + |E|).
-* Runs of a batch are independent; each run is integrated by one thread (``prange`` over the
-  batch when B > 1) and stops at its own divergence instead of waiting for the whole batch.
+* Runs of a batch are independent; each run is integrated by one thread and stops at its own
+  divergence instead of waiting for the whole batch. Batches are shared among plain Python
+  threads calling a GIL-free kernel, not numba's ``parallel=True``: numba's OpenMP threading
+  layer (the default here) kills any child forked after a parallel region ("fork() called from
+  a process already using GNU OpenMP"), which would break process-pool executors, and its
+  workqueue layer aborts on concurrent callers (threaded executors).
 
 Compilation is cached on disk (``cache=True``): in ``attsync_verify/__pycache__`` next to this
 file, or in ``$NUMBA_CACHE_DIR`` when that is set.
@@ -27,8 +31,11 @@ file, or in ``$NUMBA_CACHE_DIR`` when that is set.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
-from numba import njit, prange
+import numba
+from numba import njit
 
 from .control import ControlParams
 from .errors import IntegrationError
@@ -55,8 +62,8 @@ def _right_exp(A, v0, v1, v2, out, i):
     if t2 < 1e-2:
         # |v| < 0.1 (every RK stage at practical steps): Taylor series of sin(t)/t and
         # (1 - cos t)/t^2 in t^2; the first omitted terms are below 3e-18 (relative)
-        a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)))
-        b = 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0)))
+        a = 1.0 - t2 * (1.0 / 6.0) * (1.0 - t2 * (1.0 / 20.0) * (1.0 - t2 * (1.0 / 42.0) * (1.0 - t2 * (1.0 / 72.0))))
+        b = 0.5 - t2 * (1.0 / 24.0) * (1.0 - t2 * (1.0 / 30.0) * (1.0 - t2 * (1.0 / 56.0) * (1.0 - t2 * (1.0 / 90.0))))
     else:
         theta = np.sqrt(t2)
         a = _sinc_of(theta, _PI)
@@ -425,25 +432,14 @@ def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
         _write_slot(bR, bw, sR, sv, vtmp, s, R, w, indptr, indices)
 
 
-@njit(cache=True, error_model="numpy")
-def _advance_serial(k0, k1, m, dt, N, sample_every, divergence_omega,
-                    kv, kP, KDP, H, Hi, deg, indptr, indices,
-                    bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
-                    Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
-                    out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    for b in range(Rst.shape[0]):
-        _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega, kv, kP, KDP, H, Hi, deg, indptr,
-                     indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst, Rprev, wprev, aprev, alive,
-                     diverged_time, orth, out_R, out_w, out_tau, out_Rd, out_wd, out_I)
-
-
-@njit(cache=True, parallel=True, error_model="numpy")
-def _advance_parallel(k0, k1, m, dt, N, sample_every, divergence_omega,
-                      kv, kP, KDP, H, Hi, deg, indptr, indices,
-                      bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
-                      Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
-                      out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    for b in prange(Rst.shape[0]):
+@njit(cache=True, error_model="numpy", nogil=True)
+def _advance_strided(start, stride, k0, k1, m, dt, N, sample_every, divergence_omega,
+                     kv, kP, KDP, H, Hi, deg, indptr, indices,
+                     bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
+                     Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
+                     out_R, out_w, out_tau, out_Rd, out_wd, out_I):
+    """Runs ``start, start + stride, ...`` of the batch; releases the GIL (one call per thread)."""
+    for b in range(start, Rst.shape[0], stride):
         _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega, kv, kP, KDP, H, Hi, deg, indptr,
                      indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst, Rprev, wprev, aprev, alive,
                      diverged_time, orth, out_R, out_w, out_tau, out_Rd, out_wd, out_I)
@@ -467,6 +463,10 @@ def _csr(network) -> tuple[np.ndarray, np.ndarray]:
     return indptr, np.ascontiguousarray(dst[order])
 
 
+def _n_threads() -> int:
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
+
+
 def _c(x, dtype=np.float64):
     return np.ascontiguousarray(x, dtype=dtype)
 
@@ -477,7 +477,9 @@ def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every,
 
     Parameters
     ----------
-    parallel : run the batch with ``prange`` (one run per thread); default: when B > 1.
+    parallel : share the runs of a batch among threads (the kernel releases the GIL); default
+        (None): yes when B > 1, with ``numba.config.NUMBA_NUM_THREADS`` threads (the CPU count,
+        or the environment variable ``NUMBA_NUM_THREADS``).
     """
     params = ControlParams.from_systems(systems)
     B, n = R0.shape[:2]
@@ -511,20 +513,33 @@ def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every,
     alive = np.ones(B, dtype=np.bool_)
     diverged_time = np.full(B, np.nan)
     orth = np.zeros(B)
-    if parallel is None:
-        parallel = B > 1
-    kernel = _advance_parallel if parallel else _advance_serial
+    n_threads = 1 if parallel is False else min(B, _n_threads())
     args = (m, dt, N, sample_every, float(divergence_omega), _c(params.k_v), _c(params.k_P), _c(params.KDP),
             _c(params.H), _c(params.H_inv), deg, indptr, indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
             Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth, out_R, out_w, out_tau, out_Rd, out_wd, out_I)
+
+    def advance(k0, k1):
+        if n_threads == 1:
+            _advance_strided(0, 1, k0, k1, *args)
+            return
+        # one Python thread per share of the batch, interleaved (b = t, t + n_threads, ...) so that
+        # runs that stop early (divergence) do not unbalance the shares; fresh threads per call
+        # (no pool): safe across fork() and for concurrent callers
+        threads = [threading.Thread(target=_advance_strided, args=(t, n_threads, k0, k1) + args)
+                   for t in range(n_threads)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+
     if progress is None:
-        kernel(0, N + 1, *args)
+        advance(0, N + 1)
     else:
         chunk = max(1, N // 100)
         k0 = 0
         while k0 <= N:
             k1 = min(N + 1, k0 + chunk)
-            kernel(k0, k1, *args)
+            advance(k0, k1)
             if k1 <= N:
                 progress(k1 / N)
             if not alive.any():
@@ -540,12 +555,11 @@ def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every,
 
 
 def warm_up() -> None:
-    """Compile (or load from the on-disk cache) both kernels with a tiny two-body run."""
+    """Compile the kernels (or load them from the on-disk cache) with a tiny two-body run."""
     from .network import network_from
-    from .system import System
     from .simulate import simulate
+    from .system import System
 
     sys_ = System.build(network_from([[1, 2]]), inertia=np.eye(3), k_v=1.0, k_P=1.0, P=1.0, K_D=0.0, delay=0.1)
-    R0 = np.broadcast_to(np.eye(3), (2, 2, 3, 3))
-    simulate(sys_, R0[0], np.zeros((2, 3)), dt=0.05, t_end=0.1, sample_dt=0.05, backend="numba")
-    simulate([sys_, sys_], R0, np.zeros((2, 2, 3)), dt=0.05, t_end=0.1, sample_dt=0.05, backend="numba")
+    simulate(sys_, np.broadcast_to(np.eye(3), (2, 3, 3)), np.zeros((2, 3)), dt=0.05, t_end=0.1, sample_dt=0.05,
+             backend="numba")

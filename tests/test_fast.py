@@ -203,3 +203,33 @@ def test_without_numba_auto_falls_back_and_numba_is_an_error(monkeypatch):
     auto = simulate(sc.system, sc.R0, W0, dt=0.1, t_end=2.0, backend="auto")
     ref = simulate(sc.system, sc.R0, W0, dt=0.1, t_end=2.0, backend="numpy")
     np.testing.assert_array_equal(auto.R, ref.R)
+
+
+def _batch_last_attitude(_=None):
+    sc = preset("paper-sim2")
+    tr = simulate(sc.system, np.stack([sc.R0] * 3), np.stack([W0] * 3), dt=0.05, t_end=2.0, backend="numba")
+    return tr.R[:, -1]
+
+
+@needs_numba
+@pytest.mark.skipif(sys.platform != "linux", reason="fork start method: Linux only")
+def test_batched_fast_path_is_fork_safe():
+    """A child forked after a threaded batch must still simulate (numba's OpenMP layer would
+    kill it: 'fork() called from a process already using GNU OpenMP')."""
+    import multiprocessing
+
+    parent = _batch_last_attitude()
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        child = pool.apply_async(_batch_last_attitude).get(timeout=120)
+    np.testing.assert_array_equal(child, parent)
+
+
+@needs_numba
+def test_concurrent_callers_from_threads():
+    from concurrent.futures import ThreadPoolExecutor
+
+    want = _batch_last_attitude()
+    with ThreadPoolExecutor(3) as ex:
+        got = list(ex.map(_batch_last_attitude, range(3)))
+    for g in got:
+        np.testing.assert_array_equal(g, want)
