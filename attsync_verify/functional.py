@@ -202,6 +202,8 @@ class FunctionalSeries:
     eq18_margin: FloatArray      # int_0^t X_ij - (T/2) int_0^t (|w_i|^2 + |w_j|^2)   (claimed <= 0)
     eq18_remainder: FloatArray   # (Q_j(0) - Q_j(t))/2: what the printed (18) drops
     scale: FloatArray            # V(0) + max kinetic + 1, a magnitude for tolerances
+    k_v: FloatArray              # the gains, per run (for mutants and reports)
+    k_P: FloatArray
     delay: float
     m: int                       # samples per delay
 
@@ -344,7 +346,7 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     out = dict(t=t, kinetic=kinetic, potential=potential, delay_term=delay_term, V=V, dV_kv=dV_kv,
                dV_damping=dV_damping, dV_X=dV_X, dVdt=dVdt, X=X, X17=X17, J=Jb, Q=Q, W=W, dWdt=dWdt,
                int_kv=int_kv, int_P=int_P, int_D=int_D, balance=balance, W_balance=W_balance, int_X=int_X,
-               eq18_margin=eq18_margin, eq18_remainder=eq18_remainder, scale=scale)
+               eq18_margin=eq18_margin, eq18_remainder=eq18_remainder, scale=scale, k_v=k_v, k_P=k_P)
     if not batched:
         out = {k: (v if k == "t" else v[0]) for k, v in out.items()}
     return FunctionalSeries(delay=delay, m=m, **out)

@@ -125,7 +125,7 @@ def _young():
     return _step("young", "a b - a^2/2 - b^2/2 = -(a - b)^2/2", a * b - a ** 2 / 2 - b ** 2 / 2 + (a - b) ** 2 / 2)
 
 
-def _dW_assembly():
+def _dW_assembly(rule_factor=1):
     T, k_v, k_P = sp.symbols("T k_v k_P", positive=True)
     res = 0
     for name, edges in _GRAPHS.items():
@@ -142,7 +142,7 @@ def _dW_assembly():
         dW = dV + k_P / 2 * sum(T * nn[j] - J[j] for i, j in pairs)
         a = {p: sp.sqrt(T * nn[p[0]]) for p in pairs}
         b = {p: sp.sqrt(J[p[1]]) for p in pairs}
-        claimed = (-k_v / 2 * sum(E.values()) - sum((g[i] - k_P * T * deg[i]) * nn[i] for i in range(n))
+        claimed = (-k_v / 2 * sum(E.values()) - sum((g[i] - rule_factor * k_P * T * deg[i]) * nn[i] for i in range(n))
                    - k_P * sum((a[p] - b[p]) ** 2 / 2 + (a[p] * b[p] - X[p]) for p in pairs))
         res += dW - claimed
     return _step("dW_assembly", "dW/dt = -(k_v/2) sum|e|^2 - sum (g_i - k_P T |N_i|)|w_i|^2 - k_P sum_ij [(a-b)^2/2 + "

@@ -219,7 +219,8 @@ def confirm(group: Group, b: int, name: str, *, mutant=None) -> dict:
         tol = max(tol, float(rounding_tol(fs, name)[0]))
         vals.append(q)
     q1, q2, q4 = vals
-    k = int(np.nanargmax(np.where(np.isfinite(q4), q4, -np.inf)))
+    ok = np.isfinite(q1) & np.isfinite(q2) & np.isfinite(q4)
+    k = int(np.argmax(np.where(ok, q4, -np.inf)))
     v1, v2, v4 = float(q1[k]), float(q2[k]), float(q4[k])
     est1 = abs(v1 - v2) * 16.0 / 15.0
     est2 = abs(v2 - v4) * 16.0 / 15.0

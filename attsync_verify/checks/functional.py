@@ -223,6 +223,8 @@ CLAIMS: tuple[Claim, ...] = (
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest0"], b, "dVdt", kinds=("rest0",))),
     _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0"], b, "V-V0")),
+    _c("functional.V_le_V0.rest", "functional", "(20)", "V(t) <= V(0) for rest histories (gains meeting the rule)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0.rest"], b, "V-V0", kinds=REST_KINDS)),
     _c("proof.eq20", "functional", "(20)",
        "V(t) + dissipation integrals <= V(0), D_i = K_D,i - k_P T |N_i| I",
        lambda b: _combined(CLAIMS_BY_ID["proof.eq20"], b, "balance20", REST_ASSUMPTION)),

@@ -1,0 +1,222 @@
+"""Unit, mutant and bad-input tests of attsync_verify.functional and the functional claims."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from attsync_verify import so3
+from attsync_verify.checks import _functional_cases as fc
+from attsync_verify.checks import functional as chk
+from attsync_verify.claims import Budget, all_claims, replayers
+from attsync_verify.errors import ConfigError, ShapeError
+from attsync_verify.functional import (axis_profile_history, cumulative_integral, functional_series,
+                                       history_from_description, history_samples)
+from attsync_verify.network import network_from
+from attsync_verify.simulate import simulate
+from attsync_verify.symbolic_functional import _dW_assembly, dW_steps
+from attsync_verify.system import System
+
+BUDGET = Budget(samples=16, seed=0, level="quick")
+
+
+def _system(topology="path:3", K_D="theorem1", delay=1.0):
+    net = network_from(topology)
+    return System.build(net, inertia=np.diag([10.0, 14.0, 18.0]), k_v=2.0, k_P=10.0, P=0.5, K_D=K_D, delay=delay)
+
+
+@pytest.fixture(scope="module")
+def small_run():
+    sysm = _system()
+    rng = np.random.default_rng(3)
+    R0 = so3.random_rotations(rng, (3,))
+    w0 = 0.5 * rng.normal(size=(3, 3))
+    hist = axis_profile_history(R0, rng.normal(size=(3, 3)), w0[:, 0] * 0, [1.0, -2.0, 0.5], k=1, delay=1.0)
+    runs = {}
+    for name, h, w in (("rest", "rest", w0), ("cv", "constant-velocity", w0), ("axis", hist, np.zeros((3, 3)))):
+        traj = simulate(sysm, R0, w, history=h, dt=0.05, t_end=3.0, sample_dt=0.05)
+        runs[name] = (traj, functional_series(traj, h))
+    return runs
+
+
+# ----------------------------------------------------------------------------- known values
+def test_cumulative_integral_is_fourth_order():
+    errs = []
+    for h in (0.1, 0.05):
+        t = np.arange(0, 2.0 + 1e-12, h)
+        F = cumulative_integral(np.cos(3 * t), h, int(round(0.5 / h)))
+        errs.append(np.max(np.abs(F - np.sin(3 * t) / 3)))
+    assert errs[1] < errs[0] / 12
+
+
+def test_cumulative_integral_uses_left_limit():
+    h, m = 0.1, 5
+    f = np.where(np.arange(11) >= 5, 1.0, 0.0)   # jumps at index 5 (t = 0.5)
+    F = cumulative_integral(f, h, m, left_at={5: 0.0})
+    assert F[5] == pytest.approx(0.0) and F[10] == pytest.approx(0.5)
+
+
+def test_terms_add_up_and_X_matches_eq17(small_run):
+    for traj, fs in small_run.values():
+        np.testing.assert_allclose(fs.V, fs.kinetic + fs.potential + fs.delay_term, rtol=1e-14)
+        np.testing.assert_allclose(fs.dVdt, fs.dV_kv + fs.dV_damping + fs.dV_X, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(fs.X, fs.X17, atol=1e-12)
+        assert np.all(fs.dV_kv <= 0) and np.all(fs.dV_damping <= 0)
+
+
+def test_Q_of_constant_velocity_history_at_zero(small_run):
+    traj, fs = small_run["cv"]
+    # int_{-T}^0 (s + T) |w0|^2 ds = T^2 |w0|^2 / 2
+    np.testing.assert_allclose(fs.Q[0], 0.5 * np.sum(traj.w[0] ** 2, -1), rtol=1e-12)
+    np.testing.assert_allclose(fs.J[0], np.sum(traj.w[0] ** 2, -1), rtol=1e-12)
+
+
+def test_rest_history_has_no_remainder(small_run):
+    _, fs = small_run["rest"]
+    assert np.all(fs.Q[0] == 0.0) and np.all(fs.eq18_remainder <= 1e-12)
+
+
+def test_W_balance_from_dWdt(small_run):
+    """W(t) - W(0) equals the integral of dW/dt (dense samples)."""
+    for _, fs in small_run.values():
+        h = fs.t[1] - fs.t[0]
+        I = cumulative_integral(fs.dWdt, h, fs.m)
+        np.testing.assert_allclose(fs.W - fs.W[0], I, atol=2e-3 * float(fs.scale))
+
+
+def test_axis_profile_history_is_consistent():
+    rng = np.random.default_rng(0)
+    R0 = so3.random_rotations(rng, (2,))
+    hist = axis_profile_history(R0, rng.normal(size=(2, 3)), [0.3, 0.0], [1.0, -2.0], k=2, delay=1.0)
+    R, w = hist(0.0)
+    np.testing.assert_allclose(R, R0, atol=1e-14)
+    e = 1e-5
+    for s in (-0.7, -0.2):
+        Rp, _ = hist(s + e)
+        Rm, _ = hist(s - e)
+        Rs, ws = hist(s)
+        dR = (Rp - Rm) / (2 * e)
+        np.testing.assert_allclose(dR, Rs @ so3.hat(ws), atol=1e-8)   # (1): dR/ds = R S(w)
+
+
+def test_history_samples_match_the_simulator():
+    rng = np.random.default_rng(1)
+    R0 = so3.random_rotations(rng, (2,))
+    w0 = rng.normal(size=(2, 3))
+    HR, Hw = history_samples("constant-velocity", R0, w0, 1.0, 0.25)
+    np.testing.assert_allclose(HR[0], R0 @ so3.exp(-w0), atol=1e-14)
+    assert Hw.shape == (5, 2, 3)
+
+
+# ----------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("kwargs,exc", [
+    (dict(axes=np.zeros((2, 3))), ConfigError),
+    (dict(axes=np.ones((3, 3))), ShapeError),
+    (dict(k=0), ConfigError),
+    (dict(beta=[np.nan, 1.0]), ConfigError),
+], ids=["zero-axis", "axes-shape", "k-zero", "beta-nan"])
+def test_axis_profile_bad_input(kwargs, exc):
+    args = dict(axes=np.ones((2, 3)), alpha=[0.0, 0.0], beta=[1.0, 1.0], k=1)
+    args.update(kwargs)
+    with pytest.raises(exc):
+        axis_profile_history(np.stack([np.eye(3)] * 2), args["axes"], args["alpha"], args["beta"], k=args["k"],
+                             delay=1.0)
+
+
+def test_functional_series_bad_input():
+    sysm = _system("path:2")
+    R0 = np.stack([np.eye(3)] * 2)
+    traj = simulate(sysm, R0, np.zeros((2, 3)), dt=0.05, t_end=1.5, sample_dt=0.15)   # 0.15 does not divide 1
+    with pytest.raises(ConfigError, match="divide the delay"):
+        functional_series(traj)
+    hist = axis_profile_history(R0, np.ones((2, 3)), [0, 0], [1, 1], k=1, delay=1.0)
+    traj = simulate(sysm, R0, np.zeros((2, 3)), history=hist, dt=0.05, t_end=1.0, sample_dt=0.05)
+    with pytest.raises(ConfigError, match="callable"):
+        functional_series(traj)
+    with pytest.raises(ConfigError):
+        history_from_description({"type": "sideways"}, R0, np.zeros((2, 3)), 1.0)
+
+
+# ----------------------------------------------------------------------------- claims and mutants
+def _claim(cid):
+    return {c.id: c for c in all_claims()}[cid]
+
+
+def test_claims_are_registered():
+    ids = {c.id for c in all_claims()}
+    for cid in ("proof.eq16", "proof.eq18", "proof.eq20", "functional.monotone", "functional.W_monotone",
+                "proof.eq20.rest", "proof.eq20.nonrest", "proof.eq18.rest", "proof.eq18.nonrest",
+                "functional.V_le_V0", "proof.eq20.below_rule"):
+        assert cid in ids
+        assert _claim(cid).check is not None
+    assert "functional-case" in replayers()
+
+
+def test_eq16_holds_and_its_kv_mutant_fails():
+    res = chk.check_identity(_claim("proof.eq16"), BUDGET)
+    assert res.verdict == "holds-on-samples", res.message
+
+    def kv_quarter(fs):   # V with k_v/4 in place of k_v/2 in the delay term
+        return fs.replace(V=fs.kinetic + fs.potential + 0.5 * fs.delay_term)
+
+    bad = chk.check_identity(_claim("proof.eq16"), BUDGET, mutant=kv_quarter)
+    assert bad.verdict == "violated"
+    assert bad.counterexample["kind"] == "functional-case"
+
+
+def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone():
+    res = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, "dWdt")
+    assert res.verdict == "holds-on-samples", res.message
+    v = chk.check_nonpositive(_claim("functional.monotone"), BUDGET, "dVdt")
+    assert v.verdict == "violated"
+    without_extra = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, "dWdt",
+                                          mutant=lambda fs: fs.replace(dWdt=fs.dVdt, W=fs.V))
+    assert without_extra.verdict == "violated"
+
+
+def test_rest_and_nonrest_split_of_eq18_eq20():
+    assert chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, "balance20", kinds=chk.REST_KINDS).verdict \
+        == "holds-on-samples"
+    assert chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, "eq18", kinds=chk.REST_KINDS).verdict \
+        == "holds-on-samples"
+    assert chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, "eq18", kinds=chk.NONREST_KINDS).verdict \
+        == "violated"
+    # the corrected (18) holds for every history; without its remainder it is the printed (18) and fails
+    assert chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, "eq18corr").verdict == "holds-on-samples"
+    no_rem = chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, "eq18corr",
+                                   mutant=lambda fs: fs.replace(eq18_remainder=0 * fs.eq18_remainder))
+    assert no_rem.verdict == "violated"
+
+
+def test_eq18_rest_mutant_with_quarter_T_fails():
+    def quarter(fs):   # (T/4) in place of (T/2): margin = int X - (1/2)(int X - margin)
+        return fs.replace(eq18_margin=0.5 * (fs.int_X + fs.eq18_margin))
+
+    res = chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, "eq18", kinds=chk.REST_KINDS, mutant=quarter)
+    assert res.verdict == "violated"
+
+
+def test_balance20_rest_mutant_without_delay_correction_fails():
+    """(20) with D_i = K_D,i (the k_P T |N_i| I correction dropped) must fail for rest histories:
+    int_D grows by k_P T sum_i |N_i| int |w_i|^2 = k_P sum_ij (int X_ij - margin_ij)."""
+    def no_correction(fs):
+        corr = np.asarray(fs.k_P)[..., None] * np.sum(fs.int_X - fs.eq18_margin, axis=-1)
+        return fs.replace(balance=fs.balance + corr)
+
+    res = chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, "balance20", kinds=chk.REST_KINDS,
+                                mutant=no_correction)
+    assert res.verdict == "violated"
+
+
+def test_violation_replays(tmp_path):
+    res = chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, "eq18", kinds=chk.NONREST_KINDS)
+    case = res.counterexample
+    out = fc.replay_case(case)
+    assert out["survives"] and out["verdict"] == "violated"
+    assert out["value_dt4"] == pytest.approx(case["violation"]["value_dt4"], rel=1e-9)
+
+
+def test_symbolic_steps_are_proved_and_a_wrong_rule_is_not():
+    steps = dW_steps()
+    assert [s["residual"] for s in steps] == ["0"] * len(steps)
+    assert _dW_assembly(rule_factor=0.5)["residual"] != "0"
