@@ -13,14 +13,35 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing as mp
+import os
 import signal
 from typing import Any, Callable, Iterable
 
 from .errors import ConfigError
 
-__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor"]
+__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "set_threads"]
 
 EXECUTORS = ("inline", "local", "dask")
+
+
+def set_threads(threads: int | None) -> None:
+    """Cap the compiled time loop's threads (numba ``prange`` over a batch) in the calling thread.
+
+    Executors with several workers on one machine pass ``cpu_count // workers`` so that workers
+    do not oversubscribe the cores. Results do not depend on it: each run of a batch is
+    integrated by one thread.
+    """
+    if not threads:
+        return
+    try:
+        import numba
+    except ImportError:  # pragma: no cover - the numpy path has no threads to cap
+        return
+    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+
+
+def _local_threads(workers: int) -> int:
+    return max(1, (os.cpu_count() or 1) // workers)
 
 
 def _ignore_sigint() -> None:  # worker initializer: Ctrl-C is handled by the parent only
@@ -48,6 +69,7 @@ class InlineExecutor:
 
     kind = "inline"
     workers = 1
+    threads_per_worker = None
 
     def submit(self, fn: Callable, arg: Any) -> _Deferred:
         return _Deferred(fn, arg)
@@ -70,6 +92,7 @@ class LocalExecutor:
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
+        self.threads_per_worker = _local_threads(workers)
         self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
                                             mp_context=mp.get_context("spawn"))
 
@@ -105,6 +128,7 @@ class DaskExecutor:
             raise ConfigError("--executor dask needs dask.distributed: pip install 'attsync-verify[dask]'") from None
         self.workers = workers
         self._cluster = None
+        self.threads_per_worker = _local_threads(workers) if scheduler is None else None
         if scheduler is None:
             self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                          dashboard_address=None)

@@ -14,7 +14,7 @@ number of workers or the order in which batches finish:
 - initial velocities (zero, or Gaussian with a random scale) and history (``rest`` or
   ``constant-velocity``); the delay from ``delays``;
 - gains: the paper's ``k_v = 5, k_P = 20, P_i = 5 I`` with ``K_D,i = f T k_P |N_i| I``,
-  ``f`` in {1, 1.5, 3} (meets Theorem 1's rule) or, with probability ``below_rule_fraction``,
+  ``f`` in ``rule_factors`` (default {1, 1.5, 3}: meets Theorem 1's rule) or, with probability ``below_rule_fraction``,
   ``f`` in {0, 0.5} (a labelled control group below the rule).
 
 Samples sharing (graph, delay) are cut, in index order, into fixed batches of
@@ -109,6 +109,7 @@ class SearchConfig:
     delays: tuple[float, ...] = (0.5, 1.0, 2.0)
     inits: tuple[str, ...] = tuple(INIT_KINDS)
     below_rule_fraction: float = 0.15
+    rule_factors: tuple[float, ...] = RULE_FACTORS
     batch_size: int = 32
     confirm: str = "non-sync"
     confirm_factor: float = 1.5
@@ -150,6 +151,8 @@ class SearchConfig:
         unknown = [k for k in self.inits if k not in INIT_KINDS]
         if unknown or not self.inits:
             raise ConfigError(f"inits must be a non-empty subset of {tuple(INIT_KINDS)}, got {self.inits!r}")
+        if not self.rule_factors or any(not isinstance(f, (int, float)) or not f >= 1.0 for f in self.rule_factors):
+            raise ConfigError(f"rule_factors must be numbers >= 1 (K_D = f x Theorem 1's rule), got {self.rule_factors!r}")
         if not (0.0 <= self.below_rule_fraction <= 1.0):
             raise ConfigError(f"below_rule_fraction must be in [0, 1], got {self.below_rule_fraction!r}")
         if not isinstance(self.batch_size, int) or self.batch_size < 1:
@@ -160,13 +163,14 @@ class SearchConfig:
     def as_dict(self) -> dict:
         d = asdict(self)
         d["graphs"], d["delays"], d["inits"] = list(self.graphs), [float(x) for x in self.delays], list(self.inits)
+        d["rule_factors"] = [float(x) for x in self.rule_factors]
         return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "SearchConfig":
         d = dict(d)
         d["criteria"] = SyncCriteria(**d.get("criteria", {}))
-        for k in ("graphs", "delays", "inits"):
+        for k in ("graphs", "delays", "inits", "rule_factors"):
             if k in d:
                 d[k] = tuple(d[k])
         return cls(**d)
@@ -225,7 +229,7 @@ def sample_spec(config: SearchConfig, k: int) -> dict:
     w0 = w_scale * rng.normal(size=(n, 3))
     history = "rest" if rng.random() < 0.5 else "constant-velocity"
     below = bool(rng.random() < config.below_rule_fraction)
-    factors = BELOW_RULE_FACTORS if below else RULE_FACTORS
+    factors = BELOW_RULE_FACTORS if below else config.rule_factors
     factor = float(factors[int(rng.integers(len(factors)))])
     return {
         "index": k, "graph": graph, "family": family_of(graph), "delay": delay, "init": init,
@@ -326,7 +330,10 @@ def run_batch(payload: dict) -> dict:
     Returns ``{"results": [result dict per sample, in batch order], "seconds": float}``.
     A batch that fails as a whole returns every sample with ``status = "error"`` and the message.
     """
+    from .executors import set_threads
+
     t0 = time.perf_counter()
+    set_threads(payload.get("threads"))
     cfg = SearchConfig.from_dict(payload["config"])
     specs = payload["specs"]
     dt = float(payload["dt"])
@@ -519,7 +526,8 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     config : the search (its results depend on nothing else).
     out_dir : directory for ``results.jsonl`` (one flushed line per run), ``search.json`` and
         ``cases/*.json``; ``None`` keeps everything in memory.
-    executor, workers, scheduler : see :func:`attsync_verify.executors.open_executor`.
+    executor, workers, scheduler : see :func:`attsync_verify.executors.open_executor`; ``executor``
+        may also be an executor already opened by the caller (left open).
     resume : continue from ``out_dir/results.jsonl`` (same config required).
     progress : callback with the completed fraction.  on_result : callback per new results line.
 
@@ -544,12 +552,13 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     interrupted = False
     new = 0
     fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
-    ex = open_executor(executor, workers=workers, scheduler=scheduler)
+    own = isinstance(executor, str)
+    ex = open_executor(executor, workers=workers, scheduler=scheduler) if own else executor
     try:
         payloads = {}
         futures = {}
         for bi, batch in enumerate(todo):
-            payloads[bi] = build_payload(config, batch)
+            payloads[bi] = {**build_payload(config, batch), "threads": getattr(ex, "threads_per_worker", None)}
             futures[ex.submit(run_batch, payloads[bi])] = bi
         if progress is not None:
             progress(len(results) / total)
@@ -578,10 +587,11 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
                 progress(len(results) / total)
     except KeyboardInterrupt:
         interrupted = True
-        ex.close(cancel=True)
-        ex = None
+        if own:
+            ex.close(cancel=True)
+            ex = None
     finally:
-        if ex is not None:
+        if ex is not None and own:
             ex.close()
         if fh is not None:
             fh.close()
