@@ -39,6 +39,7 @@ __all__ = [
     "axis_profile_history",
     "cumulative_integral",
     "HISTORY_KINDS",
+    "functional_record",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -350,3 +351,42 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     if not batched:
         out = {k: (v if k == "t" else v[0]) for k, v in out.items()}
     return FunctionalSeries(delay=delay, m=m, **out)
+
+
+def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:
+    """The ``simulate --functional`` JSON fields for a scenario (see :mod:`attsync_verify.presets`).
+
+    Simulates the scenario once more with dense samples (``sample_dt = dt``, needed for the
+    time integrals in W) and returns, at the times ``t_samples`` (default: every sample of
+    ``scenario.sample_dt``): ``V``, ``V_terms`` (kinetic, potential, delay), ``dVdt``,
+    ``dV_terms`` (kv_square, damping, k_P_X), ``W``, ``dWdt`` and a ``functional_summary``.
+    """
+    from .simulate import simulate
+
+    traj = simulate(scenario.system, scenario.R0, scenario.w0, history=scenario.history, dt=scenario.dt,
+                    t_end=scenario.t_end, sample_dt=scenario.dt)
+    fs = functional_series(traj, scenario.history)
+    if t_samples is None:
+        every = max(1, int(round(scenario.sample_dt / scenario.dt)))
+        idx = np.arange(0, fs.t.size, every)
+    else:
+        idx = np.rint(np.asarray(t_samples, dtype=float) / scenario.dt).astype(int)
+        if idx.min() < 0 or idx.max() >= fs.t.size:
+            raise ShapeError("t_samples must lie on the scenario's time grid")
+    pos = fs.dVdt[1:] > 1e-9 * fs.scale
+    return {
+        "V": fs.V[idx],
+        "V_terms": {"kinetic": fs.kinetic[idx], "potential": fs.potential[idx], "delay": fs.delay_term[idx]},
+        "dVdt": fs.dVdt[idx],
+        "dV_terms": {"kv_square": fs.dV_kv[idx], "damping": fs.dV_damping[idx], "k_P_X": fs.dV_X[idx]},
+        "W": fs.W[idx],
+        "dWdt": fs.dWdt[idx],
+        "functional_summary": {
+            "V0": float(fs.V[0]), "max_V_minus_V0": float(np.nanmax(fs.V - fs.V[0])),
+            "max_dVdt_t_gt_0": float(np.nanmax(fs.dVdt[1:])), "fraction_dVdt_positive": float(np.mean(pos)),
+            "max_dWdt_t_gt_0": float(np.nanmax(fs.dWdt[1:])), "max_balance20": float(np.nanmax(fs.balance)),
+            "dense_dt": scenario.dt,
+            "note": "V of (13), dV/dt of (16), W = V + (k_P/2) sum_i sum_(j in N_i) int_(t-T)^t (s-t+T)|w_j|^2 ds; "
+                    "computed from a dense rerun (sample_dt = dt)",
+        },
+    }

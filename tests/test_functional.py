@@ -220,3 +220,26 @@ def test_symbolic_steps_are_proved_and_a_wrong_rule_is_not():
     steps = dW_steps()
     assert [s["residual"] for s in steps] == ["0"] * len(steps)
     assert _dW_assembly(rule_factor=0.5)["residual"] != "0"
+
+
+def test_simulate_cli_functional(tmp_path):
+    import json
+
+    from attsync_verify.cli import main
+
+    js, svg = tmp_path / "run.json", tmp_path / "run.svg"
+    assert main(["simulate", "--preset", "paper-sim2", "--t-end", "4", "--dt", "0.05", "--sample-dt", "0.1",
+                 "--functional", "--json", str(js), "--plot", str(svg)]) == 0
+    rec = json.loads(js.read_text())
+    assert len(rec["V"]) == len(rec["t"]) == len(rec["dVdt"]) == len(rec["W"]) == 41
+    assert set(rec["V_terms"]) == {"kinetic", "potential", "delay"}
+    np.testing.assert_allclose(rec["V"], np.sum([rec["V_terms"][k] for k in rec["V_terms"]], axis=0), rtol=1e-12)
+    assert (tmp_path / "run-functional.svg").read_text().startswith("<svg")
+
+
+def test_section_shape():
+    from attsync_verify.sections import functional as sec
+
+    d = sec.compute(Budget(samples=8, seed=0, level="quick"))
+    assert d["figures"] and d["tables"][0]["rows"][1][0] == "paper-sim2"
+    assert all(c["json"]["kind"] == "functional-case" for c in d["cases"])

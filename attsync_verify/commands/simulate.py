@@ -28,6 +28,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE.svg", help="write an SVG of skew_vee(R_i) over time")
     p.add_argument("--error-estimate", action="store_true", help="rerun at dt/2 and report an error estimate")
+    p.add_argument("--functional", action="store_true",
+                   help="add V (13), V_terms, dVdt (16), W per sample to the JSON; with --plot also FILE-functional.svg")
 
 
 def _overrides(args) -> dict:
@@ -51,6 +53,10 @@ def run(args) -> int:
     from ..theorem2 import simulate_json_object
 
     rec["theorem2"] = simulate_json_object(traj)  # Theorem 2's assumption and the sync verdict (theorem2.py)
+    if args.functional:
+        from ..functional import functional_record
+
+        rec.update(functional_record(scenario, rec["t"]))  # a dense rerun (sample_dt = dt); functional.py
     fin = rec["final"]
     line = (f"{scenario.name}: status {rec['status']}, t = {fin['t']:g} s, sync error {fin['sync_error']:.3e}, "
             f"max edge angle {fin['max_edge_angle_deg']:.3g} deg, max |w| {fin['max_omega']:.3e} rad/s, "
@@ -68,4 +74,11 @@ def run(args) -> int:
                               title=f"{scenario.name}: skew_vee(R_i)")
         write_atomic(plot_path, svg)
         print(f"wrote {plot_path}")
+        if args.functional:
+            from ..report.figures_functional import functional_figure
+
+            fpath = plot_path.with_name(plot_path.stem + "-functional.svg")
+            write_atomic(fpath, functional_figure(rec["t"], rec["V"], rec["V_terms"], rec["dVdt"], rec["dV_terms"],
+                                                  rec["W"], rec["dWdt"], title=f"{scenario.name}: V, dV/dt, W"))
+            print(f"wrote {fpath}")
     return 0
