@@ -1,0 +1,51 @@
+"""The stability chart as an SVG (matplotlib, Agg): spectral abscissa over delay and gain scale,
+Theorem 1's line ``c = T k_P``, the computed ``c_min`` and nonlinear-simulation markers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .figures import _plt, svg_from_figure
+
+__all__ = ["stability_chart_figure"]
+
+
+def stability_chart_figure(chart: dict, *, title: str = "") -> str:
+    """Render a chart dict of :func:`attsync_verify.checks.stability.stability_chart` to SVG.
+
+    Colour: the spectral abscissa (negative: locally stable), on a diverging scale centred at 0;
+    the black contour is the stability boundary. Lines: Theorem 1's ``c = T k_P`` (dashed) and
+    the bisected ``c_min`` (solid). Markers: nonlinear runs near synchronization (o decays,
+    x grows), filled when they agree with the linear prediction.
+    """
+    plt = _plt()
+    from matplotlib.colors import TwoSlopeNorm
+
+    x = np.asarray(chart["delays"], dtype=float)
+    y = np.asarray(chart["c_values"], dtype=float)
+    Z = np.asarray(chart["abscissa"], dtype=float)
+    fig, ax = plt.subplots(figsize=(7.0, 4.6))
+    lim = max(float(np.nanmax(np.abs(Z))), 1e-6)
+    norm = TwoSlopeNorm(vmin=-lim, vcenter=0.0, vmax=lim)
+    mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="RdBu_r", norm=norm)
+    if len(x) > 1 and len(y) > 1:
+        ax.contour(x, y, Z, levels=[0.0], colors="k", linewidths=0.8)
+    fig.colorbar(mesh, ax=ax, label="spectral abscissa [1/s]")
+    rows = chart["rows"]
+    ax.plot(x, [r["theorem1_c"] for r in rows], "k--", lw=1.4, label="Theorem 1: c = T k_P")
+    ax.plot(x, [r["c_min_degree_scaled"] for r in rows], "-", color="tab:green", lw=1.6, marker="s", ms=4,
+            label="c_min (K_D,i = c |N_i| I)")
+    for verdict, mk in (("decays", "o"), ("grows", "x"), ("diverged", "x")):
+        pts = [m for m in chart.get("markers", []) if m["verdict"] == verdict]
+        if pts:
+            ax.scatter([m["delay"] for m in pts], [m["c"] for m in pts], marker=mk,
+                       c=["k" if m["agrees"] else "tab:orange" for m in pts], s=36, zorder=5,
+                       label=f"nonlinear run {verdict}")
+    ax.set_xscale("log")
+    ax.set_yscale("symlog", linthresh=max(float(y[y > 0].min()), 1e-3) if np.any(y > 0) else 1.0)
+    ax.set_xlabel("delay T [s]")
+    ax.set_ylabel("gain scale c")
+    ax.legend(fontsize=7, loc="upper left")
+    if title:
+        ax.set_title(title)
+    return svg_from_figure(fig)
