@@ -504,7 +504,7 @@ def _run_parallel(units, budget: Budget, jobs: int, status: _Status) -> dict:
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    ctx = mp.get_context()
+    ctx = mp.get_context("spawn")  # never fork: numba's threading layer (OpenMP) is not fork-safe
     q = ctx.Queue()
     results: dict = {}
     with ProcessPoolExecutor(max_workers=min(jobs, len(units)), mp_context=ctx, initializer=_init_worker,

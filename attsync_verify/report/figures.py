@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 from typing import Sequence
 
 import numpy as np
@@ -32,7 +33,23 @@ def svg_from_figure(fig, *, salt: str = "attsync-verify", tight: bool = True) ->
     _plt().close(fig)
     text = buf.getvalue()
     start = text.find("<svg")
-    return text[start:] if start >= 0 else text
+    text = text[start:] if start >= 0 else text
+    return _prefix_ids(text, re.sub(r"[^A-Za-z0-9_-]+", "-", salt))
+
+
+def _prefix_ids(svg: str, prefix: str) -> str:
+    """Prefix every element id (and its ``url(#..)`` / ``href="#.."`` references) so that several
+    figures can live in one HTML page without duplicate ids."""
+    ids = set(re.findall(r'(?<![\w-])id="([^"]+)"', svg))
+    if not ids:
+        return svg
+
+    def sub(m):
+        return f"{m.group(1)}{prefix}-{m.group(2)}{m.group(3)}" if m.group(2) in ids else m.group(0)
+
+    svg = re.sub(r'(?<![\w-])(id=")([^"]+)(")', sub, svg)
+    svg = re.sub(r"(url\(#)([^)]+)(\))", sub, svg)
+    return re.sub(r'(href="#)([^"]+)(")', sub, svg)
 
 
 def attitude_figure(t: Sequence[float], sk: np.ndarray, sync_error: Sequence[float] | None = None, *,

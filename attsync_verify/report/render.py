@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -195,8 +196,10 @@ def write_site(report: dict, out_dir: str | Path, *, report_json: bool = False) 
 
     out = Path(out_dir)
     html = render_html(report)
-    for rel, case in case_files(report).items():
-        write_atomic(out / rel, dumps(case, indent=1) + "\n")
+    written = [write_atomic(out / rel, dumps(case, indent=1) + "\n") for rel, case in case_files(report).items()]
     if report_json:
-        write_atomic(out / "report.json", dumps(report) + "\n")
-    return write_atomic(out / "index.html", html)
+        written.append(write_atomic(out / "report.json", dumps(report) + "\n"))
+    page = write_atomic(out / "index.html", html)
+    for p in [*written, page]:  # temp files are created 0600; a report is meant to be read (and served)
+        os.chmod(p, 0o644)
+    return page

@@ -1,0 +1,297 @@
+"""The verification report: computation (report.json), rendering (HTML) and the two commands.
+
+Gold file: ``tests/data/gold_report.html`` is the page rendered from ``tests/data/report_fixture.json``
+after scrubbing the timestamp and the bodies of the inline SVG figures (their bytes depend on the
+matplotlib version; the page around them must not change). Regenerate with
+``ATTSYNC_UPDATE_GOLD=1 python -m pytest tests/test_report.py -k gold``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import types
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attsync_verify.claims import Claim
+from attsync_verify.cli import main
+from attsync_verify.report.render import render_html, validate_report, write_site
+from attsync_verify.reporting import REPORT_SCHEMA_VERSION, ReportConfig, build_report, resolve_config
+
+DATA = Path(__file__).parent / "data"
+FIXTURE = DATA / "report_fixture.json"
+GOLD = DATA / "gold_report.html"
+
+
+def fixture_report() -> dict:
+    return json.loads(FIXTURE.read_text(encoding="utf-8"))
+
+
+def scrub(html: str) -> str:
+    html = re.sub(r'(<time class="timestamp">)[^<]*(</time>)', r"\1TIMESTAMP\2", html)
+    return re.sub(r"<svg\b.*?</svg>", "<svg>FIGURE</svg>", html, flags=re.S)
+
+
+# -- rendering from a fixed report.json -----------------------------------------------------------
+
+def test_gold_page_from_fixed_json():
+    html = scrub(render_html(fixture_report()))
+    if os.environ.get("ATTSYNC_UPDATE_GOLD") == "1":
+        GOLD.write_text(html, encoding="utf-8")
+    assert html == GOLD.read_text(encoding="utf-8")
+
+
+def test_render_is_deterministic_and_figures_are_wellformed_svg():
+    a, b = render_html(fixture_report()), render_html(fixture_report())
+    assert a == b
+    svgs = re.findall(r"<svg\b.*?</svg>", a, flags=re.S)
+    assert len(svgs) == 4  # lines, heatmap, the section case's trajectory, the counterexample's trajectory
+    for s in svgs:
+        ET.fromstring(s)  # well-formed XML
+    ids = re.findall(r'(?<![\w-])id="([^"]+)"', a)
+    assert len(ids) == len(set(ids)), "element ids must be unique across the page"
+
+
+def test_script_in_a_claim_name_renders_escaped():
+    html = render_html(fixture_report())
+    assert "&lt;script&gt;alert(1)&lt;/script&gt;" in html
+    assert "<script" not in html.lower()
+    assert "<b>not bold</b>" not in html and "&lt;b&gt;not bold&lt;/b&gt;" in html
+    assert "Content-Security-Policy" in html  # no fetches, no scripts
+    assert not re.search(r"""(src|href)=["']?(https?:)?//""", html)
+
+
+def test_error_rows_and_badges():
+    html = render_html(fixture_report())
+    assert 'class="badge v-violated"' in html and 'class="badge v-error"' in html
+    assert 'class="error-row section-error"' in html
+    assert "RuntimeError: this section crashes on purpose" in html
+    assert "NOT clean" in html
+    assert "attsync-verify replay cases/demo.violated.json" in html
+    assert "attsync-verify replay cases/demo-1.json" in html
+
+
+def test_write_site_writes_page_and_cases(tmp_path):
+    page = write_site(fixture_report(), tmp_path)
+    assert page == tmp_path / "index.html"
+    case = json.loads((tmp_path / "cases" / "demo.violated.json").read_text())
+    assert case["kind"] == "demo.case"
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_renderer_imports_no_simulator_search_or_sympy():
+    code = ("import json, sys; from attsync_verify.report.render import render_html; "
+            f"render_html(json.load(open({str(FIXTURE)!r}))); "
+            "bad = [m for m in sys.modules if m == 'sympy' or m.startswith(('attsync_verify.search', "
+            "'attsync_verify.checks', 'attsync_verify.sections', 'attsync_verify.symbolic'))]; print(bad)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+# -- computation with injected sections and claims ------------------------------------------------
+
+def _claim(cid, fn=None):
+    return Claim(cid, "demo", "(1)", f"statement of {cid}", "demo", fn)
+
+
+def _ok_section(budget, progress):
+    progress(1.0)
+    return {"paragraphs": [f"level {budget.level}"], "tables": [], "figures": []}
+
+
+def _raising_section(budget, progress):
+    raise ZeroDivisionError("boom")
+
+
+SECTIONS = [types.SimpleNamespace(SECTION_ID="fine", TITLE="Fine", ORDER=20, compute=_ok_section),
+            types.SimpleNamespace(SECTION_ID="broken", TITLE="Broken", ORDER=30, compute=_raising_section),
+            types.SimpleNamespace(SECTION_ID="invalid", TITLE="Invalid", ORDER=40,
+                                  compute=lambda b, p: {"figures": "not a list"})]
+
+
+def test_build_report_error_rows_and_not_checked():
+    C = _claim("c.ok", lambda b: C.result("holds-on-samples", samples=b.samples, seed=b.seed))
+    rep = build_report(ReportConfig(level="quick", jobs=1), date="2000-01-01T00:00:00+00:00",
+                       section_modules=SECTIONS, claims=[C, _claim("c.stub")], progress=False)
+    assert rep["schema_version"] == REPORT_SCHEMA_VERSION
+    validate_report(rep)
+    st = {s["id"]: s for s in rep["sections"]}
+    assert st["fine"]["status"] == "ok" and st["fine"]["content"]["paragraphs"] == ["level quick"]
+    assert st["broken"]["status"] == "error" and "ZeroDivisionError: boom" in st["broken"]["error"]
+    assert st["invalid"]["status"] == "error" and "invalid section data" in st["invalid"]["error"]
+    verdicts = {c["claim"]: c["verdict"] for c in rep["ledger"]["claims"]}
+    assert verdicts == {"c.ok": "holds-on-samples", "c.stub": "not-checked"}
+    assert rep["header"]["exit_code"] == 1
+    assert rep["header"]["budget"] == {"samples": 10, "seed": 0, "level": "quick"}
+    assert rep["header"]["date"] == "2000-01-01T00:00:00+00:00"
+    assert set(rep["reproducibility"]["versions"]) >= {"python", "numpy", "scipy", "sympy", "hypothesis", "networkx"}
+    assert all(isinstance(v, float) for v in rep["timings"]["sections"].values())
+
+
+def test_raising_section_exits_1_with_an_error_row(tmp_path, monkeypatch):
+    import attsync_verify.reporting as R
+
+    monkeypatch.setattr(R, "_section_modules", lambda: SECTIONS[:2])
+    monkeypatch.setattr(R, "all_claims", lambda: [_claim("c.stub")])
+    out = tmp_path / "r"
+    assert main(["report", "--quick", "--jobs", "1", "--out", str(out)]) == 1
+    rep = json.loads((out / "report.json").read_text())
+    assert [s["status"] for s in rep["sections"]] == ["ok", "error"]
+    assert 'class="error-row section-error"' in (out / "index.html").read_text()
+
+
+def test_config_precedence_and_validation(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[budget]\nlevel = "quick"\nsamples = 7\nseed = 3\n[run]\njobs = 1\n')
+    c = resolve_config(config_file=cfg)
+    assert (c.level, c.budget().samples, c.seed, c.jobs) == ("quick", 7, 3, 1)
+    c = resolve_config(config_file=cfg, level="thorough", seed=5)  # flags beat the file
+    assert (c.level, c.budget().samples, c.seed) == ("thorough", 7, 5)
+    assert resolve_config().budget().samples == 50
+
+
+BAD_CONFIGS = {
+    "unknown-table": '[budgets]\nlevel = "quick"\n',
+    "unknown-key": '[budget]\nlvl = "quick"\n',
+    "bad-level": '[budget]\nlevel = "fast"\n',
+    "bad-samples": "[budget]\nsamples = 0\n",
+    "bool-seed": "[budget]\nseed = true\n",
+    "bad-jobs": "[run]\njobs = 0\n",
+    "unknown-claim": '[run]\nclaims = ["no.such.claim"]\n',
+    "unknown-section": '[run]\nsections = ["nope"]\n',
+    "malformed": "[budget\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CONFIGS))
+def test_bad_config_exits_2_before_any_work(name, tmp_path, capsys):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(BAD_CONFIGS[name])
+    out = tmp_path / "out"
+    assert main(["report", "--config", str(cfg), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("attsync-verify: error:") and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def _bad_cli_cases(tmp):
+    (tmp / "file").write_text("x")
+    (tmp / "bad.json").write_text("{not json")
+    (tmp / "old.json").write_text(json.dumps({**fixture_report(), "schema_version": 999}))
+    (tmp / "list.json").write_text("[1, 2]")
+    (tmp / "ok.json").write_text(FIXTURE.read_text())
+    return {
+        "out-is-a-file": ["report", "--quick", "--out", str(tmp / "file")],
+        "out-parent-missing": ["report", "--quick", "--out", str(tmp / "no" / "such" / "dir")],
+        "missing-config": ["report", "--config", str(tmp / "missing.toml"), "--out", str(tmp / "o")],
+        "negative-seed": ["report", "--seed", "-1", "--out", str(tmp / "o")],
+        "zero-jobs": ["report", "--jobs", "0", "--out", str(tmp / "o")],
+        "quick-and-thorough": ["report", "--quick", "--thorough"],
+        "render-missing": ["render", str(tmp / "missing.json"), "--out", str(tmp / "o")],
+        "render-malformed": ["render", str(tmp / "bad.json"), "--out", str(tmp / "o")],
+        "render-schema-version": ["render", str(tmp / "old.json"), "--out", str(tmp / "o")],
+        "render-not-an-object": ["render", str(tmp / "list.json"), "--out", str(tmp / "o")],
+        "render-out-parent-missing": ["render", str(tmp / "ok.json"), "--out", str(tmp / "no" / "dir")],
+    }
+
+
+BAD_CLI = ["out-is-a-file", "out-parent-missing", "missing-config", "negative-seed", "zero-jobs",
+           "quick-and-thorough", "render-missing", "render-malformed", "render-schema-version",
+           "render-not-an-object", "render-out-parent-missing"]
+
+
+@pytest.mark.parametrize("name", BAD_CLI)
+def test_bad_input_exits_2(name, tmp_path, capsys):
+    argv = _bad_cli_cases(tmp_path)[name]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_render_command_rebuilds_the_fixture_page(tmp_path):
+    src = tmp_path / "report.json"
+    src.write_text(FIXTURE.read_text())
+    assert main(["render", str(src)]) == 0  # default --out: the JSON's directory
+    assert (tmp_path / "index.html").read_text() == render_html(fixture_report())
+
+
+# -- the real report, run once --------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report") / "latest"
+    code = main(["report", "--quick", "--out", str(out)])
+    return out, code, json.loads((out / "report.json").read_text())
+
+
+def test_quick_report_runs_every_claim_and_section(quick_report):
+    out, code, rep = quick_report
+    from attsync_verify.claims import all_claims
+    from attsync_verify.sections import section_modules
+
+    assert code == rep["header"]["exit_code"]
+    assert code == (1 if rep["header"]["summary"]["error"] or rep["header"]["sections_summary"]["error"] else 0)
+    assert [c["claim"] for c in rep["ledger"]["claims"]] == [c.id for c in all_claims()]
+    assert {s["id"] for s in rep["sections"]} == {m.SECTION_ID for m in section_modules()}
+    assert rep["header"]["runtime_s"] < 60
+    for c in rep["ledger"]["claims"]:
+        if c["verdict"] != "not-checked":
+            assert c["runtime_s"] is not None
+    assert (out / "index.html").stat().st_size > 10_000
+
+
+def test_render_equals_report_output(quick_report, tmp_path):
+    out, _, _ = quick_report
+    assert main(["render", str(out / "report.json"), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "index.html").read_bytes() == (out / "index.html").read_bytes()
+    assert sorted(p.name for p in (tmp_path / "cases").iterdir()) == sorted(p.name for p in (out / "cases").iterdir())
+
+
+def test_simulation_section_and_claims(quick_report):
+    _, _, rep = quick_report
+    sec = next(s for s in rep["sections"] if s["id"] == "simulation")
+    assert sec["status"] == "ok", sec["error"]
+    content = sec["content"]
+    assert [f["id"] for f in content["figures"]] == ["sim-paper-sim1", "sim-paper-sim2", "robust-sim1", "robust-sim2"]
+    sim2 = content["figures"][1]
+    assert [p["ylabel"] for p in sim2["panels"]] == ["sk_x", "sk_y", "sk_z", "sync error"]
+    assert sim2["panels"][3]["yscale"] == "log" and len(sim2["panels"][0]["series"]) == 6
+    trees = content["tables"][1]["rows"]
+    assert len(trees) == 6 and sum(r[3] == "yes" for r in trees) == 1  # every 6-node tree, our reading once
+    ledger = {c["claim"]: c for c in rep["ledger"]["claims"]}
+    s1, s2 = ledger["simulation.sim1"], ledger["simulation.sim2"]
+    assert s2["verdict"] == "holds-on-samples"
+    assert s2["details"]["sync_error_at_80s"] < 1e-3 < s1["details"]["sync_error_at_80s"]
+    assert s1["details"]["error_estimate"]["sync_error_final"] < 1e-3
+    assert s1["verdict"] in ("holds-on-samples", "conditional")
+    assert s1["details"]["robustness"]["trees"] == 6
+
+
+def test_classification_detects_both_outcomes():
+    from attsync_verify.checks.simulation import classify
+
+    t = np.linspace(0, 80, 801)
+    assert classify(t, 60 * np.exp(-t / 5)) == "synchronized"
+    assert classify(t, 30 + 20 * np.sin(t)) == "not synchronized"
+    assert classify(t, np.full_like(t, 3.0)) == "undecided"
+    assert classify(t, 60 * np.exp(-t / 5), status="diverged") == "not synchronized"
+    # a mutant that ignores the tail would call a late departure synchronized
+    late = np.where(t > 75, 20.0, 0.1)
+    assert classify(t, late) != "synchronized"
+
+
+def test_tree_case_replays():
+    from attsync_verify.checks.simulation import replay_tree_run, tree_case
+
+    case = tree_case([[1, 2], [1, 3], [1, 4], [1, 5], [1, 6]], "sim2", seed=3, dt=0.1)
+    res = replay_tree_run(json.loads(json.dumps(case)))
+    assert res["classification"] == "synchronized" and res["status"] == "ok"
