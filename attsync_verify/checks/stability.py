@@ -330,17 +330,20 @@ def _check_kd0(budget: Budget):
     details = {"rightmost_root": [root.real, root.imag], "spectral_abscissa": a, "error_estimate": err,
                "zero_roots": rs.zero_roots, "nonlinear_modal_growth_rate": rate, "nonlinear_dt": dt,
                "case": linear_case(system, claim=claim.id)}
-    if a > 10 * err and rate > 0:
+    agree = abs(rate - a) <= 1e-2 * abs(a)  # the nonlinear run must follow the predicted mode
+    details["nonlinear_rate_agrees"] = bool(agree)
+    if a > 10 * err and agree:
         return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=a, tolerance=err,
                             details=details,
                             message=(f"K_D = 0, T = 1: rightmost root {root.real:.6f} +/- {root.imag:.6f}i "
                                      f"(error {err:.1e}); a run 1e-4 from synchronization grows at {rate:.6f}/s"))
-    if a < -10 * err:
+    if a < -10 * err and agree:
         return claim.result("inconclusive", samples=1, seed=budget.seed, worst_margin=a, tolerance=err,
                             details=details, message=("K_D = 0 is locally stable at T = 1; the paper's Fig. 2 "
                                                       "instability (if any) is not local"))
     return claim.result("inconclusive", samples=1, seed=budget.seed, worst_margin=a, tolerance=err, details=details,
-                        message="abscissa within its error of 0, or the nonlinear run disagrees")
+                        message=(f"abscissa {a:.6g} (error {err:.1e}) but the nonlinear run's modal growth rate is "
+                                 f"{rate:.6g}: the linear model does not describe the simulator"))
 
 
 def _check_conservatism(budget: Budget):
