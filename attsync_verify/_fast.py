@@ -57,7 +57,13 @@ def _sinc_of(theta, scale):
 
 @njit(cache=True, error_model="numpy")
 def _right_exp(A, v0, v1, v2, out, i):
-    """``out[i] = A[i] @ exp(S(v))`` (Rodrigues, as :func:`so3.exp`)."""
+    """``out[i] = A[i] @ exp(S(v))``."""
+    _right_exp_from(A, i, v0, v1, v2, out, i)
+
+
+@njit(cache=True, error_model="numpy")
+def _right_exp_from(A, ia, v0, v1, v2, out, io):
+    """``out[io] = A[ia] @ exp(S(v))`` (Rodrigues, as :func:`so3.exp`)."""
     t2 = v0 * v0 + v1 * v1 + v2 * v2
     if t2 < 1e-2:
         # |v| < 0.1 (every RK stage at practical steps): Taylor series of sin(t)/t and
@@ -86,12 +92,12 @@ def _right_exp(A, v0, v1, v2, out, i):
     E21 = a * k21 + b * (k20 * k01)
     E22 = 1.0 + b * (k20 * k02 + k21 * k12)
     for r in range(3):
-        x0 = A[i, r, 0]
-        x1 = A[i, r, 1]
-        x2 = A[i, r, 2]
-        out[i, r, 0] = x0 * E00 + x1 * E10 + x2 * E20
-        out[i, r, 1] = x0 * E01 + x1 * E11 + x2 * E21
-        out[i, r, 2] = x0 * E02 + x1 * E12 + x2 * E22
+        x0 = A[ia, r, 0]
+        x1 = A[ia, r, 1]
+        x2 = A[ia, r, 2]
+        out[io, r, 0] = x0 * E00 + x1 * E10 + x2 * E20
+        out[io, r, 1] = x0 * E01 + x1 * E11 + x2 * E21
+        out[io, r, 2] = x0 * E02 + x1 * E12 + x2 * E22
 
 
 @njit(cache=True, error_model="numpy")
@@ -145,57 +151,48 @@ def _log_rel(Rp, R, i, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _dexpinv(u, w, out, i):
-    """``out[i] = w + u x w / 2 + u x (u x w) / 12`` for 3-vectors ``u[i], w[i]``."""
-    u0, u1, u2 = u[i, 0], u[i, 1], u[i, 2]
-    w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-    c0 = u1 * w2 - u2 * w1
-    c1 = u2 * w0 - u0 * w2
-    c2 = u0 * w1 - u1 * w0
-    out[i, 0] = w0 + 0.5 * c0 + (u1 * c2 - u2 * c1) / 12.0
-    out[i, 1] = w1 + 0.5 * c1 + (u2 * c0 - u0 * c2) / 12.0
-    out[i, 2] = w2 + 0.5 * c2 + (u0 * c1 - u1 * c0) / 12.0
-
-
-@njit(cache=True, error_model="numpy")
-def _rhs(R, w, sR, sv, kv, kP, KDP, H, Hi, deg, a_out, tau_out):
-    """Eq. (6) and eq. (2) for every body of one run.
+def _acc(R, j, w0, w1, w2, sR, sv, i, kv, kP, KDP, H, Hi, degi):
+    """Eq. (6) and eq. (2) for body ``i`` at attitude ``R[j]`` and velocity ``w``.
 
     ``sR[i] = sum_{j in N_i} R_j(t-T)``, ``sv[i] = sum_{j in N_i} (R_j w_j)(t-T)``;
     ``tau_i = -k_v (|N_i| w_i - R_i^T sv_i) - k_P skew_vee(sR_i^T R_i) - (K_D,i + P_i) w_i``,
-    ``dw_i/dt = H_i^{-1} (S(H_i w_i) w_i + tau_i)``.
+    ``dw_i/dt = H_i^{-1} (S(H_i w_i) w_i + tau_i)``. Returns ``(dw/dt, tau)`` as six scalars.
     """
-    n = R.shape[0]
-    for i in range(n):
-        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-        cv0 = deg[i] * w0 - (R[i, 0, 0] * sv[i, 0] + R[i, 1, 0] * sv[i, 1] + R[i, 2, 0] * sv[i, 2])
-        cv1 = deg[i] * w1 - (R[i, 0, 1] * sv[i, 0] + R[i, 1, 1] * sv[i, 1] + R[i, 2, 1] * sv[i, 2])
-        cv2 = deg[i] * w2 - (R[i, 0, 2] * sv[i, 0] + R[i, 1, 2] * sv[i, 1] + R[i, 2, 2] * sv[i, 2])
-        # M = sR^T R, only the off-diagonal entries are needed
-        m21 = sR[i, 0, 2] * R[i, 0, 1] + sR[i, 1, 2] * R[i, 1, 1] + sR[i, 2, 2] * R[i, 2, 1]
-        m12 = sR[i, 0, 1] * R[i, 0, 2] + sR[i, 1, 1] * R[i, 1, 2] + sR[i, 2, 1] * R[i, 2, 2]
-        m02 = sR[i, 0, 0] * R[i, 0, 2] + sR[i, 1, 0] * R[i, 1, 2] + sR[i, 2, 0] * R[i, 2, 2]
-        m20 = sR[i, 0, 2] * R[i, 0, 0] + sR[i, 1, 2] * R[i, 1, 0] + sR[i, 2, 2] * R[i, 2, 0]
-        m10 = sR[i, 0, 1] * R[i, 0, 0] + sR[i, 1, 1] * R[i, 1, 0] + sR[i, 2, 1] * R[i, 2, 0]
-        m01 = sR[i, 0, 0] * R[i, 0, 1] + sR[i, 1, 0] * R[i, 1, 1] + sR[i, 2, 0] * R[i, 2, 1]
-        s0 = 0.5 * (m21 - m12)
-        s1 = 0.5 * (m02 - m20)
-        s2 = 0.5 * (m10 - m01)
-        t0 = -kv * cv0 - kP * s0 - (KDP[i, 0, 0] * w0 + KDP[i, 0, 1] * w1 + KDP[i, 0, 2] * w2)
-        t1 = -kv * cv1 - kP * s1 - (KDP[i, 1, 0] * w0 + KDP[i, 1, 1] * w1 + KDP[i, 1, 2] * w2)
-        t2 = -kv * cv2 - kP * s2 - (KDP[i, 2, 0] * w0 + KDP[i, 2, 1] * w1 + KDP[i, 2, 2] * w2)
-        tau_out[i, 0] = t0
-        tau_out[i, 1] = t1
-        tau_out[i, 2] = t2
-        h0 = H[i, 0, 0] * w0 + H[i, 0, 1] * w1 + H[i, 0, 2] * w2
-        h1 = H[i, 1, 0] * w0 + H[i, 1, 1] * w1 + H[i, 1, 2] * w2
-        h2 = H[i, 2, 0] * w0 + H[i, 2, 1] * w1 + H[i, 2, 2] * w2
-        g0 = (h1 * w2 - h2 * w1) + t0
-        g1 = (h2 * w0 - h0 * w2) + t1
-        g2 = (h0 * w1 - h1 * w0) + t2
-        a_out[i, 0] = Hi[i, 0, 0] * g0 + Hi[i, 0, 1] * g1 + Hi[i, 0, 2] * g2
-        a_out[i, 1] = Hi[i, 1, 0] * g0 + Hi[i, 1, 1] * g1 + Hi[i, 1, 2] * g2
-        a_out[i, 2] = Hi[i, 2, 0] * g0 + Hi[i, 2, 1] * g1 + Hi[i, 2, 2] * g2
+    cv0 = degi * w0 - (R[j, 0, 0] * sv[i, 0] + R[j, 1, 0] * sv[i, 1] + R[j, 2, 0] * sv[i, 2])
+    cv1 = degi * w1 - (R[j, 0, 1] * sv[i, 0] + R[j, 1, 1] * sv[i, 1] + R[j, 2, 1] * sv[i, 2])
+    cv2 = degi * w2 - (R[j, 0, 2] * sv[i, 0] + R[j, 1, 2] * sv[i, 1] + R[j, 2, 2] * sv[i, 2])
+    # M = sR^T R, only the off-diagonal entries are needed
+    m21 = sR[i, 0, 2] * R[j, 0, 1] + sR[i, 1, 2] * R[j, 1, 1] + sR[i, 2, 2] * R[j, 2, 1]
+    m12 = sR[i, 0, 1] * R[j, 0, 2] + sR[i, 1, 1] * R[j, 1, 2] + sR[i, 2, 1] * R[j, 2, 2]
+    m02 = sR[i, 0, 0] * R[j, 0, 2] + sR[i, 1, 0] * R[j, 1, 2] + sR[i, 2, 0] * R[j, 2, 2]
+    m20 = sR[i, 0, 2] * R[j, 0, 0] + sR[i, 1, 2] * R[j, 1, 0] + sR[i, 2, 2] * R[j, 2, 0]
+    m10 = sR[i, 0, 1] * R[j, 0, 0] + sR[i, 1, 1] * R[j, 1, 0] + sR[i, 2, 1] * R[j, 2, 0]
+    m01 = sR[i, 0, 0] * R[j, 0, 1] + sR[i, 1, 0] * R[j, 1, 1] + sR[i, 2, 0] * R[j, 2, 1]
+    s0 = 0.5 * (m21 - m12)
+    s1 = 0.5 * (m02 - m20)
+    s2 = 0.5 * (m10 - m01)
+    t0 = -kv * cv0 - kP * s0 - (KDP[i, 0, 0] * w0 + KDP[i, 0, 1] * w1 + KDP[i, 0, 2] * w2)
+    t1 = -kv * cv1 - kP * s1 - (KDP[i, 1, 0] * w0 + KDP[i, 1, 1] * w1 + KDP[i, 1, 2] * w2)
+    t2 = -kv * cv2 - kP * s2 - (KDP[i, 2, 0] * w0 + KDP[i, 2, 1] * w1 + KDP[i, 2, 2] * w2)
+    h0 = H[i, 0, 0] * w0 + H[i, 0, 1] * w1 + H[i, 0, 2] * w2
+    h1 = H[i, 1, 0] * w0 + H[i, 1, 1] * w1 + H[i, 1, 2] * w2
+    h2 = H[i, 2, 0] * w0 + H[i, 2, 1] * w1 + H[i, 2, 2] * w2
+    g0 = (h1 * w2 - h2 * w1) + t0
+    g1 = (h2 * w0 - h0 * w2) + t1
+    g2 = (h0 * w1 - h1 * w0) + t2
+    return (Hi[i, 0, 0] * g0 + Hi[i, 0, 1] * g1 + Hi[i, 0, 2] * g2,
+            Hi[i, 1, 0] * g0 + Hi[i, 1, 1] * g1 + Hi[i, 1, 2] * g2,
+            Hi[i, 2, 0] * g0 + Hi[i, 2, 1] * g1 + Hi[i, 2, 2] * g2, t0, t1, t2)
+
+
+@njit(cache=True, error_model="numpy")
+def _dexpinv3(u0, u1, u2, w0, w1, w2):
+    """``w + u x w / 2 + u x (u x w) / 12`` on scalars."""
+    c0 = u1 * w2 - u2 * w1
+    c1 = u2 * w0 - u0 * w2
+    c2 = u0 * w1 - u1 * w0
+    return (w0 + 0.5 * c0 + (u1 * c2 - u2 * c1) / 12.0, w1 + 0.5 * c1 + (u2 * c0 - u0 * c2) / 12.0,
+            w2 + 0.5 * c2 + (u0 * c1 - u1 * c0) / 12.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -274,7 +271,15 @@ def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
                  bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
                  Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
                  out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    """Steps ``k0 <= k < k1`` of run ``b`` (the loop body of ``simulate._integrate``)."""
+    """Steps ``k0 <= k < k1`` of run ``b`` (the loop body of ``simulate._integrate``).
+
+    The law at time t reads the current state of body i and only DELAYED values of its
+    neighbours, so the four RK stages of one body do not need the other bodies' stages: each
+    step is two passes over the bodies (A: derivative at t_k, Hermite midpoint of the last
+    interval, sampling; B: the RK stages and the update), with the neighbour sums of the
+    written half-step slots in between. The floating-point operations per body are those of
+    the batched numpy loop; only their order across bodies differs.
+    """
     if not alive[b]:
         return
     n = Rst.shape[1]
@@ -290,6 +295,8 @@ def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
     bw = bufw[b]
     sR = sumR[b]
     sv = sumv[b]
+    sRl = sumR_l[b]
+    svl = sumv_l[b]
     Qb = Q[b]
     R = Rst[b]
     w = wst[b]
@@ -297,139 +304,146 @@ def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
     wp = wprev[b]
     ap = aprev[b]
     a0 = np.empty((n, 3))
-    a2 = np.empty((n, 3))
-    a3 = np.empty((n, 3))
-    a4 = np.empty((n, 3))
-    a_end = np.empty((n, 3))
-    tau0 = np.empty((n, 3))
-    taus = np.empty((n, 3))
-    Rs = np.empty((n, 3, 3))
-    Rmid = np.empty((n, 3, 3))
-    Rnew = np.empty((n, 3, 3))
-    ws = np.empty((n, 3))
-    wmid = np.empty((n, 3))
-    wnew = np.empty((n, 3))
-    O2 = np.empty((n, 3))
-    O3 = np.empty((n, 3))
-    O4 = np.empty((n, 3))
-    u = np.empty((n, 3))
-    v1 = np.empty((n, 3))
-    lv = np.empty(3)
+    Rs = np.empty((1, 3, 3))
     vtmp = np.empty((n, 3))
+    lv = np.empty(3)
     for k in range(k0, k1):
         d0 = (2 * (k - m)) % L
-        _rhs(R, w, sR[d0], sv[d0], kvb, kPb, KDPb, Hb, Hib, deg, a0, tau0)
-        if k > 0:
-            if k == m:
-                _rhs(R, w, sumR_l[b], sumv_l[b], kvb, kPb, KDPb, Hb, Hib, deg, a_end, taus)
-            else:
-                for i in range(n):
-                    for r in range(3):
-                        a_end[i, r] = a0[i, r]
-            # Hermite midpoint of interval k-1
-            for i in range(n):
+        s_mid = (2 * (k - 1) + 1) % L
+        kq = k % LQ
+        kq1 = (k - 1) % LQ
+        kqm = (k - m) % LQ
+        sample = k % sample_every == 0
+        j = k // sample_every
+        sRd0 = sR[d0]
+        svd0 = sv[d0]
+        # ---- pass A: derivative at t_k; Hermite midpoint of interval k-1; integral; sampling
+        for i in range(n):
+            w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+            x0, x1, x2, t0, t1, t2 = _acc(R, i, w0, w1, w2, sRd0, svd0, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+            a0[i, 0] = x0
+            a0[i, 1] = x1
+            a0[i, 2] = x2
+            if k > 0:
+                if k == m:  # end derivative of the interval [T - dt, T] uses the left limit at 0
+                    e0, e1, e2, _, _, _ = _acc(R, i, w0, w1, w2, sRl, svl, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+                else:
+                    e0, e1, e2 = x0, x1, x2
                 _log_rel(Rp, R, i, lv)
+                u0, u1, u2 = _dexpinv3(lv[0], lv[1], lv[2], w0, w1, w2)
+                p0 = 0.5 * lv[0] + dt * (wp[i, 0] - u0) / 8.0
+                p1 = 0.5 * lv[1] + dt * (wp[i, 1] - u1) / 8.0
+                p2 = 0.5 * lv[2] + dt * (wp[i, 2] - u2) / 8.0
+                _right_exp(Rp, p0, p1, p2, bR[s_mid], i)
+                m0 = 0.5 * (wp[i, 0] + w0) + dt * (ap[i, 0] - e0) / 8.0
+                m1 = 0.5 * (wp[i, 1] + w1) + dt * (ap[i, 1] - e1) / 8.0
+                m2 = 0.5 * (wp[i, 2] + w2) + dt * (ap[i, 2] - e2) / 8.0
+                bw[s_mid, i, 0] = m0
+                bw[s_mid, i, 1] = m1
+                bw[s_mid, i, 2] = m2
                 for r in range(3):
-                    v1[i, r] = lv[r]
-                _dexpinv(v1, w, u, i)
-                p0 = 0.5 * v1[i, 0] + dt * (wp[i, 0] - u[i, 0]) / 8.0
-                p1 = 0.5 * v1[i, 1] + dt * (wp[i, 1] - u[i, 1]) / 8.0
-                p2 = 0.5 * v1[i, 2] + dt * (wp[i, 2] - u[i, 2]) / 8.0
-                _right_exp(Rp, p0, p1, p2, Rmid, i)
+                    vtmp[i, r] = bR[s_mid, i, r, 0] * m0 + bR[s_mid, i, r, 1] * m1 + bR[s_mid, i, r, 2] * m2
+                q0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
+                q1 = m0 * m0 + m1 * m1 + m2 * m2
+                q2 = w0 * w0 + w1 * w1 + w2 * w2
+                Qb[kq, i] = Qb[kq1, i] + dt / 6.0 * (q0 + 4 * q1 + q2)
+            if sample:
+                out_w[b, j, i, 0] = w0
+                out_w[b, j, i, 1] = w1
+                out_w[b, j, i, 2] = w2
+                out_tau[b, j, i, 0] = t0
+                out_tau[b, j, i, 1] = t1
+                out_tau[b, j, i, 2] = t2
                 for r in range(3):
-                    wmid[i, r] = 0.5 * (wp[i, r] + w[i, r]) + dt * (ap[i, r] - a_end[i, r]) / 8.0
-            s = (2 * (k - 1) + 1) % L
-            _write_slot(bR, bw, sR, sv, vtmp, s, Rmid, wmid, indptr, indices)
-            kq = k % LQ
-            kq1 = (k - 1) % LQ
-            for i in range(n):
-                x0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
-                x1 = wmid[i, 0] * wmid[i, 0] + wmid[i, 1] * wmid[i, 1] + wmid[i, 2] * wmid[i, 2]
-                x2 = w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]
-                Qb[kq, i] = Qb[kq1, i] + dt / 6.0 * (x0 + 4 * x1 + x2)
-        if k % sample_every == 0:
-            j = k // sample_every
-            kq = k % LQ
-            kqm = (k - m) % LQ
-            for i in range(n):
-                for r in range(3):
-                    out_w[b, j, i, r] = w[i, r]
-                    out_tau[b, j, i, r] = tau0[i, r]
                     out_wd[b, j, i, r] = bw[d0, i, r]
                     for c in range(3):
                         out_R[b, j, i, r, c] = R[i, r, c]
                         out_Rd[b, j, i, r, c] = bR[d0, i, r, c]
                 out_I[b, j, i] = Qb[kq, i] - Qb[kqm, i]
+        if k > 0:
+            _neighbour_sums(bR[s_mid], vtmp, indptr, indices, sR[s_mid], sv[s_mid])
         if k == N:
             break
+        # ---- pass B: RKMK4 stages and the update, body by body
         dh = (2 * (k - m) + 1) % L
-        d1 = (2 * (k + 1 - m)) % L
-        # RKMK4 stage 2
-        for i in range(n):
-            for r in range(3):
-                u[i, r] = half * w[i, r]
-                ws[i, r] = w[i, r] + half * a0[i, r]
-            _right_exp(R, u[i, 0], u[i, 1], u[i, 2], Rs, i)
-            _dexpinv(u, ws, O2, i)
-        _rhs(Rs, ws, sR[dh], sv[dh], kvb, kPb, KDPb, Hb, Hib, deg, a2, taus)
-        # stage 3
-        for i in range(n):
-            for r in range(3):
-                u[i, r] = half * O2[i, r]
-                ws[i, r] = w[i, r] + half * a2[i, r]
-            _right_exp(R, u[i, 0], u[i, 1], u[i, 2], Rs, i)
-            _dexpinv(u, ws, O3, i)
-        _rhs(Rs, ws, sR[dh], sv[dh], kvb, kPb, KDPb, Hb, Hib, deg, a3, taus)
-        # stage 4
-        for i in range(n):
-            for r in range(3):
-                u[i, r] = dt * O3[i, r]
-                ws[i, r] = w[i, r] + dt * a3[i, r]
-            _right_exp(R, u[i, 0], u[i, 1], u[i, 2], Rs, i)
-            _dexpinv(u, ws, O4, i)
-        if k + 1 - m == 0:
-            _rhs(Rs, ws, sumR_l[b], sumv_l[b], kvb, kPb, KDPb, Hb, Hib, deg, a4, taus)
+        if k + 1 - m == 0:  # stage 4 of step m - 1 reads t = 0 from the left
+            sR4 = sRl
+            sv4 = svl
         else:
-            _rhs(Rs, ws, sR[d1], sv[d1], kvb, kPb, KDPb, Hb, Hib, deg, a4, taus)
+            d1 = (2 * (k + 1 - m)) % L
+            sR4 = sR[d1]
+            sv4 = sv[d1]
+        sRh = sR[dh]
+        svh = sv[dh]
+        s_new = (2 * (k + 1)) % L
+        Rn = bR[s_new]
         ok = True
+        e = orth[b]
         for i in range(n):
-            for r in range(3):
-                u[i, r] = dt / 6.0 * (w[i, r] + 2 * O2[i, r] + 2 * O3[i, r] + O4[i, r])
-                x = w[i, r] + dt / 6.0 * (a0[i, r] + 2 * a2[i, r] + 2 * a3[i, r] + a4[i, r])
-                wnew[i, r] = x
-                if not (abs(x) < divergence_omega):  # also catches NaN
-                    ok = False
-            _right_exp(R, u[i, 0], u[i, 1], u[i, 2], Rnew, i)
+            w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+            b0, b1, b2 = a0[i, 0], a0[i, 1], a0[i, 2]
+            # stage 2
+            u0, u1, u2 = half * w0, half * w1, half * w2
+            _right_exp_from(R, i, u0, u1, u2, Rs, 0)
+            y0, y1, y2 = w0 + half * b0, w1 + half * b1, w2 + half * b2
+            o20, o21, o22 = _dexpinv3(u0, u1, u2, y0, y1, y2)
+            c0, c1, c2, _, _, _ = _acc(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+            # stage 3
+            u0, u1, u2 = half * o20, half * o21, half * o22
+            _right_exp_from(R, i, u0, u1, u2, Rs, 0)
+            y0, y1, y2 = w0 + half * c0, w1 + half * c1, w2 + half * c2
+            o30, o31, o32 = _dexpinv3(u0, u1, u2, y0, y1, y2)
+            f0, f1, f2, _, _, _ = _acc(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+            # stage 4
+            u0, u1, u2 = dt * o30, dt * o31, dt * o32
+            _right_exp_from(R, i, u0, u1, u2, Rs, 0)
+            y0, y1, y2 = w0 + dt * f0, w1 + dt * f1, w2 + dt * f2
+            o40, o41, o42 = _dexpinv3(u0, u1, u2, y0, y1, y2)
+            g0, g1, g2, _, _, _ = _acc(Rs, 0, y0, y1, y2, sR4, sv4, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+            # update
+            u0 = dt / 6.0 * (w0 + 2 * o20 + 2 * o30 + o40)
+            u1 = dt / 6.0 * (w1 + 2 * o21 + 2 * o31 + o41)
+            u2 = dt / 6.0 * (w2 + 2 * o22 + 2 * o32 + o42)
+            n0 = w0 + dt / 6.0 * (b0 + 2 * c0 + 2 * f0 + g0)
+            n1 = w1 + dt / 6.0 * (b1 + 2 * c1 + 2 * f1 + g1)
+            n2 = w2 + dt / 6.0 * (b2 + 2 * c2 + 2 * f2 + g2)
+            if not (abs(n0) < divergence_omega and abs(n1) < divergence_omega and abs(n2) < divergence_omega):
+                ok = False  # also catches NaN
+            _right_exp(R, u0, u1, u2, Rn, i)
             for r in range(3):
                 for c in range(3):
-                    if not np.isfinite(Rnew[i, r, c]):
+                    x = Rn[i, r, c]
+                    if not np.isfinite(x):
                         ok = False
+                    y = Rn[i, 0, r] * Rn[i, 0, c] + Rn[i, 1, r] * Rn[i, 1, c] + Rn[i, 2, r] * Rn[i, 2, c]
+                    if r == c:
+                        y -= 1.0
+                    y = abs(y)
+                    if y > e:
+                        e = y
+            if not ok:
+                break
+            # commit body i (the run is abandoned on divergence, so in-place is safe)
+            for r in range(3):
+                wp[i, r] = w[i, r]
+                ap[i, r] = a0[i, r]
+                for c in range(3):
+                    Rp[i, r, c] = R[i, r, c]
+                    R[i, r, c] = Rn[i, r, c]
+            w[i, 0] = n0
+            w[i, 1] = n1
+            w[i, 2] = n2
+            bw[s_new, i, 0] = n0
+            bw[s_new, i, 1] = n1
+            bw[s_new, i, 2] = n2
+            for r in range(3):
+                vtmp[i, r] = Rn[i, r, 0] * n0 + Rn[i, r, 1] * n1 + Rn[i, r, 2] * n2
         if not ok:
             diverged_time[b] = (k + 1) * dt
             alive[b] = False
             return  # frozen: nothing more is sampled for this run
-        # orthogonality error of the new attitudes
-        e = orth[b]
-        for i in range(n):
-            for r in range(3):
-                for c in range(3):
-                    x = Rnew[i, 0, r] * Rnew[i, 0, c] + Rnew[i, 1, r] * Rnew[i, 1, c] + Rnew[i, 2, r] * Rnew[i, 2, c]
-                    if r == c:
-                        x -= 1.0
-                    x = abs(x)
-                    if x > e:
-                        e = x
         orth[b] = e
-        for i in range(n):
-            for r in range(3):
-                wp[i, r] = w[i, r]
-                ap[i, r] = a0[i, r]
-                w[i, r] = wnew[i, r]
-                for c in range(3):
-                    Rp[i, r, c] = R[i, r, c]
-                    R[i, r, c] = Rnew[i, r, c]
-        s = (2 * (k + 1)) % L
-        _write_slot(bR, bw, sR, sv, vtmp, s, R, w, indptr, indices)
+        _neighbour_sums(Rn, vtmp, indptr, indices, sR[s_new], sv[s_new])
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

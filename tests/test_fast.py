@@ -119,6 +119,15 @@ def test_other_graphs_agree(spec):
 
 
 @needs_numba
+@pytest.mark.parametrize("dt", [0.1, 0.05], ids=["m=1", "m=2"])
+def test_step_equal_to_the_delay_agrees(dt):
+    """m = T/dt = 1: the Hermite midpoint of interval k-1 is the delayed value of stages 2, 3 of step k."""
+    sc = preset("paper-sim2")
+    system = sc.system.with_gains(delay=0.1, K_D="theorem1")
+    _assert_agree(*_both(system, sc.R0, W0, history="constant-velocity", dt=dt, t_end=4.0, sample_dt=0.1))
+
+
+@needs_numba
 def test_large_random_graph_uses_sparse_numpy_path_and_agrees():
     net = named_topology("random:40:10:1")  # n > 32: the numpy path takes its scipy.sparse branch
     system = System.build(net, inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D="theorem1", delay=0.2)
