@@ -47,8 +47,9 @@ HISTORY_KINDS = ("rest", "constant-velocity", "axis-profile")
 
 
 # --------------------------------------------------------------------------- histories
-def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta: ArrayLike, *, k: int,
-                         delay: float) -> Callable[[float], tuple[FloatArray, FloatArray]]:
+def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta: ArrayLike, *, k: int = 1,
+                         delay: float, shape: str = "sin2",
+                         tau: float = 0.05) -> Callable[[float], tuple[FloatArray, FloatArray]]:
     """A non-rest history consistent with the kinematics (1) on ``[-T, 0]``.
 
     Body ``j`` turns about the fixed unit axis ``n_j`` with speed
@@ -56,6 +57,10 @@ def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta:
     ``R_j(s) = R_j(0) exp(theta_j(s) S(n_j))`` with
     ``theta_j(s) = int_0^s c_j = alpha_j s + beta_j (s/2 - sin(2 k pi s/T) T/(4 k pi))``
     (exact: ``dR_j/ds = R_j S(w_j)``). ``w_j(0) = alpha_j n_j``.
+
+    ``shape="exp"`` uses ``c_j(s) = alpha_j + beta_j exp(-(s + T)/tau)`` instead (a boundary
+    layer of width ``tau`` at ``s = -T``), with ``theta_j(s) = alpha_j s + beta_j tau
+    (exp(-T/tau) - exp(-(s+T)/tau))``.
     """
     R0 = so3.validate_rotations(R0, "R0")
     axes = np.asarray(axes, dtype=float)
@@ -72,11 +77,20 @@ def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta:
         raise ConfigError("history alpha and beta must be finite")
     if int(k) != k or k < 1:
         raise ConfigError(f"history k must be a positive integer, got {k!r}")
+    if shape not in ("sin2", "exp"):
+        raise ConfigError(f"history shape must be 'sin2' or 'exp', got {shape!r}")
+    if shape == "exp" and not (np.isfinite(tau) and tau > 0):
+        raise ConfigError(f"history tau must be positive, got {tau!r}")
     a = k * np.pi / delay
 
     def history(s: float) -> tuple[FloatArray, FloatArray]:
-        c = alpha + beta * np.sin(a * s) ** 2
-        theta = alpha * s + beta * (0.5 * s - np.sin(2.0 * a * s) / (4.0 * a))
+        if shape == "exp":
+            e = np.exp(-(s + delay) / tau)
+            c = alpha + beta * e
+            theta = alpha * s + beta * tau * (np.exp(-delay / tau) - e)
+        else:
+            c = alpha + beta * np.sin(a * s) ** 2
+            theta = alpha * s + beta * (0.5 * s - np.sin(2.0 * a * s) / (4.0 * a))
         return R0 @ so3.exp(theta[:, None] * axes), c[:, None] * axes
 
     return history
@@ -86,7 +100,8 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
     """The ``simulate`` history argument for a plain description.
 
     ``{"type": "rest"}``, ``{"type": "constant-velocity"}`` or ``{"type": "axis-profile",
-    "axes": (n, 3), "alpha": (n,), "beta": (n,), "k": int}`` (see :func:`axis_profile_history`;
+    "axes": (n, 3), "alpha": (n,), "beta": (n,), "k": int, optional "shape": "sin2" | "exp",
+    "tau"}`` (see :func:`axis_profile_history`;
     for a consistent history ``w0`` should equal ``alpha_j n_j``).
     """
     if not isinstance(desc, dict) or desc.get("type") not in HISTORY_KINDS:
@@ -95,7 +110,7 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
         return desc["type"]
     try:
         return axis_profile_history(R0, desc["axes"], desc["alpha"], desc["beta"], k=desc.get("k", 1),
-                                    delay=delay)
+                                    delay=delay, shape=desc.get("shape", "sin2"), tau=desc.get("tau", 0.05))
     except KeyError as exc:
         raise ConfigError(f"axis-profile history needs field {exc.args[0]!r}") from None
 
@@ -342,7 +357,7 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     int_w2 = cumulative_integral(g_traj, h, m, axis=1)
     eq18_margin = int_X - 0.5 * delay * (int_w2[..., src] + int_w2[..., dst])
     eq18_remainder = 0.5 * (Q[:, :1, dst] - Q[..., dst])
-    scale = V[:, 0] + np.nanmax(kinetic, axis=1) + 1.0
+    scale = V[:, 0] + np.max(np.where(np.isfinite(kinetic), kinetic, -np.inf), axis=1, initial=0.0) + 1.0
 
     out = dict(t=t, kinetic=kinetic, potential=potential, delay_term=delay_term, V=V, dV_kv=dV_kv,
                dV_damping=dV_damping, dV_X=dV_X, dVdt=dVdt, X=X, X17=X17, J=Jb, Q=Q, W=W, dWdt=dWdt,
@@ -373,7 +388,7 @@ def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:
         idx = np.rint(np.asarray(t_samples, dtype=float) / scenario.dt).astype(int)
         if idx.min() < 0 or idx.max() >= fs.t.size:
             raise ShapeError("t_samples must lie on the scenario's time grid")
-    pos = fs.dVdt[1:] > 1e-9 * fs.scale
+    pos = fs.dVdt[1:] > 1e-9 * fs.scale  # NaN (after a divergence) counts as not positive
     return {
         "V": fs.V[idx],
         "V_terms": {"kinetic": fs.kinetic[idx], "potential": fs.potential[idx], "delay": fs.delay_term[idx]},

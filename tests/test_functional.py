@@ -243,3 +243,10 @@ def test_section_shape():
     d = sec.compute(Budget(samples=8, seed=0, level="quick"))
     assert d["figures"] and d["tables"][0]["rows"][1][0] == "paper-sim2"
     assert all(c["json"]["kind"] == "functional-case" for c in d["cases"])
+
+
+def test_rule_sharpness_case_and_its_control():
+    bad = chk.check_sharpness(_claim("functional.W_rule_sharp"), BUDGET, fraction=0.8)
+    assert bad.verdict == "violated"
+    ok = chk.check_sharpness(_claim("functional.W_rule_sharp"), BUDGET, fraction=1.0)
+    assert ok.verdict == "holds-on-samples" and ok.worst_margin > 0

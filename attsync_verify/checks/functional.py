@@ -60,14 +60,20 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
     of the given history kinds. A positive value above the rounding level is re-run at dt,
     dt/2, dt/4 (smallest network first); one that survives gives ``violated``."""
     groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level, rule=rule)
-    cands, n_runs, worst, per_kind = [], 0, -np.inf, {}
-    for gi, (g, (_, fs)) in enumerate(zip(groups, runs)):
+    cands, n_runs, worst, per_kind, incomplete, details_diverged = [], 0, -np.inf, {}, [], []
+    for gi, (g, (traj, fs)) in enumerate(zip(groups, runs)):
         q = fc.quantity(name, fs, mutant)
         tol = fc.rounding_tol(fs, name)
         for b in range(g.B):
             if g.kinds[b] not in kinds:
                 continue
             n_runs += 1
+            # a diverged run is evaluated on its finite prefix; non-finite values without a
+            # divergence (a crash of the integrator) leave the sample incomplete
+            if traj.status[b] == "ok" and not np.all(np.isfinite(fs.V[b])) or not np.isfinite(fs.V[b][0]):
+                incomplete.append({"group": gi, "run": b, "status": traj.status[b]})
+            elif traj.status[b] != "ok":
+                details_diverged.append({"group": gi, "run": b, "t": float(traj.diverged_time[b])})
             qb = q[b]
             mx = float(np.nanmax(qb)) if np.any(np.isfinite(qb)) else np.nan
             rel = mx / float(fs.scale[b])
@@ -98,6 +104,12 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
                                 tolerance=conf["rounding_tol"], counterexample=case, details=details,
                                 message=msg)
     details["confirmations"] = tried
+    details["incomplete_runs"] = incomplete
+    details["diverged_runs"] = details_diverged
+    if incomplete:
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=None, details=details,
+                            message=f"{len(incomplete)}/{n_runs} runs did not complete (diverged or non-finite); "
+                                    "no verdict from an incomplete sample")
     if tried:
         return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst, details=details,
                             message=f"{len(cands)} runs positive at dt but none survived dt/2, dt/4 beyond 10x "
@@ -116,13 +128,18 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
     _, runs2 = fc.evaluate(budget.samples, budget.seed, budget.level, factor=2)
     n_runs, worst_ratio, orders, cands = 0, 0.0, [], []
     worst_abs, worst_rel = 0.0, 0.0
-    for gi, (g, (_, fs), (_, fs2)) in enumerate(zip(groups, runs, runs2)):
+    incomplete = 0
+    for gi, (g, (tr, fs), (tr2, fs2)) in enumerate(zip(groups, runs, runs2)):
         q1 = fc.quantity(name, fs, mutant)
         q2 = fc.quantity(name, fs2, mutant)[:, ::2]
         tol = fc.rounding_tol(fs2, name)
         mag = np.nanmax(np.abs(fs.dV_kv) + np.abs(fs.dV_damping) + np.abs(fs.dV_X), axis=-1) + 1e-300
         for b in range(g.B):
             n_runs += 1
+            if tr.status[b] != "ok" or tr2.status[b] != "ok" or not (np.all(np.isfinite(fs.V[b]))
+                                                                   and np.all(np.isfinite(fs2.V[b]))):
+                incomplete += 1
+                continue
             m1, m2 = np.nanmax(q1[b]), np.nanmax(q2[b])
             est = np.nanmax(np.abs(q1[b] - q2[b])) * 16.0 / 15.0
             ratio = m2 / (est + tol[b])
@@ -154,6 +171,9 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
     if cands and resolved == len(cands):
         worst_ratio = 1.0  # every slow run converges at dt/4
         details["resolved_at_dt4"] = resolved
+    if incomplete:
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, details=details,
+                            message=f"{incomplete}/{n_runs} runs did not complete (diverged or non-finite)")
     if worst_ratio <= 1.0:
         med = details["observed_order"]["median"]
         return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=-worst_abs,
@@ -196,6 +216,49 @@ def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
                         method="sympy: residuals of each algebraic step reduced to exactly 0",
                         message=f"{sum(s['residual'] == '0' for s in steps)}/{len(steps)} steps reduce to 0: "
                                 + "; ".join(s["name"] for s in steps))
+
+
+def sharpness_group(fraction: float, *, eps: float = 0.05, tau: float = 0.02, k_P: float = 10.0) -> fc.Group:
+    """The two-body case that attains the bound (*) of docs/functional.md to leading order.
+
+    Both bodies at the identity at t = 0; before, they turned about the same axis in opposite
+    directions with speed ``eps`` (after a boundary layer of width ``tau`` at s = -T that makes
+    ``e_ij(0) = 0``). Damping ``K_D,i + P_i = fraction * T k_P |N_i| I``.
+    """
+    from ..network import network_from
+    from ..system import PAPER_INERTIA, System
+
+    net = network_from("path:2")
+    delay = 1.0
+    G = fraction * delay * k_P
+    sysm = System.build(net, inertia=PAPER_INERTIA, k_v=1.0, k_P=k_P, P=0.5, K_D=max(G - 0.5, 0.0), delay=delay)
+    alpha = np.array([eps, -eps])
+    axes = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    desc = {"type": "axis-profile", "axes": axes.tolist(), "alpha": alpha.tolist(), "beta": (-2 * alpha).tolist(),
+            "k": 1, "shape": "exp", "tau": tau}
+    return fc.Group(network=net, delay=delay, systems=(sysm,), R0=np.stack([np.eye(3)] * 2)[None],
+                    w0=(alpha[:, None] * axes)[None], histories=(desc,), kinds=("axis-profile",), dt=delay / 40,
+                    t_end=0.5)
+
+
+def check_sharpness(claim: Claim, budget: Budget, *, fraction: float = 0.8) -> ClaimResult:
+    """dW/dt <= 0 for every history with damping ``fraction`` of Theorem 1's rule: violated by
+    :func:`sharpness_group` when fraction < 1 (while the same history at the rule gives dW/dt < 0)."""
+    conf = fc.confirm(sharpness_group(fraction), 0, "dWdt")
+    at_rule = fc.confirm(sharpness_group(1.0), 0, "dWdt")
+    details = {"fraction_of_rule": fraction, "case": conf, "same_history_at_the_rule": at_rule,
+               "leading_order_prediction": 2 * 0.05 ** 2 * 10.0 * (1 - fraction)}
+    if conf["survives"]:
+        g = sharpness_group(fraction)
+        return claim.result("violated", samples=1, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                            tolerance=conf["rounding_tol"], counterexample=fc.case_dict(g, 0, "dWdt", conf, claim.id),
+                            details=details,
+                            message=f"with K_D,i + P_i = {fraction:g} T k_P |N_i| I a two-body history gives dW/dt = "
+                                    f"{conf['value_dt4']:.3e} at t = {conf['t']:.3g} s (estimate "
+                                    f"{conf['error_estimate_dt2']:.1e}); at the rule the same history gives "
+                                    f"max dW/dt = {at_rule['value_dt4']:.3e}: the rule cannot be weakened for W")
+    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                        details=details, message=f"the constructed history gives max dW/dt = {conf['value_dt4']:.3e}")
 
 
 REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
@@ -263,6 +326,10 @@ CLAIMS: tuple[Claim, ...] = (
     _c("functional.W_monotone.sum_rule", "functional", "W",
        "dW/dt <= 0 already when K_D,i + P_i >= T k_P |N_i| I (K_D,i itself below the rule)",
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone.sum_rule"], b, "dWdt", rule="sum")),
+    _c("functional.W_rule_sharp", "functional", "W",
+       "dW/dt <= 0 for every history also with K_D,i + P_i = 0.8 T k_P |N_i| I (below Theorem 1's rule)",
+       lambda b: check_sharpness(CLAIMS_BY_ID["functional.W_rule_sharp"], b),
+       method="constructed two-body history attaining the Cauchy-Schwarz bound; confirmed at dt, dt/2, dt/4"),
     _c("functional.dW_symbolic", "functional", "W",
        "dW/dt = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i - k_P sum_ij [(a_ij - b_j)^2/2 + "
        "(a_ij b_j - X_ij)] with a_ij = sqrt(T)|w_i|, b_j = (int_{t-T}^t |w_j|^2)^(1/2); each algebraic step",
