@@ -77,8 +77,11 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
             qb = q[b]
             mx = float(np.nanmax(qb)) if np.any(np.isfinite(qb)) else np.nan
             rel = mx / float(fs.scale[b])
-            k = per_kind.setdefault(g.kinds[b], {"runs": 0, "positive_runs": 0, "max": -np.inf, "max_rel": -np.inf})
+            k = per_kind.setdefault(g.kinds[b], {"runs": 0, "positive_runs": 0, "max": -np.inf, "max_rel": -np.inf,
+                                                 "max_t_gt_0": -np.inf})
             k["runs"] += 1
+            if np.any(np.isfinite(qb[1:])):
+                k["max_t_gt_0"] = max(k["max_t_gt_0"], float(np.nanmax(qb[1:])))
             k["max"] = max(k["max"], mx)
             k["max_rel"] = max(k["max_rel"], rel)
             worst = max(worst, mx)
@@ -132,6 +135,7 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
     for gi, (g, (tr, fs), (tr2, fs2)) in enumerate(zip(groups, runs, runs2)):
         q1 = fc.quantity(name, fs, mutant)
         q2 = fc.quantity(name, fs2, mutant)[:, ::2]
+        q2 = np.where(np.isnan(q1), np.nan, q2)   # compare on the points valid at both steps
         tol = fc.rounding_tol(fs2, name)
         mag = np.nanmax(np.abs(fs.dV_kv) + np.abs(fs.dV_damping) + np.abs(fs.dV_X), axis=-1) + 1e-300
         for b in range(g.B):
