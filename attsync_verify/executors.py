@@ -15,37 +15,28 @@ import concurrent.futures as cf
 import multiprocessing as mp
 import os
 import signal
+import sys
 from typing import Any, Callable, Iterable
 
 from .errors import ConfigError
 
-__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "set_threads"]
+__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor"]
 
 EXECUTORS = ("inline", "local", "dask")
-
-
-def set_threads(threads: int | None) -> None:
-    """Cap the compiled time loop's threads (numba ``prange`` over a batch) in the calling thread.
-
-    Executors with several workers on one machine pass ``cpu_count // workers`` so that workers
-    do not oversubscribe the cores. Results do not depend on it: each run of a batch is
-    integrated by one thread.
-    """
-    if not threads:
-        return
-    try:
-        import numba
-    except ImportError:  # pragma: no cover - the numpy path has no threads to cap
-        return
-    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
 
 
 def _local_threads(workers: int) -> int:
     return max(1, (os.cpu_count() or 1) // workers)
 
 
-def _ignore_sigint() -> None:  # worker initializer: Ctrl-C is handled by the parent only
+def _worker_init(threads: int) -> None:
+    """Worker initializer: Ctrl-C is handled by the parent only, and the compiled time loop
+    (which shares a batch among ``NUMBA_NUM_THREADS`` threads) gets ``cpu_count // workers``
+    threads so that workers do not oversubscribe the cores. Results do not depend on it: each
+    run of a batch is integrated by one thread."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if "numba" not in sys.modules and "NUMBA_NUM_THREADS" not in os.environ:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
 
 
 class _Deferred:
@@ -93,8 +84,8 @@ class LocalExecutor:
     def __init__(self, workers: int) -> None:
         self.workers = workers
         self.threads_per_worker = _local_threads(workers)
-        self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
-                                            mp_context=mp.get_context("spawn"))
+        self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                                            initargs=(self.threads_per_worker,), mp_context=mp.get_context("spawn"))
 
     def submit(self, fn: Callable, arg: Any) -> cf.Future:
         return self._pool.submit(fn, arg)
@@ -130,8 +121,9 @@ class DaskExecutor:
         self._cluster = None
         self.threads_per_worker = _local_threads(workers) if scheduler is None else None
         if scheduler is None:
+            env = {} if "NUMBA_NUM_THREADS" in os.environ else {"NUMBA_NUM_THREADS": str(self.threads_per_worker)}
             self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                         dashboard_address=None)
+                                         dashboard_address=None, env=env)
             self._client = Client(self._cluster)
         else:
             try:

@@ -38,7 +38,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import so3
-from .errors import ConfigError, GraphError
+from .errors import ConfigError, GraphError, IntegrationError
 from .network import Network, named_topology
 from .simulate import dt_divides, simulate
 from .system import PAPER_INERTIA, System, meets_theorem1
@@ -314,6 +314,13 @@ def _simulate_specs(specs, systems, dt, t_end, sample_dt, backend="auto"):
                     sample_dt=sample_dt, **kw)
 
 
+def _check_finite(traj) -> None:
+    """A run the simulator calls ``ok`` must be finite at every sample (else the batch is an error)."""
+    for b, st in enumerate(traj.status):
+        if st == "ok" and not (np.all(np.isfinite(traj.R[b])) and np.all(np.isfinite(traj.w[b]))):
+            raise IntegrationError(f"run {b} of the batch has status ok but non-finite samples")
+
+
 def _brief(analysis: dict) -> dict:
     a, s = analysis["assumption"], analysis["sync"]
     return {"assumption": {k: a[k] for k in ("min_margin", "worst_pair", "worst_time", "worst_angle_deg",
@@ -330,10 +337,7 @@ def run_batch(payload: dict) -> dict:
     Returns ``{"results": [result dict per sample, in batch order], "seconds": float}``.
     A batch that fails as a whole returns every sample with ``status = "error"`` and the message.
     """
-    from .executors import set_threads
-
     t0 = time.perf_counter()
-    set_threads(payload.get("threads"))
     cfg = SearchConfig.from_dict(payload["config"])
     specs = payload["specs"]
     dt = float(payload["dt"])
@@ -341,6 +345,7 @@ def run_batch(payload: dict) -> dict:
     try:
         systems = [build_system(s["graph"], s["delay"], s["K_D_factor"]) for s in specs]
         traj = _simulate_specs(specs, systems, dt, cfg.t_end, cfg.sample_dt, cfg.backend)
+        _check_finite(traj)
         analyses = [analyse_arrays(traj.t, traj.R[b], traj.w[b], systems[b].network, status=traj.status[b],
                                    criteria=crit) for b in range(len(specs))]
         rules = [meets_theorem1(s) for s in systems]
@@ -350,6 +355,7 @@ def run_batch(payload: dict) -> dict:
         if need:
             ct = _simulate_specs([specs[b] for b in need], [systems[b] for b in need], dt / 2,
                                  cfg.t_end * cfg.confirm_factor, cfg.sample_dt, cfg.backend)
+            _check_finite(ct)
             for j, b in enumerate(need):
                 ca = analyse_arrays(ct.t, ct.R[j], ct.w[j], systems[b].network, status=ct.status[j], criteria=crit)
                 k_end = int(round(cfg.t_end / cfg.sample_dt))
@@ -476,9 +482,9 @@ def _read_done(path, config: SearchConfig) -> list[dict]:
         try:
             line = json.loads(raw)
         except json.JSONDecodeError:
-            continue  # a line cut short by an interruption: that run is redone
+            continue  # a line cut short by an interruption: that run is redone (so is a failed batch)
         k = line.get("index") if isinstance(line, dict) else None
-        if isinstance(k, int) and 0 <= k < config.samples and k not in done:
+        if isinstance(k, int) and 0 <= k < config.samples and k not in done and line.get("status") != "error":
             done[k] = line
     return list(done.values())
 
@@ -558,7 +564,7 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
         payloads = {}
         futures = {}
         for bi, batch in enumerate(todo):
-            payloads[bi] = {**build_payload(config, batch), "threads": getattr(ex, "threads_per_worker", None)}
+            payloads[bi] = build_payload(config, batch)
             futures[ex.submit(run_batch, payloads[bi])] = bi
         if progress is not None:
             progress(len(results) / total)
