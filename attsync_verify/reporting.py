@@ -347,7 +347,9 @@ def _execute_unit(unit: list[tuple[str, str]], budget: Budget, sections=None, cl
     for kind, key in unit:
         notify(kind, key, 0.0)
         if kind == "section":
-            out[(kind, key)] = _run_section(sections[key], budget, lambda f, k=key: notify("section", k, f))
+            # the section's own progress stays below 1: completion is reported once, below
+            out[(kind, key)] = _run_section(sections[key], budget,
+                                            lambda f, k=key: notify("section", k, min(float(f), 0.99)))
         else:
             out[(kind, key)] = _run_claim(claims[key], budget)
         notify(kind, key, 1.0)
@@ -368,6 +370,7 @@ class _Status:
         self.done = 0
         self.running: dict[str, float] = {}
         self.t0 = time.perf_counter()
+        self._last = ""
 
     def update(self, kind: str, key: str, frac: float) -> None:
         label = key if kind == "section" else "claims"
@@ -384,7 +387,10 @@ class _Status:
         if not self.enabled:
             return
         bars = " ".join(f"{k} [{'#' * int(10 * v)}{'.' * (10 - int(10 * v))}]" for k, v in self.running.items())
-        line = f"report {self.done}/{self.total} jobs  {bars}  {time.perf_counter() - self.t0:6.1f}s"
+        line = f"report {self.done}/{self.total} jobs  {bars}  {time.perf_counter() - self.t0:6.0f}s"
+        if line == self._last:  # redraw only on change
+            return
+        self._last = line
         self.stream.write("\r\033[K" + line[:200])
         self.stream.flush()
 

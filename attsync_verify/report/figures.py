@@ -130,6 +130,7 @@ def lines_figure(spec: dict) -> str:
     fig, axes = plt.subplots(max(1, len(panels)), 1, figsize=(7.2, 2.1 * max(1, len(panels)) + 0.3), sharex=True,
                              squeeze=False)
     axes = axes[:, 0]
+    previous: list[str] = []
     for ax, panel in zip(axes, panels):
         colours: dict[str, str] = {}
         ys = []
@@ -153,8 +154,9 @@ def lines_figure(spec: dict) -> str:
         ax.set_ylabel(_text(panel.get("ylabel", "")))
         ax.grid(alpha=0.3, which="both")
         handles, labels = ax.get_legend_handles_labels()
-        if 0 < len(labels) <= MAX_LEGEND:
+        if 0 < len(labels) <= MAX_LEGEND and labels != previous:  # panels repeating the labels above share its legend
             ax.legend(fontsize=7, ncol=min(3, len(labels)), loc="best")
+        previous = labels
     axes[-1].set_xlabel(_text(spec.get("xlabel", "")))
     return svg_from_figure(fig, salt=f"attsync-{spec.get('id', '')}")
 

@@ -137,8 +137,6 @@ def compute(budget: Budget, progress=lambda f: None) -> dict:
          f"from {K} seeded random initial attitudes each (Haar axes, angles uniform in [0, {sim.MAX_ANGLE_DEG:g}] "
          f"deg, seeds {list(trees[0]['seeds'])} derived from the budget seed {budget.seed}), one batched simulation "
          f"per tree at dt = {trees[0]['dt']:g} s."),
-        f"simulation.sim1: {r1.verdict}. {r1.message}",
-        f"simulation.sim2: {r2.verdict}. {r2.message}",
     ]
     figures = [
         _attitude_figure(pr["sim1"], "paper-sim1", "Compare Fig. 2 of the paper (sk_x only there): K_D,i = 0."),
