@@ -43,7 +43,11 @@ def _vec(name):
 
 
 def _step(name, statement, residual):
-    r = sp.simplify(sp.expand(residual))
+    r = sp.expand(residual)            # polynomial identities reduce here
+    if r != 0:
+        r = sp.cancel(r)               # rational ones (Cayley-parametrised rotations) here
+    if r != 0:
+        r = sp.simplify(r)             # integrals and functions of t
     return {"name": name, "statement": statement, "residual": str(r)}
 
 
@@ -63,7 +67,7 @@ def _kv_square():
     lhs = -k_v * (wi.T * (wi - u))[0] + k_v / 2 * ((wi.T * wi)[0] - (wjd.T * wjd)[0])
     rhs = -k_v / 2 * ((wi - u).T * (wi - u))[0]
     return _step("kv_square", "-k_v w_i^T(w_i - Q w_jd) + (k_v/2)(|w_i|^2 - |w_jd|^2) = -(k_v/2)|w_i - Q w_jd|^2, "
-                 "Q = Cayley(c) orthogonal", sp.together(lhs - rhs))
+                 "Q = Cayley(c) orthogonal", lhs - rhs)
 
 
 _GRAPHS = {"path:2": [(0, 1)], "ring:3": [(0, 1), (1, 2), (0, 2)],
