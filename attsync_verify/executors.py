@@ -1,4 +1,5 @@
-"""Where search batches run: in-process, local processes, or a Dask cluster.
+"""Where search batches run (in-process, local processes, a Dask cluster), and the driver
+:func:`run_search` that streams their results to ``results.jsonl``, resumes and writes cases.
 
 Every executor offers the same three operations (the concurrent.futures shape): ``submit(fn,
 arg) -> future``, ``as_completed(futures)`` and ``close(cancel=...)``. Work is split by seed
@@ -16,11 +17,16 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import time
+from dataclasses import dataclass
 from typing import Any, Callable, Iterable
 
 from .errors import ConfigError
+from .search import (CASES_DIR, CONFIG_FILE, RESULTS_FILE, SearchConfig, build_payload, make_case, plan_batches,
+                     run_batch, summarize)
 
-__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor"]
+__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "run_search",
+           "SearchOutcome"]
 
 EXECUTORS = ("inline", "local", "dask")
 
@@ -164,3 +170,155 @@ def open_executor(kind: str, *, workers: int = 1, scheduler: str | None = None):
     if kind == "local":
         return LocalExecutor(workers)
     return DaskExecutor(workers, scheduler)
+
+
+# --------------------------------------------------------------------------------------
+# The driver: fixed batches -> executor -> results.jsonl (one flushed line per run), cases
+# --------------------------------------------------------------------------------------
+
+@dataclass
+class SearchOutcome:
+    """What :func:`run_search` returns: results sorted by index, the summary, and whether it was interrupted."""
+
+    config: SearchConfig
+    results: list
+    summary: dict
+    interrupted: bool
+    out_dir: str | None
+    cases: list
+    seconds: float
+    new_runs: int
+
+
+def _read_done(path, config: SearchConfig) -> list[dict]:
+    import json
+
+    done: dict[int, dict] = {}
+    if not path.exists():
+        return []
+    for raw in path.read_text(encoding="utf-8").splitlines():
+        try:
+            line = json.loads(raw)
+        except json.JSONDecodeError:
+            continue  # a line cut short by an interruption: that run is redone (so is a failed batch)
+        k = line.get("index") if isinstance(line, dict) else None
+        if isinstance(k, int) and 0 <= k < config.samples and k not in done and line.get("status") != "error":
+            done[k] = line
+    return list(done.values())
+
+
+def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
+    import json
+    from pathlib import Path
+
+    from . import __version__
+    from .io import dumps, write_atomic
+
+    d = Path(out_dir)
+    if d.exists() and not d.is_dir():
+        raise ConfigError(f"--out {str(d)!r} is not a directory")
+    results, cfg_path = d / RESULTS_FILE, d / CONFIG_FILE
+    if resume:
+        if not cfg_path.exists():
+            raise ConfigError(f"--resume: {str(cfg_path)!r} does not exist (nothing to resume)")
+        try:
+            saved = json.loads(cfg_path.read_text(encoding="utf-8"))["config"]
+        except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise ConfigError(f"--resume: cannot read {str(cfg_path)!r}: {exc}") from None
+        mine = json.loads(dumps(config.as_dict()))
+        diff = sorted(k for k in set(saved) | set(mine) if saved.get(k) != mine.get(k))
+        if diff:
+            raise ConfigError(f"--resume: {str(cfg_path)!r} was written by a different search "
+                              f"(differs in {', '.join(diff)}: saved {[saved.get(k) for k in diff]!r})")
+        done = _read_done(results, config)
+        write_atomic(results, "".join(dumps(x) + "\n" for x in done))  # drops a half-written last line
+        return d, done
+    if results.exists() and results.stat().st_size > 0:
+        raise ConfigError(f"{str(results)!r} already holds results; use --resume or another --out")
+    d.mkdir(parents=True, exist_ok=True)
+    write_atomic(cfg_path, dumps({"schema_version": 1, "version": __version__, "config": config.as_dict()}, indent=1))
+    write_atomic(results, "")
+    return d, []
+
+
+def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", workers: int = 1,
+               scheduler: str | None = None, resume: bool = False, progress=None, on_result=None) -> SearchOutcome:
+    """Run (or resume) a search: fixed batches on an executor, results streamed as they finish.
+
+    Parameters
+    ----------
+    config : the search (its results depend on nothing else).
+    out_dir : directory for ``results.jsonl`` (one flushed line per run), ``search.json`` and
+        ``cases/*.json``; ``None`` keeps everything in memory.
+    executor, workers, scheduler : see :func:`attsync_verify.executors.open_executor`; ``executor``
+        may also be an executor already opened by the caller (left open).
+    resume : continue from ``out_dir/results.jsonl`` (same config required).
+    progress : callback with the completed fraction.  on_result : callback per new results line.
+
+    A ``KeyboardInterrupt`` stops the search cleanly: pending batches are cancelled, every
+    finished line is kept, and the outcome (``interrupted=True``) summarizes what was done.
+    """
+    from .io import dumps, write_atomic
+
+    t0 = time.perf_counter()
+    done: list[dict] = []
+    d = None
+    if out_dir is not None:
+        d, done = _prepare_dir(out_dir, config, resume)
+    elif resume:
+        raise ConfigError("resume needs an output directory")
+    done_idx = {r["index"] for r in done}
+    todo = [b for b in plan_batches(config) if not done_idx.issuperset(b)]
+    total = config.samples
+    results = list(done)
+    cases: list[str] = []
+    interrupted = False
+    new = 0
+    fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
+    own = isinstance(executor, str)
+    ex = open_executor(executor, workers=workers, scheduler=scheduler) if own else executor
+    try:
+        payloads = {}
+        futures = {}
+        for bi, batch in enumerate(todo):
+            payloads[bi] = build_payload(config, batch)
+            futures[ex.submit(run_batch, payloads[bi])] = bi
+        if progress is not None:
+            progress(len(results) / total)
+        for fut in ex.as_completed(list(futures)):
+            bi = futures[fut]
+            out = fut.result()
+            specs = {s["index"]: s for s in payloads[bi]["specs"]}
+            for res in sorted(out["results"], key=lambda r: r["index"]):
+                if res["index"] in done_idx:
+                    continue
+                line = {**res, "batch": todo[bi][0], "timing": {"batch_seconds": out["seconds"]}}
+                if fh is not None:
+                    fh.write(dumps(line) + "\n")
+                    fh.flush()
+                    if res.get("status") != "error" and res["classification"]["non_synchronizing"]:
+                        case = make_case(config, specs[res["index"]], res)
+                        name = f"{case['label']}-{res['graph'].replace(':', '_')}-{res['index']:06d}.json"
+                        cases.append(str(write_atomic(d / CASES_DIR / name, dumps(case, indent=1))))
+                done_idx.add(res["index"])
+                results.append(line)
+                new += 1
+                if on_result is not None:
+                    on_result(line)
+            payloads.pop(bi, None)
+            if progress is not None:
+                progress(len(results) / total)
+    except KeyboardInterrupt:
+        interrupted = True
+        if own:
+            ex.close(cancel=True)
+            ex = None
+    finally:
+        if ex is not None and own:
+            ex.close()
+        if fh is not None:
+            fh.close()
+    results.sort(key=lambda r: r["index"])
+    return SearchOutcome(config=config, results=results, summary=summarize(results), interrupted=interrupted,
+                         out_dir=None if d is None else str(d), cases=cases, seconds=time.perf_counter() - t0,
+                         new_runs=new)

@@ -24,9 +24,10 @@ runs that did not synchronize). Every run is classified into four cells (assumpt
 throughout or not) x (synchronized or not). A *counterexample to Theorem 2* is a run whose
 gains meet the rule, whose assumption held at every sample, that did not synchronize, and
 whose confirmation run (longer horizon, half step) is a settled unsynchronized equilibrium
-in which the assumption still held throughout. :func:`run_search` drives a search: batches
-on an executor (:mod:`attsync_verify.executors`), results streamed to ``results.jsonl`` (one
-flushed line per run), ``--resume`` from that file, replayable ``cases/*.json``.
+in which the assumption still held throughout. :func:`run_search` (the driver lives in
+:mod:`attsync_verify.executors`) runs batches on an executor, streams results to
+``results.jsonl`` (one flushed line per run), resumes from that file, and writes replayable
+``cases/*.json``.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ from .theorem2 import DEFAULT_CRITERIA, SyncCriteria, analyse_arrays
 
 __all__ = ["INIT_KINDS", "SearchConfig", "parse_graphs", "family_of", "sample_spec", "plan_batches",
            "run_batch", "build_payload", "classify", "build_system", "make_case", "summarize",
-           "format_summary", "run_search", "SearchOutcome", "RESULTS_FILE", "CASE_KIND"]
+           "format_summary", "run_search", "RESULTS_FILE", "CASE_KIND"]
 
 #: Initial-attitude kinds and their sampling weights.
 INIT_KINDS = {"haar": 0.2, "cone": 0.25, "cone-perturbed": 0.1, "twisted": 0.05, "twisted-perturbed": 0.4}
@@ -396,20 +397,6 @@ CASE_KIND = "search-case"
 TIMING_FIELDS = ("timing",)
 
 
-@dataclass
-class SearchOutcome:
-    """What :func:`run_search` returns: results sorted by index, the summary, and whether it was interrupted."""
-
-    config: SearchConfig
-    results: list
-    summary: dict
-    interrupted: bool
-    out_dir: str | None
-    cases: list
-    seconds: float
-    new_runs: int
-
-
 def make_case(config: SearchConfig, spec: dict, result: dict) -> dict:
     """A replayable JSON case (``attsync-verify replay FILE``) for one run of the search."""
     from . import __version__
@@ -472,136 +459,8 @@ def format_summary(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _read_done(path, config: SearchConfig) -> list[dict]:
-    import json
+def run_search(config: SearchConfig, out_dir=None, **kw):
+    """Run (or resume) a search; see :func:`attsync_verify.executors.run_search` (the driver)."""
+    from .executors import run_search as _run
 
-    done: dict[int, dict] = {}
-    if not path.exists():
-        return []
-    for raw in path.read_text(encoding="utf-8").splitlines():
-        try:
-            line = json.loads(raw)
-        except json.JSONDecodeError:
-            continue  # a line cut short by an interruption: that run is redone (so is a failed batch)
-        k = line.get("index") if isinstance(line, dict) else None
-        if isinstance(k, int) and 0 <= k < config.samples and k not in done and line.get("status") != "error":
-            done[k] = line
-    return list(done.values())
-
-
-def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
-    import json
-    from pathlib import Path
-
-    from . import __version__
-    from .io import dumps, write_atomic
-
-    d = Path(out_dir)
-    if d.exists() and not d.is_dir():
-        raise ConfigError(f"--out {str(d)!r} is not a directory")
-    results, cfg_path = d / RESULTS_FILE, d / CONFIG_FILE
-    if resume:
-        if not cfg_path.exists():
-            raise ConfigError(f"--resume: {str(cfg_path)!r} does not exist (nothing to resume)")
-        try:
-            saved = json.loads(cfg_path.read_text(encoding="utf-8"))["config"]
-        except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
-            raise ConfigError(f"--resume: cannot read {str(cfg_path)!r}: {exc}") from None
-        mine = json.loads(dumps(config.as_dict()))
-        diff = sorted(k for k in set(saved) | set(mine) if saved.get(k) != mine.get(k))
-        if diff:
-            raise ConfigError(f"--resume: {str(cfg_path)!r} was written by a different search "
-                              f"(differs in {', '.join(diff)}: saved {[saved.get(k) for k in diff]!r})")
-        done = _read_done(results, config)
-        write_atomic(results, "".join(dumps(x) + "\n" for x in done))  # drops a half-written last line
-        return d, done
-    if results.exists() and results.stat().st_size > 0:
-        raise ConfigError(f"{str(results)!r} already holds results; use --resume or another --out")
-    d.mkdir(parents=True, exist_ok=True)
-    write_atomic(cfg_path, dumps({"schema_version": 1, "version": __version__, "config": config.as_dict()}, indent=1))
-    write_atomic(results, "")
-    return d, []
-
-
-def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", workers: int = 1,
-               scheduler: str | None = None, resume: bool = False, progress=None, on_result=None) -> SearchOutcome:
-    """Run (or resume) a search: fixed batches on an executor, results streamed as they finish.
-
-    Parameters
-    ----------
-    config : the search (its results depend on nothing else).
-    out_dir : directory for ``results.jsonl`` (one flushed line per run), ``search.json`` and
-        ``cases/*.json``; ``None`` keeps everything in memory.
-    executor, workers, scheduler : see :func:`attsync_verify.executors.open_executor`; ``executor``
-        may also be an executor already opened by the caller (left open).
-    resume : continue from ``out_dir/results.jsonl`` (same config required).
-    progress : callback with the completed fraction.  on_result : callback per new results line.
-
-    A ``KeyboardInterrupt`` stops the search cleanly: pending batches are cancelled, every
-    finished line is kept, and the outcome (``interrupted=True``) summarizes what was done.
-    """
-    from .executors import open_executor
-    from .io import dumps, write_atomic
-
-    t0 = time.perf_counter()
-    done: list[dict] = []
-    d = None
-    if out_dir is not None:
-        d, done = _prepare_dir(out_dir, config, resume)
-    elif resume:
-        raise ConfigError("resume needs an output directory")
-    done_idx = {r["index"] for r in done}
-    todo = [b for b in plan_batches(config) if not done_idx.issuperset(b)]
-    total = config.samples
-    results = list(done)
-    cases: list[str] = []
-    interrupted = False
-    new = 0
-    fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
-    own = isinstance(executor, str)
-    ex = open_executor(executor, workers=workers, scheduler=scheduler) if own else executor
-    try:
-        payloads = {}
-        futures = {}
-        for bi, batch in enumerate(todo):
-            payloads[bi] = build_payload(config, batch)
-            futures[ex.submit(run_batch, payloads[bi])] = bi
-        if progress is not None:
-            progress(len(results) / total)
-        for fut in ex.as_completed(list(futures)):
-            bi = futures[fut]
-            out = fut.result()
-            specs = {s["index"]: s for s in payloads[bi]["specs"]}
-            for res in sorted(out["results"], key=lambda r: r["index"]):
-                if res["index"] in done_idx:
-                    continue
-                line = {**res, "batch": todo[bi][0], "timing": {"batch_seconds": out["seconds"]}}
-                if fh is not None:
-                    fh.write(dumps(line) + "\n")
-                    fh.flush()
-                    if res.get("status") != "error" and res["classification"]["non_synchronizing"]:
-                        case = make_case(config, specs[res["index"]], res)
-                        name = f"{case['label']}-{res['graph'].replace(':', '_')}-{res['index']:06d}.json"
-                        cases.append(str(write_atomic(d / CASES_DIR / name, dumps(case, indent=1))))
-                done_idx.add(res["index"])
-                results.append(line)
-                new += 1
-                if on_result is not None:
-                    on_result(line)
-            payloads.pop(bi, None)
-            if progress is not None:
-                progress(len(results) / total)
-    except KeyboardInterrupt:
-        interrupted = True
-        if own:
-            ex.close(cancel=True)
-            ex = None
-    finally:
-        if ex is not None and own:
-            ex.close()
-        if fh is not None:
-            fh.close()
-    results.sort(key=lambda r: r["index"])
-    return SearchOutcome(config=config, results=results, summary=summarize(results), interrupted=interrupted,
-                         out_dir=None if d is None else str(d), cases=cases, seconds=time.perf_counter() - t0,
-                         new_runs=new)
+    return _run(config, out_dir, **kw)
