@@ -144,7 +144,8 @@ def draw_groups(samples: int, seed: int, level: str, *, rule: str = "meets", kin
     return out
 
 
-def _run(group: Group, factor: int, b=None):
+def run_group(group: Group, factor: int, b=None):
+    """Simulate a group (or its run ``b``) at ``dt / factor`` with dense samples; (trajectory, series)."""
     dt = group.dt / factor
     if b is None:
         systems, R0, w0, hist = list(group.systems), group.R0, group.w0, group.history_args()
@@ -157,7 +158,7 @@ def _run(group: Group, factor: int, b=None):
 @functools.lru_cache(maxsize=16)
 def _evaluate_cached(samples, seed, level, rule, kinds, factor):
     groups = draw_groups(samples, seed, level, rule=rule, kinds=kinds)
-    return groups, [_run(g, factor) for g in groups]
+    return groups, [run_group(g, factor) for g in groups]
 
 
 def evaluate(samples: int, seed: int, level: str, *, rule: str = "meets", kinds=HISTORY_CYCLE, factor: int = 1):
@@ -214,7 +215,7 @@ def confirm(group: Group, b: int, name: str, *, mutant=None) -> dict:
     """
     vals, tol = [], 0.0
     for factor in (1, 2, 4):
-        _, fs = _run(group, factor, b)
+        _, fs = run_group(group, factor, b)
         q = quantity(name, fs, mutant)[0][::factor]
         tol = max(tol, float(rounding_tol(fs, name)[0]))
         vals.append(q)

@@ -267,7 +267,7 @@ def check_sharpness(claim: Claim, budget: Budget, *, fraction: float = 0.8) -> C
 
 REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
 
-_S = "simulation + hypothesis-free random sampling; violations confirmed at dt, dt/2, dt/4"
+_S = "simulation on seeded random samples (numpy); violations confirmed at dt, dt/2, dt/4"
 
 
 def _c(id, group, eq, statement, fn, method=_S):

@@ -43,7 +43,9 @@ def functional_figure(t: Sequence[float], V: Sequence[float], V_terms: Mapping[s
     ax.grid(alpha=0.3)
     ax = axes[2]
     d = np.asarray(dVdt, dtype=float)
-    ax.fill_between(t, 0, np.where(d > 0, 1.0, 0.0), step="mid", color="tab:red", alpha=0.6, label="dV/dt > 0")
+    ax.fill_between(t, 0.0, 1.0, where=d > 0, step="mid", color="tab:red", alpha=0.6, linewidth=0,
+                    label=f"dV/dt > 0 ({100.0 * float(np.mean(d > 0)):.0f}% of samples)")
+    ax.set_ylim(0.0, 1.0)
     ax.set_yticks([])
     ax.set_ylabel("sign")
     ax.legend(fontsize=7, loc="upper right")

@@ -105,7 +105,7 @@ def compute(budget: Budget, progress=None) -> dict:
             continue
         case = res.counterexample
         grp = fc.group_from_case(case)
-        _, cfs = fc._run(grp, 1, 0)
+        _, cfs = fc.run_group(grp, 1, 0)
         figures.append(_figure(f"functional-case-{len(cases) + 1}",
                                f"counterexample to dV/dt <= 0 ({case['history_kind']} history, "
                                f"n = {case['network']['n']})",
