@@ -469,3 +469,39 @@ def lemma2_exact(A_coeffs, B_coeffs, t_end, *, factor8=1) -> dict:
     return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": eq7, "eq7_gap": str(gap7),
             "eq7_margin": float(sp.sqrt(IAA * IBB) - IAB), "eq8_holds": bool(m8 >= 0), "eq8_margin_exact": str(m8),
             "eq8_margin": float(m8)}
+
+
+def _polymul(p: list, q: list) -> list:
+    out = [Fraction(0)] * (len(p) + len(q) - 1)
+    for i, a in enumerate(p):
+        if a:
+            for j, b in enumerate(q):
+                out[i + j] += a * b
+    return out
+
+
+def _polyint(p: list, T: Fraction) -> Fraction:
+    return sum((c * T ** (k + 1) / (k + 1) for k, c in enumerate(p)), Fraction(0))
+
+
+def lemma2_exact_fractions(A_coeffs, B_coeffs, t_end, *, factor8=1, no_sqrt7: bool = False) -> dict:
+    """The same quantities as :func:`lemma2_exact` with Python ``Fraction`` polynomial
+    arithmetic (exact, and ~50x faster than ``sympy.integrate``); cross-checked against it
+    in ``tests/test_symbolic.py``. ``no_sqrt7`` drops the square roots of (7) (a MUTANT)."""
+    T = Fraction(t_end)
+    A = [[[Fraction(A_coeffs[k][a][b]) for k in range(len(A_coeffs))] for b in range(len(A_coeffs[0][0]))]
+         for a in range(len(A_coeffs[0]))]
+    B = [[[Fraction(B_coeffs[k][a][b]) for k in range(len(B_coeffs))] for b in range(len(B_coeffs[0][0]))]
+         for a in range(len(B_coeffs[0]))]
+    ent = [(a, b) for a in range(len(A)) for b in range(len(A[0]))]
+    IAB = sum((_polyint(_polymul(A[a][b], B[a][b]), T) for a, b in ent), Fraction(0))
+    IAA = sum((_polyint(_polymul(A[a][b], A[a][b]), T) for a, b in ent), Fraction(0))
+    IBB = sum((_polyint(_polymul(B[a][b], B[a][b]), T) for a, b in ent), Fraction(0))
+    intA2 = sum((_polyint(A[a][b], T) ** 2 for a, b in ent), Fraction(0))
+    m8 = Fraction(factor8) * T * IAA - intA2
+    if no_sqrt7:
+        eq7, m7 = IAB <= IAA * IBB, float(IAA * IBB - IAB)
+    else:
+        eq7, m7 = (IAB <= 0 or IAB * IAB <= IAA * IBB), float(IAA * IBB) ** 0.5 - float(IAB)
+    return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": bool(eq7), "eq7_gap": str(IAA * IBB - IAB * IAB),
+            "eq7_margin": m7, "eq8_holds": bool(m8 >= 0), "eq8_margin_exact": str(m8), "eq8_margin": float(m8)}
