@@ -21,7 +21,8 @@ from attsync_verify.simulate import simulate
 from attsync_verify.strategies import cyclic_graphs, inertias, trees
 from attsync_verify.system import System
 
-SETTINGS = dict(derandomize=True, database=None, deadline=None, max_examples=20,
+# max_examples comes from the profile of properties/conftest.py (dev 10, ci 25, thorough 500)
+SETTINGS = dict(derandomize=True, database=None, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 M = 10          # samples per delay
 HORIZON = 3     # delays
@@ -58,9 +59,9 @@ def cases(draw, histories=("rest0", "rest", "constant-velocity", "axis-profile")
     return system, R0, alpha[:, None] * unit, hist, kind
 
 
-def _series(case):
+def _series(case, m=M):
     system, R0, w0, hist, _ = case
-    dt = system.delay / M
+    dt = system.delay / m
     traj = simulate(system, R0, w0, history=hist, dt=dt, t_end=HORIZON * system.delay, sample_dt=dt)
     return functional_series(traj, hist)
 
@@ -106,6 +107,22 @@ def test_dVdt_search(case):
     target(float(np.max(fs.dVdt) / fs.scale), label="max dV/dt / scale")
     assert np.max(fs.dVdt - fs.dV_X) <= _tol(fs)
     np.testing.assert_allclose(fs.X, fs.X17, atol=1e-12 * float(fs.scale))
+
+
+@settings(**SETTINGS)
+@given(cases())
+def test_eq16_residual_converges(case):
+    """(16) is an identity: the gap to a 4th-order numerical derivative of V shrinks with the step."""
+    from attsync_verify.checks._functional_cases import _fd_residual
+
+    coarse, fine = _series(case, 2 * M), _series(case, 4 * M)
+    r1 = np.abs(_fd_residual(coarse))
+    r2 = np.abs(_fd_residual(fine))[::2]
+    ok = np.isfinite(r1) & np.isfinite(r2)
+    m1, m2 = float(np.max(r1[ok])), float(np.max(r2[ok]))
+    tol = 1e-10 * float(coarse.scale) / (coarse.t[1] - coarse.t[0])
+    target(m2 / (m1 + tol), label="residual ratio dt/2 : dt")
+    assert m2 <= m1 / 4 + tol
 
 
 def test_monotonicity_counterexample_is_found():
