@@ -42,7 +42,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from .errors import ConfigError
-from .system import System
+from .system import Gains, System
 
 __all__ = [
     "QuasiPolynomial",
@@ -55,6 +55,7 @@ __all__ = [
     "rightmost_roots",
     "spectral_abscissa",
     "system_with_scale",
+    "variant",
     "c_min",
     "default_order",
 ]
@@ -140,7 +141,7 @@ def linearize(system: System) -> QuasiPolynomial:
 
 
 def _is_scalar_identity(M: NDArray[np.float64], rtol: float = 1e-13) -> bool:
-    return bool(np.allclose(M, M[0, 0] * np.eye(M.shape[0]), rtol=0, atol=rtol * max(1.0, abs(M[0, 0]))))
+    return bool(np.abs(M - M[0, 0] * np.eye(M.shape[0])).max() <= rtol * max(1.0, abs(M[0, 0])))
 
 
 def characteristic_blocks(system: System, *, split: bool = True) -> list[QuasiPolynomial]:
@@ -452,7 +453,29 @@ def system_with_scale(system: System, c: float, scaling: str) -> System:
     if not np.isfinite(c) or c < 0:
         raise ConfigError(f"gain scale c must be a finite number >= 0, got {c!r}")
     deg = system.network.degrees.astype(float) if scaling == "degree" else np.ones(system.n)
-    return system.with_gains(K_D=(c * deg)[:, None, None] * np.eye(3))
+    return variant(system, K_D=(c * deg)[:, None, None] * np.eye(3))
+
+
+def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: float | None = None) -> System:
+    """``system`` with a new ``K_D`` (n, 3, 3, positive semidefinite by construction) and/or delay.
+
+    Skips :meth:`System.build`'s re-validation of the unchanged fields (measured: a third of a
+    chart's time); the new values are checked here.
+    """
+    g = system.gains
+    if K_D is None:
+        K_D = g.K_D
+    else:
+        K_D = np.array(K_D, dtype=np.float64)
+        if K_D.shape != (system.n, 3, 3) or not np.all(np.isfinite(K_D)):
+            raise ConfigError(f"`K_D` must be finite with shape ({system.n}, 3, 3), got shape {K_D.shape}")
+        K_D.setflags(write=False)
+    if delay is None:
+        delay = system.delay
+    elif not (np.isfinite(delay) and delay > 0):
+        raise ConfigError(f"`delay` must be a positive finite number, got {delay!r}")
+    return System(network=system.network, inertia=system.inertia, gains=Gains(k_v=g.k_v, k_P=g.k_P, P=g.P, K_D=K_D),
+                  delay=float(delay))
 
 
 def theorem1_scale(system: System, scaling: str) -> float:

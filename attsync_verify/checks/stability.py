@@ -53,7 +53,7 @@ class Evaluator:
     def at(self, delay: float, c: float, scaling: str = "degree") -> float:
         key = (float(delay), float(c), scaling)
         if key not in self._alpha:
-            s = st.system_with_scale(self.system.with_gains(delay=delay), c, scaling)
+            s = st.system_with_scale(st.variant(self.system, delay=delay), c, scaling)
             self._alpha[key] = st.rightmost_roots(s, count=1).abscissa
         return self._alpha[key]
 
@@ -61,7 +61,7 @@ class Evaluator:
         key = (float(delay), scaling, tuple(c_values))
         if key not in self._cmin:
             al = [self.at(delay, c, scaling) for c in c_values]
-            self._cmin[key] = st.c_min(self.system.with_gains(delay=delay), scaling, known=(list(c_values), al),
+            self._cmin[key] = st.c_min(st.variant(self.system, delay=delay), scaling, known=(list(c_values), al),
                                        evaluate=lambda c: self.at(delay, c, scaling))
         return self._cmin[key]
 

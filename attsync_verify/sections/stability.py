@@ -58,7 +58,7 @@ def _heatmap(topo: str, chart: dict, markers) -> dict:
 
 def _roots_table(budget: Budget) -> tuple[dict, list[str]]:
     rows, notes = [], []
-    order = 24
+    order = 16 if budget.level == "quick" else 24
     for label, K_D in (("K_D = 0 (paper-sim1)", 0.0), ("Theorem 1, K_D,i = T k_P |N_i| I (paper-sim2)", "theorem1")):
         system = cs.paper_system("paper-tree", 1.0, K_D=K_D)
         rs = st.rightmost_roots(system, order=order, count=4)
@@ -75,8 +75,8 @@ def _roots_table(budget: Budget) -> tuple[dict, list[str]]:
 def _convergence_figure(budget: Budget) -> dict:
     series = []
     for label, K_D in (("K_D = 0", 0.0), ("Theorem 1 gains", "theorem1")):
-        tab = st.convergence_table(cs.paper_system("paper-tree", 1.0, K_D=K_D), orders=(2, 3, 4, 5, 6, 8, 10, 12, 16),
-                                   reference_order=40)
+        orders = (2, 3, 4, 6, 8) if budget.level == "quick" else (2, 3, 4, 5, 6, 8, 10, 12, 16)
+        tab = st.convergence_table(cs.paper_system("paper-tree", 1.0, K_D=K_D), orders=orders, reference_order=30)
         series.append({"label": label, "x": [r["order"] for r in tab["rows"]],
                        "y": [max(r["collocation_error"], 1e-16) for r in tab["rows"]], "style": "line"})
     return {"id": "stability-convergence", "title": "Collocation convergence (paper's tree, T = 1 s)",
