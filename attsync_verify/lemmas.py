@@ -30,6 +30,7 @@ __all__ = [
     "integrate_kinematics",
     "simpson",
     "lemma1_sides",
+    "lemma1_levels",
     "lemma1_constant_sides",
     "gauss_legendre",
 ]
@@ -254,6 +255,26 @@ def lemma1_sides(R_i0, R_j0, signal_i: Callable, signal_j: Callable, t_end: floa
     scale = 1.0 + simpson(np.abs(f), h) + np.abs(st[0]) + np.abs(st[-1])
     return {"t": tt[::2], "integral": integral, "storage": st, "residual": residual,
             "passivity_margin": margin, "scale": scale}
+
+
+def lemma1_levels(R_i0, R_j0, signal_i: Callable, signal_j: Callable, t_end: float, steps: int, *,
+                  storage: Callable = so3.phi, w_rel: Callable = relative_velocity) -> dict:
+    """(5) and the passivity inequality at ``steps``, ``2 steps`` and ``4 steps`` (step halved twice).
+
+    Returns ``r`` (residuals of (5) at the three levels), ``p`` (passivity margins
+    ``min_t [int_0^t + phi(0)]`` on the common coarse grid), ``floor`` (rounding level
+    ``64 eps * 4 steps * scale``) and the error estimates of the finest values,
+    ``tol_r = |r_2N - r_4N| + floor`` and ``tol_p = |p_2N - p_4N| + floor``.
+    (5) holds on a case when ``|r_4N| <= tol_r``; passivity when ``p_4N >= -tol_p``.
+    """
+    out = {}
+    for m in (1, 2, 4):
+        d = lemma1_sides(R_i0, R_j0, signal_i, signal_j, t_end, steps * m, storage=storage, w_rel=w_rel)
+        out[m] = (d["residual"], np.min(d["integral"][::m] + d["storage"][0], axis=0), d["scale"])
+    floor = 64.0 * EPS * 4 * steps * out[4][2]
+    r = tuple(out[m][0] for m in (1, 2, 4))
+    p = tuple(out[m][1] for m in (1, 2, 4))
+    return {"r": r, "p": p, "floor": floor, "tol_r": np.abs(r[1] - r[2]) + floor, "tol_p": np.abs(p[1] - p[2]) + floor}
 
 
 def lemma1_constant_sides(R_i0, R_j0, w_i, w_j, t_end: float, *, nodes: int = 24,

@@ -48,6 +48,7 @@ __all__ = [
     "gains",
     "systems",
     "rotation_batches",
+    "network_configurations",
     "draw_rotations",
     "draw_cone",
     "draw_unit_vectors",
@@ -199,6 +200,17 @@ def networks(min_n: int = 2, max_n: int = 7, *, max_cycles: int = 3) -> st.Searc
     """Any connected network: trees (first, so shrinking prefers them), cyclic graphs, named families."""
     return st.one_of(trees(min_n, max_n), cyclic_graphs(max(3, min_n), max_n, max_cycles=max_cycles),
                      named_networks(max(4, min_n), max(4, max_n)))
+
+
+@st.composite
+def network_configurations(draw, *, cone: float | None = None, max_n: int = 6, max_speed: float = 3.0):
+    """``(network, R (n, 3, 3), w (n, 3))``: a connected network from :func:`networks`, its
+    attitudes (independent, or in a cone of half-angle ``cone`` about a random centre; with
+    ``cone < pi/4`` Theorem 2's assumption holds) and angular velocities."""
+    net = draw(networks(2, max_n))
+    R = draw(rotation_batches(net.n, cone=cone))
+    w = np.stack(draw(st.lists(vectors(max_speed), min_size=net.n, max_size=net.n)))
+    return net, R, w
 
 
 def draw_tree(rng: np.random.Generator, n: int) -> Network:

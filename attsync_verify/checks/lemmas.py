@@ -449,16 +449,7 @@ W_REL = {"paper": L.relative_velocity,
 
 
 def _lemma1_levels(Ri0, Rj0, sig_i, sig_j, t_end, N, storage, w_rel) -> dict:
-    """(5) at N, 2N, 4N steps: residuals, passivity margins on the common coarse grid, scale."""
-    out = {}
-    for m in (1, 2, 4):
-        d = L.lemma1_sides(Ri0, Rj0, sig_i, sig_j, t_end, N * m, storage=STORAGE[storage], w_rel=W_REL[w_rel])
-        out[m] = (d["residual"], np.min(d["integral"][::m] + d["storage"][0], axis=0), d["scale"])
-    floor = ROUND * 4 * N * out[4][2]
-    r1, r2, r4 = (out[m][0] for m in (1, 2, 4))
-    p1, p2, p4 = (out[m][1] for m in (1, 2, 4))
-    return {"r": (r1, r2, r4), "p": (p1, p2, p4), "floor": floor,
-            "tol_r": np.abs(r2 - r4) + floor, "tol_p": np.abs(p2 - p4) + floor}
+    return L.lemma1_levels(Ri0, Rj0, sig_i, sig_j, t_end, N, storage=STORAGE[storage], w_rel=W_REL[w_rel])
 
 
 def _lemma1_case(case: dict) -> dict:
