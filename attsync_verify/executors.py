@@ -26,7 +26,7 @@ from .search import (CASES_DIR, CONFIG_FILE, RESULTS_FILE, SearchConfig, build_p
                      run_batch, summarize)
 
 __all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "run_search",
-           "SearchOutcome"]
+           "run_optimize", "SearchOutcome"]
 
 EXECUTORS = ("inline", "local", "dask")
 
@@ -188,6 +188,7 @@ class SearchOutcome:
     cases: list
     seconds: float
     new_runs: int
+    best: dict | None = None
 
 
 def _read_done(path, config: SearchConfig) -> list[dict]:
@@ -322,3 +323,63 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     return SearchOutcome(config=config, results=results, summary=summarize(results), interrupted=interrupted,
                          out_dir=None if d is None else str(d), cases=cases, seconds=time.perf_counter() - t0,
                          new_runs=new)
+
+
+def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", generations: int = 4,
+                 population: int = 32, alpha_deg: float = 44.0, executor="inline", workers: int = 1,
+                 scheduler: str | None = None, progress=None) -> SearchOutcome:
+    """The optimizer strategy (:func:`attsync_verify.search.optimize_search`) on every graph of
+    ``config``, each generation one batch on the executor; lines streamed like :func:`run_search`
+    (no resume: a generation depends on the previous ones, rerun with the same seed instead)."""
+    from .io import dumps, write_atomic
+    from .search import optimize_search
+
+    t0 = time.perf_counter()
+    d = None
+    if out_dir is not None:
+        d, _ = _prepare_dir(out_dir, config, resume=False)
+    own = isinstance(executor, str)
+    ex = open_executor(executor, workers=workers, scheduler=scheduler) if own else executor
+    results: list[dict] = []
+    cases: list[str] = []
+    interrupted = False
+    fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
+    specs: dict[int, dict] = {}
+
+    def evaluate(payload):
+        for s in payload["specs"]:
+            specs[s["index"]] = s
+        return ex.submit(run_batch, payload).result()
+
+    def write(line):
+        if fh is not None:
+            fh.write(dumps(line) + "\n")
+            fh.flush()
+            if line.get("status") != "error" and line["classification"]["non_synchronizing"]:
+                case = make_case(config, specs[line["index"]], line)
+                name = f"{case['label']}-{line['graph'].replace(':', '_')}-{line['index']:06d}.json"
+                cases.append(str(write_atomic(d / CASES_DIR / name, dumps(case, indent=1))))
+        results.append(line)
+        if progress is not None:
+            progress(len(results) / max(1, len(config.graphs) * population * (generations + 1)))
+
+    best = {}
+    try:
+        for graph in config.graphs:
+            out = optimize_search(config, graph, objective=objective, generations=generations, population=population,
+                                  alpha_deg=alpha_deg, evaluate=evaluate, on_result=write,
+                                  first_index=len(results))
+            best[graph] = {"index": out["best"]["index"], "fun": out["fun"], "evaluations": out["nfev"]}
+    except KeyboardInterrupt:
+        interrupted = True
+        if own:
+            ex.close(cancel=True)
+            ex = None
+    finally:
+        if ex is not None and own:
+            ex.close()
+        if fh is not None:
+            fh.close()
+    return SearchOutcome(config=config, results=results, summary=summarize(results), interrupted=interrupted,
+                         out_dir=None if d is None else str(d), cases=cases, seconds=time.perf_counter() - t0,
+                         new_runs=len(results), best=best)

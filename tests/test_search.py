@@ -167,3 +167,19 @@ def test_claims_quick():
     assert cx["kind"] in REPLAYERS and cx["persistence"]["persists"] and cx["persistence"]["exceeds_10x_error"]
     assert REPLAYERS[cx["kind"]](cx)["matches_saved"]
     assert res["theorem2"].verdict in ("holds-on-samples", "inconclusive", "violated")
+
+
+def test_optimizer_strategy_is_seeded_and_drives_its_objective():
+    from attsync_verify.search import optimize_search
+
+    cfg = SearchConfig(graphs=("ring:5",), samples=1, seed=3, t_end=20.0, dt=0.05, delays=(1.0,),
+                       confirm="candidates", criteria=SyncCriteria(window=5.0))
+    a = optimize_search(cfg, "ring:5", objective="margin", generations=2, population=30)
+    b = optimize_search(cfg, "ring:5", objective="margin", generations=2, population=30)
+    assert a["fun"] == b["fun"] and a["best"]["index"] == b["best"]["index"] and a["nfev"] == 90
+    # a cone of half-angle 44 deg: the assumption holds at t = 0 in every run
+    assert all(r["assumption"]["first_failure_time"] != 0.0 for r in a["results"])
+    first_gen = sorted(r["assumption"]["min_margin"] for r in a["results"][:30])
+    assert a["best"]["assumption"]["min_margin"] <= first_gen[len(first_gen) // 2]
+    with pytest.raises(ConfigError):
+        optimize_search(cfg, "ring:5", objective="speed")

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ConfigError
-from ..executors import EXECUTORS
+from ..executors import EXECUTORS, run_optimize
 from ..progress import ProgressBar
-from ..search import RESULTS_FILE, SearchConfig, format_summary, parse_graphs, run_search
+from ..search import OBJECTIVES, RESULTS_FILE, SearchConfig, format_summary, parse_graphs, run_search
 from ..theorem2 import SyncCriteria
 
 NAME = "search"
@@ -34,6 +34,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="ADDR", help="address of a Dask scheduler (with --executor dask)")
     p.add_argument("--workers", type=int, default=1, metavar="K", help="worker processes (default 1)")
     p.add_argument("--resume", action="store_true", help="continue the search in DIR from its results.jsonl")
+    p.add_argument("--strategy", choices=("random", "optimize"), default="random",
+                   help="random sampling of the search space (default), or differential evolution over initial "
+                        "attitudes in a cone and initial velocities (then --samples is the population size)")
+    p.add_argument("--objective", choices=OBJECTIVES, default="sync",
+                   help="optimize: 'sync' maximizes the final edge angle among runs keeping the assumption; "
+                        "'margin' minimizes the assumption's margin along the run")
+    p.add_argument("--generations", type=int, default=4, metavar="G", help="optimize: generations (default 4)")
+    p.add_argument("--alpha", type=float, default=44.0, metavar="DEG",
+                   help="optimize: cone half-angle of the initial attitudes (default 44: assumption holds at t = 0)")
 
 
 def _delays(text: str) -> tuple[float, ...]:
@@ -57,13 +66,29 @@ def run(args) -> int:
     config = SearchConfig(graphs=parse_graphs(args.graphs), samples=args.samples, seed=args.seed, t_end=args.t_end,
                           dt=args.dt, sample_dt=args.sample_dt, delays=_delays(args.delays),
                           batch_size=args.batch_size, confirm=args.confirm, criteria=SyncCriteria(window=args.window))
-    with ProgressBar("search") as bar:
-        outcome = run_search(config, args.out, executor=args.executor, workers=args.workers,
-                             scheduler=args.scheduler, resume=args.resume, progress=bar)
+    if args.strategy == "optimize" and args.resume:
+        raise ConfigError("--resume works with --strategy random only (rerun an optimization with the same seed)")
+    if args.generations < 1:
+        raise ConfigError(f"--generations must be a positive integer, got {args.generations}")
+    with ProgressBar(f"search ({args.strategy})") as bar:
+        if args.strategy == "random":
+            outcome = run_search(config, args.out, executor=args.executor, workers=args.workers,
+                                 scheduler=args.scheduler, resume=args.resume, progress=bar)
+        else:
+            outcome = run_optimize(config, args.out, objective=args.objective, generations=args.generations,
+                                   population=args.samples, alpha_deg=args.alpha, executor=args.executor,
+                                   workers=args.workers, scheduler=args.scheduler, progress=bar)
+    if outcome.best:
+        for graph, b in outcome.best.items():
+            r = next(x for x in outcome.results if x["index"] == b["index"])
+            print(f"optimize ({args.objective}) on {graph}: {b['evaluations']} runs; best #{b['index']}: "
+                  f"{r['classification']['cell']}, final max edge angle {r['sync']['max_edge_angle_deg']:.3g} deg, "
+                  f"assumption min margin {r['assumption']['min_margin']:.3g} ({r['assumption']['holds']}, "
+                  f"first failure {r['assumption']['first_failure_time']})")
     if outcome.interrupted:
         print(f"interrupted: {len(outcome.results)} of {config.samples} runs done "
               f"(continue with --resume --out {args.out})")
-    print(f"search seed {config.seed}: {len(outcome.results)} runs ({outcome.new_runs} new) in "
+    print(f"search seed {config.seed} ({args.strategy}): {len(outcome.results)} runs ({outcome.new_runs} new) in "
           f"{outcome.seconds:.1f} s on {args.executor} x{args.workers}; t_end {config.t_end:g} s, dt {config.dt:g} s")
     print(format_summary(outcome.summary))
     cx = [r for r in outcome.results if r.get("classification", {}).get("counterexample")]
