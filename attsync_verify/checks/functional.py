@@ -265,6 +265,48 @@ def check_sharpness(claim: Claim, budget: Budget, *, fraction: float = 0.8) -> C
                         details=details, message=f"the constructed history gives max dW/dt = {conf['value_dt4']:.3e}")
 
 
+def paper_gain_group(budget: Budget) -> fc.Group:
+    """The paper's tree and second-simulation gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i at the rule),
+    random attitudes (angles up to 0.95 pi), rest history with w(0) = 0 and w(0) ~ N(0, 1)."""
+    from ..presets import preset
+
+    sc = preset("paper-sim2")
+    B = {"quick": 8, "default": 16, "thorough": 64}[budget.level]
+    rng = np.random.default_rng([budget.seed, 4, 7])
+    v = rng.normal(size=(B, 6, 3))
+    v /= np.linalg.norm(v, axis=-1, keepdims=True)
+    from .. import so3
+
+    R0 = so3.exp(v * rng.uniform(0, 0.95 * np.pi, size=(B, 6, 1)))
+    w0 = rng.normal(size=(B, 6, 3)) * (np.arange(B) % 2 == 1)[:, None, None]
+    kinds = tuple("rest" if b % 2 else "rest0" for b in range(B))
+    return fc.Group(network=sc.system.network, delay=1.0, systems=(sc.system,) * B, R0=R0, w0=w0,
+                    histories=({"type": "rest"},) * B, kinds=kinds, dt=0.02,
+                    t_end={"quick": 10.0, "default": 20.0, "thorough": 40.0}[budget.level])
+
+
+def check_paper_gains(claim: Claim, budget: Budget) -> ClaimResult:
+    """dV/dt <= 0 along the paper's tree with the paper's gains (rest histories): one batched call."""
+    g = paper_gain_group(budget)
+    traj, fs = fc.run_group(g, 1)
+    q = fs.dVdt
+    tol = fc.rounding_tol(fs, "dVdt")
+    mx = np.array([np.nanmax(q[b, 1:]) for b in range(g.B)])
+    details = {"strategy": "paper tree, paper-sim2 gains, Haar axes with angles up to 0.95 pi, rest history, "
+                           f"w(0) = 0 (even runs) or N(0, 1) (odd runs), dt = 0.02, horizon {g.t_end} s",
+               "max_dVdt_t_gt_0": float(mx.max()), "diverged": int(sum(s != "ok" for s in traj.status))}
+    bad = [b for b in range(g.B) if mx[b] > 100 * tol[b]]
+    for b in bad[:2]:
+        conf = fc.confirm(g, b, "dVdt")
+        if conf["survives"]:
+            return claim.result("violated", samples=g.B, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                                counterexample=fc.case_dict(g, b, "dVdt", conf, claim.id), details=details,
+                                message=f"dV/dt = {conf['value_dt4']:.3e} at t = {conf['t']:.3g} s")
+    verdict = "inconclusive" if bad or details["diverged"] else "holds-on-samples"
+    return claim.result(verdict, samples=g.B, seed=budget.seed, worst_margin=-float(mx.max()), details=details,
+                        message=f"max dV/dt over t > 0 = {mx.max():.3e} on {g.B} runs (paper gains)")
+
+
 REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
 
 _S = "simulation on seeded random samples (numpy); violations confirmed at dt, dt/2, dt/4"
@@ -288,6 +330,10 @@ CLAIMS: tuple[Claim, ...] = (
     _c("functional.monotone.rest0", "functional", "(13)",
        "dV/dt <= 0 along trajectories with the rest history and w(0) = 0 (the paper's simulation setting)",
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest0"], b, "dVdt", kinds=("rest0",))),
+    _c("functional.monotone.paper_gains", "functional", "(13)",
+       "with the paper's tree and gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I), dV/dt <= 0 "
+       "along rest-history trajectories from random attitudes",
+       lambda b: check_paper_gains(CLAIMS_BY_ID["functional.monotone.paper_gains"], b)),
     _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
        lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0"], b, "V-V0")),
     _c("functional.V_le_V0.rest", "functional", "(20)", "V(t) <= V(0) for rest histories (gains meeting the rule)",

@@ -90,6 +90,7 @@ def compute(budget: Budget, progress=None) -> dict:
     mono_rest = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.monotone.rest0"], budget, "dVdt",
                                       kinds=("rest0",))
     wmono = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.W_monotone"], budget, "dWdt")
+    paper = chk.check_paper_gains(chk.CLAIMS_BY_ID["functional.monotone.paper_gains"], budget)
     prog(0.8)
     figures = [
         _figure("functional-paper-sim2", "paper-sim2 (Theorem 1's gains): V, dV/dt, W",
@@ -139,5 +140,5 @@ def compute(budget: Budget, progress=None) -> dict:
         "sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i for every history (docs/functional.md; the algebra is "
         "checked by sympy, claim functional.dW_symbolic).",
     ]
-    verdicts = [{"claim": r.claim, "verdict": r.verdict, "text": r.message} for r in (mono, mono_rest, wmono)]
+    verdicts = [{"claim": r.claim, "verdict": r.verdict, "text": r.message} for r in (mono, mono_rest, paper, wmono)]
     return {"paragraphs": paragraphs, "figures": figures, "tables": [table], "verdicts": verdicts, "cases": cases}
