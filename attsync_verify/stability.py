@@ -415,7 +415,7 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
             cand.append((e, b))
     cand.sort(key=lambda t: -t[0].real)
     refined = []
-    for e, b in cand[: 3 * count + 6]:
+    for e, b in cand[: 2 * count + 3]:  # collocation estimates are accurate: refine the leading few
         r = refine_root(b, e)
         s = complex(r["s"].real, abs(r["s"].imag)) if abs(r["s"].imag) > 1e-12 else complex(r["s"].real, 0.0)
         if abs(s) < ZERO_TOL * 10:

@@ -29,7 +29,7 @@ from ..network import network_from
 from ..simulate import simulate
 from ..system import PAPER_INERTIA, System
 
-__all__ = ["CLAIMS", "REPLAYERS", "DEFAULT_DELAYS", "CHART_NETWORKS", "chart_c_values", "stability_chart",
+__all__ = ["CLAIMS", "REPLAYERS", "DEFAULT_DELAYS", "CHART_NETWORKS", "chart_c_values", "uniform_grid", "Evaluator", "stability_chart",
            "nonlinear_markers", "paper_system", "paper_chart", "linear_case", "replay_linear_case"]
 
 DEFAULT_DELAYS = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0)
@@ -40,6 +40,12 @@ CHART_NETWORKS = ("paper-tree", "ring:5", "ring:6")
 def chart_c_values(k_P: float, count: int = 16, max_delay: float = max(DEFAULT_DELAYS)) -> list[float]:
     """The chart's gain scales: 0 and ``count - 1`` log-spaced values from 0.1 to ``2 T_max k_P``."""
     return [0.0] + np.geomspace(0.1, 2.0 * max_delay * k_P, count - 1).tolist()
+
+
+def uniform_grid(c_values) -> list[float]:
+    """Every other chart value and the last: the scan for ``K_D,i = c I`` (it has no heatmap of its own)."""
+    c_values = list(c_values)
+    return c_values[::2] if len(c_values) % 2 else c_values[::2] + c_values[-1:]
 
 
 class Evaluator:
@@ -153,7 +159,7 @@ def stability_chart(system: System, delays, *, c_values=None, markers: bool = Fa
     for j, T in enumerate(delays):
         Z[:, j] = [ev.at(T, c, "degree") for c in cs]
         deg = ev.c_min(T, "degree", cs)
-        uni = ev.c_min(T, "uniform", cs) if uniform else None
+        uni = ev.c_min(T, "uniform", uniform_grid(cs)) if uniform else None
         sysT = system.with_gains(delay=T)
         thm1 = st.rightmost_roots(st.system_with_scale(sysT, T * k_P, "degree"), count=3)
         row = {

@@ -7,7 +7,7 @@ import math
 
 from .. import __version__
 from .. import stability as st
-from ..checks.stability import DEFAULT_DELAYS, Evaluator, stability_chart
+from ..checks.stability import DEFAULT_DELAYS, Evaluator, stability_chart, uniform_grid
 from ..config import resolve_scenario
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
@@ -60,7 +60,7 @@ def stability_record(scenario, delays, *, progress=None) -> dict:
     ev = Evaluator(system)
     T = system.delay
     deg = ev.c_min(T, "degree", _cs(system, delays))
-    uni = ev.c_min(T, "uniform", _cs(system, delays))
+    uni = ev.c_min(T, "uniform", uniform_grid(_cs(system, delays)))
     chart = stability_chart(system, delays, markers=True, evaluator=ev, progress=progress)
     k = min(len(rs.roots), len(fine.roots))
     return {

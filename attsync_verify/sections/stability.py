@@ -50,7 +50,7 @@ def _heatmap(topo: str, chart: dict, markers) -> dict:
                         f"linearization about synchronization on {topo}, paper's bodies and gains (k_v = 5, "
                         f"k_P = 20, P_i = 5 I), K_D,i = c |N_i| I. Negative = locally stable. Dashed: Theorem 1's "
                         f"sufficient line; solid: the bisected c_min; markers: nonlinear runs started 1e-3 from "
-                        f"synchronization (one batched run per delay)."),
+                        f"synchronization (one batched run per delay; on the rings only at the thorough level)."),
             "kind": "heatmap", "x": x, "y": [_num(c) for c in chart["c_values"]],
             "z": [[_num(v) for v in row] for row in chart["abscissa"]], "xlabel": "delay T [s]",
             "ylabel": "gain scale c", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
@@ -93,7 +93,9 @@ def compute(budget: Budget, progress=None) -> dict:
     figures, ratio_rows = [], []
     for k, topo in enumerate(cs.CHART_NETWORKS):
         chart = cs.paper_chart(topo, delays, not quick)
-        markers = cs.paper_markers(topo, delays, budget.seed) if (topo == "paper-tree" and not quick) else ()
+        # nonlinear markers: the paper's tree at the default level, every network when thorough
+        with_markers = budget.level == "thorough" or (topo == "paper-tree" and not quick)
+        markers = cs.paper_markers(topo, delays, budget.seed) if with_markers else ()
         figures.append(_heatmap(topo, chart, markers))
         for r in chart["rows"]:
             ratio_rows.append([topo, r["delay"], _num(r["theorem1_c"]), _num(r["c_min_degree_scaled"]),
