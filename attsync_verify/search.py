@@ -43,7 +43,7 @@ from .errors import ConfigError, GraphError, IntegrationError
 from .network import Network, named_topology
 from .simulate import dt_divides, simulate
 from .system import PAPER_INERTIA, System, meets_theorem1
-from .theorem2 import DEFAULT_CRITERIA, SyncCriteria, analyse_arrays
+from .theorem2 import DEFAULT_CRITERIA, SyncCriteria, analyse_arrays, residual24
 
 __all__ = ["INIT_KINDS", "SearchConfig", "parse_graphs", "family_of", "sample_spec", "plan_batches",
            "run_batch", "build_payload", "classify", "build_system", "make_case", "summarize",
@@ -294,8 +294,11 @@ def build_payload(config: SearchConfig, batch: list[int]) -> dict:
     return {"config": config.as_dict(), "specs": specs, "dt": batch_dt(config, specs)}
 
 
-def classify(meets_rule: bool, analysis: dict, confirm: dict | None) -> dict:
-    """Four-cell classification and the counterexample decision of one run (module docstring)."""
+def classify(meets_rule: bool, analysis: dict, confirm: dict | None, started_at_equilibrium: bool = False) -> dict:
+    """Four-cell classification and the counterexample decision of one run (module docstring).
+
+    ``attracting_equilibrium``: a confirmed equilibrium reached from a state that was not one
+    (an exact twisted state at rest is an equilibrium from t = 0, stable or not)."""
     held = bool(analysis["assumption"]["held_throughout"])
     sync = bool(analysis["sync"]["synchronized"])
     candidate = meets_rule and held and not sync
@@ -304,7 +307,8 @@ def classify(meets_rule: bool, analysis: dict, confirm: dict | None) -> dict:
     return {"cell": f"{'held' if held else 'failed'}/{'sync' if sync else 'no-sync'}",
             "assumption_held_throughout": held, "synchronized": sync, "non_synchronizing": not sync,
             "candidate_counterexample": candidate, "confirmed_equilibrium": confirmed_eq,
-            "counterexample": counter}
+            "started_at_equilibrium": bool(started_at_equilibrium),
+            "attracting_equilibrium": bool(confirmed_eq and not started_at_equilibrium), "counterexample": counter}
 
 
 def _simulate_specs(specs, systems, dt, t_end, sample_dt, backend="auto"):
@@ -371,13 +375,16 @@ def run_batch(payload: dict) -> dict:
                                "edge_angles_deg_final": ca["sync"]["edge_angles_deg_final"],
                                "state_at_t_end_half_step": same["sync"]["state"],
                                "agrees_at_t_end": same["sync"]["state"] == analyses[b]["sync"]["state"]}
+        R0 = np.stack([s["R0"] for s in specs])
+        at_eq = (residual24(R0, systems[0].network) < crit.eps_residual) & \
+            (np.abs(np.stack([s["w0"] for s in specs])).max(axis=(1, 2)) < crit.eps_omega)
         results = []
         for b, s in enumerate(specs):
             res = {k: v for k, v in s.items() if k not in ("R0", "w0")}
             res.update(seed=cfg.seed, dt=dt, meets_rule=bool(rules[b]), status=traj.status[b],
                        diverged_time=None if not np.isfinite(traj.diverged_time[b]) else float(traj.diverged_time[b]),
                        **_brief(analyses[b]), confirm=confirms.get(b),
-                       classification=classify(rules[b], analyses[b], confirms.get(b)))
+                       classification=classify(rules[b], analyses[b], confirms.get(b), bool(at_eq[b])))
             results.append(res)
     except Exception as exc:  # noqa: BLE001  a failed batch is recorded, the sweep goes on
         results = [{**{k: v for k, v in s.items() if k not in ("R0", "w0")}, "seed": cfg.seed, "status": "error",
@@ -417,13 +424,17 @@ def make_case(config: SearchConfig, spec: dict, result: dict) -> dict:
 
 
 def summarize(results: list) -> dict:
-    """Counts per family (rows ``family`` for rule gains, ``family (below rule)`` for the control group)."""
+    """Counts per family (rows ``family`` for rule gains, ``family (below rule)`` for the control group).
+
+    ``equilibria``: settled unsynchronized at t_end, reached from a state that was not an
+    equilibrium; ``started_at_eq``: runs that began at an equilibrium at rest (exact twisted
+    states: they stay there whether or not the equilibrium is stable)."""
     rows: dict[str, dict] = {}
     for r in sorted(results, key=lambda r: r["index"]):
         key = r["family"] if r.get("gain_group") == "rule" else f"{r['family']} (below rule)"
         row = rows.setdefault(key, {"runs": 0, "synchronized": 0, "held_throughout": 0, "held/sync": 0,
                                     "held/no-sync": 0, "failed/sync": 0, "failed/no-sync": 0, "non_synchronizing": 0,
-                                    "unsettled": 0, "equilibria": 0, "confirmed_equilibria": 0, "diverged": 0, "errors": 0,
+                                    "unsettled": 0, "equilibria": 0, "started_at_eq": 0, "confirmed_equilibria": 0, "diverged": 0, "errors": 0,
                                     "counterexamples": 0, "graphs": []})
         row["runs"] += 1
         if r["graph"] not in row["graphs"]:
@@ -436,7 +447,8 @@ def summarize(results: list) -> dict:
         row["held_throughout"] += c["assumption_held_throughout"]
         row[c["cell"]] += 1
         row["non_synchronizing"] += c["non_synchronizing"]
-        row["equilibria"] += bool(r["sync"]["settled_unsynchronized"])
+        row["equilibria"] += bool(r["sync"]["settled_unsynchronized"]) and not c.get("started_at_equilibrium", False)
+        row["started_at_eq"] += bool(c.get("started_at_equilibrium", False))
         row["unsettled"] += r["sync"]["state"] == "unsettled"
         row["confirmed_equilibria"] += c["confirmed_equilibrium"]
         row["diverged"] += r["status"] == "diverged"
@@ -445,7 +457,8 @@ def summarize(results: list) -> dict:
 
 
 SUMMARY_COLUMNS = ("runs", "synchronized", "held_throughout", "held/sync", "held/no-sync", "failed/sync",
-                   "failed/no-sync", "non_synchronizing", "equilibria", "unsettled", "diverged", "counterexamples")
+                   "failed/no-sync", "non_synchronizing", "equilibria", "started_at_eq", "unsettled", "diverged",
+                   "counterexamples")
 
 
 def format_summary(summary: dict) -> str:

@@ -106,7 +106,7 @@ def test_search_finds_a_ring_equilibrium_and_it_replays(tmp_path, capsys):
     cfg = SearchConfig(graphs=("ring:5", "ring:6"), samples=8, seed=0, t_end=50.0, dt=0.05, delays=(1.0,),
                        below_rule_fraction=0.0, batch_size=4, criteria=SyncCriteria(window=5.0))
     out = run_search(cfg, tmp_path / "s")
-    eq = [r for r in out.results if r["classification"]["confirmed_equilibrium"] and r["meets_rule"]]
+    eq = [r for r in out.results if r["classification"]["attracting_equilibrium"] and r["meets_rule"]]
     assert eq, out.summary
     r = eq[0]
     assert r["confirm"]["state"] == "equilibrium" and r["confirm"]["dt"] == cfg.dt / 2

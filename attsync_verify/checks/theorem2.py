@@ -237,7 +237,7 @@ def check_theorem2(budget: Budget) -> ClaimResult:
 def check_without_assumption(budget: Budget) -> ClaimResult:
     claim = WITHOUT
     out = bounded_search("rings", _level(budget), budget.seed)
-    found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["confirmed_equilibrium"]
+    found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["attracting_equilibrium"]
                         and not r["classification"]["assumption_held_throughout"])
     extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
              "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end}
