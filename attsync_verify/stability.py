@@ -41,7 +41,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from .errors import ConfigError
+from .errors import ConfigError, NotSPDError
 from .system import Gains, System
 
 __all__ = [
@@ -374,7 +374,7 @@ class RootSet:
 ZERO_TOL = 1e-8
 
 
-def _zero_root_analysis(system_or_blocks, blocks: list[QuasiPolynomial], zero_counts: int) -> dict:
+def _zero_root_analysis(blocks: list[QuasiPolynomial], zero_counts: int) -> dict:
     """Nullity of ``Delta(0)`` and simplicity: ``Delta'(0)`` restricted to the null space."""
     nullity = 0
     simple = True
@@ -433,7 +433,7 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
         roots=tuple(o[0] for o in out), collocation=tuple(complex(o[1]) for o in out),
         sigma_min=tuple(o[2]["sigma_min"] for o in out),
         multiplicity=tuple(o[3].multiplicity * max(1, o[2]["nullity"]) for o in out),
-        zero_roots=_zero_root_analysis(system, blocks, zero_count), abscissa=float(abscissa), order=N,
+        zero_roots=_zero_root_analysis(blocks, zero_count), abscissa=float(abscissa), order=N,
         converged=all(o[2]["converged"] for o in out))
 
 
@@ -457,7 +457,7 @@ def system_with_scale(system: System, c: float, scaling: str) -> System:
 
 
 def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: float | None = None) -> System:
-    """``system`` with a new ``K_D`` (n, 3, 3, positive semidefinite by construction) and/or delay.
+    """``system`` with a new ``K_D`` (n, 3, 3, symmetric positive semidefinite) and/or delay.
 
     Skips :meth:`System.build`'s re-validation of the unchanged fields (measured: a third of a
     chart's time); the new values are checked here.
@@ -469,6 +469,10 @@ def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: fl
         K_D = np.array(K_D, dtype=np.float64)
         if K_D.shape != (system.n, 3, 3) or not np.all(np.isfinite(K_D)):
             raise ConfigError(f"`K_D` must be finite with shape ({system.n}, 3, 3), got shape {K_D.shape}")
+        scale = max(1.0, float(np.abs(K_D).max()))
+        if np.abs(K_D - np.swapaxes(K_D, -1, -2)).max() > 1e-12 * scale or \
+                np.linalg.eigvalsh(K_D)[:, 0].min() < -1e-12 * scale:
+            raise NotSPDError("`K_D` must be symmetric positive semidefinite for every body")
         K_D.setflags(write=False)
     if delay is None:
         delay = system.delay

@@ -12,7 +12,7 @@ from attsync_verify.checks import stability as cs
 from attsync_verify.claims import Budget, run_claim
 from attsync_verify.cli import main
 from attsync_verify.control import ControlParams, angular_acceleration, control_torque
-from attsync_verify.errors import AttsyncError, ConfigError
+from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
 from attsync_verify.presets import preset
 from attsync_verify.simulate import simulate
 from attsync_verify.system import PAPER_INERTIA, System
@@ -255,8 +255,12 @@ def test_cli_needs_a_scenario(capsys):
      ConfigError),
     (lambda s: st.growth_rate(np.arange(3.0), np.ones(3), (10.0, 20.0)), ConfigError),
     (lambda s: cs.replay_linear_case({"kind": "stability.linear"}), ConfigError),
+    (lambda s: st.variant(s, K_D=-np.ones((6, 3, 3)) * np.eye(3)), NotSPDError),
+    (lambda s: st.variant(s, K_D=np.zeros((5, 3, 3))), ConfigError),
+    (lambda s: st.variant(s, delay=0.0), ConfigError),
 ], ids=["negative-c", "nan-c", "bad-scaling", "c-min-bad-scaling", "not-a-system", "cheb-order",
-        "spacing-not-dividing-delay", "empty-window", "case-missing-fields"])
+        "spacing-not-dividing-delay", "empty-window", "case-missing-fields", "variant-negative-K_D",
+        "variant-K_D-shape", "variant-zero-delay"])
 def test_bad_input_raises_a_named_error(call, exc, sim1):
     with pytest.raises(exc) as info:
         call(sim1)
@@ -323,3 +327,26 @@ def test_mutant_linear_dde_with_wrong_root_fails_the_growth_rate(sim1):
     tt, p = st.modal_amplitude(sim1, wrong, t, Y[:, :18].reshape(-1, 6, 3), Y[:, 18:].reshape(-1, 6, 3))
     rate = st.growth_rate(tt, p, (5.0, 50.0))
     assert abs(rate - wrong.real) > 1e-3 * abs(wrong.real)
+
+
+def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(monkeypatch):
+    """M1 -> -M1 (damping with the wrong sign): Theorem 1's rule no longer stabilizes the (mutant) linear
+    model, and the claim must say `violated` with a case that replays to the same positive abscissa."""
+    orig_blocks = st.characteristic_blocks
+
+    def negated(system, split=True):
+        return [st.QuasiPolynomial(b.M2, -b.M1, b.M0, b.B1, b.B0, b.delay, b.multiplicity, b.label)
+                for b in orig_blocks(system, split=split)]
+
+    monkeypatch.setattr(st, "characteristic_blocks", negated)
+    _clear_caches()
+    try:
+        res = run_claim(cs.CLAIMS[0], Budget(level="quick"))
+        assert res.verdict == "violated" and res.worst_margin < 0
+        case = res.counterexample
+        assert case["kind"] == "stability.linear"
+        out = cs.replay_linear_case(json.loads(json.dumps(case)))
+        assert out["spectral_abscissa"] > 10 * out["error_estimate"] and not out["locally_stable"]
+        assert out["abscissa_order_plus_16"] == pytest.approx(out["spectral_abscissa"], rel=1e-8)
+    finally:
+        _clear_caches()
