@@ -32,28 +32,43 @@ def _num(x, digits: int = 7):
     return float(f"{x:.{digits}g}")
 
 
+C_OFFSET = 0.1  # the heatmap's c axis is log10(C_OFFSET + c), so that c = 0 has a row
+
+
+def _lc(c):
+    return None if c is None or not math.isfinite(float(c)) else _num(math.log10(C_OFFSET + float(c)), 6)
+
+
+def _lt(T):
+    return _num(math.log10(float(T)), 6)
+
+
 def _heatmap(topo: str, chart: dict, markers) -> dict:
+    """Log axes (the generic renderer draws linear ones): x = log10 T, y = log10(0.1 + c)."""
     rows = chart["rows"]
-    x = chart["delays"]
+    x = [_lt(T) for T in chart["delays"]]
     overlays = [
-        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_num(r["theorem1_c"]) for r in rows], "style": "dashed"},
-        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_num(r["c_min_degree_scaled"]) for r in rows],
+        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_lc(r["theorem1_c"]) for r in rows], "style": "dashed"},
+        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_lc(r["c_min_degree_scaled"]) for r in rows],
          "style": "line"},
     ]
     for verdict in ("decays", "grows", "diverged"):
         pts = [m for m in markers if m["verdict"] == verdict]
         if pts:
             overlays.append({"label": f"nonlinear run {verdict} ({sum(m['agrees'] for m in pts)}/{len(pts)} agree)",
-                             "x": [m["delay"] for m in pts], "y": [_num(m["c"]) for m in pts], "style": "markers"})
+                             "x": [_lt(m["delay"]) for m in pts], "y": [_lc(m["c"]) for m in pts],
+                             "style": "markers"})
     return {"id": f"stability-chart-{topo.replace(':', '')}", "title": f"Stability chart, {topo}",
             "caption": (f"Spectral abscissa (largest real part of the non-zero characteristic roots) of the "
                         f"linearization about synchronization on {topo}, paper's bodies and gains (k_v = 5, "
-                        f"k_P = 20, P_i = 5 I), K_D,i = c |N_i| I. Negative = locally stable. Dashed: Theorem 1's "
-                        f"sufficient line; solid: the bisected c_min; markers: nonlinear runs started 1e-3 from "
-                        f"synchronization (one batched run per delay; on the rings only at the thorough level)."),
-            "kind": "heatmap", "x": x, "y": [_num(c) for c in chart["c_values"]],
-            "z": [[_num(v) for v in row] for row in chart["abscissa"]], "xlabel": "delay T [s]",
-            "ylabel": "gain scale c", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
+                        f"k_P = 20, P_i = 5 I), K_D,i = c |N_i| I; negative = locally stable. Axes are "
+                        f"logarithmic: x = log10 T, y = log10(0.1 + c) (so c = 0 is the bottom row, -1). "
+                        f"Dashed: Theorem 1's sufficient line c = T k_P; solid: the bisected c_min; markers: "
+                        f"nonlinear runs started 1e-3 from synchronization (one batched run per delay; on the "
+                        f"rings only at the thorough level)."),
+            "kind": "heatmap", "x": x, "y": [_lc(c) for c in chart["c_values"]],
+            "z": [[_num(v) for v in row] for row in chart["abscissa"]], "xlabel": "log10 (delay T [s])",
+            "ylabel": "log10 (0.1 + gain scale c)", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
 
 
 def _roots_table(budget: Budget) -> tuple[dict, list[str]]:
