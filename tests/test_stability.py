@@ -350,3 +350,37 @@ def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(mon
         assert out["abscissa_order_plus_16"] == pytest.approx(out["spectral_abscissa"], rel=1e-8)
     finally:
         _clear_caches()
+
+
+def test_section_schema_at_the_quick_level():
+    from attsync_verify.sections import stability as sec
+
+    assert sec.ORDER == 50 and sec.SECTION_ID == "stability"
+    d = sec.compute(Budget(level="quick"), lambda f: None)
+    json.dumps(d, allow_nan=False)
+    heat = [f for f in d["figures"] if f["kind"] == "heatmap"]
+    assert len(heat) == 3
+    for f in heat:
+        assert len(f["z"]) == len(f["y"]) and all(len(r) == len(f["x"]) for r in f["z"])
+        assert f["overlays"][0]["label"].startswith("Theorem 1")
+    ratio = d["tables"][0]
+    tree_T1 = [r for r in ratio["rows"] if r[0] == "paper-tree" and r[1] == 1.0][0]
+    assert tree_T1[3] == pytest.approx(3.074411, abs=1e-6) and tree_T1[5] == pytest.approx(6.505, abs=1e-3)
+    assert {v["claim"] for v in d["verdicts"]} == {c.id for c in cs.CLAIMS}
+
+
+@pytest.mark.thorough
+@pytest.mark.parametrize("delay", [8.0, 16.0])
+def test_rightmost_roots_converged_at_long_delays(delay):
+    system = cs.paper_system("paper-tree", delay)
+    a = st.rightmost_roots(system, count=4)
+    b = st.rightmost_roots(system, order=2 * a.order + 8, count=4)
+    for r1, r2 in zip(a.roots, b.roots):
+        assert abs(r1 - r2) < 1e-10
+
+
+@pytest.mark.thorough
+@pytest.mark.parametrize("topo", ["ring:5", "ring:6"])
+def test_ring_markers_agree_with_the_linear_prediction(topo):
+    marks = cs.paper_markers(topo, cs.DEFAULT_DELAYS, 0)
+    assert marks and all(m["agrees"] for m in marks if m["decisive"])
