@@ -43,7 +43,7 @@ from .errors import ConfigError, GraphError, IntegrationError
 from .network import Network, named_topology
 from .simulate import dt_divides, simulate
 from .system import PAPER_INERTIA, System, meets_theorem1
-from .theorem2 import DEFAULT_CRITERIA, SyncCriteria, analyse_arrays, residual24
+from .theorem2 import SyncCriteria, analyse_arrays, residual24
 
 __all__ = ["INIT_KINDS", "SearchConfig", "parse_graphs", "family_of", "sample_spec", "plan_batches",
            "run_batch", "build_payload", "classify", "build_system", "make_case", "summarize",
@@ -153,7 +153,8 @@ class SearchConfig:
         if unknown or not self.inits:
             raise ConfigError(f"inits must be a non-empty subset of {tuple(INIT_KINDS)}, got {self.inits!r}")
         if not self.rule_factors or any(not isinstance(f, (int, float)) or not f >= 1.0 for f in self.rule_factors):
-            raise ConfigError(f"rule_factors must be numbers >= 1 (K_D = f x Theorem 1's rule), got {self.rule_factors!r}")
+            raise ConfigError(f"rule_factors must be numbers >= 1 (K_D = f x Theorem 1's rule), "
+                              f"got {self.rule_factors!r}")
         if not (0.0 <= self.below_rule_fraction <= 1.0):
             raise ConfigError(f"below_rule_fraction must be in [0, 1], got {self.below_rule_fraction!r}")
         if not isinstance(self.batch_size, int) or self.batch_size < 1:
@@ -434,7 +435,8 @@ def summarize(results: list) -> dict:
         key = r["family"] if r.get("gain_group") == "rule" else f"{r['family']} (below rule)"
         row = rows.setdefault(key, {"runs": 0, "synchronized": 0, "held_throughout": 0, "held/sync": 0,
                                     "held/no-sync": 0, "failed/sync": 0, "failed/no-sync": 0, "non_synchronizing": 0,
-                                    "unsettled": 0, "equilibria": 0, "started_at_eq": 0, "confirmed_equilibria": 0, "diverged": 0, "errors": 0,
+                                    "unsettled": 0, "equilibria": 0, "started_at_eq": 0, "confirmed_equilibria": 0,
+                                    "diverged": 0, "errors": 0,
                                     "counterexamples": 0, "graphs": []})
         row["runs"] += 1
         if r["graph"] not in row["graphs"]:

@@ -145,6 +145,13 @@ def compute(budget: Budget, progress=None) -> dict:
     eq = [r for r in cyc.results if r.get("status") != "error" and r["classification"]["attracting_equilibrium"]
           and r["meets_rule"]]
     at0 = sum(r["classification"]["started_at_equilibrium"] for r in cyc.results if r.get("status") != "error")
+    n_failed = sum(not r["classification"]["assumption_held_throughout"] for r in eq)
+    example = ""
+    if eq:
+        angles = ", ".join(f"{a:.1f}" for a in eq[0]["sync"]["edge_angles_deg_final"])
+        example = (f" (e.g. {_describe(eq[0])}: edge angles {angles} deg, worst pair "
+                   f"{eq[0]['assumption']['worst_pair']}, margin {eq[0]['assumption']['min_margin']:.3f})")
+    conclusion = ": the assumption cannot simply be dropped." if n_failed else "."
     paragraphs = [
         "Theorem 2 assumes R_l^T R_i + R_i^T R_l positive definite for ALL pairs (i, l). Its smallest eigenvalue is "
         "2 cos(theta_il) = tr(R_l^T R_i) - 1, so the assumption holds exactly while every relative angle, between "
@@ -160,15 +167,9 @@ def compute(budget: Budget, progress=None) -> dict:
         f"Every unsynchronized run was re-run at dt/2 over {cfg.confirm_factor:g} x t_end.",
         f"Counterexamples to Theorem 2 (rule gains, assumption held at every sample, confirmed unsynchronized "
         f"equilibrium): {n_cx}. Settled unsynchronized equilibria reached with rule gains from states that were "
-        f"not equilibria (perturbed or random starts): {len(eq)}, of which "
-        f"{sum(not r['classification']['assumption_held_throughout'] for r in eq)} with the assumption failing" + (f" (e.g. {_describe(eq[0])}: edge angles "
-                                 f"{', '.join(f'{a:.1f}' for a in eq[0]['sync']['edge_angles_deg_final'])} deg, "
-                                 f"worst pair {eq[0]['assumption']['worst_pair']}, margin "
-                                 f"{eq[0]['assumption']['min_margin']:.3f})" if eq else "") +
-        (": the assumption cannot simply be dropped." if any(not r["classification"]["assumption_held_throughout"]
-                                                              for r in eq) else ".") +
-        f" ({at0} runs started exactly at an equilibrium at rest, e.g. an unperturbed twisted state; they stay "
-        f"there whether it is stable or not, and are counted apart.)",
+        f"not equilibria (perturbed or random starts): {len(eq)}, of which {n_failed} with the assumption failing"
+        f"{example}{conclusion} ({at0} runs started exactly at an equilibrium at rest, e.g. an unperturbed twisted "
+        f"state; they stay there whether it is stable or not, and are counted apart.)",
     ]
     if search_config("cyclic", level, budget.seed).samples < 50:
         paragraphs.append("Quick level: a small search; the default level runs 150 cyclic and 48 tree runs.")
