@@ -309,7 +309,7 @@ def refine_root(block: QuasiPolynomial, s0: complex, *, tol: float = 1e-14, max_
         F = np.concatenate([Dl @ v, [c.conj() @ v - 1.0]])
         try:
             delta = np.linalg.solve(J, -F)
-            if not np.all(np.isfinite(delta)) or np.linalg.norm(delta[:m]) > 1e6:
+            if not np.all(np.isfinite(delta)) or np.abs(delta[:m]).max() > 1e6:
                 raise np.linalg.LinAlgError
             v = v + delta[:m]
             ds = delta[m]
@@ -320,6 +320,8 @@ def refine_root(block: QuasiPolynomial, s0: complex, *, tol: float = 1e-14, max_
                 ds = -mult / np.trace(np.linalg.solve(Dl, block.derivative(s)))
             except np.linalg.LinAlgError:
                 ds = 0.0
+        if not np.isfinite(ds) or abs(ds) > 10.0 * (1.0 + abs(s0)):
+            break  # Newton left the estimate's neighbourhood: keep the last iterate, not converged
         s = s + ds
         step = abs(ds)
         if step <= tol * max(1.0, abs(s)):
