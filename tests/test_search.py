@@ -183,3 +183,32 @@ def test_optimizer_strategy_is_seeded_and_drives_its_objective():
     assert a["best"]["assumption"]["min_margin"] <= first_gen[len(first_gen) // 2]
     with pytest.raises(ConfigError):
         optimize_search(cfg, "ring:5", objective="speed")
+
+
+def test_theorem_checks_can_fail(monkeypatch):
+    """Mutants: (1) the assumption test replaced by 'always holds' -> the Theorem 2 check must report a
+    violation on rings; (2) the tree search fed a cyclic graph -> the Theorem 1 check must report one."""
+    import attsync_verify.checks.theorem2 as ct
+    import attsync_verify.theorem2 as t2
+
+    real = t2.assumption_report
+
+    def always_holds(t, R):
+        rep = real(t, R)
+        rep.update(held_throughout=True, holds="always", first_failure_time=None)
+        return rep
+
+    levels = {"quick": (6, 40.0)}
+    rings = {"graphs": ("ring:5",), "below_rule_fraction": 0.0, "inits": ("twisted-perturbed",)}
+    ct.bounded_search.cache_clear()
+    try:
+        monkeypatch.setitem(ct.SEARCHES, "trees", (rings, levels))
+        assert run_claim(ct.THEOREM1, Budget(samples=6, level="quick")).verdict == "violated"
+        monkeypatch.setattr(t2, "assumption_report", always_holds)
+        monkeypatch.setitem(ct.SEARCHES, "assumption", (rings, levels))
+        ct.bounded_search.cache_clear()
+        res = run_claim(ct.THEOREM2, Budget(samples=6, level="quick"))
+        assert res.verdict == "violated", res.message
+        assert res.counterexample["kind"] == "search-case"
+    finally:
+        ct.bounded_search.cache_clear()

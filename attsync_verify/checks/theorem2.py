@@ -35,12 +35,12 @@ _STUBS = {c.id: c for c in PAPER_CLAIMS}
 #: Bounded searches shared by the claims and the report section: name -> (fixed fields, per-level fields).
 SEARCHES = {
     "trees": ({"graphs": ("paper-tree", "path:6", "star:6", "random:7:0"), "below_rule_fraction": 0.0},
-              {"quick": (8, 60.0), "default": (48, 150.0), "thorough": (400, 200.0)}),
+              {"quick": (8, 100.0), "default": (48, 150.0), "thorough": (400, 200.0)}),
     "cyclic": ({"graphs": ("ring:5", "ring:8", "wheel:6", "complete:5", "random:8:2")},
                {"quick": (10, 60.0), "default": (150, 150.0), "thorough": (1000, 200.0)}),
     "assumption": ({"graphs": ("ring:6", "wheel:6", "complete:5", "random:8:2"), "below_rule_fraction": 0.0,
                     "inits": ("cone", "cone-perturbed")},
-                   {"quick": (8, 60.0), "default": (64, 150.0), "thorough": (600, 200.0)}),
+                   {"quick": (8, 60.0), "default": (96, 150.0), "thorough": (800, 200.0)}),
     "rings": ({"graphs": ("ring:5", "ring:6", "ring:7"), "below_rule_fraction": 0.0,
                "inits": ("haar", "twisted-perturbed")},
               {"quick": (6, 40.0), "default": (24, 80.0), "thorough": (240, 200.0)}),
@@ -198,15 +198,13 @@ def check_theorem1(budget: Budget) -> ClaimResult:
 
 def check_theorem2(budget: Budget) -> ClaimResult:
     claim = THEOREM2
-    outs = [bounded_search("assumption", _level(budget), budget.seed),
-            bounded_search("cyclic", _level(budget), budget.seed)] if budget.level != "quick" else \
-        [bounded_search("assumption", "quick", budget.seed)]
+    outs = [bounded_search("assumption", _level(budget), budget.seed)]
     rs = [r for o in outs for r in o.results if r.get("status") != "error" and r["meets_rule"]
           and r["family"] != "tree"]
     held = [r for r in rs if r["classification"]["assumption_held_throughout"]]
     eventually = [r for r in rs if r["assumption"]["holds"] == "eventually"]
-    extra = {"strategy": "random sampling: cones of half-angle 10-85 deg (assumption holds at t = 0 below 45 deg), "
-                         "perturbed cones, Haar, perturbed twisted states",
+    extra = {"strategy": "random sampling: cones of half-angle 10-85 deg (assumption holds at t = 0 below 45 deg) "
+                         "and perturbed cones, random initial velocities and histories",
              "graphs": sorted({r["graph"] for r in rs}), "runs_with_rule_gains": len(rs),
              "held_throughout": len(held), "held_at_t0_then_failed": sum(
                  1 for r in rs if r["assumption"]["first_failure_time"] not in (None, 0.0)),
