@@ -9,8 +9,9 @@ Hermite interpolant on ``w`` and, on SO(3), in the exponential coordinates of th
 the left limit at ``t = 0`` (extra derivative at ``k == m``, stage 4 of step ``m - 1``), the
 cumulative Simpson integral of ``|w_j|^2``, sampling, and divergence freezing. Rodrigues'
 formula and the two-branch logarithm are written out with the same formulas as
-:mod:`attsync_verify.so3` (including numpy's ``sinc`` rounding), so the two paths agree to
-rounding (about 1e-14 over 80 s on the paper system).
+:mod:`attsync_verify.so3` (numpy's ``sinc`` rounding for angles >= 0.1; below, the Taylor
+series of ``sin t / t`` and ``(1 - cos t)/t^2`` to t^8, whose truncation is < 3e-18), so the
+two paths agree to rounding (about 3e-14 over 80 s on the paper system).
 
 What differs (exactly equivalent in exact arithmetic)
 ------------------------------------------------------
@@ -18,6 +19,9 @@ What differs (exactly equivalent in exact arithmetic)
   factorisation of eq. (6) used by :mod:`attsync_verify.control`) are computed once, when a
   half-step slot is written, from the CSR adjacency built from ``network.src/dst``, instead of
   at every stage that reads the slot. Cost per step is O(n + |E|).
+* Loop order: the law at time t reads the current state of body i and only delayed values of
+  the others, so each step is two passes over the bodies (see :func:`_advance_run`) with
+  per-body scalar state instead of whole-batch arrays per stage.
 * Runs of a batch are independent; each run is integrated by one thread and stops at its own
   divergence instead of waiting for the whole batch. Batches are shared among plain Python
   threads calling a GIL-free kernel, not numba's ``parallel=True``: numba's OpenMP threading
@@ -33,8 +37,8 @@ from __future__ import annotations
 
 import threading
 
-import numpy as np
 import numba
+import numpy as np
 from numba import njit
 
 from .control import ControlParams
