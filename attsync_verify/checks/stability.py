@@ -267,8 +267,33 @@ def _delays(budget: Budget) -> tuple:
     return QUICK_DELAYS if budget.level == "quick" else DEFAULT_DELAYS
 
 
+def _rule_points(topo: str, delays, quick: bool):
+    """Per delay: (delay, [(c, abscissa), ...] at and above Theorem 1's c = T k_P, zero-root record).
+
+    Default: c = T k_P and every chart point above it. Quick: c = T k_P, 1.5 T k_P and 2 T k_P.
+    """
+    ev = paper_evaluator(topo)
+    k_P = ev.system.gains.k_P
+    out = []
+    if quick:
+        for T in delays:
+            rs = st.rightmost_roots(st.system_with_scale(st.variant(ev.system, delay=T), T * k_P, "degree"), count=1)
+            out.append((T, [(T * k_P, rs.abscissa)] + [(f * T * k_P, ev.at(T, f * T * k_P)) for f in (1.5, 2.0)],
+                        rs.zero_roots))
+        return out
+    ch = paper_chart(topo, tuple(delays), False)
+    Z = np.asarray(ch["abscissa"])
+    for j, row in enumerate(ch["rows"]):
+        pts = [(row["theorem1_c"], row["abscissa_theorem1"])]
+        pts += [(float(c), float(Z[i, j])) for i, c in enumerate(ch["c_values"]) if c >= row["theorem1_c"]]
+        out.append((row["delay"], pts, {"count": row["zero_roots_theorem1"],
+                                        "algebraically_simple": row["zero_roots_simple"]}))
+    return out
+
+
 def _check_theorem1(budget: Budget):
     claim = _CLAIMS["stability.theorem1_sufficient_local"]
+    quick = budget.level == "quick"
     delays = _delays(budget)
     worst = -np.inf
     worst_point = None
@@ -276,21 +301,16 @@ def _check_theorem1(budget: Budget):
     problems = []
     per_net = {}
     for topo in CHART_NETWORKS:
-        ch = paper_chart(topo, delays, False)
-        marks = paper_markers(topo, delays, budget.seed) if topo == "paper-tree" and budget.level != "quick" else ()
-        cs = np.asarray(ch["c_values"])
-        Z = np.asarray(ch["abscissa"])
+        marks = paper_markers(topo, delays, budget.seed) if topo == "paper-tree" and not quick else ()
         net_worst = -np.inf
-        for j, row in enumerate(ch["rows"]):
-            pts = [(row["theorem1_c"], row["abscissa_theorem1"])]
-            pts += [(float(c), float(Z[i, j])) for i, c in enumerate(cs) if c >= row["theorem1_c"]]
+        for T, pts, zero in _rule_points(topo, delays, quick):
             for c, a in pts:
                 samples += 1
                 if a > worst:
-                    worst, worst_point = a, (topo, row["delay"], c)
+                    worst, worst_point = a, (topo, T, c)
                 net_worst = max(net_worst, a)
-            if row["zero_roots_theorem1"] != 3 or not row["zero_roots_simple"]:
-                problems.append(f"{topo} T={row['delay']}: {row['zero_roots_theorem1']} zero roots (expected 3, simple)")
+            if zero["count"] != 3 or not zero["algebraically_simple"]:
+                problems.append(f"{topo} T={T}: {zero['count']} zero roots (expected 3, simple)")
         bad = [m for m in marks if m["decisive"] and not m["agrees"]]
         for m in bad:
             problems.append(f"{topo} T={m['delay']} c={m['c']:.4g}: linear abscissa {m['abscissa']:.3g} but the "
@@ -298,7 +318,8 @@ def _check_theorem1(budget: Budget):
         per_net[topo] = {"worst_abscissa_at_or_above_rule": net_worst,
                          "markers_checked": sum(m["decisive"] for m in marks)}
     details = {"delays": list(delays), "networks": per_net, "worst_point": worst_point,
-               "strategy": "every chart point with c >= T k_P (K_D,i = c |N_i| I) and c = T k_P itself",
+               "strategy": ("c = T k_P, 1.5 T k_P, 2 T k_P (quick)" if quick else
+                            "every chart point with c >= T k_P (K_D,i = c |N_i| I) and c = T k_P itself"),
                "abscissa_meaning": "max real part of the non-zero characteristic roots (3 zero roots excluded)"}
     if problems:
         return claim.result("inconclusive", samples=samples, seed=budget.seed, worst_margin=-worst,
@@ -318,7 +339,8 @@ def _check_theorem1(budget: Budget):
                         details=details,
                         message=(f"{samples} chart points on {', '.join(CHART_NETWORKS)} at delays {list(delays)}: "
                                  f"largest abscissa {worst:.4g} (at {worst_point[0]}, T={worst_point[1]}); "
-                                 f"nonlinear markers agree"))
+                                 + ("no nonlinear markers at the quick level" if quick else
+                                    f"{per_net['paper-tree']['markers_checked']} nonlinear markers agree")))
 
 
 def _check_kd0(budget: Budget):
@@ -329,10 +351,10 @@ def _check_kd0(budget: Budget):
     # nonlinear confirmation: start 1e-4 from synchronization, read the modal amplitude's growth
     x0 = np.random.default_rng(budget.seed).standard_normal((system.n, 3))
     x0 *= 1e-4 / np.abs(x0).max()
-    dt = 0.02 if budget.level == "quick" else 0.01
-    traj = simulate(system, so3.exp(x0), np.zeros((system.n, 3)), dt=dt, t_end=30.0, sample_dt=dt)
+    dt, t_end = (0.05, 20.0) if budget.level == "quick" else (0.01, 30.0)
+    traj = simulate(system, so3.exp(x0), np.zeros((system.n, 3)), dt=dt, t_end=t_end, sample_dt=dt)
     t, p = st.modal_amplitude(system, root, traj.t, so3.log(traj.R), traj.w)
-    rate = st.growth_rate(t, p, (5.0, 30.0))
+    rate = st.growth_rate(t, p, (5.0, t_end))
     details = {"rightmost_root": [root.real, root.imag], "spectral_abscissa": a, "error_estimate": err,
                "zero_roots": rs.zero_roots, "nonlinear_modal_growth_rate": rate, "nonlinear_dt": dt,
                "case": linear_case(system, claim=claim.id)}
@@ -357,6 +379,15 @@ def _check_conservatism(budget: Budget):
     delays = _delays(budget)
     table = []
     for topo in CHART_NETWORKS:
+        if budget.level == "quick":  # T = 1 only, on a 5-point grid of multiples of T k_P
+            ev = paper_evaluator(topo)
+            T = 1.0
+            t1 = T * ev.system.gains.k_P
+            r = ev.c_min(T, "degree", [0.0, 0.25 * t1, 0.5 * t1, t1, 2.0 * t1])
+            table.append({"network": topo, "delay": T, "theorem1_c": t1, "c_min": r["c_min"],
+                          "ratio": t1 / r["c_min"] if r["c_min"] > 0 else float("inf"),
+                          "crossing_frequency": r["crossing_frequency"], "confirmed": r.get("confirmed", True)})
+            continue
         ch = paper_chart(topo, delays, False)
         for r in ch["rows"]:
             table.append({"network": topo, "delay": r["delay"], "theorem1_c": r["theorem1_c"],
