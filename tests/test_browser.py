@@ -49,14 +49,14 @@ def screenshot(page: Path, tmp: Path) -> Path:
 
 def expected_figures(report: dict) -> int:
     """Figures the page must show: every section figure, plus cases and counterexamples with time series."""
-    from attsync_verify.report.figures import has_trajectory
+    from attsync_verify.report.figures import has_figure_data
 
     n = 0
     for s in report["sections"]:
         content = s.get("content") or {}
         n += len(content.get("figures", []))
-        n += sum(1 for c in content.get("cases", []) if has_trajectory(c.get("json")))
-    n += sum(1 for c in report["ledger"]["claims"] if has_trajectory(c.get("counterexample")))
+        n += sum(1 for c in content.get("cases", []) if has_figure_data(c.get("json")))
+    n += sum(1 for c in report["ledger"]["claims"] if has_figure_data(c.get("counterexample")))
     return n
 
 

@@ -52,7 +52,7 @@ def test_render_is_deterministic_and_figures_are_wellformed_svg():
     a, b = render_html(fixture_report()), render_html(fixture_report())
     assert a == b
     svgs = re.findall(r"<svg\b.*?</svg>", a, flags=re.S)
-    assert len(svgs) == 4  # lines, heatmap, the section case's trajectory, the counterexample's trajectory
+    assert len(svgs) == 5  # lines, heatmap, the case and counterexample trajectories, a refinement figure
     for s in svgs:
         ET.fromstring(s)  # well-formed XML
     ids = re.findall(r'(?<![\w-])id="([^"]+)"', a)

@@ -9,7 +9,7 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
-           "trajectory_figure", "has_trajectory"]
+           "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure", "has_figure_data"]
 
 
 def _plt():
@@ -266,3 +266,66 @@ def trajectory_figure(case: dict, *, salt: str) -> str | None:
         ax.grid(alpha=0.3, which="both")
     axes[-1, 0].set_xlabel("t")
     return svg_from_figure(fig, salt=salt)
+
+
+def _refinement_data(case: dict) -> dict | None:
+    """Step-refinement evidence in a case: ``{"value_dt", "value_dt2", "value_dt4", ...}`` (with the
+    case's ``dt``), or a dict with a list ``dt`` and same-length numeric lists (e.g. ``persistence``)."""
+    if not isinstance(case, dict):
+        return None
+    for key, d in case.items():
+        if not isinstance(d, dict):
+            continue
+        if all(isinstance(d.get(k), (int, float)) for k in ("value_dt", "value_dt2", "value_dt4")) and \
+                isinstance(case.get("dt"), (int, float)) and case["dt"] > 0:
+            dt = float(case["dt"])
+            est = [d.get("error_estimate_dt"), d.get("error_estimate_dt2"), None]
+            return {"title": key, "dt": np.array([dt, dt / 2, dt / 4]),
+                    "series": {"value": _floats([d["value_dt"], d["value_dt2"], d["value_dt4"]])},
+                    "error": _floats(est)}
+        steps = d.get("dt")
+        if isinstance(steps, list) and len(steps) >= 2 and np.all(np.isfinite(_floats(steps))):
+            series = {k: _floats(v) for k, v in d.items()
+                      if k != "dt" and isinstance(v, list) and len(v) == len(steps) and np.any(np.isfinite(_floats(v)))}
+            if series:
+                return {"title": key, "dt": _floats(steps), "series": series, "error": None}
+    return None
+
+
+def has_figure_data(case: dict) -> bool:
+    """Whether a counterexample / case carries data for a figure (time series or step refinement)."""
+    return has_trajectory(case) or _refinement_data(case) is not None
+
+
+def refinement_figure(case: dict, *, salt: str) -> str | None:
+    """The value of a violation at each step (dt, dt/2, dt/4, ...; log x axis) with its error
+    estimate as error bars where the case gives one: the evidence that it persists under refinement."""
+    data = _refinement_data(case)
+    if data is None:
+        return None
+    plt = _plt()
+    items = list(data["series"].items())[:4]
+    fig, axes = plt.subplots(len(items), 1, figsize=(5.2, 1.9 * len(items) + 0.4), sharex=True, squeeze=False)
+    for ax, (name, y) in zip(axes[:, 0], items):
+        err = data["error"]
+        if err is not None and np.any(np.isfinite(err)):
+            ax.errorbar(data["dt"], y, yerr=np.where(np.isfinite(err), err, 0.0), fmt="o-", color="#c62828", lw=1.0,
+                        ms=4, capsize=3, label="value ± error estimate")
+            ax.legend(fontsize=7, loc="best")
+        else:
+            ax.plot(data["dt"], y, "o-", color="#c62828", lw=1.0, ms=4)
+        ax.axhline(0.0, color="0.5", lw=0.8, ls="--")
+        ax.set_ylabel(_text(name), fontsize=8)
+        ax.grid(alpha=0.3, which="both")
+    ax0 = axes[-1, 0]
+    ax0.set_xscale("log")
+    ax0.set_xlabel(_text(f"step dt ({data['title']})"))
+    return svg_from_figure(fig, salt=salt)
+
+
+def case_figure(case: dict, *, salt: str) -> str | None:
+    """The figure of a counterexample or case: its time series when it has one, else its
+    step-refinement evidence; None when it carries neither."""
+    if has_trajectory(case):
+        return trajectory_figure(case, salt=salt)
+    return refinement_figure(case, salt=salt)

@@ -146,13 +146,13 @@ def _figures(report: dict) -> tuple[dict[str, str], dict[str, str]]:
         for k, case in enumerate(content.get("cases") or []):
             key = f"{s['id']}-case-{k + 1}"
             data = case.get("json") if isinstance(case, dict) else None
-            if isinstance(data, dict) and F.has_trajectory(data):
-                svgs[key] = F.trajectory_figure(data, salt=f"attsync-{key}") or ""
+            if isinstance(data, dict) and F.has_figure_data(data):
+                svgs[key] = F.case_figure(data, salt=f"attsync-{key}") or ""
     for c in report["ledger"]["claims"]:
         ce = c.get("counterexample")
-        if isinstance(ce, dict) and F.has_trajectory(ce):
+        if isinstance(ce, dict) and F.has_figure_data(ce):
             key = f"claim-{_slug(c['claim'])}-ce"
-            svgs[key] = F.trajectory_figure(ce, salt=f"attsync-{key}") or ""
+            svgs[key] = F.case_figure(ce, salt=f"attsync-{key}") or ""
     return svgs, fig_errors
 
 
