@@ -12,7 +12,7 @@ import numpy as np
 from ..checks.theorem2 import (THEOREM1, THEOREM2, WITHOUT, bounded_search, case_system, search_config)
 from ..claims import Budget, run_claim
 from ..metrics import edge_angles
-from ..search import SUMMARY_COLUMNS, make_case, sample_spec
+from ..search import SUMMARY_COLUMNS, SearchConfig, make_case, optimize_search, run_batch, sample_spec
 from ..simulate import simulate
 from ..theorem2 import pair_margins
 
@@ -87,6 +87,24 @@ def compute(budget: Budget, progress=None) -> dict:
                    (test == "eventually" and r["assumption"]["holds"] == "eventually") or
                    (test == "eq" and r["classification"]["confirmed_equilibrium"]))
         rep_series.append((f"{lab}: {_describe(r)}", s))
+    # the optimizer: drive the margin down from a cone where the assumption holds at t = 0
+    opt_cfg = SearchConfig(graphs=("ring:6",), samples=1, seed=budget.seed, t_end=min(cfg.t_end, 100.0), dt=cfg.dt,
+                           sample_dt=cfg.sample_dt, delays=(1.0,), confirm="candidates", criteria=cfg.criteria)
+    gens, pop = (1, 18) if level == "quick" else (3, 36)
+    spec_of: dict[int, dict] = {}
+
+    def capture(payload):  # keep the arrays of every evaluated run (for the best run's figure)
+        for sp in payload["specs"]:
+            spec_of[sp["index"]] = sp
+        return run_batch(payload)
+
+    opt = optimize_search(opt_cfg, "ring:6", objective="margin", generations=gens, population=pop, alpha_deg=44.0,
+                          evaluate=capture)
+    ob = opt["best"]
+    if ob.get("status") == "ok":
+        s = _series_of(make_case(opt_cfg, spec_of[ob["index"]], ob))
+        rep_series.append((f"optimizer (margin objective, {opt['nfev']} runs): ring:6, cone of 44 deg and initial "
+                           f"velocities", s))
     progress(0.75)
     figures = [{
         "id": "theorem2-margin", "title": "The assumption's margin over time (representative runs)",
@@ -171,6 +189,17 @@ def compute(budget: Budget, progress=None) -> dict:
         f"{example}{conclusion} ({at0} runs started exactly at an equilibrium at rest, e.g. an unperturbed twisted "
         f"state; they stay there whether it is stable or not, and are counted apart.)",
     ]
+    oa = ob["assumption"]
+    paragraphs.append(
+        f"Optimizer (scipy differential evolution, {opt['nfev']} runs in {gens + 1} batched generations, seed "
+        f"{budget.seed}): on ring:6 with every initial attitude within 44 deg of a common one (so every pairwise "
+        f"angle is below 90 deg and the assumption holds at t = 0) and initial velocities up to 0.5 rad/s, minimizing "
+        f"the margin along the run reached {oa['min_margin']:.3g} at t = {oa['worst_time']:g} s (pair "
+        f"{oa['worst_pair']}, {oa['worst_angle_deg']:.1f} deg): "
+        + ("the assumption holding at t = 0 does not make it hold for all t; "
+           if oa["min_margin"] <= 0 else "the assumption held throughout in every optimizer run; ")
+        + f"that run {'synchronized' if ob['classification']['synchronized'] else 'did not synchronize'} "
+        f"(assumption {oa['holds']}).")
     if search_config("cyclic", level, budget.seed).samples < 50:
         paragraphs.append("Quick level: a small search; the default level runs 150 cyclic and 48 tree runs.")
     return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdicts, "cases": cases}
