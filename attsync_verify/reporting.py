@@ -46,7 +46,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from . import __version__
-from .claims import VERDICTS, Budget, Claim, ClaimResult, all_claims, run_claim
+from .claims import VERDICTS, Budget, Claim, all_claims, run_claim
 from .errors import ConfigError
 from .io import dumps
 
@@ -506,14 +506,29 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
 
 def _run_parallel(units, budget: Budget, jobs: int, status: _Status) -> dict:
     import multiprocessing as mp
-    import queue as _queue
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
 
     ctx = mp.get_context("spawn")  # never fork: numba's threading layer (OpenMP) is not fork-safe
     q = ctx.Queue()
     results: dict = {}
-    with ProcessPoolExecutor(max_workers=min(jobs, len(units)), mp_context=ctx, initializer=_init_worker,
+    workers = min(jobs, len(units))
+    # the spawned workers inherit the environment: share the cores instead of oversubscribing them
+    saved = os.environ.get("NUMBA_NUM_THREADS")
+    if saved is None:
+        os.environ["NUMBA_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // workers))
+    try:
+        _pool_loop(ctx, q, units, budget, workers, status, results)
+    finally:
+        if saved is None:
+            os.environ.pop("NUMBA_NUM_THREADS", None)
+    return results
+
+
+def _pool_loop(ctx, q, units, budget: Budget, workers: int, status: "_Status", results: dict) -> None:
+    import queue as _queue
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
                              initargs=(q,)) as pool:
         futures = {pool.submit(_worker_unit, unit, budget): unit for unit in units}
         pending = set(futures)
@@ -531,7 +546,6 @@ def _run_parallel(units, budget: Budget, jobs: int, status: _Status) -> dict:
                 except (BrokenProcessPool, Exception) as exc:  # a worker died: every job of the unit is an error
                     for kind, key in unit:
                         results[(kind, key)] = _crash_row(kind, key, exc)
-    return results
 
 
 def _crash_row(kind: str, key: str, exc: BaseException) -> dict:

@@ -54,8 +54,8 @@ GAINS = {"sim1": "K_D,i = 0", "sim2": "K_D,i = T k_P |N_i| I"}
 #: conditions per tree, and how the preset runs' error is estimated.
 LEVELS = {
     "quick": {"paper_dt": 0.05, "robust_dt": 0.1, "n_initial": 2, "estimate": "doubling"},
-    "default": {"paper_dt": 0.01, "robust_dt": 0.05, "n_initial": 6, "estimate": "doubling"},
-    "thorough": {"paper_dt": 0.01, "robust_dt": 0.02, "n_initial": 16, "estimate": "halving"},
+    "default": {"paper_dt": 0.01, "robust_dt": 0.02, "n_initial": 8, "estimate": "halving"},
+    "thorough": {"paper_dt": 0.01, "robust_dt": 0.01, "n_initial": 16, "estimate": "halving"},
 }
 
 
@@ -195,7 +195,7 @@ def _paper_runs(level: str, progress) -> dict:
             ee = traj.error_estimate
             s["error"] = {"sync_error_max": float(ee["sync_error"][b]), "R_max": float(ee["R"][b]),
                           "method": f"step halving (dt/2 = {dt / 2:g} rerun, Richardson 16/15)"}
-            s["error"]["sync_error_final"] = s["error"]["sync_error_max"]
+            s["error"]["sync_error_final"] = s["error"]["sync_error_max"]  # the max over time bounds the value at 80 s
             s["error"]["angle_deg_final"] = None
         else:
             c = coarse_pair[b]

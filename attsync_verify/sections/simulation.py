@@ -146,7 +146,7 @@ def compute(budget: Budget, progress=lambda f: None) -> dict:
     ]
     tables = [
         {"title": "The paper's two simulations (our reading of Fig. 1)",
-         "columns": ["preset", "gains", "dt [s]", "status", "sync error at 80 s", "error estimate (at 80 s)",
+         "columns": ["preset", "gains", "dt [s]", "status", "sync error at 80 s", "its error estimate",
                      "max edge angle at 80 s [deg]", "min angle 70-80 s [deg]", "max angle 70-80 s [deg]",
                      "max |w| 40-80 s [rad/s]", "classification"],
          "rows": _preset_rows(pr)},
