@@ -201,10 +201,12 @@ def paper_evaluator(topology: str) -> Evaluator:
 
 
 @functools.lru_cache(maxsize=16)
-def paper_chart(topology: str, delays: tuple, uniform: bool = True) -> dict:
-    """:func:`stability_chart` (no markers) for the paper's parameters, cached per process."""
+def paper_chart(topology: str, delays: tuple, uniform: bool = True, c_count: int = 16) -> dict:
+    """:func:`stability_chart` (no markers) for the paper's parameters, cached per process.
+    ``c_count`` chart gain scales (the quick report level uses fewer)."""
     ev = paper_evaluator(topology)
-    return stability_chart(ev.system, delays, uniform=uniform, evaluator=ev)
+    cs = chart_c_values(ev.system.gains.k_P, count=c_count)
+    return stability_chart(ev.system, delays, c_values=cs, uniform=uniform, evaluator=ev)
 
 
 @functools.lru_cache(maxsize=16)

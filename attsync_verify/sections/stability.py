@@ -107,7 +107,7 @@ def compute(budget: Budget, progress=None) -> dict:
     delays = cs.QUICK_DELAYS if quick else cs.DEFAULT_DELAYS
     figures, ratio_rows = [], []
     for k, topo in enumerate(cs.CHART_NETWORKS):
-        chart = cs.paper_chart(topo, delays, not quick)
+        chart = cs.paper_chart(topo, delays, not quick, 9 if quick else 16)
         # nonlinear markers: the paper's tree at the default level, every network when thorough
         with_markers = budget.level == "thorough" or (topo == "paper-tree" and not quick)
         markers = cs.paper_markers(topo, delays, budget.seed) if with_markers else ()
