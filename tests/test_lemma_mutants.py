@@ -1,0 +1,106 @@
+"""Every property of the lemma / proof-step checks has a mutant that the SAME check rejects.
+
+Two levels: (1) the budgeted check function of the ledger, called with a mutant part from
+``MUTANTS``, returns ``violated`` with a shrunk, replayable counterexample; (2) hypothesis'
+``find`` on the shared predicate of ``attsync_verify.lemmas`` returns a minimal failing example.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, find, settings, strategies as st
+
+from attsync_verify import lemmas as L
+from attsync_verify import so3
+from attsync_verify import strategies as S
+from attsync_verify.checks import lemmas as C
+from attsync_verify.claims import Budget, replayers
+from attsync_verify.symbolic import lemma2_exact_fractions
+
+CHECKS = {
+    "lemma1.eq5": C.check_lemma1_eq5, "lemma1.passivity": C.check_lemma1_passivity, "model.eq3": C.check_eq3,
+    "model.eq4": C.check_eq4, "model.trace_kinetic": C.check_trace_kinetic, "model.trace_hat": C.check_trace_hat,
+    "proof.eq17": C.check_eq17, "lemma2.eq7": C.check_lemma2_eq7, "lemma2.eq8": C.check_lemma2_eq8,
+    "proof.eq15": C.check_eq15, "proof.eq26": C.check_eq26, "proof.eq25": C.check_eq25, "proof.eq24": C.check_eq24,
+    "proof.eq28": C.check_eq28,
+}
+BUDGET = Budget(samples=12, seed=0, level="quick")
+
+
+def _simple(x) -> bool:
+    """Every number 0 or with at most 2 decimals: the greedy shrinker got to it."""
+    return all(abs(v * 100 - round(v * 100)) < 1e-9 for v in np.ravel(np.asarray(x, dtype=float)))
+
+
+@pytest.mark.parametrize("key", sorted(C.MUTANTS))
+def test_check_rejects_mutant_with_replayable_shrunk_counterexample(key):
+    cid = key.split("/")[0]
+    res = CHECKS[cid](BUDGET, **C.MUTANTS[key])
+    assert res.verdict == "violated", (key, res.message)
+    ce = res.counterexample
+    assert ce["kind"] in replayers()
+    rep = replayers()[ce["kind"]](ce)
+    assert rep.get("violated", rep.get("holds") is False), rep
+    if ce["kind"] == "algebraic-identity" and cid != "proof.eq24":   # eq24: equilibria do not survive entrywise shrinking
+        assert _simple(ce["R"]) and _simple(ce.get("w", 0.0)), ce
+    if ce["kind"] == "lemma1-kinematics":
+        assert _simple(ce["R_i0"]) and _simple(ce["R_j0"]), ce
+
+
+@pytest.mark.parametrize("cid", sorted(CHECKS))
+def test_paper_version_passes_the_same_check(cid):
+    assert CHECKS[cid](BUDGET).verdict in ("proved", "holds-on-samples")
+
+
+def test_every_claim_with_a_property_has_a_mutant():
+    covered = {k.split("/")[0] for k in C.MUTANTS}
+    assert set(CHECKS) <= covered
+
+
+# ----------------------------------------------------------------------------- hypothesis level
+# no `explain` phase: it re-runs the shrunk example hundreds of times and dominates the cost
+FIND = settings(max_examples=200, derandomize=True, database=None, deadline=None, phases=(Phase.generate, Phase.shrink),
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+def test_find_phi_without_half():
+    ex = find(st.tuples(S.rotations(), S.rotations(), S.vectors(), S.vectors()),
+              lambda a: abs(L.lemma1_constant_sides(a[0], a[1], a[2], a[3], 1.0,
+                                                    storage=lambda R: 2 * so3.phi(R))["residual"]) > 1e-6,
+              settings=FIND)
+    assert np.count_nonzero(ex[2]) + np.count_nonzero(ex[3]) <= 2      # shrunk: one velocity on one axis
+
+
+def test_find_flipped_sign_in_w_ij():
+    flipped = C.W_REL["flipped_w_ij"]
+    ex = find(st.tuples(S.rotations(), S.rotations(), S.vectors(), S.vectors()),
+              lambda a: L.eq3_residual(*a, w_rel=flipped) > 1e-6, settings=FIND)
+    assert np.count_nonzero(ex[2]) == 0                                  # only w_j matters
+
+
+def test_find_t_over_2_in_eq8():
+    ex = find(st.lists(st.integers(-3, 3), min_size=1, max_size=3),
+              lambda c: not lemma2_exact_fractions([[c]], [[c]], 1, factor8=Fraction(1, 2))["eq8_holds"], settings=FIND)
+    assert len(ex) == 1 and abs(ex[0]) == 1
+
+
+def test_find_directed_graph_in_eq15():
+    ex = find(S.network_configurations(max_n=4),
+              lambda c: abs(np.subtract(*L.eq15_sides(c[1], c[2], L.directed_pairs(c[0])))) > 1e-6, settings=FIND)
+    assert ex[0].n == 2                                                  # a single edge suffices
+
+
+def test_find_lambda_max_in_eq28():
+    ex = find(S.network_configurations(max_n=4),
+              lambda c: np.subtract(*L.eq28_sides(c[1], L.ordered_pairs(c[0]), eigenvalue="max")[:2]) < -1e-6,
+              settings=FIND)
+    assert ex[0].n == 2
+
+
+def test_find_directed_graph_in_eq26():
+    ex = find(S.network_configurations(max_n=4),
+              lambda c: abs(np.subtract(*L.eq26_sides(c[1], L.directed_pairs(c[0]))[:2])) > 1e-6, settings=FIND)
+    assert ex[0].n == 3                                                  # two edges are needed (one cancels)

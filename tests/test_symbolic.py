@@ -1,0 +1,82 @@
+"""The sympy proofs: every identity proves, no false identity ever proves, and the exact
+Lemma 2 arithmetic agrees with sympy's integration."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attsync_verify import symbolic as Y
+
+EXPECT_INCONCLUSIVE = {"proof.eq25.term_printed"}   # reading b of (25): not an identity term by term
+
+
+@pytest.mark.parametrize("name", sorted(Y.PROOFS))
+def test_proofs(name):
+    rec = Y.run_proof(name)
+    want = "inconclusive" if name in EXPECT_INCONCLUSIVE else "proved"
+    assert rec["verdict"] == want, rec
+    assert rec["substitutions"] and rec["statement"]
+
+
+def _frac_proof(build):
+    c = Y._Ctx(["R", "Q"], ["A"], ["w"])
+    return Y.prove(build(c), statement="false", substitutions=[])["verdict"]
+
+
+@pytest.mark.parametrize("build", [
+    lambda c: c.generic("A").T * c.generic("A") - c.eye(),                  # R^T R = I needs a rotation
+    lambda c: c.rotation("R").trace() - 3,                                   # not every rotation is I
+    lambda c: (c.rotation("R") * c.rotation("Q") - c.rotation("Q") * c.rotation("R")),   # rotations do not commute
+    lambda c: (c.rotation("R") * Y.hat(c.vector("w"))).trace() - c.vector("w").dot(c.vector("w")) * 0 + 1,
+    lambda c: Y.vee_skew(c.rotation("R")).dot(c.vector("w")) - c.vector("w").dot(c.vector("w")),
+], ids=["orthogonality-of-generic", "trace-is-3", "commute", "constant", "skew-dot"])
+def test_false_identities_never_prove(build):
+    assert _frac_proof(build) == "inconclusive"
+
+
+def test_rotation_parametrisation_is_orthogonal_with_det_one():
+    c = Y._Ctx(["R"], [], [])
+    R = c.rotation("R")
+    assert Y._zero(R.T * R - c.eye())
+    # det via the rows: R[0] . (R[1] x R[2]) = 1
+    r = R.rows
+    det = (r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+           + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]))
+    assert Y._zero(det - 1)
+
+
+def test_sympy_expression_path_also_refuses_false_identities():
+    import sympy as sp
+
+    x = sp.symbols("x", real=True)
+    assert Y.prove(sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1 + x, statement="false", substitutions=[])["verdict"] == "inconclusive"
+
+
+def test_lemma2_fractions_agree_with_sympy_integration():
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        p, q = rng.integers(1, 3, size=2)
+        mk = lambda d: [[[str(Fraction(int(rng.integers(-4, 5)), int(rng.integers(1, 4)))) for _ in range(q)]
+                         for _ in range(p)] for _ in range(d)]
+        A, B = mk(int(rng.integers(1, 4))), mk(int(rng.integers(1, 4)))
+        t = Fraction(int(rng.integers(1, 5)), 2)
+        a, b = Y.lemma2_exact(A, B, t), Y.lemma2_exact_fractions(A, B, t)
+        for k in ("IAB", "IAA", "IBB", "eq7_holds", "eq8_holds", "eq7_gap", "eq8_margin_exact"):
+            assert str(a[k]) == str(b[k]), k
+
+
+def test_lemma_modules_do_not_import_sympy():
+    pkg = Path(__file__).resolve().parents[1] / "attsync_verify"
+    mine = [pkg / "lemmas.py", pkg / "strategies.py", pkg / "checks" / "lemmas.py"]
+    offenders = [p.name for p in mine if "import sympy" in p.read_text() or "from sympy" in p.read_text()]
+    assert offenders == []
+    code = ("import sys, attsync_verify.lemmas, attsync_verify.strategies, attsync_verify.checks.lemmas; "
+            "print('sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "False"
