@@ -230,9 +230,10 @@ def _neighbour_sums(R, v, indptr, indices, outR, outv):
 
 
 @njit(cache=True, error_model="numpy")
-def _init_run(b, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
+def _init_run(b, bs, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
               bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst):
-    """History half-steps into the ring, right limit at 0 in slot 0, left-limit sums, history integral."""
+    """Run ``b``'s history half-steps into the ring (state index ``bs``), right limit at 0 in slot 0,
+    left-limit sums, history integral, initial state."""
     L = bufR.shape[1]
     LQ = Q.shape[1]
     n = R0.shape[1]
@@ -241,19 +242,19 @@ def _init_run(b, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
         h = k - 2 * m
         s = h % L
         if h == 0:
-            _write_slot(bufR[b], bufw[b], sumR[b], sumv[b], vtmp, s, R0[b], w0[b], indptr, indices)
+            _write_slot(bufR[bs], bufw[bs], sumR[bs], sumv[bs], vtmp, s, R0[b], w0[b], indptr, indices)
         else:
-            _write_slot(bufR[b], bufw[b], sumR[b], sumv[b], vtmp, s, HR[b, k], Hw[b, k], indptr, indices)
+            _write_slot(bufR[bs], bufw[bs], sumR[bs], sumv[bs], vtmp, s, HR[b, k], Hw[b, k], indptr, indices)
     for i in range(n):
         for r in range(3):
             vtmp[i, r] = (R_left0[b, i, r, 0] * w_left0[b, i, 0] + R_left0[b, i, r, 1] * w_left0[b, i, 1]
                           + R_left0[b, i, r, 2] * w_left0[b, i, 2])
-    _neighbour_sums(R_left0[b], vtmp, indptr, indices, sumR_l[b], sumv_l[b])
+    _neighbour_sums(R_left0[b], vtmp, indptr, indices, sumR_l[bs], sumv_l[bs])
     # cumulative Simpson integral of the history
     for i in range(n):
         q = 0.0
         for k in range(m):
-            Q[b, (k - m) % LQ, i] = q
+            Q[bs, (k - m) % LQ, i] = q
             x0 = Hw[b, 2 * k, i, 0] * Hw[b, 2 * k, i, 0] + Hw[b, 2 * k, i, 1] * Hw[b, 2 * k, i, 1] \
                 + Hw[b, 2 * k, i, 2] * Hw[b, 2 * k, i, 2]
             x1 = Hw[b, 2 * k + 1, i, 0] * Hw[b, 2 * k + 1, i, 0] + Hw[b, 2 * k + 1, i, 1] * Hw[b, 2 * k + 1, i, 1] \
@@ -261,21 +262,21 @@ def _init_run(b, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
             x2 = Hw[b, 2 * k + 2, i, 0] * Hw[b, 2 * k + 2, i, 0] + Hw[b, 2 * k + 2, i, 1] * Hw[b, 2 * k + 2, i, 1] \
                 + Hw[b, 2 * k + 2, i, 2] * Hw[b, 2 * k + 2, i, 2]
             q = q + dt / 6.0 * (x0 + 4 * x1 + x2)
-        Q[b, 0, i] = q  # Q_left0: int_{-T}^{0} |w|^2 of the history (slot 0 = time 0)
+        Q[bs, 0, i] = q  # Q_left0: int_{-T}^{0} |w|^2 of the history (slot 0 = time 0)
     for i in range(n):
         for r in range(3):
-            wst[b, i, r] = w0[b, i, r]
+            wst[bs, i, r] = w0[b, i, r]
             for c in range(3):
-                Rst[b, i, r, c] = R0[b, i, r, c]
+                Rst[bs, i, r, c] = R0[b, i, r, c]
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
+def _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega,
                  kv, kP, KDP, H, Hi, deg, indptr, indices,
                  bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
                  Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
                  out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    """Steps ``k0 <= k < k1`` of run ``b`` (the loop body of ``simulate._integrate``).
+    """Steps ``k0 <= k < k1`` of run ``b``, state at index ``bs`` (the loop body of ``simulate._integrate``).
 
     The law at time t reads the current state of body i and only DELAYED values of its
     neighbours, so the four RK stages of one body do not need the other bodies' stages: each
@@ -295,18 +296,18 @@ def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
     KDPb = KDP[b]
     Hb = H[b]
     Hib = Hi[b]
-    bR = bufR[b]
-    bw = bufw[b]
-    sR = sumR[b]
-    sv = sumv[b]
-    sRl = sumR_l[b]
-    svl = sumv_l[b]
-    Qb = Q[b]
-    R = Rst[b]
-    w = wst[b]
-    Rp = Rprev[b]
-    wp = wprev[b]
-    ap = aprev[b]
+    bR = bufR[bs]
+    bw = bufw[bs]
+    sR = sumR[bs]
+    sv = sumv[bs]
+    sRl = sumR_l[bs]
+    svl = sumv_l[bs]
+    Qb = Q[bs]
+    R = Rst[bs]
+    w = wst[bs]
+    Rp = Rprev[bs]
+    wp = wprev[bs]
+    ap = aprev[bs]
     a0 = np.empty((n, 3))
     Rs = np.empty((1, 3, 3))
     vtmp = np.empty((n, 3))
@@ -445,20 +446,57 @@ def _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega,
         if not ok:
             diverged_time[b] = (k + 1) * dt
             alive[b] = False
-            return  # frozen: nothing more is sampled for this run
+            # frozen: nothing more is sampled for this run (the output arrays start uninitialised)
+            for jj in range(k // sample_every + 1, out_I.shape[1]):
+                for i in range(n):
+                    out_I[b, jj, i] = np.nan
+                    for r in range(3):
+                        out_w[b, jj, i, r] = np.nan
+                        out_tau[b, jj, i, r] = np.nan
+                        out_wd[b, jj, i, r] = np.nan
+                        for c in range(3):
+                            out_R[b, jj, i, r, c] = np.nan
+                            out_Rd[b, jj, i, r, c] = np.nan
+            return
         orth[b] = e
         _neighbour_sums(Rn, vtmp, indptr, indices, sR[s_new], sv[s_new])
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _advance_strided(start, stride, k0, k1, m, dt, N, sample_every, divergence_omega,
+def _advance_strided(start, stride, k0, k1, local, HR, Hw, R0, w0, R_left0, w_left0,
+                     m, dt, N, sample_every, divergence_omega,
                      kv, kP, KDP, H, Hi, deg, indptr, indices,
                      bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
                      Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
                      out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    """Runs ``start, start + stride, ...`` of the batch; releases the GIL (one call per thread)."""
-    for b in range(start, Rst.shape[0], stride):
-        _advance_run(b, k0, k1, m, dt, N, sample_every, divergence_omega, kv, kP, KDP, H, Hi, deg, indptr,
+    """Runs ``start, start + stride, ...`` of the batch; releases the GIL (one call per thread).
+
+    ``local``: the whole run in one call, with this thread's own ring buffer and state (one
+    run's worth, reused run after run) instead of the batch-sized arrays passed in, which are
+    then placeholders; each run is initialised here from its history.
+    """
+    B = R0.shape[0]
+    if local:
+        n = R0.shape[1]
+        L = 2 * m + 4
+        bufR = np.empty((1, L, n, 3, 3))
+        bufw = np.empty((1, L, n, 3))
+        sumR = np.empty((1, L, n, 3, 3))
+        sumv = np.empty((1, L, n, 3))
+        sumR_l = np.empty((1, n, 3, 3))
+        sumv_l = np.empty((1, n, 3))
+        Q = np.zeros((1, m + 2, n))
+        Rst = np.empty((1, n, 3, 3))
+        wst = np.empty((1, n, 3))
+        Rprev = np.zeros((1, n, 3, 3))
+        wprev = np.zeros((1, n, 3))
+        aprev = np.zeros((1, n, 3))
+    for b in range(start, B, stride):
+        bs = 0 if local else b
+        if local:
+            _init_run(b, 0, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
+                      bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
+        _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega, kv, kP, KDP, H, Hi, deg, indptr,
                      indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst, Rprev, wprev, aprev, alive,
                      diverged_time, orth, out_R, out_w, out_tau, out_Rd, out_wd, out_I)
 
@@ -467,7 +505,7 @@ def _advance_strided(start, stride, k0, k1, m, dt, N, sample_every, divergence_o
 def _init_all(HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
               bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst):
     for b in range(R0.shape[0]):
-        _init_run(b, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
+        _init_run(b, b, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
                   bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
 
 
@@ -507,43 +545,50 @@ def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every,
     LQ = m + 2
     indptr, indices = _csr(systems[0].network)
     deg = _c(params.degrees)
-    bufR = np.empty((B, L, n, 3, 3))
-    bufw = np.empty((B, L, n, 3))
-    sumR = np.empty((B, L, n, 3, 3))
-    sumv = np.empty((B, L, n, 3))
-    sumR_l = np.empty((B, n, 3, 3))
-    sumv_l = np.empty((B, n, 3))
-    Q = np.zeros((B, LQ, n))
-    Rst = np.empty((B, n, 3, 3))
-    wst = np.empty((B, n, 3))
-    Rprev = np.zeros((B, n, 3, 3))
-    wprev = np.zeros((B, n, 3))
-    aprev = np.zeros((B, n, 3))
-    _init_all(_c(HR), _c(Hw), _c(R0), _c(w0), _c(R_left0), _c(w_left0), m, dt, indptr, indices,
-              bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
+    # without progress reports each run is done in one call with a per-thread ring buffer;
+    # with them the state must persist between calls: batch-sized arrays
+    local = progress is None
+    SB = 1 if local else B  # placeholders of the right rank when local
+    bufR = np.empty((SB, L, n, 3, 3))
+    bufw = np.empty((SB, L, n, 3))
+    sumR = np.empty((SB, L, n, 3, 3))
+    sumv = np.empty((SB, L, n, 3))
+    sumR_l = np.empty((SB, n, 3, 3))
+    sumv_l = np.empty((SB, n, 3))
+    Q = np.zeros((SB, LQ, n))
+    Rst = np.empty((SB, n, 3, 3))
+    wst = np.empty((SB, n, 3))
+    Rprev = np.zeros((SB, n, 3, 3))
+    wprev = np.zeros((SB, n, 3))
+    aprev = np.zeros((SB, n, 3))
+    hist = (_c(HR), _c(Hw), _c(R0), _c(w0), _c(R_left0), _c(w_left0))
+    if not local:
+        _init_all(*hist, m, dt, indptr, indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
     n_samples = N // sample_every + 1
-    out_R = np.full((B, n_samples, n, 3, 3), np.nan)
-    out_w = np.full((B, n_samples, n, 3), np.nan)
-    out_tau = np.full((B, n_samples, n, 3), np.nan)
-    out_Rd = np.full((B, n_samples, n, 3, 3), np.nan)
-    out_wd = np.full((B, n_samples, n, 3), np.nan)
-    out_I = np.full((B, n_samples, n), np.nan)
+    # every entry is written by the kernel (samples, or NaN after a divergence): no prefill
+    out_R = np.empty((B, n_samples, n, 3, 3))
+    out_w = np.empty((B, n_samples, n, 3))
+    out_tau = np.empty((B, n_samples, n, 3))
+    out_Rd = np.empty((B, n_samples, n, 3, 3))
+    out_wd = np.empty((B, n_samples, n, 3))
+    out_I = np.empty((B, n_samples, n))
     alive = np.ones(B, dtype=np.bool_)
     diverged_time = np.full(B, np.nan)
     orth = np.zeros(B)
     n_threads = 1 if parallel is False else min(B, _n_threads())
-    args = (m, dt, N, sample_every, float(divergence_omega), _c(params.k_v), _c(params.k_P), _c(params.KDP),
-            _c(params.H), _c(params.H_inv), deg, indptr, indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
-            Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth, out_R, out_w, out_tau, out_Rd, out_wd, out_I)
+    args = hist + (m, dt, N, sample_every, float(divergence_omega), _c(params.k_v), _c(params.k_P),
+                   _c(params.KDP), _c(params.H), _c(params.H_inv), deg, indptr, indices, bufR, bufw, sumR, sumv,
+                   sumR_l, sumv_l, Q, Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth, out_R, out_w,
+                   out_tau, out_Rd, out_wd, out_I)
 
     def advance(k0, k1):
         if n_threads == 1:
-            _advance_strided(0, 1, k0, k1, *args)
+            _advance_strided(0, 1, k0, k1, local, *args)
             return
         # one Python thread per share of the batch, interleaved (b = t, t + n_threads, ...) so that
         # runs that stop early (divergence) do not unbalance the shares; fresh threads per call
         # (no pool): safe across fork() and for concurrent callers
-        threads = [threading.Thread(target=_advance_strided, args=(t, n_threads, k0, k1) + args)
+        threads = [threading.Thread(target=_advance_strided, args=(t, n_threads, k0, k1, local) + args)
                    for t in range(n_threads)]
         for th in threads:
             th.start()

@@ -167,6 +167,21 @@ def test_progress_is_reported_and_does_not_change_results():
 
 
 @needs_numba
+def test_progress_path_with_a_diverging_batch_agrees_with_numpy():
+    """With progress reports the fast path keeps batch-sized state between chunks of steps
+    (otherwise one call per run with per-thread buffers): both must match the numpy loop."""
+    sc = preset("paper-sim2")
+    systems = [sc.system.with_gains(k_v=2000.0), sc.system, sc.system.with_gains(k_v=500.0)]
+    R0 = so3.random_rotations(np.random.default_rng(9), (3, 6))
+    kw = dict(dt=0.1, t_end=20.0, sample_dt=0.1, history="constant-velocity")
+    w0 = np.stack([W0] * 3)
+    seen = []
+    fast = simulate(systems, R0, w0, backend="numba", progress=seen.append, **kw)
+    _assert_agree(fast, simulate(systems, R0, w0, backend="numpy", **kw), rtol=1e-12)
+    assert fast.status[0] == "diverged" and seen[-1] == 1.0
+
+
+@needs_numba
 def test_so3_kernels_match_so3_near_0_and_pi():
     from attsync_verify import _fast
 
