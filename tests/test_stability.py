@@ -231,9 +231,10 @@ def test_cli_json_fields_and_plot(tmp_path, capsys):
     (["--delays", "1,,2"], "comma-separated"),
     (["--delays", "1,1"], "duplicate"),
     (["--delays", "inf"], "positive and finite"),
+    (["--delays", "1,25"], "supported range"),
     (["--plot", "chart.png"], "must end in .svg"),
     (["--json", "/nonexistent-dir/x.json"], "does not exist"),
-], ids=["zero-delay", "not-a-number", "empty-item", "duplicate", "inf", "plot-suffix", "json-dir"])
+], ids=["zero-delay", "not-a-number", "empty-item", "duplicate", "inf", "too-long", "plot-suffix", "json-dir"])
 def test_cli_bad_input_is_one_line_exit_2(argv, fragment, capsys):
     assert main(["stability", "--preset", "paper-sim2", *argv]) == 2
     err = capsys.readouterr().err.strip()

@@ -42,8 +42,8 @@ def parse_delays(text: str) -> list[float]:
             raise ConfigError(f"--delays: {p!r} is not a number") from None
         if not math.isfinite(v) or v <= 0:
             raise ConfigError(f"--delays: every delay must be positive and finite, got {p!r}")
-        if v > 60:
-            raise ConfigError(f"--delays: {p!r} s is beyond the supported range (0, 60] s")
+        if v > 20:  # the collocation order is validated up to T = 16 s (thorough tests)
+            raise ConfigError(f"--delays: {p!r} s is beyond the supported range (0, 20] s")
         out.append(v)
     if len(set(out)) != len(out):
         raise ConfigError(f"--delays: duplicate delay in {text!r}")
