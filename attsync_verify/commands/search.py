@@ -20,11 +20,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--samples", type=int, required=True, metavar="N", help="number of runs")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the search (default 0)")
     p.add_argument("--t-end", type=float, default=200.0, metavar="S", help="horizon of each run [s] (default 200)")
-    p.add_argument("--dt", type=float, default=0.05, metavar="S", help="step [s]; must divide 2x every delay")
+    p.add_argument("--dt", type=float, default=0.05, metavar="S", help="step [s] (default 0.05); must divide every delay (halved per batch when the gains are stiff)")
     p.add_argument("--sample-dt", type=float, default=0.25, metavar="S",
                    help="sampling interval of the margin and verdicts [s] (default 0.25)")
     p.add_argument("--delays", default="0.5,1,2", metavar="LIST", help="delays T to sample from (default 0.5,1,2)")
-    p.add_argument("--batch-size", type=int, default=32, metavar="B", help="runs per batched simulate call")
+    p.add_argument("--batch-size", type=int, default=32, metavar="B", help="runs per batched simulate call (default 32)")
     p.add_argument("--confirm", choices=("non-sync", "candidates"), default="non-sync",
                    help="which unsynchronized runs get the dt/2, longer-horizon confirmation (default non-sync)")
     p.add_argument("--window", type=float, default=10.0, metavar="S", help="final window of the sync verdict [s]")
