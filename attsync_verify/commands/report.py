@@ -25,9 +25,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--jobs", type=int, default=None, metavar="N", help="worker processes (default 2)")
 
 
-def check_out_dir(path: str) -> Path:
-    """An output directory that exists and is writable, or can be created inside an existing one."""
+def check_out_dir(path: str, *, parents: bool = False) -> Path:
+    """An output directory that exists and is writable, or can be created inside an existing one
+    (with ``parents``: inside the nearest existing ancestor)."""
     out = Path(path)
+    if parents and not out.exists():
+        anc = out.parent
+        while str(anc) not in ("", ".") and not anc.exists():
+            anc = anc.parent
+        anc = anc if str(anc) else Path(".")
+        if not anc.is_dir() or not os.access(anc, os.W_OK):
+            raise ConfigError(f"--out {str(out)!r}: cannot create it under {str(anc)!r}")
+        return out
     if out.exists():
         if not out.is_dir():
             raise ConfigError(f"--out {str(out)!r} exists and is not a directory")
@@ -62,11 +71,12 @@ def run(args) -> int:
 
     # validate everything before any work
     cfg = resolve_config(config_file=args.config, level=args.level, seed=args.seed, jobs=args.jobs)
-    out = check_out_dir(args.out)
+    default_out = args.out == DEFAULT_OUT
+    out = check_out_dir(args.out, parents=default_out)  # the default reports/latest is created wherever we run
     report = build_report(cfg, argv=_argv(args), out_dir=args.out)
     from ..report.render import write_site
 
-    out.mkdir(parents=False, exist_ok=True)
+    out.mkdir(parents=default_out, exist_ok=True)
     page = write_site(report, out, report_json=True)
     h = report["header"]
     counts = ", ".join(f"{k} {v}" for k, v in h["summary"].items() if v)
