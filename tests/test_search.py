@@ -212,3 +212,10 @@ def test_theorem_checks_can_fail(monkeypatch):
         assert res.counterexample["kind"] == "search-case"
     finally:
         ct.bounded_search.cache_clear()
+
+
+def test_replay_bad_case(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"kind": "search-case", "graph": "ring:5"}))
+    assert main(["replay", str(bad)]) == 2
+    assert "missing field" in capsys.readouterr().err
