@@ -394,7 +394,9 @@ def bench_memory(B: int, t_end: float, seed: int) -> dict:
     r = _python(_MEMORY, B, t_end, seed)
     m = int(round(1.0 / DT))
     L = 2 * m + 4
-    ring = B * L * 6 * (9 + 3 + 9 + 3) * 8  # bufR, bufw and their neighbour sums (fast path)
+    # bufR, bufw and their neighbour sums: one run's worth per thread in the fast path without progress
+    # reports (B runs' worth with them, and in the numpy path)
+    ring = min(B, os.cpu_count() or 1) * L * 6 * (9 + 3 + 9 + 3) * 8
     hist = B * (2 * m + 1) * 6 * (9 + 3) * 8  # history on the half-step grid, built before integrating
     out = sum(r["fields"].values())
     MB = 1e6
@@ -403,7 +405,8 @@ def bench_memory(B: int, t_end: float, seed: int) -> dict:
           f"{(r['rss1'] - r['rss0']) / MB:.0f} MB (to {r['rss1'] / MB:.0f} MB)")
     parts = ", ".join(f"{k} {v / MB:.0f}" for k, v in r["fields"].items())
     print(f"  sampled outputs {out / MB:.0f} MB ({parts} MB; R and R_delayed are (B, S, n, 3, 3) float64) = "
-          f"{out / r['peak']:.0%} of the peak; ring buffers {ring / MB:.0f} MB; history arrays {hist / MB:.0f} MB")
+          f"{out / r['peak']:.0%} of the peak; ring buffers {ring / MB:.1f} MB (per thread); history arrays "
+          f"{hist / MB:.0f} MB (built by simulate before integrating: (B, 2m+1, n, 3, 3) + (B, 2m+1, n, 3))")
     print(f"  -> dominated by the sampled output arrays, which scale as B * t_end / sample_dt * n; "
           f"a coarser sample_dt shrinks them proportionally")
     r["outputs"], r["ring"], r["hist"] = out, ring, hist
