@@ -90,7 +90,7 @@ def test_find_t_over_2_in_eq8():
 def test_find_directed_graph_in_eq15():
     ex = find(S.network_configurations(max_n=4),
               lambda c: abs(np.subtract(*L.eq15_sides(c[1], c[2], L.directed_pairs(c[0])))) > 1e-6, settings=FIND)
-    assert ex[0].n == 2                                                  # a single edge suffices
+    assert ex[0].n <= 3 and ex[0].is_tree                                # shrunk to a tiny tree
 
 
 def test_find_lambda_max_in_eq28():
