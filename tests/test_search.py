@@ -219,3 +219,15 @@ def test_replay_bad_case(tmp_path, capsys):
     bad.write_text(json.dumps({"kind": "search-case", "graph": "ring:5"}))
     assert main(["replay", str(bad)]) == 2
     assert "missing field" in capsys.readouterr().err
+
+
+@pytest.mark.thorough
+def test_same_results_on_a_process_dask_cluster(tmp_path):
+    from distributed import LocalCluster
+
+    cfg = SearchConfig(**SMALL)
+    run_search(cfg, tmp_path / "inline")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        run_search(cfg, tmp_path / "dask", executor="dask", scheduler=cluster.scheduler_address)
+    assert _lines(tmp_path / "dask" / RESULTS_FILE) == _lines(tmp_path / "inline" / RESULTS_FILE)
