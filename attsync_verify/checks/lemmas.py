@@ -108,11 +108,17 @@ def _eval_algebraic(case: dict) -> tuple[float, float]:
         if case.get("compare") == "eq25":
             return float(val - L.eq25_parts(R, pairs)["lhs"]), float(scale)
         return float(val), float(scale)
-    if which.startswith("proof.eq28"):
+    if which in ("proof.eq28", "proof.eq28.reading"):
         lhs, rhs, scale = L.eq28_sides(R, pairs, eigenvalue=case.get("eigenvalue", "min"),
                                        coefficient=float(case.get("coefficient", 0.25)))
         # rounding of both sides: the rhs terms and the (25) terms of the lhs
         return float(min(0.0, lhs - rhs)), float(scale + L.eq25_parts(R, pairs)["scale"])
+    if which == "proof.eq28.conclusion":
+        # the conclusion fails on a case where (24) holds but some edge has tr(I - R_j^T R_i) > 0
+        src, dst = pairs
+        gap = float(np.max(3.0 - np.trace(np.swapaxes(R[dst], -1, -2) @ R[src], axis1=-2, axis2=-1)))
+        scale = 1.0 + 3.0 * len(src)
+        return (gap if float(L.eq24_residual(R, pairs, net.n)) <= ROUND * scale else 0.0), scale
     if which == "proof.eq24":
         src, dst = pairs
         e = src < dst
@@ -131,7 +137,11 @@ def _eval_algebraic(case: dict) -> tuple[float, float]:
 def replay_algebraic(case: dict) -> dict:
     r, scale = _eval_algebraic(case)
     level = ROUND * scale
-    return {"claim": case["claim"], "variant": case.get("variant", "paper"), "reading": case.get("reading"),
+    extra = {}
+    if "edges" in case:
+        extra["theorem2_margin"] = float(L.theorem2_margin(_R(case)))
+        extra["eq24_residual"] = float(L.eq24_residual(_R(case), L.ordered_pairs(_net(case)), case["n"]))
+    return {**extra, "claim": case["claim"], "variant": case.get("variant", "paper"), "reading": case.get("reading"),
             "residual": r, "rounding_level": level, "ratio": abs(r) / level,
             "violated": bool(abs(r) > 10 * level),
             "note": "algebraic: no step refinement applies; the residual is compared with the rounding level"}
@@ -407,11 +417,13 @@ def check_eq28_conclusion(budget: Budget) -> ClaimResult:
     if worst > 1e-9:
         c = max(holds, key=lambda x: x[0])[1]
         return claim.result("violated", samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
-                            counterexample={"kind": "algebraic-identity", "claim": "proof.eq24", **c},
+                            counterexample={"kind": "algebraic-identity", **c, "claim": "proof.eq28.conclusion"},
                             message="an equilibrium satisfying the assumption is not synchronized")
     return claim.result("conditional", samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
-                        counterexample=None if ce is None else {"kind": "algebraic-identity", "claim": "proof.eq24", **ce[1]},
+                        counterexample=None if ce is None else {"kind": "algebraic-identity", **ce[1], "claim": "proof.eq28.conclusion"},
                         details={"assumption_holds": len(holds), "assumption_fails": len(breaks),
+                                 "twisted_ring_example": next(({**c, "claim": "proof.eq28.conclusion", "kind": "algebraic-identity"}
+                                                               for _, c in breaks if c["config"] == "twisted-ring"), None),
                                  "max_edge_trace_gap_without_assumption": None if ce is None else ce[0]},
                         message=f"on {len(holds)} equilibria of (24) meeting Theorem 2's assumption every "
                                 f"tr(I - R_j^T R_i) = 0; without it (antipodal trees, twisted rings: {len(breaks)} cases) "
