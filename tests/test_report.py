@@ -320,3 +320,13 @@ def test_worker_processes_do_not_change_results(quick_report, tmp_path):
     assert skipped and all(c["verdict"] == "not-checked" for c in skipped)
     assert [s["status"] for s in serial["sections"] if s["id"] != "simulation"] == \
         ["skipped"] * (len(serial["sections"]) - 1)
+
+
+def test_a_figure_that_cannot_be_drawn_is_shown_and_exits_1(tmp_path):
+    rep = fixture_report()
+    demo = next(s for s in rep["sections"] if s["id"] == "demo")
+    demo["content"]["figures"][0]["panels"][0]["series"][0]["x"] = 5  # not a list: drawing fails
+    src = tmp_path / "report.json"
+    src.write_text(json.dumps(rep))
+    assert main(["render", str(src), "--out", str(tmp_path / "o")]) == 1
+    assert "figure could not be drawn" in (tmp_path / "o" / "index.html").read_text()

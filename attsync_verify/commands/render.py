@@ -21,6 +21,9 @@ def run(args) -> int:
     report = load_report(args.report)  # validates schema_version before any work
     out = check_out_dir(args.out if args.out is not None else str(Path(args.report).parent))
     out.mkdir(parents=False, exist_ok=True)
-    page = write_site(report, out)
+    fig_errors: dict = {}
+    page = write_site(report, out, errors=fig_errors)
+    for key, msg in fig_errors.items():
+        print(f"  figure {key} could not be drawn: {msg}")
     print(f"wrote {page}")
-    return 0
+    return 1 if fig_errors else 0

@@ -77,7 +77,8 @@ def run(args) -> int:
     from ..report.render import write_site
 
     out.mkdir(parents=default_out, exist_ok=True)
-    page = write_site(report, out, report_json=True)
+    fig_errors: dict = {}
+    page = write_site(report, out, report_json=True, errors=fig_errors)
     h = report["header"]
     counts = ", ".join(f"{k} {v}" for k, v in h["summary"].items() if v)
     print(f"report ({h['level']}, {h['runtime_s']:.1f} s): {counts}; sections: "
@@ -88,5 +89,7 @@ def run(args) -> int:
     for c in report["ledger"]["claims"]:
         if c["verdict"] == "error":
             print(f"  claim {c['claim']} crashed: {c['message']}")
+    for key, msg in fig_errors.items():
+        print(f"  figure {key} could not be drawn: {msg}")
     print(f"wrote {page} and {out / 'report.json'}")
-    return int(h["exit_code"])
+    return 1 if fig_errors else int(h["exit_code"])

@@ -168,12 +168,18 @@ def _environment():
     return env
 
 
-def render_html(report: dict) -> str:
-    """The HTML page for a (validated) report document. Deterministic: same JSON, same bytes."""
+def render_html(report: dict, *, errors: dict | None = None) -> str:
+    """The HTML page for a (validated) report document. Deterministic: same JSON, same bytes.
+
+    A figure that cannot be drawn is shown as an error box in its place; its message is also put
+    into ``errors`` (figure id -> message) when a dict is given, so commands can exit non-zero.
+    """
     import markupsafe
 
     validate_report(report)
     raw, fig_errors = _figures(report)
+    if errors is not None:
+        errors.update(fig_errors)
     svgs = {k: markupsafe.Markup(v) for k, v in raw.items()}
     cases = {v_path: v for v_path, v in case_files(report).items()}
     claim_case = {c["claim"]: f"cases/{_slug(c['claim'])}.json" for c in report["ledger"]["claims"]
@@ -189,13 +195,13 @@ def render_html(report: dict) -> str:
                            css=(TEMPLATES / "report.css").read_text(encoding="utf-8"))
 
 
-def write_site(report: dict, out_dir: str | Path, *, report_json: bool = False) -> Path:
+def write_site(report: dict, out_dir: str | Path, *, report_json: bool = False, errors: dict | None = None) -> Path:
     """Write ``index.html`` (and the ``cases/*.json`` files; ``report.json`` too when asked) into
-    ``out_dir``, each atomically. Returns the page's path."""
+    ``out_dir``, each atomically. Returns the page's path; figure errors go to ``errors``."""
     from ..io import dumps, write_atomic
 
     out = Path(out_dir)
-    html = render_html(report)
+    html = render_html(report, errors=errors)
     written = [write_atomic(out / rel, dumps(case, indent=1) + "\n") for rel, case in case_files(report).items()]
     if report_json:
         written.append(write_atomic(out / "report.json", dumps(report) + "\n"))
