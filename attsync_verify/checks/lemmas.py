@@ -105,6 +105,8 @@ def _eval_algebraic(case: dict) -> tuple[float, float]:
     if which.startswith("proof.eq27"):
         reading = case.get("reading", "a")
         val, scale = L.eq27_value(R, pairs, reading)
+        if case.get("requires_eq24") and float(L.eq24_residual(R, pairs, net.n)) > ROUND * scale:
+            return 0.0, float(scale)      # not (or no longer, after shrinking) an equilibrium of (24)
         if case.get("compare") == "eq25":
             return float(val - L.eq25_parts(R, pairs)["lhs"]), float(scale)
         return float(val), float(scale)
@@ -167,7 +169,10 @@ def _shrink(case: dict, fails: Callable[[dict], bool], keys: tuple[str, ...], bu
                 trial = {kk: (vv.tolist() if kk in keys else vv) for kk, vv in best.items()}
                 if not fails(trial):
                     flat[idx] = old
-    return {kk: (vv.tolist() if kk in keys else vv) for kk, vv in best.items()}
+    out = {kk: (vv.tolist() if kk in keys else vv) for kk, vv in best.items()}
+    if "config" in out and "R" in keys and out["R"] != np.asarray(case["R"], dtype=np.float64).tolist():
+        out["config"] = f"shrunk from {case['config']}"
+    return out
 
 
 def _violated_algebraic(case: dict) -> bool:
@@ -352,7 +357,7 @@ def check_eq27(budget: Budget, *, reading: str = "a") -> ClaimResult:
     (ii) vanishes on the equilibria of (24)."""
     claim = _claim("proof.eq27" if reading == "a" else f"proof.eq27.reading_{reading}")
     cfgs = _configs(budget, 27)
-    on_eq = [{"claim": "proof.eq27", "reading": reading, **c} for c in cfgs
+    on_eq = [{"claim": "proof.eq27", "reading": reading, "requires_eq24": True, **c} for c in cfgs
              if c["config"] in ("antipodal-tree", "twisted-ring", "synchronized")]
     general = [{"claim": "proof.eq27", "reading": reading, "compare": "eq25", **c} for c in cfgs]
     r0 = _algebraic_result(claim, budget, on_eq, proof=None, strategy="(24)-equilibria: antipodal trees, twisted rings, synchronized")
@@ -619,7 +624,7 @@ def _lemma2_check(claim_id: str, prop: str, budget: Budget, *, factor8: Fraction
         r = lemma2_exact_fractions(c["A"], c["B"], Fraction(c["t_end"]), factor8=factor8, no_sqrt7=variant == "no_sqrt")
         m = r[f"{prop}_margin"]
         worst = min(worst, m)
-        if c["case"] in ("B=cA", "constant A"):
+        if c["case"] == ("B=cA" if prop == "eq7" else "constant A"):
             eq_cases.append((c["case"], m))
         if not r[f"{prop}_holds"] and bad is None:
             bad = {**c, "property": prop, "factor8": str(factor8), "variant": variant, "exact": r}
