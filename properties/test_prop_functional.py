@@ -60,7 +60,12 @@ def cases(draw, histories=("rest0", "rest", "constant-velocity", "axis-profile")
 
 
 def _series(case, m=M):
+    """Dense run; the step also resolves the fastest rate of the loop (explicit RK4 stability)."""
+    from attsync_verify.checks._functional_cases import RATE_DT, stiffness_rates
+
     system, R0, w0, hist, _ = case
+    lam_d, lam_s = stiffness_rates(system)
+    m = max(m, 2 * int(np.ceil(0.5 * system.delay * max(lam_d, lam_s) / RATE_DT)))
     dt = system.delay / m
     traj = simulate(system, R0, w0, history=hist, dt=dt, t_end=HORIZON * system.delay, sample_dt=dt)
     return functional_series(traj, hist)
@@ -115,7 +120,8 @@ def test_eq16_residual_converges(case):
     """(16) is an identity: the gap to a 4th-order numerical derivative of V shrinks with the step."""
     from attsync_verify.checks._functional_cases import _fd_residual
 
-    coarse, fine = _series(case, 2 * M), _series(case, 4 * M)
+    coarse = _series(case, 2 * M)
+    fine = _series(case, 2 * coarse.m)
     r1 = np.abs(_fd_residual(coarse))
     r2 = np.abs(_fd_residual(fine))[::2]
     ok = np.isfinite(r1) & np.isfinite(r2)

@@ -71,7 +71,20 @@ def _network(rng, k: int) -> Network:
     return Network(n=n, edges=np.array(random_connected(n, c, rng)), name=f"random n={n} cycles={c}")
 
 
-def _gains(rng, net: Network, delay: float, rule: str):
+RATE_DT = 0.5  # dt times the fastest rate of the linearised loop is kept below this (RK4 limit ~2.8)
+
+
+def stiffness_rates(system: System) -> tuple[float, float]:
+    """Fastest damping rate (largest eigenvalue of ``H_i^-1 (K_D,i + P_i + 2 k_v |N_i| I)``) and
+    fastest coupling frequency (``sqrt(2 k_P |N_i| / lambda_min(H_i))``) over the bodies."""
+    g, deg = system.gains, system.network.degrees.astype(float)
+    damp = g.K_D + g.P + 2.0 * g.k_v * deg[:, None, None] * np.eye(3)
+    lam_d = float(np.max(np.linalg.eigvals(np.linalg.solve(system.inertia, damp)).real))
+    lam_s = float(np.sqrt(np.max(2.0 * g.k_P * deg / np.linalg.eigvalsh(system.inertia)[:, 0])))
+    return lam_d, lam_s
+
+
+def _gains(rng, net: Network, delay: float, rule: str, dt: float):
     """Random gains. ``rule``: "meets" (K_D,i >= T k_P |N_i| I), "below" (K_D,i = f T k_P |N_i| I,
     f in [0, 0.8]) or "sum" (K_D,i below the rule but K_D,i + P_i >= T k_P |N_i| I)."""
     edge = rule == "meets" and rng.uniform() < 0.5   # at the rule's boundary, little extra damping
@@ -97,8 +110,16 @@ def _gains(rng, net: Network, delay: float, rule: str):
         P = [(1.0 - f) * ci * np.eye(3) + _spd(rng, 0.0, 0.5) for ci in c]
     else:
         raise ConfigError(f"unknown gain rule {rule!r}")
-    inertia = [_spd(rng, 3.0, 40.0) for _ in range(net.n)]
-    return System.build(net, inertia=inertia, k_v=k_v, k_P=k_P, P=P, K_D=K_D, delay=delay)
+    inertia = np.stack([_spd(rng, 3.0, 40.0) for _ in range(net.n)])
+    # the explicit integrator needs dt times the fastest rate well inside its stability region:
+    # bodies are made heavier where the damping or coupling rate would exceed RATE_DT / dt
+    sysm = System.build(net, inertia=inertia, k_v=k_v, k_P=k_P, P=P, K_D=K_D, delay=delay)
+    lam_d, lam_s = stiffness_rates(sysm)
+    limit = RATE_DT / dt
+    c = max(1.0, lam_d / limit, (lam_s / limit) ** 2)
+    if c > 1.0:
+        sysm = System.build(net, inertia=c * inertia, k_v=k_v, k_P=k_P, P=P, K_D=K_D, delay=delay)
+    return sysm
 
 
 def _initial(rng, n, kind, delay):
@@ -136,7 +157,7 @@ def draw_groups(samples: int, seed: int, level: str, *, rule: str = "meets", kin
         systems, R0s, w0s, descs, ks = [], [], [], [], []
         for b in range(B):
             kind = kinds[b % len(kinds)]
-            systems.append(_gains(rng, net, delay, rule))
+            systems.append(_gains(rng, net, delay, rule, delay / m))
             R0, w0, d = _initial(rng, net.n, kind, delay)
             R0s.append(R0), w0s.append(w0), descs.append(d), ks.append(kind)
         out.append(Group(network=net, delay=delay, systems=tuple(systems), R0=np.stack(R0s), w0=np.stack(w0s),

@@ -68,12 +68,13 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
             if g.kinds[b] not in kinds:
                 continue
             n_runs += 1
-            # a diverged run is evaluated on its finite prefix; non-finite values without a
-            # divergence (a crash of the integrator) leave the sample incomplete
-            if traj.status[b] == "ok" and not np.all(np.isfinite(fs.V[b])) or not np.isfinite(fs.V[b][0]):
+            # a diverged run (or non-finite values) leaves the sample incomplete: values just before a
+            # blow-up need not be accurate, so they are not evaluated
+            if traj.status[b] != "ok" or not np.all(np.isfinite(fs.V[b])):
                 incomplete.append({"group": gi, "run": b, "status": traj.status[b]})
-            elif traj.status[b] != "ok":
-                details_diverged.append({"group": gi, "run": b, "t": float(traj.diverged_time[b])})
+                if traj.status[b] != "ok":
+                    details_diverged.append({"group": gi, "run": b, "t": float(traj.diverged_time[b])})
+                continue
             qb = q[b]
             mx = float(np.nanmax(qb)) if np.any(np.isfinite(qb)) else np.nan
             rel = mx / float(fs.scale[b])
