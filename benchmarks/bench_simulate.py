@@ -293,6 +293,18 @@ print(json.dumps(dict(imp=t1 - t0, first=t2 - t1, batch_first=t3 - t2, run80=t4 
 _MEMORY = """
 import json, resource, sys, tracemalloc
 import numpy as np
+
+
+def hwm():  # peak RSS in bytes: VmHWM (reset by exec, unlike ru_maxrss on Linux), else ru_maxrss
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
 from attsync_verify import so3
 from attsync_verify.presets import preset
 from attsync_verify.simulate import simulate
@@ -301,13 +313,13 @@ sc = preset("paper-sim2")
 R0 = so3.random_rotations(np.random.default_rng(seed), (B, 6))
 z = np.zeros((B, 6, 3))
 simulate(sc.system, R0[:2], z[:2], dt=0.01, t_end=0.1)  # load the kernels first
-rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+rss0 = hwm()
 tracemalloc.start()
 tr = simulate(sc.system, R0, z, dt=0.01, t_end=t_end)  # default sampling (every 0.1 s)
 cur, peak = tracemalloc.get_traced_memory()
-rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+rss1 = hwm()
 fields = {f: getattr(tr, f).nbytes for f in ("R", "R_delayed", "w", "tau", "w_delayed", "delay_integral")}
-print(json.dumps(dict(peak=peak, kept=cur, rss0=rss0 * 1024, rss1=rss1 * 1024, fields=fields, S=int(tr.t.size))))
+print(json.dumps(dict(peak=peak, kept=cur, rss0=rss0, rss1=rss1, fields=fields, S=int(tr.t.size))))
 """
 
 
@@ -401,7 +413,7 @@ def bench_memory(B: int, t_end: float, seed: int) -> dict:
     out = sum(r["fields"].values())
     MB = 1e6
     print(f"\npeak memory, batch of {B} paper runs over {t_end:g} s at the default sampling (S = {r['S']} samples),"
-          f" fresh process: tracemalloc peak {r['peak'] / MB:.0f} MB (numpy allocations), max RSS grew "
+          f" fresh process: tracemalloc peak {r['peak'] / MB:.0f} MB (numpy allocations), peak RSS (VmHWM) grew "
           f"{(r['rss1'] - r['rss0']) / MB:.0f} MB (to {r['rss1'] / MB:.0f} MB)")
     parts = ", ".join(f"{k} {v / MB:.0f}" for k, v in r["fields"].items())
     print(f"  sampled outputs {out / MB:.0f} MB ({parts} MB; R and R_delayed are (B, S, n, 3, 3) float64) = "
