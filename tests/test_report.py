@@ -79,7 +79,10 @@ def test_error_rows_and_badges():
 
 
 def test_write_site_writes_page_and_cases(tmp_path):
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "cases" / "stale.json").write_text("{}")  # from an earlier report: removed
     page = write_site(fixture_report(), tmp_path)
+    assert not (tmp_path / "cases" / "stale.json").exists()
     assert page == tmp_path / "index.html"
     case = json.loads((tmp_path / "cases" / "demo.violated.json").read_text())
     assert case["kind"] == "demo.case"

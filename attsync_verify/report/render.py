@@ -202,7 +202,11 @@ def write_site(report: dict, out_dir: str | Path, *, report_json: bool = False, 
 
     out = Path(out_dir)
     html = render_html(report, errors=errors)
-    written = [write_atomic(out / rel, dumps(case, indent=1) + "\n") for rel, case in case_files(report).items()]
+    cases = case_files(report)
+    written = [write_atomic(out / rel, dumps(case, indent=1) + "\n") for rel, case in cases.items()]
+    for old in sorted((out / "cases").glob("*.json")):  # cases of an earlier report in this directory
+        if f"cases/{old.name}" not in cases:
+            old.unlink()
     if report_json:
         written.append(write_atomic(out / "report.json", dumps(report) + "\n"))
     page = write_atomic(out / "index.html", html)
