@@ -49,7 +49,7 @@ __all__ = ["integrate", "warm_up"]
 _PI = np.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sinc_of(theta, scale):
     """``np.sinc(theta / scale)`` with numpy's rounding: ``y = pi * x``, ``x = 0 -> 1e-20``."""
     x = theta / scale
@@ -65,7 +65,7 @@ def _right_exp(A, v0, v1, v2, out, i):
     _right_exp_from(A, i, v0, v1, v2, out, i)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _right_exp_from(A, ia, v0, v1, v2, out, io):
     """``out[io] = A[ia] @ exp(S(v))`` (Rodrigues, as :func:`so3.exp`)."""
     t2 = v0 * v0 + v1 * v1 + v2 * v2
@@ -104,7 +104,7 @@ def _right_exp_from(A, ia, v0, v1, v2, out, io):
         out[io, r, 2] = x0 * E02 + x1 * E12 + x2 * E22
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _log_rel(Rp, R, i, out):
     """``out[:] = log(Rp[i]^T R[i])`` with the two branches of :func:`so3.log`."""
     m00 = Rp[i, 0, 0] * R[i, 0, 0] + Rp[i, 1, 0] * R[i, 1, 0] + Rp[i, 2, 0] * R[i, 2, 0]
@@ -154,7 +154,7 @@ def _log_rel(Rp, R, i, out):
     out[2] = sign * theta * n2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _acc(R, j, w0, w1, w2, sR, sv, i, kv, kP, KDP, H, Hi, degi):
     """Eq. (6) and eq. (2) for body ``i`` at attitude ``R[j]`` and velocity ``w``.
 
@@ -189,7 +189,7 @@ def _acc(R, j, w0, w1, w2, sR, sv, i, kv, kP, KDP, H, Hi, degi):
             Hi[i, 2, 0] * g0 + Hi[i, 2, 1] * g1 + Hi[i, 2, 2] * g2, t0, t1, t2)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dexpinv3(u0, u1, u2, w0, w1, w2):
     """``w + u x w / 2 + u x (u x w) / 12`` on scalars."""
     c0 = u1 * w2 - u2 * w1
