@@ -7,7 +7,7 @@ The predicates are :func:`attsync_verify.lemmas.lemma1_levels` and
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import example, given, strategies as st
+from hypothesis import example, given, strategies as st, target
 
 from attsync_verify import lemmas as L
 from attsync_verify import so3
@@ -34,6 +34,7 @@ def test_eq5_smooth_signals_within_integrator_error(R_i0, R_j0, sig_i, sig_j, t)
 def test_passivity_inequality(R_i0, E, sig_i, sig_j, t):
     # R_j(0) = R_i(0) E with E often near the identity: phi(0) small, the bound is tight
     lv = L.lemma1_levels(R_i0, R_i0 @ E, sig_i, sig_j, t, 16)
+    target(-float(lv["p"][2]), label="passivity margin (smaller is closer to failing)")
     assert lv["p"][2] >= -lv["tol_p"]
 
 

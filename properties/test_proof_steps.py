@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import example, given, strategies as st
+from hypothesis import example, given, strategies as st, target
 
 from attsync_verify import lemmas as L
 from attsync_verify import so3
@@ -103,6 +103,7 @@ def test_eq28_holds_with_or_without_theorem2_assumption(cfg):
     net, R, _ = cfg
     pairs = L.ordered_pairs(net)
     lhs, rhs, scale = L.eq28_sides(R, pairs)
+    target(-float(lhs - rhs) / scale, label="(28) relative margin")
     assert lhs - rhs >= -TOL * (scale + L.eq25_parts(R, pairs)["scale"])
 
 

@@ -73,3 +73,15 @@ def test_bad_input_exit_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "error" in err
+
+
+@pytest.mark.parametrize("case", [{"kind": "algebraic-identity", "claim": "proof.eq26"},
+                                  {"kind": "lemma2-exact", "A": [[["x"]]], "B": [[["1"]]], "t_end": "1"},
+                                  {"kind": "lemma1-kinematics", "claim": "lemma1.eq5"}],
+                         ids=["missing-network", "bad-rational", "missing-signals"])
+def test_malformed_case_replay_exit_2(case, tmp_path, capsys):
+    f = tmp_path / "bad.json"
+    f.write_text(json.dumps(case))
+    assert main(["replay", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and case["kind"] in err

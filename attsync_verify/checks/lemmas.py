@@ -27,6 +27,7 @@ from .. import lemmas as L
 from .. import so3
 from .. import strategies as S
 from ..claims import Budget, Claim, ClaimResult
+from ..errors import AttsyncError, ConfigError
 from ..network import Network, network_from, named_topology
 
 EPS = float(np.finfo(np.float64).eps)
@@ -791,9 +792,21 @@ MUTANTS = {
     "proof.eq28": {"eigenvalue": "max"},
 }
 
-REPLAYERS = {
+def _guarded(kind: str, fn: Callable[[dict], dict]) -> Callable[[dict], dict]:
+    """A replayer that turns a malformed case into a ConfigError naming the field (exit 2)."""
+    def run(case: dict) -> dict:
+        try:
+            return fn(case)
+        except KeyError as exc:
+            raise ConfigError(f"{kind} case: missing field {exc}") from None
+        except (ValueError, TypeError, IndexError, ZeroDivisionError, AttsyncError) as exc:
+            raise ConfigError(f"{kind} case: bad value ({type(exc).__name__}: {exc})") from None
+    return run
+
+
+REPLAYERS = {kind: _guarded(kind, fn) for kind, fn in {
     "algebraic-identity": replay_algebraic,
     "lemma1-kinematics": replay_lemma1,
     "lemma1-constant": replay_lemma1_constant,
     "lemma2-exact": replay_lemma2,
-}
+}.items()}
