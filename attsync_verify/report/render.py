@@ -127,33 +127,48 @@ def case_files(report: dict) -> dict[str, dict]:
     return out
 
 
-def _figures(report: dict) -> tuple[dict[str, str], dict[str, str]]:
-    """Every figure of the page as an SVG string, keyed by a page-unique id, and the errors of
-    figures that could not be drawn (shown on the page instead of the figure)."""
+def _figure_tasks(report: dict) -> list[tuple[str, str, dict]]:
+    """(page-unique key, "section" | "case", data) for every figure of the page, in page order."""
     from . import figures as F
 
-    svgs: dict[str, str] = {}
-    fig_errors: dict[str, str] = {}
+    tasks = []
     for s in report["sections"]:
         content = s.get("content") or {}
         for k, fig in enumerate(content.get("figures") or []):
             key = f"{s['id']}-fig-{k + 1}"
-            try:
-                svgs[key] = F.figure_svg({**fig, "id": key})
-            except Exception as exc:  # a malformed figure must not take the page down; show why
-                svgs[key] = ""
-                fig_errors[key] = f"{type(exc).__name__}: {exc}"
+            tasks.append((key, "section", {**fig, "id": key} if isinstance(fig, dict) else fig))
         for k, case in enumerate(content.get("cases") or []):
-            key = f"{s['id']}-case-{k + 1}"
             data = case.get("json") if isinstance(case, dict) else None
             if isinstance(data, dict) and F.has_figure_data(data):
-                svgs[key] = F.case_figure(data, salt=f"attsync-{key}") or ""
+                tasks.append((f"{s['id']}-case-{k + 1}", "case", data))
     for c in report["ledger"]["claims"]:
         ce = c.get("counterexample")
         if isinstance(ce, dict) and F.has_figure_data(ce):
-            key = f"claim-{_slug(c['claim'])}-ce"
-            svgs[key] = F.case_figure(ce, salt=f"attsync-{key}") or ""
-    return svgs, fig_errors
+            tasks.append((f"claim-{_slug(c['claim'])}-ce", "case", ce))
+    return tasks
+
+
+def _draw(task: tuple[str, str, dict]) -> tuple[str, str, str | None]:
+    """(key, svg, error): one figure; a malformed figure must not take the page down, so its
+    error is returned and shown in its place."""
+    from . import figures as F
+
+    key, kind, data = task
+    try:
+        svg = F.figure_svg(data) if kind == "section" else (F.case_figure(data, salt=f"attsync-{key}") or "")
+        return key, svg, None
+    except Exception as exc:
+        return key, "", f"{type(exc).__name__}: {exc}"
+
+
+def _figures(report: dict) -> tuple[dict[str, str], dict[str, str]]:
+    """Every figure of the page as an SVG string, keyed by a page-unique id, and the errors of
+    figures that could not be drawn. (Drawing on worker processes was measured slower: each
+    spawned process pays the imports.)"""
+    drawn = [_draw(t) for t in _figure_tasks(report)]
+    svgs = {key: svg for key, svg, _ in drawn}
+    errors = {key: err for key, _, err in drawn if err is not None}
+    return svgs, errors
 
 
 def _environment():
