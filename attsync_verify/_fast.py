@@ -49,7 +49,7 @@ __all__ = ["integrate", "warm_up"]
 _PI = np.pi
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _sinc_of(theta, scale):
     """``np.sinc(theta / scale)`` with numpy's rounding: ``y = pi * x``, ``x = 0 -> 1e-20``."""
     x = theta / scale
@@ -104,7 +104,7 @@ def _right_exp_from(A, ia, v0, v1, v2, out, io):
         out[io, r, 2] = x0 * E02 + x1 * E12 + x2 * E22
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _log_rel(Rp, R, i, out):
     """``out[:] = log(Rp[i]^T R[i])`` with the two branches of :func:`so3.log`."""
     m00 = Rp[i, 0, 0] * R[i, 0, 0] + Rp[i, 1, 0] * R[i, 1, 0] + Rp[i, 2, 0] * R[i, 2, 0]
