@@ -433,7 +433,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
     Parameters
     ----------
     config : ReportConfig
-    date : ISO-8601 timestamp to record (default: now, UTC); injectable so tests are stable.
+    date : ISO-8601 timestamp to record (default: ``SOURCE_DATE_EPOCH`` if set, else now, UTC);
+        injectable so tests are stable.
     section_modules, claims : override discovery (tests); with either given the run is in-process.
     progress : draw the status line on stderr (default: when stderr is a terminal).
     argv : the command-line flags used, for the reproducibility commands.
@@ -487,7 +488,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
         "header": {
             "title": "attsync-verify: verification report",
             "citation": CITATION, "doi": DOI, "toolkit_version": __version__, "git": git_revision(),
-            "date": date if date is not None else _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "date": date if date is not None else _now(),
             "machine": _machine(), "level": config.level, "budget": {"samples": budget.samples, "seed": budget.seed,
                                                                      "level": budget.level},
             "seeds": {"budget_seed": budget.seed,
@@ -502,6 +503,14 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                     "claims": {r["claim"]: r["runtime_s"] for r in ledger}, "total_s": runtime},
     }
     return json.loads(dumps(report))
+
+
+def _now() -> str:
+    """The report's timestamp: ``SOURCE_DATE_EPOCH`` when set (reproducible builds), else now (UTC)."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if epoch is not None and epoch.strip().isdigit():
+        return _dt.datetime.fromtimestamp(int(epoch), _dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
 def _run_parallel(units, budget: Budget, jobs: int, status: _Status) -> dict:

@@ -333,3 +333,44 @@ def test_a_figure_that_cannot_be_drawn_is_shown_and_exits_1(tmp_path):
     src.write_text(json.dumps(rep))
     assert main(["render", str(src), "--out", str(tmp_path / "o")]) == 1
     assert "figure could not be drawn" in (tmp_path / "o" / "index.html").read_text()
+
+
+def test_status_line_draws_a_bar_per_running_section():
+    import io
+
+    from attsync_verify.reporting import _Status
+
+    buf = io.StringIO()
+    st = _Status(3, stream=buf, enabled=True)
+    st.update("section", "simulation", 0.5)
+    st.update("claim", "c1", 0.0)
+    st.update("claim", "c1", 1.0)
+    st.update("section", "simulation", 1.0)
+    st.close()
+    out = buf.getvalue()
+    assert "simulation [#####.....]" in out and "section simulation" in out and "2/3 jobs" in out
+    quiet = io.StringIO()
+    _Status(1, stream=quiet, enabled=False).update("section", "x", 0.5)
+    assert quiet.getvalue() == ""
+
+
+def test_git_revision_falls_back_outside_a_checkout(tmp_path):
+    from attsync_verify.reporting import git_revision
+
+    assert git_revision(tmp_path)["revision"] is None
+    here = git_revision()
+    assert here["revision"] is None or re.fullmatch(r"[0-9a-f]{40}", here["revision"])
+
+
+def test_sim2_check_fails_for_a_mutant_without_K_D(monkeypatch):
+    """The sync claim can fail: with K_D = 0 slipped into the tree runs it is no longer a pass."""
+    import attsync_verify.checks.simulation as sim
+    from attsync_verify.claims import Budget
+
+    real = sim._paper_system
+    monkeypatch.setattr(sim, "_paper_system", lambda net, which: real(net, "sim1"))
+    monkeypatch.setattr(sim, "_TREE_CACHE", {})
+    monkeypatch.setattr(sim, "_PAPER_CACHE", {})
+    res = sim.CLAIM_SIM2.check(Budget(samples=10, level="quick"))
+    assert res.verdict != "holds-on-samples"
+    assert res.details["robustness"]["total"]["synchronized"] < 12
