@@ -439,6 +439,11 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
     progress : draw the status line on stderr (default: when stderr is a terminal).
     argv : the command-line flags used, for the reproducibility commands.
     out_dir : where the report is written, for the reproducibility commands.
+
+    Notes
+    -----
+    With ``config.jobs > 1`` the workers are spawned (not forked: numba's threading layer is not
+    fork-safe), so a script calling this must do so under ``if __name__ == "__main__":``.
     """
     t_start = time.perf_counter()
     budget = config.budget()

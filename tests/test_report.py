@@ -374,3 +374,17 @@ def test_sim2_check_fails_for_a_mutant_without_K_D(monkeypatch):
     res = sim.CLAIM_SIM2.check(Budget(samples=10, level="quick"))
     assert res.verdict != "holds-on-samples"
     assert res.details["robustness"]["total"]["synchronized"] < 12
+
+
+def test_a_minimal_document_renders():
+    """Only the fields validate_report requires: every optional field has a default in the template."""
+    doc = {"schema_version": REPORT_SCHEMA_VERSION, "kind": "attsync-verify-report",
+           "header": {"citation": "c", "toolkit_version": "0", "date": "d", "summary": {}, "budget": {}, "machine": {}},
+           "ledger": {"claims": [{"claim": "a", "verdict": "proved", "statement": "s"}]},
+           "sections": [{"id": "x", "title": "X", "status": "ok",
+                         "content": {"figures": [{"kind": "lines", "panels": []}], "cases": [{"json": {"kind": "k"}}],
+                                     "tables": [{"columns": ["a"], "rows": [[1.5e-9]]}]}},
+                        {"id": "y", "title": "Y", "status": "error"}],
+           "reproducibility": {}}
+    html = render_html(doc)
+    assert "1.500e-09" in html and 'class="badge s-error"' in html
