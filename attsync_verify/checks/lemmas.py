@@ -151,13 +151,42 @@ def replay_algebraic(case: dict) -> dict:
 
 
 def _shrink(case: dict, fails: Callable[[dict], bool], keys: tuple[str, ...], budget_tries: int = 200) -> dict:
-    """Greedy shrink: zero, then round (2, 1, 0 decimals) entries of the float arrays under
-    ``keys`` while ``fails`` stays true."""
-    best = {k: (np.array(v, dtype=np.float64).copy() if k in keys else v) for k, v in case.items()}
+    """Greedy shrink while ``fails`` stays true: zero whole arrays, then single entries, then
+    round entries to 2, 1, 0 decimals. ``keys`` name float arrays, nested with dots
+    (``"signal_i.a"``)."""
+    import copy
+
+    best = copy.deepcopy(case)
+
+    def ref(path):
+        *head, last = path.split(".")
+        d = best
+        for h in head:
+            d = d[h]
+        return d, last
+
+    arrays = {}
+    for path in keys:
+        d, last = ref(path)
+        arrays[path] = np.array(d[last], dtype=np.float64)
+
+    def trial():
+        for path, arr in arrays.items():
+            d, last = ref(path)
+            d[last] = arr.tolist()
+        return copy.deepcopy(best)
+
     tries = 0
+    for path, arr in arrays.items():          # whole arrays first (e.g. a signal's harmonics -> constant)
+        if arr.size and np.any(arr) and tries < budget_tries:
+            old = arr.copy()
+            arr[...] = 0.0
+            tries += 1
+            if not fails(trial()):
+                arr[...] = old
     for op in ("zero", 2, 1, 0):
-        for k in keys:
-            flat = best[k].reshape(-1)
+        for path, arr in arrays.items():
+            flat = arr.reshape(-1)
             for idx in range(flat.size):
                 if tries >= budget_tries:
                     break
@@ -167,10 +196,9 @@ def _shrink(case: dict, fails: Callable[[dict], bool], keys: tuple[str, ...], bu
                     continue
                 flat[idx] = new
                 tries += 1
-                trial = {kk: (vv.tolist() if kk in keys else vv) for kk, vv in best.items()}
-                if not fails(trial):
+                if not fails(trial()):
                     flat[idx] = old
-    out = {kk: (vv.tolist() if kk in keys else vv) for kk, vv in best.items()}
+    out = trial()
     if "config" in out and "R" in keys and out["R"] != np.asarray(case["R"], dtype=np.float64).tolist():
         out["config"] = f"shrunk from {case['config']}"
     return out
@@ -525,8 +553,8 @@ def _lemma1_check(claim_id: str, prop: str, budget: Budget, storage: str, w_rel:
         details["constant_velocity"] = cw
     if bad is not None or (prop == "eq5" and cw["bad"] is not None):
         if bad is not None:
-            keys = ("R_i0", "R_j0")
-            small = _shrink(bad, lambda c: _lemma1_case(c)["violated"], keys, budget_tries=40)
+            keys = ("signal_i.a", "signal_i.b", "signal_j.a", "signal_j.b", "R_i0", "R_j0", "signal_i.c0", "signal_j.c0")
+            small = _shrink(bad, lambda c: _lemma1_case(c)["violated"], keys, budget_tries=60)
             rep = _lemma1_case(small)
             ce = {"kind": "lemma1-kinematics", **small, **{k: rep[k] for k in ("values_N_2N_4N", "error_estimate")}}
             msg = (f"value at 4N steps {rep['values_N_2N_4N'][2]:.3g} vs error estimate {rep['error_estimate']:.2g} "
