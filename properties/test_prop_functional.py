@@ -72,36 +72,48 @@ def _series(case, m=M):
 
 
 def _tol(fs):
-    # discretisation error of the integrated quantities at dt = T/10 is far below this
-    return 1e-6 * float(fs.scale)
+    """Rounding level of sums of O(scale) terms."""
+    return 1e-11 * float(fs.scale)
+
+
+def _excess(case, quantity):
+    """Largest ``q(t) - est(t)`` over the samples, for a quantity claimed <= 0: ``q`` at the
+    refined step, ``est = |q(dt) - q(dt/2)| 16/15`` its step-halving error estimate (order 4).
+    A true inequality gives excess <= rounding; also returns the refined series."""
+    coarse = _series(case)
+    fine = _series(case, 2 * coarse.m)
+    q1 = np.asarray(quantity(coarse), dtype=float)
+    q2 = np.asarray(quantity(fine), dtype=float)[::2]
+    est = np.abs(q1 - q2) * 16.0 / 15.0
+    return float(np.max(q2 - est)), fine
 
 
 @settings(**SETTINGS)
 @given(cases())
 def test_W_is_monotone_for_every_history(case):
-    fs = _series(case)
+    ex, fs = _excess(case, lambda f: f.dWdt)
     target(float(np.max(fs.dWdt) / fs.scale), label="max dW/dt / scale")
-    assert np.max(fs.dWdt) <= _tol(fs)
-    assert np.max(fs.W_balance) <= _tol(fs)
+    assert ex <= _tol(fs)
+    ex, fs = _excess(case, lambda f: f.W_balance)
+    assert ex <= _tol(fs)
 
 
 @settings(**SETTINGS)
 @given(cases())
 def test_corrected_eq18_for_every_history(case):
-    fs = _series(case)
-    excess = np.max(fs.eq18_margin - fs.eq18_remainder)
-    target(float(excess / fs.scale), label="corrected (18) excess / scale")
-    assert excess <= _tol(fs)
+    ex, fs = _excess(case, lambda f: np.max(f.eq18_margin - f.eq18_remainder, axis=-1))
+    target(float(np.max(fs.eq18_margin - fs.eq18_remainder) / fs.scale), label="corrected (18) excess / scale")
+    assert ex <= _tol(fs)
 
 
 @settings(**SETTINGS)
 @given(cases(histories=("rest0", "rest")))
 def test_eq18_and_eq20_for_rest_histories(case):
-    fs = _series(case)
+    ex18, fs = _excess(case, lambda f: np.max(f.eq18_margin, axis=-1))
+    ex20, _ = _excess(case, lambda f: f.balance)
+    exV, _ = _excess(case, lambda f: f.V - f.V[0])
     target(float(np.max(fs.balance) / fs.scale), label="(20) excess / scale")
-    assert np.max(fs.eq18_margin) <= _tol(fs)
-    assert np.max(fs.balance) <= _tol(fs)
-    assert np.max(fs.V - fs.V[0]) <= _tol(fs)
+    assert max(ex18, ex20, exV) <= _tol(fs)
 
 
 @settings(**SETTINGS)
@@ -110,7 +122,7 @@ def test_dVdt_search(case):
     """Steer toward the largest dV/dt; assert the true part of (16): without k_P sum X_ij it is <= 0."""
     fs = _series(case)
     target(float(np.max(fs.dVdt) / fs.scale), label="max dV/dt / scale")
-    assert np.max(fs.dVdt - fs.dV_X) <= _tol(fs)
+    assert np.max(fs.dVdt - fs.dV_X) <= _tol(fs)    # a sum of non-positive terms, exactly
     np.testing.assert_allclose(fs.X, fs.X17, atol=1e-12 * float(fs.scale))
 
 
@@ -126,7 +138,7 @@ def test_eq16_residual_converges(case):
     r2 = np.abs(_fd_residual(fine))[::2]
     ok = np.isfinite(r1) & np.isfinite(r2)
     m1, m2 = float(np.max(r1[ok])), float(np.max(r2[ok]))
-    tol = 1e-10 * float(coarse.scale) / (coarse.t[1] - coarse.t[0])
+    tol = 1e-10 * float(coarse.scale) / (coarse.t[1] - coarse.t[0])   # rounding, amplified by 1/h
     target(m2 / (m1 + tol), label="residual ratio dt/2 : dt")
     assert m2 <= m1 / 4 + tol
 
@@ -143,4 +155,5 @@ def test_monotonicity_counterexample_is_found():
                                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large]))
     fs = _series(found)
     assert np.max(fs.dVdt) > 0
-    assert np.max(fs.balance) <= _tol(fs)   # while (20) still holds for it
+    ex, _ = _excess(found, lambda f: f.balance)
+    assert ex <= _tol(fs)   # while (20) still holds for it

@@ -114,6 +114,16 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
         return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=None, details=details,
                             message=f"{len(incomplete)}/{n_runs} runs did not complete (diverged or non-finite); "
                                     "no verdict from an incomplete sample")
+    # a positive value at dt that the refined steps bring within their error estimate of 0 is
+    # discretisation error, not a violation
+    resolved = [c for c in tried if c["value_dt4"] - c["error_estimate_dt2"] <= c["rounding_tol"]]
+    untried_robust = [c for c in robust[len(tried):] if -c[1] > 1e-6]
+    if tried and len(resolved) == len(tried) and not untried_robust:
+        return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
+                            details=details,
+                            message=f"max {fc.QUANTITIES[name][1]} = {worst:.3e} at dt over {n_runs} runs; the "
+                                    f"{len(tried)} positive value(s) are within the error estimate at dt/2, dt/4 "
+                                    f"(largest refined {max(c['value_dt4'] for c in tried):.1e}){note}")
     if tried:
         return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst, details=details,
                             message=f"{len(cands)} runs positive at dt but none survived dt/2, dt/4 beyond 10x "
