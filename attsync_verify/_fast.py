@@ -322,6 +322,7 @@ def _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega,
         j = k // sample_every
         sRd0 = sR[d0]
         svd0 = sv[d0]
+        bRmid = bR[s_mid]
         # ---- pass A: derivative at t_k; Hermite midpoint of interval k-1; integral; sampling
         for i in range(n):
             w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
@@ -339,7 +340,7 @@ def _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega,
                 p0 = 0.5 * lv[0] + dt * (wp[i, 0] - u0) / 8.0
                 p1 = 0.5 * lv[1] + dt * (wp[i, 1] - u1) / 8.0
                 p2 = 0.5 * lv[2] + dt * (wp[i, 2] - u2) / 8.0
-                _right_exp(Rp, p0, p1, p2, bR[s_mid], i)
+                _right_exp_from(Rp, i, p0, p1, p2, bRmid, i)
                 m0 = 0.5 * (wp[i, 0] + w0) + dt * (ap[i, 0] - e0) / 8.0
                 m1 = 0.5 * (wp[i, 1] + w1) + dt * (ap[i, 1] - e1) / 8.0
                 m2 = 0.5 * (wp[i, 2] + w2) + dt * (ap[i, 2] - e2) / 8.0
@@ -347,7 +348,7 @@ def _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega,
                 bw[s_mid, i, 1] = m1
                 bw[s_mid, i, 2] = m2
                 for r in range(3):
-                    vtmp[i, r] = bR[s_mid, i, r, 0] * m0 + bR[s_mid, i, r, 1] * m1 + bR[s_mid, i, r, 2] * m2
+                    vtmp[i, r] = bRmid[i, r, 0] * m0 + bRmid[i, r, 1] * m1 + bRmid[i, r, 2] * m2
                 q0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
                 q1 = m0 * m0 + m1 * m1 + m2 * m2
                 q2 = w0 * w0 + w1 * w1 + w2 * w2
@@ -414,7 +415,7 @@ def _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega,
             n2 = w2 + dt / 6.0 * (b2 + 2 * c2 + 2 * f2 + g2)
             if not (abs(n0) < divergence_omega and abs(n1) < divergence_omega and abs(n2) < divergence_omega):
                 ok = False  # also catches NaN
-            _right_exp(R, u0, u1, u2, Rn, i)
+            _right_exp_from(R, i, u0, u1, u2, Rn, i)
             for r in range(3):
                 for c in range(3):
                     x = Rn[i, r, c]
