@@ -196,8 +196,9 @@ def eq3_residual(R_i, R_j, w_i, w_j, *, w_rel: Callable = relative_velocity) -> 
     return np.max(np.abs(lhs - rhs), axis=(-2, -1))
 
 
-def eq4_residual(axis, theta) -> FloatArray:
-    """Eq. (4) and ``skew_vee(R) = sin(theta) n`` for ``R = exp(theta n)``, ``|n| = 1``.
+def eq4_residual(axis, theta, *, sine: Callable = np.sin) -> FloatArray:
+    """Eq. (4) and ``skew_vee(R) = sin(theta) n`` for ``R = exp(theta n)``, ``|n| = 1``
+    (``sine`` is replaceable for mutant tests).
 
     Returns ``max(|skew(R) - (R - R^T)/2|, |skew_vee(R) - sin(theta) n|)``, shape ``(...)``.
     """
@@ -205,7 +206,7 @@ def eq4_residual(axis, theta) -> FloatArray:
     theta = np.asarray(theta, dtype=np.float64)
     R = so3.exp(theta[..., None] * axis)
     r1 = np.max(np.abs(so3.skew(R) - 0.5 * (R - np.swapaxes(R, -1, -2))), axis=(-2, -1))
-    r2 = np.max(np.abs(so3.skew_vee(R) - np.sin(theta)[..., None] * axis), axis=-1)
+    r2 = np.max(np.abs(so3.skew_vee(R) - np.asarray(sine(theta))[..., None] * axis), axis=-1)
     return np.maximum(r1, r2)
 
 

@@ -48,6 +48,7 @@ def test_check_rejects_mutant_with_replayable_shrunk_counterexample(key):
         assert _simple(ce["R"]) and _simple(ce.get("w", 0.0)), ce
     if ce["kind"] == "lemma1-kinematics":
         assert _simple(ce["R_i0"]) and _simple(ce["R_j0"]), ce
+        assert _simple(ce["signal_i"]["c0"]) and _simple(ce["signal_j"]["c0"]), ce
 
 
 @pytest.mark.parametrize("cid", sorted(CHECKS))

@@ -80,10 +80,8 @@ def _eval_algebraic(case: dict) -> tuple[float, float]:
             v_ = np.asarray(case["R"], dtype=np.float64)[0]
             th = float(np.linalg.norm(v_))
             axis = v_ / th if th > 0 else np.array([0.0, 0.0, 1.0])
-            Rm = so3.exp(th * axis)
-            f = th if v == "angle_for_sine" else np.sin(th)
-            r1 = np.max(np.abs(so3.skew(Rm) - 0.5 * (Rm - Rm.T)))
-            return float(max(r1, np.max(np.abs(so3.skew_vee(Rm) - f * axis)))), 1.0
+            sine = (lambda x: x) if v == "angle_for_sine" else np.sin
+            return float(L.eq4_residual(axis, np.float64(th), sine=sine)), 1.0
         lhs, rhs = L.eq17_sides(R[0], R[1], R[2], w[0])
         rhs = -rhs if v == "sign" else rhs
         return float(lhs - rhs), 1.0 + 4.0 * float(np.sum(np.abs(w[0])))
