@@ -502,6 +502,9 @@ def lemma2_exact_fractions(A_coeffs, B_coeffs, t_end, *, factor8=1, no_sqrt7: bo
     if no_sqrt7:
         eq7, m7 = IAB <= IAA * IBB, float(IAA * IBB - IAB)
     else:
-        eq7, m7 = (IAB <= 0 or IAB * IAB <= IAA * IBB), float(IAA * IBB) ** 0.5 - float(IAB)
+        eq7 = IAB <= 0 or IAB * IAB <= IAA * IBB
+        # margin sqrt(IAA IBB) - IAB without cancellation: (IAA IBB - IAB^2) / (sqrt(IAA IBB) + IAB) for IAB > 0
+        root = float(IAA * IBB) ** 0.5
+        m7 = float(IAA * IBB - IAB * IAB) / (root + float(IAB)) if IAB > 0 else root - float(IAB)
     return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": bool(eq7), "eq7_gap": str(IAA * IBB - IAB * IAB),
             "eq7_margin": m7, "eq8_holds": bool(m8 >= 0), "eq8_margin_exact": str(m8), "eq8_margin": float(m8)}
