@@ -59,11 +59,19 @@ LEVELS = {
 }
 
 
+#: The default level without the compiled loop (numba missing): the numpy loop is ~10x slower, so the
+#: robustness runs use a coarser step and the preset error comes from a cheaper 2 dt rerun.
+LEVELS_NUMPY = {"default": {"paper_dt": 0.01, "robust_dt": 0.05, "n_initial": 6, "estimate": "doubling"}}
+
+
 def _level(level: str) -> dict:
-    try:
-        return LEVELS[level]
-    except KeyError:
-        raise ConfigError(f"budget level must be one of {', '.join(LEVELS)}, got {level!r}") from None
+    from ..simulate import numba_available
+
+    if level not in LEVELS:
+        raise ConfigError(f"budget level must be one of {', '.join(LEVELS)}, got {level!r}")
+    if level in LEVELS_NUMPY and not numba_available():
+        return LEVELS_NUMPY[level]
+    return LEVELS[level]
 
 
 def _paper_system(network: Network, which: str) -> System:
