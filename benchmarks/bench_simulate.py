@@ -496,13 +496,23 @@ def main(argv=None) -> int:
             nb = min(B, max(args.numpy_batch_subset, nsub))
         reps = 1 if be in (None, "numpy") else 3  # the fast single runs: best of 3 (shared machine)
         sim1, t1 = _best(reps, simulate, system, sc.R0, sc.w0, dt=DT, t_end=t_end, sample_dt=SAMPLE_DT, **kw)
-        c0 = time.process_time()
-        simB, tB = _timed(simulate, system, R0b[:nb], zb[:nb], dt=DT, t_end=t_end, sample_dt=SAMPLE_DT, **kw)
-        cpu_batch[be] = (time.process_time() - c0) * B / nb
-        tB *= B / nb
+        first = None
+        for rep in range(1 if be in (None, "numpy") else 2):  # the fast batch: first call, then a repeat
+            c0 = time.process_time()
+            simB, tB = _timed(simulate, system, R0b[:nb], zb[:nb], dt=DT, t_end=t_end, sample_dt=SAMPLE_DT, **kw)
+            cB = (time.process_time() - c0) * B / nb
+            if rep == 0:
+                first = tB
+            if rep == 0 or tB < best_tB:
+                best_tB, cpu_batch[be] = tB, cB
+        tB = best_tB * B / nb
         sims[be] = (sim1, t1, simB, tB, nb)
         extra = f" (+ {jit_times[be]:.2f} s JIT/cache load before)" if be in jit_times else ""
         label = f"batch {B} {tB:.2f} s" + (f" (extrap. from {nb})" if nb < B else "")
+        if be not in (None, "numpy"):
+            nbytes = sum(getattr(simB, f).nbytes for f in ("R", "w", "tau", "R_delayed", "w_delayed", "delay_integral"))
+            label += (f" (best of 2; the first call, which also maps {nbytes / 1e6:.0f} MB of fresh output pages, "
+                      f"took {first:.2f} s)")
         print(f"  simulate[{be or 'default'}]: single {t1:.3f} s, {label} "
               f"({sum(st != 'ok' for st in simB.status)} diverged){extra}")
         sys.stdout.flush()
