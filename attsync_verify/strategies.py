@@ -14,6 +14,8 @@ Strategies (hypothesis)
 - :func:`trees`, :func:`cyclic_graphs` (exactly k independent cycles), :func:`named_networks`,
   :func:`networks` -- connected :class:`~attsync_verify.network.Network`.
 - :func:`trig_signals` -- smooth signals, :class:`~attsync_verify.lemmas.TrigSignal`.
+- :func:`network_configurations` -- ``(network, R, w)``; :func:`equilibria` -- equilibria of (24)
+  (antipodal trees, twisted rings, synchronized networks).
 - :func:`gains` / :func:`systems` -- gains meeting Theorem 1's rule (``factor >= 1``) or
   missing it by a chosen factor (``K_D,i = factor * T k_P |N_i| I``).
 
@@ -49,6 +51,8 @@ __all__ = [
     "systems",
     "rotation_batches",
     "network_configurations",
+    "equilibria",
+    "draw_configuration",
     "draw_rotations",
     "draw_cone",
     "draw_unit_vectors",
@@ -211,6 +215,58 @@ def network_configurations(draw, *, cone: float | None = None, max_n: int = 6, m
     R = draw(rotation_batches(net.n, cone=cone))
     w = np.stack(draw(st.lists(vectors(max_speed), min_size=net.n, max_size=net.n)))
     return net, R, w
+
+
+@st.composite
+def equilibria(draw, *, max_n: int = 7):
+    """``(network, R, name)``: an equilibrium of (24), ``sum_{j in N_i} skew_vee(R_j^T R_i) = 0``
+    for every i: an antipodal tree (edges relatively at rest or half turns), a twisted ring
+    ``R_k = R0 exp(2 pi q k/n e_z)`` or a synchronized network. Only the last meets Theorem 2's
+    assumption."""
+    from .lemmas import antipodal_tree_equilibrium, twisted_ring
+
+    kind = draw(st.sampled_from(("synchronized", "antipodal-tree", "twisted-ring")))
+    R0 = draw(rotations())
+    if kind == "antipodal-tree":
+        tree = draw(trees(2, max_n))
+        flips = draw(st.lists(st.booleans(), min_size=tree.n_edges, max_size=tree.n_edges))
+        axes = draw(st.lists(unit_vectors(), min_size=tree.n_edges, max_size=tree.n_edges))
+        return tree, antipodal_tree_equilibrium(tree, R0, flips, axes), kind
+    if kind == "twisted-ring":
+        n = draw(st.integers(3, max(3, max_n)))
+        return named_topology(f"ring:{n}"), twisted_ring(n, draw(st.integers(1, n - 1)), R0), kind
+    net = draw(networks(2, max_n))
+    return net, np.broadcast_to(R0, (net.n, 3, 3)).copy(), kind
+
+
+def draw_configuration(rng: np.random.Generator, kind: str, *, trees_only: bool = False, variant: int = 0):
+    """``(network, R (n, 3, 3), name)`` for the checks of (15)-(28).
+
+    ``kind``: ``"haar"`` (Haar + edge draws; Theorem 2's assumption mostly fails), ``"cone"``
+    (half-angle below pi/4 about a random centre; the assumption holds) or ``"equilibrium"``
+    of (24): ``variant % 3`` = 0 antipodal tree, 1 twisted ring, 2 synchronized (trees only:
+    always antipodal trees). Graphs: Pruefer trees on 2-7 nodes or :func:`draw_network`.
+    """
+    from .lemmas import antipodal_tree_equilibrium, twisted_ring
+
+    if kind == "equilibrium":
+        sub = 0 if trees_only else variant % 3
+        if sub == 0:
+            net = draw_tree(rng, int(rng.integers(2, 8)))
+            R = antipodal_tree_equilibrium(net, so3.random_rotations(rng), rng.uniform(size=net.n_edges) < 0.5,
+                                           draw_unit_vectors(rng, (net.n_edges,)))
+            return net, R, "antipodal-tree"
+        if sub == 1:
+            n = int(rng.integers(3, 9))
+            return named_topology(f"ring:{n}"), twisted_ring(n, int(rng.integers(1, n)), so3.random_rotations(rng)), "twisted-ring"
+        net = draw_network(rng)
+        return net, np.broadcast_to(so3.random_rotations(rng), (net.n, 3, 3)).copy(), "synchronized"
+    net = draw_tree(rng, int(rng.integers(2, 8))) if trees_only else draw_network(rng)
+    if kind == "haar":
+        return net, draw_rotations(rng, (net.n,)), kind
+    if kind == "cone":
+        return net, draw_cone(rng, (net.n,), float(rng.uniform(0.0, 0.99 * math.pi / 4)), center=so3.random_rotations(rng)), kind
+    raise ValueError(f"unknown configuration kind {kind!r}; expected haar, cone or equilibrium")
 
 
 def draw_tree(rng: np.random.Generator, n: int) -> Network:

@@ -112,3 +112,24 @@ def test_eq28_conclusion_synchronized_equilibrium(net, R0):
     # the only equilibria of (24) meeting Theorem 2's assumption are synchronized (here: all equal)
     R = np.broadcast_to(R0, (net.n, 3, 3))
     assert L.theorem2_margin(R) > 0 and L.eq24_residual(R, L.ordered_pairs(net), net.n) <= TOL
+
+
+@given(S.equilibria())
+def test_equilibria_satisfy_eq24_and_eq25_27_vanish(eq):
+    net, R, _ = eq
+    pairs = L.ordered_pairs(net)
+    assert L.eq24_residual(R, pairs, net.n) <= TOL * 10
+    p = L.eq25_parts(R, pairs)
+    assert abs(p["lhs"]) <= TOL * p["scale"] and abs(p["final"]) <= TOL * p["scale"]
+    val, scale = L.eq27_value(R, pairs, "a")
+    assert abs(val) <= TOL * scale
+
+
+@given(S.equilibria())
+def test_eq28_conclusion_where_theorem2_assumption_holds(eq):
+    # (25) = 0 and (28) force tr(I - R_j^T R_i) = 0 on every edge when the assumption holds
+    net, R, _ = eq
+    pairs = L.ordered_pairs(net)
+    gap = np.max(3.0 - np.trace(R[pairs[1]].swapaxes(-1, -2) @ R[pairs[0]], axis1=-2, axis2=-1))
+    if L.theorem2_margin(R) > 1e-9:
+        assert gap <= TOL * 10

@@ -296,30 +296,7 @@ def _configs(budget: Budget, salt: int, *, trees_only: bool = False, kinds=("haa
     rng = _rng(budget, salt)
     out = []
     for k in range(budget.samples):
-        kind = kinds[k % len(kinds)]
-        if kind == "equilibrium":
-            sub = k // len(kinds) % 3
-            if sub == 0 or trees_only:
-                net = S.draw_tree(rng, int(rng.integers(2, 8)))
-                R = L.antipodal_tree_equilibrium(net, so3.random_rotations(rng), rng.uniform(size=net.n_edges) < 0.5,
-                                                 S.draw_unit_vectors(rng, (net.n_edges,)))
-                name = "antipodal-tree"
-            elif sub == 1:
-                n = int(rng.integers(3, 9))
-                net = named_topology(f"ring:{n}")
-                R = L.twisted_ring(n, int(rng.integers(1, n)), so3.random_rotations(rng))
-                name = "twisted-ring"
-            else:
-                net = S.draw_network(rng)
-                R = np.broadcast_to(so3.random_rotations(rng), (net.n, 3, 3))
-                name = "synchronized"
-        else:
-            net = S.draw_tree(rng, int(rng.integers(2, 8))) if trees_only else S.draw_network(rng)
-            if kind == "haar":
-                R = S.draw_rotations(rng, (net.n,))
-            else:
-                R = S.draw_cone(rng, (net.n,), float(rng.uniform(0.0, 0.99 * np.pi / 4)), center=so3.random_rotations(rng))
-            name = kind
+        net, R, name = S.draw_configuration(rng, kinds[k % len(kinds)], trees_only=trees_only, variant=k // len(kinds))
         out.append({"n": net.n, "edges": net.edge_labels(), "R": _rv(R), "config": name,
                     "w": rng.uniform(-3, 3, (net.n, 3)).tolist()})
     return out
