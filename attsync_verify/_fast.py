@@ -44,7 +44,7 @@ from numba import njit
 from .control import ControlParams
 from .errors import IntegrationError
 
-__all__ = ["integrate", "warm_up"]
+__all__ = ["integrate"]
 
 _PI = np.pi
 
@@ -57,12 +57,6 @@ def _sinc_of(theta, scale):
         x = 1.0e-20
     y = _PI * x
     return np.sin(y) / y
-
-
-@njit(cache=True, error_model="numpy")
-def _right_exp(A, v0, v1, v2, out, i):
-    """``out[i] = A[i] @ exp(S(v))``."""
-    _right_exp_from(A, i, v0, v1, v2, out, i)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -616,14 +610,3 @@ def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every,
     return dict(t=np.arange(n_samples) * sample_every * dt, R=out_R, w=out_w, tau=out_tau, R_delayed=out_Rd,
                 w_delayed=out_wd, delay_integral=out_I, status=status, diverged_time=diverged_time,
                 orthogonality_error=orth)
-
-
-def warm_up() -> None:
-    """Compile the kernels (or load them from the on-disk cache) with a tiny two-body run."""
-    from .network import network_from
-    from .simulate import simulate
-    from .system import System
-
-    sys_ = System.build(network_from([[1, 2]]), inertia=np.eye(3), k_v=1.0, k_P=1.0, P=1.0, K_D=0.0, delay=0.1)
-    simulate(sys_, np.broadcast_to(np.eye(3), (2, 3, 3)), np.zeros((2, 3)), dt=0.05, t_end=0.1, sample_dt=0.05,
-             backend="numba")

@@ -194,7 +194,7 @@ def test_so3_kernels_match_so3_near_0_and_pi():
     A = so3.random_rotations(rng, (400,))
     out = np.empty((400, 3, 3))
     for i in range(400):
-        _fast._right_exp(A, v[i, 0], v[i, 1], v[i, 2], out, i)
+        _fast._right_exp_from(A, i, v[i, 0], v[i, 1], v[i, 2], out, i)
     np.testing.assert_allclose(out, A @ so3.exp(v), rtol=0, atol=4e-16 * 4)
     Rt = A @ so3.exp(v)
     lv = np.empty(3)
