@@ -17,6 +17,13 @@ the interval), whose O(dt^4) error keeps the method of order 4. On ``[-T, 0]`` t
 history is evaluated exactly. A history whose end value differs from the initial
 condition (e.g. rest history with ``w(0) != 0``) is handled with left and right limits
 at ``t = 0``, so the discontinuity costs no order.
+
+Backends
+--------
+The time loop exists twice: :func:`_integrate` (vectorised numpy over batch and bodies) and
+``attsync_verify._fast.integrate`` (numba, compiled once and cached on disk; runs of a batch
+shared among threads). ``simulate(..., backend="auto")`` uses the compiled one when numba is
+importable. They implement the same steps and agree to rounding (tests/test_fast.py).
 """
 
 from __future__ import annotations
