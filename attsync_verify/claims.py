@@ -17,14 +17,13 @@ crashed; never shown as a pass).
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
 from .errors import ConfigError
+from .io import submodules
 
 __all__ = [
     "VERDICTS",
@@ -145,11 +144,7 @@ PAPER_CLAIMS: tuple[Claim, ...] = (
 def _check_modules():
     from . import checks
 
-    mods = []
-    for info in sorted(pkgutil.iter_modules(checks.__path__), key=lambda i: i.name):
-        if not info.name.startswith("_"):
-            mods.append(importlib.import_module(f"{checks.__name__}.{info.name}"))
-    return mods
+    return submodules(checks)
 
 
 def all_claims() -> list[Claim]:

@@ -10,8 +10,6 @@ internal error, 2 bad input (a one-line error, no traceback).
 from __future__ import annotations
 
 import argparse
-import importlib
-import pkgutil
 import sys
 
 from . import __version__
@@ -22,12 +20,9 @@ __all__ = ["main", "build_parser"]
 
 def _command_modules():
     from . import commands
+    from .io import submodules
 
-    mods = []
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
-        if not info.name.startswith("_"):
-            mods.append(importlib.import_module(f"{commands.__name__}.{info.name}"))
-    return mods
+    return submodules(commands)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -8,7 +8,6 @@ Precedence, applied in :func:`resolve_scenario`:
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +15,7 @@ import numpy as np
 
 from . import so3
 from .errors import AttsyncError, ConfigError
+from .io import read_toml
 from .network import network_from
 from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
@@ -53,16 +53,8 @@ def random_initial_attitudes(n: int, *, seed: int, max_angle_deg: float) -> np.n
 
 def load_scenario(path: str | Path, *, overrides: dict | None = None) -> Scenario:
     """Read and validate a scenario TOML file (see README for its sections)."""
-    p = Path(path)
-    try:
-        text = p.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"cannot read config file {str(p)!r}: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"malformed TOML in {str(p)!r}: {exc}") from None
-    return scenario_from_dict(data, name=p.stem, overrides=overrides)
+    data = read_toml(path)
+    return scenario_from_dict(data, name=Path(path).stem, overrides=overrides)
 
 
 def _number(section: str, key: str, value) -> float:

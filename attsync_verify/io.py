@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
+import pkgutil
 import tempfile
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +16,7 @@ import numpy as np
 
 from .errors import ConfigError
 
-__all__ = ["write_atomic", "to_jsonable", "dumps", "check_writable"]
+__all__ = ["write_atomic", "to_jsonable", "dumps", "check_writable", "read_toml", "submodules"]
 
 
 def to_jsonable(x: Any) -> Any:
@@ -72,3 +75,29 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
             pass
         raise
     return p
+
+
+def read_toml(path: str | Path, *, what: str = "config file") -> dict:
+    """Read a TOML file; unreadable or malformed files raise ConfigError naming the path."""
+    p = Path(path)
+    try:
+        text = p.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"cannot read {what} {str(p)!r}: {exc.strerror}") from None
+    try:
+        return tomllib.loads(text.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"malformed TOML in {str(p)!r}: {exc}") from None
+
+
+def submodules(package) -> list:
+    """Import and return the public (not ``_``-prefixed) submodules of ``package``, by name.
+
+    The discovery seam of checks, sections and CLI commands: a new module is picked up
+    without editing a central list.
+    """
+    mods = []
+    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda i: i.name):
+        if not info.name.startswith("_"):
+            mods.append(importlib.import_module(f"{package.__name__}.{info.name}"))
+    return mods

@@ -39,7 +39,6 @@ import platform
 import subprocess
 import sys
 import time
-import tomllib
 import traceback
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,7 +47,7 @@ from typing import Any, Callable
 from . import __version__
 from .claims import VERDICTS, Budget, Claim, all_claims, run_claim
 from .errors import ConfigError
-from .io import dumps
+from .io import dumps, read_toml
 
 __all__ = [
     "REPORT_SCHEMA_VERSION", "LEVELS", "CONFIG_SCHEMA", "CITATION", "ReportConfig", "load_config",
@@ -126,14 +125,7 @@ def load_config(path: str | Path) -> dict:
         sections = ["simulation"]   # only these section ids run (others: skipped)
     """
     p = Path(path)
-    try:
-        text = p.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"cannot read config file {str(p)!r}: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"malformed TOML in {str(p)!r}: {exc}") from None
+    data = read_toml(p)
     for key, val in data.items():
         if key not in CONFIG_SCHEMA:
             raise ConfigError(f"unknown table {key!r} in {str(p)!r}; known: {', '.join(sorted(CONFIG_SCHEMA))}")

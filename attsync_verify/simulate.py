@@ -28,7 +28,7 @@ importable. They implement the same steps and agree to rounding (tests/test_fast
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Sequence, Union
 
 import numpy as np

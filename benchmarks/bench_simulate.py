@@ -419,8 +419,8 @@ def bench_memory(B: int, t_end: float, seed: int) -> dict:
     print(f"  sampled outputs {out / MB:.0f} MB ({parts} MB; R and R_delayed are (B, S, n, 3, 3) float64) = "
           f"{out / r['peak']:.0%} of the peak; ring buffers {ring / MB:.1f} MB (per thread); history arrays "
           f"{hist / MB:.0f} MB (built by simulate before integrating: (B, 2m+1, n, 3, 3) + (B, 2m+1, n, 3))")
-    print(f"  -> dominated by the sampled output arrays, which scale as B * t_end / sample_dt * n; "
-          f"a coarser sample_dt shrinks them proportionally")
+    print("  -> dominated by the sampled output arrays, which scale as B * t_end / sample_dt * n; "
+          "a coarser sample_dt shrinks them proportionally")
     r["outputs"], r["ring"], r["hist"] = out, ring, hist
     return r
 
@@ -671,7 +671,7 @@ def _targets(sim, acc, t_jit, jit_runs, t_compile, B, t_end, fits, mem, matched=
                   f"{tBc:.2f} s = {tjB / tBc:.1f}x (target >= 5x: {verdict(tjB / tBc >= 5.0)}); accuracy {aBc:.1e}")
     if fits:
         print("  cost vs n + |E|: fitted exponent (CPU time) " + ", ".join(f"{k} {v[0]:.2f}" for k, v in fits.items())
-              + f"; wall " + ", ".join(f"{k} {v[1]:.2f}" for k, v in fits.items())
+              + "; wall " + ", ".join(f"{k} {v[1]:.2f}" for k, v in fits.items())
               + f" (target: linear, 1 +- 0.15 on CPU time: {verdict(all(abs(v[0] - 1.0) < 0.15 for v in fits.values()))})")
     if mem:
         print(f"  peak memory of the batch: {mem['peak'] / 1e6:.0f} MB (tracemalloc), of which sampled outputs "

@@ -15,7 +15,7 @@ from attsync_verify.control import ControlParams, angular_acceleration, control_
 from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
 from attsync_verify.presets import preset
 from attsync_verify.simulate import simulate
-from attsync_verify.system import PAPER_INERTIA, System
+from attsync_verify.system import System
 from attsync_verify.network import named_topology
 
 

@@ -28,7 +28,7 @@ from .. import so3
 from .. import strategies as S
 from ..claims import Budget, Claim, ClaimResult
 from ..errors import AttsyncError, ConfigError
-from ..network import Network, network_from, named_topology
+from ..network import Network, network_from
 
 EPS = float(np.finfo(np.float64).eps)
 ROUND = 64.0 * EPS          # rounding level per unit of scale for the algebraic identities
@@ -212,14 +212,14 @@ def _algebraic_result(claim: Claim, budget: Budget, cases: list[dict], *, proof:
                       shrink_keys=("R", "w"), note: str = "", strategy: str = "") -> ClaimResult:
     """Evaluate cases; any case with |residual| > 10x rounding -> violated (shrunk, replayable).
     Otherwise ``proved`` if every named sympy proof returned proved, else holds-on-samples."""
-    worst, worst_tol, worst_case, maxres = np.inf, None, None, 0.0
+    worst, worst_tol, maxres = np.inf, None, 0.0
     bad = None
     for c in cases:
         r, scale = _eval_algebraic(c)
         tol = ROUND * scale
         maxres = max(maxres, abs(r) / scale)
         if tol - abs(r) < worst:
-            worst, worst_tol, worst_case = tol - abs(r), tol, c
+            worst, worst_tol = tol - abs(r), tol
         if abs(r) > 10 * tol and bad is None:
             bad = c
     details = {"strategy": strategy, "max_relative_residual": maxres, "rounding_per_scale": ROUND,

@@ -7,16 +7,14 @@ Each module defines ``SECTION_ID``, ``TITLE``, ``ORDER`` and
 
 from __future__ import annotations
 
-import importlib
-import pkgutil
 
 __all__ = ["section_modules"]
 
 
 def section_modules() -> list:
     """Every section module, sorted by ``ORDER``."""
-    mods = []
-    for info in pkgutil.iter_modules(__path__):
-        if not info.name.startswith("_"):
-            mods.append(importlib.import_module(f"{__name__}.{info.name}"))
-    return sorted(mods, key=lambda m: (getattr(m, "ORDER", 100), m.SECTION_ID))
+    import sys
+
+    from ..io import submodules
+
+    return sorted(submodules(sys.modules[__name__]), key=lambda m: (getattr(m, "ORDER", 100), m.SECTION_ID))

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from .. import stability as st
 from ..checks import stability as cs
