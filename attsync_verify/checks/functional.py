@@ -142,6 +142,7 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
     _, runs2 = fc.evaluate(budget.samples, budget.seed, budget.level, factor=2)
     n_runs, worst_ratio, orders, cands = 0, 0.0, [], []
     worst_abs, worst_rel = 0.0, 0.0
+    worst_gap = np.inf  # min over runs of (estimate + rounding) - residual: >= 0 where (16) holds
     incomplete = 0
     for gi, (g, (tr, fs), (tr2, fs2)) in enumerate(zip(groups, runs, runs2)):
         q1 = fc.quantity(name, fs, mutant)
@@ -159,6 +160,7 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
             est = np.nanmax(np.abs(q1[b] - q2[b])) * 16.0 / 15.0
             ratio = m2 / (est + tol[b])
             worst_ratio = max(worst_ratio, ratio)
+            worst_gap = min(worst_gap, est + tol[b] - m2)
             worst_abs, worst_rel = max(worst_abs, m2), max(worst_rel, m2 / mag[b])
             if m2 > tol[b] and m1 > tol[b]:
                 orders.append(np.log2(m1 / m2))
@@ -191,7 +193,10 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
                             message=f"{incomplete}/{n_runs} runs did not complete (diverged or non-finite)")
     if worst_ratio <= 1.0:
         med = details["observed_order"]["median"]
-        return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=-worst_abs,
+        # margin: how far inside its own error estimate the worst run stays (>= 0: holds; a run that
+        # only converged at dt/4 counts as 0)
+        return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed,
+                            worst_margin=float(max(0.0, worst_gap)) if cands else float(worst_gap),
                             tolerance=None, details=details,
                             message=f"residual at dt/2 within its step-halving estimate on {n_runs} runs "
                                     f"(max {worst_abs:.2e}, relative {worst_rel:.1e}, observed order "
