@@ -10,6 +10,7 @@ __all__ = [
     "GraphError",
     "ConfigError",
     "IntegrationError",
+    "StiffnessWarning",
 ]
 
 
@@ -44,3 +45,7 @@ class IntegrationError(AttsyncError, RuntimeError):
     gains so large that the closed loop is stiff, or a history function that returns
     invalid rotations.
     """
+
+
+class StiffnessWarning(RuntimeWarning):
+    """The step is beyond RK4's stability limit for the gains: results are unreliable."""

@@ -20,7 +20,7 @@ def simulation_record(scenario: Scenario, traj: Trajectory) -> dict:
     Keys: ``schema_version``, ``version``, ``scenario`` (the resolved inputs), ``status``,
     ``diverged_time``, ``t``, ``sync_error`` (max over edges of |skew_vee(R_j^T R_i)|),
     ``max_edge_angle_deg``, ``max_omega``, ``sk`` (skew_vee(R_i) per sample, shape (S, n, 3)),
-    ``orthogonality_error``, ``final`` (last-sample summary) and ``error_estimate`` (or null).
+    ``orthogonality_error``, ``step_ratio`` (dt times the fastest rate; RK4 is stable below 2.785), ``final`` (last-sample summary) and ``error_estimate`` (or null).
     """
     net = scenario.system.network
     se = sync_error(traj.R, net)
@@ -39,6 +39,7 @@ def simulation_record(scenario: Scenario, traj: Trajectory) -> dict:
         "max_omega": om,
         "sk": so3.skew_vee(traj.R),
         "orthogonality_error": float(traj.orthogonality_error),
+        "step_ratio": None if traj.step_ratio is None else float(traj.step_ratio),
         "final": {"t": float(traj.t[last]), "sync_error": float(se[last]), "max_edge_angle_deg": float(ang[last]),
                   "max_omega": float(om[last])},
         "error_estimate": None if traj.error_estimate is None else

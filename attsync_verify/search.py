@@ -42,7 +42,7 @@ from . import so3
 from .errors import ConfigError, GraphError, IntegrationError
 from .network import Network, named_topology
 from .simulate import dt_divides, simulate
-from .system import PAPER_INERTIA, System, meets_theorem1
+from .system import PAPER_INERTIA, System, fastest_rate, meets_theorem1
 from .theorem2 import SyncCriteria, analyse_arrays, residual24
 
 __all__ = ["INIT_KINDS", "SearchConfig", "parse_graphs", "family_of", "sample_spec", "plan_batches",
@@ -269,13 +269,7 @@ def build_system(graph: str, delay: float, factor: float) -> System:
 STIFFNESS_LIMIT = 2.0
 
 
-def stiffness(system: System) -> float:
-    """A bound ``rho`` on the fastest rate of the linearised loop (6):
-    ``max_i (lambda_max(K_D,i + P_i) + (k_v + k_P) |N_i|) / lambda_min(H_i)`` [1/s]."""
-    g = system.gains
-    kdp = np.linalg.eigvalsh(g.K_D + g.P)[:, -1]
-    h = np.linalg.eigvalsh(system.inertia)[:, 0]
-    return float(np.max((kdp + (g.k_v + g.k_P) * system.network.degrees) / h))
+stiffness = fastest_rate  # the bound lives in system.py; simulate warns with the same one
 
 
 def batch_dt(config: SearchConfig, specs: list[dict]) -> float:

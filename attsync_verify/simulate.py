@@ -28,6 +28,7 @@ importable. They implement the same steps and agree to rounding (tests/test_fast
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Callable, Sequence, Union
 
@@ -36,8 +37,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import so3
 from .control import ControlParams, angular_acceleration, control_torque, cross
-from .errors import ConfigError, IntegrationError, ShapeError
-from .system import System
+from .errors import ConfigError, IntegrationError, ShapeError, StiffnessWarning
+from .system import RK4_STABILITY_LIMIT, System, fastest_rate
 
 __all__ = ["simulate", "Trajectory", "HistorySpec", "HISTORIES", "BACKENDS", "dt_divides", "DIVERGENCE_OMEGA",
            "numba_available"]
@@ -120,6 +121,7 @@ class Trajectory:
     history: tuple
     batched: bool
     error_estimate: dict | None = None
+    step_ratio: object = None  # dt * fastest_rate(system) per run (stable well below 2.785)
 
     @property
     def system(self) -> System:
@@ -138,6 +140,7 @@ class Trajectory:
             t=self.t, R=self.R[b], w=self.w[b], tau=self.tau[b], R_delayed=self.R_delayed[b],
             w_delayed=self.w_delayed[b], delay_integral=self.delay_integral[b], status=self.status[b],
             diverged_time=float(self.diverged_time[b]), orthogonality_error=float(self.orthogonality_error[b]),
+            step_ratio=None if self.step_ratio is None else float(self.step_ratio[b]),
             systems=(self.systems[b],), dt=self.dt, history=(self.history[b],), batched=False, error_estimate=ee,
         )
 
@@ -288,6 +291,13 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     # history times: the half-step grid on [-T, 0]
     hist_times = (np.arange(-2 * m, 1) * 0.5 * dt).astype(np.float64)
     HR, Hw, R_left0, w_left0 = _build_history(hist_b, R0b, w0b, hist_times, sys_b[0].delay)
+    step_ratio = np.array([dt * fastest_rate(s) for s in sys_b])
+    if np.any(step_ratio > RK4_STABILITY_LIMIT):
+        b = int(np.argmax(step_ratio))
+        warnings.warn(f"dt={dt:g} is beyond RK4's stability limit for the gains of run {b} (dt * rate = "
+                      f"{step_ratio[b]:.3g} > {RK4_STABILITY_LIMIT}): expect a spurious divergence or meaningless "
+                      f"values; use dt <= {RK4_STABILITY_LIMIT / (step_ratio[b] / dt):.3g}", StiffnessWarning,
+                      stacklevel=2)
     if progress is not None and error_estimate:
         outer = progress
         progress = lambda f: outer(f / 3.0)  # noqa: E731  the dt/2 rerun is twice the work
@@ -301,7 +311,7 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
                           2 * sample_every, divergence_omega, fine_progress)
         ee = _richardson(traj, fine, sys_b[0].network)
     out = Trajectory(systems=sys_b, dt=dt, history=tuple(h if isinstance(h, str) else "callable" for h in hist_b),
-                     batched=True, error_estimate=ee, **traj)
+                     batched=True, error_estimate=ee, step_ratio=step_ratio, **traj)
     return out if batched else out.run(0)
 
 

@@ -19,7 +19,13 @@ __all__ = [
     "theorem1_K_D",
     "theorem1_margin",
     "meets_theorem1",
+    "fastest_rate",
+    "RK4_STABILITY_LIMIT",
 ]
+
+#: RK4's stability interval on the negative real axis is [-2.785, 0]: a step with
+#: ``dt * fastest_rate(system) > RK4_STABILITY_LIMIT`` is numerically unstable.
+RK4_STABILITY_LIMIT = 2.785
 
 #: The inertia of every body in the paper's simulation section (kg m^2).
 PAPER_INERTIA = np.array([[30.0, 8.0, 9.0], [8.0, 21.0, 6.0], [9.0, 6.0, 25.0]])
@@ -176,3 +182,16 @@ def meets_theorem1(system: System, *, rtol: float = 1e-12) -> bool:
     """Whether ``K_D,i >= T k_P |N_i| I`` for every body (up to rounding ``rtol``)."""
     scale = system.gains.k_P * system.delay * max(1, int(system.network.degrees.max()))
     return bool(np.all(theorem1_margin(system) >= -rtol * scale))
+
+
+def fastest_rate(system: System) -> float:
+    """An upper bound ``rho`` [1/s] on the fastest rate of the linearised closed loop (6):
+    ``max_i (lambda_max(K_D,i + P_i) + (k_v + k_P) |N_i|) / lambda_min(H_i)``.
+
+    ``dt * rho`` well below :data:`RK4_STABILITY_LIMIT` keeps the explicit RKMK4 step stable;
+    above it the integration is unstable and results are meaningless until it diverges.
+    """
+    g = system.gains
+    kdp = np.linalg.eigvalsh(g.K_D + g.P)[:, -1]
+    h = np.linalg.eigvalsh(system.inertia)[:, 0]
+    return float(np.max((kdp + (g.k_v + g.k_P) * system.network.degrees) / h))

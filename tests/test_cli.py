@@ -143,3 +143,14 @@ def test_replay_bad_case_file(content, match, tmp_path, capsys):
 def test_check_unknown_claim_is_bad_input(capsys):
     assert main(["check", "no.such.claim"]) == 2
     assert "unknown claim or group" in capsys.readouterr().err
+
+
+def test_simulate_warns_on_a_step_beyond_rk4_stability(tmp_path, capsys):
+    cfg = tmp_path / "stiff.toml"
+    cfg.write_text("[network]\ntopology='star:4'\n[bodies]\ninertia=3\n[gains]\nK_D=400\n"
+                   "[integration]\ndt=0.1\nt_end=1\nsample_dt=0.1\n")
+    js = tmp_path / "s.json"
+    assert main(["simulate", "--config", str(cfg), "--json", str(js)]) == 0
+    err = capsys.readouterr().err
+    assert "warning: dt=0.1 is beyond RK4's stability limit" in err
+    assert json.loads(js.read_text())["step_ratio"] > 2.785

@@ -94,6 +94,7 @@ def test_batch_with_different_gains_and_histories_agrees():
 
 
 @needs_numba
+@pytest.mark.filterwarnings("ignore::attsync_verify.errors.StiffnessWarning")  # divergence on purpose
 def test_diverging_run_agrees_and_freezes():
     sc = preset("paper-sim2")
     stiff = sc.system.with_gains(k_v=2000.0)  # RK4 is unstable at dt = 0.1 for this gain
@@ -167,6 +168,7 @@ def test_progress_is_reported_and_does_not_change_results():
 
 
 @needs_numba
+@pytest.mark.filterwarnings("ignore::attsync_verify.errors.StiffnessWarning")  # divergence on purpose
 def test_progress_path_with_a_diverging_batch_agrees_with_numpy():
     """With progress reports the fast path keeps batch-sized state between chunks of steps
     (otherwise one call per run with per-thread buffers): both must match the numpy loop."""

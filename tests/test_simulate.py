@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from attsync_verify import so3
-from attsync_verify.errors import ConfigError, NotSO3Error, ShapeError
+from attsync_verify.errors import ConfigError, NotSO3Error, ShapeError, StiffnessWarning
 from attsync_verify.metrics import max_edge_angle, max_omega, sync_error
 from attsync_verify.presets import preset
 from attsync_verify.simulate import simulate
@@ -122,8 +122,10 @@ def test_divergence_is_a_status_not_an_exception():
     sc = preset("paper-sim2")
     stiff = sc.system.with_gains(k_v=2000.0)  # RK4 is unstable at dt = 0.1 for this gain
     R0 = np.stack([sc.R0, sc.R0])
-    tr = simulate([stiff, sc.system], R0, np.zeros((2, 6, 3)), dt=0.1, t_end=20.0, sample_dt=0.1)
+    with pytest.warns(StiffnessWarning, match="run 0 .*beyond RK4's stability limit|beyond RK4's stability limit"):
+        tr = simulate([stiff, sc.system], R0, np.zeros((2, 6, 3)), dt=0.1, t_end=20.0, sample_dt=0.1)
     assert tr.status == ["diverged", "ok"]
+    assert tr.step_ratio[0] > 2.785 > 1.0 > tr.step_ratio[1]
     assert 0 < tr.diverged_time[0] < 20 and np.isnan(tr.diverged_time[1])
     after = tr.t > tr.diverged_time[0]
     assert np.all(np.isnan(tr.w[0][after])) and np.all(np.isfinite(tr.w[1]))
@@ -160,3 +162,20 @@ def _bad(**kw):
 def test_bad_simulate_calls(kw, exc, match):
     with pytest.raises(exc, match=match):
         _bad(**kw)
+
+
+def test_stiffness_warning_only_beyond_the_rk4_limit():
+    """The warning is issued exactly when dt * fastest_rate exceeds RK4's real-axis limit."""
+    import warnings
+
+    from attsync_verify.system import RK4_STABILITY_LIMIT, fastest_rate
+
+    sc = preset("paper-sim2")
+    rate = fastest_rate(sc.system)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        simulate(sc.system, sc.R0, W0, dt=0.1, t_end=1.0)  # dt * rate ~ 0.87: no warning
+    stiff = sc.system.with_gains(P=5.0 + 40.0 * rate)  # raises the damping rate ~ 40-fold
+    assert 0.1 * fastest_rate(stiff) > RK4_STABILITY_LIMIT
+    with pytest.warns(StiffnessWarning):
+        simulate(stiff, sc.R0, W0, dt=0.1, t_end=1.0)

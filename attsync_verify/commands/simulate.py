@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
 
 import numpy as np
 
@@ -12,6 +14,7 @@ from ..io import check_writable, dumps, write_atomic
 from ..presets import PRESETS
 from ..progress import ProgressBar
 from ..records import simulation_record
+from ..errors import StiffnessWarning
 from ..simulate import simulate
 
 NAME = "simulate"
@@ -45,10 +48,13 @@ def run(args) -> int:
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=_overrides(args))
     json_path = check_writable(args.json) if args.json else None
     plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
-    with ProgressBar(f"simulate {scenario.name}") as bar:
+    with ProgressBar(f"simulate {scenario.name}") as bar, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", StiffnessWarning)
         traj = simulate(scenario.system, scenario.R0, scenario.w0, history=scenario.history, dt=scenario.dt,
                         t_end=scenario.t_end, sample_dt=scenario.sample_dt, error_estimate=args.error_estimate,
                         progress=bar)
+    for w in caught:
+        print(f"attsync-verify: warning: {w.message}", file=sys.stderr)
     rec = simulation_record(scenario, traj)
     from ..theorem2 import simulate_json_object
 
