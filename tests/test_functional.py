@@ -14,7 +14,7 @@ from attsync_verify.functional import (axis_profile_history, cumulative_integral
                                        history_from_description, history_samples)
 from attsync_verify.network import network_from
 from attsync_verify.simulate import simulate
-from attsync_verify.symbolic_functional import _dW_assembly, dW_steps
+from attsync_verify.symbolic.functional import _dW_assembly, dW_steps
 from attsync_verify.system import System
 
 BUDGET = Budget(samples=16, seed=0, level="quick")

@@ -73,7 +73,7 @@ def test_lemma2_fractions_agree_with_sympy_integration():
 
 def test_lemma_modules_do_not_import_sympy():
     pkg = Path(__file__).resolve().parents[1] / "attsync_verify"
-    mine = [pkg / "lemmas.py", pkg / "strategies.py", pkg / "checks" / "lemmas.py"]
+    mine = [pkg / "lemmas.py", pkg / "strategies.py", pkg / "checks" / "lemmas.py", pkg / "checks" / "_proof_steps.py"]
     offenders = [p.name for p in mine if "import sympy" in p.read_text() or "from sympy" in p.read_text()]
     assert offenders == []
     code = ("import sys, attsync_verify.lemmas, attsync_verify.strategies, attsync_verify.checks.lemmas; "

@@ -228,7 +228,7 @@ def _combined(claim: Claim, budget: Budget, name: str, assumption: str) -> Claim
 
 
 def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
-    from ..symbolic_functional import dW_steps
+    from ..symbolic.functional import dW_steps
 
     steps = dW_steps()
     ok = all(s["residual"] == "0" for s in steps)

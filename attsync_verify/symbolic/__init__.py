@@ -10,7 +10,8 @@ otherwise ``"inconclusive"`` (never a false ``proved``). Each result states its 
 - a *generic matrix* is nine independent symbols (no orthogonality used);
 - the kinematics (1), ``dR/dt = R S(w)``, is substituted into the product rule.
 
-This is the only module of the package that imports sympy.
+This package (with its submodule :mod:`.functional`, the steps of dW/dt) is the only place
+the toolkit imports sympy.
 """
 
 from __future__ import annotations
@@ -336,7 +337,7 @@ def _eq26_edge() -> dict:
 
 
 def _eq26_graphs() -> dict:
-    from .network import named_topology
+    from ..network import named_topology
     specs = ("path:3", "star:4", "ring:4", "complete:4")
     ok = True
     for spec in specs:
