@@ -242,6 +242,46 @@ def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
     return d, []
 
 
+class _Stream:
+    """One search's executor and results file. ``write`` streams a line (one flushed JSONL
+    line, and a replayable case file for a non-synchronizing run); leaving the ``with`` block
+    closes both, and a Ctrl-C inside it cancels pending work of an executor opened here and
+    sets ``interrupted`` instead of propagating (the caller returns the summary so far)."""
+
+    def __init__(self, config: SearchConfig, d, executor, workers: int, scheduler: str | None) -> None:
+        self.config, self.d = config, d
+        self.own = isinstance(executor, str)
+        self.fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
+        self.ex = open_executor(executor, workers=workers, scheduler=scheduler) if self.own else executor
+        self.cases: list[str] = []
+        self.interrupted = False
+
+    def write(self, line: dict, spec: dict) -> None:
+        from .io import dumps, write_atomic
+
+        if self.fh is None:
+            return
+        self.fh.write(dumps(line) + "\n")
+        self.fh.flush()
+        if line.get("status") != "error" and line["classification"]["non_synchronizing"]:
+            case = make_case(self.config, spec, line)
+            name = f"{case['label']}-{line['graph'].replace(':', '_')}-{line['index']:06d}.json"
+            self.cases.append(str(write_atomic(self.d / CASES_DIR / name, dumps(case, indent=1))))
+
+    def __enter__(self) -> "_Stream":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> bool:
+        self.interrupted = exc_type is not None and issubclass(exc_type, KeyboardInterrupt)
+        try:
+            if self.own:
+                self.ex.close(cancel=self.interrupted)
+        finally:
+            if self.fh is not None:
+                self.fh.close()
+        return self.interrupted
+
+
 def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", workers: int = 1,
                scheduler: str | None = None, resume: bool = False, progress=None, on_result=None) -> SearchOutcome:
     """Run (or resume) a search: fixed batches on an executor, results streamed as they finish.
@@ -259,7 +299,6 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     A ``KeyboardInterrupt`` stops the search cleanly: pending batches are cancelled, every
     finished line is kept, and the outcome (``interrupted=True``) summarizes what was done.
     """
-    from .io import dumps, write_atomic
 
     t0 = time.perf_counter()
     done: list[dict] = []
@@ -272,13 +311,9 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     todo = [b for b in plan_batches(config) if not done_idx.issuperset(b)]
     total = config.samples
     results = list(done)
-    cases: list[str] = []
-    interrupted = False
     new = 0
-    fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
-    own = isinstance(executor, str)
-    ex = open_executor(executor, workers=workers, scheduler=scheduler) if own else executor
-    try:
+    with _Stream(config, d, executor, workers, scheduler) as stream:
+        ex = stream.ex
         payloads = {}
         futures = {}
         for bi, batch in enumerate(todo):
@@ -294,13 +329,7 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
                 if res["index"] in done_idx:
                     continue
                 line = {**res, "batch": todo[bi][0], "timing": {"batch_seconds": out["seconds"]}}
-                if fh is not None:
-                    fh.write(dumps(line) + "\n")
-                    fh.flush()
-                    if res.get("status") != "error" and res["classification"]["non_synchronizing"]:
-                        case = make_case(config, specs[res["index"]], res)
-                        name = f"{case['label']}-{res['graph'].replace(':', '_')}-{res['index']:06d}.json"
-                        cases.append(str(write_atomic(d / CASES_DIR / name, dumps(case, indent=1))))
+                stream.write(line, specs[res["index"]])
                 done_idx.add(res["index"])
                 results.append(line)
                 new += 1
@@ -309,20 +338,10 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
             payloads.pop(bi, None)
             if progress is not None:
                 progress(len(results) / total)
-    except KeyboardInterrupt:
-        interrupted = True
-        if own:
-            ex.close(cancel=True)
-            ex = None
-    finally:
-        if ex is not None and own:
-            ex.close()
-        if fh is not None:
-            fh.close()
     results.sort(key=lambda r: r["index"])
-    return SearchOutcome(config=config, results=results, summary=summarize(results), interrupted=interrupted,
-                         out_dir=None if d is None else str(d), cases=cases, seconds=time.perf_counter() - t0,
-                         new_runs=new)
+    return SearchOutcome(config=config, results=results, summary=summarize(results),
+                         interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
+                         seconds=time.perf_counter() - t0, new_runs=new)
 
 
 def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", generations: int = 4,
@@ -331,55 +350,32 @@ def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", gene
     """The optimizer strategy (:func:`attsync_verify.search.optimize_search`) on every graph of
     ``config``, each generation one batch on the executor; lines streamed like :func:`run_search`
     (no resume: a generation depends on the previous ones, rerun with the same seed instead)."""
-    from .io import dumps, write_atomic
     from .search import optimize_search
 
     t0 = time.perf_counter()
     d = None
     if out_dir is not None:
         d, _ = _prepare_dir(out_dir, config, resume=False)
-    own = isinstance(executor, str)
-    ex = open_executor(executor, workers=workers, scheduler=scheduler) if own else executor
     results: list[dict] = []
-    cases: list[str] = []
-    interrupted = False
-    fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
     specs: dict[int, dict] = {}
-
-    def evaluate(payload):
-        for s in payload["specs"]:
-            specs[s["index"]] = s
-        return ex.submit(run_batch, payload).result()
-
-    def write(line):
-        if fh is not None:
-            fh.write(dumps(line) + "\n")
-            fh.flush()
-            if line.get("status") != "error" and line["classification"]["non_synchronizing"]:
-                case = make_case(config, specs[line["index"]], line)
-                name = f"{case['label']}-{line['graph'].replace(':', '_')}-{line['index']:06d}.json"
-                cases.append(str(write_atomic(d / CASES_DIR / name, dumps(case, indent=1))))
-        results.append(line)
-        if progress is not None:
-            progress(len(results) / max(1, len(config.graphs) * population * (generations + 1)))
-
     best = {}
-    try:
+    with _Stream(config, d, executor, workers, scheduler) as stream:
+        def evaluate(payload):
+            for s in payload["specs"]:
+                specs[s["index"]] = s
+            return stream.ex.submit(run_batch, payload).result()
+
+        def write(line):
+            stream.write(line, specs[line["index"]])
+            results.append(line)
+            if progress is not None:
+                progress(len(results) / max(1, len(config.graphs) * population * (generations + 1)))
+
         for graph in config.graphs:
             out = optimize_search(config, graph, objective=objective, generations=generations, population=population,
                                   alpha_deg=alpha_deg, evaluate=evaluate, on_result=write,
                                   first_index=len(results))
             best[graph] = {"index": out["best"]["index"], "fun": out["fun"], "evaluations": out["nfev"]}
-    except KeyboardInterrupt:
-        interrupted = True
-        if own:
-            ex.close(cancel=True)
-            ex = None
-    finally:
-        if ex is not None and own:
-            ex.close()
-        if fh is not None:
-            fh.close()
-    return SearchOutcome(config=config, results=results, summary=summarize(results), interrupted=interrupted,
-                         out_dir=None if d is None else str(d), cases=cases, seconds=time.perf_counter() - t0,
-                         new_runs=len(results), best=best)
+    return SearchOutcome(config=config, results=results, summary=summarize(results),
+                         interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
+                         seconds=time.perf_counter() - t0, new_runs=len(results), best=best)
