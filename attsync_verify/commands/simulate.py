@@ -11,7 +11,7 @@ import numpy as np
 from .. import so3
 from ..config import resolve_scenario
 from ..io import check_writable, dumps, write_atomic
-from ..presets import PRESETS
+from . import add_scenario_source
 from ..progress import ProgressBar
 from ..records import simulation_record
 from ..errors import StiffnessWarning
@@ -22,9 +22,7 @@ HELP = "simulate one scenario of the delayed closed loop (1), (2), (6)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--preset", choices=sorted(PRESETS), help="a built-in scenario")
-    src.add_argument("--config", metavar="FILE.toml", help="a scenario file (see README)")
+    add_scenario_source(p)
     p.add_argument("--t-end", type=float, metavar="S", help="final time [s]")
     p.add_argument("--dt", type=float, metavar="S", help="integration step [s]; must divide the delay")
     p.add_argument("--sample-dt", type=float, metavar="S", help="sampling interval [s], a multiple of dt")

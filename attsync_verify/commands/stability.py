@@ -11,7 +11,7 @@ from ..checks.stability import DEFAULT_DELAYS, Evaluator, stability_chart, unifo
 from ..config import resolve_scenario
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
-from ..presets import PRESETS
+from . import add_scenario_source
 from ..progress import ProgressBar
 from ..records import SCHEMA_VERSION
 
@@ -20,9 +20,7 @@ HELP = "characteristic roots of the linearization about synchronization, c_min a
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--preset", choices=sorted(PRESETS), help="a built-in scenario")
-    src.add_argument("--config", metavar="FILE.toml", help="a scenario file (see README)")
+    add_scenario_source(p)
     p.add_argument("--delays", metavar="T1,T2,...", default=",".join(f"{d:g}" for d in DEFAULT_DELAYS),
                    help="chart delays in seconds, comma separated (default %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
