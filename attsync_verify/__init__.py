@@ -6,20 +6,12 @@ Nothing runs at import time; submodules are imported explicitly below.
 
 from __future__ import annotations
 
-from .errors import (
-    AttsyncError,
-    ConfigError,
-    GraphError,
-    IntegrationError,
-    NotSO3Error,
-    NotSPDError,
-    ShapeError,
-)
-from .metrics import edge_angles, max_edge_angle, max_omega, sync_error
-from .network import Network, named_topology, network_from
-from .presets import PRESETS, Scenario, preset
-from .simulate import Trajectory, simulate
-from .system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
+from .errors import AttsyncError, ConfigError, GraphError, IntegrationError, NotSO3Error, NotSPDError, ShapeError
+from .core.metrics import edge_angles, max_edge_angle, max_omega, sync_error
+from .core.network import Network, named_topology, network_from
+from .sim.presets import PRESETS, Scenario, preset
+from .sim.simulate import Trajectory, simulate
+from .core.system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
 
 __version__ = "0.1.0"
 

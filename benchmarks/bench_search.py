@@ -27,9 +27,9 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from attsync_verify.executors import open_executor  # noqa: E402
-from attsync_verify.search import SearchConfig, run_search  # noqa: E402
-from attsync_verify.theorem2 import SyncCriteria  # noqa: E402
+from attsync_verify.search.executors import open_executor
+from attsync_verify.search.space import SearchConfig, run_search
+from attsync_verify.analysis.theorem2 import SyncCriteria
 
 
 def _config(samples: int, t_end: float) -> SearchConfig:

@@ -1,4 +1,4 @@
-"""Benchmark of ``attsync_verify.simulate`` on the paper system (preset ``paper-sim2``).
+"""Benchmark of ``attsync_verify.sim.simulate`` on the paper system (preset ``paper-sim2``).
 
 Run as ``python benchmarks/bench_simulate.py [--quick]``. Measured in one run:
 
@@ -54,10 +54,10 @@ import warnings
 
 import numpy as np
 
-from attsync_verify import so3
-from attsync_verify.metrics import sync_error
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
+from attsync_verify.core import so3
+from attsync_verify.core.metrics import sync_error
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
 
 DT = 0.01
 SAMPLE_DT = 0.1
@@ -277,8 +277,8 @@ _FIRST_CALL = """
 import json, time
 t0 = time.perf_counter()
 import numpy as np
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
 t1 = time.perf_counter()
 sc = preset("paper-sim2")
 simulate(sc.system, sc.R0, sc.w0, dt=0.01, t_end=0.1, backend="numba")  # imports numba; JIT or cache load
@@ -306,8 +306,8 @@ def hwm():  # peak RSS in bytes: VmHWM (reset by exec, unlike ru_maxrss on Linux
 
 
 from attsync_verify import so3
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
 B, t_end, seed = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
 sc = preset("paper-sim2")
 R0 = so3.random_rotations(np.random.default_rng(seed), (B, 6))
@@ -334,7 +334,7 @@ def _python(code, *argv, env=None):
 
 def bench_first_call(cold: bool) -> None:
     """numba's one-time cost: a fresh cache (first process compiles) vs the second process (loads)."""
-    from attsync_verify import _fast
+    from attsync_verify.sim import kernel as _fast
 
     where = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(os.path.dirname(_fast.__file__), "__pycache__")
     print(f"\nnumba compile cost and cache (cache=True; the package cache lives in {where}, "
@@ -364,8 +364,8 @@ def bench_scaling(quick: bool) -> dict:
     Single runs use one thread, so CPU time (process_time) is the load-robust measure on a shared
     machine; wall time is printed next to it.
     """
-    from attsync_verify.network import named_topology
-    from attsync_verify.system import PAPER_INERTIA, System
+    from attsync_verify.core.network import named_topology
+    from attsync_verify.core.system import PAPER_INERTIA, System
 
     horizons = {6: 80.0, 24: 40.0, 96: 10.0, 384: 4.0}  # about equal work per measurement
     shrink = 4.0 if quick else 1.0

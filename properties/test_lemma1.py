@@ -1,7 +1,7 @@
 """Lemma 1 (5) and its passivity inequality, property-based (hypothesis; profile from conftest).
 
-The predicates are :func:`attsync_verify.lemmas.lemma1_levels` and
-:func:`~attsync_verify.lemmas.lemma1_constant_sides`, the same the ledger's checks use.
+The predicates are :func:`attsync_verify.analysis.lemmas.lemma1_levels` and
+:func:`~attsync_verify.analysis.lemmas.lemma1_constant_sides`, the same the ledger's checks use.
 """
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import example, given, strategies as st, target
 
-from attsync_verify import lemmas as L
-from attsync_verify import so3
-from attsync_verify import strategies as S
+from attsync_verify.analysis import lemmas as L
+from attsync_verify.core import so3
+from attsync_verify.testing import strategies as S
 
 times = st.floats(0.2, 2.5)
 

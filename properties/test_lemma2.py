@@ -9,8 +9,8 @@ from fractions import Fraction
 import numpy as np
 from hypothesis import given, strategies as st
 
-from attsync_verify import lemmas as L
-from attsync_verify.symbolic import lemma2_exact_fractions
+from attsync_verify.analysis import lemmas as L
+from attsync_verify.analysis.symbolic import lemma2_exact_fractions
 
 rationals = st.builds(Fraction, st.integers(-6, 6), st.integers(1, 5))
 t_ends = st.builds(Fraction, st.integers(1, 8), st.integers(1, 3))

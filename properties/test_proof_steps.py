@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import example, given, strategies as st, target
 
-from attsync_verify import lemmas as L
-from attsync_verify import so3
-from attsync_verify import strategies as S
-from attsync_verify.network import named_topology
+from attsync_verify.analysis import lemmas as L
+from attsync_verify.core import so3
+from attsync_verify.testing import strategies as S
+from attsync_verify.core.network import named_topology
 
 TOL = 64 * L.EPS
 

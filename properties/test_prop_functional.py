@@ -15,11 +15,11 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, find, given, settings, target
 from hypothesis import strategies as st
 
-from attsync_verify import so3
-from attsync_verify.functional import axis_profile_history, functional_series
-from attsync_verify.simulate import simulate
-from attsync_verify.strategies import cyclic_graphs, inertias, trees
-from attsync_verify.system import System
+from attsync_verify.core import so3
+from attsync_verify.analysis.functional import axis_profile_history, functional_series
+from attsync_verify.sim.simulate import simulate
+from attsync_verify.testing.strategies import cyclic_graphs, inertias, trees
+from attsync_verify.core.system import System
 
 # max_examples comes from the profile of properties/conftest.py (dev 10, ci 25, thorough 500)
 SETTINGS = dict(derandomize=True, database=None, deadline=None,
@@ -61,7 +61,7 @@ def cases(draw, histories=("rest0", "rest", "constant-velocity", "axis-profile")
 
 def _series(case, m=M):
     """Dense run; the step also resolves the fastest rate of the loop (explicit RK4 stability)."""
-    from attsync_verify.checks._functional_cases import RATE_DT, stiffness_rates
+    from attsync_verify.ledger.checks._functional_cases import RATE_DT, stiffness_rates
 
     system, R0, w0, hist, _ = case
     lam_d, lam_s = stiffness_rates(system)
@@ -130,7 +130,7 @@ def test_dVdt_search(case):
 @given(cases())
 def test_eq16_residual_converges(case):
     """(16) is an identity: the gap to a 4th-order numerical derivative of V shrinks with the step."""
-    from attsync_verify.checks._functional_cases import _fd_residual
+    from attsync_verify.ledger.checks._functional_cases import _fd_residual
 
     coarse = _series(case, 2 * M)
     fine = _series(case, 2 * coarse.m)

@@ -2,8 +2,8 @@ import os
 
 import pytest
 
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
 
 
 def pytest_addoption(parser):

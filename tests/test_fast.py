@@ -1,4 +1,4 @@
-"""The compiled time loop (attsync_verify._fast, numba) against the pure-numpy loop.
+"""The compiled time loop (attsync_verify.sim.kernel, numba) against the pure-numpy loop.
 
 Both implement the same algorithm step for step; they may differ only by rounding. Every
 output of the Trajectory is compared at 1e-12 absolute (NaN positions must coincide), plus
@@ -10,12 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from attsync_verify import so3
+from attsync_verify.core import so3
 from attsync_verify.errors import ConfigError
-from attsync_verify.network import named_topology
-from attsync_verify.presets import preset
-from attsync_verify.simulate import numba_available, simulate
-from attsync_verify.system import PAPER_INERTIA, System
+from attsync_verify.core.network import named_topology
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import numba_available, simulate
+from attsync_verify.core.system import PAPER_INERTIA, System
 
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not importable: the compiled path "
                                  "cannot be built here; the pure-numpy path is what runs (tests/test_simulate.py)")
@@ -140,9 +140,9 @@ def test_large_random_graph_uses_sparse_numpy_path_and_agrees():
 def test_serial_and_parallel_kernels_are_identical():
     import importlib
 
-    from attsync_verify import _fast
+    from attsync_verify.sim import kernel as _fast
 
-    sim = importlib.import_module("attsync_verify.simulate")  # the module (the package re-exports the function)
+    sim = importlib.import_module("attsync_verify.sim.simulate")  # the module (the package re-exports the function)
     sc = preset("paper-sim2")
     rng = np.random.default_rng(5)
     R0 = so3.random_rotations(rng, (3, 6))
@@ -185,7 +185,7 @@ def test_progress_path_with_a_diverging_batch_agrees_with_numpy():
 
 @needs_numba
 def test_so3_kernels_match_so3_near_0_and_pi():
-    from attsync_verify import _fast
+    from attsync_verify.sim import kernel as _fast
 
     rng = np.random.default_rng(0)
     axes = rng.standard_normal((400, 3))
@@ -218,10 +218,10 @@ def test_backend_is_validated_before_work():
 
 def test_without_numba_auto_falls_back_and_numba_is_an_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "numba", None)  # `import numba` now raises ImportError
-    monkeypatch.delitem(sys.modules, "attsync_verify._fast", raising=False)
-    import attsync_verify
+    monkeypatch.delitem(sys.modules, "attsync_verify.sim.kernel", raising=False)
+    import attsync_verify.sim
 
-    monkeypatch.delattr(attsync_verify, "_fast", raising=False)
+    monkeypatch.delattr(attsync_verify.sim, "kernel", raising=False)
     sc = preset("paper-sim2")
     assert not numba_available()
     with pytest.raises(ConfigError, match="needs numba"):

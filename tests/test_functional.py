@@ -1,21 +1,20 @@
-"""Unit, mutant and bad-input tests of attsync_verify.functional and the functional claims."""
+"""Unit, mutant and bad-input tests of attsync_verify.analysis.functional and the functional claims."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from attsync_verify import so3
-from attsync_verify.checks import _functional_cases as fc
-from attsync_verify.checks import functional as chk
-from attsync_verify.claims import Budget, all_claims, replayers
+from attsync_verify.core import so3
+from attsync_verify.ledger.checks import _functional_cases as fc
+from attsync_verify.ledger.checks import functional as chk
+from attsync_verify.ledger.claims import Budget, all_claims, replayers
 from attsync_verify.errors import ConfigError, ShapeError
-from attsync_verify.functional import (axis_profile_history, cumulative_integral, functional_series,
-                                       history_from_description, history_samples)
-from attsync_verify.network import network_from
-from attsync_verify.simulate import simulate
-from attsync_verify.symbolic.functional import _dW_assembly, dW_steps
-from attsync_verify.system import System
+from attsync_verify.analysis.functional import (axis_profile_history, cumulative_integral, functional_series, history_from_description, history_samples)
+from attsync_verify.core.network import network_from
+from attsync_verify.sim.simulate import simulate
+from attsync_verify.analysis.symbolic.functional import _dW_assembly, dW_steps
+from attsync_verify.core.system import System
 
 BUDGET = Budget(samples=16, seed=0, level="quick")
 
@@ -238,7 +237,7 @@ def test_simulate_cli_functional(tmp_path):
 
 
 def test_section_shape():
-    from attsync_verify.sections import functional as sec
+    from attsync_verify.ledger.sections import functional as sec
 
     d = sec.compute(Budget(samples=8, seed=0, level="quick"))
     assert d["figures"] and d["tables"][0]["rows"][1][0] == "paper-sim2"

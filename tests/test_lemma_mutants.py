@@ -2,7 +2,7 @@
 
 Two levels: (1) the budgeted check function of the ledger, called with a mutant part from
 ``MUTANTS``, returns ``violated`` with a shrunk, replayable counterexample; (2) hypothesis'
-``find`` on the shared predicate of ``attsync_verify.lemmas`` returns a minimal failing example.
+``find`` on the shared predicate of ``attsync_verify.analysis.lemmas`` returns a minimal failing example.
 """
 
 from __future__ import annotations
@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, find, settings, strategies as st
 
-from attsync_verify import lemmas as L
-from attsync_verify import so3
-from attsync_verify import strategies as S
-from attsync_verify.checks import lemmas as C
-from attsync_verify.claims import Budget, replayers
-from attsync_verify.symbolic import lemma2_exact_fractions
+from attsync_verify.analysis import lemmas as L
+from attsync_verify.core import so3
+from attsync_verify.testing import strategies as S
+from attsync_verify.ledger.checks import lemmas as C
+from attsync_verify.ledger.claims import Budget, replayers
+from attsync_verify.analysis.symbolic import lemma2_exact_fractions
 
 CHECKS = {
     "lemma1.eq5": C.check_lemma1_eq5, "lemma1.passivity": C.check_lemma1_passivity, "model.eq3": C.check_eq3,

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from attsync_verify.errors import ConfigError, GraphError, NotSPDError, ShapeError
-from attsync_verify.network import PAPER_TREE_EDGES, named_topology, network_from
-from attsync_verify.system import PAPER_INERTIA, System, meets_theorem1, theorem1_K_D, theorem1_margin
+from attsync_verify.core.network import PAPER_TREE_EDGES, named_topology, network_from
+from attsync_verify.core.system import PAPER_INERTIA, System, meets_theorem1, theorem1_K_D, theorem1_margin
 
 
 def test_paper_tree_is_our_reading_of_fig1():

@@ -26,10 +26,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from attsync_verify import so3
-from attsync_verify.metrics import sync_error
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
+from attsync_verify.core import so3
+from attsync_verify.core.metrics import sync_error
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
 
 T_END = 10.0
 RTOL, ATOL = 1e-11, 1e-12

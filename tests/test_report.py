@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from attsync_verify.claims import Claim
+from attsync_verify.ledger.claims import Claim
 from attsync_verify.cli import main
 from attsync_verify.report.render import render_html, validate_report, write_site
-from attsync_verify.reporting import REPORT_SCHEMA_VERSION, ReportConfig, build_report, resolve_config
+from attsync_verify.ledger.planner import REPORT_SCHEMA_VERSION, ReportConfig, build_report, resolve_config
 
 DATA = Path(__file__).parent / "data"
 FIXTURE = DATA / "report_fixture.json"
@@ -92,8 +92,8 @@ def test_write_site_writes_page_and_cases(tmp_path):
 def test_renderer_imports_no_simulator_search_or_sympy():
     code = ("import json, sys; from attsync_verify.report.render import render_html; "
             f"render_html(json.load(open({str(FIXTURE)!r}))); "
-            "bad = [m for m in sys.modules if m == 'sympy' or m.startswith(('attsync_verify.search', "
-            "'attsync_verify.checks', 'attsync_verify.sections', 'attsync_verify.symbolic'))]; print(bad)")
+            "bad = [m for m in sys.modules if m == 'sympy' or m.startswith(('attsync_verify.search.space', "
+            "'attsync_verify.ledger.checks', 'attsync_verify.ledger.sections', 'attsync_verify.analysis.symbolic'))]; print(bad)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
@@ -140,7 +140,7 @@ def test_build_report_error_rows_and_not_checked():
 
 
 def test_raising_section_exits_1_with_an_error_row(tmp_path, monkeypatch):
-    import attsync_verify.reporting as R
+    import attsync_verify.ledger.planner as R
 
     monkeypatch.setattr(R, "_section_modules", lambda: SECTIONS[:2])
     monkeypatch.setattr(R, "all_claims", lambda: [_claim("c.stub")])
@@ -238,8 +238,8 @@ def quick_report(tmp_path_factory):
 
 def test_quick_report_runs_every_claim_and_section(quick_report):
     out, code, rep = quick_report
-    from attsync_verify.claims import all_claims
-    from attsync_verify.sections import section_modules
+    from attsync_verify.ledger.claims import all_claims
+    from attsync_verify.ledger.sections import section_modules
 
     assert code == rep["header"]["exit_code"]
     assert code == (1 if rep["header"]["summary"]["error"] or rep["header"]["sections_summary"]["error"] else 0)
@@ -280,7 +280,7 @@ def test_simulation_section_and_claims(quick_report):
 
 
 def test_classification_detects_both_outcomes():
-    from attsync_verify.checks.simulation import classify
+    from attsync_verify.ledger.checks.simulation import classify
 
     t = np.linspace(0, 80, 801)
     assert classify(t, 60 * np.exp(-t / 5)) == "synchronized"
@@ -293,7 +293,7 @@ def test_classification_detects_both_outcomes():
 
 
 def test_tree_case_replays():
-    from attsync_verify.checks.simulation import replay_tree_run, tree_case
+    from attsync_verify.ledger.checks.simulation import replay_tree_run, tree_case
 
     case = tree_case([[1, 2], [1, 3], [1, 4], [1, 5], [1, 6]], "sim2", seed=3, dt=0.1)
     res = replay_tree_run(json.loads(json.dumps(case)))
@@ -338,7 +338,7 @@ def test_a_figure_that_cannot_be_drawn_is_shown_and_exits_1(tmp_path):
 def test_status_line_draws_a_bar_per_running_section():
     import io
 
-    from attsync_verify.reporting import _Status
+    from attsync_verify.ledger.planner import _Status
 
     buf = io.StringIO()
     st = _Status(3, stream=buf, enabled=True)
@@ -355,7 +355,7 @@ def test_status_line_draws_a_bar_per_running_section():
 
 
 def test_git_revision_falls_back_outside_a_checkout(tmp_path):
-    from attsync_verify.reporting import git_revision
+    from attsync_verify.ledger.planner import git_revision
 
     assert git_revision(tmp_path)["revision"] is None
     here = git_revision()
@@ -364,8 +364,8 @@ def test_git_revision_falls_back_outside_a_checkout(tmp_path):
 
 def test_sim2_check_fails_for_a_mutant_without_K_D(monkeypatch):
     """The sync claim can fail: with K_D = 0 slipped into the tree runs it is no longer a pass."""
-    import attsync_verify.checks.simulation as sim
-    from attsync_verify.claims import Budget
+    import attsync_verify.ledger.checks.simulation as sim
+    from attsync_verify.ledger.claims import Budget
 
     real = sim._paper_system
     monkeypatch.setattr(sim, "_paper_system", lambda net, which: real(net, "sim1"))

@@ -8,12 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from attsync_verify.claims import Budget, run_claim
+from attsync_verify.ledger.claims import Budget, run_claim
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, GraphError
-from attsync_verify.search import (RESULTS_FILE, SearchConfig, classify, parse_graphs, plan_batches, run_search,
-                                   sample_spec)
-from attsync_verify.theorem2 import SyncCriteria
+from attsync_verify.search.space import (RESULTS_FILE, SearchConfig, classify, parse_graphs, plan_batches, run_search, sample_spec)
+from attsync_verify.analysis.theorem2 import SyncCriteria
 
 SMALL = dict(graphs=("ring:5", "wheel:6"), samples=10, seed=11, t_end=20.0, dt=0.05, sample_dt=0.25,
              delays=(0.5, 1.0), batch_size=3, criteria=SyncCriteria(window=5.0))
@@ -157,7 +156,7 @@ def test_search_cli(tmp_path, capsys):
 
 
 def test_claims_quick():
-    from attsync_verify.checks.theorem2 import CLAIMS, REPLAYERS
+    from attsync_verify.ledger.checks.theorem2 import CLAIMS, REPLAYERS
 
     res = {c.id: run_claim(c, Budget(samples=10, seed=0, level="quick")) for c in CLAIMS}
     assert all(r.verdict != "error" for r in res.values()), {k: r.message for k, r in res.items()}
@@ -170,7 +169,7 @@ def test_claims_quick():
 
 
 def test_optimizer_strategy_is_seeded_and_drives_its_objective():
-    from attsync_verify.search import optimize_search
+    from attsync_verify.search.space import optimize_search
 
     cfg = SearchConfig(graphs=("ring:5",), samples=1, seed=3, t_end=20.0, dt=0.05, delays=(1.0,),
                        confirm="candidates", criteria=SyncCriteria(window=5.0))
@@ -188,8 +187,8 @@ def test_optimizer_strategy_is_seeded_and_drives_its_objective():
 def test_theorem_checks_can_fail(monkeypatch):
     """Mutants: (1) the assumption test replaced by 'always holds' -> the Theorem 2 check must report a
     violation on rings; (2) the tree search fed a cyclic graph -> the Theorem 1 check must report one."""
-    import attsync_verify.checks.theorem2 as ct
-    import attsync_verify.theorem2 as t2
+    import attsync_verify.ledger.checks.theorem2 as ct
+    import attsync_verify.analysis.theorem2 as t2
 
     real = t2.assumption_report
 

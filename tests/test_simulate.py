@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from attsync_verify import so3
+from attsync_verify.core import so3
 from attsync_verify.errors import ConfigError, NotSO3Error, ShapeError, StiffnessWarning
-from attsync_verify.metrics import max_edge_angle, max_omega, sync_error
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
+from attsync_verify.core.metrics import max_edge_angle, max_omega, sync_error
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
 
 W0 = 0.3 * np.random.default_rng(11).standard_normal((6, 3))
 
@@ -168,7 +168,7 @@ def test_stiffness_warning_only_beyond_the_rk4_limit():
     """The warning is issued exactly when dt * fastest_rate exceeds RK4's real-axis limit."""
     import warnings
 
-    from attsync_verify.system import RK4_STABILITY_LIMIT, fastest_rate
+    from attsync_verify.core.system import RK4_STABILITY_LIMIT, fastest_rate
 
     sc = preset("paper-sim2")
     rate = fastest_rate(sc.system)

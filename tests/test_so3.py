@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from attsync_verify import so3
+from attsync_verify.core import so3
 from attsync_verify.errors import NotSO3Error, ShapeError
 
 AXIS = np.array([1.0, -2.0, 3.0]) / np.sqrt(14.0)

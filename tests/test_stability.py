@@ -6,17 +6,17 @@ import json
 import numpy as np
 import pytest
 
-from attsync_verify import so3
-from attsync_verify import stability as st
-from attsync_verify.checks import stability as cs
-from attsync_verify.claims import Budget, run_claim
+from attsync_verify.core import so3
+from attsync_verify.analysis import stability as st
+from attsync_verify.ledger.checks import stability as cs
+from attsync_verify.ledger.claims import Budget, run_claim
 from attsync_verify.cli import main
-from attsync_verify.control import ControlParams, angular_acceleration, control_torque
+from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
 from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
-from attsync_verify.presets import preset
-from attsync_verify.simulate import simulate
-from attsync_verify.system import System
-from attsync_verify.network import named_topology
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
+from attsync_verify.core.system import System
+from attsync_verify.core.network import named_topology
 
 
 @pytest.fixture(scope="module")
@@ -354,7 +354,7 @@ def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(mon
 
 
 def test_section_schema_at_the_quick_level():
-    from attsync_verify.sections import stability as sec
+    from attsync_verify.ledger.sections import stability as sec
 
     assert sec.ORDER == 50 and sec.SECTION_ID == "stability"
     d = sec.compute(Budget(level="quick"), lambda f: None)

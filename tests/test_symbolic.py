@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from attsync_verify import symbolic as Y
+from attsync_verify.analysis import symbolic as Y
 
 EXPECT_INCONCLUSIVE = {"proof.eq25.term_printed"}   # reading b of (25): not an identity term by term
 
@@ -73,10 +73,12 @@ def test_lemma2_fractions_agree_with_sympy_integration():
 
 def test_lemma_modules_do_not_import_sympy():
     pkg = Path(__file__).resolve().parents[1] / "attsync_verify"
-    mine = [pkg / "lemmas.py", pkg / "strategies.py", pkg / "checks" / "lemmas.py", pkg / "checks" / "_proof_steps.py"]
-    offenders = [p.name for p in mine if "import sympy" in p.read_text() or "from sympy" in p.read_text()]
-    assert offenders == []
-    code = ("import sys, attsync_verify.lemmas, attsync_verify.strategies, attsync_verify.checks.lemmas; "
+    symbolic = pkg / "analysis" / "symbolic"
+    mine = [p for p in pkg.rglob("*.py") if symbolic not in p.parents]
+    assert len(mine) > 30
+    offenders = [str(p.relative_to(pkg)) for p in mine if "import sympy" in p.read_text() or "from sympy" in p.read_text()]
+    assert offenders == []  # sympy is imported only by analysis/symbolic (STYLE.md)
+    code = ("import sys, attsync_verify.analysis.lemmas, attsync_verify.testing.strategies, attsync_verify.ledger.checks.lemmas; "
             "print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "False"

@@ -7,15 +7,14 @@ import json
 import numpy as np
 import pytest
 
-from attsync_verify import so3
+from attsync_verify.core import so3
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, ShapeError
-from attsync_verify.metrics import sync_error
-from attsync_verify.network import named_topology
-from attsync_verify.simulate import simulate
-from attsync_verify.system import PAPER_INERTIA, System
-from attsync_verify.theorem2 import (SyncCriteria, assumption_report, pair_margins, pair_margins_eig, residual24,
-                                     sync_report)
+from attsync_verify.core.metrics import sync_error
+from attsync_verify.core.network import named_topology
+from attsync_verify.sim.simulate import simulate
+from attsync_verify.core.system import PAPER_INERTIA, System
+from attsync_verify.analysis.theorem2 import (SyncCriteria, assumption_report, pair_margins, pair_margins_eig, residual24, sync_report)
 
 
 def twisted(n: int, q: int = 1, axis=(0.0, 0.0, 1.0)) -> np.ndarray:

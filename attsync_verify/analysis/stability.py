@@ -1,0 +1,628 @@
+"""Local stability of synchronization: the linearization of (1), (2), (6) about
+``R_i = R*``, ``w_i = 0``, its characteristic roots, and how conservative Theorem 1 is.
+
+Linearization (derived in ``docs/stability.md``)
+------------------------------------------------
+With ``R_i = R* exp(S(x_i))`` and ``x_i``, ``w_i`` small, the closed loop is, to first order,
+
+``H_i x_i'' = -k_v sum_{j in N_i} (x_i' - x_j'(t-T)) - k_P sum_{j in N_i} (x_i - x_j(t-T)) - (K_D,i + P_i) x_i'``
+
+(the gyroscopic term ``S(H_i w_i) w_i`` is quadratic in ``w`` and drops out). Stacked over the
+bodies (``X`` of length 3n, body-major), its characteristic matrix is
+
+``Delta(s) = s^2 M2 + s M1 + M0 - exp(-s T) (s B1 + B0)``
+
+with ``M2 = blockdiag(H_i)``, ``M1 = k_v D + blockdiag(K_D,i + P_i)``, ``M0 = k_P D``,
+``B1 = k_v A``, ``B0 = k_P A`` (``D`` the degree and ``A`` the adjacency matrix, each times I3).
+``Delta(0) = k_P L`` (the graph Laplacian times I3), so the common rotation gives exactly three
+zero roots (simple: their ``Delta'(0)`` on the null space is ``sum_i (K_D,i + P_i + T k_P |N_i| I)``,
+positive definite). Synchronization is locally (orbitally) stable iff every other root has a
+negative real part.
+
+Roots
+-----
+(a) Chebyshev collocation of the DDE's infinitesimal generator (Breda, Maset & Vermiglio, 2005),
+eigenvalues by ``scipy.linalg.eigvals``; (b) bordered Newton refinement of each root on
+``Delta(s) v = 0``, ``c^H v = 1``, checked by the smallest singular value of ``Delta(s)``.
+When every body has the same inertia and every ``K_D,i + P_i`` is a multiple of I, the problem
+splits exactly into the three principal axes of H (and, on a regular graph with uniform gains,
+further into the adjacency eigenvalues); :func:`characteristic_blocks` does that split, and the
+tests compare it with the unsplit problem.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+
+from ..errors import ConfigError, NotSPDError
+from ..core.system import Gains, System
+
+__all__ = [
+    "QuasiPolynomial",
+    "linearize",
+    "characteristic_blocks",
+    "cheb",
+    "collocation_eigenvalues",
+    "refine_root",
+    "RootSet",
+    "rightmost_roots",
+    "spectral_abscissa",
+    "system_with_scale",
+    "variant",
+    "c_min",
+    "default_order",
+]
+
+ComplexArray = NDArray[np.complex128]
+
+
+@dataclass(frozen=True, eq=False)
+class QuasiPolynomial:
+    """The characteristic matrix ``Delta(s) = s^2 M2 + s M1 + M0 - exp(-s delay) (s B1 + B0)``
+    of the linear DDE ``M2 x'' + M1 x' + M0 x = B1 x'(t - delay) + B0 x(t - delay)``.
+
+    ``multiplicity`` counts identical copies (a block of a split problem that occurs several
+    times); ``label`` names the block (e.g. a principal axis).
+    """
+
+    M2: NDArray[np.float64]
+    M1: NDArray[np.float64]
+    M0: NDArray[np.float64]
+    B1: NDArray[np.float64]
+    B0: NDArray[np.float64]
+    delay: float
+    multiplicity: int = 1
+    label: str = "full"
+    _A0A1: tuple = field(init=False, repr=False, default=())
+
+    def __post_init__(self) -> None:
+        m = self.size
+        Minv = np.linalg.inv(self.M2)
+        A0 = np.zeros((2 * m, 2 * m))
+        A0[:m, m:] = np.eye(m)
+        A0[m:, :m] = -Minv @ self.M0
+        A0[m:, m:] = -Minv @ self.M1
+        A1 = np.zeros((2 * m, 2 * m))
+        A1[m:, :m] = Minv @ self.B0
+        A1[m:, m:] = Minv @ self.B1
+        object.__setattr__(self, "_A0A1", (A0, A1))
+
+    @property
+    def size(self) -> int:
+        return int(self.M2.shape[0])
+
+    @property
+    def first_order(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(A0, A1)`` of ``y' = A0 y + A1 y(t - delay)``, ``y = (x, x')``."""
+        return self._A0A1
+
+    def __call__(self, s: complex) -> ComplexArray:
+        """``Delta(s)``."""
+        e = np.exp(-s * self.delay)
+        return s * s * self.M2 + s * self.M1 + self.M0 - e * (s * self.B1 + self.B0)
+
+    def derivative(self, s: complex) -> ComplexArray:
+        """``Delta'(s) = 2 s M2 + M1 - exp(-s T) (B1 - T (s B1 + B0))``."""
+        e = np.exp(-s * self.delay)
+        return 2 * s * self.M2 + self.M1 - e * (self.B1 - self.delay * (s * self.B1 + self.B0))
+
+    def with_delayed_sign(self, sign: float) -> "QuasiPolynomial":
+        """A copy with the delayed coupling multiplied by ``sign`` (used only by mutant tests)."""
+        return QuasiPolynomial(self.M2, self.M1, self.M0, sign * self.B1, sign * self.B0, self.delay,
+                               self.multiplicity, self.label)
+
+
+def linearize(system: System) -> QuasiPolynomial:
+    """The linearization of (1), (2), (6) about synchronization, unsplit (size 3n).
+
+    Implements the first-order expansion of eqs. (1), (2), (6) of Wang & Xie (2011) about
+    ``R_i = R*``, ``w_i = 0`` (``docs/stability.md``). Body-major ordering: entries
+    ``3i..3i+2`` belong to body ``i``.
+    """
+    if not isinstance(system, System):
+        raise ConfigError(f"`system` must be a System, got {type(system).__name__}")
+    net, g = system.network, system.gains
+    n = net.n
+    Adj = np.zeros((n, n))
+    Adj[net.src, net.dst] = 1.0
+    D = np.diag(net.degrees.astype(float))
+    I3 = np.eye(3)
+    M2 = sla.block_diag(*system.inertia)
+    M1 = g.k_v * np.kron(D, I3) + sla.block_diag(*(g.K_D + g.P))
+    return QuasiPolynomial(M2=M2, M1=M1, M0=g.k_P * np.kron(D, I3), B1=g.k_v * np.kron(Adj, I3),
+                           B0=g.k_P * np.kron(Adj, I3), delay=system.delay)
+
+
+def _is_scalar_identity(M: NDArray[np.float64], rtol: float = 1e-13) -> bool:
+    return bool(np.abs(M - M[0, 0] * np.eye(M.shape[0])).max() <= rtol * max(1.0, abs(M[0, 0])))
+
+
+def characteristic_blocks(system: System, *, split: bool = True) -> list[QuasiPolynomial]:
+    """``Delta(s)`` as a list of independent diagonal blocks (exact similarity transforms).
+
+    With equal inertias ``H_i = H = Q Lambda Q^T`` and ``K_D,i + P_i = kappa_i I``,
+    ``(I_n x Q)^T Delta(s) (I_n x Q)`` splits into one n x n block per principal moment
+    ``lambda_a``: ``s^2 lambda_a I + s (k_v D + diag kappa) + k_P D - e^{-sT} (k_v s + k_P) A``.
+    If moreover ``k_v D + diag kappa`` and ``D`` are multiples of I (a regular graph, uniform
+    gains), the adjacency eigenvectors split each block into scalars (with multiplicities).
+    ``split=False`` (or any other structure) returns ``[linearize(system)]``.
+    """
+    if not split:
+        return [linearize(system)]
+    H = system.inertia
+    n = system.n
+    KP = system.gains.K_D + system.gains.P
+    same_H = all(np.array_equal(H[0], H[i]) for i in range(1, n))
+    scalar_K = all(_is_scalar_identity(KP[i]) for i in range(n))
+    if not (same_H and scalar_K):
+        return [linearize(system)]
+    net, g = system.network, system.gains
+    lam = np.linalg.eigvalsh(H[0])
+    Adj = np.zeros((n, n))
+    Adj[net.src, net.dst] = 1.0
+    deg = net.degrees.astype(float)
+    kappa = KP[:, 0, 0]
+    M1 = g.k_v * np.diag(deg) + np.diag(kappa)
+    M0 = g.k_P * np.diag(deg)
+    blocks: list[QuasiPolynomial] = []
+    if _is_scalar_identity(M1) and _is_scalar_identity(M0):
+        mu = np.linalg.eigvalsh(Adj)
+        groups: list[list[float]] = []
+        for m in mu:  # group equal adjacency eigenvalues
+            if groups and abs(m - groups[-1][0]) < 1e-9 * max(1.0, abs(m)):
+                groups[-1].append(m)
+            else:
+                groups.append([m])
+        for a, la in enumerate(lam):
+            for grp in groups:
+                m = float(np.mean(grp))
+                blocks.append(QuasiPolynomial(
+                    M2=np.array([[la]]), M1=M1[:1, :1].copy(), M0=M0[:1, :1].copy(),
+                    B1=np.array([[g.k_v * m]]), B0=np.array([[g.k_P * m]]), delay=system.delay,
+                    multiplicity=len(grp), label=f"axis {a + 1}, adjacency eigenvalue {m:.6g}"))
+        return blocks
+    for a, la in enumerate(lam):
+        blocks.append(QuasiPolynomial(M2=la * np.eye(n), M1=M1, M0=M0, B1=g.k_v * Adj, B0=g.k_P * Adj,
+                                      delay=system.delay, label=f"principal axis {a + 1} (moment {la:.6g})"))
+    return blocks
+
+
+@functools.lru_cache(maxsize=64)
+def cheb(N: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Chebyshev points ``x_k = cos(k pi / N)`` and differentiation matrix (Trefethen, 2000)."""
+    if N < 1:
+        raise ConfigError(f"collocation order N must be >= 1, got {N}")
+    x = np.cos(np.pi * np.arange(N + 1) / N)
+    c = np.ones(N + 1)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(N + 1)
+    X = x[:, None] - x[None, :]
+    Dm = np.outer(c, 1.0 / c) / (X + np.eye(N + 1))
+    Dm -= np.diag(Dm.sum(axis=1))
+    x.setflags(write=False)
+    Dm.setflags(write=False)
+    return x, Dm
+
+
+def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray[np.float64]:
+    """The collocation matrix of the infinitesimal generator on ``[-T, 0]`` (size ``2m (N+1)``).
+
+    Nodes ``theta_k = T (x_k - 1) / 2`` (``theta_0 = 0``, ``theta_N = -T``); rows ``k >= 1``
+    are ``phi'(theta_k)`` by Chebyshev differentiation, row 0 is the DDE
+    ``phi'(0) = A0 phi(0) + A1 phi(-T)`` (Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 2005).
+    """
+    A0, A1 = block.first_order
+    d = A0.shape[0]
+    _, Dx = cheb(N)
+    Dt = (2.0 / block.delay) * Dx
+    G = np.kron(Dt, np.eye(d))
+    G[:d, :] = 0.0
+    G[:d, :d] = A0
+    G[:d, N * d:] += A1
+    return G
+
+
+_BLAS_SYMBOLS = (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
+                 ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
+                 ("openblas_get_num_threads64_", "openblas_set_num_threads64_"),
+                 ("openblas_get_num_threads", "openblas_set_num_threads"))
+
+
+@functools.lru_cache(maxsize=1)
+def _blas_thread_controls() -> tuple:
+    """(get, set) pairs of every loaded OpenBLAS (found in /proc/self/maps); empty elsewhere."""
+    try:
+        with open("/proc/self/maps", encoding="utf-8") as fh:
+            paths = sorted({ln.split()[-1] for ln in fh if "openblas" in ln.lower() and "/" in ln})
+    except OSError:
+        return ()
+    out = []
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for get, set_ in _BLAS_SYMBOLS:
+            if hasattr(lib, get) and hasattr(lib, set_):
+                out.append((getattr(lib, get), getattr(lib, set_)))
+                break
+    return tuple(out)
+
+
+@contextlib.contextmanager
+def single_threaded_blas():
+    """Run the enclosed block with one OpenBLAS thread, then restore the previous count.
+
+    The generator matrices here are a few hundred rows: threaded LAPACK only adds
+    synchronisation cost, and on a loaded machine it was measured 5-15x slower.
+    """
+    controls = _blas_thread_controls()
+    before = [get() for get, _ in controls]
+    for _, set_ in controls:
+        set_(1)
+    try:
+        yield
+    finally:
+        for (_, set_), k in zip(controls, before):
+            set_(k)
+
+
+def collocation_eigenvalues(block: QuasiPolynomial, N: int) -> ComplexArray:
+    """Eigenvalues of :func:`generator_matrix` (approximate characteristic roots), by real part."""
+    G = generator_matrix(block, N)
+    with single_threaded_blas():
+        ev = sla.eigvals(G, check_finite=False, overwrite_a=True)
+    return ev[np.argsort(-ev.real, kind="stable")]
+
+
+def refine_root(block: QuasiPolynomial, s0: complex, *, tol: float = 1e-14, max_iter: int = 30) -> dict:
+    """Bordered Newton on ``Delta(s) v = 0``, ``c^H v = 1``; falls back to the trace form
+    ``s <- s - m / tr(Delta^{-1} Delta')`` for a semisimple root of multiplicity ``m`` (where
+    the bordered Jacobian is singular).
+
+    Returns a dict ``s``, ``converged``, ``iterations``, ``sigma_min`` (smallest singular value
+    of ``Delta(s)`` relative to ``|Delta(s)|_2``), ``nullity`` (singular values below
+    ``1e-8`` relative) and ``step`` (the last Newton correction).
+    """
+    s = complex(s0)
+    m = block.size
+    Dl = block(s)
+    _, sv, Vh = np.linalg.svd(Dl)
+    v = Vh[-1].conj()
+    c = v.copy()
+    step = np.inf
+    converged = False
+    it = 0
+    for it in range(1, max_iter + 1):
+        Dl = block(s)
+        J = np.zeros((m + 1, m + 1), dtype=complex)
+        J[:m, :m] = Dl
+        J[:m, m] = block.derivative(s) @ v
+        J[m, :m] = c.conj()
+        F = np.concatenate([Dl @ v, [c.conj() @ v - 1.0]])
+        try:
+            delta = np.linalg.solve(J, -F)
+            if not np.all(np.isfinite(delta)) or np.abs(delta[:m]).max() > 1e6:
+                raise np.linalg.LinAlgError
+            v = v + delta[:m]
+            ds = delta[m]
+        except np.linalg.LinAlgError:  # multiple root: trace form with multiplicity
+            sv = np.linalg.svd(Dl, compute_uv=False)
+            mult = max(1, int(np.sum(sv < 1e-6 * sv[0])))
+            try:
+                ds = -mult / np.trace(np.linalg.solve(Dl, block.derivative(s)))
+            except np.linalg.LinAlgError:
+                ds = 0.0
+        if not np.isfinite(ds) or abs(ds) > 10.0 * (1.0 + abs(s0)):
+            break  # Newton left the estimate's neighbourhood: keep the last iterate, not converged
+        s = s + ds
+        step = abs(ds)
+        if step <= tol * max(1.0, abs(s)):
+            converged = True
+            break
+    sv = np.linalg.svd(block(s), compute_uv=False)
+    rel = float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0  # a 1x1 block can vanish exactly
+    return {"s": s, "converged": converged, "iterations": it, "sigma_min": rel,
+            "nullity": int(np.sum(sv < 1e-8 * sv[0])), "step": float(step)}
+
+
+def default_order(delay: float) -> int:
+    """Collocation order N used by default, ``ceil(6 + 2 T)`` clipped to [8, 48]: the rightmost
+    roots of the paper's system are then accurate to ~1e-12 before refinement and to machine
+    precision after it (:func:`convergence_table` shows it; results are re-checked at N + 8)."""
+    return int(max(8, min(48, np.ceil(6 + 2 * delay))))
+
+
+@dataclass(frozen=True)
+class RootSet:
+    """Rightmost characteristic roots of a system (zero roots of the consensus direction excluded).
+
+    ``roots``: refined roots with ``Im >= 0`` by decreasing real part; ``collocation``: the
+    collocation estimates they were refined from; ``sigma_min``: relative smallest singular
+    value of ``Delta`` at each; ``multiplicity``: copies (block multiplicity times nullity);
+    ``zero_roots``: count of collocation eigenvalues at 0 (expected 3) and the analytic check;
+    ``abscissa``: the spectral abscissa (max real part of the non-zero roots).
+    """
+
+    roots: tuple
+    collocation: tuple
+    sigma_min: tuple
+    multiplicity: tuple
+    zero_roots: dict
+    abscissa: float
+    order: int
+    converged: bool
+
+    def as_dict(self) -> dict:
+        return {
+            "spectral_abscissa": self.abscissa,
+            "rightmost_roots": [{"re": r.real, "im": r.imag, "collocation_re": c.real, "collocation_im": c.imag,
+                                 "sigma_min": sm, "multiplicity": mu}
+                                for r, c, sm, mu in zip(self.roots, self.collocation, self.sigma_min,
+                                                        self.multiplicity)],
+            "zero_roots": self.zero_roots,
+            "collocation_order": self.order,
+            "newton_converged": self.converged,
+        }
+
+
+ZERO_TOL = 1e-8
+
+
+def _zero_root_analysis(blocks: list[QuasiPolynomial], zero_counts: int) -> dict:
+    """Nullity of ``Delta(0)`` and simplicity: ``Delta'(0)`` restricted to the null space."""
+    nullity = 0
+    simple = True
+    for b in blocks:
+        D0 = b(0.0).real
+        U, sv, Vh = np.linalg.svd(D0)
+        k = int(np.sum(sv < 1e-10 * max(sv[0], 1.0)))
+        nullity += k * b.multiplicity
+        if k:
+            Nsp = Vh[-k:].T
+            red = Nsp.T @ b.derivative(0.0).real @ Nsp
+            simple &= bool(np.min(np.abs(np.linalg.eigvals(red))) > 1e-10 * np.abs(b.derivative(0.0)).max())
+    return {"count": zero_counts, "nullity_of_Delta0": nullity, "algebraically_simple": simple,
+            "expected": 3, "meaning": "rotation of the synchronized attitude R* (no restoring force on it)"}
+
+
+def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None = None, count: int = 6,
+                    split: bool = True) -> RootSet:
+    """The rightmost characteristic roots by collocation plus Newton refinement.
+
+    Parameters
+    ----------
+    system : System, or a list of blocks from :func:`characteristic_blocks`.
+    order : collocation order N (default :func:`default_order`).
+    count : number of roots (with ``Im >= 0``, zero roots excluded) to return.
+    """
+    blocks = characteristic_blocks(system, split=split) if isinstance(system, System) else list(system)
+    N = default_order(blocks[0].delay) if order is None else int(order)
+    cand = []
+    zero_count = 0
+    for b in blocks:
+        ev = collocation_eigenvalues(b, N)
+        scale = max(1.0, np.abs(b.first_order[0]).max() + np.abs(b.first_order[1]).max())
+        is_zero = np.abs(ev) < ZERO_TOL * scale
+        zero_count += int(np.sum(is_zero)) * b.multiplicity
+        ev = ev[~is_zero & (ev.imag >= -1e-12)]
+        for e in ev[: count + 2]:
+            cand.append((e, b))
+    cand.sort(key=lambda t: -t[0].real)
+    refined = []
+    for e, b in cand[: 2 * count + 3]:  # collocation estimates are accurate: refine the leading few
+        r = refine_root(b, e)
+        s = complex(r["s"].real, abs(r["s"].imag)) if abs(r["s"].imag) > 1e-12 else complex(r["s"].real, 0.0)
+        if abs(s) < ZERO_TOL * 10:
+            continue  # Newton fell into a zero root
+        refined.append((s, e, r, b))
+    refined.sort(key=lambda t: -t[0].real)
+    out: list = []
+    for s, e, r, b in refined:  # drop duplicates (two estimates converging to one root of one block)
+        if any(abs(s - o[0]) < 1e-9 * max(1.0, abs(s)) and o[3] is b for o in out):
+            continue
+        out.append((s, e, r, b))
+    out = out[:count]
+    abscissa = max(o[0].real for o in out) if out else -np.inf
+    return RootSet(
+        roots=tuple(o[0] for o in out), collocation=tuple(complex(o[1]) for o in out),
+        sigma_min=tuple(o[2]["sigma_min"] for o in out),
+        multiplicity=tuple(o[3].multiplicity * max(1, o[2]["nullity"]) for o in out),
+        zero_roots=_zero_root_analysis(blocks, zero_count), abscissa=float(abscissa), order=N,
+        converged=all(o[2]["converged"] for o in out))
+
+
+def spectral_abscissa(system: System, *, order: int | None = None) -> float:
+    """Max real part of the non-zero characteristic roots (refined). Negative iff synchronization is
+    locally exponentially stable (modulo the neutral common rotation)."""
+    return rightmost_roots(system, order=order, count=2).abscissa
+
+
+SCALINGS = ("degree", "uniform")
+
+
+def system_with_scale(system: System, c: float, scaling: str) -> System:
+    """``system`` with ``K_D,i = c |N_i| I`` (``scaling="degree"``) or ``K_D,i = c I`` (``"uniform"``)."""
+    if scaling not in SCALINGS:
+        raise ConfigError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
+    if not np.isfinite(c) or c < 0:
+        raise ConfigError(f"gain scale c must be a finite number >= 0, got {c!r}")
+    deg = system.network.degrees.astype(float) if scaling == "degree" else np.ones(system.n)
+    return variant(system, K_D=(c * deg)[:, None, None] * np.eye(3))
+
+
+def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: float | None = None) -> System:
+    """``system`` with a new ``K_D`` (n, 3, 3, symmetric positive semidefinite) and/or delay.
+
+    Skips :meth:`System.build`'s re-validation of the unchanged fields (measured: a third of a
+    chart's time); the new values are checked here.
+    """
+    g = system.gains
+    if K_D is None:
+        K_D = g.K_D
+    else:
+        K_D = np.array(K_D, dtype=np.float64)
+        if K_D.shape != (system.n, 3, 3) or not np.all(np.isfinite(K_D)):
+            raise ConfigError(f"`K_D` must be finite with shape ({system.n}, 3, 3), got shape {K_D.shape}")
+        scale = max(1.0, float(np.abs(K_D).max()))
+        if np.abs(K_D - np.swapaxes(K_D, -1, -2)).max() > 1e-12 * scale or \
+                np.linalg.eigvalsh(K_D)[:, 0].min() < -1e-12 * scale:
+            raise NotSPDError("`K_D` must be symmetric positive semidefinite for every body")
+        K_D.setflags(write=False)
+    if delay is None:
+        delay = system.delay
+    elif not (np.isfinite(delay) and delay > 0):
+        raise ConfigError(f"`delay` must be a positive finite number, got {delay!r}")
+    return System(network=system.network, inertia=system.inertia, gains=Gains(k_v=g.k_v, k_P=g.k_P, P=g.P, K_D=K_D),
+                  delay=float(delay))
+
+
+def theorem1_scale(system: System, scaling: str) -> float:
+    """The smallest c meeting Theorem 1's rule ``K_D,i >= T k_P |N_i| I`` in the given scaling."""
+    base = system.delay * system.gains.k_P
+    return base if scaling == "degree" else base * float(system.network.degrees.max())
+
+
+def c_min(system: System, scaling: str = "degree", *, tol: float = 1e-6, grid: int = 8,
+          c_hi: float | None = None, known: tuple | None = None, order: int | None = None,
+          evaluate=None) -> dict:
+    """Smallest gain scale ``c`` from which synchronization is locally stable, to ``tol``.
+
+    A grid on ``[0, c_hi]`` (default ``2 x`` Theorem 1's value, doubled until stable; or the
+    ``known = (c_values, abscissae)`` of a chart) finds the last unstable grid point; a
+    bracketing root finder (Brent's safeguarded bisection, ``xtol = tol / 2``) on the spectral
+    abscissa narrows the step after it to ``tol``. ``c_min = 0`` when every grid point is
+    stable; ``interval`` says whether the stable grid points form one interval up to ``c_hi``.
+
+    Returns a dict: ``c_min``, ``crossing_frequency`` (``Im`` of the rightmost root at
+    ``c_min``, rad/s), ``crossing_root``, ``bracket``, ``interval``, ``grid``, ``evaluations``.
+    ``evaluate(c)``, when given, returns the abscissa at scale c (e.g. from a cache).
+    """
+    from scipy.optimize import brentq
+
+    count = [0]
+
+    def alpha(c: float) -> float:
+        count[0] += 1
+        if evaluate is not None:
+            return float(evaluate(float(c)))
+        return rightmost_roots(system_with_scale(system, c, scaling), order=order, count=1).abscissa
+
+    if known is not None:
+        cs, al = np.asarray(known[0], dtype=float), list(map(float, known[1]))
+        if al[-1] >= 0:
+            known = None
+    if known is None:
+        hi = 2.0 * theorem1_scale(system, scaling) if c_hi is None else float(c_hi)
+        for _ in range(6):
+            cs = np.linspace(0.0, hi, grid + 1)
+            al = [alpha(float(c)) for c in cs]
+            if al[-1] < 0:
+                break
+            hi *= 2.0
+        else:
+            return {"c_min": float("nan"), "crossing_frequency": float("nan"), "crossing_root": None,
+                    "bracket": None, "interval": False, "grid": {"c": cs.tolist(), "abscissa": al},
+                    "evaluations": count[0], "message": f"not locally stable for any c up to {hi:g}"}
+    stable = np.asarray(al) < 0
+    bad = np.flatnonzero(~stable)
+    interval = bool(bad.size == 0 or (np.all(stable[bad[-1] + 1:]) and np.all(~stable[: bad[-1] + 1])))
+    out = {"grid": {"c": cs.tolist(), "abscissa": al}, "interval": interval}
+    if bad.size == 0:
+        if cs[0] > 0:  # a chart grid that does not start at 0: check c = 0 itself
+            a0 = alpha(0.0)
+            if a0 >= 0:
+                return c_min(system, scaling, tol=tol, grid=grid, c_hi=float(cs[-1]), order=order,
+                             evaluate=evaluate)
+        return {**out, "c_min": 0.0, "crossing_frequency": float("nan"), "crossing_root": None,
+                "bracket": [0.0, 0.0], "evaluations": count[0]}
+    lo_c, hi_c = float(cs[bad[-1]]), float(cs[bad[-1] + 1])
+    c_star = brentq(alpha, lo_c, hi_c, xtol=0.5 * tol, rtol=4 * np.finfo(float).eps)
+    # the bracket [c_star - tol/2, c_star + tol/2] straddles the sign change; confirm at a finer order
+    N = default_order(system.delay) if order is None else order
+    a_lo = rightmost_roots(system_with_scale(system, max(0.0, c_star - tol), scaling), order=N + 8, count=1)
+    a_hi = rightmost_roots(system_with_scale(system, c_star + tol, scaling), order=N + 8, count=1)
+    rs = rightmost_roots(system_with_scale(system, c_star, scaling), order=N + 8, count=1)
+    root = rs.roots[0]
+    return {**out, "c_min": float(c_star), "crossing_frequency": abs(root.imag),
+            "crossing_root": [root.real, abs(root.imag)], "bracket": [c_star - tol, c_star + tol],
+            "confirmed": bool(a_lo.abscissa >= 0 > a_hi.abscissa or c_star - tol <= 0),
+            "evaluations": count[0] + 3}
+
+
+def convergence_table(system: System, orders=(4, 6, 8, 10, 12, 16, 24, 32), *, reference_order: int = 60,
+                      count: int = 4) -> dict:
+    """Collocation error of the ``count`` rightmost roots against the refined roots, per order N."""
+    ref = rightmost_roots(system, order=reference_order, count=count)
+    rows = []
+    for N in orders:
+        rs = rightmost_roots(system, order=N, count=count)
+        k = min(len(rs.roots), len(ref.roots))
+        rows.append({"order": int(N),
+                     "collocation_error": float(max(abs(a - b) for a, b in zip(rs.collocation[:k], ref.roots[:k]))),
+                     "refined_error": float(max(abs(a - b) for a, b in zip(rs.roots[:k], ref.roots[:k])))})
+    return {"reference_order": reference_order, "roots": [[r.real, r.imag] for r in ref.roots], "rows": rows}
+
+
+def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: NDArray[np.float64],
+                    V: NDArray[np.float64]) -> tuple[NDArray[np.float64], ComplexArray]:
+    """The exact modal coordinate of a characteristic root along a trajectory of the linearization.
+
+    With ``q`` the left eigenvector, ``q (A0 + A1 e^{-lambda T}) = lambda q``, the functional
+    ``p(t) = q y(t) + int_{t-T}^{t} e^{lambda (t - T - r)} q A1 y(r) dr`` satisfies
+    ``p' = lambda p`` exactly along every solution ``y = (x, x')`` of the linear DDE, so
+    ``d/dt log|p| = Re(lambda)``; along the nonlinear loop it holds to first order.
+
+    Parameters
+    ----------
+    t : (S,) uniform sample times, spacing ``h`` with ``T / h`` an integer.
+    X, V : (S, n, 3) attitude coordinates and velocities.
+
+    Returns
+    -------
+    (t[m:], p) with ``p`` of shape ``(S - m,)``: the amplitude from one delay after ``t[0]``.
+    """
+    qp = linearize(system)
+    A0, A1 = qp.first_order
+    S = len(t)
+    Y = np.concatenate([np.reshape(X, (S, -1)), np.reshape(V, (S, -1))], axis=1)
+    M = root * np.eye(A0.shape[0]) - A0 - A1 * np.exp(-root * qp.delay)
+    q = np.linalg.svd(M)[0][:, -1].conj()  # left null vector: q M = 0
+    h = float(t[1] - t[0])
+    m = dt_steps(qp.delay, h)
+    qA1y = Y @ (A1.T @ q)  # q A1 y(r) at every sample
+    if m % 2 == 0:  # composite Simpson weights on the m + 1 samples of [t - T, t]
+        wts = np.full(m + 1, h / 3.0)
+        wts[1:-1:2] *= 4.0
+        wts[2:-1:2] *= 2.0
+    else:
+        wts = np.full(m + 1, h)
+        wts[0] = wts[-1] = 0.5 * h
+    # r = t - T + k h  ->  t - T - r = -k h
+    kern = wts * np.exp(-root * np.arange(m + 1) * h)
+    windows = np.lib.stride_tricks.sliding_window_view(qA1y, m + 1)  # (S - m, m + 1)
+    p = Y[m:] @ q + windows @ kern
+    return t[m:], p
+
+
+def dt_steps(delay: float, h: float) -> int:
+    """``delay / h`` as an integer, or a ConfigError."""
+    k = int(round(delay / h))
+    if k < 1 or abs(k * h - delay) > 1e-9 * delay:
+        raise ConfigError(f"sample spacing {h!r} does not divide the delay {delay!r}")
+    return k
+
+
+def growth_rate(t: NDArray[np.float64], p: ComplexArray, window: tuple[float, float]) -> float:
+    """Least-squares slope of ``log|p(t)|`` over ``window = (t1, t2)``."""
+    sel = (t >= window[0]) & (t <= window[1])
+    if sel.sum() < 3:
+        raise ConfigError(f"growth-rate window {window} holds fewer than 3 samples")
+    return float(np.polyfit(t[sel], np.log(np.abs(p[sel])), 1)[0])

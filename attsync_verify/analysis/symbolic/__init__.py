@@ -1,0 +1,511 @@
+"""Symbolic (sympy) proofs of the algebraic identities of Wang & Xie (2011).
+
+A proof forms ``residual = lhs - rhs`` with symbols, reduces it to a canonical rational
+function (``sympy.cancel`` entrywise) and returns ``"proved"`` only when that is exactly 0;
+otherwise ``"inconclusive"`` (never a false ``proved``). Each result states its substitutions:
+
+- a *rotation* is ``R(q) = Q(q) / |q|^2`` with ``Q`` the quadratic quaternion form of a free
+  non-zero quaternion ``q = (a, b, c, d)``: then ``R^T R = I`` and ``det R = 1`` hold
+  identically, by construction, and every rotation arises this way;
+- a *generic matrix* is nine independent symbols (no orthogonality used);
+- the kinematics (1), ``dR/dt = R S(w)``, is substituted into the product rule.
+
+This package (with its submodule :mod:`.functional`, the steps of dW/dt) is the only place
+the toolkit imports sympy.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from fractions import Fraction
+
+import sympy as sp
+from sympy.polys.domains import QQ
+from sympy.polys.rings import ring
+
+__all__ = [
+    "hat",
+    "vee_skew",
+    "prove",
+    "PROOFS",
+    "run_proof",
+    "lemma2_exact",
+]
+
+ROTATION_SUBST = "R = Q(q)/|q|^2 from a free non-zero quaternion q (so R^T R = I and det R = 1 by construction)"
+GENERIC_SUBST = "generic 3x3 matrices (9 independent symbols each; orthogonality not used)"
+KINEMATICS_SUBST = "dR/dt = R S(w) (eq. (1)) substituted into the product rule"
+
+
+class _Frac:
+    """``num / prod_k N_k^den[k]`` with ``num`` in a sparse polynomial ring over QQ and
+    ``N_k = |q_k|^2`` the squared norm of the k-th quaternion (always non-zero)."""
+
+    __slots__ = ("ctx", "num", "den")
+
+    def __init__(self, ctx, num, den):
+        self.ctx, self.num, self.den = ctx, num, den
+
+    def _lift(self, other):
+        if isinstance(other, _Frac):
+            return other
+        return _Frac(self.ctx, self.ctx.ring(other), (0,) * len(self.den))
+
+    def _common(self, other):
+        o = self._lift(other)
+        den = tuple(max(a, b) for a, b in zip(self.den, o.den))
+        return self.ctx.raise_to(self, den), self.ctx.raise_to(o, den), den
+
+    def __add__(self, other):
+        a, b, den = self._common(other)
+        return _Frac(self.ctx, a + b, den)
+
+    __radd__ = __add__
+
+    def __sub__(self, other):
+        a, b, den = self._common(other)
+        return _Frac(self.ctx, a - b, den)
+
+    def __rsub__(self, other):
+        return self._lift(other) - self
+
+    def __neg__(self):
+        return _Frac(self.ctx, -self.num, self.den)
+
+    def __mul__(self, other):
+        o = self._lift(other)
+        return _Frac(self.ctx, self.num * o.num, tuple(a + b for a, b in zip(self.den, o.den)))
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, k):
+        return _Frac(self.ctx, self.num * self.ctx.ring.domain.convert(sp.Rational(1, 1) / k), self.den)
+
+    def is_zero(self) -> bool:
+        return self.num == 0
+
+
+class _Ctx:
+    """A polynomial ring for one proof: quaternion generators per rotation, plus free symbols."""
+
+    def __init__(self, rotations: list[str], generics: list[str], vectors: list[str]):
+        names = [f"{r}_{c}" for r in rotations for c in "abcd"]
+        names += [f"{g}_{k}" for g in generics for k in range(9)]
+        names += [f"{v}_{k}" for v in vectors for k in range(3)]
+        self.ring, *gens = ring(",".join(names), QQ)
+        self.gens = dict(zip(names, gens))
+        self.rot_index = {r: k for k, r in enumerate(rotations)}
+        self.N = [sum(self.gens[f"{r}_{c}"] ** 2 for c in "abcd") for r in rotations]
+        self.zero_den = (0,) * len(rotations)
+
+    def raise_to(self, f: _Frac, den) -> object:
+        num = f.num
+        for k, (have, want) in enumerate(zip(f.den, den)):
+            if want > have:
+                num = num * self.N[k] ** (want - have)
+        return num
+
+    def scalar(self, poly, den=None) -> _Frac:
+        return _Frac(self, poly, self.zero_den if den is None else den)
+
+    def rotation(self, name: str) -> "_M":
+        """``R = Q(q)/|q|^2`` (see module docstring)."""
+        a, b, c, d = (self.gens[f"{name}_{x}"] for x in "abcd")
+        den = tuple(1 if k == self.rot_index[name] else 0 for k in range(len(self.zero_den)))
+        Q = [[a**2 + b**2 - c**2 - d**2, 2 * (b * c - a * d), 2 * (b * d + a * c)],
+             [2 * (b * c + a * d), a**2 - b**2 + c**2 - d**2, 2 * (c * d - a * b)],
+             [2 * (b * d - a * c), 2 * (c * d + a * b), a**2 - b**2 - c**2 + d**2]]
+        return _M([[self.scalar(x, den) for x in row] for row in Q])
+
+    def generic(self, name: str) -> "_M":
+        return _M([[self.scalar(self.gens[f"{name}_{3 * r + c}"]) for c in range(3)] for r in range(3)])
+
+    def vector(self, name: str) -> "_M":
+        return _M([[self.scalar(self.gens[f"{name}_{k}"])] for k in range(3)])
+
+    def eye(self) -> "_M":
+        one, zero = self.scalar(self.ring(1)), self.scalar(self.ring(0))
+        return _M([[one if r == c else zero for c in range(3)] for r in range(3)])
+
+
+class _M:
+    """A small matrix of :class:`_Frac` (rows of lists) with ``+ - *``, ``.T``, trace."""
+
+    def __init__(self, rows):
+        self.rows = rows
+
+    @property
+    def shape(self):
+        return len(self.rows), len(self.rows[0])
+
+    @property
+    def T(self):
+        return _M([list(col) for col in zip(*self.rows)])
+
+    def __add__(self, o):
+        return _M([[a + b for a, b in zip(r, s)] for r, s in zip(self.rows, o.rows)])
+
+    def __sub__(self, o):
+        return _M([[a - b for a, b in zip(r, s)] for r, s in zip(self.rows, o.rows)])
+
+    def __neg__(self):
+        return _M([[-a for a in r] for r in self.rows])
+
+    def __mul__(self, o):
+        if isinstance(o, _M):
+            cols = list(zip(*o.rows))
+            out = []
+            for r in self.rows:
+                row = []
+                for c in cols:
+                    acc = r[0] * c[0]
+                    for x, y in zip(r[1:], c[1:]):
+                        acc = acc + x * y
+                    row.append(acc)
+                out.append(row)
+            return _M(out)
+        return _M([[a * o for a in r] for r in self.rows])
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, k):
+        return _M([[a / k for a in r] for r in self.rows])
+
+    def trace(self):
+        return self.rows[0][0] + self.rows[1][1] + self.rows[2][2]
+
+    def dot(self, o):
+        """``self^T o`` for column vectors."""
+        return (self.T * o).rows[0][0]
+
+
+def hat(w):
+    """The hat map ``S(w)`` of a column vector (sympy Matrix or :class:`_M`)."""
+    if isinstance(w, _M):
+        x, y, z = (w.rows[k][0] for k in range(3))
+        zero = x * 0
+        return _M([[zero, -z, y], [z, zero, -x], [-y, x, zero]])
+    x, y, z = w
+    return sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+
+
+def vee_skew(A):
+    """``skew_vee(A) = vee((A - A^T)/2)`` (column vector)."""
+    if isinstance(A, _M):
+        r = A.rows
+        return _M([[(r[2][1] - r[1][2]) / 2], [(r[0][2] - r[2][0]) / 2], [(r[1][0] - r[0][1]) / 2]])
+    return sp.Matrix([(A[2, 1] - A[1, 2]) / 2, (A[0, 2] - A[2, 0]) / 2, (A[1, 0] - A[0, 1]) / 2])
+
+
+def vector(name: str) -> sp.Matrix:
+    return sp.Matrix(sp.symbols(f"{name}_0:3", real=True))
+
+
+def _zero(expr) -> bool:
+    if isinstance(expr, _M):
+        return all(x.is_zero() for r in expr.rows for x in r)
+    if isinstance(expr, _Frac):
+        return expr.is_zero()
+    if isinstance(expr, sp.MatrixBase):
+        return all(_zero(e) for e in expr)
+    return sp.cancel(sp.together(sp.expand(expr))) == 0
+
+
+def prove(residual, *, statement: str, substitutions: list[str]) -> dict:
+    """Reduce ``residual`` (scalar or matrix) and return a plain-data proof record.
+
+    Quaternion-parametrised residuals are reduced in a sparse polynomial ring over QQ
+    (``sympy.polys.rings``): the residual is ``num / prod N_k^e_k`` with ``N_k = |q_k|^2 > 0``,
+    so it vanishes identically iff the expanded numerator polynomial is the zero polynomial."""
+    t0 = time.perf_counter()
+    ok = _zero(residual)
+    return {"verdict": "proved" if ok else "inconclusive", "statement": statement,
+            "substitutions": substitutions,
+            "residual": "0" if ok else "not reduced to 0 (the numerator is a non-zero polynomial)",
+            "runtime_s": round(time.perf_counter() - t0, 3)}
+
+
+# ----------------------------------------------------------------------------- the proofs
+def _eq3() -> dict:
+    c = _Ctx(["Ri", "Rj"], [], ["wi", "wj"])
+    Ri, Rj, wi, wj = c.rotation("Ri"), c.rotation("Rj"), c.vector("wi"), c.vector("wj")
+    lhs = (Rj * hat(wj)).T * Ri + Rj.T * Ri * hat(wi)
+    rhs = Rj.T * Ri * hat(wi - Ri.T * Rj * wj)
+    return prove(lhs - rhs, statement="(3) d/dt(R_j^T R_i) = R_j^T R_i S(w_i - R_i^T R_j w_j)",
+                 substitutions=[ROTATION_SUBST, KINEMATICS_SUBST])
+
+
+def _eq4() -> dict:
+    A, B = sp.Matrix(3, 3, sp.symbols("A_0:9", real=True)), sp.Matrix(3, 3, sp.symbols("B_0:9", real=True))
+    r1 = (B.T * A - (B.T * A).T) / 2 - (B.T * A - A.T * B) / 2
+    th = sp.symbols("theta", real=True)
+    n = vector("n")
+    # Rodrigues: the rotation by theta about the unit axis n (|n| = 1 is not even needed here)
+    R = sp.eye(3) + sp.sin(th) * hat(n) + (1 - sp.cos(th)) * hat(n) * hat(n)
+    r2 = vee_skew(R) - sp.sin(th) * n
+    return prove(sp.Matrix.vstack(r1.reshape(9, 1), r2),
+                 statement="(4) skew(R_j^T R_i) = (R_j^T R_i - R_i^T R_j)/2; skew_vee(exp(theta S(n))) = sin(theta) n",
+                 substitutions=[GENERIC_SUBST + " for R_i, R_j", "Rodrigues R = I + sin(theta) S(n) + (1 - cos(theta)) S(n)^2"])
+
+
+def _trace_kinetic() -> dict:
+    c = _Ctx(["R"], [], ["w"])
+    R, w = c.rotation("R"), c.vector("w")
+    Rd = R * hat(w)
+    return prove((Rd.T * Rd).trace() - w.dot(w) * 2, statement="tr(dR/dt^T dR/dt) = 2 w^T w",
+                 substitutions=[ROTATION_SUBST, KINEMATICS_SUBST])
+
+
+def _trace_hat() -> dict:
+    c = _Ctx([], ["A"], ["w"])
+    A, w = c.generic("A"), c.vector("w")
+    return prove((A * hat(w)).trace() + vee_skew(A).dot(w) * 2, statement="tr(A S(w)) = -2 skew_vee(A)^T w",
+                 substitutions=[GENERIC_SUBST])
+
+
+def _lemma1_differential() -> dict:
+    c = _Ctx(["Ri", "Rj"], [], ["wi", "wj"])
+    Ri, Rj, wi, wj = c.rotation("Ri"), c.rotation("Rj"), c.vector("wi"), c.vector("wj")
+    Qdot = (Rj * hat(wj)).T * Ri + Rj.T * Ri * hat(wi)
+    dphi = -Qdot.trace() / 2          # d/dt phi(Q) = d/dt tr(I - Q)/2
+    wij = wi - Ri.T * Rj * wj
+    return prove(dphi - wij.dot(vee_skew(Rj.T * Ri)),
+                 statement="d/dt phi(R_j^T R_i) = w_ij^T skew_vee(R_j^T R_i) (the integrand of (5) is an exact derivative)",
+                 substitutions=[ROTATION_SUBST, KINEMATICS_SUBST, "phi(R) = tr(I - R)/2"])
+
+
+def _eq15_edge() -> dict:
+    c = _Ctx(["Ri", "Rj"], [], ["wi", "wj"])
+    Ri, Rj, wi, wj = c.rotation("Ri"), c.rotation("Rj"), c.vector("wi"), c.vector("wj")
+    sij, sji = vee_skew(Rj.T * Ri), vee_skew(Ri.T * Rj)
+    lhs = ((wi - Ri.T * Rj * wj).dot(sij) + (wj - Rj.T * Ri * wi).dot(sji)) / 2
+    rhs = wi.dot(sij) + wj.dot(sji)
+    return prove(lhs - rhs, statement="(15) per undirected edge {i, j}: the ordered pairs (i, j) and (j, i) of "
+                 "1/2 (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i) sum to those of w_i^T skew_vee(R_j^T R_i); "
+                 "the double sum over an undirected graph is the sum over its edges of both orientations",
+                 substitutions=[ROTATION_SUBST])
+
+
+def _eq17() -> dict:
+    c = _Ctx([], ["Ri", "Rj", "Rd"], ["wi"])
+    Ri, Rj, Rd, wi = c.generic("Ri"), c.generic("Rj"), c.generic("Rd"), c.vector("wi")
+    lhs = wi.dot(vee_skew(Rj.T * Ri) - vee_skew(Rd.T * Ri))
+    rhs = -((Rj - Rd).T * Ri * hat(wi)).trace() / 2
+    return prove(lhs - rhs, statement="(17) X_ij = -(1/2) tr{(R_j - R_j(t-T))^T R_i S(w_i)}",
+                 substitutions=[GENERIC_SUBST + " for R_i, R_j, R_j(t-T)"])
+
+
+def _eq25_middle() -> dict:
+    c = _Ctx([], ["Ri", "Rj", "Rl"], [])
+    Ri, Rj, Rl = c.generic("Ri"), c.generic("Rj"), c.generic("Rl")
+    lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
+    mid = (((Ri.T * Rl - Rl.T * Ri) / 2) * ((Rj.T * Ri - Ri.T * Rj) / 2)).trace() / 2
+    return prove(lhs - mid, statement="(25), first equality, term by term: skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = "
+                 "1/2 tr[((R_i^T R_l - R_l^T R_i)/2)((R_j^T R_i - R_i^T R_j)/2)]", substitutions=[GENERIC_SUBST])
+
+
+def _three():
+    c = _Ctx(["Ri", "Rj", "Rl"], [], [])
+    return c.rotation("Ri"), c.rotation("Rj"), c.rotation("Rl")
+
+
+def _eq25_term_corrected() -> dict:
+    Ri, Rj, Rl = _three()
+    lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
+    rhs = (Rl.T * Rj - Rl.T * Ri * Rj.T * Ri).trace() / 4
+    return prove(lhs - rhs, statement="term by term: skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = 1/4 tr[R_l^T R_j - R_l^T R_i R_j^T R_i] "
+                 "(R_l^T R_j, not R_l^T R_i: the printed last form of (25) needs the relabelling (26))",
+                 substitutions=[ROTATION_SUBST])
+
+
+def _eq25_term_printed() -> dict:
+    Ri, Rj, Rl = _three()
+    lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
+    rhs = (Rl.T * Ri - Rl.T * Ri * Rj.T * Ri).trace() / 4
+    return prove(lhs - rhs, statement="(25) reading b: the printed last form term by term (without summing over the graph)",
+                 substitutions=[ROTATION_SUBST])
+
+
+def _eq26_edge() -> dict:
+    c = _Ctx([], ["Ra", "Rb", "Rl"], [])
+    Ra, Rb, Rl = c.generic("Ra"), c.generic("Rb"), c.generic("Rl")
+    lhs = (Rl.T * Rb).trace() + (Rl.T * Ra).trace()      # ordered pairs (a, b), (b, a): tr(R_l^T R_j)
+    rhs = (Rl.T * Ra).trace() + (Rl.T * Rb).trace()      # the same pairs: tr(R_l^T R_i)
+    return prove(lhs - rhs, statement="(26) per undirected edge {a, b} and node l: both orientations contribute "
+                 "tr(R_l^T R_a) + tr(R_l^T R_b) to each side", substitutions=[GENERIC_SUBST])
+
+
+def _eq26_graphs() -> dict:
+    from ...core.network import named_topology
+    specs = ("path:3", "star:4", "ring:4", "complete:4")
+    ok = True
+    for spec in specs:
+        net = named_topology(spec)
+        c = _Ctx([], [f"R{k}" for k in range(net.n)], [])
+        Rs = [c.generic(f"R{k}") for k in range(net.n)]
+        M = Rs[0]
+        for X in Rs[1:]:
+            M = M + X
+        lhs = sum(((M.T * Rs[int(j)]).trace() for j in net.dst[1:]), (M.T * Rs[int(net.dst[0])]).trace())
+        rhs = sum(((M.T * Rs[int(i)]).trace() for i in net.src[1:]), (M.T * Rs[int(net.src[0])]).trace())
+        ok &= _zero(lhs - rhs)
+    return {"verdict": "proved" if ok else "inconclusive", "statement": "(26) on " + ", ".join(specs) + " (generic matrices)",
+            "substitutions": [GENERIC_SUBST], "residual": "0" if ok else "not reduced to 0"}
+
+
+def _eq27_term() -> dict:
+    Ri, Rj, Rl = _three()
+    S = Rl.T * Ri + Ri.T * Rl
+    J = Rj.T * Ri
+    lhs = (S - S * J).trace() / 4
+    ab = vee_skew(Rl.T * Ri).dot(vee_skew(J))
+    rhs = ab + ((Rl.T * Ri).trace() - (Rl.T * Rj).trace()) / 2
+    return prove(lhs - rhs, statement="(27) reading a, term by term: 1/4 tr[S - S R_j^T R_i] = skew_vee^T(R_l^T R_i) "
+                 "skew_vee(R_j^T R_i) + 1/2 [tr(R_l^T R_i) - tr(R_l^T R_j)] with S = R_l^T R_i + R_i^T R_l; "
+                 "the bracket sums to 0 over the graph by (26), so (27)a equals the left side of (25) on every configuration",
+                 substitutions=[ROTATION_SUBST])
+
+
+def _eq27_b_equals_a() -> dict:
+    c = _Ctx([], ["Ri", "Rj", "Rl"], [])
+    Ri, Rj, Rl = c.generic("Ri"), c.generic("Rj"), c.generic("Rl")
+    S = Rl.T * Ri + Ri.T * Rl
+    J = Rj.T * Ri
+    return prove((S * J).trace() - (J * S).trace(), statement="(27) reading b equals reading a (cyclic trace)",
+                 substitutions=[GENERIC_SUBST])
+
+
+def _eq27_d_term() -> dict:
+    Ri, Rj, Rl = _three()
+    S = Rl.T * Ri + Ri.T * Rl
+    d = S.trace() - (Rl.T * Ri).trace() - (Ri.T * Rl * Rj.T * Ri).trace()
+    return prove(d - ((Rl.T * Ri).trace() - (Rl.T * Rj).trace()), statement="(27) reading d, term by term: the bracket is "
+                 "tr(R_l^T R_i) - tr(R_l^T R_j), which sums to 0 over the graph by (26) on EVERY configuration "
+                 "(so reading d is vacuous, not a reformulation of (25))", substitutions=[ROTATION_SUBST])
+
+
+def _eq8_constant() -> dict:
+    t = sp.symbols("t", positive=True)
+    A = sp.Matrix(2, 3, sp.symbols("A_0:6", real=True))
+    intA = A * t                                   # int_0^t A dr for constant A
+    lhs = (intA.T * intA).trace()
+    rhs = t * (A.T * A).trace() * t                # t * int_0^t tr(A^T A) dr
+    return prove(lhs - rhs, statement="(8) is an equality for every constant A (here 2x3): so for any c < 1, "
+                 "c*t in place of t fails for every constant A != 0 (the factor t is sharp)",
+                 substitutions=["constant A, int_0^t A dr = t A"])
+
+
+def _eq7_equality() -> dict:
+    c = sp.symbols("c", nonnegative=True)
+    IAA = sp.symbols("I_AA", nonnegative=True)
+    # B = c A: int tr(A^T B) = c I_AA and [I_AA]^(1/2) [c^2 I_AA]^(1/2) = c I_AA
+    return prove(c * IAA - sp.sqrt(IAA) * sp.sqrt(c**2 * IAA), statement="(7) is an equality for B = c A, c >= 0",
+                 substitutions=["B = c A, c >= 0"])
+
+
+#: name -> proof function (each returns a plain-data record).
+PROOFS = {
+    "model.eq3": _eq3,
+    "model.eq4": _eq4,
+    "model.trace_kinetic": _trace_kinetic,
+    "model.trace_hat": _trace_hat,
+    "lemma1.differential": _lemma1_differential,
+    "proof.eq15.edge": _eq15_edge,
+    "proof.eq17": _eq17,
+    "proof.eq25.middle": _eq25_middle,
+    "proof.eq25.term_corrected": _eq25_term_corrected,
+    "proof.eq25.term_printed": _eq25_term_printed,
+    "proof.eq26.edge": _eq26_edge,
+    "proof.eq26.graphs": _eq26_graphs,
+    "proof.eq27.a_term": _eq27_term,
+    "proof.eq27.b_equals_a": _eq27_b_equals_a,
+    "proof.eq27.d_term": _eq27_d_term,
+    "lemma2.eq8_constant": _eq8_constant,
+    "lemma2.eq7_equality": _eq7_equality,
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _cached(name: str) -> tuple:
+    rec = PROOFS[name]()
+    return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in rec.items()))
+
+
+def run_proof(name: str) -> dict:
+    """Run (once per process; cached) the named proof of :data:`PROOFS`."""
+    if name not in PROOFS:
+        raise KeyError(f"unknown proof {name!r}; known: {sorted(PROOFS)}")
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in _cached(name)}
+
+
+# ----------------------------------------------------------------------------- Lemma 2, exactly
+def _poly_matrix(coeffs, t):
+    """``sum_k C_k t^k`` from nested lists ``coeffs[k][a][b]`` of ints / Fractions / strings."""
+    deg = len(coeffs)
+    p, q = len(coeffs[0]), len(coeffs[0][0])
+    return sp.Matrix(p, q, lambda a, b: sum(sp.Rational(str(Fraction(coeffs[k][a][b]))) * t**k for k in range(deg)))
+
+
+def lemma2_exact(A_coeffs, B_coeffs, t_end, *, factor8=1) -> dict:
+    """(7) and (8) for polynomial matrix functions, integrated exactly in rational arithmetic.
+
+    ``A(t) = sum_k A_coeffs[k] t^k`` (same for B; rational entries), on ``[0, t_end]``
+    (rational). Returns exact rationals (as strings) and the exact signs:
+    ``eq7_holds`` compares ``int tr(A^T B)`` with the root of the product of the squared
+    norms without any rounding (by squaring when the left side is positive);
+    ``eq8_holds`` tests ``factor8 * t int tr(A^T A) - tr{[int A]^T [int A]} >= 0``.
+    """
+    t = sp.symbols("t", nonnegative=True)
+    T = sp.Rational(str(Fraction(t_end)))
+    A, B = _poly_matrix(A_coeffs, t), _poly_matrix(B_coeffs, t)
+    _tr = lambda X: X.trace()
+    integ = lambda e: sp.integrate(sp.expand(e), (t, 0, T))
+    IAB, IAA, IBB = integ(_tr(A.T * B)), integ(_tr(A.T * A)), integ(_tr(B.T * B))
+    intA = A.applyfunc(integ)
+    lhs8 = _tr(intA.T * intA)
+    m8 = sp.Rational(str(Fraction(factor8))) * T * IAA - lhs8
+    eq7 = bool(IAB <= 0 or IAB**2 <= IAA * IBB)
+    gap7 = IAA * IBB - IAB**2    # exact; >= 0 is Cauchy-Schwarz
+    return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": eq7, "eq7_gap": str(gap7),
+            "eq7_margin": float(sp.sqrt(IAA * IBB) - IAB), "eq8_holds": bool(m8 >= 0), "eq8_margin_exact": str(m8),
+            "eq8_margin": float(m8)}
+
+
+def _polymul(p: list, q: list) -> list:
+    out = [Fraction(0)] * (len(p) + len(q) - 1)
+    for i, a in enumerate(p):
+        if a:
+            for j, b in enumerate(q):
+                out[i + j] += a * b
+    return out
+
+
+def _polyint(p: list, T: Fraction) -> Fraction:
+    return sum((c * T ** (k + 1) / (k + 1) for k, c in enumerate(p)), Fraction(0))
+
+
+def lemma2_exact_fractions(A_coeffs, B_coeffs, t_end, *, factor8=1, no_sqrt7: bool = False) -> dict:
+    """The same quantities as :func:`lemma2_exact` with Python ``Fraction`` polynomial
+    arithmetic (exact, and ~50x faster than ``sympy.integrate``); cross-checked against it
+    in ``tests/test_symbolic.py``. ``no_sqrt7`` drops the square roots of (7) (a MUTANT)."""
+    T = Fraction(t_end)
+    A = [[[Fraction(A_coeffs[k][a][b]) for k in range(len(A_coeffs))] for b in range(len(A_coeffs[0][0]))]
+         for a in range(len(A_coeffs[0]))]
+    B = [[[Fraction(B_coeffs[k][a][b]) for k in range(len(B_coeffs))] for b in range(len(B_coeffs[0][0]))]
+         for a in range(len(B_coeffs[0]))]
+    ent = [(a, b) for a in range(len(A)) for b in range(len(A[0]))]
+    IAB = sum((_polyint(_polymul(A[a][b], B[a][b]), T) for a, b in ent), Fraction(0))
+    IAA = sum((_polyint(_polymul(A[a][b], A[a][b]), T) for a, b in ent), Fraction(0))
+    IBB = sum((_polyint(_polymul(B[a][b], B[a][b]), T) for a, b in ent), Fraction(0))
+    intA2 = sum((_polyint(A[a][b], T) ** 2 for a, b in ent), Fraction(0))
+    m8 = Fraction(factor8) * T * IAA - intA2
+    if no_sqrt7:
+        eq7, m7 = IAB <= IAA * IBB, float(IAA * IBB - IAB)
+    else:
+        eq7 = IAB <= 0 or IAB * IAB <= IAA * IBB
+        # margin sqrt(IAA IBB) - IAB without cancellation: (IAA IBB - IAB^2) / (sqrt(IAA IBB) + IAB) for IAB > 0
+        root = float(IAA * IBB) ** 0.5
+        m7 = float(IAA * IBB - IAB * IAB) / (root + float(IAB)) if IAB > 0 else root - float(IAB)
+    return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": bool(eq7), "eq7_gap": str(IAA * IBB - IAB * IAB),
+            "eq7_margin": m7, "eq8_holds": bool(m8 >= 0), "eq8_margin_exact": str(m8), "eq8_margin": float(m8)}

@@ -1,0 +1,284 @@
+"""Theorem 2's positive-definiteness assumption along trajectories, and synchronization verdicts.
+
+Theorem 2 of Wang & Xie (2011) assumes that the error attitude matrix
+``R_l^T R_i + R_i^T R_l`` is positive definite for all pairs ``(i, l)`` (all pairs, not only
+edges). For ``Q = R_l^T R_i`` with angle ``theta_il`` and axis ``n``,
+``Q + Q^T = 2 cos(theta) I + 2 (1 - cos(theta)) n n^T`` has eigenvalues ``2`` (along ``n``)
+and ``2 cos(theta)`` (twice), so
+
+``lambda_min(R_l^T R_i + R_i^T R_l) = 2 cos(theta_il) = tr(R_l^T R_i) - 1``,
+
+which is what :func:`pair_margins` computes (one Gram matrix of the flattened attitudes,
+no eigen-solver); :func:`pair_margins_eig` is the slow eigvalsh reference the tests compare
+against. The assumption holds at an instant iff every relative angle is below 90 degrees.
+
+Synchronization (the definition used everywhere in the toolkit)
+----------------------------------------------------------------
+A run is *synchronized* when, at every sample of the final window ``[t_end - W, t_end]``,
+the largest relative ANGLE over the edges is below ``eps_angle`` and ``max_i |w_i|`` is
+below ``eps_omega``. Angles, not ``sync_error = max |skew_vee(R_j^T R_i)| = sin(theta)``:
+``skew_vee`` also vanishes at ``theta = pi``, so a small sync error does not mean
+synchronized. (The graph is connected, so small edge angles imply every pair is close.)
+
+A run is a *settled unsynchronized equilibrium* when, over the final window, the velocities
+are below ``eps_omega``, the residual of the limit relation (24),
+``max_i |sum_{j in N_i} skew_vee(R_j^T R_i)|``, is below ``eps_residual``, and the largest
+edge angle stays above ``eps_angle``. Every other unsynchronized run is *unsettled* (still
+moving at ``t_end``) or *diverged*.
+
+The margins are evaluated at the trajectory's samples, so a failure shorter than the
+sampling interval can be missed; the search samples every 0.25 s or finer.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core import so3
+from ..errors import ConfigError, ShapeError
+from ..core.metrics import edge_angles
+from ..core.network import Network
+
+__all__ = [
+    "SyncCriteria",
+    "DEFAULT_CRITERIA",
+    "pair_margins",
+    "pair_margins_eig",
+    "residual24",
+    "assumption_report",
+    "sync_report",
+    "analyse",
+    "analyse_arrays",
+    "simulate_json_object",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SyncCriteria:
+    """Thresholds of the synchronization and equilibrium verdicts (see the module docstring).
+
+    Attributes
+    ----------
+    eps_angle_deg : largest edge angle [deg] still called synchronized (default 1 deg).
+    eps_omega : largest ``|w_i|`` [rad/s] called at rest (default 1e-3).
+    eps_residual : largest residual of (24) called an equilibrium (default 1e-3).
+    window : length [s] of the final window (default 10 s; the whole run if shorter).
+    """
+
+    eps_angle_deg: float = 1.0
+    eps_omega: float = 1e-3
+    eps_residual: float = 1e-3
+    window: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("eps_angle_deg", "eps_omega", "eps_residual", "window"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
+                raise ConfigError(f"SyncCriteria.{name} must be a positive finite number, got {v!r}")
+
+    def describe(self) -> str:
+        return (f"synchronized: max edge angle < {self.eps_angle_deg:g} deg and max |w_i| < {self.eps_omega:g} "
+                f"rad/s at every sample of the final {self.window:g} s; settled unsynchronized equilibrium: "
+                f"max |w_i| < {self.eps_omega:g}, residual of (24) < {self.eps_residual:g} and max edge angle "
+                f">= {self.eps_angle_deg:g} deg over that window")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+DEFAULT_CRITERIA = SyncCriteria()
+
+
+def _check_R(R: ArrayLike) -> FloatArray:
+    R = np.asarray(R, dtype=np.float64)
+    if R.ndim < 3 or R.shape[-2:] != (3, 3):
+        raise ShapeError(f"Expected `R` to have shape (..., n, 3, 3), got {R.shape}")
+    return R
+
+
+def pair_margins(R: ArrayLike) -> FloatArray:
+    """``lambda_min(R_l^T R_i + R_i^T R_l) = tr(R_l^T R_i) - 1`` for every pair.
+
+    Implements the quantity of Theorem 2's assumption in closed form (module docstring).
+
+    Parameters
+    ----------
+    R : (..., n, 3, 3) attitudes.
+
+    Returns
+    -------
+    (..., n, n) symmetric array; the diagonal is 2 (a body with itself).
+    """
+    R = _check_R(R)
+    F = R.reshape(R.shape[:-2] + (9,))
+    return np.einsum("...ik,...lk->...il", F, F) - 1.0
+
+
+def pair_margins_eig(R: ArrayLike) -> FloatArray:
+    """Slow reference for :func:`pair_margins`: ``eigvalsh`` of ``R_l^T R_i + R_i^T R_l``."""
+    R = _check_R(R)
+    Q = np.swapaxes(R[..., None, :, :, :], -1, -2) @ R[..., :, None, :, :]  # [..., i, l] = R_l^T R_i
+    return np.linalg.eigvalsh(Q + np.swapaxes(Q, -1, -2))[..., 0]
+
+
+def residual24(R: ArrayLike, network: Network) -> FloatArray:
+    """Residual of the limit relation (24): ``max_i |sum_{j in N_i} skew_vee(R_j^T R_i)|``.
+
+    ``(..., n, 3, 3) -> (...)``. Zero at every equilibrium of the closed loop with ``w = 0``.
+    """
+    R = _check_R(R)
+    rel = np.swapaxes(R[..., network.dst, :, :], -1, -2) @ R[..., network.src, :, :]
+    s = network.neighbour_sum(so3.skew_vee(rel))
+    return np.linalg.norm(s, axis=-1).max(axis=-1)
+
+
+def _valid_prefix(x: FloatArray) -> int:
+    """Number of leading samples before the first non-finite one (a diverged run is NaN after)."""
+    bad = ~np.isfinite(x)
+    return int(np.argmax(bad)) if bad.any() else x.size
+
+
+def assumption_report(t: ArrayLike, R: ArrayLike) -> dict:
+    """The assumption's margin along one trajectory.
+
+    Parameters
+    ----------
+    t : (S,) sample times.  R : (S, n, 3, 3) attitudes.
+
+    Returns
+    -------
+    dict with ``min_margin`` (min over samples and pairs ``i != l`` of
+    ``lambda_min(R_l^T R_i + R_i^T R_l)``), ``worst_pair`` (1-based ``[i, l]``),
+    ``worst_time``, ``worst_angle_deg`` (that pair's relative angle), ``held_throughout``
+    (margin > 0 at every sample), ``first_failure_time`` / ``last_failure_time`` (None if
+    it never fails), ``failure_duration`` (total length of the sampling intervals that start with margin <= 0),
+    ``margin_final``, and ``holds``: ``"always"``, ``"eventually"`` (fails, then holds from
+    ``last_failure_time`` to the end), ``"fails-at-end"`` (holds at some samples, fails at the
+    last) or ``"never"`` (fails at every sample).
+    """
+    t = np.asarray(t, dtype=np.float64)
+    R = _check_R(R)
+    M = pair_margins(R)  # (S, n, n)
+    n = M.shape[-1]
+    iu = np.triu_indices(n, k=1)
+    Mp = M[:, iu[0], iu[1]]  # (S, P)
+    per_t = Mp.min(axis=-1)
+    S = _valid_prefix(per_t)
+    if S == 0:
+        return {"min_margin": None, "worst_pair": None, "worst_time": None, "worst_angle_deg": None,
+                "held_throughout": False, "first_failure_time": None, "last_failure_time": None,
+                "failure_duration": None, "margin_final": None, "holds": "never", "samples": 0}
+    per_t = per_t[:S]
+    ks = int(np.argmin(per_t))
+    kp = int(np.argmin(Mp[ks]))
+    fail = per_t <= 0.0
+    dts = np.diff(t[:S])
+    if not fail.any():
+        holds = "always"
+    elif fail.all():
+        holds = "never"
+    elif fail[-1]:
+        holds = "fails-at-end"
+    else:
+        holds = "eventually"
+    m = float(per_t[ks])
+    return {
+        "min_margin": m,
+        "worst_pair": [int(iu[0][kp]) + 1, int(iu[1][kp]) + 1],
+        "worst_time": float(t[ks]),
+        "worst_angle_deg": float(np.degrees(np.arccos(np.clip(m / 2.0, -1.0, 1.0)))),
+        "held_throughout": bool(not fail.any()),
+        "first_failure_time": float(t[int(np.argmax(fail))]) if fail.any() else None,
+        "last_failure_time": float(t[S - 1 - int(np.argmax(fail[::-1]))]) if fail.any() else None,
+        "failure_duration": float(np.sum(dts * fail[:-1])) if fail.any() else 0.0,
+        "margin_final": float(per_t[-1]),
+        "holds": holds,
+        "samples": S,
+    }
+
+
+def sync_report(t: ArrayLike, R: ArrayLike, w: ArrayLike, network: Network, *,
+                criteria: SyncCriteria = DEFAULT_CRITERIA, status: str = "ok") -> dict:
+    """Synchronization and equilibrium verdicts of one trajectory (module docstring).
+
+    Parameters
+    ----------
+    t : (S,) times.  R : (S, n, 3, 3).  w : (S, n, 3).  network : the run's graph.
+    criteria : thresholds.  status : the simulator's status (``"diverged"`` is never synchronized).
+
+    Returns
+    -------
+    dict: ``synchronized``, ``settled``, ``settled_unsynchronized``, ``state``
+    (``synchronized`` | ``equilibrium`` | ``unsettled`` | ``diverged``), the final window's
+    ``max_edge_angle_deg``, ``max_omega``, ``residual24`` (maxima over the window),
+    ``edge_angles_deg_final`` (one per edge, in ``network.edges`` order), ``edges`` (1-based),
+    ``final_time`` and ``definition``.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    R = _check_R(R)
+    w = np.asarray(w, dtype=np.float64)
+    om = np.linalg.norm(w, axis=-1).max(axis=-1)
+    S = min(_valid_prefix(om), _valid_prefix(R.reshape(R.shape[0], -1).sum(axis=-1)))
+    out = {"edges": network.edge_labels(), "definition": criteria.describe()}
+    if status != "ok" or S < t.size or S == 0:
+        last = max(S - 1, 0)
+        ang = np.degrees(edge_angles(R[last], network)) if S else np.full(network.n_edges, np.nan)
+        out.update(synchronized=False, settled=False, settled_unsynchronized=False, state="diverged",
+                   max_edge_angle_deg=None, max_omega=None, residual24=None,
+                   edge_angles_deg_final=[float(a) for a in ang], final_time=float(t[last]))
+        return out
+    sel = t >= t[-1] - criteria.window - 1e-9
+    ang = np.degrees(edge_angles(R[sel], network))  # (W, E)
+    res = residual24(R[sel], network)
+    a_max = float(ang.max())
+    o_max = float(om[sel].max())
+    r_max = float(res.max())
+    sync = a_max < criteria.eps_angle_deg and o_max < criteria.eps_omega
+    settled = o_max < criteria.eps_omega and r_max < criteria.eps_residual
+    unsync_eq = settled and not sync and a_max >= criteria.eps_angle_deg
+    state = "synchronized" if sync else "equilibrium" if unsync_eq else "unsettled"
+    out.update(synchronized=bool(sync), settled=bool(settled), settled_unsynchronized=bool(unsync_eq), state=state,
+               max_edge_angle_deg=a_max, max_omega=o_max, residual24=r_max,
+               edge_angles_deg_final=[float(a) for a in ang[-1]], final_time=float(t[-1]))
+    return out
+
+
+def analyse_arrays(t: ArrayLike, R: ArrayLike, w: ArrayLike, network: Network, *, status: str = "ok",
+                   criteria: SyncCriteria = DEFAULT_CRITERIA) -> dict:
+    """Assumption margin and synchronization verdict of one run: ``{"assumption": ..., "sync": ...}``."""
+    return {"assumption": assumption_report(t, R),
+            "sync": sync_report(t, R, w, network, criteria=criteria, status=status)}
+
+
+def analyse(traj, *, criteria: SyncCriteria = DEFAULT_CRITERIA) -> dict | list[dict]:
+    """:func:`analyse_arrays` of a :class:`~attsync_verify.sim.simulate.Trajectory` (a list when batched)."""
+    if getattr(traj, "batched", False):
+        return [analyse(traj.run(b), criteria=criteria) for b in range(traj.R.shape[0])]
+    return analyse_arrays(traj.t, traj.R, traj.w, traj.network, status=traj.status, criteria=criteria)
+
+
+def simulate_json_object(traj, *, criteria: SyncCriteria = DEFAULT_CRITERIA) -> dict:
+    """The ``theorem2`` object of ``simulate --json`` for a single-run trajectory."""
+    a = analyse(traj, criteria=criteria)
+    asm, syn = a["assumption"], a["sync"]
+    return {
+        "assumption_min_margin": asm["min_margin"],
+        "worst_pair": asm["worst_pair"],
+        "worst_time": asm["worst_time"],
+        "assumption_held_throughout": asm["held_throughout"],
+        "assumption_holds": asm["holds"],
+        "first_failure_time": asm["first_failure_time"],
+        "failure_duration": asm["failure_duration"],
+        "synchronized": syn["synchronized"],
+        "settled_unsynchronized": syn["settled_unsynchronized"],
+        "state": syn["state"],
+        "residual24_final_window": syn["residual24"],
+        "edges": syn["edges"],
+        "edge_angles_deg_final": syn["edge_angles_deg_final"],
+        "definition": syn["definition"],
+    }

@@ -1,0 +1,59 @@
+"""``attsync-verify check``: run claims of the ledger and print their verdicts."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..ledger.claims import Budget, all_claims, run_claims, select_claims
+from ..errors import ConfigError
+from ..io import check_writable, dumps, write_atomic
+from .progress import ProgressBar
+
+NAME = "check"
+HELP = "run claims (ids or groups such as lemma1, lemma2, proof-steps, functional); all with no argument"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("claims", nargs="*", metavar="CLAIM_OR_GROUP", help="claim ids or group names")
+    p.add_argument("--list", action="store_true", help="list the claims and exit")
+    p.add_argument("--budget", type=int, default=None, metavar="N", help="samples per sampled check")
+    p.add_argument("--level", choices=("quick", "default", "thorough"), default="default",
+                   help="budget level for inner work (default: default)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of every random draw (default 0)")
+    p.add_argument("--json", metavar="FILE", help="write the results as JSON")
+
+
+DEFAULT_SAMPLES = {"quick": 10, "default": 50, "thorough": 1000}
+
+
+def run(args) -> int:
+    if args.list:
+        for c in all_claims():
+            state = "" if c.check is not None else "  (not checked)"
+            print(f"{c.id:<34} {c.group:<12} {c.equation:<9} {c.statement}{state}")
+        return 0
+    if args.budget is not None and args.budget < 1:
+        raise ConfigError(f"--budget must be a positive integer, got {args.budget}")
+    if args.seed < 0:
+        raise ConfigError(f"--seed must be non-negative, got {args.seed}")
+    budget = Budget(samples=args.budget or DEFAULT_SAMPLES[args.level], seed=args.seed, level=args.level)
+    claims = select_claims(args.claims)
+    json_path = check_writable(args.json) if args.json else None
+    done = [0]
+    with ProgressBar("check") as bar:
+        def progress(claim):
+            bar(done[0] / max(1, len(claims)))
+            done[0] += 1
+
+        results = run_claims(claims, budget, progress)
+        bar(1.0)
+    crashed = False
+    for r in results:
+        margin = "" if r.worst_margin is None else f"  worst margin {r.worst_margin:.3g}"
+        samples = "" if r.samples is None else f"  N={r.samples} seed={r.seed}"
+        print(f"{r.claim:<34} {r.verdict:<17}{samples}{margin}  {r.message}".rstrip())
+        crashed |= r.verdict == "error"
+    if json_path is not None:
+        write_atomic(json_path, dumps([r.as_dict() for r in results], indent=1))
+        print(f"wrote {json_path}")
+    return 1 if crashed else 0

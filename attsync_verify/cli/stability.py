@@ -1,0 +1,112 @@
+"""``attsync-verify stability``: local stability of synchronization, c_min and the stability chart."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .. import __version__
+from ..analysis import stability as st
+from ..ledger.checks.stability import DEFAULT_DELAYS, Evaluator, stability_chart, uniform_grid
+from ..sim.scenario import resolve_scenario
+from ..errors import ConfigError
+from ..io import check_writable, dumps, write_atomic
+from .common import add_scenario_source
+from .progress import ProgressBar
+from ..sim.records import SCHEMA_VERSION
+
+NAME = "stability"
+HELP = "characteristic roots of the linearization about synchronization, c_min and a stability chart"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_scenario_source(p)
+    p.add_argument("--delays", metavar="T1,T2,...", default=",".join(f"{d:g}" for d in DEFAULT_DELAYS),
+                   help="chart delays in seconds, comma separated (default %(default)s)")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--plot", metavar="FILE.svg", help="write the stability chart as SVG")
+
+
+def parse_delays(text: str) -> list[float]:
+    """``"0.1,0.5,1"`` -> ``[0.1, 0.5, 1.0]``: positive, finite, distinct, at most 24."""
+    parts = [p.strip() for p in str(text).split(",")]
+    if not parts or any(not p for p in parts):
+        raise ConfigError(f"--delays must be comma-separated numbers, got {text!r}")
+    out = []
+    for p in parts:
+        try:
+            v = float(p)
+        except ValueError:
+            raise ConfigError(f"--delays: {p!r} is not a number") from None
+        if not math.isfinite(v) or v <= 0:
+            raise ConfigError(f"--delays: every delay must be positive and finite, got {p!r}")
+        if v > 20:  # the collocation order is validated up to T = 16 s (thorough tests)
+            raise ConfigError(f"--delays: {p!r} s is beyond the supported range (0, 20] s")
+        out.append(v)
+    if len(set(out)) != len(out):
+        raise ConfigError(f"--delays: duplicate delay in {text!r}")
+    if len(out) > 24:
+        raise ConfigError(f"--delays: at most 24 delays, got {len(out)}")
+    return sorted(out)
+
+
+def stability_record(scenario, delays, *, progress=None) -> dict:
+    """The ``stability --json`` document (plain data)."""
+    system = scenario.system
+    rs = st.rightmost_roots(system, count=6)
+    fine = st.rightmost_roots(system, order=rs.order + 8, count=6)
+    ev = Evaluator(system)
+    T = system.delay
+    deg = ev.c_min(T, "degree", _cs(system, delays))
+    uni = ev.c_min(T, "uniform", uniform_grid(_cs(system, delays)))
+    chart = stability_chart(system, delays, markers=True, evaluator=ev, progress=progress)
+    k = min(len(rs.roots), len(fine.roots))
+    return {
+        "schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
+        **rs.as_dict(),
+        "convergence": {"order": rs.order, "order_check": fine.order,
+                        "max_root_change": max((abs(a - b) for a, b in zip(rs.roots[:k], fine.roots[:k])),
+                                               default=None)},
+        "c_min_degree_scaled": deg["c_min"], "crossing_frequency": deg["crossing_frequency"],
+        "c_min_uniform": uni["c_min"], "crossing_frequency_uniform": uni["crossing_frequency"],
+        "theorem1_c": T * system.gains.k_P,
+        "locally_stable": rs.abscissa < 0,
+        "chart": chart["rows"],
+        "chart_grid": {"delays": chart["delays"], "c_values": chart["c_values"], "abscissa": chart["abscissa"]},
+        "markers": chart["markers"],
+    }
+
+
+def _cs(system, delays):
+    from ..ledger.checks.stability import chart_c_values
+
+    return chart_c_values(system.gains.k_P, max_delay=max(max(delays), max(DEFAULT_DELAYS), system.delay))
+
+
+def run(args) -> int:
+    # validate everything before any work
+    delays = parse_delays(args.delays)
+    scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=None)
+    json_path = check_writable(args.json) if args.json else None
+    plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
+    with ProgressBar(f"stability {scenario.name}") as bar:
+        rec = stability_record(scenario, delays, progress=bar)
+    r0 = rec["rightmost_roots"][0] if rec["rightmost_roots"] else None
+    root = "none" if r0 is None else f"{r0['re']:.6g} +/- {abs(r0['im']):.6g}i"
+    print(f"{scenario.name}: spectral abscissa {rec['spectral_abscissa']:.6g} (rightmost root {root}; "
+          f"{rec['zero_roots']['count']} zero roots excluded), locally {'stable' if rec['locally_stable'] else 'unstable'}")
+    print(f"  at T = {scenario.system.delay:g}: c_min = {rec['c_min_degree_scaled']:.6g} (K_D,i = c |N_i| I), "
+          f"{rec['c_min_uniform']:.6g} (K_D,i = c I); Theorem 1: c = {rec['theorem1_c']:.6g}")
+    for r in rec["chart"]:
+        print(f"  T = {r['delay']:<6g} c_min {r['c_min_degree_scaled']:<10.6g} omega {r['crossing_frequency']:<8.4g} "
+              f"T k_P / c_min {r['ratio_degree_scaled']:<8.4g} c_min(uniform) {r['c_min_uniform']:.6g}")
+    if json_path is not None:
+        write_atomic(json_path, dumps(rec))
+        print(f"wrote {json_path}")
+    if plot_path is not None:
+        from ..report.figures_stability import stability_chart_figure
+
+        chart = {**rec["chart_grid"], "rows": rec["chart"], "markers": rec["markers"]}
+        write_atomic(plot_path, stability_chart_figure(chart, title=f"{scenario.name}: local stability chart"))
+        print(f"wrote {plot_path}")
+    return 0

@@ -1,0 +1,406 @@
+"""Claims about the Lyapunov-Krasovskii functional V of (13) along trajectories, the proof
+steps (16), (18), (20), and the corrected functional W (issue 4).
+
+What the proof claims and what a reader assumes are recorded separately:
+
+* ``proof.eq16`` -- (16) is an identity for dV/dt (checked against a 4th-order numerical
+  derivative of V; the residual must shrink with the step like the integrator's error);
+* ``functional.monotone`` -- the reader's assumption dV/dt <= 0 pointwise (the proof never
+  claims it: (16) carries the sign-indefinite ``k_P sum X_ij``);
+* ``functional.V_le_V0`` -- V(t) <= V(0), the consequence of (20);
+* ``proof.eq20`` / ``.rest`` / ``.nonrest`` and ``proof.eq18`` / ``.rest`` / ``.nonrest`` --
+  the integrated balance and bound, separately for rest histories (``w = 0`` on [-T, 0]) and
+  for non-rest histories consistent with the kinematics (constant velocity, axis profiles);
+* ``proof.eq18.corrected`` -- (18) with the boundary remainder ``(Q_j(0) - Q_j(t))/2`` that
+  the swap of integration order drops (holds for every history);
+* ``proof.eq20.below_rule`` and ``functional.V_le_V0.below_rule`` -- gains below Theorem 1's
+  rule: (20) never uses the rule, so it still holds; what fails is ``D_i >= 0``, and with it
+  the bound ``V(t) <= V(0)``;
+* ``functional.W_monotone``, ``functional.W_balance``, ``functional.W_monotone.sum_rule`` and
+  ``functional.dW_symbolic`` -- the corrected functional W (docs/functional.md).
+
+Sampling: :func:`~attsync_verify.ledger.checks._functional_cases.draw_groups` (seeded by the budget):
+groups of 12 runs on path:2, random trees, rings and random cyclic graphs, delays 0.5 or 1,
+random SPD inertias and gains meeting the rule, random attitudes, and the four histories
+rest with w(0) = 0, rest with w(0) != 0, constant velocity, axis profile (bumps of speed about
+fixed axes, R consistent with (1)). One batched simulate call per group at dt (and one at
+dt/2 for error estimates); a violation is confirmed on its single case at dt, dt/2, dt/4.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..claims import Budget, Claim, ClaimResult
+from . import _functional_cases as fc
+
+__all__ = ["CLAIMS", "REPLAYERS", "check_nonpositive", "check_identity"]
+
+REST_KINDS = ("rest0", "rest")
+NONREST_KINDS = ("constant-velocity", "axis-profile")
+ALL_KINDS = fc.HISTORY_CYCLE
+KIND_ORDER = {"rest0": 0, "rest": 1, "constant-velocity": 2, "axis-profile": 3}
+STRATEGY = ("groups of runs on path:2, random trees (n 3-6), rings (n 3-5), random cyclic graphs (n 4-6, "
+            "1-2 cycles); delay 0.5 or 1 s; random SPD inertia (eigenvalues 3-40); k_v log-uniform in [0.1, 10], k_P in "
+            "[1, 40], P_i SPD (scale log-uniform in [0.01, 8]), K_D,i = T k_P |N_i| I (+ random PSD); half the runs at "
+            "the rule's boundary (K_D,i = T k_P |N_i| I exactly, k_v in [0.1, 3], k_P in [5, 40], P_i scale in "
+            "[0.01, 1]); random attitudes (angles up to 2.5 rad "
+            "norm-scaled), velocities N(0, sigma^2), sigma in [0.1, 1.5]; histories {kinds}; dt = T/m, "
+            "sample_dt = dt, horizon {horizon} T")
+
+
+def _strategy(level: str, kinds) -> str:
+    c = fc.LEVELS[level]
+    return STRATEGY.format(kinds=", ".join(kinds), horizon=c["horizon"])
+
+
+def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KINDS, rule: str = "meets",
+                      mutant=None, max_confirm: int = 3, note: str = "") -> ClaimResult:
+    """Sampled check that the quantity ``name`` (see ``QUANTITIES``) is <= 0 along every run
+    of the given history kinds. A positive value above the rounding level is re-run at dt,
+    dt/2, dt/4 (smallest network first); one that survives gives ``violated``."""
+    groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level, rule=rule)
+    cands, n_runs, worst, per_kind, incomplete, details_diverged = [], 0, -np.inf, {}, [], []
+    for gi, (g, (traj, fs)) in enumerate(zip(groups, runs)):
+        q = fc.quantity(name, fs, mutant)
+        tol = fc.rounding_tol(fs, name)
+        for b in range(g.B):
+            if g.kinds[b] not in kinds:
+                continue
+            n_runs += 1
+            # a diverged run (or non-finite values) leaves the sample incomplete: values just before a
+            # blow-up need not be accurate, so they are not evaluated
+            if traj.status[b] != "ok" or not np.all(np.isfinite(fs.V[b])):
+                incomplete.append({"group": gi, "run": b, "status": traj.status[b]})
+                if traj.status[b] != "ok":
+                    details_diverged.append({"group": gi, "run": b, "t": float(traj.diverged_time[b])})
+                continue
+            qb = q[b]
+            mx = float(np.nanmax(qb)) if np.any(np.isfinite(qb)) else np.nan
+            rel = mx / float(fs.scale[b])
+            k = per_kind.setdefault(g.kinds[b], {"runs": 0, "positive_runs": 0, "max": -np.inf, "max_rel": -np.inf,
+                                                 "max_t_gt_0": -np.inf})
+            k["runs"] += 1
+            if np.any(np.isfinite(qb[1:])):
+                k["max_t_gt_0"] = max(k["max_t_gt_0"], float(np.nanmax(qb[1:])))
+            k["max"] = max(k["max"], mx)
+            k["max_rel"] = max(k["max_rel"], rel)
+            worst = max(worst, mx)
+            if mx > 100 * tol[b]:
+                k["positive_runs"] += 1
+                cands.append((g.network.n, -rel, gi, b))
+    details = {"quantity": fc.QUANTITIES[name][1], "per_history": per_kind, "strategy": _strategy(budget.level, kinds),
+               "rule": rule, "positive_means": "above 100x the rounding level at dt (unrefined)"}
+    cands.sort()
+    tried = []
+    # smallest network first, but only among clearly positive candidates (1e-6 of the scale)
+    robust = [c for c in cands if -c[1] > 1e-6] or cands
+    for n, negrel, gi, b in robust[:max_confirm]:
+        conf = fc.confirm(groups[gi], b, name, mutant=mutant)
+        tried.append({"group": gi, "run": b, "n": n, "history": groups[gi].kinds[b], **conf})
+        if conf["survives"]:
+            case = fc.case_dict(groups[gi], b, name, conf, claim.id)
+            details["confirmations"] = tried
+            msg = (f"violated on {len(cands)}/{n_runs} runs at dt; smallest confirmed: n={n} "
+                   f"({groups[gi].network.name}), {groups[gi].kinds[b]} history, t={conf['t']:.3g} s, "
+                   f"value {conf['value_dt4']:.3e} vs error estimate {conf['error_estimate_dt2']:.1e}{note}")
+            return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
+                                tolerance=conf["rounding_tol"], counterexample=case, details=details,
+                                message=msg)
+    details["confirmations"] = tried
+    details["incomplete_runs"] = incomplete
+    details["diverged_runs"] = details_diverged
+    if incomplete:
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=None, details=details,
+                            message=f"{len(incomplete)}/{n_runs} runs did not complete (diverged or non-finite); "
+                                    "no verdict from an incomplete sample")
+    # a positive value at dt that the refined steps bring within their error estimate of 0 is
+    # discretisation error, not a violation
+    resolved = [c for c in tried if c["value_dt4"] - c["error_estimate_dt2"] <= c["rounding_tol"]]
+    untried_robust = [c for c in robust[len(tried):] if -c[1] > 1e-6]
+    if tried and len(resolved) == len(tried) and not untried_robust:
+        return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
+                            details=details,
+                            message=f"max {fc.QUANTITIES[name][1]} = {worst:.3e} at dt over {n_runs} runs; the "
+                                    f"{len(tried)} positive value(s) are within the error estimate at dt/2, dt/4 "
+                                    f"(largest refined {max(c['value_dt4'] for c in tried):.1e}){note}")
+    if tried:
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst, details=details,
+                            message=f"{len(cands)} runs positive at dt but none survived dt/2, dt/4 beyond 10x "
+                                    f"the error estimate{note}")
+    return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
+                        details=details,
+                        message=f"max {fc.QUANTITIES[name][1]} = {worst:.3e} over {n_runs} runs "
+                                f"(margin = -max; 0 is attained at t = 0){note}")
+
+
+def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=None) -> ClaimResult:
+    """Sampled check of an identity whose residual ``|q|`` must vanish with the step:
+    holds when, for every run, max |q(dt/2)| <= max est + rounding with est the Richardson
+    estimate |q(dt) - q(dt/2)| 16/15; a run whose residual does not shrink is confirmed at dt/4."""
+    groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level)
+    _, runs2 = fc.evaluate(budget.samples, budget.seed, budget.level, factor=2)
+    n_runs, worst_ratio, orders, cands = 0, 0.0, [], []
+    worst_abs, worst_rel = 0.0, 0.0
+    worst_gap = np.inf  # min over runs of (estimate + rounding) - residual: >= 0 where (16) holds
+    incomplete = 0
+    for gi, (g, (tr, fs), (tr2, fs2)) in enumerate(zip(groups, runs, runs2)):
+        q1 = fc.quantity(name, fs, mutant)
+        q2 = fc.quantity(name, fs2, mutant)[:, ::2]
+        q2 = np.where(np.isnan(q1), np.nan, q2)   # compare on the points valid at both steps
+        tol = fc.rounding_tol(fs2, name)
+        mag = np.nanmax(np.abs(fs.dV_kv) + np.abs(fs.dV_damping) + np.abs(fs.dV_X), axis=-1) + 1e-300
+        for b in range(g.B):
+            n_runs += 1
+            if tr.status[b] != "ok" or tr2.status[b] != "ok" or not (np.all(np.isfinite(fs.V[b]))
+                                                                   and np.all(np.isfinite(fs2.V[b]))):
+                incomplete += 1
+                continue
+            m1, m2 = np.nanmax(q1[b]), np.nanmax(q2[b])
+            est = np.nanmax(np.abs(q1[b] - q2[b])) * 16.0 / 15.0
+            ratio = m2 / (est + tol[b])
+            worst_ratio = max(worst_ratio, ratio)
+            worst_gap = min(worst_gap, est + tol[b] - m2)
+            worst_abs, worst_rel = max(worst_abs, m2), max(worst_rel, m2 / mag[b])
+            if m2 > tol[b] and m1 > tol[b]:
+                orders.append(np.log2(m1 / m2))
+            if ratio > 1:
+                cands.append((-ratio, g.network.n, gi, b))
+    details = {"quantity": fc.QUANTITIES[name][1], "strategy": _strategy(budget.level, ALL_KINDS),
+               "worst_ratio_residual_to_estimate": worst_ratio, "max_residual_dt2": worst_abs,
+               "max_relative_residual_dt2": worst_rel,
+               "observed_order": {"min": float(np.min(orders)) if orders else None,
+                                  "median": float(np.median(orders)) if orders else None},
+               "runs_not_yet_converging_at_dt2": len(cands)}
+    cands.sort()
+    resolved = 0
+    for _, n, gi, b in cands[:3]:
+        conf = fc.confirm(groups[gi], b, name, mutant=mutant)
+        details.setdefault("confirmations", []).append(conf)
+        if conf["survives"]:
+            return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                                tolerance=conf["rounding_tol"], counterexample=fc.case_dict(groups[gi], b, name, conf,
+                                                                                           claim.id),
+                                details=details,
+                                message=f"residual {conf['value_dt4']:.3e} does not shrink with the step "
+                                        f"(estimate {conf['error_estimate_dt2']:.1e})")
+        resolved += conf["value_dt4"] <= 0.5 * conf["value_dt2"] or conf["value_dt4"] <= conf["rounding_tol"]
+    if cands and resolved == len(cands):
+        worst_ratio = 1.0  # every slow run converges at dt/4
+        details["resolved_at_dt4"] = resolved
+    if incomplete:
+        return claim.result("inconclusive", samples=n_runs, seed=budget.seed, details=details,
+                            message=f"{incomplete}/{n_runs} runs did not complete (diverged or non-finite)")
+    if worst_ratio <= 1.0:
+        med = details["observed_order"]["median"]
+        # margin: how far inside its own error estimate the worst run stays (>= 0: holds; a run that
+        # only converged at dt/4 counts as 0)
+        return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed,
+                            worst_margin=float(max(0.0, worst_gap)) if cands else float(worst_gap),
+                            tolerance=None, details=details,
+                            message=f"residual at dt/2 within its step-halving estimate on {n_runs} runs "
+                                    f"(max {worst_abs:.2e}, relative {worst_rel:.1e}, observed order "
+                                    f"{med:.2f} median)" if med is not None else "residual at rounding level")
+    return claim.result("inconclusive", samples=n_runs, seed=budget.seed, worst_margin=-worst_abs, details=details,
+                        message=f"residual/estimate ratio up to {worst_ratio:.2g} but not confirmed at dt/4")
+
+
+def _combined(claim: Claim, budget: Budget, name: str, assumption: str) -> ClaimResult:
+    """A paper claim split by history: conditional when it holds for rest histories and is
+    violated for non-rest ones (the paper does not say which history it assumes)."""
+    rest = check_nonpositive(claim, budget, name, kinds=REST_KINDS)
+    nonrest = check_nonpositive(claim, budget, name, kinds=NONREST_KINDS)
+    details = {"rest": {"verdict": rest.verdict, "message": rest.message, **rest.details},
+               "nonrest": {"verdict": nonrest.verdict, "message": nonrest.message, **nonrest.details}}
+    n = (rest.samples or 0) + (nonrest.samples or 0)
+    if rest.verdict == "holds-on-samples" and nonrest.verdict == "violated":
+        return claim.result("conditional", samples=n, seed=budget.seed, worst_margin=nonrest.worst_margin,
+                            counterexample=nonrest.counterexample, details=details,
+                            message=f"holds only under the assumption: {assumption} ({rest.samples} rest runs); "
+                                    f"fails otherwise: {nonrest.message}")
+    if rest.verdict == "violated":
+        return claim.result("violated", samples=n, seed=budget.seed, worst_margin=rest.worst_margin,
+                            counterexample=rest.counterexample, details=details,
+                            message=f"fails even for rest histories: {rest.message}")
+    verdict = "holds-on-samples" if (rest.verdict == nonrest.verdict == "holds-on-samples") else "inconclusive"
+    return claim.result(verdict, samples=n, seed=budget.seed, worst_margin=min(rest.worst_margin, nonrest.worst_margin),
+                        details=details, message=f"rest: {rest.message}; non-rest: {nonrest.message}")
+
+
+def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
+    from ...analysis.symbolic.functional import dW_steps
+
+    steps = dW_steps()
+    ok = all(s["residual"] == "0" for s in steps)
+    return claim.result("proved" if ok else "inconclusive", details={"steps": steps},
+                        method="sympy: residuals of each algebraic step reduced to exactly 0",
+                        message=f"{sum(s['residual'] == '0' for s in steps)}/{len(steps)} steps reduce to 0: "
+                                + "; ".join(s["name"] for s in steps))
+
+
+def sharpness_group(fraction: float, *, eps: float = 0.05, tau: float = 0.02, k_P: float = 10.0) -> fc.Group:
+    """The two-body case that attains the bound (*) of docs/functional.md to leading order.
+
+    Both bodies at the identity at t = 0; before, they turned about the same axis in opposite
+    directions with speed ``eps`` (after a boundary layer of width ``tau`` at s = -T that makes
+    ``e_ij(0) = 0``). Damping ``K_D,i + P_i = fraction * T k_P |N_i| I``.
+    """
+    from ...core.network import network_from
+    from ...core.system import PAPER_INERTIA, System
+
+    net = network_from("path:2")
+    delay = 1.0
+    G = fraction * delay * k_P
+    sysm = System.build(net, inertia=PAPER_INERTIA, k_v=1.0, k_P=k_P, P=0.5, K_D=max(G - 0.5, 0.0), delay=delay)
+    alpha = np.array([eps, -eps])
+    axes = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    desc = {"type": "axis-profile", "axes": axes.tolist(), "alpha": alpha.tolist(), "beta": (-2 * alpha).tolist(),
+            "k": 1, "shape": "exp", "tau": tau}
+    return fc.Group(network=net, delay=delay, systems=(sysm,), R0=np.stack([np.eye(3)] * 2)[None],
+                    w0=(alpha[:, None] * axes)[None], histories=(desc,), kinds=("axis-profile",), dt=delay / 40,
+                    t_end=0.5)
+
+
+def check_sharpness(claim: Claim, budget: Budget, *, fraction: float = 0.8) -> ClaimResult:
+    """dW/dt <= 0 for every history with damping ``fraction`` of Theorem 1's rule: violated by
+    :func:`sharpness_group` when fraction < 1 (while the same history at the rule gives dW/dt < 0)."""
+    conf = fc.confirm(sharpness_group(fraction), 0, "dWdt")
+    at_rule = fc.confirm(sharpness_group(1.0), 0, "dWdt")
+    details = {"fraction_of_rule": fraction, "case": conf, "same_history_at_the_rule": at_rule,
+               "leading_order_prediction": 2 * 0.05 ** 2 * 10.0 * (1 - fraction)}
+    if conf["survives"]:
+        g = sharpness_group(fraction)
+        return claim.result("violated", samples=1, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                            tolerance=conf["rounding_tol"], counterexample=fc.case_dict(g, 0, "dWdt", conf, claim.id),
+                            details=details,
+                            message=f"with K_D,i + P_i = {fraction:g} T k_P |N_i| I a two-body history gives dW/dt = "
+                                    f"{conf['value_dt4']:.3e} at t = {conf['t']:.3g} s (estimate "
+                                    f"{conf['error_estimate_dt2']:.1e}); at the rule the same history gives "
+                                    f"max dW/dt = {at_rule['value_dt4']:.3e}: the rule cannot be weakened for W")
+    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                        details=details, message=f"the constructed history gives max dW/dt = {conf['value_dt4']:.3e}")
+
+
+def paper_gain_group(budget: Budget) -> fc.Group:
+    """The paper's tree and second-simulation gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i at the rule),
+    random attitudes (angles up to 0.95 pi), rest history with w(0) = 0 and w(0) ~ N(0, 1)."""
+    from ...sim.presets import preset
+
+    sc = preset("paper-sim2")
+    B = {"quick": 8, "default": 16, "thorough": 64}[budget.level]
+    rng = np.random.default_rng([budget.seed, 4, 7])
+    v = rng.normal(size=(B, 6, 3))
+    v /= np.linalg.norm(v, axis=-1, keepdims=True)
+    from ...core import so3
+
+    R0 = so3.exp(v * rng.uniform(0, 0.95 * np.pi, size=(B, 6, 1)))
+    w0 = rng.normal(size=(B, 6, 3)) * (np.arange(B) % 2 == 1)[:, None, None]
+    kinds = tuple("rest" if b % 2 else "rest0" for b in range(B))
+    return fc.Group(network=sc.system.network, delay=1.0, systems=(sc.system,) * B, R0=R0, w0=w0,
+                    histories=({"type": "rest"},) * B, kinds=kinds, dt=0.02,
+                    t_end={"quick": 10.0, "default": 20.0, "thorough": 40.0}[budget.level])
+
+
+def check_paper_gains(claim: Claim, budget: Budget) -> ClaimResult:
+    """dV/dt <= 0 along the paper's tree with the paper's gains (rest histories): one batched call."""
+    g = paper_gain_group(budget)
+    traj, fs = fc.run_group(g, 1)
+    q = fs.dVdt
+    tol = fc.rounding_tol(fs, "dVdt")
+    mx = np.array([np.nanmax(q[b, 1:]) for b in range(g.B)])
+    details = {"strategy": "paper tree, paper-sim2 gains, Haar axes with angles up to 0.95 pi, rest history, "
+                           f"w(0) = 0 (even runs) or N(0, 1) (odd runs), dt = 0.02, horizon {g.t_end} s",
+               "max_dVdt_t_gt_0": float(mx.max()), "diverged": int(sum(s != "ok" for s in traj.status))}
+    bad = [b for b in range(g.B) if mx[b] > 100 * tol[b]]
+    for b in bad[:2]:
+        conf = fc.confirm(g, b, "dVdt")
+        if conf["survives"]:
+            return claim.result("violated", samples=g.B, seed=budget.seed, worst_margin=-conf["value_dt4"],
+                                counterexample=fc.case_dict(g, b, "dVdt", conf, claim.id), details=details,
+                                message=f"dV/dt = {conf['value_dt4']:.3e} at t = {conf['t']:.3g} s")
+    verdict = "inconclusive" if bad or details["diverged"] else "holds-on-samples"
+    return claim.result(verdict, samples=g.B, seed=budget.seed, worst_margin=-float(mx.max()), details=details,
+                        message=f"max dV/dt over t > 0 = {mx.max():.3e} on {g.B} runs (paper gains)")
+
+
+REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
+
+_S = "simulation on seeded random samples (numpy); violations confirmed at dt, dt/2, dt/4"
+
+
+def _c(id, group, eq, statement, fn, method=_S):
+    return Claim(id=id, group=group, equation=eq, statement=statement, method=method, check=fn)
+
+
+CLAIMS: tuple[Claim, ...] = (
+    _c("proof.eq16", "functional", "(16)",
+       "dV/dt = -(k_v/2) sum sum |w_i - R_i^T R_j(t-T) w_j(t-T)|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum sum X_ij",
+       lambda b: check_identity(CLAIMS_BY_ID["proof.eq16"], b),
+       method="4th-order central difference of V (13) vs (16) on dense samples, at dt and dt/2 (Richardson)"),
+    _c("functional.monotone", "functional", "(13)",
+       "V of (13) is non-increasing along trajectories (dV/dt <= 0); the reader's assumption, not the proof's",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone"], b, "dVdt")),
+    _c("functional.monotone.rest", "functional", "(13)",
+       "dV/dt <= 0 along trajectories with a rest history (w = 0 on [-T, 0]; w(0) = 0 or not)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest"], b, "dVdt", kinds=REST_KINDS)),
+    _c("functional.monotone.rest0", "functional", "(13)",
+       "dV/dt <= 0 along trajectories with the rest history and w(0) = 0 (the paper's simulation setting)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest0"], b, "dVdt", kinds=("rest0",))),
+    _c("functional.monotone.paper_gains", "functional", "(13)",
+       "with the paper's tree and gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I), dV/dt <= 0 "
+       "along rest-history trajectories from random attitudes",
+       lambda b: check_paper_gains(CLAIMS_BY_ID["functional.monotone.paper_gains"], b)),
+    _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0"], b, "V-V0")),
+    _c("functional.V_le_V0.rest", "functional", "(20)", "V(t) <= V(0) for rest histories (gains meeting the rule)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0.rest"], b, "V-V0", kinds=REST_KINDS)),
+    _c("proof.eq20", "functional", "(20)",
+       "V(t) + dissipation integrals <= V(0), D_i = K_D,i - k_P T |N_i| I",
+       lambda b: _combined(CLAIMS_BY_ID["proof.eq20"], b, "balance20", REST_ASSUMPTION)),
+    _c("proof.eq20.rest", "functional", "(20)", "(20) along trajectories with a rest history (w = 0 on [-T, 0])",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.rest"], b, "balance20", kinds=REST_KINDS)),
+    _c("proof.eq20.nonrest", "functional", "(20)",
+       "(20) along trajectories with non-rest histories consistent with (1) (constant velocity, axis profiles)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.nonrest"], b, "balance20", kinds=NONREST_KINDS)),
+    _c("proof.eq18", "functional", "(18)", "int_0^t X_ij dr <= (T/2) int_0^t (w_i^T w_i + w_j^T w_j) dr",
+       lambda b: _combined(CLAIMS_BY_ID["proof.eq18"], b, "eq18", REST_ASSUMPTION)),
+    _c("proof.eq18.rest", "functional", "(18)", "(18) for every ordered pair, rest history",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.rest"], b, "eq18", kinds=REST_KINDS)),
+    _c("proof.eq18.nonrest", "functional", "(18)", "(18) for every ordered pair, non-rest histories",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.nonrest"], b, "eq18", kinds=NONREST_KINDS)),
+    _c("proof.eq18.corrected", "functional", "(18)",
+       "int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2, "
+       "Q_j(t) = int_{t-T}^t (s - t + T)|w_j(s)|^2 ds, for every history",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.corrected"], b, "eq18corr")),
+    _c("proof.eq20.below_rule", "functional", "(20)",
+       "with K_D,i below T k_P |N_i| I (D_i indefinite), (20) still holds for rest histories",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.below_rule"], b, "balance20", kinds=REST_KINDS,
+                                   rule="below",
+                                   note="; (20) never uses the rule: what fails below it is D_i >= 0, see "
+                                        "functional.V_le_V0.below_rule")),
+    _c("functional.V_le_V0.below_rule", "functional", "(20)",
+       "with K_D,i below T k_P |N_i| I, V(t) <= V(0) still holds (rest histories)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0.below_rule"], b, "V-V0", kinds=REST_KINDS,
+                                   rule="below")),
+    _c("functional.W_monotone", "functional", "W",
+       "W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta has dW/dt <= 0 along "
+       "every trajectory, every history, under Theorem 1's rule",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone"], b, "dWdt")),
+    _c("functional.W_balance", "functional", "W",
+       "W(t) + dissipation integrals of (20) <= W(0) for every history (the corrected (20))",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_balance"], b, "Wbalance")),
+    _c("functional.W_monotone.sum_rule", "functional", "W",
+       "dW/dt <= 0 already when K_D,i + P_i >= T k_P |N_i| I (K_D,i itself below the rule)",
+       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone.sum_rule"], b, "dWdt", rule="sum")),
+    _c("functional.W_rule_sharp", "functional", "W",
+       "dW/dt <= 0 for every history also with K_D,i + P_i = 0.8 T k_P |N_i| I (below Theorem 1's rule)",
+       lambda b: check_sharpness(CLAIMS_BY_ID["functional.W_rule_sharp"], b),
+       method="constructed two-body history attaining the Cauchy-Schwarz bound; confirmed at dt, dt/2, dt/4"),
+    _c("functional.dW_symbolic", "functional", "W",
+       "dW/dt = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i - k_P sum_ij [(a_ij - b_j)^2/2 + "
+       "(a_ij b_j - X_ij)] with a_ij = sqrt(T)|w_i|, b_j = (int_{t-T}^t |w_j|^2)^(1/2); each algebraic step",
+       lambda b: _symbolic(CLAIMS_BY_ID["functional.dW_symbolic"], b), method="sympy"),
+)
+CLAIMS_BY_ID = {c.id: c for c in CLAIMS}
+
+REPLAYERS = {"functional-case": fc.replay_case}

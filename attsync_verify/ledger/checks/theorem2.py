@@ -1,0 +1,262 @@
+"""Theorems 1 and 2 checked by the counterexample search (:mod:`attsync_verify.search.space`).
+
+Claims
+------
+``theorem1``  trees with Theorem 1's gains: every run of a bounded search synchronizes?
+``theorem2``  connected graphs, Theorem 1's gains AND the positive-definiteness assumption
+              held at every sample: every such run synchronizes?
+``theorem2.without_assumption``  (a finding) the same gains WITHOUT the assumption: the
+              search finds settled unsynchronized equilibria on rings (twisted states).
+
+A ``violated`` verdict is given only for a confirmed equilibrium that persists at dt, dt/2
+and dt/4 with its distance from synchronization above 10x its step-halving error estimate
+(DESIGN.md); the counterexample is a ``search-case`` that ``attsync-verify replay`` re-runs.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ...core import so3
+from ..claims import PAPER_CLAIMS, Budget, Claim, ClaimResult
+from ...errors import ConfigError
+from ...core.network import named_topology, network_from
+from ...search.space import CASE_KIND, SearchConfig, make_case, run_search, sample_spec
+from ...sim.simulate import simulate
+from ...core.system import System
+from ...analysis.theorem2 import SyncCriteria, analyse_arrays
+
+__all__ = ["CLAIMS", "REPLAYERS", "bounded_search", "replay_case", "persistence", "case_system"]
+
+_STUBS = {c.id: c for c in PAPER_CLAIMS}
+
+#: Bounded searches shared by the claims and the report section: name -> (fixed fields, per-level fields).
+SEARCHES = {
+    "trees": ({"graphs": ("paper-tree", "path:6", "star:6", "random:7:0"), "below_rule_fraction": 0.0},
+              {"quick": (8, 100.0), "default": (48, 150.0), "thorough": (400, 200.0)}),
+    "cyclic": ({"graphs": ("ring:5", "ring:8", "wheel:6", "complete:5", "random:8:2")},
+               {"quick": (10, 60.0), "default": (150, 150.0), "thorough": (1000, 200.0)}),
+    "assumption": ({"graphs": ("ring:6", "wheel:6", "complete:5", "random:8:2"), "below_rule_fraction": 0.0,
+                    "inits": ("cone", "cone-perturbed")},
+                   {"quick": (8, 60.0), "default": (96, 150.0), "thorough": (800, 200.0)}),
+    "rings": ({"graphs": ("ring:5", "ring:6", "ring:7"), "below_rule_fraction": 0.0,
+               "inits": ("haar", "twisted-perturbed")},
+              {"quick": (6, 40.0), "default": (24, 80.0), "thorough": (240, 200.0)}),
+}
+
+
+def search_config(name: str, level: str, seed: int) -> SearchConfig:
+    fixed, levels = SEARCHES[name]
+    samples, t_end = levels[level]
+    return SearchConfig(samples=samples, seed=seed, t_end=t_end, dt=0.05, sample_dt=0.25, delays=(1.0,),
+                        batch_size=max(1, -(-samples // len(fixed["graphs"]))), confirm="non-sync", **fixed)
+
+
+@lru_cache(maxsize=16)
+def bounded_search(name: str, level: str, seed: int):
+    """The named bounded search (in-process, one batched call per graph), cached per process."""
+    return run_search(search_config(name, level, seed))
+
+
+# ----------------------------------------------------------------------------- replay
+
+def case_system(case: dict) -> System:
+    """Rebuild the case's System (network from its name, checked against the stored edges)."""
+    try:
+        desc = case["system"]
+        net = named_topology(case["graph"])
+        if net.edge_labels() != desc["network"]["edges"]:
+            net = network_from(desc["network"]["edges"])
+        g = desc["gains"]
+        return System.build(net, inertia=np.array(desc["inertia"], dtype=float), k_v=g["k_v"], k_P=g["k_P"],
+                            P=np.array(g["P"], dtype=float), K_D=np.array(g["K_D"], dtype=float),
+                            delay=desc["delay"])
+    except (KeyError, TypeError) as exc:
+        raise ConfigError(f"search case: missing or malformed field {exc}") from None
+
+
+def _run_case(case: dict, system: System, dt: float, t_end: float) -> dict:
+    R0 = so3.validate_rotations(np.array(case["R0"], dtype=float), "case R0")
+    w0 = so3.validate_vectors(np.array(case["w0"], dtype=float), "case w0")
+    tr = simulate(system, R0, w0, history=case["history"], dt=dt, t_end=t_end, sample_dt=case["sample_dt"])
+    crit = SyncCriteria(**case["criteria"])
+    return analyse_arrays(tr.t, tr.R, tr.w, system.network, status=tr.status, criteria=crit)
+
+
+def replay_case(case: dict) -> dict:
+    """Re-run a saved ``search-case`` and print the same classification (``matches_saved``)."""
+    for key in ("system", "graph", "R0", "w0", "history", "dt", "t_end", "sample_dt", "criteria", "expected"):
+        if key not in case:
+            raise ConfigError(f"search case: missing field {key!r}")
+    system = case_system(case)
+    a = _run_case(case, system, float(case["dt"]), float(case["t_end"]))
+    exp = case["expected"]
+    out = {
+        "kind": CASE_KIND, "label": case.get("label"), "graph": case["graph"], "index": case.get("index"),
+        "seed": case.get("seed"), "dt": case["dt"], "t_end": case["t_end"],
+        "cell": f"{'held' if a['assumption']['held_throughout'] else 'failed'}/"
+                f"{'sync' if a['sync']['synchronized'] else 'no-sync'}",
+        "state": a["sync"]["state"], "synchronized": a["sync"]["synchronized"],
+        "settled_unsynchronized": a["sync"]["settled_unsynchronized"],
+        "assumption_held_throughout": a["assumption"]["held_throughout"],
+        "assumption_min_margin": a["assumption"]["min_margin"], "worst_pair": a["assumption"]["worst_pair"],
+        "first_failure_time": a["assumption"]["first_failure_time"],
+        "max_edge_angle_deg": a["sync"]["max_edge_angle_deg"], "edges": a["sync"]["edges"],
+        "edge_angles_deg_final": [round(x, 6) for x in a["sync"]["edge_angles_deg_final"]],
+    }
+    out["matches_saved"] = (out["cell"] == exp["classification"]["cell"] and out["state"] == exp["sync"]["state"])
+    return out
+
+
+def persistence(case: dict, *, t_end: float | None = None) -> dict:
+    """Re-run a case at dt, dt/2, dt/4: does the unsynchronized equilibrium persist, and does its
+    distance from synchronization (largest final edge angle minus ``eps_angle``) exceed 10x the
+    step-halving error estimate ``|angle(dt) - angle(dt/2)| * 16/15``?"""
+    system = case_system(case)
+    dt = float(case["dt"])
+    horizon = float(case["t_end"] if t_end is None else t_end)
+    runs = [_run_case(case, system, dt / f, horizon) for f in (1, 2, 4)]
+    eps = float(case["criteria"]["eps_angle_deg"])
+    ang = [r["sync"]["max_edge_angle_deg"] for r in runs]
+    states = [r["sync"]["state"] for r in runs]
+    if any(a is None for a in ang):
+        return {"dt": [dt, dt / 2, dt / 4], "states": states, "persists": False, "exceeds_10x_error": False}
+    err = abs(ang[0] - ang[1]) * 16.0 / 15.0
+    violation = ang[0] - eps
+    return {"dt": [dt, dt / 2, dt / 4], "t_end": horizon, "states": states, "max_edge_angle_deg": ang,
+            "edge_angles_deg_final": runs[0]["sync"]["edge_angles_deg_final"],
+            "assumption_held_throughout": [r["assumption"]["held_throughout"] for r in runs],
+            "violation_deg": violation, "error_estimate_deg": err,
+            "persists": all(s == "equilibrium" for s in states),
+            "exceeds_10x_error": bool(violation > 10.0 * err)}
+
+
+# ----------------------------------------------------------------------------- claims
+
+def _cases_from(outcome, pred) -> list[tuple[dict, dict]]:
+    cfg = outcome.config
+    return [(r, make_case(cfg, sample_spec(cfg, r["index"]), r)) for r in outcome.results
+            if r.get("status") != "error" and pred(r)]
+
+
+def _level(budget: Budget) -> str:
+    return budget.level
+
+
+def _sync_late(r: dict) -> bool:
+    return r["classification"]["synchronized"] or bool(r["confirm"] and r["confirm"]["synchronized"])
+
+
+def _violation(claim: Claim, outcome, found: list, what: str, budget: Budget, extra: dict) -> ClaimResult | None:
+    """Confirm the first confirmed equilibrium at dt/2 and dt/4; a ``violated`` result if it persists."""
+    for r, case in found[:2]:
+        p = persistence(case)
+        if p["persists"] and p["exceeds_10x_error"]:
+            cx = {**case, "persistence": p}
+            a = r["assumption"]
+            return claim.result(
+                "violated", samples=len(outcome.results), seed=budget.seed, counterexample=cx,
+                worst_margin=a["min_margin"], tolerance=case["criteria"]["eps_angle_deg"],
+                details={**extra, "found": len(found), "persistence": p},
+                message=(f"{what}: {r['graph']} (sample {r['index']}, init {r['init']['kind']}) settles at edge "
+                         f"angles {', '.join(f'{x:.1f}' for x in p['edge_angles_deg_final'])} deg at dt, dt/2, dt/4 "
+                         f"(distance {p['violation_deg']:.3g} deg vs error {p['error_estimate_deg']:.1e}); "
+                         f"assumption failed at pair {a['worst_pair']} (margin {a['min_margin']:.3f})"))
+    return None
+
+
+def check_theorem1(budget: Budget) -> ClaimResult:
+    claim = THEOREM1
+    out = bounded_search("trees", _level(budget), budget.seed)
+    rs = [r for r in out.results if r.get("status") != "error" and r["meets_rule"]]
+    eq = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["confirmed_equilibrium"])
+    unsettled = [r["index"] for r in rs if not _sync_late(r) and not r["classification"]["confirmed_equilibrium"]]
+    kinds = sorted({r["init"]["kind"] for r in rs})
+    extra = {"strategy": "random sampling of the search space (search.py)", "graphs": list(out.config.graphs),
+             "inits": kinds, "t_end": out.config.t_end, "summary": out.summary,
+             "synchronized_by_t_end": sum(r["classification"]["synchronized"] for r in rs),
+             "synchronized_only_in_confirmation": sum(_sync_late(r) and not r["classification"]["synchronized"]
+                                                      for r in rs), "unsettled": unsettled}
+    v = _violation(claim, out, eq, "a tree with Theorem 1's gains does not synchronize", budget, extra)
+    if v is not None:
+        return v
+    worst = max((r["sync"]["max_edge_angle_deg"] or 0.0) for r in rs)
+    if eq or unsettled:
+        return claim.result("inconclusive", samples=len(rs), seed=budget.seed, details=extra,
+                            message=f"{len(eq)} equilibria not confirmed at dt/4, {len(unsettled)} runs still moving "
+                                    f"after {out.config.t_end * out.config.confirm_factor:g} s")
+    return claim.result(
+        "holds-on-samples", samples=len(rs), seed=budget.seed, worst_margin=float(out.config.criteria.eps_angle_deg - worst),
+        tolerance=out.config.criteria.eps_angle_deg, details=extra,
+        message=(f"{len(rs)} tree runs ({', '.join(out.config.graphs)}; inits {', '.join(kinds)}; K_D = 1-3x rule) "
+                 f"all synchronized ({extra['synchronized_by_t_end']} by {out.config.t_end:g} s, the rest within "
+                 f"{out.config.t_end * out.config.confirm_factor:g} s at dt/2); worst margin = eps_angle - largest "
+                 f"final edge angle [deg]"))
+
+
+def check_theorem2(budget: Budget) -> ClaimResult:
+    claim = THEOREM2
+    outs = [bounded_search("assumption", _level(budget), budget.seed)]
+    rs = [r for o in outs for r in o.results if r.get("status") != "error" and r["meets_rule"]
+          and r["family"] != "tree"]
+    held = [r for r in rs if r["classification"]["assumption_held_throughout"]]
+    eventually = [r for r in rs if r["assumption"]["holds"] == "eventually"]
+    extra = {"strategy": "random sampling: cones of half-angle 10-85 deg (assumption holds at t = 0 below 45 deg) "
+                         "and perturbed cones, random initial velocities and histories",
+             "graphs": sorted({r["graph"] for r in rs}), "runs_with_rule_gains": len(rs),
+             "held_throughout": len(held), "held_at_t0_then_failed": sum(
+                 1 for r in rs if r["assumption"]["first_failure_time"] not in (None, 0.0)),
+             "failed_then_held_eventually": len(eventually),
+             "eventually_synchronized": sum(r["classification"]["synchronized"] for r in eventually),
+             "reading": "the assumption is required at every sample (the paper does not say: all t or the limit)"}
+    found = [x for o in outs for x in _cases_from(o, lambda r: r["classification"]["counterexample"])]
+    v = _violation(claim, outs[0], found, "Theorem 2 counterexample", budget, extra)
+    if v is not None:
+        return v
+    cand = [r["index"] for r in held if not _sync_late(r)]
+    if not held:
+        return claim.result("inconclusive", samples=0, seed=budget.seed, details=extra,
+                            message="no run kept the assumption throughout")
+    if found or cand:
+        return claim.result("inconclusive", samples=len(held), seed=budget.seed, details={**extra, "candidates": cand},
+                            message=f"{len(cand)} runs with the assumption held did not synchronize, not confirmed")
+    worst = min(r["assumption"]["min_margin"] for r in held)
+    return claim.result(
+        "holds-on-samples", samples=len(held), seed=budget.seed, worst_margin=float(worst), tolerance=0.0,
+        details=extra,
+        message=(f"{len(held)} runs on {', '.join(extra['graphs'])} kept every lambda_min(R_l^T R_i + R_i^T R_l) > 0 "
+                 f"and all synchronized; worst margin = smallest lambda_min met ({worst:.3g}); "
+                 f"{len(eventually)} runs where it failed early and held later also synchronized "
+                 f"({extra['eventually_synchronized']})"))
+
+
+def check_without_assumption(budget: Budget) -> ClaimResult:
+    claim = WITHOUT
+    out = bounded_search("rings", _level(budget), budget.seed)
+    found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["attracting_equilibrium"]
+                        and not r["classification"]["assumption_held_throughout"])
+    extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
+             "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end}
+    v = _violation(claim, out, found, "no synchronization without the assumption", budget, extra)
+    if v is not None:
+        return v
+    return claim.result("inconclusive", samples=len(out.results), seed=budget.seed, details=extra,
+                        message=f"the bounded search found {len(found)} confirmed unsynchronized equilibria")
+
+
+THEOREM1 = Claim(id="theorem1", group="theorems", equation="Thm 1", statement=_STUBS["theorem1"].statement,
+                 method="bounded search over trees (Theorem 1's gains, 1-3x the rule): every run must synchronize",
+                 check=check_theorem1)
+THEOREM2 = Claim(id="theorem2", group="theorems", equation="Thm 2", statement=_STUBS["theorem2"].statement,
+                 method="bounded search over cyclic graphs; runs with the assumption at every sample must synchronize",
+                 check=check_theorem2)
+WITHOUT = Claim(id="theorem2.without_assumption", group="theorems", equation="Thm 2",
+                statement="on a connected graph with K_D,i >= T k_P |N_i| I, synchronization is achieved even "
+                          "without the positive-definiteness assumption",
+                method="search on rings for settled unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
+                check=check_without_assumption)
+
+CLAIMS = (THEOREM1, THEOREM2, WITHOUT)
+REPLAYERS = {CASE_KIND: replay_case}

@@ -1,0 +1,144 @@
+"""Report section: the Lyapunov-Krasovskii functional V (13) along trajectories, dV/dt (16)
+with its sign, and the corrected functional W, for the paper's presets and for the worst
+case found by the functional claims.
+
+Plain data only (the section schema). The preset runs are ONE batched simulate call
+(paper-sim1 and paper-sim2 share network and delay) at dt with dense samples, plus one at
+dt/2 for the error estimate; cached per budget level.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from ..checks import _functional_cases as fc
+from ..checks import functional as chk
+from ..claims import Budget
+from ...analysis.functional import functional_series
+from ...sim.presets import preset
+from ...sim.simulate import simulate
+
+SECTION_ID = "functional"
+TITLE = "The Lyapunov-Krasovskii functional along trajectories: V, dV/dt (16), (20) and the corrected W"
+ORDER = 30
+
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "compute", "preset_series"]
+
+#: per level: step and horizon of the preset runs
+LEVELS = {"quick": dict(dt=0.05, t_end=20.0), "default": dict(dt=0.01, t_end=80.0),
+          "thorough": dict(dt=0.01, t_end=80.0)}
+MAX_POINTS = 800
+
+
+def _num(x, digits: int = 6):
+    x = float(x)
+    return float(f"{x:.{digits}g}") if math.isfinite(x) else None
+
+
+def _thin(t, *ys):
+    step = max(1, int(math.ceil(len(t) / MAX_POINTS)))
+    return [_num(v) for v in np.asarray(t)[::step]], [[_num(v) for v in np.asarray(y)[::step]] for y in ys]
+
+
+@functools.lru_cache(maxsize=4)
+def preset_series(level: str):
+    """(scenarios, series at dt, series at dt/2) of paper-sim1 and paper-sim2, one batched call each."""
+    cfg = LEVELS[level]
+    scs = [preset("paper-sim1"), preset("paper-sim2")]
+    out = []
+    for factor in (1, 2):
+        dt = cfg["dt"] / factor
+        traj = simulate([s.system for s in scs], np.stack([s.R0 for s in scs]), np.stack([s.w0 for s in scs]),
+                        history="rest", dt=dt, t_end=cfg["t_end"], sample_dt=dt)
+        out.append(functional_series(traj))
+    return scs, out[0], out[1]
+
+
+def _figure(fid, title, caption, fs, b=None):
+    pick = (lambda a: a) if b is None else (lambda a: a[b])
+    t = fs.t
+    x, (kin, pot, dl, V, W) = _thin(t, *(pick(getattr(fs, k)) for k in ("kinetic", "potential", "delay_term", "V", "W")))
+    _, (dv, dkv, dd, dx, dw) = _thin(t, *(pick(getattr(fs, k)) for k in ("dVdt", "dV_kv", "dV_damping", "dV_X", "dWdt")))
+    line = lambda label, y, style="line": {"label": label, "x": x, "y": y, "style": style}  # noqa: E731
+    return {"id": fid, "title": title, "caption": caption, "kind": "lines", "xlabel": "t [s]", "panels": [
+        {"ylabel": "V and its terms", "yscale": "symlog",
+         "series": [line("V (13)", V), line("kinetic", kin), line("potential (k_P/2) sum phi", pot),
+                    line("delay (k_v/2) sum int |w_j|^2", dl), line("W = V + (k_P/2) sum Q_j", W, "dashed")]},
+        {"ylabel": "dV/dt (16) and its terms", "yscale": "symlog",
+         "series": [line("dV/dt", dv), line("-(k_v/2) sum |e_ij|^2", dkv), line("-sum w^T (K_D+P) w", dd),
+                    line("k_P sum X_ij", dx), line("dW/dt", dw, "dashed")]}]}
+
+
+def _summary_row(name, fs, fs2, b):
+    def mx(a):
+        return float(np.nanmax(a[b]))
+
+    pos = fs.dVdt[b] > 1e-9 * fs.scale[b]
+    est = float(np.nanmax(np.abs(fs.dVdt[b] - fs2.dVdt[b][::2])) * 16 / 15)
+    return [name, _num(fs.V[b][0]), _num(np.nanmax(fs.V[b] - fs.V[b][0])), _num(np.nanmax(fs.dVdt[b][1:])),
+            _num(100.0 * float(np.mean(pos))), _num(est, 3), _num(mx(fs.balance)), _num(mx(fs.dWdt))]
+
+
+def compute(budget: Budget, progress=None) -> dict:
+    prog = progress or (lambda f: None)
+    scs, fs, fs2 = preset_series(budget.level)
+    prog(0.4)
+    mono = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.monotone"], budget, "dVdt")
+    mono_rest = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.monotone.rest0"], budget, "dVdt",
+                                      kinds=("rest0",))
+    wmono = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.W_monotone"], budget, "dWdt")
+    paper = chk.check_paper_gains(chk.CLAIMS_BY_ID["functional.monotone.paper_gains"], budget)
+    prog(0.8)
+    figures = [
+        _figure("functional-paper-sim2", "paper-sim2 (Theorem 1's gains): V, dV/dt, W",
+                "V of (13) with its three terms, dV/dt of (16) with its three terms, and the corrected W "
+                "(dashed) along the paper's second simulation (rest history, w(0) = 0). symlog axes.", fs, 1),
+        _figure("functional-paper-sim1", "paper-sim1 (K_D,i = 0, below the rule): V, dV/dt, W",
+                "The same quantities for the first simulation, whose gains miss Theorem 1's rule.", fs, 0),
+    ]
+    cases = []
+    worst = mono_rest if mono_rest.counterexample is not None else mono
+    for res in (worst, mono):
+        if res.counterexample is None or any(c["json"] is res.counterexample for c in cases):
+            continue
+        case = res.counterexample
+        grp = fc.group_from_case(case)
+        _, cfs = fc.run_group(grp, 1, 0)
+        figures.append(_figure(f"functional-case-{len(cases) + 1}",
+                               f"counterexample to dV/dt <= 0 ({case['history_kind']} history, "
+                               f"n = {case['network']['n']})",
+                               f"Smallest confirmed case of {res.claim}: dV/dt = {case['violation']['value_dt4']:.3g} "
+                               f"at t = {case['violation']['t']:.3g} s (error estimate "
+                               f"{case['violation']['error_estimate_dt2']:.1e}); W stays non-increasing.", cfs, 0))
+        cases.append({"title": f"{res.claim}: dV/dt > 0 ({case['history_kind']} history)", "json": case,
+                      "replay": "attsync-verify replay FILE"})
+    prog(1.0)
+    table = {"title": "V, dV/dt and W along the paper's presets (rest history, w(0) = 0)",
+             "columns": ["preset", "V(0)", "max V(t) - V(0)", "max dV/dt over t > 0", "% of samples with dV/dt > 0",
+                         "error estimate of dV/dt", "max (20) excess", "max dW/dt"],
+             "rows": [_summary_row(s.name, fs, fs2, b) for b, s in enumerate(scs)]}
+    s2 = 1
+    paragraphs = [
+        "The proof of Theorem 1 never claims that V of (13) decreases pointwise: (16) contains the "
+        "sign-indefinite term k_P sum X_ij, and the proof only integrates it, through (18), into the balance "
+        "(20). A reader would nevertheless assume that V is a Lyapunov functional in the pointwise sense. "
+        "Both are checked separately.",
+        f"Along paper-sim2 (rest history, w(0) = 0) the largest dV/dt over t > 0 is "
+        f"{float(np.nanmax(fs.dVdt[s2][1:])):.3g} (V is non-increasing there; V(0) = {float(fs.V[s2][0]):.4g}) and "
+        f"the largest dW/dt over t > 0 is {float(np.nanmax(fs.dWdt[s2][1:])):.3g}. Along paper-sim1 (K_D,i = 0, "
+        f"below the rule) V rises by up to {float(np.nanmax(fs.V[0] - fs.V[0][0])):.4g} above V(0), dV/dt > 0 on "
+        f"{100 * float(np.mean(fs.dVdt[0] > 0)):.0f}% of the samples, yet the balance (20) still holds "
+        f"(max excess {float(np.nanmax(fs.balance[0])):.3g}): (20) never uses the rule; D_i = K_D,i - k_P T |N_i| I "
+        "is then negative definite and no longer bounds V.",
+        f"Across random networks and histories: {mono.verdict} for dV/dt <= 0 ({mono.message}); with the rest "
+        f"history and w(0) = 0 alone: {mono_rest.verdict} ({mono_rest.message}).",
+        f"The corrected functional W = V + (k_P/2) sum_i sum_(j in N_i) int_(-T)^0 int_(t+theta)^t |w_j|^2 ds "
+        f"dtheta: {wmono.verdict} ({wmono.message}). Its derivative satisfies dW/dt <= -(k_v/2) sum|e_ij|^2 - "
+        "sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i for every history (docs/functional.md; the algebra is "
+        "checked by sympy, claim functional.dW_symbolic).",
+    ]
+    verdicts = [{"claim": r.claim, "verdict": r.verdict, "text": r.message} for r in (mono, mono_rest, paper, wmono)]
+    return {"paragraphs": paragraphs, "figures": figures, "tables": [table], "verdicts": verdicts, "cases": cases}

@@ -1,0 +1,205 @@
+"""Report section: Theorem 2's assumption along trajectories and the counterexample search.
+
+Plain data only (the section schema of ``attsync_verify.ledger.sections``): the assumption's margin
+over time for representative runs, the four-cell table per graph family from a bounded
+search, and the unsynchronized runs with a figure each (edge angles and margin over time).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..checks.theorem2 import THEOREM1, THEOREM2, WITHOUT, bounded_search, case_system, search_config
+from ..claims import Budget, run_claim
+from ...core.metrics import edge_angles
+from ...search.space import SUMMARY_COLUMNS, SearchConfig, make_case, optimize_search, run_batch, sample_spec
+from ...sim.simulate import simulate
+from ...analysis.theorem2 import pair_margins
+
+SECTION_ID = "theorem2"
+TITLE = "Theorem 2 on cyclic graphs: where the assumption fails, and a counterexample search"
+ORDER = 40
+
+MAX_CASE_FIGURES = 4
+
+
+def _series_of(case: dict) -> dict:
+    """Re-simulate a case; min pair margin, max edge angle and per-edge angles over time."""
+    system = case_system(case)
+    tr = simulate(system, np.array(case["R0"]), np.array(case["w0"]), history=case["history"], dt=case["dt"],
+                  t_end=case["t_end"], sample_dt=1.0)
+    M = pair_margins(tr.R)
+    n = M.shape[-1]
+    iu = np.triu_indices(n, k=1)
+    ang = np.degrees(edge_angles(tr.R, system.network))
+    return {"t": tr.t.tolist(), "margin": M[:, iu[0], iu[1]].min(axis=-1).tolist(),
+            "max_angle": ang.max(axis=-1).tolist(), "edge_angles": ang.T.tolist(),
+            "edges": system.network.edge_labels()}
+
+
+def _describe(r: dict) -> str:
+    init = r["init"]
+    extra = "".join(f", {k} {v:.3g}" if isinstance(v, float) else f", {k} {v}" for k, v in init.items()
+                    if k in ("q", "alpha_deg", "sigma"))
+    return f"{r['graph']} #{r['index']} ({init['kind']}{extra}; K_D = {r['K_D_factor']:g} x rule, T = {r['delay']:g} s)"
+
+
+def _pick(results: list) -> list[dict]:
+    """Representative runs: assumption held and synchronized; failed early then held; a settled equilibrium."""
+    picks = []
+    tests = (lambda r: r["classification"]["cell"] == "held/sync" and r["init"]["kind"].startswith("cone"),
+             lambda r: r["assumption"]["holds"] == "eventually" and r["classification"]["synchronized"],
+             lambda r: r["classification"]["attracting_equilibrium"] and r["family"] == "ring")
+    for test in tests:
+        for r in results:
+            if r.get("status") != "error" and r["meets_rule"] and test(r):
+                picks.append(r)
+                break
+    return picks
+
+
+def compute(budget: Budget, progress=None) -> dict:
+    progress = progress or (lambda f: None)
+    level = budget.level
+    cyc = bounded_search("cyclic", level, budget.seed)
+    progress(0.4)
+    trees = bounded_search("trees", level, budget.seed)
+    progress(0.6)
+    cfg = cyc.config
+    rows = []
+    for out in (cyc, trees):
+        for fam, row in out.summary.items():
+            rows.append([fam, ", ".join(row["graphs"])] + [row[c] for c in SUMMARY_COLUMNS])
+    table = {"title": f"Four cells per family (bounded search, seed {budget.seed}, level {level})",
+             "columns": ["family", "graphs"] + list(SUMMARY_COLUMNS), "rows": rows}
+
+    def case_of(out, r):
+        return make_case(out.config, sample_spec(out.config, r["index"]), r)
+
+    picks = _pick(cyc.results)
+    labels = ["assumption held, synchronized", "assumption failed early, held later, synchronized",
+              "assumption never held, settled unsynchronized equilibrium"]
+    rep_series = []
+    for r in picks:
+        s = _series_of(case_of(cyc, r))
+        lab = next(lab for lab, test in zip(labels, ("held/sync", "eventually", "eq")) if
+                   (test == "held/sync" and r["classification"]["cell"] == "held/sync") or
+                   (test == "eventually" and r["assumption"]["holds"] == "eventually") or
+                   (test == "eq" and r["classification"]["confirmed_equilibrium"]))
+        rep_series.append((f"{lab}: {_describe(r)}", s))
+    # the optimizer: drive the margin down from a cone where the assumption holds at t = 0
+    opt_cfg = SearchConfig(graphs=("ring:6",), samples=1, seed=budget.seed, t_end=min(cfg.t_end, 100.0), dt=cfg.dt,
+                           sample_dt=cfg.sample_dt, delays=(1.0,), confirm="candidates", criteria=cfg.criteria)
+    gens, pop = (1, 18) if level == "quick" else (3, 36)
+    spec_of: dict[int, dict] = {}
+
+    def capture(payload):  # keep the arrays of every evaluated run (for the best run's figure)
+        for sp in payload["specs"]:
+            spec_of[sp["index"]] = sp
+        return run_batch(payload)
+
+    opt = optimize_search(opt_cfg, "ring:6", objective="margin", generations=gens, population=pop, alpha_deg=44.0,
+                          evaluate=capture)
+    ob = opt["best"]
+    if ob.get("status") == "ok":
+        s = _series_of(make_case(opt_cfg, spec_of[ob["index"]], ob))
+        rep_series.append((f"optimizer (margin objective, {opt['nfev']} runs): ring:6, cone of 44 deg and initial "
+                           f"velocities", s))
+    progress(0.75)
+    figures = [{
+        "id": "theorem2-margin", "title": "The assumption's margin over time (representative runs)",
+        "caption": "min over all pairs (i, l) of lambda_min(R_l^T R_i + R_i^T R_l) = 2 cos(theta_il); the "
+                   "assumption holds while it is positive (dashed zero line). Lower panel: largest edge angle.",
+        "kind": "lines", "xlabel": "t [s]",
+        "panels": [{"ylabel": "min pair margin", "yscale": "linear",
+                    "series": [{"label": lab, "x": s["t"], "y": s["margin"], "style": "line"} for lab, s in rep_series]
+                    + ([{"label": "0", "x": [0.0, cfg.t_end], "y": [0.0, 0.0], "style": "dashed"}] if rep_series else [])},
+                   {"ylabel": "max edge angle [deg]", "yscale": "log",
+                    "series": [{"label": lab, "x": s["t"], "y": [max(v, 1e-6) for v in s["max_angle"]], "style": "line"}
+                               for lab, s in rep_series]}]}]
+    nonsync = [(out, r) for out in (cyc, trees) for r in out.results
+               if r.get("status") != "error" and r["classification"]["non_synchronizing"]]
+    ns_rows = [[_describe(r), r["gain_group"], r["sync"]["state"], r["classification"]["cell"],
+                r["confirm"]["state"] if r["confirm"] else "",
+                ", ".join(f"{a:.1f}" for a in r["sync"]["edge_angles_deg_final"]),
+                str(r["assumption"]["worst_pair"]), round(r["assumption"]["min_margin"], 4),
+                r["assumption"]["first_failure_time"], r["classification"]["counterexample"]] for out, r in nonsync]
+    tables = [table, {"title": "Runs that did not synchronize by t_end",
+                      "columns": ["run", "gains", "state", "cell", f"state after {cfg.confirm_factor:g} x t_end at dt/2",
+                                  "final edge angles [deg]", "worst pair", "min margin", "first failure [s]",
+                                  "counterexample"], "rows": ns_rows}]
+    # one figure per distinct (graph, state) of the settled / confirmed cases, counterexamples first
+    shown, cases = set(), []
+    ordered = sorted(nonsync, key=lambda x: (not x[1]["classification"]["counterexample"],
+                                             not x[1]["classification"]["confirmed_equilibrium"], x[1]["index"]))
+    for out, r in ordered:
+        key = (r["graph"], r["sync"]["state"], r["gain_group"])
+        if key in shown or len(shown) >= MAX_CASE_FIGURES:
+            continue
+        shown.add(key)
+        case = case_of(out, r)
+        s = _series_of(case)
+        fid = f"theorem2-case-{r['graph'].replace(':', '-')}-{r['index']}"
+        figures.append({
+            "id": fid, "title": f"{case['label']}: {_describe(r)}",
+            "caption": (f"state {r['sync']['state']}; final edge angles "
+                        f"{', '.join(f'{a:.1f}' for a in r['sync']['edge_angles_deg_final'])} deg; assumption worst "
+                        f"pair {r['assumption']['worst_pair']} with margin {r['assumption']['min_margin']:.3f}"),
+            "kind": "lines", "xlabel": "t [s]",
+            "panels": [{"ylabel": "edge angle [deg]", "yscale": "linear",
+                        "series": [{"label": f"{e[0]}-{e[1]}", "x": s["t"], "y": y, "style": "line"}
+                                   for e, y in zip(s["edges"], s["edge_angles"])]},
+                       {"ylabel": "min pair margin", "yscale": "linear",
+                        "series": [{"label": "margin", "x": s["t"], "y": s["margin"], "style": "line"}]}]})
+        cases.append({"title": f"{case['label']}: {_describe(r)}", "json": case,
+                      "replay": f"attsync-verify replay {fid}.json"})
+    progress(0.85)
+    verdicts = []
+    for claim in (THEOREM1, THEOREM2, WITHOUT):
+        res = run_claim(claim, budget)
+        verdicts.append({"claim": res.claim, "verdict": res.verdict, "text": res.message})
+    progress(1.0)
+    n_cx = sum(r["classification"]["counterexample"] for r in cyc.results if r.get("status") != "error")
+    eq = [r for r in cyc.results if r.get("status") != "error" and r["classification"]["attracting_equilibrium"]
+          and r["meets_rule"]]
+    at0 = sum(r["classification"]["started_at_equilibrium"] for r in cyc.results if r.get("status") != "error")
+    n_failed = sum(not r["classification"]["assumption_held_throughout"] for r in eq)
+    example = ""
+    if eq:
+        angles = ", ".join(f"{a:.1f}" for a in eq[0]["sync"]["edge_angles_deg_final"])
+        example = (f" (e.g. {_describe(eq[0])}: edge angles {angles} deg, worst pair "
+                   f"{eq[0]['assumption']['worst_pair']}, margin {eq[0]['assumption']['min_margin']:.3f})")
+    conclusion = ": the assumption cannot simply be dropped." if n_failed else "."
+    paragraphs = [
+        "Theorem 2 assumes R_l^T R_i + R_i^T R_l positive definite for ALL pairs (i, l). Its smallest eigenvalue is "
+        "2 cos(theta_il) = tr(R_l^T R_i) - 1, so the assumption holds exactly while every relative angle, between "
+        "any two bodies, is below 90 degrees. The paper does not say whether it must hold for all t or only in the "
+        "limit; we record both (held at every sample, or only eventually).",
+        f"Definitions: {cfg.criteria.describe()}. Angles are used, not |skew_vee| = sin(theta), which also "
+        f"vanishes at 180 degrees.",
+        f"Bounded search (seed {budget.seed}, level {level}): {len(cyc.results)} runs on "
+        f"{', '.join(cfg.graphs)} and {len(trees.results)} on trees ({', '.join(trees.config.graphs)}), "
+        f"t_end {cfg.t_end:g} s, dt {cfg.dt:g} s (halved per batch where the gains are stiff), delay 1 s, "
+        f"paper gains with K_D = 1, 1.5 or 3 x Theorem 1's rule and a 15% control group below it. Initial states: "
+        f"Haar, cones of half-angle 10-85 deg, twisted ring states R_k = exp(2 pi q k / n S(a)) and perturbations. "
+        f"Every unsynchronized run was re-run at dt/2 over {cfg.confirm_factor:g} x t_end.",
+        f"Counterexamples to Theorem 2 (rule gains, assumption held at every sample, confirmed unsynchronized "
+        f"equilibrium): {n_cx}. Settled unsynchronized equilibria reached with rule gains from states that were "
+        f"not equilibria (perturbed or random starts): {len(eq)}, of which {n_failed} with the assumption failing"
+        f"{example}{conclusion} ({at0} runs started exactly at an equilibrium at rest, e.g. an unperturbed twisted "
+        f"state; they stay there whether it is stable or not, and are counted apart.)",
+    ]
+    oa = ob["assumption"]
+    paragraphs.append(
+        f"Optimizer (scipy differential evolution, {opt['nfev']} runs in {gens + 1} batched generations, seed "
+        f"{budget.seed}): on ring:6 with every initial attitude within 44 deg of a common one (so every pairwise "
+        f"angle is below 90 deg and the assumption holds at t = 0) and initial velocities up to 0.5 rad/s, minimizing "
+        f"the margin along the run reached {oa['min_margin']:.3g} at t = {oa['worst_time']:g} s (pair "
+        f"{oa['worst_pair']}, {oa['worst_angle_deg']:.1f} deg): "
+        + ("the assumption holding at t = 0 does not make it hold for all t; "
+           if oa["min_margin"] <= 0 else "the assumption held throughout in every optimizer run; ")
+        + f"that run {'synchronized' if ob['classification']['synchronized'] else 'did not synchronize'} "
+        f"(assumption {oa['holds']}).")
+    if search_config("cyclic", level, budget.seed).samples < 50:
+        paragraphs.append("Quick level: a small search; the default level runs 150 cyclic and 48 tree runs.")
+    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdicts, "cases": cases}

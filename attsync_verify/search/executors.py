@@ -1,0 +1,380 @@
+"""Where search batches run (in-process, local processes, a Dask cluster), and the driver
+:func:`run_search` that streams their results to ``results.jsonl``, resumes and writes cases.
+
+Every executor offers the same three operations (the concurrent.futures shape): ``submit(fn,
+arg) -> future``, ``as_completed(futures)`` and ``close(cancel=...)``. Work is split by seed
+upstream (:mod:`attsync_verify.search.space` fixes every batch before anything runs), so the
+executor and the number of workers decide only *where* a batch runs, never *what* it computes.
+
+``dask.distributed`` is optional (``pip install attsync-verify[dask]``); it is imported only
+when a Dask executor is opened.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable
+
+from ..errors import ConfigError
+from .space import (CASES_DIR, CONFIG_FILE, RESULTS_FILE, SearchConfig, build_payload, make_case, plan_batches, run_batch, summarize)
+
+__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "run_search",
+           "run_optimize", "SearchOutcome"]
+
+EXECUTORS = ("inline", "local", "dask")
+
+
+def _local_threads(workers: int) -> int:
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
+def _worker_init(threads: int) -> None:
+    """Worker initializer: Ctrl-C is handled by the parent only, and the compiled time loop
+    (which shares a batch among ``NUMBA_NUM_THREADS`` threads) gets ``cpu_count // workers``
+    threads so that workers do not oversubscribe the cores. Results do not depend on it: each
+    run of a batch is integrated by one thread."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if "numba" not in sys.modules and "NUMBA_NUM_THREADS" not in os.environ:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
+
+
+class _Deferred:
+    """A future that runs its call when its result is first asked for (so results stream)."""
+
+    def __init__(self, fn: Callable, arg: Any) -> None:
+        self._call = (fn, arg)
+        self._done = False
+        self._value: Any = None
+
+    def result(self) -> Any:
+        if not self._done:
+            fn, arg = self._call
+            self._value, self._done = fn(arg), True
+        return self._value
+
+
+class InlineExecutor:
+    """Runs each batch in the calling process, one at a time as results are consumed
+    (sections, claims, debugging)."""
+
+    kind = "inline"
+    workers = 1
+    threads_per_worker = None
+
+    def submit(self, fn: Callable, arg: Any) -> _Deferred:
+        return _Deferred(fn, arg)
+
+    def as_completed(self, futures: Iterable) -> Iterable:
+        return iter(list(futures))
+
+    def close(self, *, cancel: bool = False) -> None:
+        pass
+
+
+class LocalExecutor:
+    """A ``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes.
+
+    Workers are started with ``spawn``: forking a parent whose compiled time loop already
+    runs an OpenMP thread pool (numba's threading layer) is unsafe and aborts the child.
+    """
+
+    kind = "local"
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self.threads_per_worker = _local_threads(workers)
+        self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                                            initargs=(self.threads_per_worker,), mp_context=mp.get_context("spawn"))
+
+    def submit(self, fn: Callable, arg: Any) -> cf.Future:
+        return self._pool.submit(fn, arg)
+
+    def as_completed(self, futures: Iterable) -> Iterable:
+        return cf.as_completed(list(futures))
+
+    def close(self, *, cancel: bool = False) -> None:
+        if cancel:
+            procs = list(getattr(self._pool, "_processes", {}).values())
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            for p in procs:  # our own worker processes, by handle: stop the batches they are running
+                if p.is_alive():
+                    p.terminate()
+            for p in procs:
+                p.join(timeout=5)
+        else:
+            self._pool.shutdown(wait=True)
+
+
+class DaskExecutor:
+    """A ``dask.distributed.Client``: on ``scheduler`` if given, else on a LocalCluster that it
+    starts on loopback (``workers`` single-threaded worker processes) and stops on close."""
+
+    kind = "dask"
+
+    def __init__(self, workers: int, scheduler: str | None = None) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ConfigError("--executor dask needs dask.distributed: pip install 'attsync-verify[dask]'") from None
+        self.workers = workers
+        self._cluster = None
+        self.threads_per_worker = _local_threads(workers) if scheduler is None else None
+        if scheduler is None:
+            env = {} if "NUMBA_NUM_THREADS" in os.environ else {"NUMBA_NUM_THREADS": str(self.threads_per_worker)}
+            self._cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                         dashboard_address=None, env=env)
+            self._client = Client(self._cluster)
+        else:
+            try:
+                self._client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ConfigError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc}") from None
+
+    def submit(self, fn: Callable, arg: Any):
+        return self._client.submit(fn, arg, pure=False)
+
+    def as_completed(self, futures: Iterable) -> Iterable:
+        from distributed import as_completed
+
+        return as_completed(list(futures))
+
+    def close(self, *, cancel: bool = False) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def open_executor(kind: str, *, workers: int = 1, scheduler: str | None = None):
+    """Open an executor by name: ``inline``, ``local`` (processes) or ``dask``.
+
+    Raises
+    ------
+    ConfigError
+        for an unknown kind, ``workers < 1``, a scheduler without ``dask``, or an unreachable scheduler.
+    """
+    if kind not in EXECUTORS:
+        raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}, got {kind!r}")
+    if not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers must be a positive integer, got {workers!r}")
+    if scheduler is not None and kind != "dask":
+        raise ConfigError(f"--scheduler {scheduler!r} needs --executor dask (got {kind!r})")
+    if kind == "inline":
+        return InlineExecutor()
+    if kind == "local":
+        return LocalExecutor(workers)
+    return DaskExecutor(workers, scheduler)
+
+
+# --------------------------------------------------------------------------------------
+# The driver: fixed batches -> executor -> results.jsonl (one flushed line per run), cases
+# --------------------------------------------------------------------------------------
+
+@dataclass
+class SearchOutcome:
+    """What :func:`run_search` returns: results sorted by index, the summary, and whether it was interrupted."""
+
+    config: SearchConfig
+    results: list
+    summary: dict
+    interrupted: bool
+    out_dir: str | None
+    cases: list
+    seconds: float
+    new_runs: int
+    best: dict | None = None
+
+
+def _read_done(path, config: SearchConfig) -> list[dict]:
+    import json
+
+    done: dict[int, dict] = {}
+    if not path.exists():
+        return []
+    for raw in path.read_text(encoding="utf-8").splitlines():
+        try:
+            line = json.loads(raw)
+        except json.JSONDecodeError:
+            continue  # a line cut short by an interruption: that run is redone (so is a failed batch)
+        k = line.get("index") if isinstance(line, dict) else None
+        if isinstance(k, int) and 0 <= k < config.samples and k not in done and line.get("status") != "error":
+            done[k] = line
+    return list(done.values())
+
+
+def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
+    import json
+    from pathlib import Path
+
+    from .. import __version__
+    from ..io import dumps, write_atomic
+
+    d = Path(out_dir)
+    if d.exists() and not d.is_dir():
+        raise ConfigError(f"--out {str(d)!r} is not a directory")
+    results, cfg_path = d / RESULTS_FILE, d / CONFIG_FILE
+    if resume:
+        if not cfg_path.exists():
+            raise ConfigError(f"--resume: {str(cfg_path)!r} does not exist (nothing to resume)")
+        try:
+            saved = json.loads(cfg_path.read_text(encoding="utf-8"))["config"]
+        except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise ConfigError(f"--resume: cannot read {str(cfg_path)!r}: {exc}") from None
+        mine = json.loads(dumps(config.as_dict()))
+        diff = sorted(k for k in set(saved) | set(mine) if saved.get(k) != mine.get(k))
+        if diff:
+            raise ConfigError(f"--resume: {str(cfg_path)!r} was written by a different search "
+                              f"(differs in {', '.join(diff)}: saved {[saved.get(k) for k in diff]!r})")
+        done = _read_done(results, config)
+        write_atomic(results, "".join(dumps(x) + "\n" for x in done))  # drops a half-written last line
+        return d, done
+    if results.exists() and results.stat().st_size > 0:
+        raise ConfigError(f"{str(results)!r} already holds results; use --resume or another --out")
+    d.mkdir(parents=True, exist_ok=True)
+    write_atomic(cfg_path, dumps({"schema_version": 1, "version": __version__, "config": config.as_dict()}, indent=1))
+    write_atomic(results, "")
+    return d, []
+
+
+class _Stream:
+    """One search's executor and results file. ``write`` streams a line (one flushed JSONL
+    line, and a replayable case file for a non-synchronizing run); leaving the ``with`` block
+    closes both, and a Ctrl-C inside it cancels pending work of an executor opened here and
+    sets ``interrupted`` instead of propagating (the caller returns the summary so far)."""
+
+    def __init__(self, config: SearchConfig, d, executor, workers: int, scheduler: str | None) -> None:
+        self.config, self.d = config, d
+        self.own = isinstance(executor, str)
+        self.fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
+        self.ex = open_executor(executor, workers=workers, scheduler=scheduler) if self.own else executor
+        self.cases: list[str] = []
+        self.interrupted = False
+
+    def write(self, line: dict, spec: dict) -> None:
+        from ..io import dumps, write_atomic
+
+        if self.fh is None:
+            return
+        self.fh.write(dumps(line) + "\n")
+        self.fh.flush()
+        if line.get("status") != "error" and line["classification"]["non_synchronizing"]:
+            case = make_case(self.config, spec, line)
+            name = f"{case['label']}-{line['graph'].replace(':', '_')}-{line['index']:06d}.json"
+            self.cases.append(str(write_atomic(self.d / CASES_DIR / name, dumps(case, indent=1))))
+
+    def __enter__(self) -> "_Stream":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> bool:
+        self.interrupted = exc_type is not None and issubclass(exc_type, KeyboardInterrupt)
+        try:
+            if self.own:
+                self.ex.close(cancel=self.interrupted)
+        finally:
+            if self.fh is not None:
+                self.fh.close()
+        return self.interrupted
+
+
+def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", workers: int = 1,
+               scheduler: str | None = None, resume: bool = False, progress=None, on_result=None) -> SearchOutcome:
+    """Run (or resume) a search: fixed batches on an executor, results streamed as they finish.
+
+    Parameters
+    ----------
+    config : the search (its results depend on nothing else).
+    out_dir : directory for ``results.jsonl`` (one flushed line per run), ``search.json`` and
+        ``cases/*.json``; ``None`` keeps everything in memory.
+    executor, workers, scheduler : see :func:`attsync_verify.search.executors.open_executor`; ``executor``
+        may also be an executor already opened by the caller (left open).
+    resume : continue from ``out_dir/results.jsonl`` (same config required).
+    progress : callback with the completed fraction.  on_result : callback per new results line.
+
+    A ``KeyboardInterrupt`` stops the search cleanly: pending batches are cancelled, every
+    finished line is kept, and the outcome (``interrupted=True``) summarizes what was done.
+    """
+
+    t0 = time.perf_counter()
+    done: list[dict] = []
+    d = None
+    if out_dir is not None:
+        d, done = _prepare_dir(out_dir, config, resume)
+    elif resume:
+        raise ConfigError("resume needs an output directory")
+    done_idx = {r["index"] for r in done}
+    todo = [b for b in plan_batches(config) if not done_idx.issuperset(b)]
+    total = config.samples
+    results = list(done)
+    new = 0
+    with _Stream(config, d, executor, workers, scheduler) as stream:
+        ex = stream.ex
+        payloads = {}
+        futures = {}
+        for bi, batch in enumerate(todo):
+            payloads[bi] = build_payload(config, batch)
+            futures[ex.submit(run_batch, payloads[bi])] = bi
+        if progress is not None:
+            progress(len(results) / total)
+        for fut in ex.as_completed(list(futures)):
+            bi = futures[fut]
+            out = fut.result()
+            specs = {s["index"]: s for s in payloads[bi]["specs"]}
+            for res in sorted(out["results"], key=lambda r: r["index"]):
+                if res["index"] in done_idx:
+                    continue
+                line = {**res, "batch": todo[bi][0], "timing": {"batch_seconds": out["seconds"]}}
+                stream.write(line, specs[res["index"]])
+                done_idx.add(res["index"])
+                results.append(line)
+                new += 1
+                if on_result is not None:
+                    on_result(line)
+            payloads.pop(bi, None)
+            if progress is not None:
+                progress(len(results) / total)
+    results.sort(key=lambda r: r["index"])
+    return SearchOutcome(config=config, results=results, summary=summarize(results),
+                         interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
+                         seconds=time.perf_counter() - t0, new_runs=new)
+
+
+def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", generations: int = 4,
+                 population: int = 32, alpha_deg: float = 44.0, executor="inline", workers: int = 1,
+                 scheduler: str | None = None, progress=None) -> SearchOutcome:
+    """The optimizer strategy (:func:`attsync_verify.search.space.optimize_search`) on every graph of
+    ``config``, each generation one batch on the executor; lines streamed like :func:`run_search`
+    (no resume: a generation depends on the previous ones, rerun with the same seed instead)."""
+    from .space import optimize_search
+
+    t0 = time.perf_counter()
+    d = None
+    if out_dir is not None:
+        d, _ = _prepare_dir(out_dir, config, resume=False)
+    results: list[dict] = []
+    specs: dict[int, dict] = {}
+    best = {}
+    with _Stream(config, d, executor, workers, scheduler) as stream:
+        def evaluate(payload):
+            for s in payload["specs"]:
+                specs[s["index"]] = s
+            return stream.ex.submit(run_batch, payload).result()
+
+        def write(line):
+            stream.write(line, specs[line["index"]])
+            results.append(line)
+            if progress is not None:
+                progress(len(results) / max(1, len(config.graphs) * population * (generations + 1)))
+
+        for graph in config.graphs:
+            out = optimize_search(config, graph, objective=objective, generations=generations, population=population,
+                                  alpha_deg=alpha_deg, evaluate=evaluate, on_result=write,
+                                  first_index=len(results))
+            best[graph] = {"index": out["best"]["index"], "fun": out["fun"], "evaluations": out["nfev"]}
+    return SearchOutcome(config=config, results=results, summary=summarize(results),
+                         interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
+                         seconds=time.perf_counter() - t0, new_runs=len(results), best=best)

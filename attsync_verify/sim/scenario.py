@@ -1,0 +1,177 @@
+"""Scenario files (TOML, stdlib ``tomllib``), validated; unknown keys are an error.
+
+Precedence, applied in :func:`resolve_scenario`:
+  1. built-in defaults (the paper's parameters, :data:`DEFAULTS`);
+  2. the TOML file (or a preset);
+  3. command-line overrides (``--dt``, ``--t-end``, ``--sample-dt``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core import so3
+from ..errors import AttsyncError, ConfigError
+from ..io import read_toml
+from ..core.network import network_from
+from .presets import Scenario, preset
+from .simulate import HISTORIES, dt_divides
+from ..core.system import PAPER_INERTIA, System
+
+__all__ = ["load_scenario", "scenario_from_dict", "resolve_scenario", "random_initial_attitudes", "DEFAULTS"]
+
+SCHEMA: dict[str, set[str]] = {
+    "name": set(),
+    "network": {"topology", "edges"},
+    "bodies": {"inertia"},
+    "gains": {"k_v", "k_P", "P", "K_D"},
+    "delay": {"T"},
+    "initial": {"rotation_vectors", "seed", "max_angle_deg", "omega", "history"},
+    "integration": {"dt", "t_end", "sample_dt"},
+}
+
+DEFAULTS: dict[str, dict[str, Any]] = {
+    "bodies": {"inertia": PAPER_INERTIA.tolist()},
+    "gains": {"k_v": 5.0, "k_P": 20.0, "P": 5.0, "K_D": "theorem1"},
+    "delay": {"T": 1.0},
+    "initial": {"seed": 0, "max_angle_deg": 120.0, "history": "rest"},
+    "integration": {"dt": 0.01, "t_end": 80.0, "sample_dt": 0.1},
+}
+
+
+def random_initial_attitudes(n: int, *, seed: int, max_angle_deg: float) -> np.ndarray:
+    """n rotations with Haar-uniform axes and angles uniform on ``[0, max_angle_deg]``."""
+    rng = np.random.default_rng(seed)
+    axes = rng.standard_normal((n, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = np.deg2rad(rng.uniform(0.0, max_angle_deg, size=n))
+    return so3.exp(axes * angles[:, None])
+
+
+def load_scenario(path: str | Path, *, overrides: dict | None = None) -> Scenario:
+    """Read and validate a scenario TOML file (see README for its sections)."""
+    data = read_toml(path)
+    return scenario_from_dict(data, name=Path(path).stem, overrides=overrides)
+
+
+def _number(section: str, key: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"[{section}] {key} must be a number, got {value!r}")
+    v = float(value)
+    if not np.isfinite(v):
+        raise ConfigError(f"[{section}] {key} must be finite, got {value!r}")
+    return v
+
+
+def _positive(section: str, key: str, value) -> float:
+    v = _number(section, key, value)
+    if v <= 0:
+        raise ConfigError(f"[{section}] {key} must be positive, got {value!r}")
+    return v
+
+
+def _check_keys(data: dict) -> None:
+    if not isinstance(data, dict):
+        raise ConfigError("a scenario must be a table")
+    for key, val in data.items():
+        if key not in SCHEMA:
+            raise ConfigError(f"unknown section or key {key!r}; known: {', '.join(SCHEMA)}")
+        if key == "name":
+            if not isinstance(val, str):
+                raise ConfigError(f"name must be a string, got {val!r}")
+            continue
+        if not isinstance(val, dict):
+            raise ConfigError(f"[{key}] must be a table, got {val!r}")
+        for k in val:
+            if k not in SCHEMA[key]:
+                raise ConfigError(f"unknown key {k!r} in [{key}]; known: {', '.join(sorted(SCHEMA[key]))}")
+
+
+def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | None = None) -> Scenario:
+    """Build a :class:`Scenario` from the TOML table ``data`` (validated)."""
+    _check_keys(data)
+    if "network" not in data:
+        raise ConfigError("[network] is required (topology = \"ring:5\" or edges = [[1, 2], ...])")
+    sec = {k: {**DEFAULTS.get(k, {}), **data.get(k, {})} for k in SCHEMA if k != "name"}
+    net_sec = sec["network"]
+    if ("topology" in net_sec) == ("edges" in net_sec):
+        raise ConfigError("[network] needs exactly one of `topology` and `edges`")
+    try:
+        if "topology" in net_sec:
+            if not isinstance(net_sec["topology"], str):
+                raise ConfigError(f"[network] topology must be a string, got {net_sec['topology']!r}")
+            network = network_from(net_sec["topology"])
+        else:
+            network = network_from(net_sec["edges"])
+    except AttsyncError as exc:
+        raise type(exc)(f"[network] {exc}") from None
+    n = network.n
+    g = sec["gains"]
+    delay = _positive("delay", "T", sec["delay"]["T"])
+    try:
+        system = System.build(network, inertia=sec["bodies"]["inertia"], k_v=_positive("gains", "k_v", g["k_v"]),
+                              k_P=_positive("gains", "k_P", g["k_P"]), P=g["P"], K_D=g["K_D"], delay=delay)
+    except AttsyncError as exc:
+        raise type(exc)(f"[gains]/[bodies] {exc}") from None
+    ini = sec["initial"]
+    if "rotation_vectors" in data.get("initial", {}):
+        if "seed" in data["initial"] or "max_angle_deg" in data["initial"]:
+            raise ConfigError("[initial] give either rotation_vectors or seed/max_angle_deg, not both")
+        rv = np.asarray(ini["rotation_vectors"], dtype=float) if _is_numeric_list(ini["rotation_vectors"]) else None
+        if rv is None or rv.shape != (n, 3) or not np.all(np.isfinite(rv)):
+            raise ConfigError(f"[initial] rotation_vectors must be {n} finite [x, y, z] triples (radians), "
+                              f"got {ini['rotation_vectors']!r}")
+        R0 = so3.exp(rv)
+    else:
+        seed = ini["seed"]
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ConfigError(f"[initial] seed must be a non-negative integer, got {seed!r}")
+        max_angle = _number("initial", "max_angle_deg", ini["max_angle_deg"])
+        if not 0 <= max_angle <= 180:
+            raise ConfigError(f"[initial] max_angle_deg must be in [0, 180], got {max_angle!r}")
+        R0 = random_initial_attitudes(n, seed=seed, max_angle_deg=max_angle)
+    if "omega" in ini:
+        om = np.asarray(ini["omega"], dtype=float) if _is_numeric_list(ini["omega"]) else None
+        if om is None or om.shape != (n, 3) or not np.all(np.isfinite(om)):
+            raise ConfigError(f"[initial] omega must be {n} finite [x, y, z] triples (rad/s), got {ini['omega']!r}")
+        w0 = om
+    else:
+        w0 = np.zeros((n, 3))
+    history = ini["history"]
+    if history not in HISTORIES:
+        raise ConfigError(f"[initial] history must be one of {', '.join(HISTORIES)}, got {history!r}")
+    integ = {**sec["integration"], **(overrides or {})}
+    dt = _positive("integration", "dt", integ["dt"])
+    t_end = _positive("integration", "t_end", integ["t_end"])
+    sample_dt = _positive("integration", "sample_dt", integ["sample_dt"])
+    dt_divides(delay, dt)
+    return Scenario(name=data.get("name", name), system=system, R0=R0, w0=w0, history=history, dt=dt,
+                    t_end=t_end, sample_dt=sample_dt)
+
+
+def _is_numeric_list(x) -> bool:
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return a.dtype == np.float64
+
+
+def resolve_scenario(*, preset_name: str | None, config: str | None, overrides: dict | None = None) -> Scenario:
+    """One scenario from exactly one of a preset name and a config file, plus overrides."""
+    if (preset_name is None) == (config is None):
+        raise ConfigError("give exactly one of --preset and --config")
+    if config is not None:
+        return load_scenario(config, overrides=overrides)
+    sc = preset(preset_name)
+    if overrides:
+        vals = {"dt": sc.dt, "t_end": sc.t_end, "sample_dt": sc.sample_dt, **overrides}
+        for k in ("dt", "t_end", "sample_dt"):
+            _positive("integration", k, vals[k])
+        dt_divides(sc.system.delay, vals["dt"])
+        sc = Scenario(name=sc.name, system=sc.system, R0=sc.R0, w0=sc.w0, history=sc.history, dt=float(vals["dt"]),
+                      t_end=float(vals["t_end"]), sample_dt=float(vals["sample_dt"]))
+    return sc
