@@ -6,6 +6,7 @@ Nothing runs at import time; submodules are imported explicitly below.
 
 from __future__ import annotations
 
+from ._version import __version__
 from .errors import AttsyncError, ConfigError, GraphError, IntegrationError, NotSO3Error, NotSPDError, ShapeError
 from .core.metrics import edge_angles, max_edge_angle, max_omega, sync_error
 from .core.network import Network, named_topology, network_from
@@ -13,7 +14,6 @@ from .sim.presets import PRESETS, Scenario, preset
 from .sim.simulate import Trajectory, simulate
 from .core.system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
 
-__version__ = "0.1.0"
 
 __all__ = [
     "__version__",

@@ -28,7 +28,7 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from attsync_verify.search.executors import open_executor
-from attsync_verify.search.space import SearchConfig, run_search
+from attsync_verify.search import SearchConfig, run_search
 from attsync_verify.analysis.theorem2 import SyncCriteria
 
 

@@ -61,7 +61,7 @@ def cases(draw, histories=("rest0", "rest", "constant-velocity", "axis-profile")
 
 def _series(case, m=M):
     """Dense run; the step also resolves the fastest rate of the loop (explicit RK4 stability)."""
-    from attsync_verify.ledger.checks._functional_cases import RATE_DT, stiffness_rates
+    from attsync_verify.ledger.checks.functional_cases import RATE_DT, stiffness_rates
 
     system, R0, w0, hist, _ = case
     lam_d, lam_s = stiffness_rates(system)
@@ -130,7 +130,7 @@ def test_dVdt_search(case):
 @given(cases())
 def test_eq16_residual_converges(case):
     """(16) is an identity: the gap to a 4th-order numerical derivative of V shrinks with the step."""
-    from attsync_verify.ledger.checks._functional_cases import _fd_residual
+    from attsync_verify.ledger.checks.functional_cases import _fd_residual
 
     coarse = _series(case, 2 * M)
     fine = _series(case, 2 * coarse.m)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from attsync_verify.core import so3
-from attsync_verify.ledger.checks import _functional_cases as fc
+from attsync_verify.ledger.checks import functional_cases as fc
 from attsync_verify.ledger.checks import functional as chk
 from attsync_verify.ledger.claims import Budget, all_claims, replayers
 from attsync_verify.errors import ConfigError, ShapeError

@@ -11,7 +11,8 @@ import pytest
 from attsync_verify.ledger.claims import Budget, run_claim
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, GraphError
-from attsync_verify.search.space import (RESULTS_FILE, SearchConfig, classify, parse_graphs, plan_batches, run_search, sample_spec)
+from attsync_verify.search import (RESULTS_FILE, SearchConfig, classify, parse_graphs, plan_batches, run_search,
+                                   sample_spec)
 from attsync_verify.analysis.theorem2 import SyncCriteria
 
 SMALL = dict(graphs=("ring:5", "wheel:6"), samples=10, seed=11, t_end=20.0, dt=0.05, sample_dt=0.25,
@@ -169,7 +170,7 @@ def test_claims_quick():
 
 
 def test_optimizer_strategy_is_seeded_and_drives_its_objective():
-    from attsync_verify.search.space import optimize_search
+    from attsync_verify.search import optimize_search
 
     cfg = SearchConfig(graphs=("ring:5",), samples=1, seed=3, t_end=20.0, dt=0.05, delays=(1.0,),
                        confirm="candidates", criteria=SyncCriteria(window=5.0))

@@ -7,7 +7,7 @@ import argparse
 from ..errors import ConfigError
 from ..search.executors import EXECUTORS, run_optimize
 from .progress import ProgressBar
-from ..search.space import OBJECTIVES, RESULTS_FILE, SearchConfig, format_summary, parse_graphs, run_search
+from ..search import OBJECTIVES, RESULTS_FILE, SearchConfig, format_summary, parse_graphs, run_search
 from ..analysis.theorem2 import SyncCriteria
 
 NAME = "search"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from .. import __version__
+from .._version import __version__
 from ..analysis import stability as st
 from ..ledger.checks.stability import DEFAULT_DELAYS, Evaluator, stability_chart, uniform_grid
 from ..sim.scenario import resolve_scenario

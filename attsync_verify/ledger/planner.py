@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from .. import __version__
+from .._version import __version__
 from .claims import VERDICTS, Budget, Claim, all_claims, run_claim
 from ..errors import ConfigError
 from ..io import dumps, read_toml

@@ -1,4 +1,4 @@
-"""matplotlib figures rendered to SVG strings (Agg backend, no display needed)."""
+"""matplotlib figures rendered to SVG strings (the object API with an SVG canvas; no pyplot, no display)."""
 
 from __future__ import annotations
 
@@ -8,17 +8,19 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
+__all__ = ["new_figure", "attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
            "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure", "has_figure_data"]
 
 
-def _plt():
-    import matplotlib
+def new_figure(*, figsize: tuple[float, float]):
+    """A matplotlib ``Figure`` with its own SVG canvas (the object API: no pyplot, no global
+    figure registry, and no backend switch, so a notebook user's backend is left alone)."""
+    from matplotlib.backends.backend_svg import FigureCanvasSVG
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=figsize)
+    FigureCanvasSVG(fig)
+    return fig
 
 
 def svg_from_figure(fig, *, salt: str = "attsync-verify", tight: bool = True) -> str:
@@ -30,7 +32,6 @@ def svg_from_figure(fig, *, salt: str = "attsync-verify", tight: bool = True) ->
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "none"}):
         fig.savefig(buf, format="svg", bbox_inches="tight" if tight else None, metadata={"Date": None})
-    _plt().close(fig)
     text = buf.getvalue()
     start = text.find("<svg")
     text = text[start:] if start >= 0 else text
@@ -59,13 +60,14 @@ def attitude_figure(t: Sequence[float], sk: np.ndarray, sync_error: Sequence[flo
 
     ``sk`` has shape ``(S, n, 3)``; NaN samples (after divergence) are left as gaps.
     """
-    plt = _plt()
     t = np.asarray(t, dtype=float)
     sk = np.asarray(sk, dtype=float)
     n = sk.shape[1]
     labels = list(labels) if labels is not None else [f"body {i + 1}" for i in range(n)]
     panels = 4 if sync_error is not None else 3
-    fig, axes = plt.subplots(panels, 1, figsize=(7.0, 2.0 * panels), sharex=True)
+    fig = new_figure(figsize=(7.0, 2.0 * panels))
+
+    axes = fig.subplots(panels, 1, sharex=True)
     for c, name in enumerate(("sk_x", "sk_y", "sk_z")):
         ax = axes[c]
         for i in range(n):
@@ -125,10 +127,9 @@ def lines_figure(spec: dict) -> str:
     """A ``kind: lines`` figure of the section schema: stacked panels sharing x, one colour per
     distinct series label (legend of distinct labels, omitted beyond 12), NaN/null as gaps;
     on a log axis non-positive values are gaps too."""
-    plt = _plt()
     panels = list(spec.get("panels") or [])
-    fig, axes = plt.subplots(max(1, len(panels)), 1, figsize=(7.2, 2.1 * max(1, len(panels)) + 0.3), sharex=True,
-                             squeeze=False)
+    fig = new_figure(figsize=(7.2, 2.1 * max(1, len(panels)) + 0.3))
+    axes = fig.subplots(max(1, len(panels)), 1, sharex=True, squeeze=False)
     axes = axes[:, 0]
     previous: list[str] = []
     for ax, panel in zip(axes, panels):
@@ -164,7 +165,6 @@ def lines_figure(spec: dict) -> str:
 def heatmap_figure(spec: dict) -> str:
     """A ``kind: heatmap`` figure: ``z`` (len(y) rows x len(x) cols, null = blank) over x and y,
     a colour bar labelled ``zlabel`` and optional overlay lines/markers."""
-    plt = _plt()
     x = _axis_values(spec.get("x") or [])
     y = _axis_values(spec.get("y") or [])
     rows = spec.get("z") or []
@@ -172,7 +172,9 @@ def heatmap_figure(spec: dict) -> str:
     for r, row in enumerate(rows[:len(y)]):
         vals = _floats(list(row)[:len(x)])
         z[r, :len(vals)] = vals
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig = new_figure(figsize=(6.4, 4.2))
+
+    ax = fig.subplots()
     if z.size and np.any(np.isfinite(z)):
         mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), shading="flat", cmap="viridis")
         cb = fig.colorbar(mesh, ax=ax)
@@ -254,9 +256,10 @@ def trajectory_figure(case: dict, *, salt: str) -> str | None:
     data = _trajectory_data(case)
     if data is None:
         return None
-    plt = _plt()
     items = list(data["series"].items())[:6]
-    fig, axes = plt.subplots(len(items), 1, figsize=(6.4, 1.8 * len(items) + 0.3), sharex=True, squeeze=False)
+    fig = new_figure(figsize=(6.4, 1.8 * len(items) + 0.3))
+
+    axes = fig.subplots(len(items), 1, sharex=True, squeeze=False)
     for ax, (name, y) in zip(axes[:, 0], items):
         ax.plot(data["t"], y, lw=1.0, color="#1f77b4")
         fin = y[np.isfinite(y)]
@@ -303,9 +306,10 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
     data = _refinement_data(case)
     if data is None:
         return None
-    plt = _plt()
     items = list(data["series"].items())[:4]
-    fig, axes = plt.subplots(len(items), 1, figsize=(5.2, 1.9 * len(items) + 0.4), sharex=True, squeeze=False)
+    fig = new_figure(figsize=(5.2, 1.9 * len(items) + 0.4))
+
+    axes = fig.subplots(len(items), 1, sharex=True, squeeze=False)
     for ax, (name, y) in zip(axes[:, 0], items):
         err = data["error"]
         if err is not None and np.any(np.isfinite(err)):

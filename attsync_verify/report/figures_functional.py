@@ -7,7 +7,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .figures import _plt, svg_from_figure
+from .figures import new_figure, svg_from_figure
 
 __all__ = ["functional_figure"]
 
@@ -19,9 +19,10 @@ def functional_figure(t: Sequence[float], V: Sequence[float], V_terms: Mapping[s
 
     NaN samples (after a divergence) are gaps.
     """
-    plt = _plt()
     t = np.asarray(t, dtype=float)
-    fig, axes = plt.subplots(3, 1, figsize=(7.0, 7.5), sharex=True, gridspec_kw={"height_ratios": [3, 3, 1]})
+    fig = new_figure(figsize=(7.0, 7.5))
+
+    axes = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [3, 3, 1]})
     ax = axes[0]
     ax.plot(t, np.asarray(V, dtype=float), color="k", lw=1.4, label="V (13)")
     for name, y in V_terms.items():

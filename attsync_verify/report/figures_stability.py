@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .figures import _plt, svg_from_figure
+from .figures import new_figure, svg_from_figure
 
 __all__ = ["stability_chart_figure"]
 
@@ -18,13 +18,14 @@ def stability_chart_figure(chart: dict, *, title: str = "") -> str:
     the bisected ``c_min`` (solid). Markers: nonlinear runs near synchronization (o decays,
     x grows), filled when they agree with the linear prediction.
     """
-    plt = _plt()
     from matplotlib.colors import TwoSlopeNorm
 
     x = np.asarray(chart["delays"], dtype=float)
     y = np.asarray(chart["c_values"], dtype=float)
     Z = np.asarray(chart["abscissa"], dtype=float)
-    fig, ax = plt.subplots(figsize=(7.0, 4.6))
+    fig = new_figure(figsize=(7.0, 4.6))
+
+    ax = fig.subplots()
     lim = max(float(np.nanmax(np.abs(Z))), 1e-6)
     norm = TwoSlopeNorm(vmin=-lim, vcenter=0.0, vmax=lim)
     mesh = ax.pcolormesh(x, y, Z, shading="nearest", cmap="RdBu_r", norm=norm)

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from typing import Any, Callable, Iterable
 
 from ..errors import ConfigError
-from .space import (CASES_DIR, CONFIG_FILE, RESULTS_FILE, SearchConfig, build_payload, make_case, plan_batches, run_batch, summarize)
+from .runs import CASES_DIR, CONFIG_FILE, RESULTS_FILE, make_case, run_batch, summarize
+from .space import SearchConfig, build_payload, plan_batches
 
 __all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "run_search",
            "run_optimize", "SearchOutcome"]
@@ -211,7 +212,7 @@ def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
     import json
     from pathlib import Path
 
-    from .. import __version__
+    from .._version import __version__
     from ..io import dumps, write_atomic
 
     d = Path(out_dir)
@@ -346,10 +347,10 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
 def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", generations: int = 4,
                  population: int = 32, alpha_deg: float = 44.0, executor="inline", workers: int = 1,
                  scheduler: str | None = None, progress=None) -> SearchOutcome:
-    """The optimizer strategy (:func:`attsync_verify.search.space.optimize_search`) on every graph of
+    """The optimizer strategy (:func:`attsync_verify.search.optimize.optimize_search`) on every graph of
     ``config``, each generation one batch on the executor; lines streamed like :func:`run_search`
     (no resume: a generation depends on the previous ones, rerun with the same seed instead)."""
-    from .space import optimize_search
+    from .optimize import optimize_search
 
     t0 = time.perf_counter()
     d = None

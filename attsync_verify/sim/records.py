@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..core import so3
 from ..core.metrics import max_edge_angle, max_omega, sync_error
 from .presets import Scenario

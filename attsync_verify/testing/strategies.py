@@ -1,4 +1,4 @@
-"""Hypothesis strategies (and matching numpy samplers) for the objects of Wang & Xie (2011).
+"""Hypothesis strategies for the objects of Wang & Xie (2011).
 
 Every strategy builds a valid object constructively (no ``assume`` / filter loops), so
 examples shrink toward simple valid objects: rotations toward fixed simple rotations,
@@ -19,20 +19,20 @@ Strategies (hypothesis)
 - :func:`gains` / :func:`systems` -- gains meeting Theorem 1's rule (``factor >= 1``) or
   missing it by a chosen factor (``K_D,i = factor * T k_P |N_i| I``).
 
-Numpy samplers (``draw_*``) draw the same families from a ``numpy.random.Generator``; the
-budgeted checks of :mod:`attsync_verify.ledger.checks` use them (seeded by ``Budget.seed``).
+The numpy samplers (``draw_*``) of the same families live in :mod:`attsync_verify.analysis.sampling`
+(no hypothesis there: the budgeted checks use them at run time, and hypothesis is a test dependency).
 """
 
 from __future__ import annotations
 
 import math
 
-import networkx as nx
 import numpy as np
 from hypothesis import strategies as st
 
 from ..core import so3
 from ..analysis.lemmas import TrigSignal
+from ..analysis.sampling import network_from_edge_list, prufer_tree_edges
 from ..core.network import Network, named_topology
 from ..core.system import PAPER_INERTIA, System, theorem1_K_D
 
@@ -52,14 +52,6 @@ __all__ = [
     "rotation_batches",
     "network_configurations",
     "equilibria",
-    "draw_configuration",
-    "draw_rotations",
-    "draw_cone",
-    "draw_unit_vectors",
-    "draw_tree",
-    "draw_network",
-    "draw_trig_signal",
-    "draw_inertia",
     "shoemake",
     "axis_angle",
     "NAMED_FAMILIES",
@@ -149,29 +141,13 @@ def inertias(*, max_condition: float = 10.0, scale: tuple[float, float] = (1.0, 
     return st.builds(_inertia, st.floats(*scale), st.tuples(r, r), rotations())
 
 
-def draw_inertia(rng: np.random.Generator, *, max_condition: float = 10.0) -> np.ndarray:
-    ev = rng.uniform(1.0, 50.0) * np.concatenate([[1.0], rng.uniform(1.0, max_condition, 2)])
-    Q = so3.random_rotations(rng)
-    return (Q * ev) @ Q.T
-
-
 # ----------------------------------------------------------------------------- graphs
-def _tree_edges(n: int, code: list[int]) -> list[tuple[int, int]]:
-    if n == 2:
-        return [(0, 1)]
-    return sorted(tuple(sorted(e)) for e in nx.from_prufer_sequence(list(code)).edges())
-
-
-def _network_from_edges(n: int, edges: list[tuple[int, int]], name: str) -> Network:
-    return Network(n=n, edges=np.array(sorted(edges), dtype=np.int64).reshape(-1, 2), name=name)
-
-
 @st.composite
 def trees(draw, min_n: int = 2, max_n: int = 8) -> Network:
     """Labelled trees from Pruefer codes; shrink toward the star at node 0 on ``min_n`` nodes."""
     n = draw(st.integers(min_n, max_n))
     code = draw(st.lists(st.integers(0, n - 1), min_size=max(0, n - 2), max_size=max(0, n - 2)))
-    return _network_from_edges(n, _tree_edges(n, code), f"tree:{n}")
+    return network_from_edge_list(n, prufer_tree_edges(n, code), f"tree:{n}")
 
 
 @st.composite
@@ -180,12 +156,12 @@ def cyclic_graphs(draw, min_n: int = 3, max_n: int = 8, *, min_cycles: int = 1, 
     (``min_cycles <= k <= max_cycles``, capped by what fits). Shrinks while staying connected."""
     n = draw(st.integers(max(min_n, 3), max_n))
     code = draw(st.lists(st.integers(0, n - 1), min_size=n - 2, max_size=n - 2))
-    tree = _tree_edges(n, code)
+    tree = prufer_tree_edges(n, code)
     present = set(tree)
     missing = [(a, b) for a in range(n) for b in range(a + 1, n) if (a, b) not in present]
     k = draw(st.integers(min(min_cycles, len(missing)), min(max_cycles, len(missing))))
     extra = draw(st.lists(st.sampled_from(missing), min_size=k, max_size=k, unique=True)) if k else []
-    return _network_from_edges(n, tree + extra, f"cyclic:{n}:{k}")
+    return network_from_edge_list(n, tree + extra, f"cyclic:{n}:{k}")
 
 
 #: Named families (network.named_topology specs) used by :func:`named_networks`.
@@ -239,78 +215,6 @@ def equilibria(draw, *, max_n: int = 7):
     return net, np.broadcast_to(R0, (net.n, 3, 3)).copy(), kind
 
 
-def draw_configuration(rng: np.random.Generator, kind: str, *, trees_only: bool = False, variant: int = 0):
-    """``(network, R (n, 3, 3), name)`` for the checks of (15)-(28).
-
-    ``kind``: ``"haar"`` (Haar + edge draws; Theorem 2's assumption mostly fails), ``"cone"``
-    (half-angle below pi/4 about a random centre; the assumption holds) or ``"equilibrium"``
-    of (24): ``variant % 3`` = 0 antipodal tree, 1 twisted ring, 2 synchronized (trees only:
-    always antipodal trees). Graphs: Pruefer trees on 2-7 nodes or :func:`draw_network`.
-    """
-    from ..analysis.lemmas import antipodal_tree_equilibrium, twisted_ring
-
-    if kind == "equilibrium":
-        sub = 0 if trees_only else variant % 3
-        if sub == 0:
-            net = draw_tree(rng, int(rng.integers(2, 8)))
-            R = antipodal_tree_equilibrium(net, so3.random_rotations(rng), rng.uniform(size=net.n_edges) < 0.5,
-                                           draw_unit_vectors(rng, (net.n_edges,)))
-            return net, R, "antipodal-tree"
-        if sub == 1:
-            n = int(rng.integers(3, 9))
-            return named_topology(f"ring:{n}"), twisted_ring(n, int(rng.integers(1, n)), so3.random_rotations(rng)), "twisted-ring"
-        net = draw_network(rng)
-        return net, np.broadcast_to(so3.random_rotations(rng), (net.n, 3, 3)).copy(), "synchronized"
-    net = draw_tree(rng, int(rng.integers(2, 8))) if trees_only else draw_network(rng)
-    if kind == "haar":
-        return net, draw_rotations(rng, (net.n,)), kind
-    if kind == "cone":
-        return net, draw_cone(rng, (net.n,), float(rng.uniform(0.0, 0.99 * math.pi / 4)), center=so3.random_rotations(rng)), kind
-    raise ValueError(f"unknown configuration kind {kind!r}; expected haar, cone or equilibrium")
-
-
-def draw_tree(rng: np.random.Generator, n: int) -> Network:
-    code = rng.integers(0, n, size=max(0, n - 2)).tolist()
-    return _network_from_edges(n, _tree_edges(n, code), f"tree:{n}")
-
-
-def draw_network(rng: np.random.Generator, *, min_n: int = 3, max_n: int = 8, cycles: int | None = None) -> Network:
-    """A random connected network: a Pruefer tree plus ``cycles`` random extra edges
-    (``None``: 0..3 at random, capped by what fits)."""
-    n = int(rng.integers(min_n, max_n + 1))
-    tree = _tree_edges(n, rng.integers(0, n, size=max(0, n - 2)).tolist())
-    present = set(tree)
-    missing = [(a, b) for a in range(n) for b in range(a + 1, n) if (a, b) not in present]
-    k = int(rng.integers(0, 4)) if cycles is None else int(cycles)
-    k = min(k, len(missing))
-    pick = rng.choice(len(missing), size=k, replace=False) if k else []
-    return _network_from_edges(n, tree + [missing[int(p)] for p in pick], f"random:{n}:{k}")
-
-
-# ----------------------------------------------------------------------------- rotations (numpy)
-def draw_unit_vectors(rng: np.random.Generator, shape: tuple[int, ...] = ()) -> np.ndarray:
-    v = rng.standard_normal(tuple(shape) + (3,))
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def draw_rotations(rng: np.random.Generator, shape: tuple[int, ...] = (), *, edge_weight: float = 0.3) -> np.ndarray:
-    """Haar rotations; a fraction ``edge_weight`` replaced by draws within 0.3 rad (log-uniform
-    distance down to 1e-9) of the identity or of a half turn, half each."""
-    R = so3.random_rotations(rng, shape)
-    u = rng.uniform(size=shape)
-    d = 10.0 ** rng.uniform(-9, math.log10(0.3), size=shape)
-    theta = np.where(u < edge_weight / 2, d, math.pi - d)
-    E = so3.exp(theta[..., None] * draw_unit_vectors(rng, shape))
-    return np.where((u < edge_weight)[..., None, None], E, R)
-
-
-def draw_cone(rng: np.random.Generator, shape: tuple[int, ...], alpha: float, *, center: np.ndarray | None = None) -> np.ndarray:
-    """Rotations ``center @ exp(theta n)``, theta uniform in [0, alpha], n uniform."""
-    theta = rng.uniform(0.0, alpha, size=shape)
-    E = so3.exp(theta[..., None] * draw_unit_vectors(rng, shape))
-    return E if center is None else np.asarray(center) @ E
-
-
 # ----------------------------------------------------------------------------- signals
 @st.composite
 def trig_signals(draw, *, max_order: int = 3, max_amplitude: float = 2.0, max_frequency: float = 3.0) -> TrigSignal:
@@ -321,15 +225,6 @@ def trig_signals(draw, *, max_order: int = 3, max_amplitude: float = 2.0, max_fr
     ab = np.array(draw(st.lists(coef, min_size=6 * K, max_size=6 * K)), dtype=np.float64).reshape(2, K, 3)
     nu = draw(st.floats(0.1, max_frequency))
     return TrigSignal(c0=c0, a=ab[0] / max(1, K), b=ab[1] / max(1, K), nu=nu)
-
-
-def draw_trig_signal(rng: np.random.Generator, shape: tuple[int, ...] = (), *, order: int = 3,
-                     amplitude: float = 2.0, max_frequency: float = 3.0) -> TrigSignal:
-    """A batch of trigonometric polynomials, batch ``shape``, common base frequency."""
-    c0 = rng.uniform(-amplitude, amplitude, tuple(shape) + (3,))
-    a = rng.uniform(-amplitude, amplitude, tuple(shape) + (order, 3)) / max(1, order)
-    b = rng.uniform(-amplitude, amplitude, tuple(shape) + (order, 3)) / max(1, order)
-    return TrigSignal(c0=c0, a=a, b=b, nu=float(rng.uniform(0.1, max_frequency)))
 
 
 # ----------------------------------------------------------------------------- gains

@@ -10,8 +10,9 @@ from typing import Callable
 import numpy as np
 from ...analysis import lemmas as L
 from ...core import so3
-from ...testing import strategies as S
+from ...analysis import sampling as S
 from ..claims import Budget, Claim, ClaimResult
+from ._lemma_meta import claim_meta
 from ...core.network import Network, network_from
 
 EPS = float(np.finfo(np.float64).eps)
@@ -22,17 +23,15 @@ LEVEL = {"quick": 0, "default": 1, "thorough": 2}
 
 
 def _claim(cid: str) -> Claim:
-    """The ledger's claim ``cid`` (built in :mod:`.lemmas`, which imports this module)."""
-    from .lemmas import _claim as claim_of
-
-    return claim_of(cid)
+    """The ledger's claim ``cid`` (its metadata; the results carry the claim's fields)."""
+    return claim_meta(cid)
 
 
-def _rng(budget: Budget, salt: int) -> np.random.Generator:
+def case_rng(budget: Budget, salt: int) -> np.random.Generator:
     return np.random.default_rng([budget.seed, salt])
 
 
-def _symbolic(name: str) -> dict:
+def symbolic_proof(name: str) -> dict:
     from ...analysis.symbolic import run_proof  # sympy only on demand
 
     return run_proof(name)
@@ -141,7 +140,7 @@ def replay_algebraic(case: dict) -> dict:
             "note": "algebraic: no step refinement applies; the residual is compared with the rounding level"}
 
 
-def _shrink(case: dict, fails: Callable[[dict], bool], keys: tuple[str, ...], budget_tries: int = 200) -> dict:
+def shrink_case(case: dict, fails: Callable[[dict], bool], keys: tuple[str, ...], budget_tries: int = 200) -> dict:
     """Greedy shrink while ``fails`` stays true: zero whole arrays, then single entries, then
     round entries to 2, 1, 0 decimals. ``keys`` name float arrays, nested with dots
     (``"signal_i.a"``)."""
@@ -218,7 +217,7 @@ def _algebraic_result(claim: Claim, budget: Budget, cases: list[dict], *, proof:
     details = {"strategy": strategy, "max_relative_residual": maxres, "rounding_per_scale": ROUND,
                "margin": "rounding level minus |residual| (>= 0: holds)"}
     if bad is not None:
-        small = _shrink(bad, _violated_algebraic, tuple(k for k in shrink_keys if k in bad))
+        small = shrink_case(bad, _violated_algebraic, tuple(k for k in shrink_keys if k in bad))
         rep = replay_algebraic(small)
         ce = {"kind": "algebraic-identity", **small, "residual": rep["residual"], "rounding_level": rep["rounding_level"]}
         return claim.result("violated", samples=len(cases), seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
@@ -226,7 +225,7 @@ def _algebraic_result(claim: Claim, budget: Budget, cases: list[dict], *, proof:
                             message=f"residual {rep['residual']:.3g} = {rep['ratio']:.3g}x the rounding level "
                                     "(algebraic: no step refinement applies)")
     paper = all(c.get("variant", "paper") == "paper" and c.get("pairs", "undirected") == "undirected" for c in cases)
-    proofs = {name: _symbolic(name) for name in (proof or [])} if paper else {}
+    proofs = {name: symbolic_proof(name) for name in (proof or [])} if paper else {}
     details["symbolic"] = proofs
     if proofs and all(p["verdict"] == "proved" for p in proofs.values()):
         subs = sorted({s for p in proofs.values() for s in p["substitutions"]})
@@ -244,14 +243,14 @@ def _rv(R: np.ndarray) -> list:
 
 # ============================================================================ model identities
 def check_eq3(budget: Budget, *, w_rel: str = "paper") -> ClaimResult:
-    rng = _rng(budget, 3)
+    rng = case_rng(budget, 3)
     cases = [{"claim": "model.eq3", "variant": w_rel, "R": _rv(S.draw_rotations(rng, (2,))),
               "w": rng.uniform(-3, 3, (2, 3)).tolist()} for _ in range(budget.samples)]
     return _algebraic_result(_claim("model.eq3"), budget, cases, proof=["model.eq3"], strategy="Haar+edge rotations, |w_k| <= 3")
 
 
 def check_eq4(budget: Budget, *, variant: str = "paper") -> ClaimResult:
-    rng = _rng(budget, 4)
+    rng = case_rng(budget, 4)
     cases = [{"claim": "model.eq4", "variant": variant, "R": (S.draw_unit_vectors(rng, (1,)) * rng.uniform(0, np.pi)).tolist()}
              for _ in range(budget.samples)]
     return _algebraic_result(_claim("model.eq4"), budget, cases, proof=["model.eq4"], shrink_keys=("R",),
@@ -259,14 +258,14 @@ def check_eq4(budget: Budget, *, variant: str = "paper") -> ClaimResult:
 
 
 def check_trace_kinetic(budget: Budget, *, variant: str = "paper") -> ClaimResult:
-    rng = _rng(budget, 5)
+    rng = case_rng(budget, 5)
     cases = [{"claim": "model.trace_kinetic", "variant": variant, "R": _rv(S.draw_rotations(rng, (1,))),
               "w": rng.uniform(-3, 3, (1, 3)).tolist()} for _ in range(budget.samples)]
     return _algebraic_result(_claim("model.trace_kinetic"), budget, cases, proof=["model.trace_kinetic"], strategy="Haar+edge rotations")
 
 
 def check_trace_hat(budget: Budget, *, variant: str = "paper") -> ClaimResult:
-    rng = _rng(budget, 6)
+    rng = case_rng(budget, 6)
     cases = [{"claim": "model.trace_hat", "variant": variant, "R": [[0.0, 0.0, 0.0]], "A": rng.uniform(-2, 2, (3, 3)).tolist(),
               "w": rng.uniform(-3, 3, (1, 3)).tolist()} for _ in range(budget.samples)]
     return _algebraic_result(_claim("model.trace_hat"), budget, cases, proof=["model.trace_hat"], shrink_keys=("A", "w"),
@@ -274,7 +273,7 @@ def check_trace_hat(budget: Budget, *, variant: str = "paper") -> ClaimResult:
 
 
 def check_eq17(budget: Budget, *, variant: str = "paper") -> ClaimResult:
-    rng = _rng(budget, 17)
+    rng = case_rng(budget, 17)
     cases = [{"claim": "proof.eq17", "variant": variant, "R": _rv(S.draw_rotations(rng, (3,))),
               "w": rng.uniform(-3, 3, (1, 3)).tolist()} for _ in range(budget.samples)]
     return _algebraic_result(_claim("proof.eq17"), budget, cases, proof=["proof.eq17"],
@@ -286,7 +285,7 @@ def _configs(budget: Budget, salt: int, *, trees_only: bool = False, kinds=("haa
     """Random connected graphs (trees and cyclic) with configurations: Haar+edge rotations
     (Theorem 2's assumption mostly fails), a cone of half-angle < pi/4 (it holds), and
     equilibria of (24) (antipodal trees, twisted rings, synchronized)."""
-    rng = _rng(budget, salt)
+    rng = case_rng(budget, salt)
     out = []
     for k in range(budget.samples):
         net, R, name = S.draw_configuration(rng, kinds[k % len(kinds)], trees_only=trees_only, variant=k // len(kinds))
@@ -325,7 +324,7 @@ def check_eq25(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
 def check_eq25_termwise(budget: Budget) -> ClaimResult:
     """Reading b of (25): the last equality term by term. Expected to fail; find a case."""
     claim = _claim("proof.eq25.reading_b")
-    rng = _rng(budget, 251)
+    rng = case_rng(budget, 251)
     for k in range(budget.samples):
         net = S.draw_network(rng, min_n=3, max_n=5)
         R = S.draw_rotations(rng, (net.n,))
@@ -335,14 +334,14 @@ def check_eq25_termwise(budget: Budget) -> ClaimResult:
         case = {"claim": "proof.eq25.reading_b", "n": net.n, "edges": net.edge_labels(), "R": _rv(R),
                 "term": [int(x) for x in term]}
         if _violated_algebraic(case):
-            small = _shrink(case, _violated_algebraic, ("R",))
+            small = shrink_case(case, _violated_algebraic, ("R",))
             rep = replay_algebraic(small)
             return claim.result("violated", samples=k + 1, seed=budget.seed, worst_margin=-abs(rep["residual"]),
                                 tolerance=rep["rounding_level"],
                                 counterexample={"kind": "algebraic-identity", **small, "residual": rep["residual"],
                                                 "rounding_level": rep["rounding_level"]},
-                                details={"symbolic": _symbolic("proof.eq25.term_printed"),
-                                         "corrected_termwise": _symbolic("proof.eq25.term_corrected")},
+                                details={"symbolic": symbolic_proof("proof.eq25.term_printed"),
+                                         "corrected_termwise": symbolic_proof("proof.eq25.term_corrected")},
                                 message=f"term (l, pair) = {small['term']}: residual {rep['residual']:.3g} "
                                         f"({rep['ratio']:.3g}x rounding; algebraic, no step refinement applies). "
                                         "Term by term the identity needs R_l^T R_j (proved), not R_l^T R_i.")
@@ -367,7 +366,7 @@ def check_eq27(budget: Budget, *, reading: str = "a") -> ClaimResult:
                             message=f"does not vanish on a (24)-equilibrium ({r0.counterexample['config']}): {r0.message}")
     proofs = {"a": ["proof.eq27.a_term", "proof.eq26.edge"], "b": ["proof.eq27.b_equals_a", "proof.eq27.a_term"],
               "d": ["proof.eq27.d_term", "proof.eq26.edge"]}.get(reading, [])
-    sym = {p: _symbolic(p) for p in proofs}
+    sym = {p: symbolic_proof(p) for p in proofs}
     details["symbolic"] = sym
     proved = bool(sym) and all(s["verdict"] == "proved" for s in sym.values())
     if equal_ok:

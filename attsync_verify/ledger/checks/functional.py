@@ -19,7 +19,7 @@ What the proof claims and what a reader assumes are recorded separately:
 * ``functional.W_monotone``, ``functional.W_balance``, ``functional.W_monotone.sum_rule`` and
   ``functional.dW_symbolic`` -- the corrected functional W (docs/functional.md).
 
-Sampling: :func:`~attsync_verify.ledger.checks._functional_cases.draw_groups` (seeded by the budget):
+Sampling: :func:`~attsync_verify.ledger.checks.functional_cases.draw_groups` (seeded by the budget):
 groups of 12 runs on path:2, random trees, rings and random cyclic graphs, delays 0.5 or 1,
 random SPD inertias and gains meeting the rule, random attitudes, and the four histories
 rest with w(0) = 0, rest with w(0) != 0, constant velocity, axis profile (bumps of speed about
@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..claims import Budget, Claim, ClaimResult
-from . import _functional_cases as fc
+from . import functional_cases as fc
 
 __all__ = ["CLAIMS", "REPLAYERS", "check_nonpositive", "check_identity"]
 

@@ -18,6 +18,7 @@ replayed exactly by :data:`REPLAYERS`:
 
 from __future__ import annotations
 
+from dataclasses import replace
 from fractions import Fraction
 from typing import Callable
 
@@ -25,10 +26,11 @@ import numpy as np
 
 from ...analysis import lemmas as L
 from ...core import so3
-from ...testing import strategies as S
+from ...analysis import sampling as S
 from ..claims import Budget, Claim, ClaimResult
 from ...errors import AttsyncError, ConfigError
-from ._proof_steps import (W_REL, ROUND, _rng, _shrink, _symbolic, check_eq15, check_eq17, check_eq24, check_eq25, check_eq25_termwise, check_eq26, check_eq27, check_eq28, check_eq28_conclusion, check_eq3, check_eq4, check_trace_hat, check_trace_kinetic, replay_algebraic)
+from ._lemma_meta import claim_meta
+from ._proof_steps import (W_REL, ROUND, case_rng, shrink_case, symbolic_proof, check_eq15, check_eq17, check_eq24, check_eq25, check_eq25_termwise, check_eq26, check_eq27, check_eq28, check_eq28_conclusion, check_eq3, check_eq4, check_trace_hat, check_trace_kinetic, replay_algebraic)
 
 
 # ============================================================================ Lemma 1
@@ -56,7 +58,7 @@ def _lemma1_case(case: dict) -> dict:
 
 def _lemma1_check(claim_id: str, prop: str, budget: Budget, storage: str, w_rel: str) -> ClaimResult:
     claim = _claim(claim_id)
-    rng = _rng(budget, 5 if prop == "eq5" else 55)
+    rng = case_rng(budget, 5 if prop == "eq5" else 55)
     N = {"quick": 16, "default": 32, "thorough": 64}[budget.level]
     chunk = 8
     worst, worst_tol, n_done, bad = np.inf, None, 0, None
@@ -95,7 +97,7 @@ def _lemma1_check(claim_id: str, prop: str, budget: Budget, storage: str, w_rel:
     if bad is not None or (prop == "eq5" and cw["bad"] is not None):
         if bad is not None:
             keys = ("signal_i.a", "signal_i.b", "signal_j.a", "signal_j.b", "R_i0", "R_j0", "signal_i.c0", "signal_j.c0")
-            small = _shrink(bad, lambda c: _lemma1_case(c)["violated"], keys, budget_tries=60)
+            small = shrink_case(bad, lambda c: _lemma1_case(c)["violated"], keys, budget_tries=60)
             rep = _lemma1_case(small)
             ce = {"kind": "lemma1-kinematics", **small, **{k: rep[k] for k in ("values_N_2N_4N", "error_estimate")}}
             msg = (f"value at 4N steps {rep['values_N_2N_4N'][2]:.3g} vs error estimate {rep['error_estimate']:.2g} "
@@ -105,7 +107,7 @@ def _lemma1_check(claim_id: str, prop: str, budget: Budget, storage: str, w_rel:
         return claim.result("violated", samples=budget.samples, seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
                             counterexample=ce, details=details, message=msg)
     if prop == "eq5":
-        details["symbolic_differential_form"] = _symbolic("lemma1.differential") if storage == w_rel == "paper" else None
+        details["symbolic_differential_form"] = symbolic_proof("lemma1.differential") if storage == w_rel == "paper" else None
     msg = (f"{budget.samples} smooth-signal cases within the integrator's own error estimate"
            + (f"; {cw['samples']} constant-velocity cases max |residual| {cw['max_residual']:.2g} <= 1e-12" if prop == "eq5" else "")
            + ("; the integrand is an exact derivative (sympy)" if prop == "eq5" and storage == w_rel == "paper" else ""))
@@ -114,7 +116,7 @@ def _lemma1_check(claim_id: str, prop: str, budget: Budget, storage: str, w_rel:
 
 
 def _lemma1_constant(budget: Budget, storage: str, w_rel: str) -> dict:
-    rng = _rng(budget, 50)
+    rng = case_rng(budget, 50)
     b = budget.samples
     Ri0 = so3.random_rotations(rng, (b,))
     Rj0 = Ri0 @ S.draw_rotations(rng, (b,), edge_weight=0.5)
@@ -185,7 +187,7 @@ def _lemma2_check(claim_id: str, prop: str, budget: Budget, *, factor8: Fraction
     from ...analysis.symbolic import lemma2_exact_fractions
 
     claim = _claim(claim_id)
-    rng = _rng(budget, 7 if prop == "eq7" else 8)
+    rng = case_rng(budget, 7 if prop == "eq7" else 8)
     n_exact = min(budget.samples, {"quick": 20, "default": 100, "thorough": 1000}[budget.level])
     cases = _poly_cases(rng, n_exact)
     worst, bad = np.inf, None
@@ -265,7 +267,7 @@ def check_lemma2_eq8_sharp(budget: Budget) -> ClaimResult:
     for c in ("1/2", "9/10", "99/100", "999/1000", "999999/1000000"):
         r = check_lemma2_eq8(Budget(samples=min(budget.samples, 8), seed=budget.seed, level="quick"), factor=c)
         found[c] = r.counterexample if r.verdict == "violated" else None
-    sym = _symbolic("lemma2.eq8_constant")
+    sym = symbolic_proof("lemma2.eq8_constant")
     ok = sym["verdict"] == "proved" and all(v is not None for v in found.values())
     return claim.result("proved" if ok else "inconclusive", samples=len(found), seed=budget.seed,
                         details={"symbolic": sym, "counterexamples_for_c": found},
@@ -278,55 +280,34 @@ def _eq27_reading(r: str):
     return lambda budget: check_eq27(budget, reading=r)
 
 
-_METHOD_SYM = "sympy (quaternion-parametrised rotations, exact polynomial reduction) + numeric samples"
-_SPECS = [
-    ("model.eq3", check_eq3, _METHOD_SYM, None),
-    ("model.eq4", check_eq4, "sympy (generic matrices; Rodrigues) + numeric samples", None),
-    ("model.trace_kinetic", check_trace_kinetic, _METHOD_SYM, None),
-    ("model.trace_hat", check_trace_hat, "sympy (generic A) + numeric samples", None),
-    ("lemma1.eq5", check_lemma1_eq5, "RKMK4 kinematics with trigonometric-polynomial signals, Simpson, N/2N/4N step "
-     "error estimate; constant velocities in closed form (exp) to 1e-12; sympy: integrand = d/dt phi", None),
-    ("lemma1.passivity", check_lemma1_passivity, "as lemma1.eq5, running integral + phi(0) >= 0 over the grid", None),
-    ("lemma2.eq7", check_lemma2_eq7, "exact rational arithmetic on polynomial matrices + Gauss-Legendre on smooth ones", None),
-    ("lemma2.eq8", check_lemma2_eq8, "exact rational arithmetic on polynomial matrices + Gauss-Legendre on smooth ones", None),
-    ("lemma2.eq8_sharp", check_lemma2_eq8_sharp, "sympy (constant A gives equality) + exact counterexamples for c < 1",
-     ("lemma2", "(8)", "the factor t in (8) is sharp: for every c < 1, c*t in place of t fails on some A")),
-    ("proof.eq15", check_eq15, "sympy per edge (both orientations) + random trees and cyclic graphs", None),
-    ("proof.eq17", check_eq17, "sympy (generic matrices) + numeric samples", None),
-    ("proof.eq24", check_eq24, "incidence-matrix bound |skew_vee| <= |node sums| / sigma_min(B) on random trees and "
-     "on (24)-equilibria (antipodal trees)", None),
-    ("proof.eq25", check_eq25, "sympy: middle step and corrected term identity; (26) relabelling; numeric samples", None),
-    ("proof.eq25.reading_b", check_eq25_termwise, "numeric search for a failing term; sympy finds a non-zero residual",
-     ("proof-steps", "(25)", "reading b: the last equality of (25) term by term, skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = "
-      "1/4 tr[R_l^T R_i - R_l^T R_i R_j^T R_i] for each i, l, j")),
-    ("proof.eq26", check_eq26, "sympy per edge and on four graphs + numeric samples", None),
-    ("proof.eq27", _eq27_reading("a"), "sympy term identity + (26); numeric on general configurations and (24)-equilibria", None),
-    ("proof.eq27.reading_b", _eq27_reading("b"), "sympy (cyclic trace) + numeric",
-     ("proof-steps", "(27)", "reading b: " + L.EQ27_READINGS["b"] + " sums to 0")),
-    ("proof.eq27.reading_c", _eq27_reading("c"), "numeric on (24)-equilibria",
-     ("proof-steps", "(27)", "reading c: " + L.EQ27_READINGS["c"] + " sums to 0")),
-    ("proof.eq27.reading_d", _eq27_reading("d"), "sympy term identity + (26); numeric",
-     ("proof-steps", "(27)", "reading d: " + L.EQ27_READINGS["d"] + " sums to 0")),
-    ("proof.eq28", check_eq28, "numeric on random connected graphs: Haar (assumption mostly fails), cone (holds), "
-     "(24)-equilibria", None),
-    ("proof.eq28.conclusion", check_eq28_conclusion, "(24)-equilibria with and without Theorem 2's assumption",
-     ("proof-steps", "(28)", "from (25) = 0 and (28): tr(I - R_j^T R_i) = 0 on every edge (needs R_l^T R_i + R_i^T R_l > 0)")),
-]
+#: claim id -> check function (the metadata is in :mod:`._lemma_meta`)
+CHECKS = {
+    "model.eq3": check_eq3,
+    "model.eq4": check_eq4,
+    "model.trace_kinetic": check_trace_kinetic,
+    "model.trace_hat": check_trace_hat,
+    "lemma1.eq5": check_lemma1_eq5,
+    "lemma1.passivity": check_lemma1_passivity,
+    "lemma2.eq7": check_lemma2_eq7,
+    "lemma2.eq8": check_lemma2_eq8,
+    "lemma2.eq8_sharp": check_lemma2_eq8_sharp,
+    "proof.eq15": check_eq15,
+    "proof.eq17": check_eq17,
+    "proof.eq24": check_eq24,
+    "proof.eq25": check_eq25,
+    "proof.eq25.reading_b": check_eq25_termwise,
+    "proof.eq26": check_eq26,
+    "proof.eq27": _eq27_reading("a"),
+    "proof.eq27.reading_b": _eq27_reading("b"),
+    "proof.eq27.reading_c": _eq27_reading("c"),
+    "proof.eq27.reading_d": _eq27_reading("d"),
+    "proof.eq28": check_eq28,
+    "proof.eq28.conclusion": check_eq28_conclusion,
+}
 
 
 def _build_claims() -> tuple[Claim, ...]:
-    from ..claims import PAPER_CLAIMS
-
-    stubs = {c.id: c for c in PAPER_CLAIMS}
-    out = []
-    for cid, fn, method, new in _SPECS:
-        if new is None:
-            st = stubs[cid]
-            out.append(Claim(id=cid, group=st.group, equation=st.equation, statement=st.statement, method=method, check=fn))
-        else:
-            group, eq, statement = new
-            out.append(Claim(id=cid, group=group, equation=eq, statement=statement, method=method, check=fn))
-    return tuple(out)
+    return tuple(replace(claim_meta(cid), check=fn) for cid, fn in CHECKS.items())
 
 
 CLAIMS = _build_claims()
@@ -334,7 +315,7 @@ _BY_ID = {c.id: c for c in CLAIMS}
 
 
 def _claim(cid: str) -> Claim:
-    return _BY_ID[cid]
+    return _BY_ID[cid]  # the ledger's claim, with its check
 
 
 def replay_lemma1(case: dict) -> dict:

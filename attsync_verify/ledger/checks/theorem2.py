@@ -23,7 +23,7 @@ from ...core import so3
 from ..claims import PAPER_CLAIMS, Budget, Claim, ClaimResult
 from ...errors import ConfigError
 from ...core.network import named_topology, network_from
-from ...search.space import CASE_KIND, SearchConfig, make_case, run_search, sample_spec
+from ...search import CASE_KIND, SearchConfig, make_case, run_search, sample_spec
 from ...sim.simulate import simulate
 from ...core.system import System
 from ...analysis.theorem2 import SyncCriteria, analyse_arrays

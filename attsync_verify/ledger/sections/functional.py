@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ..checks import _functional_cases as fc
+from ..checks import functional_cases as fc
 from ..checks import functional as chk
 from ..claims import Budget
 from ...analysis.functional import functional_series

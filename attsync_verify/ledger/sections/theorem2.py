@@ -12,7 +12,7 @@ import numpy as np
 from ..checks.theorem2 import THEOREM1, THEOREM2, WITHOUT, bounded_search, case_system, search_config
 from ..claims import Budget, run_claim
 from ...core.metrics import edge_angles
-from ...search.space import SUMMARY_COLUMNS, SearchConfig, make_case, optimize_search, run_batch, sample_spec
+from ...search import SUMMARY_COLUMNS, SearchConfig, make_case, optimize_search, run_batch, sample_spec
 from ...sim.simulate import simulate
 from ...analysis.theorem2 import pair_margins
 

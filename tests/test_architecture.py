@@ -1,0 +1,174 @@
+"""The package's shape (DESIGN.md, issue 11): layered subpackages whose imports point one way,
+no import cycles, and no private name imported from another module.
+
+Every ``import`` and ``from ... import`` statement is read with ``ast`` (those inside functions
+too: a lazy import is still a dependency), resolved to a module of the package, and checked.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG_DIR = Path(__file__).resolve().parents[1] / "attsync_verify"
+PKG = "attsync_verify"
+
+#: The pipeline, left to right: a module may import only from its own layer or layers to its left.
+LAYERS = ("base", "core", "sim", "analysis", "search", "ledger", "report", "testing", "cli", "api")
+BASE = {"errors", "io", "_version"}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for p in sorted(PKG_DIR.rglob("*.py")):
+        parts = list(p.relative_to(PKG_DIR.parent).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = p
+    return out
+
+
+MODULES = _modules()
+
+
+def layer_of(mod: str) -> str:
+    parts = mod.split(".")
+    if len(parts) == 1:
+        return "api"  # the package's own __init__: the public API re-exports
+    top = parts[1]
+    if top in BASE:
+        return "base"
+    if top in LAYERS:
+        return top
+    return "api"  # top-level modules other than the base ones (e.g. the notebook API)
+
+
+def _resolve(mod: str, is_pkg: bool, node: ast.ImportFrom) -> str:
+    base = mod.split(".") if is_pkg else mod.split(".")[:-1]
+    if node.level > 1:
+        base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def imports_of(mod: str) -> list[tuple[str, str, int]]:
+    """(imported module, imported name or '', line) for every import of ``mod`` into the package."""
+    path = MODULES[mod]
+    tree = ast.parse(path.read_text())
+    is_pkg = path.name == "__init__.py"
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] == PKG:
+                    out.append((a.name, "", node.lineno))
+        elif isinstance(node, ast.ImportFrom):
+            target = _resolve(mod, is_pkg, node) if node.level else (node.module or "")
+            if target.split(".")[0] != PKG:
+                continue
+            for a in node.names:
+                sub = f"{target}.{a.name}"
+                if sub in MODULES:
+                    out.append((sub, "", node.lineno))
+                else:
+                    out.append((target, a.name, node.lineno))
+    return out
+
+
+GRAPH = {m: imports_of(m) for m in MODULES}
+
+
+def test_every_module_is_in_a_layer():
+    assert len(MODULES) > 40
+    top_level = sorted(m for m in MODULES if m.count(".") == 1 and m.split(".")[1] not in LAYERS)
+    assert set(top_level) <= {f"{PKG}.{b}" for b in BASE} | {f"{PKG}.api"}, top_level
+
+
+def test_imports_point_left_along_the_pipeline():
+    bad = []
+    for mod, deps in GRAPH.items():
+        lm = LAYERS.index(layer_of(mod))
+        for dep, name, line in deps:
+            ld = LAYERS.index(layer_of(dep))
+            if ld > lm:
+                bad.append(f"{mod}:{line} imports {dep} ({layer_of(mod)} -> {layer_of(dep)})")
+    assert bad == []
+
+
+def _cycles() -> list[list[str]]:
+    edges = {m: sorted({d for d, _, _ in deps if d in MODULES and d != m}) for m, deps in GRAPH.items()}
+    # a package __init__ that re-exports its submodules is not a cycle with them: edges from a
+    # submodule to its own parent package would be, so they are kept
+    index, low, stack, on, out = {}, {}, [], set(), []
+    counter = [0]
+
+    def strong(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in edges[v]:
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in edges:
+        if v not in index:
+            strong(v)
+    return out
+
+
+def test_no_import_cycles():
+    assert _cycles() == []
+
+
+def test_the_cycle_finder_finds_a_cycle(monkeypatch):
+    """Mutant: a back edge from core.so3 to core.metrics (which imports so3) must show up as a cycle."""
+    a, b = f"{PKG}.core.so3", f"{PKG}.core.metrics"
+    assert any(d == a for d, _, _ in GRAPH[b])
+    monkeypatch.setitem(GRAPH, a, GRAPH[a] + [(b, "", 0)])
+    assert [a, b] in [sorted(c) for c in _cycles()] or any({a, b} <= set(c) for c in _cycles())
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def test_no_private_name_is_imported_from_another_module():
+    bad = []
+    for mod, deps in GRAPH.items():
+        for dep, name, line in deps:
+            if name and _private(name) and dep != mod:
+                bad.append(f"{mod}:{line} imports {name} from {dep}")
+            leaf = dep.rsplit(".", 1)[-1]
+            if not name and _private(leaf) and dep.rsplit(".", 1)[0] != mod.rsplit(".", 1)[0] \
+                    and dep.rsplit(".", 1)[0] != mod and leaf != "_version":
+                bad.append(f"{mod}:{line} imports the private module {dep} from outside its package")
+    assert bad == []
+
+
+@pytest.mark.parametrize("layer", ["core", "sim", "analysis"])
+def test_lower_layers_do_not_import_plotting_or_hypothesis(layer):
+    offenders = []
+    for mod, path in MODULES.items():
+        if layer_of(mod) != layer:
+            continue
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
+            offenders += [f"{mod}: {n}" for n in names if n.split(".")[0] in ("matplotlib", "jinja2", "hypothesis")]
+    assert offenders == []
