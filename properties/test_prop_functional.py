@@ -61,7 +61,7 @@ def cases(draw, histories=("rest0", "rest", "constant-velocity", "axis-profile")
 
 def _series(case, m=M):
     """Dense run; the step also resolves the fastest rate of the loop (explicit RK4 stability)."""
-    from attsync_verify.ledger.checks.functional_cases import RATE_DT, stiffness_rates
+    from attsync_verify.ledger.evidence.functional import RATE_DT, stiffness_rates
 
     system, R0, w0, hist, _ = case
     lam_d, lam_s = stiffness_rates(system)
@@ -130,12 +130,12 @@ def test_dVdt_search(case):
 @given(cases())
 def test_eq16_residual_converges(case):
     """(16) is an identity: the gap to a 4th-order numerical derivative of V shrinks with the step."""
-    from attsync_verify.ledger.checks.functional_cases import _fd_residual
+    from attsync_verify.ledger.checks.functional_cases import fd_residual
 
     coarse = _series(case, 2 * M)
     fine = _series(case, 2 * coarse.m)
-    r1 = np.abs(_fd_residual(coarse))
-    r2 = np.abs(_fd_residual(fine))[::2]
+    r1 = np.abs(fd_residual(coarse))
+    r2 = np.abs(fd_residual(fine))[::2]
     ok = np.isfinite(r1) & np.isfinite(r2)
     m1, m2 = float(np.max(r1[ok])), float(np.max(r2[ok]))
     tol = 1e-10 * float(coarse.scale) / (coarse.t[1] - coarse.t[0])   # rounding, amplified by 1/h

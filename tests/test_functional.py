@@ -141,6 +141,14 @@ def _claim(cid):
     return {c.id: c for c in all_claims()}[cid]
 
 
+@pytest.fixture(scope="module")
+def ev():
+    """The sampled functional runs (evidence) at BUDGET, computed once for this module."""
+    from attsync_verify.ledger.evidence import gather, registry
+
+    return gather(["functional_meets", "functional_meets_fine"], BUDGET, registry())
+
+
 def test_claims_are_registered():
     ids = {c.id for c in all_claims()}
     for cid in ("proof.eq16", "proof.eq18", "proof.eq20", "functional.monotone", "functional.W_monotone",
@@ -151,64 +159,65 @@ def test_claims_are_registered():
     assert "functional-case" in replayers()
 
 
-def test_eq16_holds_and_its_kv_mutant_fails():
-    res = chk.check_identity(_claim("proof.eq16"), BUDGET)
+def test_eq16_holds_and_its_kv_mutant_fails(ev):
+    res = chk.check_identity(_claim("proof.eq16"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"])
     assert res.verdict == "holds-on-samples", res.message
 
     def kv_quarter(fs):   # V with k_v/4 in place of k_v/2 in the delay term
         return fs.replace(V=fs.kinetic + fs.potential + 0.5 * fs.delay_term)
 
-    bad = chk.check_identity(_claim("proof.eq16"), BUDGET, mutant=kv_quarter)
+    bad = chk.check_identity(_claim("proof.eq16"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"],
+                             mutant=kv_quarter)
     assert bad.verdict == "violated"
     assert bad.counterexample["kind"] == "functional-case"
 
 
-def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone():
-    res = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, "dWdt")
+def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone(ev):
+    res = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, ev["functional_meets"], "dWdt")
     assert res.verdict == "holds-on-samples", res.message
-    v = chk.check_nonpositive(_claim("functional.monotone"), BUDGET, "dVdt")
+    v = chk.check_nonpositive(_claim("functional.monotone"), BUDGET, ev["functional_meets"], "dVdt")
     assert v.verdict == "violated"
-    without_extra = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, "dWdt",
+    without_extra = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, ev["functional_meets"], "dWdt",
                                           mutant=lambda fs: fs.replace(dWdt=fs.dVdt, W=fs.V))
     assert without_extra.verdict == "violated"
 
 
-def test_rest_and_nonrest_split_of_eq18_eq20():
-    assert chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, "balance20", kinds=chk.REST_KINDS).verdict \
+def test_rest_and_nonrest_split_of_eq18_eq20(ev):
+    assert chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, ev["functional_meets"], "balance20", kinds=chk.REST_KINDS).verdict \
         == "holds-on-samples"
-    assert chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, "eq18", kinds=chk.REST_KINDS).verdict \
+    assert chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.REST_KINDS).verdict \
         == "holds-on-samples"
-    assert chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, "eq18", kinds=chk.NONREST_KINDS).verdict \
+    assert chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.NONREST_KINDS).verdict \
         == "violated"
     # the corrected (18) holds for every history; without its remainder it is the printed (18) and fails
-    assert chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, "eq18corr").verdict == "holds-on-samples"
-    no_rem = chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, "eq18corr",
+    assert chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, ev["functional_meets"], "eq18corr").verdict == "holds-on-samples"
+    no_rem = chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, ev["functional_meets"], "eq18corr",
                                    mutant=lambda fs: fs.replace(eq18_remainder=0 * fs.eq18_remainder))
     assert no_rem.verdict == "violated"
 
 
-def test_eq18_rest_mutant_with_quarter_T_fails():
+def test_eq18_rest_mutant_with_quarter_T_fails(ev):
     def quarter(fs):   # (T/4) in place of (T/2): margin = int X - (1/2)(int X - margin)
         return fs.replace(eq18_margin=0.5 * (fs.int_X + fs.eq18_margin))
 
-    res = chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, "eq18", kinds=chk.REST_KINDS, mutant=quarter)
+    res = chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.REST_KINDS, mutant=quarter)
     assert res.verdict == "violated"
 
 
-def test_balance20_rest_mutant_without_delay_correction_fails():
+def test_balance20_rest_mutant_without_delay_correction_fails(ev):
     """(20) with D_i = K_D,i (the k_P T |N_i| I correction dropped) must fail for rest histories:
     int_D grows by k_P T sum_i |N_i| int |w_i|^2 = k_P sum_ij (int X_ij - margin_ij)."""
     def no_correction(fs):
         corr = np.asarray(fs.k_P)[..., None] * np.sum(fs.int_X - fs.eq18_margin, axis=-1)
         return fs.replace(balance=fs.balance + corr)
 
-    res = chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, "balance20", kinds=chk.REST_KINDS,
+    res = chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, ev["functional_meets"], "balance20", kinds=chk.REST_KINDS,
                                 mutant=no_correction)
     assert res.verdict == "violated"
 
 
-def test_violation_replays(tmp_path):
-    res = chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, "eq18", kinds=chk.NONREST_KINDS)
+def test_violation_replays(tmp_path, ev):
+    res = chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.NONREST_KINDS)
     case = res.counterexample
     out = fc.replay_case(case)
     assert out["survives"] and out["verdict"] == "violated"
@@ -239,7 +248,11 @@ def test_simulate_cli_functional(tmp_path):
 def test_section_shape():
     from attsync_verify.ledger.sections import functional as sec
 
-    d = sec.compute(Budget(samples=8, seed=0, level="quick"))
+    from attsync_verify.ledger.planner import section_row
+
+    row = section_row(sec, Budget(samples=8, seed=0, level="quick"))
+    assert row["status"] == "ok", row["error"]
+    d = row["content"]
     assert d["figures"] and d["tables"][0]["rows"][1][0] == "paper-sim2"
     assert all(c["json"]["kind"] == "functional-case" for c in d["cases"])
 

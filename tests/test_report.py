@@ -23,7 +23,9 @@ import pytest
 from attsync_verify.ledger.claims import Claim
 from attsync_verify.cli import main
 from attsync_verify.report.render import render_html, validate_report, write_site
-from attsync_verify.ledger.planner import REPORT_SCHEMA_VERSION, ReportConfig, build_report, resolve_config
+from attsync_verify.ledger.schema import REPORT_SCHEMA_VERSION
+from attsync_verify.report.assemble import build_report
+from attsync_verify.report.config import ReportConfig, resolve_config
 
 DATA = Path(__file__).parent / "data"
 FIXTURE = DATA / "report_fixture.json"
@@ -105,19 +107,19 @@ def _claim(cid, fn=None):
     return Claim(cid, "demo", "(1)", f"statement of {cid}", "demo", fn)
 
 
-def _ok_section(budget, progress):
+def _ok_section(budget, progress, *, verdicts):
     progress(1.0)
     return {"paragraphs": [f"level {budget.level}"], "tables": [], "figures": []}
 
 
-def _raising_section(budget, progress):
+def _raising_section(budget, progress, *, verdicts):
     raise ZeroDivisionError("boom")
 
 
 SECTIONS = [types.SimpleNamespace(SECTION_ID="fine", TITLE="Fine", ORDER=20, compute=_ok_section),
             types.SimpleNamespace(SECTION_ID="broken", TITLE="Broken", ORDER=30, compute=_raising_section),
             types.SimpleNamespace(SECTION_ID="invalid", TITLE="Invalid", ORDER=40,
-                                  compute=lambda b, p: {"figures": "not a list"})]
+                                  compute=lambda b, p, *, verdicts: {"figures": "not a list"})]
 
 
 def test_build_report_error_rows_and_not_checked():
@@ -140,9 +142,9 @@ def test_build_report_error_rows_and_not_checked():
 
 
 def test_raising_section_exits_1_with_an_error_row(tmp_path, monkeypatch):
-    import attsync_verify.ledger.planner as R
+    import attsync_verify.report.assemble as R
 
-    monkeypatch.setattr(R, "_section_modules", lambda: SECTIONS[:2])
+    monkeypatch.setattr(R, "default_sections", lambda: SECTIONS[:2])
     monkeypatch.setattr(R, "all_claims", lambda: [_claim("c.stub")])
     out = tmp_path / "r"
     assert main(["report", "--quick", "--jobs", "1", "--out", str(out)]) == 1
@@ -280,7 +282,7 @@ def test_simulation_section_and_claims(quick_report):
 
 
 def test_classification_detects_both_outcomes():
-    from attsync_verify.ledger.checks.simulation import classify
+    from attsync_verify.ledger.evidence.simulation import classify
 
     t = np.linspace(0, 80, 801)
     assert classify(t, 60 * np.exp(-t / 5)) == "synchronized"
@@ -293,7 +295,8 @@ def test_classification_detects_both_outcomes():
 
 
 def test_tree_case_replays():
-    from attsync_verify.ledger.checks.simulation import replay_tree_run, tree_case
+    from attsync_verify.ledger.checks.simulation import replay_tree_run
+    from attsync_verify.ledger.evidence.simulation import tree_case
 
     case = tree_case([[1, 2], [1, 3], [1, 4], [1, 5], [1, 6]], "sim2", seed=3, dt=0.1)
     res = replay_tree_run(json.loads(json.dumps(case)))
@@ -338,7 +341,7 @@ def test_a_figure_that_cannot_be_drawn_is_shown_and_exits_1(tmp_path):
 def test_status_line_draws_a_bar_per_running_section():
     import io
 
-    from attsync_verify.ledger.planner import _Status
+    from attsync_verify.ledger.planner import StatusLine as _Status
 
     buf = io.StringIO()
     st = _Status(3, stream=buf, enabled=True)
@@ -355,7 +358,7 @@ def test_status_line_draws_a_bar_per_running_section():
 
 
 def test_git_revision_falls_back_outside_a_checkout(tmp_path):
-    from attsync_verify.ledger.planner import git_revision
+    from attsync_verify.report.assemble import git_revision
 
     assert git_revision(tmp_path)["revision"] is None
     here = git_revision()
@@ -364,14 +367,13 @@ def test_git_revision_falls_back_outside_a_checkout(tmp_path):
 
 def test_sim2_check_fails_for_a_mutant_without_K_D(monkeypatch):
     """The sync claim can fail: with K_D = 0 slipped into the tree runs it is no longer a pass."""
-    import attsync_verify.ledger.checks.simulation as sim
-    from attsync_verify.ledger.claims import Budget
+    import attsync_verify.ledger.evidence.simulation as ev
+    from attsync_verify.ledger.checks.simulation import CLAIM_SIM2
+    from attsync_verify.ledger.claims import Budget, run_claim
 
-    real = sim._paper_system
-    monkeypatch.setattr(sim, "_paper_system", lambda net, which: real(net, "sim1"))
-    monkeypatch.setattr(sim, "_TREE_CACHE", {})
-    monkeypatch.setattr(sim, "_PAPER_CACHE", {})
-    res = sim.CLAIM_SIM2.check(Budget(samples=10, level="quick"))
+    real = ev.paper_system
+    monkeypatch.setattr(ev, "paper_system", lambda net, which: real(net, "sim1"))
+    res = run_claim(CLAIM_SIM2, Budget(samples=10, level="quick"))  # evidence computed afresh, with the mutant
     assert res.verdict != "holds-on-samples"
     assert res.details["robustness"]["total"]["synchronized"] < 12
 

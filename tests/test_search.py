@@ -189,6 +189,7 @@ def test_theorem_checks_can_fail(monkeypatch):
     """Mutants: (1) the assumption test replaced by 'always holds' -> the Theorem 2 check must report a
     violation on rings; (2) the tree search fed a cyclic graph -> the Theorem 1 check must report one."""
     import attsync_verify.ledger.checks.theorem2 as ct
+    import attsync_verify.ledger.evidence.searches as es
     import attsync_verify.analysis.theorem2 as t2
 
     real = t2.assumption_report
@@ -200,18 +201,13 @@ def test_theorem_checks_can_fail(monkeypatch):
 
     levels = {"quick": (6, 40.0)}
     rings = {"graphs": ("ring:5",), "below_rule_fraction": 0.0, "inits": ("twisted-perturbed",)}
-    ct.bounded_search.cache_clear()
-    try:
-        monkeypatch.setitem(ct.SEARCHES, "trees", (rings, levels))
-        assert run_claim(ct.THEOREM1, Budget(samples=6, level="quick")).verdict == "violated"
-        monkeypatch.setattr(t2, "assumption_report", always_holds)
-        monkeypatch.setitem(ct.SEARCHES, "assumption", (rings, levels))
-        ct.bounded_search.cache_clear()
-        res = run_claim(ct.THEOREM2, Budget(samples=6, level="quick"))
-        assert res.verdict == "violated", res.message
-        assert res.counterexample["kind"] == "search-case"
-    finally:
-        ct.bounded_search.cache_clear()
+    monkeypatch.setitem(es.SEARCHES, "trees", (rings, levels))
+    assert run_claim(ct.THEOREM1, Budget(samples=6, level="quick")).verdict == "violated"
+    monkeypatch.setattr(t2, "assumption_report", always_holds)
+    monkeypatch.setitem(es.SEARCHES, "assumption", (rings, levels))
+    res = run_claim(ct.THEOREM2, Budget(samples=6, level="quick"))
+    assert res.verdict == "violated", res.message
+    assert res.counterexample["kind"] == "search-case"
 
 
 def test_replay_bad_case(tmp_path, capsys):

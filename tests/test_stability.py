@@ -9,6 +9,7 @@ import pytest
 from attsync_verify.core import so3
 from attsync_verify.analysis import stability as st
 from attsync_verify.ledger.checks import stability as cs
+from attsync_verify.ledger.evidence.stability import paper_system
 from attsync_verify.ledger.claims import Budget, run_claim
 from attsync_verify.cli import main
 from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
@@ -89,7 +90,7 @@ def test_collocation_and_newton_agree_on_the_rightmost_roots(name, abscissa):
 
 
 def test_split_blocks_equal_the_unsplit_problem():
-    for system in (preset("paper-sim1").system, cs.paper_system("ring:5", 1.0), cs.paper_system("ring:6", 2.0)):
+    for system in (preset("paper-sim1").system, paper_system("ring:5", 1.0), paper_system("ring:6", 2.0)):
         a = st.rightmost_roots(system, count=4)
         b = st.rightmost_roots(system, count=4, split=False)
         assert len(st.characteristic_blocks(system)) > 1
@@ -97,7 +98,7 @@ def test_split_blocks_equal_the_unsplit_problem():
             assert abs(r1 - r2) < 1e-9
         assert a.zero_roots["count"] == b.zero_roots["count"] == 3
     # ring:5 has double adjacency eigenvalues: double roots, counted as multiplicity 2
-    assert max(st.rightmost_roots(cs.paper_system("ring:5", 1.0), count=4).multiplicity) == 2
+    assert max(st.rightmost_roots(paper_system("ring:5", 1.0), count=4).multiplicity) == 2
 
 
 def test_unequal_inertias_and_zero_roots_without_a_split():
@@ -202,7 +203,7 @@ def test_c_min_bisection_paper_tree_at_T1(sim1):
 
 
 def test_c_min_is_zero_when_k_d_zero_is_already_stable():
-    r = st.c_min(cs.paper_system("paper-tree", 0.5), "degree")
+    r = st.c_min(paper_system("paper-tree", 0.5), "degree")
     assert r["c_min"] == 0.0 and np.isnan(r["crossing_frequency"])
 
 
@@ -279,14 +280,7 @@ def test_replay_reproduces_a_saved_case(sim1, tmp_path):
 
 # ------------------------------------------------------------------ claims and mutants
 
-def _clear_caches():
-    cs.paper_chart.cache_clear()
-    cs.paper_evaluator.cache_clear()
-    cs.paper_markers.cache_clear()
-
-
 def test_claims_on_the_quick_budget():
-    _clear_caches()
     res = {c.id: run_claim(c, Budget(level="quick")) for c in cs.CLAIMS}
     assert res["stability.theorem1_sufficient_local"].verdict == "holds-on-samples"
     assert res["stability.theorem1_sufficient_local"].worst_margin > 0
@@ -304,19 +298,15 @@ def test_mutant_wrong_sign_on_the_delayed_coupling_changes_the_verdicts(monkeypa
     monkeypatch.setattr(st, "characteristic_blocks",
                         lambda system, split=True: [b.with_delayed_sign(-1.0) for b in orig_blocks(system, split=split)])
     monkeypatch.setattr(st, "linearize", lambda system: orig_lin(system).with_delayed_sign(-1.0))
-    _clear_caches()
-    try:
-        # on a bipartite graph (every tree, ring:6) the flip is a similarity (x_i -> -x_i on one side):
-        # same roots, so the spectrum alone cannot see it there; ring:5 loses its zero roots
-        assert st.rightmost_roots(cs.paper_system("ring:6", 1.0), count=2).zero_roots["count"] == 3
-        assert st.rightmost_roots(cs.paper_system("ring:5", 1.0), count=2).zero_roots["count"] == 0
-        res = {c.id: run_claim(c, Budget(level="quick")) for c in cs.CLAIMS}
-        assert res["stability.theorem1_sufficient_local"].verdict == "inconclusive"
-        assert "zero roots" in res["stability.theorem1_sufficient_local"].message
-        kd0 = res["stability.kd0_destabilizes"]
-        assert kd0.verdict == "inconclusive" and not kd0.details["nonlinear_rate_agrees"]
-    finally:
-        _clear_caches()
+    # on a bipartite graph (every tree, ring:6) the flip is a similarity (x_i -> -x_i on one side):
+    # same roots, so the spectrum alone cannot see it there; ring:5 loses its zero roots
+    assert st.rightmost_roots(paper_system("ring:6", 1.0), count=2).zero_roots["count"] == 3
+    assert st.rightmost_roots(paper_system("ring:5", 1.0), count=2).zero_roots["count"] == 0
+    res = {c.id: run_claim(c, Budget(level="quick")) for c in cs.CLAIMS}
+    assert res["stability.theorem1_sufficient_local"].verdict == "inconclusive"
+    assert "zero roots" in res["stability.theorem1_sufficient_local"].message
+    kd0 = res["stability.kd0_destabilizes"]
+    assert kd0.verdict == "inconclusive" and not kd0.details["nonlinear_rate_agrees"]
 
 
 def test_mutant_linear_dde_with_wrong_root_fails_the_growth_rate(sim1):
@@ -340,24 +330,24 @@ def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(mon
                 for b in orig_blocks(system, split=split)]
 
     monkeypatch.setattr(st, "characteristic_blocks", negated)
-    _clear_caches()
-    try:
-        res = run_claim(cs.CLAIMS[0], Budget(level="quick"))
-        assert res.verdict == "violated" and res.worst_margin < 0
-        case = res.counterexample
-        assert case["kind"] == "stability.linear"
-        out = cs.replay_linear_case(json.loads(json.dumps(case)))
-        assert out["spectral_abscissa"] > 10 * out["error_estimate"] and not out["locally_stable"]
-        assert out["abscissa_order_plus_16"] == pytest.approx(out["spectral_abscissa"], rel=1e-8)
-    finally:
-        _clear_caches()
+    res = run_claim(cs.CLAIMS[0], Budget(level="quick"))
+    assert res.verdict == "violated" and res.worst_margin < 0
+    case = res.counterexample
+    assert case["kind"] == "stability.linear"
+    out = cs.replay_linear_case(json.loads(json.dumps(case)))
+    assert out["spectral_abscissa"] > 10 * out["error_estimate"] and not out["locally_stable"]
+    assert out["abscissa_order_plus_16"] == pytest.approx(out["spectral_abscissa"], rel=1e-8)
 
 
 def test_section_schema_at_the_quick_level():
     from attsync_verify.ledger.sections import stability as sec
 
     assert sec.ORDER == 50 and sec.SECTION_ID == "stability"
-    d = sec.compute(Budget(level="quick"), lambda f: None)
+    from attsync_verify.ledger.planner import section_row
+
+    row = section_row(sec, Budget(level="quick"))
+    assert row["status"] == "ok", row["error"]
+    d = row["content"]
     json.dumps(d, allow_nan=False)
     heat = [f for f in d["figures"] if f["kind"] == "heatmap"]
     assert len(heat) == 3
@@ -373,7 +363,7 @@ def test_section_schema_at_the_quick_level():
 @pytest.mark.thorough
 @pytest.mark.parametrize("delay", [8.0, 16.0])
 def test_rightmost_roots_converged_at_long_delays(delay):
-    system = cs.paper_system("paper-tree", delay)
+    system = paper_system("paper-tree", delay)
     a = st.rightmost_roots(system, count=4)
     b = st.rightmost_roots(system, order=2 * a.order + 8, count=4)
     for r1, r2 in zip(a.roots, b.roots):
@@ -383,5 +373,8 @@ def test_rightmost_roots_converged_at_long_delays(delay):
 @pytest.mark.thorough
 @pytest.mark.parametrize("topo", ["ring:5", "ring:6"])
 def test_ring_markers_agree_with_the_linear_prediction(topo):
-    marks = cs.paper_markers(topo, cs.DEFAULT_DELAYS, 0)
+    from attsync_verify.analysis.stability_chart import DEFAULT_DELAYS
+    from attsync_verify.ledger.evidence import gather, registry
+
+    marks = gather(["stability_markers"], Budget(level="thorough"), registry())["stability_markers"].markers[topo]
     assert marks and all(m["agrees"] for m in marks if m["decisive"])

@@ -67,7 +67,8 @@ def _argv(args) -> list[str]:
 
 
 def run(args) -> int:
-    from ..ledger.planner import build_report, resolve_config
+    from ..report.assemble import build_report
+    from ..report.config import resolve_config
 
     # validate everything before any work
     cfg = resolve_config(config_file=args.config, level=args.level, seed=args.seed, jobs=args.jobs)

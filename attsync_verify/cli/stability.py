@@ -7,7 +7,7 @@ import math
 
 from .._version import __version__
 from ..analysis import stability as st
-from ..ledger.checks.stability import DEFAULT_DELAYS, Evaluator, stability_chart, uniform_grid
+from ..analysis.stability_chart import DEFAULT_DELAYS, Evaluator, stability_chart, uniform_grid
 from ..sim.scenario import resolve_scenario
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
@@ -78,7 +78,7 @@ def stability_record(scenario, delays, *, progress=None) -> dict:
 
 
 def _cs(system, delays):
-    from ..ledger.checks.stability import chart_c_values
+    from ..analysis.stability_chart import chart_c_values
 
     return chart_c_values(system.gains.k_P, max_delay=max(max(delays), max(DEFAULT_DELAYS), system.delay))
 

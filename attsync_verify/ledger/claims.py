@@ -8,6 +8,11 @@ counterexample ``kind`` to a function that re-runs a saved case. A checked claim
 replaces the stub of the same id; a module may also add claims of its own (findings
 such as the conservatism ratio).
 
+A claim declares the evidence it needs (``requires``: names of kinds in
+:mod:`attsync_verify.ledger.evidence`); its check is called as ``check(budget, **evidence)``, with
+one keyword per name, and the planner computes each kind once per budget for every claim and
+section that needs it.
+
 Verdicts (DESIGN.md): ``proved`` (sympy reduced the residual to exactly 0),
 ``holds-on-samples`` (N samples, seed, worst margin), ``violated`` (a replayable
 counterexample that survives step refinement), ``conditional`` (holds only under a
@@ -20,13 +25,17 @@ from __future__ import annotations
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from ..errors import ConfigError
 from ..io import submodules
+from .budget import Budget
+from .schema import VERDICTS
 
 __all__ = [
     "VERDICTS",
+    "SOURCES",
+    "CERTIFICATES",
     "Budget",
     "Claim",
     "ClaimResult",
@@ -38,26 +47,14 @@ __all__ = [
     "replayers",
 ]
 
-VERDICTS = ("proved", "holds-on-samples", "violated", "conditional", "inconclusive", "not-checked", "error")
 
 
-@dataclass(frozen=True)
-class Budget:
-    """How much work a check may do. ``samples`` is the number of random cases for a
-    sampled check (checks scale their own inner work from it); ``seed`` seeds all draws;
-    ``level`` is ``quick``, ``default`` or ``thorough``."""
-
-    samples: int = 50
-    seed: int = 0
-    level: str = "default"
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.samples, int) or self.samples < 1:
-            raise ConfigError(f"budget samples must be a positive integer, got {self.samples!r}")
-        if not isinstance(self.seed, int) or self.seed < 0:
-            raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
-        if self.level not in ("quick", "default", "thorough"):
-            raise ConfigError(f"budget level must be quick, default or thorough, got {self.level!r}")
+#: Where a claim comes from (DESIGN.md): the paper says it (each proof step included), an
+#: alternative reading of garbled print, or the toolkit's own finding.
+SOURCES = ("paper", "reading", "finding")
+#: How a ``violated`` verdict is certified: an exact object and an exact violation, or a numerical
+#: violation beyond 10x its error estimate that persists at dt, dt/2, dt/4.
+CERTIFICATES = ("exact", "numerical")
 
 
 @dataclass(frozen=True)
@@ -70,6 +67,8 @@ class ClaimResult:
     statement: str
     method: str
     verdict: str
+    source: str = "paper"
+    certificate: str | None = None
     samples: int | None = None
     seed: int | None = None
     worst_margin: float | None = None
@@ -84,6 +83,11 @@ class ClaimResult:
             raise ValueError(f"unknown verdict {self.verdict!r}; expected one of {VERDICTS}")
         if self.verdict == "violated" and self.counterexample is None:
             raise ValueError(f"claim {self.claim}: a `violated` verdict needs a counterexample")
+        if self.source not in SOURCES:
+            raise ValueError(f"claim {self.claim}: unknown source {self.source!r}; expected one of {SOURCES}")
+        if self.certificate is not None and self.certificate not in CERTIFICATES:
+            raise ValueError(f"claim {self.claim}: unknown certificate {self.certificate!r}; expected one of "
+                             f"{CERTIFICATES}")
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -91,10 +95,12 @@ class ClaimResult:
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper (or a finding about it) and the function that checks it.
+    """A claim of the paper (or a reading of it, or a finding about it) and the function that checks it.
 
-    ``check(budget)`` returns a :class:`ClaimResult` (use :meth:`result` to fill in the
-    claim's own fields); ``None`` means not checked yet.
+    ``check(budget, **evidence)`` returns a :class:`ClaimResult` (use :meth:`result` to fill in
+    the claim's own fields); ``None`` means not checked yet. ``requires`` names the evidence
+    kinds the check receives as keyword arguments; ``source`` is one of :data:`SOURCES` (empty:
+    derived by :func:`all_claims` from the paper's list).
     """
 
     id: str
@@ -102,15 +108,18 @@ class Claim:
     equation: str
     statement: str
     method: str = ""
-    check: Callable[[Budget], ClaimResult] | None = None
+    check: Callable[..., ClaimResult] | None = None
+    requires: tuple[str, ...] = ()
+    source: str = ""
 
     def result(self, verdict: str, **kw) -> ClaimResult:
         return ClaimResult(claim=self.id, group=self.group, equation=self.equation, statement=self.statement,
-                           method=kw.pop("method", self.method), verdict=verdict, **kw)
+                           method=kw.pop("method", self.method), verdict=verdict,
+                           source=kw.pop("source", self.source or "paper"), **kw)
 
 
 def _stub(id: str, group: str, equation: str, statement: str) -> Claim:
-    return Claim(id=id, group=group, equation=equation, statement=statement)
+    return Claim(id=id, group=group, equation=equation, statement=statement, source="paper")
 
 
 #: Every claim of the paper, in reading order (PAPER.md). Check modules replace these by id.
@@ -158,7 +167,18 @@ def all_claims() -> list[Claim]:
             elif by_id[c.id].check is not None and c.check is not None:
                 raise RuntimeError(f"claim {c.id} is checked by two modules")
             by_id[c.id] = c
-    return [by_id[i] for i in order]
+    return [_with_source(by_id[i]) for i in order]
+
+
+def _with_source(c: Claim) -> Claim:
+    """A claim whose module did not set ``source``: paper if the paper lists it, a reading if its id says
+    so, a finding otherwise."""
+    if c.source:
+        return c
+    from dataclasses import replace
+
+    paper = {p.id for p in PAPER_CLAIMS}
+    return replace(c, source="paper" if c.id in paper else "reading" if ".reading" in c.id else "finding")
 
 
 def replayers() -> dict[str, Callable[[dict], dict]]:
@@ -184,26 +204,43 @@ def select_claims(names: list[str] | None) -> list[Claim]:
     return out
 
 
-def run_claim(claim: Claim, budget: Budget) -> ClaimResult:
-    """Run one claim's check; a crash becomes an ``error`` result, never a pass."""
+def run_claim(claim: Claim, budget: Budget, evidence: Mapping[str, Any] | None = None) -> ClaimResult:
+    """Run one claim's check; a crash becomes an ``error`` result, never a pass.
+
+    ``evidence`` holds the kinds the claim ``requires`` (computed here when missing, for a claim run
+    on its own); only the required ones are passed to the check.
+    """
     if claim.check is None:
         return claim.result("not-checked", message="no check implemented yet")
     t0 = time.perf_counter()
     try:
-        res = claim.check(budget)
+        ev = dict(evidence or {})
+        missing = [n for n in claim.requires if n not in ev]
+        if missing:
+            from .evidence import gather, registry
+
+            ev = gather(missing, budget, registry(), have=ev)
+        res = claim.check(budget, **{n: ev[n] for n in claim.requires})
     except Exception as exc:  # a check that raises must show as an error row
         return claim.result("error", message=f"{type(exc).__name__}: {exc}",
                             details={"traceback": traceback.format_exc()},
                             runtime_s=time.perf_counter() - t0)
+    fix = {}
     if res.runtime_s is None:
-        res = ClaimResult(**{**res.as_dict(), "runtime_s": time.perf_counter() - t0})
-    return res
+        fix["runtime_s"] = time.perf_counter() - t0
+    if claim.source and res.source != claim.source:  # the ledger's claim says where it comes from
+        fix["source"] = claim.source
+    return ClaimResult(**{**res.as_dict(), **fix}) if fix else res
 
 
 def run_claims(claims: list[Claim], budget: Budget, progress: Callable[[Claim], None] | None = None) -> list[ClaimResult]:
+    """Run claims in order; the evidence they require is computed once and shared among them."""
+    from .evidence import gather, registry
+
+    evidence = gather(sorted({n for c in claims if c.check is not None for n in c.requires}), budget, registry())
     out = []
     for c in claims:
         if progress is not None:
             progress(c)
-        out.append(run_claim(c, budget))
+        out.append(run_claim(c, budget, evidence))
     return out

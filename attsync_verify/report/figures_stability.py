@@ -11,7 +11,7 @@ __all__ = ["stability_chart_figure"]
 
 
 def stability_chart_figure(chart: dict, *, title: str = "") -> str:
-    """Render a chart dict of :func:`attsync_verify.ledger.checks.stability.stability_chart` to SVG.
+    """Render a chart dict of :func:`attsync_verify.analysis.stability_chart.stability_chart` to SVG.
 
     Colour: the spectral abscissa (negative: locally stable), on a diverging scale centred at 0;
     the black contour is the stability boundary. Lines: Theorem 1's ``c = T k_P`` (dashed) and

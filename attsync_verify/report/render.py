@@ -1,6 +1,6 @@
 """Render a report document (``report.json``) into one self-contained HTML page.
 
-Rendering only: this module reads the JSON document built by :mod:`attsync_verify.ledger.planner`
+Rendering only: this module reads the JSON document built by :mod:`attsync_verify.report.assemble`
 and never imports the simulator, the search or sympy, so every page can be rebuilt from its JSON
 (``attsync-verify render report.json --out DIR``). Jinja2 runs with autoescape and
 ``StrictUndefined``; figures are drawn by matplotlib into inline SVG; the page has no scripts
@@ -24,7 +24,7 @@ VERDICT_ORDER = ("proved", "holds-on-samples", "conditional", "violated", "incon
 
 
 def _schema_version() -> int:
-    from ..ledger.planner import REPORT_SCHEMA_VERSION  # a constant; reporting imports nothing heavy at module level
+    from ..ledger.schema import REPORT_SCHEMA_VERSION  # a constant; the schema module imports nothing heavy
 
     return REPORT_SCHEMA_VERSION
 

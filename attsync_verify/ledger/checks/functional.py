@@ -31,14 +31,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..claims import Budget, Claim, ClaimResult
+from ..budget import Budget
+from ..claims import Claim, ClaimResult
+from ..evidence import functional as fe
+from ..evidence.functional import FunctionalRuns
 from . import functional_cases as fc
 
 __all__ = ["CLAIMS", "REPLAYERS", "check_nonpositive", "check_identity"]
 
 REST_KINDS = ("rest0", "rest")
 NONREST_KINDS = ("constant-velocity", "axis-profile")
-ALL_KINDS = fc.HISTORY_CYCLE
+ALL_KINDS = fe.HISTORY_CYCLE
 KIND_ORDER = {"rest0": 0, "rest": 1, "constant-velocity": 2, "axis-profile": 3}
 STRATEGY = ("groups of runs on path:2, random trees (n 3-6), rings (n 3-5), random cyclic graphs (n 4-6, "
             "1-2 cycles); delay 0.5 or 1 s; random SPD inertia (eigenvalues 3-40); k_v log-uniform in [0.1, 10], k_P in "
@@ -50,16 +53,17 @@ STRATEGY = ("groups of runs on path:2, random trees (n 3-6), rings (n 3-5), rand
 
 
 def _strategy(level: str, kinds) -> str:
-    c = fc.LEVELS[level]
+    c = fe.LEVELS[level]
     return STRATEGY.format(kinds=", ".join(kinds), horizon=c["horizon"])
 
 
-def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KINDS, rule: str = "meets",
+def check_nonpositive(claim: Claim, budget: Budget, evidence: FunctionalRuns, name: str, *, kinds=ALL_KINDS,
                       mutant=None, max_confirm: int = 3, note: str = "") -> ClaimResult:
     """Sampled check that the quantity ``name`` (see ``QUANTITIES``) is <= 0 along every run
-    of the given history kinds. A positive value above the rounding level is re-run at dt,
-    dt/2, dt/4 (smallest network first); one that survives gives ``violated``."""
-    groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level, rule=rule)
+    of the given history kinds of ``evidence`` (its rule: meets, below or sum). A positive value
+    above the rounding level is re-run at dt, dt/2, dt/4 (smallest network first); one that
+    survives gives ``violated``."""
+    groups, runs, rule = evidence.groups, evidence.runs, evidence.rule
     cands, n_runs, worst, per_kind, incomplete, details_diverged = [], 0, -np.inf, {}, [], []
     for gi, (g, (traj, fs)) in enumerate(zip(groups, runs)):
         q = fc.quantity(name, fs, mutant)
@@ -134,12 +138,14 @@ def check_nonpositive(claim: Claim, budget: Budget, name: str, *, kinds=ALL_KIND
                                 f"(margin = -max; 0 is attained at t = 0){note}")
 
 
-def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=None) -> ClaimResult:
+def check_identity(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: FunctionalRuns, name: str = "eq16", *,
+                   mutant=None) -> ClaimResult:
     """Sampled check of an identity whose residual ``|q|`` must vanish with the step:
     holds when, for every run, max |q(dt/2)| <= max est + rounding with est the Richardson
-    estimate |q(dt) - q(dt/2)| 16/15; a run whose residual does not shrink is confirmed at dt/4."""
-    groups, runs = fc.evaluate(budget.samples, budget.seed, budget.level)
-    _, runs2 = fc.evaluate(budget.samples, budget.seed, budget.level, factor=2)
+    estimate |q(dt) - q(dt/2)| 16/15 (``coarse`` at dt, ``fine`` the same groups at dt/2); a run
+    whose residual does not shrink is confirmed at dt/4."""
+    groups, runs = coarse.groups, coarse.runs
+    runs2 = fine.runs
     n_runs, worst_ratio, orders, cands = 0, 0.0, [], []
     worst_abs, worst_rel = 0.0, 0.0
     worst_gap = np.inf  # min over runs of (estimate + rounding) - residual: >= 0 where (16) holds
@@ -205,11 +211,11 @@ def check_identity(claim: Claim, budget: Budget, name: str = "eq16", *, mutant=N
                         message=f"residual/estimate ratio up to {worst_ratio:.2g} but not confirmed at dt/4")
 
 
-def _combined(claim: Claim, budget: Budget, name: str, assumption: str) -> ClaimResult:
+def _combined(claim: Claim, budget: Budget, evidence: FunctionalRuns, name: str, assumption: str) -> ClaimResult:
     """A paper claim split by history: conditional when it holds for rest histories and is
     violated for non-rest ones (the paper does not say which history it assumes)."""
-    rest = check_nonpositive(claim, budget, name, kinds=REST_KINDS)
-    nonrest = check_nonpositive(claim, budget, name, kinds=NONREST_KINDS)
+    rest = check_nonpositive(claim, budget, evidence, name, kinds=REST_KINDS)
+    nonrest = check_nonpositive(claim, budget, evidence, name, kinds=NONREST_KINDS)
     details = {"rest": {"verdict": rest.verdict, "message": rest.message, **rest.details},
                "nonrest": {"verdict": nonrest.verdict, "message": nonrest.message, **nonrest.details}}
     n = (rest.samples or 0) + (nonrest.samples or 0)
@@ -238,7 +244,7 @@ def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
                                 + "; ".join(s["name"] for s in steps))
 
 
-def sharpness_group(fraction: float, *, eps: float = 0.05, tau: float = 0.02, k_P: float = 10.0) -> fc.Group:
+def sharpness_group(fraction: float, *, eps: float = 0.05, tau: float = 0.02, k_P: float = 10.0) -> fe.Group:
     """The two-body case that attains the bound (*) of docs/functional.md to leading order.
 
     Both bodies at the identity at t = 0; before, they turned about the same axis in opposite
@@ -256,7 +262,7 @@ def sharpness_group(fraction: float, *, eps: float = 0.05, tau: float = 0.02, k_
     axes = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
     desc = {"type": "axis-profile", "axes": axes.tolist(), "alpha": alpha.tolist(), "beta": (-2 * alpha).tolist(),
             "k": 1, "shape": "exp", "tau": tau}
-    return fc.Group(network=net, delay=delay, systems=(sysm,), R0=np.stack([np.eye(3)] * 2)[None],
+    return fe.Group(network=net, delay=delay, systems=(sysm,), R0=np.stack([np.eye(3)] * 2)[None],
                     w0=(alpha[:, None] * axes)[None], histories=(desc,), kinds=("axis-profile",), dt=delay / 40,
                     t_end=0.5)
 
@@ -281,7 +287,7 @@ def check_sharpness(claim: Claim, budget: Budget, *, fraction: float = 0.8) -> C
                         details=details, message=f"the constructed history gives max dW/dt = {conf['value_dt4']:.3e}")
 
 
-def paper_gain_group(budget: Budget) -> fc.Group:
+def paper_gain_group(budget: Budget) -> fe.Group:
     """The paper's tree and second-simulation gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i at the rule),
     random attitudes (angles up to 0.95 pi), rest history with w(0) = 0 and w(0) ~ N(0, 1)."""
     from ...sim.presets import preset
@@ -296,7 +302,7 @@ def paper_gain_group(budget: Budget) -> fc.Group:
     R0 = so3.exp(v * rng.uniform(0, 0.95 * np.pi, size=(B, 6, 1)))
     w0 = rng.normal(size=(B, 6, 3)) * (np.arange(B) % 2 == 1)[:, None, None]
     kinds = tuple("rest" if b % 2 else "rest0" for b in range(B))
-    return fc.Group(network=sc.system.network, delay=1.0, systems=(sc.system,) * B, R0=R0, w0=w0,
+    return fe.Group(network=sc.system.network, delay=1.0, systems=(sc.system,) * B, R0=R0, w0=w0,
                     histories=({"type": "rest"},) * B, kinds=kinds, dt=0.02,
                     t_end={"quick": 10.0, "default": 20.0, "thorough": 40.0}[budget.level])
 
@@ -304,7 +310,7 @@ def paper_gain_group(budget: Budget) -> fc.Group:
 def check_paper_gains(claim: Claim, budget: Budget) -> ClaimResult:
     """dV/dt <= 0 along the paper's tree with the paper's gains (rest histories): one batched call."""
     g = paper_gain_group(budget)
-    traj, fs = fc.run_group(g, 1)
+    traj, fs = fe.run_group(g, 1)
     q = fs.dVdt
     tol = fc.rounding_tol(fs, "dVdt")
     mx = np.array([np.nanmax(q[b, 1:]) for b in range(g.B)])
@@ -326,72 +332,103 @@ def check_paper_gains(claim: Claim, budget: Budget) -> ClaimResult:
 REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
 
 _S = "simulation on seeded random samples (numpy); violations confirmed at dt, dt/2, dt/4"
+_EVIDENCE = {"meets": "functional_meets", "below": "functional_below", "sum": "functional_sum"}
+
+
+def _nonpos(cid: str, name: str, *, kinds=ALL_KINDS, rule: str = "meets", note: str = ""):
+    """(check, requires) of a claim "quantity ``name`` <= 0" on the sampled runs of ``rule``."""
+    def run(budget: Budget, evidence: FunctionalRuns) -> ClaimResult:
+        return check_nonpositive(CLAIMS_BY_ID[cid], budget, evidence, name, kinds=kinds, note=note)
+
+    return _bind(run, _EVIDENCE[rule])
+
+
+def _combined_claim(cid: str, name: str):
+    return _bind(lambda budget, evidence: _combined(CLAIMS_BY_ID[cid], budget, evidence, name, REST_ASSUMPTION),
+                 "functional_meets")
+
+
+def _bind(run, evidence_name: str):
+    """A check taking the evidence ``evidence_name`` as a keyword-only argument of that name."""
+    if evidence_name == "functional_meets":
+        def check(budget: Budget, *, functional_meets: FunctionalRuns) -> ClaimResult:
+            return run(budget, functional_meets)
+    elif evidence_name == "functional_below":
+        def check(budget: Budget, *, functional_below: FunctionalRuns) -> ClaimResult:
+            return run(budget, functional_below)
+    else:
+        def check(budget: Budget, *, functional_sum: FunctionalRuns) -> ClaimResult:
+            return run(budget, functional_sum)
+    return check, (evidence_name,)
+
+
+def _identity(budget: Budget, *, functional_meets: FunctionalRuns, functional_meets_fine: FunctionalRuns) -> ClaimResult:
+    return check_identity(CLAIMS_BY_ID["proof.eq16"], budget, functional_meets, functional_meets_fine)
 
 
 def _c(id, group, eq, statement, fn, method=_S):
-    return Claim(id=id, group=group, equation=eq, statement=statement, method=method, check=fn)
+    check, requires = fn if isinstance(fn, tuple) else (fn, ())
+    return Claim(id=id, group=group, equation=eq, statement=statement, method=method, check=check, requires=requires)
 
 
 CLAIMS: tuple[Claim, ...] = (
     _c("proof.eq16", "functional", "(16)",
        "dV/dt = -(k_v/2) sum sum |w_i - R_i^T R_j(t-T) w_j(t-T)|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum sum X_ij",
-       lambda b: check_identity(CLAIMS_BY_ID["proof.eq16"], b),
+       (_identity, ("functional_meets", "functional_meets_fine")),
        method="4th-order central difference of V (13) vs (16) on dense samples, at dt and dt/2 (Richardson)"),
     _c("functional.monotone", "functional", "(13)",
        "V of (13) is non-increasing along trajectories (dV/dt <= 0); the reader's assumption, not the proof's",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone"], b, "dVdt")),
+       _nonpos("functional.monotone", "dVdt")),
     _c("functional.monotone.rest", "functional", "(13)",
        "dV/dt <= 0 along trajectories with a rest history (w = 0 on [-T, 0]; w(0) = 0 or not)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest"], b, "dVdt", kinds=REST_KINDS)),
+       _nonpos("functional.monotone.rest", "dVdt", kinds=REST_KINDS)),
     _c("functional.monotone.rest0", "functional", "(13)",
        "dV/dt <= 0 along trajectories with the rest history and w(0) = 0 (the paper's simulation setting)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.monotone.rest0"], b, "dVdt", kinds=("rest0",))),
+       _nonpos("functional.monotone.rest0", "dVdt", kinds=("rest0",))),
     _c("functional.monotone.paper_gains", "functional", "(13)",
        "with the paper's tree and gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I), dV/dt <= 0 "
        "along rest-history trajectories from random attitudes",
        lambda b: check_paper_gains(CLAIMS_BY_ID["functional.monotone.paper_gains"], b)),
     _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0"], b, "V-V0")),
+       _nonpos("functional.V_le_V0", "V-V0")),
     _c("functional.V_le_V0.rest", "functional", "(20)", "V(t) <= V(0) for rest histories (gains meeting the rule)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0.rest"], b, "V-V0", kinds=REST_KINDS)),
+       _nonpos("functional.V_le_V0.rest", "V-V0", kinds=REST_KINDS)),
     _c("proof.eq20", "functional", "(20)",
        "V(t) + dissipation integrals <= V(0), D_i = K_D,i - k_P T |N_i| I",
-       lambda b: _combined(CLAIMS_BY_ID["proof.eq20"], b, "balance20", REST_ASSUMPTION)),
+       _combined_claim("proof.eq20", "balance20")),
     _c("proof.eq20.rest", "functional", "(20)", "(20) along trajectories with a rest history (w = 0 on [-T, 0])",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.rest"], b, "balance20", kinds=REST_KINDS)),
+       _nonpos("proof.eq20.rest", "balance20", kinds=REST_KINDS)),
     _c("proof.eq20.nonrest", "functional", "(20)",
        "(20) along trajectories with non-rest histories consistent with (1) (constant velocity, axis profiles)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.nonrest"], b, "balance20", kinds=NONREST_KINDS)),
+       _nonpos("proof.eq20.nonrest", "balance20", kinds=NONREST_KINDS)),
     _c("proof.eq18", "functional", "(18)", "int_0^t X_ij dr <= (T/2) int_0^t (w_i^T w_i + w_j^T w_j) dr",
-       lambda b: _combined(CLAIMS_BY_ID["proof.eq18"], b, "eq18", REST_ASSUMPTION)),
+       _combined_claim("proof.eq18", "eq18")),
     _c("proof.eq18.rest", "functional", "(18)", "(18) for every ordered pair, rest history",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.rest"], b, "eq18", kinds=REST_KINDS)),
+       _nonpos("proof.eq18.rest", "eq18", kinds=REST_KINDS)),
     _c("proof.eq18.nonrest", "functional", "(18)", "(18) for every ordered pair, non-rest histories",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.nonrest"], b, "eq18", kinds=NONREST_KINDS)),
+       _nonpos("proof.eq18.nonrest", "eq18", kinds=NONREST_KINDS)),
     _c("proof.eq18.corrected", "functional", "(18)",
        "int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2, "
        "Q_j(t) = int_{t-T}^t (s - t + T)|w_j(s)|^2 ds, for every history",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq18.corrected"], b, "eq18corr")),
+       _nonpos("proof.eq18.corrected", "eq18corr")),
     _c("proof.eq20.below_rule", "functional", "(20)",
        "with K_D,i below T k_P |N_i| I (D_i indefinite), (20) still holds for rest histories",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["proof.eq20.below_rule"], b, "balance20", kinds=REST_KINDS,
-                                   rule="below",
-                                   note="; (20) never uses the rule: what fails below it is D_i >= 0, see "
-                                        "functional.V_le_V0.below_rule")),
+       _nonpos("proof.eq20.below_rule", "balance20", kinds=REST_KINDS,
+               rule="below", note="; (20) never uses the rule: what fails below it is D_i >= 0, see "
+                                  "functional.V_le_V0.below_rule")),
     _c("functional.V_le_V0.below_rule", "functional", "(20)",
        "with K_D,i below T k_P |N_i| I, V(t) <= V(0) still holds (rest histories)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.V_le_V0.below_rule"], b, "V-V0", kinds=REST_KINDS,
-                                   rule="below")),
+       _nonpos("functional.V_le_V0.below_rule", "V-V0", kinds=REST_KINDS, rule="below")),
     _c("functional.W_monotone", "functional", "W",
        "W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta has dW/dt <= 0 along "
        "every trajectory, every history, under Theorem 1's rule",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone"], b, "dWdt")),
+       _nonpos("functional.W_monotone", "dWdt")),
     _c("functional.W_balance", "functional", "W",
        "W(t) + dissipation integrals of (20) <= W(0) for every history (the corrected (20))",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_balance"], b, "Wbalance")),
+       _nonpos("functional.W_balance", "Wbalance")),
     _c("functional.W_monotone.sum_rule", "functional", "W",
        "dW/dt <= 0 already when K_D,i + P_i >= T k_P |N_i| I (K_D,i itself below the rule)",
-       lambda b: check_nonpositive(CLAIMS_BY_ID["functional.W_monotone.sum_rule"], b, "dWdt", rule="sum")),
+       _nonpos("functional.W_monotone.sum_rule", "dWdt", rule="sum")),
     _c("functional.W_rule_sharp", "functional", "W",
        "dW/dt <= 0 for every history also with K_D,i + P_i = 0.8 T k_P |N_i| I (below Theorem 1's rule)",
        lambda b: check_sharpness(CLAIMS_BY_ID["functional.W_rule_sharp"], b),

@@ -15,67 +15,24 @@ and dt/4 with its distance from synchronization above 10x its step-halving error
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
-from ...core import so3
-from ..claims import PAPER_CLAIMS, Budget, Claim, ClaimResult
-from ...errors import ConfigError
-from ...core.network import named_topology, network_from
-from ...search import CASE_KIND, SearchConfig, make_case, run_search, sample_spec
-from ...sim.simulate import simulate
-from ...core.system import System
 from ...analysis.theorem2 import SyncCriteria, analyse_arrays
+from ...core import so3
+from ...core.system import System
+from ...errors import ConfigError
+from ...search import CASE_KIND, make_case, sample_spec
+from ...sim.simulate import simulate
+from ..budget import Budget
+from ..claims import PAPER_CLAIMS, Claim, ClaimResult
+from ..evidence.searches import BoundedSearch, case_system
 
-__all__ = ["CLAIMS", "REPLAYERS", "bounded_search", "replay_case", "persistence", "case_system"]
+__all__ = ["CLAIMS", "REPLAYERS", "replay_case", "persistence", "THEOREM1", "THEOREM2", "WITHOUT"]
 
 _STUBS = {c.id: c for c in PAPER_CLAIMS}
 
-#: Bounded searches shared by the claims and the report section: name -> (fixed fields, per-level fields).
-SEARCHES = {
-    "trees": ({"graphs": ("paper-tree", "path:6", "star:6", "random:7:0"), "below_rule_fraction": 0.0},
-              {"quick": (8, 100.0), "default": (48, 150.0), "thorough": (400, 200.0)}),
-    "cyclic": ({"graphs": ("ring:5", "ring:8", "wheel:6", "complete:5", "random:8:2")},
-               {"quick": (10, 60.0), "default": (150, 150.0), "thorough": (1000, 200.0)}),
-    "assumption": ({"graphs": ("ring:6", "wheel:6", "complete:5", "random:8:2"), "below_rule_fraction": 0.0,
-                    "inits": ("cone", "cone-perturbed")},
-                   {"quick": (8, 60.0), "default": (96, 150.0), "thorough": (800, 200.0)}),
-    "rings": ({"graphs": ("ring:5", "ring:6", "ring:7"), "below_rule_fraction": 0.0,
-               "inits": ("haar", "twisted-perturbed")},
-              {"quick": (6, 40.0), "default": (24, 80.0), "thorough": (240, 200.0)}),
-}
-
-
-def search_config(name: str, level: str, seed: int) -> SearchConfig:
-    fixed, levels = SEARCHES[name]
-    samples, t_end = levels[level]
-    return SearchConfig(samples=samples, seed=seed, t_end=t_end, dt=0.05, sample_dt=0.25, delays=(1.0,),
-                        batch_size=max(1, -(-samples // len(fixed["graphs"]))), confirm="non-sync", **fixed)
-
-
-@lru_cache(maxsize=16)
-def bounded_search(name: str, level: str, seed: int):
-    """The named bounded search (in-process, one batched call per graph), cached per process."""
-    return run_search(search_config(name, level, seed))
-
 
 # ----------------------------------------------------------------------------- replay
-
-def case_system(case: dict) -> System:
-    """Rebuild the case's System (network from its name, checked against the stored edges)."""
-    try:
-        desc = case["system"]
-        net = named_topology(case["graph"])
-        if net.edge_labels() != desc["network"]["edges"]:
-            net = network_from(desc["network"]["edges"])
-        g = desc["gains"]
-        return System.build(net, inertia=np.array(desc["inertia"], dtype=float), k_v=g["k_v"], k_P=g["k_P"],
-                            P=np.array(g["P"], dtype=float), K_D=np.array(g["K_D"], dtype=float),
-                            delay=desc["delay"])
-    except (KeyError, TypeError) as exc:
-        raise ConfigError(f"search case: missing or malformed field {exc}") from None
-
 
 def _run_case(case: dict, system: System, dt: float, t_end: float) -> dict:
     R0 = so3.validate_rotations(np.array(case["R0"], dtype=float), "case R0")
@@ -141,10 +98,6 @@ def _cases_from(outcome, pred) -> list[tuple[dict, dict]]:
             if r.get("status") != "error" and pred(r)]
 
 
-def _level(budget: Budget) -> str:
-    return budget.level
-
-
 def _sync_late(r: dict) -> bool:
     return r["classification"]["synchronized"] or bool(r["confirm"] and r["confirm"]["synchronized"])
 
@@ -167,9 +120,9 @@ def _violation(claim: Claim, outcome, found: list, what: str, budget: Budget, ex
     return None
 
 
-def check_theorem1(budget: Budget) -> ClaimResult:
+def check_theorem1(budget: Budget, *, search_trees: BoundedSearch) -> ClaimResult:
     claim = THEOREM1
-    out = bounded_search("trees", _level(budget), budget.seed)
+    out = search_trees
     rs = [r for r in out.results if r.get("status") != "error" and r["meets_rule"]]
     eq = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["confirmed_equilibrium"])
     unsettled = [r["index"] for r in rs if not _sync_late(r) and not r["classification"]["confirmed_equilibrium"]]
@@ -196,9 +149,9 @@ def check_theorem1(budget: Budget) -> ClaimResult:
                  f"final edge angle [deg]"))
 
 
-def check_theorem2(budget: Budget) -> ClaimResult:
+def check_theorem2(budget: Budget, *, search_assumption: BoundedSearch) -> ClaimResult:
     claim = THEOREM2
-    outs = [bounded_search("assumption", _level(budget), budget.seed)]
+    outs = [search_assumption]
     rs = [r for o in outs for r in o.results if r.get("status") != "error" and r["meets_rule"]
           and r["family"] != "tree"]
     held = [r for r in rs if r["classification"]["assumption_held_throughout"]]
@@ -232,9 +185,9 @@ def check_theorem2(budget: Budget) -> ClaimResult:
                  f"({extra['eventually_synchronized']})"))
 
 
-def check_without_assumption(budget: Budget) -> ClaimResult:
+def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch) -> ClaimResult:
     claim = WITHOUT
-    out = bounded_search("rings", _level(budget), budget.seed)
+    out = search_rings
     found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["attracting_equilibrium"]
                         and not r["classification"]["assumption_held_throughout"])
     extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
@@ -248,15 +201,15 @@ def check_without_assumption(budget: Budget) -> ClaimResult:
 
 THEOREM1 = Claim(id="theorem1", group="theorems", equation="Thm 1", statement=_STUBS["theorem1"].statement,
                  method="bounded search over trees (Theorem 1's gains, 1-3x the rule): every run must synchronize",
-                 check=check_theorem1)
+                 check=check_theorem1, requires=("search_trees",))
 THEOREM2 = Claim(id="theorem2", group="theorems", equation="Thm 2", statement=_STUBS["theorem2"].statement,
                  method="bounded search over cyclic graphs; runs with the assumption at every sample must synchronize",
-                 check=check_theorem2)
+                 check=check_theorem2, requires=("search_assumption",))
 WITHOUT = Claim(id="theorem2.without_assumption", group="theorems", equation="Thm 2",
                 statement="on a connected graph with K_D,i >= T k_P |N_i| I, synchronization is achieved even "
                           "without the positive-definiteness assumption",
                 method="search on rings for settled unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
-                check=check_without_assumption)
+                check=check_without_assumption, requires=("search_rings",))
 
 CLAIMS = (THEOREM1, THEOREM2, WITHOUT)
 REPLAYERS = {CASE_KIND: replay_case}

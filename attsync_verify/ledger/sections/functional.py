@@ -2,34 +2,30 @@
 with its sign, and the corrected functional W, for the paper's presets and for the worst
 case found by the functional claims.
 
-Plain data only (the section schema). The preset runs are ONE batched simulate call
-(paper-sim1 and paper-sim2 share network and delay) at dt with dense samples, plus one at
-dt/2 for the error estimate; cached per budget level.
+Plain data only (the section schema). The preset runs are the evidence ``functional_presets``
+(ONE batched simulate call at dt with dense samples, plus one at dt/2 for the error estimate);
+the verdicts are read from the ledger.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 
-from ..checks import functional_cases as fc
-from ..checks import functional as chk
-from ..claims import Budget
-from ...analysis.functional import functional_series
-from ...sim.presets import preset
-from ...sim.simulate import simulate
+from ..budget import Budget
+from ..evidence.functional import PresetSeries, run_group
+from ..checks.functional_cases import group_from_case
 
 SECTION_ID = "functional"
 TITLE = "The Lyapunov-Krasovskii functional along trajectories: V, dV/dt (16), (20) and the corrected W"
 ORDER = 30
+REQUIRES = ("functional_presets",)
+READS = ("functional.monotone", "functional.monotone.rest0", "functional.W_monotone",
+         "functional.monotone.paper_gains")
 
-__all__ = ["SECTION_ID", "TITLE", "ORDER", "compute", "preset_series"]
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
-#: per level: step and horizon of the preset runs
-LEVELS = {"quick": dict(dt=0.05, t_end=20.0), "default": dict(dt=0.01, t_end=80.0),
-          "thorough": dict(dt=0.01, t_end=80.0)}
 MAX_POINTS = 800
 
 
@@ -41,20 +37,6 @@ def _num(x, digits: int = 6):
 def _thin(t, *ys):
     step = max(1, int(math.ceil(len(t) / MAX_POINTS)))
     return [_num(v) for v in np.asarray(t)[::step]], [[_num(v) for v in np.asarray(y)[::step]] for y in ys]
-
-
-@functools.lru_cache(maxsize=4)
-def preset_series(level: str):
-    """(scenarios, series at dt, series at dt/2) of paper-sim1 and paper-sim2, one batched call each."""
-    cfg = LEVELS[level]
-    scs = [preset("paper-sim1"), preset("paper-sim2")]
-    out = []
-    for factor in (1, 2):
-        dt = cfg["dt"] / factor
-        traj = simulate([s.system for s in scs], np.stack([s.R0 for s in scs]), np.stack([s.w0 for s in scs]),
-                        history="rest", dt=dt, t_end=cfg["t_end"], sample_dt=dt)
-        out.append(functional_series(traj))
-    return scs, out[0], out[1]
 
 
 def _figure(fid, title, caption, fs, b=None):
@@ -82,15 +64,10 @@ def _summary_row(name, fs, fs2, b):
             _num(100.0 * float(np.mean(pos))), _num(est, 3), _num(mx(fs.balance)), _num(mx(fs.dWdt))]
 
 
-def compute(budget: Budget, progress=None) -> dict:
-    prog = progress or (lambda f: None)
-    scs, fs, fs2 = preset_series(budget.level)
-    prog(0.4)
-    mono = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.monotone"], budget, "dVdt")
-    mono_rest = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.monotone.rest0"], budget, "dVdt",
-                                      kinds=("rest0",))
-    wmono = chk.check_nonpositive(chk.CLAIMS_BY_ID["functional.W_monotone"], budget, "dWdt")
-    paper = chk.check_paper_gains(chk.CLAIMS_BY_ID["functional.monotone.paper_gains"], budget)
+def compute(budget: Budget, progress, *, verdicts, functional_presets: PresetSeries) -> dict:
+    prog = progress
+    scs, fs, fs2 = functional_presets.scenarios, functional_presets.coarse, functional_presets.fine
+    mono, mono_rest, wmono, paper = (verdicts[cid] for cid in READS)
     prog(0.8)
     figures = [
         _figure("functional-paper-sim2", "paper-sim2 (Theorem 1's gains): V, dV/dt, W",
@@ -105,8 +82,8 @@ def compute(budget: Budget, progress=None) -> dict:
         if res.counterexample is None or any(c["json"] is res.counterexample for c in cases):
             continue
         case = res.counterexample
-        grp = fc.group_from_case(case)
-        _, cfs = fc.run_group(grp, 1, 0)
+        grp = group_from_case(case)
+        _, cfs = run_group(grp, 1, 0)
         figures.append(_figure(f"functional-case-{len(cases) + 1}",
                                f"counterexample to dV/dt <= 0 ({case['history_kind']} history, "
                                f"n = {case['network']['n']})",

@@ -1,8 +1,9 @@
 """Report section: the paper's simulation section reproduced (Figs. 2-5), and its robustness to our
 reading of Fig. 1 (every non-isomorphic tree on 6 nodes, seeded initial attitudes).
 
-Plain data only (the section schema of the report); the runs are shared with the claims
-``simulation.sim1`` and ``simulation.sim2`` through the caches of :mod:`attsync_verify.ledger.checks.simulation`.
+Plain data only (the section schema of the report); the runs are the evidence ``paper_runs`` and
+``tree_runs`` (:mod:`attsync_verify.ledger.evidence.simulation`), shared with the claims
+``simulation.sim1`` and ``simulation.sim2``, whose verdicts the section reads from the ledger.
 """
 
 from __future__ import annotations
@@ -11,14 +12,17 @@ import math
 
 import numpy as np
 
-from ..checks import simulation as sim
-from ..claims import Budget
+from ..budget import Budget
+from ..evidence import simulation as sim
+from ..evidence.simulation import PaperRuns, TreeRuns
 
 SECTION_ID = "simulation"
 TITLE = "Simulation section reproduced (Figs. 2-5)"
 ORDER = 20
+REQUIRES = ("paper_runs", "tree_runs")
+READS = ("simulation.sim1", "simulation.sim2")
 
-__all__ = ["SECTION_ID", "TITLE", "ORDER", "compute"]
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
 
 def _num(x, digits: int = 6):
@@ -75,11 +79,11 @@ def _robustness_figure(trees, which: str) -> dict:
             "panels": [{"ylabel": "max edge angle [deg]", "yscale": "log", "series": panel_series + guides}]}
 
 
-def _preset_rows(pr: dict) -> list:
+def _preset_rows(pr: PaperRuns) -> list:
     rows = []
     for which in ("sim1", "sim2"):
         p = pr[which]
-        rows.append([f"paper-{which}", sim.GAINS[which], pr["dt"], p["status"], _num(p["final_sync_error"], 4),
+        rows.append([f"paper-{which}", sim.GAINS[which], pr.dt, p["status"], _num(p["final_sync_error"], 4),
                      _num(p["error"]["sync_error_final"], 2), _num(p["final_angle_deg"], 4),
                      _num(p["tail_min_angle_deg"], 4), _num(p["tail_max_angle_deg"], 4),
                      _num(p["late_max_omega"], 3), p["classification"]])
@@ -114,12 +118,10 @@ def _case(tr: dict, which: str, k: int) -> dict:
                       f"{run['classification']}"), "json": case, "replay": "attsync-verify replay FILE"}
 
 
-def compute(budget: Budget, progress=lambda f: None) -> dict:
-    """The simulation section (see the module docstring); ``progress(fraction)`` is called as runs finish."""
-    pr = sim.paper_runs(budget.level, progress=lambda f: progress(0.45 * f))
-    trees = sim.tree_runs(budget.level, budget.seed, progress=lambda f: progress(0.45 + 0.5 * f))
-    r1 = sim.CLAIM_SIM1.check(budget)
-    r2 = sim.CLAIM_SIM2.check(budget)
+def compute(budget: Budget, progress, *, verdicts, paper_runs: PaperRuns, tree_runs: TreeRuns) -> dict:
+    """The simulation section (see the module docstring); ``verdicts`` maps claim ids to their results."""
+    pr = paper_runs
+    trees = tree_runs.trees
     progress(1.0)
     K = len(trees[0]["seeds"])
     paragraphs = [
@@ -128,7 +130,7 @@ def compute(budget: Budget, progress=lambda f: None) -> dict:
          "'instability phenomenon'; simulation 2 (K_D,i = T k_P |N_i| I, Figs. 3-5) synchronizes."),
         ("Fig. 1's edges and the initial attitudes are not legible/given. The presets use our reading (edges 1-2, 1-5, "
          "5-6, 2-3, 2-4), six fixed initial attitudes (angles 20-120 deg), w(0) = 0 and rest history. "
-         f"They are integrated with RKMK4 at dt = {pr['dt']:g} s; error estimate: {pr['sim1']['error']['method']}."),
+         f"They are integrated with RKMK4 at dt = {pr.dt:g} s; error estimate: {pr['sim1']['error']['method']}."),
         (f"Classification: synchronized when the largest edge angle stays below {sim.SYNC_DEG:g} deg over the last "
          f"{sim.TAIL_S:g} s; not synchronized when it stays above {sim.NOSYNC_DEG:g} deg there (or the run "
          "diverged); undecided otherwise. The sync error max |skew_vee(R_j^T R_i)| is shown too (it vanishes at "
@@ -157,10 +159,11 @@ def compute(budget: Budget, progress=lambda f: None) -> dict:
                      "Theorem 1 gains: largest angle 70-80 s [deg]"],
          "rows": _tree_rows(trees)},
     ]
-    verdicts = [{"claim": r.claim, "verdict": r.verdict, "text": r.message} for r in (r1, r2)]
+    verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
+                    for r in (verdicts.get(cid) for cid in READS) if r is not None]
     cases = []
     for which in ("sim1", "sim2"):
         want = "not synchronized" if which == "sim1" else "synchronized"
         off = [(tr, k) for tr in trees for k, run in enumerate(tr["runs"][which]) if run["classification"] != want]
         cases.extend(_case(tr, which, k) for tr, k in off[:3])
-    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdicts, "cases": cases}
+    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}

@@ -2,8 +2,9 @@
 
 Plain data only (the section schema): the stability chart per network as a heatmap with Theorem 1's
 line, the bisected c_min and nonlinear-simulation markers; the ratio table; the rightmost roots of
-the paper's tree at T = 1 by both methods; the collocation convergence table. Shares the caches of
-:mod:`attsync_verify.ledger.checks.stability` with the claims.
+the paper's tree at T = 1 by both methods; the collocation convergence table. The charts and markers
+are the evidence ``stability_charts`` and ``stability_markers`` shared with the claims, whose verdicts
+the section reads from the ledger.
 """
 
 from __future__ import annotations
@@ -12,14 +13,16 @@ import math
 
 
 from ...analysis import stability as st
-from ..checks import stability as cs
-from ..claims import Budget, run_claim
+from ..budget import Budget
+from ..evidence.stability import CHART_NETWORKS, StabilityCharts, StabilityMarkers, paper_system
 
 SECTION_ID = "stability"
 TITLE = "How conservative is Theorem 1? Local stability of synchronization"
 ORDER = 50
+REQUIRES = ("stability_charts", "stability_markers")
+READS = ("stability.theorem1_sufficient_local", "stability.kd0_destabilizes", "stability.conservatism")
 
-__all__ = ["SECTION_ID", "TITLE", "ORDER", "compute"]
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
 
 def _num(x, digits: int = 7):
@@ -74,7 +77,7 @@ def _roots_table(budget: Budget) -> tuple[dict, list[str]]:
     rows, notes = [], []
     order = 16 if budget.level == "quick" else 24
     for label, K_D in (("K_D = 0 (paper-sim1)", 0.0), ("Theorem 1, K_D,i = T k_P |N_i| I (paper-sim2)", "theorem1")):
-        system = cs.paper_system("paper-tree", 1.0, K_D=K_D)
+        system = paper_system("paper-tree", 1.0, K_D=K_D)
         rs = st.rightmost_roots(system, order=order, count=4)
         for r, c, sm in zip(rs.roots, rs.collocation, rs.sigma_min):
             rows.append([label, f"{r.real:.12f}", f"{abs(r.imag):.12f}", f"{abs(r - c):.1e}", f"{sm:.1e}"])
@@ -90,7 +93,7 @@ def _convergence_figure(budget: Budget) -> dict:
     series = []
     for label, K_D in (("K_D = 0", 0.0), ("Theorem 1 gains", "theorem1")):
         orders = (2, 3, 4, 6, 8) if budget.level == "quick" else (2, 3, 4, 5, 6, 8, 10, 12, 16)
-        tab = st.convergence_table(cs.paper_system("paper-tree", 1.0, K_D=K_D), orders=orders, reference_order=30)
+        tab = st.convergence_table(paper_system("paper-tree", 1.0, K_D=K_D), orders=orders, reference_order=30)
         series.append({"label": label, "x": [r["order"] for r in tab["rows"]],
                        "y": [max(r["collocation_error"], 1e-16) for r in tab["rows"]], "style": "line"})
     return {"id": "stability-convergence", "title": "Collocation convergence (paper's tree, T = 1 s)",
@@ -100,16 +103,13 @@ def _convergence_figure(budget: Budget) -> dict:
             "panels": [{"ylabel": "root error", "yscale": "log", "series": series}]}
 
 
-def compute(budget: Budget, progress=None) -> dict:
-    progress = progress or (lambda f: None)
-    quick = budget.level == "quick"
-    delays = cs.QUICK_DELAYS if quick else cs.DEFAULT_DELAYS
+def compute(budget: Budget, progress, *, verdicts, stability_charts: StabilityCharts,
+            stability_markers: StabilityMarkers) -> dict:
     figures, ratio_rows = [], []
-    for k, topo in enumerate(cs.CHART_NETWORKS):
-        chart = cs.paper_chart(topo, delays, not quick, 9 if quick else 16)
+    for k, topo in enumerate(CHART_NETWORKS):
+        chart = stability_charts.charts[topo]
         # nonlinear markers: the paper's tree at the default level, every network when thorough
-        with_markers = budget.level == "thorough" or (topo == "paper-tree" and not quick)
-        markers = cs.paper_markers(topo, delays, budget.seed) if with_markers else ()
+        markers = stability_markers.markers[topo]
         figures.append(_heatmap(topo, chart, markers))
         for r in chart["rows"]:
             ratio_rows.append([topo, r["delay"], _num(r["theorem1_c"]), _num(r["c_min_degree_scaled"]),
@@ -120,10 +120,8 @@ def compute(budget: Budget, progress=None) -> dict:
         progress(0.25 * (k + 1))
     roots_table, notes = _roots_table(budget)
     figures.append(_convergence_figure(budget))
-    verdicts = []
-    for claim in cs.CLAIMS:
-        res = run_claim(claim, budget)
-        verdicts.append({"claim": res.claim, "verdict": res.verdict, "text": res.message})
+    verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
+                    for r in (verdicts.get(cid) for cid in READS) if r is not None]
     progress(1.0)
     tree = [r for r in ratio_rows if r[0] == "paper-tree"]
     finite = [r[5] for r in ratio_rows if r[5] is not None]
@@ -155,4 +153,4 @@ def compute(budget: Budget, progress=None) -> dict:
          "rows": ratio_rows},
         roots_table,
     ]
-    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdicts}
+    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdict_rows}

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks.theorem2 import THEOREM1, THEOREM2, WITHOUT, bounded_search, case_system, search_config
-from ..claims import Budget, run_claim
+from ..budget import Budget
+from ..evidence.searches import BoundedSearch, case_system
 from ...core.metrics import edge_angles
 from ...search import SUMMARY_COLUMNS, SearchConfig, make_case, optimize_search, run_batch, sample_spec
 from ...sim.simulate import simulate
@@ -19,6 +19,10 @@ from ...analysis.theorem2 import pair_margins
 SECTION_ID = "theorem2"
 TITLE = "Theorem 2 on cyclic graphs: where the assumption fails, and a counterexample search"
 ORDER = 40
+REQUIRES = ("search_cyclic", "search_trees")
+READS = ("theorem1", "theorem2", "theorem2.without_assumption")
+
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
 MAX_CASE_FIGURES = 4
 
@@ -58,12 +62,10 @@ def _pick(results: list) -> list[dict]:
     return picks
 
 
-def compute(budget: Budget, progress=None) -> dict:
-    progress = progress or (lambda f: None)
+def compute(budget: Budget, progress, *, verdicts, search_cyclic: BoundedSearch, search_trees: BoundedSearch) -> dict:
     level = budget.level
-    cyc = bounded_search("cyclic", level, budget.seed)
-    progress(0.4)
-    trees = bounded_search("trees", level, budget.seed)
+    cyc = search_cyclic
+    trees = search_trees
     progress(0.6)
     cfg = cyc.config
     rows = []
@@ -154,10 +156,8 @@ def compute(budget: Budget, progress=None) -> dict:
         cases.append({"title": f"{case['label']}: {_describe(r)}", "json": case,
                       "replay": f"attsync-verify replay {fid}.json"})
     progress(0.85)
-    verdicts = []
-    for claim in (THEOREM1, THEOREM2, WITHOUT):
-        res = run_claim(claim, budget)
-        verdicts.append({"claim": res.claim, "verdict": res.verdict, "text": res.message})
+    verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
+                    for r in (verdicts.get(cid) for cid in READS) if r is not None]
     progress(1.0)
     n_cx = sum(r["classification"]["counterexample"] for r in cyc.results if r.get("status") != "error")
     eq = [r for r in cyc.results if r.get("status") != "error" and r["classification"]["attracting_equilibrium"]
@@ -200,6 +200,6 @@ def compute(budget: Budget, progress=None) -> dict:
            if oa["min_margin"] <= 0 else "the assumption held throughout in every optimizer run; ")
         + f"that run {'synchronized' if ob['classification']['synchronized'] else 'did not synchronize'} "
         f"(assumption {oa['holds']}).")
-    if search_config("cyclic", level, budget.seed).samples < 50:
+    if cyc.config.samples < 50:
         paragraphs.append("Quick level: a small search; the default level runs 150 cyclic and 48 tree runs.")
-    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdicts, "cases": cases}
+    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}

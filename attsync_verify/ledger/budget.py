@@ -1,0 +1,44 @@
+"""How much work a check, a section or an evidence computation may do: :class:`Budget`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import ConfigError
+
+__all__ = ["Budget", "LEVELS"]
+
+#: The budget levels, cheapest first.
+LEVELS = ("quick", "default", "thorough")
+
+
+@dataclass(frozen=True)
+class Budget:
+    """How much work a check may do.
+
+    Parameters
+    ----------
+    samples : int
+        Number of random cases for a sampled check (checks scale their own inner work from it).
+    seed : int
+        Seeds every random draw.
+    level : str
+        ``quick``, ``default`` or ``thorough``.
+
+    Examples
+    --------
+    >>> Budget(samples=10, seed=3, level="quick")
+    Budget(samples=10, seed=3, level='quick')
+    """
+
+    samples: int = 50
+    seed: int = 0
+    level: str = "default"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
+            raise ConfigError(f"budget samples must be a positive integer, got {self.samples!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if self.level not in LEVELS:
+            raise ConfigError(f"budget level must be quick, default or thorough, got {self.level!r}")

@@ -1,0 +1,199 @@
+"""The verification report's document: run the planner over the ledger and the sections, then
+assemble ``report.json`` (header, ledger, sections, reproducibility, timings). Renders nothing
+(that is :mod:`attsync_verify.report.render`, which needs only the JSON).
+
+Document layout (``schema_version`` :data:`~attsync_verify.ledger.schema.REPORT_SCHEMA_VERSION`)::
+
+    {"schema_version": 1, "kind": "attsync-verify-report",
+     "header": {title, citation, doi, toolkit_version, git {revision, dirty}, date, machine {...},
+                level, budget {samples, seed, level}, seeds {...}, jobs, runtime_s,
+                summary {verdict: count}, sections_summary {ok, error, skipped}, exit_code},
+     "ledger": {"claims": [ClaimResult.as_dict() + runtime_s, ...]},
+     "sections": [{id, title, order, status "ok"|"error"|"skipped", runtime_s, error, traceback,
+                   content (the section schema) | null}, ...],
+     "reproducibility": {commands, versions, config, config_file},
+     "timings": {"sections": {id: s}, "claims": {id: s}, "evidence": {name: s}, "total_s": s}}
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from .._version import __version__
+from ..io import dumps
+from ..ledger.claims import VERDICTS, Claim, all_claims, select_claims
+from ..ledger.evidence import registry as evidence_registry
+from ..ledger.planner import StatusLine, execute, plan
+from ..ledger.schema import REPORT_SCHEMA_VERSION
+from ..ledger.sections import section_modules as default_sections
+from .config import ReportConfig
+
+__all__ = ["CITATION", "DOI", "VERSION_PACKAGES", "build_report", "git_revision", "versions"]
+
+CITATION = ('Hanlei Wang and Yongchun Xie, "On Attitude Synchronization of Multiple Rigid Bodies with Time '
+            'Delays", Proceedings of the 18th IFAC World Congress, Milano, 2011, pp. 8774-8779')
+DOI = "10.3182/20110828-6-IT-1002.00144"
+VERSION_PACKAGES = ("numpy", "scipy", "sympy", "hypothesis", "networkx", "matplotlib", "jinja2", "numba")
+
+
+def git_revision(path: str | Path | None = None) -> dict:
+    """``{"revision": sha | None, "dirty": bool | None}`` of the checkout holding the package."""
+    where = Path(path) if path is not None else Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, timeout=10)
+        if rev.returncode != 0:
+            return {"revision": None, "dirty": None, "note": "not a git checkout"}
+        st = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=where,
+                            capture_output=True, text=True, timeout=10)
+        return {"revision": rev.stdout.strip(), "dirty": bool(st.stdout.strip()) if st.returncode == 0 else None}
+    except (OSError, subprocess.SubprocessError):
+        return {"revision": None, "dirty": None, "note": "git not available"}
+
+
+def versions() -> dict:
+    """Versions of Python and of the numerical packages (from their metadata; nothing is imported)."""
+    from importlib import metadata
+
+    out = {"python": platform.python_version(), "attsync-verify": __version__}
+    for name in VERSION_PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def _machine() -> dict:
+    try:
+        from ..sim.simulate import numba_available
+
+        backend = "numba" if numba_available() else "numpy"
+    except ImportError:  # pragma: no cover
+        backend = "numpy"
+    return {"platform": platform.platform(), "machine": platform.machine(), "processor": platform.processor(),
+            "python": platform.python_version(), "cpu_count": os.cpu_count(), "simulator_backend": backend}
+
+
+def build_report(config: ReportConfig, *, date: str | None = None, section_modules: list | None = None,
+                 claims: list[Claim] | None = None, registry=None, progress: bool | None = None,
+                 argv: list[str] | None = None, out_dir: str | None = None) -> dict:
+    """Run every claim and section under ``config`` and return the report document (plain JSON data).
+
+    Parameters
+    ----------
+    config : ReportConfig
+    date : ISO-8601 timestamp to record (default: ``SOURCE_DATE_EPOCH`` if set, else now, UTC);
+        injectable so tests are stable.
+    section_modules, claims, registry : override discovery (tests); with any given the run is in-process.
+    progress : draw the status line on stderr (default: when stderr is a terminal).
+    argv : the command-line flags used, for the reproducibility commands.
+    out_dir : where the report is written, for the reproducibility commands.
+
+    Notes
+    -----
+    With ``config.jobs > 1`` the workers are spawned (not forked: numba's threading layer is not
+    fork-safe), so a script calling this must do so under ``if __name__ == "__main__":``.
+    """
+    t_start = time.perf_counter()
+    budget = config.budget()
+    injected = section_modules is not None or claims is not None or registry is not None
+    section_mods = list(section_modules) if section_modules is not None else default_sections()
+    claim_list = list(claims) if claims is not None else all_claims()
+    registry = registry if registry is not None else evidence_registry()
+    selected = None if config.claims is None else {c.id for c in select_claims(list(config.claims))}
+    p = plan(claim_list, section_mods, selected_claims=selected,
+             selected_sections=None if config.sections is None else set(config.sections), registry=registry)
+    status = StatusLine(sum(u.jobs for u in p.units), enabled=progress)
+    try:
+        results = execute(p, budget, claims=claim_list, sections=section_mods, registry=registry, jobs=config.jobs,
+                          status=status, spawn=not injected and section_mods == default_sections())
+    finally:
+        status.close()
+
+    ledger = []
+    for c in claim_list:
+        if c.id in results["claims"]:
+            ledger.append(results["claims"][c.id])
+        elif c.check is not None and selected is not None and c.id not in selected:
+            ledger.append(json.loads(dumps(c.result("not-checked", message="skipped by the report config ([run] claims)")
+                                           .as_dict())))
+        else:
+            ledger.append(json.loads(dumps(c.result("not-checked", message="no check implemented yet").as_dict())))
+    sections = []
+    for m in section_mods:
+        if m.SECTION_ID in results["sections"]:
+            sections.append(results["sections"][m.SECTION_ID])
+        else:
+            sections.append({"id": m.SECTION_ID, "title": getattr(m, "TITLE", m.SECTION_ID),
+                             "order": getattr(m, "ORDER", 100), "status": "skipped", "runtime_s": None,
+                             "error": p.skipped_sections.get(m.SECTION_ID, "not run"), "traceback": None,
+                             "content": None})
+    sections.sort(key=lambda s: (s["order"], s["id"]))
+    summary = {v: 0 for v in VERDICTS}
+    for r in ledger:
+        summary[r["verdict"]] += 1
+    sec_summary = {k: sum(1 for s in sections if s["status"] == k) for k in ("ok", "error", "skipped")}
+    exit_code = 1 if (summary["error"] or sec_summary["error"]) else 0
+    runtime = time.perf_counter() - t_start
+    report = {
+        "schema_version": REPORT_SCHEMA_VERSION,
+        "kind": "attsync-verify-report",
+        "header": {
+            "title": "attsync-verify: verification report",
+            "citation": CITATION, "doi": DOI, "toolkit_version": __version__, "git": git_revision(),
+            "date": date if date is not None else _now(),
+            "machine": _machine(), "level": config.level, "budget": {"samples": budget.samples, "seed": budget.seed,
+                                                                     "level": budget.level},
+            "seeds": {"budget_seed": budget.seed,
+                      "note": "every check and section derives its random draws from the budget seed"},
+            "jobs": config.jobs, "runtime_s": runtime, "summary": summary, "sections_summary": sec_summary,
+            "exit_code": exit_code,
+        },
+        "ledger": {"claims": ledger},
+        "sections": sections,
+        "reproducibility": _reproducibility(config, argv, out_dir),
+        "timings": {"sections": {s["id"]: s["runtime_s"] for s in sections},
+                    "claims": {r["claim"]: r["runtime_s"] for r in ledger}, "evidence": results["evidence"],
+                    "total_s": runtime},
+    }
+    return json.loads(dumps(report))
+
+
+def _now() -> str:
+    """The report's timestamp: ``SOURCE_DATE_EPOCH`` when set (reproducible builds), else now (UTC)."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if epoch is not None and epoch.strip().isdigit():
+        return _dt.datetime.fromtimestamp(int(epoch), _dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _reproducibility(config: ReportConfig, argv: list[str] | None, out_dir: str | None) -> dict:
+    out = out_dir or "reports/latest"
+    flags = argv if argv is not None else (
+        ([f"--{config.level}"] if config.level != "default" else []) + (["--seed", str(config.seed)] if config.seed else [])
+        + (["--config", config.config_file] if config.config_file else []))
+    report_cmd = " ".join(["attsync-verify", "report", *flags])
+    git = git_revision()
+    commands = []
+    if git.get("revision"):
+        commands.append(f"git checkout {git['revision']}")
+    commands += ["python3 -m pip install -e .", report_cmd,
+                 f"attsync-verify render {out}/report.json --out {out}"]
+    cfg_text = None
+    if config.config_file:
+        try:
+            cfg_text = Path(config.config_file).read_text(encoding="utf-8")
+        except OSError:
+            cfg_text = None
+    return {"commands": commands, "versions": versions(), "config": config.as_dict(),
+            "config_file": {"path": config.config_file, "text": cfg_text} if config.config_file else None,
+            "python_executable": sys.executable}
+
+

@@ -1,0 +1,100 @@
+"""The quick-level report.json held to its gold (issue 11: behaviour unchanged by refactoring).
+
+Every verdict must be identical and every number identical to 1e-12 relative (1e-300 absolute);
+timings, dates, paths, the git revision, the machine and package versions are exempt. Long
+numeric series (figure data) are compared through their length, first and last values, sum,
+sum of absolute values, minimum and maximum, so the gold file stays small.
+
+A change that is meant to change the report regenerates the gold with
+``ATTSYNC_UPDATE_GOLD=1 python3 -m pytest tests/test_gold_report.py`` and says why in the commit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import pytest
+
+GOLD = Path(__file__).parent / "data" / "gold_quick_report.json"
+EXEMPT = {"runtime_s", "timings", "date", "git", "machine", "python_executable", "versions", "commands",
+          "toolkit_version", "version", "traceback", "config_file"}
+LONG = 20
+
+
+def _numbers(x) -> bool:
+    return isinstance(x, list) and len(x) > LONG and all(v is None or (isinstance(v, (int, float)) and
+                                                                      not isinstance(v, bool)) for v in x)
+
+
+def digest(x):
+    """The document with exempt keys dropped and long numeric series summarised."""
+    if isinstance(x, dict):
+        return {k: digest(v) for k, v in sorted(x.items()) if k not in EXEMPT}
+    if _numbers(x):
+        v = [float(a) for a in x if a is not None]
+        return {"series_n": len(x), "nulls": len(x) - len(v), "first": x[0], "last": x[-1],
+                "sum": math.fsum(v), "abs_sum": math.fsum(abs(a) for a in v),
+                "min": min(v) if v else None, "max": max(v) if v else None}
+    if isinstance(x, list):
+        return [digest(v) for v in x]
+    return x
+
+
+def differences(a, b, path: str = "", out: list | None = None) -> list[str]:
+    out = [] if out is None else out
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b:
+                out.append(f"{path}/{k}: only in the {'new report' if k in b else 'gold'}")
+            else:
+                differences(a[k], b[k], f"{path}/{k}", out)
+    elif isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            out.append(f"{path}: length {len(a)} (gold) vs {len(b)}")
+        else:
+            for i, (x, y) in enumerate(zip(a, b)):
+                differences(x, y, f"{path}[{i}]", out)
+    elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) \
+            and not isinstance(b, bool):
+        if not (a == b or abs(a - b) <= 1e-12 * max(abs(a), abs(b)) + 1e-300):
+            out.append(f"{path}: {a!r} (gold) vs {b!r}")
+    elif a != b:
+        out.append(f"{path}: {str(a)[:160]!r} (gold) vs {str(b)[:160]!r}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def quick_report():
+    from attsync_verify.report.assemble import build_report
+    from attsync_verify.report.config import resolve_config
+
+    return build_report(resolve_config(level="quick", seed=0, jobs=2), date="2000-01-01T00:00:00+00:00",
+                        progress=False)
+
+
+def test_quick_report_matches_its_gold(quick_report):
+    new = digest(quick_report)
+    if os.environ.get("ATTSYNC_UPDATE_GOLD") == "1":
+        GOLD.write_text(json.dumps(new, indent=0, sort_keys=True, separators=(",", ":"), allow_nan=False) + "\n", encoding="utf-8")
+    gold = json.loads(GOLD.read_text(encoding="utf-8"))
+    diff = differences(gold, json.loads(json.dumps(new)))
+    assert diff == [], f"{len(diff)} differences from the gold quick report, first: " + "; ".join(diff[:8])
+
+
+def test_the_comparison_sees_a_changed_verdict_and_a_changed_number():
+    """Mutants: one verdict flipped, one number moved by 1e-9 relative, one series element changed."""
+    gold = json.loads(GOLD.read_text(encoding="utf-8"))
+    claims = gold["ledger"]["claims"]
+    a = json.loads(json.dumps(gold))
+    a["ledger"]["claims"][0]["verdict"] = "violated" if claims[0]["verdict"] != "violated" else "proved"
+    assert any("verdict" in d for d in differences(gold, a))
+    b = json.loads(json.dumps(gold))
+    k = next(i for i, c in enumerate(claims) if isinstance(c.get("worst_margin"), float) and c["worst_margin"])
+    b["ledger"]["claims"][k]["worst_margin"] *= 1 + 1e-9
+    assert any("worst_margin" in d for d in differences(gold, b))
+    series = digest({"y": [0.5] * 30})
+    moved = digest({"y": [0.5] * 29 + [0.5 + 1e-9]})
+    assert differences(series, moved)
