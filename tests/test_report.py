@@ -390,3 +390,26 @@ def test_a_minimal_document_renders():
            "reproducibility": {}}
     html = render_html(doc)
     assert "1.500e-09" in html and 'class="badge s-error"' in html
+
+
+def test_section_prose_comes_from_its_template(tmp_path, monkeypatch):
+    """A section's ``values`` are rendered through report/templates/sections/<id>.html (rewording the
+    template needs no recompute); a section without a template shows no prose of its own."""
+    import shutil
+
+    import attsync_verify.report.render as R
+
+    tpl = tmp_path / "templates"
+    shutil.copytree(R.TEMPLATES, tpl)
+    (tpl / "sections").mkdir(exist_ok=True)
+    (tpl / "sections" / "x.html").write_text("<p class='prose'>rate {{ content['values']['rate']|sig(3) }} per s</p>\n")
+    monkeypatch.setattr(R, "TEMPLATES", tpl)
+    doc = {"schema_version": REPORT_SCHEMA_VERSION, "kind": "attsync-verify-report",
+           "header": {"citation": "c", "toolkit_version": "0", "date": "d", "summary": {}, "budget": {}, "machine": {}},
+           "ledger": {"claims": []},
+           "sections": [{"id": "x", "title": "X", "status": "ok", "content": {"values": {"rate": 0.0997220287}}},
+                        {"id": "y", "title": "Y", "status": "ok", "content": {"values": {"rate": 1.0}}}],
+           "reproducibility": {}}
+    html = R.render_html(doc)
+    assert "<p class='prose'>rate 0.0997 per s</p>" in html
+    assert html.count("class='prose'") == 1

@@ -15,7 +15,12 @@ from ..io import dumps
 __all__ = ["REPORT_SCHEMA_VERSION", "SECTION_KEYS", "VERDICTS", "validate_section_content"]
 
 REPORT_SCHEMA_VERSION = 1
-SECTION_KEYS = ("paragraphs", "figures", "tables", "verdicts", "cases")
+#: A section's content: ``values`` (the numbers and short strings its prose needs, by name),
+#: ``figures``, ``tables``, ``verdicts`` (rows read from the ledger), ``cases`` (replayable JSON).
+#: Its prose lives in the renderer's template ``report/templates/sections/<SECTION_ID>.html``,
+#: which receives ``content`` (so ``content.values.NAME``), so rewording needs no recompute.
+#: ``paragraphs`` (ready-made text) is the older form, still accepted.
+SECTION_KEYS = ("values", "paragraphs", "figures", "tables", "verdicts", "cases")
 #: the verdicts a ledger row or a section's verdict row may carry (the same as :data:`.claims.VERDICTS`)
 VERDICTS = ("proved", "holds-on-samples", "violated", "conditional", "inconclusive", "not-checked", "error")
 
@@ -29,9 +34,12 @@ def validate_section_content(data: Any) -> list[str]:
     for k in data:
         if k not in allowed:
             problems.append(f"unknown key {k!r}")
-    for key in allowed:
+    for key in allowed - {"values"}:
         if key in data and not isinstance(data[key], list):
             problems.append(f"{key!r} must be a list")
+    if "values" in data and (not isinstance(data["values"], dict) or
+                             not all(isinstance(k, str) and k.isidentifier() for k in data["values"])):
+        problems.append("'values' must be an object whose keys are identifiers")
     if problems:
         return problems
     for i, p in enumerate(data.get("paragraphs", [])):

@@ -108,6 +108,15 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def _sig(value: Any, digits: int = 3) -> str:
+    """A number to ``digits`` significant digits for prose (``{{ values.x|sig(4) }}``); null as a dash."""
+    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return _fmt(value)
+    if not math.isfinite(value):
+        return "\u2014"
+    return f"{value:.{digits}g}"
+
+
 def _pretty(obj: Any) -> str:
     return json.dumps(obj, indent=1, sort_keys=False)
 
@@ -180,6 +189,7 @@ def _environment():
     env.filters["fmt"] = _fmt
     env.filters["pretty"] = _pretty
     env.filters["slug"] = _slug
+    env.filters["sig"] = _sig
     return env
 
 
@@ -203,7 +213,9 @@ def render_html(report: dict, *, errors: dict | None = None) -> str:
     summary = header["summary"]
     n_figures = sum(1 for v in svgs.values() if v)
     template = _environment().get_template("report.html")
-    return template.render(report=report, header=header, summary=summary, verdicts=VERDICT_ORDER,
+    prose = {s["id"]: f"sections/{s['id']}.html" for s in report["sections"]
+             if (TEMPLATES / "sections" / f"{s['id']}.html").is_file()}
+    return template.render(report=report, prose=prose, header=header, summary=summary, verdicts=VERDICT_ORDER,
                            claims=report["ledger"]["claims"], sections=report["sections"],
                            repro=report["reproducibility"], svgs=svgs, fig_errors=fig_errors,
                            claim_case=claim_case, case_paths=cases, n_figures=n_figures,
