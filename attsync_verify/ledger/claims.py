@@ -69,6 +69,7 @@ class ClaimResult:
     verdict: str
     source: str = "paper"
     certificate: str | None = None
+    latex: str = ""
     samples: int | None = None
     seed: int | None = None
     worst_margin: float | None = None
@@ -100,7 +101,8 @@ class Claim:
     ``check(budget, **evidence)`` returns a :class:`ClaimResult` (use :meth:`result` to fill in
     the claim's own fields); ``None`` means not checked yet. ``requires`` names the evidence
     kinds the check receives as keyword arguments; ``source`` is one of :data:`SOURCES` (empty:
-    derived by :func:`all_claims` from the paper's list).
+    derived by :func:`all_claims` from the paper's list). ``latex`` is the statement in LaTeX
+    (math mode), rendered to MathML on the report page.
     """
 
     id: str
@@ -111,11 +113,12 @@ class Claim:
     check: Callable[..., ClaimResult] | None = None
     requires: tuple[str, ...] = ()
     source: str = ""
+    latex: str = ""
 
     def result(self, verdict: str, **kw) -> ClaimResult:
         return ClaimResult(claim=self.id, group=self.group, equation=self.equation, statement=self.statement,
                            method=kw.pop("method", self.method), verdict=verdict,
-                           source=kw.pop("source", self.source or "paper"), **kw)
+                           source=kw.pop("source", self.source or "paper"), latex=kw.pop("latex", self.latex), **kw)
 
 
 def _stub(id: str, group: str, equation: str, statement: str) -> Claim:
@@ -230,6 +233,8 @@ def run_claim(claim: Claim, budget: Budget, evidence: Mapping[str, Any] | None =
         fix["runtime_s"] = time.perf_counter() - t0
     if claim.source and res.source != claim.source:  # the ledger's claim says where it comes from
         fix["source"] = claim.source
+    if claim.latex and not res.latex:
+        fix["latex"] = claim.latex
     return ClaimResult(**{**res.as_dict(), **fix}) if fix else res
 
 

@@ -7,7 +7,8 @@ Document layout (``schema_version`` :data:`~attsync_verify.ledger.schema.REPORT_
     {"schema_version": 1, "kind": "attsync-verify-report",
      "header": {title, citation, doi, toolkit_version, git {revision, dirty}, date, machine {...},
                 level, budget {samples, seed, level}, seeds {...}, jobs, runtime_s,
-                summary {verdict: count}, sections_summary {ok, error, skipped}, exit_code},
+                summary {verdict: count}, summary_by_source {paper|reading|finding: {verdict: count}},
+                sections_summary {ok, error, skipped}, exit_code},
      "ledger": {"claims": [ClaimResult.as_dict() + runtime_s, ...]},
      "sections": [{id, title, order, status "ok"|"error"|"skipped", runtime_s, error, traceback,
                    content (the section schema) | null}, ...],
@@ -28,7 +29,7 @@ from pathlib import Path
 
 from .._version import __version__
 from ..io import dumps
-from ..ledger.claims import VERDICTS, Claim, all_claims, select_claims
+from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
 from ..ledger.evidence import registry as evidence_registry
 from ..ledger.planner import StatusLine, execute, plan
 from ..ledger.schema import REPORT_SCHEMA_VERSION
@@ -137,8 +138,10 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                              "content": None})
     sections.sort(key=lambda s: (s["order"], s["id"]))
     summary = {v: 0 for v in VERDICTS}
+    by_source = {src: {v: 0 for v in VERDICTS} for src in SOURCES}
     for r in ledger:
         summary[r["verdict"]] += 1
+        by_source[r.get("source") or "paper"][r["verdict"]] += 1
     sec_summary = {k: sum(1 for s in sections if s["status"] == k) for k in ("ok", "error", "skipped")}
     exit_code = 1 if (summary["error"] or sec_summary["error"]) else 0
     runtime = time.perf_counter() - t_start
@@ -153,7 +156,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                                                                      "level": budget.level},
             "seeds": {"budget_seed": budget.seed,
                       "note": "every check and section derives its random draws from the budget seed"},
-            "jobs": config.jobs, "runtime_s": runtime, "summary": summary, "sections_summary": sec_summary,
+            "jobs": config.jobs, "runtime_s": runtime, "summary": summary, "summary_by_source": by_source,
+            "sections_summary": sec_summary,
             "exit_code": exit_code,
         },
         "ledger": {"claims": ledger},
