@@ -33,9 +33,8 @@ tests compare it with the unsplit problem.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
@@ -43,6 +42,7 @@ from numpy.typing import NDArray
 
 from ..errors import ConfigError, NotSPDError
 from ..core.system import Gains, System
+from .linearize import QuasiPolynomial, characteristic_blocks, linearize
 
 __all__ = [
     "QuasiPolynomial",
@@ -63,137 +63,6 @@ __all__ = [
 ComplexArray = NDArray[np.complex128]
 
 
-@dataclass(frozen=True, eq=False)
-class QuasiPolynomial:
-    """The characteristic matrix ``Delta(s) = s^2 M2 + s M1 + M0 - exp(-s delay) (s B1 + B0)``
-    of the linear DDE ``M2 x'' + M1 x' + M0 x = B1 x'(t - delay) + B0 x(t - delay)``.
-
-    ``multiplicity`` counts identical copies (a block of a split problem that occurs several
-    times); ``label`` names the block (e.g. a principal axis).
-    """
-
-    M2: NDArray[np.float64]
-    M1: NDArray[np.float64]
-    M0: NDArray[np.float64]
-    B1: NDArray[np.float64]
-    B0: NDArray[np.float64]
-    delay: float
-    multiplicity: int = 1
-    label: str = "full"
-    _A0A1: tuple = field(init=False, repr=False, default=())
-
-    def __post_init__(self) -> None:
-        m = self.size
-        Minv = np.linalg.inv(self.M2)
-        A0 = np.zeros((2 * m, 2 * m))
-        A0[:m, m:] = np.eye(m)
-        A0[m:, :m] = -Minv @ self.M0
-        A0[m:, m:] = -Minv @ self.M1
-        A1 = np.zeros((2 * m, 2 * m))
-        A1[m:, :m] = Minv @ self.B0
-        A1[m:, m:] = Minv @ self.B1
-        object.__setattr__(self, "_A0A1", (A0, A1))
-
-    @property
-    def size(self) -> int:
-        return int(self.M2.shape[0])
-
-    @property
-    def first_order(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(A0, A1)`` of ``y' = A0 y + A1 y(t - delay)``, ``y = (x, x')``."""
-        return self._A0A1
-
-    def __call__(self, s: complex) -> ComplexArray:
-        """``Delta(s)``."""
-        e = np.exp(-s * self.delay)
-        return s * s * self.M2 + s * self.M1 + self.M0 - e * (s * self.B1 + self.B0)
-
-    def derivative(self, s: complex) -> ComplexArray:
-        """``Delta'(s) = 2 s M2 + M1 - exp(-s T) (B1 - T (s B1 + B0))``."""
-        e = np.exp(-s * self.delay)
-        return 2 * s * self.M2 + self.M1 - e * (self.B1 - self.delay * (s * self.B1 + self.B0))
-
-    def with_delayed_sign(self, sign: float) -> "QuasiPolynomial":
-        """A copy with the delayed coupling multiplied by ``sign`` (used only by mutant tests)."""
-        return QuasiPolynomial(self.M2, self.M1, self.M0, sign * self.B1, sign * self.B0, self.delay,
-                               self.multiplicity, self.label)
-
-
-def linearize(system: System) -> QuasiPolynomial:
-    """The linearization of (1), (2), (6) about synchronization, unsplit (size 3n).
-
-    Implements the first-order expansion of eqs. (1), (2), (6) of Wang & Xie (2011) about
-    ``R_i = R*``, ``w_i = 0`` (``docs/stability.md``). Body-major ordering: entries
-    ``3i..3i+2`` belong to body ``i``.
-    """
-    if not isinstance(system, System):
-        raise ConfigError(f"`system` must be a System, got {type(system).__name__}")
-    net, g = system.network, system.gains
-    n = net.n
-    Adj = np.zeros((n, n))
-    Adj[net.src, net.dst] = 1.0
-    D = np.diag(net.degrees.astype(float))
-    I3 = np.eye(3)
-    M2 = sla.block_diag(*system.inertia)
-    M1 = g.k_v * np.kron(D, I3) + sla.block_diag(*(g.K_D + g.P))
-    return QuasiPolynomial(M2=M2, M1=M1, M0=g.k_P * np.kron(D, I3), B1=g.k_v * np.kron(Adj, I3),
-                           B0=g.k_P * np.kron(Adj, I3), delay=system.delay)
-
-
-def _is_scalar_identity(M: NDArray[np.float64], rtol: float = 1e-13) -> bool:
-    return bool(np.abs(M - M[0, 0] * np.eye(M.shape[0])).max() <= rtol * max(1.0, abs(M[0, 0])))
-
-
-def characteristic_blocks(system: System, *, split: bool = True) -> list[QuasiPolynomial]:
-    """``Delta(s)`` as a list of independent diagonal blocks (exact similarity transforms).
-
-    With equal inertias ``H_i = H = Q Lambda Q^T`` and ``K_D,i + P_i = kappa_i I``,
-    ``(I_n x Q)^T Delta(s) (I_n x Q)`` splits into one n x n block per principal moment
-    ``lambda_a``: ``s^2 lambda_a I + s (k_v D + diag kappa) + k_P D - e^{-sT} (k_v s + k_P) A``.
-    If moreover ``k_v D + diag kappa`` and ``D`` are multiples of I (a regular graph, uniform
-    gains), the adjacency eigenvectors split each block into scalars (with multiplicities).
-    ``split=False`` (or any other structure) returns ``[linearize(system)]``.
-    """
-    if not split:
-        return [linearize(system)]
-    H = system.inertia
-    n = system.n
-    KP = system.gains.K_D + system.gains.P
-    same_H = all(np.array_equal(H[0], H[i]) for i in range(1, n))
-    scalar_K = all(_is_scalar_identity(KP[i]) for i in range(n))
-    if not (same_H and scalar_K):
-        return [linearize(system)]
-    net, g = system.network, system.gains
-    lam = np.linalg.eigvalsh(H[0])
-    Adj = np.zeros((n, n))
-    Adj[net.src, net.dst] = 1.0
-    deg = net.degrees.astype(float)
-    kappa = KP[:, 0, 0]
-    M1 = g.k_v * np.diag(deg) + np.diag(kappa)
-    M0 = g.k_P * np.diag(deg)
-    blocks: list[QuasiPolynomial] = []
-    if _is_scalar_identity(M1) and _is_scalar_identity(M0):
-        mu = np.linalg.eigvalsh(Adj)
-        groups: list[list[float]] = []
-        for m in mu:  # group equal adjacency eigenvalues
-            if groups and abs(m - groups[-1][0]) < 1e-9 * max(1.0, abs(m)):
-                groups[-1].append(m)
-            else:
-                groups.append([m])
-        for a, la in enumerate(lam):
-            for grp in groups:
-                m = float(np.mean(grp))
-                blocks.append(QuasiPolynomial(
-                    M2=np.array([[la]]), M1=M1[:1, :1].copy(), M0=M0[:1, :1].copy(),
-                    B1=np.array([[g.k_v * m]]), B0=np.array([[g.k_P * m]]), delay=system.delay,
-                    multiplicity=len(grp), label=f"axis {a + 1}, adjacency eigenvalue {m:.6g}"))
-        return blocks
-    for a, la in enumerate(lam):
-        blocks.append(QuasiPolynomial(M2=la * np.eye(n), M1=M1, M0=M0, B1=g.k_v * Adj, B0=g.k_P * Adj,
-                                      delay=system.delay, label=f"principal axis {a + 1} (moment {la:.6g})"))
-    return blocks
-
-
 @functools.lru_cache(maxsize=64)
 def cheb(N: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Chebyshev points ``x_k = cos(k pi / N)`` and differentiation matrix (Trefethen, 2000)."""
@@ -211,7 +80,7 @@ def cheb(N: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return x, Dm
 
 
-def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray[np.float64]:
+def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray:
     """The collocation matrix of the infinitesimal generator on ``[-T, 0]`` (size ``2m (N+1)``).
 
     Nodes ``theta_k = T (x_k - 1) / 2`` (``theta_0 = 0``, ``theta_N = -T``); rows ``k >= 1``
@@ -222,56 +91,30 @@ def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray[np.float64]:
     d = A0.shape[0]
     _, Dx = cheb(N)
     Dt = (2.0 / block.delay) * Dx
-    G = np.kron(Dt, np.eye(d))
+    G = np.kron(Dt, np.eye(d)).astype(np.result_type(A0, A1))
     G[:d, :] = 0.0
     G[:d, :d] = A0
     G[:d, N * d:] += A1
     return G
 
 
-_BLAS_SYMBOLS = (("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
-                 ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
-                 ("openblas_get_num_threads64_", "openblas_set_num_threads64_"),
-                 ("openblas_get_num_threads", "openblas_set_num_threads"))
-
-
-@functools.lru_cache(maxsize=1)
-def _blas_thread_controls() -> tuple:
-    """(get, set) pairs of every loaded OpenBLAS (found in /proc/self/maps); empty elsewhere."""
-    try:
-        with open("/proc/self/maps", encoding="utf-8") as fh:
-            paths = sorted({ln.split()[-1] for ln in fh if "openblas" in ln.lower() and "/" in ln})
-    except OSError:
-        return ()
-    out = []
-    for path in paths:
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for get, set_ in _BLAS_SYMBOLS:
-            if hasattr(lib, get) and hasattr(lib, set_):
-                out.append((getattr(lib, get), getattr(lib, set_)))
-                break
-    return tuple(out)
-
-
 @contextlib.contextmanager
 def single_threaded_blas():
-    """Run the enclosed block with one OpenBLAS thread, then restore the previous count.
+    """Run the enclosed block with one BLAS thread (threadpoolctl), then restore the previous count.
 
     The generator matrices here are a few hundred rows: threaded LAPACK only adds
     synchronisation cost, and on a loaded machine it was measured 5-15x slower.
+
+    Examples
+    --------
+    >>> with single_threaded_blas():
+    ...     float(np.linalg.eigvals(np.diag([1.0, 2.0])).sum())
+    3.0
     """
-    controls = _blas_thread_controls()
-    before = [get() for get, _ in controls]
-    for _, set_ in controls:
-        set_(1)
-    try:
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
         yield
-    finally:
-        for (_, set_), k in zip(controls, before):
-            set_(k)
 
 
 def collocation_eigenvalues(block: QuasiPolynomial, N: int) -> ComplexArray:
@@ -376,32 +219,54 @@ class RootSet:
 ZERO_TOL = 1e-8
 
 
+def _copies(b: QuasiPolynomial) -> int:
+    """How many copies of each root of ``b`` the full problem has in the closed upper half plane
+    counted once per conjugate pair: a paired complex block contributes its conjugate block too."""
+    return b.multiplicity * (2 if b.conjugate_pair else 1)
+
+
 def _zero_root_analysis(blocks: list[QuasiPolynomial], zero_counts: int) -> dict:
     """Nullity of ``Delta(0)`` and simplicity: ``Delta'(0)`` restricted to the null space."""
     nullity = 0
     simple = True
     for b in blocks:
-        D0 = b(0.0).real
+        D0 = b(0.0)
+        D0 = D0.real if b.is_real else D0
         U, sv, Vh = np.linalg.svd(D0)
         k = int(np.sum(sv < 1e-10 * max(sv[0], 1.0)))
-        nullity += k * b.multiplicity
+        nullity += k * _copies(b)
         if k:
-            Nsp = Vh[-k:].T
-            red = Nsp.T @ b.derivative(0.0).real @ Nsp
-            simple &= bool(np.min(np.abs(np.linalg.eigvals(red))) > 1e-10 * np.abs(b.derivative(0.0)).max())
+            Nsp = Vh[-k:].conj().T
+            d1 = b.derivative(0.0)
+            red = Nsp.conj().T @ d1 @ Nsp
+            simple &= bool(np.min(np.abs(np.linalg.eigvals(red))) > 1e-10 * np.abs(d1).max())
     return {"count": zero_counts, "nullity_of_Delta0": nullity, "algebraically_simple": simple,
             "expected": 3, "meaning": "rotation of the synchronized attitude R* (no restoring force on it)"}
 
 
 def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None = None, count: int = 6,
-                    split: bool = True) -> RootSet:
+                    split: bool = True, zero_tol: float = ZERO_TOL) -> RootSet:
     """The rightmost characteristic roots by collocation plus Newton refinement.
 
     Parameters
     ----------
-    system : System, or a list of blocks from :func:`characteristic_blocks`.
+    system : System (about synchronization), or a list of blocks (:func:`characteristic_blocks`,
+        :func:`~attsync_verify.analysis.linearize.twisted_blocks`, ``[linearize_about(...)]``).
     order : collocation order N (default :func:`default_order`).
     count : number of roots (with ``Im >= 0``, zero roots excluded) to return.
+    split : use the exact block split of :func:`characteristic_blocks` (a System only).
+    zero_tol : collocation eigenvalues with ``|s| < zero_tol * scale`` count as zero roots.
+
+    Returns
+    -------
+    RootSet
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> rs = rightmost_roots(preset("paper-sim1").system, count=2)
+    >>> round(rs.abscissa, 9), rs.zero_roots["count"]
+    (0.099722029, 3)
     """
     blocks = characteristic_blocks(system, split=split) if isinstance(system, System) else list(system)
     N = default_order(blocks[0].delay) if order is None else int(order)
@@ -410,9 +275,11 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
     for b in blocks:
         ev = collocation_eigenvalues(b, N)
         scale = max(1.0, np.abs(b.first_order[0]).max() + np.abs(b.first_order[1]).max())
-        is_zero = np.abs(ev) < ZERO_TOL * scale
-        zero_count += int(np.sum(is_zero)) * b.multiplicity
-        ev = ev[~is_zero & (ev.imag >= -1e-12)]
+        is_zero = np.abs(ev) < zero_tol * scale
+        zero_count += int(np.sum(is_zero)) * _copies(b)
+        # a real block's roots come in conjugate pairs: keep Im >= 0; a paired complex block's roots
+        # are mapped to Im >= 0 after refinement (the conjugates are its partner block's roots)
+        ev = ev[~is_zero & (ev.imag >= -1e-12)] if b.is_real else ev[~is_zero]
         for e in ev[: count + 2]:
             cand.append((e, b))
     cand.sort(key=lambda t: -t[0].real)
@@ -420,7 +287,7 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
     for e, b in cand[: 2 * count + 3]:  # collocation estimates are accurate: refine the leading few
         r = refine_root(b, e)
         s = complex(r["s"].real, abs(r["s"].imag)) if abs(r["s"].imag) > 1e-12 else complex(r["s"].real, 0.0)
-        if abs(s) < ZERO_TOL * 10:
+        if abs(s) < zero_tol * 10:
             continue  # Newton fell into a zero root
         refined.append((s, e, r, b))
     refined.sort(key=lambda t: -t[0].real)
@@ -431,10 +298,15 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
         out.append((s, e, r, b))
     out = out[:count]
     abscissa = max(o[0].real for o in out) if out else -np.inf
+
+    def mult(s, r, b):
+        pair = 2 if (b.conjugate_pair and s.imag == 0.0) else 1
+        return b.multiplicity * max(1, r["nullity"]) * pair
+
     return RootSet(
         roots=tuple(o[0] for o in out), collocation=tuple(complex(o[1]) for o in out),
         sigma_min=tuple(o[2]["sigma_min"] for o in out),
-        multiplicity=tuple(o[3].multiplicity * max(1, o[2]["nullity"]) for o in out),
+        multiplicity=tuple(mult(o[0], o[2], o[3]) for o in out),
         zero_roots=_zero_root_analysis(blocks, zero_count), abscissa=float(abscissa), order=N,
         converged=all(o[2]["converged"] for o in out))
 
@@ -572,7 +444,8 @@ def convergence_table(system: System, orders=(4, 6, 8, 10, 12, 16, 24, 32), *, r
 
 
 def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: NDArray[np.float64],
-                    V: NDArray[np.float64]) -> tuple[NDArray[np.float64], ComplexArray]:
+                    V: NDArray[np.float64], *, qp: QuasiPolynomial | None = None
+                    ) -> tuple[NDArray[np.float64], ComplexArray]:
     """The exact modal coordinate of a characteristic root along a trajectory of the linearization.
 
     With ``q`` the left eigenvector, ``q (A0 + A1 e^{-lambda T}) = lambda q``, the functional
@@ -584,12 +457,25 @@ def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: ND
     ----------
     t : (S,) uniform sample times, spacing ``h`` with ``T / h`` an integer.
     X, V : (S, n, 3) attitude coordinates and velocities.
+    qp : the unsplit linearization (default :func:`linearize`, about synchronization; pass
+        ``linearize_about(system, R)`` for another equilibrium).
 
     Returns
     -------
     (t[m:], p) with ``p`` of shape ``(S - m,)``: the amplitude from one delay after ``t[0]``.
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> s = preset("paper-sim2").system
+    >>> t = np.arange(0.0, 5.0001, 0.05)
+    >>> X = np.ones((t.size, 6, 3))  # a common rotation: a zero mode, invisible to a non-zero root
+    >>> lam = rightmost_roots(s, count=1).roots[0]
+    >>> float(np.abs(modal_amplitude(s, lam, t, X, 0 * X)[1]).max()) < 1e-12
+    True
     """
-    qp = linearize(system)
+    if qp is None:
+        qp = linearize(system)
     A0, A1 = qp.first_order
     S = len(t)
     Y = np.concatenate([np.reshape(X, (S, -1)), np.reshape(V, (S, -1))], axis=1)
