@@ -148,7 +148,7 @@ def axis_note(system: System) -> str:
 
 
 def equilibrium_spectrum(system: System, R: ArrayLike, *, twisted: dict | None = None, order: int | None = None,
-                         count: int = 6, tol: float = 1e-10) -> dict:
+                         count: int = 6, tol: float = 1e-10, recheck: bool = True) -> dict:
     """Rightmost roots, zero roots (with reasons) and the local-stability verdict at an equilibrium.
 
     Parameters
@@ -159,6 +159,8 @@ def equilibrium_spectrum(system: System, R: ArrayLike, *, twisted: dict | None =
     order : collocation order (default :func:`~attsync_verify.analysis.stability.default_order`).
     count : number of rightmost roots (``Im >= 0``, zero roots excluded).
     tol : largest residual accepted as an equilibrium.
+    recheck : recompute the abscissa at order N + 8 for the error estimate (else the error estimate
+        is the relative smallest singular value of Delta at the roots, plus 1e-13).
 
     Returns
     -------
@@ -187,7 +189,7 @@ def equilibrium_spectrum(system: System, R: ArrayLike, *, twisted: dict | None =
                           f"> {tol:g}")
     blocks = equilibrium_blocks(system, R, twisted=twisted)
     rs = st.rightmost_roots(blocks, order=order, count=count, zero_tol=EQUILIBRIUM_ZERO_TOL)
-    fine = st.rightmost_roots(blocks, order=rs.order + 8, count=1, zero_tol=EQUILIBRIUM_ZERO_TOL)
+    fine = st.rightmost_roots(blocks, order=rs.order + 8, count=1, zero_tol=EQUILIBRIUM_ZERO_TOL) if recheck else rs
     z = zero_root_reasons(system, R, twisted=twisted)
     zero = {"count": rs.zero_roots["count"], "nullity_of_Delta0": z["nullity_of_Delta0"],
             "algebraically_simple": rs.zero_roots["algebraically_simple"], "symmetry": z["symmetry"],
@@ -204,7 +206,8 @@ def equilibrium_spectrum(system: System, R: ArrayLike, *, twisted: dict | None =
         verdict = "degenerate"
     d = rs.as_dict()
     d.update(zero_roots=zero, verdict=verdict, residual=res, error_estimate=err, axis_note=axis_note(system),
-             split=[b.label for b in blocks], order_check=fine.order, abscissa_order_check=fine.abscissa)
+             split=[b.label for b in blocks], order_check=fine.order if recheck else None,
+             abscissa_order_check=fine.abscissa if recheck else None)
     return d
 
 
