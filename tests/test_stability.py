@@ -284,7 +284,7 @@ def test_claims_on_the_quick_budget():
     res = {c.id: run_claim(c, Budget(level="quick")) for c in cs.CLAIMS}
     assert res["stability.theorem1_sufficient_local"].verdict == "holds-on-samples"
     assert res["stability.theorem1_sufficient_local"].worst_margin > 0
-    assert res["stability.kd0_destabilizes"].verdict == "holds-on-samples"
+    assert res["stability.kd0_destabilizes"].verdict == "proved"
     con = res["stability.conservatism"]
     assert con.verdict == "holds-on-samples"
     tree = {r["delay"]: r for r in con.details["table"] if r["network"] == "paper-tree"}

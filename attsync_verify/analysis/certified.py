@@ -44,7 +44,7 @@ from ..errors import ConfigError
 from .equilibria import ring_order, unit_axis
 
 __all__ = ["BallBlock", "ball_blocks", "krawczyk", "certify_root", "root_bound", "count_zeros",
-           "certify_stable", "precision"]
+           "certify_stable", "exact_nullity_at_zero", "precision"]
 
 
 @contextlib.contextmanager
@@ -440,3 +440,35 @@ def certify_stable(blocks: list[BallBlock], *, delta: float, zero_radius: float 
                     "reason": hp.get("reason") or z0.get("reason")})
     return {"certified": bool(ok and tot_hp == tot_0), "delta": delta, "zeros_in_half_plane": tot_hp if ok else None,
             "zeros_at_origin": tot_0 if ok else None, "segments": segs, "blocks": per}
+
+
+def exact_nullity_at_zero(blocks: list[BallBlock]) -> int | None:
+    """The nullity of ``Delta(0)`` in exact rational arithmetic, when every entry of every block's
+    ``Delta_b(0)`` is an exact binary number (e.g. a twisted state with 90-degree edges about a
+    coordinate axis); ``None`` otherwise. A complex block is rank-tested through its real
+    ``2m x 2m`` form (rank doubles).
+
+    Examples
+    --------
+    >>> from attsync_verify.ledger.evidence.stability import paper_system
+    >>> exact_nullity_at_zero(ball_blocks(paper_system("ring:4", 1.0, K_D="theorem1"), twisted={"q": 1, "axis": [0, 0, 1]}))
+    8
+    """
+    from flint import acb, fmpq, fmpq_mat
+
+    total = 0
+    for b in blocks:
+        M = b.matrix(acb(0)).tolist()
+        if not all(x.is_exact() for row in M for x in row):
+            return None
+        m = len(M)
+
+        def q(x):
+            return fmpq(*float(x.mid()).as_integer_ratio())
+
+        re = [[q(x.real) for x in row] for row in M]
+        im = [[q(x.imag) for x in row] for row in M]
+        big = fmpq_mat([[re[i][j] if j < m else -im[i][j - m] for j in range(2 * m)] for i in range(m)] +
+                       [[im[i][j] if j < m else re[i][j - m] for j in range(2 * m)] for i in range(m)])
+        total += (m - big.rank() // 2) * b.copies
+    return total

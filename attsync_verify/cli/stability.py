@@ -16,13 +16,18 @@ from .progress import ProgressBar
 from ..sim.records import SCHEMA_VERSION
 
 NAME = "stability"
-HELP = "characteristic roots of the linearization about synchronization, c_min and a stability chart"
+HELP = ("characteristic roots of the linearization about synchronization (c_min, a stability chart) or about "
+        "an unsynchronized equilibrium (--equilibrium)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_scenario_source(p)
     p.add_argument("--delays", metavar="T1,T2,...", default=",".join(f"{d:g}" for d in DEFAULT_DELAYS),
                    help="chart delays in seconds, comma separated (default %(default)s)")
+    p.add_argument("--equilibrium", metavar="twisted:Q[:AX,AY,AZ] | CASE.json",
+                   help="analyse an unsynchronized equilibrium instead of synchronization: the twisted ring state "
+                        "of winding Q about the axis (default e_z, in the frame of the inertias), or the final "
+                        "state of a saved search case (polished to an exact equilibrium)")
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--plot", metavar="FILE.svg", help="write the stability chart as SVG")
 
@@ -77,6 +82,53 @@ def stability_record(scenario, delays, *, progress=None) -> dict:
     }
 
 
+def resolve_equilibrium(spec: str, system) -> dict:
+    """``{"R", "twisted", "source"}`` for ``--equilibrium`` (validated before any heavy work)."""
+    import numpy as np
+
+    from ..analysis.equilibria import parse_equilibrium, polish_equilibrium, ring_order, twist_of, twisted_state
+    from ..ledger.evidence.cyclic import final_state
+    from ..ledger.evidence.searches import case_system
+    from .replay import load_case
+
+    if str(spec).endswith(".json"):
+        case = load_case(spec)
+        if case.get("kind") != "search-case":
+            raise ConfigError(f"--equilibrium {spec!r}: expected a search case (kind 'search-case'), got "
+                              f"{case.get('kind')!r}")
+        csys = case_system(case)
+        if csys.n != system.n or csys.network.edge_labels() != system.network.edge_labels():
+            raise ConfigError(f"--equilibrium {spec!r}: the case's graph {case.get('graph')!r} differs from the "
+                              f"scenario's network {system.network.name!r}")
+        pol = polish_equilibrium(final_state(case, csys), system.network)
+        if not pol["converged"]:
+            raise ConfigError(f"--equilibrium {spec!r}: the case's final state is not near an equilibrium "
+                              f"(residual {pol['residual']:.3g} after polishing)")
+        tw = twist_of(pol["R"], system.network)
+        twisted = None if tw is None or tw["order"] != list(range(system.n)) else {"q": tw["q"], "axis": tw["axis"]}
+        R = twisted_state(system.n, twisted["q"], twisted["axis"]) if twisted else pol["R"]
+        return {"R": R, "twisted": twisted, "source": {"case": str(spec), "graph": case.get("graph"),
+                                                       "polish_residual": pol["residual"],
+                                                       "polish_distance": pol["distance"]}}
+    eq = parse_equilibrium(spec)
+    if ring_order(system.network) != list(range(system.n)):
+        raise ConfigError(f"--equilibrium {spec!r} needs a ring network (ring:n), got {system.network.name!r}")
+    if not 2 * eq["q"] < system.n:
+        raise ConfigError(f"--equilibrium {spec!r}: the winding must satisfy 1 <= Q < n/2 = {system.n / 2:g}")
+    return {"R": twisted_state(system.n, eq["q"], eq["axis"]), "twisted": {"q": eq["q"], "axis": eq["axis"]},
+            "source": {"spec": spec}}
+
+
+def equilibrium_record(scenario, eq: dict) -> dict:
+    """The ``stability --equilibrium --json`` document (plain data)."""
+    from ..analysis.equilibrium_stability import equilibrium_spectrum
+
+    out = equilibrium_spectrum(scenario.system, eq["R"], twisted=eq["twisted"], count=6, tol=1e-9)
+    return {"schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
+            "equilibrium": {**eq["source"], "twisted": eq["twisted"], "R": eq["R"].tolist()}, **out,
+            "locally_stable": out["verdict"] == "stable"}
+
+
 def _cs(system, delays):
     from ..analysis.stability_chart import chart_c_values
 
@@ -89,6 +141,22 @@ def run(args) -> int:
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=None)
     json_path = check_writable(args.json) if args.json else None
     plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
+    if args.equilibrium is not None:
+        if plot_path is not None:
+            raise ConfigError("--plot draws the chart about synchronization; it cannot be combined with --equilibrium")
+        rec = equilibrium_record(scenario, resolve_equilibrium(args.equilibrium, scenario.system))
+        r0 = rec["rightmost_roots"][0] if rec["rightmost_roots"] else None
+        root = "none" if r0 is None else f"{r0['re']:.6g} +/- {abs(r0['im']):.6g}i"
+        z = rec["zero_roots"]
+        print(f"{scenario.name} at {args.equilibrium}: spectral abscissa {rec['spectral_abscissa']:.6g} (rightmost "
+              f"root {root}), {rec['verdict']}; {z['count']} zero roots excluded:")
+        for r in z["reasons"]:
+            print(f"  {r['count']}: {r['reason']}")
+        print(f"  {rec['axis_note']}")
+        if json_path is not None:
+            write_atomic(json_path, dumps(rec))
+            print(f"wrote {json_path}")
+        return 0
     with ProgressBar(f"stability {scenario.name}") as bar:
         rec = stability_record(scenario, delays, progress=bar)
     r0 = rec["rightmost_roots"][0] if rec["rightmost_roots"] else None

@@ -10,7 +10,9 @@ Claims
 synchronization locally stable (every non-zero characteristic root in the open left half
 plane) at every chart delay, on the paper's tree and on ``ring:5``, ``ring:6`` (on rings this
 is the local content of Theorem 2, whose extra assumption holds near synchronization).
-``stability.kd0_destabilizes``: ``K_D = 0`` destabilizes the paper's network at ``T = 1``.
+``stability.kd0_destabilizes``: ``K_D = 0`` destabilizes the paper's network at ``T = 1``
+(``proved``, ``certificate: exact``: a Krawczyk enclosure in ball arithmetic of a root with
+``Re s > 0``, :mod:`attsync_verify.analysis.certified`).
 ``stability.conservatism`` (a finding): ``T k_P / c_min`` per delay.
 """
 
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...analysis import certified as ce
 from ...analysis import stability as st
 from ...analysis.stability_chart import Evaluator
 from ...core import so3
@@ -166,11 +169,23 @@ def _check_kd0(budget: Budget):
                "case": linear_case(system, claim=claim.id)}
     agree = abs(rate - a) <= 1e-2 * abs(a)  # the nonlinear run must follow the predicted mode
     details["nonlinear_rate_agrees"] = bool(agree)
+    # ball arithmetic: a Krawczyk box around the refined root, for det Delta(s) of the exact model
+    kr = ce.certify_root(ce.ball_blocks(system), root)
+    certified = bool(kr["certified"] and kr["re_lower"] > 0)
+    details["krawczyk"] = {**kr, "meaning": "K(X) inside X: det Delta has exactly one zero in X, with Re s >= re_lower"}
+    if a > 10 * err and agree and certified:
+        return claim.result("proved", samples=1, seed=budget.seed, worst_margin=kr["re_lower"], certificate="exact",
+                            details=details,
+                            message=(f"K_D = 0, T = 1: certified root (Krawczyk, ball arithmetic) in "
+                                     f"[{kr['enclosure'][0]:.15g}, {kr['enclosure'][1]:.15g}] + "
+                                     f"[{kr['enclosure'][2]:.12g}, {kr['enclosure'][3]:.12g}]i, real part > 0; "
+                                     f"a run 1e-4 from synchronization grows at {rate:.6f}/s"))
     if a > 10 * err and agree:
         return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=a, tolerance=err,
                             details=details,
                             message=(f"K_D = 0, T = 1: rightmost root {root.real:.6f} +/- {root.imag:.6f}i "
-                                     f"(error {err:.1e}); a run 1e-4 from synchronization grows at {rate:.6f}/s"))
+                                     f"(error {err:.1e}, not certified); a run 1e-4 from synchronization grows at "
+                                     f"{rate:.6f}/s"))
     if a < -10 * err and agree:
         return claim.result("inconclusive", samples=1, seed=budget.seed, worst_margin=a, tolerance=err,
                             details=details, message=("K_D = 0 is locally stable at T = 1; the paper's Fig. 2 "
@@ -225,7 +240,8 @@ CLAIMS = (
           _check_theorem1, requires=("stability_charts", "stability_markers")),
     Claim("stability.kd0_destabilizes", "stability", "Fig. 2",
           "with K_D,i = 0 at T = 1 s the paper's network is locally unstable (a root with Re s > 0)",
-          "rightmost roots at two collocation orders; modal growth rate of a nonlinear run 1e-4 from sync",
+          "rightmost roots at two collocation orders; Krawczyk enclosure of the root in ball arithmetic "
+          "(python-flint); modal growth rate of a nonlinear run 1e-4 from sync",
           _check_kd0),
     Claim("stability.conservatism", "stability", "Thm 1",
           "finding: Theorem 1's value T k_P against the smallest locally stabilizing c (K_D,i = c |N_i| I), "

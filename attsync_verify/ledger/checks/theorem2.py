@@ -185,13 +185,17 @@ def check_theorem2(budget: Budget, *, search_assumption: BoundedSearch) -> Claim
                  f"({extra['eventually_synchronized']})"))
 
 
-def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch) -> ClaimResult:
+def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch, twisted_proof) -> ClaimResult:
     claim = WITHOUT
     out = search_rings
     found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["attracting_equilibrium"]
                         and not r["classification"]["assumption_held_throughout"])
     extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
-             "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end}
+             "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end,
+             # the exact object behind the search's twisted states (claim cyclic.twisted_equilibrium)
+             "exact_equilibrium": {"claim": "cyclic.twisted_equilibrium", "verdict": twisted_proof.record["verdict"],
+                                   "certificate": "exact" if twisted_proof.record["verdict"] == "proved" else None,
+                                   "statement": twisted_proof.record["statement"]}}
     v = _violation(claim, out, found, "no synchronization without the assumption", budget, extra)
     if v is not None:
         return v
@@ -209,7 +213,7 @@ WITHOUT = Claim(id="theorem2.without_assumption", group="theorems", equation="Th
                 statement="on a connected graph with K_D,i >= T k_P |N_i| I, synchronization is achieved even "
                           "without the positive-definiteness assumption",
                 method="search on rings for settled unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
-                check=check_without_assumption, requires=("search_rings",))
+                check=check_without_assumption, requires=("search_rings", "twisted_proof"))
 
 CLAIMS = (THEOREM1, THEOREM2, WITHOUT)
 REPLAYERS = {CASE_KIND: replay_case}

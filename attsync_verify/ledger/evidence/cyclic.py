@@ -127,6 +127,10 @@ def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck:
             row["certificate"] = {"kind": "argument principle", "certified": c["certified"], "delta": delta,
                                   "zeros_in_half_plane": c["zeros_in_half_plane"],
                                   "zeros_at_origin": c["zeros_at_origin"], "segments": c["segments"]}
+        else:  # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
+            k = ce.exact_nullity_at_zero(blocks)
+            row["certificate"] = {"kind": "exact rank of Delta(0)", "nullity": k,
+                                  "certified": bool(k is not None and k > out["zero_roots"]["symmetry"])}
     return row
 
 
