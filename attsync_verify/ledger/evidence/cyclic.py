@@ -228,7 +228,8 @@ def final_state(case: dict, systems=None) -> np.ndarray:
 
     Examples
     --------
-    >>> from attsync_verify.search import SearchConfig, make_case, sample_spec, run_batch, build_payload
+    >>> from attsync_verify.search import SearchConfig, make_case, sample_spec, run_batch
+    >>> from attsync_verify.search.space import build_payload
     >>> cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=20.0, delays=(1.0,), inits=("haar",))
     >>> spec = sample_spec(cfg, 0)
     >>> res = run_batch(build_payload(cfg, [0]))["results"][0]
@@ -261,7 +262,8 @@ def catalogue_entry(case: dict, R_end: np.ndarray, *, spectrum: bool = True) -> 
 
     Examples
     --------
-    >>> from attsync_verify.search import SearchConfig, make_case, sample_spec, run_batch, build_payload
+    >>> from attsync_verify.search import SearchConfig, make_case, sample_spec, run_batch
+    >>> from attsync_verify.search.space import build_payload
     >>> cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=20.0, delays=(1.0,), inits=("haar",))
     >>> case = make_case(cfg, sample_spec(cfg, 0), run_batch(build_payload(cfg, [0]))["results"][0])
     >>> e = catalogue_entry(case, twisted_state(5, 1), spectrum=False)

@@ -1,0 +1,291 @@
+"""Cyclic graphs: twisted equilibria (exact), the linearization about an equilibrium, certified roots,
+the CLI's --equilibrium, the basin and catalogue evidence, the claims and their mutants."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from attsync_verify.analysis import certified as ce
+from attsync_verify.analysis import equilibria as eq
+from attsync_verify.analysis import equilibrium_stability as es
+from attsync_verify.analysis import linearize as lz
+from attsync_verify.analysis import stability as st
+from attsync_verify.analysis.symbolic.equilibria import twisted_equilibrium_proof
+from attsync_verify.cli import main
+from attsync_verify.core import so3
+from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
+from attsync_verify.core.network import named_topology
+from attsync_verify.core.system import System
+from attsync_verify.ledger.budget import Budget
+from attsync_verify.ledger.checks import cyclic as cc
+from attsync_verify.ledger.claims import run_claim
+from attsync_verify.ledger.evidence import cyclic as ec
+from attsync_verify.ledger.evidence.stability import paper_system
+from attsync_verify.search import SearchConfig, make_case, run_batch, sample_spec
+from attsync_verify.search.space import build_payload
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
+
+
+def ring(n, T=1.0):
+    return paper_system(f"ring:{n}", T, K_D="theorem1")
+
+
+# ------------------------------------------------------------------ exact equilibria
+
+@pytest.mark.parametrize("n,q", [(3, 1), (5, 2), (8, 3), (12, 5)])
+def test_twisted_states_are_equilibria_numerically(n, q):
+    R = eq.twisted_state(n, q, (1.0, -2.0, 0.5))
+    assert eq.equilibrium_residual(R, named_topology(f"ring:{n}")) < 1e-14
+
+
+def test_sympy_proof_and_its_mutant():
+    assert twisted_equilibrium_proof()["verdict"] == "proved"
+    bad = twisted_equilibrium_proof(mutant=True)
+    assert bad["verdict"] == "inconclusive" and any(r != "0" for r in bad["steps"][1]["residuals"])
+
+
+@pytest.mark.parametrize("bad", [(2, 1), (5, 0), (6, 3), (5, 2.0)])
+def test_twisted_state_rejects_bad_windings(bad):
+    with pytest.raises(Exception, match="ring needs|winding"):
+        eq.twisted_state(*bad)
+
+
+# ------------------------------------------------------------------ linearization about an equilibrium
+
+def test_linearization_about_a_twisted_state_matches_the_nonlinear_law_to_second_order():
+    system = ring(5)
+    Rb = eq.twisted_state(5, 1, (0.3, 0.4, 0.8))
+    qp = lz.linearize_about(system, Rb)
+    params = ControlParams.from_systems([system])
+    rng = np.random.default_rng(2)
+    dirs = [rng.standard_normal((5, 3)) for _ in range(4)]
+    errs = []
+    for e in (1e-3, 5e-4, 2.5e-4):
+        x, v, xd, vd = (e * d for d in dirs)
+        R, Rd = Rb @ so3.exp(x), Rb @ so3.exp(xd)
+        tau = control_torque(params, R[None], v[None], Rd[None], np.einsum("nij,nj->ni", Rd, vd)[None])
+        acc = angular_acceleration(params, v[None], tau)[0].reshape(-1)
+        lin = np.linalg.solve(qp.M2, -qp.M1 @ v.reshape(-1) - qp.M0 @ x.reshape(-1) + qp.B1 @ vd.reshape(-1)
+                              + qp.B0 @ xd.reshape(-1))
+        errs.append(np.abs(acc - lin).max() / np.abs(lin).max())
+    assert errs[0] < 1e-2 and errs[1] / errs[0] == pytest.approx(0.5, abs=0.05)
+    assert errs[2] / errs[1] == pytest.approx(0.5, abs=0.05)
+
+
+@pytest.mark.parametrize("n,q,axis", [(5, 1, (0, 0, 1)), (6, 2, (1, 0, 0)), (7, 1, (1, 1, 1))])
+def test_fourier_split_equals_the_unsplit_problem(n, q, axis):
+    system = ring(n)
+    R = eq.twisted_state(n, q, axis)
+    split = st.rightmost_roots(lz.twisted_blocks(system, q, axis), count=4, zero_tol=1e-6)
+    full = st.rightmost_roots([lz.linearize_about(system, R)], count=4, zero_tol=1e-6)
+    assert split.abscissa == pytest.approx(full.abscissa, abs=1e-9)
+    assert split.zero_roots["count"] == full.zero_roots["count"] == 5
+    for a in split.roots[:2]:
+        assert min(abs(a - b) for b in full.roots) < 1e-8
+
+
+def test_synchronization_is_the_q0_case_of_linearize_about():
+    system = preset("paper-sim2").system
+    R = np.broadcast_to(so3.exp(np.array([0.3, -0.2, 1.0])), (6, 3, 3))
+    a = st.rightmost_roots([lz.linearize_about(system, R)], count=2)
+    b = st.rightmost_roots(system, count=2)
+    assert a.abscissa == pytest.approx(b.abscissa, abs=1e-10)
+
+
+def test_ring5_twisted1_decays_at_its_spectral_abscissa_in_a_nonlinear_run():
+    """Done-when: the abscissa of twisted:1 on ring:5 agrees with a perturbed nonlinear run to 1e-3."""
+    system = ring(5)
+    out = es.twisted_spectrum(system, 1, count=2)
+    assert out["verdict"] == "stable" and out["spectral_abscissa"] == pytest.approx(-0.16638573, abs=1e-7)
+    R = eq.twisted_state(5, 1)
+    x0 = np.random.default_rng(0).standard_normal((5, 3))
+    x0 *= 1e-4 / np.abs(x0).max()
+    tr = simulate(system, R @ so3.exp(x0), np.zeros((5, 3)), dt=0.05, t_end=40.0, sample_dt=0.05)
+    r0 = out["rightmost_roots"][0]
+    rate = es.modal_rate(system, R, complex(r0["re"], r0["im"]), tr.t, tr.R, tr.w, (5.0, 40.0))
+    assert abs(rate - out["spectral_abscissa"]) < 1e-3
+    # a wrong root (shifted by 0.01) does not reproduce its own real part
+    wrong = es.modal_rate(system, R, complex(r0["re"] + 0.01, 0.0), tr.t, tr.R, tr.w, (5.0, 40.0))
+    assert abs(wrong - (r0["re"] + 0.01)) > 1e-3
+
+
+def test_ring3_is_unstable_and_ring4_degenerate_with_reasons():
+    r3 = es.twisted_spectrum(ring(3), 1, count=1)
+    assert r3["verdict"] == "unstable" and r3["spectral_abscissa"] > 0.3
+    r4 = es.twisted_spectrum(ring(4), 1, count=1)
+    assert r4["verdict"] == "degenerate" and r4["spectral_abscissa"] < -0.3
+    z = r4["zero_roots"]
+    assert (z["count"], z["nullity_of_Delta0"], z["symmetry"], z["extra"]) == (8, 8, 5, 3)
+    assert "90 deg" in z["reasons"][-1]["reason"]
+    # the one-parameter family of ring:4 equilibria with alternating edge angles 90 + u, 90 - u
+    u = 0.3
+    theta = np.array([0.0, np.pi / 2 + u, np.pi, 3 * np.pi / 2 + u])
+    assert eq.equilibrium_residual(so3.exp(np.outer(theta, [0, 0, 1.0])), named_topology("ring:4")) < 1e-14
+
+
+def test_the_spectrum_depends_on_the_axis_only_for_anisotropic_inertias():
+    aniso = [es.twisted_spectrum(ring(5), 1, ax, count=1)["spectral_abscissa"] for ax in ((0, 0, 1), (1, 0, 0))]
+    assert abs(aniso[0] - aniso[1]) > 1e-3
+    iso_sys = System.build(named_topology("ring:5"), inertia=20.0, k_v=5.0, k_P=20.0, P=5.0, K_D="theorem1", delay=1.0)
+    iso = [es.twisted_spectrum(iso_sys, 1, ax, count=1)["spectral_abscissa"] for ax in ((0, 0, 1), (1, 0, 0))]
+    assert iso[0] == pytest.approx(iso[1], abs=1e-10)
+    assert es.axis_note(iso_sys).startswith("isotropic")
+
+
+def test_not_an_equilibrium_is_refused():
+    with pytest.raises(Exception, match="not an equilibrium"):
+        es.equilibrium_spectrum(ring(5), so3.exp(np.outer(np.arange(5) * 0.3, [0, 0, 1.0])))
+
+
+# ------------------------------------------------------------------ polishing and canonical forms
+
+def test_polish_and_canonical_form_are_invariant_under_rotation_and_relabelling():
+    net = named_topology("ring:6")
+    R = eq.twisted_state(6, 1, (0, 1, 0)) @ so3.exp(np.full((6, 3), 2e-3))
+    pol = eq.polish_equilibrium(R, net)
+    assert pol["converged"] and pol["distance"] < 1e-2
+    G = so3.random_rotations(np.random.default_rng(4))
+    perm = [3, 2, 1, 0, 5, 4]  # a reflection of the ring
+    a = eq.canonical_form(pol["R"], net)["signature"]
+    b = eq.canonical_form(G[None] @ pol["R"][perm], net)["signature"]
+    assert a == b and a[0] == pytest.approx(60.0, abs=1e-3)
+    tw = eq.twist_of(pol["R"], net)
+    assert tw is not None and tw["q"] == 1
+
+
+# ------------------------------------------------------------------ certified roots
+
+def test_krawczyk_certifies_the_kd0_root_and_rejects_a_wrong_guess():
+    blocks = ce.ball_blocks(preset("paper-sim1").system)
+    root = st.rightmost_roots(preset("paper-sim1").system, count=1).roots[0]
+    ok = ce.certify_root(blocks, root)
+    assert ok["certified"] and ok["re_lower"] > 0.0997 and ok["enclosure"][1] - ok["enclosure"][0] < 1e-12
+    assert not ce.certify_root(blocks, root + 0.01)["certified"]  # mutant: not a root
+
+
+def test_argument_principle_counts_roots_and_catches_an_unstable_system():
+    stable = ce.certify_stable(ce.ball_blocks(preset("paper-sim2").system), delta=0.06)
+    assert stable["certified"] and stable["zeros_in_half_plane"] == stable["zeros_at_origin"] == 3
+    # K_D = 0 at T = 1: three complex pairs in Re s > 0 and one at Re s = -0.00196 (docs/stability.md)
+    # -> 3 zero roots + 8 others in Re s >= -0.01
+    unstable = ce.certify_stable(ce.ball_blocks(preset("paper-sim1").system), delta=0.01)
+    assert not unstable["certified"] and unstable["zeros_in_half_plane"] == 11
+
+
+def test_exact_nullity_of_the_90_degree_twisted_state():
+    assert ce.exact_nullity_at_zero(ce.ball_blocks(ring(4), twisted={"q": 1, "axis": [0, 0, 1]})) == 8
+    assert ce.exact_nullity_at_zero(ce.ball_blocks(ring(5), twisted={"q": 1, "axis": [0, 0, 1]})) is None
+
+
+# ------------------------------------------------------------------ CLI
+
+def _ring5_config(tmp_path):
+    cfg = tmp_path / "ring5.toml"
+    cfg.write_text('name = "ring5"\n[network]\ntopology = "ring:5"\n')
+    return cfg
+
+
+def test_cli_equilibrium_twisted_json(tmp_path, capsys):
+    out = tmp_path / "r5.json"
+    assert main(["stability", "--config", str(_ring5_config(tmp_path)), "--equilibrium", "twisted:1",
+                 "--json", str(out)]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["spectral_abscissa"] == pytest.approx(-0.16638573, abs=1e-7) and rec["verdict"] == "stable"
+    assert rec["zero_roots"]["count"] == 5 and len(rec["zero_roots"]["reasons"]) == 2
+    assert "depends on its axis" in rec["axis_note"] and rec["rightmost_roots"]
+    assert "anisotropic" in capsys.readouterr().out
+
+
+def test_cli_equilibrium_from_a_search_case(tmp_path):
+    cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=60.0, delays=(1.0,), inits=("twisted-perturbed",),
+                       below_rule_fraction=0.0, seed=3)
+    res = run_batch(build_payload(cfg, [0]))["results"][0]
+    case = make_case(cfg, sample_spec(cfg, 0), res)
+    path = tmp_path / "case.json"
+    path.write_text(json.dumps(json.loads(json.dumps(case, default=lambda a: np.asarray(a).tolist()))))
+    out = tmp_path / "eq.json"
+    code = main(["stability", "--config", str(_ring5_config(tmp_path)), "--equilibrium", str(path), "--json", str(out)])
+    assert code == 0
+    rec = json.loads(out.read_text())
+    assert rec["equilibrium"]["polish_residual"] < 1e-12 and rec["zero_roots"]["count"] >= 3
+
+
+@pytest.mark.parametrize("spec,fragment", [("twisted:3", "winding"), ("twisted:x", "integer"),
+                                           ("twisted:1:0,0,0", "non-zero"), ("spiral:1", "twisted:Q"),
+                                           ("missing.json", "cannot read")])
+def test_cli_equilibrium_bad_input_is_exit_2(tmp_path, capsys, spec, fragment):
+    assert main(["stability", "--config", str(_ring5_config(tmp_path)), "--equilibrium", spec]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_equilibrium_needs_a_ring(capsys):
+    assert main(["stability", "--preset", "paper-sim1", "--equilibrium", "twisted:1"]) == 2
+    assert "ring" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ evidence, claims, mutants, section
+
+def test_wilson_interval_known_values():
+    lo, hi = ec.wilson(0, 20)
+    assert lo == 0.0 and hi == pytest.approx(0.1611, abs=1e-4)
+    assert ec.wilson(10, 10)[1] == pytest.approx(1.0)
+
+
+@pytest.fixture(scope="module")
+def quick_claims():
+    b = Budget(level="quick")
+    return {c.id: run_claim(c, b) for c in cc.CLAIMS}
+
+
+def test_cyclic_claims_at_the_quick_level(quick_claims):
+    assert quick_claims["cyclic.twisted_equilibrium"].verdict == "proved"
+    assert quick_claims["cyclic.twisted_equilibrium"].certificate == "exact"
+    sm = quick_claims["cyclic.smallest_stable_twisted"]
+    assert sm.verdict == "proved" and sm.certificate == "exact"
+    assert set(sm.details["smallest_n_per_delay"].values()) == {5}
+    rem = quick_claims["theorem2.remark_restrictive"]
+    assert rem.source == "paper" and rem.verdict == "holds-on-samples"
+
+
+def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable(monkeypatch):
+    """A basin run whose sync classification is deliberately wrong (no run counts as synchronized)."""
+    ev = ec.compute_basins(Budget(level="quick"), lambda f: None)
+    bad = replace(ev, rows=tuple({**r, "synchronized": 0, "synchronized_failed_at_t0": 0} for r in ev.rows))
+    res = cc.check_remark(Budget(level="quick"), basins=bad)
+    assert res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
+    small = {**res.counterexample, "samples": 2}
+    out = cc.replay_basin_case(json.loads(json.dumps(small)))
+    assert out["samples"] == 2 and "synchronized" in out
+
+
+def test_smallest_stable_mutant_without_certificates_is_inconclusive():
+    ev = ec.compute_classification(Budget(level="quick"), lambda f: None)
+    stripped = replace(ev, rows=tuple({k: v for k, v in r.items() if k != "certificate"} for r in ev.rows))
+    res = cc.check_smallest_stable(Budget(level="quick"), twisted_classification=stripped)
+    assert res.verdict == "inconclusive" and "not certified" in res.message
+
+
+def test_section_schema_at_the_quick_level():
+    from attsync_verify.ledger import planner
+    from attsync_verify.ledger.schema import validate_section_content
+    from attsync_verify.ledger.sections import cyclic as sec
+
+    row = planner.section_row(sec, Budget(level="quick"))
+    assert row["status"] == "ok", row.get("error")
+    content = row["content"]
+    assert validate_section_content(content) == []
+    titles = [t["title"] for t in content["tables"]]
+    assert any(t.startswith("Basins") for t in titles) and any("Twisted" in t for t in titles)
+    assert {f["id"] for f in content["figures"]} == {"cyclic-twisted-chart", "cyclic-basins"}
+    assert content["values"]["ring4_nullity"] == 8 and content["cases"]
+
+
+@pytest.mark.slow
+def test_quick_and_default_verdicts_agree_for_the_cyclic_claims(quick_claims):
+    b = Budget(level="default")
+    for c in cc.CLAIMS:
+        assert run_claim(c, b).verdict == quick_claims[c.id].verdict, c.id
