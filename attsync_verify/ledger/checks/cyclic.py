@@ -46,8 +46,7 @@ def check_twisted_equilibrium(budget: Budget, *, twisted_proof: TwistedProof) ->
         return claim.result("inconclusive", details=details, message="sympy did not reduce every residual to 0")
     return claim.result("proved", certificate="exact", details=details,
                         message=(f"sympy: the torque (6), the gyroscopic term and dR/dt vanish at every twisted "
-                                 f"state for every n, integer q, unit axis, gain, inertia and delay "
-                                 f"({rec['runtime_s']:.2f} s)"))
+                                 f"state for every n, integer q, unit axis, gain, inertia and delay"))
 
 
 def _classify(rows) -> dict:
