@@ -17,7 +17,7 @@ from ..sim.simulate import simulate
 from . import stability as st
 
 __all__ = ["DEFAULT_DELAYS", "QUICK_DELAYS", "chart_c_values", "uniform_grid", "Evaluator", "nonlinear_markers",
-           "pick_markers", "stability_chart", "decisive"]
+           "pick_markers", "stability_chart", "decisive", "stability_summary"]
 
 DEFAULT_DELAYS = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0)
 QUICK_DELAYS = (0.5, 1.0, 2.0)
@@ -174,3 +174,42 @@ def stability_chart(system: System, delays, *, c_values=None, markers: bool = Fa
     return {"network": system.network.name, "n": system.n, "edges": system.network.edge_labels(),
             "k_P": k_P, "k_v": system.gains.k_v, "delays": delays, "c_values": cs, "abscissa": Z.tolist(),
             "rows": rows, "markers": marks, "collocation_order": "ceil(6 + 2 T), clipped to [8, 48]; c_min confirmed at +8"}
+
+
+def stability_summary(system: System, delays, *, progress=None) -> dict:
+    """Everything ``attsync-verify stability`` reports about one system (plain JSON data): the
+    rightmost roots at its delay (collocation order N, re-checked at N + 8), ``c_min`` for both
+    scalings at its delay, Theorem 1's value, and the chart over ``delays`` with nonlinear markers.
+
+    The one composition behind ``stability --json`` and the scenario report, so their numbers agree.
+
+    Returns
+    -------
+    dict
+        :meth:`~attsync_verify.analysis.stability.RootSet.as_dict` fields, ``convergence``,
+        ``c_min_degree_scaled``, ``crossing_frequency``, ``c_min_uniform``,
+        ``crossing_frequency_uniform``, ``theorem1_c``, ``locally_stable``, ``chart`` (rows),
+        ``chart_grid`` and ``markers``.
+    """
+    rs = st.rightmost_roots(system, count=6)
+    fine = st.rightmost_roots(system, order=rs.order + 8, count=6)
+    ev = Evaluator(system)
+    T = system.delay
+    cs = chart_c_values(system.gains.k_P, max_delay=max(max(delays), max(DEFAULT_DELAYS), T))
+    deg = ev.c_min(T, "degree", cs)
+    uni = ev.c_min(T, "uniform", uniform_grid(cs))
+    chart = stability_chart(system, delays, markers=True, evaluator=ev, progress=progress)
+    k = min(len(rs.roots), len(fine.roots))
+    return {
+        **rs.as_dict(),
+        "convergence": {"order": rs.order, "order_check": fine.order,
+                        "max_root_change": max((abs(a - b) for a, b in zip(rs.roots[:k], fine.roots[:k])),
+                                               default=None)},
+        "c_min_degree_scaled": deg["c_min"], "crossing_frequency": deg["crossing_frequency"],
+        "c_min_uniform": uni["c_min"], "crossing_frequency_uniform": uni["crossing_frequency"],
+        "theorem1_c": T * system.gains.k_P,
+        "locally_stable": rs.abscissa < 0,
+        "chart": chart["rows"],
+        "chart_grid": {"delays": chart["delays"], "c_values": chart["c_values"], "abscissa": chart["abscissa"]},
+        "markers": chart["markers"],
+    }

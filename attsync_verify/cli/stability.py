@@ -6,8 +6,7 @@ import argparse
 import math
 
 from .._version import __version__
-from ..analysis import stability as st
-from ..analysis.stability_chart import DEFAULT_DELAYS, Evaluator, stability_chart, uniform_grid
+from ..analysis.stability_chart import DEFAULT_DELAYS, stability_summary
 from ..sim.scenario import resolve_scenario
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
@@ -51,36 +50,9 @@ def parse_delays(text: str) -> list[float]:
 
 
 def stability_record(scenario, delays, *, progress=None) -> dict:
-    """The ``stability --json`` document (plain data)."""
-    system = scenario.system
-    rs = st.rightmost_roots(system, count=6)
-    fine = st.rightmost_roots(system, order=rs.order + 8, count=6)
-    ev = Evaluator(system)
-    T = system.delay
-    deg = ev.c_min(T, "degree", _cs(system, delays))
-    uni = ev.c_min(T, "uniform", uniform_grid(_cs(system, delays)))
-    chart = stability_chart(system, delays, markers=True, evaluator=ev, progress=progress)
-    k = min(len(rs.roots), len(fine.roots))
-    return {
-        "schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
-        **rs.as_dict(),
-        "convergence": {"order": rs.order, "order_check": fine.order,
-                        "max_root_change": max((abs(a - b) for a, b in zip(rs.roots[:k], fine.roots[:k])),
-                                               default=None)},
-        "c_min_degree_scaled": deg["c_min"], "crossing_frequency": deg["crossing_frequency"],
-        "c_min_uniform": uni["c_min"], "crossing_frequency_uniform": uni["crossing_frequency"],
-        "theorem1_c": T * system.gains.k_P,
-        "locally_stable": rs.abscissa < 0,
-        "chart": chart["rows"],
-        "chart_grid": {"delays": chart["delays"], "c_values": chart["c_values"], "abscissa": chart["abscissa"]},
-        "markers": chart["markers"],
-    }
-
-
-def _cs(system, delays):
-    from ..analysis.stability_chart import chart_c_values
-
-    return chart_c_values(system.gains.k_P, max_delay=max(max(delays), max(DEFAULT_DELAYS), system.delay))
+    """The ``stability --json`` document (plain data): :func:`stability_summary` plus its scenario."""
+    return {"schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
+            **stability_summary(scenario.system, delays, progress=progress)}
 
 
 def run(args) -> int:
