@@ -4,10 +4,15 @@ Precedence, applied in :func:`resolve_scenario`:
   1. built-in defaults (the paper's parameters, :data:`DEFAULTS`);
   2. the TOML file (or a preset);
   3. command-line overrides (``--dt``, ``--t-end``, ``--sample-dt``).
+
+The optional ``[verify]`` table says what ``attsync-verify report --scenario`` does with the system
+(:class:`VerifySpec`: the delays of the stability chart, the number of random starts and their
+distribution); ``simulate`` and ``stability`` validate it and otherwise ignore it.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +26,8 @@ from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
 from ..core.system import PAPER_INERTIA, System
 
-__all__ = ["load_scenario", "scenario_from_dict", "resolve_scenario", "random_initial_attitudes", "DEFAULTS"]
+__all__ = ["load_scenario", "load_scenario_file", "scenario_from_dict", "resolve_scenario", "random_initial_attitudes",
+           "DEFAULTS", "VerifySpec", "verify_spec_from_dict", "DISTRIBUTIONS", "MAX_STARTS"]
 
 SCHEMA: dict[str, set[str]] = {
     "name": set(),
@@ -31,7 +37,93 @@ SCHEMA: dict[str, set[str]] = {
     "delay": {"T"},
     "initial": {"rotation_vectors", "seed", "max_angle_deg", "omega", "history"},
     "integration": {"dt", "t_end", "sample_dt"},
+    "verify": {"delays", "starts", "distribution", "cone_deg"},
 }
+
+#: How ``[verify]`` random starts are drawn: independent Haar-uniform attitudes, or attitudes
+#: within ``cone_deg`` of a random common centre (axis uniform, angle uniform in [0, cone_deg]).
+DISTRIBUTIONS = ("haar", "cone")
+MAX_STARTS = 1000
+MAX_CHART_DELAYS = 24
+MAX_CHART_DELAY = 20.0  # s; the collocation order is validated up to T = 16 s (thorough tests)
+
+
+@dataclass(frozen=True)
+class VerifySpec:
+    """The ``[verify]`` table of a scenario file: what ``report --scenario`` computes.
+
+    Parameters
+    ----------
+    delays : tuple of float or None
+        Delays [s] of the stability chart (None: the ``stability`` command's default delays).
+    starts : int
+        Number K of random initial conditions (at rest, with the scenario's history), besides the
+        scenario's own initial condition.
+    distribution : str
+        ``"haar"`` or ``"cone"`` (see :data:`DISTRIBUTIONS`).
+    cone_deg : float
+        Half-angle [deg] of the cone for ``distribution = "cone"``.
+
+    Examples
+    --------
+    >>> verify_spec_from_dict({"starts": 8, "distribution": "cone", "cone_deg": 40})
+    VerifySpec(delays=None, starts=8, distribution='cone', cone_deg=40.0)
+    """
+
+    delays: tuple[float, ...] | None = None
+    starts: int = 16
+    distribution: str = "haar"
+    cone_deg: float = 60.0
+
+    def as_dict(self) -> dict:
+        return {"delays": None if self.delays is None else list(self.delays), "starts": self.starts,
+                "distribution": self.distribution, "cone_deg": self.cone_deg}
+
+
+def verify_spec_from_dict(table: dict | None) -> VerifySpec:
+    """Validate a ``[verify]`` table (unknown keys are an error) into a :class:`VerifySpec`."""
+    table = {} if table is None else table
+    if not isinstance(table, dict):
+        raise ConfigError(f"[verify] must be a table, got {table!r}")
+    for k in table:
+        if k not in SCHEMA["verify"]:
+            raise ConfigError(f"unknown key {k!r} in [verify]; known: {', '.join(sorted(SCHEMA['verify']))}")
+    kw: dict[str, Any] = {}
+    if "delays" in table:
+        kw["delays"] = _chart_delays(table["delays"])
+    if "starts" in table:
+        k = table["starts"]
+        if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_STARTS:
+            raise ConfigError(f"[verify] starts must be an integer in 0..{MAX_STARTS}, got {k!r}")
+        kw["starts"] = k
+    dist = table.get("distribution", "haar")
+    if dist not in DISTRIBUTIONS:
+        raise ConfigError(f"[verify] distribution must be one of {', '.join(DISTRIBUTIONS)}, got {dist!r}")
+    kw["distribution"] = dist
+    if "cone_deg" in table:
+        if dist != "cone":
+            raise ConfigError(f"[verify] cone_deg applies only to distribution = \"cone\", not {dist!r}")
+        c = _number("verify", "cone_deg", table["cone_deg"])
+        if not 0 < c <= 180:
+            raise ConfigError(f"[verify] cone_deg must be in (0, 180], got {table['cone_deg']!r}")
+        kw["cone_deg"] = c
+    return VerifySpec(**kw)
+
+
+def _chart_delays(value) -> tuple[float, ...]:
+    if not isinstance(value, list) or not value:
+        raise ConfigError(f"[verify] delays must be a non-empty list of numbers (seconds), got {value!r}")
+    out = []
+    for v in value:
+        d = _positive("verify", "delays", v)
+        if d > MAX_CHART_DELAY:
+            raise ConfigError(f"[verify] delays: {v!r} s is beyond the supported range (0, {MAX_CHART_DELAY:g}] s")
+        out.append(d)
+    if len(set(out)) != len(out):
+        raise ConfigError(f"[verify] delays: duplicate delay in {value!r}")
+    if len(out) > MAX_CHART_DELAYS:
+        raise ConfigError(f"[verify] delays: at most {MAX_CHART_DELAYS} delays, got {len(out)}")
+    return tuple(sorted(out))
 
 DEFAULTS: dict[str, dict[str, Any]] = {
     "bodies": {"inertia": PAPER_INERTIA.tolist()},
@@ -55,6 +147,12 @@ def load_scenario(path: str | Path, *, overrides: dict | None = None) -> Scenari
     """Read and validate a scenario TOML file (see README for its sections)."""
     data = read_toml(path)
     return scenario_from_dict(data, name=Path(path).stem, overrides=overrides)
+
+
+def load_scenario_file(path: str | Path) -> tuple[Scenario, VerifySpec]:
+    """Read and validate a scenario TOML file and its optional ``[verify]`` table (one read)."""
+    data = read_toml(path)
+    return scenario_from_dict(data, name=Path(path).stem), verify_spec_from_dict(data.get("verify"))
 
 
 def _number(section: str, key: str, value) -> float:
@@ -93,9 +191,10 @@ def _check_keys(data: dict) -> None:
 def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | None = None) -> Scenario:
     """Build a :class:`Scenario` from the TOML table ``data`` (validated)."""
     _check_keys(data)
+    verify_spec_from_dict(data.get("verify"))  # validated here too: a bad [verify] is a bad file
     if "network" not in data:
         raise ConfigError("[network] is required (topology = \"ring:5\" or edges = [[1, 2], ...])")
-    sec = {k: {**DEFAULTS.get(k, {}), **data.get(k, {})} for k in SCHEMA if k != "name"}
+    sec = {k: {**DEFAULTS.get(k, {}), **data.get(k, {})} for k in SCHEMA if k not in ("name", "verify")}
     net_sec = sec["network"]
     if ("topology" in net_sec) == ("edges" in net_sec):
         raise ConfigError("[network] needs exactly one of `topology` and `edges`")
