@@ -1,9 +1,14 @@
-"""``attsync-verify report``: run every claim and section, write ``index.html`` and ``report.json``."""
+"""``attsync-verify report``: run every claim and section, write ``index.html`` and ``report.json``.
+
+With ``--scenario FILE.toml`` the report verifies the user's own system instead of the paper's
+(:func:`attsync_verify.report.assemble.build_scenario_report`): the same page, schema and exit codes.
+"""
 
 from __future__ import annotations
 
 import argparse
 import os
+import re
 from pathlib import Path
 
 from ..errors import ConfigError
@@ -20,7 +25,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     lvl.add_argument("--thorough", dest="level", action="store_const", const="thorough",
                      help="large budgets (minutes)")
     p.add_argument("--config", metavar="FILE.toml", help="budgets, seed, jobs, claim/section selection (see README)")
-    p.add_argument("--out", metavar="DIR", default=DEFAULT_OUT, help=f"output directory (default {DEFAULT_OUT})")
+    p.add_argument("--scenario", metavar="FILE.toml",
+                   help="verify this system instead of the paper's: a simulate scenario file with an optional "
+                        "[verify] table (see README)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help=f"output directory (default {DEFAULT_OUT}; with --scenario reports/scenario-NAME)")
     p.add_argument("--seed", type=int, default=None, metavar="S", help="seed of every random draw (default 0)")
     p.add_argument("--jobs", type=int, default=None, metavar="N", help="worker processes (default 2)")
 
@@ -57,24 +66,47 @@ def _argv(args) -> list[str]:
         flags.append(f"--{args.level}")
     if args.config:
         flags += ["--config", args.config]
+    if args.scenario:
+        flags += ["--scenario", args.scenario]
     if args.seed is not None:
         flags += ["--seed", str(args.seed)]
     if args.jobs is not None:
         flags += ["--jobs", str(args.jobs)]
-    if args.out != DEFAULT_OUT:
+    if args.out is not None:
         flags += ["--out", args.out]
     return flags
 
 
+def _scenario_input(path: str):
+    """The scenario file, validated for a report (one-line ConfigError before any work)."""
+    from ..ledger.evidence.scenario import ScenarioInput, validate_for_report
+    from ..sim.scenario import load_scenario_file
+
+    scenario, spec = load_scenario_file(path)
+    validate_for_report(scenario, spec)
+    return ScenarioInput.build(scenario, spec, path=path, text=Path(path).read_text(encoding="utf-8"))
+
+
 def run(args) -> int:
-    from ..report.assemble import build_report
+    from ..report.assemble import build_report, build_scenario_report
     from ..report.config import resolve_config
 
     # validate everything before any work
     cfg = resolve_config(config_file=args.config, level=args.level, seed=args.seed, jobs=args.jobs)
-    default_out = args.out == DEFAULT_OUT
-    out = check_out_dir(args.out, parents=default_out)  # the default reports/latest is created wherever we run
-    report = build_report(cfg, argv=_argv(args), out_dir=args.out)
+    inp = None
+    if args.scenario:
+        if cfg.claims is not None or cfg.sections is not None:
+            raise ConfigError("--scenario: [run] claims and sections select parts of the paper's report; a scenario "
+                              "report has its own (remove them from --config)")
+        inp = _scenario_input(args.scenario)
+    default_out = args.out is None
+    out_path = args.out if args.out is not None else (
+        DEFAULT_OUT if inp is None else f"reports/scenario-{re.sub(r'[^A-Za-z0-9_.-]+', '-', inp.scenario.name)}")
+    out = check_out_dir(out_path, parents=default_out)  # a default directory is created wherever we run
+    if inp is None:
+        report = build_report(cfg, argv=_argv(args), out_dir=out_path)
+    else:
+        report = build_scenario_report(cfg, inp, argv=_argv(args), out_dir=out_path)
     from ..report.render import write_site
 
     out.mkdir(parents=default_out, exist_ok=True)

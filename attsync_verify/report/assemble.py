@@ -25,9 +25,11 @@ import platform
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from .._version import __version__
+from ..errors import ConfigError
 from ..io import dumps
 from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
 from ..ledger.evidence import registry as evidence_registry
@@ -36,7 +38,7 @@ from ..ledger.schema import REPORT_SCHEMA_VERSION
 from ..ledger.sections import section_modules as default_sections
 from .config import ReportConfig
 
-__all__ = ["CITATION", "DOI", "VERSION_PACKAGES", "build_report", "git_revision", "versions"]
+__all__ = ["CITATION", "DOI", "VERSION_PACKAGES", "build_report", "build_scenario_report", "git_revision", "versions"]
 
 CITATION = ('Hanlei Wang and Yongchun Xie, "On Attitude Synchronization of Multiple Rigid Bodies with Time '
             'Delays", Proceedings of the 18th IFAC World Congress, Milano, 2011, pp. 8774-8779')
@@ -168,6 +170,49 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                     "total_s": runtime},
     }
     return json.loads(dumps(report))
+
+
+def build_scenario_report(config: ReportConfig, scenario_input, *, date: str | None = None,
+                          progress: bool | None = None, argv: list[str] | None = None,
+                          out_dir: str | None = None) -> dict:
+    """The report document of ONE user's system (``report --scenario FILE.toml``): the same schema,
+    page and exit codes as :func:`build_report`, with the scenario's claims as its ledger, the
+    ``scenario`` section, and the evidence built for that scenario (run in this process).
+
+    Parameters
+    ----------
+    config : ReportConfig
+        Level and seed (the seed draws the random starts); ``claims``/``sections`` must be None.
+    scenario_input : attsync_verify.ledger.evidence.scenario.ScenarioInput
+    date, progress, argv, out_dir : as for :func:`build_report`.
+    """
+    from ..ledger.checks.scenario import claims_for
+    from ..ledger.evidence.scenario import scenario_registry
+    from ..ledger.sections import scenario as scenario_section
+
+    inp = scenario_input
+    if config.claims is not None or config.sections is not None:
+        raise ConfigError("[run] claims and sections select parts of the paper's report; a scenario report has "
+                          "its own")
+    if argv is None:
+        argv = ([f"--{config.level}"] if config.level != "default" else []) + \
+            (["--seed", str(config.seed)] if config.seed else []) + (["--scenario", inp.path] if inp.path else [])
+    config = replace(config, jobs=1)  # injected claims, sections and registry run in this process
+    report = build_report(config, date=date, section_modules=[scenario_section], claims=claims_for(inp),
+                          registry=scenario_registry(inp), progress=progress, argv=argv, out_dir=out_dir)
+    h = report["header"]
+    h["title"] = f"attsync-verify: scenario report, {inp.scenario.name}"
+    h["scenario"] = {"name": inp.scenario.name, "file": inp.path}
+    h["budget"]["samples"] = inp.spec.starts + 1  # the runs behind every sampled verdict
+    repro = report["reproducibility"]
+    repro["config"]["samples"] = inp.spec.starts + 1
+    if not inp.path:  # built in Python: no file for the command line to read
+        repro["commands"] = [c if not c.startswith("attsync-verify report") else
+                             "# built in Python (attsync_verify.verify) from a scenario without a file: save it as "
+                             "TOML and run attsync-verify report --scenario FILE.toml" for c in repro["commands"]]
+    repro["scenario_file"] = {"path": inp.path, "text": inp.text} if inp.path else None
+    repro["scenario"] = json.loads(dumps({**inp.scenario.describe(), "verify": inp.spec.as_dict()}))
+    return report
 
 
 def _now() -> str:

@@ -19,7 +19,7 @@ import numpy as np
 
 from ...core.network import named_topology, network_from
 from ...core.system import System
-from ...errors import ConfigError
+from ...errors import ConfigError, GraphError
 from ...search import SearchConfig, run_search
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
@@ -69,9 +69,13 @@ def case_system(case) -> System:
     """Rebuild a search case's System (network from its name, checked against the stored edges)."""
     try:
         desc = case["system"]
-        net = named_topology(case["graph"])
-        if net.edge_labels() != [list(e) for e in desc["network"]["edges"]]:
-            net = network_from([list(e) for e in desc["network"]["edges"]])
+        edges = [list(e) for e in desc["network"]["edges"]]
+        try:
+            net = named_topology(case["graph"])
+        except GraphError:  # a network given by its edges (a scenario file's [network] edges)
+            net = network_from(edges, n=int(desc["network"]["n"]))
+        if net.edge_labels() != edges:
+            net = network_from(edges, n=int(desc["network"]["n"]))
         g = desc["gains"]
         return System.build(net, inertia=np.array(desc["inertia"], dtype=float), k_v=g["k_v"], k_P=g["k_P"],
                             P=np.array(g["P"], dtype=float), K_D=np.array(g["K_D"], dtype=float),

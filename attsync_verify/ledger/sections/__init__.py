@@ -11,10 +11,16 @@ from __future__ import annotations
 __all__ = ["section_modules"]
 
 
-def section_modules() -> list:
-    """Every section module, sorted by ``ORDER``."""
+def section_modules(report: str = "paper") -> list:
+    """Every section module of the given report, sorted by ``ORDER``.
+
+    A module's ``REPORT`` says which report it belongs to: ``"paper"`` (the default, the
+    verification report) or ``"scenario"`` (``report --scenario``, whose evidence is built for
+    one user's system and so never joins the paper's report).
+    """
     import sys
 
     from ...io import submodules
 
-    return sorted(submodules(sys.modules[__name__]), key=lambda m: (getattr(m, "ORDER", 100), m.SECTION_ID))
+    mods = [m for m in submodules(sys.modules[__name__]) if getattr(m, "REPORT", "paper") == report]
+    return sorted(mods, key=lambda m: (getattr(m, "ORDER", 100), m.SECTION_ID))

@@ -1,0 +1,320 @@
+"""Report section of a scenario report (``attsync-verify report --scenario FILE.toml``): what the
+paper's theorems and the toolkit's analyses say about ONE user's system.
+
+Plain data only (the section schema); the prose is ``report/templates/sections/scenario.html``
+over ``values``. Each part is computed by its own function from the scenario's evidence
+(:mod:`attsync_verify.ledger.evidence.scenario`): preconditions and margins, local stability,
+the gain recommendation, V and W along the runs, the random starts (basin estimate), and the two
+parts whose analyses are not in this version: the a-priori certificate (issue 13) and the
+stability of twisted equilibria on rings (issue 14), which say so instead of showing anything.
+
+``REPORT = "scenario"``: the paper's report never lists this section
+(:func:`~attsync_verify.ledger.sections.section_modules`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..budget import Budget
+from ..checks.scenario import CLAIM_IDS, run_case
+from ..evidence.scenario import Conditions, ScenarioInput, ScenarioRuns, ScenarioStability, wilson_interval
+
+SECTION_ID = "scenario"
+TITLE = "The scenario: preconditions, local stability, gain recommendation, trajectories"
+ORDER = 10
+REPORT = "scenario"
+REQUIRES = ("scenario_input", "scenario_conditions", "scenario_stability", "scenario_runs")
+READS = CLAIM_IDS
+
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "REPORT", "REQUIRES", "READS", "compute", "stability_values",
+           "recommendation", "basin", "certificate_part", "twisted_stability_part", "MAX_SERIES", "MAX_CASES"]
+
+#: At most this many runs are drawn in the random-starts figure and saved as cases.
+MAX_SERIES = 64
+MAX_CASES = 3
+C_OFFSET = 0.1  # the chart's c axis is log10(C_OFFSET + c), so that c = 0 has a row
+
+
+def _num(x, digits: int = 7):
+    if x is None or isinstance(x, bool):
+        return x
+    x = float(x)
+    return float(f"{x:.{digits}g}") if math.isfinite(x) else None
+
+
+def _ratio(a, b):
+    return None if a is None or b is None or not b > 0 else float(a) / float(b)
+
+
+# ----------------------------------------------------------------------------- the parts
+
+def stability_values(stab: ScenarioStability) -> dict:
+    """The stability numbers exactly as ``attsync-verify stability --json`` prints them (the chart's
+    grid goes to the figure)."""
+    rec = stab.record
+    keep = ("spectral_abscissa", "rightmost_roots", "zero_roots", "collocation_order", "newton_converged",
+            "convergence", "c_min_degree_scaled", "crossing_frequency", "c_min_uniform", "crossing_frequency_uniform",
+            "theorem1_c", "locally_stable", "chart", "markers")
+    return {"delays": list(stab.delays), **{k: rec[k] for k in keep}}
+
+
+def recommendation(cond: Conditions, stab: ScenarioStability) -> dict:
+    """The smallest locally stabilizing ``K_D`` in both scalings against Theorem 1's rule and the W rule.
+
+    ``c_min`` holds ``H``, ``k_v``, ``k_P``, ``P`` and the delay fixed and scales only ``K_D``
+    (``K_D,i = c |N_i| I`` or ``c I``); it is local (the linearization about synchronization).
+    """
+    v, rec = cond.values, stab.record
+    out = {}
+    for scaling, cmin, t1, w, cur in (("degree", rec["c_min_degree_scaled"], v["theorem1_c_degree"], v["W_c_degree"],
+                                       v["K_D_c_degree"]),
+                                      ("uniform", rec["c_min_uniform"], v["theorem1_c_uniform"], v["W_c_uniform"],
+                                       v["K_D_c_uniform"])):
+        out[scaling] = {"c_min": cmin, "theorem1_c": t1, "W_c": w, "current_c": cur,
+                        "theorem1_over_c_min": _ratio(t1, cmin), "W_over_c_min": _ratio(w, cmin),
+                        "current_over_c_min": _ratio(cur, cmin)}
+    out["locally_stable_now"] = bool(rec["locally_stable"])
+    out["theorem1_rule_met"] = v["theorem1_rule_met"]
+    out["W_rule_met"] = v["W_rule_met"]
+    return out
+
+
+def _state(rec: dict) -> str:
+    if rec["sync"]["synchronized"]:
+        return "synchronized"
+    if rec["twisted_q"] is not None:
+        return f"twisted equilibrium q = {rec['twisted_q']}"
+    return {"equilibrium": "other unsynchronized equilibrium"}.get(rec["sync"]["state"], rec["sync"]["state"])
+
+
+def basin(runs: ScenarioRuns) -> dict:
+    """How many random starts synchronize (Wilson 95% interval), their states, and Theorem 2's
+    assumption along them (the initial condition, run 0, is reported apart)."""
+    starts = list(runs.records[1:])
+    K = len(starts)
+    k = sum(r["sync"]["synchronized"] for r in starts)
+    lo, hi = wilson_interval(k, K)
+    states: dict = {}
+    for r in starts:
+        states[_state(r)] = states.get(_state(r), 0) + 1
+    cells: dict = {}
+    for r in starts:
+        key = f"{'held' if r['assumption']['held_throughout'] else 'failed'}/" \
+              f"{'sync' if r['sync']['synchronized'] else 'no-sync'}"
+        cells[key] = cells.get(key, 0) + 1
+    return {"starts": K, "synchronized": k, "fraction": k / K if K else None, "wilson_lo": lo if K else None,
+            "wilson_hi": hi if K else None, "states": states, "cells": cells,
+            "assumption_held": sum(r["assumption"]["held_throughout"] for r in starts),
+            "assumption_held_at_0": sum(r["assumption"]["first_failure_time"] is None
+                                        or r["assumption"]["first_failure_time"] > 0 for r in starts),
+            "twisted": sum(r["twisted_q"] is not None for r in starts)}
+
+
+def certificate_part(inp: ScenarioInput) -> dict:
+    """The a-priori certificate for the initial condition and the largest certified cone: the
+    analysis (issue 13) is not in this version, so nothing is shown."""
+    return {"available": False, "issue": 13,
+            "what": "an a-priori certificate that the scenario's initial condition synchronizes, and the largest "
+                    "cone of initial attitudes it certifies"}
+
+
+def twisted_stability_part(inp: ScenarioInput, cond: Conditions) -> dict:
+    """Stable twisted equilibria of a ring (issue 14) are not in this version; the section shows the
+    twisted equilibria its random starts settled at, without a stability verdict."""
+    return {"available": False, "issue": 14, "applies": bool(cond.values["is_cycle_graph"]),
+            "what": "the twisted equilibria of the ring, the stability of each (linearization about it) and a basin "
+                    "estimate per equilibrium"}
+
+
+def _run_values(runs: ScenarioRuns) -> dict:
+    recs = list(runs.records)
+    ic = recs[0]
+    dv = [r["functional"]["max_dVdt_t_gt_0"] for r in recs if r["functional"]["max_dVdt_t_gt_0"] is not None]
+    dw = [r["functional"]["max_dWdt_t_gt_0"] for r in recs if r["functional"]["max_dWdt_t_gt_0"] is not None]
+    return {
+        "count": len(recs), "dt": runs.dt, "t_end": runs.t_end, "seed": runs.seed,
+        "distribution": runs.distribution, "cone_deg": runs.cone_deg,
+        "ic_state": _state(ic), "ic_synchronized": bool(ic["sync"]["synchronized"]),
+        "ic_max_edge_angle_deg": ic["sync"]["max_edge_angle_deg"], "ic_status": ic["status"],
+        "ic_assumption_holds": ic["assumption"]["holds"], "ic_assumption_min_margin": ic["assumption"]["min_margin"],
+        "ic_first_failure_time": ic["assumption"]["first_failure_time"],
+        "ic_V0": ic["functional"]["V0"], "ic_max_V_minus_V0": ic["functional"]["max_V_minus_V0"],
+        "ic_max_dVdt": ic["functional"]["max_dVdt_t_gt_0"], "ic_max_dWdt": ic["functional"]["max_dWdt_t_gt_0"],
+        "max_dVdt": max(dv) if dv else None, "max_dWdt": max(dw) if dw else None,
+        "runs_V_rises": sum(r["functional"]["max_V_minus_V0"] > 1e-9 * r["functional"]["scale"] for r in recs),
+        "diverged": sum(r["status"] != "ok" for r in recs),
+    }
+
+
+# ----------------------------------------------------------------------------- figures
+
+def _lc(c):
+    return None if c is None or not math.isfinite(float(c)) else _num(math.log10(C_OFFSET + float(c)), 6)
+
+
+def _lt(T):
+    return _num(math.log10(float(T)), 6)
+
+
+def _chart_figure(name: str, cond: Conditions, stab: ScenarioStability) -> dict:
+    rec, v = stab.record, cond.values
+    grid, rows = rec["chart_grid"], rec["chart"]
+    x = [_lt(T) for T in grid["delays"]]
+    p_min, deg = np.asarray(v["P_min_eig"]), np.asarray(v["degrees"], dtype=float)
+    w_c = [max(0.0, float(np.max(T * v["k_P"] - p_min / deg))) for T in grid["delays"]]
+    overlays = [
+        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_lc(r["theorem1_c"]) for r in rows], "style": "dashed"},
+        {"label": "W rule: K_D + P >= k_P T |N_i| I", "x": x, "y": [_lc(c) for c in w_c], "style": "dashed"},
+        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_lc(r["c_min_degree_scaled"]) for r in rows],
+         "style": "line"},
+    ]
+    for verdict in ("decays", "grows", "diverged"):
+        pts = [m for m in rec["markers"] if m["verdict"] == verdict]
+        if pts:
+            overlays.append({"label": f"nonlinear run {verdict} ({sum(m['agrees'] for m in pts)}/{len(pts)} agree)",
+                             "x": [_lt(m["delay"]) for m in pts], "y": [_lc(m["c"]) for m in pts], "style": "markers"})
+    if v["K_D_c_degree"] is not None:
+        overlays.append({"label": f"{name}'s gains (K_D,i = {v['K_D_c_degree']:.4g} |N_i| I)", "x": [_lt(v["delay"])],
+                         "y": [_lc(v["K_D_c_degree"])], "style": "markers"})
+    return {"id": "scenario-stability-chart", "title": f"Stability chart of {name} (K_D,i = c |N_i| I)",
+            "caption": (f"Spectral abscissa of the linearization about synchronization of {name} with its H, k_v, k_P "
+                        "and P, over the delay T and K_D,i = c |N_i| I; negative = locally stable. Axes are "
+                        "logarithmic: x = log10 T, y = log10(0.1 + c) (c = 0 is the bottom row). Dashed: Theorem 1's "
+                        "c = T k_P and the W rule's smallest c; solid: the bisected c_min; markers: nonlinear runs "
+                        "started 1e-3 from synchronization (the same numbers as attsync-verify stability --config)."),
+            "kind": "heatmap", "x": x, "y": [_lc(c) for c in grid["c_values"]],
+            "z": [[_num(a) for a in row] for row in grid["abscissa"]], "xlabel": "log10 (delay T [s])",
+            "ylabel": "log10 (0.1 + gain scale c)", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
+
+
+def _series(label: str, x, y, style: str = "line") -> dict:
+    return {"label": label, "x": [_num(a, 6) for a in x], "y": [_num(a, 6) for a in y], "style": style}
+
+
+def _ic_figure(name: str, runs: ScenarioRuns) -> dict:
+    s = runs.records[0]["series"]
+    t = s["t"]
+    return {"id": "scenario-initial-condition", "title": f"{name} from its initial condition",
+            "caption": ("The scenario's own initial condition: the largest edge angle, Theorem 2's assumption margin "
+                        "min over pairs of lambda_min(R_l^T R_i + R_i^T R_l) (positive = the assumption holds), V of "
+                        "(13) and the corrected W, and their time derivatives (symlog axes)."),
+            "kind": "lines", "xlabel": "t [s]", "panels": [
+                {"ylabel": "max edge angle [deg]", "yscale": "log",
+                 "series": [_series("max edge angle", t, s["max_edge_angle_deg"])]},
+                {"ylabel": "assumption margin", "series": [_series("min pair margin", t, s["min_pair_margin"]),
+                                                           _series("0", [t[0], t[-1]], [0.0, 0.0], "dashed")]},
+                {"ylabel": "V and W", "yscale": "symlog",
+                 "series": [_series("V (13)", t, s["V"]), _series("W", t, s["W"], "dashed")]},
+                {"ylabel": "dV/dt and dW/dt", "yscale": "symlog",
+                 "series": [_series("dV/dt (16)", t, s["dVdt"]), _series("dW/dt", t, s["dWdt"], "dashed")]}]}
+
+
+def _starts_figure(name: str, runs: ScenarioRuns) -> dict:
+    recs = list(runs.records)[: MAX_SERIES + 1]
+    series = [_series("initial condition" if r["index"] == 0 else _state(r), r["series"]["t"],
+                      r["series"]["max_edge_angle_deg"]) for r in recs]
+    more = len(runs.records) - len(recs)
+    return {"id": "scenario-random-starts", "title": f"{name}: the largest edge angle from every start",
+            "caption": ("The largest relative angle over the edges along each run, coloured by where it ends "
+                        "(synchronized: below 1 deg with |w| < 1e-3 over the final 10 s)."
+                        + (f" The first {MAX_SERIES} starts are drawn ({more} more are in the table)." if more else "")),
+            "kind": "lines", "xlabel": "t [s]",
+            "panels": [{"ylabel": "max edge angle [deg]", "yscale": "log", "series": series}]}
+
+
+# ----------------------------------------------------------------------------- tables
+
+def _body_table(cond: Conditions) -> dict:
+    v = cond.values
+    rows = [[i + 1, v["degrees"][i], _num(v["K_D_min_eig"][i]), _num(v["P_min_eig"][i]), _num(v["theorem1_margin"][i]),
+             _num(v["W_margin"][i])] for i in range(v["n"])]
+    return {"title": "Per body: the gains against Theorem 1's rule and the W rule (smallest eigenvalues)",
+            "columns": ["body", "|N_i|", "K_D,i", "P_i", "K_D,i - T k_P |N_i| I (Theorem 1)",
+                        "K_D,i + P_i - T k_P |N_i| I (W rule)"], "rows": rows}
+
+
+def _roots_table(stab: ScenarioStability, delay: float) -> dict:
+    rec = stab.record
+    rows = [[_num(r["re"], 12), _num(abs(r["im"]), 12), r["multiplicity"],
+             f"{abs(complex(r['re'], r['im']) - complex(r['collocation_re'], r['collocation_im'])):.1e}"]
+            for r in rec["rightmost_roots"]]
+    return {"title": f"Rightmost characteristic roots at T = {delay:g} s (collocation N = {rec['collocation_order']}, "
+                     "Newton-refined; the 3 zero roots excluded)",
+            "columns": ["Re s", "Im s (+/-)", "multiplicity", "|collocation - Newton|"], "rows": rows}
+
+
+def _chart_table(stab: ScenarioStability) -> dict:
+    rows = [[r["delay"], _num(r["theorem1_c"]), _num(r["c_min_degree_scaled"]), _num(r["crossing_frequency"], 5),
+             _num(r["ratio_degree_scaled"], 4), _num(r["theorem1_c_uniform"]), _num(r["c_min_uniform"]),
+             _num(r["ratio_uniform"], 4), _num(r["abscissa_theorem1"], 5), _num(r["abscissa_kd0"], 5)]
+            for r in stab.record["chart"]]
+    return {"title": "Theorem 1's gain against the smallest locally stabilizing gain, per chart delay (a dash for "
+                     "c_min = 0: K_D = 0 is already locally stable)",
+            "columns": ["T [s]", "T k_P", "c_min (c |N_i| I)", "omega at c_min [rad/s]", "T k_P / c_min",
+                        "T k_P max|N_i|", "c_min (c I)", "T k_P max|N_i| / c_min (c I)", "abscissa at Theorem 1",
+                        "abscissa at K_D = 0"], "rows": rows}
+
+
+def _recommendation_table(rec: dict) -> dict:
+    rows = []
+    for scaling, label in (("degree", "K_D,i = c |N_i| I"), ("uniform", "K_D,i = c I")):
+        r = rec[scaling]
+        rows.append([label, _num(r["c_min"]), _num(r["theorem1_c"]), _num(r["theorem1_over_c_min"], 4), _num(r["W_c"]),
+                     _num(r["W_over_c_min"], 4), _num(r["current_c"])])
+    return {"title": "Recommendation: the smallest locally stabilizing K_D against the two rules",
+            "columns": ["scaling", "c_min (local stability)", "Theorem 1's c", "Theorem 1 / c_min", "W rule's c",
+                        "W rule / c_min", "this scenario's c"], "rows": rows}
+
+
+def _runs_table(runs: ScenarioRuns) -> dict:
+    rows = []
+    for r in runs.records:
+        a, f = r["assumption"], r["functional"]
+        rows.append([r["label"], _state(r), _num(r["sync"]["max_edge_angle_deg"], 4), a["holds"],
+                     _num(a["min_margin"], 4), _num(a["first_failure_time"], 4), _num(f["V0"], 6),
+                     _num(f["max_V_minus_V0"], 3), _num(f["max_dVdt_t_gt_0"], 3), _num(f["max_dWdt_t_gt_0"], 3)])
+    return {"title": "Every run: final state, Theorem 2's assumption, V and W",
+            "columns": ["run", "final state", "max edge angle, final 10 s [deg]", "assumption", "min margin",
+                        "first failure [s]", "V(0)", "max V(t) - V(0)", "max dV/dt (t > 0)", "max dW/dt (t > 0)"],
+            "rows": rows}
+
+
+def _cases(inp: ScenarioInput, cond: Conditions, runs: ScenarioRuns) -> list[dict]:
+    out = []
+    for r in runs.records:
+        if len(out) >= MAX_CASES:
+            break
+        if r["sync"]["synchronized"] or not (r["index"] == 0 or r["sync"]["settled_unsynchronized"]):
+            continue
+        case = run_case(inp, runs, r, meets_rule=cond.values["theorem1_rule_met"], label="non-synchronizing")
+        out.append({"title": f"{r['label']}: {_state(r)}", "json": case, "replay": "attsync-verify replay FILE"})
+    return out
+
+
+# ----------------------------------------------------------------------------- compute
+
+def compute(budget: Budget, progress, *, verdicts, scenario_input: ScenarioInput, scenario_conditions: Conditions,
+            scenario_stability: ScenarioStability, scenario_runs: ScenarioRuns) -> dict:
+    inp, cond, stab, runs = scenario_input, scenario_conditions, scenario_stability, scenario_runs
+    sc = inp.scenario
+    rec = recommendation(cond, stab)
+    values = {
+        "name": sc.name, "file": inp.path, "history": sc.history, "dt": sc.dt, "t_end": sc.t_end,
+        "conditions": dict(cond.values), "stability": stability_values(stab), "recommendation": rec,
+        "runs": _run_values(runs), "basin": basin(runs), "certificate": certificate_part(inp),
+        "twisted_stability": twisted_stability_part(inp, cond),
+        "verify": inp.spec.as_dict(), "scenario": sc.describe(),
+    }
+    progress(0.5)
+    figures = [_chart_figure(sc.name, cond, stab), _ic_figure(sc.name, runs)]
+    if len(runs.records) > 1:
+        figures.append(_starts_figure(sc.name, runs))
+    tables = [_body_table(cond), _recommendation_table(rec), _roots_table(stab, sc.system.delay), _chart_table(stab), _runs_table(runs)]
+    verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
+                    for r in (verdicts.get(cid) for cid in READS) if r is not None]
+    progress(1.0)
+    return {"values": values, "figures": figures, "tables": tables, "verdicts": verdict_rows,
+            "cases": _cases(inp, cond, runs)}
