@@ -1,7 +1,9 @@
 """attsync-verify: verification toolkit for Wang & Xie (2011), "On Attitude
 Synchronization of Multiple Rigid Bodies with Time Delays" (IFAC World Congress).
 
-Nothing runs at import time; submodules are imported explicitly below.
+Nothing runs at import time; submodules are imported explicitly below. ``verify(scenario)``
+(:mod:`attsync_verify.api`) verifies a user's own system and returns a :class:`Report`; it imports
+the report machinery only when called.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from .core.network import Network, named_topology, network_from
 from .sim.presets import PRESETS, Scenario, preset
 from .sim.simulate import Trajectory, simulate
 from .core.system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
+from .api import Report, verify
 
 
 __all__ = [
@@ -42,4 +45,6 @@ __all__ = [
     "edge_angles",
     "max_edge_angle",
     "max_omega",
+    "verify",
+    "Report",
 ]

@@ -1,0 +1,121 @@
+"""The notebook API (issue 16): ``attsync_verify.verify(scenario)`` returns a ``Report`` with
+``.verdicts``, ``.to_json()``, ``.save(dir)`` and ``_repr_html_`` (the same page), from a path, a
+Scenario or a dict; bad input is refused before any work; importing the package stays light."""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+import attsync_verify as av
+from attsync_verify.errors import AttsyncError, ConfigError
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.scenario import scenario_from_dict
+
+SMALL = {"name": "small", "network": {"topology": "path:3"}, "delay": {"T": 0.5},
+         "integration": {"dt": 0.05, "t_end": 40}, "verify": {"delays": [0.5], "starts": 2}}
+
+
+@pytest.fixture(scope="module")
+def report():
+    return av.verify(SMALL)
+
+
+def test_verify_returns_a_report(report):
+    assert isinstance(report, av.Report)
+    assert report.verdicts == {"scenario.local_stability": "holds-on-samples", "scenario.theorem1": "holds-on-samples",
+                               "scenario.W_nonincreasing": "holds-on-samples"}
+    assert report.exit_code == 0
+    assert report.document["header"]["level"] == "quick"
+    assert report.values["name"] == "small" and report.values["basin"]["starts"] == 2
+    assert report.figure("scenario-initial-condition")["kind"] == "lines"
+    with pytest.raises(KeyError, match="no figure"):
+        report.figure("nope")
+    with pytest.raises(KeyError, match="no section"):
+        report.section("stability")
+    assert repr(report) == "<Report 'attsync-verify: scenario report, small': holds-on-samples 3>"
+
+
+@pytest.fixture(scope="module")
+def saved(report, tmp_path_factory):
+    return report.save(tmp_path_factory.mktemp("saved") / "a" / "b")  # parents are created
+
+
+def test_to_json_save_and_load_round_trip(report, saved, tmp_path):
+    doc = json.loads(report.to_json())
+    assert doc == report.document
+    assert saved.name == "index.html" and saved.parent.name == "b"
+    assert json.loads((saved.parent / "report.json").read_text()) == doc
+    again = av.Report.load(saved.parent / "report.json")
+    assert again.verdicts == report.verdicts and again.document == report.document
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ConfigError, match="not a directory"):
+        report.save(tmp_path / "file")
+
+
+def test_repr_html_is_the_same_page_in_a_frame(report, saved):
+    frame = report._repr_html_()
+    m = re.fullmatch(r'<iframe srcdoc="(.*)" style="[^"]*" title="[^"]*"></iframe>', frame, re.S)
+    assert m, frame[:200]
+    assert html.unescape(m.group(1)) == saved.read_text()
+    assert '"' not in m.group(1)  # the page is fully escaped inside the attribute
+
+
+def test_verify_takes_a_path_a_scenario_or_a_dict(tmp_path):
+    toml = tmp_path / "small.toml"
+    toml.write_text('name = "small"\n[network]\ntopology = "path:3"\n[delay]\nT = 0.5\n[integration]\ndt = 0.05\n'
+                    't_end = 40\n[verify]\ndelays = [0.5]\nstarts = 2\n')
+    from_path = av.verify(toml)
+    from_str = av.verify(str(toml), seed=0)
+    sc = scenario_from_dict(SMALL, name="small")
+    from_scenario = av.verify(sc, verify_table={"delays": [0.5], "starts": 2})
+    assert from_path.verdicts == from_str.verdicts == from_scenario.verdicts
+    assert from_path.values["stability"] == from_scenario.values["stability"]
+    assert from_path.values["basin"] == from_scenario.values["basin"]
+    assert from_path.document["header"]["scenario"]["file"] == str(toml)
+    assert from_scenario.document["header"]["scenario"]["file"] is None
+    assert any("built in Python" in c for c in from_scenario.document["reproducibility"]["commands"])
+
+
+def test_a_preset_scenario_with_a_verify_table():
+    r = av.verify(replace(preset("paper-sim1"), t_end=20.0), verify_table={"delays": [1.0], "starts": 0})
+    # K_D = 0 on the paper's tree at T = 1: locally unstable, Theorem 1 does not apply
+    assert r.verdicts["scenario.local_stability"] == "violated"
+    assert r.verdicts["scenario.theorem1"] == "not-checked"
+
+
+@pytest.mark.parametrize("bad, error", [
+    (42, "scenario must be a path to a TOML file, a Scenario or a dict"),
+    ({**SMALL, "verify": {"starts": -3}}, "[verify] starts"),
+    ({**SMALL, "gains": {"k_P": -1}}, "[gains] k_P must be positive"),
+    ({**SMALL, "extra": {}}, "unknown section or key 'extra'"),
+    ("/nonexistent/scenario.toml", "scenario.toml"),
+], ids=["type", "verify", "gain", "unknown", "missing-file"])
+def test_bad_input_is_refused(bad, error):
+    with pytest.raises(AttsyncError) as exc:
+        av.verify(bad)
+    assert error in str(exc.value)
+
+
+def test_bad_level_and_table_are_refused():
+    with pytest.raises(ConfigError, match="level must be one of"):
+        av.verify(SMALL, level="fast")
+    with pytest.raises(ConfigError, match="unknown key 'n' in"):
+        av.verify(SMALL, verify_table={"n": 3})
+
+
+def test_importing_the_package_does_not_import_the_report_machinery():
+    code = ("import sys, attsync_verify; print(sorted(m for m in ('attsync_verify.report.assemble', "
+            "'attsync_verify.report.render', 'attsync_verify.ledger.planner', 'jinja2', 'matplotlib', 'sympy') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[1])
+    assert out.stdout.strip() == "[]"
+    assert av.verify.__module__ == "attsync_verify.api" and "verify" in av.__all__ and "Report" in av.__all__
