@@ -42,7 +42,7 @@ class Report:
         """A report from its ``report.json`` (validated; ConfigError for foreign or malformed files)."""
         from .report.render import load_report
 
-        return cls(load_report(path))
+        return cls(load_report(Path(path)))
 
     @property
     def verdicts(self) -> dict[str, str]:
@@ -123,7 +123,7 @@ def _resolve(scenario: Any) -> tuple:
     from .sim.scenario import VerifySpec, load_scenario_file, scenario_from_dict, verify_spec_from_dict
 
     if isinstance(scenario, (str, os.PathLike)):
-        sc, spec = load_scenario_file(scenario)
+        sc, spec = load_scenario_file(Path(scenario))
         return sc, spec, str(scenario), Path(scenario).read_text(encoding="utf-8")
     if isinstance(scenario, Scenario):
         return scenario, VerifySpec(), None, None
@@ -169,8 +169,11 @@ def verify(scenario: Any, level: str = "quick", *, seed: int = 0, verify_table: 
     >>> r = av.verify({"network": {"topology": "path:3"}, "delay": {"T": 0.5},
     ...                "integration": {"dt": 0.05, "t_end": 40},
     ...                "verify": {"delays": [0.5], "starts": 2}})
-    >>> r.verdicts
-    {'scenario.local_stability': 'holds-on-samples', 'scenario.theorem1': 'holds-on-samples', 'scenario.W_nonincreasing': 'holds-on-samples'}
+    >>> for claim, verdict in r.verdicts.items():
+    ...     print(claim, verdict)
+    scenario.local_stability holds-on-samples
+    scenario.theorem1 holds-on-samples
+    scenario.W_nonincreasing holds-on-samples
     >>> r.values["stability"]["locally_stable"]
     True
     """

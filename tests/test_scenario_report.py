@@ -302,7 +302,8 @@ def test_theorem2_check_does_not_call_an_unconfirmed_failure_a_violation(ring7_e
     recs = [dict(r) for r in runs.records]
     recs[0]["sync"] = {**recs[0]["sync"], "synchronized": False, "settled_unsynchronized": True,
                        "state": "equilibrium"}
-    res = run_claim(_claim(inp, "scenario.theorem2"), budget, {**ev, "scenario_runs": replace(runs, records=freeze(recs))})
+    bad = {**ev, "scenario_runs": replace(runs, records=freeze(recs))}
+    res = run_claim(_claim(inp, "scenario.theorem2"), budget, bad)
     assert res.verdict == "inconclusive" and "had not synchronized" in res.message
 
 
@@ -340,3 +341,27 @@ def test_theorem1_on_a_tree(tmp_path):
     assert below.verdicts["scenario.theorem1"] == "not-checked"
     assert "Theorem 1 does not apply" in below.claims[1]["message"]
     assert below.values["basin"]["starts"] == 0 and below.values["basin"]["fraction"] is None
+
+
+def test_an_edge_list_network_gives_replayable_cases():
+    """A scenario whose [network] is an edge list (name "edges") still saves cases that replay."""
+    from attsync_verify.ledger.checks.scenario import run_case
+    from attsync_verify.ledger.checks.theorem2 import replay_case
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    sc = scenario_from_dict({"network": {"edges": [[1, 2], [2, 3], [3, 1]]}, "delay": {"T": 0.5},
+                             "integration": {"dt": 0.05, "t_end": 20}}, name="triangle")
+    inp = ScenarioInput.build(sc, VerifySpec(starts=0))
+    assert sc.system.network.name == "edges"
+    ev = gather(["scenario_runs"], Budget(samples=1, level="quick"), scenario_registry(inp))
+    rec = ev["scenario_runs"].records[0]
+    out = replay_case(run_case(inp, ev["scenario_runs"], rec, meets_rule=True, label="check"))
+    assert out["matches_saved"] and out["graph"] == "edges"
+
+
+def test_default_chart_delays_are_the_stability_commands():
+    from attsync_verify.analysis.stability_chart import DEFAULT_DELAYS
+
+    sc, _ = load_scenario_file(EXAMPLE)
+    assert ScenarioInput.build(sc).delays == tuple(DEFAULT_DELAYS)
+    assert ScenarioInput.build(sc, VerifySpec(delays=(3.0,))).delays == (3.0,)

@@ -196,7 +196,8 @@ def build_scenario_report(config: ReportConfig, scenario_input, *, date: str | N
                           "its own")
     if argv is None:
         argv = ([f"--{config.level}"] if config.level != "default" else []) + \
-            (["--seed", str(config.seed)] if config.seed else []) + (["--scenario", inp.path] if inp.path else [])
+            (["--seed", str(config.seed)] if config.seed else []) + \
+            (["--scenario", inp.path] if inp.path else [])
     config = replace(config, jobs=1)  # injected claims, sections and registry run in this process
     report = build_report(config, date=date, section_modules=[scenario_section], claims=claims_for(inp),
                           registry=scenario_registry(inp), progress=progress, argv=argv, out_dir=out_dir)

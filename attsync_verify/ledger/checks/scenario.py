@@ -83,7 +83,8 @@ def _local(claim: Claim, inp: ScenarioInput):
         zero = rec["zero_roots"]
         r0 = rec["rightmost_roots"][0] if rec["rightmost_roots"] else None
         root = "none" if r0 is None else f"{r0['re']:.6g} +/- {abs(r0['im']):.6g}i"
-        details = {"spectral_abscissa": a, "error_estimate": err, "abscissa_order_plus_16": rep["abscissa_order_plus_16"],
+        details = {"spectral_abscissa": a, "error_estimate": err,
+                   "abscissa_order_plus_16": rep["abscissa_order_plus_16"],
                    "rightmost_root": root, "zero_roots": dict(zero), "collocation_order": rec["collocation_order"],
                    "method": "Chebyshev collocation of the DDE generator at N and N + 8, bordered Newton refinement"}
         if not rec["newton_converged"]:
@@ -95,8 +96,8 @@ def _local(claim: Claim, inp: ScenarioInput):
                                         "a consistency check")
         if a < -10 * err:
             return claim.result("holds-on-samples", samples=1, worst_margin=-a, tolerance=err, details=details,
-                                message=(f"spectral abscissa {a:.6g} (error estimate {err:.1e}); rightmost root {root}; "
-                                         "3 simple zero roots (the common rotation) excluded"))
+                                message=(f"spectral abscissa {a:.6g} (error estimate {err:.1e}); rightmost root "
+                                         f"{root}; 3 simple zero roots (the common rotation) excluded"))
         if a > 10 * err:
             return claim.result("violated", samples=1, worst_margin=-a, tolerance=err, certificate="numerical",
                                 counterexample=linear_case(system, claim=claim.id), details=details,
@@ -132,10 +133,12 @@ def _sync_verdict(claim: Claim, budget: Budget, inp: ScenarioInput, runs: Scenar
         tried.append({"run": r["label"], **p})
         if p["persists"] and p["exceeds_10x_error"]:
             return claim.result(
-                "violated", samples=N, seed=runs.seed, certificate="numerical", counterexample={**case, "persistence": p},
+                "violated", samples=N, seed=runs.seed, certificate="numerical",
+                counterexample={**case, "persistence": p},
                 worst_margin=eps - p["max_edge_angle_deg"][0], tolerance=p["error_estimate_deg"],
                 details={**details, "confirmations": tried},
-                message=(f"{r['label']} settles at edge angles {', '.join(f'{x:.1f}' for x in p['edge_angles_deg_final'])} "
+                message=(f"{r['label']} settles at edge angles "
+                         f"{', '.join(f'{x:.1f}' for x in p['edge_angles_deg_final'])} "
                          f"deg at dt, dt/2 and dt/4 (distance {p['violation_deg']:.3g} deg vs error estimate "
                          f"{p['error_estimate_deg']:.1e}) although {because}"))
     states = sorted({r["sync"]["state"] for r in unsync})
@@ -172,9 +175,10 @@ def _theorem2(claim: Claim, inp: ScenarioInput):
         if not held:
             return claim.result("inconclusive", samples=0, seed=scenario_runs.seed,
                                 details={"space": _space(inp, scenario_runs), "runs": len(recs)},
-                                message=(f"no run kept R_l^T R_i + R_i^T R_l positive definite throughout (0/{len(recs)}; "
-                                         f"at t = 0 the initial condition's smallest margin is "
-                                         f"{v['initial_assumption_margin']:.3g}): Theorem 2 says nothing about these runs"))
+                                message=(f"no run kept R_l^T R_i + R_i^T R_l positive definite throughout "
+                                         f"(0/{len(recs)}; at t = 0 the initial condition's smallest margin is "
+                                         f"{v['initial_assumption_margin']:.3g}): Theorem 2 says nothing about "
+                                         "these runs"))
         return _sync_verdict(claim, budget, inp, scenario_runs, held, meets_rule=True,
                              what="runs whose assumption held throughout",
                              because="Theorem 2's gain rule and assumption held along it")

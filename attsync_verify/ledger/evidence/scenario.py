@@ -140,7 +140,8 @@ def conditions(scenario: Scenario) -> Conditions:
         "theorem1_worst_body": int(np.argmin(t1)) + 1, "theorem1_rule_met": meets_theorem1(system),
         "K_D_min_eig": kd_min.tolist(), "K_D_spd": bool(np.all(kd_min > 0)),
         "P_min_eig": p_min.tolist(),
-        "W_margin": w_margin.tolist(), "W_margin_min": float(w_margin.min()), "W_worst_body": int(np.argmin(w_margin)) + 1,
+        "W_margin": w_margin.tolist(), "W_margin_min": float(w_margin.min()),
+        "W_worst_body": int(np.argmin(w_margin)) + 1,
         "W_rule_met": bool(np.all(w_margin >= -1e-12 * scale)),
         "theorem1_c_degree": T * g.k_P, "theorem1_c_uniform": T * g.k_P * float(deg.max()),
         "W_c_degree": max(0.0, float(np.max(T * g.k_P - p_min / deg))),
@@ -223,8 +224,9 @@ def validate_for_report(scenario: Scenario, spec: VerifySpec) -> None:
     need = work_estimate(scenario, spec)
     if need > MEMORY_LIMIT:
         raise ConfigError(f"the scenario report's runs need about {need / 1024 ** 3:.1f} GB ({spec.starts + 1} runs x "
-                          f"{_samples(scenario)} samples of {scenario.system.n} bodies) > {MEMORY_LIMIT / 1024 ** 3:.0f} GB; "
-                          "lower [verify] starts or [integration] t_end, or raise dt")
+                          f"{_samples(scenario)} samples of {scenario.system.n} bodies) > "
+                          f"{MEMORY_LIMIT / 1024 ** 3:.0f} GB; lower [verify] starts or [integration] t_end, "
+                          "or raise dt")
 
 
 # ----------------------------------------------------------------------------- evidence objects

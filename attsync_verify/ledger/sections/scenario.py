@@ -15,6 +15,7 @@ stability of twisted equilibria on rings (issue 14), which say so instead of sho
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -68,7 +69,7 @@ def recommendation(cond: Conditions, stab: ScenarioStability) -> dict:
     (``K_D,i = c |N_i| I`` or ``c I``); it is local (the linearization about synchronization).
     """
     v, rec = cond.values, stab.record
-    out = {}
+    out: dict[str, Any] = {}
     for scaling, cmin, t1, w, cur in (("degree", rec["c_min_degree_scaled"], v["theorem1_c_degree"], v["W_c_degree"],
                                        v["K_D_c_degree"]),
                                       ("uniform", rec["c_min_uniform"], v["theorem1_c_uniform"], v["W_c_uniform"],
@@ -220,7 +221,8 @@ def _starts_figure(name: str, runs: ScenarioRuns) -> dict:
     return {"id": "scenario-random-starts", "title": f"{name}: the largest edge angle from every start",
             "caption": ("The largest relative angle over the edges along each run, coloured by where it ends "
                         "(synchronized: below 1 deg with |w| < 1e-3 over the final 10 s)."
-                        + (f" The first {MAX_SERIES} starts are drawn ({more} more are in the table)." if more else "")),
+                        + (f" The first {MAX_SERIES} starts are drawn ({more} more are in the table)."
+                           if more else "")),
             "kind": "lines", "xlabel": "t [s]",
             "panels": [{"ylabel": "max edge angle [deg]", "yscale": "log", "series": series}]}
 
@@ -283,7 +285,7 @@ def _runs_table(runs: ScenarioRuns) -> dict:
 
 
 def _cases(inp: ScenarioInput, cond: Conditions, runs: ScenarioRuns) -> list[dict]:
-    out = []
+    out: list[dict] = []
     for r in runs.records:
         if len(out) >= MAX_CASES:
             break
@@ -312,7 +314,8 @@ def compute(budget: Budget, progress, *, verdicts, scenario_input: ScenarioInput
     figures = [_chart_figure(sc.name, cond, stab), _ic_figure(sc.name, runs)]
     if len(runs.records) > 1:
         figures.append(_starts_figure(sc.name, runs))
-    tables = [_body_table(cond), _recommendation_table(rec), _roots_table(stab, sc.system.delay), _chart_table(stab), _runs_table(runs)]
+    tables = [_body_table(cond), _recommendation_table(rec), _roots_table(stab, sc.system.delay), _chart_table(stab),
+              _runs_table(runs)]
     verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
                     for r in (verdicts.get(cid) for cid in READS) if r is not None]
     progress(1.0)
