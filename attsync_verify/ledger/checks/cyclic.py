@@ -45,8 +45,8 @@ def check_twisted_equilibrium(budget: Budget, *, twisted_proof: TwistedProof) ->
     if rec["verdict"] != "proved":
         return claim.result("inconclusive", details=details, message="sympy did not reduce every residual to 0")
     return claim.result("proved", certificate="exact", details=details,
-                        message=(f"sympy: the torque (6), the gyroscopic term and dR/dt vanish at every twisted "
-                                 f"state for every n, integer q, unit axis, gain, inertia and delay"))
+                        message=("sympy: the torque (6), the gyroscopic term and dR/dt vanish at every twisted "
+                                 "state for every n, integer q, unit axis, gain, inertia and delay"))
 
 
 def _classify(rows) -> dict:
