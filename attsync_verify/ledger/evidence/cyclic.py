@@ -287,7 +287,6 @@ def catalogue_entry(case: dict, R_end: np.ndarray, *, spectrum: bool = True) -> 
     if tw is not None and tw["order"] == list(range(system.n)):
         spec = equilibrium_spectrum(system, twisted_state(system.n, tw["q"], tw["axis"]),
                                     twisted={"q": tw["q"], "axis": tw["axis"]}, count=2)
-        kind = f"twisted q={tw['q']}"
     else:
         spec = equilibrium_spectrum(system, pol["R"], count=2, tol=1e-9)
     return {**base, "spectral_abscissa": spec["spectral_abscissa"], "verdict": spec["verdict"],
