@@ -11,7 +11,11 @@ Implements, for a :class:`~attsync_verify.sim.simulate.Trajectory` sampled dense
   proof drops: ``int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2``;
 - the corrected functional ``W = V + (k_P/2) sum_i sum_{j in N_i} Q_j(t)`` with
   ``Q_j(t) = int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta = int_{t-T}^t (s - t + T) |w_j(s)|^2 ds``
-  and its derivative ``dW/dt = dV/dt + (k_P/2) sum_j |N_j| (T |w_j|^2 - int_{t-T}^t |w_j|^2)``.
+  and its derivative ``dW/dt = dV/dt + (k_P/2) sum_j |N_j| (T |w_j|^2 - int_{t-T}^t |w_j|^2)``;
+- the history's delay integrals at t = 0, ``J_j(0) = int_{-T}^0 |w_j|^2`` and
+  ``Q_j(0) = int_{-T}^0 (s + T) |w_j(s)|^2 ds``, in closed form for the built-in histories and by
+  quadrature (with an error estimate and a consistency check against (1)) for a callable one
+  (:func:`history_integrals`; W(0) and the certificates of :mod:`attsync_verify.analysis.certificates`).
 
 Integrals over time are 4th-order cumulative Simpson sums on the sample grid, split at
 every multiple of the delay (where the delayed signals have kinks or jumps); the left
@@ -40,6 +44,8 @@ __all__ = [
     "cumulative_integral",
     "HISTORY_KINDS",
     "functional_record",
+    "HistoryIntegrals",
+    "history_integrals",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -61,6 +67,34 @@ def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta:
     ``shape="exp"`` uses ``c_j(s) = alpha_j + beta_j exp(-(s + T)/tau)`` instead (a boundary
     layer of width ``tau`` at ``s = -T``), with ``theta_j(s) = alpha_j s + beta_j tau
     (exp(-T/tau) - exp(-(s+T)/tau))``.
+
+    Parameters
+    ----------
+    R0 : array_like, shape (n, 3, 3)
+        the attitudes at ``s = 0``.
+    axes : array_like, shape (n, 3)
+        the fixed turning axes ``n_j`` (normalised here; non-zero).
+    alpha, beta : array_like, shape (n,) or scalar
+        the speed profile's coefficients.
+    k : int
+        number of ``sin^2`` bumps per delay (``shape="sin2"``).
+    delay : float
+        the delay ``T``.
+    shape : {"sin2", "exp"}
+    tau : float
+        boundary-layer width for ``shape="exp"``.
+
+    Returns
+    -------
+    callable
+        ``s -> (R (n, 3, 3), w (n, 3))`` on ``[-T, 0]``, the form ``simulate(history=...)`` takes.
+
+    Examples
+    --------
+    >>> h = axis_profile_history(np.eye(3)[None], [[0.0, 0.0, 1.0]], 0.5, 0.0, delay=1.0)
+    >>> R, w = h(-1.0)
+    >>> round(float(so3.angle(R[0])), 6), w[0].tolist()
+    (0.5, [0.0, 0.0, 0.5])
     """
     R0 = so3.validate_rotations(R0, "R0")
     axes = np.asarray(axes, dtype=float)
@@ -103,6 +137,29 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
     "axes": (n, 3), "alpha": (n,), "beta": (n,), "k": int, optional "shape": "sin2" | "exp",
     "tau"}`` (see :func:`axis_profile_history`;
     for a consistent history ``w0`` should equal ``alpha_j n_j``).
+
+    Parameters
+    ----------
+    desc : dict
+        the description (plain data, as saved in a replayable case).
+    R0 : array_like, shape (n, 3, 3)
+    w0 : array_like, shape (n, 3)
+    delay : float
+
+    Returns
+    -------
+    str or callable
+        ``"rest"``, ``"constant-velocity"`` or the callable of :func:`axis_profile_history`.
+
+    Raises
+    ------
+    ConfigError
+        an unknown type or a missing field.
+
+    Examples
+    --------
+    >>> history_from_description({"type": "rest"}, np.eye(3)[None], np.zeros((1, 3)), 1.0)
+    'rest'
     """
     if not isinstance(desc, dict) or desc.get("type") not in HISTORY_KINDS:
         raise ConfigError(f"history description must be a dict with type in {HISTORY_KINDS}, got {desc!r}")
@@ -117,7 +174,30 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
 
 def history_samples(history, R0: ArrayLike, w0: ArrayLike, delay: float, h: float) -> tuple[FloatArray, FloatArray]:
     """History values on the grid ``s = -T, -T + h, ..., 0`` (the last one is the left limit
-    ``(R(0-), w(0-))``). Returns ``R (K, n, 3, 3)``, ``w (K, n, 3)`` with ``K = T/h + 1``."""
+    ``(R(0-), w(0-))``).
+
+    Parameters
+    ----------
+    history : str or callable
+        ``"rest"``, ``"constant-velocity"`` or ``s -> (R, w)``.
+    R0 : array_like, shape (n, 3, 3)
+    w0 : array_like, shape (n, 3)
+    delay : float
+    h : float
+        the grid spacing (``delay / h`` is rounded to an integer).
+
+    Returns
+    -------
+    R : ndarray, shape (K, n, 3, 3)
+    w : ndarray, shape (K, n, 3)
+        with ``K = T/h + 1``.
+
+    Examples
+    --------
+    >>> R, w = history_samples("constant-velocity", np.eye(3)[None], [[0.0, 0.0, 1.0]], 1.0, 0.5)
+    >>> R.shape, round(float(so3.angle(R[0, 0])), 6)
+    ((3, 1, 3, 3), 1.0)
+    """
     R0 = np.asarray(R0, dtype=float)
     w0 = np.asarray(w0, dtype=float)
     m = int(round(delay / h))
@@ -135,6 +215,187 @@ def history_samples(history, R0: ArrayLike, w0: ArrayLike, delay: float, h: floa
     n = R0.shape[-3]
     return (np.stack([np.broadcast_to(np.asarray(r, dtype=float), (n, 3, 3)) for r in Rs]),
             np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n, 3)) for v in ws]))
+
+
+# --------------------------------------------------------------------------- delay integrals at t = 0
+@dataclass(frozen=True, eq=False)
+class HistoryIntegrals:
+    """The history's delay integrals at ``t = 0``, per body.
+
+    ``J[j] = int_{-T}^0 |w_j(s)|^2 ds`` (the delay term of V (13) at t = 0) and
+    ``Q[j] = int_{-T}^0 (s + T) |w_j(s)|^2 ds = int_{-T}^0 int_theta^0 |w_j|^2 ds dtheta`` (W's extra
+    term at t = 0). ``J_error``/``Q_error`` are 0 for a closed form; for a quadrature they are the
+    a-posteriori estimate ``|S_2N - S_N|`` (the change from N to 2N Simpson intervals), which bounds the
+    error of ``S_2N`` whenever the quadrature converges at order >= 1 (any piecewise smooth history),
+    but is not a rigorous enclosure for an arbitrary function. ``kinematic_defect`` [rad] is
+    ``sum_k |log(R_k^T R_(k+2)) - Omega_k|`` over pairs of intervals of the finest grid, with ``Omega_k`` the
+    4th-order Magnus step ``(h/3)(w_k + 4 w_(k+1) + w_(k+2)) + (2h)^2/12 w_k x w_(k+2)`` of (1): about 0
+    (O(h^4)) for a history that satisfies the kinematics (1), O(1) for one that does not; ``start_mismatch`` [rad] is the largest angle between the history's
+    ``R_j(0)`` and ``R0_j``.
+    """
+
+    J: FloatArray
+    Q: FloatArray
+    J_error: FloatArray
+    Q_error: FloatArray
+    method: str
+    kinematic_defect: float = 0.0
+    start_mismatch: float = 0.0
+    intervals: int | None = None
+
+
+def _closed_form(kind: str, desc: dict | None, w0: FloatArray, delay: float) -> tuple[FloatArray, FloatArray]:
+    T = delay
+    n = w0.shape[0]
+    if kind == "rest":
+        return np.zeros(n), np.zeros(n)
+    if kind == "constant-velocity":
+        g = np.sum(w0 * w0, axis=-1)
+        return T * g, 0.5 * T * T * g
+    alpha = np.broadcast_to(np.asarray(desc["alpha"], dtype=float), (n,))
+    beta = np.broadcast_to(np.asarray(desc["beta"], dtype=float), (n,))
+    if desc.get("shape", "sin2") == "sin2":
+        # |w_j|^2 = (alpha + beta sin^2(k pi s/T))^2; the cosines of 2 k pi s/T and 4 k pi s/T integrate to 0
+        # over a whole number of periods, also against (s + T) (symbolic/certificates.py, axis_profile_sin2)
+        mean = alpha ** 2 + alpha * beta + 0.375 * beta ** 2
+        return T * mean, 0.5 * T * T * mean
+    tau = float(desc.get("tau", 0.05))
+    x = T / tau
+    e1, e2 = -np.expm1(-x), -np.expm1(-2.0 * x)           # 1 - exp(-T/tau), 1 - exp(-2T/tau)
+    m1 = 1.0 - np.exp(-x) * (1.0 + x)                      # int_0^T u exp(-u/tau) du / tau^2
+    m2 = 1.0 - np.exp(-2.0 * x) * (1.0 + 2.0 * x)
+    J = alpha ** 2 * T + 2.0 * alpha * beta * tau * e1 + beta ** 2 * 0.5 * tau * e2
+    Q = alpha ** 2 * 0.5 * T * T + 2.0 * alpha * beta * tau * tau * m1 + beta ** 2 * 0.25 * tau * tau * m2
+    return J, Q
+
+
+def _simpson(f: FloatArray, h: float) -> FloatArray:
+    return h / 3.0 * (f[0] + f[-1] + 4.0 * f[1:-1:2].sum(axis=0) + 2.0 * f[2:-1:2].sum(axis=0))
+
+
+def _eval_history(history, s: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
+    Rs, ws = np.empty((s.size, n, 3, 3)), np.empty((s.size, n, 3))
+    for k, x in enumerate(s):
+        out = history(float(x))
+        if not (isinstance(out, tuple) and len(out) == 2):
+            raise ConfigError("a history function must return a tuple (R, w)")
+        Rs[k] = so3.validate_rotations(np.broadcast_to(np.asarray(out[0], dtype=float), (n, 3, 3)),
+                                       f"history R({x:g})", atol=1e-9)
+        ws[k] = so3.validate_vectors(np.broadcast_to(np.asarray(out[1], dtype=float), (n, 3)), f"history w({x:g})")
+    return Rs, ws
+
+
+def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rtol: float = 1e-10,
+                      min_intervals: int = 64, max_intervals: int = 4096,
+                      defect_tol: float = 1e-7, assume_valid: bool = False) -> HistoryIntegrals:
+    """``J_j(0) = int_{-T}^0 |w_j|^2`` and ``Q_j(0) = int_{-T}^0 (s + T)|w_j|^2`` of a history.
+
+    Closed forms (exact up to rounding) for ``"rest"`` (both 0), ``"constant-velocity"``
+    (``T |w0_j|^2`` and ``T^2 |w0_j|^2 / 2``) and the axis-profile descriptions of
+    :func:`history_from_description` (``sin2``: ``T m_j`` and ``T^2 m_j / 2`` with
+    ``m_j = alpha_j^2 + alpha_j beta_j + 3 beta_j^2 / 8``; ``exp``: see the code; both proved by sympy in
+    :mod:`attsync_verify.analysis.symbolic.certificates`). A callable ``s -> (R, w)`` is integrated by
+    composite Simpson on ``N = min_intervals, 2 N, ...`` intervals of ``[-T, 0]`` until the change is below
+    ``rtol`` (relative) and the kinematic defect below ``defect_tol``, or ``N = max_intervals``.
+
+    Parameters
+    ----------
+    history : str, dict or callable
+        ``"rest"``, ``"constant-velocity"``, a description (``{"type": ...}``) or ``s -> (R, w)``.
+    R0 : array_like, shape (n, 3, 3)
+        the initial attitudes.
+    w0 : array_like, shape (n, 3)
+        the initial velocities (the constant-velocity history uses them on ``[-T, 0]``).
+    delay : float
+        the delay ``T > 0``.
+    rtol, min_intervals, max_intervals, defect_tol
+        the quadrature's controls (callables only).
+    assume_valid : bool
+        skip the checks of ``R0``, ``w0`` and ``delay`` (a caller that validated them already, as
+        scipy's ``Rotation.from_matrix(..., assume_valid=True)``); a description is still checked.
+
+    Returns
+    -------
+    HistoryIntegrals
+
+    Raises
+    ------
+    ConfigError, ShapeError, NotSO3Error
+        a malformed history, description or value.
+
+    Examples
+    --------
+    >>> hi = history_integrals("constant-velocity", np.eye(3)[None], [[0.0, 0.0, 2.0]], 0.5)
+    >>> hi.J.tolist(), hi.Q.tolist(), hi.method
+    ([2.0], [0.5], 'closed form')
+    """
+    if assume_valid:
+        R0, w0, delay = np.asarray(R0, dtype=float), np.asarray(w0, dtype=float), float(delay)
+    else:
+        R0 = so3.validate_rotations(R0, "R0")
+        w0 = so3.validate_vectors(w0, "w0")
+        if R0.ndim != 3 or w0.shape != (R0.shape[0], 3):
+            raise ShapeError(f"Expected `R0` (n, 3, 3) and `w0` (n, 3), got {R0.shape} and {w0.shape}")
+        try:
+            delay = float(delay)
+        except (TypeError, ValueError):
+            raise ConfigError(f"delay must be a number, got {delay!r}") from None
+        if not (np.isfinite(delay) and delay > 0):
+            raise ConfigError(f"delay must be positive and finite, got {delay!r}")
+    n = R0.shape[0]
+    zero = np.zeros(n)
+    if isinstance(history, dict):
+        kind = history.get("type")
+        if kind in ("rest", "constant-velocity"):
+            J, Q = _closed_form(kind, None, w0, delay)
+            return HistoryIntegrals(J=J, Q=Q, J_error=zero, Q_error=zero.copy(), method="closed form")
+        spec = history_from_description(history, R0, w0, delay)      # validates every field
+        kind = history["type"]
+        if not isinstance(spec, str):
+            J, Q = _closed_form(kind, history, w0, delay)
+            return HistoryIntegrals(J=J, Q=Q, J_error=zero, Q_error=zero.copy(), method="closed form")
+        history = spec
+    if isinstance(history, str):
+        if history not in ("rest", "constant-velocity"):
+            raise ConfigError(f"unknown history {history!r}; expected 'rest', 'constant-velocity', a description "
+                              "dict or a callable s -> (R, w)")
+        J, Q = _closed_form(history, None, w0, delay)
+        return HistoryIntegrals(J=J, Q=Q, J_error=zero, Q_error=zero.copy(), method="closed form")
+    if not callable(history):
+        raise ConfigError(f"history must be 'rest', 'constant-velocity', a description dict or a callable, "
+                          f"got {history!r}")
+    N = max(2, int(min_intervals) + int(min_intervals) % 2)
+    s = -delay + delay / N * np.arange(N + 1)
+    s[-1] = 0.0
+    Rs, ws = _eval_history(history, s, n)
+    prev = None
+    while True:
+        h = delay / N
+        g = np.sum(ws * ws, axis=-1)                                  # (N+1, n)
+        J, Q = _simpson(g, h), _simpson((s + delay)[:, None] * g, h)
+        # kinematic defect over pairs of intervals: log(R_k^T R_(k+2)) against the 4th-order Magnus step
+        # (Simpson for int w, plus (2h)^2/12 w_k x w_(k+2)) of dR/ds = R S(w)
+        wa, wm, wb = ws[0:-1:2], ws[1::2], ws[2::2]
+        magnus = h / 3.0 * (wa + 4.0 * wm + wb) + (2.0 * h) ** 2 / 12.0 * np.cross(wa, wb)
+        step = so3.log(np.swapaxes(Rs[0:-1:2], -1, -2) @ Rs[2::2]) - magnus
+        defect = float(np.max(np.sum(np.linalg.norm(step, axis=-1), axis=0)))
+        if prev is not None:
+            dJ, dQ = np.abs(J - prev[0]), np.abs(Q - prev[1])
+            done = (np.all(dJ <= rtol * (np.abs(J) + 1e-300)) and np.all(dQ <= rtol * (np.abs(Q) + 1e-300))
+                    and defect <= defect_tol)
+            if done or 2 * N > max_intervals:
+                mismatch = float(np.max(so3.angle(np.swapaxes(Rs[-1], -1, -2) @ R0)))
+                return HistoryIntegrals(J=J, Q=Q, J_error=dJ, Q_error=dQ, method="quadrature",
+                                        kinematic_defect=defect, start_mismatch=mismatch, intervals=N)
+        prev = (J, Q)
+        # refine: evaluate the midpoints only
+        mids = s[:-1] + 0.5 * h
+        Rm, wm = _eval_history(history, mids, n)
+        R2, w2 = np.empty((2 * N + 1, n, 3, 3)), np.empty((2 * N + 1, n, 3))
+        R2[0::2], R2[1::2], w2[0::2], w2[1::2] = Rs, Rm, ws, wm
+        s2 = np.empty(2 * N + 1)
+        s2[0::2], s2[1::2] = s, mids
+        Rs, ws, s, N = R2, w2, s2, 2 * N
 
 
 # --------------------------------------------------------------------------- quadrature
@@ -166,6 +427,28 @@ def cumulative_integral(f: ArrayLike, h: float, m: int, *, axis: int = 0, left_a
     ``left_at`` maps a grid index (a segment end) to the left-limit value of ``f`` there,
     used by the segment that ends at it (e.g. the jump of ``w_j(t - T)`` at ``t = T``).
     Order 4 for integrands smooth inside each segment.
+
+    Parameters
+    ----------
+    f : array_like
+        samples on the grid along ``axis``.
+    h : float
+        the grid step.
+    m : int
+        intervals per smooth segment.
+    axis : int
+    left_at : dict, optional
+
+    Returns
+    -------
+    ndarray
+        the cumulative integral, same shape as ``f``.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> float(np.round(cumulative_integral(t ** 3, 0.1, 10)[-1], 12))
+    0.25
     """
     f = np.moveaxis(np.asarray(f, dtype=float), axis, 0)
     S = f.shape[0]
@@ -224,10 +507,26 @@ class FunctionalSeries:
     m: int                       # samples per delay
 
     def replace(self, **changes) -> "FunctionalSeries":
-        """A copy with some fields replaced (used by mutant tests)."""
+        """A copy with some fields replaced (used by mutant tests).
+
+        Parameters
+        ----------
+        **changes
+            field name -> new value.
+
+        Returns
+        -------
+        FunctionalSeries
+        """
         return replace(self, **changes)
 
     def as_lists(self) -> dict:
+        """Every field by name (arrays as they are).
+
+        Returns
+        -------
+        dict
+        """
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
@@ -258,6 +557,19 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     Returns
     -------
     FunctionalSeries
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import network_from
+    >>> from attsync_verify.core.system import System
+    >>> from attsync_verify.sim.simulate import simulate
+    >>> sys2 = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1",
+    ...                     delay=0.5)
+    >>> traj = simulate(sys2, so3.exp([[0.0, 0.0, 0.3], [0.0, 0.0, 0.0]]), np.zeros((2, 3)), dt=0.05,
+    ...                 t_end=1.0, sample_dt=0.05, backend="numpy")
+    >>> fs = functional_series(traj)
+    >>> bool(np.all(np.diff(fs.W) <= 1e-12)), round(float(fs.W[0]), 6) == round(1 - float(np.cos(0.3)), 6)
+    (True, True)
     """
     t = np.asarray(traj.t, dtype=float)
     if t.size < 3:
@@ -375,6 +687,26 @@ def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:
     time integrals in W) and returns, at the times ``t_samples`` (default: every sample of
     ``scenario.sample_dt``): ``V``, ``V_terms`` (kinetic, potential, delay), ``dVdt``,
     ``dV_terms`` (kv_square, damping, k_P_X), ``W``, ``dWdt`` and a ``functional_summary``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        a resolved scenario (:mod:`attsync_verify.sim.presets`).
+    t_samples : array_like, optional
+        times on the scenario's grid.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from dataclasses import replace as _replace
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = _replace(preset("paper-sim2"), dt=0.05, t_end=0.5, sample_dt=0.25)
+    >>> rec = functional_record(sc)
+    >>> round(rec["functional_summary"]["V0"], 2), len(rec["V"])
+    (93.26, 3)
     """
     from ..sim.simulate import simulate
 

@@ -19,7 +19,7 @@ __all__ = ["main", "build_parser"]
 
 
 #: The subcommands, in ``--help`` order (alphabetical): one module of this package each.
-COMMANDS = ("check", "render", "replay", "report", "search", "simulate", "stability")
+COMMANDS = ("certify", "check", "render", "replay", "report", "search", "simulate", "stability")
 
 
 def _command_modules():

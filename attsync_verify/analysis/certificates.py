@@ -1,0 +1,730 @@
+"""A-priori synchronization certificates from the corrected functional W (docs/certificates.md).
+
+``W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta`` is non-increasing along
+every trajectory, for every history consistent with (1), once ``K_D,i + P_i >= k_P T |N_i| I``
+(docs/functional.md), and ``W >= k_P U(R)`` with ``U = sum_edges phi(R_j^T R_i)`` (each edge counted
+twice in the ordered-pair sum, ``phi(A^T) = phi(A)``). So ``U(R(t)) <= W(0)/k_P`` for all t, and any
+set of attitudes on which U exceeds ``W(0)/k_P`` is never reached. Each certificate is a threshold
+``W(0) < threshold``; with the rule met strictly (``K_D,i + P_i > k_P T |N_i| I``, which gives w in L2 and
+the convergence chain) it certifies synchronization, ``R_j^T R_i -> I`` for every pair:
+
+======================  ===============================  ==============================================
+name                    threshold                        what it keeps for all t >= 0
+======================  ===============================  ==============================================
+``T1-tree``             ``2 k_P`` (trees only)           every edge below 180 deg
+``T2-diameter``         ``k_P h(d)``                     Theorem 2's assumption (every pair < 90 deg)
+``T2-level``            ``k_P U_A``                      Theorem 2's assumption (exact level set of U)
+``ball-radius``         ``k_P h(rad)``                   every attitude within 90 deg of the centre's
+``ball-level``          ``k_P U_B``                      every attitude within 90 deg of body r's
+======================  ===============================  ==============================================
+
+with ``h(L) = L (1 - cos(pi/(2L)))``, ``d`` the diameter, ``rad`` the radius, ``U_A = min_{i<l} u(i, l)``,
+``U_B = max_r min_{i != r} u(r, i)`` and ``u(i, l) = min { sum_edges (1 - cos(p_a - p_b)) : p in [0, pi/2]^V,
+p_i = 0, p_l = pi/2 }``, a convex program (``1 - cos`` is convex on ``[-pi/2, pi/2]``) whose value is the
+infimum of U over all attitudes with ``angle(R_l^T R_i) >= 90 deg`` (attained about one axis). It is
+solved for all pairs at once by a projected Newton method; the value used is the Frank-Wolfe lower
+bound ``F(p) - gap(p)``, rigorous for a convex problem. Trees: ``u(i, l) = h(dist(i, l))`` exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core import so3
+from ..core.network import Network
+from ..core.system import System
+from ..errors import ConfigError, ShapeError
+from .functional import HistoryIntegrals, history_integrals
+
+__all__ = [
+    "CERTIFICATE_NAMES",
+    "GUARANTEES",
+    "LEVEL_MAX_N",
+    "h_path",
+    "GraphBounds",
+    "graph_bounds",
+    "level_set_table",
+    "w_rule",
+    "InitialW",
+    "initial_W",
+    "Certificate",
+    "certificate_thresholds",
+    "Certification",
+    "certify",
+    "cone_W0_bound",
+    "largest_certified_cone",
+    "angle_bound",
+    "guarantee_margins",
+]
+
+FloatArray = NDArray[np.float64]
+HALF_PI = 0.5 * np.pi
+CERTIFICATE_NAMES = ("T1-tree", "T2-diameter", "T2-level", "ball-radius", "ball-level")
+#: what each certificate keeps for all t (the soundness claim checks exactly this at every sample)
+GUARANTEES = {"T1-tree": "edges", "T2-diameter": "assumption", "T2-level": "assumption", "ball-radius": "ball",
+              "ball-level": "ball"}
+#: the level-set program is solved for graphs up to this size (n (n - 1)/2 programs of n variables)
+LEVEL_MAX_N = 48
+#: a callable history counts as consistent with (1) when its kinematic defect is below this [rad]
+DEFECT_TOL = 1e-6
+#: relative rounding allowance in W(0): a start at a threshold (the antipodal equilibrium at exactly
+#: 2 k_P) must not be certified by the last bit of a sum
+ROUNDING = 1e-12
+_FORMULAS = {"T1-tree": "2 k_P", "T2-diameter": "k_P d (1 - cos(pi/(2d)))", "T2-level": "k_P U_A",
+             "ball-radius": "k_P rad (1 - cos(pi/(2 rad)))", "ball-level": "k_P U_B"}
+
+
+def h_path(L: ArrayLike) -> FloatArray:
+    """``h(L) = L (1 - cos(pi/(2L))) = 2 L sin^2(pi/(4L))``: the least ``sum_e (1 - cos theta_e)`` over a
+    path of L edges whose angles add up to at least 90 deg (Jensen; docs/certificates.md, section 2).
+
+    Parameters
+    ----------
+    L : array_like of int >= 1
+
+    Returns
+    -------
+    ndarray
+
+    Examples
+    --------
+    >>> h_path([1, 2, 4]).round(6).tolist()
+    [1.0, 0.585786, 0.304482]
+    """
+    L = np.asarray(L, dtype=float)
+    return 2.0 * L * np.sin(np.pi / (4.0 * L)) ** 2
+
+
+# ----------------------------------------------------------------------------- graph quantities
+def _distances(network: Network) -> NDArray[np.int64]:
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import shortest_path
+
+    e = network.edges
+    A = csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(network.n,) * 2)
+    return shortest_path(A, unweighted=True, directed=False).astype(np.int64)
+
+
+def _eccentricities(network: Network, chunk: int = 256) -> NDArray[np.int64]:
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import shortest_path
+
+    e, n = network.edges, network.n
+    A = csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
+    out = np.empty(n, dtype=np.int64)
+    for a in range(0, n, chunk):
+        idx = np.arange(a, min(n, a + chunk))
+        out[idx] = shortest_path(A, unweighted=True, directed=False, indices=idx).max(axis=1).astype(np.int64)
+    return out
+
+
+def _bipartite(network: Network) -> bool:
+    import networkx as nx
+
+    return bool(nx.is_bipartite(network.to_networkx()))
+
+
+def _F_grad(P: FloatArray, Bi: FloatArray):
+    """``F = sum_e (1 - cos d_e)``, its gradient and the edge weights ``cos d_e`` (``d = P Bi^T``)."""
+    d = P @ Bi.T
+    return np.sum(1.0 - np.cos(d), axis=-1), np.sin(d) @ Bi, np.cos(d)
+
+
+def _gap(P, g, fixed):
+    gp = np.maximum(g * P, -g * (HALF_PI - P))
+    return np.sum(np.where(fixed, 0.0, gp), axis=-1)
+
+
+def level_set_table(network: Network, *, max_iter: int = 200) -> dict:
+    """``u(i, l)`` for every pair: the least potential ``U = sum_edges (1 - cos theta_e)`` of attitudes with
+    ``angle(R_l^T R_i) >= 90 deg`` (module docstring), by a batched projected Newton method.
+
+    Parameters
+    ----------
+    network : Network
+    max_iter : int
+
+    Returns
+    -------
+    dict
+        ``lower`` (n, n): the certified lower bound ``F - gap`` (the value certificates use; diagonal inf);
+        ``attained`` (n, n): ``F`` at the computed minimiser (an attitude configuration about one axis with
+        ``angle(R_l^T R_i) = 90 deg`` exactly); ``p`` (n, n, n): that minimiser's angles ``p[i, l]``;
+        ``max_gap``: the largest ``attained - lower``; ``iterations``.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import network_from
+    >>> tab = level_set_table(network_from("ring:5"))
+    >>> round(float(tab["lower"][0, 2]), 9) == round(float(h_path(2) + h_path(3)), 9)
+    True
+    """
+    n = network.n
+    iu = np.triu_indices(n, k=1)
+    Bp = iu[0].size
+    eu, ev = network.edges[:, 0], network.edges[:, 1]
+    Bi = np.zeros((network.n_edges, n))            # signed incidence: d_e = p_u - p_v
+    Bi[np.arange(network.n_edges), eu] = 1.0
+    Bi[np.arange(network.n_edges), ev] = -1.0
+    P = np.full((Bp, n), 0.25 * np.pi)
+    rows = np.arange(Bp)
+    P[rows, iu[0]] = 0.0
+    P[rows, iu[1]] = HALF_PI
+    fixed = np.zeros((Bp, n), dtype=bool)
+    fixed[rows, iu[0]] = fixed[rows, iu[1]] = True
+    diag = np.arange(n)
+    it = 0
+    F, g, w = _F_grad(P, Bi)
+    for it in range(1, max_iter + 1):
+        gap = _gap(P, g, fixed)
+        if np.all(gap <= 1e-13 * (1.0 + F)):
+            break
+        eps = 1e-12
+        active = fixed | ((P <= eps) & (g > 0)) | ((P >= HALF_PI - eps) & (g < 0))
+        H = (Bi.T[None] * w[:, None, :]) @ Bi                  # weighted Laplacian sum_e cos(d_e) b_e b_e^T
+        keep = ~active
+        H = H * (keep[:, :, None] & keep[:, None, :])          # the reduced Hessian on the free variables,
+        H[:, diag, diag] += np.where(active, 1.0, 1e-10)        # identity on the active ones (and a tiny shift)
+        D = -np.linalg.solve(H, np.where(active, 0.0, g)[..., None])[..., 0]
+        D = np.where(active, 0.0, D)
+        step = np.ones(Bp)
+        accepted = np.zeros(Bp, dtype=bool)
+        newP = P.copy()
+        for _ in range(40):
+            trial = np.clip(P + step[:, None] * D, 0.0, HALF_PI)
+            trial = np.where(fixed, P, trial)
+            Ft, _, _ = _F_grad(trial, Bi)
+            ok = (Ft <= F + 1e-4 * np.sum(g * (trial - P), axis=-1) + 1e-15) & ~accepted
+            newP[ok] = trial[ok]
+            accepted |= ok
+            if accepted.all():
+                break
+            step = np.where(accepted, step, 0.5 * step)
+        P = newP
+        F, g, w = _F_grad(P, Bi)
+    gap = _gap(P, g, fixed)
+    lower = np.full((n, n), np.inf)
+    attained = np.full((n, n), np.inf)
+    rounding = 8.0 * np.finfo(float).eps * (network.n_edges + n) * (1.0 + F)
+    lower[iu] = lower.T[iu] = F - gap - rounding
+    attained[iu] = attained.T[iu] = F
+    p = np.zeros((n, n, n))
+    p[iu] = P
+    p[iu[1], iu[0]] = HALF_PI - P            # the mirror problem (i <-> l) is solved by pi/2 - p
+    return {"lower": lower, "attained": attained, "p": p, "max_gap": float(np.max(gap + rounding)) if Bp else 0.0,
+            "iterations": it}
+
+
+@dataclass(frozen=True, eq=False)
+class GraphBounds:
+    """The graph's quantities behind the thresholds (0-based body indices).
+
+    ``U_A``/``U_B`` are None when the level-set program was not solved (``level_reason`` says why);
+    ``p_A`` is the single-axis minimiser of ``u`` at ``pair_A`` (a worst-case start for the assumption),
+    ``p_B`` that of ``u(root_B, target_B)``.
+    """
+
+    n: int
+    n_edges: int
+    is_tree: bool
+    bipartite: bool
+    diameter: int
+    radius: int
+    center: int
+    U_A: float | None = None
+    pair_A: tuple | None = None
+    p_A: FloatArray | None = field(default=None, repr=False)
+    U_B: float | None = None
+    root_B: int | None = None
+    target_B: int | None = None
+    p_B: FloatArray | None = field(default=None, repr=False)
+    level_gap: float | None = None
+    level_reason: str = ""
+
+
+def graph_bounds(network: Network, *, level: bool = True, max_level_n: int = LEVEL_MAX_N) -> GraphBounds:
+    """Diameter, radius and the level-set values ``U_A``, ``U_B`` of a network.
+
+    Parameters
+    ----------
+    network : Network
+    level : bool
+        solve the level-set program (for ``T2-level`` and ``ball-level``).
+    max_level_n : int
+        above this many bodies the program is skipped (``level_reason`` says so).
+
+    Returns
+    -------
+    GraphBounds
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import network_from
+    >>> gb = graph_bounds(network_from("paper-tree"))
+    >>> gb.diameter, gb.radius, gb.center + 1, round(gb.U_A, 6), round(gb.U_B, 6)
+    (4, 2, 1, 0.304482, 0.585786)
+    """
+    n = network.n
+    ecc = _eccentricities(network)
+    center = int(np.argmin(ecc))
+    base = dict(n=n, n_edges=network.n_edges, is_tree=network.is_tree, bipartite=_bipartite(network),
+                diameter=int(ecc.max()), radius=int(ecc.min()), center=center)
+    if not level:
+        return GraphBounds(**base, level_reason="not computed (level=False)")
+    if n > max_level_n:
+        return GraphBounds(**base, level_reason=f"not computed: n = {n} > {max_level_n} bodies "
+                                                f"({n * (n - 1) // 2} convex programs)")
+    if network.is_tree:  # exact closed form: u(i, l) = h(dist(i, l)), attained by a ramp along the path
+        dist = _distances(network)
+        lower = np.where(np.eye(n, dtype=bool), np.inf, h_path(np.maximum(dist, 1)))
+        p = None
+        gap = 0.0
+    else:
+        tab = level_set_table(network)
+        lower, p, gap = tab["lower"], tab["p"], tab["max_gap"]
+    i, l = np.unravel_index(int(np.argmin(lower)), lower.shape)
+    rowmin = lower.min(axis=1)
+    r = int(np.argmax(rowmin))
+    tgt = int(np.argmin(lower[r]))
+
+    def config(a, b):
+        if p is not None:
+            return p[a, b].copy()
+        dist = _distances(network)
+        L = dist[a, b]
+        # ramp along the a-b path: p_v = (pi/2) * clip((d(a, v) - d(b, v) + L) / (2L), 0, 1) is exact on trees
+        return HALF_PI * np.clip((dist[a] - dist[b] + L) / (2.0 * L), 0.0, 1.0)
+
+    return GraphBounds(**base, U_A=float(lower[i, l]), pair_A=(int(i), int(l)), p_A=config(int(i), int(l)),
+                       U_B=float(rowmin[r]), root_B=r, target_B=tgt, p_B=config(r, tgt), level_gap=float(gap))
+
+
+# ----------------------------------------------------------------------------- the gain rule and W(0)
+def w_rule(system: System, *, rtol: float = 1e-12) -> dict:
+    """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body.
+
+    Parameters
+    ----------
+    system : System
+    rtol : float
+        relative tolerance under which a margin counts as 0 (equality).
+
+    Returns
+    -------
+    dict
+        ``margins`` (per body ``lambda_min(K_D,i + P_i) - k_P T |N_i|``), ``worst_body`` (1-based),
+        ``status``: ``"strict"`` (every margin > 0: W non-increasing and w in L2), ``"equality"`` (W
+        non-increasing; w in L2 not implied) or ``"below"`` (no certificate applies).
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> r = w_rule(preset("paper-sim2").system)
+    >>> r["status"], min(r["margins"])
+    ('strict', 5.0)
+    """
+    g = system.gains
+    need = g.k_P * system.delay * system.network.degrees.astype(float)
+    margins = np.linalg.eigvalsh(g.K_D + g.P)[:, 0] - need
+    tol = rtol * max(1.0, float(need.max()))
+    worst = int(np.argmin(margins))
+    status = "strict" if margins.min() > tol else "equality" if margins.min() >= -tol else "below"
+    return {"margins": [float(m) for m in margins], "worst_body": worst + 1, "status": status}
+
+
+@dataclass(frozen=True, eq=False)
+class InitialW:
+    """W(0) and its terms: ``W0 = kinetic + potential + delay_term + history_term``.
+
+    ``potential = k_P sum_edges phi(R_j^T R_i)``; ``delay_term = (k_v/2) sum_j |N_j| J_j(0)``;
+    ``history_term = (k_P/2) sum_j |N_j| Q_j(0)``; ``V0 = W0 - history_term`` is V (13) at t = 0.
+    ``error`` bounds the error of ``W0``: a rounding allowance (:data:`ROUNDING` relative) plus, for a callable
+    history, the quadrature's estimate; verdicts use ``W0 + error``.
+    """
+
+    W0: float
+    V0: float
+    kinetic: float
+    potential: float
+    delay_term: float
+    history_term: float
+    error: float
+    integrals: HistoryIntegrals = field(repr=False)
+
+    @property
+    def consistent(self) -> bool:
+        """Whether the history satisfies (1) on [-T, 0] and ends at R0 (to :data:`DEFECT_TOL`)."""
+        return self.integrals.kinematic_defect <= DEFECT_TOL and self.integrals.start_mismatch <= DEFECT_TOL
+
+    def as_dict(self) -> dict:
+        """Plain data (the ``W0_terms`` of ``certify --json``).
+
+        Returns
+        -------
+        dict
+        """
+        hi = self.integrals
+        return {"W0": self.W0, "V0": self.V0, "kinetic": self.kinetic, "potential": self.potential,
+                "delay_term": self.delay_term, "history_term": self.history_term, "error": self.error,
+                "method": hi.method, "kinematic_defect": hi.kinematic_defect, "start_mismatch": hi.start_mismatch}
+
+
+def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
+              assume_valid: bool = False) -> InitialW:
+    """W(0) of an initial condition and its history (the delay integrals exact where a closed form exists).
+
+    Parameters
+    ----------
+    system : System
+    R0 : array_like, shape (n, 3, 3)
+    w0 : array_like, shape (n, 3)
+    history : str, dict or callable
+        as for :func:`attsync_verify.analysis.functional.history_integrals`.
+    assume_valid : bool
+        skip the checks of ``R0`` and ``w0`` (the caller validated them, e.g. a sampler scaling one start).
+
+    Returns
+    -------
+    InitialW
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = preset("paper-sim2")
+    >>> round(initial_W(sc.system, sc.R0, sc.w0).W0, 2)
+    93.26
+    """
+    net = system.network
+    if assume_valid:
+        R0, w0 = np.asarray(R0, dtype=float), np.asarray(w0, dtype=float)
+    else:
+        R0 = so3.validate_rotations(R0, "R0")
+        w0 = so3.validate_vectors(w0, "w0")
+        if R0.shape != (net.n, 3, 3) or w0.shape != (net.n, 3):
+            raise ShapeError(f"Expected `R0` ({net.n}, 3, 3) and `w0` ({net.n}, 3), got {R0.shape} and {w0.shape}")
+    hi = history_integrals(history, R0, w0, system.delay, assume_valid=assume_valid)
+    g = system.gains
+    deg = net.degrees.astype(float)
+    kinetic = 0.5 * float(np.einsum("ni,nij,nj->", w0, system.inertia, w0))
+    e = net.edges
+    potential = g.k_P * float(np.sum(so3.phi(np.swapaxes(R0[e[:, 1]], -1, -2) @ R0[e[:, 0]])))
+    delay_term = 0.5 * g.k_v * float(np.sum(deg * hi.J))
+    history_term = 0.5 * g.k_P * float(np.sum(deg * hi.Q))
+    W0 = kinetic + potential + delay_term + history_term
+    # rounding of the sums (a generous 1e-12 relative) plus the quadrature estimate of a callable history
+    err = (ROUNDING * max(1.0, W0) + 0.5 * g.k_v * float(np.sum(deg * hi.J_error))
+           + 0.5 * g.k_P * float(np.sum(deg * hi.Q_error)))
+    return InitialW(W0=W0, V0=W0 - history_term, kinetic=kinetic, potential=potential, delay_term=delay_term,
+                    history_term=history_term, error=err, integrals=hi)
+
+
+# ----------------------------------------------------------------------------- certificates
+@dataclass(frozen=True)
+class Certificate:
+    """One certificate's threshold for a system: it certifies when ``W(0) < threshold``.
+
+    ``guarantee`` is ``"edges"`` (every edge below 180 deg), ``"assumption"`` (every pair below 90 deg:
+    Theorem 2's assumption) or ``"ball"`` (every attitude within 90 deg of body ``root``'s, 0-based);
+    ``applies`` is False with a ``reason`` when the certificate is not available for this graph.
+    """
+
+    name: str
+    threshold: float | None
+    applies: bool
+    guarantee: str
+    formula: str
+    root: int | None = None
+    reason: str = ""
+
+
+def certificate_thresholds(system: System, bounds: GraphBounds | None = None) -> tuple[Certificate, ...]:
+    """Every certificate's threshold for ``system`` (see the module docstring).
+
+    Parameters
+    ----------
+    system : System
+    bounds : GraphBounds, optional
+        precomputed :func:`graph_bounds` of the system's network.
+
+    Returns
+    -------
+    tuple of Certificate, in :data:`CERTIFICATE_NAMES` order
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> [(c.name, round(c.threshold, 3)) for c in certificate_thresholds(preset("paper-sim2").system)]
+    [('T1-tree', 40.0), ('T2-diameter', 6.09), ('T2-level', 6.09), ('ball-radius', 11.716), ('ball-level', 11.716)]
+    """
+    gb = graph_bounds(system.network) if bounds is None else bounds
+    kP = system.gains.k_P
+    out = [Certificate("T1-tree", 2.0 * kP if gb.is_tree else None, gb.is_tree, "edges", _FORMULAS["T1-tree"],
+                       reason="" if gb.is_tree else "the graph has a cycle (edges below 180 deg do not force "
+                                                        "synchronization there)"),
+           Certificate("T2-diameter", kP * float(h_path(gb.diameter)), True, "assumption", _FORMULAS["T2-diameter"]),
+           Certificate("T2-level", None if gb.U_A is None else kP * gb.U_A, gb.U_A is not None, "assumption",
+                       _FORMULAS["T2-level"], reason=gb.level_reason),
+           Certificate("ball-radius", kP * float(h_path(gb.radius)), True, "ball", _FORMULAS["ball-radius"],
+                       root=gb.center),
+           Certificate("ball-level", None if gb.U_B is None else kP * gb.U_B, gb.U_B is not None, "ball",
+                       _FORMULAS["ball-level"], root=gb.root_B, reason=gb.level_reason)]
+    return tuple(out)
+
+
+def angle_bound(name: str, W0: float, k_P: float, bounds: GraphBounds) -> float | None:
+    """The largest angle [rad] a certificate's guarantee allows along the run, from ``W(0)`` alone.
+
+    ``T1-tree``: every edge angle stays <= ``arccos(1 - W0/k_P)``. ``T2-diameter`` (when ``W0 <= k_P``, so
+    every edge stays below 90 deg and Jensen applies): every pair angle stays <= ``d arccos(1 - W0/(k_P d))``.
+    ``ball-radius`` likewise with ``rad``. None for the level-set certificates (no closed form).
+
+    Parameters
+    ----------
+    name : str
+    W0, k_P : float
+    bounds : GraphBounds
+
+    Returns
+    -------
+    float or None
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import network_from
+    >>> round(float(np.degrees(angle_bound("T1-tree", 20.0, 20.0, graph_bounds(network_from("path:3"))))), 6)
+    90.0
+    """
+    x = W0 / k_P
+    if name == "T1-tree":
+        return float(np.arccos(np.clip(1.0 - x, -1.0, 1.0)))
+    L = {"T2-diameter": bounds.diameter, "ball-radius": bounds.radius}.get(name)
+    if L is None or x > 1.0:
+        return None
+    return float(L * np.arccos(1.0 - x / L))
+
+
+def cone_W0_bound(system: System, alpha: float, w_max: float) -> float:
+    """An upper bound on W(0) over rest-history starts with every attitude within ``alpha`` of a common
+    rotation and ``|w_i| <= w_max``: ``(w_max^2/2) sum_i lambda_max(H_i) + k_P E (1 - cos(min(2 alpha, pi)))``.
+
+    Every edge angle is at most ``2 alpha`` (triangle inequality through the common rotation); the bound is
+    attained on bipartite graphs (every tree, even rings) by ``R_i = R_c exp(+-alpha S(a))`` on the two sides
+    and ``w_i`` along the top eigenvector of ``H_i``; on other graphs it is an upper bound.
+
+    Parameters
+    ----------
+    system : System
+    alpha : float
+        the cone's half-angle [rad].
+    w_max : float
+        the largest initial ``|w_i|`` [rad/s].
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> round(cone_W0_bound(preset("paper-sim2").system, np.pi / 4, 0.0), 6)
+    100.0
+    """
+    lam = np.linalg.eigvalsh(system.inertia)[:, -1]
+    return float(0.5 * w_max ** 2 * lam.sum() + system.gains.k_P * system.network.n_edges *
+                 (1.0 - np.cos(min(2.0 * alpha, np.pi))))
+
+
+def largest_certified_cone(system: System, *, w_max: float = 0.0, bounds: GraphBounds | None = None,
+                           certificates: tuple | None = None) -> dict:
+    """The largest ``alpha`` such that every rest-history start with all attitudes within ``alpha`` of a
+    common rotation and ``|w_i| <= w_max`` certifies (from :func:`cone_W0_bound`; strict: the cone is open).
+
+    Parameters
+    ----------
+    system : System
+    w_max : float
+    bounds : GraphBounds, optional
+    certificates : tuple of Certificate, optional
+
+    Returns
+    -------
+    dict
+        ``alpha_deg`` (None when no cone certifies; 180 when every such start certifies), ``certificate``
+        (the one with the largest threshold), ``threshold``, ``w_max``, ``kinetic_bound``, ``exact`` (the
+        bound is attained: a bipartite graph), per-certificate ``per_certificate`` cones and a ``reason``.
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> c = largest_certified_cone(preset("paper-sim2").system)
+    >>> round(c["alpha_deg"], 4), c["certificate"], c["exact"]
+    (26.5651, 'T1-tree', True)
+    """
+    if not (np.isfinite(w_max) and w_max >= 0):
+        raise ConfigError(f"w_max must be a non-negative finite number, got {w_max!r}")
+    gb = graph_bounds(system.network) if bounds is None else bounds
+    certs = certificate_thresholds(system, gb) if certificates is None else certificates
+    kin = cone_W0_bound(system, 0.0, w_max)
+    scale = system.gains.k_P * system.network.n_edges
+    rule = w_rule(system)
+
+    def cone(thr):
+        if thr is None or thr <= kin:
+            return None
+        x = (thr - kin) / scale
+        return 180.0 if x > 2.0 else float(np.degrees(0.5 * np.arccos(1.0 - x)))
+
+    per = {c.name: (cone(c.threshold) if c.applies else None) for c in certs}
+    best = max((c for c in certs if c.applies), key=lambda c: c.threshold)
+    out = {"w_max": float(w_max), "kinetic_bound": kin, "exact": gb.bipartite, "certificate": best.name,
+           "threshold": best.threshold, "per_certificate": per}
+    if rule["status"] != "strict":
+        return {**out, "alpha_deg": None, "reason": f"the W rule is not met strictly ({rule['status']}); "
+                                                    "no start certifies"}
+    a = per[best.name]
+    reason = ("" if a is not None else
+              f"the kinetic bound {kin:.6g} alone reaches the largest threshold {best.threshold:.6g}")
+    return {**out, "alpha_deg": a, "reason": reason}
+
+
+@dataclass(frozen=True, eq=False)
+class Certification:
+    """The verdicts of every certificate for one initial condition (:func:`certify`)."""
+
+    W: InitialW
+    rule: dict
+    entries: tuple
+    certified: bool
+    reason: str
+    cone: dict
+    bounds: GraphBounds = field(repr=False)
+
+    def as_dict(self) -> dict:
+        """The ``certify --json`` fields (plain data).
+
+        Returns
+        -------
+        dict
+        """
+        gb = self.bounds
+        return {"W0": self.W.W0, "W0_terms": self.W.as_dict(), "rule": self.rule,
+                "certificates": [dict(e) for e in self.entries], "certified": self.certified, "reason": self.reason,
+                "largest_certified_cone_deg": self.cone["alpha_deg"], "cone": self.cone,
+                "graph": {"n": gb.n, "edges": gb.n_edges, "tree": gb.is_tree, "bipartite": gb.bipartite,
+                          "diameter": gb.diameter, "radius": gb.radius, "center": gb.center + 1,
+                          "U_A": gb.U_A, "U_B": gb.U_B, "level_gap": gb.level_gap, "level_reason": gb.level_reason}}
+
+
+def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_max: float | None = None,
+            bounds: GraphBounds | None = None) -> Certification:
+    """W(0), every certificate's threshold, verdict and margin, and the largest certified cone.
+
+    A certificate certifies when the W rule holds strictly, the history is consistent with (1), the
+    certificate applies to the graph and ``W(0) + error < threshold``; ``margin = threshold - W(0) - error``.
+
+    Parameters
+    ----------
+    system : System
+    R0 : array_like, shape (n, 3, 3)
+    w0 : array_like, shape (n, 3)
+    history : str, dict or callable
+    w_max : float, optional
+        ``|w_i|`` bound of the cone (default ``max_i |w0_i|``).
+    bounds : GraphBounds, optional
+
+    Returns
+    -------
+    Certification
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = preset("paper-sim2")
+    >>> c = certify(sc.system, sc.R0, sc.w0)
+    >>> c.certified, round(c.W.W0, 2), [e["certified"] for e in c.entries]
+    (False, 93.26, [False, False, False, False, False])
+    >>> small = so3.exp(0.1 * so3.log(sc.R0))
+    >>> certify(sc.system, small, sc.w0).certified
+    True
+    """
+    gb = graph_bounds(system.network) if bounds is None else bounds
+    Wi = initial_W(system, R0, w0, history)
+    rule = w_rule(system)
+    certs = certificate_thresholds(system, gb)
+    upper = Wi.W0 + Wi.error
+    common = ""
+    if rule["status"] == "below":
+        common = (f"gains below the W rule: K_D,i + P_i < k_P T |N_i| I at body {rule['worst_body']} (margin "
+                  f"{min(rule['margins']):.6g}); W need not decrease, no certificate applies")
+    elif rule["status"] == "equality":
+        common = (f"the W rule holds only with equality at body {rule['worst_body']}: W is non-increasing (the "
+                  "angle bounds hold) but w in L2, hence synchronization, is not implied")
+    elif not Wi.consistent:
+        common = (f"the history is not consistent with the kinematics (1) (defect "
+                  f"{Wi.integrals.kinematic_defect:.3g} rad, R(0) mismatch {Wi.integrals.start_mismatch:.3g} rad)")
+    entries = []
+    for c in certs:
+        thr = c.threshold
+        margin = None if thr is None else float(thr - upper)
+        ok = bool(not common and c.applies and margin is not None and margin > 0)
+        reason = common or c.reason or ("" if ok else f"W(0) = {Wi.W0:.6g} is not below the threshold")
+        bound = angle_bound(c.name, Wi.W0, system.gains.k_P, gb) if (c.applies and margin is not None and margin > 0
+                                                                     and rule["status"] != "below") else None
+        entries.append({"name": c.name, "threshold": thr, "certified": ok, "margin": margin, "guarantee": c.guarantee,
+                        "root": None if c.root is None else c.root + 1, "formula": c.formula, "reason": reason,
+                        "angle_bound_deg": None if bound is None else float(np.degrees(bound))})
+    certified = any(e["certified"] for e in entries)
+    reason = common if common else "" if certified else "W(0) is not below any certificate's threshold"
+    cone = largest_certified_cone(system, w_max=float(np.max(np.linalg.norm(np.asarray(w0, dtype=float), axis=-1)))
+                                  if w_max is None else w_max, bounds=gb, certificates=certs)
+    return Certification(W=Wi, rule=rule, entries=tuple(entries), certified=certified, reason=reason, cone=cone,
+                         bounds=gb)
+
+
+# ----------------------------------------------------------------------------- guarantees along runs
+def guarantee_margins(R: ArrayLike, network: Network, guarantee: str, root: int | None = None) -> FloatArray:
+    """A certificate's guarantee along attitudes ``R (..., n, 3, 3)``: ``limit - largest angle`` [rad],
+    positive where it holds.
+
+    ``"edges"``: ``pi - max_edge angle``; ``"assumption"``: ``pi/2 - max_(i<l) angle(R_l^T R_i)``;
+    ``"ball"``: ``pi/2 - max_i angle(R_root^T R_i)`` (``root`` 0-based).
+
+    Parameters
+    ----------
+    R : array_like, shape (..., n, 3, 3)
+    network : Network
+    guarantee : {"edges", "assumption", "ball"}
+    root : int, optional
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import network_from
+    >>> R = so3.exp([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
+    >>> np.round(np.degrees(guarantee_margins(R, network_from("path:3"), "assumption")), 4)
+    np.float64(-24.5916)
+    """
+    R = np.asarray(R, dtype=float)
+    if guarantee == "edges":
+        e = network.edges
+        return np.pi - so3.angle(np.swapaxes(R[..., e[:, 1], :, :], -1, -2) @ R[..., e[:, 0], :, :]).max(axis=-1)
+    if guarantee == "assumption":
+        F = R.reshape(R.shape[:-2] + (9,))
+        G = np.einsum("...ik,...lk->...il", F, F)                 # tr(R_l^T R_i) = 1 + 2 cos(theta)
+        # arccos is well conditioned near 90 deg, where the sign of this margin is decided; the clip only
+        # guards rounding at 0 and 180 deg
+        n = R.shape[-3]
+        iu = np.triu_indices(n, k=1)
+        c = np.clip(0.5 * (G[..., iu[0], iu[1]] - 1.0), -1.0, 1.0).min(axis=-1)
+        return HALF_PI - np.arccos(c)
+    if guarantee == "ball":
+        if root is None:
+            raise ConfigError("the ball guarantee needs its root body")
+        return HALF_PI - so3.angle(np.swapaxes(R[..., root:root + 1, :, :], -1, -2) @ R).max(axis=-1)
+    raise ConfigError(f"unknown guarantee {guarantee!r}; expected 'edges', 'assumption' or 'ball'")

@@ -1,0 +1,88 @@
+"""``attsync-verify certify``: a-priori synchronization certificates of a scenario's initial condition.
+
+Prints W(0) (with its terms), the W rule, every certificate's threshold, verdict and margin, and the
+largest certified cone; ``--json FILE`` writes the same as JSON (keys ``W0``, ``certificates`` (a list of
+``{name, threshold, certified, margin, ...}``), ``certified``, ``largest_certified_cone_deg``, plus the
+terms, the rule, the graph quantities and the scenario). Exit 0 whatever the verdict; bad input exit 2.
+See docs/certificates.md and :mod:`attsync_verify.analysis.certificates`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from .._version import __version__
+from ..analysis.certificates import certify
+from ..errors import ConfigError
+from ..io import check_writable, dumps, write_atomic
+from ..sim.records import SCHEMA_VERSION
+from ..sim.scenario import resolve_scenario
+from .common import add_scenario_source
+
+NAME = "certify"
+HELP = "a-priori synchronization certificates from W(0): thresholds, verdicts, margins, largest certified cone"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_scenario_source(p)
+    p.add_argument("--w-max", type=float, metavar="RAD_S", default=None,
+                   help="|w_i| bound of the largest certified cone (default: the scenario's largest |w_i(0)|)")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+
+
+def certify_record(scenario, *, w_max: float | None = None) -> dict:
+    """The ``certify --json`` document (plain data) for a resolved scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    w_max : float, optional
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> rec = certify_record(preset("paper-sim2"))
+    >>> round(rec["W0"], 2), rec["certified"], round(rec["largest_certified_cone_deg"], 3)
+    (93.26, False, 26.565)
+    """
+    c = certify(scenario.system, scenario.R0, scenario.w0, scenario.history, w_max=w_max)
+    return {"schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(), **c.as_dict()}
+
+
+def _num(x) -> str:
+    return "-" if x is None else f"{x:.6g}"
+
+
+def run(args) -> int:
+    # validate everything before any work
+    if args.w_max is not None and not (math.isfinite(args.w_max) and args.w_max >= 0):
+        raise ConfigError(f"--w-max must be a non-negative finite number, got {args.w_max!r}")
+    scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=None)
+    json_path = check_writable(args.json) if args.json else None
+    rec = certify_record(scenario, w_max=args.w_max)
+    t = rec["W0_terms"]
+    print(f"{scenario.name}: W(0) = {rec['W0']:.6g} (V(0) = {t['V0']:.6g}: kinetic {t['kinetic']:.6g}, potential "
+          f"{t['potential']:.6g}, delay {t['delay_term']:.6g}; history term {t['history_term']:.6g}; "
+          f"{scenario.history} history, {t['method']}, error <= {t['error']:.1e})")
+    rule = rec["rule"]
+    print(f"  W rule K_D,i + P_i >= k_P T |N_i| I: {rule['status']} (least margin {min(rule['margins']):.6g} at body "
+          f"{rule['worst_body']})")
+    for e in rec["certificates"]:
+        verdict = "certified" if e["certified"] else "not certified"
+        why = f" ({e['reason']})" if e["reason"] and not e["certified"] else ""
+        print(f"  {e['name']:<12} threshold {_num(e['threshold']):<10} {verdict:<14} margin {_num(e['margin'])}{why}")
+    print(f"certified: {'true' if rec['certified'] else 'false'}" + (f" ({rec['reason']})" if rec["reason"] else ""))
+    cone = rec["cone"]
+    a = rec["largest_certified_cone_deg"]
+    print(f"largest certified cone: {'none' if a is None else f'{a:.6g} deg'} (rest history, |w_i| <= "
+          f"{cone['w_max']:g} rad/s, by {cone['certificate']}; {'exact' if cone['exact'] else 'a lower bound'} for "
+          f"this graph)" + (f"; {cone['reason']}" if cone["reason"] else ""))
+    if json_path is not None:
+        write_atomic(json_path, dumps(rec))
+        print(f"wrote {json_path}")
+    return 0
