@@ -552,7 +552,7 @@ def largest_certified_cone(system: System, *, w_max: float = 0.0, bounds: GraphB
     Returns
     -------
     dict
-        ``alpha_deg`` (None when no cone certifies; 180 when every such start certifies), ``certificate``
+        ``alpha_deg`` (None when no cone certifies; at most 90: two bodies 2 alpha apart), ``certificate``
         (the one with the largest threshold), ``threshold``, ``w_max``, ``kinetic_bound``, ``exact`` (the
         bound is attained: a bipartite graph), per-certificate ``per_certificate`` cones and a ``reason``.
 
@@ -574,8 +574,8 @@ def largest_certified_cone(system: System, *, w_max: float = 0.0, bounds: GraphB
     def cone(thr):
         if thr is None or thr <= kin:
             return None
-        x = (thr - kin) / scale
-        return 180.0 if x > 2.0 else float(np.degrees(0.5 * np.arccos(1.0 - x)))
+        x = min((thr - kin) / scale, 2.0)      # every threshold is at most k_P max U = 2 k_P |E|
+        return float(np.degrees(0.5 * np.arccos(1.0 - x)))
 
     per = {c.name: (cone(c.threshold) if c.applies else None) for c in certs}
     best = max((c for c in certs if c.applies), key=lambda c: c.threshold)

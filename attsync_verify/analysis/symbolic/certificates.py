@@ -41,7 +41,7 @@ import functools
 
 import sympy as sp
 
-__all__ = ["certificate_steps"]
+__all__ = ["certificate_steps", "certificate_step"]
 
 
 def _step(name, statement, residual):
@@ -91,11 +91,11 @@ def _hat(v):
     return sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
-def _double_count():
+def _double_count(factor=2):
     A = sp.Matrix(3, 3, sp.symbols("a0:9", real=True))
     phi = lambda M: (3 - M.trace()) / 2  # noqa: E731
     return _step("double_count", "phi(A) + phi(A^T) = 2 phi(A) (generic 3x3 A): each edge counts twice in the "
-                 "ordered-pair sum", phi(A) + phi(A.T) - 2 * phi(A))
+                 "ordered-pair sum", phi(A) + phi(A.T) - factor * phi(A))
 
 
 def _angle_quaternion():
@@ -157,7 +157,7 @@ def _h_forms():
                  r1 ** 2 + r2 ** 2 + r3 ** 2 + r4 ** 2)
 
 
-def _cone_edge():
+def _cone_edge(angle_factor=2):
     al = sp.Symbol("alpha", real=True)
     a = sp.Matrix(sp.symbols("n0:3", real=True))
     K = _hat(a)
@@ -166,7 +166,7 @@ def _cone_edge():
     M = E(-al).T * E(al)
     phi = (3 - M.trace()) / 2
     unit = {a[2] ** 2: 1 - a[0] ** 2 - a[1] ** 2}
-    r = sp.expand(sp.expand(phi - (1 - sp.cos(2 * al))).subs(unit))
+    r = sp.expand(sp.expand(phi - (1 - sp.cos(angle_factor * al))).subs(unit))
     return _step("cone_edge", "phi(exp(-alpha S(a))^T exp(alpha S(a))) = 1 - cos(2 alpha), |a| = 1",
                  sp.simplify(sp.expand_trig(r)))
 
@@ -178,13 +178,13 @@ def _history_constant():
     return _step("history_constant", "constant speed c: J = T c^2, Q = T^2 c^2/2", r1 ** 2 + r2 ** 2)
 
 
-def _history_sin2():
+def _history_sin2(beta2=sp.Rational(3, 8)):
     s = sp.Symbol("s", real=True)
     T = sp.Symbol("T", positive=True)
     al, be = sp.symbols("alpha beta", real=True)
     k = sp.Symbol("k", integer=True, positive=True)
     c = al + be * sp.sin(k * sp.pi * s / T) ** 2
-    m = al ** 2 + al * be + sp.Rational(3, 8) * be ** 2
+    m = al ** 2 + al * be + beta2 * be ** 2
     J = sp.integrate(sp.expand(c ** 2), (s, -T, 0))
     Q = sp.integrate(sp.expand((s + T) * c ** 2), (s, -T, 0))
     r1 = sp.simplify(J - T * m)
@@ -232,3 +232,29 @@ def certificate_steps() -> list[dict]:
     (11, True)
     """
     return [dict(s) for s in _cached()]
+
+
+def certificate_step(name: str, **mutation) -> dict:
+    """One step by name, optionally with a deliberately wrong constant (the mutant tests): ``double_count``
+    takes ``factor`` (2), ``cone_edge`` ``angle_factor`` (2), ``history_sin2`` ``beta2`` (3/8).
+
+    Parameters
+    ----------
+    name : str
+    **mutation
+        the constant to replace.
+
+    Returns
+    -------
+    dict
+        ``{"name", "statement", "residual"}``.
+
+    Examples
+    --------
+    >>> certificate_step("double_count")["residual"], certificate_step("double_count", factor=1)["residual"] != "0"
+    ('0', True)
+    """
+    for f in STEPS:
+        if f.__name__ == f"_{name}":
+            return f(**mutation)
+    raise ValueError(f"unknown certificate step {name!r}")

@@ -212,11 +212,11 @@ class CertGroup:
 def _structured(family: str) -> list[tuple[str, float]]:
     """(start kind, rho) of a group's structured runs, the ones beyond their threshold first (they break a 2x
     threshold at every level); quick runs the first four, default six, thorough all."""
-    tree = family in ("paper-tree", "random-tree")
-    out = [("worst-assumption", 1.5)] + ([("antipodal", 1.0)] if tree else []) + [("worst-ball", 1.5), ("kinetic", 1.6),
-                                                                                  ("worst-assumption", 0.95),
-                                                                                  ("kinetic", 0.95)]
-    return out + ([("antipodal", 0.97)] if tree else []) + [("worst-ball", 0.95)]
+    if family in ("paper-tree", "random-tree"):
+        return [("worst-assumption", 1.5), ("antipodal", 1.0), ("worst-ball", 1.5), ("kinetic", 1.6),
+                ("antipodal", 0.97), ("worst-assumption", 0.95), ("kinetic", 0.95), ("worst-ball", 0.95)]
+    return [("worst-assumption", 1.5), ("worst-ball", 1.5), ("kinetic", 1.6), ("worst-assumption", 0.95),
+            ("kinetic", 0.95), ("worst-ball", 0.95)]
 
 
 def draw_groups(budget: Budget) -> list[CertGroup]:
