@@ -365,6 +365,14 @@ class InitialW:
         Returns
         -------
         dict
+
+        Examples
+        --------
+        >>> from attsync_verify.sim.presets import preset
+        >>> sc = preset("paper-sim2")
+        >>> d = initial_W(sc.system, sc.R0, sc.w0).as_dict()
+        >>> round(d["W0"], 2), d["method"], d["history_term"]
+        (93.26, 'closed form', 0.0)
         """
         hi = self.integrals
         return {"W0": self.W0, "V0": self.V0, "kinetic": self.kinetic, "potential": self.potential,
@@ -608,6 +616,14 @@ class Certification:
         Returns
         -------
         dict
+
+        Examples
+        --------
+        >>> from attsync_verify.sim.presets import preset
+        >>> sc = preset("paper-sim2")
+        >>> d = certify(sc.system, sc.R0, sc.w0).as_dict()
+        >>> d["certified"], [c["name"] for c in d["certificates"]][:2], d["graph"]["diameter"]
+        (False, ['T1-tree', 'T2-diameter'], 4)
         """
         gb = self.bounds
         return {"W0": self.W.W0, "W0_terms": self.W.as_dict(), "rule": self.rule,

@@ -517,6 +517,17 @@ class FunctionalSeries:
         Returns
         -------
         FunctionalSeries
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import network_from
+        >>> from attsync_verify.core.system import System
+        >>> from attsync_verify.sim.simulate import simulate
+        >>> s2 = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1", delay=0.5)
+        >>> fs = functional_series(simulate(s2, np.stack([np.eye(3)] * 2), np.zeros((2, 3)), dt=0.1, t_end=0.5,
+        ...                                 sample_dt=0.1, backend="numpy"))
+        >>> float(fs.replace(W=fs.W + 1.0).W[0] - fs.W[0])
+        1.0
         """
         return replace(self, **changes)
 
@@ -526,6 +537,17 @@ class FunctionalSeries:
         Returns
         -------
         dict
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import network_from
+        >>> from attsync_verify.core.system import System
+        >>> from attsync_verify.sim.simulate import simulate
+        >>> s2 = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1", delay=0.5)
+        >>> fs = functional_series(simulate(s2, np.stack([np.eye(3)] * 2), np.zeros((2, 3)), dt=0.1, t_end=0.5,
+        ...                                 sample_dt=0.1, backend="numpy"))
+        >>> "W" in fs.as_lists() and fs.as_lists()["m"]
+        5
         """
         return {f.name: getattr(self, f.name) for f in fields(self)}
 

@@ -25,6 +25,23 @@ HELP = "a-priori synchronization certificates from W(0): thresholds, verdicts, m
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``certify``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> parser = argparse.ArgumentParser()
+    >>> add_arguments(parser)
+    >>> parser.parse_args(["--preset", "paper-sim2", "--w-max", "0.1"]).w_max
+    0.1
+    """
     add_scenario_source(p)
     p.add_argument("--w-max", type=float, metavar="RAD_S", default=None,
                    help="|w_i| bound of the largest certified cone (default: the scenario's largest |w_i(0)|)")
@@ -59,6 +76,27 @@ def _num(x) -> str:
 
 
 def run(args) -> int:
+    """Print (and with ``--json`` write) the certificates of one scenario; 0 whatever the verdict.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        from :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        the exit code (0; bad input raises a package error, exit 2 in :func:`attsync_verify.cli.main`).
+
+    Examples
+    --------
+    >>> from attsync_verify.cli import main
+    >>> main(["certify", "--preset", "paper-sim2"])  # doctest: +ELLIPSIS
+    paper-sim2: W(0) = 93.2579 ...
+    certified: false (W(0) is not below any certificate's threshold)
+    largest certified cone: 26.5651 deg ...
+    0
+    """
     # validate everything before any work
     if args.w_max is not None and not (math.isfinite(args.w_max) and args.w_max >= 0):
         raise ConfigError(f"--w-max must be a non-negative finite number, got {args.w_max!r}")

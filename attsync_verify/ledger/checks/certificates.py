@@ -74,7 +74,27 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
 
     A run that fails for some certificate is re-run once (dt, dt/2, dt/4, 4x the horizon; smallest network
     first, broken guarantees before slow synchronization, at most :data:`MAX_CONFIRM` runs) and judged for
-    each certificate that certified it."""
+    each certificate that certified it.
+
+    Parameters
+    ----------
+    claim : Claim
+    budget : Budget
+    runs : CertificateRuns
+    threshold_factor : float or dict
+
+    Returns
+    -------
+    ClaimResult
+        ``holds-on-samples`` (N = certified runs), ``violated`` with a replayable ``certificate-case``, or
+        ``inconclusive`` (no certified run, or failures that refinement did not settle).
+
+    Examples
+    --------
+    >>> empty = CertificateRuns(groups=(), rows=(), paper=(0, 0), space="none")
+    >>> check_soundness(CLAIMS_BY_ID["certificates.soundness"], Budget(samples=1, level="quick"), empty).verdict
+    'inconclusive'
+    """
     per = {name: {"certified": 0, "kept": 0, "synchronized": 0, "synchronized_after_4x": 0, "worst_margin_deg": None,
                   "largest_rho": None} for name in ac.CERTIFICATE_NAMES}
     fails: dict = {}
@@ -138,6 +158,9 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
         else:
             unresolved += 1
     details["confirmations"] = tried
+    if certified_runs == 0:
+        return claim.result("inconclusive", samples=0, seed=budget.seed, details=details,
+                            message=f"no certified run among {runs.N}")
     if unresolved or len(fails) > MAX_CONFIRM:
         return claim.result("inconclusive", samples=certified_runs, seed=budget.seed, details=details,
                             message=f"{len(fails)} certified runs fail at first, {unresolved} not resolved by "
@@ -155,7 +178,26 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
 
 def check_conservatism(claim: Claim, budget: Budget, runs: CertificateRuns) -> ClaimResult:
     """Per family, among the random starts certified by no certificate (W(0) in [1, 4] x the largest threshold),
-    the fraction that keep Theorem 2's assumption at every sample and the fraction that synchronize."""
+    the fraction that keep Theorem 2's assumption at every sample and the fraction that synchronize.
+
+    Parameters
+    ----------
+    claim : Claim
+    budget : Budget
+    runs : CertificateRuns
+
+    Returns
+    -------
+    ClaimResult
+        ``holds-on-samples`` when every family has an uncertified run that synchronized (the certificates are
+        not necessary), else ``inconclusive``; the fractions are in ``details["per_family"]``.
+
+    Examples
+    --------
+    >>> empty = CertificateRuns(groups=(), rows=(), paper=(0, 0), space="none")
+    >>> check_conservatism(CLAIMS_BY_ID["certificates.conservatism"], Budget(samples=1, level="quick"), empty).verdict
+    'inconclusive'
+    """
     fam: dict = {}
     for row in runs.rows:
         if row["start"] != "random" or row["target"] != "none" or row["certified"]:
@@ -210,7 +252,24 @@ def _U(R, net) -> np.ndarray:
 
 def check_level_set(claim: Claim, budget: Budget, *, scale: float = 1.0) -> ClaimResult:
     """U_A and U_B against sampled violating configurations and their single-axis minimisers (``scale`` != 1:
-    the mutant values scale x U)."""
+    the mutant values scale x U).
+
+    Parameters
+    ----------
+    claim : Claim
+    budget : Budget
+    scale : float
+
+    Returns
+    -------
+    ClaimResult
+
+    Examples
+    --------
+    >>> r = check_level_set(CLAIMS_BY_ID["certificates.level_set"], Budget(samples=1, level="quick"))  # doctest: +SKIP
+    >>> r.verdict                                                                                        # doctest: +SKIP
+    'holds-on-samples'
+    """
     rng = np.random.default_rng([budget.seed, 131])
     per_graph = 40 if budget.level == "quick" else 120 if budget.level == "default" else 600
     rows, worst, n_samples = [], np.inf, 0
@@ -255,7 +314,24 @@ def check_level_set(claim: Claim, budget: Budget, *, scale: float = 1.0) -> Clai
 
 def check_cone_bound(claim: Claim, budget: Budget, *, mutant: bool = False) -> ClaimResult:
     """W(0) <= cone_W0_bound over rest starts within alpha of a common rotation with |w_i| <= w_max; attained on
-    bipartite graphs (``mutant``: the bound with 1 - cos(alpha) in place of 1 - cos(2 alpha))."""
+    bipartite graphs (``mutant``: the bound with 1 - cos(alpha) in place of 1 - cos(2 alpha)).
+
+    Parameters
+    ----------
+    claim : Claim
+    budget : Budget
+    mutant : bool
+
+    Returns
+    -------
+    ClaimResult
+
+    Examples
+    --------
+    >>> r = check_cone_bound(CLAIMS_BY_ID["certificates.cone_bound"], Budget(samples=1, level="quick"))  # doctest: +SKIP
+    >>> r.verdict                                                                                          # doctest: +SKIP
+    'holds-on-samples'
+    """
     rng = np.random.default_rng([budget.seed, 137])
     count = 30 if budget.level == "quick" else 100 if budget.level == "default" else 500
     rows, worst, n = [], np.inf, 0
@@ -320,7 +396,27 @@ def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
 
 
 def replay_certificate_case(case: dict) -> dict:
-    """Re-run a saved ``certificate-case`` at dt, dt/2, dt/4 and re-evaluate its certificate and guarantee."""
+    """Re-run a saved ``certificate-case`` at dt, dt/2, dt/4 and re-evaluate its certificate and guarantee.
+
+    Parameters
+    ----------
+    case : dict
+        a ``certificate-case`` (``attsync-verify replay FILE``).
+
+    Returns
+    -------
+    dict
+        ``W0``, ``threshold``, ``certified_by_threshold`` (with the case's factor), the guarantee's least margin
+        [deg] at each step, the states and whether each rerun synchronized.
+
+    Examples
+    --------
+    >>> from attsync_verify.ledger.evidence.certificates import draw_groups
+    >>> g = draw_groups(Budget(samples=1, seed=0, level="quick"))[0]
+    >>> case = case_from_run(g, 0, claim="c", certificate="T1-tree")                  # doctest: +SKIP
+    >>> replay_certificate_case(case)["certified_by_threshold"]                          # doctest: +SKIP
+    False
+    """
     runs = rerun_case(case, factors=(1, 2, 4))
     key = case.get("guarantee_key", "assumption")
     name = case.get("certificate")

@@ -221,7 +221,24 @@ def _structured(family: str) -> list[tuple[str, float]]:
 
 def draw_groups(budget: Budget) -> list[CertGroup]:
     """The seeded groups of the sampled space (module docstring); the paper's own initial condition is run 0
-    of the first (paper-tree) group."""
+    of the first (paper-tree) group.
+
+    Parameters
+    ----------
+    budget : Budget
+        its level fixes the groups and runs per group (:data:`LEVELS`; more groups if ``budget.samples``
+        asks for more runs), its seed every draw.
+
+    Returns
+    -------
+    list of CertGroup
+
+    Examples
+    --------
+    >>> gs = draw_groups(Budget(samples=1, seed=0, level="quick"))
+    >>> len(gs), [g.family for g in gs][:2], gs[0].starts[0], sum(g.B for g in gs)
+    (5, ['paper-tree', 'random-tree'], 'paper', 40)
+    """
     cfg = LEVELS[budget.level]
     B = cfg["B"]
     n_groups = max(cfg["groups"], -(-budget.samples // B))
@@ -291,7 +308,28 @@ def draw_groups(budget: Budget) -> list[CertGroup]:
 
 
 def simulate_group(group: CertGroup, *, factor: int = 1, runs=None, t_end: float | None = None):
-    """One batched simulate call for the group's runs (``runs``: indices, default all) at ``dt / factor``."""
+    """One batched simulate call for the group's runs (``runs``: indices, default all) at ``dt / factor``.
+
+    Parameters
+    ----------
+    group : CertGroup
+    factor : int
+        the step is ``group.dt / factor``.
+    runs : sequence of int, optional
+    t_end : float, optional
+        the horizon (default the group's).
+
+    Returns
+    -------
+    Trajectory
+        batched, sampled every :data:`SAMPLE_DT`.
+
+    Examples
+    --------
+    >>> g = draw_groups(Budget(samples=1, seed=0, level="quick"))[0]
+    >>> simulate_group(g, runs=[0], t_end=1.0).R.shape
+    (1, 21, 6, 3, 3)
+    """
     idx = list(range(group.B)) if runs is None else list(runs)
     hist = [history_from_description(group.histories[b], group.R0[b], group.w0[b], group.delay) for b in idx]
     return simulate([group.systems[b] for b in idx], group.R0[idx], group.w0[idx], history=hist,
@@ -300,7 +338,31 @@ def simulate_group(group: CertGroup, *, factor: int = 1, runs=None, t_end: float
 
 def evaluate_run(group: CertGroup, b: int, traj, k: int) -> dict:
     """One run's record: W(0) and its terms, every certificate's verdict, every guarantee's least margin [deg]
-    over the samples (``k``: the run's index in ``traj``) and the synchronization verdict."""
+    over the samples (``k``: the run's index in ``traj``) and the synchronization verdict.
+
+    Parameters
+    ----------
+    group : CertGroup
+    b : int
+        the run's index in the group.
+    traj : Trajectory
+        a batched trajectory holding the run.
+    k : int
+        the run's index in ``traj``.
+
+    Returns
+    -------
+    dict
+        plain data: ``W0``, ``certificates`` (name -> threshold, certified, guarantee, root), ``certified``,
+        ``margins`` (guarantee key -> least margin [deg] and its time), ``synchronized``, ``state``, ...
+
+    Examples
+    --------
+    >>> g = draw_groups(Budget(samples=1, seed=0, level="quick"))[0]
+    >>> r = evaluate_run(g, 0, simulate_group(g, runs=[0], t_end=20.0), 0)
+    >>> round(r["W0"], 2), r["certified"], r["margins"]["assumption"]["min_deg"] < 0
+    (93.26, False, True)
+    """
     system = group.systems[b]
     cert = ac.certify(system, group.R0[b], group.w0[b], group.histories[b], bounds=group.bounds)
     R, w, status = traj.R[k], traj.w[k], traj.status[k]
@@ -328,7 +390,29 @@ def evaluate_run(group: CertGroup, b: int, traj, k: int) -> dict:
 
 
 def case_from_run(group: CertGroup, b: int, *, claim: str, certificate: str, factor: float = 1.0) -> dict:
-    """A replayable case (plain data) for run ``b`` of ``group``."""
+    """A replayable case (plain data) for run ``b`` of ``group``.
+
+    Parameters
+    ----------
+    group : CertGroup
+    b : int
+    claim, certificate : str
+        the claim and the certificate the case is about.
+    factor : float
+        the threshold factor it was judged with (2 for the mutant).
+
+    Returns
+    -------
+    dict
+        ``kind: "certificate-case"`` with the network, bodies, gains, delay, start, history, dt and horizon.
+
+    Examples
+    --------
+    >>> g = draw_groups(Budget(samples=1, seed=0, level="quick"))[0]
+    >>> c = case_from_run(g, 0, claim="certificates.soundness", certificate="T1-tree")
+    >>> c["kind"], c["network"]["edges"][0], c["history"]
+    ('certificate-case', [1, 2], {'type': 'rest'})
+    """
     s = group.systems[b]
     return {"kind": "certificate-case", "claim": claim, "certificate": certificate, "threshold_factor": factor,
             "family": group.family, "network": {"n": group.network.n, "edges": group.network.edge_labels(),
@@ -339,7 +423,24 @@ def case_from_run(group: CertGroup, b: int, *, claim: str, certificate: str, fac
 
 
 def group_from_case(case: dict) -> CertGroup:
-    """The one-run group of a saved case (validated: bad fields raise ConfigError)."""
+    """The one-run group of a saved case (validated: bad fields raise ConfigError).
+
+    Parameters
+    ----------
+    case : dict
+        from :func:`case_from_run`.
+
+    Returns
+    -------
+    CertGroup
+
+    Examples
+    --------
+    >>> g = draw_groups(Budget(samples=1, seed=0, level="quick"))[0]
+    >>> one = group_from_case(case_from_run(g, 0, claim="c", certificate="T1-tree"))
+    >>> one.B, one.network.n, bool(np.allclose(one.R0[0], g.R0[0]))
+    (1, 6, True)
+    """
     try:
         net = network_from(case["network"]["edges"], n=int(case["network"]["n"]))
         system = System.build(net, inertia=case["inertia"], k_v=case["k_v"], k_P=case["k_P"], P=case["P"],
@@ -356,7 +457,27 @@ def group_from_case(case: dict) -> CertGroup:
 
 
 def rerun_case(case: dict, *, factors=(1, 2, 4), horizon: float = 1.0) -> list[dict]:
-    """Re-run a case at ``dt / f`` for each f (horizon ``t_end * horizon``) and evaluate it each time."""
+    """Re-run a case at ``dt / f`` for each f (horizon ``t_end * horizon``) and evaluate it each time.
+
+    Parameters
+    ----------
+    case : dict
+    factors : sequence of int
+    horizon : float
+        the horizon's multiple.
+
+    Returns
+    -------
+    list of dict
+        :func:`evaluate_run` records with ``factor`` and ``t_end``.
+
+    Examples
+    --------
+    >>> g = draw_groups(Budget(samples=1, seed=0, level="quick"))[0]
+    >>> case = case_from_run(g, 0, claim="c", certificate="T1-tree")
+    >>> [r["factor"] for r in rerun_case(case, factors=(1,), horizon=0.1)]
+    [1]
+    """
     g = group_from_case(case)
     out = []
     for f in factors:
@@ -381,6 +502,25 @@ class CertificateRuns:
 
 
 def compute_certificate_runs(budget: Budget, progress) -> CertificateRuns:
+    """The evidence ``certificate_runs``: every group of :func:`draw_groups` simulated (one batched call each)
+    and every run evaluated (:func:`evaluate_run`).
+
+    Parameters
+    ----------
+    budget : Budget
+    progress : callable
+        receives the completed fraction.
+
+    Returns
+    -------
+    CertificateRuns
+
+    Examples
+    --------
+    >>> runs = compute_certificate_runs(Budget(samples=1, seed=0, level="quick"), lambda f: None)  # doctest: +SKIP
+    >>> runs.N, runs.rows[0]["start"]                                                                # doctest: +SKIP
+    (40, 'paper')
+    """
     groups = draw_groups(budget)
     rows = []
     for gi, g in enumerate(groups):
