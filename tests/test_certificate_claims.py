@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
-import numpy as np
 import pytest
 
 from attsync_verify.analysis.certificates import CERTIFICATE_NAMES

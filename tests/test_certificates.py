@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from attsync_verify.analysis import certificates as ac
-from attsync_verify.analysis.functional import axis_profile_history, functional_series, history_integrals
+from attsync_verify.analysis.functional import axis_profile_history, functional_series
+from attsync_verify.analysis.history_integrals import history_integrals
 from attsync_verify.analysis.symbolic.certificates import certificate_step, certificate_steps
 from attsync_verify.core import so3
 from attsync_verify.core.network import network_from

@@ -37,7 +37,8 @@ from ..core import so3
 from ..core.network import Network
 from ..core.system import System
 from ..errors import ConfigError, ShapeError
-from .functional import HistoryIntegrals, history_integrals
+from .history_integrals import HistoryIntegrals, history_integrals
+from .level_sets import HALF_PI, LEVEL_MAX_N, GraphBounds, graph_bounds, h_path, level_set_table
 
 __all__ = [
     "CERTIFICATE_NAMES",
@@ -61,13 +62,10 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-HALF_PI = 0.5 * np.pi
 CERTIFICATE_NAMES = ("T1-tree", "T2-diameter", "T2-level", "ball-radius", "ball-level")
 #: what each certificate keeps for all t (the soundness claim checks exactly this at every sample)
 GUARANTEES = {"T1-tree": "edges", "T2-diameter": "assumption", "T2-level": "assumption", "ball-radius": "ball",
               "ball-level": "ball"}
-#: the level-set program is solved for graphs up to this size (n (n - 1)/2 programs of n variables)
-LEVEL_MAX_N = 48
 #: a callable history counts as consistent with (1) when its kinematic defect is below this [rad]
 DEFECT_TOL = 1e-6
 #: relative rounding allowance in W(0): a start at a threshold (the antipodal equilibrium at exactly
@@ -75,231 +73,6 @@ DEFECT_TOL = 1e-6
 ROUNDING = 1e-12
 _FORMULAS = {"T1-tree": "2 k_P", "T2-diameter": "k_P d (1 - cos(pi/(2d)))", "T2-level": "k_P U_A",
              "ball-radius": "k_P rad (1 - cos(pi/(2 rad)))", "ball-level": "k_P U_B"}
-
-
-def h_path(L: ArrayLike) -> FloatArray:
-    """``h(L) = L (1 - cos(pi/(2L))) = 2 L sin^2(pi/(4L))``: the least ``sum_e (1 - cos theta_e)`` over a
-    path of L edges whose angles add up to at least 90 deg (Jensen; docs/certificates.md, section 2).
-
-    Parameters
-    ----------
-    L : array_like of int >= 1
-
-    Returns
-    -------
-    ndarray
-
-    Examples
-    --------
-    >>> h_path([1, 2, 4]).round(6).tolist()
-    [1.0, 0.585786, 0.304482]
-    """
-    L = np.asarray(L, dtype=float)
-    return 2.0 * L * np.sin(np.pi / (4.0 * L)) ** 2
-
-
-# ----------------------------------------------------------------------------- graph quantities
-def _distances(network: Network) -> NDArray[np.int64]:
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import shortest_path
-
-    e = network.edges
-    A = csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(network.n,) * 2)
-    return shortest_path(A, unweighted=True, directed=False).astype(np.int64)
-
-
-def _eccentricities(network: Network, chunk: int = 256) -> NDArray[np.int64]:
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import shortest_path
-
-    e, n = network.edges, network.n
-    A = csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
-    out = np.empty(n, dtype=np.int64)
-    for a in range(0, n, chunk):
-        idx = np.arange(a, min(n, a + chunk))
-        out[idx] = shortest_path(A, unweighted=True, directed=False, indices=idx).max(axis=1).astype(np.int64)
-    return out
-
-
-def _bipartite(network: Network) -> bool:
-    import networkx as nx
-
-    return bool(nx.is_bipartite(network.to_networkx()))
-
-
-def _F_grad(P: FloatArray, Bi: FloatArray):
-    """``F = sum_e (1 - cos d_e)``, its gradient and the edge weights ``cos d_e`` (``d = P Bi^T``)."""
-    d = P @ Bi.T
-    return np.sum(1.0 - np.cos(d), axis=-1), np.sin(d) @ Bi, np.cos(d)
-
-
-def _gap(P, g, fixed):
-    gp = np.maximum(g * P, -g * (HALF_PI - P))
-    return np.sum(np.where(fixed, 0.0, gp), axis=-1)
-
-
-def level_set_table(network: Network, *, max_iter: int = 200) -> dict:
-    """``u(i, l)`` for every pair: the least potential ``U = sum_edges (1 - cos theta_e)`` of attitudes with
-    ``angle(R_l^T R_i) >= 90 deg`` (module docstring), by a batched projected Newton method.
-
-    Parameters
-    ----------
-    network : Network
-    max_iter : int
-
-    Returns
-    -------
-    dict
-        ``lower`` (n, n): the certified lower bound ``F - gap`` (the value certificates use; diagonal inf);
-        ``attained`` (n, n): ``F`` at the computed minimiser (an attitude configuration about one axis with
-        ``angle(R_l^T R_i) = 90 deg`` exactly); ``p`` (n, n, n): that minimiser's angles ``p[i, l]``;
-        ``max_gap``: the largest ``attained - lower``; ``iterations``.
-
-    Examples
-    --------
-    >>> from attsync_verify.core.network import network_from
-    >>> tab = level_set_table(network_from("ring:5"))
-    >>> round(float(tab["lower"][0, 2]), 9) == round(float(h_path(2) + h_path(3)), 9)
-    True
-    """
-    n = network.n
-    iu = np.triu_indices(n, k=1)
-    Bp = iu[0].size
-    eu, ev = network.edges[:, 0], network.edges[:, 1]
-    Bi = np.zeros((network.n_edges, n))            # signed incidence: d_e = p_u - p_v
-    Bi[np.arange(network.n_edges), eu] = 1.0
-    Bi[np.arange(network.n_edges), ev] = -1.0
-    P = np.full((Bp, n), 0.25 * np.pi)
-    rows = np.arange(Bp)
-    P[rows, iu[0]] = 0.0
-    P[rows, iu[1]] = HALF_PI
-    fixed = np.zeros((Bp, n), dtype=bool)
-    fixed[rows, iu[0]] = fixed[rows, iu[1]] = True
-    diag = np.arange(n)
-    it = 0
-    F, g, w = _F_grad(P, Bi)
-    for it in range(1, max_iter + 1):
-        gap = _gap(P, g, fixed)
-        if np.all(gap <= 1e-13 * (1.0 + F)):
-            break
-        eps = 1e-12
-        active = fixed | ((P <= eps) & (g > 0)) | ((P >= HALF_PI - eps) & (g < 0))
-        H = (Bi.T[None] * w[:, None, :]) @ Bi                  # weighted Laplacian sum_e cos(d_e) b_e b_e^T
-        keep = ~active
-        H = H * (keep[:, :, None] & keep[:, None, :])          # the reduced Hessian on the free variables,
-        H[:, diag, diag] += np.where(active, 1.0, 1e-10)        # identity on the active ones (and a tiny shift)
-        D = -np.linalg.solve(H, np.where(active, 0.0, g)[..., None])[..., 0]
-        D = np.where(active, 0.0, D)
-        step = np.ones(Bp)
-        accepted = np.zeros(Bp, dtype=bool)
-        newP = P.copy()
-        for _ in range(40):
-            trial = np.clip(P + step[:, None] * D, 0.0, HALF_PI)
-            trial = np.where(fixed, P, trial)
-            Ft, _, _ = _F_grad(trial, Bi)
-            ok = (Ft <= F + 1e-4 * np.sum(g * (trial - P), axis=-1) + 1e-15) & ~accepted
-            newP[ok] = trial[ok]
-            accepted |= ok
-            if accepted.all():
-                break
-            step = np.where(accepted, step, 0.5 * step)
-        P = newP
-        F, g, w = _F_grad(P, Bi)
-    gap = _gap(P, g, fixed)
-    lower = np.full((n, n), np.inf)
-    attained = np.full((n, n), np.inf)
-    rounding = 8.0 * np.finfo(float).eps * (network.n_edges + n) * (1.0 + F)
-    lower[iu] = lower.T[iu] = F - gap - rounding
-    attained[iu] = attained.T[iu] = F
-    p = np.zeros((n, n, n))
-    p[iu] = P
-    p[iu[1], iu[0]] = HALF_PI - P            # the mirror problem (i <-> l) is solved by pi/2 - p
-    return {"lower": lower, "attained": attained, "p": p, "max_gap": float(np.max(gap + rounding)) if Bp else 0.0,
-            "iterations": it}
-
-
-@dataclass(frozen=True, eq=False)
-class GraphBounds:
-    """The graph's quantities behind the thresholds (0-based body indices).
-
-    ``U_A``/``U_B`` are None when the level-set program was not solved (``level_reason`` says why);
-    ``p_A`` is the single-axis minimiser of ``u`` at ``pair_A`` (a worst-case start for the assumption),
-    ``p_B`` that of ``u(root_B, target_B)``.
-    """
-
-    n: int
-    n_edges: int
-    is_tree: bool
-    bipartite: bool
-    diameter: int
-    radius: int
-    center: int
-    U_A: float | None = None
-    pair_A: tuple | None = None
-    p_A: FloatArray | None = field(default=None, repr=False)
-    U_B: float | None = None
-    root_B: int | None = None
-    target_B: int | None = None
-    p_B: FloatArray | None = field(default=None, repr=False)
-    level_gap: float | None = None
-    level_reason: str = ""
-
-
-def graph_bounds(network: Network, *, level: bool = True, max_level_n: int = LEVEL_MAX_N) -> GraphBounds:
-    """Diameter, radius and the level-set values ``U_A``, ``U_B`` of a network.
-
-    Parameters
-    ----------
-    network : Network
-    level : bool
-        solve the level-set program (for ``T2-level`` and ``ball-level``).
-    max_level_n : int
-        above this many bodies the program is skipped (``level_reason`` says so).
-
-    Returns
-    -------
-    GraphBounds
-
-    Examples
-    --------
-    >>> from attsync_verify.core.network import network_from
-    >>> gb = graph_bounds(network_from("paper-tree"))
-    >>> gb.diameter, gb.radius, gb.center + 1, round(gb.U_A, 6), round(gb.U_B, 6)
-    (4, 2, 1, 0.304482, 0.585786)
-    """
-    n = network.n
-    ecc = _eccentricities(network)
-    center = int(np.argmin(ecc))
-    base = dict(n=n, n_edges=network.n_edges, is_tree=network.is_tree, bipartite=_bipartite(network),
-                diameter=int(ecc.max()), radius=int(ecc.min()), center=center)
-    if not level:
-        return GraphBounds(**base, level_reason="not computed (level=False)")
-    if n > max_level_n:
-        return GraphBounds(**base, level_reason=f"not computed: n = {n} > {max_level_n} bodies "
-                                                f"({n * (n - 1) // 2} convex programs)")
-    if network.is_tree:  # exact closed form: u(i, l) = h(dist(i, l)), attained by a ramp along the path
-        dist = _distances(network)
-        lower = np.where(np.eye(n, dtype=bool), np.inf, h_path(np.maximum(dist, 1)))
-        p = None
-        gap = 0.0
-    else:
-        tab = level_set_table(network)
-        lower, p, gap = tab["lower"], tab["p"], tab["max_gap"]
-    i, l = np.unravel_index(int(np.argmin(lower)), lower.shape)
-    rowmin = lower.min(axis=1)
-    r = int(np.argmax(rowmin))
-    tgt = int(np.argmin(lower[r]))
-
-    def config(a, b):
-        if p is not None:
-            return p[a, b].copy()
-        dist = _distances(network)
-        L = dist[a, b]
-        # ramp along the a-b path: p_v = (pi/2) * clip((d(a, v) - d(b, v) + L) / (2L), 0, 1) is exact on trees
-        return HALF_PI * np.clip((dist[a] - dist[b] + L) / (2.0 * L), 0.0, 1.0)
-
-    return GraphBounds(**base, U_A=float(lower[i, l]), pair_A=(int(i), int(l)), p_A=config(int(i), int(l)),
-                       U_B=float(rowmin[r]), root_B=r, target_B=tgt, p_B=config(r, tgt), level_gap=float(gap))
 
 
 # ----------------------------------------------------------------------------- the gain rule and W(0)
@@ -390,7 +163,7 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
     R0 : array_like, shape (n, 3, 3)
     w0 : array_like, shape (n, 3)
     history : str, dict or callable
-        as for :func:`attsync_verify.analysis.functional.history_integrals`.
+        as for :func:`attsync_verify.analysis.history_integrals.history_integrals`.
     assume_valid : bool
         skip the checks of ``R0`` and ``w0`` (the caller validated them, e.g. a sampler scaling one start).
 

@@ -32,7 +32,7 @@ Steps:
 10. ``history_sin2``: ``int_{-T}^0 (alpha + beta sin^2(k pi s/T))^2 ds = T m`` and
     ``int_{-T}^0 (s + T)(...)^2 ds = T^2 m / 2`` with ``m = alpha^2 + alpha beta + 3 beta^2/8``, integer k >= 1.
 11. ``history_exp``: the same integrals for ``alpha + beta exp(-(s + T)/tau)`` (closed forms of
-    :func:`attsync_verify.analysis.functional.history_integrals`).
+    :func:`attsync_verify.analysis.history_integrals.history_integrals`).
 """
 
 from __future__ import annotations
@@ -205,7 +205,7 @@ def _history_exp():
     r1 = sp.simplify(sp.integrate(sp.expand(c ** 2), (s, -T, 0)) - J)
     r2 = sp.simplify(sp.integrate(sp.expand((s + T) * c ** 2), (s, -T, 0)) - Q)
     return _step("history_exp", "c = alpha + beta exp(-(s+T)/tau): the closed forms of J and Q in "
-                 "functional.history_integrals", r1 ** 2 + r2 ** 2)
+                 "history_integrals.history_integrals", r1 ** 2 + r2 ** 2)
 
 
 STEPS = (_double_count, _angle_quaternion, _relative_quaternion, _skew_vee_quaternion, _critical_quaternion,

@@ -24,7 +24,7 @@ from ...core.network import network_from
 from ...core.system import PAPER_INERTIA, System
 from ..budget import Budget
 from ..claims import Claim, ClaimResult
-from ..evidence.certificates import CertificateRuns, case_from_run, rerun_case
+from ..evidence.certificates import CertificateRuns, case_from_run, evaluate_run, rerun_case, simulate_group
 
 __all__ = ["CLAIMS", "REPLAYERS", "check_soundness", "check_conservatism", "check_level_set", "check_cone_bound",
            "replay_certificate_case", "LEVEL_GRAPHS"]
@@ -32,7 +32,7 @@ __all__ = ["CLAIMS", "REPLAYERS", "check_soundness", "check_conservatism", "chec
 #: graphs of the level-set and cone checks (plus random ones drawn from the budget's seed)
 LEVEL_GRAPHS = ("path:2", "path:5", "star:5", "paper-tree", "ring:3", "ring:4", "ring:5", "ring:6", "ring:7",
                 "ring:8", "complete:4", "wheel:6", "random:7:2:1", "random:8:3:2")
-#: candidate failures re-run (smallest network first, broken guarantees before slow synchronization)
+#: failing runs refined one at a time at dt, dt/2, dt/4 after the batched 4x-horizon rerun
 MAX_CONFIRM = 8
 
 
@@ -72,9 +72,10 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
     """Every run certified by a certificate (its threshold times ``threshold_factor``, a number or a dict by
     certificate name: 2 is the mutant) keeps that certificate's guarantee at every sample and synchronizes.
 
-    A run that fails for some certificate is re-run once (dt, dt/2, dt/4, 4x the horizon; smallest network
-    first, broken guarantees before slow synchronization, at most :data:`MAX_CONFIRM` runs) and judged for
-    each certificate that certified it.
+    Every run that fails for some certificate is re-run over 4x the horizon (batched per group): one that now
+    synchronizes and keeps every guarantee was only slow. What is left is re-run one at a time at dt, dt/2 and
+    dt/4 (smallest network first, broken guarantees before slow synchronization, at most :data:`MAX_CONFIRM`
+    runs) and judged for each certificate that certified it.
 
     Parameters
     ----------
@@ -120,8 +121,30 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
                "threshold_factor": threshold_factor, "failure_rate_bound": 3.0 / certified_runs if certified_runs
                else None, "synchronized_means": "analysis.theorem2 sync_report over the final 10 s (edge angles < 1 "
                                                  "deg, |w| < 1e-3 rad/s)", "resolved_runs": []}
-    order = sorted(fails, key=lambda i: (runs.rows[i]["n"], min(k == "sync" for _, k in fails[i]), i))
+    # 1. every failing run once more over 4x the horizon, batched per group: slow synchronization resolves here
+    by_group: dict = {}
+    for idx in fails:
+        by_group.setdefault(runs.rows[idx]["group"], []).append(idx)
+    late_rows = {}
+    for gi, idxs in by_group.items():
+        g = runs.groups[gi]
+        traj = simulate_group(g, runs=[runs.rows[i]["b"] for i in idxs], t_end=4.0 * g.t_end)
+        for k, i in enumerate(idxs):
+            late_rows[i] = evaluate_run(g, runs.rows[i]["b"], traj, k)
     tried, unresolved = [], 0
+    remaining = []
+    for idx in sorted(fails):
+        r = late_rows[idx]
+        if r["synchronized"] and all(r["margins"][_key(runs.rows[idx]["certificates"][n])]["min_deg"] > 0
+                                     for n, _ in fails[idx]):
+            details["resolved_runs"].append(idx)
+            for name, kind in fails[idx]:
+                per[name]["synchronized"] += 1
+                per[name]["synchronized_after_4x"] += 1
+        else:
+            remaining.append(idx)
+    # 2. what is left, one run at a time at dt, dt/2, dt/4 (smallest network first, broken guarantees first)
+    order = sorted(remaining, key=lambda i: (runs.rows[i]["n"], min(k == "sync" for _, k in fails[i]), i))
     for idx in order[:MAX_CONFIRM]:
         row = runs.rows[idx]
         g = runs.groups[row["group"]]
@@ -161,10 +184,10 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
     if certified_runs == 0:
         return claim.result("inconclusive", samples=0, seed=budget.seed, details=details,
                             message=f"no certified run among {runs.N}")
-    if unresolved or len(fails) > MAX_CONFIRM:
+    if unresolved or len(remaining) > MAX_CONFIRM:
         return claim.result("inconclusive", samples=certified_runs, seed=budget.seed, details=details,
                             message=f"{len(fails)} certified runs fail at first, {unresolved} not resolved by "
-                                    f"refinement{'' if len(fails) <= MAX_CONFIRM else ' (too many to re-run)'}")
+                                    f"refinement{'' if len(remaining) <= MAX_CONFIRM else ' (too many to re-run)'}")
     worst = min((v["worst_margin_deg"] for v in per.values() if v["worst_margin_deg"] is not None), default=None)
     counts = ", ".join(f"{k} {v['certified']}" for k, v in per.items())
     late = len(details["resolved_runs"])

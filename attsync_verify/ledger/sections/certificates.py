@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from ...analysis import certificates as ac
 from ...core.network import network_from

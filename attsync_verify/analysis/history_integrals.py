@@ -1,0 +1,201 @@
+"""The history's delay integrals at t = 0, for W(0) (docs/certificates.md, section 6).
+
+``J_j(0) = int_{-T}^0 |w_j|^2`` (the delay term of V (13) at t = 0) and ``Q_j(0) = int_{-T}^0 (s + T)
+|w_j(s)|^2 ds`` (W's extra term at t = 0): in closed form for the histories of
+:mod:`attsync_verify.analysis.functional` (rest, constant velocity, the axis profiles) and by composite Simpson,
+with an a-posteriori error estimate and a consistency check against the kinematics (1), for a callable one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core import so3
+from ..errors import ConfigError, ShapeError
+from .functional import history_from_description
+
+__all__ = ["HistoryIntegrals", "history_integrals"]
+
+FloatArray = NDArray[np.float64]
+
+@dataclass(frozen=True, eq=False)
+class HistoryIntegrals:
+    """The history's delay integrals at ``t = 0``, per body.
+
+    ``J[j] = int_{-T}^0 |w_j(s)|^2 ds`` (the delay term of V (13) at t = 0) and
+    ``Q[j] = int_{-T}^0 (s + T) |w_j(s)|^2 ds = int_{-T}^0 int_theta^0 |w_j|^2 ds dtheta`` (W's extra
+    term at t = 0). ``J_error``/``Q_error`` are 0 for a closed form; for a quadrature they are the
+    a-posteriori estimate ``|S_2N - S_N|`` (the change from N to 2N Simpson intervals), which bounds the
+    error of ``S_2N`` whenever the quadrature converges at order >= 1 (any piecewise smooth history),
+    but is not a rigorous enclosure for an arbitrary function. ``kinematic_defect`` [rad] is
+    ``sum_k |log(R_k^T R_(k+2)) - Omega_k|`` over pairs of intervals of the finest grid, with ``Omega_k`` the
+    4th-order Magnus step ``(h/3)(w_k + 4 w_(k+1) + w_(k+2)) + (2h)^2/12 w_k x w_(k+2)`` of (1): about 0
+    (O(h^4)) for a history that satisfies the kinematics (1), O(1) for one that does not; ``start_mismatch`` [rad] is the largest angle between the history's
+    ``R_j(0)`` and ``R0_j``.
+    """
+
+    J: FloatArray
+    Q: FloatArray
+    J_error: FloatArray
+    Q_error: FloatArray
+    method: str
+    kinematic_defect: float = 0.0
+    start_mismatch: float = 0.0
+    intervals: int | None = None
+
+
+def _closed_form(kind: str, desc: dict | None, w0: FloatArray, delay: float) -> tuple[FloatArray, FloatArray]:
+    T = delay
+    n = w0.shape[0]
+    if kind == "rest":
+        return np.zeros(n), np.zeros(n)
+    if kind == "constant-velocity":
+        g = np.sum(w0 * w0, axis=-1)
+        return T * g, 0.5 * T * T * g
+    alpha = np.broadcast_to(np.asarray(desc["alpha"], dtype=float), (n,))
+    beta = np.broadcast_to(np.asarray(desc["beta"], dtype=float), (n,))
+    if desc.get("shape", "sin2") == "sin2":
+        # |w_j|^2 = (alpha + beta sin^2(k pi s/T))^2; the cosines of 2 k pi s/T and 4 k pi s/T integrate to 0
+        # over a whole number of periods, also against (s + T) (symbolic/certificates.py, axis_profile_sin2)
+        mean = alpha ** 2 + alpha * beta + 0.375 * beta ** 2
+        return T * mean, 0.5 * T * T * mean
+    tau = float(desc.get("tau", 0.05))
+    x = T / tau
+    e1, e2 = -np.expm1(-x), -np.expm1(-2.0 * x)           # 1 - exp(-T/tau), 1 - exp(-2T/tau)
+    m1 = 1.0 - np.exp(-x) * (1.0 + x)                      # int_0^T u exp(-u/tau) du / tau^2
+    m2 = 1.0 - np.exp(-2.0 * x) * (1.0 + 2.0 * x)
+    J = alpha ** 2 * T + 2.0 * alpha * beta * tau * e1 + beta ** 2 * 0.5 * tau * e2
+    Q = alpha ** 2 * 0.5 * T * T + 2.0 * alpha * beta * tau * tau * m1 + beta ** 2 * 0.25 * tau * tau * m2
+    return J, Q
+
+
+def _simpson(f: FloatArray, h: float) -> FloatArray:
+    return h / 3.0 * (f[0] + f[-1] + 4.0 * f[1:-1:2].sum(axis=0) + 2.0 * f[2:-1:2].sum(axis=0))
+
+
+def _eval_history(history, s: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
+    Rs, ws = np.empty((s.size, n, 3, 3)), np.empty((s.size, n, 3))
+    for k, x in enumerate(s):
+        out = history(float(x))
+        if not (isinstance(out, tuple) and len(out) == 2):
+            raise ConfigError("a history function must return a tuple (R, w)")
+        Rs[k] = so3.validate_rotations(np.broadcast_to(np.asarray(out[0], dtype=float), (n, 3, 3)),
+                                       f"history R({x:g})", atol=1e-9)
+        ws[k] = so3.validate_vectors(np.broadcast_to(np.asarray(out[1], dtype=float), (n, 3)), f"history w({x:g})")
+    return Rs, ws
+
+
+def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rtol: float = 1e-10,
+                      min_intervals: int = 64, max_intervals: int = 4096,
+                      defect_tol: float = 1e-7, assume_valid: bool = False) -> HistoryIntegrals:
+    """``J_j(0) = int_{-T}^0 |w_j|^2`` and ``Q_j(0) = int_{-T}^0 (s + T)|w_j|^2`` of a history.
+
+    Closed forms (exact up to rounding) for ``"rest"`` (both 0), ``"constant-velocity"``
+    (``T |w0_j|^2`` and ``T^2 |w0_j|^2 / 2``) and the axis-profile descriptions of
+    :func:`history_from_description` (``sin2``: ``T m_j`` and ``T^2 m_j / 2`` with
+    ``m_j = alpha_j^2 + alpha_j beta_j + 3 beta_j^2 / 8``; ``exp``: see the code; both proved by sympy in
+    :mod:`attsync_verify.analysis.symbolic.certificates`). A callable ``s -> (R, w)`` is integrated by
+    composite Simpson on ``N = min_intervals, 2 N, ...`` intervals of ``[-T, 0]`` until the change is below
+    ``rtol`` (relative) and the kinematic defect below ``defect_tol``, or ``N = max_intervals``.
+
+    Parameters
+    ----------
+    history : str, dict or callable
+        ``"rest"``, ``"constant-velocity"``, a description (``{"type": ...}``) or ``s -> (R, w)``.
+    R0 : array_like, shape (n, 3, 3)
+        the initial attitudes.
+    w0 : array_like, shape (n, 3)
+        the initial velocities (the constant-velocity history uses them on ``[-T, 0]``).
+    delay : float
+        the delay ``T > 0``.
+    rtol, min_intervals, max_intervals, defect_tol
+        the quadrature's controls (callables only).
+    assume_valid : bool
+        skip the checks of ``R0``, ``w0`` and ``delay`` (a caller that validated them already, as
+        scipy's ``Rotation.from_matrix(..., assume_valid=True)``); a description is still checked.
+
+    Returns
+    -------
+    HistoryIntegrals
+
+    Raises
+    ------
+    ConfigError, ShapeError, NotSO3Error
+        a malformed history, description or value.
+
+    Examples
+    --------
+    >>> hi = history_integrals("constant-velocity", np.eye(3)[None], [[0.0, 0.0, 2.0]], 0.5)
+    >>> hi.J.tolist(), hi.Q.tolist(), hi.method
+    ([2.0], [0.5], 'closed form')
+    """
+    if assume_valid:
+        R0, w0, delay = np.asarray(R0, dtype=float), np.asarray(w0, dtype=float), float(delay)
+    else:
+        R0 = so3.validate_rotations(R0, "R0")
+        w0 = so3.validate_vectors(w0, "w0")
+        if R0.ndim != 3 or w0.shape != (R0.shape[0], 3):
+            raise ShapeError(f"Expected `R0` (n, 3, 3) and `w0` (n, 3), got {R0.shape} and {w0.shape}")
+        try:
+            delay = float(delay)
+        except (TypeError, ValueError):
+            raise ConfigError(f"delay must be a number, got {delay!r}") from None
+        if not (np.isfinite(delay) and delay > 0):
+            raise ConfigError(f"delay must be positive and finite, got {delay!r}")
+    n = R0.shape[0]
+    zero = np.zeros(n)
+    if isinstance(history, dict):
+        kind = history.get("type")
+        if kind in ("rest", "constant-velocity"):
+            J, Q = _closed_form(kind, None, w0, delay)
+            return HistoryIntegrals(J=J, Q=Q, J_error=zero, Q_error=zero.copy(), method="closed form")
+        spec = history_from_description(history, R0, w0, delay)      # validates every field
+        kind = history["type"]
+        if not isinstance(spec, str):
+            J, Q = _closed_form(kind, history, w0, delay)
+            return HistoryIntegrals(J=J, Q=Q, J_error=zero, Q_error=zero.copy(), method="closed form")
+        history = spec
+    if isinstance(history, str):
+        if history not in ("rest", "constant-velocity"):
+            raise ConfigError(f"unknown history {history!r}; expected 'rest', 'constant-velocity', a description "
+                              "dict or a callable s -> (R, w)")
+        J, Q = _closed_form(history, None, w0, delay)
+        return HistoryIntegrals(J=J, Q=Q, J_error=zero, Q_error=zero.copy(), method="closed form")
+    if not callable(history):
+        raise ConfigError(f"history must be 'rest', 'constant-velocity', a description dict or a callable, "
+                          f"got {history!r}")
+    N = max(2, int(min_intervals) + int(min_intervals) % 2)
+    s = -delay + delay / N * np.arange(N + 1)
+    s[-1] = 0.0
+    Rs, ws = _eval_history(history, s, n)
+    prev = None
+    while True:
+        h = delay / N
+        g = np.sum(ws * ws, axis=-1)                                  # (N+1, n)
+        J, Q = _simpson(g, h), _simpson((s + delay)[:, None] * g, h)
+        # kinematic defect over pairs of intervals: log(R_k^T R_(k+2)) against the 4th-order Magnus step
+        # (Simpson for int w, plus (2h)^2/12 w_k x w_(k+2)) of dR/ds = R S(w)
+        wa, wm, wb = ws[0:-1:2], ws[1::2], ws[2::2]
+        magnus = h / 3.0 * (wa + 4.0 * wm + wb) + (2.0 * h) ** 2 / 12.0 * np.cross(wa, wb)
+        step = so3.log(np.swapaxes(Rs[0:-1:2], -1, -2) @ Rs[2::2]) - magnus
+        defect = float(np.max(np.sum(np.linalg.norm(step, axis=-1), axis=0)))
+        if prev is not None:
+            dJ, dQ = np.abs(J - prev[0]), np.abs(Q - prev[1])
+            done = (np.all(dJ <= rtol * (np.abs(J) + 1e-300)) and np.all(dQ <= rtol * (np.abs(Q) + 1e-300))
+                    and defect <= defect_tol)
+            if done or 2 * N > max_intervals:
+                mismatch = float(np.max(so3.angle(np.swapaxes(Rs[-1], -1, -2) @ R0)))
+                return HistoryIntegrals(J=J, Q=Q, J_error=dJ, Q_error=dQ, method="quadrature",
+                                        kinematic_defect=defect, start_mismatch=mismatch, intervals=N)
+        prev = (J, Q)
+        # refine: evaluate the midpoints only
+        mids = s[:-1] + 0.5 * h
+        Rm, wm = _eval_history(history, mids, n)
+        R2, w2 = np.empty((2 * N + 1, n, 3, 3)), np.empty((2 * N + 1, n, 3))
+        R2[0::2], R2[1::2], w2[0::2], w2[1::2] = Rs, Rm, ws, wm
+        s2 = np.empty(2 * N + 1)
+        s2[0::2], s2[1::2] = s, mids
+        Rs, ws, s, N = R2, w2, s2, 2 * N
