@@ -118,8 +118,9 @@ def run(args) -> int:
     cone = rec["cone"]
     a = rec["largest_certified_cone_deg"]
     print(f"largest certified cone: {'none' if a is None else f'{a:.6g} deg'} (rest history, |w_i| <= "
-          f"{cone['w_max']:g} rad/s, by {cone['certificate']}; {'exact' if cone['exact'] else 'a lower bound'} for "
-          f"this graph)" + (f"; {cone['reason']}" if cone["reason"] else ""))
+          f"{cone['w_max']:g} rad/s, by {cone['certificate']}; the worst-case W(0) over the cone is "
+          f"{'attained' if cone['exact'] else 'bounded, not attained'} on this graph)"
+          + (f"; {cone['reason']}" if cone["reason"] else ""))
     if json_path is not None:
         write_atomic(json_path, dumps(rec))
         print(f"wrote {json_path}")
