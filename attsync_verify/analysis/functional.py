@@ -11,7 +11,9 @@ Implements, for a :class:`~attsync_verify.sim.simulate.Trajectory` sampled dense
   proof drops: ``int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2``;
 - the corrected functional ``W = V + (k_P/2) sum_i sum_{j in N_i} Q_j(t)`` with
   ``Q_j(t) = int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta = int_{t-T}^t (s - t + T) |w_j(s)|^2 ds``
-  and its derivative ``dW/dt = dV/dt + (k_P/2) sum_j |N_j| (T |w_j|^2 - int_{t-T}^t |w_j|^2)``.
+  and its derivative ``dW/dt = dV/dt + (k_P/2) sum_j |N_j| (T |w_j|^2 - int_{t-T}^t |w_j|^2)``;
+- (the history's delay integrals at t = 0 in closed form, for W(0) and the certificates, are in
+  :mod:`attsync_verify.analysis.history_integrals`).
 
 Integrals over time are 4th-order cumulative Simpson sums on the sample grid, split at
 every multiple of the delay (where the delayed signals have kinks or jumps); the left
@@ -61,6 +63,34 @@ def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta:
     ``shape="exp"`` uses ``c_j(s) = alpha_j + beta_j exp(-(s + T)/tau)`` instead (a boundary
     layer of width ``tau`` at ``s = -T``), with ``theta_j(s) = alpha_j s + beta_j tau
     (exp(-T/tau) - exp(-(s+T)/tau))``.
+
+    Parameters
+    ----------
+    R0 : array_like, shape (n, 3, 3)
+        the attitudes at ``s = 0``.
+    axes : array_like, shape (n, 3)
+        the fixed turning axes ``n_j`` (normalised here; non-zero).
+    alpha, beta : array_like, shape (n,) or scalar
+        the speed profile's coefficients.
+    k : int
+        number of ``sin^2`` bumps per delay (``shape="sin2"``).
+    delay : float
+        the delay ``T``.
+    shape : {"sin2", "exp"}
+    tau : float
+        boundary-layer width for ``shape="exp"``.
+
+    Returns
+    -------
+    callable
+        ``s -> (R (n, 3, 3), w (n, 3))`` on ``[-T, 0]``, the form ``simulate(history=...)`` takes.
+
+    Examples
+    --------
+    >>> h = axis_profile_history(np.eye(3)[None], [[0.0, 0.0, 1.0]], 0.5, 0.0, delay=1.0)
+    >>> R, w = h(-1.0)
+    >>> round(float(so3.angle(R[0])), 6), w[0].tolist()
+    (0.5, [0.0, 0.0, 0.5])
     """
     R0 = so3.validate_rotations(R0, "R0")
     axes = np.asarray(axes, dtype=float)
@@ -103,6 +133,29 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
     "axes": (n, 3), "alpha": (n,), "beta": (n,), "k": int, optional "shape": "sin2" | "exp",
     "tau"}`` (see :func:`axis_profile_history`;
     for a consistent history ``w0`` should equal ``alpha_j n_j``).
+
+    Parameters
+    ----------
+    desc : dict
+        the description (plain data, as saved in a replayable case).
+    R0 : array_like, shape (n, 3, 3)
+    w0 : array_like, shape (n, 3)
+    delay : float
+
+    Returns
+    -------
+    str or callable
+        ``"rest"``, ``"constant-velocity"`` or the callable of :func:`axis_profile_history`.
+
+    Raises
+    ------
+    ConfigError
+        an unknown type or a missing field.
+
+    Examples
+    --------
+    >>> history_from_description({"type": "rest"}, np.eye(3)[None], np.zeros((1, 3)), 1.0)
+    'rest'
     """
     if not isinstance(desc, dict) or desc.get("type") not in HISTORY_KINDS:
         raise ConfigError(f"history description must be a dict with type in {HISTORY_KINDS}, got {desc!r}")
@@ -117,7 +170,30 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
 
 def history_samples(history, R0: ArrayLike, w0: ArrayLike, delay: float, h: float) -> tuple[FloatArray, FloatArray]:
     """History values on the grid ``s = -T, -T + h, ..., 0`` (the last one is the left limit
-    ``(R(0-), w(0-))``). Returns ``R (K, n, 3, 3)``, ``w (K, n, 3)`` with ``K = T/h + 1``."""
+    ``(R(0-), w(0-))``).
+
+    Parameters
+    ----------
+    history : str or callable
+        ``"rest"``, ``"constant-velocity"`` or ``s -> (R, w)``.
+    R0 : array_like, shape (n, 3, 3)
+    w0 : array_like, shape (n, 3)
+    delay : float
+    h : float
+        the grid spacing (``delay / h`` is rounded to an integer).
+
+    Returns
+    -------
+    R : ndarray, shape (K, n, 3, 3)
+    w : ndarray, shape (K, n, 3)
+        with ``K = T/h + 1``.
+
+    Examples
+    --------
+    >>> R, w = history_samples("constant-velocity", np.eye(3)[None], [[0.0, 0.0, 1.0]], 1.0, 0.5)
+    >>> R.shape, round(float(so3.angle(R[0, 0])), 6)
+    ((3, 1, 3, 3), 1.0)
+    """
     R0 = np.asarray(R0, dtype=float)
     w0 = np.asarray(w0, dtype=float)
     m = int(round(delay / h))
@@ -166,6 +242,28 @@ def cumulative_integral(f: ArrayLike, h: float, m: int, *, axis: int = 0, left_a
     ``left_at`` maps a grid index (a segment end) to the left-limit value of ``f`` there,
     used by the segment that ends at it (e.g. the jump of ``w_j(t - T)`` at ``t = T``).
     Order 4 for integrands smooth inside each segment.
+
+    Parameters
+    ----------
+    f : array_like
+        samples on the grid along ``axis``.
+    h : float
+        the grid step.
+    m : int
+        intervals per smooth segment.
+    axis : int
+    left_at : dict, optional
+
+    Returns
+    -------
+    ndarray
+        the cumulative integral, same shape as ``f``.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> float(np.round(cumulative_integral(t ** 3, 0.1, 10)[-1], 12))
+    0.25
     """
     f = np.moveaxis(np.asarray(f, dtype=float), axis, 0)
     S = f.shape[0]
@@ -224,10 +322,48 @@ class FunctionalSeries:
     m: int                       # samples per delay
 
     def replace(self, **changes) -> "FunctionalSeries":
-        """A copy with some fields replaced (used by mutant tests)."""
+        """A copy with some fields replaced (used by mutant tests).
+
+        Parameters
+        ----------
+        **changes
+            field name -> new value.
+
+        Returns
+        -------
+        FunctionalSeries
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import network_from
+        >>> from attsync_verify.core.system import System
+        >>> from attsync_verify.sim.simulate import simulate
+        >>> s2 = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1", delay=0.5)
+        >>> fs = functional_series(simulate(s2, np.stack([np.eye(3)] * 2), np.zeros((2, 3)), dt=0.1, t_end=0.5,
+        ...                                 sample_dt=0.1, backend="numpy"))
+        >>> float(fs.replace(W=fs.W + 1.0).W[0] - fs.W[0])
+        1.0
+        """
         return replace(self, **changes)
 
     def as_lists(self) -> dict:
+        """Every field by name (arrays as they are).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import network_from
+        >>> from attsync_verify.core.system import System
+        >>> from attsync_verify.sim.simulate import simulate
+        >>> s2 = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1", delay=0.5)
+        >>> fs = functional_series(simulate(s2, np.stack([np.eye(3)] * 2), np.zeros((2, 3)), dt=0.1, t_end=0.5,
+        ...                                 sample_dt=0.1, backend="numpy"))
+        >>> "W" in fs.as_lists() and fs.as_lists()["m"]
+        5
+        """
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
@@ -258,6 +394,19 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     Returns
     -------
     FunctionalSeries
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import network_from
+    >>> from attsync_verify.core.system import System
+    >>> from attsync_verify.sim.simulate import simulate
+    >>> sys2 = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1",
+    ...                     delay=0.5)
+    >>> traj = simulate(sys2, so3.exp([[0.0, 0.0, 0.3], [0.0, 0.0, 0.0]]), np.zeros((2, 3)), dt=0.05,
+    ...                 t_end=1.0, sample_dt=0.05, backend="numpy")
+    >>> fs = functional_series(traj)
+    >>> bool(np.all(np.diff(fs.W) <= 1e-12)), round(float(fs.W[0]), 6) == round(1 - float(np.cos(0.3)), 6)
+    (True, True)
     """
     t = np.asarray(traj.t, dtype=float)
     if t.size < 3:
@@ -375,6 +524,26 @@ def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:
     time integrals in W) and returns, at the times ``t_samples`` (default: every sample of
     ``scenario.sample_dt``): ``V``, ``V_terms`` (kinetic, potential, delay), ``dVdt``,
     ``dV_terms`` (kv_square, damping, k_P_X), ``W``, ``dWdt`` and a ``functional_summary``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        a resolved scenario (:mod:`attsync_verify.sim.presets`).
+    t_samples : array_like, optional
+        times on the scenario's grid.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from dataclasses import replace as _replace
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = _replace(preset("paper-sim2"), dt=0.05, t_end=0.5, sample_dt=0.25)
+    >>> rec = functional_record(sc)
+    >>> round(rec["functional_summary"]["V0"], 2), len(rec["V"])
+    (93.26, 3)
     """
     from ..sim.simulate import simulate
 
