@@ -170,7 +170,11 @@ def all_claims() -> list[Claim]:
             elif by_id[c.id].check is not None and c.check is not None:
                 raise RuntimeError(f"claim {c.id} is checked by two modules")
             by_id[c.id] = c
-    return [_with_source(by_id[i]) for i in order]
+    from dataclasses import replace
+
+    from .latex import latex_of  # the one table of LaTeX statements, for claims that set none
+
+    return [c if c.latex else replace(c, latex=latex_of(c.id)) for c in (_with_source(by_id[i]) for i in order)]
 
 
 def _with_source(c: Claim) -> Claim:
