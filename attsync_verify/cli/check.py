@@ -42,7 +42,7 @@ def run(args) -> int:
     done = [0]
     with ProgressBar("check") as bar:
         def progress(claim):
-            bar(done[0] / max(1, len(claims)))
+            bar(done[0] / max(1, len(claims)), claim.id)
             done[0] += 1
 
         results = run_claims(claims, budget, progress)
