@@ -2,6 +2,11 @@
 opens it from file://, with no console messages (the page has no scripts, so any message is an error:
 a CSP violation, a failed load, a parse problem), every figure present, and a PNG screenshot.
 
+Layout is measured on a copy of the page with one inline measuring script added (and the CSP of
+that copy relaxed to allow it; the page itself stays script-free): every ``<math>`` element has a
+non-zero rendered size, every figure is at least 640 px wide and its plot area (the widest axes
+of its SVG) is at least half the figure's width.
+
 Chromium is driven from the command line: ``--dump-dom`` for the DOM after load and
 ``--enable-logging=stderr --v=0`` for the console (each console message is an ``INFO:CONSOLE`` line).
 """
@@ -61,6 +66,58 @@ def expected_figures(report: dict) -> int:
     return n
 
 
+#: runs in the measuring copy only: sizes of every <math> and, per figure, the SVG's width and the width
+#: of its widest axes background (matplotlib's ``axes_N`` group opens with its ``patch_M`` rectangle)
+MEASURE = """<script>
+(function () {
+  var out = {math: [], figures: []};
+  document.querySelectorAll("math").forEach(function (m) {
+    var r = m.getBoundingClientRect(); out.math.push([r.width, r.height]);
+  });
+  document.querySelectorAll("figure.fig").forEach(function (f) {
+    var svg = f.querySelector("svg"); var rec = {id: f.getAttribute("data-figure-id"), width: 0, plot: 0};
+    if (svg) {
+      rec.width = svg.getBoundingClientRect().width;
+      svg.querySelectorAll("g[id]").forEach(function (g) {
+        if (!/axes_[0-9]+$/.test(g.id)) return;
+        var patch = g.querySelector("g[id] > path");
+        if (patch) rec.plot = Math.max(rec.plot, patch.getBoundingClientRect().width);
+      });
+    }
+    out.figures.push(rec);
+  });
+  var pre = document.createElement("pre"); pre.id = "measured"; pre.textContent = JSON.stringify(out);
+  document.body.appendChild(pre);
+})();
+</script>"""
+WINDOW = "--window-size=1280,2000"
+
+
+def measure(page: Path, tmp: Path) -> dict:
+    """Rendered sizes of the page's math and figures (see :data:`MEASURE`), at a 1280 px wide window."""
+    html = page.read_text(encoding="utf-8")
+    html = html.replace("default-src 'none';", "default-src 'none'; script-src 'unsafe-inline';", 1)
+    copy = page.with_name("measure.html")
+    copy.write_text(html.replace("</body>", MEASURE + "\n</body>", 1), encoding="utf-8")
+    res = _chromium(tmp, WINDOW, "--dump-dom", copy.resolve().as_uri())
+    copy.unlink()
+    assert res.returncode == 0, res.stderr[-2000:]
+    found = re.search(r'<pre id="measured">(.*?)</pre>', res.stdout, flags=re.S)
+    assert found, "the measuring script did not run"
+    return json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&"))
+
+
+def check_layout(page: Path, tmp: Path) -> dict:
+    sizes = measure(page, tmp)
+    assert sizes["math"], "no <math> element on the page"
+    flat = [s for s in sizes["math"] if not (s[0] > 0 and s[1] > 0)]
+    assert not flat, f"{len(flat)} of {len(sizes['math'])} <math> elements render with zero size"
+    for f in sizes["figures"]:
+        assert f["width"] >= 640, f"figure {f['id']} is {f['width']:.0f} px wide (< 640)"
+        assert f["plot"] >= 0.5 * f["width"], f"figure {f['id']}: plot area {f['plot']:.0f} px of {f['width']:.0f} px"
+    return sizes
+
+
 def check_page(page: Path, report: dict, tmp: Path) -> None:
     dom, console = open_page(page, tmp)
     assert console == [], "console messages:\n" + "\n".join(console)
@@ -71,6 +128,8 @@ def check_page(page: Path, report: dict, tmp: Path) -> None:
     assert len(figures) == len(with_svg) == want
     assert f'data-figures="{want}"' in dom
     assert "figure could not be drawn" not in dom
+    sizes = check_layout(page, tmp)
+    assert len(sizes["figures"]) == want
     png = screenshot(page, tmp)
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
@@ -92,6 +151,21 @@ def test_generated_simulation_page_in_chromium(tmp_path):
     sim = next(s for s in report["sections"] if s["id"] == "simulation")
     assert sim["status"] == "ok", sim["error"]
     check_page(page, report, tmp_path)
+
+
+def test_layout_checks_can_fail(tmp_path):
+    """The size checks can fail (mutants of the fixture page): a <math> element with no size, a figure
+    whose plot is a fifth of its width (what a legend widening the canvas did), a figure shown 300 px wide."""
+    report = json.loads(FIXTURE.read_text())
+    good = write_site(report, tmp_path / "page").read_text()
+    page = tmp_path / "page" / "index.html"
+    mutants = {"zero size": good.replace("<math ", '<math style="display: none" ', 1),
+               "plot area": good.replace('<g id="', '<g transform="scale(0.2)" id="', 1),
+               "px wide": good.replace("<svg ", '<svg style="width: 300px" ', 1)}
+    for message, html in mutants.items():
+        page.write_text(html)
+        with pytest.raises(AssertionError, match=message):
+            check_layout(page, tmp_path)
 
 
 def test_console_errors_are_detected(tmp_path):

@@ -109,7 +109,7 @@ def _claim(cid, fn=None):
 
 def _ok_section(budget, progress, *, verdicts):
     progress(1.0)
-    return {"paragraphs": [f"level {budget.level}"], "tables": [], "figures": []}
+    return {"values": {"level": budget.level}, "tables": [], "figures": []}
 
 
 def _raising_section(budget, progress, *, verdicts):
@@ -129,7 +129,7 @@ def test_build_report_error_rows_and_not_checked():
     assert rep["schema_version"] == REPORT_SCHEMA_VERSION
     validate_report(rep)
     st = {s["id"]: s for s in rep["sections"]}
-    assert st["fine"]["status"] == "ok" and st["fine"]["content"]["paragraphs"] == ["level quick"]
+    assert st["fine"]["status"] == "ok" and st["fine"]["content"]["values"] == {"level": "quick"}
     assert st["broken"]["status"] == "error" and "ZeroDivisionError: boom" in st["broken"]["error"]
     assert st["invalid"]["status"] == "error" and "invalid section data" in st["invalid"]["error"]
     verdicts = {c["claim"]: c["verdict"] for c in rep["ledger"]["claims"]}
@@ -268,7 +268,8 @@ def test_simulation_section_and_claims(quick_report):
     content = sec["content"]
     assert [f["id"] for f in content["figures"]] == ["sim-paper-sim1", "sim-paper-sim2", "robust-sim1", "robust-sim2"]
     sim2 = content["figures"][1]
-    assert [p["ylabel"] for p in sim2["panels"]] == ["sk_x", "sk_y", "sk_z", "sync error"]
+    assert [p["ylabel"] for p in sim2["panels"]] == ["sk_x (dimensionless)", "sk_y (dimensionless)",
+                                                     "sk_z (dimensionless)", "sync error (dimensionless)"]
     assert sim2["panels"][3]["yscale"] == "log" and len(sim2["panels"][0]["series"]) == 6
     trees = content["tables"][1]["rows"]
     assert len(trees) == 6 and sum(r[3] == "yes" for r in trees) == 1  # every 6-node tree, our reading once
@@ -328,17 +329,38 @@ def test_worker_processes_do_not_change_results(quick_report, tmp_path):
         ["skipped"] * (len(serial["sections"]) - 1)
 
 
-def test_a_figure_that_cannot_be_drawn_is_shown_and_exits_1(tmp_path):
+def test_a_malformed_figure_is_refused_naming_its_field(tmp_path, capsys):
+    """The schema's validator (the same one the producer uses) refuses a figure whose data has the wrong
+    shape before anything is drawn or written: exit 2, one line naming the field path."""
     rep = fixture_report()
     demo = next(s for s in rep["sections"] if s["id"] == "demo")
-    demo["content"]["figures"][0]["panels"][0]["series"][0]["x"] = 5  # not a list: drawing fails
+    demo["content"]["figures"][0]["panels"][0]["series"][0]["x"] = 5  # not a list
     src = tmp_path / "report.json"
     src.write_text(json.dumps(rep))
+    assert main(["render", str(src), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "sections[0].content.figures[0].panels[0].series[0].x: must be a list" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_figure_that_cannot_be_drawn_is_shown_and_exits_1(tmp_path, monkeypatch):
+    import attsync_verify.report.figures as F
+
+    def broken(spec, *, salt=None):
+        raise RuntimeError("matplotlib gave up")
+
+    monkeypatch.setattr(F, "heatmap_figure", broken)
+    src = tmp_path / "report.json"
+    src.write_text(FIXTURE.read_text())
     assert main(["render", str(src), "--out", str(tmp_path / "o")]) == 1
-    assert "figure could not be drawn" in (tmp_path / "o" / "index.html").read_text()
+    html = (tmp_path / "o" / "index.html").read_text()
+    assert "figure could not be drawn: RuntimeError: matplotlib gave up" in html
+    assert html.count("<svg") == 4  # the other figures are drawn
 
 
-def test_status_line_draws_a_bar_per_running_section():
+def test_status_line_shows_jobs_and_running_sections():
+    """The report's status line (tqdm): jobs done, each running section's percentage, a line per finished
+    section; nothing at all when stderr is not a terminal."""
     import io
 
     from attsync_verify.ledger.planner import StatusLine as _Status
@@ -351,10 +373,36 @@ def test_status_line_draws_a_bar_per_running_section():
     st.update("section", "simulation", 1.0)
     st.close()
     out = buf.getvalue()
-    assert "simulation [#####.....]" in out and "section simulation" in out and "2/3 jobs" in out
+    assert "simulation 50%" in out and "section simulation     done" in out and "2/3 jobs" in out
     quiet = io.StringIO()
-    _Status(1, stream=quiet, enabled=False).update("section", "x", 0.5)
+    q = _Status(1, stream=quiet)  # a StringIO is not a terminal
+    q.update("section", "x", 0.5)
+    q.update("section", "x", 1.0)
+    q.close()
     assert quiet.getvalue() == ""
+
+
+def test_progress_bar_is_tqdm_and_quiet_off_a_terminal():
+    import io
+
+    from attsync_verify.cli.progress import ProgressBar
+
+    buf = io.StringIO()
+    with ProgressBar("check", stream=buf, enabled=True) as bar:
+        bar(0.5, "lemma1.eq5")
+        bar(1.0, "lemma2.eq7")
+    assert "check" in buf.getvalue() and "100%" in buf.getvalue() and "lemma2.eq7" in buf.getvalue()
+    quiet = io.StringIO()
+    with ProgressBar("check", stream=quiet) as bar:
+        bar(0.5)
+    assert quiet.getvalue() == ""
+
+
+def test_version_flag(capsys):
+    from attsync_verify import __version__
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"attsync-verify {__version__}"
 
 
 def test_git_revision_falls_back_outside_a_checkout(tmp_path):
@@ -384,7 +432,8 @@ def test_a_minimal_document_renders():
            "header": {"citation": "c", "toolkit_version": "0", "date": "d", "summary": {}, "budget": {}, "machine": {}},
            "ledger": {"claims": [{"claim": "a", "verdict": "proved", "statement": "s"}]},
            "sections": [{"id": "x", "title": "X", "status": "ok",
-                         "content": {"figures": [{"kind": "lines", "panels": []}], "cases": [{"json": {"kind": "k"}}],
+                         "content": {"figures": [{"kind": "lines", "xlabel": "t [s]", "panels": []}],
+                                     "cases": [{"json": {"kind": "k"}}],
                                      "tables": [{"columns": ["a"], "rows": [[1.5e-9]]}]}},
                         {"id": "y", "title": "Y", "status": "error"}],
            "reproducibility": {}}
@@ -413,3 +462,197 @@ def test_section_prose_comes_from_its_template(tmp_path, monkeypatch):
     html = R.render_html(doc)
     assert "<p class='prose'>rate 0.0997 per s</p>" in html
     assert html.count("class='prose'") == 1
+
+
+# -- the typed schema (ledger/schema.py): one validator for the producer and the renderer ----------
+
+from attsync_verify.ledger.schema import (LedgerRow, ReportDocument, SchemaError,  # noqa: E402
+                                          SectionContent)
+
+_LINES = {"kind": "lines", "xlabel": "t [s]", "panels": [{"ylabel": "angle [deg]", "series": [
+    {"label": "a", "x": [0, 1], "y": [1.0, None]}]}]}
+
+BAD_CONTENT = {
+    "paragraphs-are-gone": ({"paragraphs": ["text with 3.2 inside"]}, "paragraphs: unknown key"),
+    "not-an-object": ([1, 2], "must be an object"),
+    "figure-kind": ({"figures": [{"kind": "pie"}]}, "figures[0]: must be an object with kind"),
+    "missing-xlabel": ({"figures": [{**_LINES, "xlabel": ""}]}, "figures[0].xlabel: must not be empty"),
+    "missing-ylabel": ({"figures": [{**_LINES, "panels": [{"series": []}]}]}, "figures[0].panels[0].ylabel: missing"),
+    "series-length": ({"figures": [{**_LINES, "panels": [{"ylabel": "y", "series": [{"x": [0, 1], "y": [1.0]}]}]}]},
+                      "figures[0].panels[0].series[0]: x has 2 values and y 1"),
+    "series-text-y": ({"figures": [{**_LINES, "panels": [{"ylabel": "y", "series": [{"x": [0], "y": ["a"]}]}]}]},
+                      "figures[0].panels[0].series[0].y[0]: must be a number or null, got a string"),
+    "bad-style": ({"figures": [{**_LINES, "panels": [{"ylabel": "y", "series": [{"x": [], "y": [], "style": "dots"}]}]}]},
+                  "series[0].style: 'dots' is not one of line, dashed, markers"),
+    "heatmap-shape": ({"figures": [{"kind": "heatmap", "x": [1, 2], "y": [1], "z": [[1.0]], "xlabel": "T [s]",
+                                    "ylabel": "c", "zlabel": "a [1/s]"}]}, "figures[0].z[0]: has 1 values for 2 x"),
+    "table-row-length": ({"tables": [{"columns": ["a", "b"], "rows": [[1]]}]}, "tables[0].rows[0]: has 1 cells for 2"),
+    "table-cell": ({"tables": [{"columns": ["a"], "rows": [[[1, 2]]]}]}, "tables[0].rows[0][0]: must be a number"),
+    "verdict": ({"verdicts": [{"claim": "x", "verdict": "maybe"}]}, "verdicts[0].verdict: 'maybe' is not one of"),
+    "case-json": ({"cases": [{"title": "c"}]}, "cases[0].json: missing"),
+    "values-key": ({"values": {"not an identifier": 1}}, "values: key 'not an identifier' is not an identifier"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CONTENT))
+def test_schema_errors_name_the_field(name):
+    data, message = BAD_CONTENT[name]
+    with pytest.raises(SchemaError) as exc:
+        SectionContent.from_dict(data)
+    assert message in str(exc.value)
+
+
+def test_schema_lists_every_problem_and_accepts_good_content():
+    with pytest.raises(SchemaError) as exc:
+        SectionContent.from_dict({"tables": [{"columns": ["a"], "rows": [[1, 2]]}], "verdicts": [{"verdict": "x"}]})
+    assert len(exc.value.problems) == 3  # the row, the verdict's claim, the verdict
+    good = SectionContent.from_dict({"values": {"n": 3, "pairs": [[0, 1]]}, "figures": [_LINES]})
+    assert good.figures[0].panels[0].series[0].style == "line" and good.values["pairs"] == [[0, 1]]
+
+
+def test_document_round_trip_and_producer_renderer_agree():
+    doc = ReportDocument.from_dict(fixture_report())
+    again = ReportDocument.from_dict(json.loads(json.dumps(doc.as_dict())))
+    assert again == doc and again.as_dict() == doc.as_dict()
+    assert render_html(doc) == render_html(fixture_report())
+
+
+def test_foreign_and_old_schema_versions_are_refused():
+    for version in (1, 999, None):
+        with pytest.raises(SchemaError, match="schema_version"):
+            validate_report({**fixture_report(), "schema_version": version})
+
+
+def test_findings_must_point_at_the_ledger():
+    rep = fixture_report()
+    rep["findings"].append({"claim": "no.such.claim", "question": "?", "section": "nowhere"})
+    with pytest.raises(SchemaError) as exc:
+        validate_report(rep)
+    assert "'no.such.claim' is not a claim of the ledger" in str(exc.value)
+    assert "'nowhere' is not a section of the report" in str(exc.value)
+
+
+def test_ledger_row_has_the_fields_of_a_claim_result():
+    from dataclasses import fields
+
+    from attsync_verify.ledger.claims import ClaimResult
+
+    assert [f.name for f in fields(LedgerRow)][:3] == ["claim", "verdict", "statement"]
+    assert {f.name for f in fields(LedgerRow)} == {f.name for f in fields(ClaimResult)} | {"runtime_s"}
+
+
+def test_schema_module_imports_nothing_heavy():
+    """ledger/schema.py is the seam both sides import: the standard library and errors only."""
+    import ast
+
+    import attsync_verify.ledger.schema as S
+
+    tree = ast.parse(Path(S.__file__).read_text())
+    mods = {(n.module or "", n.level) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    mods |= {(a.name, 0) for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    assert {m for m, level in mods if level} == {"errors"}
+    assert {m.split(".")[0] for m, level in mods if not level} <= {"__future__", "json", "math", "dataclasses", "types",
+                                                                    "typing"}
+
+
+# -- typeset mathematics ---------------------------------------------------------------------------
+
+def test_every_claim_has_latex_that_converts_to_mathml():
+    from latex2mathml.converter import convert
+
+    from attsync_verify.ledger.claims import all_claims
+    from attsync_verify.report.mathml import latex_to_mathml
+
+    claims = all_claims()
+    missing = [c.id for c in claims if not c.latex]
+    assert missing == []
+    for c in claims:
+        raw = convert(c.latex)
+        assert "\\" not in raw, f"{c.id}: latex2mathml left an unknown command: {raw}"
+        assert str(latex_to_mathml(c.latex, c.statement)).startswith('<math xmlns="http://www.w3.org/1998/Math/MathML"')
+
+
+def test_mathml_is_rewritten_through_a_whitelist():
+    from attsync_verify.report.mathml import latex_to_mathml, safe_mathml
+
+    # latex2mathml copies \text{...} verbatim: a <script> there must not reach the page
+    assert "<script" not in str(latex_to_mathml(r"\text{<script>alert(1)</script>}", "alt"))
+    assert str(safe_mathml('<math><mi onclick="x()">x</mi></math>', "x")) == '<code class="math-fallback">x</code>'
+    assert str(safe_mathml("<div>x</div>", "x")) == '<code class="math-fallback">x</code>'
+    ok = str(safe_mathml("<math><mo>&dd;</mo><mtext>a &lt; b</mtext></math>", "d"))
+    assert ok == ('<math xmlns="http://www.w3.org/1998/Math/MathML" alttext="d"><mo>\u2146</mo>'
+                  "<mtext>a &lt; b</mtext></math>")
+
+
+def test_sympy_mathml_is_well_formed_and_passes_the_whitelist():
+    from attsync_verify.analysis.symbolic.mathml import characteristic_matrix_mathml
+    from attsync_verify.report.mathml import safe_mathml
+
+    m = characteristic_matrix_mathml()
+    ET.fromstring(m)
+    out = str(safe_mathml(m, "Delta(s)"))
+    assert out.startswith("<math") and "\u0394" in out and "math-fallback" not in out
+
+
+# -- findings first ---------------------------------------------------------------------------------
+
+def test_the_headline_table_names_existing_claims_and_sections():
+    from attsync_verify.ledger.claims import all_claims
+    from attsync_verify.ledger.headlines import HEADLINES, MAX_FINDINGS, MIN_FINDINGS, findings
+    from attsync_verify.ledger.sections import section_modules
+
+    ids = {c.id for c in all_claims()}
+    secs = {m.SECTION_ID for m in section_modules()}
+    assert [h.claim for h in HEADLINES if h.claim not in ids] == []
+    assert [h.section for h in HEADLINES if h.section is not None and h.section not in secs] == []
+    assert MIN_FINDINGS <= len(findings(ids, secs)) <= MAX_FINDINGS
+    assert findings({"simulation.sim1"}, set()) == [{"claim": "simulation.sim1", "question": HEADLINES[1].question,
+                                                     "section": None}]
+
+
+def test_quick_page_opens_with_findings_whose_verdicts_are_the_ledgers(quick_report):
+    out, _, rep = quick_report
+    html = (out / "index.html").read_text()
+    assert html.index('id="findings"') < html.index('id="ledger"') < html.index('id="section-')
+    ledger = {c["claim"]: c for c in rep["ledger"]["claims"]}
+    assert 5 <= len(rep["findings"]) <= 10
+    found = re.findall(r'<li class="finding" id="finding-([^"]+)">\n<div class="finding-head"><span class="badge '
+                       r'v-([a-z-]+)">', html)
+    assert [cid for cid, _ in found] == [f["claim"] for f in rep["findings"]]
+    assert all(ledger[cid]["verdict"] == v for cid, v in found)
+    ids = set(re.findall(r'\bid="([^"]+)"', html))
+    for href in re.findall(r'<p class="finding-links">.*?</p>', html, flags=re.S):
+        for target in re.findall(r'href="([^"]+)"', href):
+            assert (target[1:] in ids) if target.startswith("#") else (out / target).is_file(), target
+    sources = [c["source"] for c in rep["ledger"]["claims"]]
+    rows = re.findall(r'<tr id="claim-([^"]+)" class="claim-row', html)
+    order = {"paper": 0, "reading": 1, "finding": 2}
+    by_id = {c["claim"]: c for c in rep["ledger"]["claims"]}
+    assert [order[by_id[r]["source"]] for r in rows] == sorted(order[s] for s in sources)  # paper first
+
+
+def test_quick_page_shows_mathml_and_wide_figures(quick_report):
+    out, _, rep = quick_report
+    html = (out / "index.html").read_text()
+    assert html.count('<math xmlns="http://www.w3.org/1998/Math/MathML"') >= len(rep["ledger"]["claims"])
+    assert 'class="math-fallback"' not in html
+    widths = [float(w) for w in re.findall(r'<svg\b[^>]*?\bwidth="([0-9.]+)pt"', html)]
+    assert widths and min(widths) * 4 / 3 >= 640  # CSS px: 1 pt = 4/3 px
+
+
+def test_section_prose_is_rendered_from_values(quick_report):
+    out, _, rep = quick_report
+    html = (out / "index.html").read_text()
+    for s in rep["sections"]:
+        assert "paragraphs" not in s["content"] and s["content"]["values"]
+        assert (Path(render_html.__globals__["TEMPLATES"]) / "sections" / f"{s['id']}.html").is_file()
+    sim = next(s for s in rep["sections"] if s["id"] == "simulation")["content"]["values"]
+    assert f"They are integrated with RKMK4 at dt = {sim['dt']:g} s" in html
+    st = next(s for s in rep["sections"] if s["id"] == "stability")["content"]["values"]
+    assert f"by a factor between {st['min_ratio']:.3g} and {st['max_ratio']:.3g} where" in html
+
+
+def test_check_draws_no_progress_off_a_terminal(capsys):
+    assert main(["check", "model.trace_hat", "--level", "quick"]) == 0
+    out, err = capsys.readouterr()
+    assert "model.trace_hat" in out and err == ""

@@ -25,7 +25,7 @@ from ..io import dumps
 from .budget import Budget
 from .claims import Claim, ClaimResult, all_claims, run_claim
 from .evidence import closure, gather, registry as evidence_registry
-from .schema import validate_section_content
+from .schema import SchemaError, SectionContent
 
 __all__ = ["Unit", "Plan", "plan", "execute", "run_unit", "run_section", "section_row", "StatusLine"]
 
@@ -124,11 +124,15 @@ def run_section(mod, budget: Budget, evidence: Mapping[str, Any], verdicts: Mapp
     try:
         kw = {name: evidence[name] for name in getattr(mod, "REQUIRES", ())}
         content = mod.compute(budget, progress, verdicts=verdicts, **kw)
-        problems = validate_section_content(content)
-        if problems:
-            row.update(status="error", error="invalid section data: " + "; ".join(problems[:5]))
+        try:
+            plain = json.loads(dumps(content))  # numpy values become JSON numbers, NaN becomes null
+        except (TypeError, ValueError) as exc:
+            row.update(status="error", error=f"invalid section data: not JSON-serialisable: {exc}")
         else:
-            row["content"] = json.loads(dumps(content))
+            try:  # the schema's one validator (the renderer uses the same one)
+                row["content"] = SectionContent.from_dict(plain).as_dict()
+            except SchemaError as exc:
+                row.update(status="error", error=f"invalid section data: {exc}")
     except Exception as exc:  # a crashing section is an error row, never a pass
         row.update(status="error", error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
     row["runtime_s"] = time.perf_counter() - t0
@@ -311,41 +315,46 @@ def _crash_rows(unit: Unit, exc: BaseException) -> dict:
 # -------------------------------------------------------------------------- the status line
 
 class StatusLine:
-    """One status line on stderr (TTY only): a bar per running section or evidence, a count of jobs done."""
+    """The report's progress on stderr, TTY only (tqdm): one bar counting the jobs done, the running
+    sections and evidence with their own percentages after it, and a line per finished section.
+    The hand-written line it replaces did nothing tqdm cannot: several concurrent bars become the
+    bar's postfix. Silent when stderr is not a terminal (``enabled`` overrides)."""
 
     def __init__(self, total: int, stream=None, enabled: bool | None = None) -> None:
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = self.stream.isatty() if enabled is None else enabled
         self.total = max(1, total)
-        self.done = 0
         self.running: dict[str, float] = {}
         self.t0 = time.perf_counter()
-        self._last = ""
+        self._bar = None
+        self._drawn = 0.0
+        if self.enabled:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=self.total, desc="report", unit="job", file=self.stream, leave=False,
+                             mininterval=0.2, bar_format="{desc} {n}/{total} jobs |{bar:20}| {elapsed}{postfix}")
 
     def update(self, kind: str, key: str, frac: float) -> None:
         label = key if kind in ("section", "evidence") else "claims"
         if frac >= 1.0:
-            if kind != "evidence":
-                self.done += 1
             self.running.pop(label, None)
-            if kind == "section" and self.enabled:
-                self.stream.write(f"\r\033[K  section {key:<14} done  {time.perf_counter() - self.t0:7.1f}s\n")
+            if kind != "evidence" and self._bar is not None:
+                self._bar.update(1)
+            if kind == "section" and self._bar is not None:
+                self._bar.write(f"  section {key:<14} done  {time.perf_counter() - self.t0:7.1f}s", file=self.stream)
         elif kind in ("section", "evidence"):
             self.running[label] = frac
-        self.draw()
+        self.draw(force=frac >= 1.0)
 
-    def draw(self) -> None:
-        if not self.enabled:
+    def draw(self, *, force: bool = False) -> None:
+        if self._bar is None:
             return
-        bars = " ".join(f"{k} [{'#' * int(10 * v)}{'.' * (10 - int(10 * v))}]" for k, v in self.running.items())
-        line = f"report {self.done}/{self.total} jobs  {bars}  {time.perf_counter() - self.t0:6.0f}s"
-        if line == self._last:  # redraw only on change
-            return
-        self._last = line
-        self.stream.write("\r\033[K" + line[:200])
-        self.stream.flush()
+        self._bar.set_postfix_str(" ".join(f"{k} {int(100 * v)}%" for k, v in self.running.items()), refresh=False)
+        now = time.perf_counter()
+        if force or now - self._drawn >= 0.2:  # progress callbacks can be frequent: redraw at most 5 times a second
+            self._drawn = now
+            self._bar.refresh()
 
     def close(self) -> None:
-        if self.enabled:
-            self.stream.write("\r\033[K")
-            self.stream.flush()
+        if self._bar is not None:
+            self._bar.close()

@@ -1,70 +1,647 @@
-"""The report document's schema: its version and the shape of a section's content.
+"""The report document's schema: frozen dataclasses, :data:`SCHEMA_VERSION`, and ONE validator.
 
-The seam between computing (the ledger's sections) and rendering (:mod:`attsync_verify.report`):
-both import it, so it lives here, to the left of both (DESIGN.md places it in report/, but the
-producer must not import the renderer's package; the direction of the arrows wins). It imports
-nothing heavy: the renderer can rebuild a page from JSON without the simulator or sympy.
+The seam between computing (the ledger's sections, :mod:`attsync_verify.report.assemble`) and
+rendering (:mod:`attsync_verify.report.render`): both import it, so it lives here, to the left of
+both (DESIGN.md places it in report/, but the producer must not import the renderer's package; the
+direction of the arrows wins). It imports only the standard library and :mod:`attsync_verify.errors`
+(no numpy, matplotlib or sympy), so a page can be rebuilt from its JSON alone.
+
+Every class has ``from_dict(data)``, which validates and raises :class:`SchemaError` listing
+every problem with its field path (``figures[2].panels[0].ylabel: missing``), and ``as_dict()``,
+the plain JSON form. The producer validates a section's content with
+:meth:`SectionContent.from_dict` (an invalid section is an error row), the renderer validates the
+whole document with :meth:`ReportDocument.from_dict`: one implementation for both.
+
+A section's content::
+
+    {"values":   {name: JSON value},   # the numbers and short strings its prose template needs
+     "figures":  [LinesFigure | HeatmapFigure],
+     "tables":   [{"title", "columns": [str], "rows": [[cell]]}],
+     "verdicts": [{"claim", "verdict", "text"}],      # rows read from the ledger
+     "cases":    [{"title", "json": {...}, "replay"}]}
+
+Its prose lives in the template ``report/templates/sections/<SECTION_ID>.html`` over ``values``
+(numbers in the JSON, prose in the templates: rewording needs no recompute).
+
+>>> c = SectionContent.from_dict({"values": {"rate": 0.1}, "tables": [{"columns": ["a"], "rows": [[1]]}]})
+>>> c.values["rate"], c.tables[0].rows
+(0.1, ((1,),))
+>>> SectionContent.from_dict({"figures": [{"kind": "lines", "xlabel": "t [s]", "panels": [{"series": []}]}]})
+Traceback (most recent call last):
+...
+attsync_verify.ledger.schema.SchemaError: figures[0].panels[0].ylabel: missing
 """
 
 from __future__ import annotations
 
-from typing import Any
+import json
+import math
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import Any, Mapping, Union
 
-from ..io import dumps
+from ..errors import ConfigError
 
-__all__ = ["REPORT_SCHEMA_VERSION", "SECTION_KEYS", "VERDICTS", "validate_section_content"]
+__all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "SECTION_KEYS", "STYLES",
+           "YSCALES", "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
+           "VerdictRow", "Case", "SectionContent", "LedgerRow", "SectionRow", "Finding", "Header",
+           "ReportDocument"]
 
-REPORT_SCHEMA_VERSION = 1
-#: A section's content: ``values`` (the numbers and short strings its prose needs, by name),
-#: ``figures``, ``tables``, ``verdicts`` (rows read from the ledger), ``cases`` (replayable JSON).
-#: Its prose lives in the renderer's template ``report/templates/sections/<SECTION_ID>.html``,
-#: which receives ``content`` (so ``content.values.NAME``), so rewording needs no recompute.
-#: ``paragraphs`` (ready-made text) is the older form, still accepted.
-SECTION_KEYS = ("values", "paragraphs", "figures", "tables", "verdicts", "cases")
+#: Version of report.json. 2: sections send ``values`` (prose in templates) instead of
+#: ``paragraphs``; the document gains ``findings``; typed, validated figures (axis labels required).
+SCHEMA_VERSION = 2
+REPORT_SCHEMA_VERSION = SCHEMA_VERSION  # the name the assembler and older callers use
+KIND = "attsync-verify-report"
 #: the verdicts a ledger row or a section's verdict row may carry (the same as :data:`.claims.VERDICTS`)
 VERDICTS = ("proved", "holds-on-samples", "violated", "conditional", "inconclusive", "not-checked", "error")
+#: where a claim comes from: the paper, a reading of garbled print, the toolkit's own finding
+SOURCES = ("paper", "reading", "finding")
+SECTION_KEYS = ("values", "figures", "tables", "verdicts", "cases")
+STYLES = ("line", "dashed", "markers")
+YSCALES = ("linear", "log", "symlog")
+STATUSES = ("ok", "error", "skipped")
+MAX_PROBLEMS = 20
 
 
-def validate_section_content(data: Any) -> list[str]:
-    """Problems with a section's returned data against the shared section schema ([] when valid)."""
-    problems: list[str] = []
-    if not isinstance(data, dict):
-        return [f"compute() must return a dict, got {type(data).__name__}"]
-    allowed = set(SECTION_KEYS)
-    for k in data:
-        if k not in allowed:
-            problems.append(f"unknown key {k!r}")
-    for key in allowed - {"values"}:
-        if key in data and not isinstance(data[key], list):
-            problems.append(f"{key!r} must be a list")
-    if "values" in data and (not isinstance(data["values"], dict) or
-                             not all(isinstance(k, str) and k.isidentifier() for k in data["values"])):
-        problems.append("'values' must be an object whose keys are identifiers")
-    if problems:
-        return problems
-    for i, p in enumerate(data.get("paragraphs", [])):
-        if not isinstance(p, str):
-            problems.append(f"paragraphs[{i}] must be a string")
-    for i, f in enumerate(data.get("figures", [])):
-        if not isinstance(f, dict) or f.get("kind") not in ("lines", "heatmap"):
-            problems.append(f"figures[{i}] must be a dict with kind 'lines' or 'heatmap'")
-        elif f["kind"] == "lines" and not isinstance(f.get("panels"), list):
-            problems.append(f"figures[{i}] (lines) needs a list of panels")
-        elif f["kind"] == "heatmap" and not all(isinstance(f.get(k), list) for k in ("x", "y", "z")):
-            problems.append(f"figures[{i}] (heatmap) needs lists x, y, z")
-    for i, t in enumerate(data.get("tables", [])):
-        if not isinstance(t, dict) or not isinstance(t.get("columns"), list) or not isinstance(t.get("rows"), list):
-            problems.append(f"tables[{i}] needs 'columns' and 'rows' lists")
-        elif any(not isinstance(r, list) for r in t["rows"]):
-            problems.append(f"tables[{i}] rows must be lists")
-    for i, v in enumerate(data.get("verdicts", [])):
-        if not isinstance(v, dict) or v.get("verdict") not in VERDICTS:
-            problems.append(f"verdicts[{i}] needs a verdict in {VERDICTS}")
-    for i, c in enumerate(data.get("cases", [])):
-        if not isinstance(c, dict) or not isinstance(c.get("json"), dict):
-            problems.append(f"cases[{i}] needs a 'json' dict")
+class SchemaError(ConfigError):
+    """Data that does not match the report schema; ``problems`` lists each one with its field path."""
+
+    def __init__(self, problems: list[str], *, source: str = "") -> None:
+        self.problems = list(problems)
+        head = f"{source}: " if source else ""
+        more = f" (and {len(problems) - MAX_PROBLEMS} more)" if len(problems) > MAX_PROBLEMS else ""
+        super().__init__(head + "; ".join(problems[:MAX_PROBLEMS]) + more)
+
+
+# -------------------------------------------------------------------------- reading helpers
+
+class _Reader:
+    """Collects problems while reading; every helper returns a usable placeholder on failure."""
+
+    def __init__(self) -> None:
+        self.problems: list[str] = []
+
+    def fail(self, path: str, msg: str) -> None:
+        self.problems.append(f"{path}: {msg}" if path else msg)
+
+    def obj(self, data: Any, path: str, known: tuple[str, ...]) -> dict:
+        if not isinstance(data, dict):
+            self.fail(path, f"must be an object, got {_kind(data)}")
+            return {}
+        for k in data:
+            if k not in known:
+                self.fail(_join(path, k), "unknown key")
+        return data
+
+    def text(self, d: dict, key: str, path: str, *, default: str | None = None, nonempty: bool = False) -> str:
+        if key not in d:
+            if default is None:
+                self.fail(_join(path, key), "missing")
+                return ""
+            return default
+        v = d[key]
+        if not isinstance(v, str):
+            self.fail(_join(path, key), f"must be a string, got {_kind(v)}")
+            return ""
+        if nonempty and not v.strip():
+            self.fail(_join(path, key), "must not be empty")
+        return v
+
+    def opt_str(self, d: dict, key: str, path: str) -> str | None:
+        v = d.get(key)
+        if v is not None and not isinstance(v, str):
+            self.fail(_join(path, key), f"must be a string or null, got {_kind(v)}")
+            return None
+        return v
+
+    def choice(self, d: dict, key: str, path: str, options: tuple[str, ...], *, default: str | None = None) -> str:
+        if key not in d:
+            if default is None:
+                self.fail(_join(path, key), "missing")
+                return options[0]
+            return default
+        v = d[key]
+        if v not in options:
+            self.fail(_join(path, key), f"{v!r} is not one of {', '.join(options)}")
+            return default if default is not None else options[0]
+        return v
+
+    def number(self, d: dict, key: str, path: str, *, integer: bool = False) -> float | int | None:
+        v = d.get(key)
+        ok = v is None or (_is_number(v) and (not integer or isinstance(v, int)))
+        if not ok:
+            self.fail(_join(path, key), f"must be {'an integer' if integer else 'a number'} or null, got {_kind(v)}")
+            return None
+        return v
+
+    def seq(self, d: dict, key: str, path: str, *, required: bool = False) -> list:
+        if key not in d or (d[key] is None and not required):
+            if required:
+                self.fail(_join(path, key), "missing")
+            return []
+        v = d[key]
+        if not isinstance(v, list):
+            self.fail(_join(path, key), f"must be a list, got {_kind(v)}")
+            return []
+        return v
+
+    def mapping(self, d: dict, key: str, path: str, *, required: bool = False, nullable: bool = False):
+        if key not in d:
+            if required:
+                self.fail(_join(path, key), "missing")
+            return None if nullable else _frozen({})
+        v = d[key]
+        if v is None and nullable:
+            return None
+        if not isinstance(v, dict):
+            self.fail(_join(path, key), f"must be an object{' or null' if nullable else ''}, got {_kind(v)}")
+            return None if nullable else _frozen({})
+        return _frozen(v)
+
+    def axis(self, values: list, path: str, *, allow_text: bool) -> tuple:
+        for i, v in enumerate(values):
+            if not (v is None or _is_number(v) or (allow_text and isinstance(v, str))):
+                self.fail(f"{path}[{i}]", f"must be a number{', a string' if allow_text else ''} or null, "
+                                          f"got {_kind(v)}")
+                break
+        return tuple(values)
+
+    def done(self, value, *, source: str = ""):
+        if self.problems:
+            raise SchemaError(self.problems, source=source)
+        return value
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def _kind(v: Any) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, float) and not math.isfinite(v):
+        return repr(v)
+    return {dict: "an object", list: "a list", str: "a string", int: "an integer", float: "a number"}.get(
+        type(v), type(v).__name__)
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _frozen(d: dict) -> Mapping:
+    return MappingProxyType(d)
+
+
+def _plain(x: Any) -> Any:
+    """A dataclass / mapping / tuple tree as plain JSON data (dicts and lists)."""
+    if hasattr(x, "as_dict"):
+        return x.as_dict()
+    if isinstance(x, Mapping):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    return x
+
+
+def _json_problem(x: Any) -> str | None:
     try:
-        dumps(data)
+        json.dumps(x, allow_nan=False)
     except (TypeError, ValueError) as exc:
-        problems.append(f"not JSON-serialisable: {exc}")
-    return problems
+        return str(exc)
+    return None
+
+
+def _fields(r: _Reader, cls, d: dict, path: str, **given) -> dict:
+    """Keyword arguments for ``cls`` read from ``d`` by each field's annotation (strings, numbers,
+    mappings; required when the field has no default); ``given`` supplies the fields read otherwise."""
+    from dataclasses import MISSING
+
+    out = dict(given)
+    for f in fields(cls):
+        if f.name in out:
+            continue
+        has_default = f.default is not MISSING or f.default_factory is not MISSING
+        if f.name not in d and has_default:
+            continue
+        kind = f.type
+        if kind == "str":
+            out[f.name] = r.text(d, f.name, path)
+        elif kind == "str | None":
+            out[f.name] = r.opt_str(d, f.name, path)
+        elif kind in ("int | None", "int"):
+            out[f.name] = r.number(d, f.name, path, integer=True)
+        elif kind in ("float | None", "int | float"):
+            out[f.name] = r.number(d, f.name, path)
+        elif kind == "Mapping | None":
+            out[f.name] = r.mapping(d, f.name, path, nullable=True)
+        elif kind == "Mapping":
+            v = r.mapping(d, f.name, path, required=not has_default, nullable=has_default)
+            out[f.name] = _frozen({}) if v is None else v
+        else:  # pragma: no cover - a new field type needs a reader here
+            raise TypeError(f"no reader for field {cls.__name__}.{f.name}: {kind}")
+        if out[f.name] is None and kind in ("int", "int | float"):
+            out.pop(f.name)
+    return out
+
+
+class _Plain:
+    def as_dict(self) -> dict[str, Any]:
+        """The plain JSON form (what report.json stores)."""
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+
+
+# -------------------------------------------------------------------------- figures
+
+@dataclass(frozen=True)
+class Series(_Plain):
+    """One curve (or a set of markers): ``x`` numbers or category strings, ``y`` numbers; null = gap."""
+
+    label: str
+    x: tuple
+    y: tuple
+    style: str = "line"
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "Series":
+        d = r.obj(data, path, ("label", "x", "y", "style"))
+        x = r.axis(r.seq(d, "x", path, required=True), _join(path, "x"), allow_text=True)
+        y = r.axis(r.seq(d, "y", path, required=True), _join(path, "y"), allow_text=False)
+        if len(x) != len(y):
+            r.fail(path, f"x has {len(x)} values and y {len(y)}")
+        return cls(label=r.text(d, "label", path, default=""), x=x, y=y,
+                   style=r.choice(d, "style", path, STYLES, default="line"))
+
+
+@dataclass(frozen=True)
+class Panel(_Plain):
+    """One axes of a lines figure; ``ylabel`` (with units) is required."""
+
+    ylabel: str
+    series: tuple[Series, ...]
+    yscale: str = "linear"
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "Panel":
+        d = r.obj(data, path, ("ylabel", "series", "yscale"))
+        series = tuple(Series.read(r, s, f"{path}.series[{i}]") for i, s in enumerate(r.seq(d, "series", path)))
+        return cls(ylabel=r.text(d, "ylabel", path, nonempty=True), series=series,
+                   yscale=r.choice(d, "yscale", path, YSCALES, default="linear"))
+
+
+@dataclass(frozen=True)
+class LinesFigure(_Plain):
+    """Stacked panels sharing the x axis (``kind: lines``)."""
+
+    xlabel: str
+    panels: tuple[Panel, ...]
+    id: str = ""
+    title: str = ""
+    caption: str = ""
+    kind: str = "lines"
+
+    @classmethod
+    def read(cls, r: _Reader, d: dict, path: str) -> "LinesFigure":
+        r.obj(d, path, ("kind", "id", "title", "caption", "xlabel", "panels"))
+        panels = tuple(Panel.read(r, p, f"{path}.panels[{i}]") for i, p in enumerate(r.seq(d, "panels", path,
+                                                                                            required=True)))
+        return cls(xlabel=r.text(d, "xlabel", path, nonempty=True), panels=panels, id=r.text(d, "id", path, default=""),
+                   title=r.text(d, "title", path, default=""), caption=r.text(d, "caption", path, default=""))
+
+
+@dataclass(frozen=True)
+class HeatmapFigure(_Plain):
+    """``z`` (``len(y)`` rows of ``len(x)`` values, null = blank) over ``x`` and ``y``, with overlays
+    (``kind: heatmap``); the three labels are required."""
+
+    x: tuple
+    y: tuple
+    z: tuple[tuple, ...]
+    xlabel: str
+    ylabel: str
+    zlabel: str
+    overlays: tuple[Series, ...] = ()
+    id: str = ""
+    title: str = ""
+    caption: str = ""
+    kind: str = "heatmap"
+
+    @classmethod
+    def read(cls, r: _Reader, d: dict, path: str) -> "HeatmapFigure":
+        r.obj(d, path, ("kind", "id", "title", "caption", "x", "y", "z", "xlabel", "ylabel", "zlabel", "overlays"))
+        x = r.axis(r.seq(d, "x", path, required=True), _join(path, "x"), allow_text=True)
+        y = r.axis(r.seq(d, "y", path, required=True), _join(path, "y"), allow_text=True)
+        rows = r.seq(d, "z", path, required=True)
+        if len(rows) != len(y):
+            r.fail(_join(path, "z"), f"has {len(rows)} rows for {len(y)} y values")
+        z = []
+        for i, row in enumerate(rows):
+            if not isinstance(row, list):
+                r.fail(f"{path}.z[{i}]", f"must be a list, got {_kind(row)}")
+                continue
+            if len(row) != len(x):
+                r.fail(f"{path}.z[{i}]", f"has {len(row)} values for {len(x)} x values")
+            z.append(r.axis(row, f"{path}.z[{i}]", allow_text=False))
+        overlays = tuple(Series.read(r, s, f"{path}.overlays[{i}]") for i, s in enumerate(r.seq(d, "overlays", path)))
+        return cls(x=x, y=y, z=tuple(z), xlabel=r.text(d, "xlabel", path, nonempty=True),
+                   ylabel=r.text(d, "ylabel", path, nonempty=True), zlabel=r.text(d, "zlabel", path, nonempty=True),
+                   overlays=overlays, id=r.text(d, "id", path, default=""), title=r.text(d, "title", path, default=""),
+                   caption=r.text(d, "caption", path, default=""))
+
+
+Figure = Union[LinesFigure, HeatmapFigure]
+_FIGURES = {"lines": LinesFigure, "heatmap": HeatmapFigure}
+
+
+def _read_figure(r: _Reader, data: Any, path: str):
+    if not isinstance(data, dict) or data.get("kind") not in _FIGURES:
+        got = data.get("kind") if isinstance(data, dict) else _kind(data)
+        r.fail(path, f"must be an object with kind 'lines' or 'heatmap', got {got!r}")
+        return None
+    return _FIGURES[data["kind"]].read(r, data, path)
+
+
+def figure_from_dict(data: Any) -> Figure:
+    """One figure of the section schema, validated (:class:`SchemaError` naming the field path).
+
+    >>> figure_from_dict({"kind": "heatmap", "x": [1], "y": [2], "z": [[3]], "xlabel": "T [s]",
+    ...                   "ylabel": "c", "zlabel": "abscissa [1/s]"}).z
+    ((3,),)
+    """
+    r = _Reader()
+    return r.done(_read_figure(r, data, ""))
+
+
+# -------------------------------------------------------------------------- tables, verdicts, cases
+
+@dataclass(frozen=True)
+class Table(_Plain):
+    """Rows of scalar cells (number, string, boolean or null), one per column."""
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple, ...]
+    title: str = ""
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "Table":
+        d = r.obj(data, path, ("title", "columns", "rows"))
+        cols = r.seq(d, "columns", path, required=True)
+        if not all(isinstance(c, str) for c in cols):
+            r.fail(_join(path, "columns"), "must be a list of strings")
+        rows = []
+        for i, row in enumerate(r.seq(d, "rows", path, required=True)):
+            p = f"{path}.rows[{i}]"
+            if not isinstance(row, list):
+                r.fail(p, f"must be a list, got {_kind(row)}")
+                continue
+            if len(row) != len(cols):
+                r.fail(p, f"has {len(row)} cells for {len(cols)} columns")
+            for k, cell in enumerate(row):
+                if not (cell is None or isinstance(cell, (str, bool)) or _is_number(cell)):
+                    r.fail(f"{p}[{k}]", f"must be a number, string, boolean or null, got {_kind(cell)}")
+            rows.append(tuple(row))
+        return cls(columns=tuple(cols), rows=tuple(rows), title=r.text(d, "title", path, default=""))
+
+
+@dataclass(frozen=True)
+class VerdictRow(_Plain):
+    """A claim's verdict as a section shows it (read from the ledger, never recomputed)."""
+
+    claim: str
+    verdict: str
+    text: str = ""
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "VerdictRow":
+        d = r.obj(data, path, ("claim", "verdict", "text"))
+        return cls(claim=r.text(d, "claim", path), verdict=r.choice(d, "verdict", path, VERDICTS),
+                   text=r.text(d, "text", path, default=""))
+
+
+@dataclass(frozen=True)
+class Case(_Plain):
+    """A replayable case: ``json`` is the file ``attsync-verify replay`` reads (when it has a ``kind``)."""
+
+    json: Mapping
+    title: str = "case"
+    replay: str = ""
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "Case":
+        d = r.obj(data, path, ("title", "json", "replay"))
+        return cls(json=r.mapping(d, "json", path, required=True), title=r.text(d, "title", path, default="case"),
+                   replay=r.text(d, "replay", path, default=""))
+
+
+@dataclass(frozen=True)
+class SectionContent(_Plain):
+    """What a section's ``compute`` returns (see the module docstring)."""
+
+    values: Mapping[str, Any] = field(default_factory=lambda: _frozen({}))
+    figures: tuple[Figure, ...] = ()
+    tables: tuple[Table, ...] = ()
+    verdicts: tuple[VerdictRow, ...] = ()
+    cases: tuple[Case, ...] = ()
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str = "") -> "SectionContent":
+        if not isinstance(data, dict):
+            r.fail(path, f"a section's content must be an object, got {_kind(data)}")
+            return cls()
+        d = r.obj(data, path, SECTION_KEYS)
+        values = r.mapping(d, "values", path)
+        for k, v in values.items():
+            if not (isinstance(k, str) and k.isidentifier()):
+                r.fail(_join(path, "values"), f"key {k!r} is not an identifier")
+            elif (bad := _json_problem(v)) is not None:
+                r.fail(_join(_join(path, "values"), k), f"not JSON: {bad}")
+        figures = tuple(f for f in (_read_figure(r, x, f"{_join(path, 'figures')}[{i}]")
+                                    for i, x in enumerate(r.seq(d, "figures", path))) if f is not None)
+        tables = tuple(Table.read(r, x, f"{_join(path, 'tables')}[{i}]") for i, x in enumerate(r.seq(d, "tables", path)))
+        verdicts = tuple(VerdictRow.read(r, x, f"{_join(path, 'verdicts')}[{i}]")
+                         for i, x in enumerate(r.seq(d, "verdicts", path)))
+        cases = tuple(Case.read(r, x, f"{_join(path, 'cases')}[{i}]") for i, x in enumerate(r.seq(d, "cases", path)))
+        for i, c in enumerate(cases):
+            if (bad := _json_problem(dict(c.json))) is not None:
+                r.fail(f"{_join(path, 'cases')}[{i}].json", f"not JSON: {bad}")
+        return cls(values=values, figures=figures, tables=tables, verdicts=verdicts, cases=cases)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> "SectionContent":
+        """Validate a section's content (plain JSON data); :class:`SchemaError` lists every problem."""
+        r = _Reader()
+        return r.done(cls.read(r, data))
+
+
+# -------------------------------------------------------------------------- the document
+
+@dataclass(frozen=True)
+class LedgerRow(_Plain):
+    """One claim's result in the ledger: the fields of :class:`~attsync_verify.ledger.claims.ClaimResult`
+    plus ``runtime_s`` (a test holds the two field lists equal)."""
+
+    claim: str
+    verdict: str
+    statement: str
+    group: str = ""
+    equation: str = ""
+    method: str = ""
+    source: str = "paper"
+    certificate: str | None = None
+    latex: str = ""
+    samples: int | None = None
+    seed: int | None = None
+    worst_margin: float | None = None
+    tolerance: float | None = None
+    counterexample: Mapping | None = None
+    details: Mapping = field(default_factory=lambda: _frozen({}))
+    message: str = ""
+    runtime_s: float | None = None
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "LedgerRow":
+        d = r.obj(data, path, tuple(f.name for f in fields(cls)))
+        cert = r.opt_str(d, "certificate", path)
+        if cert not in (None, "exact", "numerical"):
+            r.fail(_join(path, "certificate"), f"{cert!r} is not one of exact, numerical, null")
+        return cls(**_fields(r, cls, d, path, verdict=r.choice(d, "verdict", path, VERDICTS), certificate=cert,
+                             source=r.choice(d, "source", path, SOURCES, default="paper")))
+
+
+@dataclass(frozen=True)
+class SectionRow(_Plain):
+    """A section as the report holds it: ``content`` when ``status`` is ok, else ``error``."""
+
+    id: str
+    title: str
+    status: str
+    order: int | float = 100
+    runtime_s: float | None = None
+    error: str | None = None
+    traceback: str | None = None
+    content: SectionContent | None = None
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "SectionRow":
+        d = r.obj(data, path, tuple(f.name for f in fields(cls)))
+        status = r.choice(d, "status", path, STATUSES)
+        content = None
+        if status == "ok" or d.get("content") is not None:
+            content = SectionContent.read(r, d.get("content"), _join(path, "content"))
+        return cls(**_fields(r, cls, d, path, id=r.text(d, "id", path, nonempty=True), status=status, content=content))
+
+
+@dataclass(frozen=True)
+class Finding(_Plain):
+    """A finding the page opens with: a question, the claim that answers it (its verdict and message
+    come from the ledger row), and the section showing its evidence."""
+
+    claim: str
+    question: str
+    section: str | None = None
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "Finding":
+        d = r.obj(data, path, ("claim", "question", "section"))
+        return cls(claim=r.text(d, "claim", path), question=r.text(d, "question", path, nonempty=True),
+                   section=r.opt_str(d, "section", path))
+
+
+@dataclass(frozen=True)
+class Header(_Plain):
+    """The run's metadata: the fields without a default are required; unknown keys go to ``extra``."""
+
+    citation: str
+    toolkit_version: str
+    date: str
+    summary: Mapping
+    budget: Mapping
+    machine: Mapping
+    title: str = "attsync-verify report"
+    doi: str = ""
+    git: Mapping = field(default_factory=lambda: _frozen({}))
+    level: str = ""
+    seeds: Mapping = field(default_factory=lambda: _frozen({}))
+    jobs: int | None = None
+    runtime_s: float | None = None
+    summary_by_source: Mapping = field(default_factory=lambda: _frozen({}))
+    sections_summary: Mapping = field(default_factory=lambda: _frozen({}))
+    exit_code: int = 0
+    extra: Mapping = field(default_factory=lambda: _frozen({}))
+
+    def as_dict(self) -> dict[str, Any]:
+        out = {f.name: _plain(getattr(self, f.name)) for f in fields(self) if f.name != "extra"}
+        return {**out, **_plain(self.extra)}
+
+    @classmethod
+    def read(cls, r: _Reader, data: Any, path: str) -> "Header":
+        d = data if isinstance(data, dict) else {}
+        if not isinstance(data, dict):
+            r.fail(path, f"must be an object, got {_kind(data)}")
+        summary = r.mapping(d, "summary", path, required=True)
+        for k, v in summary.items():
+            if k not in VERDICTS or not isinstance(v, int) or isinstance(v, bool):
+                r.fail(f"{path}.summary.{k}", "must be a verdict with an integer count")
+        known = {f.name for f in fields(cls)} - {"extra"}
+        return cls(**_fields(r, cls, d, path, summary=summary,
+                             extra=_frozen({k: v for k, v in d.items() if k not in known})))
+
+
+@dataclass(frozen=True)
+class ReportDocument(_Plain):
+    """The whole of report.json (schema :data:`SCHEMA_VERSION`)."""
+
+    header: Header
+    ledger: tuple[LedgerRow, ...]
+    sections: tuple[SectionRow, ...]
+    reproducibility: Mapping
+    findings: tuple[Finding, ...] = ()
+    timings: Mapping | None = None
+    schema_version: int = SCHEMA_VERSION
+    kind: str = KIND
+
+    def as_dict(self) -> dict[str, Any]:
+        out = {"schema_version": self.schema_version, "kind": self.kind, "header": self.header.as_dict(),
+               "findings": _plain(self.findings), "ledger": {"claims": _plain(self.ledger)},
+               "sections": _plain(self.sections), "reproducibility": _plain(self.reproducibility)}
+        if self.timings is not None:
+            out["timings"] = _plain(self.timings)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Any, *, source: str = "report") -> "ReportDocument":
+        """Validate a whole document. A foreign ``schema_version`` or ``kind`` is refused first (nothing
+        else is read); then every problem is listed with its field path (:class:`SchemaError`)."""
+        r = _Reader()
+        if not isinstance(data, dict):
+            r.fail("", f"a report must be a JSON object, got {_kind(data)}")
+            return r.done(None, source=source)
+        if data.get("schema_version") != SCHEMA_VERSION:
+            r.fail("schema_version", f"{data.get('schema_version')!r} is not supported (this toolkit renders "
+                                     f"{SCHEMA_VERSION})")
+            return r.done(None, source=source)
+        if data.get("kind") != KIND:
+            r.fail("kind", f"must be {KIND!r}, got {data.get('kind')!r}")
+            return r.done(None, source=source)
+        d = r.obj(data, "", ("schema_version", "kind", "header", "findings", "ledger", "sections", "reproducibility",
+                             "timings"))
+        header = Header.read(r, d.get("header"), "header")
+        led = r.obj(d.get("ledger"), "ledger", ("claims",))
+        rows = tuple(LedgerRow.read(r, c, f"ledger.claims[{i}]")
+                     for i, c in enumerate(r.seq(led, "claims", "ledger", required=True)))
+        secs = tuple(SectionRow.read(r, s, f"sections[{i}]") for i, s in enumerate(r.seq(d, "sections", "",
+                                                                                        required=True)))
+        findings = tuple(Finding.read(r, f, f"findings[{i}]") for i, f in enumerate(r.seq(d, "findings", "")))
+        claim_ids = {c.claim for c in rows}
+        section_ids = {s.id for s in secs}
+        for i, f in enumerate(findings):
+            if f.claim not in claim_ids:
+                r.fail(f"findings[{i}].claim", f"{f.claim!r} is not a claim of the ledger")
+            if f.section is not None and f.section not in section_ids:
+                r.fail(f"findings[{i}].section", f"{f.section!r} is not a section of the report")
+        repro = r.mapping(d, "reproducibility", "", required=True)
+        timings = r.mapping(d, "timings", "", nullable=True)
+        return r.done(cls(header=header, ledger=rows, sections=secs, reproducibility=repro, findings=findings,
+                          timings=timings), source=source)

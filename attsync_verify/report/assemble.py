@@ -4,16 +4,20 @@ assemble ``report.json`` (header, ledger, sections, reproducibility, timings). R
 
 Document layout (``schema_version`` :data:`~attsync_verify.ledger.schema.REPORT_SCHEMA_VERSION`)::
 
-    {"schema_version": 1, "kind": "attsync-verify-report",
+    {"schema_version": 2, "kind": "attsync-verify-report",
      "header": {title, citation, doi, toolkit_version, git {revision, dirty}, date, machine {...},
                 level, budget {samples, seed, level}, seeds {...}, jobs, runtime_s,
                 summary {verdict: count}, summary_by_source {paper|reading|finding: {verdict: count}},
                 sections_summary {ok, error, skipped}, exit_code},
+     "findings": [{claim, question, section}, ...] (the page opens with them: ledger/headlines.py),
      "ledger": {"claims": [ClaimResult.as_dict() + runtime_s, ...]},
      "sections": [{id, title, order, status "ok"|"error"|"skipped", runtime_s, error, traceback,
-                   content (the section schema) | null}, ...],
+                   content (the section schema: values, figures, tables, verdicts, cases) | null}, ...],
      "reproducibility": {commands, versions, config, config_file},
      "timings": {"sections": {id: s}, "claims": {id: s}, "evidence": {name: s}, "total_s": s}}
+
+The shape is :class:`attsync_verify.ledger.schema.ReportDocument`; the document is validated by it
+before it is returned.
 """
 
 from __future__ import annotations
@@ -31,8 +35,9 @@ from .._version import __version__
 from ..io import dumps
 from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
 from ..ledger.evidence import registry as evidence_registry
+from ..ledger.headlines import findings as headline_findings
 from ..ledger.planner import StatusLine, execute, plan
-from ..ledger.schema import REPORT_SCHEMA_VERSION
+from ..ledger.schema import REPORT_SCHEMA_VERSION, ReportDocument, SchemaError
 from ..ledger.sections import section_modules as default_sections
 from .config import ReportConfig
 
@@ -41,7 +46,8 @@ __all__ = ["CITATION", "DOI", "VERSION_PACKAGES", "build_report", "git_revision"
 CITATION = ('Hanlei Wang and Yongchun Xie, "On Attitude Synchronization of Multiple Rigid Bodies with Time '
             'Delays", Proceedings of the 18th IFAC World Congress, Milano, 2011, pp. 8774-8779')
 DOI = "10.3182/20110828-6-IT-1002.00144"
-VERSION_PACKAGES = ("numpy", "scipy", "sympy", "hypothesis", "networkx", "matplotlib", "jinja2", "numba")
+VERSION_PACKAGES = ("numpy", "scipy", "sympy", "hypothesis", "networkx", "matplotlib", "jinja2", "numba", "latex2mathml",
+                    "tqdm")
 
 
 def git_revision(path: str | Path | None = None) -> dict:
@@ -160,6 +166,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
             "sections_summary": sec_summary,
             "exit_code": exit_code,
         },
+        "findings": headline_findings([r["claim"] for r in ledger if r["verdict"] != "not-checked"],
+                                      [s["id"] for s in sections if s["status"] == "ok"]),
         "ledger": {"claims": ledger},
         "sections": sections,
         "reproducibility": _reproducibility(config, argv, out_dir),
@@ -167,7 +175,12 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                     "claims": {r["claim"]: r["runtime_s"] for r in ledger}, "evidence": results["evidence"],
                     "total_s": runtime},
     }
-    return json.loads(dumps(report))
+    report = json.loads(dumps(report))
+    try:
+        ReportDocument.from_dict(report, source="report")  # the one validator (sections were checked one by one)
+    except SchemaError as exc:  # not bad input: the assembler itself produced a wrong shape
+        raise RuntimeError(f"internal error: the assembled report does not match its schema: {exc}") from exc
+    return report
 
 
 def _now() -> str:

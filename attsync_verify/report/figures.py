@@ -12,13 +12,14 @@ __all__ = ["new_figure", "attitude_figure", "svg_from_figure", "figure_svg", "li
            "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure", "has_figure_data"]
 
 
-def new_figure(*, figsize: tuple[float, float]):
+def new_figure(*, figsize: tuple[float, float], layout: str | None = None):
     """A matplotlib ``Figure`` with its own SVG canvas (the object API: no pyplot, no global
-    figure registry, and no backend switch, so a notebook user's backend is left alone)."""
+    figure registry, and no backend switch, so a notebook user's backend is left alone).
+    ``layout="constrained"`` fits labels and legends inside ``figsize``."""
     from matplotlib.backends.backend_svg import FigureCanvasSVG
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize)
+    fig = Figure(figsize=figsize, layout=layout)
     FigureCanvasSVG(fig)
     return fig
 
@@ -93,11 +94,29 @@ _STYLES = {"line": {"ls": "-"}, "dashed": {"ls": "--"}, "markers": {"ls": "none"
 _TAB = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
         "#17becf")
 MAX_LEGEND = 12
+#: every page figure is this wide (inches; 8 in = 576 pt = 768 CSS px) and laid out by matplotlib's
+#: constrained layout inside that width, so legends and labels never widen the figure (and so never
+#: squeeze its plot area when the page scales it down)
+PAGE_WIDTH = 8.0
+LABEL_WRAP = 58
 
 
 def _text(s) -> str:
     """Plain text for matplotlib: no mathtext (``$`` escaped)."""
     return str(s).replace("$", r"\$")
+
+
+def _legend_label(s) -> str:
+    """A legend entry, wrapped so that a long run description stays inside the axes."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(_text(s), LABEL_WRAP)) or _text(s)
+
+
+def _legend(ax, n: int, labels: list[str]) -> None:
+    """The legend inside the axes: one column when labels are long, else up to three."""
+    long = max((len(lab) for lab in labels), default=0) > 28
+    ax.legend(fontsize=7, ncol=1 if long else min(3, n), loc="best", framealpha=0.85)
 
 
 def _floats(values) -> np.ndarray:
@@ -123,76 +142,88 @@ def _set_scale(ax, yscale: str, ys: list[np.ndarray]) -> None:
         ax.set_yscale("symlog", linthresh=1e-6)
 
 
-def lines_figure(spec: dict) -> str:
-    """A ``kind: lines`` figure of the section schema: stacked panels sharing x, one colour per
-    distinct series label (legend of distinct labels, omitted beyond 12), NaN/null as gaps;
-    on a log axis non-positive values are gaps too."""
-    panels = list(spec.get("panels") or [])
-    fig = new_figure(figsize=(7.2, 2.1 * max(1, len(panels)) + 0.3))
+def lines_figure(spec, *, salt: str | None = None) -> str:
+    """A ``kind: lines`` figure of the section schema (:class:`~attsync_verify.ledger.schema.LinesFigure`,
+    or its dict): stacked panels sharing x, one colour per distinct series label (legend of distinct
+    labels inside the axes, omitted beyond 12), NaN/null as gaps; on a log axis non-positive values
+    are gaps too. :data:`PAGE_WIDTH` wide."""
+    spec = _typed(spec)
+    panels = list(spec.panels)
+    fig = new_figure(figsize=(PAGE_WIDTH, 2.3 * max(1, len(panels)) + 0.5), layout="constrained")
     axes = fig.subplots(max(1, len(panels)), 1, sharex=True, squeeze=False)
     axes = axes[:, 0]
     previous: list[str] = []
     for ax, panel in zip(axes, panels):
         colours: dict[str, str] = {}
         ys = []
-        for s in panel.get("series") or []:
-            x = _axis_values(s.get("x") or [])
-            y = _floats(s.get("y") or [])
+        for s in panel.series:
+            x = _axis_values(s.x)
+            y = _floats(s.y)
             m = min(len(x), len(y))
             x, y = x[:m], y[:m]
-            if panel.get("yscale") == "log":
+            if panel.yscale == "log":
                 y = np.where(y > 0, y, np.nan)
             ys.append(y)
-            label = str(s.get("label", ""))
-            style = dict(_STYLES.get(s.get("style", "line"), _STYLES["line"]))
-            if s.get("style") == "dashed":
+            style = dict(_STYLES.get(s.style, _STYLES["line"]))
+            if s.style == "dashed":
                 colour = "0.35"
             else:
-                colour = colours.setdefault(label, _TAB[len(colours) % len(_TAB)])
-            first = label not in [h.get_label() for h in ax.get_lines()]
-            ax.plot(x, y, color=colour, lw=1.0, label=_text(label) if first and label else "_nolegend_", **style)
-        _set_scale(ax, panel.get("yscale", "linear"), ys)
-        ax.set_ylabel(_text(panel.get("ylabel", "")))
+                colour = colours.setdefault(s.label, _TAB[len(colours) % len(_TAB)])
+            label = _legend_label(s.label) if s.label else ""
+            first = label and label not in [h.get_label() for h in ax.get_lines()]
+            ax.plot(x, y, color=colour, lw=1.0, label=label if first else "_nolegend_", **style)
+        _set_scale(ax, panel.yscale, ys)
+        ax.set_ylabel(_text(panel.ylabel))
         ax.grid(alpha=0.3, which="both")
         handles, labels = ax.get_legend_handles_labels()
-        if 0 < len(labels) <= MAX_LEGEND and labels != previous:  # panels repeating the labels above share its legend
-            ax.legend(fontsize=7, ncol=min(3, len(labels)), loc="best")
+        if 0 < len(labels) <= MAX_LEGEND and not set(labels) <= set(previous):  # no repeat of the legend above
+            _legend(ax, len(labels), labels)
         previous = labels
-    axes[-1].set_xlabel(_text(spec.get("xlabel", "")))
-    return svg_from_figure(fig, salt=f"attsync-{spec.get('id', '')}")
+    axes[-1].set_xlabel(_text(spec.xlabel))
+    return svg_from_figure(fig, salt=salt or f"attsync-{spec.id}", tight=False)
 
 
-def heatmap_figure(spec: dict) -> str:
-    """A ``kind: heatmap`` figure: ``z`` (len(y) rows x len(x) cols, null = blank) over x and y,
-    a colour bar labelled ``zlabel`` and optional overlay lines/markers."""
-    x = _axis_values(spec.get("x") or [])
-    y = _axis_values(spec.get("y") or [])
-    rows = spec.get("z") or []
+def heatmap_figure(spec, *, salt: str | None = None) -> str:
+    """A ``kind: heatmap`` figure (:class:`~attsync_verify.ledger.schema.HeatmapFigure`, or its dict):
+    ``z`` (len(y) rows x len(x) cols, null = blank) over x and y, a colour bar labelled ``zlabel`` and
+    optional overlay lines/markers, with their legend inside the axes. :data:`PAGE_WIDTH` wide."""
+    spec = _typed(spec)
+    x = _axis_values(spec.x)
+    y = _axis_values(spec.y)
     z = np.full((len(y), len(x)), np.nan)
-    for r, row in enumerate(rows[:len(y)]):
+    for r, row in enumerate(spec.z[:len(y)]):
         vals = _floats(list(row)[:len(x)])
         z[r, :len(vals)] = vals
-    fig = new_figure(figsize=(6.4, 4.2))
+    fig = new_figure(figsize=(PAGE_WIDTH, 5.0), layout="constrained")
 
     ax = fig.subplots()
     if z.size and np.any(np.isfinite(z)):
         mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), shading="flat", cmap="viridis")
         cb = fig.colorbar(mesh, ax=ax)
-        cb.set_label(_text(spec.get("zlabel", "")))
+        cb.set_label(_text(spec.zlabel))
     else:
         ax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=ax.transAxes)
-    for k, ov in enumerate(spec.get("overlays") or []):
-        ox, oy = _floats(ov.get("x") or []), _floats(ov.get("y") or [])
+    for k, ov in enumerate(spec.overlays):
+        ox, oy = _floats(ov.x), _floats(ov.y)
         m = min(len(ox), len(oy))
-        style = dict(_STYLES.get(ov.get("style", "line"), _STYLES["line"]))
-        ax.plot(ox[:m], oy[:m], color=("w", "r", "k", "m")[k % 4], lw=1.2, label=_text(ov.get("label", "")), **style)
-    if spec.get("overlays"):
-        ax.legend(fontsize=7, loc="best")
-    ax.set_xlabel(_text(spec.get("xlabel", "")))
-    ax.set_ylabel(_text(spec.get("ylabel", "")))
-    _categories(ax, spec.get("x") or [], "x")
-    _categories(ax, spec.get("y") or [], "y")
-    return svg_from_figure(fig, salt=f"attsync-{spec.get('id', '')}")
+        style = dict(_STYLES.get(ov.style, _STYLES["line"]))
+        ax.plot(ox[:m], oy[:m], color=("w", "r", "k", "m")[k % 4], lw=1.2, label=_legend_label(ov.label), **style)
+    if spec.overlays:
+        _legend(ax, len(spec.overlays), [ov.label for ov in spec.overlays])
+    ax.set_xlabel(_text(spec.xlabel))
+    ax.set_ylabel(_text(spec.ylabel))
+    _categories(ax, list(spec.x), "x")
+    _categories(ax, list(spec.y), "y")
+    return svg_from_figure(fig, salt=salt or f"attsync-{spec.id}", tight=False)
+
+
+def _typed(spec):
+    """A section figure as its schema dataclass (a dict is validated: SchemaError names the field)."""
+    if isinstance(spec, dict):
+        from ..ledger.schema import figure_from_dict
+
+        return figure_from_dict(spec)
+    return spec
 
 
 def _edges(c: np.ndarray) -> np.ndarray:
@@ -213,14 +244,13 @@ def _categories(ax, values, which: str) -> None:
                                                              **({"rotation": 30} if which == "x" else {}))
 
 
-def figure_svg(spec: dict) -> str:
-    """Dispatch a section figure to :func:`lines_figure` or :func:`heatmap_figure`."""
-    kind = spec.get("kind")
-    if kind == "lines":
-        return lines_figure(spec)
-    if kind == "heatmap":
-        return heatmap_figure(spec)
-    raise ValueError(f"unknown figure kind {kind!r}")
+def figure_svg(spec, *, salt: str | None = None) -> str:
+    """Draw a section figure (a schema dataclass or its dict) with :func:`lines_figure` or
+    :func:`heatmap_figure`; ``salt`` keeps the SVG's element ids unique on the page."""
+    spec = _typed(spec)
+    if spec.kind == "lines":
+        return lines_figure(spec, salt=salt)
+    return heatmap_figure(spec, salt=salt)
 
 
 def _trajectory_data(case: dict) -> dict | None:
@@ -257,7 +287,7 @@ def trajectory_figure(case: dict, *, salt: str) -> str | None:
     if data is None:
         return None
     items = list(data["series"].items())[:6]
-    fig = new_figure(figsize=(6.4, 1.8 * len(items) + 0.3))
+    fig = new_figure(figsize=(PAGE_WIDTH, 1.9 * len(items) + 0.5), layout="constrained")
 
     axes = fig.subplots(len(items), 1, sharex=True, squeeze=False)
     for ax, (name, y) in zip(axes[:, 0], items):
@@ -267,8 +297,8 @@ def trajectory_figure(case: dict, *, salt: str) -> str | None:
             ax.set_yscale("log")
         ax.set_ylabel(_text(name), fontsize=8)
         ax.grid(alpha=0.3, which="both")
-    axes[-1, 0].set_xlabel("t")
-    return svg_from_figure(fig, salt=salt)
+    axes[-1, 0].set_xlabel("t [s]")
+    return svg_from_figure(fig, salt=salt, tight=False)
 
 
 def _refinement_data(case: dict) -> dict | None:
@@ -307,7 +337,7 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
     if data is None:
         return None
     items = list(data["series"].items())[:4]
-    fig = new_figure(figsize=(5.2, 1.9 * len(items) + 0.4))
+    fig = new_figure(figsize=(PAGE_WIDTH, 2.0 * len(items) + 0.6), layout="constrained")
 
     axes = fig.subplots(len(items), 1, sharex=True, squeeze=False)
     for ax, (name, y) in zip(axes[:, 0], items):
@@ -323,8 +353,8 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
         ax.grid(alpha=0.3, which="both")
     ax0 = axes[-1, 0]
     ax0.set_xscale("log")
-    ax0.set_xlabel(_text(f"step dt ({data['title']})"))
-    return svg_from_figure(fig, salt=salt)
+    ax0.set_xlabel(_text(f"step dt [s] ({data['title']})"))
+    return svg_from_figure(fig, salt=salt, tight=False)
 
 
 def case_figure(case: dict, *, salt: str) -> str | None:

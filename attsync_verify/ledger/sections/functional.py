@@ -46,10 +46,10 @@ def _figure(fid, title, caption, fs, b=None):
     _, (dv, dkv, dd, dx, dw) = _thin(t, *(pick(getattr(fs, k)) for k in ("dVdt", "dV_kv", "dV_damping", "dV_X", "dWdt")))
     line = lambda label, y, style="line": {"label": label, "x": x, "y": y, "style": style}  # noqa: E731
     return {"id": fid, "title": title, "caption": caption, "kind": "lines", "xlabel": "t [s]", "panels": [
-        {"ylabel": "V and its terms", "yscale": "symlog",
+        {"ylabel": "V and its terms (units of w^T H w)", "yscale": "symlog",
          "series": [line("V (13)", V), line("kinetic", kin), line("potential (k_P/2) sum phi", pot),
                     line("delay (k_v/2) sum int |w_j|^2", dl), line("W = V + (k_P/2) sum Q_j", W, "dashed")]},
-        {"ylabel": "dV/dt (16) and its terms", "yscale": "symlog",
+        {"ylabel": "dV/dt (16) and its terms (per s)", "yscale": "symlog",
          "series": [line("dV/dt", dv), line("-(k_v/2) sum |e_ij|^2", dkv), line("-sum w^T (K_D+P) w", dd),
                     line("k_P sum X_ij", dx), line("dW/dt", dw, "dashed")]}]}
 
@@ -98,24 +98,12 @@ def compute(budget: Budget, progress, *, verdicts, functional_presets: PresetSer
                          "error estimate of dV/dt", "max (20) excess", "max dW/dt"],
              "rows": [_summary_row(s.name, fs, fs2, b) for b, s in enumerate(scs)]}
     s2 = 1
-    paragraphs = [
-        "The proof of Theorem 1 never claims that V of (13) decreases pointwise: (16) contains the "
-        "sign-indefinite term k_P sum X_ij, and the proof only integrates it, through (18), into the balance "
-        "(20). A reader would nevertheless assume that V is a Lyapunov functional in the pointwise sense. "
-        "Both are checked separately.",
-        f"Along paper-sim2 (rest history, w(0) = 0) the largest dV/dt over t > 0 is "
-        f"{float(np.nanmax(fs.dVdt[s2][1:])):.3g} (V is non-increasing there; V(0) = {float(fs.V[s2][0]):.4g}) and "
-        f"the largest dW/dt over t > 0 is {float(np.nanmax(fs.dWdt[s2][1:])):.3g}. Along paper-sim1 (K_D,i = 0, "
-        f"below the rule) V rises by up to {float(np.nanmax(fs.V[0] - fs.V[0][0])):.4g} above V(0), dV/dt > 0 on "
-        f"{100 * float(np.mean(fs.dVdt[0] > 0)):.0f}% of the samples, yet the balance (20) still holds "
-        f"(max excess {float(np.nanmax(fs.balance[0])):.3g}): (20) never uses the rule; D_i = K_D,i - k_P T |N_i| I "
-        "is then negative definite and no longer bounds V.",
-        f"Across random networks and histories: {mono.verdict} for dV/dt <= 0 ({mono.message}); with the rest "
-        f"history and w(0) = 0 alone: {mono_rest.verdict} ({mono_rest.message}).",
-        f"The corrected functional W = V + (k_P/2) sum_i sum_(j in N_i) int_(-T)^0 int_(t+theta)^t |w_j|^2 ds "
-        f"dtheta: {wmono.verdict} ({wmono.message}). Its derivative satisfies dW/dt <= -(k_v/2) sum|e_ij|^2 - "
-        "sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i for every history (docs/functional.md; the algebra is "
-        "checked by sympy, claim functional.dW_symbolic).",
-    ]
+    values = {  # the prose is report/templates/sections/functional.html (verdicts come from the ledger)
+        "sim2_max_dVdt": float(np.nanmax(fs.dVdt[s2][1:])), "sim2_V0": float(fs.V[s2][0]),
+        "sim2_max_dWdt": float(np.nanmax(fs.dWdt[s2][1:])), "sim1_max_V_rise": float(np.nanmax(fs.V[0] - fs.V[0][0])),
+        "sim1_percent_dVdt_positive": 100 * float(np.mean(fs.dVdt[0] > 0)),
+        "sim1_max_balance_excess": float(np.nanmax(fs.balance[0])),
+        "monotone": mono.claim, "monotone_rest0": mono_rest.claim, "W_monotone": wmono.claim,
+    }
     verdicts = [{"claim": r.claim, "verdict": r.verdict, "text": r.message} for r in (mono, mono_rest, paper, wmono)]
-    return {"paragraphs": paragraphs, "figures": figures, "tables": [table], "verdicts": verdicts, "cases": cases}
+    return {"values": values, "figures": figures, "tables": [table], "verdicts": verdicts, "cases": cases}

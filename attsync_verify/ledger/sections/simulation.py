@@ -47,10 +47,10 @@ def _attitude_figure(run: dict, name: str, caption: str) -> dict:
     sk = np.asarray(run["sk"])
     panels = []
     for c, comp in enumerate(("sk_x", "sk_y", "sk_z")):
-        panels.append({"ylabel": comp, "yscale": "linear",
+        panels.append({"ylabel": f"{comp} (dimensionless)", "yscale": "linear",
                        "series": [{"label": f"body {i + 1}", "x": t, "y": _series(sk[:, i, c]), "style": "line"}
                                   for i in range(sk.shape[1])]})
-    panels.append({"ylabel": "sync error", "yscale": "log",
+    panels.append({"ylabel": "sync error (dimensionless)", "yscale": "log",
                    "series": [{"label": "max_ij |skew_vee(R_j^T R_i)|", "x": t,
                                "y": _series(_positive(run["sync_error"])), "style": "line"}]})
     return {"id": f"sim-{name}", "title": f"{name}: skew_vee(R_i) of every body and the sync error",
@@ -124,22 +124,11 @@ def compute(budget: Budget, progress, *, verdicts, paper_runs: PaperRuns, tree_r
     trees = tree_runs.trees
     progress(1.0)
     K = len(trees[0]["seeds"])
-    paragraphs = [
-        ("The paper simulates n = 6 bodies on the tree of its Fig. 1 with T = 1 s, k_v = 5, k_P = 20, P_i = 5 I and "
-         "H_i = [[30, 8, 9], [8, 21, 6], [9, 6, 25]], over 0-80 s. Simulation 1 (K_D,i = 0, Fig. 2) shows an "
-         "'instability phenomenon'; simulation 2 (K_D,i = T k_P |N_i| I, Figs. 3-5) synchronizes."),
-        ("Fig. 1's edges and the initial attitudes are not legible/given. The presets use our reading (edges 1-2, 1-5, "
-         "5-6, 2-3, 2-4), six fixed initial attitudes (angles 20-120 deg), w(0) = 0 and rest history. "
-         f"They are integrated with RKMK4 at dt = {pr.dt:g} s; error estimate: {pr['sim1']['error']['method']}."),
-        (f"Classification: synchronized when the largest edge angle stays below {sim.SYNC_DEG:g} deg over the last "
-         f"{sim.TAIL_S:g} s; not synchronized when it stays above {sim.NOSYNC_DEG:g} deg there (or the run "
-         "diverged); undecided otherwise. The sync error max |skew_vee(R_j^T R_i)| is shown too (it vanishes at "
-         "0 and at 180 deg, so the angle classifies)."),
-        (f"Robustness to our reading: both gain settings on every non-isomorphic tree on 6 nodes ({len(trees)} trees) "
-         f"from {K} seeded random initial attitudes each (Haar axes, angles uniform in [0, {sim.MAX_ANGLE_DEG:g}] "
-         f"deg, seeds {list(trees[0]['seeds'])} derived from the budget seed {budget.seed}), one batched simulation "
-         f"per tree at dt = {trees[0]['dt']:g} s."),
-    ]
+    values = {  # the prose is report/templates/sections/simulation.html
+        "dt": pr.dt, "error_method": pr["sim1"]["error"]["method"], "sync_deg": sim.SYNC_DEG, "tail_s": sim.TAIL_S,
+        "nosync_deg": sim.NOSYNC_DEG, "n_trees": len(trees), "n_seeds": K, "max_angle_deg": sim.MAX_ANGLE_DEG,
+        "seeds": list(trees[0]["seeds"]), "budget_seed": budget.seed, "tree_dt": trees[0]["dt"],
+    }
     figures = [
         _attitude_figure(pr["sim1"], "paper-sim1", "Compare Fig. 2 of the paper (sk_x only there): K_D,i = 0."),
         _attitude_figure(pr["sim2"], "paper-sim2", "Compare Figs. 3-5 of the paper: K_D,i = T k_P |N_i| I."),
@@ -166,4 +155,4 @@ def compute(budget: Budget, progress, *, verdicts, paper_runs: PaperRuns, tree_r
         want = "not synchronized" if which == "sim1" else "synchronized"
         off = [(tr, k) for tr in trees for k, run in enumerate(tr["runs"][which]) if run["classification"] != want]
         cases.extend(_case(tr, which, k) for tr, k in off[:3])
-    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}
+    return {"values": values, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}

@@ -73,7 +73,7 @@ def _heatmap(topo: str, chart: dict, markers) -> dict:
             "ylabel": "log10 (0.1 + gain scale c)", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
 
 
-def _roots_table(budget: Budget) -> tuple[dict, list[str]]:
+def _roots_table(budget: Budget) -> tuple[dict, list[dict]]:
     rows, notes = [], []
     order = 16 if budget.level == "quick" else 24
     for label, K_D in (("K_D = 0 (paper-sim1)", 0.0), ("Theorem 1, K_D,i = T k_P |N_i| I (paper-sim2)", "theorem1")):
@@ -81,9 +81,9 @@ def _roots_table(budget: Budget) -> tuple[dict, list[str]]:
         rs = st.rightmost_roots(system, order=order, count=4)
         for r, c, sm in zip(rs.roots, rs.collocation, rs.sigma_min):
             rows.append([label, f"{r.real:.12f}", f"{abs(r.imag):.12f}", f"{abs(r - c):.1e}", f"{sm:.1e}"])
-        notes.append(f"{label}: spectral abscissa {rs.abscissa:.9f}; {rs.zero_roots['count']} zero roots "
-                     f"(nullity of Delta(0) = {rs.zero_roots['nullity_of_Delta0']}, algebraically simple: "
-                     f"{rs.zero_roots['algebraically_simple']})")
+        notes.append({"gains": label, "abscissa": float(rs.abscissa), "zero_roots": rs.zero_roots["count"],
+                      "nullity": rs.zero_roots["nullity_of_Delta0"],
+                      "algebraically_simple": bool(rs.zero_roots["algebraically_simple"])})
     return {"title": f"Rightmost roots, paper's tree, T = 1 s (collocation N = {order} vs bordered Newton)",
             "columns": ["gains", "Re s", "Im s (+/-)", "|collocation - Newton|", "sigma_min(Delta)/|Delta|"],
             "rows": rows}, notes
@@ -125,26 +125,14 @@ def compute(budget: Budget, progress, *, verdicts, stability_charts: StabilityCh
     progress(1.0)
     tree = [r for r in ratio_rows if r[0] == "paper-tree"]
     finite = [r[5] for r in ratio_rows if r[5] is not None]
-    paragraphs = [
-        ("Theorem 1 asks for K_D,i >= T k_P |N_i| I. We linearize (1), (2), (6) about synchronization "
-         "(R_i = R* exp(S(x_i)), w_i = 0): H_i x_i'' = -k_v sum_j (x_i' - x_j'(t-T)) - k_P sum_j (x_i - x_j(t-T)) "
-         "- (K_D,i + P_i) x_i'. The gyroscopic term S(H_i w_i) w_i is quadratic in w and drops out. The "
-         "characteristic matrix Delta(s) = s^2 H + s (k_v D + K_D + P) + k_P D - e^{-sT} (k_v s + k_P) A has "
-         "exactly three zero roots (the common rotation R*, on which no force acts; Delta(0) = k_P L x I3); "
-         "synchronization is locally stable iff every other root has Re s < 0."),
-        ("Roots come from two independent methods that must agree: Chebyshev collocation of the DDE's "
-         "infinitesimal generator (eigenvalues by scipy) and bordered Newton on Delta(s) v = 0 with a "
-         "smallest-singular-value check. c_min is the smallest gain scale from which every larger chart "
-         "scale is stable, found by a bracketing bisection to 1e-6 and confirmed at a finer collocation order."),
-        ("Finding: on the paper's tree, " + "; ".join(
-            f"T = {r[1]:g}: c_min = {r[3]:.6g} vs T k_P = {r[2]:.6g} (ratio {'inf' if r[5] is None else r[5]})"
-            for r in tree) + ". With K_D = 0 the paper's network is locally unstable at T = 1 (Fig. 2), but "
-         "it is locally stable at the shorter delays of the chart, where the P_i damping alone suffices. "
-         f"Over all three networks the rule exceeds the necessary gain by a factor between "
-         f"{min(finite) if finite else float('nan'):.3g} and {max(finite) if finite else float('nan'):.3g} where "
-         "c_min > 0."),
-        *notes,
-    ]
+    from ...analysis.symbolic.mathml import characteristic_matrix_mathml  # sympy: imported only here
+
+    values = {  # the prose is report/templates/sections/stability.html
+        "Delta_mathml": characteristic_matrix_mathml(),
+        "tree": [{"delay": r[1], "theorem1_c": r[2], "c_min": r[3], "ratio": r[5]} for r in tree],
+        "min_ratio": min(finite) if finite else None, "max_ratio": max(finite) if finite else None,
+        "roots": notes,
+    }
     tables = [
         {"title": "Theorem 1's gain against the smallest locally stabilizing gain, per delay",
          "columns": ["network", "T [s]", "T k_P", "c_min (c |N_i| I)", "omega at c_min [rad/s]",
@@ -153,4 +141,4 @@ def compute(budget: Budget, progress, *, verdicts, stability_charts: StabilityCh
          "rows": ratio_rows},
         roots_table,
     ]
-    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdict_rows}
+    return {"values": values, "figures": figures, "tables": tables, "verdicts": verdict_rows}

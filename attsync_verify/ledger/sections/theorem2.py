@@ -88,7 +88,7 @@ def compute(budget: Budget, progress, *, verdicts, search_cyclic: BoundedSearch,
                    (test == "held/sync" and r["classification"]["cell"] == "held/sync") or
                    (test == "eventually" and r["assumption"]["holds"] == "eventually") or
                    (test == "eq" and r["classification"]["confirmed_equilibrium"]))
-        rep_series.append((f"{lab}: {_describe(r)}", s))
+        rep_series.append((f"{lab}: {r['graph']} #{r['index']}", _describe(r), s))
     # the optimizer: drive the margin down from a cone where the assumption holds at t = 0
     opt_cfg = SearchConfig(graphs=("ring:6",), samples=1, seed=budget.seed, t_end=min(cfg.t_end, 100.0), dt=cfg.dt,
                            sample_dt=cfg.sample_dt, delays=(1.0,), confirm="candidates", criteria=cfg.criteria)
@@ -105,20 +105,21 @@ def compute(budget: Budget, progress, *, verdicts, search_cyclic: BoundedSearch,
     ob = opt["best"]
     if ob.get("status") == "ok":
         s = _series_of(make_case(opt_cfg, spec_of[ob["index"]], ob))
-        rep_series.append((f"optimizer (margin objective, {opt['nfev']} runs): ring:6, cone of 44 deg and initial "
-                           f"velocities", s))
+        rep_series.append((f"optimizer: ring:6 #{ob['index']}", f"margin objective, {opt['nfev']} runs: ring:6, "
+                           f"cone of 44 deg and initial velocities", s))
     progress(0.75)
     figures = [{
         "id": "theorem2-margin", "title": "The assumption's margin over time (representative runs)",
-        "caption": "min over all pairs (i, l) of lambda_min(R_l^T R_i + R_i^T R_l) = 2 cos(theta_il); the "
-                   "assumption holds while it is positive (dashed zero line). Lower panel: largest edge angle.",
+        "caption": ("min over all pairs (i, l) of lambda_min(R_l^T R_i + R_i^T R_l) = 2 cos(theta_il); the "
+                    "assumption holds while it is positive (dashed zero line). Lower panel: largest edge angle. Runs: "
+                    + "; ".join(f"{lab}: {desc}" for lab, desc, _ in rep_series) + "."),
         "kind": "lines", "xlabel": "t [s]",
-        "panels": [{"ylabel": "min pair margin", "yscale": "linear",
-                    "series": [{"label": lab, "x": s["t"], "y": s["margin"], "style": "line"} for lab, s in rep_series]
+        "panels": [{"ylabel": "min pair margin 2 cos(theta) (dimensionless)", "yscale": "linear",
+                    "series": [{"label": lab, "x": s["t"], "y": s["margin"], "style": "line"} for lab, _, s in rep_series]
                     + ([{"label": "0", "x": [0.0, cfg.t_end], "y": [0.0, 0.0], "style": "dashed"}] if rep_series else [])},
                    {"ylabel": "max edge angle [deg]", "yscale": "log",
                     "series": [{"label": lab, "x": s["t"], "y": [max(v, 1e-6) for v in s["max_angle"]], "style": "line"}
-                               for lab, s in rep_series]}]}]
+                               for lab, _, s in rep_series]}]}]
     nonsync = [(out, r) for out in (cyc, trees) for r in out.results
                if r.get("status") != "error" and r["classification"]["non_synchronizing"]]
     ns_rows = [[_describe(r), r["gain_group"], r["sync"]["state"], r["classification"]["cell"],
@@ -151,7 +152,7 @@ def compute(budget: Budget, progress, *, verdicts, search_cyclic: BoundedSearch,
             "panels": [{"ylabel": "edge angle [deg]", "yscale": "linear",
                         "series": [{"label": f"{e[0]}-{e[1]}", "x": s["t"], "y": y, "style": "line"}
                                    for e, y in zip(s["edges"], s["edge_angles"])]},
-                       {"ylabel": "min pair margin", "yscale": "linear",
+                       {"ylabel": "min pair margin (dimensionless)", "yscale": "linear",
                         "series": [{"label": "margin", "x": s["t"], "y": s["margin"], "style": "line"}]}]})
         cases.append({"title": f"{case['label']}: {_describe(r)}", "json": case,
                       "replay": f"attsync-verify replay {fid}.json"})
@@ -164,42 +165,20 @@ def compute(budget: Budget, progress, *, verdicts, search_cyclic: BoundedSearch,
           and r["meets_rule"]]
     at0 = sum(r["classification"]["started_at_equilibrium"] for r in cyc.results if r.get("status") != "error")
     n_failed = sum(not r["classification"]["assumption_held_throughout"] for r in eq)
-    example = ""
-    if eq:
-        angles = ", ".join(f"{a:.1f}" for a in eq[0]["sync"]["edge_angles_deg_final"])
-        example = (f" (e.g. {_describe(eq[0])}: edge angles {angles} deg, worst pair "
-                   f"{eq[0]['assumption']['worst_pair']}, margin {eq[0]['assumption']['min_margin']:.3f})")
-    conclusion = ": the assumption cannot simply be dropped." if n_failed else "."
-    paragraphs = [
-        "Theorem 2 assumes R_l^T R_i + R_i^T R_l positive definite for ALL pairs (i, l). Its smallest eigenvalue is "
-        "2 cos(theta_il) = tr(R_l^T R_i) - 1, so the assumption holds exactly while every relative angle, between "
-        "any two bodies, is below 90 degrees. The paper does not say whether it must hold for all t or only in the "
-        "limit; we record both (held at every sample, or only eventually).",
-        f"Definitions: {cfg.criteria.describe()}. Angles are used, not |skew_vee| = sin(theta), which also "
-        f"vanishes at 180 degrees.",
-        f"Bounded search (seed {budget.seed}, level {level}): {len(cyc.results)} runs on "
-        f"{', '.join(cfg.graphs)} and {len(trees.results)} on trees ({', '.join(trees.config.graphs)}), "
-        f"t_end {cfg.t_end:g} s, dt {cfg.dt:g} s (halved per batch where the gains are stiff), delay 1 s, "
-        f"paper gains with K_D = 1, 1.5 or 3 x Theorem 1's rule and a 15% control group below it. Initial states: "
-        f"Haar, cones of half-angle 10-85 deg, twisted ring states R_k = exp(2 pi q k / n S(a)) and perturbations. "
-        f"Every unsynchronized run was re-run at dt/2 over {cfg.confirm_factor:g} x t_end.",
-        f"Counterexamples to Theorem 2 (rule gains, assumption held at every sample, confirmed unsynchronized "
-        f"equilibrium): {n_cx}. Settled unsynchronized equilibria reached with rule gains from states that were "
-        f"not equilibria (perturbed or random starts): {len(eq)}, of which {n_failed} with the assumption failing"
-        f"{example}{conclusion} ({at0} runs started exactly at an equilibrium at rest, e.g. an unperturbed twisted "
-        f"state; they stay there whether it is stable or not, and are counted apart.)",
-    ]
     oa = ob["assumption"]
-    paragraphs.append(
-        f"Optimizer (scipy differential evolution, {opt['nfev']} runs in {gens + 1} batched generations, seed "
-        f"{budget.seed}): on ring:6 with every initial attitude within 44 deg of a common one (so every pairwise "
-        f"angle is below 90 deg and the assumption holds at t = 0) and initial velocities up to 0.5 rad/s, minimizing "
-        f"the margin along the run reached {oa['min_margin']:.3g} at t = {oa['worst_time']:g} s (pair "
-        f"{oa['worst_pair']}, {oa['worst_angle_deg']:.1f} deg): "
-        + ("the assumption holding at t = 0 does not make it hold for all t; "
-           if oa["min_margin"] <= 0 else "the assumption held throughout in every optimizer run; ")
-        + f"that run {'synchronized' if ob['classification']['synchronized'] else 'did not synchronize'} "
-        f"(assumption {oa['holds']}).")
-    if cyc.config.samples < 50:
-        paragraphs.append("Quick level: a small search; the default level runs 150 cyclic and 48 tree runs.")
-    return {"paragraphs": paragraphs, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}
+    values = {  # the prose is report/templates/sections/theorem2.html
+        "criteria": cfg.criteria.describe(), "seed": budget.seed, "level": level,
+        "n_cyclic_runs": len(cyc.results), "cyclic_graphs": list(cfg.graphs), "n_tree_runs": len(trees.results),
+        "tree_graphs": list(trees.config.graphs), "t_end": cfg.t_end, "dt": cfg.dt,
+        "confirm_factor": cfg.confirm_factor, "n_counterexamples": n_cx, "n_equilibria": len(eq),
+        "n_equilibria_assumption_failed": n_failed, "n_started_at_equilibrium": at0,
+        "example": None if not eq else {
+            "run": _describe(eq[0]), "edge_angles_deg": list(eq[0]["sync"]["edge_angles_deg_final"]),
+            "worst_pair": eq[0]["assumption"]["worst_pair"], "min_margin": eq[0]["assumption"]["min_margin"]},
+        "optimizer_runs": opt["nfev"], "optimizer_generations": gens + 1, "optimizer_min_margin": oa["min_margin"],
+        "optimizer_worst_time": oa["worst_time"], "optimizer_worst_pair": oa["worst_pair"],
+        "optimizer_worst_angle_deg": oa["worst_angle_deg"],
+        "optimizer_synchronized": bool(ob["classification"]["synchronized"]), "optimizer_assumption": oa["holds"],
+        "small_search": cyc.config.samples < 50,
+    }
+    return {"values": values, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}

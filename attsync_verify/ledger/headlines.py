@@ -1,0 +1,67 @@
+"""The findings the report page opens with: a table of questions and the claims that answer them.
+
+Only the choice is written here: each row names a claim and the section that shows its evidence;
+the verdict, the certificate and the message come from the claim's ledger row when the page is
+built, so a finding can never say more than its check measured. The question is phrased so that
+any verdict answers it.
+
+To feature a claim, add a :class:`Headline` row (the order is the page's order). Rows whose claim
+is not in the ledger (not yet written, or not selected) are left out; the page shows at most
+:data:`MAX_FINDINGS`, and at least :data:`MIN_FINDINGS` are expected of a full report (a test
+holds the built-in table to that).
+
+>>> [h.claim for h in HEADLINES][:2]
+['simulation.sim2', 'simulation.sim1']
+>>> [f["claim"] for f in findings({"simulation.sim1"}, {"simulation"})]
+['simulation.sim1']
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+__all__ = ["Headline", "HEADLINES", "MIN_FINDINGS", "MAX_FINDINGS", "findings"]
+
+MIN_FINDINGS = 5
+MAX_FINDINGS = 10
+
+
+@dataclass(frozen=True)
+class Headline:
+    """A featured claim: ``question`` (answered by the claim's verdict) and ``section``, the id of the
+    report section that shows its evidence (None: the ledger row is the evidence)."""
+
+    claim: str
+    question: str
+    section: str | None = None
+
+
+#: The featured findings, in page order: the paper's own claims first, then what the toolkit found.
+HEADLINES: tuple[Headline, ...] = (
+    Headline("simulation.sim2", "Does the paper's second simulation (Figs. 3-5, Theorem 1's gains) synchronize?",
+             "simulation"),
+    Headline("simulation.sim1", "Does the paper's first simulation (K_D,i = 0, Fig. 2) fail to synchronize?",
+             "simulation"),
+    Headline("functional.monotone", "Is the functional V of (13) non-increasing along every trajectory?",
+             "functional"),
+    Headline("proof.eq18", "Does the integral bound (18) on the delay term hold?", "functional"),
+    Headline("functional.W_monotone", "Does the corrected functional W decrease for every initial history?",
+             "functional"),
+    Headline("theorem2.without_assumption", "Can Theorem 2's positive-definiteness assumption be dropped?",
+             "theorem2"),
+    Headline("stability.kd0_destabilizes", "Is synchronization locally unstable with K_D,i = 0 at T = 1 s?",
+             "stability"),
+    Headline("stability.conservatism", "How conservative is Theorem 1's gain rule K_D,i >= T k_P |N_i| I?",
+             "stability"),
+)
+
+
+def findings(claims: Iterable[str], sections: Iterable[str], *, table: tuple[Headline, ...] = HEADLINES) -> list[dict]:
+    """The report's ``findings`` rows: the rows of ``table`` whose claim is in ``claims`` (at most
+    :data:`MAX_FINDINGS`), each ``{"claim", "question", "section"}`` with ``section`` None when
+    that section is not in ``sections``."""
+    have, secs = set(claims), set(sections)
+    out = [{"claim": h.claim, "question": h.question, "section": h.section if h.section in secs else None}
+           for h in table if h.claim in have]
+    return out[:MAX_FINDINGS]
