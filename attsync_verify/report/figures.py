@@ -8,20 +8,37 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["new_figure", "attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
+__all__ = ["new_figure", "page_figure", "PAGE_WIDTH", "attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
            "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure", "has_figure_data"]
 
 
-def new_figure(*, figsize: tuple[float, float], layout: str | None = None):
+def new_figure(*, figsize: tuple[float, float]):
     """A matplotlib ``Figure`` with its own SVG canvas (the object API: no pyplot, no global
-    figure registry, and no backend switch, so a notebook user's backend is left alone).
-    ``layout="constrained"`` fits labels and legends inside ``figsize``."""
+    figure registry, and no backend switch, so a notebook user's backend is left alone)."""
     from matplotlib.backends.backend_svg import FigureCanvasSVG
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize, layout=layout)
+    fig = Figure(figsize=figsize)
     FigureCanvasSVG(fig)
     return fig
+
+
+def page_figure(panels: int, *, panel_height: float, right: float = 0.3, bottom: float = 0.55):
+    """A figure of :data:`PAGE_WIDTH` with ``panels`` stacked axes sharing x, laid out with fixed
+    margins in inches (left 0.95 for tick labels and the y label, ``right``, ``bottom`` for the x
+    axis, 0.15 on top, 0.28 between panels): the canvas is exactly as wide as asked and the plot
+    area a known share of it, whatever the legends and labels. (Measured: half the cost of
+    matplotlib's constrained layout, which measures every tick label twice per figure.)
+
+    Returns the figure and a 1-d array of its axes.
+    """
+    n = max(1, panels)
+    height = n * panel_height + bottom + 0.15 + 0.28 * (n - 1)
+    fig = new_figure(figsize=(PAGE_WIDTH, height))
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+    fig.subplots_adjust(left=0.95 / PAGE_WIDTH, right=1 - right / PAGE_WIDTH, bottom=bottom / height,
+                        top=1 - 0.15 / height, hspace=0.28 / panel_height)
+    return fig, axes
 
 
 def svg_from_figure(fig, *, salt: str = "attsync-verify", tight: bool = True) -> str:
@@ -94,9 +111,9 @@ _STYLES = {"line": {"ls": "-"}, "dashed": {"ls": "--"}, "markers": {"ls": "none"
 _TAB = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
         "#17becf")
 MAX_LEGEND = 12
-#: every page figure is this wide (inches; 8 in = 576 pt = 768 CSS px) and laid out by matplotlib's
-#: constrained layout inside that width, so legends and labels never widen the figure (and so never
-#: squeeze its plot area when the page scales it down)
+#: every page figure is this wide (inches; 8 in = 576 pt = 768 CSS px), laid out with fixed margins
+#: (:func:`page_figure`): legends sit inside the axes and never widen the figure (a wider canvas
+#: is what squeezed the plot area when the page scaled it down)
 PAGE_WIDTH = 8.0
 LABEL_WRAP = 58
 
@@ -113,10 +130,11 @@ def _legend_label(s) -> str:
     return "\n".join(textwrap.wrap(_text(s), LABEL_WRAP)) or _text(s)
 
 
-def _legend(ax, n: int, labels: list[str]) -> None:
-    """The legend inside the axes: one column when labels are long, else up to three."""
-    long = max((len(lab) for lab in labels), default=0) > 28
-    ax.legend(fontsize=7, ncol=1 if long else min(3, n), loc="best", framealpha=0.85)
+def _legend(ax, n: int, labels: list[str], *, face: str = "white") -> None:
+    """The legend inside the axes: one column when labels are long, else two or three."""
+    longest = max((len(lab) for lab in labels), default=0)
+    ax.legend(fontsize=7, ncol=1 if longest > 40 else min(2 if longest > 20 else 3, n), loc="best", framealpha=0.85,
+              facecolor=face)
 
 
 def _floats(values) -> np.ndarray:
@@ -149,9 +167,7 @@ def lines_figure(spec, *, salt: str | None = None) -> str:
     are gaps too. :data:`PAGE_WIDTH` wide."""
     spec = _typed(spec)
     panels = list(spec.panels)
-    fig = new_figure(figsize=(PAGE_WIDTH, 2.3 * max(1, len(panels)) + 0.5), layout="constrained")
-    axes = fig.subplots(max(1, len(panels)), 1, sharex=True, squeeze=False)
-    axes = axes[:, 0]
+    fig, axes = page_figure(len(panels), panel_height=2.1)
     previous: list[str] = []
     for ax, panel in zip(axes, panels):
         colours: dict[str, str] = {}
@@ -194,12 +210,11 @@ def heatmap_figure(spec, *, salt: str | None = None) -> str:
     for r, row in enumerate(spec.z[:len(y)]):
         vals = _floats(list(row)[:len(x)])
         z[r, :len(vals)] = vals
-    fig = new_figure(figsize=(PAGE_WIDTH, 5.0), layout="constrained")
-
-    ax = fig.subplots()
+    text_x = any(isinstance(v, str) for v in spec.x)
+    fig, (ax,) = page_figure(1, panel_height=4.2, right=1.2, bottom=0.85 if text_x else 0.55)  # right: colour bar labels
     if z.size and np.any(np.isfinite(z)):
         mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), shading="flat", cmap="viridis")
-        cb = fig.colorbar(mesh, ax=ax)
+        cb = fig.colorbar(mesh, ax=ax, fraction=0.05, pad=0.02)  # taken from the axes, labels inside the margin
         cb.set_label(_text(spec.zlabel))
     else:
         ax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=ax.transAxes)
@@ -209,7 +224,7 @@ def heatmap_figure(spec, *, salt: str | None = None) -> str:
         style = dict(_STYLES.get(ov.style, _STYLES["line"]))
         ax.plot(ox[:m], oy[:m], color=("w", "r", "k", "m")[k % 4], lw=1.2, label=_legend_label(ov.label), **style)
     if spec.overlays:
-        _legend(ax, len(spec.overlays), [ov.label for ov in spec.overlays])
+        _legend(ax, len(spec.overlays), [ov.label for ov in spec.overlays], face="0.75")  # white overlays show
     ax.set_xlabel(_text(spec.xlabel))
     ax.set_ylabel(_text(spec.ylabel))
     _categories(ax, list(spec.x), "x")
@@ -287,17 +302,15 @@ def trajectory_figure(case: dict, *, salt: str) -> str | None:
     if data is None:
         return None
     items = list(data["series"].items())[:6]
-    fig = new_figure(figsize=(PAGE_WIDTH, 1.9 * len(items) + 0.5), layout="constrained")
-
-    axes = fig.subplots(len(items), 1, sharex=True, squeeze=False)
-    for ax, (name, y) in zip(axes[:, 0], items):
+    fig, axes = page_figure(len(items), panel_height=1.6)
+    for ax, (name, y) in zip(axes, items):
         ax.plot(data["t"], y, lw=1.0, color="#1f77b4")
         fin = y[np.isfinite(y)]
         if fin.size and np.all(fin > 0) and fin.max() / fin.min() > 100:
             ax.set_yscale("log")
         ax.set_ylabel(_text(name), fontsize=8)
         ax.grid(alpha=0.3, which="both")
-    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1].set_xlabel("t [s]")
     return svg_from_figure(fig, salt=salt, tight=False)
 
 
@@ -337,10 +350,8 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
     if data is None:
         return None
     items = list(data["series"].items())[:4]
-    fig = new_figure(figsize=(PAGE_WIDTH, 2.0 * len(items) + 0.6), layout="constrained")
-
-    axes = fig.subplots(len(items), 1, sharex=True, squeeze=False)
-    for ax, (name, y) in zip(axes[:, 0], items):
+    fig, axes = page_figure(len(items), panel_height=1.7)
+    for ax, (name, y) in zip(axes, items):
         err = data["error"]
         if err is not None and np.any(np.isfinite(err)):
             ax.errorbar(data["dt"], y, yerr=np.where(np.isfinite(err), err, 0.0), fmt="o-", color="#c62828", lw=1.0,
@@ -351,7 +362,7 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
         ax.axhline(0.0, color="0.5", lw=0.8, ls="--")
         ax.set_ylabel(_text(name), fontsize=8)
         ax.grid(alpha=0.3, which="both")
-    ax0 = axes[-1, 0]
+    ax0 = axes[-1]
     ax0.set_xscale("log")
     ax0.set_xlabel(_text(f"step dt [s] ({data['title']})"))
     return svg_from_figure(fig, salt=salt, tight=False)
