@@ -539,6 +539,9 @@ def test_ledger_row_has_the_fields_of_a_claim_result():
 
     assert [f.name for f in fields(LedgerRow)][:3] == ["claim", "verdict", "statement"]
     assert {f.name for f in fields(LedgerRow)} == {f.name for f in fields(ClaimResult)} | {"runtime_s"}
+    from attsync_verify.ledger import claims, schema
+
+    assert (schema.SOURCES, schema.VERDICTS) == (claims.SOURCES, claims.VERDICTS)
 
 
 def test_schema_module_imports_nothing_heavy():

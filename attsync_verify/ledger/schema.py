@@ -1,27 +1,18 @@
 """The report document's schema: frozen dataclasses, :data:`SCHEMA_VERSION`, and ONE validator.
 
 The seam between computing (the ledger's sections, :mod:`attsync_verify.report.assemble`) and
-rendering (:mod:`attsync_verify.report.render`): both import it, so it lives here, to the left of
-both (DESIGN.md places it in report/, but the producer must not import the renderer's package; the
-direction of the arrows wins). It imports only the standard library and :mod:`attsync_verify.errors`
-(no numpy, matplotlib or sympy), so a page can be rebuilt from its JSON alone.
+rendering (:mod:`attsync_verify.report.render`): both import it, so it lives to the left of both
+(DESIGN.md places it in report/, but the producer must not import the renderer's package; the
+direction of the arrows wins). Standard library and :mod:`attsync_verify.errors` only: no numpy,
+matplotlib or sympy, so a page can be rebuilt from its JSON alone.
 
-Every class has ``from_dict(data)``, which validates and raises :class:`SchemaError` listing
-every problem with its field path (``figures[2].panels[0].ylabel: missing``), and ``as_dict()``,
-the plain JSON form. The producer validates a section's content with
-:meth:`SectionContent.from_dict` (an invalid section is an error row), the renderer validates the
-whole document with :meth:`ReportDocument.from_dict`: one implementation for both.
-
-A section's content::
-
-    {"values":   {name: JSON value},   # the numbers and short strings its prose template needs
-     "figures":  [LinesFigure | HeatmapFigure],
-     "tables":   [{"title", "columns": [str], "rows": [[cell]]}],
-     "verdicts": [{"claim", "verdict", "text"}],      # rows read from the ledger
-     "cases":    [{"title", "json": {...}, "replay"}]}
-
-Its prose lives in the template ``report/templates/sections/<SECTION_ID>.html`` over ``values``
-(numbers in the JSON, prose in the templates: rewording needs no recompute).
+:meth:`SectionContent.from_dict` (the producer: an invalid section is an error row) and
+:meth:`ReportDocument.from_dict` (the renderer) share one reader, whose :class:`SchemaError` lists
+every problem with its field path (``figures[2].panels[0].ylabel: missing``); ``as_dict()`` gives
+the plain JSON form back. A section's content is ``values`` (the numbers and short strings its
+prose needs, by name), ``figures`` (:class:`LinesFigure`, :class:`HeatmapFigure`), ``tables``,
+``verdicts`` (rows read from the ledger) and ``cases`` (replayable JSON); its prose is the template
+``report/templates/sections/<SECTION_ID>.html`` over ``values``, so rewording needs no recompute.
 
 >>> c = SectionContent.from_dict({"values": {"rate": 0.1}, "tables": [{"columns": ["a"], "rows": [[1]]}]})
 >>> c.values["rate"], c.tables[0].rows
@@ -45,7 +36,7 @@ from ..errors import ConfigError
 __all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "SECTION_KEYS", "STYLES",
            "YSCALES", "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
            "VerdictRow", "Case", "SectionContent", "LedgerRow", "SectionRow", "Finding", "Header",
-           "ReportDocument"]
+           "ReportDocument", "figure_from_dict"]
 
 #: Version of report.json. 2: sections send ``values`` (prose in templates) instead of
 #: ``paragraphs``; the document gains ``findings``; typed, validated figures (axis labels required).
@@ -617,14 +608,12 @@ class ReportDocument(_Plain):
         r = _Reader()
         if not isinstance(data, dict):
             r.fail("", f"a report must be a JSON object, got {_kind(data)}")
-            return r.done(None, source=source)
-        if data.get("schema_version") != SCHEMA_VERSION:
+        elif data.get("schema_version") != SCHEMA_VERSION:
             r.fail("schema_version", f"{data.get('schema_version')!r} is not supported (this toolkit renders "
                                      f"{SCHEMA_VERSION})")
-            return r.done(None, source=source)
-        if data.get("kind") != KIND:
+        elif data.get("kind") != KIND:
             r.fail("kind", f"must be {KIND!r}, got {data.get('kind')!r}")
-            return r.done(None, source=source)
+        r.done(None, source=source)  # nothing else is read from a foreign document
         d = r.obj(data, "", ("schema_version", "kind", "header", "findings", "ledger", "sections", "reproducibility",
                              "timings"))
         header = Header.read(r, d.get("header"), "header")
