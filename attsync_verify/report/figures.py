@@ -360,6 +360,11 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
         else:
             ax.plot(data["dt"], y, "o-", color="#c62828", lw=1.0, ms=4)
         ax.axhline(0.0, color="0.5", lw=0.8, ls="--")
+        fin = y[np.isfinite(y)]
+        if fin.size:  # the values and the zero line in view, neither on the frame
+            lo, hi = min(0.0, float(fin.min())), max(0.0, float(fin.max()))
+            pad = 0.12 * (hi - lo) or 1.0
+            ax.set_ylim(lo - pad, hi + pad)
         ax.set_ylabel(_text(name), fontsize=8)
         ax.grid(alpha=0.3, which="both")
     ax0 = axes[-1]
