@@ -35,7 +35,8 @@ class Report:
     def __init__(self, document: dict) -> None:
         from .report.render import validate_report
 
-        self.document = validate_report(document)
+        validate_report(document)  # raises ConfigError naming the field; the document stays plain JSON
+        self.document = document
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Report":

@@ -105,14 +105,14 @@ def test_every_certificate_claim_is_a_finding_with_latex():
 
 
 def test_section_marks_the_paper_start_and_draws_thresholds(quick_runs):
-    from attsync_verify.ledger.schema import validate_section_content
+    from attsync_verify.ledger.schema import SectionContent
     from attsync_verify.ledger.sections import certificates as sec
 
     verdicts = {cid: cc.CLAIMS_BY_ID[cid].result("holds-on-samples", message="m") for cid in sec.READS}
     verdicts["certificates.soundness"] = cc.check_soundness(SOUND, QUICK, quick_runs)
     verdicts["certificates.conservatism"] = cc.check_conservatism(CONS, QUICK, quick_runs)
     content = sec.compute(QUICK, lambda f: None, verdicts=verdicts, certificate_runs=quick_runs)
-    assert validate_section_content(content) == []
+    SectionContent.from_dict(content)  # raises SchemaError naming the field when invalid
     v = content["values"]
     assert v["paper_W0"] == pytest.approx(93.2579) and v["paper_certified"] is False and v["paper_T1"] == 40.0
     fig = content["figures"][0]

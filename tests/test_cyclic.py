@@ -271,13 +271,13 @@ def test_smallest_stable_mutant_without_certificates_is_inconclusive():
 
 def test_section_schema_at_the_quick_level():
     from attsync_verify.ledger import planner
-    from attsync_verify.ledger.schema import validate_section_content
+    from attsync_verify.ledger.schema import SectionContent
     from attsync_verify.ledger.sections import cyclic as sec
 
     row = planner.section_row(sec, Budget(level="quick"))
     assert row["status"] == "ok", row.get("error")
     content = row["content"]
-    assert validate_section_content(content) == []
+    SectionContent.from_dict(content)  # raises SchemaError naming the field when invalid
     titles = [t["title"] for t in content["tables"]]
     assert any(t.startswith("Basins") for t in titles) and any("Twisted" in t for t in titles)
     assert {f["id"] for f in content["figures"]} == {"cyclic-twisted-chart", "cyclic-basins"}
