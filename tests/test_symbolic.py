@@ -12,20 +12,22 @@ import numpy as np
 import pytest
 
 from attsync_verify.analysis import symbolic as Y
+from attsync_verify.analysis.symbolic.ring import Ctx, is_zero
 
 EXPECT_INCONCLUSIVE = {"proof.eq25.term_printed"}   # reading b of (25): not an identity term by term
+EXPECT_VIOLATED = {"proof.eq23.counterexample"}      # (23) as printed: an exact counterexample
 
 
 @pytest.mark.parametrize("name", sorted(Y.PROOFS))
 def test_proofs(name):
     rec = Y.run_proof(name)
-    want = "inconclusive" if name in EXPECT_INCONCLUSIVE else "proved"
+    want = "inconclusive" if name in EXPECT_INCONCLUSIVE else "violated" if name in EXPECT_VIOLATED else "proved"
     assert rec["verdict"] == want, rec
     assert rec["substitutions"] and rec["statement"]
 
 
 def _frac_proof(build):
-    c = Y._Ctx(["R", "Q"], ["A"], ["w"])
+    c = Ctx(["R", "Q"], ["A"], ["w"])
     return Y.prove(build(c), statement="false", substitutions=[])["verdict"]
 
 
@@ -41,14 +43,14 @@ def test_false_identities_never_prove(build):
 
 
 def test_rotation_parametrisation_is_orthogonal_with_det_one():
-    c = Y._Ctx(["R"], [], [])
+    c = Ctx(["R"], [], [])
     R = c.rotation("R")
-    assert Y._zero(R.T * R - c.eye())
+    assert is_zero(R.T * R - c.eye())
     # det via the rows: R[0] . (R[1] x R[2]) = 1
     r = R.rows
     det = (r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1]) - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
            + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]))
-    assert Y._zero(det - 1)
+    assert is_zero(det - 1)
 
 
 def test_sympy_expression_path_also_refuses_false_identities():

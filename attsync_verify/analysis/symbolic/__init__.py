@@ -10,19 +10,22 @@ otherwise ``"inconclusive"`` (never a false ``proved``). Each result states its 
 - a *generic matrix* is nine independent symbols (no orthogonality used);
 - the kinematics (1), ``dR/dt = R S(w)``, is substituted into the product rule.
 
-This package (with its submodule :mod:`.functional`, the steps of dW/dt) is the only place
-the toolkit imports sympy.
+The reduction machinery lives in :mod:`.ring`; the proofs that cover every graph (per node and
+per edge, or by re-indexing sums over a symbolic number of nodes) and the exact counterexamples
+to (23) are in :mod:`.steps`; the steps of dW/dt in :mod:`.functional`. This package is the only
+place the toolkit imports sympy.
 """
 
 from __future__ import annotations
 
 import functools
-import time
 from fractions import Fraction
 
 import sympy as sp
-from sympy.polys.domains import QQ
-from sympy.polys.rings import ring
+
+from .steps import STEP_PROOFS
+from .ring import (GENERIC_SUBST, KINEMATICS_SUBST, ROTATION_SUBST, Ctx, SymMatrix, hat, is_zero, prove, vector,
+                   vee_skew)
 
 __all__ = [
     "hat",
@@ -33,202 +36,10 @@ __all__ = [
     "lemma2_exact",
 ]
 
-ROTATION_SUBST = "R = Q(q)/|q|^2 from a free non-zero quaternion q (so R^T R = I and det R = 1 by construction)"
-GENERIC_SUBST = "generic 3x3 matrices (9 independent symbols each; orthogonality not used)"
-KINEMATICS_SUBST = "dR/dt = R S(w) (eq. (1)) substituted into the product rule"
-
-
-class _Frac:
-    """``num / prod_k N_k^den[k]`` with ``num`` in a sparse polynomial ring over QQ and
-    ``N_k = |q_k|^2`` the squared norm of the k-th quaternion (always non-zero)."""
-
-    __slots__ = ("ctx", "num", "den")
-
-    def __init__(self, ctx, num, den):
-        self.ctx, self.num, self.den = ctx, num, den
-
-    def _lift(self, other):
-        if isinstance(other, _Frac):
-            return other
-        return _Frac(self.ctx, self.ctx.ring(other), (0,) * len(self.den))
-
-    def _common(self, other):
-        o = self._lift(other)
-        den = tuple(max(a, b) for a, b in zip(self.den, o.den))
-        return self.ctx.raise_to(self, den), self.ctx.raise_to(o, den), den
-
-    def __add__(self, other):
-        a, b, den = self._common(other)
-        return _Frac(self.ctx, a + b, den)
-
-    __radd__ = __add__
-
-    def __sub__(self, other):
-        a, b, den = self._common(other)
-        return _Frac(self.ctx, a - b, den)
-
-    def __rsub__(self, other):
-        return self._lift(other) - self
-
-    def __neg__(self):
-        return _Frac(self.ctx, -self.num, self.den)
-
-    def __mul__(self, other):
-        o = self._lift(other)
-        return _Frac(self.ctx, self.num * o.num, tuple(a + b for a, b in zip(self.den, o.den)))
-
-    __rmul__ = __mul__
-
-    def __truediv__(self, k):
-        return _Frac(self.ctx, self.num * self.ctx.ring.domain.convert(sp.Rational(1, 1) / k), self.den)
-
-    def is_zero(self) -> bool:
-        return self.num == 0
-
-
-class _Ctx:
-    """A polynomial ring for one proof: quaternion generators per rotation, plus free symbols."""
-
-    def __init__(self, rotations: list[str], generics: list[str], vectors: list[str]):
-        names = [f"{r}_{c}" for r in rotations for c in "abcd"]
-        names += [f"{g}_{k}" for g in generics for k in range(9)]
-        names += [f"{v}_{k}" for v in vectors for k in range(3)]
-        self.ring, *gens = ring(",".join(names), QQ)
-        self.gens = dict(zip(names, gens))
-        self.rot_index = {r: k for k, r in enumerate(rotations)}
-        self.N = [sum(self.gens[f"{r}_{c}"] ** 2 for c in "abcd") for r in rotations]
-        self.zero_den = (0,) * len(rotations)
-
-    def raise_to(self, f: _Frac, den) -> object:
-        num = f.num
-        for k, (have, want) in enumerate(zip(f.den, den)):
-            if want > have:
-                num = num * self.N[k] ** (want - have)
-        return num
-
-    def scalar(self, poly, den=None) -> _Frac:
-        return _Frac(self, poly, self.zero_den if den is None else den)
-
-    def rotation(self, name: str) -> "_M":
-        """``R = Q(q)/|q|^2`` (see module docstring)."""
-        a, b, c, d = (self.gens[f"{name}_{x}"] for x in "abcd")
-        den = tuple(1 if k == self.rot_index[name] else 0 for k in range(len(self.zero_den)))
-        Q = [[a**2 + b**2 - c**2 - d**2, 2 * (b * c - a * d), 2 * (b * d + a * c)],
-             [2 * (b * c + a * d), a**2 - b**2 + c**2 - d**2, 2 * (c * d - a * b)],
-             [2 * (b * d - a * c), 2 * (c * d + a * b), a**2 - b**2 - c**2 + d**2]]
-        return _M([[self.scalar(x, den) for x in row] for row in Q])
-
-    def generic(self, name: str) -> "_M":
-        return _M([[self.scalar(self.gens[f"{name}_{3 * r + c}"]) for c in range(3)] for r in range(3)])
-
-    def vector(self, name: str) -> "_M":
-        return _M([[self.scalar(self.gens[f"{name}_{k}"])] for k in range(3)])
-
-    def eye(self) -> "_M":
-        one, zero = self.scalar(self.ring(1)), self.scalar(self.ring(0))
-        return _M([[one if r == c else zero for c in range(3)] for r in range(3)])
-
-
-class _M:
-    """A small matrix of :class:`_Frac` (rows of lists) with ``+ - *``, ``.T``, trace."""
-
-    def __init__(self, rows):
-        self.rows = rows
-
-    @property
-    def shape(self):
-        return len(self.rows), len(self.rows[0])
-
-    @property
-    def T(self):
-        return _M([list(col) for col in zip(*self.rows)])
-
-    def __add__(self, o):
-        return _M([[a + b for a, b in zip(r, s)] for r, s in zip(self.rows, o.rows)])
-
-    def __sub__(self, o):
-        return _M([[a - b for a, b in zip(r, s)] for r, s in zip(self.rows, o.rows)])
-
-    def __neg__(self):
-        return _M([[-a for a in r] for r in self.rows])
-
-    def __mul__(self, o):
-        if isinstance(o, _M):
-            cols = list(zip(*o.rows))
-            out = []
-            for r in self.rows:
-                row = []
-                for c in cols:
-                    acc = r[0] * c[0]
-                    for x, y in zip(r[1:], c[1:]):
-                        acc = acc + x * y
-                    row.append(acc)
-                out.append(row)
-            return _M(out)
-        return _M([[a * o for a in r] for r in self.rows])
-
-    __rmul__ = __mul__
-
-    def __truediv__(self, k):
-        return _M([[a / k for a in r] for r in self.rows])
-
-    def trace(self):
-        return self.rows[0][0] + self.rows[1][1] + self.rows[2][2]
-
-    def dot(self, o):
-        """``self^T o`` for column vectors."""
-        return (self.T * o).rows[0][0]
-
-
-def hat(w):
-    """The hat map ``S(w)`` of a column vector (sympy Matrix or :class:`_M`)."""
-    if isinstance(w, _M):
-        x, y, z = (w.rows[k][0] for k in range(3))
-        zero = x * 0
-        return _M([[zero, -z, y], [z, zero, -x], [-y, x, zero]])
-    x, y, z = w
-    return sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-
-
-def vee_skew(A):
-    """``skew_vee(A) = vee((A - A^T)/2)`` (column vector)."""
-    if isinstance(A, _M):
-        r = A.rows
-        return _M([[(r[2][1] - r[1][2]) / 2], [(r[0][2] - r[2][0]) / 2], [(r[1][0] - r[0][1]) / 2]])
-    return sp.Matrix([(A[2, 1] - A[1, 2]) / 2, (A[0, 2] - A[2, 0]) / 2, (A[1, 0] - A[0, 1]) / 2])
-
-
-def vector(name: str) -> sp.Matrix:
-    return sp.Matrix(sp.symbols(f"{name}_0:3", real=True))
-
-
-def _zero(expr) -> bool:
-    if isinstance(expr, _M):
-        return all(x.is_zero() for r in expr.rows for x in r)
-    if isinstance(expr, _Frac):
-        return expr.is_zero()
-    if isinstance(expr, sp.MatrixBase):
-        return all(_zero(e) for e in expr)
-    return sp.cancel(sp.together(sp.expand(expr))) == 0
-
-
-def prove(residual, *, statement: str, substitutions: list[str]) -> dict:
-    """Reduce ``residual`` (scalar or matrix) and return a plain-data proof record.
-
-    Quaternion-parametrised residuals are reduced in a sparse polynomial ring over QQ
-    (``sympy.polys.rings``): the residual is ``num / prod N_k^e_k`` with ``N_k = |q_k|^2 > 0``,
-    so it vanishes identically iff the expanded numerator polynomial is the zero polynomial."""
-    t0 = time.perf_counter()
-    ok = _zero(residual)
-    return {"verdict": "proved" if ok else "inconclusive", "statement": statement,
-            "substitutions": substitutions,
-            "residual": "0" if ok else "not reduced to 0 (the numerator is a non-zero polynomial)",
-            "runtime_s": round(time.perf_counter() - t0, 3)}
-
 
 # ----------------------------------------------------------------------------- the proofs
 def _eq3() -> dict:
-    c = _Ctx(["Ri", "Rj"], [], ["wi", "wj"])
+    c = Ctx(["Ri", "Rj"], [], ["wi", "wj"])
     Ri, Rj, wi, wj = c.rotation("Ri"), c.rotation("Rj"), c.vector("wi"), c.vector("wj")
     lhs = (Rj * hat(wj)).T * Ri + Rj.T * Ri * hat(wi)
     rhs = Rj.T * Ri * hat(wi - Ri.T * Rj * wj)
@@ -250,7 +61,7 @@ def _eq4() -> dict:
 
 
 def _trace_kinetic() -> dict:
-    c = _Ctx(["R"], [], ["w"])
+    c = Ctx(["R"], [], ["w"])
     R, w = c.rotation("R"), c.vector("w")
     Rd = R * hat(w)
     return prove((Rd.T * Rd).trace() - w.dot(w) * 2, statement="tr(dR/dt^T dR/dt) = 2 w^T w",
@@ -258,14 +69,14 @@ def _trace_kinetic() -> dict:
 
 
 def _trace_hat() -> dict:
-    c = _Ctx([], ["A"], ["w"])
+    c = Ctx([], ["A"], ["w"])
     A, w = c.generic("A"), c.vector("w")
     return prove((A * hat(w)).trace() + vee_skew(A).dot(w) * 2, statement="tr(A S(w)) = -2 skew_vee(A)^T w",
                  substitutions=[GENERIC_SUBST])
 
 
 def _lemma1_differential() -> dict:
-    c = _Ctx(["Ri", "Rj"], [], ["wi", "wj"])
+    c = Ctx(["Ri", "Rj"], [], ["wi", "wj"])
     Ri, Rj, wi, wj = c.rotation("Ri"), c.rotation("Rj"), c.vector("wi"), c.vector("wj")
     Qdot = (Rj * hat(wj)).T * Ri + Rj.T * Ri * hat(wi)
     dphi = -Qdot.trace() / 2          # d/dt phi(Q) = d/dt tr(I - Q)/2
@@ -276,7 +87,7 @@ def _lemma1_differential() -> dict:
 
 
 def _eq15_edge() -> dict:
-    c = _Ctx(["Ri", "Rj"], [], ["wi", "wj"])
+    c = Ctx(["Ri", "Rj"], [], ["wi", "wj"])
     Ri, Rj, wi, wj = c.rotation("Ri"), c.rotation("Rj"), c.vector("wi"), c.vector("wj")
     sij, sji = vee_skew(Rj.T * Ri), vee_skew(Ri.T * Rj)
     lhs = ((wi - Ri.T * Rj * wj).dot(sij) + (wj - Rj.T * Ri * wi).dot(sji)) / 2
@@ -288,7 +99,7 @@ def _eq15_edge() -> dict:
 
 
 def _eq17() -> dict:
-    c = _Ctx([], ["Ri", "Rj", "Rd"], ["wi"])
+    c = Ctx([], ["Ri", "Rj", "Rd"], ["wi"])
     Ri, Rj, Rd, wi = c.generic("Ri"), c.generic("Rj"), c.generic("Rd"), c.vector("wi")
     lhs = wi.dot(vee_skew(Rj.T * Ri) - vee_skew(Rd.T * Ri))
     rhs = -((Rj - Rd).T * Ri * hat(wi)).trace() / 2
@@ -297,7 +108,7 @@ def _eq17() -> dict:
 
 
 def _eq25_middle() -> dict:
-    c = _Ctx([], ["Ri", "Rj", "Rl"], [])
+    c = Ctx([], ["Ri", "Rj", "Rl"], [])
     Ri, Rj, Rl = c.generic("Ri"), c.generic("Rj"), c.generic("Rl")
     lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
     mid = (((Ri.T * Rl - Rl.T * Ri) / 2) * ((Rj.T * Ri - Ri.T * Rj) / 2)).trace() / 2
@@ -306,7 +117,7 @@ def _eq25_middle() -> dict:
 
 
 def _three():
-    c = _Ctx(["Ri", "Rj", "Rl"], [], [])
+    c = Ctx(["Ri", "Rj", "Rl"], [], [])
     return c.rotation("Ri"), c.rotation("Rj"), c.rotation("Rl")
 
 
@@ -327,33 +138,6 @@ def _eq25_term_printed() -> dict:
                  substitutions=[ROTATION_SUBST])
 
 
-def _eq26_edge() -> dict:
-    c = _Ctx([], ["Ra", "Rb", "Rl"], [])
-    Ra, Rb, Rl = c.generic("Ra"), c.generic("Rb"), c.generic("Rl")
-    lhs = (Rl.T * Rb).trace() + (Rl.T * Ra).trace()      # ordered pairs (a, b), (b, a): tr(R_l^T R_j)
-    rhs = (Rl.T * Ra).trace() + (Rl.T * Rb).trace()      # the same pairs: tr(R_l^T R_i)
-    return prove(lhs - rhs, statement="(26) per undirected edge {a, b} and node l: both orientations contribute "
-                 "tr(R_l^T R_a) + tr(R_l^T R_b) to each side", substitutions=[GENERIC_SUBST])
-
-
-def _eq26_graphs() -> dict:
-    from ...core.network import named_topology
-    specs = ("path:3", "star:4", "ring:4", "complete:4")
-    ok = True
-    for spec in specs:
-        net = named_topology(spec)
-        c = _Ctx([], [f"R{k}" for k in range(net.n)], [])
-        Rs = [c.generic(f"R{k}") for k in range(net.n)]
-        M = Rs[0]
-        for X in Rs[1:]:
-            M = M + X
-        lhs = sum(((M.T * Rs[int(j)]).trace() for j in net.dst[1:]), (M.T * Rs[int(net.dst[0])]).trace())
-        rhs = sum(((M.T * Rs[int(i)]).trace() for i in net.src[1:]), (M.T * Rs[int(net.src[0])]).trace())
-        ok &= _zero(lhs - rhs)
-    return {"verdict": "proved" if ok else "inconclusive", "statement": "(26) on " + ", ".join(specs) + " (generic matrices)",
-            "substitutions": [GENERIC_SUBST], "residual": "0" if ok else "not reduced to 0"}
-
-
 def _eq27_term() -> dict:
     Ri, Rj, Rl = _three()
     S = Rl.T * Ri + Ri.T * Rl
@@ -368,7 +152,7 @@ def _eq27_term() -> dict:
 
 
 def _eq27_b_equals_a() -> dict:
-    c = _Ctx([], ["Ri", "Rj", "Rl"], [])
+    c = Ctx([], ["Ri", "Rj", "Rl"], [])
     Ri, Rj, Rl = c.generic("Ri"), c.generic("Rj"), c.generic("Rl")
     S = Rl.T * Ri + Ri.T * Rl
     J = Rj.T * Ri
@@ -383,17 +167,6 @@ def _eq27_d_term() -> dict:
     return prove(d - ((Rl.T * Ri).trace() - (Rl.T * Rj).trace()), statement="(27) reading d, term by term: the bracket is "
                  "tr(R_l^T R_i) - tr(R_l^T R_j), which sums to 0 over the graph by (26) on EVERY configuration "
                  "(so reading d is vacuous, not a reformulation of (25))", substitutions=[ROTATION_SUBST])
-
-
-def _eq8_constant() -> dict:
-    t = sp.symbols("t", positive=True)
-    A = sp.Matrix(2, 3, sp.symbols("A_0:6", real=True))
-    intA = A * t                                   # int_0^t A dr for constant A
-    lhs = (intA.T * intA).trace()
-    rhs = t * (A.T * A).trace() * t                # t * int_0^t tr(A^T A) dr
-    return prove(lhs - rhs, statement="(8) is an equality for every constant A (here 2x3): so for any c < 1, "
-                 "c*t in place of t fails for every constant A != 0 (the factor t is sharp)",
-                 substitutions=["constant A, int_0^t A dr = t A"])
 
 
 def _eq7_equality() -> dict:
@@ -416,13 +189,11 @@ PROOFS = {
     "proof.eq25.middle": _eq25_middle,
     "proof.eq25.term_corrected": _eq25_term_corrected,
     "proof.eq25.term_printed": _eq25_term_printed,
-    "proof.eq26.edge": _eq26_edge,
-    "proof.eq26.graphs": _eq26_graphs,
     "proof.eq27.a_term": _eq27_term,
     "proof.eq27.b_equals_a": _eq27_b_equals_a,
     "proof.eq27.d_term": _eq27_d_term,
-    "lemma2.eq8_constant": _eq8_constant,
     "lemma2.eq7_equality": _eq7_equality,
+    **STEP_PROOFS,
 }
 
 

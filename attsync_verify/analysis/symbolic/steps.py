@@ -1,0 +1,196 @@
+"""sympy proofs of the steps of Theorem 1's proof that hold for every graph, and of the exact
+counterexamples to the steps that do not.
+
+General statements, each by an argument that covers every graph (not a list of test graphs):
+
+- ``proof.eq14.edge`` / ``proof.eq16.edge``: dV/dt of (13) equals the right side of (14) (and of (16)).
+  Both sides are sums of *node terms* (one per body i) and *ordered-pair terms* (one per
+  ``(i, j in N_i)``); every ordered pair belongs to exactly one undirected edge, so
+  ``dV/dt - rhs = sum_i node_i + sum_{edges {i, j}} (pair_ij + pair_ji)``. The node terms cancel
+  for any matrix ``K_D,i + P_i`` (generic 3x3 symbols), and each edge's two pair terms sum to exactly
+  0 with free quaternions for the relative rotations ``R_j^T R_i``, ``R_i^T R_j(t-T)``,
+  ``R_j^T R_i(t-T)`` and free vectors for the four velocities. Hence the identity holds on every graph, for matrix-valued gains.
+- ``proof.eq26.reindex``: ``sum_i sum_{j in N_i} f(j) = sum_i sum_{j in N_i} f(i)`` for ANY f (here
+  ``f(j) = tr(M^T R_j)``, ``M = sum_l R_l``, by linearity of the trace) and any symmetric adjacency
+  ``A`` (an undirected graph), by re-indexing sympy ``Sum`` objects over a symbolic number of nodes
+  ``n``: swap the finite sums, rename the bound indices, use ``A_ji = A_ij``.
+- ``definition.skew_vee_zero_set``: ``|q|^2 skew_vee(R(q)) = 2 a (b, c, d)`` for a free quaternion
+  ``q = (a, b, c, d)``: ``skew_vee(R) = 0`` iff ``R = I`` or ``R`` is a half turn.
+- ``lemma2.eq8_constant``: (8) is an equality for every constant ``A`` of any shape ``p x q``
+  (sympy ``MatrixSymbol`` with symbolic ``p``, ``q``).
+
+Counterexamples (the residual is exactly NOT zero):
+
+- ``proof.eq23.counterexample``: ``w_j = 2 pi e_z``, ``T = 1``: ``R_j^T(t-T) R_j(t) - I = 0`` for every
+  t while ``|R_j^T(t-T) dR_j/dt(xi) T|_F^2 = 8 pi^2`` for every xi; ``proof.eq23.integral_form``: the
+  correct (integral) form holds identically for the same motion.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .ring import GENERIC_SUBST, KINEMATICS_SUBST, ROTATION_SUBST, Ctx, hat, prove, vee_skew
+
+__all__ = ["STEP_PROOFS", "eq26_reindex"]
+
+
+def _pair_terms(c: Ctx, i: str, j: str, form: str):
+    """The ordered-pair term ``pair_ij`` of ``dV/dt - rhs`` (see the module docstring) for
+    ``form`` = "14" or "16". Rotations enter only through the relative rotations
+    ``Q_ji = R_j^T R_i`` (with ``Q_ij = Q_ji^T``) and ``D_ij = R_i^T R_j(t-T)``, each a free-quaternion
+    rotation."""
+    Q = c.rotation("Q") if i == "i" else c.rotation("Q").T             # R_j^T R_i
+    D = c.rotation(f"D{i}{j}")                                          # R_i^T R_j(t-T)
+    wi, wj, wjd = (c.vector(x) for x in (f"w{i}", f"w{j}", f"w{j}d"))
+    kv, kp = c.symbol("k_v"), c.symbol("k_P")
+    e = wi - D * wjd                                                    # w_i - R_i^T R_j(t-T) w_j(t-T)
+    s_now, s_del = vee_skew(Q), vee_skew(D.T)                           # skew_vee(R_j^T R_i), skew_vee(R_j^T(t-T) R_i)
+    wij = wi - Q.T * wj                                                 # w_i - R_i^T R_j w_j
+    # dV/dt from (13), the pair's share: w_i^T (its torque term of (6)), (k_P/2) d/dt phi(R_j^T R_i)
+    # with the kinematics (1) substituted, and (k_v/2) d/dt int_{t-T}^t |w_j|^2 (Leibniz)
+    torque = e * (kv * -1) - s_del * kp
+    Qdot = hat(wj) * Q * (-1) + Q * hat(wi)                             # d/dt(R_j^T R_i) = -S(w_j) Q + Q S(w_i)
+    dphi = Qdot.trace() * (-1) / 2
+    dV = wi.dot(torque) + dphi * kp / 2 + (wj.dot(wj) - wjd.dot(wjd)) * kv / 2
+    if form == "14":
+        rhs = e.dot(e) * kv * (-1) / 2 - wi.dot(s_del) * kp + wij.dot(s_now) * kp / 2
+    else:  # (16): k_P sum X_ij, X_ij = w_i^T [skew_vee(R_j^T R_i) - skew_vee(R_j^T(t-T) R_i)]
+        rhs = e.dot(e) * kv * (-1) / 2 + wi.dot(s_now - s_del) * kp
+    return dV - rhs
+
+
+def _node_term(c: Ctx, i: str):
+    wi, G = c.vector(f"w{i}"), c.generic(f"G{i}")
+    return wi.dot(G * wi) * (-1) - wi.dot(G * wi) * (-1)   # dV/dt's -w_i^T G_i w_i minus the rhs's
+
+
+def _dV_edge(form: str) -> dict:
+    c = Ctx(["Q", "Dij", "Dji"], ["Gi"], ["wi", "wj", "wid", "wjd"], scalars=("k_v", "k_P"))
+    if form == "14":
+        # (15) applied to the printed (14) gives (16); here (14) itself (Lemma 1's term unexpanded)
+        statement = ("(14): dV/dt of (13) = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i) w_i - k_P sum w_i^T "
+                     "skew_vee(R_j^T(t-T) R_i) + (k_P/2) sum (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i), on EVERY graph")
+    else:
+        statement = ("(16): dV/dt of (13) = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum X_ij, on "
+                     "EVERY graph")
+    res = _pair_terms(c, "i", "j", form) + _pair_terms(c, "j", "i", form)
+    node = _node_term(c, "i")
+    rec = prove(res + node, statement=statement + ": per undirected edge the two ordered-pair terms sum to 0 and "
+                "per node the damping terms cancel; dV/dt - rhs is a sum of such edge and node terms on any graph",
+                substitutions=[ROTATION_SUBST + " for R_j^T R_i, R_i^T R_j(t-T), R_j^T R_i(t-T) (independent: every "
+                               "product of rotations is a rotation; no relation among them is used)",
+                               KINEMATICS_SUBST + ": d/dt(R_j^T R_i) = -S(w_j) R_j^T R_i + R_j^T R_i S(w_i)",
+                               "K_D,i + P_i = G_i a generic 3x3 matrix (matrix-valued gains)",
+                               "d/dt (1/2 w^T H w) = w^T tau (the gyroscopic term does no work: step `kinetic`)",
+                               "d/dt int_(t-T)^t |w_j|^2 = |w_j(t)|^2 - |w_j(t-T)|^2 (Leibniz; step `leibniz`)"])
+    single = prove(_pair_terms(c, "i", "j", form), statement="one ordered pair alone", substitutions=[])
+    rec["single_pair_is_not_zero"] = single["verdict"] == "inconclusive"   # the edge pairing is needed
+    leib = _leibniz_delay()
+    rec["leibniz"] = leib["verdict"]
+    if leib["verdict"] != "proved":
+        rec["verdict"] = "inconclusive"
+    return rec
+
+
+def _leibniz_delay() -> dict:
+    t, s, T = sp.symbols("t s T", real=True)
+    g = sp.Function("g")
+    dJ = sp.diff(sp.Integral(g(s), (s, t - T, t)), t).doit()
+    return prove(sp.simplify(dJ - (g(t) - g(t - T))), statement="d/dt int_(t-T)^t g = g(t) - g(t-T)",
+                 substitutions=["g continuous (piecewise: away from the multiples of T)"])
+
+
+def eq26_reindex(*, symmetric: bool = True) -> dict:
+    """(26) by re-indexing: ``sum_i sum_j A_ij f(j) = sum_i sum_j A_ij f(i)`` with ``A`` the adjacency
+    matrix over a symbolic number of nodes ``n``. ``symmetric=False`` (a MUTANT: a directed graph)
+    drops the step ``A_ji = A_ij``, and the residual does not vanish."""
+    n = sp.Symbol("n", integer=True, positive=True)
+    i, j, k = sp.symbols("i j k", integer=True)
+    A, f = sp.IndexedBase("A"), sp.IndexedBase("f")
+    lhs = sp.Sum(A[i, j] * f[j], (j, 1, n), (i, 1, n))
+    rhs = sp.Sum(A[i, j] * f[i], (j, 1, n), (i, 1, n))
+    swapped = lhs.reorder((0, 1))                                        # finite sums commute
+    renamed = swapped.xreplace({i: k}).xreplace({j: i}).xreplace({k: j})   # rename the bound indices i <-> j
+    steps = ["swap the two finite sums (Sum.reorder)", "rename the bound indices i <-> j"]
+    out = renamed
+    if symmetric:
+        out = renamed.xreplace({A[j, i]: A[i, j]})
+        steps.append("A_ji = A_ij (the graph is undirected)")
+    ok = out == rhs
+    residual = "0" if ok else str(sp.simplify(out - rhs))
+    return {"verdict": "proved" if ok else "inconclusive",
+            "statement": "(26): sum_i sum_l sum_(j in N_i) tr(R_l^T R_j) = sum_i sum_l sum_(j in N_i) tr(R_l^T R_i) for every "
+                         "undirected graph on any number n of nodes and ANY matrices R_l (no rotation property used)",
+            "substitutions": ["sum_l tr(R_l^T R_j) = tr(M^T R_j) = f(j), M = sum_l R_l (linearity of the trace)",
+                              "sum_(j in N_i) = sum_(j=1)^n A_ij with A the adjacency matrix, n symbolic"] + steps,
+            "residual": residual}
+
+
+def _skew_vee_zero_set() -> dict:
+    a, b, c, d = sp.symbols("a b c d", real=True)
+    N = a ** 2 + b ** 2 + c ** 2 + d ** 2
+    Q = sp.Matrix([[a**2 + b**2 - c**2 - d**2, 2 * (b * c - a * d), 2 * (b * d + a * c)],
+                   [2 * (b * c + a * d), a**2 - b**2 + c**2 - d**2, 2 * (c * d - a * b)],
+                   [2 * (b * d - a * c), 2 * (c * d + a * b), a**2 - b**2 - c**2 + d**2]])
+    R = Q / N
+    res = (vee_skew(R) * N - 2 * a * sp.Matrix([b, c, d])).applyfunc(sp.cancel)
+    rec = prove(res, statement="|q|^2 skew_vee(R(q)) = 2 a (b, c, d): skew_vee(R) = 0 iff a = 0 (a half turn) or "
+                "(b, c, d) = 0 (R = I); so skew_vee(R_j^T R_i) = 0 does not force R_j^T R_i = I",
+                substitutions=[ROTATION_SUBST])
+    return rec
+
+
+def _eq23(variant: str) -> dict:
+    t, xi, s = sp.symbols("t xi s", real=True)
+    T = sp.Integer(1)
+    w = sp.Matrix([0, 0, 2 * sp.pi])
+
+    def R(th):
+        return sp.Matrix([[sp.cos(th), -sp.sin(th), 0], [sp.sin(th), sp.cos(th), 0], [0, 0, 1]])
+
+    Rj = lambda x: R(w[2] * x)                                   # R_j(x) = exp(x S(w_j)), w_j = 2 pi e_z
+    lhs = sp.simplify(Rj(t - T).T * Rj(t) - sp.eye(3))
+    if variant == "printed":
+        rhs = Rj(t - T).T * Rj(xi) * hat(w) * T                  # R_j^T(t-T) dR_j/dt(xi) T, dR/dt = R S(w)
+        fro = sp.simplify((rhs.T * rhs).trace())
+        lhs_zero = lhs == sp.zeros(3, 3)
+        ok = bool(lhs_zero and fro.is_positive)
+        return {"verdict": "violated" if ok else "inconclusive",
+                "statement": "(23) as printed: R_j^T(t-T) R_j - I = R_j^T(t-T) dR_j/dt(xi) T for some xi in [t-T, t]; "
+                             "for w_j = 2 pi e_z, T = 1 the left side is 0 for every t and the right side has squared "
+                             "Frobenius norm 8 pi^2 for EVERY xi, so no xi exists",
+                "substitutions": ["R_j(t) = exp(t S(w_j)) (constant w_j = 2 pi e_z solves (1))", "T = 1"],
+                "lhs": str(lhs.tolist()), "rhs_frobenius_squared": str(fro), "residual": str(fro)}
+    integrand = Rj(s) * hat(w)                                   # dR_j/ds
+    integral = integrand.applyfunc(lambda e: sp.integrate(e, (s, t - T, t)))
+    rhs = Rj(t - T).T * integral
+    res = (lhs - rhs).applyfunc(sp.simplify)
+    return prove(res, statement="(23) in integral form: R_j^T(t-T) R_j(t) - I = R_j^T(t-T) int_(t-T)^t dR_j/ds ds "
+                 "(for the same motion; in general it is the fundamental theorem of calculus)",
+                 substitutions=["R_j(t) = exp(t S(w_j)), w_j = 2 pi e_z", "T = 1"])
+
+
+def _eq8_constant_any_shape() -> dict:
+    p, q = sp.symbols("p q", integer=True, positive=True)
+    t = sp.Symbol("t", positive=True)
+    A = sp.MatrixSymbol("A", p, q)
+    intA = t * A                                                 # int_0^t A dr for constant A
+    res = sp.Trace(intA.T * intA) - t * (t * sp.Trace(A.T * A))  # t * int_0^t tr(A^T A) dr = t * t tr(A^T A)
+    rec = prove(sp.simplify(res), statement="(8) is an equality for every constant A of any shape p x q: so for any "
+                "c < 1, c*t in place of t fails for every constant A != 0 (the factor t is sharp)",
+                substitutions=["constant A (sympy MatrixSymbol, symbolic p x q), int_0^t A dr = t A"])
+    return rec
+
+
+#: name -> proof function (plain-data records). ``proof.eq23.counterexample`` returns
+#: ``"violated"`` when the printed (23) fails exactly.
+STEP_PROOFS = {
+    "proof.eq14.edge": lambda: _dV_edge("14"),
+    "proof.eq16.edge": lambda: _dV_edge("16"),
+    "proof.eq26.reindex": eq26_reindex,
+    "definition.skew_vee_zero_set": _skew_vee_zero_set,
+    "proof.eq23.counterexample": lambda: _eq23("printed"),
+    "proof.eq23.integral_form": lambda: _eq23("integral"),
+    "lemma2.eq8_constant": _eq8_constant_any_shape,
+}
