@@ -5,7 +5,8 @@ Implements, for a :class:`~attsync_verify.sim.simulate.Trajectory` sampled dense
 
 - V of eq. (13) with its three terms (kinetic, potential ``(k_P/2) sum_i sum_{j in N_i}
   phi(R_j^T R_i)``, delay ``(k_v/2) sum_i sum_{j in N_i} int_{t-T}^t w_j^T w_j``);
-- dV/dt of eq. (16) with its three terms and ``X_ij`` from its definition and from (17);
+- dV/dt of eq. (16) with its three terms and ``X_ij`` from its definition and from (17), and the
+  right side of (14) (the coupling term before (15) is applied);
 - the integrated balance (20) with each dissipation integral and ``D_i = K_D,i - k_P T |N_i| I``;
 - the integrated bound (18) per ordered pair, and the exact remainder that the printed
   proof drops: ``int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2``;
@@ -203,6 +204,7 @@ class FunctionalSeries:
     dV_damping: FloatArray       # -sum w_i^T (K_D,i + P_i) w_i
     dV_X: FloatArray             # k_P sum sum X_ij
     dVdt: FloatArray             # eq. (16)
+    dV14: FloatArray             # the right side of (14) (Lemma 1's term unexpanded)
     X: FloatArray                # X_ij from its definition
     X17: FloatArray              # X_ij from eq. (17)
     J: FloatArray                # int_{t-T}^t |w_j|^2 per body (simulator's value)
@@ -309,6 +311,10 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     X17 = -0.5 * np.trace(np.swapaxes(dR, -1, -2) @ R[..., src, :, :] @ so3.hat(wi), axis1=-2, axis2=-1)
     dV_X = kP_ * X.sum(-1)
     dVdt = dV_kv + dV_damping + dV_X
+    # (14): -k_P sum w_i^T skew_vee(R_j^T(t-T) R_i) + (k_P/2) sum (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i)
+    wij = wi - np.einsum("bsnij,bsnj->bsni", RiT @ R[..., dst, :, :], w[..., dst, :])
+    dV14 = dV_kv + dV_damping + kP_ * (-np.einsum("...i,...i->...", wi, so3.skew_vee(Rdrel)).sum(-1)
+                                       + 0.5 * np.einsum("...i,...i->...", wij, so3.skew_vee(Rrel)).sum(-1))
 
     # histories on [-T, 0] at the sample spacing
     Hw = np.empty((B, m + 1) + w.shape[-2:])
@@ -360,7 +366,7 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     scale = V[:, 0] + np.max(np.where(np.isfinite(kinetic), kinetic, -np.inf), axis=1, initial=0.0) + 1.0
 
     out = dict(t=t, kinetic=kinetic, potential=potential, delay_term=delay_term, V=V, dV_kv=dV_kv,
-               dV_damping=dV_damping, dV_X=dV_X, dVdt=dVdt, X=X, X17=X17, J=Jb, Q=Q, W=W, dWdt=dWdt,
+               dV_damping=dV_damping, dV_X=dV_X, dVdt=dVdt, dV14=dV14, X=X, X17=X17, J=Jb, Q=Q, W=W, dWdt=dWdt,
                int_kv=int_kv, int_P=int_P, int_D=int_D, balance=balance, W_balance=W_balance, int_X=int_X,
                eq18_margin=eq18_margin, eq18_remainder=eq18_remainder, scale=scale, k_v=k_v, k_P=k_P)
     if not batched:

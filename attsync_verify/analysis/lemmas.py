@@ -200,13 +200,17 @@ def eq4_residual(axis, theta, *, sine: Callable = np.sin) -> FloatArray:
     """Eq. (4) and ``skew_vee(R) = sin(theta) n`` for ``R = exp(theta n)``, ``|n| = 1``
     (``sine`` is replaceable for mutant tests).
 
-    Returns ``max(|skew(R) - (R - R^T)/2|, |skew_vee(R) - sin(theta) n|)``, shape ``(...)``.
+    Both halves compare the package's ``so3.skew`` / ``so3.skew_vee`` of the rotation built by
+    ``so3.exp`` with the closed form of Rodrigues' formula, ``R - R^T = 2 sin(theta) S(n)``:
+    ``r1 = |skew(R) - sin(theta) S(n)|`` and ``r2 = |skew_vee(R) - sin(theta) n|`` (neither side is the
+    other's definition). Returns ``max(r1, r2)``, shape ``(...)``.
     """
     axis = np.asarray(axis, dtype=np.float64)
     theta = np.asarray(theta, dtype=np.float64)
     R = so3.exp(theta[..., None] * axis)
-    r1 = np.max(np.abs(so3.skew(R) - 0.5 * (R - np.swapaxes(R, -1, -2))), axis=(-2, -1))
-    r2 = np.max(np.abs(so3.skew_vee(R) - np.asarray(sine(theta))[..., None] * axis), axis=-1)
+    s = np.asarray(sine(theta))
+    r1 = np.max(np.abs(so3.skew(R) - s[..., None, None] * so3.hat(axis)), axis=(-2, -1))
+    r2 = np.max(np.abs(so3.skew_vee(R) - s[..., None] * axis), axis=-1)
     return np.maximum(r1, r2)
 
 
