@@ -26,6 +26,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 DEFAULT_SAMPLES = {"quick": 10, "default": 50, "thorough": 1000}
 
 
+def summary_line(rows) -> str:
+    """``N claims: 3 proved, 2 violated (2 exact), ...`` for results ``rows``."""
+    from collections import Counter
+
+    c = Counter(r.verdict for r in rows)
+    parts = []
+    for v in ("proved", "holds-on-samples", "conditional", "violated", "inconclusive", "not-checked", "error"):
+        if c[v]:
+            extra = ""
+            if v == "violated":
+                cc = Counter(r.certificate for r in rows if r.verdict == "violated")
+                extra = " (" + ", ".join(f"{cc[k]} {k}" for k in ("exact", "numerical") if cc[k]) + ")"
+            parts.append(f"{c[v]} {v}{extra}")
+    return f"{len(rows)} claims: " + ", ".join(parts)
+
+
 def run(args) -> int:
     if args.list:
         for c in all_claims():
@@ -48,11 +64,18 @@ def run(args) -> int:
         results = run_claims(claims, budget, progress)
         bar(1.0)
     crashed = False
-    for r in results:
-        margin = "" if r.worst_margin is None else f"  worst margin {r.worst_margin:.3g}"
-        samples = "" if r.samples is None else f"  N={r.samples} seed={r.seed}"
-        print(f"{r.claim:<34} {r.verdict:<17}{samples}{margin}  {r.message}".rstrip())
-        crashed |= r.verdict == "error"
+    # the paper's own claims first, then the readings of garbled print, then the toolkit's findings
+    for src, title in (("paper", "paper claims"), ("reading", "readings"), ("finding", "findings")):
+        rows = [r for r in results if r.source == src]
+        if not rows:
+            continue
+        print(f"== {title}: {summary_line(rows)}")
+        for r in rows:
+            margin = "" if r.worst_margin is None else f"  worst margin {r.worst_margin:.3g}"
+            samples = "" if r.samples is None else f"  N={r.samples} seed={r.seed}"
+            cert = f" ({r.certificate})" if r.verdict == "violated" and r.certificate else ""
+            print(f"{r.claim:<34} {r.verdict + cert:<29}{samples}{margin}  {r.message}".rstrip())
+            crashed |= r.verdict == "error"
     if json_path is not None:
         write_atomic(json_path, dumps([r.as_dict() for r in results], indent=1))
         print(f"wrote {json_path}")

@@ -45,9 +45,6 @@ def replay_tree_run(case: dict) -> dict:
 REPLAYERS = {"simulation.tree-run": replay_tree_run}
 
 
-REPLAYERS = {"simulation.tree-run": replay_tree_run}
-
-
 def _evidence(paper_runs: PaperRuns, tree_runs: TreeRuns, which: str) -> tuple[dict, dict, tuple]:
     pr = paper_runs
     trees = tree_runs.trees
@@ -122,11 +119,11 @@ CLAIM_SIM1 = Claim(
     id="simulation.sim1", group="simulation", equation="Fig. 2",
     statement="with K_D,i = 0 (T = 1 s) the paper's network does not synchronize (instability)",
     method="simulation: paper-sim1 preset (80 s, Richardson error estimate) + every 6-node tree x seeded starts",
-    check=_check_sim1, requires=REQUIRES)
+    check=_check_sim1, requires=REQUIRES, source="paper")
 CLAIM_SIM2 = Claim(
     id="simulation.sim2", group="simulation", equation="Figs. 3-5",
     statement="with K_D,i = T k_P |N_i| I the paper's network synchronizes",
     method="simulation: paper-sim2 preset (80 s, Richardson error estimate) + every 6-node tree x seeded starts",
-    check=_check_sim2, requires=REQUIRES)
+    check=_check_sim2, requires=REQUIRES, source="paper")
 
 CLAIMS = (CLAIM_SIM1, CLAIM_SIM2)

@@ -137,7 +137,7 @@ def _check_theorem1(budget: Budget, *, stability_charts: StabilityCharts, stabil
         a, err, _ = _abscissa_with_error(sysc)
         if a > 10 * err:
             return claim.result("violated", samples=samples, seed=budget.seed, worst_margin=-a, tolerance=err,
-                                counterexample=linear_case(sysc, claim=claim.id), details=details,
+                                counterexample=linear_case(sysc, claim=claim.id), details=details, certificate="numerical",
                                 message=f"{topo}, T={T}: abscissa {a:.3g} > 0 at c = {c:.4g} >= T k_P")
         return claim.result("inconclusive", samples=samples, seed=budget.seed, worst_margin=-a, tolerance=err,
                             details=details, message="an abscissa at the rule is within its error of 0")
@@ -210,7 +210,7 @@ def _check_conservatism(budget: Budget, *, stability_charts: StabilityCharts):
         bad = min(table, key=lambda r: r["ratio"])
         sysc = st.system_with_scale(paper_system(bad["network"], bad["delay"]), bad["theorem1_c"], "degree")
         return claim.result("violated", samples=len(table), seed=budget.seed, worst_margin=min(ratios) - 1,
-                            counterexample=linear_case(sysc, claim=claim.id), details=details,
+                            counterexample=linear_case(sysc, claim=claim.id), details=details, certificate="numerical",
                             message="Theorem 1's value is below c_min: " + msg)
     return claim.result(verdict, samples=len(table), seed=budget.seed,
                         worst_margin=float(min(finite) - 1) if finite else None, tolerance=1e-6, details=details,
@@ -222,15 +222,15 @@ CLAIMS = (
           "Theorem 1's rule K_D,i >= T k_P |N_i| I makes synchronization locally stable (all non-zero "
           "characteristic roots of the linearization in Re s < 0), over the chart",
           "Chebyshev collocation of the DDE generator + bordered Newton; nonlinear runs at chart points",
-          _check_theorem1, requires=("stability_charts", "stability_markers")),
+          _check_theorem1, requires=("stability_charts", "stability_markers"), source="finding"),
     Claim("stability.kd0_destabilizes", "stability", "Fig. 2",
           "with K_D,i = 0 at T = 1 s the paper's network is locally unstable (a root with Re s > 0)",
           "rightmost roots at two collocation orders; modal growth rate of a nonlinear run 1e-4 from sync",
-          _check_kd0),
+          _check_kd0, source="finding"),
     Claim("stability.conservatism", "stability", "Thm 1",
           "finding: Theorem 1's value T k_P against the smallest locally stabilizing c (K_D,i = c |N_i| I), "
           "ratio per delay (>= 1: the rule is conservative)",
           "bracketing bisection to 1e-6 on the spectral abscissa, confirmed at a finer order",
-          _check_conservatism, requires=("stability_charts",)),
+          _check_conservatism, requires=("stability_charts",), source="finding"),
 )
 _CLAIMS = {c.id: c for c in CLAIMS}
