@@ -12,7 +12,7 @@ from .base import EvidenceError, EvidenceKind, FrozenDict, FrozenList, closure, 
 __all__ = ["EvidenceError", "EvidenceKind", "FrozenDict", "FrozenList", "closure", "freeze", "gather", "registry", "MODULES"]
 
 #: The modules whose ``KINDS`` make up the built-in registry.
-MODULES = ("simulation", "searches", "functional", "stability")
+MODULES = ("simulation", "searches", "functional", "functional_targets", "stability", "convergence", "conclusion")
 
 
 def registry() -> dict[str, EvidenceKind]:

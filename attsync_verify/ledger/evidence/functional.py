@@ -28,7 +28,7 @@ from ..budget import Budget
 from .base import EvidenceKind
 
 __all__ = ["Group", "FunctionalRuns", "PresetSeries", "LEVELS", "HISTORY_CYCLE", "draw_groups", "run_group",
-           "stiffness_rates", "KINDS"]
+           "stiffness_rates", "random_spd", "KINDS"]
 
 #: per budget level: runs per group, delays per cycle, samples per delay, horizon in delays
 LEVELS = {"quick": dict(B=8, m=10, horizon=4), "default": dict(B=12, m=20, horizon=5),
@@ -58,9 +58,13 @@ class Group:
         return out if b is None else out[0]
 
 
-def _spd(rng, lo, hi):
+def random_spd(rng: np.random.Generator, lo: float, hi: float) -> np.ndarray:
+    """A random symmetric 3x3 matrix with eigenvalues uniform in [lo, hi] (random orthonormal eigenvectors)."""
     Qm = np.linalg.qr(rng.normal(size=(3, 3)))[0]
     return (Qm * rng.uniform(lo, hi, 3)) @ Qm.T
+
+
+_spd = random_spd
 
 
 def _network(rng, k: int) -> Network:
