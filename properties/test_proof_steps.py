@@ -107,13 +107,6 @@ def test_eq28_holds_with_or_without_theorem2_assumption(cfg):
     assert lhs - rhs >= -TOL * (scale + L.eq25_parts(R, pairs)["scale"])
 
 
-@given(S.networks(), S.rotations())
-def test_eq28_conclusion_synchronized_equilibrium(net, R0):
-    # the only equilibria of (24) meeting Theorem 2's assumption are synchronized (here: all equal)
-    R = np.broadcast_to(R0, (net.n, 3, 3))
-    assert L.theorem2_margin(R) > 0 and L.eq24_residual(R, L.ordered_pairs(net), net.n) <= TOL
-
-
 @given(S.equilibria())
 def test_equilibria_satisfy_eq24_and_eq25_27_vanish(eq):
     net, R, _ = eq
@@ -125,11 +118,28 @@ def test_equilibria_satisfy_eq24_and_eq25_27_vanish(eq):
     assert abs(val) <= TOL * scale
 
 
+@given(S.network_configurations(cone=0.7))
+@example((named_topology("path:2"), np.stack([np.eye(3), so3.exp([0.0, 0.0, 1.39])]), np.zeros((2, 3))))
+def test_eq28_conclusion_bounds_every_edge_by_the_node_sums(cfg):
+    """(25) = 0 and (28) force tr(I - R_j^T R_i) = 0 on every edge, quantitatively: under the assumption
+    (a cone of half-angle 0.7 < pi/4) every edge gap is at most 4 lhs(25) / min_i lambda_i, which is at
+    most 4 n sum_i |node sum of (24)| / min_i lambda_i. Asserted on every drawn configuration, not only
+    where the gap is already 0 (the coefficient 1 in place of 1/4 breaks it: tests/test_lemma_mutants.py)."""
+    net, R, _ = cfg
+    gap, b25, b24, lam = L.eq28_conclusion_bounds(R, L.ordered_pairs(net), net.n)
+    assert lam > 0                      # the assumption holds in the cone
+    target(gap / (b25 + 1e-300), label="edge gap / bound")
+    assert gap <= b25 + TOL * 10 * (1 + b25)
+    assert b25 <= b24 + TOL * 10 * (1 + b24)
+
+
 @given(S.equilibria())
-def test_eq28_conclusion_where_theorem2_assumption_holds(eq):
-    # (25) = 0 and (28) force tr(I - R_j^T R_i) = 0 on every edge when the assumption holds
+def test_equilibria_meeting_theorem2_assumption_are_synchronized(eq):
+    """Every drawn equilibrium of (24) is synchronized (every edge gap 0) OR violates Theorem 2's
+    assumption (min over ALL pairs of lambda_min(R_l^T R_i + R_i^T R_l) <= 0): the contrapositive of the
+    conclusion of (28), asserted on antipodal trees, twisted rings and synchronized states alike. A
+    margin over the edges only (a mutant) calls twisted rings admissible and fails it."""
     net, R, _ = eq
     pairs = L.ordered_pairs(net)
     gap = np.max(3.0 - np.trace(R[pairs[1]].swapaxes(-1, -2) @ R[pairs[0]], axis1=-2, axis2=-1))
-    if L.theorem2_margin(R) > 1e-9:
-        assert gap <= TOL * 10
+    assert gap <= TOL * 10 or L.theorem2_margin(R) <= 1e-9

@@ -10,7 +10,7 @@ import pytest
 from attsync_verify.cli import main
 
 MINE = {"model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat", "lemma1.eq5", "lemma1.passivity",
-        "lemma2.eq7", "lemma2.eq8", "proof.eq15", "proof.eq17", "proof.eq24", "proof.eq25", "proof.eq26",
+        "lemma2.eq7", "lemma2.eq8", "proof.eq15", "proof.eq17", "proof.eq24.tree", "proof.eq25", "proof.eq26",
         "proof.eq27", "proof.eq28"}
 FIELDS = ("claim", "equation", "statement", "method", "verdict", "samples", "seed", "worst_margin", "tolerance",
           "counterexample")
@@ -40,7 +40,7 @@ def test_expected_verdicts(results):
     for cid in ("model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat", "proof.eq15", "proof.eq17",
                 "proof.eq25", "proof.eq26", "proof.eq27", "lemma2.eq8_sharp"):
         assert results[cid]["verdict"] == "proved", cid
-    for cid in ("lemma1.eq5", "lemma1.passivity", "lemma2.eq7", "lemma2.eq8", "proof.eq24", "proof.eq28"):
+    for cid in ("lemma1.eq5", "lemma1.passivity", "lemma2.eq7", "lemma2.eq8", "proof.eq24.tree", "proof.eq28"):
         assert results[cid]["verdict"] == "holds-on-samples", cid
     assert results["proof.eq25.reading_b"]["verdict"] == "violated"
     assert results["proof.eq27.reading_c"]["verdict"] == "violated"
@@ -49,14 +49,14 @@ def test_expected_verdicts(results):
 
 def test_violated_counterexample_replays(results, tmp_path, capsys):
     ce = results["proof.eq25.reading_b"]["counterexample"]
-    assert ce["kind"] == "algebraic-identity"
+    assert ce["kind"] == "exact-eq25-term" and results["proof.eq25.reading_b"]["certificate"] == "exact"
     f = tmp_path / "ce.json"
     f.write_text(json.dumps(ce))
     capsys.readouterr()
     assert main(["replay", str(f), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["violated"] is True and out["ratio"] > 10
-    assert out["residual"] == pytest.approx(ce["residual"], rel=1e-12)
+    assert out["violated"] is True and out["certificate"] == "exact"
+    assert out["difference"] == ce["difference"] != "0"          # the same exact rational
 
 
 def test_list(capsys):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
@@ -262,3 +264,87 @@ def test_rule_sharpness_case_and_its_control():
     assert bad.verdict == "violated"
     ok = chk.check_sharpness(_claim("functional.W_rule_sharp"), BUDGET, fraction=1.0)
     assert ok.verdict == "holds-on-samples" and ok.worst_margin > 0
+
+
+# ----------------------------------------------------------------------------- exact cases, hard families, (14)
+@pytest.fixture(scope="module")
+def hard():
+    from attsync_verify.ledger.evidence import gather, registry
+
+    return gather(["functional_hard"], BUDGET, registry())["functional_hard"]
+
+
+@pytest.mark.parametrize("name,value", [("dVdt", "10/3"), ("V-V0", "10/3"), ("balance20", "5"), ("eq18", "1/2")])
+def test_exact_nonrest_case_values_and_their_float_twin(name, value):
+    """The exact right derivatives at 0+ with the paper's gains; the float group simulates the same
+    history, and its value at the first samples approaches the exact derivative."""
+    from attsync_verify.ledger.checks.functional_exact import exact_nonrest_case
+    from attsync_verify.ledger.evidence.functional import run_group
+
+    g, ex = exact_nonrest_case(name)
+    assert ex["value"] == value and ex["positive"]
+    _, fs = run_group(g, 4, 0)
+    q = fc.quantity(name, fs)[0]
+    h = fs.t[1] - fs.t[0]
+    slope = q[0] if name == "dVdt" else q[1] / h
+    assert slope == pytest.approx(float(Fraction(value)), rel=0.02)
+
+
+def test_exact_case_is_the_counterexample_and_replays(ev):
+    res = chk.check_nonpositive(_claim("functional.monotone"), BUDGET, ev["functional_meets"], "dVdt", exact=True)
+    assert res.verdict == "violated" and res.certificate == "exact" and res.counterexample["exact"]["value"] == "10/3"
+    out = fc.replay_case(res.counterexample)
+    assert out["certificate"] == "exact" and out["exact_value"] == "10/3" and out["verdict"] == "violated"
+    # the same check with a mutant quantity (the exact path applies only to the paper's quantities) is numerical
+    assert chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, ev["functional_meets"], "dWdt",
+                                 exact=True).verdict == "holds-on-samples"
+
+
+@pytest.mark.parametrize("cid,name,kinds,families", [
+    ("functional.monotone.rest0", "dVdt", ("rest0",), ("rest0",)),
+    ("functional.monotone.rest", "dVdt", ("rest0", "rest"), ("rest", "rest0")),
+])
+def test_rest_histories_are_violated_by_the_hard_family_at_any_budget(cid, name, kinds, families, hard):
+    from attsync_verify.ledger.evidence.functional import FunctionalRuns
+
+    empty = FunctionalRuns(rule="meets", factor=1, groups=(), runs=())   # no sampled runs at all
+    res = chk.check_nonpositive(_claim(cid), BUDGET, empty, name, kinds=kinds, hard=hard, families=families)
+    assert res.verdict == "violated" and res.certificate == "numerical", res.message
+    assert res.counterexample["violation"]["value_dt4"] > 10 * res.counterexample["violation"]["error_estimate_dt2"]
+
+
+def test_paper_gains_two_body_case_of_the_issue(hard):
+    res = chk.check_paper_gains(_claim("functional.monotone.paper_gains_two_bodies"), BUDGET, hard, family="rest",
+                                sampled=False)
+    assert res.verdict == "violated"
+    v = res.counterexample["violation"]
+    assert v["value_dt4"] > 0.2 and 0.5 < v["t"] < 1.0      # dV/dt about +0.22 near t = 0.74 s (w(0) = +-0.5 v)
+
+
+def test_eq14_is_proved_and_its_kv_mutant_fails(ev):
+    res = chk.check_identity_proved(_claim("proof.eq14"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"],
+                                    "eq14", "proof.eq14.edge")
+    assert res.verdict == "proved" and res.details["symbolic"]["single_pair_is_not_zero"]
+
+    def kv_quarter(fs):   # (14) with k_v/4 in place of k_v/2
+        return fs.replace(dV14=fs.dV14 - 0.5 * fs.dV_kv)
+
+    bad = chk.check_identity_proved(_claim("proof.eq14"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"],
+                                    "eq14", "proof.eq14.edge", mutant=kv_quarter)
+    assert bad.verdict == "violated"
+
+
+def test_eq14_edge_proof_rejects_a_wrong_coupling_factor():
+    from attsync_verify.analysis.symbolic.ring import Ctx, prove
+    from attsync_verify.analysis.symbolic.steps import _pair_terms
+
+    c = Ctx(["Q", "Dij", "Dji"], [], ["wi", "wj", "wid", "wjd"], scalars=("k_v", "k_P"))
+    ok = _pair_terms(c, "i", "j", "14") + _pair_terms(c, "j", "i", "14")
+    assert prove(ok, statement="", substitutions=[])["verdict"] == "proved"
+    # (14) with k_P in place of k_P/2 on the last term: the edge residual is the extra half term, not 0
+    wi, wj = c.vector("wi"), c.vector("wj")
+    from attsync_verify.analysis.symbolic.ring import vee_skew
+
+    Q = c.rotation("Q")
+    extra = (wi - Q.T * wj).dot(vee_skew(Q)) * c.symbol("k_P") / 2
+    assert prove(ok - extra, statement="", substitutions=[])["verdict"] == "inconclusive"

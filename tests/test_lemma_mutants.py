@@ -24,7 +24,7 @@ CHECKS = {
     "lemma1.eq5": C.check_lemma1_eq5, "lemma1.passivity": C.check_lemma1_passivity, "model.eq3": C.check_eq3,
     "model.eq4": C.check_eq4, "model.trace_kinetic": C.check_trace_kinetic, "model.trace_hat": C.check_trace_hat,
     "proof.eq17": C.check_eq17, "lemma2.eq7": C.check_lemma2_eq7, "lemma2.eq8": C.check_lemma2_eq8,
-    "proof.eq15": C.check_eq15, "proof.eq26": C.check_eq26, "proof.eq25": C.check_eq25, "proof.eq24": C.check_eq24,
+    "proof.eq15": C.check_eq15, "proof.eq26": C.check_eq26, "proof.eq25": C.check_eq25, "proof.eq24.tree": C.check_eq24,
     "proof.eq28": C.check_eq28,
 }
 BUDGET = Budget(samples=12, seed=0, level="quick")
@@ -44,7 +44,8 @@ def test_check_rejects_mutant_with_replayable_shrunk_counterexample(key):
     assert ce["kind"] in replayers()
     rep = replayers()[ce["kind"]](ce)
     assert rep.get("violated", rep.get("holds") is False), rep
-    if ce["kind"] == "algebraic-identity" and cid != "proof.eq24":   # eq24: equilibria do not survive entrywise shrinking
+    assert res.certificate in ("exact", "numerical")
+    if ce["kind"] == "algebraic-identity" and cid != "proof.eq24.tree":   # equilibria do not survive entrywise shrinking
         assert _simple(ce["R"]) and _simple(ce.get("w", 0.0)), ce
     if ce["kind"] == "lemma1-kinematics":
         assert _simple(ce["R_i0"]) and _simple(ce["R_j0"]), ce
@@ -105,3 +106,37 @@ def test_find_directed_graph_in_eq26():
     ex = find(S.network_configurations(max_n=4),
               lambda c: abs(np.subtract(*L.eq26_sides(c[1], L.directed_pairs(c[0]))[:2])) > 1e-6, settings=FIND)
     assert ex[0].n == 3                                                  # two edges are needed (one cancels)
+
+
+def test_find_coefficient_one_in_the_conclusion_of_eq28():
+    """The property test_eq28_conclusion_bounds_every_edge_by_the_node_sums with (28)'s 1/4 replaced by 1."""
+    ex = find(S.network_configurations(cone=0.7, max_n=4),
+              lambda c: (lambda g: g[0] > g[1] * (1 + 1e-9) + 1e-12)(
+                  L.eq28_conclusion_bounds(c[1], L.ordered_pairs(c[0]), c[0].n, coefficient=1.0)), settings=FIND)
+    assert ex[0].n >= 2
+
+
+def test_find_edges_only_margin_in_the_equilibria_property():
+    """The property test_equilibria_meeting_theorem2_assumption_are_synchronized with Theorem 2's margin
+    taken over the edges only (a mutant): a twisted ring is then 'admissible' and not synchronized."""
+    from attsync_verify.analysis.theorem2 import pair_margins
+
+    def fails(eq):
+        net, R, _ = eq
+        pr = L.ordered_pairs(net)
+        gap = np.max(3.0 - np.trace(R[pr[1]].swapaxes(-1, -2) @ R[pr[0]], axis1=-2, axis2=-1))
+        edges_only = pair_margins(R)[net.edges[:, 0], net.edges[:, 1]].min()
+        return gap > 1e-9 and edges_only > 1e-9
+
+    ex = find(S.equilibria(), fails, settings=FIND)
+    assert ex[2] == "twisted-ring"
+
+
+def test_eq4_residual_mutant_and_independence():
+    """eq4_residual compares skew / skew_vee of exp(theta n) with Rodrigues' closed form: the sine mutant is
+    caught by BOTH halves (so the first half no longer compares skew with its own definition)."""
+    n, th = np.array([0.0, 0.6, 0.8]), np.float64(1.1)
+    assert L.eq4_residual(n, th) < 1e-14
+    R = so3.exp(th * n)
+    half1 = np.max(np.abs(so3.skew(R) - th * so3.hat(n)))     # with theta in place of sin(theta)
+    assert half1 > 0.1 and L.eq4_residual(n, th, sine=lambda x: x) >= half1 - 1e-15

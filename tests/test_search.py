@@ -187,7 +187,8 @@ def test_optimizer_strategy_is_seeded_and_drives_its_objective():
 
 def test_theorem_checks_can_fail(monkeypatch):
     """Mutants: (1) the assumption test replaced by 'always holds' -> the Theorem 2 check must report a
-    violation on rings; (2) the tree search fed a cyclic graph -> the Theorem 1 check must report one."""
+    violation on rings; (2) the tree search fed a cyclic graph -> the generic Theorem 1 check must report one."""
+    import attsync_verify.ledger.checks.theorem1 as c1
     import attsync_verify.ledger.checks.theorem2 as ct
     import attsync_verify.ledger.evidence.searches as es
     import attsync_verify.analysis.theorem2 as t2
@@ -202,7 +203,7 @@ def test_theorem_checks_can_fail(monkeypatch):
     levels = {"quick": (6, 40.0)}
     rings = {"graphs": ("ring:5",), "below_rule_fraction": 0.0, "inits": ("twisted-perturbed",)}
     monkeypatch.setitem(es.SEARCHES, "trees", (rings, levels))
-    assert run_claim(ct.THEOREM1, Budget(samples=6, level="quick")).verdict == "violated"
+    assert run_claim(c1.GENERIC, Budget(samples=6, level="quick")).verdict == "violated"
     monkeypatch.setattr(t2, "assumption_report", always_holds)
     monkeypatch.setitem(es.SEARCHES, "assumption", (rings, levels))
     res = run_claim(ct.THEOREM2, Budget(samples=6, level="quick"))

@@ -12,6 +12,8 @@ from ...analysis import lemmas as L
 from ...core import so3
 from ...analysis import sampling as S
 from ..claims import Budget, Claim, ClaimResult
+from ...analysis import exact as X
+from ...errors import ConfigError
 from ._lemma_meta import claim_meta
 from ...core.network import Network, network_from
 
@@ -112,7 +114,7 @@ def _eval_algebraic(case: dict) -> tuple[float, float]:
         gap = float(np.max(3.0 - np.trace(np.swapaxes(R[dst], -1, -2) @ R[src], axis1=-2, axis2=-1)))
         scale = 1.0 + 3.0 * len(src)
         return (gap if float(L.eq24_residual(R, pairs, net.n)) <= ROUND * scale else 0.0), scale
-    if which == "proof.eq24":
+    if which in ("proof.eq24.tree", "proof.eq24"):   # "proof.eq24": cases saved before the split
         src, dst = pairs
         e = src < dst
         x = so3.skew_vee(np.swapaxes(R[dst[e]], -1, -2) @ R[src[e]])
@@ -221,9 +223,9 @@ def _algebraic_result(claim: Claim, budget: Budget, cases: list[dict], *, proof:
         rep = replay_algebraic(small)
         ce = {"kind": "algebraic-identity", **small, "residual": rep["residual"], "rounding_level": rep["rounding_level"]}
         return claim.result("violated", samples=len(cases), seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
-                            counterexample=ce, details=details,
+                            counterexample=ce, details=details, certificate="numerical",
                             message=f"residual {rep['residual']:.3g} = {rep['ratio']:.3g}x the rounding level "
-                                    "(algebraic: no step refinement applies)")
+                                    "(algebraic, in floats: certificate numerical; no step refinement applies)")
     paper = all(c.get("variant", "paper") == "paper" and c.get("pairs", "undirected") == "undirected" for c in cases)
     proofs = {name: symbolic_proof(name) for name in (proof or [])} if paper else {}
     details["symbolic"] = proofs
@@ -302,14 +304,16 @@ def check_eq15(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
 
 def check_eq26(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
     cases = [{"claim": "proof.eq26", "pairs": pairs, **c} for c in _configs(budget, 26)]
-    return _algebraic_result(_claim("proof.eq26"), budget, cases, proof=["proof.eq26.edge", "proof.eq26.graphs"],
-                             strategy="random connected graphs; Haar, cone and equilibrium configurations")
+    return _algebraic_result(_claim("proof.eq26"), budget, cases, proof=["proof.eq26.reindex"],
+                             strategy="random connected graphs; Haar, cone and equilibrium configurations",
+                             note="sympy re-indexes the double sum over a symbolic number of nodes with a symmetric "
+                                  "adjacency matrix: every undirected graph, any matrices.")
 
 
 def check_eq25(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
     cases = [{"claim": "proof.eq25", "pairs": pairs, **c} for c in _configs(budget, 25)]
     res = _algebraic_result(_claim("proof.eq25"), budget, cases,
-                            proof=["proof.eq25.middle", "proof.eq25.term_corrected", "proof.eq26.edge"],
+                            proof=["proof.eq25.middle", "proof.eq25.term_corrected", "proof.eq26.reindex"],
                             strategy="random connected graphs; Haar, cone and (24)-equilibria",
                             note="The last equality holds only after summing over the graph (it uses (26), which the "
                                  "paper states after (25)); '= 0' is (24) substituted.")
@@ -321,31 +325,93 @@ def check_eq25(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
     return res
 
 
+#: rational rotations (quaternions) of the exact configurations below
+EXACT_QUATERNIONS = ((1, 0, 0, 0), (1, 1, 0, 0), (1, 0, 1, 1))
+
+
+def exact_eq25_term_case(quaternions=EXACT_QUATERNIONS, edges=((1, 2), (2, 3))) -> dict:
+    """(25) reading b term by term, exactly: rotations from rational quaternions on a path; the term
+    ``(l, i, j)`` with the largest exact difference between the two sides."""
+    Rs = [X.rotation_from_quaternion(q) for q in quaternions]
+    e0 = [(a - 1, b - 1) for a, b in edges]
+    terms = X.eq25_terms(Rs, e0)
+    (l, i, j), (lhs, printed) = max(terms.items(), key=lambda kv: abs(kv[1][0] - kv[1][1]))
+    return {"kind": "exact-eq25-term", "claim": "proof.eq25.reading_b", "quaternions": [list(map(str, q)) for q in quaternions],
+            "edges": [list(e) for e in edges], "term": {"l": l + 1, "i": i + 1, "j": j + 1},
+            "lhs": str(lhs), "printed": str(printed), "difference": str(lhs - printed)}
+
+
+def replay_exact_eq25_term(case: dict) -> dict:
+    try:
+        Rs = [X.rotation_from_quaternion(q) for q in case["quaternions"]]
+        e0 = [(int(a) - 1, int(b) - 1) for a, b in case["edges"]]
+        key = (int(case["term"]["l"]) - 1, int(case["term"]["i"]) - 1, int(case["term"]["j"]) - 1)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"exact-eq25-term case: missing or malformed field {exc}") from None
+    terms = X.eq25_terms(Rs, e0)
+    if key not in terms:
+        raise ConfigError(f"exact-eq25-term case: term {case['term']} is not (node, ordered pair) of the graph")
+    lhs, printed = terms[key]
+    return {"claim": case.get("claim"), "lhs": str(lhs), "printed": str(printed), "difference": str(lhs - printed),
+            "violated": lhs != printed, "certificate": "exact"}
+
+
 def check_eq25_termwise(budget: Budget) -> ClaimResult:
-    """Reading b of (25): the last equality term by term. Expected to fail; find a case."""
+    """Reading b of (25): the last equality term by term. Exact: rational rotations on a path."""
     claim = _claim("proof.eq25.reading_b")
-    rng = case_rng(budget, 251)
-    for k in range(budget.samples):
-        net = S.draw_network(rng, min_n=3, max_n=5)
-        R = S.draw_rotations(rng, (net.n,))
-        p = L.eq25_parts(R, L.ordered_pairs(net))
-        d = np.abs(p["term_lhs"] - p["term_final"])
-        term = np.unravel_index(int(np.argmax(d)), d.shape)
-        case = {"claim": "proof.eq25.reading_b", "n": net.n, "edges": net.edge_labels(), "R": _rv(R),
-                "term": [int(x) for x in term]}
-        if _violated_algebraic(case):
-            small = shrink_case(case, _violated_algebraic, ("R",))
-            rep = replay_algebraic(small)
-            return claim.result("violated", samples=k + 1, seed=budget.seed, worst_margin=-abs(rep["residual"]),
-                                tolerance=rep["rounding_level"],
-                                counterexample={"kind": "algebraic-identity", **small, "residual": rep["residual"],
-                                                "rounding_level": rep["rounding_level"]},
-                                details={"symbolic": symbolic_proof("proof.eq25.term_printed"),
-                                         "corrected_termwise": symbolic_proof("proof.eq25.term_corrected")},
-                                message=f"term (l, pair) = {small['term']}: residual {rep['residual']:.3g} "
-                                        f"({rep['ratio']:.3g}x rounding; algebraic, no step refinement applies). "
-                                        "Term by term the identity needs R_l^T R_j (proved), not R_l^T R_i.")
-    return claim.result("inconclusive", samples=budget.samples, seed=budget.seed, message="no failing term found")
+    ce = exact_eq25_term_case()
+    rep = replay_exact_eq25_term(ce)
+    details = {"symbolic": symbolic_proof("proof.eq25.term_printed"),
+               "corrected_termwise": symbolic_proof("proof.eq25.term_corrected")}
+    if not rep["violated"]:
+        return claim.result("inconclusive", samples=1, seed=budget.seed, details=details, message="no failing term")
+    t = ce["term"]
+    return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", worst_margin=-abs(float(X.frac(rep["difference"]))),
+                        tolerance=0.0, counterexample=ce, details=details,
+                        message=f"exact: rotations from the rational quaternions {ce['quaternions']} on the path 1-2-3, term "
+                                f"(l, i, j) = ({t['l']}, {t['i']}, {t['j']}): skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = "
+                                f"{rep['lhs']} but 1/4 tr[R_l^T R_i - R_l^T R_i R_j^T R_i] = {rep['printed']}. Term by term "
+                                "the identity needs R_l^T R_j (proved), not R_l^T R_i.")
+
+
+def exact_equilibria() -> list[dict]:
+    """Exact (24)-equilibria: antipodal trees (half turns about rational axes) and the twisted ring:4."""
+    I = X.identity()
+    Hx, Hu, Hz = X.half_turn((1, 0, 0)), X.half_turn((1, 1, 0)), X.half_turn((0, 0, 1))
+    Rz = X.axis_turn((0, 0, 1), 0, 1)
+    ring = [I, Rz, X.matmul(Rz, Rz), X.matmul(X.matmul(Rz, Rz), Rz)]
+    return [{"name": "antipodal path 1-2-3", "R": [I, Hx, X.matmul(Hx, Hu)], "edges": [(0, 1), (1, 2)]},
+            {"name": "antipodal star 1-(2,3,4)", "R": [I, Hx, Hu, Hz], "edges": [(0, 1), (0, 2), (0, 3)]},
+            {"name": "twisted ring:4", "R": ring, "edges": [(0, 1), (1, 2), (2, 3), (0, 3)]}]
+
+
+def _exact_eq27(reading: str) -> dict | None:
+    """The first exact (24)-equilibrium on which (27) under ``reading`` does not vanish (None if none)."""
+    for cfg in exact_equilibria():
+        val = X.eq27_sum(cfg["R"], cfg["edges"], reading)
+        if val != 0:
+            return {"kind": "exact-eq27", "claim": "proof.eq27" if reading == "a" else f"proof.eq27.reading_{reading}",
+                    "reading": reading, "configuration": cfg["name"], "R": [X.as_strings(r) for r in cfg["R"]],
+                    "edges": [[a + 1, b + 1] for a, b in cfg["edges"]], "value": str(val)}
+    return None
+
+
+def replay_exact_eq27(case: dict) -> dict:
+    try:
+        R = [X.matrix(r) for r in case["R"]]
+        e0 = [(int(a) - 1, int(b) - 1) for a, b in case["edges"]]
+        reading = case["reading"]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"exact-eq27 case: missing or malformed field {exc}") from None
+    if not all(X.is_rotation(r) for r in R):
+        raise ConfigError("exact-eq27 case: an attitude is not exactly a rotation")
+    sums = [X.zero_vector() for _ in R]
+    for a, b in e0:
+        sums[a] = X.add(sums[a], X.skew_vee(X.matmul(X.transpose(R[b]), R[a])))
+        sums[b] = X.add(sums[b], X.skew_vee(X.matmul(X.transpose(R[a]), R[b])))
+    val = X.eq27_sum(R, e0, reading)
+    return {"claim": case.get("claim"), "reading": reading, "is_eq24_equilibrium": all(v == X.zero_vector() for v in sums),
+            "value": str(val), "violated": val != 0, "certificate": "exact"}
 
 
 def check_eq27(budget: Budget, *, reading: str = "a") -> ClaimResult:
@@ -358,14 +424,24 @@ def check_eq27(budget: Budget, *, reading: str = "a") -> ClaimResult:
     general = [{"claim": "proof.eq27", "reading": reading, "compare": "eq25", **c} for c in cfgs]
     r0 = _algebraic_result(claim, budget, on_eq, proof=None, strategy="(24)-equilibria: antipodal trees, twisted rings, synchronized")
     r1 = _algebraic_result(claim, budget, general, proof=None, strategy="Haar, cone and equilibrium configurations")
-    zero_ok, equal_ok = r0.verdict != "violated", r1.verdict != "violated"
-    details = {"vanishes_on_equilibria": zero_ok, "equals_lhs_of_25": equal_ok, "reading": L.EQ27_READINGS[reading]}
+    exact = _exact_eq27(reading)
+    zero_ok, equal_ok = r0.verdict != "violated" and exact is None, r1.verdict != "violated"
+    details = {"vanishes_on_equilibria": zero_ok, "equals_lhs_of_25": equal_ok, "reading": L.EQ27_READINGS[reading],
+               "exact_equilibria_checked": [c["name"] for c in exact_equilibria()]}
+    if exact is not None:
+        return claim.result("violated", samples=len(on_eq) + len(exact_equilibria()), seed=budget.seed,
+                            worst_margin=-abs(float(X.frac(exact["value"]))), tolerance=0.0, counterexample=exact,
+                            certificate="exact", details={**details, "sampled_equilibria": r0.message},
+                            message=f"exact: on the {exact['configuration']} (an exact equilibrium of (24): every node sum "
+                                    f"is 0) reading {reading} sums to {exact['value']}, not 0")
     if not zero_ok:
         return claim.result("violated", samples=len(on_eq), seed=budget.seed, worst_margin=r0.worst_margin,
                             tolerance=r0.tolerance, counterexample=r0.counterexample, details=details,
+                            certificate="numerical",
                             message=f"does not vanish on a (24)-equilibrium ({r0.counterexample['config']}): {r0.message}")
-    proofs = {"a": ["proof.eq27.a_term", "proof.eq26.edge"], "b": ["proof.eq27.b_equals_a", "proof.eq27.a_term"],
-              "d": ["proof.eq27.d_term", "proof.eq26.edge"]}.get(reading, [])
+    proofs = {"a": ["proof.eq27.a_term", "proof.eq26.reindex"],
+              "b": ["proof.eq27.b_equals_a", "proof.eq27.a_term", "proof.eq26.reindex"],
+              "d": ["proof.eq27.d_term", "proof.eq26.reindex"]}.get(reading, [])
     sym = {p: symbolic_proof(p) for p in proofs}
     details["symbolic"] = sym
     proved = bool(sym) and all(s["verdict"] == "proved" for s in sym.values())
@@ -418,6 +494,7 @@ def check_eq28_conclusion(budget: Budget) -> ClaimResult:
     if worst > 1e-9:
         c = max(holds, key=lambda x: x[0])[1]
         return claim.result("violated", samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
+                            certificate="numerical",
                             counterexample={"kind": "algebraic-identity", **c, "claim": "proof.eq28.conclusion"},
                             message="an equilibrium satisfying the assumption is not synchronized")
     return claim.result("conditional", samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
@@ -434,7 +511,7 @@ def check_eq28_conclusion(budget: Budget) -> ClaimResult:
 def check_eq24(budget: Budget, *, graphs: str = "trees") -> ClaimResult:
     """On a tree, (24) forces every skew_vee(R_j^T R_i) = 0: node sums are (B kron I) x with B
     the incidence matrix (full column rank on trees), so |x| <= |sums| / sigma_min(B)."""
-    claim = _claim("proof.eq24")
+    claim = _claim("proof.eq24.tree")
     cfgs = _configs(budget, 24, trees_only=graphs == "trees")
     cases, sig = [], []
     for c in cfgs:
@@ -443,7 +520,7 @@ def check_eq24(budget: Budget, *, graphs: str = "trees") -> ClaimResult:
         smin = float(s[-1]) if net.n_edges <= net.n else 0.0
         sig.append(smin)
         bound = 1.0 / smin if smin > 1e-12 else 0.0   # cyclic: no bound, so the implication is tested at equality
-        cases.append({"claim": "proof.eq24", "bound": bound, **c})
+        cases.append({"claim": "proof.eq24.tree", "bound": bound, **c})
     res = _algebraic_result(claim, budget, cases, proof=None, strategy=f"{graphs}: Haar, cone and (24)-equilibria")
     res.details["min_sigma_incidence"] = min(sig)
     if res.verdict == "violated":

@@ -32,10 +32,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..budget import Budget
-from ..claims import Claim, ClaimResult
+from ..claims import PAPER_CLAIMS, Claim, ClaimResult
 from ..evidence import functional as fe
+from ...analysis import exact as X
 from ..evidence.functional import FunctionalRuns
+from ..evidence.functional_targets import HardFamilies
 from . import functional_cases as fc
+from .functional_exact import EXACT_QUANTITIES, exact_nonrest_case
 
 __all__ = ["CLAIMS", "REPLAYERS", "check_nonpositive", "check_identity"]
 
@@ -58,14 +61,21 @@ def _strategy(level: str, kinds) -> str:
 
 
 def check_nonpositive(claim: Claim, budget: Budget, evidence: FunctionalRuns, name: str, *, kinds=ALL_KINDS,
-                      mutant=None, max_confirm: int = 3, note: str = "") -> ClaimResult:
-    """Sampled check that the quantity ``name`` (see ``QUANTITIES``) is <= 0 along every run
-    of the given history kinds of ``evidence`` (its rule: meets, below or sum). A positive value
-    above the rounding level is re-run at dt, dt/2, dt/4 (smallest network first); one that
-    survives gives ``violated``."""
-    groups, runs, rule = evidence.groups, evidence.runs, evidence.rule
+                      mutant=None, max_confirm: int = 3, note: str = "", exact: bool = False,
+                      hard: HardFamilies | None = None, families: tuple = ()) -> ClaimResult:
+    """Check that the quantity ``name`` (see ``QUANTITIES``) is <= 0 along every run of the given
+    history kinds: the sampled runs of ``evidence`` (its rule: meets, below or sum), the seeded hard
+    ``families`` of ``hard`` (targeted, the same at every level), and, with ``exact`` and a non-rest
+    kind, the exact non-rest case at ``t = 0+`` (:mod:`.functional_exact`). A positive value above the
+    rounding level is re-run at dt, dt/2, dt/4 (hard families first, then the smallest network); one
+    that survives gives ``violated`` (numerical); a positive exact right derivative gives ``violated``
+    (exact)."""
+    pool = [(g, r, "sampled") for g, r in zip(evidence.groups, evidence.runs)]
+    if hard is not None:
+        pool = [(hard.groups[f], hard.runs[f], f) for f in families] + pool
+    rule = evidence.rule
     cands, n_runs, worst, per_kind, incomplete, details_diverged = [], 0, -np.inf, {}, [], []
-    for gi, (g, (traj, fs)) in enumerate(zip(groups, runs)):
+    for gi, (g, (traj, fs), tag) in enumerate(pool):
         q = fc.quantity(name, fs, mutant)
         tol = fc.rounding_tol(fs, name)
         for b in range(g.B):
@@ -92,25 +102,41 @@ def check_nonpositive(claim: Claim, budget: Budget, evidence: FunctionalRuns, na
             worst = max(worst, mx)
             if mx > 100 * tol[b]:
                 k["positive_runs"] += 1
-                cands.append((g.network.n, -rel, gi, b))
+                cands.append((tag == "sampled", g.network.n, -rel, gi, b))
+    fam = {f: hard.descriptions[f] for f in families} if hard is not None else {}
     details = {"quantity": fc.QUANTITIES[name][1], "per_history": per_kind, "strategy": _strategy(budget.level, kinds),
-               "rule": rule, "positive_means": "above 100x the rounding level at dt (unrefined)"}
+               "space": _space(kinds, rule, fam), "rule": rule, "hard_families": fam,
+               "positive_means": "above 100x the rounding level at dt (unrefined)"}
+    if exact and mutant is None and name in EXACT_QUANTITIES and set(kinds) & set(NONREST_KINDS):
+        g, ex = exact_nonrest_case(name)
+        if ex["positive"]:
+            conf = fc.confirm(g, 0, name)
+            case = {**fc.case_dict(g, 0, name, conf, claim.id), "exact": ex}
+            details.update(exact=ex, sampled_positive_runs=len(cands))
+            return claim.result("violated", samples=n_runs + 1, seed=budget.seed, worst_margin=-float(X.frac(ex["value"])),
+                                tolerance=0.0, certificate="exact", counterexample=case, details=details,
+                                message=f"exact: two bodies with the paper's gains at the rule and a non-rest history "
+                                        f"consistent with (1) (rational end values): {ex['meaning']} = {ex['value']} > 0, "
+                                        f"so the quantity is > 0 on some (0, eps); also positive on {len(cands)} of "
+                                        f"{n_runs} sampled runs at dt{note}")
     cands.sort()
     tried = []
-    # smallest network first, but only among clearly positive candidates (1e-6 of the scale)
-    robust = [c for c in cands if -c[1] > 1e-6] or cands
-    for n, negrel, gi, b in robust[:max_confirm]:
-        conf = fc.confirm(groups[gi], b, name, mutant=mutant)
-        tried.append({"group": gi, "run": b, "n": n, "history": groups[gi].kinds[b], **conf})
+    # hard families first, then the smallest network, among clearly positive candidates (1e-6 of the scale)
+    robust = [c for c in cands if -c[2] > 1e-6] or cands
+    for _, n, negrel, gi, b in robust[:max_confirm]:
+        g = pool[gi][0]
+        conf = fc.confirm(g, b, name, mutant=mutant)
+        tried.append({"group": gi, "run": b, "n": n, "history": g.kinds[b], "source": pool[gi][2], **conf})
         if conf["survives"]:
-            case = fc.case_dict(groups[gi], b, name, conf, claim.id)
+            case = fc.case_dict(g, b, name, conf, claim.id)
             details["confirmations"] = tried
-            msg = (f"violated on {len(cands)}/{n_runs} runs at dt; smallest confirmed: n={n} "
-                   f"({groups[gi].network.name}), {groups[gi].kinds[b]} history, t={conf['t']:.3g} s, "
+            origin = "seeded hard family " + pool[gi][2] if pool[gi][2] != "sampled" else "a sampled run"
+            msg = (f"violated on {len(cands)}/{n_runs} runs at dt; confirmed on {origin}: n={n} "
+                   f"({g.network.name}), {g.kinds[b]} history, t={conf['t']:.3g} s, "
                    f"value {conf['value_dt4']:.3e} vs error estimate {conf['error_estimate_dt2']:.1e}{note}")
             return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
                                 tolerance=conf["rounding_tol"], counterexample=case, details=details,
-                                message=msg)
+                                message=msg, certificate="numerical")
     details["confirmations"] = tried
     details["incomplete_runs"] = incomplete
     details["diverged_runs"] = details_diverged
@@ -121,7 +147,7 @@ def check_nonpositive(claim: Claim, budget: Budget, evidence: FunctionalRuns, na
     # a positive value at dt that the refined steps bring within their error estimate of 0 is
     # discretisation error, not a violation
     resolved = [c for c in tried if c["value_dt4"] - c["error_estimate_dt2"] <= c["rounding_tol"]]
-    untried_robust = [c for c in robust[len(tried):] if -c[1] > 1e-6]
+    untried_robust = [c for c in robust[len(tried):] if -c[2] > 1e-6]
     if tried and len(resolved) == len(tried) and not untried_robust:
         return claim.result("holds-on-samples", samples=n_runs, seed=budget.seed, worst_margin=0.0 - worst,
                             details=details,
@@ -136,6 +162,16 @@ def check_nonpositive(claim: Claim, budget: Budget, evidence: FunctionalRuns, na
                         details=details,
                         message=f"max {fc.QUANTITIES[name][1]} = {worst:.3e} over {n_runs} runs "
                                 f"(margin = -max; 0 is attained at t = 0){note}")
+
+
+def _space(kinds, rule: str, families: dict) -> str:
+    rules = {"meets": "gains meeting Theorem 1's rule", "below": "K_D,i below the rule",
+             "sum": "K_D,i below the rule, K_D,i + P_i at or above it"}
+    out = (f"path:2, random trees, rings, random cyclic graphs; delays 0.5, 1 s; random SPD inertias; {rules[rule]}; "
+           f"histories {', '.join(kinds)}")
+    if families:
+        out += "; plus the seeded hard families " + ", ".join(families)
+    return out
 
 
 def check_identity(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: FunctionalRuns, name: str = "eq16", *,
@@ -185,8 +221,8 @@ def check_identity(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: F
         details.setdefault("confirmations", []).append(conf)
         if conf["survives"]:
             return claim.result("violated", samples=n_runs, seed=budget.seed, worst_margin=-conf["value_dt4"],
-                                tolerance=conf["rounding_tol"], counterexample=fc.case_dict(groups[gi], b, name, conf,
-                                                                                           claim.id),
+                                tolerance=conf["rounding_tol"], certificate="numerical",
+                                counterexample=fc.case_dict(groups[gi], b, name, conf, claim.id),
                                 details=details,
                                 message=f"residual {conf['value_dt4']:.3e} does not shrink with the step "
                                         f"(estimate {conf['error_estimate_dt2']:.1e})")
@@ -211,26 +247,50 @@ def check_identity(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: F
                         message=f"residual/estimate ratio up to {worst_ratio:.2g} but not confirmed at dt/4")
 
 
-def _combined(claim: Claim, budget: Budget, evidence: FunctionalRuns, name: str, assumption: str) -> ClaimResult:
-    """A paper claim split by history: conditional when it holds for rest histories and is
-    violated for non-rest ones (the paper does not say which history it assumes)."""
-    rest = check_nonpositive(claim, budget, evidence, name, kinds=REST_KINDS)
-    nonrest = check_nonpositive(claim, budget, evidence, name, kinds=NONREST_KINDS)
+def _combined(claim: Claim, budget: Budget, evidence: FunctionalRuns, name: str, assumption: str, *,
+              hard: HardFamilies | None = None, families: tuple = ()) -> ClaimResult:
+    """A paper claim split by history: conditional when it holds for rest histories (sampled runs and
+    the hard ``families``) and is violated for non-rest ones (exact case at 0+ first); the paper does
+    not say which history it assumes."""
+    rest = check_nonpositive(claim, budget, evidence, name, kinds=REST_KINDS, hard=hard, families=families)
+    nonrest = check_nonpositive(claim, budget, evidence, name, kinds=NONREST_KINDS, exact=True)
     details = {"rest": {"verdict": rest.verdict, "message": rest.message, **rest.details},
-               "nonrest": {"verdict": nonrest.verdict, "message": nonrest.message, **nonrest.details}}
+               "nonrest": {"verdict": nonrest.verdict, "message": nonrest.message, **nonrest.details},
+               "space": rest.details.get("space", "") + " | non-rest: " + nonrest.details.get("space", "")}
     n = (rest.samples or 0) + (nonrest.samples or 0)
     if rest.verdict == "holds-on-samples" and nonrest.verdict == "violated":
         return claim.result("conditional", samples=n, seed=budget.seed, worst_margin=nonrest.worst_margin,
-                            counterexample=nonrest.counterexample, details=details,
-                            message=f"holds only under the assumption: {assumption} ({rest.samples} rest runs); "
-                                    f"fails otherwise: {nonrest.message}")
+                            counterexample=nonrest.counterexample, certificate=nonrest.certificate, details=details,
+                            message=f"holds only under the assumption: {assumption} ({rest.samples} rest runs, "
+                                    f"max {rest.details['quantity']} = {0.0 - (rest.worst_margin or 0.0):.3g}); fails "
+                                    f"otherwise: {nonrest.message}")
     if rest.verdict == "violated":
         return claim.result("violated", samples=n, seed=budget.seed, worst_margin=rest.worst_margin,
-                            counterexample=rest.counterexample, details=details,
+                            counterexample=rest.counterexample, certificate=rest.certificate, details=details,
                             message=f"fails even for rest histories: {rest.message}")
     verdict = "holds-on-samples" if (rest.verdict == nonrest.verdict == "holds-on-samples") else "inconclusive"
     return claim.result(verdict, samples=n, seed=budget.seed, worst_margin=min(rest.worst_margin, nonrest.worst_margin),
                         details=details, message=f"rest: {rest.message}; non-rest: {nonrest.message}")
+
+
+def check_identity_proved(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: FunctionalRuns, name: str,
+                          proof: str, *, mutant=None) -> ClaimResult:
+    """An identity for dV/dt: ``proved`` when the sympy per-node / per-edge proof ``proof`` reduces to 0
+    (every graph, matrix gains) AND the trajectory check (4th-order difference of V, Richardson
+    estimate) agrees; a trajectory violation wins over the proof (something would be wrong)."""
+    res = check_identity(claim, budget, coarse, fine, name, mutant=mutant)
+    if res.verdict != "holds-on-samples" or mutant is not None:
+        return res
+    from ...analysis.symbolic import run_proof
+
+    rec = run_proof(proof)
+    if rec["verdict"] != "proved":
+        return res
+    return claim.result("proved", samples=res.samples, seed=budget.seed, worst_margin=res.worst_margin,
+                        details={**res.details, "symbolic": rec},
+                        message=f"sympy: dV/dt - rhs is a sum of node terms (zero for any matrix K_D,i + P_i) and "
+                                f"per-edge terms (zero with free-quaternion rotations), so the identity holds on every "
+                                f"graph; along {res.samples} sampled runs {res.message}")
 
 
 def _symbolic(claim: Claim, budget: Budget) -> ClaimResult:
@@ -278,6 +338,7 @@ def check_sharpness(claim: Claim, budget: Budget, *, fraction: float = 0.8) -> C
         g = sharpness_group(fraction)
         return claim.result("violated", samples=1, seed=budget.seed, worst_margin=-conf["value_dt4"],
                             tolerance=conf["rounding_tol"], counterexample=fc.case_dict(g, 0, "dWdt", conf, claim.id),
+                            certificate="numerical",
                             details=details,
                             message=f"with K_D,i + P_i = {fraction:g} T k_P |N_i| I a two-body history gives dW/dt = "
                                     f"{conf['value_dt4']:.3e} at t = {conf['t']:.3g} s (estimate "
@@ -307,26 +368,21 @@ def paper_gain_group(budget: Budget) -> fe.Group:
                     t_end={"quick": 10.0, "default": 20.0, "thorough": 40.0}[budget.level])
 
 
-def check_paper_gains(claim: Claim, budget: Budget) -> ClaimResult:
-    """dV/dt <= 0 along the paper's tree with the paper's gains (rest histories): one batched call."""
-    g = paper_gain_group(budget)
-    traj, fs = fe.run_group(g, 1)
-    q = fs.dVdt
-    tol = fc.rounding_tol(fs, "dVdt")
-    mx = np.array([np.nanmax(q[b, 1:]) for b in range(g.B)])
-    details = {"strategy": "paper tree, paper-sim2 gains, Haar axes with angles up to 0.95 pi, rest history, "
-                           f"w(0) = 0 (even runs) or N(0, 1) (odd runs), dt = 0.02, horizon {g.t_end} s",
-               "max_dVdt_t_gt_0": float(mx.max()), "diverged": int(sum(s != "ok" for s in traj.status))}
-    bad = [b for b in range(g.B) if mx[b] > 100 * tol[b]]
-    for b in bad[:2]:
-        conf = fc.confirm(g, b, "dVdt")
-        if conf["survives"]:
-            return claim.result("violated", samples=g.B, seed=budget.seed, worst_margin=-conf["value_dt4"],
-                                counterexample=fc.case_dict(g, b, "dVdt", conf, claim.id), details=details,
-                                message=f"dV/dt = {conf['value_dt4']:.3e} at t = {conf['t']:.3g} s")
-    verdict = "inconclusive" if bad or details["diverged"] else "holds-on-samples"
-    return claim.result(verdict, samples=g.B, seed=budget.seed, worst_margin=-float(mx.max()), details=details,
-                        message=f"max dV/dt over t > 0 = {mx.max():.3e} on {g.B} runs (paper gains)")
+def check_paper_gains(claim: Claim, budget: Budget, hard: HardFamilies, *, family: str = "paper_tree",
+                      sampled: bool = True) -> ClaimResult:
+    """dV/dt <= 0 with the paper's gains and rest histories: the seeded hard ``family`` first, then (with
+    ``sampled``) random attitudes on the paper's tree (one batched call)."""
+    groups, runs = (), ()
+    if sampled:
+        g = paper_gain_group(budget)
+        traj, fs = fe.run_group(g, 1)
+        groups, runs = (g,), ((traj, fs),)
+    ev = FunctionalRuns(rule="meets", factor=1, groups=groups, runs=runs)
+    res = check_nonpositive(claim, budget, ev, "dVdt", kinds=REST_KINDS, hard=hard, families=(family,))
+    space = ("the paper's gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I, H), T = 1, rest history: "
+             f"{hard.descriptions[family]}" + ("; random attitudes on the paper's tree (angles up to 0.95 pi), "
+                                              "w(0) = 0 or N(0, 1)" if sampled else ""))
+    return ClaimResult(**{**res.as_dict(), "details": {**res.details, "space": space}})
 
 
 REST_ASSUMPTION = "rest initial history (w = 0 on [-T, 0])"
@@ -335,17 +391,40 @@ _S = "simulation on seeded random samples (numpy); violations confirmed at dt, d
 _EVIDENCE = {"meets": "functional_meets", "below": "functional_below", "sum": "functional_sum"}
 
 
-def _nonpos(cid: str, name: str, *, kinds=ALL_KINDS, rule: str = "meets", note: str = ""):
-    """(check, requires) of a claim "quantity ``name`` <= 0" on the sampled runs of ``rule``."""
+def _nonpos(cid: str, name: str, *, kinds=ALL_KINDS, rule: str = "meets", note: str = "", exact: bool = False,
+            families: tuple = ()):
+    """(check, requires) of a claim "quantity ``name`` <= 0" on the sampled runs of ``rule`` (plus the
+    hard ``families`` and, with ``exact``, the exact non-rest case)."""
+    ev_name = _EVIDENCE[rule]
+    if families:
+        def run_h(budget, evidence, hard):
+            return check_nonpositive(CLAIMS_BY_ID[cid], budget, evidence, name, kinds=kinds, note=note, exact=exact,
+                                     hard=hard, families=families)
+        return _bind_hard(run_h, ev_name)
+
     def run(budget: Budget, evidence: FunctionalRuns) -> ClaimResult:
-        return check_nonpositive(CLAIMS_BY_ID[cid], budget, evidence, name, kinds=kinds, note=note)
+        return check_nonpositive(CLAIMS_BY_ID[cid], budget, evidence, name, kinds=kinds, note=note, exact=exact)
 
-    return _bind(run, _EVIDENCE[rule])
+    return _bind(run, ev_name)
 
 
-def _combined_claim(cid: str, name: str):
-    return _bind(lambda budget, evidence: _combined(CLAIMS_BY_ID[cid], budget, evidence, name, REST_ASSUMPTION),
-                 "functional_meets")
+def _combined_claim(cid: str, name: str, families: tuple = ("rest0", "rest")):
+    def check(budget: Budget, *, functional_meets: FunctionalRuns, functional_hard: HardFamilies) -> ClaimResult:
+        return _combined(CLAIMS_BY_ID[cid], budget, functional_meets, name, REST_ASSUMPTION, hard=functional_hard,
+                         families=families)
+    return check, ("functional_meets", "functional_hard")
+
+
+def _bind_hard(run, evidence_name: str):
+    if evidence_name == "functional_meets":
+        def check(budget: Budget, *, functional_meets: FunctionalRuns, functional_hard: HardFamilies) -> ClaimResult:
+            return run(budget, functional_meets, functional_hard)
+    elif evidence_name == "functional_below":
+        def check(budget: Budget, *, functional_below: FunctionalRuns, functional_hard: HardFamilies) -> ClaimResult:
+            return run(budget, functional_below, functional_hard)
+    else:
+        raise ValueError(f"no hard families for {evidence_name}")
+    return check, (evidence_name, "functional_hard")
 
 
 def _bind(run, evidence_name: str):
@@ -362,63 +441,86 @@ def _bind(run, evidence_name: str):
     return check, (evidence_name,)
 
 
-def _identity(budget: Budget, *, functional_meets: FunctionalRuns, functional_meets_fine: FunctionalRuns) -> ClaimResult:
-    return check_identity(CLAIMS_BY_ID["proof.eq16"], budget, functional_meets, functional_meets_fine)
+def _identity(cid: str, name: str, proof: str):
+    def check(budget: Budget, *, functional_meets: FunctionalRuns, functional_meets_fine: FunctionalRuns) -> ClaimResult:
+        return check_identity_proved(CLAIMS_BY_ID[cid], budget, functional_meets, functional_meets_fine, name, proof)
+    return check, ("functional_meets", "functional_meets_fine")
 
 
-def _c(id, group, eq, statement, fn, method=_S):
+def _paper_gains(cid: str, family: str, sampled: bool):
+    def check(budget: Budget, *, functional_hard: HardFamilies) -> ClaimResult:
+        return check_paper_gains(CLAIMS_BY_ID[cid], budget, functional_hard, family=family, sampled=sampled)
+    return check, ("functional_hard",)
+
+
+def _c(id, group, eq, statement, fn, method=_S, source="finding"):
     check, requires = fn if isinstance(fn, tuple) else (fn, ())
-    return Claim(id=id, group=group, equation=eq, statement=statement, method=method, check=check, requires=requires)
+    return Claim(id=id, group=group, equation=eq, statement=statement, method=method, check=check, requires=requires,
+                 source=source)
 
 
+_STUB = {c.id: c.statement for c in PAPER_CLAIMS}
+_SE = _S + "; exact non-rest case at t = 0+ (rational arithmetic)"
+_SH = _S + "; seeded hard families"
 CLAIMS: tuple[Claim, ...] = (
-    _c("proof.eq16", "functional", "(16)",
-       "dV/dt = -(k_v/2) sum sum |w_i - R_i^T R_j(t-T) w_j(t-T)|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum sum X_ij",
-       (_identity, ("functional_meets", "functional_meets_fine")),
-       method="4th-order central difference of V (13) vs (16) on dense samples, at dt and dt/2 (Richardson)"),
+    _c("proof.eq14", "functional", "(14)", _STUB["proof.eq14"], _identity("proof.eq14", "eq14", "proof.eq14.edge"),
+       method="sympy per node and per edge (free-quaternion rotations, matrix gains) + 4th-order difference of V vs "
+              "(14) at dt and dt/2", source="paper"),
+    _c("proof.eq16", "functional", "(16)", _STUB["proof.eq16"], _identity("proof.eq16", "eq16", "proof.eq16.edge"),
+       method="sympy per node and per edge (free-quaternion rotations, matrix gains) + 4th-order difference of V vs "
+              "(16) at dt and dt/2", source="paper"),
     _c("functional.monotone", "functional", "(13)",
        "V of (13) is non-increasing along trajectories (dV/dt <= 0); the reader's assumption, not the proof's",
-       _nonpos("functional.monotone", "dVdt")),
+       _nonpos("functional.monotone", "dVdt", exact=True), method=_SE),
     _c("functional.monotone.rest", "functional", "(13)",
        "dV/dt <= 0 along trajectories with a rest history (w = 0 on [-T, 0]; w(0) = 0 or not)",
-       _nonpos("functional.monotone.rest", "dVdt", kinds=REST_KINDS)),
+       _nonpos("functional.monotone.rest", "dVdt", kinds=REST_KINDS, families=("rest", "rest0")), method=_SH),
     _c("functional.monotone.rest0", "functional", "(13)",
        "dV/dt <= 0 along trajectories with the rest history and w(0) = 0 (the paper's simulation setting)",
-       _nonpos("functional.monotone.rest0", "dVdt", kinds=("rest0",))),
+       _nonpos("functional.monotone.rest0", "dVdt", kinds=("rest0",), families=("rest0",)), method=_SH),
     _c("functional.monotone.paper_gains", "functional", "(13)",
        "with the paper's tree and gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I), dV/dt <= 0 "
-       "along rest-history trajectories from random attitudes",
-       lambda b: check_paper_gains(CLAIMS_BY_ID["functional.monotone.paper_gains"], b)),
+       "along rest-history trajectories",
+       _paper_gains("functional.monotone.paper_gains", "paper_tree", True),
+       method="simulation: a seeded hard family (two adjacent bodies with opposite velocities) + random attitudes; "
+              "violations confirmed at dt, dt/2, dt/4"),
+    _c("functional.monotone.paper_gains_two_bodies", "functional", "(13)",
+       "with the paper's gains and inertia on two bodies (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I), "
+       "dV/dt <= 0 along rest-history trajectories",
+       _paper_gains("functional.monotone.paper_gains_two_bodies", "rest", False),
+       method="simulation: w(0) = +-a v (v: smallest principal axis of H), rest history; confirmed at dt, dt/2, dt/4"),
     _c("functional.V_le_V0", "functional", "(20)", "V(t) <= V(0) for all t >= 0 (gains meeting Theorem 1's rule)",
-       _nonpos("functional.V_le_V0", "V-V0")),
+       _nonpos("functional.V_le_V0", "V-V0", exact=True), method=_SE),
     _c("functional.V_le_V0.rest", "functional", "(20)", "V(t) <= V(0) for rest histories (gains meeting the rule)",
-       _nonpos("functional.V_le_V0.rest", "V-V0", kinds=REST_KINDS)),
-    _c("proof.eq20", "functional", "(20)",
-       "V(t) + dissipation integrals <= V(0), D_i = K_D,i - k_P T |N_i| I",
-       _combined_claim("proof.eq20", "balance20")),
+       _nonpos("functional.V_le_V0.rest", "V-V0", kinds=REST_KINDS, families=("rest0", "rest")), method=_SH),
+    _c("proof.eq19", "functional", "(19)", _STUB["proof.eq19"], _combined_claim("proof.eq19", "balance20"),
+       method=_SE + "; (19) is (20) before D_i is named: the same inequality, the same quantity", source="paper"),
+    _c("proof.eq20", "functional", "(20)", _STUB["proof.eq20"], _combined_claim("proof.eq20", "balance20"),
+       method=_SE, source="paper"),
     _c("proof.eq20.rest", "functional", "(20)", "(20) along trajectories with a rest history (w = 0 on [-T, 0])",
-       _nonpos("proof.eq20.rest", "balance20", kinds=REST_KINDS)),
+       _nonpos("proof.eq20.rest", "balance20", kinds=REST_KINDS, families=("rest0", "rest")), method=_SH),
     _c("proof.eq20.nonrest", "functional", "(20)",
        "(20) along trajectories with non-rest histories consistent with (1) (constant velocity, axis profiles)",
-       _nonpos("proof.eq20.nonrest", "balance20", kinds=NONREST_KINDS)),
-    _c("proof.eq18", "functional", "(18)", "int_0^t X_ij dr <= (T/2) int_0^t (w_i^T w_i + w_j^T w_j) dr",
-       _combined_claim("proof.eq18", "eq18")),
+       _nonpos("proof.eq20.nonrest", "balance20", kinds=NONREST_KINDS, exact=True), method=_SE),
+    _c("proof.eq18", "functional", "(18)", _STUB["proof.eq18"], _combined_claim("proof.eq18", "eq18"), method=_SE,
+       source="paper"),
     _c("proof.eq18.rest", "functional", "(18)", "(18) for every ordered pair, rest history",
-       _nonpos("proof.eq18.rest", "eq18", kinds=REST_KINDS)),
+       _nonpos("proof.eq18.rest", "eq18", kinds=REST_KINDS, families=("rest0", "rest")), method=_SH),
     _c("proof.eq18.nonrest", "functional", "(18)", "(18) for every ordered pair, non-rest histories",
-       _nonpos("proof.eq18.nonrest", "eq18", kinds=NONREST_KINDS)),
+       _nonpos("proof.eq18.nonrest", "eq18", kinds=NONREST_KINDS, exact=True), method=_SE),
     _c("proof.eq18.corrected", "functional", "(18)",
        "int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) + (Q_j(0) - Q_j(t))/2, "
        "Q_j(t) = int_{t-T}^t (s - t + T)|w_j(s)|^2 ds, for every history",
        _nonpos("proof.eq18.corrected", "eq18corr")),
     _c("proof.eq20.below_rule", "functional", "(20)",
        "with K_D,i below T k_P |N_i| I (D_i indefinite), (20) still holds for rest histories",
-       _nonpos("proof.eq20.below_rule", "balance20", kinds=REST_KINDS,
-               rule="below", note="; (20) never uses the rule: what fails below it is D_i >= 0, see "
-                                  "functional.V_le_V0.below_rule")),
+       _nonpos("proof.eq20.below_rule", "balance20", kinds=REST_KINDS, rule="below", families=("below",),
+               note="; (20) never uses the rule: what fails below it is D_i >= 0, see functional.V_le_V0.below_rule"),
+       method=_SH),
     _c("functional.V_le_V0.below_rule", "functional", "(20)",
        "with K_D,i below T k_P |N_i| I, V(t) <= V(0) still holds (rest histories)",
-       _nonpos("functional.V_le_V0.below_rule", "V-V0", kinds=REST_KINDS, rule="below")),
+       _nonpos("functional.V_le_V0.below_rule", "V-V0", kinds=REST_KINDS, rule="below", families=("below",)),
+       method=_SH),
     _c("functional.W_monotone", "functional", "W",
        "W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta has dW/dt <= 0 along "
        "every trajectory, every history, under Theorem 1's rule",

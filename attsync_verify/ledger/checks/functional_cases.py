@@ -19,13 +19,14 @@ from ..evidence.functional import Group, run_group
 __all__ = ["confirm", "case_dict", "group_from_case", "replay_case", "quantity", "rounding_tol", "fd_residual", "QUANTITIES"]
 
 # --------------------------------------------------------------------------- quantities
-def fd_residual(fs: FunctionalSeries) -> np.ndarray:
-    """4th-order central difference of V minus (16), NaN where the stencil leaves a segment
-    between multiples of the delay (V has kinks there)."""
+def fd_residual(fs: FunctionalSeries, rhs: np.ndarray | None = None) -> np.ndarray:
+    """4th-order central difference of V minus (16) (or minus ``rhs``, e.g. (14)'s right side), NaN
+    where the stencil leaves a segment between multiples of the delay (V has kinks there)."""
     V, h, m = fs.V, fs.t[1] - fs.t[0], fs.m
+    rhs = fs.dVdt if rhs is None else rhs
     r = np.full(V.shape, np.nan)
     fd = (V[..., :-4] - 8 * V[..., 1:-3] + 8 * V[..., 3:-1] - V[..., 4:]) / (12 * h)
-    r[..., 2:-2] = fd - fs.dVdt[..., 2:-2]
+    r[..., 2:-2] = fd - rhs[..., 2:-2]
     pos = np.arange(V.shape[-1]) % m
     r[..., (pos < 2) | (pos > m - 2)] = np.nan
     return r
@@ -42,6 +43,7 @@ QUANTITIES = {
     "dWdt": (lambda fs: fs.dWdt, "dW/dt"),
     "Wbalance": (lambda fs: fs.W_balance, "W(t) + dissipation integrals - W(0)"),
     "eq16": (lambda fs: np.abs(fd_residual(fs)), "|numerical dV/dt - (16)|"),
+    "eq14": (lambda fs: np.abs(fd_residual(fs, fs.dV14)), "|numerical dV/dt - (14)|"),
 }
 
 
@@ -55,7 +57,7 @@ def rounding_tol(fs: FunctionalSeries, name: str) -> np.ndarray:
     """Per-run rounding-level tolerance (the quantities are sums of O(scale) terms)."""
     h = fs.t[1] - fs.t[0]
     base = 1e-11 * fs.scale
-    return base / h if name == "eq16" else base
+    return base / h if name in ("eq16", "eq14") else base
 
 
 # --------------------------------------------------------------------------- confirmation
@@ -127,11 +129,19 @@ def group_from_case(case: dict) -> Group:
 
 
 def replay_case(case: dict) -> dict:
-    """Re-run a saved ``functional-case`` at dt, dt/2, dt/4 and re-measure its quantity."""
+    """Re-run a saved ``functional-case`` at dt, dt/2, dt/4 and re-measure its quantity; a case with an
+    ``exact`` block (an exact non-rest history) also recomputes its exact right derivative at 0+."""
     name = case.get("quantity")
     if name not in QUANTITIES:
         raise ConfigError(f"functional-case quantity must be one of {sorted(QUANTITIES)}, got {name!r}")
     group = group_from_case(case)
     conf = confirm(group, 0, name)
-    return {"claim": case.get("claim"), "quantity": QUANTITIES[name][1], **conf,
-            "verdict": "violated" if conf["survives"] else "not reproduced"}
+    out = {"claim": case.get("claim"), "quantity": QUANTITIES[name][1], **conf,
+           "verdict": "violated" if conf["survives"] else "not reproduced", "certificate": "numerical"}
+    if "exact" in case:
+        from .functional_exact import exact_value
+
+        ex = exact_value(case["exact"]["block"], name)
+        out.update(exact_value=ex["value"], exact_meaning=ex["meaning"], certificate="exact",
+                   verdict="violated" if ex["positive"] else "not reproduced")
+    return out

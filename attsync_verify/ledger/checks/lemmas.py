@@ -30,7 +30,10 @@ from ...analysis import sampling as S
 from ..claims import Budget, Claim, ClaimResult
 from ...errors import AttsyncError, ConfigError
 from ._lemma_meta import claim_meta
-from ._proof_steps import (W_REL, ROUND, case_rng, shrink_case, symbolic_proof, check_eq15, check_eq17, check_eq24, check_eq25, check_eq25_termwise, check_eq26, check_eq27, check_eq28, check_eq28_conclusion, check_eq3, check_eq4, check_trace_hat, check_trace_kinetic, replay_algebraic)
+from ._proof_steps import (W_REL, ROUND, case_rng, shrink_case, symbolic_proof, check_eq15, check_eq17, check_eq24,
+                           check_eq25, check_eq25_termwise, check_eq26, check_eq27, check_eq28, check_eq28_conclusion,
+                           check_eq3, check_eq4, check_trace_hat, check_trace_kinetic, replay_algebraic,
+                           replay_exact_eq25_term, replay_exact_eq27)
 
 
 # ============================================================================ Lemma 1
@@ -105,7 +108,7 @@ def _lemma1_check(claim_id: str, prop: str, budget: Budget, storage: str, w_rel:
         else:
             ce, msg = cw["bad"], f"constant velocities: residual {cw['bad']['residual']:.3g} > 1e-12"
         return claim.result("violated", samples=budget.samples, seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
-                            counterexample=ce, details=details, message=msg)
+                            counterexample=ce, details=details, message=msg, certificate="numerical")
     if prop == "eq5":
         details["symbolic_differential_form"] = symbolic_proof("lemma1.differential") if storage == w_rel == "paper" else None
     msg = (f"{budget.samples} smooth-signal cases within the integrator's own error estimate"
@@ -239,7 +242,7 @@ def _lemma2_check(claim_id: str, prop: str, budget: Budget, *, factor8: Fraction
                            "Gauss-Legendre 8/16/32 nodes per panel"}
     if bad is not None:
         return claim.result("violated", samples=n_exact + n_smooth, seed=budget.seed, worst_margin=worst, tolerance=0.0,
-                            counterexample=bad, details=details,
+                            counterexample=bad, details=details, certificate="exact",
                             message=f"exact rational counterexample ({bad['case']}): margin {bad['exact'][prop + '_margin']:.3g} < 0 "
                                     "(exact arithmetic, no rounding or quadrature error)")
     if smooth_bad is not None:
@@ -293,7 +296,7 @@ CHECKS = {
     "lemma2.eq8_sharp": check_lemma2_eq8_sharp,
     "proof.eq15": check_eq15,
     "proof.eq17": check_eq17,
-    "proof.eq24": check_eq24,
+    "proof.eq24.tree": check_eq24,
     "proof.eq25": check_eq25,
     "proof.eq25.reading_b": check_eq25_termwise,
     "proof.eq26": check_eq26,
@@ -338,7 +341,7 @@ MUTANTS = {
     "proof.eq15": {"pairs": "directed"},
     "proof.eq26": {"pairs": "directed"},
     "proof.eq25": {"pairs": "directed"},
-    "proof.eq24": {"graphs": "any"},
+    "proof.eq24.tree": {"graphs": "any"},
     "proof.eq28": {"eigenvalue": "max"},
 }
 
@@ -359,4 +362,6 @@ REPLAYERS = {kind: _guarded(kind, fn) for kind, fn in {
     "lemma1-kinematics": replay_lemma1,
     "lemma1-constant": replay_lemma1_constant,
     "lemma2-exact": replay_lemma2,
+    "exact-eq25-term": replay_exact_eq25_term,
+    "exact-eq27": replay_exact_eq27,
 }.items()}

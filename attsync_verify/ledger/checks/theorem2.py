@@ -1,12 +1,14 @@
-"""Theorems 1 and 2 checked by the counterexample search (:mod:`attsync_verify.search.space`).
+"""Theorem 2 checked by the counterexample search (:mod:`attsync_verify.search.space`); Theorem 1 is in
+:mod:`.theorem1`.
 
 Claims
 ------
-``theorem1``  trees with Theorem 1's gains: every run of a bounded search synchronizes?
 ``theorem2``  connected graphs, Theorem 1's gains AND the positive-definiteness assumption
               held at every sample: every such run synchronizes?
 ``theorem2.without_assumption``  (a finding) the same gains WITHOUT the assumption: the
-              search finds settled unsynchronized equilibria on rings (twisted states).
+              search finds settled unsynchronized equilibria on rings (twisted states), and the
+              twisted state of ring:4 (rotations by multiples of 90 deg, integer matrices) is an exact
+              equilibrium (every torque exactly 0), recorded in the details.
 
 A ``violated`` verdict is given only for a confirmed equilibrium that persists at dt, dt/2
 and dt/4 with its distance from synchronization above 10x its step-halving error estimate
@@ -27,7 +29,7 @@ from ..budget import Budget
 from ..claims import PAPER_CLAIMS, Claim, ClaimResult
 from ..evidence.searches import BoundedSearch, case_system
 
-__all__ = ["CLAIMS", "REPLAYERS", "replay_case", "persistence", "THEOREM1", "THEOREM2", "WITHOUT"]
+__all__ = ["CLAIMS", "REPLAYERS", "replay_case", "persistence", "THEOREM2", "WITHOUT", "twisted_ring4_exact"]
 
 _STUBS = {c.id: c for c in PAPER_CLAIMS}
 
@@ -110,7 +112,7 @@ def _violation(claim: Claim, outcome, found: list, what: str, budget: Budget, ex
             cx = {**case, "persistence": p}
             a = r["assumption"]
             return claim.result(
-                "violated", samples=len(outcome.results), seed=budget.seed, counterexample=cx,
+                "violated", samples=len(outcome.results), seed=budget.seed, counterexample=cx, certificate="numerical",
                 worst_margin=a["min_margin"], tolerance=case["criteria"]["eps_angle_deg"],
                 details={**extra, "found": len(found), "persistence": p},
                 message=(f"{what}: {r['graph']} (sample {r['index']}, init {r['init']['kind']}) settles at edge "
@@ -118,35 +120,6 @@ def _violation(claim: Claim, outcome, found: list, what: str, budget: Budget, ex
                          f"(distance {p['violation_deg']:.3g} deg vs error {p['error_estimate_deg']:.1e}); "
                          f"assumption failed at pair {a['worst_pair']} (margin {a['min_margin']:.3f})"))
     return None
-
-
-def check_theorem1(budget: Budget, *, search_trees: BoundedSearch) -> ClaimResult:
-    claim = THEOREM1
-    out = search_trees
-    rs = [r for r in out.results if r.get("status") != "error" and r["meets_rule"]]
-    eq = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["confirmed_equilibrium"])
-    unsettled = [r["index"] for r in rs if not _sync_late(r) and not r["classification"]["confirmed_equilibrium"]]
-    kinds = sorted({r["init"]["kind"] for r in rs})
-    extra = {"strategy": "random sampling of the search space (search.py)", "graphs": list(out.config.graphs),
-             "inits": kinds, "t_end": out.config.t_end, "summary": out.summary,
-             "synchronized_by_t_end": sum(r["classification"]["synchronized"] for r in rs),
-             "synchronized_only_in_confirmation": sum(_sync_late(r) and not r["classification"]["synchronized"]
-                                                      for r in rs), "unsettled": unsettled}
-    v = _violation(claim, out, eq, "a tree with Theorem 1's gains does not synchronize", budget, extra)
-    if v is not None:
-        return v
-    worst = max((r["sync"]["max_edge_angle_deg"] or 0.0) for r in rs)
-    if eq or unsettled:
-        return claim.result("inconclusive", samples=len(rs), seed=budget.seed, details=extra,
-                            message=f"{len(eq)} equilibria not confirmed at dt/4, {len(unsettled)} runs still moving "
-                                    f"after {out.config.t_end * out.config.confirm_factor:g} s")
-    return claim.result(
-        "holds-on-samples", samples=len(rs), seed=budget.seed, worst_margin=float(out.config.criteria.eps_angle_deg - worst),
-        tolerance=out.config.criteria.eps_angle_deg, details=extra,
-        message=(f"{len(rs)} tree runs ({', '.join(out.config.graphs)}; inits {', '.join(kinds)}; K_D = 1-3x rule) "
-                 f"all synchronized ({extra['synchronized_by_t_end']} by {out.config.t_end:g} s, the rest within "
-                 f"{out.config.t_end * out.config.confirm_factor:g} s at dt/2); worst margin = eps_angle - largest "
-                 f"final edge angle [deg]"))
 
 
 def check_theorem2(budget: Budget, *, search_assumption: BoundedSearch) -> ClaimResult:
@@ -191,7 +164,8 @@ def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch) -> 
     found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["attracting_equilibrium"]
                         and not r["classification"]["assumption_held_throughout"])
     extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
-             "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end}
+             "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end,
+             "exact_equilibrium": twisted_ring4_exact()}
     v = _violation(claim, out, found, "no synchronization without the assumption", budget, extra)
     if v is not None:
         return v
@@ -199,17 +173,35 @@ def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch) -> 
                         message=f"the bounded search found {len(found)} confirmed unsynchronized equilibria")
 
 
-THEOREM1 = Claim(id="theorem1", group="theorems", equation="Thm 1", statement=_STUBS["theorem1"].statement,
-                 method="bounded search over trees (Theorem 1's gains, 1-3x the rule): every run must synchronize",
-                 check=check_theorem1, requires=("search_trees",))
+def twisted_ring4_exact() -> dict:
+    """The twisted state of ring:4, ``R_k = R_z(k pi / 2)`` (integer matrices), with the paper's gains at the
+    rule: every torque (6) is exactly 0 (each node's two neighbour terms cancel), every edge is at 90 deg,
+    and the pair (1, 3) at 180 deg violates Theorem 2's assumption."""
+    from ...analysis import exact as X
+
+    Rz = X.axis_turn((0, 0, 1), 0, 1)
+    R = [X.identity()]
+    for _ in range(3):
+        R.append(X.matmul(R[-1], Rz))
+    edges = [(0, 1), (1, 2), (2, 3), (0, 3)]
+    I = X.identity()
+    eq = X.is_exact_equilibrium(edges, R, k_v=5, k_P=20, K_D=[X.scale(40, I)] * 4, P=[X.scale(5, I)] * 4)
+    return {"graph": "ring:4", "R": [X.as_strings(r) for r in R], "gains": "k_v = 5, k_P = 20, P_i = 5 I, "
+            "K_D,i = T k_P |N_i| I, T = 1", "all_torques_zero": eq["all_torques_zero"],
+            "edge_skew_vee": eq["edge_skew_vee"], "edge_angle_deg": 90,
+            "assumption": "R_3^T R_1 + R_1^T R_3 = diag(-2, -2, 2) is not positive definite",
+            "note": "exact (rational arithmetic); the attracting twisted equilibria found by the search are the "
+                    "numerical counterexample"}
+
+
 THEOREM2 = Claim(id="theorem2", group="theorems", equation="Thm 2", statement=_STUBS["theorem2"].statement,
                  method="bounded search over cyclic graphs; runs with the assumption at every sample must synchronize",
-                 check=check_theorem2, requires=("search_assumption",))
+                 check=check_theorem2, requires=("search_assumption",), source="paper")
 WITHOUT = Claim(id="theorem2.without_assumption", group="theorems", equation="Thm 2",
                 statement="on a connected graph with K_D,i >= T k_P |N_i| I, synchronization is achieved even "
                           "without the positive-definiteness assumption",
                 method="search on rings for settled unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
-                check=check_without_assumption, requires=("search_rings",))
+                check=check_without_assumption, requires=("search_rings",), source="finding")
 
-CLAIMS = (THEOREM1, THEOREM2, WITHOUT)
+CLAIMS = (THEOREM2, WITHOUT)
 REPLAYERS = {CASE_KIND: replay_case}

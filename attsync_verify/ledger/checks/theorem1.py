@@ -1,0 +1,283 @@
+"""Theorem 1 as worded, its generic version, the proof's edge-to-all-pairs step and the paper's
+definition of synchronization.
+
+* ``theorem1`` (paper): *violated, exactly*. On the path 1-2-3 take ``R_1 = I``, ``R_2 = R_x(pi)``,
+  ``R_3 = R_x(pi) R_u(pi)`` with ``u = (1, 1, 0)/sqrt 2``, ``w = 0`` and the rest history. Both edges
+  are half turns, so ``skew_vee(R_j^T R_i) = 0`` on each edge and every term of the law (6) is 0 for
+  ANY gains and delay: the state is an equilibrium for all t. Yet ``|skew_vee(R_3^T R_1)| = 1``
+  (a 90 deg pair). All matrices are rational (half turns about rational axes), so the torques and
+  the norm are computed exactly (:mod:`attsync_verify.analysis.exact`).
+* ``theorem1.generic`` (finding): synchronization from almost every initial condition, on the
+  sampled slice of the evidence ``convergence_runs`` (random SPD inertias, random gains meeting the
+  rule, delays 0.5-4 s, Haar / cone / perturbed antipodal starts, rest and constant-velocity
+  histories) and ``search_trees`` (the paper's gains and inertia at T = 1).
+* ``proof.tree.all_pairs`` (paper): "skew_vee = 0 on every edge, hence for all i, j by connectedness":
+  violated exactly by the same configuration.
+* ``definition.synchronization`` (finding): the paper's definition ``skew_vee(R_j^T R_i) -> 0`` does not
+  mean ``R_j^T R_i -> I``: two bodies at a half turn have ``skew_vee = 0`` exactly (and are an exact
+  equilibrium); sympy: ``skew_vee(R) = 0`` iff ``R = I`` or ``R`` is a half turn.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+from ...analysis import exact as X
+from ...core.metrics import max_edge_angle
+from ...core.network import network_from
+from ...core.system import PAPER_INERTIA, System
+from ...errors import ConfigError
+from ...search import make_case, sample_spec
+from ...sim.simulate import simulate
+from ..budget import Budget
+from ..claims import PAPER_CLAIMS, Claim, ClaimResult
+from ..evidence.convergence import ConvergenceRuns
+from ..evidence.searches import BoundedSearch
+from .theorem2 import persistence
+
+__all__ = ["CLAIMS", "REPLAYERS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
+           "check_theorem1", "check_generic", "check_all_pairs", "check_definition", "replay_exact_equilibrium"]
+
+_STUBS = {c.id: c for c in PAPER_CLAIMS}
+EQ_KIND = "exact-equilibrium"
+
+
+def _paper_gains(n_deg: list[int], delay: Fraction = Fraction(1)) -> dict:
+    """The paper's second-simulation gains, exactly: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I."""
+    I = X.identity()
+    return {"k_v": "5", "k_P": "20", "P": [X.as_strings(X.scale(5, I)) for _ in n_deg],
+            "K_D": [X.as_strings(X.scale(delay * 20 * d, I)) for d in n_deg], "delay": str(delay),
+            "inertia": [[[str(int(x)) for x in row] for row in PAPER_INERTIA] for _ in n_deg],
+            "meaning": "the paper's second simulation: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I (the rule, "
+                       "with equality), H_i the paper's inertia, T = 1"}
+
+
+def antipodal_path3(flips=(True, True)) -> dict:
+    """The configuration of the issue on path 1-2-3 (``flips`` False replaces a half turn by the identity)."""
+    I = X.identity()
+    Hx = X.half_turn((1, 0, 0)) if flips[0] else I
+    Hu = X.half_turn((1, 1, 0)) if flips[1] else I
+    R = [I, Hx, X.matmul(Hx, Hu)]
+    return {"network": {"n": 3, "edges": [[1, 2], [2, 3]], "name": "path:3", "tree": True}, "R": [X.as_strings(r) for r in R],
+            "w": [["0", "0", "0"]] * 3, "history": "rest", "gains": _paper_gains([1, 2, 1]),
+            "construction": "R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi), u = (1, 1, 0)/sqrt 2 (half turns: "
+                            "2 n n^T / |n|^2 - I, rational)"}
+
+
+def two_body_half_turn() -> dict:
+    I = X.identity()
+    return {"network": {"n": 2, "edges": [[1, 2]], "name": "path:2", "tree": True},
+            "R": [X.as_strings(I), X.as_strings(X.half_turn((1, 0, 0)))], "w": [["0", "0", "0"]] * 2, "history": "rest",
+            "gains": _paper_gains([1, 1]), "construction": "R_1 = I, R_2 = R_x(pi)"}
+
+
+def _parse(case: dict) -> dict:
+    try:
+        n = int(case["network"]["n"])
+        edges = [(int(a) - 1, int(b) - 1) for a, b in case["network"]["edges"]]
+        R = [X.matrix(r) for r in case["R"]]
+        w = [X.vector(v) for v in case["w"]]
+        g = case["gains"]
+        K_D = [X.matrix(M) for M in g["K_D"]]
+        P = [X.matrix(M) for M in g["P"]]
+        k_v, k_P, delay = X.frac(g["k_v"]), X.frac(g["k_P"]), X.frac(g["delay"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{EQ_KIND} case: missing or malformed field {exc}") from None
+    if len(R) != n or len(w) != n or len(K_D) != n or len(P) != n:
+        raise ConfigError(f"{EQ_KIND} case: need {n} attitudes, velocities and gain matrices")
+    if case.get("history") != "rest" or any(v != X.zero_vector() for v in w):
+        raise ConfigError(f"{EQ_KIND} case: an equilibrium needs w = 0 and the rest history")
+    return {"n": n, "edges": edges, "R": R, "K_D": K_D, "P": P, "k_v": k_v, "k_P": k_P, "delay": delay}
+
+
+def _psd_minors(M) -> bool:
+    """Every principal minor >= 0 (exact): M is positive semidefinite (M symmetric)."""
+    idx = [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
+    if X.transpose(M) != M:
+        return False
+    for s in idx:
+        sub = [[M[i][j] for j in s] for i in s]
+        if len(s) == 1:
+            d = sub[0][0]
+        elif len(s) == 2:
+            d = sub[0][0] * sub[1][1] - sub[0][1] * sub[1][0]
+        else:
+            d = X.det(M)
+        if d < 0:
+            return False
+    return True
+
+
+def replay_exact_equilibrium(case: dict, *, numeric: bool = True) -> dict:
+    """Recompute an ``exact-equilibrium`` case exactly: the torques of (6), the edges' ``skew_vee``, the
+    rule ``K_D,i - T k_P |N_i| I >= 0``, and ``skew_vee`` / ``tr(I - R_j^T R_i)`` of the named pair; then
+    (``numeric``) simulate the same state in floats for 20 s as a cross-check."""
+    c = _parse(case)
+    eq = X.is_exact_equilibrium(c["edges"], c["R"], k_v=c["k_v"], k_P=c["k_P"], K_D=c["K_D"], P=c["P"])
+    deg = [sum(1 for e in c["edges"] if i in e) for i in range(c["n"])]
+    rule = all(_psd_minors(X.sub(c["K_D"][i], X.scale(c["delay"] * c["k_P"] * deg[i], X.identity())))
+               for i in range(c["n"]))
+    out = {"claim": case.get("claim"), "all_torques_zero": eq["all_torques_zero"], "edge_skew_vee": eq["edge_skew_vee"],
+           "meets_rule": rule, "certificate": "exact"}
+    if "pair" in case:
+        i, j = (int(x) - 1 for x in case["pair"])
+        M = X.matmul(X.transpose(c["R"][j]), c["R"][i])
+        sv = X.skew_vee(M)
+        out.update(pair=[i + 1, j + 1], pair_skew_vee=X.as_strings(sv), pair_skew_vee_norm_squared=str(X.norm2(sv)),
+                   pair_trace_gap=str(3 - X.trace(M)))
+        eq_ok = eq["all_torques_zero"] and rule
+        if case.get("claim") == "definition.synchronization":   # skew_vee = 0 although the pair is apart
+            out["violated"] = bool(eq_ok and X.norm2(sv) == 0 and 3 - X.trace(M) > 0)
+        else:                                                   # a constant state with a pair not at skew_vee = 0
+            out["violated"] = bool(eq_ok and X.norm2(sv) > 0)
+    if numeric:
+        net = network_from([[a + 1, b + 1] for a, b in c["edges"]], n=c["n"])
+        sysm = System.build(net, inertia=np.array([[[float(X.frac(x)) for x in row] for row in H]
+                                                    for H in case["gains"]["inertia"]]),
+                            k_v=float(c["k_v"]), k_P=float(c["k_P"]), P=[X.as_float(M) for M in c["P"]],
+                            K_D=[X.as_float(M) for M in c["K_D"]], delay=float(c["delay"]))
+        R0 = np.stack([X.as_float(r) for r in c["R"]])
+        tr = simulate(sysm, R0, np.zeros((c["n"], 3)), dt=float(c["delay"]) / 20, t_end=20.0, sample_dt=1.0)
+        out["numeric_20s"] = {"max_attitude_change": float(np.max(np.abs(tr.R - R0[None]))),
+                              "max_w": float(np.max(np.abs(tr.w))),
+                              "final_max_edge_angle_deg": float(np.degrees(max_edge_angle(tr.R[-1:], net))[0])}
+    return out
+
+
+def _exact_result(claim: Claim, budget: Budget, case: dict, *, want_pair_nonzero: bool, message: str,
+                  extra: dict | None = None) -> ClaimResult:
+    rep = replay_exact_equilibrium(case, numeric=False)
+    pair_sv2 = Fraction(rep["pair_skew_vee_norm_squared"])
+    pair_gap = Fraction(rep["pair_trace_gap"])
+    holds_violation = (rep["all_torques_zero"] and rep["meets_rule"] and
+                       (pair_sv2 > 0 if want_pair_nonzero else (pair_sv2 == 0 and pair_gap > 0)))
+    details = {"exact": rep, **(extra or {})}
+    if holds_violation:
+        return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", worst_margin=-float(pair_sv2 or pair_gap),
+                            tolerance=0.0, counterexample={"kind": EQ_KIND, "claim": claim.id, **case}, details=details,
+                            message=message.format(**rep))
+    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=0.0, details=details,
+                        message="the configuration checked satisfies the statement (no counterexample in it)",
+                        )
+
+
+def check_theorem1(budget: Budget, *, flips=(True, True)) -> ClaimResult:
+    case = {**antipodal_path3(flips), "pair": [1, 3]}
+    return _exact_result(THEOREM1, budget, case, want_pair_nonzero=True, message=(
+        "exact: on the path 1-2-3 with R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi) (u = (1,1,0)/sqrt 2), w = 0 and "
+        "the rest history, both edges are half turns, so every torque (6) is exactly 0 for ANY gains and delay (here "
+        "the paper's, meeting the rule): the state never moves, yet |skew_vee(R_3^T R_1)|^2 = "
+        "{pair_skew_vee_norm_squared} (a 90 deg pair). Theorem 1 holds only for almost every initial condition "
+        "(theorem1.generic)"), extra={"symbolic_zero_set": _zero_set()})
+
+
+def check_all_pairs(budget: Budget, *, flips=(True, True)) -> ClaimResult:
+    case = {**antipodal_path3(flips), "pair": [1, 3]}
+    return _exact_result(ALL_PAIRS, budget, case, want_pair_nonzero=True, message=(
+        "exact: skew_vee(R_j^T R_i) = 0 on both edges of the path 1-2-3 (half turns) but |skew_vee(R_3^T R_1)|^2 = "
+        "{pair_skew_vee_norm_squared}: zero on every edge does not give zero on every pair, because skew_vee(R) = 0 "
+        "also for half turns and two half turns compose to a 90 deg rotation"))
+
+
+def _zero_set() -> dict:
+    from ...analysis.symbolic import run_proof
+
+    return run_proof("definition.skew_vee_zero_set")
+
+
+def check_definition(budget: Budget, *, half_turn: bool = True) -> ClaimResult:
+    case = {**(two_body_half_turn() if half_turn else {**two_body_half_turn(), "R": [X.as_strings(X.identity())] * 2}),
+            "pair": [2, 1]}
+    return _exact_result(DEFINITION, budget, case, want_pair_nonzero=False, message=(
+        "exact: two bodies with R_2^T R_1 = R_x(pi) have skew_vee(R_2^T R_1) = 0 while tr(I - R_2^T R_1) = "
+        "{pair_trace_gap} (180 deg apart); they are even an exact equilibrium of the closed loop (every torque 0), so "
+        "skew_vee -> 0 holds along a motion that never synchronizes. sympy: skew_vee(R) = 0 iff R = I or R is a half "
+        "turn, so the definition admits 180 deg pairs"), extra={"symbolic_zero_set": _zero_set()})
+
+
+# --------------------------------------------------------------------------- the generic claim
+def _search_part(out: BoundedSearch) -> dict:
+    rs = [r for r in out.results if r.get("status") != "error" and r["meets_rule"]]
+    late = lambda r: r["classification"]["synchronized"] or bool(r["confirm"] and r["confirm"]["synchronized"])
+    eq = [r for r in rs if r["classification"]["confirmed_equilibrium"]]
+    unsettled = [r["index"] for r in rs if not late(r) and not r["classification"]["confirmed_equilibrium"]]
+    return {"runs": len(rs), "equilibria": eq, "unsettled": unsettled, "graphs": list(out.config.graphs),
+            "inits": sorted({r["init"]["kind"] for r in rs}), "t_end": out.config.t_end,
+            "worst_final_angle_deg": max(((r["sync"]["max_edge_angle_deg"] or 0.0) for r in rs), default=0.0)}
+
+
+def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_trees: BoundedSearch) -> ClaimResult:
+    claim = GENERIC
+    ev = convergence_runs
+    runs = ev.meets()
+    s = _search_part(search_trees)
+    eps = 1.0  # deg: largest relative angle of ANY pair over the final window still called synchronized
+    angles = [r["q"]["tail"]["max_pair_angle_deg"] for r in runs]
+    late = [{"graph": r["graph"], "delay": r["delay"], "init": r["case"]["init"], "angle_deg": a}
+            for r, a in zip(runs, angles) if a >= eps]
+    details = {"space": f"{ev.space}; plus the bounded tree search (paper gains and inertia, T = 1, graphs "
+                        f"{', '.join(s['graphs'])}, inits {', '.join(s['inits'])})",
+               "criterion": f"every pair's relative angle below {eps:g} deg over the final window (stronger than "
+                            "skew_vee -> 0, which also admits 180 deg pairs)",
+               "convergence_runs": len(runs), "search_runs": s["runs"], "worst_pair_angle_deg": max(angles, default=0.0),
+               "worst_pair_skew_vee": max((r["q"]["tail"]["max_pair_skew_vee"] for r in runs), default=0.0),
+               "slowest": late[:10], "search_unsettled": s["unsettled"],
+               "hard_family": "perturbed antipodal equilibria (exact non-synchronized equilibria times 0.05 rad)"}
+    for r in s["equilibria"][:2]:   # a settled unsynchronized run of the search: confirm it
+        case = make_case(search_trees.config, sample_spec(search_trees.config, r["index"]), r)
+        p = persistence(case)
+        if p["persists"] and p["exceeds_10x_error"]:
+            return claim.result("violated", samples=len(runs) + s["runs"], seed=budget.seed, certificate="numerical",
+                                counterexample={**case, "persistence": p}, details=details,
+                                message=f"{r['graph']} settles unsynchronized at dt, dt/2, dt/4 (edge angles "
+                                        f"{', '.join(f'{x:.1f}' for x in p['edge_angles_deg_final'])} deg)")
+    n = len(runs) + s["runs"]
+    if late or s["unsettled"] or s["equilibria"]:
+        return claim.result("inconclusive", samples=n, seed=budget.seed, details=details,
+                            message=f"{len(late)} runs not synchronized at the horizon, {len(s['unsettled'])} search "
+                                    f"runs unsettled, {len(s['equilibria'])} unconfirmed equilibria")
+    return claim.result("holds-on-samples", samples=n, seed=budget.seed, worst_margin=eps - details["worst_pair_angle_deg"],
+                        tolerance=eps, details=details,
+                        message=f"all {len(runs)} runs of the widened slice and all {s['runs']} search runs synchronize "
+                                f"(every pair below {eps:g} deg at the end; worst {details['worst_pair_angle_deg']:.3g} deg), "
+                                "including starts 0.05 rad from exact antipodal equilibria")
+
+
+# --------------------------------------------------------------------------- the ledger
+def _stub(cid: str, method: str, check, requires=(), *, source="paper", statement=None, group=None, equation=None) -> Claim:
+    s = _STUBS.get(cid)
+    return Claim(id=cid, group=group or s.group, equation=equation or s.equation, statement=statement or s.statement,
+                 method=method, check=check, requires=requires, source=source)
+
+
+THEOREM1 = _stub("theorem1", "exact rational arithmetic: an antipodal tree equilibrium (torques exactly 0, a pair with "
+                 "|skew_vee| = 1)", lambda budget: check_theorem1(budget))
+GENERIC = _stub("theorem1.generic", "simulation: widened slice (random inertias, gains, delays; hard antipodal starts) + "
+                "the bounded tree search", check_generic, ("convergence_runs", "search_trees"), source="finding",
+                group="theorems", equation="Thm 1",
+                statement="on a tree with K_D,i >= T k_P |N_i| I, R_j^T R_i -> I (so skew_vee(R_j^T R_i) -> 0) for all "
+                          "i, j from almost every initial condition (the exact equilibria of theorem1 excluded)")
+ALL_PAIRS = _stub("proof.tree.all_pairs", "exact rational arithmetic on the antipodal path 1-2-3",
+                  lambda budget: check_all_pairs(budget))
+DEFINITION = _stub("definition.synchronization", "exact rational arithmetic (a half turn) + sympy zero set of skew_vee",
+                   lambda budget: check_definition(budget), source="finding", group="theorems", equation="Sec. 3",
+                   statement="the paper's definition of synchronization, skew_vee(R_j^T R_i) -> 0 for all i, j, means "
+                             "R_j^T R_i -> I (the attitudes agree)")
+
+CLAIMS = (THEOREM1, GENERIC, ALL_PAIRS, DEFINITION)
+
+
+def _guarded(fn):
+    def run(case: dict) -> dict:
+        try:
+            return fn(case)
+        except ConfigError:
+            raise
+        except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
+            raise ConfigError(f"{EQ_KIND} case: bad value ({type(exc).__name__}: {exc})") from None
+    return run
+
+
+REPLAYERS = {EQ_KIND: _guarded(replay_exact_equilibrium)}

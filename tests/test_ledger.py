@@ -1,0 +1,140 @@
+"""The ledger's rules (DESIGN.md, issue 12): every claim states its source and a LaTeX statement; a
+violated verdict carries a certificate; a sampled pass states N, the seed, the space and 3/N; and no
+verdict depends on the budget (quick and default agree on every claim)."""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+from concurrent.futures import ProcessPoolExecutor
+
+import pytest
+
+from attsync_verify.cli import main
+from attsync_verify.io import submodules
+from attsync_verify.ledger import checks
+from attsync_verify.ledger.claims import (CERTIFICATES, PAPER_CLAIMS, SOURCES, Budget, Claim, ClaimResult, all_claims,
+                                          annotate_sampled, replayers, run_claims)
+
+
+def _declared_claims():
+    """Every claim as declared (before all_claims() derives anything): the paper's stubs and each check
+    module's CLAIMS."""
+    out = list(PAPER_CLAIMS)
+    for mod in submodules(checks):
+        out += list(getattr(mod, "CLAIMS", ()))
+    return out
+
+
+def test_every_claim_sets_its_source_explicitly():
+    missing = [c.id for c in _declared_claims() if c.source not in SOURCES]
+    assert missing == []
+    claims = all_claims()
+    assert {c.source for c in claims} == set(SOURCES)
+    paper_ids = {c.id for c in PAPER_CLAIMS}
+    assert all(c.source == "paper" for c in claims if c.id in paper_ids)
+    assert all(c.id in paper_ids for c in claims if c.source == "paper")   # the paper's claims are listed in reading order
+
+
+def test_every_claim_has_a_latex_statement():
+    assert [c.id for c in all_claims() if not c.latex.strip()] == []
+
+
+def test_violated_needs_a_certificate_and_sampled_needs_N():
+    c = Claim(id="x", group="g", equation="(0)", statement="s", source="finding")
+    with pytest.raises(ValueError, match="certificate"):
+        c.result("violated", counterexample={"kind": "k"})
+    with pytest.raises(ValueError, match="certificate"):
+        c.result("violated", counterexample={"kind": "k"}, certificate="approximate")
+    with pytest.raises(ValueError, match="number of samples"):
+        c.result("holds-on-samples")
+    assert c.result("violated", counterexample={"kind": "k"}, certificate="exact").certificate in CERTIFICATES
+
+
+def test_sampled_passes_state_N_seed_space_and_three_over_N():
+    c = Claim(id="x", group="g", equation="(0)", statement="s", method="m", source="finding")
+    r = annotate_sampled(c.result("holds-on-samples", samples=60, seed=4, details={"space": "trees"}, message="ok"), c)
+    assert r.details["sampling"] == {"N": 60, "seed": 4, "space": "trees", "failure_rate_upper_95": 0.05,
+                                     "rule": r.details["sampling"]["rule"]}
+    assert "N = 60" in r.message and "seed 4" in r.message and "trees" in r.message and "3/N = 0.05" in r.message
+    assert annotate_sampled(r, c) == r                             # once
+    v = c.result("proved", message="p")
+    assert annotate_sampled(v, c) is v
+
+
+def _verdicts(level: str) -> dict:
+    samples = {"quick": 10, "default": 50}[level]
+    res = run_claims(all_claims(), Budget(samples=samples, seed=0, level=level))
+    return {r.claim: r.as_dict() for r in res}
+
+
+@pytest.fixture(scope="module")
+def both_levels():
+    with ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as pool:
+        q, d = pool.submit(_verdicts, "quick"), pool.submit(_verdicts, "default")
+        return q.result(), d.result()
+
+
+def test_quick_and_default_give_the_same_verdict_for_every_claim(both_levels):
+    quick, default = both_levels
+    assert set(quick) == set(default)
+    diff = {k: (quick[k]["verdict"], quick[k]["certificate"], default[k]["verdict"], default[k]["certificate"])
+            for k in quick if (quick[k]["verdict"], quick[k]["certificate"]) != (default[k]["verdict"],
+                                                                               default[k]["certificate"])}
+    assert diff == {}
+    assert not any(r["verdict"] in ("error", "not-checked") for r in default.values())
+
+
+def test_every_row_obeys_the_verdict_rules(both_levels):
+    table = replayers()
+    for level in both_levels:
+        for cid, r in level.items():
+            if r["verdict"] == "violated":
+                assert r["certificate"] in CERTIFICATES, cid
+                assert r["counterexample"]["kind"] in table, cid
+            if r["verdict"] == "holds-on-samples":
+                s = r["details"]["sampling"]
+                assert s["N"] == r["samples"] >= 1 and s["seed"] == 0 and s["space"], cid
+                assert "3/N" in r["message"] and f"N = {r['samples']}" in r["message"], cid
+
+
+def test_exact_counterexamples_replay_with_the_same_numbers(both_levels, tmp_path, capsys):
+    quick, _ = both_levels
+    exact = {cid: r for cid, r in quick.items() if r["verdict"] in ("violated", "conditional") and r["certificate"] == "exact"}
+    assert {"theorem1", "proof.tree.all_pairs", "definition.synchronization", "proof.eq23", "proof.eq25.reading_b",
+            "proof.eq27.reading_c", "functional.monotone", "functional.V_le_V0", "proof.eq20.nonrest",
+            "proof.eq18.nonrest", "simulation.sim1.kd_spd"} <= set(exact)
+    for cid, r in exact.items():
+        f = tmp_path / f"{cid}.json"
+        f.write_text(json.dumps(r["counterexample"]))
+        capsys.readouterr()
+        assert main(["replay", str(f), "--json"]) == 0, cid
+        out = json.loads(capsys.readouterr().out)
+        assert out.get("certificate") == "exact", (cid, out)
+        assert out.get("violated", out.get("verdict") == "violated") is True, (cid, out)
+
+
+def test_theorem1_is_violated_exactly_on_the_antipodal_path(both_levels):
+    quick, default = both_levels
+    for r in (quick["theorem1"], default["theorem1"]):
+        assert r["verdict"] == "violated" and r["certificate"] == "exact" and r["source"] == "paper"
+        ex = r["details"]["exact"]
+        assert ex["all_torques_zero"] and ex["meets_rule"] and ex["pair_skew_vee_norm_squared"] == "1"
+    g = default["theorem1.generic"]
+    assert g["verdict"] == "holds-on-samples" and g["source"] == "finding"
+    assert "random:5:0:3" in g["details"]["space"] and "delays 0.5, 1, 2, 4" in g["details"]["space"]
+
+
+def test_check_prints_paper_claims_first(capsys):
+    assert main(["check", "theorem1", "definition.synchronization", "proof.eq25.reading_b", "--level", "quick"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    heads = [line for line in out if line.startswith("== ")]
+    assert [h.split(":")[0] for h in heads] == ["== paper claims", "== readings", "== findings"]
+    assert "1 violated (1 exact)" in heads[0]
+    assert out.index(heads[0]) < out.index(next(l for l in out if l.startswith("theorem1 "))) < out.index(heads[1])
+
+
+def test_claim_result_round_trips():
+    r = ClaimResult(claim="x", group="g", equation="(0)", statement="s", method="m", verdict="violated",
+                    source="paper", certificate="numerical", counterexample={"kind": "k"})
+    assert ClaimResult(**r.as_dict()) == r

@@ -1,0 +1,87 @@
+"""Theorem 1 as worded (exactly violated), the edge-to-all-pairs step, the definition of
+synchronization, and the exact arithmetic behind them (attsync_verify.analysis.exact)."""
+
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from attsync_verify.analysis import exact as X
+from attsync_verify.cli import main
+from attsync_verify.core import so3
+from attsync_verify.errors import ConfigError
+from attsync_verify.ledger.budget import Budget
+from attsync_verify.ledger.checks import theorem1 as T1
+
+QUICK = Budget(samples=10, seed=0, level="quick")
+
+
+def test_exact_rotations_are_rotations_and_match_floats():
+    for q in ([1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], ["1/2", 3, -2, 5]):
+        R = X.rotation_from_quaternion(q)
+        assert X.is_rotation(R)
+        qf = np.array([float(Fraction(str(x))) for x in q])
+        qf /= np.linalg.norm(qf)
+        angle = 2 * np.arctan2(np.linalg.norm(qf[1:]), qf[0])
+        v = qf[1:] / max(np.linalg.norm(qf[1:]), 1e-300) * angle
+        np.testing.assert_allclose(X.as_float(R), so3.exp(v), atol=1e-14)
+    H = X.half_turn((1, 1, 0))
+    assert X.is_rotation(H) and X.trace(H) == -1
+    assert X.axis_turn((0, 0, 1), "3/5", "4/5") == ((Fraction(3, 5), Fraction(-4, 5), 0), (Fraction(4, 5), Fraction(3, 5), 0), (0, 0, 1))
+
+
+@pytest.mark.parametrize("bad", [lambda: X.frac(0.1), lambda: X.rotation_from_quaternion([0, 0, 0, 0]),
+                                 lambda: X.axis_turn((1, 1, 0), 1, 0), lambda: X.axis_turn((1, 0, 0), "1/2", "1/2")],
+                         ids=["float", "zero-quaternion", "non-unit-axis", "not-on-circle"])
+def test_exact_bad_input(bad):
+    with pytest.raises(ConfigError):
+        bad()
+
+
+def test_theorem1_violated_exactly_and_the_check_can_say_no_counterexample():
+    r = T1.check_theorem1(QUICK)
+    assert r.verdict == "violated" and r.certificate == "exact"
+    ce = r.counterexample
+    assert ce["R"][2] == [["0", "1", "0"], ["-1", "0", "0"], ["0", "0", "1"]]     # R_x(pi) R_u(pi): a 90 deg turn
+    rep = T1.replay_exact_equilibrium(ce)
+    assert rep["all_torques_zero"] and rep["meets_rule"] and rep["pair_skew_vee_norm_squared"] == "1" and rep["violated"]
+    assert rep["numeric_20s"]["max_attitude_change"] == 0.0 and rep["numeric_20s"]["max_w"] == 0.0
+    # the same check on the synchronized path (no half turns) finds nothing
+    assert T1.check_theorem1(QUICK, flips=(False, False)).verdict == "holds-on-samples"
+
+
+def test_torques_vanish_for_any_gains_only_on_half_turns():
+    R = [X.matrix(r) for r in T1.antipodal_path3()["R"]]
+    I = X.identity()
+    for kv, kp in ((1, 1), ("1/3", 70)):
+        eq = X.is_exact_equilibrium([(0, 1), (1, 2)], R, k_v=kv, k_P=kp, K_D=[I] * 3, P=[I] * 3)
+        assert eq["all_torques_zero"]
+    tilted = [I, X.rotation_from_quaternion([1, 1, 0, 0]), R[2]]                   # a 90 deg edge: not an equilibrium
+    assert not X.is_exact_equilibrium([(0, 1), (1, 2)], tilted, k_v=1, k_P=1, K_D=[I] * 3, P=[I] * 3)["all_torques_zero"]
+
+
+def test_all_pairs_and_definition():
+    a = T1.check_all_pairs(QUICK)
+    assert a.verdict == "violated" and a.certificate == "exact"
+    assert T1.check_all_pairs(QUICK, flips=(False, True)).verdict == "holds-on-samples"   # one half turn: pair (1,3) at 180
+    d = T1.check_definition(QUICK)
+    assert d.verdict == "violated" and d.details["exact"]["pair_trace_gap"] == "4"
+    assert d.details["symbolic_zero_set"]["verdict"] == "proved"
+    assert T1.check_definition(QUICK, half_turn=False).verdict == "holds-on-samples"
+
+
+def test_exact_equilibrium_replays_from_the_cli(tmp_path, capsys):
+    ce = T1.check_theorem1(QUICK).counterexample
+    f = tmp_path / "theorem1.json"
+    f.write_text(json.dumps(ce))
+    capsys.readouterr()
+    assert main(["replay", str(f), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["violated"] and out["certificate"] == "exact" and out["pair_skew_vee_norm_squared"] == "1"
+    bad = dict(ce, R=ce["R"][:2])
+    f.write_text(json.dumps(bad))
+    assert main(["replay", str(f)]) == 2
+    assert "exact-equilibrium" in capsys.readouterr().err
