@@ -541,6 +541,22 @@ def eq28_sides(R, pairs, *, eigenvalue: str = "min", coefficient: float = 0.25) 
     return lhs, rhs, scale
 
 
+def eq28_conclusion_bounds(R, pairs, n: int, *, coefficient: float = 0.25) -> tuple[float, float, float, float]:
+    """The quantitative conclusion of (25) and (28) under Theorem 2's assumption: (28) gives
+    ``lhs(25) >= coefficient sum_i lambda_i sum_{j in N_i} tr(I - R_j^T R_i)`` with ``lambda_i = sum_l
+    lambda_min(R_l^T R_i + R_i^T R_l)`` (> 0 under the assumption) and every term >= 0, so every edge gap
+    ``tr(I - R_j^T R_i) <= lhs(25) / (coefficient min_i lambda_i)``, and ``lhs(25) <= n sum_i |node sum of
+    (24) at i|`` as ``|skew_vee| <= 1``. Returns ``(gap, bound_from_lhs25, bound_from_node_sums,
+    min_i lambda_i)`` for one configuration ``R (n, 3, 3)`` (``coefficient=1`` is a MUTANT)."""
+    R = np.asarray(R, dtype=np.float64)
+    src, dst = pairs
+    lam = float(pair_eigenvalues(R)[..., 0].sum(-1).min())
+    gap = float(np.max(3.0 - _tr(_T(R[dst]) @ R[src])))
+    lhs = float(eq25_parts(R, pairs)["lhs"])
+    sums = float(np.sum(np.linalg.norm(node_sums(R, pairs, n), axis=-1)))
+    return gap, lhs / (coefficient * lam), n * sums / (coefficient * lam), lam
+
+
 # ----------------------------------------------------------------------------- equilibria of (24)
 def antipodal_tree_equilibrium(network, R_root, flips, axes) -> FloatArray:
     """An equilibrium of (24) on a tree: along each tree edge the relative rotation is the

@@ -141,31 +141,46 @@ def _skew_vee_zero_set() -> dict:
     return rec
 
 
+def _rot_z(c, s):
+    return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
 def _eq23(variant: str) -> dict:
-    t, xi, s = sp.symbols("t xi s", real=True)
+    """(23) for the constant velocity ``w_j = 2 pi e_z``, ``T = 1``: ``R_j(x) = R_z(2 pi x)``. The rotations
+    at the angles ``2 pi (t - 1)`` and ``2 pi xi`` are written with free cosines and sines
+    ``(c1, s1)``, ``(c2, s2)``, reduced modulo ``c^2 + s^2 = 1`` (a polynomial reduction, exact); the
+    flow property ``R_j(t) = R_j(t - 1) R_z(2 pi)`` with ``R_z(2 pi) = I`` (sympy evaluates it) gives
+    the left side."""
+    c1, s1, c2, s2 = sp.symbols("c1 s1 c2 s2", real=True)
+    rel = [c1 ** 2 + s1 ** 2 - 1, c2 ** 2 + s2 ** 2 - 1]
     T = sp.Integer(1)
     w = sp.Matrix([0, 0, 2 * sp.pi])
+    R_tm = _rot_z(c1, s1)                                        # R_j(t - T)
+    full_turn = _rot_z(sp.cos(2 * sp.pi * T), sp.sin(2 * sp.pi * T))   # exp(T S(w_j)) = R_z(2 pi) (= I, by sympy)
+    R_t = R_tm * full_turn                                       # R_j(t) = R_j(t - T) exp(T S(w_j))
 
-    def R(th):
-        return sp.Matrix([[sp.cos(th), -sp.sin(th), 0], [sp.sin(th), sp.cos(th), 0], [0, 0, 1]])
+    def red(e):
+        return sp.reduced(sp.expand(e), rel, c1, s1, c2, s2)[1]
 
-    Rj = lambda x: R(w[2] * x)                                   # R_j(x) = exp(x S(w_j)), w_j = 2 pi e_z
-    lhs = sp.simplify(Rj(t - T).T * Rj(t) - sp.eye(3))
+    lhs = (R_tm.T * R_t - sp.eye(3)).applyfunc(red)
     if variant == "printed":
-        rhs = Rj(t - T).T * Rj(xi) * hat(w) * T                  # R_j^T(t-T) dR_j/dt(xi) T, dR/dt = R S(w)
-        fro = sp.simplify((rhs.T * rhs).trace())
-        lhs_zero = lhs == sp.zeros(3, 3)
-        ok = bool(lhs_zero and fro.is_positive)
+        rhs = R_tm.T * _rot_z(c2, s2) * hat(w) * T               # R_j^T(t-T) dR_j/dt(xi) T, dR/dt = R S(w)
+        fro = red((rhs.T * rhs).trace())
+        ok = bool(lhs == sp.zeros(3, 3) and fro.is_positive)
         return {"verdict": "violated" if ok else "inconclusive",
                 "statement": "(23) as printed: R_j^T(t-T) R_j - I = R_j^T(t-T) dR_j/dt(xi) T for some xi in [t-T, t]; "
                              "for w_j = 2 pi e_z, T = 1 the left side is 0 for every t and the right side has squared "
                              "Frobenius norm 8 pi^2 for EVERY xi, so no xi exists",
-                "substitutions": ["R_j(t) = exp(t S(w_j)) (constant w_j = 2 pi e_z solves (1))", "T = 1"],
+                "substitutions": ["R_j(x) = exp(x S(w_j)) = R_z(2 pi x) (constant w_j = 2 pi e_z solves (1))", "T = 1",
+                                  "cos, sin of 2 pi (t - 1) and 2 pi xi as free symbols with c^2 + s^2 = 1"],
                 "lhs": str(lhs.tolist()), "rhs_frobenius_squared": str(fro), "residual": str(fro)}
-    integrand = Rj(s) * hat(w)                                   # dR_j/ds
-    integral = integrand.applyfunc(lambda e: sp.integrate(e, (s, t - T, t)))
-    rhs = Rj(t - T).T * integral
-    res = (lhs - rhs).applyfunc(sp.simplify)
+    t, s = sp.symbols("t s", real=True)
+    Rs = _rot_z(sp.cos(w[2] * s), sp.sin(w[2] * s))
+    integral = (Rs * hat(w)).applyfunc(lambda e: sp.integrate(e, (s, t - T, t)))    # int dR_j/ds ds
+    Rt = _rot_z(sp.cos(w[2] * t), sp.sin(w[2] * t))
+    Rtm = _rot_z(sp.cos(w[2] * (t - T)), sp.sin(w[2] * (t - T)))
+    res = (Rtm.T * Rt - sp.eye(3) - Rtm.T * integral).applyfunc(lambda e: sp.expand_trig(sp.expand(e)))
+    res = res.applyfunc(sp.simplify)
     return prove(res, statement="(23) in integral form: R_j^T(t-T) R_j(t) - I = R_j^T(t-T) int_(t-T)^t dR_j/ds ds "
                  "(for the same motion; in general it is the fundamental theorem of calculus)",
                  substitutions=["R_j(t) = exp(t S(w_j)), w_j = 2 pi e_z", "T = 1"])
