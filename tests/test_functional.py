@@ -348,3 +348,20 @@ def test_eq14_edge_proof_rejects_a_wrong_coupling_factor():
     Q = c.rotation("Q")
     extra = (wi - Q.T * wj).dot(vee_skew(Q)) * c.symbol("k_P") / 2
     assert prove(ok - extra, statement="", substitutions=[])["verdict"] == "inconclusive"
+
+
+def test_eq19_is_conditional_and_its_mutant_without_the_delay_correction_fails(ev, hard):
+    """(19) is (20) before D_i is named: conditional (rest histories hold, the exact non-rest case fails);
+    with K_D,i in place of K_D,i - k_P T |N_i| I (the correction dropped) it fails even for rest histories."""
+    res = chk._combined(_claim("proof.eq19"), BUDGET, ev["functional_meets"], "balance20", chk.REST_ASSUMPTION,
+                        hard=hard, families=("rest0", "rest"))
+    assert res.verdict == "conditional" and res.certificate == "exact"
+    assert res.counterexample["exact"]["value"] == "5"
+
+    def no_correction(fs):
+        corr = np.asarray(fs.k_P)[..., None] * np.sum(fs.int_X - fs.eq18_margin, axis=-1)
+        return fs.replace(balance=fs.balance + corr)
+
+    bad = chk.check_nonpositive(_claim("proof.eq19"), BUDGET, ev["functional_meets"], "balance20", kinds=chk.REST_KINDS,
+                                mutant=no_correction)
+    assert bad.verdict == "violated"
