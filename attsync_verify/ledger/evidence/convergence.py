@@ -50,7 +50,7 @@ __all__ = ["ConvergenceRuns", "LEVELS", "INITS", "HISTORIES", "SPACE", "converge
 LEVELS = {
     "quick": dict(graphs=("path:2", "star:4", "paper-tree"), delays=(0.5, 1.0, 2.0), B=4),
     "default": dict(graphs=("path:2", "path:4", "star:4", "random:5:0:3", "paper-tree"), delays=(0.5, 1.0, 2.0, 4.0),
-                    B=6),
+                    B=4),
     "thorough": dict(graphs=("path:2", "path:4", "star:4", "star:6", "random:5:0:3", "random:6:0:5", "paper-tree"),
                      delays=(0.25, 0.5, 1.0, 2.0, 4.0, 8.0), B=12),
 }
