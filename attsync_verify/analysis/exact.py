@@ -170,7 +170,20 @@ def rotation_from_quaternion(q: Sequence) -> Mat:
 
 def axis_turn(axis: Sequence, cos, sin) -> Mat:
     """``exp(theta S(n)) = I + sin(theta) S(n) + (1 - cos(theta)) S(n)^2`` for a rational UNIT axis
-    ``n`` and rational ``cos(theta)``, ``sin(theta)`` with ``cos^2 + sin^2 = 1`` (both checked exactly)."""
+    ``n`` and rational ``cos(theta)``, ``sin(theta)`` with ``cos^2 + sin^2 = 1`` (both checked exactly).
+
+    Parameters
+    ----------
+    axis : 3 rationals with ``|axis|^2 = 1``
+    cos, sin : rationals
+
+    Returns
+    -------
+    tuple of tuples of Fraction, the rotation matrix
+
+    >>> axis_turn((0, 0, 1), 0, 1)[0]          # a quarter turn about e_z, first row
+    (Fraction(0, 1), Fraction(-1, 1), Fraction(0, 1))
+    """
     n = vector(axis)
     c, s = frac(cos), frac(sin)
     if norm2(n) != 1:
@@ -182,7 +195,12 @@ def axis_turn(axis: Sequence, cos, sin) -> Mat:
 
 
 def half_turn(axis: Sequence) -> Mat:
-    """The half turn ``2 n n^T / |n|^2 - I`` about any non-zero rational axis (exactly a rotation)."""
+    """The half turn ``2 n n^T / |n|^2 - I`` about any non-zero rational axis (exactly a rotation).
+
+    >>> H = half_turn((1, 1, 0))
+    >>> is_rotation(H), trace(H), skew_vee(H) == zero_vector()
+    (True, Fraction(-1, 1), True)
+    """
     n = vector(axis)
     N = norm2(n)
     if N == 0:
@@ -205,7 +223,11 @@ def as_strings(x):
 def spd_by_minors(M) -> dict:
     """Sylvester's criterion, exactly: a symmetric rational 3x3 ``M`` is positive definite iff its
     leading principal minors are all > 0. Returns ``{"symmetric", "minors", "positive_definite"}``
-    (minors as strings)."""
+    (minors as strings).
+
+    >>> spd_by_minors([[0, 0, 0], [0, 0, 0], [0, 0, 0]])      # simulation 1's K_D,i = 0
+    {'symmetric': True, 'minors': ['0', '0', '0'], 'positive_definite': False}
+    """
     A = matrix(M)
     sym = transpose(A) == A
     m1 = A[0][0]
@@ -256,7 +278,14 @@ def is_exact_equilibrium(edges, R, *, k_v, k_P, K_D, P) -> dict:
     equilibrium of (1), (2), (6)? With ``w = 0`` the kinematics (1) give ``dR/dt = 0`` and (2) gives
     ``H dw/dt = tau`` (the gyroscopic term vanishes), so it is one iff every torque (6), evaluated
     with ``R(t - T) = R`` and ``w(t - T) = 0``, is exactly 0. Returns the torques (strings) and, per
-    edge, ``skew_vee(R_j^T R_i)`` (each zero makes every term of (6) zero for ANY gains and delay)."""
+    edge, ``skew_vee(R_j^T R_i)`` (each zero makes every term of (6) zero for ANY gains and delay).
+
+    >>> I = identity()
+    >>> R = [I, half_turn((1, 0, 0)), matmul(half_turn((1, 0, 0)), half_turn((1, 1, 0)))]
+    >>> eq = is_exact_equilibrium([(0, 1), (1, 2)], R, k_v=5, k_P=20, K_D=[scale(20, I)] * 3, P=[scale(5, I)] * 3)
+    >>> eq["all_torques_zero"], norm2(skew_vee(matmul(transpose(R[2]), R[0])))
+    (True, Fraction(1, 1))
+    """
     n = len(R)
     for k, Rk in enumerate(R):
         if not is_rotation(Rk):
@@ -283,6 +312,18 @@ def derivatives_at_0plus(edges, R0, w0, R_hist, w_hist, *, H, k_v, k_P, K_D, P, 
     - ``balance20``: the right derivative of (20)'s ``V(t) + dissipation integrals - V(0)``;
     - ``eq18``: per ordered pair, that of ``int_0^t X_ij - (T/2) int_0^t (|w_i|^2 + |w_j|^2)``;
     - ``X``: ``X_ij(0+)`` per ordered pair; ``pairs``: the 1-based ordered pairs.
+
+    Example: two bodies at the identity with the paper's gains at the rule; body 1 moves with
+    ``w_1(0) = w_1(-T) = (0, 0, -1/3)``, body 2 turned by pi/2 about e_z before t = 0 and is at rest.
+
+    >>> I, T = identity(), 1
+    >>> w0 = [(0, 0, Fraction(-1, 3)), zero_vector()]
+    >>> Rh = [I, axis_turn((0, 0, 1), 0, -1)]                     # R_2(-T) = R_2(0) exp(-(pi/2) S(e_z))
+    >>> H = [[[30, 8, 9], [8, 21, 6], [9, 6, 25]]] * 2
+    >>> d = derivatives_at_0plus([(0, 1)], [I, I], w0, Rh, w0[:1] + [zero_vector()], H=H, k_v=5, k_P=20,
+    ...                          K_D=[scale(20, I)] * 2, P=[scale(5, I)] * 2, delay=T)
+    >>> d["dVdt"], d["dVdt16"], d["balance20"]
+    (Fraction(10, 3), Fraction(10, 3), Fraction(40, 9))
     """
     n = len(R0)
     kv, kp, T = frac(k_v), frac(k_P), frac(delay)
