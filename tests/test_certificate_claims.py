@@ -108,7 +108,7 @@ def test_section_marks_the_paper_start_and_draws_thresholds(quick_runs):
     from attsync_verify.ledger.schema import SectionContent
     from attsync_verify.ledger.sections import certificates as sec
 
-    verdicts = {cid: cc.CLAIMS_BY_ID[cid].result("holds-on-samples", message="m") for cid in sec.READS}
+    verdicts = {cid: cc.CLAIMS_BY_ID[cid].result("holds-on-samples", samples=1, message="m") for cid in sec.READS}
     verdicts["certificates.soundness"] = cc.check_soundness(SOUND, QUICK, quick_runs)
     verdicts["certificates.conservatism"] = cc.check_conservatism(CONS, QUICK, quick_runs)
     content = sec.compute(QUICK, lambda f: None, verdicts=verdicts, certificate_runs=quick_runs)

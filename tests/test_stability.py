@@ -373,7 +373,6 @@ def test_rightmost_roots_converged_at_long_delays(delay):
 @pytest.mark.thorough
 @pytest.mark.parametrize("topo", ["ring:5", "ring:6"])
 def test_ring_markers_agree_with_the_linear_prediction(topo):
-    from attsync_verify.analysis.stability_chart import DEFAULT_DELAYS
     from attsync_verify.ledger.evidence import gather, registry
 
     marks = gather(["stability_markers"], Budget(level="thorough"), registry())["stability_markers"].markers[topo]

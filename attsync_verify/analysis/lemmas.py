@@ -200,13 +200,17 @@ def eq4_residual(axis, theta, *, sine: Callable = np.sin) -> FloatArray:
     """Eq. (4) and ``skew_vee(R) = sin(theta) n`` for ``R = exp(theta n)``, ``|n| = 1``
     (``sine`` is replaceable for mutant tests).
 
-    Returns ``max(|skew(R) - (R - R^T)/2|, |skew_vee(R) - sin(theta) n|)``, shape ``(...)``.
+    Both halves compare the package's ``so3.skew`` / ``so3.skew_vee`` of the rotation built by
+    ``so3.exp`` with the closed form of Rodrigues' formula, ``R - R^T = 2 sin(theta) S(n)``:
+    ``r1 = |skew(R) - sin(theta) S(n)|`` and ``r2 = |skew_vee(R) - sin(theta) n|`` (neither side is the
+    other's definition). Returns ``max(r1, r2)``, shape ``(...)``.
     """
     axis = np.asarray(axis, dtype=np.float64)
     theta = np.asarray(theta, dtype=np.float64)
     R = so3.exp(theta[..., None] * axis)
-    r1 = np.max(np.abs(so3.skew(R) - 0.5 * (R - np.swapaxes(R, -1, -2))), axis=(-2, -1))
-    r2 = np.max(np.abs(so3.skew_vee(R) - np.asarray(sine(theta))[..., None] * axis), axis=-1)
+    s = np.asarray(sine(theta))
+    r1 = np.max(np.abs(so3.skew(R) - s[..., None, None] * so3.hat(axis)), axis=(-2, -1))
+    r2 = np.max(np.abs(so3.skew_vee(R) - s[..., None] * axis), axis=-1)
     return np.maximum(r1, r2)
 
 
@@ -535,6 +539,22 @@ def eq28_sides(R, pairs, *, eigenvalue: str = "min", coefficient: float = 0.25) 
     lhs = eq25_parts(R, pairs)["lhs"]
     scale = 1.0 + np.sum(np.abs(lam_sum[..., src] * c), axis=-1)
     return lhs, rhs, scale
+
+
+def eq28_conclusion_bounds(R, pairs, n: int, *, coefficient: float = 0.25) -> tuple[float, float, float, float]:
+    """The quantitative conclusion of (25) and (28) under Theorem 2's assumption: (28) gives
+    ``lhs(25) >= coefficient sum_i lambda_i sum_{j in N_i} tr(I - R_j^T R_i)`` with ``lambda_i = sum_l
+    lambda_min(R_l^T R_i + R_i^T R_l)`` (> 0 under the assumption) and every term >= 0, so every edge gap
+    ``tr(I - R_j^T R_i) <= lhs(25) / (coefficient min_i lambda_i)``, and ``lhs(25) <= n sum_i |node sum of
+    (24) at i|`` as ``|skew_vee| <= 1``. Returns ``(gap, bound_from_lhs25, bound_from_node_sums,
+    min_i lambda_i)`` for one configuration ``R (n, 3, 3)`` (``coefficient=1`` is a MUTANT)."""
+    R = np.asarray(R, dtype=np.float64)
+    src, dst = pairs
+    lam = float(pair_eigenvalues(R)[..., 0].sum(-1).min())
+    gap = float(np.max(3.0 - _tr(_T(R[dst]) @ R[src])))
+    lhs = float(eq25_parts(R, pairs)["lhs"])
+    sums = float(np.sum(np.linalg.norm(node_sums(R, pairs, n), axis=-1)))
+    return gap, lhs / (coefficient * lam), n * sums / (coefficient * lam), lam
 
 
 # ----------------------------------------------------------------------------- equilibria of (24)

@@ -123,6 +123,28 @@ LATEX: dict[str, str] = {
     "stability.kd0_destabilizes": r"K_{D,i}=0,\ T=1\,\text{s}:\ \exists s:\ \det\Delta(s)=0,\ \operatorname{Re}s>0",
     "stability.conservatism": r"\frac{T k_P}{c_{\min}}\ge 1,\quad c_{\min}=\min\{c:\ K_{D,i}=c\,\left|\mathcal{N}_i\right| I"
                               r"\text{ locally stabilizes}\}",
+    # -- the convergence argument, the conclusion and the exact findings of issue 12
+    'proof.eq14': '\\dot V = -\\tfrac{k_v}{2}\\sum_i\\sum_{j\\in\\mathcal{N}_i} |e_{ij}|^2 - \\sum_i \\omega_i^T (K_{D,i}+P_i)\\omega_i - k_P \\sum_i\\sum_{j\\in\\mathcal{N}_i}\\omega_i^T \\operatorname{skew}^\\vee(R_j^T(t-T)R_i) + \\tfrac{k_P}{2}\\sum_i\\sum_{j\\in\\mathcal{N}_i}(\\omega_i - R_i^T R_j\\omega_j)^T \\operatorname{skew}^\\vee(R_j^T R_i)',
+    'proof.eq19': 'V(t) - V(0) \\le -\\tfrac{k_v}{2}\\sum_i\\sum_{j\\in\\mathcal{N}_i}\\int_0^t |e_{ij}|^2 - \\sum_i\\int_0^t \\omega_i^T(K_{D,i} - k_P T \\left|\\mathcal{N}_i\\right| I)\\omega_i - \\sum_i \\int_0^t \\omega_i^T P_i \\omega_i',
+    'functional.monotone.paper_gains_two_bodies': '\\dot V \\le 0 \\quad (n = 2,\\ k_v = 5,\\ k_P = 20,\\ P_i = 5I,\\ K_{D,i} = T k_P I)',
+    'proof.barbalat.w_bounded': 'V \\in L_\\infty \\Rightarrow |\\omega_i(t)| \\le \\big(2V(0)/\\lambda_{\\min}(H_i)\\big)^{1/2}',
+    'proof.barbalat.tau_bounded': '\\sup_t |e_{ij}| < \\infty,\\quad \\sup_t |\\tau_i| < \\infty',
+    'proof.barbalat.dw_bounded': '\\sup_t |\\dot\\omega_i| < \\infty',
+    'proof.barbalat.uniform_continuity': 'e_{ij},\\ \\omega_i \\text{ uniformly continuous}',
+    'proof.barbalat.L2': 'e_{ij} \\in L_2,\\quad \\omega_i \\in L_2',
+    'proof.barbalat.w_to_0': 'e_{ij} \\to 0,\\quad \\omega_i \\to 0',
+    'proof.barbalat.dw_to_0': '\\dot\\omega_i \\to 0',
+    'proof.eq21': 'H_i\\dot\\omega_i - S(H_i\\omega_i)\\omega_i = -k_v\\sum_{j\\in\\mathcal{N}_i} e_{ij} - k_P\\sum_{j\\in\\mathcal{N}_i} \\operatorname{skew}^\\vee(R_j^T(t-T)R_i) - (K_{D,i}+P_i)\\omega_i',
+    'proof.eq22': '\\sum_{j\\in\\mathcal{N}_i} \\operatorname{skew}^\\vee(R_j^T(t-T) R_i) \\to 0',
+    'proof.eq23': 'R_j^T(t-T) R_j - I = R_j^T(t-T)\\,\\dot R_j(\\xi)\\,T \\ \\text{ for some } \\xi\\in[t-T,t]',
+    'proof.eq23.limit': 'R_j^T(t-T) R_j(t) \\to I',
+    'proof.eq24.tree': '\\text{tree},\\ \\sum_{j\\in\\mathcal{N}_i} \\operatorname{skew}^\\vee(R_j^T R_i) = 0\\ \\forall i \\Rightarrow \\operatorname{skew}^\\vee(R_j^T R_i) = 0\\ \\forall (i,j)\\in E',
+    'proof.tree.all_pairs': '\\operatorname{skew}^\\vee(R_j^T R_i) = 0\\ \\forall (i,j)\\in E \\Rightarrow \\operatorname{skew}^\\vee(R_j^T R_i) = 0\\ \\forall i,j',
+    'theorem1.generic': '\\text{tree},\\ K_{D,i} \\ge T k_P \\left|\\mathcal{N}_i\\right| I \\Rightarrow R_j^T R_i \\to I\\ \\ \\forall i,j\\ \\text{(a.e. initial condition)}',
+    'definition.synchronization': '\\operatorname{skew}^\\vee(R_j^T R_i) \\to 0 \\Rightarrow R_j^T R_i \\to I',
+    'simulation.sim1.kd_spd': "K_{D,i} \\succ 0\\ \\text{(Sec. 3) for simulation 1's } K_{D,i} = 0",
+    'conclusion.stable': 'K_{D,i} \\ge T k_P \\left|\\mathcal{N}_i\\right| I \\Rightarrow \\text{the closed loop is stable}',
+    'conclusion.any_delay': '\\forall T > 0 \\text{ known}:\\ K_{D,i} = T k_P \\left|\\mathcal{N}_i\\right| I \\Rightarrow R_j^T R_i \\to I',
 }
 
 

@@ -192,7 +192,8 @@ def _w_monotone(claim: Claim, inp: ScenarioInput):
             f" (the gains miss the W rule K_D,i + P_i >= k_P T |N_i| I at body {v['W_worst_body']}, margin "
             f"{v['W_margin_min']:.4g}: nothing guarantees dW/dt <= 0)")
         res = check_nonpositive(claim, budget, scenario_runs.functional, "dWdt", note=note)
-        details = {**res.details, "strategy": _space(inp, scenario_runs), "W_rule_met": v["W_rule_met"],
+        details = {**res.details, "strategy": _space(inp, scenario_runs), "space": _space(inp, scenario_runs),
+                   "W_rule_met": v["W_rule_met"],
                    "W_margin_min": v["W_margin_min"]}
         return replace(res, details=details)
 
