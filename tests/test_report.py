@@ -609,7 +609,8 @@ def test_the_headline_table_names_existing_claims_and_sections():
     assert [h.claim for h in HEADLINES if h.claim not in ids] == []
     assert [h.section for h in HEADLINES if h.section is not None and h.section not in secs] == []
     assert MIN_FINDINGS <= len(findings(ids, secs)) <= MAX_FINDINGS
-    assert findings({"simulation.sim1"}, set()) == [{"claim": "simulation.sim1", "question": HEADLINES[1].question,
+    sim1 = next(h for h in HEADLINES if h.claim == "simulation.sim1")
+    assert findings({"simulation.sim1"}, set()) == [{"claim": "simulation.sim1", "question": sim1.question,
                                                      "section": None}]
 
 

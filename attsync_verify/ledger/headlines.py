@@ -11,7 +11,7 @@ is not in the ledger (not yet written, or not selected) are left out; the page s
 holds the built-in table to that).
 
 >>> [h.claim for h in HEADLINES][:2]
-['simulation.sim2', 'simulation.sim1']
+['theorem1', 'proof.eq23']
 >>> [f["claim"] for f in findings({"simulation.sim1"}, {"simulation"})]
 ['simulation.sim1']
 """
@@ -39,17 +39,20 @@ class Headline:
 
 #: The featured findings, in page order: the paper's own claims first, then what the toolkit found.
 HEADLINES: tuple[Headline, ...] = (
-    Headline("simulation.sim2", "Does the paper's second simulation (Figs. 3-5, Theorem 1's gains) synchronize?",
-             "simulation"),
+    Headline("theorem1", "Does Theorem 1 hold as worded (skew_vee(R_j^T R_i) -> 0 for all i, j on a tree)?"),
+    Headline("proof.eq23", "Is the proof's 'finite increment theorem' step (23) correct as printed?"),
     Headline("simulation.sim1", "Does the paper's first simulation (K_D,i = 0, Fig. 2) fail to synchronize?",
              "simulation"),
     Headline("functional.monotone", "Is the functional V of (13) non-increasing along every trajectory?",
              "functional"),
-    Headline("proof.eq18", "Does the integral bound (18) on the delay term hold?", "functional"),
     Headline("functional.W_monotone", "Does the corrected functional W decrease for every initial history?",
              "functional"),
+    Headline("certificates.soundness", "Does W(0) below a certificate's threshold guarantee synchronization "
+             "before any run?", "certificates"),
     Headline("theorem2.without_assumption", "Can Theorem 2's positive-definiteness assumption be dropped?",
              "theorem2"),
+    Headline("cyclic.smallest_stable_twisted", "On which rings is an unsynchronized (twisted) equilibrium "
+             "locally stable?", "cyclic"),
     Headline("stability.kd0_destabilizes", "Is synchronization locally unstable with K_D,i = 0 at T = 1 s?",
              "stability"),
     Headline("stability.conservatism", "How conservative is Theorem 1's gain rule K_D,i >= T k_P |N_i| I?",
