@@ -111,10 +111,18 @@ def single_threaded_blas():
     ...     float(np.linalg.eigvals(np.diag([1.0, 2.0])).sum())
     3.0
     """
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1, user_api="blas"):
+    with _blas_controller().limit(limits=1, user_api="blas"):
         yield
+
+
+@functools.lru_cache(maxsize=1)
+def _blas_controller():
+    """threadpoolctl's handle on this process's BLAS libraries. Building it scans every loaded
+    library (about 0.7 ms); ``threadpool_limits`` builds one per call, which was 30% of a stability
+    chart's time, so one handle per process is kept (it holds no results, only the libraries)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
 
 
 def collocation_eigenvalues(block: QuasiPolynomial, N: int) -> ComplexArray:
