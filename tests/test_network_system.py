@@ -45,7 +45,7 @@ def test_neighbour_sum_matches_python_loop():
     expected = np.zeros((net.n, 3))
     for e, (i, j) in enumerate(zip(net.src, net.dst)):
         expected[i] += x[e]
-    np.testing.assert_allclose(net.neighbour_sum(x), expected)
+    np.testing.assert_allclose(net.pair_sum(x), expected)
 
 
 @pytest.mark.parametrize("spec, match", [

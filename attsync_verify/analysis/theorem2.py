@@ -133,7 +133,7 @@ def residual24(R: ArrayLike, network: Network) -> FloatArray:
     """
     R = _check_R(R)
     rel = np.swapaxes(R[..., network.dst, :, :], -1, -2) @ R[..., network.src, :, :]
-    s = network.neighbour_sum(so3.skew_vee(rel))
+    s = network.pair_sum(so3.skew_vee(rel))
     return np.linalg.norm(s, axis=-1).max(axis=-1)
 
 

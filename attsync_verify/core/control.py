@@ -1,11 +1,14 @@
 """The delayed PD-like synchronization law, eq. (6) of Wang & Xie (2011), and the
-rigid-body dynamics (2), vectorised over batch and bodies.
+rigid-body dynamics (2), vectorised over batch and bodies in O(B (n + |E|)) memory.
 
 Neighbour sums are taken before the per-body products, which is exact because the
 law is linear in the neighbours' terms:
 
 ``sum_{j in N_i} R_i^T R_j(t-T) w_j(t-T) = R_i^T sum_{j in N_i} (R_j w_j)(t-T)`` and
 ``sum_{j in N_i} skew_vee(R_j^T(t-T) R_i) = skew_vee((sum_{j in N_i} R_j(t-T))^T R_i)``.
+
+The sums themselves are :meth:`Network.neighbour_sum <attsync_verify.core.network.Network.neighbour_sum>`
+(CSR segments): no (n, n) adjacency is ever formed.
 """
 
 from __future__ import annotations
@@ -13,18 +16,33 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ..errors import ConfigError
 from .network import Network
 
-__all__ = ["ControlParams", "neighbour_sum", "control_torque", "angular_acceleration", "cross"]
+__all__ = ["ControlParams", "control_torque", "angular_acceleration", "cross"]
 
 FloatArray = NDArray[np.float64]
 
 
 def cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Cross product over the last axis, written out (faster than np.cross for small arrays)."""
+    """Cross product over the last axis, written out (faster than ``np.cross`` for small arrays).
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (..., 3)
+        broadcast against each other.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> cross(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])).tolist()
+    [0.0, 0.0, 1.0]
+    """
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
@@ -32,51 +50,94 @@ def cross(a: FloatArray, b: FloatArray) -> FloatArray:
 
 @dataclass(frozen=True, eq=False)
 class ControlParams:
-    """Batched parameters of the closed loop.
+    """Parameters of the closed loop for a batch of B runs on one network.
+
+    The U distinct systems of the batch are stored once; ``which[b]`` is the system of run
+    ``b`` (``which`` is None when the arrays are already per run, U = B).
 
     Attributes
     ----------
-    k_v, k_P : ndarray, shape (B,)
-    KDP : ndarray, shape (B, n, 3, 3)
+    network : Network
+        the batch's graph.
+    k_v, k_P : ndarray, shape (U,)
+    KDP : ndarray, shape (U, n, 3, 3)
         ``K_D,i + P_i``.
-    H, H_inv : ndarray, shape (B, n, 3, 3)
-    degrees : ndarray, shape (n,)
-    adjacency : scipy.sparse.csr_matrix or ndarray, shape (n, n)
+    H, H_inv : ndarray, shape (U, n, 3, 3)
+    which : ndarray of int, shape (B,), or None
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = preset("paper-sim2")
+    >>> p = ControlParams.from_systems([sc.system, sc.system])
+    >>> p.KDP.shape, p.which.tolist(), p.per_run().KDP.shape
+    ((1, 6, 3, 3), [0, 0], (2, 6, 3, 3))
     """
 
+    network: Network
     k_v: FloatArray
     k_P: FloatArray
     KDP: FloatArray
     H: FloatArray
     H_inv: FloatArray
-    degrees: FloatArray
-    adjacency: object
+    which: NDArray[np.int64] | None = None
+
+    @property
+    def degrees(self) -> FloatArray:
+        """``|N_i|`` as floats, shape (n,)."""
+        return self.network.degrees.astype(np.float64)
 
     @classmethod
     def from_systems(cls, systems) -> "ControlParams":
-        net: Network = systems[0].network
-        A = np.zeros((net.n, net.n))
-        A[net.src, net.dst] = 1.0
-        adjacency = sp.csr_matrix(A) if net.n > 32 else A
+        """Parameters of the runs ``systems`` (one System per run; the same object may repeat).
+
+        Parameters
+        ----------
+        systems : sequence of System
+            sharing one network (checked by :func:`attsync_verify.sim.simulate.simulate`).
+
+        Returns
+        -------
+        ControlParams
+            with one entry per distinct System object and ``which`` mapping runs to them.
+        """
+        systems = list(systems)
+        if not systems:
+            raise ConfigError("ControlParams needs at least one system")
+        index: dict[int, int] = {}
+        unique = []
+        which = np.empty(len(systems), dtype=np.int64)
+        for b, s in enumerate(systems):
+            k = index.setdefault(id(s), len(unique))
+            if k == len(unique):
+                unique.append(s)
+            which[b] = k
         return cls(
-            k_v=np.array([s.gains.k_v for s in systems]),
-            k_P=np.array([s.gains.k_P for s in systems]),
-            KDP=np.stack([s.gains.K_D + s.gains.P for s in systems]),
-            H=np.stack([s.inertia for s in systems]),
-            H_inv=np.stack([s.H_inv for s in systems]),
-            degrees=net.degrees.astype(np.float64),
-            adjacency=adjacency,
+            network=unique[0].network,
+            k_v=np.array([s.gains.k_v for s in unique]),
+            k_P=np.array([s.gains.k_P for s in unique]),
+            KDP=np.stack([s.gains.K_D + s.gains.P for s in unique]),
+            H=np.stack([s.inertia for s in unique]),
+            H_inv=np.stack([s.H_inv for s in unique]),
+            which=which,
         )
 
+    def per_run(self) -> "ControlParams":
+        """The same parameters with one entry per run (``which`` None), as :func:`control_torque` uses.
 
-def neighbour_sum(adjacency, x: FloatArray) -> FloatArray:
-    """``y[..., i, :] = sum_{j in N_i} x[..., j, :]`` for ``x`` of shape ``(B, n, *rest)``."""
-    if isinstance(adjacency, np.ndarray):
-        return np.einsum("ij,bj...->bi...", adjacency, x)
-    B, n = x.shape[:2]
-    xt = np.moveaxis(x, 1, 0).reshape(n, -1)
-    y = adjacency @ xt
-    return np.moveaxis(y.reshape((n, B) + x.shape[2:]), 0, 1)
+        Returns
+        -------
+        ControlParams
+        """
+        if self.which is None:
+            return self
+        w = self.which
+        return ControlParams(network=self.network, k_v=self.k_v[w], k_P=self.k_P[w], KDP=self.KDP[w], H=self.H[w],
+                             H_inv=self.H_inv[w], which=None)
+
+
+def _runs(params: ControlParams) -> ControlParams:
+    return params if params.which is None else params.per_run()
 
 
 def control_torque(params: ControlParams, R: FloatArray, w: FloatArray, Rd: FloatArray, vd: FloatArray) -> FloatArray:
@@ -84,15 +145,34 @@ def control_torque(params: ControlParams, R: FloatArray, w: FloatArray, Rd: Floa
 
     Parameters
     ----------
-    R : (B, n, 3, 3) attitudes at t;  w : (B, n, 3) body-frame velocities at t.
-    Rd : (B, n, 3, 3) attitudes at t - T;  vd : (B, n, 3) ``R_j(t-T) w_j(t-T)`` (inertial frame).
+    params : ControlParams
+        per-run parameters (:meth:`ControlParams.per_run`; per-system ones are expanded here).
+    R : ndarray, shape (B, n, 3, 3)
+        attitudes at t.
+    w : ndarray, shape (B, n, 3)
+        body-frame velocities at t.
+    Rd : ndarray, shape (B, n, 3, 3)
+        attitudes at t - T.
+    vd : ndarray, shape (B, n, 3)
+        ``R_j(t-T) w_j(t-T)`` (inertial frame).
 
     Returns
     -------
-    tau : (B, n, 3)
+    tau : ndarray, shape (B, n, 3)
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = preset("paper-sim2")
+    >>> p = ControlParams.from_systems([sc.system])
+    >>> R = np.broadcast_to(np.eye(3), (1, 6, 3, 3))
+    >>> float(np.abs(control_torque(p, R, np.zeros((1, 6, 3)), R, np.zeros((1, 6, 3)))).max())
+    0.0
     """
-    sum_R = neighbour_sum(params.adjacency, Rd)  # sum_j R_j(t-T)
-    sum_v = neighbour_sum(params.adjacency, vd)  # sum_j R_j(t-T) w_j(t-T)
+    params = _runs(params)
+    net = params.network
+    sum_R = net.neighbour_sum(Rd, axis=-3)  # sum_j R_j(t-T)
+    sum_v = net.neighbour_sum(vd, axis=-2)  # sum_j R_j(t-T) w_j(t-T)
     RT = np.swapaxes(R, -1, -2)
     coupling_v = params.degrees[None, :, None] * w - np.einsum("bnij,bnj->bni", RT, sum_v)
     M = np.einsum("bnki,bnkj->bnij", sum_R, R)  # (sum_j R_j(t-T))^T R_i
@@ -102,6 +182,25 @@ def control_torque(params: ControlParams, R: FloatArray, w: FloatArray, Rd: Floa
 
 
 def angular_acceleration(params: ControlParams, w: FloatArray, tau: FloatArray) -> FloatArray:
-    """Eq. (2): ``dw/dt = H^{-1} (S(H w) w + tau)``. Shapes ``(B, n, 3)``."""
+    """Eq. (2): ``dw/dt = H^{-1} (S(H w) w + tau)``.
+
+    Parameters
+    ----------
+    params : ControlParams
+    w, tau : ndarray, shape (B, n, 3)
+        body-frame velocities and torques.
+
+    Returns
+    -------
+    ndarray, shape (B, n, 3)
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> p = ControlParams.from_systems([preset("paper-sim2").system])
+    >>> angular_acceleration(p, np.zeros((1, 6, 3)), np.zeros((1, 6, 3))).shape
+    (1, 6, 3)
+    """
+    params = _runs(params)
     Hw = np.einsum("bnij,bnj->bni", params.H, w)
     return np.einsum("bnij,bnj->bni", params.H_inv, cross(Hw, w) + tau)

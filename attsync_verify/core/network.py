@@ -1,4 +1,4 @@
-"""Validated undirected connected graphs with index arrays for vectorised neighbour sums.
+"""Validated undirected connected graphs in CSR form: O(n + |E|) memory, neighbour sums by segments.
 
 Nodes are labelled ``1..n`` at the edges of the toolkit (TOML, CLI, reports), as in the
 paper, and ``0..n-1`` inside arrays.
@@ -11,9 +11,11 @@ from typing import Iterable
 
 import networkx as nx
 import numpy as np
-from numpy.typing import NDArray
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from numpy.typing import ArrayLike, NDArray
 
-from ..errors import GraphError
+from ..errors import GraphError, ShapeError
 
 __all__ = ["Network", "network_from", "named_topology", "TOPOLOGY_HELP", "PAPER_TREE_EDGES"]
 
@@ -28,7 +30,7 @@ TOPOLOGY_HELP = (
 
 @dataclass(frozen=True, eq=False)
 class Network:
-    """An undirected, connected, simple graph on nodes ``0..n-1``.
+    """An undirected, connected, simple graph on nodes ``0..n-1``, stored in O(n + |E|).
 
     Attributes
     ----------
@@ -38,14 +40,21 @@ class Network:
         undirected edges ``(i, j)``, zero-based, in the order given (named topologies: sorted).
     src, dst : ndarray, shape (2E,)
         the ordered pairs of the paper's double sums ``sum_i sum_{j in N_i}``: each edge
-        appears twice, as ``(i, j)`` and ``(j, i)``; ``src`` is ``i``, ``dst`` is ``j``.
+        appears twice, as ``(i, j)`` and ``(j, i)``; ``src`` is ``i``, ``dst`` is ``j``, sorted
+        by ``src`` then ``dst``.
+    indptr : ndarray, shape (n + 1,)
+        CSR row pointers: the pairs of node ``i`` are ``indptr[i]:indptr[i + 1]`` (so ``dst``
+        is the CSR column index array and ``dst[indptr[i]:indptr[i + 1]]`` lists ``N_i``).
     degrees : ndarray, shape (n,)
         ``|N_i|``.
-    scatter : ndarray, shape (n, 2E)
-        ``scatter[i, e] = 1`` where ``src[e] == i``: ``scatter @ x_e`` sums ordered-pair
-        terms into per-node sums ``sum_{j in N_i} x_ij``.
     name : str
         how the graph was specified (for reports).
+
+    Examples
+    --------
+    >>> net = Network(n=3, edges=np.array([[0, 1], [1, 2]]))
+    >>> net.src.tolist(), net.dst.tolist(), net.indptr.tolist()
+    ([0, 1, 1, 2], [1, 0, 2, 1], [0, 1, 3, 4])
     """
 
     n: int
@@ -53,59 +62,167 @@ class Network:
     name: str = ""
     src: NDArray[np.int64] = field(init=False, repr=False)
     dst: NDArray[np.int64] = field(init=False, repr=False)
+    indptr: NDArray[np.int64] = field(init=False, repr=False)
     degrees: NDArray[np.int64] = field(init=False, repr=False)
-    scatter: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         e = np.asarray(self.edges, dtype=np.int64)
         src = np.concatenate([e[:, 0], e[:, 1]])
         dst = np.concatenate([e[:, 1], e[:, 0]])
         order = np.lexsort((dst, src))
-        src, dst = src[order], dst[order]
-        scatter = np.zeros((self.n, src.size))
-        scatter[src, np.arange(src.size)] = 1.0
-        for arr in (e, src, dst, scatter):
+        src, dst = np.ascontiguousarray(src[order]), np.ascontiguousarray(dst[order])
+        deg = np.bincount(src, minlength=self.n).astype(np.int64)
+        indptr = np.zeros(self.n + 1, dtype=np.int64)
+        np.cumsum(deg, out=indptr[1:])
+        for arr in (e, src, dst, indptr, deg):
             arr.setflags(write=False)
         object.__setattr__(self, "edges", e)
         object.__setattr__(self, "src", src)
         object.__setattr__(self, "dst", dst)
-        deg = np.bincount(src, minlength=self.n).astype(np.int64)
-        deg.setflags(write=False)
+        object.__setattr__(self, "indptr", indptr)
         object.__setattr__(self, "degrees", deg)
-        object.__setattr__(self, "scatter", scatter)
 
     @property
     def n_edges(self) -> int:
+        """Number of undirected edges ``|E|``.
+
+        Examples
+        --------
+        >>> named_topology("ring:5").n_edges
+        5
+        """
         return int(self.edges.shape[0])
 
     @property
     def is_tree(self) -> bool:
+        """Whether the graph is a tree (``|E| = n - 1``; it is connected by construction).
+
+        Examples
+        --------
+        >>> named_topology("paper-tree").is_tree, named_topology("ring:4").is_tree
+        (True, False)
+        """
         return self.n_edges == self.n - 1
 
     @property
     def cycle_rank(self) -> int:
-        """Number of independent cycles, ``|E| - n + 1``."""
+        """Number of independent cycles, ``|E| - n + 1``.
+
+        Examples
+        --------
+        >>> named_topology("wheel:5").cycle_rank
+        4
+        """
         return self.n_edges - self.n + 1
 
     def neighbours(self, i: int) -> NDArray[np.int64]:
-        return self.dst[self.src == i]
+        """The neighbours ``N_i`` of node ``i`` (zero-based, sorted).
+
+        Parameters
+        ----------
+        i : int
+            a node, ``0 <= i < n``.
+
+        Returns
+        -------
+        ndarray, shape (|N_i|,)
+
+        Examples
+        --------
+        >>> named_topology("paper-tree").neighbours(1).tolist()
+        [0, 2, 3]
+        """
+        return self.dst[self.indptr[i]:self.indptr[i + 1]]
 
     def edge_labels(self) -> list[list[int]]:
-        """Edges with 1-based labels, as in the paper and the TOML files."""
+        """Edges with 1-based labels, as in the paper and the TOML files.
+
+        Returns
+        -------
+        list of [i, j] pairs
+
+        Examples
+        --------
+        >>> named_topology("path:3").edge_labels()
+        [[1, 2], [2, 3]]
+        """
         return [[int(a) + 1, int(b) + 1] for a, b in self.edges]
 
     def to_networkx(self) -> nx.Graph:
+        """The graph as a ``networkx.Graph`` on nodes ``0..n-1``.
+
+        Returns
+        -------
+        networkx.Graph
+
+        Examples
+        --------
+        >>> named_topology("star:4").to_networkx().number_of_edges()
+        3
+        """
         g = nx.Graph()
         g.add_nodes_from(range(self.n))
         g.add_edges_from((int(a), int(b)) for a, b in self.edges)
         return g
 
-    def neighbour_sum(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``sum_{j in N_i} x_ij`` for per-ordered-pair values ``x`` of shape ``(..., 2E, k)``.
+    def pair_sum(self, x: ArrayLike, *, axis: int = -2) -> NDArray[np.float64]:
+        """``sum_{j in N_i} x_ij`` for values ``x_ij`` given per ordered pair (``src``/``dst`` order).
 
-        Returns shape ``(..., n, k)``.
+        The one neighbour-sum implementation of the package (O(n + |E|) time and memory, no
+        dense matrix). Each node's terms are added one after the other in ``dst`` order,
+        starting from 0, exactly as the compiled time loop adds its CSR rows.
+
+        Parameters
+        ----------
+        x : array_like, shape (..., 2E, ...)
+            one value per ordered pair along ``axis``.
+        axis : int
+            the pair axis (default -2: ``(..., 2E, k)``).
+
+        Returns
+        -------
+        ndarray
+            ``x`` with the pair axis replaced by the node axis (length ``n``).
+
+        Examples
+        --------
+        >>> net = named_topology("path:3")
+        >>> net.pair_sum(np.arange(4.0)[:, None]).ravel().tolist()
+        [0.0, 3.0, 3.0]
         """
-        return np.matmul(self.scatter, x)
+        x = np.asarray(x, dtype=np.float64)
+        ax = axis % x.ndim
+        if x.shape[ax] != self.src.size:
+            raise ShapeError(f"Expected {self.src.size} ordered-pair values along axis {axis}, got shape {x.shape}")
+        xm = np.moveaxis(x, ax, 0)
+        out = np.zeros((self.n,) + xm.shape[1:])
+        np.add.at(out, self.src, xm)  # unbuffered, in pair order: sequential per node (not reduceat's order)
+        return np.moveaxis(out, 0, ax)
+
+    def neighbour_sum(self, x: ArrayLike, *, axis: int = -2) -> NDArray[np.float64]:
+        """``sum_{j in N_i} x_j`` for per-node values ``x_j``: :meth:`pair_sum` of ``x[dst]``.
+
+        Parameters
+        ----------
+        x : array_like, shape (..., n, ...)
+            one value per node along ``axis``.
+        axis : int
+            the node axis (default -2: ``(..., n, k)``; use -3 for matrices ``(..., n, 3, 3)``).
+
+        Returns
+        -------
+        ndarray, same shape as ``x``
+
+        Examples
+        --------
+        >>> named_topology("ring:4").neighbour_sum(np.array([[1.0], [2.0], [4.0], [8.0]])).ravel().tolist()
+        [10.0, 5.0, 10.0, 5.0]
+        """
+        x = np.asarray(x, dtype=np.float64)
+        ax = axis % x.ndim
+        if x.shape[ax] != self.n:
+            raise ShapeError(f"Expected {self.n} node values along axis {axis}, got shape {x.shape}")
+        return self.pair_sum(np.take(x, self.dst, axis=ax), axis=ax)
 
     def __repr__(self) -> str:
         return f"Network(n={self.n}, edges={self.edge_labels()}, name={self.name!r})"
@@ -136,14 +253,15 @@ def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: st
     uniq = np.unique(und, axis=0)
     if uniq.shape[0] != und.shape[0]:
         raise GraphError("duplicate edge in the edge list (an undirected edge may appear once)")
-    g = nx.Graph()
-    g.add_nodes_from(range(nn))
-    g.add_edges_from(map(tuple, uniq.tolist()))
     if nn < 2:
         raise GraphError("a network needs at least 2 bodies")
-    if not nx.is_connected(g):
-        comps = [sorted(int(x) + (1 if one_based else 0) for x in c) for c in nx.connected_components(g)]
-        raise GraphError(f"the graph is disconnected: components {comps}")
+    adj = sp.coo_matrix((np.ones(uniq.shape[0]), (uniq[:, 0], uniq[:, 1])), shape=(nn, nn))
+    k, label = connected_components(adj, directed=False)
+    if k > 1:
+        first = {}
+        for node, c in enumerate(label.tolist()):
+            first.setdefault(c, []).append(node + (1 if one_based else 0))
+        raise GraphError(f"the graph is disconnected: components {list(first.values())}")
     return Network(n=nn, edges=uniq, name=name)
 
 
@@ -196,7 +314,28 @@ def _parse_int(text: str, what: str, spec: str, minimum: int) -> int:
 def random_connected(n: int, cycles: int, rng: np.random.Generator | int | None) -> list[tuple[int, int]]:
     """A uniformly random labelled tree on n nodes (Pruefer code) plus ``cycles`` random extra edges.
 
-    The result is connected and has exactly ``cycles`` independent cycles.
+    The result is connected and has exactly ``cycles`` independent cycles. The extra edges
+    are ``rng.choice(M, cycles, replace=False)``-th entries of the lexicographic list of the
+    ``M`` node pairs that are not tree edges; the entries are computed from their index, so
+    the list itself is never built (O(n + cycles) memory).
+
+    Parameters
+    ----------
+    n : int
+        number of nodes (>= 2).
+    cycles : int
+        number of independent cycles (extra edges), at most ``n (n - 1) / 2 - (n - 1)``.
+    rng : numpy.random.Generator or int or None
+        the random source (a seed makes the graph reproducible).
+
+    Returns
+    -------
+    list of (i, j) pairs, zero-based, ``i < j``, sorted
+
+    Examples
+    --------
+    >>> len(random_connected(8, 2, 0))
+    9
     """
     rng = np.random.default_rng(rng)
     max_extra = n * (n - 1) // 2 - (n - 1)
@@ -207,10 +346,18 @@ def random_connected(n: int, cycles: int, rng: np.random.Generator | int | None)
     else:
         prufer = rng.integers(0, n, size=n - 2).tolist()
         tree = [tuple(sorted(e)) for e in nx.from_prufer_sequence(prufer).edges()]
-    present = set(tree)
-    missing = [(a, b) for a in range(n) for b in range(a + 1, n) if (a, b) not in present]
-    pick = rng.choice(len(missing), size=cycles, replace=False) if cycles else []
-    return sorted(tree + [missing[int(k)] for k in pick])
+    if not cycles:
+        return sorted(tree)
+    pick = np.asarray(rng.choice(max_extra, size=cycles, replace=False), dtype=np.int64)
+    # linear index of the pair (a, b), a < b, in lexicographic order: start[a] + (b - a - 1)
+    start = np.concatenate([[0], np.cumsum(np.arange(n - 1, 0, -1, dtype=np.int64))])
+    t = np.array(tree, dtype=np.int64)
+    taken = np.sort(start[t[:, 0]] + t[:, 1] - t[:, 0] - 1)
+    # the k-th index not taken is k + #{taken indices before it}
+    lin = pick + np.searchsorted(taken - np.arange(taken.size), pick, side="right")
+    a = np.searchsorted(start, lin, side="right") - 1
+    b = lin - start[a] + a + 1
+    return sorted(tree + [(int(x), int(y)) for x, y in zip(a, b)])
 
 
 def named_topology(spec: str, *, rng=None) -> Network:

@@ -532,7 +532,7 @@ def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every,
         (None): yes when B > 1, with ``numba.config.NUMBA_NUM_THREADS`` threads (the CPU count,
         or the environment variable ``NUMBA_NUM_THREADS``).
     """
-    params = ControlParams.from_systems(systems)
+    params = ControlParams.from_systems(systems).per_run()
     B, n = R0.shape[:2]
     m, N, sample_every = int(m), int(N), int(sample_every)
     dt = float(dt)

@@ -328,7 +328,7 @@ def _richardson(coarse: dict, fine: dict, network) -> dict:
 
 def _integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega,
                progress=None) -> dict:
-    params = ControlParams.from_systems(systems)
+    params = ControlParams.from_systems(systems).per_run()
     B, n = R0.shape[:2]
     L = 2 * m + 4  # ring buffer of half-step values covering [t - T, t + dt]
     bufR = np.empty((L, B, n, 3, 3))
