@@ -41,6 +41,7 @@ from ..core import so3
 from ..errors import ConfigError, ShapeError
 from ..core.metrics import edge_angles
 from ..core.network import Network
+from ..core.validation import positive_number
 
 __all__ = [
     "SyncCriteria",
@@ -77,9 +78,7 @@ class SyncCriteria:
 
     def __post_init__(self) -> None:
         for name in ("eps_angle_deg", "eps_omega", "eps_residual", "window"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
-                raise ConfigError(f"SyncCriteria.{name} must be a positive finite number, got {v!r}")
+            positive_number(getattr(self, name), f"SyncCriteria.{name}")
 
     def describe(self) -> str:
         return (f"synchronized: max edge angle < {self.eps_angle_deg:g} deg and max |w_i| < {self.eps_omega:g} "

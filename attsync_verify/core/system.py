@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ConfigError, NotSPDError, ShapeError
 from .network import Network
+from .validation import positive_number
 
 __all__ = [
     "Gains",
@@ -68,16 +69,6 @@ def per_body_matrices(value: ArrayLike, n: int, name: str, *, allow_zero: bool =
     return a
 
 
-def _positive(x, name: str) -> float:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise ConfigError(f"`{name}` must be a number, got {x!r}") from None
-    if not np.isfinite(v) or v <= 0:
-        raise ConfigError(f"`{name}` must be a positive finite number, got {v!r}")
-    return v
-
-
 @dataclass(frozen=True, eq=False)
 class Gains:
     """Gains of the control law (6): scalars ``k_v``, ``k_P``; per-body ``P`` (SPD) and
@@ -126,9 +117,9 @@ class System:
         if not isinstance(network, Network):
             raise ConfigError(f"`network` must be a Network, got {type(network).__name__}")
         n = network.n
-        delay = _positive(delay, "delay")
-        k_v = _positive(k_v, "k_v")
-        k_P = _positive(k_P, "k_P")
+        delay = positive_number(delay, "`delay`")
+        k_v = positive_number(k_v, "`k_v`")
+        k_P = positive_number(k_P, "`k_P`")
         H = per_body_matrices(inertia, n, "inertia")
         P_ = per_body_matrices(P, n, "P")
         if isinstance(K_D, str):

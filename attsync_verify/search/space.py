@@ -38,13 +38,14 @@ import numpy as np
 
 from ..core import so3
 from ..core.network import Network, named_topology
-from ..core.system import PAPER_INERTIA, System, fastest_rate
+from ..core.system import PAPER_INERTIA, RK4_STABILITY_LIMIT, System, fastest_rate
+from ..core.validation import positive_number
 from ..errors import ConfigError, GraphError
 from ..sim.simulate import dt_divides
 from ..analysis.theorem2 import SyncCriteria
 
 __all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "PAPER_GAINS", "SearchConfig", "parse_graphs",
-           "family_of", "sample_spec", "plan_batches", "build_system", "batch_dt", "build_payload", "STIFFNESS_LIMIT"]
+           "family_of", "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY"]
 
 INIT_KINDS = {"haar": 0.2, "cone": 0.25, "cone-perturbed": 0.1, "twisted": 0.05, "twisted-perturbed": 0.4}
 RULE_FACTORS = (1.0, 1.5, 3.0)
@@ -125,14 +126,11 @@ class SearchConfig:
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
         for name in ("t_end", "dt", "sample_dt", "confirm_factor"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
-                raise ConfigError(f"{name} must be a positive finite number, got {v!r}")
+            positive_number(getattr(self, name), name)
         if not self.delays:
             raise ConfigError("delays must not be empty")
         for d in self.delays:
-            if not isinstance(d, (int, float)) or not np.isfinite(d) or d <= 0:
-                raise ConfigError(f"every delay must be a positive finite number, got {d!r}")
+            positive_number(d, "every delay")
             dt_divides(float(d), self.dt)
             dt_divides(float(d), self.dt / 2)
         ratio = self.sample_dt / self.dt
@@ -192,16 +190,51 @@ def _ball(rng: np.random.Generator, n: int, radius: float) -> np.ndarray:
     return _unit(rng, (n,)) * rng.uniform(0.0, radius, size=(n, 1))
 
 
+def _sample_stream(config: SearchConfig, k: int) -> tuple[np.random.Generator, str, float]:
+    """The one place where sample ``k``'s graph and delay are drawn (its batch group): the
+    generator ``default_rng([config.seed, k])`` after that first draw, the graph and the delay.
+    :func:`sample_spec` continues the same generator, :func:`sample_group` stops here, so the
+    two can never disagree about which batch a sample belongs to."""
+    rng = np.random.default_rng([config.seed, k])
+    graph = config.graphs[k % len(config.graphs)]
+    delay = float(config.delays[int(rng.integers(len(config.delays)))])
+    return rng, graph, delay
+
+
+def sample_group(config: SearchConfig, k: int) -> tuple[str, float]:
+    """``(graph, delay)`` of sample ``k``: the key by which :func:`plan_batches` groups samples.
+
+    Parameters
+    ----------
+    config : SearchConfig
+    k : int
+        the sample index.
+
+    Returns
+    -------
+    (str, float)
+
+    Examples
+    --------
+    >>> cfg = SearchConfig(graphs=("ring:5", "paper-tree"), samples=4)
+    >>> sample_group(cfg, 1)[0]
+    'paper-tree'
+    >>> sample_group(cfg, 3) == (sample_spec(cfg, 3)["graph"], sample_spec(cfg, 3)["delay"])
+    True
+    """
+    _, graph, delay = _sample_stream(config, k)
+    return graph, delay
+
+
 def sample_spec(config: SearchConfig, k: int) -> dict:
     """Sample ``k`` of the search: its parameters (plain JSON) and its ``R0``, ``w0`` arrays.
 
-    Depends on ``(config, k)`` only: the generator is ``default_rng([config.seed, k])``.
+    Depends on ``(config, k)`` only: the generator is ``default_rng([config.seed, k])``, first
+    drawn by :func:`sample_group`'s stream (graph and delay), then for everything else.
     """
-    rng = np.random.default_rng([config.seed, k])
-    graph = config.graphs[k % len(config.graphs)]
+    rng, graph, delay = _sample_stream(config, k)
     net = named_topology(graph)
     n = net.n
-    delay = float(config.delays[int(rng.integers(len(config.delays)))])
     kinds = list(config.inits)
     wts = np.array([INIT_KINDS[x] for x in kinds])
     kind = kinds[int(rng.choice(len(kinds), p=wts / wts.sum()))]
@@ -241,10 +274,7 @@ def plan_batches(config: SearchConfig, indices=None) -> list[list[int]]:
     ``batch_size`` pieces. Independent of which samples are done (resume recomputes whole batches)."""
     groups: dict[tuple[str, float], list[int]] = {}
     for k in range(config.samples):
-        rng = np.random.default_rng([config.seed, k])
-        graph = config.graphs[k % len(config.graphs)]
-        delay = float(config.delays[int(rng.integers(len(config.delays)))])
-        groups.setdefault((graph, delay), []).append(k)
+        groups.setdefault(sample_group(config, k), []).append(k)
     batches = [g[i:i + config.batch_size] for g in groups.values() for i in range(0, len(g), config.batch_size)]
     batches.sort(key=lambda b: b[0])
     if indices is not None:
@@ -261,20 +291,21 @@ def build_system(graph: str, delay: float, factor: float) -> System:
     return System.build(net, inertia=PAPER_INERTIA, k_v=g["k_v"], k_P=g["k_P"], P=g["P"], K_D=KD, delay=delay)
 
 
-#: RK4's stability interval on the negative real axis is about 2.78; the step keeps ``dt * rho`` below this.
-STIFFNESS_LIMIT = 2.0
-
-
-stiffness = fastest_rate  # the bound lives in system.py; simulate warns with the same one
+#: The search's safety margin below RK4's stability limit (one limit, in core/system.py): a
+#: batch keeps ``dt * fastest_rate <= STEP_SAFETY * RK4_STABILITY_LIMIT``, i.e. ``<= 2.0`` (the
+#: factor is written so that the product is exactly 2.0, the threshold the search always used).
+STEP_SAFETY = 2.0 / RK4_STABILITY_LIMIT
 
 
 def batch_dt(config: SearchConfig, specs: list[dict]) -> float:
-    """The batch's step: ``config.dt`` halved until ``dt * rho <= STIFFNESS_LIMIT`` for the stiffest
-    run of the batch (large ``K_D`` on high-degree nodes is stiff; an unstable explicit step
-    would be reported as a divergence of the loop). Depends on the batch's samples only."""
-    rho = max(stiffness(build_system(s["graph"], s["delay"], s["K_D_factor"])) for s in specs)
+    """The batch's step: ``config.dt`` halved until ``dt * rho <= STEP_SAFETY * RK4_STABILITY_LIMIT``
+    (``rho`` = :func:`~attsync_verify.core.system.fastest_rate`) for the stiffest run of the
+    batch (large ``K_D`` on high-degree nodes is stiff; an unstable explicit step would be
+    reported as a divergence of the loop). Depends on the batch's samples only."""
+    rho = max(fastest_rate(build_system(s["graph"], s["delay"], s["K_D_factor"])) for s in specs)
+    limit = STEP_SAFETY * RK4_STABILITY_LIMIT
     dt = config.dt
-    while dt * rho > STIFFNESS_LIMIT:
+    while dt * rho > limit:
         dt /= 2.0
     return dt
 

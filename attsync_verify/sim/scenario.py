@@ -17,6 +17,7 @@ from ..core import so3
 from ..errors import AttsyncError, ConfigError
 from ..io import read_toml
 from ..core.network import network_from
+from ..core.validation import positive_number
 from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
 from ..core.system import PAPER_INERTIA, System
@@ -66,13 +67,6 @@ def _number(section: str, key: str, value) -> float:
     return v
 
 
-def _positive(section: str, key: str, value) -> float:
-    v = _number(section, key, value)
-    if v <= 0:
-        raise ConfigError(f"[{section}] {key} must be positive, got {value!r}")
-    return v
-
-
 def _check_keys(data: dict) -> None:
     if not isinstance(data, dict):
         raise ConfigError("a scenario must be a table")
@@ -110,10 +104,10 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
         raise type(exc)(f"[network] {exc}") from None
     n = network.n
     g = sec["gains"]
-    delay = _positive("delay", "T", sec["delay"]["T"])
+    delay = positive_number(sec["delay"]["T"], "[delay] T")
     try:
-        system = System.build(network, inertia=sec["bodies"]["inertia"], k_v=_positive("gains", "k_v", g["k_v"]),
-                              k_P=_positive("gains", "k_P", g["k_P"]), P=g["P"], K_D=g["K_D"], delay=delay)
+        system = System.build(network, inertia=sec["bodies"]["inertia"], k_v=positive_number(g["k_v"], "[gains] k_v"),
+                              k_P=positive_number(g["k_P"], "[gains] k_P"), P=g["P"], K_D=g["K_D"], delay=delay)
     except AttsyncError as exc:
         raise type(exc)(f"[gains]/[bodies] {exc}") from None
     ini = sec["initial"]
@@ -144,9 +138,9 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
     if history not in HISTORIES:
         raise ConfigError(f"[initial] history must be one of {', '.join(HISTORIES)}, got {history!r}")
     integ = {**sec["integration"], **(overrides or {})}
-    dt = _positive("integration", "dt", integ["dt"])
-    t_end = _positive("integration", "t_end", integ["t_end"])
-    sample_dt = _positive("integration", "sample_dt", integ["sample_dt"])
+    dt = positive_number(integ["dt"], "[integration] dt")
+    t_end = positive_number(integ["t_end"], "[integration] t_end")
+    sample_dt = positive_number(integ["sample_dt"], "[integration] sample_dt")
     dt_divides(delay, dt)
     return Scenario(name=data.get("name", name), system=system, R0=R0, w0=w0, history=history, dt=dt,
                     t_end=t_end, sample_dt=sample_dt)
@@ -170,7 +164,7 @@ def resolve_scenario(*, preset_name: str | None, config: str | None, overrides: 
     if overrides:
         vals = {"dt": sc.dt, "t_end": sc.t_end, "sample_dt": sc.sample_dt, **overrides}
         for k in ("dt", "t_end", "sample_dt"):
-            _positive("integration", k, vals[k])
+            positive_number(vals[k], f"[integration] {k}")
         dt_divides(sc.system.delay, vals["dt"])
         sc = Scenario(name=sc.name, system=sc.system, R0=sc.R0, w0=sc.w0, history=sc.history, dt=float(vals["dt"]),
                       t_end=float(vals["t_end"]), sample_dt=float(vals["sample_dt"]))
