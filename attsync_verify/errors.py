@@ -10,6 +10,7 @@ __all__ = [
     "GraphError",
     "ConfigError",
     "IntegrationError",
+    "MemoryLimitError",
     "StiffnessWarning",
 ]
 
@@ -45,6 +46,12 @@ class IntegrationError(AttsyncError, RuntimeError):
     gains so large that the closed loop is stiff, or a history function that returns
     invalid rotations.
     """
+
+
+class MemoryLimitError(AttsyncError, MemoryError):
+    """Work too large for the memory limit, refused by a pre-flight estimate before anything
+    is allocated. The message names the size and the remedy (a larger sample_dt, a shorter
+    t_end, a smaller batch)."""
 
 
 class StiffnessWarning(RuntimeWarning):

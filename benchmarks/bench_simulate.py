@@ -6,9 +6,10 @@ Run as ``python benchmarks/bench_simulate.py [--quick]``. Measured in one run:
   B = 256 runs with Haar-random initial attitudes (w0 = 0, rest history), dt = 0.01; for
   each backend if ``simulate`` has a ``backend`` argument ("numpy", and "numba" when
   importable, whose JIT/cache-load time is printed separately).
-* a straightforward per-body Python-loop implementation of the SAME method (RKMK4 in
-  exponential coordinates, half-step ring buffer of delayed values, cubic Hermite
-  midpoints, left limit of the history at t = 0), defined below.
+* a straightforward per-body Python loop of the SAME method (RKMK4 in exponential
+  coordinates, half-step ring buffer of delayed values, cubic Hermite midpoints, left limit of
+  the history at t = 0), defined below on the simulator's own step machinery
+  (attsync_verify.sim.rkmk4): only the loops over bodies and neighbours are its own.
 * JiTCDDE (adaptive Bogacki-Shampine, compiled C) on the same system written in unit
   quaternions, at rtol = 1e-8 and 1e-10 (atol = rtol); code generation + compilation is
   timed separately (``automatic_anchor_helpers``; compiled in a temporary directory).
@@ -45,7 +46,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import inspect
-import math
 import os
 import sys
 import tempfile
@@ -55,8 +55,10 @@ import warnings
 import numpy as np
 
 from attsync_verify.core import so3
+from attsync_verify.core.control import cross
 from attsync_verify.core.metrics import sync_error
 from attsync_verify.sim.presets import preset
+from attsync_verify.sim.rkmk4 import hermite_midpoint, rk4_combine, rkmk4_step
 from attsync_verify.sim.simulate import simulate
 
 DT = 0.01
@@ -65,40 +67,8 @@ REF_DT = DT / 4
 
 
 # ============================================================================ Python loop
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _hat(v):
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def _exp(v):
-    """Rodrigues: exp(S(v))."""
-    th = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    if th < 1e-6:
-        a, b = 1.0 - th * th / 6.0, 0.5 - th * th / 24.0
-    else:
-        a, b = math.sin(th) / th, 2.0 * math.sin(0.5 * th) ** 2 / (th * th)
-    K = _hat(v)
-    return np.eye(3) + a * K + b * (K @ K)
-
-
-def _log_small(R):
-    """Rotation vector of R (angle < pi/2: a one-step increment)."""
-    sv = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    s = math.sqrt(sv @ sv)
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    if c < 0:
-        return so3.log(R)
-    th = math.atan2(s, c)
-    f = 1.0 + th * th / 6.0 + 7.0 * th**4 / 360.0 if th < 1e-4 else th / s
-    return f * sv
-
-
-def _dexpinv(u, w):
-    uw = _cross(u, w)
-    return w + 0.5 * uw + _cross(u, uw) / 12.0
+# The per-body loop below shares the step machinery of the simulator (attsync_verify.sim.rkmk4:
+# RKMK4 step, Hermite midpoint, RK4 weights); only the loops over bodies and neighbours are its own.
 
 
 def loop_rkmk4(system, R0, w0, dt, t_end, sample_dt):
@@ -132,7 +102,7 @@ def loop_rkmk4(system, R0, w0, dt, t_end, sample_dt):
             tau -= kv * (w - R.T @ vd[j])
             A = Rd[j].T @ R
             tau -= kP * 0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
-        return Hinv[i] @ (_cross(H[i] @ w, w) + tau)
+        return Hinv[i] @ (cross(H[i] @ w, w) + tau)
 
     R = [np.array(R0[i]) for i in range(n)]
     w = [np.array(w0[i], dtype=float) for i in range(n)]
@@ -155,28 +125,23 @@ def loop_rkmk4(system, R0, w0, dt, t_end, sample_dt):
             if prev[i] is not None:  # cubic Hermite midpoint of interval k-1
                 Rp, wp, ap = prev[i]
                 a_end = acc(i, Ri, wi, d0, left0=True) if k == m else a0
-                v1 = _log_small(Rp.T @ Ri)
-                R_mid = Rp @ _exp(0.5 * v1 + dt * (wp - _dexpinv(v1, wi)) / 8.0)
-                w_mid = 0.5 * (wp + wi) + dt * (ap - a_end) / 8.0
+                R_mid, w_mid = hermite_midpoint(Rp, wp, ap, Ri, wi, a_end, dt)
                 bufR[s_mid, i] = R_mid
                 bufv[s_mid, i] = R_mid @ w_mid
             if k == N:
                 continue
-            u2 = half * wi
-            w2 = wi + half * a0
-            O2 = _dexpinv(u2, w2)
-            a2 = acc(i, Ri @ _exp(u2), w2, dh)
-            u3 = half * O2
-            w3 = wi + half * a2
-            O3 = _dexpinv(u3, w3)
-            a3 = acc(i, Ri @ _exp(u3), w3, dh)
-            u4 = dt * O3
-            w4 = wi + dt * a3
-            O4 = _dexpinv(u4, w4)
-            a4 = acc(i, Ri @ _exp(u4), w4, d1, left0=d1_left0)
+            stage_acc = [a0]
+
+            def velocity(s, u, i=i, Ri=Ri, wi=wi, stage_acc=stage_acc):
+                if s == 0:
+                    return wi
+                ws = wi + (half if s < 3 else dt) * stage_acc[-1]
+                stage_acc.append(acc(i, Ri @ so3.exp(u), ws, dh if s < 3 else d1, left0=s == 3 and d1_left0))
+                return ws
+
             prev[i] = (Ri, wi, a0)
-            R[i] = Ri @ _exp(dt / 6.0 * (wi + 2 * O2 + 2 * O3 + O4))
-            w[i] = wi + dt / 6.0 * (a0 + 2 * a2 + 2 * a3 + a4)
+            R[i] = rkmk4_step(Ri, dt, velocity)
+            w[i] = wi + rk4_combine(dt, *stage_acc)
         if k < N:
             for i in range(n):  # written after all bodies stepped (slot is not read this step)
                 bufR[s_new, i] = R[i]
@@ -305,7 +270,7 @@ def hwm():  # peak RSS in bytes: VmHWM (reset by exec, unlike ru_maxrss on Linux
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-from attsync_verify import so3
+from attsync_verify.core import so3
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
 B, t_end, seed = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
@@ -514,7 +479,7 @@ def main(argv=None) -> int:
             label += (f" (best of 2; the first call, which also maps {nbytes / 1e6:.0f} MB of fresh output pages, "
                       f"took {first:.2f} s)")
         print(f"  simulate[{be or 'default'}]: single {t1:.3f} s, {label} "
-              f"({sum(st != 'ok' for st in simB.status)} diverged){extra}")
+              f"({int(np.sum(simB.diverged))} diverged){extra}")
         sys.stdout.flush()
     sim1, t_sim1, simB, t_simB, _ = sims[backends[0]]  # the base of the ratios
     ts = sim1.t

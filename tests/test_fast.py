@@ -33,7 +33,7 @@ def _both(*args, **kw):
 
 def _assert_agree(fast, slow, atol=ATOL, rtol=0.0):
     np.testing.assert_array_equal(fast.t, slow.t)
-    assert fast.status == slow.status
+    np.testing.assert_array_equal(fast.status, slow.status)
     np.testing.assert_array_equal(fast.diverged_time, slow.diverged_time)
     for name in FIELDS:
         a, b = np.asarray(getattr(fast, name)), np.asarray(getattr(slow, name))
@@ -137,24 +137,18 @@ def test_large_random_graph_uses_sparse_numpy_path_and_agrees():
 
 
 @needs_numba
-def test_serial_and_parallel_kernels_are_identical():
-    import importlib
-
-    from attsync_verify.sim import kernel as _fast
-
-    sim = importlib.import_module("attsync_verify.sim.simulate")  # the module (the package re-exports the function)
+@pytest.mark.parametrize("threads", [1, 2, 3])
+def test_batch_threads_give_identical_results(threads):
+    """Runs of a batch shared among threads (one run per thread at a time): bitwise the one-thread result."""
     sc = preset("paper-sim2")
     rng = np.random.default_rng(5)
     R0 = so3.random_rotations(rng, (3, 6))
     w0 = 0.2 * rng.standard_normal((3, 6, 3))
-    hist = ["rest"] * 3
-    sys_b, R0b, w0b, hist_b, _batched = sim._normalise_inputs(sc.system, R0, w0, hist)
-    m = sim.dt_divides(sc.system.delay, 0.05)
-    ht = np.arange(-2 * m, 1) * 0.025
-    H = sim._build_history(hist_b, R0b, w0b, ht, sc.system.delay)
-    outs = [_fast.integrate(sys_b, R0b, w0b, *H, m, 0.05, 60, 2, 1e4, parallel=p) for p in (False, True)]
-    for key in ("R", "w", "tau", "delay_integral"):
-        np.testing.assert_array_equal(outs[0][key], outs[1][key])
+    kw = dict(history=["rest", "constant-velocity", "rest"], dt=0.05, t_end=3.0, sample_dt=0.1, backend="numba")
+    one = simulate(sc.system, R0, w0, threads=1, **kw)
+    many = simulate(sc.system, R0, w0, threads=threads, **kw)
+    for key in FIELDS + ("diverged", "diverged_time"):
+        np.testing.assert_array_equal(getattr(one, key), getattr(many, key), err_msg=key)
 
 
 @needs_numba
@@ -185,7 +179,7 @@ def test_progress_path_with_a_diverging_batch_agrees_with_numpy():
 
 @needs_numba
 def test_so3_kernels_match_so3_near_0_and_pi():
-    from attsync_verify.sim import kernel as _fast
+    from attsync_verify.sim import scalar_ops as ops
 
     rng = np.random.default_rng(0)
     axes = rng.standard_normal((400, 3))
@@ -196,13 +190,13 @@ def test_so3_kernels_match_so3_near_0_and_pi():
     A = so3.random_rotations(rng, (400,))
     out = np.empty((400, 3, 3))
     for i in range(400):
-        _fast._right_exp_from(A, i, v[i, 0], v[i, 1], v[i, 2], out, i)
+        ops.right_exp_from(A, i, v[i, 0], v[i, 1], v[i, 2], out, i)
     np.testing.assert_allclose(out, A @ so3.exp(v), rtol=0, atol=4e-16 * 4)
     Rt = A @ so3.exp(v)
     lv = np.empty(3)
     got = np.empty((400, 3))
     for i in range(400):
-        _fast._log_rel(A, Rt, i, lv)
+        ops.log_rel(A, Rt, i, lv)
         got[i] = lv
     want = so3.log(np.swapaxes(A, -1, -2) @ Rt)
     # at exactly pi, v and -v are the same rotation: compare the rotations there

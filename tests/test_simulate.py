@@ -75,7 +75,7 @@ def test_batch_equals_single_runs():
         single = simulate(systems[b], R0[b], w0[b], history=hist[b], dt=0.02, t_end=6.0, sample_dt=0.2)
         assert single.R.shape == (31, 6, 3, 3)
         for name in ("R", "w", "tau", "R_delayed", "w_delayed", "delay_integral"):
-            np.testing.assert_allclose(getattr(batch.run(b), name), getattr(single, name), rtol=0, atol=1e-13,
+            np.testing.assert_allclose(getattr(batch[b], name), getattr(single, name), rtol=0, atol=1e-13,
                                        err_msg=name)
 
 
@@ -124,7 +124,7 @@ def test_divergence_is_a_status_not_an_exception():
     R0 = np.stack([sc.R0, sc.R0])
     with pytest.warns(StiffnessWarning, match="run 0 .*beyond RK4's stability limit|beyond RK4's stability limit"):
         tr = simulate([stiff, sc.system], R0, np.zeros((2, 6, 3)), dt=0.1, t_end=20.0, sample_dt=0.1)
-    assert tr.status == ["diverged", "ok"]
+    assert tr.status.tolist() == ["diverged", "ok"] and tr.diverged.tolist() == [True, False]
     assert tr.step_ratio[0] > 2.785 > 1.0 > tr.step_ratio[1]
     assert 0 < tr.diverged_time[0] < 20 and np.isnan(tr.diverged_time[1])
     after = tr.t > tr.diverged_time[0]
@@ -140,9 +140,10 @@ def _bad(**kw):
 
 @pytest.mark.parametrize("kw, exc, match", [
     pytest.param(dict(dt=0.3), ConfigError, "does not divide the delay", id="dt-not-dividing-T"),
-    pytest.param(dict(dt=0.0), ConfigError, "dt must be a positive", id="dt-zero"),
-    pytest.param(dict(dt=-0.1), ConfigError, "dt must be a positive", id="dt-negative"),
-    pytest.param(dict(dt=float("nan")), ConfigError, "dt must be a positive", id="dt-nan"),
+    pytest.param(dict(dt=0.0), ConfigError, "dt must be positive", id="dt-zero"),
+    pytest.param(dict(dt=-0.1), ConfigError, "dt must be positive", id="dt-negative"),
+    pytest.param(dict(dt=float("nan")), ConfigError, "dt must be finite", id="dt-nan"),
+    pytest.param(dict(dt="0.1"), ConfigError, "dt must be a number", id="dt-string"),
     pytest.param(dict(t_end=0.0), ConfigError, "t_end", id="t_end-zero"),
     pytest.param(dict(t_end=1.05), ConfigError, "multiple of dt", id="t_end-not-multiple"),
     pytest.param(dict(sample_dt=0.15), ConfigError, "multiple of dt", id="sample_dt-not-multiple"),
@@ -153,7 +154,12 @@ def _bad(**kw):
     pytest.param(dict(w0=np.full((6, 3), np.nan)), ShapeError, "non-finite", id="w0-nan"),
     pytest.param(dict(w0=np.zeros((5, 3))), ShapeError, "w0", id="w0-wrong-count"),
     pytest.param(dict(w0=np.zeros((2, 6, 3)), R0=np.stack([np.eye(3)] * 18).reshape(3, 6, 3, 3)), ShapeError,
-                 "batch sizes disagree", id="batch-mismatch"),
+                 "`w0` to broadcast to shape", id="batch-mismatch"),
+    pytest.param(dict(w0=np.zeros((2, 6, 3))), ShapeError, r"`w0` to broadcast to shape \(6, 3\)",
+                 id="w0-batch-without-R0-batch"),
+    pytest.param(dict(system=[preset("paper-sim2").system] * 2), ShapeError, "does not broadcast to R0's batch",
+                 id="systems-batch-without-R0-batch"),
+    pytest.param(dict(history=["rest", "rest"]), ShapeError, "does not broadcast", id="history-batch-mismatch"),
     pytest.param(dict(history="frozen"), ConfigError, "unknown history", id="unknown-history"),
     pytest.param(dict(history=lambda s: (2 * np.eye(3), np.zeros(3))), NotSO3Error, "history", id="history-not-SO3"),
     pytest.param(dict(history=lambda s: np.eye(3)), ConfigError, "tuple", id="history-bad-return"),

@@ -175,9 +175,9 @@ def test_linear_dde_growth_rate_matches_the_spectral_abscissa(name):
 def test_nonlinear_growth_rate_from_1e4_matches_the_spectral_abscissa(sim1, sim2):
     x0 = np.random.default_rng(2).standard_normal((6, 3))
     x0 *= 1e-4 / np.abs(x0).max()
-    traj = simulate([sim1, sim2], so3.exp(x0), np.zeros((6, 3)), dt=0.01, t_end=30.0, sample_dt=0.01)
+    traj = simulate([sim1, sim2], np.stack([so3.exp(x0)] * 2), np.zeros((6, 3)), dt=0.01, t_end=30.0, sample_dt=0.01)
     for b, system in enumerate((sim1, sim2)):
-        run = traj.run(b)
+        run = traj[b]
         rs = st.rightmost_roots(system, count=2)
         t, p = st.modal_amplitude(system, rs.roots[0], run.t, so3.log(run.R), run.w)
         rate = st.growth_rate(t, p, (5.0, 30.0))

@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..errors import ConfigError, ShapeError
+from ..sim.quadrature import cumulative_integral
 from ..sim.simulate import Trajectory
 
 __all__ = [
@@ -137,59 +138,12 @@ def history_samples(history, R0: ArrayLike, w0: ArrayLike, delay: float, h: floa
             np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n, 3)) for v in ws]))
 
 
-# --------------------------------------------------------------------------- quadrature
-def _cumint_segment(f: FloatArray, h: float) -> FloatArray:
-    """Cumulative integral from the first point of a smooth segment (axis 0), order 4:
-    Simpson pairs at even points, the one-interval quadratic rule at odd points."""
-    L = f.shape[0] - 1
-    F = np.zeros_like(f)
-    if L == 0:
-        return F
-    if L == 1:
-        F[1] = 0.5 * h * (f[0] + f[1])
-        return F
-    ne = L // 2
-    pair = h / 3.0 * (f[0:2 * ne - 1:2] + 4.0 * f[1:2 * ne:2] + f[2:2 * ne + 1:2])
-    F[2:2 * ne + 1:2] = np.cumsum(pair, axis=0)
-    for k in range(1, L + 1, 2):
-        if k + 1 <= L:
-            F[k] = F[k - 1] + h / 12.0 * (5.0 * f[k - 1] + 8.0 * f[k] - f[k + 1])
-        else:
-            F[k] = F[k - 1] + h / 12.0 * (-f[k - 2] + 8.0 * f[k - 1] + 5.0 * f[k])
-    return F
-
-
-def cumulative_integral(f: ArrayLike, h: float, m: int, *, axis: int = 0, left_at: dict | None = None) -> FloatArray:
-    """``F[k] = int_{t_0}^{t_k} f`` on a uniform grid of step ``h``, split into smooth
-    segments of ``m`` intervals (breaks at multiples of the delay, ``T = m h``).
-
-    ``left_at`` maps a grid index (a segment end) to the left-limit value of ``f`` there,
-    used by the segment that ends at it (e.g. the jump of ``w_j(t - T)`` at ``t = T``).
-    Order 4 for integrands smooth inside each segment.
-    """
-    f = np.moveaxis(np.asarray(f, dtype=float), axis, 0)
-    S = f.shape[0]
-    F = np.zeros_like(f)
-    base = np.zeros(f.shape[1:])
-    start = 0
-    while start < S - 1:
-        end = min(start + m, S - 1)
-        seg = f[start:end + 1].copy()
-        if left_at and end in left_at:
-            seg[-1] = left_at[end]
-        Fs = _cumint_segment(seg, h)
-        F[start:end + 1] = base + Fs
-        base = F[end].copy()
-        start = end
-    return np.moveaxis(F, 0, axis)
-
-
 # --------------------------------------------------------------------------- the series
 @dataclass(frozen=True, eq=False)
 class FunctionalSeries:
     """V, dV/dt, W and the proof's integrated quantities along one or a batch of runs.
 
-    Shapes: ``(..., S)`` for scalars per sample (batch first when batched), ``(..., S, 2E)``
+    Shapes: ``(*batch, S)`` for scalars per sample (the trajectory's batch shape first), ``(*batch, S, 2E)``
     per ordered pair (the network's ``src``/``dst`` order), ``(..., S, n)`` per body.
     All time integrals run from 0 to the sample time.
     """
@@ -263,25 +217,20 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
     if t.size < 3:
         raise ShapeError(f"need at least 3 samples, got {t.size}")
     h = float(t[1] - t[0])
-    delay = traj.system.delay
+    delay = traj.delay
     m = int(round(delay / h))
     if m < 2 or abs(m * h - delay) > 1e-9 * delay:
         raise ConfigError(f"the sampling interval {h!r} must divide the delay {delay!r} (at least twice)")
-    batched = traj.batched
-    R = traj.R if batched else traj.R[None]
-    w = traj.w if batched else traj.w[None]
-    Rd = traj.R_delayed if batched else traj.R_delayed[None]
-    wd = traj.w_delayed if batched else traj.w_delayed[None]
-    Jb = traj.delay_integral if batched else traj.delay_integral[None]
-    B = R.shape[0]
+    batch = traj.batch_shape
+    B = int(np.prod(batch, dtype=np.int64))
+    flat = lambda x: x.reshape((B,) + x.shape[len(batch):])  # noqa: E731  runs first, one batch axis
+    R, w, Rd, wd, Jb = (flat(getattr(traj, k)) for k in ("R", "w", "R_delayed", "w_delayed", "delay_integral"))
     if history is None:
-        history = list(traj.history)
-    hist = list(history) if isinstance(history, (list, tuple)) else [history] * B
-    if len(hist) == 1 and B > 1:
-        hist = hist * B
-    if any(hh == "callable" for hh in hist):
+        history = traj.history
+    hist = list(np.broadcast_to(np.asarray(_history_objects(history), dtype=object), batch).reshape(B))
+    if any(isinstance(hh, str) and hh == "callable" for hh in hist):
         raise ConfigError("pass the history callable(s) used in simulate to functional_series(history=...)")
-    systems = traj.systems
+    systems = list(traj.systems.reshape(B))
     net = traj.network
     src, dst = net.src, net.dst
     deg = net.degrees.astype(float)
@@ -363,9 +312,23 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
                dV_damping=dV_damping, dV_X=dV_X, dVdt=dVdt, X=X, X17=X17, J=Jb, Q=Q, W=W, dWdt=dWdt,
                int_kv=int_kv, int_P=int_P, int_D=int_D, balance=balance, W_balance=W_balance, int_X=int_X,
                eq18_margin=eq18_margin, eq18_remainder=eq18_remainder, scale=scale, k_v=k_v, k_P=k_P)
-    if not batched:
-        out = {k: (v if k == "t" else v[0]) for k, v in out.items()}
+    out = {k: (v if k == "t" else v.reshape(batch + v.shape[1:])) for k, v in out.items()}
     return FunctionalSeries(delay=delay, m=m, **out)
+
+
+def _history_objects(history):
+    """A history argument as an object array (a str or callable is one item; sequences nest)."""
+    if isinstance(history, str) or callable(history):
+        arr = np.empty((), dtype=object)
+        arr[()] = history
+        return arr
+    if isinstance(history, np.ndarray) and history.dtype != object:
+        return history.astype(object)
+    items = list(history)
+    arr = np.empty(len(items), dtype=object)
+    for i, h in enumerate(items):
+        arr[i] = h
+    return arr
 
 
 def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:

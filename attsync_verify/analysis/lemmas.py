@@ -22,6 +22,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..errors import ShapeError
+from ..sim.quadrature import simpson
+from ..sim.rkmk4 import rkmk4_step
 
 __all__ = [
     "TrigSignal",
@@ -113,18 +115,13 @@ def passivity_integrand(R_i, R_j, w_i, w_j, *, w_rel: Callable = relative_veloci
 
 
 # ----------------------------------------------------------------------------- integrators
-def _dexpinv(theta: FloatArray, w: FloatArray) -> FloatArray:
-    """``dexp^{-1}_{-theta}(w)`` truncated after the second commutator (enough for order 4)."""
-    c = np.cross(theta, w)
-    return w + 0.5 * c + np.cross(theta, c) / 12.0
-
-
 def integrate_kinematics(R0: ArrayLike, signal: Callable[[float], FloatArray], t_end: float, steps: int) -> FloatArray:
     """Integrate eq. (1), ``dR/dt = R S(w(t))`` with a prescribed body-frame ``w(t)``, by RKMK4.
 
-    Runge-Kutta-Munthe-Kaas of order 4 on SO(3): each step solves
-    ``theta' = dexp^{-1}_{-theta}(w)`` by classical RK4 and sets ``R <- R exp(theta)``, so
-    the iterates stay on SO(3) up to rounding (no re-orthonormalisation).
+    Runge-Kutta-Munthe-Kaas of order 4 on SO(3) (:func:`attsync_verify.sim.rkmk4.rkmk4_step`,
+    the simulator's step): each step solves ``theta' = dexp^{-1}_{-theta}(w)`` by classical RK4
+    and sets ``R <- R exp(theta)``, so the iterates stay on SO(3) up to rounding (no
+    re-orthonormalisation).
 
     Parameters
     ----------
@@ -146,32 +143,11 @@ def integrate_kinematics(R0: ArrayLike, signal: Callable[[float], FloatArray], t
     out[0] = R
     for k in range(int(steps)):
         t = k * h
-        w0 = np.broadcast_to(signal(t), R.shape[:-1])
-        wm = np.broadcast_to(signal(t + 0.5 * h), R.shape[:-1])
-        w1 = np.broadcast_to(signal(t + h), R.shape[:-1])
-        k1 = w0
-        k2 = _dexpinv(0.5 * h * k1, wm)
-        k3 = _dexpinv(0.5 * h * k2, wm)
-        k4 = _dexpinv(h * k3, w1)
-        theta = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        R = R @ so3.exp(theta)
+        w = [np.broadcast_to(signal(t), R.shape[:-1]), np.broadcast_to(signal(t + 0.5 * h), R.shape[:-1]),
+             np.broadcast_to(signal(t + h), R.shape[:-1])]
+        R = rkmk4_step(R, h, lambda s, u: w[(s + 1) // 2])  # stages at t, t + h/2 (twice), t + h
         out[k + 1] = R
     return out
-
-
-def simpson(y: ArrayLike, h: float, *, cumulative: bool = False) -> FloatArray:
-    """Composite Simpson rule over axis 0 of ``y`` sampled with spacing ``h`` (odd length).
-
-    With ``cumulative=True`` returns the running integral at the even grid points,
-    shape ``((len - 1)/2 + 1, ...)``.
-    """
-    y = np.asarray(y, dtype=np.float64)
-    if y.shape[0] < 3 or y.shape[0] % 2 == 0:
-        raise ShapeError(f"simpson needs an odd number >= 3 of samples, got {y.shape[0]}")
-    pieces = (h / 3.0) * (y[0:-2:2] + 4.0 * y[1:-1:2] + y[2::2])
-    if cumulative:
-        return np.concatenate([np.zeros((1,) + y.shape[1:]), np.cumsum(pieces, axis=0)])
-    return np.sum(pieces, axis=0)
 
 
 def gauss_legendre(f: Callable[[FloatArray], FloatArray], a: float, b: float, n: int) -> FloatArray:

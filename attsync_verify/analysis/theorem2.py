@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
-from ..errors import ConfigError, ShapeError
+from ..errors import ShapeError
 from ..core.metrics import edge_angles
 from ..core.network import Network
 from ..core.validation import positive_number
@@ -255,10 +255,10 @@ def analyse_arrays(t: ArrayLike, R: ArrayLike, w: ArrayLike, network: Network, *
 
 
 def analyse(traj, *, criteria: SyncCriteria = DEFAULT_CRITERIA) -> dict | list[dict]:
-    """:func:`analyse_arrays` of a :class:`~attsync_verify.sim.simulate.Trajectory` (a list when batched)."""
-    if getattr(traj, "batched", False):
-        return [analyse(traj.run(b), criteria=criteria) for b in range(traj.R.shape[0])]
-    return analyse_arrays(traj.t, traj.R, traj.w, traj.network, status=traj.status, criteria=criteria)
+    """:func:`analyse_arrays` of a :class:`~attsync_verify.sim.simulate.Trajectory` (a list per batch axis)."""
+    if traj.batch_shape:
+        return [analyse(run, criteria=criteria) for run in traj]
+    return analyse_arrays(traj.t, traj.R, traj.w, traj.network, status=str(traj.status), criteria=criteria)
 
 
 def simulate_json_object(traj, *, criteria: SyncCriteria = DEFAULT_CRITERIA) -> dict:

@@ -7,7 +7,6 @@ A batch is ONE batched :func:`~attsync_verify.sim.simulate.simulate` call for al
 
 from __future__ import annotations
 
-import inspect
 import time
 
 import numpy as np
@@ -40,18 +39,17 @@ def classify(meets_rule: bool, analysis: dict, confirm: dict | None, started_at_
             "attracting_equilibrium": bool(confirmed_eq and not started_at_equilibrium), "counterexample": counter}
 
 
-def _simulate_specs(specs, systems, dt, t_end, sample_dt, backend="auto"):
+def _simulate_specs(specs, systems, dt, t_end, sample_dt, backend="auto", memory_limit=None):
     R0 = np.stack([s["R0"] for s in specs])
     w0 = np.stack([s["w0"] for s in specs])
-    kw = {} if backend == "auto" or "backend" not in inspect.signature(simulate).parameters else {"backend": backend}
     return simulate(list(systems), R0, w0, history=[s["history"] for s in specs], dt=dt, t_end=t_end,
-                    sample_dt=sample_dt, **kw)
+                    sample_dt=sample_dt, backend=backend, memory_limit=memory_limit)
 
 
 def _check_finite(traj) -> None:
     """A run the simulator calls ``ok`` must be finite at every sample (else the batch is an error)."""
-    for b, st in enumerate(traj.status):
-        if st == "ok" and not (np.all(np.isfinite(traj.R[b])) and np.all(np.isfinite(traj.w[b]))):
+    for b, bad in enumerate(traj.diverged):
+        if not bad and not (np.all(np.isfinite(traj.R[b])) and np.all(np.isfinite(traj.w[b]))):
             raise IntegrationError(f"run {b} of the batch has status ok but non-finite samples")
 
 
@@ -80,7 +78,7 @@ def run_batch(payload: dict) -> dict:
         systems = [build_system(s["graph"], s["delay"], s["K_D_factor"]) for s in specs]
         traj = _simulate_specs(specs, systems, dt, cfg.t_end, cfg.sample_dt, cfg.backend)
         _check_finite(traj)
-        analyses = [analyse_arrays(traj.t, traj.R[b], traj.w[b], systems[b].network, status=traj.status[b],
+        analyses = [analyse_arrays(traj.t, traj.R[b], traj.w[b], systems[b].network, status=str(traj.status[b]),
                                    criteria=crit) for b in range(len(specs))]
         rules = [meets_theorem1(s) for s in systems]
         need = [b for b, a in enumerate(analyses) if not a["sync"]["synchronized"]
@@ -91,10 +89,10 @@ def run_batch(payload: dict) -> dict:
                                  cfg.t_end * cfg.confirm_factor, cfg.sample_dt, cfg.backend)
             _check_finite(ct)
             for j, b in enumerate(need):
-                ca = analyse_arrays(ct.t, ct.R[j], ct.w[j], systems[b].network, status=ct.status[j], criteria=crit)
+                ca = analyse_arrays(ct.t, ct.R[j], ct.w[j], systems[b].network, status=str(ct.status[j]), criteria=crit)
                 k_end = int(round(cfg.t_end / cfg.sample_dt))
                 same = analyse_arrays(ct.t[:k_end + 1], ct.R[j, :k_end + 1], ct.w[j, :k_end + 1],
-                                      systems[b].network, status=ct.status[j], criteria=crit)
+                                      systems[b].network, status=str(ct.status[j]), criteria=crit)
                 confirms[b] = {"dt": dt / 2, "t_end": cfg.t_end * cfg.confirm_factor,
                                "state": ca["sync"]["state"], "synchronized": ca["sync"]["synchronized"],
                                "settled_unsynchronized": ca["sync"]["settled_unsynchronized"],
@@ -110,7 +108,7 @@ def run_batch(payload: dict) -> dict:
         results = []
         for b, s in enumerate(specs):
             res = {k: v for k, v in s.items() if k not in ("R0", "w0")}
-            res.update(seed=cfg.seed, dt=dt, meets_rule=bool(rules[b]), status=traj.status[b],
+            res.update(seed=cfg.seed, dt=dt, meets_rule=bool(rules[b]), status=str(traj.status[b]),
                        diverged_time=None if not np.isfinite(traj.diverged_time[b]) else float(traj.diverged_time[b]),
                        **_brief(analyses[b]), confirm=confirms.get(b),
                        classification=classify(rules[b], analyses[b], confirms.get(b), bool(at_eq[b])))

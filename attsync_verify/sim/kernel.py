@@ -1,5 +1,6 @@
 """Compiled (numba) time loop of the delayed closed loop (1), (2), (6): the same algorithm as
-:func:`attsync_verify.sim.simulate._integrate`, step for step.
+the numpy loop :mod:`attsync_verify.sim.numpy_loop` (built on :mod:`attsync_verify.sim.rkmk4`),
+written out on scalars for speed and differential-tested against it (tests/test_fast.py).
 
 What is identical
 -----------------
@@ -7,210 +8,101 @@ RKMK4 in exponential coordinates (``du/dt = w + u x w / 2 + u x (u x w) / 12``),
 buffer of half-step delayed values (grid values stored exactly, midpoints from the cubic
 Hermite interpolant on ``w`` and, on SO(3), in the exponential coordinates of the interval),
 the left limit at ``t = 0`` (extra derivative at ``k == m``, stage 4 of step ``m - 1``), the
-cumulative Simpson integral of ``|w_j|^2``, sampling, and divergence freezing. Rodrigues'
-formula and the two-branch logarithm are written out with the same formulas as
-:mod:`attsync_verify.core.so3` (numpy's ``sinc`` rounding for angles >= 0.1; below, the Taylor
-series of ``sin t / t`` and ``(1 - cos t)/t^2`` to t^8, whose truncation is < 3e-18), so the
-two paths agree to rounding (about 3e-14 over 80 s on the paper system).
+running Simpson integral of ``|w_j|^2`` (:func:`attsync_verify.sim.quadrature.simpson_panel`,
+compiled), sampling, and divergence freezing. Rodrigues' formula and the two-branch logarithm
+are written out with the same formulas as :mod:`attsync_verify.core.so3` (numpy's ``sinc``
+rounding for angles >= 0.1; below, the Taylor series of ``sin t / t`` and ``(1 - cos t)/t^2``
+to t^8, whose truncation is < 3e-18), so the two paths agree to rounding (about 3e-14 over
+80 s on the paper system).
 
 What differs (exactly equivalent in exact arithmetic)
 ------------------------------------------------------
 * Neighbour sums ``sum_{j in N_i} R_j(t-T)`` and ``sum_{j in N_i} (R_j w_j)(t-T)`` (the
-  factorisation of eq. (6) used by :mod:`attsync_verify.core.control`) are computed once, when a
-  half-step slot is written, from the CSR adjacency built from ``network.src/dst``, instead of
-  at every stage that reads the slot. Cost per step is O(n + |E|).
+  factorisation of eq. (6) used by :mod:`attsync_verify.core.control`) are computed once per
+  half-step slot from the network's CSR rows (``indptr``, ``dst``), in the order of
+  :meth:`Network.pair_sum <attsync_verify.core.network.Network.pair_sum>`, instead of at every
+  stage that reads the slot. Cost per step is O(n + |E|); memory per run O((n + |E|) + n T/dt).
 * Loop order: the law at time t reads the current state of body i and only delayed values of
-  the others, so each step is two passes over the bodies (see :func:`_advance_run`) with
-  per-body scalar state instead of whole-batch arrays per stage.
-* Runs of a batch are independent; each run is integrated by one thread and stops at its own
-  divergence instead of waiting for the whole batch. Batches are shared among plain Python
-  threads calling a GIL-free kernel, not numba's ``parallel=True``: numba's OpenMP threading
-  layer (the default here) kills any child forked after a parallel region ("fork() called from
-  a process already using GNU OpenMP"), which would break process-pool executors, and its
-  workqueue layer aborts on concurrent callers (threaded executors).
+  the others, so each step is a pass over the bodies (pass A: derivative at t_k, Hermite
+  midpoint of the last interval, sampling; pass B: the RK stages and the update) with the
+  neighbour sums of the written slots in between, on per-body scalar state.
 
-Compilation is cached on disk (``cache=True``): in ``attsync_verify/__pycache__`` next to this
-file, or in ``$NUMBA_CACHE_DIR`` when that is set.
+Threads (results never depend on them)
+--------------------------------------
+Each body's floating-point operations are the same whoever runs them, and the only
+reductions over bodies (divergence flag, orthogonality error) are ``and``/``max``, which are
+exact; so every schedule below gives bitwise identical results (tests/test_scale.py):
+
+* runs of a batch shared among threads (run ``b`` on thread ``b mod T``), each run on one
+  thread with its own ring buffer; a run stops at its own divergence;
+* a single large run (``n >= BODY_PARALLEL_MIN``, fewer runs than threads) split into blocks
+  of bodies, one per thread, with one barrier per step: the neighbour sums of the slots written
+  in step k - 1 are taken at the start of step k, by the thread that owns the row, which is in
+  time for every read when ``T/dt >= 2``; at ``T/dt = 1`` the step is split in two halves with a
+  barrier between.
+
+Threads are plain Python threads calling GIL-free kernels, not numba's ``parallel=True``: numba's
+OpenMP threading layer (the default here) kills any child forked after a parallel region
+("fork() called from a process already using GNU OpenMP"), which would break process-pool
+executors, and its workqueue layer aborts on concurrent callers (threaded executors).
+
+Compilation is cached on disk (``cache=True``): in ``attsync_verify/sim/__pycache__`` next to
+this file, or in ``$NUMBA_CACHE_DIR`` when that is set.
 """
 
 from __future__ import annotations
 
 import threading
+from collections import namedtuple
 
 import numba
 import numpy as np
 from numba import njit
 
-from ..core.control import ControlParams
 from ..errors import IntegrationError
+from .scalar_ops import dexpinv3, law_acceleration, log_rel, panel, right_exp_from
 
-__all__ = ["integrate"]
+__all__ = ["integrate", "BODY_PARALLEL_MIN", "default_threads"]
 
-_PI = np.pi
+#: A single run is split into blocks of bodies among threads from this many bodies on (below,
+#: the per-step barrier costs more than the second core gains).
+BODY_PARALLEL_MIN = 512
+
+# read-only parameters of a batch (U distinct systems; `which` maps runs to them)
+_Model = namedtuple("_Model", "kv kP KDP H Hi which deg indptr indices m dt N sample_every omega")
+# initial data: R0 (B, n, 3, 3), w0 (B, n, 3); history tables of the non-rest runs (hidx >= 0)
+_Init = namedtuple("_Init", "R0 w0 hidx HR Hw")
+# one run's state: the ring of half-step slots, their neighbour sums, the left limit at t = 0,
+# the running integral Q, the state and the previous state
+_Ring = namedtuple("_Ring", "bufR bufw bufv sumR sumv sumRl svl Q R w Rp wp ap a0")
+# sampled outputs (B, S, n, ...)
+_Out = namedtuple("_Out", "R w tau Rd wd I")
 
 
-@njit(cache=True, error_model="numpy")
-def _sinc_of(theta, scale):
-    """``np.sinc(theta / scale)`` with numpy's rounding: ``y = pi * x``, ``x = 0 -> 1e-20``."""
-    x = theta / scale
-    if x == 0.0:
-        x = 1.0e-20
-    y = _PI * x
-    return np.sin(y) / y
+@njit(cache=True, error_model="numpy", nogil=True)
+def _new_ring(n, m):
+    L = 2 * m + 4
+    return _Ring(np.empty((L, n, 3, 3)), np.empty((L, n, 3)), np.empty((L, n, 3)), np.empty((L, n, 3, 3)),
+                 np.empty((L, n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)), np.zeros((m + 2, n)),
+                 np.empty((n, 3, 3)), np.empty((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
+                 np.empty((n, 3)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _right_exp_from(A, ia, v0, v1, v2, out, io):
-    """``out[io] = A[ia] @ exp(S(v))`` (Rodrigues, as :func:`so3.exp`)."""
-    t2 = v0 * v0 + v1 * v1 + v2 * v2
-    if t2 < 1e-2:
-        # |v| < 0.1 (every RK stage at practical steps): Taylor series of sin(t)/t and
-        # (1 - cos t)/t^2 in t^2; the first omitted terms are below 3e-18 (relative)
-        a = 1.0 - t2 * (1.0 / 6.0) * (1.0 - t2 * (1.0 / 20.0) * (1.0 - t2 * (1.0 / 42.0) * (1.0 - t2 * (1.0 / 72.0))))
-        b = 0.5 - t2 * (1.0 / 24.0) * (1.0 - t2 * (1.0 / 30.0) * (1.0 - t2 * (1.0 / 56.0) * (1.0 - t2 * (1.0 / 90.0))))
-    else:
-        theta = np.sqrt(t2)
-        a = _sinc_of(theta, _PI)
-        s2 = _sinc_of(theta, 2.0 * _PI)
-        b = 0.5 * s2 * s2
-    # K = hat(v); K2 = K @ K
-    k01 = -v2
-    k02 = v1
-    k10 = v2
-    k12 = -v0
-    k20 = -v1
-    k21 = v0
-    E00 = 1.0 + b * (k01 * k10 + k02 * k20)
-    E01 = a * k01 + b * (k02 * k21)
-    E02 = a * k02 + b * (k01 * k12)
-    E10 = a * k10 + b * (k12 * k20)
-    E11 = 1.0 + b * (k10 * k01 + k12 * k21)
-    E12 = a * k12 + b * (k10 * k02)
-    E20 = a * k20 + b * (k21 * k10)
-    E21 = a * k21 + b * (k20 * k01)
-    E22 = 1.0 + b * (k20 * k02 + k21 * k12)
+def _put(bR, bw, bv, i, R, w):
+    """Slot values of body ``i``: ``R``, ``w`` and ``v = R w``."""
     for r in range(3):
-        x0 = A[ia, r, 0]
-        x1 = A[ia, r, 1]
-        x2 = A[ia, r, 2]
-        out[io, r, 0] = x0 * E00 + x1 * E10 + x2 * E20
-        out[io, r, 1] = x0 * E01 + x1 * E11 + x2 * E21
-        out[io, r, 2] = x0 * E02 + x1 * E12 + x2 * E22
+        bw[i, r] = w[r]
+        for c in range(3):
+            bR[i, r, c] = R[r, c]
+    for r in range(3):
+        bv[i, r] = R[r, 0] * w[0] + R[r, 1] * w[1] + R[r, 2] * w[2]
 
 
 @njit(cache=True, error_model="numpy")
-def _log_rel(Rp, R, i, out):
-    """``out[:] = log(Rp[i]^T R[i])`` with the two branches of :func:`so3.log`."""
-    m00 = Rp[i, 0, 0] * R[i, 0, 0] + Rp[i, 1, 0] * R[i, 1, 0] + Rp[i, 2, 0] * R[i, 2, 0]
-    m01 = Rp[i, 0, 0] * R[i, 0, 1] + Rp[i, 1, 0] * R[i, 1, 1] + Rp[i, 2, 0] * R[i, 2, 1]
-    m02 = Rp[i, 0, 0] * R[i, 0, 2] + Rp[i, 1, 0] * R[i, 1, 2] + Rp[i, 2, 0] * R[i, 2, 2]
-    m10 = Rp[i, 0, 1] * R[i, 0, 0] + Rp[i, 1, 1] * R[i, 1, 0] + Rp[i, 2, 1] * R[i, 2, 0]
-    m11 = Rp[i, 0, 1] * R[i, 0, 1] + Rp[i, 1, 1] * R[i, 1, 1] + Rp[i, 2, 1] * R[i, 2, 1]
-    m12 = Rp[i, 0, 1] * R[i, 0, 2] + Rp[i, 1, 1] * R[i, 1, 2] + Rp[i, 2, 1] * R[i, 2, 2]
-    m20 = Rp[i, 0, 2] * R[i, 0, 0] + Rp[i, 1, 2] * R[i, 1, 0] + Rp[i, 2, 2] * R[i, 2, 0]
-    m21 = Rp[i, 0, 2] * R[i, 0, 1] + Rp[i, 1, 2] * R[i, 1, 1] + Rp[i, 2, 2] * R[i, 2, 1]
-    m22 = Rp[i, 0, 2] * R[i, 0, 2] + Rp[i, 1, 2] * R[i, 1, 2] + Rp[i, 2, 2] * R[i, 2, 2]
-    sv0 = 0.5 * (m21 - m12)
-    sv1 = 0.5 * (m02 - m20)
-    sv2 = 0.5 * (m10 - m01)
-    s = np.sqrt(sv0 * sv0 + sv1 * sv1 + sv2 * sv2)
-    c = 0.5 * ((m00 + m11 + m22) - 1.0)
-    theta = np.arctan2(s, c)
-    if c >= 0.0:
-        if theta < 1e-4:
-            f = 1.0 + theta**2 / 6.0 + 7.0 * theta**4 / 360.0
-        else:
-            f = theta / s
-        out[0] = f * sv0
-        out[1] = f * sv1
-        out[2] = f * sv2
-        return
-    # near pi: the axis from the symmetric part (column of the largest diagonal entry)
-    den = max(1.0 - c, 0.5)
-    d0 = (m00 - c) / den
-    d1 = (m11 - c) / den
-    d2 = (m22 - c) / den
-    if d0 >= d1 and d0 >= d2:  # first maximum, as np.argmax
-        col0, col1, col2 = d0, 0.5 * (m10 + m01) / den, 0.5 * (m20 + m02) / den
-    elif d1 >= d2:
-        col0, col1, col2 = 0.5 * (m01 + m10) / den, d1, 0.5 * (m21 + m12) / den
-    else:
-        col0, col1, col2 = 0.5 * (m02 + m20) / den, 0.5 * (m12 + m21) / den, d2
-    nrm = np.sqrt(col0 * col0 + col1 * col1 + col2 * col2)
-    if not nrm > 0:
-        nrm = 1.0
-    n0 = col0 / nrm
-    n1 = col1 / nrm
-    n2 = col2 / nrm
-    sign = -1.0 if (n0 * sv0 + n1 * sv1 + n2 * sv2) < 0 else 1.0
-    out[0] = sign * theta * n0
-    out[1] = sign * theta * n1
-    out[2] = sign * theta * n2
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _acc(R, j, w0, w1, w2, sR, sv, i, kv, kP, KDP, H, Hi, degi):
-    """Eq. (6) and eq. (2) for body ``i`` at attitude ``R[j]`` and velocity ``w``.
-
-    ``sR[i] = sum_{j in N_i} R_j(t-T)``, ``sv[i] = sum_{j in N_i} (R_j w_j)(t-T)``;
-    ``tau_i = -k_v (|N_i| w_i - R_i^T sv_i) - k_P skew_vee(sR_i^T R_i) - (K_D,i + P_i) w_i``,
-    ``dw_i/dt = H_i^{-1} (S(H_i w_i) w_i + tau_i)``. Returns ``(dw/dt, tau)`` as six scalars.
-    """
-    cv0 = degi * w0 - (R[j, 0, 0] * sv[i, 0] + R[j, 1, 0] * sv[i, 1] + R[j, 2, 0] * sv[i, 2])
-    cv1 = degi * w1 - (R[j, 0, 1] * sv[i, 0] + R[j, 1, 1] * sv[i, 1] + R[j, 2, 1] * sv[i, 2])
-    cv2 = degi * w2 - (R[j, 0, 2] * sv[i, 0] + R[j, 1, 2] * sv[i, 1] + R[j, 2, 2] * sv[i, 2])
-    # M = sR^T R, only the off-diagonal entries are needed
-    m21 = sR[i, 0, 2] * R[j, 0, 1] + sR[i, 1, 2] * R[j, 1, 1] + sR[i, 2, 2] * R[j, 2, 1]
-    m12 = sR[i, 0, 1] * R[j, 0, 2] + sR[i, 1, 1] * R[j, 1, 2] + sR[i, 2, 1] * R[j, 2, 2]
-    m02 = sR[i, 0, 0] * R[j, 0, 2] + sR[i, 1, 0] * R[j, 1, 2] + sR[i, 2, 0] * R[j, 2, 2]
-    m20 = sR[i, 0, 2] * R[j, 0, 0] + sR[i, 1, 2] * R[j, 1, 0] + sR[i, 2, 2] * R[j, 2, 0]
-    m10 = sR[i, 0, 1] * R[j, 0, 0] + sR[i, 1, 1] * R[j, 1, 0] + sR[i, 2, 1] * R[j, 2, 0]
-    m01 = sR[i, 0, 0] * R[j, 0, 1] + sR[i, 1, 0] * R[j, 1, 1] + sR[i, 2, 0] * R[j, 2, 1]
-    s0 = 0.5 * (m21 - m12)
-    s1 = 0.5 * (m02 - m20)
-    s2 = 0.5 * (m10 - m01)
-    t0 = -kv * cv0 - kP * s0 - (KDP[i, 0, 0] * w0 + KDP[i, 0, 1] * w1 + KDP[i, 0, 2] * w2)
-    t1 = -kv * cv1 - kP * s1 - (KDP[i, 1, 0] * w0 + KDP[i, 1, 1] * w1 + KDP[i, 1, 2] * w2)
-    t2 = -kv * cv2 - kP * s2 - (KDP[i, 2, 0] * w0 + KDP[i, 2, 1] * w1 + KDP[i, 2, 2] * w2)
-    h0 = H[i, 0, 0] * w0 + H[i, 0, 1] * w1 + H[i, 0, 2] * w2
-    h1 = H[i, 1, 0] * w0 + H[i, 1, 1] * w1 + H[i, 1, 2] * w2
-    h2 = H[i, 2, 0] * w0 + H[i, 2, 1] * w1 + H[i, 2, 2] * w2
-    g0 = (h1 * w2 - h2 * w1) + t0
-    g1 = (h2 * w0 - h0 * w2) + t1
-    g2 = (h0 * w1 - h1 * w0) + t2
-    return (Hi[i, 0, 0] * g0 + Hi[i, 0, 1] * g1 + Hi[i, 0, 2] * g2,
-            Hi[i, 1, 0] * g0 + Hi[i, 1, 1] * g1 + Hi[i, 1, 2] * g2,
-            Hi[i, 2, 0] * g0 + Hi[i, 2, 1] * g1 + Hi[i, 2, 2] * g2, t0, t1, t2)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _dexpinv3(u0, u1, u2, w0, w1, w2):
-    """``w + u x w / 2 + u x (u x w) / 12`` on scalars."""
-    c0 = u1 * w2 - u2 * w1
-    c1 = u2 * w0 - u0 * w2
-    c2 = u0 * w1 - u1 * w0
-    return (w0 + 0.5 * c0 + (u1 * c2 - u2 * c1) / 12.0, w1 + 0.5 * c1 + (u2 * c0 - u0 * c2) / 12.0,
-            w2 + 0.5 * c2 + (u0 * c1 - u1 * c0) / 12.0)
-
-
-@njit(cache=True, error_model="numpy")
-def _write_slot(bufR, bufw, sumR, sumv, vtmp, s, R, w, indptr, indices):
-    """Store grid/midpoint values in slot ``s`` and their neighbour sums (CSR)."""
-    n = R.shape[0]
-    for i in range(n):
-        for r in range(3):
-            bufw[s, i, r] = w[i, r]
-            for c in range(3):
-                bufR[s, i, r, c] = R[i, r, c]
-        for r in range(3):
-            vtmp[i, r] = R[i, r, 0] * w[i, 0] + R[i, r, 1] * w[i, 1] + R[i, r, 2] * w[i, 2]
-    _neighbour_sums(R, vtmp, indptr, indices, sumR[s], sumv[s])
-
-
-@njit(cache=True, error_model="numpy")
-def _neighbour_sums(R, v, indptr, indices, outR, outv):
-    n = R.shape[0]
-    for i in range(n):
+def _sums_of(bR, bv, indptr, indices, lo, hi, outR, outv):
+    """Rows ``lo..hi-1`` of the neighbour sums of one slot (CSR rows, in ``dst`` order, from 0)."""
+    for i in range(lo, hi):
         for r in range(3):
             outv[i, r] = 0.0
             for c in range(3):
@@ -218,303 +110,311 @@ def _neighbour_sums(R, v, indptr, indices, outR, outv):
         for e in range(indptr[i], indptr[i + 1]):
             j = indices[e]
             for r in range(3):
-                outv[i, r] += v[j, r]
+                outv[i, r] += bv[j, r]
                 for c in range(3):
-                    outR[i, r, c] += R[j, r, c]
-
-
-@njit(cache=True, error_model="numpy")
-def _init_run(b, bs, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
-              bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst):
-    """Run ``b``'s history half-steps into the ring (state index ``bs``), right limit at 0 in slot 0,
-    left-limit sums, history integral, initial state."""
-    L = bufR.shape[1]
-    LQ = Q.shape[1]
-    n = R0.shape[1]
-    vtmp = np.empty((n, 3))
-    for k in range(2 * m + 1):
-        h = k - 2 * m
-        s = h % L
-        if h == 0:
-            _write_slot(bufR[bs], bufw[bs], sumR[bs], sumv[bs], vtmp, s, R0[b], w0[b], indptr, indices)
-        else:
-            _write_slot(bufR[bs], bufw[bs], sumR[bs], sumv[bs], vtmp, s, HR[b, k], Hw[b, k], indptr, indices)
-    for i in range(n):
-        for r in range(3):
-            vtmp[i, r] = (R_left0[b, i, r, 0] * w_left0[b, i, 0] + R_left0[b, i, r, 1] * w_left0[b, i, 1]
-                          + R_left0[b, i, r, 2] * w_left0[b, i, 2])
-    _neighbour_sums(R_left0[b], vtmp, indptr, indices, sumR_l[bs], sumv_l[bs])
-    # cumulative Simpson integral of the history
-    for i in range(n):
-        q = 0.0
-        for k in range(m):
-            Q[bs, (k - m) % LQ, i] = q
-            x0 = Hw[b, 2 * k, i, 0] * Hw[b, 2 * k, i, 0] + Hw[b, 2 * k, i, 1] * Hw[b, 2 * k, i, 1] \
-                + Hw[b, 2 * k, i, 2] * Hw[b, 2 * k, i, 2]
-            x1 = Hw[b, 2 * k + 1, i, 0] * Hw[b, 2 * k + 1, i, 0] + Hw[b, 2 * k + 1, i, 1] * Hw[b, 2 * k + 1, i, 1] \
-                + Hw[b, 2 * k + 1, i, 2] * Hw[b, 2 * k + 1, i, 2]
-            x2 = Hw[b, 2 * k + 2, i, 0] * Hw[b, 2 * k + 2, i, 0] + Hw[b, 2 * k + 2, i, 1] * Hw[b, 2 * k + 2, i, 1] \
-                + Hw[b, 2 * k + 2, i, 2] * Hw[b, 2 * k + 2, i, 2]
-            q = q + dt / 6.0 * (x0 + 4 * x1 + x2)
-        Q[bs, 0, i] = q  # Q_left0: int_{-T}^{0} |w|^2 of the history (slot 0 = time 0)
-    for i in range(n):
-        for r in range(3):
-            wst[bs, i, r] = w0[b, i, r]
-            for c in range(3):
-                Rst[bs, i, r, c] = R0[b, i, r, c]
-
-
-@njit(cache=True, error_model="numpy")
-def _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega,
-                 kv, kP, KDP, H, Hi, deg, indptr, indices,
-                 bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
-                 Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
-                 out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    """Steps ``k0 <= k < k1`` of run ``b``, state at index ``bs`` (the loop body of ``simulate._integrate``).
-
-    The law at time t reads the current state of body i and only DELAYED values of its
-    neighbours, so the four RK stages of one body do not need the other bodies' stages: each
-    step is two passes over the bodies (A: derivative at t_k, Hermite midpoint of the last
-    interval, sampling; B: the RK stages and the update), with the neighbour sums of the
-    written half-step slots in between. The floating-point operations per body are those of
-    the batched numpy loop; only their order across bodies differs.
-    """
-    if not alive[b]:
-        return
-    n = Rst.shape[1]
-    L = bufR.shape[1]
-    LQ = Q.shape[1]
-    half = 0.5 * dt
-    kvb = kv[b]
-    kPb = kP[b]
-    KDPb = KDP[b]
-    Hb = H[b]
-    Hib = Hi[b]
-    bR = bufR[bs]
-    bw = bufw[bs]
-    sR = sumR[bs]
-    sv = sumv[bs]
-    sRl = sumR_l[bs]
-    svl = sumv_l[bs]
-    Qb = Q[bs]
-    R = Rst[bs]
-    w = wst[bs]
-    Rp = Rprev[bs]
-    wp = wprev[bs]
-    ap = aprev[bs]
-    a0 = np.empty((n, 3))
-    Rs = np.empty((1, 3, 3))
-    vtmp = np.empty((n, 3))
-    lv = np.empty(3)
-    for k in range(k0, k1):
-        d0 = (2 * (k - m)) % L
-        s_mid = (2 * (k - 1) + 1) % L
-        kq = k % LQ
-        kq1 = (k - 1) % LQ
-        kqm = (k - m) % LQ
-        sample = k % sample_every == 0
-        j = k // sample_every
-        sRd0 = sR[d0]
-        svd0 = sv[d0]
-        bRmid = bR[s_mid]
-        # ---- pass A: derivative at t_k; Hermite midpoint of interval k-1; integral; sampling
-        for i in range(n):
-            w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-            x0, x1, x2, t0, t1, t2 = _acc(R, i, w0, w1, w2, sRd0, svd0, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-            a0[i, 0] = x0
-            a0[i, 1] = x1
-            a0[i, 2] = x2
-            if k > 0:
-                if k == m:  # end derivative of the interval [T - dt, T] uses the left limit at 0
-                    e0, e1, e2, _, _, _ = _acc(R, i, w0, w1, w2, sRl, svl, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-                else:
-                    e0, e1, e2 = x0, x1, x2
-                _log_rel(Rp, R, i, lv)
-                u0, u1, u2 = _dexpinv3(lv[0], lv[1], lv[2], w0, w1, w2)
-                p0 = 0.5 * lv[0] + dt * (wp[i, 0] - u0) / 8.0
-                p1 = 0.5 * lv[1] + dt * (wp[i, 1] - u1) / 8.0
-                p2 = 0.5 * lv[2] + dt * (wp[i, 2] - u2) / 8.0
-                _right_exp_from(Rp, i, p0, p1, p2, bRmid, i)
-                m0 = 0.5 * (wp[i, 0] + w0) + dt * (ap[i, 0] - e0) / 8.0
-                m1 = 0.5 * (wp[i, 1] + w1) + dt * (ap[i, 1] - e1) / 8.0
-                m2 = 0.5 * (wp[i, 2] + w2) + dt * (ap[i, 2] - e2) / 8.0
-                bw[s_mid, i, 0] = m0
-                bw[s_mid, i, 1] = m1
-                bw[s_mid, i, 2] = m2
-                for r in range(3):
-                    vtmp[i, r] = bRmid[i, r, 0] * m0 + bRmid[i, r, 1] * m1 + bRmid[i, r, 2] * m2
-                q0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
-                q1 = m0 * m0 + m1 * m1 + m2 * m2
-                q2 = w0 * w0 + w1 * w1 + w2 * w2
-                Qb[kq, i] = Qb[kq1, i] + dt / 6.0 * (q0 + 4 * q1 + q2)
-            if sample:
-                out_w[b, j, i, 0] = w0
-                out_w[b, j, i, 1] = w1
-                out_w[b, j, i, 2] = w2
-                out_tau[b, j, i, 0] = t0
-                out_tau[b, j, i, 1] = t1
-                out_tau[b, j, i, 2] = t2
-                for r in range(3):
-                    out_wd[b, j, i, r] = bw[d0, i, r]
-                    for c in range(3):
-                        out_R[b, j, i, r, c] = R[i, r, c]
-                        out_Rd[b, j, i, r, c] = bR[d0, i, r, c]
-                out_I[b, j, i] = Qb[kq, i] - Qb[kqm, i]
-        if k > 0:
-            _neighbour_sums(bR[s_mid], vtmp, indptr, indices, sR[s_mid], sv[s_mid])
-        if k == N:
-            break
-        # ---- pass B: RKMK4 stages and the update, body by body
-        dh = (2 * (k - m) + 1) % L
-        if k + 1 - m == 0:  # stage 4 of step m - 1 reads t = 0 from the left
-            sR4 = sRl
-            sv4 = svl
-        else:
-            d1 = (2 * (k + 1 - m)) % L
-            sR4 = sR[d1]
-            sv4 = sv[d1]
-        sRh = sR[dh]
-        svh = sv[dh]
-        s_new = (2 * (k + 1)) % L
-        Rn = bR[s_new]
-        ok = True
-        e = orth[b]
-        for i in range(n):
-            w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-            b0, b1, b2 = a0[i, 0], a0[i, 1], a0[i, 2]
-            # stage 2
-            u0, u1, u2 = half * w0, half * w1, half * w2
-            _right_exp_from(R, i, u0, u1, u2, Rs, 0)
-            y0, y1, y2 = w0 + half * b0, w1 + half * b1, w2 + half * b2
-            o20, o21, o22 = _dexpinv3(u0, u1, u2, y0, y1, y2)
-            c0, c1, c2, _, _, _ = _acc(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-            # stage 3
-            u0, u1, u2 = half * o20, half * o21, half * o22
-            _right_exp_from(R, i, u0, u1, u2, Rs, 0)
-            y0, y1, y2 = w0 + half * c0, w1 + half * c1, w2 + half * c2
-            o30, o31, o32 = _dexpinv3(u0, u1, u2, y0, y1, y2)
-            f0, f1, f2, _, _, _ = _acc(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-            # stage 4
-            u0, u1, u2 = dt * o30, dt * o31, dt * o32
-            _right_exp_from(R, i, u0, u1, u2, Rs, 0)
-            y0, y1, y2 = w0 + dt * f0, w1 + dt * f1, w2 + dt * f2
-            o40, o41, o42 = _dexpinv3(u0, u1, u2, y0, y1, y2)
-            g0, g1, g2, _, _, _ = _acc(Rs, 0, y0, y1, y2, sR4, sv4, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-            # update
-            u0 = dt / 6.0 * (w0 + 2 * o20 + 2 * o30 + o40)
-            u1 = dt / 6.0 * (w1 + 2 * o21 + 2 * o31 + o41)
-            u2 = dt / 6.0 * (w2 + 2 * o22 + 2 * o32 + o42)
-            n0 = w0 + dt / 6.0 * (b0 + 2 * c0 + 2 * f0 + g0)
-            n1 = w1 + dt / 6.0 * (b1 + 2 * c1 + 2 * f1 + g1)
-            n2 = w2 + dt / 6.0 * (b2 + 2 * c2 + 2 * f2 + g2)
-            if not (abs(n0) < divergence_omega and abs(n1) < divergence_omega and abs(n2) < divergence_omega):
-                ok = False  # also catches NaN
-            _right_exp_from(R, i, u0, u1, u2, Rn, i)
-            for r in range(3):
-                for c in range(3):
-                    x = Rn[i, r, c]
-                    if not np.isfinite(x):
-                        ok = False
-                    y = Rn[i, 0, r] * Rn[i, 0, c] + Rn[i, 1, r] * Rn[i, 1, c] + Rn[i, 2, r] * Rn[i, 2, c]
-                    if r == c:
-                        y -= 1.0
-                    y = abs(y)
-                    if y > e:
-                        e = y
-            if not ok:
-                break
-            # commit body i (the run is abandoned on divergence, so in-place is safe)
-            for r in range(3):
-                wp[i, r] = w[i, r]
-                ap[i, r] = a0[i, r]
-                for c in range(3):
-                    Rp[i, r, c] = R[i, r, c]
-                    R[i, r, c] = Rn[i, r, c]
-            w[i, 0] = n0
-            w[i, 1] = n1
-            w[i, 2] = n2
-            bw[s_new, i, 0] = n0
-            bw[s_new, i, 1] = n1
-            bw[s_new, i, 2] = n2
-            for r in range(3):
-                vtmp[i, r] = Rn[i, r, 0] * n0 + Rn[i, r, 1] * n1 + Rn[i, r, 2] * n2
-        if not ok:
-            diverged_time[b] = (k + 1) * dt
-            alive[b] = False
-            # frozen: nothing more is sampled for this run (the output arrays start uninitialised)
-            for jj in range(k // sample_every + 1, out_I.shape[1]):
-                for i in range(n):
-                    out_I[b, jj, i] = np.nan
-                    for r in range(3):
-                        out_w[b, jj, i, r] = np.nan
-                        out_tau[b, jj, i, r] = np.nan
-                        out_wd[b, jj, i, r] = np.nan
-                        for c in range(3):
-                            out_R[b, jj, i, r, c] = np.nan
-                            out_Rd[b, jj, i, r, c] = np.nan
-            return
-        orth[b] = e
-        _neighbour_sums(Rn, vtmp, indptr, indices, sR[s_new], sv[s_new])
+                    outR[i, r, c] += bR[j, r, c]
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _advance_strided(start, stride, k0, k1, local, HR, Hw, R0, w0, R_left0, w_left0,
-                     m, dt, N, sample_every, divergence_omega,
-                     kv, kP, KDP, H, Hi, deg, indptr, indices,
-                     bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q,
-                     Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth,
-                     out_R, out_w, out_tau, out_Rd, out_wd, out_I):
-    """Runs ``start, start + stride, ...`` of the batch; releases the GIL (one call per thread).
-
-    ``local``: the whole run in one call, with this thread's own ring buffer and state (one
-    run's worth, reused run after run) instead of the batch-sized arrays passed in, which are
-    then placeholders; each run is initialised here from its history.
-    """
-    B = R0.shape[0]
-    if local:
-        n = R0.shape[1]
-        L = 2 * m + 4
-        bufR = np.empty((1, L, n, 3, 3))
-        bufw = np.empty((1, L, n, 3))
-        sumR = np.empty((1, L, n, 3, 3))
-        sumv = np.empty((1, L, n, 3))
-        sumR_l = np.empty((1, n, 3, 3))
-        sumv_l = np.empty((1, n, 3))
-        Q = np.zeros((1, m + 2, n))
-        Rst = np.empty((1, n, 3, 3))
-        wst = np.empty((1, n, 3))
-        Rprev = np.zeros((1, n, 3, 3))
-        wprev = np.zeros((1, n, 3))
-        aprev = np.zeros((1, n, 3))
-    for b in range(start, B, stride):
-        bs = 0 if local else b
-        if local:
-            _init_run(b, 0, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
-                      bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
-        _advance_run(b, bs, k0, k1, m, dt, N, sample_every, divergence_omega, kv, kP, KDP, H, Hi, deg, indptr,
-                     indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst, Rprev, wprev, aprev, alive,
-                     diverged_time, orth, out_R, out_w, out_tau, out_Rd, out_wd, out_I)
+def _init_run(b, model, init, ring):
+    """Run ``b``'s history half-steps into the ring (right limit at 0 in slot 0), their sums,
+    the left-limit sums, the history integral and the initial state."""
+    m = model.m
+    L = ring.bufR.shape[0]
+    LQ = ring.Q.shape[0]
+    n = init.R0.shape[1]
+    h = init.hidx[b]
+    zero = np.zeros((n, 3))
+    for k in range(2 * m + 1):
+        s = (k - 2 * m) % L
+        for i in range(n):
+            if k == 2 * m:
+                _put(ring.bufR[s], ring.bufw[s], ring.bufv[s], i, init.R0[b, i], init.w0[b, i])
+            elif h < 0:  # rest history: R(s) = R(0), w(s) = 0
+                _put(ring.bufR[s], ring.bufw[s], ring.bufv[s], i, init.R0[b, i], zero[i])
+            else:
+                _put(ring.bufR[s], ring.bufw[s], ring.bufv[s], i, init.HR[h, k, i], init.Hw[h, k, i])
+        _sums_of(ring.bufR[s], ring.bufv[s], model.indptr, model.indices, 0, n, ring.sumR[s], ring.sumv[s])
+    # the left limit at t = 0 (the history's end value)
+    lR = np.empty((n, 3, 3))
+    lw = np.empty((n, 3))
+    lv = np.empty((n, 3))
+    for i in range(n):
+        if h < 0:
+            _put(lR, lw, lv, i, init.R0[b, i], zero[i])
+        else:
+            _put(lR, lw, lv, i, init.HR[h, 2 * m, i], init.Hw[h, 2 * m, i])
+    _sums_of(lR, lv, model.indptr, model.indices, 0, n, ring.sumRl, ring.svl)
+    # cumulative Simpson integral of |w|^2 of the history, at grid points
+    half = 0.5 * model.dt
+    for i in range(n):
+        q = 0.0
+        for k in range(m):
+            ring.Q[(k - m) % LQ, i] = q
+            if h >= 0:
+                x0 = init.Hw[h, 2 * k, i, 0] * init.Hw[h, 2 * k, i, 0] + init.Hw[h, 2 * k, i, 1] \
+                    * init.Hw[h, 2 * k, i, 1] + init.Hw[h, 2 * k, i, 2] * init.Hw[h, 2 * k, i, 2]
+                x1 = init.Hw[h, 2 * k + 1, i, 0] * init.Hw[h, 2 * k + 1, i, 0] + init.Hw[h, 2 * k + 1, i, 1] \
+                    * init.Hw[h, 2 * k + 1, i, 1] + init.Hw[h, 2 * k + 1, i, 2] * init.Hw[h, 2 * k + 1, i, 2]
+                x2 = init.Hw[h, 2 * k + 2, i, 0] * init.Hw[h, 2 * k + 2, i, 0] + init.Hw[h, 2 * k + 2, i, 1] \
+                    * init.Hw[h, 2 * k + 2, i, 1] + init.Hw[h, 2 * k + 2, i, 2] * init.Hw[h, 2 * k + 2, i, 2]
+            else:
+                x0 = x1 = x2 = 0.0
+            q = q + panel(x0, x1, x2, half)
+        ring.Q[0, i] = q  # int_{-T}^{0} |w|^2 of the history (slot 0 = time 0)
+    for i in range(n):
+        for r in range(3):
+            ring.w[i, r] = init.w0[b, i, r]
+            ring.wp[i, r] = 0.0
+            ring.ap[i, r] = 0.0
+            for c in range(3):
+                ring.R[i, r, c] = init.R0[b, i, r, c]
+                ring.Rp[i, r, c] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def _init_all(HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
-              bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst):
-    for b in range(R0.shape[0]):
-        _init_run(b, b, HR, Hw, R0, w0, R_left0, w_left0, m, dt, indptr, indices,
-                  bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
+def _pass_a(k, b, lo, hi, model, ring, out):
+    """Bodies ``lo..hi-1`` at step ``k``: derivative at t_k, Hermite midpoint of interval k-1,
+    the running integral, sampling."""
+    m = model.m
+    dt = model.dt
+    se = model.sample_every
+    L = ring.bufR.shape[0]
+    LQ = ring.Q.shape[0]
+    u = model.which[b]
+    kvb = model.kv[u]
+    kPb = model.kP[u]
+    KDPb = model.KDP[u]
+    Hb = model.H[u]
+    Hib = model.Hi[u]
+    deg = model.deg
+    d0 = (2 * (k - m)) % L
+    s_mid = (2 * (k - 1) + 1) % L
+    kq = k % LQ
+    kq1 = (k - 1) % LQ
+    kqm = (k - m) % LQ
+    sample = k % se == 0
+    j = k // se
+    sRd0 = ring.sumR[d0]
+    svd0 = ring.sumv[d0]
+    bR = ring.bufR
+    bw = ring.bufw
+    bRmid = bR[s_mid]
+    bwmid = bw[s_mid]
+    bvmid = ring.bufv[s_mid]
+    R = ring.R
+    w = ring.w
+    Rp = ring.Rp
+    wp = ring.wp
+    ap = ring.ap
+    Qb = ring.Q
+    a0 = ring.a0
+    lv = np.empty(3)
+    half = 0.5 * dt
+    for i in range(lo, hi):
+        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+        x0, x1, x2, t0, t1, t2 = law_acceleration(R, i, w0, w1, w2, sRd0, svd0, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+        a0[i, 0] = x0
+        a0[i, 1] = x1
+        a0[i, 2] = x2
+        if k > 0:
+            if k == m:  # end derivative of the interval [T - dt, T] uses the left limit at 0
+                e0, e1, e2, _, _, _ = law_acceleration(R, i, w0, w1, w2, ring.sumRl, ring.svl, i, kvb, kPb, KDPb, Hb, Hib,
+                                           deg[i])
+            else:
+                e0, e1, e2 = x0, x1, x2
+            log_rel(Rp, R, i, lv)
+            u0, u1, u2 = dexpinv3(lv[0], lv[1], lv[2], w0, w1, w2)
+            p0 = 0.5 * lv[0] + dt * (wp[i, 0] - u0) / 8.0
+            p1 = 0.5 * lv[1] + dt * (wp[i, 1] - u1) / 8.0
+            p2 = 0.5 * lv[2] + dt * (wp[i, 2] - u2) / 8.0
+            right_exp_from(Rp, i, p0, p1, p2, bRmid, i)
+            m0 = 0.5 * (wp[i, 0] + w0) + dt * (ap[i, 0] - e0) / 8.0
+            m1 = 0.5 * (wp[i, 1] + w1) + dt * (ap[i, 1] - e1) / 8.0
+            m2 = 0.5 * (wp[i, 2] + w2) + dt * (ap[i, 2] - e2) / 8.0
+            bwmid[i, 0] = m0
+            bwmid[i, 1] = m1
+            bwmid[i, 2] = m2
+            for r in range(3):
+                bvmid[i, r] = bRmid[i, r, 0] * m0 + bRmid[i, r, 1] * m1 + bRmid[i, r, 2] * m2
+            q0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
+            q1 = m0 * m0 + m1 * m1 + m2 * m2
+            q2 = w0 * w0 + w1 * w1 + w2 * w2
+            Qb[kq, i] = Qb[kq1, i] + panel(q0, q1, q2, half)
+        if sample:
+            out.w[b, j, i, 0] = w0
+            out.w[b, j, i, 1] = w1
+            out.w[b, j, i, 2] = w2
+            out.tau[b, j, i, 0] = t0
+            out.tau[b, j, i, 1] = t1
+            out.tau[b, j, i, 2] = t2
+            for r in range(3):
+                out.wd[b, j, i, r] = bw[d0, i, r]
+                for c in range(3):
+                    out.R[b, j, i, r, c] = R[i, r, c]
+                    out.Rd[b, j, i, r, c] = bR[d0, i, r, c]
+            out.I[b, j, i] = Qb[kq, i] - Qb[kqm, i]
 
 
-def _csr(network) -> tuple[np.ndarray, np.ndarray]:
-    """CSR row pointers and column indices of the neighbour lists (``src`` is sorted)."""
-    src = np.asarray(network.src, dtype=np.int64)
-    dst = np.asarray(network.dst, dtype=np.int64)
-    order = np.lexsort((dst, src))
-    indptr = np.zeros(network.n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(src, minlength=network.n), out=indptr[1:])
-    return indptr, np.ascontiguousarray(dst[order])
+@njit(cache=True, error_model="numpy")
+def _pass_b(k, b, lo, hi, model, ring):
+    """Bodies ``lo..hi-1`` at step ``k``: the RKMK4 stages and the update into slot ``2(k+1)``.
+
+    Returns ``(ok, e)``: whether every body stayed finite and below the divergence bound, and
+    the largest ``|R^T R - I|`` entry of the new attitudes.
+    """
+    m = model.m
+    dt = model.dt
+    L = ring.bufR.shape[0]
+    u = model.which[b]
+    kvb = model.kv[u]
+    kPb = model.kP[u]
+    KDPb = model.KDP[u]
+    Hb = model.H[u]
+    Hib = model.Hi[u]
+    deg = model.deg
+    omega = model.omega
+    half = 0.5 * dt
+    dh = (2 * (k - m) + 1) % L
+    if k + 1 - m == 0:  # stage 4 of step m - 1 reads t = 0 from the left
+        sR4 = ring.sumRl
+        sv4 = ring.svl
+    else:
+        d1 = (2 * (k + 1 - m)) % L
+        sR4 = ring.sumR[d1]
+        sv4 = ring.sumv[d1]
+    sRh = ring.sumR[dh]
+    svh = ring.sumv[dh]
+    s_new = (2 * (k + 1)) % L
+    Rn = ring.bufR[s_new]
+    wn = ring.bufw[s_new]
+    vn = ring.bufv[s_new]
+    R = ring.R
+    w = ring.w
+    Rp = ring.Rp
+    wp = ring.wp
+    ap = ring.ap
+    a0 = ring.a0
+    Rs = np.empty((1, 3, 3))
+    ok = True
+    e = 0.0
+    for i in range(lo, hi):
+        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+        b0, b1, b2 = a0[i, 0], a0[i, 1], a0[i, 2]
+        # stage 2
+        u0, u1, u2 = half * w0, half * w1, half * w2
+        right_exp_from(R, i, u0, u1, u2, Rs, 0)
+        y0, y1, y2 = w0 + half * b0, w1 + half * b1, w2 + half * b2
+        o20, o21, o22 = dexpinv3(u0, u1, u2, y0, y1, y2)
+        c0, c1, c2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+        # stage 3
+        u0, u1, u2 = half * o20, half * o21, half * o22
+        right_exp_from(R, i, u0, u1, u2, Rs, 0)
+        y0, y1, y2 = w0 + half * c0, w1 + half * c1, w2 + half * c2
+        o30, o31, o32 = dexpinv3(u0, u1, u2, y0, y1, y2)
+        f0, f1, f2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+        # stage 4
+        u0, u1, u2 = dt * o30, dt * o31, dt * o32
+        right_exp_from(R, i, u0, u1, u2, Rs, 0)
+        y0, y1, y2 = w0 + dt * f0, w1 + dt * f1, w2 + dt * f2
+        o40, o41, o42 = dexpinv3(u0, u1, u2, y0, y1, y2)
+        g0, g1, g2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sR4, sv4, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
+        # update
+        u0 = dt / 6.0 * (w0 + 2 * o20 + 2 * o30 + o40)
+        u1 = dt / 6.0 * (w1 + 2 * o21 + 2 * o31 + o41)
+        u2 = dt / 6.0 * (w2 + 2 * o22 + 2 * o32 + o42)
+        n0 = w0 + dt / 6.0 * (b0 + 2 * c0 + 2 * f0 + g0)
+        n1 = w1 + dt / 6.0 * (b1 + 2 * c1 + 2 * f1 + g1)
+        n2 = w2 + dt / 6.0 * (b2 + 2 * c2 + 2 * f2 + g2)
+        if not (abs(n0) < omega and abs(n1) < omega and abs(n2) < omega):
+            ok = False  # also catches NaN
+        right_exp_from(R, i, u0, u1, u2, Rn, i)
+        for r in range(3):
+            for c in range(3):
+                x = Rn[i, r, c]
+                if not np.isfinite(x):
+                    ok = False
+                y = Rn[i, 0, r] * Rn[i, 0, c] + Rn[i, 1, r] * Rn[i, 1, c] + Rn[i, 2, r] * Rn[i, 2, c]
+                if r == c:
+                    y -= 1.0
+                y = abs(y)
+                if y > e:
+                    e = y
+        # commit body i (after a divergence nothing of the run is used any more)
+        for r in range(3):
+            wp[i, r] = w[i, r]
+            ap[i, r] = a0[i, r]
+            for c in range(3):
+                Rp[i, r, c] = R[i, r, c]
+                R[i, r, c] = Rn[i, r, c]
+        w[i, 0] = n0
+        w[i, 1] = n1
+        w[i, 2] = n2
+        wn[i, 0] = n0
+        wn[i, 1] = n1
+        wn[i, 2] = n2
+        for r in range(3):
+            vn[i, r] = Rn[i, r, 0] * n0 + Rn[i, r, 1] * n1 + Rn[i, r, 2] * n2
+    return ok, e
 
 
-def _n_threads() -> int:
+@njit(cache=True, error_model="numpy")
+def _slot_sums(ring, s, model, lo, hi):
+    _sums_of(ring.bufR[s], ring.bufv[s], model.indptr, model.indices, lo, hi, ring.sumR[s], ring.sumv[s])
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _step(k, b, lo, hi, part, model, ring, out):
+    """Step ``k`` of run ``b`` for bodies (and sum rows) ``lo..hi-1``; returns ``(ok, e)`` of pass B.
+
+    ``part`` 0: the whole step in the order sums(2k), pass A, sums(2k - 1), pass B (one
+    thread, any ``T/dt``); 3: sums(2k), sums(2k - 3), pass A, pass B (blocks of bodies with a
+    barrier after every step, ``T/dt >= 2``); 1 and 2: the two halves of part 0 (blocks with a
+    barrier between, for ``T/dt = 1``).
+    """
+    L = ring.bufR.shape[0]
+    ok = True
+    e = 0.0
+    if part != 2:
+        if k >= 1:
+            _slot_sums(ring, (2 * k) % L, model, lo, hi)
+        if part == 3 and k >= 2:
+            _slot_sums(ring, (2 * k - 3) % L, model, lo, hi)
+        _pass_a(k, b, lo, hi, model, ring, out)
+    if part == 0 or part == 2:
+        if k >= 1:
+            _slot_sums(ring, (2 * k - 1) % L, model, lo, hi)
+    if part != 1 and k < model.N:
+        ok, e = _pass_b(k, b, lo, hi, model, ring)
+    return ok, e
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _advance(k0, k1, b, model, ring, out, orth):
+    """Steps ``k0 <= k < k1`` of run ``b`` on one thread; returns ``(k_failed or -1, orth)``."""
+    n = ring.R.shape[0]
+    for k in range(k0, k1):
+        ok, e = _step(k, b, 0, n, 0, model, ring, out)
+        if not ok:
+            return k, orth
+        if e > orth:
+            orth = e
+    return -1, orth
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _runs_strided(start, stride, model, init, out, failed, orth):
+    """Whole runs ``start, start + stride, ...`` of the batch, one ring buffer reused run after run."""
+    B, n = init.R0.shape[:2]
+    ring = _new_ring(n, model.m)
+    for b in range(start, B, stride):
+        _init_run(b, model, init, ring)
+        failed[b], orth[b] = _advance(0, model.N + 1, b, model, ring, out, 0.0)
+
+
+def default_threads() -> int:
+    """Threads of the compiled loop: ``numba.config.NUMBA_NUM_THREADS`` (the CPU count, or the
+    environment variable ``NUMBA_NUM_THREADS``; the executors set it per worker)."""
     return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
@@ -522,91 +422,156 @@ def _c(x, dtype=np.float64):
     return np.ascontiguousarray(x, dtype=dtype)
 
 
-def integrate(systems, R0, w0, HR, Hw, R_left0, w_left0, m, dt, N, sample_every, divergence_omega,
-              progress=None, *, parallel: bool | None = None) -> dict:
-    """Compiled twin of :func:`attsync_verify.sim.simulate._integrate`; same arguments, same dict.
+def _run_blocks(b, model, init, out, n_threads, progress_step):
+    """Run ``b`` with its bodies split in ``n_threads`` blocks, one per thread (this one is block 0)."""
+    n = init.R0.shape[1]
+    ring = _new_ring(n, model.m)
+    _init_run(b, model, init, ring)
+    edges = np.linspace(0, n, n_threads + 1).round().astype(np.int64)
+    two_phase = model.m < 2
+    okf = np.ones((2, n_threads), dtype=np.bool_)  # per step parity: a thread may run one step ahead
+    result = {"failed": -1}
+    orths = [0.0] * n_threads
+    barrier = threading.Barrier(n_threads)
+    N = model.N
+
+    def worker(t):
+        lo, hi = int(edges[t]), int(edges[t + 1])
+        o = 0.0
+        try:
+            for k in range(N + 1):
+                if two_phase:
+                    _step(k, b, lo, hi, 1, model, ring, out)
+                    barrier.wait()
+                    ok, e = _step(k, b, lo, hi, 2, model, ring, out)
+                else:
+                    ok, e = _step(k, b, lo, hi, 3, model, ring, out)
+                okf[k % 2, t] = ok
+                barrier.wait()
+                if not okf[k % 2].all():
+                    if t == 0:
+                        result["failed"] = k
+                    break
+                if e > o:
+                    o = e
+                if t == 0 and progress_step is not None:
+                    progress_step(k)
+        except threading.BrokenBarrierError:
+            return
+        except BaseException:
+            barrier.abort()
+            raise
+        finally:
+            orths[t] = o
+
+    threads = [threading.Thread(target=worker, args=(t,)) for t in range(1, n_threads)]
+    for th in threads:
+        th.start()
+    try:
+        worker(0)
+    finally:
+        for th in threads:
+            th.join()
+    return result["failed"], max(orths)
+
+
+def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
+    """Compiled twin of :func:`attsync_verify.sim.numpy_loop.integrate`; same problem, same dict.
 
     Parameters
     ----------
-    parallel : share the runs of a batch among threads (the kernel releases the GIL); default
-        (None): yes when B > 1, with ``numba.config.NUMBA_NUM_THREADS`` threads (the CPU count,
-        or the environment variable ``NUMBA_NUM_THREADS``).
+    problem : :class:`attsync_verify.sim.simulate.Problem`
+        the validated runs (params, R0, w0, hidx, HR, Hw, m, dt, N, sample_every, divergence_omega).
+    progress : optional callback with the completed fraction (0..1).
+    threads : threads to use (default :func:`default_threads`); results do not depend on it.
+
+    Returns
+    -------
+    dict with ``R``, ``w``, ``tau``, ``R_delayed``, ``w_delayed``, ``delay_integral`` of shape
+    ``(B, S, n, ...)`` and ``diverged``, ``diverged_time``, ``orthogonality_error`` of shape ``(B,)``.
     """
-    params = ControlParams.from_systems(systems).per_run()
-    B, n = R0.shape[:2]
-    m, N, sample_every = int(m), int(N), int(sample_every)
-    dt = float(dt)
-    L = 2 * m + 4
-    LQ = m + 2
-    indptr, indices = _csr(systems[0].network)
-    deg = _c(params.degrees)
-    # without progress reports each run is done in one call with a per-thread ring buffer;
-    # with them the state must persist between calls: batch-sized arrays
-    local = progress is None
-    SB = 1 if local else B  # placeholders of the right rank when local
-    bufR = np.empty((SB, L, n, 3, 3))
-    bufw = np.empty((SB, L, n, 3))
-    sumR = np.empty((SB, L, n, 3, 3))
-    sumv = np.empty((SB, L, n, 3))
-    sumR_l = np.empty((SB, n, 3, 3))
-    sumv_l = np.empty((SB, n, 3))
-    Q = np.zeros((SB, LQ, n))
-    Rst = np.empty((SB, n, 3, 3))
-    wst = np.empty((SB, n, 3))
-    Rprev = np.zeros((SB, n, 3, 3))
-    wprev = np.zeros((SB, n, 3))
-    aprev = np.zeros((SB, n, 3))
-    hist = (_c(HR), _c(Hw), _c(R0), _c(w0), _c(R_left0), _c(w_left0))
-    if not local:
-        _init_all(*hist, m, dt, indptr, indices, bufR, bufw, sumR, sumv, sumR_l, sumv_l, Q, Rst, wst)
-    n_samples = N // sample_every + 1
-    # every entry is written by the kernel (samples, or NaN after a divergence): no prefill
-    out_R = np.empty((B, n_samples, n, 3, 3))
-    out_w = np.empty((B, n_samples, n, 3))
-    out_tau = np.empty((B, n_samples, n, 3))
-    out_Rd = np.empty((B, n_samples, n, 3, 3))
-    out_wd = np.empty((B, n_samples, n, 3))
-    out_I = np.empty((B, n_samples, n))
-    alive = np.ones(B, dtype=np.bool_)
-    diverged_time = np.full(B, np.nan)
+    p = problem.params
+    net = p.network
+    B, n = problem.R0.shape[:2]
+    m, N, se = int(problem.m), int(problem.N), int(problem.sample_every)
+    dt = float(problem.dt)
+    model = _Model(_c(p.k_v), _c(p.k_P), _c(p.KDP), _c(p.H), _c(p.H_inv), _c(p.which, np.int64),
+                   _c(net.degrees, np.float64), _c(net.indptr, np.int64), _c(net.dst, np.int64), m, dt, N, se,
+                   float(problem.divergence_omega))
+    init = _Init(_c(problem.R0), _c(problem.w0), _c(problem.hidx, np.int64), _c(problem.HR), _c(problem.Hw))
+    S = N // se + 1
+    # every entry is written by the kernel (samples) or NaN-filled below (after a divergence)
+    out = _Out(np.empty((B, S, n, 3, 3)), np.empty((B, S, n, 3)), np.empty((B, S, n, 3)), np.empty((B, S, n, 3, 3)),
+               np.empty((B, S, n, 3)), np.empty((B, S, n)))
+    failed = np.full(B, -1, dtype=np.int64)
     orth = np.zeros(B)
-    n_threads = 1 if parallel is False else min(B, _n_threads())
-    args = hist + (m, dt, N, sample_every, float(divergence_omega), _c(params.k_v), _c(params.k_P),
-                   _c(params.KDP), _c(params.H), _c(params.H_inv), deg, indptr, indices, bufR, bufw, sumR, sumv,
-                   sumR_l, sumv_l, Q, Rst, wst, Rprev, wprev, aprev, alive, diverged_time, orth, out_R, out_w,
-                   out_tau, out_Rd, out_wd, out_I)
-
-    def advance(k0, k1):
-        if n_threads == 1:
-            _advance_strided(0, 1, k0, k1, local, *args)
-            return
-        # one Python thread per share of the batch, interleaved (b = t, t + n_threads, ...) so that
-        # runs that stop early (divergence) do not unbalance the shares; fresh threads per call
-        # (no pool): safe across fork() and for concurrent callers
-        threads = [threading.Thread(target=_advance_strided, args=(t, n_threads, k0, k1, local) + args)
-                   for t in range(n_threads)]
-        for th in threads:
-            th.start()
-        for th in threads:
-            th.join()
-
-    if progress is None:
-        advance(0, N + 1)
+    T = max(1, default_threads() if threads is None else int(threads))
+    total = max(1, B * (N + 1))
+    every = max(1, N // 100)
+    if B and T > 1 and B < T and n >= BODY_PARALLEL_MIN:
+        Tb = min(T, max(1, n // (BODY_PARALLEL_MIN // 2)))
+        for b in range(B):
+            step_cb = None if progress is None else \
+                (lambda k, b=b: progress((b * (N + 1) + k + 1) / total) if (k + 1) % every == 0 else None)
+            failed[b], orth[b] = _run_blocks(b, model, init, out, Tb, step_cb)
+    elif progress is None:
+        Tr = min(T, max(1, B))
+        if Tr == 1:
+            if B:
+                _runs_strided(0, 1, model, init, out, failed, orth)
+        else:
+            ths = [threading.Thread(target=_runs_strided, args=(t, Tr, model, init, out, failed, orth))
+                   for t in range(Tr)]
+            for th in ths:
+                th.start()
+            for th in ths:
+                th.join()
     else:
-        chunk = max(1, N // 100)
-        k0 = 0
-        while k0 <= N:
-            k1 = min(N + 1, k0 + chunk)
-            advance(k0, k1)
-            if k1 <= N:
-                progress(k1 / N)
-            if not alive.any():
-                break
-            k0 = k1
+        _runs_with_progress(model, init, out, failed, orth, min(T, max(1, B)), progress, total, every)
+    if progress is not None:
         progress(1.0)
     if not np.all(np.isfinite(orth)):
         raise IntegrationError("orthogonality error is not finite")
-    status = ["ok" if a else "diverged" for a in alive]
-    return dict(t=np.arange(n_samples) * sample_every * dt, R=out_R, w=out_w, tau=out_tau, R_delayed=out_Rd,
-                w_delayed=out_wd, delay_integral=out_I, status=status, diverged_time=diverged_time,
-                orthogonality_error=orth)
+    diverged = failed >= 0
+    for b in np.flatnonzero(diverged):  # frozen: nothing more is sampled for this run
+        j = int(failed[b]) // se + 1
+        for arr in out:
+            arr[b, j:] = np.nan
+    return dict(R=out.R, w=out.w, tau=out.tau, R_delayed=out.Rd, w_delayed=out.wd, delay_integral=out.I,
+                diverged=diverged, diverged_time=np.where(diverged, (failed + 1) * dt, np.nan), orthogonality_error=orth)
+
+
+def _runs_with_progress(model, init, out, failed, orth, Tr, progress, total, every):
+    """Runs shared among ``Tr`` threads (this one included), in chunks of steps so that this thread
+    can report the completed fraction of all threads' steps after each of its chunks."""
+    B, n = init.R0.shape[:2]
+    N = model.N
+    done = [0] * Tr
+
+    def worker(t):
+        ring = _new_ring(n, model.m)
+        for b in range(t, B, Tr):
+            _init_run(b, model, init, ring)
+            o = 0.0
+            k0 = 0
+            while k0 <= N:
+                k1 = min(N + 1, k0 + every)
+                kf, o = _advance(k0, k1, b, model, ring, out, o)
+                done[t] += k1 - k0
+                if t == 0 and k1 <= N:
+                    progress(min(1.0, sum(done) / total))
+                if kf >= 0:
+                    failed[b] = kf
+                    done[t] += N + 1 - k1
+                    break
+                k0 = k1
+            orth[b] = o
+
+    threads = [threading.Thread(target=worker, args=(t,)) for t in range(1, Tr)]
+    for th in threads:
+        th.start()
+    try:
+        worker(0)
+    finally:
+        for th in threads:
+            th.join()

@@ -32,7 +32,7 @@ def simulation_record(scenario: Scenario, traj: Trajectory) -> dict:
         "schema_version": SCHEMA_VERSION,
         "version": __version__,
         "scenario": scenario.describe(),
-        "status": traj.status,
+        "status": str(traj.status),
         "diverged_time": None if not np.isfinite(traj.diverged_time) else float(traj.diverged_time),
         "t": traj.t,
         "sync_error": se,
@@ -40,7 +40,7 @@ def simulation_record(scenario: Scenario, traj: Trajectory) -> dict:
         "max_omega": om,
         "sk": so3.skew_vee(traj.R),
         "orthogonality_error": float(traj.orthogonality_error),
-        "step_ratio": None if traj.step_ratio is None else float(traj.step_ratio),
+        "step_ratio": float(traj.step_ratio),
         "final": {"t": float(traj.t[last]), "sync_error": float(se[last]), "max_edge_angle_deg": float(ang[last]),
                   "max_omega": float(om[last])},
         "error_estimate": None if traj.error_estimate is None else

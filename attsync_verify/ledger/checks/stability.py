@@ -98,7 +98,8 @@ def nonlinear_markers(system: System, delay: float, c_values, alphas, *, scaling
     slow = min(abs(a) for a in alphas)
     t_end = float(np.clip(2.0 * W + delay + 3.0 / max(slow, 1e-9), 30.0, t_max))
     t_end = dt * int(np.ceil(t_end / dt))
-    traj = simulate(systems, so3.exp(x0), np.zeros((system.n, 3)), history="rest", dt=dt, t_end=t_end,
+    traj = simulate(systems, np.broadcast_to(so3.exp(x0), (len(systems), system.n, 3, 3)), np.zeros((system.n, 3)),
+                    history="rest", dt=dt, t_end=t_end,
                     sample_dt=dt)
     se = sync_error(traj.R, base.network)  # (B, S)
     t = traj.t

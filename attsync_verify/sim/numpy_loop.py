@@ -1,0 +1,152 @@
+"""The time loop of :func:`attsync_verify.sim.simulate.simulate` in numpy (backend "numpy"),
+vectorised over the batch and the bodies, on the step machinery of :mod:`attsync_verify.sim.rkmk4`
+and the quadrature of :mod:`attsync_verify.sim.quadrature`.
+
+The compiled loop (:mod:`attsync_verify.sim.kernel`) is the same algorithm on scalars; the two
+agree to rounding (tests/test_fast.py). Memory: the ring of half-step values ``(2 T/dt + 4, B, n)``,
+the sampled outputs and O(B (n + |E|)) per stage (neighbour sums through the network's CSR rows).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core import so3
+from ..core.control import angular_acceleration, control_torque
+from ..errors import IntegrationError
+from .quadrature import simpson_panel
+from .rkmk4 import hermite_midpoint, rk4_combine, rkmk4_step
+
+__all__ = ["integrate"]
+
+
+def integrate(problem, progress=None) -> dict:
+    """The time loop in numpy, vectorised over the batch and the bodies (one RKMK4 step per k).
+
+    Parameters
+    ----------
+    problem : :class:`attsync_verify.sim.simulate.Problem`
+        the validated runs.
+    progress : callable, optional
+        receives the completed fraction about 100 times.
+
+    Returns
+    -------
+    dict
+        ``R``, ``w``, ``tau``, ``R_delayed``, ``w_delayed``, ``delay_integral`` of shape
+        ``(B, S, n, ...)``; ``diverged``, ``diverged_time``, ``orthogonality_error`` of shape ``(B,)``.
+    """
+    params = problem.params.per_run()
+    R0, w0, hidx, HR, Hw = problem.R0, problem.w0, problem.hidx, problem.HR, problem.Hw
+    m, dt, N, sample_every = problem.m, problem.dt, problem.N, problem.sample_every
+    B, n = R0.shape[:2]
+    tab = hidx >= 0
+
+    def history(k):  # the history at half-step k of [-T, 0] (k = 2m is its end, the left limit at 0)
+        Rk = R0.copy()
+        wk = np.zeros((B, n, 3))
+        Rk[tab], wk[tab] = HR[hidx[tab], k], Hw[hidx[tab], k]
+        return Rk, wk
+
+    L = 2 * m + 4  # ring buffer of half-step values covering [t - T, t + dt]
+    bufR = np.empty((L, B, n, 3, 3))
+    bufw = np.empty((L, B, n, 3))
+    bufv = np.empty((L, B, n, 3))  # R w (inertial frame), what the law uses
+    wsq = []
+    for k, h in enumerate(range(-2 * m, 1)):  # history half-steps: index h in [-2m, 0] -> slot h mod L
+        Rk, wk = history(k)
+        bufR[h % L], bufw[h % L] = Rk, wk
+        bufv[h % L] = np.einsum("bnij,bnj->bni", Rk, wk)
+        wsq.append(np.sum(wk * wk, axis=-1))
+    R_left0, w_left0 = history(2 * m)
+    # initial condition (right limit at 0) overrides the history's end value in slot 0
+    bufR[0], bufw[0] = R0, w0
+    bufv[0] = np.einsum("bnij,bnj->bni", R0, w0)
+    v_left0 = np.einsum("bnij,bnj->bni", R_left0, w_left0)
+    half = 0.5 * dt
+    # cumulative Simpson integral of |w_j|^2 from -T, at grid points (ring of size m + 2)
+    LQ = m + 2
+    Q = np.zeros((LQ, B, n))
+    q = np.zeros((B, n))
+    for k in range(m):
+        Q[(k - m) % LQ] = q
+        q = q + simpson_panel(wsq[2 * k], wsq[2 * k + 1], wsq[2 * k + 2], half)
+    Q_left0 = q  # int_{-T}^{0} |w|^2 of the history
+    del wsq
+    n_samples = N // sample_every + 1
+    out_R = np.full((B, n_samples, n, 3, 3), np.nan)
+    out_w = np.full((B, n_samples, n, 3), np.nan)
+    out_tau = np.full((B, n_samples, n, 3), np.nan)
+    out_Rd = np.full((B, n_samples, n, 3, 3), np.nan)
+    out_wd = np.full((B, n_samples, n, 3), np.nan)
+    out_I = np.full((B, n_samples, n), np.nan)
+    alive = np.ones(B, dtype=bool)
+    diverged_time = np.full(B, np.nan)
+    orth = np.zeros(B)
+
+    def rhs(R, w, slot, left0=False):
+        Rd, vd = (R_left0, v_left0) if left0 else (bufR[slot], bufv[slot])
+        tau = control_torque(params, R, w, Rd, vd)
+        return angular_acceleration(params, w, tau), tau
+
+    R, w = R0.copy(), w0.copy()
+    prev = None  # (R_k-1, w_k-1, a_k-1) for the Hermite midpoint of interval k-1
+    for k in range(N + 1):
+        d0 = (2 * (k - m)) % L
+        a0, tau0 = rhs(R, w, d0)
+        if prev is not None:
+            Rp, wp, ap = prev
+            a_end = rhs(R, w, d0, left0=True)[0] if k == m else a0
+            R_mid, w_mid = hermite_midpoint(Rp, wp, ap, R, w, a_end, dt)
+            s = (2 * (k - 1) + 1) % L
+            bufR[s], bufw[s] = R_mid, w_mid
+            bufv[s] = np.einsum("bnij,bnj->bni", R_mid, w_mid)
+            Q[k % LQ] = Q[(k - 1) % LQ] + simpson_panel(np.sum(wp * wp, -1), np.sum(w_mid * w_mid, -1),
+                                                        np.sum(w * w, -1), half)
+        else:
+            Q[0] = Q_left0
+        if k % sample_every == 0:
+            j = k // sample_every
+            out_R[alive, j], out_w[alive, j], out_tau[alive, j] = R[alive], w[alive], tau0[alive]
+            out_Rd[alive, j] = bufR[d0][alive]
+            out_wd[alive, j] = bufw[d0][alive]
+            out_I[alive, j] = (Q[k % LQ] - Q[(k - m) % LQ])[alive]
+        if k == N:
+            break
+        dh = (2 * (k - m) + 1) % L
+        d1 = (2 * (k + 1 - m)) % L
+        acc = [a0]
+
+        def velocity(stage, u):  # the closed loop's stage velocity: w + c dt a_(stage-1), then its a_stage
+            if stage == 0:
+                return w
+            ws = w + (half if stage < 3 else dt) * acc[-1]
+            acc.append(rhs(R @ so3.exp(u), ws, dh if stage < 3 else d1, left0=stage == 3 and k + 1 - m == 0)[0])
+            return ws
+
+        R_new = rkmk4_step(R, dt, velocity)
+        w_new = w + rk4_combine(dt, *acc)
+        ok = np.all(np.isfinite(w_new), axis=(1, 2)) & np.all(np.isfinite(R_new), axis=(1, 2, 3))
+        ok &= np.max(np.abs(w_new), axis=(1, 2), initial=0.0) < problem.divergence_omega
+        newly = alive & ~ok
+        if np.any(newly):
+            diverged_time[newly] = (k + 1) * dt
+            alive &= ok
+        R_new = np.where(alive[:, None, None, None], R_new, R)
+        w_new = np.where(alive[:, None, None], w_new, w)
+        orth = np.maximum(orth, so3.orthogonality_error(R_new).max(axis=-1))
+        prev = (R, w, a0)
+        R, w = R_new, w_new
+        s = (2 * (k + 1)) % L
+        bufR[s], bufw[s] = R, w
+        bufv[s] = np.einsum("bnij,bnj->bni", R, w)
+        if not np.any(alive):
+            break
+        if progress is not None and (k + 1) % max(1, N // 100) == 0:
+            progress((k + 1) / N)
+    if progress is not None:
+        progress(1.0)
+    if not np.all(np.isfinite(orth)):
+        raise IntegrationError("orthogonality error is not finite")
+    return dict(R=out_R, w=out_w, tau=out_tau, R_delayed=out_Rd, w_delayed=out_wd, delay_integral=out_I,
+                diverged=~alive, diverged_time=diverged_time, orthogonality_error=orth)
