@@ -36,10 +36,14 @@ exact; so every schedule below gives bitwise identical results (tests/test_scale
 * runs of a batch shared among threads (run ``b`` on thread ``b mod T``), each run on one
   thread with its own ring buffer; a run stops at its own divergence;
 * a single large run (``n >= BODY_PARALLEL_MIN``, fewer runs than threads) split into blocks
-  of bodies, one per thread, with one barrier per step: the neighbour sums of the slots written
-  in step k - 1 are taken at the start of step k, by the thread that owns the row, which is in
-  time for every read when ``T/dt >= 2``; at ``T/dt = 1`` the step is split in two halves with a
-  barrier between.
+  of bodies, one per thread, with a barrier every C steps. The law reads other bodies only
+  through slots at least ``T - dt`` old, so threads may run C steps apart: at the start of a
+  chunk each thread takes the neighbour sums, for its own rows, of the slots written in the
+  previous chunk (complete on every thread). With ``m = T/dt`` a slot written in a chunk is
+  first read ``m - 1`` steps later, and the ring of ``2m + 4`` half-step slots is overwritten
+  ``m + 2`` steps later, so ``C = min(m - 1, (m + 2) // 2)`` keeps every read after its write
+  and before its overwrite (:func:`chunk_steps`; 51 steps at ``T/dt = 100``). At ``T/dt = 1``
+  a step is split in two halves with a barrier between.
 
 Threads are plain Python threads calling GIL-free kernels, not numba's ``parallel=True``: numba's
 OpenMP threading layer (the default here) kills any child forked after a parallel region
@@ -62,7 +66,7 @@ from numba import njit
 from ..errors import IntegrationError
 from .scalar_ops import dexpinv3, law_acceleration, log_rel, panel, right_exp_from
 
-__all__ = ["integrate", "BODY_PARALLEL_MIN", "default_threads"]
+__all__ = ["integrate", "BODY_PARALLEL_MIN", "default_threads", "chunk_steps"]
 
 #: A single run is split into blocks of bodies among threads from this many bodies on (below,
 #: the per-step barrier costs more than the second core gains).
@@ -368,9 +372,7 @@ def _step(k, b, lo, hi, part, model, ring, out):
     """Step ``k`` of run ``b`` for bodies (and sum rows) ``lo..hi-1``; returns ``(ok, e)`` of pass B.
 
     ``part`` 0: the whole step in the order sums(2k), pass A, sums(2k - 1), pass B (one
-    thread, any ``T/dt``); 3: sums(2k), sums(2k - 3), pass A, pass B (blocks of bodies with a
-    barrier after every step, ``T/dt >= 2``); 1 and 2: the two halves of part 0 (blocks with a
-    barrier between, for ``T/dt = 1``).
+    thread); 1 and 2: its two halves (blocks of bodies with a barrier between, for ``T/dt = 1``).
     """
     L = ring.bufR.shape[0]
     ok = True
@@ -378,15 +380,48 @@ def _step(k, b, lo, hi, part, model, ring, out):
     if part != 2:
         if k >= 1:
             _slot_sums(ring, (2 * k) % L, model, lo, hi)
-        if part == 3 and k >= 2:
-            _slot_sums(ring, (2 * k - 3) % L, model, lo, hi)
         _pass_a(k, b, lo, hi, model, ring, out)
-    if part == 0 or part == 2:
+    if part != 1:
         if k >= 1:
             _slot_sums(ring, (2 * k - 1) % L, model, lo, hi)
-    if part != 1 and k < model.N:
-        ok, e = _pass_b(k, b, lo, hi, model, ring)
+        if k < model.N:
+            ok, e = _pass_b(k, b, lo, hi, model, ring)
     return ok, e
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _chunk(k0, k1, kprev, b, lo, hi, model, ring, out, E):
+    """Steps ``k0 <= k < k1`` of run ``b`` for bodies ``lo..hi-1`` (``T/dt >= 2``).
+
+    First the neighbour sums (rows ``lo..hi-1``) of every slot written in the steps
+    ``kprev <= k < k0`` (the previous chunk, complete on every thread), then the steps; a chunk
+    of at most ``min(T/dt - 1, (T/dt + 2) // 2)`` steps reads no slot written in it, and
+    overwrites none read by the sums (see the module docstring). ``E[k - k0]`` receives the
+    step's orthogonality error of these bodies. Returns the first failing step, or -1.
+    """
+    L = ring.bufR.shape[0]
+    N = model.N
+    for k in range(kprev, k0):
+        if k < N:
+            _slot_sums(ring, (2 * (k + 1)) % L, model, lo, hi)  # grid k + 1, from pass B of step k
+        if k >= 1:
+            _slot_sums(ring, (2 * (k - 1) + 1) % L, model, lo, hi)  # midpoint of interval k - 1, pass A
+    for k in range(k0, k1):
+        _pass_a(k, b, lo, hi, model, ring, out)
+        if k < N:
+            ok, e = _pass_b(k, b, lo, hi, model, ring)
+            E[k - k0] = e
+            if not ok:
+                return k
+    return -1
+
+
+def chunk_steps(m: int) -> int:
+    """Steps between two barriers when the bodies of one run are split among threads: the
+    largest chunk that reads no slot written in it (``T/dt - 1``) and overwrites no slot whose
+    neighbour sums another thread may still be taking (``(T/dt + 2) // 2``); 0 at ``T/dt = 1``
+    (then two barriers per step)."""
+    return max(0, min(m - 1, (m + 2) // 2))
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -423,13 +458,14 @@ def _c(x, dtype=np.float64):
 
 
 def _run_blocks(b, model, init, out, n_threads, progress_step):
-    """Run ``b`` with its bodies split in ``n_threads`` blocks, one per thread (this one is block 0)."""
+    """Run ``b`` with its bodies split in ``n_threads`` blocks, one per thread (this one is block 0),
+    with a barrier every :func:`chunk_steps` steps."""
     n = init.R0.shape[1]
     ring = _new_ring(n, model.m)
     _init_run(b, model, init, ring)
     edges = np.linspace(0, n, n_threads + 1).round().astype(np.int64)
-    two_phase = model.m < 2
-    okf = np.ones((2, n_threads), dtype=np.bool_)  # per step parity: a thread may run one step ahead
+    C = chunk_steps(model.m)
+    fails = np.full((2, n_threads), -1, dtype=np.int64)  # by chunk parity: a thread may be one chunk ahead
     result = {"failed": -1}
     orths = [0.0] * n_threads
     barrier = threading.Barrier(n_threads)
@@ -438,24 +474,33 @@ def _run_blocks(b, model, init, out, n_threads, progress_step):
     def worker(t):
         lo, hi = int(edges[t]), int(edges[t + 1])
         o = 0.0
+        E = np.zeros(max(C, 1))
         try:
-            for k in range(N + 1):
-                if two_phase:
-                    _step(k, b, lo, hi, 1, model, ring, out)
+            kprev = k0 = 0
+            c = 0
+            while k0 <= N:
+                if C == 0:  # T/dt = 1: the two halves of a step with a barrier between
+                    k1 = k0 + 1
+                    _step(k0, b, lo, hi, 1, model, ring, out)
                     barrier.wait()
-                    ok, e = _step(k, b, lo, hi, 2, model, ring, out)
+                    ok, E[0] = _step(k0, b, lo, hi, 2, model, ring, out)
+                    kf = -1 if ok else k0
                 else:
-                    ok, e = _step(k, b, lo, hi, 3, model, ring, out)
-                okf[k % 2, t] = ok
+                    k1 = min(N + 1, k0 + C)
+                    kf = _chunk(k0, k1, kprev, b, lo, hi, model, ring, out, E)
+                fails[c % 2, t] = kf
                 barrier.wait()
-                if not okf[k % 2].all():
-                    if t == 0:
-                        result["failed"] = k
+                bad = fails[c % 2][fails[c % 2] >= 0]
+                first = int(bad.min()) if bad.size else -1
+                upto = min(first if first >= 0 else k1, N)  # steps whose update counts: before the failure
+                if upto > k0:
+                    o = max(o, float(E[:upto - k0].max()))
+                if first >= 0:
+                    result["failed"] = first
                     break
-                if e > o:
-                    o = e
                 if t == 0 and progress_step is not None:
-                    progress_step(k)
+                    progress_step(k1 - 1)
+                kprev, k0, c = k0, k1, c + 1
         except threading.BrokenBarrierError:
             return
         except BaseException:
@@ -511,8 +556,7 @@ def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
     if B and T > 1 and B < T and n >= BODY_PARALLEL_MIN:
         Tb = min(T, max(1, n // (BODY_PARALLEL_MIN // 2)))
         for b in range(B):
-            step_cb = None if progress is None else \
-                (lambda k, b=b: progress((b * (N + 1) + k + 1) / total) if (k + 1) % every == 0 else None)
+            step_cb = None if progress is None else (lambda k, b=b: progress((b * (N + 1) + k + 1) / total))
             failed[b], orth[b] = _run_blocks(b, model, init, out, Tb, step_cb)
     elif progress is None:
         Tr = min(T, max(1, B))
