@@ -42,6 +42,7 @@ from ..errors import ShapeError
 from ..core.metrics import edge_angles
 from ..core.network import Network
 from ..core.validation import positive_number
+from .margins import assumption_minima, pair_dots
 
 __all__ = [
     "SyncCriteria",
@@ -101,21 +102,32 @@ def _check_R(R: ArrayLike) -> FloatArray:
 
 
 def pair_margins(R: ArrayLike) -> FloatArray:
-    """``lambda_min(R_l^T R_i + R_i^T R_l) = tr(R_l^T R_i) - 1`` for every pair.
+    """``lambda_min(R_l^T R_i + R_i^T R_l) = tr(R_l^T R_i) - 1`` for every pair, as a dense matrix.
 
-    Implements the quantity of Theorem 2's assumption in closed form (module docstring).
+    Implements the quantity of Theorem 2's assumption in closed form (module docstring), with
+    the one dot-product formula :func:`~attsync_verify.analysis.margins.pair_dots`. The result has
+    n^2 entries per sample: for small n, figures and tests; :func:`assumption_report` needs only
+    the minimum and gets it in O(n) memory.
 
     Parameters
     ----------
-    R : (..., n, 3, 3) attitudes.
+    R : array_like, shape (..., n, 3, 3)
+        attitudes.
 
     Returns
     -------
-    (..., n, n) symmetric array; the diagonal is 2 (a body with itself).
+    ndarray, shape (..., n, n)
+        symmetric; the diagonal is 2 (a body with itself).
+
+    Examples
+    --------
+    >>> R = so3.exp(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, np.pi / 3]]))
+    >>> np.round(pair_margins(R), 12).tolist()  # 2 cos(60 deg) = 1
+    [[2.0, 1.0], [1.0, 2.0]]
     """
     R = _check_R(R)
     F = R.reshape(R.shape[:-2] + (9,))
-    return np.einsum("...ik,...lk->...il", F, F) - 1.0
+    return pair_dots(F[..., :, None, :], F[..., None, :, :]) - 1.0
 
 
 def pair_margins_eig(R: ArrayLike) -> FloatArray:
@@ -143,39 +155,49 @@ def _valid_prefix(x: FloatArray) -> int:
 
 
 def assumption_report(t: ArrayLike, R: ArrayLike) -> dict:
-    """The assumption's margin along one trajectory.
+    """The assumption's margin along one trajectory, over all pairs, in O(n) memory per sample.
+
+    The values are exactly those of :func:`pair_margins` (the same formula, bit for bit), but
+    the (n, n) matrix is never formed: :func:`attsync_verify.analysis.margins.assumption_minima`
+    bounds each sample in O(n) and evaluates pairs only where the bound is inconclusive.
 
     Parameters
     ----------
-    t : (S,) sample times.  R : (S, n, 3, 3) attitudes.
+    t : array_like, shape (S,)
+        sample times.
+    R : array_like, shape (S, n, 3, 3)
+        attitudes.
 
     Returns
     -------
-    dict with ``min_margin`` (min over samples and pairs ``i != l`` of
-    ``lambda_min(R_l^T R_i + R_i^T R_l)``), ``worst_pair`` (1-based ``[i, l]``),
-    ``worst_time``, ``worst_angle_deg`` (that pair's relative angle), ``held_throughout``
-    (margin > 0 at every sample), ``first_failure_time`` / ``last_failure_time`` (None if
-    it never fails), ``failure_duration`` (total length of the sampling intervals that start with margin <= 0),
-    ``margin_final``, and ``holds``: ``"always"``, ``"eventually"`` (fails, then holds from
-    ``last_failure_time`` to the end), ``"fails-at-end"`` (holds at some samples, fails at the
-    last) or ``"never"`` (fails at every sample).
+    dict
+        ``min_margin`` (min over samples and pairs ``i != l`` of
+        ``lambda_min(R_l^T R_i + R_i^T R_l)``), ``worst_pair`` (1-based ``[i, l]``),
+        ``worst_time``, ``worst_angle_deg`` (that pair's relative angle), ``held_throughout``
+        (margin > 0 at every sample), ``first_failure_time`` / ``last_failure_time`` (None if
+        it never fails), ``failure_duration`` (total length of the sampling intervals that start
+        with margin <= 0), ``margin_final``, ``samples`` (finite samples), and ``holds``:
+        ``"always"``, ``"eventually"`` (fails, then holds from ``last_failure_time`` to the end),
+        ``"fails-at-end"`` (holds at some samples, fails at the last) or ``"never"`` (fails at
+        every sample).
+
+    Examples
+    --------
+    >>> z = np.array([0.0, 0.0, 1.0])
+    >>> R = np.stack([so3.exp(np.outer([0.0, 1.0, 2.0], z)), so3.exp(np.outer([0.0, 0.1, 0.2], z))])
+    >>> rep = assumption_report([0.0, 1.0], R)
+    >>> rep["holds"], rep["worst_pair"], round(rep["worst_angle_deg"], 6)
+    ('eventually', [1, 3], 114.591559)
     """
     t = np.asarray(t, dtype=np.float64)
     R = _check_R(R)
-    M = pair_margins(R)  # (S, n, n)
-    n = M.shape[-1]
-    iu = np.triu_indices(n, k=1)
-    Mp = M[:, iu[0], iu[1]]  # (S, P)
-    per_t = Mp.min(axis=-1)
-    S = _valid_prefix(per_t)
+    mins = assumption_minima(R)
+    S = mins["samples"]
     if S == 0:
         return {"min_margin": None, "worst_pair": None, "worst_time": None, "worst_angle_deg": None,
                 "held_throughout": False, "first_failure_time": None, "last_failure_time": None,
                 "failure_duration": None, "margin_final": None, "holds": "never", "samples": 0}
-    per_t = per_t[:S]
-    ks = int(np.argmin(per_t))
-    kp = int(np.argmin(Mp[ks]))
-    fail = per_t <= 0.0
+    fail = mins["fails"]
     dts = np.diff(t[:S])
     if not fail.any():
         holds = "always"
@@ -185,17 +207,18 @@ def assumption_report(t: ArrayLike, R: ArrayLike) -> dict:
         holds = "fails-at-end"
     else:
         holds = "eventually"
-    m = float(per_t[ks])
+    m = float(mins["min_margin"])
+    i, l = mins["worst_pair"]
     return {
         "min_margin": m,
-        "worst_pair": [int(iu[0][kp]) + 1, int(iu[1][kp]) + 1],
-        "worst_time": float(t[ks]),
+        "worst_pair": [int(i) + 1, int(l) + 1],
+        "worst_time": float(t[mins["worst_sample"]]),
         "worst_angle_deg": float(np.degrees(np.arccos(np.clip(m / 2.0, -1.0, 1.0)))),
         "held_throughout": bool(not fail.any()),
         "first_failure_time": float(t[int(np.argmax(fail))]) if fail.any() else None,
         "last_failure_time": float(t[S - 1 - int(np.argmax(fail[::-1]))]) if fail.any() else None,
         "failure_duration": float(np.sum(dts * fail[:-1])) if fail.any() else 0.0,
-        "margin_final": float(per_t[-1]),
+        "margin_final": float(mins["margin_final"]),
         "holds": holds,
         "samples": S,
     }
