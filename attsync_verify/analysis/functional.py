@@ -41,6 +41,7 @@ __all__ = [
     "cumulative_integral",
     "HISTORY_KINDS",
     "functional_record",
+    "functional_bytes",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -368,3 +369,25 @@ def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:
                     "computed from a dense rerun (sample_dt = dt)",
         },
     }
+
+
+def functional_bytes(*, n: int, edges: int, samples: int) -> float:
+    """Estimated peak bytes of :func:`functional_series` of a single run with ``samples`` samples
+    (on top of the trajectory): about 100 floats per ordered pair and 30 per body per sample
+    (relative rotations, delayed products, the per-pair series and their integrals).
+
+    Parameters
+    ----------
+    n, edges, samples : int
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> functional_bytes(n=6, edges=5, samples=8001) < 1e8
+    True
+    """
+    return float(samples) * 8 * (2 * edges * 100 + n * 30)
+

@@ -39,6 +39,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..core.metrics import BLOCK_FLOATS
+
 __all__ = ["pair_dots", "sample_min_margin", "assumption_minima", "CHUNK", "SLACK", "DELTA", "CAPACITY"]
 
 FloatArray = NDArray[np.float64]
@@ -269,7 +271,9 @@ def assumption_minima(R: ArrayLike) -> dict:
     R = np.asarray(R, dtype=np.float64)
     S, n = R.shape[0], R.shape[-3]
     F = R.reshape(S, n, 9)
-    finite = np.isfinite(F).all(axis=(1, 2))
+    step = max(1, BLOCK_FLOATS // (20 * max(1, n)))  # samples per block of temporaries
+    finite = np.concatenate([np.isfinite(F[a:a + step]).all(axis=(1, 2)) for a in range(0, S, step)]) if S else \
+        np.zeros(0, dtype=bool)
     bad = np.flatnonzero(~finite)
     S_ok = int(bad[0]) if bad.size else S
     out = {"samples": S_ok, "fails": np.zeros(S_ok, dtype=bool), "min_margin": None, "worst_sample": None,
@@ -277,13 +281,20 @@ def assumption_minima(R: ArrayLike) -> dict:
     if S_ok == 0 or n < 2:
         return out
     F = F[:S_ok]
-    nu = pair_dots(F, F)                                    # (S, n)
-    D = F - F[:, :1]                                        # reference c = 0
-    u = np.sqrt(pair_dots(D, D))
-    ref = pair_dots(F[:, :1], F[:, 1:]) - 1.0               # actual pairs (0, l)
-    l_ref = np.argmin(ref, axis=1)                          # first l attaining it
-    upper = ref[np.arange(S_ok), l_ref]
-    top2 = -np.sort(-u, axis=1)[:, :2].sum(axis=1)
+    nu = np.empty((S_ok, n))
+    u = np.empty((S_ok, n))
+    upper = np.empty(S_ok)
+    l_ref = np.empty(S_ok, dtype=np.int64)
+    top2 = np.empty(S_ok)
+    for a in range(0, S_ok, step):
+        Fb = F[a:a + step]
+        nu[a:a + step] = pair_dots(Fb, Fb)
+        D = Fb - Fb[:, :1]                                  # reference c = 0
+        u[a:a + step] = np.sqrt(pair_dots(D, D))
+        ref = pair_dots(Fb[:, :1], Fb[:, 1:]) - 1.0          # actual pairs (0, l)
+        l_ref[a:a + step] = np.argmin(ref, axis=1)          # first l attaining it
+        upper[a:a + step] = ref[np.arange(ref.shape[0]), l_ref[a:a + step]]
+        top2[a:a + step] = -np.sort(-u[a:a + step], axis=1)[:, :2].sum(axis=1)
     eps = SLACK * (1.0 + nu.max(axis=1) + u.max(axis=1) ** 2)
     lower = nu.min(axis=1) - 0.5 * top2 ** 2 - 1.0 - eps     # <= every pair's computed value - 1
     exact: dict[int, tuple[float, tuple[int, int]]] = {}

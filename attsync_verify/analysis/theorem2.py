@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..errors import ShapeError
-from ..core.metrics import edge_angles
+from ..core.metrics import blockwise, edge_angles
 from ..core.network import Network
 from ..core.validation import positive_number
 from .margins import assumption_minima, pair_dots
@@ -140,12 +140,32 @@ def pair_margins_eig(R: ArrayLike) -> FloatArray:
 def residual24(R: ArrayLike, network: Network) -> FloatArray:
     """Residual of the limit relation (24): ``max_i |sum_{j in N_i} skew_vee(R_j^T R_i)|``.
 
-    ``(..., n, 3, 3) -> (...)``. Zero at every equilibrium of the closed loop with ``w = 0``.
+    Zero at every equilibrium of the closed loop with ``w = 0``. Blocks of samples keep the
+    temporaries (a 3x3 matrix per ordered pair) at :data:`attsync_verify.core.metrics.BLOCK_FLOATS`.
+
+    Parameters
+    ----------
+    R : array_like, shape (..., n, 3, 3)
+    network : Network
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> R = so3.exp(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, np.pi]]))  # antipodal pair: an equilibrium
+    >>> float(residual24(R, named_topology("path:2"))) < 1e-15
+    True
     """
     R = _check_R(R)
-    rel = np.swapaxes(R[..., network.dst, :, :], -1, -2) @ R[..., network.src, :, :]
-    s = network.pair_sum(so3.skew_vee(rel))
-    return np.linalg.norm(s, axis=-1).max(axis=-1)
+
+    def fn(b):
+        rel = np.swapaxes(b[:, network.dst, :, :], -1, -2) @ b[:, network.src, :, :]
+        return np.linalg.norm(network.pair_sum(so3.skew_vee(rel)), axis=-1).max(axis=-1)
+
+    return blockwise(R, fn, 2 * network.src.size * 9 + network.n * 3)
 
 
 def _valid_prefix(x: FloatArray) -> int:

@@ -11,11 +11,12 @@ import numpy as np
 from ..core import so3
 from ..sim.scenario import resolve_scenario
 from ..io import check_writable, dumps, write_atomic
-from .common import add_scenario_source
+from .common import add_memory_limit, add_scenario_source
 from .progress import ProgressBar
-from ..sim.records import simulation_record
+from ..sim.records import record_bytes, simulation_record
+from ..sim.resources import check_memory, format_bytes, remedy_for, simulation_bytes
 from ..errors import StiffnessWarning
-from ..sim.simulate import simulate
+from ..sim.simulate import simulate, step_counts
 
 NAME = "simulate"
 HELP = "simulate one scenario of the delayed closed loop (1), (2), (6)"
@@ -31,6 +32,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--error-estimate", action="store_true", help="rerun at dt/2 and report an error estimate")
     p.add_argument("--functional", action="store_true",
                    help="add V (13), V_terms, dVdt (16), W per sample to the JSON; with --plot also FILE-functional.svg")
+    add_memory_limit(p)
 
 
 def _overrides(args) -> dict:
@@ -41,16 +43,44 @@ def _overrides(args) -> dict:
     return out
 
 
+def preflight(scenario, *, error_estimate: bool, functional: bool, json: bool, memory_limit) -> float:
+    """Refuse (MemoryLimitError, one line) a scenario whose run, record and analysis would not fit.
+
+    Returns the estimated peak in bytes: the run (:func:`~attsync_verify.sim.resources.simulation_bytes`),
+    the record and Theorem 2 object (:func:`~attsync_verify.sim.records.record_bytes`) and, with
+    ``functional``, the dense rerun at ``sample_dt = dt`` and its series
+    (:func:`~attsync_verify.analysis.functional.functional_bytes`).
+    """
+    system = scenario.system
+    n, E = system.n, system.network.n_edges
+    m, N, _, S = step_counts(system.delay, scenario.dt, scenario.t_end, scenario.sample_dt)
+    tab = 0 if scenario.history == "rest" else 1
+    parts = simulation_bytes(n=n, runs=1, samples=S, m=m, tabulated=tab, error_estimate=error_estimate)
+    need = parts["total"] + record_bytes(n=n, edges=E, samples=S, json=json)
+    size = (f"{S} samples x {n} bodies: {format_bytes(parts['outputs'])}; delay buffers of {2 * m + 4} half-steps: "
+            f"{format_bytes(parts['state'])}")
+    if functional:
+        from ..analysis.functional import functional_bytes
+
+        need += simulation_bytes(n=n, runs=1, samples=N + 1, m=m, tabulated=tab)["total"]
+        need += functional_bytes(n=n, edges=E, samples=N + 1)
+        size += f"; --functional: a dense rerun of {N + 1} samples"
+    check_memory(need, memory_limit, what=f"simulate {scenario.name} (n = {n})", size=size, remedy=remedy_for(parts))
+    return need
+
+
 def run(args) -> int:
     # validate everything before any work
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=_overrides(args))
     json_path = check_writable(args.json) if args.json else None
     plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
+    preflight(scenario, error_estimate=args.error_estimate, functional=args.functional, json=json_path is not None,
+              memory_limit=args.memory_limit)
     with ProgressBar(f"simulate {scenario.name}") as bar, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", StiffnessWarning)
         traj = simulate(scenario.system, scenario.R0, scenario.w0, history=scenario.history, dt=scenario.dt,
                         t_end=scenario.t_end, sample_dt=scenario.sample_dt, error_estimate=args.error_estimate,
-                        progress=bar)
+                        progress=bar, memory_limit=args.memory_limit)
     for w in caught:
         print(f"attsync-verify: warning: {w.message}", file=sys.stderr)
     rec = simulation_record(scenario, traj)

@@ -208,11 +208,12 @@ def validate_rotations(R: ArrayLike, name: str = "R", *, atol: float = 1e-8) -> 
     flat = R.reshape(-1, 3, 3)
     err = orthogonality_error(flat)
     det = np.linalg.det(flat)
-    for idx in range(flat.shape[0]):
+    bad = np.flatnonzero((det <= 0) | (err > atol))  # vectorised; the message names the first bad matrix
+    if bad.size:
+        idx = int(bad[0])
         where = np.unravel_index(idx, R.shape[:-2]) if R.ndim > 2 else ()
         label = f"{name}[{', '.join(str(int(i)) for i in where)}]" if where else name
         if det[idx] <= 0:
             raise NotSO3Error(f"rotation matrix {label} has det {det[idx]:.6g}: a reflection, not a rotation")
-        if err[idx] > atol:
-            raise NotSO3Error(f"rotation matrix {label} is not orthogonal: max |R^T R - I| = {err[idx]:.3g} > {atol:g}")
+        raise NotSO3Error(f"rotation matrix {label} is not orthogonal: max |R^T R - I| = {err[idx]:.3g} > {atol:g}")
     return R

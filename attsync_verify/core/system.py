@@ -56,15 +56,19 @@ def per_body_matrices(value: ArrayLike, n: int, name: str, *, allow_zero: bool =
     a = np.array(a, dtype=np.float64)
     if not np.all(np.isfinite(a)):
         raise ShapeError(f"`{name}` contains NaN or inf")
-    for i in range(n):
-        if not np.allclose(a[i], a[i].T, rtol=0, atol=1e-12 * max(1.0, np.abs(a[i]).max())):
+    # vectorised over bodies; the message names the first failing body (symmetry checked first)
+    scale = np.maximum(1.0, np.abs(a).max(axis=(1, 2)))
+    asym = np.any(np.abs(a - np.swapaxes(a, -1, -2)) > 1e-12 * scale[:, None, None], axis=(1, 2))
+    lam = np.linalg.eigvalsh(a)[:, 0]
+    bad_eig = lam < -1e-12 * scale if allow_zero else lam <= 0
+    bad = np.flatnonzero(asym | bad_eig)
+    if bad.size:
+        i = int(bad[0])
+        if asym[i]:
             raise NotSPDError(f"`{name}` of body {i + 1} is not symmetric: {a[i].tolist()}")
-        lam = np.linalg.eigvalsh(a[i])[0]
         if allow_zero:
-            if lam < -1e-12 * max(1.0, np.abs(a[i]).max()):
-                raise NotSPDError(f"`{name}` of body {i + 1} is not positive semidefinite (smallest eigenvalue {lam:.6g})")
-        elif lam <= 0:
-            raise NotSPDError(f"`{name}` of body {i + 1} is not positive definite (smallest eigenvalue {lam:.6g})")
+            raise NotSPDError(f"`{name}` of body {i + 1} is not positive semidefinite (smallest eigenvalue {lam[i]:.6g})")
+        raise NotSPDError(f"`{name}` of body {i + 1} is not positive definite (smallest eigenvalue {lam[i]:.6g})")
     a.setflags(write=False)
     return a
 

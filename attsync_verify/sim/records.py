@@ -10,7 +10,7 @@ from ..core.metrics import max_edge_angle, max_omega, sync_error
 from .presets import Scenario
 from .simulate import Trajectory
 
-__all__ = ["SCHEMA_VERSION", "simulation_record"]
+__all__ = ["SCHEMA_VERSION", "simulation_record", "record_bytes"]
 
 SCHEMA_VERSION = 1
 
@@ -47,3 +47,31 @@ def simulation_record(scenario: Scenario, traj: Trajectory) -> dict:
         {k: float(v) for k, v in traj.error_estimate.items()},
     }
     return rec
+
+
+def record_bytes(*, n: int, edges: int, samples: int, json: bool = False) -> float:
+    """Estimated peak bytes of :func:`simulation_record` and the Theorem 2 object of ``simulate``
+    for a trajectory with ``samples`` samples (on top of the trajectory itself).
+
+    Per sample: the relative rotations of the edges and their angles (about 13 floats per
+    edge), ``skew_vee`` of every attitude and the margin's per-body bounds (about 20 floats
+    per body); with ``json``, the text of ``sk`` (3 floats per body, as Python floats in lists
+    and as text: about 56 bytes each).
+
+    Parameters
+    ----------
+    n, edges, samples : int
+    json : bool
+        whether the record is written as JSON.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> record_bytes(n=6, edges=5, samples=801) < 2e6
+    True
+    """
+    return float(samples) * (edges * 13 * 8 + n * 20 * 8 + (n * 3 * 56 if json else 0))
+

@@ -20,13 +20,15 @@ import re
 from ..errors import ConfigError, MemoryLimitError
 
 __all__ = ["MEMORY_FRACTION", "MARGIN", "available_memory", "memory_limit", "parse_memory_size", "format_bytes",
-           "simulation_bytes", "check_memory", "REMEDY"]
+           "simulation_bytes", "check_memory", "REMEDY", "REMEDY_STATE", "remedy_for"]
 
 #: Default limit: this fraction of the memory available when the work starts.
 MEMORY_FRACTION = 0.8
 #: Relative margin added to every estimate (temporaries, allocator slack).
 MARGIN = 0.15
 REMEDY = "use a larger sample_dt, a shorter t_end or a smaller batch"
+#: When the delay buffers (2 T/dt + 4 half-step slots per body) dominate instead of the samples.
+REMEDY_STATE = "use a larger dt (fewer steps per delay T/dt), fewer bodies or a smaller batch"
 _F = 8  # bytes per float64
 
 
@@ -202,6 +204,26 @@ def simulation_bytes(*, n: int, runs: int, samples: int, m: int, tabulated: int 
         parts["state"] = max(coarse["state"], fine["state"])
     parts["total"] = (1.0 + MARGIN) * sum(parts.values())
     return parts
+
+
+def remedy_for(parts: dict[str, float]) -> str:
+    """:data:`REMEDY` when the sampled outputs (or tables) dominate, :data:`REMEDY_STATE` when the delay buffers do.
+
+    Parameters
+    ----------
+    parts : dict
+        as returned by :func:`simulation_bytes`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> remedy_for(simulation_bytes(n=6, runs=1, samples=10**6, m=100)) == REMEDY
+    True
+    """
+    return REMEDY_STATE if parts.get("state", 0.0) > parts.get("outputs", 0.0) + parts.get("history", 0.0) else REMEDY
 
 
 def check_memory(need: float, limit: int | float | str | None, *, what: str, size: str,

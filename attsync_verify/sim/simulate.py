@@ -54,7 +54,7 @@ from ..core.system import RK4_STABILITY_LIMIT, System, fastest_rate
 from ..core.validation import positive_number
 from ..errors import ConfigError, ShapeError, StiffnessWarning
 from . import numpy_loop
-from .resources import check_memory, simulation_bytes
+from .resources import check_memory, format_bytes, remedy_for, simulation_bytes
 
 __all__ = ["simulate", "Trajectory", "HistorySpec", "HISTORIES", "BACKENDS", "dt_divides", "DIVERGENCE_OMEGA",
            "numba_available", "step_counts", "Problem"]
@@ -454,7 +454,8 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     need = simulation_bytes(n=n, runs=B, samples=S, m=m, tabulated=n_tab, backend=kind, threads=threads_used,
                             error_estimate=error_estimate)
     check_memory(need["total"], memory_limit, what=f"simulate on {net.name or 'the network'} (n = {n})",
-                 size=f"{B} run{'s' if B != 1 else ''} x {S} samples x {n} bodies, T/dt = {m}")
+                 size=f"{B} run{'s' if B != 1 else ''} x {S} samples x {n} bodies: {format_bytes(need['outputs'])}; "
+                      f"delay buffers of {2 * m + 4} half-steps: {format_bytes(need['state'])}", remedy=remedy_for(need))
     # validation (copies are made only now, after the estimate)
     R0 = so3.validate_rotations(R0, "R0")
     w0 = so3.validate_vectors(w0, "w0")
