@@ -6,6 +6,7 @@ import argparse
 
 from ..errors import ConfigError
 from ..search.executors import EXECUTORS, run_optimize
+from .common import add_memory_limit
 from .progress import ProgressBar
 from ..search import OBJECTIVES, RESULTS_FILE, SearchConfig, format_summary, parse_graphs, run_search
 from ..analysis.theorem2 import SyncCriteria
@@ -43,6 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--generations", type=int, default=4, metavar="G", help="optimize: generations (default 4)")
     p.add_argument("--alpha", type=float, default=44.0, metavar="DEG",
                    help="optimize: cone half-angle of the initial attitudes (default 44: assumption holds at t = 0)")
+    add_memory_limit(p)
 
 
 def _delays(text: str) -> tuple[float, ...]:
@@ -66,6 +68,7 @@ def run(args) -> int:
     config = SearchConfig(graphs=parse_graphs(args.graphs), samples=args.samples, seed=args.seed, t_end=args.t_end,
                           dt=args.dt, sample_dt=args.sample_dt, delays=_delays(args.delays),
                           batch_size=args.batch_size, confirm=args.confirm, criteria=SyncCriteria(window=args.window))
+    # the memory pre-flight comes before anything is written or drawn (run_search / run_optimize)
     if args.strategy == "optimize" and args.resume:
         raise ConfigError("--resume works with --strategy random only (rerun an optimization with the same seed)")
     if args.generations < 1:
@@ -73,11 +76,13 @@ def run(args) -> int:
     with ProgressBar(f"search ({args.strategy})") as bar:
         if args.strategy == "random":
             outcome = run_search(config, args.out, executor=args.executor, workers=args.workers,
-                                 scheduler=args.scheduler, resume=args.resume, progress=bar)
+                                 scheduler=args.scheduler, resume=args.resume, progress=bar,
+                                 memory_limit=args.memory_limit)
         else:
             outcome = run_optimize(config, args.out, objective=args.objective, generations=args.generations,
                                    population=args.samples, alpha_deg=args.alpha, executor=args.executor,
-                                   workers=args.workers, scheduler=args.scheduler, progress=bar)
+                                   workers=args.workers, scheduler=args.scheduler, progress=bar,
+                                   memory_limit=args.memory_limit)
     if outcome.best:
         for graph, b in outcome.best.items():
             r = next(x for x in outcome.results if x["index"] == b["index"])

@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterable
 
 from ..errors import ConfigError
 from .runs import CASES_DIR, CONFIG_FILE, RESULTS_FILE, make_case, run_batch, summarize
-from .space import SearchConfig, build_payload, plan_batches
+from .space import SearchConfig, build_payload, check_search_memory, plan_batches
 
 __all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "run_search",
            "run_optimize", "SearchOutcome"]
@@ -283,7 +283,8 @@ class _Stream:
 
 
 def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", workers: int = 1,
-               scheduler: str | None = None, resume: bool = False, progress=None, on_result=None) -> SearchOutcome:
+               scheduler: str | None = None, resume: bool = False, progress=None, on_result=None,
+               memory_limit=None) -> SearchOutcome:
     """Run (or resume) a search: fixed batches on an executor, results streamed as they finish.
 
     Parameters
@@ -295,12 +296,19 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
         may also be an executor already opened by the caller (left open).
     resume : continue from ``out_dir/results.jsonl`` (same config required).
     progress : callback with the completed fraction.  on_result : callback per new results line.
+    memory_limit : refuse (before anything is written) a search whose estimated memory
+        (:func:`attsync_verify.search.space.search_bytes`) is above it; bytes, "4G", "50%" or None
+        (80% of the available memory).
+
+    Batches are submitted as they are needed (at most ``2 * workers`` in flight), so the driver
+    holds the payloads of the batches in flight, not of the whole search.
 
     A ``KeyboardInterrupt`` stops the search cleanly: pending batches are cancelled, every
     finished line is kept, and the outcome (``interrupted=True``) summarizes what was done.
     """
 
     t0 = time.perf_counter()
+    check_search_memory(config, workers=getattr(executor, "workers", workers), memory_limit=memory_limit)
     done: list[dict] = []
     d = None
     if out_dir is not None:
@@ -314,15 +322,25 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     new = 0
     with _Stream(config, d, executor, workers, scheduler) as stream:
         ex = stream.ex
-        payloads = {}
-        futures = {}
-        for bi, batch in enumerate(todo):
-            payloads[bi] = build_payload(config, batch)
-            futures[ex.submit(run_batch, payloads[bi])] = bi
+        payloads: dict[int, dict] = {}
+        futures: dict[Any, int] = {}
+        queue = iter(enumerate(todo))
+        window = 2 * max(1, int(getattr(ex, "workers", 1) or 1))
+
+        def submit_next() -> None:
+            for bi, batch in queue:
+                payloads[bi] = build_payload(config, batch)
+                futures[ex.submit(run_batch, payloads[bi])] = bi
+                return
+
+        for _ in range(window):
+            submit_next()
         if progress is not None:
             progress(len(results) / total)
-        for fut in ex.as_completed(list(futures)):
-            bi = futures[fut]
+        while futures:
+            fut = next(iter(ex.as_completed(list(futures))))
+            bi = futures.pop(fut)
+            submit_next()
             out = fut.result()
             specs = {s["index"]: s for s in payloads[bi]["specs"]}
             for res in sorted(out["results"], key=lambda r: r["index"]):
@@ -346,13 +364,17 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
 
 def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", generations: int = 4,
                  population: int = 32, alpha_deg: float = 44.0, executor="inline", workers: int = 1,
-                 scheduler: str | None = None, progress=None) -> SearchOutcome:
+                 scheduler: str | None = None, progress=None, memory_limit=None) -> SearchOutcome:
     """The optimizer strategy (:func:`attsync_verify.search.optimize.optimize_search`) on every graph of
     ``config``, each generation one batch on the executor; lines streamed like :func:`run_search`
     (no resume: a generation depends on the previous ones, rerun with the same seed instead)."""
+    from dataclasses import replace
+
     from .optimize import optimize_search
 
     t0 = time.perf_counter()
+    runs = len(config.graphs) * population * (generations + 1)
+    check_search_memory(replace(config, batch_size=population, samples=runs), workers=1, memory_limit=memory_limit)
     d = None
     if out_dir is not None:
         d, _ = _prepare_dir(out_dir, config, resume=False)

@@ -45,7 +45,8 @@ from ..sim.simulate import dt_divides
 from ..analysis.theorem2 import SyncCriteria
 
 __all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "PAPER_GAINS", "SearchConfig", "parse_graphs",
-           "family_of", "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY"]
+           "family_of", "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY", "search_bytes",
+           "check_search_memory", "RESULT_BYTES"]
 
 INIT_KINDS = {"haar": 0.2, "cone": 0.25, "cone-perturbed": 0.1, "twisted": 0.05, "twisted-perturbed": 0.4}
 RULE_FACTORS = (1.0, 1.5, 3.0)
@@ -308,6 +309,91 @@ def batch_dt(config: SearchConfig, specs: list[dict]) -> float:
     while dt * rho > limit:
         dt /= 2.0
     return dt
+
+
+#: Bytes a finished run's result line takes in the driver (nested dicts; measured ~4.7 kB).
+RESULT_BYTES = 6000
+
+
+def search_bytes(config: SearchConfig, *, workers: int = 1, window: int | None = None) -> dict[str, float]:
+    """Estimated peak bytes of a search, by part, from its configuration alone (nothing is drawn).
+
+    A batch (on each busy worker) holds its simulated batch (``batch_size`` runs of
+    ``t_end / sample_dt + 1`` samples, one step halving allowed for stiff gains) and the
+    confirmation batch at ``dt/2`` over ``confirm_factor * t_end``
+    (:func:`~attsync_verify.sim.resources.simulation_bytes`); the driver holds the payloads in
+    flight and one result line per run (:data:`RESULT_BYTES`).
+
+    Parameters
+    ----------
+    config : SearchConfig
+    workers : int
+        processes running batches at once.
+    window : int, optional
+        batches in flight (default ``2 * workers``, as :func:`~attsync_verify.search.executors.run_search`).
+
+    Returns
+    -------
+    dict
+        ``batch`` (one batch), ``batch_outputs`` (its sampled arrays), ``batch_state``,
+        ``driver``, ``total``.
+
+    Examples
+    --------
+    >>> cfg = SearchConfig(graphs=("ring:6",), samples=64)
+    >>> search_bytes(cfg)["total"] < 2e9
+    True
+    """
+    from ..sim.resources import MARGIN, simulation_bytes
+
+    n = max(named_topology(g).n for g in config.graphs)
+    B = min(config.batch_size, config.samples)
+    n_batches = -(-config.samples // B)
+    m = 2 * int(round(max(config.delays) / config.dt))  # one halving of dt for stiff gains
+    S1 = int(round(config.t_end / config.sample_dt)) + 1
+    S2 = int(round(config.confirm_factor * config.t_end / config.sample_dt)) + 1
+    main = simulation_bytes(n=n, runs=B, samples=S1, m=m, tabulated=B)
+    confirm = simulation_bytes(n=n, runs=B, samples=S2, m=2 * m, tabulated=B)
+    payload = 3.0 * B * n * 12 * 8
+    batch = main["total"] + confirm["total"] + payload
+    busy = min(workers, n_batches)
+    in_flight = min(n_batches, window if window is not None else 2 * workers)
+    driver = (1.0 + MARGIN) * (config.samples * RESULT_BYTES + in_flight * payload)
+    return {"batch": batch, "batch_outputs": main["outputs"] + confirm["outputs"], "batch_state": main["state"]
+            + confirm["state"], "driver": driver, "total": busy * batch + driver}
+
+
+def check_search_memory(config: SearchConfig, *, workers: int = 1, memory_limit=None) -> float:
+    """Refuse a search whose estimate (:func:`search_bytes`) is over the limit: one-line
+    :class:`~attsync_verify.errors.MemoryLimitError` naming the batch size and the remedy.
+
+    Parameters
+    ----------
+    config : SearchConfig
+    workers : int
+    memory_limit : bytes, a size like "4G" or "50%", or None (80% of the available memory)
+
+    Returns
+    -------
+    float
+        the estimate in bytes.
+
+    Examples
+    --------
+    >>> check_search_memory(SearchConfig(graphs=("ring:6",), samples=64)) > 0
+    True
+    """
+    from ..sim.resources import REMEDY, check_memory, format_bytes
+
+    parts = search_bytes(config, workers=workers)
+    n = max(named_topology(g).n for g in config.graphs)
+    B = min(config.batch_size, config.samples)
+    S = int(round(config.t_end / config.sample_dt)) + 1
+    size = (f"batches of {B} runs x {S} samples x {n} bodies: {format_bytes(parts['batch'])} each on "
+            f"{min(workers, -(-config.samples // B))} worker(s); {config.samples} result lines: {format_bytes(parts['driver'])}")
+    remedy = REMEDY if parts["driver"] < parts["batch"] else "use fewer samples per search (and --resume to extend it)"
+    check_memory(parts["total"], memory_limit, what="search", size=size, remedy=remedy)
+    return parts["total"]
 
 
 def build_payload(config: SearchConfig, batch: list[int]) -> dict:
