@@ -185,3 +185,49 @@ def test_stiffness_warning_only_beyond_the_rk4_limit():
     assert 0.1 * fastest_rate(stiff) > RK4_STABILITY_LIMIT
     with pytest.warns(StiffnessWarning):
         simulate(stiff, sc.R0, W0, dt=0.1, t_end=1.0)
+
+
+def test_batch_shape_follows_r0_and_everything_broadcasts_to_it():
+    """R0 (2, 3, n, 3, 3): w0 (n, 3), one system per column, a history per row; traj[i, j] is that run."""
+    sc = preset("paper-sim2")
+    rng = np.random.default_rng(4)
+    R0 = so3.random_rotations(rng, (2, 3, 6))
+    systems = [sc.system, sc.system.with_gains(K_D=0.0), sc.system.with_gains(k_v=2.0)]
+    hist = [["rest"], ["constant-velocity"]]
+    tr = simulate(systems, R0, W0, history=hist, dt=0.05, t_end=2.0, sample_dt=0.1)
+    assert tr.batch_shape == (2, 3) and tr.R.shape == (2, 3, 21, 6, 3, 3) and tr.delay_integral.shape == (2, 3, 21, 6)
+    assert tr.diverged.dtype == bool and tr.diverged.shape == (2, 3) and tr.status.shape == (2, 3)
+    assert tr.diverged_time.shape == tr.orthogonality_error.shape == tr.step_ratio.shape == (2, 3)
+    assert tr.history.tolist() == [["rest"] * 3, ["constant-velocity"] * 3]
+    for i in range(2):
+        for j in range(3):
+            one = simulate(systems[j], R0[i, j], W0, history=hist[i][0], dt=0.05, t_end=2.0, sample_dt=0.1)
+            run = tr[i, j]
+            assert run.batch_shape == () and run.system is systems[j] and str(run.status) == "ok"
+            np.testing.assert_allclose(run.R, one.R, rtol=0, atol=1e-13)
+    row = tr[1]
+    assert row.batch_shape == (3,) and len(row) == 3 and [r.batch_shape for r in row] == [(), (), ()]
+    assert tr[:, 1:].batch_shape == (2, 2)
+    with pytest.raises(IndexError):
+        tr[0, 0, 0]
+    with pytest.raises(TypeError):
+        len(tr[0, 0])
+    with pytest.raises(ShapeError, match="one System per run"):
+        tr.system
+
+
+def test_single_run_fields_have_one_type():
+    sc = preset("paper-sim2")
+    tr = simulate(sc.system, sc.R0, W0, dt=0.1, t_end=1.0, error_estimate=True)
+    assert tr.batch_shape == () and isinstance(tr.status, np.ndarray) and tr.status.shape == ()
+    assert tr.diverged.shape == () and not tr.diverged and np.isnan(tr.diverged_time)
+    assert all(v.shape == () for v in tr.error_estimate.values())
+    batch = simulate(sc.system, sc.R0[None], W0, dt=0.1, t_end=1.0, error_estimate=True)
+    assert batch.batch_shape == (1,) and all(v.shape == (1,) for v in batch.error_estimate.values())
+    np.testing.assert_array_equal(batch[0].R, tr.R)
+
+
+def test_an_empty_batch_is_an_empty_trajectory():
+    sc = preset("paper-sim2")
+    tr = simulate(sc.system, np.empty((0, 6, 3, 3)), W0, dt=0.1, t_end=1.0)
+    assert tr.batch_shape == (0,) and tr.R.shape == (0, 11, 6, 3, 3) and len(tr) == 0

@@ -74,6 +74,11 @@ class Network:
         deg = np.bincount(src, minlength=self.n).astype(np.int64)
         indptr = np.zeros(self.n + 1, dtype=np.int64)
         np.cumsum(deg, out=indptr[1:])
+        # the sums as CSR operators (scipy's row loop adds a row's terms in order, from 0): pairs
+        # -> nodes (n x 2E) and neighbours -> nodes (n x n, the adjacency in CSR form)
+        ones = np.ones(src.size)
+        object.__setattr__(self, "_pair_op", sp.csr_matrix((ones, np.arange(src.size), indptr), shape=(self.n, src.size)))
+        object.__setattr__(self, "_adj_op", sp.csr_matrix((ones, dst, indptr), shape=(self.n, self.n)))
         for arr in (e, src, dst, indptr, deg):
             arr.setflags(write=False)
         object.__setattr__(self, "edges", e)
@@ -168,9 +173,9 @@ class Network:
     def pair_sum(self, x: ArrayLike, *, axis: int = -2) -> NDArray[np.float64]:
         """``sum_{j in N_i} x_ij`` for values ``x_ij`` given per ordered pair (``src``/``dst`` order).
 
-        The one neighbour-sum implementation of the package (O(n + |E|) time and memory, no
-        dense matrix). Each node's terms are added one after the other in ``dst`` order,
-        starting from 0, exactly as the compiled time loop adds its CSR rows.
+        The one neighbour-sum implementation of the package: a CSR operator (O(n + |E|) time and
+        memory, no dense matrix). Each node's terms are added one after the other in ``dst``
+        order, starting from 0, exactly as the compiled time loop adds its CSR rows.
 
         Parameters
         ----------
@@ -194,10 +199,7 @@ class Network:
         ax = axis % x.ndim
         if x.shape[ax] != self.src.size:
             raise ShapeError(f"Expected {self.src.size} ordered-pair values along axis {axis}, got shape {x.shape}")
-        xm = np.moveaxis(x, ax, 0)
-        out = np.zeros((self.n,) + xm.shape[1:])
-        np.add.at(out, self.src, xm)  # unbuffered, in pair order: sequential per node (not reduceat's order)
-        return np.moveaxis(out, 0, ax)
+        return _apply(self._pair_op, x, ax)
 
     def neighbour_sum(self, x: ArrayLike, *, axis: int = -2) -> NDArray[np.float64]:
         """``sum_{j in N_i} x_j`` for per-node values ``x_j``: :meth:`pair_sum` of ``x[dst]``.
@@ -222,10 +224,17 @@ class Network:
         ax = axis % x.ndim
         if x.shape[ax] != self.n:
             raise ShapeError(f"Expected {self.n} node values along axis {axis}, got shape {x.shape}")
-        return self.pair_sum(np.take(x, self.dst, axis=ax), axis=ax)
+        return _apply(self._adj_op, x, ax)  # = pair_sum(x[dst]): the same additions in the same order
 
     def __repr__(self) -> str:
         return f"Network(n={self.n}, edges={self.edge_labels()}, name={self.name!r})"
+
+
+def _apply(op, x: NDArray[np.float64], ax: int) -> NDArray[np.float64]:
+    """``op @ x`` along axis ``ax`` (the other axes are columns)."""
+    xm = np.moveaxis(x, ax, 0)
+    y = op @ xm.reshape(xm.shape[0], -1)
+    return np.moveaxis(np.asarray(y).reshape((op.shape[0],) + xm.shape[1:]), 0, ax)
 
 
 def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: str) -> Network:

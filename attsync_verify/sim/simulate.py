@@ -301,21 +301,30 @@ class Problem(NamedTuple):
     divergence_omega: float
 
 
-def _object_array(x, batch: tuple[int, ...], what: str, *, scalar) -> NDArray[np.object_]:
-    """``x`` (one item, or a nested sequence of items) broadcast to ``batch`` as an object array."""
+def _nested_objects(x, what: str, scalar) -> NDArray[np.object_]:
+    """One item (a 0-d object array), or a nested sequence of items (one level per dimension)."""
     if scalar(x):
         arr = np.empty((), dtype=object)
         arr[()] = x
-    else:
+        return arr
+    try:
+        items = list(x)
+    except TypeError:
+        raise ConfigError(f"`{what}` must be one item or a sequence of them, got {x!r}") from None
+    if items and not scalar(items[0]):
         try:
-            items = list(x)
-        except TypeError:
-            raise ConfigError(f"`{what}` must be one item or a sequence of them, got {x!r}") from None
-        arr = np.empty(len(items), dtype=object)
-        for i, it in enumerate(items):
-            arr[i] = it
-        if items and not scalar(items[0]):  # nested: one level per batch dimension
-            arr = np.stack([_object_array(it, (), what, scalar=scalar) for it in items])
+            return np.stack([_nested_objects(it, what, scalar) for it in items])
+        except ValueError:
+            raise ShapeError(f"`{what}` is a ragged nested sequence: its rows differ in length") from None
+    arr = np.empty(len(items), dtype=object)
+    for i, it in enumerate(items):
+        arr[i] = it
+    return arr
+
+
+def _object_array(x, batch: tuple[int, ...], what: str, *, scalar) -> NDArray[np.object_]:
+    """``x`` (one item, or a nested sequence of items) broadcast to ``batch`` as an object array."""
+    arr = _nested_objects(x, what, scalar)
     try:
         return np.broadcast_to(arr, batch)
     except ValueError:
@@ -325,11 +334,12 @@ def _object_array(x, batch: tuple[int, ...], what: str, *, scalar) -> NDArray[np
 
 def _systems(system, batch: tuple[int, ...]) -> NDArray[np.object_]:
     arr = _object_array(system, batch, "system", scalar=lambda s: isinstance(s, System) or isinstance(s, str))
-    flat = list(arr.flat) if arr.size else ([system] if isinstance(system, System) else list(system)[:1])
-    if not flat or not all(isinstance(s, System) for s in flat):
+    base = arr.base if isinstance(arr.base, np.ndarray) and arr.base.dtype == object else arr  # before broadcasting
+    items = list(base.flat) if base.size else ([system] if isinstance(system, System) else list(system)[:1])
+    if not items or not all(isinstance(s, System) for s in items):
         raise ConfigError("`system` must be a System or a (nested) sequence of Systems")
-    s0 = flat[0]
-    for s in flat:
+    s0 = items[0]
+    for s in items:
         if s is s0:
             continue
         if s.network is not s0.network and not (s.network.n == s0.network.n
@@ -449,7 +459,8 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     divergence_omega = positive_number(divergence_omega, "divergence_omega")
     hists = _object_array(history, batch, "history", scalar=lambda h: isinstance(h, str) or callable(h))
     B = int(np.prod(batch, dtype=np.int64))
-    n_tab = int(sum(1 for h in hists.flat if not (isinstance(h, str) and h == "rest")))
+    hbase = hists.base if isinstance(hists.base, np.ndarray) and hists.base.dtype == object else hists
+    n_tab = 0 if all(isinstance(h, str) and h == "rest" for h in hbase.flat) else B  # a bound: tables only if needed
     threads_used = 1 if kind == "numpy" else (threads if threads is not None else _default_threads())
     need = simulation_bytes(n=n, runs=B, samples=S, m=m, tabulated=n_tab, backend=kind, threads=threads_used,
                             error_estimate=error_estimate)
