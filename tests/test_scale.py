@@ -165,7 +165,7 @@ def _configurations(rng, n, S=6):
             "converging": c @ so3.exp(shrink)}
 
 
-@pytest.mark.parametrize("n", [2, 7, 60, 300])
+@pytest.mark.parametrize("n", [2, 7, 60, 65, 300])
 def test_assumption_minima_equal_the_dense_matrix_bit_for_bit(n):
     rng = np.random.default_rng(n)
     for name, R in _configurations(rng, n).items():
@@ -188,7 +188,7 @@ def test_the_numpy_exact_pass_equals_the_compiled_one(monkeypatch):
 
 def test_candidate_overflow_falls_back_to_chunks(monkeypatch):
     monkeypatch.setattr(M, "CAPACITY", 4)  # identical bodies: every pair is a candidate
-    R = np.broadcast_to(so3.random_rotations(np.random.default_rng(6)), (3, 50, 3, 3)).copy()
+    R = np.broadcast_to(so3.random_rotations(np.random.default_rng(6)), (3, 70, 3, 3)).copy()
     got = M.assumption_minima(R)
     assert (got["min_margin"], got["worst_pair"]) == _dense(R)[:2]
 
@@ -201,9 +201,19 @@ def test_report_of_a_diverged_run_stops_at_the_first_nan():
     assert rep["samples"] == 5 and rep["min_margin"] == value and rep["worst_pair"] == [pair[0] + 1, pair[1] + 1]
 
 
+def test_small_networks_take_every_pair_and_large_ones_the_bounds(monkeypatch):
+    R = so3.random_rotations(np.random.default_rng(10), (5, 66))
+    want = M.assumption_minima(R)
+    monkeypatch.setattr(M, "DENSE_MAX", 100)  # the all-pairs path on the same data
+    got = M.assumption_minima(R)
+    for key in ("min_margin", "worst_pair", "worst_sample", "margin_final"):
+        assert got[key] == want[key], key
+    assert got["fails"].tolist() == want["fails"].tolist()
+
+
 def test_mutant_that_skips_the_exact_pass_is_caught(monkeypatch):
     """Mutant: the per-sample minimum taken over the reference pairs only (the O(n) upper bound)."""
-    R = so3.random_rotations(np.random.default_rng(8), (4, 40))
+    R = so3.random_rotations(np.random.default_rng(8), (4, 80))
     want = _dense(R)[:2]
     monkeypatch.setattr(M, "sample_min_margin", lambda F, *, best, best_pair, **kw: (best, best_pair))
     got = M.assumption_minima(R)

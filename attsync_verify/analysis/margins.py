@@ -57,6 +57,9 @@ DELTA = 1e-14
 CAPACITY = 1 << 16
 #: Below this many bodies the exact pass runs on one thread.
 THREADED_MIN = 2048
+#: Up to this many bodies every pair is evaluated (at most 2016 per sample, in blocks of samples):
+#: cheaper than bounding, and the same values.
+DENSE_MAX = 64
 
 
 def pair_dots(Fa: ArrayLike, Fb: ArrayLike) -> FloatArray:
@@ -241,6 +244,23 @@ def _threads() -> int:
     return default_threads()
 
 
+def _all_pairs(F: FloatArray, out: dict) -> dict:
+    """:func:`assumption_minima` for small n: every pair of every sample, blocks of samples."""
+    S, n = F.shape[:2]
+    iu, il = np.triu_indices(n, k=1)
+    step = max(1, BLOCK_FLOATS // (20 * iu.size))
+    per_t = np.empty(S)
+    first = np.empty(S, dtype=np.int64)
+    for a in range(0, S, step):
+        Mp = pair_dots(F[a:a + step, iu], F[a:a + step, il]) - 1.0
+        first[a:a + step] = np.argmin(Mp, axis=1)
+        per_t[a:a + step] = Mp[np.arange(Mp.shape[0]), first[a:a + step]]
+    ks = int(np.argmin(per_t))
+    out.update(fails=per_t <= 0.0, min_margin=float(per_t[ks]), worst_sample=ks,
+               worst_pair=(int(iu[first[ks]]), int(il[first[ks]])), margin_final=float(per_t[-1]), exact_samples=S)
+    return out
+
+
 def assumption_minima(R: ArrayLike) -> dict:
     """What :func:`attsync_verify.analysis.theorem2.assumption_report` needs of the all-pairs margin,
     exactly, in O(S n) memory (the size of ``R``).
@@ -281,6 +301,8 @@ def assumption_minima(R: ArrayLike) -> dict:
     if S_ok == 0 or n < 2:
         return out
     F = F[:S_ok]
+    if n <= DENSE_MAX:
+        return _all_pairs(F, out)
     nu = np.empty((S_ok, n))
     u = np.empty((S_ok, n))
     upper = np.empty(S_ok)

@@ -67,11 +67,12 @@ class ControlParams:
 
     Examples
     --------
-    >>> from attsync_verify.sim.presets import preset
-    >>> sc = preset("paper-sim2")
-    >>> p = ControlParams.from_systems([sc.system, sc.system])
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import System
+    >>> s = System.build(named_topology("ring:4"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+    >>> p = ControlParams.from_systems([s, s])
     >>> p.KDP.shape, p.which.tolist(), p.per_run().KDP.shape
-    ((1, 6, 3, 3), [0, 0], (2, 6, 3, 3))
+    ((1, 4, 3, 3), [0, 0], (2, 4, 3, 3))
     """
 
     network: Network
@@ -162,12 +163,14 @@ def control_torque(params: ControlParams, R: FloatArray, w: FloatArray, Rd: Floa
 
     Examples
     --------
-    >>> from attsync_verify.sim.presets import preset
-    >>> sc = preset("paper-sim2")
-    >>> p = ControlParams.from_systems([sc.system])
-    >>> R = np.broadcast_to(np.eye(3), (1, 6, 3, 3))
-    >>> float(np.abs(control_torque(p, R, np.zeros((1, 6, 3)), R, np.zeros((1, 6, 3)))).max())
-    0.0
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import System
+    >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+    >>> p = ControlParams.from_systems([s])
+    >>> R = np.broadcast_to(np.eye(3), (1, 2, 3, 3))
+    >>> w = np.array([[[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]])  # body 1 spins, everything else at rest
+    >>> control_torque(p, R, w, R, np.zeros((1, 2, 3)))[0, 0].tolist()  # -(k_v |N_1| + P) w_1
+    [-10.0, -0.0, -0.0]
     """
     params = _runs(params)
     net = params.network
@@ -196,10 +199,12 @@ def angular_acceleration(params: ControlParams, w: FloatArray, tau: FloatArray) 
 
     Examples
     --------
-    >>> from attsync_verify.sim.presets import preset
-    >>> p = ControlParams.from_systems([preset("paper-sim2").system])
-    >>> angular_acceleration(p, np.zeros((1, 6, 3)), np.zeros((1, 6, 3))).shape
-    (1, 6, 3)
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import System
+    >>> s = System.build(named_topology("path:2"), inertia=2.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+    >>> p = ControlParams.from_systems([s])
+    >>> angular_acceleration(p, np.zeros((1, 2, 3)), np.ones((1, 2, 3)))[0, 0].tolist()  # H^-1 tau
+    [0.5, 0.5, 0.5]
     """
     params = _runs(params)
     Hw = np.einsum("bnij,bnj->bni", params.H, w)

@@ -287,10 +287,26 @@ def network_from(spec, *, n: int | None = None, one_based: bool = True, rng=None
     one_based : bool
         whether edge-list labels start at 1 (the paper's convention).
 
+    rng : numpy.random.Generator or int, optional
+        for ``random:n:c`` names without a seed.
+
+    Returns
+    -------
+    Network
+
     Raises
     ------
     GraphError
         directed, disconnected, self-looped, empty or multi-edged graphs.
+
+    Examples
+    --------
+    >>> network_from([(1, 2), (2, 3), (3, 1)]).n_edges
+    3
+    >>> network_from([(1, 2), (3, 4)])
+    Traceback (most recent call last):
+    ...
+    attsync_verify.errors.GraphError: the graph is disconnected: components [[1, 2], [3, 4]]
     """
     if isinstance(spec, Network):
         return spec
@@ -375,6 +391,27 @@ def named_topology(spec: str, *, rng=None) -> Network:
 
     ``random:n:c`` draws from ``rng`` (a Generator or seed); with no ``rng`` and no seed in
     the name the seed is 0, so a name alone is always reproducible.
+
+    Parameters
+    ----------
+    spec : str
+        the name (see :data:`TOPOLOGY_HELP`).
+    rng : numpy.random.Generator or int, optional
+
+    Returns
+    -------
+    Network
+
+    Raises
+    ------
+    GraphError
+        an unknown name or invalid parameters.
+
+    Examples
+    --------
+    >>> net = named_topology("wheel:5")
+    >>> net.n, net.n_edges, net.degrees.tolist()
+    (5, 8, [4, 3, 3, 3, 3])
     """
     parts = spec.strip().split(":")
     kind = parts[0]

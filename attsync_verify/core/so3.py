@@ -46,7 +46,22 @@ def _as_float(x: ArrayLike, name: str, trailing: tuple[int, ...]) -> FloatArray:
 
 
 def hat(w: ArrayLike) -> FloatArray:
-    """The hat map ``S(w)``: ``S(w) v = w x v``. Shape ``(..., 3) -> (..., 3, 3)``."""
+    """The hat map ``S(w)``: ``S(w) v = w x v`` (notation of Wang & Xie (2011)).
+
+    Parameters
+    ----------
+    w : array_like, shape (..., 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        skew-symmetric.
+
+    Examples
+    --------
+    >>> hat([1.0, 2.0, 3.0]).tolist()
+    [[0.0, -3.0, 2.0], [3.0, 0.0, -1.0], [-2.0, 1.0, 0.0]]
+    """
     w = _as_float(w, "w", (3,))
     out = np.zeros(w.shape + (3,), dtype=np.float64)
     out[..., 0, 1] = -w[..., 2]
@@ -59,19 +74,61 @@ def hat(w: ArrayLike) -> FloatArray:
 
 
 def vee(S: ArrayLike) -> FloatArray:
-    """Inverse of :func:`hat`, read from the lower triangle. ``(..., 3, 3) -> (..., 3)``."""
+    """Inverse of :func:`hat`, read from the lower triangle.
+
+    Parameters
+    ----------
+    S : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> vee(hat([1.0, 2.0, 3.0])).tolist()
+    [1.0, 2.0, 3.0]
+    """
     S = _as_float(S, "S", (3, 3))
     return np.stack([S[..., 2, 1], S[..., 0, 2], S[..., 1, 0]], axis=-1)
 
 
 def skew(A: ArrayLike) -> FloatArray:
-    """``skew(A) = (A - A^T)/2``; eq. (4) of Wang & Xie (2011) for ``A = R_j^T R_i``."""
+    """``skew(A) = (A - A^T)/2``; eq. (4) of Wang & Xie (2011) for ``A = R_j^T R_i``.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> skew(np.diag([1.0, 2.0, 3.0])).tolist() == np.zeros((3, 3)).tolist()
+    True
+    """
     A = _as_float(A, "A", (3, 3))
     return 0.5 * (A - np.swapaxes(A, -1, -2))
 
 
 def skew_vee(A: ArrayLike) -> FloatArray:
-    """``vee(skew(A))``. For a rotation of angle theta about unit n: ``sin(theta) n``."""
+    """``vee(skew(A))``. For a rotation of angle theta about unit n: ``sin(theta) n``.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> np.round(skew_vee(exp([0.0, 0.0, np.pi / 2])), 12).tolist()
+    [0.0, 0.0, 1.0]
+    """
     A = _as_float(A, "A", (3, 3))
     return 0.5 * np.stack(
         [A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]],
@@ -80,7 +137,21 @@ def skew_vee(A: ArrayLike) -> FloatArray:
 
 
 def phi(R: ArrayLike) -> FloatArray:
-    """The storage function ``phi(R) = tr(I - R)/2 = 1 - cos(theta)``. ``(..., 3, 3) -> (...)``."""
+    """The storage function ``phi(R) = tr(I - R)/2 = 1 - cos(theta)`` (Lemma 1).
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> round(float(phi(exp([0.0, 0.0, np.pi / 3]))), 12)
+    0.5
+    """
     R = _as_float(R, "R", (3, 3))
     return 0.5 * (3.0 - np.trace(R, axis1=-2, axis2=-1))
 
@@ -89,7 +160,21 @@ def exp(v: ArrayLike) -> FloatArray:
     """Rodrigues' formula ``exp(S(v))``, accurate for every angle including 0 and pi.
 
     Uses ``sin(t)/t = sinc(t/pi)`` and ``(1 - cos t)/t^2 = sinc(t/2pi)^2 / 2`` so that no
-    cancellation occurs near 0. ``(..., 3) -> (..., 3, 3)``.
+    cancellation occurs near 0.
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        rotation vectors (axis times angle, radians).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> np.round(exp([0.0, 0.0, np.pi / 2]), 12).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
     v = _as_float(v, "v", (3,))
     theta = np.sqrt(np.sum(v * v, axis=-1))
@@ -101,7 +186,21 @@ def exp(v: ArrayLike) -> FloatArray:
 
 
 def angle(R: ArrayLike) -> FloatArray:
-    """Rotation angle in ``[0, pi]`` via ``atan2(|skew_vee(R)|, (tr R - 1)/2)``."""
+    """Rotation angle in ``[0, pi]`` via ``atan2(|skew_vee(R)|, (tr R - 1)/2)`` (no bare arccos).
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> round(float(angle(exp([0.3, -0.4, 0.0]))), 12)
+    0.5
+    """
     R = _as_float(R, "R", (3, 3))
     s = np.linalg.norm(skew_vee(R), axis=-1)
     c = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
@@ -114,7 +213,20 @@ def log(R: ArrayLike) -> FloatArray:
     Two branches: for ``cos(theta) >= 0`` the vector is ``theta/sin(theta) skew_vee(R)``
     (a series near 0); for ``cos(theta) < 0`` the axis is read from the symmetric part
     ``R + R^T = 2 cos(theta) I + 2 (1 - cos(theta)) n n^T`` and its sign from
-    ``skew_vee(R)``, which stays accurate up to and at pi. ``(..., 3, 3) -> (..., 3)``.
+    ``skew_vee(R)``, which stays accurate up to and at pi.
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    Examples
+    --------
+    >>> np.round(log(exp([0.1, 0.2, -0.3])), 12).tolist()
+    [0.1, 0.2, -0.3]
     """
     R = _as_float(R, "R", (3, 3))
     sv = skew_vee(R)
@@ -142,7 +254,22 @@ def log(R: ArrayLike) -> FloatArray:
 def random_rotations(rng: np.random.Generator | int | None, shape: tuple[int, ...] = ()) -> FloatArray:
     """Haar-uniform rotations of batch shape ``shape`` (normalised Gaussian quaternions).
 
-    ``rng`` is a numpy Generator or a seed; ``None`` draws fresh OS entropy.
+    Parameters
+    ----------
+    rng : numpy.random.Generator, int or None
+        the random source (a seed; ``None`` draws fresh OS entropy).
+    shape : tuple of int
+        the batch shape.
+
+    Returns
+    -------
+    ndarray, shape (*shape, 3, 3)
+
+    Examples
+    --------
+    >>> R = random_rotations(0, (4,))
+    >>> R.shape, bool(orthogonality_error(R).max() < 1e-14)
+    ((4, 3, 3), True)
     """
     rng = np.random.default_rng(rng)
     q = rng.standard_normal(tuple(shape) + (4,))
@@ -151,7 +278,21 @@ def random_rotations(rng: np.random.Generator | int | None, shape: tuple[int, ..
 
 
 def from_quaternion(q: ArrayLike) -> FloatArray:
-    """Rotation matrix of a unit quaternion ``(w, x, y, z)``, scalar first. ``(..., 4) -> (..., 3, 3)``."""
+    """Rotation matrix of a unit quaternion ``(w, x, y, z)``, scalar first (normalised first).
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+
+    Examples
+    --------
+    >>> from_quaternion([1.0, 0.0, 0.0, 0.0]).tolist() == np.eye(3).tolist()
+    True
+    """
     q = _as_float(q, "q", (4,))
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
@@ -169,7 +310,21 @@ def from_quaternion(q: ArrayLike) -> FloatArray:
 
 
 def as_quaternion(R: ArrayLike) -> FloatArray:
-    """Unit quaternion ``(w, x, y, z)`` with ``w >= 0`` of a rotation. ``(..., 3, 3) -> (..., 4)``."""
+    """Unit quaternion ``(w, x, y, z)`` with ``w >= 0`` of a rotation.
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    Examples
+    --------
+    >>> np.round(as_quaternion(exp([0.0, 0.0, np.pi / 2])), 12).tolist()
+    [0.707106781187, 0.0, 0.0, 0.707106781187]
+    """
     v = log(R)
     theta = np.linalg.norm(v, axis=-1)
     half = 0.5 * np.sinc(theta / (2.0 * np.pi))  # sin(theta/2)/theta
@@ -178,14 +333,51 @@ def as_quaternion(R: ArrayLike) -> FloatArray:
 
 
 def orthogonality_error(R: ArrayLike) -> FloatArray:
-    """``max |R^T R - I|`` (entrywise) per matrix. ``(..., 3, 3) -> (...)``."""
+    """``max |R^T R - I|`` (entrywise) per matrix.
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> float(orthogonality_error(2.0 * np.eye(3)))
+    3.0
+    """
     R = _as_float(R, "R", (3, 3))
     E = np.swapaxes(R, -1, -2) @ R - np.eye(3)
     return np.max(np.abs(E), axis=(-2, -1))
 
 
 def validate_vectors(x: ArrayLike, name: str, trailing: tuple[int, ...] = (3,)) -> FloatArray:
-    """Check shape ``(..., *trailing)`` and finiteness; return a float64 copy."""
+    """Check shape ``(..., *trailing)`` and finiteness; return a float64 copy.
+
+    Parameters
+    ----------
+    x : array_like
+    name : str
+        how error messages name the argument.
+    trailing : tuple of int
+        the required trailing shape.
+
+    Returns
+    -------
+    ndarray
+
+    Raises
+    ------
+    ShapeError
+        wrong trailing shape, or NaN/inf (the message names the first bad index).
+
+    Examples
+    --------
+    >>> validate_vectors([[1.0, 2.0, 3.0]], "w0").shape
+    (1, 3)
+    """
     a = _as_float(x, name, trailing)
     if not np.all(np.isfinite(a)):
         bad = np.argwhere(~np.isfinite(a))[0]
@@ -197,12 +389,31 @@ def validate_rotations(R: ArrayLike, name: str = "R", *, atol: float = 1e-8) -> 
     """Check that ``R`` holds proper rotations: shape ``(..., 3, 3)``, finite,
     ``max |R^T R - I| <= atol`` and ``det R > 0``. Returns a float64 copy.
 
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+    name : str
+        how error messages name the argument.
+    atol : float
+        tolerance of the orthogonality check.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+
     Raises
     ------
     ShapeError
         wrong shape or NaN/inf.
     NotSO3Error
         a matrix is not orthogonal or is a reflection (the message names its index).
+
+    Examples
+    --------
+    >>> validate_rotations(np.diag([1.0, 1.0, -1.0]))
+    Traceback (most recent call last):
+    ...
+    attsync_verify.errors.NotSO3Error: rotation matrix R has det -1: a reflection, not a rotation
     """
     R = validate_vectors(R, name, (3, 3))
     flat = R.reshape(-1, 3, 3)

@@ -36,8 +36,31 @@ def per_body_matrices(value: ArrayLike, n: int, name: str, *, allow_zero: bool =
     """Expand a gain or inertia to shape ``(n, 3, 3)`` and check it is symmetric positive
     definite (semidefinite zero allowed when ``allow_zero``, for ``K_D``).
 
-    ``value`` may be a number (times I), one 3x3 matrix for every body, a list of n
-    numbers, or a list of n 3x3 matrices.
+    Parameters
+    ----------
+    value : number, (3, 3), (n,) or (n, 3, 3) array_like
+        a number (times I), one 3x3 matrix for every body, a list of n numbers, or a list of
+        n 3x3 matrices.
+    n : int
+        number of bodies.
+    name : str
+        how error messages name the gain.
+    allow_zero : bool
+        accept positive semidefinite matrices (``K_D`` may be 0).
+
+    Returns
+    -------
+    ndarray, shape (n, 3, 3), read-only
+
+    Raises
+    ------
+    ShapeError, NotSPDError, ConfigError
+        the message names the first failing body.
+
+    Examples
+    --------
+    >>> per_body_matrices(5.0, 2, "P")[1].tolist()
+    [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 5.0]]
     """
     try:
         a = np.asarray(value, dtype=np.float64)
@@ -76,7 +99,15 @@ def per_body_matrices(value: ArrayLike, n: int, name: str, *, allow_zero: bool =
 @dataclass(frozen=True, eq=False)
 class Gains:
     """Gains of the control law (6): scalars ``k_v``, ``k_P``; per-body ``P`` (SPD) and
-    ``K_D`` (SPD or zero), each of shape ``(n, 3, 3)`` once bound to a network."""
+    ``K_D`` (SPD or zero), each of shape ``(n, 3, 3)`` once bound to a network.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+    >>> s.gains.as_dict()["k_P"]
+    20.0
+    """
 
     k_v: float
     k_P: float
@@ -84,6 +115,12 @@ class Gains:
     K_D: NDArray[np.float64]
 
     def as_dict(self) -> dict:
+        """Plain data (lists) for JSON.
+
+        Returns
+        -------
+        dict with ``k_v``, ``k_P``, ``P``, ``K_D``
+        """
         return {"k_v": self.k_v, "k_P": self.k_P, "P": self.P.tolist(), "K_D": self.K_D.tolist()}
 
 
@@ -104,6 +141,14 @@ class System:
         ``K_D,i`` (SPD or zero); ``"theorem1"`` means ``delay * k_P * |N_i| * I``.
     delay : float
         the communication delay ``T > 0`` (named ``delay`` in code).
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("paper-tree"), inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0,
+    ...                  K_D="theorem1", delay=1.0)
+    >>> s.n, float(s.gains.K_D[1, 0, 0])  # body 2 has 3 neighbours: T k_P |N_i| = 60
+    (6, 60.0)
     """
 
     network: Network
@@ -118,6 +163,34 @@ class System:
     @classmethod
     def build(cls, network: Network, *, inertia: ArrayLike, k_v: float, k_P: float, P: ArrayLike,
               K_D: ArrayLike | str, delay: float) -> "System":
+        """Validate and bind gains, inertia and delay to ``network``.
+
+        Parameters
+        ----------
+        network : Network
+        inertia, P : array_like
+            see :func:`per_body_matrices` (SPD).
+        k_v, k_P, delay : float
+            positive.
+        K_D : array_like or "theorem1"
+            SPD or zero; ``"theorem1"``: ``delay * k_P * |N_i| * I``.
+
+        Returns
+        -------
+        System
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import named_topology
+        >>> System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D="theorem1",
+        ...              delay=0.5).gains.K_D[0].diagonal().tolist()
+        [10.0, 10.0, 10.0]
+
+        Raises
+        ------
+        ConfigError, ShapeError, NotSPDError
+            before anything is built.
+        """
         if not isinstance(network, Network):
             raise ConfigError(f"`network` must be a Network, got {type(network).__name__}")
         n = network.n
@@ -135,7 +208,24 @@ class System:
         return cls(network=network, inertia=H, gains=Gains(k_v=k_v, k_P=k_P, P=P_, K_D=KD), delay=delay)
 
     def with_gains(self, **changes) -> "System":
-        """A copy with some of ``k_v``, ``k_P``, ``P``, ``K_D``, ``delay`` replaced (validated)."""
+        """A copy with some of ``k_v``, ``k_P``, ``P``, ``K_D``, ``delay`` replaced (validated).
+
+        Parameters
+        ----------
+        **changes
+            keyword arguments of :meth:`build` (other names are a ConfigError).
+
+        Returns
+        -------
+        System
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import named_topology
+        >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+        >>> s.with_gains(k_v=2.0).gains.k_v
+        2.0
+        """
         kw = dict(inertia=self.inertia, k_v=self.gains.k_v, k_P=self.gains.k_P, P=self.gains.P,
                   K_D=self.gains.K_D, delay=self.delay)
         unknown = set(changes) - set(kw)
@@ -146,10 +236,23 @@ class System:
 
     @property
     def n(self) -> int:
+        """Number of bodies."""
         return self.network.n
 
     def describe(self) -> dict:
-        """Plain-data description (1-based edge labels), for JSON output."""
+        """Plain-data description (1-based edge labels), for JSON output.
+
+        Returns
+        -------
+        dict with ``network``, ``inertia``, ``gains``, ``delay``
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import named_topology
+        >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+        >>> s.describe()["network"]
+        {'name': 'path:2', 'n': 2, 'edges': [[1, 2]]}
+        """
         return {
             "network": {"name": self.network.name, "n": self.n, "edges": self.network.edge_labels()},
             "inertia": self.inertia.tolist(),
@@ -159,7 +262,23 @@ class System:
 
 
 def theorem1_K_D(network: Network, *, k_P: float, delay: float) -> NDArray[np.float64]:
-    """Theorem 1's gain rule at equality: ``K_D,i = delay * k_P * |N_i| * I``, shape ``(n, 3, 3)``."""
+    """Theorem 1's gain rule at equality: ``K_D,i = delay * k_P * |N_i| * I``.
+
+    Parameters
+    ----------
+    network : Network
+    k_P, delay : float
+
+    Returns
+    -------
+    ndarray, shape (n, 3, 3)
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> theorem1_K_D(named_topology("star:3"), k_P=20.0, delay=0.5)[:, 0, 0].tolist()
+    [20.0, 10.0, 10.0]
+    """
     return (delay * k_P * network.degrees.astype(float))[:, None, None] * np.eye(3)
 
 
@@ -167,6 +286,21 @@ def theorem1_margin(system: System) -> NDArray[np.float64]:
     """Smallest eigenvalue of ``D_i = K_D,i - k_P T |N_i| I`` per body (eq. (20)).
 
     Non-negative for every body iff the gains meet Theorem 1's rule.
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    ndarray, shape (n,)
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:3"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+    >>> theorem1_margin(s).tolist()
+    [-20.0, -40.0, -20.0]
     """
     g = system.gains
     D = g.K_D - theorem1_K_D(system.network, k_P=g.k_P, delay=system.delay)
@@ -174,7 +308,24 @@ def theorem1_margin(system: System) -> NDArray[np.float64]:
 
 
 def meets_theorem1(system: System, *, rtol: float = 1e-12) -> bool:
-    """Whether ``K_D,i >= T k_P |N_i| I`` for every body (up to rounding ``rtol``)."""
+    """Whether ``K_D,i >= T k_P |N_i| I`` for every body (up to rounding ``rtol``).
+
+    Parameters
+    ----------
+    system : System
+    rtol : float
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:3"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D="theorem1", delay=1.0)
+    >>> meets_theorem1(s), meets_theorem1(s.with_gains(K_D=0.0))
+    (True, False)
+    """
     scale = system.gains.k_P * system.delay * max(1, int(system.network.degrees.max()))
     return bool(np.all(theorem1_margin(system) >= -rtol * scale))
 
@@ -185,6 +336,21 @@ def fastest_rate(system: System) -> float:
 
     ``dt * rho`` well below :data:`RK4_STABILITY_LIMIT` keeps the explicit RKMK4 step stable;
     above it the integration is unstable and results are meaningless until it diverges.
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0, delay=1.0)
+    >>> fastest_rate(s)  # (5 + (5 + 20) * 1) / 1
+    30.0
     """
     g = system.gains
     kdp = np.linalg.eigvalsh(g.K_D + g.P)[:, -1]

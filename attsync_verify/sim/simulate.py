@@ -213,6 +213,16 @@ class Trajectory:
     dt : float
     error_estimate : dict of ndarray (shape batch) or None
         per-run Richardson error estimates ``R``, ``w``, ``sync_error`` from a step-halving rerun.
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> sc = preset("paper-sim2")
+    >>> tr = simulate([sc.system, sc.system.with_gains(K_D=0.0)], np.stack([sc.R0] * 2), sc.w0, dt=0.1, t_end=0.5)
+    >>> tr.batch_shape, tr.diverged.tolist(), float(tr[1].system.gains.K_D.max())
+    ((2,), [False, False], 0.0)
+    >>> tr.status.tolist(), tr.delay, tr.network.name, tr[0].R.shape
+    (['ok', 'ok'], 1.0, 'paper-tree', (6, 6, 3, 3))
     """
 
     t: FloatArray
