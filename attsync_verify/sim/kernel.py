@@ -78,7 +78,7 @@ _Model = namedtuple("_Model", "kv kP KDP H Hi which deg indptr indices m dt N sa
 _Init = namedtuple("_Init", "R0 w0 hidx HR Hw")
 # one run's state: the ring of half-step slots, their neighbour sums, the left limit at t = 0,
 # the running integral Q, the state and the previous state
-_Ring = namedtuple("_Ring", "bufR bufw bufv sumR sumv sumRl svl Q R w Rp wp ap a0")
+_Ring = namedtuple("_Ring", "bufR bufw bufv sumR sumv sumRl svl Q R w Rp wp ap a0 tau")
 # sampled outputs (B, S, n, ...)
 _Out = namedtuple("_Out", "R w tau Rd wd I")
 
@@ -89,7 +89,7 @@ def _new_ring(n, m):
     return _Ring(np.empty((L, n, 3, 3)), np.empty((L, n, 3)), np.empty((L, n, 3)), np.empty((L, n, 3, 3)),
                  np.empty((L, n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)), np.zeros((m + 2, n)),
                  np.empty((n, 3, 3)), np.empty((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3)),
-                 np.empty((n, 3)))
+                 np.empty((n, 3)), np.empty((n, 3)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -103,7 +103,7 @@ def _put(bR, bw, bv, i, R, w):
         bv[i, r] = R[r, 0] * w[0] + R[r, 1] * w[1] + R[r, 2] * w[2]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sums_of(bR, bv, indptr, indices, lo, hi, outR, outv):
     """Rows ``lo..hi-1`` of the neighbour sums of one slot (CSR rows, in ``dst`` order, from 0)."""
     for i in range(lo, hi):
@@ -176,10 +176,23 @@ def _init_run(b, model, init, ring):
                 ring.Rp[i, r, c] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
-def _pass_a(k, b, lo, hi, model, ring, out):
-    """Bodies ``lo..hi-1`` at step ``k``: derivative at t_k, Hermite midpoint of interval k-1,
-    the running integral, sampling."""
+@njit(cache=True, error_model="numpy", nogil=True)
+def _steps(k0, k1, kprev, b, lo, hi, mode, model, ring, out, E):
+    """Steps ``k0 <= k < k1`` of run ``b`` for bodies (and neighbour-sum rows) ``lo..hi-1``.
+
+    Each step is pass A (derivative at t_k, Hermite midpoint of interval k-1, the running
+    integral, sampling), then pass B (the RKMK4 stages and the update into slot 2(k+1)). The
+    neighbour sums of a written slot are taken, by ``mode``: 0, right after the pass that wrote
+    it (one thread, any ``T/dt``); 1, at the start of the next chunk, for the slots written in
+    steps ``kprev <= k < k0`` (blocks of bodies on threads, chunks of :func:`chunk_steps` steps,
+    ``T/dt >= 2``); 2 and 3 run pass A, resp. pass B, of the single step ``k0`` (blocks at
+    ``T/dt = 1``, with a barrier between the two).
+
+    Returns ``(k_failed or -1, e)``: the first step at which a body diverged, and the largest
+    ``|R^T R - I|`` entry over the completed steps; ``E[k - k0]`` (when ``E`` has room) receives
+    each step's value for these bodies. One function (not passes called per step): the
+    compiled loop is a third faster that way for small networks.
+    """
     m = model.m
     dt = model.dt
     se = model.sample_every
@@ -192,20 +205,11 @@ def _pass_a(k, b, lo, hi, model, ring, out):
     Hb = model.H[u]
     Hib = model.Hi[u]
     deg = model.deg
-    d0 = (2 * (k - m)) % L
-    s_mid = (2 * (k - 1) + 1) % L
-    kq = k % LQ
-    kq1 = (k - 1) % LQ
-    kqm = (k - m) % LQ
-    sample = k % se == 0
-    j = k // se
-    sRd0 = ring.sumR[d0]
-    svd0 = ring.sumv[d0]
+    omega = model.omega
+    N = model.N
+    half = 0.5 * dt
     bR = ring.bufR
     bw = ring.bufw
-    bRmid = bR[s_mid]
-    bwmid = bw[s_mid]
-    bvmid = ring.bufv[s_mid]
     R = ring.R
     w = ring.w
     Rp = ring.Rp
@@ -213,207 +217,171 @@ def _pass_a(k, b, lo, hi, model, ring, out):
     ap = ring.ap
     Qb = ring.Q
     a0 = ring.a0
+    tau = ring.tau
     lv = np.empty(3)
-    half = 0.5 * dt
-    for i in range(lo, hi):
-        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-        x0, x1, x2, t0, t1, t2 = law_acceleration(R, i, w0, w1, w2, sRd0, svd0, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-        a0[i, 0] = x0
-        a0[i, 1] = x1
-        a0[i, 2] = x2
-        if k > 0:
-            if k == m:  # end derivative of the interval [T - dt, T] uses the left limit at 0
-                e0, e1, e2, _, _, _ = law_acceleration(R, i, w0, w1, w2, ring.sumRl, ring.svl, i, kvb, kPb, KDPb, Hb, Hib,
-                                           deg[i])
-            else:
-                e0, e1, e2 = x0, x1, x2
-            log_rel(Rp, R, i, lv)
-            u0, u1, u2 = dexpinv3(lv[0], lv[1], lv[2], w0, w1, w2)
-            p0 = 0.5 * lv[0] + dt * (wp[i, 0] - u0) / 8.0
-            p1 = 0.5 * lv[1] + dt * (wp[i, 1] - u1) / 8.0
-            p2 = 0.5 * lv[2] + dt * (wp[i, 2] - u2) / 8.0
-            right_exp_from(Rp, i, p0, p1, p2, bRmid, i)
-            m0 = 0.5 * (wp[i, 0] + w0) + dt * (ap[i, 0] - e0) / 8.0
-            m1 = 0.5 * (wp[i, 1] + w1) + dt * (ap[i, 1] - e1) / 8.0
-            m2 = 0.5 * (wp[i, 2] + w2) + dt * (ap[i, 2] - e2) / 8.0
-            bwmid[i, 0] = m0
-            bwmid[i, 1] = m1
-            bwmid[i, 2] = m2
-            for r in range(3):
-                bvmid[i, r] = bRmid[i, r, 0] * m0 + bRmid[i, r, 1] * m1 + bRmid[i, r, 2] * m2
-            q0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
-            q1 = m0 * m0 + m1 * m1 + m2 * m2
-            q2 = w0 * w0 + w1 * w1 + w2 * w2
-            Qb[kq, i] = Qb[kq1, i] + panel(q0, q1, q2, half)
-        if sample:
-            out.w[b, j, i, 0] = w0
-            out.w[b, j, i, 1] = w1
-            out.w[b, j, i, 2] = w2
-            out.tau[b, j, i, 0] = t0
-            out.tau[b, j, i, 1] = t1
-            out.tau[b, j, i, 2] = t2
-            for r in range(3):
-                out.wd[b, j, i, r] = bw[d0, i, r]
-                for c in range(3):
-                    out.R[b, j, i, r, c] = R[i, r, c]
-                    out.Rd[b, j, i, r, c] = bR[d0, i, r, c]
-            out.I[b, j, i] = Qb[kq, i] - Qb[kqm, i]
-
-
-@njit(cache=True, error_model="numpy")
-def _pass_b(k, b, lo, hi, model, ring):
-    """Bodies ``lo..hi-1`` at step ``k``: the RKMK4 stages and the update into slot ``2(k+1)``.
-
-    Returns ``(ok, e)``: whether every body stayed finite and below the divergence bound, and
-    the largest ``|R^T R - I|`` entry of the new attitudes.
-    """
-    m = model.m
-    dt = model.dt
-    L = ring.bufR.shape[0]
-    u = model.which[b]
-    kvb = model.kv[u]
-    kPb = model.kP[u]
-    KDPb = model.KDP[u]
-    Hb = model.H[u]
-    Hib = model.Hi[u]
-    deg = model.deg
-    omega = model.omega
-    half = 0.5 * dt
-    dh = (2 * (k - m) + 1) % L
-    if k + 1 - m == 0:  # stage 4 of step m - 1 reads t = 0 from the left
-        sR4 = ring.sumRl
-        sv4 = ring.svl
-    else:
-        d1 = (2 * (k + 1 - m)) % L
-        sR4 = ring.sumR[d1]
-        sv4 = ring.sumv[d1]
-    sRh = ring.sumR[dh]
-    svh = ring.sumv[dh]
-    s_new = (2 * (k + 1)) % L
-    Rn = ring.bufR[s_new]
-    wn = ring.bufw[s_new]
-    vn = ring.bufv[s_new]
-    R = ring.R
-    w = ring.w
-    Rp = ring.Rp
-    wp = ring.wp
-    ap = ring.ap
-    a0 = ring.a0
     Rs = np.empty((1, 3, 3))
-    ok = True
-    e = 0.0
-    for i in range(lo, hi):
-        w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
-        b0, b1, b2 = a0[i, 0], a0[i, 1], a0[i, 2]
-        # stage 2
-        u0, u1, u2 = half * w0, half * w1, half * w2
-        right_exp_from(R, i, u0, u1, u2, Rs, 0)
-        y0, y1, y2 = w0 + half * b0, w1 + half * b1, w2 + half * b2
-        o20, o21, o22 = dexpinv3(u0, u1, u2, y0, y1, y2)
-        c0, c1, c2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-        # stage 3
-        u0, u1, u2 = half * o20, half * o21, half * o22
-        right_exp_from(R, i, u0, u1, u2, Rs, 0)
-        y0, y1, y2 = w0 + half * c0, w1 + half * c1, w2 + half * c2
-        o30, o31, o32 = dexpinv3(u0, u1, u2, y0, y1, y2)
-        f0, f1, f2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-        # stage 4
-        u0, u1, u2 = dt * o30, dt * o31, dt * o32
-        right_exp_from(R, i, u0, u1, u2, Rs, 0)
-        y0, y1, y2 = w0 + dt * f0, w1 + dt * f1, w2 + dt * f2
-        o40, o41, o42 = dexpinv3(u0, u1, u2, y0, y1, y2)
-        g0, g1, g2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sR4, sv4, i, kvb, kPb, KDPb, Hb, Hib, deg[i])
-        # update
-        u0 = dt / 6.0 * (w0 + 2 * o20 + 2 * o30 + o40)
-        u1 = dt / 6.0 * (w1 + 2 * o21 + 2 * o31 + o41)
-        u2 = dt / 6.0 * (w2 + 2 * o22 + 2 * o32 + o42)
-        n0 = w0 + dt / 6.0 * (b0 + 2 * c0 + 2 * f0 + g0)
-        n1 = w1 + dt / 6.0 * (b1 + 2 * c1 + 2 * f1 + g1)
-        n2 = w2 + dt / 6.0 * (b2 + 2 * c2 + 2 * f2 + g2)
-        if not (abs(n0) < omega and abs(n1) < omega and abs(n2) < omega):
-            ok = False  # also catches NaN
-        right_exp_from(R, i, u0, u1, u2, Rn, i)
-        for r in range(3):
-            for c in range(3):
-                x = Rn[i, r, c]
-                if not np.isfinite(x):
-                    ok = False
-                y = Rn[i, 0, r] * Rn[i, 0, c] + Rn[i, 1, r] * Rn[i, 1, c] + Rn[i, 2, r] * Rn[i, 2, c]
-                if r == c:
-                    y -= 1.0
-                y = abs(y)
-                if y > e:
-                    e = y
-        # commit body i (after a divergence nothing of the run is used any more)
-        for r in range(3):
-            wp[i, r] = w[i, r]
-            ap[i, r] = a0[i, r]
-            for c in range(3):
-                Rp[i, r, c] = R[i, r, c]
-                R[i, r, c] = Rn[i, r, c]
-        w[i, 0] = n0
-        w[i, 1] = n1
-        w[i, 2] = n2
-        wn[i, 0] = n0
-        wn[i, 1] = n1
-        wn[i, 2] = n2
-        for r in range(3):
-            vn[i, r] = Rn[i, r, 0] * n0 + Rn[i, r, 1] * n1 + Rn[i, r, 2] * n2
-    return ok, e
-
-
-@njit(cache=True, error_model="numpy")
-def _slot_sums(ring, s, model, lo, hi):
-    _sums_of(ring.bufR[s], ring.bufv[s], model.indptr, model.indices, lo, hi, ring.sumR[s], ring.sumv[s])
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def _step(k, b, lo, hi, part, model, ring, out):
-    """Step ``k`` of run ``b`` for bodies (and sum rows) ``lo..hi-1``; returns ``(ok, e)`` of pass B.
-
-    ``part`` 0: the whole step in the order sums(2k), pass A, sums(2k - 1), pass B (one
-    thread); 1 and 2: its two halves (blocks of bodies with a barrier between, for ``T/dt = 1``).
-    """
-    L = ring.bufR.shape[0]
-    ok = True
-    e = 0.0
-    if part != 2:
-        if k >= 1:
-            _slot_sums(ring, (2 * k) % L, model, lo, hi)
-        _pass_a(k, b, lo, hi, model, ring, out)
-    if part != 1:
-        if k >= 1:
-            _slot_sums(ring, (2 * k - 1) % L, model, lo, hi)
-        if k < model.N:
-            ok, e = _pass_b(k, b, lo, hi, model, ring)
-    return ok, e
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def _chunk(k0, k1, kprev, b, lo, hi, model, ring, out, E):
-    """Steps ``k0 <= k < k1`` of run ``b`` for bodies ``lo..hi-1`` (``T/dt >= 2``).
-
-    First the neighbour sums (rows ``lo..hi-1``) of every slot written in the steps
-    ``kprev <= k < k0`` (the previous chunk, complete on every thread), then the steps; a chunk
-    of at most ``min(T/dt - 1, (T/dt + 2) // 2)`` steps reads no slot written in it, and
-    overwrites none read by the sums (see the module docstring). ``E[k - k0]`` receives the
-    step's orthogonality error of these bodies. Returns the first failing step, or -1.
-    """
-    L = ring.bufR.shape[0]
-    N = model.N
-    for k in range(kprev, k0):
-        if k < N:
-            _slot_sums(ring, (2 * (k + 1)) % L, model, lo, hi)  # grid k + 1, from pass B of step k
-        if k >= 1:
-            _slot_sums(ring, (2 * (k - 1) + 1) % L, model, lo, hi)  # midpoint of interval k - 1, pass A
+    indptr = model.indptr
+    indices = model.indices
+    emax = 0.0
+    if mode == 1:
+        for k in range(kprev, k0):
+            if k < N:
+                s = (2 * (k + 1)) % L  # grid k + 1, from pass B of step k
+                _sums_of(ring.bufR[s], ring.bufv[s], indptr, indices, lo, hi, ring.sumR[s], ring.sumv[s])
+            if k >= 1:
+                s = (2 * (k - 1) + 1) % L  # midpoint of interval k - 1, from pass A of step k
+                _sums_of(ring.bufR[s], ring.bufv[s], indptr, indices, lo, hi, ring.sumR[s], ring.sumv[s])
     for k in range(k0, k1):
-        _pass_a(k, b, lo, hi, model, ring, out)
-        if k < N:
-            ok, e = _pass_b(k, b, lo, hi, model, ring)
+        if mode != 3:
+            if k >= 1 and mode != 1:
+                s = (2 * k) % L
+                _sums_of(ring.bufR[s], ring.bufv[s], indptr, indices, lo, hi, ring.sumR[s], ring.sumv[s])
+            # ---- pass A
+            d0 = (2 * (k - m)) % L
+            s_mid = (2 * (k - 1) + 1) % L
+            kq = k % LQ
+            kq1 = (k - 1) % LQ
+            kqm = (k - m) % LQ
+            sample = k % se == 0
+            j = k // se
+            sRd0 = ring.sumR[d0]
+            svd0 = ring.sumv[d0]
+            bRmid = bR[s_mid]
+            bwmid = bw[s_mid]
+            bvmid = ring.bufv[s_mid]
+            for i in range(lo, hi):
+                w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+                x0, x1, x2, t0, t1, t2 = law_acceleration(R, i, w0, w1, w2, sRd0, svd0, i, kvb, kPb, KDPb, Hb, Hib,
+                                                          deg[i])
+                a0[i, 0] = x0
+                a0[i, 1] = x1
+                a0[i, 2] = x2
+                if k > 0:
+                    if k == m:  # end derivative of the interval [T - dt, T] uses the left limit at 0
+                        e0, e1, e2, _, _, _ = law_acceleration(R, i, w0, w1, w2, ring.sumRl, ring.svl, i, kvb, kPb,
+                                                               KDPb, Hb, Hib, deg[i])
+                    else:
+                        e0, e1, e2 = x0, x1, x2
+                    log_rel(Rp, R, i, lv)
+                    u0, u1, u2 = dexpinv3(lv[0], lv[1], lv[2], w0, w1, w2)
+                    p0 = 0.5 * lv[0] + dt * (wp[i, 0] - u0) / 8.0
+                    p1 = 0.5 * lv[1] + dt * (wp[i, 1] - u1) / 8.0
+                    p2 = 0.5 * lv[2] + dt * (wp[i, 2] - u2) / 8.0
+                    right_exp_from(Rp, i, p0, p1, p2, bRmid, i)
+                    m0 = 0.5 * (wp[i, 0] + w0) + dt * (ap[i, 0] - e0) / 8.0
+                    m1 = 0.5 * (wp[i, 1] + w1) + dt * (ap[i, 1] - e1) / 8.0
+                    m2 = 0.5 * (wp[i, 2] + w2) + dt * (ap[i, 2] - e2) / 8.0
+                    bwmid[i, 0] = m0
+                    bwmid[i, 1] = m1
+                    bwmid[i, 2] = m2
+                    for r in range(3):
+                        bvmid[i, r] = bRmid[i, r, 0] * m0 + bRmid[i, r, 1] * m1 + bRmid[i, r, 2] * m2
+                    q0 = wp[i, 0] * wp[i, 0] + wp[i, 1] * wp[i, 1] + wp[i, 2] * wp[i, 2]
+                    q1 = m0 * m0 + m1 * m1 + m2 * m2
+                    q2 = w0 * w0 + w1 * w1 + w2 * w2
+                    Qb[kq, i] = Qb[kq1, i] + panel(q0, q1, q2, half)
+                tau[i, 0] = t0
+                tau[i, 1] = t1
+                tau[i, 2] = t2
+            if sample:  # a loop of its own: stores to the outputs would otherwise slow the loop above
+                for i in range(lo, hi):
+                    for r in range(3):
+                        out.w[b, j, i, r] = w[i, r]
+                        out.tau[b, j, i, r] = tau[i, r]
+                        out.wd[b, j, i, r] = bw[d0, i, r]
+                        for c in range(3):
+                            out.R[b, j, i, r, c] = R[i, r, c]
+                            out.Rd[b, j, i, r, c] = bR[d0, i, r, c]
+                    out.I[b, j, i] = Qb[kq, i] - Qb[kqm, i]
+        if mode == 2 or k >= N:
+            continue
+        if k >= 1 and (mode == 0 or mode == 3):
+            s = (2 * k - 1) % L
+            _sums_of(ring.bufR[s], ring.bufv[s], indptr, indices, lo, hi, ring.sumR[s], ring.sumv[s])
+        # ---- pass B
+        dh = (2 * (k - m) + 1) % L
+        if k + 1 - m == 0:  # stage 4 of step m - 1 reads t = 0 from the left
+            sR4 = ring.sumRl
+            sv4 = ring.svl
+        else:
+            d1 = (2 * (k + 1 - m)) % L
+            sR4 = ring.sumR[d1]
+            sv4 = ring.sumv[d1]
+        sRh = ring.sumR[dh]
+        svh = ring.sumv[dh]
+        s_new = (2 * (k + 1)) % L
+        Rn = ring.bufR[s_new]
+        wn = ring.bufw[s_new]
+        vn = ring.bufv[s_new]
+        ok = True
+        e = 0.0
+        for i in range(lo, hi):
+            w0, w1, w2 = w[i, 0], w[i, 1], w[i, 2]
+            b0, b1, b2 = a0[i, 0], a0[i, 1], a0[i, 2]
+            # stage 2
+            u0, u1, u2 = half * w0, half * w1, half * w2
+            right_exp_from(R, i, u0, u1, u2, Rs, 0)
+            y0, y1, y2 = w0 + half * b0, w1 + half * b1, w2 + half * b2
+            o20, o21, o22 = dexpinv3(u0, u1, u2, y0, y1, y2)
+            c0, c1, c2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib,
+                                                   deg[i])
+            # stage 3
+            u0, u1, u2 = half * o20, half * o21, half * o22
+            right_exp_from(R, i, u0, u1, u2, Rs, 0)
+            y0, y1, y2 = w0 + half * c0, w1 + half * c1, w2 + half * c2
+            o30, o31, o32 = dexpinv3(u0, u1, u2, y0, y1, y2)
+            f0, f1, f2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sRh, svh, i, kvb, kPb, KDPb, Hb, Hib,
+                                                   deg[i])
+            # stage 4
+            u0, u1, u2 = dt * o30, dt * o31, dt * o32
+            right_exp_from(R, i, u0, u1, u2, Rs, 0)
+            y0, y1, y2 = w0 + dt * f0, w1 + dt * f1, w2 + dt * f2
+            o40, o41, o42 = dexpinv3(u0, u1, u2, y0, y1, y2)
+            g0, g1, g2, _, _, _ = law_acceleration(Rs, 0, y0, y1, y2, sR4, sv4, i, kvb, kPb, KDPb, Hb, Hib,
+                                                   deg[i])
+            # update
+            u0 = dt / 6.0 * (w0 + 2 * o20 + 2 * o30 + o40)
+            u1 = dt / 6.0 * (w1 + 2 * o21 + 2 * o31 + o41)
+            u2 = dt / 6.0 * (w2 + 2 * o22 + 2 * o32 + o42)
+            n0 = w0 + dt / 6.0 * (b0 + 2 * c0 + 2 * f0 + g0)
+            n1 = w1 + dt / 6.0 * (b1 + 2 * c1 + 2 * f1 + g1)
+            n2 = w2 + dt / 6.0 * (b2 + 2 * c2 + 2 * f2 + g2)
+            if not (abs(n0) < omega and abs(n1) < omega and abs(n2) < omega):
+                ok = False  # also catches NaN
+            right_exp_from(R, i, u0, u1, u2, Rn, i)
+            for r in range(3):
+                for c in range(3):
+                    x = Rn[i, r, c]
+                    if not np.isfinite(x):
+                        ok = False
+                    y = Rn[i, 0, r] * Rn[i, 0, c] + Rn[i, 1, r] * Rn[i, 1, c] + Rn[i, 2, r] * Rn[i, 2, c]
+                    if r == c:
+                        y -= 1.0
+                    y = abs(y)
+                    if y > e:
+                        e = y
+            # commit body i (after a divergence nothing of the run is used any more)
+            for r in range(3):
+                wp[i, r] = w[i, r]
+                ap[i, r] = a0[i, r]
+                for c in range(3):
+                    Rp[i, r, c] = R[i, r, c]
+                    R[i, r, c] = Rn[i, r, c]
+            w[i, 0] = n0
+            w[i, 1] = n1
+            w[i, 2] = n2
+            wn[i, 0] = n0
+            wn[i, 1] = n1
+            wn[i, 2] = n2
+            for r in range(3):
+                vn[i, r] = Rn[i, r, 0] * n0 + Rn[i, r, 1] * n1 + Rn[i, r, 2] * n2
+        if k - k0 < E.shape[0]:
             E[k - k0] = e
-            if not ok:
-                return k
-    return -1
+        if not ok:
+            return k, emax
+        if e > emax:
+            emax = e
+    return -1, emax
 
 
 def chunk_steps(m: int) -> int:
@@ -427,14 +395,8 @@ def chunk_steps(m: int) -> int:
 @njit(cache=True, error_model="numpy", nogil=True)
 def _advance(k0, k1, b, model, ring, out, orth):
     """Steps ``k0 <= k < k1`` of run ``b`` on one thread; returns ``(k_failed or -1, orth)``."""
-    n = ring.R.shape[0]
-    for k in range(k0, k1):
-        ok, e = _step(k, b, 0, n, 0, model, ring, out)
-        if not ok:
-            return k, orth
-        if e > orth:
-            orth = e
-    return -1, orth
+    kf, e = _steps(k0, k1, 0, b, 0, ring.R.shape[0], 0, model, ring, out, np.empty(0))
+    return kf, max(orth, e)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -481,13 +443,12 @@ def _run_blocks(b, model, init, out, n_threads, progress_step):
             while k0 <= N:
                 if C == 0:  # T/dt = 1: the two halves of a step with a barrier between
                     k1 = k0 + 1
-                    _step(k0, b, lo, hi, 1, model, ring, out)
+                    _steps(k0, k1, k0, b, lo, hi, 2, model, ring, out, E)
                     barrier.wait()
-                    ok, E[0] = _step(k0, b, lo, hi, 2, model, ring, out)
-                    kf = -1 if ok else k0
+                    kf, _ = _steps(k0, k1, k0, b, lo, hi, 3, model, ring, out, E)
                 else:
                     k1 = min(N + 1, k0 + C)
-                    kf = _chunk(k0, k1, kprev, b, lo, hi, model, ring, out, E)
+                    kf, _ = _steps(k0, k1, kprev, b, lo, hi, 1, model, ring, out, E)
                 fails[c % 2, t] = kf
                 barrier.wait()
                 bad = fails[c % 2][fails[c % 2] >= 0]
@@ -582,7 +543,8 @@ def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
         for arr in out:
             arr[b, j:] = np.nan
     return dict(R=out.R, w=out.w, tau=out.tau, R_delayed=out.Rd, w_delayed=out.wd, delay_integral=out.I,
-                diverged=diverged, diverged_time=np.where(diverged, (failed + 1) * dt, np.nan), orthogonality_error=orth)
+                diverged=diverged, diverged_time=np.where(diverged, (failed + 1) * dt, np.nan),
+                orthogonality_error=orth)
 
 
 def _runs_with_progress(model, init, out, failed, orth, Tr, progress, total, every):
