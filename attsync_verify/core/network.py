@@ -232,9 +232,12 @@ class Network:
 
 def _apply(op, x: NDArray[np.float64], ax: int) -> NDArray[np.float64]:
     """``op @ x`` along axis ``ax`` (the other axes are columns)."""
-    xm = np.moveaxis(x, ax, 0)
-    y = op @ xm.reshape(xm.shape[0], -1)
-    return np.moveaxis(np.asarray(y).reshape((op.shape[0],) + xm.shape[1:]), 0, ax)
+    if ax == 0:
+        return (op @ x.reshape(x.shape[0], -1)).reshape((op.shape[0],) + x.shape[1:])
+    rest = tuple(range(ax)) + tuple(range(ax + 1, x.ndim))
+    xt = x.transpose((ax,) + rest)
+    y = (op @ xt.reshape(xt.shape[0], -1)).reshape((op.shape[0],) + xt.shape[1:])
+    return y.transpose(tuple(range(1, ax + 1)) + (0,) + tuple(range(ax + 1, x.ndim)))
 
 
 def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: str) -> Network:
