@@ -265,3 +265,24 @@ def test_one_positive_number_validator(value, name, match):
     with pytest.raises(ConfigError, match=match):
         positive_number(value, name)
     assert positive_number(np.float32(0.25), name) == 0.25
+
+
+@needs_numba
+def test_the_locality_order_changes_no_bit(monkeypatch):
+    """Bodies stored in reverse Cuthill-McKee order (from REORDER_MIN bodies on) give the results
+    of the given order, bit for bit, in the given order."""
+    from attsync_verify.sim import kernel
+
+    system = _system("random:60:20:2", delay=0.2)
+    rng = np.random.default_rng(11)
+    R0 = so3.random_rotations(rng, (2, 60))
+    w0 = 0.3 * rng.standard_normal((2, 60, 3))
+    kw = dict(history=["rest", "constant-velocity"], dt=0.05, t_end=2.0, sample_dt=0.05, backend="numba")
+    plain = simulate(system, R0, w0, **kw)
+    monkeypatch.setattr(kernel, "REORDER_MIN", 8)
+    order = kernel.locality_order(system.network)[0]
+    assert not np.array_equal(order, np.arange(60))  # a real permutation
+    _assert_identical(plain, simulate(system, R0, w0, **kw))
+    monkeypatch.setattr(kernel, "BODY_PARALLEL_MIN", 8)  # reordered bodies split among threads
+    one = dict(kw, history="constant-velocity")
+    _assert_identical(plain[1], simulate(system, R0[1], w0[1], threads=2, **one))

@@ -26,6 +26,9 @@ What differs (exactly equivalent in exact arithmetic)
   the others, so each step is a pass over the bodies (pass A: derivative at t_k, Hermite
   midpoint of the last interval, sampling; pass B: the RK stages and the update) with the
   neighbour sums of the written slots in between, on per-body scalar state.
+* Storage order: from :data:`REORDER_MIN` bodies on, the bodies are stored in reverse
+  Cuthill-McKee order (:func:`locality_order`: neighbours close in memory), each CSR row keeping
+  its terms in the network's order, and written back in the caller's order when sampled.
 
 Threads (results never depend on them)
 --------------------------------------
@@ -66,14 +69,16 @@ from numba import njit
 from ..errors import IntegrationError
 from .scalar_ops import dexpinv3, law_acceleration, log_rel, panel, right_exp_from
 
-__all__ = ["integrate", "BODY_PARALLEL_MIN", "default_threads", "chunk_steps"]
+__all__ = ["integrate", "BODY_PARALLEL_MIN", "REORDER_MIN", "default_threads", "chunk_steps", "locality_order"]
 
 #: A single run is split into blocks of bodies among threads from this many bodies on (below,
 #: the per-step barrier costs more than the second core gains).
 BODY_PARALLEL_MIN = 512
+#: From this many bodies on the kernel stores them in a locality order (:func:`locality_order`).
+REORDER_MIN = 2048
 
 # read-only parameters of a batch (U distinct systems; `which` maps runs to them)
-_Model = namedtuple("_Model", "kv kP KDP H Hi which deg indptr indices m dt N sample_every omega")
+_Model = namedtuple("_Model", "kv kP KDP H Hi which deg indptr indices m dt N sample_every omega orig")
 # initial data: R0 (B, n, 3, 3), w0 (B, n, 3); history tables of the non-rest runs (hidx >= 0)
 _Init = namedtuple("_Init", "R0 w0 hidx HR Hw")
 # one run's state: the ring of half-step slots, their neighbour sums, the left limit at t = 0,
@@ -207,6 +212,7 @@ def _steps(k0, k1, kprev, b, lo, hi, mode, model, ring, out, E):
     deg = model.deg
     omega = model.omega
     N = model.N
+    orig = model.orig
     half = 0.5 * dt
     bR = ring.bufR
     bw = ring.bufw
@@ -285,14 +291,15 @@ def _steps(k0, k1, kprev, b, lo, hi, mode, model, ring, out, E):
                 tau[i, 2] = t2
             if sample:  # a loop of its own: stores to the outputs would otherwise slow the loop above
                 for i in range(lo, hi):
+                    oi = orig[i]  # the body's index in the caller's order
                     for r in range(3):
-                        out.w[b, j, i, r] = w[i, r]
-                        out.tau[b, j, i, r] = tau[i, r]
-                        out.wd[b, j, i, r] = bw[d0, i, r]
+                        out.w[b, j, oi, r] = w[i, r]
+                        out.tau[b, j, oi, r] = tau[i, r]
+                        out.wd[b, j, oi, r] = bw[d0, i, r]
                         for c in range(3):
-                            out.R[b, j, i, r, c] = R[i, r, c]
-                            out.Rd[b, j, i, r, c] = bR[d0, i, r, c]
-                    out.I[b, j, i] = Qb[kq, i] - Qb[kqm, i]
+                            out.R[b, j, oi, r, c] = R[i, r, c]
+                            out.Rd[b, j, oi, r, c] = bR[d0, i, r, c]
+                    out.I[b, j, oi] = Qb[kq, i] - Qb[kqm, i]
         if mode == 2 or k >= N:
             continue
         if k >= 1 and (mode == 0 or mode == 3):
@@ -409,6 +416,48 @@ def _runs_strided(start, stride, model, init, out, failed, orth):
         failed[b], orth[b] = _advance(0, model.N + 1, b, model, ring, out, 0.0)
 
 
+def locality_order(network) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The order in which the kernel stores the bodies, and the CSR rows in that order.
+
+    From :data:`REORDER_MIN` bodies on, the reverse Cuthill-McKee order (neighbours close in
+    memory: random graphs of 10000 bodies run ~15% faster); below, the given order. Each row
+    keeps its terms in the network's ``dst`` order, so the neighbour sums, and with them every
+    result, are bitwise those of the given order; outputs are written back in the caller's order.
+
+    Parameters
+    ----------
+    network : Network
+
+    Returns
+    -------
+    order, indptr, indices : ndarray of int64
+        ``order[i]`` is the caller's index of stored body ``i``; the CSR rows of the stored bodies
+        with stored indices.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> order, indptr, indices = locality_order(named_topology("path:3"))
+    >>> order.tolist(), indices.tolist()
+    ([0, 1, 2], [1, 0, 2, 1])
+    """
+    n = network.n
+    if n < REORDER_MIN:
+        return np.arange(n, dtype=np.int64), _c(network.indptr, np.int64), _c(network.dst, np.int64)
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    adjacency = sp.csr_matrix((np.ones(network.dst.size), network.dst, network.indptr), shape=(n, n))
+    order = np.asarray(reverse_cuthill_mckee(adjacency, symmetric_mode=True), dtype=np.int64)
+    inv = np.empty(n, dtype=np.int64)
+    inv[order] = np.arange(n)
+    lens = network.degrees[order]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(lens, out=indptr[1:])
+    pos = np.repeat(network.indptr[order] - indptr[:-1], lens) + np.arange(indptr[-1])
+    return order, indptr, _c(inv[network.dst[pos]], np.int64)
+
+
 def default_threads() -> int:
     """Threads of the compiled loop: ``numba.config.NUMBA_NUM_THREADS`` (the CPU count, or the
     environment variable ``NUMBA_NUM_THREADS``; the executors set it per worker)."""
@@ -501,10 +550,12 @@ def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
     B, n = problem.R0.shape[:2]
     m, N, se = int(problem.m), int(problem.N), int(problem.sample_every)
     dt = float(problem.dt)
-    model = _Model(_c(p.k_v), _c(p.k_P), _c(p.KDP), _c(p.H), _c(p.H_inv), _c(p.which, np.int64),
-                   _c(net.degrees, np.float64), _c(net.indptr, np.int64), _c(net.dst, np.int64), m, dt, N, se,
-                   float(problem.divergence_omega))
-    init = _Init(_c(problem.R0), _c(problem.w0), _c(problem.hidx, np.int64), _c(problem.HR), _c(problem.Hw))
+    order, indptr, indices = locality_order(net)
+    model = _Model(_c(p.k_v), _c(p.k_P), _c(p.KDP[:, order]), _c(p.H[:, order]), _c(p.H_inv[:, order]),
+                   _c(p.which, np.int64), _c(net.degrees[order], np.float64), indptr, indices, m, dt, N, se,
+                   float(problem.divergence_omega), _c(order, np.int64))
+    init = _Init(_c(problem.R0[:, order]), _c(problem.w0[:, order]), _c(problem.hidx, np.int64),
+                 _c(problem.HR[:, :, order]), _c(problem.Hw[:, :, order]))
     S = N // se + 1
     # every entry is written by the kernel (samples) or NaN-filled below (after a divergence)
     out = _Out(np.empty((B, S, n, 3, 3)), np.empty((B, S, n, 3)), np.empty((B, S, n, 3)), np.empty((B, S, n, 3, 3)),
