@@ -155,28 +155,56 @@ def memory_at_10000() -> dict:
     return res
 
 
+def _thread_cpu():
+    """Per-thread CPU seconds spent in the kernel's steps (wraps kernel._steps; load-robust)."""
+    import threading
+
+    from attsync_verify.sim import kernel
+
+    spent: dict[int, float] = {}
+    inner = kernel._steps
+
+    def steps(*a):
+        c = time.thread_time()
+        try:
+            return inner(*a)
+        finally:
+            k = threading.get_ident()
+            spent[k] = spent.get(k, 0.0) + time.thread_time() - c
+
+    return kernel, inner, steps, spent
+
+
 def threads_table(sizes) -> dict:
-    print("\n3. one run on 1 and 2 threads (bodies split in blocks; wall time, best of 3), bitwise comparison")
-    print(f"  {'graph':22s} {'n':>6s} {'1 thread [s]':>12s} {'2 threads [s]':>13s} {'speedup':>8s}  identical")
+    print("\n3. one run on 1 and 2 threads (bodies split in blocks; wall time, best of 3), bitwise comparison; "
+          "'est.' = the 1-thread CPU time over the busier thread's CPU time in the kernel (what two idle cores "
+          "would give, barriers aside; robust to other jobs on the machine)")
+    print(f"  {'graph':22s} {'n':>6s} {'1 thread [s]':>12s} {'2 threads [s]':>13s} {'speedup':>8s} {'est.':>6s}  identical")
     out = {}
+    kernel, inner, steps, spent = _thread_cpu()
     for kind in ("ring", "random"):
         for n in sizes:
             spec = _spec(kind, n)
             net, system, R0, w0 = _problem(spec)
             simulate(system, R0, w0, dt=DT, t_end=0.1, threads=2)
             runs = {}
-            for th in (1, 2):
-                best = None
-                for _ in range(3):
-                    t0 = time.perf_counter()
-                    tr = simulate(system, R0, w0, dt=DT, t_end=T_END, threads=th)
-                    sec = time.perf_counter() - t0
-                    best = sec if best is None else min(best, sec)
-                runs[th] = (best, tr)
-            same = all(np.array_equal(getattr(runs[1][1], k), getattr(runs[2][1], k), equal_nan=True) for k in FIELDS)
-            sp = runs[1][0] / runs[2][0]
-            out[spec] = (sp, same)
-            print(f"  {spec:22s} {n:6d} {runs[1][0]:12.3f} {runs[2][0]:13.3f} {sp:8.2f}  {same}", flush=True)
+            for th in (1, 2, 1, 2):  # interleaved: the machine's load drifts
+                c0, t0 = time.process_time(), time.perf_counter()
+                tr = simulate(system, R0, w0, dt=DT, t_end=T_END, threads=th)
+                sec, cpu = time.perf_counter() - t0, time.process_time() - c0
+                best = runs.get(th, (np.inf, np.inf, None))
+                runs[th] = (min(best[0], sec), min(best[1], cpu), tr)
+            kernel._steps = steps
+            try:
+                spent.clear()
+                simulate(system, R0, w0, dt=DT, t_end=T_END, threads=2)
+                busiest = max(spent.values())
+            finally:
+                kernel._steps = inner
+            same = all(np.array_equal(getattr(runs[1][2], k), getattr(runs[2][2], k), equal_nan=True) for k in FIELDS)
+            sp, est = runs[1][0] / runs[2][0], runs[1][1] / busiest
+            out[spec] = (sp, est, same)
+            print(f"  {spec:22s} {n:6d} {runs[1][0]:12.3f} {runs[2][0]:13.3f} {sp:8.2f} {est:6.2f}  {same}", flush=True)
     return out
 
 
@@ -214,9 +242,10 @@ def main(argv=None) -> int:
         if "peak" in r:
             print(f"  {kind}:10000 peak memory <= 1.5 GB: {r['peak'] / 1e9:.2f} GB "
                   f"({'MET' if r['peak'] <= 1.5e9 else 'NOT MET'})")
-    ok = [sp >= 1.6 for sp, _ in thr.values()]
-    print(f"  one run on 2 threads >= 1.6x at n >= 1000: " + ", ".join(f"{k} {sp:.2f}x" for k, (sp, _) in thr.items())
-          + f" ({'MET' if all(ok) else 'NOT MET'}); bitwise identical: {all(s for _, s in thr.values())}")
+    ok = [sp >= 1.6 for sp, _, _ in thr.values()]
+    print("  one run on 2 threads >= 1.6x at n >= 1000 (wall): " + ", ".join(f"{k} {sp:.2f}x (est. {e:.2f}x)"
+                                                                        for k, (sp, e, _) in thr.items())
+          + f" ({'MET' if all(ok) else 'NOT MET'}); bitwise identical: {all(s for _, _, s in thr.values())}")
     print(f"total wall time {time.perf_counter() - t0:.0f} s")
     return 0
 

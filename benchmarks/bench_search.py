@@ -128,7 +128,7 @@ def main(argv=None) -> int:
         print(f"  {label:>18}: start-up {start:6.2f} s, {sec:7.2f} s -> {samples / sec:8.1f} runs/s"
               f"{'' if same else '  RESULTS DIFFER'}", flush=True)
     by = {r[0]: r for r in rows}
-    print(f"\nexecutor             start-up [s]   search [s]  CPU here [s]   runs/s   vs raw kernel   identical")
+    print("\nexecutor             start-up [s]   search [s]  CPU here [s]   runs/s   vs raw kernel   identical")
     for name, start, sec, cpu, rate, same in rows:
         print(f"{name:<20} {start:>12.2f} {sec:>12.2f} {cpu:>13.2f} {rate:>8.1f} {rate / raw_rate:>14.2f}   {same}")
     best = max(rows, key=lambda r: r[4])
