@@ -74,7 +74,7 @@ def chain_quantities(traj: Trajectory, histories, *, window: float) -> list[dict
     """Per run of the batched ``traj``: the measured values and the proof's bounds (see the module
     docstring). ``histories``: "rest" or "constant-velocity" per run. ``window``: length [s] of the
     final window of the limits. Returns one dict of plain floats / lists per run."""
-    if not traj.batched:
+    if len(traj.batch_shape) != 1:
         raise ConfigError("chain_quantities needs a batched trajectory")
     hist = list(histories)
     if any(h not in CHAIN_HISTORIES for h in hist):
@@ -83,7 +83,7 @@ def chain_quantities(traj: Trajectory, histories, *, window: float) -> list[dict
     net = traj.network
     src, dst = net.src, net.dst
     deg = net.degrees.astype(float)
-    T = traj.system.delay
+    T = traj.delay
     params = ControlParams.from_systems(traj.systems)
     R, w, Rd, wd, tau = traj.R, traj.w, traj.R_delayed, traj.w_delayed, traj.tau
     B, S, n = w.shape[:3]
@@ -170,9 +170,10 @@ def accelerations(params: ControlParams, w: FloatArray, tau: FloatArray) -> Floa
     :func:`attsync_verify.core.control.angular_acceleration` with the samples of each run as its batch."""
     out = np.empty_like(w)
     S = w.shape[1]
+    params = params.per_run()  # one entry per run (the distinct systems expanded)
     for b in range(w.shape[0]):
         per = SimpleNamespace(H=np.broadcast_to(params.H[b], (S,) + params.H.shape[1:]),
-                              H_inv=np.broadcast_to(params.H_inv[b], (S,) + params.H_inv.shape[1:]))
+                              H_inv=np.broadcast_to(params.H_inv[b], (S,) + params.H_inv.shape[1:]), which=None)
         out[b] = angular_acceleration(per, w[b], tau[b])
     return out
 
@@ -183,7 +184,7 @@ def eq21_rhs(traj: Trajectory) -> FloatArray:
 
     A reference for the check of (21): the simulator evaluates (6) with neighbour sums
     (:func:`attsync_verify.core.control.control_torque`); this is the printed per-pair form."""
-    if not traj.batched:
+    if len(traj.batch_shape) != 1:
         raise ConfigError("eq21_rhs needs a batched trajectory")
     net = traj.network
     src, dst = net.src, net.dst
@@ -214,9 +215,9 @@ def eq21_residuals(traj: Trajectory, *, gyro_sign: float = 1.0) -> dict:
     torque = np.max(np.abs(traj.tau - rhs), axis=(1, 2, 3))
     t = np.asarray(traj.t, dtype=float)
     h = float(t[1] - t[0])
-    m = int(round(traj.system.delay / h))
+    m = int(round(traj.delay / h))
     w = traj.w
-    params = ControlParams.from_systems(traj.systems)
+    params = ControlParams.from_systems(traj.systems).per_run()
     extra = 0.0
     if gyro_sign != 1.0:
         Hw = np.einsum("bnij,bsnj->bsni", params.H, w)

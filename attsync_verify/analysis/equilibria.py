@@ -199,7 +199,7 @@ def coupling_jacobian(A: ArrayLike) -> FloatArray:
 
 def _torque_sum(R: FloatArray, network: Network) -> FloatArray:
     rel = np.swapaxes(R[network.dst], -1, -2) @ R[network.src]
-    return network.neighbour_sum(so3.skew_vee(rel))  # (n, 3)
+    return network.pair_sum(so3.skew_vee(rel))  # (n, 3)
 
 
 def polish_equilibrium(R: ArrayLike, network: Network, *, tol: float = 1e-13, max_iter: int = 40) -> dict:
