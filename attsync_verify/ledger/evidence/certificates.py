@@ -332,8 +332,12 @@ def simulate_group(group: CertGroup, *, factor: int = 1, runs=None, t_end: float
     """
     idx = list(range(group.B)) if runs is None else list(runs)
     hist = [history_from_description(group.histories[b], group.R0[b], group.w0[b], group.delay) for b in idx]
+    # every SAMPLE_DT when that is a multiple of the group's dt (every group drawn here); else every dt
+    # (a scenario report's group keeps the scenario's own step)
+    ratio = SAMPLE_DT / group.dt
+    sample_dt = SAMPLE_DT if abs(ratio - round(ratio)) <= 1e-9 * max(1.0, ratio) and ratio >= 1 else group.dt
     return simulate([group.systems[b] for b in idx], group.R0[idx], group.w0[idx], history=hist,
-                    dt=group.dt / factor, t_end=group.t_end if t_end is None else t_end, sample_dt=SAMPLE_DT)
+                    dt=group.dt / factor, t_end=group.t_end if t_end is None else t_end, sample_dt=sample_dt)
 
 
 def evaluate_run(group: CertGroup, b: int, traj, k: int) -> dict:

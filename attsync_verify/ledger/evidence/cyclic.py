@@ -37,7 +37,7 @@ from .searches import BoundedSearch, case_system
 from .stability import paper_system
 
 __all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TwistedProof", "TwistedTable", "Basins", "Catalogue",
-           "wilson", "basin_levels", "basin_run", "twisted_row", "final_state", "KINDS"]
+           "wilson", "basin_levels", "basin_run", "twisted_row", "twisted_certificate", "final_state", "KINDS"]
 
 TWISTED_DELAYS = (0.5, 1.0, 2.0, 4.0)
 BASIN_DELAYS = (0.5, 1.0, 2.0)
@@ -116,22 +116,43 @@ def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck:
            "extra_zero_roots": out["zero_roots"]["extra"],
            "zero_root_reasons": [dict(r) for r in out["zero_roots"]["reasons"]]}
     if certify and r0 is not None:
-        blocks = ce.ball_blocks(system, twisted={"q": q, "axis": [0.0, 0.0, 1.0]})
-        if out["verdict"] == "unstable":
-            k = ce.certify_root(blocks, complex(r0["re"], r0["im"]))
-            row["certificate"] = {"kind": "krawczyk", "certified": bool(k["certified"] and k["re_lower"] > 0),
-                                  "enclosure": k.get("enclosure"), "re_lower": k.get("re_lower")}
-        elif out["verdict"] == "stable":
-            delta = 0.5 * abs(out["spectral_abscissa"])
-            c = ce.certify_stable(blocks, delta=delta)
-            row["certificate"] = {"kind": "argument principle", "certified": c["certified"], "delta": delta,
-                                  "zeros_in_half_plane": c["zeros_in_half_plane"],
-                                  "zeros_at_origin": c["zeros_at_origin"], "segments": c["segments"]}
-        else:  # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
-            k = ce.exact_nullity_at_zero(blocks)
-            row["certificate"] = {"kind": "exact rank of Delta(0)", "nullity": k,
-                                  "certified": bool(k is not None and k > out["zero_roots"]["symmetry"])}
+        row["certificate"] = twisted_certificate(system, q, out)
     return row
+
+
+def twisted_certificate(system, q: int, spectrum: dict, axis=(0.0, 0.0, 1.0)) -> dict:
+    """A ball-arithmetic certificate of the verdict of ``spectrum`` (from
+    :func:`~attsync_verify.analysis.equilibrium_stability.twisted_spectrum` of ``twisted:q`` about ``axis``):
+    a Krawczyk enclosure of the rightmost root when unstable, an argument-principle count of the roots in
+    ``Re s >= abscissa / 2`` when stable, the exact rank of ``Delta(0)`` when degenerate (plain data).
+
+    Needs the exact Fourier split (:func:`~attsync_verify.analysis.certified.ball_blocks`: a ring in label
+    order with equal bodies); raises ConfigError otherwise.
+
+    Examples
+    --------
+    >>> from attsync_verify.analysis.equilibrium_stability import twisted_spectrum
+    >>> s = paper_system("ring:3", 1.0, K_D="theorem1")
+    >>> c = twisted_certificate(s, 1, twisted_spectrum(s, 1, count=1))
+    >>> c["kind"], c["certified"]
+    ('krawczyk', True)
+    """
+    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": list(axis)})
+    if spectrum["verdict"] == "unstable":
+        r0 = spectrum["rightmost_roots"][0]
+        k = ce.certify_root(blocks, complex(r0["re"], r0["im"]))
+        return {"kind": "krawczyk", "certified": bool(k["certified"] and k["re_lower"] > 0),
+                "enclosure": k.get("enclosure"), "re_lower": k.get("re_lower")}
+    if spectrum["verdict"] == "stable":
+        delta = 0.5 * abs(spectrum["spectral_abscissa"])
+        c = ce.certify_stable(blocks, delta=delta)
+        return {"kind": "argument principle", "certified": c["certified"], "delta": delta,
+                "zeros_in_half_plane": c["zeros_in_half_plane"], "zeros_at_origin": c["zeros_at_origin"],
+                "segments": c["segments"]}
+    # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
+    k = ce.exact_nullity_at_zero(blocks)
+    return {"kind": "exact rank of Delta(0)", "nullity": k,
+            "certified": bool(k is not None and k > spectrum["zero_roots"]["symmetry"])}
 
 
 def _twisted_rows(ns, delays, *, certify: bool, progress, recheck: bool = True) -> list[dict]:
