@@ -175,6 +175,7 @@ def verify(scenario: Any, level: str = "quick", *, seed: int = 0, verify_table: 
     scenario.local_stability holds-on-samples
     scenario.theorem1 holds-on-samples
     scenario.W_nonincreasing holds-on-samples
+    scenario.certificate holds-on-samples
     >>> r.values["stability"]["locally_stable"]
     True
     """

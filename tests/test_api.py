@@ -31,7 +31,7 @@ def report():
 def test_verify_returns_a_report(report):
     assert isinstance(report, av.Report)
     assert report.verdicts == {"scenario.local_stability": "holds-on-samples", "scenario.theorem1": "holds-on-samples",
-                               "scenario.W_nonincreasing": "holds-on-samples"}
+                               "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "holds-on-samples"}
     assert report.exit_code == 0
     assert report.document["header"]["level"] == "quick"
     assert report.values["name"] == "small" and report.values["basin"]["starts"] == 2
@@ -40,7 +40,7 @@ def test_verify_returns_a_report(report):
         report.figure("nope")
     with pytest.raises(KeyError, match="no section"):
         report.section("stability")
-    assert repr(report) == "<Report 'attsync-verify: scenario report, small': holds-on-samples 3>"
+    assert repr(report) == "<Report 'attsync-verify: scenario report, small': holds-on-samples 4>"
 
 
 @pytest.fixture(scope="module")
@@ -82,6 +82,21 @@ def test_verify_takes_a_path_a_scenario_or_a_dict(tmp_path):
     assert from_path.document["header"]["scenario"]["file"] == str(toml)
     assert from_scenario.document["header"]["scenario"]["file"] is None
     assert any("built in Python" in c for c in from_scenario.document["reproducibility"]["commands"])
+
+
+def test_the_certificate_is_the_certify_commands(report):
+    """The notebook's certificate numbers are ``certify_record`` of the same scenario (what ``attsync-verify
+    certify --config`` prints): here the tree's T1-tree certificate certifies the initial condition."""
+    from attsync_verify.cli.certify import certify_record
+    from attsync_verify.io import dumps
+
+    rec = json.loads(dumps(certify_record(scenario_from_dict(SMALL, name="small"))))
+    cert = report.values["certificate"]
+    for key in ("W0", "W0_terms", "certificates", "certified", "largest_certified_cone_deg", "cone", "rule", "graph"):
+        assert cert[key] == rec[key], key
+    assert cert["certified"] and cert["best_certificate"] == "T1-tree"
+    assert report.claims[3]["message"].startswith("the initial condition is certified (W(0) = ")
+    assert report.values["twisted_stability"] == {**report.values["twisted_stability"], "applies": False, "rows": []}
 
 
 def test_a_preset_scenario_with_a_verify_table():

@@ -1,7 +1,9 @@
 """``attsync-verify report --scenario FILE.toml`` (issue 16): a user's own system through the report's
-machinery. The ring:7, T = 2 example's stability numbers equal ``attsync-verify stability --config``'s;
-the page, schema and exit codes are the paper report's; bad input exits 2 before any work; and each
-scenario claim rejects a deliberately wrong variant."""
+machinery. The ring:7, T = 2 example's stability numbers equal ``attsync-verify stability --config``'s,
+its certificate numbers ``attsync-verify certify --config``'s and its twisted states' numbers
+``attsync-verify stability --config --equilibrium twisted:Q``'s; the page, schema and exit codes are the
+paper report's; bad input exits 2 before any work; and each scenario claim rejects a deliberately
+wrong variant."""
 
 from __future__ import annotations
 
@@ -76,6 +78,59 @@ def test_stability_numbers_equal_the_stability_command(ring7_report, tmp_path, c
     assert len(heat["z"]) == len(st["chart_grid"]["c_values"]) and len(heat["x"]) == len(st["chart_grid"]["delays"])
 
 
+CERTIFY_KEYS = ("W0", "W0_terms", "rule", "certificates", "certified", "reason", "largest_certified_cone_deg", "cone",
+                "graph")
+
+
+def test_certificate_numbers_equal_the_certify_command(ring7_report, tmp_path, capsys):
+    """Done-criterion of the wiring: the scenario section's a-priori certificate is the one that
+    ``attsync-verify certify --config FILE`` prints for the same file, field for field."""
+    _, out, doc = ring7_report
+    f = tmp_path / "certify.json"
+    assert main(["certify", "--config", str(EXAMPLE), "--json", str(f)]) == 0
+    ce = json.loads(f.read_text())
+    vals = _section(doc)["values"]["certificate"]
+    for key in CERTIFY_KEYS:
+        assert vals[key] == ce[key], key
+    assert ce["scenario"]["network"]["name"] == "ring:7"
+    page = (out / "index.html").read_text()
+    assert f"W(0) = {ce['W0']:.6g}" in page and f"{ce['largest_certified_cone_deg']:.4g} deg" in page
+    for e in ce["certificates"]:
+        if e["threshold"] is not None:
+            assert f"{e['threshold']:.7g}" in json.dumps(_section(doc)["tables"]), e["name"]
+
+
+@pytest.mark.parametrize("q", [1, 2, 3])
+def test_twisted_numbers_equal_the_stability_command(ring7_report, q, tmp_path, capsys):
+    """Every twisted state of the section is the one of ``attsync-verify stability --config FILE
+    --equilibrium twisted:Q``: the same spectrum, zero roots and verdict."""
+    _, out, doc = ring7_report
+    f = tmp_path / "twisted.json"
+    assert main(["stability", "--config", str(EXAMPLE), "--equilibrium", f"twisted:{q}", "--json", str(f)]) == 0
+    st = json.loads(f.read_text())
+    tw = _section(doc)["values"]["twisted_stability"]
+    (row,) = [r for r in tw["rows"] if r["q"] == q]
+    for key in ("spectral_abscissa", "rightmost_roots", "zero_roots", "verdict", "error_estimate", "split"):
+        assert row[key] == st[key], key
+    assert tw["axis"] == st["equilibrium"]["twisted"]["axis"] and tw["axis_note"] == st["axis_note"]
+    assert (row["verdict"] == "stable") == st["locally_stable"]
+    assert f"{st['spectral_abscissa']:.6g}" in (out / "index.html").read_text()
+
+
+def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence, tmp_path, capsys):
+    """The evidence keeps the whole spectrum record: every field the command prints from it."""
+    inp, budget, ev, _ = ring7_evidence
+    eq = gather(["scenario_equilibria"], budget, scenario_registry(inp), have=ev)["scenario_equilibria"]
+    f = tmp_path / "twisted.json"
+    assert main(["stability", "--config", str(EXAMPLE), "--equilibrium", "twisted:1", "--json", str(f)]) == 0
+    st = json.loads(f.read_text())
+    from attsync_verify.io import dumps
+
+    spectrum = json.loads(dumps(eq.twisted[0]["spectrum"]))
+    assert spectrum == {k: v for k, v in st.items()
+                        if k not in ("schema_version", "version", "scenario", "equilibrium", "locally_stable")}
+
+
 def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_report, tmp_path):
     rc, out, doc = ring7_report
     h = doc["header"]
@@ -83,19 +138,25 @@ def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_rep
     assert h["scenario"] == {"name": "ring7", "file": str(EXAMPLE)}
     assert h["budget"]["samples"] == 17 and h["jobs"] == 1
     assert [c["claim"] for c in doc["ledger"]["claims"]] == ["scenario.local_stability", "scenario.theorem2",
-                                                             "scenario.W_nonincreasing"]
+                                                             "scenario.W_nonincreasing", "scenario.certificate",
+                                                             "scenario.no_stable_twisted"]
     for c in doc["ledger"]["claims"]:
-        assert c["source"] in ("paper", "finding") and c["samples"] >= 1
-    assert sum(h["summary"].values()) == 3
+        assert c["source"] in ("paper", "finding")
+        assert c["verdict"] == "not-checked" or c["samples"] >= 1
+    assert sum(h["summary"].values()) == 5
     content = _section(doc)
     assert {t["title"].split(":")[0] for t in content["tables"]} >= {"Every run"}
     assert [f["id"] for f in content["figures"]] == ["scenario-stability-chart", "scenario-initial-condition",
                                                      "scenario-random-starts"]
+    assert {t["title"].split(":")[0] for t in content["tables"]} >= {
+        "A-priori certificates of the initial condition", "Twisted states R_i = exp(2 pi q i / n S(e_z)), w = 0",
+        "Basin estimate per final state of the 16 random starts (Wilson 95% intervals)"}
     assert doc["reproducibility"]["scenario_file"]["text"] == EXAMPLE.read_text()
     assert f"attsync-verify report --quick --scenario {EXAMPLE} --out {out}" in doc["reproducibility"]["commands"]
     page = (out / "index.html").read_text()
-    assert "<h3>Recommendation</h3>" in page and page.count("Not available in this version:") == 2
-    assert "(issue 13)" in page and "(issue 14)" in page
+    assert "<h3>Recommendation</h3>" in page and "Not available" not in page and "not available" not in page
+    assert "<h3>A-priori certificate of the initial condition</h3>" in page
+    assert "<h3>Twisted equilibria and the basin of each final state</h3>" in page
     # the page is rebuilt from its JSON alone, byte for byte
     assert main(["render", str(out / "report.json"), "--out", str(tmp_path)]) == 0
     assert (tmp_path / "index.html").read_text() == page
@@ -113,6 +174,28 @@ def test_ring7_content(ring7_report):
     assert b["starts"] == 16 and b["synchronized"] + b["twisted"] == 16
     assert b["wilson_lo"] < b["fraction"] < b["wilson_hi"]
     assert v["runs"]["ic_synchronized"]
+    # the a-priori certificate: W(0) = V(0) at rest, above every threshold; the cone by the level set
+    cert = v["certificate"]
+    assert cert["W0"] == pytest.approx(v["runs"]["ic_V0"], rel=1e-12) and not cert["certified"]
+    assert cert["rule"]["status"] == "strict" and cert["runs_certified"] == 0
+    assert cert["best_certificate"] == "T2-level" and cert["W0"] > cert["best_threshold"]
+    assert cert["cone"]["certificate"] == "T2-level" and 0 < cert["largest_certified_cone_deg"] < 90
+    assert r["certified_cone_deg"] == cert["largest_certified_cone_deg"] and not r["initial_condition_certified"]
+    # the twisted states: q = 1 stable, q = 2, 3 unstable, each certified in ball arithmetic
+    tw = v["twisted_stability"]
+    assert tw["applies"] and tw["label_order"]
+    assert [(t["q"], t["verdict"], t["certificate"]["kind"], t["certificate"]["certified"]) for t in tw["rows"]] == [
+        (1, "stable", "argument principle", True), (2, "unstable", "krawczyk", True),
+        (3, "unstable", "krawczyk", True)]
+    assert tw["stable"] == [1] and all(t["zero_roots"]["count"] == 5 for t in tw["rows"])
+    # where the starts went: the basin per final state adds up, and the twisted starts reached twisted:1
+    eq = v["equilibria"]
+    counts = {row["key"]: row["count"] for row in eq["rows"]}
+    assert sum(counts.values()) == 16 and counts["synchronized"] == b["synchronized"]
+    assert counts["twisted:1"] == b["twisted"] and counts["unsettled"] == 0
+    t1 = next(row for row in eq["rows"] if row["key"] == "twisted:1")
+    assert t1["wilson_lo"] < t1["fraction"] < t1["wilson_hi"] and t1["verdicts"] == ["stable"]
+    assert t1["abscissa_max"] < 0 and eq["initial_condition"] == "synchronized"
 
 
 def test_saved_cases_replay(ring7_report, capsys):
@@ -138,6 +221,13 @@ def test_quick_and_default_verdicts_agree():
     q, d = av.verify(data, level="quick"), av.verify(data, level="default")
     assert q.verdicts == d.verdicts
     assert q.values["stability"] == d.values["stability"] and q.values["basin"] == d.values["basin"]
+    for key in ("certificate", "twisted_stability", "equilibria"):
+        assert q.values[key] == d.values[key], key
+    # ring:4: the one twisted state has 90 deg edges, degenerate (exact rank of Delta(0)): undecided
+    assert q.verdicts["scenario.no_stable_twisted"] == "inconclusive"
+    (row,) = q.values["twisted_stability"]["rows"]
+    assert row["verdict"] == "degenerate" and row["certificate"]["kind"] == "exact rank of Delta(0)"
+    assert row["certificate"]["certified"] and row["certificate"]["nullity"] == 8
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -317,15 +407,125 @@ def test_gains_below_c_min_are_locally_unstable_and_W_increases(tmp_path, capsys
     data = tomllib.loads(EXAMPLE.read_text())
     data["gains"]["K_D"] = 16.0
     r = av.verify(data, verify_table={"delays": [2.0], "starts": 0})
-    local, thm, w = r.claims
+    local, thm, w, cert = r.claims[:4]
     assert local["verdict"] == "violated" and local["counterexample"]["kind"] == "stability.linear"
     assert thm["verdict"] == "not-checked" and "does not apply" in thm["message"]
     assert w["verdict"] == "violated" and w["counterexample"]["kind"] == "functional-case"
     assert "miss the W rule" in w["message"]
+    # gains below the W rule are not an error: no certificate applies, and the report says why
+    assert cert["verdict"] == "not-checked" and "gains below the W rule" in cert["message"]
+    c = r.values["certificate"]
+    assert c["rule"]["status"] == "below" and not c["certified"] and c["largest_certified_cone_deg"] is None
+    assert "gains below the W rule" in c["reason"] and r.values["recommendation"]["certified_cone_deg"] is None
     page = r.save(tmp_path / "low")
     capsys.readouterr()
     assert main(["replay", str(page.parent / "cases" / "scenario.local_stability.json")]) == 0
     assert "locally_stable: False" in capsys.readouterr().out
+
+
+def _ring7_data(**initial):
+    import tomllib
+
+    data = tomllib.loads(EXAMPLE.read_text())
+    if initial:
+        data["initial"] = {**{k: v for k, v in data["initial"].items() if k not in ("seed", "max_angle_deg")}, **initial}
+    return data
+
+
+def test_twisted_claim_is_violated_by_the_stable_twisted_state_and_replays(ring7_report, capsys):
+    """ring7's twisted:1 is a locally stable equilibrium: an exact object (the sympy-proved twisted state)
+    whose root count is certified in ball arithmetic, so the claim is violated with certificate exact;
+    the saved case replays to the same verdict."""
+    _, out, doc = ring7_report
+    row = next(c for c in doc["ledger"]["claims"] if c["claim"] == "scenario.no_stable_twisted")
+    assert row["verdict"] == "violated" and row["certificate"] == "exact"
+    ce = row["counterexample"]
+    assert ce["kind"] == "scenario.twisted" and ce["q"] == 1 and ce["axis"] == [0.0, 0.0, 1.0]
+    assert ce["expected"]["certificate"]["kind"] == "argument principle"
+    capsys.readouterr()
+    assert main(["replay", str(out / "cases" / "scenario.no_stable_twisted.json")]) == 0
+    text = capsys.readouterr().out
+    assert "verdict: stable" in text and "certified: True" in text and "matches_saved: True" in text
+
+
+def test_twisted_check_mutants(ring7_evidence):
+    """Mutants: a stable twisted state relabelled unstable must not pass (its abscissa is negative), and
+    a stable state without its ball-arithmetic certificate is violated numerically, not exactly."""
+    inp, budget, ev, _ = ring7_evidence
+    ev = gather(["scenario_equilibria"], budget, scenario_registry(inp), have=ev)
+    claim = _claim(inp, "scenario.no_stable_twisted")
+    eq = ev["scenario_equilibria"]
+    rows = [dict(r) for r in eq.twisted]
+    relabelled = [{**rows[0], "spectrum": {**rows[0]["spectrum"], "verdict": "unstable"}}] + rows[1:]
+    res = run_claim(claim, budget, {**ev, "scenario_equilibria": replace(eq, twisted=freeze(relabelled))})
+    assert res.verdict == "inconclusive" and "twisted:1" in res.message
+    uncertified = [{**rows[0], "certificate": {"kind": None, "certified": False, "reason": "mutant"}}] + rows[1:]
+    res = run_claim(claim, budget, {**ev, "scenario_equilibria": replace(eq, twisted=freeze(uncertified))})
+    assert res.verdict == "violated" and res.certificate == "numerical"
+    # only the unstable ones: every one certified by a Krawczyk root, so the claim is proved
+    res = run_claim(claim, budget, {**ev, "scenario_equilibria": replace(eq, twisted=freeze(rows[1:]))})
+    assert res.verdict == "proved" and res.certificate == "exact" and "anisotropic" in res.message
+
+
+def test_twisted_claim_holds_on_a_ring_without_a_stable_twisted_state():
+    import attsync_verify as av
+
+    r = av.verify({"network": {"topology": "ring:3"}, "delay": {"T": 1.0}, "integration": {"dt": 0.05, "t_end": 20},
+                   "verify": {"delays": [1.0], "starts": 0}})
+    assert r.verdicts["scenario.no_stable_twisted"] == "proved"
+    (row,) = r.values["twisted_stability"]["rows"]
+    assert row["verdict"] == "unstable" and row["certificate"]["certified"]
+    assert "not a single cycle" not in r.html()
+
+
+def test_a_certified_initial_condition_holds():
+    """Every body within 10 deg of the identity: W(0) is below the level-set threshold, the initial
+    condition is certified, and its run keeps the assumption and synchronizes."""
+    import attsync_verify as av
+
+    r = av.verify(_ring7_data(seed=0, max_angle_deg=10), verify_table={"delays": [2.0], "starts": 0})
+    cert = next(c for c in r.claims if c["claim"] == "scenario.certificate")
+    assert cert["verdict"] == "holds-on-samples" and cert["samples"] == 1
+    assert cert["message"].startswith("the initial condition is certified")
+    v = r.values["certificate"]
+    assert v["certified"] and v["W0"] < v["best_threshold"] and v["runs_certified"] == 1
+    assert r.values["recommendation"]["initial_condition_certified"]
+
+
+def _near_threshold_scenario():
+    """ring7 at rest with every attitude about e_z: bodies 0 and 3 at 95 deg (Theorem 2's assumption broken
+    at t = 0), the rest spread evenly along both arcs, so W(0) = k_P U is just above the level-set threshold
+    k_P U_A and below twice it."""
+    import numpy as np
+
+    p = np.radians([0.0, 95 / 3, 190 / 3, 95.0, 71.25, 47.5, 23.75])
+    data = _ring7_data(rotation_vectors=[[0.0, 0.0, float(x)] for x in p], history="rest")
+    data["integration"] = {"dt": 0.05, "t_end": 10.0, "sample_dt": 0.5}
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    return ScenarioInput.build(scenario_from_dict(data, name="near"), VerifySpec(delays=(2.0,), starts=0))
+
+
+def test_certificate_check_catches_a_threshold_twice_too_large():
+    """Mutant (issue 13's): every threshold 2x too large certifies a start that breaks Theorem 2's assumption
+    at t = 0; the check must say violated with a replayable certificate case. With the true thresholds the
+    start is not certified and nothing is claimed."""
+    from attsync_verify.ledger.checks.scenario import certificate_check
+
+    inp = _near_threshold_scenario()
+    budget = Budget(samples=1, seed=0, level="quick")
+    ev = gather(["scenario_certificate"], budget, scenario_registry(inp))
+    rec = ev["scenario_certificate"].record
+    level = next(e for e in rec["certificates"] if e["name"] == "T2-level")
+    assert level["threshold"] < rec["W0"] < 2 * level["threshold"] and not rec["certified"]
+    claim = _claim(inp, "scenario.certificate")
+    assert run_claim(claim, budget, ev).verdict == "not-checked"
+    mutant = replace(claim, check=certificate_check(claim, inp, threshold_factor=2.0))
+    res = run_claim(mutant, budget, ev)
+    assert res.verdict == "violated" and res.certificate == "numerical"
+    ce = res.counterexample
+    assert ce["kind"] == "certificate-case" and ce["threshold_factor"] == 2.0
+    assert ce["confirmation"]["guarantee_broken"] and ce["guarantee_key"] == "assumption"
 
 
 def test_theorem1_on_a_tree(tmp_path):
@@ -334,7 +534,11 @@ def test_theorem1_on_a_tree(tmp_path):
     met = av.verify({"network": {"edges": [[1, 2], [2, 3], [2, 4]]}, "delay": {"T": 0.5},
                      "integration": {"dt": 0.05, "t_end": 80}, "verify": {"delays": [0.5], "starts": 3}})
     assert met.verdicts == {"scenario.local_stability": "holds-on-samples", "scenario.theorem1": "holds-on-samples",
-                            "scenario.W_nonincreasing": "holds-on-samples"}
+                            "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "not-checked"}
+    # a tree has no twisted states; its certificate is T1-tree's 2 k_P, which W(0) = 44.7 exceeds
+    c = met.values["certificate"]
+    assert c["best_certificate"] == "T1-tree" and c["best_threshold"] == 40.0 and c["W0"] > 40.0
+    assert not met.values["twisted_stability"]["applies"] and met.values["twisted_stability"]["rows"] == []
     assert met.claims[1]["samples"] == 4 and "3/N = 0.75" in met.claims[1]["message"]
     below = av.verify({"network": {"topology": "path:3"}, "delay": {"T": 0.5}, "gains": {"K_D": 1.0},
                        "integration": {"dt": 0.05, "t_end": 40}, "verify": {"delays": [0.5], "starts": 0}})

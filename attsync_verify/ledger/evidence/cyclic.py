@@ -129,6 +129,22 @@ def twisted_certificate(system, q: int, spectrum: dict, axis=(0.0, 0.0, 1.0)) ->
     Needs the exact Fourier split (:func:`~attsync_verify.analysis.certified.ball_blocks`: a ring in label
     order with equal bodies); raises ConfigError otherwise.
 
+    Parameters
+    ----------
+    system : System
+    q : int
+        the winding.
+    spectrum : dict
+        the spectrum record of ``twisted:q`` about ``axis``.
+    axis : (3,)
+        the twist axis (default ``e_z``).
+
+    Returns
+    -------
+    dict
+        ``kind`` (``krawczyk`` | ``argument principle`` | ``exact rank of Delta(0)``), ``certified`` and the
+        enclosure, the root count or the nullity.
+
     Examples
     --------
     >>> from attsync_verify.analysis.equilibrium_stability import twisted_spectrum

@@ -15,7 +15,13 @@ Kinds
   system over the ``[verify]`` delays (the numbers of ``attsync-verify stability --config FILE``);
 - ``scenario_runs``: the scenario's initial condition and K random starts, simulated with dense
   samples at the scenario's dt (batches of :data:`CHUNK` runs), with V, W, Theorem 2's assumption
-  and the synchronization verdict of every run (:class:`ScenarioRuns`).
+  and the synchronization verdict of every run (:class:`ScenarioRuns`);
+- ``scenario_certificate``: the a-priori certificates (issue 13) of the initial condition (the numbers of
+  ``attsync-verify certify --config FILE``) and of every run (:class:`ScenarioCertificate`);
+- ``scenario_equilibria``: on a ring, every twisted state about ``e_z`` with its spectrum (the numbers of
+  ``attsync-verify stability --config FILE --equilibrium twisted:Q``) and a ball-arithmetic certificate;
+  on any graph, the equilibria the unsynchronized runs settled at, polished and classified
+  (:class:`ScenarioEquilibria`).
 
 The work does not depend on the budget level (the ``[verify]`` table sets it), so quick and
 default verdicts agree by construction; the budget's seed draws the random starts.
@@ -28,6 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...analysis.certificates import certify
+from ...analysis.equilibria import ring_order
 from ...analysis.functional import functional_series
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
 from ...analysis.theorem2 import DEFAULT_CRITERIA, assumption_report, pair_margins, sync_report
@@ -40,11 +48,14 @@ from ...sim.scenario import VerifySpec
 from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
+from .certificates import CertGroup, CertificateRuns, evaluate_run
+from .cyclic import wilson
 from .functional import FunctionalRuns, Group
+from .scenario_equilibria import equilibrium_classes, reached_equilibria, twisted_rows
 
-__all__ = ["ScenarioInput", "Conditions", "ScenarioStability", "ScenarioRuns", "CHUNK", "MEMORY_LIMIT",
-           "conditions", "draw_starts", "wilson_interval", "work_estimate", "validate_for_report",
-           "scenario_registry", "KINDS"]
+__all__ = ["ScenarioInput", "Conditions", "ScenarioStability", "ScenarioRuns", "ScenarioCertificate",
+           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "conditions", "draw_starts", "wilson_interval",
+           "runs_space", "work_estimate", "validate_for_report", "scenario_registry", "KINDS"]
 
 #: Runs per batched simulate call (bounds the functional's transient memory).
 CHUNK = 8
@@ -183,21 +194,44 @@ def draw_starts(n: int, spec: VerifySpec, seed: int) -> np.ndarray:
     return out
 
 
-def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """Wilson score interval (95% by default) for ``k`` successes in ``n`` trials.
+def wilson_interval(k: int, n: int) -> tuple[float, float]:
+    """Wilson score 95% interval for ``k`` successes in ``n`` trials
+    (:func:`~attsync_verify.ledger.evidence.cyclic.wilson`).
 
     >>> [round(x, 4) for x in wilson_interval(8, 16)]
     [0.28, 0.72]
     >>> wilson_interval(0, 0)
     (0.0, 1.0)
     """
-    if n <= 0:
-        return 0.0, 1.0
-    p = k / n
-    den = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return max(0.0, centre - half), min(1.0, centre + half)
+    return wilson(k, n)
+
+
+def runs_space(inp: ScenarioInput, runs: "ScenarioRuns") -> str:
+    """The sampled space of the scenario's runs, in words (what a sampled verdict states).
+
+    Parameters
+    ----------
+    inp : ScenarioInput
+    runs : ScenarioRuns
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> from attsync_verify.sim.scenario import VerifySpec
+    >>> inp = ScenarioInput.build(preset("paper-sim2"), VerifySpec(starts=2))
+    >>> runs_space(inp, ScenarioRuns((), None, 7, "haar", None, 0.01, 1.0, freeze({})))[:45]
+    "the scenario's initial condition and 2 random"
+    """
+    sc, spec = inp.scenario, inp.spec
+    dist = "Haar-uniform attitudes" if runs.distribution == "haar" else \
+        f"attitudes within {runs.cone_deg:g} deg of a Haar-uniform centre"
+    return (f"the scenario's initial condition and {spec.starts} random starts ({dist}, at rest, "
+            f"{sc.history} history, seed {runs.seed}: start k from default_rng([seed, k])); dt = {sc.dt:g} s, "
+            f"t_end = {sc.t_end:g} s, every sample of dt")
 
 
 def _samples(scenario: Scenario) -> int:
@@ -245,8 +279,8 @@ class ScenarioRuns:
 
     ``records``: one frozen dict per run (label, R0 rotation vectors, w0, simulator status,
     ``sync`` and ``assumption`` reports, ``functional`` summary, ``twisted_q`` for a settled
-    equilibrium of a cycle graph whose edges all turn by ``360 q / n`` degrees, else None, and
-    thinned ``series`` for the figures); ``functional``: the runs as
+    equilibrium of a cycle graph whose edges all turn by ``360 q / n`` degrees, else None,
+    thinned ``series`` for the figures and the attitudes ``R_final`` at ``t_end``); ``functional``: the runs as
     :class:`~attsync_verify.ledger.evidence.functional.FunctionalRuns` (what the functional checks
     read); ``seed``, ``distribution``, ``cone_deg`` describe the starts.
     """
@@ -313,7 +347,7 @@ def _record(label: str, k: int, group: Group, b: int, traj, fs, is_cycle: bool, 
     q = _twisted_q(s["edge_angles_deg_final"], group.network.n, is_cycle) if s["settled_unsynchronized"] else None
     return {"label": label, "index": k, "R0": group.R0[b], "rotation_vectors": so3.log(group.R0[b]), "w0": group.w0[b],
             "status": status, "diverged_time": None if status == "ok" else float(traj.diverged_time[b]),
-            "sync": s, "assumption": a, "functional": func, "twisted_q": q, "series": series}
+            "sync": s, "assumption": a, "functional": func, "twisted_q": q, "series": series, "R_final": R[-1]}
 
 
 def compute_input_factory(inp: ScenarioInput):
@@ -366,6 +400,80 @@ def compute_runs(budget: Budget, progress, *, scenario_input: ScenarioInput,
                         criteria=freeze(DEFAULT_CRITERIA.as_dict()))
 
 
+# ----------------------------------------------------------------------------- certificates (issue 13)
+
+@dataclass(frozen=True, eq=False)
+class ScenarioCertificate:
+    """The a-priori certificates of the scenario (docs/certificates.md).
+
+    ``record``: :meth:`~attsync_verify.analysis.certificates.Certification.as_dict` of the initial
+    condition with its own history and ``w_max = max_i |w_i(0)|`` (the fields of ``attsync-verify
+    certify --config FILE --json``: ``W0``, ``certificates``, ``certified``, ``reason``,
+    ``largest_certified_cone_deg``, ``cone``, ``rule``, ``graph``); ``runs``: every run of
+    ``scenario_runs`` as :class:`~attsync_verify.ledger.evidence.certificates.CertificateRuns` (W(0),
+    each certificate's verdict, each guarantee's least margin along the run, the sync verdict), what
+    :func:`~attsync_verify.ledger.checks.certificates.check_soundness` reads.
+    """
+
+    record: FrozenDict
+    runs: CertificateRuns
+
+
+def compute_certificate(budget: Budget, progress, *, scenario_input: ScenarioInput,
+                        scenario_runs: ScenarioRuns) -> ScenarioCertificate:
+    sc = scenario_input.scenario
+    system = sc.system
+    cert = certify(system, sc.R0, sc.w0, sc.history)
+    groups, rows, lo = [], [], 0
+    for gi, (g, (traj, _)) in enumerate(zip(scenario_runs.functional.groups, scenario_runs.functional.runs)):
+        B = len(g.systems)
+        starts = tuple("scenario" if lo + b == 0 else scenario_runs.distribution for b in range(B))
+        cg = CertGroup(family="scenario", network=system.network, delay=system.delay, dt=sc.dt, t_end=sc.t_end,
+                       systems=tuple(g.systems), R0=g.R0, w0=g.w0, histories=({"type": sc.history},) * B,
+                       starts=starts, targets=(("none", None),) * B, paper=(False,) * B, bounds=cert.bounds)
+        groups.append(cg)
+        for b in range(B):
+            rows.append(freeze({"group": gi, "index": lo + b, **evaluate_run(cg, b, traj, b)}))
+        lo += B
+        progress(lo / len(scenario_runs.records))
+    return ScenarioCertificate(record=freeze(cert.as_dict()),
+                               runs=CertificateRuns(groups=tuple(groups), rows=tuple(rows), paper=(0, 0),
+                                                    space=runs_space(scenario_input, scenario_runs)))
+
+
+# ----------------------------------------------------------------------------- equilibria (issue 14)
+
+@dataclass(frozen=True)
+class ScenarioEquilibria:
+    """The scenario's unsynchronized equilibria.
+
+    ``order``: the nodes of a cycle graph in ring order (None on any other graph); ``twisted``: on a
+    cycle graph, one row per winding ``1 <= q < n/2`` (:func:`~.scenario_equilibria.twisted_rows`: the
+    twisted state about ``e_z``, its spectrum and certificate); ``reached``: one row per run that settled
+    unsynchronized (:func:`~.scenario_equilibria.reached_equilibria`, without the attitudes); ``classes``:
+    the distinct equilibria reached (:func:`~.scenario_equilibria.equilibrium_classes`: the runs, the
+    polished attitudes of the first, spectra about the first
+    :data:`~.scenario_equilibria.SPECTRA_PER_CLASS`, at most :data:`~.scenario_equilibria.MAX_SPECTRA` in all).
+    """
+
+    order: tuple | None
+    twisted: tuple
+    reached: tuple
+    classes: tuple
+
+
+def compute_equilibria(budget: Budget, progress, *, scenario_input: ScenarioInput,
+                       scenario_runs: ScenarioRuns) -> ScenarioEquilibria:
+    system = scenario_input.scenario.system
+    order = ring_order(system.network)
+    rows = twisted_rows(system, progress=lambda f: progress(0.5 * f))
+    reached = reached_equilibria(system, scenario_runs.records)
+    classes = equilibrium_classes(system, reached, progress=lambda f: progress(0.5 + 0.5 * f))
+    reached = [{k: v for k, v in r.items() if k != "R"} for r in reached]
+    return ScenarioEquilibria(order=None if order is None else tuple(order), twisted=freeze(rows),
+                              reached=freeze(reached), classes=freeze(classes))
+
+
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).
 KINDS = (
     EvidenceKind("scenario_conditions", compute_conditions, ("scenario_input",),
@@ -374,6 +482,10 @@ KINDS = (
                  title="local stability of the scenario: roots, c_min, chart over the [verify] delays", cost=2.0),
     EvidenceKind("scenario_runs", compute_runs, ("scenario_input", "scenario_conditions"),
                  title="the scenario's initial condition and random starts, with V, W and the sync verdicts", cost=3.0),
+    EvidenceKind("scenario_certificate", compute_certificate, ("scenario_input", "scenario_runs"),
+                 title="a-priori certificates of the scenario's runs (W(0), thresholds, cone, guarantees)", cost=0.3),
+    EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs"),
+                 title="twisted states of the ring and the equilibria the runs reached, with spectra", cost=0.5),
 )
 
 
@@ -382,7 +494,7 @@ def scenario_registry(inp: ScenarioInput) -> dict[str, EvidenceKind]:
 
     >>> from attsync_verify.sim.presets import preset
     >>> sorted(scenario_registry(ScenarioInput.build(preset("paper-sim2"))))
-    ['scenario_conditions', 'scenario_input', 'scenario_runs', 'scenario_stability']
+    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input', 'scenario_runs', 'scenario_stability']
     """
     bound = EvidenceKind("scenario_input", compute_input_factory(inp), title=f"the scenario {inp.scenario.name!r}",
                          cost=0.0)

@@ -4,9 +4,11 @@ paper's theorems and the toolkit's analyses say about ONE user's system.
 Plain data only (the section schema); the prose is ``report/templates/sections/scenario.html``
 over ``values``. Each part is computed by its own function from the scenario's evidence
 (:mod:`attsync_verify.ledger.evidence.scenario`): preconditions and margins, local stability,
-the gain recommendation, V and W along the runs, the random starts (basin estimate), and the two
-parts whose analyses are not in this version: the a-priori certificate (issue 13) and the
-stability of twisted equilibria on rings (issue 14), which say so instead of showing anything.
+the gain recommendation, V and W along the runs, the random starts (basin estimate), the a-priori
+certificate of the initial condition and the largest certified cone (issue 13; the numbers of
+``attsync-verify certify``), and the unsynchronized equilibria: every twisted state of a ring with
+its stability (issue 14; the numbers of ``attsync-verify stability --equilibrium twisted:Q``) and
+a basin estimate per equilibrium the random starts reached.
 
 ``REPORT = "scenario"``: the paper's report never lists this section
 (:func:`~attsync_verify.ledger.sections.section_modules`).
@@ -21,17 +23,20 @@ import numpy as np
 
 from ..budget import Budget
 from ..checks.scenario import CLAIM_IDS, run_case
-from ..evidence.scenario import Conditions, ScenarioInput, ScenarioRuns, ScenarioStability, wilson_interval
+from ..evidence.scenario import (Conditions, ScenarioCertificate, ScenarioEquilibria, ScenarioInput, ScenarioRuns,
+                                 ScenarioStability, wilson_interval)
 
 SECTION_ID = "scenario"
-TITLE = "The scenario: preconditions, local stability, gain recommendation, trajectories"
+TITLE = "The scenario: preconditions, certificates, local stability, equilibria, gain recommendation, trajectories"
 ORDER = 10
 REPORT = "scenario"
-REQUIRES = ("scenario_input", "scenario_conditions", "scenario_stability", "scenario_runs")
+REQUIRES = ("scenario_input", "scenario_conditions", "scenario_stability", "scenario_runs", "scenario_certificate",
+            "scenario_equilibria")
 READS = CLAIM_IDS
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REPORT", "REQUIRES", "READS", "compute", "stability_values",
-           "recommendation", "basin", "certificate_part", "twisted_stability_part", "MAX_SERIES", "MAX_CASES"]
+           "recommendation", "basin", "certificate_part", "twisted_stability_part", "equilibrium_basins",
+           "MAX_SERIES", "MAX_CASES"]
 
 #: At most this many runs are drawn in the random-starts figure and saved as cases.
 MAX_SERIES = 64
@@ -62,11 +67,14 @@ def stability_values(stab: ScenarioStability) -> dict:
     return {"delays": list(stab.delays), **{k: rec[k] for k in keep}}
 
 
-def recommendation(cond: Conditions, stab: ScenarioStability) -> dict:
-    """The smallest locally stabilizing ``K_D`` in both scalings against Theorem 1's rule and the W rule.
+def recommendation(cond: Conditions, stab: ScenarioStability, cert: ScenarioCertificate) -> dict:
+    """The smallest locally stabilizing ``K_D`` in both scalings against Theorem 1's rule and the W rule,
+    and what the W rule buys a priori: the largest certified cone.
 
     ``c_min`` holds ``H``, ``k_v``, ``k_P``, ``P`` and the delay fixed and scales only ``K_D``
-    (``K_D,i = c |N_i| I`` or ``c I``); it is local (the linearization about synchronization).
+    (``K_D,i = c |N_i| I`` or ``c I``); it is local (the linearization about synchronization). The
+    certificates need the W rule strictly (``c > W_c``); their thresholds and the cone depend on ``k_P``,
+    the graph, ``H`` and ``w_max`` only, so every such ``K_D`` certifies the same cone.
     """
     v, rec = cond.values, stab.record
     out: dict[str, Any] = {}
@@ -80,6 +88,12 @@ def recommendation(cond: Conditions, stab: ScenarioStability) -> dict:
     out["locally_stable_now"] = bool(rec["locally_stable"])
     out["theorem1_rule_met"] = v["theorem1_rule_met"]
     out["W_rule_met"] = v["W_rule_met"]
+    c = cert.record
+    out["W_rule_status"] = c["rule"]["status"]
+    out["certified_cone_deg"] = c["largest_certified_cone_deg"]
+    out["cone_certificate"] = c["cone"]["certificate"]
+    out["cone_w_max"] = c["cone"]["w_max"]
+    out["initial_condition_certified"] = bool(c["certified"])
     return out
 
 
@@ -114,20 +128,154 @@ def basin(runs: ScenarioRuns) -> dict:
             "twisted": sum(r["twisted_q"] is not None for r in starts)}
 
 
-def certificate_part(inp: ScenarioInput) -> dict:
-    """The a-priori certificate for the initial condition and the largest certified cone: the
-    analysis (issue 13) is not in this version, so nothing is shown."""
-    return {"available": False, "issue": 13,
-            "what": "an a-priori certificate that the scenario's initial condition synchronizes, and the largest "
-                    "cone of initial attitudes it certifies"}
+def certificate_part(cert: ScenarioCertificate) -> dict:
+    """The a-priori certificate of the initial condition (W(0), every certificate's threshold, verdict and
+    margin, the reason when none certifies) and the largest certified cone: the numbers of ``attsync-verify
+    certify --config FILE --json``; plus how many of the runs are certified.
+
+    Parameters
+    ----------
+    cert : ScenarioCertificate
+
+    Returns
+    -------
+    dict
+        the ``certify --json`` fields and ``best_certificate``, ``best_threshold``, ``W0_over_best``,
+        ``runs_certified``, ``runs``, ``starts_W0_min``.
+
+    Examples
+    --------
+    >>> from attsync_verify.ledger.budget import Budget
+    >>> from attsync_verify.ledger.evidence import gather
+    >>> from attsync_verify.ledger.evidence.scenario import scenario_registry
+    >>> from attsync_verify.sim.scenario import VerifySpec, scenario_from_dict
+    >>> sc = scenario_from_dict({"network": {"topology": "ring:5"}, "delay": {"T": 0.5},
+    ...                          "integration": {"dt": 0.05, "t_end": 5}})
+    >>> ev = gather(["scenario_certificate", "scenario_equilibria", "scenario_conditions"],
+    ...             Budget(samples=1, level="quick"), scenario_registry(ScenarioInput.build(sc, VerifySpec(starts=2))))
+    >>> cp = certificate_part(ev["scenario_certificate"])
+    >>> cp["certified"], cp["best_certificate"], cp["runs"]
+    (False, 'T2-level', 3)
+    """
+    rec = cert.record
+    rows = list(cert.runs.rows)
+    starts = [r for r in rows if r["index"] > 0]
+    entries = [e for e in rec["certificates"] if e["threshold"] is not None]
+    best = max(entries, key=lambda e: e["threshold"]) if entries else None
+    return {"W0": rec["W0"], "W0_terms": dict(rec["W0_terms"]), "rule": dict(rec["rule"]),
+            "certificates": [dict(e) for e in rec["certificates"]], "certified": rec["certified"],
+            "reason": rec["reason"], "largest_certified_cone_deg": rec["largest_certified_cone_deg"],
+            "cone": dict(rec["cone"]), "graph": dict(rec["graph"]),
+            "best_certificate": None if best is None else best["name"],
+            "best_threshold": None if best is None else best["threshold"],
+            "W0_over_best": None if best is None else _ratio(rec["W0"], best["threshold"]),
+            "runs_certified": sum(bool(r["certified"]) for r in rows), "runs": len(rows),
+            "starts_W0_min": min((r["W0"] for r in starts), default=None)}
 
 
-def twisted_stability_part(inp: ScenarioInput, cond: Conditions) -> dict:
-    """Stable twisted equilibria of a ring (issue 14) are not in this version; the section shows the
-    twisted equilibria its random starts settled at, without a stability verdict."""
-    return {"available": False, "issue": 14, "applies": bool(cond.values["is_cycle_graph"]),
-            "what": "the twisted equilibria of the ring, the stability of each (linearization about it) and a basin "
-                    "estimate per equilibrium"}
+def twisted_stability_part(eq: ScenarioEquilibria, cond: Conditions) -> dict:
+    """On a cycle graph, every twisted state about ``e_z`` with its stability verdict (the numbers of
+    ``attsync-verify stability --config FILE --equilibrium twisted:Q --json``) and its ball-arithmetic
+    certificate; the states the runs reached are in :func:`equilibrium_basins`.
+
+    Parameters
+    ----------
+    eq : ScenarioEquilibria
+    cond : Conditions
+
+    Returns
+    -------
+    dict
+        ``applies``, ``label_order``, ``axis``, ``rows`` (per q: verdict, abscissa, roots, zero roots,
+        certificate), ``axis_note``, the windings by verdict and the number certified.
+
+    Examples
+    --------
+    >>> from attsync_verify.ledger.budget import Budget
+    >>> from attsync_verify.ledger.evidence import gather
+    >>> from attsync_verify.ledger.evidence.scenario import scenario_registry
+    >>> from attsync_verify.sim.scenario import VerifySpec, scenario_from_dict
+    >>> sc = scenario_from_dict({"network": {"topology": "ring:5"}, "delay": {"T": 0.5},
+    ...                          "integration": {"dt": 0.05, "t_end": 5}})
+    >>> ev = gather(["scenario_certificate", "scenario_equilibria", "scenario_conditions"],
+    ...             Budget(samples=1, level="quick"), scenario_registry(ScenarioInput.build(sc, VerifySpec(starts=2))))
+    >>> tp = twisted_stability_part(ev["scenario_equilibria"], ev["scenario_conditions"])
+    >>> [(r["q"], r["verdict"], r["certificate"]["certified"]) for r in tp["rows"]]
+    [(1, 'stable', True), (2, 'unstable', True)]
+    """
+    rows = []
+    for r in eq.twisted:
+        sp, c = r["spectrum"], r["certificate"]
+        rows.append({"q": r["q"], "edge_angle_deg": r["edge_angle_deg"], "verdict": sp["verdict"],
+                     "spectral_abscissa": sp["spectral_abscissa"], "error_estimate": sp["error_estimate"],
+                     "rightmost_roots": [dict(x) for x in sp["rightmost_roots"]], "zero_roots": dict(sp["zero_roots"]),
+                     "split": list(sp["split"]), "certificate": dict(c)})
+    return {"applies": bool(eq.order is not None), "label_order": eq.order == tuple(range(cond.values["n"])),
+            "axis": [0.0, 0.0, 1.0], "rows": rows,
+            "axis_note": eq.twisted[0]["spectrum"]["axis_note"] if eq.twisted else None,
+            "stable": [r["q"] for r in rows if r["verdict"] == "stable"],
+            "unstable": [r["q"] for r in rows if r["verdict"] == "unstable"],
+            "degenerate": [r["q"] for r in rows if r["verdict"] == "degenerate"],
+            "certified": sum(bool(r["certificate"]["certified"]) for r in rows)}
+
+
+def equilibrium_basins(runs: ScenarioRuns, eq: ScenarioEquilibria) -> dict:
+    """A basin estimate per final state of the random starts (run 0, the initial condition, apart):
+    synchronized, each distinct equilibrium reached (polished, classified up to global rotation and
+    relabelling), and not settled, each with its Wilson 95% interval; with the spectra about the
+    reached equilibria (a twisted state about the axis it was reached at).
+
+    Parameters
+    ----------
+    runs : ScenarioRuns
+    eq : ScenarioEquilibria
+
+    Returns
+    -------
+    dict
+        ``starts``, ``rows`` (``state``, ``key``, ``count``, ``fraction``, ``wilson_lo``, ``wilson_hi`` and,
+        per equilibrium, its spectra's verdicts and abscissa range), ``initial_condition`` (its final state's
+        key), ``equilibria``, ``seed``.
+
+    Examples
+    --------
+    >>> from attsync_verify.ledger.budget import Budget
+    >>> from attsync_verify.ledger.evidence import gather
+    >>> from attsync_verify.ledger.evidence.scenario import scenario_registry
+    >>> from attsync_verify.sim.scenario import VerifySpec, scenario_from_dict
+    >>> sc = scenario_from_dict({"network": {"topology": "ring:5"}, "delay": {"T": 0.5},
+    ...                          "integration": {"dt": 0.05, "t_end": 5}})
+    >>> ev = gather(["scenario_certificate", "scenario_equilibria", "scenario_conditions"],
+    ...             Budget(samples=1, level="quick"), scenario_registry(ScenarioInput.build(sc, VerifySpec(starts=2))))
+    >>> bp = equilibrium_basins(ev["scenario_runs"], ev["scenario_equilibria"])
+    >>> [(r["key"], r["count"]) for r in bp["rows"]]  # 5 s is too short for the starts to settle
+    [('synchronized', 0), ('unsettled', 2)]
+    """
+    starts = [r for r in runs.records if r["index"] > 0]
+    K = len(starts)
+    where = {r["index"]: r["key"] for r in eq.reached}
+
+    def row(label, key, count, extra=None):
+        lo, hi = wilson_interval(count, K)
+        return {"state": label, "key": key, "count": count, "fraction": count / K if K else None,
+                "wilson_lo": lo if K else None, "wilson_hi": hi if K else None, **(extra or {})}
+
+    out = [row("synchronized", "synchronized", sum(bool(r["sync"]["synchronized"]) for r in starts))]
+    for c in eq.classes:
+        n = sum(1 for i in c["runs"] if i > 0)
+        sp = list(c["spectra"])
+        verdicts = sorted({x["verdict"] for x in sp})
+        ab = [x["spectral_abscissa"] for x in sp]
+        out.append(row(c["kind"], c["key"], n, {
+            "q": c["q"], "edge_angles_deg": None if c["edge_angles_deg"] is None else list(c["edge_angles_deg"]),
+            "spectra": len(sp), "verdicts": verdicts, "abscissa_min": min(ab) if ab else None,
+            "abscissa_max": max(ab) if ab else None}))
+    other = sum(1 for r in starts if not r["sync"]["synchronized"] and r["index"] not in where)
+    out.append(row("not settled by t_end", "unsettled", other))
+    ic = runs.records[0]
+    ic_key = "synchronized" if ic["sync"]["synchronized"] else where.get(0, "unsettled")
+    return {"starts": K, "rows": out, "initial_condition": ic_key,
+            "equilibria": len(eq.classes), "seed": runs.seed}
 
 
 def _run_values(runs: ScenarioRuns) -> dict:
@@ -284,6 +432,44 @@ def _runs_table(runs: ScenarioRuns) -> dict:
             "rows": rows}
 
 
+def _certificate_table(cp: dict) -> dict:
+    rows = [[e["name"], e["formula"], e["guarantee"] + ("" if e["root"] is None else f" (body {e['root']})"),
+             _num(e["threshold"]), _num(e["margin"]), "yes" if e["certified"] else "no",
+             _num(e["angle_bound_deg"], 4) if e["certified"] else (e["reason"] or "-")]
+            for e in cp["certificates"]]
+    return {"title": f"A-priori certificates of the initial condition: W(0) = {cp['W0']:.6g} against each threshold "
+                     "(certified when W(0) + error < threshold and the W rule holds strictly)",
+            "columns": ["certificate", "threshold", "keeps for all t", "threshold value", "margin (threshold - W(0))",
+                        "certified", "largest angle along the run [deg] / why not"], "rows": rows}
+
+
+def _twisted_table(tp: dict) -> dict:
+    rows = []
+    for r in tp["rows"]:
+        r0 = r["rightmost_roots"][0] if r["rightmost_roots"] else None
+        c = r["certificate"]
+        rows.append([r["q"], _num(r["edge_angle_deg"], 5), r["verdict"], _num(r["spectral_abscissa"], 6),
+                     "-" if r0 is None else f"{r0['re']:.6g} +/- {abs(r0['im']):.6g}i", r["zero_roots"]["count"],
+                     c["kind"] or "-", "yes" if c["certified"] else "no"])
+    return {"title": "Twisted states R_i = exp(2 pi q i / n S(e_z)), w = 0: the linearization about each (the numbers "
+                     "of attsync-verify stability --equilibrium twisted:Q)",
+            "columns": ["q", "edge angle [deg]", "verdict", "spectral abscissa [1/s]", "rightmost root",
+                        "zero roots", "ball-arithmetic certificate", "certified"], "rows": rows}
+
+
+def _basins_table(bp: dict) -> dict:
+    rows = []
+    for r in bp["rows"]:
+        sp = "-" if not r.get("spectra") else (
+            f"{', '.join(r['verdicts'])} at {r['spectra']} reached axes/states, abscissa "
+            f"{_num(r['abscissa_min'], 4)} .. {_num(r['abscissa_max'], 4)}")
+        rows.append([r["state"], r["count"], _num(r["fraction"], 4), _num(r["wilson_lo"], 3), _num(r["wilson_hi"], 3),
+                     sp])
+    return {"title": f"Basin estimate per final state of the {bp['starts']} random starts (Wilson 95% intervals)",
+            "columns": ["final state", "starts", "fraction", "Wilson 95% low", "Wilson 95% high",
+                        "linearization about the reached equilibria"], "rows": rows}
+
+
 def _cases(inp: ScenarioInput, cond: Conditions, runs: ScenarioRuns) -> list[dict]:
     out: list[dict] = []
     for r in runs.records:
@@ -299,23 +485,31 @@ def _cases(inp: ScenarioInput, cond: Conditions, runs: ScenarioRuns) -> list[dic
 # ----------------------------------------------------------------------------- compute
 
 def compute(budget: Budget, progress, *, verdicts, scenario_input: ScenarioInput, scenario_conditions: Conditions,
-            scenario_stability: ScenarioStability, scenario_runs: ScenarioRuns) -> dict:
+            scenario_stability: ScenarioStability, scenario_runs: ScenarioRuns,
+            scenario_certificate: ScenarioCertificate, scenario_equilibria: ScenarioEquilibria) -> dict:
     inp, cond, stab, runs = scenario_input, scenario_conditions, scenario_stability, scenario_runs
     sc = inp.scenario
-    rec = recommendation(cond, stab)
+    rec = recommendation(cond, stab, scenario_certificate)
+    cp = certificate_part(scenario_certificate)
+    tp = twisted_stability_part(scenario_equilibria, cond)
+    bp = equilibrium_basins(runs, scenario_equilibria)
     values = {
         "name": sc.name, "file": inp.path, "history": sc.history, "dt": sc.dt, "t_end": sc.t_end,
         "conditions": dict(cond.values), "stability": stability_values(stab), "recommendation": rec,
-        "runs": _run_values(runs), "basin": basin(runs), "certificate": certificate_part(inp),
-        "twisted_stability": twisted_stability_part(inp, cond),
-        "verify": inp.spec.as_dict(), "scenario": sc.describe(),
+        "runs": _run_values(runs), "basin": basin(runs), "certificate": cp, "twisted_stability": tp,
+        "equilibria": bp, "verify": inp.spec.as_dict(), "scenario": sc.describe(),
     }
     progress(0.5)
     figures = [_chart_figure(sc.name, cond, stab), _ic_figure(sc.name, runs)]
     if len(runs.records) > 1:
         figures.append(_starts_figure(sc.name, runs))
-    tables = [_body_table(cond), _recommendation_table(rec), _roots_table(stab, sc.system.delay), _chart_table(stab),
-              _runs_table(runs)]
+    tables = [_body_table(cond), _certificate_table(cp), _recommendation_table(rec),
+              _roots_table(stab, sc.system.delay), _chart_table(stab)]
+    if tp["applies"]:
+        tables.append(_twisted_table(tp))
+    if bp["starts"]:
+        tables.append(_basins_table(bp))
+    tables.append(_runs_table(runs))
     verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
                     for r in (verdicts.get(cid) for cid in READS) if r is not None]
     progress(1.0)
