@@ -569,3 +569,43 @@ def test_default_chart_delays_are_the_stability_commands():
     sc, _ = load_scenario_file(EXAMPLE)
     assert ScenarioInput.build(sc).delays == tuple(DEFAULT_DELAYS)
     assert ScenarioInput.build(sc, VerifySpec(delays=(3.0,))).delays == (3.0,)
+
+
+def test_a_cycle_in_another_labelling_has_the_rings_twisted_states():
+    """A 5-cycle given by a scrambled edge list is ring:5 relabelled: its twisted states (read in ring order,
+    linearized unsplit) have the spectra of ring:5's (exact Fourier split); only the ball-arithmetic
+    certificate needs the label order, and says so."""
+    from attsync_verify.ledger.evidence.scenario_equilibria import twisted_rows
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    base = {"delay": {"T": 1.0}, "integration": {"dt": 0.05, "t_end": 10}}
+    ring = scenario_from_dict({**base, "network": {"topology": "ring:5"}}).system
+    scrambled = scenario_from_dict({**base, "network": {"edges": [[1, 3], [3, 5], [5, 2], [2, 4], [4, 1]]}}).system
+    a, b = twisted_rows(ring), twisted_rows(scrambled)
+    assert [r["q"] for r in a] == [r["q"] for r in b] == [1, 2]
+    for x, y in zip(a, b):
+        assert y["spectrum"]["verdict"] == x["spectrum"]["verdict"]
+        assert y["spectrum"]["spectral_abscissa"] == pytest.approx(x["spectrum"]["spectral_abscissa"], abs=1e-8)
+        assert y["spectrum"]["zero_roots"]["count"] == x["spectrum"]["zero_roots"]["count"] == 5
+        assert x["certificate"]["certified"] and not y["certificate"]["certified"]
+        assert "label order" in y["certificate"]["reason"]
+
+
+def test_an_equilibrium_that_is_not_twisted_is_classified_and_linearized():
+    """On a tree the antipodal state (the middle body turned by 180 deg) is an equilibrium: a settled run near
+    it is polished onto it, classified by its edge angles and linearized unsplit (a saddle: unstable)."""
+    import numpy as np
+
+    from attsync_verify.core import so3
+    from attsync_verify.ledger.evidence.scenario_equilibria import equilibrium_classes, reached_equilibria
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    system = scenario_from_dict({"network": {"topology": "path:3"}, "delay": {"T": 0.5}}).system
+    end = so3.exp(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, np.pi - 1e-4], [1e-4, 0.0, 0.0]]))
+    recs = [{"index": 1, "label": "start 1", "sync": {"settled_unsynchronized": True}, "R_final": end},
+            {"index": 2, "label": "start 2", "sync": {"settled_unsynchronized": False}, "R_final": end}]
+    (r,) = reached_equilibria(system, recs)
+    assert r["converged"] and r["residual"] < 1e-12 and r["q"] is None
+    assert r["key"] == "other:180.0,180.0" and "edge angles 180.0, 180.0 deg" in r["kind"]
+    (c,) = equilibrium_classes(system, [r])
+    assert c["runs"] == [1] and c["spectra"][0]["verdict"] == "unstable"

@@ -195,8 +195,9 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
                         details=details,
                         message=f"{certified_runs} of {runs.N} runs certified ({counts}); every one kept its guarantee "
                                 f"at every sample (least margin {worst:.3g} deg) and synchronized"
-                                f"{f' ({late} only within 4x the horizon)' if late else ''}; failure rate < "
-                                f"{3.0 / certified_runs:.3g} (95%)")
+                                f"{f' ({late} only within 4x the horizon)' if late else ''}; "
+                                + (f"failure rate < {3.0 / certified_runs:.3g} (95%)" if certified_runs >= 3 else
+                                   f"{certified_runs} run(s) are too few for a failure-rate bound (3/N needs N >= 3)"))
 
 
 def check_conservatism(claim: Claim, budget: Budget, runs: CertificateRuns) -> ClaimResult:

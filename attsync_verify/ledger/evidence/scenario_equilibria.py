@@ -159,8 +159,9 @@ def reached_equilibria(system, records) -> list[dict]:
         if tw is not None:
             row.update(key=f"twisted:{tw['q']}", kind=f"twisted state q = {tw['q']}", q=tw["q"], axis=tw["axis"])
         else:
-            row.update(key="other:" + ",".join(f"{x:.1f}" for x in can["signature"]),
-                       kind="other unsynchronized equilibrium")
+            angles = ", ".join(f"{x:.1f}" for x in can["signature"])
+            row.update(key="other:" + angles.replace(" ", ""),
+                       kind=f"other equilibrium (edge angles {angles} deg, canonical order)")
         out.append(row)
     return out
 

@@ -271,7 +271,7 @@ def equilibrium_basins(runs: ScenarioRuns, eq: ScenarioEquilibria) -> dict:
             "spectra": len(sp), "verdicts": verdicts, "abscissa_min": min(ab) if ab else None,
             "abscissa_max": max(ab) if ab else None}))
     other = sum(1 for r in starts if not r["sync"]["synchronized"] and r["index"] not in where)
-    out.append(row("not settled by t_end", "unsettled", other))
+    out.append(row("not settled by t_end (or diverged)", "unsettled", other))
     ic = runs.records[0]
     ic_key = "synchronized" if ic["sync"]["synchronized"] else where.get(0, "unsettled")
     return {"starts": K, "rows": out, "initial_condition": ic_key,
