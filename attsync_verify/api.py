@@ -172,7 +172,7 @@ def verify(scenario: Any, level: str = "quick", *, seed: int = 0, verify_table: 
     ...                "verify": {"delays": [0.5], "starts": 2}})
     >>> for claim, verdict in r.verdicts.items():
     ...     print(claim, verdict)
-    scenario.local_stability holds-on-samples
+    scenario.local_stability proved
     scenario.theorem1 holds-on-samples
     scenario.W_nonincreasing holds-on-samples
     scenario.certificate holds-on-samples

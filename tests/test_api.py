@@ -30,7 +30,7 @@ def report():
 
 def test_verify_returns_a_report(report):
     assert isinstance(report, av.Report)
-    assert report.verdicts == {"scenario.local_stability": "holds-on-samples", "scenario.theorem1": "holds-on-samples",
+    assert report.verdicts == {"scenario.local_stability": "proved", "scenario.theorem1": "holds-on-samples",
                                "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "holds-on-samples"}
     assert report.exit_code == 0
     assert report.document["header"]["level"] == "quick"
@@ -40,7 +40,7 @@ def test_verify_returns_a_report(report):
         report.figure("nope")
     with pytest.raises(KeyError, match="no section"):
         report.section("stability")
-    assert repr(report) == "<Report 'attsync-verify: scenario report, small': holds-on-samples 4>"
+    assert repr(report) == "<Report 'attsync-verify: scenario report, small': proved 1, holds-on-samples 3>"
 
 
 @pytest.fixture(scope="module")

@@ -175,6 +175,25 @@ def test_argument_principle_counts_roots_and_catches_an_unstable_system():
     assert not unstable["certified"] and unstable["zeros_in_half_plane"] == 11
 
 
+def test_synchronization_certificate_on_both_splits_and_its_mutants():
+    s = paper_system("ring:7", 2.0, K_D="theorem1")
+    a = st.rightmost_roots(s, count=1).abscissa
+    fourier = ce.certify_synchronization(s, a)
+    assert fourier["certified"] and fourier["split"] == "Fourier modes"
+    assert fourier["zeros_in_half_plane"] == fourier["zeros_at_origin"] == 3
+    # the same count on the unsplit (per principal axis, 7 x 7) blocks
+    blocks = ce.ball_blocks(s)
+    unsplit = ce.certify_stable(blocks, delta=fourier["delta"])
+    assert blocks[0].size == 7 and unsplit["certified"] and unsplit["zeros_in_half_plane"] == 3
+    # mutant: an abscissa 3x too far left puts the three double roots near -0.107 inside the counted
+    # half plane: 3 + 6 roots
+    wrong = ce.certify_synchronization(s, 3 * a)
+    assert not wrong["certified"] and wrong["zeros_in_half_plane"] == 9 and "expected 3" in wrong["reason"]
+    assert not ce.certify_synchronization(s, 0.1)["certified"]
+    big = ce.certify_synchronization(s, a, max_block=2)
+    assert not big["certified"] and "beyond the counted size" in big["reason"]
+
+
 def test_exact_nullity_of_the_90_degree_twisted_state():
     assert ce.exact_nullity_at_zero(ce.ball_blocks(ring(4), twisted={"q": 1, "axis": [0, 0, 1]})) == 8
     assert ce.exact_nullity_at_zero(ce.ball_blocks(ring(5), twisted={"q": 1, "axis": [0, 0, 1]})) is None

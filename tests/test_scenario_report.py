@@ -533,7 +533,7 @@ def test_theorem1_on_a_tree(tmp_path):
 
     met = av.verify({"network": {"edges": [[1, 2], [2, 3], [2, 4]]}, "delay": {"T": 0.5},
                      "integration": {"dt": 0.05, "t_end": 80}, "verify": {"delays": [0.5], "starts": 3}})
-    assert met.verdicts == {"scenario.local_stability": "holds-on-samples", "scenario.theorem1": "holds-on-samples",
+    assert met.verdicts == {"scenario.local_stability": "proved", "scenario.theorem1": "holds-on-samples",
                             "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "not-checked"}
     # a tree has no twisted states; its certificate is T1-tree's 2 k_P, which W(0) = 44.7 exceeds
     c = met.values["certificate"]

@@ -44,7 +44,9 @@ from ..errors import ConfigError
 from .equilibria import ring_order, unit_axis
 
 __all__ = ["BallBlock", "ball_blocks", "krawczyk", "certify_root", "root_bound", "count_zeros",
-           "certify_stable", "exact_nullity_at_zero", "precision"]
+           "certify_stable", "exact_nullity_at_zero", "certify_synchronization", "synchronization_blocks",
+           "SYNC_MAX_BLOCK",
+           "precision"]
 
 
 @contextlib.contextmanager
@@ -472,3 +474,76 @@ def exact_nullity_at_zero(blocks: list[BallBlock]) -> int | None:
                        [[im[i][j] if j < m else re[i][j - m] for j in range(2 * m)] for i in range(m)])
         total += (m - big.rank() // 2) * b.copies
     return total
+
+
+#: the largest block ``certify_synchronization`` counts roots of (a 3n x 3n block of a large
+#: network would need thousands of ball determinants of that size: minutes, not seconds).
+SYNC_MAX_BLOCK = 24
+
+
+def synchronization_blocks(system: System) -> tuple[list[BallBlock], str]:
+    """The ball blocks of ``det Delta`` at synchronization and the name of the split: Fourier modes
+    (3 x 3) for a ring in label order with equal bodies (the twisted state of winding 0), else
+    :func:`ball_blocks` (``"principal axes"`` or ``"none"``).
+
+    Examples
+    --------
+    >>> from attsync_verify.ledger.evidence.stability import paper_system
+    >>> blocks, split = synchronization_blocks(paper_system("ring:6", 1.0, K_D="theorem1"))
+    >>> split, [(b.size, b.copies) for b in blocks]
+    ('Fourier modes', [(3, 1), (3, 2), (3, 2), (3, 1)])
+    """
+    try:
+        return ball_blocks(system, twisted={"q": 0, "axis": [0.0, 0.0, 1.0]}), "Fourier modes"
+    except ConfigError:
+        blocks = ball_blocks(system)
+        return blocks, ("principal axes" if blocks[0].label.startswith("principal") else "none")
+
+
+def certify_synchronization(system: System, abscissa: float, *, max_block: int = SYNC_MAX_BLOCK) -> dict:
+    """A ball-arithmetic certificate that synchronization is locally exponentially stable: the
+    argument principle counts the roots of ``det Delta`` in ``Re s >= abscissa / 2`` and in a small
+    square around 0, and the verdict holds when every root counted is at 0 and they are the 3 of
+    the common rotation (:func:`certify_stable`).
+
+    The split: a ring in label order with equal bodies factors into Fourier blocks (the twisted
+    state with winding 0 is synchronization), 3 x 3 each; otherwise :func:`ball_blocks` (per
+    principal axis for equal bodies with scalar ``K_D,i + P_i``, else one ``3n x 3n`` block).
+
+    Parameters
+    ----------
+    system : System
+    abscissa : float < 0
+        the (numerical) spectral abscissa the count is to confirm.
+    max_block : int
+        blocks larger than this are not counted (``certified`` false, with the reason).
+
+    Returns
+    -------
+    dict ``kind`` (``"argument principle"``), ``certified``, ``delta``, ``zeros_in_half_plane``,
+    ``zeros_at_origin``, ``segments``, ``split``, ``reason`` (why not certified, or ``None``).
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> c = certify_synchronization(preset("paper-sim2").system, -0.12)
+    >>> c["certified"], c["zeros_in_half_plane"], c["zeros_at_origin"], c["split"]
+    (True, 3, 3, 'principal axes')
+    """
+    out = {"kind": "argument principle", "certified": False, "delta": None, "zeros_in_half_plane": None,
+           "zeros_at_origin": None, "segments": 0, "split": None, "reason": None}
+    if not abscissa < 0:
+        return {**out, "reason": f"the abscissa {abscissa:.6g} is not negative: nothing to certify"}
+    blocks, split = synchronization_blocks(system)
+    size = max(b.size for b in blocks)
+    out["split"] = split
+    if size > max_block:
+        return {**out, "reason": f"a {size} x {size} block is beyond the counted size {max_block}"}
+    delta = 0.5 * abs(float(abscissa))
+    c = certify_stable(blocks, delta=delta)
+    ok = bool(c["certified"] and c["zeros_at_origin"] == 3)
+    reason = None if ok else (
+        "a contour segment could not be resolved" if c["zeros_in_half_plane"] is None else
+        f"{c['zeros_in_half_plane']} roots in Re s >= -{delta:.3g}, {c['zeros_at_origin']} at 0 (expected 3 and 3)")
+    return {**out, "certified": ok, "delta": delta, "zeros_in_half_plane": c["zeros_in_half_plane"],
+            "zeros_at_origin": c["zeros_at_origin"], "segments": c["segments"], "reason": reason}

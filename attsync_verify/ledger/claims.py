@@ -313,18 +313,20 @@ def annotate_sampled(res: ClaimResult, claim: Claim) -> ClaimResult:
     """A ``holds-on-samples`` result with its sampling statement in ``details["sampling"]`` and in the
     message: N, the seed, the sampled space (the check's ``details["space"]``, else its ``strategy``,
     else the claim's method) and the 95% upper bound 3/N on the failure rate (no failure among N
-    independent draws: a failure rate above 3/N would give that with probability below 5%).
+    independent draws: a failure rate above 3/N would give that with probability below 5%); below
+    N = 3 that bound is vacuous, and the message says so (``failure_rate_upper_95`` is then 1).
     Other verdicts are returned unchanged."""
     if res.verdict != "holds-on-samples" or "sampling" in res.details:
         return res
     N = int(res.samples)
     space = str(res.details.get("space") or res.details.get("strategy") or claim.method or "(not stated)")
-    bound = 3.0 / N
+    bound = min(1.0, 3.0 / N) if N > 0 else 1.0
     sampling = {"N": N, "seed": res.seed, "space": space, "failure_rate_upper_95": bound,
                 "rule": "zero failures in N independent draws: the failure rate is below 3/N with 95% confidence"}
     msg = res.message.rstrip().rstrip(".")
-    msg = (f"{msg}. [N = {N}, seed {res.seed}; sampled: {space}; 95% upper bound on the failure rate "
-           f"3/N = {bound:.2g}]")
+    rate = (f"95% upper bound on the failure rate 3/N = {bound:.2g}" if N >= 3 else
+            f"N = {N} is too few for a failure-rate bound (3/N needs N >= 3)")
+    msg = f"{msg}. [N = {N}, seed {res.seed}; sampled: {space}; {rate}]"
     return ClaimResult(**{**res.as_dict(), "details": {**res.details, "sampling": sampling}, "message": msg})
 
 

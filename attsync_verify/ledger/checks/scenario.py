@@ -31,6 +31,7 @@ from dataclasses import replace
 
 
 from ..._version import __version__
+from ...analysis import certified as ce
 from ...analysis.equilibria import ring_order
 from ...search import CASE_KIND
 from ..budget import Budget
@@ -101,14 +102,33 @@ def _local(claim: Claim, inp: ScenarioInput):
                                 message=f"{zero['count']} zero roots (expected 3, simple): the linear model fails "
                                         "a consistency check")
         if a < -10 * err:
-            return claim.result("holds-on-samples", samples=1, worst_margin=-a, tolerance=err, details=details,
-                                message=(f"spectral abscissa {a:.6g} (error estimate {err:.1e}); rightmost root "
-                                         f"{root}; 3 simple zero roots (the common rotation) excluded"))
+            cert = ce.certify_synchronization(system, a)
+            details["ball_arithmetic"] = cert
+            head = (f"spectral abscissa {a:.6g} (error estimate {err:.1e}); rightmost root {root}; 3 simple zero "
+                    "roots (the common rotation) excluded")
+            if cert["certified"]:
+                return claim.result("proved", samples=1, worst_margin=cert["delta"], certificate="exact",
+                                    details=details,
+                                    message=(f"{head}; certified: the argument principle in ball arithmetic "
+                                             f"({cert['split']}) counts {cert['zeros_in_half_plane']} roots in "
+                                             f"Re s >= -{cert['delta']:.3g}, all 3 at 0"))
+            return claim.result("holds-on-samples", samples=1, worst_margin=-a, tolerance=err,
+                                details={**details, "space": "one deterministic spectral computation (not certified: "
+                                                             f"{cert['reason']})"},
+                                message=f"{head}; not certified in ball arithmetic: {cert['reason']}")
         if a > 10 * err:
-            return claim.result("violated", samples=1, worst_margin=-a, tolerance=err, certificate="numerical",
+            blocks, split = ce.synchronization_blocks(system)
+            kr = ce.certify_root(blocks, complex(r0["re"], r0["im"]))
+            exact = bool(kr["certified"] and kr["re_lower"] > 0)
+            details["krawczyk"] = {**kr, "split": split,
+                                   "meaning": "K(X) inside X: det Delta has exactly one zero in X, with Re s >= re_lower"}
+            how = (f"; certified: a Krawczyk box ({split}) holds exactly one root, with Re s >= {kr['re_lower']:.6g} > 0"
+                   if exact else "; the root is not certified in ball arithmetic")
+            return claim.result("violated", samples=1, worst_margin=-a, tolerance=err,
+                                certificate="exact" if exact else "numerical",
                                 counterexample=linear_case(system, claim=claim.id), details=details,
                                 message=(f"spectral abscissa {a:.6g} > 0 (error estimate {err:.1e}): rightmost root "
-                                         f"{root} in the right half plane"))
+                                         f"{root} in the right half plane{how}"))
         return claim.result("inconclusive", samples=1, worst_margin=-a, tolerance=err, details=details,
                             message=f"spectral abscissa {a:.3g} is within 10x its error estimate {err:.1e} of 0")
 
@@ -129,9 +149,7 @@ def _sync_verdict(claim: Claim, budget: Budget, inp: ScenarioInput, runs: Scenar
         return claim.result("holds-on-samples", samples=N, seed=runs.seed, worst_margin=eps - worst, tolerance=eps,
                             details=details,
                             message=(f"{N}/{N} {what} synchronized (largest edge angle over the final window "
-                                     f"{worst:.2g} deg < {eps:g} deg); " + (
-                                         f"95% bound on the failure rate 3/N = {3.0 / N:.2g}" if N >= 3 else
-                                         f"{N} run(s) are too few for a failure-rate bound (3/N needs N >= 3)")))
+                                     f"{worst:.2g} deg < {eps:g} deg)"))
     tried = []
     for r in [r for r in unsync if r["sync"]["settled_unsynchronized"]][:2]:
         case = run_case(inp, runs, r, meets_rule=meets_rule, label="counterexample")
@@ -440,7 +458,8 @@ def claims_for(inp: ScenarioInput) -> list[Claim]:
     local = Claim("scenario.local_stability", "scenario", "linearization",
                   f"synchronization of {name} is locally exponentially stable at its delay T = {T:g} s (every "
                   "non-zero characteristic root of the linearization has Re s < 0)",
-                  "Chebyshev collocation of the DDE generator (orders N, N + 8, N + 16) and bordered Newton",
+                  "Chebyshev collocation of the DDE generator (orders N, N + 8, N + 16) and bordered Newton; "
+                  "the root count certified by the argument principle in ball arithmetic",
                   source="finding", requires=("scenario_stability",))
     local = replace(local, check=_local(local, inp))
     if sc.system.network.is_tree:
