@@ -162,8 +162,22 @@ def test_claims_quick():
     res = {c.id: run_claim(c, Budget(samples=10, seed=0, level="quick")) for c in CLAIMS}
     assert all(r.verdict != "error" for r in res.values()), {k: r.message for k, r in res.items()}
     w = res["theorem2.without_assumption"]
-    assert w.verdict == "violated"
-    cx = w.counterexample
+    assert w.verdict == "violated" and w.certificate == "exact"
+    # the exact counterexample: the ring:4 twisted state, replayed in rational arithmetic
+    from attsync_verify.ledger.checks.exact_cases import replay_exact_equilibrium
+    from attsync_verify.ledger.checks.theorem2 import _ring4_assumption, twisted_ring4_case
+
+    ex = w.counterexample
+    assert ex["kind"] == "exact-equilibrium" and ex["claim"] == "theorem2.without_assumption"
+    rep = replay_exact_equilibrium(ex)
+    assert rep["violated"] and rep["all_torques_zero"] and rep["numeric_20s"]["max_attitude_change"] == 0.0
+    assert w.details["exact_equilibrium_ring4"]["assumption_pair_1_3"]["fails"]
+    # mutant: the synchronized ring (every R_k = I) is no counterexample, and keeps the assumption
+    synced = {**twisted_ring4_case(), "R": [[["1", "0", "0"], ["0", "1", "0"], ["0", "0", "1"]]] * 4}
+    assert not replay_exact_equilibrium(synced, numeric=False)["violated"]
+    assert not _ring4_assumption(synced)["fails"]
+    # beyond the measure-zero state: the attracting twisted equilibrium of the search, replayable
+    cx = w.details["attracting_counterexample"]
     assert cx["kind"] in REPLAYERS and cx["persistence"]["persists"] and cx["persistence"]["exceeds_10x_error"]
     assert REPLAYERS[cx["kind"]](cx)["matches_saved"]
     assert res["theorem2"].verdict in ("holds-on-samples", "inconclusive", "violated")

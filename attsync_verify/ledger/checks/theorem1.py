@@ -22,36 +22,19 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-import numpy as np
-
 from ...analysis import exact as X
-from ...core.metrics import max_edge_angle
-from ...core.network import network_from
-from ...core.system import PAPER_INERTIA, System
-from ...errors import ConfigError
 from ...search import make_case, sample_spec
-from ...sim.simulate import simulate
 from ..budget import Budget
 from ..claims import PAPER_CLAIMS, Claim, ClaimResult
 from ..evidence.convergence import ConvergenceRuns
 from ..evidence.searches import BoundedSearch
+from .exact_cases import EQ_KIND, guarded_replay, paper_gains_exact, replay_exact_equilibrium
 from .theorem2 import persistence
 
 __all__ = ["CLAIMS", "REPLAYERS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
            "check_theorem1", "check_generic", "check_all_pairs", "check_definition", "replay_exact_equilibrium"]
 
 _STUBS = {c.id: c for c in PAPER_CLAIMS}
-EQ_KIND = "exact-equilibrium"
-
-
-def _paper_gains(n_deg: list[int], delay: Fraction = Fraction(1)) -> dict:
-    """The paper's second-simulation gains, exactly: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I."""
-    I = X.identity()
-    return {"k_v": "5", "k_P": "20", "P": [X.as_strings(X.scale(5, I)) for _ in n_deg],
-            "K_D": [X.as_strings(X.scale(delay * 20 * d, I)) for d in n_deg], "delay": str(delay),
-            "inertia": [[[str(int(x)) for x in row] for row in PAPER_INERTIA] for _ in n_deg],
-            "meaning": "the paper's second simulation: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I (the rule, "
-                       "with equality), H_i the paper's inertia, T = 1"}
 
 
 def antipodal_path3(flips=(True, True)) -> dict:
@@ -61,7 +44,7 @@ def antipodal_path3(flips=(True, True)) -> dict:
     Hu = X.half_turn((1, 1, 0)) if flips[1] else I
     R = [I, Hx, X.matmul(Hx, Hu)]
     return {"network": {"n": 3, "edges": [[1, 2], [2, 3]], "name": "path:3", "tree": True}, "R": [X.as_strings(r) for r in R],
-            "w": [["0", "0", "0"]] * 3, "history": "rest", "gains": _paper_gains([1, 2, 1]),
+            "w": [["0", "0", "0"]] * 3, "history": "rest", "gains": paper_gains_exact([1, 2, 1]),
             "construction": "R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi), u = (1, 1, 0)/sqrt 2 (half turns: "
                             "2 n n^T / |n|^2 - I, rational)"}
 
@@ -70,80 +53,7 @@ def two_body_half_turn() -> dict:
     I = X.identity()
     return {"network": {"n": 2, "edges": [[1, 2]], "name": "path:2", "tree": True},
             "R": [X.as_strings(I), X.as_strings(X.half_turn((1, 0, 0)))], "w": [["0", "0", "0"]] * 2, "history": "rest",
-            "gains": _paper_gains([1, 1]), "construction": "R_1 = I, R_2 = R_x(pi)"}
-
-
-def _parse(case: dict) -> dict:
-    try:
-        n = int(case["network"]["n"])
-        edges = [(int(a) - 1, int(b) - 1) for a, b in case["network"]["edges"]]
-        R = [X.matrix(r) for r in case["R"]]
-        w = [X.vector(v) for v in case["w"]]
-        g = case["gains"]
-        K_D = [X.matrix(M) for M in g["K_D"]]
-        P = [X.matrix(M) for M in g["P"]]
-        k_v, k_P, delay = X.frac(g["k_v"]), X.frac(g["k_P"]), X.frac(g["delay"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ConfigError(f"{EQ_KIND} case: missing or malformed field {exc}") from None
-    if len(R) != n or len(w) != n or len(K_D) != n or len(P) != n:
-        raise ConfigError(f"{EQ_KIND} case: need {n} attitudes, velocities and gain matrices")
-    if case.get("history") != "rest" or any(v != X.zero_vector() for v in w):
-        raise ConfigError(f"{EQ_KIND} case: an equilibrium needs w = 0 and the rest history")
-    return {"n": n, "edges": edges, "R": R, "K_D": K_D, "P": P, "k_v": k_v, "k_P": k_P, "delay": delay}
-
-
-def _psd_minors(M) -> bool:
-    """Every principal minor >= 0 (exact): M is positive semidefinite (M symmetric)."""
-    idx = [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
-    if X.transpose(M) != M:
-        return False
-    for s in idx:
-        sub = [[M[i][j] for j in s] for i in s]
-        if len(s) == 1:
-            d = sub[0][0]
-        elif len(s) == 2:
-            d = sub[0][0] * sub[1][1] - sub[0][1] * sub[1][0]
-        else:
-            d = X.det(M)
-        if d < 0:
-            return False
-    return True
-
-
-def replay_exact_equilibrium(case: dict, *, numeric: bool = True) -> dict:
-    """Recompute an ``exact-equilibrium`` case exactly: the torques of (6), the edges' ``skew_vee``, the
-    rule ``K_D,i - T k_P |N_i| I >= 0``, and ``skew_vee`` / ``tr(I - R_j^T R_i)`` of the named pair; then
-    (``numeric``) simulate the same state in floats for 20 s as a cross-check."""
-    c = _parse(case)
-    eq = X.is_exact_equilibrium(c["edges"], c["R"], k_v=c["k_v"], k_P=c["k_P"], K_D=c["K_D"], P=c["P"])
-    deg = [sum(1 for e in c["edges"] if i in e) for i in range(c["n"])]
-    rule = all(_psd_minors(X.sub(c["K_D"][i], X.scale(c["delay"] * c["k_P"] * deg[i], X.identity())))
-               for i in range(c["n"]))
-    out = {"claim": case.get("claim"), "all_torques_zero": eq["all_torques_zero"], "edge_skew_vee": eq["edge_skew_vee"],
-           "meets_rule": rule, "certificate": "exact"}
-    if "pair" in case:
-        i, j = (int(x) - 1 for x in case["pair"])
-        M = X.matmul(X.transpose(c["R"][j]), c["R"][i])
-        sv = X.skew_vee(M)
-        out.update(pair=[i + 1, j + 1], pair_skew_vee=X.as_strings(sv), pair_skew_vee_norm_squared=str(X.norm2(sv)),
-                   pair_trace_gap=str(3 - X.trace(M)))
-        eq_ok = eq["all_torques_zero"] and rule
-        if case.get("claim") == "definition.synchronization":   # skew_vee = 0 although the pair is apart
-            out["violated"] = bool(eq_ok and X.norm2(sv) == 0 and 3 - X.trace(M) > 0)
-        else:                                                   # a constant state with a pair not at skew_vee = 0
-            out["violated"] = bool(eq_ok and X.norm2(sv) > 0)
-    if numeric:
-        net = network_from([[a + 1, b + 1] for a, b in c["edges"]], n=c["n"])
-        sysm = System.build(net, inertia=np.array([[[float(X.frac(x)) for x in row] for row in H]
-                                                    for H in case["gains"]["inertia"]]),
-                            k_v=float(c["k_v"]), k_P=float(c["k_P"]), P=[X.as_float(M) for M in c["P"]],
-                            K_D=[X.as_float(M) for M in c["K_D"]], delay=float(c["delay"]))
-        R0 = np.stack([X.as_float(r) for r in c["R"]])
-        tr = simulate(sysm, R0, np.zeros((c["n"], 3)), dt=float(c["delay"]) / 20, t_end=20.0, sample_dt=1.0)
-        out["numeric_20s"] = {"max_attitude_change": float(np.max(np.abs(tr.R - R0[None]))),
-                              "max_w": float(np.max(np.abs(tr.w))),
-                              "final_max_edge_angle_deg": float(np.degrees(max_edge_angle(tr.R[-1:], net))[0])}
-    return out
+            "gains": paper_gains_exact([1, 1]), "construction": "R_1 = I, R_2 = R_x(pi)"}
 
 
 def _exact_result(claim: Claim, budget: Budget, case: dict, *, want_pair_nonzero: bool, message: str,
@@ -269,15 +179,4 @@ DEFINITION = _stub("definition.synchronization", "exact rational arithmetic (a h
 CLAIMS = (THEOREM1, GENERIC, ALL_PAIRS, DEFINITION)
 
 
-def _guarded(fn):
-    def run(case: dict) -> dict:
-        try:
-            return fn(case)
-        except ConfigError:
-            raise
-        except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
-            raise ConfigError(f"{EQ_KIND} case: bad value ({type(exc).__name__}: {exc})") from None
-    return run
-
-
-REPLAYERS = {EQ_KIND: _guarded(replay_exact_equilibrium)}
+REPLAYERS = {EQ_KIND: guarded_replay(replay_exact_equilibrium)}

@@ -28,8 +28,9 @@ from ...sim.simulate import simulate
 from ..budget import Budget
 from ..claims import PAPER_CLAIMS, Claim, ClaimResult
 from ..evidence.searches import BoundedSearch, case_system
+from .exact_cases import EQ_KIND, paper_gains_exact, replay_exact_equilibrium
 
-__all__ = ["CLAIMS", "REPLAYERS", "replay_case", "persistence", "THEOREM2", "WITHOUT", "twisted_ring4_exact"]
+__all__ = ["CLAIMS", "REPLAYERS", "replay_case", "persistence", "THEOREM2", "WITHOUT", "twisted_ring4_case"]
 
 _STUBS = {c.id: c for c in PAPER_CLAIMS}
 
@@ -159,44 +160,74 @@ def check_theorem2(budget: Budget, *, search_assumption: BoundedSearch) -> Claim
 
 
 def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch, twisted_proof) -> ClaimResult:
+    """Violated exactly by the ring:4 twisted state (an exact constant solution that never synchronizes,
+    with the assumption failing), and, beyond that measure-zero state, by an attracting twisted
+    equilibrium that the ring search settles at (numerical, confirmed at dt, dt/2, dt/4)."""
     claim = WITHOUT
     out = search_rings
     found = _cases_from(out, lambda r: r["meets_rule"] and r["classification"]["attracting_equilibrium"]
                         and not r["classification"]["assumption_held_throughout"])
+    exact_case = twisted_ring4_case()
+    rep = replay_exact_equilibrium(exact_case, numeric=False)
     extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
              "graphs": list(out.config.graphs), "summary": out.summary, "t_end": out.config.t_end,
-             # the exact objects behind the search's twisted states (claim cyclic.twisted_equilibrium) and an
-             # exact ring:4 twisted equilibrium (90 deg edges) at which the assumption fails
+             # the exact objects behind the search's twisted states (claim cyclic.twisted_equilibrium)
              "exact_equilibrium": {"claim": "cyclic.twisted_equilibrium", "verdict": twisted_proof.record["verdict"],
                                    "certificate": "exact" if twisted_proof.record["verdict"] == "proved" else None,
                                    "statement": twisted_proof.record["statement"]},
-             "exact_equilibrium_ring4": twisted_ring4_exact()}
+             "exact_equilibrium_ring4": {"exact": rep, "assumption_pair_1_3": _ring4_assumption(exact_case)}}
     v = _violation(claim, out, found, "no synchronization without the assumption", budget, extra)
+    exact_ok = bool(rep.get("violated")) and extra["exact_equilibrium_ring4"]["assumption_pair_1_3"]["fails"]
+    if exact_ok:
+        details = {**extra}
+        attracting = ""
+        if v is not None:
+            details.update(attracting_counterexample=v.counterexample, found=v.details.get("found"),
+                           persistence=v.details.get("persistence"))
+            attracting = (f"; nor only from that measure-zero state: {v.message} (numerical; an attracting "
+                          "equilibrium, its stability certified by cyclic.smallest_stable_twisted)")
+        return claim.result(
+            "violated", samples=len(out.results) + 1, seed=budget.seed, certificate="exact", worst_margin=-1.0,
+            tolerance=0.0, counterexample={**exact_case, "claim": claim.id}, details=details,
+            message=("exact: on ring:4 with R_k = R_z((k - 1) pi / 2), w = 0 and the rest history, every torque (6) "
+                     "is exactly 0 at the rule gains (k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I, T = 1), "
+                     f"so the state is constant; every edge is at 90 deg (|skew_vee(R_2^T R_1)|^2 = "
+                     f"{rep['pair_skew_vee_norm_squared']}), never synchronized, and the assumption fails "
+                     "(R_3^T R_1 + R_1^T R_3 = diag(-2, -2, 2))" + attracting))
     if v is not None:
         return v
     return claim.result("inconclusive", samples=len(out.results), seed=budget.seed, details=extra,
                         message=f"the bounded search found {len(found)} confirmed unsynchronized equilibria")
 
 
-def twisted_ring4_exact() -> dict:
-    """The twisted state of ring:4, ``R_k = R_z(k pi / 2)`` (integer matrices), with the paper's gains at the
-    rule: every torque (6) is exactly 0 (each node's two neighbour terms cancel), every edge is at 90 deg,
-    and the pair (1, 3) at 180 deg violates Theorem 2's assumption."""
+def twisted_ring4_case() -> dict:
+    """The twisted state of ring:4 as an ``exact-equilibrium`` case: ``R_k = R_z((k - 1) pi / 2)``
+    (integer matrices), w = 0, the rest history and the paper's gains at the rule; the named pair (1, 2)
+    is an edge at 90 deg. Each node's two neighbour terms of (6) cancel exactly."""
     from ...analysis import exact as X
 
     Rz = X.axis_turn((0, 0, 1), 0, 1)
     R = [X.identity()]
     for _ in range(3):
         R.append(X.matmul(R[-1], Rz))
-    edges = [(0, 1), (1, 2), (2, 3), (0, 3)]
-    I = X.identity()
-    eq = X.is_exact_equilibrium(edges, R, k_v=5, k_P=20, K_D=[X.scale(40, I)] * 4, P=[X.scale(5, I)] * 4)
-    return {"graph": "ring:4", "R": [X.as_strings(r) for r in R], "gains": "k_v = 5, k_P = 20, P_i = 5 I, "
-            "K_D,i = T k_P |N_i| I, T = 1", "all_torques_zero": eq["all_torques_zero"],
-            "edge_skew_vee": eq["edge_skew_vee"], "edge_angle_deg": 90,
-            "assumption": "R_3^T R_1 + R_1^T R_3 = diag(-2, -2, 2) is not positive definite",
-            "note": "exact (rational arithmetic); the attracting twisted equilibria found by the search are the "
-                    "numerical counterexample"}
+    return {"kind": EQ_KIND, "network": {"n": 4, "edges": [[1, 2], [2, 3], [3, 4], [1, 4]], "name": "ring:4",
+                                         "tree": False},
+            "R": [X.as_strings(r) for r in R], "w": [["0", "0", "0"]] * 4, "history": "rest",
+            "gains": paper_gains_exact([2, 2, 2, 2]), "pair": [1, 2],
+            "construction": "R_k = R_z((k - 1) pi / 2), k = 1..4: the twisted state of winding 1 (integer matrices)"}
+
+
+def _ring4_assumption(case: dict) -> dict:
+    """Theorem 2's assumption on the pair (1, 3) of the ring:4 case, exactly: the smallest leading
+    principal minor of R_3^T R_1 + R_1^T R_3 (not positive definite when some minor is <= 0)."""
+    from ...analysis import exact as X
+
+    R1, R3 = X.matrix(case["R"][0]), X.matrix(case["R"][2])
+    M = X.matmul(X.transpose(R3), R1)
+    S = [[M[i][j] + M[j][i] for j in range(3)] for i in range(3)]
+    minors = [S[0][0], S[0][0] * S[1][1] - S[0][1] * S[1][0], X.det(S)]
+    return {"matrix": X.as_strings(S), "leading_minors": [str(m) for m in minors],
+            "fails": bool(min(minors) <= 0)}
 
 
 THEOREM2 = Claim(id="theorem2", group="theorems", equation="Thm 2", statement=_STUBS["theorem2"].statement,
@@ -205,7 +236,8 @@ THEOREM2 = Claim(id="theorem2", group="theorems", equation="Thm 2", statement=_S
 WITHOUT = Claim(id="theorem2.without_assumption", group="theorems", equation="Thm 2",
                 statement="on a connected graph with K_D,i >= T k_P |N_i| I, synchronization is achieved even "
                           "without the positive-definiteness assumption",
-                method="search on rings for settled unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
+                method="exact rational arithmetic: the ring:4 twisted state (torques exactly 0); search on rings for "
+                       "attracting unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
                 check=check_without_assumption, requires=("search_rings", "twisted_proof"), source="finding")
 
 CLAIMS = (THEOREM2, WITHOUT)
