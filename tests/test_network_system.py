@@ -110,3 +110,21 @@ def test_per_body_gain_forms():
 def test_bad_system(kw, exc, match):
     with pytest.raises(exc, match=match):
         _system(**kw)
+
+
+def test_sum_by_source_is_the_networks_pair_sum_and_takes_any_pairs():
+    from attsync_verify.core.network import sum_by_source
+
+    net = named_topology("ring:9")
+    x = np.random.default_rng(1).standard_normal((2, net.src.size, 3))
+    np.testing.assert_array_equal(sum_by_source(x, net.src, net.n), net.pair_sum(x))
+    # one direction of each edge (unsorted sources): the reference is a plain scatter-add
+    src = net.edges[::-1, 1]
+    y = x[:, :src.size]
+    ref = np.zeros((2, net.n, 3))
+    np.add.at(ref, (slice(None), src), y)
+    np.testing.assert_allclose(sum_by_source(y, src, net.n), ref, rtol=0, atol=1e-15)
+    with pytest.raises(ShapeError):
+        sum_by_source(y, src[:-1], net.n)
+    with pytest.raises(ShapeError):
+        sum_by_source(y, src + net.n, net.n)

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from ..core import so3
 from ..core.control import ControlParams, angular_acceleration
 from ..errors import ConfigError
+from ..sim.quadrature import simpson
 from ..sim.simulate import Trajectory
 
 __all__ = ["chain_quantities", "accelerations", "eq21_rhs", "eq21_residuals", "CHAIN_HISTORIES", "simpson_piecewise"]
@@ -58,7 +59,7 @@ def simpson_piecewise(f: FloatArray, t: FloatArray, breaks=()) -> tuple[FloatArr
         trap = h * (0.5 * seg[..., 0] + seg[..., 1:-1].sum(-1) + 0.5 * seg[..., -1])
         L = seg.shape[-1] - 1
         ne = L - (L % 2)
-        simp = h / 3.0 * (seg[..., 0:ne - 1:2] + 4.0 * seg[..., 1:ne:2] + seg[..., 2:ne + 1:2]).sum(-1) if ne else 0.0
+        simp = simpson(np.moveaxis(seg[..., :ne + 1], -1, 0), h) if ne else 0.0
         if L % 2:
             simp = simp + 0.5 * h * (seg[..., -2] + seg[..., -1])
         total += simp

@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..errors import ConfigError, ShapeError
+from ..sim.quadrature import simpson, simpson_panel
 from .functional import history_from_description
 
 __all__ = ["HistoryIntegrals", "history_integrals"]
@@ -70,10 +71,6 @@ def _closed_form(kind: str, desc: dict | None, w0: FloatArray, delay: float) -> 
     J = alpha ** 2 * T + 2.0 * alpha * beta * tau * e1 + beta ** 2 * 0.5 * tau * e2
     Q = alpha ** 2 * 0.5 * T * T + 2.0 * alpha * beta * tau * tau * m1 + beta ** 2 * 0.25 * tau * tau * m2
     return J, Q
-
-
-def _simpson(f: FloatArray, h: float) -> FloatArray:
-    return h / 3.0 * (f[0] + f[-1] + 4.0 * f[1:-1:2].sum(axis=0) + 2.0 * f[2:-1:2].sum(axis=0))
 
 
 def _eval_history(history, s: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
@@ -175,11 +172,11 @@ def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rt
     while True:
         h = delay / N
         g = np.sum(ws * ws, axis=-1)                                  # (N+1, n)
-        J, Q = _simpson(g, h), _simpson((s + delay)[:, None] * g, h)
+        J, Q = simpson(g, h), simpson((s + delay)[:, None] * g, h)
         # kinematic defect over pairs of intervals: log(R_k^T R_(k+2)) against the 4th-order Magnus step
         # (Simpson for int w, plus (2h)^2/12 w_k x w_(k+2)) of dR/ds = R S(w)
         wa, wm, wb = ws[0:-1:2], ws[1::2], ws[2::2]
-        magnus = h / 3.0 * (wa + 4.0 * wm + wb) + (2.0 * h) ** 2 / 12.0 * np.cross(wa, wb)
+        magnus = simpson_panel(wa, wm, wb, h) + (2.0 * h) ** 2 / 12.0 * np.cross(wa, wb)
         step = so3.log(np.swapaxes(Rs[0:-1:2], -1, -2) @ Rs[2::2]) - magnus
         defect = float(np.max(np.sum(np.linalg.norm(step, axis=-1), axis=0)))
         if prev is not None:

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
+from ..core.network import sum_by_source
 from ..errors import ShapeError
 from ..sim.quadrature import simpson
 from ..sim.rkmk4 import rkmk4_step
@@ -394,9 +395,7 @@ def node_sums(R, pairs, n: int) -> FloatArray:
     src, dst = pairs
     R = np.asarray(R, dtype=np.float64)
     sv = so3.skew_vee(_T(R[..., dst, :, :]) @ R[..., src, :, :])
-    scatter = np.zeros((n, len(src)))
-    scatter[np.asarray(src), np.arange(len(src))] = 1.0
-    return np.matmul(scatter, sv)
+    return sum_by_source(sv, src, n, axis=-2)
 
 
 def eq24_residual(R, pairs, n: int) -> FloatArray:

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from ..errors import ConfigError, NotSPDError
 from ..core.system import Gains, System
+from ..sim.quadrature import simpson
 from .linearize import QuasiPolynomial, characteristic_blocks, linearize
 
 __all__ = [
@@ -492,10 +493,8 @@ def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: ND
     h = float(t[1] - t[0])
     m = dt_steps(qp.delay, h)
     qA1y = Y @ (A1.T @ q)  # q A1 y(r) at every sample
-    if m % 2 == 0:  # composite Simpson weights on the m + 1 samples of [t - T, t]
-        wts = np.full(m + 1, h / 3.0)
-        wts[1:-1:2] *= 4.0
-        wts[2:-1:2] *= 2.0
+    if m % 2 == 0:  # composite Simpson weights on the m + 1 samples of [t - T, t]: the rule applied to e_k
+        wts = simpson(np.eye(m + 1), h)
     else:
         wts = np.full(m + 1, h)
         wts[0] = wts[-1] = 0.5 * h

@@ -17,7 +17,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import GraphError, ShapeError
 
-__all__ = ["Network", "network_from", "named_topology", "TOPOLOGY_HELP", "PAPER_TREE_EDGES"]
+__all__ = ["Network", "network_from", "named_topology", "pair_operator", "sum_by_source", "TOPOLOGY_HELP",
+           "PAPER_TREE_EDGES"]
 
 #: Our reading of the paper's Fig. 1 (labels 1..6); the printed figure is not legible.
 PAPER_TREE_EDGES: tuple[tuple[int, int], ...] = ((1, 2), (1, 5), (5, 6), (2, 3), (2, 4))
@@ -77,7 +78,7 @@ class Network:
         # the sums as CSR operators (scipy's row loop adds a row's terms in order, from 0): pairs
         # -> nodes (n x 2E) and neighbours -> nodes (n x n, the adjacency in CSR form)
         ones = np.ones(src.size)
-        object.__setattr__(self, "_pair_op", sp.csr_matrix((ones, np.arange(src.size), indptr), shape=(self.n, src.size)))
+        object.__setattr__(self, "_pair_op", pair_operator(src, self.n))
         object.__setattr__(self, "_adj_op", sp.csr_matrix((ones, dst, indptr), shape=(self.n, self.n)))
         for arr in (e, src, dst, indptr, deg):
             arr.setflags(write=False)
@@ -228,6 +229,53 @@ class Network:
 
     def __repr__(self) -> str:
         return f"Network(n={self.n}, edges={self.edge_labels()}, name={self.name!r})"
+
+
+def pair_operator(src: ArrayLike, n: int) -> sp.csr_matrix:
+    """The CSR operator ``(n, P)`` that sums values given per pair by the pair's source node: row
+    ``i`` holds the pairs with ``src == i``, in their given order (scipy adds a row's terms in order,
+    from 0). :class:`Network` builds its :meth:`~Network.pair_sum` from it; any other set of pairs
+    (one direction of each edge, say) uses it through :func:`sum_by_source`.
+
+    Parameters
+    ----------
+    src : array_like of int, shape (P,)
+        the source node of every pair.
+    n : int
+        the number of nodes.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (n, P)
+
+    Examples
+    --------
+    >>> pair_operator([1, 0, 1], 2).toarray().tolist()
+    [[0.0, 1.0, 0.0], [1.0, 0.0, 1.0]]
+    """
+    src = np.asarray(src, dtype=np.int64)
+    if src.size and (src.min() < 0 or src.max() >= n):
+        raise ShapeError(f"pair sources must be node indices 0..{n - 1}")
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    return sp.csr_matrix((np.ones(src.size), np.argsort(src, kind="stable"), indptr), shape=(n, src.size))
+
+
+def sum_by_source(x: ArrayLike, src: ArrayLike, n: int, *, axis: int = -2) -> NDArray[np.float64]:
+    """``sum_{p: src_p = i} x_p`` per node ``i``, for values given per pair along ``axis``: the same
+    CSR sums as :meth:`Network.pair_sum`, for an arbitrary list of pairs.
+
+    Examples
+    --------
+    >>> sum_by_source(np.array([[1.0], [2.0], [4.0]]), [1, 0, 1], 2).ravel().tolist()
+    [2.0, 5.0]
+    """
+    x = np.asarray(x, dtype=np.float64)
+    ax = axis % x.ndim
+    src = np.asarray(src, dtype=np.int64)
+    if x.shape[ax] != src.size:
+        raise ShapeError(f"Expected {src.size} pair values along axis {axis}, got shape {x.shape}")
+    return _apply(pair_operator(src, n), x, ax)
 
 
 def _apply(op, x: NDArray[np.float64], ax: int) -> NDArray[np.float64]:
