@@ -206,7 +206,7 @@ def _compiled_scan():
 def _scan_candidates(scan, Ft, us, nu_min, eps, best_key, scale):
     """Sorted positions of every pair whose exact value may be the minimum (or tie with it), from
     the compiled pass on ``n_threads`` threads (rows strided among them); None on overflow."""
-    import threading
+    from ..sim.kernel import on_threads  # numba is there: ``scan`` is compiled
 
     n = us.size
     delta = DELTA * scale
@@ -219,12 +219,7 @@ def _scan_candidates(scan, Ft, us, nu_min, eps, best_key, scale):
     def work(t):
         res[t] = scan(Ft, us, nu_min, eps, delta, b0, t, T, bufs[t][0], bufs[t][1], bufs[t][2])
 
-    ths = [threading.Thread(target=work, args=(t,)) for t in range(1, T)]
-    for th in ths:
-        th.start()
-    work(0)
-    for th in ths:
-        th.join()
+    on_threads(work, T)
     if any(r[2] for r in res):  # overflow
         return None
     final = min([b0] + [r[0] for r in res])  # >= the exact minimum (each is a compiled value + delta)

@@ -69,7 +69,8 @@ from numba import njit
 from ..errors import IntegrationError
 from .scalar_ops import dexpinv3, law_acceleration, log_rel, panel, right_exp_from
 
-__all__ = ["integrate", "BODY_PARALLEL_MIN", "REORDER_MIN", "default_threads", "chunk_steps", "locality_order"]
+__all__ = ["integrate", "BODY_PARALLEL_MIN", "REORDER_MIN", "default_threads", "on_threads", "chunk_steps",
+           "locality_order"]
 
 #: A single run is split into blocks of bodies among threads from this many bodies on (below,
 #: the per-step barrier costs more than the second core gains).
@@ -519,7 +520,14 @@ def _run_blocks(b, model, init, out, n_threads, progress_step):
         finally:
             orths[t] = o
 
-    threads = [threading.Thread(target=worker, args=(t,)) for t in range(1, n_threads)]
+    on_threads(worker, n_threads)
+    return result["failed"], max(orths)
+
+
+def on_threads(worker, count: int) -> None:
+    """``worker(t)`` for ``t = 0 .. count - 1``: ``t = 0`` on this thread, the others on new threads,
+    every one joined before returning (also when this thread's part raises)."""
+    threads = [threading.Thread(target=worker, args=(t,)) for t in range(1, count)]
     for th in threads:
         th.start()
     try:
@@ -527,7 +535,6 @@ def _run_blocks(b, model, init, out, n_threads, progress_step):
     finally:
         for th in threads:
             th.join()
-    return result["failed"], max(orths)
 
 
 def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
@@ -576,12 +583,7 @@ def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
             if B:
                 _runs_strided(0, 1, model, init, out, failed, orth)
         else:
-            ths = [threading.Thread(target=_runs_strided, args=(t, Tr, model, init, out, failed, orth))
-                   for t in range(Tr)]
-            for th in ths:
-                th.start()
-            for th in ths:
-                th.join()
+            on_threads(lambda t: _runs_strided(t, Tr, model, init, out, failed, orth), Tr)
     else:
         _runs_with_progress(model, init, out, failed, orth, min(T, max(1, B)), progress, total, every)
     if progress is not None:
@@ -624,11 +626,4 @@ def _runs_with_progress(model, init, out, failed, orth, Tr, progress, total, eve
                 k0 = k1
             orth[b] = o
 
-    threads = [threading.Thread(target=worker, args=(t,)) for t in range(1, Tr)]
-    for th in threads:
-        th.start()
-    try:
-        worker(0)
-    finally:
-        for th in threads:
-            th.join()
+    on_threads(worker, Tr)
