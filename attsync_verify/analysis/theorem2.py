@@ -42,6 +42,7 @@ from ..errors import ShapeError
 from ..core.metrics import blockwise, edge_angles
 from ..core.network import Network
 from ..core.validation import positive_number
+from .lemmas import eq24_residual
 from .margins import assumption_minima, pair_dots
 
 __all__ = [
@@ -161,11 +162,8 @@ def residual24(R: ArrayLike, network: Network) -> FloatArray:
     """
     R = _check_R(R)
 
-    def fn(b):
-        rel = np.swapaxes(b[:, network.dst, :, :], -1, -2) @ b[:, network.src, :, :]
-        return np.linalg.norm(network.pair_sum(so3.skew_vee(rel)), axis=-1).max(axis=-1)
-
-    return blockwise(R, fn, 2 * network.src.size * 9 + network.n * 3)
+    pairs = (network.src, network.dst)
+    return blockwise(R, lambda b: eq24_residual(b, pairs, network.n), 2 * network.src.size * 9 + network.n * 3)
 
 
 def _valid_prefix(x: FloatArray) -> int:

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ConfigError
+from . import so3
 from .network import Network
 
 __all__ = ["ControlParams", "control_torque", "angular_acceleration", "cross"]
@@ -179,7 +180,7 @@ def control_torque(params: ControlParams, R: FloatArray, w: FloatArray, Rd: Floa
     RT = np.swapaxes(R, -1, -2)
     coupling_v = params.degrees[None, :, None] * w - np.einsum("bnij,bnj->bni", RT, sum_v)
     M = np.einsum("bnki,bnkj->bnij", sum_R, R)  # (sum_j R_j(t-T))^T R_i
-    sv = 0.5 * np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0], M[..., 1, 0] - M[..., 0, 1]], axis=-1)
+    sv = so3.skew_vee(M)
     damping = np.einsum("bnij,bnj->bni", params.KDP, w)
     return -params.k_v[:, None, None] * coupling_v - params.k_P[:, None, None] * sv - damping
 
