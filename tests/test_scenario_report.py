@@ -20,8 +20,8 @@ from attsync_verify.ledger.checks.scenario import claims_for
 from attsync_verify.ledger.claims import run_claim
 from attsync_verify.ledger.evidence import gather
 from attsync_verify.ledger.evidence.base import freeze
-from attsync_verify.ledger.evidence.scenario import (ScenarioInput, draw_starts, scenario_registry, wilson_interval,
-                                                     work_estimate)
+from attsync_verify.ledger.evidence.cyclic import wilson as wilson_interval
+from attsync_verify.ledger.evidence.scenario import ScenarioInput, draw_starts, scenario_registry, work_estimate
 from attsync_verify.ledger.sections import section_modules
 from attsync_verify.report.render import load_report
 from attsync_verify.sim.scenario import VerifySpec, load_scenario_file

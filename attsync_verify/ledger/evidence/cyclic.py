@@ -52,6 +52,8 @@ def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
     --------
     >>> [round(x, 4) for x in wilson(8, 10)]
     [0.4902, 0.9433]
+    >>> [round(x, 4) for x in wilson(8, 16)], wilson(0, 0)
+    ([0.28, 0.72], (0.0, 1.0))
     """
     if n == 0:
         return (0.0, 1.0)

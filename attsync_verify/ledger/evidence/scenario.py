@@ -49,12 +49,11 @@ from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
 from .certificates import CertGroup, CertificateRuns, evaluate_run
-from .cyclic import wilson
 from .functional import FunctionalRuns, Group
 from .scenario_equilibria import equilibrium_classes, reached_equilibria, twisted_rows
 
 __all__ = ["ScenarioInput", "Conditions", "ScenarioStability", "ScenarioRuns", "ScenarioCertificate",
-           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "conditions", "draw_starts", "wilson_interval",
+           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "conditions", "draw_starts",
            "runs_space", "work_estimate", "validate_for_report", "scenario_registry", "KINDS"]
 
 #: Runs per batched simulate call (bounds the functional's transient memory).
@@ -192,18 +191,6 @@ def draw_starts(n: int, spec: VerifySpec, seed: int) -> np.ndarray:
             theta = rng.uniform(0.0, math.radians(spec.cone_deg), size=(n, 1))
             out[k] = center @ so3.exp(u * theta)
     return out
-
-
-def wilson_interval(k: int, n: int) -> tuple[float, float]:
-    """Wilson score 95% interval for ``k`` successes in ``n`` trials
-    (:func:`~attsync_verify.ledger.evidence.cyclic.wilson`).
-
-    >>> [round(x, 4) for x in wilson_interval(8, 16)]
-    [0.28, 0.72]
-    >>> wilson_interval(0, 0)
-    (0.0, 1.0)
-    """
-    return wilson(k, n)
 
 
 def runs_space(inp: ScenarioInput, runs: "ScenarioRuns") -> str:

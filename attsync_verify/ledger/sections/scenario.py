@@ -24,7 +24,8 @@ import numpy as np
 from ..budget import Budget
 from ..checks.scenario import CLAIM_IDS, run_case
 from ..evidence.scenario import (Conditions, ScenarioCertificate, ScenarioEquilibria, ScenarioInput, ScenarioRuns,
-                                 ScenarioStability, wilson_interval)
+                                 ScenarioStability)
+from ..evidence.cyclic import wilson
 
 SECTION_ID = "scenario"
 TITLE = "The scenario: preconditions, certificates, local stability, equilibria, gain recommendation, trajectories"
@@ -111,7 +112,7 @@ def basin(runs: ScenarioRuns) -> dict:
     starts = list(runs.records[1:])
     K = len(starts)
     k = sum(r["sync"]["synchronized"] for r in starts)
-    lo, hi = wilson_interval(k, K)
+    lo, hi = wilson(k, K)
     states: dict = {}
     for r in starts:
         states[_state(r)] = states.get(_state(r), 0) + 1
@@ -256,7 +257,7 @@ def equilibrium_basins(runs: ScenarioRuns, eq: ScenarioEquilibria) -> dict:
     where = {r["index"]: r["key"] for r in eq.reached}
 
     def row(label, key, count, extra=None):
-        lo, hi = wilson_interval(count, K)
+        lo, hi = wilson(count, K)
         return {"state": label, "key": key, "count": count, "fraction": count / K if K else None,
                 "wilson_lo": lo if K else None, "wilson_hi": hi if K else None, **(extra or {})}
 
