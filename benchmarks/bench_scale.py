@@ -30,6 +30,8 @@ import time
 
 import numpy as np
 
+from _common import load_average  # this folder (run as a script)
+
 from attsync_verify.analysis.theorem2 import simulate_json_object
 from attsync_verify.core import so3
 from attsync_verify.core.network import named_topology
@@ -41,13 +43,6 @@ STEPS = int(round(T_END / DT))
 FIELDS = ("R", "w", "tau", "R_delayed", "w_delayed", "delay_integral", "orthogonality_error", "diverged",
           "diverged_time")
 
-
-def _load() -> str:
-    try:
-        la = os.getloadavg()
-        return f"load average {la[0]:.1f} / {la[1]:.1f} / {la[2]:.1f} on {os.cpu_count()} CPUs"
-    except OSError:
-        return "load average unavailable"
 
 
 def _spec(kind: str, n: int) -> str:
@@ -228,13 +223,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     sizes = [6, 60, 600] if args.quick else [6, 60, 600, 6000, 10000]
-    print(f"scale benchmark; numpy {np.__version__}; at start: {_load()}")
+    print(f"scale benchmark; numpy {np.__version__}; at start: {load_average()}")
     fits = cost_table(sizes, args.quick)
     mem = {} if args.quick else memory_at_10000()
     thr = threads_table([1000] if args.quick else [1000, 4000, 10000])
     if not args.quick:
         baseline()
-    print(f"\ntargets (issue 15), measured above; at end: {_load()}")
+    print(f"\ntargets (issue 15), measured above; at end: {load_average()}")
     for kind, (slope, slope60, worst) in fits.items():
         print(f"  {kind}: cost per body-step within 1.5x of n = 60: {worst:.2f}x ({'MET' if worst <= 1.5 else 'NOT MET'}); "
               f"exponent of time vs n + |E| <= 1.1: {slope:.2f} ({'MET' if slope <= 1.1 else 'NOT MET'})")

@@ -32,6 +32,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 import numpy as np  # noqa: E402
 
+from _common import load_average  # noqa: E402  (this folder: run as a script)
+
 from attsync_verify.analysis.theorem2 import SyncCriteria  # noqa: E402
 from attsync_verify.search import SearchConfig, build_system, plan_batches, run_search  # noqa: E402
 from attsync_verify.search.executors import open_executor  # noqa: E402
@@ -48,13 +50,6 @@ def _config(samples: int, t_end: float) -> SearchConfig:
 def _strip(results):
     return [{k: v for k, v in r.items() if k != "timing"} for r in results]
 
-
-def _load() -> str:
-    try:
-        la = os.getloadavg()
-        return f"load average {la[0]:.1f} / {la[1]:.1f} / {la[2]:.1f} on {os.cpu_count()} CPUs"
-    except OSError:
-        return "load average unavailable"
 
 
 def raw_kernel(cfg: SearchConfig, reps: int = 3) -> tuple[float, float]:
@@ -110,7 +105,7 @@ def main(argv=None) -> int:
     cfg = _config(samples, t_end)
     warm = _config(4, 10.0)
     print(f"search benchmark: {samples} runs of {t_end:g} s (dt 0.05, paper gains) on ring:6 and paper-tree, "
-          f"batches of {cfg.batch_size}; at start: {_load()}")
+          f"batches of {cfg.batch_size}; at start: {load_average()}")
     run_search(warm)  # compile / load the kernels in this process
     raw_sec, raw_cpu = raw_kernel(cfg)
     raw_rate = samples / raw_sec
@@ -133,7 +128,7 @@ def main(argv=None) -> int:
         print(f"{name:<20} {start:>12.2f} {sec:>12.2f} {cpu:>13.2f} {rate:>8.1f} {rate / raw_rate:>14.2f}   {same}")
     best = max(rows, key=lambda r: r[4])
     d1, d2 = by["dask x1 (1 thr)"], by["dask x2 (1 thr)"]
-    print(f"\ntargets (issue 15), measured above; {_load()}")
+    print(f"\ntargets (issue 15), measured above; {load_average()}")
     print(f"  search runs/s vs raw batched kernel on the same batches: best executor ({best[0]}) "
           f"{best[4]:.1f} / {raw_rate:.1f} = {best[4] / raw_rate:.2f} (target >= 0.5: "
           f"{'MET' if best[4] / raw_rate >= 0.5 else 'NOT MET'}); inline {by['inline x1'][4] / raw_rate:.2f}")

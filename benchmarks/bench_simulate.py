@@ -54,6 +54,8 @@ import warnings
 
 import numpy as np
 
+from _common import load_average  # this folder (run as a script)
+
 from attsync_verify.core import so3
 from attsync_verify.core.control import cross
 from attsync_verify.core.metrics import sync_error
@@ -403,13 +405,6 @@ def _best(reps, fn, *a, **kw):
     return runs[-1][0], min(r[1] for r in runs)
 
 
-def _load():
-    try:
-        la = os.getloadavg()
-        return f"load average {la[0]:.1f} / {la[1]:.1f} / {la[2]:.1f} on {os.cpu_count()} CPUs"
-    except OSError:
-        return "load average unavailable"
-
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -440,7 +435,7 @@ def main(argv=None) -> int:
     zb = np.zeros((B, n, 3))
     print(f"paper-sim2 (n={n}, T={system.delay:g} s, rest history, w0 = 0), horizon {t_end:g} s, dt = {DT:g}, "
           f"samples every {SAMPLE_DT:g} s; batch B = {B} Haar-random attitudes (seed {args.seed})")
-    print(f"numpy {np.__version__}, python {sys.version.split()[0]}; at start: {_load()}")
+    print(f"numpy {np.__version__}, python {sys.version.split()[0]}; at start: {load_average()}")
     sys.stdout.flush()
 
     # ---- simulate, per available backend (the `backend` argument is optional in simulate's API)
@@ -595,7 +590,7 @@ def main(argv=None) -> int:
     if fast:
         _targets(sims["numba"], accs["numba"], jit_times["numba"], jit_runs, t_compile if dde is not None else None,
                  B, t_end, fits, mem, matched, cpu_batch)
-    print(f"\nat end: {_load()}; total wall time of this benchmark {time.perf_counter() - wall0:.0f} s")
+    print(f"\nat end: {load_average()}; total wall time of this benchmark {time.perf_counter() - wall0:.0f} s")
     return 0
 
 
