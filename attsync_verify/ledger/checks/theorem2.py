@@ -218,16 +218,15 @@ def twisted_ring4_case() -> dict:
 
 
 def _ring4_assumption(case: dict) -> dict:
-    """Theorem 2's assumption on the pair (1, 3) of the ring:4 case, exactly: the smallest leading
-    principal minor of R_3^T R_1 + R_1^T R_3 (not positive definite when some minor is <= 0)."""
+    """Theorem 2's assumption on the pair (1, 3) of the ring:4 case, exactly: Sylvester's criterion
+    (:func:`~attsync_verify.analysis.exact.spd_by_minors`) on R_3^T R_1 + R_1^T R_3."""
     from ...analysis import exact as X
 
     R1, R3 = X.matrix(case["R"][0]), X.matrix(case["R"][2])
     M = X.matmul(X.transpose(R3), R1)
-    S = [[M[i][j] + M[j][i] for j in range(3)] for i in range(3)]
-    minors = [S[0][0], S[0][0] * S[1][1] - S[0][1] * S[1][0], X.det(S)]
-    return {"matrix": X.as_strings(S), "leading_minors": [str(m) for m in minors],
-            "fails": bool(min(minors) <= 0)}
+    S = X.add(M, X.transpose(M))
+    pd = X.spd_by_minors(S)
+    return {"matrix": X.as_strings(S), "leading_minors": pd["minors"], "fails": not pd["positive_definite"]}
 
 
 THEOREM2 = Claim(id="theorem2", group="theorems", equation="Thm 2", statement=_STUBS["theorem2"].statement,
