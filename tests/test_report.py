@@ -545,14 +545,19 @@ def test_ledger_row_has_the_fields_of_a_claim_result():
 
 
 def test_schema_module_imports_nothing_heavy():
-    """ledger/schema.py is the seam both sides import: the standard library and errors only."""
+    """ledger/schema.py (with its reader, ledger/schema_reader.py) is the seam both sides import: the
+    standard library and errors only."""
     import ast
 
     import attsync_verify.ledger.schema as S
+    import attsync_verify.ledger.schema_reader as SR
 
-    tree = ast.parse(Path(S.__file__).read_text())
-    mods = {(n.module or "", n.level) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    mods |= {(a.name, 0) for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    mods = set()
+    for mod in (S, SR):
+        tree = ast.parse(Path(mod.__file__).read_text())
+        mods |= {(n.module or "", n.level) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+        mods |= {(a.name, 0) for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    mods.discard(("schema_reader", 1))  # the seam's own two halves
     assert {m for m, level in mods if level} == {"errors"}
     assert {m.split(".")[0] for m, level in mods if not level} <= {"__future__", "json", "math", "dataclasses", "types",
                                                                     "typing"}

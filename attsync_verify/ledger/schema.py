@@ -20,18 +20,16 @@ prose needs, by name), ``figures`` (:class:`LinesFigure`, :class:`HeatmapFigure`
 >>> SectionContent.from_dict({"figures": [{"kind": "lines", "xlabel": "t [s]", "panels": [{"series": []}]}]})
 Traceback (most recent call last):
 ...
-attsync_verify.ledger.schema.SchemaError: figures[0].panels[0].ylabel: missing
+attsync_verify.ledger.schema_reader.SchemaError: figures[0].panels[0].ylabel: missing
 """
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import dataclass, field, fields
-from types import MappingProxyType
 from typing import Any, Mapping, Union
 
-from ..errors import ConfigError
+from .schema_reader import (Plain, Reader, SchemaError, frozen, is_number, join_path, json_problem, kind_of,
+                            plain, read_fields)
 
 __all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "SECTION_KEYS", "STYLES",
            "YSCALES", "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
@@ -51,203 +49,12 @@ SECTION_KEYS = ("values", "figures", "tables", "verdicts", "cases")
 STYLES = ("line", "dashed", "markers")
 YSCALES = ("linear", "log", "symlog")
 STATUSES = ("ok", "error", "skipped")
-MAX_PROBLEMS = 20
-
-
-class SchemaError(ConfigError):
-    """Data that does not match the report schema; ``problems`` lists each one with its field path."""
-
-    def __init__(self, problems: list[str], *, source: str = "") -> None:
-        self.problems = list(problems)
-        head = f"{source}: " if source else ""
-        more = f" (and {len(problems) - MAX_PROBLEMS} more)" if len(problems) > MAX_PROBLEMS else ""
-        super().__init__(head + "; ".join(problems[:MAX_PROBLEMS]) + more)
-
-
-# -------------------------------------------------------------------------- reading helpers
-
-class _Reader:
-    """Collects problems while reading; every helper returns a usable placeholder on failure."""
-
-    def __init__(self) -> None:
-        self.problems: list[str] = []
-
-    def fail(self, path: str, msg: str) -> None:
-        self.problems.append(f"{path}: {msg}" if path else msg)
-
-    def obj(self, data: Any, path: str, known: tuple[str, ...]) -> dict:
-        if not isinstance(data, dict):
-            self.fail(path, f"must be an object, got {_kind(data)}")
-            return {}
-        for k in data:
-            if k not in known:
-                self.fail(_join(path, k), "unknown key")
-        return data
-
-    def text(self, d: dict, key: str, path: str, *, default: str | None = None, nonempty: bool = False) -> str:
-        if key not in d:
-            if default is None:
-                self.fail(_join(path, key), "missing")
-                return ""
-            return default
-        v = d[key]
-        if not isinstance(v, str):
-            self.fail(_join(path, key), f"must be a string, got {_kind(v)}")
-            return ""
-        if nonempty and not v.strip():
-            self.fail(_join(path, key), "must not be empty")
-        return v
-
-    def opt_str(self, d: dict, key: str, path: str) -> str | None:
-        v = d.get(key)
-        if v is not None and not isinstance(v, str):
-            self.fail(_join(path, key), f"must be a string or null, got {_kind(v)}")
-            return None
-        return v
-
-    def choice(self, d: dict, key: str, path: str, options: tuple[str, ...], *, default: str | None = None) -> str:
-        if key not in d:
-            if default is None:
-                self.fail(_join(path, key), "missing")
-                return options[0]
-            return default
-        v = d[key]
-        if v not in options:
-            self.fail(_join(path, key), f"{v!r} is not one of {', '.join(options)}")
-            return default if default is not None else options[0]
-        return v
-
-    def number(self, d: dict, key: str, path: str, *, integer: bool = False) -> float | int | None:
-        v = d.get(key)
-        ok = v is None or (_is_number(v) and (not integer or isinstance(v, int)))
-        if not ok:
-            self.fail(_join(path, key), f"must be {'an integer' if integer else 'a number'} or null, got {_kind(v)}")
-            return None
-        return v
-
-    def seq(self, d: dict, key: str, path: str, *, required: bool = False) -> list:
-        if key not in d or (d[key] is None and not required):
-            if required:
-                self.fail(_join(path, key), "missing")
-            return []
-        v = d[key]
-        if not isinstance(v, list):
-            self.fail(_join(path, key), f"must be a list, got {_kind(v)}")
-            return []
-        return v
-
-    def mapping(self, d: dict, key: str, path: str, *, required: bool = False, nullable: bool = False):
-        if key not in d:
-            if required:
-                self.fail(_join(path, key), "missing")
-            return None if nullable else _frozen({})
-        v = d[key]
-        if v is None and nullable:
-            return None
-        if not isinstance(v, dict):
-            self.fail(_join(path, key), f"must be an object{' or null' if nullable else ''}, got {_kind(v)}")
-            return None if nullable else _frozen({})
-        return _frozen(v)
-
-    def axis(self, values: list, path: str, *, allow_text: bool) -> tuple:
-        for i, v in enumerate(values):
-            if not (v is None or _is_number(v) or (allow_text and isinstance(v, str))):
-                self.fail(f"{path}[{i}]", f"must be a number{', a string' if allow_text else ''} or null, "
-                                          f"got {_kind(v)}")
-                break
-        return tuple(values)
-
-    def done(self, value, *, source: str = ""):
-        if self.problems:
-            raise SchemaError(self.problems, source=source)
-        return value
-
-
-def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
-
-
-def _kind(v: Any) -> str:
-    if v is None:
-        return "null"
-    if isinstance(v, bool):
-        return "a boolean"
-    if isinstance(v, float) and not math.isfinite(v):
-        return repr(v)
-    return {dict: "an object", list: "a list", str: "a string", int: "an integer", float: "a number"}.get(
-        type(v), type(v).__name__)
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _frozen(d: dict) -> Mapping:
-    return MappingProxyType(d)
-
-
-def _plain(x: Any) -> Any:
-    """A dataclass / mapping / tuple tree as plain JSON data (dicts and lists)."""
-    if hasattr(x, "as_dict"):
-        return x.as_dict()
-    if isinstance(x, Mapping):
-        return {k: _plain(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_plain(v) for v in x]
-    return x
-
-
-def _json_problem(x: Any) -> str | None:
-    try:
-        json.dumps(x, allow_nan=False)
-    except (TypeError, ValueError) as exc:
-        return str(exc)
-    return None
-
-
-def _fields(r: _Reader, cls, d: dict, path: str, **given) -> dict:
-    """Keyword arguments for ``cls`` read from ``d`` by each field's annotation (strings, numbers,
-    mappings; required when the field has no default); ``given`` supplies the fields read otherwise."""
-    from dataclasses import MISSING
-
-    out = dict(given)
-    for f in fields(cls):
-        if f.name in out:
-            continue
-        has_default = f.default is not MISSING or f.default_factory is not MISSING
-        if f.name not in d and has_default:
-            continue
-        kind = f.type
-        if kind == "str":
-            out[f.name] = r.text(d, f.name, path)
-        elif kind == "str | None":
-            out[f.name] = r.opt_str(d, f.name, path)
-        elif kind in ("int | None", "int"):
-            out[f.name] = r.number(d, f.name, path, integer=True)
-        elif kind in ("float | None", "int | float"):
-            out[f.name] = r.number(d, f.name, path)
-        elif kind == "Mapping | None":
-            out[f.name] = r.mapping(d, f.name, path, nullable=True)
-        elif kind == "Mapping":
-            v = r.mapping(d, f.name, path, required=not has_default, nullable=has_default)
-            out[f.name] = _frozen({}) if v is None else v
-        else:  # pragma: no cover - a new field type needs a reader here
-            raise TypeError(f"no reader for field {cls.__name__}.{f.name}: {kind}")
-        if out[f.name] is None and kind in ("int", "int | float"):
-            out.pop(f.name)
-    return out
-
-
-class _Plain:
-    def as_dict(self) -> dict[str, Any]:
-        """The plain JSON form (what report.json stores)."""
-        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
 
 
 # -------------------------------------------------------------------------- figures
 
 @dataclass(frozen=True)
-class Series(_Plain):
+class Series(Plain):
     """One curve (or a set of markers): ``x`` numbers or category strings, ``y`` numbers; null = gap."""
 
     label: str
@@ -256,10 +63,10 @@ class Series(_Plain):
     style: str = "line"
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "Series":
+    def read(cls, r: Reader, data: Any, path: str) -> "Series":
         d = r.obj(data, path, ("label", "x", "y", "style"))
-        x = r.axis(r.seq(d, "x", path, required=True), _join(path, "x"), allow_text=True)
-        y = r.axis(r.seq(d, "y", path, required=True), _join(path, "y"), allow_text=False)
+        x = r.axis(r.seq(d, "x", path, required=True), join_path(path, "x"), allow_text=True)
+        y = r.axis(r.seq(d, "y", path, required=True), join_path(path, "y"), allow_text=False)
         if len(x) != len(y):
             r.fail(path, f"x has {len(x)} values and y {len(y)}")
         return cls(label=r.text(d, "label", path, default=""), x=x, y=y,
@@ -267,7 +74,7 @@ class Series(_Plain):
 
 
 @dataclass(frozen=True)
-class Panel(_Plain):
+class Panel(Plain):
     """One axes of a lines figure; ``ylabel`` (with units) is required."""
 
     ylabel: str
@@ -275,7 +82,7 @@ class Panel(_Plain):
     yscale: str = "linear"
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "Panel":
+    def read(cls, r: Reader, data: Any, path: str) -> "Panel":
         d = r.obj(data, path, ("ylabel", "series", "yscale"))
         series = tuple(Series.read(r, s, f"{path}.series[{i}]") for i, s in enumerate(r.seq(d, "series", path)))
         return cls(ylabel=r.text(d, "ylabel", path, nonempty=True), series=series,
@@ -283,7 +90,7 @@ class Panel(_Plain):
 
 
 @dataclass(frozen=True)
-class LinesFigure(_Plain):
+class LinesFigure(Plain):
     """Stacked panels sharing the x axis (``kind: lines``)."""
 
     xlabel: str
@@ -294,7 +101,7 @@ class LinesFigure(_Plain):
     kind: str = "lines"
 
     @classmethod
-    def read(cls, r: _Reader, d: dict, path: str) -> "LinesFigure":
+    def read(cls, r: Reader, d: dict, path: str) -> "LinesFigure":
         r.obj(d, path, ("kind", "id", "title", "caption", "xlabel", "panels"))
         panels = tuple(Panel.read(r, p, f"{path}.panels[{i}]") for i, p in enumerate(r.seq(d, "panels", path,
                                                                                             required=True)))
@@ -303,7 +110,7 @@ class LinesFigure(_Plain):
 
 
 @dataclass(frozen=True)
-class HeatmapFigure(_Plain):
+class HeatmapFigure(Plain):
     """``z`` (``len(y)`` rows of ``len(x)`` values, null = blank) over ``x`` and ``y``, with overlays
     (``kind: heatmap``); the three labels are required."""
 
@@ -320,17 +127,17 @@ class HeatmapFigure(_Plain):
     kind: str = "heatmap"
 
     @classmethod
-    def read(cls, r: _Reader, d: dict, path: str) -> "HeatmapFigure":
+    def read(cls, r: Reader, d: dict, path: str) -> "HeatmapFigure":
         r.obj(d, path, ("kind", "id", "title", "caption", "x", "y", "z", "xlabel", "ylabel", "zlabel", "overlays"))
-        x = r.axis(r.seq(d, "x", path, required=True), _join(path, "x"), allow_text=True)
-        y = r.axis(r.seq(d, "y", path, required=True), _join(path, "y"), allow_text=True)
+        x = r.axis(r.seq(d, "x", path, required=True), join_path(path, "x"), allow_text=True)
+        y = r.axis(r.seq(d, "y", path, required=True), join_path(path, "y"), allow_text=True)
         rows = r.seq(d, "z", path, required=True)
         if len(rows) != len(y):
-            r.fail(_join(path, "z"), f"has {len(rows)} rows for {len(y)} y values")
+            r.fail(join_path(path, "z"), f"has {len(rows)} rows for {len(y)} y values")
         z = []
         for i, row in enumerate(rows):
             if not isinstance(row, list):
-                r.fail(f"{path}.z[{i}]", f"must be a list, got {_kind(row)}")
+                r.fail(f"{path}.z[{i}]", f"must be a list, got {kind_of(row)}")
                 continue
             if len(row) != len(x):
                 r.fail(f"{path}.z[{i}]", f"has {len(row)} values for {len(x)} x values")
@@ -346,9 +153,9 @@ Figure = Union[LinesFigure, HeatmapFigure]
 _FIGURES = {"lines": LinesFigure, "heatmap": HeatmapFigure}
 
 
-def _read_figure(r: _Reader, data: Any, path: str):
+def _read_figure(r: Reader, data: Any, path: str):
     if not isinstance(data, dict) or data.get("kind") not in _FIGURES:
-        got = data.get("kind") if isinstance(data, dict) else _kind(data)
+        got = data.get("kind") if isinstance(data, dict) else kind_of(data)
         r.fail(path, f"must be an object with kind 'lines' or 'heatmap', got {got!r}")
         return None
     return _FIGURES[data["kind"]].read(r, data, path)
@@ -361,14 +168,14 @@ def figure_from_dict(data: Any) -> Figure:
     ...                   "ylabel": "c", "zlabel": "abscissa [1/s]"}).z
     ((3,),)
     """
-    r = _Reader()
+    r = Reader()
     return r.done(_read_figure(r, data, ""))
 
 
 # -------------------------------------------------------------------------- tables, verdicts, cases
 
 @dataclass(frozen=True)
-class Table(_Plain):
+class Table(Plain):
     """Rows of scalar cells (number, string, boolean or null), one per column."""
 
     columns: tuple[str, ...]
@@ -376,28 +183,28 @@ class Table(_Plain):
     title: str = ""
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "Table":
+    def read(cls, r: Reader, data: Any, path: str) -> "Table":
         d = r.obj(data, path, ("title", "columns", "rows"))
         cols = r.seq(d, "columns", path, required=True)
         if not all(isinstance(c, str) for c in cols):
-            r.fail(_join(path, "columns"), "must be a list of strings")
+            r.fail(join_path(path, "columns"), "must be a list of strings")
         rows = []
         for i, row in enumerate(r.seq(d, "rows", path, required=True)):
             p = f"{path}.rows[{i}]"
             if not isinstance(row, list):
-                r.fail(p, f"must be a list, got {_kind(row)}")
+                r.fail(p, f"must be a list, got {kind_of(row)}")
                 continue
             if len(row) != len(cols):
                 r.fail(p, f"has {len(row)} cells for {len(cols)} columns")
             for k, cell in enumerate(row):
-                if not (cell is None or isinstance(cell, (str, bool)) or _is_number(cell)):
-                    r.fail(f"{p}[{k}]", f"must be a number, string, boolean or null, got {_kind(cell)}")
+                if not (cell is None or isinstance(cell, (str, bool)) or is_number(cell)):
+                    r.fail(f"{p}[{k}]", f"must be a number, string, boolean or null, got {kind_of(cell)}")
             rows.append(tuple(row))
         return cls(columns=tuple(cols), rows=tuple(rows), title=r.text(d, "title", path, default=""))
 
 
 @dataclass(frozen=True)
-class VerdictRow(_Plain):
+class VerdictRow(Plain):
     """A claim's verdict as a section shows it (read from the ledger, never recomputed)."""
 
     claim: str
@@ -405,14 +212,14 @@ class VerdictRow(_Plain):
     text: str = ""
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "VerdictRow":
+    def read(cls, r: Reader, data: Any, path: str) -> "VerdictRow":
         d = r.obj(data, path, ("claim", "verdict", "text"))
         return cls(claim=r.text(d, "claim", path), verdict=r.choice(d, "verdict", path, VERDICTS),
                    text=r.text(d, "text", path, default=""))
 
 
 @dataclass(frozen=True)
-class Case(_Plain):
+class Case(Plain):
     """A replayable case: ``json`` is the file ``attsync-verify replay`` reads (when it has a ``kind``)."""
 
     json: Mapping
@@ -420,56 +227,56 @@ class Case(_Plain):
     replay: str = ""
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "Case":
+    def read(cls, r: Reader, data: Any, path: str) -> "Case":
         d = r.obj(data, path, ("title", "json", "replay"))
         return cls(json=r.mapping(d, "json", path, required=True), title=r.text(d, "title", path, default="case"),
                    replay=r.text(d, "replay", path, default=""))
 
 
 @dataclass(frozen=True)
-class SectionContent(_Plain):
+class SectionContent(Plain):
     """What a section's ``compute`` returns (see the module docstring)."""
 
-    values: Mapping[str, Any] = field(default_factory=lambda: _frozen({}))
+    values: Mapping[str, Any] = field(default_factory=lambda: frozen({}))
     figures: tuple[Figure, ...] = ()
     tables: tuple[Table, ...] = ()
     verdicts: tuple[VerdictRow, ...] = ()
     cases: tuple[Case, ...] = ()
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str = "") -> "SectionContent":
+    def read(cls, r: Reader, data: Any, path: str = "") -> "SectionContent":
         if not isinstance(data, dict):
-            r.fail(path, f"a section's content must be an object, got {_kind(data)}")
+            r.fail(path, f"a section's content must be an object, got {kind_of(data)}")
             return cls()
         d = r.obj(data, path, SECTION_KEYS)
         values = r.mapping(d, "values", path)
         for k, v in values.items():
             if not (isinstance(k, str) and k.isidentifier()):
-                r.fail(_join(path, "values"), f"key {k!r} is not an identifier")
-            elif (bad := _json_problem(v)) is not None:
-                r.fail(_join(_join(path, "values"), k), f"not JSON: {bad}")
-        figures = tuple(f for f in (_read_figure(r, x, f"{_join(path, 'figures')}[{i}]")
+                r.fail(join_path(path, "values"), f"key {k!r} is not an identifier")
+            elif (bad := json_problem(v)) is not None:
+                r.fail(join_path(join_path(path, "values"), k), f"not JSON: {bad}")
+        figures = tuple(f for f in (_read_figure(r, x, f"{join_path(path, 'figures')}[{i}]")
                                     for i, x in enumerate(r.seq(d, "figures", path))) if f is not None)
-        tables = tuple(Table.read(r, x, f"{_join(path, 'tables')}[{i}]") for i, x in enumerate(r.seq(d, "tables", path)))
-        verdicts = tuple(VerdictRow.read(r, x, f"{_join(path, 'verdicts')}[{i}]")
+        tables = tuple(Table.read(r, x, f"{join_path(path, 'tables')}[{i}]") for i, x in enumerate(r.seq(d, "tables", path)))
+        verdicts = tuple(VerdictRow.read(r, x, f"{join_path(path, 'verdicts')}[{i}]")
                          for i, x in enumerate(r.seq(d, "verdicts", path)))
-        cases = tuple(Case.read(r, x, f"{_join(path, 'cases')}[{i}]") for i, x in enumerate(r.seq(d, "cases", path)))
+        cases = tuple(Case.read(r, x, f"{join_path(path, 'cases')}[{i}]") for i, x in enumerate(r.seq(d, "cases", path)))
         for i, c in enumerate(cases):
-            if (bad := _json_problem(dict(c.json))) is not None:
-                r.fail(f"{_join(path, 'cases')}[{i}].json", f"not JSON: {bad}")
+            if (bad := json_problem(dict(c.json))) is not None:
+                r.fail(f"{join_path(path, 'cases')}[{i}].json", f"not JSON: {bad}")
         return cls(values=values, figures=figures, tables=tables, verdicts=verdicts, cases=cases)
 
     @classmethod
     def from_dict(cls, data: Any) -> "SectionContent":
         """Validate a section's content (plain JSON data); :class:`SchemaError` lists every problem."""
-        r = _Reader()
+        r = Reader()
         return r.done(cls.read(r, data))
 
 
 # -------------------------------------------------------------------------- the document
 
 @dataclass(frozen=True)
-class LedgerRow(_Plain):
+class LedgerRow(Plain):
     """One claim's result in the ledger: the fields of :class:`~attsync_verify.ledger.claims.ClaimResult`
     plus ``runtime_s`` (a test holds the two field lists equal)."""
 
@@ -487,22 +294,22 @@ class LedgerRow(_Plain):
     worst_margin: float | None = None
     tolerance: float | None = None
     counterexample: Mapping | None = None
-    details: Mapping = field(default_factory=lambda: _frozen({}))
+    details: Mapping = field(default_factory=lambda: frozen({}))
     message: str = ""
     runtime_s: float | None = None
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "LedgerRow":
+    def read(cls, r: Reader, data: Any, path: str) -> "LedgerRow":
         d = r.obj(data, path, tuple(f.name for f in fields(cls)))
         cert = r.opt_str(d, "certificate", path)
         if cert not in (None, "exact", "numerical"):
-            r.fail(_join(path, "certificate"), f"{cert!r} is not one of exact, numerical, null")
-        return cls(**_fields(r, cls, d, path, verdict=r.choice(d, "verdict", path, VERDICTS), certificate=cert,
+            r.fail(join_path(path, "certificate"), f"{cert!r} is not one of exact, numerical, null")
+        return cls(**read_fields(r, cls, d, path, verdict=r.choice(d, "verdict", path, VERDICTS), certificate=cert,
                              source=r.choice(d, "source", path, SOURCES, default="paper")))
 
 
 @dataclass(frozen=True)
-class SectionRow(_Plain):
+class SectionRow(Plain):
     """A section as the report holds it: ``content`` when ``status`` is ok, else ``error``."""
 
     id: str
@@ -515,17 +322,17 @@ class SectionRow(_Plain):
     content: SectionContent | None = None
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "SectionRow":
+    def read(cls, r: Reader, data: Any, path: str) -> "SectionRow":
         d = r.obj(data, path, tuple(f.name for f in fields(cls)))
         status = r.choice(d, "status", path, STATUSES)
         content = None
         if status == "ok" or d.get("content") is not None:
-            content = SectionContent.read(r, d.get("content"), _join(path, "content"))
-        return cls(**_fields(r, cls, d, path, id=r.text(d, "id", path, nonempty=True), status=status, content=content))
+            content = SectionContent.read(r, d.get("content"), join_path(path, "content"))
+        return cls(**read_fields(r, cls, d, path, id=r.text(d, "id", path, nonempty=True), status=status, content=content))
 
 
 @dataclass(frozen=True)
-class Finding(_Plain):
+class Finding(Plain):
     """A finding the page opens with: a question, the claim that answers it (its verdict and message
     come from the ledger row), and the section showing its evidence."""
 
@@ -534,14 +341,14 @@ class Finding(_Plain):
     section: str | None = None
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "Finding":
+    def read(cls, r: Reader, data: Any, path: str) -> "Finding":
         d = r.obj(data, path, ("claim", "question", "section"))
         return cls(claim=r.text(d, "claim", path), question=r.text(d, "question", path, nonempty=True),
                    section=r.opt_str(d, "section", path))
 
 
 @dataclass(frozen=True)
-class Header(_Plain):
+class Header(Plain):
     """The run's metadata: the fields without a default are required; unknown keys go to ``extra``."""
 
     citation: str
@@ -552,36 +359,36 @@ class Header(_Plain):
     machine: Mapping
     title: str = "attsync-verify report"
     doi: str = ""
-    git: Mapping = field(default_factory=lambda: _frozen({}))
+    git: Mapping = field(default_factory=lambda: frozen({}))
     level: str = ""
-    seeds: Mapping = field(default_factory=lambda: _frozen({}))
+    seeds: Mapping = field(default_factory=lambda: frozen({}))
     jobs: int | None = None
     runtime_s: float | None = None
-    summary_by_source: Mapping = field(default_factory=lambda: _frozen({}))
-    sections_summary: Mapping = field(default_factory=lambda: _frozen({}))
+    summary_by_source: Mapping = field(default_factory=lambda: frozen({}))
+    sections_summary: Mapping = field(default_factory=lambda: frozen({}))
     exit_code: int = 0
-    extra: Mapping = field(default_factory=lambda: _frozen({}))
+    extra: Mapping = field(default_factory=lambda: frozen({}))
 
     def as_dict(self) -> dict[str, Any]:
-        out = {f.name: _plain(getattr(self, f.name)) for f in fields(self) if f.name != "extra"}
-        return {**out, **_plain(self.extra)}
+        out = {f.name: plain(getattr(self, f.name)) for f in fields(self) if f.name != "extra"}
+        return {**out, **plain(self.extra)}
 
     @classmethod
-    def read(cls, r: _Reader, data: Any, path: str) -> "Header":
+    def read(cls, r: Reader, data: Any, path: str) -> "Header":
         d = data if isinstance(data, dict) else {}
         if not isinstance(data, dict):
-            r.fail(path, f"must be an object, got {_kind(data)}")
+            r.fail(path, f"must be an object, got {kind_of(data)}")
         summary = r.mapping(d, "summary", path, required=True)
         for k, v in summary.items():
             if k not in VERDICTS or not isinstance(v, int) or isinstance(v, bool):
                 r.fail(f"{path}.summary.{k}", "must be a verdict with an integer count")
         known = {f.name for f in fields(cls)} - {"extra"}
-        return cls(**_fields(r, cls, d, path, summary=summary,
-                             extra=_frozen({k: v for k, v in d.items() if k not in known})))
+        return cls(**read_fields(r, cls, d, path, summary=summary,
+                             extra=frozen({k: v for k, v in d.items() if k not in known})))
 
 
 @dataclass(frozen=True)
-class ReportDocument(_Plain):
+class ReportDocument(Plain):
     """The whole of report.json (schema :data:`SCHEMA_VERSION`)."""
 
     header: Header
@@ -595,19 +402,19 @@ class ReportDocument(_Plain):
 
     def as_dict(self) -> dict[str, Any]:
         out = {"schema_version": self.schema_version, "kind": self.kind, "header": self.header.as_dict(),
-               "findings": _plain(self.findings), "ledger": {"claims": _plain(self.ledger)},
-               "sections": _plain(self.sections), "reproducibility": _plain(self.reproducibility)}
+               "findings": plain(self.findings), "ledger": {"claims": plain(self.ledger)},
+               "sections": plain(self.sections), "reproducibility": plain(self.reproducibility)}
         if self.timings is not None:
-            out["timings"] = _plain(self.timings)
+            out["timings"] = plain(self.timings)
         return out
 
     @classmethod
     def from_dict(cls, data: Any, *, source: str = "report") -> "ReportDocument":
         """Validate a whole document. A foreign ``schema_version`` or ``kind`` is refused first (nothing
         else is read); then every problem is listed with its field path (:class:`SchemaError`)."""
-        r = _Reader()
+        r = Reader()
         if not isinstance(data, dict):
-            r.fail("", f"a report must be a JSON object, got {_kind(data)}")
+            r.fail("", f"a report must be a JSON object, got {kind_of(data)}")
         elif data.get("schema_version") != SCHEMA_VERSION:
             r.fail("schema_version", f"{data.get('schema_version')!r} is not supported (this toolkit renders "
                                      f"{SCHEMA_VERSION})")
