@@ -271,7 +271,7 @@ def test_one_positive_number_validator(value, name, match):
 def test_the_locality_order_changes_no_bit(monkeypatch):
     """Bodies stored in reverse Cuthill-McKee order (from REORDER_MIN bodies on) give the results
     of the given order, bit for bit, in the given order."""
-    from attsync_verify.sim import kernel
+    from attsync_verify.sim import kernel, ordering
 
     system = _system("random:60:20:2", delay=0.2)
     rng = np.random.default_rng(11)
@@ -279,8 +279,8 @@ def test_the_locality_order_changes_no_bit(monkeypatch):
     w0 = 0.3 * rng.standard_normal((2, 60, 3))
     kw = dict(history=["rest", "constant-velocity"], dt=0.05, t_end=2.0, sample_dt=0.05, backend="numba")
     plain = simulate(system, R0, w0, **kw)
-    monkeypatch.setattr(kernel, "REORDER_MIN", 8)
-    order = kernel.locality_order(system.network)[0]
+    monkeypatch.setattr(ordering, "REORDER_MIN", 8)
+    order = ordering.locality_order(system.network)[0]
     assert not np.array_equal(order, np.arange(60))  # a real permutation
     _assert_identical(plain, simulate(system, R0, w0, **kw))
     monkeypatch.setattr(kernel, "BODY_PARALLEL_MIN", 8)  # reordered bodies split among threads

@@ -26,8 +26,9 @@ What differs (exactly equivalent in exact arithmetic)
   the others, so each step is a pass over the bodies (pass A: derivative at t_k, Hermite
   midpoint of the last interval, sampling; pass B: the RK stages and the update) with the
   neighbour sums of the written slots in between, on per-body scalar state.
-* Storage order: from :data:`REORDER_MIN` bodies on, the bodies are stored in reverse
-  Cuthill-McKee order (:func:`locality_order`: neighbours close in memory), each CSR row keeping
+* Storage order: from :data:`~attsync_verify.sim.ordering.REORDER_MIN` bodies on, the bodies are
+  stored in reverse Cuthill-McKee order (:func:`~attsync_verify.sim.ordering.locality_order`:
+  neighbours close in memory), each CSR row keeping
   its terms in the network's order, and written back in the caller's order when sampled.
 
 Threads (results never depend on them)
@@ -67,16 +68,14 @@ import numpy as np
 from numba import njit
 
 from ..errors import IntegrationError
+from .ordering import locality_order
 from .scalar_ops import dexpinv3, law_acceleration, log_rel, panel, right_exp_from
 
-__all__ = ["integrate", "BODY_PARALLEL_MIN", "REORDER_MIN", "default_threads", "on_threads", "chunk_steps",
-           "locality_order"]
+__all__ = ["integrate", "BODY_PARALLEL_MIN", "default_threads", "on_threads", "chunk_steps"]
 
 #: A single run is split into blocks of bodies among threads from this many bodies on (below,
 #: the per-step barrier costs more than the second core gains).
 BODY_PARALLEL_MIN = 512
-#: From this many bodies on the kernel stores them in a locality order (:func:`locality_order`).
-REORDER_MIN = 2048
 
 # read-only parameters of a batch (U distinct systems; `which` maps runs to them)
 _Model = namedtuple("_Model", "kv kP KDP H Hi which deg indptr indices m dt N sample_every omega orig")
@@ -415,48 +414,6 @@ def _runs_strided(start, stride, model, init, out, failed, orth):
     for b in range(start, B, stride):
         _init_run(b, model, init, ring)
         failed[b], orth[b] = _advance(0, model.N + 1, b, model, ring, out, 0.0)
-
-
-def locality_order(network) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The order in which the kernel stores the bodies, and the CSR rows in that order.
-
-    From :data:`REORDER_MIN` bodies on, the reverse Cuthill-McKee order (neighbours close in
-    memory: random graphs of 10000 bodies run ~15% faster); below, the given order. Each row
-    keeps its terms in the network's ``dst`` order, so the neighbour sums, and with them every
-    result, are bitwise those of the given order; outputs are written back in the caller's order.
-
-    Parameters
-    ----------
-    network : Network
-
-    Returns
-    -------
-    order, indptr, indices : ndarray of int64
-        ``order[i]`` is the caller's index of stored body ``i``; the CSR rows of the stored bodies
-        with stored indices.
-
-    Examples
-    --------
-    >>> from attsync_verify.core.network import named_topology
-    >>> order, indptr, indices = locality_order(named_topology("path:3"))
-    >>> order.tolist(), indices.tolist()
-    ([0, 1, 2], [1, 0, 2, 1])
-    """
-    n = network.n
-    if n < REORDER_MIN:
-        return np.arange(n, dtype=np.int64), _c(network.indptr, np.int64), _c(network.dst, np.int64)
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
-
-    adjacency = sp.csr_matrix((np.ones(network.dst.size), network.dst, network.indptr), shape=(n, n))
-    order = np.asarray(reverse_cuthill_mckee(adjacency, symmetric_mode=True), dtype=np.int64)
-    inv = np.empty(n, dtype=np.int64)
-    inv[order] = np.arange(n)
-    lens = network.degrees[order]
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(lens, out=indptr[1:])
-    pos = np.repeat(network.indptr[order] - indptr[:-1], lens) + np.arange(indptr[-1])
-    return order, indptr, _c(inv[network.dst[pos]], np.int64)
 
 
 def default_threads() -> int:
