@@ -44,9 +44,8 @@ from ..errors import ConfigError
 from .equilibria import ring_order, unit_axis
 
 __all__ = ["BallBlock", "ball_blocks", "krawczyk", "certify_root", "root_bound", "count_zeros",
-           "certify_stable", "exact_nullity_at_zero", "certify_synchronization", "synchronization_blocks",
-           "SYNC_MAX_BLOCK",
-           "precision"]
+           "certify_stable", "exact_nullity_at_zero", "certify_abscissa", "certify_synchronization",
+           "synchronization_blocks", "SYNC_MAX_BLOCK", "precision"]
 
 
 @contextlib.contextmanager
@@ -481,6 +480,29 @@ def exact_nullity_at_zero(blocks: list[BallBlock]) -> int | None:
 SYNC_MAX_BLOCK = 24
 
 
+def certify_abscissa(blocks: list[BallBlock], abscissa: float) -> dict:
+    """:func:`certify_stable` at ``delta = |abscissa| / 2`` for a numerically stable spectrum: every
+    non-zero root has ``Re s < abscissa / 2`` when ``certified``.
+
+    Returns
+    -------
+    dict ``kind`` (``"argument principle"``), ``certified``, ``delta``, ``zeros_in_half_plane``,
+    ``zeros_at_origin``, ``segments``.
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> c = certify_abscissa(ball_blocks(preset("paper-sim2").system), -0.12)
+    >>> c["certified"], c["delta"], c["zeros_in_half_plane"]
+    (True, 0.06, 3)
+    """
+    delta = 0.5 * abs(float(abscissa))
+    c = certify_stable(blocks, delta=delta)
+    return {"kind": "argument principle", "certified": c["certified"], "delta": delta,
+            "zeros_in_half_plane": c["zeros_in_half_plane"], "zeros_at_origin": c["zeros_at_origin"],
+            "segments": c["segments"]}
+
+
 def synchronization_blocks(system: System) -> tuple[list[BallBlock], str]:
     """The ball blocks of ``det Delta`` at synchronization and the name of the split: Fourier modes
     (3 x 3) for a ring in label order with equal bodies (the twisted state of winding 0), else
@@ -539,11 +561,10 @@ def certify_synchronization(system: System, abscissa: float, *, max_block: int =
     out["split"] = split
     if size > max_block:
         return {**out, "reason": f"a {size} x {size} block is beyond the counted size {max_block}"}
-    delta = 0.5 * abs(float(abscissa))
-    c = certify_stable(blocks, delta=delta)
+    c = certify_abscissa(blocks, abscissa)
     ok = bool(c["certified"] and c["zeros_at_origin"] == 3)
     reason = None if ok else (
         "a contour segment could not be resolved" if c["zeros_in_half_plane"] is None else
-        f"{c['zeros_in_half_plane']} roots in Re s >= -{delta:.3g}, {c['zeros_at_origin']} at 0 (expected 3 and 3)")
-    return {**out, "certified": ok, "delta": delta, "zeros_in_half_plane": c["zeros_in_half_plane"],
-            "zeros_at_origin": c["zeros_at_origin"], "segments": c["segments"], "reason": reason}
+        f"{c['zeros_in_half_plane']} roots in Re s >= -{c['delta']:.3g}, {c['zeros_at_origin']} at 0 "
+        "(expected 3 and 3)")
+    return {**out, **c, "certified": ok, "reason": reason}

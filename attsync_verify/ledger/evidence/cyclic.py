@@ -162,11 +162,7 @@ def twisted_certificate(system, q: int, spectrum: dict, axis=(0.0, 0.0, 1.0)) ->
         return {"kind": "krawczyk", "certified": bool(k["certified"] and k["re_lower"] > 0),
                 "enclosure": k.get("enclosure"), "re_lower": k.get("re_lower")}
     if spectrum["verdict"] == "stable":
-        delta = 0.5 * abs(spectrum["spectral_abscissa"])
-        c = ce.certify_stable(blocks, delta=delta)
-        return {"kind": "argument principle", "certified": c["certified"], "delta": delta,
-                "zeros_in_half_plane": c["zeros_in_half_plane"], "zeros_at_origin": c["zeros_at_origin"],
-                "segments": c["segments"]}
+        return ce.certify_abscissa(blocks, spectrum["spectral_abscissa"])
     # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
     k = ce.exact_nullity_at_zero(blocks)
     return {"kind": "exact rank of Delta(0)", "nullity": k,
