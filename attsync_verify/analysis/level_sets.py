@@ -48,20 +48,15 @@ def h_path(L: ArrayLike) -> FloatArray:
 
 # ----------------------------------------------------------------------------- graph quantities
 def _distances(network: Network) -> NDArray[np.int64]:
-    from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import shortest_path
 
-    e = network.edges
-    A = csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(network.n,) * 2)
-    return shortest_path(A, unweighted=True, directed=False).astype(np.int64)
+    return shortest_path(network.adjacency, unweighted=True, directed=False).astype(np.int64)
 
 
 def _eccentricities(network: Network, chunk: int = 256) -> NDArray[np.int64]:
-    from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import shortest_path
 
-    e, n = network.edges, network.n
-    A = csr_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
+    n, A = network.n, network.adjacency
     out = np.empty(n, dtype=np.int64)
     for a in range(0, n, chunk):
         idx = np.arange(a, min(n, a + chunk))

@@ -171,6 +171,18 @@ class Network:
         g.add_edges_from((int(a), int(b)) for a, b in self.edges)
         return g
 
+    @property
+    def adjacency(self) -> sp.csr_matrix:
+        """The adjacency matrix in CSR form (``n x n``, ones; rows in ``indptr``/``dst`` order): a copy
+        of the operator behind :meth:`neighbour_sum`, for graph algorithms (shortest paths, orderings).
+
+        Examples
+        --------
+        >>> named_topology("path:3").adjacency.toarray().tolist()
+        [[0.0, 1.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
+        """
+        return self._adj_op.copy()
+
     def pair_sum(self, x: ArrayLike, *, axis: int = -2) -> NDArray[np.float64]:
         """``sum_{j in N_i} x_ij`` for values ``x_ij`` given per ordered pair (``src``/``dst`` order).
 

@@ -41,11 +41,9 @@ def locality_order(network) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = network.n
     if n < REORDER_MIN:
         return np.arange(n, dtype=np.int64), np.ascontiguousarray(network.indptr, dtype=np.int64), np.ascontiguousarray(network.dst, dtype=np.int64)
-    import scipy.sparse as sp
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-    adjacency = sp.csr_matrix((np.ones(network.dst.size), network.dst, network.indptr), shape=(n, n))
-    order = np.asarray(reverse_cuthill_mckee(adjacency, symmetric_mode=True), dtype=np.int64)
+    order = np.asarray(reverse_cuthill_mckee(network.adjacency, symmetric_mode=True), dtype=np.int64)
     inv = np.empty(n, dtype=np.int64)
     inv[order] = np.arange(n)
     lens = network.degrees[order]
