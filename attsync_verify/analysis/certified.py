@@ -210,8 +210,7 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
 
         qp = linearize_about(system, R)
         return [BallBlock(*(_mat(M) for M in (qp.M2, qp.M1, qp.M0, qp.B1, qp.B0)), T, 1, "about the equilibrium")]
-    Adj = np.zeros((n, n))
-    Adj[net.src, net.dst] = 1.0
+    Adj = net.adjacency.toarray()
     deg = net.degrees.astype(float)
     same_H = all(np.array_equal(system.inertia[0], h) for h in system.inertia)
     if same_H and all(_scalar_identity(k) for k in KP):

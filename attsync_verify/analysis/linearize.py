@@ -148,9 +148,7 @@ def linearize(system: System) -> QuasiPolynomial:
     """
     _check_system(system)
     net, g = system.network, system.gains
-    n = net.n
-    Adj = np.zeros((n, n))
-    Adj[net.src, net.dst] = 1.0
+    Adj = net.adjacency.toarray()
     D = np.diag(net.degrees.astype(float))
     I3 = np.eye(3)
     M2 = sla.block_diag(*system.inertia)
@@ -282,8 +280,7 @@ def characteristic_blocks(system: System, *, split: bool = True) -> list[QuasiPo
         return [linearize(system)]
     net, g = system.network, system.gains
     lam = np.linalg.eigvalsh(H[0])
-    Adj = np.zeros((n, n))
-    Adj[net.src, net.dst] = 1.0
+    Adj = net.adjacency.toarray()
     deg = net.degrees.astype(float)
     kappa = KP[:, 0, 0]
     M1 = g.k_v * np.diag(deg) + np.diag(kappa)
