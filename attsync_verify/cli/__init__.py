@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args._run(args))
+        return _run(args)
     except AttsyncError as exc:
         print(f"attsync-verify: error: {exc}", file=sys.stderr)
         return 2
@@ -69,6 +69,23 @@ def main(argv: list[str] | None = None) -> int:
         traceback.print_exc()
         print(f"attsync-verify: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
+
+
+def _run(args) -> int:
+    """Run a subcommand; with an output named ``-`` (``--json -``), that output owns stdout and the
+    command's human-readable lines go to stderr."""
+    import contextlib
+
+    from ..io import STDOUT
+
+    if "-" not in (getattr(args, "json", None), getattr(args, "plot", None)):
+        return int(args._run(args))
+    token = STDOUT.set(sys.stdout)
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            return int(args._run(args))
+    finally:
+        STDOUT.reset(token)
 
 
 if __name__ == "__main__":  # pragma: no cover

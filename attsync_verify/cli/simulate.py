@@ -10,12 +10,12 @@ import numpy as np
 
 from ..core import so3
 from ..sim.scenario import resolve_scenario
-from ..io import check_writable, dumps, write_atomic
+from ..io import check_writable, dumps, output_kind, write_atomic
 from .common import add_memory_limit, add_scenario_source
 from .progress import ProgressBar
 from ..sim.records import record_bytes, simulation_record
 from ..sim.resources import check_memory, format_bytes, remedy_for, simulation_bytes
-from ..errors import StiffnessWarning
+from ..errors import ConfigError, StiffnessWarning
 from ..sim.simulate import simulate, step_counts
 
 NAME = "simulate"
@@ -74,6 +74,8 @@ def run(args) -> int:
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=_overrides(args))
     json_path = check_writable(args.json) if args.json else None
     plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
+    if plot_path is not None and args.functional and output_kind(plot_path) in ("stdout", "stream"):
+        raise ConfigError("--functional with --plot writes a second figure next to the first: give --plot a file path")
     preflight(scenario, error_estimate=args.error_estimate, functional=args.functional, json=json_path is not None,
               memory_limit=args.memory_limit)
     with ProgressBar(f"simulate {scenario.name}") as bar, warnings.catch_warnings(record=True) as caught:
