@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import stat
 import subprocess
 import sys
 import types
@@ -82,13 +83,54 @@ def test_error_rows_and_badges():
 
 def test_write_site_writes_page_and_cases(tmp_path):
     (tmp_path / "cases").mkdir()
-    (tmp_path / "cases" / "stale.json").write_text("{}")  # from an earlier report: removed
+    (tmp_path / "cases" / "mine.json").write_text("{}")  # a user's own file: never removed
+    (tmp_path / "notes.txt").write_text("mine")
     page = write_site(fixture_report(), tmp_path)
-    assert not (tmp_path / "cases" / "stale.json").exists()
+    assert (tmp_path / "cases" / "mine.json").read_text() == "{}" and (tmp_path / "notes.txt").exists()
     assert page == tmp_path / "index.html"
     case = json.loads((tmp_path / "cases" / "demo.violated.json").read_text())
     assert case["kind"] == "demo.case"
     assert not list(tmp_path.rglob("*.tmp"))
+    manifest = json.loads((tmp_path / ".attsync-manifest.json").read_text())
+    assert "index.html" in manifest["files"] and "cases/demo.violated.json" in manifest["files"]
+    assert "cases/mine.json" not in manifest["files"]
+
+
+def test_write_site_removes_only_what_its_own_manifest_lists(tmp_path):
+    """A case the previous run wrote and this run does not is removed; a user's file is not, even when
+    a tampered manifest names it outside the directory or it sits behind a symlinked cases/."""
+    write_site(fixture_report(), tmp_path)
+    (tmp_path / "cases" / "mine.json").write_text("{}")
+    manifest = tmp_path / ".attsync-manifest.json"
+    data = json.loads(manifest.read_text())
+    outside = tmp_path.parent / f"{tmp_path.name}-outside.json"
+    outside.write_text("keep")
+    data["files"] += ["cases/old-run.json", f"../{outside.name}", str(outside)]
+    (tmp_path / "cases" / "old-run.json").write_text("{}")
+    manifest.write_text(json.dumps(data))
+    write_site(fixture_report(), tmp_path)
+    assert not (tmp_path / "cases" / "old-run.json").exists()       # ours, listed, not written again
+    assert (tmp_path / "cases" / "mine.json").exists() and outside.read_text() == "keep"
+    # a symlinked cases/ holding the user's files: they survive a report into it
+    other = tmp_path.parent / f"{tmp_path.name}-cases"
+    other.mkdir()
+    (other / "theirs.json").write_text("{}")
+    linked = tmp_path.parent / f"{tmp_path.name}-linked"
+    linked.mkdir()
+    (linked / "cases").symlink_to(other)
+    write_site(fixture_report(), linked)
+    write_site(fixture_report(), linked)
+    assert (other / "theirs.json").exists()
+
+
+def test_output_files_follow_the_umask(tmp_path):
+    old = os.umask(0o027)
+    try:
+        write_site(fixture_report(), tmp_path, report_json=True)
+    finally:
+        os.umask(old)
+    for name in ("index.html", "report.json", "cases/demo.violated.json"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o640, name
 
 
 def test_renderer_imports_no_simulator_search_or_sympy():

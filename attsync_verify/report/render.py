@@ -225,25 +225,61 @@ def render_html(report: dict | ReportDocument, *, errors: dict | None = None) ->
                            n_figures=n_figures, css=(TEMPLATES / "report.css").read_text(encoding="utf-8"))
 
 
+#: The list of files a report run wrote into its directory (relative paths): the only files a later run
+#: may remove. Anything else in the directory (a user's own files, in ``cases/`` or beside it) is never
+#: touched.
+MANIFEST = ".attsync-manifest.json"
+
+
+def _previous_outputs(out: Path) -> list[str]:
+    """The relative paths the previous report run listed in its manifest (none when absent or unreadable:
+    then nothing is removed)."""
+    try:
+        data = json.loads((out / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    files = data.get("files") if isinstance(data, dict) else None
+    if not isinstance(files, list):
+        return []
+    return [f for f in files if isinstance(f, str) and _safe_relative(f)]
+
+
+def _safe_relative(rel: str) -> bool:
+    """A manifest entry names a file inside the report directory: relative, no ``..``, no absolute part."""
+    p = Path(rel)
+    return bool(rel) and not p.is_absolute() and ".." not in p.parts and p.parts[0] != MANIFEST
+
+
 def write_site(report: dict | ReportDocument, out_dir: str | Path, *, report_json: bool = False,
                errors: dict | None = None) -> Path:
     """Write ``index.html`` (and the ``cases/*.json`` files; ``report.json`` too when asked) into
-    ``out_dir``, each atomically. Returns the page's path; figure errors go to ``errors``."""
+    ``out_dir``, each atomically, and the manifest of what was written. Returns the page's path; figure
+    errors go to ``errors``.
+
+    A file that an earlier run listed in its manifest and this run no longer writes (a case of a claim
+    that is not violated any more) is removed; no other file is ever removed."""
     from ..io import dumps, write_atomic
 
     out = Path(out_dir)
     doc = report if isinstance(report, ReportDocument) else validate_report(report)
     html = render_html(doc, errors=errors)
     cases = case_files(doc)
+    before = _previous_outputs(out)
     written = [write_atomic(out / rel, dumps(case, indent=1) + "\n") for rel, case in cases.items()]
-    for old in sorted((out / "cases").glob("*.json")):  # cases of an earlier report in this directory
-        if f"cases/{old.name}" not in cases:
-            old.unlink()
+    names = list(cases)
     if report_json:
         data = report if isinstance(report, dict) else doc.as_dict()
         written.append(write_atomic(out / "report.json", dumps(data) + "\n"))
+        names.append("report.json")
     page = write_atomic(out / "index.html", html)
-    for p in [*written, page]:  # temp files are created 0600; a report is meant to be read (and served)
-        os.chmod(p, 0o644)
+    names.append("index.html")
+    if not report_json and "report.json" in before:  # render keeps (and still owns) the report.json it read
+        names.append("report.json")
+    keep = set(names)
+    write_atomic(out / MANIFEST, json.dumps({"written_by": "attsync-verify", "files": sorted(names)}, indent=1) + "\n")
+    for rel in before:
+        if rel not in keep:
+            stale = out / rel
+            if stale.is_file() and not stale.is_symlink():
+                stale.unlink()
     return page
-
