@@ -152,7 +152,8 @@ def test_callable_history_quadrature_matches_the_closed_form_and_checks_consiste
     quad = history_integrals(axis_profile_history(R0, axes, alpha, beta, delay=1.0), R0, alpha[:, None] * axes, 1.0)
     np.testing.assert_allclose(quad.J, exact.J, rtol=1e-9)
     np.testing.assert_allclose(quad.Q, exact.Q, rtol=1e-9)
-    assert quad.method == "quadrature" and np.all(quad.J_error < 1e-8) and quad.kinematic_defect < 1e-7
+    assert quad.method == "quadrature estimate" and np.all(quad.J_error < 1e-8) and quad.kinematic_defect < 1e-7
+    assert not quad.enclosure and np.all(np.isinf(quad.upper[0])) and exact.enclosure
     bad = history_integrals(lambda s: (R0, np.ones((3, 3))), R0, np.zeros((3, 3)), 1.0)   # R frozen, w != 0
     assert bad.kinematic_defect > 1.0
     system = paper_gains("path:3")

@@ -37,6 +37,7 @@ from ..core import so3
 from ..core.network import Network
 from ..core.system import System
 from ..errors import ConfigError, ShapeError
+from .histories import HistoryBound
 from .history_integrals import HistoryIntegrals, history_integrals
 from .level_sets import HALF_PI, LEVEL_MAX_N, GraphBounds, graph_bounds, h_path, level_set_table
 
@@ -114,8 +115,10 @@ class InitialW:
 
     ``potential = k_P sum_edges phi(R_j^T R_i)``; ``delay_term = (k_v/2) sum_j |N_j| J_j(0)``;
     ``history_term = (k_P/2) sum_j |N_j| Q_j(0)``; ``V0 = W0 - history_term`` is V (13) at t = 0.
-    ``error`` bounds the error of ``W0``: a rounding allowance (:data:`ROUNDING` relative) plus, for a callable
-    history, the quadrature's estimate; verdicts use ``W0 + error``.
+    ``W0_upper`` is a rigorous upper bound on W(0) when ``enclosed`` (the history's integrals are
+    enclosures: closed forms, samples, or a declared bound; plus a :data:`ROUNDING` allowance), and
+    ``inf`` otherwise: then ``W0`` rests on a quadrature estimate and no certificate can be true.
+    ``error`` is ``W0_upper - W0`` for an enclosure, and the quadrature's estimate otherwise.
     """
 
     W0: float
@@ -126,10 +129,17 @@ class InitialW:
     history_term: float
     error: float
     integrals: HistoryIntegrals = field(repr=False)
+    W0_upper: float = float("inf")
+
+    @property
+    def enclosed(self) -> bool:
+        """Whether ``W0_upper`` is a rigorous bound (not an estimate)."""
+        return self.integrals.enclosure and bool(np.isfinite(self.W0_upper))
 
     @property
     def consistent(self) -> bool:
-        """Whether the history satisfies (1) on [-T, 0] and ends at R0 (to :data:`DEFECT_TOL`)."""
+        """Whether the history satisfies (1) on [-T, 0] and ends at R0 (to :data:`DEFECT_TOL`; at the
+        quadrature's nodes for a callable)."""
         return self.integrals.kinematic_defect <= DEFECT_TOL and self.integrals.start_mismatch <= DEFECT_TOL
 
     def as_dict(self) -> dict:
@@ -144,17 +154,18 @@ class InitialW:
         >>> from attsync_verify.sim.presets import preset
         >>> sc = preset("paper-sim2")
         >>> d = initial_W(sc.system, sc.R0, sc.w0).as_dict()
-        >>> round(d["W0"], 2), d["method"], d["history_term"]
-        (93.26, 'closed form', 0.0)
+        >>> round(d["W0"], 2), d["method"], d["history_term"], d["enclosure"]
+        (93.26, 'closed form', 0.0, True)
         """
         hi = self.integrals
         return {"W0": self.W0, "V0": self.V0, "kinetic": self.kinetic, "potential": self.potential,
                 "delay_term": self.delay_term, "history_term": self.history_term, "error": self.error,
+                "W0_upper": self.W0_upper if self.enclosed else None, "enclosure": self.enclosed,
                 "method": hi.method, "kinematic_defect": hi.kinematic_defect, "start_mismatch": hi.start_mismatch}
 
 
 def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
-              assume_valid: bool = False) -> InitialW:
+              assume_valid: bool = False, history_bound: HistoryBound | None = None) -> InitialW:
     """W(0) of an initial condition and its history (the delay integrals exact where a closed form exists).
 
     Parameters
@@ -162,10 +173,12 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
     system : System
     R0 : array_like, shape (n, 3, 3)
     w0 : array_like, shape (n, 3)
-    history : str, dict or callable
+    history : str, dict, SampledHistory or callable
         as for :func:`attsync_verify.analysis.history_integrals.history_integrals`.
     assume_valid : bool
         skip the checks of ``R0`` and ``w0`` (the caller validated them, e.g. a sampler scaling one start).
+    history_bound : HistoryBound, optional
+        a bound declared for a callable history (what makes its W(0) an enclosure).
 
     Returns
     -------
@@ -186,7 +199,7 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
         w0 = so3.validate_vectors(w0, "w0")
         if R0.shape != (net.n, 3, 3) or w0.shape != (net.n, 3):
             raise ShapeError(f"Expected `R0` ({net.n}, 3, 3) and `w0` ({net.n}, 3), got {R0.shape} and {w0.shape}")
-    hi = history_integrals(history, R0, w0, system.delay, assume_valid=assume_valid)
+    hi = history_integrals(history, R0, w0, system.delay, assume_valid=assume_valid, bound=history_bound)
     g = system.gains
     deg = net.degrees.astype(float)
     kinetic = 0.5 * float(np.einsum("ni,nij,nj->", w0, system.inertia, w0))
@@ -195,11 +208,17 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
     delay_term = 0.5 * g.k_v * float(np.sum(deg * hi.J))
     history_term = 0.5 * g.k_P * float(np.sum(deg * hi.Q))
     W0 = kinetic + potential + delay_term + history_term
-    # rounding of the sums (a generous 1e-12 relative) plus the quadrature estimate of a callable history
-    err = (ROUNDING * max(1.0, W0) + 0.5 * g.k_v * float(np.sum(deg * hi.J_error))
-           + 0.5 * g.k_P * float(np.sum(deg * hi.Q_error)))
+    Ju, Qu = hi.upper
+    upper = kinetic + potential + 0.5 * g.k_v * float(np.sum(deg * Ju)) + 0.5 * g.k_P * float(np.sum(deg * Qu))
+    if hi.enclosure and np.isfinite(upper):
+        upper += ROUNDING * max(1.0, upper)          # rounding of the sums (a generous 1e-12 relative)
+        err = upper - W0
+    else:   # an estimate: the quadrature's own a-posteriori change, for information only
+        upper = float("inf")
+        err = (ROUNDING * max(1.0, W0) + 0.5 * g.k_v * float(np.sum(deg * hi.J_error))
+               + 0.5 * g.k_P * float(np.sum(deg * hi.Q_error)))
     return InitialW(W0=W0, V0=W0 - history_term, kinetic=kinetic, potential=potential, delay_term=delay_term,
-                    history_term=history_term, error=err, integrals=hi)
+                    history_term=history_term, error=err, integrals=hi, W0_upper=upper)
 
 
 # ----------------------------------------------------------------------------- certificates
@@ -408,21 +427,26 @@ class Certification:
 
 
 def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_max: float | None = None,
-            bounds: GraphBounds | None = None) -> Certification:
+            bounds: GraphBounds | None = None, history_bound: HistoryBound | None = None) -> Certification:
     """W(0), every certificate's threshold, verdict and margin, and the largest certified cone.
 
-    A certificate certifies when the W rule holds strictly, the history is consistent with (1), the
-    certificate applies to the graph and ``W(0) + error < threshold``; ``margin = threshold - W(0) - error``.
+    A certificate certifies when the W rule holds strictly, the history is consistent with (1), W(0) is
+    enclosed (its history integrals are closed forms, exact sums of samples, or bounded by a declared
+    ``history_bound``: never a quadrature estimate), the certificate applies to the graph and
+    ``W0_upper < threshold``; ``margin = threshold - W0_upper`` (for an estimate, ``threshold - W(0) -
+    error``, shown for information only: ``certified`` is then false and ``reason`` gives the remedy).
 
     Parameters
     ----------
     system : System
     R0 : array_like, shape (n, 3, 3)
     w0 : array_like, shape (n, 3)
-    history : str, dict or callable
+    history : str, dict, SampledHistory or callable
     w_max : float, optional
         ``|w_i|`` bound of the cone (default ``max_i |w0_i|``).
     bounds : GraphBounds, optional
+    history_bound : HistoryBound, optional
+        a bound declared for a callable history (``sup |w_j|`` or a Lipschitz constant of ``w_j``).
 
     Returns
     -------
@@ -438,30 +462,40 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_m
     >>> small = so3.exp(0.1 * so3.log(sc.R0))
     >>> certify(sc.system, small, sc.w0).certified
     True
+    >>> frozen = lambda s: (small, np.zeros((6, 3)))          # a callable history: an estimate
+    >>> c = certify(sc.system, small, sc.w0, frozen)
+    >>> c.certified, c.reason.startswith("the history's delay integrals are a quadrature estimate")
+    (False, True)
+    >>> from attsync_verify.analysis.histories import HistoryBound
+    >>> certify(sc.system, small, sc.w0, frozen, history_bound=HistoryBound(sup=0.0)).certified
+    True
     """
     gb = graph_bounds(system.network) if bounds is None else bounds
-    Wi = initial_W(system, R0, w0, history)
+    Wi = initial_W(system, R0, w0, history, history_bound=history_bound)
     rule = w_rule(system)
     certs = certificate_thresholds(system, gb)
-    upper = Wi.W0 + Wi.error
+    upper = Wi.W0_upper if Wi.enclosed else Wi.W0 + Wi.error
     common = ""
     if rule["status"] == "below":
         common = (f"gains below the W rule: K_D,i + P_i < k_P T |N_i| I at body {rule['worst_body']} (margin "
                   f"{min(rule['margins']):.6g}); W need not decrease, no certificate applies")
-    elif rule["status"] == "equality":
-        common = (f"the W rule holds only with equality at body {rule['worst_body']}: W is non-increasing (the "
-                  "angle bounds hold) but w in L2, hence synchronization, is not implied")
     elif not Wi.consistent:
         common = (f"the history is not consistent with the kinematics (1) (defect "
                   f"{Wi.integrals.kinematic_defect:.3g} rad, R(0) mismatch {Wi.integrals.start_mismatch:.3g} rad)")
+    elif not Wi.enclosed:
+        common = Wi.integrals.missing or "W(0) is an estimate, not an enclosure"
+    elif rule["status"] == "equality":
+        common = (f"the W rule holds only with equality at body {rule['worst_body']}: W is non-increasing (the "
+                  "angle bounds hold) but w in L2, hence synchronization, is not implied")
+    sound = rule["status"] != "below" and Wi.consistent and Wi.enclosed   # W non-increasing, W(0) <= upper
     entries = []
     for c in certs:
         thr = c.threshold
         margin = None if thr is None else float(thr - upper)
         ok = bool(not common and c.applies and margin is not None and margin > 0)
         reason = common or c.reason or ("" if ok else f"W(0) = {Wi.W0:.6g} is not below the threshold")
-        bound = angle_bound(c.name, Wi.W0, system.gains.k_P, gb) if (c.applies and margin is not None and margin > 0
-                                                                     and rule["status"] != "below") else None
+        bound = angle_bound(c.name, upper, system.gains.k_P, gb) if (sound and c.applies and margin is not None
+                                                                     and margin > 0) else None
         entries.append({"name": c.name, "threshold": thr, "certified": ok, "margin": margin, "guarantee": c.guarantee,
                         "root": None if c.root is None else c.root + 1, "formula": c.formula, "reason": reason,
                         "angle_bound_deg": None if bound is None else float(np.degrees(bound))})

@@ -34,6 +34,7 @@ from ..core import so3
 from ..errors import ConfigError, ShapeError
 from ..sim.quadrature import cumulative_integral
 from ..sim.simulate import Trajectory
+from .histories import sampled_history
 
 __all__ = [
     "FunctionalSeries",
@@ -48,7 +49,7 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-HISTORY_KINDS = ("rest", "constant-velocity", "axis-profile")
+HISTORY_KINDS = ("rest", "constant-velocity", "axis-profile", "samples")
 
 
 # --------------------------------------------------------------------------- histories
@@ -135,7 +136,8 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
     ``{"type": "rest"}``, ``{"type": "constant-velocity"}`` or ``{"type": "axis-profile",
     "axes": (n, 3), "alpha": (n,), "beta": (n,), "k": int, optional "shape": "sin2" | "exp",
     "tau"}`` (see :func:`axis_profile_history`;
-    for a consistent history ``w0`` should equal ``alpha_j n_j``).
+    for a consistent history ``w0`` should equal ``alpha_j n_j``), or ``{"type": "samples", "w": (K, n, 3)}``
+    (velocities held between samples: :class:`~attsync_verify.analysis.histories.SampledHistory`).
 
     Parameters
     ----------
@@ -148,7 +150,8 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
     Returns
     -------
     str or callable
-        ``"rest"``, ``"constant-velocity"`` or the callable of :func:`axis_profile_history`.
+        ``"rest"``, ``"constant-velocity"``, the callable of :func:`axis_profile_history` or a
+        :class:`~attsync_verify.analysis.histories.SampledHistory`.
 
     Raises
     ------
@@ -164,6 +167,8 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
         raise ConfigError(f"history description must be a dict with type in {HISTORY_KINDS}, got {desc!r}")
     if desc["type"] in ("rest", "constant-velocity"):
         return desc["type"]
+    if desc["type"] == "samples":
+        return sampled_history(desc, R0, delay)
     try:
         return axis_profile_history(R0, desc["axes"], desc["alpha"], desc["beta"], k=desc.get("k", 1),
                                     delay=delay, shape=desc.get("shape", "sin2"), tau=desc.get("tau", 0.05))
