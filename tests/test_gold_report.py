@@ -130,13 +130,19 @@ def test_the_comparison_sees_a_changed_verdict_and_a_changed_number():
     a["ledger"]["claims"][0]["verdict"] = "violated" if claims[0]["verdict"] != "violated" else "proved"
     assert any("verdict" in d for d in differences(gold, a))
     b = json.loads(json.dumps(gold))
-    k = next(i for i, c in enumerate(claims) if isinstance(c.get("worst_margin"), float) and c["worst_margin"])
+    k = next(i for i, c in enumerate(claims) if isinstance(c.get("worst_margin"), float) and abs(c["worst_margin"]) > 1e-6)
     b["ledger"]["claims"][k]["worst_margin"] *= 1 + 1e-9
     assert any("worst_margin" in d for d in differences(gold, b))
     c = json.loads(json.dumps(gold))
-    m = next(i for i, x in enumerate(claims) if "0." in x["message"])
-    c["ledger"]["claims"][m]["message"] = re.sub(r"0\.(\d)", lambda g: f"0.{(int(g[1]) + 1) % 10}",
-                                                 claims[m]["message"], count=1)
+
+    def bump(text):   # the first number of a message above rounding level, moved by 10%
+        for m in _NUMBER.finditer(text):
+            if abs(float(m[0])) > 1e-6:
+                return text[:m.start()] + repr(float(m[0]) * 1.1) + text[m.end():]
+        return None
+
+    m = next(i for i, x in enumerate(claims) if bump(x["message"]) is not None)
+    c["ledger"]["claims"][m]["message"] = bump(claims[m]["message"])
     assert any("message" in d for d in differences(gold, c)), "a number changed inside a message is seen"
     assert differences({"e": 1e-15}, {"e": 4e-15}) == [] and differences({"e": 1e-7}, {"e": 2e-7})
     assert differences({"error_estimate": 1.0}, {"error_estimate": 1.0 + 1e-5}) == []
