@@ -16,6 +16,11 @@ __all__ = [
     "Gains",
     "System",
     "PAPER_INERTIA",
+    "PAPER_K_V",
+    "PAPER_K_P",
+    "PAPER_P",
+    "PAPER_DELAY",
+    "paper_system",
     "per_body_matrices",
     "theorem1_K_D",
     "theorem1_margin",
@@ -30,6 +35,13 @@ RK4_STABILITY_LIMIT = 2.785
 
 #: The inertia of every body in the paper's simulation section (kg m^2).
 PAPER_INERTIA = np.array([[30.0, 8.0, 9.0], [8.0, 21.0, 6.0], [9.0, 6.0, 25.0]])
+PAPER_INERTIA.flags.writeable = False
+#: The paper's gains and delay (simulation section): k_v = 5, k_P = 20, P_i = 5 I, T = 1 s. The paper's
+#: two simulations differ only in K_D,i: 0 (simulation 1) and T k_P |N_i| I (simulation 2, the rule).
+PAPER_K_V = 5.0
+PAPER_K_P = 20.0
+PAPER_P = 5.0
+PAPER_DELAY = 1.0
 
 
 def per_body_matrices(value: ArrayLike, n: int, name: str, *, allow_zero: bool = False) -> NDArray[np.float64]:
@@ -356,3 +368,19 @@ def fastest_rate(system: System) -> float:
     kdp = np.linalg.eigvalsh(g.K_D + g.P)[:, -1]
     h = np.linalg.eigvalsh(system.inertia)[:, 0]
     return float(np.max((kdp + (g.k_v + g.k_P) * system.network.degrees) / h))
+
+
+def paper_system(network: Network, *, K_D: ArrayLike | str = "theorem1", delay: float = PAPER_DELAY) -> System:
+    """The paper's bodies and gains on ``network``: ``H_i`` = :data:`PAPER_INERTIA`, ``k_v = 5``,
+    ``k_P = 20``, ``P_i = 5 I``, with ``K_D`` (default the rule ``T k_P |N_i| I``; 0 is simulation 1)
+    and ``delay`` (default ``T = 1 s``).
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = paper_system(named_topology("path:3"))
+    >>> s.gains.k_v, s.gains.k_P, s.delay, float(s.gains.K_D[1, 0, 0])
+    (5.0, 20.0, 1.0, 40.0)
+    """
+    return System.build(network, inertia=PAPER_INERTIA, k_v=PAPER_K_V, k_P=PAPER_K_P, P=PAPER_P, K_D=K_D,
+                        delay=delay)

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Mapping, TypeVar
 
 from ..errors import ConfigError
 
 __all__ = ["Budget", "LEVELS"]
+
+T = TypeVar("T")
 
 #: The budget levels, cheapest first.
 LEVELS = ("quick", "default", "thorough")
@@ -42,3 +45,15 @@ class Budget:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed!r}")
         if self.level not in LEVELS:
             raise ConfigError(f"budget level must be quick, default or thorough, got {self.level!r}")
+
+    def pick(self, table: Mapping[str, T]) -> T:
+        """The entry of a per-level table (``{"quick": ..., "default": ..., "thorough": ...}``) for this
+        budget's level: every evidence kind and check keeps its sizes in one such table.
+
+        >>> Budget(level="quick").pick({"quick": 8, "default": 48, "thorough": 400})
+        8
+        """
+        try:
+            return table[self.level]
+        except KeyError:
+            raise ConfigError(f"the table {dict(table)!r} has no entry for level {self.level!r}") from None

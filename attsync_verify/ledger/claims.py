@@ -1,12 +1,9 @@
 """The claim ledger: claim -> checks -> evidence -> verdict.
 
-Every claim of the paper is listed in :data:`PAPER_CLAIMS` (so a claim with no check
-yet shows as ``not-checked``, never hidden). Checks live in the modules of
-:mod:`attsync_verify.ledger.checks`; each such module exposes ``CLAIMS``, a tuple of
-:class:`Claim` with a ``check`` function, and optionally ``REPLAYERS``, a mapping from a
-counterexample ``kind`` to a function that re-runs a saved case. A checked claim
-replaces the stub of the same id; a module may also add claims of its own (findings
-such as the conservatism ratio).
+Each claim is ONE frozen :class:`Claim` in its check module (one of :data:`CHECK_MODULES`, which
+expose them as ``CLAIMS``): id, source, words, LaTeX, method, the evidence it requires, the check, the
+replayers of its cases and its mutants. :data:`LEDGER_ORDER` is the ledger's order, one list of ids;
+:func:`all_claims` joins the two and refuses an id defined twice or missing from either.
 
 A claim declares the evidence it needs (``requires``: names of kinds in
 :mod:`attsync_verify.ledger.evidence`); its check is called as ``check(budget, **evidence)``, with
@@ -39,15 +36,16 @@ Every claim sets it explicitly.
 
 from __future__ import annotations
 
+import importlib
 import time
 import traceback
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 from ..errors import ConfigError
-from ..io import submodules
 from .budget import Budget
-from .schema import VERDICTS
+from .schema import CERTIFICATES, SOURCES, VERDICTS, LedgerRow, failure_rate_bound, failure_rate_words
 
 __all__ = [
     "VERDICTS",
@@ -56,6 +54,9 @@ __all__ = [
     "Budget",
     "Claim",
     "ClaimResult",
+    "Mutant",
+    "CHECK_MODULES",
+    "LEDGER_ORDER",
     "PAPER_CLAIMS",
     "all_claims",
     "select_claims",
@@ -65,66 +66,42 @@ __all__ = [
     "replayers",
 ]
 
-
-
-#: Where a claim comes from (DESIGN.md): the paper says it (each proof step included), an
-#: alternative reading of garbled print, or the toolkit's own finding.
-SOURCES = ("paper", "reading", "finding")
-#: How a ``violated`` verdict is certified: an exact object and an exact violation, or a numerical
-#: violation beyond 10x its error estimate that persists at dt, dt/2, dt/4.
-CERTIFICATES = ("exact", "numerical")
+#: One claim's result: the ledger's row type, defined once in the schema (validated on construction: a
+#: ``violated`` row needs a counterexample and a certificate, a ``holds-on-samples`` row its N).
+ClaimResult = LedgerRow
 
 
 @dataclass(frozen=True)
-class ClaimResult:
-    """The evidence for one claim. Plain data; ``as_dict`` is what report.json stores."""
+class Mutant:
+    """A deliberately wrong variant of a claim's check (DESIGN.md: a check that cannot fail is a defect).
 
-    claim: str
-    group: str
-    equation: str
-    statement: str
-    method: str
-    verdict: str
-    source: str = "paper"
-    certificate: str | None = None
-    latex: str = ""
-    samples: int | None = None
-    seed: int | None = None
-    worst_margin: float | None = None
-    tolerance: float | None = None
-    counterexample: dict | None = None
-    details: dict = field(default_factory=dict)
-    message: str = ""
-    runtime_s: float | None = None
+    ``check(budget, **evidence, **variant)`` must give one of the verdicts ``expect``; ``why`` says what
+    the variant alters (a missing factor, a flipped sign, a different object). tests/test_claim_specs.py
+    runs every claim's mutants.
+    """
+
+    name: str
+    variant: Mapping[str, Any]
+    expect: tuple[str, ...]
+    why: str = ""
 
     def __post_init__(self) -> None:
-        if self.verdict not in VERDICTS:
-            raise ValueError(f"unknown verdict {self.verdict!r}; expected one of {VERDICTS}")
-        if self.verdict == "violated" and self.counterexample is None:
-            raise ValueError(f"claim {self.claim}: a `violated` verdict needs a counterexample")
-        if self.verdict == "violated" and self.certificate is None:
-            raise ValueError(f"claim {self.claim}: a `violated` verdict needs a certificate ({' or '.join(CERTIFICATES)})")
-        if self.verdict == "holds-on-samples" and not (isinstance(self.samples, int) and self.samples >= 1):
-            raise ValueError(f"claim {self.claim}: a `holds-on-samples` verdict needs the number of samples N >= 1")
-        if self.source not in SOURCES:
-            raise ValueError(f"claim {self.claim}: unknown source {self.source!r}; expected one of {SOURCES}")
-        if self.certificate is not None and self.certificate not in CERTIFICATES:
-            raise ValueError(f"claim {self.claim}: unknown certificate {self.certificate!r}; expected one of "
-                             f"{CERTIFICATES}")
-
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        bad = [v for v in self.expect if v not in VERDICTS]
+        if not self.expect or bad:
+            raise ValueError(f"mutant {self.name}: expect must name verdicts of {VERDICTS}, got {self.expect!r}")
 
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the paper (or a reading of it, or a finding about it) and the function that checks it.
+    """One claim, in one place: its id, source, words, LaTeX, method, the evidence it requires, the check,
+    the replayers of the cases it writes and its mutants (docs/contributing.md, "adding a claim").
 
-    ``check(budget, **evidence)`` returns a :class:`ClaimResult` (use :meth:`result` to fill in
-    the claim's own fields); ``None`` means not checked yet. ``requires`` names the evidence
-    kinds the check receives as keyword arguments; ``source`` is one of :data:`SOURCES` (empty:
-    derived by :func:`all_claims` from the paper's list). ``latex`` is the statement in LaTeX
-    (math mode), rendered to MathML on the report page.
+    ``check(budget, **evidence)`` returns a :class:`ClaimResult` (use :meth:`result` to fill in the
+    claim's own fields); ``requires`` names the evidence kinds the check receives as keyword arguments
+    (:mod:`attsync_verify.ledger.evidence`); ``source`` is one of :data:`SOURCES`; ``latex`` is the
+    statement in LaTeX (math mode; ``^\\top``, ``\\succeq``), rendered to MathML on the report page;
+    ``replayers`` maps a counterexample ``kind`` the check writes to the function that re-runs a saved case
+    (``attsync-verify replay``); ``mutants`` are the wrong variants that must make the check fail.
     """
 
     id: str
@@ -136,8 +113,10 @@ class Claim:
     requires: tuple[str, ...] = ()
     source: str = ""
     latex: str = ""
+    replayers: Mapping[str, Callable[[dict], dict]] = field(default_factory=lambda: MappingProxyType({}))
+    mutants: tuple[Mutant, ...] = ()
 
-    def result(self, verdict: str, **kw) -> ClaimResult:
+    def result(self, verdict: str, **kw: Any) -> ClaimResult:
         return ClaimResult(claim=self.id, group=self.group, equation=self.equation, statement=self.statement,
                            method=kw.pop("method", self.method), verdict=verdict,
                            source=kw.pop("source", self.source or "paper"), latex=kw.pop("latex", self.latex), **kw)
@@ -218,36 +197,65 @@ PAPER_CLAIMS: tuple[Claim, ...] = (
 )
 
 
-def _check_modules():
-    from . import checks
+#: The modules of :mod:`attsync_verify.ledger.checks` whose ``CLAIMS`` make up the ledger (an explicit
+#: list: no discovery by file name).
+CHECK_MODULES = ("lemmas", "proof_steps", "functional", "convergence", "theorem1", "theorem2", "cyclic",
+                 "simulation", "conclusion", "certificates", "stability")
 
-    return submodules(checks)
+#: The ledger's order: every claim id, once. The paper's claims in reading order (PAPER.md), then the
+#: findings and readings. A new claim is added here and in its check module (docs/contributing.md).
+LEDGER_ORDER: tuple[str, ...] = (
+    "model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat", "lemma1.eq5", "lemma1.passivity",
+    "lemma2.eq7", "lemma2.eq8", "proof.eq14", "proof.eq15", "proof.eq16", "proof.eq17", "proof.eq18", "proof.eq19",
+    "proof.eq20", "proof.barbalat.w_bounded", "proof.barbalat.tau_bounded", "proof.barbalat.dw_bounded",
+    "proof.barbalat.uniform_continuity", "proof.barbalat.L2", "proof.barbalat.w_to_0", "proof.barbalat.dw_to_0",
+    "proof.eq21", "proof.eq22", "proof.eq23", "proof.eq23.limit", "proof.eq24", "proof.eq24.tree",
+    "proof.tree.all_pairs", "proof.eq25", "proof.eq26", "proof.eq27", "proof.eq28", "proof.eq28.conclusion",
+    "theorem1", "theorem2", "theorem2.remark_restrictive", "simulation.sim1.kd_spd", "simulation.sim1",
+    "simulation.sim2", "conclusion.stable", "conclusion.any_delay",
+    "certificates.symbolic", "certificates.soundness", "certificates.conservatism", "certificates.level_set",
+    "certificates.cone_bound", "cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted",
+    "functional.monotone", "functional.monotone.rest", "functional.monotone.rest0", "functional.monotone.paper_gains",
+    "functional.monotone.paper_gains_two_bodies", "functional.V_le_V0", "functional.V_le_V0.rest", "proof.eq20.rest",
+    "proof.eq20.nonrest", "proof.eq18.rest", "proof.eq18.nonrest", "proof.eq18.corrected", "proof.eq20.below_rule",
+    "functional.V_le_V0.below_rule", "functional.W_monotone", "functional.W_balance", "functional.W_monotone.sum_rule",
+    "functional.W_rule_sharp", "functional.dW_symbolic", "lemma2.eq8_sharp", "proof.eq25.reading_b",
+    "proof.eq27.reading_b", "proof.eq27.reading_c", "proof.eq27.reading_d", "stability.theorem1_sufficient_local",
+    "stability.kd0_destabilizes", "stability.conservatism", "theorem1.generic", "definition.synchronization",
+    "theorem2.without_assumption",
+)
+
+
+def _check_modules() -> list:
+    return [importlib.import_module(f"{__package__}.checks.{name}") for name in CHECK_MODULES]
 
 
 def all_claims() -> list[Claim]:
-    """Every claim: the paper's (checked ones replaced by their check), then added findings."""
-    by_id = {c.id: c for c in PAPER_CLAIMS}
-    order = [c.id for c in PAPER_CLAIMS]
+    """Every claim of the ledger, in :data:`LEDGER_ORDER`: the specs of :data:`CHECK_MODULES` (each id
+    defined by exactly one module, and every id of the order defined)."""
+    by_id: dict[str, Claim] = {}
     for mod in _check_modules():
         for c in getattr(mod, "CLAIMS", ()):
-            if c.id not in by_id:
-                order.append(c.id)
-            elif by_id[c.id].check is not None and c.check is not None:
-                raise RuntimeError(f"claim {c.id} is checked by two modules")
+            if c.id in by_id:
+                raise RuntimeError(f"claim {c.id} is defined by two check modules")
             by_id[c.id] = c
-    from dataclasses import replace
+    stubs = {c.id: c for c in PAPER_CLAIMS}
+    missing = [i for i in LEDGER_ORDER if i not in by_id and i not in stubs]
+    extra = [i for i in by_id if i not in LEDGER_ORDER]
+    if missing or extra:
+        raise RuntimeError(f"the ledger order and the check modules disagree: not defined {missing}, not in "
+                           f"LEDGER_ORDER {extra}")
+    from .latex import latex_of  # the table of LaTeX statements, for claims whose spec sets none (migration)
 
-    from .latex import latex_of  # the one table of LaTeX statements, for claims that set none
-
-    return [c if c.latex else replace(c, latex=latex_of(c.id)) for c in (_with_source(by_id[i]) for i in order)]
+    out = []
+    for cid in LEDGER_ORDER:
+        c = _with_source(by_id.get(cid) or stubs[cid])
+        out.append(c if c.latex else replace(c, latex=latex_of(c.id)))
+    return out
 
 
 def _with_source(c: Claim) -> Claim:
-    """The claim, with a derived source only when its module did not set ``source`` (every built-in
-    claim sets it; tests/test_ledger.py asserts so): paper if the paper lists it, a reading if its id
-    says so, a finding otherwise. (Its LaTeX comes from :mod:`.latex` in :func:`all_claims`.)"""
-    from dataclasses import replace
-
+    """The claim with ``source`` set: its own, else paper (a stub of :data:`PAPER_CLAIMS`)."""
     if c.source:
         return c
     paper = {p.id for p in PAPER_CLAIMS}
@@ -255,10 +263,22 @@ def _with_source(c: Claim) -> Claim:
 
 
 def replayers() -> dict[str, Callable[[dict], dict]]:
-    """Counterexample kind -> function re-running a saved case (from every check module)."""
+    """Counterexample kind -> function re-running a saved case: every claim's ``replayers`` (and, while
+    modules migrate, a module's ``REPLAYERS``). One function per kind."""
     out: dict[str, Callable[[dict], dict]] = {}
+
+    def add(kind: str, fn: Callable[[dict], dict], where: str) -> None:
+        if kind in out and out[kind] is not fn and getattr(out[kind], "__wrapped__", None) is not fn \
+                and getattr(fn, "__wrapped__", None) is not out[kind]:
+            raise RuntimeError(f"replay kind {kind!r} has two replayers ({where})")
+        out.setdefault(kind, fn)
+
     for mod in _check_modules():
-        out.update(getattr(mod, "REPLAYERS", {}))
+        for kind, fn in getattr(mod, "REPLAYERS", {}).items():
+            add(kind, fn, mod.__name__)
+        for c in getattr(mod, "CLAIMS", ()):
+            for kind, fn in c.replayers.items():
+                add(kind, fn, c.id)
     return out
 
 
@@ -306,7 +326,7 @@ def run_claim(claim: Claim, budget: Budget, evidence: Mapping[str, Any] | None =
         fix["source"] = claim.source
     if claim.latex and not res.latex:
         fix["latex"] = claim.latex
-    return ClaimResult(**{**res.as_dict(), **fix}) if fix else res
+    return replace(res, **fix) if fix else res
 
 
 def annotate_sampled(res: ClaimResult, claim: Claim) -> ClaimResult:
@@ -318,16 +338,13 @@ def annotate_sampled(res: ClaimResult, claim: Claim) -> ClaimResult:
     Other verdicts are returned unchanged."""
     if res.verdict != "holds-on-samples" or "sampling" in res.details:
         return res
-    N = int(res.samples)
+    N = int(res.samples or 0)
     space = str(res.details.get("space") or res.details.get("strategy") or claim.method or "(not stated)")
-    bound = min(1.0, 3.0 / N) if N > 0 else 1.0
-    sampling = {"N": N, "seed": res.seed, "space": space, "failure_rate_upper_95": bound,
+    sampling = {"N": N, "seed": res.seed, "space": space, "failure_rate_upper_95": failure_rate_bound(N),
                 "rule": "zero failures in N independent draws: the failure rate is below 3/N with 95% confidence"}
     msg = res.message.rstrip().rstrip(".")
-    rate = (f"95% upper bound on the failure rate 3/N = {bound:.2g}" if N >= 3 else
-            f"N = {N} is too few for a failure-rate bound (3/N needs N >= 3)")
-    msg = f"{msg}. [N = {N}, seed {res.seed}; sampled: {space}; {rate}]"
-    return ClaimResult(**{**res.as_dict(), "details": {**res.details, "sampling": sampling}, "message": msg})
+    msg = f"{msg}. [N = {N}, seed {res.seed}; sampled: {space}; {failure_rate_words(N)}]"
+    return replace(res, details={**res.details, "sampling": sampling}, message=msg)
 
 
 def run_claims(claims: list[Claim], budget: Budget, progress: Callable[[Claim], None] | None = None) -> list[ClaimResult]:

@@ -25,9 +25,10 @@ from ..io import dumps
 from .budget import Budget
 from .claims import Claim, ClaimResult, all_claims, run_claim
 from .evidence import closure, gather, registry as evidence_registry
-from .schema import SchemaError, SectionContent
+from .schema import SchemaError, SectionContent, SectionRow
 
-__all__ = ["Unit", "Plan", "plan", "execute", "run_unit", "run_section", "section_row", "StatusLine"]
+__all__ = ["Unit", "Plan", "plan", "execute", "run_unit", "run_section", "section_row", "section_result_row",
+           "StatusLine"]
 
 
 @dataclass(frozen=True)
@@ -115,28 +116,35 @@ def plan(claims: list[Claim], sections: list, *, selected_claims=None, selected_
 
 # -------------------------------------------------------------------------- running one unit
 
+def section_result_row(mod: Any, status: str, *, sid: str | None = None, runtime_s: float | None = None,
+                 error: str | None = None, tb: str | None = None, content: dict | None = None) -> dict:
+    """A section's row in report.json (the schema's :class:`SectionRow`), for a result or an error."""
+    sid = sid if sid is not None else mod.SECTION_ID
+    row = SectionRow(id=sid, title=getattr(mod, "TITLE", sid), status=status, order=getattr(mod, "ORDER", 100),
+                     runtime_s=runtime_s, error=error, traceback=tb)
+    return {**row.as_dict(), "content": content}
+
+
 def run_section(mod, budget: Budget, evidence: Mapping[str, Any], verdicts: Mapping[str, ClaimResult],
                 progress: Callable[[float], None]) -> dict:
     """Run one section; a crash or invalid data is an ``error`` row, never a pass."""
     t0 = time.perf_counter()
-    row = {"id": mod.SECTION_ID, "title": getattr(mod, "TITLE", mod.SECTION_ID), "order": getattr(mod, "ORDER", 100),
-           "status": "ok", "runtime_s": None, "error": None, "traceback": None, "content": None}
     try:
         kw = {name: evidence[name] for name in getattr(mod, "REQUIRES", ())}
         content = mod.compute(budget, progress, verdicts=verdicts, **kw)
         try:
             plain = json.loads(dumps(content))  # numpy values become JSON numbers, NaN becomes null
         except (TypeError, ValueError) as exc:
-            row.update(status="error", error=f"invalid section data: not JSON-serialisable: {exc}")
-        else:
-            try:  # the schema's one validator (the renderer uses the same one)
-                row["content"] = SectionContent.from_dict(plain).as_dict()
-            except SchemaError as exc:
-                row.update(status="error", error=f"invalid section data: {exc}")
+            return section_result_row(mod, "error", error=f"invalid section data: not JSON-serialisable: {exc}",
+                                runtime_s=time.perf_counter() - t0)
+        try:  # the schema's one validator (the renderer uses the same one)
+            checked = SectionContent.from_dict(plain).as_dict()
+        except SchemaError as exc:
+            return section_result_row(mod, "error", error=f"invalid section data: {exc}", runtime_s=time.perf_counter() - t0)
     except Exception as exc:  # a crashing section is an error row, never a pass
-        row.update(status="error", error=f"{type(exc).__name__}: {exc}", traceback=traceback.format_exc())
-    row["runtime_s"] = time.perf_counter() - t0
-    return row
+        return section_result_row(mod, "error", error=f"{type(exc).__name__}: {exc}", tb=traceback.format_exc(),
+                            runtime_s=time.perf_counter() - t0)
+    return section_result_row(mod, "ok", content=checked, runtime_s=time.perf_counter() - t0)
 
 
 def section_row(mod, budget: Budget, *, registry: Mapping | None = None) -> dict:
@@ -163,14 +171,17 @@ def _error_result(claim: Claim, message: str, tb: str | None = None) -> ClaimRes
 
 
 def run_unit(unit: Unit, budget: Budget, *, claims: Mapping[str, Claim], sections: Mapping[str, Any],
-             registry: Mapping, notify: Callable[[str, str, float], None]) -> dict:
+             registry: Mapping, notify: Callable[[str, str, float], None],
+             have: Mapping[str, Any] | None = None) -> dict:
     """Run one unit in this process. Returns ``{"claims": {id: row}, "sections": {id: row},
     "evidence": {name: seconds}}``; evidence that fails to compute turns every job needing it into
-    an error row."""
+    an error row. ``have`` holds evidence computed already for this budget (not recomputed)."""
     out: dict = {"claims": {}, "sections": {}, "evidence": {}}
-    evidence: dict = {}
+    evidence: dict = {n: have[n] for n in unit.evidence if have is not None and n in have}
     failed: dict[str, str] = {}
     for name in unit.evidence:
+        if name in evidence:
+            continue
         kind = registry[name]
         bad = [d for d in kind.requires if d in failed]
         if bad:
@@ -203,9 +214,7 @@ def run_unit(unit: Unit, budget: Budget, *, claims: Mapping[str, Claim], section
         miss = [failed[e] for e in closure(getattr(mod, "REQUIRES", ()), registry) if e in failed]
         if miss:
             msg, _, tb = miss[0].partition("\n")
-            out["sections"][sid] = {"id": sid, "title": getattr(mod, "TITLE", sid), "order": getattr(mod, "ORDER", 100),
-                                    "status": "error", "runtime_s": 0.0, "error": msg, "traceback": tb,
-                                    "content": None}
+            out["sections"][sid] = section_result_row(mod, "error", runtime_s=0.0, error=msg, tb=tb)
         else:
             reads = {cid: results[cid] for cid in getattr(mod, "READS", ()) if cid in results}
             out["sections"][sid] = run_section(mod, budget, evidence, reads,
@@ -241,21 +250,22 @@ def _worker_unit(unit: Unit, budget: Budget) -> dict:  # top level: pickled by r
 
 
 def execute(p: Plan, budget: Budget, *, claims: list[Claim], sections: list, registry: Mapping, jobs: int = 1,
-            status: "StatusLine | None" = None, spawn: bool = True) -> dict:
+            status: "StatusLine | None" = None, spawn: bool = True, have: Mapping[str, Any] | None = None) -> dict:
     """Run every unit of ``p``: in this process when ``jobs <= 1``, when ``spawn`` is false (the
-    claims, sections or registry were injected: tests) or when there is a single unit; else on
+    claims, sections or registry were injected: tests), when evidence is handed in (``have``: computed
+    already for this budget, e.g. once per test session) or when there is a single unit; else on
     ``jobs`` spawned worker processes, which rebuild the built-in claims, sections and registry.
 
     Returns ``{"claims": {id: row}, "sections": {id: row}, "evidence": {name: seconds}}``.
     """
     notify = status.update if status is not None else (lambda kind, key, frac: None)
-    if jobs > 1 and spawn and len(p.units) > 1:
+    if jobs > 1 and spawn and have is None and len(p.units) > 1:
         return _run_parallel(p, budget, jobs, notify)
     merged: dict = {"claims": {}, "sections": {}, "evidence": {}}
     cl = {c.id: c for c in claims}
     se = {m.SECTION_ID: m for m in sections}
     for unit in p.units:
-        res = run_unit(unit, budget, claims=cl, sections=se, registry=registry, notify=notify)
+        res = run_unit(unit, budget, claims=cl, sections=se, registry=registry, notify=notify, have=have)
         for k in merged:
             merged[k].update(res[k])
     return merged
@@ -306,9 +316,7 @@ def _crash_rows(unit: Unit, exc: BaseException) -> dict:
     by_id = {c.id: c for c in all_claims()}
     mods = {m.SECTION_ID: m for m in section_modules()}
     return {"claims": {cid: json.loads(dumps(by_id[cid].result("error", message=msg).as_dict())) for cid in unit.claims},
-            "sections": {sid: {"id": sid, "title": getattr(mods.get(sid), "TITLE", sid),
-                               "order": getattr(mods.get(sid), "ORDER", 100), "status": "error", "runtime_s": None,
-                               "error": msg, "traceback": None, "content": None} for sid in unit.sections},
+            "sections": {sid: section_result_row(mods.get(sid), "error", sid=sid, error=msg) for sid in unit.sections},
             "evidence": {}}
 
 

@@ -25,14 +25,16 @@ attsync_verify.ledger.schema_reader.SchemaError: figures[0].panels[0].ylabel: mi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Mapping, Union
 
 from .schema_reader import (Plain, Reader, SchemaError, frozen, is_number, join_path, json_problem, kind_of,
                             plain, read_fields)
 
-__all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "SECTION_KEYS", "STYLES",
-           "YSCALES", "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
+__all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "CERTIFICATES", "SAMPLINGS",
+           "SECTION_KEYS", "STYLES", "YSCALES", "STATUSES", "round_sig", "failure_rate_bound", "failure_rate_words",
+           "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
            "VerdictRow", "Case", "SectionContent", "LedgerRow", "SectionRow", "Finding", "Header",
            "ReportDocument", "figure_from_dict"]
 
@@ -41,14 +43,56 @@ __all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURC
 SCHEMA_VERSION = 2
 REPORT_SCHEMA_VERSION = SCHEMA_VERSION  # the name the assembler and older callers use
 KIND = "attsync-verify-report"
-#: the verdicts a ledger row or a section's verdict row may carry (the same as :data:`.claims.VERDICTS`)
+#: the verdicts a ledger row or a section's verdict row may carry (DESIGN.md, "Verdicts mean something")
 VERDICTS = ("proved", "holds-on-samples", "violated", "conditional", "inconclusive", "not-checked", "error")
-#: where a claim comes from: the paper, a reading of garbled print, the toolkit's own finding
+#: where a claim comes from: the paper (each proof step included), an alternative reading of garbled
+#: print, the toolkit's own finding
 SOURCES = ("paper", "reading", "finding")
+#: how a ``violated`` verdict is certified: an exact object and an exact violation, or a numerical
+#: violation beyond 10x its error estimate that persists at dt, dt/2, dt/4
+CERTIFICATES = ("exact", "numerical")
+#: how a sampled verdict was sampled: N i.i.d. draws from a named distribution (the 3/N bound applies),
+#: a deterministic grid (the points; no bound), or a mix of families (each with its N and kind)
+SAMPLINGS = ("random", "grid", "mixed")
 SECTION_KEYS = ("values", "figures", "tables", "verdicts", "cases")
 STYLES = ("line", "dashed", "markers")
 YSCALES = ("linear", "log", "symlog")
 STATUSES = ("ok", "error", "skipped")
+
+
+def round_sig(x: Any, digits: int = 6) -> Any:
+    """A number rounded to ``digits`` significant digits for report.json (None for None, NaN and inf;
+    booleans unchanged): the one number format of the sections.
+
+    >>> round_sig(3.14159265, 4), round_sig(float("nan")), round_sig(True)
+    (3.142, None, True)
+    """
+    if x is None or isinstance(x, bool):
+        return x
+    v = float(x)
+    return float(f"{v:.{digits}g}") if math.isfinite(v) else None
+
+
+def failure_rate_bound(N: int) -> float:
+    """The 95% upper bound ``3/N`` on the failure rate after N independent draws without a failure (the
+    rule of three: a rate above 3/N gives no failure in N draws with probability below 5%), capped at 1;
+    vacuous (1) below N = 3.
+
+    >>> failure_rate_bound(60), failure_rate_bound(2)
+    (0.05, 1.0)
+    """
+    return min(1.0, 3.0 / N) if N > 0 else 1.0
+
+
+def failure_rate_words(N: int) -> str:
+    """The bound of :func:`failure_rate_bound` in words (the one wording of the ledger).
+
+    >>> failure_rate_words(60)
+    '95% upper bound on the failure rate 3/N = 0.05'
+    """
+    if N >= 3:
+        return f"95% upper bound on the failure rate 3/N = {failure_rate_bound(N):.2g}"
+    return f"N = {N} is too few for a failure-rate bound (3/N needs N >= 3)"
 
 
 # -------------------------------------------------------------------------- figures
@@ -277,8 +321,10 @@ class SectionContent(Plain):
 
 @dataclass(frozen=True)
 class LedgerRow(Plain):
-    """One claim's result in the ledger: the fields of :class:`~attsync_verify.ledger.claims.ClaimResult`
-    plus ``runtime_s`` (a test holds the two field lists equal)."""
+    """One claim's result in the ledger: what a check returns (``ClaimResult`` in the ledger is this type)
+    and what report.json stores, validated on construction (a ``violated`` row carries a counterexample and
+    a certificate; a ``holds-on-samples`` row its number of samples; the source, verdict and certificate
+    come from their vocabularies)."""
 
     claim: str
     verdict: str
@@ -298,14 +344,36 @@ class LedgerRow(Plain):
     message: str = ""
     runtime_s: float | None = None
 
+    def __post_init__(self) -> None:
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"unknown verdict {self.verdict!r}; expected one of {VERDICTS}")
+        if self.verdict == "violated" and self.counterexample is None:
+            raise ValueError(f"claim {self.claim}: a `violated` verdict needs a counterexample")
+        if self.verdict == "violated" and self.certificate is None:
+            raise ValueError(f"claim {self.claim}: a `violated` verdict needs a certificate "
+                             f"({' or '.join(CERTIFICATES)})")
+        if self.verdict == "holds-on-samples" and not (isinstance(self.samples, int) and self.samples >= 1):
+            raise ValueError(f"claim {self.claim}: a `holds-on-samples` verdict needs the number of samples N >= 1")
+        if self.source not in SOURCES:
+            raise ValueError(f"claim {self.claim}: unknown source {self.source!r}; expected one of {SOURCES}")
+        if self.certificate is not None and self.certificate not in CERTIFICATES:
+            raise ValueError(f"claim {self.claim}: unknown certificate {self.certificate!r}; expected one of "
+                             f"{CERTIFICATES}")
+
     @classmethod
     def read(cls, r: Reader, data: Any, path: str) -> "LedgerRow":
         d = r.obj(data, path, tuple(f.name for f in fields(cls)))
         cert = r.opt_str(d, "certificate", path)
-        if cert not in (None, "exact", "numerical"):
-            r.fail(join_path(path, "certificate"), f"{cert!r} is not one of exact, numerical, null")
-        return cls(**read_fields(r, cls, d, path, verdict=r.choice(d, "verdict", path, VERDICTS), certificate=cert,
-                             source=r.choice(d, "source", path, SOURCES, default="paper")))
+        if cert not in (None, *CERTIFICATES):
+            r.fail(join_path(path, "certificate"), f"{cert!r} is not one of {', '.join(CERTIFICATES)}, null")
+            cert = None
+        kw = read_fields(r, cls, d, path, verdict=r.choice(d, "verdict", path, VERDICTS), certificate=cert,
+                         source=r.choice(d, "source", path, SOURCES, default="paper"))
+        try:
+            return cls(**kw)
+        except (ValueError, TypeError) as exc:
+            r.fail(path, str(exc))
+            return cls(claim=str(kw.get("claim", "")), verdict="error", statement="")
 
 
 @dataclass(frozen=True)

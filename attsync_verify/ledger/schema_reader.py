@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import fields
+from dataclasses import fields, is_dataclass
 from types import MappingProxyType
 from typing import Any, Mapping
 
@@ -158,6 +158,8 @@ def plain(x: Any) -> Any:
     """A dataclass / mapping / tuple tree as plain JSON data (dicts and lists)."""
     if hasattr(x, "as_dict"):
         return x.as_dict()
+    if is_dataclass(x) and not isinstance(x, type):
+        return {f.name: plain(getattr(x, f.name)) for f in fields(x)}
     if isinstance(x, Mapping):
         return {k: plain(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):

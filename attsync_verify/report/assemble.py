@@ -38,7 +38,7 @@ from ..io import dumps
 from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
 from ..ledger.evidence import registry as evidence_registry
 from ..ledger.headlines import findings as headline_findings
-from ..ledger.planner import StatusLine, execute, plan
+from ..ledger.planner import StatusLine, execute, plan, section_result_row
 from ..ledger.schema import REPORT_SCHEMA_VERSION, ReportDocument, SchemaError
 from ..ledger.sections import section_modules as default_sections
 from .config import ReportConfig
@@ -92,7 +92,8 @@ def _machine() -> dict:
 
 def build_report(config: ReportConfig, *, date: str | None = None, section_modules: list | None = None,
                  claims: list[Claim] | None = None, registry=None, progress: bool | None = None,
-                 argv: list[str] | None = None, out_dir: str | None = None) -> dict:
+                 argv: list[str] | None = None, out_dir: str | None = None,
+                 evidence: dict | None = None) -> dict:
     """Run every claim and section under ``config`` and return the report document (plain JSON data).
 
     Parameters
@@ -104,6 +105,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
     progress : draw the status line on stderr (default: when stderr is a terminal).
     argv : the command-line flags used, for the reproducibility commands.
     out_dir : where the report is written, for the reproducibility commands.
+    evidence : evidence computed already under ``config``'s budget (name -> object; e.g. once per test
+        session); the run is then in-process and recomputes none of it.
 
     Notes
     -----
@@ -122,7 +125,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
     status = StatusLine(sum(u.jobs for u in p.units), enabled=progress)
     try:
         results = execute(p, budget, claims=claim_list, sections=section_mods, registry=registry, jobs=config.jobs,
-                          status=status, spawn=not injected and section_mods == default_sections())
+                          status=status, spawn=not injected and section_mods == default_sections(), have=evidence)
     finally:
         status.close()
 
@@ -140,10 +143,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
         if m.SECTION_ID in results["sections"]:
             sections.append(results["sections"][m.SECTION_ID])
         else:
-            sections.append({"id": m.SECTION_ID, "title": getattr(m, "TITLE", m.SECTION_ID),
-                             "order": getattr(m, "ORDER", 100), "status": "skipped", "runtime_s": None,
-                             "error": p.skipped_sections.get(m.SECTION_ID, "not run"), "traceback": None,
-                             "content": None})
+            sections.append(section_result_row(m, "skipped", error=p.skipped_sections.get(m.SECTION_ID, "not run")))
     sections.sort(key=lambda s: (s["order"], s["id"]))
     summary = {v: 0 for v in VERDICTS}
     by_source = {src: {v: 0 for v in VERDICTS} for src in SOURCES}

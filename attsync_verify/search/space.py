@@ -38,20 +38,19 @@ import numpy as np
 
 from ..core import so3
 from ..core.network import Network, named_topology
-from ..core.system import PAPER_INERTIA, RK4_STABILITY_LIMIT, System, fastest_rate
+from ..core.system import PAPER_K_P, RK4_STABILITY_LIMIT, System, fastest_rate, paper_system
 from ..core.validation import positive_number
 from ..errors import ConfigError, GraphError
 from ..sim.simulate import dt_divides
 from ..analysis.theorem2 import SyncCriteria
 
-__all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "PAPER_GAINS", "SearchConfig", "parse_graphs",
+__all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "SearchConfig", "parse_graphs",
            "family_of", "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY", "search_bytes",
            "check_search_memory", "RESULT_BYTES"]
 
 INIT_KINDS = {"haar": 0.2, "cone": 0.25, "cone-perturbed": 0.1, "twisted": 0.05, "twisted-perturbed": 0.4}
 RULE_FACTORS = (1.0, 1.5, 3.0)
 BELOW_RULE_FACTORS = (0.0, 0.5)
-PAPER_GAINS = {"k_v": 5.0, "k_P": 20.0, "P": 5.0}
 
 
 def parse_graphs(text: str) -> tuple[str, ...]:
@@ -287,9 +286,8 @@ def plan_batches(config: SearchConfig, indices=None) -> list[list[int]]:
 def build_system(graph: str, delay: float, factor: float) -> System:
     """The paper's gains with ``K_D,i = factor * T k_P |N_i| I`` on ``graph``."""
     net = named_topology(graph)
-    g = PAPER_GAINS
-    KD = factor * delay * g["k_P"] * net.degrees.astype(float)[:, None, None] * np.eye(3)
-    return System.build(net, inertia=PAPER_INERTIA, k_v=g["k_v"], k_P=g["k_P"], P=g["P"], K_D=KD, delay=delay)
+    KD = factor * delay * PAPER_K_P * net.degrees.astype(float)[:, None, None] * np.eye(3)
+    return paper_system(net, K_D=KD, delay=delay)
 
 
 #: The search's safety margin below RK4's stability limit (one limit, in core/system.py): a

@@ -15,7 +15,7 @@ import numpy as np
 from ..core import so3
 from ..errors import ConfigError
 from ..core.network import named_topology
-from ..core.system import PAPER_INERTIA, System
+from ..core.system import System, paper_system
 
 __all__ = ["Scenario", "PRESETS", "preset", "PAPER_ROTATION_VECTORS"]
 
@@ -56,7 +56,7 @@ class Scenario:
 
 def _paper(name: str, K_D) -> Scenario:
     net = named_topology("paper-tree")
-    system = System.build(net, inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D=K_D, delay=1.0)
+    system = paper_system(net, K_D=K_D)
     return Scenario(name=name, system=system, R0=so3.exp(PAPER_ROTATION_VECTORS), w0=np.zeros((6, 3)),
                     history="rest", dt=0.01, t_end=80.0, sample_dt=0.1)
 

@@ -1,4 +1,4 @@
-"""The ledger metadata of the claims checked in :mod:`.lemmas` and :mod:`._proof_steps`:
+"""The ledger metadata of the claims checked in :mod:`.lemmas` and :mod:`.proof_steps`:
 their method text and, for claims the paper does not list, group, equation and statement.
 
 A separate module so both check modules build the same :class:`Claim` without importing

@@ -4,32 +4,70 @@ float simulation as a cross-check. Shared by the checks of ``theorem1``, ``proof
 ``definition.synchronization`` (:mod:`.theorem1`) and ``theorem2.without_assumption``
 (:mod:`.theorem2`); ``attsync-verify replay`` re-runs a saved case through
 :func:`replay_exact_equilibrium`.
+
+A case says what it refutes (``refutes``, one of :data:`REFUTES`), and :func:`exact_violation` is the one
+place that decides whether the recomputed numbers refute it: the check and the replay both call it.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any, Mapping
 
 import numpy as np
 
 from ...analysis import exact as X
 from ...core.metrics import max_edge_angle
 from ...core.network import network_from
-from ...core.system import PAPER_INERTIA, System
+from ...core.system import PAPER_INERTIA, PAPER_K_P, PAPER_K_V, PAPER_P, System
 from ...errors import ConfigError
 from ...sim.simulate import simulate
 
-__all__ = ["EQ_KIND", "paper_gains_exact", "replay_exact_equilibrium", "guarded_replay"]
+__all__ = ["EQ_KIND", "REFUTES", "ExactEquilibrium", "exact_violation", "recompute", "paper_gains_exact",
+           "replay_exact_equilibrium", "guarded_replay"]
 
 EQ_KIND = "exact-equilibrium"
+#: What an exact equilibrium case refutes: ``skew_vee_to_zero`` (a constant state, every torque exactly 0
+#: at gains meeting the rule, keeps a pair with ``skew_vee(R_j^T R_i) != 0``: it never tends to 0) or
+#: ``skew_vee_zero_means_aligned`` (a constant state with ``skew_vee = 0`` on a pair that is apart,
+#: ``tr(I - R_j^T R_i) > 0``: skew_vee -> 0 holds while the attitudes never agree).
+REFUTES = ("skew_vee_to_zero", "skew_vee_zero_means_aligned")
+
+
+@dataclass(frozen=True)
+class ExactEquilibrium:
+    """The exact recomputation of an ``exact-equilibrium`` case (all numbers exact: Fractions)."""
+
+    all_torques_zero: bool
+    meets_rule: bool
+    edge_skew_vee: Mapping[str, list]
+    pair: tuple[int, int] | None = None
+    pair_skew_vee: list | None = None
+    pair_skew_vee_norm_squared: Fraction = Fraction(0)
+    pair_trace_gap: Fraction = Fraction(0)
+
+
+def exact_violation(rep: ExactEquilibrium, refutes: str) -> bool:
+    """Whether the recomputed case refutes its statement (:data:`REFUTES`): the state must be an exact
+    equilibrium at gains meeting the rule, and its named pair must keep ``skew_vee != 0``
+    (``skew_vee_to_zero``) or have ``skew_vee = 0`` while apart (``skew_vee_zero_means_aligned``)."""
+    if refutes not in REFUTES:
+        raise ConfigError(f"{EQ_KIND} case: refutes must be one of {', '.join(REFUTES)}, got {refutes!r}")
+    if not (rep.all_torques_zero and rep.meets_rule and rep.pair is not None):
+        return False
+    if refutes == "skew_vee_to_zero":
+        return rep.pair_skew_vee_norm_squared > 0
+    return rep.pair_skew_vee_norm_squared == 0 and rep.pair_trace_gap > 0
 
 
 def paper_gains_exact(n_deg: list[int], delay: Fraction = Fraction(1)) -> dict:
     """The paper's second-simulation gains, exactly: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I."""
     I = X.identity()
-    return {"k_v": "5", "k_P": "20", "P": [X.as_strings(X.scale(5, I)) for _ in n_deg],
-            "K_D": [X.as_strings(X.scale(delay * 20 * d, I)) for d in n_deg], "delay": str(delay),
-            "inertia": [[[str(int(x)) for x in row] for row in PAPER_INERTIA] for _ in n_deg],
+    k_v, k_P, P = (Fraction(x) for x in (PAPER_K_V, PAPER_K_P, PAPER_P))
+    return {"k_v": str(k_v), "k_P": str(k_P), "P": [X.as_strings(X.scale(P, I)) for _ in n_deg],
+            "K_D": [X.as_strings(X.scale(delay * k_P * d, I)) for d in n_deg], "delay": str(delay),
+            "inertia": [[[str(Fraction(x)) for x in row] for row in PAPER_INERTIA] for _ in n_deg],
             "meaning": "the paper's second simulation: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I (the rule, "
                        "with equality), H_i the paper's inertia, T = 1"}
 
@@ -71,29 +109,39 @@ def _psd_minors(M) -> bool:
     return True
 
 
-def replay_exact_equilibrium(case: dict, *, numeric: bool = True) -> dict:
+def recompute(case: Mapping[str, Any]) -> ExactEquilibrium:
     """Recompute an ``exact-equilibrium`` case exactly: the torques of (6), the edges' ``skew_vee``, the
-    rule ``K_D,i - T k_P |N_i| I >= 0``, and ``skew_vee`` / ``tr(I - R_j^T R_i)`` of the named pair; then
-    (``numeric``) simulate the same state in floats for 20 s as a cross-check."""
-    c = _parse(case)
+    rule ``K_D,i - T k_P |N_i| I >= 0``, and ``skew_vee`` / ``tr(I - R_j^T R_i)`` of the named pair."""
+    c = _parse(dict(case))
     eq = X.is_exact_equilibrium(c["edges"], c["R"], k_v=c["k_v"], k_P=c["k_P"], K_D=c["K_D"], P=c["P"])
     deg = [sum(1 for e in c["edges"] if i in e) for i in range(c["n"])]
     rule = all(_psd_minors(X.sub(c["K_D"][i], X.scale(c["delay"] * c["k_P"] * deg[i], X.identity())))
                for i in range(c["n"]))
-    out = {"claim": case.get("claim"), "all_torques_zero": eq["all_torques_zero"], "edge_skew_vee": eq["edge_skew_vee"],
-           "meets_rule": rule, "certificate": "exact"}
-    if "pair" in case:
-        i, j = (int(x) - 1 for x in case["pair"])
-        M = X.matmul(X.transpose(c["R"][j]), c["R"][i])
-        sv = X.skew_vee(M)
-        out.update(pair=[i + 1, j + 1], pair_skew_vee=X.as_strings(sv), pair_skew_vee_norm_squared=str(X.norm2(sv)),
-                   pair_trace_gap=str(3 - X.trace(M)))
-        eq_ok = eq["all_torques_zero"] and rule
-        if case.get("claim") == "definition.synchronization":   # skew_vee = 0 although the pair is apart
-            out["violated"] = bool(eq_ok and X.norm2(sv) == 0 and 3 - X.trace(M) > 0)
-        else:                                                   # a constant state with a pair not at skew_vee = 0
-            out["violated"] = bool(eq_ok and X.norm2(sv) > 0)
+    if "pair" not in case:
+        return ExactEquilibrium(eq["all_torques_zero"], rule, eq["edge_skew_vee"])
+    i, j = (int(x) - 1 for x in case["pair"])
+    M = X.matmul(X.transpose(c["R"][j]), c["R"][i])
+    sv = X.skew_vee(M)
+    return ExactEquilibrium(eq["all_torques_zero"], rule, eq["edge_skew_vee"], pair=(i + 1, j + 1),
+                            pair_skew_vee=X.as_strings(sv), pair_skew_vee_norm_squared=X.norm2(sv),
+                            pair_trace_gap=3 - X.trace(M))
+
+
+def replay_exact_equilibrium(case: dict, *, numeric: bool = True) -> dict:
+    """Re-run an ``exact-equilibrium`` case: :func:`recompute` (exact), the decision of
+    :func:`exact_violation` on what the case ``refutes``, and (``numeric``) a float simulation of the same
+    state for 20 s as a cross-check. Plain data (what ``attsync-verify replay`` prints)."""
+    rep = recompute(case)
+    out: dict = {"claim": case.get("claim"), "all_torques_zero": rep.all_torques_zero,
+                 "edge_skew_vee": dict(rep.edge_skew_vee), "meets_rule": rep.meets_rule, "certificate": "exact"}
+    if rep.pair is not None:
+        refutes = case.get("refutes", "skew_vee_to_zero")
+        out.update(pair=list(rep.pair), pair_skew_vee=rep.pair_skew_vee,
+                   pair_skew_vee_norm_squared=str(rep.pair_skew_vee_norm_squared),
+                   pair_trace_gap=str(rep.pair_trace_gap), refutes=refutes,
+                   violated=exact_violation(rep, refutes))
     if numeric:
+        c = _parse(case)
         net = network_from([[a + 1, b + 1] for a, b in c["edges"]], n=c["n"])
         sysm = System.build(net, inertia=np.array([[[float(X.frac(x)) for x in row] for row in H]
                                                     for H in case["gains"]["inertia"]]),

@@ -30,7 +30,7 @@ from ...analysis import sampling as S
 from ..claims import Budget, Claim, ClaimResult
 from ...errors import AttsyncError, ConfigError
 from ._lemma_meta import claim_meta
-from ._proof_steps import (W_REL, ROUND, case_rng, shrink_case, symbolic_proof, check_eq15, check_eq17, check_eq24,
+from .proof_steps import (W_REL, ROUND, case_rng, shrink_case, symbolic_proof, check_eq15, check_eq17, check_eq24,
                            check_eq25, check_eq25_termwise, check_eq26, check_eq27, check_eq28, check_eq28_conclusion,
                            check_eq3, check_eq4, check_trace_hat, check_trace_kinetic, replay_algebraic,
                            replay_exact_eq25_term, replay_exact_eq27)

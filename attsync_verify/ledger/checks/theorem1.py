@@ -25,16 +25,15 @@ from fractions import Fraction
 from ...analysis import exact as X
 from ...search import make_case, sample_spec
 from ..budget import Budget
-from ..claims import PAPER_CLAIMS, Claim, ClaimResult
+from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.convergence import ConvergenceRuns
 from ..evidence.searches import BoundedSearch
-from .exact_cases import EQ_KIND, guarded_replay, paper_gains_exact, replay_exact_equilibrium
+from ..notation import RULE, skew_vee
+from .exact_cases import EQ_KIND, exact_violation, guarded_replay, paper_gains_exact, recompute, replay_exact_equilibrium
 from .theorem2 import persistence
 
-__all__ = ["CLAIMS", "REPLAYERS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
+__all__ = ["CLAIMS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
            "check_theorem1", "check_generic", "check_all_pairs", "check_definition", "replay_exact_equilibrium"]
-
-_STUBS = {c.id: c for c in PAPER_CLAIMS}
 
 
 def antipodal_path3(flips=(True, True)) -> dict:
@@ -56,26 +55,23 @@ def two_body_half_turn() -> dict:
             "gains": paper_gains_exact([1, 1]), "construction": "R_1 = I, R_2 = R_x(pi)"}
 
 
-def _exact_result(claim: Claim, budget: Budget, case: dict, *, want_pair_nonzero: bool, message: str,
-                  extra: dict | None = None) -> ClaimResult:
-    rep = replay_exact_equilibrium(case, numeric=False)
-    pair_sv2 = Fraction(rep["pair_skew_vee_norm_squared"])
-    pair_gap = Fraction(rep["pair_trace_gap"])
-    holds_violation = (rep["all_torques_zero"] and rep["meets_rule"] and
-                       (pair_sv2 > 0 if want_pair_nonzero else (pair_sv2 == 0 and pair_gap > 0)))
-    details = {"exact": rep, **(extra or {})}
-    if holds_violation:
-        return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", worst_margin=-float(pair_sv2 or pair_gap),
+def _exact_result(claim: Claim, budget: Budget, case: dict, *, message: str, extra: dict | None = None) -> ClaimResult:
+    """The verdict of an exact equilibrium case: violated/exact when :func:`exact_violation` (the one
+    decision, shared with the replay) says the recomputed case refutes what it ``refutes``."""
+    rep = recompute(case)
+    details = {"exact": replay_exact_equilibrium(case, numeric=False), **(extra or {})}
+    if exact_violation(rep, case["refutes"]):
+        margin = -float(rep.pair_skew_vee_norm_squared or rep.pair_trace_gap)
+        return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", worst_margin=margin,
                             tolerance=0.0, counterexample={"kind": EQ_KIND, "claim": claim.id, **case}, details=details,
-                            message=message.format(**rep))
+                            message=message.format(**details["exact"]))
     return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=0.0, details=details,
-                        message="the configuration checked satisfies the statement (no counterexample in it)",
-                        )
+                        message="the configuration checked satisfies the statement (no counterexample in it)")
 
 
 def check_theorem1(budget: Budget, *, flips=(True, True)) -> ClaimResult:
-    case = {**antipodal_path3(flips), "pair": [1, 3]}
-    return _exact_result(THEOREM1, budget, case, want_pair_nonzero=True, message=(
+    case = {**antipodal_path3(flips), "pair": [1, 3], "refutes": "skew_vee_to_zero"}
+    return _exact_result(THEOREM1, budget, case, message=(
         "exact: on the path 1-2-3 with R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi) (u = (1,1,0)/sqrt 2), w = 0 and "
         "the rest history, both edges are half turns, so every torque (6) is exactly 0 for ANY gains and delay (here "
         "the paper's, meeting the rule): the state never moves, yet |skew_vee(R_3^T R_1)|^2 = "
@@ -84,8 +80,8 @@ def check_theorem1(budget: Budget, *, flips=(True, True)) -> ClaimResult:
 
 
 def check_all_pairs(budget: Budget, *, flips=(True, True)) -> ClaimResult:
-    case = {**antipodal_path3(flips), "pair": [1, 3]}
-    return _exact_result(ALL_PAIRS, budget, case, want_pair_nonzero=True, message=(
+    case = {**antipodal_path3(flips), "pair": [1, 3], "refutes": "skew_vee_to_zero"}
+    return _exact_result(ALL_PAIRS, budget, case, message=(
         "exact: skew_vee(R_j^T R_i) = 0 on both edges of the path 1-2-3 (half turns) but |skew_vee(R_3^T R_1)|^2 = "
         "{pair_skew_vee_norm_squared}: zero on every edge does not give zero on every pair, because skew_vee(R) = 0 "
         "also for half turns and two half turns compose to a 90 deg rotation"))
@@ -99,8 +95,8 @@ def _zero_set() -> dict:
 
 def check_definition(budget: Budget, *, half_turn: bool = True) -> ClaimResult:
     case = {**(two_body_half_turn() if half_turn else {**two_body_half_turn(), "R": [X.as_strings(X.identity())] * 2}),
-            "pair": [2, 1]}
-    return _exact_result(DEFINITION, budget, case, want_pair_nonzero=False, message=(
+            "pair": [2, 1], "refutes": "skew_vee_zero_means_aligned"}
+    return _exact_result(DEFINITION, budget, case, message=(
         "exact: two bodies with R_2^T R_1 = R_x(pi) have skew_vee(R_2^T R_1) = 0 while tr(I - R_2^T R_1) = "
         "{pair_trace_gap} (180 deg apart); they are even an exact equilibrium of the closed loop (every torque 0), so "
         "skew_vee -> 0 holds along a motion that never synchronizes. sympy: skew_vee(R) = 0 iff R = I or R is a half "
@@ -156,27 +152,41 @@ def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_t
 
 
 # --------------------------------------------------------------------------- the ledger
-def _stub(cid: str, method: str, check, requires=(), *, source="paper", statement=None, group=None, equation=None) -> Claim:
-    s = _STUBS.get(cid)
-    return Claim(id=cid, group=group or s.group, equation=equation or s.equation, statement=statement or s.statement,
-                 method=method, check=check, requires=requires, source=source)
+_REPLAY = {EQ_KIND: guarded_replay(replay_exact_equilibrium)}
+_NO_FLIP = Mutant("one half turn replaced by the identity", {"flips": (True, False)}, expect=("holds-on-samples",),
+                  why="R_3 = R_x(pi): the pair 1-3 is a half turn too, skew_vee = 0 on it: no counterexample")
 
-
-THEOREM1 = _stub("theorem1", "exact rational arithmetic: an antipodal tree equilibrium (torques exactly 0, a pair with "
-                 "|skew_vee| = 1)", lambda budget: check_theorem1(budget))
-GENERIC = _stub("theorem1.generic", "simulation: widened slice (random inertias, gains, delays; hard antipodal starts) + "
-                "the bounded tree search", check_generic, ("convergence_runs", "search_trees"), source="finding",
-                group="theorems", equation="Thm 1",
-                statement="on a tree with K_D,i >= T k_P |N_i| I, R_j^T R_i -> I (so skew_vee(R_j^T R_i) -> 0) for all "
-                          "i, j from almost every initial condition (the exact equilibria of theorem1 excluded)")
-ALL_PAIRS = _stub("proof.tree.all_pairs", "exact rational arithmetic on the antipodal path 1-2-3",
-                  lambda budget: check_all_pairs(budget))
-DEFINITION = _stub("definition.synchronization", "exact rational arithmetic (a half turn) + sympy zero set of skew_vee",
-                   lambda budget: check_definition(budget), source="finding", group="theorems", equation="Sec. 3",
-                   statement="the paper's definition of synchronization, skew_vee(R_j^T R_i) -> 0 for all i, j, means "
-                             "R_j^T R_i -> I (the attitudes agree)")
+THEOREM1 = Claim(
+    id="theorem1", source="paper", group="theorems", equation="Thm 1",
+    statement="on a tree with K_D,i >= T k_P |N_i| I, skew_vee(R_j^T R_i) -> 0 for all i, j",
+    latex=r"\text{tree},\ " + RULE + r"\ \Rightarrow\ " + skew_vee(r"R_j^\top R_i") + r"\to 0\ \ \forall i,j",
+    method="exact rational arithmetic: an antipodal tree equilibrium (torques exactly 0, a pair with |skew_vee| = 1)",
+    check=check_theorem1, replayers=_REPLAY, mutants=(_NO_FLIP,))
+GENERIC = Claim(
+    id="theorem1.generic", source="finding", group="theorems", equation="Thm 1",
+    statement="on a tree with K_D,i >= T k_P |N_i| I, R_j^T R_i -> I (so skew_vee(R_j^T R_i) -> 0) for all i, j from "
+              "almost every initial condition (the exact equilibria of theorem1 excluded)",
+    latex=r"\text{tree},\ " + RULE + r"\ \Rightarrow\ R_j^\top R_i\to I\ \ \forall i,j\ "
+          r"\text{(a.e. initial condition)}",
+    method="simulation: widened slice (random inertias, gains, delays; hard antipodal starts) + the bounded tree "
+           "search",
+    check=check_generic, requires=("convergence_runs", "search_trees"))
+ALL_PAIRS = Claim(
+    id="proof.tree.all_pairs", source="paper", group="proof-steps", equation="Thm 1",
+    statement="skew_vee(R_j^T R_i) = 0 on every edge of a tree and the connectedness of the tree give "
+              "skew_vee(R_j^T R_i) = 0 for all i, j",
+    latex=skew_vee(r"R_j^\top R_i") + r"=0\ \forall (i,j)\in E\ \Rightarrow\ " + skew_vee(r"R_j^\top R_i")
+          + r"=0\ \forall i,j",
+    method="exact rational arithmetic on the antipodal path 1-2-3",
+    check=check_all_pairs, replayers=_REPLAY, mutants=(_NO_FLIP,))
+DEFINITION = Claim(
+    id="definition.synchronization", source="finding", group="theorems", equation="Sec. 3",
+    statement="the paper's definition of synchronization, skew_vee(R_j^T R_i) -> 0 for all i, j, means R_j^T R_i -> I "
+              "(the attitudes agree)",
+    latex=skew_vee(r"R_j^\top R_i") + r"\to 0\ \Rightarrow\ R_j^\top R_i\to I",
+    method="exact rational arithmetic (a half turn) + sympy zero set of skew_vee",
+    check=check_definition, replayers=_REPLAY,
+    mutants=(Mutant("the two bodies aligned", {"half_turn": False}, expect=("holds-on-samples",),
+                    why="R_2 = I: skew_vee = 0 and the pair is aligned, so nothing is refuted"),))
 
 CLAIMS = (THEOREM1, GENERIC, ALL_PAIRS, DEFINITION)
-
-
-REPLAYERS = {EQ_KIND: guarded_replay(replay_exact_equilibrium)}

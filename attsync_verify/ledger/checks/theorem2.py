@@ -213,7 +213,7 @@ def twisted_ring4_case() -> dict:
     return {"kind": EQ_KIND, "network": {"n": 4, "edges": [[1, 2], [2, 3], [3, 4], [1, 4]], "name": "ring:4",
                                          "tree": False},
             "R": [X.as_strings(r) for r in R], "w": [["0", "0", "0"]] * 4, "history": "rest",
-            "gains": paper_gains_exact([2, 2, 2, 2]), "pair": [1, 2],
+            "gains": paper_gains_exact([2, 2, 2, 2]), "pair": [1, 2], "refutes": "skew_vee_to_zero",
             "construction": "R_k = R_z((k - 1) pi / 2), k = 1..4: the twisted state of winding 1 (integer matrices)"}
 
 
