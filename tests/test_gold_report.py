@@ -34,7 +34,12 @@ def _numbers(x) -> bool:
 
 
 def digest(x):
-    """The document with exempt keys dropped and long numeric series summarised."""
+    """The document with exempt keys dropped, long numeric series summarised and the ledger's rows keyed by
+    claim id (the ledger's order is compared on its own, as ``claim_order``)."""
+    if isinstance(x, dict) and isinstance(x.get("ledger"), dict) and isinstance(x["ledger"].get("claims"), list):
+        rows = x["ledger"]["claims"]
+        x = {**x, "ledger": {**x["ledger"], "claims": {r["claim"]: r for r in rows},
+                             "claim_order": [r["claim"] for r in rows]}}
     if isinstance(x, dict):
         return {k: digest(v) for k, v in sorted(x.items()) if k not in EXEMPT}
     if _numbers(x):
@@ -126,11 +131,12 @@ def test_the_comparison_sees_a_changed_verdict_and_a_changed_number():
     """Mutants: one verdict flipped, one number moved by 1e-9 relative, one series element changed."""
     gold = json.loads(GOLD.read_text(encoding="utf-8"))
     claims = gold["ledger"]["claims"]
+    first = gold["ledger"]["claim_order"][0]
     a = json.loads(json.dumps(gold))
-    a["ledger"]["claims"][0]["verdict"] = "violated" if claims[0]["verdict"] != "violated" else "proved"
+    a["ledger"]["claims"][first]["verdict"] = "violated" if claims[first]["verdict"] != "violated" else "proved"
     assert any("verdict" in d for d in differences(gold, a))
     b = json.loads(json.dumps(gold))
-    k = next(i for i, c in enumerate(claims) if isinstance(c.get("worst_margin"), float) and abs(c["worst_margin"]) > 1e-6)
+    k = next(i for i, c in claims.items() if isinstance(c.get("worst_margin"), float) and abs(c["worst_margin"]) > 1e-6)
     b["ledger"]["claims"][k]["worst_margin"] *= 1 + 1e-9
     assert any("worst_margin" in d for d in differences(gold, b))
     c = json.loads(json.dumps(gold))
@@ -141,7 +147,7 @@ def test_the_comparison_sees_a_changed_verdict_and_a_changed_number():
                 return text[:m.start()] + repr(float(m[0]) * 1.1) + text[m.end():]
         return None
 
-    m = next(i for i, x in enumerate(claims) if bump(x["message"]) is not None)
+    m = next(i for i, x in claims.items() if bump(x["message"]) is not None)
     c["ledger"]["claims"][m]["message"] = bump(claims[m]["message"])
     assert any("message" in d for d in differences(gold, c)), "a number changed inside a message is seen"
     assert differences({"e": 1e-15}, {"e": 4e-15}) == [] and differences({"e": 1e-7}, {"e": 2e-7})

@@ -2,8 +2,8 @@
 
 Each claim is ONE frozen :class:`Claim` in its check module (one of :data:`CHECK_MODULES`, which
 expose them as ``CLAIMS``): id, source, words, LaTeX, method, the evidence it requires, the check, the
-replayers of its cases and its mutants. :data:`LEDGER_ORDER` is the ledger's order, one list of ids;
-:func:`all_claims` joins the two and refuses an id defined twice or missing from either.
+replayers of its cases and its mutants. :data:`PAPER_ORDER` lists the paper's claims in reading order;
+every other claim follows in module order. :func:`all_claims` joins them and refuses an id defined twice.
 
 A claim declares the evidence it needs (``requires``: names of kinds in
 :mod:`attsync_verify.ledger.evidence`); its check is called as ``check(budget, **evidence)``, with
@@ -56,7 +56,7 @@ __all__ = [
     "ClaimResult",
     "Mutant",
     "CHECK_MODULES",
-    "LEDGER_ORDER",
+    "PAPER_ORDER",
     "PAPER_CLAIMS",
     "all_claims",
     "select_claims",
@@ -202,9 +202,11 @@ PAPER_CLAIMS: tuple[Claim, ...] = (
 CHECK_MODULES = ("lemmas", "proof_steps", "functional", "convergence", "theorem1", "theorem2", "cyclic",
                  "simulation", "conclusion", "certificates", "stability")
 
-#: The ledger's order: every claim id, once. The paper's claims in reading order (PAPER.md), then the
-#: findings and readings. A new claim is added here and in its check module (docs/contributing.md).
-LEDGER_ORDER: tuple[str, ...] = (
+#: The paper's claims in reading order (PAPER.md: the model, Lemmas 1-2, every step of both proofs, the
+#: theorems, the simulation section, the conclusion): the ledger opens with them. Readings of garbled print
+#: and the toolkit's findings follow in the order of :data:`CHECK_MODULES` and of each module's ``CLAIMS``,
+#: so a new finding is added in its check module alone (docs/contributing.md).
+PAPER_ORDER: tuple[str, ...] = (
     "model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat", "lemma1.eq5", "lemma1.passivity",
     "lemma2.eq7", "lemma2.eq8", "proof.eq14", "proof.eq15", "proof.eq16", "proof.eq17", "proof.eq18", "proof.eq19",
     "proof.eq20", "proof.barbalat.w_bounded", "proof.barbalat.tau_bounded", "proof.barbalat.dw_bounded",
@@ -213,16 +215,6 @@ LEDGER_ORDER: tuple[str, ...] = (
     "proof.tree.all_pairs", "proof.eq25", "proof.eq26", "proof.eq27", "proof.eq28", "proof.eq28.conclusion",
     "theorem1", "theorem2", "theorem2.remark_restrictive", "simulation.sim1.kd_spd", "simulation.sim1",
     "simulation.sim2", "conclusion.stable", "conclusion.any_delay",
-    "certificates.symbolic", "certificates.soundness", "certificates.conservatism", "certificates.level_set",
-    "certificates.cone_bound", "cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted",
-    "functional.monotone", "functional.monotone.rest", "functional.monotone.rest0", "functional.monotone.paper_gains",
-    "functional.monotone.paper_gains_two_bodies", "functional.V_le_V0", "functional.V_le_V0.rest", "proof.eq20.rest",
-    "proof.eq20.nonrest", "proof.eq18.rest", "proof.eq18.nonrest", "proof.eq18.corrected", "proof.eq20.below_rule",
-    "functional.V_le_V0.below_rule", "functional.W_monotone", "functional.W_balance", "functional.W_monotone.sum_rule",
-    "functional.W_rule_sharp", "functional.dW_symbolic", "lemma2.eq8_sharp", "proof.eq25.reading_b",
-    "proof.eq27.reading_b", "proof.eq27.reading_c", "proof.eq27.reading_d", "stability.theorem1_sufficient_local",
-    "stability.kd0_destabilizes", "stability.conservatism", "theorem1.generic", "definition.synchronization",
-    "theorem2.without_assumption",
 )
 
 
@@ -231,8 +223,9 @@ def _check_modules() -> list:
 
 
 def all_claims() -> list[Claim]:
-    """Every claim of the ledger, in :data:`LEDGER_ORDER`: the specs of :data:`CHECK_MODULES` (each id
-    defined by exactly one module, and every id of the order defined)."""
+    """Every claim of the ledger: the paper's in :data:`PAPER_ORDER`, then the others in the order of
+    :data:`CHECK_MODULES` and of each module's ``CLAIMS``. An id defined by two modules, a paper claim
+    missing from the order or a claim of the order that no module defines is an error."""
     by_id: dict[str, Claim] = {}
     for mod in _check_modules():
         for c in getattr(mod, "CLAIMS", ()):
@@ -240,15 +233,16 @@ def all_claims() -> list[Claim]:
                 raise RuntimeError(f"claim {c.id} is defined by two check modules")
             by_id[c.id] = c
     stubs = {c.id: c for c in PAPER_CLAIMS}
-    missing = [i for i in LEDGER_ORDER if i not in by_id and i not in stubs]
-    extra = [i for i in by_id if i not in LEDGER_ORDER]
-    if missing or extra:
-        raise RuntimeError(f"the ledger order and the check modules disagree: not defined {missing}, not in "
-                           f"LEDGER_ORDER {extra}")
+    missing = [i for i in PAPER_ORDER if i not in by_id and i not in stubs]
+    unlisted = [i for i, c in by_id.items() if c.source == "paper" and i not in PAPER_ORDER]
+    if missing or unlisted:
+        raise RuntimeError(f"PAPER_ORDER and the check modules disagree: not defined {missing}, paper claims not in "
+                           f"PAPER_ORDER {unlisted}")
     from .latex import latex_of  # the table of LaTeX statements, for claims whose spec sets none (migration)
 
+    order = list(PAPER_ORDER) + [i for i in by_id if i not in PAPER_ORDER]
     out = []
-    for cid in LEDGER_ORDER:
+    for cid in order:
         c = _with_source(by_id.get(cid) or stubs[cid])
         out.append(c if c.latex else replace(c, latex=latex_of(c.id)))
     return out
