@@ -1,0 +1,34 @@
+"""Rewrite the gold files from the current code: ``python3 tests/regenerate_gold.py`` (from the repository).
+
+- ``tests/data/gold_quick_report.json``: the digest of the quick report (seed 0) that
+  tests/test_gold_report.py holds the code to.
+
+A change that is meant to change the report runs this and says why in its commit; the diff of the gold
+file shows exactly what moved.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def quick_gold() -> None:
+    sys.path.insert(0, str(HERE))
+    from test_gold_report import GOLD, digest
+
+    from attsync_verify.report.assemble import build_report
+    from attsync_verify.report.config import resolve_config
+
+    report = build_report(resolve_config(level="quick", seed=0, jobs=2), date="2000-01-01T00:00:00+00:00",
+                          progress=False)
+    GOLD.write_text(json.dumps(digest(report), indent=0, sort_keys=True, separators=(",", ":"), allow_nan=False) + "\n",
+                    encoding="utf-8")
+    print(f"wrote {GOLD}")
+
+
+if __name__ == "__main__":
+    quick_gold()
