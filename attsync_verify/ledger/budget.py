@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Mapping, TypeVar
+
+import numpy as np
 
 from ..errors import ConfigError
 
@@ -57,3 +60,17 @@ class Budget:
             return table[self.level]
         except KeyError:
             raise ConfigError(f"the table {dict(table)!r} has no entry for level {self.level!r}") from None
+
+    def rng(self, stream: str) -> np.random.Generator:
+        """The random stream named ``stream`` (a claim id, or a claim id and a part: ``"lemma1.eq5/smooth"``;
+        an evidence kind's name), derived from the name and the run seed alone: no hand-picked salts, and
+        two claims never share a stream.
+
+        >>> b = Budget(seed=3)
+        >>> float(b.rng("lemma1.eq5").random()) == float(Budget(seed=3).rng("lemma1.eq5").random())
+        True
+        >>> float(b.rng("lemma1.eq5").random()) == float(b.rng("model.trace_kinetic").random())
+        False
+        """
+        key = int.from_bytes(hashlib.sha256(stream.encode("utf-8")).digest()[:8], "little")
+        return np.random.default_rng([self.seed, key])
