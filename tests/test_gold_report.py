@@ -8,15 +8,15 @@ revision, the machine and package versions are exempt. Long
 numeric series (figure data) are compared through their length, first and last values, sum,
 sum of absolute values, minimum and maximum, so the gold file stays small.
 
-A change that is meant to change the report regenerates the gold with
-``ATTSYNC_UPDATE_GOLD=1 python3 -m pytest tests/test_gold_report.py`` and says why in the commit.
+A change that is meant to change the report regenerates the gold with ``python3 tests/regenerate_gold.py``
+and says why in the commit (``python3 tests/gold_diff.py`` shows the differences first). The quick report is
+the session's (tests/conftest.py), built once from the session's evidence.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
 import re
 from pathlib import Path
 
@@ -24,7 +24,7 @@ import pytest
 
 GOLD = Path(__file__).parent / "data" / "gold_quick_report.json"
 EXEMPT = {"runtime_s", "timings", "date", "git", "machine", "python_executable", "versions", "commands",
-          "toolkit_version", "version", "traceback", "config_file"}
+          "toolkit_version", "version", "traceback", "config_file", "jobs"}
 LONG = 20
 
 
@@ -109,19 +109,9 @@ def differences(a, b, path: str = "", out: list | None = None, noisy: bool = Fal
     return out
 
 
-@pytest.fixture(scope="module")
-def quick_report():
-    from attsync_verify.report.assemble import build_report
-    from attsync_verify.report.config import resolve_config
-
-    return build_report(resolve_config(level="quick", seed=0, jobs=2), date="2000-01-01T00:00:00+00:00",
-                        progress=False)
-
-
+@pytest.mark.xdist_group("quick")
 def test_quick_report_matches_its_gold(quick_report):
     new = digest(quick_report)
-    if os.environ.get("ATTSYNC_UPDATE_GOLD") == "1":
-        GOLD.write_text(json.dumps(new, indent=0, sort_keys=True, separators=(",", ":"), allow_nan=False) + "\n", encoding="utf-8")
     gold = json.loads(GOLD.read_text(encoding="utf-8"))
     diff = differences(gold, json.loads(json.dumps(new)))
     assert diff == [], f"{len(diff)} differences from the gold quick report, first: " + "; ".join(diff[:8])

@@ -5,8 +5,7 @@ verdict depends on the budget (quick and default agree on every claim)."""
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
-from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import pytest
 
@@ -62,22 +61,22 @@ def test_sampled_passes_state_N_seed_space_and_three_over_N():
     assert annotate_sampled(v, c) is v
 
 
-def _verdicts(level: str) -> dict:
-    samples = {"quick": 10, "default": 50}[level]
-    res = run_claims(all_claims(), Budget(samples=samples, seed=0, level=level))
-    return {r.claim: r.as_dict() for r in res}
+DEFAULT = Path(__file__).parent / "data" / "default_verdicts.json"
+VERDICT_FIELDS = ("verdict", "certificate", "source", "samples")
 
 
-@pytest.fixture(scope="module")
-def both_levels():
-    with ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as pool:
-        q, d = pool.submit(_verdicts, "quick"), pool.submit(_verdicts, "default")
-        return q.result(), d.result()
+def default_verdicts() -> dict:
+    """The default level's verdicts (seed 0), cached by tests/regenerate_gold.py: claim -> its verdict fields."""
+    return json.loads(DEFAULT.read_text(encoding="utf-8"))["claims"]
 
 
-def test_quick_and_default_give_the_same_verdict_for_every_claim(both_levels):
-    quick, default = both_levels
-    assert set(quick) == set(default)
+@pytest.mark.xdist_group("quick")
+def test_quick_and_default_give_the_same_verdict_for_every_claim(quick_report):
+    """No verdict depends on the budget (DESIGN.md): the session's quick verdicts against the default level's,
+    cached (the default is recomputed and held to the cache by the thorough test below)."""
+    quick = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
+    default = default_verdicts()
+    assert set(quick) == set(default), "tests/regenerate_gold.py rewrites the cache after adding a claim"
     diff = {k: (quick[k]["verdict"], quick[k]["certificate"], default[k]["verdict"], default[k]["certificate"])
             for k in quick if (quick[k]["verdict"], quick[k]["certificate"]) != (default[k]["verdict"],
                                                                                default[k]["certificate"])}
@@ -85,21 +84,30 @@ def test_quick_and_default_give_the_same_verdict_for_every_claim(both_levels):
     assert not any(r["verdict"] in ("error", "not-checked") for r in default.values())
 
 
-def test_every_row_obeys_the_verdict_rules(both_levels):
+@pytest.mark.thorough
+def test_the_cached_default_verdicts_are_the_default_levels():
+    res = run_claims(all_claims(), Budget(samples=50, seed=0, level="default"))
+    now = {r.claim: {f: getattr(r, f) for f in VERDICT_FIELDS} for r in res}
+    assert now == default_verdicts()
+
+
+@pytest.mark.xdist_group("quick")
+def test_every_row_obeys_the_verdict_rules(quick_report):
     table = replayers()
-    for level in both_levels:
-        for cid, r in level.items():
-            if r["verdict"] == "violated":
-                assert r["certificate"] in CERTIFICATES, cid
-                assert r["counterexample"]["kind"] in table, cid
-            if r["verdict"] == "holds-on-samples":
-                s = r["details"]["sampling"]
-                assert s["N"] == r["samples"] >= 1 and s["seed"] == 0 and s["space"], cid
-                assert "3/N" in r["message"] and f"N = {r['samples']}" in r["message"], cid
+    for r in quick_report["ledger"]["claims"]:
+        cid = r["claim"]
+        if r["verdict"] == "violated":
+            assert r["certificate"] in CERTIFICATES, cid
+            assert r["counterexample"]["kind"] in table, cid
+        if r["verdict"] == "holds-on-samples":
+            s = r["details"]["sampling"]
+            assert s["N"] == r["samples"] >= 1 and s["seed"] == 0 and s["space"], cid
+            assert "3/N" in r["message"] and f"N = {r['samples']}" in r["message"], cid
 
 
-def test_exact_counterexamples_replay_with_the_same_numbers(both_levels, tmp_path, capsys):
-    quick, _ = both_levels
+@pytest.mark.xdist_group("quick")
+def test_exact_counterexamples_replay_with_the_same_numbers(quick_report, tmp_path, capsys):
+    quick = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
     exact = {cid: r for cid, r in quick.items() if r["verdict"] in ("violated", "conditional") and r["certificate"] == "exact"}
     assert {"theorem1", "proof.tree.all_pairs", "definition.synchronization", "proof.eq23", "proof.eq25.reading_b",
             "proof.eq27.reading_c", "functional.monotone", "functional.V_le_V0", "proof.eq20.nonrest",
@@ -114,15 +122,17 @@ def test_exact_counterexamples_replay_with_the_same_numbers(both_levels, tmp_pat
         assert out.get("violated", out.get("verdict") == "violated") is True, (cid, out)
 
 
-def test_theorem1_is_violated_exactly_on_the_antipodal_path(both_levels):
-    quick, default = both_levels
-    for r in (quick["theorem1"], default["theorem1"]):
-        assert r["verdict"] == "violated" and r["certificate"] == "exact" and r["source"] == "paper"
-        ex = r["details"]["exact"]
-        assert ex["all_torques_zero"] and ex["meets_rule"] and ex["pair_skew_vee_norm_squared"] == "1"
-    g = default["theorem1.generic"]
+@pytest.mark.xdist_group("quick")
+def test_theorem1_is_violated_exactly_on_the_antipodal_path(quick_report):
+    quick = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
+    r = quick["theorem1"]
+    assert r["verdict"] == "violated" and r["certificate"] == "exact" and r["source"] == "paper"
+    ex = r["details"]["exact"]
+    assert ex["all_torques_zero"] and ex["meets_rule"] and ex["pair_skew_vee_norm_squared"] == "1" and ex["violated"]
+    assert default_verdicts()["theorem1"]["verdict"] == "violated"
+    g = quick["theorem1.generic"]
     assert g["verdict"] == "holds-on-samples" and g["source"] == "finding"
-    assert "random:5:0:3" in g["details"]["space"] and "delays 0.5, 1, 2, 4" in g["details"]["space"]
+    assert "paper-tree" in g["details"]["space"] and "delays 0.5, 1, 2 s" in g["details"]["space"]
 
 
 def test_check_prints_paper_claims_first(capsys):

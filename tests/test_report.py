@@ -271,40 +271,36 @@ def test_render_command_rebuilds_the_fixture_page(tmp_path):
     assert (tmp_path / "index.html").read_text() == render_html(fixture_report())
 
 
-# -- the real report, run once --------------------------------------------------------------------
+# -- the real report: the session's quick report (tests/conftest.py), built once ---------------------------
 
-@pytest.fixture(scope="module")
-def quick_report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("report") / "latest"
-    code = main(["report", "--quick", "--out", str(out)])
-    return out, code, json.loads((out / "report.json").read_text())
-
-
-def test_quick_report_runs_every_claim_and_section(quick_report):
-    out, code, rep = quick_report
+@pytest.mark.xdist_group("quick")
+def test_quick_report_runs_every_claim_and_section(quick_site):
+    out, rep = quick_site
     from attsync_verify.ledger.claims import all_claims
     from attsync_verify.ledger.sections import section_modules
 
-    assert code == rep["header"]["exit_code"]
+    code = rep["header"]["exit_code"]
     assert code == (1 if rep["header"]["summary"]["error"] or rep["header"]["sections_summary"]["error"] else 0)
+    assert code == 0, [c["claim"] for c in rep["ledger"]["claims"] if c["verdict"] == "error"]
     assert [c["claim"] for c in rep["ledger"]["claims"]] == [c.id for c in all_claims()]
     assert {s["id"] for s in rep["sections"]} == {m.SECTION_ID for m in section_modules()}
-    assert rep["header"]["runtime_s"] < 120  # the budget is < 60 s on an idle machine; CI may be loaded
     for c in rep["ledger"]["claims"]:
         if c["verdict"] != "not-checked":
             assert c["runtime_s"] is not None
     assert (out / "index.html").stat().st_size > 10_000
 
 
-def test_render_equals_report_output(quick_report, tmp_path):
-    out, _, _ = quick_report
+@pytest.mark.xdist_group("quick")
+def test_render_equals_report_output(quick_site, tmp_path):
+    out, _ = quick_site
     assert main(["render", str(out / "report.json"), "--out", str(tmp_path)]) == 0
     assert (tmp_path / "index.html").read_bytes() == (out / "index.html").read_bytes()
     assert sorted(p.name for p in (tmp_path / "cases").iterdir()) == sorted(p.name for p in (out / "cases").iterdir())
 
 
+@pytest.mark.xdist_group("quick")
 def test_simulation_section_and_claims(quick_report):
-    _, _, rep = quick_report
+    rep = quick_report
     sec = next(s for s in rep["sections"] if s["id"] == "simulation")
     assert sec["status"] == "ok", sec["error"]
     content = sec["content"]
@@ -354,21 +350,24 @@ def _strip_times(obj):
     return obj
 
 
+@pytest.mark.xdist_group("quick")
 def test_worker_processes_do_not_change_results(quick_report, tmp_path):
-    """The quick report ran its units on 2 worker processes; the simulation section and claims
-    computed alone, in-process, are the same (up to timings)."""
-    _, _, parallel = quick_report
-    cfg = tmp_path / "serial.toml"
-    cfg.write_text('[budget]\nlevel = "quick"\n[run]\njobs = 1\nsections = ["simulation"]\nclaims = ["simulation"]\n')
-    serial = build_report(resolve_config(config_file=cfg), progress=False)
-    pick = lambda rep: _strip_times([s for s in rep["sections"] if s["id"] == "simulation"])  # noqa: E731
+    """The session's quick report ran in one process from precomputed evidence; the simulation and
+    functional sections and their claims, run on 2 spawned worker processes, are the same (up to timings)."""
+    cfg = tmp_path / "parallel.toml"
+    cfg.write_text('[budget]\nlevel = "quick"\n[run]\njobs = 2\nsections = ["simulation", "functional"]\n'
+                   'claims = ["simulation", "functional"]\n')
+    parallel = build_report(resolve_config(config_file=cfg), progress=False)
+    serial = quick_report
+    pick = lambda rep: _strip_times([s for s in rep["sections"] if s["id"] in ("simulation", "functional")])  # noqa: E731
     assert pick(serial) == pick(parallel)
-    claims = lambda rep: _strip_times([c for c in rep["ledger"]["claims"] if c["group"] == "simulation"])  # noqa: E731
+    claims = lambda rep: _strip_times([c for c in rep["ledger"]["claims"]  # noqa: E731
+                                       if c["group"] in ("simulation", "functional")])
     assert claims(serial) == claims(parallel)
-    skipped = [c for c in serial["ledger"]["claims"] if "skipped by the report config" in c["message"]]
+    skipped = [c for c in parallel["ledger"]["claims"] if "skipped by the report config" in c["message"]]
     assert skipped and all(c["verdict"] == "not-checked" for c in skipped)
-    assert [s["status"] for s in serial["sections"] if s["id"] != "simulation"] == \
-        ["skipped"] * (len(serial["sections"]) - 1)
+    assert [s["status"] for s in parallel["sections"] if s["id"] not in ("simulation", "functional")] == \
+        ["skipped"] * (len(parallel["sections"]) - 2)
 
 
 def test_a_malformed_figure_is_refused_naming_its_field(tmp_path, capsys):
@@ -661,8 +660,9 @@ def test_the_headline_table_names_existing_claims_and_sections():
                                                      "section": None}]
 
 
-def test_quick_page_opens_with_findings_whose_verdicts_are_the_ledgers(quick_report):
-    out, _, rep = quick_report
+@pytest.mark.xdist_group("quick")
+def test_quick_page_opens_with_findings_whose_verdicts_are_the_ledgers(quick_site):
+    out, rep = quick_site
     html = (out / "index.html").read_text()
     assert html.index('id="findings"') < html.index('id="ledger"') < html.index('id="section-')
     ledger = {c["claim"]: c for c in rep["ledger"]["claims"]}
@@ -682,8 +682,9 @@ def test_quick_page_opens_with_findings_whose_verdicts_are_the_ledgers(quick_rep
     assert [order[by_id[r]["source"]] for r in rows] == sorted(order[s] for s in sources)  # paper first
 
 
-def test_quick_page_shows_mathml_and_wide_figures(quick_report):
-    out, _, rep = quick_report
+@pytest.mark.xdist_group("quick")
+def test_quick_page_shows_mathml_and_wide_figures(quick_site):
+    out, rep = quick_site
     html = (out / "index.html").read_text()
     assert html.count('<math xmlns="http://www.w3.org/1998/Math/MathML"') >= len(rep["ledger"]["claims"])
     assert 'class="math-fallback"' not in html
@@ -691,8 +692,9 @@ def test_quick_page_shows_mathml_and_wide_figures(quick_report):
     assert widths and min(widths) * 4 / 3 >= 640  # CSS px: 1 pt = 4/3 px
 
 
-def test_section_prose_is_rendered_from_values(quick_report):
-    out, _, rep = quick_report
+@pytest.mark.xdist_group("quick")
+def test_section_prose_is_rendered_from_values(quick_site):
+    out, rep = quick_site
     html = (out / "index.html").read_text()
     for s in rep["sections"]:
         assert "paragraphs" not in s["content"] and s["content"]["values"]
