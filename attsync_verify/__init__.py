@@ -9,14 +9,13 @@ the report machinery only when called.
 from __future__ import annotations
 
 from ._version import __version__
-from .errors import AttsyncError, ConfigError, GraphError, IntegrationError, NotSO3Error, NotSPDError, ShapeError
+from .api import Report, verify
 from .core.metrics import edge_angles, max_edge_angle, max_omega, sync_error
 from .core.network import Network, named_topology, network_from
+from .core.system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
+from .errors import AttsyncError, ConfigError, GraphError, IntegrationError, NotSO3Error, NotSPDError, ShapeError
 from .sim.presets import PRESETS, Scenario, preset
 from .sim.simulate import Trajectory, simulate
-from .core.system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
-from .api import Report, verify
-
 
 __all__ = [
     "__version__",

@@ -13,6 +13,7 @@ The sums themselves are :meth:`Network.neighbour_sum <attsync_verify.core.networ
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,7 @@ from numpy.typing import NDArray
 from ..errors import ConfigError
 from . import so3
 from .network import Network
+from .system import System
 
 __all__ = ["ControlParams", "control_torque", "angular_acceleration", "cross"]
 
@@ -90,7 +92,7 @@ class ControlParams:
         return self.network.degrees.astype(np.float64)
 
     @classmethod
-    def from_systems(cls, systems) -> "ControlParams":
+    def from_systems(cls, systems: Iterable[System]) -> ControlParams:
         """Parameters of the runs ``systems`` (one System per run; the same object may repeat).
 
         Parameters
@@ -107,7 +109,7 @@ class ControlParams:
         if not systems:
             raise ConfigError("ControlParams needs at least one system")
         index: dict[int, int] = {}
-        unique = []
+        unique: list[System] = []
         which = np.empty(len(systems), dtype=np.int64)
         for b, s in enumerate(systems):
             k = index.setdefault(id(s), len(unique))
@@ -124,7 +126,7 @@ class ControlParams:
             which=which,
         )
 
-    def per_run(self) -> "ControlParams":
+    def per_run(self) -> ControlParams:
         """The same parameters with one entry per run (``which`` None), as :func:`control_torque` uses.
 
         Returns

@@ -9,7 +9,7 @@ on its own).
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,7 +17,8 @@ from numpy.typing import NDArray
 from . import so3
 from .network import Network
 
-__all__ = ["relative_rotations", "sync_error", "edge_angles", "max_edge_angle", "max_omega", "blockwise", "BLOCK_FLOATS"]
+__all__ = ["relative_rotations", "sync_error", "edge_angles", "max_edge_angle", "max_omega", "blockwise",
+           "BLOCK_FLOATS"]
 
 FloatArray = NDArray[np.float64]
 

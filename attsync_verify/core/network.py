@@ -6,14 +6,14 @@ paper, and ``0..n-1`` inside arrays.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 import networkx as nx
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 from numpy.typing import ArrayLike, NDArray
+from scipy.sparse.csgraph import connected_components
 
 from ..errors import GraphError, ShapeError
 
@@ -65,6 +65,9 @@ class Network:
     dst: NDArray[np.int64] = field(init=False, repr=False)
     indptr: NDArray[np.int64] = field(init=False, repr=False)
     degrees: NDArray[np.int64] = field(init=False, repr=False)
+    # the neighbour sums as CSR operators, built in __post_init__ (see pair_sum, neighbour_sum)
+    _pair_op: sp.csr_matrix = field(init=False, repr=False)
+    _adj_op: sp.csr_matrix = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         e = np.asarray(self.edges, dtype=np.int64)
@@ -330,14 +333,15 @@ def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: st
     adj = sp.coo_matrix((np.ones(uniq.shape[0]), (uniq[:, 0], uniq[:, 1])), shape=(nn, nn))
     k, label = connected_components(adj, directed=False)
     if k > 1:
-        first = {}
+        first: dict[int, list[int]] = {}
         for node, c in enumerate(label.tolist()):
             first.setdefault(c, []).append(node + (1 if one_based else 0))
         raise GraphError(f"the graph is disconnected: components {list(first.values())}")
     return Network(n=nn, edges=uniq, name=name)
 
 
-def network_from(spec, *, n: int | None = None, one_based: bool = True, rng=None) -> Network:
+def network_from(spec: str | Network | nx.Graph | Iterable[Iterable[int]], *, n: int | None = None,
+                 one_based: bool = True, rng: np.random.Generator | int | None = None) -> Network:
     """Build a validated :class:`Network`.
 
     Parameters
@@ -445,10 +449,10 @@ def random_connected(n: int, cycles: int, rng: np.random.Generator | int | None)
     lin = pick + np.searchsorted(taken - np.arange(taken.size), pick, side="right")
     a = np.searchsorted(start, lin, side="right") - 1
     b = lin - start[a] + a + 1
-    return sorted(tree + [(int(x), int(y)) for x, y in zip(a, b)])
+    return sorted(tree + [(int(x), int(y)) for x, y in zip(a, b, strict=True)])
 
 
-def named_topology(spec: str, *, rng=None) -> Network:
+def named_topology(spec: str, *, rng: np.random.Generator | int | None = None) -> Network:
     """Named topologies: ``paper-tree``, ``path:n``, ``star:n``, ``ring:n``, ``complete:n``,
     ``wheel:n`` (hub plus a ring of n-1), ``random:n:c`` or ``random:n:c:seed``.
 
@@ -498,7 +502,7 @@ def named_topology(spec: str, *, rng=None) -> Network:
         else:  # wheel: hub 0, rim 1..n-1
             m = n - 1
             edges = [(0, i) for i in range(1, n)] + [(1 + i, 1 + (i + 1) % m) for i in range(m)]
-        edges = sorted(tuple(sorted(e)) for e in edges)
+        edges = sorted((min(a, b), max(a, b)) for a, b in edges)
         return Network(n=n, edges=np.array(edges, dtype=np.int64), name=spec)
     if kind == "random":
         if len(parts) not in (3, 4):

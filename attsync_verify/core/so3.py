@@ -293,10 +293,10 @@ def from_quaternion(q: ArrayLike) -> FloatArray:
     >>> from_quaternion([1.0, 0.0, 0.0, 0.0]).tolist() == np.eye(3).tolist()
     True
     """
-    q = _as_float(q, "q", (4,))
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    R = np.empty(q.shape[:-1] + (3, 3))
+    q_arr = _as_float(q, "q", (4,))
+    unit = q_arr / np.linalg.norm(q_arr, axis=-1, keepdims=True)
+    w, x, y, z = unit[..., 0], unit[..., 1], unit[..., 2], unit[..., 3]
+    R = np.empty(unit.shape[:-1] + (3, 3))
     R[..., 0, 0] = 1 - 2 * (y * y + z * z)
     R[..., 0, 1] = 2 * (x * y - w * z)
     R[..., 0, 2] = 2 * (x * z + w * y)

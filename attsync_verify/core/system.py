@@ -4,6 +4,7 @@ Theorem 1's gain rule ``K_D,i >= T k_P |N_i| I``."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -102,7 +103,8 @@ def per_body_matrices(value: ArrayLike, n: int, name: str, *, allow_zero: bool =
         if asym[i]:
             raise NotSPDError(f"`{name}` of body {i + 1} is not symmetric: {a[i].tolist()}")
         if allow_zero:
-            raise NotSPDError(f"`{name}` of body {i + 1} is not positive semidefinite (smallest eigenvalue {lam[i]:.6g})")
+            raise NotSPDError(f"`{name}` of body {i + 1} is not positive semidefinite "
+                              f"(smallest eigenvalue {lam[i]:.6g})")
         raise NotSPDError(f"`{name}` of body {i + 1} is not positive definite (smallest eigenvalue {lam[i]:.6g})")
     a.setflags(write=False)
     return a
@@ -174,7 +176,7 @@ class System:
 
     @classmethod
     def build(cls, network: Network, *, inertia: ArrayLike, k_v: float, k_P: float, P: ArrayLike,
-              K_D: ArrayLike | str, delay: float) -> "System":
+              K_D: ArrayLike | str, delay: float) -> System:
         """Validate and bind gains, inertia and delay to ``network``.
 
         Parameters
@@ -219,7 +221,7 @@ class System:
             KD = per_body_matrices(K_D, n, "K_D", allow_zero=True)
         return cls(network=network, inertia=H, gains=Gains(k_v=k_v, k_P=k_P, P=P_, K_D=KD), delay=delay)
 
-    def with_gains(self, **changes) -> "System":
+    def with_gains(self, **changes: Any) -> System:
         """A copy with some of ``k_v``, ``k_P``, ``P``, ``K_D``, ``delay`` replaced (validated).
 
         Parameters
@@ -238,8 +240,8 @@ class System:
         >>> s.with_gains(k_v=2.0).gains.k_v
         2.0
         """
-        kw = dict(inertia=self.inertia, k_v=self.gains.k_v, k_P=self.gains.k_P, P=self.gains.P,
-                  K_D=self.gains.K_D, delay=self.delay)
+        kw: dict[str, Any] = dict(inertia=self.inertia, k_v=self.gains.k_v, k_P=self.gains.k_P, P=self.gains.P,
+                                  K_D=self.gains.K_D, delay=self.delay)
         unknown = set(changes) - set(kw)
         if unknown:
             raise ConfigError(f"unknown field(s) {sorted(unknown)}")
@@ -316,7 +318,7 @@ def theorem1_margin(system: System) -> NDArray[np.float64]:
     """
     g = system.gains
     D = g.K_D - theorem1_K_D(system.network, k_P=g.k_P, delay=system.delay)
-    return np.linalg.eigvalsh(D)[:, 0]
+    return np.asarray(np.linalg.eigvalsh(D)[:, 0], dtype=np.float64)  # the stubs say floating[Any]
 
 
 def meets_theorem1(system: System, *, rtol: float = 1e-12) -> bool:
