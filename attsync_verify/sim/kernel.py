@@ -37,7 +37,7 @@ Each body's floating-point operations are the same whoever runs them, and the on
 reductions over bodies (divergence flag, orthogonality error) are ``and``/``max``, which are
 exact; so every schedule below gives bitwise identical results (tests/test_scale.py):
 
-* runs of a batch shared among threads (run ``b`` on thread ``b mod T``), each run on one
+* runs of a batch shared among threads (run ``b`` on thread ``b mod n_threads``), each run on one
   thread with its own ring buffer; a run stops at its own divergence;
 * a single large run (``n >= BODY_PARALLEL_MIN``, fewer runs than threads) split into blocks
   of bodies, one per thread, with a barrier every C steps. The law reads other bodies only
@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import threading
 from collections import namedtuple
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -69,6 +70,7 @@ from numba import njit
 
 from ..errors import IntegrationError
 from .ordering import locality_order
+from .problem import LoopResult, Problem, Progress
 from .scalar_ops import dexpinv3, law_acceleration, log_rel, panel, right_exp_from
 
 __all__ = ["integrate", "BODY_PARALLEL_MIN", "default_threads", "on_threads", "chunk_steps"]
@@ -419,7 +421,8 @@ def _runs_strided(start, stride, model, init, out, failed, orth):
 def default_threads() -> int:
     """Threads of the compiled loop: ``numba.config.NUMBA_NUM_THREADS`` (the CPU count, or the
     environment variable ``NUMBA_NUM_THREADS``; the executors set it per worker)."""
-    return max(1, int(numba.config.NUMBA_NUM_THREADS))
+    # set at import time by numba's config reloader, so its module has no static attribute for mypy
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
 
 
 def _c(x, dtype=np.float64):
@@ -481,7 +484,7 @@ def _run_blocks(b, model, init, out, n_threads, progress_step):
     return result["failed"], max(orths)
 
 
-def on_threads(worker, count: int) -> None:
+def on_threads(worker: Callable[[int], object], count: int) -> None:
     """``worker(t)`` for ``t = 0 .. count - 1``: ``t = 0`` on this thread, the others on new threads,
     every one joined before returning (also when this thread's part raises)."""
     threads = [threading.Thread(target=worker, args=(t,)) for t in range(1, count)]
@@ -494,12 +497,12 @@ def on_threads(worker, count: int) -> None:
             th.join()
 
 
-def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
+def integrate(problem: Problem, progress: Progress | None = None, *, threads: int | None = None) -> LoopResult:
     """Compiled twin of :func:`attsync_verify.sim.numpy_loop.integrate`; same problem, same dict.
 
     Parameters
     ----------
-    problem : :class:`attsync_verify.sim.simulate.Problem`
+    problem : :class:`attsync_verify.sim.problem.Problem`
         the validated runs (params, R0, w0, hidx, HR, Hw, m, dt, N, sample_every, divergence_omega).
     progress : optional callback with the completed fraction (0..1).
     threads : threads to use (default :func:`default_threads`); results do not depend on it.
@@ -526,47 +529,54 @@ def integrate(problem, progress=None, *, threads: int | None = None) -> dict:
                np.empty((B, S, n, 3)), np.empty((B, S, n)))
     failed = np.full(B, -1, dtype=np.int64)
     orth = np.zeros(B)
-    T = max(1, default_threads() if threads is None else int(threads))
+    n_threads = max(1, default_threads() if threads is None else int(threads))
     total = max(1, B * (N + 1))
     every = max(1, N // 100)
-    if B and T > 1 and B < T and n >= BODY_PARALLEL_MIN:
-        Tb = min(T, max(1, n // (BODY_PARALLEL_MIN // 2)))
+    if B and n_threads > 1 and B < n_threads and n >= BODY_PARALLEL_MIN:
+        block_threads = min(n_threads, max(1, n // (BODY_PARALLEL_MIN // 2)))
         for b in range(B):
-            step_cb = None if progress is None else (lambda k, b=b: progress((b * (N + 1) + k + 1) / total))
-            failed[b], orth[b] = _run_blocks(b, model, init, out, Tb, step_cb)
+            step_cb = None if progress is None else _block_progress(progress, b, N, total)
+            failed[b], orth[b] = _run_blocks(b, model, init, out, block_threads, step_cb)
     elif progress is None:
-        Tr = min(T, max(1, B))
-        if Tr == 1:
+        run_threads = min(n_threads, max(1, B))
+        if run_threads == 1:
             if B:
                 _runs_strided(0, 1, model, init, out, failed, orth)
         else:
-            on_threads(lambda t: _runs_strided(t, Tr, model, init, out, failed, orth), Tr)
+            on_threads(lambda t: _runs_strided(t, run_threads, model, init, out, failed, orth), run_threads)
     else:
-        _runs_with_progress(model, init, out, failed, orth, min(T, max(1, B)), progress, total, every)
+        _runs_with_progress(model, init, out, failed, orth, min(n_threads, max(1, B)), progress, total, every)
     if progress is not None:
         progress(1.0)
     if not np.all(np.isfinite(orth)):
         raise IntegrationError("orthogonality error is not finite")
     diverged = failed >= 0
-    for b in np.flatnonzero(diverged):  # frozen: nothing more is sampled for this run
-        j = int(failed[b]) // se + 1
+    for run in np.flatnonzero(diverged):  # frozen: nothing more is sampled for this run
+        j = int(failed[run]) // se + 1
         for arr in out:
-            arr[b, j:] = np.nan
+            arr[run, j:] = np.nan
     return dict(R=out.R, w=out.w, tau=out.tau, R_delayed=out.Rd, w_delayed=out.wd, delay_integral=out.I,
                 diverged=diverged, diverged_time=np.where(diverged, (failed + 1) * dt, np.nan),
                 orthogonality_error=orth)
 
 
-def _runs_with_progress(model, init, out, failed, orth, Tr, progress, total, every):
-    """Runs shared among ``Tr`` threads (this one included), in chunks of steps so that this thread
-    can report the completed fraction of all threads' steps after each of its chunks."""
+def _block_progress(progress: Progress, b: int, N: int, total: int) -> Callable[[int], None]:
+    """The step callback of run ``b`` split in blocks: after step ``k``, the completed fraction of the batch."""
+    def step(k: int) -> None:
+        progress((b * (N + 1) + k + 1) / total)
+    return step
+
+
+def _runs_with_progress(model, init, out, failed, orth, run_threads, progress, total, every):
+    """Runs shared among ``run_threads`` threads (this one included), in chunks of steps so that this
+    thread can report the completed fraction of all threads' steps after each of its chunks."""
     B, n = init.R0.shape[:2]
     N = model.N
-    done = [0] * Tr
+    done = [0] * run_threads
 
     def worker(t):
         ring = _new_ring(n, model.m)
-        for b in range(t, B, Tr):
+        for b in range(t, B, run_threads):
             _init_run(b, model, init, ring)
             o = 0.0
             k0 = 0
@@ -583,4 +593,4 @@ def _runs_with_progress(model, init, out, failed, orth, Tr, progress, total, eve
                 k0 = k1
             orth[b] = o
 
-    on_threads(worker, Tr)
+    on_threads(worker, run_threads)

@@ -14,18 +14,19 @@ import numpy as np
 from ..core import so3
 from ..core.control import angular_acceleration, control_torque
 from ..errors import IntegrationError
+from .problem import LoopResult, Problem, Progress
 from .quadrature import simpson_panel
 from .rkmk4 import hermite_midpoint, rk4_combine, rkmk4_step
 
 __all__ = ["integrate"]
 
 
-def integrate(problem, progress=None) -> dict:
+def integrate(problem: Problem, progress: Progress | None = None) -> LoopResult:
     """The time loop in numpy, vectorised over the batch and the bodies (one RKMK4 step per k).
 
     Parameters
     ----------
-    problem : :class:`attsync_verify.sim.simulate.Problem`
+    problem : :class:`attsync_verify.sim.problem.Problem`
         the validated runs.
     progress : callable, optional
         receives the completed fraction about 100 times.
@@ -117,11 +118,15 @@ def integrate(problem, progress=None) -> dict:
         d1 = (2 * (k + 1 - m)) % L
         acc = [a0]
 
-        def velocity(stage, u):  # the closed loop's stage velocity: w + c dt a_(stage-1), then its a_stage
+        # the closed loop's stage velocity: w + c dt a_(stage-1), then its a_stage. It reads this
+        # iteration's w, R, acc, dh, d1 and k on purpose, and rkmk4_step calls it within this iteration
+        # only (hence the noqa: B023 below: no call outlives the loop variables it reads).
+        def velocity(stage, u):
             if stage == 0:
-                return w
-            ws = w + (half if stage < 3 else dt) * acc[-1]
-            acc.append(rhs(R @ so3.exp(u), ws, dh if stage < 3 else d1, left0=stage == 3 and k + 1 - m == 0)[0])
+                return w  # noqa: B023
+            ws = w + (half if stage < 3 else dt) * acc[-1]  # noqa: B023
+            left0 = stage == 3 and k + 1 - m == 0  # noqa: B023
+            acc.append(rhs(R @ so3.exp(u), ws, dh if stage < 3 else d1, left0=left0)[0])  # noqa: B023
             return ws
 
         R_new = rkmk4_step(R, dt, velocity)

@@ -6,6 +6,9 @@ terms in the network's order so that every result is bitwise that of the given o
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
+
+from ..core.network import Network
 
 __all__ = ["REORDER_MIN", "locality_order"]
 
@@ -13,8 +16,9 @@ __all__ = ["REORDER_MIN", "locality_order"]
 REORDER_MIN = 2048
 
 
-def locality_order(network) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The order in which the compiled loop (:mod:`attsync_verify.sim.kernel`) stores the bodies, and the CSR rows in that order.
+def locality_order(network: Network) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The order in which the compiled loop (:mod:`attsync_verify.sim.kernel`) stores the bodies, and the CSR
+    rows in that order.
 
     From :data:`REORDER_MIN` bodies on, the reverse Cuthill-McKee order (neighbours close in
     memory: random graphs of 10000 bodies run ~15% faster); below, the given order. Each row
@@ -40,7 +44,8 @@ def locality_order(network) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     n = network.n
     if n < REORDER_MIN:
-        return np.arange(n, dtype=np.int64), np.ascontiguousarray(network.indptr, dtype=np.int64), np.ascontiguousarray(network.dst, dtype=np.int64)
+        return (np.arange(n, dtype=np.int64), np.ascontiguousarray(network.indptr, dtype=np.int64),
+                np.ascontiguousarray(network.dst, dtype=np.int64))
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
     order = np.asarray(reverse_cuthill_mckee(network.adjacency, symmetric_mode=True), dtype=np.int64)

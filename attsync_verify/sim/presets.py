@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import so3
-from ..errors import ConfigError
 from ..core.network import named_topology
 from ..core.system import System, paper_system
+from ..errors import ConfigError
 
 __all__ = ["Scenario", "PRESETS", "preset", "PAPER_ROTATION_VECTORS"]
 

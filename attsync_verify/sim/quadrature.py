@@ -8,6 +8,8 @@ and the functional's cumulative integrals (:func:`cumulative_integral`).
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -16,9 +18,11 @@ from ..errors import ShapeError
 __all__ = ["simpson_panel", "simpson", "cumulative_simpson", "cumulative_integral"]
 
 FloatArray = NDArray[np.float64]
+#: A number or an array of float64 (numba compiles :func:`simpson_panel` for numbers).
+Values = TypeVar("Values", float, FloatArray)
 
 
-def simpson_panel(f0, fm, f1, h):
+def simpson_panel(f0: Values, fm: Values, f1: Values, h: float) -> Values:
     """Simpson's rule on one panel ``[x, x + 2h]``: ``h/3 (f(x) + 4 f(x + h) + f(x + 2h))``.
 
     Works on numbers and on arrays (elementwise); :mod:`attsync_verify.sim.kernel` compiles

@@ -21,7 +21,8 @@ def simulation_record(scenario: Scenario, traj: Trajectory) -> dict:
     Keys: ``schema_version``, ``version``, ``scenario`` (the resolved inputs), ``status``,
     ``diverged_time``, ``t``, ``sync_error`` (max over edges of |skew_vee(R_j^T R_i)|),
     ``max_edge_angle_deg``, ``max_omega``, ``sk`` (skew_vee(R_i) per sample, shape (S, n, 3)),
-    ``orthogonality_error``, ``step_ratio`` (dt times the fastest rate; RK4 is stable below 2.785), ``final`` (last-sample summary) and ``error_estimate`` (or null).
+    ``orthogonality_error``, ``step_ratio`` (dt times the fastest rate; RK4 is stable below 2.785), ``final``
+    (last-sample summary) and ``error_estimate`` (or null).
     """
     net = scenario.system.network
     se = sync_error(traj.R, net)

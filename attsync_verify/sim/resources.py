@@ -191,8 +191,8 @@ def simulation_bytes(*, n: int, runs: int, samples: int, m: int, tabulated: int 
             state = runs * n * (L * 15 + mm + 2 + 240) * _F  # ring of R, w, R w; Q; stage temporaries
         else:
             state = min(max(1, threads), max(1, runs)) * n * (L * 27 + mm + 2 + 60) * _F
-        return {"outputs": float(runs * samples * n * 28 * _F), "history": float(tabulated * (2 * mm + 1) * n * 12 * _F),
-                "state": float(state)}
+        return {"outputs": float(runs * samples * n * 28 * _F),
+                "history": float(tabulated * (2 * mm + 1) * n * 12 * _F), "state": float(state)}
 
     coarse = one(m)
     parts = dict(coarse)
@@ -248,7 +248,8 @@ def check_memory(need: float, limit: int | float | str | None, *, what: str, siz
     >>> check_memory(3.2e15, 2e9, what="simulate", size="1e13 samples")
     Traceback (most recent call last):
     ...
-    attsync_verify.errors.MemoryLimitError: simulate needs about 3.2 PB (1e13 samples), more than the limit 2 GB: use a larger sample_dt, a shorter t_end or a smaller batch
+    attsync_verify.errors.MemoryLimitError: simulate needs about 3.2 PB (1e13 samples), more than the limit 2 GB:
+    use a larger sample_dt, a shorter t_end or a smaller batch
     """
     lim, how = memory_limit(limit)
     if need > lim:

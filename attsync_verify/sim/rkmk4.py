@@ -15,7 +15,8 @@ differential-tested against this module (tests/test_fast.py, tests/test_simulate
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,6 +27,8 @@ from ..core.control import cross
 __all__ = ["RK4_NODES", "dexpinv", "rk4_combine", "rkmk4_step", "hermite_midpoint"]
 
 FloatArray = NDArray[np.float64]
+#: A number or an array of float64 (the slopes of :func:`rk4_combine`).
+Values = TypeVar("Values", float, FloatArray)
 
 #: Stage times of classical RK4 as fractions of the step: ``t + c h``.
 RK4_NODES = (0.0, 0.5, 0.5, 1.0)
@@ -54,7 +57,7 @@ def dexpinv(u: FloatArray, w: FloatArray) -> FloatArray:
     return w + 0.5 * uw + cross(u, uw) / 12.0
 
 
-def rk4_combine(h: float, k1, k2, k3, k4):
+def rk4_combine(h: float, k1: Values, k2: Values, k3: Values, k4: Values) -> Values:
     """The RK4 weights: ``h/6 (k1 + 2 k2 + 2 k3 + k4)``.
 
     Parameters

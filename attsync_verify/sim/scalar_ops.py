@@ -10,19 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .quadrature import simpson_panel
 
 __all__ = ["sinc_of", "right_exp_from", "log_rel", "law_acceleration", "dexpinv3", "panel"]
 
 _PI = np.pi
+# The annotations are for readers and mypy: numba compiles each function for the types it is called with.
+FloatArray = NDArray[np.float64]
 
 #: :func:`attsync_verify.sim.quadrature.simpson_panel`, compiled (the same function).
 panel = njit(cache=True, error_model="numpy", inline="always")(simpson_panel)
 
 
 @njit(cache=True, error_model="numpy")
-def sinc_of(theta, scale):
+def sinc_of(theta: float, scale: float) -> float:
     """``np.sinc(theta / scale)`` with numpy's rounding: ``y = pi * x``, ``x = 0 -> 1e-20``."""
     x = theta / scale
     if x == 0.0:
@@ -32,7 +35,7 @@ def sinc_of(theta, scale):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def right_exp_from(A, ia, v0, v1, v2, out, io):
+def right_exp_from(A: FloatArray, ia: int, v0: float, v1: float, v2: float, out: FloatArray, io: int) -> None:
     """``out[io] = A[ia] @ exp(S(v))`` (Rodrigues, as :func:`so3.exp`)."""
     t2 = v0 * v0 + v1 * v1 + v2 * v2
     if t2 < 1e-2:
@@ -71,7 +74,7 @@ def right_exp_from(A, ia, v0, v1, v2, out, io):
 
 
 @njit(cache=True, error_model="numpy")
-def log_rel(Rp, R, i, out):
+def log_rel(Rp: FloatArray, R: FloatArray, i: int, out: FloatArray) -> None:
     """``out[:] = log(Rp[i]^T R[i])`` with the two branches of :func:`so3.log`."""
     m00 = Rp[i, 0, 0] * R[i, 0, 0] + Rp[i, 1, 0] * R[i, 1, 0] + Rp[i, 2, 0] * R[i, 2, 0]
     m01 = Rp[i, 0, 0] * R[i, 0, 1] + Rp[i, 1, 0] * R[i, 1, 1] + Rp[i, 2, 0] * R[i, 2, 1]
@@ -121,7 +124,9 @@ def log_rel(Rp, R, i, out):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def law_acceleration(R, j, w0, w1, w2, sR, sv, i, kv, kP, KDP, H, Hi, degi):
+def law_acceleration(R: FloatArray, j: int, w0: float, w1: float, w2: float, sR: FloatArray, sv: FloatArray, i: int,
+                     kv: float, kP: float, KDP: FloatArray, H: FloatArray, Hi: FloatArray,
+                     degi: float) -> tuple[float, float, float, float, float, float]:
     """Eq. (6) and eq. (2) for body ``i`` at attitude ``R[j]`` and velocity ``w``.
 
     ``sR[i] = sum_{j in N_i} R_j(t-T)``, ``sv[i] = sum_{j in N_i} (R_j w_j)(t-T)``;
@@ -156,7 +161,8 @@ def law_acceleration(R, j, w0, w1, w2, sR, sv, i, kv, kP, KDP, H, Hi, degi):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def dexpinv3(u0, u1, u2, w0, w1, w2):
+def dexpinv3(u0: float, u1: float, u2: float, w0: float, w1: float,
+             w2: float) -> tuple[float, float, float]:
     """``w + u x w / 2 + u x (u x w) / 12`` on scalars."""
     c0 = u1 * w2 - u2 * w1
     c1 = u2 * w0 - u0 * w2

@@ -19,13 +19,13 @@ from typing import Any
 import numpy as np
 
 from ..core import so3
+from ..core.network import network_from
+from ..core.system import PAPER_INERTIA, System
+from ..core.validation import positive_number
 from ..errors import AttsyncError, ConfigError
 from ..io import read_toml
-from ..core.network import network_from
-from ..core.validation import positive_number
 from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
-from ..core.system import PAPER_INERTIA, System
 
 __all__ = ["load_scenario", "load_scenario_file", "scenario_from_dict", "resolve_scenario", "random_initial_attitudes",
            "DEFAULTS", "VerifySpec", "verify_spec_from_dict", "DISTRIBUTIONS", "MAX_STARTS"]
@@ -255,10 +255,10 @@ def _is_numeric_list(x) -> bool:
 
 def resolve_scenario(*, preset_name: str | None, config: str | None, overrides: dict | None = None) -> Scenario:
     """One scenario from exactly one of a preset name and a config file, plus overrides."""
-    if (preset_name is None) == (config is None):
-        raise ConfigError("give exactly one of --preset and --config")
-    if config is not None:
+    if config is not None and preset_name is None:
         return load_scenario(config, overrides=overrides)
+    if preset_name is None or config is not None:  # neither, or both
+        raise ConfigError("give exactly one of --preset and --config")
     sc = preset(preset_name)
     if overrides:
         vals = {"dt": sc.dt, "t_end": sc.t_end, "sample_dt": sc.sample_dt, **overrides}

@@ -42,18 +42,22 @@ delay step: no array grows with n^2.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Callable, NamedTuple, Sequence, Union
+from types import EllipsisType
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..core.control import ControlParams
+from ..core.network import Network
 from ..core.system import RK4_STABILITY_LIMIT, System, fastest_rate
 from ..core.validation import positive_number
 from ..errors import ConfigError, ShapeError, StiffnessWarning
 from . import numpy_loop
+from .problem import LoopResult, Problem, Progress
 from .resources import check_memory, format_bytes, remedy_for, simulation_bytes
 
 __all__ = ["simulate", "Trajectory", "HistorySpec", "HISTORIES", "BACKENDS", "dt_divides", "DIVERGENCE_OMEGA",
@@ -61,7 +65,9 @@ __all__ = ["simulate", "Trajectory", "HistorySpec", "HISTORIES", "BACKENDS", "dt
 
 FloatArray = NDArray[np.float64]
 HistoryFn = Callable[[float], tuple[ArrayLike, ArrayLike]]
-HistorySpec = Union[str, HistoryFn]
+HistorySpec = str | HistoryFn
+#: What indexes a trajectory's batch (as numpy indexes an array).
+BatchIndex = int | slice | EllipsisType | None | Sequence[int] | NDArray[np.integer[Any]] | NDArray[np.bool_]
 HISTORIES = ("rest", "constant-velocity")
 #: A run is declared diverged when any |w_i| exceeds this (rad/s) or a value is not finite.
 DIVERGENCE_OMEGA = 1e4
@@ -88,7 +94,7 @@ def numba_available() -> bool:
     return True
 
 
-def _integrator(backend: object) -> tuple[str, Callable]:
+def _integrator(backend: object) -> tuple[str, Callable[..., LoopResult]]:
     """The time loop for ``backend``: ``numpy_loop.integrate`` or ``kernel.integrate`` (numba)."""
     if not isinstance(backend, str) or backend not in BACKENDS:
         raise ConfigError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -257,19 +263,23 @@ class Trajectory:
         if self.batch_shape != ():
             raise ShapeError(f"a batch of shape {self.batch_shape} has one System per run: use traj.systems or "
                              "traj[b].system")
-        return self.systems[()]
+        return self.systems.item()
+
+    def _first_system(self) -> System:
+        # an object array: numpy's types cannot say that its items are Systems (simulate() made them)
+        return cast(System, self.systems.flat[0])
 
     @property
-    def network(self):
+    def network(self) -> Network:
         """The network, shared by every run of the batch."""
-        return self.systems.flat[0].network
+        return self._first_system().network
 
     @property
     def delay(self) -> float:
         """The delay ``T``, shared by every run of the batch."""
-        return self.systems.flat[0].delay
+        return self._first_system().delay
 
-    def __getitem__(self, index) -> "Trajectory":
+    def __getitem__(self, index: BatchIndex | tuple[BatchIndex, ...]) -> Trajectory:
         idx = index if isinstance(index, tuple) else (index,)
         if len([i for i in idx if i is not Ellipsis and i is not None]) > len(self.batch_shape):
             raise IndexError(f"too many indices for a trajectory of batch shape {self.batch_shape}")
@@ -285,30 +295,13 @@ class Trajectory:
             raise TypeError("len() of a single-run trajectory (batch shape ())")
         return self.batch_shape[0]
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Trajectory]:
         for b in range(len(self)):
             yield self[b]
 
     def __repr__(self) -> str:
         return (f"Trajectory(batch_shape={self.batch_shape}, samples={self.t.size}, n={self.R.shape[-3]}, "
                 f"dt={self.dt!r}, diverged={int(np.sum(self.diverged))})")
-
-
-class Problem(NamedTuple):
-    """The validated runs, flattened to B = prod(batch_shape): what both time loops take
-    (:func:`attsync_verify.sim.numpy_loop.integrate`, ``attsync_verify.sim.kernel.integrate``)."""
-
-    params: ControlParams
-    R0: FloatArray          # (B, n, 3, 3)
-    w0: FloatArray          # (B, n, 3)
-    hidx: NDArray[np.int64]  # (B,): -1 rest history, else the row of HR/Hw
-    HR: FloatArray          # (H, K, n, 3, 3) tabulated histories on the half-step grid of [-T, 0]
-    Hw: FloatArray          # (H, K, n, 3)
-    m: int
-    dt: float
-    N: int
-    sample_every: int
-    divergence_omega: float
 
 
 def _nested_objects(x, what: str, scalar) -> NDArray[np.object_]:
@@ -326,10 +319,10 @@ def _nested_objects(x, what: str, scalar) -> NDArray[np.object_]:
             return np.stack([_nested_objects(it, what, scalar) for it in items])
         except ValueError:
             raise ShapeError(f"`{what}` is a ragged nested sequence: its rows differ in length") from None
-    arr = np.empty(len(items), dtype=object)
+    row = np.empty(len(items), dtype=object)
     for i, it in enumerate(items):
-        arr[i] = it
-    return arr
+        row[i] = it
+    return row
 
 
 def _object_array(x, batch: tuple[int, ...], what: str, *, scalar) -> NDArray[np.object_]:
@@ -360,7 +353,8 @@ def _systems(system, batch: tuple[int, ...]) -> NDArray[np.object_]:
     return arr
 
 
-def _history_tables(hists, R0: FloatArray, w0: FloatArray, times: FloatArray):
+def _history_tables(hists: Sequence[HistorySpec], R0: FloatArray, w0: FloatArray,
+                    times: FloatArray) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
     """Histories at ``times`` in [-T, 0] for the runs that need a table (not "rest")."""
     B, n = R0.shape[:2]
     tab = [b for b, h in enumerate(hists) if not (isinstance(h, str) and h == "rest")]
@@ -460,7 +454,9 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
         raise ShapeError(f"Expected `R0` to have shape (..., n, 3, 3), got {R0.shape}")
     batch = R0.shape[:-3]
     systems = _systems(system, batch)
-    sys0 = systems.flat[0] if systems.size else (system if isinstance(system, System) else list(system)[0])
+    # an object array of Systems (numpy's types cannot say so: hence the cast)
+    sys0 = cast(System, systems.flat[0]) if systems.size else (system if isinstance(system, System) else
+                                                               list(system)[0])
     n, net = sys0.n, sys0.network
     if R0.shape[-3] != n:
         raise ShapeError(f"Expected `R0` to have shape (..., {n}, 3, 3) for the system's {n} bodies, got {R0.shape}")
@@ -476,7 +472,8 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
                             error_estimate=error_estimate)
     check_memory(need["total"], memory_limit, what=f"simulate on {net.name or 'the network'} (n = {n})",
                  size=f"{B} run{'s' if B != 1 else ''} x {S} samples x {n} bodies: {format_bytes(need['outputs'])}; "
-                      f"delay buffers of {2 * m + 4} half-steps: {format_bytes(need['state'])}", remedy=remedy_for(need))
+                      f"delay buffers of {2 * m + 4} half-steps: {format_bytes(need['state'])}",
+                 remedy=remedy_for(need))
     # validation (copies are made only now, after the estimate)
     R0 = so3.validate_rotations(R0, "R0")
     w0 = so3.validate_vectors(w0, "w0")
@@ -498,25 +495,32 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
         warnings.warn(f"dt={dt:g} is beyond RK4's stability limit for the gains of run {b} (dt * rate = "
                       f"{r:.3g} > {RK4_STABILITY_LIMIT}): expect a spurious divergence or meaningless "
                       f"values; use dt <= {RK4_STABILITY_LIMIT / (r / dt):.3g}", StiffnessWarning, stacklevel=2)
-    params = ControlParams.from_systems(sys_flat) if B else None
-    problem = Problem(params, R0b, w0b, hidx, HR, Hw, m, dt, N, sample_every, divergence_omega)
-    outer = progress
-    if progress is not None and error_estimate:
-        progress = lambda f: outer(f / 3.0)  # noqa: E731  the dt/2 rerun is twice the work
+    coarse_progress: Progress | None = progress
+    fine_progress: Progress | None = None
+    if progress is not None and error_estimate:  # the dt/2 rerun is twice the work
+        report = progress
+        coarse_progress = lambda f: report(f / 3.0)  # noqa: E731  (a one-line callback)
+        fine_progress = lambda f: report(1.0 / 3.0 + 2.0 * f / 3.0)  # noqa: E731  (a one-line callback)
     kw = {} if kind == "numpy" else {"threads": threads}
-    res = integrator(problem, progress, **kw) if B else _empty(n, S)
     ee = None
-    if error_estimate and B:
-        fine_progress = None if outer is None else (lambda f: outer(1.0 / 3.0 + 2.0 * f / 3.0))
-        fhidx, fHR, fHw = _history_tables(hist_flat, R0b, w0b, np.arange(-4 * m, 1) * 0.25 * dt)
-        fine = integrator(problem._replace(hidx=fhidx, HR=fHR, Hw=fHw, m=2 * m, dt=dt / 2, N=2 * N,
-                                           sample_every=2 * sample_every), fine_progress, **kw)
-        ee = {k: v.reshape(batch) for k, v in _richardson(res, fine, net).items()}
+    if not B:
+        res = _empty(n, S)
+    else:
+        problem = Problem(ControlParams.from_systems(sys_flat), R0b, w0b, hidx, HR, Hw, m, dt, N, sample_every,
+                          divergence_omega)
+        res = integrator(problem, coarse_progress, **kw)
+        if error_estimate:
+            fine_grid = (np.arange(-4 * m, 1) * 0.25 * dt).astype(np.float64)
+            fhidx, fHR, fHw = _history_tables(hist_flat, R0b, w0b, fine_grid)
+            fine = integrator(problem._replace(hidx=fhidx, HR=fHR, Hw=fHw, m=2 * m, dt=dt / 2, N=2 * N,
+                                               sample_every=2 * sample_every), fine_progress, **kw)
+            ee = {k: v.reshape(batch) for k, v in _richardson(res, fine, net).items()}
     per_sample = {k: res[k].reshape(batch + res[k].shape[1:]) for k in
                   ("R", "w", "tau", "R_delayed", "w_delayed", "delay_integral")}
     per_run = {k: np.asarray(res[k]).reshape(batch) for k in ("diverged", "diverged_time", "orthogonality_error")}
     names = np.array([h if isinstance(h, str) else "callable" for h in hists.reshape(-1)], dtype=str).reshape(batch)
-    return Trajectory(t=np.arange(S) * sample_every * dt, dt=dt, error_estimate=ee, step_ratio=step_ratio,
+    t = (np.arange(S) * sample_every * dt).astype(np.float64)
+    return Trajectory(t=t, dt=dt, error_estimate=ee, step_ratio=step_ratio,
                       systems=np.array(systems, dtype=object, copy=True), history=names, **per_sample, **per_run)
 
 
@@ -528,13 +532,15 @@ def _default_threads() -> int:
     return default_threads()
 
 
-def _empty(n: int, S: int) -> dict:
-    z = lambda *shape: np.empty((0, S, n) + shape)  # noqa: E731
+def _empty(n: int, S: int) -> LoopResult:
+    def z(*shape: int) -> FloatArray:
+        return np.empty((0, S, n) + shape)
+
     return dict(R=z(3, 3), w=z(3), tau=z(3), R_delayed=z(3, 3), w_delayed=z(3), delay_integral=np.empty((0, S, n)),
                 diverged=np.zeros(0, dtype=bool), diverged_time=np.zeros(0), orthogonality_error=np.zeros(0))
 
 
-def _richardson(coarse: dict, fine: dict, network) -> dict:
+def _richardson(coarse: LoopResult, fine: LoopResult, network: Network) -> dict[str, FloatArray]:
     """Per-run error estimates of the coarse run: ``|y_dt - y_dt/2| * 16/15`` (order 4)."""
     from ..core.metrics import sync_error
 
