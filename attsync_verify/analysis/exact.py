@@ -28,23 +28,29 @@ carry a rounding error into an exact certificate).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from fractions import Fraction
-from typing import Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import ConfigError
 
-__all__ = ["frac", "vector", "matrix", "det", "Mat", "Vec", "rotation_from_quaternion", "axis_turn", "half_turn", "is_rotation", "matmul",
-           "transpose", "matvec", "skew_vee", "dot", "norm2", "trace", "sub", "add", "scale", "identity",
-           "zero_vector", "hat", "as_float", "as_strings", "closed_loop_torques", "is_exact_equilibrium",
+__all__ = ["frac", "vector", "matrix", "det", "Mat", "Vec", "rotation_from_quaternion", "axis_turn", "half_turn",
+           "is_rotation", "matmul", "transpose", "matvec", "skew_vee", "dot", "norm2", "trace", "sub", "add", "scale",
+           "identity", "zero_vector", "hat", "as_float", "as_strings", "closed_loop_torques", "is_exact_equilibrium",
            "derivatives_at_0plus", "eq25_terms", "eq27_sum", "spd_by_minors"]
 
 Mat = tuple  # tuple of 3 tuples of 3 Fractions
 Vec = tuple  # tuple of 3 Fractions
+#: What :func:`frac` accepts: an int, a Fraction or a string such as ``"3/5"`` (never a float).
+Rational = int | Fraction | str
+#: A 3x3 matrix of rationals, as rows (a :data:`Mat`, or nested lists from JSON).
+MatrixLike = Sequence[Sequence[Rational]]
 
 
-def frac(x) -> Fraction:
+def frac(x: Rational) -> Fraction:
     """An exact rational from an int, a Fraction or a string (``"3/5"``, ``"0.25"``); floats are refused.
 
     >>> frac("3/5") + frac(2)
@@ -62,7 +68,7 @@ def frac(x) -> Fraction:
     raise ConfigError(f"expected an exact rational (int, Fraction or string), got {type(x).__name__} {x!r}")
 
 
-def vector(v) -> Vec:
+def vector(v: Iterable[Rational]) -> Vec:
     """An exact 3-vector from rational entries (see :func:`frac`)."""
     v = tuple(frac(x) for x in v)
     if len(v) != 3:
@@ -70,7 +76,7 @@ def vector(v) -> Vec:
     return v
 
 
-def matrix(M) -> Mat:
+def matrix(M: Iterable[Iterable[Rational]]) -> Mat:
     """An exact 3x3 matrix from rational entries (see :func:`frac`)."""
     rows = tuple(tuple(frac(x) for x in r) for r in M)
     if len(rows) != 3 or any(len(r) != 3 for r in rows):
@@ -99,19 +105,22 @@ def matvec(A: Mat, v: Vec) -> Vec:
     return tuple(sum((A[i][k] * v[k] for k in range(3)), Fraction(0)) for i in range(3))
 
 
-def add(a, b):
+def add(a: Mat | Vec, b: Mat | Vec) -> Mat | Vec:
+    """``a + b`` entrywise, for two matrices or two vectors of the same size."""
     if isinstance(a[0], tuple):
-        return tuple(tuple(x + y for x, y in zip(r, s)) for r, s in zip(a, b))
-    return tuple(x + y for x, y in zip(a, b))
+        return tuple(tuple(x + y for x, y in zip(r, s, strict=True)) for r, s in zip(a, b, strict=True))
+    return tuple(x + y for x, y in zip(a, b, strict=True))
 
 
-def sub(a, b):
+def sub(a: Mat | Vec, b: Mat | Vec) -> Mat | Vec:
+    """``a - b`` entrywise, for two matrices or two vectors of the same size."""
     if isinstance(a[0], tuple):
-        return tuple(tuple(x - y for x, y in zip(r, s)) for r, s in zip(a, b))
-    return tuple(x - y for x, y in zip(a, b))
+        return tuple(tuple(x - y for x, y in zip(r, s, strict=True)) for r, s in zip(a, b, strict=True))
+    return tuple(x - y for x, y in zip(a, b, strict=True))
 
 
-def scale(c, a):
+def scale(c: Rational, a: Mat | Vec) -> Mat | Vec:
+    """``c a`` for a rational ``c`` and a matrix or vector ``a``."""
     c = frac(c)
     if isinstance(a[0], tuple):
         return tuple(tuple(c * x for x in r) for r in a)
@@ -119,7 +128,7 @@ def scale(c, a):
 
 
 def dot(a: Vec, b: Vec) -> Fraction:
-    return sum((x * y for x, y in zip(a, b)), Fraction(0))
+    return sum((x * y for x, y in zip(a, b, strict=True)), Fraction(0))
 
 
 def norm2(a: Vec) -> Fraction:
@@ -152,11 +161,12 @@ def is_rotation(R: Mat) -> bool:
     return matmul(transpose(R), R) == identity() and det(R) == 1
 
 
-def rotation_from_quaternion(q: Sequence) -> Mat:
+def rotation_from_quaternion(q: Sequence[Rational]) -> Mat:
     """``R(q) = Q(q) / |q|^2`` for a non-zero rational quaternion ``q = (a, b, c, d)`` (scalar first).
 
     >>> rotation_from_quaternion([0, 1, 0, 0])      # a half turn about e_x
-    ((Fraction(1, 1), Fraction(0, 1), Fraction(0, 1)), (Fraction(0, 1), Fraction(-1, 1), Fraction(0, 1)), (Fraction(0, 1), Fraction(0, 1), Fraction(-1, 1)))
+    ((Fraction(1, 1), Fraction(0, 1), Fraction(0, 1)), (Fraction(0, 1), Fraction(-1, 1), Fraction(0, 1)),
+     (Fraction(0, 1), Fraction(0, 1), Fraction(-1, 1)))
     """
     a, b, c, d = (frac(x) for x in q)
     N = a * a + b * b + c * c + d * d
@@ -168,7 +178,7 @@ def rotation_from_quaternion(q: Sequence) -> Mat:
     return tuple(tuple(x / N for x in r) for r in Q)
 
 
-def axis_turn(axis: Sequence, cos, sin) -> Mat:
+def axis_turn(axis: Sequence[Rational], cos: Rational, sin: Rational) -> Mat:
     """``exp(theta S(n)) = I + sin(theta) S(n) + (1 - cos(theta)) S(n)^2`` for a rational UNIT axis
     ``n`` and rational ``cos(theta)``, ``sin(theta)`` with ``cos^2 + sin^2 = 1`` (both checked exactly).
 
@@ -194,7 +204,7 @@ def axis_turn(axis: Sequence, cos, sin) -> Mat:
     return add(add(identity(), scale(s, S)), scale(1 - c, matmul(S, S)))
 
 
-def half_turn(axis: Sequence) -> Mat:
+def half_turn(axis: Sequence[Rational]) -> Mat:
     """The half turn ``2 n n^T / |n|^2 - I`` about any non-zero rational axis (exactly a rotation).
 
     >>> H = half_turn((1, 1, 0))
@@ -208,19 +218,19 @@ def half_turn(axis: Sequence) -> Mat:
     return tuple(tuple(2 * n[i] * n[j] / N - (1 if i == j else 0) for j in range(3)) for i in range(3))
 
 
-def as_float(x) -> np.ndarray:
+def as_float(x: Mat | Vec) -> NDArray[np.float64]:
     """A float array of an exact vector / matrix (for a numerical replay of the same object)."""
     return np.array([[float(v) for v in r] for r in x] if isinstance(x[0], tuple) else [float(v) for v in x])
 
 
-def as_strings(x):
+def as_strings(x: Fraction | Sequence[Any]) -> Any:
     """The exact entries as strings (JSON), nested like ``x``."""
     if isinstance(x, Fraction):
         return str(x)
     return [as_strings(v) for v in x]
 
 
-def spd_by_minors(M) -> dict:
+def spd_by_minors(M: MatrixLike) -> dict:
     """Sylvester's criterion, exactly: a symmetric rational 3x3 ``M`` is positive definite iff its
     leading principal minors are all > 0. Returns ``{"symmetric", "minors", "positive_definite"}``
     (minors as strings).
@@ -238,7 +248,7 @@ def spd_by_minors(M) -> dict:
 
 
 # --------------------------------------------------------------------------- the closed loop, exactly
-def _pairs(edges, n: int) -> list[tuple[int, int]]:
+def _pairs(edges: Iterable[Sequence[int]], n: int) -> list[tuple[int, int]]:
     """Ordered pairs ``(i, j in N_i)`` of 0-based undirected ``edges`` (each edge in both directions)."""
     out = []
     for a, b in edges:
@@ -249,10 +259,13 @@ def _pairs(edges, n: int) -> list[tuple[int, int]]:
     return out
 
 
-def closed_loop_torques(edges, R, w, R_delayed, w_delayed, *, k_v, k_P, K_D, P) -> list[Vec]:
+def closed_loop_torques(edges: Sequence[Sequence[int]], R: Sequence[Mat], w: Sequence[Vec], R_delayed: Sequence[Mat],
+                        w_delayed: Sequence[Vec], *, k_v: Rational, k_P: Rational, K_D: Sequence[MatrixLike],
+                        P: Sequence[MatrixLike]) -> list[Vec]:
     """The torques of the law (6), exactly, per body:
 
-    ``tau_i = -k_v sum_j (w_i - R_i^T R_j(t-T) w_j(t-T)) - k_P sum_j skew_vee(R_j^T(t-T) R_i) - (K_D,i + P_i) w_i``.
+    ``tau_i = -k_v sum_j (w_i - R_i^T R_j(t-T) w_j(t-T)) - k_P sum_j skew_vee(R_j^T(t-T) R_i)
+    - (K_D,i + P_i) w_i``.
 
     ``edges``: 0-based pairs; ``R``, ``R_delayed``: exact rotations per body; ``w``, ``w_delayed``:
     exact vectors; ``K_D``, ``P``: exact 3x3 matrices per body.
@@ -273,7 +286,8 @@ def closed_loop_torques(edges, R, w, R_delayed, w_delayed, *, k_v, k_P, K_D, P) 
     return tau
 
 
-def is_exact_equilibrium(edges, R, *, k_v, k_P, K_D, P) -> dict:
+def is_exact_equilibrium(edges: Sequence[Sequence[int]], R: Sequence[Mat], *, k_v: Rational, k_P: Rational,
+                         K_D: Sequence[MatrixLike], P: Sequence[MatrixLike]) -> dict:
     """Is the constant state ``R_i(t) = R_i``, ``w_i(t) = 0`` (with the rest history) an exact
     equilibrium of (1), (2), (6)? With ``w = 0`` the kinematics (1) give ``dR/dt = 0`` and (2) gives
     ``H dw/dt = tau`` (the gyroscopic term vanishes), so it is one iff every torque (6), evaluated
@@ -298,7 +312,9 @@ def is_exact_equilibrium(edges, R, *, k_v, k_P, K_D, P) -> dict:
             "edge_terms_zero": all(skew_vee(matmul(transpose(R[b]), R[a])) == zero_vector() for a, b in edges)}
 
 
-def derivatives_at_0plus(edges, R0, w0, R_hist, w_hist, *, H, k_v, k_P, K_D, P, delay) -> dict:
+def derivatives_at_0plus(edges: Sequence[Sequence[int]], R0: Sequence[Mat], w0: Sequence[Vec], R_hist: Sequence[Mat],
+                         w_hist: Sequence[Vec], *, H: Sequence[MatrixLike], k_v: Rational, k_P: Rational,
+                         K_D: Sequence[MatrixLike], P: Sequence[MatrixLike], delay: Rational) -> dict:
     """Right derivatives at ``t = 0+`` of the functional quantities, exactly, from the state at 0
     (``R0``, ``w0``) and the history's end values ``R_hist = R(-T)``, ``w_hist = w(-T)``.
 
@@ -361,7 +377,7 @@ def _cross(a: Vec, b: Vec) -> Vec:
 
 
 # --------------------------------------------------------------------------- (25), (27)
-def eq25_terms(R, edges) -> dict:
+def eq25_terms(R: Sequence[Mat], edges: Sequence[Sequence[int]]) -> dict:
     """(25) term by term, exactly: for every node ``l`` and ordered pair ``(i, j)``,
     ``lhs = skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i)`` and the printed last form
     ``printed = 1/4 tr[R_l^T R_i - R_l^T R_i R_j^T R_i]``; keys ``(l, i, j)`` (0-based)."""
@@ -370,20 +386,20 @@ def eq25_terms(R, edges) -> dict:
     for i, j in _pairs(edges, n):
         J = matmul(transpose(R[j]), R[i])
         b = skew_vee(J)
-        for l in range(n):
+        for l in range(n):  # noqa: E741  (the paper's index l of (25))
             LtI = matmul(transpose(R[l]), R[i])
             out[(l, i, j)] = (dot(skew_vee(LtI), b), Fraction(1, 4) * (trace(LtI) - trace(matmul(LtI, J))))
     return out
 
 
-def eq27_sum(R, edges, reading: str) -> Fraction:
+def eq27_sum(R: Sequence[Mat], edges: Sequence[Sequence[int]], reading: str) -> Fraction:
     """``1/4 sum_i sum_l sum_{j in N_i}`` of the bracket of (27) under ``reading`` (``"a"``-``"d"``, as
     :data:`attsync_verify.analysis.lemmas.EQ27_READINGS`), exactly."""
     n = len(R)
     total = Fraction(0)
     for i, j in _pairs(edges, n):
         J = matmul(transpose(R[j]), R[i])
-        for l in range(n):
+        for l in range(n):  # noqa: E741  (the paper's index l of (27))
             LtI, ItL = matmul(transpose(R[l]), R[i]), matmul(transpose(R[i]), R[l])
             S = add(LtI, ItL)
             if reading == "a":

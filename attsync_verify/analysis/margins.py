@@ -36,6 +36,8 @@ minimum), the exact pass evaluates up to all pairs, O(n^2) time but still O(n) m
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -79,7 +81,7 @@ def pair_dots(Fa: ArrayLike, Fb: ArrayLike) -> FloatArray:
     >>> float(pair_dots(np.eye(3).ravel(), np.eye(3).ravel()))
     3.0
     """
-    return np.einsum("...k,...k->...", Fa, Fb)
+    return np.einsum("...k,...k->...", np.asarray(Fa, dtype=np.float64), np.asarray(Fb, dtype=np.float64))
 
 
 def _slack(nu: FloatArray, u: FloatArray) -> float:
@@ -142,12 +144,13 @@ def sample_min_margin(F: ArrayLike, *, best: float = np.inf, best_pair: tuple[in
             if pos_p.size:
                 best_key = _evaluate(F, order, pos_p, pos_q, best_key)
             return float(best_key[0]), (int(best_key[1]), int(best_key[2]))
-    best_key = _chunked(F, order, us, nu_min, eps, best_key, tau)
+    best_key = _chunked(F, order, us, best_key, tau)
     return float(best_key[0]), (int(best_key[1]), int(best_key[2]))
 
 
-def _chunked(F, order, us, nu_min, eps, best_key, tau):
-    """The exact pass in numpy: candidate pairs (by sorted position) evaluated in chunks."""
+def _chunked(F, order, us, best_key, tau):
+    """The exact pass in numpy: candidate pairs (by sorted position) evaluated in chunks; ``tau(best_key)``
+    is the bound below which no pair can reach the best value (it carries ``nu_min`` and the slack)."""
     n = us.size
     neg = -us  # ascending
     p = 1  # position in the sorted order; partners are the positions q < p (larger or equal u)
@@ -210,21 +213,22 @@ def _scan_candidates(scan, Ft, us, nu_min, eps, best_key, scale):
 
     n = us.size
     delta = DELTA * scale
-    T = 1 if n < THREADED_MIN else _threads()
+    n_threads = 1 if n < THREADED_MIN else _threads()
     bufs = [(np.empty(CAPACITY, dtype=np.int64), np.empty(CAPACITY, dtype=np.int64), np.empty(CAPACITY))
-            for _ in range(T)]
-    res = [None] * T
+            for _ in range(n_threads)]
+    # (best, count, overflow) per thread: None until that thread's scan has returned
+    res: list[Any] = [None] * n_threads
     b0 = float(best_key[0])
 
-    def work(t):
-        res[t] = scan(Ft, us, nu_min, eps, delta, b0, t, T, bufs[t][0], bufs[t][1], bufs[t][2])
+    def work(t: int) -> None:
+        res[t] = scan(Ft, us, nu_min, eps, delta, b0, t, n_threads, bufs[t][0], bufs[t][1], bufs[t][2])
 
-    on_threads(work, T)
+    on_threads(work, n_threads)
     if any(r[2] for r in res):  # overflow
         return None
     final = min([b0] + [r[0] for r in res])  # >= the exact minimum (each is a compiled value + delta)
     ps, qs = [], []
-    for (P, Q, V), (_, k, _) in zip(bufs, res):
+    for (P, Q, V), (_, k, _) in zip(bufs, res, strict=True):
         keep = V[:k] <= final + delta
         ps.append(P[:k][keep])
         qs.append(Q[:k][keep])

@@ -11,8 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 __all__ = ["scan_pairs"]
+
+# The annotations are for readers and mypy: numba compiles each function for the types it is called with.
+FloatArray = NDArray[np.float64]
 
 
 @njit(cache=True, error_model="numpy", nogil=True, fastmath=True)
@@ -42,7 +46,8 @@ def _partners(us, p, t):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def scan_pairs(Ft, us, nu_min, eps, delta, best, start, stride, P, Q, V):
+def scan_pairs(Ft: FloatArray, us: FloatArray, nu_min: float, eps: float, delta: float, best: float, start: int,
+               stride: int, P: NDArray[np.int64], Q: NDArray[np.int64], V: FloatArray) -> tuple[float, int, bool]:
     """Pairs ``(p, q)``, ``q < p``, of bodies sorted by ``us`` (descending), rows ``p = start,
     start + stride, ...``, whose dot product minus 1 may be within ``delta`` of the minimum.
 

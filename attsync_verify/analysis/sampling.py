@@ -17,6 +17,7 @@ import math
 
 import networkx as nx
 import numpy as np
+from numpy.typing import NDArray
 
 from ..core import so3
 from ..core.network import Network, named_topology
@@ -48,7 +49,8 @@ def draw_inertia(rng: np.random.Generator, *, max_condition: float = 10.0) -> np
     return (Q * ev) @ Q.T
 
 
-def draw_configuration(rng: np.random.Generator, kind: str, *, trees_only: bool = False, variant: int = 0):
+def draw_configuration(rng: np.random.Generator, kind: str, *, trees_only: bool = False,
+                       variant: int = 0) -> tuple[Network, NDArray[np.float64], str]:
     """``(network, R (n, 3, 3), name)`` for the checks of (15)-(28).
 
     ``kind``: ``"haar"`` (Haar + edge draws; Theorem 2's assumption mostly fails), ``"cone"``
@@ -67,14 +69,16 @@ def draw_configuration(rng: np.random.Generator, kind: str, *, trees_only: bool 
             return net, R, "antipodal-tree"
         if sub == 1:
             n = int(rng.integers(3, 9))
-            return named_topology(f"ring:{n}"), twisted_ring(n, int(rng.integers(1, n)), so3.random_rotations(rng)), "twisted-ring"
+            ring = twisted_ring(n, int(rng.integers(1, n)), so3.random_rotations(rng))
+            return named_topology(f"ring:{n}"), ring, "twisted-ring"
         net = draw_network(rng)
         return net, np.broadcast_to(so3.random_rotations(rng), (net.n, 3, 3)).copy(), "synchronized"
     net = draw_tree(rng, int(rng.integers(2, 8))) if trees_only else draw_network(rng)
     if kind == "haar":
         return net, draw_rotations(rng, (net.n,)), kind
     if kind == "cone":
-        return net, draw_cone(rng, (net.n,), float(rng.uniform(0.0, 0.99 * math.pi / 4)), center=so3.random_rotations(rng)), kind
+        half_angle = float(rng.uniform(0.0, 0.99 * math.pi / 4))
+        return net, draw_cone(rng, (net.n,), half_angle, center=so3.random_rotations(rng)), kind
     raise ValueError(f"unknown configuration kind {kind!r}; expected haar, cone or equilibrium")
 
 
@@ -92,7 +96,7 @@ def draw_network(rng: np.random.Generator, *, min_n: int = 3, max_n: int = 8, cy
     missing = [(a, b) for a in range(n) for b in range(a + 1, n) if (a, b) not in present]
     k = int(rng.integers(0, 4)) if cycles is None else int(cycles)
     k = min(k, len(missing))
-    pick = rng.choice(len(missing), size=k, replace=False) if k else []
+    pick: NDArray[np.int64] | list[int] = rng.choice(len(missing), size=k, replace=False) if k else []
     return network_from_edge_list(n, tree + [missing[int(p)] for p in pick], f"random:{n}:{k}")
 
 
@@ -113,7 +117,8 @@ def draw_rotations(rng: np.random.Generator, shape: tuple[int, ...] = (), *, edg
     return np.where((u < edge_weight)[..., None, None], E, R)
 
 
-def draw_cone(rng: np.random.Generator, shape: tuple[int, ...], alpha: float, *, center: np.ndarray | None = None) -> np.ndarray:
+def draw_cone(rng: np.random.Generator, shape: tuple[int, ...], alpha: float, *,
+              center: np.ndarray | None = None) -> np.ndarray:
     """Rotations ``center @ exp(theta n)``, theta uniform in [0, alpha], n uniform."""
     theta = rng.uniform(0.0, alpha, size=shape)
     E = so3.exp(theta[..., None] * draw_unit_vectors(rng, shape))
