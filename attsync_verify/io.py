@@ -14,6 +14,7 @@ import tempfile
 import tomllib
 from contextvars import ContextVar
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -198,7 +199,7 @@ def read_toml(path: str | Path, *, what: str = "config file") -> dict:
         raise ConfigError(f"malformed TOML in {str(p)!r}: {exc}") from None
 
 
-def submodules(package) -> list:
+def submodules(package: ModuleType) -> list[ModuleType]:
     """Import and return the public (not ``_``-prefixed) submodules of ``package``, by name.
 
     The discovery seam of checks, sections and CLI commands: a new module is picked up

@@ -18,8 +18,8 @@ holds the built-in table to that).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 __all__ = ["Headline", "HEADLINES", "MIN_FINDINGS", "MAX_FINDINGS", "findings"]
 

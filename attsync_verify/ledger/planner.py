@@ -18,13 +18,15 @@ import os
 import sys
 import time
 import traceback
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, TextIO
 
 from ..io import dumps
 from .budget import Budget
 from .claims import Claim, ClaimResult, all_claims, run_claim
-from .evidence import closure, gather, registry as evidence_registry
+from .evidence import closure, gather
+from .evidence import registry as evidence_registry
 from .schema import SchemaError, SectionContent, SectionRow
 
 __all__ = ["Unit", "Plan", "plan", "execute", "run_unit", "run_section", "section_row", "section_result_row",
@@ -53,8 +55,8 @@ class Plan:
     skipped_sections: Mapping[str, str] = field(default_factory=dict)
 
 
-def plan(claims: list[Claim], sections: list, *, selected_claims=None, selected_sections=None,
-         registry: Mapping | None = None) -> Plan:
+def plan(claims: list[Claim], sections: list, *, selected_claims: Collection[str] | None = None,
+         selected_sections: Collection[str] | None = None, registry: Mapping | None = None) -> Plan:
     """Group the selected claims and sections into units (see the module docstring).
 
     ``selected_claims`` / ``selected_sections``: sets of ids, or None for every one. A claim that
@@ -64,7 +66,8 @@ def plan(claims: list[Claim], sections: list, *, selected_claims=None, selected_
     by_id = {c.id: c for c in claims}
     secs = [m for m in sections if selected_sections is None or m.SECTION_ID in selected_sections]
     skipped = {m.SECTION_ID: "skipped by the report config ([run] sections)" for m in sections if m not in secs}
-    run_claims = [c.id for c in claims if c.check is not None and (selected_claims is None or c.id in selected_claims)]
+    run_claims = [c.id for c in claims
+                  if c.check is not None and (selected_claims is None or c.id in selected_claims)]
     for m in secs:
         for cid in getattr(m, "READS", ()):
             if cid in by_id and by_id[cid].check is not None and cid not in run_claims:
@@ -117,7 +120,7 @@ def plan(claims: list[Claim], sections: list, *, selected_claims=None, selected_
 # -------------------------------------------------------------------------- running one unit
 
 def section_result_row(mod: Any, status: str, *, sid: str | None = None, runtime_s: float | None = None,
-                 error: str | None = None, tb: str | None = None, content: dict | None = None) -> dict:
+                       error: str | None = None, tb: str | None = None, content: dict | None = None) -> dict:
     """A section's row in report.json (the schema's :class:`SectionRow`), for a result or an error."""
     sid = sid if sid is not None else mod.SECTION_ID
     row = SectionRow(id=sid, title=getattr(mod, "TITLE", sid), status=status, order=getattr(mod, "ORDER", 100),
@@ -125,7 +128,7 @@ def section_result_row(mod: Any, status: str, *, sid: str | None = None, runtime
     return {**row.as_dict(), "content": content}
 
 
-def run_section(mod, budget: Budget, evidence: Mapping[str, Any], verdicts: Mapping[str, ClaimResult],
+def run_section(mod: Any, budget: Budget, evidence: Mapping[str, Any], verdicts: Mapping[str, ClaimResult],
                 progress: Callable[[float], None]) -> dict:
     """Run one section; a crash or invalid data is an ``error`` row, never a pass."""
     t0 = time.perf_counter()
@@ -136,18 +139,19 @@ def run_section(mod, budget: Budget, evidence: Mapping[str, Any], verdicts: Mapp
             plain = json.loads(dumps(content))  # numpy values become JSON numbers, NaN becomes null
         except (TypeError, ValueError) as exc:
             return section_result_row(mod, "error", error=f"invalid section data: not JSON-serialisable: {exc}",
-                                runtime_s=time.perf_counter() - t0)
+                                      runtime_s=time.perf_counter() - t0)
         try:  # the schema's one validator (the renderer uses the same one)
             checked = SectionContent.from_dict(plain).as_dict()
         except SchemaError as exc:
-            return section_result_row(mod, "error", error=f"invalid section data: {exc}", runtime_s=time.perf_counter() - t0)
+            return section_result_row(mod, "error", error=f"invalid section data: {exc}",
+                                      runtime_s=time.perf_counter() - t0)
     except Exception as exc:  # a crashing section is an error row, never a pass
         return section_result_row(mod, "error", error=f"{type(exc).__name__}: {exc}", tb=traceback.format_exc(),
-                            runtime_s=time.perf_counter() - t0)
+                                  runtime_s=time.perf_counter() - t0)
     return section_result_row(mod, "ok", content=checked, runtime_s=time.perf_counter() - t0)
 
 
-def section_row(mod, budget: Budget, *, registry: Mapping | None = None) -> dict:
+def section_row(mod: Any, budget: Budget, *, registry: Mapping | None = None) -> dict:
     """Run one section on its own (its evidence and the claims it reads included), in this process:
     the row the report would hold (``status``, ``content``, ...)."""
     registry = evidence_registry() if registry is None else registry
@@ -217,10 +221,20 @@ def run_unit(unit: Unit, budget: Budget, *, claims: Mapping[str, Claim], section
             out["sections"][sid] = section_result_row(mod, "error", runtime_s=0.0, error=msg, tb=tb)
         else:
             reads = {cid: results[cid] for cid in getattr(mod, "READS", ()) if cid in results}
-            out["sections"][sid] = run_section(mod, budget, evidence, reads,
-                                               lambda f, k=sid: notify("section", k, min(float(f), 0.99)))
+            out["sections"][sid] = run_section(mod, budget, evidence, reads, _section_progress(notify, sid))
         notify("section", sid, 1.0)
     return out
+
+
+def _section_progress(notify: Callable[[str, str, float], None], sid: str) -> Callable[[float], None]:
+    """A section's progress callback: ``notify("section", sid, fraction)``, below 1 until the section is done."""
+    def progress(fraction: float) -> None:
+        notify("section", sid, min(float(fraction), 0.99))
+    return progress
+
+
+def _ignore_notice(_kind: str, _key: str, _frac: float) -> None:
+    pass
 
 
 # -------------------------------------------------------------------------- processes
@@ -250,7 +264,7 @@ def _worker_unit(unit: Unit, budget: Budget) -> dict:  # top level: pickled by r
 
 
 def execute(p: Plan, budget: Budget, *, claims: list[Claim], sections: list, registry: Mapping, jobs: int = 1,
-            status: "StatusLine | None" = None, spawn: bool = True, have: Mapping[str, Any] | None = None) -> dict:
+            status: StatusLine | None = None, spawn: bool = True, have: Mapping[str, Any] | None = None) -> dict:
     """Run every unit of ``p``: in this process when ``jobs <= 1``, when ``spawn`` is false (the
     claims, sections or registry were injected: tests), when evidence is handed in (``have``: computed
     already for this budget, e.g. once per test session) or when there is a single unit; else on
@@ -258,7 +272,7 @@ def execute(p: Plan, budget: Budget, *, claims: list[Claim], sections: list, reg
 
     Returns ``{"claims": {id: row}, "sections": {id: row}, "evidence": {name: seconds}}``.
     """
-    notify = status.update if status is not None else (lambda kind, key, frac: None)
+    notify = status.update if status is not None else _ignore_notice
     if jobs > 1 and spawn and have is None and len(p.units) > 1:
         return _run_parallel(p, budget, jobs, notify)
     merged: dict = {"claims": {}, "sections": {}, "evidence": {}}
@@ -315,7 +329,8 @@ def _crash_rows(unit: Unit, exc: BaseException) -> dict:
     msg = f"worker process failed: {type(exc).__name__}: {exc}"
     by_id = {c.id: c for c in all_claims()}
     mods = {m.SECTION_ID: m for m in section_modules()}
-    return {"claims": {cid: json.loads(dumps(by_id[cid].result("error", message=msg).as_dict())) for cid in unit.claims},
+    return {"claims": {cid: json.loads(dumps(by_id[cid].result("error", message=msg).as_dict()))
+                       for cid in unit.claims},
             "sections": {sid: section_result_row(mods.get(sid), "error", sid=sid, error=msg) for sid in unit.sections},
             "evidence": {}}
 
@@ -328,16 +343,16 @@ class StatusLine:
     The hand-written line it replaces did nothing tqdm cannot: several concurrent bars become the
     bar's postfix. Silent when stderr is not a terminal (``enabled`` overrides)."""
 
-    def __init__(self, total: int, stream=None, enabled: bool | None = None) -> None:
+    def __init__(self, total: int, stream: TextIO | None = None, enabled: bool | None = None) -> None:
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = self.stream.isatty() if enabled is None else enabled
         self.total = max(1, total)
         self.running: dict[str, float] = {}
         self.t0 = time.perf_counter()
-        self._bar = None
+        self._bar: Any = None  # a tqdm bar when enabled
         self._drawn = 0.0
         if self.enabled:
-            from tqdm import tqdm
+            from tqdm import tqdm  # type: ignore[import-untyped]  # no type information (types-tqdm: not installed)
 
             self._bar = tqdm(total=self.total, desc="report", unit="job", file=self.stream, leave=False,
                              mininterval=0.2, bar_format="{desc} {n}/{total} jobs |{bar:20}| {elapsed}{postfix}")

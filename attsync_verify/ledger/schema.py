@@ -26,11 +26,22 @@ attsync_verify.ledger.schema_reader.SchemaError: figures[0].panels[0].ylabel: mi
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
-from typing import Any, Mapping, Union
+from typing import Any
 
-from .schema_reader import (Plain, Reader, SchemaError, frozen, is_number, join_path, json_problem, kind_of,
-                            plain, read_fields)
+from .schema_reader import (
+    Plain,
+    Reader,
+    SchemaError,
+    frozen,
+    is_number,
+    join_path,
+    json_problem,
+    kind_of,
+    plain,
+    read_fields,
+)
 
 __all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "CERTIFICATES", "SAMPLINGS",
            "SECTION_KEYS", "STYLES", "YSCALES", "STATUSES", "round_sig", "failure_rate_bound", "failure_rate_words",
@@ -107,7 +118,7 @@ class Series(Plain):
     style: str = "line"
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "Series":
+    def read(cls, r: Reader, data: Any, path: str) -> Series:
         d = r.obj(data, path, ("label", "x", "y", "style"))
         x = r.axis(r.seq(d, "x", path, required=True), join_path(path, "x"), allow_text=True)
         y = r.axis(r.seq(d, "y", path, required=True), join_path(path, "y"), allow_text=False)
@@ -126,7 +137,7 @@ class Panel(Plain):
     yscale: str = "linear"
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "Panel":
+    def read(cls, r: Reader, data: Any, path: str) -> Panel:
         d = r.obj(data, path, ("ylabel", "series", "yscale"))
         series = tuple(Series.read(r, s, f"{path}.series[{i}]") for i, s in enumerate(r.seq(d, "series", path)))
         return cls(ylabel=r.text(d, "ylabel", path, nonempty=True), series=series,
@@ -145,7 +156,7 @@ class LinesFigure(Plain):
     kind: str = "lines"
 
     @classmethod
-    def read(cls, r: Reader, d: dict, path: str) -> "LinesFigure":
+    def read(cls, r: Reader, d: dict, path: str) -> LinesFigure:
         r.obj(d, path, ("kind", "id", "title", "caption", "xlabel", "panels"))
         panels = tuple(Panel.read(r, p, f"{path}.panels[{i}]") for i, p in enumerate(r.seq(d, "panels", path,
                                                                                             required=True)))
@@ -171,7 +182,7 @@ class HeatmapFigure(Plain):
     kind: str = "heatmap"
 
     @classmethod
-    def read(cls, r: Reader, d: dict, path: str) -> "HeatmapFigure":
+    def read(cls, r: Reader, d: dict, path: str) -> HeatmapFigure:
         r.obj(d, path, ("kind", "id", "title", "caption", "x", "y", "z", "xlabel", "ylabel", "zlabel", "overlays"))
         x = r.axis(r.seq(d, "x", path, required=True), join_path(path, "x"), allow_text=True)
         y = r.axis(r.seq(d, "y", path, required=True), join_path(path, "y"), allow_text=True)
@@ -193,8 +204,8 @@ class HeatmapFigure(Plain):
                    caption=r.text(d, "caption", path, default=""))
 
 
-Figure = Union[LinesFigure, HeatmapFigure]
-_FIGURES = {"lines": LinesFigure, "heatmap": HeatmapFigure}
+Figure = LinesFigure | HeatmapFigure
+_FIGURES: dict[str, type[LinesFigure] | type[HeatmapFigure]] = {"lines": LinesFigure, "heatmap": HeatmapFigure}
 
 
 def _read_figure(r: Reader, data: Any, path: str):
@@ -227,7 +238,7 @@ class Table(Plain):
     title: str = ""
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "Table":
+    def read(cls, r: Reader, data: Any, path: str) -> Table:
         d = r.obj(data, path, ("title", "columns", "rows"))
         cols = r.seq(d, "columns", path, required=True)
         if not all(isinstance(c, str) for c in cols):
@@ -256,7 +267,7 @@ class VerdictRow(Plain):
     text: str = ""
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "VerdictRow":
+    def read(cls, r: Reader, data: Any, path: str) -> VerdictRow:
         d = r.obj(data, path, ("claim", "verdict", "text"))
         return cls(claim=r.text(d, "claim", path), verdict=r.choice(d, "verdict", path, VERDICTS),
                    text=r.text(d, "text", path, default=""))
@@ -271,7 +282,7 @@ class Case(Plain):
     replay: str = ""
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "Case":
+    def read(cls, r: Reader, data: Any, path: str) -> Case:
         d = r.obj(data, path, ("title", "json", "replay"))
         return cls(json=r.mapping(d, "json", path, required=True), title=r.text(d, "title", path, default="case"),
                    replay=r.text(d, "replay", path, default=""))
@@ -288,7 +299,7 @@ class SectionContent(Plain):
     cases: tuple[Case, ...] = ()
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str = "") -> "SectionContent":
+    def read(cls, r: Reader, data: Any, path: str = "") -> SectionContent:
         if not isinstance(data, dict):
             r.fail(path, f"a section's content must be an object, got {kind_of(data)}")
             return cls()
@@ -301,17 +312,19 @@ class SectionContent(Plain):
                 r.fail(join_path(join_path(path, "values"), k), f"not JSON: {bad}")
         figures = tuple(f for f in (_read_figure(r, x, f"{join_path(path, 'figures')}[{i}]")
                                     for i, x in enumerate(r.seq(d, "figures", path))) if f is not None)
-        tables = tuple(Table.read(r, x, f"{join_path(path, 'tables')}[{i}]") for i, x in enumerate(r.seq(d, "tables", path)))
+        tables = tuple(Table.read(r, x, f"{join_path(path, 'tables')}[{i}]")
+                       for i, x in enumerate(r.seq(d, "tables", path)))
         verdicts = tuple(VerdictRow.read(r, x, f"{join_path(path, 'verdicts')}[{i}]")
                          for i, x in enumerate(r.seq(d, "verdicts", path)))
-        cases = tuple(Case.read(r, x, f"{join_path(path, 'cases')}[{i}]") for i, x in enumerate(r.seq(d, "cases", path)))
+        cases = tuple(Case.read(r, x, f"{join_path(path, 'cases')}[{i}]")
+                      for i, x in enumerate(r.seq(d, "cases", path)))
         for i, c in enumerate(cases):
             if (bad := json_problem(dict(c.json))) is not None:
                 r.fail(f"{join_path(path, 'cases')}[{i}].json", f"not JSON: {bad}")
         return cls(values=values, figures=figures, tables=tables, verdicts=verdicts, cases=cases)
 
     @classmethod
-    def from_dict(cls, data: Any) -> "SectionContent":
+    def from_dict(cls, data: Any) -> SectionContent:
         """Validate a section's content (plain JSON data); :class:`SchemaError` lists every problem."""
         r = Reader()
         return r.done(cls.read(r, data))
@@ -361,7 +374,7 @@ class LedgerRow(Plain):
                              f"{CERTIFICATES}")
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "LedgerRow":
+    def read(cls, r: Reader, data: Any, path: str) -> LedgerRow:
         d = r.obj(data, path, tuple(f.name for f in fields(cls)))
         cert = r.opt_str(d, "certificate", path)
         if cert not in (None, *CERTIFICATES):
@@ -390,13 +403,14 @@ class SectionRow(Plain):
     content: SectionContent | None = None
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "SectionRow":
+    def read(cls, r: Reader, data: Any, path: str) -> SectionRow:
         d = r.obj(data, path, tuple(f.name for f in fields(cls)))
         status = r.choice(d, "status", path, STATUSES)
         content = None
         if status == "ok" or d.get("content") is not None:
             content = SectionContent.read(r, d.get("content"), join_path(path, "content"))
-        return cls(**read_fields(r, cls, d, path, id=r.text(d, "id", path, nonempty=True), status=status, content=content))
+        return cls(**read_fields(r, cls, d, path, id=r.text(d, "id", path, nonempty=True), status=status,
+                                 content=content))
 
 
 @dataclass(frozen=True)
@@ -409,7 +423,7 @@ class Finding(Plain):
     section: str | None = None
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "Finding":
+    def read(cls, r: Reader, data: Any, path: str) -> Finding:
         d = r.obj(data, path, ("claim", "question", "section"))
         return cls(claim=r.text(d, "claim", path), question=r.text(d, "question", path, nonempty=True),
                    section=r.opt_str(d, "section", path))
@@ -442,7 +456,7 @@ class Header(Plain):
         return {**out, **plain(self.extra)}
 
     @classmethod
-    def read(cls, r: Reader, data: Any, path: str) -> "Header":
+    def read(cls, r: Reader, data: Any, path: str) -> Header:
         d = data if isinstance(data, dict) else {}
         if not isinstance(data, dict):
             r.fail(path, f"must be an object, got {kind_of(data)}")
@@ -477,7 +491,7 @@ class ReportDocument(Plain):
         return out
 
     @classmethod
-    def from_dict(cls, data: Any, *, source: str = "report") -> "ReportDocument":
+    def from_dict(cls, data: Any, *, source: str = "report") -> ReportDocument:
         """Validate a whole document. A foreign ``schema_version`` or ``kind`` is refused first (nothing
         else is read); then every problem is listed with its field path (:class:`SchemaError`)."""
         r = Reader()

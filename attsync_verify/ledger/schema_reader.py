@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import fields, is_dataclass
+from collections.abc import Mapping
+from dataclasses import Field, fields, is_dataclass
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any, ClassVar, Literal, TypeVar, overload
 
 from ..errors import ConfigError
 
@@ -22,6 +23,7 @@ __all__ = ["SchemaError", "Reader", "Plain", "read_fields", "frozen", "plain", "
            "kind_of", "join_path", "MAX_PROBLEMS"]
 
 MAX_PROBLEMS = 20
+_Value = TypeVar("_Value")
 
 
 class SchemaError(ConfigError):
@@ -89,7 +91,8 @@ class Reader:
         v = d.get(key)
         ok = v is None or (is_number(v) and (not integer or isinstance(v, int)))
         if not ok:
-            self.fail(join_path(path, key), f"must be {'an integer' if integer else 'a number'} or null, got {kind_of(v)}")
+            self.fail(join_path(path, key),
+                      f"must be {'an integer' if integer else 'a number'} or null, got {kind_of(v)}")
             return None
         return v
 
@@ -104,7 +107,16 @@ class Reader:
             return []
         return v
 
-    def mapping(self, d: dict, key: str, path: str, *, required: bool = False, nullable: bool = False):
+    @overload
+    def mapping(self, d: dict, key: str, path: str, *, required: bool = False,
+                nullable: Literal[False] = False) -> Mapping[str, Any]: ...
+
+    @overload
+    def mapping(self, d: dict, key: str, path: str, *, required: bool = False,
+                nullable: bool) -> Mapping[str, Any] | None: ...
+
+    def mapping(self, d: dict, key: str, path: str, *, required: bool = False,
+                nullable: bool = False) -> Mapping[str, Any] | None:
         if key not in d:
             if required:
                 self.fail(join_path(path, key), "missing")
@@ -125,7 +137,7 @@ class Reader:
                 break
         return tuple(values)
 
-    def done(self, value, *, source: str = ""):
+    def done(self, value: _Value, *, source: str = "") -> _Value:
         if self.problems:
             raise SchemaError(self.problems, source=source)
         return value
@@ -175,7 +187,7 @@ def json_problem(x: Any) -> str | None:
     return None
 
 
-def read_fields(r: Reader, cls, d: dict, path: str, **given) -> dict:
+def read_fields(r: Reader, cls: type, d: dict, path: str, **given: Any) -> dict[str, Any]:
     """Keyword arguments for ``cls`` read from ``d`` by each field's annotation (strings, numbers,
     mappings; required when the field has no default); ``given`` supplies the fields read otherwise."""
     from dataclasses import MISSING
@@ -209,6 +221,9 @@ def read_fields(r: Reader, cls, d: dict, path: str, **given) -> dict:
 
 
 class Plain:
+    # every subclass is a dataclass: this tells mypy so (``fields(self)``); no attribute is created here
+    __dataclass_fields__: ClassVar[dict[str, Field[Any]]]
+
     def as_dict(self) -> dict[str, Any]:
         """The plain JSON form (what report.json stores)."""
         return {f.name: plain(getattr(self, f.name)) for f in fields(self)}

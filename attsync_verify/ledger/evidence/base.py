@@ -19,8 +19,9 @@ another check or a section will read.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -45,10 +46,10 @@ class FrozenDict(dict):
     TypeError: evidence is frozen: cannot set 'b'
     """
 
-    def _refuse(self, *args, **kwargs):  # noqa: D401  (one message for every mutator)
+    def _refuse(self, *_args: object, **_kwargs: object) -> NoReturn:  # one message for every mutator
         raise TypeError("evidence is frozen: cannot modify it")
 
-    def __setitem__(self, key, value):
+    def __setitem__(self, key: object, value: object) -> NoReturn:
         raise TypeError(f"evidence is frozen: cannot set {key!r}")
 
     __delitem__ = _refuse
@@ -59,10 +60,12 @@ class FrozenDict(dict):
     update = _refuse
     __ior__ = _refuse
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[FrozenDict], tuple[dict[Any, Any]]]:
         return (FrozenDict, (dict(self),))
 
-    def __hash__(self):  # frozen containers are hashable only by identity
+    # frozen containers are hashable only by identity; dict declares itself unhashable (__hash__ = None),
+    # which mypy reads as an incompatible override
+    def __hash__(self) -> int:  # type: ignore[override]
         return id(self)
 
 
@@ -137,7 +140,7 @@ class EvidenceKind:
             raise ValueError(f"evidence name {self.name!r} must be a Python identifier")
 
 
-def closure(names, registry: Mapping[str, EvidenceKind]) -> list[str]:
+def closure(names: Iterable[str], registry: Mapping[str, EvidenceKind]) -> list[str]:
     """``names`` and everything they require, in an order where requirements come first.
 
     >>> reg = {"a": EvidenceKind("a", lambda b, p: 1), "b": EvidenceKind("b", lambda b, p, *, a: a, ("a",))}
@@ -165,7 +168,18 @@ def closure(names, registry: Mapping[str, EvidenceKind]) -> list[str]:
     return order
 
 
-def gather(names, budget: Budget, registry: Mapping[str, EvidenceKind], *,
+def _ignore_progress(_fraction: float) -> None:
+    pass
+
+
+def _progress_of(progress: Callable[[str, float], None], name: str) -> Callable[[float], None]:
+    """``progress(name, fraction)`` as the one-argument callback an evidence kind's ``compute`` takes."""
+    def report(fraction: float) -> None:
+        progress(name, float(fraction))
+    return report
+
+
+def gather(names: Iterable[str], budget: Budget, registry: Mapping[str, EvidenceKind], *,
            have: Mapping[str, Any] | None = None, progress: Callable[[str, float], None] | None = None,
            timings: dict | None = None) -> dict[str, Any]:
     """Compute the evidence ``names`` (and their requirements) once each under ``budget``.
@@ -190,7 +204,7 @@ def gather(names, budget: Budget, registry: Mapping[str, EvidenceKind], *,
             continue
         kind = registry[name]
         t0 = time.perf_counter()
-        report = (lambda f, n=name: progress(n, float(f))) if progress is not None else (lambda f: None)
+        report = _ignore_progress if progress is None else _progress_of(progress, name)
         deps = {d: out[d] for d in kind.requires}
         out[name] = kind.compute(budget, report, **deps)
         if timings is not None:

@@ -9,7 +9,6 @@ verdicts, cases) that ``attsync_verify.report`` renders; the section's prose is 
 
 from __future__ import annotations
 
-
 __all__ = ["section_modules"]
 
 
