@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import NoReturn
 
 from .._version import __version__
 from ..errors import AttsyncError
@@ -29,7 +30,7 @@ def _command_modules():
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit code 2
+    def error(self, message: str) -> NoReturn:  # one line, exit code 2
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
@@ -71,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
     """Run a subcommand; with an output named ``-`` (``--json -``), that output owns stdout and the
     command's human-readable lines go to stderr."""
     import contextlib

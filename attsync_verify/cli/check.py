@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 
-from ..ledger.claims import Budget, all_claims, run_claims, select_claims
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
+from ..ledger.claims import Budget, Claim, ClaimResult, all_claims, run_claims, select_claims
 from .progress import ProgressBar
 
 NAME = "check"
@@ -26,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 DEFAULT_SAMPLES = {"quick": 10, "default": 50, "thorough": 1000}
 
 
-def summary_line(rows) -> str:
+def summary_line(rows: Sequence[ClaimResult]) -> str:
     """``N claims: 3 proved, 2 violated (2 exact), ...`` for results ``rows``."""
     from collections import Counter
 
@@ -42,7 +43,7 @@ def summary_line(rows) -> str:
     return f"{len(rows)} claims: " + ", ".join(parts)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.list:
         for c in all_claims():
             state = "" if c.check is not None else "  (not checked)"
@@ -57,7 +58,7 @@ def run(args) -> int:
     json_path = check_writable(args.json) if args.json else None
     done = [0]
     with ProgressBar("check") as bar:
-        def progress(claim):
+        def progress(claim: Claim) -> None:
             bar(done[0] / max(1, len(claims)), claim.id)
             done[0] += 1
 

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import sys
+from typing import TextIO
 
 __all__ = ["ProgressBar"]
 
@@ -20,13 +21,15 @@ class ProgressBar:
     fraction ``f`` of the work (never backwards) and shows ``note`` (e.g. the claim running). Draws
     only on a TTY unless ``enabled`` says otherwise."""
 
-    def __init__(self, label: str, *, stream=None, enabled: bool | None = None, width: int = 30) -> None:
-        from tqdm import tqdm
+    def __init__(self, label: str, *, stream: TextIO | None = None, enabled: bool | None = None,
+                 width: int = 30) -> None:
+        from tqdm import tqdm  # type: ignore[import-untyped]  # no type information (types-tqdm: not installed)
 
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = self.stream.isatty() if enabled is None else enabled
         self._bar = tqdm(total=STEPS, desc=f"{label:<22}", file=self.stream, disable=not self.enabled, leave=True,
-                         mininterval=0.1, bar_format="{desc} |{bar:%d}| {percentage:3.0f}%% {elapsed}{postfix}" % width)
+                         mininterval=0.1,
+                         bar_format=f"{{desc}} |{{bar:{width}}}| {{percentage:3.0f}}% {{elapsed}}{{postfix}}")
 
     def __call__(self, fraction: float, note: str | None = None) -> None:
         if not self.enabled:
@@ -39,9 +42,9 @@ class ProgressBar:
         elif note is not None:
             self._bar.refresh()
 
-    def __enter__(self) -> "ProgressBar":
+    def __enter__(self) -> ProgressBar:
         self(0.0)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self._bar.close()

@@ -14,7 +14,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: the JSON's directory)")
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..report.render import load_report, write_site
     from .report import check_out_dir
 

@@ -6,9 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from ..ledger.claims import replayers
 from ..errors import ConfigError
 from ..io import dumps
+from ..ledger.claims import replayers
 
 NAME = "replay"
 HELP = "re-run a saved counterexample / case (JSON with a 'kind') and print its classification"
@@ -32,7 +32,7 @@ def load_case(path: str) -> dict:
     return data
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     case = load_case(args.case)
     table = replayers()
     kind = case["kind"]

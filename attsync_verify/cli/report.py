@@ -87,7 +87,7 @@ def _scenario_input(path: str):
     return ScenarioInput.build(scenario, spec, path=path, text=Path(path).read_text(encoding="utf-8"))
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from ..report.assemble import build_report, build_scenario_report
     from ..report.config import resolve_config
 

@@ -9,14 +9,15 @@ import warnings
 import numpy as np
 
 from ..core import so3
-from ..sim.scenario import resolve_scenario
+from ..errors import ConfigError, StiffnessWarning
 from ..io import check_writable, dumps, output_kind, write_atomic
-from .common import add_memory_limit, add_scenario_source
-from .progress import ProgressBar
+from ..sim.presets import Scenario
 from ..sim.records import record_bytes, simulation_record
 from ..sim.resources import check_memory, format_bytes, remedy_for, simulation_bytes
-from ..errors import ConfigError, StiffnessWarning
+from ..sim.scenario import resolve_scenario
 from ..sim.simulate import simulate, step_counts
+from .common import add_memory_limit, add_scenario_source
+from .progress import ProgressBar
 
 NAME = "simulate"
 HELP = "simulate one scenario of the delayed closed loop (1), (2), (6)"
@@ -31,19 +32,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plot", metavar="FILE.svg", help="write an SVG of skew_vee(R_i) over time")
     p.add_argument("--error-estimate", action="store_true", help="rerun at dt/2 and report an error estimate")
     p.add_argument("--functional", action="store_true",
-                   help="add V (13), V_terms, dVdt (16), W per sample to the JSON; with --plot also FILE-functional.svg")
+                   help="add V (13), V_terms, dVdt (16), W per sample to the JSON; with --plot also "
+                        "FILE-functional.svg")
     add_memory_limit(p)
 
 
-def _overrides(args) -> dict:
-    out = {}
+def _overrides(args: argparse.Namespace) -> dict[str, float]:
+    out: dict[str, float] = {}
     for key, val in (("dt", args.dt), ("t_end", args.t_end), ("sample_dt", args.sample_dt)):
         if val is not None:
             out[key] = val
     return out
 
 
-def preflight(scenario, *, error_estimate: bool, functional: bool, json: bool, memory_limit) -> float:
+def preflight(scenario: Scenario, *, error_estimate: bool, functional: bool, json: bool,
+              memory_limit: int | float | str | None) -> float:
     """Refuse (MemoryLimitError, one line) a scenario whose run, record and analysis would not fit.
 
     Returns the estimated peak in bytes: the run (:func:`~attsync_verify.sim.resources.simulation_bytes`),
@@ -69,7 +72,7 @@ def preflight(scenario, *, error_estimate: bool, functional: bool, json: bool, m
     return need
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # validate everything before any work
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=_overrides(args))
     json_path = check_writable(args.json) if args.json else None

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable, Sequence
 
 from .._version import __version__
 from ..analysis.stability_chart import DEFAULT_DELAYS, stability_summary
-from ..sim.scenario import resolve_scenario
+from ..core.system import System
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
+from ..sim.presets import Scenario
+from ..sim.records import SCHEMA_VERSION
+from ..sim.scenario import resolve_scenario
 from .common import add_scenario_source
 from .progress import ProgressBar
-from ..sim.records import SCHEMA_VERSION
 
 NAME = "stability"
 HELP = ("characteristic roots of the linearization about synchronization (c_min, a stability chart) or about "
@@ -54,13 +57,14 @@ def parse_delays(text: str) -> list[float]:
     return sorted(out)
 
 
-def stability_record(scenario, delays, *, progress=None) -> dict:
+def stability_record(scenario: Scenario, delays: Sequence[float], *,
+                     progress: Callable[[float], None] | None = None) -> dict:
     """The ``stability --json`` document (plain data): :func:`stability_summary` plus its scenario."""
     return {"schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
             **stability_summary(scenario.system, delays, progress=progress)}
 
 
-def resolve_equilibrium(spec: str, system) -> dict:
+def resolve_equilibrium(spec: str, system: System) -> dict:
     """``{"R", "twisted", "source"}`` for ``--equilibrium`` (validated before any heavy work)."""
     from ..analysis.equilibria import parse_equilibrium, polish_equilibrium, ring_order, twist_of, twisted_state
     from ..ledger.evidence.cyclic import final_state
@@ -95,7 +99,7 @@ def resolve_equilibrium(spec: str, system) -> dict:
             "source": {"spec": spec}}
 
 
-def equilibrium_record(scenario, eq: dict) -> dict:
+def equilibrium_record(scenario: Scenario, eq: dict) -> dict:
     """The ``stability --equilibrium --json`` document (plain data)."""
     from ..analysis.equilibrium_stability import equilibrium_spectrum
 
@@ -105,7 +109,7 @@ def equilibrium_record(scenario, eq: dict) -> dict:
             "locally_stable": out["verdict"] == "stable"}
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # validate everything before any work
     delays = parse_delays(args.delays)
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=None)
@@ -132,7 +136,8 @@ def run(args) -> int:
     r0 = rec["rightmost_roots"][0] if rec["rightmost_roots"] else None
     root = "none" if r0 is None else f"{r0['re']:.6g} +/- {abs(r0['im']):.6g}i"
     print(f"{scenario.name}: spectral abscissa {rec['spectral_abscissa']:.6g} (rightmost root {root}; "
-          f"{rec['zero_roots']['count']} zero roots excluded), locally {'stable' if rec['locally_stable'] else 'unstable'}")
+          f"{rec['zero_roots']['count']} zero roots excluded), "
+          f"locally {'stable' if rec['locally_stable'] else 'unstable'}")
     print(f"  at T = {scenario.system.delay:g}: c_min = {rec['c_min_degree_scaled']:.6g} (K_D,i = c |N_i| I), "
           f"{rec['c_min_uniform']:.6g} (K_D,i = c I); Theorem 1: c = {rec['theorem1_c']:.6g}")
     for r in rec["chart"]:

@@ -29,13 +29,16 @@ import platform
 import subprocess
 import sys
 import time
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .._version import __version__
 from ..errors import ConfigError
 from ..io import dumps
 from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
+from ..ledger.evidence import EvidenceKind
 from ..ledger.evidence import registry as evidence_registry
 from ..ledger.headlines import findings as headline_findings
 from ..ledger.planner import StatusLine, execute, plan, section_result_row
@@ -43,13 +46,16 @@ from ..ledger.schema import REPORT_SCHEMA_VERSION, ReportDocument, SchemaError
 from ..ledger.sections import section_modules as default_sections
 from .config import ReportConfig
 
+if TYPE_CHECKING:  # the scenario report imports the scenario's evidence when it is built
+    from ..ledger.evidence.scenario import ScenarioInput
+
 __all__ = ["CITATION", "DOI", "VERSION_PACKAGES", "build_report", "build_scenario_report", "git_revision", "versions"]
 
 CITATION = ('Hanlei Wang and Yongchun Xie, "On Attitude Synchronization of Multiple Rigid Bodies with Time '
             'Delays", Proceedings of the 18th IFAC World Congress, Milano, 2011, pp. 8774-8779')
 DOI = "10.3182/20110828-6-IT-1002.00144"
-VERSION_PACKAGES = ("numpy", "scipy", "sympy", "hypothesis", "networkx", "matplotlib", "jinja2", "numba", "latex2mathml",
-                    "tqdm")
+VERSION_PACKAGES = ("numpy", "scipy", "sympy", "hypothesis", "networkx", "matplotlib", "jinja2", "numba",
+                    "latex2mathml", "tqdm")
 
 
 def git_revision(path: str | Path | None = None) -> dict:
@@ -70,7 +76,7 @@ def versions() -> dict:
     """Versions of Python and of the numerical packages (from their metadata; nothing is imported)."""
     from importlib import metadata
 
-    out = {"python": platform.python_version(), "attsync-verify": __version__}
+    out: dict[str, str | None] = {"python": platform.python_version(), "attsync-verify": __version__}
     for name in VERSION_PACKAGES:
         try:
             out[name] = metadata.version(name)
@@ -91,7 +97,8 @@ def _machine() -> dict:
 
 
 def build_report(config: ReportConfig, *, date: str | None = None, section_modules: list | None = None,
-                 claims: list[Claim] | None = None, registry=None, progress: bool | None = None,
+                 claims: list[Claim] | None = None, registry: Mapping[str, EvidenceKind] | None = None,
+                 progress: bool | None = None,
                  argv: list[str] | None = None, out_dir: str | None = None,
                  evidence: dict | None = None) -> dict:
     """Run every claim and section under ``config`` and return the report document (plain JSON data).
@@ -134,8 +141,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
         if c.id in results["claims"]:
             ledger.append(results["claims"][c.id])
         elif c.check is not None and selected is not None and c.id not in selected:
-            ledger.append(json.loads(dumps(c.result("not-checked", message="skipped by the report config ([run] claims)")
-                                           .as_dict())))
+            skipped = c.result("not-checked", message="skipped by the report config ([run] claims)")
+            ledger.append(json.loads(dumps(skipped.as_dict())))
         else:
             ledger.append(json.loads(dumps(c.result("not-checked", message="no check implemented yet").as_dict())))
     sections = []
@@ -185,7 +192,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
     return report
 
 
-def build_scenario_report(config: ReportConfig, scenario_input, *, date: str | None = None,
+def build_scenario_report(config: ReportConfig, scenario_input: ScenarioInput, *, date: str | None = None,
                           progress: bool | None = None, argv: list[str] | None = None,
                           out_dir: str | None = None) -> dict:
     """The report document of ONE user's system (``report --scenario FILE.toml``): the same schema,
@@ -233,14 +240,15 @@ def _now() -> str:
     """The report's timestamp: ``SOURCE_DATE_EPOCH`` when set (reproducible builds), else now (UTC)."""
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
     if epoch is not None and epoch.strip().isdigit():
-        return _dt.datetime.fromtimestamp(int(epoch), _dt.timezone.utc).isoformat(timespec="seconds")
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        return _dt.datetime.fromtimestamp(int(epoch), _dt.UTC).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
 def _reproducibility(config: ReportConfig, argv: list[str] | None, out_dir: str | None) -> dict:
     out = out_dir or "reports/latest"
     flags = argv if argv is not None else (
-        ([f"--{config.level}"] if config.level != "default" else []) + (["--seed", str(config.seed)] if config.seed else [])
+        ([f"--{config.level}"] if config.level != "default" else [])
+        + (["--seed", str(config.seed)] if config.seed else [])
         + (["--config", config.config_file] if config.config_file else []))
     report_cmd = " ".join(["attsync-verify", "report", *flags])
     git = git_revision()

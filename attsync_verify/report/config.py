@@ -140,5 +140,6 @@ def resolve_config(*, config_file: str | Path | None = None, level: str | None =
         known = {m.SECTION_ID for m in section_modules()}
         for s in cfg.sections:
             if s not in known:
-                raise ConfigError(f"unknown section {s!r} in [run] sections; known: {', '.join(sorted(known)) or '(none)'}")
+                raise ConfigError(f"unknown section {s!r} in [run] sections; known: "
+                                  f"{', '.join(sorted(known)) or '(none)'}")
     return cfg

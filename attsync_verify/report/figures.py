@@ -4,15 +4,23 @@ from __future__ import annotations
 
 import io
 import re
-from typing import Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["new_figure", "page_figure", "PAGE_WIDTH", "attitude_figure", "svg_from_figure", "figure_svg", "lines_figure", "heatmap_figure",
-           "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure", "has_figure_data"]
+if TYPE_CHECKING:  # matplotlib and the schema are imported when a figure is drawn, not with this module
+    from matplotlib.figure import Figure
+
+    from ..ledger.schema import HeatmapFigure, LinesFigure
+
+__all__ = ["new_figure", "page_figure", "PAGE_WIDTH", "attitude_figure", "svg_from_figure", "figure_svg",
+           "lines_figure", "heatmap_figure", "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure",
+           "has_figure_data"]
 
 
-def new_figure(*, figsize: tuple[float, float]):
+def new_figure(*, figsize: tuple[float, float]) -> Figure:
     """A matplotlib ``Figure`` with its own SVG canvas (the object API: no pyplot, no global
     figure registry, and no backend switch, so a notebook user's backend is left alone)."""
     from matplotlib.backends.backend_svg import FigureCanvasSVG
@@ -23,7 +31,8 @@ def new_figure(*, figsize: tuple[float, float]):
     return fig
 
 
-def page_figure(panels: int, *, panel_height: float, right: float = 0.3, bottom: float = 0.55):
+def page_figure(panels: int, *, panel_height: float, right: float = 0.3,
+                bottom: float = 0.55) -> tuple[Figure, NDArray[np.object_]]:
     """A figure of :data:`PAGE_WIDTH` with ``panels`` stacked axes sharing x, laid out with fixed
     margins in inches (left 0.95 for tick labels and the y label, ``right``, ``bottom`` for the x
     axis, 0.15 on top, 0.28 between panels): the canvas is exactly as wide as asked and the plot
@@ -41,7 +50,7 @@ def page_figure(panels: int, *, panel_height: float, right: float = 0.3, bottom:
     return fig, axes
 
 
-def svg_from_figure(fig, *, salt: str = "attsync-verify", tight: bool = True) -> str:
+def svg_from_figure(fig: Figure, *, salt: str = "attsync-verify", tight: bool = True) -> str:
     """The figure as an inline ``<svg>`` string, deterministic: no date in the metadata, text kept
     as text (``svg.fonttype = none``), element ids hashed from ``salt`` (give each figure of a page
     its own salt so ids stay unique)."""
@@ -71,7 +80,7 @@ def _prefix_ids(svg: str, prefix: str) -> str:
     return re.sub(r'(href="#)([^"]+)(")', sub, svg)
 
 
-def attitude_figure(t: Sequence[float], sk: np.ndarray, sync_error: Sequence[float] | None = None, *,
+def attitude_figure(t: ArrayLike, sk: ArrayLike, sync_error: ArrayLike | None = None, *,
                     title: str = "", labels: Sequence[str] | None = None) -> str:
     """Components of ``sk_i = skew_vee(R_i)`` of every body over time (the paper's Figs. 2-5),
     one panel per component, plus the sync error on a log axis when given.
@@ -107,7 +116,8 @@ def attitude_figure(t: Sequence[float], sk: np.ndarray, sync_error: Sequence[flo
 
 # -- the report's generic figure kinds (section schema: "lines" and "heatmap") ----------------------
 
-_STYLES = {"line": {"ls": "-"}, "dashed": {"ls": "--"}, "markers": {"ls": "none", "marker": "o", "ms": 3}}
+_STYLES: dict[str, dict[str, Any]] = {"line": {"ls": "-"}, "dashed": {"ls": "--"},
+                                      "markers": {"ls": "none", "marker": "o", "ms": 3}}
 _TAB = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
         "#17becf")
 MAX_LEGEND = 12
@@ -160,16 +170,16 @@ def _set_scale(ax, yscale: str, ys: list[np.ndarray]) -> None:
         ax.set_yscale("symlog", linthresh=1e-6)
 
 
-def lines_figure(spec, *, salt: str | None = None) -> str:
+def lines_figure(spec: LinesFigure | dict[str, Any], *, salt: str | None = None) -> str:
     """A ``kind: lines`` figure of the section schema (:class:`~attsync_verify.ledger.schema.LinesFigure`,
     or its dict): stacked panels sharing x, one colour per distinct series label (legend of distinct
     labels inside the axes, omitted beyond 12), NaN/null as gaps; on a log axis non-positive values
     are gaps too. :data:`PAGE_WIDTH` wide."""
-    spec = _typed(spec)
+    spec = cast("LinesFigure", _typed(spec))  # the caller's contract (figure_svg dispatches on the kind)
     panels = list(spec.panels)
     fig, axes = page_figure(len(panels), panel_height=2.1)
     previous: list[str] = []
-    for ax, panel in zip(axes, panels):
+    for ax, panel in zip(axes, panels, strict=False):  # no panels: one empty axes
         colours: dict[str, str] = {}
         ys = []
         for s in panel.series:
@@ -199,11 +209,11 @@ def lines_figure(spec, *, salt: str | None = None) -> str:
     return svg_from_figure(fig, salt=salt or f"attsync-{spec.id}", tight=False)
 
 
-def heatmap_figure(spec, *, salt: str | None = None) -> str:
+def heatmap_figure(spec: HeatmapFigure | dict[str, Any], *, salt: str | None = None) -> str:
     """A ``kind: heatmap`` figure (:class:`~attsync_verify.ledger.schema.HeatmapFigure`, or its dict):
     ``z`` (len(y) rows x len(x) cols, null = blank) over x and y, a colour bar labelled ``zlabel`` and
     optional overlay lines/markers, with their legend inside the axes. :data:`PAGE_WIDTH` wide."""
-    spec = _typed(spec)
+    spec = cast("HeatmapFigure", _typed(spec))  # the caller's contract (figure_svg dispatches on the kind)
     x = _axis_values(spec.x)
     y = _axis_values(spec.y)
     z = np.full((len(y), len(x)), np.nan)
@@ -211,7 +221,8 @@ def heatmap_figure(spec, *, salt: str | None = None) -> str:
         vals = _floats(list(row)[:len(x)])
         z[r, :len(vals)] = vals
     text_x = any(isinstance(v, str) for v in spec.x)
-    fig, (ax,) = page_figure(1, panel_height=4.2, right=1.2, bottom=0.85 if text_x else 0.55)  # right: colour bar labels
+    # right: room for the colour bar's labels
+    fig, (ax,) = page_figure(1, panel_height=4.2, right=1.2, bottom=0.85 if text_x else 0.55)
     if z.size and np.any(np.isfinite(z)):
         mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), shading="flat", cmap="viridis")
         cb = fig.colorbar(mesh, ax=ax, fraction=0.05, pad=0.02)  # taken from the axes, labels inside the margin
@@ -232,7 +243,7 @@ def heatmap_figure(spec, *, salt: str | None = None) -> str:
     return svg_from_figure(fig, salt=salt or f"attsync-{spec.id}", tight=False)
 
 
-def _typed(spec):
+def _typed(spec: LinesFigure | HeatmapFigure | dict[str, Any]) -> LinesFigure | HeatmapFigure:
     """A section figure as its schema dataclass (a dict is validated: SchemaError names the field)."""
     if isinstance(spec, dict):
         from ..ledger.schema import figure_from_dict
@@ -259,17 +270,18 @@ def _categories(ax, values, which: str) -> None:
                                                              **({"rotation": 30} if which == "x" else {}))
 
 
-def figure_svg(spec, *, salt: str | None = None) -> str:
+def figure_svg(spec: LinesFigure | HeatmapFigure | dict[str, Any], *, salt: str | None = None) -> str:
     """Draw a section figure (a schema dataclass or its dict) with :func:`lines_figure` or
     :func:`heatmap_figure`; ``salt`` keeps the SVG's element ids unique on the page."""
-    spec = _typed(spec)
-    if spec.kind == "lines":
-        return lines_figure(spec, salt=salt)
-    return heatmap_figure(spec, salt=salt)
+    typed = _typed(spec)
+    if typed.kind == "lines":
+        return lines_figure(cast("LinesFigure", typed), salt=salt)
+    return heatmap_figure(cast("HeatmapFigure", typed), salt=salt)
 
 
 def _trajectory_data(case: dict) -> dict | None:
-    traj = case.get("trajectory") if isinstance(case.get("trajectory"), dict) else case
+    inner = case.get("trajectory")
+    traj = inner if isinstance(inner, dict) else case
     t = traj.get("t") if isinstance(traj, dict) else None
     if not isinstance(t, list) or len(t) < 2:
         return None
@@ -303,7 +315,7 @@ def trajectory_figure(case: dict, *, salt: str) -> str | None:
         return None
     items = list(data["series"].items())[:6]
     fig, axes = page_figure(len(items), panel_height=1.6)
-    for ax, (name, y) in zip(axes, items):
+    for ax, (name, y) in zip(axes, items, strict=True):
         ax.plot(data["t"], y, lw=1.0, color="#1f77b4")
         fin = y[np.isfinite(y)]
         if fin.size and np.all(fin > 0) and fin.max() / fin.min() > 100:
@@ -351,7 +363,7 @@ def refinement_figure(case: dict, *, salt: str) -> str | None:
         return None
     items = list(data["series"].items())[:4]
     fig, axes = page_figure(len(items), panel_height=1.7)
-    for ax, (name, y) in zip(axes, items):
+    for ax, (name, y) in zip(axes, items, strict=True):
         err = data["error"]
         if err is not None and np.any(np.isfinite(err)):
             ax.errorbar(data["dt"], y, yerr=np.where(np.isfinite(err), err, 0.0), fmt="o-", color="#c62828", lw=1.0,

@@ -3,18 +3,19 @@
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .figures import new_figure, svg_from_figure
 
 __all__ = ["functional_figure"]
 
 
-def functional_figure(t: Sequence[float], V: Sequence[float], V_terms: Mapping[str, Sequence[float]],
-                      dVdt: Sequence[float], dV_terms: Mapping[str, Sequence[float]], W: Sequence[float],
-                      dWdt: Sequence[float] | None = None, *, title: str = "") -> str:
+def functional_figure(t: ArrayLike, V: ArrayLike, V_terms: Mapping[str, ArrayLike], dVdt: ArrayLike,
+                      dV_terms: Mapping[str, ArrayLike], W: ArrayLike, dWdt: ArrayLike | None = None, *,
+                      title: str = "") -> str:
     """Three panels: V with its terms and W; dV/dt with its terms and dW/dt (symlog); the sign of dV/dt.
 
     NaN samples (after a divergence) are gaps.

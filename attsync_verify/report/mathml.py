@@ -8,8 +8,9 @@ from MathML elements and presentation attributes only, with every text node esca
 from elsewhere cannot inject HTML through it. What fails to parse or convert is shown as escaped
 text instead.
 
->>> str(latex_to_mathml("x^2", "x squared"))
-'<math xmlns="http://www.w3.org/1998/Math/MathML" display="inline" alttext="x squared"><mrow><msup><mi>x</mi><mn>2</mn></msup></mrow></math>'
+>>> str(latex_to_mathml("x^2", "x squared"))  # (the output is one line: the doctest normalises whitespace)
+'<math xmlns="http://www.w3.org/1998/Math/MathML" display="inline"
+alttext="x squared"><mrow><msup><mi>x</mi><mn>2</mn></msup></mrow></math>'
 >>> str(safe_mathml('<math><mi>x</mi><script>alert(1)</script></math>', "x"))
 '<code class="math-fallback">x</code>'
 """

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from ..ledger.schema import SOURCES, ReportDocument
 from .mathml import latex_to_mathml, safe_mathml

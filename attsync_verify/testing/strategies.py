@@ -26,13 +26,15 @@ The numpy samplers (``draw_*``) of the same families live in :mod:`attsync_verif
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from hypothesis import strategies as st
+from numpy.typing import NDArray
 
-from ..core import so3
 from ..analysis.lemmas import TrigSignal
 from ..analysis.sampling import network_from_edge_list, prufer_tree_edges
+from ..core import so3
 from ..core.network import Network, named_topology
 from ..core.system import PAPER_INERTIA, System, theorem1_K_D
 
@@ -143,7 +145,7 @@ def inertias(*, max_condition: float = 10.0, scale: tuple[float, float] = (1.0, 
 
 # ----------------------------------------------------------------------------- graphs
 @st.composite
-def trees(draw, min_n: int = 2, max_n: int = 8) -> Network:
+def trees(draw: st.DrawFn, min_n: int = 2, max_n: int = 8) -> Network:
     """Labelled trees from Pruefer codes; shrink toward the star at node 0 on ``min_n`` nodes."""
     n = draw(st.integers(min_n, max_n))
     code = draw(st.lists(st.integers(0, n - 1), min_size=max(0, n - 2), max_size=max(0, n - 2)))
@@ -151,7 +153,8 @@ def trees(draw, min_n: int = 2, max_n: int = 8) -> Network:
 
 
 @st.composite
-def cyclic_graphs(draw, min_n: int = 3, max_n: int = 8, *, min_cycles: int = 1, max_cycles: int = 3) -> Network:
+def cyclic_graphs(draw: st.DrawFn, min_n: int = 3, max_n: int = 8, *, min_cycles: int = 1,
+                  max_cycles: int = 3) -> Network:
     """A random tree plus k extra edges: connected with exactly k independent cycles
     (``min_cycles <= k <= max_cycles``, capped by what fits). Shrinks while staying connected."""
     n = draw(st.integers(max(min_n, 3), max_n))
@@ -169,7 +172,7 @@ NAMED_FAMILIES = ("paper-tree", "path:{n}", "star:{n}", "ring:{n}", "complete:{n
 
 
 @st.composite
-def named_networks(draw, min_n: int = 4, max_n: int = 7) -> Network:
+def named_networks(draw: st.DrawFn, min_n: int = 4, max_n: int = 7) -> Network:
     """The paper's tree and the named families path / star / ring / complete / wheel."""
     fam = draw(st.sampled_from(NAMED_FAMILIES))
     n = draw(st.integers(max(min_n, 4), max_n))
@@ -183,7 +186,8 @@ def networks(min_n: int = 2, max_n: int = 7, *, max_cycles: int = 3) -> st.Searc
 
 
 @st.composite
-def network_configurations(draw, *, cone: float | None = None, max_n: int = 6, max_speed: float = 3.0):
+def network_configurations(draw: st.DrawFn, *, cone: float | None = None, max_n: int = 6,
+                           max_speed: float = 3.0) -> tuple[Network, NDArray[np.float64], NDArray[np.float64]]:
     """``(network, R (n, 3, 3), w (n, 3))``: a connected network from :func:`networks`, its
     attitudes (independent, or in a cone of half-angle ``cone`` about a random centre; with
     ``cone < pi/4`` Theorem 2's assumption holds) and angular velocities."""
@@ -194,7 +198,7 @@ def network_configurations(draw, *, cone: float | None = None, max_n: int = 6, m
 
 
 @st.composite
-def equilibria(draw, *, max_n: int = 7):
+def equilibria(draw: st.DrawFn, *, max_n: int = 7) -> tuple[Network, NDArray[np.float64], str]:
     """``(network, R, name)``: an equilibrium of (24), ``sum_{j in N_i} skew_vee(R_j^T R_i) = 0``
     for every i: an antipodal tree (edges relatively at rest or half turns), a twisted ring
     ``R_k = R0 exp(2 pi q k/n e_z)`` or a synchronized network. Only the last meets Theorem 2's
@@ -217,7 +221,8 @@ def equilibria(draw, *, max_n: int = 7):
 
 # ----------------------------------------------------------------------------- signals
 @st.composite
-def trig_signals(draw, *, max_order: int = 3, max_amplitude: float = 2.0, max_frequency: float = 3.0) -> TrigSignal:
+def trig_signals(draw: st.DrawFn, *, max_order: int = 3, max_amplitude: float = 2.0,
+                 max_frequency: float = 3.0) -> TrigSignal:
     """A random trigonometric polynomial ``R^+ -> R^3`` (see :class:`TrigSignal`); shrinks to 0."""
     K = draw(st.integers(0, max_order))
     coef = st.floats(-max_amplitude, max_amplitude)
@@ -229,7 +234,8 @@ def trig_signals(draw, *, max_order: int = 3, max_amplitude: float = 2.0, max_fr
 
 # ----------------------------------------------------------------------------- gains
 @st.composite
-def gains(draw, network: Network, *, factor: float | None = None, delay: float | None = None) -> dict:
+def gains(draw: st.DrawFn, network: Network, *, factor: float | None = None,
+          delay: float | None = None) -> dict[str, Any]:
     """Keyword arguments for :meth:`System.build` (without ``inertia``).
 
     ``K_D,i = factor * delay * k_P * |N_i| * I``: ``factor >= 1`` meets Theorem 1's rule,
@@ -246,8 +252,8 @@ def gains(draw, network: Network, *, factor: float | None = None, delay: float |
 
 
 @st.composite
-def systems(draw, network: Network | None = None, *, factor: float | None = None, delay: float | None = None,
-            paper_inertia: bool = False) -> System:
+def systems(draw: st.DrawFn, network: Network | None = None, *, factor: float | None = None,
+            delay: float | None = None, paper_inertia: bool = False) -> System:
     """A :class:`System` on ``network`` (drawn from :func:`networks` if None) with gains from
     :func:`gains` and inertias from :func:`inertias` (or the paper's ``H``)."""
     net = draw(networks()) if network is None else network
