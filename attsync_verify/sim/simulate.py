@@ -263,7 +263,7 @@ class Trajectory:
         if self.batch_shape != ():
             raise ShapeError(f"a batch of shape {self.batch_shape} has one System per run: use traj.systems or "
                              "traj[b].system")
-        return self.systems.item()
+        return cast(System, self.systems[()])  # a 0-d object array holding the run's System
 
     def _first_system(self) -> System:
         # an object array: numpy's types cannot say that its items are Systems (simulate() made them)
