@@ -29,7 +29,6 @@ import tempfile
 import time
 
 import numpy as np
-
 from _common import load_average  # this folder (run as a script)
 
 from attsync_verify.analysis.theorem2 import simulate_json_object
@@ -143,8 +142,8 @@ def memory_at_10000() -> dict:
         if "peak" in r:
             print(f"  {spec:22s} exit {r['code']}, {r['wall']:.1f} s wall ({r['cpu']:.1f} s CPU), peak RSS "
                   f"{r['peak'] / 1e9:.2f} GB (after imports {r['base'] / 1e9:.2f} GB; grew "
-                  f"{(r['peak'] - r['base']) / 1e9:.2f} GB; pre-flight estimate {r['estimate'] / 1e9:.2f} GB) -> target "
-                  f"<= 1.5 GB: {'MET' if r['peak'] <= 1.5e9 else 'NOT MET'}", flush=True)
+                  f"{(r['peak'] - r['base']) / 1e9:.2f} GB; pre-flight estimate {r['estimate'] / 1e9:.2f} GB) "
+                  f"-> target <= 1.5 GB: {'MET' if r['peak'] <= 1.5e9 else 'NOT MET'}", flush=True)
         else:
             print(f"  {spec}: failed {r}")
     return res
@@ -174,7 +173,8 @@ def threads_table(sizes) -> dict:
     print("\n3. one run on 1 and 2 threads (bodies split in blocks; wall time, best of 3), bitwise comparison; "
           "'est.' = the 1-thread CPU time over the busier thread's CPU time in the kernel (what two idle cores "
           "would give, barriers aside; robust to other jobs on the machine)")
-    print(f"  {'graph':22s} {'n':>6s} {'1 thread [s]':>12s} {'2 threads [s]':>13s} {'speedup':>8s} {'est.':>6s}  identical")
+    print(f"  {'graph':22s} {'n':>6s} {'1 thread [s]':>12s} {'2 threads [s]':>13s} {'speedup':>8s} {'est.':>6s}"
+          "  identical")
     out = {}
     kernel, inner, steps, spent = _thread_cpu()
     for kind in ("ring", "random"):
@@ -230,9 +230,10 @@ def main(argv=None) -> int:
     if not args.quick:
         baseline()
     print(f"\ntargets (issue 15), measured above; at end: {load_average()}")
-    for kind, (slope, slope60, worst) in fits.items():
-        print(f"  {kind}: cost per body-step within 1.5x of n = 60: {worst:.2f}x ({'MET' if worst <= 1.5 else 'NOT MET'}); "
-              f"exponent of time vs n + |E| <= 1.1: {slope:.2f} ({'MET' if slope <= 1.1 else 'NOT MET'})")
+    for kind, (slope, _slope60, worst) in fits.items():
+        print(f"  {kind}: cost per body-step within 1.5x of n = 60: {worst:.2f}x "
+              f"({'MET' if worst <= 1.5 else 'NOT MET'}); exponent of time vs n + |E| <= 1.1: {slope:.2f} "
+              f"({'MET' if slope <= 1.1 else 'NOT MET'})")
     for kind, r in mem.items():
         if "peak" in r:
             print(f"  {kind}:10000 peak memory <= 1.5 GB: {r['peak'] / 1e9:.2f} GB "

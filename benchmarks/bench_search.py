@@ -31,7 +31,6 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 import numpy as np  # noqa: E402
-
 from _common import load_average  # noqa: E402  (this folder: run as a script)
 
 from attsync_verify.analysis.theorem2 import SyncCriteria  # noqa: E402

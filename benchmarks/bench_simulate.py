@@ -53,7 +53,6 @@ import time
 import warnings
 
 import numpy as np
-
 from _common import load_average  # this folder (run as a script)
 
 from attsync_verify.core import so3
@@ -134,7 +133,7 @@ def loop_rkmk4(system, R0, w0, dt, t_end, sample_dt):
                 continue
             stage_acc = [a0]
 
-            def velocity(s, u, i=i, Ri=Ri, wi=wi, stage_acc=stage_acc):
+            def velocity(s, u, i=i, Ri=Ri, wi=wi, stage_acc=stage_acc, dh=dh, d1=d1, d1_left0=d1_left0):
                 if s == 0:
                     return wi
                 ws = wi + (half if s < 3 else dt) * stage_acc[-1]
@@ -411,7 +410,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="10 s horizon and small subsets (~1 min)")
     ap.add_argument("--t-end", type=float, default=None, help="horizon (default 80 s, 10 s with --quick)")
     ap.add_argument("--batch", type=int, default=256, help="batch size B for simulate (default 256)")
-    ap.add_argument("--subset", type=int, default=None, help="runs of the batch timed with JiTCDDE (default 8; 4 quick)")
+    ap.add_argument("--subset", type=int, default=None,
+                    help="runs of the batch timed with JiTCDDE (default 8; 4 quick)")
     ap.add_argument("--loop-subset", type=int, default=None,
                     help="runs of the batch timed with the Python loop (default 4; 2 quick)")
     ap.add_argument("--numpy-batch-subset", type=int, default=32,
@@ -457,6 +457,7 @@ def main(argv=None) -> int:
         reps = 1 if be in (None, "numpy") else 3  # the fast single runs: best of 3 (shared machine)
         sim1, t1 = _best(reps, simulate, system, sc.R0, sc.w0, dt=DT, t_end=t_end, sample_dt=SAMPLE_DT, **kw)
         first = None
+        best_tB = float("inf")
         for rep in range(1 if be in (None, "numpy") else 2):  # the fast batch: first call, then a repeat
             c0 = time.process_time()
             simB, tB = _timed(simulate, system, R0b[:nb], zb[:nb], dt=DT, t_end=t_end, sample_dt=SAMPLE_DT, **kw)
@@ -546,9 +547,10 @@ def main(argv=None) -> int:
     ref_err = max(a_sim1, a_simB) / 255.0  # order 4: |y_dt - y_dt/4| ~ 255 |y_dt/4 - y|
     print()
     print(f"Accuracy = max_t |sync_error - sync_error_ref| at the {ts.size} sample times; reference = simulate "
-          f"dt={REF_DT:g} (its error <~ {ref_err:.0e} by Richardson, all reference runs). Batch accuracy over the first "
-          f"{max(sub, lsub)} (simulate), {lsub} (loop), {sub} (JiTCDDE) runs.")
-    hdr = f"{'method':36s} {'single [s]':>10s} {'x sim':>7s} {'accuracy':>9s} | {'batch ' + str(B) + ' [s]':>14s} {'x sim':>7s} {'per run':>8s} {'accuracy':>9s}  note"
+          f"dt={REF_DT:g} (its error <~ {ref_err:.0e} by Richardson, all reference runs). Batch accuracy over the "
+          f"first {max(sub, lsub)} (simulate), {lsub} (loop), {sub} (JiTCDDE) runs.")
+    hdr = (f"{'method':36s} {'single [s]':>10s} {'x sim':>7s} {'accuracy':>9s} | {'batch ' + str(B) + ' [s]':>14s} "
+           f"{'x sim':>7s} {'per run':>8s} {'accuracy':>9s}  note")
     print(hdr)
     print("-" * len(hdr))
     for name, t1, a1, tB, note, aB in rows:
@@ -632,7 +634,8 @@ def _targets(sim, acc, t_jit, jit_runs, t_compile, B, t_end, fits, mem, matched=
     if fits:
         print("  cost vs n + |E|: fitted exponent (CPU time) " + ", ".join(f"{k} {v[0]:.2f}" for k, v in fits.items())
               + "; wall " + ", ".join(f"{k} {v[1]:.2f}" for k, v in fits.items())
-              + f" (target: linear, 1 +- 0.15 on CPU time: {verdict(all(abs(v[0] - 1.0) < 0.15 for v in fits.values()))})")
+              + " (target: linear, 1 +- 0.15 on CPU time: "
+              + f"{verdict(all(abs(v[0] - 1.0) < 0.15 for v in fits.values()))})")
     if mem:
         print(f"  peak memory of the batch: {mem['peak'] / 1e6:.0f} MB (tracemalloc), of which sampled outputs "
               f"{mem['outputs'] / 1e6:.0f} MB")

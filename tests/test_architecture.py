@@ -89,7 +89,7 @@ def test_imports_point_left_along_the_pipeline():
     bad = []
     for mod, deps in GRAPH.items():
         lm = LAYERS.index(layer_of(mod))
-        for dep, name, line in deps:
+        for dep, _name, line in deps:
             ld = LAYERS.index(layer_of(dep))
             if ld > lm:
                 bad.append(f"{mod}:{line} imports {dep} ({layer_of(mod)} -> {layer_of(dep)})")

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from attsync_verify.core import so3
-from attsync_verify.errors import ConfigError
 from attsync_verify.core.network import named_topology
+from attsync_verify.core.system import PAPER_INERTIA, System
+from attsync_verify.errors import ConfigError
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import numba_available, simulate
-from attsync_verify.core.system import PAPER_INERTIA, System
 
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba is not importable: the compiled path "
                                  "cannot be built here; the pure-numpy path is what runs (tests/test_simulate.py)")
@@ -157,7 +157,7 @@ def test_progress_is_reported_and_does_not_change_results():
     seen = []
     a = simulate(sc.system, sc.R0, W0, dt=0.05, t_end=5.0, backend="numba", progress=seen.append)
     b = simulate(sc.system, sc.R0, W0, dt=0.05, t_end=5.0, backend="numba")
-    assert len(seen) >= 50 and seen[-1] == 1.0 and all(x <= y for x, y in zip(seen, seen[1:]))
+    assert len(seen) >= 50 and seen[-1] == 1.0 and all(x <= y for x, y in zip(seen, seen[1:], strict=False))
     np.testing.assert_array_equal(a.R, b.R)
 
 

@@ -2,9 +2,9 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from attsync_verify.errors import ConfigError, GraphError, NotSPDError, ShapeError
 from attsync_verify.core.network import PAPER_TREE_EDGES, named_topology, network_from
 from attsync_verify.core.system import PAPER_INERTIA, System, meets_theorem1, theorem1_K_D, theorem1_margin
+from attsync_verify.errors import ConfigError, GraphError, NotSPDError, ShapeError
 
 
 def test_paper_tree_is_our_reading_of_fig1():
@@ -24,7 +24,7 @@ def test_named_topologies(spec, n, m, cycles):
     assert nx.is_connected(net.to_networkx())
     assert net.src.size == 2 * m and np.all(net.degrees == np.bincount(net.src, minlength=n))
     # every ordered pair appears once and its reverse too
-    pairs = set(zip(net.src.tolist(), net.dst.tolist()))
+    pairs = set(zip(net.src.tolist(), net.dst.tolist(), strict=True))
     assert all((j, i) in pairs for i, j in pairs) and len(pairs) == 2 * m
 
 
@@ -43,7 +43,7 @@ def test_neighbour_sum_matches_python_loop():
     net = named_topology("random:7:2")
     x = np.random.default_rng(0).standard_normal((net.src.size, 3))
     expected = np.zeros((net.n, 3))
-    for e, (i, j) in enumerate(zip(net.src, net.dst)):
+    for e, (i, _j) in enumerate(zip(net.src, net.dst, strict=True)):
         expected[i] += x[e]
     np.testing.assert_allclose(net.pair_sum(x), expected)
 

@@ -42,7 +42,7 @@ def test_a_symlink_is_written_through_and_kept(tmp_path):
     assert link.is_symlink() and target.read_text() == "new"
 
 
-def test_dev_null_stays_a_character_device(tmp_path):
+def test_dev_null_stays_a_character_device():
     before = os.stat("/dev/null")
     assert output_kind("/dev/null") == "stream"
     check_writable("/dev/null")
@@ -116,7 +116,7 @@ def test_a_socket_and_a_directory_are_refused(tmp_path):
         check_writable(tmp_path)
 
 
-def test_simulate_json_to_dev_null_and_to_stdout(tmp_path, capsys):
+def test_simulate_json_to_dev_null_and_to_stdout(capsys):
     assert main(["simulate", "--preset", "paper-sim2", "--t-end", "1", "--json", "/dev/null"]) == 0
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
     capsys.readouterr()

@@ -30,7 +30,8 @@ def _one_line_exit_2(capsys, argv):
     return err
 
 
-def test_cli_refuses_ring_200000_at_the_default_limit(tmp_path, capsys, sixteen_gb):
+@pytest.mark.usefixtures("sixteen_gb")
+def test_cli_refuses_ring_200000_at_the_default_limit(tmp_path, capsys):
     cfg = tmp_path / "big.toml"
     cfg.write_text('[network]\ntopology = "ring:200000"\n')
     out = tmp_path / "out.json"
@@ -39,12 +40,14 @@ def test_cli_refuses_ring_200000_at_the_default_limit(tmp_path, capsys, sixteen_
     assert not out.exists()
 
 
-def test_cli_refuses_t_end_1e12(capsys, sixteen_gb):
+@pytest.mark.usefixtures("sixteen_gb")
+def test_cli_refuses_t_end_1e12(capsys):
     err = _one_line_exit_2(capsys, ["simulate", "--preset", "paper-sim2", "--t-end", "1e12"])
     assert "10000000000001 samples" in err and "PB" in err and REMEDY in err
 
 
-def test_cli_refuses_a_batch_of_a_million(tmp_path, capsys, sixteen_gb):
+@pytest.mark.usefixtures("sixteen_gb")
+def test_cli_refuses_a_batch_of_a_million(tmp_path, capsys):
     out = tmp_path / "search"
     err = _one_line_exit_2(capsys, ["search", "--graphs", "ring:6", "--samples", "1000000", "--batch-size",
                                     "1000000", "--out", str(out)])
@@ -74,7 +77,8 @@ def _refused_without_allocating(call):
     return msg
 
 
-def test_api_refuses_before_any_allocation(sixteen_gb):
+@pytest.mark.usefixtures("sixteen_gb")
+def test_api_refuses_before_any_allocation():
     sc = preset("paper-sim2")
     R_million = np.broadcast_to(sc.R0, (10**6, 6, 3, 3))  # a view: no memory
     msg = _refused_without_allocating(lambda: simulate(sc.system, R_million, sc.w0, dt=0.01, t_end=80.0))
@@ -105,7 +109,8 @@ def test_memory_sizes(text, value):
     assert resources.parse_memory_size(text) == int(value)
 
 
-def test_memory_percentages_are_of_the_available_memory(sixteen_gb):
+@pytest.mark.usefixtures("sixteen_gb")
+def test_memory_percentages_are_of_the_available_memory():
     assert resources.parse_memory_size("50%") == 8 * 10**9
     assert resources.memory_limit(None)[0] == int(0.8 * 16 * 10**9)
 

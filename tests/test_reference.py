@@ -116,7 +116,7 @@ class Reference:
         R = quat_to_rot(q)
         Rd = quat_to_rot(qd)
         tau = -np.einsum("nij,nj->ni", self.KDP, w)
-        for i, j in zip(self.pi, self.pj):
+        for i, j in zip(self.pi, self.pj, strict=True):
             vj = Rd[j] @ wd[j]
             tau[i] -= self.k_v * (w[i] - R[i].T @ vj)
             A = Rd[j].T @ R[i]
@@ -213,5 +213,6 @@ def test_simulate_converges_at_order_4_to_reference():
         tj = simulate(sc.system, sc.R0, W0_SEEDED, history="constant-velocity", dt=dt, t_end=T_END, sample_dt=0.1)
         err.append((float(np.abs(tj.R - R_ref).max()), float(np.abs(tj.w - w_ref).max())))
     rR, rw = err[0][0] / err[1][0], err[0][1] / err[1][1]
-    print(f"\nmax errors (R, w): dt=0.01 {err[0][0]:.3e}, {err[0][1]:.3e}; dt=0.005 {err[1][0]:.3e}, {err[1][1]:.3e}; ratios R {rR:.2f}, w {rw:.2f}")
+    print(f"\nmax errors (R, w): dt=0.01 {err[0][0]:.3e}, {err[0][1]:.3e}; dt=0.005 {err[1][0]:.3e}, "
+          f"{err[1][1]:.3e}; ratios R {rR:.2f}, w {rw:.2f}")
     assert 12 < rR < 20 and 12 < rw < 20, (rR, rw)

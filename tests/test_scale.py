@@ -46,7 +46,8 @@ def small_body_blocks(monkeypatch):
 @needs_numba
 @pytest.mark.parametrize("delay, dt", [(0.05, 0.05), (0.1, 0.05), (0.3, 0.1), (1.0, 0.05)],
                          ids=["T/dt=1", "T/dt=2", "T/dt=3", "T/dt=20"])
-def test_body_blocks_on_threads_are_bitwise_the_one_thread_run(small_body_blocks, delay, dt):
+@pytest.mark.usefixtures("small_body_blocks")
+def test_body_blocks_on_threads_are_bitwise_the_one_thread_run(delay, dt):
     system = _system("random:40:12:3", delay=delay)
     rng = np.random.default_rng(1)
     R0 = so3.random_rotations(rng, (40,))
@@ -57,12 +58,13 @@ def test_body_blocks_on_threads_are_bitwise_the_one_thread_run(small_body_blocks
         _assert_identical(one, simulate(system, R0, w0, threads=threads, **kw))
     seen = []
     _assert_identical(one, simulate(system, R0, w0, threads=2, progress=seen.append, **kw))
-    assert seen[-1] == 1.0 and all(x <= y for x, y in zip(seen, seen[1:]))
+    assert seen[-1] == 1.0 and all(x <= y for x, y in zip(seen, seen[1:], strict=False))
 
 
 @needs_numba
 @pytest.mark.filterwarnings("ignore::attsync_verify.errors.StiffnessWarning")  # divergence on purpose
-def test_body_blocks_stop_at_the_same_divergence(small_body_blocks):
+@pytest.mark.usefixtures("small_body_blocks")
+def test_body_blocks_stop_at_the_same_divergence():
     system = _system("ring:30", k_v=3000.0)
     R0 = so3.random_rotations(np.random.default_rng(2), (30,))
     kw = dict(dt=0.1, t_end=6.0, sample_dt=0.1, backend="numba")
@@ -215,7 +217,7 @@ def test_mutant_that_skips_the_exact_pass_is_caught(monkeypatch):
     """Mutant: the per-sample minimum taken over the reference pairs only (the O(n) upper bound)."""
     R = so3.random_rotations(np.random.default_rng(8), (4, 80))
     want = _dense(R)[:2]
-    monkeypatch.setattr(M, "sample_min_margin", lambda F, *, best, best_pair, **kw: (best, best_pair))
+    monkeypatch.setattr(M, "sample_min_margin", lambda _F, *, best, best_pair, **_kw: (best, best_pair))
     got = M.assumption_minima(R)
     assert (got["min_margin"], got["worst_pair"]) != want
 
@@ -246,9 +248,9 @@ def test_one_step_machinery_drives_the_kinematics_and_the_simulator():
 
     w = np.array([0.3, -0.2, 0.5])
     R0 = so3.random_rotations(np.random.default_rng(9))
-    R = integrate_kinematics(R0, lambda t: w, 2.0, 20)
+    R = integrate_kinematics(R0, lambda _t: w, 2.0, 20)
     np.testing.assert_allclose(R[-1], R0 @ so3.exp(2.0 * w), atol=1e-14)
-    np.testing.assert_array_equal(R[1], rkmk4_step(R0, 0.1, lambda s, u: w))
+    np.testing.assert_array_equal(R[1], rkmk4_step(R0, 0.1, lambda _s, _u: w))
 
 
 @pytest.mark.parametrize("value, name, match", [

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from attsync_verify.core import so3
-from attsync_verify.errors import ConfigError, NotSO3Error, ShapeError, StiffnessWarning
 from attsync_verify.core.metrics import max_edge_angle, max_omega, sync_error
+from attsync_verify.errors import ConfigError, NotSO3Error, ShapeError, StiffnessWarning
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
 
@@ -161,8 +161,8 @@ def _bad(**kw):
                  id="systems-batch-without-R0-batch"),
     pytest.param(dict(history=["rest", "rest"]), ShapeError, "does not broadcast", id="history-batch-mismatch"),
     pytest.param(dict(history="frozen"), ConfigError, "unknown history", id="unknown-history"),
-    pytest.param(dict(history=lambda s: (2 * np.eye(3), np.zeros(3))), NotSO3Error, "history", id="history-not-SO3"),
-    pytest.param(dict(history=lambda s: np.eye(3)), ConfigError, "tuple", id="history-bad-return"),
+    pytest.param(dict(history=lambda _s: (2 * np.eye(3), np.zeros(3))), NotSO3Error, "history", id="history-not-SO3"),
+    pytest.param(dict(history=lambda _s: np.eye(3)), ConfigError, "tuple", id="history-bad-return"),
     pytest.param(dict(system="paper"), ConfigError, "System", id="not-a-system"),
 ])
 def test_bad_simulate_calls(kw, exc, match):
@@ -213,7 +213,7 @@ def test_batch_shape_follows_r0_and_everything_broadcasts_to_it():
     with pytest.raises(TypeError):
         len(tr[0, 0])
     with pytest.raises(ShapeError, match="one System per run"):
-        tr.system
+        _ = tr.system
 
 
 def test_single_run_fields_have_one_type():
