@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))   # this checkout's package, not an editable install elsewhere
 VERDICT_FIELDS = ("verdict", "certificate", "source", "samples")
 
 
