@@ -1,11 +1,15 @@
 """The convergence half of Theorem 1's proof and the paper's conclusion: each link's check on the
-rule's runs, the same check rejecting a deliberately wrong closed loop (K_D,i = 0) or a wrong model,
-and the exact cases (the jump at t = T, (23), the K_D = 0 of simulation 1)."""
+rule's runs, the same check under its spec's mutant (a deliberately wrong closed loop, K_D,i = 0, or a
+wrong model) and the exact cases (the jump at t = T, (23), the K_D = 0 of simulation 1).
+
+The mutants are the ones the specs declare (``Claim.mutants``); tests/test_claim_specs.py runs every one
+of them, and these tests look at what the failing results carry (certificates, confirmations, replays)."""
 
 from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from attsync_verify.cli import main
@@ -13,8 +17,9 @@ from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import conclusion as K
 from attsync_verify.ledger.checks import convergence as C
 from attsync_verify.ledger.evidence import gather, registry
+from attsync_verify.ledger.evidence.conclusion import SIZES as LONG_DELAY_SIZES
 from attsync_verify.ledger.evidence.conclusion import long_delays
-from attsync_verify.ledger.evidence.convergence import below_rule_runs
+from attsync_verify.ledger.evidence.convergence import SIZES, ChainQuantities, below_rule_runs, run_case
 
 QUICK = Budget(samples=10, seed=0, level="quick")
 
@@ -24,32 +29,53 @@ def ev():
     return gather(["convergence_runs", "functional_meets", "functional_meets_fine"], QUICK, registry())
 
 
-@pytest.fixture(scope="module")
-def mutant():
-    return below_rule_runs(QUICK)
+def _mutant(claim, **evidence):
+    (m,) = claim.mutants
+    return claim.check(QUICK, **evidence, **m.variant)
 
 
-@pytest.mark.parametrize("cid", sorted(C.BOUND_LINKS))
-def test_bound_link_holds_under_the_rule_and_is_violated_below_it(cid, ev, mutant):
-    claim = C.CLAIMS_BY_ID[cid]
-    ok = C.check_bound(claim, QUICK, ev["convergence_runs"])
+def test_the_evidence_is_typed_and_sized_by_its_table(ev):
+    runs = ev["convergence_runs"]
+    cfg = QUICK.pick(SIZES)
+    assert len(runs.runs) == len(cfg.graphs) * len(cfg.delays) * cfg.batch
+    r = runs.runs[0]
+    assert isinstance(r.q, ChainQuantities) and r.q.tail.window == pytest.approx(max(10.0, 2.0 * r.delay))
+    assert r.q.ratio("tau_bounded", "ratio_e") == pytest.approx(r.q.tau_bounded.sup_e / r.q.tau_bounded.bound_e)
+    assert r.case["init"] == r.init and r.case["kind"] == "convergence-run"
+
+
+def test_a_saved_run_replays_to_the_same_quantities(ev):
+    r = ev["convergence_runs"].runs[0]
+    again = run_case(json.loads(json.dumps(dict(r.case))))
+    assert again.status == r.status and again.q.w_bounded.ratio == pytest.approx(r.q.w_bounded.ratio, rel=1e-12)
+
+
+def test_a_new_random_stream_per_evidence_name():
+    a = below_rule_runs(QUICK).runs[0].case["R0"]
+    assert not np.allclose(a, below_rule_runs(Budget(samples=10, seed=1, level="quick")).runs[0].case["R0"])
+    assert np.allclose(a, below_rule_runs(QUICK).runs[0].case["R0"])
+
+
+@pytest.mark.parametrize("claim", C.BOUND_CLAIMS, ids=[c.id for c in C.BOUND_CLAIMS])
+def test_bound_link_holds_under_the_rule_and_is_violated_below_it(claim, ev):
+    ok = claim.check(QUICK, convergence_runs=ev["convergence_runs"])
     assert ok.verdict == "holds-on-samples" and ok.details["max_ratio"] <= 1.0
-    bad = C.check_bound(claim, QUICK, mutant)
+    bad = _mutant(claim, convergence_runs=ev["convergence_runs"])
     assert bad.verdict == "violated" and bad.certificate == "numerical", bad.message
     conf = bad.counterexample["confirmation"]
     assert conf["survives"] and min(conf["ratios_dt_dt2_dt4"]) > 1.0
+    assert bad.details["evidence_rule"] == "below"
 
 
-@pytest.mark.parametrize("cid", sorted(C.LIMIT_LINKS))
-def test_limit_link_holds_under_the_rule_and_not_below_it(cid, ev, mutant):
-    claim = C.CLAIMS_BY_ID[cid]
-    assert C.check_limit(claim, QUICK, ev["convergence_runs"]).verdict == "holds-on-samples"
-    bad = C.check_limit(claim, QUICK, mutant)
+@pytest.mark.parametrize("claim", C.LIMIT_CLAIMS, ids=[c.id for c in C.LIMIT_CLAIMS])
+def test_limit_link_holds_under_the_rule_and_not_below_it(claim, ev):
+    assert claim.check(QUICK, convergence_runs=ev["convergence_runs"]).verdict == "holds-on-samples"
+    bad = _mutant(claim, convergence_runs=ev["convergence_runs"])
     assert bad.verdict == "inconclusive" and bad.details["runs_not_yet_converged"]   # a finite run never refutes a limit
 
 
-def test_a_violated_bound_link_replays(mutant, tmp_path, capsys):
-    bad = C.check_bound(C.CLAIMS_BY_ID["proof.barbalat.w_bounded"], QUICK, mutant)
+def test_a_violated_bound_link_replays(ev, tmp_path, capsys):
+    bad = _mutant(C.W_BOUNDED, convergence_runs=ev["convergence_runs"])
     f = tmp_path / "case.json"
     f.write_text(json.dumps(bad.counterexample))
     capsys.readouterr()
@@ -63,7 +89,7 @@ def test_uniform_continuity_is_conditional_with_an_exact_jump(ev):
     r = C.check_uniform_continuity(QUICK, convergence_runs=ev["convergence_runs"])
     assert r.verdict == "conditional" and r.certificate == "exact"
     assert r.details["runs_with_jump_at_T"] > 0 and r.details["lipschitz_ratio_w"] <= 1.0
-    rep = C.REPLAYERS["exact-jump"](r.counterexample)
+    rep = C.UNIFORM_CONTINUITY.replayers["exact-jump"](r.counterexample)
     assert rep["violated"] and rep["jump_norm_squared"] == "1/4"
 
 
@@ -71,8 +97,9 @@ def test_eq21_holds_and_rejects_a_flipped_gyroscopic_term(ev):
     kw = {k: ev[k] for k in ("functional_meets", "functional_meets_fine")}
     ok = C.check_eq21(QUICK, **kw)
     assert ok.verdict == "holds-on-samples" and 3.5 < ok.details["observed_order_median"] < 4.5
-    bad = C.check_eq21(QUICK, **kw, mutant="gyro")
+    bad = _mutant(C.EQ21, **kw)
     assert bad.verdict != "holds-on-samples" and bad.details["runs_not_matching"] > 0
+    assert bad.details["mutant"] == "gyro" and ok.details["mutant"] is None
 
 
 def test_eq23_printed_is_violated_exactly_and_its_integral_form_is_proved():
@@ -80,29 +107,32 @@ def test_eq23_printed_is_violated_exactly_and_its_integral_form_is_proved():
     assert r.verdict == "violated" and r.certificate == "exact"
     assert r.counterexample["rhs_frobenius_squared"] == "8*pi**2"
     assert r.counterexample["lhs"] == "[[0, 0, 0], [0, 0, 0], [0, 0, 0]]"
-    assert C.check_eq23(QUICK, variant="integral").verdict == "proved"        # the same check can say yes
+    assert _mutant(C.EQ23).verdict == "proved"        # the same check can say yes
+    assert C.EQ23.replayers["exact-eq23"](r.counterexample)["violated"]
 
 
 # ----------------------------------------------------------------------------- the conclusion
 @pytest.fixture(scope="module")
 def delays():
-    return long_delays(QUICK), long_delays(QUICK, design_delay=1.0)
+    return long_delays(QUICK)
 
 
 def test_conclusion_holds_locally_up_to_20s_and_fails_for_an_unknown_delay(delays):
-    rule, unknown = delays
-    for check in (K.check_stable, K.check_any_delay):
-        ok = check(QUICK, long_delays=rule)
+    cfg = QUICK.pick(LONG_DELAY_SIZES)
+    assert max(r.delay for r in delays.roots) == max(cfg.roots) == 20.0
+    assert max(r.delay for r in delays.runs) == max(cfg.runs) == 20.0
+    for claim in (K.STABLE, K.ANY_DELAY):
+        ok = claim.check(QUICK, long_delays=delays)
         assert ok.verdict == "holds-on-samples" and "LOCAL" in ok.message
-        assert max(r["delay"] for r in rule.roots) == 20.0 and max(r["delay"] for r in rule.runs) == 20.0
-        bad = check(QUICK, long_delays=unknown)     # gains designed for T = 1, actual delay 5 or 20 s
+        bad = _mutant(claim, long_delays=delays)     # gains designed for T = 1, actual delay 5 or 20 s
         assert bad.verdict == "violated" and bad.certificate == "numerical"
         assert bad.counterexample["delay"] in (5.0, 20.0) and bad.counterexample["abscissa"] > 0
-        assert K.REPLAYERS["stability-roots"](bad.counterexample)["violated"]
+        assert claim.replayers["stability-roots"](bad.counterexample)["violated"]
 
 
 def test_simulation1_gains_break_the_spd_assumption_exactly():
     r = K.check_kd_spd(QUICK)
     assert r.verdict == "violated" and r.certificate == "exact"
     assert r.counterexample["K_D"][0] == [["0", "0", "0"]] * 3
-    assert K.check_kd_spd(QUICK, which="sim2").verdict == "proved"            # simulation 2's K_D,i pass
+    assert _mutant(K.KD_SPD).verdict == "proved"            # simulation 2's K_D,i pass
+    assert K.KD_SPD.replayers["gains-spd"](r.counterexample)["bodies_not_spd"] == [1, 2, 3, 4, 5, 6]

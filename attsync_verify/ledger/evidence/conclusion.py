@@ -11,14 +11,17 @@ constant delay", at delays up to 20 s (``long_delays``).
   ``w(0) = 0``), horizon ``100 + 80 T`` s, step ``dt <= 0.02`` dividing T; the largest pair angle over
   the final ``max(10, 2 T)`` s and the largest ``|w_i|`` over the run.
 
-Delays: quick 1, 5, 20 s (nonlinear: 1, 20, one run each); default 0.1, 0.5, 1, 2, 5, 10, 20 s
-(nonlinear: 0.5, 1, 5, 20, two runs each); thorough more. ``design_delay`` (a MUTANT for the tests): the gains are designed
-by the rule for that delay while the actual delay varies, i.e. the delay is not known.
+Delays (the table :data:`SIZES`): quick 1, 5, 20 s (nonlinear: 1, 20, one run each); default 0.1, 0.5, 1, 2,
+5, 10, 20 s (nonlinear: 0.5, 1, 5, 20, two runs each); thorough more. The Haar attitudes come from the
+stream ``budget.rng("long_delays")``. ``design_delay`` (a MUTANT): the gains are designed by the rule for
+that delay while the actual delay varies, i.e. the delay is not known.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -26,36 +29,97 @@ from ...analysis.stability import rightmost_roots
 from ...core import so3
 from ...core.metrics import max_omega
 from ...core.network import named_topology
-from ...core.system import PAPER_INERTIA, System, theorem1_K_D
+from ...core.system import PAPER_K_P, System, paper_system, theorem1_K_D
 from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, freeze
 
-__all__ = ["LongDelays", "LEVELS", "TOPOLOGIES", "long_delays", "rule_system", "KINDS"]
+__all__ = ["LongDelays", "RootRow", "DelayRun", "LongDelaySizes", "SIZES", "TOPOLOGIES", "long_delays", "rule_system",
+           "KINDS"]
 
 TOPOLOGIES = ("paper-tree", "path:2", "ring:5")
-LEVELS = {"quick": dict(roots=(1.0, 5.0, 20.0), runs=(1.0, 20.0), B=1),
-          "default": dict(roots=(0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0), runs=(0.5, 1.0, 5.0, 20.0), B=2),
-          "thorough": dict(roots=(0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0),
-                           runs=(0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0), B=6)}
+
+
+@dataclass(frozen=True)
+class LongDelaySizes:
+    """The work of one budget level: the delays [s] of the roots (on every topology), the delays of the
+    nonlinear runs (on the paper's tree) and the runs per delay."""
+
+    roots: tuple[float, ...]
+    runs: tuple[float, ...]
+    batch: int
+
+
+#: Work per budget level (:meth:`Budget.pick`).
+SIZES: Mapping[str, LongDelaySizes] = {
+    "quick": LongDelaySizes(roots=(1.0, 5.0, 20.0), runs=(1.0, 20.0), batch=1),
+    "default": LongDelaySizes(roots=(0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0), runs=(0.5, 1.0, 5.0, 20.0), batch=2),
+    "thorough": LongDelaySizes(roots=(0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0),
+                               runs=(0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0), batch=6),
+}
 
 
 def rule_system(topology: str, delay: float, *, design_delay: float | None = None) -> System:
     """The paper's gains (H, k_v = 5, k_P = 20, P_i = 5 I) with ``K_D,i = T_d k_P |N_i| I``, ``T_d`` the
     actual delay (or ``design_delay``: a MUTANT, the delay the gains were designed for)."""
     net = named_topology(topology)
-    KD = theorem1_K_D(net, k_P=20.0, delay=delay if design_delay is None else design_delay)
-    return System.build(net, inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D=KD, delay=delay)
+    KD = theorem1_K_D(net, k_P=PAPER_K_P, delay=delay if design_delay is None else design_delay)
+    return paper_system(net, K_D=KD, delay=delay)
 
 
 @dataclass(frozen=True)
-class LongDelays:
-    """``roots``: one dict per (topology, delay) with the abscissa, the rightmost roots, the error
-    estimate and the zero-root check; ``runs``: one dict per nonlinear run; ``design_delay``: None for
-    the paper's rule, a number for the mutant."""
+class RootRow:
+    """The rightmost characteristic roots at one (topology, delay): the spectral ``abscissa`` (zero roots
+    excluded), its error estimate (collocation vs Newton-refined root, at least 1e-12 relative) and
+    ``sigma_min`` of the refined root, the collocation ``order``, whether Newton ``converged``, the
+    ``rightmost`` roots as (re, im), and the count and simplicity of the zero roots."""
 
-    roots: tuple
-    runs: tuple
+    topology: str
+    delay: float
+    abscissa: float
+    error_estimate: float
+    sigma_min: float
+    order: int
+    converged: bool
+    rightmost: tuple[tuple[float, float], ...]
+    zero_roots: int
+    zero_roots_simple: bool
+
+    def as_json(self) -> dict[str, Any]:
+        return {"topology": self.topology, "delay": self.delay, "abscissa": self.abscissa,
+                "error_estimate": self.error_estimate, "sigma_min": self.sigma_min, "order": self.order,
+                "converged": self.converged, "rightmost": [list(r) for r in self.rightmost],
+                "zero_roots": self.zero_roots, "zero_roots_simple": self.zero_roots_simple}
+
+
+@dataclass(frozen=True, eq=False)
+class DelayRun:
+    """One nonlinear run on the paper's tree: delay, step, horizon, status, the largest pair angle at t = 0
+    and over the final ``max(10, 2 T)`` s [deg], the largest ``|w_i|`` over the run, and ``R0``."""
+
+    delay: float
+    dt: float
+    t_end: float
+    status: str
+    initial_pair_angle_deg: float
+    final_window_max_pair_angle_deg: float
+    max_omega: float
+    R0: np.ndarray
+
+    def as_json(self, *, with_R0: bool = True) -> dict[str, Any]:
+        return {"delay": self.delay, "dt": self.dt, "t_end": self.t_end, "status": self.status,
+                "initial_pair_angle_deg": self.initial_pair_angle_deg,
+                "final_window_max_pair_angle_deg": self.final_window_max_pair_angle_deg, "max_omega": self.max_omega,
+                "R0": self.R0.tolist() if with_R0 else None}
+
+
+@dataclass(frozen=True, eq=False)
+class LongDelays:
+    """``roots``: one :class:`RootRow` per (topology, delay); ``runs``: one :class:`DelayRun` per nonlinear
+    run; ``design_delay``: None for the paper's rule, a number for the mutant."""
+
+    roots: tuple[RootRow, ...]
+    runs: tuple[DelayRun, ...]
     design_delay: float | None
     level: str
 
@@ -65,30 +129,34 @@ def _step(delay: float) -> float:
     return delay / m
 
 
-def long_delays(budget: Budget, progress=None, *, design_delay: float | None = None) -> LongDelays:
-    cfg = LEVELS[budget.level]
+def _root_row(topology: str, delay: float, design_delay: float | None) -> RootRow:
+    rs = rightmost_roots(rule_system(topology, delay, design_delay=design_delay), count=3)
+    # the refined root's accuracy: Newton converged with a relative smallest singular value of
+    # Delta(s) at rounding level; the collocation estimate it started from is within |s - s_coll|
+    k0 = int(np.argmax([r.real for r in rs.roots]))
+    err = max(abs(rs.roots[k0] - rs.collocation[k0]), 1e-12 * max(1.0, abs(rs.roots[k0])))
+    return RootRow(topology=topology, delay=delay, abscissa=rs.abscissa, error_estimate=float(err),
+                   sigma_min=float(rs.sigma_min[k0]), order=rs.order, converged=rs.converged,
+                   rightmost=tuple((r.real, r.imag) for r in rs.roots), zero_roots=rs.zero_roots["count"],
+                   zero_roots_simple=rs.zero_roots["algebraically_simple"])
+
+
+def long_delays(budget: Budget, progress: Callable[[float], None] | None = None, *,
+                design_delay: float | None = None) -> LongDelays:
+    """The evidence ``long_delays`` (see the module docstring); ``design_delay`` builds the MUTANT."""
+    cfg = budget.pick(SIZES)
     roots = []
-    jobs = [(t, d) for t in TOPOLOGIES for d in cfg["roots"]]
+    jobs = [(t, d) for t in TOPOLOGIES for d in cfg.roots]
     for k, (topo, d) in enumerate(jobs):
-        sysm = rule_system(topo, d, design_delay=design_delay)
-        rs = rightmost_roots(sysm, count=3)
-        # the refined root's accuracy: Newton converged with a relative smallest singular value of
-        # Delta(s) at rounding level; the collocation estimate it started from is within |s - s_coll|
-        k0 = int(np.argmax([r.real for r in rs.roots]))
-        err = max(abs(rs.roots[k0] - rs.collocation[k0]), 1e-12 * max(1.0, abs(rs.roots[k0])))
-        roots.append({"topology": topo, "delay": d, "abscissa": rs.abscissa, "error_estimate": float(err),
-                      "sigma_min": float(rs.sigma_min[k0]),
-                      "order": rs.order, "converged": rs.converged,
-                      "rightmost": [[r.real, r.imag] for r in rs.roots], "zero_roots": rs.zero_roots["count"],
-                      "zero_roots_simple": rs.zero_roots["algebraically_simple"]})
+        roots.append(_root_row(topo, d, design_delay))
         if progress is not None:
             progress(0.3 * (k + 1) / len(jobs))
     runs = []
-    rng = np.random.default_rng([budget.seed, 20, 1])
-    for k, d in enumerate(cfg["runs"]):
+    rng = budget.rng("long_delays")
+    for k, d in enumerate(cfg.runs):
         sysm = rule_system("paper-tree", d, design_delay=design_delay)
         net = sysm.network
-        B = cfg["B"]
+        B = cfg.batch
         R0 = so3.random_rotations(rng, (B, net.n))
         dt = _step(d)
         every = max(1, int(round(1.0 / dt)))
@@ -101,15 +169,16 @@ def long_delays(budget: Budget, progress=None, *, design_delay: float | None = N
         for b in range(B):
             Rp = np.swapaxes(tr.R[b][:, iu[1]], -1, -2) @ tr.R[b][:, iu[0]]
             ang = np.degrees(so3.angle(Rp)).max(-1)
-            runs.append({"delay": d, "dt": dt, "t_end": t_end, "status": tr.status[b],
-                         "initial_pair_angle_deg": float(ang[0]), "final_window_max_pair_angle_deg": float(ang[tail].max()),
-                         "max_omega": float(np.nanmax(max_omega(tr.w[b]))), "R0": R0[b].tolist()})
+            runs.append(DelayRun(delay=d, dt=dt, t_end=t_end, status=str(tr.status[b]),
+                                 initial_pair_angle_deg=float(ang[0]),
+                                 final_window_max_pair_angle_deg=float(ang[tail].max()),
+                                 max_omega=float(np.nanmax(max_omega(tr.w[b]))), R0=freeze(R0[b])))
         if progress is not None:
-            progress(0.3 + 0.7 * (k + 1) / len(cfg["runs"]))
-    return LongDelays(roots=freeze(roots), runs=freeze(runs), design_delay=design_delay, level=budget.level)
+            progress(0.3 + 0.7 * (k + 1) / len(cfg.runs))
+    return LongDelays(roots=tuple(roots), runs=tuple(runs), design_delay=design_delay, level=budget.level)
 
 
-def compute_long_delays(budget: Budget, progress) -> LongDelays:
+def compute_long_delays(budget: Budget, progress: Callable[[float], None] | None) -> LongDelays:
     return long_delays(budget, progress)
 
 
