@@ -27,7 +27,8 @@ estimate. Only rest and constant-velocity histories are supported (``E(0)`` in c
 
 from __future__ import annotations
 
-from types import SimpleNamespace
+from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,14 +45,14 @@ FloatArray = NDArray[np.float64]
 CHAIN_HISTORIES = ("rest", "constant-velocity")
 
 
-def simpson_piecewise(f: FloatArray, t: FloatArray, breaks=()) -> tuple[FloatArray, FloatArray]:
+def simpson_piecewise(f: FloatArray, t: FloatArray, breaks: Sequence[float] = ()) -> tuple[FloatArray, FloatArray]:
     """``int f dt`` over the sample grid ``t`` (last axis of ``f``), split at the sample times
     ``breaks``: composite Simpson (trapezoid on a piece with an odd number of intervals' last one)
     and, as an error estimate, |Simpson - trapezoid|. Returns ``(integral, estimate)``."""
     idx = [0] + [int(np.argmin(np.abs(t - b))) for b in breaks if t[0] < b < t[-1]] + [t.size - 1]
     total = np.zeros(f.shape[:-1])
     est = np.zeros(f.shape[:-1])
-    for a, b in zip(idx[:-1], idx[1:]):
+    for a, b in zip(idx[:-1], idx[1:], strict=True):
         seg, ts = f[..., a:b + 1], t[a:b + 1]
         if seg.shape[-1] < 2:
             continue
@@ -67,11 +68,11 @@ def simpson_piecewise(f: FloatArray, t: FloatArray, breaks=()) -> tuple[FloatArr
     return total, est
 
 
-def _norm(x, axis=-1):
+def _norm(x: FloatArray, axis: int = -1) -> FloatArray:
     return np.linalg.norm(x, axis=axis)
 
 
-def chain_quantities(traj: Trajectory, histories, *, window: float) -> list[dict]:
+def chain_quantities(traj: Trajectory, histories: Sequence[str], *, window: float) -> list[dict]:
     """Per run of the batched ``traj``: the measured values and the proof's bounds (see the module
     docstring). ``histories``: "rest" or "constant-velocity" per run. ``window``: length [s] of the
     final window of the limits. Returns one dict of plain floats / lists per run."""
@@ -136,8 +137,9 @@ def chain_quantities(traj: Trajectory, histories, *, window: float) -> list[dict
         sv_now = so3.skew_vee(np.swapaxes(R[b][:, dst], -1, -2) @ R[b][:, src])
         sums22 = np.zeros((S, n, 3))
         sums24 = np.zeros((S, n, 3))
-        np.add.at(sums22, (slice(None), src), sv_del)
-        np.add.at(sums24, (slice(None), src), sv_now)
+        # numpy's stubs type ufunc.at's indices as an integer array only; a (slice, array) tuple is valid numpy
+        np.add.at(sums22, (slice(None), src), sv_del)  # type: ignore[arg-type]
+        np.add.at(sums24, (slice(None), src), sv_now)  # type: ignore[arg-type]
         lag = np.linalg.norm(np.swapaxes(Rd[b], -1, -2) @ R[b] - np.eye(3), axis=(-2, -1))   # |R_j^T(t-T) R_j - I|_F
         iu = np.triu_indices(n, 1)
         Rp = np.swapaxes(R[b][:, iu[1]], -1, -2) @ R[b][:, iu[0]]                            # every pair, i < j
@@ -152,14 +154,16 @@ def chain_quantities(traj: Trajectory, histories, *, window: float) -> list[dict
             "uniform_continuity": {"lipschitz_w": lip_w.tolist(), "bound_w": Bdw.tolist(),
                                    "ratio_w": float(np.max(lip_w / Bdw)), "lipschitz_e_off_T": lip_e.tolist(),
                                    "bound_e": Bde.tolist(), "ratio_e": float(np.max(lip_e / Bde)),
-                                   "jump_e_at_T": jump_e.tolist(), "max_jump_e_at_T": float(np.max(jump_e, initial=0.0))},
+                                   "jump_e_at_T": jump_e.tolist(),
+                                   "max_jump_e_at_T": float(np.max(jump_e, initial=0.0))},
             "L2": {"int_wPw": float(IP), "int_wPw_estimate": float(IP_est), "int_kv_e2": float(IE),
                    "int_kv_e2_estimate": float(IE_est), "bound": E0,
                    "ratio": float(max(IP, IE) / E0) if E0 > 0 else 0.0},
             "tail": {"window": window, "max_w": float(_norm(w[b][tail]).max()), "max_e": float(_norm(e[b][tail]).max()),
                      "max_dw": float(_norm(dw[b][tail]).max()), "max_eq22": float(_norm(sums22[tail]).max()),
                      "max_eq24": float(_norm(sums24[tail]).max()), "max_eq23_lag": float(lag[tail].max()),
-                     "max_pair_angle_deg": float(pair_angle[tail].max()), "max_pair_skew_vee": float(pair_sv[tail].max()),
+                     "max_pair_angle_deg": float(pair_angle[tail].max()),
+                     "max_pair_skew_vee": float(pair_sv[tail].max()),
                      "final_pair_angle_deg": float(pair_angle[-1].max())},
             "initial_pair_angle_deg": float(pair_angle[0].max()),
         })
@@ -173,8 +177,8 @@ def accelerations(params: ControlParams, w: FloatArray, tau: FloatArray) -> Floa
     S = w.shape[1]
     params = params.per_run()  # one entry per run (the distinct systems expanded)
     for b in range(w.shape[0]):
-        per = SimpleNamespace(H=np.broadcast_to(params.H[b], (S,) + params.H.shape[1:]),
-                              H_inv=np.broadcast_to(params.H_inv[b], (S,) + params.H_inv.shape[1:]), which=None)
+        per = replace(params, H=np.broadcast_to(params.H[b], (S,) + params.H.shape[1:]),
+                      H_inv=np.broadcast_to(params.H_inv[b], (S,) + params.H_inv.shape[1:]), which=None)
         out[b] = angular_acceleration(per, w[b], tau[b])
     return out
 
@@ -198,7 +202,7 @@ def eq21_rhs(traj: Trajectory) -> FloatArray:
     sv = so3.skew_vee(np.swapaxes(Rd[:, :, dst], -1, -2) @ R[:, :, src])
     per_pair = -k_v * e - k_P * sv
     out = -np.einsum("bnij,bsnj->bsni", G, w)
-    np.add.at(out, (slice(None), slice(None), src), per_pair)
+    np.add.at(out, (slice(None), slice(None), src), per_pair)  # type: ignore[arg-type]  # (slices, array): valid numpy
     return out
 
 
@@ -219,7 +223,7 @@ def eq21_residuals(traj: Trajectory, *, gyro_sign: float = 1.0) -> dict:
     m = int(round(traj.delay / h))
     w = traj.w
     params = ControlParams.from_systems(traj.systems).per_run()
-    extra = 0.0
+    extra: FloatArray | float = 0.0
     if gyro_sign != 1.0:
         Hw = np.einsum("bnij,bsnj->bsni", params.H, w)
         extra = (gyro_sign - 1.0) * np.cross(Hw, w)
