@@ -71,7 +71,7 @@ def test_bound_link_holds_under_the_rule_and_is_violated_below_it(claim, ev):
 def test_limit_link_holds_under_the_rule_and_not_below_it(claim, ev):
     assert claim.check(QUICK, convergence_runs=ev["convergence_runs"]).verdict == "holds-on-samples"
     bad = _mutant(claim, convergence_runs=ev["convergence_runs"])
-    assert bad.verdict == "inconclusive" and bad.details["runs_not_yet_converged"]   # a finite run never refutes a limit
+    assert bad.verdict == "inconclusive" and bad.details["runs_not_yet_converged"]  # a finite run never refutes it
 
 
 def test_a_violated_bound_link_replays(ev, tmp_path, capsys):

@@ -47,7 +47,7 @@ from .base import EvidenceKind, freeze
 
 __all__ = ["PaperRuns", "PaperRun", "ErrorEstimate", "RunSummary", "ClassCounts", "TreeRecord", "TreeRuns",
            "SimulationSizes", "KINDS", "SYNC_DEG", "NOSYNC_DEG", "TAIL_S", "T_END", "SAMPLE_DT", "MAX_ANGLE_DEG",
-           "GAINS", "GAIN_K_D", "SIZES", "SIZES_NUMPY", "Gains", "classify", "gain_system", "run_batch",
+           "GAINS", "GAIN_K_D", "SIZES", "SIZES_NUMPY", "Gains", "sizes", "classify", "gain_system", "run_batch",
            "run_summary", "tree_case", "initial_conditions", "compute_paper_runs", "compute_tree_runs"]
 
 SYNC_DEG = 1.0
