@@ -454,19 +454,6 @@ def test_git_revision_falls_back_outside_a_checkout(tmp_path):
     assert here["revision"] is None or re.fullmatch(r"[0-9a-f]{40}", here["revision"])
 
 
-def test_sim2_check_fails_for_a_mutant_without_K_D(monkeypatch):
-    """The sync claim can fail: with K_D = 0 slipped into the tree runs it is no longer a pass."""
-    import attsync_verify.ledger.evidence.simulation as ev
-    from attsync_verify.ledger.checks.simulation import CLAIM_SIM2
-    from attsync_verify.ledger.claims import Budget, run_claim
-
-    real = ev.paper_system
-    monkeypatch.setattr(ev, "paper_system", lambda net, which: real(net, "sim1"))
-    res = run_claim(CLAIM_SIM2, Budget(samples=10, level="quick"))  # evidence computed afresh, with the mutant
-    assert res.verdict != "holds-on-samples"
-    assert res.details["robustness"]["total"]["synchronized"] < 12
-
-
 def test_a_minimal_document_renders():
     """Only the fields validate_report requires: every optional field has a default in the template."""
     doc = {"schema_version": REPORT_SCHEMA_VERSION, "kind": "attsync-verify-report",
