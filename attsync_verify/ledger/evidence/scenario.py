@@ -1,5 +1,5 @@
 """Evidence built for ONE user's system: what ``attsync-verify report --scenario FILE.toml`` and
-:func:`attsync_verify.verify` compute about it.
+:func:`attsync_verify.verify` compute about it, as typed frozen records.
 
 Not part of the built-in registry (:data:`~attsync_verify.ledger.evidence.MODULES`): the kinds
 here need a scenario, which :func:`scenario_registry` binds. Its result is an ordinary registry
@@ -11,17 +11,26 @@ Kinds
 -----
 - ``scenario_input``: the :class:`ScenarioInput` (the resolved scenario, its ``[verify]`` table);
 - ``scenario_conditions``: Theorem 1/2 preconditions and gain margins (:class:`Conditions`);
-- ``scenario_stability``: :func:`~attsync_verify.analysis.stability_chart.stability_summary` of the
-  system over the ``[verify]`` delays (the numbers of ``attsync-verify stability --config FILE``);
+- ``scenario_stability``: the local stability of synchronization over the ``[verify]`` delays
+  (:class:`ScenarioStability`: the numbers of ``attsync-verify stability --config FILE``);
 - ``scenario_runs``: the scenario's initial condition and K random starts, simulated with dense
-  samples at the scenario's dt (batches of :data:`CHUNK` runs), with V, W, Theorem 2's assumption
-  and the synchronization verdict of every run (:class:`ScenarioRuns`);
+  samples at the scenario's dt (batches of :data:`CHUNK` runs), one :class:`ScenarioRun` each (V, W,
+  Theorem 2's assumption, the synchronization verdict), with their summary and basin estimate
+  (:class:`ScenarioRuns`);
 - ``scenario_certificate``: the a-priori certificates (issue 13) of the initial condition (the numbers of
   ``attsync-verify certify --config FILE``) and of every run (:class:`ScenarioCertificate`);
+- ``scenario_recommendation``: the smallest locally stabilizing ``K_D`` against both rules, and what the
+  W rule certifies (:class:`Recommendation`);
 - ``scenario_equilibria``: on a ring, every twisted state about ``e_z`` with its spectrum (the numbers of
-  ``attsync-verify stability --config FILE --equilibrium twisted:Q``) and a ball-arithmetic certificate;
-  on any graph, the equilibria the unsynchronized runs settled at, polished and classified
-  (:class:`ScenarioEquilibria`).
+  ``attsync-verify stability --config FILE --equilibrium twisted:Q``) and a ball-arithmetic enclosure;
+  on any graph, the equilibria the unsynchronized runs settled at, polished and classified, and a basin
+  estimate per final state (:class:`ScenarioEquilibria`).
+
+The records of other layers are read through one adapter each, so that a change of their shape is a change
+in one place: :func:`stability_of` (``analysis.stability_chart.stability_summary``), :func:`initial_certificate`
+and :func:`run_certificates` (``analysis.certificates.certify`` and the rows of the certificate runs), and in
+:mod:`.scenario_runs` :func:`~.scenario_runs.run_reports` and :func:`~.scenario_runs.search_case` (the run
+reports of ``analysis.theorem2`` that the search's rows carry, and the search's replayable case).
 
 The work does not depend on the budget level (the ``[verify]`` table sets it), so quick and
 default verdicts agree by construction; the budget's seed draws the random starts.
@@ -30,16 +39,18 @@ default verdicts agree by construction; the budget's seed draws the random start
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
-from ...analysis.certificates import certify
+from ...analysis.certificates import Certification, certify
 from ...analysis.equilibria import ring_order
 from ...analysis.functional import functional_series
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
-from ...analysis.theorem2 import DEFAULT_CRITERIA, assumption_report, pair_margins, sync_report
-from ...core import so3
+from ...analysis.theorem2 import DEFAULT_CRITERIA, pair_margins
 from ...core.metrics import edge_angles
 from ...core.system import meets_theorem1, theorem1_margin
 from ...errors import ConfigError
@@ -49,19 +60,37 @@ from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
 from .certificates import CertGroup, CertificateRuns, evaluate_run
+from .cyclic import wilson
 from .functional import FunctionalRuns, Group
-from .scenario_equilibria import equilibrium_classes, reached_equilibria, twisted_rows
+from .scenario_equilibria import (
+    EquilibriumClass,
+    ReachedEquilibrium,
+    Root,
+    SettledRun,
+    TwistedState,
+    TwistedSummary,
+    ZeroRoots,
+    as_json,
+    equilibrium_classes,
+    from_record,
+    reached_equilibria,
+    twisted_rows,
+    twisted_summary,
+)
+from .scenario_runs import ScenarioRuns, basin, draw_starts, runs_space, runs_summary, saved_runs, scenario_run
 
-__all__ = ["ScenarioInput", "Conditions", "ScenarioStability", "ScenarioRuns", "ScenarioCertificate",
-           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "conditions", "draw_starts",
-           "runs_space", "work_estimate", "validate_for_report", "scenario_registry", "KINDS"]
+__all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "ChartFigure", "ScenarioStability",
+           "CertificateEntry", "InitialCertificate", "ScenarioCertificate", "Scaling", "Recommendation", "BasinRow",
+           "EquilibriumBasins", "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
+           "conditions", "work_estimate", "validate_for_report", "stability_of", "initial_certificate",
+           "run_certificates", "recommendation", "scenario_registry", "KINDS"]
 
 #: Runs per batched simulate call (bounds the functional's transient memory).
 CHUNK = 8
 #: Refuse scenario reports whose runs would hold more than this many bytes.
 MEMORY_LIMIT = 4 * 1024 ** 3
-#: Points kept per time series for the report's figures.
-FIGURE_POINTS = 400
+#: The stability chart's y axis is log10(C_OFFSET + c), so that c = 0 has a row.
+C_OFFSET = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,7 +110,7 @@ class ScenarioInput:
 
     @classmethod
     def build(cls, scenario: Scenario, spec: VerifySpec | None = None, *, path: str | None = None,
-              text: str | None = None) -> "ScenarioInput":
+              text: str | None = None) -> ScenarioInput:
         """An input holding read-only copies of the scenario's arrays (evidence is frozen)."""
         sc = Scenario(name=scenario.name, system=scenario.system, R0=_readonly(scenario.R0),
                       w0=_readonly(scenario.w0), history=scenario.history, dt=scenario.dt, t_end=scenario.t_end,
@@ -89,28 +118,73 @@ class ScenarioInput:
         return cls(scenario=sc, spec=spec if spec is not None else VerifySpec(), path=path, text=text)
 
 
-def _readonly(a) -> np.ndarray:
+def _readonly(a: Any) -> NDArray[np.float64]:
     b = np.array(a, dtype=float, copy=True)
     b.flags.writeable = False
     return b
+
+
+def _log(x: float | None, offset: float = 0.0) -> float | None:
+    """``log10(offset + x)`` (None for None and non-finite x): the stability figure's axes."""
+    return None if x is None or not math.isfinite(float(x)) else math.log10(offset + float(x))
 
 
 # ----------------------------------------------------------------------------- preconditions
 
 @dataclass(frozen=True)
 class Conditions:
-    """Theorem 1/2 preconditions and margins of one system (plain data in ``values``).
+    """Theorem 1/2 preconditions and margins of one system.
 
-    ``values`` keys: ``is_tree``, ``cycle_rank``, ``degrees``; ``theorem1_margin`` (per body, the
-    smallest eigenvalue of ``K_D,i - T k_P |N_i| I``) and ``theorem1_rule_met``; ``K_D_min_eig`` and
-    ``K_D_spd``; ``P_min_eig``; ``W_margin`` (per body, of ``K_D,i + P_i - k_P T |N_i| I``) and
-    ``W_rule_met``; the smallest ``c`` meeting each rule in both scalings (``theorem1_c_degree``,
-    ``theorem1_c_uniform``, ``W_c_degree``, ``W_c_uniform``); the current ``K_D``'s scale where it has
-    one of the two shapes (``K_D_c_degree`` / ``K_D_c_uniform``, else None); Theorem 2's assumption at
-    t = 0 (``initial_assumption_margin``, ``initial_max_pair_angle_deg``, ``initial_assumption_holds``).
+    The graph (``n``, ``n_edges``, ``is_tree``, ``cycle_rank``, ``is_cycle_graph``, ``degrees``, ``edges``,
+    ``network``), the delay and gains; per body the smallest eigenvalue of ``K_D,i - T k_P |N_i| I``
+    (``theorem1_margin``: Theorem 1's rule) and of ``K_D,i + P_i - k_P T |N_i| I`` (``W_margin``: the W rule),
+    their minima, worst bodies and verdicts; ``K_D_min_eig``, ``K_D_spd``, ``P_min_eig``; the smallest ``c``
+    meeting each rule in both scalings (``theorem1_c_degree``, ``theorem1_c_uniform``, ``W_c_degree``,
+    ``W_c_uniform``); the current ``K_D``'s scale where it has one of the two shapes (``K_D_c_degree`` /
+    ``K_D_c_uniform``, else None); Theorem 2's assumption at t = 0 (``initial_assumption_margin``,
+    ``initial_assumption_holds``, ``initial_max_pair_angle_deg``) and the largest initial edge angle.
     """
 
-    values: FrozenDict
+    n: int
+    n_edges: int
+    is_tree: bool
+    cycle_rank: int
+    is_cycle_graph: bool
+    degrees: tuple[int, ...]
+    edges: tuple[tuple[int, ...], ...]
+    network: str
+    delay: float
+    k_v: float
+    k_P: float
+    theorem1_margin: tuple[float, ...]
+    theorem1_margin_min: float
+    theorem1_worst_body: int
+    theorem1_rule_met: bool
+    K_D_min_eig: tuple[float, ...]
+    K_D_spd: bool
+    P_min_eig: tuple[float, ...]
+    W_margin: tuple[float, ...]
+    W_margin_min: float
+    W_worst_body: int
+    W_rule_met: bool
+    theorem1_c_degree: float
+    theorem1_c_uniform: float
+    W_c_degree: float
+    W_c_uniform: float
+    K_D_c_degree: float | None
+    K_D_c_uniform: float | None
+    initial_assumption_margin: float
+    initial_assumption_holds: bool
+    initial_max_pair_angle_deg: float
+    initial_max_edge_angle_deg: float
+    theorem: str
+
+    def W_c_at(self, delay: float) -> float:
+        """The W rule's smallest ``c`` (``K_D,i = c |N_i| I``) at another delay."""
+        return max(0.0, max(delay * self.k_P - p / d for p, d in zip(self.P_min_eig, self.degrees, strict=True)))
+
+    def as_dict(self) -> dict:
+        return as_json(self)
 
 
 def _scale_of(K_D: np.ndarray, weights: np.ndarray) -> float | None:
@@ -121,13 +195,7 @@ def _scale_of(K_D: np.ndarray, weights: np.ndarray) -> float | None:
 
 
 def conditions(scenario: Scenario) -> Conditions:
-    """Theorem 1/2 preconditions and margins of ``scenario`` (see :class:`Conditions`).
-
-    >>> from attsync_verify.sim.presets import preset
-    >>> v = conditions(preset("paper-sim2")).values
-    >>> v["is_tree"], v["theorem1_rule_met"], v["W_rule_met"], round(v["W_c_degree"], 4)
-    (True, True, True, 18.3333)
-    """
+    """Theorem 1/2 preconditions and margins of ``scenario`` (see :class:`Conditions`)."""
     system = scenario.system
     net, g, T = system.network, system.gains, system.delay
     deg = net.degrees.astype(float)
@@ -141,84 +209,135 @@ def conditions(scenario: Scenario) -> Conditions:
     iu = np.triu_indices(system.n, k=1)
     m0 = float(M[iu].min())
     angles0 = np.degrees(edge_angles(scenario.R0, net))
-    vals = {
-        "n": system.n, "n_edges": net.n_edges, "is_tree": bool(net.is_tree), "cycle_rank": int(net.cycle_rank),
-        "is_cycle_graph": bool(net.n_edges == net.n and np.all(net.degrees == 2)),
-        "degrees": net.degrees.tolist(), "edges": net.edge_labels(), "network": net.name,
-        "delay": T, "k_v": g.k_v, "k_P": g.k_P,
-        "theorem1_margin": t1.tolist(), "theorem1_margin_min": float(t1.min()),
-        "theorem1_worst_body": int(np.argmin(t1)) + 1, "theorem1_rule_met": meets_theorem1(system),
-        "K_D_min_eig": kd_min.tolist(), "K_D_spd": bool(np.all(kd_min > 0)),
-        "P_min_eig": p_min.tolist(),
-        "W_margin": w_margin.tolist(), "W_margin_min": float(w_margin.min()),
-        "W_worst_body": int(np.argmin(w_margin)) + 1,
-        "W_rule_met": bool(np.all(w_margin >= -1e-12 * scale)),
-        "theorem1_c_degree": T * g.k_P, "theorem1_c_uniform": T * g.k_P * float(deg.max()),
-        "W_c_degree": max(0.0, float(np.max(T * g.k_P - p_min / deg))),
-        "W_c_uniform": max(0.0, float(np.max(T * g.k_P * deg - p_min))),
-        "K_D_c_degree": _scale_of(g.K_D, deg), "K_D_c_uniform": _scale_of(g.K_D, np.ones(system.n)),
-        "initial_assumption_margin": m0, "initial_assumption_holds": bool(m0 > 0),
-        "initial_max_pair_angle_deg": float(np.degrees(np.arccos(np.clip(m0 / 2.0, -1.0, 1.0)))),
-        "initial_max_edge_angle_deg": float(angles0.max()),
-        "theorem": "Theorem 1" if net.is_tree else "Theorem 2",
-    }
-    return Conditions(values=freeze(vals))
+    return Conditions(
+        n=system.n, n_edges=net.n_edges, is_tree=bool(net.is_tree), cycle_rank=int(net.cycle_rank),
+        is_cycle_graph=bool(net.n_edges == net.n and np.all(net.degrees == 2)),
+        degrees=tuple(net.degrees.tolist()), edges=tuple(tuple(e) for e in net.edge_labels()), network=net.name,
+        delay=T, k_v=g.k_v, k_P=g.k_P,
+        theorem1_margin=tuple(t1.tolist()), theorem1_margin_min=float(t1.min()),
+        theorem1_worst_body=int(np.argmin(t1)) + 1, theorem1_rule_met=meets_theorem1(system),
+        K_D_min_eig=tuple(kd_min.tolist()), K_D_spd=bool(np.all(kd_min > 0)), P_min_eig=tuple(p_min.tolist()),
+        W_margin=tuple(w_margin.tolist()), W_margin_min=float(w_margin.min()),
+        W_worst_body=int(np.argmin(w_margin)) + 1, W_rule_met=bool(np.all(w_margin >= -1e-12 * scale)),
+        theorem1_c_degree=T * g.k_P, theorem1_c_uniform=T * g.k_P * float(deg.max()),
+        W_c_degree=max(0.0, float(np.max(T * g.k_P - p_min / deg))),
+        W_c_uniform=max(0.0, float(np.max(T * g.k_P * deg - p_min))),
+        K_D_c_degree=_scale_of(g.K_D, deg), K_D_c_uniform=_scale_of(g.K_D, np.ones(system.n)),
+        initial_assumption_margin=m0, initial_assumption_holds=bool(m0 > 0),
+        initial_max_pair_angle_deg=float(np.degrees(np.arccos(np.clip(m0 / 2.0, -1.0, 1.0)))),
+        initial_max_edge_angle_deg=float(angles0.max()),
+        theorem="Theorem 1" if net.is_tree else "Theorem 2")
 
 
-# ----------------------------------------------------------------------------- random starts
+# ----------------------------------------------------------------------------- local stability
 
-def draw_starts(n: int, spec: VerifySpec, seed: int) -> np.ndarray:
-    """The ``spec.starts`` random initial attitudes, shape ``(K, n, 3, 3)``.
-
-    Start ``k`` is drawn from ``numpy.random.default_rng([seed, k])`` alone, so adding starts
-    never changes the earlier ones. ``haar``: independent Haar-uniform attitudes; ``cone``: a
-    Haar-uniform centre times ``exp(theta u)`` per body, ``u`` uniform on the sphere and
-    ``theta`` uniform in ``[0, cone_deg]``.
-
-    >>> from attsync_verify.sim.scenario import VerifySpec
-    >>> draw_starts(4, VerifySpec(starts=3), seed=0).shape
-    (3, 4, 3, 3)
-    """
-    out = np.empty((spec.starts, n, 3, 3))
-    for k in range(spec.starts):
-        rng = np.random.default_rng([seed, k])
-        if spec.distribution == "haar":
-            out[k] = so3.random_rotations(rng, (n,))
-        else:
-            center = so3.random_rotations(rng)
-            u = rng.standard_normal((n, 3))
-            u /= np.linalg.norm(u, axis=-1, keepdims=True)
-            theta = rng.uniform(0.0, math.radians(spec.cone_deg), size=(n, 1))
-            out[k] = center @ so3.exp(u * theta)
-    return out
+#: The fields of ``attsync-verify stability --json`` that the scenario report shows (the chart's grid goes to
+#: its figure).
+STABILITY_FIELDS = ("spectral_abscissa", "rightmost_roots", "zero_roots", "collocation_order", "newton_converged",
+                    "convergence", "c_min_degree_scaled", "crossing_frequency", "c_min_uniform",
+                    "crossing_frequency_uniform", "theorem1_c", "locally_stable", "chart", "markers")
 
 
-def runs_space(inp: ScenarioInput, runs: "ScenarioRuns") -> str:
-    """The sampled space of the scenario's runs, in words (what a sampled verdict states).
+@dataclass(frozen=True)
+class ChartRow:
+    """One delay of the stability chart: Theorem 1's gain and the smallest locally stabilizing one in both
+    scalings, their ratios, the crossing frequency and the abscissa at Theorem 1's gain and at ``K_D = 0``."""
 
-    Parameters
-    ----------
-    inp : ScenarioInput
-    runs : ScenarioRuns
+    delay: float
+    theorem1_c: float
+    theorem1_c_uniform: float
+    c_min_degree_scaled: float
+    crossing_frequency: float | None
+    c_min_uniform: float | None
+    ratio_degree_scaled: float | None
+    ratio_uniform: float | None
+    abscissa_theorem1: float
+    abscissa_kd0: float
 
-    Returns
-    -------
-    str
 
-    Examples
-    --------
-    >>> from attsync_verify.sim.presets import preset
-    >>> from attsync_verify.sim.scenario import VerifySpec
-    >>> inp = ScenarioInput.build(preset("paper-sim2"), VerifySpec(starts=2))
-    >>> runs_space(inp, ScenarioRuns((), None, 7, "haar", None, 0.01, 1.0, freeze({})))[:45]
-    "the scenario's initial condition and 2 random"
-    """
-    sc, spec = inp.scenario, inp.spec
-    dist = "Haar-uniform attitudes" if runs.distribution == "haar" else \
-        f"attitudes within {runs.cone_deg:g} deg of a Haar-uniform centre"
-    return (f"the scenario's initial condition and {spec.starts} random starts ({dist}, at rest, "
-            f"{sc.history} history, seed {runs.seed}: start k from default_rng([seed, k])); dt = {sc.dt:g} s, "
-            f"t_end = {sc.t_end:g} s, every sample of dt")
+@dataclass(frozen=True)
+class Marker:
+    """A nonlinear run of the chart, started 1e-3 from synchronization at ``(delay, c)``: its ``verdict``
+    (``decays`` | ``grows`` | ``diverged``) and whether it ``agrees`` with the linearization."""
+
+    delay: float
+    c: float
+    verdict: str
+    agrees: bool
+
+
+@dataclass(frozen=True)
+class MarkerGroup:
+    """The chart's markers of one verdict on the figure's axes, and how many agree."""
+
+    verdict: str
+    agree: int
+    total: int
+    x: tuple[float | None, ...]
+    y: tuple[float | None, ...]
+
+
+@dataclass(frozen=True)
+class ChartFigure:
+    """The stability chart on its figure's logarithmic axes: ``x = log10 T`` over the grid's delays, ``y =
+    log10(C_OFFSET + c)`` over its gains, the ``abscissa`` grid (rows: c, columns: T), the lines of Theorem 1's
+    ``c = T k_P``, the W rule's smallest ``c`` and the bisected ``c_min`` per delay, the markers by verdict,
+    and the scenario's own gains (``scenario``: ``(x, y)``, None unless ``K_D,i = c |N_i| I``)."""
+
+    x: tuple[float | None, ...]
+    y: tuple[float | None, ...]
+    abscissa: tuple[tuple[float | None, ...], ...]
+    theorem1: tuple[float | None, ...]
+    W_rule: tuple[float | None, ...]
+    c_min: tuple[float | None, ...]
+    markers: tuple[MarkerGroup, ...]
+    scenario: tuple[float | None, float | None] | None
+
+
+@dataclass(frozen=True)
+class ScenarioStability:
+    """The linearization about synchronization at the scenario's delay and the chart over ``delays``
+    (:func:`~attsync_verify.analysis.stability_chart.stability_summary`, read by :func:`stability_of`):
+    the abscissa, the rightmost roots (zero roots excluded), the zero roots, the collocation order and the
+    largest root change at order N + 8, ``c_min`` in both scalings, Theorem 1's ``c``, the chart's rows and its
+    figure; ``json`` holds the :data:`STABILITY_FIELDS` as ``attsync-verify stability --json`` prints them."""
+
+    delays: tuple[float, ...]
+    spectral_abscissa: float
+    rightmost_roots: tuple[Root, ...]
+    zero_roots: ZeroRoots
+    collocation_order: int
+    newton_converged: bool
+    max_root_change: float | None
+    c_min_degree_scaled: float
+    c_min_uniform: float
+    theorem1_c: float
+    locally_stable: bool
+    chart: tuple[ChartRow, ...]
+    figure: ChartFigure
+    json: FrozenDict = field(repr=False)
+
+
+def stability_of(record: Mapping[str, Any], delays: tuple, cond: Conditions) -> ScenarioStability:
+    """The adapter of a ``stability_summary`` record: the one place its keys are read."""
+    grid = record["chart_grid"]
+    chart = tuple(from_record(ChartRow, r) for r in record["chart"])
+    markers = tuple(from_record(Marker, m) for m in record["markers"])
+    groups = tuple(MarkerGroup(verdict=v, agree=sum(m.agrees for m in pts), total=len(pts),
+                               x=tuple(_log(m.delay) for m in pts), y=tuple(_log(m.c, C_OFFSET) for m in pts))
+                   for v in ("decays", "grows", "diverged") if (pts := [m for m in markers if m.verdict == v]))
+    x = tuple(_log(T) for T in grid["delays"])
+    figure = ChartFigure(
+        x=x, y=tuple(_log(c, C_OFFSET) for c in grid["c_values"]), abscissa=freeze(grid["abscissa"]),
+        theorem1=tuple(_log(r.theorem1_c, C_OFFSET) for r in chart),
+        W_rule=tuple(_log(cond.W_c_at(T), C_OFFSET) for T in grid["delays"]),
+        c_min=tuple(_log(r.c_min_degree_scaled, C_OFFSET) for r in chart), markers=groups,
+        scenario=None if cond.K_D_c_degree is None else (_log(cond.delay), _log(cond.K_D_c_degree, C_OFFSET)))
+    return from_record(ScenarioStability, record, delays=tuple(delays),
+                       rightmost_roots=tuple(from_record(Root, r) for r in record["rightmost_roots"]),
+                       zero_roots=ZeroRoots.of(record["zero_roots"]),
+                       max_root_change=record["convergence"]["max_root_change"], chart=chart, figure=figure,
+                       json=freeze({k: record[k] for k in STABILITY_FIELDS}))
 
 
 def _samples(scenario: Scenario) -> int:
@@ -250,38 +369,6 @@ def validate_for_report(scenario: Scenario, spec: VerifySpec) -> None:
                           "or raise dt")
 
 
-# ----------------------------------------------------------------------------- evidence objects
-
-@dataclass(frozen=True)
-class ScenarioStability:
-    """:func:`~attsync_verify.analysis.stability_chart.stability_summary` of the system (frozen)."""
-
-    delays: tuple
-    record: FrozenDict
-
-
-@dataclass(frozen=True, eq=False)
-class ScenarioRuns:
-    """The scenario's initial condition (run 0) and its random starts (runs 1..K).
-
-    ``records``: one frozen dict per run (label, R0 rotation vectors, w0, simulator status,
-    ``sync`` and ``assumption`` reports, ``functional`` summary, ``twisted_q`` for a settled
-    equilibrium of a cycle graph whose edges all turn by ``360 q / n`` degrees, else None,
-    thinned ``series`` for the figures and the attitudes ``R_final`` at ``t_end``); ``functional``: the runs as
-    :class:`~attsync_verify.ledger.evidence.functional.FunctionalRuns` (what the functional checks
-    read); ``seed``, ``distribution``, ``cone_deg`` describe the starts.
-    """
-
-    records: tuple
-    functional: FunctionalRuns
-    seed: int
-    distribution: str
-    cone_deg: float | None
-    dt: float
-    t_end: float
-    criteria: FrozenDict
-
-
 def _freeze_arrays(*objs) -> None:
     for obj in objs:
         for v in vars(obj).values():
@@ -289,81 +376,37 @@ def _freeze_arrays(*objs) -> None:
                 v.flags.writeable = False
 
 
-def _max_t_gt_0(x: np.ndarray) -> float | None:
-    y = x[1:]
-    y = y[np.isfinite(y)]
-    return float(y.max()) if y.size else None
-
-
-def _twisted_q(angles_deg, n: int, is_cycle: bool) -> int | None:
-    """q when every edge of a cycle graph turns by 360 q / n degrees (to 1 degree), else None."""
-    a = np.asarray(angles_deg, dtype=float)
-    if not is_cycle or a.size == 0 or not np.all(np.isfinite(a)) or a.max() - a.min() > 1.0:
-        return None
-    q = int(round(a.mean() * n / 360.0))
-    return q if q >= 1 and abs(a.mean() - 360.0 * q / n) <= 1.0 else None
-
-
-def _thin_index(S: int) -> np.ndarray:
-    step = max(1, int(math.ceil(S / FIGURE_POINTS)))
-    return np.arange(0, S, step)
-
-
-def _record(label: str, k: int, group: Group, b: int, traj, fs, is_cycle: bool, dense_series: bool) -> dict:
-    t = traj.t
-    R, w = traj.R[b], traj.w[b]
-    status = traj.status[b]
-    a = assumption_report(t, R)
-    s = sync_report(t, R, w, group.network, criteria=DEFAULT_CRITERIA, status=status)
-    finite = np.isfinite(fs.V[b])
-    V, W = fs.V[b], fs.W[b]
-    pos = fs.dVdt[b][1:] > 1e-9 * fs.scale[b]
-    func = {"V0": float(V[0]), "W0": float(W[0]),
-            "V_final": float(V[-1]) if finite[-1] else None, "W_final": float(W[-1]) if finite[-1] else None,
-            "max_V_minus_V0": float(np.max((V - V[0])[finite])),
-            "max_dVdt_t_gt_0": _max_t_gt_0(fs.dVdt[b]), "fraction_dVdt_positive": float(np.mean(pos)),
-            "max_dWdt_t_gt_0": _max_t_gt_0(fs.dWdt[b]), "scale": float(fs.scale[b])}
-    idx = _thin_index(t.size)
-    ang = np.degrees(edge_angles(R[idx], group.network)).max(axis=-1)
-    series = {"t": t[idx], "max_edge_angle_deg": ang}
-    if dense_series:
-        n = group.network.n
-        iu = np.triu_indices(n, k=1)
-        M = pair_margins(R[idx])[:, iu[0], iu[1]].min(axis=-1)
-        series.update(min_pair_margin=M, V=V[idx], W=W[idx], dVdt=fs.dVdt[b][idx], dWdt=fs.dWdt[b][idx])
-    q = _twisted_q(s["edge_angles_deg_final"], group.network.n, is_cycle) if s["settled_unsynchronized"] else None
-    return {"label": label, "index": k, "R0": group.R0[b], "rotation_vectors": so3.log(group.R0[b]), "w0": group.w0[b],
-            "status": status, "diverged_time": None if status == "ok" else float(traj.diverged_time[b]),
-            "sync": s, "assumption": a, "functional": func, "twisted_q": q, "series": series, "R_final": R[-1]}
-
-
-def compute_input_factory(inp: ScenarioInput):
-    def compute_scenario_input(budget: Budget, progress) -> ScenarioInput:
+def compute_input_factory(inp: ScenarioInput) -> Callable[..., ScenarioInput]:
+    """The compute function of ``scenario_input``: the input is bound, not computed (every compute function
+    takes the planner's budget and progress, here unused)."""
+    def compute_scenario_input(_budget: Budget, _progress: Callable[[float], None]) -> ScenarioInput:
         return inp
 
     return compute_scenario_input
 
 
-def compute_conditions(budget: Budget, progress, *, scenario_input: ScenarioInput) -> Conditions:
+def compute_conditions(_budget: Budget, _progress: Callable[[float], None], *,
+                       scenario_input: ScenarioInput) -> Conditions:
     return conditions(scenario_input.scenario)
 
 
-def compute_stability(budget: Budget, progress, *, scenario_input: ScenarioInput) -> ScenarioStability:
+def compute_stability(_budget: Budget, progress: Callable[[float], None], *,
+                      scenario_input: ScenarioInput, scenario_conditions: Conditions) -> ScenarioStability:
     rec = stability_summary(scenario_input.scenario.system, scenario_input.delays, progress=progress)
-    return ScenarioStability(delays=scenario_input.delays, record=freeze(rec))
+    return stability_of(rec, scenario_input.delays, scenario_conditions)
 
 
-def compute_runs(budget: Budget, progress, *, scenario_input: ScenarioInput,
+def compute_runs(budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
                  scenario_conditions: Conditions) -> ScenarioRuns:
     sc, spec = scenario_input.scenario, scenario_input.spec
     system, net = sc.system, sc.system.network
     n = system.n
-    starts = draw_starts(n, spec, budget.seed)
+    starts = draw_starts(n, spec, budget)
     R0 = np.concatenate([np.asarray(sc.R0)[None], starts])
     w0 = np.concatenate([np.asarray(sc.w0)[None], np.zeros((spec.starts, n, 3))])
     labels = ["initial condition"] + [f"start {k + 1}" for k in range(spec.starts)]
-    is_cycle = bool(net.n_edges == net.n and np.all(net.degrees == 2))
-    groups, runs, records = [], [], []
+    is_cycle = scenario_conditions.is_cycle_graph
+    groups, sims, rows = [], [], []
     total = R0.shape[0]
     for lo in range(0, total, CHUNK):
         hi = min(total, lo + CHUNK)
@@ -375,44 +418,108 @@ def compute_runs(budget: Budget, progress, *, scenario_input: ScenarioInput,
         fs = functional_series(traj, list(group.history_args()))
         _freeze_arrays(traj, fs)
         for b in range(B):
-            records.append(_record(labels[lo + b], lo + b, group, b, traj, fs, is_cycle, dense_series=lo + b == 0))
+            rows.append(scenario_run(labels[lo + b], lo + b, group, b, traj, fs, is_cycle=is_cycle,
+                                     dense_series=lo + b == 0))
         groups.append(group)
-        runs.append((traj, fs))
+        sims.append((traj, fs))
         progress(hi / total)
-    met = scenario_conditions.values["W_rule_met"]
-    fr = FunctionalRuns(rule="W rule met" if met else "W rule not met", factor=1,
-                        groups=tuple(groups), runs=tuple(runs))
-    return ScenarioRuns(records=freeze(records), functional=fr, seed=budget.seed, distribution=spec.distribution,
+    met = scenario_conditions.W_rule_met
+    fr = FunctionalRuns(rule="W rule met" if met else "W rule not met", factor=1, groups=tuple(groups),
+                        runs=tuple(sims))
+    runs = tuple(rows)
+    return ScenarioRuns(runs=runs, functional=fr, seed=budget.seed, distribution=spec.distribution,
                         cone_deg=spec.cone_deg if spec.distribution == "cone" else None, dt=sc.dt, t_end=sc.t_end,
-                        criteria=freeze(DEFAULT_CRITERIA.as_dict()))
+                        criteria=DEFAULT_CRITERIA, space=runs_space(sc, spec, budget.seed),
+                        summary=runs_summary(runs, spec, sc, budget.seed), basin=basin(runs), saved=saved_runs(runs))
 
 
 # ----------------------------------------------------------------------------- certificates (issue 13)
 
+@dataclass(frozen=True)
+class CertificateEntry:
+    """One a-priori certificate of the initial condition: its ``name``, threshold formula and value, the
+    guarantee it keeps for all t (about body ``root`` for a ball), its verdict, margin, angle bound or why not."""
+
+    name: str
+    formula: str
+    guarantee: str
+    root: int | None
+    threshold: float | None
+    margin: float | None
+    certified: bool
+    angle_bound_deg: float | None
+    reason: str | None
+
+
+@dataclass(frozen=True)
+class InitialCertificate:
+    """The a-priori certificates of the scenario's initial condition with its own history (read by
+    :func:`initial_certificate`): W(0), every certificate, the verdict and its reason, the W rule's status,
+    the largest certified cone (rest history, ``|w_i| <= cone_w_max``) and by which certificate; ``best``: the
+    certificate with the largest threshold, ``certifying``: the first that certifies; ``json``: the fields of
+    ``attsync-verify certify --config FILE --json``."""
+
+    W0: float
+    certified: bool
+    reason: str
+    rule_status: str
+    entries: tuple[CertificateEntry, ...]
+    largest_certified_cone_deg: float | None
+    cone_w_max: float
+    cone_certificate: str | None
+    best: CertificateEntry | None
+    certifying: CertificateEntry | None
+    json: FrozenDict = field(repr=False)
+
+
+def initial_certificate(cert: Certification) -> InitialCertificate:
+    """The adapter of a :func:`~attsync_verify.analysis.certificates.certify` result: the one place it is read
+    (through its ``certify --json`` fields)."""
+    rec = cert.as_dict()
+    entries = tuple(from_record(CertificateEntry, e) for e in rec["certificates"])
+    ranked = [e for e in entries if e.threshold is not None]
+    cone = rec["cone"]
+    return from_record(InitialCertificate, rec, entries=entries, rule_status=rec["rule"]["status"],
+                       cone_w_max=cone["w_max"], cone_certificate=cone["certificate"],
+                       best=max(ranked, key=lambda e: e.threshold or 0.0) if ranked else None,
+                       certifying=next((e for e in entries if e.certified), None), json=freeze(rec))
+
+
+def run_certificates(rows: Iterable[Mapping[str, Any]]) -> tuple[int, float | None]:
+    """The adapter of the certificate runs' rows (:func:`~.certificates.evaluate_run`): how many runs are
+    certified, and the smallest W(0) among the random starts (run index > 0)."""
+    rows = list(rows)
+    starts = [r["W0"] for r in rows if r["index"] > 0]
+    return sum(bool(r["certified"]) for r in rows), min(starts, default=None)
+
+
 @dataclass(frozen=True, eq=False)
 class ScenarioCertificate:
-    """The a-priori certificates of the scenario (docs/certificates.md).
+    """The a-priori certificates of the scenario (docs/certificates.md): ``initial``, of the initial condition
+    (:class:`InitialCertificate`); ``runs``, every run of ``scenario_runs`` as
+    :class:`~attsync_verify.ledger.evidence.certificates.CertificateRuns` (what
+    :func:`~attsync_verify.ledger.checks.certificates.check_soundness` reads); how many runs are certified, the
+    smallest W(0) among the random starts, and W(0) over the largest threshold."""
 
-    ``record``: :meth:`~attsync_verify.analysis.certificates.Certification.as_dict` of the initial
-    condition with its own history and ``w_max = max_i |w_i(0)|`` (the fields of ``attsync-verify
-    certify --config FILE --json``: ``W0``, ``certificates``, ``certified``, ``reason``,
-    ``largest_certified_cone_deg``, ``cone``, ``rule``, ``graph``); ``runs``: every run of
-    ``scenario_runs`` as :class:`~attsync_verify.ledger.evidence.certificates.CertificateRuns` (W(0),
-    each certificate's verdict, each guarantee's least margin along the run, the sync verdict), what
-    :func:`~attsync_verify.ledger.checks.certificates.check_soundness` reads.
-    """
-
-    record: FrozenDict
+    initial: InitialCertificate
     runs: CertificateRuns
+    runs_certified: int
+    starts_W0_min: float | None
+    W0_over_best: float | None
 
 
-def compute_certificate(budget: Budget, progress, *, scenario_input: ScenarioInput,
-                        scenario_runs: ScenarioRuns) -> ScenarioCertificate:
+def _ratio(a: float | None, b: float | None) -> float | None:
+    return None if a is None or b is None or not b > 0 else float(a) / float(b)
+
+
+def compute_certificate(_budget: Budget, progress: Callable[[float], None], *,
+                        scenario_input: ScenarioInput, scenario_runs: ScenarioRuns) -> ScenarioCertificate:
     sc = scenario_input.scenario
     system = sc.system
     cert = certify(system, sc.R0, sc.w0, sc.history)
     groups, rows, lo = [], [], 0
-    for gi, (g, (traj, _)) in enumerate(zip(scenario_runs.functional.groups, scenario_runs.functional.runs)):
+    fr = scenario_runs.functional
+    for gi, (g, (traj, _)) in enumerate(zip(fr.groups, fr.runs, strict=True)):
         B = len(g.systems)
         starts = tuple("scenario" if lo + b == 0 else scenario_runs.distribution for b in range(B))
         cg = CertGroup(family="scenario", network=system.network, delay=system.delay, dt=sc.dt, t_end=sc.t_end,
@@ -422,55 +529,201 @@ def compute_certificate(budget: Budget, progress, *, scenario_input: ScenarioInp
         for b in range(B):
             rows.append(freeze({"group": gi, "index": lo + b, **evaluate_run(cg, b, traj, b)}))
         lo += B
-        progress(lo / len(scenario_runs.records))
-    return ScenarioCertificate(record=freeze(cert.as_dict()),
+        progress(lo / len(scenario_runs.runs))
+    initial = initial_certificate(cert)
+    certified, w0_min = run_certificates(rows)
+    best = initial.best
+    return ScenarioCertificate(initial=initial,
                                runs=CertificateRuns(groups=tuple(groups), rows=tuple(rows), paper=(0, 0),
-                                                    space=runs_space(scenario_input, scenario_runs)))
+                                                    space=scenario_runs.space),
+                               runs_certified=certified, starts_W0_min=w0_min,
+                               W0_over_best=None if best is None else _ratio(initial.W0, best.threshold))
+
+
+# ----------------------------------------------------------------------------- the gain recommendation
+
+@dataclass(frozen=True)
+class Scaling:
+    """One scaling of ``K_D`` (``K_D,i = c |N_i| I`` or ``c I``): the smallest locally stabilizing ``c``,
+    Theorem 1's and the W rule's, the scenario's own (None unless its ``K_D`` has the shape) and their ratios
+    to ``c_min`` (None when ``c_min`` is 0)."""
+
+    c_min: float | None
+    theorem1_c: float
+    W_c: float
+    current_c: float | None
+    theorem1_over_c_min: float | None
+    W_over_c_min: float | None
+    current_over_c_min: float | None
+
+    @classmethod
+    def of(cls, c_min: float | None, theorem1_c: float, W_c: float, current_c: float | None) -> Scaling:
+        return cls(c_min=c_min, theorem1_c=theorem1_c, W_c=W_c, current_c=current_c,
+                   theorem1_over_c_min=_ratio(theorem1_c, c_min), W_over_c_min=_ratio(W_c, c_min),
+                   current_over_c_min=_ratio(current_c, c_min))
+
+
+@dataclass(frozen=True)
+class Recommendation:
+    """The smallest locally stabilizing ``K_D`` in both scalings against Theorem 1's rule and the W rule, and
+    what the W rule buys a priori: the largest certified cone.
+
+    ``c_min`` holds ``H``, ``k_v``, ``k_P``, ``P`` and the delay fixed and scales only ``K_D``; it is local (the
+    linearization about synchronization). The certificates need the W rule strictly (``c > W_c``); their
+    thresholds and the cone depend on ``k_P``, the graph, ``H`` and ``w_max`` only, so every such ``K_D``
+    certifies the same cone.
+    """
+
+    degree: Scaling
+    uniform: Scaling
+    locally_stable_now: bool
+    theorem1_rule_met: bool
+    W_rule_met: bool
+    W_rule_status: str
+    certified_cone_deg: float | None
+    cone_certificate: str | None
+    cone_w_max: float
+    initial_condition_certified: bool
+
+    def as_dict(self) -> dict:
+        return as_json(self)
+
+
+def recommendation(cond: Conditions, stab: ScenarioStability, cert: ScenarioCertificate) -> Recommendation:
+    """The :class:`Recommendation` of a scenario from its conditions, stability and certificates."""
+    c = cert.initial
+    return Recommendation(
+        degree=Scaling.of(stab.c_min_degree_scaled, cond.theorem1_c_degree, cond.W_c_degree, cond.K_D_c_degree),
+        uniform=Scaling.of(stab.c_min_uniform, cond.theorem1_c_uniform, cond.W_c_uniform, cond.K_D_c_uniform),
+        locally_stable_now=bool(stab.locally_stable), theorem1_rule_met=cond.theorem1_rule_met,
+        W_rule_met=cond.W_rule_met, W_rule_status=c.rule_status, certified_cone_deg=c.largest_certified_cone_deg,
+        cone_certificate=c.cone_certificate, cone_w_max=c.cone_w_max, initial_condition_certified=bool(c.certified))
+
+
+def compute_recommendation(_budget: Budget, _progress: Callable[[float], None], *,
+                           scenario_conditions: Conditions, scenario_stability: ScenarioStability,
+                           scenario_certificate: ScenarioCertificate) -> Recommendation:
+    return recommendation(scenario_conditions, scenario_stability, scenario_certificate)
 
 
 # ----------------------------------------------------------------------------- equilibria (issue 14)
 
 @dataclass(frozen=True)
+class BasinRow:
+    """One final state of the random starts: its name and key, how many starts reached it, the fraction and
+    its Wilson 95% interval; for an equilibrium also its winding, edge angles, and the verdicts and abscissa
+    range of the spectra about the reached states (``spectra``: how many)."""
+
+    state: str
+    key: str
+    count: int
+    fraction: float | None
+    wilson_lo: float | None
+    wilson_hi: float | None
+    q: int | None = None
+    edge_angles_deg: tuple[float, ...] | None = None
+    spectra: int | None = None
+    verdicts: tuple[str, ...] = ()
+    abscissa_min: float | None = None
+    abscissa_max: float | None = None
+
+    def as_dict(self) -> dict:
+        out = as_json(self)
+        if self.spectra is None:  # synchronized, unsettled: no equilibrium fields
+            for k in ("q", "edge_angles_deg", "spectra", "verdicts", "abscissa_min", "abscissa_max"):
+                out.pop(k)
+        return out
+
+
+@dataclass(frozen=True)
+class EquilibriumBasins:
+    """A basin estimate per final state of the random starts (the initial condition apart): synchronized,
+    each distinct equilibrium reached, and not settled; the initial condition's final state (its key)."""
+
+    starts: int
+    rows: tuple[BasinRow, ...]
+    initial_condition: str
+    equilibria: int
+    seed: int
+
+    def as_dict(self) -> dict:
+        return as_json(self)
+
+
+def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...],
+            classes: tuple[EquilibriumClass, ...]) -> EquilibriumBasins:
+    starts = [r for r in runs.runs if r.index > 0]
+    K = len(starts)
+    where = {r.index: r.key for r in reached}
+
+    def row(label: str, key: str, count: int, **extra: Any) -> BasinRow:
+        lo, hi = wilson(count, K)
+        return BasinRow(state=label, key=key, count=count, fraction=count / K if K else None,
+                        wilson_lo=lo if K else None, wilson_hi=hi if K else None, **extra)
+
+    out = [row("synchronized", "synchronized", sum(bool(r.sync.synchronized) for r in starts))]
+    for c in classes:
+        ab = [x.spectral_abscissa for x in c.spectra]
+        out.append(row(c.kind, c.key, sum(1 for i in c.runs if i > 0), q=c.q, edge_angles_deg=c.edge_angles_deg,
+                       spectra=len(c.spectra), verdicts=tuple(sorted({x.verdict for x in c.spectra})),
+                       abscissa_min=min(ab) if ab else None, abscissa_max=max(ab) if ab else None))
+    other = sum(1 for r in starts if not r.sync.synchronized and r.index not in where)
+    out.append(row("not settled by t_end (or diverged)", "unsettled", other))
+    ic = runs.runs[0]
+    return EquilibriumBasins(starts=K, rows=tuple(out),
+                             initial_condition="synchronized" if ic.sync.synchronized else where.get(0, "unsettled"),
+                             equilibria=len(classes), seed=runs.seed)
+
+
+@dataclass(frozen=True)
 class ScenarioEquilibria:
     """The scenario's unsynchronized equilibria.
 
-    ``order``: the nodes of a cycle graph in ring order (None on any other graph); ``twisted``: on a
-    cycle graph, one row per winding ``1 <= q < n/2`` (:func:`~.scenario_equilibria.twisted_rows`: the
-    twisted state about ``e_z``, its spectrum and certificate); ``reached``: one row per run that settled
-    unsynchronized (:func:`~.scenario_equilibria.reached_equilibria`, without the attitudes); ``classes``:
-    the distinct equilibria reached (:func:`~.scenario_equilibria.equilibrium_classes`: the runs, the
-    polished attitudes of the first, spectra about the first
-    :data:`~.scenario_equilibria.SPECTRA_PER_CLASS`, at most :data:`~.scenario_equilibria.MAX_SPECTRA` in all).
+    ``order``: the nodes of a cycle graph in ring order (None on any other graph), ``label_order`` whether it is
+    the label order; ``twisted``: on a cycle graph, one :class:`~.scenario_equilibria.TwistedState` per winding
+    ``1 <= q < n/2`` about ``e_z`` (spectrum and enclosure), and their ``twisted_summary``; ``reached``: one
+    :class:`~.scenario_equilibria.ReachedEquilibrium` per run that settled unsynchronized (without the
+    attitudes); ``classes``: the distinct equilibria reached, with spectra; ``basins``: the basin estimate per
+    final state.
     """
 
-    order: tuple | None
-    twisted: tuple
-    reached: tuple
-    classes: tuple
+    order: tuple[int, ...] | None
+    label_order: bool
+    twisted: tuple[TwistedState, ...]
+    twisted_summary: TwistedSummary
+    reached: tuple[ReachedEquilibrium, ...]
+    classes: tuple[EquilibriumClass, ...]
+    basins: EquilibriumBasins
 
 
-def compute_equilibria(budget: Budget, progress, *, scenario_input: ScenarioInput,
-                       scenario_runs: ScenarioRuns) -> ScenarioEquilibria:
+def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
+                       scenario_input: ScenarioInput, scenario_runs: ScenarioRuns) -> ScenarioEquilibria:
     system = scenario_input.scenario.system
     order = ring_order(system.network)
-    rows = twisted_rows(system, progress=lambda f: progress(0.5 * f))
-    reached = reached_equilibria(system, scenario_runs.records)
-    classes = equilibrium_classes(system, reached, progress=lambda f: progress(0.5 + 0.5 * f))
-    reached = [{k: v for k, v in r.items() if k != "R"} for r in reached]
-    return ScenarioEquilibria(order=None if order is None else tuple(order), twisted=freeze(rows),
-                              reached=freeze(reached), classes=freeze(classes))
+    rows = tuple(twisted_rows(system, progress=lambda f: progress(0.5 * f)))
+    settled = [SettledRun(r.index, r.label, r.R_final) for r in scenario_runs.runs if r.sync.settled_unsynchronized]
+    reached = reached_equilibria(system, settled)
+    classes = tuple(equilibrium_classes(system, reached, progress=lambda f: progress(0.5 + 0.5 * f)))
+    reached_rows = tuple(replace(r, R=None) for r in reached)
+    return ScenarioEquilibria(order=None if order is None else tuple(order),
+                              label_order=order == list(range(system.n)), twisted=rows,
+                              twisted_summary=twisted_summary(rows), reached=reached_rows, classes=classes,
+                              basins=_basins(scenario_runs, reached_rows, classes))
 
 
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).
 KINDS = (
     EvidenceKind("scenario_conditions", compute_conditions, ("scenario_input",),
                  title="Theorem 1/2 preconditions and gain margins of the scenario", cost=0.01),
-    EvidenceKind("scenario_stability", compute_stability, ("scenario_input",),
+    EvidenceKind("scenario_stability", compute_stability, ("scenario_input", "scenario_conditions"),
                  title="local stability of the scenario: roots, c_min, chart over the [verify] delays", cost=2.0),
     EvidenceKind("scenario_runs", compute_runs, ("scenario_input", "scenario_conditions"),
                  title="the scenario's initial condition and random starts, with V, W and the sync verdicts", cost=3.0),
     EvidenceKind("scenario_certificate", compute_certificate, ("scenario_input", "scenario_runs"),
                  title="a-priori certificates of the scenario's runs (W(0), thresholds, cone, guarantees)", cost=0.3),
+    EvidenceKind("scenario_recommendation", compute_recommendation,
+                 ("scenario_conditions", "scenario_stability", "scenario_certificate"),
+                 title="the smallest locally stabilizing K_D against Theorem 1's rule and the W rule", cost=0.0),
     EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs"),
                  title="twisted states of the ring and the equilibria the runs reached, with spectra", cost=0.5),
 )
@@ -480,8 +733,9 @@ def scenario_registry(inp: ScenarioInput) -> dict[str, EvidenceKind]:
     """The registry of a scenario report: ``scenario_input`` bound to ``inp``, plus :data:`KINDS`.
 
     >>> from attsync_verify.sim.presets import preset
-    >>> sorted(scenario_registry(ScenarioInput.build(preset("paper-sim2"))))
-    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input', 'scenario_runs', 'scenario_stability']
+    >>> sorted(scenario_registry(ScenarioInput.build(preset("paper-sim2"))))  # doctest: +NORMALIZE_WHITESPACE
+    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input',
+     'scenario_recommendation', 'scenario_runs', 'scenario_stability']
     """
     bound = EvidenceKind("scenario_input", compute_input_factory(inp), title=f"the scenario {inp.scenario.name!r}",
                          cost=0.0)
