@@ -39,7 +39,7 @@ class Report:
         self.document = document
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> "Report":
+    def load(cls, path: str | os.PathLike) -> Report:
         """A report from its ``report.json`` (validated; ConfigError for foreign or malformed files)."""
         from .report.render import load_report
 
@@ -166,17 +166,19 @@ def verify(scenario: Any, level: str = "quick", *, seed: int = 0, verify_table: 
 
     Examples
     --------
+    A whole verification (skipped as a doctest: it simulates; tests/test_api.py runs it):
+
     >>> import attsync_verify as av
     >>> r = av.verify({"network": {"topology": "path:3"}, "delay": {"T": 0.5},
     ...                "integration": {"dt": 0.05, "t_end": 40},
-    ...                "verify": {"delays": [0.5], "starts": 2}})
-    >>> for claim, verdict in r.verdicts.items():
+    ...                "verify": {"delays": [0.5], "starts": 2}})  # doctest: +SKIP
+    >>> for claim, verdict in r.verdicts.items():  # doctest: +SKIP
     ...     print(claim, verdict)
     scenario.local_stability proved
     scenario.theorem1 holds-on-samples
     scenario.W_nonincreasing holds-on-samples
     scenario.certificate holds-on-samples
-    >>> r.values["stability"]["locally_stable"]
+    >>> r.values["stability"]["locally_stable"]  # doctest: +SKIP
     True
     """
     from .ledger.evidence.scenario import ScenarioInput, validate_for_report

@@ -31,7 +31,8 @@ def report():
 def test_verify_returns_a_report(report):
     assert isinstance(report, av.Report)
     assert report.verdicts == {"scenario.local_stability": "proved", "scenario.theorem1": "holds-on-samples",
-                               "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "holds-on-samples"}
+                               "scenario.W_nonincreasing": "holds-on-samples",
+                               "scenario.certificate": "holds-on-samples"}
     assert report.exit_code == 0
     assert report.document["header"]["level"] == "quick"
     assert report.values["name"] == "small" and report.values["basin"]["starts"] == 2
@@ -41,6 +42,7 @@ def test_verify_returns_a_report(report):
     with pytest.raises(KeyError, match="no section"):
         report.section("stability")
     assert repr(report) == "<Report 'attsync-verify: scenario report, small': proved 1, holds-on-samples 3>"
+    assert report.values["stability"]["locally_stable"]  # (the example of verify's docstring)
 
 
 @pytest.fixture(scope="module")

@@ -16,12 +16,12 @@ import pytest
 
 from attsync_verify.cli import main
 from attsync_verify.ledger.budget import Budget
-from attsync_verify.ledger.checks.scenario import claims_for
+from attsync_verify.ledger.checks.scenario import REFERENCE_SCENARIO, SPECS, claims_for
 from attsync_verify.ledger.claims import run_claim
 from attsync_verify.ledger.evidence import gather
-from attsync_verify.ledger.evidence.base import freeze
 from attsync_verify.ledger.evidence.cyclic import wilson as wilson_interval
-from attsync_verify.ledger.evidence.scenario import ScenarioInput, draw_starts, scenario_registry, work_estimate
+from attsync_verify.ledger.evidence.scenario import ScenarioInput, scenario_registry, work_estimate
+from attsync_verify.ledger.evidence.scenario_runs import draw_starts
 from attsync_verify.ledger.sections import section_modules
 from attsync_verify.report.render import load_report
 from attsync_verify.sim.scenario import VerifySpec, load_scenario_file
@@ -59,7 +59,7 @@ def _section(doc: dict) -> dict:
 
 # ----------------------------------------------------------------------------- the done-criterion
 
-def test_stability_numbers_equal_the_stability_command(ring7_report, tmp_path, capsys):
+def test_stability_numbers_equal_the_stability_command(ring7_report, tmp_path):
     rc, out, doc = ring7_report
     assert rc == 0
     f = tmp_path / "stability.json"
@@ -82,7 +82,7 @@ CERTIFY_KEYS = ("W0", "W0_terms", "rule", "certificates", "certified", "reason",
                 "graph")
 
 
-def test_certificate_numbers_equal_the_certify_command(ring7_report, tmp_path, capsys):
+def test_certificate_numbers_equal_the_certify_command(ring7_report, tmp_path):
     """Done-criterion of the wiring: the scenario section's a-priori certificate is the one that
     ``attsync-verify certify --config FILE`` prints for the same file, field for field."""
     _, out, doc = ring7_report
@@ -101,7 +101,7 @@ def test_certificate_numbers_equal_the_certify_command(ring7_report, tmp_path, c
 
 
 @pytest.mark.parametrize("q", [1, 2, 3])
-def test_twisted_numbers_equal_the_stability_command(ring7_report, q, tmp_path, capsys):
+def test_twisted_numbers_equal_the_stability_command(ring7_report, q, tmp_path):
     """Every twisted state of the section is the one of ``attsync-verify stability --config FILE
     --equilibrium twisted:Q``: the same spectrum, zero roots and verdict."""
     _, out, doc = ring7_report
@@ -117,7 +117,7 @@ def test_twisted_numbers_equal_the_stability_command(ring7_report, q, tmp_path, 
     assert f"{st['spectral_abscissa']:.6g}" in (out / "index.html").read_text()
 
 
-def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence, tmp_path, capsys):
+def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence, tmp_path):
     """The evidence keeps the whole spectrum record: every field the command prints from it."""
     inp, budget, ev, _ = ring7_evidence
     eq = gather(["scenario_equilibria"], budget, scenario_registry(inp), have=ev)["scenario_equilibria"]
@@ -126,9 +126,12 @@ def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence,
     st = json.loads(f.read_text())
     from attsync_verify.io import dumps
 
-    spectrum = json.loads(dumps(eq.twisted[0]["spectrum"]))
+    spectrum = json.loads(dumps(eq.twisted[0].spectrum.as_dict()))
     assert spectrum == {k: v for k, v in st.items()
                         if k not in ("schema_version", "version", "scenario", "equilibrium", "locally_stable")}
+    # the equilibria reached are those of the runs that settled unsynchronized, in run order
+    runs = ev["scenario_runs"].runs
+    assert [r.index for r in eq.reached] == [r.index for r in runs if r.sync.settled_unsynchronized]
 
 
 def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_report, tmp_path):
@@ -297,7 +300,7 @@ def test_missing_file_and_paper_selection_are_refused(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_a_valid_verify_table_leaves_simulate_unchanged(tmp_path, capsys):
+def test_a_valid_verify_table_leaves_simulate_unchanged(tmp_path):
     plain, with_verify = tmp_path / "a.toml", tmp_path / "b.toml"
     plain.write_text(SMALL)
     with_verify.write_text(SMALL + "[verify]\nstarts = 3\ndistribution = \"cone\"\ncone_deg = 30\ndelays = [0.5]\n")
@@ -318,11 +321,11 @@ def test_starts_are_seeded_per_index_and_respect_the_cone():
 
     from attsync_verify.analysis.theorem2 import pair_margins
 
-    a = draw_starts(5, VerifySpec(starts=4), seed=3)
-    b = draw_starts(5, VerifySpec(starts=6), seed=3)
+    a = draw_starts(5, VerifySpec(starts=4), Budget(seed=3))
+    b = draw_starts(5, VerifySpec(starts=6), Budget(seed=3))
     np.testing.assert_array_equal(a, b[:4])  # adding starts never changes the earlier ones
-    assert not np.allclose(draw_starts(5, VerifySpec(starts=4), seed=4), a)
-    cone = draw_starts(6, VerifySpec(starts=20, distribution="cone", cone_deg=30.0), seed=0)
+    assert not np.allclose(draw_starts(5, VerifySpec(starts=4), Budget(seed=4)), a)
+    cone = draw_starts(6, VerifySpec(starts=20, distribution="cone", cone_deg=30.0), Budget(seed=0))
     M = pair_margins(cone)  # every pair within 2 x 30 deg: 2 cos(60 deg) = 1
     assert M.min() >= 1.0 - 1e-12
 
@@ -366,34 +369,68 @@ def _claim(inp, cid):
     return next(c for c in claims_for(inp) if c.id == cid)
 
 
-def test_theorem2_check_flags_a_twisted_run_whose_assumption_is_said_to_hold(ring7_evidence):
+@pytest.fixture(scope="module")
+def ring7_all(ring7_evidence):
+    """Every kind of the example's evidence (the runs' shared with :func:`ring7_evidence`)."""
+    inp, budget, ev, _ = ring7_evidence
+    return inp, budget, gather(sorted(scenario_registry(inp)), budget, scenario_registry(inp), have=ev)
+
+
+MUTANTS = [(c.id, m.name) for c in SPECS for m in c.mutants]
+
+
+@pytest.fixture(scope="module")
+def mutant_results(ring7_all):
+    """Each declared mutant's result on the reference scenario, computed once (claim id, mutant name) -> result."""
+    inp, budget, ev = ring7_all
+    out = {}
+    for c in claims_for(inp):
+        for m in c.mutants:
+            out[c.id, m.name] = c.check(budget, **{n: ev[n] for n in c.requires}, **m.variant)
+    return out
+
+
+def test_the_mutants_are_stated_for_the_example():
+    assert (ROOT / REFERENCE_SCENARIO) == EXAMPLE
+    ids = {c.id for c in claims_for(ScenarioInput.build(load_scenario_file(EXAMPLE)[0]))}
+    assert {cid for cid, _ in MUTANTS} <= ids
+
+
+@pytest.mark.parametrize("cid, name", MUTANTS, ids=[f"{c}/{n}" for c, n in MUTANTS])
+def test_every_declared_mutant_gives_its_verdict(cid, name, mutant_results):
+    """Every mutant a scenario spec declares makes its check give the verdict it expects (DESIGN.md: a check
+    that cannot fail is a defect), on the reference scenario."""
+    spec = next(c for c in SPECS if c.id == cid)
+    mutant = next(m for m in spec.mutants if m.name == name)
+    res = mutant_results[cid, name]
+    assert res.verdict in mutant.expect, f"{cid} with {name!r} ({mutant.why}) gave {res.verdict}: {res.message}"
+
+
+def test_every_proved_claim_of_the_example_has_a_mutant_that_breaks_it(ring7_report, mutant_results):
+    _, _, doc = ring7_report
+    for row in doc["ledger"]["claims"]:
+        if row["verdict"] == "proved":
+            assert any(mutant_results[row["claim"], m.name].verdict != "proved"
+                       for m in next(c for c in SPECS if c.id == row["claim"]).mutants), row["claim"]
+
+
+def test_theorem2_check_flags_a_twisted_run_whose_assumption_is_said_to_hold(ring7_all, mutant_results):
     """Mutant: a twisted run relabelled as keeping Theorem 2's assumption is a counterexample to
     Theorem 2; the check must confirm it at dt, dt/2, dt/4 and say violated (with a replayable case)."""
-    inp, budget, ev, _ = ring7_evidence
+    inp, budget, ev = ring7_all
     claim = _claim(inp, "scenario.theorem2")
     assert run_claim(claim, budget, ev).verdict == "holds-on-samples"
-    runs = ev["scenario_runs"]
-    recs = [dict(r) for r in runs.records]
-    k = next(i for i, r in enumerate(recs) if r["twisted_q"] == 1)
-    recs[k]["assumption"] = {**recs[k]["assumption"], "held_throughout": True}
-    bad = {**ev, "scenario_runs": replace(runs, records=freeze(recs))}
-    res = run_claim(claim, budget, bad)
+    res = mutant_results["scenario.theorem2", "a run that settled at a twisted state said to keep the assumption"]
     assert res.verdict == "violated" and res.certificate == "numerical"
     ce = res.counterexample
     assert ce["kind"] == "search-case" and ce["persistence"]["persists"] and ce["persistence"]["exceeds_10x_error"]
     assert all(abs(a - 360 / 7) < 0.1 for a in ce["persistence"]["edge_angles_deg_final"])
 
 
-def test_theorem2_check_does_not_call_an_unconfirmed_failure_a_violation(ring7_evidence):
+def test_theorem2_check_does_not_call_an_unconfirmed_failure_a_violation(mutant_results):
     """Mutant: a synchronizing run mislabelled as a settled equilibrium: the confirmation reruns find
     synchronization, so the verdict is inconclusive, never holds and never violated."""
-    inp, budget, ev, _ = ring7_evidence
-    runs = ev["scenario_runs"]
-    recs = [dict(r) for r in runs.records]
-    recs[0]["sync"] = {**recs[0]["sync"], "synchronized": False, "settled_unsynchronized": True,
-                       "state": "equilibrium"}
-    bad = {**ev, "scenario_runs": replace(runs, records=freeze(recs))}
-    res = run_claim(_claim(inp, "scenario.theorem2"), budget, bad)
+    res = mutant_results["scenario.theorem2", "the initial condition said to settle unsynchronized"]
     assert res.verdict == "inconclusive" and "had not synchronized" in res.message
 
 
@@ -428,7 +465,8 @@ def _ring7_data(**initial):
 
     data = tomllib.loads(EXAMPLE.read_text())
     if initial:
-        data["initial"] = {**{k: v for k, v in data["initial"].items() if k not in ("seed", "max_angle_deg")}, **initial}
+        kept = {k: v for k, v in data["initial"].items() if k not in ("seed", "max_angle_deg")}
+        data["initial"] = {**kept, **initial}
     return data
 
 
@@ -448,23 +486,26 @@ def test_twisted_claim_is_violated_by_the_stable_twisted_state_and_replays(ring7
     assert "verdict: stable" in text and "certified: True" in text and "matches_saved: True" in text
 
 
-def test_twisted_check_mutants(ring7_evidence):
+def test_twisted_check_mutants(mutant_results):
     """Mutants: a stable twisted state relabelled unstable must not pass (its abscissa is negative), and
     a stable state without its ball-arithmetic certificate is violated numerically, not exactly."""
-    inp, budget, ev, _ = ring7_evidence
-    ev = gather(["scenario_equilibria"], budget, scenario_registry(inp), have=ev)
-    claim = _claim(inp, "scenario.no_stable_twisted")
-    eq = ev["scenario_equilibria"]
-    rows = [dict(r) for r in eq.twisted]
-    relabelled = [{**rows[0], "spectrum": {**rows[0]["spectrum"], "verdict": "unstable"}}] + rows[1:]
-    res = run_claim(claim, budget, {**ev, "scenario_equilibria": replace(eq, twisted=freeze(relabelled))})
+    res = mutant_results["scenario.no_stable_twisted", "the stable winding said unstable"]
     assert res.verdict == "inconclusive" and "twisted:1" in res.message
-    uncertified = [{**rows[0], "certificate": {"kind": None, "certified": False, "reason": "mutant"}}] + rows[1:]
-    res = run_claim(claim, budget, {**ev, "scenario_equilibria": replace(eq, twisted=freeze(uncertified))})
+    res = mutant_results["scenario.no_stable_twisted", "the stable winding without its enclosure"]
     assert res.verdict == "violated" and res.certificate == "numerical"
     # only the unstable ones: every one certified by a Krawczyk root, so the claim is proved
-    res = run_claim(claim, budget, {**ev, "scenario_equilibria": replace(eq, twisted=freeze(rows[1:]))})
+    res = mutant_results["scenario.no_stable_twisted", "the stable winding left out"]
     assert res.verdict == "proved" and res.certificate == "exact" and "anisotropic" in res.message
+
+
+def test_local_stability_mutant_is_not_certified(ring7_all, mutant_results):
+    """The ball-arithmetic count can fail: asked to confirm an abscissa 3x further left than the spectrum's, it
+    counts the six rightmost roots too and the claim is not proved."""
+    inp, budget, ev = ring7_all
+    assert run_claim(_claim(inp, "scenario.local_stability"), budget, ev).verdict == "proved"
+    res = mutant_results["scenario.local_stability", "the abscissa claimed 3x further left"]
+    assert res.verdict == "holds-on-samples" and "not certified in ball arithmetic" in res.message
+    assert res.details["ball_arithmetic"]["zeros_in_half_plane"] == 9
 
 
 def test_twisted_claim_holds_on_a_ring_without_a_stable_twisted_state():
@@ -510,25 +551,22 @@ def test_certificate_check_catches_a_threshold_twice_too_large():
     """Mutant (issue 13's): every threshold 2x too large certifies a start that breaks Theorem 2's assumption
     at t = 0; the check must say violated with a replayable certificate case. With the true thresholds the
     start is not certified and nothing is claimed."""
-    from attsync_verify.ledger.checks.scenario import certificate_check
-
     inp = _near_threshold_scenario()
     budget = Budget(samples=1, seed=0, level="quick")
     ev = gather(["scenario_certificate"], budget, scenario_registry(inp))
-    rec = ev["scenario_certificate"].record
-    level = next(e for e in rec["certificates"] if e["name"] == "T2-level")
-    assert level["threshold"] < rec["W0"] < 2 * level["threshold"] and not rec["certified"]
+    c = ev["scenario_certificate"].initial
+    level = next(e for e in c.entries if e.name == "T2-level")
+    assert level.threshold < c.W0 < 2 * level.threshold and not c.certified
     claim = _claim(inp, "scenario.certificate")
     assert run_claim(claim, budget, ev).verdict == "not-checked"
-    mutant = replace(claim, check=certificate_check(claim, inp, threshold_factor=2.0))
-    res = run_claim(mutant, budget, ev)
+    res = claim.check(budget, **{n: ev[n] for n in claim.requires}, threshold_factor=2.0)
     assert res.verdict == "violated" and res.certificate == "numerical"
     ce = res.counterexample
     assert ce["kind"] == "certificate-case" and ce["threshold_factor"] == 2.0
     assert ce["confirmation"]["guarantee_broken"] and ce["guarantee_key"] == "assumption"
 
 
-def test_theorem1_on_a_tree(tmp_path):
+def test_theorem1_on_a_tree():
     import attsync_verify as av
 
     met = av.verify({"network": {"edges": [[1, 2], [2, 3], [2, 4]]}, "delay": {"T": 0.5},
@@ -549,8 +587,8 @@ def test_theorem1_on_a_tree(tmp_path):
 
 def test_an_edge_list_network_gives_replayable_cases():
     """A scenario whose [network] is an edge list (name "edges") still saves cases that replay."""
-    from attsync_verify.ledger.checks.scenario import run_case
     from attsync_verify.ledger.checks.theorem2 import replay_case
+    from attsync_verify.ledger.evidence.scenario_runs import search_case
     from attsync_verify.sim.scenario import scenario_from_dict
 
     sc = scenario_from_dict({"network": {"edges": [[1, 2], [2, 3], [3, 1]]}, "delay": {"T": 0.5},
@@ -558,8 +596,8 @@ def test_an_edge_list_network_gives_replayable_cases():
     inp = ScenarioInput.build(sc, VerifySpec(starts=0))
     assert sc.system.network.name == "edges"
     ev = gather(["scenario_runs"], Budget(samples=1, level="quick"), scenario_registry(inp))
-    rec = ev["scenario_runs"].records[0]
-    out = replay_case(run_case(inp, ev["scenario_runs"], rec, meets_rule=True, label="check"))
+    run = ev["scenario_runs"].runs[0]
+    out = replay_case(search_case(inp.scenario, ev["scenario_runs"], run, meets_rule=True, label="check"))
     assert out["matches_saved"] and out["graph"] == "edges"
 
 
@@ -582,13 +620,13 @@ def test_a_cycle_in_another_labelling_has_the_rings_twisted_states():
     ring = scenario_from_dict({**base, "network": {"topology": "ring:5"}}).system
     scrambled = scenario_from_dict({**base, "network": {"edges": [[1, 3], [3, 5], [5, 2], [2, 4], [4, 1]]}}).system
     a, b = twisted_rows(ring), twisted_rows(scrambled)
-    assert [r["q"] for r in a] == [r["q"] for r in b] == [1, 2]
-    for x, y in zip(a, b):
-        assert y["spectrum"]["verdict"] == x["spectrum"]["verdict"]
-        assert y["spectrum"]["spectral_abscissa"] == pytest.approx(x["spectrum"]["spectral_abscissa"], abs=1e-8)
-        assert y["spectrum"]["zero_roots"]["count"] == x["spectrum"]["zero_roots"]["count"] == 5
-        assert x["certificate"]["certified"] and not y["certificate"]["certified"]
-        assert "label order" in y["certificate"]["reason"]
+    assert [r.q for r in a] == [r.q for r in b] == [1, 2]
+    for x, y in zip(a, b, strict=True):
+        assert y.spectrum.verdict == x.spectrum.verdict
+        assert y.spectrum.spectral_abscissa == pytest.approx(x.spectrum.spectral_abscissa, abs=1e-8)
+        assert y.spectrum.zero_roots.count == x.spectrum.zero_roots.count == 5
+        assert x.certificate.certified and not y.certificate.certified
+        assert "label order" in y.certificate.reason
 
 
 def test_an_equilibrium_that_is_not_twisted_is_classified_and_linearized():
@@ -597,15 +635,98 @@ def test_an_equilibrium_that_is_not_twisted_is_classified_and_linearized():
     import numpy as np
 
     from attsync_verify.core import so3
-    from attsync_verify.ledger.evidence.scenario_equilibria import equilibrium_classes, reached_equilibria
+    from attsync_verify.ledger.evidence.scenario_equilibria import SettledRun, equilibrium_classes, reached_equilibria
     from attsync_verify.sim.scenario import scenario_from_dict
 
     system = scenario_from_dict({"network": {"topology": "path:3"}, "delay": {"T": 0.5}}).system
     end = so3.exp(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, np.pi - 1e-4], [1e-4, 0.0, 0.0]]))
-    recs = [{"index": 1, "label": "start 1", "sync": {"settled_unsynchronized": True}, "R_final": end},
-            {"index": 2, "label": "start 2", "sync": {"settled_unsynchronized": False}, "R_final": end}]
-    (r,) = reached_equilibria(system, recs)
-    assert r["converged"] and r["residual"] < 1e-12 and r["q"] is None
-    assert r["key"] == "other:180.0,180.0" and "edge angles 180.0, 180.0 deg" in r["kind"]
+    (r,) = reached_equilibria(system, [SettledRun(1, "start 1", end)])
+    assert r.converged and r.residual < 1e-12 and r.q is None
+    assert r.key == "other:180.0,180.0" and "edge angles 180.0, 180.0 deg" in r.kind
     (c,) = equilibrium_classes(system, [r])
-    assert c["runs"] == [1] and c["spectra"][0]["verdict"] == "unstable"
+    assert c.runs == (1,) and c.spectra[0].verdict == "unstable"
+
+
+# ----------------------------------------------------------------------------- the specs and their parts
+
+def test_the_scenario_specs_are_one_spec_each_in_the_one_notation():
+    from attsync_verify.ledger.notation import FORBIDDEN
+    from attsync_verify.ledger.schema import SOURCES
+
+    assert len({c.id for c in SPECS}) == len(SPECS)
+    for c in SPECS:
+        assert c.source in SOURCES and c.check is not None and "scenario_input" in c.requires and c.replayers
+        assert c.latex and not any(f in c.latex for f in FORBIDDEN), c.id
+    sc, spec = load_scenario_file(EXAMPLE)
+    for c in claims_for(ScenarioInput.build(sc, spec)):
+        assert "ring7" in c.statement and "{" not in c.statement, c.statement
+
+
+def test_conditions_of_the_papers_second_simulation():
+    from attsync_verify.ledger.evidence.scenario import conditions
+    from attsync_verify.sim.presets import preset
+
+    c = conditions(preset("paper-sim2"))
+    assert (c.is_tree, c.theorem1_rule_met, c.W_rule_met, round(c.W_c_degree, 4)) == (True, True, True, 18.3333)
+    assert c.as_dict()["edges"] == preset("paper-sim2").system.network.edge_labels()
+
+
+def test_twisted_rows_and_the_replay_of_a_twisted_case():
+    from attsync_verify.analysis.equilibrium_stability import twisted_spectrum
+    from attsync_verify.ledger.checks.scenario import replay_twisted_case, twisted_case
+    from attsync_verify.ledger.evidence.scenario_equilibria import SpectrumSummary, spectrum_of, twisted_rows
+    from attsync_verify.ledger.evidence.stability import paper_system
+
+    s = paper_system("ring:5", 1.0, K_D="theorem1")
+    assert SpectrumSummary.of("r", None, spectrum_of(twisted_spectrum(s, 1, count=1))).verdict == "stable"
+    rows = twisted_rows(s)
+    assert [(r.q, r.spectrum.verdict, r.certificate.certified) for r in rows] == [(1, "stable", True),
+                                                                                 (2, "unstable", True)]
+    case = twisted_case(s, rows[0], claim="c")
+    assert (case["kind"], case["q"], case["expected"]["verdict"]) == ("scenario.twisted", 1, "stable")
+    assert replay_twisted_case(case)["matches_saved"]
+
+
+def test_a_run_near_a_twisted_state_is_classified_as_it():
+    import numpy as np
+
+    from attsync_verify.analysis.equilibria import twisted_state
+    from attsync_verify.core import so3
+    from attsync_verify.ledger.evidence.scenario_equilibria import SettledRun, equilibrium_classes, reached_equilibria
+    from attsync_verify.ledger.evidence.stability import paper_system
+
+    s = paper_system("ring:5", 1.0, K_D="theorem1")
+    end = twisted_state(5, 1) @ so3.exp(np.full((5, 3), 1e-4))
+    assert [(r.key, r.q) for r in reached_equilibria(s, [SettledRun(1, "start 1", end)])] == [("twisted:1", 1)]
+    classes = equilibrium_classes(s, reached_equilibria(s, [SettledRun(1, "start 1", twisted_state(5, 1))]))
+    assert [(c.key, c.runs, c.spectra[0].verdict) for c in classes] == [("twisted:1", (1,), "stable")]
+
+
+def test_the_twisted_check_proves_a_ring_without_a_stable_twisted_state():
+    from attsync_verify.ledger.evidence.scenario import EquilibriumBasins, ScenarioEquilibria
+    from attsync_verify.ledger.evidence.scenario_equilibria import twisted_rows, twisted_summary
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    inp = ScenarioInput.build(scenario_from_dict({"network": {"topology": "ring:3"}, "delay": {"T": 1.0}}))
+    claim = claims_for(inp)[-1]
+    rows = tuple(twisted_rows(inp.scenario.system))
+    eq = ScenarioEquilibria(order=(0, 1, 2), label_order=True, twisted=rows, twisted_summary=twisted_summary(rows),
+                            reached=(), classes=(), basins=EquilibriumBasins(0, (), "synchronized", 0, 0))
+    res = claim.check(Budget(samples=1, level="quick"), scenario_input=inp, scenario_equilibria=eq)
+    assert claim.id == "scenario.no_stable_twisted" and res.verdict == "proved"
+
+
+def test_the_certificate_twisted_states_and_basins_of_a_short_ring_run():
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    sc = scenario_from_dict({"network": {"topology": "ring:5"}, "delay": {"T": 0.5},
+                             "integration": {"dt": 0.05, "t_end": 5}})
+    ev = gather(["scenario_certificate", "scenario_equilibria", "scenario_conditions"],
+                Budget(samples=1, level="quick"), scenario_registry(ScenarioInput.build(sc, VerifySpec(starts=2))))
+    c = ev["scenario_certificate"]
+    assert (c.initial.certified, c.initial.best.name, c.runs.N) == (False, "T2-level", 3)
+    eq = ev["scenario_equilibria"]
+    assert [(r.q, r.spectrum.verdict, r.certificate.certified) for r in eq.twisted] == [(1, "stable", True),
+                                                                                       (2, "unstable", True)]
+    # 5 s is too short for the starts to settle
+    assert [(r.key, r.count) for r in eq.basins.rows] == [("synchronized", 0), ("unsettled", 2)]
