@@ -14,9 +14,9 @@ Kinds
 - ``scenario_stability``: the local stability of synchronization over the ``[verify]`` delays
   (:class:`ScenarioStability`: the numbers of ``attsync-verify stability --config FILE``);
 - ``scenario_runs``: the scenario's initial condition and K random starts, simulated with dense
-  samples at the scenario's dt (batches of :data:`CHUNK` runs), one :class:`ScenarioRun` each (V, W,
-  Theorem 2's assumption, the synchronization verdict), with their summary and basin estimate
-  (:class:`ScenarioRuns`);
+  samples at the scenario's dt (batches of :data:`CHUNK` runs), one :class:`~.scenario_runs.ScenarioRun`
+  each (V, W, Theorem 2's assumption, the synchronization verdict), with their summary and basin estimate
+  (:class:`~.scenario_runs.ScenarioRuns`);
 - ``scenario_certificate``: the a-priori certificates (issue 13) of the initial condition (the numbers of
   ``attsync-verify certify --config FILE``) and of every run (:class:`ScenarioCertificate`);
 - ``scenario_recommendation``: the smallest locally stabilizing ``K_D`` against both rules, and what the
@@ -33,7 +33,8 @@ and :func:`run_certificates` (``analysis.certificates.certify`` and the rows of 
 reports of ``analysis.theorem2`` that the search's rows carry, and the search's replayable case).
 
 The work does not depend on the budget level (the ``[verify]`` table sets it), so quick and
-default verdicts agree by construction; the budget's seed draws the random starts.
+default verdicts agree by construction; the random starts are the budget's streams ``scenario_runs/start k``
+(:func:`~.scenario_runs.draw_starts`: the run seed and the stream's name).
 """
 
 from __future__ import annotations

@@ -34,7 +34,7 @@ from .cyclic import wilson
 from .functional import FunctionalRuns, Group
 from .scenario_equilibria import as_json, from_record
 
-__all__ = ["FIGURE_POINTS", "FIGURE_RUNS", "SAVED_CASES", "Assumption", "Sync", "run_reports",
+__all__ = ["FIGURE_POINTS", "FIGURE_RUNS", "SAVED_CASES", "STARTS", "Assumption", "Sync", "run_reports",
            "RunFunctional", "RunSeries", "ScenarioRun", "RunsSummary", "Basin", "ScenarioRuns", "draw_starts",
            "runs_space", "search_case", "scenario_run", "runs_summary", "basin", "saved_runs"]
 
@@ -44,6 +44,8 @@ FIGURE_POINTS = 400
 FIGURE_RUNS = 64
 #: Runs that did not synchronize saved as replayable cases of the report (the first ones).
 SAVED_CASES = 3
+#: The random starts' streams: start k is drawn from ``budget.rng(f"{STARTS}/start {k}")``.
+STARTS = "scenario_runs"
 
 
 def _readonly(a: Any) -> NDArray[np.float64]:
@@ -257,7 +259,7 @@ class ScenarioRuns:
 def draw_starts(n: int, spec: VerifySpec, budget: Budget) -> np.ndarray:
     """The ``spec.starts`` random initial attitudes, shape ``(K, n, 3, 3)``.
 
-    Start ``k`` is drawn from ``numpy.random.default_rng([budget.seed, k])`` alone, so adding
+    Start ``k`` (1-based) is drawn from the stream ``budget.rng("scenario_runs/start k")`` alone, so adding
     starts never changes the earlier ones. ``haar``: independent Haar-uniform attitudes; ``cone``: a
     Haar-uniform centre times ``exp(theta u)`` per body, ``u`` uniform on the sphere and ``theta`` uniform in
     ``[0, cone_deg]``.
@@ -268,7 +270,7 @@ def draw_starts(n: int, spec: VerifySpec, budget: Budget) -> np.ndarray:
     """
     out = np.empty((spec.starts, n, 3, 3))
     for k in range(spec.starts):
-        rng = np.random.default_rng([budget.seed, k])
+        rng = budget.rng(f"{STARTS}/start {k + 1}")
         if spec.distribution == "haar":
             out[k] = so3.random_rotations(rng, (n,))
         else:
@@ -291,7 +293,7 @@ def runs_space(scenario: Scenario, spec: VerifySpec, seed: int) -> str:
     dist = "Haar-uniform attitudes" if spec.distribution == "haar" else \
         f"attitudes within {spec.cone_deg:g} deg of a Haar-uniform centre"
     return (f"the scenario's initial condition and {spec.starts} random starts ({dist}, at rest, "
-            f"{sc.history} history, seed {seed}: start k from default_rng([seed, k])); dt = {sc.dt:g} s, "
+            f"{sc.history} history, seed {seed}: start k from budget.rng('{STARTS}/start k')); dt = {sc.dt:g} s, "
             f"t_end = {sc.t_end:g} s, every sample of dt")
 
 
