@@ -218,6 +218,11 @@ PAPER_ORDER: tuple[str, ...] = (
 )
 
 
+#: The check modules of the scenario report (``report --scenario``): their ``SPECS`` are not in the paper's
+#: ledger, but their cases replay like every other.
+SCENARIO_CHECK_MODULES = ("scenario",)
+
+
 def _check_modules() -> list:
     return [importlib.import_module(f"{__package__}.checks.{name}") for name in CHECK_MODULES]
 
@@ -267,10 +272,11 @@ def replayers() -> dict[str, Callable[[dict], dict]]:
             raise RuntimeError(f"replay kind {kind!r} has two replayers ({where})")
         out.setdefault(kind, fn)
 
-    for mod in _check_modules():
+    mods = _check_modules() + [importlib.import_module(f"{__package__}.checks.{m}") for m in SCENARIO_CHECK_MODULES]
+    for mod in mods:
         for kind, fn in getattr(mod, "REPLAYERS", {}).items():
             add(kind, fn, mod.__name__)
-        for c in getattr(mod, "CLAIMS", ()):
+        for c in (*getattr(mod, "CLAIMS", ()), *getattr(mod, "SPECS", ())):
             for kind, fn in c.replayers.items():
                 add(kind, fn, c.id)
     return out
