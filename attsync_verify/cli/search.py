@@ -4,12 +4,22 @@ from __future__ import annotations
 
 import argparse
 
+from ..analysis.theorem2 import SyncCriteria
 from ..errors import ConfigError
-from ..search.executors import EXECUTORS, run_optimize
+from ..search import (
+    EXECUTORS,
+    OBJECTIVES,
+    RESULTS_FILE,
+    RunRow,
+    SearchConfig,
+    completed,
+    format_summary,
+    parse_graphs,
+    run_optimize,
+    run_search,
+)
 from .common import add_memory_limit
 from .progress import ProgressBar
-from ..search import OBJECTIVES, RESULTS_FILE, SearchConfig, format_summary, parse_graphs, run_search
-from ..analysis.theorem2 import SyncCriteria
 
 NAME = "search"
 HELP = "search cyclic graphs for runs that do not synchronize (Theorem 2 counterexamples); JSONL results"
@@ -21,11 +31,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--samples", type=int, required=True, metavar="N", help="number of runs")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the search (default 0)")
     p.add_argument("--t-end", type=float, default=200.0, metavar="S", help="horizon of each run [s] (default 200)")
-    p.add_argument("--dt", type=float, default=0.05, metavar="S", help="step [s] (default 0.05); must divide every delay (halved per batch when the gains are stiff)")
+    p.add_argument("--dt", type=float, default=0.05, metavar="S",
+                   help="step [s] (default 0.05); must divide every delay (halved per batch when the gains are stiff)")
     p.add_argument("--sample-dt", type=float, default=0.25, metavar="S",
                    help="sampling interval of the margin and verdicts [s] (default 0.25)")
     p.add_argument("--delays", default="0.5,1,2", metavar="LIST", help="delays T to sample from (default 0.5,1,2)")
-    p.add_argument("--batch-size", type=int, default=32, metavar="B", help="runs per batched simulate call (default 32)")
+    p.add_argument("--batch-size", type=int, default=32, metavar="B",
+                   help="runs per batched simulate call (default 32)")
     p.add_argument("--confirm", choices=("non-sync", "candidates"), default="non-sync",
                    help="which unsynchronized runs get the dt/2, longer-horizon confirmation (default non-sync)")
     p.add_argument("--window", type=float, default=10.0, metavar="S", help="final window of the sync verdict [s]")
@@ -55,7 +67,7 @@ def _delays(text: str) -> tuple[float, ...]:
     return out
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # validate everything before any work
     if args.samples is None or args.samples < 1:
         raise ConfigError(f"--samples must be a positive integer, got {args.samples}")
@@ -85,18 +97,21 @@ def run(args) -> int:
                                    memory_limit=args.memory_limit)
     if outcome.best:
         for graph, b in outcome.best.items():
-            r = next(x for x in outcome.results if x["index"] == b["index"])
-            print(f"optimize ({args.objective}) on {graph}: {b['evaluations']} runs; best #{b['index']}: "
-                  f"{r['classification']['cell']}, final max edge angle {r['sync']['max_edge_angle_deg']:.3g} deg, "
-                  f"assumption min margin {r['assumption']['min_margin']:.3g} ({r['assumption']['holds']}, "
-                  f"first failure {r['assumption']['first_failure_time']})")
+            r = next(x for x in outcome.results if x.index == b.index)
+            if not isinstance(r, RunRow):
+                print(f"optimize ({args.objective}) on {graph}: {b.evaluations} runs; best #{b.index}: {r.message}")
+                continue
+            print(f"optimize ({args.objective}) on {graph}: {b.evaluations} runs; best #{b.index}: "
+                  f"{r.classification.cell}, final max edge angle {r.sync.max_edge_angle_deg:.3g} deg, "
+                  f"assumption min margin {r.assumption.min_margin:.3g} ({r.assumption.holds}, "
+                  f"first failure {r.assumption.first_failure_time})")
     if outcome.interrupted:
         print(f"interrupted: {len(outcome.results)} of {config.samples} runs done "
               f"(continue with --resume --out {args.out})")
     print(f"search seed {config.seed} ({args.strategy}): {len(outcome.results)} runs ({outcome.new_runs} new) in "
           f"{outcome.seconds:.1f} s on {args.executor} x{args.workers}; t_end {config.t_end:g} s, dt {config.dt:g} s")
     print(format_summary(outcome.summary))
-    cx = [r for r in outcome.results if r.get("classification", {}).get("counterexample")]
+    cx = [r for r in completed(outcome.results) if r.classification.counterexample]
     print(f"counterexamples to Theorem 2 (rule gains, assumption held throughout, confirmed unsynchronized "
           f"equilibrium): {len(cx)}")
     print(f"results: {outcome.out_dir}/{RESULTS_FILE}; cases written: {len(outcome.cases)}")

@@ -18,15 +18,31 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable
+from pathlib import Path
+from types import TracebackType
+from typing import Any
 
 from ..errors import ConfigError
-from .runs import CASES_DIR, CONFIG_FILE, RESULTS_FILE, make_case, run_batch, summarize
+from .cases import case_label, make_case
+from .runs import (
+    CASES_DIR,
+    CONFIG_FILE,
+    RESULTS_FILE,
+    BatchResult,
+    FamilyCounts,
+    Row,
+    RunRow,
+    row_from_json,
+    run_batch,
+    summarize,
+    with_batch,
+)
 from .space import SearchConfig, build_payload, check_search_memory, plan_batches
 
-__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "run_search",
-           "run_optimize", "SearchOutcome"]
+__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "Executor",
+           "run_search", "run_optimize", "SearchOutcome", "BestRun"]
 
 EXECUTORS = ("inline", "local", "dask")
 
@@ -137,7 +153,7 @@ class DaskExecutor:
             except (OSError, TimeoutError, ValueError) as exc:
                 raise ConfigError(f"cannot connect to the Dask scheduler {scheduler!r}: {exc}") from None
 
-    def submit(self, fn: Callable, arg: Any):
+    def submit(self, fn: Callable, arg: Any) -> Any:
         return self._client.submit(fn, arg, pure=False)
 
     def as_completed(self, futures: Iterable) -> Iterable:
@@ -145,13 +161,17 @@ class DaskExecutor:
 
         return as_completed(list(futures))
 
-    def close(self, *, cancel: bool = False) -> None:
+    # ``cancel`` belongs to the executors' one interface; closing the client cancels pending work either way
+    def close(self, *, cancel: bool = False) -> None:  # noqa: ARG002  (see the line above)
         self._client.close()
         if self._cluster is not None:
             self._cluster.close()
 
 
-def open_executor(kind: str, *, workers: int = 1, scheduler: str | None = None):
+Executor = InlineExecutor | LocalExecutor | DaskExecutor
+
+
+def open_executor(kind: str, *, workers: int = 1, scheduler: str | None = None) -> Executor:
     """Open an executor by name: ``inline``, ``local`` (processes) or ``dask``.
 
     Raises
@@ -176,39 +196,49 @@ def open_executor(kind: str, *, workers: int = 1, scheduler: str | None = None):
 # The driver: fixed batches -> executor -> results.jsonl (one flushed line per run), cases
 # --------------------------------------------------------------------------------------
 
-@dataclass
+@dataclass(frozen=True)
+class BestRun:
+    """The best run of an optimization on one graph: its index, the objective's value, the runs evaluated."""
+
+    index: int
+    fun: float
+    evaluations: int
+
+
+@dataclass(frozen=True)
 class SearchOutcome:
-    """What :func:`run_search` returns: results sorted by index, the summary, and whether it was interrupted."""
+    """What :func:`run_search` returns: results (rows) sorted by index, the summary, whether it was
+    interrupted, the output directory and the case files written; ``best`` per graph for the optimizer."""
 
     config: SearchConfig
-    results: list
-    summary: dict
+    results: list[Row]
+    summary: dict[str, FamilyCounts]
     interrupted: bool
     out_dir: str | None
-    cases: list
+    cases: list[str]
     seconds: float
     new_runs: int
-    best: dict | None = None
+    best: Mapping[str, BestRun] | None = None
 
 
-def _read_done(path, config: SearchConfig) -> list[dict]:
+def _read_done(path: Path, config: SearchConfig) -> list[Row]:
     import json
 
-    done: dict[int, dict] = {}
+    done: dict[int, Row] = {}
     if not path.exists():
         return []
     for raw in path.read_text(encoding="utf-8").splitlines():
         try:
-            line = json.loads(raw)
-        except json.JSONDecodeError:
+            row = row_from_json(json.loads(raw))
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError):
             continue  # a line cut short by an interruption: that run is redone (so is a failed batch)
-        k = line.get("index") if isinstance(line, dict) else None
-        if isinstance(k, int) and 0 <= k < config.samples and k not in done and line.get("status") != "error":
-            done[k] = line
+        k = row.index
+        if isinstance(k, int) and 0 <= k < config.samples and k not in done and isinstance(row, RunRow):
+            done[k] = row
     return list(done.values())
 
 
-def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
+def _prepare_dir(out_dir: str | Path, config: SearchConfig, resume: bool) -> tuple[Path, list[Row]]:
     import json
     from pathlib import Path
 
@@ -232,7 +262,7 @@ def _prepare_dir(out_dir, config: SearchConfig, resume: bool):
             raise ConfigError(f"--resume: {str(cfg_path)!r} was written by a different search "
                               f"(differs in {', '.join(diff)}: saved {[saved.get(k) for k in diff]!r})")
         done = _read_done(results, config)
-        write_atomic(results, "".join(dumps(x) + "\n" for x in done))  # drops a half-written last line
+        write_atomic(results, "".join(dumps(x.to_json()) + "\n" for x in done))  # drops a half-written last line
         return d, done
     if results.exists() and results.stat().st_size > 0:
         raise ConfigError(f"{str(results)!r} already holds results; use --resume or another --out")
@@ -248,30 +278,33 @@ class _Stream:
     closes both, and a Ctrl-C inside it cancels pending work of an executor opened here and
     sets ``interrupted`` instead of propagating (the caller returns the summary so far)."""
 
-    def __init__(self, config: SearchConfig, d, executor, workers: int, scheduler: str | None) -> None:
+    def __init__(self, config: SearchConfig, d: Path | None, executor: str | Executor, workers: int,
+                 scheduler: str | None) -> None:
         self.config, self.d = config, d
         self.own = isinstance(executor, str)
         self.fh = open(d / RESULTS_FILE, "a", encoding="utf-8") if d is not None else None
-        self.ex = open_executor(executor, workers=workers, scheduler=scheduler) if self.own else executor
+        self.ex: Executor = open_executor(executor, workers=workers, scheduler=scheduler) \
+            if isinstance(executor, str) else executor
         self.cases: list[str] = []
         self.interrupted = False
 
-    def write(self, line: dict, spec: dict) -> None:
+    def write(self, line: Row, spec: dict) -> None:
         from ..io import dumps, write_atomic
 
-        if self.fh is None:
+        if self.fh is None or self.d is None:
             return
-        self.fh.write(dumps(line) + "\n")
+        self.fh.write(dumps(line.to_json()) + "\n")
         self.fh.flush()
-        if line.get("status") != "error" and line["classification"]["non_synchronizing"]:
+        if isinstance(line, RunRow) and line.classification.non_synchronizing:
             case = make_case(self.config, spec, line)
-            name = f"{case['label']}-{line['graph'].replace(':', '_')}-{line['index']:06d}.json"
+            name = f"{case_label(line)}-{line.graph.replace(':', '_')}-{line.index:06d}.json"
             self.cases.append(str(write_atomic(self.d / CASES_DIR / name, dumps(case, indent=1))))
 
-    def __enter__(self) -> "_Stream":
+    def __enter__(self) -> _Stream:
         return self
 
-    def __exit__(self, exc_type, exc, tb) -> bool:
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> bool:
         self.interrupted = exc_type is not None and issubclass(exc_type, KeyboardInterrupt)
         try:
             if self.own:
@@ -282,9 +315,10 @@ class _Stream:
         return self.interrupted
 
 
-def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", workers: int = 1,
-               scheduler: str | None = None, resume: bool = False, progress=None, on_result=None,
-               memory_limit=None) -> SearchOutcome:
+def run_search(config: SearchConfig, out_dir: str | Path | None = None, *, executor: str | Executor = "inline",
+               workers: int = 1, scheduler: str | None = None, resume: bool = False,
+               progress: Callable[[float], None] | None = None, on_result: Callable[[Row], None] | None = None,
+               memory_limit: int | float | str | None = None) -> SearchOutcome:
     """Run (or resume) a search: fixed batches on an executor, results streamed as they finish.
 
     Parameters
@@ -295,7 +329,7 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
     executor, workers, scheduler : see :func:`attsync_verify.search.executors.open_executor`; ``executor``
         may also be an executor already opened by the caller (left open).
     resume : continue from ``out_dir/results.jsonl`` (same config required).
-    progress : callback with the completed fraction.  on_result : callback per new results line.
+    progress : callback with the completed fraction.  on_result : callback per new results row.
     memory_limit : refuse (before anything is written) a search whose estimated memory
         (:func:`attsync_verify.search.space.search_bytes`) is above it; bytes, "4G", "50%" or None
         (80% of the available memory).
@@ -309,20 +343,20 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
 
     t0 = time.perf_counter()
     check_search_memory(config, workers=getattr(executor, "workers", workers), memory_limit=memory_limit)
-    done: list[dict] = []
+    done: list[Row] = []
     d = None
     if out_dir is not None:
         d, done = _prepare_dir(out_dir, config, resume)
     elif resume:
         raise ConfigError("resume needs an output directory")
-    done_idx = {r["index"] for r in done}
+    done_idx = {r.index for r in done}
     todo = [b for b in plan_batches(config) if not done_idx.issuperset(b)]
     total = config.samples
     results = list(done)
     new = 0
     with _Stream(config, d, executor, workers, scheduler) as stream:
         ex = stream.ex
-        payloads: dict[int, dict] = {}
+        payloads: dict[int, dict[str, Any]] = {}
         futures: dict[Any, int] = {}
         queue = iter(enumerate(todo))
         window = 2 * max(1, int(getattr(ex, "workers", 1) or 1))
@@ -341,14 +375,14 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
             fut = next(iter(ex.as_completed(list(futures))))
             bi = futures.pop(fut)
             submit_next()
-            out = fut.result()
+            out: BatchResult = fut.result()
             specs = {s["index"]: s for s in payloads[bi]["specs"]}
-            for res in sorted(out["results"], key=lambda r: r["index"]):
-                if res["index"] in done_idx:
+            for res in sorted(out.results, key=lambda r: r.index):
+                if res.index in done_idx:
                     continue
-                line = {**res, "batch": todo[bi][0], "timing": {"batch_seconds": out["seconds"]}}
-                stream.write(line, specs[res["index"]])
-                done_idx.add(res["index"])
+                line = with_batch(res, todo[bi][0], out.seconds)
+                stream.write(line, specs[res.index])
+                done_idx.add(res.index)
                 results.append(line)
                 new += 1
                 if on_result is not None:
@@ -356,15 +390,16 @@ def run_search(config: SearchConfig, out_dir=None, *, executor: str = "inline", 
             payloads.pop(bi, None)
             if progress is not None:
                 progress(len(results) / total)
-    results.sort(key=lambda r: r["index"])
+    results.sort(key=lambda r: r.index)
     return SearchOutcome(config=config, results=results, summary=summarize(results),
                          interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
                          seconds=time.perf_counter() - t0, new_runs=new)
 
 
-def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", generations: int = 4,
-                 population: int = 32, alpha_deg: float = 44.0, executor="inline", workers: int = 1,
-                 scheduler: str | None = None, progress=None, memory_limit=None) -> SearchOutcome:
+def run_optimize(config: SearchConfig, out_dir: str | Path | None, *, objective: str = "sync", generations: int = 4,
+                 population: int = 32, alpha_deg: float = 44.0, executor: str | Executor = "inline",
+                 workers: int = 1, scheduler: str | None = None, progress: Callable[[float], None] | None = None,
+                 memory_limit: int | float | str | None = None) -> SearchOutcome:
     """The optimizer strategy (:func:`attsync_verify.search.optimize.optimize_search`) on every graph of
     ``config``, each generation one batch on the executor; lines streamed like :func:`run_search`
     (no resume: a generation depends on the previous ones, rerun with the same seed instead)."""
@@ -378,17 +413,17 @@ def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", gene
     d = None
     if out_dir is not None:
         d, _ = _prepare_dir(out_dir, config, resume=False)
-    results: list[dict] = []
+    results: list[Row] = []
     specs: dict[int, dict] = {}
-    best = {}
+    best: dict[str, BestRun] = {}
     with _Stream(config, d, executor, workers, scheduler) as stream:
-        def evaluate(payload):
+        def evaluate(payload: dict) -> BatchResult:
             for s in payload["specs"]:
                 specs[s["index"]] = s
             return stream.ex.submit(run_batch, payload).result()
 
-        def write(line):
-            stream.write(line, specs[line["index"]])
+        def write(line: Row) -> None:
+            stream.write(line, specs[line.index])
             results.append(line)
             if progress is not None:
                 progress(len(results) / max(1, len(config.graphs) * population * (generations + 1)))
@@ -397,7 +432,7 @@ def run_optimize(config: SearchConfig, out_dir, *, objective: str = "sync", gene
             out = optimize_search(config, graph, objective=objective, generations=generations, population=population,
                                   alpha_deg=alpha_deg, evaluate=evaluate, on_result=write,
                                   first_index=len(results))
-            best[graph] = {"index": out["best"]["index"], "fun": out["fun"], "evaluations": out["nfev"]}
+            best[graph] = BestRun(index=out.best.index, fun=out.fun, evaluations=out.nfev)
     return SearchOutcome(config=config, results=results, summary=summarize(results),
                          interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
                          seconds=time.perf_counter() - t0, new_runs=len(results), best=best)

@@ -32,21 +32,23 @@ in which the assumption still held throughout. :func:`run_search` (the driver li
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 import numpy as np
 
+from ..analysis.theorem2 import SyncCriteria
 from ..core import so3
 from ..core.network import Network, named_topology
 from ..core.system import PAPER_K_P, RK4_STABILITY_LIMIT, System, fastest_rate, paper_system
 from ..core.validation import positive_number
 from ..errors import ConfigError, GraphError
 from ..sim.simulate import dt_divides
-from ..analysis.theorem2 import SyncCriteria
 
-__all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "SearchConfig", "parse_graphs",
-           "family_of", "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY", "search_bytes",
-           "check_search_memory", "RESULT_BYTES"]
+__all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "SearchConfig", "parse_graphs", "family_of",
+           "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY",
+           "search_bytes", "check_search_memory", "RESULT_BYTES"]
 
 INIT_KINDS = {"haar": 0.2, "cone": 0.25, "cone-perturbed": 0.1, "twisted": 0.05, "twisted-perturbed": 0.4}
 RULE_FACTORS = (1.0, 1.5, 3.0)
@@ -156,14 +158,14 @@ class SearchConfig:
         if self.confirm not in ("non-sync", "candidates"):
             raise ConfigError(f"confirm must be 'non-sync' or 'candidates', got {self.confirm!r}")
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["graphs"], d["delays"], d["inits"] = list(self.graphs), [float(x) for x in self.delays], list(self.inits)
         d["rule_factors"] = [float(x) for x in self.rule_factors]
         return d
 
     @classmethod
-    def from_dict(cls, d: dict) -> "SearchConfig":
+    def from_dict(cls, d: dict[str, Any]) -> SearchConfig:
         d = dict(d)
         d["criteria"] = SyncCriteria(**d.get("criteria", {}))
         for k in ("graphs", "delays", "inits", "rule_factors"):
@@ -226,7 +228,7 @@ def sample_group(config: SearchConfig, k: int) -> tuple[str, float]:
     return graph, delay
 
 
-def sample_spec(config: SearchConfig, k: int) -> dict:
+def sample_spec(config: SearchConfig, k: int) -> dict[str, Any]:
     """Sample ``k`` of the search: its parameters (plain JSON) and its ``R0``, ``w0`` arrays.
 
     Depends on ``(config, k)`` only: the generator is ``default_rng([config.seed, k])``, first
@@ -269,7 +271,7 @@ def sample_spec(config: SearchConfig, k: int) -> dict:
     }
 
 
-def plan_batches(config: SearchConfig, indices=None) -> list[list[int]]:
+def plan_batches(config: SearchConfig, indices: Iterable[int] | None = None) -> list[list[int]]:
     """The fixed batches: sample indices sharing (graph, delay), in index order, cut into
     ``batch_size`` pieces. Independent of which samples are done (resume recomputes whole batches)."""
     groups: dict[tuple[str, float], list[int]] = {}
@@ -361,7 +363,8 @@ def search_bytes(config: SearchConfig, *, workers: int = 1, window: int | None =
             + confirm["state"], "driver": driver, "total": busy * batch + driver}
 
 
-def check_search_memory(config: SearchConfig, *, workers: int = 1, memory_limit=None) -> float:
+def check_search_memory(config: SearchConfig, *, workers: int = 1,
+                        memory_limit: int | float | str | None = None) -> float:
     """Refuse a search whose estimate (:func:`search_bytes`) is over the limit: one-line
     :class:`~attsync_verify.errors.MemoryLimitError` naming the batch size and the remedy.
 
@@ -388,13 +391,14 @@ def check_search_memory(config: SearchConfig, *, workers: int = 1, memory_limit=
     B = min(config.batch_size, config.samples)
     S = int(round(config.t_end / config.sample_dt)) + 1
     size = (f"batches of {B} runs x {S} samples x {n} bodies: {format_bytes(parts['batch'])} each on "
-            f"{min(workers, -(-config.samples // B))} worker(s); {config.samples} result lines: {format_bytes(parts['driver'])}")
+            f"{min(workers, -(-config.samples // B))} worker(s); {config.samples} result lines: "
+            f"{format_bytes(parts['driver'])}")
     remedy = REMEDY if parts["driver"] < parts["batch"] else "use fewer samples per search (and --resume to extend it)"
     check_memory(parts["total"], memory_limit, what="search", size=size, remedy=remedy)
     return parts["total"]
 
 
-def build_payload(config: SearchConfig, batch: list[int]) -> dict:
+def build_payload(config: SearchConfig, batch: list[int]) -> dict[str, Any]:
     """Everything a worker needs to run one batch (plain data and arrays; picklable)."""
     specs = [sample_spec(config, k) for k in batch]
     return {"config": config.as_dict(), "specs": specs, "dt": batch_dt(config, specs)}
