@@ -8,12 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from attsync_verify.ledger.claims import Budget, run_claim
+from attsync_verify.analysis.theorem2 import SyncCriteria
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, GraphError
-from attsync_verify.search import (RESULTS_FILE, SearchConfig, classify, parse_graphs, plan_batches, run_search,
-                                   sample_spec)
-from attsync_verify.analysis.theorem2 import SyncCriteria
+from attsync_verify.ledger.claims import Budget, replayers, run_claim
+from attsync_verify.search import (RESULTS_FILE, Confirmation, FailedRun, RunRow, SearchConfig, classify, completed,
+                                   parse_graphs, plan_batches, row_from_json, run_batch, run_search, sample_spec)
+from attsync_verify.search.space import build_payload
 
 SMALL = dict(graphs=("ring:5", "wheel:6"), samples=10, seed=11, t_end=20.0, dt=0.05, sample_dt=0.25,
              delays=(0.5, 1.0), batch_size=3, criteria=SyncCriteria(window=5.0))
@@ -80,7 +81,7 @@ def test_interrupted_search_resumes_to_the_same_results(tmp_path):
     seen = []
 
     def stop_after_four(line):
-        seen.append(line["index"])
+        seen.append(line.index)
         if len(seen) == 4:
             raise KeyboardInterrupt
 
@@ -106,32 +107,67 @@ def test_search_finds_a_ring_equilibrium_and_it_replays(tmp_path, capsys):
     cfg = SearchConfig(graphs=("ring:5", "ring:6"), samples=8, seed=0, t_end=50.0, dt=0.05, delays=(1.0,),
                        below_rule_fraction=0.0, batch_size=4, criteria=SyncCriteria(window=5.0))
     out = run_search(cfg, tmp_path / "s")
-    eq = [r for r in out.results if r["classification"]["attracting_equilibrium"] and r["meets_rule"]]
+    eq = [r for r in completed(out.results) if r.classification.attracting_equilibrium and r.meets_rule]
     assert eq, out.summary
     r = eq[0]
-    assert r["confirm"]["state"] == "equilibrium" and r["confirm"]["dt"] == cfg.dt / 2
-    assert r["sync"]["residual24"] < cfg.criteria.eps_residual and r["sync"]["max_omega"] < cfg.criteria.eps_omega
-    assert min(r["sync"]["edge_angles_deg_final"]) > 30.0
-    assert not r["assumption"]["held_throughout"] and r["assumption"]["min_margin"] < 0
-    assert len(r["assumption"]["worst_pair"]) == 2
-    assert r["classification"]["cell"] == "failed/no-sync" and not r["classification"]["counterexample"]
+    assert r.confirm is not None and r.confirm.state == "equilibrium" and r.confirm.dt == cfg.dt / 2
+    assert r.sync.residual24 < cfg.criteria.eps_residual and r.sync.max_omega < cfg.criteria.eps_omega
+    assert min(r.sync.edge_angles_deg_final) > 30.0
+    assert not r.assumption.held_throughout and r.assumption.min_margin < 0
+    assert r.assumption.worst_pair is not None and len(r.assumption.worst_pair) == 2
+    assert r.classification.cell == "failed/no-sync" and not r.classification.counterexample
     cases = sorted((tmp_path / "s" / "cases").glob("*.json"))
-    assert len(cases) == sum(x["classification"]["non_synchronizing"] for x in out.results)
-    case = next(c for c in cases if f"{r['index']:06d}" in c.name)
+    assert len(cases) == sum(x.classification.non_synchronizing for x in completed(out.results))
+    case = next(c for c in cases if f"{r.index:06d}" in c.name)
     capsys.readouterr()
     assert main(["replay", str(case), "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["matches_saved"] and rep["state"] == "equilibrium" and rep["cell"] == "failed/no-sync"
 
 
+def _confirmation(**kw) -> Confirmation:
+    base = dict(dt=0.025, t_end=30.0, state="equilibrium", synchronized=False, settled_unsynchronized=True,
+                assumption_held_throughout=True, max_edge_angle_deg=72.0, residual24=1e-7, max_omega=1e-8,
+                edge_angles_deg_final=(72.0,), state_at_t_end_half_step="equilibrium", agrees_at_t_end=True)
+    return Confirmation(**{**base, **kw})
+
+
 def test_classify_counterexample_rule():
-    an = {"assumption": {"held_throughout": True}, "sync": {"synchronized": False}}
-    conf = {"settled_unsynchronized": True, "assumption_held_throughout": True}
-    assert classify(True, an, conf)["counterexample"]
-    assert not classify(False, an, conf)["counterexample"]  # gains below the rule: control group
-    assert not classify(True, an, {**conf, "settled_unsynchronized": False})["counterexample"]  # not confirmed
-    assert not classify(True, an, {**conf, "assumption_held_throughout": False})["counterexample"]
-    assert not classify(True, {**an, "sync": {"synchronized": True}}, conf)["counterexample"]
+    conf = _confirmation()
+    assert classify(True, True, False, conf).counterexample
+    assert not classify(False, True, False, conf).counterexample  # gains below the rule: control group
+    assert not classify(True, True, False, _confirmation(settled_unsynchronized=False)).counterexample  # not confirmed
+    assert not classify(True, True, False, _confirmation(assumption_held_throughout=False)).counterexample
+    assert not classify(True, True, True, conf).counterexample
+    assert not classify(True, True, False, None).counterexample  # no confirmation run
+    c = classify(True, True, False, conf, started_at_equilibrium=True)
+    assert c.cell == "held/no-sync" and c.confirmed_equilibrium and not c.attracting_equilibrium
+
+
+def test_rows_are_typed_and_keep_their_json():
+    """A results line is a frozen RunRow read by field; to_json / row_from_json round-trip the JSON exactly, and
+    the read-compatible key access gives the same values."""
+    cfg = SearchConfig(graphs=("ring:5",), samples=2, seed=4, t_end=20.0, delays=(1.0,),
+                       criteria=SyncCriteria(window=5.0))
+    out = run_batch(build_payload(cfg, [0, 1]))
+    assert out["results"] is out.results and len(out.results) == 2
+    for r in out.results:
+        assert isinstance(r, RunRow)
+        line = json.loads(json.dumps(r.to_json()))
+        assert row_from_json(line) == r and row_from_json(line).to_json() == r.to_json()
+        assert list(line)[:10] == ["index", "graph", "family", "delay", "init", "w_scale", "history", "K_D_factor",
+                                   "gain_group", "seed"]
+        assert r["sync"]["state"] == r.sync.state and r.get("status") == r.status and dict(r) == r.to_json()
+        with pytest.raises(AttributeError):
+            r.index = 7  # frozen
+    failed = FailedRun(**{k: getattr(out.results[0], k) for k in ("index", "graph", "family", "delay", "init",
+                                                                   "w_scale", "history", "K_D_factor", "gain_group",
+                                                                   "seed")}, status="error", message="boom",
+                       batch=0, batch_seconds=1.5)
+    line = failed.to_json()
+    assert line["status"] == "error" and line["timing"] == {"batch_seconds": 1.5} and row_from_json(line) == failed
+    with pytest.raises((KeyError, TypeError)):
+        row_from_json({"index": 1})
 
 
 def test_search_cli(tmp_path, capsys):
@@ -157,7 +193,7 @@ def test_search_cli(tmp_path, capsys):
 
 
 def test_claims_quick():
-    from attsync_verify.ledger.checks.theorem2 import CLAIMS, REPLAYERS
+    from attsync_verify.ledger.checks.theorem2 import CLAIMS
 
     res = {c.id: run_claim(c, Budget(samples=10, seed=0, level="quick")) for c in CLAIMS}
     assert all(r.verdict != "error" for r in res.values()), {k: r.message for k, r in res.items()}
@@ -165,7 +201,7 @@ def test_claims_quick():
     assert w.verdict == "violated" and w.certificate == "exact"
     # the exact counterexample: the ring:4 twisted state, replayed in rational arithmetic
     from attsync_verify.ledger.checks.exact_cases import replay_exact_equilibrium
-    from attsync_verify.ledger.checks.theorem2 import _ring4_assumption, twisted_ring4_case
+    from attsync_verify.ledger.checks.theorem2 import ring4_assumption, twisted_ring4_case
 
     ex = w.counterexample
     assert ex["kind"] == "exact-equilibrium" and ex["claim"] == "theorem2.without_assumption"
@@ -175,12 +211,35 @@ def test_claims_quick():
     # mutant: the synchronized ring (every R_k = I) is no counterexample, and keeps the assumption
     synced = {**twisted_ring4_case(), "R": [[["1", "0", "0"], ["0", "1", "0"], ["0", "0", "1"]]] * 4}
     assert not replay_exact_equilibrium(synced, numeric=False)["violated"]
-    assert not _ring4_assumption(synced)["fails"]
+    assert not ring4_assumption(synced).fails
     # beyond the measure-zero state: the attracting twisted equilibrium of the search, replayable
+    table = replayers()
     cx = w.details["attracting_counterexample"]
-    assert cx["kind"] in REPLAYERS and cx["persistence"]["persists"] and cx["persistence"]["exceeds_10x_error"]
-    assert REPLAYERS[cx["kind"]](cx)["matches_saved"]
+    assert cx["kind"] in table and cx["persistence"]["persists"] and cx["persistence"]["exceeds_10x_error"]
+    assert table[cx["kind"]](cx)["matches_saved"]
     assert res["theorem2"].verdict in ("holds-on-samples", "inconclusive", "violated")
+    # the optimizer: a sampled verdict that says what was searched, with no 3/N bound (not i.i.d. draws)
+    o = res["theorem2.optimizer"]
+    assert o.verdict == "holds-on-samples" and o.source == "finding", o.message
+    s = o.details["sampling"]
+    assert s["N"] == o.samples == o.details["held_throughout"] and s["failure_rate_upper_95"] is None
+    assert "differential evolution" in s["space"] and "no 3/N" in o.message and f"N = {o.samples}" in o.message
+    assert set(o.details["objectives"]) == {"sync", "margin"}
+
+
+def test_optimizer_claim_and_its_mutant_share_one_evidence():
+    """theorem2.optimizer at the quick level: holds on its runs; the mutant (synchronized only below 0 deg)
+    makes every run that kept the assumption an unconfirmed candidate, so the check stops saying holds."""
+    from attsync_verify.ledger.checks.theorem2 import OPTIMIZER
+    from attsync_verify.ledger.evidence import gather, registry
+
+    budget = Budget(samples=10, seed=0, level="quick")
+    ev = gather(["theorem2_optimizer"], budget, registry())["theorem2_optimizer"]
+    assert ev.sync.nfev == ev.margin.nfev == 72 and ev.sync.generations == 1
+    assert all(r.assumption.first_failure_time != 0.0 for o in ev.optimizations for r in o.runs)  # a 44 deg cone
+    (mutant,) = OPTIMIZER.mutants
+    assert OPTIMIZER.check(budget, theorem2_optimizer=ev).verdict == "holds-on-samples"
+    assert OPTIMIZER.check(budget, theorem2_optimizer=ev, **mutant.variant).verdict in mutant.expect
 
 
 def test_optimizer_strategy_is_seeded_and_drives_its_objective():
@@ -190,11 +249,16 @@ def test_optimizer_strategy_is_seeded_and_drives_its_objective():
                        confirm="candidates", criteria=SyncCriteria(window=5.0))
     a = optimize_search(cfg, "ring:5", objective="margin", generations=2, population=30)
     b = optimize_search(cfg, "ring:5", objective="margin", generations=2, population=30)
-    assert a["fun"] == b["fun"] and a["best"]["index"] == b["best"]["index"] and a["nfev"] == 90
+    assert a.fun == b.fun and a.best.index == b.best.index and a.nfev == 90
+    assert a.best_spec["index"] == a.best.index and len(a.specs) == 90
+    runs = completed(a.results)
     # a cone of half-angle 44 deg: the assumption holds at t = 0 in every run
-    assert all(r["assumption"]["first_failure_time"] != 0.0 for r in a["results"])
-    first_gen = sorted(r["assumption"]["min_margin"] for r in a["results"][:30])
-    assert a["best"]["assumption"]["min_margin"] <= first_gen[len(first_gen) // 2]
+    assert len(runs) == 90 and all(r.assumption.first_failure_time != 0.0 for r in runs)
+    assert all(r.strategy == "optimize:margin" for r in runs)
+    first_gen = sorted(r.assumption.min_margin for r in runs[:30])
+    assert isinstance(a.best, RunRow) and a.best.assumption.min_margin <= first_gen[len(first_gen) // 2]
+    c = optimize_search(cfg, "ring:5", objective="margin", generations=2, population=30, rng=5)
+    assert c.fun != a.fun  # another stream
     with pytest.raises(ConfigError):
         optimize_search(cfg, "ring:5", objective="speed")
 
@@ -202,24 +266,24 @@ def test_optimizer_strategy_is_seeded_and_drives_its_objective():
 def test_theorem_checks_can_fail(monkeypatch):
     """Mutants: (1) the assumption test replaced by 'always holds' -> the Theorem 2 check must report a
     violation on rings; (2) the tree search fed a cyclic graph -> the generic Theorem 1 check must report one."""
+    from dataclasses import replace
+
+    import attsync_verify.analysis.theorem2 as t2
     import attsync_verify.ledger.checks.theorem1 as c1
     import attsync_verify.ledger.checks.theorem2 as ct
     import attsync_verify.ledger.evidence.searches as es
-    import attsync_verify.analysis.theorem2 as t2
 
-    real = t2.assumption_report
+    real = t2.assess_assumption
 
     def always_holds(t, R):
-        rep = real(t, R)
-        rep.update(held_throughout=True, holds="always", first_failure_time=None)
-        return rep
+        return replace(real(t, R), held_throughout=True, holds="always", first_failure_time=None)
 
-    levels = {"quick": (6, 40.0)}
-    rings = {"graphs": ("ring:5",), "below_rule_fraction": 0.0, "inits": ("twisted-perturbed",)}
-    monkeypatch.setitem(es.SEARCHES, "trees", (rings, levels))
+    rings = es.SearchPlan(graphs=("ring:5",), below_rule_fraction=0.0, inits=("twisted-perturbed",),
+                          sizes={"quick": (6, 40.0)})
+    monkeypatch.setitem(es.SEARCHES, "trees", rings)
     assert run_claim(c1.GENERIC, Budget(samples=6, level="quick")).verdict == "violated"
-    monkeypatch.setattr(t2, "assumption_report", always_holds)
-    monkeypatch.setitem(es.SEARCHES, "assumption", (rings, levels))
+    monkeypatch.setattr(t2, "assess_assumption", always_holds)
+    monkeypatch.setitem(es.SEARCHES, "assumption", rings)
     res = run_claim(ct.THEOREM2, Budget(samples=6, level="quick"))
     assert res.verdict == "violated", res.message
     assert res.counterexample["kind"] == "search-case"

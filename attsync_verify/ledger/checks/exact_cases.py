@@ -11,9 +11,10 @@ place that decides whether the recomputed numbers refute it: the check and the r
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +64,7 @@ def exact_violation(rep: ExactEquilibrium, refutes: str) -> bool:
 
 def paper_gains_exact(n_deg: list[int], delay: Fraction = Fraction(1)) -> dict:
     """The paper's second-simulation gains, exactly: k_v = 5, k_P = 20, P_i = 5 I, K_D,i = T k_P |N_i| I."""
-    I = X.identity()
+    I = X.identity()  # noqa: E741  (I: the paper's identity matrix)
     k_v, k_P, P = (Fraction(x) for x in (PAPER_K_V, PAPER_K_P, PAPER_P))
     return {"k_v": str(k_v), "k_P": str(k_P), "P": [X.as_strings(X.scale(P, I)) for _ in n_deg],
             "K_D": [X.as_strings(X.scale(delay * k_P * d, I)) for d in n_deg], "delay": str(delay),
@@ -155,7 +156,7 @@ def replay_exact_equilibrium(case: dict, *, numeric: bool = True) -> dict:
     return out
 
 
-def guarded_replay(fn):
+def guarded_replay(fn: Callable[[dict], dict]) -> Callable[[dict], dict]:
     """``fn`` with malformed-case errors turned into one-line ConfigErrors (exit 2)."""
     def run(case: dict) -> dict:
         try:

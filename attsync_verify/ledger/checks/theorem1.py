@@ -20,36 +20,43 @@ definition of synchronization.
 
 from __future__ import annotations
 
-from fractions import Fraction
+from dataclasses import dataclass
 
 from ...analysis import exact as X
-from ...search import make_case, sample_spec
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.convergence import ConvergenceRuns
-from ..evidence.searches import BoundedSearch
+from ..evidence.searches import BoundedSearch, RunRow
 from ..notation import RULE, skew_vee
-from .exact_cases import EQ_KIND, exact_violation, guarded_replay, paper_gains_exact, recompute, replay_exact_equilibrium
-from .theorem2 import persistence
+from .exact_cases import (
+    EQ_KIND,
+    exact_violation,
+    guarded_replay,
+    paper_gains_exact,
+    recompute,
+    replay_exact_equilibrium,
+)
+from .theorem2 import first_confirmed
 
 __all__ = ["CLAIMS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
            "check_theorem1", "check_generic", "check_all_pairs", "check_definition", "replay_exact_equilibrium"]
 
 
-def antipodal_path3(flips=(True, True)) -> dict:
+def antipodal_path3(flips: tuple[bool, bool] = (True, True)) -> dict:
     """The configuration of the issue on path 1-2-3 (``flips`` False replaces a half turn by the identity)."""
-    I = X.identity()
+    I = X.identity()  # noqa: E741  (I: the paper's identity matrix)
     Hx = X.half_turn((1, 0, 0)) if flips[0] else I
     Hu = X.half_turn((1, 1, 0)) if flips[1] else I
     R = [I, Hx, X.matmul(Hx, Hu)]
-    return {"network": {"n": 3, "edges": [[1, 2], [2, 3]], "name": "path:3", "tree": True}, "R": [X.as_strings(r) for r in R],
-            "w": [["0", "0", "0"]] * 3, "history": "rest", "gains": paper_gains_exact([1, 2, 1]),
+    return {"network": {"n": 3, "edges": [[1, 2], [2, 3]], "name": "path:3", "tree": True},
+            "R": [X.as_strings(r) for r in R], "w": [["0", "0", "0"]] * 3, "history": "rest",
+            "gains": paper_gains_exact([1, 2, 1]),
             "construction": "R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi), u = (1, 1, 0)/sqrt 2 (half turns: "
                             "2 n n^T / |n|^2 - I, rational)"}
 
 
 def two_body_half_turn() -> dict:
-    I = X.identity()
+    I = X.identity()  # noqa: E741  (I: the paper's identity matrix)
     return {"network": {"n": 2, "edges": [[1, 2]], "name": "path:2", "tree": True},
             "R": [X.as_strings(I), X.as_strings(X.half_turn((1, 0, 0)))], "w": [["0", "0", "0"]] * 2, "history": "rest",
             "gains": paper_gains_exact([1, 1]), "construction": "R_1 = I, R_2 = R_x(pi)"}
@@ -69,7 +76,7 @@ def _exact_result(claim: Claim, budget: Budget, case: dict, *, message: str, ext
                         message="the configuration checked satisfies the statement (no counterexample in it)")
 
 
-def check_theorem1(budget: Budget, *, flips=(True, True)) -> ClaimResult:
+def check_theorem1(budget: Budget, *, flips: tuple[bool, bool] = (True, True)) -> ClaimResult:
     case = {**antipodal_path3(flips), "pair": [1, 3], "refutes": "skew_vee_to_zero"}
     return _exact_result(THEOREM1, budget, case, message=(
         "exact: on the path 1-2-3 with R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi) (u = (1,1,0)/sqrt 2), w = 0 and "
@@ -79,7 +86,7 @@ def check_theorem1(budget: Budget, *, flips=(True, True)) -> ClaimResult:
         "(theorem1.generic)"), extra={"symbolic_zero_set": _zero_set()})
 
 
-def check_all_pairs(budget: Budget, *, flips=(True, True)) -> ClaimResult:
+def check_all_pairs(budget: Budget, *, flips: tuple[bool, bool] = (True, True)) -> ClaimResult:
     case = {**antipodal_path3(flips), "pair": [1, 3], "refutes": "skew_vee_to_zero"}
     return _exact_result(ALL_PAIRS, budget, case, message=(
         "exact: skew_vee(R_j^T R_i) = 0 on both edges of the path 1-2-3 (half turns) but |skew_vee(R_3^T R_1)|^2 = "
@@ -104,14 +111,24 @@ def check_definition(budget: Budget, *, half_turn: bool = True) -> ClaimResult:
 
 
 # --------------------------------------------------------------------------- the generic claim
-def _search_part(out: BoundedSearch) -> dict:
-    rs = [r for r in out.results if r.get("status") != "error" and r["meets_rule"]]
-    late = lambda r: r["classification"]["synchronized"] or bool(r["confirm"] and r["confirm"]["synchronized"])
-    eq = [r for r in rs if r["classification"]["confirmed_equilibrium"]]
-    unsettled = [r["index"] for r in rs if not late(r) and not r["classification"]["confirmed_equilibrium"]]
-    return {"runs": len(rs), "equilibria": eq, "unsettled": unsettled, "graphs": list(out.config.graphs),
-            "inits": sorted({r["init"]["kind"] for r in rs}), "t_end": out.config.t_end,
-            "worst_final_angle_deg": max(((r["sync"]["max_edge_angle_deg"] or 0.0) for r in rs), default=0.0)}
+@dataclass(frozen=True)
+class _SearchPart:
+    """What the generic claim reads of the tree search: its runs with rule gains, the settled unsynchronized
+    ones, the indices of those still moving at the horizon, its graphs and initial-state kinds."""
+
+    runs: list[RunRow]
+    equilibria: list[RunRow]
+    unsettled: list[int]
+    graphs: list[str]
+    inits: list[str]
+
+
+def _search_part(out: BoundedSearch) -> _SearchPart:
+    rs = [r for r in out.runs if r.meets_rule]
+    eq = [r for r in rs if r.classification.confirmed_equilibrium]
+    unsettled = [r.index for r in rs if not r.synchronized_late() and not r.classification.confirmed_equilibrium]
+    return _SearchPart(runs=rs, equilibria=eq, unsettled=unsettled, graphs=list(out.config.graphs),
+                       inits=sorted({r.init.kind for r in rs}))
 
 
 def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_trees: BoundedSearch) -> ClaimResult:
@@ -122,32 +139,32 @@ def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_t
     eps = 1.0  # deg: largest relative angle of ANY pair over the final window still called synchronized
     angles = [r["q"]["tail"]["max_pair_angle_deg"] for r in runs]
     late = [{"graph": r["graph"], "delay": r["delay"], "init": r["case"]["init"], "angle_deg": a}
-            for r, a in zip(runs, angles) if a >= eps]
+            for r, a in zip(runs, angles, strict=True) if a >= eps]
+    worst_angle = max(angles, default=0.0)
     details = {"space": f"{ev.space}; plus the bounded tree search (paper gains and inertia, T = 1, graphs "
-                        f"{', '.join(s['graphs'])}, inits {', '.join(s['inits'])})",
+                        f"{', '.join(s.graphs)}, inits {', '.join(s.inits)})",
                "criterion": f"every pair's relative angle below {eps:g} deg over the final window (stronger than "
                             "skew_vee -> 0, which also admits 180 deg pairs)",
-               "convergence_runs": len(runs), "search_runs": s["runs"], "worst_pair_angle_deg": max(angles, default=0.0),
+               "convergence_runs": len(runs), "search_runs": len(s.runs), "worst_pair_angle_deg": worst_angle,
                "worst_pair_skew_vee": max((r["q"]["tail"]["max_pair_skew_vee"] for r in runs), default=0.0),
-               "slowest": late[:10], "search_unsettled": s["unsettled"],
+               "slowest": late[:10], "search_unsettled": s.unsettled,
                "hard_family": "perturbed antipodal equilibria (exact non-synchronized equilibria times 0.05 rad)"}
-    for r in s["equilibria"][:2]:   # a settled unsynchronized run of the search: confirm it
-        case = make_case(search_trees.config, sample_spec(search_trees.config, r["index"]), r)
-        p = persistence(case)
-        if p["persists"] and p["exceeds_10x_error"]:
-            return claim.result("violated", samples=len(runs) + s["runs"], seed=budget.seed, certificate="numerical",
-                                counterexample={**case, "persistence": p}, details=details,
-                                message=f"{r['graph']} settles unsynchronized at dt, dt/2, dt/4 (edge angles "
-                                        f"{', '.join(f'{x:.1f}' for x in p['edge_angles_deg_final'])} deg)")
-    n = len(runs) + s["runs"]
-    if late or s["unsettled"] or s["equilibria"]:
+    n = len(runs) + len(s.runs)
+    confirmed = first_confirmed(s.equilibria, search_trees.case_of)  # a settled unsynchronized run: confirm it
+    if confirmed is not None:
+        p = confirmed.persistence
+        return claim.result("violated", samples=n, seed=budget.seed, certificate="numerical",
+                            counterexample=confirmed.counterexample, details=details,
+                            message=f"{confirmed.row.graph} settles unsynchronized at dt, dt/2, dt/4 (edge angles "
+                                    f"{', '.join(f'{x:.1f}' for x in p.edge_angles_deg_final)} deg)")
+    if late or s.unsettled or s.equilibria:
         return claim.result("inconclusive", samples=n, seed=budget.seed, details=details,
-                            message=f"{len(late)} runs not synchronized at the horizon, {len(s['unsettled'])} search "
-                                    f"runs unsettled, {len(s['equilibria'])} unconfirmed equilibria")
-    return claim.result("holds-on-samples", samples=n, seed=budget.seed, worst_margin=eps - details["worst_pair_angle_deg"],
+                            message=f"{len(late)} runs not synchronized at the horizon, {len(s.unsettled)} search "
+                                    f"runs unsettled, {len(s.equilibria)} unconfirmed equilibria")
+    return claim.result("holds-on-samples", samples=n, seed=budget.seed, worst_margin=eps - worst_angle,
                         tolerance=eps, details=details,
-                        message=f"all {len(runs)} runs of the widened slice and all {s['runs']} search runs synchronize "
-                                f"(every pair below {eps:g} deg at the end; worst {details['worst_pair_angle_deg']:.3g} deg), "
+                        message=f"all {len(runs)} runs of the widened slice and all {len(s.runs)} search runs "
+                                f"synchronize (every pair below {eps:g} deg at the end; worst {worst_angle:.3g} deg), "
                                 "including starts 0.05 rad from exact antipodal equilibria")
 
 

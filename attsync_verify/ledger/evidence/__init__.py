@@ -12,8 +12,8 @@ from .base import EvidenceError, EvidenceKind, FrozenDict, FrozenList, closure, 
 __all__ = ["EvidenceError", "EvidenceKind", "FrozenDict", "FrozenList", "closure", "freeze", "gather", "registry", "MODULES"]
 
 #: The modules whose ``KINDS`` make up the built-in registry.
-MODULES = ("simulation", "searches", "functional", "functional_targets", "stability", "convergence", "conclusion",
-           "cyclic", "certificates")
+MODULES = ("simulation", "searches", "theorem2", "functional", "functional_targets", "stability", "convergence",
+           "conclusion", "cyclic", "certificates")
 
 
 def registry() -> dict[str, EvidenceKind]:
