@@ -14,7 +14,9 @@ from attsync_verify.core.metrics import sync_error
 from attsync_verify.core.network import named_topology
 from attsync_verify.sim.simulate import simulate
 from attsync_verify.core.system import PAPER_INERTIA, System
-from attsync_verify.analysis.theorem2 import (SyncCriteria, assumption_report, pair_margins, pair_margins_eig, residual24, sync_report)
+from attsync_verify.analysis.theorem2 import (AssumptionReport, SyncCriteria, SyncReport, analyse_arrays, analyse_run,
+                                              assess_assumption, assumption_report, pair_margins, pair_margins_eig,
+                                              residual24, sync_report)
 
 
 def twisted(n: int, q: int = 1, axis=(0.0, 0.0, 1.0)) -> np.ndarray:
@@ -91,6 +93,28 @@ def test_angle_pi_is_not_synchronized():
     assert not rep["synchronized"]
     assert rep["settled_unsynchronized"] and rep["state"] == "equilibrium"
     assert rep["edge_angles_deg_final"][0] == pytest.approx(180.0)
+
+
+def test_typed_reports_and_their_dict_form_agree():
+    """The typed results (read by field) and the dict API (assumption_report, sync_report, analyse_arrays) carry
+    the same values, with the same keys in the same order as before the typed form existed."""
+    net = named_topology("ring:5")
+    t, R = np.arange(3.0), np.stack([twisted(5)] * 3)
+    w = np.zeros((3, 5, 3))
+    a = assess_assumption(t, R)
+    assert isinstance(a, AssumptionReport) and a.worst_pair is not None and a.holds == "never"
+    d = assumption_report(t, R)
+    assert list(d) == ["min_margin", "worst_pair", "worst_time", "worst_angle_deg", "held_throughout",
+                       "first_failure_time", "last_failure_time", "failure_duration", "margin_final", "holds", "samples"]
+    assert d == a.as_dict() and d["worst_pair"] == list(a.worst_pair)
+    run = analyse_run(t, R, w, net, criteria=SyncCriteria(window=1.0))
+    assert isinstance(run.sync, SyncReport) and run.sync.state == "equilibrium"
+    sd = sync_report(t, R, w, net, criteria=SyncCriteria(window=1.0))
+    assert list(sd)[:2] == ["edges", "definition"] and sd == run.sync.as_dict()
+    assert sd["edges"] == net.edge_labels() and len(sd["edge_angles_deg_final"]) == net.n_edges
+    assert analyse_arrays(t, R, w, net, criteria=SyncCriteria(window=1.0)) == run.as_dict()
+    empty = assess_assumption(np.arange(2.0), np.full((2, 3, 3, 3), np.nan))
+    assert empty.samples == 0 and empty.min_margin is None and not empty.held_throughout
 
 
 def test_residual24():
