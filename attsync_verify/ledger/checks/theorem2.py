@@ -176,14 +176,15 @@ def check_optimizer(budget: Budget, *, theorem2_optimizer: Theorem2Optimizer,
                              for o in ev.optimizations],
                 "failure_rate_upper_95": None,
                 "rule": "optimized runs are not independent draws: no 3/N bound on a failure rate"}
-    details: dict[str, Any] = {"space": space, "objectives": objectives, "runs": sum(o.nfev for o in ev.optimizations),
-                               "held_throughout": N, "sampling": sampling}
+    runs = sum(o.nfev for o in ev.optimizations)
+    details: dict[str, Any] = {"space": space, "objectives": objectives, "runs": runs, "held_throughout": N,
+                               "sampling": sampling}
     confirmed = None
     for o in ev.optimizations:
         confirmed = confirmed or first_confirmed([r for oo, r in found if oo is o], o.case_of)
     verdict = sync_verdict(confirmed=confirmed is not None, held=N, unresolved=len(found) + len(cand))
     if confirmed is not None:
-        return _violated(claim, budget, confirmed, samples=details["runs"], found=len(found),
+        return _violated(claim, budget, confirmed, samples=runs, found=len(found),
                          what="the optimizer's Theorem 2 counterexample",
                          tolerance=ev.sync.config.criteria.eps_angle_deg, extra=details)
     if verdict == "inconclusive":
@@ -195,7 +196,7 @@ def check_optimizer(budget: Budget, *, theorem2_optimizer: Theorem2Optimizer,
     widest = max(float(r.sync.max_edge_angle_deg or 0.0) for r in held)
     return claim.result(
         verdict, samples=N, seed=budget.seed, worst_margin=worst, tolerance=0.0, details=details,
-        message=(f"{N} of the {details['runs']} optimizer runs kept every lambda_min(R_l^T R_i + R_i^T R_l) > 0 at "
+        message=(f"{N} of the {runs} optimizer runs kept every lambda_min(R_l^T R_i + R_i^T R_l) > 0 at "
                  f"every sample, and all synchronized ({len(per['sync'])} from the sync objective, which drives "
                  f"toward a run that keeps the assumption and does not synchronize; {len(per['margin'])} from the "
                  f"margin objective); the largest final edge angle among them {widest:.3g} deg; worst margin = "
@@ -259,13 +260,13 @@ def check_without_assumption(budget: Budget, *, search_rings: BoundedSearch, twi
     exact_case = twisted_ring4_case()
     exact = recompute(exact_case)
     ring4 = ring4_assumption(exact_case)
-    proof = twisted_proof.record
+    proof_verdict = twisted_proof.record["verdict"]
     extra = {"strategy": "random sampling on rings: Haar and perturbed twisted initial attitudes, rule gains",
              "graphs": list(out.config.graphs), "summary": out.summary_json(), "t_end": out.config.t_end,
              # the exact objects behind the search's twisted states (claim cyclic.twisted_equilibrium)
-             "exact_equilibrium": {"claim": "cyclic.twisted_equilibrium", "verdict": proof["verdict"],
-                                   "certificate": "exact" if proof["verdict"] == "proved" else None,
-                                   "statement": proof["statement"]},
+             "exact_equilibrium": {"claim": "cyclic.twisted_equilibrium", "verdict": proof_verdict,
+                                   "certificate": "exact" if proof_verdict == "proved" else None,
+                                   "statement": twisted_proof.record["statement"]},
              "exact_equilibrium_ring4": {"exact": replay_exact_equilibrium(exact_case, numeric=False),
                                          "assumption_pair_1_3": ring4.to_json()}}
     confirmed = first_confirmed(found, out.case_of)
