@@ -12,8 +12,21 @@ from attsync_verify.analysis.theorem2 import SyncCriteria
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, GraphError
 from attsync_verify.ledger.claims import Budget, replayers, run_claim
-from attsync_verify.search import (RESULTS_FILE, Confirmation, FailedRun, RunRow, SearchConfig, classify, completed,
-                                   parse_graphs, plan_batches, row_from_json, run_batch, run_search, sample_spec)
+from attsync_verify.search import (
+    RESULTS_FILE,
+    Confirmation,
+    FailedRun,
+    RunRow,
+    SearchConfig,
+    classify,
+    completed,
+    parse_graphs,
+    plan_batches,
+    row_from_json,
+    run_batch,
+    run_search,
+    sample_spec,
+)
 from attsync_verify.search.space import build_payload
 
 SMALL = dict(graphs=("ring:5", "wheel:6"), samples=10, seed=11, t_end=20.0, dt=0.05, sample_dt=0.25,

@@ -30,7 +30,8 @@ def test_exact_rotations_are_rotations_and_match_floats():
         np.testing.assert_allclose(X.as_float(R), so3.exp(v), atol=1e-14)
     H = X.half_turn((1, 1, 0))
     assert X.is_rotation(H) and X.trace(H) == -1
-    assert X.axis_turn((0, 0, 1), "3/5", "4/5") == ((Fraction(3, 5), Fraction(-4, 5), 0), (Fraction(4, 5), Fraction(3, 5), 0), (0, 0, 1))
+    turn = ((Fraction(3, 5), Fraction(-4, 5), 0), (Fraction(4, 5), Fraction(3, 5), 0), (0, 0, 1))
+    assert X.axis_turn((0, 0, 1), "3/5", "4/5") == turn
 
 
 @pytest.mark.parametrize("bad", [lambda: X.frac(0.1), lambda: X.rotation_from_quaternion([0, 0, 0, 0]),
@@ -47,7 +48,8 @@ def test_theorem1_violated_exactly_and_the_check_can_say_no_counterexample():
     ce = r.counterexample
     assert ce["R"][2] == [["0", "1", "0"], ["-1", "0", "0"], ["0", "0", "1"]]     # R_x(pi) R_u(pi): a 90 deg turn
     rep = T1.replay_exact_equilibrium(ce)
-    assert rep["all_torques_zero"] and rep["meets_rule"] and rep["pair_skew_vee_norm_squared"] == "1" and rep["violated"]
+    assert rep["all_torques_zero"] and rep["meets_rule"] and rep["pair_skew_vee_norm_squared"] == "1"
+    assert rep["violated"]
     assert rep["numeric_20s"]["max_attitude_change"] == 0.0 and rep["numeric_20s"]["max_w"] == 0.0
     # the same check on the synchronized path (no half turns) finds nothing
     assert T1.check_theorem1(QUICK, flips=(False, False)).verdict == "holds-on-samples"
@@ -55,18 +57,20 @@ def test_theorem1_violated_exactly_and_the_check_can_say_no_counterexample():
 
 def test_torques_vanish_for_any_gains_only_on_half_turns():
     R = [X.matrix(r) for r in T1.antipodal_path3()["R"]]
-    I = X.identity()
+    I = X.identity()  # noqa: E741  (I: the identity matrix, as in the paper)
     for kv, kp in ((1, 1), ("1/3", 70)):
         eq = X.is_exact_equilibrium([(0, 1), (1, 2)], R, k_v=kv, k_P=kp, K_D=[I] * 3, P=[I] * 3)
         assert eq["all_torques_zero"]
     tilted = [I, X.rotation_from_quaternion([1, 1, 0, 0]), R[2]]                   # a 90 deg edge: not an equilibrium
-    assert not X.is_exact_equilibrium([(0, 1), (1, 2)], tilted, k_v=1, k_P=1, K_D=[I] * 3, P=[I] * 3)["all_torques_zero"]
+    eq = X.is_exact_equilibrium([(0, 1), (1, 2)], tilted, k_v=1, k_P=1, K_D=[I] * 3, P=[I] * 3)
+    assert not eq["all_torques_zero"]
 
 
 def test_all_pairs_and_definition():
     a = T1.check_all_pairs(QUICK)
     assert a.verdict == "violated" and a.certificate == "exact"
-    assert T1.check_all_pairs(QUICK, flips=(False, True)).verdict == "holds-on-samples"   # one half turn: pair (1,3) at 180
+    # one half turn: the pair (1, 3) is at 180 deg
+    assert T1.check_all_pairs(QUICK, flips=(False, True)).verdict == "holds-on-samples"
     d = T1.check_definition(QUICK)
     assert d.verdict == "violated" and d.details["exact"]["pair_trace_gap"] == "4"
     assert d.details["symbolic_zero_set"]["verdict"] == "proved"

@@ -7,16 +7,26 @@ import json
 import numpy as np
 import pytest
 
-from attsync_verify.core import so3
+from attsync_verify.analysis.theorem2 import (
+    AssumptionReport,
+    SyncCriteria,
+    SyncReport,
+    analyse_arrays,
+    analyse_run,
+    assess_assumption,
+    assumption_report,
+    pair_margins,
+    pair_margins_eig,
+    residual24,
+    sync_report,
+)
 from attsync_verify.cli import main
-from attsync_verify.errors import ConfigError, ShapeError
+from attsync_verify.core import so3
 from attsync_verify.core.metrics import sync_error
 from attsync_verify.core.network import named_topology
-from attsync_verify.sim.simulate import simulate
 from attsync_verify.core.system import PAPER_INERTIA, System
-from attsync_verify.analysis.theorem2 import (AssumptionReport, SyncCriteria, SyncReport, analyse_arrays, analyse_run,
-                                              assess_assumption, assumption_report, pair_margins, pair_margins_eig,
-                                              residual24, sync_report)
+from attsync_verify.errors import ConfigError, ShapeError
+from attsync_verify.sim.simulate import simulate
 
 
 def twisted(n: int, q: int = 1, axis=(0.0, 0.0, 1.0)) -> np.ndarray:
@@ -105,7 +115,8 @@ def test_typed_reports_and_their_dict_form_agree():
     assert isinstance(a, AssumptionReport) and a.worst_pair is not None and a.holds == "never"
     d = assumption_report(t, R)
     assert list(d) == ["min_margin", "worst_pair", "worst_time", "worst_angle_deg", "held_throughout",
-                       "first_failure_time", "last_failure_time", "failure_duration", "margin_final", "holds", "samples"]
+                       "first_failure_time", "last_failure_time", "failure_duration", "margin_final", "holds",
+                       "samples"]
     assert d == a.as_dict() and d["worst_pair"] == list(a.worst_pair)
     run = analyse_run(t, R, w, net, criteria=SyncCriteria(window=1.0))
     assert isinstance(run.sync, SyncReport) and run.sync.state == "equilibrium"
