@@ -9,15 +9,19 @@ import pytest
 from attsync_verify.core import so3
 from attsync_verify.analysis import stability as st
 from attsync_verify.ledger.checks import stability as cs
-from attsync_verify.ledger.evidence.stability import paper_system
 from attsync_verify.ledger.claims import Budget, run_claim
 from attsync_verify.cli import main
 from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
 from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
-from attsync_verify.core.system import System
+from attsync_verify.core.system import System, paper_system as core_paper_system
 from attsync_verify.core.network import named_topology
+
+
+def paper_system(topology, delay=1.0, K_D=0.0):
+    """The paper's bodies and gains on a named topology, K_D = 0 unless given (the chart's base)."""
+    return core_paper_system(named_topology(topology), K_D=K_D, delay=delay)
 
 
 @pytest.fixture(scope="module")
@@ -292,20 +296,30 @@ def test_claims_on_the_quick_budget():
     assert tree[1.0]["ratio"] == pytest.approx(6.5053, abs=1e-3)
 
 
-def test_mutant_wrong_sign_on_the_delayed_coupling_changes_the_verdicts(monkeypatch):
-    """x_j(t-T) entering with the wrong sign: no zero roots, other roots; the claims must notice."""
-    orig_blocks, orig_lin = st.characteristic_blocks, st.linearize
-    monkeypatch.setattr(st, "characteristic_blocks",
-                        lambda system, split=True: [b.with_delayed_sign(-1.0) for b in orig_blocks(system, split=split)])
-    monkeypatch.setattr(st, "linearize", lambda system: orig_lin(system).with_delayed_sign(-1.0))
+@pytest.fixture(scope="module")
+def quick_evidence():
+    from attsync_verify.ledger.evidence import gather, registry
+
+    return gather(["stability_charts", "stability_markers"], Budget(level="quick"), registry())
+
+
+def _run_mutant(claim, name, evidence):
+    mutant = next(m for m in claim.mutants if m.name == name)
+    res = claim.check(Budget(level="quick"), **{n: evidence[n] for n in claim.requires}, **mutant.variant)
+    assert res.verdict in mutant.expect, (name, res.verdict, res.message)
+    return res
+
+
+def test_mutant_wrong_sign_on_the_delayed_coupling_changes_the_verdicts(quick_evidence):
+    """x_j(t-T) entering with the wrong sign (the specs' mutant): no zero roots, other roots; the claims notice."""
+    model = cs.LinearModel(delayed_sign=-1.0)
     # on a bipartite graph (every tree, ring:6) the flip is a similarity (x_i -> -x_i on one side):
     # same roots, so the spectrum alone cannot see it there; ring:5 loses its zero roots
-    assert st.rightmost_roots(paper_system("ring:6", 1.0), count=2).zero_roots["count"] == 3
-    assert st.rightmost_roots(paper_system("ring:5", 1.0), count=2).zero_roots["count"] == 0
-    res = {c.id: run_claim(c, Budget(level="quick")) for c in cs.CLAIMS}
-    assert res["stability.theorem1_sufficient_local"].verdict == "inconclusive"
-    assert "zero roots" in res["stability.theorem1_sufficient_local"].message
-    kd0 = res["stability.kd0_destabilizes"]
+    assert model.roots(paper_system("ring:6", 1.0), count=2).zero_roots["count"] == 3
+    assert model.roots(paper_system("ring:5", 1.0), count=2).zero_roots["count"] == 0
+    res = _run_mutant(cs.SUFFICIENT_LOCAL, "delayed coupling with the wrong sign", quick_evidence)
+    assert res.verdict == "inconclusive" and "zero roots" in res.message
+    kd0 = _run_mutant(cs.KD0, "delayed coupling with the wrong sign", quick_evidence)
     assert kd0.verdict == "inconclusive" and not kd0.details["nonlinear_rate_agrees"]
 
 
@@ -320,20 +334,14 @@ def test_mutant_linear_dde_with_wrong_root_fails_the_growth_rate(sim1):
     assert abs(rate - wrong.real) > 1e-3 * abs(wrong.real)
 
 
-def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(monkeypatch):
-    """M1 -> -M1 (damping with the wrong sign): Theorem 1's rule no longer stabilizes the (mutant) linear
-    model, and the claim must say `violated` with a case that replays to the same positive abscissa."""
-    orig_blocks = st.characteristic_blocks
-
-    def negated(system, split=True):
-        return [st.QuasiPolynomial(b.M2, -b.M1, b.M0, b.B1, b.B0, b.delay, b.multiplicity, b.label)
-                for b in orig_blocks(system, split=split)]
-
-    monkeypatch.setattr(st, "characteristic_blocks", negated)
-    res = run_claim(cs.CLAIMS[0], Budget(level="quick"))
+def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(quick_evidence):
+    """M1 -> -M1 (damping with the wrong sign, the spec's mutant): Theorem 1's rule no longer stabilizes the
+    (mutant) linear model, and the claim must say `violated` with a case that replays to the same positive
+    abscissa (the case names the mutant model)."""
+    res = _run_mutant(cs.SUFFICIENT_LOCAL, "damping with the wrong sign", quick_evidence)
     assert res.verdict == "violated" and res.worst_margin < 0
     case = res.counterexample
-    assert case["kind"] == "stability.linear"
+    assert case["kind"] == "stability.linear" and case["linear_model"] == {"delayed_sign": 1.0, "damping_sign": -1.0}
     out = cs.replay_linear_case(json.loads(json.dumps(case)))
     assert out["spectral_abscissa"] > 10 * out["error_estimate"] and not out["locally_stable"]
     assert out["abscissa_order_plus_16"] == pytest.approx(out["spectral_abscissa"], rel=1e-8)

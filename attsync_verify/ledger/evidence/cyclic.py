@@ -34,7 +34,7 @@ from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
 from .searches import BoundedSearch, case_system
-from .stability import paper_system
+from .stability import paper_on as paper_system
 
 __all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TwistedProof", "TwistedTable", "Basins", "Catalogue",
            "wilson", "basin_levels", "basin_run", "twisted_row", "twisted_certificate", "final_state", "KINDS"]
