@@ -2,7 +2,6 @@
 the CLI's --equilibrium, the basin and catalogue evidence, the claims and their mutants."""
 
 import json
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,12 +16,11 @@ from attsync_verify.cli import main
 from attsync_verify.core import so3
 from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
 from attsync_verify.core.network import named_topology
-from attsync_verify.core.system import System
+from attsync_verify.core.system import System, paper_system
 from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import cyclic as cc
 from attsync_verify.ledger.claims import run_claim
 from attsync_verify.ledger.evidence import cyclic as ec
-from attsync_verify.ledger.evidence.stability import paper_system
 from attsync_verify.search import SearchConfig, make_case, run_batch, sample_spec
 from attsync_verify.search.space import build_payload
 from attsync_verify.sim.presets import preset
@@ -30,7 +28,7 @@ from attsync_verify.sim.simulate import simulate
 
 
 def ring(n, T=1.0):
-    return paper_system(f"ring:{n}", T, K_D="theorem1")
+    return paper_system(named_topology(f"ring:{n}"), K_D="theorem1", delay=T)
 
 
 # ------------------------------------------------------------------ exact equilibria
@@ -176,7 +174,7 @@ def test_argument_principle_counts_roots_and_catches_an_unstable_system():
 
 
 def test_synchronization_certificate_on_both_splits_and_its_mutants():
-    s = paper_system("ring:7", 2.0, K_D="theorem1")
+    s = ring(7, 2.0)
     a = st.rightmost_roots(s, count=1).abscissa
     fourier = ce.certify_synchronization(s, a)
     assert fourier["certified"] and fourier["split"] == "Fourier modes"
@@ -270,22 +268,57 @@ def test_cyclic_claims_at_the_quick_level(quick_claims):
     assert rem.source == "paper" and rem.verdict == "holds-on-samples"
 
 
-def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable(monkeypatch):
-    """A basin run whose sync classification is deliberately wrong (no run counts as synchronized)."""
-    ev = ec.compute_basins(Budget(level="quick"), lambda f: None)
-    bad = replace(ev, rows=tuple({**r, "synchronized": 0, "synchronized_failed_at_t0": 0} for r in ev.rows))
-    res = cc.check_remark(Budget(level="quick"), basins=bad)
-    assert res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
+def _mutant(claim, name):
+    return next(m for m in claim.mutants if m.name == name)
+
+
+def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable():
+    """The spec's mutant: a sync classification that is deliberately wrong (no run counts as synchronized)."""
+    b = Budget(level="quick")
+    ev = ec.compute_basins(b, lambda f: None)
+    mutant = _mutant(cc.REMARK, "nothing synchronizes")
+    res = cc.check_remark(b, basins=ev, **mutant.variant)
+    assert res.verdict in mutant.expect and res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
+    assert res.counterexample["expected"]["synchronized"] == 0
     small = {**res.counterexample, "samples": 2}
     out = cc.replay_basin_case(json.loads(json.dumps(small)))
     assert out["samples"] == 2 and "synchronized" in out
+    # the right classification on the same evidence holds
+    assert cc.check_remark(b, basins=ev).verdict == "holds-on-samples"
 
 
 def test_smallest_stable_mutant_without_certificates_is_inconclusive():
-    ev = ec.compute_classification(Budget(level="quick"), lambda f: None)
-    stripped = replace(ev, rows=tuple({k: v for k, v in r.items() if k != "certificate"} for r in ev.rows))
-    res = cc.check_smallest_stable(Budget(level="quick"), twisted_classification=stripped)
-    assert res.verdict == "inconclusive" and "not certified" in res.message
+    b = Budget(level="quick")
+    ev = ec.compute_classification(b, lambda f: None)
+    mutant = _mutant(cc.SMALLEST, "the certificates dropped")
+    res = cc.check_smallest_stable(b, twisted_classification=ev, **mutant.variant)
+    assert res.verdict in mutant.expect and "not certified" in res.message
+    assert all("certificate" not in r for r in res.details["rows"])
+    # the same rows with their certificates prove it
+    assert cc.check_smallest_stable(b, twisted_classification=ev).verdict == "proved"
+
+
+def test_twisted_equilibrium_mutant_fails_the_proof():
+    proof = ec.compute_proof(Budget(level="quick"), lambda f: None)
+    mutant = _mutant(cc.TWISTED, "both neighbours on the same side")
+    res = cc.check_twisted_equilibrium(Budget(level="quick"), twisted_proof=proof, **mutant.variant)
+    assert res.verdict in mutant.expect and res.verdict != "proved"
+    assert any(r != "0" for r in res.details["proof"]["steps"][1]["residuals"])
+
+
+def test_basin_run_is_replayable_and_typed():
+    a = ec.basin_run(3, 1.0, 2, 0)
+    assert (a.synchronized, a.assumption_at_t0, a.samples) == (2, 0, 2)
+    assert ec.basin_run(3, 1.0, 2, 0) == a  # the same stream for a replay
+    assert json.loads(json.dumps(a.as_json()))["sync_wilson"] == list(a.sync_wilson)
+
+
+def test_final_state_and_catalogue_entry_of_a_search_case():
+    cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=20.0, delays=(1.0,), inits=("haar",))
+    case = make_case(cfg, sample_spec(cfg, 0), run_batch(build_payload(cfg, [0]))["results"][0])
+    assert ec.final_state(case).shape == (5, 3, 3)
+    e = ec.catalogue_entry(ec.SearchCase.from_json(case), eq.twisted_state(5, 1), spectrum=False)
+    assert e is not None and e.kind == "twisted q=1" and e.signature[0] == 72.0 and e.spectral_abscissa is None
 
 
 def test_section_schema_at_the_quick_level():

@@ -25,152 +25,172 @@ basin case) when a majority of the violating starts does not synchronize.
 
 from __future__ import annotations
 
-from ..budget import Budget
-from ..claims import Claim, ClaimResult
-from ..evidence.cyclic import Basins, TwistedProof, TwistedTable, basin_run, wilson
+from dataclasses import replace
 
-__all__ = ["CLAIMS", "REPLAYERS", "check_twisted_equilibrium", "check_smallest_stable", "check_remark",
-           "pooled_basins", "replay_basin_case"]
+from ..budget import Budget
+from ..claims import Claim, ClaimResult, Mutant
+from ..evidence.cyclic import BasinRow, Basins, TwistedProof, TwistedTable, basin_run, pool_basins
+from ..notation import skew_vee
+
+__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "REMARK", "BASIN_CASE", "check_twisted_equilibrium",
+           "check_smallest_stable", "check_remark", "replay_basin_case"]
 
 BASIN_CASE = "cyclic.basin"
 
 
-def check_twisted_equilibrium(budget: Budget, *, twisted_proof: TwistedProof) -> ClaimResult:
+# ---------------------------------------------------------------- cyclic.twisted_equilibrium
+
+def check_twisted_equilibrium(budget: Budget, *, twisted_proof: TwistedProof,
+                              neighbours_same_side: bool = False) -> ClaimResult:
+    """``neighbours_same_side``: prove the deliberately wrong state with both neighbours at ``theta + alpha``
+    instead (a mutant: the proof must fail)."""
+    del budget  # an exact proof: no sizes, no random stream
     claim = TWISTED
-    rec = twisted_proof.record
-    details = {"proof": rec, "consequence": ("a run started at a twisted state at rest (constant history) stays "
-                                             "there for all t: synchronization is not achieved from every initial "
-                                             "condition once Theorem 2's assumption is dropped (for n >= 5 every "
-                                             "twisted state has a pair of bodies more than 90 deg apart)")}
-    if rec["verdict"] != "proved":
+    proof = twisted_proof
+    if neighbours_same_side:
+        from ...analysis.symbolic.equilibria import twisted_equilibrium_proof  # sympy: only for the mutant
+
+        proof = TwistedProof.from_record(twisted_equilibrium_proof(mutant=True))
+    details = {"proof": proof.record, "consequence": (
+        "a run started at a twisted state at rest (constant history) stays there for all t: synchronization is not "
+        "achieved from every initial condition once Theorem 2's assumption is dropped (for n >= 5 every twisted "
+        "state has a pair of bodies more than 90 deg apart)")}
+    if proof.verdict != "proved":
         return claim.result("inconclusive", details=details, message="sympy did not reduce every residual to 0")
     return claim.result("proved", certificate="exact", details=details,
                         message=("sympy: the torque (6), the gyroscopic term and dR/dt vanish at every twisted "
                                  "state for every n, integer q, unit axis, gain, inertia and delay"))
 
 
-def _classify(rows) -> dict:
-    by_n: dict = {}
-    for r in rows:
-        by_n.setdefault(r["n"], []).append(r)
-    return by_n
+# ---------------------------------------------------------------- cyclic.smallest_stable_twisted
 
-
-def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTable) -> ClaimResult:
+def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTable,
+                          certificates: bool = True) -> ClaimResult:
+    """``certificates=False`` reads the rows without their certificates (a mutant: an estimate never
+    certifies a verdict)."""
+    del budget  # the classification is the same at every level (it decides the verdict)
     claim = SMALLEST
-    rows = twisted_classification.rows
-    per_delay = {}
+    table = twisted_classification
+    rows = table.rows if certificates else tuple(replace(r, certificate=None) for r in table.rows)
+    per_delay: dict[str, int | None] = {}
     problems = []
-    for T in twisted_classification.delays:
-        at = [r for r in rows if r["delay"] == T]
-        stable = sorted(r["n"] for r in at if r["verdict"] == "stable")
+    for T in table.delays:
+        at = [r for r in rows if r.delay == T]
+        stable = sorted(r.n for r in at if r.verdict == "stable")
         per_delay[str(T)] = min(stable) if stable else None
-        for r in at:
-            cert = r.get("certificate")
-            if not (cert and cert["certified"]):
-                problems.append(f"ring:{r['n']} q={r['q']} T={T}: {r['verdict']} not certified")
-    smallest = set(per_delay.values())
-    ring3 = [r for r in rows if r["n"] == 3]
-    ring4 = [r for r in rows if r["n"] == 4]
-    details = {"smallest_n_per_delay": per_delay, "rows": [dict(r) for r in rows],
-               "ring3": "unstable at every delay (certified real root > 0)" if all(
-                   r["verdict"] == "unstable" for r in ring3) else "not unstable everywhere",
-               "ring4": ("degenerate at every delay: edge angle 90 deg, extra zero roots beyond the 5 of symmetry; "
-                         "the other roots are in the left half plane" if all(
-                             r["verdict"] == "degenerate" for r in ring4) else "not degenerate everywhere"),
-               "gains": "paper's (k_v = 5, k_P = 20, P = 5 I, H of the paper), K_D,i = T k_P |N_i| I",
-               "axis": "e_z (frame of the inertias)"}
+        problems += [f"ring:{r.n} q={r.q} T={T}: {r.verdict} not certified" for r in at
+                     if r.certificate is None or not r.certificate.certified]
+    ring3 = [r for r in rows if r.n == 3]
+    ring4 = [r for r in rows if r.n == 4]
+    details: dict = {
+        "smallest_n_per_delay": per_delay, "rows": [r.as_json() for r in rows],
+        "ring3": "unstable at every delay (certified real root > 0)" if all(
+            r.verdict == "unstable" for r in ring3) else "not unstable everywhere",
+        "ring4": ("degenerate at every delay: edge angle 90 deg, extra zero roots beyond the 5 of symmetry; the "
+                  "other roots are in the left half plane" if all(r.verdict == "degenerate" for r in ring4)
+                  else "not degenerate everywhere"),
+        "gains": "paper's (k_v = 5, k_P = 20, P = 5 I, H of the paper), K_D,i = T k_P |N_i| I",
+        "axis": "e_z (frame of the inertias)"}
     if problems:
         return claim.result("inconclusive", details={**details, "problems": problems},
                             message="; ".join(problems[:3]))
-    if None in smallest or len(smallest) != 1:
+    found = {v for v in per_delay.values() if v is not None}
+    if None in per_delay.values() or len(found) != 1:
         return claim.result("inconclusive", details=details,
                             message=f"no common smallest ring with a stable twisted state: {per_delay}")
-    n = smallest.pop()
-    worst = max(r["spectral_abscissa"] for r in rows if r["n"] == n and r["verdict"] == "stable")
+    n = found.pop()
+    worst = max(r.spectral_abscissa for r in rows if r.n == n and r.verdict == "stable")
     return claim.result("proved", certificate="exact", samples=len(rows), worst_margin=-worst, details=details,
                         message=(f"ring:{n} (q = 1, edge angle {360 / n:g} deg) is the smallest ring with a locally "
                                  f"stable twisted state at T = {', '.join(per_delay)} s (largest abscissa "
                                  f"{worst:.4g}; certified by an argument-principle count); ring:3 q=1 is unstable "
-                                 f"(certified root > 0), ring:4 q=1 degenerate (90 deg edges: Delta(0) has nullity 8 > 5 exactly)"))
+                                 f"(certified root > 0), ring:4 q=1 degenerate (90 deg edges: Delta(0) has nullity "
+                                 "8 > 5 exactly)"))
 
 
-def pooled_basins(rows) -> dict:
-    """Pooled counts and Wilson intervals over the basin rows.
-
-    Examples
-    --------
-    >>> pooled_basins([{"samples": 10, "assumption_at_t0": 0, "failed_at_t0": 10, "synchronized_failed_at_t0": 8,
-    ...                 "synchronized": 8}])["sync_given_failed"]
-    0.8
-    """
-    N = sum(r["samples"] for r in rows)
-    held = sum(r["assumption_at_t0"] for r in rows)
-    failed = sum(r["failed_at_t0"] for r in rows)
-    sf = sum(r["synchronized_failed_at_t0"] for r in rows)
-    return {"starts": N, "assumption_at_t0": held, "failed_at_t0": failed, "synchronized_failed_at_t0": sf,
-            "synchronized": sum(r["synchronized"] for r in rows),
-            "assumption_fraction": held / N if N else None, "assumption_wilson": list(wilson(held, N)),
-            "sync_given_failed": sf / failed if failed else None, "sync_given_failed_wilson": list(wilson(sf, failed))}
-
+# ---------------------------------------------------------------- theorem2.remark_restrictive
 
 def replay_basin_case(case: dict) -> dict:
     """Re-run a saved basin case (same n, delay, samples and seed) and return its counts."""
-    return basin_run(int(case["n"]), float(case["delay"]), int(case["samples"]), int(case["seed"]))
+    return basin_run(int(case["n"]), float(case["delay"]), int(case["samples"]), int(case["seed"])).as_json()
 
 
-def check_remark(budget: Budget, *, basins: Basins) -> ClaimResult:
+#: the fields of a basin row the remark's details show per ring
+_PER_RING = ("n", "delay", "samples", "synchronized", "assumption_at_t0", "synchronized_failed_at_t0", "failed_at_t0")
+
+
+def _per_ring(row: BasinRow) -> dict:
+    return {k: getattr(row, k) for k in _PER_RING}
+
+
+def check_remark(budget: Budget, *, basins: Basins, sync_counted: bool = True) -> ClaimResult:
+    """``sync_counted=False`` counts no run as synchronized (a mutant: a synchronization classification that
+    always says no)."""
     claim = REMARK
-    pool = pooled_basins(basins.rows)
-    details = {"pooled": pool, "settings": basins.settings,
-               "per_ring": [{k: r[k] for k in ("n", "delay", "samples", "synchronized", "assumption_at_t0",
-                                                "synchronized_failed_at_t0", "failed_at_t0")} for r in basins.rows],
+    rows = basins.rows if sync_counted else tuple(replace(r, synchronized=0, synchronized_failed_at_t0=0)
+                                                  for r in basins.rows)
+    pool = basins.pooled if sync_counted else pool_basins(rows)
+    settings = basins.settings
+    details = {"pooled": pool.as_json(), "settings": settings.as_json(), "per_ring": [_per_ring(r) for r in rows],
                "reading": ("'somewhat restrictive' measured: the assumption rarely holds at t = 0 for random starts, "
                            "and most starts that violate it still synchronize")}
-    lo_sync = pool["sync_given_failed_wilson"][0]
-    hi_sync = pool["sync_given_failed_wilson"][1]
-    hi_held = pool["assumption_wilson"][1]
-    N = pool["starts"]
-    msg = (f"{N} Haar-random starts on ring:{basins.settings['ns'][0]}..{basins.settings['ns'][-1]} at T = "
-           f"{', '.join(f'{t:g}' for t in basins.settings['delays'])} s: the assumption holds at t = 0 for "
-           f"{pool['assumption_at_t0']} (Wilson 95% upper bound {hi_held:.3f}); of the {pool['failed_at_t0']} that "
-           f"violate it, {pool['synchronized_failed_at_t0']} synchronize ({pool['sync_given_failed']:.3f}, "
+    lo_sync, hi_sync = pool.sync_given_failed_wilson
+    hi_held = pool.assumption_wilson[1]
+    N = pool.starts
+    rate = "n/a" if pool.sync_given_failed is None else f"{pool.sync_given_failed:.3f}"
+    msg = (f"{N} Haar-random starts on ring:{settings.ns[0]}..{settings.ns[-1]} at T = "
+           f"{', '.join(f'{t:g}' for t in settings.delays)} s: the assumption holds at t = 0 for "
+           f"{pool.assumption_at_t0} (Wilson 95% upper bound {hi_held:.3f}); of the {pool.failed_at_t0} that "
+           f"violate it, {pool.synchronized_failed_at_t0} synchronize ({rate}, "
            f"Wilson 95% [{lo_sync:.3f}, {hi_sync:.3f}])")
     if lo_sync > 0.5 and hi_held < 0.5:
         return claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=lo_sync - 0.5,
                             tolerance=0.5, details=details, message=msg)
     if hi_sync < 0.5:
-        worst = min(basins.rows, key=lambda r: r["synchronized_failed_at_t0"] / max(1, r["failed_at_t0"]))
-        case = {"kind": BASIN_CASE, "claim": claim.id, "n": worst["n"], "delay": worst["delay"],
-                "samples": worst["samples"], "seed": worst["seed"], "expected": dict(worst)}
+        worst = min(rows, key=lambda r: r.synchronized_failed_at_t0 / max(1, r.failed_at_t0))
+        case = {"kind": BASIN_CASE, "claim": claim.id, "n": worst.n, "delay": worst.delay,
+                "samples": worst.samples, "seed": worst.seed, "expected": worst.as_json()}
         return claim.result("violated", samples=N, seed=budget.seed, worst_margin=hi_sync - 0.5, tolerance=0.5,
                             counterexample=case, certificate="numerical", details=details,
                             message=msg + ": most starts that violate the assumption do not synchronize")
     return claim.result("inconclusive", samples=N, seed=budget.seed, details=details, message=msg)
 
 
-TWISTED = Claim("cyclic.twisted_equilibrium", "theorems", "Thm 2",
-                "finding: on ring:n every twisted state R_i = exp(2 pi q i / n S(a)), w = 0 is an equilibrium of "
-                "(1), (2), (6), for every gain, inertia and delay (so without the assumption synchronization is not "
-                "achieved from every initial condition)",
-                "sympy: the closed-loop right-hand side at w = 0 reduced to 0 modulo cos^2 + sin^2 = 1 and |a| = 1",
-                check_twisted_equilibrium, requires=("twisted_proof",), source="finding",
-                latex=(r"R_i = \exp\!\left(\tfrac{2\pi q i}{n} S(a)\right),\ \omega_i = 0:\ "
-                       r"\sum_{j \in N_i} \operatorname{skew\_vee}(R_j^T R_i) = 0,\ \dot R_i = 0,\ \dot\omega_i = 0"))
-SMALLEST = Claim("cyclic.smallest_stable_twisted", "stability", "Thm 2",
-                 "finding: the smallest ring with a locally stable twisted state at the paper's gains under the rule "
-                 "(T = 0.5, 1, 2, 4 s); ring:3 and ring:4 classified",
-                 "spectra of the linearization about each twisted state (exact Fourier split), certified in ball "
-                 "arithmetic (Krawczyk enclosure for unstable, argument-principle count for stable)",
-                 check_smallest_stable, requires=("twisted_classification",), source="finding",
-                 latex=r"\min\{n : \exists q,\ \alpha(\text{twisted}_{n,q}) < 0\}")
-REMARK = Claim("theorem2.remark_restrictive", "theorems", "Thm 2 (remark)",
-               "the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "
-               "starts rarely meet it, yet synchronize anyway)",
-               "Haar-random starts on ring:3..12 at T = 0.5, 1, 2 s, rule gains, rest history: P(assumption at t = 0) "
-               "and P(synchronized | assumption fails at t = 0) with Wilson 95% intervals",
-               check_remark, requires=("basins",), source="paper",
-               latex=r"\Pr[\text{sync} \mid \exists\, i,l:\ R_l^T R_i + R_i^T R_l \not> 0 \text{ at } t = 0] > \tfrac12")
+# ---------------------------------------------------------------- the specs
+
+TWISTED = Claim(
+    id="cyclic.twisted_equilibrium", source="finding", group="theorems", equation="Thm 2",
+    statement="finding: on ring:n every twisted state R_i = exp(2 pi q i / n S(a)), w = 0 is an equilibrium of "
+              "(1), (2), (6), for every gain, inertia and delay (so without the assumption synchronization is not "
+              "achieved from every initial condition)",
+    latex=(r"R_i=\exp\!\left(\tfrac{2\pi q i}{n} S(a)\right),\ \omega_i=0:\ \sum_{j\in\mathcal{N}_i}"
+           + skew_vee(r"R_j^\top R_i") + r"=0,\ \dot R_i=0,\ \dot\omega_i=0"),
+    method="sympy: the closed-loop right-hand side at w = 0 reduced to 0 modulo cos^2 + sin^2 = 1 and |a| = 1",
+    check=check_twisted_equilibrium, requires=("twisted_proof",),
+    mutants=(Mutant("both neighbours on the same side", {"neighbours_same_side": True}, expect=("inconclusive",),
+                    why="neighbours at theta + alpha and theta + alpha: not an equilibrium, the residuals do not "
+                        "reduce to 0"),))
+SMALLEST = Claim(
+    id="cyclic.smallest_stable_twisted", source="finding", group="stability", equation="Thm 2",
+    statement="finding: the smallest ring with a locally stable twisted state at the paper's gains under the rule "
+              "(T = 0.5, 1, 2, 4 s); ring:3 and ring:4 classified",
+    latex=r"\min\{n : \exists q,\ \alpha(\text{twisted}_{n,q}) < 0\}",
+    method="spectra of the linearization about each twisted state (exact Fourier split), certified in ball "
+           "arithmetic (Krawczyk enclosure for unstable, argument-principle count for stable)",
+    check=check_smallest_stable, requires=("twisted_classification",),
+    mutants=(Mutant("the certificates dropped", {"certificates": False}, expect=("inconclusive",),
+                    why="the numerical spectra alone: an estimate never certifies a verdict, so nothing is proved"),))
+REMARK = Claim(
+    id="theorem2.remark_restrictive", source="paper", group="theorems", equation="Thm 2 (remark)",
+    statement="the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "
+              "starts rarely meet it, yet synchronize anyway)",
+    latex=(r"\Pr\left[\text{sync}\mid\exists\, i,l:\ R_l^\top R_i+R_i^\top R_l\not\succ 0\text{ at }t=0\right]"
+           r">\tfrac12"),
+    method="Haar-random starts on ring:3..12 at T = 0.5, 1, 2 s, rule gains, rest history: P(assumption at t = 0) "
+           "and P(synchronized | assumption fails at t = 0) with Wilson 95% intervals",
+    check=check_remark, requires=("basins",), replayers={BASIN_CASE: replay_basin_case},
+    mutants=(Mutant("nothing synchronizes", {"sync_counted": False}, expect=("violated",),
+                    why="a synchronization classification that always says no: most starts that violate the "
+                        "assumption then fail to synchronize, with a replayable basin case"),))
 
 CLAIMS = (TWISTED, SMALLEST, REMARK)
-REPLAYERS = {BASIN_CASE: replay_basin_case}

@@ -7,37 +7,47 @@ Kinds (what each level runs):
 - ``twisted_classification``: ``ring:3, 4, 5``, every winding, ``T in {0.5, 1, 2, 4}``, paper's gains
   under the rule, with certificates (ball-arithmetic Krawczyk root for an unstable state, an
   argument-principle count for a stable one): the same at every level (it decides a verdict).
-- ``twisted_table``: every ``q`` on ``ring:3..12``; ``T in {0.5, 1}`` at the quick and default
-  levels, ``{0.5, 1, 2, 4}`` at the thorough level (T = 4 needs the highest collocation order),
-  where every abscissa is also re-checked at collocation order N + 8.
+- ``twisted_table``: every ``q`` on ``ring:3..12`` (:data:`TABLE_LEVELS`: ``T in {0.5, 1}`` at the quick and
+  default levels, ``{0.5, 1, 2, 4}`` at the thorough level (T = 4 needs the highest collocation order),
+  where every abscissa is also re-checked at collocation order N + 8).
 - ``basins``: Haar-random starts (rest history, zero velocity, rule gains), ONE batched
-  simulate call per ``(n, T)``: ``ring:{3, 6, 9, 12}`` with 8 starts (quick), ``ring:3..12``
-  with 12 (default) or 200 (thorough), ``T in {0.5, 1, 2}``; ``t_end`` 100 / 150 / 300 s by delay,
-  ``dt = 0.1``.
+  simulate call per ``(n, T)`` (:data:`BASIN_LEVELS`: ``ring:{3, 6, 9, 12}`` with 8 starts (quick),
+  ``ring:3..12`` with 12 (default) or 200 (thorough)), ``T in {0.5, 1, 2}``; ``t_end`` 100 / 150 / 300 s by
+  delay, ``dt = 0.1``; the starts of ``(n, T)`` come from the stream :func:`basin_stream`.
 - ``equilibrium_catalogue``: the settled unsynchronized runs of ``search_rings`` and
   ``search_cyclic`` (re-simulated in one batched call per graph and delay), polished to exact
   equilibria, canonicalised up to global rotation and relabelling, with their spectra.
+
+The search rows and cases are read in ONE place, :func:`settled_runs` (the adapter to
+:mod:`attsync_verify.search`'s rows).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ...analysis import certified as ce
 from ...analysis.equilibria import canonical_form, polish_equilibrium, twist_of, twisted_state
 from ...analysis.equilibrium_stability import equilibrium_spectrum, twisted_spectrum
-from ...analysis.theorem2 import DEFAULT_CRITERIA, analyse_arrays, pair_margins
+from ...analysis.theorem2 import DEFAULT_CRITERIA, SyncCriteria, pair_margins, sync_report
 from ...core import so3
+from ...core.system import System
 from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
 from .searches import BoundedSearch, case_system
-from .stability import paper_on as paper_system
+from .stability import paper_on, record_as
 
-__all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TwistedProof", "TwistedTable", "Basins", "Catalogue",
-           "wilson", "basin_levels", "basin_run", "twisted_row", "twisted_certificate", "final_state", "KINDS"]
+__all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TABLE_LEVELS", "BASIN_LEVELS", "TwistedProof", "KrawczykCertificate",
+           "CountCertificate", "RankCertificate", "TwistedRow", "TwistedTable", "BasinRow", "BasinPool",
+           "BasinSettings", "Basins", "SearchCase", "SettledRun", "CatalogueEntry", "Catalogue", "wilson",
+           "pool_basins", "basin_stream", "basin_run", "twisted_row", "twisted_certificate", "final_state",
+           "settled_runs", "catalogue_entry", "KINDS"]
 
 TWISTED_DELAYS = (0.5, 1.0, 2.0, 4.0)
 BASIN_DELAYS = (0.5, 1.0, 2.0)
@@ -64,65 +74,145 @@ def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
     return (max(0.0, float(c - h)), min(1.0, float(c + h)))
 
 
+# ---------------------------------------------------------------- twisted states
+
 @dataclass(frozen=True)
 class TwistedProof:
-    """The sympy proof record (``verdict``, ``steps``, ``statement``, ``latex``)."""
+    """The sympy proof that twisted ring states are equilibria: its verdict (``proved`` when every residual
+    is exactly 0, else ``inconclusive``), its statement, and the whole record as plain data (its steps and
+    residuals, for a claim's details)."""
 
+    verdict: str
+    statement: str
     record: FrozenDict
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any]) -> TwistedProof:
+        return record_as(cls, record, record=freeze(dict(record)))
+
+
+@dataclass(frozen=True)
+class KrawczykCertificate:
+    """An unstable verdict certified: a Krawczyk box (ball arithmetic) holding exactly one root, with
+    ``Re s >= re_lower > 0`` when ``certified``."""
+
+    kind: str
+    certified: bool
+    enclosure: tuple[float, float, float, float] | None   # (re_lo, re_hi, im_lo, im_hi)
+    re_lower: float | None
+
+    def as_json(self) -> dict:
+        return {**asdict(self), "enclosure": None if self.enclosure is None else list(self.enclosure)}
+
+
+@dataclass(frozen=True)
+class CountCertificate:
+    """A stable verdict certified: the argument principle counts the roots in ``Re s >= -delta`` (``delta`` is
+    half the abscissa's size) and finds only those at 0
+    (:func:`~attsync_verify.analysis.certified.certify_abscissa`)."""
+
+    kind: str
+    certified: bool
+    delta: float
+    zeros_in_half_plane: int | None
+    zeros_at_origin: int | None
+    segments: int
+
+    def as_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class RankCertificate:
+    """A degenerate verdict certified: the exact rational nullity of ``Delta(0)`` exceeds the symmetry
+    directions (``nullity`` None when ``Delta(0)`` is not exact)."""
+
+    kind: str
+    nullity: int | None
+    certified: bool
+
+    def as_json(self) -> dict:
+        return asdict(self)
+
+
+Certificate = KrawczykCertificate | CountCertificate | RankCertificate
+
+
+@dataclass(frozen=True)
+class TwistedRow:
+    """The spectrum of ``twisted:q`` on ``ring:n`` (axis ``e_z``) at the paper's gains under the rule, delay
+    ``delay``: the verdict (``stable`` | ``unstable`` | ``degenerate``), the abscissa and its error estimate,
+    the rightmost root (re, im), the zero roots (those of the symmetry and the extra ones, with reasons) and,
+    when certified, the certificate of the verdict."""
+
+    n: int
+    q: int
+    delay: float
+    edge_angle_deg: float
+    spectral_abscissa: float
+    error_estimate: float
+    verdict: str
+    rightmost_root: tuple[float, float] | None
+    zero_roots: int
+    symmetry_zero_roots: int
+    extra_zero_roots: int
+    zero_root_reasons: tuple[FrozenDict, ...]
+    certificate: Certificate | None = None
+
+    def as_json(self) -> dict:
+        """The row as plain data (the keys of a claim's details; ``certificate`` only when there is one)."""
+        out = {"n": self.n, "q": self.q, "delay": self.delay, "edge_angle_deg": self.edge_angle_deg,
+               "spectral_abscissa": self.spectral_abscissa, "error_estimate": self.error_estimate,
+               "verdict": self.verdict, "rightmost_root": None if self.rightmost_root is None else
+               list(self.rightmost_root), "zero_roots": self.zero_roots,
+               "symmetry_zero_roots": self.symmetry_zero_roots, "extra_zero_roots": self.extra_zero_roots,
+               "zero_root_reasons": [dict(r) for r in self.zero_root_reasons]}
+        if self.certificate is not None:
+            out["certificate"] = self.certificate.as_json()
+        return out
 
 
 @dataclass(frozen=True)
 class TwistedTable:
     """Rows (one per ring, winding and delay) of twisted-state spectra; ``delays`` and ``ns`` run."""
 
-    rows: tuple
-    delays: tuple
-    ns: tuple
+    rows: tuple[TwistedRow, ...]
+    delays: tuple[float, ...]
+    ns: tuple[int, ...]
+
+    def at(self, n: int, q: int, delay: float) -> TwistedRow | None:
+        """The row of ``twisted:q`` on ``ring:n`` at ``delay`` (None when the table has none)."""
+        return next((r for r in self.rows if (r.n, r.q, r.delay) == (n, q, float(delay))), None)
+
+    @property
+    def states(self) -> tuple[tuple[int, int], ...]:
+        """Every ``(n, q)`` of the table, sorted."""
+        return tuple(sorted({(r.n, r.q) for r in self.rows}))
+
+    @property
+    def stable_states(self) -> tuple[tuple[int, int], ...]:
+        """The ``(n, q)`` found stable at some delay of the table, sorted."""
+        return tuple(sorted({(r.n, r.q) for r in self.rows if r.verdict == "stable"}))
 
 
-@dataclass(frozen=True)
-class Basins:
-    """One row per ``(n, T)``: starts, synchronized, assumption at t = 0, states; the settings."""
-
-    rows: tuple
-    settings: FrozenDict
-
-
-@dataclass(frozen=True)
-class Catalogue:
-    """Distinct unsynchronized equilibria found by the searches (canonical forms with spectra)."""
-
-    entries: tuple
-    runs_considered: int
-
-
-def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck: bool = True) -> dict:
-    """The spectrum of ``twisted:q`` on ``ring:n`` at the paper's gains under the rule (plain data).
-
-    ``certify``: add a ball-arithmetic certificate (a Krawczyk enclosure of the rightmost root when
-    unstable, an argument-principle count when stable); ``recheck``: the error estimate from a
-    second collocation order (N + 8).
-
-    Examples
-    --------
-    >>> twisted_row(5, 1, 1.0)["verdict"]
-    'stable'
-    """
-    system = paper_system(f"ring:{n}", delay, K_D="theorem1")
-    out = twisted_spectrum(system, q, count=2, recheck=recheck)
-    r0 = out["rightmost_roots"][0] if out["rightmost_roots"] else None
-    row = {"n": n, "q": q, "delay": float(delay), "edge_angle_deg": 360.0 * q / n,
-           "spectral_abscissa": out["spectral_abscissa"], "error_estimate": out["error_estimate"],
-           "verdict": out["verdict"], "rightmost_root": None if r0 is None else [r0["re"], r0["im"]],
-           "zero_roots": out["zero_roots"]["count"], "symmetry_zero_roots": out["zero_roots"]["symmetry"],
-           "extra_zero_roots": out["zero_roots"]["extra"],
-           "zero_root_reasons": [dict(r) for r in out["zero_roots"]["reasons"]]}
-    if certify and r0 is not None:
-        row["certificate"] = twisted_certificate(system, q, out)
-    return row
+def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike) -> Certificate:
+    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": np.asarray(axis, dtype=float).tolist()})
+    verdict = spectrum["verdict"]
+    if verdict == "unstable":
+        r0 = spectrum["rightmost_roots"][0]
+        k = ce.certify_root(blocks, complex(r0["re"], r0["im"]))
+        enc = k.get("enclosure")
+        return KrawczykCertificate(kind="krawczyk", certified=bool(k["certified"] and k["re_lower"] > 0),
+                                   enclosure=None if enc is None else tuple(enc), re_lower=k.get("re_lower"))
+    if verdict == "stable":
+        return record_as(CountCertificate, ce.certify_abscissa(blocks, spectrum["spectral_abscissa"]))
+    # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
+    nullity = ce.exact_nullity_at_zero(blocks)
+    return RankCertificate(kind="exact rank of Delta(0)", nullity=nullity,
+                           certified=bool(nullity is not None and nullity > spectrum["zero_roots"]["symmetry"]))
 
 
-def twisted_certificate(system, q: int, spectrum: dict, axis=(0.0, 0.0, 1.0)) -> dict:
+def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike = (0.0, 0.0, 1.0)) -> dict:
     """A ball-arithmetic certificate of the verdict of ``spectrum`` (from
     :func:`~attsync_verify.analysis.equilibrium_stability.twisted_spectrum` of ``twisted:q`` about ``axis``):
     a Krawczyk enclosure of the rightmost root when unstable, an argument-principle count of the roots in
@@ -150,214 +240,417 @@ def twisted_certificate(system, q: int, spectrum: dict, axis=(0.0, 0.0, 1.0)) ->
     Examples
     --------
     >>> from attsync_verify.analysis.equilibrium_stability import twisted_spectrum
-    >>> s = paper_system("ring:3", 1.0, K_D="theorem1")
+    >>> s = paper_on("ring:3", 1.0, K_D="theorem1")
     >>> c = twisted_certificate(s, 1, twisted_spectrum(s, 1, count=1))
     >>> c["kind"], c["certified"]
     ('krawczyk', True)
     """
-    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": list(axis)})
-    if spectrum["verdict"] == "unstable":
-        r0 = spectrum["rightmost_roots"][0]
-        k = ce.certify_root(blocks, complex(r0["re"], r0["im"]))
-        return {"kind": "krawczyk", "certified": bool(k["certified"] and k["re_lower"] > 0),
-                "enclosure": k.get("enclosure"), "re_lower": k.get("re_lower")}
-    if spectrum["verdict"] == "stable":
-        return ce.certify_abscissa(blocks, spectrum["spectral_abscissa"])
-    # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
-    k = ce.exact_nullity_at_zero(blocks)
-    return {"kind": "exact rank of Delta(0)", "nullity": k,
-            "certified": bool(k is not None and k > spectrum["zero_roots"]["symmetry"])}
+    return _certificate(system, q, spectrum, axis).as_json()
 
 
-def _twisted_rows(ns, delays, *, certify: bool, progress, recheck: bool = True) -> list[dict]:
+def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck: bool = True) -> TwistedRow:
+    """The spectrum of ``twisted:q`` on ``ring:n`` at the paper's gains under the rule.
+
+    ``certify``: add a ball-arithmetic certificate (a Krawczyk enclosure of the rightmost root when
+    unstable, an argument-principle count when stable); ``recheck``: the error estimate from a
+    second collocation order (N + 8).
+
+    Examples
+    --------
+    >>> twisted_row(5, 1, 1.0).verdict
+    'stable'
+    """
+    system = paper_on(f"ring:{n}", delay, K_D="theorem1")
+    out = twisted_spectrum(system, q, count=2, recheck=recheck)
+    roots, zero = out["rightmost_roots"], out["zero_roots"]
+    r0 = roots[0] if roots else None
+    return TwistedRow(
+        n=n, q=q, delay=float(delay), edge_angle_deg=360.0 * q / n, spectral_abscissa=out["spectral_abscissa"],
+        error_estimate=out["error_estimate"], verdict=out["verdict"],
+        rightmost_root=None if r0 is None else (r0["re"], r0["im"]), zero_roots=zero["count"],
+        symmetry_zero_roots=zero["symmetry"], extra_zero_roots=zero["extra"],
+        zero_root_reasons=tuple(freeze(dict(r)) for r in zero["reasons"]),
+        certificate=_certificate(system, q, out, (0.0, 0.0, 1.0)) if certify and r0 is not None else None)
+
+
+def _twisted_rows(ns: tuple[int, ...], delays: tuple[float, ...], *, certify: bool,
+                  progress: Callable[[float], None], recheck: bool = True) -> tuple[TwistedRow, ...]:
     todo = [(n, q, T) for T in delays for n in ns for q in range(1, n) if 2 * q < n]
     rows = []
     for k, (n, q, T) in enumerate(todo):
         rows.append(twisted_row(n, q, T, certify=certify, recheck=recheck))
         progress((k + 1) / len(todo))
-    return rows
+    return tuple(rows)
 
 
-def compute_proof(budget: Budget, progress) -> TwistedProof:
+def compute_proof(budget: Budget, progress: Callable[[float], None]) -> TwistedProof:
+    del budget, progress  # one exact proof, the same at every level
     from ...analysis.symbolic.equilibria import twisted_equilibrium_proof
 
-    return TwistedProof(record=freeze(twisted_equilibrium_proof()))
+    return TwistedProof.from_record(twisted_equilibrium_proof())
 
 
-def compute_classification(budget: Budget, progress) -> TwistedTable:
+def compute_classification(budget: Budget, progress: Callable[[float], None]) -> TwistedTable:
+    del budget  # the same at every level: it decides a verdict
     ns = (3, 4, 5)
-    return TwistedTable(rows=freeze(_twisted_rows(ns, TWISTED_DELAYS, certify=True, progress=progress)),
+    return TwistedTable(rows=_twisted_rows(ns, TWISTED_DELAYS, certify=True, progress=progress),
                         delays=TWISTED_DELAYS, ns=ns)
 
 
-def compute_table(budget: Budget, progress) -> TwistedTable:
+@dataclass(frozen=True)
+class TableLevel:
+    """The delays of the ``twisted_table`` evidence at one level, and whether each abscissa is re-checked at
+    collocation order N + 8."""
+
+    delays: tuple[float, ...]
+    recheck: bool
+
+
+#: Per budget level: the delays of the twisted table and the re-check at order N + 8.
+TABLE_LEVELS = {"quick": TableLevel((0.5, 1.0), False), "default": TableLevel((0.5, 1.0), False),
+                "thorough": TableLevel(TWISTED_DELAYS, True)}
+
+
+def compute_table(budget: Budget, progress: Callable[[float], None]) -> TwistedTable:
     ns = tuple(range(3, 13))
-    thorough = budget.level == "thorough"
-    delays = TWISTED_DELAYS if thorough else (0.5, 1.0)
-    return TwistedTable(rows=freeze(_twisted_rows(ns, delays, certify=False, progress=progress, recheck=thorough)),
-                        delays=delays, ns=ns)
+    level = budget.pick(TABLE_LEVELS)
+    return TwistedTable(rows=_twisted_rows(ns, level.delays, certify=False, progress=progress, recheck=level.recheck),
+                        delays=level.delays, ns=ns)
 
 
-def basin_levels(level: str) -> tuple[tuple[int, ...], int]:
-    """(ring sizes, starts per (n, T)) at a budget level (module docstring).
+# ---------------------------------------------------------------- basins
+
+@dataclass(frozen=True)
+class BasinLevel:
+    """The rings and the starts per ``(n, T)`` of the ``basins`` evidence at one level."""
+
+    ns: tuple[int, ...]
+    samples: int
+
+
+#: Per budget level: the ring sizes and the Haar-random starts per ring and delay.
+BASIN_LEVELS = {"quick": BasinLevel((3, 6, 9, 12), 8), "default": BasinLevel(tuple(range(3, 13)), 12),
+                "thorough": BasinLevel(tuple(range(3, 13)), 200)}
+
+
+@dataclass(frozen=True)
+class BasinRow:
+    """``samples`` Haar-random starts on ``ring:n`` at delay ``delay``: how many synchronize, how many meet
+    Theorem 2's assumption at t = 0 (and how many of those failing it synchronize), the final states, and
+    Wilson 95% intervals."""
+
+    n: int
+    delay: float
+    samples: int
+    seed: int
+    t_end: float
+    dt: float
+    synchronized: int
+    assumption_at_t0: int
+    failed_at_t0: int
+    synchronized_failed_at_t0: int
+    states: FrozenDict                 # final state -> count
+    sync_wilson: tuple[float, float]
+    assumption_wilson: tuple[float, float]
+
+    @property
+    def sync_fraction(self) -> float:
+        return self.synchronized / self.samples
+
+    @property
+    def assumption_fraction(self) -> float:
+        return self.assumption_at_t0 / self.samples
+
+    def as_json(self) -> dict:
+        return {**asdict(self), "states": dict(self.states), "sync_wilson": list(self.sync_wilson),
+                "assumption_wilson": list(self.assumption_wilson)}
+
+
+@dataclass(frozen=True)
+class BasinPool:
+    """Counts pooled over the basin rows, with Wilson 95% intervals (the fractions are None without starts)."""
+
+    starts: int
+    assumption_at_t0: int
+    failed_at_t0: int
+    synchronized_failed_at_t0: int
+    synchronized: int
+    assumption_fraction: float | None
+    assumption_wilson: tuple[float, float]
+    sync_given_failed: float | None
+    sync_given_failed_wilson: tuple[float, float]
+
+    def as_json(self) -> dict:
+        return {**asdict(self), "assumption_wilson": list(self.assumption_wilson),
+                "sync_given_failed_wilson": list(self.sync_given_failed_wilson)}
+
+
+def pool_basins(rows: tuple[BasinRow, ...]) -> BasinPool:
+    """Pooled counts and Wilson intervals over the basin rows.
 
     Examples
     --------
-    >>> basin_levels("quick")
-    ((3, 6, 9, 12), 8)
+    >>> row = BasinRow(n=3, delay=1.0, samples=10, seed=0, t_end=150.0, dt=0.1, synchronized=8, assumption_at_t0=0,
+    ...                failed_at_t0=10, synchronized_failed_at_t0=8, states=FrozenDict(), sync_wilson=(0.0, 1.0),
+    ...                assumption_wilson=(0.0, 1.0))
+    >>> pool_basins((row,)).sync_given_failed
+    0.8
     """
-    if level == "quick":
-        return (3, 6, 9, 12), 8
-    return tuple(range(3, 13)), (200 if level == "thorough" else 12)
+    N = sum(r.samples for r in rows)
+    held = sum(r.assumption_at_t0 for r in rows)
+    failed = sum(r.failed_at_t0 for r in rows)
+    sf = sum(r.synchronized_failed_at_t0 for r in rows)
+    return BasinPool(starts=N, assumption_at_t0=held, failed_at_t0=failed, synchronized_failed_at_t0=sf,
+                     synchronized=sum(r.synchronized for r in rows), assumption_fraction=held / N if N else None,
+                     assumption_wilson=wilson(held, N), sync_given_failed=sf / failed if failed else None,
+                     sync_given_failed_wilson=wilson(sf, failed))
 
 
-def basin_run(n: int, delay: float, samples: int, seed: int, *, criteria=DEFAULT_CRITERIA) -> dict:
+@dataclass(frozen=True)
+class BasinSettings:
+    """What the basin runs were: rings, delays, starts per ring and delay, the seed, horizons, step, history,
+    initial conditions, gains and the synchronization criteria."""
+
+    ns: tuple[int, ...]
+    delays: tuple[float, ...]
+    samples: int
+    seed: int
+    t_end: FrozenDict                 # str(delay) -> horizon [s]
+    dt: float
+    history: str
+    initial: str
+    gains: str
+    criteria: str
+
+    def as_json(self) -> dict:
+        return {**asdict(self), "ns": list(self.ns), "delays": list(self.delays), "t_end": dict(self.t_end)}
+
+
+@dataclass(frozen=True)
+class Basins:
+    """One row per ``(n, T)``, the rows pooled, and the settings."""
+
+    rows: tuple[BasinRow, ...]
+    pooled: BasinPool
+    settings: BasinSettings
+
+
+def basin_stream(n: int, delay: float) -> str:
+    """The name of the random stream of the basin starts on ``ring:n`` at ``delay`` (:meth:`Budget.rng`)."""
+    return f"basins/ring:{n}/T={float(delay):g}"
+
+
+def basin_run(n: int, delay: float, samples: int, seed: int, *, criteria: SyncCriteria = DEFAULT_CRITERIA) -> BasinRow:
     """``samples`` Haar-random starts on ``ring:n`` (rest history, w = 0, rule gains) in ONE batched
-    simulate call; the fraction that synchronizes and the fraction meeting Theorem 2's assumption at t = 0.
+    simulate call; how many synchronize and how many meet Theorem 2's assumption at t = 0.
 
-    The starts are drawn from ``default_rng([seed, n, round(1000 T)])``: the same for a replay.
-
-    Examples
-    --------
-    >>> r = basin_run(3, 1.0, 2, 0)
-    >>> r["synchronized"], r["assumption_at_t0"]
-    (2, 0)
+    The starts are drawn from the stream :func:`basin_stream` of the run seed ``seed``: the same for a replay.
     """
-    system = paper_system(f"ring:{n}", delay, K_D="theorem1")
-    rng = np.random.default_rng([seed, n, int(round(1000 * delay))])
-    R0 = so3.random_rotations(rng, (samples, n))
+    system = paper_on(f"ring:{n}", delay, K_D="theorem1")
+    R0 = so3.random_rotations(Budget(seed=seed).rng(basin_stream(n, delay)), (samples, n))
     t_end = BASIN_T_END.get(float(delay), 150.0)
     tr = simulate(system, R0, np.zeros((samples, n, 3)), history="rest", dt=BASIN_DT, t_end=t_end, sample_dt=0.5)
     iu = np.triu_indices(n, k=1)
     held0 = pair_margins(R0)[:, iu[0], iu[1]].min(axis=-1) > 0
     states, sync, sync_failed = [], 0, 0
     for b in range(samples):
-        a = analyse_arrays(tr.t, tr.R[b], tr.w[b], system.network, status=tr.status[b], criteria=criteria)
-        states.append(a["sync"]["state"])
-        ok = bool(a["sync"]["synchronized"])
+        verdict = sync_report(tr.t, tr.R[b], tr.w[b], system.network, status=tr.status[b], criteria=criteria)
+        states.append(verdict["state"])
+        ok = bool(verdict["synchronized"])
         sync += ok
         sync_failed += ok and not held0[b]
-    return {"n": n, "delay": float(delay), "samples": samples, "seed": seed, "t_end": t_end, "dt": BASIN_DT,
-            "synchronized": int(sync), "assumption_at_t0": int(held0.sum()),
-            "failed_at_t0": int(samples - held0.sum()), "synchronized_failed_at_t0": int(sync_failed),
-            "states": {s: states.count(s) for s in sorted(set(states))},
-            "sync_wilson": list(wilson(sync, samples)), "assumption_wilson": list(wilson(int(held0.sum()), samples))}
+    held = int(held0.sum())
+    return BasinRow(n=n, delay=float(delay), samples=samples, seed=seed, t_end=t_end, dt=BASIN_DT,
+                    synchronized=int(sync), assumption_at_t0=held, failed_at_t0=int(samples - held),
+                    synchronized_failed_at_t0=int(sync_failed),
+                    states=FrozenDict({s: states.count(s) for s in sorted(set(states))}),
+                    sync_wilson=wilson(sync, samples), assumption_wilson=wilson(held, samples))
 
 
-def compute_basins(budget: Budget, progress) -> Basins:
-    ns, samples = basin_levels(budget.level)
+def compute_basins(budget: Budget, progress: Callable[[float], None]) -> Basins:
+    level = budget.pick(BASIN_LEVELS)
     rows = []
-    todo = [(n, T) for T in BASIN_DELAYS for n in ns]
+    todo = [(n, T) for T in BASIN_DELAYS for n in level.ns]
     for k, (n, T) in enumerate(todo):
-        rows.append(basin_run(n, T, samples, budget.seed))
+        rows.append(basin_run(n, T, level.samples, budget.seed))
         progress((k + 1) / len(todo))
-    return Basins(rows=freeze(rows), settings=freeze({
-        "ns": list(ns), "delays": list(BASIN_DELAYS), "samples": samples, "seed": budget.seed,
-        "t_end": {str(k): v for k, v in BASIN_T_END.items()}, "dt": BASIN_DT, "history": "rest",
-        "initial": "Haar-random attitudes, zero velocity", "gains": "paper's, K_D,i = T k_P |N_i| I",
-        "criteria": DEFAULT_CRITERIA.describe()}))
+    settings = BasinSettings(
+        ns=level.ns, delays=BASIN_DELAYS, samples=level.samples, seed=budget.seed,
+        t_end=FrozenDict({str(k): v for k, v in BASIN_T_END.items()}), dt=BASIN_DT, history="rest",
+        initial="Haar-random attitudes, zero velocity", gains="paper's, K_D,i = T k_P |N_i| I",
+        criteria=DEFAULT_CRITERIA.describe())
+    return Basins(rows=tuple(rows), pooled=pool_basins(tuple(rows)), settings=settings)
 
 
-def final_state(case: dict, systems=None) -> np.ndarray:
-    """The attitudes at ``t_end`` of a saved search case (re-simulated at its own dt and history).
+# ---------------------------------------------------------------- the catalogue of the searches' equilibria
 
-    Examples
-    --------
-    >>> from attsync_verify.search import SearchConfig, make_case, sample_spec, run_batch
-    >>> from attsync_verify.search.space import build_payload
-    >>> cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=20.0, delays=(1.0,), inits=("haar",))
-    >>> spec = sample_spec(cfg, 0)
-    >>> res = run_batch(build_payload(cfg, [0]))["results"][0]
-    >>> final_state(make_case(cfg, spec, res)).shape
-    (5, 3, 3)
+@dataclass(frozen=True)
+class SearchCase:
+    """A saved search case (``attsync-verify replay``; :func:`attsync_verify.search.make_case`): the fields the
+    catalogue reads, and the case itself as plain data (``json``)."""
+
+    graph: str
+    delay: float
+    dt: float
+    t_end: float
+    sample_dt: float
+    history: str
+    R0: NDArray[np.float64]
+    w0: NDArray[np.float64]
+    K_D_factor: float
+    index: int
+    seed: int
+    json: FrozenDict
+
+    @classmethod
+    def from_json(cls, case: Mapping[str, Any]) -> SearchCase:
+        """The fields of a case (a KeyError names a missing one)."""
+        return record_as(cls, case, delay=float(case["system"]["delay"]), R0=np.asarray(case["R0"], dtype=float),
+                         w0=np.asarray(case["w0"], dtype=float), json=freeze(dict(case)))
+
+    @property
+    def simulation_key(self) -> tuple:
+        """Runs with the same key share one batched simulate call: graph, delay, step, horizon, history."""
+        return (self.graph, self.delay, self.dt, self.t_end, self.history)
+
+
+@dataclass(frozen=True)
+class SettledRun:
+    """A run of a bounded search that meets the rule and settled unsynchronized, as a replayable case."""
+
+    search: str
+    case: SearchCase
+
+
+def settled_runs(search: BoundedSearch) -> list[SettledRun]:
+    """The runs of ``search`` that meet the rule and settled at an unsynchronized state, with their cases.
+
+    The ONE place that reads the search's result rows (dicts today: ``status``, ``meets_rule``,
+    ``sync.settled_unsynchronized``, ``index``) and builds their cases; when the search's rows become
+    dataclasses, only this function changes.
     """
-    system = case_system(case) if systems is None else systems
-    tr = simulate(system, np.asarray(case["R0"], dtype=float), np.asarray(case["w0"], dtype=float),
-                  history=case["history"], dt=float(case["dt"]), t_end=float(case["t_end"]),
-                  sample_dt=float(case["sample_dt"]))
-    return tr.R[-1]
-
-
-def _equilibrium_runs(searches) -> list[tuple[str, dict, dict]]:
     from ...search import make_case, sample_spec
 
+    cfg = search.config
     out = []
-    for out_ in searches:
-        cfg = out_.config
-        for r in out_.results:
-            if r.get("status") == "error" or not r["meets_rule"] or not r["sync"]["settled_unsynchronized"]:
-                continue
-            out.append((out_.name, r, make_case(cfg, sample_spec(cfg, r["index"]), r)))
+    for r in search.results:
+        if r.get("status") == "error" or not r["meets_rule"] or not r["sync"]["settled_unsynchronized"]:
+            continue
+        out.append(SettledRun(search.name, SearchCase.from_json(make_case(cfg, sample_spec(cfg, r["index"]), r))))
     return out
 
 
-def catalogue_entry(case: dict, R_end: np.ndarray, *, spectrum: bool = True) -> dict | None:
-    """Polish, canonicalise and (``spectrum``) analyse one settled unsynchronized end state (plain
-    data, or None when it does not polish to an equilibrium).
+def _final_states(case: SearchCase, systems: System | list[System]) -> NDArray[np.float64]:
+    tr = simulate(systems, case.R0, case.w0, history=case.history, dt=case.dt, t_end=case.t_end,
+                  sample_dt=case.sample_dt)
+    return tr.R[..., -1, :, :, :]
 
-    Examples
-    --------
-    >>> from attsync_verify.search import SearchConfig, make_case, sample_spec, run_batch
-    >>> from attsync_verify.search.space import build_payload
-    >>> cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=20.0, delays=(1.0,), inits=("haar",))
-    >>> case = make_case(cfg, sample_spec(cfg, 0), run_batch(build_payload(cfg, [0]))["results"][0])
-    >>> e = catalogue_entry(case, twisted_state(5, 1), spectrum=False)
-    >>> e["kind"], e["signature"][0]
-    ('twisted q=1', 72.0)
-    """
-    system = case_system(case)
+
+def final_state(case: Mapping[str, Any], systems: System | None = None) -> NDArray[np.float64]:
+    """The attitudes at ``t_end`` of a saved search case (re-simulated at its own dt and history), ``(n, 3, 3)``."""
+    return _final_states(SearchCase.from_json(case), case_system(case) if systems is None else systems)
+
+
+@dataclass(frozen=True)
+class CatalogueEntry:
+    """A distinct unsynchronized equilibrium (up to global rotation and relabelling), polished from the end
+    state of a search run: its graph, kind (``twisted q=..`` with its body-frame ``axis``, or ``other``), the
+    canonical edge angles and signature, the polished attitudes, the run it came from; with ``spectrum``, its
+    spectral abscissa, verdict and zero roots; ``runs`` and ``searches`` count the runs that reached it, and
+    ``case`` is the first one's case (plain data)."""
+
+    graph: str
+    kind: str
+    axis: tuple[float, ...] | None
+    signature: tuple[float, ...]
+    edge_angles_deg: tuple[float, ...]
+    max_edge_angle_deg: float
+    relabelling: tuple[int, ...]
+    R_canonical: NDArray[np.float64]
+    residual: float
+    polish_distance: float
+    delay: float
+    K_D_factor: float
+    index: int
+    search_seed: int
+    R_polished: NDArray[np.float64]
+    spectral_abscissa: float | None = None
+    verdict: str | None = None
+    zero_roots: int | None = None
+    extra_zero_roots: int | None = None
+    runs: int = 1
+    searches: tuple[str, ...] = ()
+    case: FrozenDict | None = None
+
+
+def catalogue_entry(case: SearchCase, R_end: ArrayLike, *, spectrum: bool = True) -> CatalogueEntry | None:
+    """Polish, canonicalise and (``spectrum``) analyse one settled unsynchronized end state (None when it
+    does not polish to an equilibrium)."""
+    system = case_system(case.json)
     pol = polish_equilibrium(R_end, system.network)
     if not pol["converged"]:
         return None
-    can = canonical_form(pol["R"], system.network)
-    tw = twist_of(pol["R"], system.network)
-    base = {"graph": case["graph"], "kind": "other" if tw is None else f"twisted q={tw['q']}",
-            "axis": None if tw is None else tw["axis"], "signature": list(can["signature"]),
-            "edge_angles_deg": can["edge_angles_deg"], "max_edge_angle_deg": can["max_edge_angle_deg"],
-            "relabelling": can["relabelling"], "R_canonical": can["R"].tolist(), "residual": pol["residual"],
-            "polish_distance": pol["distance"], "delay": system.delay, "K_D_factor": case["K_D_factor"],
-            "index": case["index"], "search_seed": case["seed"], "R_polished": pol["R"].tolist()}
+    R = pol["R"]
+    can = canonical_form(R, system.network)
+    tw = twist_of(R, system.network)
+    entry = CatalogueEntry(
+        graph=case.graph, kind="other" if tw is None else f"twisted q={tw['q']}",
+        axis=None if tw is None else tuple(tw["axis"]), signature=tuple(can["signature"]),
+        edge_angles_deg=tuple(can["edge_angles_deg"]), max_edge_angle_deg=can["max_edge_angle_deg"],
+        relabelling=tuple(can["relabelling"]), R_canonical=freeze(np.asarray(can["R"])), residual=pol["residual"],
+        polish_distance=pol["distance"], delay=system.delay, K_D_factor=case.K_D_factor, index=case.index,
+        search_seed=case.seed, R_polished=freeze(np.asarray(R)))
     if not spectrum:
-        return base
+        return entry
     if tw is not None and tw["order"] == list(range(system.n)):
         spec = equilibrium_spectrum(system, twisted_state(system.n, tw["q"], tw["axis"]),
                                     twisted={"q": tw["q"], "axis": tw["axis"]}, count=2)
     else:
-        spec = equilibrium_spectrum(system, pol["R"], count=2, tol=1e-9)
-    return {**base, "spectral_abscissa": spec["spectral_abscissa"], "verdict": spec["verdict"],
-            "zero_roots": spec["zero_roots"]["count"], "extra_zero_roots": spec["zero_roots"]["extra"]}
+        spec = equilibrium_spectrum(system, R, count=2, tol=1e-9)
+    zero = spec["zero_roots"]
+    return replace(entry, spectral_abscissa=spec["spectral_abscissa"], verdict=spec["verdict"],
+                   zero_roots=zero["count"], extra_zero_roots=zero["extra"])
 
 
-def compute_catalogue(budget: Budget, progress, *, search_rings: BoundedSearch,
+@dataclass(frozen=True)
+class Catalogue:
+    """Distinct unsynchronized equilibria found by the searches (canonical forms with spectra), sorted by
+    graph and signature; ``runs_considered`` settled runs were polished."""
+
+    entries: tuple[CatalogueEntry, ...]
+    runs_considered: int
+
+
+def compute_catalogue(budget: Budget, progress: Callable[[float], None], *, search_rings: BoundedSearch,
                       search_cyclic: BoundedSearch) -> Catalogue:
-    runs = _equilibrium_runs((search_rings, search_cyclic))
-    groups: dict = {}
-    for name, r, case in runs:
-        groups.setdefault((case["graph"], case["system"]["delay"], case["dt"], case["t_end"], case["history"]),
-                          []).append((name, r, case))
-    entries: dict = {}
-    for g, (key, items) in enumerate(groups.items()):
+    del budget  # the searches' sizes set the catalogue's
+    runs = settled_runs(search_rings) + settled_runs(search_cyclic)
+    groups: dict[tuple, list[SettledRun]] = {}
+    for run in runs:
+        groups.setdefault(run.case.simulation_key, []).append(run)
+    entries: dict[tuple, CatalogueEntry] = {}
+    for g, items in enumerate(groups.values()):
         # one batched simulate call per graph, delay, step, horizon and history
-        systems = [case_system(c) for _, _, c in items]
-        tr = simulate(systems, np.stack([np.asarray(c["R0"], dtype=float) for _, _, c in items]),
-                      np.stack([np.asarray(c["w0"], dtype=float) for _, _, c in items]),
-                      history=[c["history"] for _, _, c in items], dt=float(key[2]), t_end=float(key[3]),
-                      sample_dt=float(items[0][2]["sample_dt"]))
-        for b, (name, r, case) in enumerate(items):
-            e = catalogue_entry(case, tr.R[b, -1], spectrum=False)
+        first = items[0].case
+        batch = replace(first, R0=np.stack([r.case.R0 for r in items]), w0=np.stack([r.case.w0 for r in items]))
+        ends = _final_states(batch, [case_system(r.case.json) for r in items])
+        for b, run in enumerate(items):
+            e = catalogue_entry(run.case, ends[b], spectrum=False)
             if e is None:
                 continue
-            sig = (e["graph"], tuple(round(x, 1) for x in e["signature"]))
+            sig = (e.graph, tuple(round(x, 1) for x in e.signature))
             if sig in entries:
-                entries[sig]["runs"] += 1
-                entries[sig]["searches"] = sorted(set(entries[sig]["searches"]) | {name})
+                seen = entries[sig]
+                entries[sig] = replace(seen, runs=seen.runs + 1,
+                                       searches=tuple(sorted(set(seen.searches) | {run.search})))
                 continue
             # the spectrum of the first run of each distinct equilibrium (at that run's gains and axis)
-            entries[sig] = {**catalogue_entry(case, np.asarray(e["R_polished"])), "runs": 1, "searches": [name],
-                            "case": case}
+            full = catalogue_entry(run.case, e.R_polished)
+            if full is not None:
+                entries[sig] = replace(full, runs=1, searches=(run.search,), case=run.case.json)
         progress((g + 1) / max(1, len(groups)))
-    ordered = sorted(entries.values(), key=lambda e: (e["graph"], e["signature"]))
-    return Catalogue(entries=freeze(ordered), runs_considered=len(runs))
+    ordered = sorted(entries.values(), key=lambda e: (e.graph, e.signature))
+    return Catalogue(entries=tuple(ordered), runs_considered=len(runs))
 
 
 KINDS = (
