@@ -34,7 +34,9 @@ exact certificate): every step is a rigorous enclosure, and nothing depends on a
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -49,7 +51,7 @@ __all__ = ["BallBlock", "ball_blocks", "krawczyk", "certify_root", "root_bound",
 
 
 @contextlib.contextmanager
-def precision(bits: int = 128):
+def precision(bits: int = 128) -> Iterator[None]:
     """python-flint's working precision set to ``bits`` inside the block (restored afterwards).
 
     Examples
@@ -84,12 +86,12 @@ class BallBlock:
     counts once more: its zeros are the conjugates, as many).
     """
 
-    M2: object
-    M1: object
-    M0: object
-    B1: object
-    B0: object
-    delay: object
+    M2: Any     # flint acb_mat (python-flint has no type information)
+    M1: Any
+    M0: Any
+    B1: Any
+    B0: Any
+    delay: Any  # flint arb (a ball around the delay)
     copies: int
     label: str
 
@@ -97,21 +99,21 @@ class BallBlock:
     def size(self) -> int:
         return self.M2.nrows()
 
-    def matrix(self, s):
+    def matrix(self, s: Any) -> Any:
         """``Delta_b(s)`` for an acb ``s`` (ball or point)."""
         z = (-s * self.delay).exp()
         return s * s * self.M2 + s * self.M1 + self.M0 - z * (s * self.B1 + self.B0)
 
-    def dmatrix(self, s):
+    def dmatrix(self, s: Any) -> Any:
         """``Delta_b'(s)``."""
         z = (-s * self.delay).exp()
         return 2 * s * self.M2 + self.M1 - z * (self.B1 - self.delay * (s * self.B1 + self.B0))
 
-    def f(self, s):
+    def f(self, s: Any) -> Any:
         """``det Delta_b(s)``."""
         return self.matrix(s).det()
 
-    def df(self, s):
+    def df(self, s: Any) -> Any:
         """``d/ds det Delta_b(s)`` by Jacobi's formula in determinant form (no inverse)."""
         from flint import acb, acb_mat
 
@@ -142,7 +144,7 @@ def _moments(H) -> list:
     from flint import fmpq, fmpq_mat
 
     Hq = fmpq_mat([[fmpq(*float(x).as_integer_ratio()) for x in row] for row in np.asarray(H)])
-    roots = Hq.charpoly().complex_roots()
+    roots: Any = Hq.charpoly().complex_roots()  # (acb root, multiplicity) pairs; flint's stubs say list[acb]
     out = []
     for r, mult in roots:
         out += [r.real] * int(mult)
@@ -209,7 +211,8 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
         from .linearize import linearize_about
 
         qp = linearize_about(system, R)
-        return [BallBlock(*(_mat(M) for M in (qp.M2, qp.M1, qp.M0, qp.B1, qp.B0)), T, 1, "about the equilibrium")]
+        return [BallBlock(_mat(qp.M2), _mat(qp.M1), _mat(qp.M0), _mat(qp.B1), _mat(qp.B0), T, 1,
+                          "about the equilibrium")]
     Adj = net.adjacency.toarray()
     deg = net.degrees.astype(float)
     same_H = all(np.array_equal(system.inertia[0], h) for h in system.inertia)
@@ -222,7 +225,7 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
     from .linearize import linearize
 
     qp = linearize(system)
-    return [BallBlock(*(_mat(M) for M in (qp.M2, qp.M1, qp.M0, qp.B1, qp.B0)), T, 1, "full")]
+    return [BallBlock(_mat(qp.M2), _mat(qp.M1), _mat(qp.M0), _mat(qp.B1), _mat(qp.B0), T, 1, "full")]
 
 
 def _box(m: complex, r: float):
@@ -270,7 +273,7 @@ def krawczyk(block: BallBlock, s0: complex, *, radius: float = 1e-9) -> dict:
                 "re_upper": float(K.real.upper()), "block": block.label, "precision_bits": 128}
 
 
-def certify_root(blocks: list[BallBlock], s0: complex, *, radii=(1e-10, 1e-8, 1e-6)) -> dict:
+def certify_root(blocks: list[BallBlock], s0: complex, *, radii: tuple[float, ...] = (1e-10, 1e-8, 1e-6)) -> dict:
     """Prove that ``det Delta`` has a zero near ``s0``: the first block and radius whose Krawczyk
     test succeeds (see :func:`krawczyk`).
 
@@ -367,11 +370,11 @@ def count_zeros(block: BallBlock, x0: float, x1: float, y0: float, y1: float, *,
     with precision(128):
         total = arb(0)
         segs = 0
-        for a, b in zip(corners, corners[1:] + corners[:1]):
+        for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
             stack = [(a, b)]
             fa_cache: dict = {}
 
-            def fpt(z):
+            def fpt(z, fa_cache=fa_cache):  # this side's cache, bound now (the function is used on this side only)
                 if z not in fa_cache:
                     fa_cache[z] = block.f(_acb(z))
                 return fa_cache[z]
@@ -450,8 +453,10 @@ def exact_nullity_at_zero(blocks: list[BallBlock]) -> int | None:
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> exact_nullity_at_zero(ball_blocks(paper_system("ring:4", 1.0, K_D="theorem1"), twisted={"q": 1, "axis": [0, 0, 1]}))
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> exact_nullity_at_zero(ball_blocks(paper_system(named_topology("ring:4")),
+    ...                                   twisted={"q": 1, "axis": [0, 0, 1]}))
     8
     """
     from flint import acb, fmpq, fmpq_mat
@@ -509,8 +514,9 @@ def synchronization_blocks(system: System) -> tuple[list[BallBlock], str]:
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> blocks, split = synchronization_blocks(paper_system("ring:6", 1.0, K_D="theorem1"))
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> blocks, split = synchronization_blocks(paper_system(named_topology("ring:6")))
     >>> split, [(b.size, b.copies) for b in blocks]
     ('Fourier modes', [(3, 1), (3, 2), (3, 2), (3, 1)])
     """

@@ -234,13 +234,13 @@ def polish_equilibrium(R: ArrayLike, network: Network, *, tol: float = 1e-13, ma
     moved = np.zeros((n, 3))
     r0 = res = float(np.abs(_torque_sum(R, network)).max())
     it = 0
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007 (the count is read after the loop)
         F = _torque_sum(R, network).reshape(-1)
         res = float(np.abs(F).max())
         if res <= tol:
             break
         J = np.zeros((3 * n, 3 * n))
-        for i, j in zip(network.src.tolist(), network.dst.tolist()):
+        for i, j in zip(network.src.tolist(), network.dst.tolist(), strict=True):
             Q = R[j].T @ R[i]
             J[3 * i:3 * i + 3, 3 * i:3 * i + 3] += coupling_jacobian(Q)
             J[3 * i:3 * i + 3, 3 * j:3 * j + 3] -= coupling_jacobian(Q.T)
@@ -353,6 +353,8 @@ def canonical_form(R: ArrayLike, network: Network, *, digits: int = 3) -> dict:
         key = tuple(round(float(x), digits) for x in ang)
         if best is None or key < best[0]:
             best = (key, p, ang)
+    if best is None:  # _relabellings always gives at least the identity
+        raise ConfigError(f"no relabelling of {network.name!r}")
     key, p, ang = best
     Rc = np.swapaxes(R[p[0]], -1, -2)[None] @ R[p]
     return {"signature": key, "edge_angles_deg": [float(x) for x in ang], "relabelling": [int(k) for k in p],

@@ -20,6 +20,8 @@ of the manifold); ``unstable`` when a root has ``Re s > 0``; otherwise ``degener
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -73,8 +75,9 @@ def equilibrium_blocks(system: System, R: ArrayLike, *, twisted: dict | None = N
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> s = paper_system("ring:5", 1.0, K_D="theorem1")
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> s = paper_system(named_topology("ring:5"))
     >>> len(equilibrium_blocks(s, twisted_state(5, 1), twisted={"q": 1, "axis": [0, 0, 1]}))
     3
     """
@@ -100,8 +103,9 @@ def zero_root_reasons(system: System, R: ArrayLike, *, twisted: dict | None = No
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> z = zero_root_reasons(paper_system("ring:5", 1.0, K_D="theorem1"), twisted_state(5, 1))
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> z = zero_root_reasons(paper_system(named_topology("ring:5")), twisted_state(5, 1))
     >>> z["nullity_of_Delta0"], [r["count"] for r in z["reasons"]]
     (5, [3, 2])
     """
@@ -136,8 +140,9 @@ def axis_note(system: System) -> str:
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> axis_note(paper_system("ring:5")).startswith("anisotropic")
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> axis_note(paper_system(named_topology("ring:5"), K_D=0.0)).startswith("anisotropic")
     True
     """
     iso = all(np.allclose(h, h[0, 0] * np.eye(3), rtol=0, atol=1e-12 * abs(h[0, 0])) for h in system.inertia)
@@ -176,8 +181,9 @@ def equilibrium_spectrum(system: System, R: ArrayLike, *, twisted: dict | None =
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> out = equilibrium_spectrum(paper_system("ring:5", 1.0, K_D="theorem1"), twisted_state(5, 1),
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> out = equilibrium_spectrum(paper_system(named_topology("ring:5")), twisted_state(5, 1),
     ...                            twisted={"q": 1, "axis": [0, 0, 1]}, count=2)
     >>> round(out["spectral_abscissa"], 6), out["verdict"], out["zero_roots"]["count"]
     (-0.166386, 'stable', 5)
@@ -211,7 +217,7 @@ def equilibrium_spectrum(system: System, R: ArrayLike, *, twisted: dict | None =
     return d
 
 
-def twisted_spectrum(system: System, q: int, axis: ArrayLike = (0.0, 0.0, 1.0), **kw) -> dict:
+def twisted_spectrum(system: System, q: int, axis: ArrayLike = (0.0, 0.0, 1.0), **kw: Any) -> dict:
     """:func:`equilibrium_spectrum` at the twisted state ``twisted_state(n, q, axis)`` of ``system``'s ring.
 
     Parameters
@@ -227,8 +233,9 @@ def twisted_spectrum(system: System, q: int, axis: ArrayLike = (0.0, 0.0, 1.0), 
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> twisted_spectrum(paper_system("ring:3", 1.0, K_D="theorem1"), 1, count=1)["verdict"]
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> twisted_spectrum(paper_system(named_topology("ring:3")), 1, count=1)["verdict"]
     'unstable'
     """
     if ring_order(system.network) != list(range(system.n)):
@@ -240,7 +247,8 @@ def twisted_spectrum(system: System, q: int, axis: ArrayLike = (0.0, 0.0, 1.0), 
     return out
 
 
-def modal_rate(system: System, R: ArrayLike, root: complex, t, Rt, wt, window: tuple[float, float]) -> float:
+def modal_rate(system: System, R: ArrayLike, root: complex, t: ArrayLike, Rt: ArrayLike, wt: ArrayLike,
+               window: tuple[float, float]) -> float:
     """Growth rate of the modal coordinate of ``root`` along a (nonlinear) run near the equilibrium ``R``.
 
     ``x_i = log(R_i^T R_i(t))`` and ``w`` feed :func:`~attsync_verify.analysis.stability.modal_amplitude`
@@ -261,14 +269,16 @@ def modal_rate(system: System, R: ArrayLike, root: complex, t, Rt, wt, window: t
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> s = paper_system("ring:5", 1.0, K_D="theorem1")
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> s = paper_system(named_topology("ring:5"))
     >>> R = twisted_state(5, 1)
     >>> from attsync_verify.core import so3
     >>> t = np.arange(0, 10.01, 0.05)
     >>> x = np.ones((t.size, 5, 3)) * [0.0, 0.0, 1e-3]  # along the manifold: no modal amplitude
     >>> lam = twisted_spectrum(s, 1, count=1)["rightmost_roots"][0]
-    >>> bool(st.modal_amplitude(s, complex(lam["re"], lam["im"]), t, x, 0 * x, qp=linearize_about(s, R))[1].std() < 1e-15)
+    >>> p = st.modal_amplitude(s, complex(lam["re"], lam["im"]), t, x, 0 * x, qp=linearize_about(s, R))[1]
+    >>> bool(p.std() < 1e-15)
     True
     """
     from ..core import so3

@@ -112,7 +112,7 @@ class QuasiPolynomial:
         e = np.exp(-s * self.delay)
         return 2 * s * self.M2 + self.M1 - e * (self.B1 - self.delay * (s * self.B1 + self.B0))
 
-    def with_delayed_sign(self, sign: float) -> "QuasiPolynomial":
+    def with_delayed_sign(self, sign: float) -> QuasiPolynomial:
         """A copy with the delayed coupling multiplied by ``sign`` (used only by mutant tests)."""
         return QuasiPolynomial(self.M2, self.M1, self.M0, sign * self.B1, sign * self.B0, self.delay,
                                self.multiplicity, self.label, self.conjugate_pair)
@@ -196,7 +196,7 @@ def linearize_about(system: System, R: ArrayLike) -> QuasiPolynomial:
     M0 = np.zeros((3 * n, 3 * n))
     B0 = np.zeros((3 * n, 3 * n))
     B1 = np.zeros((3 * n, 3 * n))
-    for i, j in zip(net.src.tolist(), net.dst.tolist()):  # setup only, not a time loop
+    for i, j in zip(net.src.tolist(), net.dst.tolist(), strict=True):  # setup only, not a time loop
         Q = R[j].T @ R[i]
         M0[3 * i:3 * i + 3, 3 * i:3 * i + 3] += g.k_P * coupling_jacobian(Q)
         B0[3 * i:3 * i + 3, 3 * j:3 * j + 3] = g.k_P * coupling_jacobian(Q.T)
@@ -336,8 +336,9 @@ def twisted_blocks(system: System, q: int, axis: ArrayLike = (0.0, 0.0, 1.0)) ->
 
     Examples
     --------
-    >>> from attsync_verify.ledger.evidence.stability import paper_system
-    >>> [b.label for b in twisted_blocks(paper_system("ring:5", 1.0, K_D="theorem1"), 1)]
+    >>> from attsync_verify.core.network import named_topology
+    >>> from attsync_verify.core.system import paper_system
+    >>> [b.label for b in twisted_blocks(paper_system(named_topology("ring:5")), 1)]
     ['Fourier mode 0', 'Fourier mode 1 (and 4)', 'Fourier mode 2 (and 3)']
     """
     _check_system(system)

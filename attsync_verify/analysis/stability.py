@@ -34,14 +34,15 @@ from __future__ import annotations
 
 import contextlib
 import functools
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
-from ..errors import ConfigError, NotSPDError
 from ..core.system import Gains, System
+from ..errors import ConfigError, NotSPDError
 from ..sim.quadrature import simpson
 from .linearize import QuasiPolynomial, characteristic_blocks, linearize
 
@@ -100,7 +101,7 @@ def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray:
 
 
 @contextlib.contextmanager
-def single_threaded_blas():
+def single_threaded_blas() -> Iterator[None]:
     """Run the enclosed block with one BLAS thread (threadpoolctl), then restore the previous count.
 
     The generator matrices here are a few hundred rows: threaded LAPACK only adds
@@ -121,7 +122,7 @@ def _blas_controller():
     """threadpoolctl's handle on this process's BLAS libraries. Building it scans every loaded
     library (about 0.7 ms); ``threadpool_limits`` builds one per call, which was 30% of a stability
     chart's time, so one handle per process is kept (it holds no results, only the libraries)."""
-    from threadpoolctl import ThreadpoolController
+    from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
 
     return ThreadpoolController()
 
@@ -152,7 +153,7 @@ def refine_root(block: QuasiPolynomial, s0: complex, *, tol: float = 1e-14, max_
     step = np.inf
     converged = False
     it = 0
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007 (the count is read after the loop)
         Dl = block(s)
         J = np.zeros((m + 1, m + 1), dtype=complex)
         J[:m, :m] = Dl
@@ -218,7 +219,7 @@ class RootSet:
             "rightmost_roots": [{"re": r.real, "im": r.imag, "collocation_re": c.real, "collocation_im": c.imag,
                                  "sigma_min": sm, "multiplicity": mu}
                                 for r, c, sm, mu in zip(self.roots, self.collocation, self.sigma_min,
-                                                        self.multiplicity)],
+                                                        self.multiplicity, strict=True)],
             "zero_roots": self.zero_roots,
             "collocation_order": self.order,
             "newton_converged": self.converged,
@@ -240,8 +241,7 @@ def _zero_root_analysis(blocks: list[QuasiPolynomial], zero_counts: int) -> dict
     simple = True
     for b in blocks:
         D0 = b(0.0)
-        D0 = D0.real if b.is_real else D0
-        U, sv, Vh = np.linalg.svd(D0)
+        U, sv, Vh = np.linalg.svd(D0.real if b.is_real else D0)
         k = int(np.sum(sv < 1e-10 * max(sv[0], 1.0)))
         nullity += k * _copies(b)
         if k:
@@ -373,7 +373,7 @@ def theorem1_scale(system: System, scaling: str) -> float:
 
 def c_min(system: System, scaling: str = "degree", *, tol: float = 1e-6, grid: int = 8,
           c_hi: float | None = None, known: tuple | None = None, order: int | None = None,
-          evaluate=None) -> dict:
+          evaluate: Callable[[float], float] | None = None) -> dict:
     """Smallest gain scale ``c`` from which synchronization is locally stable, to ``tol``.
 
     A grid on ``[0, c_hi]`` (default ``2 x`` Theorem 1's value, doubled until stable; or the
@@ -438,8 +438,8 @@ def c_min(system: System, scaling: str = "degree", *, tol: float = 1e-6, grid: i
             "evaluations": count[0] + 3}
 
 
-def convergence_table(system: System, orders=(4, 6, 8, 10, 12, 16, 24, 32), *, reference_order: int = 60,
-                      count: int = 4) -> dict:
+def convergence_table(system: System, orders: Sequence[int] = (4, 6, 8, 10, 12, 16, 24, 32), *,
+                      reference_order: int = 60, count: int = 4) -> dict:
     """Collocation error of the ``count`` rightmost roots against the refined roots, per order N."""
     ref = rightmost_roots(system, order=reference_order, count=count)
     rows = []
@@ -447,8 +447,9 @@ def convergence_table(system: System, orders=(4, 6, 8, 10, 12, 16, 24, 32), *, r
         rs = rightmost_roots(system, order=N, count=count)
         k = min(len(rs.roots), len(ref.roots))
         rows.append({"order": int(N),
-                     "collocation_error": float(max(abs(a - b) for a, b in zip(rs.collocation[:k], ref.roots[:k]))),
-                     "refined_error": float(max(abs(a - b) for a, b in zip(rs.roots[:k], ref.roots[:k])))})
+                     "collocation_error": float(max(abs(a - b) for a, b in zip(rs.collocation[:k], ref.roots[:k],
+                                                                                  strict=True))),
+                     "refined_error": float(max(abs(a - b) for a, b in zip(rs.roots[:k], ref.roots[:k], strict=True)))})
     return {"reference_order": reference_order, "roots": [[r.real, r.imag] for r in ref.roots], "rows": rows}
 
 

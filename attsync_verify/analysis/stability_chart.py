@@ -8,7 +8,10 @@ Theorem 1's shape) or ``K_D,i = c I`` ("uniform").
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
+from numpy.typing import NDArray
 
 from ..core import so3
 from ..core.metrics import sync_error
@@ -29,7 +32,7 @@ def chart_c_values(k_P: float, count: int = 16, max_delay: float = max(DEFAULT_D
     return [0.0] + np.geomspace(0.1, 2.0 * max_delay * k_P, count - 1).tolist()
 
 
-def uniform_grid(c_values) -> list[float]:
+def uniform_grid(c_values: Sequence[float]) -> list[float]:
     """Every other chart value and the last: the scan for ``K_D,i = c I`` (it has no heatmap of its own)."""
     c_values = list(c_values)
     return c_values[::2] if len(c_values) % 2 else c_values[::2] + c_values[-1:]
@@ -50,7 +53,7 @@ class Evaluator:
             self._alpha[key] = st.rightmost_roots(s, count=1).abscissa
         return self._alpha[key]
 
-    def c_min(self, delay: float, scaling: str, c_values) -> dict:
+    def c_min(self, delay: float, scaling: str, c_values: Sequence[float]) -> dict:
         key = (float(delay), scaling, tuple(c_values))
         if key not in self._cmin:
             al = [self.at(delay, c, scaling) for c in c_values]
@@ -64,7 +67,8 @@ def decisive(alpha: float, t_span: float) -> bool:
     return abs(alpha) * t_span >= 1.5
 
 
-def nonlinear_markers(system: System, delay: float, c_values, alphas, *, scaling: str = "degree",
+def nonlinear_markers(system: System, delay: float, c_values: Sequence[float], alphas: Sequence[float], *,
+                      scaling: str = "degree",
                       amplitude: float = 1e-3, seed: int = 0, t_max: float = 120.0) -> list[dict]:
     """Nonlinear simulation verdicts at chart points sharing one delay (ONE batched simulate call).
 
@@ -93,7 +97,7 @@ def nonlinear_markers(system: System, delay: float, c_values, alphas, *, scaling
     first = (t >= delay) & (t <= delay + W)
     last = t >= t_end - W
     out = []
-    for b, (c, a) in enumerate(zip(c_values, alphas)):
+    for b, (c, a) in enumerate(zip(c_values, alphas, strict=False)):
         e0 = float(np.nanmax(se[b, first]))
         if traj.status[b] == "diverged":
             verdict, ratio = "diverged", float("inf")
@@ -110,7 +114,8 @@ def nonlinear_markers(system: System, delay: float, c_values, alphas, *, scaling
     return out
 
 
-def pick_markers(cs, alphas, c_min: float, theorem1_c: float, span: float) -> list[int]:
+def pick_markers(cs: Sequence[float], alphas: Sequence[float] | NDArray[np.float64], c_min: float, theorem1_c: float,
+                 span: float) -> list[int]:
     """Up to 4 chart points per delay: c = 0, the decisive points nearest below and above c_min,
     and the one nearest Theorem 1's value."""
     idx = []
@@ -127,8 +132,9 @@ def pick_markers(cs, alphas, c_min: float, theorem1_c: float, span: float) -> li
     return sorted(idx)[:4]
 
 
-def stability_chart(system: System, delays, *, c_values=None, markers: bool = False, seed: int = 0,
-                    uniform: bool = True, evaluator: Evaluator | None = None, progress=None) -> dict:
+def stability_chart(system: System, delays: Sequence[float], *, c_values: Sequence[float] | None = None,
+                    markers: bool = False, seed: int = 0, uniform: bool = True, evaluator: Evaluator | None = None,
+                    progress: Callable[[float], None] | None = None) -> dict:
     """The stability chart over delay and gain scale ``c`` (``K_D,i = c |N_i| I``) with, per delay,
     ``c_min`` for both scalings, the crossing frequency, Theorem 1's value and the ratio.
 
@@ -173,10 +179,12 @@ def stability_chart(system: System, delays, *, c_values=None, markers: bool = Fa
             progress((j + 1) / len(delays))
     return {"network": system.network.name, "n": system.n, "edges": system.network.edge_labels(),
             "k_P": k_P, "k_v": system.gains.k_v, "delays": delays, "c_values": cs, "abscissa": Z.tolist(),
-            "rows": rows, "markers": marks, "collocation_order": "ceil(6 + 2 T), clipped to [8, 48]; c_min confirmed at +8"}
+            "rows": rows, "markers": marks,
+            "collocation_order": "ceil(6 + 2 T), clipped to [8, 48]; c_min confirmed at +8"}
 
 
-def stability_summary(system: System, delays, *, progress=None) -> dict:
+def stability_summary(system: System, delays: Sequence[float], *,
+                      progress: Callable[[float], None] | None = None) -> dict:
     """Everything ``attsync-verify stability`` reports about one system (plain JSON data): the
     rightmost roots at its delay (collocation order N, re-checked at N + 8), ``c_min`` for both
     scalings at its delay, Theorem 1's value, and the chart over ``delays`` with nonlinear markers.
@@ -203,7 +211,7 @@ def stability_summary(system: System, delays, *, progress=None) -> dict:
     return {
         **rs.as_dict(),
         "convergence": {"order": rs.order, "order_check": fine.order,
-                        "max_root_change": max((abs(a - b) for a, b in zip(rs.roots[:k], fine.roots[:k])),
+                        "max_root_change": max((abs(a - b) for a, b in zip(rs.roots[:k], fine.roots[:k], strict=True)),
                                                default=None)},
         "c_min_degree_scaled": deg["c_min"], "crossing_frequency": deg["crossing_frequency"],
         "c_min_uniform": uni["c_min"], "crossing_frequency_uniform": uni["crossing_frequency"],
