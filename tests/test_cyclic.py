@@ -275,7 +275,7 @@ def _mutant(claim, name):
 def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable():
     """The spec's mutant: a sync classification that is deliberately wrong (no run counts as synchronized)."""
     b = Budget(level="quick")
-    ev = ec.compute_basins(b, lambda f: None)
+    ev = ec.compute_basins(b, lambda _: None)
     mutant = _mutant(cc.REMARK, "nothing synchronizes")
     res = cc.check_remark(b, basins=ev, **mutant.variant)
     assert res.verdict in mutant.expect and res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
@@ -289,7 +289,7 @@ def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable():
 
 def test_smallest_stable_mutant_without_certificates_is_inconclusive():
     b = Budget(level="quick")
-    ev = ec.compute_classification(b, lambda f: None)
+    ev = ec.compute_classification(b, lambda _: None)
     mutant = _mutant(cc.SMALLEST, "the certificates dropped")
     res = cc.check_smallest_stable(b, twisted_classification=ev, **mutant.variant)
     assert res.verdict in mutant.expect and "not certified" in res.message
@@ -299,7 +299,7 @@ def test_smallest_stable_mutant_without_certificates_is_inconclusive():
 
 
 def test_twisted_equilibrium_mutant_fails_the_proof():
-    proof = ec.compute_proof(Budget(level="quick"), lambda f: None)
+    proof = ec.compute_proof(Budget(level="quick"), lambda _: None)
     mutant = _mutant(cc.TWISTED, "both neighbours on the same side")
     res = cc.check_twisted_equilibrium(Budget(level="quick"), twisted_proof=proof, **mutant.variant)
     assert res.verdict in mutant.expect and res.verdict != "proved"

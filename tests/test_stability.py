@@ -6,22 +6,18 @@ import json
 import numpy as np
 import pytest
 
-from attsync_verify.core import so3
 from attsync_verify.analysis import stability as st
+from attsync_verify.cli import main
+from attsync_verify.core import so3
+from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
+from attsync_verify.core.network import named_topology
+from attsync_verify.core.system import System
+from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
 from attsync_verify.ledger.checks import stability as cs
 from attsync_verify.ledger.claims import Budget, run_claim
-from attsync_verify.cli import main
-from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
-from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
+from attsync_verify.ledger.evidence.stability import paper_on
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
-from attsync_verify.core.system import System, paper_system as core_paper_system
-from attsync_verify.core.network import named_topology
-
-
-def paper_system(topology, delay=1.0, K_D=0.0):
-    """The paper's bodies and gains on a named topology, K_D = 0 unless given (the chart's base)."""
-    return core_paper_system(named_topology(topology), K_D=K_D, delay=delay)
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +81,7 @@ def test_collocation_and_newton_agree_on_the_rightmost_roots(name, abscissa):
     system = preset(name).system
     rs = st.rightmost_roots(system, order=24, count=6)
     assert len(rs.roots) == 6 and rs.converged
-    for r, c, sm in zip(rs.roots, rs.collocation, rs.sigma_min):
+    for r, c, sm in zip(rs.roots, rs.collocation, rs.sigma_min, strict=True):
         assert abs(r - c) < 1e-8
         assert sm < 1e-13  # Delta(s) is singular at the refined root
     assert rs.abscissa == pytest.approx(abscissa, abs=1e-12)
@@ -94,15 +90,15 @@ def test_collocation_and_newton_agree_on_the_rightmost_roots(name, abscissa):
 
 
 def test_split_blocks_equal_the_unsplit_problem():
-    for system in (preset("paper-sim1").system, paper_system("ring:5", 1.0), paper_system("ring:6", 2.0)):
+    for system in (preset("paper-sim1").system, paper_on("ring:5", 1.0), paper_on("ring:6", 2.0)):
         a = st.rightmost_roots(system, count=4)
         b = st.rightmost_roots(system, count=4, split=False)
         assert len(st.characteristic_blocks(system)) > 1
-        for r1, r2 in zip(a.roots, b.roots):
+        for r1, r2 in zip(a.roots, b.roots, strict=False):
             assert abs(r1 - r2) < 1e-9
         assert a.zero_roots["count"] == b.zero_roots["count"] == 3
     # ring:5 has double adjacency eigenvalues: double roots, counted as multiplicity 2
-    assert max(st.rightmost_roots(paper_system("ring:5", 1.0), count=4).multiplicity) == 2
+    assert max(st.rightmost_roots(paper_on("ring:5", 1.0), count=4).multiplicity) == 2
 
 
 def test_unequal_inertias_and_zero_roots_without_a_split():
@@ -116,7 +112,7 @@ def test_unequal_inertias_and_zero_roots_without_a_split():
     assert len(st.characteristic_blocks(system)) == 1
     rs = st.rightmost_roots(system, order=20, count=3)
     assert rs.zero_roots["count"] == 3 and rs.zero_roots["algebraically_simple"]
-    for r, c in zip(rs.roots, rs.collocation):
+    for r, c in zip(rs.roots, rs.collocation, strict=True):
         assert abs(r - c) < 1e-8
     # Delta(0) = k_P L x I3
     A = np.zeros((4, 4))
@@ -207,7 +203,7 @@ def test_c_min_bisection_paper_tree_at_T1(sim1):
 
 
 def test_c_min_is_zero_when_k_d_zero_is_already_stable():
-    r = st.c_min(paper_system("paper-tree", 0.5), "degree")
+    r = st.c_min(paper_on("paper-tree", 0.5), "degree")
     assert r["c_min"] == 0.0 and np.isnan(r["crossing_frequency"])
 
 
@@ -215,7 +211,8 @@ def test_c_min_is_zero_when_k_d_zero_is_already_stable():
 
 def test_cli_json_fields_and_plot(tmp_path, capsys):
     js, svg = tmp_path / "st.json", tmp_path / "chart.svg"
-    assert main(["stability", "--preset", "paper-sim1", "--delays", "1,0.5", "--json", str(js), "--plot", str(svg)]) == 0
+    argv = ["stability", "--preset", "paper-sim1", "--delays", "1,0.5", "--json", str(js), "--plot", str(svg)]
+    assert main(argv) == 0
     rec = json.loads(js.read_text())
     for key in ("spectral_abscissa", "rightmost_roots", "zero_roots", "c_min_degree_scaled", "c_min_uniform",
                 "crossing_frequency", "chart", "schema_version", "scenario", "markers"):
@@ -246,7 +243,7 @@ def test_cli_bad_input_is_one_line_exit_2(argv, fragment, capsys):
     assert fragment in err and "\n" not in err
 
 
-def test_cli_needs_a_scenario(capsys):
+def test_cli_needs_a_scenario():
     assert main(["stability", "--delays", "1"]) == 2
 
 
@@ -255,12 +252,12 @@ def test_cli_needs_a_scenario(capsys):
     (lambda s: st.system_with_scale(s, float("nan"), "degree"), ConfigError),
     (lambda s: st.system_with_scale(s, 1.0, "sideways"), ConfigError),
     (lambda s: st.c_min(s, "sideways"), ConfigError),
-    (lambda s: st.linearize("not a system"), ConfigError),
-    (lambda s: st.cheb(0), ConfigError),
+    (lambda _: st.linearize("not a system"), ConfigError),
+    (lambda _: st.cheb(0), ConfigError),
     (lambda s: st.modal_amplitude(s, 0.1, np.arange(10) * 0.3, np.zeros((10, 6, 3)), np.zeros((10, 6, 3))),
      ConfigError),
-    (lambda s: st.growth_rate(np.arange(3.0), np.ones(3), (10.0, 20.0)), ConfigError),
-    (lambda s: cs.replay_linear_case({"kind": "stability.linear"}), ConfigError),
+    (lambda _: st.growth_rate(np.arange(3.0), np.ones(3), (10.0, 20.0)), ConfigError),
+    (lambda _: cs.replay_linear_case({"kind": "stability.linear"}), ConfigError),
     (lambda s: st.variant(s, K_D=-np.ones((6, 3, 3)) * np.eye(3)), NotSPDError),
     (lambda s: st.variant(s, K_D=np.zeros((5, 3, 3))), ConfigError),
     (lambda s: st.variant(s, delay=0.0), ConfigError),
@@ -315,8 +312,8 @@ def test_mutant_wrong_sign_on_the_delayed_coupling_changes_the_verdicts(quick_ev
     model = cs.LinearModel(delayed_sign=-1.0)
     # on a bipartite graph (every tree, ring:6) the flip is a similarity (x_i -> -x_i on one side):
     # same roots, so the spectrum alone cannot see it there; ring:5 loses its zero roots
-    assert model.roots(paper_system("ring:6", 1.0), count=2).zero_roots["count"] == 3
-    assert model.roots(paper_system("ring:5", 1.0), count=2).zero_roots["count"] == 0
+    assert model.roots(paper_on("ring:6", 1.0), count=2).zero_roots["count"] == 3
+    assert model.roots(paper_on("ring:5", 1.0), count=2).zero_roots["count"] == 0
     res = _run_mutant(cs.SUFFICIENT_LOCAL, "delayed coupling with the wrong sign", quick_evidence)
     assert res.verdict == "inconclusive" and "zero roots" in res.message
     kd0 = _run_mutant(cs.KD0, "delayed coupling with the wrong sign", quick_evidence)
@@ -371,10 +368,10 @@ def test_section_schema_at_the_quick_level():
 @pytest.mark.thorough
 @pytest.mark.parametrize("delay", [8.0, 16.0])
 def test_rightmost_roots_converged_at_long_delays(delay):
-    system = paper_system("paper-tree", delay)
+    system = paper_on("paper-tree", delay)
     a = st.rightmost_roots(system, count=4)
     b = st.rightmost_roots(system, order=2 * a.order + 8, count=4)
-    for r1, r2 in zip(a.roots, b.roots):
+    for r1, r2 in zip(a.roots, b.roots, strict=False):
         assert abs(r1 - r2) < 1e-10
 
 

@@ -98,8 +98,8 @@ _WRONG_DELAYED_SIGN = Mutant(
 
 @dataclass(frozen=True)
 class LinearCase:
-    """A replayable local-stability case (kind ``stability.linear``): the system, and the linear model when it
-    is not the paper's (a mutant's case)."""
+    """The system of a replayable local-stability case (kind ``stability.linear``); a mutant's case also names
+    its linear model (``linear_model``, the fields of :class:`LinearModel`)."""
 
     edges: list
     n: int
@@ -130,7 +130,10 @@ def _case(case: dict) -> tuple[System, LinearModel]:
         fields_ = {f.name: case[f.name] for f in fields(LinearCase)}
     except KeyError as exc:
         raise ConfigError(f"stability case is missing the field {exc.args[0]!r}") from None
-    model = LinearModel(**case.get("linear_model", {}))
+    try:
+        model = LinearModel(**case.get("linear_model", {}))
+    except TypeError as exc:
+        raise ConfigError(f"stability case: malformed linear_model ({exc})") from None
     return LinearCase(**fields_).system(), model
 
 
