@@ -26,7 +26,7 @@ from ...errors import ConfigError
 from ...sim.simulate import simulate
 
 __all__ = ["EQ_KIND", "REFUTES", "ExactEquilibrium", "exact_violation", "recompute", "paper_gains_exact",
-           "replay_exact_equilibrium", "guarded_replay"]
+           "replay_exact_equilibrium", "guarded_replay", "REPLAYERS"]
 
 EQ_KIND = "exact-equilibrium"
 #: What an exact equilibrium case refutes: ``skew_vee_to_zero`` (a constant state, every torque exactly 0
@@ -166,3 +166,7 @@ def guarded_replay(fn: Callable[[dict], dict]) -> Callable[[dict], dict]:
         except (KeyError, TypeError, ValueError, IndexError, ZeroDivisionError) as exc:
             raise ConfigError(f"{EQ_KIND} case: bad value ({type(exc).__name__}: {exc})") from None
     return run
+
+
+#: The one replayer of ``exact-equilibrium`` cases, shared by every claim that writes one.
+REPLAYERS: dict[str, Callable[[dict], dict]] = {EQ_KIND: guarded_replay(replay_exact_equilibrium)}

@@ -31,11 +31,11 @@ from ..notation import RULE, skew_vee
 from .exact_cases import (
     EQ_KIND,
     exact_violation,
-    guarded_replay,
     paper_gains_exact,
     recompute,
     replay_exact_equilibrium,
 )
+from .exact_cases import REPLAYERS as EXACT_REPLAYERS
 from .theorem2 import first_confirmed
 
 __all__ = ["CLAIMS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
@@ -169,7 +169,7 @@ def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_t
 
 
 # --------------------------------------------------------------------------- the ledger
-_REPLAY = {EQ_KIND: guarded_replay(replay_exact_equilibrium)}
+_REPLAY = EXACT_REPLAYERS
 _NO_FLIP = Mutant("one half turn replaced by the identity", {"flips": (True, False)}, expect=("holds-on-samples",),
                   why="R_3 = R_x(pi): the pair 1-3 is a half turn too, skew_vee = 0 on it: no counterexample")
 

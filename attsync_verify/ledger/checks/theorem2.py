@@ -33,6 +33,7 @@ from ..evidence.searches import BoundedSearch
 from ..evidence.theorem2 import OPTIMIZER_ALPHA_DEG, OPTIMIZER_GRAPH, OPTIMIZER_W_MAX, Theorem2Optimizer
 from ..notation import RULE
 from .exact_cases import EQ_KIND, exact_violation, paper_gains_exact, recompute, replay_exact_equilibrium
+from .exact_cases import REPLAYERS as EXACT_REPLAYERS
 
 __all__ = ["CLAIMS", "THEOREM2", "WITHOUT", "OPTIMIZER", "persistence", "sync_verdict", "Confirmed", "first_confirmed",
            "twisted_ring4_case", "ring4_assumption", "Ring4Assumption", "check_theorem2", "check_without_assumption",
@@ -317,7 +318,8 @@ WITHOUT = Claim(
     method="exact rational arithmetic: the ring:4 twisted state (torques exactly 0); search on rings for "
            "attracting unsynchronized equilibria, confirmed at dt, dt/2, dt/4",
     # its exact-equilibrium case replays through theorem1's replayer of that kind (exact_cases)
-    check=check_without_assumption, requires=("search_rings", "twisted_proof"), replayers={CASE_KIND: replay_case})
+    check=check_without_assumption, requires=("search_rings", "twisted_proof"),
+    replayers={CASE_KIND: replay_case, **EXACT_REPLAYERS})
 OPTIMIZER = Claim(
     id="theorem2.optimizer", source="finding", group="theorems", equation="Thm 2",
     statement=f"differential evolution on {OPTIMIZER_GRAPH} over initial attitudes within {OPTIMIZER_ALPHA_DEG:g} deg "
