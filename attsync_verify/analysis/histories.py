@@ -18,6 +18,7 @@ between two nodes, and Simpson then reports J = 0). So a guarantee takes one of:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -66,10 +67,11 @@ class HistoryBound:
                 continue
             arr = np.asarray(v, dtype=float)
             if arr.ndim > 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
-                raise ConfigError(f"HistoryBound {name} must be a finite non-negative number or one per body, got {v!r}")
+                raise ConfigError(f"HistoryBound {name} must be a finite non-negative number or one per body, "
+                                  f"got {v!r}")
 
     @staticmethod
-    def _per_body(v, n: int, name: str) -> FloatArray:
+    def _per_body(v: Any, n: int, name: str) -> FloatArray:
         arr = np.asarray(v, dtype=float)
         if arr.ndim == 0:
             return np.full(n, float(arr))

@@ -11,7 +11,9 @@ seen only at the nodes), which never makes a certificate true.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -82,8 +84,10 @@ def _closed_form(kind: str, desc: dict | None, w0: FloatArray, delay: float) -> 
     if kind == "constant-velocity":
         g = np.sum(w0 * w0, axis=-1)
         return T * g, 0.5 * T * T * g
-    alpha = np.broadcast_to(np.asarray(desc["alpha"], dtype=float), (n,))
-    beta = np.broadcast_to(np.asarray(desc["beta"], dtype=float), (n,))
+    if desc is None:
+        raise ConfigError(f"the {kind!r} history needs its description (axes, alpha, beta)")
+    alpha: FloatArray = np.broadcast_to(np.asarray(desc["alpha"], dtype=np.float64), (n,))
+    beta: FloatArray = np.broadcast_to(np.asarray(desc["beta"], dtype=np.float64), (n,))
     if desc.get("shape", "sin2") == "sin2":
         # |w_j|^2 = (alpha + beta sin^2(k pi s/T))^2; the cosines of 2 k pi s/T and 4 k pi s/T integrate to 0
         # over a whole number of periods, also against (s + T) (symbolic/certificates.py, axis_profile_sin2)
@@ -99,7 +103,7 @@ def _closed_form(kind: str, desc: dict | None, w0: FloatArray, delay: float) -> 
     return J, Q
 
 
-def _eval_history(history, s: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
+def _eval_history(history: Callable[[float], Any], s: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
     Rs, ws = np.empty((s.size, n, 3, 3)), np.empty((s.size, n, 3))
     for k, x in enumerate(s):
         out = history(float(x))
@@ -152,7 +156,7 @@ def _declared_upper(bound: HistoryBound, s: FloatArray, ws: FloatArray, delay: f
     return pad * np.sum(h * g, axis=0), pad * np.sum(weight * g, axis=0)
 
 
-def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rtol: float = 1e-10,
+def history_integrals(history: Any, R0: ArrayLike, w0: ArrayLike, delay: float, *, rtol: float = 1e-10,
                       min_intervals: int = 64, max_intervals: int = 4096,
                       defect_tol: float = 1e-7, assume_valid: bool = False,
                       bound: HistoryBound | None = None) -> HistoryIntegrals:
@@ -258,7 +262,7 @@ def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rt
     if bound is not None and not isinstance(bound, HistoryBound):
         raise ConfigError(f"bound must be a HistoryBound, got {bound!r}")
     N = max(2, int(min_intervals) + int(min_intervals) % 2)
-    s = -delay + delay / N * np.arange(N + 1)
+    s: FloatArray = -delay + delay / N * np.arange(N + 1, dtype=np.float64)
     s[-1] = 0.0
     Rs, ws = _eval_history(history, s, n)
     prev = None
@@ -279,7 +283,7 @@ def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rt
             done = (np.all(dJ <= rtol * (np.abs(J) + 1e-300)) and np.all(dQ <= rtol * (np.abs(Q) + 1e-300))
                     and defect <= defect_tol)
             upper = _declared_upper(bound, s, ws, delay) if bound is not None else None
-            if upper is not None and bound.lipschitz is not None:  # refine until the bound is tight
+            if bound is not None and upper is not None and bound.lipschitz is not None:  # refine until tight
                 done = done and bool(np.all(upper[0] - J <= 1e-6 * (np.abs(J) + 1e-12)))
             if done or 2 * N > max_intervals:
                 mismatch = float(np.max(so3.angle(np.swapaxes(Rs[-1], -1, -2) @ R0)))
@@ -292,7 +296,7 @@ def history_integrals(history, R0: ArrayLike, w0: ArrayLike, delay: float, *, rt
                                         J_upper=np.maximum(upper[0], J), Q_upper=np.maximum(upper[1], Q))
         prev = (J, Q)
         # refine: evaluate the midpoints only
-        mids = s[:-1] + 0.5 * h
+        mids: FloatArray = s[:-1] + 0.5 * h
         Rm, wm = _eval_history(history, mids, n)
         R2, w2 = np.empty((2 * N + 1, n, 3, 3)), np.empty((2 * N + 1, n, 3))
         R2[0::2], R2[1::2], w2[0::2], w2[1::2] = Rs, Rm, ws, wm
