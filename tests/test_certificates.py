@@ -1,4 +1,4 @@
-"""The a-priori certificates (issue 13): W(0), thresholds, verdicts, cone, level sets, guarantees, and the
+"""The a-priori bounds from W(0) (issue 13): W(0), thresholds, verdicts, cone, level sets, guarantees, and the
 claims with their mutants. The CLI is in tests/test_certify_cli.py."""
 
 from __future__ import annotations
@@ -12,17 +12,14 @@ from attsync_verify.analysis.history_integrals import history_integrals
 from attsync_verify.analysis.symbolic.certificates import certificate_step, certificate_steps
 from attsync_verify.core import so3
 from attsync_verify.core.network import network_from
-from attsync_verify.core.system import PAPER_INERTIA, System
+from attsync_verify.core.system import System, paper_system
 from attsync_verify.errors import ConfigError, ShapeError
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
 
 
-def paper_gains(spec, **kw):
-    net = network_from(spec) if isinstance(spec, str) else spec
-    args = dict(inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D="theorem1", delay=1.0)
-    args.update(kw)
-    return System.build(net, **args)
+def paper_gains(spec):
+    return paper_system(network_from(spec) if isinstance(spec, str) else spec)
 
 
 def cone_start(system, alpha, rng, w=None):
@@ -64,8 +61,8 @@ def test_batched_solver_reproduces_the_tree_closed_form():
     dist = np.array([[len(p) - 1 for p in row] for row in
                      [[__import__("networkx").shortest_path(net.to_networkx(), i, j) for j in range(net.n)]
                       for i in range(net.n)]])
-    np.testing.assert_allclose(tab["lower"][iu], ac.h_path(dist[iu]), atol=1e-11)
-    assert tab["max_gap"] < 1e-10
+    np.testing.assert_allclose(tab.lower[iu], ac.h_path(dist[iu]), atol=1e-11)
+    assert tab.max_gap < 1e-10
 
 
 def test_batched_solver_against_a_slow_scipy_reference():
@@ -76,27 +73,27 @@ def test_batched_solver_against_a_slow_scipy_reference():
     tab = ac.level_set_table(net)
     e = net.edges
     for i in range(net.n):
-        for l in range(i + 1, net.n):
-            free = [v for v in range(net.n) if v not in (i, l)]
+        for k in range(i + 1, net.n):
+            free = [v for v in range(net.n) if v not in (i, k)]
 
-            def f(x):
+            def f(x, k=k, free=free):
                 p = np.zeros(net.n)
-                p[l], p[free] = np.pi / 2, x
+                p[k], p[free] = np.pi / 2, x
                 d = p[e[:, 0]] - p[e[:, 1]]
                 return np.sum(1 - np.cos(d))
 
             r = minimize(f, np.full(len(free), np.pi / 4), method="L-BFGS-B", bounds=[(0, np.pi / 2)] * len(free),
                          options=dict(ftol=1e-15, gtol=1e-12))
-            assert tab["lower"][i, l] <= r.fun + 1e-12                   # a lower bound of the true minimum
-            assert tab["attained"][i, l] == pytest.approx(r.fun, abs=1e-9)
+            assert tab.lower[i, k] <= r.fun + 1e-12                   # a lower bound of the true minimum
+            assert tab.attained[i, k] == pytest.approx(r.fun, abs=1e-9)
 
 
 def test_level_set_minimiser_is_a_violating_configuration_attaining_U_A():
     net = network_from("wheel:6")
     gb = ac.graph_bounds(net)
     R = so3.exp(gb.p_A[:, None] * np.array([0.3, -0.4, 0.866]) / np.linalg.norm([0.3, -0.4, 0.866]))
-    i, l = gb.pair_A
-    assert np.degrees(so3.angle(R[l].T @ R[i])) == pytest.approx(90.0, abs=1e-9)
+    i, k = gb.pair_A
+    assert np.degrees(so3.angle(R[k].T @ R[i])) == pytest.approx(90.0, abs=1e-9)
     U = np.sum(so3.phi(np.swapaxes(R[net.edges[:, 1]], -1, -2) @ R[net.edges[:, 0]]))
     assert U == pytest.approx(gb.U_A, abs=1e-10) and ac.guarantee_margins(R, net, "assumption") <= 1e-12
 
@@ -104,7 +101,7 @@ def test_level_set_minimiser_is_a_violating_configuration_attaining_U_A():
 def test_large_graphs_skip_the_level_program_with_a_reason():
     gb = ac.graph_bounds(network_from("ring:60"))
     assert gb.U_A is None and "n = 60" in gb.level_reason and gb.diameter == 30
-    certs = {c.name: c for c in ac.certificate_thresholds(paper_gains("ring:60"), gb)}
+    certs = {c.name: c for c in ac.bound_thresholds(paper_gains("ring:60"), gb)}
     assert not certs["T2-level"].applies and certs["T2-diameter"].applies
 
 
@@ -154,17 +151,17 @@ def test_callable_history_quadrature_matches_the_closed_form_and_checks_consiste
     np.testing.assert_allclose(quad.Q, exact.Q, rtol=1e-9)
     assert quad.method == "quadrature estimate" and np.all(quad.J_error < 1e-8) and quad.kinematic_defect < 1e-7
     assert not quad.enclosure and np.all(np.isinf(quad.upper[0])) and exact.enclosure
-    bad = history_integrals(lambda s: (R0, np.ones((3, 3))), R0, np.zeros((3, 3)), 1.0)   # R frozen, w != 0
+    bad = history_integrals(lambda _s: (R0, np.ones((3, 3))), R0, np.zeros((3, 3)), 1.0)   # R frozen, w != 0
     assert bad.kinematic_defect > 1.0
     system = paper_gains("path:3")
-    c = ac.certify(system, R0, np.zeros((3, 3)), lambda s: (R0, np.ones((3, 3))))
+    c = ac.certify(system, R0, np.zeros((3, 3)), lambda _s: (R0, np.ones((3, 3))))
     assert not c.certified and "not consistent with the kinematics" in c.reason
 
 
 def test_a_history_that_does_not_end_at_R0_is_not_consistent():
     R0 = np.stack([np.eye(3)] * 2)
     other = so3.exp([[0.0, 0.0, 0.2], [0.0, 0.0, 0.0]])
-    c = ac.certify(paper_gains("path:2"), R0, np.zeros((2, 3)), lambda s: (other, np.zeros((2, 3))))
+    c = ac.certify(paper_gains("path:2"), R0, np.zeros((2, 3)), lambda _s: (other, np.zeros((2, 3))))
     assert c.W.integrals.start_mismatch == pytest.approx(0.2) and not c.certified
 
 
@@ -190,12 +187,12 @@ def test_bad_history_descriptions_are_config_errors():
 def test_paper_sim2_is_not_certified_and_small_starts_are():
     sc = preset("paper-sim2")
     c = ac.certify(sc.system, sc.R0, sc.w0)
-    thr = {e["name"]: e["threshold"] for e in c.entries}
+    thr = {e.name: e.threshold for e in c.entries}
     assert not c.certified and thr["T1-tree"] == 40.0
     assert thr["T2-diameter"] == pytest.approx(20 * ac.h_path(4)) == pytest.approx(thr["T2-level"])
-    assert all(e["margin"] == pytest.approx(e["threshold"] - c.W.W0, abs=1e-9) for e in c.entries)
+    assert all(e.margin == pytest.approx(e.threshold - c.W.W0, abs=1e-9) for e in c.entries)
     small = ac.certify(sc.system, so3.exp(0.1 * so3.log(sc.R0)), sc.w0)
-    assert small.certified and all(e["certified"] for e in small.entries)
+    assert small.certified and all(e.certified for e in small.entries)
 
 
 @pytest.mark.parametrize("n", [5, 6, 7, 8])
@@ -204,30 +201,30 @@ def test_small_angle_starts_on_rings_certify(n):
     rng = np.random.default_rng(n)
     R0, w0 = cone_start(system, np.radians(10.0), rng)
     c = ac.certify(system, R0, w0)
-    names = {e["name"] for e in c.entries if e["certified"]}
+    names = {e.name for e in c.entries if e.certified}
     assert c.certified and {"T2-level", "ball-level"} <= names and "T1-tree" not in names
-    t1 = next(e for e in c.entries if e["name"] == "T1-tree")
-    assert not t1["certified"] and "cycle" in t1["reason"]
+    t1 = next(e for e in c.entries if e.name == "T1-tree")
+    assert not t1.certified and "cycle" in t1.reason
 
 
 def test_gains_below_the_W_rule_certify_nothing_with_the_reason():
     sc = preset("paper-sim1")                                    # K_D = 0, P = 5 I < k_P T |N_i| I
     c = ac.certify(sc.system, so3.exp(0.01 * so3.log(sc.R0)), sc.w0)
-    assert not c.certified and "below the W rule" in c.reason and c.rule["status"] == "below"
-    assert not any(e["certified"] for e in c.entries) and c.cone["alpha_deg"] is None
+    assert not c.certified and "below the W rule" in c.reason and c.rule.status == "below"
+    assert not any(e.certified for e in c.entries) and c.cone.alpha_deg is None
 
 
 def test_the_rule_with_equality_keeps_W_decreasing_but_certifies_nothing():
     net = network_from("path:3")
     system = System.build(net, inertia=1.0, k_v=1.0, k_P=2.0, P=[2.0, 4.0, 2.0], K_D=0.0, delay=1.0)
     c = ac.certify(system, np.stack([np.eye(3)] * 3), np.zeros((3, 3)))
-    assert c.rule["status"] == "equality" and not c.certified and "w in L2" in c.reason
+    assert c.rule.status == "equality" and not c.certified and "w in L2" in c.reason
 
 
 def test_the_sum_rule_alone_certifies():
     net = network_from("path:3")
     system = System.build(net, inertia=1.0, k_v=1.0, k_P=2.0, P=[2.5, 4.5, 2.5], K_D=0.0, delay=1.0)
-    assert ac.w_rule(system)["status"] == "strict"
+    assert ac.w_rule(system).status == "strict"
     assert ac.certify(system, np.stack([np.eye(3)] * 3), np.zeros((3, 3))).certified
 
 
@@ -237,7 +234,7 @@ def test_the_exact_antipodal_equilibrium_sits_at_the_threshold_and_is_not_certif
     c = ac.certify(system, R, np.zeros((2, 3)))
     assert c.W.W0 == 40.0 and not c.certified
     just_below = ac.certify(system, so3.exp([[0, 0, 0], [0, 0, np.pi * (1 - 1e-6)]]), np.zeros((2, 3)))
-    assert next(e for e in just_below.entries if e["name"] == "T1-tree")["certified"]
+    assert next(e for e in just_below.entries if e.name == "T1-tree").certified
 
 
 def test_angle_bounds():
@@ -251,19 +248,19 @@ def test_angle_bounds():
 
 # ----------------------------------------------------------------------------- the cone
 def test_paper_tree_and_even_ring_cones():
-    assert ac.largest_certified_cone(paper_gains("paper-tree"))["alpha_deg"] == pytest.approx(
+    assert ac.largest_certified_cone(paper_gains("paper-tree")).alpha_deg == pytest.approx(
         np.degrees(0.5 * np.arccos(1 - 40.0 / 100.0)))
     for n in (4, 6, 8):
         c = ac.largest_certified_cone(paper_gains(f"ring:{n}"))
-        assert c["alpha_deg"] == pytest.approx(90.0 / n, rel=1e-9) and c["exact"]
-    assert not ac.largest_certified_cone(paper_gains("ring:5"))["exact"]
+        assert c.alpha_deg == pytest.approx(90.0 / n, rel=1e-9) and c.exact
+    assert not ac.largest_certified_cone(paper_gains("ring:5")).exact
 
 
 def test_the_cone_is_sharp_on_a_bipartite_graph():
     """Just inside the cone the worst start certifies; just outside it does not (the bound is attained)."""
     system = paper_gains("paper-tree")
     w_max = 0.2
-    a = np.radians(ac.largest_certified_cone(system, w_max=w_max)["alpha_deg"])
+    a = np.radians(ac.largest_certified_cone(system, w_max=w_max).alpha_deg)
     import networkx as nx
 
     color = nx.bipartite.color(system.network.to_networkx())
@@ -276,9 +273,9 @@ def test_the_cone_is_sharp_on_a_bipartite_graph():
 
 def test_cone_edge_cases():
     system = paper_gains("paper-tree")
-    assert ac.largest_certified_cone(system, w_max=10.0)["alpha_deg"] is None
+    assert ac.largest_certified_cone(system, w_max=10.0).alpha_deg is None
     heavy = System.build(network_from("path:2"), inertia=1.0, k_v=1.0, k_P=1.0, P=1.0, K_D="theorem1", delay=1.0)
-    assert ac.largest_certified_cone(heavy, w_max=0.0)["alpha_deg"] == pytest.approx(90.0)  # T1: edge below 180
+    assert ac.largest_certified_cone(heavy, w_max=0.0).alpha_deg == pytest.approx(90.0)  # T1: edge below 180
     with pytest.raises(ConfigError):
         ac.largest_certified_cone(system, w_max=-1.0)
 

@@ -20,7 +20,7 @@ from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
 
 
-def spiky_history(R0, *, body=1, start=-1.0 + 37.4 / 128, width=7.8e-4, turns=4, delay=1.0):
+def spiky_history(R0, *, body=1, start=-1.0 + 37.4 / 128, width=7.8e-4, turns=4):
     """Body ``body`` turns ``turns`` times about e_z inside [start, start + width] (speed c sin^2), at rest
     otherwise; exactly consistent with (1): R_j(s) = R_j(0) exp(theta(s) e_z), theta(s) = -int_s^0 w."""
     c = 4.0 * np.pi * turns / width                        # int c sin^2 = c width / 2 = 2 pi turns
@@ -61,8 +61,8 @@ def test_the_spiky_history_of_the_referee_is_not_certified():
     assert hi.J[1] == 0.0 and h.J > 1e6          # Simpson saw nothing: the estimate is 0, the truth 1.2e6
     assert not hi.enclosure and hi.missing == ESTIMATE_ONLY
     c = ac.certify(sc.system, R0, np.zeros((6, 3)), h)
-    assert not c.certified and not any(e["certified"] for e in c.entries)
-    assert all(e["angle_bound_deg"] is None for e in c.entries)
+    assert not c.certified and not any(e.certified for e in c.entries)
+    assert all(e.angle_bound_deg is None for e in c.entries)
     assert "quadrature estimate" in c.reason and "HistoryBound" in c.reason
     d = c.as_dict()
     assert d["W0_terms"]["enclosure"] is False and d["W0_terms"]["W0_upper"] is None

@@ -1,12 +1,13 @@
-"""A-priori synchronization certificates from the corrected functional W (docs/certificates.md).
+"""A-priori bounds on synchronization from the corrected functional W (docs/certificates.md).
 
 ``W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta`` is non-increasing along
 every trajectory, for every history consistent with (1), once ``K_D,i + P_i >= k_P T |N_i| I``
 (docs/functional.md), and ``W >= k_P U(R)`` with ``U = sum_edges phi(R_j^T R_i)`` (each edge counted
 twice in the ordered-pair sum, ``phi(A^T) = phi(A)``). So ``U(R(t)) <= W(0)/k_P`` for all t, and any
-set of attitudes on which U exceeds ``W(0)/k_P`` is never reached. Each certificate is a threshold
+set of attitudes on which U exceeds ``W(0)/k_P`` is never reached. Each a-priori bound is a threshold
 ``W(0) < threshold``; with the rule met strictly (``K_D,i + P_i > k_P T |N_i| I``, which gives w in L2 and
-the convergence chain) it certifies synchronization, ``R_j^T R_i -> I`` for every pair:
+the convergence chain) it guarantees synchronization, ``R_j^T R_i -> I`` for every pair (``certify``, the
+CLI command, says which bounds certify a start: the guarantee rests on enclosures only):
 
 ======================  ===============================  ==============================================
 name                    threshold                        what it keeps for all t >= 0
@@ -29,6 +30,7 @@ bound ``F(p) - gap(p)``, rigorous for a convex problem. Trees: ``u(i, l) = h(dis
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,32 +41,38 @@ from ..core.system import System
 from ..errors import ConfigError, ShapeError
 from .histories import HistoryBound
 from .history_integrals import HistoryIntegrals, history_integrals
-from .level_sets import HALF_PI, LEVEL_MAX_N, GraphBounds, graph_bounds, h_path, level_set_table
+from .level_sets import HALF_PI, LEVEL_MAX_N, GraphBounds, LevelSetTable, graph_bounds, h_path, level_set_table
 
 __all__ = [
-    "CERTIFICATE_NAMES",
+    "BOUND_NAMES",
     "GUARANTEES",
     "LEVEL_MAX_N",
     "h_path",
     "GraphBounds",
     "graph_bounds",
+    "LevelSetTable",
     "level_set_table",
+    "WRule",
     "w_rule",
     "InitialW",
     "initial_W",
-    "Certificate",
-    "certificate_thresholds",
+    "APrioriBound",
+    "bound_thresholds",
+    "BoundResult",
+    "Cone",
     "Certification",
     "certify",
     "cone_W0_bound",
     "largest_certified_cone",
     "angle_bound",
+    "guarantee_key",
     "guarantee_margins",
 ]
 
 FloatArray = NDArray[np.float64]
-CERTIFICATE_NAMES = ("T1-tree", "T2-diameter", "T2-level", "ball-radius", "ball-level")
-#: what each certificate keeps for all t (the soundness claim checks exactly this at every sample)
+#: the a-priori bounds, in the order of every table and of ``certify --json``'s ``certificates``
+BOUND_NAMES = ("T1-tree", "T2-diameter", "T2-level", "ball-radius", "ball-level")
+#: what each a-priori bound keeps for all t (the soundness claim checks exactly this at every sample)
 GUARANTEES = {"T1-tree": "edges", "T2-diameter": "assumption", "T2-level": "assumption", "ball-radius": "ball",
               "ball-level": "ball"}
 #: a callable history counts as consistent with (1) when its kinematic defect is below this [rad]
@@ -76,8 +84,41 @@ _FORMULAS = {"T1-tree": "2 k_P", "T2-diameter": "k_P d (1 - cos(pi/(2d)))", "T2-
              "ball-radius": "k_P rad (1 - cos(pi/(2 rad)))", "ball-level": "k_P U_B"}
 
 
+def guarantee_key(guarantee: str, root: int | None) -> str:
+    """The name of a guarantee along a run: ``"edges"``, ``"assumption"``, or ``"ball@r"`` for the ball about
+    body ``r`` (1-based), as the runs' margins are keyed.
+
+    >>> guarantee_key("ball", 3), guarantee_key("assumption", None)
+    ('ball@3', 'assumption')
+    """
+    return guarantee if root is None else f"ball@{root}"
+
+
 # ----------------------------------------------------------------------------- the gain rule and W(0)
-def w_rule(system: System, *, rtol: float = 1e-12) -> dict:
+@dataclass(frozen=True)
+class WRule:
+    """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body (:func:`w_rule`).
+
+    ``margins``: per body ``lambda_min(K_D,i + P_i) - k_P T |N_i|``; ``worst_body``: 1-based; ``status``:
+    ``"strict"`` (every margin > 0: W non-increasing and w in L2), ``"equality"`` (W non-increasing; w in L2
+    not implied) or ``"below"`` (no a-priori bound applies).
+    """
+
+    margins: tuple[float, ...]
+    worst_body: int
+    status: str
+
+    @property
+    def least_margin(self) -> float:
+        """The smallest margin (at ``worst_body``)."""
+        return min(self.margins)
+
+    def as_dict(self) -> dict:
+        """Plain data (the ``rule`` of ``certify --json``)."""
+        return {"margins": list(self.margins), "worst_body": self.worst_body, "status": self.status}
+
+
+def w_rule(system: System, *, rtol: float = 1e-12) -> WRule:
     """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body.
 
     Parameters
@@ -88,16 +129,13 @@ def w_rule(system: System, *, rtol: float = 1e-12) -> dict:
 
     Returns
     -------
-    dict
-        ``margins`` (per body ``lambda_min(K_D,i + P_i) - k_P T |N_i|``), ``worst_body`` (1-based),
-        ``status``: ``"strict"`` (every margin > 0: W non-increasing and w in L2), ``"equality"`` (W
-        non-increasing; w in L2 not implied) or ``"below"`` (no certificate applies).
+    WRule
 
     Examples
     --------
     >>> from attsync_verify.sim.presets import preset
     >>> r = w_rule(preset("paper-sim2").system)
-    >>> r["status"], min(r["margins"])
+    >>> r.status, r.least_margin
     ('strict', 5.0)
     """
     g = system.gains
@@ -106,7 +144,7 @@ def w_rule(system: System, *, rtol: float = 1e-12) -> dict:
     tol = rtol * max(1.0, float(need.max()))
     worst = int(np.argmin(margins))
     status = "strict" if margins.min() > tol else "equality" if margins.min() >= -tol else "below"
-    return {"margins": [float(m) for m in margins], "worst_body": worst + 1, "status": status}
+    return WRule(margins=tuple(float(m) for m in margins), worst_body=worst + 1, status=status)
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,7 +155,7 @@ class InitialW:
     ``history_term = (k_P/2) sum_j |N_j| Q_j(0)``; ``V0 = W0 - history_term`` is V (13) at t = 0.
     ``W0_upper`` is a rigorous upper bound on W(0) when ``enclosed`` (the history's integrals are
     enclosures: closed forms, samples, or a declared bound; plus a :data:`ROUNDING` allowance), and
-    ``inf`` otherwise: then ``W0`` rests on a quadrature estimate and no certificate can be true.
+    ``inf`` otherwise: then ``W0`` rests on a quadrature estimate and no a-priori bound can certify.
     ``error`` is ``W0_upper - W0`` for an enclosure, and the quadrature's estimate otherwise.
     """
 
@@ -164,7 +202,7 @@ class InitialW:
                 "method": hi.method, "kinematic_defect": hi.kinematic_defect, "start_mismatch": hi.start_mismatch}
 
 
-def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
+def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest", *,
               assume_valid: bool = False, history_bound: HistoryBound | None = None) -> InitialW:
     """W(0) of an initial condition and its history (the delay integrals exact where a closed form exists).
 
@@ -221,14 +259,14 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *,
                     history_term=history_term, error=err, integrals=hi, W0_upper=upper)
 
 
-# ----------------------------------------------------------------------------- certificates
+# ----------------------------------------------------------------------------- the a-priori bounds
 @dataclass(frozen=True)
-class Certificate:
-    """One certificate's threshold for a system: it certifies when ``W(0) < threshold``.
+class APrioriBound:
+    """One a-priori bound's threshold for a system: it certifies a start when ``W(0) < threshold``.
 
     ``guarantee`` is ``"edges"`` (every edge below 180 deg), ``"assumption"`` (every pair below 90 deg:
     Theorem 2's assumption) or ``"ball"`` (every attitude within 90 deg of body ``root``'s, 0-based);
-    ``applies`` is False with a ``reason`` when the certificate is not available for this graph.
+    ``applies`` is False with a ``reason`` when the bound is not available for this graph.
     """
 
     name: str
@@ -240,8 +278,8 @@ class Certificate:
     reason: str = ""
 
 
-def certificate_thresholds(system: System, bounds: GraphBounds | None = None) -> tuple[Certificate, ...]:
-    """Every certificate's threshold for ``system`` (see the module docstring).
+def bound_thresholds(system: System, bounds: GraphBounds | None = None) -> tuple[APrioriBound, ...]:
+    """Every a-priori bound's threshold for ``system`` (see the module docstring).
 
     Parameters
     ----------
@@ -251,35 +289,36 @@ def certificate_thresholds(system: System, bounds: GraphBounds | None = None) ->
 
     Returns
     -------
-    tuple of Certificate, in :data:`CERTIFICATE_NAMES` order
+    tuple of APrioriBound, in :data:`BOUND_NAMES` order
 
     Examples
     --------
     >>> from attsync_verify.sim.presets import preset
-    >>> [(c.name, round(c.threshold, 3)) for c in certificate_thresholds(preset("paper-sim2").system)]
+    >>> [(c.name, round(c.threshold, 3)) for c in bound_thresholds(preset("paper-sim2").system)]
     [('T1-tree', 40.0), ('T2-diameter', 6.09), ('T2-level', 6.09), ('ball-radius', 11.716), ('ball-level', 11.716)]
     """
     gb = graph_bounds(system.network) if bounds is None else bounds
     kP = system.gains.k_P
-    out = [Certificate("T1-tree", 2.0 * kP if gb.is_tree else None, gb.is_tree, "edges", _FORMULAS["T1-tree"],
-                       reason="" if gb.is_tree else "the graph has a cycle (edges below 180 deg do not force "
-                                                        "synchronization there)"),
-           Certificate("T2-diameter", kP * float(h_path(gb.diameter)), True, "assumption", _FORMULAS["T2-diameter"]),
-           Certificate("T2-level", None if gb.U_A is None else kP * gb.U_A, gb.U_A is not None, "assumption",
-                       _FORMULAS["T2-level"], reason=gb.level_reason),
-           Certificate("ball-radius", kP * float(h_path(gb.radius)), True, "ball", _FORMULAS["ball-radius"],
-                       root=gb.center),
-           Certificate("ball-level", None if gb.U_B is None else kP * gb.U_B, gb.U_B is not None, "ball",
-                       _FORMULAS["ball-level"], root=gb.root_B, reason=gb.level_reason)]
+    out = [APrioriBound("T1-tree", 2.0 * kP if gb.is_tree else None, gb.is_tree, "edges", _FORMULAS["T1-tree"],
+                        reason="" if gb.is_tree else "the graph has a cycle (edges below 180 deg do not force "
+                                                         "synchronization there)"),
+           APrioriBound("T2-diameter", kP * float(h_path(gb.diameter)), True, "assumption",
+                        _FORMULAS["T2-diameter"]),
+           APrioriBound("T2-level", None if gb.U_A is None else kP * gb.U_A, gb.U_A is not None, "assumption",
+                        _FORMULAS["T2-level"], reason=gb.level_reason),
+           APrioriBound("ball-radius", kP * float(h_path(gb.radius)), True, "ball", _FORMULAS["ball-radius"],
+                        root=gb.center),
+           APrioriBound("ball-level", None if gb.U_B is None else kP * gb.U_B, gb.U_B is not None, "ball",
+                        _FORMULAS["ball-level"], root=gb.root_B, reason=gb.level_reason)]
     return tuple(out)
 
 
 def angle_bound(name: str, W0: float, k_P: float, bounds: GraphBounds) -> float | None:
-    """The largest angle [rad] a certificate's guarantee allows along the run, from ``W(0)`` alone.
+    """The largest angle [rad] an a-priori bound's guarantee allows along the run, from ``W(0)`` alone.
 
     ``T1-tree``: every edge angle stays <= ``arccos(1 - W0/k_P)``. ``T2-diameter`` (when ``W0 <= k_P``, so
     every edge stays below 90 deg and Jensen applies): every pair angle stays <= ``d arccos(1 - W0/(k_P d))``.
-    ``ball-radius`` likewise with ``rad``. None for the level-set certificates (no closed form).
+    ``ball-radius`` likewise with ``rad``. None for the level-set bounds (no closed form).
 
     Parameters
     ----------
@@ -337,8 +376,34 @@ def cone_W0_bound(system: System, alpha: float, w_max: float) -> float:
                  (1.0 - np.cos(min(2.0 * alpha, np.pi))))
 
 
+@dataclass(frozen=True)
+class Cone:
+    """The largest certified cone (:func:`largest_certified_cone`).
+
+    ``alpha_deg`` is None when no cone certifies (``reason`` says why; at most 90: two bodies 2 alpha apart);
+    ``bound`` names the a-priori bound with the largest threshold (``threshold``); ``kinetic_bound`` is
+    ``(w_max^2/2) sum_i lambda_max(H_i)``; ``exact``: the worst-case W(0) over the cone is attained (a
+    bipartite graph); ``per_bound``: the cone of each bound, in :data:`BOUND_NAMES` order.
+    """
+
+    alpha_deg: float | None
+    bound: str
+    threshold: float
+    w_max: float
+    kinetic_bound: float
+    exact: bool
+    per_bound: tuple[tuple[str, float | None], ...]
+    reason: str = ""
+
+    def as_dict(self) -> dict:
+        """Plain data (the ``cone`` of ``certify --json``: ``certificate`` names the bound)."""
+        return {"w_max": self.w_max, "kinetic_bound": self.kinetic_bound, "exact": self.exact,
+                "certificate": self.bound, "threshold": self.threshold, "per_certificate": dict(self.per_bound),
+                "alpha_deg": self.alpha_deg, "reason": self.reason}
+
+
 def largest_certified_cone(system: System, *, w_max: float = 0.0, bounds: GraphBounds | None = None,
-                           certificates: tuple | None = None) -> dict:
+                           thresholds: tuple[APrioriBound, ...] | None = None) -> Cone:
     """The largest ``alpha`` such that every rest-history start with all attitudes within ``alpha`` of a
     common rotation and ``|w_i| <= w_max`` certifies (from :func:`cone_W0_bound`; strict: the cone is open).
 
@@ -347,59 +412,87 @@ def largest_certified_cone(system: System, *, w_max: float = 0.0, bounds: GraphB
     system : System
     w_max : float
     bounds : GraphBounds, optional
-    certificates : tuple of Certificate, optional
+    thresholds : tuple of APrioriBound, optional
+        precomputed :func:`bound_thresholds`.
 
     Returns
     -------
-    dict
-        ``alpha_deg`` (None when no cone certifies; at most 90: two bodies 2 alpha apart), ``certificate``
-        (the one with the largest threshold), ``threshold``, ``w_max``, ``kinetic_bound``, ``exact`` (the
-        bound is attained: a bipartite graph), per-certificate ``per_certificate`` cones and a ``reason``.
+    Cone
 
     Examples
     --------
     >>> from attsync_verify.sim.presets import preset
     >>> c = largest_certified_cone(preset("paper-sim2").system)
-    >>> round(c["alpha_deg"], 4), c["certificate"], c["exact"]
+    >>> round(c.alpha_deg, 4), c.bound, c.exact
     (26.5651, 'T1-tree', True)
     """
     if not (np.isfinite(w_max) and w_max >= 0):
         raise ConfigError(f"w_max must be a non-negative finite number, got {w_max!r}")
     gb = graph_bounds(system.network) if bounds is None else bounds
-    certs = certificate_thresholds(system, gb) if certificates is None else certificates
+    certs = bound_thresholds(system, gb) if thresholds is None else thresholds
     kin = cone_W0_bound(system, 0.0, w_max)
     scale = system.gains.k_P * system.network.n_edges
     rule = w_rule(system)
 
-    def cone(thr):
+    def cone(thr: float | None) -> float | None:
         if thr is None or thr <= kin:
             return None
         x = min((thr - kin) / scale, 2.0)      # every threshold is at most k_P max U = 2 k_P |E|
         return float(np.degrees(0.5 * np.arccos(1.0 - x)))
 
-    per = {c.name: (cone(c.threshold) if c.applies else None) for c in certs}
-    best = max((c for c in certs if c.applies), key=lambda c: c.threshold)
-    out = {"w_max": float(w_max), "kinetic_bound": kin, "exact": gb.bipartite, "certificate": best.name,
-           "threshold": best.threshold, "per_certificate": per}
-    if rule["status"] != "strict":
-        return {**out, "alpha_deg": None, "reason": f"the W rule is not met strictly ({rule['status']}); "
-                                                    "no start certifies"}
-    a = per[best.name]
-    reason = ("" if a is not None else
-              f"the kinetic bound {kin:.6g} alone reaches the largest threshold {best.threshold:.6g}")
-    return {**out, "alpha_deg": a, "reason": reason}
+    per = tuple((c.name, cone(c.threshold) if c.applies else None) for c in certs)
+    applicable = {c.name: c.threshold for c in certs if c.applies and c.threshold is not None}
+    best = max(applicable, key=applicable.__getitem__)         # T2-diameter applies to every graph
+    if rule.status != "strict":
+        a, reason = None, f"the W rule is not met strictly ({rule.status}); no start certifies"
+    else:
+        a = dict(per)[best]
+        reason = ("" if a is not None else
+                  f"the kinetic bound {kin:.6g} alone reaches the largest threshold {applicable[best]:.6g}")
+    return Cone(alpha_deg=a, bound=best, threshold=applicable[best], w_max=float(w_max), kinetic_bound=kin,
+                exact=gb.bipartite, per_bound=per, reason=reason)
+
+
+@dataclass(frozen=True)
+class BoundResult:
+    """One a-priori bound's verdict for one initial condition (an entry of :attr:`Certification.entries`).
+
+    ``margin = threshold - W0_upper`` (None without a threshold); ``root`` is 1-based; ``angle_bound_deg``
+    is the largest angle the guarantee allows along the run (None unless certified with a closed form).
+    """
+
+    name: str
+    threshold: float | None
+    certified: bool
+    margin: float | None
+    guarantee: str
+    root: int | None
+    formula: str
+    reason: str
+    angle_bound_deg: float | None
+
+    @property
+    def key(self) -> str:
+        """The guarantee's name along a run (:func:`guarantee_key`)."""
+        return guarantee_key(self.guarantee, self.root)
+
+    def as_dict(self) -> dict:
+        """Plain data (one of ``certify --json``'s ``certificates``)."""
+        return {"name": self.name, "threshold": self.threshold, "certified": self.certified, "margin": self.margin,
+                "guarantee": self.guarantee, "root": self.root, "formula": self.formula, "reason": self.reason,
+                "angle_bound_deg": self.angle_bound_deg}
 
 
 @dataclass(frozen=True, eq=False)
 class Certification:
-    """The verdicts of every certificate for one initial condition (:func:`certify`)."""
+    """The verdicts of every a-priori bound for one initial condition (:func:`certify`)."""
 
     W: InitialW
-    rule: dict
-    entries: tuple
+    rule: WRule
+    entries: tuple[BoundResult, ...]
     certified: bool
     reason: str
-    cone: dict
+    cone: Cone
     bounds: GraphBounds = field(repr=False)
 
     def as_dict(self) -> dict:
@@ -418,21 +511,21 @@ class Certification:
         (False, ['T1-tree', 'T2-diameter'], 4)
         """
         gb = self.bounds
-        return {"W0": self.W.W0, "W0_terms": self.W.as_dict(), "rule": self.rule,
-                "certificates": [dict(e) for e in self.entries], "certified": self.certified, "reason": self.reason,
-                "largest_certified_cone_deg": self.cone["alpha_deg"], "cone": self.cone,
+        return {"W0": self.W.W0, "W0_terms": self.W.as_dict(), "rule": self.rule.as_dict(),
+                "certificates": [e.as_dict() for e in self.entries], "certified": self.certified,
+                "reason": self.reason, "largest_certified_cone_deg": self.cone.alpha_deg, "cone": self.cone.as_dict(),
                 "graph": {"n": gb.n, "edges": gb.n_edges, "tree": gb.is_tree, "bipartite": gb.bipartite,
                           "diameter": gb.diameter, "radius": gb.radius, "center": gb.center + 1,
                           "U_A": gb.U_A, "U_B": gb.U_B, "level_gap": gb.level_gap, "level_reason": gb.level_reason}}
 
 
-def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_max: float | None = None,
+def certify(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest", *, w_max: float | None = None,
             bounds: GraphBounds | None = None, history_bound: HistoryBound | None = None) -> Certification:
-    """W(0), every certificate's threshold, verdict and margin, and the largest certified cone.
+    """W(0), every a-priori bound's threshold, verdict and margin, and the largest certified cone.
 
-    A certificate certifies when the W rule holds strictly, the history is consistent with (1), W(0) is
+    A bound certifies when the W rule holds strictly, the history is consistent with (1), W(0) is
     enclosed (its history integrals are closed forms, exact sums of samples, or bounded by a declared
-    ``history_bound``: never a quadrature estimate), the certificate applies to the graph and
+    ``history_bound``: never a quadrature estimate), the bound applies to the graph and
     ``W0_upper < threshold``; ``margin = threshold - W0_upper`` (for an estimate, ``threshold - W(0) -
     error``, shown for information only: ``certified`` is then false and ``reason`` gives the remedy).
 
@@ -457,7 +550,7 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_m
     >>> from attsync_verify.sim.presets import preset
     >>> sc = preset("paper-sim2")
     >>> c = certify(sc.system, sc.R0, sc.w0)
-    >>> c.certified, round(c.W.W0, 2), [e["certified"] for e in c.entries]
+    >>> c.certified, round(c.W.W0, 2), [e.certified for e in c.entries]
     (False, 93.26, [False, False, False, False, False])
     >>> small = so3.exp(0.1 * so3.log(sc.R0))
     >>> certify(sc.system, small, sc.w0).certified
@@ -473,21 +566,21 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_m
     gb = graph_bounds(system.network) if bounds is None else bounds
     Wi = initial_W(system, R0, w0, history, history_bound=history_bound)
     rule = w_rule(system)
-    certs = certificate_thresholds(system, gb)
+    certs = bound_thresholds(system, gb)
     upper = Wi.W0_upper if Wi.enclosed else Wi.W0 + Wi.error
     common = ""
-    if rule["status"] == "below":
-        common = (f"gains below the W rule: K_D,i + P_i < k_P T |N_i| I at body {rule['worst_body']} (margin "
-                  f"{min(rule['margins']):.6g}); W need not decrease, no certificate applies")
+    if rule.status == "below":
+        common = (f"gains below the W rule: K_D,i + P_i < k_P T |N_i| I at body {rule.worst_body} (margin "
+                  f"{rule.least_margin:.6g}); W need not decrease, no certificate applies")
     elif not Wi.consistent:
         common = (f"the history is not consistent with the kinematics (1) (defect "
                   f"{Wi.integrals.kinematic_defect:.3g} rad, R(0) mismatch {Wi.integrals.start_mismatch:.3g} rad)")
     elif not Wi.enclosed:
         common = Wi.integrals.missing or "W(0) is an estimate, not an enclosure"
-    elif rule["status"] == "equality":
-        common = (f"the W rule holds only with equality at body {rule['worst_body']}: W is non-increasing (the "
+    elif rule.status == "equality":
+        common = (f"the W rule holds only with equality at body {rule.worst_body}: W is non-increasing (the "
                   "angle bounds hold) but w in L2, hence synchronization, is not implied")
-    sound = rule["status"] != "below" and Wi.consistent and Wi.enclosed   # W non-increasing, W(0) <= upper
+    sound = rule.status != "below" and Wi.consistent and Wi.enclosed   # W non-increasing, W(0) <= upper
     entries = []
     for c in certs:
         thr = c.threshold
@@ -496,20 +589,21 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history="rest", *, w_m
         reason = common or c.reason or ("" if ok else f"W(0) = {Wi.W0:.6g} is not below the threshold")
         bound = angle_bound(c.name, upper, system.gains.k_P, gb) if (sound and c.applies and margin is not None
                                                                      and margin > 0) else None
-        entries.append({"name": c.name, "threshold": thr, "certified": ok, "margin": margin, "guarantee": c.guarantee,
-                        "root": None if c.root is None else c.root + 1, "formula": c.formula, "reason": reason,
-                        "angle_bound_deg": None if bound is None else float(np.degrees(bound))})
-    certified = any(e["certified"] for e in entries)
+        entries.append(BoundResult(name=c.name, threshold=thr, certified=ok, margin=margin, guarantee=c.guarantee,
+                                   root=None if c.root is None else c.root + 1, formula=c.formula, reason=reason,
+                                   angle_bound_deg=None if bound is None else float(np.degrees(bound))))
+    certified = any(e.certified for e in entries)
+    # the reasons are the words ``certify`` prints (its output is kept as it was)
     reason = common if common else "" if certified else "W(0) is not below any certificate's threshold"
     cone = largest_certified_cone(system, w_max=float(np.max(np.linalg.norm(np.asarray(w0, dtype=float), axis=-1)))
-                                  if w_max is None else w_max, bounds=gb, certificates=certs)
+                                  if w_max is None else w_max, bounds=gb, thresholds=certs)
     return Certification(W=Wi, rule=rule, entries=tuple(entries), certified=certified, reason=reason, cone=cone,
                          bounds=gb)
 
 
 # ----------------------------------------------------------------------------- guarantees along runs
 def guarantee_margins(R: ArrayLike, network: Network, guarantee: str, root: int | None = None) -> FloatArray:
-    """A certificate's guarantee along attitudes ``R (..., n, 3, 3)``: ``limit - largest angle`` [rad],
+    """An a-priori bound's guarantee along attitudes ``R (..., n, 3, 3)``: ``limit - largest angle`` [rad],
     positive where it holds.
 
     ``"edges"``: ``pi - max_edge angle``; ``"assumption"``: ``pi/2 - max_(i<l) angle(R_l^T R_i)``;

@@ -1,4 +1,4 @@
-"""Histories a certificate can speak of exactly: sampled histories with a stated interpolant, and the
+"""Histories an a-priori bound can speak of exactly: sampled histories with a stated interpolant, and the
 bounds a user declares for a callable one (docs/certificates.md, section 6).
 
 A delay system starts from a function on ``[-T, 0]``. W(0) needs the history's delay integrals
@@ -10,7 +10,7 @@ between two nodes, and Simpson then reports J = 0). So a guarantee takes one of:
 - a :class:`SampledHistory`: velocity samples held constant on equal intervals (zero-order hold), the
   attitudes following (1) exactly (``R_j(s) = R_j(s_(k+1)) exp(-(s_(k+1) - s) S(w_jk))`` backwards from
   ``R0``): consistent with (1) by construction, and its integrals are exact finite sums. ``simulate``
-  runs the same function, so the certificate and the run speak of the same history;
+  runs the same function, so the guarantee and the run speak of the same history;
 - a callable with a :class:`HistoryBound` the user declares (``sup |w_j|``, or a Lipschitz constant of
   ``w_j``), from which J and Q get rigorous upper bounds.
 """

@@ -6,7 +6,7 @@ the histories of :mod:`attsync_verify.analysis.functional` (rest, constant veloc
 exact finite sums for a :class:`~attsync_verify.analysis.histories.SampledHistory`, and rigorous upper
 bounds for a callable with a declared :class:`~attsync_verify.analysis.histories.HistoryBound`. A callable
 without a declaration gets composite Simpson with an a-posteriori estimate: an ESTIMATE (the callable is
-seen only at the nodes), which never makes a certificate true.
+seen only at the nodes), which never certifies a start.
 """
 
 from __future__ import annotations

@@ -11,13 +11,14 @@ have the closed form ``u(i, l) = h(dist(i, l))``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core.network import Network
 
-__all__ = ["LEVEL_MAX_N", "HALF_PI", "h_path", "level_set_table", "GraphBounds", "graph_bounds"]
+__all__ = ["LEVEL_MAX_N", "HALF_PI", "h_path", "LevelSetTable", "level_set_table", "GraphBounds", "graph_bounds"]
 
 FloatArray = NDArray[np.float64]
 HALF_PI = 0.5 * np.pi
@@ -70,18 +71,35 @@ def _bipartite(network: Network) -> bool:
     return bool(nx.is_bipartite(network.to_networkx()))
 
 
-def _F_grad(P: FloatArray, Bi: FloatArray):
+def _F_grad(P: FloatArray, Bi: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``F = sum_e (1 - cos d_e)``, its gradient and the edge weights ``cos d_e`` (``d = P Bi^T``)."""
     d = P @ Bi.T
     return np.sum(1.0 - np.cos(d), axis=-1), np.sin(d) @ Bi, np.cos(d)
 
 
-def _gap(P, g, fixed):
+def _gap(P: FloatArray, g: FloatArray, fixed: NDArray[np.bool_]) -> FloatArray:
     gp = np.maximum(g * P, -g * (HALF_PI - P))
     return np.sum(np.where(fixed, 0.0, gp), axis=-1)
 
 
-def level_set_table(network: Network, *, max_iter: int = 200) -> dict:
+@dataclass(frozen=True, eq=False)
+class LevelSetTable:
+    """The level-set values of every pair (:func:`level_set_table`).
+
+    ``lower`` (n, n): the certified lower bound ``F - gap`` (the value the thresholds use; diagonal inf);
+    ``attained`` (n, n): ``F`` at the computed minimiser (an attitude configuration about one axis with
+    ``angle(R_l^T R_i) = 90 deg`` exactly); ``p`` (n, n, n): that minimiser's angles ``p[i, l]``;
+    ``max_gap``: the largest ``attained - lower``; ``iterations``: Newton steps taken.
+    """
+
+    lower: FloatArray
+    attained: FloatArray
+    p: FloatArray = field(repr=False)
+    max_gap: float
+    iterations: int
+
+
+def level_set_table(network: Network, *, max_iter: int = 200) -> LevelSetTable:
     """``u(i, l)`` for every pair: the least potential ``U = sum_edges (1 - cos theta_e)`` of attitudes with
     ``angle(R_l^T R_i) >= 90 deg`` (module docstring), by a batched projected Newton method.
 
@@ -92,17 +110,13 @@ def level_set_table(network: Network, *, max_iter: int = 200) -> dict:
 
     Returns
     -------
-    dict
-        ``lower`` (n, n): the certified lower bound ``F - gap`` (the value certificates use; diagonal inf);
-        ``attained`` (n, n): ``F`` at the computed minimiser (an attitude configuration about one axis with
-        ``angle(R_l^T R_i) = 90 deg`` exactly); ``p`` (n, n, n): that minimiser's angles ``p[i, l]``;
-        ``max_gap``: the largest ``attained - lower``; ``iterations``.
+    LevelSetTable
 
     Examples
     --------
     >>> from attsync_verify.core.network import network_from
     >>> tab = level_set_table(network_from("ring:5"))
-    >>> round(float(tab["lower"][0, 2]), 9) == round(float(h_path(2) + h_path(3)), 9)
+    >>> round(float(tab.lower[0, 2]), 9) == round(float(h_path(2) + h_path(3)), 9)
     True
     """
     n = network.n
@@ -119,9 +133,10 @@ def level_set_table(network: Network, *, max_iter: int = 200) -> dict:
     fixed = np.zeros((Bp, n), dtype=bool)
     fixed[rows, iu[0]] = fixed[rows, iu[1]] = True
     diag = np.arange(n)
-    it = 0
+    iterations = 0
     F, g, w = _F_grad(P, Bi)
-    for it in range(1, max_iter + 1):
+    for _ in range(max_iter):
+        iterations += 1
         gap = _gap(P, g, fixed)
         if np.all(gap <= 1e-13 * (1.0 + F)):
             break
@@ -157,8 +172,8 @@ def level_set_table(network: Network, *, max_iter: int = 200) -> dict:
     p = np.zeros((n, n, n))
     p[iu] = P
     p[iu[1], iu[0]] = HALF_PI - P            # the mirror problem (i <-> l) is solved by pi/2 - p
-    return {"lower": lower, "attained": attained, "p": p, "max_gap": float(np.max(gap + rounding)) if Bp else 0.0,
-            "iterations": it}
+    return LevelSetTable(lower=lower, attained=attained, p=p, max_gap=float(np.max(gap + rounding)) if Bp else 0.0,
+                         iterations=iterations)
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,7 +193,7 @@ class GraphBounds:
     radius: int
     center: int
     U_A: float | None = None
-    pair_A: tuple | None = None
+    pair_A: tuple[int, int] | None = None
     p_A: FloatArray | None = field(default=None, repr=False)
     U_B: float | None = None
     root_B: int | None = None
@@ -213,13 +228,16 @@ def graph_bounds(network: Network, *, level: bool = True, max_level_n: int = LEV
     n = network.n
     ecc = _eccentricities(network)
     center = int(np.argmin(ecc))
-    base = dict(n=n, n_edges=network.n_edges, is_tree=network.is_tree, bipartite=_bipartite(network),
-                diameter=int(ecc.max()), radius=int(ecc.min()), center=center)
+
+    def base(**level_fields: Any) -> GraphBounds:
+        return GraphBounds(n=n, n_edges=network.n_edges, is_tree=network.is_tree, bipartite=_bipartite(network),
+                           diameter=int(ecc.max()), radius=int(ecc.min()), center=center, **level_fields)
+
     if not level:
-        return GraphBounds(**base, level_reason="not computed (level=False)")
+        return base(level_reason="not computed (level=False)")
     if n > max_level_n:
-        return GraphBounds(**base, level_reason=f"not computed: n = {n} > {max_level_n} bodies "
-                                                f"({n * (n - 1) // 2} convex programs)")
+        return base(level_reason=f"not computed: n = {n} > {max_level_n} bodies ({n * (n - 1) // 2} convex programs)")
+    p: FloatArray | None
     if network.is_tree:  # exact closed form: u(i, l) = h(dist(i, l)), attained by a ramp along the path
         dist = _distances(network)
         lower = np.where(np.eye(n, dtype=bool), np.inf, h_path(np.maximum(dist, 1)))
@@ -227,13 +245,13 @@ def graph_bounds(network: Network, *, level: bool = True, max_level_n: int = LEV
         gap = 0.0
     else:
         tab = level_set_table(network)
-        lower, p, gap = tab["lower"], tab["p"], tab["max_gap"]
-    i, l = np.unravel_index(int(np.argmin(lower)), lower.shape)
+        lower, p, gap = tab.lower, tab.p, tab.max_gap
+    i, k = (int(x) for x in np.unravel_index(int(np.argmin(lower)), lower.shape))
     rowmin = lower.min(axis=1)
     r = int(np.argmax(rowmin))
     tgt = int(np.argmin(lower[r]))
 
-    def config(a, b):
+    def config(a: int, b: int) -> FloatArray:
         if p is not None:
             return p[a, b].copy()
         dist = _distances(network)
@@ -241,5 +259,5 @@ def graph_bounds(network: Network, *, level: bool = True, max_level_n: int = LEV
         # ramp along the a-b path: p_v = (pi/2) * clip((d(a, v) - d(b, v) + L) / (2L), 0, 1) is exact on trees
         return HALF_PI * np.clip((dist[a] - dist[b] + L) / (2.0 * L), 0.0, 1.0)
 
-    return GraphBounds(**base, U_A=float(lower[i, l]), pair_A=(int(i), int(l)), p_A=config(int(i), int(l)),
-                       U_B=float(rowmin[r]), root_B=r, target_B=tgt, p_B=config(r, tgt), level_gap=float(gap))
+    return base(U_A=float(lower[i, k]), pair_A=(i, k), p_A=config(i, k), U_B=float(rowmin[r]), root_B=r,
+                target_B=tgt, p_B=config(r, tgt), level_gap=float(gap))
