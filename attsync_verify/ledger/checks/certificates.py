@@ -327,7 +327,7 @@ class LevelRow:
 def check_level_set(budget: Budget, *, scale: float = 1.0) -> ClaimResult:
     """U_A and U_B against sampled violating configurations and their single-axis minimisers (``scale`` != 1:
     the mutant values scale x U)."""
-    rng = np.random.default_rng([budget.seed, 131])
+    rng = budget.rng(LEVEL_SET.id)
     per_graph = budget.pick(LEVEL_SAMPLES)
     rows, worst, n_samples = [], np.inf, 0
     names = list(LEVEL_GRAPHS) + [f"random:{int(rng.integers(4, 9))}:{int(rng.integers(1, 3))}:{budget.seed + k}"
@@ -400,7 +400,7 @@ def check_cone_bound(budget: Budget, *, edge_angle: float = 2.0) -> ClaimResult:
     1 is the mutant, ``1 - cos(alpha)`` in place of ``1 - cos(2 alpha)``)."""
     import networkx as nx
 
-    rng = np.random.default_rng([budget.seed, 137])
+    rng = budget.rng(CONE_BOUND.id)
     count = budget.pick(CONE_SAMPLES)
     rows, worst, n = [], np.inf, 0
     for name in LEVEL_GRAPHS:

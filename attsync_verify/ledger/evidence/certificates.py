@@ -325,7 +325,7 @@ def draw_groups(budget: Budget) -> list[CertGroup]:
     size = budget.pick(SIZES)
     B = size.runs
     n_groups = max(size.groups, -(-budget.samples // B))
-    rng = np.random.default_rng([budget.seed, 13])
+    rng = budget.rng("certificate_runs")
     out = []
     for gi in range(n_groups):
         family = FAMILIES[gi % len(FAMILIES)]
