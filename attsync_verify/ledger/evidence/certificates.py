@@ -1,5 +1,8 @@
 """Evidence for the claims about the a-priori bounds from W(0) (``certificates.*``; docs/certificates.md).
 
+``BOUND_NAMES`` below is :data:`attsync_verify.analysis.certificates.BOUND_NAMES` (the order of every tuple of
+bounds).
+
 Two kinds:
 
 * ``certificate_runs`` (:class:`CertificateRuns`): seeded runs started near (and beyond) every a-priori
@@ -413,7 +416,7 @@ class GuaranteeMargin:
 
 @dataclass(frozen=True)
 class RunRecord:
-    """One run: W(0), every a-priori bound's verdict (``bounds``, in :data:`~ac.BOUND_NAMES` order), every
+    """One run: W(0), every a-priori bound's verdict (``bounds``, in :data:`BOUND_NAMES` order), every
     guarantee's least margin along the run (``margins``: the guarantees of the bounds, and always Theorem 2's
     ``assumption``), and the synchronization verdict (``analysis.theorem2.sync_report``).
 
@@ -593,7 +596,7 @@ class BoundTally:
 
 def bound_tallies(rows: tuple[RunRecord, ...], *, factors: Mapping[str, float] | None = None,
                   resolved: Collection[int] = ()) -> tuple[BoundTally, ...]:
-    """Per a-priori bound (:data:`~ac.BOUND_NAMES` order), the runs it certifies with its threshold times
+    """Per a-priori bound (:data:`BOUND_NAMES` order), the runs it certifies with its threshold times
     ``factors[name]`` (default 1); a run of ``resolved`` (indices) counts as synchronized though it was not by
     the horizon."""
     out = []
@@ -814,7 +817,7 @@ def compute_certificate_runs(budget: Budget, progress: Callable[[float], None]) 
 @dataclass(frozen=True)
 class PaperBoundsRow:
     """One graph at the paper's bodies and gains: its diameter and radius, every bound's threshold
-    (:data:`~ac.BOUND_NAMES` order; None where it does not apply) and the largest certified cone at w = 0 with
+    (:data:`BOUND_NAMES` order; None where it does not apply) and the largest certified cone at w = 0 with
     the bound that gives it."""
 
     graph: str
