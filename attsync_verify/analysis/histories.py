@@ -1,4 +1,4 @@
-"""Histories a certificate can speak of exactly: sampled histories with a stated interpolant, and the
+"""Histories an a-priori bound can speak of exactly: sampled histories with a stated interpolant, and the
 bounds a user declares for a callable one (docs/certificates.md, section 6).
 
 A delay system starts from a function on ``[-T, 0]``. W(0) needs the history's delay integrals
@@ -10,7 +10,7 @@ between two nodes, and Simpson then reports J = 0). So a guarantee takes one of:
 - a :class:`SampledHistory`: velocity samples held constant on equal intervals (zero-order hold), the
   attitudes following (1) exactly (``R_j(s) = R_j(s_(k+1)) exp(-(s_(k+1) - s) S(w_jk))`` backwards from
   ``R0``): consistent with (1) by construction, and its integrals are exact finite sums. ``simulate``
-  runs the same function, so the certificate and the run speak of the same history;
+  runs the same function, so the guarantee and the run speak of the same history;
 - a callable with a :class:`HistoryBound` the user declares (``sup |w_j|``, or a Lipschitz constant of
   ``w_j``), from which J and Q get rigorous upper bounds.
 """
@@ -18,6 +18,7 @@ between two nodes, and Simpson then reports J = 0). So a guarantee takes one of:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -66,10 +67,11 @@ class HistoryBound:
                 continue
             arr = np.asarray(v, dtype=float)
             if arr.ndim > 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
-                raise ConfigError(f"HistoryBound {name} must be a finite non-negative number or one per body, got {v!r}")
+                raise ConfigError(f"HistoryBound {name} must be a finite non-negative number or one per body, "
+                                  f"got {v!r}")
 
     @staticmethod
-    def _per_body(v, n: int, name: str) -> FloatArray:
+    def _per_body(v: Any, n: int, name: str) -> FloatArray:
         arr = np.asarray(v, dtype=float)
         if arr.ndim == 0:
             return np.full(n, float(arr))
