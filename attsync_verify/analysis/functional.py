@@ -24,8 +24,9 @@ plain dicts (:func:`history_from_description`) so that a case can be saved and r
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
-from typing import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,7 +35,10 @@ from ..core import so3
 from ..errors import ConfigError, ShapeError
 from ..sim.quadrature import cumulative_integral
 from ..sim.simulate import Trajectory
-from .histories import sampled_history
+from .histories import SampledHistory, sampled_history
+
+if TYPE_CHECKING:
+    from ..sim.presets import Scenario
 
 __all__ = [
     "FunctionalSeries",
@@ -130,7 +134,9 @@ def axis_profile_history(R0: ArrayLike, axes: ArrayLike, alpha: ArrayLike, beta:
     return history
 
 
-def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: float):
+def history_from_description(desc: dict, R0: ArrayLike,
+                             w0: ArrayLike,  # noqa: ARG001 (public signature: a description is read with the whole state at 0)
+                             delay: float) -> str | Callable[[float], tuple[FloatArray, FloatArray]] | SampledHistory:
     """The ``simulate`` history argument for a plain description.
 
     ``{"type": "rest"}``, ``{"type": "constant-velocity"}`` or ``{"type": "axis-profile",
@@ -176,7 +182,8 @@ def history_from_description(desc: dict, R0: ArrayLike, w0: ArrayLike, delay: fl
         raise ConfigError(f"axis-profile history needs field {exc.args[0]!r}") from None
 
 
-def history_samples(history, R0: ArrayLike, w0: ArrayLike, delay: float, h: float) -> tuple[FloatArray, FloatArray]:
+def history_samples(history: str | Callable[[float], tuple[ArrayLike, ArrayLike]], R0: ArrayLike, w0: ArrayLike,
+                    delay: float, h: float) -> tuple[FloatArray, FloatArray]:
     """History values on the grid ``s = -T, -T + h, ..., 0`` (the last one is the left limit
     ``(R(0-), w(0-))``).
 
@@ -215,7 +222,7 @@ def history_samples(history, R0: ArrayLike, w0: ArrayLike, delay: float, h: floa
         raise ConfigError(f"unknown history {history!r}")
     if not callable(history):
         raise ConfigError(f"history must be 'rest', 'constant-velocity' or a callable, got {history!r}")
-    Rs, ws = zip(*(history(float(x)) for x in s))
+    Rs, ws = zip(*(history(float(x)) for x in s), strict=True)
     n = R0.shape[-3]
     return (np.stack([np.broadcast_to(np.asarray(r, dtype=float), (n, 3, 3)) for r in Rs]),
             np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n, 3)) for v in ws]))
@@ -261,7 +268,7 @@ class FunctionalSeries:
     delay: float
     m: int                       # samples per delay
 
-    def replace(self, **changes) -> "FunctionalSeries":
+    def replace(self, **changes: Any) -> FunctionalSeries:
         """A copy with some fields replaced (used by mutant tests).
 
         Parameters
@@ -286,7 +293,7 @@ class FunctionalSeries:
         """
         return replace(self, **changes)
 
-    def as_lists(self) -> dict:
+    def as_lists(self) -> dict[str, Any]:
         """Every field by name (arrays as they are).
 
         Returns
@@ -320,7 +327,7 @@ def _quad(x, A, y):
     return np.einsum("...i,...ij,...j->...", x, A, y)
 
 
-def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
+def functional_series(traj: Trajectory, history: Any = None) -> FunctionalSeries:
     """Evaluate (13), (16), (17), (18), (20) and W along ``traj``.
 
     Parameters
@@ -458,9 +465,9 @@ def functional_series(traj: Trajectory, history=None) -> FunctionalSeries:
 def _history_objects(history):
     """A history argument as an object array (a str or callable is one item; sequences nest)."""
     if isinstance(history, str) or callable(history):
-        arr = np.empty((), dtype=object)
-        arr[()] = history
-        return arr
+        one = np.empty((), dtype=object)
+        one[()] = history
+        return one
     if isinstance(history, np.ndarray) and history.dtype != object:
         return history.astype(object)
     items = list(history)
@@ -470,7 +477,7 @@ def _history_objects(history):
     return arr
 
 
-def functional_record(scenario, t_samples: ArrayLike | None = None) -> dict:
+def functional_record(scenario: Scenario, t_samples: ArrayLike | None = None) -> dict[str, Any]:
     """The ``simulate --functional`` JSON fields for a scenario (see :mod:`attsync_verify.sim.presets`).
 
     Simulates the scenario once more with dense samples (``sample_dt = dt``, needed for the
