@@ -15,11 +15,11 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, find, given, settings, target
 from hypothesis import strategies as st
 
-from attsync_verify.core import so3
 from attsync_verify.analysis.functional import axis_profile_history, functional_series
+from attsync_verify.core import so3
+from attsync_verify.core.system import System
 from attsync_verify.sim.simulate import simulate
 from attsync_verify.testing.strategies import cyclic_graphs, inertias, trees
-from attsync_verify.core.system import System
 
 # max_examples comes from the profile of properties/conftest.py (dev 10, ci 25, thorough 500)
 SETTINGS = dict(derandomize=True, database=None, deadline=None,

@@ -7,16 +7,23 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from attsync_verify.core import so3
-from attsync_verify.ledger.checks import functional_cases as fc
-from attsync_verify.ledger.checks import functional as chk
-from attsync_verify.ledger.claims import Budget, all_claims, replayers
-from attsync_verify.errors import ConfigError, ShapeError
-from attsync_verify.analysis.functional import (axis_profile_history, cumulative_integral, functional_series, history_from_description, history_samples)
-from attsync_verify.core.network import network_from
-from attsync_verify.sim.simulate import simulate
+from attsync_verify.analysis.functional import (
+    axis_profile_history,
+    cumulative_integral,
+    functional_series,
+    history_from_description,
+    history_samples,
+)
 from attsync_verify.analysis.symbolic.functional import _dW_assembly, dW_steps
+from attsync_verify.core import so3
+from attsync_verify.core.network import network_from
 from attsync_verify.core.system import System
+from attsync_verify.errors import ConfigError, ShapeError
+from attsync_verify.ledger.checks import functional as chk
+from attsync_verify.ledger.checks import functional_cases as fc
+from attsync_verify.ledger.claims import Budget, all_claims, replayers
+from attsync_verify.ledger.evidence.functional import FunctionalRuns, GroupRun, run_group
+from attsync_verify.sim.simulate import simulate
 
 BUDGET = Budget(samples=16, seed=0, level="quick")
 
@@ -58,7 +65,7 @@ def test_cumulative_integral_uses_left_limit():
 
 
 def test_terms_add_up_and_X_matches_eq17(small_run):
-    for traj, fs in small_run.values():
+    for _traj, fs in small_run.values():
         np.testing.assert_allclose(fs.V, fs.kinetic + fs.potential + fs.delay_term, rtol=1e-14)
         np.testing.assert_allclose(fs.dVdt, fs.dV_kv + fs.dV_damping + fs.dV_X, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(fs.X, fs.X17, atol=1e-12)
@@ -81,8 +88,8 @@ def test_W_balance_from_dWdt(small_run):
     """W(t) - W(0) equals the integral of dW/dt (dense samples)."""
     for _, fs in small_run.values():
         h = fs.t[1] - fs.t[0]
-        I = cumulative_integral(fs.dWdt, h, fs.m)
-        np.testing.assert_allclose(fs.W - fs.W[0], I, atol=2e-3 * float(fs.scale))
+        integral = cumulative_integral(fs.dWdt, h, fs.m)
+        np.testing.assert_allclose(fs.W - fs.W[0], integral, atol=2e-3 * float(fs.scale))
 
 
 def test_axis_profile_history_is_consistent():
@@ -139,16 +146,26 @@ def test_functional_series_bad_input():
 
 
 # ----------------------------------------------------------------------------- claims and mutants
+CLAIMS = {c.id: c for c in chk.CLAIMS}
+
+
 def _claim(cid):
     return {c.id: c for c in all_claims()}[cid]
 
 
 @pytest.fixture(scope="module")
 def ev():
-    """The sampled functional runs (evidence) at BUDGET, computed once for this module."""
+    """The functional evidence at BUDGET (sampled runs, hard families, exact cases), computed once here."""
     from attsync_verify.ledger.evidence import gather, registry
 
-    return gather(["functional_meets", "functional_meets_fine"], BUDGET, registry())
+    return gather(["functional_meets", "functional_meets_fine", "functional_hard", "functional_exact"], BUDGET,
+                  registry())
+
+
+def _run(cid, ev, **variant):
+    """A claim's own check with its evidence (and a variant: a mutant)."""
+    c = CLAIMS[cid]
+    return c.check(BUDGET, **{n: ev[n] for n in c.requires}, **variant)
 
 
 def test_claims_are_registered():
@@ -161,75 +178,102 @@ def test_claims_are_registered():
     assert "functional-case" in replayers()
 
 
+def test_every_proved_claim_has_a_mutant():
+    proved = ("proof.eq14", "proof.eq16", "functional.dW_symbolic")
+    for cid in proved:
+        assert CLAIMS[cid].mutants, cid
+
+
 def test_eq16_holds_and_its_kv_mutant_fails(ev):
-    res = chk.check_identity(_claim("proof.eq16"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"])
+    res = chk.check_identity(CLAIMS["proof.eq16"], BUDGET, ev["functional_meets"], ev["functional_meets_fine"])
     assert res.verdict == "holds-on-samples", res.message
-
-    def kv_quarter(fs):   # V with k_v/4 in place of k_v/2 in the delay term
-        return fs.replace(V=fs.kinetic + fs.potential + 0.5 * fs.delay_term)
-
-    bad = chk.check_identity(_claim("proof.eq16"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"],
-                             mutant=kv_quarter)
+    bad = _run("proof.eq16", ev, mutant=chk.kv_quarter_in_V)
     assert bad.verdict == "violated"
     assert bad.counterexample["kind"] == "functional-case"
 
 
 def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone(ev):
-    res = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, ev["functional_meets"], "dWdt")
+    res = _run("functional.W_monotone", ev)
     assert res.verdict == "holds-on-samples", res.message
-    v = chk.check_nonpositive(_claim("functional.monotone"), BUDGET, ev["functional_meets"], "dVdt")
+    v = chk.check_nonpositive(CLAIMS["functional.monotone"], BUDGET, ev["functional_meets"], "dVdt")
     assert v.verdict == "violated"
-    without_extra = chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, ev["functional_meets"], "dWdt",
-                                          mutant=lambda fs: fs.replace(dWdt=fs.dVdt, W=fs.V))
+    without_extra = _run("functional.W_monotone", ev, mutant=chk.V_in_place_of_W)
     assert without_extra.verdict == "violated"
 
 
 def test_rest_and_nonrest_split_of_eq18_eq20(ev):
-    assert chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, ev["functional_meets"], "balance20", kinds=chk.REST_KINDS).verdict \
-        == "holds-on-samples"
-    assert chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.REST_KINDS).verdict \
-        == "holds-on-samples"
-    assert chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.NONREST_KINDS).verdict \
-        == "violated"
+    meets = ev["functional_meets"]
+    assert chk.check_nonpositive(CLAIMS["proof.eq20.rest"], BUDGET, meets, "balance20",
+                                 kinds=chk.REST_KINDS).verdict == "holds-on-samples"
+    assert chk.check_nonpositive(CLAIMS["proof.eq18.rest"], BUDGET, meets, "eq18",
+                                 kinds=chk.REST_KINDS).verdict == "holds-on-samples"
+    assert chk.check_nonpositive(CLAIMS["proof.eq18.nonrest"], BUDGET, meets, "eq18",
+                                 kinds=chk.NONREST_KINDS).verdict == "violated"
     # the corrected (18) holds for every history; without its remainder it is the printed (18) and fails
-    assert chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, ev["functional_meets"], "eq18corr").verdict == "holds-on-samples"
-    no_rem = chk.check_nonpositive(_claim("proof.eq18.corrected"), BUDGET, ev["functional_meets"], "eq18corr",
-                                   mutant=lambda fs: fs.replace(eq18_remainder=0 * fs.eq18_remainder))
-    assert no_rem.verdict == "violated"
+    assert _run("proof.eq18.corrected", ev).verdict == "holds-on-samples"
+    assert _run("proof.eq18.corrected", ev, mutant=chk.eq18_without_remainder).verdict == "violated"
 
 
 def test_eq18_rest_mutant_with_quarter_T_fails(ev):
-    def quarter(fs):   # (T/4) in place of (T/2): margin = int X - (1/2)(int X - margin)
-        return fs.replace(eq18_margin=0.5 * (fs.int_X + fs.eq18_margin))
-
-    res = chk.check_nonpositive(_claim("proof.eq18.rest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.REST_KINDS, mutant=quarter)
+    res = chk.check_nonpositive(CLAIMS["proof.eq18.rest"], BUDGET, ev["functional_meets"], "eq18",
+                                kinds=chk.REST_KINDS, mutant=chk.eq18_quarter_T)
     assert res.verdict == "violated"
 
 
 def test_balance20_rest_mutant_without_delay_correction_fails(ev):
     """(20) with D_i = K_D,i (the k_P T |N_i| I correction dropped) must fail for rest histories:
     int_D grows by k_P T sum_i |N_i| int |w_i|^2 = k_P sum_ij (int X_ij - margin_ij)."""
-    def no_correction(fs):
-        corr = np.asarray(fs.k_P)[..., None] * np.sum(fs.int_X - fs.eq18_margin, axis=-1)
-        return fs.replace(balance=fs.balance + corr)
-
-    res = chk.check_nonpositive(_claim("proof.eq20.rest"), BUDGET, ev["functional_meets"], "balance20", kinds=chk.REST_KINDS,
-                                mutant=no_correction)
+    res = chk.check_nonpositive(CLAIMS["proof.eq20.rest"], BUDGET, ev["functional_meets"], "balance20",
+                                kinds=chk.REST_KINDS, mutant=chk.balance_without_delay_correction)
     assert res.verdict == "violated"
 
 
-def test_violation_replays(tmp_path, ev):
-    res = chk.check_nonpositive(_claim("proof.eq18.nonrest"), BUDGET, ev["functional_meets"], "eq18", kinds=chk.NONREST_KINDS)
+def test_violation_replays(ev):
+    res = chk.check_nonpositive(CLAIMS["proof.eq18.nonrest"], BUDGET, ev["functional_meets"], "eq18",
+                                kinds=chk.NONREST_KINDS)
     case = res.counterexample
     out = fc.replay_case(case)
     assert out["survives"] and out["verdict"] == "violated"
     assert out["value_dt4"] == pytest.approx(case["violation"]["value_dt4"], rel=1e-9)
 
 
+def test_a_case_file_round_trips_through_its_dataclass(ev):
+    case = _run("functional.monotone", ev).counterexample
+    assert fc.FunctionalCase.from_json(case).as_json() == case
+    g = fc.group_from_case(case)
+    assert g.B == 1 and ev["functional_exact"].find(g) is not None
+    with pytest.raises(ConfigError, match="malformed functional-case"):
+        fc.FunctionalCase.from_json({k: v for k, v in case.items() if k != "gains"})
+
+
+def test_runs_are_rows_with_named_fields(ev):
+    meets = ev["functional_meets"]
+    assert all(isinstance(r, GroupRun) for r in meets.runs)
+    g, r = next(meets.pairs())
+    traj, fs = r                       # a row still unpacks like the pair it replaces
+    assert traj is r.trajectory and fs is r.series and fs.V.shape[0] == g.B
+    again = FunctionalRuns(rule="meets", factor=1, groups=(g,), runs=((traj, fs),))
+    assert again.runs[0].series is fs
+    with pytest.raises(ValueError, match="groups"):
+        FunctionalRuns(rule="meets", factor=1, groups=(g, g), runs=(r,))
+
+
+def test_sampled_groups_come_from_the_evidence_stream():
+    from attsync_verify.ledger.evidence.functional import draw_groups
+
+    a = draw_groups(BUDGET, rule="meets")
+    b = draw_groups(Budget(samples=16, seed=0, level="quick"), rule="meets")
+    c = draw_groups(BUDGET, rule="below")
+    assert np.array_equal(a[0].R0, b[0].R0) and not np.array_equal(a[1].R0, c[1].R0)
+    assert [g.B for g in a] == [8, 8] and a[0].dt == a[0].delay / 10
+
+
 def test_symbolic_steps_are_proved_and_a_wrong_rule_is_not():
     steps = dW_steps()
     assert [s["residual"] for s in steps] == ["0"] * len(steps)
     assert _dW_assembly(rule_factor=0.5)["residual"] != "0"
+    assert chk.check_dW_symbolic(BUDGET).verdict == "proved"
+    assert chk.check_dW_symbolic(BUDGET, steps=chk.DW_STEPS + ("cauchy_schwarz_in_time",)).verdict == "inconclusive"
 
 
 def test_simulate_cli_functional(tmp_path):
@@ -248,89 +292,86 @@ def test_simulate_cli_functional(tmp_path):
 
 
 def test_section_shape():
-    from attsync_verify.ledger.sections import functional as sec
-
     from attsync_verify.ledger.planner import section_row
+    from attsync_verify.ledger.sections import functional as sec
 
     row = section_row(sec, Budget(samples=8, seed=0, level="quick"))
     assert row["status"] == "ok", row["error"]
     d = row["content"]
     assert d["figures"] and d["tables"][0]["rows"][1][0] == "paper-sim2"
     assert all(c["json"]["kind"] == "functional-case" for c in d["cases"])
+    assert len(d["figures"]) == 2 + len(d["cases"])          # every case's series is found in the evidence
+
+
+def test_the_section_imports_neither_the_simulator_nor_the_search():
+    import ast
+    from pathlib import Path
+
+    from attsync_verify.ledger.sections import functional as sec
+
+    tree = ast.parse(Path(sec.__file__).read_text())
+    mods = [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    assert not [m for m in mods if m.split(".")[-1] in ("sim", "search") or ".sim." in m or ".search." in m
+                or m.startswith(("sim", "search"))]
 
 
 def test_rule_sharpness_case_and_its_control():
-    bad = chk.check_sharpness(_claim("functional.W_rule_sharp"), BUDGET, fraction=0.8)
+    bad = chk.check_sharpness(BUDGET, fraction=0.8)
     assert bad.verdict == "violated"
-    ok = chk.check_sharpness(_claim("functional.W_rule_sharp"), BUDGET, fraction=1.0)
+    ok = chk.check_sharpness(BUDGET, fraction=1.0)
     assert ok.verdict == "holds-on-samples" and ok.worst_margin > 0
 
 
 # ----------------------------------------------------------------------------- exact cases, hard families, (14)
-@pytest.fixture(scope="module")
-def hard():
-    from attsync_verify.ledger.evidence import gather, registry
-
-    return gather(["functional_hard"], BUDGET, registry())["functional_hard"]
-
-
 @pytest.mark.parametrize("name,value", [("dVdt", "10/3"), ("V-V0", "10/3"), ("balance20", "5"), ("eq18", "1/2")])
-def test_exact_nonrest_case_values_and_their_float_twin(name, value):
+def test_exact_nonrest_case_values_and_their_float_twin(name, value, ev):
     """The exact right derivatives at 0+ with the paper's gains; the float group simulates the same
     history, and its value at the first samples approaches the exact derivative."""
-    from attsync_verify.ledger.checks.functional_exact import exact_nonrest_case
-    from attsync_verify.ledger.evidence.functional import run_group
-
-    g, ex = exact_nonrest_case(name)
-    assert ex["value"] == value and ex["positive"]
-    _, fs = run_group(g, 4, 0)
-    q = fc.quantity(name, fs)[0]
+    ex = ev["functional_exact"].case(name)
+    assert ex.value.value == Fraction(value) and ex.value.positive
+    assert ex.as_json()["value"] == value and ex.as_json()["family_size"] == 60
+    fs = run_group(ex.group, 4, 0).series
+    q = fc.quantity_named(name).of(fs)[0]
     h = fs.t[1] - fs.t[0]
     slope = q[0] if name == "dVdt" else q[1] / h
     assert slope == pytest.approx(float(Fraction(value)), rel=0.02)
 
 
 def test_exact_case_is_the_counterexample_and_replays(ev):
-    res = chk.check_nonpositive(_claim("functional.monotone"), BUDGET, ev["functional_meets"], "dVdt", exact=True)
+    res = _run("functional.monotone", ev)
     assert res.verdict == "violated" and res.certificate == "exact" and res.counterexample["exact"]["value"] == "10/3"
     out = fc.replay_case(res.counterexample)
     assert out["certificate"] == "exact" and out["exact_value"] == "10/3" and out["verdict"] == "violated"
-    # the same check with a mutant quantity (the exact path applies only to the paper's quantities) is numerical
-    assert chk.check_nonpositive(_claim("functional.W_monotone"), BUDGET, ev["functional_meets"], "dWdt",
-                                 exact=True).verdict == "holds-on-samples"
+    # the exact path applies only to the paper's quantities: W's is checked on the samples alone
+    assert chk.check_nonpositive(CLAIMS["functional.W_monotone"], BUDGET, ev["functional_meets"], "dWdt",
+                                 exact=ev["functional_exact"]).verdict == "holds-on-samples"
 
 
 @pytest.mark.parametrize("cid,name,kinds,families", [
     ("functional.monotone.rest0", "dVdt", ("rest0",), ("rest0",)),
     ("functional.monotone.rest", "dVdt", ("rest0", "rest"), ("rest", "rest0")),
 ])
-def test_rest_histories_are_violated_by_the_hard_family_at_any_budget(cid, name, kinds, families, hard):
-    from attsync_verify.ledger.evidence.functional import FunctionalRuns
-
+def test_rest_histories_are_violated_by_the_hard_family_at_any_budget(cid, name, kinds, families, ev):
     empty = FunctionalRuns(rule="meets", factor=1, groups=(), runs=())   # no sampled runs at all
-    res = chk.check_nonpositive(_claim(cid), BUDGET, empty, name, kinds=kinds, hard=hard, families=families)
+    res = chk.check_nonpositive(CLAIMS[cid], BUDGET, empty, name, kinds=kinds, hard=ev["functional_hard"],
+                                families=families)
     assert res.verdict == "violated" and res.certificate == "numerical", res.message
     assert res.counterexample["violation"]["value_dt4"] > 10 * res.counterexample["violation"]["error_estimate_dt2"]
+    assert ev["functional_hard"].find(fc.group_from_case(res.counterexample)) is not None
 
 
-def test_paper_gains_two_body_case_of_the_issue(hard):
-    res = chk.check_paper_gains(_claim("functional.monotone.paper_gains_two_bodies"), BUDGET, hard, family="rest",
-                                sampled=False)
+def test_paper_gains_two_body_case_of_the_issue(ev):
+    res = chk.check_paper_gains(CLAIMS["functional.monotone.paper_gains_two_bodies"], BUDGET, ev["functional_hard"],
+                                family="rest", sampled=False)
     assert res.verdict == "violated"
     v = res.counterexample["violation"]
     assert v["value_dt4"] > 0.2 and 0.5 < v["t"] < 1.0      # dV/dt about +0.22 near t = 0.74 s (w(0) = +-0.5 v)
 
 
 def test_eq14_is_proved_and_its_kv_mutant_fails(ev):
-    res = chk.check_identity_proved(_claim("proof.eq14"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"],
-                                    "eq14", "proof.eq14.edge")
+    res = _run("proof.eq14", ev)
     assert res.verdict == "proved" and res.details["symbolic"]["single_pair_is_not_zero"]
-
-    def kv_quarter(fs):   # (14) with k_v/4 in place of k_v/2
-        return fs.replace(dV14=fs.dV14 - 0.5 * fs.dV_kv)
-
-    bad = chk.check_identity_proved(_claim("proof.eq14"), BUDGET, ev["functional_meets"], ev["functional_meets_fine"],
-                                    "eq14", "proof.eq14.edge", mutant=kv_quarter)
+    bad = _run("proof.eq14", ev, mutant=chk.kv_quarter_in_eq14)
     assert bad.verdict == "violated"
 
 
@@ -350,18 +391,13 @@ def test_eq14_edge_proof_rejects_a_wrong_coupling_factor():
     assert prove(ok - extra, statement="", substitutions=[])["verdict"] == "inconclusive"
 
 
-def test_eq19_is_conditional_and_its_mutant_without_the_delay_correction_fails(ev, hard):
+def test_eq19_is_conditional_and_its_mutant_without_the_delay_correction_fails(ev):
     """(19) is (20) before D_i is named: conditional (rest histories hold, the exact non-rest case fails);
     with K_D,i in place of K_D,i - k_P T |N_i| I (the correction dropped) it fails even for rest histories."""
-    res = chk._combined(_claim("proof.eq19"), BUDGET, ev["functional_meets"], "balance20", chk.REST_ASSUMPTION,
-                        hard=hard, families=("rest0", "rest"))
+    res = _run("proof.eq19", ev)
     assert res.verdict == "conditional" and res.certificate == "exact"
     assert res.counterexample["exact"]["value"] == "5"
-
-    def no_correction(fs):
-        corr = np.asarray(fs.k_P)[..., None] * np.sum(fs.int_X - fs.eq18_margin, axis=-1)
-        return fs.replace(balance=fs.balance + corr)
-
-    bad = chk.check_nonpositive(_claim("proof.eq19"), BUDGET, ev["functional_meets"], "balance20", kinds=chk.REST_KINDS,
-                                mutant=no_correction)
+    bad = chk.check_nonpositive(CLAIMS["proof.eq19"], BUDGET, ev["functional_meets"], "balance20",
+                                kinds=chk.REST_KINDS, mutant=chk.balance_without_delay_correction)
     assert bad.verdict == "violated"
+    assert _run("proof.eq19", ev, mutant=chk.balance_without_delay_correction).verdict == "violated"
