@@ -14,14 +14,15 @@ No sympy here: the exact (rational / symbolic) versions live in :mod:`attsync_ve
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
-from ..core.network import sum_by_source
+from ..core.network import Network, sum_by_source
 from ..errors import ShapeError
 from ..sim.quadrature import simpson
 from ..sim.rkmk4 import rkmk4_step
@@ -39,6 +40,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+#: ordered pairs ``(src, dst)`` of node indices: ``j in N_i`` for ``i = src[k]``, ``j = dst[k]``
+Pairs = tuple[np.ndarray, np.ndarray]
 EPS = float(np.finfo(np.float64).eps)
 
 
@@ -67,7 +70,8 @@ class TrigSignal:
         a = np.asarray(self.a, dtype=np.float64)
         b = np.asarray(self.b, dtype=np.float64)
         if c0.shape[-1:] != (3,) or a.shape != b.shape or a.shape[-1:] != (3,) or a.shape[:-2] != c0.shape[:-1]:
-            raise ShapeError(f"TrigSignal: c0 (..., 3) and a, b (..., K, 3) expected, got {c0.shape}, {a.shape}, {b.shape}")
+            raise ShapeError(f"TrigSignal: c0 (..., 3) and a, b (..., K, 3) expected, got {c0.shape}, {a.shape}, "
+                             f"{b.shape}")
         object.__setattr__(self, "c0", c0)
         object.__setattr__(self, "a", a)
         object.__setattr__(self, "b", b)
@@ -78,7 +82,7 @@ class TrigSignal:
         return int(self.a.shape[-2])
 
     @classmethod
-    def constant(cls, w: ArrayLike) -> "TrigSignal":
+    def constant(cls, w: ArrayLike) -> TrigSignal:
         w = np.asarray(w, dtype=np.float64)
         z = np.zeros(w.shape[:-1] + (0, 3))
         return cls(c0=w, a=z, b=z, nu=1.0)
@@ -88,11 +92,11 @@ class TrigSignal:
         k = np.arange(1, self.order + 1, dtype=np.float64) * self.nu * float(t)
         return self.c0 + np.einsum("k,...kd->...d", np.cos(k), self.a) + np.einsum("k,...kd->...d", np.sin(k), self.b)
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return {"c0": self.c0.tolist(), "a": self.a.tolist(), "b": self.b.tolist(), "nu": self.nu}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "TrigSignal":
+    def from_dict(cls, d: Mapping[str, Any]) -> TrigSignal:
         a = np.asarray(d["a"], dtype=np.float64)
         c0 = np.asarray(d["c0"], dtype=np.float64)
         if a.size == 0:
@@ -109,7 +113,8 @@ def relative_velocity(R_i: ArrayLike, R_j: ArrayLike, w_i: ArrayLike, w_j: Array
     return np.asarray(w_i) - np.einsum("...ab,...b->...a", Q, np.asarray(w_j, dtype=np.float64))
 
 
-def passivity_integrand(R_i, R_j, w_i, w_j, *, w_rel: Callable = relative_velocity) -> FloatArray:
+def passivity_integrand(R_i: ArrayLike, R_j: ArrayLike, w_i: ArrayLike, w_j: ArrayLike, *,
+                        w_rel: Callable = relative_velocity) -> FloatArray:
     """The integrand of (5), ``w_ij^T skew_vee(R_j^T R_i)``. Shape ``(...)``."""
     Q = np.swapaxes(np.asarray(R_j), -1, -2) @ np.asarray(R_i)
     return np.sum(w_rel(R_i, R_j, w_i, w_j) * so3.skew_vee(Q), axis=-1)
@@ -146,7 +151,11 @@ def integrate_kinematics(R0: ArrayLike, signal: Callable[[float], FloatArray], t
         t = k * h
         w = [np.broadcast_to(signal(t), R.shape[:-1]), np.broadcast_to(signal(t + 0.5 * h), R.shape[:-1]),
              np.broadcast_to(signal(t + h), R.shape[:-1])]
-        R = rkmk4_step(R, h, lambda s, u: w[(s + 1) // 2])  # stages at t, t + h/2 (twice), t + h
+
+        def stage_velocity(s: int, _u: FloatArray | None, w: list = w) -> FloatArray:
+            return w[(s + 1) // 2]      # stages at t, t + h/2 (twice), t + h; a prescribed w(t) ignores u
+
+        R = rkmk4_step(R, h, stage_velocity)
         out[k + 1] = R
     return out
 
@@ -159,7 +168,8 @@ def gauss_legendre(f: Callable[[FloatArray], FloatArray], a: float, b: float, n:
 
 
 # ----------------------------------------------------------------------------- model identities
-def eq3_residual(R_i, R_j, w_i, w_j, *, w_rel: Callable = relative_velocity) -> FloatArray:
+def eq3_residual(R_i: ArrayLike, R_j: ArrayLike, w_i: ArrayLike, w_j: ArrayLike, *,
+                 w_rel: Callable = relative_velocity) -> FloatArray:
     """Eq. (3): ``d/dt (R_j^T R_i) = R_j^T R_i S(w_i - R_i^T R_j w_j)``.
 
     The left side is the product rule with the kinematics (1) substituted,
@@ -173,7 +183,7 @@ def eq3_residual(R_i, R_j, w_i, w_j, *, w_rel: Callable = relative_velocity) -> 
     return np.max(np.abs(lhs - rhs), axis=(-2, -1))
 
 
-def eq4_residual(axis, theta, *, sine: Callable = np.sin) -> FloatArray:
+def eq4_residual(axis: ArrayLike, theta: ArrayLike, *, sine: Callable = np.sin) -> FloatArray:
     """Eq. (4) and ``skew_vee(R) = sin(theta) n`` for ``R = exp(theta n)``, ``|n| = 1``
     (``sine`` is replaceable for mutant tests).
 
@@ -191,21 +201,21 @@ def eq4_residual(axis, theta, *, sine: Callable = np.sin) -> FloatArray:
     return np.maximum(r1, r2)
 
 
-def trace_kinetic_residual(R, w, *, factor: float = 2.0) -> FloatArray:
+def trace_kinetic_residual(R: ArrayLike, w: ArrayLike, *, factor: float = 2.0) -> FloatArray:
     """``tr(dR/dt^T dR/dt) - factor w^T w`` with ``dR/dt = R S(w)`` (used in (18)); ``factor=2`` is the paper's."""
     Rd = np.asarray(R) @ so3.hat(w)
     return np.einsum("...ab,...ab->...", Rd, Rd) - factor * np.sum(np.asarray(w) ** 2, axis=-1)
 
 
-def trace_hat_residual(A, w, *, factor: float = -2.0) -> FloatArray:
+def trace_hat_residual(A: ArrayLike, w: ArrayLike, *, factor: float = -2.0) -> FloatArray:
     """``tr(A S(w)) - factor skew_vee(A)^T w`` for any 3x3 ``A`` (used in (17)); the paper's factor is -2."""
     lhs = np.trace(np.asarray(A) @ so3.hat(w), axis1=-2, axis2=-1)
     return lhs - factor * np.sum(so3.skew_vee(A) * np.asarray(w), axis=-1)
 
 
 # ----------------------------------------------------------------------------- Lemma 1
-def lemma1_sides(R_i0, R_j0, signal_i: Callable, signal_j: Callable, t_end: float, steps: int, *,
-                 storage: Callable = so3.phi, w_rel: Callable = relative_velocity) -> dict:
+def lemma1_sides(R_i0: ArrayLike, R_j0: ArrayLike, signal_i: Callable, signal_j: Callable, t_end: float, steps: int,
+                 *, storage: Callable = so3.phi, w_rel: Callable = relative_velocity) -> dict[str, Any]:
     """Both sides of (5) along the kinematics (1) driven by prescribed signals.
 
     Integrates ``R_i' = R_i S(w_i(t))``, ``R_j' = R_j S(w_j(t))`` by RKMK4 with ``steps``
@@ -239,8 +249,8 @@ def lemma1_sides(R_i0, R_j0, signal_i: Callable, signal_j: Callable, t_end: floa
             "passivity_margin": margin, "scale": scale}
 
 
-def lemma1_levels(R_i0, R_j0, signal_i: Callable, signal_j: Callable, t_end: float, steps: int, *,
-                  storage: Callable = so3.phi, w_rel: Callable = relative_velocity) -> dict:
+def lemma1_levels(R_i0: ArrayLike, R_j0: ArrayLike, signal_i: Callable, signal_j: Callable, t_end: float,
+                  steps: int, *, storage: Callable = so3.phi, w_rel: Callable = relative_velocity) -> dict[str, Any]:
     """(5) and the passivity inequality at ``steps``, ``2 steps`` and ``4 steps`` (step halved twice).
 
     Returns ``r`` (residuals of (5) at the three levels), ``p`` (passivity margins
@@ -259,8 +269,9 @@ def lemma1_levels(R_i0, R_j0, signal_i: Callable, signal_j: Callable, t_end: flo
     return {"r": r, "p": p, "floor": floor, "tol_r": np.abs(r[1] - r[2]) + floor, "tol_p": np.abs(p[1] - p[2]) + floor}
 
 
-def lemma1_constant_sides(R_i0, R_j0, w_i, w_j, t_end: float, *, nodes: int = 24,
-                          storage: Callable = so3.phi, w_rel: Callable = relative_velocity) -> dict:
+def lemma1_constant_sides(R_i0: ArrayLike, R_j0: ArrayLike, w_i: ArrayLike, w_j: ArrayLike, t_end: float, *,
+                          nodes: int = 24, storage: Callable = so3.phi,
+                          w_rel: Callable = relative_velocity) -> dict[str, Any]:
     """(5) for constant velocities, in closed form: ``R_i(t) = R_i(0) exp(t w_i)``.
 
     The integral is computed by composite Gauss-Legendre (``nodes`` per panel, one panel per
@@ -275,11 +286,12 @@ def lemma1_constant_sides(R_i0, R_j0, w_i, w_j, t_end: float, *, nodes: int = 24
     edges = np.linspace(0.0, t_end, panels + 1)
     total = 0.0
     absint = 0.0
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
         t = 0.5 * (b - a) * x + 0.5 * (b + a)
         Ri = R_i0[None] @ so3.exp(t.reshape((-1,) + (1,) * (w_i.ndim - 1) + (1,)) * w_i[None])
         Rj = R_j0[None] @ so3.exp(t.reshape((-1,) + (1,) * (w_j.ndim - 1) + (1,)) * w_j[None])
-        f = passivity_integrand(Ri, Rj, np.broadcast_to(w_i, Ri.shape[:-1]), np.broadcast_to(w_j, Rj.shape[:-1]), w_rel=w_rel)
+        f = passivity_integrand(Ri, Rj, np.broadcast_to(w_i, Ri.shape[:-1]), np.broadcast_to(w_j, Rj.shape[:-1]),
+                                w_rel=w_rel)
         total = total + 0.5 * (b - a) * np.tensordot(wts, f, axes=(0, 0))
         absint = absint + 0.5 * (b - a) * np.tensordot(wts, np.abs(f), axes=(0, 0))
     Q0 = np.swapaxes(R_j0, -1, -2) @ R_i0
@@ -291,12 +303,12 @@ def lemma1_constant_sides(R_i0, R_j0, w_i, w_j, t_end: float, *, nodes: int = 24
 
 
 # ----------------------------------------------------------------------------- Lemma 2
-def frobenius(A, B) -> FloatArray:
+def frobenius(A: ArrayLike, B: ArrayLike) -> FloatArray:
     """``tr(A^T B)`` over the last two axes."""
     return np.einsum("...ab,...ab->...", np.asarray(A), np.asarray(B))
 
 
-def lemma2_integrals(A_fn: Callable, B_fn: Callable, t_end: float, nodes: int, *, panels: int = 1) -> dict:
+def lemma2_integrals(A_fn: Callable, B_fn: Callable, t_end: float, nodes: int, *, panels: int = 1) -> dict[str, Any]:
     """Quadrature (composite Gauss-Legendre) of the integrals in (7)-(8).
 
     ``A_fn``, ``B_fn`` map times ``(m,)`` to matrices ``(m, ..., p, q)``. Returns ``IAB``
@@ -304,22 +316,22 @@ def lemma2_integrals(A_fn: Callable, B_fn: Callable, t_end: float, nodes: int, *
     """
     x, wts = np.polynomial.legendre.leggauss(int(nodes))
     edges = np.linspace(0.0, float(t_end), int(panels) + 1)
-    acc = None
-    for a, b in zip(edges[:-1], edges[1:]):
+    acc: list[FloatArray] = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
         t = 0.5 * (b - a) * x + 0.5 * (b + a)
         A, B = np.asarray(A_fn(t)), np.asarray(B_fn(t))
         vals = [frobenius(A, B), frobenius(A, A), frobenius(B, B), A]
         part = [0.5 * (b - a) * np.tensordot(wts, v, axes=(0, 0)) for v in vals]
-        acc = part if acc is None else [p + q for p, q in zip(acc, part)]
-    return dict(zip(("IAB", "IAA", "IBB", "intA"), acc))
+        acc = part if not acc else [p + q for p, q in zip(acc, part, strict=True)]
+    return dict(zip(("IAB", "IAA", "IBB", "intA"), acc, strict=True))
 
 
-def eq7_margin(IAB, IAA, IBB) -> FloatArray:
+def eq7_margin(IAB: ArrayLike, IAA: ArrayLike, IBB: ArrayLike) -> FloatArray:
     """(7): ``[int tr(A^T A)]^(1/2) [int tr(B^T B)]^(1/2) - int tr(A^T B)`` (>= 0 when (7) holds)."""
     return np.sqrt(np.asarray(IAA) * np.asarray(IBB)) - np.asarray(IAB)
 
 
-def eq8_margin(intA, IAA, t_end, *, factor: float = 1.0) -> FloatArray:
+def eq8_margin(intA: ArrayLike, IAA: ArrayLike, t_end: ArrayLike, *, factor: float = 1.0) -> FloatArray:
     """(8): ``factor * t int tr(A^T A) - tr{[int A]^T [int A]}`` (>= 0 when (8) holds; paper: factor 1)."""
     return factor * np.asarray(t_end) * np.asarray(IAA) - frobenius(intA, intA)
 
@@ -335,28 +347,29 @@ class SmoothMatrixFunction:
     lam: float
     mu: float
 
-    def __call__(self, t) -> FloatArray:
-        t = np.asarray(t, dtype=np.float64)
-        basis = np.stack([np.ones_like(t), np.sin(self.nu * t + self.p), np.exp(-self.lam * t), t * np.cos(self.mu * t)])
+    def __call__(self, t: ArrayLike) -> FloatArray:
+        tt = np.asarray(t, dtype=np.float64)
+        basis = np.stack([np.ones_like(tt), np.sin(self.nu * tt + self.p), np.exp(-self.lam * tt),
+                          tt * np.cos(self.mu * tt)])
         return np.tensordot(basis.T, np.asarray(self.C), axes=(1, 0))
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return {"C": np.asarray(self.C).tolist(), "nu": self.nu, "p": self.p, "lam": self.lam, "mu": self.mu}
 
 
 # ----------------------------------------------------------------------------- (15), (17)
-def ordered_pairs(network) -> tuple[np.ndarray, np.ndarray]:
+def ordered_pairs(network: Network) -> Pairs:
     """The paper's ordered pairs ``(i, j in N_i)``: every edge in both directions."""
     return np.asarray(network.src), np.asarray(network.dst)
 
 
-def directed_pairs(network) -> tuple[np.ndarray, np.ndarray]:
+def directed_pairs(network: Network) -> Pairs:
     """One direction of each edge only (``i < j``): a MUTANT of the undirected double sum."""
     e = np.asarray(network.edges)
     return e[:, 0], e[:, 1]
 
 
-def eq15_sides(R, w, pairs) -> tuple[FloatArray, FloatArray]:
+def eq15_sides(R: ArrayLike, w: ArrayLike, pairs: Pairs) -> tuple[FloatArray, FloatArray]:
     """Both sides of (15) over the ordered ``pairs = (src, dst)``.
 
     ``lhs = 1/2 sum (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i)``,
@@ -371,7 +384,7 @@ def eq15_sides(R, w, pairs) -> tuple[FloatArray, FloatArray]:
     return lhs, rhs
 
 
-def eq17_sides(R_i, R_j, R_j_delayed, w_i) -> tuple[FloatArray, FloatArray]:
+def eq17_sides(R_i: ArrayLike, R_j: ArrayLike, R_j_delayed: ArrayLike, w_i: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Both sides of (17): ``X_ij = w_i^T [skew_vee(R_j^T R_i) - skew_vee(R_j^T(t-T) R_i)]`` and
     ``-(1/2) tr{(R_j - R_j(t-T))^T R_i S(w_i)}``."""
     R_i, R_j, R_d = (np.asarray(x, dtype=np.float64) for x in (R_i, R_j, R_j_delayed))
@@ -382,15 +395,15 @@ def eq17_sides(R_i, R_j, R_j_delayed, w_i) -> tuple[FloatArray, FloatArray]:
 
 
 # ----------------------------------------------------------------------------- (24)-(28)
-def _T(A):
+def _T(A: FloatArray) -> FloatArray:
     return np.swapaxes(A, -1, -2)
 
 
-def _tr(A):
+def _tr(A: FloatArray) -> FloatArray:
     return np.trace(A, axis1=-2, axis2=-1)
 
 
-def node_sums(R, pairs, n: int) -> FloatArray:
+def node_sums(R: ArrayLike, pairs: Pairs, n: int) -> FloatArray:
     """``sum_{j in N_i} skew_vee(R_j^T R_i)`` per node (the left side of (24)); ``(..., n, 3)``."""
     src, dst = pairs
     R = np.asarray(R, dtype=np.float64)
@@ -398,12 +411,12 @@ def node_sums(R, pairs, n: int) -> FloatArray:
     return sum_by_source(sv, src, n, axis=-2)
 
 
-def eq24_residual(R, pairs, n: int) -> FloatArray:
+def eq24_residual(R: ArrayLike, pairs: Pairs, n: int) -> FloatArray:
     """``max_i |sum_{j in N_i} skew_vee(R_j^T R_i)|``: zero exactly on the equilibria of (24)."""
     return np.max(np.linalg.norm(node_sums(R, pairs, n), axis=-1), axis=-1)
 
 
-def incidence(network) -> FloatArray:
+def incidence(network: Network) -> FloatArray:
     """Signed incidence matrix ``B (n, E)``; the node sums of antisymmetric edge vectors
     ``y_ji = -y_ij`` (as ``skew_vee(R_i^T R_j) = -skew_vee(R_j^T R_i)``) are ``(B kron I3) x``."""
     e = np.asarray(network.edges)
@@ -413,13 +426,13 @@ def incidence(network) -> FloatArray:
     return B
 
 
-def _pair_arrays(R, pairs):
+def _pair_arrays(R: ArrayLike, pairs: Pairs) -> tuple[FloatArray, FloatArray, FloatArray]:
     src, dst = pairs
     R = np.asarray(R, dtype=np.float64)
     return R, R[..., src, :, :], R[..., dst, :, :]
 
 
-def eq25_parts(R, pairs) -> dict:
+def eq25_parts(R: ArrayLike, pairs: Pairs) -> dict[str, Any]:
     """The expressions of (25) over all nodes ``l`` and ordered pairs ``(i, j)``.
 
     Returns ``lhs`` = ``sum_i sum_l skew_vee^T(R_l^T R_i) sum_j skew_vee(R_j^T R_i)``,
@@ -441,13 +454,16 @@ def eq25_parts(R, pairs) -> dict:
     JtI = _T(Rj_) @ Ri_
     term_final = 0.25 * (_tr(LtI) - _tr(LtI @ JtI))
     term_corr = 0.25 * (_tr(_T(Rl) @ Rj_) - _tr(LtI @ JtI))
-    s = lambda x: np.sum(x, axis=(-2, -1))
+
+    def s(x: FloatArray) -> FloatArray:
+        return np.sum(x, axis=(-2, -1))
+
     scale = 1.0 + s(np.abs(term_lhs)) + s(np.abs(0.25 * _tr(LtI))) + s(np.abs(0.25 * _tr(LtI @ JtI)))
     return {"lhs": s(term_lhs), "middle": s(term_mid), "final": s(term_final), "term_lhs": term_lhs,
             "term_middle": term_mid, "term_final": term_final, "term_final_corrected": term_corr, "scale": scale}
 
 
-def eq26_sides(R, pairs) -> tuple[FloatArray, FloatArray, FloatArray]:
+def eq26_sides(R: ArrayLike, pairs: Pairs) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(26): ``sum_i sum_l sum_j tr(R_l^T R_j)`` and ``sum_i sum_l sum_j tr(R_l^T R_i)`` and a scale."""
     R, Ri, Rj = _pair_arrays(R, pairs)
     M = np.sum(R, axis=-3)[..., None, :, :]
@@ -465,7 +481,7 @@ EQ27_READINGS = {
 }
 
 
-def eq27_value(R, pairs, reading: str = "a") -> tuple[FloatArray, FloatArray]:
+def eq27_value(R: ArrayLike, pairs: Pairs, reading: str = "a") -> tuple[FloatArray, FloatArray]:
     """``1/4 sum_i sum_l sum_{j in N_i}`` of the bracket of (27) under ``reading`` (see
     :data:`EQ27_READINGS`). Returns ``(value, scale)``."""
     R, Ri, Rj = _pair_arrays(R, pairs)
@@ -487,19 +503,20 @@ def eq27_value(R, pairs, reading: str = "a") -> tuple[FloatArray, FloatArray]:
     return 0.25 * np.sum(terms, axis=(-2, -1)), 1.0 + 0.25 * np.sum(np.abs(_tr(S)) + np.abs(_tr(S @ J)), axis=(-2, -1))
 
 
-def pair_eigenvalues(R) -> FloatArray:
+def pair_eigenvalues(R: ArrayLike) -> FloatArray:
     """Eigenvalues (ascending) of ``R_l^T R_i + R_i^T R_l`` for all ``(i, l)``; shape ``(..., n, n, 3)``."""
     R = np.asarray(R, dtype=np.float64)
     X = _T(R[..., None, :, :, :]) @ R[..., :, None, :, :]   # [i, l] -> R_l^T R_i
     return np.linalg.eigvalsh(X + _T(X))
 
 
-def theorem2_margin(R) -> FloatArray:
+def theorem2_margin(R: ArrayLike) -> FloatArray:
     """``min_{i,l} lambda_min(R_l^T R_i + R_i^T R_l)``: positive iff Theorem 2's assumption holds."""
     return np.min(pair_eigenvalues(R)[..., 0], axis=(-2, -1))
 
 
-def eq28_sides(R, pairs, *, eigenvalue: str = "min", coefficient: float = 0.25) -> tuple[FloatArray, FloatArray, FloatArray]:
+def eq28_sides(R: ArrayLike, pairs: Pairs, *, eigenvalue: str = "min",
+               coefficient: float = 0.25) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(28): ``lhs = sum_i sum_l skew_vee^T(R_l^T R_i) sum_j skew_vee(R_j^T R_i)`` and
     ``rhs = coefficient * sum_i sum_l sum_j lambda(R_l^T R_i + R_i^T R_l) tr(I - R_j^T R_i)``
     with ``lambda`` the smallest (paper) or largest (``eigenvalue="max"``, a MUTANT) eigenvalue.
@@ -516,7 +533,8 @@ def eq28_sides(R, pairs, *, eigenvalue: str = "min", coefficient: float = 0.25) 
     return lhs, rhs, scale
 
 
-def eq28_conclusion_bounds(R, pairs, n: int, *, coefficient: float = 0.25) -> tuple[float, float, float, float]:
+def eq28_conclusion_bounds(R: ArrayLike, pairs: Pairs, n: int, *,
+                           coefficient: float = 0.25) -> tuple[float, float, float, float]:
     """The quantitative conclusion of (25) and (28) under Theorem 2's assumption: (28) gives
     ``lhs(25) >= coefficient sum_i lambda_i sum_{j in N_i} tr(I - R_j^T R_i)`` with ``lambda_i = sum_l
     lambda_min(R_l^T R_i + R_i^T R_l)`` (> 0 under the assumption) and every term >= 0, so every edge gap
@@ -533,7 +551,8 @@ def eq28_conclusion_bounds(R, pairs, n: int, *, coefficient: float = 0.25) -> tu
 
 
 # ----------------------------------------------------------------------------- equilibria of (24)
-def antipodal_tree_equilibrium(network, R_root, flips, axes) -> FloatArray:
+def antipodal_tree_equilibrium(network: Network, R_root: ArrayLike, flips: Sequence[bool] | NDArray[np.bool_],
+                               axes: Sequence[ArrayLike] | FloatArray) -> FloatArray:
     """An equilibrium of (24) on a tree: along each tree edge the relative rotation is the
     identity (``flips[e] = False``) or a half turn about ``axes[e]``, so every
     ``skew_vee(R_j^T R_i) = 0``. Built breadth-first from node 0; shape ``(n, 3, 3)``."""
@@ -558,7 +577,7 @@ def antipodal_tree_equilibrium(network, R_root, flips, axes) -> FloatArray:
     return R
 
 
-def twisted_ring(n: int, q: int, R0=None) -> FloatArray:
+def twisted_ring(n: int, q: int, R0: ArrayLike | None = None) -> FloatArray:
     """``R_k = R0 exp(2 pi q k / n e_z)`` on ``ring:n``: an equilibrium of (24) (each node's two
     neighbour terms cancel) that is not synchronized for ``q != 0 mod n``."""
     k = np.arange(n)

@@ -19,21 +19,26 @@ place the toolkit imports sympy.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from fractions import Fraction
+from typing import Any
 
-import sympy as sp
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
+from .ring import GENERIC_SUBST, KINEMATICS_SUBST, ROTATION_SUBST, Ctx, SymMatrix, hat, is_zero, prove, vector, vee_skew
 from .steps import STEP_PROOFS
-from .ring import (GENERIC_SUBST, KINEMATICS_SUBST, ROTATION_SUBST, Ctx, SymMatrix, hat, is_zero, prove, vector,
-                   vee_skew)
 
 __all__ = [
     "hat",
     "vee_skew",
     "prove",
+    "is_zero",
+    "Ctx",
+    "SymMatrix",
     "PROOFS",
     "run_proof",
     "lemma2_exact",
+    "lemma2_exact_fractions",
 ]
 
 
@@ -57,7 +62,8 @@ def _eq4() -> dict:
     r2 = vee_skew(R) - sp.sin(th) * n
     return prove(sp.Matrix.vstack(r1.reshape(9, 1), r2),
                  statement="(4) skew(R_j^T R_i) = (R_j^T R_i - R_i^T R_j)/2; skew_vee(exp(theta S(n))) = sin(theta) n",
-                 substitutions=[GENERIC_SUBST + " for R_i, R_j", "Rodrigues R = I + sin(theta) S(n) + (1 - cos(theta)) S(n)^2"])
+                 substitutions=[GENERIC_SUBST + " for R_i, R_j",
+                                "Rodrigues R = I + sin(theta) S(n) + (1 - cos(theta)) S(n)^2"])
 
 
 def _trace_kinetic() -> dict:
@@ -82,7 +88,8 @@ def _lemma1_differential() -> dict:
     dphi = -Qdot.trace() / 2          # d/dt phi(Q) = d/dt tr(I - Q)/2
     wij = wi - Ri.T * Rj * wj
     return prove(dphi - wij.dot(vee_skew(Rj.T * Ri)),
-                 statement="d/dt phi(R_j^T R_i) = w_ij^T skew_vee(R_j^T R_i) (the integrand of (5) is an exact derivative)",
+                 statement="d/dt phi(R_j^T R_i) = w_ij^T skew_vee(R_j^T R_i) (the integrand of (5) is an exact "
+                           "derivative)",
                  substitutions=[ROTATION_SUBST, KINEMATICS_SUBST, "phi(R) = tr(I - R)/2"])
 
 
@@ -125,8 +132,9 @@ def _eq25_term_corrected() -> dict:
     Ri, Rj, Rl = _three()
     lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
     rhs = (Rl.T * Rj - Rl.T * Ri * Rj.T * Ri).trace() / 4
-    return prove(lhs - rhs, statement="term by term: skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = 1/4 tr[R_l^T R_j - R_l^T R_i R_j^T R_i] "
-                 "(R_l^T R_j, not R_l^T R_i: the printed last form of (25) needs the relabelling (26))",
+    return prove(lhs - rhs, statement="term by term: skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = 1/4 tr[R_l^T R_j - "
+                 "R_l^T R_i R_j^T R_i] (R_l^T R_j, not R_l^T R_i: the printed last form of (25) needs the relabelling "
+                 "(26))",
                  substitutions=[ROTATION_SUBST])
 
 
@@ -134,7 +142,8 @@ def _eq25_term_printed() -> dict:
     Ri, Rj, Rl = _three()
     lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
     rhs = (Rl.T * Ri - Rl.T * Ri * Rj.T * Ri).trace() / 4
-    return prove(lhs - rhs, statement="(25) reading b: the printed last form term by term (without summing over the graph)",
+    return prove(lhs - rhs,
+                 statement="(25) reading b: the printed last form term by term (without summing over the graph)",
                  substitutions=[ROTATION_SUBST])
 
 
@@ -147,7 +156,8 @@ def _eq27_term() -> dict:
     rhs = ab + ((Rl.T * Ri).trace() - (Rl.T * Rj).trace()) / 2
     return prove(lhs - rhs, statement="(27) reading a, term by term: 1/4 tr[S - S R_j^T R_i] = skew_vee^T(R_l^T R_i) "
                  "skew_vee(R_j^T R_i) + 1/2 [tr(R_l^T R_i) - tr(R_l^T R_j)] with S = R_l^T R_i + R_i^T R_l; "
-                 "the bracket sums to 0 over the graph by (26), so (27)a equals the left side of (25) on every configuration",
+                 "the bracket sums to 0 over the graph by (26), so (27)a equals the left side of (25) on every "
+                 "configuration",
                  substitutions=[ROTATION_SUBST])
 
 
@@ -164,7 +174,8 @@ def _eq27_d_term() -> dict:
     Ri, Rj, Rl = _three()
     S = Rl.T * Ri + Ri.T * Rl
     d = S.trace() - (Rl.T * Ri).trace() - (Ri.T * Rl * Rj.T * Ri).trace()
-    return prove(d - ((Rl.T * Ri).trace() - (Rl.T * Rj).trace()), statement="(27) reading d, term by term: the bracket is "
+    return prove(d - ((Rl.T * Ri).trace() - (Rl.T * Rj).trace()),
+                 statement="(27) reading d, term by term: the bracket is "
                  "tr(R_l^T R_i) - tr(R_l^T R_j), which sums to 0 over the graph by (26) on EVERY configuration "
                  "(so reading d is vacuous, not a reformulation of (25))", substitutions=[ROTATION_SUBST])
 
@@ -197,7 +208,7 @@ PROOFS = {
 }
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _cached(name: str) -> tuple:
     rec = PROOFS[name]()
     return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in rec.items()))
@@ -218,7 +229,8 @@ def _poly_matrix(coeffs, t):
     return sp.Matrix(p, q, lambda a, b: sum(sp.Rational(str(Fraction(coeffs[k][a][b]))) * t**k for k in range(deg)))
 
 
-def lemma2_exact(A_coeffs, B_coeffs, t_end, *, factor8=1) -> dict:
+def lemma2_exact(A_coeffs: Sequence[Any], B_coeffs: Sequence[Any], t_end: Fraction | int | str, *,
+                 factor8: Fraction | int | str = 1) -> dict:
     """(7) and (8) for polynomial matrix functions, integrated exactly in rational arithmetic.
 
     ``A(t) = sum_k A_coeffs[k] t^k`` (same for B; rational entries), on ``[0, t_end]``
@@ -230,8 +242,13 @@ def lemma2_exact(A_coeffs, B_coeffs, t_end, *, factor8=1) -> dict:
     t = sp.symbols("t", nonnegative=True)
     T = sp.Rational(str(Fraction(t_end)))
     A, B = _poly_matrix(A_coeffs, t), _poly_matrix(B_coeffs, t)
-    _tr = lambda X: X.trace()
-    integ = lambda e: sp.integrate(sp.expand(e), (t, 0, T))
+
+    def _tr(X: Any) -> Any:
+        return X.trace()
+
+    def integ(e: Any) -> Any:
+        return sp.integrate(sp.expand(e), (t, 0, T))
+
     IAB, IAA, IBB = integ(_tr(A.T * B)), integ(_tr(A.T * A)), integ(_tr(B.T * B))
     intA = A.applyfunc(integ)
     lhs8 = _tr(intA.T * intA)
@@ -256,7 +273,8 @@ def _polyint(p: list, T: Fraction) -> Fraction:
     return sum((c * T ** (k + 1) / (k + 1) for k, c in enumerate(p)), Fraction(0))
 
 
-def lemma2_exact_fractions(A_coeffs, B_coeffs, t_end, *, factor8=1, no_sqrt7: bool = False) -> dict:
+def lemma2_exact_fractions(A_coeffs: Sequence[Any], B_coeffs: Sequence[Any], t_end: Fraction | int | str, *,
+                           factor8: Fraction | int | str = 1, no_sqrt7: bool = False) -> dict:
     """The same quantities as :func:`lemma2_exact` with Python ``Fraction`` polynomial
     arithmetic (exact, and ~50x faster than ``sympy.integrate``); cross-checked against it
     in ``tests/test_symbolic.py``. ``no_sqrt7`` drops the square roots of (7) (a MUTANT)."""
@@ -278,5 +296,6 @@ def lemma2_exact_fractions(A_coeffs, B_coeffs, t_end, *, factor8=1, no_sqrt7: bo
         # margin sqrt(IAA IBB) - IAB without cancellation: (IAA IBB - IAB^2) / (sqrt(IAA IBB) + IAB) for IAB > 0
         root = float(IAA * IBB) ** 0.5
         m7 = float(IAA * IBB - IAB * IAB) / (root + float(IAB)) if IAB > 0 else root - float(IAB)
-    return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": bool(eq7), "eq7_gap": str(IAA * IBB - IAB * IAB),
-            "eq7_margin": m7, "eq8_holds": bool(m8 >= 0), "eq8_margin_exact": str(m8), "eq8_margin": float(m8)}
+    return {"IAB": str(IAB), "IAA": str(IAA), "IBB": str(IBB), "eq7_holds": bool(eq7),
+            "eq7_gap": str(IAA * IBB - IAB * IAB), "eq7_margin": m7, "eq8_holds": bool(m8 >= 0),
+            "eq8_margin_exact": str(m8), "eq8_margin": float(m8)}

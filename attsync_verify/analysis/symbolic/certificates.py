@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import functools
 
-import sympy as sp
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
 __all__ = ["certificate_steps", "certificate_step"]
 
@@ -131,8 +131,8 @@ def _critical_quaternion():
     # |a|^2 |b|^2 R(b)^T R(a) = Q(b)^T Q(a) (polynomial)
     sv = _skew_vee((_rot(b) * nb).applyfunc(sp.cancel).T * (_rot(a) * na).applyfunc(sp.cancel))
     res += sum(sp.expand(x) ** 2 for x in (-c * sp.Matrix(rel[1:]) + sv / 2))
-    return _step("critical_quaternion", "a^* [(a.b) b - ((a.b)^2/|a|^2) a] = (0, -(|a|^2 |b|^2/2) skew_vee(R(b)^T R(a)))",
-                 res)
+    return _step("critical_quaternion",
+                 "a^* [(a.b) b - ((a.b)^2/|a|^2) a] = (0, -(|a|^2 |b|^2/2) skew_vee(R(b)^T R(a)))", res)
 
 
 def _convexity():
@@ -142,7 +142,8 @@ def _convexity():
     g = 1 - sp.cos(u - v)
     Hs = sp.hessian(g, (u, v))
     r2 = _residual_matrix(Hs - sp.cos(u - v) * sp.Matrix([[1, -1], [-1, 1]]))
-    return _step("convexity", "(1 - cos x)'' = cos x; Hessian of 1 - cos(p_u - p_v) = cos(p_u - p_v) [[1, -1], [-1, 1]]",
+    return _step("convexity",
+                 "(1 - cos x)'' = cos x; Hessian of 1 - cos(p_u - p_v) = cos(p_u - p_v) [[1, -1], [-1, 1]]",
                  sp.simplify(r1) ** 2 + sp.simplify(r2))
 
 
@@ -178,7 +179,10 @@ def _history_constant():
     return _step("history_constant", "constant speed c: J = T c^2, Q = T^2 c^2/2", r1 ** 2 + r2 ** 2)
 
 
-def _history_sin2(beta2=sp.Rational(3, 8)):
+_BETA2 = sp.Rational(3, 8)
+
+
+def _history_sin2(beta2=_BETA2):
     s = sp.Symbol("s", real=True)
     T = sp.Symbol("T", positive=True)
     al, be = sp.symbols("alpha beta", real=True)

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import time
 
-import sympy as sp
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
 __all__ = ["twisted_equilibrium_proof", "TWISTED_LATEX"]
 

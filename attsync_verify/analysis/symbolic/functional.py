@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import functools
 
-import sympy as sp
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
 __all__ = ["dW_steps"]
 

@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import html.entities
 import re
+from typing import Any
 
-import sympy as sp
-from sympy.printing.mathml import mathml
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
+from sympy.printing.mathml import mathml  # type: ignore[import-untyped]  # sympy ships no type information
 
 __all__ = ["to_mathml", "characteristic_matrix", "characteristic_matrix_mathml"]
 
@@ -26,7 +27,7 @@ _XML_ENTITIES = {"lt", "gt", "amp", "quot", "apos"}
 def _numeric_entities(markup: str) -> str:
     """HTML named entities (sympy writes ``&dd;``, ``&InvisibleTimes;``) as numeric references, so
     the markup is plain XML."""
-    def sub(m):
+    def sub(m: re.Match[str]) -> str:
         name = m.group(1)
         if name in _XML_ENTITIES:
             return m.group(0)
@@ -36,7 +37,7 @@ def _numeric_entities(markup: str) -> str:
     return _NAMED.sub(sub, markup)
 
 
-def to_mathml(expr, *, display: str = "inline") -> str:
+def to_mathml(expr: Any, *, display: str = "inline") -> str:
     """A sympy expression as one ``<math>`` element (presentation MathML, XML entities only).
 
     Parameters
@@ -73,7 +74,7 @@ class _Delta(sp.Function):
         return mrow
 
 
-def characteristic_matrix():
+def characteristic_matrix() -> Any:
     """``Delta(s) = s^2 H + s (k_v D + K_D + P) + k_P D - e^{-sT} (k_v s + k_P) A`` as a sympy expression
     in non-commuting symbols for the 3n x 3n blocks (H, K_D, P block-diagonal, D the degrees and A the
     adjacency, each Kronecker I3): the characteristic matrix of the linearization about

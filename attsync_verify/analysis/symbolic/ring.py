@@ -16,10 +16,11 @@ expanded numerator is the zero polynomial; a plain sympy expression is reduced b
 from __future__ import annotations
 
 import time
+from typing import Any
 
-import sympy as sp
-from sympy.polys.domains import QQ
-from sympy.polys.rings import ring
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
+from sympy.polys.domains import QQ  # type: ignore[import-untyped]  # sympy ships no type information
+from sympy.polys.rings import ring  # type: ignore[import-untyped]  # sympy ships no type information
 
 __all__ = ["ROTATION_SUBST", "GENERIC_SUBST", "KINEMATICS_SUBST", "Frac", "Ctx", "SymMatrix", "hat", "vee_skew",
            "vector", "is_zero", "prove"]
@@ -35,42 +36,42 @@ class Frac:
 
     __slots__ = ("ctx", "num", "den")
 
-    def __init__(self, ctx, num, den):
+    def __init__(self, ctx: Ctx, num: Any, den: tuple[int, ...]) -> None:
         self.ctx, self.num, self.den = ctx, num, den
 
-    def _lift(self, other):
+    def _lift(self, other: Any) -> Frac:
         if isinstance(other, Frac):
             return other
         return Frac(self.ctx, self.ctx.ring(other), (0,) * len(self.den))
 
-    def _common(self, other):
+    def _common(self, other: Any) -> tuple[Any, Any, tuple[int, ...]]:
         o = self._lift(other)
-        den = tuple(max(a, b) for a, b in zip(self.den, o.den))
+        den = tuple(max(a, b) for a, b in zip(self.den, o.den, strict=True))
         return self.ctx.raise_to(self, den), self.ctx.raise_to(o, den), den
 
-    def __add__(self, other):
+    def __add__(self, other: Any) -> Frac:
         a, b, den = self._common(other)
         return Frac(self.ctx, a + b, den)
 
     __radd__ = __add__
 
-    def __sub__(self, other):
+    def __sub__(self, other: Any) -> Frac:
         a, b, den = self._common(other)
         return Frac(self.ctx, a - b, den)
 
-    def __rsub__(self, other):
+    def __rsub__(self, other: Any) -> Frac:
         return self._lift(other) - self
 
-    def __neg__(self):
+    def __neg__(self) -> Frac:
         return Frac(self.ctx, -self.num, self.den)
 
-    def __mul__(self, other):
+    def __mul__(self, other: Any) -> Frac:
         o = self._lift(other)
-        return Frac(self.ctx, self.num * o.num, tuple(a + b for a, b in zip(self.den, o.den)))
+        return Frac(self.ctx, self.num * o.num, tuple(a + b for a, b in zip(self.den, o.den, strict=True)))
 
     __rmul__ = __mul__
 
-    def __truediv__(self, k):
+    def __truediv__(self, k: Any) -> Frac:
         return Frac(self.ctx, self.num * self.ctx.ring.domain.convert(sp.Rational(1, 1) / k), self.den)
 
     def is_zero(self) -> bool:
@@ -81,28 +82,28 @@ class Ctx:
     """A polynomial ring for one proof: quaternion generators per rotation, plus free symbols
     (generic 3x3 matrices, 3-vectors and scalars such as gains)."""
 
-    def __init__(self, rotations: list[str], generics: list[str], vectors: list[str], scalars: tuple = ()):
+    def __init__(self, rotations: list[str], generics: list[str], vectors: list[str], scalars: tuple = ()) -> None:
         names = [f"{r}_{c}" for r in rotations for c in "abcd"]
         names += [f"{g}_{k}" for g in generics for k in range(9)]
         names += [f"{v}_{k}" for v in vectors for k in range(3)]
         names += list(scalars)
         self.ring, *gens = ring(",".join(names), QQ)
-        self.gens = dict(zip(names, gens))
+        self.gens = dict(zip(names, gens, strict=True))
         self.rot_index = {r: k for k, r in enumerate(rotations)}
         self.N = [sum(self.gens[f"{r}_{c}"] ** 2 for c in "abcd") for r in rotations]
         self.zero_den = (0,) * len(rotations)
 
-    def raise_to(self, f: Frac, den) -> object:
+    def raise_to(self, f: Frac, den: tuple[int, ...]) -> Any:
         num = f.num
-        for k, (have, want) in enumerate(zip(f.den, den)):
+        for k, (have, want) in enumerate(zip(f.den, den, strict=True)):
             if want > have:
                 num = num * self.N[k] ** (want - have)
         return num
 
-    def scalar(self, poly, den=None) -> Frac:
+    def scalar(self, poly: Any, den: tuple[int, ...] | None = None) -> Frac:
         return Frac(self, poly, self.zero_den if den is None else den)
 
-    def rotation(self, name: str) -> "SymMatrix":
+    def rotation(self, name: str) -> SymMatrix:
         """``R = Q(q)/|q|^2`` (see module docstring)."""
         a, b, c, d = (self.gens[f"{name}_{x}"] for x in "abcd")
         den = tuple(1 if k == self.rot_index[name] else 0 for k in range(len(self.zero_den)))
@@ -115,13 +116,13 @@ class Ctx:
         """A free scalar symbol (declared in ``scalars``)."""
         return self.scalar(self.gens[name])
 
-    def generic(self, name: str) -> "SymMatrix":
+    def generic(self, name: str) -> SymMatrix:
         return SymMatrix([[self.scalar(self.gens[f"{name}_{3 * r + c}"]) for c in range(3)] for r in range(3)])
 
-    def vector(self, name: str) -> "SymMatrix":
+    def vector(self, name: str) -> SymMatrix:
         return SymMatrix([[self.scalar(self.gens[f"{name}_{k}"])] for k in range(3)])
 
-    def eye(self) -> "SymMatrix":
+    def eye(self) -> SymMatrix:
         one, zero = self.scalar(self.ring(1)), self.scalar(self.ring(0))
         return SymMatrix([[one if r == c else zero for c in range(3)] for r in range(3)])
 
@@ -129,35 +130,35 @@ class Ctx:
 class SymMatrix:
     """A small matrix of :class:`Frac` (rows of lists) with ``+ - *``, ``.T``, trace."""
 
-    def __init__(self, rows):
+    def __init__(self, rows: list[list[Any]]) -> None:
         self.rows = rows
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, int]:
         return len(self.rows), len(self.rows[0])
 
     @property
-    def T(self):
-        return SymMatrix([list(col) for col in zip(*self.rows)])
+    def T(self) -> SymMatrix:
+        return SymMatrix([list(col) for col in zip(*self.rows, strict=True)])
 
-    def __add__(self, o):
-        return SymMatrix([[a + b for a, b in zip(r, s)] for r, s in zip(self.rows, o.rows)])
+    def __add__(self, o: SymMatrix) -> SymMatrix:
+        return SymMatrix([[a + b for a, b in zip(r, s, strict=True)] for r, s in zip(self.rows, o.rows, strict=True)])
 
-    def __sub__(self, o):
-        return SymMatrix([[a - b for a, b in zip(r, s)] for r, s in zip(self.rows, o.rows)])
+    def __sub__(self, o: SymMatrix) -> SymMatrix:
+        return SymMatrix([[a - b for a, b in zip(r, s, strict=True)] for r, s in zip(self.rows, o.rows, strict=True)])
 
-    def __neg__(self):
+    def __neg__(self) -> SymMatrix:
         return SymMatrix([[-a for a in r] for r in self.rows])
 
-    def __mul__(self, o):
+    def __mul__(self, o: Any) -> SymMatrix:
         if isinstance(o, SymMatrix):
-            cols = list(zip(*o.rows))
+            cols = list(zip(*o.rows, strict=True))
             out = []
             for r in self.rows:
                 row = []
                 for c in cols:
                     acc = r[0] * c[0]
-                    for x, y in zip(r[1:], c[1:]):
+                    for x, y in zip(r[1:], c[1:], strict=True):
                         acc = acc + x * y
                     row.append(acc)
                 out.append(row)
@@ -166,18 +167,18 @@ class SymMatrix:
 
     __rmul__ = __mul__
 
-    def __truediv__(self, k):
+    def __truediv__(self, k: Any) -> SymMatrix:
         return SymMatrix([[a / k for a in r] for r in self.rows])
 
-    def trace(self):
+    def trace(self) -> Any:
         return self.rows[0][0] + self.rows[1][1] + self.rows[2][2]
 
-    def dot(self, o):
+    def dot(self, o: SymMatrix) -> Any:
         """``self^T o`` for column vectors."""
         return (self.T * o).rows[0][0]
 
 
-def hat(w):
+def hat(w: Any) -> Any:
     """The hat map ``S(w)`` of a column vector (sympy Matrix or :class:`SymMatrix`)."""
     if isinstance(w, SymMatrix):
         x, y, z = (w.rows[k][0] for k in range(3))
@@ -187,7 +188,7 @@ def hat(w):
     return sp.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
 
 
-def vee_skew(A):
+def vee_skew(A: Any) -> Any:
     """``skew_vee(A) = vee((A - A^T)/2)`` (column vector)."""
     if isinstance(A, SymMatrix):
         r = A.rows
@@ -195,11 +196,11 @@ def vee_skew(A):
     return sp.Matrix([(A[2, 1] - A[1, 2]) / 2, (A[0, 2] - A[2, 0]) / 2, (A[1, 0] - A[0, 1]) / 2])
 
 
-def vector(name: str) -> sp.Matrix:
+def vector(name: str) -> Any:
     return sp.Matrix(sp.symbols(f"{name}_0:3", real=True))
 
 
-def is_zero(expr) -> bool:
+def is_zero(expr: Any) -> bool:
     if isinstance(expr, SymMatrix):
         return all(x.is_zero() for r in expr.rows for x in r)
     if isinstance(expr, Frac):
@@ -209,7 +210,7 @@ def is_zero(expr) -> bool:
     return sp.cancel(sp.together(sp.expand(expr))) == 0
 
 
-def prove(residual, *, statement: str, substitutions: list[str]) -> dict:
+def prove(residual: Any, *, statement: str, substitutions: list[str]) -> dict:
     """Reduce ``residual`` (scalar or matrix) and return a plain-data proof record.
 
     Quaternion-parametrised residuals are reduced in a sparse polynomial ring over QQ

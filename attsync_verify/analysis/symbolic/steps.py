@@ -9,7 +9,8 @@ General statements, each by an argument that covers every graph (not a list of t
   ``dV/dt - rhs = sum_i node_i + sum_{edges {i, j}} (pair_ij + pair_ji)``. The node terms cancel
   for any matrix ``K_D,i + P_i`` (generic 3x3 symbols), and each edge's two pair terms sum to exactly
   0 with free quaternions for the relative rotations ``R_j^T R_i``, ``R_i^T R_j(t-T)``,
-  ``R_j^T R_i(t-T)`` and free vectors for the four velocities. Hence the identity holds on every graph, for matrix-valued gains.
+  ``R_j^T R_i(t-T)`` and free vectors for the four velocities. Hence the identity holds on every graph, for
+  matrix-valued gains.
 - ``proof.eq26.reindex``: ``sum_i sum_{j in N_i} f(j) = sum_i sum_{j in N_i} f(i)`` for ANY f (here
   ``f(j) = tr(M^T R_j)``, ``M = sum_l R_l``, by linearity of the trace) and any symmetric adjacency
   ``A`` (an undirected graph), by re-indexing sympy ``Sum`` objects over a symbolic number of nodes
@@ -28,7 +29,9 @@ Counterexamples (the residual is exactly NOT zero):
 
 from __future__ import annotations
 
-import sympy as sp
+from typing import Any
+
+import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
 from .ring import KINEMATICS_SUBST, ROTATION_SUBST, Ctx, hat, prove, vee_skew
 
@@ -70,7 +73,8 @@ def _dV_edge(form: str) -> dict:
     if form == "14":
         # (15) applied to the printed (14) gives (16); here (14) itself (Lemma 1's term unexpanded)
         statement = ("(14): dV/dt of (13) = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i) w_i - k_P sum w_i^T "
-                     "skew_vee(R_j^T(t-T) R_i) + (k_P/2) sum (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i), on EVERY graph")
+                     "skew_vee(R_j^T(t-T) R_i) + (k_P/2) sum (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i), on EVERY "
+                     "graph")
     else:
         statement = ("(16): dV/dt of (13) = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum X_ij, on "
                      "EVERY graph")
@@ -120,8 +124,9 @@ def eq26_reindex(*, symmetric: bool = True) -> dict:
     ok = out == rhs
     residual = "0" if ok else str(sp.simplify(out - rhs))
     return {"verdict": "proved" if ok else "inconclusive",
-            "statement": "(26): sum_i sum_l sum_(j in N_i) tr(R_l^T R_j) = sum_i sum_l sum_(j in N_i) tr(R_l^T R_i) for every "
-                         "undirected graph on any number n of nodes and ANY matrices R_l (no rotation property used)",
+            "statement": "(26): sum_i sum_l sum_(j in N_i) tr(R_l^T R_j) = sum_i sum_l sum_(j in N_i) tr(R_l^T R_i) "
+                         "for every undirected graph on any number n of nodes and ANY matrices R_l (no rotation "
+                         "property used)",
             "substitutions": ["sum_l tr(R_l^T R_j) = tr(M^T R_j) = f(j), M = sum_l R_l (linearity of the trace)",
                               "sum_(j in N_i) = sum_(j=1)^n A_ij with A the adjacency matrix, n symbolic"] + steps,
             "residual": residual}
@@ -159,7 +164,7 @@ def _eq23(variant: str) -> dict:
     full_turn = _rot_z(sp.cos(2 * sp.pi * T), sp.sin(2 * sp.pi * T))   # exp(T S(w_j)) = R_z(2 pi) (= I, by sympy)
     R_t = R_tm * full_turn                                       # R_j(t) = R_j(t - T) exp(T S(w_j))
 
-    def red(e):
+    def red(e: Any) -> Any:
         return sp.reduced(sp.expand(e), rel, c1, s1, c2, s2)[1]
 
     lhs = (R_tm.T * R_t - sp.eye(3)).applyfunc(red)
