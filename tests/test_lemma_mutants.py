@@ -1,8 +1,9 @@
 """Every property of the lemma / proof-step checks has a mutant that the SAME check rejects.
 
-Two levels: (1) the budgeted check function of the ledger, called with a mutant part from
-``MUTANTS``, returns ``violated`` with a shrunk, replayable counterexample; (2) hypothesis'
-``find`` on the shared predicate of ``attsync_verify.analysis.lemmas`` returns a minimal failing example.
+Two levels: (1) the budgeted check of each claim spec (:mod:`attsync_verify.ledger.checks.lemmas`,
+:mod:`attsync_verify.ledger.checks.proof_steps`), called with each of the spec's ``violated`` mutants, returns
+``violated`` with a shrunk, replayable counterexample; (2) hypothesis' ``find`` on the shared predicate of
+``attsync_verify.analysis.lemmas`` returns a minimal failing example.
 """
 
 from __future__ import annotations
@@ -11,22 +12,26 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, find, settings, strategies as st
+from hypothesis import HealthCheck, Phase, find, settings
+from hypothesis import strategies as st
 
 from attsync_verify.analysis import lemmas as L
-from attsync_verify.core import so3
-from attsync_verify.testing import strategies as S
-from attsync_verify.ledger.checks import lemmas as C
-from attsync_verify.ledger.claims import Budget, replayers
 from attsync_verify.analysis.symbolic import lemma2_exact_fractions
+from attsync_verify.core import so3
+from attsync_verify.ledger.checks import lemmas, proof_steps
+from attsync_verify.ledger.checks.algebraic import W_REL
+from attsync_verify.ledger.claims import Budget, replayers
+from attsync_verify.testing import strategies as S
 
-CHECKS = {
-    "lemma1.eq5": C.check_lemma1_eq5, "lemma1.passivity": C.check_lemma1_passivity, "model.eq3": C.check_eq3,
-    "model.eq4": C.check_eq4, "model.trace_kinetic": C.check_trace_kinetic, "model.trace_hat": C.check_trace_hat,
-    "proof.eq17": C.check_eq17, "lemma2.eq7": C.check_lemma2_eq7, "lemma2.eq8": C.check_lemma2_eq8,
-    "proof.eq15": C.check_eq15, "proof.eq26": C.check_eq26, "proof.eq25": C.check_eq25, "proof.eq24.tree": C.check_eq24,
-    "proof.eq28": C.check_eq28,
-}
+CLAIMS = lemmas.CLAIMS + proof_steps.CLAIMS
+#: the claims whose check is a sampled property (or a sympy proof with samples): the paper's version passes,
+#: and every declared mutant is caught with a shrunk, replayable counterexample
+PROPERTIES = [c for c in CLAIMS if any(m.expect == ("violated",) for m in c.mutants)]
+VIOLATED = [(c, m) for c in CLAIMS for m in c.mutants if m.expect == ("violated",)]
+#: claims without a mutant, and why: their verdict is violated or conditional already (a counterexample is
+#: attached, so the check is seen to fail)
+NO_MUTANT = {"proof.eq25.reading_b": "violated, exact", "proof.eq27.reading_c": "violated, exact",
+             "proof.eq28.conclusion": "conditional, with the failing equilibria attached"}
 BUDGET = Budget(samples=12, seed=0, level="quick")
 
 
@@ -35,31 +40,32 @@ def _simple(x) -> bool:
     return all(abs(v * 100 - round(v * 100)) < 1e-9 for v in np.ravel(np.asarray(x, dtype=float)))
 
 
-@pytest.mark.parametrize("key", sorted(C.MUTANTS))
-def test_check_rejects_mutant_with_replayable_shrunk_counterexample(key):
-    cid = key.split("/")[0]
-    res = CHECKS[cid](BUDGET, **C.MUTANTS[key])
-    assert res.verdict == "violated", (key, res.message)
+@pytest.mark.parametrize("claim, mutant", VIOLATED, ids=[f"{c.id}/{m.name}" for c, m in VIOLATED])
+def test_check_rejects_mutant_with_replayable_shrunk_counterexample(claim, mutant):
+    res = claim.check(BUDGET, **mutant.variant)
+    assert res.verdict == "violated", (claim.id, mutant.name, res.message)
     ce = res.counterexample
-    assert ce["kind"] in replayers()
+    assert ce["kind"] in replayers() and ce["kind"] in claim.replayers
     rep = replayers()[ce["kind"]](ce)
     assert rep.get("violated", rep.get("holds") is False), rep
     assert res.certificate in ("exact", "numerical")
-    if ce["kind"] == "algebraic-identity" and cid != "proof.eq24.tree":   # equilibria do not survive entrywise shrinking
+    if ce["kind"] == "algebraic-identity" and claim.id != "proof.eq24.tree":   # equilibria do not survive shrinking
         assert _simple(ce["R"]) and _simple(ce.get("w", 0.0)), ce
     if ce["kind"] == "lemma1-kinematics":
         assert _simple(ce["R_i0"]) and _simple(ce["R_j0"]), ce
         assert _simple(ce["signal_i"]["c0"]) and _simple(ce["signal_j"]["c0"]), ce
 
 
-@pytest.mark.parametrize("cid", sorted(CHECKS))
-def test_paper_version_passes_the_same_check(cid):
-    assert CHECKS[cid](BUDGET).verdict in ("proved", "holds-on-samples")
+@pytest.mark.parametrize("claim", PROPERTIES, ids=[c.id for c in PROPERTIES])
+def test_paper_version_passes_the_same_check(claim):
+    assert claim.check(BUDGET).verdict in ("proved", "holds-on-samples")
 
 
 def test_every_claim_with_a_property_has_a_mutant():
-    covered = {k.split("/")[0] for k in C.MUTANTS}
-    assert set(CHECKS) <= covered
+    assert {c.id for c in CLAIMS if not c.mutants} == set(NO_MUTANT)
+    assert {"lemma1.eq5", "lemma1.passivity", "model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat",
+            "proof.eq17", "lemma2.eq7", "lemma2.eq8", "proof.eq15", "proof.eq26", "proof.eq25", "proof.eq24.tree",
+            "proof.eq28"} <= {c.id for c in PROPERTIES}
 
 
 # ----------------------------------------------------------------------------- hypothesis level
@@ -77,7 +83,7 @@ def test_find_phi_without_half():
 
 
 def test_find_flipped_sign_in_w_ij():
-    flipped = C.W_REL["flipped_w_ij"]
+    flipped = W_REL["flipped_w_ij"]
     ex = find(st.tuples(S.rotations(), S.rotations(), S.vectors(), S.vectors()),
               lambda a: L.eq3_residual(*a, w_rel=flipped) > 1e-6, settings=FIND)
     assert np.count_nonzero(ex[2]) == 0                                  # only w_j matters
