@@ -7,16 +7,17 @@ The predicates are :func:`attsync_verify.analysis.lemmas.lemma1_levels` and
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import example, given, strategies as st, target
+from hypothesis import example, given, target
+from hypothesis import strategies as st
 
 from attsync_verify.analysis import lemmas as L
 from attsync_verify.core import so3
-from attsync_verify.testing import strategies as S
+from attsync_verify.testing import strategies
 
 times = st.floats(0.2, 2.5)
 
 
-@given(S.rotations(), S.rotations(), S.vectors(3.0), S.vectors(3.0), times)
+@given(strategies.rotations(), strategies.rotations(), strategies.vectors(3.0), strategies.vectors(3.0), times)
 @example(np.eye(3), np.eye(3), np.zeros(3), np.zeros(3), 1.0)
 @example(np.eye(3), so3.exp([np.pi, 0, 0]), np.array([0.0, 0.0, 1.0]), np.zeros(3), 2.0)
 def test_eq5_constant_velocity_closed_form(R_i0, R_j0, w_i, w_j, t):
@@ -24,13 +25,15 @@ def test_eq5_constant_velocity_closed_form(R_i0, R_j0, w_i, w_j, t):
     assert abs(d["residual"]) <= 1e-12
 
 
-@given(S.rotations(), S.rotations(), S.trig_signals(max_order=2), S.trig_signals(max_order=2), times)
+@given(strategies.rotations(), strategies.rotations(), strategies.trig_signals(max_order=2),
+       strategies.trig_signals(max_order=2), times)
 def test_eq5_smooth_signals_within_integrator_error(R_i0, R_j0, sig_i, sig_j, t):
     lv = L.lemma1_levels(R_i0, R_j0, sig_i, sig_j, t, 16)
     assert abs(lv["r"][2]) <= lv["tol_r"]
 
 
-@given(S.rotations(), S.rotations(near_pi=False), S.trig_signals(max_order=2), S.trig_signals(max_order=2), times)
+@given(strategies.rotations(), strategies.rotations(near_pi=False), strategies.trig_signals(max_order=2),
+       strategies.trig_signals(max_order=2), times)
 def test_passivity_inequality(R_i0, E, sig_i, sig_j, t):
     # R_j(0) = R_i(0) E with E often near the identity: phi(0) small, the bound is tight
     lv = L.lemma1_levels(R_i0, R_i0 @ E, sig_i, sig_j, t, 16)
@@ -38,7 +41,7 @@ def test_passivity_inequality(R_i0, E, sig_i, sig_j, t):
     assert lv["p"][2] >= -lv["tol_p"]
 
 
-@given(S.rotations(), S.rotations(), S.vectors(3.0), S.vectors(3.0))
+@given(strategies.rotations(), strategies.rotations(), strategies.vectors(3.0), strategies.vectors(3.0))
 def test_integrand_is_the_derivative_of_phi(R_i, R_j, w_i, w_j):
     # d/dt phi(R_j^T R_i) = -(1/2) tr(d/dt R_j^T R_i) with (3); equals the integrand of (5)
     Q = R_j.T @ R_i

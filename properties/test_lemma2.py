@@ -7,7 +7,8 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from attsync_verify.analysis import lemmas as L
 from attsync_verify.analysis.symbolic import lemma2_exact_fractions
@@ -17,9 +18,13 @@ t_ends = st.builds(Fraction, st.integers(1, 8), st.integers(1, 3))
 
 
 @st.composite
-def poly_pair(draw, *, same_shape=True):
+def poly_pair(draw):
+    """Two polynomial matrices of one shape (1-3 x 1-3), degrees 0-3, rational coefficients."""
     p, q = draw(st.integers(1, 3)), draw(st.integers(1, 3))
-    mat = lambda: [[draw(rationals) for _ in range(q)] for _ in range(p)]
+
+    def mat():
+        return [[draw(rationals) for _ in range(q)] for _ in range(p)]
+
     A = [mat() for _ in range(draw(st.integers(1, 4)))]
     B = [mat() for _ in range(draw(st.integers(1, 4)))]
     return A, B
@@ -57,7 +62,11 @@ def test_eq8_factor_t_is_sharp(entries, t, c):
     assert not lemma2_exact_fractions(A, A, t, factor8=c)["eq8_holds"]
 
 
-smooth = st.builds(lambda C, nu, p, lam, mu: L.SmoothMatrixFunction(C=np.array(C).reshape(4, 2, 2), nu=nu, p=p, lam=lam, mu=mu),
+def _smooth(C, nu, p, lam, mu):
+    return L.SmoothMatrixFunction(C=np.array(C).reshape(4, 2, 2), nu=nu, p=p, lam=lam, mu=mu)
+
+
+smooth = st.builds(_smooth,
                    st.lists(st.floats(-2, 2), min_size=16, max_size=16), st.floats(0.2, 3), st.floats(0, 6.3),
                    st.floats(0, 2), st.floats(0.2, 3))
 
@@ -66,9 +75,9 @@ smooth = st.builds(lambda C, nu, p, lam, mu: L.SmoothMatrixFunction(C=np.array(C
 def test_eq7_eq8_smooth_within_quadrature_error(A, B, t):
     ms7, ms8 = [], []
     for nodes in (16, 32):
-        I = L.lemma2_integrals(A, B, t, nodes, panels=4)
-        ms7.append(L.eq7_margin(I["IAB"], I["IAA"], I["IBB"]))
-        ms8.append(L.eq8_margin(I["intA"], I["IAA"], t))
-    scale = 1 + I["IAA"] + I["IBB"]
+        ints = L.lemma2_integrals(A, B, t, nodes, panels=4)
+        ms7.append(L.eq7_margin(ints["IAB"], ints["IAA"], ints["IBB"]))
+        ms8.append(L.eq8_margin(ints["intA"], ints["IAA"], t))
+    scale = 1 + ints["IAA"] + ints["IBB"]
     assert ms7[1] >= -(abs(ms7[0] - ms7[1]) + 64 * L.EPS * scale)
     assert ms8[1] >= -(abs(ms8[0] - ms8[1]) + 64 * L.EPS * scale)

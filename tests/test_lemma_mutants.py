@@ -21,7 +21,7 @@ from attsync_verify.core import so3
 from attsync_verify.ledger.checks import lemmas, proof_steps
 from attsync_verify.ledger.checks.algebraic import W_REL
 from attsync_verify.ledger.claims import Budget, replayers
-from attsync_verify.testing import strategies as S
+from attsync_verify.testing import strategies
 
 CLAIMS = lemmas.CLAIMS + proof_steps.CLAIMS
 #: the claims whose check is a sampled property (or a sympy proof with samples): the paper's version passes,
@@ -75,7 +75,7 @@ FIND = settings(max_examples=200, derandomize=True, database=None, deadline=None
 
 
 def test_find_phi_without_half():
-    ex = find(st.tuples(S.rotations(), S.rotations(), S.vectors(), S.vectors()),
+    ex = find(st.tuples(strategies.rotations(), strategies.rotations(), strategies.vectors(), strategies.vectors()),
               lambda a: abs(L.lemma1_constant_sides(a[0], a[1], a[2], a[3], 1.0,
                                                     storage=lambda R: 2 * so3.phi(R))["residual"]) > 1e-6,
               settings=FIND)
@@ -84,7 +84,7 @@ def test_find_phi_without_half():
 
 def test_find_flipped_sign_in_w_ij():
     flipped = W_REL["flipped_w_ij"]
-    ex = find(st.tuples(S.rotations(), S.rotations(), S.vectors(), S.vectors()),
+    ex = find(st.tuples(strategies.rotations(), strategies.rotations(), strategies.vectors(), strategies.vectors()),
               lambda a: L.eq3_residual(*a, w_rel=flipped) > 1e-6, settings=FIND)
     assert np.count_nonzero(ex[2]) == 0                                  # only w_j matters
 
@@ -96,27 +96,27 @@ def test_find_t_over_2_in_eq8():
 
 
 def test_find_directed_graph_in_eq15():
-    ex = find(S.network_configurations(max_n=4),
+    ex = find(strategies.network_configurations(max_n=4),
               lambda c: abs(np.subtract(*L.eq15_sides(c[1], c[2], L.directed_pairs(c[0])))) > 1e-6, settings=FIND)
     assert ex[0].n <= 3 and ex[0].is_tree                                # shrunk to a tiny tree
 
 
 def test_find_lambda_max_in_eq28():
-    ex = find(S.network_configurations(max_n=4),
+    ex = find(strategies.network_configurations(max_n=4),
               lambda c: np.subtract(*L.eq28_sides(c[1], L.ordered_pairs(c[0]), eigenvalue="max")[:2]) < -1e-6,
               settings=FIND)
     assert ex[0].n == 2
 
 
 def test_find_directed_graph_in_eq26():
-    ex = find(S.network_configurations(max_n=4),
+    ex = find(strategies.network_configurations(max_n=4),
               lambda c: abs(np.subtract(*L.eq26_sides(c[1], L.directed_pairs(c[0]))[:2])) > 1e-6, settings=FIND)
     assert ex[0].n == 3                                                  # two edges are needed (one cancels)
 
 
 def test_find_coefficient_one_in_the_conclusion_of_eq28():
     """The property test_eq28_conclusion_bounds_every_edge_by_the_node_sums with (28)'s 1/4 replaced by 1."""
-    ex = find(S.network_configurations(cone=0.7, max_n=4),
+    ex = find(strategies.network_configurations(cone=0.7, max_n=4),
               lambda c: (lambda g: g[0] > g[1] * (1 + 1e-9) + 1e-12)(
                   L.eq28_conclusion_bounds(c[1], L.ordered_pairs(c[0]), c[0].n, coefficient=1.0)), settings=FIND)
     assert ex[0].n >= 2
@@ -134,7 +134,7 @@ def test_find_edges_only_margin_in_the_equilibria_property():
         edges_only = pair_margins(R)[net.edges[:, 0], net.edges[:, 1]].min()
         return gap > 1e-9 and edges_only > 1e-9
 
-    ex = find(S.equilibria(), fails, settings=FIND)
+    ex = find(strategies.equilibria(), fails, settings=FIND)
     assert ex[2] == "twisted-ring"
 
 

@@ -57,16 +57,20 @@ def test_sympy_expression_path_also_refuses_false_identities():
     import sympy as sp
 
     x = sp.symbols("x", real=True)
-    assert Y.prove(sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1 + x, statement="false", substitutions=[])["verdict"] == "inconclusive"
+    rec = Y.prove(sp.sin(x) ** 2 + sp.cos(x) ** 2 - 1 + x, statement="false", substitutions=[])
+    assert rec["verdict"] == "inconclusive"
 
 
 def test_lemma2_fractions_agree_with_sympy_integration():
     rng = np.random.default_rng(3)
+
+    def mk(d: int, p: int, q: int) -> list:
+        return [[[str(Fraction(int(rng.integers(-4, 5)), int(rng.integers(1, 4)))) for _ in range(q)]
+                 for _ in range(p)] for _ in range(d)]
+
     for _ in range(4):
         p, q = rng.integers(1, 3, size=2)
-        mk = lambda d: [[[str(Fraction(int(rng.integers(-4, 5)), int(rng.integers(1, 4)))) for _ in range(q)]
-                         for _ in range(p)] for _ in range(d)]
-        A, B = mk(int(rng.integers(1, 4))), mk(int(rng.integers(1, 4)))
+        A, B = mk(int(rng.integers(1, 4)), p, q), mk(int(rng.integers(1, 4)), p, q)
         t = Fraction(int(rng.integers(1, 5)), 2)
         a, b = Y.lemma2_exact(A, B, t), Y.lemma2_exact_fractions(A, B, t)
         for k in ("IAB", "IAA", "IBB", "eq7_holds", "eq8_holds", "eq7_gap", "eq8_margin_exact"):
@@ -78,9 +82,11 @@ def test_lemma_modules_do_not_import_sympy():
     symbolic = pkg / "analysis" / "symbolic"
     mine = [p for p in pkg.rglob("*.py") if symbolic not in p.parents]
     assert len(mine) > 30
-    offenders = [str(p.relative_to(pkg)) for p in mine if "import sympy" in p.read_text() or "from sympy" in p.read_text()]
+    offenders = [str(p.relative_to(pkg)) for p in mine
+                 if "import sympy" in p.read_text() or "from sympy" in p.read_text()]
     assert offenders == []  # sympy is imported only by analysis/symbolic (STYLE.md)
-    code = ("import sys, attsync_verify.analysis.lemmas, attsync_verify.testing.strategies, attsync_verify.ledger.checks.lemmas; "
+    code = ("import sys, attsync_verify.analysis.lemmas, attsync_verify.testing.strategies, "
+            "attsync_verify.ledger.checks.lemmas, attsync_verify.ledger.checks.proof_steps; "
             "print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "False"
