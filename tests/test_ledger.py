@@ -5,38 +5,40 @@ verdict depends on the budget (quick and default agree on every claim)."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from attsync_verify.cli import main
-from attsync_verify.io import submodules
-from attsync_verify.ledger import checks
-from attsync_verify.ledger.claims import (CERTIFICATES, PAPER_CLAIMS, SOURCES, Budget, Claim, ClaimResult, all_claims,
+from attsync_verify.ledger.claims import (CERTIFICATES, PAPER_ORDER, SOURCES, Budget, Claim, ClaimResult, all_claims,
                                           annotate_sampled, replayers, run_claims)
-
-
-def _declared_claims():
-    """Every claim as declared (before all_claims() derives anything): the paper's stubs and each check
-    module's CLAIMS."""
-    out = list(PAPER_CLAIMS)
-    for mod in submodules(checks):
-        out += list(getattr(mod, "CLAIMS", ()))
-    return out
+from attsync_verify.ledger.notation import FORBIDDEN
 
 
 def test_every_claim_sets_its_source_explicitly():
-    missing = [c.id for c in _declared_claims() if c.source not in SOURCES]
-    assert missing == []
     claims = all_claims()
+    assert [c.id for c in claims if c.source not in SOURCES] == []
     assert {c.source for c in claims} == set(SOURCES)
-    paper_ids = {c.id for c in PAPER_CLAIMS}
-    assert all(c.source == "paper" for c in claims if c.id in paper_ids)
-    assert all(c.id in paper_ids for c in claims if c.source == "paper")   # the paper's claims are listed in reading order
+    assert [c.id for c in claims if c.source == "paper"] == list(PAPER_ORDER)   # the paper's claims, in reading order
 
 
-def test_every_claim_has_a_latex_statement():
+def test_every_claim_has_a_latex_statement_in_the_one_notation():
     assert [c.id for c in all_claims() if not c.latex.strip()] == []
+    bad = [(c.id, f) for c in all_claims() for f in FORBIDDEN if f in c.latex]
+    assert bad == [], "use ledger/notation.py: ^\\top, \\succeq, \\operatorname{skew}(A)^{\\vee}"
+
+
+def test_a_spec_without_its_source_or_latex_is_refused(monkeypatch):
+    import attsync_verify.ledger.checks.theorem1 as T1
+
+    real = T1.CLAIMS
+    monkeypatch.setattr(T1, "CLAIMS", (replace(T1.THEOREM1, latex=""), *real[1:]))
+    with pytest.raises(RuntimeError, match="LaTeX"):
+        all_claims()
+    monkeypatch.setattr(T1, "CLAIMS", (*real, T1.THEOREM1))
+    with pytest.raises(RuntimeError, match="defined by two"):
+        all_claims()
 
 
 def test_violated_needs_a_certificate_and_sampled_needs_N():

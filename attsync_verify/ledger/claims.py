@@ -57,7 +57,6 @@ __all__ = [
     "Mutant",
     "CHECK_MODULES",
     "PAPER_ORDER",
-    "PAPER_CLAIMS",
     "all_claims",
     "select_claims",
     "run_claim",
@@ -122,81 +121,6 @@ class Claim:
                            source=kw.pop("source", self.source or "paper"), latex=kw.pop("latex", self.latex), **kw)
 
 
-def _stub(id: str, group: str, equation: str, statement: str) -> Claim:
-    return Claim(id=id, group=group, equation=equation, statement=statement, source="paper")
-
-
-_E = "w_i - R_i^T R_j(t-T) w_j(t-T)"
-
-#: Every claim of the paper (each proof step included), in reading order (PAPER.md). Check
-#: modules replace these by id; readings and findings are added by the check modules.
-PAPER_CLAIMS: tuple[Claim, ...] = (
-    _stub("model.eq3", "proof-steps", "(3)", "d/dt (R_j^T R_i) = R_j^T R_i S(w_i - R_i^T R_j w_j)"),
-    _stub("model.eq4", "proof-steps", "(4)", "skew(R_j^T R_i) = (R_j^T R_i - R_i^T R_j)/2, and skew_vee(R) = sin(theta) n"),
-    _stub("model.trace_kinetic", "proof-steps", "(18)", "tr(dR/dt^T dR/dt) = 2 w^T w for dR/dt = R S(w)"),
-    _stub("model.trace_hat", "proof-steps", "(17)", "tr(A S(w)) = -2 skew_vee(A)^T w for any 3x3 A"),
-    _stub("lemma1.eq5", "lemma1", "(5)", "int_0^t w_ij^T skew_vee(R_j^T R_i) dr = phi(R_j^T(t) R_i(t)) - phi(R_j^T(0) R_i(0))"),
-    _stub("lemma1.passivity", "lemma1", "(5)", "int_0^t w_ij^T skew_vee(R_j^T R_i) dr >= -phi(R_j^T(0) R_i(0))"),
-    _stub("lemma2.eq7", "lemma2", "(7)", "int tr(A^T B) <= [int tr(A^T A)]^(1/2) [int tr(B^T B)]^(1/2)"),
-    _stub("lemma2.eq8", "lemma2", "(8)", "tr{[int_0^t A]^T [int_0^t A]} <= t int_0^t tr(A^T A)"),
-    _stub("proof.eq14", "functional", "(14)",
-          f"dV/dt = -(k_v/2) sum sum |{_E}|^2 - sum w_i^T (K_D,i + P_i) w_i - k_P sum sum w_i^T skew_vee(R_j^T(t-T) R_i) "
-          "+ (k_P/2) sum sum (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i)"),
-    _stub("proof.eq15", "proof-steps", "(15)", "1/2 sum_i sum_j (w_i - R_i^T R_j w_j)^T skew_vee(R_j^T R_i) = sum_i sum_j w_i^T skew_vee(R_j^T R_i)"),
-    _stub("proof.eq16", "functional", "(16)", "dV/dt = -(k_v/2) sum sum |w_i - R_i^T R_j(t-T) w_j(t-T)|^2 - sum w_i^T (K_D,i + P_i) w_i + k_P sum sum X_ij"),
-    _stub("proof.eq17", "proof-steps", "(17)", "X_ij = -(1/2) tr{(R_j - R_j(t-T))^T R_i S(w_i)}"),
-    _stub("proof.eq18", "functional", "(18)", "int_0^t X_ij dr <= (T/2) int_0^t (w_i^T w_i + w_j^T w_j) dr"),
-    _stub("proof.eq19", "functional", "(19)",
-          f"V(t) - V(0) <= -(k_v/2) sum sum int_0^t |{_E}|^2 - sum int_0^t w_i^T (K_D,i - k_P T |N_i| I) w_i "
-          "- sum int_0^t w_i^T P_i w_i"),
-    _stub("proof.eq20", "functional", "(20)", "V(t) + dissipation integrals <= V(0), D_i = K_D,i - k_P T |N_i| I"),
-    _stub("proof.barbalat.w_bounded", "convergence", "(20)",
-          "(20) gives V in L-infinity, hence w_i is bounded: |w_i(t)| <= (2 V(0) / lambda_min(H_i))^(1/2)"),
-    _stub("proof.barbalat.tau_bounded", "convergence", "(20)", f"hence {_E} is bounded, and so is tau_i"),
-    _stub("proof.barbalat.dw_bounded", "convergence", "(2)", "hence dw_i/dt is bounded (from (2))"),
-    _stub("proof.barbalat.uniform_continuity", "convergence", "(20)",
-          f"bounded dw_i/dt makes {_E} and w_i uniformly continuous"),
-    _stub("proof.barbalat.L2", "convergence", "(20)", f"(20) gives {_E} in L2 and w_i in L2"),
-    _stub("proof.barbalat.w_to_0", "convergence", "(20)", f"hence {_E} -> 0 and w_i -> 0 (Barbalat)"),
-    _stub("proof.barbalat.dw_to_0", "convergence", "(21)",
-          "dw_i/dt = H_i^-1 [tau_i + S(H_i w_i) w_i] is uniformly continuous, hence dw_i/dt -> 0 (Barbalat)"),
-    _stub("proof.eq21", "convergence", "(21)",
-          f"the closed loop: H_i dw_i/dt - S(H_i w_i) w_i = -k_v sum_j ({_E}) - k_P sum_j skew_vee(R_j^T(t-T) R_i) "
-          "- (K_D,i + P_i) w_i"),
-    _stub("proof.eq22", "convergence", "(22)", "as t -> infinity, sum_{j in N_i} skew_vee(R_j^T(t-T) R_i) -> 0"),
-    _stub("proof.eq23", "convergence", "(23)",
-          "finite increment theorem: R_j^T(t-T) R_j - I = R_j^T(t-T) dR_j/dt(xi) T for some xi in [t-T, t]"),
-    _stub("proof.eq23.limit", "convergence", "(23)", "R_j^T(t-T) R_j(t) -> I as t -> infinity"),
-    _stub("proof.eq24", "convergence", "(24)",
-          "at the extreme state t = infinity, sum_{j in N_i} skew_vee(R_j^T R_i) = 0 for every i (the limit of (22) with (23))"),
-    _stub("proof.eq24.tree", "proof-steps", "(24)",
-          "on a tree, sum_{j in N_i} skew_vee(R_j^T R_i) = 0 for every i forces skew_vee(R_j^T R_i) = 0 on every edge "
-          "(the incidence matrix has rank n - 1)"),
-    _stub("proof.tree.all_pairs", "proof-steps", "Thm 1",
-          "skew_vee(R_j^T R_i) = 0 on every edge of a tree and the connectedness of the tree give "
-          "skew_vee(R_j^T R_i) = 0 for all i, j"),
-    _stub("proof.eq25", "proof-steps", "(25)", "sum_i sum_l skew_vee^T(R_l^T R_i) sum_j skew_vee(R_j^T R_i) = (1/4) sum sum sum tr[R_l^T R_i - R_l^T R_i R_j^T R_i]"),
-    _stub("proof.eq26", "proof-steps", "(26)", "sum_i sum_l sum_j tr(R_l^T R_j) = sum_i sum_l sum_j tr(R_l^T R_i) (undirected graph)"),
-    _stub("proof.eq27", "proof-steps", "(27)", "(1/4) sum sum sum tr[(R_l^T R_i + R_i^T R_l) - (R_l^T R_i + R_i^T R_l) R_j^T R_i] = 0"),
-    _stub("proof.eq28", "proof-steps", "(28)", "sum sum skew_vee^T(R_l^T R_i) sum_j skew_vee(R_j^T R_i) >= (1/4) sum sum sum lambda_min(R_l^T R_i + R_i^T R_l) tr(I - R_j^T R_i)"),
-    _stub("proof.eq28.conclusion", "proof-steps", "(28)",
-          "from (25) = 0 and (28): tr(I - R_j^T R_i) = 0 on every edge (needs R_l^T R_i + R_i^T R_l > 0)"),
-    _stub("theorem1", "theorems", "Thm 1", "on a tree with K_D,i >= T k_P |N_i| I, skew_vee(R_j^T R_i) -> 0 for all i, j"),
-    _stub("theorem2", "theorems", "Thm 2", "on a connected graph with K_D,i >= T k_P |N_i| I and R_l^T R_i + R_i^T R_l > 0 for all i, l, synchronization is achieved"),
-    _stub("theorem2.remark_restrictive", "theorems", "Thm 2 (remark)",
-          "the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "
-          "starts rarely meet it, yet synchronize anyway)"),
-    _stub("simulation.sim1.kd_spd", "simulation", "Sec. 4",
-          "simulation 1's gains (K_D,i = 0) meet the paper's standing assumption that K_D,i is symmetric positive definite"),
-    _stub("simulation.sim1", "simulation", "Fig. 2", "with K_D,i = 0 (T = 1 s) the paper's network does not synchronize (instability)"),
-    _stub("simulation.sim2", "simulation", "Figs. 3-5", "with K_D,i = T k_P |N_i| I the paper's network synchronizes"),
-    _stub("conclusion.stable", "conclusion", "Sec. 5",
-          "if the dissipation gain satisfies the inequality (K_D,i >= T k_P |N_i| I), the closed-loop networked system is stable"),
-    _stub("conclusion.any_delay", "conclusion", "Sec. 5",
-          "the convergence of the synchronization errors holds with any bounded known constant delay (gains by the rule)"),
-)
-
-
 #: The modules of :mod:`attsync_verify.ledger.checks` whose ``CLAIMS`` make up the ledger (an explicit
 #: list: no discovery by file name).
 CHECK_MODULES = ("lemmas", "proof_steps", "functional", "convergence", "theorem1", "theorem2", "cyclic",
@@ -230,40 +154,27 @@ def _check_modules() -> list:
 def all_claims() -> list[Claim]:
     """Every claim of the ledger: the paper's in :data:`PAPER_ORDER`, then the others in the order of
     :data:`CHECK_MODULES` and of each module's ``CLAIMS``. An id defined by two modules, a paper claim
-    missing from the order or a claim of the order that no module defines is an error."""
+    missing from the order or a claim of the order that no module defines is an error, and so is a claim
+    without its source or LaTeX statement."""
     by_id: dict[str, Claim] = {}
     for mod in _check_modules():
         for c in getattr(mod, "CLAIMS", ()):
             if c.id in by_id:
                 raise RuntimeError(f"claim {c.id} is defined by two check modules")
+            if c.source not in SOURCES or not c.latex.strip():
+                raise RuntimeError(f"claim {c.id}: a spec sets its source (one of {SOURCES}) and its LaTeX")
             by_id[c.id] = c
-    stubs = {c.id: c for c in PAPER_CLAIMS}
-    missing = [i for i in PAPER_ORDER if i not in by_id and i not in stubs]
+    missing = [i for i in PAPER_ORDER if i not in by_id]
     unlisted = [i for i, c in by_id.items() if c.source == "paper" and i not in PAPER_ORDER]
     if missing or unlisted:
         raise RuntimeError(f"PAPER_ORDER and the check modules disagree: not defined {missing}, paper claims not in "
                            f"PAPER_ORDER {unlisted}")
-    from .latex import latex_of  # the table of LaTeX statements, for claims whose spec sets none (migration)
-
-    order = list(PAPER_ORDER) + [i for i in by_id if i not in PAPER_ORDER]
-    out = []
-    for cid in order:
-        c = _with_source(by_id.get(cid) or stubs[cid])
-        out.append(c if c.latex else replace(c, latex=latex_of(c.id)))
-    return out
-
-
-def _with_source(c: Claim) -> Claim:
-    """The claim with ``source`` set: its own, else paper (a stub of :data:`PAPER_CLAIMS`)."""
-    if c.source:
-        return c
-    paper = {p.id for p in PAPER_CLAIMS}
-    return replace(c, source="paper" if c.id in paper else "reading" if ".reading" in c.id else "finding")
+    return [by_id[i] for i in PAPER_ORDER] + [c for i, c in by_id.items() if i not in PAPER_ORDER]
 
 
 def replayers() -> dict[str, Callable[[dict], dict]]:
-    """Counterexample kind -> function re-running a saved case: every claim's ``replayers`` (and, while
-    modules migrate, a module's ``REPLAYERS``). One function per kind."""
+    """Counterexample kind -> function re-running a saved case: every claim's ``replayers`` (the paper's
+    ledger and the scenario report's). One function per kind."""
     out: dict[str, Callable[[dict], dict]] = {}
 
     def add(kind: str, fn: Callable[[dict], dict], where: str) -> None:
@@ -274,8 +185,6 @@ def replayers() -> dict[str, Callable[[dict], dict]]:
 
     mods = _check_modules() + [importlib.import_module(f"{__package__}.checks.{m}") for m in SCENARIO_CHECK_MODULES]
     for mod in mods:
-        for kind, fn in getattr(mod, "REPLAYERS", {}).items():
-            add(kind, fn, mod.__name__)
         for c in (*getattr(mod, "CLAIMS", ()), *getattr(mod, "SPECS", ())):
             for kind, fn in c.replayers.items():
                 add(kind, fn, c.id)
@@ -319,7 +228,7 @@ def run_claim(claim: Claim, budget: Budget, evidence: Mapping[str, Any] | None =
                             details={"traceback": traceback.format_exc()},
                             runtime_s=time.perf_counter() - t0)
     res = annotate_sampled(res, claim)
-    fix = {}
+    fix: dict[str, Any] = {}
     if res.runtime_s is None:
         fix["runtime_s"] = time.perf_counter() - t0
     if claim.source and res.source != claim.source:  # the ledger's claim says where it comes from
