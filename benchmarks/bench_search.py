@@ -47,7 +47,7 @@ def _config(samples: int, t_end: float) -> SearchConfig:
 
 
 def _strip(results):
-    return [{k: v for k, v in r.items() if k != "timing"} for r in results]
+    return [{k: v for k, v in r.to_json().items() if k != "timing"} for r in results]
 
 
 

@@ -20,9 +20,9 @@ from pathlib import Path
 
 import pytest
 
-from attsync_verify.report.render import write_site
 from attsync_verify.report.assemble import build_report
 from attsync_verify.report.config import resolve_config
+from attsync_verify.report.render import write_site
 
 CHROMIUM = Path("/usr/bin/chromium")
 FIXTURE = Path(__file__).parent / "data" / "report_fixture.json"

@@ -219,7 +219,7 @@ def test_cli_equilibrium_twisted_json(tmp_path, capsys):
 def test_cli_equilibrium_from_a_search_case(tmp_path):
     cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=60.0, delays=(1.0,), inits=("twisted-perturbed",),
                        below_rule_fraction=0.0, seed=3)
-    res = run_batch(build_payload(cfg, [0]))["results"][0]
+    res = run_batch(build_payload(cfg, [0])).results[0]
     case = make_case(cfg, sample_spec(cfg, 0), res)
     path = tmp_path / "case.json"
     path.write_text(json.dumps(json.loads(json.dumps(case, default=lambda a: np.asarray(a).tolist()))))
@@ -315,7 +315,7 @@ def test_basin_run_is_replayable_and_typed():
 
 def test_final_state_and_catalogue_entry_of_a_search_case():
     cfg = SearchConfig(graphs=("ring:5",), samples=1, t_end=20.0, delays=(1.0,), inits=("haar",))
-    case = make_case(cfg, sample_spec(cfg, 0), run_batch(build_payload(cfg, [0]))["results"][0])
+    case = make_case(cfg, sample_spec(cfg, 0), run_batch(build_payload(cfg, [0])).results[0])
     assert ec.final_state(case).shape == (5, 3, 3)
     e = ec.catalogue_entry(ec.SearchCase.from_json(case), eq.twisted_state(5, 1), spectrum=False)
     assert e is not None and e.kind == "twisted q=1" and e.signature[0] == 72.0 and e.spectral_abscissa is None

@@ -79,7 +79,7 @@ def _same_text(a: str, b: str, noisy: bool) -> bool:
     if _NUMBER.sub("#", a) != _NUMBER.sub("#", b):
         return False
     na, nb = _NUMBER.findall(a), _NUMBER.findall(b)
-    return all(_same_number(float(x), float(y), noisy) for x, y in zip(na, nb))
+    return all(_same_number(float(x), float(y), noisy) for x, y in zip(na, nb, strict=True))
 
 
 def differences(a, b, path: str = "", out: list | None = None, noisy: bool = False) -> list[str]:
@@ -95,7 +95,7 @@ def differences(a, b, path: str = "", out: list | None = None, noisy: bool = Fal
         if len(a) != len(b):
             out.append(f"{path}: length {len(a)} (gold) vs {len(b)}")
         else:
-            for i, (x, y) in enumerate(zip(a, b)):
+            for i, (x, y) in enumerate(zip(a, b, strict=True)):
                 differences(x, y, f"{path}[{i}]", out, noisy)
     elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) \
             and not isinstance(b, bool):

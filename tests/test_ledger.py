@@ -11,8 +11,18 @@ from pathlib import Path
 import pytest
 
 from attsync_verify.cli import main
-from attsync_verify.ledger.claims import (CERTIFICATES, PAPER_ORDER, SOURCES, Budget, Claim, ClaimResult, all_claims,
-                                          annotate_sampled, replayers, run_claims)
+from attsync_verify.ledger.claims import (
+    CERTIFICATES,
+    PAPER_ORDER,
+    SOURCES,
+    Budget,
+    Claim,
+    ClaimResult,
+    all_claims,
+    annotate_sampled,
+    replayers,
+    run_claims,
+)
 from attsync_verify.ledger.notation import FORBIDDEN
 
 
@@ -110,7 +120,8 @@ def test_every_row_obeys_the_verdict_rules(quick_report):
 @pytest.mark.xdist_group("quick")
 def test_exact_counterexamples_replay_with_the_same_numbers(quick_report, tmp_path, capsys):
     quick = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
-    exact = {cid: r for cid, r in quick.items() if r["verdict"] in ("violated", "conditional") and r["certificate"] == "exact"}
+    exact = {cid: r for cid, r in quick.items()
+             if r["verdict"] in ("violated", "conditional") and r["certificate"] == "exact"}
     assert {"theorem1", "proof.tree.all_pairs", "definition.synchronization", "proof.eq23", "proof.eq25.reading_b",
             "proof.eq27.reading_c", "functional.monotone", "functional.V_le_V0", "proof.eq20.nonrest",
             "proof.eq18.nonrest", "simulation.sim1.kd_spd"} <= set(exact)
@@ -143,7 +154,8 @@ def test_check_prints_paper_claims_first(capsys):
     heads = [line for line in out if line.startswith("== ")]
     assert [h.split(":")[0] for h in heads] == ["== paper claims", "== readings", "== findings"]
     assert "1 violated (1 exact)" in heads[0]
-    assert out.index(heads[0]) < out.index(next(l for l in out if l.startswith("theorem1 "))) < out.index(heads[1])
+    row = next(line for line in out if line.startswith("theorem1 "))
+    assert out.index(heads[0]) < out.index(row) < out.index(heads[1])
 
 
 def test_claim_result_round_trips():

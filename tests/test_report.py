@@ -21,12 +21,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from attsync_verify.ledger.claims import Claim
 from attsync_verify.cli import main
-from attsync_verify.report.render import render_html, validate_report, write_site
+from attsync_verify.ledger.claims import Claim
 from attsync_verify.ledger.schema import REPORT_SCHEMA_VERSION
 from attsync_verify.report.assemble import build_report
 from attsync_verify.report.config import ReportConfig, resolve_config
+from attsync_verify.report.render import render_html, validate_report, write_site
 
 DATA = Path(__file__).parent / "data"
 FIXTURE = DATA / "report_fixture.json"
@@ -137,7 +137,8 @@ def test_renderer_imports_no_simulator_search_or_sympy():
     code = ("import json, sys; from attsync_verify.report.render import render_html; "
             f"render_html(json.load(open({str(FIXTURE)!r}))); "
             "bad = [m for m in sys.modules if m == 'sympy' or m.startswith(('attsync_verify.search.space', "
-            "'attsync_verify.ledger.checks', 'attsync_verify.ledger.sections', 'attsync_verify.analysis.symbolic'))]; print(bad)")
+            "'attsync_verify.ledger.checks', 'attsync_verify.ledger.sections', "
+            "'attsync_verify.analysis.symbolic'))]; print(bad)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
@@ -494,8 +495,7 @@ def test_section_prose_comes_from_its_template(tmp_path, monkeypatch):
 
 # -- the typed schema (ledger/schema.py): one validator for the producer and the renderer ----------
 
-from attsync_verify.ledger.schema import (LedgerRow, ReportDocument, SchemaError,  # noqa: E402
-                                          SectionContent)
+from attsync_verify.ledger.schema import LedgerRow, ReportDocument, SchemaError, SectionContent  # noqa: E402
 
 _LINES = {"kind": "lines", "xlabel": "t [s]", "panels": [{"ylabel": "angle [deg]", "series": [
     {"label": "a", "x": [0, 1], "y": [1.0, None]}]}]}
@@ -510,7 +510,8 @@ BAD_CONTENT = {
                       "figures[0].panels[0].series[0]: x has 2 values and y 1"),
     "series-text-y": ({"figures": [{**_LINES, "panels": [{"ylabel": "y", "series": [{"x": [0], "y": ["a"]}]}]}]},
                       "figures[0].panels[0].series[0].y[0]: must be a number or null, got a string"),
-    "bad-style": ({"figures": [{**_LINES, "panels": [{"ylabel": "y", "series": [{"x": [], "y": [], "style": "dots"}]}]}]},
+    "bad-style": ({"figures": [{**_LINES, "panels": [{"ylabel": "y",
+                                                      "series": [{"x": [], "y": [], "style": "dots"}]}]}]},
                   "series[0].style: 'dots' is not one of line, dashed, markers"),
     "heatmap-shape": ({"figures": [{"kind": "heatmap", "x": [1, 2], "y": [1], "z": [[1.0]], "xlabel": "T [s]",
                                     "ylabel": "c", "zlabel": "a [1/s]"}]}, "figures[0].z[0]: has 1 values for 2 x"),

@@ -39,9 +39,10 @@ from __future__ import annotations
 import importlib
 import time
 import traceback
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import Any, Callable, Mapping
+from typing import Any
 
 from ..errors import ConfigError
 from .budget import Budget
@@ -256,7 +257,8 @@ def annotate_sampled(res: ClaimResult, claim: Claim) -> ClaimResult:
     return replace(res, details={**res.details, "sampling": sampling}, message=msg)
 
 
-def run_claims(claims: list[Claim], budget: Budget, progress: Callable[[Claim], None] | None = None) -> list[ClaimResult]:
+def run_claims(claims: list[Claim], budget: Budget,
+               progress: Callable[[Claim], None] | None = None) -> list[ClaimResult]:
     """Run claims in order; the evidence they require is computed once and shared among them."""
     from .evidence import gather, registry
 

@@ -10,6 +10,7 @@ A case is JSON at the boundary (a file, a claim's counterexample); its content i
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -57,7 +58,7 @@ def make_case(config: SearchConfig, spec: dict, result: RunRow) -> dict[str, Any
     }
 
 
-def case_system(case: dict) -> System:
+def case_system(case: Mapping[str, Any]) -> System:
     """Rebuild a search case's System (network from its name, checked against the stored edges)."""
     try:
         desc = case["system"]

@@ -36,27 +36,6 @@ CASES_DIR = "cases"
 TIMING_FIELDS = ("timing",)
 
 
-class _JsonView:
-    """Read-compatible access by key for readers not yet converted to fields (``row["sync"]["state"]``,
-    ``row.get("status")``, ``dict(row)``): the keys and values of :meth:`to_json`. Transitional; read the
-    fields."""
-
-    def to_json(self) -> dict[str, Any]:
-        raise NotImplementedError
-
-    def __getitem__(self, key: str) -> Any:
-        return self.to_json()[key]
-
-    def get(self, key: str, default: Any = None) -> Any:
-        return self.to_json().get(key, default)
-
-    def keys(self) -> Any:
-        return self.to_json().keys()
-
-    def items(self) -> Any:
-        return self.to_json().items()
-
-
 def _plain(obj: Any) -> dict[str, Any]:
     """A flat frozen dataclass as a dict in field order, tuples as lists."""
     return {f.name: (list(v) if isinstance(v := getattr(obj, f.name), tuple) else v) for f in fields(obj)}
@@ -191,7 +170,7 @@ class Classification:
 
 
 @dataclass(frozen=True)
-class _Sampled(_JsonView):
+class _Sampled:
     """What every results line has: the sample's parameters and the search seed."""
 
     index: int
@@ -320,11 +299,6 @@ class BatchResult:
 
     results: tuple[Row, ...]
     seconds: float
-
-    def __getitem__(self, key: str) -> Any:  # read-compatible: ``run_batch(...)["results"]``
-        if key not in ("results", "seconds"):
-            raise KeyError(key)
-        return getattr(self, key)
 
 
 def classify(meets_rule: bool, held: bool, synchronized: bool, confirm: Confirmation | None,

@@ -33,19 +33,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 from typing import Any
 
 from ...analysis import certified as ce
 from ...analysis.equilibria import ring_order
 from ...core.system import System
-from ...search import CASE_KIND
+from ...search import CASE_KIND, persistence_of
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
-from ..evidence.base import FrozenDict, freeze
 from ..evidence.scenario import Conditions, ScenarioCertificate, ScenarioEquilibria, ScenarioInput, ScenarioStability
-from ..evidence.scenario_equilibria import Enclosure, Spectrum, TwistedState, from_record, twisted_rows
+from ..evidence.scenario_equilibria import Enclosure, Spectrum, TwistedState, twisted_rows
 from ..evidence.scenario_runs import ScenarioRun, ScenarioRuns, search_case
 from ..evidence.searches import case_system
 from ..notation import RULE, W_DEF, skew_vee
@@ -54,13 +53,12 @@ from .certificates import check_soundness, replay_certificate_case
 from .functional import check_nonpositive
 from .functional_cases import replay_case as replay_functional_case
 from .stability import linear_case, replay_linear_case
-from .theorem2 import persistence
 from .theorem2 import replay_case as replay_search_case
 
 __all__ = ["LOCAL_STABILITY", "THEOREM1", "THEOREM2", "W_NONINCREASING", "CERTIFICATE", "NO_STABLE_TWISTED", "SPECS",
-           "CLAIM_IDS", "TWISTED_CASE", "REFERENCE_SCENARIO", "RUN_SELECTORS", "Relabel", "Confirmation",
+           "CLAIM_IDS", "TWISTED_CASE", "REFERENCE_SCENARIO", "RUN_SELECTORS", "Relabel",
            "scenario_claim", "claims_for", "check_local_stability", "check_theorem1", "check_theorem2",
-           "sync_verdict", "check_W_nonincreasing", "check_certificate", "check_no_stable_twisted", "confirm",
+           "sync_verdict", "check_W_nonincreasing", "check_certificate", "check_no_stable_twisted",
            "twisted_case", "replay_twisted_case"]
 
 TWISTED_CASE = "scenario.twisted"
@@ -167,28 +165,6 @@ class Relabel:
         return runs[:k] + (r,) + runs[k + 1:]
 
 
-@dataclass(frozen=True)
-class Confirmation:
-    """A settled run re-run at dt, dt/2, dt/4 (:func:`~attsync_verify.ledger.checks.theorem2.persistence`, read
-    by :func:`confirm` alone): whether the equilibrium ``persists``, whether its distance from synchronization
-    exceeds 10x the step-halving error, the largest edge angle per step, the final edge angles; ``json`` is
-    the record (what the details and the case show)."""
-
-    persists: bool
-    exceeds_10x_error: bool
-    max_edge_angle_deg: tuple[float, ...] = ()
-    edge_angles_deg_final: tuple[float, ...] = ()
-    violation_deg: float | None = None
-    error_estimate_deg: float | None = None
-    json: FrozenDict = field(default_factory=FrozenDict, repr=False)
-
-
-def confirm(case: dict) -> Confirmation:
-    """Re-run a search case at dt, dt/2, dt/4 (the adapter of ``persistence``)."""
-    rec = persistence(case)
-    return from_record(Confirmation, rec, json=freeze(rec))
-
-
 def sync_verdict(claim: Claim, inp: ScenarioInput, runs: ScenarioRuns, subset: list[ScenarioRun], *,
                  meets_rule: bool, what: str, because: str) -> ClaimResult:
     """The one decision of both theorems' checks: ``holds-on-samples`` when every run of ``subset``
@@ -208,12 +184,12 @@ def sync_verdict(claim: Claim, inp: ScenarioInput, runs: ScenarioRuns, subset: l
     tried = []
     for r in [r for r in unsync if r.sync.settled_unsynchronized][:2]:
         case = search_case(inp.scenario, runs, r, meets_rule=meets_rule, label="counterexample")
-        p = confirm(case)
-        tried.append({"run": r.label, **p.json})
-        if p.persists and p.exceeds_10x_error:
+        p = persistence_of(case)
+        tried.append({"run": r.label, **p.to_json()})
+        if p.confirmed and p.max_edge_angle_deg is not None:
             return claim.result(
                 "violated", samples=N, seed=runs.seed, certificate="numerical",
-                counterexample={**case, "persistence": p.json},
+                counterexample={**case, "persistence": p.to_json()},
                 worst_margin=eps - p.max_edge_angle_deg[0], tolerance=p.error_estimate_deg,
                 details={**details, "confirmations": tried},
                 message=(f"{r.label} settles at edge angles {', '.join(f'{x:.1f}' for x in p.edge_angles_deg_final)} "

@@ -137,8 +137,8 @@ def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_t
     runs = ev.meets()
     s = _search_part(search_trees)
     eps = 1.0  # deg: largest relative angle of ANY pair over the final window still called synchronized
-    angles = [r["q"]["tail"]["max_pair_angle_deg"] for r in runs]
-    late = [{"graph": r["graph"], "delay": r["delay"], "init": r["case"]["init"], "angle_deg": a}
+    angles = [r.q.tail.max_pair_angle_deg for r in runs]
+    late = [{"graph": r.graph, "delay": r.delay, "init": r.init, "angle_deg": a}
             for r, a in zip(runs, angles, strict=True) if a >= eps]
     worst_angle = max(angles, default=0.0)
     details = {"space": f"{ev.space}; plus the bounded tree search (paper gains and inertia, T = 1, graphs "
@@ -146,7 +146,7 @@ def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_t
                "criterion": f"every pair's relative angle below {eps:g} deg over the final window (stronger than "
                             "skew_vee -> 0, which also admits 180 deg pairs)",
                "convergence_runs": len(runs), "search_runs": len(s.runs), "worst_pair_angle_deg": worst_angle,
-               "worst_pair_skew_vee": max((r["q"]["tail"]["max_pair_skew_vee"] for r in runs), default=0.0),
+               "worst_pair_skew_vee": max((r.q.tail.max_pair_skew_vee for r in runs), default=0.0),
                "slowest": late[:10], "search_unsettled": s.unsettled,
                "hard_family": "perturbed antipodal equilibria (exact non-synchronized equilibria times 0.05 rad)"}
     n = len(runs) + len(s.runs)

@@ -35,7 +35,7 @@ from ..notation import RULE
 from .exact_cases import EQ_KIND, exact_violation, paper_gains_exact, recompute, replay_exact_equilibrium
 from .exact_cases import REPLAYERS as EXACT_REPLAYERS
 
-__all__ = ["CLAIMS", "THEOREM2", "WITHOUT", "OPTIMIZER", "persistence", "sync_verdict", "Confirmed", "first_confirmed",
+__all__ = ["CLAIMS", "THEOREM2", "WITHOUT", "OPTIMIZER", "sync_verdict", "Confirmed", "first_confirmed",
            "twisted_ring4_case", "ring4_assumption", "Ring4Assumption", "check_theorem2", "check_without_assumption",
            "check_optimizer", "replay_case"]
 
@@ -45,12 +45,6 @@ _ASSUMPTION = r"R_l^\top R_i+R_i^\top R_l\succ 0\ \forall i,l"
 
 
 # ----------------------------------------------------------------------------- confirmation
-
-def persistence(case: dict, *, t_end: float | None = None) -> dict[str, Any]:
-    """:func:`~attsync_verify.search.persistence_of` as plain data (the ``persistence`` of a counterexample):
-    for readers of the dict; read :class:`~attsync_verify.search.Persistence` fields instead."""
-    return persistence_of(case, t_end=t_end).to_json()
-
 
 @dataclass(frozen=True)
 class Confirmed:

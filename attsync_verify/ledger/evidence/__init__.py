@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from .base import EvidenceError, EvidenceKind, FrozenDict, FrozenList, closure, freeze, gather
 
-__all__ = ["EvidenceError", "EvidenceKind", "FrozenDict", "FrozenList", "closure", "freeze", "gather", "registry", "MODULES"]
+__all__ = ["EvidenceError", "EvidenceKind", "FrozenDict", "FrozenList", "closure", "freeze", "gather", "registry",
+           "MODULES"]
 
 #: The modules whose ``KINDS`` make up the built-in registry.
 MODULES = ("simulation", "searches", "theorem2", "functional", "functional_targets", "stability", "convergence",

@@ -45,8 +45,8 @@ evidence).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Iterator, Mapping
-from dataclasses import dataclass, field, fields
+from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -483,22 +483,6 @@ class RunRecord:
         broke at a sample), ``"sync"`` (kept, but not synchronized by the horizon), or None."""
         return "guarantee" if self.bound_margin_deg(name) <= 0 else None if self.synchronized else "sync"
 
-    @classmethod
-    def from_mapping(cls, m: Mapping[str, Any]) -> RunRecord:
-        """A record from its mapping view (a scenario's row: the fields, with ``group`` and ``index``)."""
-        return cls(**{f.name: m[f.name] for f in fields(cls) if f.name in m})
-
-    # the mapping view, for the scenario modules (class docstring)
-    def keys(self) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(self) if f.name not in ("group", "index"))
-
-    def __getitem__(self, key: str) -> Any:
-        if key not in {f.name for f in fields(self)}:
-            raise KeyError(key)
-        return getattr(self, key)
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self.keys())
 
 
 def evaluate_run(group: CertGroup, b: int, traj: Trajectory, k: int, *, group_index: int = 0) -> RunRecord:
@@ -729,10 +713,6 @@ def rerun_case(case: Mapping[str, Any], *, factors: tuple[int, ...] = (1, 2, 4),
     return tuple(evaluate_run(g, 0, simulate_group(g, factor=f, t_end=g.t_end * horizon), 0) for f in factors)
 
 
-def _normalized(rows: tuple[Any, ...]) -> tuple[RunRecord, ...]:
-    return tuple(r if isinstance(r, RunRecord) else RunRecord.from_mapping(r) for r in rows)
-
-
 @dataclass(frozen=True, eq=False)
 class CertificateRuns:
     """The groups and one :class:`RunRecord` per run, in group order; ``paper`` locates the paper's own initial
@@ -753,7 +733,7 @@ class CertificateRuns:
     all_families: FamilyTally = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        rows = _normalized(tuple(self.rows))
+        rows = tuple(self.rows)
         families = family_tallies(rows)
         object.__setattr__(self, "rows", rows)
         object.__setattr__(self, "tallies", bound_tallies(rows, resolved=self.late_resolved))

@@ -86,15 +86,6 @@ SPACE = ("trees {graphs}; delays {delays} s; random SPD inertias (eigenvalues 3-
 
 
 # --------------------------------------------------------------------------- the quantities of one run
-class _ByKey:
-    """Read a field by its name in brackets, as the rows were read when they were dicts. Only for
-    ``checks/theorem1.check_generic`` (another module, not yet converted), which still subscripts a
-    run's ``q``, ``tail``, ``graph``, ``delay`` and ``case``: remove once it reads the fields."""
-
-    def __getitem__(self, name: str) -> Any:
-        return getattr(self, name)
-
-
 @dataclass(frozen=True)
 class BoundSup:
     """A bound link: the measured supremum per body, the proof's bound per body, the largest ratio."""
@@ -150,7 +141,7 @@ TailMeasure = Literal["max_w", "max_e", "max_dw", "max_eq22", "max_eq24", "max_e
 
 
 @dataclass(frozen=True)
-class Tail(_ByKey):
+class Tail:
     """The limits over the final ``window`` seconds: the largest ``|w_i|``, ``|e_ij|``, ``|dw_i/dt|``, node sums
     of (22) and (24), ``|R_j^T(t-T) R_j - I|_F`` (23), pair angle [deg] and ``|skew_vee|`` of any pair."""
 
@@ -182,7 +173,7 @@ def _typed(cls: type, data: Mapping[str, Any]) -> Any:
 
 
 @dataclass(frozen=True)
-class ChainQuantities(_ByKey):
+class ChainQuantities:
     """What each link of the argument after (20) measures along one run, and the bound the proof's own
     argument gives for it (:func:`~attsync_verify.analysis.convergence.chain_quantities`)."""
 
@@ -217,7 +208,7 @@ class ChainQuantities(_ByKey):
 
 
 @dataclass(frozen=True, eq=False)
-class ConvergenceRun(_ByKey):
+class ConvergenceRun:
     """One run: its replayable ``case`` (JSON, kind ``convergence-run``), the history kind drawn
     (``rest0``: rest with w(0) = 0), its initial family ``init``, ``status``, its chain quantities ``q``,
     its tree ``graph`` and ``delay``."""

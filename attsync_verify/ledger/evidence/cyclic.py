@@ -523,21 +523,9 @@ class SettledRun:
 
 
 def settled_runs(search: BoundedSearch) -> list[SettledRun]:
-    """The runs of ``search`` that meet the rule and settled at an unsynchronized state, with their cases.
-
-    The ONE place that reads the search's result rows (dicts today: ``status``, ``meets_rule``,
-    ``sync.settled_unsynchronized``, ``index``) and builds their cases; when the search's rows become
-    dataclasses, only this function changes.
-    """
-    from ...search import make_case, sample_spec
-
-    cfg = search.config
-    out = []
-    for r in search.results:
-        if r.get("status") == "error" or not r["meets_rule"] or not r["sync"]["settled_unsynchronized"]:
-            continue
-        out.append(SettledRun(search.name, SearchCase.from_json(make_case(cfg, sample_spec(cfg, r["index"]), r))))
-    return out
+    """The runs of ``search`` that meet the rule and settled at an unsynchronized state, with their cases."""
+    return [SettledRun(search.name, SearchCase.from_json(search.case_of(r))) for r in search.runs
+            if r.meets_rule and r.sync.settled_unsynchronized]
 
 
 def _final_states(case: SearchCase, systems: System | list[System]) -> NDArray[np.float64]:

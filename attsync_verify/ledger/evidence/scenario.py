@@ -60,9 +60,9 @@ from ...sim.scenario import VerifySpec
 from ...sim.simulate import simulate
 from ..budget import Budget
 from .base import EvidenceKind, FrozenDict, freeze
-from .certificates import CertGroup, CertificateRuns, evaluate_run
+from .certificates import CertGroup, CertificateRuns, RunRecord, evaluate_run
 from .cyclic import wilson
-from .functional import FunctionalRuns, Group
+from .functional import FunctionalRuns, Group, GroupRun
 from .scenario_equilibria import (
     EquilibriumClass,
     ReachedEquilibrium,
@@ -422,7 +422,7 @@ def compute_runs(budget: Budget, progress: Callable[[float], None], *, scenario_
             rows.append(scenario_run(labels[lo + b], lo + b, group, b, traj, fs, is_cycle=is_cycle,
                                      dense_series=lo + b == 0))
         groups.append(group)
-        sims.append((traj, fs))
+        sims.append(GroupRun(traj, fs))
         progress(hi / total)
     met = scenario_conditions.W_rule_met
     fr = FunctionalRuns(rule="W rule met" if met else "W rule not met", factor=1, groups=tuple(groups),
@@ -486,12 +486,11 @@ def initial_certificate(cert: Certification) -> InitialCertificate:
                        certifying=next((e for e in entries if e.certified), None), json=freeze(rec))
 
 
-def run_certificates(rows: Iterable[Mapping[str, Any]]) -> tuple[int, float | None]:
-    """The adapter of the certificate runs' rows (:func:`~.certificates.evaluate_run`): how many runs are
-    certified, and the smallest W(0) among the random starts (run index > 0)."""
+def run_certificates(rows: Iterable[RunRecord]) -> tuple[int, float | None]:
+    """How many runs are certified, and the smallest W(0) among the random starts (run index > 0)."""
     rows = list(rows)
-    starts = [r["W0"] for r in rows if r["index"] > 0]
-    return sum(bool(r["certified"]) for r in rows), min(starts, default=None)
+    starts = [r.W0 for r in rows if r.index is not None and r.index > 0]
+    return sum(r.certified for r in rows), min(starts, default=None)
 
 
 @dataclass(frozen=True, eq=False)
@@ -528,7 +527,7 @@ def compute_certificate(_budget: Budget, progress: Callable[[float], None], *,
                        starts=starts, targets=(("none", None),) * B, paper=(False,) * B, bounds=cert.bounds)
         groups.append(cg)
         for b in range(B):
-            rows.append(freeze({"group": gi, "index": lo + b, **evaluate_run(cg, b, traj, b)}))
+            rows.append(replace(evaluate_run(cg, b, traj, b, group_index=gi), index=lo + b))
         lo += B
         progress(lo / len(scenario_runs.runs))
     initial = initial_certificate(cert)
