@@ -404,7 +404,8 @@ def chunk_steps(m: int) -> int:
 @njit(cache=True, error_model="numpy", nogil=True)
 def _advance(k0, k1, b, model, ring, out, orth):
     """Steps ``k0 <= k < k1`` of run ``b`` on one thread; returns ``(k_failed or -1, orth)``."""
-    kf, e = _steps(k0, k1, 0, b, 0, ring.R.shape[0], 0, model, ring, out, np.empty(0))
+    zero = np.int64(0)  # not the literal 0: one specialization of _steps serves both schedules (compile time)
+    kf, e = _steps(k0, k1, zero, b, zero, ring.R.shape[0], zero, model, ring, out, np.empty(0))
     return kf, max(orth, e)
 
 
@@ -415,7 +416,7 @@ def _runs_strided(start, stride, model, init, out, failed, orth):
     ring = _new_ring(n, model.m)
     for b in range(start, B, stride):
         _init_run(b, model, init, ring)
-        failed[b], orth[b] = _advance(0, model.N + 1, b, model, ring, out, 0.0)
+        failed[b], orth[b] = _advance(np.int64(0), model.N + 1, b, model, ring, out, 0.0)  # not a literal 0
 
 
 def default_threads() -> int:
@@ -426,7 +427,10 @@ def default_threads() -> int:
 
 
 def _c(x, dtype=np.float64):
-    return np.ascontiguousarray(x, dtype=dtype)
+    """A C-contiguous, writable array: read-only inputs (a network's CSR arrays) are copied, so every call
+    compiles against ONE signature (numba types a read-only array differently; a second signature would
+    compile the whole time loop again, about 20 s)."""
+    return np.require(x, dtype=dtype, requirements=("C", "W"))
 
 
 def _run_blocks(b, model, init, out, n_threads, progress_step):
@@ -519,7 +523,7 @@ def integrate(problem: Problem, progress: Progress | None = None, *, threads: in
     dt = float(problem.dt)
     order, indptr, indices = locality_order(net)
     model = _Model(_c(p.k_v), _c(p.k_P), _c(p.KDP[:, order]), _c(p.H[:, order]), _c(p.H_inv[:, order]),
-                   _c(p.which, np.int64), _c(net.degrees[order], np.float64), indptr, indices, m, dt, N, se,
+                   _c(p.which, np.int64), _c(net.degrees[order], np.float64), _c(indptr, np.int64), _c(indices, np.int64), m, dt, N, se,
                    float(problem.divergence_omega), _c(order, np.int64))
     init = _Init(_c(problem.R0[:, order]), _c(problem.w0[:, order]), _c(problem.hidx, np.int64),
                  _c(problem.HR[:, :, order]), _c(problem.Hw[:, :, order]))
