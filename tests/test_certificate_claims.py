@@ -5,7 +5,6 @@ the cone bound, the symbolic steps, replay of a saved counterexample, and the re
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,7 +14,6 @@ from attsync_verify.cli import main
 from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import certificates as cc
 from attsync_verify.ledger.evidence import certificates as ec
-from attsync_verify.ledger.evidence.base import freeze
 
 QUICK = Budget(samples=10, seed=0, level="quick")
 DEFAULT = Budget(samples=50, seed=0, level="default")
@@ -147,16 +145,6 @@ def test_the_symbolic_claim_is_proved_and_each_mutant_breaks_it():
 def test_every_certificate_claim_is_a_finding_with_latex():
     for c in cc.CLAIMS:
         assert c.source == "finding" and c.latex and c.group == "certificates"
-
-
-def test_a_scenario_row_built_from_the_mapping_view_becomes_a_record(quick_runs):
-    """ledger/evidence/scenario.py builds rows as {"group": ..., "index": ..., **evaluate_run(...)}."""
-    rec = quick_runs.rows[3]
-    row = freeze({"group": 2, "index": 7, **rec})
-    runs = ec.CertificateRuns(groups=quick_runs.groups, rows=(row,), paper=(0, 0), space="s")
-    (back,) = runs.rows
-    assert isinstance(back, ec.RunRecord) and back == replace(rec, group=2, index=7)
-    assert back["index"] == 7 and back["W0"] == rec.W0 and back["certified"] == rec.certified
 
 
 def test_section_marks_the_paper_start_and_draws_thresholds(quick_runs):

@@ -589,7 +589,7 @@ def test_schema_module_imports_nothing_heavy():
     mods.discard(("schema_reader", 1))  # the seam's own two halves
     assert {m for m, level in mods if level} == {"errors"}
     assert {m.split(".")[0] for m, level in mods if not level} <= {"__future__", "json", "math", "dataclasses", "types",
-                                                                    "typing"}
+                                                                    "typing", "collections"}
 
 
 # -- typeset mathematics ---------------------------------------------------------------------------

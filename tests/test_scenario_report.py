@@ -675,9 +675,9 @@ def test_twisted_rows_and_the_replay_of_a_twisted_case():
     from attsync_verify.analysis.equilibrium_stability import twisted_spectrum
     from attsync_verify.ledger.checks.scenario import replay_twisted_case, twisted_case
     from attsync_verify.ledger.evidence.scenario_equilibria import SpectrumSummary, spectrum_of, twisted_rows
-    from attsync_verify.ledger.evidence.stability import paper_system
+    from attsync_verify.ledger.evidence.stability import paper_on
 
-    s = paper_system("ring:5", 1.0, K_D="theorem1")
+    s = paper_on("ring:5", 1.0, K_D="theorem1")
     assert SpectrumSummary.of("r", None, spectrum_of(twisted_spectrum(s, 1, count=1))).verdict == "stable"
     rows = twisted_rows(s)
     assert [(r.q, r.spectrum.verdict, r.certificate.certified) for r in rows] == [(1, "stable", True),
@@ -693,9 +693,9 @@ def test_a_run_near_a_twisted_state_is_classified_as_it():
     from attsync_verify.analysis.equilibria import twisted_state
     from attsync_verify.core import so3
     from attsync_verify.ledger.evidence.scenario_equilibria import SettledRun, equilibrium_classes, reached_equilibria
-    from attsync_verify.ledger.evidence.stability import paper_system
+    from attsync_verify.ledger.evidence.stability import paper_on
 
-    s = paper_system("ring:5", 1.0, K_D="theorem1")
+    s = paper_on("ring:5", 1.0, K_D="theorem1")
     end = twisted_state(5, 1) @ so3.exp(np.full((5, 3), 1e-4))
     assert [(r.key, r.q) for r in reached_equilibria(s, [SettledRun(1, "start 1", end)])] == [("twisted:1", 1)]
     classes = equilibrium_classes(s, reached_equilibria(s, [SettledRun(1, "start 1", twisted_state(5, 1))]))

@@ -158,19 +158,18 @@ def test_classify_counterexample_rule():
 
 
 def test_rows_are_typed_and_keep_their_json():
-    """A results line is a frozen RunRow read by field; to_json / row_from_json round-trip the JSON exactly, and
-    the read-compatible key access gives the same values."""
+    """A results line is a frozen RunRow read by field; to_json / row_from_json round-trip the JSON exactly."""
     cfg = SearchConfig(graphs=("ring:5",), samples=2, seed=4, t_end=20.0, delays=(1.0,),
                        criteria=SyncCriteria(window=5.0))
     out = run_batch(build_payload(cfg, [0, 1]))
-    assert out["results"] is out.results and len(out.results) == 2
+    assert len(out.results) == 2
     for r in out.results:
         assert isinstance(r, RunRow)
         line = json.loads(json.dumps(r.to_json()))
         assert row_from_json(line) == r and row_from_json(line).to_json() == r.to_json()
         assert list(line)[:10] == ["index", "graph", "family", "delay", "init", "w_scale", "history", "K_D_factor",
                                    "gain_group", "seed"]
-        assert r["sync"]["state"] == r.sync.state and r.get("status") == r.status and dict(r) == r.to_json()
+        assert line["sync"]["state"] == r.sync.state and line["status"] == r.status
         with pytest.raises(AttributeError):
             r.index = 7  # frozen
     failed = FailedRun(**{k: getattr(out.results[0], k) for k in ("index", "graph", "family", "delay", "init",
