@@ -15,14 +15,16 @@ from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import certificates as cc
 from attsync_verify.ledger.evidence import certificates as ec
 
+pytestmark = pytest.mark.xdist_group("quick")   # the session's quick evidence (tests/conftest.py)
+
 QUICK = Budget(samples=10, seed=0, level="quick")
 DEFAULT = Budget(samples=50, seed=0, level="default")
 SOUND = cc.SOUNDNESS
 
 
 @pytest.fixture(scope="module")
-def quick_runs():
-    return ec.compute_certificate_runs(QUICK, lambda _f: None)
+def quick_runs(quick_evidence):
+    return quick_evidence["certificate_runs"]
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +63,10 @@ def test_groups_cases_and_reruns(quick_runs):
     assert (t.rows[0].graph, round(t.rows[0].cone_deg, 4), t.rows[0].cone_bound) == ("paper-tree", 26.5651, "T1-tree")
 
 
+@pytest.mark.thorough
 def test_soundness_holds_at_quick_and_default_with_the_same_verdict(quick_runs, default_runs):
+    """The default budget's composition: at least 200 certified runs, every bound exercised close to its
+    threshold (the suite runs claims at the quick level; quick = default is held by tests/test_ledger.py)."""
     q = cc.check_soundness(SOUND, QUICK, quick_runs)
     d = cc.check_soundness(SOUND, DEFAULT, default_runs)
     assert q.verdict == d.verdict == "holds-on-samples", (q.message, d.message)
@@ -102,6 +107,7 @@ def test_every_bound_has_its_own_2x_mutant():
     assert 2.0 in factors
 
 
+@pytest.mark.thorough
 def test_the_2x_mutant_is_caught_at_default_too(default_runs):
     assert cc.check_soundness(SOUND, DEFAULT, default_runs, threshold_factor=2.0).verdict == "violated"
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import pytest
 
 from attsync_verify.ledger.claims import CHECK_MODULES, PAPER_ORDER, SOURCES, Budget, Claim, Mutant, all_claims
-from attsync_verify.ledger.evidence import gather, registry
 
 QUICK = Budget(samples=10, seed=0, level="quick")
 CLAIMS = all_claims()
@@ -37,11 +36,11 @@ def test_a_mutant_names_real_verdicts():
 
 
 @pytest.fixture(scope="module")
-def mutant_evidence():
-    need = sorted({n for c, _ in MUTANTS for n in c.requires})
-    return gather(need, QUICK, registry())
+def mutant_evidence(quick_evidence):
+    return quick_evidence
 
 
+@pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("claim, mutant", MUTANTS, ids=[f"{c.id}/{m.name}" for c, m in MUTANTS])
 def test_every_mutant_makes_its_check_fail(claim, mutant, mutant_evidence):
     assert claim.check is not None

@@ -253,11 +253,12 @@ def test_wilson_interval_known_values():
 
 
 @pytest.fixture(scope="module")
-def quick_claims():
-    b = Budget(level="quick")
-    return {c.id: run_claim(c, b) for c in cc.CLAIMS}
+def quick_claims(quick_config, quick_evidence):
+    """The cyclic claims on the session's quick evidence (tests/conftest.py)."""
+    return {c.id: run_claim(c, quick_config.budget(), quick_evidence) for c in cc.CLAIMS}
 
 
+@pytest.mark.xdist_group("quick")
 def test_cyclic_claims_at_the_quick_level(quick_claims):
     assert quick_claims["cyclic.twisted_equilibrium"].verdict == "proved"
     assert quick_claims["cyclic.twisted_equilibrium"].certificate == "exact"
@@ -336,8 +337,3 @@ def test_section_schema_at_the_quick_level():
     assert content["values"]["ring4_nullity"] == 8 and content["cases"]
 
 
-@pytest.mark.slow
-def test_quick_and_default_verdicts_agree_for_the_cyclic_claims(quick_claims):
-    b = Budget(level="default")
-    for c in cc.CLAIMS:
-        assert run_claim(c, b).verdict == quick_claims[c.id].verdict, c.id
