@@ -74,3 +74,24 @@ def quick_site(quick_config, quick_evidence, tmp_path_factory):
 def quick_report(quick_site):
     """The quick report document (plain JSON data)."""
     return quick_site[1]
+
+
+class MutantRuns:
+    """Every declared mutant's result, computed once per session on the session's quick evidence and kept:
+    tests/test_claim_specs.py checks each verdict, the claim's own test module its counterexample."""
+
+    def __init__(self, budget, evidence):
+        self.budget, self.evidence, self.done = budget, evidence, {}
+
+    def __call__(self, claim, mutant):
+        key = (claim.id, mutant.name)
+        if key not in self.done:
+            ev = {n: self.evidence[n] for n in claim.requires}
+            self.done[key] = claim.check(self.budget, **ev, **mutant.variant)
+        return self.done[key]
+
+
+@pytest.fixture(scope="session")
+def mutant_run(quick_config, quick_evidence):
+    """``mutant_run(claim, mutant)``: the claim's check on the session's quick evidence with the mutant's variant."""
+    return MutantRuns(quick_config.budget(), quick_evidence)

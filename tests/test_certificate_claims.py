@@ -90,9 +90,9 @@ def test_the_evidence_tallies_are_the_checks_numbers(quick_runs):
 
 
 @pytest.mark.parametrize("mutant", SOUND.mutants, ids=[m.name for m in SOUND.mutants])
-def test_a_threshold_2x_too_large_is_caught_at_quick(quick_runs, mutant):
+def test_a_threshold_2x_too_large_is_caught_at_quick(mutant_run, mutant):
     factor = mutant.variant["threshold_factor"]
-    res = SOUND.check(QUICK, certificate_runs=quick_runs, **mutant.variant)
+    res = mutant_run(SOUND, mutant)   # the session's run (tests/test_claim_specs.py checks the same verdict)
     assert res.verdict == "violated" and res.certificate == "numerical", res.message
     ce = res.counterexample
     assert ce["kind"] == "certificate-case" and (not isinstance(factor, dict) or ce["certificate"] in factor)
@@ -121,31 +121,34 @@ def test_a_saved_counterexample_replays(quick_runs, tmp_path, capsys):
     assert out["certified_by_threshold"] and min(out["guarantee_margin_deg"]) < 0
 
 
-def test_conservatism_mutant_without_synchronized_runs_is_not_a_pass(quick_runs):
+def test_conservatism_mutant_without_synchronized_runs_is_not_a_pass(mutant_run):
     (mutant,) = cc.CONSERVATISM.mutants
-    res = cc.CONSERVATISM.check(QUICK, certificate_runs=quick_runs, **mutant.variant)
-    assert res.verdict != "holds-on-samples"
+    assert mutant_run(cc.CONSERVATISM, mutant).verdict != "holds-on-samples"
 
 
-def test_level_set_claim_and_its_mutant():
-    assert cc.check_level_set(QUICK).verdict == "holds-on-samples"
+def _row(report, claim):
+    return next(r for r in report["ledger"]["claims"] if r["claim"] == claim.id)
+
+
+def test_level_set_claim_and_its_mutant(quick_report, mutant_run):
+    assert _row(quick_report, cc.LEVEL_SET)["verdict"] == "holds-on-samples"
     (mutant,) = cc.LEVEL_SET.mutants
-    bad = cc.LEVEL_SET.check(QUICK, **mutant.variant)
+    bad = mutant_run(cc.LEVEL_SET, mutant)
     assert bad.verdict == "violated" and bad.counterexample["kind"] == "certificate-level-set"
 
 
-def test_cone_bound_claim_and_its_mutant():
-    ok = cc.check_cone_bound(QUICK)
-    assert ok.verdict == "holds-on-samples" and all(r["attained"] for r in ok.details["rows"] if r["bipartite"])
+def test_cone_bound_claim_and_its_mutant(quick_report, mutant_run):
+    ok = _row(quick_report, cc.CONE_BOUND)
+    assert ok["verdict"] == "holds-on-samples" and all(r["attained"] for r in ok["details"]["rows"] if r["bipartite"])
     (mutant,) = cc.CONE_BOUND.mutants
-    assert cc.CONE_BOUND.check(QUICK, **mutant.variant).verdict == "violated"
+    assert mutant_run(cc.CONE_BOUND, mutant).verdict == "violated"
 
 
-def test_the_symbolic_claim_is_proved_and_each_mutant_breaks_it():
-    assert cc.check_symbolic(QUICK).verdict == "proved"
+def test_the_symbolic_claim_is_proved_and_each_mutant_breaks_it(quick_report, mutant_run):
+    assert _row(quick_report, cc.SYMBOLIC)["verdict"] == "proved"
     assert len(cc.SYMBOLIC.mutants) == 3
     for m in cc.SYMBOLIC.mutants:
-        assert cc.SYMBOLIC.check(QUICK, **m.variant).verdict in m.expect, m.name
+        assert mutant_run(cc.SYMBOLIC, m).verdict in m.expect, m.name
 
 
 def test_every_certificate_claim_is_a_finding_with_latex():

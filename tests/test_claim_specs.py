@@ -35,15 +35,10 @@ def test_a_mutant_names_real_verdicts():
         Mutant("x", {}, expect=())
 
 
-@pytest.fixture(scope="module")
-def mutant_evidence(quick_evidence):
-    return quick_evidence
-
-
 @pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("claim, mutant", MUTANTS, ids=[f"{c.id}/{m.name}" for c, m in MUTANTS])
-def test_every_mutant_makes_its_check_fail(claim, mutant, mutant_evidence):
+def test_every_mutant_makes_its_check_fail(claim, mutant, mutant_run):
     assert claim.check is not None
-    res = claim.check(QUICK, **{n: mutant_evidence[n] for n in claim.requires}, **mutant.variant)
+    res = mutant_run(claim, mutant)
     assert res.verdict in mutant.expect, (f"{claim.id} with mutant {mutant.name!r} ({mutant.why}) gave "
                                           f"{res.verdict}: {res.message[:200]}")

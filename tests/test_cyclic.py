@@ -17,7 +17,6 @@ from attsync_verify.core import so3
 from attsync_verify.core.control import ControlParams, angular_acceleration, control_torque
 from attsync_verify.core.network import named_topology
 from attsync_verify.core.system import System, paper_system
-from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import cyclic as cc
 from attsync_verify.ledger.claims import run_claim
 from attsync_verify.ledger.evidence import cyclic as ec
@@ -273,12 +272,12 @@ def _mutant(claim, name):
     return next(m for m in claim.mutants if m.name == name)
 
 
-def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable():
+@pytest.mark.xdist_group("quick")
+def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable(quick_config, quick_evidence, mutant_run):
     """The spec's mutant: a sync classification that is deliberately wrong (no run counts as synchronized)."""
-    b = Budget(level="quick")
-    ev = ec.compute_basins(b, lambda _: None)
+    b, ev = quick_config.budget(), quick_evidence["basins"]
     mutant = _mutant(cc.REMARK, "nothing synchronizes")
-    res = cc.check_remark(b, basins=ev, **mutant.variant)
+    res = mutant_run(cc.REMARK, mutant)
     assert res.verdict in mutant.expect and res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
     assert res.counterexample["expected"]["synchronized"] == 0
     small = {**res.counterexample, "samples": 2}
@@ -288,21 +287,21 @@ def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable():
     assert cc.check_remark(b, basins=ev).verdict == "holds-on-samples"
 
 
-def test_smallest_stable_mutant_without_certificates_is_inconclusive():
-    b = Budget(level="quick")
-    ev = ec.compute_classification(b, lambda _: None)
+@pytest.mark.xdist_group("quick")
+def test_smallest_stable_mutant_without_certificates_is_inconclusive(quick_config, quick_evidence, mutant_run):
+    b, ev = quick_config.budget(), quick_evidence["twisted_classification"]
     mutant = _mutant(cc.SMALLEST, "the certificates dropped")
-    res = cc.check_smallest_stable(b, twisted_classification=ev, **mutant.variant)
+    res = mutant_run(cc.SMALLEST, mutant)
     assert res.verdict in mutant.expect and "not certified" in res.message
     assert all("certificate" not in r for r in res.details["rows"])
     # the same rows with their certificates prove it
     assert cc.check_smallest_stable(b, twisted_classification=ev).verdict == "proved"
 
 
-def test_twisted_equilibrium_mutant_fails_the_proof():
-    proof = ec.compute_proof(Budget(level="quick"), lambda _: None)
+@pytest.mark.xdist_group("quick")
+def test_twisted_equilibrium_mutant_fails_the_proof(mutant_run):
     mutant = _mutant(cc.TWISTED, "both neighbours on the same side")
-    res = cc.check_twisted_equilibrium(Budget(level="quick"), twisted_proof=proof, **mutant.variant)
+    res = mutant_run(cc.TWISTED, mutant)
     assert res.verdict in mutant.expect and res.verdict != "proved"
     assert any(r != "0" for r in res.details["proof"]["steps"][1]["residuals"])
 
@@ -322,12 +321,11 @@ def test_final_state_and_catalogue_entry_of_a_search_case():
     assert e is not None and e.kind == "twisted q=1" and e.signature[0] == 72.0 and e.spectral_abscissa is None
 
 
-def test_section_schema_at_the_quick_level():
-    from attsync_verify.ledger import planner
+@pytest.mark.xdist_group("quick")
+def test_section_schema_at_the_quick_level(quick_report):
     from attsync_verify.ledger.schema import SectionContent
-    from attsync_verify.ledger.sections import cyclic as sec
 
-    row = planner.section_row(sec, Budget(level="quick"))
+    row = next(s for s in quick_report["sections"] if s["id"] == "cyclic")
     assert row["status"] == "ok", row.get("error")
     content = row["content"]
     SectionContent.from_dict(content)  # raises SchemaError naming the field when invalid

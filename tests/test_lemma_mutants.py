@@ -20,7 +20,7 @@ from attsync_verify.analysis.symbolic import lemma2_exact_fractions
 from attsync_verify.core import so3
 from attsync_verify.ledger.checks import lemmas, proof_steps
 from attsync_verify.ledger.checks.algebraic import W_REL
-from attsync_verify.ledger.claims import Budget, replayers
+from attsync_verify.ledger.claims import replayers
 from attsync_verify.testing import strategies
 
 CLAIMS = lemmas.CLAIMS + proof_steps.CLAIMS
@@ -32,7 +32,6 @@ VIOLATED = [(c, m) for c in CLAIMS for m in c.mutants if m.expect == ("violated"
 #: attached, so the check is seen to fail)
 NO_MUTANT = {"proof.eq25.reading_b": "violated, exact", "proof.eq27.reading_c": "violated, exact",
              "proof.eq28.conclusion": "conditional, with the failing equilibria attached"}
-BUDGET = Budget(samples=12, seed=0, level="quick")
 
 
 def _simple(x) -> bool:
@@ -40,9 +39,10 @@ def _simple(x) -> bool:
     return all(abs(v * 100 - round(v * 100)) < 1e-9 for v in np.ravel(np.asarray(x, dtype=float)))
 
 
+@pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("claim, mutant", VIOLATED, ids=[f"{c.id}/{m.name}" for c, m in VIOLATED])
-def test_check_rejects_mutant_with_replayable_shrunk_counterexample(claim, mutant):
-    res = claim.check(BUDGET, **mutant.variant)
+def test_check_rejects_mutant_with_replayable_shrunk_counterexample(claim, mutant, mutant_run):
+    res = mutant_run(claim, mutant)   # the session's run (tests/test_claim_specs.py checks the same verdict)
     assert res.verdict == "violated", (claim.id, mutant.name, res.message)
     ce = res.counterexample
     assert ce["kind"] in replayers() and ce["kind"] in claim.replayers
@@ -56,9 +56,11 @@ def test_check_rejects_mutant_with_replayable_shrunk_counterexample(claim, mutan
         assert _simple(ce["signal_i"]["c0"]) and _simple(ce["signal_j"]["c0"]), ce
 
 
-@pytest.mark.parametrize("claim", PROPERTIES, ids=[c.id for c in PROPERTIES])
-def test_paper_version_passes_the_same_check(claim):
-    assert claim.check(BUDGET).verdict in ("proved", "holds-on-samples")
+@pytest.mark.xdist_group("quick")
+def test_paper_version_passes_the_same_check(quick_report):
+    rows = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
+    for claim in PROPERTIES:
+        assert rows[claim.id]["verdict"] in ("proved", "holds-on-samples"), claim.id
 
 
 def test_every_claim_with_a_property_has_a_mutant():

@@ -152,16 +152,35 @@ class Reference:
         return quat_to_rot(q), w, np.abs(np.linalg.norm(q, axis=-1) - 1).max()
 
 
-def _compare(history: str, w0: np.ndarray, backend=None):
+class References:
+    """The reference solution of each (history, w0), solved once per module and shared by every backend's
+    comparison and the order test (the solve is the expensive part; it does not depend on the backend)."""
+
+    def __init__(self):
+        self.done = {}
+
+    def __call__(self, history: str, w0: np.ndarray, t: np.ndarray):
+        key = (history, w0.tobytes(), t.tobytes())
+        if key not in self.done:
+            sc = preset("paper-sim2")
+            t0 = time.process_time()
+            out = Reference(sc.system, so3.as_quaternion(sc.R0), w0, history).solve(T_END, t)
+            self.done[key] = (*out, time.process_time() - t0)
+        return self.done[key]
+
+
+@pytest.fixture(scope="module")
+def references():
+    return References()
+
+
+def _compare(references, history: str, w0: np.ndarray, backend=None):
     sc = preset("paper-sim2")
     kw = {} if backend is None else {"backend": backend}
     t0 = time.process_time()
     traj = simulate(sc.system, sc.R0, w0, history=history, dt=0.01, t_end=T_END, sample_dt=0.1, **kw)
     t_sim = time.process_time() - t0
-    t0 = time.process_time()
-    ref = Reference(sc.system, so3.as_quaternion(sc.R0), w0, history)
-    R_ref, w_ref, qnorm = ref.solve(T_END, traj.t)
-    t_ref = time.process_time() - t0
+    R_ref, w_ref, qnorm, t_ref = references(history, w0, traj.t)
     net = sc.system.network
     se_sim, se_ref = sync_error(traj.R, net), sync_error(R_ref, net)
     d_sync = np.abs(se_sim - se_ref).max()
@@ -173,6 +192,8 @@ def _compare(history: str, w0: np.ndarray, backend=None):
     return d_sync, d_R, d_w, se_ref
 
 
+pytestmark = pytest.mark.xdist_group("reference")   # one worker solves each reference once
+
 W0_SEEDED = 0.3 * np.random.default_rng(7).standard_normal((6, 3))
 
 
@@ -182,7 +203,7 @@ W0_SEEDED = 0.3 * np.random.default_rng(7).standard_normal((6, 3))
     ("rest", W0_SEEDED),               # history jumps at t = 0 (w(0-) = 0 != w0): jump in w' at t = T
 ], ids=["constvel-seeded-w0", "rest-w0=0", "rest-seeded-w0"])
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_simulate_matches_reference(history, w0, backend):
+def test_simulate_matches_reference(history, w0, backend, references):
     """simulate (RKMK4, dt = 0.01; every backend) against the quaternion method-of-steps
     reference, 0-10 s.
 
@@ -194,20 +215,19 @@ def test_simulate_matches_reference(history, w0, backend):
     constvel-seeded-w0 1.1e-10, 6.1e-10, 2.0e-9; rest-w0=0 1.3e-10, 3.3e-10, 1.2e-9;
     rest-seeded-w0 1.4e-10, 6.1e-10, 2.0e-9 (all consistent with RKMK4's O(dt^4) error).
     """
-    d_sync, d_R, d_w, se = _compare(history, w0, backend)
+    d_sync, d_R, d_w, se = _compare(references, history, w0, backend)
     assert np.all(np.isfinite(se)) and se.max() > 1e-2  # a non-trivial run
     assert d_sync < SYNC_TOL, d_sync
     assert d_R < 1e-6 and d_w < 1e-6, (d_R, d_w)
 
 
-def test_simulate_converges_at_order_4_to_reference():
+def test_simulate_converges_at_order_4_to_reference(references):
     """Halving dt must shrink the distance to the reference ~16x (RKMK4 is order 4; the
     reference at rtol 1e-11 agrees with rtol 1e-13 to 5e-12 in R, 2e-11 in w).
     Measured: ratios 16.2 (R) and 16.1 (w); ~1.5 s CPU."""
     sc = preset("paper-sim2")
-    ref = Reference(sc.system, so3.as_quaternion(sc.R0), W0_SEEDED, "constant-velocity")
     t = np.arange(101) * 0.1
-    R_ref, w_ref, _ = ref.solve(T_END, t)
+    R_ref, w_ref, _, _ = references("constant-velocity", W0_SEEDED, t)
     err = []
     for dt in (0.01, 0.005):
         tj = simulate(sc.system, sc.R0, W0_SEEDED, history="constant-velocity", dt=dt, t_end=T_END, sample_dt=0.1)

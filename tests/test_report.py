@@ -37,6 +37,16 @@ def fixture_report() -> dict:
     return json.loads(FIXTURE.read_text(encoding="utf-8"))
 
 
+def small_report(*, case: bool = True) -> dict:
+    """A document without figures (cheap to render), with one violated claim and its case when ``case``."""
+    row = {"claim": "demo.violated", "verdict": "violated", "statement": "s", "certificate": "exact",
+           "counterexample": {"kind": "demo.case"}} if case else {"claim": "a", "verdict": "proved", "statement": "s"}
+    return {"schema_version": REPORT_SCHEMA_VERSION, "kind": "attsync-verify-report",
+            "header": {"citation": "c", "toolkit_version": "0", "date": "d", "summary": {}, "budget": {},
+                       "machine": {}},
+            "ledger": {"claims": [row]}, "sections": [], "reproducibility": {}}
+
+
 def scrub(html: str) -> str:
     html = re.sub(r'(<time class="timestamp">)[^<]*(</time>)', r"\1TIMESTAMP\2", html)
     return re.sub(r"<svg\b.*?</svg>", "<svg>FIGURE</svg>", html, flags=re.S)
@@ -99,7 +109,7 @@ def test_write_site_writes_page_and_cases(tmp_path):
 def test_write_site_removes_only_what_its_own_manifest_lists(tmp_path):
     """A case the previous run wrote and this run does not is removed; a user's file is not, even when
     a tampered manifest names it outside the directory or it sits behind a symlinked cases/."""
-    write_site(fixture_report(), tmp_path)
+    write_site(small_report(), tmp_path)
     (tmp_path / "cases" / "mine.json").write_text("{}")
     manifest = tmp_path / ".attsync-manifest.json"
     data = json.loads(manifest.read_text())
@@ -108,7 +118,7 @@ def test_write_site_removes_only_what_its_own_manifest_lists(tmp_path):
     data["files"] += ["cases/old-run.json", f"../{outside.name}", str(outside)]
     (tmp_path / "cases" / "old-run.json").write_text("{}")
     manifest.write_text(json.dumps(data))
-    write_site(fixture_report(), tmp_path)
+    write_site(small_report(), tmp_path)
     assert not (tmp_path / "cases" / "old-run.json").exists()       # ours, listed, not written again
     assert (tmp_path / "cases" / "mine.json").exists() and outside.read_text() == "keep"
     # a symlinked cases/ holding the user's files: they survive a report into it
@@ -118,15 +128,15 @@ def test_write_site_removes_only_what_its_own_manifest_lists(tmp_path):
     linked = tmp_path.parent / f"{tmp_path.name}-linked"
     linked.mkdir()
     (linked / "cases").symlink_to(other)
-    write_site(fixture_report(), linked)
-    write_site(fixture_report(), linked)
+    write_site(small_report(), linked)
+    write_site(small_report(), linked)
     assert (other / "theirs.json").exists()
 
 
 def test_output_files_follow_the_umask(tmp_path):
     old = os.umask(0o027)
     try:
-        write_site(fixture_report(), tmp_path, report_json=True)
+        write_site(small_report(), tmp_path, report_json=True)
     finally:
         os.umask(old)
     for name in ("index.html", "report.json", "cases/demo.violated.json"):
@@ -353,22 +363,23 @@ def _strip_times(obj):
 
 @pytest.mark.xdist_group("quick")
 def test_worker_processes_do_not_change_results(quick_report, tmp_path):
-    """The session's quick report ran in one process from precomputed evidence; the simulation and
-    functional sections and their claims, run on 2 spawned worker processes, are the same (up to timings)."""
+    """The session's quick report ran in one process from precomputed evidence; the simulation section and
+    the simulation and lemma2 claims (several units), run on 2 spawned worker processes, are the same (up to
+    timings)."""
     cfg = tmp_path / "parallel.toml"
-    cfg.write_text('[budget]\nlevel = "quick"\n[run]\njobs = 2\nsections = ["simulation", "functional"]\n'
-                   'claims = ["simulation", "functional"]\n')
+    cfg.write_text('[budget]\nlevel = "quick"\n[run]\njobs = 2\nsections = ["simulation"]\n'
+                   'claims = ["simulation", "lemma2"]\n')
     parallel = build_report(resolve_config(config_file=cfg), progress=False)
     serial = quick_report
-    pick = lambda rep: _strip_times([s for s in rep["sections"] if s["id"] in ("simulation", "functional")])  # noqa: E731
+    pick = lambda rep: _strip_times([s for s in rep["sections"] if s["id"] == "simulation"])  # noqa: E731
     assert pick(serial) == pick(parallel)
     claims = lambda rep: _strip_times([c for c in rep["ledger"]["claims"]  # noqa: E731
-                                       if c["group"] in ("simulation", "functional")])
-    assert claims(serial) == claims(parallel)
+                                       if c["group"] in ("simulation", "lemma2")])
+    assert len(claims(parallel)) >= 5 and claims(serial) == claims(parallel)
     skipped = [c for c in parallel["ledger"]["claims"] if "skipped by the report config" in c["message"]]
     assert skipped and all(c["verdict"] == "not-checked" for c in skipped)
-    assert [s["status"] for s in parallel["sections"] if s["id"] not in ("simulation", "functional")] == \
-        ["skipped"] * (len(parallel["sections"]) - 2)
+    assert [s["status"] for s in parallel["sections"] if s["id"] != "simulation"] == \
+        ["skipped"] * (len(parallel["sections"]) - 1)
 
 
 def test_a_malformed_figure_is_refused_naming_its_field(tmp_path, capsys):

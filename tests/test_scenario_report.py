@@ -44,6 +44,9 @@ t_end = 40
 """
 
 
+pytestmark = pytest.mark.xdist_group("scenario")   # one worker builds each module fixture once
+
+
 @pytest.fixture(scope="module")
 def ring7_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("ring7")

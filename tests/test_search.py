@@ -204,49 +204,51 @@ def test_search_cli(tmp_path, capsys):
         assert main(a) == 2, bad
 
 
-def test_claims_quick():
+@pytest.mark.xdist_group("quick")
+def test_claims_quick(quick_report):
     from attsync_verify.ledger.checks.theorem2 import CLAIMS
 
-    res = {c.id: run_claim(c, Budget(samples=10, seed=0, level="quick")) for c in CLAIMS}
-    assert all(r.verdict != "error" for r in res.values()), {k: r.message for k, r in res.items()}
+    rows = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
+    res = {c.id: rows[c.id] for c in CLAIMS}
+    assert all(r["verdict"] != "error" for r in res.values()), {k: r["message"] for k, r in res.items()}
     w = res["theorem2.without_assumption"]
-    assert w.verdict == "violated" and w.certificate == "exact"
+    assert w["verdict"] == "violated" and w["certificate"] == "exact"
     # the exact counterexample: the ring:4 twisted state, replayed in rational arithmetic
     from attsync_verify.ledger.checks.exact_cases import replay_exact_equilibrium
     from attsync_verify.ledger.checks.theorem2 import ring4_assumption, twisted_ring4_case
 
-    ex = w.counterexample
+    ex = w["counterexample"]
     assert ex["kind"] == "exact-equilibrium" and ex["claim"] == "theorem2.without_assumption"
     rep = replay_exact_equilibrium(ex)
     assert rep["violated"] and rep["all_torques_zero"] and rep["numeric_20s"]["max_attitude_change"] == 0.0
-    assert w.details["exact_equilibrium_ring4"]["assumption_pair_1_3"]["fails"]
+    assert w["details"]["exact_equilibrium_ring4"]["assumption_pair_1_3"]["fails"]
     # mutant: the synchronized ring (every R_k = I) is no counterexample, and keeps the assumption
     synced = {**twisted_ring4_case(), "R": [[["1", "0", "0"], ["0", "1", "0"], ["0", "0", "1"]]] * 4}
     assert not replay_exact_equilibrium(synced, numeric=False)["violated"]
     assert not ring4_assumption(synced).fails
     # beyond the measure-zero state: the attracting twisted equilibrium of the search, replayable
     table = replayers()
-    cx = w.details["attracting_counterexample"]
+    cx = w["details"]["attracting_counterexample"]
     assert cx["kind"] in table and cx["persistence"]["persists"] and cx["persistence"]["exceeds_10x_error"]
     assert table[cx["kind"]](cx)["matches_saved"]
-    assert res["theorem2"].verdict in ("holds-on-samples", "inconclusive", "violated")
+    assert res["theorem2"]["verdict"] in ("holds-on-samples", "inconclusive", "violated")
     # the optimizer: a sampled verdict that says what was searched, with no 3/N bound (not i.i.d. draws)
     o = res["theorem2.optimizer"]
-    assert o.verdict == "holds-on-samples" and o.source == "finding", o.message
-    s = o.details["sampling"]
-    assert s["N"] == o.samples == o.details["held_throughout"] and s["failure_rate_upper_95"] is None
-    assert "differential evolution" in s["space"] and "no 3/N" in o.message and f"N = {o.samples}" in o.message
-    assert set(o.details["objectives"]) == {"sync", "margin"}
+    assert o["verdict"] == "holds-on-samples" and o["source"] == "finding", o["message"]
+    s = o["details"]["sampling"]
+    assert s["N"] == o["samples"] == o["details"]["held_throughout"] and s["failure_rate_upper_95"] is None
+    assert "differential evolution" in s["space"] and "no 3/N" in o["message"] and f"N = {o['samples']}" in o["message"]
+    assert set(o["details"]["objectives"]) == {"sync", "margin"}
 
 
-def test_optimizer_claim_and_its_mutant_share_one_evidence():
+@pytest.mark.xdist_group("quick")
+def test_optimizer_claim_and_its_mutant_share_one_evidence(quick_config, quick_evidence):
     """theorem2.optimizer at the quick level: holds on its runs; the mutant (synchronized only below 0 deg)
     makes every run that kept the assumption an unconfirmed candidate, so the check stops saying holds."""
     from attsync_verify.ledger.checks.theorem2 import OPTIMIZER
-    from attsync_verify.ledger.evidence import gather, registry
 
-    budget = Budget(samples=10, seed=0, level="quick")
-    ev = gather(["theorem2_optimizer"], budget, registry())["theorem2_optimizer"]
+    budget = quick_config.budget()
+    ev = quick_evidence["theorem2_optimizer"]
     assert ev.sync.nfev == ev.margin.nfev == 72 and ev.sync.generations == 1
     assert all(r.assumption.first_failure_time != 0.0 for o in ev.optimizations for r in o.runs)  # a 44 deg cone
     (mutant,) = OPTIMIZER.mutants

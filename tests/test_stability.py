@@ -14,7 +14,7 @@ from attsync_verify.core.network import named_topology
 from attsync_verify.core.system import System
 from attsync_verify.errors import AttsyncError, ConfigError, NotSPDError
 from attsync_verify.ledger.checks import stability as cs
-from attsync_verify.ledger.claims import Budget, run_claim
+from attsync_verify.ledger.claims import Budget
 from attsync_verify.ledger.evidence.stability import paper_on
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
@@ -281,42 +281,37 @@ def test_replay_reproduces_a_saved_case(sim1, tmp_path):
 
 # ------------------------------------------------------------------ claims and mutants
 
-def test_claims_on_the_quick_budget():
-    res = {c.id: run_claim(c, Budget(level="quick")) for c in cs.CLAIMS}
-    assert res["stability.theorem1_sufficient_local"].verdict == "holds-on-samples"
-    assert res["stability.theorem1_sufficient_local"].worst_margin > 0
-    assert res["stability.kd0_destabilizes"].verdict == "proved"
+@pytest.mark.xdist_group("quick")
+def test_claims_on_the_quick_budget(quick_report):
+    res = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
+    assert res["stability.theorem1_sufficient_local"]["verdict"] == "holds-on-samples"
+    assert res["stability.theorem1_sufficient_local"]["worst_margin"] > 0
+    assert res["stability.kd0_destabilizes"]["verdict"] == "proved"
     con = res["stability.conservatism"]
-    assert con.verdict == "holds-on-samples"
-    tree = {r["delay"]: r for r in con.details["table"] if r["network"] == "paper-tree"}
+    assert con["verdict"] == "holds-on-samples"
+    tree = {r["delay"]: r for r in con["details"]["table"] if r["network"] == "paper-tree"}
     assert tree[1.0]["c_min"] == pytest.approx(3.0744112, abs=2e-6)
     assert tree[1.0]["ratio"] == pytest.approx(6.5053, abs=1e-3)
 
 
-@pytest.fixture(scope="module")
-def quick_evidence():
-    from attsync_verify.ledger.evidence import gather, registry
-
-    return gather(["stability_charts", "stability_markers"], Budget(level="quick"), registry())
-
-
-def _run_mutant(claim, name, evidence):
+def _run_mutant(claim, name, mutant_run):
     mutant = next(m for m in claim.mutants if m.name == name)
-    res = claim.check(Budget(level="quick"), **{n: evidence[n] for n in claim.requires}, **mutant.variant)
+    res = mutant_run(claim, mutant)   # the session's run (tests/test_claim_specs.py checks the same verdict)
     assert res.verdict in mutant.expect, (name, res.verdict, res.message)
     return res
 
 
-def test_mutant_wrong_sign_on_the_delayed_coupling_changes_the_verdicts(quick_evidence):
+@pytest.mark.xdist_group("quick")
+def test_mutant_wrong_sign_on_the_delayed_coupling_changes_the_verdicts(mutant_run):
     """x_j(t-T) entering with the wrong sign (the specs' mutant): no zero roots, other roots; the claims notice."""
     model = cs.LinearModel(delayed_sign=-1.0)
     # on a bipartite graph (every tree, ring:6) the flip is a similarity (x_i -> -x_i on one side):
     # same roots, so the spectrum alone cannot see it there; ring:5 loses its zero roots
     assert model.roots(paper_on("ring:6", 1.0), count=2).zero_roots["count"] == 3
     assert model.roots(paper_on("ring:5", 1.0), count=2).zero_roots["count"] == 0
-    res = _run_mutant(cs.SUFFICIENT_LOCAL, "delayed coupling with the wrong sign", quick_evidence)
+    res = _run_mutant(cs.SUFFICIENT_LOCAL, "delayed coupling with the wrong sign", mutant_run)
     assert res.verdict == "inconclusive" and "zero roots" in res.message
-    kd0 = _run_mutant(cs.KD0, "delayed coupling with the wrong sign", quick_evidence)
+    kd0 = _run_mutant(cs.KD0, "delayed coupling with the wrong sign", mutant_run)
     assert kd0.verdict == "inconclusive" and not kd0.details["nonlinear_rate_agrees"]
 
 
@@ -331,11 +326,12 @@ def test_mutant_linear_dde_with_wrong_root_fails_the_growth_rate(sim1):
     assert abs(rate - wrong.real) > 1e-3 * abs(wrong.real)
 
 
-def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(quick_evidence):
+@pytest.mark.xdist_group("quick")
+def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(mutant_run):
     """M1 -> -M1 (damping with the wrong sign, the spec's mutant): Theorem 1's rule no longer stabilizes the
     (mutant) linear model, and the claim must say `violated` with a case that replays to the same positive
     abscissa (the case names the mutant model)."""
-    res = _run_mutant(cs.SUFFICIENT_LOCAL, "damping with the wrong sign", quick_evidence)
+    res = _run_mutant(cs.SUFFICIENT_LOCAL, "damping with the wrong sign", mutant_run)
     assert res.verdict == "violated" and res.worst_margin < 0
     case = res.counterexample
     assert case["kind"] == "stability.linear" and case["linear_model"] == {"delayed_sign": 1.0, "damping_sign": -1.0}
@@ -344,13 +340,12 @@ def test_mutant_negative_damping_is_reported_violated_with_a_replayable_case(qui
     assert out["abscissa_order_plus_16"] == pytest.approx(out["spectral_abscissa"], rel=1e-8)
 
 
-def test_section_schema_at_the_quick_level():
+@pytest.mark.xdist_group("quick")
+def test_section_schema_at_the_quick_level(quick_report):
     from attsync_verify.ledger.sections import stability as sec
 
     assert sec.ORDER == 50 and sec.SECTION_ID == "stability"
-    from attsync_verify.ledger.planner import section_row
-
-    row = section_row(sec, Budget(level="quick"))
+    row = next(s for s in quick_report["sections"] if s["id"] == "stability")
     assert row["status"] == "ok", row["error"]
     d = row["content"]
     json.dumps(d, allow_nan=False)

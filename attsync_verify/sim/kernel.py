@@ -523,7 +523,8 @@ def integrate(problem: Problem, progress: Progress | None = None, *, threads: in
     dt = float(problem.dt)
     order, indptr, indices = locality_order(net)
     model = _Model(_c(p.k_v), _c(p.k_P), _c(p.KDP[:, order]), _c(p.H[:, order]), _c(p.H_inv[:, order]),
-                   _c(p.which, np.int64), _c(net.degrees[order], np.float64), _c(indptr, np.int64), _c(indices, np.int64), m, dt, N, se,
+                   _c(p.which, np.int64), _c(net.degrees[order], np.float64), _c(indptr, np.int64),
+                   _c(indices, np.int64), m, dt, N, se,
                    float(problem.divergence_omega), _c(order, np.int64))
     init = _Init(_c(problem.R0[:, order]), _c(problem.w0[:, order]), _c(problem.hidx, np.int64),
                  _c(problem.HR[:, :, order]), _c(problem.Hw[:, :, order]))
