@@ -3,7 +3,7 @@ basins of synchronization against Theorem 2's assumption at t = 0 (table and fig
 catalogue of unsynchronized equilibria found by the searches.
 
 Reads its evidence's fields and its claims' verdict rows; computes nothing. Numbers in ``values``
-and the tables, prose in ``report/templates/sections/cyclic.html``.
+and the tables; the prose and the figures' captions are ``report/templates/sections/cyclic.html``.
 """
 
 from __future__ import annotations
@@ -24,16 +24,6 @@ READS = ("cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted", "theore
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
-#: the figures' captions (the data of each figure; the report shows them under it)
-TWISTED_CHART_CAPTION = (
-    "Largest real part of the non-zero characteristic roots (zero roots of the manifold of equilibria excluded) of "
-    "the linearization about twisted:q on ring:n, per delay; negative = locally stable. Only q = 1 on n >= 5 is "
-    "stable; ring:4 (90 deg edges) is degenerate.")
-BASINS_CAPTION = (
-    "Fraction of Haar-random starts (rest history, zero velocity, K_D,i = T k_P |N_i| I) that synchronize (upper "
-    "panel, with the Wilson 95% lower bounds dashed) and fraction for which Theorem 2's assumption holds at t = 0 "
-    "(lower panel), against the ring size.")
-
 
 def _twisted_table(table: TwistedTable) -> dict:
     rows = [[f"ring:{r.n}", r.q, round_sig(r.edge_angle_deg, 5), r.delay, round_sig(r.spectral_abscissa), r.verdict,
@@ -51,7 +41,7 @@ def _twisted_chart(table: TwistedTable) -> dict:
         return None if r is None else round_sig(r.spectral_abscissa)
 
     return {"id": "cyclic-twisted-chart", "title": "Spectral abscissa of every twisted state",
-            "caption": TWISTED_CHART_CAPTION, "kind": "heatmap", "x": [f"n={n} q={q}" for n, q in states],
+            "kind": "heatmap", "x": [f"n={n} q={q}" for n, q in states],
             "y": list(table.delays), "z": [[cell(n, q, T) for n, q in states] for T in table.delays],
             "xlabel": "twisted state (ring size n, winding q)", "ylabel": "delay T [s]",
             "zlabel": "spectral abscissa [1/s]"}
@@ -84,7 +74,7 @@ def _basin_figure(basins: Basins) -> dict:
         panels_asm.append({"label": f"assumption at t = 0, T = {T:g} s", "x": x,
                            "y": [r.assumption_fraction for r in at], "style": "markers"})
     return {"id": "cyclic-basins", "title": "How often random starts synchronize, and how often the assumption holds",
-            "caption": BASINS_CAPTION, "kind": "lines", "xlabel": "ring size n",
+            "kind": "lines", "xlabel": "ring size n",
             "panels": [{"ylabel": "synchronized fraction", "yscale": "linear", "series": panels_sync},
                        {"ylabel": "assumption at t = 0", "yscale": "linear", "series": panels_asm}]}
 
