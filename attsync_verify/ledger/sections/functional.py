@@ -6,7 +6,7 @@ Plain data only (the section schema); nothing is computed here. The preset runs 
 evidence ``functional_presets`` (one batched simulate call at dt with dense samples, plus one at dt/2 for
 the error estimate); the series of a counterexample the claims report is that of its run in the evidence
 ``functional_hard`` or ``functional_exact`` (the cases the checks confirm first); the verdicts are read
-from the ledger, the prose is report/templates/sections/functional.html.
+from the ledger; the prose and the figures' captions are report/templates/sections/functional.html.
 """
 
 from __future__ import annotations
@@ -34,15 +34,10 @@ READS = ("functional.monotone", "functional.monotone.rest0", "functional.W_monot
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
 MAX_POINTS = 800
-#: the figures' titles and captions (the report draws a figure's caption from its data)
+#: the figures' titles (their captions are the template's, over ``values``)
 SIM2_TITLE = "paper-sim2 (Theorem 1's gains): V, dV/dt, W"
-SIM2_CAPTION = ("V of (13) with its three terms, dV/dt of (16) with its three terms, and the corrected W (dashed) "
-                "along the paper's second simulation (rest history, w(0) = 0). symlog axes.")
 SIM1_TITLE = "paper-sim1 (K_D,i = 0, below the rule): V, dV/dt, W"
-SIM1_CAPTION = "The same quantities for the first simulation, whose gains miss Theorem 1's rule."
 CASE_TITLE = "counterexample to dV/dt <= 0 ({kind} history, n = {n})"
-CASE_CAPTION = ("Smallest confirmed case of {claim}: dV/dt = {value:.3g} at t = {t:.3g} s (error estimate "
-                "{estimate:.1e}); W stays non-increasing.")
 TABLE_TITLE = "V, dV/dt and W along the paper's presets (rest history, w(0) = 0)"
 TABLE_COLUMNS = ["preset", "V(0)", "max V(t) - V(0)", "max dV/dt over t > 0", "% of samples with dV/dt > 0",
                  "error estimate of dV/dt", "max (20) excess", "max dW/dt"]
@@ -53,14 +48,14 @@ def _thin(t: np.ndarray, *ys: np.ndarray) -> tuple[list, list[list]]:
     return [round_sig(v) for v in np.asarray(t)[::step]], [[round_sig(v) for v in np.asarray(y)[::step]] for y in ys]
 
 
-def _figure(fid: str, title: str, caption: str, fs: FunctionalSeries, b: int) -> dict:
+def _figure(fid: str, title: str, fs: FunctionalSeries, b: int) -> dict:
     x, (kin, pot, dl, V, W) = _thin(fs.t, fs.kinetic[b], fs.potential[b], fs.delay_term[b], fs.V[b], fs.W[b])
     _, (dv, dkv, dd, dx, dw) = _thin(fs.t, fs.dVdt[b], fs.dV_kv[b], fs.dV_damping[b], fs.dV_X[b], fs.dWdt[b])
 
     def line(label: str, y: list, style: str = "line") -> dict:
         return {"label": label, "x": x, "y": y, "style": style}
 
-    return {"id": fid, "title": title, "caption": caption, "kind": "lines", "xlabel": "t [s]", "panels": [
+    return {"id": fid, "title": title, "kind": "lines", "xlabel": "t [s]", "panels": [
         {"ylabel": "V and its terms (units of w^T H w)", "yscale": "symlog",
          "series": [line("V (13)", V), line("kinetic", kin), line("potential (k_P/2) sum phi", pot),
                     line("delay (k_v/2) sum int |w_j|^2", dl), line("W = V + (k_P/2) sum Q_j", W, "dashed")]},
@@ -81,9 +76,9 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
     sim1, sim2 = functional_presets.summaries
     mono, mono_rest, wmono, paper = (verdicts[cid] for cid in READS)
     progress(0.8)
-    figures = [_figure("functional-paper-sim2", SIM2_TITLE, SIM2_CAPTION, fs, 1),
-               _figure("functional-paper-sim1", SIM1_TITLE, SIM1_CAPTION, fs, 0)]
+    figures = [_figure("functional-paper-sim2", SIM2_TITLE, fs, 1), _figure("functional-paper-sim1", SIM1_TITLE, fs, 0)]
     cases: list[dict] = []
+    case_figures: list[dict] = []  # what each counterexample figure's caption says (the template words it)
     worst = mono_rest if mono_rest.counterexample is not None else mono
     for res in [worst] + ([mono] if mono.claim != worst.claim else []):
         if res.counterexample is None:
@@ -92,20 +87,21 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         group = case.group()
         found = functional_hard.find(group) or functional_exact.find(group)
         if found is not None and case.violation is not None:
-            v = case.violation
-            figures.append(_figure(f"functional-case-{len(cases) + 1}",
-                                   CASE_TITLE.format(kind=case.history_kind, n=case.network.n),
-                                   CASE_CAPTION.format(claim=res.claim, value=v.value_dt4, t=v.t,
-                                                       estimate=v.error_estimate_dt2), found[0], found[1]))
+            v, fid = case.violation, f"functional-case-{len(cases) + 1}"
+            title = CASE_TITLE.format(kind=case.history_kind, n=case.network.n)
+            figures.append(_figure(fid, title, found[0], found[1]))
+            case_figures.append({"id": fid, "claim": res.claim, "dVdt": round_sig(v.value_dt4, 3),
+                                 "t": round_sig(v.t, 3), "error_estimate": round_sig(v.error_estimate_dt2, 2)})
         cases.append({"title": f"{res.claim}: dV/dt > 0 ({case.history_kind} history)", "json": res.counterexample,
                       "replay": "attsync-verify replay FILE"})
     progress(1.0)
     table = {"title": TABLE_TITLE, "columns": TABLE_COLUMNS, "rows": [_row(s) for s in functional_presets.summaries]}
-    values = {  # the prose is report/templates/sections/functional.html (verdicts come from the ledger)
+    values = {  # the prose and captions are report/templates/sections/functional.html (verdicts: the ledger)
         "sim2_max_dVdt": sim2.max_dVdt, "sim2_V0": sim2.V0, "sim2_max_dWdt": sim2.max_dWdt_after_0,
         "sim1_max_V_rise": sim1.max_V_rise, "sim1_percent_dVdt_positive": sim1.percent_dVdt_positive,
         "sim1_max_balance_excess": sim1.max_balance_excess,
         "monotone": mono.claim, "monotone_rest0": mono_rest.claim, "W_monotone": wmono.claim,
+        "case_figures": case_figures,
     }
     rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message} for r in (mono, mono_rest, paper, wmono)]
     return {"values": values, "figures": figures, "tables": [table], "verdicts": rows, "cases": cases}
