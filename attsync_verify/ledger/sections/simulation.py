@@ -4,7 +4,8 @@ reading of Fig. 1 (every non-isomorphic tree on 6 nodes, seeded initial attitude
 Plain data only (the section schema of the report), read from the fields of the evidence ``paper_runs``
 and ``tree_runs`` (:mod:`attsync_verify.ledger.evidence.simulation`, shared with the claims
 ``simulation.sim1`` and ``simulation.sim2``) and from those claims' verdict rows; nothing is simulated
-here. The prose is the template ``report/templates/sections/simulation.html`` over ``values``.
+here. The prose and the figures' captions are the template ``report/templates/sections/simulation.html`` over
+``values``.
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def _positive(values: ArrayLike) -> np.ndarray:
     return np.where(v > 0, v, np.nan)
 
 
-def _attitude_figure(pr: PaperRun, name: str, caption: str) -> dict:
+def _attitude_figure(pr: PaperRun, name: str) -> dict:
     t = _series(pr.run.t)
     sk = pr.sk
     panels: list[dict[str, Any]] = [
@@ -70,7 +71,7 @@ def _attitude_figure(pr: PaperRun, name: str, caption: str) -> dict:
                    "series": [{"label": "max_ij |skew_vee(R_j^T R_i)|", "x": t,
                                "y": _series(_positive(pr.run.sync_error)), "style": "line"}]})
     return {"id": f"sim-{name}", "title": f"{name}: skew_vee(R_i) of every body and the sync error",
-            "caption": caption, "kind": "lines", "xlabel": "t [s]", "panels": panels}
+            "kind": "lines", "xlabel": "t [s]", "panels": panels}
 
 
 def _robustness_figure(tree_runs: TreeRuns, which: Gains) -> dict:
@@ -83,9 +84,6 @@ def _robustness_figure(tree_runs: TreeRuns, which: Gains) -> dict:
               {"label": f"{NOSYNC_DEG:g} deg (not synchronized above)", "x": [0.0, T_END],
                "y": [NOSYNC_DEG, NOSYNC_DEG], "style": "dashed"}]
     return {"id": f"robust-{which}", "title": f"Every 6-node tree, {GAINS[which]}: largest edge angle",
-            "caption": (f"Largest relative edge angle (degrees, log axis, sampled every 1 s) of each run: "
-                        f"{len(tree_runs.trees)} non-isomorphic trees x {len(tree_runs.seeds)} seeded initial "
-                        f"attitudes, dt = {tree_runs.dt:g} s. One colour per tree."),
             "kind": "lines", "xlabel": "t [s]",
             "panels": [{"ylabel": "max edge angle [deg]", "yscale": "log", "series": series + guides}]}
 
@@ -130,15 +128,15 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
             paper_runs: PaperRuns, tree_runs: TreeRuns) -> dict:
     """The simulation section (see the module docstring); ``verdicts`` maps claim ids to their results."""
     progress(1.0)
-    values = {  # the prose is report/templates/sections/simulation.html
+    values = {  # the prose and the figures' captions are report/templates/sections/simulation.html
         "dt": paper_runs.dt, "error_method": paper_runs.sim1.error.method, "sync_deg": SYNC_DEG, "tail_s": TAIL_S,
         "nosync_deg": NOSYNC_DEG, "n_trees": len(tree_runs.trees), "n_seeds": len(tree_runs.seeds),
         "max_angle_deg": MAX_ANGLE_DEG, "seeds": list(tree_runs.seeds), "budget_seed": budget.seed,
         "tree_dt": tree_runs.dt,
     }
     figures = [
-        _attitude_figure(paper_runs.sim1, "paper-sim1", "Compare Fig. 2 of the paper (sk_x only there): K_D,i = 0."),
-        _attitude_figure(paper_runs.sim2, "paper-sim2", "Compare Figs. 3-5 of the paper: K_D,i = T k_P |N_i| I."),
+        _attitude_figure(paper_runs.sim1, "paper-sim1"),
+        _attitude_figure(paper_runs.sim2, "paper-sim2"),
         _robustness_figure(tree_runs, "sim1"),
         _robustness_figure(tree_runs, "sim2"),
     ]
