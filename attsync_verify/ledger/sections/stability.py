@@ -4,8 +4,8 @@ Plain data only (the section schema): the stability chart per network as a heatm
 line, the bisected c_min and nonlinear-simulation markers; the ratio table; the rightmost roots of
 the paper's tree at T = 1 by both methods; the collocation convergence figure. Everything comes from
 the evidence ``stability_charts``, ``stability_markers`` and ``stability_roots`` (shared with the claims,
-whose verdicts the section reads from the ledger); the section computes nothing. Prose in
-``report/templates/sections/stability.html``.
+whose verdicts the section reads from the ledger); the section computes nothing. The prose and the figures'
+captions are ``report/templates/sections/stability.html`` over ``values``.
 """
 
 from __future__ import annotations
@@ -38,30 +38,18 @@ C_OFFSET = 0.1  # the heatmap's c axis is log10(C_OFFSET + c), so that c = 0 has
 #: the gains of the roots evidence (``ROOT_GAINS``): (name in the roots table, name in the convergence figure)
 GAIN_LABELS = {"sim1": ("K_D = 0 (paper-sim1)", "K_D = 0"),
                "sim2": ("Theorem 1, K_D,i = T k_P |N_i| I (paper-sim2)", "Theorem 1 gains")}
-#: the figures' captions (the data of each figure; the report shows them under it)
-CONVERGENCE_CAPTION = ("Largest distance of the 4 rightmost collocation eigenvalues from the Newton-refined roots, "
-                       "against the Chebyshev order N: spectral (geometric) convergence to rounding level.")
-
-
-def _chart_caption(topo: str) -> str:
-    return (f"Spectral abscissa (largest real part of the non-zero characteristic roots) of the linearization about "
-            f"synchronization on {topo}, paper's bodies and gains (k_v = 5, k_P = 20, P_i = 5 I), K_D,i = c |N_i| I; "
-            f"negative = locally stable. Axes are logarithmic: x = log10 T, y = log10(0.1 + c) (so c = 0 is the "
-            f"bottom row, -1). Dashed: Theorem 1's sufficient line c = T k_P; solid: the bisected c_min; markers: "
-            f"nonlinear runs started 1e-3 from synchronization (one batched run per delay; on the rings only at the "
-            f"thorough level).")
-
-
-def _num(x: Any, digits: int = 7) -> Any:
-    return round_sig(x, digits)
-
 
 def _lc(c: float | None) -> float | None:
-    return None if c is None or not math.isfinite(float(c)) else _num(math.log10(C_OFFSET + float(c)), 6)
+    return None if c is None or not math.isfinite(float(c)) else round_sig(math.log10(C_OFFSET + float(c)), 6)
 
 
 def _lt(T: float) -> float | None:
-    return _num(math.log10(float(T)), 6)
+    return round_sig(math.log10(float(T)), 6)
+
+
+def _chart_id(topo: str) -> str:
+    """The figure id of the stability chart of network ``topo`` (its caption names the network)."""
+    return f"stability-chart-{topo.replace(':', '')}"
 
 
 def _heatmap(topo: str, chart: StabilityChart, markers: tuple[Marker, ...]) -> dict:
@@ -78,16 +66,18 @@ def _heatmap(topo: str, chart: StabilityChart, markers: tuple[Marker, ...]) -> d
         if pts:
             overlays.append({"label": f"nonlinear run {verdict} ({sum(m.agrees for m in pts)}/{len(pts)} agree)",
                              "x": [_lt(m.delay) for m in pts], "y": [_lc(m.c) for m in pts], "style": "markers"})
-    return {"id": f"stability-chart-{topo.replace(':', '')}", "title": f"Stability chart, {topo}",
-            "caption": _chart_caption(topo), "kind": "heatmap", "x": x, "y": [_lc(c) for c in chart.c_values],
-            "z": [[_num(v) for v in row] for row in chart.abscissa.tolist()], "xlabel": "log10 (delay T [s])",
+    return {"id": _chart_id(topo), "title": f"Stability chart, {topo}", "kind": "heatmap", "x": x,
+            "y": [_lc(c) for c in chart.c_values],
+            "z": [[round_sig(v, 7) for v in row] for row in chart.abscissa.tolist()], "xlabel": "log10 (delay T [s])",
             "ylabel": "log10 (0.1 + gain scale c)", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
 
 
 def _ratio_rows(topo: str, chart: StabilityChart) -> list[list]:
-    return [[topo, r.delay, _num(r.theorem1_c), _num(r.c_min_degree_scaled), _num(r.crossing_frequency, 5),
-             _num(r.ratio_degree_scaled, 4), _num(r.theorem1_c_uniform), _num(r.c_min_uniform),
-             _num(r.crossing_frequency_uniform, 5), _num(r.ratio_uniform, 4), _num(r.abscissa_theorem1, 5)]
+    return [[topo, r.delay, round_sig(r.theorem1_c, 7), round_sig(r.c_min_degree_scaled, 7),
+             round_sig(r.crossing_frequency, 5), round_sig(r.ratio_degree_scaled, 4),
+             round_sig(r.theorem1_c_uniform, 7), round_sig(r.c_min_uniform, 7),
+             round_sig(r.crossing_frequency_uniform, 5), round_sig(r.ratio_uniform, 4),
+             round_sig(r.abscissa_theorem1, 5)]
             for r in chart.rows]
 
 
@@ -108,7 +98,7 @@ def _convergence_figure(roots: StabilityRoots) -> dict:
     series = [{"label": GAIN_LABELS[s.name][1], "x": list(s.orders), "y": [max(e, 1e-16) for e in s.collocation_error],
                "style": "line"} for s in roots.convergence]
     return {"id": "stability-convergence", "title": "Collocation convergence (paper's tree, T = 1 s)",
-            "caption": CONVERGENCE_CAPTION, "kind": "lines", "xlabel": "collocation order N",
+            "kind": "lines", "xlabel": "collocation order N",
             "panels": [{"ylabel": "root error", "yscale": "log", "series": series}]}
 
 
@@ -130,12 +120,14 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
     progress(1.0)
     tree = stability_charts.charts[PAPER_TREE].rows
     finite = [r[5] for r in ratio_rows if r[5] is not None]
-    values = {  # the prose is report/templates/sections/stability.html
+    values = {  # the prose and the figures' captions are report/templates/sections/stability.html
         "Delta_mathml": stability_roots.characteristic_matrix_mathml,
-        "tree": [{"delay": r.delay, "theorem1_c": _num(r.theorem1_c), "c_min": _num(r.c_min_degree_scaled),
-                  "ratio": _num(r.ratio_degree_scaled, 4)} for r in tree],
+        "tree": [{"delay": r.delay, "theorem1_c": round_sig(r.theorem1_c, 7),
+                  "c_min": round_sig(r.c_min_degree_scaled, 7), "ratio": round_sig(r.ratio_degree_scaled, 4)}
+                 for r in tree],
         "min_ratio": min(finite) if finite else None, "max_ratio": max(finite) if finite else None,
         "roots": notes,
+        "chart_networks": {_chart_id(topo): topo for topo in CHART_NETWORKS},  # figure id -> network
     }
     tables = [
         {"title": "Theorem 1's gain against the smallest locally stabilizing gain, per delay",
