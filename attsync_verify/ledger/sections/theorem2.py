@@ -4,7 +4,7 @@ Reads its evidence's fields and its claims' verdict rows only (the searches ``se
 ``search_trees``, the optimizer ``theorem2_optimizer`` and the re-simulated runs ``theorem2_series``): the
 four-cell table per graph family, the assumption's margin over time for representative runs and the
 optimizer's best run, and the unsynchronized runs with a figure each (edge angles and margin over time).
-Its prose is ``report/templates/sections/theorem2.html`` over ``values``.
+Its prose and the figures' captions are ``report/templates/sections/theorem2.html`` over ``values``.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from ..budget import Budget
 from ..claims import ClaimResult
 from ..evidence.searches import SUMMARY_COLUMNS, BoundedSearch, RunRow
 from ..evidence.theorem2 import RunSeries, Theorem2Optimizer, Theorem2Series
+from ..schema import round_sig
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute", "describe"]
 
@@ -29,9 +30,6 @@ READS = ("theorem1", "theorem2", "theorem2.without_assumption", "theorem2.optimi
 KIND_LABELS = {"held-sync": "assumption held, synchronized",
                "eventually": "assumption failed early, held later, synchronized",
                "equilibrium": "assumption never held, settled unsynchronized equilibrium"}
-MARGIN_CAPTION = ("min over all pairs (i, l) of lambda_min(R_l^T R_i + R_i^T R_l) = 2 cos(theta_il); the "
-                  "assumption holds while it is positive (dashed zero line). Lower panel: largest edge angle. Runs: ")
-CASE_CAPTION = "state {state}; final edge angles {angles} deg; assumption worst pair {pair} with margin {margin:.3f}"
 
 
 def describe(r: RunRow) -> str:
@@ -52,21 +50,20 @@ def _line(label: str, x: Any, y: Any, style: str = "line") -> dict[str, Any]:
     return {"label": label, "x": list(x), "y": list(y), "style": style}
 
 
-def _margin_figure(runs: list[tuple[str, str, RunSeries]], t_end: float) -> dict[str, Any]:
+def _margin_figure(runs: list[tuple[str, RunSeries]], t_end: float) -> dict[str, Any]:
     zero = [_line("0", [0.0, t_end], [0.0, 0.0], "dashed")] if runs else []
     return {
         "id": "theorem2-margin", "title": "The assumption's margin over time (representative runs)",
-        "caption": MARGIN_CAPTION + "; ".join(f"{lab}: {desc}" for lab, desc, _ in runs) + ".",
         "kind": "lines", "xlabel": "t [s]",
         "panels": [{"ylabel": "min pair margin 2 cos(theta) (dimensionless)", "yscale": "linear",
-                    "series": [_line(lab, s.t.tolist(), s.margin.tolist()) for lab, _, s in runs] + zero},
+                    "series": [_line(lab, s.t.tolist(), s.margin.tolist()) for lab, s in runs] + zero},
                    {"ylabel": "max edge angle [deg]", "yscale": "log",
                     "series": [_line(lab, s.t.tolist(), [max(v, 1e-6) for v in s.max_angle.tolist()])
-                               for lab, _, s in runs]}]}
+                               for lab, s in runs]}]}
 
 
-def _case_figure(fid: str, title: str, caption: str, s: RunSeries) -> dict[str, Any]:
-    return {"id": fid, "title": title, "caption": caption, "kind": "lines", "xlabel": "t [s]",
+def _case_figure(fid: str, title: str, s: RunSeries) -> dict[str, Any]:
+    return {"id": fid, "title": title, "kind": "lines", "xlabel": "t [s]",
             "panels": [{"ylabel": "edge angle [deg]", "yscale": "linear",
                         "series": [_line(f"{e[0]}-{e[1]}", s.t.tolist(), y.tolist())
                                    for e, y in zip(s.edges, s.edge_angles, strict=True)]},
@@ -86,12 +83,18 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
              "columns": ["family", "graphs", *SUMMARY_COLUMNS], "rows": rows}
     opt = theorem2_optimizer.margin
     ob = opt.best_run
-    drawn = [(f"{KIND_LABELS[rep.kind]}: {rep.row.graph} #{rep.row.index}", describe(rep.row), rep.series)
-             for rep in series.representatives]
+    # the margin figure's runs as (legend label, series); its caption (the template) names each run
+    drawn: list[tuple[str, RunSeries]] = []
+    margin_runs, margin_optimizer = [], None
+    for rep in series.representatives:
+        label = f"{KIND_LABELS[rep.kind]}: {rep.row.graph} #{rep.row.index}"
+        drawn.append((label, rep.series))
+        margin_runs.append({"label": label, "run": describe(rep.row)})
     if series.optimizer_best is not None and ob is not None:
-        drawn.append((f"optimizer: {opt.graph} #{ob.index}",
-                      f"margin objective, {opt.nfev} runs: {opt.graph}, cone of {theorem2_optimizer.alpha_deg:g} deg "
-                      "and initial velocities", series.optimizer_best))
+        label = f"optimizer: {opt.graph} #{ob.index}"
+        drawn.append((label, series.optimizer_best))
+        margin_optimizer = {"label": label, "runs": opt.nfev, "graph": opt.graph,
+                            "alpha_deg": round_sig(theorem2_optimizer.alpha_deg, 6)}
     progress(0.75)
     figures = [_margin_figure(drawn, cfg.t_end)]
     nonsync = cyc.non_synchronizing() + trees.non_synchronizing()
@@ -102,21 +105,23 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
     columns = ["run", "gains", "state", "cell", f"state after {cfg.confirm_factor:g} x t_end at dt/2",
                "final edge angles [deg]", "worst pair", "min margin", "first failure [s]", "counterexample"]
     tables = [table, {"title": "Runs that did not synchronize by t_end", "columns": columns, "rows": ns_rows}]
-    cases = []
+    cases, case_figures = [], []
     for c in series.cases:
         r = c.row
         fid = f"theorem2-case-{r.graph.replace(':', '-')}-{r.index}"
         title = f"{c.label}: {describe(r)}"
-        figures.append(_case_figure(fid, title, CASE_CAPTION.format(
-            state=r.sync.state, angles=_angles(r.sync.edge_angles_deg_final), pair=_pair(r.assumption.worst_pair),
-            margin=r.assumption.min_margin), c.series))
+        figures.append(_case_figure(fid, title, c.series))
+        case_figures.append({"id": fid, "state": r.sync.state,
+                             "edge_angles_deg": [round_sig(a, 6) for a in r.sync.edge_angles_deg_final],
+                             "worst_pair": None if r.assumption.worst_pair is None else list(r.assumption.worst_pair),
+                             "min_margin": round_sig(r.assumption.min_margin, 6)})
         cases.append({"title": title, "json": c.case, "replay": f"attsync-verify replay {fid}.json"})
     progress(0.85)
     verdict_rows = [{"claim": v.claim, "verdict": v.verdict, "text": v.message}
                     for v in (verdicts.get(cid) for cid in READS) if v is not None]
     eq = cyc.attracting_equilibria()
     oa = None if ob is None else ob.assumption
-    values = {  # the prose is report/templates/sections/theorem2.html
+    values = {  # the prose and the figures' captions are report/templates/sections/theorem2.html
         "criteria": cfg.criteria.describe(), "seed": budget.seed, "level": budget.level,
         "n_cyclic_runs": len(cyc.results), "cyclic_graphs": list(cfg.graphs), "n_tree_runs": len(trees.results),
         "tree_graphs": list(trees.config.graphs), "t_end": cfg.t_end, "dt": cfg.dt,
@@ -136,6 +141,7 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
         "optimizer_synchronized": bool(ob is not None and ob.classification.synchronized),
         "optimizer_assumption": None if oa is None else oa.holds,
         "small_search": cyc.config.samples < 50,
+        "margin_runs": margin_runs, "margin_optimizer": margin_optimizer, "case_figures": case_figures,
     }
     progress(1.0)
     return {"values": values, "figures": figures, "tables": tables, "verdicts": verdict_rows, "cases": cases}
