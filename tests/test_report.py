@@ -504,6 +504,36 @@ def test_section_prose_comes_from_its_template(tmp_path, monkeypatch):
     assert html.count("class='prose'") == 1
 
 
+@pytest.mark.xdist_group("quick")
+def test_figure_captions_come_from_their_section_templates(quick_site):
+    """The sections' figures carry an empty caption in report.json; the page captions each one with its section
+    template's ``figure_caption`` macro, over the section's ``values`` (the numbers and names it needs)."""
+    import html as htmlmod
+
+    out, rep = quick_site
+    page = (out / "index.html").read_text(encoding="utf-8")
+    sections = {s["id"]: s["content"] for s in rep["sections"]}
+    captions = {}
+    for sid in ("simulation", "functional", "theorem2", "cyclic", "stability"):
+        figures = sections[sid]["figures"]
+        assert figures and all(f["caption"] == "" for f in figures), sid
+        for k, f in enumerate(figures):
+            m = re.search(rf'data-figure-id="{sid}-fig-{k + 1}">.*?<figcaption>(.*?)</figcaption>', page, re.S)
+            assert m, (sid, k)
+            captions[f["id"]] = " ".join(htmlmod.unescape(m.group(1)).split())
+            assert captions[f["id"]], f["id"]
+    assert captions["cyclic-twisted-chart"].startswith("Largest real part of the non-zero characteristic roots")
+    assert "synchronization on ring:5, paper's bodies" in captions["stability-chart-ring5"]  # values.chart_networks
+    sim = sections["simulation"]["values"]
+    assert f"{sim['n_trees']} non-isomorphic trees x {sim['n_seeds']} seeded" in captions["robust-sim1"]
+    for c in sections["functional"]["values"]["case_figures"]:
+        assert captions[c["id"]].startswith(f"Smallest confirmed case of {c['claim']}: dV/dt = {c['dVdt']:.3g} at")
+    t2 = sections["theorem2"]["values"]
+    assert all(f"{r['label']}: {r['run']}" in captions["theorem2-margin"] for r in t2["margin_runs"])
+    for c in t2["case_figures"]:
+        assert captions[c["id"]].endswith(f"worst pair {c['worst_pair']} with margin {c['min_margin']:.3f}")
+
+
 # -- the typed schema (ledger/schema.py): one validator for the producer and the renderer ----------
 
 from attsync_verify.ledger.schema import LedgerRow, ReportDocument, SchemaError, SectionContent  # noqa: E402
