@@ -18,7 +18,6 @@ place the toolkit imports sympy.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
@@ -208,17 +207,17 @@ PROOFS = {
 }
 
 
-@functools.cache
-def _cached(name: str) -> tuple:
-    rec = PROOFS[name]()
-    return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in rec.items()))
-
-
 def run_proof(name: str) -> dict:
-    """Run (once per process; cached) the named proof of :data:`PROOFS`."""
+    """Run the named proof of :data:`PROOFS` and return its record (keys sorted, lists as lists).
+
+    Every call computes the proof afresh: nothing is cached here. The report computes each proof once, as
+    the evidence kind of its name (:mod:`attsync_verify.ledger.evidence.symbolic`), and hands its record
+    to the checks that declare it.
+    """
     if name not in PROOFS:
         raise KeyError(f"unknown proof {name!r}; known: {sorted(PROOFS)}")
-    return {k: list(v) if isinstance(v, tuple) else v for k, v in _cached(name)}
+    rec = PROOFS[name]()
+    return {k: list(v) if isinstance(v, (list, tuple)) else v for k, v in sorted(rec.items())}
 
 
 # ----------------------------------------------------------------------------- Lemma 2, exactly

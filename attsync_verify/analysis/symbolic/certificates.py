@@ -37,11 +37,9 @@ Steps:
 
 from __future__ import annotations
 
-import functools
-
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-__all__ = ["certificate_steps", "certificate_step"]
+__all__ = ["STEP_NAMES", "certificate_steps", "certificate_step"]
 
 
 def _step(name, statement, residual):
@@ -216,26 +214,28 @@ STEPS = (_double_count, _angle_quaternion, _relative_quaternion, _skew_vee_quate
          _convexity, _h_forms, _cone_edge, _history_constant, _history_sin2, _history_exp)
 
 
-@functools.lru_cache(maxsize=1)
-def _cached() -> tuple:
-    return tuple(f() for f in STEPS)
+#: the names of :data:`STEPS`, in order (``_double_count`` is ``double_count``)
+STEP_NAMES: tuple[str, ...] = tuple(f.__name__.removeprefix("_") for f in STEPS)
 
 
 def certificate_steps() -> list[dict]:
-    """Every algebraic step of the certificates with its sympy residual (``"0"`` means proved).
+    """Every algebraic step of the certificates with its sympy residual (``"0"`` means proved), computed afresh on
+    every call (the report computes each step once, as evidence: :mod:`attsync_verify.ledger.evidence.symbolic`).
 
     Returns
     -------
     list of dict
-        ``{"name", "statement", "residual"}`` per step, in the order of the module docstring.
+        ``{"name", "statement", "residual"}`` per step, in the order of :data:`STEP_NAMES` (the module
+        docstring's).
 
     Examples
     --------
-    >>> steps = certificate_steps()
-    >>> len(steps), all(s["residual"] == "0" for s in steps)
-    (11, True)
+    The steps take seconds (tests/test_certificates.py runs them); their names:
+
+    >>> len(STEP_NAMES), STEP_NAMES[0], STEP_NAMES[-1]
+    (11, 'double_count', 'history_exp')
     """
-    return [dict(s) for s in _cached()]
+    return [f() for f in STEPS]
 
 
 def certificate_step(name: str, **mutation) -> dict:

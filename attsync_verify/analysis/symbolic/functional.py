@@ -31,11 +31,9 @@ Steps (names as in docs/functional.md):
 
 from __future__ import annotations
 
-import functools
-
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-__all__ = ["dW_steps"]
+__all__ = ["DW_STEP_NAMES", "dW_step", "dW_steps"]
 
 
 def _hat(v):
@@ -194,12 +192,21 @@ def _dW_assembly(rule_factor=1):
                  f"zero); cross-checked on {', '.join(_GRAPHS)}", res)
 
 
-@functools.lru_cache(maxsize=1)
-def _cached() -> tuple:
-    return tuple(f() for f in (_kinetic, _kv_square, _kv_symmetry, _leibniz_Q, _fubini_Q, _skew_frobenius, _young,
-                               _dW_assembly))
+#: the steps in the order of the module docstring (names as in docs/functional.md)
+_STEPS = {"kinetic": _kinetic, "kv_square": _kv_square, "kv_symmetry": _kv_symmetry, "leibniz_Q": _leibniz_Q,
+          "fubini_Q": _fubini_Q, "skew_frobenius": _skew_frobenius, "young": _young, "dW_assembly": _dW_assembly}
+DW_STEP_NAMES: tuple[str, ...] = tuple(_STEPS)
+
+
+def dW_step(name: str) -> dict:
+    """One algebraic step by name (:data:`DW_STEP_NAMES`) with its sympy residual: ``{"name", "statement",
+    "residual"}`` (a string; ``"0"`` means proved). Computed afresh on every call (nothing is cached)."""
+    if name not in _STEPS:
+        raise ValueError(f"unknown dW step {name!r}; known: {', '.join(DW_STEP_NAMES)}")
+    return _STEPS[name]()
 
 
 def dW_steps() -> list[dict]:
-    """Every algebraic step with its sympy residual (a string; ``"0"`` means proved)."""
-    return [dict(s) for s in _cached()]
+    """Every algebraic step with its sympy residual (a string; ``"0"`` means proved), in the order of
+    :data:`DW_STEP_NAMES`; computed afresh on every call (the report computes each step once, as evidence)."""
+    return [dW_step(name) for name in DW_STEP_NAMES]
