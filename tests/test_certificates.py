@@ -9,11 +9,12 @@ import pytest
 from attsync_verify.analysis import certificates as ac
 from attsync_verify.analysis.functional import axis_profile_history, functional_series
 from attsync_verify.analysis.history_integrals import history_integrals
-from attsync_verify.analysis.symbolic.certificates import certificate_step, certificate_steps
+from attsync_verify.analysis.symbolic.certificates import STEP_NAMES, certificate_step
 from attsync_verify.core import so3
 from attsync_verify.core.network import network_from
 from attsync_verify.core.system import System, paper_system
 from attsync_verify.errors import ConfigError, ShapeError
+from attsync_verify.ledger.evidence.symbolic import CERTIFICATE_KINDS
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
 
@@ -298,9 +299,12 @@ def test_guarantee_margins_known_values_and_batching():
 
 
 # ----------------------------------------------------------------------------- sympy
-def test_every_symbolic_step_reduces_to_zero():
-    steps = certificate_steps()
-    assert len(steps) == 11 and all(s["residual"] == "0" for s in steps), steps
+@pytest.mark.xdist_group("quick")
+def test_every_symbolic_step_reduces_to_zero(quick_evidence):
+    steps = [quick_evidence[k] for k in CERTIFICATE_KINDS]         # one evidence kind per step
+    assert len(steps) == 11 and [s.name for s in steps] == list(STEP_NAMES)
+    assert all(s.residual == "0" for s in steps), steps
+    assert steps[0].as_json() == certificate_step(STEP_NAMES[0])    # the record the analysis computes
 
 
 @pytest.mark.parametrize("name, mutation", [("double_count", {"factor": 1}), ("cone_edge", {"angle_factor": 1}),

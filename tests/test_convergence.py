@@ -102,12 +102,14 @@ def test_eq21_holds_and_rejects_a_flipped_gyroscopic_term(ev):
     assert bad.details["mutant"] == "gyro" and ok.details["mutant"] is None
 
 
-def test_eq23_printed_is_violated_exactly_and_its_integral_form_is_proved():
-    r = C.check_eq23(QUICK)
+@pytest.mark.xdist_group("quick")
+def test_eq23_printed_is_violated_exactly_and_its_integral_form_is_proved(quick_evidence):
+    proofs = {k: quick_evidence[k] for k in C.EQ23.requires}    # the sympy records, as the planner hands them
+    r = C.check_eq23(QUICK, **proofs)
     assert r.verdict == "violated" and r.certificate == "exact"
     assert r.counterexample["rhs_frobenius_squared"] == "8*pi**2"
     assert r.counterexample["lhs"] == "[[0, 0, 0], [0, 0, 0], [0, 0, 0]]"
-    assert _mutant(C.EQ23).verdict == "proved"        # the same check can say yes
+    assert _mutant(C.EQ23, **proofs).verdict == "proved"        # the same check can say yes
     assert C.EQ23.replayers["exact-eq23"](r.counterexample)["violated"]
 
 

@@ -14,7 +14,7 @@ from attsync_verify.analysis.functional import (
     history_from_description,
     history_samples,
 )
-from attsync_verify.analysis.symbolic.functional import _dW_assembly, dW_steps
+from attsync_verify.analysis.symbolic.functional import _dW_assembly, dW_step
 from attsync_verify.core import so3
 from attsync_verify.core.network import network_from
 from attsync_verify.core.system import System
@@ -158,8 +158,8 @@ def ev():
     """The functional evidence at BUDGET (sampled runs, hard families, exact cases), computed once here."""
     from attsync_verify.ledger.evidence import gather, registry
 
-    return gather(["functional_meets", "functional_meets_fine", "functional_hard", "functional_exact"], BUDGET,
-                  registry())
+    return gather(["functional_meets", "functional_meets_fine", "functional_hard", "functional_exact",
+                   "symbolic_proof_eq14_edge", "symbolic_proof_eq16_edge"], BUDGET, registry())
 
 
 def _run(cid, ev, **variant):
@@ -268,12 +268,16 @@ def test_sampled_groups_come_from_the_evidence_stream():
     assert [g.B for g in a] == [8, 8] and a[0].dt == a[0].delay / 10
 
 
-def test_symbolic_steps_are_proved_and_a_wrong_rule_is_not():
-    steps = dW_steps()
-    assert [s["residual"] for s in steps] == ["0"] * len(steps)
-    assert _dW_assembly(rule_factor=0.5)["residual"] != "0"
-    assert chk.check_dW_symbolic(BUDGET).verdict == "proved"
-    assert chk.check_dW_symbolic(BUDGET, steps=chk.DW_STEPS + ("cauchy_schwarz_in_time",)).verdict == "inconclusive"
+@pytest.mark.xdist_group("quick")
+def test_symbolic_steps_are_proved_and_a_wrong_rule_is_not(quick_evidence):
+    ev = {k: quick_evidence[k] for k in chk.DW_SYMBOLIC.requires}  # one evidence kind per step
+    steps = list(ev.values())
+    assert [s.name for s in steps] == list(chk.DW_STEPS) and [s.residual for s in steps] == ["0"] * len(steps)
+    assert steps[0].as_json() == dW_step(chk.DW_STEPS[0])           # the record the analysis computes
+    assert _dW_assembly(rule_factor=0.5)["residual"] != "0"         # a wrong rule: its own computation
+    assert chk.check_dW_symbolic(BUDGET, **ev).verdict == "proved"
+    assert chk.check_dW_symbolic(BUDGET, **ev, steps=chk.DW_STEPS + ("cauchy_schwarz_in_time",)).verdict == \
+        "inconclusive"
 
 
 def test_simulate_cli_functional(tmp_path):

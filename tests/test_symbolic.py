@@ -12,18 +12,58 @@ import numpy as np
 import pytest
 
 from attsync_verify.analysis import symbolic as Y
+from attsync_verify.analysis.symbolic import certificates as YC
+from attsync_verify.analysis.symbolic import functional as YF
 from attsync_verify.analysis.symbolic.ring import Ctx, is_zero
+from attsync_verify.ledger.evidence import registry
+from attsync_verify.ledger.evidence import symbolic as ES
 
 EXPECT_INCONCLUSIVE = {"proof.eq25.term_printed"}   # reading b of (25): not an identity term by term
 EXPECT_VIOLATED = {"proof.eq23.counterexample"}      # (23) as printed: an exact counterexample
 
 
+@pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("name", sorted(Y.PROOFS))
-def test_proofs(name):
-    rec = Y.run_proof(name)
+def test_proofs(name, quick_evidence):
+    """Each proof's verdict, read from its evidence kind; the record is the one :func:`run_proof` computes."""
+    rec = quick_evidence[ES.proof_kind(name)]
     want = "inconclusive" if name in EXPECT_INCONCLUSIVE else "violated" if name in EXPECT_VIOLATED else "proved"
-    assert rec["verdict"] == want, rec
-    assert rec["substitutions"] and rec["statement"]
+    assert isinstance(rec, ES.ProofRecord) and rec.name == name
+    assert rec.verdict == want, rec
+    assert rec.substitutions and rec.statement
+    direct = Y.run_proof(name)          # computed afresh: the same record (its runtime aside)
+    assert {k: v for k, v in direct.items() if k != "runtime_s"} == \
+        {k: v for k, v in rec.as_json().items() if k != "runtime_s"}
+    assert list(rec.as_json()) == list(direct)     # the same keys in the same (sorted) order
+
+
+def test_the_evidence_lists_every_proof_and_step_once():
+    """The evidence's explicit lists (written out so that listing them imports no sympy) are the analysis
+    modules' names, and each is one kind of the registry."""
+    assert ES.PROOF_NAMES == tuple(Y.PROOFS)
+    assert ES.DW_STEP_NAMES == YF.DW_STEP_NAMES
+    assert ES.CERTIFICATE_STEP_NAMES == YC.STEP_NAMES
+    kinds = [ES.proof_kind(n) for n in ES.PROOF_NAMES] + list(ES.DW_KINDS) + list(ES.CERTIFICATE_KINDS)
+    assert [k.name for k in ES.KINDS] == kinds and len(set(kinds)) == len(kinds)
+    reg = registry()
+    assert all(reg[k] is kind for k, kind in zip(kinds, ES.KINDS, strict=True))
+
+
+def test_run_proof_computes_afresh_and_refuses_an_unknown_name(monkeypatch):
+    """No memo: a second call runs the proof function again (a module cache would return the first record)."""
+    calls = []
+    monkeypatch.setitem(Y.PROOFS, "test.counted", lambda: calls.append(1) or {"verdict": "proved", "statement": "s",
+                                                                              "substitutions": ["t"], "residual": "0"})
+    assert Y.run_proof("test.counted") == Y.run_proof("test.counted")
+    assert len(calls) == 2
+    with pytest.raises(KeyError, match="unknown proof"):
+        Y.run_proof("test.no_such_proof")
+
+
+def test_a_record_with_an_unknown_key_is_refused():
+    with pytest.raises(ValueError, match="not fields of ProofRecord"):
+        ES.ProofRecord.from_record("x", {"verdict": "proved", "statement": "s", "substitutions": [], "residual": "0",
+                                         "extra": 1})
 
 
 def _frac_proof(build):

@@ -19,6 +19,12 @@ from attsync_verify.ledger.checks import theorem1 as T1
 QUICK = Budget(samples=10, seed=0, level="quick")
 
 
+@pytest.fixture()
+def zero_set(quick_evidence):
+    """The sympy zero set of skew_vee, as the planner hands it to theorem1 and definition.synchronization."""
+    return {k: quick_evidence[k] for k in T1.THEOREM1.requires}
+
+
 def test_exact_rotations_are_rotations_and_match_floats():
     for q in ([1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], ["1/2", 3, -2, 5]):
         R = X.rotation_from_quaternion(q)
@@ -42,8 +48,9 @@ def test_exact_bad_input(bad):
         bad()
 
 
-def test_theorem1_violated_exactly_and_the_check_can_say_no_counterexample():
-    r = T1.check_theorem1(QUICK)
+@pytest.mark.xdist_group("quick")
+def test_theorem1_violated_exactly_and_the_check_can_say_no_counterexample(zero_set):
+    r = T1.check_theorem1(QUICK, **zero_set)
     assert r.verdict == "violated" and r.certificate == "exact"
     ce = r.counterexample
     assert ce["R"][2] == [["0", "1", "0"], ["-1", "0", "0"], ["0", "0", "1"]]     # R_x(pi) R_u(pi): a 90 deg turn
@@ -52,7 +59,7 @@ def test_theorem1_violated_exactly_and_the_check_can_say_no_counterexample():
     assert rep["violated"]
     assert rep["numeric_20s"]["max_attitude_change"] == 0.0 and rep["numeric_20s"]["max_w"] == 0.0
     # the same check on the synchronized path (no half turns) finds nothing
-    assert T1.check_theorem1(QUICK, flips=(False, False)).verdict == "holds-on-samples"
+    assert T1.check_theorem1(QUICK, **zero_set, flips=(False, False)).verdict == "holds-on-samples"
 
 
 def test_torques_vanish_for_any_gains_only_on_half_turns():
@@ -66,19 +73,22 @@ def test_torques_vanish_for_any_gains_only_on_half_turns():
     assert not eq["all_torques_zero"]
 
 
-def test_all_pairs_and_definition():
+@pytest.mark.xdist_group("quick")
+def test_all_pairs_and_definition(zero_set):
     a = T1.check_all_pairs(QUICK)
     assert a.verdict == "violated" and a.certificate == "exact"
     # one half turn: the pair (1, 3) is at 180 deg
     assert T1.check_all_pairs(QUICK, flips=(False, True)).verdict == "holds-on-samples"
-    d = T1.check_definition(QUICK)
+    assert T1.DEFINITION.requires == T1.THEOREM1.requires
+    d = T1.check_definition(QUICK, **zero_set)
     assert d.verdict == "violated" and d.details["exact"]["pair_trace_gap"] == "4"
     assert d.details["symbolic_zero_set"]["verdict"] == "proved"
-    assert T1.check_definition(QUICK, half_turn=False).verdict == "holds-on-samples"
+    assert T1.check_definition(QUICK, **zero_set, half_turn=False).verdict == "holds-on-samples"
 
 
-def test_exact_equilibrium_replays_from_the_cli(tmp_path, capsys):
-    ce = T1.check_theorem1(QUICK).counterexample
+@pytest.mark.xdist_group("quick")
+def test_exact_equilibrium_replays_from_the_cli(tmp_path, capsys, zero_set):
+    ce = T1.check_theorem1(QUICK, **zero_set).counterexample
     f = tmp_path / "theorem1.json"
     f.write_text(json.dumps(ce))
     capsys.readouterr()

@@ -14,7 +14,7 @@ table that reads a case file; cases saved under older ids are listed too).
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import MISSING, dataclass, fields, replace
 from types import MappingProxyType
 from typing import Any, TypeVar
@@ -28,10 +28,11 @@ from ...core.network import Network, network_from
 from ...errors import AttsyncError, ConfigError
 from ..budget import Budget
 from ..claims import Claim, ClaimResult
+from ..evidence.symbolic import ProofRecord
 
 __all__ = ["KIND", "EPS", "ROUND", "W_REL", "PAIRS", "Residual", "AlgebraicCase", "Eq25Parts", "EVALUATORS",
-           "evaluate", "replay_algebraic", "Sweep", "sweep", "algebraic_result", "shrink_case", "symbolic_proof",
-           "proved", "guarded", "case_json", "case_from_json", "option"]
+           "evaluate", "replay_algebraic", "Sweep", "sweep", "algebraic_result", "shrink_case", "guarded", "case_json",
+           "case_from_json", "option"]
 
 KIND = "algebraic-identity"
 EPS = float(np.finfo(np.float64).eps)
@@ -85,20 +86,6 @@ def guarded(kind: str, fn: Callable[[dict], dict]) -> Callable[[dict], dict]:
         except (ValueError, TypeError, IndexError, ZeroDivisionError, AttsyncError) as exc:
             raise ConfigError(f"{kind} case: bad value ({type(exc).__name__}: {exc})") from None
     return run
-
-
-# ============================================================================ symbolic proofs
-def symbolic_proof(name: str) -> dict:
-    """The record of the named sympy proof (:func:`attsync_verify.analysis.symbolic.run_proof`; sympy is
-    imported only here, on demand)."""
-    from ...analysis.symbolic import run_proof
-
-    return run_proof(name)
-
-
-def proved(record: Mapping[str, Any]) -> bool:
-    """Whether a proof record of :func:`symbolic_proof` says ``proved``."""
-    return bool(record["verdict"] == "proved")
 
 
 # ============================================================================ the case
@@ -445,13 +432,13 @@ def sweep(cases: list[AlgebraicCase], *, shrink_keys: tuple[str, ...] = ("R", "w
     return Sweep(tuple(cases), float(worst), worst_tol, maxres, small)
 
 
-def algebraic_result(claim: Claim, budget: Budget, swept: Sweep, *, proofs: tuple[str, ...] = (), note: str = "",
-                     strategy: str = "", details: Mapping[str, Any] | None = None,
+def algebraic_result(claim: Claim, budget: Budget, swept: Sweep, *, proofs: Sequence[ProofRecord] = (),
+                     note: str = "", strategy: str = "", details: Mapping[str, Any] | None = None,
                      holds_message: str | None = None) -> ClaimResult:
     """The verdict of a sweep: a violating case makes it ``violated`` (certificate numerical; the shrunk case,
-    replayable, is the counterexample); else ``proved`` when every named sympy proof proves the paper's identity
-    (the cases carry no mutant part), else ``holds-on-samples`` (with ``holds_message``, if given). ``details``
-    are added to the result's."""
+    replayable, is the counterexample); else ``proved`` when every sympy proof of ``proofs`` (the evidence
+    records the claim declares) proves the paper's identity (the cases carry no mutant part), else
+    ``holds-on-samples`` (with ``holds_message``, if given). ``details`` are added to the result's."""
     n = len(swept.cases)
     worst, worst_tol = swept.worst_margin, swept.tolerance
     info = {"strategy": strategy, "max_relative_residual": swept.max_relative_residual, "rounding_per_scale": ROUND,
@@ -465,10 +452,10 @@ def algebraic_result(claim: Claim, budget: Budget, swept: Sweep, *, proofs: tupl
                             message=f"residual {rep.value:.3g} = {abs(rep.value) / rep.rounding_level:.3g}x the "
                                     "rounding level (algebraic, in floats: certificate numerical; no step refinement "
                                     "applies)")
-    records = {name: symbolic_proof(name) for name in proofs} if all(c.is_paper for c in swept.cases) else {}
-    info = {**info, "symbolic": records}
-    if records and all(proved(p) for p in records.values()):
-        subs = sorted({s for p in records.values() for s in p["substitutions"]})
+    used = tuple(proofs) if all(c.is_paper for c in swept.cases) else ()
+    info = {**info, "symbolic": {p.name: p.as_json() for p in used}}
+    if used and all(p.proved for p in used):
+        subs = sorted({s for p in used for s in p.substitutions})
         return claim.result("proved", samples=n, seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
                             details=info, message=f"sympy: residual exactly 0 ({'; '.join(subs)}); "
                                                   f"numerically {n} samples within rounding. {note}".strip())

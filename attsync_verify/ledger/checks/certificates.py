@@ -42,6 +42,7 @@ from ..evidence.certificates import (
     rerun_late,
     resolved_late,
 )
+from ..evidence.symbolic import CERTIFICATE_KINDS, StepRecord
 from ..notation import TR, W_RULE
 
 __all__ = ["CLAIMS", "SYMBOLIC", "SOUNDNESS", "CONSERVATISM", "LEVEL_SET", "CONE_BOUND", "LEVEL_GRAPHS",
@@ -61,22 +62,35 @@ CASE_KIND = "certificate-case"
 
 # --------------------------------------------------------------------------- symbolic
 def check_symbolic(budget: Budget,  # noqa: ARG001 (a check's signature; sympy does the same work at every level)
-                   *, mutation: tuple[str, Mapping[str, Any]] | None = None) -> ClaimResult:
-    """Every algebraic step behind the a-priori bounds reduces to 0 in sympy (``mutation``: one step with a
-    deliberately wrong constant, ``(name, {constant: value})``: the mutants)."""
-    from ...analysis.symbolic.certificates import certificate_step, certificate_steps
-
-    steps = certificate_steps()
+                   *, symbolic_certificates_double_count: StepRecord,
+                   symbolic_certificates_angle_quaternion: StepRecord,
+                   symbolic_certificates_relative_quaternion: StepRecord,
+                   symbolic_certificates_skew_vee_quaternion: StepRecord,
+                   symbolic_certificates_critical_quaternion: StepRecord, symbolic_certificates_convexity: StepRecord,
+                   symbolic_certificates_h_forms: StepRecord, symbolic_certificates_cone_edge: StepRecord,
+                   symbolic_certificates_history_constant: StepRecord,
+                   symbolic_certificates_history_sin2: StepRecord, symbolic_certificates_history_exp: StepRecord,
+                   mutation: tuple[str, Mapping[str, Any]] | None = None) -> ClaimResult:
+    """Every algebraic step behind the a-priori bounds reduces to 0 in sympy (the evidence, one kind per step;
+    ``mutation``: one step recomputed with a deliberately wrong constant, ``(name, {constant: value})``: the
+    mutants)."""
+    steps = [symbolic_certificates_double_count, symbolic_certificates_angle_quaternion,
+             symbolic_certificates_relative_quaternion, symbolic_certificates_skew_vee_quaternion,
+             symbolic_certificates_critical_quaternion, symbolic_certificates_convexity, symbolic_certificates_h_forms,
+             symbolic_certificates_cone_edge, symbolic_certificates_history_constant,
+             symbolic_certificates_history_sin2, symbolic_certificates_history_exp]
     if mutation is not None:
+        from ...analysis.symbolic.certificates import certificate_step  # a wrong step: its own computation
+
         name, constants = mutation
-        steps = [certificate_step(name, **constants) if s["name"] == name else s for s in steps]
-    bad = [s for s in steps if s["residual"] != "0"]
-    details = {"steps": steps}
+        steps = [StepRecord.from_record(certificate_step(name, **constants)) if s.name == name else s for s in steps]
+    bad = [s for s in steps if not s.proved]
+    details = {"steps": [s.as_json() for s in steps]}
     if bad:
         return SYMBOLIC.result("inconclusive", details=details,
-                               message=f"{len(bad)} step(s) did not reduce to 0: {', '.join(s['name'] for s in bad)}")
+                               message=f"{len(bad)} step(s) did not reduce to 0: {', '.join(s.name for s in bad)}")
     return SYMBOLIC.result("proved", details=details, message=f"{len(steps)}/{len(steps)} steps reduce to 0: "
-                                                               + "; ".join(s["name"] for s in steps))
+                                                               + "; ".join(s.name for s in steps))
 
 
 # --------------------------------------------------------------------------- soundness
@@ -500,7 +514,7 @@ SYMBOLIC = Claim(
               "relative angle and of the critical-point condition, convexity, h(L), the cone's extremal edge, the "
               "history integrals)",
     latex=r"\phi(A)+\phi(A^\top)=2\phi(A),\quad " + TR + r"(R(p)^\top R(q))=4(p\cdot q)^2-1,\ \dots",
-    method="sympy", check=check_symbolic,
+    method="sympy", check=check_symbolic, requires=CERTIFICATE_KINDS,
     mutants=(Mutant("each edge counted once", {"mutation": ("double_count", {"factor": 1})}, expect=("inconclusive",),
                     why="phi(A) + phi(A^T) = 1 phi(A): the double count of the edges is refuted"),
              Mutant("the cone's edge at alpha", {"mutation": ("cone_edge", {"angle_factor": 1})},

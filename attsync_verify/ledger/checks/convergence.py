@@ -41,6 +41,7 @@ from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.convergence import RUN_KIND, ConvergenceRuns, TailMeasure, below_rule_runs, run_case
 from ..evidence.functional import FunctionalRuns
+from ..evidence.symbolic import ProofRecord
 from ..notation import skew_vee
 
 __all__ = ["CLAIMS", "BOUND_CLAIMS", "LIMIT_CLAIMS", "BoundLink", "LimitLink", "Confirmation", "EPS",
@@ -335,27 +336,28 @@ def check_eq21(budget: Budget, *, functional_meets: FunctionalRuns, functional_m
 EQ23_KIND = "exact-eq23"
 
 
-def check_eq23(budget: Budget, *, variant: Literal["printed", "integral"] = "printed") -> ClaimResult:
+def check_eq23(budget: Budget, *, symbolic_proof_eq23_counterexample: ProofRecord,
+               symbolic_proof_eq23_integral_form: ProofRecord,
+               variant: Literal["printed", "integral"] = "printed") -> ClaimResult:
     """(23) as printed: exact counterexample (sympy). ``variant="integral"``: the integral form, which
     the same check must find true (the check can say both)."""
-    from ...analysis.symbolic import run_proof
-
     claim = EQ23
-    correct = run_proof("proof.eq23.integral_form")
+    correct = symbolic_proof_eq23_integral_form
     if variant == "integral":
-        return claim.result("proved" if correct["verdict"] == "proved" else "inconclusive",
-                            details={"symbolic": correct},
+        return claim.result("proved" if correct.proved else "inconclusive",
+                            details={"symbolic": correct.as_json()},
                             message="the integral form R_j^T(t-T) R_j - I = R_j^T(t-T) int_(t-T)^t dR_j/ds ds holds "
                                     "(sympy)")
-    rec = run_proof("proof.eq23.counterexample")
-    if rec["verdict"] != "violated":
-        return claim.result("inconclusive", details={"symbolic": rec}, message="the counterexample did not reduce")
+    rec = symbolic_proof_eq23_counterexample
+    if rec.verdict != "violated":
+        return claim.result("inconclusive", details={"symbolic": rec.as_json()},
+                            message="the counterexample did not reduce")
     ce = {"kind": EQ23_KIND, "claim": claim.id, "w_j": ["0", "0", "2*pi"], "delay": "1",
-          "lhs": rec.get("lhs"), "rhs_frobenius_squared": rec.get("rhs_frobenius_squared"),
+          "lhs": rec.lhs, "rhs_frobenius_squared": rec.rhs_frobenius_squared,
           "argument": "R_j(t) = exp(t S(w_j)); R_j^T(t-1) R_j(t) = exp(S(w_j)) = I, so the left side is 0 for every t, "
                       "while |R_j^T(t-T) dR_j/dt(xi) T|_F^2 = |S(w_j)|_F^2 = 2 |w_j|^2 = 8 pi^2 for every xi"}
     return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", counterexample=ce,
-                        details={"symbolic": rec, "integral_form": correct},
+                        details={"symbolic": rec.as_json(), "integral_form": correct.as_json()},
                         message="exact (sympy): for w_j = 2 pi e_z and T = 1 the left side R_j^T(t-T) R_j - I is 0 at "
                                 "every t while the right side has |.|_F^2 = 8 pi^2 for EVERY xi: no mean value xi "
                                 "exists (a mean value theorem does not hold for matrix-valued functions). The "
@@ -436,7 +438,8 @@ EQ23 = Claim(
     statement="finite increment theorem: R_j^T(t-T) R_j - I = R_j^T(t-T) dR_j/dt(xi) T for some xi in [t-T, t]",
     latex=r"R_j^\top(t-T) R_j - I = R_j^\top(t-T)\,\dot R_j(\xi)\,T \ \text{ for some } \xi\in[t-T,t]",
     method="sympy: exact counterexample w_j = 2 pi e_z, T = 1; the integral form proved",
-    check=check_eq23, replayers={EQ23_KIND: replay_eq23},
+    check=check_eq23, requires=("symbolic_proof_eq23_counterexample", "symbolic_proof_eq23_integral_form"),
+    replayers={EQ23_KIND: replay_eq23},
     mutants=(Mutant("the integral form instead of the printed mean value", {"variant": "integral"},
                     expect=("proved",), why="the same check must be able to say yes: R_j^T(t-T) R_j - I = "
                     "R_j^T(t-T) int_(t-T)^t dR_j/ds ds holds (sympy)"),))

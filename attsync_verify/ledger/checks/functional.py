@@ -45,6 +45,7 @@ from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.functional import HISTORY_CYCLE, FunctionalRuns, Group, run_group
 from ..evidence.functional_targets import ExactCases, HardFamilies
+from ..evidence.symbolic import DW_KINDS, DW_STEP_NAMES, ProofRecord, StepRecord
 from ..notation import E_IJ, EQ16, Q_DEF, RULE, SUM_IJ, W_DEF, W_RULE, skew_vee
 from .functional_cases import (
     BALANCE20,
@@ -96,20 +97,18 @@ def check_identity(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: F
 
 
 def check_identity_proved(claim: Claim, budget: Budget, coarse: FunctionalRuns, fine: FunctionalRuns,
-                          quantity: Quantity | str, proof: str, *, mutant: SeriesMutant | None = None) -> ClaimResult:
+                          quantity: Quantity | str, proof: ProofRecord, *,
+                          mutant: SeriesMutant | None = None) -> ClaimResult:
     """An identity for dV/dt: ``proved`` when the sympy per-node / per-edge proof ``proof`` reduces to 0
     (every graph, matrix gains) AND the trajectory check (4th-order difference of V, Richardson
     estimate) agrees; a trajectory violation wins over the proof (something would be wrong)."""
     res = check_identity(claim, budget, coarse, fine, quantity, mutant=mutant)
     if res.verdict != "holds-on-samples" or mutant is not None:
         return res
-    from ...analysis.symbolic import run_proof
-
-    rec = run_proof(proof)
-    if rec["verdict"] != "proved":
+    if not proof.proved:
         return res
     return claim.result("proved", samples=res.samples, seed=budget.seed, worst_margin=res.worst_margin,
-                        details={**res.details, "symbolic": rec},
+                        details={**res.details, "symbolic": proof.as_json()},
                         message=f"sympy: dV/dt - rhs is a sum of node terms (zero for any matrix K_D,i + P_i) and "
                                 f"per-edge terms (zero with free-quaternion rotations), so the identity holds on every "
                                 f"graph; along {res.samples} sampled runs {res.message}")
@@ -234,25 +233,29 @@ def check_paper_gains(claim: Claim, budget: Budget, hard: HardFamilies, *, famil
 
 
 # --------------------------------------------------------------------------- W: the algebra
-#: the algebraic steps of dW/dt (docs/functional.md), each a sympy residual of
-#: :func:`attsync_verify.analysis.symbolic.functional.dW_steps`
-DW_STEPS = ("kinetic", "kv_square", "kv_symmetry", "leibniz_Q", "fubini_Q", "skew_frobenius", "young", "dW_assembly")
+#: the algebraic steps of dW/dt (docs/functional.md) that the claim requires, each a sympy residual of
+#: :func:`attsync_verify.analysis.symbolic.functional.dW_step` (the evidence ``symbolic_dW_<step>``)
+DW_STEPS = DW_STEP_NAMES
 
 
-def check_dW_symbolic(_budget: Budget, *, steps: tuple[str, ...] = DW_STEPS) -> ClaimResult:
+def check_dW_symbolic(_budget: Budget, *, symbolic_dW_kinetic: StepRecord, symbolic_dW_kv_square: StepRecord,
+                      symbolic_dW_kv_symmetry: StepRecord, symbolic_dW_leibniz_Q: StepRecord,
+                      symbolic_dW_fubini_Q: StepRecord, symbolic_dW_skew_frobenius: StepRecord,
+                      symbolic_dW_young: StepRecord, symbolic_dW_dW_assembly: StepRecord,
+                      steps: tuple[str, ...] = DW_STEPS) -> ClaimResult:
     """``proved`` when every step of ``steps`` has a sympy residual that reduces to exactly 0 (an exact
-    argument: the budget sets nothing)."""
-    from ...analysis.symbolic.functional import dW_steps
-
-    done = dW_steps()
-    residual = {s["name"]: s["residual"] for s in done}
+    argument: the budget sets nothing); the residuals are the evidence's, one kind per step."""
+    done = (symbolic_dW_kinetic, symbolic_dW_kv_square, symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q,
+            symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius, symbolic_dW_young, symbolic_dW_dW_assembly)
+    residual = {s.name: s.residual for s in done}
     missing = [s for s in steps if s not in residual]
     ok = not missing and all(residual[s] == "0" for s in steps)
     message = (f"{sum(r == '0' for r in residual.values())}/{len(done)} steps reduce to 0: "
                + "; ".join(residual))
     if missing:
         message += f"; no sympy residual for {', '.join(missing)}"
-    return DW_SYMBOLIC.result("proved" if ok else "inconclusive", details={"steps": done}, message=message)
+    return DW_SYMBOLIC.result("proved" if ok else "inconclusive", details={"steps": [s.as_json() for s in done]},
+                              message=message)
 
 
 # --------------------------------------------------------------------------- mutants (wrong variants)
@@ -294,15 +297,15 @@ _NO_CORRECTION = Mutant("D_i = K_D,i in (20)", {"mutant": balance_without_delay_
 
 # --------------------------------------------------------------------------- the checks of the claims
 def check_eq14(budget: Budget, *, functional_meets: FunctionalRuns, functional_meets_fine: FunctionalRuns,
-               mutant: SeriesMutant | None = None) -> ClaimResult:
+               symbolic_proof_eq14_edge: ProofRecord, mutant: SeriesMutant | None = None) -> ClaimResult:
     return check_identity_proved(EQ14, budget, functional_meets, functional_meets_fine, EQ14_RESIDUAL,
-                                 "proof.eq14.edge", mutant=mutant)
+                                 symbolic_proof_eq14_edge, mutant=mutant)
 
 
 def check_eq16(budget: Budget, *, functional_meets: FunctionalRuns, functional_meets_fine: FunctionalRuns,
-               mutant: SeriesMutant | None = None) -> ClaimResult:
+               symbolic_proof_eq16_edge: ProofRecord, mutant: SeriesMutant | None = None) -> ClaimResult:
     return check_identity_proved(EQ16_CLAIM, budget, functional_meets, functional_meets_fine, EQ16_RESIDUAL,
-                                 "proof.eq16.edge", mutant=mutant)
+                                 symbolic_proof_eq16_edge, mutant=mutant)
 
 
 def check_monotone(budget: Budget, *, functional_meets: FunctionalRuns, functional_exact: ExactCases,
@@ -436,7 +439,8 @@ EQ14 = Claim(
            + r"\left(\omega_i-R_i^\top R_j\omega_j\right)^\top" + skew_vee(r"R_j^\top R_i") + r",\quad " + E_IJ),
     method="sympy per node and per edge (free-quaternion rotations, matrix gains) + 4th-order difference of V vs "
            "(14) at dt and dt/2",
-    check=check_eq14, requires=("functional_meets", "functional_meets_fine"), replayers=_REPLAY,
+    check=check_eq14, requires=("functional_meets", "functional_meets_fine", "symbolic_proof_eq14_edge"),
+    replayers=_REPLAY,
     mutants=(Mutant("k_v/4 in (14)", {"mutant": kv_quarter_in_eq14}, expect=("violated",),
                     why="(14) with k_v/4 in place of k_v/2: the residual against V's derivative does not shrink"),))
 EQ16_CLAIM = Claim(
@@ -446,7 +450,8 @@ EQ16_CLAIM = Claim(
     latex=EQ16,
     method="sympy per node and per edge (free-quaternion rotations, matrix gains) + 4th-order difference of V vs "
            "(16) at dt and dt/2",
-    check=check_eq16, requires=("functional_meets", "functional_meets_fine"), replayers=_REPLAY,
+    check=check_eq16, requires=("functional_meets", "functional_meets_fine", "symbolic_proof_eq16_edge"),
+    replayers=_REPLAY,
     mutants=(Mutant("k_v/4 in V's delay term", {"mutant": kv_quarter_in_V}, expect=("violated",),
                     why="V with k_v/4 in place of k_v/2: its derivative is no longer (16)"),))
 MONOTONE = Claim(
@@ -589,7 +594,7 @@ DW_SYMBOLIC = Claim(
            r"-X_{ij}\right)\right],\quad a_{ij}=\sqrt{T}\lVert\omega_i\rVert,\ b_j=\left(\int_{t-T}^{t}"
            r"\lVert\omega_j\rVert^2\right)^{1/2}"),
     method="sympy: residuals of each algebraic step reduced to exactly 0",
-    check=check_dW_symbolic,
+    check=check_dW_symbolic, requires=DW_KINDS,
     mutants=(Mutant("an analytic step demanded as algebra", {"steps": DW_STEPS + ("cauchy_schwarz_in_time",)},
                     expect=("inconclusive",),
                     why="|X_ij| <= |w_i| (T int_{t-T}^t |w_j|^2)^(1/2) is Cauchy-Schwarz in time, not an algebraic "

@@ -33,8 +33,9 @@ from ...analysis.sampling import draw_trig_signal, draw_unit_vectors
 from ...core import so3
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
+from ..evidence.symbolic import ProofRecord
 from ..notation import SV, TR
-from .algebraic import ROUND, W_REL, case_from_json, case_json, guarded, option, proved, shrink_case, symbolic_proof
+from .algebraic import ROUND, W_REL, case_from_json, case_json, guarded, option, shrink_case
 
 __all__ = ["CLAIMS", "EQ5", "PASSIVITY", "EQ7", "EQ8", "EQ8_SHARP", "STORAGE", "Lemma1Case", "Lemma1Replay",
            "Lemma1ConstantCase", "ConstantVelocityRun", "Lemma2Case", "Lemma2Exact", "Integrals", "lemma1_violated",
@@ -244,7 +245,10 @@ def _lemma1_fails(data: dict) -> bool:
     return case_from_json(Lemma1Case, data).replay().violated
 
 
-def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: str) -> ClaimResult:
+def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: str, *,
+                  differential: ProofRecord | None = None) -> ClaimResult:
+    """Lemma 1's ``prop`` on smooth signals; (5) also on constant velocities, with the sympy proof
+    ``differential`` (the integrand is an exact derivative) in its details."""
     rng = budget.rng(claim.id)
     N = budget.pick(LEMMA1_STEPS)
     worst, worst_tol, n_done, bad = np.inf, None, 0, None
@@ -294,7 +298,7 @@ def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: 
                             message=f"constant velocities: residual {constant.bad.residual:.3g} > 1e-12")
     paper = storage == w_rel == "paper"
     if constant is not None:
-        details["symbolic_differential_form"] = symbolic_proof("lemma1.differential") if paper else None
+        details["symbolic_differential_form"] = differential.as_json() if paper and differential is not None else None
     msg = (f"{budget.samples} smooth-signal cases within the integrator's own error estimate"
            + ("" if constant is None else f"; {constant.samples} constant-velocity cases max |residual| "
                                           f"{constant.max_residual:.2g} <= 1e-12")
@@ -303,8 +307,9 @@ def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: 
                         tolerance=worst_tol, details=details, message=msg)
 
 
-def check_lemma1_eq5(budget: Budget, *, storage: str = "paper", w_rel: str = "paper") -> ClaimResult:
-    return _lemma1_check(EQ5, PROP_EQ5, budget, storage, w_rel)
+def check_lemma1_eq5(budget: Budget, *, symbolic_lemma1_differential: ProofRecord, storage: str = "paper",
+                     w_rel: str = "paper") -> ClaimResult:
+    return _lemma1_check(EQ5, PROP_EQ5, budget, storage, w_rel, differential=symbolic_lemma1_differential)
 
 
 def check_lemma1_passivity(budget: Budget, *, storage: str = "paper", w_rel: str = "paper") -> ClaimResult:
@@ -538,7 +543,8 @@ def check_lemma2_eq8(budget: Budget, *, factor: Fraction | str = Fraction(1)) ->
 SHARP_FACTORS = ("1/2", "9/10", "99/100", "999/1000", "999999/1000000")
 
 
-def check_lemma2_eq8_sharp(budget: Budget, *, factors: tuple[str, ...] = SHARP_FACTORS) -> ClaimResult:
+def check_lemma2_eq8_sharp(budget: Budget, *, symbolic_lemma2_eq8_constant: ProofRecord,
+                           factors: tuple[str, ...] = SHARP_FACTORS) -> ClaimResult:
     """The factor t of (8) is sharp: sympy (equality for constant A) and, for each c of ``factors``, an exact
     counterexample found by the check of (8) with c t in place of t."""
     claim = EQ8_SHARP
@@ -547,10 +553,10 @@ def check_lemma2_eq8_sharp(budget: Budget, *, factors: tuple[str, ...] = SHARP_F
     for c in factors:
         r = check_lemma2_eq8(small, factor=c)
         found[c] = r.counterexample if r.verdict == "violated" else None
-    sym = symbolic_proof("lemma2.eq8_constant")
-    ok = proved(sym) and all(v is not None for v in found.values())
+    sym = symbolic_lemma2_eq8_constant
+    ok = sym.proved and all(v is not None for v in found.values())
     return claim.result("proved" if ok else "inconclusive", samples=len(found), seed=budget.seed,
-                        details={"symbolic": sym, "counterexamples_for_c": found},
+                        details={"symbolic": sym.as_json(), "counterexamples_for_c": found},
                         message="sympy: (8) is an equality for every constant A, so c*t fails for every c < 1; the "
                                 f"check found an exact counterexample for c = {', '.join(found)}")
 
@@ -570,7 +576,8 @@ EQ5 = Claim(
     latex=_INT + r"=\phi\!\left(R_j^\top(t)R_i(t)\right)-\phi\!\left(R_j^\top(0)R_i(0)\right)",
     method="RKMK4 kinematics with trigonometric-polynomial signals, Simpson, N/2N/4N step error estimate; constant "
            "velocities in closed form (exp) to 1e-12; sympy: integrand = d/dt phi",
-    check=check_lemma1_eq5, replayers=MappingProxyType({KINEMATICS_KIND: _KINEMATICS, CONSTANT_KIND: _CONSTANT}),
+    check=check_lemma1_eq5, requires=("symbolic_lemma1_differential",),
+    replayers=MappingProxyType({KINEMATICS_KIND: _KINEMATICS, CONSTANT_KIND: _CONSTANT}),
     mutants=(Mutant("phi without its 1/2", {"storage": "phi_without_half"}, expect=("violated",),
                     why="2 phi in place of phi(R) = tr(I - R)/2"), _FLIPPED))
 PASSIVITY = Claim(
@@ -603,7 +610,7 @@ EQ8_SHARP = Claim(
     latex=r"\forall c<1\ \exists A:\ " + TR + r"\left\{\left[\int_0^t A\right]^\top\left[\int_0^t A\right]\right\}>c\,t"
           r"\int_0^t " + TR + r"(A^\top A)",
     method="sympy (constant A gives equality) + exact counterexamples for c < 1",
-    check=check_lemma2_eq8_sharp, replayers=_EXACT,
+    check=check_lemma2_eq8_sharp, requires=("symbolic_lemma2_eq8_constant",), replayers=_EXACT,
     mutants=(Mutant("c = 1 among the factors", {"factors": (*SHARP_FACTORS, "1")}, expect=("inconclusive",),
                     why="c = 1 is (8) itself, which holds: no counterexample, so sharpness is not shown"),))
 

@@ -33,6 +33,7 @@ from ...core.network import network_from
 from ...errors import ConfigError
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
+from ..evidence.symbolic import ProofRecord
 from ..notation import J_JI, S_IL, SUM_IJ, SUM_ILJ, SV, TR, skew_vee
 from .algebraic import (
     KIND,
@@ -43,10 +44,8 @@ from .algebraic import (
     case_json,
     guarded,
     option,
-    proved,
     replay_algebraic,
     sweep,
-    symbolic_proof,
 )
 
 __all__ = ["CLAIMS", "EQ3", "EQ4", "TRACE_KINETIC", "TRACE_HAT", "EQ15", "EQ17", "EQ24_TREE", "EQ25", "EQ25_B",
@@ -65,45 +64,47 @@ def _rv(R: np.ndarray) -> list:
 
 
 # ============================================================================ model identities
-def check_eq3(budget: Budget, *, w_rel: str = "paper") -> ClaimResult:
+def check_eq3(budget: Budget, *, symbolic_model_eq3: ProofRecord, w_rel: str = "paper") -> ClaimResult:
     rng = budget.rng(EQ3.id)
     cases = [AlgebraicCase(claim=EQ3.id, variant=w_rel, R=_rv(draw_rotations(rng, (2,))),
                            w=rng.uniform(-3, 3, (2, 3)).tolist()) for _ in range(budget.samples)]
-    return algebraic_result(EQ3, budget, sweep(cases), proofs=("model.eq3",),
+    return algebraic_result(EQ3, budget, sweep(cases), proofs=(symbolic_model_eq3,),
                             strategy="Haar+edge rotations, |w_k| <= 3")
 
 
-def check_eq4(budget: Budget, *, variant: str = "paper") -> ClaimResult:
+def check_eq4(budget: Budget, *, symbolic_model_eq4: ProofRecord, variant: str = "paper") -> ClaimResult:
     rng = budget.rng(EQ4.id)
     cases = [AlgebraicCase(claim=EQ4.id, variant=variant,
                            R=(draw_unit_vectors(rng, (1,)) * rng.uniform(0, np.pi)).tolist())
              for _ in range(budget.samples)]
-    return algebraic_result(EQ4, budget, sweep(cases, shrink_keys=("R",)), proofs=("model.eq4",),
+    return algebraic_result(EQ4, budget, sweep(cases, shrink_keys=("R",)), proofs=(symbolic_model_eq4,),
                             strategy="axis uniform, angle uniform in [0, pi]")
 
 
-def check_trace_kinetic(budget: Budget, *, variant: str = "paper") -> ClaimResult:
+def check_trace_kinetic(budget: Budget, *, symbolic_model_trace_kinetic: ProofRecord,
+                        variant: str = "paper") -> ClaimResult:
     rng = budget.rng(TRACE_KINETIC.id)
     cases = [AlgebraicCase(claim=TRACE_KINETIC.id, variant=variant, R=_rv(draw_rotations(rng, (1,))),
                            w=rng.uniform(-3, 3, (1, 3)).tolist()) for _ in range(budget.samples)]
-    return algebraic_result(TRACE_KINETIC, budget, sweep(cases), proofs=("model.trace_kinetic",),
+    return algebraic_result(TRACE_KINETIC, budget, sweep(cases), proofs=(symbolic_model_trace_kinetic,),
                             strategy="Haar+edge rotations")
 
 
-def check_trace_hat(budget: Budget, *, variant: str = "paper") -> ClaimResult:
+def check_trace_hat(budget: Budget, *, symbolic_model_trace_hat: ProofRecord, variant: str = "paper") -> ClaimResult:
     rng = budget.rng(TRACE_HAT.id)
     cases = [AlgebraicCase(claim=TRACE_HAT.id, variant=variant, R=[[0.0, 0.0, 0.0]],
                            A=rng.uniform(-2, 2, (3, 3)).tolist(), w=rng.uniform(-3, 3, (1, 3)).tolist())
              for _ in range(budget.samples)]
-    return algebraic_result(TRACE_HAT, budget, sweep(cases, shrink_keys=("A", "w")), proofs=("model.trace_hat",),
+    return algebraic_result(TRACE_HAT, budget, sweep(cases, shrink_keys=("A", "w")),
+                            proofs=(symbolic_model_trace_hat,),
                             strategy="A uniform in [-2, 2]^9 (any 3x3)")
 
 
-def check_eq17(budget: Budget, *, variant: str = "paper") -> ClaimResult:
+def check_eq17(budget: Budget, *, symbolic_proof_eq17: ProofRecord, variant: str = "paper") -> ClaimResult:
     rng = budget.rng(EQ17.id)
     cases = [AlgebraicCase(claim=EQ17.id, variant=variant, R=_rv(draw_rotations(rng, (3,))),
                            w=rng.uniform(-3, 3, (1, 3)).tolist()) for _ in range(budget.samples)]
-    return algebraic_result(EQ17, budget, sweep(cases), proofs=("proof.eq17",),
+    return algebraic_result(EQ17, budget, sweep(cases), proofs=(symbolic_proof_eq17,),
                             strategy="R_i, R_j, R_j(t-T) Haar+edge rotations")
 
 
@@ -143,26 +144,29 @@ def _on_graph(claim: Claim, cfg: GraphConfig, **part: Any) -> AlgebraicCase:
     return AlgebraicCase(claim=claim.id, **part, **asdict(cfg))
 
 
-def check_eq15(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
+def check_eq15(budget: Budget, *, symbolic_proof_eq15_edge: ProofRecord, pairs: str = "undirected") -> ClaimResult:
     cfgs = _configs(budget.rng(EQ15.id), budget.samples, kinds=("haar", "cone"))
     return algebraic_result(EQ15, budget, sweep([_on_graph(EQ15, c, pairs=pairs) for c in cfgs]),
-                            proofs=("proof.eq15.edge",),
+                            proofs=(symbolic_proof_eq15_edge,),
                             strategy="random trees and graphs with 0-3 independent cycles; Haar+edge and cone "
                                      "rotations")
 
 
-def check_eq26(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
+def check_eq26(budget: Budget, *, symbolic_proof_eq26_reindex: ProofRecord, pairs: str = "undirected") -> ClaimResult:
     cases = [_on_graph(EQ26, c, pairs=pairs) for c in _configs(budget.rng(EQ26.id), budget.samples)]
-    return algebraic_result(EQ26, budget, sweep(cases), proofs=("proof.eq26.reindex",),
+    return algebraic_result(EQ26, budget, sweep(cases), proofs=(symbolic_proof_eq26_reindex,),
                             strategy="random connected graphs; Haar, cone and equilibrium configurations",
                             note="sympy re-indexes the double sum over a symbolic number of nodes with a symmetric "
                                  "adjacency matrix: every undirected graph, any matrices.")
 
 
-def check_eq25(budget: Budget, *, pairs: str = "undirected") -> ClaimResult:
+def check_eq25(budget: Budget, *, symbolic_proof_eq25_middle: ProofRecord,
+               symbolic_proof_eq25_term_corrected: ProofRecord, symbolic_proof_eq26_reindex: ProofRecord,
+               pairs: str = "undirected") -> ClaimResult:
     cases = [_on_graph(EQ25, c, pairs=pairs) for c in _configs(budget.rng(EQ25.id), budget.samples)]
     res = algebraic_result(EQ25, budget, sweep(cases),
-                           proofs=("proof.eq25.middle", "proof.eq25.term_corrected", "proof.eq26.reindex"),
+                           proofs=(symbolic_proof_eq25_middle, symbolic_proof_eq25_term_corrected,
+                                   symbolic_proof_eq26_reindex),
                            strategy="random connected graphs; Haar, cone and (24)-equilibria",
                            note="The last equality holds only after summing over the graph (it uses (26), which the "
                                 "paper states after (25)); '= 0' is (24) substituted.")
@@ -232,13 +236,14 @@ def replay_exact_eq25_term(data: dict) -> dict:
             "violated": lhs != printed, "certificate": "exact"}
 
 
-def check_eq25_termwise(budget: Budget) -> ClaimResult:
+def check_eq25_termwise(budget: Budget, *, symbolic_proof_eq25_term_printed: ProofRecord,
+                        symbolic_proof_eq25_term_corrected: ProofRecord) -> ClaimResult:
     """Reading b of (25): the last equality term by term. Exact: rational rotations on a path."""
     claim = EQ25_B
     case = exact_eq25_term_case(claim.id)
     lhs, printed = case.sides()
-    details = {"symbolic": symbolic_proof("proof.eq25.term_printed"),
-               "corrected_termwise": symbolic_proof("proof.eq25.term_corrected")}
+    details = {"symbolic": symbolic_proof_eq25_term_printed.as_json(),
+               "corrected_termwise": symbolic_proof_eq25_term_corrected.as_json()}
     if lhs == printed:
         return claim.result("inconclusive", samples=1, seed=budget.seed, details=details, message="no failing term")
     term = ", ".join(str(case.term[k]) for k in "lij")
@@ -326,10 +331,16 @@ EQ27_PROOFS: Mapping[str, tuple[str, ...]] = MappingProxyType({
     "d": ("proof.eq27.d_term", "proof.eq26.reindex")})
 
 
-def _check_eq27(claim: Claim, budget: Budget, reading: str) -> ClaimResult:
+def _check_eq27(claim: Claim, budget: Budget, reading: str, proofs: tuple[ProofRecord, ...] = ()) -> ClaimResult:
     """(27) under ``reading``: (i) equals the left side of (25) on every configuration, (ii) vanishes on the
-    equilibria of (24) (sampled, and the exact ones of :func:`exact_equilibria`)."""
+    equilibria of (24) (sampled, and the exact ones of :func:`exact_equilibria`). ``proofs``: the sympy records
+    the claim declares; the reading's (:data:`EQ27_PROOFS`) must be among them."""
     words = option(L.EQ27_READINGS, reading, "reading of (27)")
+    given = {p.name: p for p in proofs}
+    missing = [name for name in EQ27_PROOFS.get(reading, ()) if name not in given]
+    if missing:
+        raise ConfigError(f"reading {reading} of (27) needs the sympy proofs {missing}; {claim.id} declares "
+                          f"{sorted(given)}")
     cfgs = _configs(budget.rng(claim.id), budget.samples)
     on_eq = [_on_graph(EQ27, c, reading=reading, requires_eq24=True) for c in cfgs if c.config in EQUILIBRIA]
     general = [_on_graph(EQ27, c, reading=reading, compare="eq25") for c in cfgs]
@@ -352,9 +363,9 @@ def _check_eq27(claim: Claim, budget: Budget, reading: str) -> ClaimResult:
                             tolerance=r0.tolerance, counterexample=r0.counterexample, details=details,
                             certificate="numerical",
                             message=f"does not vanish on a (24)-equilibrium ({s0.counterexample.config}): {r0.message}")
-    sym = {p: symbolic_proof(p) for p in EQ27_PROOFS.get(reading, ())}
-    details["symbolic"] = sym
-    verdict = "proved" if sym and all(proved(s) for s in sym.values()) else "holds-on-samples"
+    sym = {name: given[name] for name in EQ27_PROOFS.get(reading, ())}
+    details["symbolic"] = {name: rec.as_json() for name, rec in sym.items()}
+    verdict = "proved" if sym and all(s.proved for s in sym.values()) else "holds-on-samples"
     if equal_ok:
         return claim.result(verdict, samples=len(general), seed=budget.seed,
                             worst_margin=min(r0.worst_margin or 0.0, r1.worst_margin or 0.0), tolerance=r1.tolerance,
@@ -368,20 +379,25 @@ def _check_eq27(claim: Claim, budget: Budget, reading: str) -> ClaimResult:
                                 "cannot follow from it")
 
 
-def check_eq27(budget: Budget, *, reading: str = "a") -> ClaimResult:
-    return _check_eq27(EQ27, budget, reading)
+def check_eq27(budget: Budget, *, symbolic_proof_eq27_a_term: ProofRecord, symbolic_proof_eq26_reindex: ProofRecord,
+               reading: str = "a") -> ClaimResult:
+    return _check_eq27(EQ27, budget, reading, (symbolic_proof_eq27_a_term, symbolic_proof_eq26_reindex))
 
 
-def check_eq27_reading_b(budget: Budget, *, reading: str = "b") -> ClaimResult:
-    return _check_eq27(EQ27_B, budget, reading)
+def check_eq27_reading_b(budget: Budget, *, symbolic_proof_eq27_b_equals_a: ProofRecord,
+                         symbolic_proof_eq27_a_term: ProofRecord, symbolic_proof_eq26_reindex: ProofRecord,
+                         reading: str = "b") -> ClaimResult:
+    return _check_eq27(EQ27_B, budget, reading,
+                       (symbolic_proof_eq27_b_equals_a, symbolic_proof_eq27_a_term, symbolic_proof_eq26_reindex))
 
 
 def check_eq27_reading_c(budget: Budget, *, reading: str = "c") -> ClaimResult:
     return _check_eq27(EQ27_C, budget, reading)
 
 
-def check_eq27_reading_d(budget: Budget, *, reading: str = "d") -> ClaimResult:
-    return _check_eq27(EQ27_D, budget, reading)
+def check_eq27_reading_d(budget: Budget, *, symbolic_proof_eq27_d_term: ProofRecord,
+                         symbolic_proof_eq26_reindex: ProofRecord, reading: str = "d") -> ClaimResult:
+    return _check_eq27(EQ27_D, budget, reading, (symbolic_proof_eq27_d_term, symbolic_proof_eq26_reindex))
 
 
 # ============================================================================ (24) on trees, (28)
@@ -475,7 +491,7 @@ EQ3 = Claim(
     statement="d/dt (R_j^T R_i) = R_j^T R_i S(w_i - R_i^T R_j w_j)",
     latex=r"\frac{\text{d}}{\text{d}t}\left(R_j^\top R_i\right)=R_j^\top R_i\,S\!\left(\omega_i-R_i^\top R_j\,"
           r"\omega_j\right)",
-    method=_METHOD_SYM, check=check_eq3, replayers=_ALGEBRAIC,
+    method=_METHOD_SYM, check=check_eq3, requires=("symbolic_model_eq3",), replayers=_ALGEBRAIC,
     mutants=(Mutant("the sign of w_ij flipped", {"w_rel": "flipped_w_ij"}, expect=("violated",),
                     why="S(w_i + R_i^T R_j w_j) in place of S(w_i - R_i^T R_j w_j)"),))
 EQ4 = Claim(
@@ -483,21 +499,23 @@ EQ4 = Claim(
     statement="skew(R_j^T R_i) = (R_j^T R_i - R_i^T R_j)/2, and skew_vee(R) = sin(theta) n",
     latex=SV + r"(R_j^\top R_i)=\tfrac{1}{2}\left(R_j^\top R_i-R_i^\top R_j\right),\quad " + skew_vee("R")
           + r"=\sin\theta\,n",
-    method="sympy (generic matrices; Rodrigues) + numeric samples", check=check_eq4, replayers=_ALGEBRAIC,
+    method="sympy (generic matrices; Rodrigues) + numeric samples", check=check_eq4, requires=("symbolic_model_eq4",),
+    replayers=_ALGEBRAIC,
     mutants=(Mutant("theta for sin(theta)", {"variant": "angle_for_sine"}, expect=("violated",),
                     why="skew_vee(R) = theta n: the angle in place of its sine"),))
 TRACE_KINETIC = Claim(
     id="model.trace_kinetic", source="paper", group="proof-steps", equation="(18)",
     statement="tr(dR/dt^T dR/dt) = 2 w^T w for dR/dt = R S(w)",
     latex=TR + r"\left(\dot R^\top \dot R\right)=2\,\omega^\top\omega\quad\text{for }\dot R=R\,S(\omega)",
-    method=_METHOD_SYM, check=check_trace_kinetic, replayers=_ALGEBRAIC,
+    method=_METHOD_SYM, check=check_trace_kinetic, requires=("symbolic_model_trace_kinetic",), replayers=_ALGEBRAIC,
     mutants=(Mutant("factor 1 for 2", {"variant": "factor1"}, expect=("violated",), why="w^T w in place of 2 w^T w"),))
 TRACE_HAT = Claim(
     id="model.trace_hat", source="paper", group="proof-steps", equation="(17)",
     statement="tr(A S(w)) = -2 skew_vee(A)^T w for any 3x3 A",
     latex=TR + r"\left(A\,S(\omega)\right)=-2\," + SV + r"(A)^{\vee\top}\omega\quad\text{for every }"
           r"A\in\mathbb{R}^{3\times 3}",
-    method="sympy (generic A) + numeric samples", check=check_trace_hat, replayers=_ALGEBRAIC,
+    method="sympy (generic A) + numeric samples", check=check_trace_hat, requires=("symbolic_model_trace_hat",),
+    replayers=_ALGEBRAIC,
     mutants=(Mutant("the sign flipped", {"variant": "sign"}, expect=("violated",), why="+2 in place of -2"),))
 EQ15 = Claim(
     id="proof.eq15", source="paper", group="proof-steps", equation="(15)",
@@ -505,12 +523,13 @@ EQ15 = Claim(
     latex=r"\frac{1}{2}" + SUM_IJ + r"\left(\omega_i-R_i^\top R_j\omega_j\right)^\top" + _SV_JI + "=" + SUM_IJ
           + r"\omega_i^\top" + _SV_JI,
     method="sympy per edge (both orientations) + random trees and cyclic graphs", check=check_eq15,
-    replayers=_ALGEBRAIC, mutants=(_DIRECTED,))
+    requires=("symbolic_proof_eq15_edge",), replayers=_ALGEBRAIC, mutants=(_DIRECTED,))
 EQ17 = Claim(
     id="proof.eq17", source="paper", group="proof-steps", equation="(17)",
     statement="X_ij = -(1/2) tr{(R_j - R_j(t-T))^T R_i S(w_i)}",
     latex=r"X_{ij}=-\frac{1}{2}" + TR + r"\left\{\left(R_j-R_j(t-T)\right)^\top R_i\,S(\omega_i)\right\}",
-    method="sympy (generic matrices) + numeric samples", check=check_eq17, replayers=_ALGEBRAIC,
+    method="sympy (generic matrices) + numeric samples", check=check_eq17, requires=("symbolic_proof_eq17",),
+    replayers=_ALGEBRAIC,
     mutants=(Mutant("the sign of the right side flipped", {"variant": "sign"}, expect=("violated",),
                     why="+(1/2) tr{...} in place of -(1/2) tr{...}"),))
 EQ24_TREE = Claim(
@@ -532,6 +551,7 @@ EQ25 = Claim(
     latex=r"\sum_i\sum_l " + _SV_LI_T + r"\sum_{j\in\mathcal{N}_i}" + _SV_JI + r"=\frac{1}{4}" + SUM_ILJ + TR
           + r"\left[R_l^\top R_i-R_l^\top R_i R_j^\top R_i\right]",
     method="sympy: middle step and corrected term identity; (26) relabelling; numeric samples", check=check_eq25,
+    requires=("symbolic_proof_eq25_middle", "symbolic_proof_eq25_term_corrected", "symbolic_proof_eq26_reindex"),
     replayers=_ALGEBRAIC, mutants=(_DIRECTED,))
 EQ25_B = Claim(
     id="proof.eq25.reading_b", source="reading", group="proof-steps", equation="(25)",
@@ -540,24 +560,28 @@ EQ25_B = Claim(
     latex=_SV_LI_T + _SV_JI + r"=\frac{1}{4}" + TR + r"\left[R_l^\top R_i-R_l^\top R_i R_j^\top R_i\right]\quad"
           r"\forall i,l,j",
     method="exact rational arithmetic (rotations from rational quaternions); sympy finds a non-zero residual",
-    check=check_eq25_termwise, replayers=_EXACT_TERM)
+    check=check_eq25_termwise, requires=("symbolic_proof_eq25_term_printed", "symbolic_proof_eq25_term_corrected"),
+    replayers=_EXACT_TERM)
 EQ26 = Claim(
     id="proof.eq26", source="paper", group="proof-steps", equation="(26)",
     statement="sum_i sum_l sum_j tr(R_l^T R_j) = sum_i sum_l sum_j tr(R_l^T R_i) (undirected graph)",
     latex=SUM_ILJ + TR + r"(R_l^\top R_j)=" + SUM_ILJ + TR + r"(R_l^\top R_i)\quad\text{(undirected graph)}",
     method="sympy: re-indexing of the double sum over a symbolic number of nodes (symmetric adjacency) + numeric "
            "samples",
-    check=check_eq26, replayers=_ALGEBRAIC, mutants=(_DIRECTED,))
+    check=check_eq26, requires=("symbolic_proof_eq26_reindex",), replayers=_ALGEBRAIC, mutants=(_DIRECTED,))
 EQ27 = Claim(
     id="proof.eq27", source="paper", group="proof-steps", equation="(27)", statement=_EQ27_STATEMENT,
     latex=r"\frac{1}{4}" + SUM_ILJ + TR + r"\left[S-S\,J\right]=0,\quad " + S_IL + r",\ " + J_JI,
     method="sympy term identity + (26); numeric on general configurations and (24)-equilibria",
-    check=check_eq27, replayers=_EXACT_27, mutants=(_LITERAL_27,))
+    check=check_eq27, requires=("symbolic_proof_eq27_a_term", "symbolic_proof_eq26_reindex"), replayers=_EXACT_27,
+    mutants=(_LITERAL_27,))
 EQ27_B = Claim(
     id="proof.eq27.reading_b", source="reading", group="proof-steps", equation="(27)",
     statement="reading b: " + L.EQ27_READINGS["b"] + " sums to 0",
     latex=SUM_ILJ + TR + r"\left[S-J\,S\right]=0,\quad " + S_IL + r",\ " + J_JI,
-    method="sympy (cyclic trace) + numeric", check=check_eq27_reading_b, replayers=_EXACT_27, mutants=(_LITERAL_27,))
+    method="sympy (cyclic trace) + numeric", check=check_eq27_reading_b,
+    requires=("symbolic_proof_eq27_b_equals_a", "symbolic_proof_eq27_a_term", "symbolic_proof_eq26_reindex"),
+    replayers=_EXACT_27, mutants=(_LITERAL_27,))
 EQ27_C = Claim(
     id="proof.eq27.reading_c", source="reading", group="proof-steps", equation="(27)",
     statement="reading c: " + L.EQ27_READINGS["c"] + " sums to 0",
@@ -569,7 +593,8 @@ EQ27_D = Claim(
     id="proof.eq27.reading_d", source="reading", group="proof-steps", equation="(27)",
     statement="reading d: " + L.EQ27_READINGS["d"] + " sums to 0",
     latex=SUM_ILJ + TR + r"\left[S-\left(R_l^\top R_i+R_i^\top R_l\,J\right)\right]=0,\quad " + S_IL + r",\ " + J_JI,
-    method="sympy term identity + (26); numeric", check=check_eq27_reading_d, replayers=_EXACT_27,
+    method="sympy term identity + (26); numeric", check=check_eq27_reading_d,
+    requires=("symbolic_proof_eq27_d_term", "symbolic_proof_eq26_reindex"), replayers=_EXACT_27,
     mutants=(_LITERAL_27,))
 EQ28 = Claim(
     id="proof.eq28", source="paper", group="proof-steps", equation="(28)",

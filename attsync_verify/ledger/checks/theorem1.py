@@ -27,6 +27,7 @@ from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.convergence import ConvergenceRuns
 from ..evidence.searches import BoundedSearch, RunRow
+from ..evidence.symbolic import ProofRecord
 from ..notation import RULE, skew_vee
 from .exact_cases import (
     EQ_KIND,
@@ -76,14 +77,15 @@ def _exact_result(claim: Claim, budget: Budget, case: dict, *, message: str, ext
                         message="the configuration checked satisfies the statement (no counterexample in it)")
 
 
-def check_theorem1(budget: Budget, *, flips: tuple[bool, bool] = (True, True)) -> ClaimResult:
+def check_theorem1(budget: Budget, *, symbolic_definition_skew_vee_zero_set: ProofRecord,
+                   flips: tuple[bool, bool] = (True, True)) -> ClaimResult:
     case = {**antipodal_path3(flips), "pair": [1, 3], "refutes": "skew_vee_to_zero"}
     return _exact_result(THEOREM1, budget, case, message=(
         "exact: on the path 1-2-3 with R_1 = I, R_2 = R_x(pi), R_3 = R_x(pi) R_u(pi) (u = (1,1,0)/sqrt 2), w = 0 and "
         "the rest history, both edges are half turns, so every torque (6) is exactly 0 for ANY gains and delay (here "
         "the paper's, meeting the rule): the state never moves, yet |skew_vee(R_3^T R_1)|^2 = "
         "{pair_skew_vee_norm_squared} (a 90 deg pair). Theorem 1 holds only for almost every initial condition "
-        "(theorem1.generic)"), extra={"symbolic_zero_set": _zero_set()})
+        "(theorem1.generic)"), extra={"symbolic_zero_set": symbolic_definition_skew_vee_zero_set.as_json()})
 
 
 def check_all_pairs(budget: Budget, *, flips: tuple[bool, bool] = (True, True)) -> ClaimResult:
@@ -94,20 +96,16 @@ def check_all_pairs(budget: Budget, *, flips: tuple[bool, bool] = (True, True)) 
         "also for half turns and two half turns compose to a 90 deg rotation"))
 
 
-def _zero_set() -> dict:
-    from ...analysis.symbolic import run_proof
-
-    return run_proof("definition.skew_vee_zero_set")
-
-
-def check_definition(budget: Budget, *, half_turn: bool = True) -> ClaimResult:
+def check_definition(budget: Budget, *, symbolic_definition_skew_vee_zero_set: ProofRecord,
+                     half_turn: bool = True) -> ClaimResult:
     case = {**(two_body_half_turn() if half_turn else {**two_body_half_turn(), "R": [X.as_strings(X.identity())] * 2}),
             "pair": [2, 1], "refutes": "skew_vee_zero_means_aligned"}
     return _exact_result(DEFINITION, budget, case, message=(
         "exact: two bodies with R_2^T R_1 = R_x(pi) have skew_vee(R_2^T R_1) = 0 while tr(I - R_2^T R_1) = "
         "{pair_trace_gap} (180 deg apart); they are even an exact equilibrium of the closed loop (every torque 0), so "
         "skew_vee -> 0 holds along a motion that never synchronizes. sympy: skew_vee(R) = 0 iff R = I or R is a half "
-        "turn, so the definition admits 180 deg pairs"), extra={"symbolic_zero_set": _zero_set()})
+        "turn, so the definition admits 180 deg pairs"),
+        extra={"symbolic_zero_set": symbolic_definition_skew_vee_zero_set.as_json()})
 
 
 # --------------------------------------------------------------------------- the generic claim
@@ -170,6 +168,8 @@ def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_t
 
 # --------------------------------------------------------------------------- the ledger
 _REPLAY = EXACT_REPLAYERS
+#: the sympy zero set of skew_vee (evidence: :mod:`attsync_verify.ledger.evidence.symbolic`)
+_ZERO_SET = "symbolic_definition_skew_vee_zero_set"
 _NO_FLIP = Mutant("one half turn replaced by the identity", {"flips": (True, False)}, expect=("holds-on-samples",),
                   why="R_3 = R_x(pi): the pair 1-3 is a half turn too, skew_vee = 0 on it: no counterexample")
 
@@ -178,7 +178,7 @@ THEOREM1 = Claim(
     statement="on a tree with K_D,i >= T k_P |N_i| I, skew_vee(R_j^T R_i) -> 0 for all i, j",
     latex=r"\text{tree},\ " + RULE + r"\ \Rightarrow\ " + skew_vee(r"R_j^\top R_i") + r"\to 0\ \ \forall i,j",
     method="exact rational arithmetic: an antipodal tree equilibrium (torques exactly 0, a pair with |skew_vee| = 1)",
-    check=check_theorem1, replayers=_REPLAY, mutants=(_NO_FLIP,))
+    check=check_theorem1, requires=(_ZERO_SET,), replayers=_REPLAY, mutants=(_NO_FLIP,))
 GENERIC = Claim(
     id="theorem1.generic", source="finding", group="theorems", equation="Thm 1",
     statement="on a tree with K_D,i >= T k_P |N_i| I, R_j^T R_i -> I (so skew_vee(R_j^T R_i) -> 0) for all i, j from "
@@ -202,7 +202,7 @@ DEFINITION = Claim(
               "(the attitudes agree)",
     latex=skew_vee(r"R_j^\top R_i") + r"\to 0\ \Rightarrow\ R_j^\top R_i\to I",
     method="exact rational arithmetic (a half turn) + sympy zero set of skew_vee",
-    check=check_definition, replayers=_REPLAY,
+    check=check_definition, requires=(_ZERO_SET,), replayers=_REPLAY,
     mutants=(Mutant("the two bodies aligned", {"half_turn": False}, expect=("holds-on-samples",),
                     why="R_2 = I: skew_vee = 0 and the pair is aligned, so nothing is refuted"),))
 
