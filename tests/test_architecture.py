@@ -172,3 +172,87 @@ def test_lower_layers_do_not_import_plotting_or_hypothesis(layer):
                 [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
             offenders += [f"{mod}: {n}" for n in names if n.split(".")[0] in ("matplotlib", "jinja2", "hypothesis")]
     assert offenders == []
+
+
+# ----------------------------------------------------------------------------- no module-level caches
+#: The module-level memos allowed (module, function): pure numeric memos that hold no check's, section's or
+#: evidence kind's result. Anything else a check or a section shares is an evidence kind (DESIGN.md), computed
+#: once per report by the planner; a memo would hide that work from it (and from the timings) and couple
+#: checks through module state.
+MEMO_ALLOWED = {
+    # Chebyshev points and differentiation matrix of order N: a constant of N (no budget, seed, system or
+    # evidence goes in), returned as read-only arrays, so a caller cannot alter what another one reads. Its
+    # entries ARE reused by the stability checks and evidence kinds of one process, but what they reuse is a
+    # constant, never a result; it is also nearly free (measured: 1542 calls for the quick stability evidence,
+    # 11 orders, about 0.1 s without the memo), so dropping the memo is the simpler fix.
+    (f"{PKG}.analysis.stability", "cheb"),
+    # threadpoolctl's handle on this process's BLAS libraries: no numbers at all, only the loaded libraries
+    # (rebuilding it per call was 30% of a stability chart's time); nothing read from it enters a result.
+    (f"{PKG}.analysis.stability", "_blas_controller"),
+}
+MEMO_NAMES = {"cache", "lru_cache"}
+
+
+def memo_uses(source: str) -> list[tuple[str, int]]:
+    """(function, line) of every ``functools.cache`` / ``functools.lru_cache`` in ``source``: as a decorator
+    (bare or called, through ``functools``, an alias of it, or a name imported from it) on a function or
+    class, and as an expression anywhere else (``memo = lru_cache()(f)``), reported as ``<expression>``."""
+    tree = ast.parse(source)
+    modules, names = set(), set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            modules |= {a.asname or a.name for a in node.names if a.name == "functools"}
+        elif isinstance(node, ast.ImportFrom) and node.module == "functools" and not node.level:
+            names |= {a.asname or a.name for a in node.names if a.name in MEMO_NAMES}
+
+    def is_memo(x: ast.AST) -> bool:
+        return (isinstance(x, ast.Attribute) and x.attr in MEMO_NAMES and isinstance(x.value, ast.Name)
+                and x.value.id in modules) or (isinstance(x, ast.Name) and x.id in names)
+
+    out, seen = [], set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            for d in node.decorator_list:
+                if is_memo(d.func if isinstance(d, ast.Call) else d):
+                    out.append((node.name, d.lineno))
+                    seen |= {id(x) for x in ast.walk(d)}
+    for node in ast.walk(tree):
+        if id(node) not in seen and is_memo(node):
+            out.append(("<expression>", node.lineno))
+    return out
+
+
+def _memo_offenders(sources: dict[str, str]) -> tuple[list[str], set[tuple[str, str]]]:
+    """Every memo of ``sources`` (module -> text) not in :data:`MEMO_ALLOWED`, and the allowed ones found."""
+    bad, allowed = [], set()
+    for mod, text in sources.items():
+        for name, line in memo_uses(text):
+            if (mod, name) in MEMO_ALLOWED:
+                allowed.add((mod, name))
+            else:
+                bad.append(f"{mod}:{line} memoizes {name} in the module")
+    return bad, allowed
+
+
+SOURCES = {m: p.read_text() for m, p in MODULES.items()}
+
+
+def test_no_module_level_cache():
+    bad, allowed = _memo_offenders(SOURCES)
+    assert bad == []
+    assert allowed == MEMO_ALLOWED   # a stale entry of the allow-list would let a new memo of that name in
+
+
+@pytest.mark.parametrize("added", [
+    "import functools\n\n@functools.cache\ndef proof(name):\n    return name\n",
+    "import functools\n\n@functools.lru_cache(maxsize=1)\ndef _cached():\n    return ()\n",
+    "from functools import lru_cache\n\n@lru_cache\ndef steps():\n    return []\n",
+    "from functools import cache as memo\n\n@memo\ndef steps():\n    return []\n",
+    "import functools as ft\n\n@ft.cache\ndef steps():\n    return []\n",
+    "import functools\n\ndef _steps():\n    return []\n\nsteps = functools.lru_cache(maxsize=None)(_steps)\n",
+], ids=["cache", "lru_cache-called", "imported-name", "imported-alias", "module-alias", "wrapped-call"])
+def test_the_cache_finder_finds_a_module_cache(added):
+    """Mutant: the symbolic package memoizing a proof again (in any spelling) must show up."""
+    mod = f"{PKG}.analysis.symbolic"
+    bad, _ = _memo_offenders({**SOURCES, mod: SOURCES[mod] + "\n\n" + added})
+    assert len(bad) == 1 and bad[0].startswith(f"{mod}:"), bad
