@@ -180,12 +180,6 @@ def test_lower_layers_do_not_import_plotting_or_hypothesis(layer):
 #: once per report by the planner; a memo would hide that work from it (and from the timings) and couple
 #: checks through module state.
 MEMO_ALLOWED = {
-    # Chebyshev points and differentiation matrix of order N: a constant of N (no budget, seed, system or
-    # evidence goes in), returned as read-only arrays, so a caller cannot alter what another one reads. Its
-    # entries ARE reused by the stability checks and evidence kinds of one process, but what they reuse is a
-    # constant, never a result; it is also nearly free (measured: 1542 calls for the quick stability evidence,
-    # 11 orders, about 0.1 s without the memo), so dropping the memo is the simpler fix.
-    (f"{PKG}.analysis.stability", "cheb"),
     # threadpoolctl's handle on this process's BLAS libraries: no numbers at all, only the loaded libraries
     # (rebuilding it per call was 30% of a stability chart's time); nothing read from it enters a result.
     (f"{PKG}.analysis.stability", "_blas_controller"),

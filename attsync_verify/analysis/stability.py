@@ -65,7 +65,6 @@ __all__ = [
 ComplexArray = NDArray[np.complex128]
 
 
-@functools.lru_cache(maxsize=64)
 def cheb(N: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Chebyshev points ``x_k = cos(k pi / N)`` and differentiation matrix (Trefethen, 2000)."""
     if N < 1:

@@ -37,6 +37,8 @@ Steps:
 
 from __future__ import annotations
 
+from typing import Any
+
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
 __all__ = ["STEP_NAMES", "certificate_steps", "certificate_step"]
@@ -238,7 +240,7 @@ def certificate_steps() -> list[dict]:
     return [f() for f in STEPS]
 
 
-def certificate_step(name: str, **mutation) -> dict:
+def certificate_step(name: str, **mutation: Any) -> dict:
     """One step by name, optionally with a deliberately wrong constant (the mutant tests): ``double_count``
     takes ``factor`` (2), ``cone_edge`` ``angle_factor`` (2), ``history_sin2`` ``beta2`` (3/8).
 
