@@ -62,15 +62,30 @@ def test_violated_needs_a_certificate_and_sampled_needs_N():
     assert c.result("violated", counterexample={"kind": "k"}, certificate="exact").certificate in CERTIFICATES
 
 
-def test_sampled_passes_state_N_seed_space_and_three_over_N():
-    c = Claim(id="x", group="g", equation="(0)", statement="s", method="m", source="finding")
+def test_sampled_passes_state_how_they_were_sampled_and_3_over_N_only_for_random_draws():
+    c = Claim(id="x", group="g", equation="(0)", statement="s", method="m", source="finding", sampling="random")
     r = annotate_sampled(c.result("holds-on-samples", samples=60, seed=4, details={"space": "trees"}, message="ok"), c)
-    assert r.details["sampling"] == {"N": 60, "seed": 4, "space": "trees", "failure_rate_upper_95": 0.05,
-                                     "rule": r.details["sampling"]["rule"]}
-    assert "N = 60" in r.message and "seed 4" in r.message and "trees" in r.message and "3/N = 0.05" in r.message
+    assert r.details["sampling"] == {"kind": "random", "N": 60, "seed": 4, "space": "trees",
+                                     "failure_rate_upper_95": 0.05, "rule": r.details["sampling"]["rule"]}
+    assert "N = 60 random draws" in r.message and "seed 4" in r.message and "3/N = 0.05" in r.message
     assert annotate_sampled(r, c) == r                             # once
     v = c.result("proved", message="p")
     assert annotate_sampled(v, c) is v
+    grid = annotate_sampled(replace(c, sampling="grid").result("holds-on-samples", samples=27, seed=0, message="ok"),
+                            replace(c, sampling="grid"))
+    assert grid.details["sampling"]["failure_rate_upper_95"] is None and "3/N" not in grid.message
+    fams = [{"family": "Haar", "kind": "random", "N": 30}, {"family": "trees x delays", "kind": "grid", "N": 6}]
+    mixed = annotate_sampled(c.result("holds-on-samples", samples=36, seed=0, message="ok",
+                                      details={"sampling_kind": "mixed", "families": fams}), c)
+    s = mixed.details["sampling"]
+    assert s["kind"] == "mixed" and s["failure_rate_upper_95"] is None and "sampling_kind" not in mixed.details
+    assert [f["failure_rate_upper_95"] for f in s["families"]] == [0.1, None]
+    assert "Haar: 30 random draws (3/N = 0.1)" in mixed.message and "no pooled" in mixed.message
+    with pytest.raises(ValueError, match="add up"):
+        annotate_sampled(c.result("holds-on-samples", samples=35, seed=0, details={"sampling_kind": "mixed",
+                                                                                  "families": fams}), c)
+    with pytest.raises(ValueError, match="how it was sampled"):   # a sampled row must say how
+        annotate_sampled(replace(c, sampling="").result("holds-on-samples", samples=3), replace(c, sampling=""))
 
 
 DEFAULT = Path(__file__).parent / "data" / "default_verdicts.json"

@@ -46,7 +46,7 @@ from typing import Any
 
 from ..errors import ConfigError
 from .budget import Budget
-from .schema import CERTIFICATES, SOURCES, VERDICTS, LedgerRow, failure_rate_bound, failure_rate_words
+from .schema import CERTIFICATES, SAMPLINGS, SOURCES, VERDICTS, LedgerRow, sampling_record, sampling_words
 
 __all__ = [
     "VERDICTS",
@@ -101,7 +101,10 @@ class Claim:
     (:mod:`attsync_verify.ledger.evidence`); ``source`` is one of :data:`SOURCES`; ``latex`` is the
     statement in LaTeX (math mode; ``^\\top``, ``\\succeq``), rendered to MathML on the report page;
     ``replayers`` maps a counterexample ``kind`` the check writes to the function that re-runs a saved case
-    (``attsync-verify replay``); ``mutants`` are the wrong variants that must make the check fail.
+    (``attsync-verify replay``); ``mutants`` are the wrong variants that must make the check fail;
+    ``sampling`` (:data:`~attsync_verify.ledger.schema.SAMPLINGS`) says how a ``holds-on-samples`` verdict of the
+    check was sampled (a check may say so itself, in ``details["sampling_kind"]``, with ``details["families"]``
+    for a mixed one).
     """
 
     id: str
@@ -115,6 +118,11 @@ class Claim:
     latex: str = ""
     replayers: Mapping[str, Callable[[dict], dict]] = field(default_factory=lambda: MappingProxyType({}))
     mutants: tuple[Mutant, ...] = ()
+    sampling: str = ""
+
+    def __post_init__(self) -> None:
+        if self.sampling and self.sampling not in SAMPLINGS:
+            raise ValueError(f"claim {self.id}: sampling must be one of {SAMPLINGS}, got {self.sampling!r}")
 
     def result(self, verdict: str, **kw: Any) -> ClaimResult:
         return ClaimResult(claim=self.id, group=self.group, equation=self.equation, statement=self.statement,
@@ -223,12 +231,11 @@ def run_claim(claim: Claim, budget: Budget, evidence: Mapping[str, Any] | None =
             from .evidence import gather, registry
 
             ev = gather(missing, budget, registry(), have=ev)
-        res = claim.check(budget, **{n: ev[n] for n in claim.requires})
-    except Exception as exc:  # a check that raises must show as an error row
+        res = annotate_sampled(claim.check(budget, **{n: ev[n] for n in claim.requires}), claim)
+    except Exception as exc:  # a check that raises (or a sampled row that does not say how) is an error row
         return claim.result("error", message=f"{type(exc).__name__}: {exc}",
                             details={"traceback": traceback.format_exc()},
                             runtime_s=time.perf_counter() - t0)
-    res = annotate_sampled(res, claim)
     fix: dict[str, Any] = {}
     if res.runtime_s is None:
         fix["runtime_s"] = time.perf_counter() - t0
@@ -240,21 +247,24 @@ def run_claim(claim: Claim, budget: Budget, evidence: Mapping[str, Any] | None =
 
 
 def annotate_sampled(res: ClaimResult, claim: Claim) -> ClaimResult:
-    """A ``holds-on-samples`` result with its sampling statement in ``details["sampling"]`` and in the
-    message: N, the seed, the sampled space (the check's ``details["space"]``, else its ``strategy``,
-    else the claim's method) and the 95% upper bound 3/N on the failure rate (no failure among N
-    independent draws: a failure rate above 3/N would give that with probability below 5%); below
-    N = 3 that bound is vacuous, and the message says so (``failure_rate_upper_95`` is then 1).
-    Other verdicts are returned unchanged."""
+    """A ``holds-on-samples`` result with its sampling statement in ``details["sampling"]`` and at the end of its
+    message (:func:`~.schema.sampling_record`, :func:`~.schema.sampling_words`):
+    how it was sampled (the check's ``details["sampling_kind"]``, else the claim's ``sampling``), N, the seed,
+    the sampled space (the check's ``details["space"]``, else its ``strategy``, else the claim's method), the
+    families of a mixed sampling (``details["families"]``), and the 95% bound 3/N for random draws only. A
+    sampled row that does not say how it was sampled is an error. Other verdicts are returned unchanged."""
     if res.verdict != "holds-on-samples" or "sampling" in res.details:
         return res
+    kind = str(res.details.get("sampling_kind") or claim.sampling)
+    if not kind:
+        raise ValueError(f"claim {claim.id}: a holds-on-samples row must say how it was sampled (Claim.sampling or "
+                         f"details['sampling_kind']: one of {SAMPLINGS})")
     N = int(res.samples or 0)
     space = str(res.details.get("space") or res.details.get("strategy") or claim.method or "(not stated)")
-    sampling = {"N": N, "seed": res.seed, "space": space, "failure_rate_upper_95": failure_rate_bound(N),
-                "rule": "zero failures in N independent draws: the failure rate is below 3/N with 95% confidence"}
-    msg = res.message.rstrip().rstrip(".")
-    msg = f"{msg}. [N = {N}, seed {res.seed}; sampled: {space}; {failure_rate_words(N)}]"
-    return replace(res, details={**res.details, "sampling": sampling}, message=msg)
+    record = sampling_record(kind, N, res.seed, space, tuple(res.details.get("families", ())))
+    msg = f"{res.message.rstrip().rstrip('.')}. {sampling_words(record)}"
+    details = {k: v for k, v in res.details.items() if k != "sampling_kind"}
+    return replace(res, details={**details, "sampling": record}, message=msg)
 
 
 def run_claims(claims: list[Claim], budget: Budget,

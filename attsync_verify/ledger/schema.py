@@ -45,6 +45,7 @@ from .schema_reader import (
 
 __all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "CERTIFICATES", "SAMPLINGS",
            "SECTION_KEYS", "STYLES", "YSCALES", "STATUSES", "round_sig", "failure_rate_bound", "failure_rate_words",
+           "sampling_record", "sampling_words",
            "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
            "VerdictRow", "Case", "SectionContent", "LedgerRow", "SectionRow", "Finding", "Header",
            "ReportDocument", "figure_from_dict"]
@@ -62,9 +63,11 @@ SOURCES = ("paper", "reading", "finding")
 #: how a ``violated`` verdict is certified: an exact object and an exact violation, or a numerical
 #: violation beyond 10x its error estimate that persists at dt, dt/2, dt/4
 CERTIFICATES = ("exact", "numerical")
-#: how a sampled verdict was sampled: N i.i.d. draws from a named distribution (the 3/N bound applies),
-#: a deterministic grid (the points; no bound), or a mix of families (each with its N and kind)
-SAMPLINGS = ("random", "grid", "mixed")
+#: how a sampled verdict was sampled (DESIGN.md): N i.i.d. draws from a named distribution (``random``: the 3/N
+#: bound applies), a deterministic set of points (``grid``: the points, no bound), a targeted search whose runs
+#: are not independent draws (``optimized``: an optimizer, a hard family; no bound), or several families each
+#: with its own N and kind (``mixed``: a bound per random family, none pooled)
+SAMPLINGS = ("random", "grid", "optimized", "mixed")
 SECTION_KEYS = ("values", "figures", "tables", "verdicts", "cases")
 STYLES = ("line", "dashed", "markers")
 YSCALES = ("linear", "log", "symlog")
@@ -104,6 +107,69 @@ def failure_rate_words(N: int) -> str:
     if N >= 3:
         return f"95% upper bound on the failure rate 3/N = {failure_rate_bound(N):.2g}"
     return f"N = {N} is too few for a failure-rate bound (3/N needs N >= 3)"
+
+
+def sampling_record(kind: str, N: int, seed: int | None, space: str,
+                    families: tuple[Mapping[str, Any], ...] | list[Mapping[str, Any]] = ()) -> dict[str, Any]:
+    """How a sampled row was sampled (``details["sampling"]`` of the ledger): its kind (:data:`SAMPLINGS`), N, the
+    seed, the sampled space and, for ``mixed``, each family (``{"family", "kind", "N"}``, the Ns adding up to N).
+    The 95% bound 3/N on the failure rate is given for random draws only (``failure_rate_upper_95``; per random
+    family for ``mixed``, never pooled); grid points and optimized runs get none.
+
+    >>> sampling_record("grid", 27, 0, "c in {1, 1.5, 2} x 9 delays")["failure_rate_upper_95"] is None
+    True
+    >>> r = sampling_record("mixed", 12, 0, "s", [{"family": "Haar", "kind": "random", "N": 10},
+    ...                                           {"family": "antipodal", "kind": "grid", "N": 2}])
+    >>> [f.get("failure_rate_upper_95") for f in r["families"]]
+    [0.3, None]
+    """
+    if kind not in SAMPLINGS:
+        raise ValueError(f"unknown sampling {kind!r}; expected one of {SAMPLINGS}")
+    fams = [dict(f) for f in families]
+    if kind == "mixed":
+        if len(fams) < 2:
+            raise ValueError("a mixed sampling lists its families (at least two)")
+        bad = [f for f in fams if f.get("kind") not in SAMPLINGS[:3] or not isinstance(f.get("N"), int)]
+        if bad:
+            raise ValueError(f"a family needs a kind in {SAMPLINGS[:3]} and an integer N, got {bad[0]!r}")
+        if sum(f["N"] for f in fams) != N:
+            raise ValueError(f"the families' N add up to {sum(f['N'] for f in fams)}, not N = {N}")
+        for f in fams:
+            f["failure_rate_upper_95"] = failure_rate_bound(f["N"]) if f["kind"] == "random" else None
+    elif fams:
+        raise ValueError(f"only a mixed sampling lists families, got {kind!r} with {len(fams)}")
+    out: dict[str, Any] = {"kind": kind, "N": N, "seed": seed, "space": space,
+                           "failure_rate_upper_95": failure_rate_bound(N) if kind == "random" else None}
+    if kind == "random":
+        out["rule"] = "zero failures in N independent draws: the failure rate is below 3/N with 95% confidence"
+    if fams:
+        out["families"] = fams
+    return out
+
+
+def sampling_words(record: Mapping[str, Any]) -> str:
+    """The bracketed statement a sampled row's message ends with (the one wording; :func:`sampling_record`).
+
+    >>> sampling_words(sampling_record("random", 60, 4, "trees"))
+    '[N = 60 random draws, seed 4; sampled: trees; 95% upper bound on the failure rate 3/N = 0.05]'
+    >>> sampling_words(sampling_record("grid", 27, 0, "27 points"))
+    '[N = 27 grid points, seed 0; sampled: 27 points; not random draws: no failure-rate bound]'
+    """
+    kind, N, seed, space = record["kind"], record["N"], record["seed"], record["space"]
+    if kind == "random":
+        return f"[N = {N} random draws, seed {seed}; sampled: {space}; {failure_rate_words(N)}]"
+    if kind == "grid":
+        return f"[N = {N} grid points, seed {seed}; sampled: {space}; not random draws: no failure-rate bound]"
+    if kind == "optimized":
+        return (f"[N = {N} runs of a targeted search, seed {seed}; searched: {space}; not independent draws: "
+                "no failure-rate bound]")
+    parts = []
+    for f in record["families"]:
+        what = {"random": "random draws", "grid": "grid points", "optimized": "targeted runs"}[f["kind"]]
+        bound = f" (3/N = {f['failure_rate_upper_95']:.2g})" if f["kind"] == "random" and f["N"] >= 3 else ""
+        parts.append(f"{f['family']}: {f['N']} {what}{bound}")
+    return (f"[N = {N} in {len(parts)} families, seed {seed}: {'; '.join(parts)}; sampled: {space}; no pooled "
+            "failure-rate bound]")
 
 
 # -------------------------------------------------------------------------- figures
