@@ -138,3 +138,14 @@ def test_simulation1_gains_break_the_spd_assumption_exactly():
     assert r.counterexample["K_D"][0] == [["0", "0", "0"]] * 3
     assert _mutant(K.KD_SPD).verdict == "proved"            # simulation 2's K_D,i pass
     assert K.KD_SPD.replayers["gains-spd"](r.counterexample)["bodies_not_spd"] == [1, 2, 3, 4, 5, 6]
+
+
+def test_settle_time_is_the_linear_decay_time():
+    import math
+
+    from attsync_verify.analysis.convergence import settle_time
+    assert settle_time(-0.5, 1.0, math.exp(-2.0)) == pytest.approx(4.0, rel=1e-12)
+    assert settle_time(-2.0, 0.1, 0.1) == 0.0
+    assert settle_time(-1.0, 0.01, 0.1) < 0.0          # already within tol
+    assert settle_time(0.0, 1.0, 0.1) == math.inf      # no decay: no finite time
+    assert settle_time(0.3, 1.0, 0.1) == math.inf

@@ -27,6 +27,7 @@ estimate. Only rest and constant-velocity histories are supported (``E(0)`` in c
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -39,10 +40,47 @@ from ..errors import ConfigError
 from ..sim.quadrature import simpson
 from ..sim.simulate import Trajectory
 
-__all__ = ["chain_quantities", "accelerations", "eq21_rhs", "eq21_residuals", "CHAIN_HISTORIES", "simpson_piecewise"]
+__all__ = ["chain_quantities", "accelerations", "eq21_rhs", "eq21_residuals", "CHAIN_HISTORIES", "simpson_piecewise",
+           "settle_time"]
 
 FloatArray = NDArray[np.float64]
 CHAIN_HISTORIES = ("rest", "constant-velocity")
+
+
+def settle_time(abscissa: float, gap: float, tol: float) -> float:
+    """Time [s] for a mode decaying like ``exp(abscissa * t)`` to shrink a gap from ``gap`` to ``tol``.
+
+    Parameters
+    ----------
+    abscissa : float
+        The spectral abscissa [1/s] of the linearization at the equilibrium (max real part of its
+        non-zero characteristic roots, e.g. :func:`attsync_verify.analysis.stability.spectral_abscissa`).
+    gap : float
+        The current distance from the equilibrium [rad] (e.g. the largest relative angle).
+    tol : float
+        The distance [rad] that counts as settled.
+
+    Returns
+    -------
+    float
+        ``log(gap / tol) / (-abscissa)`` [s] for ``abscissa < 0`` (negative when ``gap < tol``: settled
+        already); ``math.inf`` otherwise (the linearization gives no decay).
+
+    Notes
+    -----
+    A linear estimate: it holds once the run is near the equilibrium, where the linearization
+    describes it; it is a time scale for extending a run, not a bound.
+
+    Examples
+    --------
+    >>> round(settle_time(-0.5, 1.0, math.exp(-2.0)), 12)
+    4.0
+    >>> settle_time(0.0, 1.0, 0.1)
+    inf
+    """
+    if abscissa < 0.0:
+        return math.log(gap / tol) / (-abscissa)
+    return math.inf
 
 
 def simpson_piecewise(f: FloatArray, t: FloatArray, breaks: Sequence[float] = ()) -> tuple[FloatArray, FloatArray]:
