@@ -160,7 +160,7 @@ def test_theorem1_is_violated_exactly_on_the_antipodal_path(quick_report):
     assert default_verdicts()["theorem1"]["verdict"] == "violated"
     g = quick["theorem1.generic"]
     assert g["verdict"] == "holds-on-samples" and g["source"] == "finding"
-    assert "paper-tree" in g["details"]["space"] and "delays 0.5, 1, 2 s" in g["details"]["space"]
+    assert "uniformly random labelled tree" in g["details"]["space"] and g["details"]["sampling"]["kind"] == "random"
 
 
 def test_check_prints_paper_claims_first(capsys):

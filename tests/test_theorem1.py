@@ -99,3 +99,60 @@ def test_exact_equilibrium_replays_from_the_cli(tmp_path, capsys, zero_set):
     f.write_text(json.dumps(bad))
     assert main(["replay", str(f)]) == 2
     assert "exact-equilibrium" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- theorem1.generic
+def test_random_tree_is_a_uniform_labelled_tree():
+    from collections import Counter
+
+    import networkx as nx
+
+    from attsync_verify.search.space import random_tree
+    rng = np.random.default_rng(0)
+    nets = [random_tree(rng, 4) for _ in range(1600)]
+    assert all(t.is_tree and t.n == 4 for t in nets)
+    counts = Counter(tuple(map(tuple, t.edge_labels())) for t in nets)
+    assert len(counts) == 16 and min(counts.values()) > 50        # Cayley: 4^2 labelled trees, each ~100 times
+    t = random_tree(np.random.default_rng(1), 9)
+    seq = [int(x) - 1 for x in t.name.split(":")[2].split("-")]
+    assert sorted(map(sorted, t.to_networkx().edges())) == sorted(map(sorted, nx.from_prufer_sequence(seq).edges()))
+    with pytest.raises(ConfigError):
+        random_tree(rng, 2)
+
+
+def test_an_unsettled_run_is_extended_by_its_decay_time_and_replays():
+    from attsync_verify.core.network import named_topology
+    from attsync_verify.ledger.evidence import convergence as CV
+    rng = np.random.default_rng(0)
+    net = named_topology("path:3")
+    sysm = CV.rule_system(rng, net, 1.0, 0.05)
+    R0 = CV.initial_attitudes(rng, net, "haar")
+    base = CV.run_group("path:3", [sysm], R0[None], np.zeros((1, 3, 3)), ["rest0"], ["haar"], 1.0, 0.05, 5.0, 0.25,
+                        extend=False)[0]
+    assert not base.settled and base.extension is None           # 5 s is too short
+    run = CV.extend_unsettled(base, sysm)
+    e = run.extension
+    assert e is not None and e.abscissa < 0 and e.base_t_end == 5.0 and e.cap == 50.0
+    assert e.settled and run.settled and 5.0 < e.t_end <= e.cap and run.case["t_end"] == e.t_end
+    assert run.q.tail.max_pair_angle_deg < T1.SYNC_EPS_DEG
+    again = CV.run_case(run.case)                                # the saved case is the extended run
+    assert again.q.tail.max_pair_angle_deg == pytest.approx(run.q.tail.max_pair_angle_deg, rel=1e-9, abs=1e-12)
+    flat = CV.extend_unsettled(base, sysm, abscissa=lambda s: 0.0)   # no decay: not extended
+    assert flat.extension is not None and flat.extension.rounds == 0 and not flat.settled
+
+
+def test_settle_thresholds_are_the_limit_checks_thresholds():
+    from attsync_verify.ledger.checks.convergence import EPS
+    from attsync_verify.ledger.evidence.convergence import SETTLED
+    assert {k: SETTLED[k] for k in EPS} == dict(EPS)
+
+
+def test_generic_holds_on_random_trees_and_not_below_the_rule():
+    from attsync_verify.ledger.evidence.random_trees import random_tree_runs
+    ev = random_tree_runs(QUICK, runs=4)
+    assert len(ev.runs) == 4 and all(r.graph.startswith("pruefer:") for r in ev.runs)
+    r = T1.check_generic(QUICK, theorem1_random_trees=ev)
+    assert r.verdict == "holds-on-samples" and r.samples == 4 and r.details["sampling_kind"] == "random"
+    assert "uniformly random labelled tree" in r.details["space"]
+    bad = T1.check_generic(QUICK, theorem1_random_trees=ev, closed_loop="below-rule")
+    assert bad.verdict == "inconclusive"

@@ -33,14 +33,15 @@ in which the assumption still held throughout. :func:`run_search` (the driver li
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+import networkx as nx
 import numpy as np
 
 from ..analysis.theorem2 import SyncCriteria
 from ..core import so3
-from ..core.network import Network, named_topology
+from ..core.network import Network, named_topology, network_from
 from ..core.system import PAPER_K_P, RK4_STABILITY_LIMIT, System, fastest_rate, paper_system
 from ..core.validation import positive_number
 from ..errors import ConfigError, GraphError
@@ -48,7 +49,7 @@ from ..sim.simulate import dt_divides
 
 __all__ = ["INIT_KINDS", "RULE_FACTORS", "BELOW_RULE_FACTORS", "SearchConfig", "parse_graphs", "family_of",
            "sample_spec", "sample_group", "plan_batches", "build_system", "batch_dt", "build_payload", "STEP_SAFETY",
-           "search_bytes", "check_search_memory", "RESULT_BYTES"]
+           "search_bytes", "check_search_memory", "RESULT_BYTES", "random_tree"]
 
 INIT_KINDS = {"haar": 0.2, "cone": 0.25, "cone-perturbed": 0.1, "twisted": 0.05, "twisted-perturbed": 0.4}
 RULE_FACTORS = (1.0, 1.5, 3.0)
@@ -84,6 +85,20 @@ def parse_graphs(text: str) -> tuple[str, ...]:
             if name not in out:
                 out.append(name)
     return tuple(out)
+
+
+def random_tree(rng: np.random.Generator, n: int) -> Network:
+    """A uniformly random labelled tree on ``n >= 3`` nodes: ``n - 2`` labels drawn uniformly from
+    ``0..n-1`` make a Pruefer sequence, decoded by :func:`networkx.from_prufer_sequence`. The Pruefer
+    correspondence is a bijection between sequences and labelled trees (Cayley: ``n^(n-2)`` of them),
+    so every labelled tree on ``n`` nodes is equally likely. Named ``pruefer:<n>:<sequence>`` (1-based labels)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 3:
+        raise ConfigError(f"random_tree needs n >= 3 nodes, got {n!r}")
+    seq = [int(x) for x in rng.integers(0, n, size=int(n) - 2)]
+    tree = nx.from_prufer_sequence(seq)
+    name = f"pruefer:{n}:{'-'.join(str(x + 1) for x in seq)}"
+    net = network_from(sorted((min(a, b), max(a, b)) for a, b in tree.edges()), n=int(n), one_based=False)
+    return replace(net, name=name)
 
 
 def family_of(graph: str) -> str:

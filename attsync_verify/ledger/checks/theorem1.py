@@ -7,10 +7,11 @@ definition of synchronization.
   ANY gains and delay: the state is an equilibrium for all t. Yet ``|skew_vee(R_3^T R_1)| = 1``
   (a 90 deg pair). All matrices are rational (half turns about rational axes), so the torques and
   the norm are computed exactly (:mod:`attsync_verify.analysis.exact`).
-* ``theorem1.generic`` (finding): synchronization from almost every initial condition, on the
-  sampled slice of the evidence ``convergence_runs`` (random SPD inertias, random gains meeting the
-  rule, delays 0.5-4 s, Haar / cone / perturbed antipodal starts, rest and constant-velocity
-  histories) and ``search_trees`` (the paper's gains and inertia at T = 1).
+* ``theorem1.generic`` (finding): synchronization from almost every initial condition, on i.i.d. draws
+  (evidence ``theorem1_random_trees``): uniformly random labelled trees of 3-12 nodes (Pruefer
+  sequences), random SPD inertias, random gains meeting the rule, delays uniform in 0.1-4 s, Haar /
+  cone / perturbed antipodal starts, rest and constant-velocity histories; a run not settled at its
+  horizon is extended by its linearization's decay time before it can make the row inconclusive.
 * ``proof.tree.all_pairs`` (paper): "skew_vee = 0 on every edge, hence for all i, j by connectedness":
   violated exactly by the same configuration.
 * ``definition.synchronization`` (finding): the paper's definition ``skew_vee(R_j^T R_i) -> 0`` does not
@@ -20,13 +21,21 @@ definition of synchronization.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from typing import Any, Literal
 
 from ...analysis import exact as X
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
-from ..evidence.convergence import ConvergenceRuns
-from ..evidence.searches import BoundedSearch, RunRow
+from ..evidence.convergence import (
+    RUN_KIND,
+    SETTLED,
+    ConvergenceRun,
+    ConvergenceRuns,
+    Extension,
+    below_rule_runs,
+    run_case,
+)
 from ..evidence.symbolic import ProofRecord
 from ..notation import RULE, skew_vee
 from .exact_cases import (
@@ -37,10 +46,10 @@ from .exact_cases import (
     replay_exact_equilibrium,
 )
 from .exact_cases import REPLAYERS as EXACT_REPLAYERS
-from .theorem2 import first_confirmed
 
 __all__ = ["CLAIMS", "THEOREM1", "GENERIC", "ALL_PAIRS", "DEFINITION", "antipodal_path3", "two_body_half_turn",
-           "check_theorem1", "check_generic", "check_all_pairs", "check_definition", "replay_exact_equilibrium"]
+           "check_theorem1", "check_generic", "persistence_apart", "replay_apart", "APART_KIND", "SYNC_EPS_DEG",
+           "check_all_pairs", "check_definition", "replay_exact_equilibrium"]
 
 
 def antipodal_path3(flips: tuple[bool, bool] = (True, True)) -> dict:
@@ -109,61 +118,91 @@ def check_definition(budget: Budget, *, symbolic_definition_skew_vee_zero_set: P
 
 
 # --------------------------------------------------------------------------- the generic claim
-@dataclass(frozen=True)
-class _SearchPart:
-    """What the generic claim reads of the tree search: its runs with rule gains, the settled unsynchronized
-    ones, the indices of those still moving at the horizon, its graphs and initial-state kinds."""
-
-    runs: list[RunRow]
-    equilibria: list[RunRow]
-    unsettled: list[int]
-    graphs: list[str]
-    inits: list[str]
+#: deg: the largest relative angle of ANY pair over the final window still called synchronized
+SYNC_EPS_DEG = SETTLED["max_pair_angle_deg"]
+ClosedLoop = Literal["rule", "below-rule"]
 
 
-def _search_part(out: BoundedSearch) -> _SearchPart:
-    rs = [r for r in out.runs if r.meets_rule]
-    eq = [r for r in rs if r.classification.confirmed_equilibrium]
-    unsettled = [r.index for r in rs if not r.synchronized_late() and not r.classification.confirmed_equilibrium]
-    return _SearchPart(runs=rs, equilibria=eq, unsettled=unsettled, graphs=list(out.config.graphs),
-                       inits=sorted({r.init.kind for r in rs}))
+def _extension_row(r: ConvergenceRun, e: Extension) -> dict:
+    return {"graph": r.graph, "delay": r.delay, "init": r.init, "abscissa": e.abscissa, "gap_ratio": e.gap_ratio,
+            "settle_time": e.settle_time, "base_t_end": e.base_t_end, "t_end": e.t_end, "cap": e.cap,
+            "settled": e.settled}
 
 
-def check_generic(budget: Budget, *, convergence_runs: ConvergenceRuns, search_trees: BoundedSearch) -> ClaimResult:
+#: the kind of a confirmed run on a tree that settles with a pair apart (a counterexample to theorem1.generic)
+APART_KIND = "tree-run-apart"
+
+
+def persistence_apart(case: Mapping[str, Any]) -> dict[str, Any]:
+    """Re-run a ``convergence-run`` case at dt, dt/2, dt/4: its final largest pair angle [deg] at each, the
+    step-halving error estimate (the change from dt/2 to dt/4), whether it has stopped moving (final-window
+    ``max |w_i|`` below ``SETTLED["max_w"]`` at dt/4) and ``confirmed``: stopped, and the angle above the
+    synchronization threshold by more than 10x its error estimate (DESIGN.md: a numerical certificate)."""
+    outs = [run_case(case, dt_factor=f) for f in (1, 2, 4)]
+    angles = [o.q.tail.final_pair_angle_deg for o in outs]
+    err = abs(angles[2] - angles[1])
+    still = outs[2].status == "ok" and outs[2].q.tail.max_w < SETTLED["max_w"]
+    excess = angles[2] - SYNC_EPS_DEG
+    return {"final_pair_angle_deg": angles, "error_estimate_deg": err, "stopped": still,
+            "statuses": [o.status for o in outs], "confirmed": bool(still and excess > 10.0 * err and excess > 0)}
+
+
+def replay_apart(case: dict) -> dict:
+    """Replay a saved ``tree-run-apart`` case (:func:`persistence_apart`)."""
+    p = persistence_apart({**case, "kind": RUN_KIND})
+    return {"claim": case.get("claim"), **p, "violated": p["confirmed"]}
+
+
+def check_generic(budget: Budget, *, theorem1_random_trees: ConvergenceRuns,
+                  closed_loop: ClosedLoop = "rule") -> ClaimResult:
+    """Every i.i.d. run on a uniformly random tree (evidence ``theorem1_random_trees``) synchronizes: every pair
+    below :data:`SYNC_EPS_DEG` over the final window, after extending a run that had not settled at its horizon.
+    A diverged run or one still apart at its (extended) horizon makes the row inconclusive: a finite run does
+    not refute a limit. ``closed_loop="below-rule"`` (a MUTANT): the paper's first simulation, K_D,i = 0."""
     claim = GENERIC
-    ev = convergence_runs
-    runs = ev.meets()
-    s = _search_part(search_trees)
-    eps = 1.0  # deg: largest relative angle of ANY pair over the final window still called synchronized
-    angles = [r.q.tail.max_pair_angle_deg for r in runs]
-    late = [{"graph": r.graph, "delay": r.delay, "init": r.init, "angle_deg": a}
-            for r, a in zip(runs, angles, strict=True) if a >= eps]
+    ev = theorem1_random_trees if closed_loop == "rule" else below_rule_runs(budget)
+    runs = list(ev.runs)
+    eps = SYNC_EPS_DEG
+    angles = [r.q.tail.max_pair_angle_deg if r.status == "ok" else float("inf") for r in runs]
+    late = [{"graph": r.graph, "delay": r.delay, "init": r.init, "status": r.status, "angle_deg": a,
+             "t_end": float(r.case["t_end"])} for r, a in zip(runs, angles, strict=True) if not a < eps]
     worst_angle = max(angles, default=0.0)
-    details = {"space": f"{ev.space}; plus the bounded tree search (paper gains and inertia, T = 1, graphs "
-                        f"{', '.join(s.graphs)}, inits {', '.join(s.inits)})",
+    extended = [_extension_row(r, r.extension) for r in runs if r.extension is not None]
+    nodes = sorted({int(r.case["system"]["network"]["n"]) for r in runs})
+    trees = len({r.graph for r in runs})
+    d_lo, d_hi = min((r.delay for r in runs), default=0.0), max((r.delay for r in runs), default=0.0)
+    details = {"space": ev.space, "sampling_kind": "random",
                "criterion": f"every pair's relative angle below {eps:g} deg over the final window (stronger than "
                             "skew_vee -> 0, which also admits 180 deg pairs)",
-               "convergence_runs": len(runs), "search_runs": len(s.runs), "worst_pair_angle_deg": worst_angle,
+               "runs": len(runs), "nodes_drawn": nodes, "distinct_trees": trees,
+               "delays_drawn": [d_lo, d_hi],
+               "inits": {k: sum(r.init == k for r in runs) for k in sorted({r.init for r in runs})},
+               "worst_pair_angle_deg": worst_angle,
                "worst_pair_skew_vee": max((r.q.tail.max_pair_skew_vee for r in runs), default=0.0),
-               "slowest": late[:10], "search_unsettled": s.unsettled,
+               "extended": extended, "not_synchronized": late[:10],
                "hard_family": "perturbed antipodal equilibria (exact non-synchronized equilibria times 0.05 rad)"}
-    n = len(runs) + len(s.runs)
-    confirmed = first_confirmed(s.equilibria, search_trees.case_of)  # a settled unsynchronized run: confirm it
-    if confirmed is not None:
-        p = confirmed.persistence
-        return claim.result("violated", samples=n, seed=budget.seed, certificate="numerical",
-                            counterexample=confirmed.counterexample, details=details,
-                            message=f"{confirmed.row.graph} settles unsynchronized at dt, dt/2, dt/4 (edge angles "
-                                    f"{', '.join(f'{x:.1f}' for x in p.edge_angles_deg_final)} deg)")
-    if late or s.unsettled or s.equilibria:
+    n = len(runs)
+    for r in [r for r in runs if r.status == "ok" and not r.q.tail.max_pair_angle_deg < eps][:2]:
+        p = persistence_apart(r.case)   # settled apart? confirm at dt, dt/2, dt/4
+        if p["confirmed"]:
+            return claim.result("violated", samples=n, seed=budget.seed, certificate="numerical",
+                                counterexample={**r.case, "kind": APART_KIND, "claim": claim.id, "persistence": p},
+                                details=details, worst_margin=eps - p["final_pair_angle_deg"][2], tolerance=eps,
+                                message=f"{r.graph} (T = {r.delay:.3g} s, init {r.init}) stops with a pair "
+                                        f"{p['final_pair_angle_deg'][2]:.3g} deg apart at dt, dt/2, dt/4 (error "
+                                        f"{p['error_estimate_deg']:.1e} deg)")
+    if late:
         return claim.result("inconclusive", samples=n, seed=budget.seed, details=details,
-                            message=f"{len(late)} runs not synchronized at the horizon, {len(s.unsettled)} search "
-                                    f"runs unsettled, {len(s.equilibria)} unconfirmed equilibria")
+                            message=f"{len(late)} of {n} runs not synchronized at their horizon ({len(extended)} "
+                                    "extended by the linearization's decay time; a finite run does not refute a "
+                                    "limit)")
     return claim.result("holds-on-samples", samples=n, seed=budget.seed, worst_margin=eps - worst_angle,
                         tolerance=eps, details=details,
-                        message=f"all {len(runs)} runs of the widened slice and all {len(s.runs)} search runs "
-                                f"synchronize (every pair below {eps:g} deg at the end; worst {worst_angle:.3g} deg), "
-                                "including starts 0.05 rad from exact antipodal equilibria")
+                        message=f"all {n} runs on uniformly random labelled trees of {nodes[0]}-{nodes[-1]} nodes "
+                                f"({trees} distinct trees, T in [{d_lo:.2f}, {d_hi:.2f}] s) synchronize: every pair "
+                                f"below {eps:g} deg at the end (worst {worst_angle:.3g} deg), including starts 0.05 "
+                                f"rad from exact antipodal equilibria; {len(extended)} runs extended past their "
+                                "horizon by the linearization's decay time")
 
 
 # --------------------------------------------------------------------------- the ledger
@@ -185,9 +224,13 @@ GENERIC = Claim(
               "almost every initial condition (the exact equilibria of theorem1 excluded)",
     latex=r"\text{tree},\ " + RULE + r"\ \Rightarrow\ R_j^\top R_i\to I\ \ \forall i,j\ "
           r"\text{(a.e. initial condition)}",
-    method="simulation: widened slice (random inertias, gains, delays; hard antipodal starts) + the bounded tree "
-           "search",
-    check=check_generic, requires=("convergence_runs", "search_trees"))
+    method="simulation: i.i.d. draws of uniformly random labelled trees (3-12 nodes), random SPD inertias, rule "
+           "gains, delays 0.1-4 s, Haar / cone / perturbed antipodal starts; unsettled runs extended by the "
+           "linearization's decay time",
+    check=check_generic, requires=("theorem1_random_trees",), sampling="random", replayers={APART_KIND: replay_apart},
+    mutants=(Mutant("K_D,i = 0 (the paper's first simulation)", {"closed_loop": "below-rule"},
+                    expect=("inconclusive",), why="below the rule synchronization is unstable: the runs from near "
+                    "synchronization drift apart, and a finite run never refutes a limit"),))
 ALL_PAIRS = Claim(
     id="proof.tree.all_pairs", source="paper", group="proof-steps", equation="Thm 1",
     statement="skew_vee(R_j^T R_i) = 0 on every edge of a tree and the connectedness of the tree give "

@@ -18,7 +18,12 @@ group. The sampled slice of Theorem 1's hypothesis space:
   equilibrium that is NOT synchronized) times random rotations of angle 0.05 rad; histories: rest
   with ``w(0) = 0``, rest with ``w(0) ~ N(0, 0.5^2)``, constant velocity with the same ``w(0)``;
 - step ``dt = T/20``, samples every ``T/4``, horizon ``100 + 75 T`` seconds (long delays make the
-  rule's damping large and convergence slow), limits measured over the final ``max(10, 2T)`` s.
+  rule's damping large and convergence slow), limits measured over the final ``max(10, 2T)`` s;
+- a run not settled at that horizon (a limit above its threshold, :data:`SETTLED`) is re-run over a
+  longer one, by the decay time its linearization at synchronization gives
+  (:func:`extend_unsettled`: ``settle_time`` of the spectral abscissa), at most 10 times the base
+  horizon; the run records its :class:`Extension`. A slow run reaching the horizon is a property of the
+  horizon, not of the claim.
 
 Each run is summarised by :func:`~attsync_verify.analysis.convergence.chain_quantities` (the
 bounds and limits of the argument after (20)), held as a :class:`ChainQuantities`, and stored with a
@@ -32,15 +37,17 @@ first simulation, ``K_D,i = 0``, from near synchronization): the mutant the chec
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ...analysis.convergence import chain_quantities
+from ...analysis.convergence import chain_quantities, settle_time
 from ...analysis.lemmas import antipodal_tree_equilibrium
+from ...analysis.stability import spectral_abscissa
 from ...core import so3
 from ...core.network import Network, named_topology
 from ...core.system import System, paper_system
@@ -54,7 +61,8 @@ from .searches import case_system
 __all__ = ["ConvergenceRuns", "ConvergenceRun", "ChainQuantities", "BoundSup", "TauBound", "UniformContinuity",
            "L2Integrals", "Tail", "TailMeasure", "CaseRun", "ConvergenceSizes", "SIZES", "INITS", "HISTORIES",
            "BOUND_QUANTITIES", "SPACE", "RUN_KIND", "convergence_runs", "below_rule_runs", "run_case", "horizon",
-           "window", "KINDS"]
+           "window", "KINDS", "Extension", "SETTLED", "EXTENSION_CAP", "gap_ratio", "extend_unsettled", "rule_system",
+           "initial_attitudes", "run_group"]
 
 
 @dataclass(frozen=True)
@@ -220,6 +228,34 @@ class ConvergenceRun:
     q: ChainQuantities
     graph: str
     delay: float
+    extension: Extension | None = None
+
+    @property
+    def settled(self) -> bool:
+        """Every limit below its threshold (:data:`SETTLED`) over the final window, and not diverged."""
+        return self.status == "ok" and gap_ratio(self.q.tail) < 1.0
+
+
+@dataclass(frozen=True)
+class Extension:
+    """How a run that had not settled at its horizon was extended (:func:`extend_unsettled`).
+
+    ``abscissa`` [1/s]: the spectral abscissa of the linearization at synchronization
+    (:func:`~attsync_verify.analysis.stability.spectral_abscissa`); ``gap_ratio``: the largest limit over
+    its threshold at the base horizon; ``settle_time`` [s]: the linear decay time to a quarter of the
+    thresholds (:func:`~attsync_verify.analysis.convergence.settle_time`; inf without decay);
+    ``base_t_end`` / ``t_end`` / ``cap`` [s]: the base horizon, the horizon run, the cap
+    (:data:`EXTENSION_CAP` times the base); ``rounds``: the re-runs made; ``settled``: whether the extended
+    run settled."""
+
+    abscissa: float
+    gap_ratio: float
+    settle_time: float
+    base_t_end: float
+    t_end: float
+    cap: float
+    rounds: int
+    settled: bool
 
 
 @dataclass(frozen=True, eq=False)
@@ -249,6 +285,57 @@ class CaseRun:
     q: ChainQuantities
 
 
+# --------------------------------------------------------------------------- settling and extension
+#: the final-window limits a run is run until (rad/s, rad/s^2, dimensionless, deg): the thresholds of the limit
+#: checks (``ledger.checks.convergence.EPS``) and the synchronization criterion of ``theorem1.generic``
+SETTLED: Mapping[TailMeasure, float] = {"max_w": 1e-3, "max_e": 1e-3, "max_dw": 1e-3, "max_eq22": 1e-3,
+                                        "max_eq24": 1e-3, "max_eq23_lag": 1e-3, "max_pair_angle_deg": 1.0}
+#: an unsettled run is extended to at most this many times its base horizon
+EXTENSION_CAP = 10.0
+#: the extension aims at this fraction of the thresholds (the window's start must be below them too)
+_AIM = 0.25
+_ROUNDS = 3
+
+
+def gap_ratio(tail: Tail) -> float:
+    """The largest final-window limit over its threshold (:data:`SETTLED`); below 1: settled."""
+    return max(tail.measure(k) / v for k, v in SETTLED.items())
+
+
+def extend_unsettled(run: ConvergenceRun, system: System, *, abscissa: Callable[[System], float] | None = None
+                     ) -> ConvergenceRun:
+    """``run`` itself if it settled (or diverged); else the same run re-simulated from its start over a longer
+    horizon: ``t_end + settle_time(abscissa, gap, tol)`` with the abscissa of the linearization at
+    synchronization (:func:`~attsync_verify.analysis.stability.spectral_abscissa`, or ``abscissa``), the gap the
+    largest limit over its threshold and ``tol`` a quarter of it (the final window's start must settle too),
+    rounded up to the sampling interval, at most :data:`EXTENSION_CAP` times the base horizon, repeated up to
+    three times. The case of the returned run has the horizon run, so it replays the extended run; its
+    ``extension`` records the abscissa, the settle time and the horizons. No decay (abscissa >= 0): not
+    extended."""
+    if run.status != "ok" or gap_ratio(run.q.tail) < 1.0:
+        return run
+    a = float((abscissa or spectral_abscissa)(system))
+    base = float(run.case["t_end"])
+    sample_dt = float(run.case["sample_dt"])
+    cap = float(np.ceil(EXTENSION_CAP * base / sample_dt - 1e-9) * sample_dt)
+    ratio0 = gap_ratio(run.q.tail)
+    need0 = settle_time(a, ratio0, _AIM)
+    cur, rounds = run, 0
+    while rounds < _ROUNDS and cur.status == "ok" and gap_ratio(cur.q.tail) >= 1.0 and math.isfinite(need0):
+        t_now = float(cur.case["t_end"])
+        if t_now >= cap:
+            break
+        need = max(settle_time(a, gap_ratio(cur.q.tail), _AIM), window(run.delay))
+        t_new = min(cap, float(np.ceil((t_now + need) / sample_dt - 1e-9) * sample_dt))
+        case = {**cur.case, "t_end": t_new}
+        rerun = run_case(case)
+        cur = replace(run, case=freeze(case), status=rerun.status, q=rerun.q)
+        rounds += 1
+    ext = Extension(abscissa=a, gap_ratio=ratio0, settle_time=need0, base_t_end=base,
+                    t_end=float(cur.case["t_end"]), cap=cap, rounds=rounds, settled=cur.settled)
+    return replace(cur, extension=ext)
+
+
 # --------------------------------------------------------------------------- the runs
 def horizon(delay: float) -> float:
     """The run length for a delay: ``100 + 75 T`` seconds, rounded up to a multiple of the sampling interval."""
@@ -261,7 +348,10 @@ def window(delay: float) -> float:
     return max(10.0, 2.0 * delay)
 
 
-def _system(rng: np.random.Generator, net: Network, delay: float, dt: float) -> System:
+def rule_system(rng: np.random.Generator, net: Network, delay: float, dt: float) -> System:
+    """A random system on ``net`` with gains meeting Theorem 1's rule at ``delay`` (the distribution of the
+    module docstring: inertias, ``k_v``, ``k_P``, ``P_i``, ``K_D,i = f T k_P |N_i| I (+ PSD)``), bodies made
+    heavier where ``dt`` times the loop's fastest rate would exceed 0.5."""
     k_v = float(np.exp(rng.uniform(np.log(0.5), np.log(10.0))))
     k_P = float(rng.uniform(2.0, 30.0))
     p = float(np.exp(rng.uniform(np.log(0.5), np.log(8.0))))
@@ -282,7 +372,8 @@ def _system(rng: np.random.Generator, net: Network, delay: float, dt: float) -> 
     return sysm
 
 
-def _initial(rng: np.random.Generator, net: Network, init: str) -> NDArray[np.float64]:
+def initial_attitudes(rng: np.random.Generator, net: Network, init: str) -> NDArray[np.float64]:
+    """Initial attitudes ``(n, 3, 3)`` of the family ``init`` (one of :data:`INITS`, module docstring)."""
     if init == "haar":
         return so3.random_rotations(rng, (net.n,))
     if init == "cone":
@@ -302,17 +393,20 @@ def _case(graph: str, sysm: System, R0: NDArray[np.float64], w0: NDArray[np.floa
             "sample_dt": sample_dt}
 
 
-def _summaries(graph: str, systems: Sequence[System], R0: NDArray[np.float64], w0: NDArray[np.float64],
-               kinds: Sequence[str], inits: Sequence[str], delay: float, dt: float, t_end: float,
-               sample_dt: float) -> list[ConvergenceRun]:
+def run_group(graph: str, systems: Sequence[System], R0: NDArray[np.float64], w0: NDArray[np.float64],
+              kinds: Sequence[str], inits: Sequence[str], delay: float, dt: float, t_end: float,
+              sample_dt: float, *, extend: bool = True) -> list[ConvergenceRun]:
+    """One batched run of ``systems`` (one network, one delay) summarised per run; with ``extend``, every run
+    that has not settled at ``t_end`` is extended (:func:`extend_unsettled`)."""
     hist = ["rest" if k.startswith("rest") else k for k in kinds]
     traj = simulate(list(systems), np.asarray(R0), np.asarray(w0), history=hist, dt=dt, t_end=t_end,
                     sample_dt=sample_dt)
     q = chain_quantities(traj, hist, window=window(delay))
-    return [ConvergenceRun(case=freeze(_case(graph, systems[b], R0[b], w0[b], hist[b], inits[b], dt, t_end, sample_dt)),
+    runs = [ConvergenceRun(case=freeze(_case(graph, systems[b], R0[b], w0[b], hist[b], inits[b], dt, t_end, sample_dt)),
                            history_kind=kinds[b], init=inits[b], status=str(traj.status[b]),
                            q=ChainQuantities.from_dict(q[b]), graph=graph, delay=delay)
             for b in range(len(systems))]
+    return [extend_unsettled(r, systems[b]) if extend else r for b, r in enumerate(runs)]
 
 
 def convergence_runs(budget: Budget, progress: Callable[[float], None] | None = None) -> ConvergenceRuns:
@@ -330,12 +424,12 @@ def convergence_runs(budget: Budget, progress: Callable[[float], None] | None = 
         for b in range(cfg.batch):
             kind = HISTORIES[b % len(HISTORIES)]
             init = INITS[(b + k) % len(INITS)]
-            systems.append(_system(rng, net, delay, dt))
-            R0.append(_initial(rng, net, init))
+            systems.append(rule_system(rng, net, delay, dt))
+            R0.append(initial_attitudes(rng, net, init))
             w0.append(np.zeros((net.n, 3)) if kind == "rest0" else 0.5 * rng.normal(size=(net.n, 3)))
             kinds.append(kind)
             inits.append(init)
-        runs += _summaries(graph, systems, np.stack(R0), np.stack(w0), kinds, inits, delay, dt, t_end, sample_dt)
+        runs += run_group(graph, systems, np.stack(R0), np.stack(w0), kinds, inits, delay, dt, t_end, sample_dt)
         if progress is not None:
             progress((k + 1) / len(groups))
     space = SPACE.format(graphs=", ".join(cfg.graphs), delays=", ".join(f"{d:g}" for d in cfg.delays))
@@ -353,8 +447,9 @@ def below_rule_runs(budget: Budget) -> ConvergenceRuns:
     B = 2
     v = rng.normal(size=(B, net.n, 3))
     R0 = so3.exp(0.05 * v / np.linalg.norm(v, axis=-1, keepdims=True))
-    runs = _summaries("paper-tree", [sysm] * B, R0, np.zeros((B, net.n, 3)), ("rest0",) * B, ("near-sync",) * B,
-                      sysm.delay, 0.05, 80.0, 0.25)
+    # not extended: below the rule synchronization is unstable (abscissa > 0), no decay time to extend by
+    runs = run_group("paper-tree", [sysm] * B, R0, np.zeros((B, net.n, 3)), ("rest0",) * B, ("near-sync",) * B,
+                     sysm.delay, 0.05, 80.0, 0.25, extend=False)
     return ConvergenceRuns(rule="below", level=budget.level, seed=budget.seed,
                            space="paper-sim1 gains (K_D,i = 0, below the rule), T = 1, near synchronization",
                            runs=tuple(runs))
