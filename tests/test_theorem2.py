@@ -164,3 +164,20 @@ def test_simulate_json_has_theorem2(tmp_path):
         assert key in t2
     assert len(t2["edge_angles_deg_final"]) == 5
     assert t2["assumption_held_throughout"] is False  # the paper presets start at up to 120 deg apart
+
+
+def test_theorem2_row_is_random_per_graph_and_says_its_distribution():
+    from attsync_verify.ledger.budget import Budget
+    from attsync_verify.ledger.checks import theorem2 as T2
+    from attsync_verify.ledger.evidence.searches import SEARCHES, bounded_search
+    assert SEARCHES["assumption"].sizes["default"][0] >= 160      # ~70% keep the assumption: N >= 100 held
+    budget = Budget(samples=10, seed=0, level="quick")
+    search = bounded_search("assumption", budget)
+    r = T2.check_theorem2(budget, search_assumption=search)
+    assert r.verdict == "holds-on-samples"
+    d = r.details
+    assert d["sampling_kind"] == "mixed" and sum(f["N"] for f in d["families"]) == r.samples
+    assert all(f["kind"] == "random" and f["N"] > 0 for f in d["families"])
+    assert {f["family"] for f in d["families"]} <= set(SEARCHES["assumption"].graphs)
+    assert "i.i.d." in d["space"] and "conditioned" in d["space"]
+    assert T2.check_theorem2(budget, search_assumption=search, sync_tolerance_deg=0.0).verdict == "inconclusive"

@@ -39,6 +39,15 @@ __all__ = ["CLAIMS", "THEOREM2", "WITHOUT", "OPTIMIZER", "sync_verdict", "Confir
            "twisted_ring4_case", "ring4_assumption", "Ring4Assumption", "check_theorem2", "check_without_assumption",
            "check_optimizer", "replay_case"]
 
+#: the distribution behind ``theorem2``'s rows: per graph (a fixed list, sample k on graph k mod G), i.i.d. starts
+ASSUMPTION_SPACE = (
+    "{samples} starts on the graphs {graphs} (sample k on graph k mod G), each start i.i.d.: a cone about a "
+    "Haar-random centre (p = 5/7; half-angle alpha uniform in 10-85 deg, each body rotated from the centre by an angle "
+    "uniform in [0, alpha] about a uniform axis) or the same cone perturbed (p = 2/7; each body times a rotation of "
+    "angle up to sigma uniform in 0.02-0.6 rad); w(0) = 0 (p = 1/2) or s N(0, I), s uniform in [0, 0.5]; rest or "
+    "constant-velocity history (p = 1/2 each); the paper's gains and inertia with K_D,i = f T k_P |N_i| I, f uniform "
+    "in {{1, 1.5, 3}}, T = 1 s. The row counts the runs that kept the assumption at every sample: per graph, i.i.d. "
+    "draws from this distribution conditioned on that")
 #: what the ring:4 case refutes (:data:`.exact_cases.REFUTES`)
 RING4_REFUTES = "skew_vee_to_zero"
 _ASSUMPTION = r"R_l^\top R_i+R_i^\top R_l\succ 0\ \forall i,l"
@@ -111,9 +120,14 @@ def check_theorem2(budget: Budget, *, search_assumption: BoundedSearch,
     eventually = [r for r in rs if r.assumption.holds == "eventually"]
     graphs = sorted({r.graph for r in rs})
     eventually_synchronized = sum(r.classification.synchronized for r in eventually)
+    per_graph = {g: sum(r.graph == g for r in held) for g in graphs}
+    families = [{"family": g, "kind": "random", "N": k} for g, k in per_graph.items() if k]
     extra = {"strategy": "random sampling: cones of half-angle 10-85 deg (assumption holds at t = 0 below 45 deg) "
                          "and perturbed cones, random initial velocities and histories",
-             "graphs": graphs, "runs_with_rule_gains": len(rs),
+             "space": ASSUMPTION_SPACE.format(graphs=", ".join(graphs), samples=len(rs)),
+             "sampling_kind": "mixed" if len(families) >= 2 else "random",
+             **({"families": families} if len(families) >= 2 else {}),
+             "held_per_graph": per_graph, "graphs": graphs, "runs_with_rule_gains": len(rs),
              "held_throughout": len(held), "held_at_t0_then_failed": sum(
                  1 for r in rs if r.assumption.first_failure_time not in (None, 0.0)),
              "failed_then_held_eventually": len(eventually),

@@ -59,7 +59,7 @@ SEARCHES: dict[str, SearchPlan] = {
                          sizes={"quick": (10, 60.0), "default": (150, 150.0), "thorough": (1000, 200.0)}),
     "assumption": SearchPlan(graphs=("ring:6", "wheel:6", "complete:5", "random:8:2"), below_rule_fraction=0.0,
                              inits=("cone", "cone-perturbed"),
-                             sizes={"quick": (8, 60.0), "default": (96, 150.0), "thorough": (800, 200.0)}),
+                             sizes={"quick": (12, 60.0), "default": (176, 150.0), "thorough": (800, 200.0)}),
     "rings": SearchPlan(graphs=("ring:5", "ring:6", "ring:7"), below_rule_fraction=0.0,
                         inits=("haar", "twisted-perturbed"),
                         sizes={"quick": (6, 40.0), "default": (24, 80.0), "thorough": (240, 200.0)}),
