@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 
 from ...analysis.convergence import chain_quantities, settle_time
 from ...analysis.lemmas import antipodal_tree_equilibrium
-from ...analysis.stability import spectral_abscissa
+from ...analysis.stability import rightmost_roots
 from ...core import so3
 from ...core.network import Network, named_topology
 from ...core.system import System, paper_system
@@ -241,7 +241,7 @@ class Extension:
     """How a run that had not settled at its horizon was extended (:func:`extend_unsettled`).
 
     ``abscissa`` [1/s]: the spectral abscissa of the linearization at synchronization
-    (:func:`~attsync_verify.analysis.stability.spectral_abscissa`); ``gap_ratio``: the largest limit over
+    (:func:`~attsync_verify.analysis.stability.rightmost_roots`); ``gap_ratio``: the largest limit over
     its threshold at the base horizon; ``settle_time`` [s]: the linear decay time to a quarter of the
     thresholds (:func:`~attsync_verify.analysis.convergence.settle_time`; inf without decay);
     ``base_t_end`` / ``t_end`` / ``cap`` [s]: the base horizon, the horizon run, the cap
@@ -302,11 +302,18 @@ def gap_ratio(tail: Tail) -> float:
     return max(tail.measure(k) / v for k, v in SETTLED.items())
 
 
+def _abscissa(system: System) -> float:
+    """The spectral abscissa [1/s] at synchronization (:func:`~attsync_verify.analysis.stability.rightmost_roots`,
+    refined) at collocation order 8: it only sets how long to run (the run itself decides whether it settled),
+    and order 8 costs a third of the default order on 12-node trees."""
+    return rightmost_roots(system, order=8, count=1).abscissa
+
+
 def extend_unsettled(run: ConvergenceRun, system: System, *, abscissa: Callable[[System], float] | None = None
                      ) -> ConvergenceRun:
     """``run`` itself if it settled (or diverged); else the same run re-simulated from its start over a longer
     horizon: ``t_end + settle_time(abscissa, gap, tol)`` with the abscissa of the linearization at
-    synchronization (:func:`~attsync_verify.analysis.stability.spectral_abscissa`, or ``abscissa``), the gap the
+    synchronization (:func:`~attsync_verify.analysis.stability.rightmost_roots`, or ``abscissa``), the gap the
     largest limit over its threshold and ``tol`` a quarter of it (the final window's start must settle too),
     rounded up to the sampling interval, at most :data:`EXTENSION_CAP` times the base horizon, repeated up to
     three times. The case of the returned run has the horizon run, so it replays the extended run; its
@@ -314,7 +321,7 @@ def extend_unsettled(run: ConvergenceRun, system: System, *, abscissa: Callable[
     extended."""
     if run.status != "ok" or gap_ratio(run.q.tail) < 1.0:
         return run
-    a = float((abscissa or spectral_abscissa)(system))
+    a = float((abscissa or _abscissa)(system))
     base = float(run.case["t_end"])
     sample_dt = float(run.case["sample_dt"])
     cap = float(np.ceil(EXTENSION_CAP * base / sample_dt - 1e-9) * sample_dt)
