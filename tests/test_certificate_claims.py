@@ -71,7 +71,8 @@ def test_soundness_holds_at_quick_and_default_with_the_same_verdict(quick_runs, 
     d = cc.check_soundness(SOUND, DEFAULT, default_runs)
     assert q.verdict == d.verdict == "holds-on-samples", (q.message, d.message)
     assert d.samples >= 200 and d.details["runs"] >= 300
-    assert d.details["failure_rate_bound"] == pytest.approx(3.0 / d.samples)
+    assert "failure_rate_bound" not in d.details and d.details["sampling_kind"] == "mixed"   # no pooled 3/N
+    assert sum(f["N"] for f in d.details["families"]) == d.samples
     for name in BOUND_NAMES:               # every bound is exercised, close to its threshold
         per = d.details["per_certificate"][name]
         assert per["certified"] >= 20 and per["kept"] == per["certified"] and per["largest_rho"] > 0.97, (name, per)

@@ -24,6 +24,7 @@ from attsync_verify.ledger.claims import (
     run_claims,
 )
 from attsync_verify.ledger.notation import FORBIDDEN
+from attsync_verify.ledger.schema import SAMPLINGS
 
 
 def test_every_claim_sets_its_source_explicitly():
@@ -128,8 +129,10 @@ def test_every_row_obeys_the_verdict_rules(quick_report):
             assert r["counterexample"]["kind"] in table, cid
         if r["verdict"] == "holds-on-samples":
             s = r["details"]["sampling"]
-            assert s["N"] == r["samples"] >= 1 and s["seed"] == 0 and s["space"], cid
-            assert "3/N" in r["message"] and f"N = {r['samples']}" in r["message"], cid
+            assert s["N"] == r["samples"] >= 1 and s["seed"] == 0 and s["space"] and s["kind"] in SAMPLINGS, cid
+            assert f"N = {r['samples']}" in r["message"], cid
+            assert ("3/N" in r["message"]) == (s["kind"] == "random" or any(
+                f["kind"] == "random" and f["N"] >= 3 for f in s.get("families", ()))), cid
 
 
 @pytest.mark.xdist_group("quick")

@@ -580,7 +580,10 @@ def test_theorem1_on_a_tree():
     c = met.values["certificate"]
     assert c["best_certificate"] == "T1-tree" and c["best_threshold"] == 40.0 and c["W0"] > 40.0
     assert not met.values["twisted_stability"]["applies"] and met.values["twisted_stability"]["rows"] == []
-    assert met.claims[1]["samples"] == 4 and "3/N = 0.75" in met.claims[1]["message"]
+    # the initial condition is one fixed point, the 3 random starts i.i.d. draws: a 3/N for those only
+    msg = met.claims[1]["message"]
+    assert met.claims[1]["samples"] == 4 and met.claims[1]["details"]["sampling"]["kind"] == "mixed"
+    assert "initial condition: 1 grid points" in msg and "3 random draws (3/N = 1)" in msg and "no pooled" in msg
     below = av.verify({"network": {"topology": "path:3"}, "delay": {"T": 0.5}, "gains": {"K_D": 1.0},
                        "integration": {"dt": 0.05, "t_end": 40}, "verify": {"delays": [0.5], "starts": 0}})
     assert below.verdicts["scenario.theorem1"] == "not-checked"

@@ -237,7 +237,10 @@ def test_claims_quick(quick_report):
     assert o["verdict"] == "holds-on-samples" and o["source"] == "finding", o["message"]
     s = o["details"]["sampling"]
     assert s["N"] == o["samples"] == o["details"]["held_throughout"] and s["failure_rate_upper_95"] is None
-    assert "differential evolution" in s["space"] and "no 3/N" in o["message"] and f"N = {o['samples']}" in o["message"]
+    assert s["kind"] == "mixed" and {f["kind"] for f in s["families"]} == {"optimized"}
+    assert "differential evolution" in s["space"] and "3/N" not in o["message"]
+    assert f"N = {o['samples']}" in o["message"]
+    assert "targeted runs" in o["message"] and "no pooled failure-rate bound" in o["message"]
     assert set(o["details"]["objectives"]) == {"sync", "margin"}
 
 

@@ -432,6 +432,19 @@ def sweep(cases: list[AlgebraicCase], *, shrink_keys: tuple[str, ...] = ("R", "w
     return Sweep(tuple(cases), float(worst), worst_tol, maxres, small)
 
 
+def cases_sampling(cases: Sequence[AlgebraicCase], space: str = "") -> dict[str, Any]:
+    """How a sweep's cases were sampled: each case is an independent draw of its family (``config``: Haar, cone,
+    an equilibrium of (24), ...; the families in turn), so a sweep over one family is ``random`` and one over
+    several is ``mixed`` with a random family per ``config`` (cases without one: the family ``space``)."""
+    counts: dict[str, int] = {}
+    for c in cases:
+        name = c.config or space or "the sampled space"
+        counts[name] = counts.get(name, 0) + 1
+    if len(counts) <= 1:
+        return {"sampling_kind": "random"}
+    return {"sampling_kind": "mixed", "families": [{"family": k, "kind": "random", "N": n} for k, n in counts.items()]}
+
+
 def algebraic_result(claim: Claim, budget: Budget, swept: Sweep, *, proofs: Sequence[ProofRecord] = (),
                      note: str = "", strategy: str = "", details: Mapping[str, Any] | None = None,
                      holds_message: str | None = None) -> ClaimResult:
@@ -459,6 +472,7 @@ def algebraic_result(claim: Claim, budget: Budget, swept: Sweep, *, proofs: Sequ
         return claim.result("proved", samples=n, seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
                             details=info, message=f"sympy: residual exactly 0 ({'; '.join(subs)}); "
                                                   f"numerically {n} samples within rounding. {note}".strip())
+    info = {**cases_sampling(swept.cases, strategy), **info}
     return claim.result("holds-on-samples", samples=n, seed=budget.seed, worst_margin=worst, tolerance=worst_tol,
                         details=info,
                         message=holds_message or f"{n} samples within rounding ({strategy}). {note}".strip())

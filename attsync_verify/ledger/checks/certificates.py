@@ -170,9 +170,12 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
     rows = runs.rows
     fails: dict[int, list[tuple[str, str]]] = {}
     certified_runs = 0
+    certified_rows: list[RunRecord] = []
     for idx, row in enumerate(rows):
         names = [n for n in ac.BOUND_NAMES if row.certified_by(n, factors[n])]
         certified_runs += bool(names)
+        if names:
+            certified_rows.append(row)
         failed = [(n, kind) for n in names if (kind := row.failure(n)) is not None]
         if failed:
             fails[idx] = failed
@@ -186,10 +189,10 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
         return {"space": runs.space, "runs": runs.N, "certified_runs": certified_runs,
                 "per_certificate": {t.name: t.as_json() for t in bound_tallies(rows, factors=factors,
                                                                                resolved=resolved)},
-                "threshold_factor": threshold_factor, "failure_rate_bound": 3.0 / certified_runs if certified_runs
-                else None, "synchronized_means": "analysis.theorem2 sync_report over the final 10 s (edge angles < 1 "
-                                                 "deg, |w| < 1e-3 rad/s)", "resolved_runs": list(resolved),
-                "confirmations": tried}
+                "threshold_factor": threshold_factor, "synchronized_means": "analysis.theorem2 sync_report over the "
+                                                                          "final 10 s (edge angles < 1 deg, |w| < "
+                                                                          "1e-3 rad/s)",
+                "resolved_runs": list(resolved), "confirmations": tried, **runs_sampling(runs, certified_rows)}
 
     def worst() -> float | None:
         return min((t.worst_margin_deg for t in bound_tallies(rows, factors=factors, resolved=resolved)
@@ -239,14 +242,40 @@ def check_soundness(claim: Claim, budget: Budget, runs: CertificateRuns, *,
                         details=details(tried),
                         message=f"{certified_runs} of {runs.N} runs certified ({counts}); every one kept its guarantee "
                                 f"at every sample (least margin {least:.3g} deg) and synchronized"
-                                f"{f' ({len(resolved)} only within 4x the horizon)' if resolved else ''}; "
-                                + (f"failure rate < {3.0 / certified_runs:.3g} (95%)" if certified_runs >= 3 else
-                                   f"{certified_runs} run(s) are too few for a failure-rate bound (3/N needs N >= 3)"))
+                                f"{f' ({len(resolved)} only within 4x the horizon)' if resolved else ''}")
 
 
 def _check_soundness(budget: Budget, *, certificate_runs: CertificateRuns,
                      threshold_factor: float | Mapping[str, float] = 1.0) -> ClaimResult:
     return check_soundness(SOUNDNESS, budget, certificate_runs, threshold_factor=threshold_factor)
+
+
+def runs_sampling(runs: CertificateRuns, rows: list[RunRecord]) -> dict[str, Any]:
+    """How the ``rows`` of a certificate row were sampled: one family per (group, start) with runs among them. The
+    runs of a group share its network and delay (drawn once for the group) and draw their gains, inertias and
+    starts independently: its ``random`` starts (a scenario's ``haar`` / ``cone`` starts) are random draws given
+    the network and delay; the level-set starts (``worst-assumption``, ``worst-ball``, ``kinetic``: the minimiser,
+    scaled) are optimized points; the ``antipodal`` starts and a scenario's own initial condition are constructed
+    points (grid)."""
+    counts: dict[tuple[int, str], int] = {}
+    for r in rows:   # a scenario's groups are chunks of ONE system: one family per start kind
+        key = (0 if runs.groups[r.group].family == "scenario" else r.group, r.start)
+        counts[key] = counts.get(key, 0) + 1
+
+    def kind(start: str) -> str:
+        if start.startswith("worst") or start == "kinetic":
+            return "optimized"
+        return "grid" if start in ("antipodal", "scenario") else "random"
+
+    def name(g: int, start: str) -> str:
+        grp = runs.groups[g]
+        where = f"{grp.network.name}, T = {grp.delay:g}"
+        return f"{where}, {start} starts" if grp.family == "scenario" else f"group {g}: {where}, {start} starts"
+
+    fams = [{"family": name(g, start), "kind": kind(start), "N": n} for (g, start), n in counts.items()]
+    if len(fams) == 1:
+        return {"sampling_kind": fams[0]["kind"]}
+    return {"sampling_kind": "mixed", "families": fams}
 
 
 # --------------------------------------------------------------------------- conservatism
@@ -276,7 +305,9 @@ def check_conservatism(budget: Budget, *, certificate_runs: CertificateRuns,
                                               "[1, 1.5] and [1.5, 4] in turn (certified by none)",
                "per_family": {f.family: {"uncertified": f.uncertified, "kept_assumption": f.kept_assumption,
                                          "synchronized": f.synchronized, "fraction_kept": f.fraction_kept,
-                                         "fraction_synchronized": f.fraction_synchronized} for f in fams}}
+                                         "fraction_synchronized": f.fraction_synchronized} for f in fams},
+               **runs_sampling(runs, [r for r in runs.rows if r.start == "random" and r.target == "none"
+                                      and not r.certified and r.family in {f.family for f in fams}])}
     msg = "; ".join(f"{f.family}: {f.synchronized}/{f.uncertified} synchronized, {f.kept_assumption}/"
                     f"{f.uncertified} kept the assumption" for f in fams)
     if not fams or any(f.synchronized == 0 for f in fams):
@@ -344,6 +375,7 @@ def check_level_set(budget: Budget, *, scale: float = 1.0) -> ClaimResult:
     rng = budget.rng(LEVEL_SET.id)
     per_graph = budget.pick(LEVEL_SAMPLES)
     rows, worst, n_samples = [], np.inf, 0
+    families: list[dict[str, Any]] = []
     names = list(LEVEL_GRAPHS) + [f"random:{int(rng.integers(4, 9))}:{int(rng.integers(1, 3))}:{budget.seed + k}"
                                   for k in range(2)]
     for name in names:
@@ -364,6 +396,10 @@ def check_level_set(budget: Budget, *, scale: float = 1.0) -> ClaimResult:
             near = near[m >= 0]
             Us = np.concatenate([_potential(samples, net), _potential(near, net)])
             n_samples += Us.size + 1
+            families += [{"family": f"{name} {label}: random violating sets", "kind": "random", "N": int(len(samples))},
+                         {"family": f"{name} {label}: 3-D perturbations of the minimiser", "kind": "random",
+                          "N": int(len(near))},
+                         {"family": f"{name} {label}: the minimiser", "kind": "optimized", "N": 1}]
             slack = float(min(Us.min(), attained) - U)
             worst = min(worst, slack / max(U, 1e-300))
             rows.append(LevelRow(graph=name, value=label, U=U, attained_by_minimiser=attained,
@@ -372,7 +408,8 @@ def check_level_set(budget: Budget, *, scale: float = 1.0) -> ClaimResult:
     details = {"graphs": [r.as_json() for r in rows],
                "sampled": f"{per_graph} random 3-D attitude sets per value and graph with the largest pair angle (U_B: "
                           "angle from the root) in [90, 120] deg, plus the minimiser perturbed in 3-D (kept when still "
-                          "violating)"}
+                          "violating)",
+               "sampling_kind": "mixed", "families": [f for f in families if f["N"] > 0]}
     bad = [r for r in rows if r.slack < -1e-9 * max(1.0, r.U) or abs(r.minimiser_angle_deg - 90) > 1e-6]
     if bad:
         b = bad[0]
@@ -386,8 +423,7 @@ def check_level_set(budget: Budget, *, scale: float = 1.0) -> ClaimResult:
     return LEVEL_SET.result("holds-on-samples", samples=n_samples, seed=budget.seed, worst_margin=worst,
                             details=details,
                             message=f"on {len(names)} graphs no sampled violating configuration has U below U_A / U_B "
-                                    f"and the single-axis minimisers attain them (largest Frank-Wolfe gap {gap:.1e}); "
-                                    f"failure rate < {3.0 / n_samples:.2g}")
+                                    f"and the single-axis minimisers attain them (largest Frank-Wolfe gap {gap:.1e})")
 
 
 # --------------------------------------------------------------------------- the cone
@@ -417,6 +453,7 @@ def check_cone_bound(budget: Budget, *, edge_angle: float = 2.0) -> ClaimResult:
     rng = budget.rng(CONE_BOUND.id)
     count = budget.pick(CONE_SAMPLES)
     rows, worst, n = [], np.inf, 0
+    families: list[dict[str, Any]] = []
     for name in LEVEL_GRAPHS:
         net = network_from(name)
         system = paper_system(net)
@@ -439,6 +476,10 @@ def check_cone_bound(budget: Budget, *, edge_angle: float = 2.0) -> ClaimResult:
                 sgn = np.array([1.0 if color[i] else -1.0 for i in range(net.n)])
                 top = np.linalg.eigh(system.inertia)[1][:, :, -1]
                 W.append(ac.initial_W(system, so3.exp(alpha * sgn[:, None] * a), w_max * top).W0)
+            cone = f"{name}, alpha = {np.degrees(alpha):.3g} deg, w_max = {w_max:.3g}"
+            families.append({"family": f"{cone}: random rest starts", "kind": "random", "N": count})
+            if bip:
+                families.append({"family": f"{cone}: the extremal bipartite start", "kind": "grid", "N": 1})
             largest = float(np.max(W))
             slack = float(bound - largest)
             worst = min(worst, slack / bound)
@@ -448,7 +489,8 @@ def check_cone_bound(budget: Budget, *, edge_angle: float = 2.0) -> ClaimResult:
     bad = [r for r in rows if r.largest_W0 > r.bound * (1 + 1e-12)]
     details = {"rows": [r.as_json() for r in rows],
                "sampled": f"{count} rest starts per graph and (alpha, w_max): attitudes R_c exp(theta_i n_i) with "
-                          "theta_i <= alpha (30% on the boundary), |w_i| <= w_max; paper's bodies/gains"}
+                          "theta_i <= alpha (30% on the boundary), |w_i| <= w_max; paper's bodies/gains",
+               "sampling_kind": "mixed", "families": families}
     if bad:
         b = bad[0]
         return CONE_BOUND.result("violated", samples=n, seed=budget.seed, worst_margin=worst, certificate="numerical",
@@ -460,8 +502,7 @@ def check_cone_bound(budget: Budget, *, edge_angle: float = 2.0) -> ClaimResult:
     worst = 0.0 if -1e-12 < worst < 0 else worst          # attained: equal up to rounding
     return CONE_BOUND.result("holds-on-samples", samples=n, seed=budget.seed, worst_margin=worst, details=details,
                              message=f"W(0) <= the cone bound on {n} starts over {len(LEVEL_GRAPHS)} graphs; attained "
-                                     f"(to rounding) in all {att} (bipartite graph, alpha) cases; failure rate < "
-                                     f"{3.0 / n:.2g}")
+                                     f"(to rounding) in all {att} (bipartite graph, alpha) cases")
 
 
 # --------------------------------------------------------------------------- replay

@@ -180,14 +180,16 @@ STABLE = Claim(
               "system is stable",
     latex=RULE + r" \Rightarrow \text{the closed loop is stable}",
     method="characteristic roots of the linearization (collocation + Newton) at delays up to 20 s + nonlinear runs",
-    check=check_stable, requires=("long_delays",), replayers=_ROOTS_REPLAY, mutants=(_UNKNOWN_DELAY,))
+    check=check_stable, requires=("long_delays",), replayers=_ROOTS_REPLAY, mutants=(_UNKNOWN_DELAY,),
+    sampling="grid")
 ANY_DELAY = Claim(
     id="conclusion.any_delay", source="paper", group="conclusion", equation="Sec. 5",
     statement="the convergence of the synchronization errors holds with any bounded known constant delay (gains by the "
               "rule)",
     latex=r"\forall T > 0 \text{ known}:\ K_{D,i} = T k_P \left|\mathcal{N}_i\right| I \Rightarrow R_j^\top R_i \to I",
     method="characteristic roots and nonlinear runs under the rule at delays 0.1-20 s",
-    check=check_any_delay, requires=("long_delays",), replayers=_ROOTS_REPLAY, mutants=(_UNKNOWN_DELAY,))
+    check=check_any_delay, requires=("long_delays",), replayers=_ROOTS_REPLAY, mutants=(_UNKNOWN_DELAY,),
+    sampling="grid")
 KD_SPD = Claim(
     id="simulation.sim1.kd_spd", source="paper", group="simulation", equation="Sec. 4",
     statement="simulation 1's gains (K_D,i = 0) meet the paper's standing assumption that K_D,i is symmetric positive "

@@ -39,10 +39,11 @@ from ...analysis.convergence import eq21_residuals
 from ...errors import ConfigError
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
-from ..evidence.convergence import RUN_KIND, ConvergenceRuns, TailMeasure, below_rule_runs, run_case
+from ..evidence.convergence import RUN_KIND, ConvergenceRun, ConvergenceRuns, TailMeasure, below_rule_runs, run_case
 from ..evidence.functional import FunctionalRuns
 from ..evidence.symbolic import ProofRecord
 from ..notation import skew_vee
+from .functional_cases import sampling_of_groups
 
 __all__ = ["CLAIMS", "BOUND_CLAIMS", "LIMIT_CLAIMS", "BoundLink", "LimitLink", "Confirmation", "EPS",
            "bound_verdict", "limit_verdict", "confirm_bound", "check_uniform_continuity", "check_eq21", "check_eq23",
@@ -66,6 +67,20 @@ def _runs(budget: Budget, convergence_runs: ConvergenceRuns, closed_loop: Closed
     if closed_loop == "below-rule":
         return below_rule_runs(budget)
     raise ConfigError(f"closed_loop must be rule or below-rule, got {closed_loop!r}")
+
+
+def runs_sampling(runs: list[ConvergenceRun]) -> dict[str, Any]:
+    """How the runs of a convergence row were sampled: one random family per (tree, delay) group of the evidence
+    (the tree and the delay are fixed points of the group; its runs draw inertias, gains and starts independently,
+    the start families and histories in turn), so each family's 3/N bounds the failure rate on that tree and delay
+    only, and none is pooled over trees or delays."""
+    counts: dict[str, int] = {}
+    for r in runs:
+        name = f"{r.graph}, T = {r.delay:g}"
+        counts[name] = counts.get(name, 0) + 1
+    if len(counts) == 1:
+        return {"sampling_kind": "random"}
+    return {"sampling_kind": "mixed", "families": [{"family": k, "kind": "random", "N": n} for k, n in counts.items()]}
 
 
 # --------------------------------------------------------------------------- the bound links
@@ -105,7 +120,7 @@ def bound_verdict(claim: Claim, link: BoundLink, budget: Budget, ev: Convergence
     runs = ev.meets()
     worst, k = max((max(r.q.ratio(link.quantity, rk) for rk in link.ratio_keys), k) for k, r in enumerate(runs))
     details: dict[str, Any] = {"quantity": link.what, "space": ev.space, "evidence_rule": ev.rule, "max_ratio": worst,
-                               "runs_diverged": len(ev.runs) - len(runs)}
+                               "runs_diverged": len(ev.runs) - len(runs), **runs_sampling(runs)}
     kw: dict[str, Any] = dict(samples=len(runs), seed=budget.seed, worst_margin=1.0 - worst)
     if not worst > 1.0:
         return claim.result("holds-on-samples", details=details,
@@ -186,7 +201,7 @@ def limit_verdict(claim: Claim, link: LimitLink, budget: Budget, ev: Convergence
     details = {"quantity": link.what, "thresholds": {k: EPS[k] for k in keys}, "worst": worst, "space": ev.space,
                "evidence_rule": ev.rule, "runs_not_yet_converged": late[:10],
                "reading": "a finite run can show that a quantity got small, never refute a limit: a run above the "
-                          "threshold at the horizon makes the check inconclusive"}
+                          "threshold at the horizon makes the check inconclusive", **runs_sampling(runs)}
     msg = ", ".join(f"{k} = {v:.2g}" for k, v in worst.items())
     kw: dict[str, Any] = dict(samples=len(runs), seed=budget.seed, worst_margin=margin, details=details)
     if late:
@@ -297,7 +312,9 @@ def check_eq21(budget: Budget, *, functional_meets: FunctionalRuns, functional_m
     n, worst_tau, worst_gap = 0, 0.0, np.inf
     orders: list[float] = []
     bad: list[tuple[float, float, int]] = []
+    counted: list[int] = []
     for (tr, _), (tr2, _) in zip(functional_meets.runs, functional_meets_fine.runs, strict=True):
+        counted.append(0)
         r1, r2 = eq21_residuals(tr, gyro_sign=gyro_sign), eq21_residuals(tr2, gyro_sign=gyro_sign)
         m1 = r1["motion"]
         m2 = r2["motion"][:, ::2]
@@ -306,6 +323,7 @@ def check_eq21(budget: Budget, *, functional_meets: FunctionalRuns, functional_m
             if tr.status[b] != "ok" or tr2.status[b] != "ok":
                 continue
             n += 1
+            counted[-1] += 1
             scale = 1.0 + float(np.max(np.abs(tr.w[b])))
             worst_tau = max(worst_tau, float(torque[b]) / (1.0 + float(np.max(np.abs(tr.tau[b])))))
             ok = np.isfinite(m1[b]) & np.isfinite(m2[b])
@@ -320,7 +338,9 @@ def check_eq21(budget: Budget, *, functional_meets: FunctionalRuns, functional_m
     order = float(np.median(orders)) if orders else None
     details = {"space": "the functional runs (trees, rings, random cyclic graphs; delays 0.5, 1; every history kind)",
                "max_relative_torque_residual": worst_tau, "observed_order_median": order,
-               "runs_not_matching": len(bad), "mutant": None if gyro_sign == 1.0 else "gyro"}
+               "runs_not_matching": len(bad), "mutant": None if gyro_sign == 1.0 else "gyro",
+               **sampling_of_groups([(f"group {i}: {g.network.name}, T = {g.delay:g}", g, "random")
+                                     for i, g in enumerate(functional_meets.groups)], counted)}
     kw: dict[str, Any] = dict(samples=n, seed=budget.seed, worst_margin=float(worst_gap), details=details)
     if bad or worst_tau > 1e-12:
         a2, est, _ = max(bad) if bad else (worst_tau, 0.0, 0)

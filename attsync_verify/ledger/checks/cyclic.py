@@ -188,7 +188,7 @@ REMARK = Claim(
            r">\tfrac12"),
     method="Haar-random starts on ring:3..12 at T = 0.5, 1, 2 s, rule gains, rest history: P(assumption at t = 0) "
            "and P(synchronized | assumption fails at t = 0) with Wilson 95% intervals",
-    check=check_remark, requires=("basins",), replayers={BASIN_CASE: replay_basin_case},
+    check=check_remark, requires=("basins",), replayers={BASIN_CASE: replay_basin_case}, sampling="grid",
     mutants=(Mutant("nothing synchronizes", {"sync_counted": False}, expect=("violated",),
                     why="a synchronization classification that always says no: most starts that violate the "
                         "assumption then fail to synchronize, with a replayable basin case"),))

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -136,8 +137,19 @@ def _split(claim: Claim, budget: Budget, runs: FunctionalRuns, quantity: Quantit
                             message=f"fails even for rest histories: {rest.message}")
     verdict = "holds-on-samples" if (rest.verdict == nonrest.verdict == "holds-on-samples") else "inconclusive"
     margins = [m for m in (rest.worst_margin, nonrest.worst_margin) if m is not None]
+    if verdict == "holds-on-samples":
+        details.update(sampling_kind="mixed", families=_pooled_families(rest, nonrest))
     return claim.result(verdict, samples=n, seed=budget.seed, worst_margin=min(margins) if margins else None,
                         details=details, message=f"rest: {rest.message}; non-rest: {nonrest.message}")
+
+
+def _pooled_families(rest: Outcome, nonrest: Outcome) -> list[dict[str, Any]]:
+    """The families of the rest and the non-rest sign tests of a split claim, each named by its part."""
+    out: list[dict[str, Any]] = []
+    for label, o in (("rest", rest), ("non-rest", nonrest)):
+        fams = o.details.get("families") or [{"family": "runs", "kind": o.details["sampling_kind"], "N": o.samples}]
+        out += [{**f, "family": f"{label} {f['family']}"} for f in fams]
+    return out
 
 
 def _part(o: Outcome) -> dict:
@@ -581,7 +593,7 @@ RULE_SHARP = Claim(
     statement="dW/dt <= 0 for every history also with K_D,i + P_i = 0.8 T k_P |N_i| I (below Theorem 1's rule)",
     latex=r"\dot W\le 0\ \text{for every history with }K_{D,i}+P_i=0.8\,T k_P\left|\mathcal{N}_i\right| I",
     method="constructed two-body history attaining the Cauchy-Schwarz bound; confirmed at dt, dt/2, dt/4",
-    check=check_sharpness, replayers=_REPLAY,
+    check=check_sharpness, replayers=_REPLAY, sampling="grid",
     mutants=(Mutant("at the rule", {"fraction": 1.0}, expect=("holds-on-samples",),
                     why="K_D,i + P_i = T k_P |N_i| I: the same history gives dW/dt < 0, nothing is refuted"),))
 DW_SYMBOLIC = Claim(

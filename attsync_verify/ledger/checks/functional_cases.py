@@ -13,7 +13,7 @@ evidence (:mod:`attsync_verify.ledger.evidence.functional`).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -354,6 +354,34 @@ class RunMax:
     sampled: bool
 
 
+def _group_family(i: int, g: Group) -> str:
+    return f"group {i}: {g.network.name}, T = {g.delay:g}"
+
+
+def sampling_of_groups(groups: Sequence[tuple[str, Group, str]], counts: Sequence[int]) -> dict[str, Any]:
+    """How a row over runs of several groups was sampled (``details["sampling_kind"]`` and ``["families"]``):
+    one family per group with runs in the row, ``(name, group, kind)``, ``counts[i]`` runs of group ``i``. The
+    runs of a sampled group share its network and delay, drawn once for the group, and are independent given
+    them (gains, inertia, start drawn per run, the histories in turn): the random draws of a family are the
+    runs of ONE group, and its 3/N bounds the failure rate on that network and delay only; a hard family is a
+    fixed set of points (grid)."""
+    fams = [{"family": name, "kind": kind, "N": int(n)} for (name, _, kind), n in zip(groups, counts, strict=True)
+            if n > 0]
+    if len(fams) == 1:
+        return {"sampling_kind": fams[0]["kind"]}
+    return {"sampling_kind": "mixed", "families": fams}
+
+
+def pool_sampling(pool: Sequence[_Pool], run_pools: Sequence[int], rule: str) -> dict[str, Any]:
+    """:func:`sampling_of_groups` of a sign test's pool (``run_pools``: the pool index of each counted run). The
+    groups of the gain rules (:data:`_RULE_WORDS`) are random draws; the groups of another source (a scenario's
+    fixed cases) and the hard families are fixed points."""
+    kind = "random" if rule in _RULE_WORDS else "grid"
+    named = [(_group_family(i, p.group) if p.source == "sampled" else f"hard family {p.source}", p.group,
+              kind if p.source == "sampled" else "grid") for i, p in enumerate(pool)]
+    return sampling_of_groups(named, [sum(1 for k in run_pools if k == i) for i in range(len(pool))])
+
+
 def _per_kind(rows: list[RunMax]) -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     for kind in dict.fromkeys(r.kind for r in rows):
@@ -406,7 +434,8 @@ def sign_test(claim_id: str, budget: Budget, evidence: FunctionalRuns, quantity:
     space = _space(kinds, evidence.rule, fam)
     base = {"quantity": q.description, "per_history": _per_kind(rows), "strategy": strategy(budget, kinds),
             "space": space, "rule": evidence.rule, "hard_families": fam,
-            "positive_means": "above 100x the rounding level at dt (unrefined)"}
+            "positive_means": "above 100x the rounding level at dt (unrefined)",
+            **pool_sampling(pool, [r.pool for r in rows], evidence.rule)}
     cands = sorted((r for r in rows if r.positive), key=lambda r: (r.sampled, r.n, -r.rel, r.pool, r.run))
     if exact is not None and mutant is None and set(kinds) & set(NONREST_KINDS) and q.name in EXACT_QUANTITIES:
         ex = exact.case(q.name)
@@ -509,7 +538,9 @@ def identity_test(claim_id: str, budget: Budget, coarse: FunctionalRuns, fine: F
         "worst_ratio_residual_to_estimate": worst_ratio, "max_residual_dt2": worst_abs,
         "max_relative_residual_dt2": worst_rel,
         "observed_order": {"min": float(np.min(orders)) if orders else None, "median": med},
-        "runs_not_yet_converging_at_dt2": len(cands)}
+        "runs_not_yet_converging_at_dt2": len(cands),
+        **sampling_of_groups([(_group_family(i, g), g, "random" if coarse.rule in _RULE_WORDS else "grid")
+                              for i, g in enumerate(groups)], [g.B for g in groups])}
     cands.sort()
     resolved, confirmations = 0, []
     for _, _n, gi, b in cands[:3]:

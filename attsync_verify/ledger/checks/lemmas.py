@@ -252,6 +252,7 @@ def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: 
     rng = budget.rng(claim.id)
     N = budget.pick(LEMMA1_STEPS)
     worst, worst_tol, n_done, bad = np.inf, None, 0, None
+    batches: list[dict[str, Any]] = []
     while n_done < budget.samples:
         b = min(LEMMA1_BATCH, budget.samples - n_done)
         t_end = float(rng.uniform(0.5, 3.0))
@@ -259,6 +260,9 @@ def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: 
         Rj0 = Ri0 @ _relative_attitudes(rng, b)
         sig_i = draw_trig_signal(rng, (b,), order=int(rng.integers(0, 4)), max_frequency=2.0)
         sig_j = draw_trig_signal(rng, (b,), order=int(rng.integers(0, 4)), max_frequency=2.0)
+        batches.append({"family": f"batch {len(batches) + 1} (shared: t = {t_end:.3g} s, signal orders "
+                                  f"{sig_i.a.shape[-2]}, {sig_j.a.shape[-2]}, base frequencies {sig_i.nu:.3g}, "
+                                  f"{sig_j.nu:.3g} rad/s)", "kind": "random", "N": b})
         values, tol = Levels.of(Ri0, Rj0, sig_i, sig_j, t_end, N, storage, w_rel).values(prop)
         m = lemma1_margin(prop, values[2], tol)
         k = int(np.argmin(m))
@@ -278,7 +282,10 @@ def _lemma1_check(claim: Claim, prop: str, budget: Budget, storage: str, w_rel: 
                     "order 0-3, |coef| <= 2, base frequency <= 2 rad/s; t in [0.5, 3] s",
         "steps": [N, 2 * N, 4 * N],
         "margin": "error estimate minus |residual|" if prop == PROP_EQ5 else
-                  "min_t [int_0^t + phi(0)] plus its error estimate"}
+                  "min_t [int_0^t + phi(0)] plus its error estimate",
+        # the cases of a batch share its t, signal orders and base frequencies and are independent given them
+        # (the relative-attitude families in turn): one random family per batch, no bound pooled over batches
+        **({"sampling_kind": "mixed", "families": batches} if len(batches) > 1 else {"sampling_kind": "random"})}
     constant = _lemma1_constant(claim, budget, storage, w_rel) if prop == PROP_EQ5 else None
     if constant is not None:
         details["constant_velocity"] = constant.to_json()
@@ -463,7 +470,9 @@ def _lemma2_check(claim: Claim, prop: str, budget: Budget, *, factor8: Fraction 
     worst = np.inf
     bad: tuple[Lemma2Case, Lemma2Exact] | None = None
     equal: list[float] = []
+    families: dict[str, int] = {}
     for c in _poly_cases(budget.rng(f"{claim.id}/exact"), n_exact):
+        families[f"exact {c.case}"] = families.get(f"exact {c.case}", 0) + 1
         r = c.numbers(factor8=factor8, variant=variant)
         worst = min(worst, r.margin(prop))
         if c.case == EQUALITY_FAMILY[prop]:
@@ -484,6 +493,8 @@ def _lemma2_check(claim: Claim, prop: str, budget: Budget, *, factor8: Fraction 
             B = _smooth(rng, b, p, q) if family == "independent" else A
             Bfn = B if family == "independent" else _proportional(A, rng.uniform(0, 2, b))
             t_end = float(rng.uniform(0.5, 4))
+            families[f"smooth {family} batch {start // LEMMA2_BATCH + 1} (shared: {p}x{q}, t = {t_end:.3g} s, "
+                     f"frequencies and rates)"] = b
             panels = int(np.ceil(t_end * max(A.nu, A.mu, B.nu, B.mu, 1.0))) + 1
             ms = []
             for nodes in (8, 16, 32):
@@ -510,7 +521,11 @@ def _lemma2_check(claim: Claim, prop: str, budget: Budget, *, factor8: Fraction 
                "equality_cases_float_max_rel": max(eq_smooth) if eq_smooth else None,
                "strategy": "exact: random rational polynomial matrices, shapes 1-3 x 1-3, degree 0-3, t in {1/2..3}, "
                            "with B = cA / constant A / small-norm cases; smooth: C0 + C1 sin + C2 exp + C3 t cos, "
-                           "Gauss-Legendre 8/16/32 nodes per panel"}
+                           "Gauss-Legendre 8/16/32 nodes per panel",
+               # exact cases: independent draws of their family (the families in turn); smooth cases: independent
+               # given their batch's shape, t, frequencies and rates: one random family each, none pooled
+               "sampling_kind": "mixed",
+               "families": [{"family": k, "kind": "random", "N": v} for k, v in families.items()]}
     if bad is not None:
         case, numbers = bad
         return claim.result("violated", samples=n, seed=budget.seed, worst_margin=worst, tolerance=0.0,

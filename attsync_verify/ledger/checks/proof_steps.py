@@ -42,6 +42,7 @@ from .algebraic import (
     algebraic_result,
     case_from_json,
     case_json,
+    cases_sampling,
     guarded,
     option,
     replay_algebraic,
@@ -366,6 +367,8 @@ def _check_eq27(claim: Claim, budget: Budget, reading: str, proofs: tuple[ProofR
     sym = {name: given[name] for name in EQ27_PROOFS.get(reading, ())}
     details["symbolic"] = {name: rec.as_json() for name, rec in sym.items()}
     verdict = "proved" if sym and all(s.proved for s in sym.values()) else "holds-on-samples"
+    if verdict == "holds-on-samples":
+        details.update(cases_sampling(general))
     if equal_ok:
         return claim.result(verdict, samples=len(general), seed=budget.seed,
                             worst_margin=min(r0.worst_margin or 0.0, r1.worst_margin or 0.0), tolerance=r1.tolerance,

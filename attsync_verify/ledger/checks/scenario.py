@@ -48,7 +48,6 @@ from ..evidence.scenario_equilibria import Enclosure, Spectrum, TwistedState, tw
 from ..evidence.scenario_runs import ScenarioRun, ScenarioRuns, search_case
 from ..evidence.searches import case_system
 from ..notation import RULE, W_DEF, skew_vee
-from ..schema import failure_rate_bound
 from .certificates import check_soundness, replay_certificate_case
 from .functional import check_nonpositive
 from .functional_cases import replay_case as replay_functional_case
@@ -165,6 +164,18 @@ class Relabel:
         return runs[:k] + (r,) + runs[k + 1:]
 
 
+def runs_sampling(runs: ScenarioRuns, subset: list[ScenarioRun]) -> dict[str, Any]:
+    """How a scenario row over ``subset`` of its runs was sampled: the scenario's own initial condition (run 0,
+    one fixed point) and the random starts (i.i.d. draws of the scenario's distribution, ``runs.distribution``)."""
+    fixed = sum(1 for r in subset if r.index == 0)
+    counts = (("the scenario's initial condition", "grid", fixed),
+              (f"random starts ({runs.distribution})", "random", len(subset) - fixed))
+    fams: list[dict[str, Any]] = [{"family": f, "kind": k, "N": n} for f, k, n in counts if n > 0]
+    if len(fams) == 1:
+        return {"sampling_kind": fams[0]["kind"]}
+    return {"sampling_kind": "mixed", "families": fams}
+
+
 def sync_verdict(claim: Claim, inp: ScenarioInput, runs: ScenarioRuns, subset: list[ScenarioRun], *,
                  meets_rule: bool, what: str, because: str) -> ClaimResult:
     """The one decision of both theorems' checks: ``holds-on-samples`` when every run of ``subset``
@@ -173,7 +184,7 @@ def sync_verdict(claim: Claim, inp: ScenarioInput, runs: ScenarioRuns, subset: l
     N = len(subset)
     eps = float(runs.criteria.eps_angle_deg)
     details: dict[str, Any] = {"space": runs.space, "runs": N, "which_runs": what,
-                               "failure_rate_bound_95": failure_rate_bound(N), "definition": subset[0].sync.definition}
+                               "definition": subset[0].sync.definition, **runs_sampling(runs, subset)}
     unsync = [r for r in subset if not r.sync.synchronized]
     if not unsync:
         worst = max(r.sync.max_edge_angle_deg or 0.0 for r in subset)
@@ -254,8 +265,10 @@ def check_W_nonincreasing(budget: Budget, *, scenario_input: ScenarioInput, scen
         f" (the gains miss the W rule K_D,i + P_i >= k_P T |N_i| I at body {cond.W_worst_body}, margin "
         f"{cond.W_margin_min:.4g}: nothing guarantees dW/dt <= 0)")
     res = check_nonpositive(claim, budget, scenario_runs.functional, "dWdt", note=note)
-    return replace(res, details={**res.details, "strategy": scenario_runs.space, "space": scenario_runs.space,
-                                 "W_rule_met": cond.W_rule_met, "W_margin_min": cond.W_margin_min})
+    how = runs_sampling(scenario_runs, list(scenario_runs.runs)) if res.samples == len(scenario_runs.runs) else {}
+    details = {k: v for k, v in res.details.items() if not (how and k in ("sampling_kind", "families"))}
+    return replace(res, details={**details, "strategy": scenario_runs.space, "space": scenario_runs.space,
+                                 "W_rule_met": cond.W_rule_met, "W_margin_min": cond.W_margin_min, **how})
 
 
 def check_certificate(budget: Budget, *, scenario_input: ScenarioInput, scenario_certificate: ScenarioCertificate,
@@ -422,7 +435,7 @@ LOCAL_STABILITY = Claim(
     latex=r"\det\Delta(s)=0,\ s\neq 0\ \Rightarrow\ \operatorname{Re}s<0\quad\text{(synchronization, delay }T\text{)}",
     method="Chebyshev collocation of the DDE generator (orders N, N + 8, N + 16) and bordered Newton; the root count "
            "certified by the argument principle in ball arithmetic",
-    check=check_local_stability, requires=("scenario_input", "scenario_stability"),
+    check=check_local_stability, requires=("scenario_input", "scenario_stability"), sampling="grid",
     replayers=MappingProxyType({"stability.linear": replay_linear_case}),
     mutants=(Mutant("the abscissa claimed 3x further left", {"abscissa_factor": 3.0}, expect=("holds-on-samples",),
                     why="the argument principle then counts the rightmost roots too: an abscissa the spectrum does "
@@ -478,7 +491,7 @@ NO_STABLE_TWISTED = Claim(
               "stable (else an open set of starts never synchronizes)",
     latex=r"\alpha(\text{twisted}_q) \ge 0,\ 1 \le q < \tfrac{n}{2}",
     method="spectrum of the linearization about each twisted state; ball-arithmetic certificates",
-    check=check_no_stable_twisted, requires=("scenario_input", "scenario_equilibria"),
+    check=check_no_stable_twisted, requires=("scenario_input", "scenario_equilibria"), sampling="grid",
     replayers=MappingProxyType({TWISTED_CASE: replay_twisted_case}),
     mutants=(Mutant("the stable winding said unstable", {"verdicts": ((1, "unstable"),)}, expect=("inconclusive",),
                     why="twisted:1's abscissa is negative: a verdict it does not have must not pass as 'every state "

@@ -81,6 +81,18 @@ def _details(paper_runs: PaperRuns, tree_runs: TreeRuns, which: Gains) -> dict[s
     }
 
 
+def _sampling(tree_runs: TreeRuns, which: Gains) -> dict[str, Any]:
+    """How a simulation row was sampled: the preset (one fixed point) and, per 6-node tree, its runs from the
+    seeded random starts (Haar axes, angles uniform in [0, MAX_ANGLE_DEG] deg; the same seeds on every tree, so
+    one random family per tree, none pooled over the trees)."""
+    counts: dict[int, int] = {}
+    for tr, _, _ in tree_runs.runs(which):
+        counts[tr.index] = counts.get(tr.index, 0) + 1
+    return {"sampling_kind": "mixed",
+            "families": [{"family": f"paper-{which} preset (our reading of Fig. 1)", "kind": "grid", "N": 1}]
+            + [{"family": f"tree {i}: seeded random starts", "kind": "random", "N": n} for i, n in counts.items()]}
+
+
 def _or_inf(x: float | None) -> float:
     return np.inf if x is None else x
 
@@ -101,7 +113,7 @@ def check_sim1(budget: Budget, *, paper_runs: PaperRuns, tree_runs: TreeRuns, ga
             "deg)"), **kw)
     breaking = [(tr, k, s) for tr, k, s in runs if s.classification != "not synchronized"]
     if not breaking:
-        return claim.result("holds-on-samples", details=details, message=(
+        return claim.result("holds-on-samples", details={**details, **_sampling(tree_runs, gains)}, message=(
             f"not synchronized at 80 s on our reading (sync error {p.final_sync_error:.3g}, error estimate "
             f"{pr.error.sync_error_final:.1e}) and in all {len(runs)} runs on the 6 trees"), **kw)
     trees_broken = sorted({tr.index for tr, _, _ in breaking})
@@ -131,7 +143,7 @@ def check_sim2(budget: Budget, *, paper_runs: PaperRuns, tree_runs: TreeRuns, ga
         return claim.result("inconclusive", details=details, message=(
             f"paper-{gains} {p.classification}; {len(failing)} of {len(runs)} tree runs not synchronized at 80 s "
             "(not called violated: Theorem 1 allows slow convergence and no step-refinement was run)"), **kw)
-    return claim.result("holds-on-samples", details=details, message=(
+    return claim.result("holds-on-samples", details={**details, **_sampling(tree_runs, gains)}, message=(
         f"synchronized on our reading (sync error {p.final_sync_error:.2e} at 80 s, error estimate "
         f"{pr.error.sync_error_final:.1e}) and in all {len(runs)} runs on the 6 trees (worst tail angle "
         f"{SYNC_DEG - worst:.2g} deg)"), **kw)

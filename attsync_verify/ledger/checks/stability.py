@@ -400,6 +400,7 @@ SUFFICIENT_LOCAL = Claim(
           + r"\text{ (over the chart)}",
     method="Chebyshev collocation of the DDE generator + bordered Newton; nonlinear runs at chart points",
     check=check_theorem1_sufficient_local, requires=("stability_charts", "stability_markers"), replayers=_REPLAY,
+    sampling="grid",
     mutants=(
         Mutant("damping with the wrong sign", {"damping_sign": -1.0}, expect=("violated",),
                why="M1 -> -M1: the rule no longer stabilizes the (mutant) linear model; the case replays to the same "
@@ -413,7 +414,7 @@ KD0 = Claim(
     latex=r"K_{D,i}=0,\ T=1\,\text{s}:\ \exists s:\ " + _DELTA_ROOT + r",\ \operatorname{Re}s>0",
     method="rightmost roots at two collocation orders; Krawczyk enclosure of the root in ball arithmetic "
            "(python-flint); modal growth rate of a nonlinear run 1e-4 from sync",
-    check=check_kd0_destabilizes, replayers=_REPLAY,
+    check=check_kd0_destabilizes, replayers=_REPLAY, sampling="grid",
     mutants=(replace(_WRONG_DELAYED_SIGN, why="x_j(t-T) with the wrong sign: the predicted mode's growth rate no "
                                               "longer matches the nonlinear run, so nothing is proved"),))
 CONSERVATISM = Claim(
@@ -423,6 +424,6 @@ CONSERVATISM = Claim(
     latex=r"\frac{T k_P}{c_{\min}}\ge 1,\quad c_{\min}=\min\{c:\ K_{D,i}=c\,\left|\mathcal{N}_i\right| I"
           r"\text{ locally stabilizes}\}",
     method="bracketing bisection to 1e-6 on the spectral abscissa, confirmed at a finer order",
-    check=check_conservatism, requires=("stability_charts",), replayers=_REPLAY)
+    check=check_conservatism, requires=("stability_charts",), replayers=_REPLAY, sampling="grid")
 
 CLAIMS = (SUFFICIENT_LOCAL, KD0, CONSERVATISM)

@@ -73,7 +73,8 @@ def _exact_result(claim: Claim, budget: Budget, case: dict, *, message: str, ext
         return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", worst_margin=margin,
                             tolerance=0.0, counterexample={"kind": EQ_KIND, "claim": claim.id, **case}, details=details,
                             message=message.format(**details["exact"]))
-    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=0.0, details=details,
+    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=0.0,
+                        details={**details, "sampling_kind": "grid", "space": case["construction"]},
                         message="the configuration checked satisfies the statement (no counterexample in it)")
 
 
@@ -187,7 +188,7 @@ GENERIC = Claim(
           r"\text{(a.e. initial condition)}",
     method="simulation: widened slice (random inertias, gains, delays; hard antipodal starts) + the bounded tree "
            "search",
-    check=check_generic, requires=("convergence_runs", "search_trees"))
+    check=check_generic, requires=("convergence_runs", "search_trees"), sampling="grid")
 ALL_PAIRS = Claim(
     id="proof.tree.all_pairs", source="paper", group="proof-steps", equation="Thm 1",
     statement="skew_vee(R_j^T R_i) = 0 on every edge of a tree and the connectedness of the tree give "

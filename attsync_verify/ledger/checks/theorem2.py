@@ -165,15 +165,14 @@ def check_optimizer(budget: Budget, *, theorem2_optimizer: Theorem2Optimizer,
                                 "t_end": o.config.t_end, "held_throughout": len(per[o.objective]),
                                 "best_index": o.best.index, "best_value": o.fun} for o in ev.optimizations}
     N = len(held)
-    sampling = {"N": N, "seed": budget.seed, "space": space, "kind": "mixed",
-                "families": [{"objective": o.objective, "N": len(per[o.objective]),
-                              "how": "optimized: a Latin-hypercube generation, then generations bred from the best"}
-                             for o in ev.optimizations],
-                "failure_rate_upper_95": None,
-                "rule": "optimized runs are not independent draws: no 3/N bound on a failure rate"}
+    # the optimizer's runs are not independent draws: each objective is a family of optimized runs, no 3/N bound
+    families = [{"family": f"objective {o.objective} (a Latin-hypercube generation, then generations bred from the "
+                           "best)", "kind": "optimized", "N": len(per[o.objective])} for o in ev.optimizations]
+    sampling: dict[str, Any] = ({"sampling_kind": "mixed", "families": families} if len(families) > 1
+                                else {"sampling_kind": "optimized"})
     runs = sum(o.nfev for o in ev.optimizations)
     details: dict[str, Any] = {"space": space, "objectives": objectives, "runs": runs, "held_throughout": N,
-                               "sampling": sampling}
+                               **sampling}
     confirmed = None
     for o in ev.optimizations:
         confirmed = confirmed or first_confirmed([r for oo, r in found if oo is o], o.case_of)
@@ -195,8 +194,7 @@ def check_optimizer(budget: Budget, *, theorem2_optimizer: Theorem2Optimizer,
                  f"every sample, and all synchronized ({len(per['sync'])} from the sync objective, which drives "
                  f"toward a run that keeps the assumption and does not synchronize; {len(per['margin'])} from the "
                  f"margin objective); the largest final edge angle among them {widest:.3g} deg; worst margin = "
-                 f"smallest lambda_min met ({worst:.3g}). [N = {N}, seed {budget.seed}; searched by an optimizer: "
-                 "the runs are not independent draws, so no 3/N failure-rate bound]"))
+                 f"smallest lambda_min met ({worst:.3g})"))
 
 
 # ----------------------------------------------------------------------------- theorem2.without_assumption
@@ -302,7 +300,8 @@ THEOREM2 = Claim(
               "synchronization is achieved",
     latex=r"\text{connected},\ " + RULE + r",\ " + _ASSUMPTION + r"\ \Rightarrow\ \text{synchronization}",
     method="bounded search over cyclic graphs; runs with the assumption at every sample must synchronize",
-    check=check_theorem2, requires=("search_assumption",), replayers={CASE_KIND: replay_case}, mutants=(_TIGHT,))
+    check=check_theorem2, requires=("search_assumption",), replayers={CASE_KIND: replay_case}, mutants=(_TIGHT,),
+    sampling="grid")
 WITHOUT = Claim(
     id="theorem2.without_assumption", source="finding", group="theorems", equation="Thm 2",
     statement="on a connected graph with K_D,i >= T k_P |N_i| I, synchronization is achieved even "
