@@ -82,7 +82,8 @@ def _exact_result(claim: Claim, budget: Budget, case: dict, *, message: str, ext
         return claim.result("violated", samples=1, seed=budget.seed, certificate="exact", worst_margin=margin,
                             tolerance=0.0, counterexample={"kind": EQ_KIND, "claim": claim.id, **case}, details=details,
                             message=message.format(**details["exact"]))
-    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=0.0, details=details,
+    return claim.result("holds-on-samples", samples=1, seed=budget.seed, worst_margin=0.0,
+                        details={**details, "sampling_kind": "grid", "space": case["construction"]},
                         message="the configuration checked satisfies the statement (no counterexample in it)")
 
 
