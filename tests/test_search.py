@@ -282,23 +282,35 @@ def test_optimizer_strategy_is_seeded_and_drives_its_objective():
 
 def test_theorem_checks_can_fail(monkeypatch):
     """Mutants: (1) the assumption test replaced by 'always holds' -> the Theorem 2 check must report a
-    violation on rings; (2) the tree search fed a cyclic graph -> the generic Theorem 1 check must report one."""
+    violation on rings; (2) the generic Theorem 1 check fed a run on a ring from near its twisted state (not a
+    tree: a stable unsynchronized equilibrium) must report one, confirmed at dt, dt/2, dt/4, that replays."""
     from dataclasses import replace
 
     import attsync_verify.analysis.theorem2 as t2
     import attsync_verify.ledger.checks.theorem1 as c1
     import attsync_verify.ledger.checks.theorem2 as ct
+    import attsync_verify.ledger.evidence.convergence as cv
     import attsync_verify.ledger.evidence.searches as es
+    from attsync_verify.core import so3
+    from attsync_verify.core.network import named_topology
 
     real = t2.assess_assumption
 
     def always_holds(t, R):
         return replace(real(t, R), held_throughout=True, holds="always", first_failure_time=None)
 
+    rng = np.random.default_rng(0)
+    sysm = cv.rule_system(rng, named_topology("ring:5"), 1.0, 0.05)
+    R0 = so3.exp(np.outer(2 * np.pi * np.arange(5) / 5, [0.0, 0.0, 1.0])) @ so3.exp(0.05 * rng.normal(size=(5, 3)))
+    twisted = cv.run_group("ring:5", [sysm], R0[None], np.zeros((1, 5, 3)), ["rest0"], ["twisted-perturbed"], 1.0,
+                           0.05, cv.horizon(1.0), 0.25, extend=False)
+    ev = cv.ConvergenceRuns(rule="meets", level="quick", seed=0, space="ring:5 near its twisted state",
+                            runs=tuple(twisted))
+    g = c1.check_generic(Budget(samples=6, level="quick"), theorem1_random_trees=ev)
+    assert g.verdict == "violated" and g.certificate == "numerical", g.message
+    assert g.counterexample["kind"] == c1.APART_KIND and c1.replay_apart(g.counterexample)["violated"]
     rings = es.SearchPlan(graphs=("ring:5",), below_rule_fraction=0.0, inits=("twisted-perturbed",),
                           sizes={"quick": (6, 40.0)})
-    monkeypatch.setitem(es.SEARCHES, "trees", rings)
-    assert run_claim(c1.GENERIC, Budget(samples=6, level="quick")).verdict == "violated"
     monkeypatch.setattr(t2, "assess_assumption", always_holds)
     monkeypatch.setitem(es.SEARCHES, "assumption", rings)
     res = run_claim(ct.THEOREM2, Budget(samples=6, level="quick"))
