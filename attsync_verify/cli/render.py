@@ -1,4 +1,5 @@
-"""``attsync-verify render report.json --out DIR``: rebuild the HTML page from the JSON alone."""
+"""``attsync-verify render report.json --out DIR [--format html|latex]``: rebuild the HTML page (or write the
+ledger as LaTeX with the figures as PDF, :mod:`attsync_verify.report.latex`) from the JSON alone."""
 
 from __future__ import annotations
 
@@ -6,12 +7,15 @@ import argparse
 from pathlib import Path
 
 NAME = "render"
-HELP = "rebuild index.html from a report.json (recomputes nothing)"
+HELP = "rebuild index.html (or a LaTeX ledger) from a report.json (recomputes nothing)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("report", metavar="report.json", help="a report.json written by `attsync-verify report`")
     p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: the JSON's directory)")
+    p.add_argument("--format", choices=("html", "latex"), default="html",
+                   help="html: index.html and its case files (default); latex: ledger.tex (booktabs longtable), "
+                        "figures/*.pdf, figures.tex and a standalone main.tex")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -22,7 +26,12 @@ def run(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out if args.out is not None else str(Path(args.report).parent))
     out.mkdir(parents=False, exist_ok=True)
     fig_errors: dict = {}
-    page = write_site(report, out, errors=fig_errors)
+    if args.format == "latex":
+        from ..report.latex import write_latex
+
+        page = write_latex(report, out, errors=fig_errors)
+    else:
+        page = write_site(report, out, errors=fig_errors)
     for key, msg in fig_errors.items():
         print(f"  figure {key} could not be drawn: {msg}")
     print(f"wrote {page}")

@@ -16,7 +16,8 @@ if TYPE_CHECKING:  # matplotlib and the schema are imported when a figure is dra
     from ..ledger.schema import HeatmapFigure, LinesFigure
 
 __all__ = ["new_figure", "page_figure", "PAGE_WIDTH", "attitude_figure", "svg_from_figure", "figure_svg",
-           "lines_figure", "heatmap_figure", "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure",
+           "lines_figure", "heatmap_figure", "draw_lines", "draw_heatmap", "figure_pdf",
+           "trajectory_figure", "has_trajectory", "refinement_figure", "case_figure",
            "has_figure_data"]
 
 
@@ -171,6 +172,12 @@ def _set_scale(ax, yscale: str, ys: list[np.ndarray]) -> None:
 
 
 def lines_figure(spec: LinesFigure | dict[str, Any], *, salt: str | None = None) -> str:
+    """:func:`draw_lines` as an inline SVG string (``salt``: see :func:`svg_from_figure`)."""
+    typed = cast("LinesFigure", _typed(spec))
+    return svg_from_figure(draw_lines(typed), salt=salt or f"attsync-{typed.id}", tight=False)
+
+
+def draw_lines(spec: LinesFigure | dict[str, Any]) -> Figure:
     """A ``kind: lines`` figure of the section schema (:class:`~attsync_verify.ledger.schema.LinesFigure`,
     or its dict): stacked panels sharing x, one colour per distinct series label (legend of distinct
     labels inside the axes, omitted beyond 12), NaN/null as gaps; on a log axis non-positive values
@@ -206,10 +213,16 @@ def lines_figure(spec: LinesFigure | dict[str, Any], *, salt: str | None = None)
             _legend(ax, len(labels), labels)
         previous = labels
     axes[-1].set_xlabel(_text(spec.xlabel))
-    return svg_from_figure(fig, salt=salt or f"attsync-{spec.id}", tight=False)
+    return fig
 
 
 def heatmap_figure(spec: HeatmapFigure | dict[str, Any], *, salt: str | None = None) -> str:
+    """:func:`draw_heatmap` as an inline SVG string (``salt``: see :func:`svg_from_figure`)."""
+    typed = cast("HeatmapFigure", _typed(spec))
+    return svg_from_figure(draw_heatmap(typed), salt=salt or f"attsync-{typed.id}", tight=False)
+
+
+def draw_heatmap(spec: HeatmapFigure | dict[str, Any]) -> Figure:
     """A ``kind: heatmap`` figure (:class:`~attsync_verify.ledger.schema.HeatmapFigure`, or its dict):
     ``z`` (len(y) rows x len(x) cols, null = blank) over x and y, a colour bar labelled ``zlabel`` and
     optional overlay lines/markers, with their legend inside the axes. :data:`PAGE_WIDTH` wide."""
@@ -240,7 +253,7 @@ def heatmap_figure(spec: HeatmapFigure | dict[str, Any], *, salt: str | None = N
     ax.set_ylabel(_text(spec.ylabel))
     _categories(ax, list(spec.x), "x")
     _categories(ax, list(spec.y), "y")
-    return svg_from_figure(fig, salt=salt or f"attsync-{spec.id}", tight=False)
+    return fig
 
 
 def _typed(spec: LinesFigure | HeatmapFigure | dict[str, Any]) -> LinesFigure | HeatmapFigure:
@@ -277,6 +290,17 @@ def figure_svg(spec: LinesFigure | HeatmapFigure | dict[str, Any], *, salt: str 
     if typed.kind == "lines":
         return lines_figure(cast("LinesFigure", typed), salt=salt)
     return heatmap_figure(cast("HeatmapFigure", typed), salt=salt)
+
+
+def figure_pdf(spec: LinesFigure | HeatmapFigure | dict[str, Any]) -> bytes:
+    """A section figure as a PDF document (for ``render --format latex``), drawn by the same code as the
+    page's SVG; deterministic (no creation date in the metadata)."""
+    typed = _typed(spec)
+    fig = draw_lines(cast("LinesFigure", typed)) if typed.kind == "lines" else \
+        draw_heatmap(cast("HeatmapFigure", typed))
+    buf = io.BytesIO()
+    fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None})
+    return buf.getvalue()
 
 
 def _trajectory_data(case: dict) -> dict | None:
