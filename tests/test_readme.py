@@ -33,3 +33,14 @@ def test_no_other_line_states_a_ledger_count():
     outside = text.split(START, 1)[0] + text.split(END, 1)[1]
     assert COUNTS.findall(outside) == []
     assert COUNTS.findall("the report has 79 claims: 19 proved")   # the pattern sees a stale count
+
+
+def test_the_first_screen_shows_the_path():
+    """A newcomer's first screen (40 lines): both set-up commands and how to verify one's own system."""
+    first = README.read_text(encoding="utf-8").splitlines()[:40]
+    text = "\n".join(first)
+    assert "python3 -m pip install -e . && attsync-verify report" in text
+    assert 'python3 -m pip install -e ".[test]" && ruff check . && mypy && python3 -m pytest' in text
+    assert "attsync-verify report --scenario" in text
+    image = re.search(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert image and (README.parent / image.group(1)).is_file()

@@ -44,7 +44,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """
     add_scenario_source(p)
     p.add_argument("--w-max", type=float, metavar="RAD_S", default=None,
-                   help="|w_i| bound of the largest certified cone (default: the scenario's largest |w_i(0)|)")
+                   help="bound on the angular speeds norm(w_i) in rad/s of the largest certified cone (default: the "
+                        "scenario's largest norm(w_i(0)))")
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
 
 

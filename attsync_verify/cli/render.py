@@ -15,7 +15,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", default=None, help="output directory (default: the JSON's directory)")
     p.add_argument("--format", choices=("html", "latex"), default="html",
                    help="html: index.html and its case files (default); latex: ledger.tex (booktabs longtable), "
-                        "figures/*.pdf, figures.tex and a standalone main.tex")
+                        "the figures as PDF files, figures.tex and a standalone main.tex")
 
 
 def run(args: argparse.Namespace) -> int:

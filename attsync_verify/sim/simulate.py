@@ -196,13 +196,13 @@ class Trajectory:
     ----------
     t : ndarray, shape (S,)
         sample times.
-    R : ndarray, shape (*batch, S, n, 3, 3)
+    R : ndarray, shape (batch..., S, n, 3, 3)
         attitudes.
-    w, tau : ndarray, shape (*batch, S, n, 3)
+    w, tau : ndarray, shape (batch..., S, n, 3)
         body-frame velocities and the control torques (6) applied at the sample times.
     R_delayed, w_delayed : ndarray
         values at ``t - T`` used by the controller at the sample times.
-    delay_integral : ndarray, shape (*batch, S, n)
+    delay_integral : ndarray, shape (batch..., S, n)
         ``int_{t-T}^{t} w_j^T w_j dr`` per body (Simpson on the half-step grid, including the
         history part before t = 0).
     diverged : ndarray of bool, shape batch
