@@ -119,22 +119,41 @@ def delays():
     return long_delays(QUICK)
 
 
-def test_conclusion_holds_locally_up_to_20s_and_fails_for_an_unknown_delay(delays):
+def test_conclusion_generic_holds_locally_up_to_20s_and_fails_for_an_unknown_delay(delays):
     cfg = QUICK.pick(LONG_DELAY_SIZES)
     assert max(r.delay for r in delays.roots) == max(cfg.roots) == 20.0
     assert max(r.delay for r in delays.runs) == max(cfg.runs) == 20.0
-    for claim in (K.STABLE, K.ANY_DELAY):
+    for claim in (K.STABLE_GENERIC, K.ANY_DELAY_GENERIC):
         ok = claim.check(QUICK, long_delays=delays)
         assert ok.verdict == "holds-on-samples" and "LOCAL" in ok.message
+        assert [f["kind"] for f in ok.details["families"]] == ["grid", "random"]
         bad = _mutant(claim, long_delays=delays)     # gains designed for T = 1, actual delay 5 or 20 s
         assert bad.verdict == "violated" and bad.certificate == "numerical"
         assert bad.counterexample["delay"] in (5.0, 20.0) and bad.counterexample["abscissa"] > 0
         assert claim.replayers["stability-roots"](bad.counterexample)["violated"]
 
 
-def test_simulation1_gains_break_the_spd_assumption_exactly():
+def test_conclusion_as_worded_is_violated_exactly_and_falls_back_to_the_generic_decision(delays):
+    for claim in (K.STABLE, K.ANY_DELAY):
+        r = claim.check(QUICK, long_delays=delays)
+        assert r.verdict == "violated" and r.certificate == "exact"
+        assert r.counterexample["network"]["name"] == "path:3" and r.counterexample["refutes"] == "skew_vee_to_zero"
+        assert all(t["refutes"] for t in r.details["as_worded"])
+        assert claim.replayers["exact-equilibrium"](r.counterexample)["violated"]
+        weak = _mutant(claim, long_delays=delays)    # no exact object refutes: the generic evidence decides
+        assert weak.verdict == "holds-on-samples" and "LOCAL" in weak.message
+    delays_tried = {t["delay"] for t in K.check_any_delay(QUICK, long_delays=delays).details["as_worded"]}
+    assert delays_tried == {"1", "1/10", "20"}
+    # the ring alone still refutes conclusion.stable
+    ring = K.check_stable(QUICK, long_delays=delays, flips=(True, False))
+    assert ring.verdict == "violated" and ring.counterexample["network"]["name"] == "ring:4"
+
+
+def test_simulation1_lies_outside_theorem1s_hypotheses_exactly():
     r = K.check_kd_spd(QUICK)
-    assert r.verdict == "violated" and r.certificate == "exact"
-    assert r.counterexample["K_D"][0] == [["0", "0", "0"]] * 3
-    assert _mutant(K.KD_SPD).verdict == "proved"            # simulation 2's K_D,i pass
-    assert K.KD_SPD.replayers["gains-spd"](r.counterexample)["bodies_not_spd"] == [1, 2, 3, 4, 5, 6]
+    assert K.KD_SPD.source == "finding"
+    assert r.verdict == "proved" and r.certificate == "exact"
+    assert r.details["exact"]["bodies_not_spd"] == r.details["exact"]["bodies_rule_fails"] == [1, 2, 3, 4, 5, 6]
+    bad = _mutant(K.KD_SPD)                                 # simulation 2's K_D,i pass: the finding is false there
+    assert bad.verdict == "violated" and bad.certificate == "exact"
+    assert K.KD_SPD.replayers["gains-spd"](bad.counterexample) == {**bad.details["exact"]}

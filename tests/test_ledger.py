@@ -142,7 +142,7 @@ def test_exact_counterexamples_replay_with_the_same_numbers(quick_report, tmp_pa
              if r["verdict"] in ("violated", "conditional") and r["certificate"] == "exact"}
     assert {"theorem1", "proof.tree.all_pairs", "definition.synchronization", "proof.eq23", "proof.eq25.reading_b",
             "proof.eq27.reading_c", "functional.monotone", "functional.V_le_V0", "proof.eq20.nonrest",
-            "proof.eq18.nonrest", "simulation.sim1.kd_spd"} <= set(exact)
+            "proof.eq18.nonrest", "conclusion.stable", "conclusion.any_delay"} <= set(exact)
     for cid, r in exact.items():
         f = tmp_path / f"{cid}.json"
         f.write_text(json.dumps(r["counterexample"]))

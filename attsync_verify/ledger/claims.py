@@ -146,7 +146,7 @@ PAPER_ORDER: tuple[str, ...] = (
     "proof.barbalat.uniform_continuity", "proof.barbalat.L2", "proof.barbalat.w_to_0", "proof.barbalat.dw_to_0",
     "proof.eq21", "proof.eq22", "proof.eq23", "proof.eq23.limit", "proof.eq24", "proof.eq24.tree",
     "proof.tree.all_pairs", "proof.eq25", "proof.eq26", "proof.eq27", "proof.eq28", "proof.eq28.conclusion",
-    "theorem1", "theorem2", "theorem2.remark_restrictive", "simulation.sim1.kd_spd", "simulation.sim1",
+    "theorem1", "theorem2", "theorem2.remark_restrictive", "simulation.sim1",
     "simulation.sim2", "conclusion.stable", "conclusion.any_delay",
 )
 
