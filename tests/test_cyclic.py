@@ -266,6 +266,9 @@ def test_cyclic_claims_at_the_quick_level(quick_claims):
     assert set(sm.details["smallest_n_per_delay"].values()) == {5}
     rem = quick_claims["theorem2.remark_restrictive"]
     assert rem.source == "paper" and rem.verdict == "holds-on-samples"
+    assert "synchronize (" not in rem.message     # the remark's words only: how often it holds at t = 0
+    anyway = quick_claims["cyclic.sync_without_assumption"]
+    assert anyway.source == "finding" and anyway.verdict == "holds-on-samples"
 
 
 def _mutant(claim, name):
@@ -276,14 +279,19 @@ def _mutant(claim, name):
 def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable(quick_config, quick_evidence, mutant_run):
     """The spec's mutant: a sync classification that is deliberately wrong (no run counts as synchronized)."""
     b, ev = quick_config.budget(), quick_evidence["basins"]
-    mutant = _mutant(cc.REMARK, "nothing synchronizes")
-    res = mutant_run(cc.REMARK, mutant)
+    mutant = _mutant(cc.SYNC_ANYWAY, "nothing synchronizes")
+    res = mutant_run(cc.SYNC_ANYWAY, mutant)
     assert res.verdict in mutant.expect and res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
     assert res.counterexample["expected"]["synchronized"] == 0
     small = {**res.counterexample, "samples": 2}
     out = cc.replay_basin_case(json.loads(json.dumps(small)))
     assert out["samples"] == 2 and "synchronized" in out
     # the right classification on the same evidence holds
+    assert cc.check_sync_anyway(b, basins=ev).verdict == "holds-on-samples"
+    # the remark's own mutant: every start counted as meeting the assumption makes it not restrictive
+    always = _mutant(cc.REMARK, "every start counted as meeting the assumption")
+    bad = mutant_run(cc.REMARK, always)
+    assert bad.verdict == "violated" and bad.counterexample["kind"] == "cyclic.basin"
     assert cc.check_remark(b, basins=ev).verdict == "holds-on-samples"
 
 

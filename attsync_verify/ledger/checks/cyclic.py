@@ -15,12 +15,16 @@ kernel beyond the 5 symmetry directions: not exponentially stable modulo symmetr
 ``certificate: exact``. "Locally stable" means: every non-zero root in ``Re s < 0`` and the zero
 roots exactly those of the manifold of equilibria.
 
-``theorem2.remark_restrictive`` (paper): the remark after Theorem 2 calls its assumption "somewhat
-restrictive". Measured meaning: Haar-random starts on rings rarely meet it at t = 0, yet most of
-those that violate it still synchronize. ``holds-on-samples`` when, pooled over the measured rings
-and delays, the Wilson 95% lower bound of P(synchronized | assumption fails at t = 0) exceeds 1/2
-and the upper bound of P(assumption holds at t = 0) is below 1/2; ``violated`` (with a replayable
-basin case) when a majority of the violating starts does not synchronize.
+``theorem2.remark_restrictive`` (paper): the remark after Theorem 2 says its condition "seems somewhat
+restrictive", and that is all it says. Measured meaning: Haar-random starts on rings rarely meet it at t = 0:
+``holds-on-samples`` when, pooled over the measured rings and delays, the Wilson 95% upper bound of
+P(assumption holds at t = 0) is below 1/2; ``violated`` (with a replayable basin case) when its lower bound is
+above 1/2.
+
+``cyclic.sync_without_assumption`` (finding): the toolkit's own result beside the remark: most starts that violate
+the assumption at t = 0 still synchronize. ``holds-on-samples`` when the pooled Wilson 95% lower bound of
+P(synchronized | assumption fails at t = 0) exceeds 1/2; ``violated`` (a replayable basin case) when a majority of
+the violating starts does not synchronize.
 """
 
 from __future__ import annotations
@@ -32,8 +36,8 @@ from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.cyclic import BasinRow, Basins, TwistedProof, TwistedTable, basin_run, pool_basins
 from ..notation import skew_vee
 
-__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "REMARK", "BASIN_CASE", "check_twisted_equilibrium",
-           "check_smallest_stable", "check_remark", "replay_basin_case"]
+__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "REMARK", "SYNC_ANYWAY", "BASIN_CASE", "check_twisted_equilibrium",
+           "check_smallest_stable", "check_remark", "check_sync_anyway", "replay_basin_case"]
 
 BASIN_CASE = "cyclic.basin"
 
@@ -123,35 +127,84 @@ def _per_ring(row: BasinRow) -> dict:
     return {k: getattr(row, k) for k in _PER_RING}
 
 
-def check_remark(budget: Budget, *, basins: Basins, sync_counted: bool = True) -> ClaimResult:
-    """``sync_counted=False`` counts no run as synchronized (a mutant: a synchronization classification that
-    always says no)."""
+def _basin_rows(basins: Basins, *, sync_counted: bool, assumption_counted: bool) -> tuple[BasinRow, ...]:
+    """The basin rows, or (mutants) rows in which no run counts as synchronized (``sync_counted`` False) or every
+    start counts as meeting the assumption at t = 0 (``assumption_counted`` False)."""
+    rows = basins.rows
+    if not sync_counted:
+        rows = tuple(replace(r, synchronized=0, synchronized_failed_at_t0=0) for r in rows)
+    if not assumption_counted:
+        rows = tuple(replace(r, assumption_at_t0=r.samples, failed_at_t0=0, synchronized_failed_at_t0=0) for r in rows)
+    return rows
+
+
+def _basin_details(basins: Basins, rows: tuple[BasinRow, ...], reading: str) -> dict:
+    pool = pool_basins(rows)
+    return {"pooled": pool.as_json(), "settings": basins.settings.as_json(), "per_ring": [_per_ring(r) for r in rows],
+            "reading": reading}
+
+
+def _basin_case(claim: Claim, worst: BasinRow) -> dict:
+    return {"kind": BASIN_CASE, "claim": claim.id, "n": worst.n, "delay": worst.delay, "samples": worst.samples,
+            "seed": worst.seed, "expected": worst.as_json()}
+
+
+def _starts(basins: Basins, N: int) -> str:
+    st = basins.settings
+    return (f"{N} Haar-random starts on ring:{st.ns[0]}..{st.ns[-1]} at T = {', '.join(f'{t:g}' for t in st.delays)} s "
+            "(rule gains, w = 0, rest history)")
+
+
+def check_remark(budget: Budget, *, basins: Basins, assumption_counted: bool = True) -> ClaimResult:
+    """The remark's words: Theorem 2's condition "seems somewhat restrictive", measured as how rarely it holds at
+    t = 0 over Haar-random starts: ``holds-on-samples`` when the Wilson 95% upper bound of P(assumption at t = 0) is
+    below 1/2, ``violated`` (a replayable basin case) when its lower bound is above 1/2, else ``inconclusive``.
+    ``assumption_counted=False`` (a mutant) counts every start as meeting the assumption."""
     claim = REMARK
-    rows = basins.rows if sync_counted else tuple(replace(r, synchronized=0, synchronized_failed_at_t0=0)
-                                                  for r in basins.rows)
-    pool = basins.pooled if sync_counted else pool_basins(rows)
-    settings = basins.settings
-    details = {"pooled": pool.as_json(), "settings": settings.as_json(), "per_ring": [_per_ring(r) for r in rows],
-               "reading": ("'somewhat restrictive' measured: the assumption rarely holds at t = 0 for random starts, "
-                           "and most starts that violate it still synchronize")}
-    lo_sync, hi_sync = pool.sync_given_failed_wilson
-    hi_held = pool.assumption_wilson[1]
+    rows = _basin_rows(basins, sync_counted=True, assumption_counted=assumption_counted)
+    pool = pool_basins(rows)
+    details = _basin_details(basins, rows, "'somewhat restrictive' measured: the fraction of Haar-random starts that "
+                                           "meet the assumption at t = 0 (all pairs within 90 deg) is small")
+    lo_held, hi_held = pool.assumption_wilson
     N = pool.starts
+    msg = (f"{_starts(basins, N)}: the assumption holds at t = 0 for {pool.assumption_at_t0} "
+           f"(Wilson 95% [{lo_held:.3f}, {hi_held:.3f}]): it is rarely met, as the remark says; whether the starts "
+           "that violate it synchronize anyway is the finding cyclic.sync_without_assumption")
+    if hi_held < 0.5:
+        return claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=0.5 - hi_held,
+                            tolerance=0.5, details=details, message=msg)
+    if lo_held > 0.5:
+        worst = max(rows, key=lambda r: r.assumption_at_t0 / max(1, r.samples))
+        return claim.result("violated", samples=N, seed=budget.seed, worst_margin=0.5 - lo_held, tolerance=0.5,
+                            counterexample=_basin_case(claim, worst), certificate="numerical", details=details,
+                            message=f"{_starts(basins, N)}: the assumption holds at t = 0 for {pool.assumption_at_t0} "
+                                    f"(Wilson 95% [{lo_held:.3f}, {hi_held:.3f}]): most starts meet it, so it is not "
+                                    "restrictive on these starts")
+    return claim.result("inconclusive", samples=N, seed=budget.seed, details=details, message=msg)
+
+
+def check_sync_anyway(budget: Budget, *, basins: Basins, sync_counted: bool = True) -> ClaimResult:
+    """Most starts that violate the assumption at t = 0 still synchronize: ``holds-on-samples`` when the pooled
+    Wilson 95% lower bound of P(synchronized | assumption fails at t = 0) exceeds 1/2, ``violated`` (a replayable
+    basin case) when its upper bound is below 1/2. ``sync_counted=False`` counts no run as synchronized (a mutant:
+    a synchronization classification that always says no)."""
+    claim = SYNC_ANYWAY
+    rows = _basin_rows(basins, sync_counted=sync_counted, assumption_counted=True)
+    pool = pool_basins(rows)
+    details = _basin_details(basins, rows, "the toolkit's finding beside the remark: starts that violate the "
+                                           "assumption at t = 0 mostly synchronize anyway")
+    lo_sync, hi_sync = pool.sync_given_failed_wilson
+    N = pool.failed_at_t0
     rate = "n/a" if pool.sync_given_failed is None else f"{pool.sync_given_failed:.3f}"
-    msg = (f"{N} Haar-random starts on ring:{settings.ns[0]}..{settings.ns[-1]} at T = "
-           f"{', '.join(f'{t:g}' for t in settings.delays)} s: the assumption holds at t = 0 for "
-           f"{pool.assumption_at_t0} (Wilson 95% upper bound {hi_held:.3f}); of the {pool.failed_at_t0} that "
-           f"violate it, {pool.synchronized_failed_at_t0} synchronize ({rate}, "
-           f"Wilson 95% [{lo_sync:.3f}, {hi_sync:.3f}])")
-    if lo_sync > 0.5 and hi_held < 0.5:
+    msg = (f"{_starts(basins, pool.starts)}: of the {N} that violate the assumption at t = 0, "
+           f"{pool.synchronized_failed_at_t0} synchronize ({rate}, Wilson 95% [{lo_sync:.3f}, {hi_sync:.3f}])")
+    if lo_sync > 0.5:
         return claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=lo_sync - 0.5,
                             tolerance=0.5, details=details, message=msg)
     if hi_sync < 0.5:
         worst = min(rows, key=lambda r: r.synchronized_failed_at_t0 / max(1, r.failed_at_t0))
-        case = {"kind": BASIN_CASE, "claim": claim.id, "n": worst.n, "delay": worst.delay,
-                "samples": worst.samples, "seed": worst.seed, "expected": worst.as_json()}
         return claim.result("violated", samples=N, seed=budget.seed, worst_margin=hi_sync - 0.5, tolerance=0.5,
-                            counterexample=case, certificate="numerical", details=details,
+                            counterexample=_basin_case(claim, worst), certificate="numerical", details=details,
                             message=msg + ": most starts that violate the assumption do not synchronize")
     return claim.result("inconclusive", samples=N, seed=budget.seed, details=details, message=msg)
 
@@ -180,17 +233,28 @@ SMALLEST = Claim(
     check=check_smallest_stable, requires=("twisted_classification",),
     mutants=(Mutant("the certificates dropped", {"certificates": False}, expect=("inconclusive",),
                     why="the numerical spectra alone: an estimate never certifies a verdict, so nothing is proved"),))
+_BASIN_METHOD = "Haar-random starts on ring:3..12 at T = 0.5, 1, 2 s, rule gains, rest history"
 REMARK = Claim(
     id="theorem2.remark_restrictive", source="paper", group="theorems", equation="Thm 2 (remark)",
-    statement="the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "
-              "starts rarely meet it, yet synchronize anyway)",
+    statement="the remark after Theorem 2: the sufficient condition (R_l^T R_i + R_i^T R_l > 0 for all i, l) seems "
+              "somewhat restrictive (measured: random starts rarely meet it at t = 0)",
+    latex=r"\Pr\left[R_l^\top R_i+R_i^\top R_l\succ 0\ \forall i,l\text{ at }t=0\right]<\tfrac12",
+    method=_BASIN_METHOD + ": P(assumption at t = 0) with its Wilson 95% interval",
+    check=check_remark, requires=("basins",), replayers={BASIN_CASE: replay_basin_case}, sampling="random",
+    mutants=(Mutant("every start counted as meeting the assumption", {"assumption_counted": False},
+                    expect=("violated",),
+                    why="an assumption test that always says yes: the assumption then holds at every start, it is "
+                        "not restrictive, and the check must say so with a replayable basin case"),))
+SYNC_ANYWAY = Claim(
+    id="cyclic.sync_without_assumption", source="finding", group="theorems", equation="Thm 2 (remark)",
+    statement="most Haar-random starts on rings that violate Theorem 2's assumption at t = 0 synchronize anyway "
+              "(rule gains, rest history)",
     latex=(r"\Pr\left[\text{sync}\mid\exists\, i,l:\ R_l^\top R_i+R_i^\top R_l\not\succ 0\text{ at }t=0\right]"
            r">\tfrac12"),
-    method="Haar-random starts on ring:3..12 at T = 0.5, 1, 2 s, rule gains, rest history: P(assumption at t = 0) "
-           "and P(synchronized | assumption fails at t = 0) with Wilson 95% intervals",
-    check=check_remark, requires=("basins",), replayers={BASIN_CASE: replay_basin_case}, sampling="grid",
+    method=_BASIN_METHOD + ": P(synchronized | assumption fails at t = 0) with its Wilson 95% interval",
+    check=check_sync_anyway, requires=("basins",), replayers={BASIN_CASE: replay_basin_case}, sampling="random",
     mutants=(Mutant("nothing synchronizes", {"sync_counted": False}, expect=("violated",),
                     why="a synchronization classification that always says no: most starts that violate the "
                         "assumption then fail to synchronize, with a replayable basin case"),))
 
-CLAIMS = (TWISTED, SMALLEST, REMARK)
+CLAIMS = (TWISTED, SMALLEST, REMARK, SYNC_ANYWAY)
