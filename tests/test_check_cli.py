@@ -42,27 +42,27 @@ def test_expected_verdicts(results):
         assert results[cid]["verdict"] == "proved", cid
     for cid in ("lemma1.eq5", "lemma1.passivity", "lemma2.eq7", "lemma2.eq8", "proof.eq24.tree", "proof.eq28"):
         assert results[cid]["verdict"] == "holds-on-samples", cid
-    assert results["proof.eq25.reading_b"]["verdict"] == "violated"
+    assert "proof.eq25.reading_b" not in results          # the print's sums rule the term-by-term reading out
     assert results["proof.eq27.reading_c"]["verdict"] == "violated"
     assert results["proof.eq28.conclusion"]["verdict"] == "conditional"
 
 
 def test_violated_counterexample_replays(results, tmp_path, capsys):
-    ce = results["proof.eq25.reading_b"]["counterexample"]
-    assert ce["kind"] == "exact-eq25-term" and results["proof.eq25.reading_b"]["certificate"] == "exact"
+    ce = results["proof.eq27.reading_c"]["counterexample"]
+    assert ce["kind"] == "exact-eq27" and results["proof.eq27.reading_c"]["certificate"] == "exact"
     f = tmp_path / "ce.json"
     f.write_text(json.dumps(ce))
     capsys.readouterr()
     assert main(["replay", str(f), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["violated"] is True and out["certificate"] == "exact"
-    assert out["difference"] == ce["difference"] != "0"          # the same exact rational
+    assert out["value"] == ce["value"] != "0"          # the same exact rational
 
 
 def test_list(capsys):
     assert main(["check", "--list"]) == 0
     out = capsys.readouterr().out
-    for cid in MINE | {"lemma2.eq8_sharp", "proof.eq25.reading_b", "proof.eq27.reading_c", "proof.eq28.conclusion"}:
+    for cid in MINE | {"lemma2.eq8_sharp", "proof.eq27.reading_c", "proof.eq28.conclusion"}:
         assert cid in out
     assert all("(not checked)" not in line for line in out.splitlines() if line.split()[0] in MINE)
 

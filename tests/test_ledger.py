@@ -140,9 +140,9 @@ def test_exact_counterexamples_replay_with_the_same_numbers(quick_report, tmp_pa
     quick = {r["claim"]: r for r in quick_report["ledger"]["claims"]}
     exact = {cid: r for cid, r in quick.items()
              if r["verdict"] in ("violated", "conditional") and r["certificate"] == "exact"}
-    assert {"theorem1", "proof.tree.all_pairs", "definition.synchronization", "proof.eq23", "proof.eq25.reading_b",
-            "proof.eq27.reading_c", "functional.monotone", "functional.V_le_V0", "proof.eq20.nonrest",
-            "proof.eq18.nonrest", "conclusion.stable", "conclusion.any_delay"} <= set(exact)
+    assert {"theorem1", "proof.tree.all_pairs", "definition.synchronization", "proof.eq23", "proof.eq27.reading_c",
+            "functional.monotone", "functional.V_le_V0", "proof.eq20.nonrest", "proof.eq18.nonrest",
+            "conclusion.stable", "conclusion.any_delay"} <= set(exact)
     for cid, r in exact.items():
         f = tmp_path / f"{cid}.json"
         f.write_text(json.dumps(r["counterexample"]))
@@ -167,7 +167,7 @@ def test_theorem1_is_violated_exactly_on_the_antipodal_path(quick_report):
 
 
 def test_check_prints_paper_claims_first(capsys):
-    assert main(["check", "theorem1", "definition.synchronization", "proof.eq25.reading_b", "--level", "quick"]) == 0
+    assert main(["check", "theorem1", "definition.synchronization", "proof.eq27.reading_c", "--level", "quick"]) == 0
     out = capsys.readouterr().out.splitlines()
     heads = [line for line in out if line.startswith("== ")]
     assert [h.split(":")[0] for h in heads] == ["== paper claims", "== readings", "== findings"]

@@ -4,9 +4,14 @@ r"""The model identities (3), (4), the trace identities and the algebraic proof 
 * ``model.eq3``, ``model.eq4``, ``model.trace_kinetic``, ``model.trace_hat``, ``proof.eq15``, ``proof.eq17``,
   ``proof.eq25``, ``proof.eq26`` (paper): proved by sympy (:mod:`attsync_verify.analysis.symbolic`), with
   numeric samples within rounding (cases of kind ``algebraic-identity``, :mod:`.algebraic`).
-* ``proof.eq27`` (paper) and its readings b, d: proved (sympy term identity + (26)); reading c, the print read
-  literally, is violated exactly on the twisted ring:4 (kind ``exact-eq27``).
-* ``proof.eq25.reading_b``: the last equality of (25) term by term, violated exactly (kind ``exact-eq25-term``).
+* ``proof.eq27`` (paper) and its reading d: proved (sympy term identity + (26)); reading c, the print read
+  literally, is violated exactly on the twisted ring:4 (kind ``exact-eq27``). A reading stays only where its
+  statement says why the print admits it: the extracted (27) is the glyph sequence
+  ``tr[R_l^T R_i + R_i^T R_l - R_l^T R_i + R_i^T R_l R_j^T R_i]`` with one parenthesis pair detached from its place,
+  so the readings are the places of that pair (around the second ``R_l^T R_i + R_i^T R_l``: the paper's reading a;
+  around the whole second group, ``J`` included: d; around the first group or nowhere: c). The factor order is
+  printed, so "J S" (the former reading b) is not a reading; the sums of (25) are printed, so reading (25) term by
+  term (the former ``proof.eq25.reading_b``) is not one either.
 * ``proof.eq24.tree``, ``proof.eq28`` (paper): holds on samples; ``proof.eq28.conclusion``: conditional on
   Theorem 2's assumption (equilibria of (24) without it are not synchronized).
 
@@ -49,15 +54,13 @@ from .algebraic import (
     sweep,
 )
 
-__all__ = ["CLAIMS", "EQ3", "EQ4", "TRACE_KINETIC", "TRACE_HAT", "EQ15", "EQ17", "EQ24_TREE", "EQ25", "EQ25_B",
-           "EQ26", "EQ27", "EQ27_B", "EQ27_C", "EQ27_D", "EQ28", "EQ28_CONCLUSION", "GraphConfig",
-           "ExactConfiguration", "Eq25TermCase", "Eq27Case", "exact_equilibria", "exact_eq25_term_case",
-           "replay_exact_eq25_term", "replay_exact_eq27", "check_eq3", "check_eq4", "check_trace_kinetic",
-           "check_trace_hat", "check_eq15", "check_eq17", "check_eq24", "check_eq25", "check_eq25_termwise",
-           "check_eq26", "check_eq27", "check_eq27_reading_b", "check_eq27_reading_c", "check_eq27_reading_d",
-           "check_eq28", "check_eq28_conclusion"]
+__all__ = ["CLAIMS", "EQ3", "EQ4", "TRACE_KINETIC", "TRACE_HAT", "EQ15", "EQ17", "EQ24_TREE", "EQ25", "EQ26", "EQ27",
+           "EQ27_C", "EQ27_D", "EQ28", "EQ28_CONCLUSION", "GraphConfig", "ExactConfiguration", "Eq27Case",
+           "exact_equilibria", "replay_exact_eq27", "check_eq3", "check_eq4", "check_trace_kinetic", "check_trace_hat",
+           "check_eq15", "check_eq17", "check_eq24", "check_eq25", "check_eq26", "check_eq27", "check_eq27_reading_c",
+           "check_eq27_reading_d", "check_eq28", "check_eq28_conclusion"]
 
-TERM_KIND, EQ27_KIND = "exact-eq25-term", "exact-eq27"
+EQ27_KIND = "exact-eq27"
 
 
 def _rv(R: np.ndarray) -> list:
@@ -178,85 +181,6 @@ def check_eq25(budget: Budget, *, symbolic_proof_eq25_middle: ProofRecord,
     return replace(res, details={**res.details, "max_abs_lhs_on_equilibria": zero})
 
 
-# ============================================================================ (25) term by term, exactly
-#: rational rotations (quaternions) of the exact configuration of reading b of (25)
-EXACT_QUATERNIONS = ((1, 0, 0, 0), (1, 1, 0, 0), (1, 0, 1, 1))
-
-
-@dataclass(frozen=True)
-class Eq25TermCase:
-    """One term ``(l, i, j)`` (1-based, ``term = {"l": .., "i": .., "j": ..}``) of (25) read term by term, on
-    rotations from rational ``quaternions`` on a graph (1-based ``edges``), with its exact sides (strings)."""
-
-    quaternions: list
-    edges: list
-    term: dict
-    claim: str | None = None
-    lhs: str | None = None
-    printed: str | None = None
-    difference: str | None = None
-
-    def to_json(self) -> dict[str, Any]:
-        return {"kind": TERM_KIND, **case_json(self)}
-
-    def sides(self) -> tuple[Fraction, Fraction]:
-        """``skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i)`` and the printed ``1/4 tr[R_l^T R_i - R_l^T R_i R_j^T R_i]``,
-        exactly."""
-        try:
-            Rs = [exact.rotation_from_quaternion(q) for q in self.quaternions]
-            e0 = [(int(a) - 1, int(b) - 1) for a, b in self.edges]
-            key = tuple(int(self.term[k]) - 1 for k in "lij")
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{TERM_KIND} case: missing or malformed field {exc}") from None
-        terms = exact.eq25_terms(Rs, e0)
-        if key not in terms:
-            raise ConfigError(f"{TERM_KIND} case: term {self.term} is not (node, ordered pair) of the graph")
-        return terms[key]
-
-
-def exact_eq25_term_case(claim_id: str, quaternions: tuple = EXACT_QUATERNIONS,
-                         edges: tuple = ((1, 2), (2, 3))) -> Eq25TermCase:
-    """(25) reading b term by term, exactly: rotations from rational quaternions on a path; the term
-    ``(l, i, j)`` with the largest exact difference between the two sides."""
-    Rs = [exact.rotation_from_quaternion(q) for q in quaternions]
-    terms = exact.eq25_terms(Rs, [(a - 1, b - 1) for a, b in edges])
-    key, (lhs, printed) = max(terms.items(), key=lambda kv: abs(kv[1][0] - kv[1][1]))
-    return Eq25TermCase(claim=claim_id, quaternions=[list(map(str, q)) for q in quaternions],
-                        edges=[list(e) for e in edges], term={k: x + 1 for k, x in zip("lij", key, strict=True)},
-                        lhs=str(lhs), printed=str(printed), difference=str(lhs - printed))
-
-
-def replay_exact_eq25_term(data: dict) -> dict:
-    """Re-run a saved ``exact-eq25-term`` case: the two sides of its term, exactly (plain data)."""
-    try:
-        case = case_from_json(Eq25TermCase, data)
-    except (KeyError, TypeError) as exc:
-        raise ConfigError(f"{TERM_KIND} case: missing or malformed field {exc}") from None
-    lhs, printed = case.sides()
-    return {"claim": case.claim, "lhs": str(lhs), "printed": str(printed), "difference": str(lhs - printed),
-            "violated": lhs != printed, "certificate": "exact"}
-
-
-def check_eq25_termwise(budget: Budget, *, symbolic_proof_eq25_term_printed: ProofRecord,
-                        symbolic_proof_eq25_term_corrected: ProofRecord) -> ClaimResult:
-    """Reading b of (25): the last equality term by term. Exact: rational rotations on a path."""
-    claim = EQ25_B
-    case = exact_eq25_term_case(claim.id)
-    lhs, printed = case.sides()
-    details = {"symbolic": symbolic_proof_eq25_term_printed.as_json(),
-               "corrected_termwise": symbolic_proof_eq25_term_corrected.as_json()}
-    if lhs == printed:
-        return claim.result("inconclusive", samples=1, seed=budget.seed, details=details, message="no failing term")
-    term = ", ".join(str(case.term[k]) for k in "lij")
-    return claim.result("violated", samples=1, seed=budget.seed, certificate="exact",
-                        worst_margin=-abs(float(lhs - printed)), tolerance=0.0, counterexample=case.to_json(),
-                        details=details,
-                        message=f"exact: rotations from the rational quaternions {case.quaternions} on the path 1-2-3, "
-                                f"term (l, i, j) = ({term}): skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = "
-                                f"{lhs} but 1/4 tr[R_l^T R_i - R_l^T R_i R_j^T R_i] = {printed}. Term by term "
-                                "the identity needs R_l^T R_j (proved), not R_l^T R_i.")
-
-
 # ============================================================================ (27) and its readings
 @dataclass(frozen=True)
 class ExactConfiguration:
@@ -328,7 +252,6 @@ def replay_exact_eq27(data: dict) -> dict:
 #: the sympy proofs of (27) per reading (reading c has none: it does not vanish)
 EQ27_PROOFS: Mapping[str, tuple[str, ...]] = MappingProxyType({
     "a": ("proof.eq27.a_term", "proof.eq26.reindex"),
-    "b": ("proof.eq27.b_equals_a", "proof.eq27.a_term", "proof.eq26.reindex"),
     "d": ("proof.eq27.d_term", "proof.eq26.reindex")})
 
 
@@ -385,13 +308,6 @@ def _check_eq27(claim: Claim, budget: Budget, reading: str, proofs: tuple[ProofR
 def check_eq27(budget: Budget, *, symbolic_proof_eq27_a_term: ProofRecord, symbolic_proof_eq26_reindex: ProofRecord,
                reading: str = "a") -> ClaimResult:
     return _check_eq27(EQ27, budget, reading, (symbolic_proof_eq27_a_term, symbolic_proof_eq26_reindex))
-
-
-def check_eq27_reading_b(budget: Budget, *, symbolic_proof_eq27_b_equals_a: ProofRecord,
-                         symbolic_proof_eq27_a_term: ProofRecord, symbolic_proof_eq26_reindex: ProofRecord,
-                         reading: str = "b") -> ClaimResult:
-    return _check_eq27(EQ27_B, budget, reading,
-                       (symbolic_proof_eq27_b_equals_a, symbolic_proof_eq27_a_term, symbolic_proof_eq26_reindex))
 
 
 def check_eq27_reading_c(budget: Budget, *, reading: str = "c") -> ClaimResult:
@@ -477,7 +393,6 @@ def check_eq28_conclusion(budget: Budget) -> ClaimResult:
 
 # ============================================================================ the claims
 _ALGEBRAIC = MappingProxyType({KIND: guarded(KIND, replay_algebraic)})
-_EXACT_TERM = MappingProxyType({TERM_KIND: guarded(TERM_KIND, replay_exact_eq25_term)})
 _EXACT_27 = MappingProxyType({EQ27_KIND: guarded(EQ27_KIND, replay_exact_eq27), KIND: _ALGEBRAIC[KIND]})
 _METHOD_SYM = "sympy (quaternion-parametrised rotations, exact polynomial reduction) + numeric samples"
 _SV_LI_T = SV + r"(R_l^\top R_i)^{\vee\top}"      # skew_vee(R_l^T R_i)^T
@@ -556,15 +471,6 @@ EQ25 = Claim(
     method="sympy: middle step and corrected term identity; (26) relabelling; numeric samples", check=check_eq25,
     requires=("symbolic_proof_eq25_middle", "symbolic_proof_eq25_term_corrected", "symbolic_proof_eq26_reindex"),
     replayers=_ALGEBRAIC, mutants=(_DIRECTED,))
-EQ25_B = Claim(
-    id="proof.eq25.reading_b", source="reading", group="proof-steps", equation="(25)",
-    statement="reading b: the last equality of (25) term by term, skew_vee^T(R_l^T R_i) skew_vee(R_j^T R_i) = "
-              "1/4 tr[R_l^T R_i - R_l^T R_i R_j^T R_i] for each i, l, j",
-    latex=_SV_LI_T + _SV_JI + r"=\frac{1}{4}" + TR + r"\left[R_l^\top R_i-R_l^\top R_i R_j^\top R_i\right]\quad"
-          r"\forall i,l,j",
-    method="exact rational arithmetic (rotations from rational quaternions); sympy finds a non-zero residual",
-    check=check_eq25_termwise, requires=("symbolic_proof_eq25_term_printed", "symbolic_proof_eq25_term_corrected"),
-    replayers=_EXACT_TERM)
 EQ26 = Claim(
     id="proof.eq26", source="paper", group="proof-steps", equation="(26)",
     statement="sum_i sum_l sum_j tr(R_l^T R_j) = sum_i sum_l sum_j tr(R_l^T R_i) (undirected graph)",
@@ -578,23 +484,21 @@ EQ27 = Claim(
     method="sympy term identity + (26); numeric on general configurations and (24)-equilibria",
     check=check_eq27, requires=("symbolic_proof_eq27_a_term", "symbolic_proof_eq26_reindex"), replayers=_EXACT_27,
     mutants=(_LITERAL_27,))
-EQ27_B = Claim(
-    id="proof.eq27.reading_b", source="reading", group="proof-steps", equation="(27)",
-    statement="reading b: " + L.EQ27_READINGS["b"] + " sums to 0",
-    latex=SUM_ILJ + TR + r"\left[S-J\,S\right]=0,\quad " + S_IL + r",\ " + J_JI,
-    method="sympy (cyclic trace) + numeric", check=check_eq27_reading_b,
-    requires=("symbolic_proof_eq27_b_equals_a", "symbolic_proof_eq27_a_term", "symbolic_proof_eq26_reindex"),
-    replayers=_EXACT_27, mutants=(_LITERAL_27,))
 EQ27_C = Claim(
     id="proof.eq27.reading_c", source="reading", group="proof-steps", equation="(27)",
-    statement="reading c: " + L.EQ27_READINGS["c"] + " sums to 0",
+    statement="reading c: " + L.EQ27_READINGS["c"] + " sums to 0. The print admits it: the extracted (27) is the "
+              "glyph sequence tr[R_l^T R_i + R_i^T R_l - R_l^T R_i + R_i^T R_l R_j^T R_i] with its one parenthesis "
+              "pair detached from its place; put around the first group (or dropped) the pair changes nothing, and "
+              "this is the sequence as printed",
     latex=SUM_ILJ + TR + r"\left[S-R_l^\top R_i+R_i^\top R_l\,J\right]=0,\quad " + S_IL + r",\ " + J_JI,
     method="exact rational arithmetic on exact (24)-equilibria (antipodal trees, twisted ring:4) + numeric on sampled "
            "ones",
     check=check_eq27_reading_c, replayers=_EXACT_27)
 EQ27_D = Claim(
     id="proof.eq27.reading_d", source="reading", group="proof-steps", equation="(27)",
-    statement="reading d: " + L.EQ27_READINGS["d"] + " sums to 0",
+    statement="reading d: " + L.EQ27_READINGS["d"] + " sums to 0. The print admits it: the extracted (27) has one "
+              "parenthesis pair detached from its place; put around the whole second group, R_j^T R_i included, it "
+              "gives this reading (around the second R_l^T R_i + R_i^T R_l alone it gives the paper's, proof.eq27)",
     latex=SUM_ILJ + TR + r"\left[S-\left(R_l^\top R_i+R_i^\top R_l\,J\right)\right]=0,\quad " + S_IL + r",\ " + J_JI,
     method="sympy term identity + (26); numeric", check=check_eq27_reading_d,
     requires=("symbolic_proof_eq27_d_term", "symbolic_proof_eq26_reindex"), replayers=_EXACT_27,
@@ -618,5 +522,5 @@ EQ28_CONCLUSION = Claim(
     replayers=_ALGEBRAIC)
 
 #: the claims of this module, in the paper's order (the ledger orders the paper's by ``PAPER_ORDER``)
-CLAIMS = (EQ3, EQ4, TRACE_KINETIC, TRACE_HAT, EQ15, EQ17, EQ24_TREE, EQ25, EQ25_B, EQ26, EQ27, EQ27_B, EQ27_C,
-          EQ27_D, EQ28, EQ28_CONCLUSION)
+CLAIMS = (EQ3, EQ4, TRACE_KINETIC, TRACE_HAT, EQ15, EQ17, EQ24_TREE, EQ25, EQ26, EQ27, EQ27_C, EQ27_D, EQ28,
+          EQ28_CONCLUSION)
