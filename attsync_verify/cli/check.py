@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
 from ..ledger.claims import Budget, Claim, ClaimResult, all_claims, run_claims, select_claims
+from ..ledger.headlines import counterexample_counts
 from .progress import ProgressBar
 
 NAME = "check"
@@ -28,7 +29,9 @@ DEFAULT_SAMPLES = {"quick": 10, "default": 50, "thorough": 1000}
 
 
 def summary_line(rows: Sequence[ClaimResult]) -> str:
-    """``N claims: 3 proved, 2 violated (2 exact), ...`` for results ``rows``."""
+    """``N claims: 3 proved, 2 violated (2 exact), 1 distinct counterexample, ...`` for results ``rows`` (two rows
+    refuted by one saved case are one counterexample: :func:`~attsync_verify.ledger.headlines.counterexample_counts`).
+    """
     from collections import Counter
 
     c = Counter(r.verdict for r in rows)
@@ -39,6 +42,8 @@ def summary_line(rows: Sequence[ClaimResult]) -> str:
             if v == "violated":
                 cc = Counter(r.certificate for r in rows if r.verdict == "violated")
                 extra = " (" + ", ".join(f"{cc[k]} {k}" for k in ("exact", "numerical") if cc[k]) + ")"
+                d = counterexample_counts(rows)["distinct"]
+                extra += f", {d} distinct counterexample{'' if d == 1 else 's'}"
             parts.append(f"{c[v]} {v}{extra}")
     return f"{len(rows)} claims: " + ", ".join(parts)
 
@@ -77,6 +82,10 @@ def run(args: argparse.Namespace) -> int:
             cert = f" ({r.certificate})" if r.verdict == "violated" and r.certificate else ""
             print(f"{r.claim:<34} {r.verdict + cert:<29}{samples}{margin}  {r.message}".rstrip())
             crashed |= r.verdict == "error"
+    cx = counterexample_counts(results)
+    if cx["shared"]:
+        print(f"counterexamples: {cx['rows']} violated rows, {cx['distinct']} distinct counterexamples; one "
+              "counterexample refutes several claims: " + "; ".join(", ".join(g) for g in cx["shared"]))
     if json_path is not None:
         write_atomic(json_path, dumps([r.as_dict() for r in results], indent=1))
         print(f"wrote {json_path}")

@@ -14,14 +14,21 @@ holds the built-in table to that).
 ['theorem1', 'proof.eq23']
 >>> [f["claim"] for f in findings({"simulation.sim1"}, {"simulation"})]
 ['simulation.sim1']
+
+The summary counts violated rows and the distinct counterexamples behind them (:func:`counterexample_counts`):
+two claims refuted by one object (``theorem1`` and ``proof.tree.all_pairs``, both by the antipodal path 1-2-3)
+are two rows and one counterexample.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import json
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["Headline", "HEADLINES", "MIN_FINDINGS", "MAX_FINDINGS", "findings"]
+__all__ = ["Headline", "HEADLINES", "MIN_FINDINGS", "MAX_FINDINGS", "findings", "counterexample_key",
+           "counterexample_counts"]
 
 MIN_FINDINGS = 5
 MAX_FINDINGS = 10
@@ -68,3 +75,49 @@ def findings(claims: Iterable[str], sections: Iterable[str], *, table: tuple[Hea
     out = [{"claim": h.claim, "question": h.question, "section": h.section if h.section in secs else None}
            for h in table if h.claim in have]
     return out[:MAX_FINDINGS]
+
+
+#: the fields of a saved case that name who wrote it, not what the object is
+_WHO = ("claim",)
+
+
+def _field(row: Any, name: str) -> Any:
+    return row.get(name) if isinstance(row, Mapping) else getattr(row, name, None)
+
+
+def counterexample_key(counterexample: Mapping[str, Any]) -> str:
+    """What identifies a counterexample: its case without the claim that saved it (canonical JSON). Two rows
+    whose cases differ only in ``claim`` rest on one object.
+
+    >>> counterexample_key({"kind": "k", "claim": "a", "R": [1]}) == counterexample_key({"kind": "k", "claim": "b",
+    ...                                                                                   "R": [1]})
+    True
+    """
+    return json.dumps({k: v for k, v in counterexample.items() if k not in _WHO}, sort_keys=True, default=str)
+
+
+def counterexample_counts(rows: Iterable[Any], sources: Iterable[str] = ("paper", "reading", "finding")) -> dict:
+    """The violated rows of a ledger and the distinct counterexamples behind them, per source and in all:
+    ``{"by_source": {source: {"rows", "distinct"}}, "rows", "distinct", "shared": [[claim, ...], ...]}``, with
+    ``shared`` listing the groups of claims (two or more) refuted by one counterexample. ``rows`` are ledger rows
+    (:class:`~attsync_verify.ledger.schema.LedgerRow`) or their JSON dicts.
+
+    >>> rows = [{"claim": c, "source": "paper", "verdict": "violated", "counterexample": {"kind": "k", "claim": c}}
+    ...         for c in ("theorem1", "proof.tree.all_pairs")]
+    >>> c = counterexample_counts(rows)
+    >>> c["rows"], c["distinct"], c["shared"]
+    (2, 1, [['theorem1', 'proof.tree.all_pairs']])
+    """
+    groups: dict[str, list[tuple[str, str]]] = {}
+    for r in rows:
+        ce = _field(r, "counterexample")
+        if _field(r, "verdict") != "violated" or not isinstance(ce, Mapping):
+            continue
+        groups.setdefault(counterexample_key(ce), []).append((str(_field(r, "claim")),
+                                                              str(_field(r, "source") or "paper")))
+    by_source = {}
+    for src in sources:
+        keys = [k for k, members in groups.items() if any(s == src for _, s in members)]
+        by_source[src] = {"rows": sum(1 for k in keys for _, s in groups[k] if s == src), "distinct": len(keys)}
+    return {"by_source": by_source, "rows": sum(len(m) for m in groups.values()), "distinct": len(groups),
+            "shared": [[c for c, _ in members] for members in groups.values() if len(members) > 1]}

@@ -40,6 +40,7 @@ from ..io import dumps
 from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
 from ..ledger.evidence import EvidenceKind
 from ..ledger.evidence import registry as evidence_registry
+from ..ledger.headlines import counterexample_counts
 from ..ledger.headlines import findings as headline_findings
 from ..ledger.planner import StatusLine, execute, plan, section_result_row
 from ..ledger.schema import REPORT_SCHEMA_VERSION, ReportDocument, SchemaError
@@ -173,6 +174,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                       "note": "every check and section derives its random draws from the budget seed"},
             "jobs": config.jobs, "runtime_s": runtime, "summary": summary, "summary_by_source": by_source,
             "sections_summary": sec_summary,
+            "counterexamples": counterexample_counts(ledger, SOURCES),
             "exit_code": exit_code,
         },
         "findings": headline_findings([r["claim"] for r in ledger if r["verdict"] != "not-checked"],
