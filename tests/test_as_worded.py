@@ -261,3 +261,32 @@ def test_one_counterexample_refutes_four_paper_claims(refuted_rows):
     cx = counterexample_counts(refuted_rows.values())
     assert cx["rows"] == 4 and cx["distinct"] == 1
     assert sorted(cx["shared"][0]) == REFUTED
+
+
+# ----------------------------------------------------------------------------- the summary counts
+def test_check_cli_counts_distinct_counterexamples(capsys):
+    from attsync_verify.cli import main
+
+    assert main(["check", "theorem1", "proof.tree.all_pairs", "--level", "quick"]) == 0
+    out = capsys.readouterr().out
+    assert "2 claims: 2 violated (2 exact), 1 distinct counterexample" in out
+    assert "counterexamples: 2 violated rows, 1 distinct counterexamples; one counterexample refutes several claims: " \
+           "theorem1, proof.tree.all_pairs" in out
+
+
+def test_report_page_counts_distinct_counterexamples(refuted_rows):
+    from attsync_verify.ledger.schema import REPORT_SCHEMA_VERSION
+    from attsync_verify.report.render import render_html
+
+    rows = [r.as_dict() for r in refuted_rows.values()]
+    cx = counterexample_counts(rows)
+    doc = {"schema_version": REPORT_SCHEMA_VERSION, "kind": "attsync-verify-report",
+           "header": {"citation": "c", "toolkit_version": "0", "date": "d", "summary": {"violated": 4}, "budget": {},
+                      "machine": {}, "counterexamples": cx, "distinct_counterexamples": cx["distinct"]},
+           "ledger": {"claims": rows}, "sections": [], "reproducibility": {}}
+    html = render_html(doc)
+    assert "<th>distinct counterexamples</th>" in html
+    assert '<p id="counterexamples">4 violated rows rest on 1 distinct counterexamples' in html
+    para = html[html.index('<p id="counterexamples">'):]
+    para = para[:para.index("</p>")]
+    assert all(f"<code>{c}</code>" in para for c in REFUTED)

@@ -8,7 +8,9 @@ Document layout (``schema_version`` :data:`~attsync_verify.ledger.schema.REPORT_
      "header": {title, citation, doi, toolkit_version, git {revision, dirty}, date, machine {...},
                 level, budget {samples, seed, level}, seeds {...}, jobs, runtime_s,
                 summary {verdict: count}, summary_by_source {paper|reading|finding: {verdict: count}},
-                sections_summary {ok, error, skipped}, exit_code},
+                sections_summary {ok, error, skipped},
+                counterexamples {rows, distinct, by_source {src: {rows, distinct}}, shared [[claim, ...]]},
+                distinct_counterexamples, exit_code},
      "findings": [{claim, question, section}, ...] (the page opens with them: ledger/headlines.py),
      "ledger": {"claims": [ClaimResult.as_dict() + runtime_s, ...]},
      "sections": [{id, title, order, status "ok"|"error"|"skipped", runtime_s, error, traceback,
@@ -159,6 +161,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
         summary[r["verdict"]] += 1
         by_source[r.get("source") or "paper"][r["verdict"]] += 1
     sec_summary = {k: sum(1 for s in sections if s["status"] == k) for k in ("ok", "error", "skipped")}
+    # violated rows and the distinct counterexamples behind them (one saved case refuting two claims counts once)
+    counterexamples = counterexample_counts(ledger, SOURCES)
     exit_code = 1 if (summary["error"] or sec_summary["error"]) else 0
     runtime = time.perf_counter() - t_start
     report = {
@@ -174,7 +178,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                       "note": "every check and section derives its random draws from the budget seed"},
             "jobs": config.jobs, "runtime_s": runtime, "summary": summary, "summary_by_source": by_source,
             "sections_summary": sec_summary,
-            "counterexamples": counterexample_counts(ledger, SOURCES),
+            "counterexamples": counterexamples, "distinct_counterexamples": counterexamples["distinct"],
             "exit_code": exit_code,
         },
         "findings": headline_findings([r["claim"] for r in ledger if r["verdict"] != "not-checked"],
