@@ -35,6 +35,7 @@ from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.cyclic import BasinRow, Basins, TwistedProof, TwistedTable, basin_run, pool_basins
 from ..notation import skew_vee
+from ..schema import sampling_record
 
 __all__ = ["CLAIMS", "TWISTED", "SMALLEST", "REMARK", "SYNC_ANYWAY", "BASIN_CASE", "check_twisted_equilibrium",
            "check_smallest_stable", "check_remark", "check_sync_anyway", "replay_basin_case"]
@@ -149,6 +150,21 @@ def _basin_case(claim: Claim, worst: BasinRow) -> dict:
             "seed": worst.seed, "expected": worst.as_json()}
 
 
+def _proportion(res: ClaimResult, claim: Claim) -> ClaimResult:
+    """A sampled basin row says how it was sampled (:func:`~attsync_verify.ledger.schema.sampling_record`: random
+    Haar draws) without the 3/N bound: that bound is for zero failures in N draws, and these rows estimate a
+    proportion (some draws go each way) with its Wilson 95% interval, which the message states."""
+    if res.verdict != "holds-on-samples":
+        return res
+    N = int(res.samples or 0)
+    record = {**sampling_record("random", N, res.seed, claim.method), "failure_rate_upper_95": None,
+              "rule": "a proportion over N independent draws, with its Wilson 95% interval (in the message); not a "
+                      "zero-failure check, so no 3/N bound"}
+    msg = (f"{res.message.rstrip().rstrip('.')}. [N = {N} random draws, seed {res.seed}; sampled: {claim.method}; a "
+           "proportion with its Wilson 95% interval, not a zero-failure check: no 3/N bound]")
+    return replace(res, details={**res.details, "sampling": record}, message=msg)
+
+
 def _starts(basins: Basins, N: int) -> str:
     st = basins.settings
     return (f"{N} Haar-random starts on ring:{st.ns[0]}..{st.ns[-1]} at T = {', '.join(f'{t:g}' for t in st.delays)} s "
@@ -171,8 +187,8 @@ def check_remark(budget: Budget, *, basins: Basins, assumption_counted: bool = T
            f"(Wilson 95% [{lo_held:.3f}, {hi_held:.3f}]): it is rarely met, as the remark says; whether the starts "
            "that violate it synchronize anyway is the finding cyclic.sync_without_assumption")
     if hi_held < 0.5:
-        return claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=0.5 - hi_held,
-                            tolerance=0.5, details=details, message=msg)
+        return _proportion(claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=0.5 - hi_held,
+                                        tolerance=0.5, details=details, message=msg), claim)
     if lo_held > 0.5:
         worst = max(rows, key=lambda r: r.assumption_at_t0 / max(1, r.samples))
         return claim.result("violated", samples=N, seed=budget.seed, worst_margin=0.5 - lo_held, tolerance=0.5,
@@ -199,8 +215,8 @@ def check_sync_anyway(budget: Budget, *, basins: Basins, sync_counted: bool = Tr
     msg = (f"{_starts(basins, pool.starts)}: of the {N} that violate the assumption at t = 0, "
            f"{pool.synchronized_failed_at_t0} synchronize ({rate}, Wilson 95% [{lo_sync:.3f}, {hi_sync:.3f}])")
     if lo_sync > 0.5:
-        return claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=lo_sync - 0.5,
-                            tolerance=0.5, details=details, message=msg)
+        return _proportion(claim.result("holds-on-samples", samples=N, seed=budget.seed, worst_margin=lo_sync - 0.5,
+                                        tolerance=0.5, details=details, message=msg), claim)
     if hi_sync < 0.5:
         worst = min(rows, key=lambda r: r.synchronized_failed_at_t0 / max(1, r.failed_at_t0))
         return claim.result("violated", samples=N, seed=budget.seed, worst_margin=hi_sync - 0.5, tolerance=0.5,
