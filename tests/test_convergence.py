@@ -126,7 +126,7 @@ def test_conclusion_generic_holds_locally_up_to_20s_and_fails_for_an_unknown_del
     for claim in (K.STABLE_GENERIC, K.ANY_DELAY_GENERIC):
         ok = claim.check(QUICK, long_delays=delays)
         assert ok.verdict == "holds-on-samples" and "LOCAL" in ok.message
-        assert [f["kind"] for f in ok.details["families"]] == ["grid", "random"]
+        assert [f["kind"] for f in ok.details["families"]] == ["grid"] + ["random"] * len(cfg.runs)
         bad = _mutant(claim, long_delays=delays)     # gains designed for T = 1, actual delay 5 or 20 s
         assert bad.verdict == "violated" and bad.certificate == "numerical"
         assert bad.counterexample["delay"] in (5.0, 20.0) and bad.counterexample["abscissa"] > 0

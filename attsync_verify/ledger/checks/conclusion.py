@@ -157,9 +157,10 @@ def _verdict(claim: Claim, budget: Budget, ev: LongDelays, what: str) -> ClaimRe
                              "worst_final_angle_deg": worst_angle,
                              "max_omega": max(r.max_omega for r in runs), "delays": sorted({r.delay for r in runs})},
                "space": _space(ev), "sampling_kind": "mixed",
-               "families": [{"family": "linearizations on (network, delay) points", "kind": "grid", "N": len(rows)},
-                            {"family": "nonlinear runs from Haar-random attitudes", "kind": "random",
-                             "N": len(runs)}],
+               # one random family per delay (runs that share their network and delay; no bound pooled over them)
+               "families": [{"family": "linearizations on (network, delay) points", "kind": "grid", "N": len(rows)}]
+               + [{"family": f"Haar-random runs on the paper's tree at T = {d:g} s", "kind": "random",
+                   "N": sum(1 for r in runs if r.delay == d)} for d in sorted({r.delay for r in runs})],
                "scope": "local: linearization about synchronization (modulo the common rotation), exponential "
                         "stability iff every non-zero root has Re s < 0; nonlinear: a finite sample of runs, not a "
                         "proof"}
