@@ -196,6 +196,50 @@ def test_exact_nullity_of_the_90_degree_twisted_state():
     assert ce.exact_nullity_at_zero(ce.ball_blocks(ring(5), twisted={"q": 1, "axis": [0, 0, 1]})) is None
 
 
+def test_kernel_lemma_of_delta0_is_proved_and_its_mutant_fails():
+    from attsync_verify.analysis.symbolic.equilibria import twisted_kernel_proof
+
+    good, bad = twisted_kernel_proof(), twisted_kernel_proof(mutant=True)
+    assert good["verdict"] == "proved" and all(s["zero"] for s in good["steps"])
+    assert bad["verdict"] == "inconclusive" and not bad["steps"][0]["zero"]
+
+
+@pytest.mark.parametrize("n", range(3, 13))
+def test_twisted_nullity_is_the_nullity_of_delta0(n):
+    """The lemma's integer nullity per Fourier block against the SVD of the unsplit Delta(0), every winding,
+    about a tilted axis and at anisotropic inertia (the lemma says none of them matters at s = 0)."""
+    s = ring(n)
+    for q in [q for q in range(1, n) if 2 * q < n]:
+        blocks = ce.ball_blocks(s, twisted={"q": q, "axis": [0, 0, 1]})
+        per = ce.twisted_nullity(n, q)
+        total = sum(m * b.copies for m, b in zip(per, blocks, strict=True))
+        z = es.zero_root_reasons(s, eq.twisted_state(n, q, (1.0, -2.0, 0.5)))
+        assert z["nullity_of_Delta0"] == total == 5 + (n - 1) * (n == 4 * q)
+    assert ce.twisted_nullity(n, 0) == (3,) + (0,) * (n // 2)
+
+
+def test_twisted_nullity_agrees_with_the_exact_rank_at_ring4():
+    blocks = ce.ball_blocks(ring(4), twisted={"q": 1, "axis": [0, 0, 1]})
+    assert sum(m * b.copies for m, b in zip(ce.twisted_nullity(4, 1), blocks, strict=True)) == \
+        ce.exact_nullity_at_zero(blocks) == 8
+
+
+def test_stable_twisted_certificate_counts_the_exact_nullity_at_zero():
+    s = ring(5)
+    sp_ = es.twisted_spectrum(s, 1, count=1)
+    blocks = ce.ball_blocks(s, twisted={"q": 1, "axis": [0, 0, 1]})
+    ok = ce.certify_at_nullity(blocks, sp_["spectral_abscissa"], ce.twisted_nullity(5, 1))
+    assert ok["certified"] and ok["origin_per_block"] == [3, 1, 0] and ok["nullity"] == 5
+    # mutant: one zero root more expected in mode 0 than Delta(0)'s kernel has: not certified, and says why
+    wrong = ce.certify_at_nullity(blocks, sp_["spectral_abscissa"], (4, 1, 0))
+    assert not wrong["certified"] and "expected 6" in wrong["reason"]
+    cert = ec.twisted_certificate(s, 1, sp_)
+    assert cert["certified"] and cert["nullity"] == 5 and cert["kernel_lemma"] == "proved"
+    assert cert["axis"] == [0.0, 0.0, 1.0]
+    lemma = {"verdict": "inconclusive"}
+    assert not ec.twisted_certificate(s, 1, sp_, lemma=lemma)["certified"]
+
+
 # ------------------------------------------------------------------ CLI
 
 def _ring5_config(tmp_path):

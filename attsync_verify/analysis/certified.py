@@ -47,7 +47,7 @@ from .equilibria import ring_order, unit_axis
 
 __all__ = ["BallBlock", "ball_blocks", "krawczyk", "certify_root", "root_bound", "count_zeros",
            "certify_stable", "exact_nullity_at_zero", "certify_abscissa", "certify_synchronization",
-           "synchronization_blocks", "SYNC_MAX_BLOCK", "precision"]
+           "synchronization_blocks", "SYNC_MAX_BLOCK", "precision", "twisted_nullity", "certify_at_nullity"]
 
 
 @contextlib.contextmanager
@@ -507,6 +507,94 @@ def certify_abscissa(blocks: list[BallBlock], abscissa: float) -> dict:
             "segments": c["segments"]}
 
 
+def twisted_nullity(n: int, q: int) -> tuple[int, ...]:
+    """The exact nullity of ``Delta_k(0)`` per Fourier block ``k = 0 .. n // 2`` (one copy each) at the twisted
+    state of winding ``q`` on ``ring:n`` (``q = 0``: synchronization), for every axis, gain, inertia and delay.
+
+    The sympy lemma :func:`attsync_verify.analysis.symbolic.equilibria.twisted_kernel_proof` diagonalizes the
+    block at ``s = 0``: eigenvalues ``4 cos(pi q/n) sin(pi k/n) sin(pi (k -+ q)/n)`` and
+    ``4 cos(2 pi q/n) sin(pi k/n)^2``. For ``0 <= q < n/2`` these vanish exactly when ``k = 0`` (all three),
+    ``k = +-q mod n`` (one) and, when ``n = 4 q``, ``k != 0`` (the third): integer conditions, decided here.
+    The nullity is the structural one of the state: 3 (global rotation) at ``k = 0`` plus 1 per mode ``+-q``
+    (tilting the twist axis), with the 90-degree kernel of ``n = 4 q`` on top.
+
+    Parameters
+    ----------
+    n : int >= 3
+    q : int, ``0 <= q < n / 2``
+
+    Returns
+    -------
+    tuple of int, one per block of :func:`ball_blocks` (``twisted``), in its order
+
+    Examples
+    --------
+    >>> twisted_nullity(5, 1), twisted_nullity(4, 1), twisted_nullity(6, 0)
+    ((3, 1, 0), (3, 2, 1), (3, 0, 0, 0))
+    """
+    if n < 3 or not 0 <= q or not 2 * q < n:
+        raise ConfigError(f"a twisted state needs n >= 3 and 0 <= q < n/2, got n = {n}, q = {q}")
+    out = []
+    for k in range(n // 2 + 1):
+        if k == 0:
+            out.append(3)
+            continue
+        xy = int((k - q) % n == 0) + int((k + q) % n == 0) if q else 0
+        out.append(xy + int(n == 4 * q))
+    return tuple(out)
+
+
+def certify_at_nullity(blocks: list[BallBlock], abscissa: float, nullity: tuple[int, ...] | list[int]) -> dict:
+    """:func:`certify_abscissa`, and the roots counted in the small square around 0 (half-width ``delta / 2``)
+    equal to the exact nullity of ``Delta_b(0)``, block by block.
+
+    Why that closes the argument: a kernel of ``Delta_b(0)`` of dimension ``m`` makes ``det Delta_b`` vanish
+    at 0 to order at least ``m``; a count of exactly ``m`` in the square then says the zeros there are the zero
+    root of order exactly ``m`` (algebraic multiplicity = geometric: semisimple) and nothing else. The caller
+    supplies ``nullity`` from an exact argument (the graph Laplacian at synchronization, :func:`twisted_nullity`
+    at a twisted state); this function compares integers, nothing else.
+
+    Parameters
+    ----------
+    blocks : from :func:`ball_blocks`
+    abscissa : float < 0, the numerical abscissa of the non-zero roots
+    nullity : the exact nullity of ``Delta_b(0)`` per block (per copy)
+
+    Returns
+    -------
+    dict as :func:`certify_abscissa` plus ``nullity`` (total, with copies), ``origin_per_block`` and
+    ``reason`` (why not certified, or None)
+
+    Examples
+    --------
+    >>> from attsync_verify.sim.presets import preset
+    >>> c = certify_at_nullity(ball_blocks(preset("paper-sim2").system), -0.12, (1, 1, 1))
+    >>> c["certified"], c["zeros_at_origin"], c["nullity"]
+    (True, 3, 3)
+    >>> certify_at_nullity(ball_blocks(preset("paper-sim2").system), -0.12, (1, 1, 2))["certified"]
+    False
+    """
+    nullity = tuple(int(m) for m in nullity)
+    if len(nullity) != len(blocks):
+        raise ConfigError(f"{len(nullity)} nullities for {len(blocks)} blocks")
+    delta = 0.5 * abs(float(abscissa))
+    c = certify_stable(blocks, delta=delta)
+    per = [b["origin"] for b in c["blocks"]]
+    expected = sum(m * b.copies for m, b in zip(nullity, blocks, strict=True))
+    ok = bool(c["certified"] and tuple(per) == nullity)
+    if ok:
+        reason = None
+    elif c["zeros_in_half_plane"] is None:
+        reason = "a contour segment could not be resolved"
+    else:
+        reason = (f"{c['zeros_in_half_plane']} roots in Re s >= -{delta:.3g}, {c['zeros_at_origin']} in the square "
+                  f"around 0 (per block {per}); expected {expected} and {expected}, the exact nullity of Delta(0) "
+                  f"(per block {list(nullity)})")
+    return {"kind": "argument principle", "certified": ok, "delta": delta,
+            "zeros_in_half_plane": c["zeros_in_half_plane"], "zeros_at_origin": c["zeros_at_origin"],
+            "nullity": expected, "origin_per_block": per, "segments": c["segments"], "reason": reason}
+
+
 def synchronization_blocks(system: System) -> tuple[list[BallBlock], str]:
     """The ball blocks of ``det Delta`` at synchronization and the name of the split: Fourier modes
     (3 x 3) for a ring in label order with equal bodies (the twisted state of winding 0), else
@@ -566,10 +654,8 @@ def certify_synchronization(system: System, abscissa: float, *, max_block: int =
     out["split"] = split
     if size > max_block:
         return {**out, "reason": f"a {size} x {size} block is beyond the counted size {max_block}"}
-    c = certify_abscissa(blocks, abscissa)
-    ok = bool(c["certified"] and c["zeros_at_origin"] == 3)
-    reason = None if ok else (
-        "a contour segment could not be resolved" if c["zeros_in_half_plane"] is None else
-        f"{c['zeros_in_half_plane']} roots in Re s >= -{c['delta']:.3g}, {c['zeros_at_origin']} at 0 "
-        "(expected 3 and 3)")
-    return {**out, **c, "certified": ok, "reason": reason}
+    # the exact kernel of Delta(0) per block: the Laplacian's (nullity 1 on a connected graph) times the 3 axes
+    nullity = twisted_nullity(system.n, 0) if split == "Fourier modes" else \
+        (1, 1, 1) if split == "principal axes" else (3,)
+    c = certify_at_nullity(blocks, abscissa, nullity)
+    return {**out, **c}

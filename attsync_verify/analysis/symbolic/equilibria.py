@@ -32,7 +32,7 @@ import time
 
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-__all__ = ["twisted_equilibrium_proof", "TWISTED_LATEX"]
+__all__ = ["twisted_equilibrium_proof", "twisted_kernel_proof", "TWISTED_LATEX"]
 
 TWISTED_LATEX = (r"\text{on ring}:n,\ R_i = \exp\!\left(\tfrac{2\pi q i}{n} S(a)\right),\ \omega_i = 0 \ "
                  r"\Rightarrow\ \dot R_i = 0,\ \dot\omega_i = 0\quad \forall\, q \in \mathbb{Z},\ |a| = 1,\ "
@@ -125,3 +125,100 @@ def twisted_equilibrium_proof(*, mutant: bool = False) -> dict:
             "statement": ("on ring:n, R_i = exp(2 pi q i / n S(a)) with |a| = 1 and w_i = 0 is an equilibrium of "
                           "(1), (2), (6) for every n >= 3, integer q, gain, inertia and delay"),
             "latex": TWISTED_LATEX, "steps": steps, "runtime_s": round(time.perf_counter() - t0, 3)}
+
+
+# ---------------------------------------------------------------- the kernel of Delta(0) at a twisted state
+
+def _kernel_eigen_step(*, mutant: bool = False) -> dict:
+    """Fourier block of wavenumber phi about the twist axis e_z at s = 0, divided by k_P:
+    ``D = G(E) (1 - e^{i phi}) + G(E^T) (1 - e^{-i phi})`` with ``E = exp(alpha S(e_z))`` and
+    ``G(A) = (tr(A) I - A^T) / 2``. Its eigenvectors ``(1, i, 0)``, ``(1, -i, 0)``, ``e_z`` (independent, so D
+    is diagonalizable) with eigenvalues ``4 cos(alpha/2) sin(phi/2) sin((phi -+ alpha)/2)`` and
+    ``4 cos(alpha) sin(phi/2)^2``, written in the half angles u = alpha/2, w = phi/2."""
+    cu, su, cw, sw = sp.symbols("cu su cw sw", real=True)
+    j = sp.I
+    ca, sa = cu**2 - su**2, 2 * su * cu            # cos alpha, sin alpha
+    cp, spp = cw**2 - sw**2, 2 * sw * cw           # cos phi, sin phi
+    E = sp.Matrix([[ca, -sa, 0], [sa, ca, 0], [0, 0, 1]])
+
+    def G(A):
+        return (A.trace() * sp.eye(3) - A.T) / 2
+
+    om = cp + j * spp
+    omc = cp - j * spp
+    D = G(E) * (1 - om) + G(E.T) * (1 - omc)
+    sign = -1 if mutant else 1  # MUTANT: the first two eigenvalues swapped (a flipped sign)
+    pairs = [(sp.Matrix([1, j, 0]), 4 * cu * sw * (sw * cu - sign * cw * su)),
+             (sp.Matrix([1, -j, 0]), 4 * cu * sw * (sw * cu + sign * cw * su)),
+             (sp.Matrix([0, 0, 1]), 4 * ca * sw**2)]
+    gens = [cu, su, cw, sw]
+    Gb = sp.groebner([cu**2 + su**2 - 1, cw**2 + sw**2 - 1], *gens, order="grevlex")
+    rem = []
+    for v, lam in pairs:
+        for e in D * v - lam * v:
+            e = sp.expand(e)
+            for part in (sp.re(e), sp.im(e)):
+                part = sp.expand(part)
+                rem.append(sp.Integer(0) if part == 0 else sp.reduced(part, list(Gb.exprs), *gens)[1])
+    independent = sp.Matrix.hstack(*[v for v, _ in pairs]).det() != 0
+    return {"step": "eigenvectors", "statement": (
+        "D(alpha, phi) v = lambda v for v = (1, i, 0), (1, -i, 0), e_z with lambda = 4 cos(alpha/2) sin(phi/2) "
+        "sin((phi - alpha)/2), 4 cos(alpha/2) sin(phi/2) sin((phi + alpha)/2), 4 cos(alpha) sin(phi/2)^2, modulo "
+        "cos^2 + sin^2 = 1 of the half angles; the three vectors are independent"),
+        "residuals": [str(r) for r in rem], "independent": bool(independent),
+        "zero": all(r == 0 for r in rem) and bool(independent)}
+
+
+def _kernel_frame_step() -> dict:
+    """``G(Q A Q^T) - Q G(A) Q^T = (tr(A Q^T Q) I - tr(A) Q Q^T) / 2`` for generic 3 x 3 Q, A: zero for an
+    orthogonal Q, so
+    the block about the axis ``a = Q e_z`` is ``Q D Q^T`` and has the same nullity."""
+    Q = sp.Matrix(3, 3, sp.symbols("q0:9", real=True))
+    A = sp.Matrix(3, 3, sp.symbols("x0:9", real=True))
+
+    def G(M):
+        return (M.trace() * sp.eye(3) - M.T) / 2
+
+    res = sp.expand(G(Q * A * Q.T) - Q * G(A) * Q.T
+                    - ((A * Q.T * Q).trace() * sp.eye(3) - A.trace() * Q * Q.T) / 2)
+    return {"step": "frame", "statement": "G(Q A Q^T) = Q G(A) Q^T for every orthogonal Q (residual "
+            "G(QAQ^T) - Q G(A) Q^T - (tr(A Q^T Q) I - tr(A) Q Q^T)/2 = 0 for generic Q, A): any twist axis has "
+            "the blocks of e_z conjugated by a rotation", "residuals": [str(r) for r in res],
+            "zero": all(r == 0 for r in res)}
+
+
+def twisted_kernel_proof(*, mutant: bool = False) -> dict:
+    """The exact kernel of ``Delta(0)`` at every twisted ring state: per Fourier block, its nullity.
+
+    At ``s = 0`` the characteristic matrix of the linearization about ``twisted:q`` on ``ring:n`` (Fourier
+    block ``k``, wavenumber ``phi = 2 pi k / n``) is ``k_P D(alpha, phi)`` with ``alpha = 2 pi q / n``: the
+    inertia, ``k_v``, ``K_D,i``, ``P_i`` and the delay do not enter. The steps prove (sympy, exactly) that ``D``
+    is diagonalizable with eigenvalues ``4 cos(alpha/2) sin(phi/2) sin((phi -+ alpha)/2)`` and
+    ``4 cos(alpha) sin(phi/2)^2``, for every axis. With ``0 < q < n/2``: ``cos(pi q / n) != 0``;
+    ``sin(pi k / n) = 0`` iff ``n | k``; ``sin(pi (k -+ q) / n) = 0`` iff ``n | k -+ q``; ``cos(2 pi q / n) = 0``
+    iff ``n = 4 q``. So block ``k`` has nullity ``3`` at ``k = 0``, ``1`` at ``k = +-q`` and ``0`` elsewhere,
+    plus ``1`` for every ``k != 0`` when ``n = 4 q`` (:func:`attsync_verify.analysis.certified.twisted_nullity`).
+
+    Parameters
+    ----------
+    mutant : bool
+        Swap the first two eigenvalues (a flipped sign): the proof must fail.
+
+    Returns
+    -------
+    dict ``verdict`` (``"proved"`` | ``"inconclusive"``), ``statement``, ``steps``, ``runtime_s``
+
+    Examples
+    --------
+    >>> twisted_kernel_proof()["verdict"], twisted_kernel_proof(mutant=True)["verdict"]
+    ('proved', 'inconclusive')
+    """
+    t0 = time.perf_counter()
+    steps = [_kernel_eigen_step(mutant=mutant), _kernel_frame_step()]
+    ok = all(s["zero"] for s in steps)
+    return {"verdict": "proved" if ok else "inconclusive",
+            "statement": ("at twisted:q on ring:n, Delta(0) restricted to Fourier block k is "
+                          "k_P D(2 pi q/n, 2 pi k/n), diagonalizable with eigenvalues "
+                          "4 cos(pi q/n) sin(pi k/n) sin(pi (k -+ q)/n) and "
+                          "4 cos(2 pi q/n) sin(pi k/n)^2, for every axis, gain, inertia and delay"),
+            "steps": steps, "runtime_s": round(time.perf_counter() - t0, 3)}

@@ -7,13 +7,21 @@ Claims
 (``certificate: exact``). It contradicts "synchronization for every initial condition" without
 Theorem 2's assumption: a run started there never synchronizes.
 
-``cyclic.smallest_stable_twisted`` (finding): the smallest ring with a locally stable twisted state
-at the paper's gains under the rule, at every delay of {0.5, 1, 2, 4} s, with ring:3 and ring:4
-classified. Every verdict is certified: stable by an argument-principle count and unstable by a
-Krawczyk enclosure in ball arithmetic, degenerate by the exact rational rank of ``Delta(0)`` (a
-kernel beyond the 5 symmetry directions: not exponentially stable modulo symmetry):
-``certificate: exact``. "Locally stable" means: every non-zero root in ``Re s < 0`` and the zero
-roots exactly those of the manifold of equilibria.
+``cyclic.smallest_stable_twisted`` (finding): for the twist axis ``e_z``, the smallest ring whose
+linearization about a twisted state decides that it is locally stable, at the paper's gains under the
+rule, at every delay of {0.5, 1, 2, 4} s, with ring:3 and ring:4 classified. Every verdict is certified:
+unstable by a Krawczyk enclosure of a root in ``Re s > 0``; stable by an argument-principle count in
+ball arithmetic of the roots in ``Re s >= -delta`` that finds only those in the square of half-width
+``delta / 2`` around 0, as many there, block by block, as the exact nullity of ``Delta(0)``
+(:func:`~attsync_verify.analysis.certified.twisted_nullity`, resting on the sympy lemma
+:func:`~attsync_verify.analysis.symbolic.equilibria.twisted_kernel_proof`): a kernel of dimension m
+makes ``det Delta`` vanish to order >= m at 0, so a count of m says the roots there are exactly the
+symmetry zeros, semisimple; degenerate by the exact rational rank of ``Delta(0)`` (a kernel beyond the
+5 symmetry directions: the linearization does not decide). ``certificate: exact``. "Decides stable"
+means: every non-zero root in ``Re s < 0`` and the zero roots exactly those of the manifold of
+equilibria. ring:4 is degenerate, so the claim says "whose linearization decides": it does not say that
+ring:4's twisted state is unstable. Other axes are not certified (with the paper's anisotropic H the
+spectrum depends on the axis).
 
 ``theorem2.remark_restrictive`` (paper): the remark after Theorem 2 calls its assumption "somewhat
 restrictive". Measured meaning: Haar-random starts on rings rarely meet it at t = 0, yet most of
@@ -27,9 +35,20 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from ...analysis import certified as ce
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
-from ..evidence.cyclic import BasinRow, Basins, TwistedProof, TwistedTable, basin_run, pool_basins
+from ..evidence.base import freeze
+from ..evidence.cyclic import (
+    BasinRow,
+    Basins,
+    CountCertificate,
+    TwistedProof,
+    TwistedRow,
+    TwistedTable,
+    basin_run,
+    pool_basins,
+)
 from ..notation import skew_vee
 
 __all__ = ["CLAIMS", "TWISTED", "SMALLEST", "REMARK", "BASIN_CASE", "check_twisted_equilibrium",
@@ -64,22 +83,52 @@ def check_twisted_equilibrium(budget: Budget, *, twisted_proof: TwistedProof,
 
 # ---------------------------------------------------------------- cyclic.smallest_stable_twisted
 
-def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTable,
-                          certificates: bool = True) -> ClaimResult:
+def _stable_problems(row: TwistedRow, lemma_proved: bool, nullity_offset: int) -> list[str]:
+    """Why the stable verdict of ``row`` is not certified ([] when it is): the argument-principle count must
+    hold, and the roots it finds in the square around 0 must be, block by block, the exact nullity of
+    ``Delta(0)`` (:func:`~attsync_verify.analysis.certified.twisted_nullity`, from the sympy lemma)."""
+    cert = row.certificate
+    name = f"ring:{row.n} q={row.q} T={row.delay}"
+    if not isinstance(cert, CountCertificate) or not cert.certified:
+        return [f"{name}: stable not certified"]
+    expected = list(ce.twisted_nullity(row.n, row.q))
+    expected[0] += nullity_offset
+    out = []
+    if list(cert.origin_per_block) != expected:
+        out.append(f"{name}: {list(cert.origin_per_block)} roots in the square around 0 per block, the exact nullity "
+                   f"of Delta(0) is {expected}")
+    if not lemma_proved:
+        out.append(f"{name}: the lemma on the kernel of Delta(0) is not proved")
+    return out
+
+
+def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTable, certificates: bool = True,
+                          nullity_offset: int = 0, kernel_mutant: bool = False) -> ClaimResult:
     """``certificates=False`` reads the rows without their certificates (a mutant: an estimate never
-    certifies a verdict)."""
+    certifies a verdict); ``nullity_offset`` miscounts the exact nullity of ``Delta(0)`` in mode 0 (a mutant:
+    the roots at 0 are then not the symmetry zeros); ``kernel_mutant`` uses the deliberately wrong lemma on the
+    kernel of ``Delta(0)`` (a mutant: the proof fails, so no stable verdict is certified)."""
     del budget  # the classification is the same at every level (it decides the verdict)
     claim = SMALLEST
     table = twisted_classification
     rows = table.rows if certificates else tuple(replace(r, certificate=None) for r in table.rows)
+    lemma = table.kernel_lemma
+    if kernel_mutant:
+        from ...analysis.symbolic.equilibria import twisted_kernel_proof  # sympy: only for the mutant
+
+        lemma = freeze(twisted_kernel_proof(mutant=True))
+    lemma_proved = lemma is not None and lemma["verdict"] == "proved"
     per_delay: dict[str, int | None] = {}
     problems = []
     for T in table.delays:
         at = [r for r in rows if r.delay == T]
         stable = sorted(r.n for r in at if r.verdict == "stable")
         per_delay[str(T)] = min(stable) if stable else None
-        problems += [f"ring:{r.n} q={r.q} T={T}: {r.verdict} not certified" for r in at
-                     if r.certificate is None or not r.certificate.certified]
+        for r in at:
+            if r.verdict == "stable":
+                problems += _stable_problems(r, lemma_proved, nullity_offset)
+            elif r.certificate is None or not r.certificate.certified:
+                problems.append(f"ring:{r.n} q={r.q} T={T}: {r.verdict} not certified")
     ring3 = [r for r in rows if r.n == 3]
     ring4 = [r for r in rows if r.n == 4]
     details: dict = {
@@ -87,10 +136,16 @@ def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTabl
         "ring3": "unstable at every delay (certified real root > 0)" if all(
             r.verdict == "unstable" for r in ring3) else "not unstable everywhere",
         "ring4": ("degenerate at every delay: edge angle 90 deg, extra zero roots beyond the 5 of symmetry; the "
-                  "other roots are in the left half plane" if all(r.verdict == "degenerate" for r in ring4)
-                  else "not degenerate everywhere"),
+                  "other roots are in the left half plane; the linearization does not decide it"
+                  if all(r.verdict == "degenerate" for r in ring4) else "not degenerate everywhere"),
         "gains": "paper's (k_v = 5, k_P = 20, P = 5 I, H of the paper), K_D,i = T k_P |N_i| I",
-        "axis": "e_z (frame of the inertias)"}
+        "axis": ("the twist axis e_z only (frame of the inertias): with the paper's anisotropic H the spectrum depends "
+                 "on the axis, and other axes are not certified"),
+        "decides": ("stable: every non-zero root in Re s < -delta (argument-principle count) and the roots in the "
+                    "square |Re s|, |Im s| <= delta / 2 exactly the exact nullity of Delta(0), which is the 5 "
+                    "symmetry directions; unstable: a certified root in Re s > 0; degenerate (the linearization does "
+                    "not decide): an exact kernel of Delta(0) beyond the symmetry"),
+        "kernel_lemma": None if lemma is None else {"verdict": lemma["verdict"], "statement": lemma["statement"]}}
     if problems:
         return claim.result("inconclusive", details={**details, "problems": problems},
                             message="; ".join(problems[:3]))
@@ -100,12 +155,15 @@ def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTabl
                             message=f"no common smallest ring with a stable twisted state: {per_delay}")
     n = found.pop()
     worst = max(r.spectral_abscissa for r in rows if r.n == n and r.verdict == "stable")
+    null = next(r.certificate.nullity for r in rows if r.n == n and isinstance(r.certificate, CountCertificate))
     return claim.result("proved", certificate="exact", samples=len(rows), worst_margin=-worst, details=details,
-                        message=(f"ring:{n} (q = 1, edge angle {360 / n:g} deg) is the smallest ring with a locally "
-                                 f"stable twisted state at T = {', '.join(per_delay)} s (largest abscissa "
-                                 f"{worst:.4g}; certified by an argument-principle count); ring:3 q=1 is unstable "
-                                 f"(certified root > 0), ring:4 q=1 degenerate (90 deg edges: Delta(0) has nullity "
-                                 "8 > 5 exactly)"))
+                        message=(f"for the twist axis e_z: ring:{n} (q = 1, edge angle {360 / n:g} deg) is the "
+                                 "smallest ring whose linearization decides that a twisted state is locally stable, "
+                                 f"at T = {', '.join(per_delay)} s (largest abscissa {worst:.4g}; certified by an "
+                                 f"argument-principle count, its {null} roots at 0 exactly the nullity of Delta(0), "
+                                 "the symmetry directions); ring:3 q=1 is unstable (certified root > 0); ring:4 q=1 is "
+                                 "degenerate (90 deg edges: Delta(0) has nullity 8 > 5 exactly), which its "
+                                 "linearization does not decide"))
 
 
 # ---------------------------------------------------------------- theorem2.remark_restrictive
@@ -172,14 +230,23 @@ TWISTED = Claim(
                         "reduce to 0"),))
 SMALLEST = Claim(
     id="cyclic.smallest_stable_twisted", source="finding", group="stability", equation="Thm 2",
-    statement="finding: the smallest ring with a locally stable twisted state at the paper's gains under the rule "
-              "(T = 0.5, 1, 2, 4 s); ring:3 and ring:4 classified",
-    latex=r"\min\{n : \exists q,\ \alpha(\text{twisted}_{n,q}) < 0\}",
+    statement="finding: for the twist axis e_z, the smallest ring whose linearization about a twisted state decides "
+              "that it is locally stable, at the paper's gains under the rule (T = 0.5, 1, 2, 4 s); ring:3 and "
+              "ring:4 classified (ring:4 is degenerate: its linearization does not decide it)",
+    latex=(r"\min\{n : \exists q,\ \alpha(\text{twisted}_{n,q}, a = e_z) < 0,\ "
+           r"\#\{\text{roots near } 0\} = \dim\ker\Delta(0) = 5\}"),
     method="spectra of the linearization about each twisted state (exact Fourier split), certified in ball "
-           "arithmetic (Krawczyk enclosure for unstable, argument-principle count for stable)",
+           "arithmetic (Krawczyk enclosure for unstable; for stable, an argument-principle count whose roots near 0 "
+           "equal the exact nullity of Delta(0) from a sympy lemma; the exact rank of Delta(0) for degenerate)",
     check=check_smallest_stable, requires=("twisted_classification",),
     mutants=(Mutant("the certificates dropped", {"certificates": False}, expect=("inconclusive",),
-                    why="the numerical spectra alone: an estimate never certifies a verdict, so nothing is proved"),))
+                    why="the numerical spectra alone: an estimate never certifies a verdict, so nothing is proved"),
+             Mutant("the nullity of Delta(0) miscounted", {"nullity_offset": 1}, expect=("inconclusive",),
+                    why="one more zero root expected in mode 0 than the lemma gives: the roots counted near 0 are "
+                        "then not the symmetry zeros, so the stable verdict is not certified"),
+             Mutant("the kernel lemma with a flipped sign", {"kernel_mutant": True}, expect=("inconclusive",),
+                    why="the eigenvalues of Delta_k(0) swapped: sympy does not reduce the residuals to 0, the nullity "
+                        "is unproved and no stable verdict is certified")))
 REMARK = Claim(
     id="theorem2.remark_restrictive", source="paper", group="theorems", equation="Thm 2 (remark)",
     statement="the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "

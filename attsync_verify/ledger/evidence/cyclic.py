@@ -46,7 +46,8 @@ from .stability import paper_on, record_as
 __all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TABLE_LEVELS", "BASIN_LEVELS", "TwistedProof", "KrawczykCertificate",
            "CountCertificate", "RankCertificate", "TwistedRow", "TwistedTable", "BasinRow", "BasinPool",
            "BasinSettings", "Basins", "SearchCase", "SettledRun", "CatalogueEntry", "Catalogue", "wilson",
-           "pool_basins", "basin_stream", "basin_run", "twisted_row", "twisted_certificate", "final_state",
+           "pool_basins", "basin_stream", "basin_run", "twisted_row", "twisted_certificate", "kernel_lemma",
+           "final_state",
            "settled_runs", "catalogue_entry", "KINDS"]
 
 TWISTED_DELAYS = (0.5, 1.0, 2.0, 4.0)
@@ -108,8 +109,11 @@ class KrawczykCertificate:
 @dataclass(frozen=True)
 class CountCertificate:
     """A stable verdict certified: the argument principle counts the roots in ``Re s >= -delta`` (``delta`` is
-    half the abscissa's size) and finds only those at 0
-    (:func:`~attsync_verify.analysis.certified.certify_abscissa`)."""
+    half the abscissa's size) and finds only those in the square of half-width ``delta / 2`` around 0, as many
+    there, block by block, as the exact nullity of ``Delta(0)`` (``nullity``: the structural kernel of the
+    state, :func:`~attsync_verify.analysis.certified.twisted_nullity`, resting on the sympy lemma whose verdict
+    is ``kernel_lemma``), so the roots at 0 are exactly the symmetry zeros, semisimple
+    (:func:`~attsync_verify.analysis.certified.certify_at_nullity`). ``axis``: the one twist axis certified."""
 
     kind: str
     certified: bool
@@ -117,9 +121,14 @@ class CountCertificate:
     zeros_in_half_plane: int | None
     zeros_at_origin: int | None
     segments: int
+    nullity: int
+    origin_per_block: tuple[int | None, ...]
+    kernel_lemma: str
+    axis: tuple[float, ...]
+    reason: str | None
 
     def as_json(self) -> dict:
-        return asdict(self)
+        return {**asdict(self), "origin_per_block": list(self.origin_per_block), "axis": list(self.axis)}
 
 
 @dataclass(frozen=True)
@@ -174,11 +183,14 @@ class TwistedRow:
 
 @dataclass(frozen=True)
 class TwistedTable:
-    """Rows (one per ring, winding and delay) of twisted-state spectra; ``delays`` and ``ns`` run."""
+    """Rows (one per ring, winding and delay) of twisted-state spectra (twist axis ``e_z``); ``delays`` and ``ns``
+    run; ``kernel_lemma``: the record of the sympy lemma on the kernel of ``Delta(0)`` the stable certificates
+    rest on."""
 
     rows: tuple[TwistedRow, ...]
     delays: tuple[float, ...]
     ns: tuple[int, ...]
+    kernel_lemma: FrozenDict | None = None   # the sympy lemma the stable certificates rest on (when certified)
 
     def at(self, n: int, q: int, delay: float) -> TwistedRow | None:
         """The row of ``twisted:q`` on ``ring:n`` at ``delay`` (None when the table has none)."""
@@ -195,8 +207,17 @@ class TwistedTable:
         return tuple(sorted({(r.n, r.q) for r in self.rows if r.verdict == "stable"}))
 
 
-def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike) -> Certificate:
-    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": np.asarray(axis, dtype=float).tolist()})
+def kernel_lemma() -> FrozenDict:
+    """The sympy lemma behind :func:`~attsync_verify.analysis.certified.twisted_nullity` (its record)."""
+    from ...analysis.symbolic.equilibria import twisted_kernel_proof  # sympy: imported where it is used
+
+    return freeze(twisted_kernel_proof())
+
+
+def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike,
+                 lemma: Mapping[str, Any] | None) -> Certificate:
+    ax = np.asarray(axis, dtype=float).tolist()
+    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": ax})
     verdict = spectrum["verdict"]
     if verdict == "unstable":
         r0 = spectrum["rightmost_roots"][0]
@@ -205,18 +226,26 @@ def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: Arra
         return KrawczykCertificate(kind="krawczyk", certified=bool(k["certified"] and k["re_lower"] > 0),
                                    enclosure=None if enc is None else tuple(enc), re_lower=k.get("re_lower"))
     if verdict == "stable":
-        return record_as(CountCertificate, ce.certify_abscissa(blocks, spectrum["spectral_abscissa"]))
+        c = ce.certify_at_nullity(blocks, spectrum["spectral_abscissa"], ce.twisted_nullity(system.n, q))
+        lemma = kernel_lemma() if lemma is None else lemma
+        proved = lemma["verdict"] == "proved"
+        return record_as(CountCertificate, c, certified=bool(c["certified"] and proved), kernel_lemma=lemma["verdict"],
+                         origin_per_block=tuple(c["origin_per_block"]), axis=tuple(float(x) for x in ax),
+                         reason=c["reason"] if proved else "the lemma on the kernel of Delta(0) is not proved")
     # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
     nullity = ce.exact_nullity_at_zero(blocks)
     return RankCertificate(kind="exact rank of Delta(0)", nullity=nullity,
                            certified=bool(nullity is not None and nullity > spectrum["zero_roots"]["symmetry"]))
 
 
-def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike = (0.0, 0.0, 1.0)) -> dict:
+def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike = (0.0, 0.0, 1.0), *,
+                        lemma: Mapping[str, Any] | None = None) -> dict:
     """A ball-arithmetic certificate of the verdict of ``spectrum`` (from
     :func:`~attsync_verify.analysis.equilibrium_stability.twisted_spectrum` of ``twisted:q`` about ``axis``):
     a Krawczyk enclosure of the rightmost root when unstable, an argument-principle count of the roots in
-    ``Re s >= abscissa / 2`` when stable, the exact rank of ``Delta(0)`` when degenerate (plain data).
+    ``Re s >= abscissa / 2`` when stable (the roots in the small square around 0 as many as the exact nullity of
+    ``Delta(0)``), the exact rank of ``Delta(0)`` when degenerate (plain data). It covers the one twist axis
+    ``axis``: with anisotropic inertias other axes have other spectra.
 
     Needs the exact Fourier split (:func:`~attsync_verify.analysis.certified.ball_blocks`: a ring in label
     order with equal bodies); raises ConfigError otherwise.
@@ -230,6 +259,7 @@ def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axi
         the spectrum record of ``twisted:q`` about ``axis``.
     axis : (3,)
         the twist axis (default ``e_z``).
+    lemma : the record of :func:`kernel_lemma` (computed here when not given).
 
     Returns
     -------
@@ -245,10 +275,11 @@ def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axi
     >>> c["kind"], c["certified"]
     ('krawczyk', True)
     """
-    return _certificate(system, q, spectrum, axis).as_json()
+    return _certificate(system, q, spectrum, axis, lemma).as_json()
 
 
-def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck: bool = True) -> TwistedRow:
+def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck: bool = True,
+                lemma: Mapping[str, Any] | None = None) -> TwistedRow:
     """The spectrum of ``twisted:q`` on ``ring:n`` at the paper's gains under the rule.
 
     ``certify``: add a ball-arithmetic certificate (a Krawczyk enclosure of the rightmost root when
@@ -270,15 +301,16 @@ def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck:
         rightmost_root=None if r0 is None else (r0["re"], r0["im"]), zero_roots=zero["count"],
         symmetry_zero_roots=zero["symmetry"], extra_zero_roots=zero["extra"],
         zero_root_reasons=tuple(freeze(dict(r)) for r in zero["reasons"]),
-        certificate=_certificate(system, q, out, (0.0, 0.0, 1.0)) if certify and r0 is not None else None)
+        certificate=_certificate(system, q, out, (0.0, 0.0, 1.0), lemma) if certify and r0 is not None else None)
 
 
 def _twisted_rows(ns: tuple[int, ...], delays: tuple[float, ...], *, certify: bool,
-                  progress: Callable[[float], None], recheck: bool = True) -> tuple[TwistedRow, ...]:
+                  progress: Callable[[float], None], recheck: bool = True,
+                  lemma: Mapping[str, Any] | None = None) -> tuple[TwistedRow, ...]:
     todo = [(n, q, T) for T in delays for n in ns for q in range(1, n) if 2 * q < n]
     rows = []
     for k, (n, q, T) in enumerate(todo):
-        rows.append(twisted_row(n, q, T, certify=certify, recheck=recheck))
+        rows.append(twisted_row(n, q, T, certify=certify, recheck=recheck, lemma=lemma))
         progress((k + 1) / len(todo))
     return tuple(rows)
 
@@ -293,8 +325,9 @@ def compute_proof(budget: Budget, progress: Callable[[float], None]) -> TwistedP
 def compute_classification(budget: Budget, progress: Callable[[float], None]) -> TwistedTable:
     del budget  # the same at every level: it decides a verdict
     ns = (3, 4, 5)
-    return TwistedTable(rows=_twisted_rows(ns, TWISTED_DELAYS, certify=True, progress=progress),
-                        delays=TWISTED_DELAYS, ns=ns)
+    lemma = kernel_lemma()
+    return TwistedTable(rows=_twisted_rows(ns, TWISTED_DELAYS, certify=True, progress=progress, lemma=lemma),
+                        delays=TWISTED_DELAYS, ns=ns, kernel_lemma=lemma)
 
 
 @dataclass(frozen=True)
