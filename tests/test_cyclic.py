@@ -379,3 +379,57 @@ def test_section_schema_at_the_quick_level(quick_report):
     assert content["values"]["ring4_nullity"] == 8 and content["cases"]
 
 
+
+
+# ------------------------------------------------------------------ the twisted claims on their own evidence
+
+@pytest.fixture(scope="module")
+def classification():
+    from attsync_verify.ledger.budget import Budget
+
+    return ec.compute_classification(Budget(), lambda f: None)
+
+
+@pytest.fixture(scope="module")
+def ring4_evidence():
+    from attsync_verify.ledger.budget import Budget
+
+    return ec.compute_ring4(Budget(), lambda f: None)
+
+
+def test_smallest_stable_states_its_axis_and_checks_the_nullity(classification):
+    from attsync_verify.ledger.budget import Budget
+
+    b = Budget()
+    res = cc.check_smallest_stable(b, twisted_classification=classification)
+    assert res.verdict == "proved" and res.certificate == "exact"
+    assert res.message.startswith("for the twist axis e_z") and "linearization decides" in res.message
+    assert "e_z" in cc.SMALLEST.statement and "linearization" in cc.SMALLEST.statement
+    r5 = classification.at(5, 1, 1.0)
+    assert r5.certificate.origin_per_block == (3, 1, 0) and r5.certificate.nullity == 5
+    for m in cc.SMALLEST.mutants:
+        out = cc.check_smallest_stable(b, twisted_classification=classification, **m.variant)
+        assert out.verdict in m.expect, m.name
+    miscount = cc.check_smallest_stable(b, twisted_classification=classification, nullity_offset=1)
+    assert "exact nullity of Delta(0) is [4, 1, 0]" in miscount.message
+
+
+def test_ring4_curve_lowers_the_potential_exactly_and_its_runs_leave(ring4_evidence):
+    from attsync_verify.ledger.budget import Budget
+    from attsync_verify.ledger.claims import run_claim
+
+    for t in (-0.3, -0.01, 0.2):
+        R = ec.ring4_curve_state(t)
+        rel = np.swapaxes(R[[1, 2, 3, 0]], -1, -2) @ R
+        assert 20.0 * so3.phi(rel).sum() - 80.0 == pytest.approx(80.0 * np.sin(t) ** 3, abs=1e-12)
+    res = run_claim(cc.RING4, Budget(), {"ring4_nonlinear": ring4_evidence})
+    assert res.verdict == "holds-on-samples" and res.samples == 12
+    assert res.details["sampling"]["kind"] == "grid" and res.details["sampling"]["failure_rate_upper_95"] is None
+    assert all(r["synchronized"] and r["leaves_at"] is not None for r in res.details["runs"])
+    (m,) = cc.RING4.mutants
+    assert cc.check_ring4_unstable(Budget(), ring4_nonlinear=ring4_evidence, **m.variant).verdict in m.expect
+    # a run that never leaves makes it inconclusive, never a silent pass
+    from dataclasses import replace
+
+    stuck = replace(ring4_evidence, runs=(replace(ring4_evidence.runs[0], leaves_at=None),) + ring4_evidence.runs[1:])
+    assert cc.check_ring4_unstable(Budget(), ring4_nonlinear=stuck).verdict == "inconclusive"

@@ -23,6 +23,13 @@ equilibria. ring:4 is degenerate, so the claim says "whose linearization decides
 ring:4's twisted state is unstable. Other axes are not certified (with the paper's anisotropic H the
 spectrum depends on the axis).
 
+``cyclic.ring4_twisted_unstable`` (finding): ring:4's twisted state, which its linearization does not
+decide, is not stable. Exact part: on the curve of rest states with edge angles ``pi/2 + (t, t, t, -3t)``
+(tending to it as ``t -> 0``) the potential ``k_P sum (1 - cos)`` is ``4 k_P sin^3 t`` below it, negative
+for ``t < 0``. Numerical part: the runs from ``t = -0.04, -0.02, -0.01`` at each delay leave it (an edge
+10 deg from 90) and synchronize. The LaSalle argument that makes leaving certain under the W rule is
+stated, not machine-checked, so the verdict is ``holds-on-samples`` (grid sampling), never ``proved``.
+
 ``theorem2.remark_restrictive`` (paper): the remark after Theorem 2 calls its assumption "somewhat
 restrictive". Measured meaning: Haar-random starts on rings rarely meet it at t = 0, yet most of
 those that violate it still synchronize. ``holds-on-samples`` when, pooled over the measured rings
@@ -35,14 +42,18 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from ...analysis import certified as ce
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.base import freeze
 from ..evidence.cyclic import (
+    RING4_LEAVE_DEG,
     BasinRow,
     Basins,
     CountCertificate,
+    Ring4Nonlinear,
     TwistedProof,
     TwistedRow,
     TwistedTable,
@@ -51,8 +62,9 @@ from ..evidence.cyclic import (
 )
 from ..notation import skew_vee
 
-__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "REMARK", "BASIN_CASE", "check_twisted_equilibrium",
-           "check_smallest_stable", "check_remark", "replay_basin_case"]
+__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "RING4", "REMARK", "BASIN_CASE", "RING4_ARGUMENT",
+           "check_twisted_equilibrium", "check_smallest_stable", "check_ring4_unstable", "check_remark",
+           "replay_basin_case"]
 
 BASIN_CASE = "cyclic.basin"
 
@@ -136,7 +148,8 @@ def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTabl
         "ring3": "unstable at every delay (certified real root > 0)" if all(
             r.verdict == "unstable" for r in ring3) else "not unstable everywhere",
         "ring4": ("degenerate at every delay: edge angle 90 deg, extra zero roots beyond the 5 of symmetry; the "
-                  "other roots are in the left half plane; the linearization does not decide it"
+                  "other roots are in the left half plane; the linearization does not decide it (its nonlinear "
+                  "verdict: cyclic.ring4_twisted_unstable)"
                   if all(r.verdict == "degenerate" for r in ring4) else "not degenerate everywhere"),
         "gains": "paper's (k_v = 5, k_P = 20, P = 5 I, H of the paper), K_D,i = T k_P |N_i| I",
         "axis": ("the twist axis e_z only (frame of the inertias): with the paper's anisotropic H the spectrum depends "
@@ -164,6 +177,61 @@ def check_smallest_stable(budget: Budget, *, twisted_classification: TwistedTabl
                                  "the symmetry directions); ring:3 q=1 is unstable (certified root > 0); ring:4 q=1 is "
                                  "degenerate (90 deg edges: Delta(0) has nullity 8 > 5 exactly), which its "
                                  "linearization does not decide"))
+
+
+# ---------------------------------------------------------------- cyclic.ring4_twisted_unstable
+
+RING4_ARGUMENT = (
+    "a hand argument, not machine-checked: under the W rule strictly (K_D,i + P_i > k_P T |N_i| I, true at these "
+    "gains: the margin is P_i = 5 I) W is non-increasing and dW/dt < 0 where w != 0; at a rest state with its "
+    "constant history W is the potential. If the run from a curve state with t < 0 stayed in a small neighbourhood "
+    "of the twisted state, its omega-limit set (LaSalle-Krasovskii) would consist of equilibria near it, where the "
+    "potential (real-analytic, constant on the connected pieces of its critical set through the state) equals the "
+    "twisted state's value; but W stays at most its start, 4 k_P sin^3 t below that value. So every such run leaves "
+    "the neighbourhood, and the curve states tend to the twisted state as t -> 0: it is not Lyapunov stable")
+
+
+def check_ring4_unstable(budget: Budget, *, ring4_nonlinear: Ring4Nonlinear, power: int = 3) -> ClaimResult:
+    """``power``: the exponent of the closed-form potential drop ``4 k_P sin^power t`` the starts are held to (a
+    mutant: ``power = 2`` is not the drop of these states, so they are not the states the argument is about)."""
+    del budget  # the same runs at every level
+    claim = RING4
+    ev = ring4_nonlinear
+    runs = ev.runs
+    details: dict = {
+        "curve": "rest states about e_z with edge angles pi/2 + (t, t, t, -3 t), t < 0, tending to twisted:1 on ring:4",
+        "identity": "k_P sum_edges (1 - cos angle) = 4 k_P + 4 k_P sin^3 t (1 - cos(pi/2 + x) = 1 + sin x, "
+                    "3 sin t - sin 3t = 4 sin^3 t): below the twisted state's 4 k_P for every t < 0",
+        "argument": RING4_ARGUMENT, "runs": [r.as_json() for r in runs],
+        "method": (f"rest-history runs (dt = {runs[0].dt if runs else None}, t_end = "
+                   f"{runs[0].t_end if runs else None} s) at the paper's gains under the rule; 'leaves': an edge "
+                   f"{RING4_LEAVE_DEG:g} deg from 90"),
+        "space": (f"t in {{{', '.join(f'{t:g}' for t in ev.curve)}}} rad x T in "
+                  f"{{{', '.join(f'{T:g}' for T in ev.delays)}}} s")}
+    bad_identity = [r for r in runs if not abs(r.potential_drop - 4.0 * ev.k_P * np.sin(r.t) ** power)
+                    <= 1e-9 * max(1.0, abs(r.potential_drop))]
+    if bad_identity or not runs:
+        r0 = bad_identity[0] if bad_identity else None
+        return claim.result("inconclusive", details=details, message=(
+            "no runs" if r0 is None else
+            f"the start at t = {r0.t:g} has potential drop {r0.potential_drop:.6g}, not 4 k_P sin^{power} t = "
+            f"{4.0 * ev.k_P * np.sin(r0.t) ** power:.6g}: not the states the argument is about"))
+    stayed = [r for r in runs if r.leaves_at is None or not r.synchronized or not r.potential_drop < 0]
+    if stayed:
+        r0 = stayed[0]
+        return claim.result("inconclusive", samples=len(runs), details=details, message=(
+            f"the run from t = {r0.t:g} at T = {r0.delay:g} s did not leave the twisted state and synchronize by "
+            f"{r0.t_end:g} s (ends: {r0.state})"))
+    last = max(r.leaves_at for r in runs if r.leaves_at is not None)
+    closest = min(r.start_deviation_deg for r in runs)
+    return claim.result("holds-on-samples", samples=len(runs), worst_margin=runs[0].t_end - last, details=details,
+                        message=(f"ring:4's twisted state (q = 1, 90 deg edges, twist axis e_z) is not stable: rest "
+                                 "states on a curve into it have potential exactly 4 k_P sin^3 t below it (t < 0), "
+                                 f"and every run from them ({closest:.3g} to "
+                                 f"{max(r.start_deviation_deg for r in runs):.3g} deg from it) leaves it (by "
+                                 f"{last:g} s) and synchronizes at T = {', '.join(f'{T:g}' for T in ev.delays)} s "
+                                 "(numerical); under the W rule a LaSalle argument (stated, not machine-checked) "
+                                 "makes that leaving certain"))
 
 
 # ---------------------------------------------------------------- theorem2.remark_restrictive
@@ -247,6 +315,20 @@ SMALLEST = Claim(
              Mutant("the kernel lemma with a flipped sign", {"kernel_mutant": True}, expect=("inconclusive",),
                     why="the eigenvalues of Delta_k(0) swapped: sympy does not reduce the residuals to 0, the nullity "
                         "is unproved and no stable verdict is certified")))
+RING4 = Claim(
+    id="cyclic.ring4_twisted_unstable", source="finding", group="stability", equation="Thm 2",
+    statement="finding: ring:4's twisted state (q = 1, 90 deg edges, twist axis e_z), which its linearization does "
+              "not decide, is not stable at the paper's gains under the rule (T = 0.5, 1, 2, 4 s): rest states "
+              "arbitrarily close to it have a lower potential, and the runs from them leave it",
+    latex=(r"U\big(\tfrac{\pi}{2}+(t,t,t,-3t)\big)-U(\text{twisted}_{4,1})=4k_P\sin^3 t<0\ (t<0)"
+           r"\ \Rightarrow\ \text{twisted}_{4,1}\ \text{not stable}"),
+    method="the exact potential drop 4 k_P sin^3 t on a curve of rest states into the state; rest-history runs "
+           "from three points of the curve at four delays; a LaSalle argument under the W rule (stated, not "
+           "machine-checked)",
+    check=check_ring4_unstable, requires=("ring4_nonlinear",), sampling="grid",
+    mutants=(Mutant("the drop with sin^2", {"power": 2}, expect=("inconclusive",),
+                    why="4 k_P sin^2 t > 0 is not the drop of these starts (it is 4 k_P sin^3 t < 0): they are not "
+                        "the states the argument is about"),))
 REMARK = Claim(
     id="theorem2.remark_restrictive", source="paper", group="theorems", equation="Thm 2 (remark)",
     statement="the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "
@@ -260,4 +342,4 @@ REMARK = Claim(
                     why="a synchronization classification that always says no: most starts that violate the "
                         "assumption then fail to synchronize, with a replayable basin case"),))
 
-CLAIMS = (TWISTED, SMALLEST, REMARK)
+CLAIMS = (TWISTED, SMALLEST, RING4, REMARK)

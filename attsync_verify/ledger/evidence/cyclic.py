@@ -47,6 +47,7 @@ __all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TABLE_LEVELS", "BASIN_LEVELS", "Tw
            "CountCertificate", "RankCertificate", "TwistedRow", "TwistedTable", "BasinRow", "BasinPool",
            "BasinSettings", "Basins", "SearchCase", "SettledRun", "CatalogueEntry", "Catalogue", "wilson",
            "pool_basins", "basin_stream", "basin_run", "twisted_row", "twisted_certificate", "kernel_lemma",
+           "Ring4Run", "Ring4Nonlinear", "ring4_curve_state", "ring4_runs", "RING4_CURVE",
            "final_state",
            "settled_runs", "catalogue_entry", "KINDS"]
 
@@ -349,6 +350,100 @@ def compute_table(budget: Budget, progress: Callable[[float], None]) -> TwistedT
     level = budget.pick(TABLE_LEVELS)
     return TwistedTable(rows=_twisted_rows(ns, level.delays, certify=False, progress=progress, recheck=level.recheck),
                         delays=level.delays, ns=ns)
+
+
+# ---------------------------------------------------------------- ring:4's twisted state, nonlinearly
+
+#: ring:4's twisted state (90 deg edges) is degenerate; these rest states tend to it as t -> 0 from below:
+#: edge angles (90 + t, 90 + t, 90 + t, 90 - 3 t) deg-equivalent, t in rad (the curve of :func:`ring4_curve_state`)
+RING4_CURVE = (-0.04, -0.02, -0.01)
+RING4_T_END = 600.0
+RING4_DT = 0.05
+#: a run "leaves" the twisted state when some edge is this far from 90 deg
+RING4_LEAVE_DEG = 10.0
+
+
+def ring4_curve_state(t: float) -> NDArray[np.float64]:
+    """The rest state of ``ring:4`` about ``e_z`` with edge angles ``pi/2 + (t, t, t, -3 t)`` (on the curve into the
+    twisted state ``twisted:1``, which it is at ``t = 0``), ``(4, 3, 3)``.
+
+    Its potential ``k_P sum_edges (1 - cos angle)`` is ``4 k_P + 4 k_P sin(t)^3`` exactly
+    (``1 - cos(pi/2 + x) = 1 + sin x`` and ``3 sin t - sin 3t = 4 sin^3 t``): below the twisted state's for t < 0.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.metrics import edge_angles
+    >>> from attsync_verify.core.network import named_topology
+    >>> np.round(np.degrees(edge_angles(ring4_curve_state(0.0), named_topology("ring:4"))), 9) + 0.0
+    array([90., 90., 90., 90.])
+    """
+    d = np.pi / 2 + np.array([t, t, t, -3.0 * t])
+    theta = np.concatenate([[0.0], np.cumsum(d)[:3]])
+    return so3.exp(np.outer(theta, [0.0, 0.0, 1.0]))
+
+
+@dataclass(frozen=True)
+class Ring4Run:
+    """A rest-history run from :func:`ring4_curve_state` at ``t`` (delay ``delay``, rule gains): how far it starts
+    from the twisted state (largest edge deviation from 90 deg), its potential drop below it (measured on the
+    start, and the closed form ``4 k_P sin^3 t``), when it leaves (an edge :data:`RING4_LEAVE_DEG` from 90 deg;
+    None if never by ``t_end``) and where it ends."""
+
+    delay: float
+    t: float
+    start_deviation_deg: float
+    potential_drop: float
+    potential_drop_closed_form: float
+    leaves_at: float | None
+    state: str
+    synchronized: bool
+    t_end: float
+    dt: float
+
+    def as_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Ring4Nonlinear:
+    """The runs from the curve into ring:4's twisted state, per delay and point of the curve, and the settings."""
+
+    runs: tuple[Ring4Run, ...]
+    delays: tuple[float, ...]
+    curve: tuple[float, ...]
+    k_P: float
+
+
+def ring4_runs(delays: tuple[float, ...] = TWISTED_DELAYS, curve: tuple[float, ...] = RING4_CURVE) -> Ring4Nonlinear:
+    """One batched simulate call per delay from the rest states :func:`ring4_curve_state` (``t`` in ``curve``)."""
+    from ...core.metrics import edge_angles
+
+    runs = []
+    kP = 0.0
+    for T in delays:
+        system = paper_on("ring:4", T, K_D="theorem1")
+        kP = float(system.gains.k_P)
+        R0 = np.stack([ring4_curve_state(t) for t in curve])
+        tr = simulate(system, R0, np.zeros((len(curve), 4, 3)), history="rest", dt=RING4_DT, t_end=RING4_T_END,
+                      sample_dt=1.0)
+        U_star = kP * 4.0
+        for b, t in enumerate(curve):
+            dev = np.abs(np.degrees(edge_angles(tr.R[b], system.network)) - 90.0).max(axis=-1)
+            out = dev > RING4_LEAVE_DEG
+            verdict = sync_report(tr.t, tr.R[b], tr.w[b], system.network, status=tr.status[b])
+            U0 = kP * float(so3.phi(np.swapaxes(R0[b, [1, 2, 3, 0]], -1, -2) @ R0[b]).sum())
+            runs.append(Ring4Run(delay=float(T), t=float(t), start_deviation_deg=float(dev[0]),
+                                 potential_drop=U0 - U_star,
+                                 potential_drop_closed_form=float(4.0 * kP * np.sin(t) ** 3),
+                                 leaves_at=float(tr.t[np.argmax(out)]) if out.any() else None,
+                                 state=str(verdict["state"]), synchronized=bool(verdict["synchronized"]),
+                                 t_end=RING4_T_END, dt=RING4_DT))
+    return Ring4Nonlinear(runs=tuple(runs), delays=tuple(float(T) for T in delays), curve=tuple(curve), k_P=kP)
+
+
+def compute_ring4(budget: Budget, progress: Callable[[float], None]) -> Ring4Nonlinear:
+    del budget, progress  # the same at every level: it decides a verdict
+    return ring4_runs()
 
 
 # ---------------------------------------------------------------- basins
@@ -678,6 +773,8 @@ KINDS = (
     EvidenceKind("twisted_proof", compute_proof, title="sympy proof: twisted ring states are equilibria", cost=1.0),
     EvidenceKind("twisted_classification", compute_classification,
                  title="twisted states on ring:3-5 with certified roots", cost=0.5),
+    EvidenceKind("ring4_nonlinear", compute_ring4, title="runs from rest states on a curve into ring:4's twisted state",
+                 cost=1.0),
     EvidenceKind("twisted_table", compute_table, title="spectra of every twisted state on ring:3-12", cost=3.0),
     EvidenceKind("basins", compute_basins, title="basins of synchronization from Haar-random starts", cost=2.5),
     EvidenceKind("equilibrium_catalogue", compute_catalogue, ("search_rings", "search_cyclic"),
