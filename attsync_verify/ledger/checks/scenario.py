@@ -389,15 +389,17 @@ def check_no_stable_twisted(budget: Budget, *, scenario_input: ScenarioInput, sc
         if sp.verdict != "stable":
             continue
         case = twisted_case(system, r, claim=claim.id)
-        msg = (f"twisted:{r.q} (every edge at {r.edge_angle_deg:.4g} deg, w = 0) is a locally stable "
+        msg = (f"twisted:{r.q} about the twist axis e_z (every edge at {r.edge_angle_deg:.4g} deg, w = 0) is a "
+               "locally stable "
                f"equilibrium: spectral abscissa {a:.6g} (rightmost root {_root(sp)}), the "
                f"{sp.zero_roots.count} zero roots those of its manifold of equilibria")
         if cert.certified:
             return claim.result("violated", samples=N, worst_margin=a, tolerance=err, certificate="exact",
                                 counterexample=case, details=details,
                                 message=msg + (f"; certified: the argument principle in ball arithmetic counts "
-                                               f"{cert.zeros_in_half_plane} roots in Re s >= -{cert.delta:.3g}, "
-                                               "all at 0; an open set of starts never synchronizes"))
+                                               f"{cert.zeros_in_half_plane} roots in Re s >= -{cert.delta:.3g}, all "
+                                               "in the square around 0 and as many as the exact nullity of Delta(0) "
+                                               "(the symmetry zeros); an open set of starts never synchronizes"))
         if -a > 10 * err:
             return claim.result("violated", samples=N, worst_margin=a, tolerance=err, certificate="numerical",
                                 counterexample=case, details=details,

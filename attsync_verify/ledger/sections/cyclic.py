@@ -19,7 +19,8 @@ SECTION_ID = "cyclic"
 TITLE = "Cyclic graphs: twisted equilibria, their stability, and how often Theorem 2's assumption matters"
 ORDER = 45
 REQUIRES = ("twisted_table", "twisted_classification", "basins", "equilibrium_catalogue")
-READS = ("cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted", "theorem2.remark_restrictive",
+READS = ("cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted", "cyclic.ring4_twisted_unstable",
+         "theorem2.remark_restrictive",
          "theorem2.without_assumption", "stability.kd0_destabilizes")
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
@@ -121,9 +122,16 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
         "table_delays": ", ".join(f"{t:g}" for t in twisted_table.delays),
         "ring5_abscissa": r5.spectral_abscissa, "ring3_root": r3.spectral_abscissa,
         "ring3_enclosure_lo": root3.re_lower, "ring4_abscissa": r4.spectral_abscissa,
-        "ring4_nullity": rank4.nullity, "ring5_delta": count5.delta,
+        "ring4_nullity": rank4.nullity, "ring5_delta": count5.delta, "ring5_nullity": count5.nullity,
         "stable_states": ", ".join(f"ring:{n} q={q}" for n, q in twisted_table.stable_states),
         "n_states": len(twisted_table.states),
+        # the range "only q = 1 on n >= 5" was seen on: the table's rings and delays (numerical), the
+        # classification's (certified in ball arithmetic)
+        "table_rings": _rings(twisted_table.ns),
+        "only_q1_from_5": twisted_table.stable_states == tuple((n, 1) for n in twisted_table.ns if n >= 5),
+        "classification_rings": _rings(cls.ns),
+        "classification_delays": ", ".join(f"{t:g}" for t in cls.delays),
+        "certified_stable": ", ".join(f"ring:{n} q={q}" for n, q in cls.stable_states),
         "basin_starts": pool.starts, "basin_samples": settings.samples, "basin_rings": _rings(settings.ns),
         "assumption_held": pool.assumption_at_t0, "assumption_upper": pool.assumption_wilson[1],
         "failed_at_t0": pool.failed_at_t0, "sync_given_failed": pool.sync_given_failed,
