@@ -433,3 +433,20 @@ def test_ring4_curve_lowers_the_potential_exactly_and_its_runs_leave(ring4_evide
 
     stuck = replace(ring4_evidence, runs=(replace(ring4_evidence.runs[0], leaves_at=None),) + ring4_evidence.runs[1:])
     assert cc.check_ring4_unstable(Budget(), ring4_nonlinear=stuck).verdict == "inconclusive"
+
+
+def test_only_q1_states_its_range_and_what_is_certified(classification):
+    from attsync_verify.ledger.budget import Budget
+    from attsync_verify.ledger.claims import run_claim
+
+    table = ec.compute_table(Budget(level="quick"), lambda f: None)
+    ev = {"twisted_table": table, "twisted_classification": classification}
+    res = run_claim(cc.ONLY_Q1, Budget(level="quick"), ev)
+    assert res.verdict == "holds-on-samples" and res.samples == 60
+    assert res.details["sampling"]["kind"] == "grid" and res.details["sampling"]["failure_rate_upper_95"] is None
+    assert "ring:3..12 at T = 0.5, 1 s" in res.message and "for the twist axis e_z" in res.message
+    assert "ring:5 q=1 T=1" in res.details["certified"] and res.details["degenerate"] == ["ring:4 q=1"]
+    assert "n > 12" in res.details["not_covered"] and "nothing is claimed for n > 12" in cc.ONLY_Q1.statement
+    for m in cc.ONLY_Q1.mutants:
+        out = cc.check_only_q1(Budget(), twisted_table=table, twisted_classification=classification, **m.variant)
+        assert out.verdict in m.expect, m.name

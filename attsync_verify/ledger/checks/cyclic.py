@@ -30,6 +30,12 @@ for ``t < 0``. Numerical part: the runs from ``t = -0.04, -0.02, -0.01`` at each
 10 deg from 90) and synchronize. The LaSalle argument that makes leaving certain under the W rule is
 stated, not machine-checked, so the verdict is ``holds-on-samples`` (grid sampling), never ``proved``.
 
+``cyclic.only_q1_stable`` (finding): for the twist axis ``e_z`` at the paper's gains under the rule, the
+only locally stable twisted states on ring:3..12 at the table's delays (T = 0.5, 1 s at the quick and
+default levels, 0.5..4 s at the thorough level) are q = 1 on n >= 5. ``holds-on-samples`` over that grid:
+ring:3..5 are certified in ball arithmetic (the classification), ring:6..12 numerical (collocation, with
+an error estimate); nothing is claimed for n > 12, other delays, gains or axes.
+
 ``theorem2.remark_restrictive`` (paper): the remark after Theorem 2 calls its assumption "somewhat
 restrictive". Measured meaning: Haar-random starts on rings rarely meet it at t = 0, yet most of
 those that violate it still synchronize. ``holds-on-samples`` when, pooled over the measured rings
@@ -62,9 +68,9 @@ from ..evidence.cyclic import (
 )
 from ..notation import skew_vee
 
-__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "RING4", "REMARK", "BASIN_CASE", "RING4_ARGUMENT",
-           "check_twisted_equilibrium", "check_smallest_stable", "check_ring4_unstable", "check_remark",
-           "replay_basin_case"]
+__all__ = ["CLAIMS", "TWISTED", "SMALLEST", "RING4", "ONLY_Q1", "REMARK", "BASIN_CASE", "RING4_ARGUMENT",
+           "check_only_q1", "check_twisted_equilibrium", "check_smallest_stable", "check_ring4_unstable",
+           "check_remark", "replay_basin_case"]
 
 BASIN_CASE = "cyclic.basin"
 
@@ -234,6 +240,56 @@ def check_ring4_unstable(budget: Budget, *, ring4_nonlinear: Ring4Nonlinear, pow
                                  "makes that leaving certain"))
 
 
+# ---------------------------------------------------------------- cyclic.only_q1_stable
+
+def check_only_q1(budget: Budget, *, twisted_table: TwistedTable, twisted_classification: TwistedTable,
+                  relabel: tuple[tuple[int, int, str], ...] = ()) -> ClaimResult:
+    """``relabel``: ``(n, q, verdict)`` triples that replace the table's verdict of ``twisted:q`` on ``ring:n`` at
+    every delay (a mutant: a stable state with q >= 2 must not pass)."""
+    del budget  # a fixed grid: no random stream
+    claim = ONLY_Q1
+    table, cls = twisted_table, twisted_classification
+    swap = {(n, q): v for n, q, v in relabel}
+    rows = tuple(replace(r, verdict=swap[(r.n, r.q)]) if (r.n, r.q) in swap else r for r in table.rows)
+    expected = {(n, 1) for n in table.ns if n >= 5}
+    wrong = [r for r in rows if (r.verdict == "stable") != ((r.n, r.q) in expected) and r.verdict != "degenerate"]
+    degenerate = sorted({(r.n, r.q) for r in rows if r.verdict == "degenerate"})
+    close = [r for r in rows if r.verdict != "degenerate" and not abs(r.spectral_abscissa) > 10 * r.error_estimate]
+    certified = [r for r in cls.rows if r.certificate is not None and r.certificate.certified]
+    keys = {(c.n, c.q, c.delay) for c in certified}
+    numerical = [r for r in rows if (r.n, r.q, r.delay) not in keys]
+    space = (f"every twisted state q = 1 .. < n/2 on ring:{table.ns[0]}..{table.ns[-1]} x T in "
+             f"{{{', '.join(f'{t:g}' for t in table.delays)}}} s, the paper's gains with K_D,i = T k_P |N_i| I, twist "
+             "axis e_z")
+    details: dict = {
+        "space": space, "ns": list(table.ns), "delays": list(table.delays),
+        "certified": sorted({f"ring:{r.n} q={r.q} T={r.delay:g}" for r in certified}),
+        "numerical": (f"{len(numerical)} of the {len(rows)} (n, q, T) spectra: collocation + Newton with an error "
+                      "estimate, not certified in ball arithmetic"),
+        "degenerate": [f"ring:{n} q={q}" for n, q in degenerate],
+        "not_covered": "n > 12, other delays, other gains, other twist axes"}
+    if wrong:
+        r = wrong[0]
+        return claim.result("inconclusive", samples=len(rows), details=details, message=(
+            f"ring:{r.n} q={r.q} at T = {r.delay:g} s is {r.verdict} (abscissa {r.spectral_abscissa:.4g}): not "
+            "'only q = 1 on n >= 5'"))
+    if close:
+        r = close[0]
+        return claim.result("inconclusive", samples=len(rows), details=details, message=(
+            f"ring:{r.n} q={r.q} at T = {r.delay:g} s: abscissa {r.spectral_abscissa:.3g} within 10x its error "
+            f"estimate {r.error_estimate:.1e} of 0"))
+    worst = min(abs(r.spectral_abscissa) for r in rows if r.verdict != "degenerate")
+    n_cert = len(keys)
+    return claim.result(
+        "holds-on-samples", samples=len(rows), worst_margin=worst, details=details,
+        message=(f"for the twist axis e_z, at the paper's gains with K_D,i = T k_P |N_i| I: on ring:{table.ns[0]}.."
+                 f"{table.ns[-1]} at T = {', '.join(f'{t:g}' for t in table.delays)} s the only locally stable "
+                 f"twisted states are q = 1 on n >= 5 (smallest |abscissa| {worst:.3g}; "
+                 f"{', '.join(f'ring:{n} q={q}' for n, q in degenerate) or 'none'} degenerate); certified in ball "
+                 f"arithmetic on ring:{', '.join(str(n) for n in cls.ns)} ({n_cert} (n, q, T) states at T = "
+                 f"{', '.join(f'{t:g}' for t in cls.delays)} s), numerical elsewhere"))
+
+
 # ---------------------------------------------------------------- theorem2.remark_restrictive
 
 def replay_basin_case(case: dict) -> dict:
@@ -329,6 +385,20 @@ RING4 = Claim(
     mutants=(Mutant("the drop with sin^2", {"power": 2}, expect=("inconclusive",),
                     why="4 k_P sin^2 t > 0 is not the drop of these starts (it is 4 k_P sin^3 t < 0): they are not "
                         "the states the argument is about"),))
+ONLY_Q1 = Claim(
+    id="cyclic.only_q1_stable", source="finding", group="stability", equation="Thm 2",
+    statement="finding: for the twist axis e_z, at the paper's gains under the rule (K_D,i = T k_P |N_i| I), the "
+              "only locally stable twisted states on ring:3..12 at the table's delays are q = 1 on n >= 5; "
+              "certified on ring:3..5, numerical on ring:6..12; nothing is claimed for n > 12",
+    latex=(r"\{(n,q):\ \alpha(\text{twisted}_{n,q}, a=e_z)<0,\ 3\le n\le 12\}=\{(n,1):\ 5\le n\le 12\}"),
+    method="spectra of the linearization about every twisted state on ring:3..12 (exact Fourier split, collocation "
+           "+ Newton with an error estimate); ring:3..5 also certified in ball arithmetic (cyclic.smallest_stable_"
+           "twisted's classification)",
+    check=check_only_q1, requires=("twisted_table", "twisted_classification"), sampling="grid",
+    mutants=(Mutant("ring:12 q = 2 said stable", {"relabel": ((12, 2, "stable"),)}, expect=("inconclusive",),
+                    why="a stable state with q >= 2 is not 'only q = 1': the finding must not pass"),
+             Mutant("ring:5 q = 1 said unstable", {"relabel": ((5, 1, "unstable"),)}, expect=("inconclusive",),
+                    why="q = 1 on n = 5 not stable: the set of stable states is then not the one stated"),))
 REMARK = Claim(
     id="theorem2.remark_restrictive", source="paper", group="theorems", equation="Thm 2 (remark)",
     statement="the remark after Theorem 2: the positive-definiteness assumption is somewhat restrictive (random "
@@ -342,4 +412,4 @@ REMARK = Claim(
                     why="a synchronization classification that always says no: most starts that violate the "
                         "assumption then fail to synchronize, with a replayable basin case"),))
 
-CLAIMS = (TWISTED, SMALLEST, RING4, REMARK)
+CLAIMS = (TWISTED, SMALLEST, RING4, ONLY_Q1, REMARK)

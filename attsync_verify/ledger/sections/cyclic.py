@@ -20,6 +20,7 @@ TITLE = "Cyclic graphs: twisted equilibria, their stability, and how often Theor
 ORDER = 45
 REQUIRES = ("twisted_table", "twisted_classification", "basins", "equilibrium_catalogue")
 READS = ("cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted", "cyclic.ring4_twisted_unstable",
+         "cyclic.only_q1_stable",
          "theorem2.remark_restrictive",
          "theorem2.without_assumption", "stability.kd0_destabilizes")
 
