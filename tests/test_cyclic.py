@@ -238,6 +238,12 @@ def test_stable_twisted_certificate_counts_the_exact_nullity_at_zero():
     assert cert["axis"] == [0.0, 0.0, 1.0]
     lemma = {"verdict": "inconclusive"}
     assert not ec.twisted_certificate(s, 1, sp_, lemma=lemma)["certified"]
+    # another coordinate axis is exactly unit in binary64: certified; (1, 1, 1)/sqrt(3) is not, so not certified
+    ey = es.twisted_spectrum(s, 1, (0.0, 1.0, 0.0), count=1)
+    assert ec.twisted_certificate(s, 1, ey, (0.0, 1.0, 0.0))["certified"]
+    diag = es.twisted_spectrum(s, 1, (1.0, 1.0, 1.0), count=1)
+    out = ec.twisted_certificate(s, 1, diag, (1.0, 1.0, 1.0))
+    assert diag["verdict"] == "stable" and not out["certified"] and "not exactly of norm 1" in out["reason"]
 
 
 # ------------------------------------------------------------------ CLI

@@ -26,13 +26,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, replace
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...analysis import certified as ce
-from ...analysis.equilibria import canonical_form, polish_equilibrium, twist_of, twisted_state
+from ...analysis.equilibria import canonical_form, polish_equilibrium, twist_of, twisted_state, unit_axis
 from ...analysis.equilibrium_stability import equilibrium_spectrum, twisted_spectrum
 from ...analysis.theorem2 import DEFAULT_CRITERIA, SyncCriteria, pair_margins, sync_report
 from ...core import so3
@@ -230,9 +231,16 @@ def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: Arra
         c = ce.certify_at_nullity(blocks, spectrum["spectral_abscissa"], ce.twisted_nullity(system.n, q))
         lemma = kernel_lemma() if lemma is None else lemma
         proved = lemma["verdict"] == "proved"
-        return record_as(CountCertificate, c, certified=bool(c["certified"] and proved), kernel_lemma=lemma["verdict"],
-                         origin_per_block=tuple(c["origin_per_block"]), axis=tuple(float(x) for x in ax),
-                         reason=c["reason"] if proved else "the lemma on the kernel of Delta(0) is not proved")
+        # the lemma's kernel is exact for a rotation about a unit axis: the binary64 axis the blocks use must be
+        # exactly of norm 1 (a coordinate axis is), else E is not a rotation and a zero root may move off 0
+        unit = unit_axis(ax)
+        exact_unit = sum(Fraction(float(x)) ** 2 for x in unit) == 1
+        why = c["reason"] if not c["certified"] else None if proved and exact_unit else (
+            "the lemma on the kernel of Delta(0) is not proved" if not proved else
+            f"the binary64 axis {unit.tolist()} is not exactly of norm 1: the lemma's exact kernel does not apply")
+        return record_as(CountCertificate, c, certified=bool(c["certified"] and proved and exact_unit),
+                         kernel_lemma=lemma["verdict"], origin_per_block=tuple(c["origin_per_block"]),
+                         axis=tuple(float(x) for x in ax), reason=why)
     # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
     nullity = ce.exact_nullity_at_zero(blocks)
     return RankCertificate(kind="exact rank of Delta(0)", nullity=nullity,
