@@ -26,13 +26,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, replace
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...analysis import certified as ce
-from ...analysis.equilibria import canonical_form, polish_equilibrium, twist_of, twisted_state
+from ...analysis.equilibria import canonical_form, polish_equilibrium, twist_of, twisted_state, unit_axis
 from ...analysis.equilibrium_stability import equilibrium_spectrum, twisted_spectrum
 from ...analysis.theorem2 import DEFAULT_CRITERIA, SyncCriteria, pair_margins, sync_report
 from ...core import so3
@@ -46,7 +47,9 @@ from .stability import paper_on, record_as
 __all__ = ["TWISTED_DELAYS", "BASIN_DELAYS", "TABLE_LEVELS", "BASIN_LEVELS", "TwistedProof", "KrawczykCertificate",
            "CountCertificate", "RankCertificate", "TwistedRow", "TwistedTable", "BasinRow", "BasinPool",
            "BasinSettings", "Basins", "SearchCase", "SettledRun", "CatalogueEntry", "Catalogue", "wilson",
-           "pool_basins", "basin_stream", "basin_run", "twisted_row", "twisted_certificate", "final_state",
+           "pool_basins", "basin_stream", "basin_run", "twisted_row", "twisted_certificate", "kernel_lemma",
+           "Ring4Run", "Ring4Nonlinear", "ring4_curve_state", "ring4_runs", "RING4_CURVE",
+           "final_state",
            "settled_runs", "catalogue_entry", "KINDS"]
 
 TWISTED_DELAYS = (0.5, 1.0, 2.0, 4.0)
@@ -108,8 +111,11 @@ class KrawczykCertificate:
 @dataclass(frozen=True)
 class CountCertificate:
     """A stable verdict certified: the argument principle counts the roots in ``Re s >= -delta`` (``delta`` is
-    half the abscissa's size) and finds only those at 0
-    (:func:`~attsync_verify.analysis.certified.certify_abscissa`)."""
+    half the abscissa's size) and finds only those in the square of half-width ``delta / 2`` around 0, as many
+    there, block by block, as the exact nullity of ``Delta(0)`` (``nullity``: the structural kernel of the
+    state, :func:`~attsync_verify.analysis.certified.twisted_nullity`, resting on the sympy lemma whose verdict
+    is ``kernel_lemma``), so the roots at 0 are exactly the symmetry zeros, semisimple
+    (:func:`~attsync_verify.analysis.certified.certify_at_nullity`). ``axis``: the one twist axis certified."""
 
     kind: str
     certified: bool
@@ -117,9 +123,14 @@ class CountCertificate:
     zeros_in_half_plane: int | None
     zeros_at_origin: int | None
     segments: int
+    nullity: int
+    origin_per_block: tuple[int | None, ...]
+    kernel_lemma: str
+    axis: tuple[float, ...]
+    reason: str | None
 
     def as_json(self) -> dict:
-        return asdict(self)
+        return {**asdict(self), "origin_per_block": list(self.origin_per_block), "axis": list(self.axis)}
 
 
 @dataclass(frozen=True)
@@ -174,11 +185,14 @@ class TwistedRow:
 
 @dataclass(frozen=True)
 class TwistedTable:
-    """Rows (one per ring, winding and delay) of twisted-state spectra; ``delays`` and ``ns`` run."""
+    """Rows (one per ring, winding and delay) of twisted-state spectra (twist axis ``e_z``); ``delays`` and ``ns``
+    run; ``kernel_lemma``: the record of the sympy lemma on the kernel of ``Delta(0)`` the stable certificates
+    rest on."""
 
     rows: tuple[TwistedRow, ...]
     delays: tuple[float, ...]
     ns: tuple[int, ...]
+    kernel_lemma: FrozenDict | None = None   # the sympy lemma the stable certificates rest on (when certified)
 
     def at(self, n: int, q: int, delay: float) -> TwistedRow | None:
         """The row of ``twisted:q`` on ``ring:n`` at ``delay`` (None when the table has none)."""
@@ -195,8 +209,17 @@ class TwistedTable:
         return tuple(sorted({(r.n, r.q) for r in self.rows if r.verdict == "stable"}))
 
 
-def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike) -> Certificate:
-    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": np.asarray(axis, dtype=float).tolist()})
+def kernel_lemma() -> FrozenDict:
+    """The sympy lemma behind :func:`~attsync_verify.analysis.certified.twisted_nullity` (its record)."""
+    from ...analysis.symbolic.equilibria import twisted_kernel_proof  # sympy: imported where it is used
+
+    return freeze(twisted_kernel_proof())
+
+
+def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike,
+                 lemma: Mapping[str, Any] | None) -> Certificate:
+    ax = np.asarray(axis, dtype=float).tolist()
+    blocks = ce.ball_blocks(system, twisted={"q": q, "axis": ax})
     verdict = spectrum["verdict"]
     if verdict == "unstable":
         r0 = spectrum["rightmost_roots"][0]
@@ -205,18 +228,33 @@ def _certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: Arra
         return KrawczykCertificate(kind="krawczyk", certified=bool(k["certified"] and k["re_lower"] > 0),
                                    enclosure=None if enc is None else tuple(enc), re_lower=k.get("re_lower"))
     if verdict == "stable":
-        return record_as(CountCertificate, ce.certify_abscissa(blocks, spectrum["spectral_abscissa"]))
+        c = ce.certify_at_nullity(blocks, spectrum["spectral_abscissa"], ce.twisted_nullity(system.n, q))
+        lemma = kernel_lemma() if lemma is None else lemma
+        proved = lemma["verdict"] == "proved"
+        # the lemma's kernel is exact for a rotation about a unit axis: the binary64 axis the blocks use must be
+        # exactly of norm 1 (a coordinate axis is), else E is not a rotation and a zero root may move off 0
+        unit = unit_axis(ax)
+        exact_unit = sum(Fraction(float(x)) ** 2 for x in unit) == 1
+        why = c["reason"] if not c["certified"] else None if proved and exact_unit else (
+            "the lemma on the kernel of Delta(0) is not proved" if not proved else
+            f"the binary64 axis {unit.tolist()} is not exactly of norm 1: the lemma's exact kernel does not apply")
+        return record_as(CountCertificate, c, certified=bool(c["certified"] and proved and exact_unit),
+                         kernel_lemma=lemma["verdict"], origin_per_block=tuple(c["origin_per_block"]),
+                         axis=tuple(float(x) for x in ax), reason=why)
     # degenerate: an exact kernel of Delta(0) beyond the symmetry directions
     nullity = ce.exact_nullity_at_zero(blocks)
     return RankCertificate(kind="exact rank of Delta(0)", nullity=nullity,
                            certified=bool(nullity is not None and nullity > spectrum["zero_roots"]["symmetry"]))
 
 
-def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike = (0.0, 0.0, 1.0)) -> dict:
+def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axis: ArrayLike = (0.0, 0.0, 1.0), *,
+                        lemma: Mapping[str, Any] | None = None) -> dict:
     """A ball-arithmetic certificate of the verdict of ``spectrum`` (from
     :func:`~attsync_verify.analysis.equilibrium_stability.twisted_spectrum` of ``twisted:q`` about ``axis``):
     a Krawczyk enclosure of the rightmost root when unstable, an argument-principle count of the roots in
-    ``Re s >= abscissa / 2`` when stable, the exact rank of ``Delta(0)`` when degenerate (plain data).
+    ``Re s >= abscissa / 2`` when stable (the roots in the small square around 0 as many as the exact nullity of
+    ``Delta(0)``), the exact rank of ``Delta(0)`` when degenerate (plain data). It covers the one twist axis
+    ``axis``: with anisotropic inertias other axes have other spectra.
 
     Needs the exact Fourier split (:func:`~attsync_verify.analysis.certified.ball_blocks`: a ring in label
     order with equal bodies); raises ConfigError otherwise.
@@ -230,6 +268,7 @@ def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axi
         the spectrum record of ``twisted:q`` about ``axis``.
     axis : (3,)
         the twist axis (default ``e_z``).
+    lemma : the record of :func:`kernel_lemma` (computed here when not given).
 
     Returns
     -------
@@ -245,10 +284,11 @@ def twisted_certificate(system: System, q: int, spectrum: Mapping[str, Any], axi
     >>> c["kind"], c["certified"]
     ('krawczyk', True)
     """
-    return _certificate(system, q, spectrum, axis).as_json()
+    return _certificate(system, q, spectrum, axis, lemma).as_json()
 
 
-def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck: bool = True) -> TwistedRow:
+def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck: bool = True,
+                lemma: Mapping[str, Any] | None = None) -> TwistedRow:
     """The spectrum of ``twisted:q`` on ``ring:n`` at the paper's gains under the rule.
 
     ``certify``: add a ball-arithmetic certificate (a Krawczyk enclosure of the rightmost root when
@@ -270,15 +310,16 @@ def twisted_row(n: int, q: int, delay: float, *, certify: bool = False, recheck:
         rightmost_root=None if r0 is None else (r0["re"], r0["im"]), zero_roots=zero["count"],
         symmetry_zero_roots=zero["symmetry"], extra_zero_roots=zero["extra"],
         zero_root_reasons=tuple(freeze(dict(r)) for r in zero["reasons"]),
-        certificate=_certificate(system, q, out, (0.0, 0.0, 1.0)) if certify and r0 is not None else None)
+        certificate=_certificate(system, q, out, (0.0, 0.0, 1.0), lemma) if certify and r0 is not None else None)
 
 
 def _twisted_rows(ns: tuple[int, ...], delays: tuple[float, ...], *, certify: bool,
-                  progress: Callable[[float], None], recheck: bool = True) -> tuple[TwistedRow, ...]:
+                  progress: Callable[[float], None], recheck: bool = True,
+                  lemma: Mapping[str, Any] | None = None) -> tuple[TwistedRow, ...]:
     todo = [(n, q, T) for T in delays for n in ns for q in range(1, n) if 2 * q < n]
     rows = []
     for k, (n, q, T) in enumerate(todo):
-        rows.append(twisted_row(n, q, T, certify=certify, recheck=recheck))
+        rows.append(twisted_row(n, q, T, certify=certify, recheck=recheck, lemma=lemma))
         progress((k + 1) / len(todo))
     return tuple(rows)
 
@@ -293,8 +334,9 @@ def compute_proof(budget: Budget, progress: Callable[[float], None]) -> TwistedP
 def compute_classification(budget: Budget, progress: Callable[[float], None]) -> TwistedTable:
     del budget  # the same at every level: it decides a verdict
     ns = (3, 4, 5)
-    return TwistedTable(rows=_twisted_rows(ns, TWISTED_DELAYS, certify=True, progress=progress),
-                        delays=TWISTED_DELAYS, ns=ns)
+    lemma = kernel_lemma()
+    return TwistedTable(rows=_twisted_rows(ns, TWISTED_DELAYS, certify=True, progress=progress, lemma=lemma),
+                        delays=TWISTED_DELAYS, ns=ns, kernel_lemma=lemma)
 
 
 @dataclass(frozen=True)
@@ -316,6 +358,100 @@ def compute_table(budget: Budget, progress: Callable[[float], None]) -> TwistedT
     level = budget.pick(TABLE_LEVELS)
     return TwistedTable(rows=_twisted_rows(ns, level.delays, certify=False, progress=progress, recheck=level.recheck),
                         delays=level.delays, ns=ns)
+
+
+# ---------------------------------------------------------------- ring:4's twisted state, nonlinearly
+
+#: ring:4's twisted state (90 deg edges) is degenerate; these rest states tend to it as t -> 0 from below:
+#: edge angles (90 + t, 90 + t, 90 + t, 90 - 3 t) deg-equivalent, t in rad (the curve of :func:`ring4_curve_state`)
+RING4_CURVE = (-0.04, -0.02, -0.01)
+RING4_T_END = 600.0
+RING4_DT = 0.05
+#: a run "leaves" the twisted state when some edge is this far from 90 deg
+RING4_LEAVE_DEG = 10.0
+
+
+def ring4_curve_state(t: float) -> NDArray[np.float64]:
+    """The rest state of ``ring:4`` about ``e_z`` with edge angles ``pi/2 + (t, t, t, -3 t)`` (on the curve into the
+    twisted state ``twisted:1``, which it is at ``t = 0``), ``(4, 3, 3)``.
+
+    Its potential ``k_P sum_edges (1 - cos angle)`` is ``4 k_P + 4 k_P sin(t)^3`` exactly
+    (``1 - cos(pi/2 + x) = 1 + sin x`` and ``3 sin t - sin 3t = 4 sin^3 t``): below the twisted state's for t < 0.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.metrics import edge_angles
+    >>> from attsync_verify.core.network import named_topology
+    >>> np.round(np.degrees(edge_angles(ring4_curve_state(0.0), named_topology("ring:4"))), 9) + 0.0
+    array([90., 90., 90., 90.])
+    """
+    d = np.pi / 2 + np.array([t, t, t, -3.0 * t])
+    theta = np.concatenate([[0.0], np.cumsum(d)[:3]])
+    return so3.exp(np.outer(theta, [0.0, 0.0, 1.0]))
+
+
+@dataclass(frozen=True)
+class Ring4Run:
+    """A rest-history run from :func:`ring4_curve_state` at ``t`` (delay ``delay``, rule gains): how far it starts
+    from the twisted state (largest edge deviation from 90 deg), its potential drop below it (measured on the
+    start, and the closed form ``4 k_P sin^3 t``), when it leaves (an edge :data:`RING4_LEAVE_DEG` from 90 deg;
+    None if never by ``t_end``) and where it ends."""
+
+    delay: float
+    t: float
+    start_deviation_deg: float
+    potential_drop: float
+    potential_drop_closed_form: float
+    leaves_at: float | None
+    state: str
+    synchronized: bool
+    t_end: float
+    dt: float
+
+    def as_json(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Ring4Nonlinear:
+    """The runs from the curve into ring:4's twisted state, per delay and point of the curve, and the settings."""
+
+    runs: tuple[Ring4Run, ...]
+    delays: tuple[float, ...]
+    curve: tuple[float, ...]
+    k_P: float
+
+
+def ring4_runs(delays: tuple[float, ...] = TWISTED_DELAYS, curve: tuple[float, ...] = RING4_CURVE) -> Ring4Nonlinear:
+    """One batched simulate call per delay from the rest states :func:`ring4_curve_state` (``t`` in ``curve``)."""
+    from ...core.metrics import edge_angles
+
+    runs = []
+    kP = 0.0
+    for T in delays:
+        system = paper_on("ring:4", T, K_D="theorem1")
+        kP = float(system.gains.k_P)
+        R0 = np.stack([ring4_curve_state(t) for t in curve])
+        tr = simulate(system, R0, np.zeros((len(curve), 4, 3)), history="rest", dt=RING4_DT, t_end=RING4_T_END,
+                      sample_dt=1.0)
+        U_star = kP * 4.0
+        for b, t in enumerate(curve):
+            dev = np.abs(np.degrees(edge_angles(tr.R[b], system.network)) - 90.0).max(axis=-1)
+            out = dev > RING4_LEAVE_DEG
+            verdict = sync_report(tr.t, tr.R[b], tr.w[b], system.network, status=tr.status[b])
+            U0 = kP * float(so3.phi(np.swapaxes(R0[b, [1, 2, 3, 0]], -1, -2) @ R0[b]).sum())
+            runs.append(Ring4Run(delay=float(T), t=float(t), start_deviation_deg=float(dev[0]),
+                                 potential_drop=U0 - U_star,
+                                 potential_drop_closed_form=float(4.0 * kP * np.sin(t) ** 3),
+                                 leaves_at=float(tr.t[np.argmax(out)]) if out.any() else None,
+                                 state=str(verdict["state"]), synchronized=bool(verdict["synchronized"]),
+                                 t_end=RING4_T_END, dt=RING4_DT))
+    return Ring4Nonlinear(runs=tuple(runs), delays=tuple(float(T) for T in delays), curve=tuple(curve), k_P=kP)
+
+
+def compute_ring4(budget: Budget, progress: Callable[[float], None]) -> Ring4Nonlinear:
+    del budget, progress  # the same at every level: it decides a verdict
+    return ring4_runs()
 
 
 # ---------------------------------------------------------------- basins
@@ -645,6 +781,8 @@ KINDS = (
     EvidenceKind("twisted_proof", compute_proof, title="sympy proof: twisted ring states are equilibria", cost=1.0),
     EvidenceKind("twisted_classification", compute_classification,
                  title="twisted states on ring:3-5 with certified roots", cost=0.5),
+    EvidenceKind("ring4_nonlinear", compute_ring4, title="runs from rest states on a curve into ring:4's twisted state",
+                 cost=1.0),
     EvidenceKind("twisted_table", compute_table, title="spectra of every twisted state on ring:3-12", cost=3.0),
     EvidenceKind("basins", compute_basins, title="basins of synchronization from Haar-random starts", cost=2.5),
     EvidenceKind("equilibrium_catalogue", compute_catalogue, ("search_rings", "search_cyclic"),
