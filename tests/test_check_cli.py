@@ -38,13 +38,13 @@ def test_json_has_every_claim_with_fields(results):
 
 def test_expected_verdicts(results):
     for cid in ("model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat", "proof.eq15", "proof.eq17",
-                "proof.eq25", "proof.eq26", "proof.eq27", "lemma2.eq8_sharp"):
+                "proof.eq25", "proof.eq26", "proof.eq27", "lemma2.eq8_sharp", "proof.eq24.tree",
+                "proof.eq24.tree.enumerated", "proof.eq28", "proof.eq28.conclusion"):
         assert results[cid]["verdict"] == "proved", cid
-    for cid in ("lemma1.eq5", "lemma1.passivity", "lemma2.eq7", "lemma2.eq8", "proof.eq24.tree", "proof.eq28"):
+    for cid in ("lemma1.eq5", "lemma1.passivity", "lemma2.eq7", "lemma2.eq8"):
         assert results[cid]["verdict"] == "holds-on-samples", cid
     assert results["proof.eq25.reading_b"]["verdict"] == "violated"
     assert results["proof.eq27.reading_c"]["verdict"] == "violated"
-    assert results["proof.eq28.conclusion"]["verdict"] == "conditional"
 
 
 def test_violated_counterexample_replays(results, tmp_path, capsys):

@@ -30,8 +30,7 @@ PROPERTIES = [c for c in CLAIMS if any(m.expect == ("violated",) for m in c.muta
 VIOLATED = [(c, m) for c in CLAIMS for m in c.mutants if m.expect == ("violated",)]
 #: claims without a mutant, and why: their verdict is violated or conditional already (a counterexample is
 #: attached, so the check is seen to fail)
-NO_MUTANT = {"proof.eq25.reading_b": "violated, exact", "proof.eq27.reading_c": "violated, exact",
-             "proof.eq28.conclusion": "conditional, with the failing equilibria attached"}
+NO_MUTANT = {"proof.eq25.reading_b": "violated, exact", "proof.eq27.reading_c": "violated, exact"}
 
 
 def _simple(x) -> bool:

@@ -33,9 +33,10 @@ from typing import Any
 
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-from .ring import KINEMATICS_SUBST, ROTATION_SUBST, Ctx, hat, prove, vee_skew
+from .ring import KINEMATICS_SUBST, ROTATION_SUBST, Ctx, SymMatrix, hat, prove, vee_skew
+from .trees import tree_induction
 
-__all__ = ["STEP_PROOFS", "eq26_reindex"]
+__all__ = ["STEP_PROOFS", "eq26_reindex", "eq28_term"]
 
 
 def _pair_terms(c: Ctx, i: str, j: str, form: str):
@@ -203,6 +204,38 @@ def _eq8_constant_any_shape() -> dict:
     return rec
 
 
+def eq28_term(*, eigenvalue: str = "min") -> dict:
+    """(28) term by term: with ``S = R_l^T R_i + R_i^T R_l``, ``J = R_j^T R_i``,
+    ``tr(S (I - J)) - lambda_min(S) tr(I - J) = 8 |u x v|^2 / (|q|^2 |p|^2) >= 0``, where ``R_l^T R_i = R(q)``,
+    ``J = R(p)`` are free-quaternion rotations with vector parts u, v (independent: R_l and R_j are free given
+    R_i). Two residuals: (i) ``S - lambda I = 4 u u^T / |q|^2`` with ``lambda = 2 (a^2 - |u|^2)/|q|^2 = 2 cos
+    theta``: PSD and singular (any x orthogonal to u), so lambda IS lambda_min(S); (ii) the term identity, whose
+    right side is a square over a positive denominator. ``eigenvalue="max"`` (a MUTANT: ``lambda = 2``, the
+    largest eigenvalue) fails both."""
+    c = Ctx(["Q", "P"], [], [])
+    Q, J = c.rotation("Q"), c.rotation("P")
+    g = c.gens
+    a, u = g["Q_a"], [g["Q_b"], g["Q_c"], g["Q_d"]]
+    v = [g["P_b"], g["P_c"], g["P_d"]]
+    S = Q + Q.T
+    lam = c.scalar(2 * (a ** 2 - sum(x ** 2 for x in u)), (1, 0)) if eigenvalue == "min" else c.scalar(c.ring(2))
+    eye = c.eye()
+    uu = SymMatrix([[c.scalar(4 * x * y, (1, 0)) for y in u] for x in u])
+    psd = (S - eye * lam) - uu
+    cross = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    square = c.scalar(8 * sum(x ** 2 for x in cross), (1, 1))
+    term = (S * (eye - J)).trace() - lam * (eye - J).trace() - square
+    rec = prove(SymMatrix(psd.rows + [[term, term * 0, term * 0]]),
+                statement="(28) term by term: tr(S (I - J)) - lambda_min(S) tr(I - J) = 8 |u x v|^2/(|q|^2 |p|^2) >= 0 "
+                          "for S = R_l^T R_i + R_i^T R_l, J = R_j^T R_i (R_l^T R_i = R(q), J = R(p), u, v their vector "
+                          "parts); and S - lambda_min(S) I = 4 u u^T/|q|^2 (PSD, singular), lambda_min(S) = 2 cos "
+                          "theta(R_l^T R_i)" + ("" if eigenvalue == "min" else " [MUTANT: lambda_max = 2]"),
+                substitutions=[ROTATION_SUBST + " for R_l^T R_i and R_j^T R_i (independent)",
+                               "tr(S (I - J)) = tr(S - S J): with (27) reading a (proof.eq27.a_term) and (26), "
+                               "(1/4) sum tr[S - S J] is the left side of (25), so the sum of the terms gives (28)"])
+    return rec
+
+
 #: name -> proof function (plain-data records). ``proof.eq23.counterexample`` returns
 #: ``"violated"`` when the printed (23) fails exactly.
 STEP_PROOFS = {
@@ -213,4 +246,6 @@ STEP_PROOFS = {
     "proof.eq23.counterexample": lambda: _eq23("printed"),
     "proof.eq23.integral_form": lambda: _eq23("integral"),
     "lemma2.eq8_constant": _eq8_constant_any_shape,
+    "proof.eq28.term": eq28_term,
+    "proof.eq24.tree_induction": tree_induction,
 }

@@ -7,8 +7,11 @@ r"""The model identities (3), (4), the trace identities and the algebraic proof 
 * ``proof.eq27`` (paper) and its readings b, d: proved (sympy term identity + (26)); reading c, the print read
   literally, is violated exactly on the twisted ring:4 (kind ``exact-eq27``).
 * ``proof.eq25.reading_b``: the last equality of (25) term by term, violated exactly (kind ``exact-eq25-term``).
-* ``proof.eq24.tree``, ``proof.eq28`` (paper): holds on samples; ``proof.eq28.conclusion``: conditional on
-  Theorem 2's assumption (equilibria of (24) without it are not synchronized).
+* ``proof.eq24.tree`` (paper): proved for every tree by induction on leaf removal (sympy steps), with the exact
+  rank on every non-isomorphic tree up to 10 nodes as the companion ``proof.eq24.tree.enumerated`` (kind
+  ``exact-incidence-rank``); ``proof.eq28`` (paper): proved by a sympy term inequality with (27) and (26);
+  ``proof.eq28.conclusion``: proved under Theorem 2's hypothesis, which it states (without it the exact
+  antipodal trees and twisted ring:4 refute it: kind ``exact-eq28-conclusion``).
 
 Every check is ``check_*(budget, *, <replaceable part>=<paper's>)``; the specs' mutants feed a wrong part (a
 flipped sign, a missing factor, one direction per edge, lambda_max, graphs with cycles) and see ``violated``.
@@ -50,7 +53,9 @@ from .algebraic import (
 )
 
 __all__ = ["CLAIMS", "EQ3", "EQ4", "TRACE_KINETIC", "TRACE_HAT", "EQ15", "EQ17", "EQ24_TREE", "EQ25", "EQ25_B",
-           "EQ26", "EQ27", "EQ27_B", "EQ27_C", "EQ27_D", "EQ28", "EQ28_CONCLUSION", "GraphConfig",
+           "EQ26", "EQ27",
+           "EQ24_TREES_EXACT", "check_tree_ranks", "replay_incidence_rank", "replay_eq28_conclusion", "EQ27_B",
+           "EQ27_C", "EQ27_D", "EQ28", "EQ28_CONCLUSION", "GraphConfig",
            "ExactConfiguration", "Eq25TermCase", "Eq27Case", "exact_equilibria", "exact_eq25_term_case",
            "replay_exact_eq25_term", "replay_exact_eq27", "check_eq3", "check_eq4", "check_trace_kinetic",
            "check_trace_hat", "check_eq15", "check_eq17", "check_eq24", "check_eq25", "check_eq25_termwise",
@@ -404,9 +409,14 @@ def check_eq27_reading_d(budget: Budget, *, symbolic_proof_eq27_d_term: ProofRec
 
 
 # ============================================================================ (24) on trees, (28)
-def check_eq24(budget: Budget, *, graphs: str = "trees") -> ClaimResult:
-    """On a tree, (24) forces every skew_vee(R_j^T R_i) = 0: node sums are (B kron I) x with B
-    the incidence matrix (full column rank on trees), so |x| <= |sums| / sigma_min(B)."""
+def check_eq24(budget: Budget, *, symbolic_proof_eq24_tree_induction: ProofRecord,
+               graphs: str = "trees") -> ClaimResult:
+    """On a tree, (24) forces every skew_vee(R_j^T R_i) = 0: node sums are (B kron I) x with B the incidence
+    matrix, of full column rank on every tree (the induction by leaf removal of
+    :mod:`attsync_verify.analysis.symbolic.trees`, the evidence ``symbolic_proof_eq24_tree_induction``), so
+    ``proved``; the samples check |x| <= |sums| / sigma_min(B) in floats beside it. ``graphs="any"`` (a MUTANT:
+    graphs with cycles) re-runs the induction with one cycle, whose leaf step fails, and the samples find a
+    twisted ring."""
     trees_only = option({"trees": True, "any": False}, graphs, "graphs")
     cases, sig = [], []
     for c in _configs(budget.rng(EQ24_TREE.id), budget.samples, trees_only=trees_only):
@@ -416,15 +426,77 @@ def check_eq24(budget: Budget, *, graphs: str = "trees") -> ClaimResult:
         sig.append(smin)
         bound = 1.0 / smin if smin > 1e-12 else 0.0   # cyclic: no bound, so the implication is tested at equality
         cases.append(_on_graph(EQ24_TREE, c, bound=bound))
-    return algebraic_result(EQ24_TREE, budget, sweep(cases), strategy=f"{graphs}: Haar, cone and (24)-equilibria",
-                            details={"min_sigma_incidence": min(sig)},
-                            holds_message="on trees |skew_vee| <= |node sums| / sigma_min(incidence) on every sample, "
-                                          "so (24) forces skew_vee(R_j^T R_i) = 0; note antipodal trees (angle pi) "
-                                          "satisfy it unsynchronized. The limit (22)->(24) is analysis, checked by the "
-                                          "simulation claims, not here")
+    proof = symbolic_proof_eq24_tree_induction
+    if not trees_only:
+        from ...analysis.symbolic.trees import tree_induction  # sympy: only when the mutant runs
+
+        proof = ProofRecord.from_record(proof.name, tree_induction(cycles=1))
+    res = algebraic_result(EQ24_TREE, budget, sweep(cases), proofs=(proof,),
+                           strategy=f"{graphs}: Haar, cone and (24)-equilibria",
+                           details={"min_sigma_incidence": min(sig)},
+                           note="Induction by leaf removal on every tree (proof.eq24.tree_induction); the exact "
+                                "rank on every tree up to 10 nodes is proof.eq24.tree.enumerated. Antipodal trees "
+                                "(angle pi) satisfy the conclusion unsynchronized; the limit (22)->(24) is analysis, "
+                                "checked by the simulation claims, not here.",
+                           holds_message="on trees |skew_vee| <= |node sums| / sigma_min(incidence) on every sample "
+                                         "(the induction did not check: not proved)")
+    return res
 
 
-def check_eq28(budget: Budget, *, eigenvalue: str = "min", coefficient: float = 0.25) -> ClaimResult:
+#: the counterexample kind of the exact incidence-rank companion
+RANK_KIND = "exact-incidence-rank"
+
+
+def replay_incidence_rank(data: dict) -> dict:
+    """Re-run a saved ``exact-incidence-rank`` case: the exact rank of the graph's incidence matrix against its
+    number of edges (plain data)."""
+    from ...analysis.symbolic.trees import incidence_rank
+
+    try:
+        n = int(data["n"])
+        edges = [(int(a) - 1, int(b) - 1) for a, b in data["edges"]]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{RANK_KIND} case: missing or malformed field {exc}") from None
+    rank = incidence_rank(n, edges)
+    return {"claim": data.get("claim"), "n": n, "edges": len(edges), "rank": rank, "violated": rank != len(edges),
+            "certificate": "exact"}
+
+
+def check_tree_ranks(budget: Budget, *, extra_edge: bool = False) -> ClaimResult:
+    """The incidence matrix of every non-isomorphic tree on 2..10 nodes has full column rank n - 1, in exact
+    rational arithmetic. ``extra_edge`` (a MUTANT) closes a cycle in each tree: the rank falls below the edge
+    count (violated, exact)."""
+    from ...analysis.symbolic.trees import tree_ranks  # exact elimination; networkx enumerates the trees
+
+    claim = EQ24_TREES_EXACT
+    out = tree_ranks(max_nodes=10, extra_edge=extra_edge)
+    details = {"trees_per_size": {str(k): v for k, v in out["counts"].items()}, "checked": out["checked"]}
+    bad = out["first_failure"]
+    if bad is not None:
+        return claim.result("violated", samples=out["checked"], seed=budget.seed, certificate="exact",
+                            worst_margin=float(bad["rank"] - bad["columns"]), tolerance=0.0, details=details,
+                            counterexample={"kind": RANK_KIND, "claim": claim.id, **bad},
+                            message=f"exact: the graph on {bad['n']} nodes with edges {bad['edges']} has incidence "
+                                    f"rank {bad['rank']} < {bad['columns']} edges")
+    return claim.result("proved", samples=out["checked"], seed=budget.seed, worst_margin=0.0, tolerance=0.0,
+                        details=details,
+                        message=f"exact rank n - 1 on all {out['checked']} non-isomorphic trees with 2..10 nodes "
+                                f"(networkx.nonisomorphic_trees: {', '.join(map(str, out['counts'].values()))} per "
+                                "size; a relabelling permutes rows and columns, so every labelled tree is covered)")
+
+
+#: the sympy records behind (28): the term inequality, and (27) reading a with (26) (which make the sum of the
+#: terms the left side of (25))
+EQ28_PROOFS = ("proof.eq28.term", "proof.eq27.a_term", "proof.eq26.reindex")
+
+
+def check_eq28(budget: Budget, *, symbolic_proof_eq28_term: ProofRecord, symbolic_proof_eq27_a_term: ProofRecord,
+               symbolic_proof_eq26_reindex: ProofRecord, eigenvalue: str = "min",
+               coefficient: float = 0.25) -> ClaimResult:
+    """(28): ``proved`` by the sympy term inequality ``tr(S (I - J)) - lambda_min(S) tr(I - J) = 8 |u x v|^2/(|q|^2
+    |p|^2) >= 0`` summed over (i, l, j), with (27) reading a and (26) making the sum of ``(1/4) tr(S - S J)`` the
+    left side; the samples evaluate both sides in floats beside it. ``eigenvalue="max"`` (a MUTANT) re-runs the
+    term identity with lambda_max, which fails, and the samples find a violation."""
     cfgs = _configs(budget.rng(EQ28.id), budget.samples)
     cases = [_on_graph(EQ28, c, eigenvalue=eigenvalue, coefficient=coefficient) for c in cfgs]
     holds: list[float] = []      # lhs - rhs where Theorem 2's assumption holds
@@ -434,17 +506,65 @@ def check_eq28(budget: Budget, *, eigenvalue: str = "min", coefficient: float = 
         lhs, rhs, _ = L.eq28_sides(R, L.ordered_pairs(c.network()), eigenvalue=eigenvalue, coefficient=coefficient)
         (holds if L.theorem2_margin(R) > 0 else fails).append(float(lhs - rhs))
     margins = {"assumption holds": holds, "assumption fails": fails}
-    return algebraic_result(EQ28, budget, sweep(cases), strategy="random connected graphs; Haar, cone, equilibria",
+    term = symbolic_proof_eq28_term
+    if eigenvalue != "min":
+        from ...analysis.symbolic.steps import eq28_term  # sympy: only when the mutant runs
+
+        term = ProofRecord.from_record(term.name, eq28_term(eigenvalue=eigenvalue))
+    proofs = (term, symbolic_proof_eq27_a_term, symbolic_proof_eq26_reindex) if coefficient == 0.25 else ()
+    return algebraic_result(EQ28, budget, sweep(cases), proofs=proofs,
+                            strategy="random connected graphs; Haar, cone, equilibria",
                             details={"lhs_minus_rhs_min": {k: (min(v) if v else None) for k, v in margins.items()},
                                      "counts": {k: len(v) for k, v in margins.items()}},
+                            note=f"Every graph and configuration: each term tr(S (I - J)) >= lambda_min(S) tr(I - J) "
+                                 f"(S - lambda_min I = 4 u u^T/|q|^2 is PSD and sym(I - J) too); {len(fails)} of the "
+                                 "samples violate Theorem 2's assumption, which (28) does not need",
                             holds_message=f"holds on {len(cfgs)} configurations, including {len(fails)} that "
-                                          "violate Theorem 2's assumption: tr(S (I - J)) >= lambda_min(S) tr(I - J) "
-                                          "for any symmetric S because sym(I - R_j^T R_i) is PSD; the assumption is "
-                                          "needed only for the conclusion")
+                                          "violate Theorem 2's assumption (the symbolic term inequality did not check: "
+                                          "not proved)")
 
 
-def check_eq28_conclusion(budget: Budget) -> ClaimResult:
-    """(24) + (28) => tr(I - R_j^T R_i) = 0 on every edge: under Theorem 2's assumption."""
+#: the counterexample kind of (28)'s conclusion without Theorem 2's hypothesis
+EQ28C_KIND = "exact-eq28-conclusion"
+
+
+def _exact_gaps(cfg_R: list, edges: list) -> tuple[bool, list[Fraction], bool]:
+    """(every node sum of (24) is exactly 0, the exact tr(I - R_j^T R_i) per edge, Theorem 2's hypothesis holds
+    exactly: every pair's relative angle below 90 deg, i.e. tr(R_l^T R_i) > 1)."""
+    sums = [exact.zero_vector() for _ in cfg_R]
+    for a, b in edges:
+        sums[a] = exact.add(sums[a], exact.skew_vee(exact.matmul(exact.transpose(cfg_R[b]), cfg_R[a])))
+        sums[b] = exact.add(sums[b], exact.skew_vee(exact.matmul(exact.transpose(cfg_R[a]), cfg_R[b])))
+    gaps = [3 - exact.trace(exact.matmul(exact.transpose(cfg_R[b]), cfg_R[a])) for a, b in edges]
+    # R + R^T > 0 iff the angle is below 90 deg iff cos theta > 0 iff tr R > 1
+    hyp = all(exact.trace(exact.matmul(exact.transpose(Rl), Ri)) > 1 for Ri in cfg_R for Rl in cfg_R)
+    return all(v == exact.zero_vector() for v in sums), gaps, hyp
+
+
+def replay_eq28_conclusion(data: dict) -> dict:
+    """Re-run a saved ``exact-eq28-conclusion`` case: is it an exact (24)-equilibrium, does it meet Theorem 2's
+    hypothesis, and its exact edge gaps tr(I - R_j^T R_i)."""
+    try:
+        R = [exact.matrix(r) for r in data["R"]]
+        e0 = [(int(a) - 1, int(b) - 1) for a, b in data["edges"]]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{EQ28C_KIND} case: missing or malformed field {exc}") from None
+    if not all(exact.is_rotation(r) for r in R):
+        raise ConfigError(f"{EQ28C_KIND} case: an attitude is not exactly a rotation")
+    eq, gaps, hyp = _exact_gaps(R, e0)
+    return {"claim": data.get("claim"), "is_eq24_equilibrium": eq, "hypothesis_holds": hyp,
+            "edge_gaps": [str(g) for g in gaps], "violated": eq and any(g != 0 for g in gaps) and (
+                hyp or not data.get("with_hypothesis", True)), "certificate": "exact"}
+
+
+def check_eq28_conclusion(budget: Budget, *, symbolic_proof_eq28_term: ProofRecord,
+                          symbolic_proof_eq27_a_term: ProofRecord, symbolic_proof_eq26_reindex: ProofRecord,
+                          hypothesis: bool = True) -> ClaimResult:
+    """Under Theorem 2's hypothesis (every R_l^T R_i + R_i^T R_l > 0), (24) and (28) give tr(I - R_j^T R_i) = 0 on
+    every edge: at (24) the left side of (28) is 0, each lambda_min > 0 and each tr(I - R_j^T R_i) = 2(1 - cos
+    theta) >= 0, so every term vanishes. ``proved`` when (28)'s records are; the sampled equilibria agree (one
+    meeting the hypothesis but not synchronized would make it violated). ``hypothesis=False`` (a MUTANT: the
+    statement without its hypothesis) is refuted exactly by the antipodal trees and the twisted ring:4."""
     claim = EQ28_CONCLUSION
     cfgs = _configs(budget.rng(claim.id), budget.samples, kinds=("equilibrium",))
     holds: list[tuple[float, GraphConfig]] = []
@@ -459,20 +579,45 @@ def check_eq28_conclusion(budget: Budget) -> ClaimResult:
     def saved(c: GraphConfig) -> dict:
         return {"kind": KIND, **_on_graph(claim, c).to_json()}
 
+    exact_cases: list[dict[str, Any]] = []
+    for cfg in exact_equilibria():
+        eq, gaps, hyp = _exact_gaps(cfg.R, cfg.edges)
+        exact_cases.append({"kind": EQ28C_KIND, "claim": claim.id, "configuration": cfg.name, "with_hypothesis":
+                            hypothesis, "R": [exact.as_strings(r) for r in cfg.R],
+                            "edges": [[a + 1, b + 1] for a, b in cfg.edges], "is_eq24_equilibrium": eq,
+                            "hypothesis_holds": hyp, "max_edge_gap": str(max(gaps))})
+    refuting = [x for x in exact_cases if x["is_eq24_equilibrium"] and x["max_edge_gap"] != "0"
+                and (x["hypothesis_holds"] or not hypothesis)]
+    details = {"assumption_holds": len(holds), "assumption_fails": len(breaks),
+               "exact_equilibria_without_hypothesis": [x["configuration"] for x in exact_cases
+                                                       if not x["hypothesis_holds"]],
+               "max_edge_trace_gap_without_assumption": max((g for g, _ in breaks), default=None)}
+    if refuting:
+        ce = refuting[0]
+        return claim.result("violated", samples=len(cfgs) + len(exact_cases), seed=budget.seed, certificate="exact",
+                            worst_margin=-float(Fraction(str(ce["max_edge_gap"]))), tolerance=0.0, counterexample=ce,
+                            details=details,
+                            message=f"exact: the {ce['configuration']} is an exact equilibrium of (24) (every node sum "
+                                    f"0) with an edge gap tr(I - R_j^T R_i) = {ce['max_edge_gap']}"
+                                    + ("" if hypothesis else "; without Theorem 2's hypothesis the conclusion fails"))
     if worst > 1e-9:
         return claim.result("violated", samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
                             certificate="numerical", counterexample=saved(max(holds, key=lambda x: x[0])[1]),
-                            message="an equilibrium satisfying the assumption is not synchronized")
-    ce = max(breaks, key=lambda x: x[0], default=None)
+                            details=details, message="an equilibrium satisfying the hypothesis is not synchronized")
+    recs = (symbolic_proof_eq28_term, symbolic_proof_eq27_a_term, symbolic_proof_eq26_reindex)
+    details["symbolic"] = {r.name: r.as_json() for r in recs}
     ring = next((c for _, c in breaks if c.config == "twisted-ring"), None)
-    return claim.result("conditional", samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
-                        counterexample=None if ce is None else saved(ce[1]),
-                        details={"assumption_holds": len(holds), "assumption_fails": len(breaks),
-                                 "twisted_ring_example": None if ring is None else saved(ring),
-                                 "max_edge_trace_gap_without_assumption": None if ce is None else ce[0]},
-                        message=f"on {len(holds)} equilibria of (24) meeting Theorem 2's assumption every "
-                                f"tr(I - R_j^T R_i) = 0; without it (antipodal trees, twisted rings: {len(breaks)} "
-                                "cases) equilibria of (24) are not synchronized (attached: the worst)")
+    details["twisted_ring_example"] = None if ring is None else saved(ring)
+    verdict = "proved" if all(r.proved for r in recs) else "holds-on-samples"
+    return claim.result(verdict, samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
+                        details=details,
+                        message=f"under Theorem 2's hypothesis: at (24) the left side of (28) is 0, and (28) "
+                                f"(sympy, {'proved' if verdict == 'proved' else 'NOT proved'}) bounds it below by a "
+                                "sum of terms lambda_min(R_l^T R_i + R_i^T R_l) tr(I - R_j^T R_i) >= 0 with "
+                                "lambda_min > 0, so every tr(I - R_j^T R_i) = 0; on "
+                                f"{len(holds)} sampled equilibria meeting it every gap is 0. The hypothesis is "
+                                f"needed: {len(breaks)} sampled equilibria without it (antipodal trees, twisted "
+                                "rings) and the exact antipodal trees and twisted ring:4 are not synchronized")
 
 
 # ============================================================================ the claims
@@ -541,12 +686,22 @@ EQ24_TREE = Claim(
               "edge (the incidence matrix has rank n - 1)",
     latex=r"\text{tree},\ \sum_{j\in\mathcal{N}_i}" + _SV_JI + r"=0\ \forall i\ \Rightarrow\ " + _SV_JI
           + r"=0\ \forall (i,j)\in E",
-    method="incidence-matrix bound |skew_vee| <= |node sums| / sigma_min(B) on random trees and on (24)-equilibria "
-           "(antipodal trees)",
-    check=check_eq24, replayers=_ALGEBRAIC,
+    method="sympy + exact: induction by leaf removal on every tree (skew_vee odd; a leaf exists by the handshake "
+           "count; the leaf's row; base n = 2) + the incidence bound |skew_vee| <= |node sums| / sigma_min(B) on "
+           "random trees and (24)-equilibria",
+    check=check_eq24, requires=("symbolic_proof_eq24_tree_induction",), replayers=_ALGEBRAIC,
     mutants=(Mutant("graphs with cycles", {"graphs": "any"}, expect=("violated",),
-                    why="on a cycle the incidence matrix loses rank: a twisted ring has zero node sums and non-zero "
-                        "skew_vee on its edges"),))
+                    why="on a cycle the leaf step of the induction fails (2|E| >= 2n) and the incidence matrix loses "
+                        "rank: a twisted ring has zero node sums and non-zero skew_vee on its edges"),))
+EQ24_TREES_EXACT = Claim(
+    id="proof.eq24.tree.enumerated", source="finding", group="proof-steps", equation="(24)",
+    statement="the signed incidence matrix of every tree with 2 to 10 nodes has full column rank n - 1 (all 200 "
+              "non-isomorphic trees, exact rank)",
+    latex=r"\operatorname{rank}B=n-1\ \text{for every tree with }2\le n\le 10\text{ nodes}",
+    method="exact rational elimination on every tree of networkx.nonisomorphic_trees(n), n = 2..10",
+    check=check_tree_ranks, replayers=MappingProxyType({RANK_KIND: guarded(RANK_KIND, replay_incidence_rank)}),
+    mutants=(Mutant("a cycle closed in each tree", {"extra_edge": True}, expect=("violated",),
+                    why="an edge between the ends of a longest path closes a cycle: rank n - 1 < n edges"),))
 EQ25 = Claim(
     id="proof.eq25", source="paper", group="proof-steps", equation="(25)",
     statement="sum_i sum_l skew_vee^T(R_l^T R_i) sum_j skew_vee(R_j^T R_i) = (1/4) sum sum sum tr[R_l^T R_i - "
@@ -599,24 +754,33 @@ EQ27_D = Claim(
     method="sympy term identity + (26); numeric", check=check_eq27_reading_d,
     requires=("symbolic_proof_eq27_d_term", "symbolic_proof_eq26_reindex"), replayers=_EXACT_27,
     mutants=(_LITERAL_27,))
+_EQ28_REQUIRES = tuple("symbolic_" + n.replace(".", "_") for n in EQ28_PROOFS)
 EQ28 = Claim(
     id="proof.eq28", source="paper", group="proof-steps", equation="(28)",
     statement="sum sum skew_vee^T(R_l^T R_i) sum_j skew_vee(R_j^T R_i) >= (1/4) sum sum sum lambda_min(R_l^T R_i + "
               "R_i^T R_l) tr(I - R_j^T R_i)",
     latex=r"\sum_i\sum_l " + _SV_LI_T + r"\sum_{j\in\mathcal{N}_i}" + _SV_JI + r"\ge\frac{1}{4}" + SUM_ILJ
           + r"\lambda_{\min}\!\left(R_l^\top R_i+R_i^\top R_l\right)" + TR + r"\left(I-R_j^\top R_i\right)",
-    method="numeric on random connected graphs: Haar (assumption mostly fails), cone (holds), (24)-equilibria",
-    check=check_eq28, replayers=_ALGEBRAIC,
+    method="sympy: the term inequality tr(S (I - J)) - lambda_min(S) tr(I - J) = 8 |u x v|^2/(|q|^2 |p|^2) with "
+           "free-quaternion rotations, (27) reading a and (26) for the sum; numeric on random connected graphs: "
+           "Haar (assumption mostly fails), cone (holds), (24)-equilibria",
+    check=check_eq28, requires=_EQ28_REQUIRES, replayers=_ALGEBRAIC,
     mutants=(Mutant("lambda_max for lambda_min", {"eigenvalue": "max"}, expect=("violated",),
-                    why="the largest eigenvalue of R_l^T R_i + R_i^T R_l bounds nothing from below"),))
+                    why="the largest eigenvalue of R_l^T R_i + R_i^T R_l bounds nothing from below: the sympy term "
+                        "identity fails and the samples find a violation"),))
 EQ28_CONCLUSION = Claim(
     id="proof.eq28.conclusion", source="paper", group="proof-steps", equation="(28)",
-    statement="from (25) = 0 and (28): tr(I - R_j^T R_i) = 0 on every edge (needs R_l^T R_i + R_i^T R_l > 0)",
-    latex=r"(25)=0\ \wedge\ (28)\ \Rightarrow\ " + TR + r"\left(I-R_j^\top R_i\right)=0\ \ \forall\{i,j\}\quad"
-          r"\text{(needs }R_l^\top R_i+R_i^\top R_l\succ 0)",
-    method="(24)-equilibria with and without Theorem 2's assumption", check=check_eq28_conclusion,
-    replayers=_ALGEBRAIC)
+    statement="under Theorem 2's hypothesis (R_l^T R_i + R_i^T R_l > 0 for all i, l): from (25) = 0 at (24) and (28), "
+              "tr(I - R_j^T R_i) = 0 on every edge",
+    latex=r"R_l^\top R_i+R_i^\top R_l\succ 0\ \forall i,l:\quad (25)=0\ \wedge\ (28)\ \Rightarrow\ " + TR
+          + r"\left(I-R_j^\top R_i\right)=0\ \ \forall\{i,j\}",
+    method="sympy (28) + positivity of each term under the hypothesis; (24)-equilibria sampled, and the exact "
+           "antipodal trees and twisted ring:4 for the statement without its hypothesis",
+    check=check_eq28_conclusion, requires=_EQ28_REQUIRES,
+    replayers=MappingProxyType({KIND: _ALGEBRAIC[KIND], EQ28C_KIND: guarded(EQ28C_KIND, replay_eq28_conclusion)}),
+    mutants=(Mutant("without Theorem 2's hypothesis", {"hypothesis": False}, expect=("violated",),
+                    why="the exact antipodal path 1-2-3 is an equilibrium of (24) with edge angles of 180 deg"),))
 
 #: the claims of this module, in the paper's order (the ledger orders the paper's by ``PAPER_ORDER``)
-CLAIMS = (EQ3, EQ4, TRACE_KINETIC, TRACE_HAT, EQ15, EQ17, EQ24_TREE, EQ25, EQ25_B, EQ26, EQ27, EQ27_B, EQ27_C,
-          EQ27_D, EQ28, EQ28_CONCLUSION)
+CLAIMS = (EQ3, EQ4, TRACE_KINETIC, TRACE_HAT, EQ15, EQ17, EQ24_TREE, EQ24_TREES_EXACT, EQ25, EQ25_B, EQ26, EQ27,
+          EQ27_B, EQ27_C, EQ27_D, EQ28, EQ28_CONCLUSION)
