@@ -158,8 +158,10 @@ def ev():
     """The functional evidence at BUDGET (sampled runs, hard families, exact cases), computed once here."""
     from attsync_verify.ledger.evidence import gather, registry
 
+    proofs = {n for cid in ("functional.W_monotone", "proof.eq18.rest", "proof.eq20.rest") for n in CLAIMS[cid].requires
+              if n.startswith("symbolic_")}
     return gather(["functional_meets", "functional_meets_fine", "functional_hard", "functional_exact",
-                   "symbolic_proof_eq14_edge", "symbolic_proof_eq16_edge"], BUDGET, registry())
+                   "symbolic_proof_eq14_edge", "symbolic_proof_eq16_edge", *sorted(proofs)], BUDGET, registry())
 
 
 def _run(cid, ev, **variant):
@@ -179,7 +181,8 @@ def test_claims_are_registered():
 
 
 def test_every_proved_claim_has_a_mutant():
-    proved = ("proof.eq14", "proof.eq16", "functional.dW_symbolic")
+    proved = ("proof.eq14", "proof.eq16", "functional.dW_symbolic", "functional.W_monotone",
+              "functional.W_monotone.sum_rule", "proof.eq18.rest", "proof.eq20.rest")
     for cid in proved:
         assert CLAIMS[cid].mutants, cid
 
@@ -194,7 +197,8 @@ def test_eq16_holds_and_its_kv_mutant_fails(ev):
 
 def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone(ev):
     res = _run("functional.W_monotone", ev)
-    assert res.verdict == "holds-on-samples", res.message
+    assert res.verdict == "proved", res.message                     # sympy steps + the samples agree
+    assert _run("functional.W_monotone", ev, mutated_step="cauchy_schwarz_time").verdict == "holds-on-samples"
     v = chk.check_nonpositive(CLAIMS["functional.monotone"], BUDGET, ev["functional_meets"], "dVdt")
     assert v.verdict == "violated"
     without_extra = _run("functional.W_monotone", ev, mutant=chk.V_in_place_of_W)
@@ -274,7 +278,7 @@ def test_symbolic_steps_are_proved_and_a_wrong_rule_is_not(quick_evidence):
     steps = list(ev.values())
     assert [s.name for s in steps] == list(chk.DW_STEPS) and [s.residual for s in steps] == ["0"] * len(steps)
     assert steps[0].as_json() == dW_step(chk.DW_STEPS[0])           # the record the analysis computes
-    assert _dW_assembly(rule_factor=0.5)["residual"] != "0"         # a wrong rule: its own computation
+    assert _dW_assembly(mutated=True)["residual"] != "0"            # a wrong rule: its own computation
     assert chk.check_dW_symbolic(BUDGET, **ev).verdict == "proved"
     assert chk.check_dW_symbolic(BUDGET, **ev, steps=chk.DW_STEPS + ("cauchy_schwarz_in_time",)).verdict == \
         "inconclusive"

@@ -31,9 +31,12 @@ Steps (names as in docs/functional.md):
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-__all__ = ["DW_STEP_NAMES", "dW_step", "dW_steps"]
+__all__ = ["DW_STEP_NAMES", "MUTATIONS", "dW_step", "dW_steps"]
 
 
 def _hat(v):
@@ -82,21 +85,31 @@ def _pairs(edges):
     return [(i, j) for i, j in edges] + [(j, i) for i, j in edges]
 
 
-def _kv_symmetry():
-    # per undirected edge {i, j}: the ordered pairs (i, j), (j, i) contribute |w_j|^2 + |w_i|^2 to the
-    # left side and (one unit of |N_i| and of |N_j|) |w_i|^2 + |w_j|^2 to the right side; every ordered
-    # pair belongs to exactly one edge and |N_i| counts the pairs leaving i, so the identity holds on
-    # every graph. The named graphs are a cross-check of that bookkeeping.
-    ni, nj = sp.symbols("ni nj", nonnegative=True)
-    edge = (nj + ni) - (ni + nj)
-    res = edge
+def _kv_symmetry(mutated: bool = False):
+    symmetric = not mutated
+    # sum_i sum_(j in N_i) |w_j|^2 = sum_i sum_j A_ij x_j with x_j = |w_j|^2 and A the adjacency matrix over a
+    # symbolic number n of nodes; swapping the finite sums, renaming the bound indices and A_ji = A_ij give
+    # sum_i sum_j A_ij x_i = sum_i |N_i| x_i (|N_i| = sum_j A_ij). ``symmetric=False`` (a MUTANT: a directed
+    # graph) drops A_ji = A_ij, and the residual does not vanish. The named graphs are a cross-check.
+    n = sp.Symbol("n", integer=True, positive=True)
+    i, j, k = sp.symbols("i j k", integer=True)
+    A, x = sp.IndexedBase("A"), sp.IndexedBase("x")
+    lhs = sp.Sum(A[i, j] * x[j], (j, 1, n), (i, 1, n))
+    rhs = sp.Sum(x[i] * sp.Sum(A[i, j], (j, 1, n)), (i, 1, n))        # sum_i |N_i| x_i
+    out = lhs.reorder((0, 1)).xreplace({i: k}).xreplace({j: i}).xreplace({k: j})   # swap, rename i <-> j
+    if symmetric:
+        out = out.xreplace({A[j, i]: A[i, j]})                           # undirected: A_ji = A_ij
+    (inner, (jj, lo, hi)), outer = (out.function, out.limits[0]), out.limits[1]
+    out = sp.Sum(sp.factor_terms(sp.Sum(inner, (jj, lo, hi))), outer)   # x_i does not depend on j: factor it out
+    res = sp.sympify(0) if out == rhs else sp.Symbol("not_reindexed")
     for name, edges in _GRAPHS.items():
-        n = 1 + max(max(e) for e in edges)
-        x = sp.symbols(f"n_{name.replace(':', '_').replace('-', '_').replace('+', '_')}_0:{n}")
-        deg = [sum(1 for p in _pairs(edges) if p[0] == i) for i in range(n)]
-        res += sum(x[j] for i, j in _pairs(edges)) - sum(deg[i] * x[i] for i in range(n))
-    return _step("kv_symmetry", "sum_i sum_(j in N_i) |w_j|^2 = sum_i |N_i| |w_i|^2 on every graph (per edge; "
-                 f"cross-checked on {', '.join(_GRAPHS)})", res)
+        m = 1 + max(max(e) for e in edges)
+        y = sp.symbols(f"n_{name.replace(':', '_').replace('-', '_').replace('+', '_')}_0:{m}")
+        deg = [sum(1 for p in _pairs(edges) if p[0] == v) for v in range(m)]
+        res += sum(y[b] for a, b in _pairs(edges)) - sum(deg[v] * y[v] for v in range(m))
+    return _step("kv_symmetry", "sum_i sum_(j in N_i) |w_j|^2 = sum_i |N_i| |w_i|^2 on every undirected graph: the "
+                 "double sum over a symbolic number n of nodes re-indexed (swap the sums, rename i <-> j, A_ji = A_ij, "
+                 f"|N_i| = sum_j A_ij); cross-checked on {', '.join(_GRAPHS)}", res)
 
 
 def _leibniz_Q():
@@ -149,10 +162,10 @@ def _dW_edge(rule_factor=1):
     J = {k: sp.Symbol(f"J_{k}", nonnegative=True) for k in "ij"}
     X = {p: sp.Symbol(f"X_{p}", real=True) for p in ("ij", "ji")}
     E = {p: sp.Symbol(f"E_{p}", nonnegative=True) for p in ("ij", "ji")}
-    G = sp.Matrix(3, 3, sp.symbols("G0:9", real=True))                  # any 3x3 K_D,i + P_i
-    wi = w["i"]
-    # node i: -w_i^T G_i w_i in dV/dt and in the claim (its -k_P T |N_i| |w_i|^2 is distributed to the pairs)
-    node = -(wi.T * G * wi)[0] - (-(wi.T * G * wi)[0])
+    # node i: -w_i^T G_i w_i is (16)'s damping term (derived in proof.eq16.edge) and appears unchanged in the claim,
+    # whose -k_P T |N_i| |w_i|^2 is distributed to the pairs leaving i (one unit each); the two node terms are the
+    # same expression, so their difference is zero by construction and is NOT part of the residual (it proves
+    # nothing). What is checked is the pair bookkeeping: per undirected edge, zero.
     edge = 0
     for p in ("ij", "ji"):
         a_, b_ = p[0], p[1]                                           # ordered pair (a, b in N_a)
@@ -163,10 +176,11 @@ def _dW_edge(rule_factor=1):
         claimed = (-k_v / 2 * E[p] + rule_factor * k_P * T * nsq[a_]   # the pair's unit of k_P T |N_a| |w_a|^2
                    - k_P * ((a - b) ** 2 / 2 + (a * b - X[p])))
         edge += dW - claimed
-    return sp.expand(node) + sp.expand(edge)
+    return sp.expand(edge)
 
 
-def _dW_assembly(rule_factor=1):
+def _dW_assembly(mutated=False):
+    rule_factor = sp.Rational(1, 2) if mutated else 1
     res = _dW_edge(rule_factor)
     T, k_v, k_P = sp.symbols("T k_v k_P", positive=True)
     for name, edges in _GRAPHS.items():                                # cross-check on named graphs
@@ -188,21 +202,139 @@ def _dW_assembly(rule_factor=1):
         res += dW - claimed
     return _step("dW_assembly", "dW/dt = -(k_v/2) sum|e|^2 - sum w_i^T (G_i - k_P T |N_i| I) w_i - k_P sum_ij "
                  "[(a-b)^2/2 + (a b - X_ij)] on EVERY graph with matrix-valued G_i = K_D,i + P_i: dW/dt - claim is a "
-                 "sum of node terms (zero for a generic 3x3 G_i) and per-edge terms (the two ordered pairs of an edge, "
-                 f"zero); cross-checked on {', '.join(_GRAPHS)}", res)
+                 "sum of per-edge terms (the two ordered pairs of an edge, zero; the node term -w_i^T G_i w_i is "
+                 "(16)'s, identical on both sides, so it is not counted as a step); cross-checked on "
+                 f"{', '.join(_GRAPHS)}", res)
+
+
+# ----------------------------------------------------------------------------- the inequality dW/dt <= 0
+def _cauchy_schwarz_vec(mutated: bool = False):
+    w, v = _vec("w"), _vec("v")
+    cross = w.cross(v)
+    lhs = (w.T * w)[0] * (v.T * v)[0] - (w.T * v)[0] ** 2
+    rhs = (cross.T * cross)[0] * (sp.Rational(1, 2) if mutated else 1)
+    return _step("cauchy_schwarz_vec", "|w|^2 |v|^2 - (w^T v)^2 = |w x v|^2 >= 0 (Lagrange's identity), so "
+                 "(w^T v)^2 <= |w|^2 |v|^2" + (" [MUTANT: half the square]" if mutated else ""), lhs - rhs)
+
+
+def _frobenius_invariance(mutated: bool = False):
+    from .ring import Ctx, is_zero, vee_skew
+
+    c = Ctx(["R"], ["D", "Rj", "Rd"], [])
+    R, D, Rj, Rd = c.rotation("R"), c.generic("D"), c.generic("Rj"), c.generic("Rd")
+    N = D.T * R
+    inv = (N.T * N).trace() - (D.T * D).trace() * (2 if mutated else 1)
+    lin = vee_skew(Rj.T * R) - vee_skew(Rd.T * R) - vee_skew((Rj - Rd).T * R)
+    ok = is_zero(inv) and is_zero(lin)
+    return {"name": "frobenius_invariance",
+            "statement": "|D^T R|_F^2 = |D|_F^2 for every rotation R = R(q) (free quaternion) and generic D; and "
+                         "skew_vee(R_j^T R_i) - skew_vee(R_j^T(t-T) R_i) = skew_vee((R_j - R_j(t-T))^T R_i) (linear), "
+                         "so X_ij = w_i^T skew_vee(N), |N|_F = |R_j - R_j(t-T)|_F" + (" [MUTANT]" if mutated else ""),
+            "residual": "0" if ok else "not reduced to 0"}
+
+
+def _separated(expr, s, u, lo, hi):
+    """``int_lo^hi int_lo^hi expr ds du`` for a polynomial in functions of s and of u: each product term separates
+    (Fubini for a product), and the u-integrals are renamed to s (a bound variable)."""
+    out = 0
+    for term in sp.Add.make_args(sp.expand(expr)):
+        fs: list[Any] = []
+        fu: list[Any] = []
+        const: list[Any] = []
+        for fac in sp.Mul.make_args(term):
+            (fs if fac.has(s) else fu if fac.has(u) else const).append(fac)
+        Is = sp.Integral(sp.Mul(*fs), (s, lo, hi)).doit()
+        Iu = sp.Integral(sp.Mul(*fu), (u, lo, hi)).doit().xreplace({u: s})
+        out += sp.Mul(*const) * Is * Iu
+    return out
+
+
+def _cauchy_schwarz_time(mutated: bool = False):
+    s, u, a = sp.symbols("s u a", real=True)
+    T = sp.Symbol("T", positive=True)
+    f = sp.Function("f")
+    lo, hi = a, a + T
+    width = T / 2 if mutated else T
+    lhs = width * sp.Integral(f(s) ** 2, (s, lo, hi)) - sp.Integral(f(s), (s, lo, hi)) ** 2
+    rhs = _separated((f(s) - f(u)) ** 2 / 2, s, u, lo, hi)
+    return _step("cauchy_schwarz_time", "T int_a^(a+T) f^2 - (int_a^(a+T) f)^2 = (1/2) int int (f(s) - f(u))^2 ds du "
+                 ">= 0 for any f (entrywise for dR_j/ds: |R_j(t) - R_j(t-T)|_F^2 = |int_(t-T)^t dR_j/ds|_F^2 <= T "
+                 "int_(t-T)^t |dR_j/ds|_F^2, the history consistent with (1))" + (" [MUTANT: T/2]" if mutated else ""),
+                 lhs - rhs)
+
+
+def _X_bound(mutated: bool = False):
+    T, nw2, s2, N2, K, J = sp.symbols("T w2 s2 N2 K J", nonnegative=True)
+    X = sp.Symbol("X", real=True)
+    B1 = nw2 * s2 - X ** 2            # >= 0: cauchy_schwarz_vec, s = skew_vee(N)
+    B2 = N2 / 2 - s2                  # >= 0: skew_frobenius, |skew_vee(N)|^2 <= |N|_F^2 / 2
+    B3 = T * K - N2                   # >= 0: cauchy_schwarz_time with frobenius_invariance, K = int |dR_j/ds|_F^2
+    kin = 2 * J - K                   # = 0: model.trace_kinetic, |dR/ds|_F^2 = 2 |w_j|^2, J = int |w_j|^2
+    weight = nw2 if mutated else nw2 / 2
+    res = (T * nw2 * J - X ** 2) - (B1 + nw2 * B2 + weight * B3 + T * nw2 / 2 * kin)
+    return _step("X_bound", "T |w_i|^2 J_j - X_ij^2 = B1 + |w_i|^2 B2 + (|w_i|^2/2) B3 + (T |w_i|^2/2)(2 J_j - "
+                 "K_j) with B1 = |w_i|^2 |s|^2 - X^2, B2 = |N|_F^2/2 - |s|^2, B3 = T K_j - |N|_F^2 (each >= 0 by the "
+                 "steps "
+                 "cauchy_schwarz_vec, skew_frobenius, cauchy_schwarz_time) and 2 J_j = K_j (model.trace_kinetic): so "
+                 "X_ij <= |X_ij| <= a_ij b_j, and with young and dW_assembly every term of dW/dt is <= 0 under "
+                 "K_D,i + P_i >= k_P T |N_i| I" + (" [MUTANT: weight |w_i|^2 on B3]" if mutated else ""), res)
+
+
+def _eq18_rest(mutated: bool = False):
+    r, t, sv = sp.symbols("r t s", real=True)
+    T, c = sp.symbols("T c", positive=True)
+    g, Q = sp.Function("g"), sp.Function("Q")
+    # int_0^t J(r) dr with J = T g - Q' (leibniz_Q), by the fundamental theorem of calculus
+    int_J = sp.integrate(T * g(r) - sp.diff(Q(r), r), (r, 0, t))
+    ftc = sp.simplify(int_J - (T * sp.Integral(g(r), (r, 0, t)) + Q(0) - Q(t)))
+    # Q_j(0) = int_(-T)^0 (s + T) |w_j(s)|^2 ds: the rest history has w_j = 0 there; the MUTANT a constant c
+    hist = c ** 2 if mutated else sp.Integer(0)
+    Q0 = sp.integrate((sv + T) * hist, (sv, -T, 0))
+    return _step("eq18_rest", "int_0^t X_ij <= (1/2)(T int_0^t |w_i|^2 + int_0^t J_j) (X_bound, young) and "
+                 "int_0^t J_j = T int_0^t |w_j|^2 + Q_j(0) - Q_j(t) (leibniz_Q and the fundamental theorem of "
+                 "calculus); Q_j(t) >= 0 "
+                 "and, for the rest history, Q_j(0) = 0, so (18): int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2)"
+                 + (" [MUTANT: constant-velocity history]" if mutated else ""), ftc + Q0)
+
+
+def _eq20_rest(mutated: bool = False):
+    k_v, k_P, T = sp.symbols("k_v k_P T", positive=True)
+    E, G, Y, NI = sp.symbols("E G Y NI", real=True)
+    # V(t) - V(0) = int (16) = -(k_v/2) E - G + k_P Y, E = int sum|e|^2, G = sum int w^T (K_D + P) w, Y = sum int X;
+    # (18) per pair and kv_symmetry: sum_ij (T/2) int (|w_i|^2 + |w_j|^2) = T sum_i |N_i| int |w_i|^2 = T NI
+    dV = -k_v / 2 * E - G + k_P * Y
+    P_plus_D = G - (0 if mutated else k_P * T * NI)            # sum int w^T (P_i + D_i) w, D_i = K_D,i - k_P T |N_i| I
+    lhs20 = dV + k_v / 2 * E + P_plus_D                        # V(t) + dissipation - V(0)
+    return _step("eq20_rest", "V(t) + (k_v/2) sum int |e|^2 + sum int w^T (P_i + D_i) w - V(0) = k_P (sum_ij "
+                 "int X_ij - T sum_i |N_i| int |w_i|^2) <= 0 by (16) integrated, (18) (eq18_rest) and kv_symmetry"
+                 + (" [MUTANT: D_i = K_D,i]" if mutated else ""), lhs20 - k_P * (Y - T * NI))
 
 
 #: the steps in the order of the module docstring (names as in docs/functional.md)
-_STEPS = {"kinetic": _kinetic, "kv_square": _kv_square, "kv_symmetry": _kv_symmetry, "leibniz_Q": _leibniz_Q,
-          "fubini_Q": _fubini_Q, "skew_frobenius": _skew_frobenius, "young": _young, "dW_assembly": _dW_assembly}
+_STEPS: dict[str, Callable[..., dict]] = {
+    "kinetic": _kinetic, "kv_square": _kv_square, "kv_symmetry": _kv_symmetry, "leibniz_Q": _leibniz_Q,
+    "fubini_Q": _fubini_Q, "skew_frobenius": _skew_frobenius, "young": _young, "dW_assembly": _dW_assembly,
+    "cauchy_schwarz_vec": _cauchy_schwarz_vec, "frobenius_invariance": _frobenius_invariance,
+    "cauchy_schwarz_time": _cauchy_schwarz_time, "X_bound": _X_bound, "eq18_rest": _eq18_rest,
+    "eq20_rest": _eq20_rest}
+#: the steps that take ``mutated=True`` (a deliberately wrong statement, for the mutants) and what it alters
+MUTATIONS = {"kv_symmetry": "a directed graph (A_ji = A_ij dropped)", "dW_assembly": "k_P T |N_i| / 2 in the rule",
+             "cauchy_schwarz_vec": "half the square", "frobenius_invariance": "2 |D|_F^2",
+             "cauchy_schwarz_time": "T/2 in place of T", "X_bound": "weight |w_i|^2 on B3",
+             "eq18_rest": "a constant-velocity history", "eq20_rest": "D_i = K_D,i"}
 DW_STEP_NAMES: tuple[str, ...] = tuple(_STEPS)
 
 
-def dW_step(name: str) -> dict:
+def dW_step(name: str, *, mutated: bool = False) -> dict:
     """One algebraic step by name (:data:`DW_STEP_NAMES`) with its sympy residual: ``{"name", "statement",
-    "residual"}`` (a string; ``"0"`` means proved). Computed afresh on every call (nothing is cached)."""
+    "residual"}`` (a string; ``"0"`` means proved). ``mutated`` (a MUTANT, for the steps of :data:`MUTATIONS`)
+    alters the statement so that the step fails. Computed afresh on every call (nothing is cached)."""
     if name not in _STEPS:
         raise ValueError(f"unknown dW step {name!r}; known: {', '.join(DW_STEP_NAMES)}")
+    if mutated:
+        if name not in MUTATIONS:
+            raise ValueError(f"dW step {name!r} has no mutation; known: {', '.join(MUTATIONS)}")
+        return _STEPS[name](True)
     return _STEPS[name]()
 
 

@@ -6,8 +6,10 @@ General statements, each by an argument that covers every graph (not a list of t
 - ``proof.eq14.edge`` / ``proof.eq16.edge``: dV/dt of (13) equals the right side of (14) (and of (16)).
   Both sides are sums of *node terms* (one per body i) and *ordered-pair terms* (one per
   ``(i, j in N_i)``); every ordered pair belongs to exactly one undirected edge, so
-  ``dV/dt - rhs = sum_i node_i + sum_{edges {i, j}} (pair_ij + pair_ji)``. The node terms cancel
-  for any matrix ``K_D,i + P_i`` (generic 3x3 symbols), and each edge's two pair terms sum to exactly
+  ``dV/dt - rhs = sum_i node_i + sum_{edges {i, j}} (pair_ij + pair_ji)``. A node term is the kinetic-energy
+  rate from (2) with the node's damping torque minus the right side's damping term: what is left is the
+  gyroscopic work ``w^T S(H w) w`` (generic symmetric H, generic 3x3 ``K_D,i + P_i``), which reduces to 0;
+  each edge's two pair terms sum to exactly
   0 with free quaternions for the relative rotations ``R_j^T R_i``, ``R_i^T R_j(t-T)``,
   ``R_j^T R_i(t-T)`` and free vectors for the four velocities. Hence the identity holds on every graph, for
   matrix-valued gains.
@@ -65,12 +67,20 @@ def _pair_terms(c: Ctx, i: str, j: str, form: str):
 
 
 def _node_term(c: Ctx, i: str):
+    """Node i's share of ``dV/dt - rhs``, derived from the dynamics (2): ``d/dt (1/2 w^T H w) = w^T H dw/dt`` with
+    ``H dw/dt = S(H w) w + tau`` and, of (6), the node's own torque ``-(K_D,i + P_i) w_i`` (the pair torques are in
+    the pair terms, which use ``w_i^T tau``); minus the right side's ``-w_i^T (K_D,i + P_i) w_i``. What is left is
+    the gyroscopic work ``w^T S(H w) w``, which vanishes for every symmetric H (step ``kinetic``): a derivation,
+    not the same expression written twice (the damping term itself is copied by (14)/(16) and proves nothing)."""
     wi, G = c.vector(f"w{i}"), c.generic(f"G{i}")
-    return wi.dot(G * wi) * (-1) - wi.dot(G * wi) * (-1)   # dV/dt's -w_i^T G_i w_i minus the rhs's
+    Hg = c.generic(f"H{i}")
+    H = (Hg + Hg.T) / 2                                               # a generic symmetric inertia
+    H_wdot = hat(H * wi) * wi - G * wi                                # (2): H dw/dt = S(H w) w + tau_node
+    return wi.dot(H_wdot) - wi.dot(G * wi) * (-1)
 
 
 def _dV_edge(form: str) -> dict:
-    c = Ctx(["Q", "Dij", "Dji"], ["Gi"], ["wi", "wj", "wid", "wjd"], scalars=("k_v", "k_P"))
+    c = Ctx(["Q", "Dij", "Dji"], ["Gi", "Hi"], ["wi", "wj", "wid", "wjd"], scalars=("k_v", "k_P"))
     if form == "14":
         # (15) applied to the printed (14) gives (16); here (14) itself (Lemma 1's term unexpanded)
         statement = ("(14): dV/dt of (13) = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i) w_i - k_P sum w_i^T "
@@ -82,12 +92,14 @@ def _dV_edge(form: str) -> dict:
     res = _pair_terms(c, "i", "j", form) + _pair_terms(c, "j", "i", form)
     node = _node_term(c, "i")
     rec = prove(res + node, statement=statement + ": per undirected edge the two ordered-pair terms sum to 0 and "
-                "per node the damping terms cancel; dV/dt - rhs is a sum of such edge and node terms on any graph",
+                "per node the kinetic-energy rate from (2) with the damping torque leaves the gyroscopic work "
+                "w^T S(H w) w = 0; dV/dt - rhs is a sum of such edge and node terms on any graph",
                 substitutions=[ROTATION_SUBST + " for R_j^T R_i, R_i^T R_j(t-T), R_j^T R_i(t-T) (independent: every "
                                "product of rotations is a rotation; no relation among them is used)",
                                KINEMATICS_SUBST + ": d/dt(R_j^T R_i) = -S(w_j) R_j^T R_i + R_j^T R_i S(w_i)",
                                "K_D,i + P_i = G_i a generic 3x3 matrix (matrix-valued gains)",
-                               "d/dt (1/2 w^T H w) = w^T tau (the gyroscopic term does no work: step `kinetic`)",
+                               "d/dt (1/2 w^T H w) = w^T H dw/dt with (2), H a generic symmetric matrix (the "
+                               "gyroscopic term's work w^T S(H w) w is part of the node residual)",
                                "d/dt int_(t-T)^t |w_j|^2 = |w_j(t)|^2 - |w_j(t-T)|^2 (Leibniz; step `leibniz`)"])
     single = prove(_pair_terms(c, "i", "j", form), statement="one ordered pair alone", substitutions=[])
     rec["single_pair_is_not_zero"] = single["verdict"] == "inconclusive"   # the edge pairing is needed

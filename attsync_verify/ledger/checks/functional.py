@@ -32,7 +32,7 @@ in :mod:`.functional_cases`; a violation is confirmed on its single case at dt, 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,7 +46,7 @@ from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.functional import HISTORY_CYCLE, FunctionalRuns, Group, run_group
 from ..evidence.functional_targets import ExactCases, HardFamilies
-from ..evidence.symbolic import DW_KINDS, DW_STEP_NAMES, ProofRecord, StepRecord
+from ..evidence.symbolic import DW_STEP_NAMES, ProofRecord, StepRecord
 from ..notation import E_IJ, EQ16, Q_DEF, RULE, SUM_IJ, W_DEF, W_RULE, skew_vee
 from .functional_cases import (
     BALANCE20,
@@ -110,9 +110,10 @@ def check_identity_proved(claim: Claim, budget: Budget, coarse: FunctionalRuns, 
         return res
     return claim.result("proved", samples=res.samples, seed=budget.seed, worst_margin=res.worst_margin,
                         details={**res.details, "symbolic": proof.as_json()},
-                        message=f"sympy: dV/dt - rhs is a sum of node terms (zero for any matrix K_D,i + P_i) and "
-                                f"per-edge terms (zero with free-quaternion rotations), so the identity holds on every "
-                                f"graph; along {res.samples} sampled runs {res.message}")
+                        message=f"sympy: dV/dt - rhs is a sum of node terms (the kinetic-energy rate from (2) with "
+                                f"the damping torque leaves the gyroscopic work w^T S(H w) w = 0; any matrix "
+                                f"K_D,i + P_i) and per-edge terms (zero with free-quaternion rotations), so the "
+                                f"identity holds on every graph; along {res.samples} sampled runs {res.message}")
 
 
 def _split(claim: Claim, budget: Budget, runs: FunctionalRuns, quantity: Quantity, *, hard: HardFamilies,
@@ -245,20 +246,58 @@ def check_paper_gains(claim: Claim, budget: Budget, hard: HardFamilies, *, famil
 
 
 # --------------------------------------------------------------------------- W: the algebra
-#: the algebraic steps of dW/dt (docs/functional.md) that the claim requires, each a sympy residual of
-#: :func:`attsync_verify.analysis.symbolic.functional.dW_step` (the evidence ``symbolic_dW_<step>``)
-DW_STEPS = DW_STEP_NAMES
+#: the algebraic steps of the identity for dW/dt (docs/functional.md) that ``functional.dW_symbolic`` requires, each
+#: a sympy residual of :func:`attsync_verify.analysis.symbolic.functional.dW_step` (the evidence
+#: ``symbolic_dW_<step>``)
+DW_STEPS = DW_STEP_NAMES[:8]
+#: the further steps that make dW/dt <= 0 from the identity: X_ij <= a_ij b_j (Cauchy-Schwarz for vectors and in
+#: time, the Frobenius invariance and linearity behind X_ij = w_i^T skew_vee(N), the assembly of the bound)
+DW_BOUND_STEPS = DW_STEP_NAMES[8:12]
+
+
+def _step_record(rec: StepRecord, mutated_step: str) -> StepRecord:
+    """``rec``, or (when ``mutated_step`` names it: a MUTANT) the step re-run with its statement altered
+    (:data:`attsync_verify.analysis.symbolic.functional.MUTATIONS`), which fails."""
+    if rec.name != mutated_step:
+        return rec
+    from ...analysis.symbolic.functional import dW_step  # sympy: only when the mutant runs
+
+    return StepRecord.from_record(dW_step(rec.name, mutated=True))
+
+
+def proof_chain(records: tuple[StepRecord | ProofRecord, ...], *, mutated_step: str = "") -> dict:
+    """Every record of a chain of steps, with ``mutated_step`` (a MUTANT) re-run altered: ``{"proved": all steps
+    reduce to 0, "steps": [{"name", "proved"}], "failed": [names]}`` (plain data for a row's details)."""
+    recs = [_step_record(r, mutated_step) if isinstance(r, StepRecord) else r for r in records]
+    steps = [{"name": r.name, "proved": r.proved} for r in recs]
+    failed = [s["name"] for s in steps if not s["proved"]]
+    return {"proved": not failed, "steps": steps, "failed": failed}
+
+
+def with_proof(res: ClaimResult, chain: dict, *, what: str, mutant: SeriesMutant | None) -> ClaimResult:
+    """A sampled row upgraded to ``proved`` when the chain of sympy steps ``chain`` (:func:`proof_chain`) proves the
+    paper's (or the finding's) statement AND the samples agree; a sampled violation wins over the proof (something
+    would be wrong), a series mutant never reads as proved (the proof speaks for the statement only)."""
+    details = {**res.details, "proof_chain": chain}
+    if res.verdict != "holds-on-samples" or mutant is not None or not chain["proved"]:
+        note = "" if chain["proved"] else f" (not proved: the steps {', '.join(chain['failed'])} do not reduce to 0)"
+        return replace(res, details=details, message=res.message + note)
+    return replace(res, verdict="proved", details=details,
+                   message=f"proved: {what} (sympy steps {', '.join(s['name'] for s in chain['steps'])}); along "
+                           f"{res.samples} sampled runs the quantity agrees: {res.message}")
 
 
 def check_dW_symbolic(_budget: Budget, *, symbolic_dW_kinetic: StepRecord, symbolic_dW_kv_square: StepRecord,
                       symbolic_dW_kv_symmetry: StepRecord, symbolic_dW_leibniz_Q: StepRecord,
                       symbolic_dW_fubini_Q: StepRecord, symbolic_dW_skew_frobenius: StepRecord,
                       symbolic_dW_young: StepRecord, symbolic_dW_dW_assembly: StepRecord,
-                      steps: tuple[str, ...] = DW_STEPS) -> ClaimResult:
+                      steps: tuple[str, ...] = DW_STEPS, mutated_step: str = "") -> ClaimResult:
     """``proved`` when every step of ``steps`` has a sympy residual that reduces to exactly 0 (an exact
-    argument: the budget sets nothing); the residuals are the evidence's, one kind per step."""
-    done = (symbolic_dW_kinetic, symbolic_dW_kv_square, symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q,
-            symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius, symbolic_dW_young, symbolic_dW_dW_assembly)
+    argument: the budget sets nothing); the residuals are the evidence's, one kind per step. ``mutated_step`` (a
+    MUTANT) re-runs that step with its statement altered."""
+    done = tuple(_step_record(r, mutated_step) for r in (
+        symbolic_dW_kinetic, symbolic_dW_kv_square, symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q,
+        symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius, symbolic_dW_young, symbolic_dW_dW_assembly))
     residual = {s.name: s.residual for s in done}
     missing = [s for s in steps if s not in residual]
     ok = not missing and all(residual[s] == "0" for s in steps)
@@ -369,9 +408,28 @@ def check_eq20(budget: Budget, *, functional_meets: FunctionalRuns, functional_h
 
 
 def check_eq20_rest(budget: Budget, *, functional_meets: FunctionalRuns, functional_hard: HardFamilies,
-                    mutant: SeriesMutant | None = None) -> ClaimResult:
-    return check_nonpositive(EQ20_REST, budget, functional_meets, BALANCE20, kinds=REST_KINDS, hard=functional_hard,
-                             families=("rest0", "rest"), mutant=mutant)
+                    symbolic_proof_eq16_edge: ProofRecord, symbolic_proof_eq17: ProofRecord,
+                    symbolic_model_trace_kinetic: ProofRecord, symbolic_dW_kv_symmetry: StepRecord,
+                    symbolic_dW_leibniz_Q: StepRecord, symbolic_dW_skew_frobenius: StepRecord,
+                    symbolic_dW_young: StepRecord, symbolic_dW_cauchy_schwarz_vec: StepRecord,
+                    symbolic_dW_frobenius_invariance: StepRecord, symbolic_dW_cauchy_schwarz_time: StepRecord,
+                    symbolic_dW_X_bound: StepRecord, symbolic_dW_eq18_rest: StepRecord,
+                    symbolic_dW_eq20_rest: StepRecord, mutant: SeriesMutant | None = None,
+                    mutated_step: str = "") -> ClaimResult:
+    """(20) for rest histories: ``proved`` by (16) integrated, (18) for rest histories (:func:`check_eq18_rest`'s
+    chain) and the re-indexing ``kv_symmetry`` (every graph, matrix gains; the rule is not used), with the sampled
+    runs beside it. ``mutated_step`` (a MUTANT) re-runs one step altered."""
+    res = check_nonpositive(EQ20_REST, budget, functional_meets, BALANCE20, kinds=REST_KINDS, hard=functional_hard,
+                            families=("rest0", "rest"), mutant=mutant)
+    chain = proof_chain((symbolic_proof_eq16_edge, symbolic_proof_eq17, symbolic_model_trace_kinetic,
+                         symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q, symbolic_dW_skew_frobenius, symbolic_dW_young,
+                         symbolic_dW_cauchy_schwarz_vec, symbolic_dW_frobenius_invariance,
+                         symbolic_dW_cauchy_schwarz_time, symbolic_dW_X_bound, symbolic_dW_eq18_rest,
+                         symbolic_dW_eq20_rest), mutated_step=mutated_step)
+    return with_proof(res, chain, mutant=mutant,
+                      what="V(t) + dissipation - V(0) = k_P (sum_ij int X_ij - T sum_i |N_i| int |w_i|^2) <= 0 by (16) "
+                           "integrated, (18) for the rest history and the re-indexing of the double sum, on every "
+                           "graph with matrix-valued gains")
 
 
 def check_eq20_nonrest(budget: Budget, *, functional_meets: FunctionalRuns, functional_exact: ExactCases,
@@ -387,9 +445,25 @@ def check_eq18(budget: Budget, *, functional_meets: FunctionalRuns, functional_h
 
 
 def check_eq18_rest(budget: Budget, *, functional_meets: FunctionalRuns, functional_hard: HardFamilies,
-                    mutant: SeriesMutant | None = None) -> ClaimResult:
-    return check_nonpositive(EQ18_REST, budget, functional_meets, EQ18, kinds=REST_KINDS, hard=functional_hard,
-                             families=("rest0", "rest"), mutant=mutant)
+                    symbolic_proof_eq17: ProofRecord, symbolic_model_trace_kinetic: ProofRecord,
+                    symbolic_dW_leibniz_Q: StepRecord, symbolic_dW_skew_frobenius: StepRecord,
+                    symbolic_dW_young: StepRecord, symbolic_dW_cauchy_schwarz_vec: StepRecord,
+                    symbolic_dW_frobenius_invariance: StepRecord, symbolic_dW_cauchy_schwarz_time: StepRecord,
+                    symbolic_dW_X_bound: StepRecord, symbolic_dW_eq18_rest: StepRecord,
+                    mutant: SeriesMutant | None = None, mutated_step: str = "") -> ClaimResult:
+    """(18) for rest histories: ``proved`` by the pointwise bound X_ij <= a_ij b_j <= (T |w_i|^2 + J_j)/2 ((17),
+    Cauchy-Schwarz for vectors and in time, the Frobenius steps, tr(dR^T dR) = 2|w|^2, Young) integrated with
+    leibniz_Q, and Q_j(0) = 0 for the rest history; the sampled runs beside it. ``mutated_step`` (a MUTANT)
+    re-runs one step altered."""
+    res = check_nonpositive(EQ18_REST, budget, functional_meets, EQ18, kinds=REST_KINDS, hard=functional_hard,
+                            families=("rest0", "rest"), mutant=mutant)
+    chain = proof_chain((symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_leibniz_Q,
+                         symbolic_dW_skew_frobenius, symbolic_dW_young, symbolic_dW_cauchy_schwarz_vec,
+                         symbolic_dW_frobenius_invariance, symbolic_dW_cauchy_schwarz_time, symbolic_dW_X_bound,
+                         symbolic_dW_eq18_rest), mutated_step=mutated_step)
+    return with_proof(res, chain, mutant=mutant,
+                      what="int_0^t X_ij <= (T/2) int_0^t (|w_i|^2 + |w_j|^2) - Q_j(t)/2 for the rest history "
+                           "(every ordered pair, every graph)")
 
 
 def check_eq18_nonrest(budget: Budget, *, functional_meets: FunctionalRuns, functional_exact: ExactCases,
@@ -417,9 +491,34 @@ def check_V_le_V0_below_rule(budget: Budget, *, functional_below: FunctionalRuns
                              families=("below",), mutant=mutant)
 
 
-def check_W_monotone(budget: Budget, *, functional_meets: FunctionalRuns,
-                     mutant: SeriesMutant | None = None) -> ClaimResult:
-    return check_nonpositive(W_MONOTONE, budget, functional_meets, DWDT, mutant=mutant)
+def _W_chain(records: tuple[StepRecord | ProofRecord, ...], mutated_step: str) -> dict:
+    return proof_chain(records, mutated_step=mutated_step)
+
+
+_W_WHAT = ("dW/dt = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i - k_P sum_ij [(a_ij - "
+           "b_j)^2/2 + (a_ij b_j - X_ij)] (dW_assembly) with X_ij <= a_ij b_j (X_bound): every term <= 0 once "
+           "K_D,i + P_i >= k_P T |N_i| I, on every graph with matrix-valued gains, for every history consistent "
+           "with (1)")
+
+
+def check_W_monotone(budget: Budget, *, functional_meets: FunctionalRuns, symbolic_proof_eq17: ProofRecord,
+                     symbolic_model_trace_kinetic: ProofRecord, symbolic_dW_kinetic: StepRecord,
+                     symbolic_dW_kv_square: StepRecord, symbolic_dW_kv_symmetry: StepRecord,
+                     symbolic_dW_leibniz_Q: StepRecord, symbolic_dW_fubini_Q: StepRecord,
+                     symbolic_dW_skew_frobenius: StepRecord, symbolic_dW_young: StepRecord,
+                     symbolic_dW_dW_assembly: StepRecord, symbolic_dW_cauchy_schwarz_vec: StepRecord,
+                     symbolic_dW_frobenius_invariance: StepRecord, symbolic_dW_cauchy_schwarz_time: StepRecord,
+                     symbolic_dW_X_bound: StepRecord, mutant: SeriesMutant | None = None,
+                     mutated_step: str = "") -> ClaimResult:
+    """dW/dt <= 0 under Theorem 1's rule: ``proved`` by the identity (the steps of ``functional.dW_symbolic``) and the
+    bound X_ij <= a_ij b_j, with the sampled runs beside it. ``mutated_step`` (a MUTANT) re-runs one step altered."""
+    res = check_nonpositive(W_MONOTONE, budget, functional_meets, DWDT, mutant=mutant)
+    chain = _W_chain((symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_kinetic, symbolic_dW_kv_square,
+                      symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q, symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius,
+                      symbolic_dW_young, symbolic_dW_dW_assembly, symbolic_dW_cauchy_schwarz_vec,
+                      symbolic_dW_frobenius_invariance, symbolic_dW_cauchy_schwarz_time, symbolic_dW_X_bound),
+                     mutated_step)
+    return with_proof(res, chain, mutant=mutant, what=_W_WHAT)
 
 
 def check_W_balance(budget: Budget, *, functional_meets: FunctionalRuns,
@@ -427,9 +526,24 @@ def check_W_balance(budget: Budget, *, functional_meets: FunctionalRuns,
     return check_nonpositive(W_BALANCE_CLAIM, budget, functional_meets, W_BALANCE, mutant=mutant)
 
 
-def check_W_sum_rule(budget: Budget, *, functional_sum: FunctionalRuns,
-                     mutant: SeriesMutant | None = None) -> ClaimResult:
-    return check_nonpositive(W_SUM_RULE, budget, functional_sum, DWDT, mutant=mutant)
+def check_W_sum_rule(budget: Budget, *, functional_sum: FunctionalRuns, symbolic_proof_eq17: ProofRecord,
+                     symbolic_model_trace_kinetic: ProofRecord, symbolic_dW_kinetic: StepRecord,
+                     symbolic_dW_kv_square: StepRecord, symbolic_dW_kv_symmetry: StepRecord,
+                     symbolic_dW_leibniz_Q: StepRecord, symbolic_dW_fubini_Q: StepRecord,
+                     symbolic_dW_skew_frobenius: StepRecord, symbolic_dW_young: StepRecord,
+                     symbolic_dW_dW_assembly: StepRecord, symbolic_dW_cauchy_schwarz_vec: StepRecord,
+                     symbolic_dW_frobenius_invariance: StepRecord, symbolic_dW_cauchy_schwarz_time: StepRecord,
+                     symbolic_dW_X_bound: StepRecord, mutant: SeriesMutant | None = None,
+                     mutated_step: str = "") -> ClaimResult:
+    """dW/dt <= 0 under the sum rule K_D,i + P_i >= T k_P |N_i| I: the same proof as :func:`check_W_monotone` (its
+    assembly uses K_D,i + P_i only), with the sampled runs of the sum rule beside it."""
+    res = check_nonpositive(W_SUM_RULE, budget, functional_sum, DWDT, mutant=mutant)
+    chain = _W_chain((symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_kinetic, symbolic_dW_kv_square,
+                      symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q, symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius,
+                      symbolic_dW_young, symbolic_dW_dW_assembly, symbolic_dW_cauchy_schwarz_vec,
+                      symbolic_dW_frobenius_invariance, symbolic_dW_cauchy_schwarz_time, symbolic_dW_X_bound),
+                     mutated_step)
+    return with_proof(res, chain, mutant=mutant, what=_W_WHAT)
 
 
 # --------------------------------------------------------------------------- the claims
@@ -441,6 +555,27 @@ _REST_HIST = r"\text{for rest histories }(\omega=0\text{ on }[-T,0])"
 _BELOW = r"K_{D,i}\not\succeq T k_P\left|\mathcal{N}_i\right| I"
 _DISSIPATION = (r"+\frac{k_v}{2}" + SUM_IJ + r"\int_0^t\lVert e_{ij}\rVert^2+\sum_i\int_0^t\omega_i^\top(P_i+D_i)"
                 r"\,\omega_i")
+
+def _dw(*steps: str) -> tuple[str, ...]:
+    return tuple("symbolic_dW_" + x for x in steps)
+
+
+_EQ18_PROOF = ("symbolic_proof_eq17", "symbolic_model_trace_kinetic") + _dw(
+    "leibniz_Q", "skew_frobenius", "young", "cauchy_schwarz_vec", "frobenius_invariance", "cauchy_schwarz_time",
+    "X_bound", "eq18_rest")
+_EQ20_PROOF = ("symbolic_proof_eq16_edge",) + _EQ18_PROOF[:2] + _dw("kv_symmetry") + _EQ18_PROOF[2:] + _dw("eq20_rest")
+_W_PROOF = ("symbolic_proof_eq17", "symbolic_model_trace_kinetic") + _dw(*DW_STEPS, *DW_BOUND_STEPS)
+_PROOF_W = ("sympy: the identity for dW/dt (functional.dW_symbolic's steps) and X_ij <= a_ij b_j (Cauchy-Schwarz for "
+            "vectors and in time, Frobenius invariance, (17), tr(dR^T dR) = 2|w|^2)")
+
+
+def _step_mutant(step: str, alters: str, expect: tuple[str, ...] = ("holds-on-samples",)) -> Mutant:
+    """A mutant that re-runs the sympy step ``step`` with its statement altered (``alters``: as
+    :data:`attsync_verify.analysis.symbolic.functional.MUTATIONS` words it)."""
+    return Mutant(f"step {step} altered", {"mutated_step": step}, expect=expect,
+                  why=f"the sympy step {step} with its statement altered ({alters}) does not reduce to 0: the chain "
+                      "no longer proves the claim, and the samples alone cannot make it proved")
+
 
 EQ14 = Claim(
     id="proof.eq14", source="paper", group="functional", equation="(14)",
@@ -525,9 +660,10 @@ EQ20 = Claim(
 EQ20_REST = Claim(
     id="proof.eq20.rest", source="finding", group="functional", equation="(20)",
     statement="(20) along trajectories with a rest history (w = 0 on [-T, 0])",
-    latex=r"\text{(20) along trajectories with a rest history }(\omega=0\text{ on }[-T,0])", method=_SH,
-    check=check_eq20_rest, requires=("functional_meets", "functional_hard"), replayers=_REPLAY,
-    mutants=(_NO_CORRECTION,))
+    latex=r"\text{(20) along trajectories with a rest history }(\omega=0\text{ on }[-T,0])",
+    method="sympy: (16) integrated, (18) for the rest history, the double sum re-indexed; " + _SH,
+    check=check_eq20_rest, requires=("functional_meets", "functional_hard") + _EQ20_PROOF, replayers=_REPLAY,
+    mutants=(_NO_CORRECTION, _step_mutant("eq20_rest", "D_i = K_D,i")))
 EQ20_NONREST = Claim(
     id="proof.eq20.nonrest", source="finding", group="functional", equation="(20)",
     statement="(20) along trajectories with non-rest histories consistent with (1) (constant velocity, axis profiles)",
@@ -542,10 +678,14 @@ EQ18_CLAIM = Claim(
 EQ18_REST = Claim(
     id="proof.eq18.rest", source="finding", group="functional", equation="(18)",
     statement="(18) for every ordered pair, rest history",
-    latex=r"\text{(18) for every ordered pair }(i,j)\text{, rest history }\omega=0\text{ on }[-T,0]", method=_SH,
-    check=check_eq18_rest, requires=("functional_meets", "functional_hard"), replayers=_REPLAY,
+    latex=r"\text{(18) for every ordered pair }(i,j)\text{, rest history }\omega=0\text{ on }[-T,0]",
+    method="sympy: X_ij <= (T |w_i|^2 + J_j)/2 pointwise (as for W), integrated with leibniz_Q, Q_j(0) = 0 at rest; "
+           + _SH,
+    check=check_eq18_rest, requires=("functional_meets", "functional_hard") + _EQ18_PROOF, replayers=_REPLAY,
     mutants=(Mutant("T/4 in (18)", {"mutant": eq18_quarter_T}, expect=("violated",),
-                    why="(T/4) in place of (T/2): the bound is too tight even for rest histories"),))
+                    why="(T/4) in place of (T/2): the bound is too tight even for rest histories"),
+             _step_mutant("eq18_rest", "a constant-velocity history"),
+             _step_mutant("cauchy_schwarz_time", "T/2 in place of T")))
 EQ18_NONREST = Claim(
     id="proof.eq18.nonrest", source="finding", group="functional", equation="(18)",
     statement="(18) for every ordered pair, non-rest histories",
@@ -573,11 +713,14 @@ V_LE_V0_BELOW = Claim(
 W_MONOTONE = Claim(
     id="functional.W_monotone", source="finding", group="functional", equation="W",
     statement="W = V + (k_P/2) sum_i sum_{j in N_i} int_{-T}^0 int_{t+theta}^t |w_j|^2 ds dtheta has dW/dt <= 0 along "
-              "every trajectory, every history, under Theorem 1's rule",
-    latex=W_DEF + r",\quad\dot W\le 0\ \text{for every history}\quad(" + RULE + ")", method=_S,
-    check=check_W_monotone, requires=("functional_meets",), replayers=_REPLAY,
+              "every trajectory, every history consistent with (1), under Theorem 1's rule",
+    latex=W_DEF + r",\quad\dot W\le 0\ \text{for every history consistent with (1)}\quad(" + RULE + ")",
+    method=_PROOF_W + "; " + _S,
+    check=check_W_monotone, requires=("functional_meets",) + _W_PROOF, replayers=_REPLAY,
     mutants=(Mutant("V in place of W", {"mutant": V_in_place_of_W}, expect=("violated",),
-                    why="W without its extra term is V, and dV/dt <= 0 is false"),))
+                    why="W without its extra term is V, and dV/dt <= 0 is false"),
+             _step_mutant("cauchy_schwarz_time", "T/2 in place of T"),
+             _step_mutant("dW_assembly", "k_P T |N_i| / 2 in the rule")))
 W_BALANCE_CLAIM = Claim(
     id="functional.W_balance", source="finding", group="functional", equation="W",
     statement="W(t) + dissipation integrals of (20) <= W(0) for every history (the corrected (20))",
@@ -587,7 +730,8 @@ W_SUM_RULE = Claim(
     id="functional.W_monotone.sum_rule", source="finding", group="functional", equation="W",
     statement="dW/dt <= 0 already when K_D,i + P_i >= T k_P |N_i| I (K_D,i itself below the rule)",
     latex=W_RULE + r"\ \Rightarrow\ \dot W\le 0", method=_S,
-    check=check_W_sum_rule, requires=("functional_sum",), replayers=_REPLAY)
+    check=check_W_sum_rule, requires=("functional_sum",) + _W_PROOF, replayers=_REPLAY,
+    mutants=(_step_mutant("X_bound", "weight |w_i|^2 on B3"),))
 RULE_SHARP = Claim(
     id="functional.W_rule_sharp", source="finding", group="functional", equation="W",
     statement="dW/dt <= 0 for every history also with K_D,i + P_i = 0.8 T k_P |N_i| I (below Theorem 1's rule)",
@@ -606,11 +750,12 @@ DW_SYMBOLIC = Claim(
            r"-X_{ij}\right)\right],\quad a_{ij}=\sqrt{T}\lVert\omega_i\rVert,\ b_j=\left(\int_{t-T}^{t}"
            r"\lVert\omega_j\rVert^2\right)^{1/2}"),
     method="sympy: residuals of each algebraic step reduced to exactly 0",
-    check=check_dW_symbolic, requires=DW_KINDS,
+    check=check_dW_symbolic, requires=_dw(*DW_STEPS),
     mutants=(Mutant("an analytic step demanded as algebra", {"steps": DW_STEPS + ("cauchy_schwarz_in_time",)},
                     expect=("inconclusive",),
-                    why="|X_ij| <= |w_i| (T int_{t-T}^t |w_j|^2)^(1/2) is Cauchy-Schwarz in time, not an algebraic "
-                        "identity: with it among the required steps the derivation is not proved"),))
+                    why="a required step without a sympy residual: the derivation is not proved"),
+             _step_mutant("dW_assembly", "k_P T |N_i| / 2 in the rule", expect=("inconclusive",)),
+             _step_mutant("kv_symmetry", "a directed graph: A_ji = A_ij dropped", expect=("inconclusive",))))
 
 CLAIMS: tuple[Claim, ...] = (
     EQ14, EQ16_CLAIM, MONOTONE, MONOTONE_REST, MONOTONE_REST0, PAPER_GAINS, PAPER_GAINS_TWO, V_LE_V0, V_LE_V0_REST,

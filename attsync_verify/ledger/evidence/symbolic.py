@@ -44,7 +44,8 @@ PROOF_NAMES = ("model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat
                "lemma2.eq8_constant", "proof.eq28.term", "proof.eq24.tree_induction")
 #: :data:`attsync_verify.analysis.symbolic.functional.DW_STEP_NAMES`
 DW_STEP_NAMES = ("kinetic", "kv_square", "kv_symmetry", "leibniz_Q", "fubini_Q", "skew_frobenius", "young",
-                 "dW_assembly")
+                 "dW_assembly", "cauchy_schwarz_vec", "frobenius_invariance", "cauchy_schwarz_time", "X_bound",
+                 "eq18_rest", "eq20_rest")
 #: :data:`attsync_verify.analysis.symbolic.certificates.STEP_NAMES`
 CERTIFICATE_STEP_NAMES = ("double_count", "angle_quaternion", "relative_quaternion", "skew_vee_quaternion",
                           "critical_quaternion", "convexity", "h_forms", "cone_edge", "history_constant",
