@@ -24,6 +24,7 @@ from typing import Any
 
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
+from .chain import CHAIN_PROOFS
 from .ring import GENERIC_SUBST, KINEMATICS_SUBST, ROTATION_SUBST, Ctx, SymMatrix, hat, is_zero, prove, vector, vee_skew
 from .steps import STEP_PROOFS
 
@@ -204,6 +205,7 @@ PROOFS = {
     "proof.eq27.d_term": _eq27_d_term,
     "lemma2.eq7_equality": _eq7_equality,
     **STEP_PROOFS,
+    **CHAIN_PROOFS,
 }
 
 

@@ -11,7 +11,11 @@ toolkit's findings (source ``finding``); the ids keep the name ``certificates.*`
   attitudes that break the assumption / the 90 deg ball (attained by the single-axis minimiser; no sampled 3-D
   configuration below them);
 * ``certificates.cone_bound`` -- the bound on W(0) over a cone of rest-history starts (used by the largest
-  certified cone) holds on samples and is attained on bipartite graphs.
+  certified cone) holds on samples and is attained on bipartite graphs;
+* ``certificates.chain.*`` -- the analytic steps of the derivation, each a sympy record of
+  :mod:`attsync_verify.analysis.symbolic.chain` (``k_P U <= W``, Jensen's step, the clipping argument, the ball
+  lemma, the limit with the repaired (23)); each names the standard facts it takes as given (the triangle
+  inequality of the sphere, 1-Lipschitz distances), and its mutant alters the statement so that a step fails.
 
 Each verdict is decided here, in its check; :func:`check_soundness` also decides ``scenario.certificate`` (on a
 scenario's runs). The mutants of every claim are on its spec.
@@ -42,7 +46,7 @@ from ..evidence.certificates import (
     rerun_late,
     resolved_late,
 )
-from ..evidence.symbolic import CERTIFICATE_KINDS, StepRecord
+from ..evidence.symbolic import CERTIFICATE_KINDS, ProofRecord, StepRecord
 from ..notation import TR, W_RULE
 
 __all__ = ["CLAIMS", "SYMBOLIC", "SOUNDNESS", "CONSERVATISM", "LEVEL_SET", "CONE_BOUND", "LEVEL_GRAPHS",
@@ -539,6 +543,123 @@ def replay_certificate_case(case: dict) -> dict:
             "synchronized": [r.synchronized for r in runs]}
 
 
+# --------------------------------------------------------------------------- the derivation, step by step
+def _chain(claim: Claim, record: ProofRecord, mutated: bool, extra: Mapping[str, Any] | None = None) -> ClaimResult:
+    """A step of the certificate derivation: ``proved`` when its sympy record (the evidence; with ``mutated``, a
+    MUTANT, the step re-run with its statement altered) checks every part, else ``inconclusive`` naming the parts
+    that fail. ``extra``: exact checks beside it (a failing one makes the row inconclusive too)."""
+    if mutated:
+        from ...analysis.symbolic.chain import CHAIN_PROOFS  # sympy: only when the mutant runs
+
+        record = ProofRecord.from_record(record.name, CHAIN_PROOFS[record.name](mutated=True))
+    details: dict[str, Any] = {"symbolic": record.as_json(), **(extra or {})}
+    bad_extra = [k for k, v in (extra or {}).items() if isinstance(v, dict) and v.get("holds") is False]
+    if record.proved and not bad_extra:
+        return claim.result("proved", details=details, message=f"sympy: {record.statement}; every step checks ("
+                                                              + "; ".join(record.substitutions) + ")")
+    why = record.residual if not record.proved else f"exact checks fail: {', '.join(bad_extra)}"
+    return claim.result("inconclusive", details=details, message=f"not proved: {why}")
+
+
+def check_kP_U_le_W(budget: Budget, *, symbolic_certificates_kP_U_le_W: ProofRecord,  # noqa: ARG001
+                    mutated: bool = False) -> ClaimResult:
+    return _chain(CHAIN_KPU, symbolic_certificates_kP_U_le_W, mutated)
+
+
+def check_jensen(budget: Budget, *, symbolic_certificates_jensen: ProofRecord,  # noqa: ARG001
+                 mutated: bool = False) -> ClaimResult:
+    return _chain(CHAIN_JENSEN, symbolic_certificates_jensen, mutated)
+
+
+def check_clipping(budget: Budget, *, symbolic_certificates_clipping: ProofRecord,  # noqa: ARG001
+                   mutated: bool = False) -> ClaimResult:
+    return _chain(CHAIN_CLIPPING, symbolic_certificates_clipping, mutated)
+
+
+def _outside_every_ball() -> dict[str, Any]:
+    """The exact (24)-equilibria that are not synchronized (antipodal trees, twisted ring:4) must lie outside every
+    90 deg ball (else the lemma would be false): for every root r some body has tr(R_r^T R_i) <= 1 (angle >= 90
+    deg), exactly."""
+    from ...analysis import exact
+    from .proof_steps import exact_equilibria
+
+    out = {}
+    for cfg in exact_equilibria():
+        roots_in_ball = [r for r, Rr in enumerate(cfg.R)
+                         if all(exact.trace(exact.matmul(exact.transpose(Rr), Ri)) > 1 for Ri in cfg.R)]
+        out[cfg.name] = roots_in_ball
+    return {"holds": all(not v for v in out.values()), "roots_with_every_body_within_90_deg": out}
+
+
+def check_ball_lemma(budget: Budget, *, symbolic_certificates_ball_lemma: ProofRecord,  # noqa: ARG001
+                     mutated: bool = False) -> ClaimResult:
+    return _chain(CHAIN_BALL, symbolic_certificates_ball_lemma, mutated,
+                  extra={"exact_equilibria_outside_every_ball": _outside_every_ball()})
+
+
+def check_limit_23(budget: Budget, *, symbolic_certificates_limit_23: ProofRecord,  # noqa: ARG001
+                   mutated: bool = False) -> ClaimResult:
+    return _chain(CHAIN_LIMIT, symbolic_certificates_limit_23, mutated)
+
+
+def _altered(what: str) -> Mutant:
+    return Mutant("the statement altered", {"mutated": True}, expect=("inconclusive",),
+                  why=f"{what}: a sympy step of the record fails, and the row is not proved")
+
+
+CHAIN_KPU = Claim(
+    id="certificates.chain.kP_U_le_W", source="finding", group="certificates", equation="W",
+    statement="k_P sum_edges (1 - cos theta(R_i, R_j)) <= W for every state and every history (the level-set "
+              "principle's first half: with W(t) <= W(0), no set with inf U > W(0)/k_P is ever entered)",
+    latex=r"k_P\sum_{(i,j)\in E}\left(1-\cos\theta(R_i,R_j)\right)\le W",
+    method="sympy: the double count per edge with a free-quaternion rotation, phi = 1 - cos theta, the kinetic "
+           "energy as a square (H = L L^T), the delay weights >= 0",
+    check=check_kP_U_le_W, requires=("symbolic_certificates_kP_U_le_W",),
+    mutants=(_altered("2 k_P U <= W (each edge counted twice)"),))
+CHAIN_JENSEN = Claim(
+    id="certificates.chain.jensen", source="finding", group="certificates", equation="W",
+    statement="Jensen's step: for x_1..x_L in [0, pi/2] with sum x_e >= pi/2, sum_e (1 - cos x_e) >= h(L) = L (1 - "
+              "cos(pi/(2L))) (used by T2-diameter, ball-radius and the exact level sets)",
+    latex=r"x_e\in[0,\pi/2],\ \sum_e x_e\ge\pi/2\ \Rightarrow\ \sum_{e=1}^{L}(1-\cos x_e)\ge L\left(1-\cos"
+          r"\frac{\pi}{2L}\right)",
+    method="sympy: the tangent inequality with its integral remainder, f'' = cos >= 0 on [0, pi/2] (solveset), the "
+           "mean over a symbolic number L of terms, monotonicity",
+    check=check_jensen, requires=("symbolic_certificates_jensen",),
+    mutants=(_altered("sin in place of 1 - cos (concave on [0, pi/2])"),))
+CHAIN_CLIPPING = Claim(
+    id="certificates.chain.clipping", source="finding", group="certificates", equation="W",
+    statement="the clipping argument: U(R) >= u(i, l) for every R with theta(R_i, R_l) >= 90 deg (clipped edge angles "
+              "min(theta_e, pi/2), p_v = min(dist(i, v), pi/2) feasible), given the triangle inequality of the angle "
+              "metric",
+    latex=r"\theta(R_i,R_l)\ge\frac{\pi}{2}\ \Rightarrow\ U(R)\ge u(i,l)",
+    method="sympy: 1 - cos increasing on [0, pi] and even, the clip level reaches pi/2 and stays where 1 - cos "
+           "increases; the triangle inequality of the sphere and the 1-Lipschitz distances are standard, stated",
+    check=check_clipping, requires=("symbolic_certificates_clipping",),
+    mutants=(_altered("clipping at pi/4: a path with a clipped edge may add up to less than pi/2"),))
+CHAIN_BALL = Claim(
+    id="certificates.chain.ball_lemma", source="finding", group="certificates", equation="(24)",
+    statement="the ball lemma: if sum_{j in N_i} skew_vee(R_j^T R_i) = 0 for every i on a connected graph and every "
+              "attitude is within 90 deg of one body's, all R_i are equal (given the triangle inequality of the "
+              "sphere S^3)",
+    latex=r"\sum_{j\in\mathcal{N}_i}" + r"\operatorname{skew}(R_j^\top R_i)^{\vee}" + r"=0\ \forall i,\ \theta(R_r,R_i)"
+          r"<\frac{\pi}{2}\ \forall i\ \Rightarrow\ R_i=R_j",
+    method="sympy: c_ij > 0 inside the ball, c (c - 1) <= 0 on (0, 1] with equality only at 1, the minimiser's "
+           "inequality; the quaternion identities of certificates.symbolic; exact: the unsynchronized exact "
+           "(24)-equilibria lie outside every 90 deg ball",
+    check=check_ball_lemma, requires=("symbolic_certificates_ball_lemma",),
+    mutants=(_altered("a ball of 120 deg: c_ij may be negative"),))
+CHAIN_LIMIT = Claim(
+    id="certificates.chain.limit_23", source="finding", group="certificates", equation="(23)",
+    statement="the limit with the repaired (23): |skew_vee(R_j^T(t-T) R_i) - skew_vee(R_j^T R_i)| <= T sup_[t-T, t] "
+              "|w_j|, so w_j -> 0 and (22) give (24) (the printed finite-increment form is false: proof.eq23)",
+    latex=r"\left\lVert" + r"\operatorname{skew}(R_j^\top(t-T)R_i)^{\vee}-\operatorname{skew}(R_j^\top R_i)^{\vee}"
+          + r"\right\rVert\le T\sup_{[t-T,t]}\lVert\omega_j\rVert",
+    method="sympy: linearity of skew_vee and the Frobenius invariance (free-quaternion R_i), the Frobenius bound of "
+           "skew_vee, Cauchy-Schwarz in time, tr(dR^T dR) = 2|w|^2, int g <= T sup g",
+    check=check_limit_23, requires=("symbolic_certificates_limit_23",),
+    mutants=(_altered("T/2 in place of T"),))
+
+
 # --------------------------------------------------------------------------- the ledger
 _W_RULE_STRICT = W_RULE.replace(r"\succeq", r"\succ")
 
@@ -603,4 +724,5 @@ CONE_BOUND = Claim(
     mutants=(Mutant("1 - cos(alpha) for 1 - cos(2 alpha)", {"edge_angle": 1.0}, expect=("violated",),
                     why="two bodies of the cone are up to 2 alpha apart: the extremal bipartite start exceeds it"),))
 
-CLAIMS = (SYMBOLIC, SOUNDNESS, CONSERVATISM, LEVEL_SET, CONE_BOUND)
+CLAIMS = (SYMBOLIC, SOUNDNESS, CONSERVATISM, LEVEL_SET, CONE_BOUND, CHAIN_KPU, CHAIN_JENSEN, CHAIN_CLIPPING, CHAIN_BALL,
+          CHAIN_LIMIT)

@@ -41,7 +41,9 @@ PROOF_NAMES = ("model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat
                "proof.eq25.term_printed", "proof.eq27.a_term", "proof.eq27.b_equals_a", "proof.eq27.d_term",
                "lemma2.eq7_equality", "proof.eq14.edge", "proof.eq16.edge", "proof.eq26.reindex",
                "definition.skew_vee_zero_set", "proof.eq23.counterexample", "proof.eq23.integral_form",
-               "lemma2.eq8_constant", "proof.eq28.term", "proof.eq24.tree_induction")
+               "lemma2.eq8_constant", "proof.eq28.term", "proof.eq24.tree_induction",
+               "certificates.kP_U_le_W", "certificates.jensen", "certificates.clipping", "certificates.ball_lemma",
+               "certificates.limit_23")
 #: :data:`attsync_verify.analysis.symbolic.functional.DW_STEP_NAMES`
 DW_STEP_NAMES = ("kinetic", "kv_square", "kv_symmetry", "leibniz_Q", "fubini_Q", "skew_frobenius", "young",
                  "dW_assembly", "cauchy_schwarz_vec", "frobenius_invariance", "cauchy_schwarz_time", "X_bound",
