@@ -609,6 +609,8 @@ def check_eq28_conclusion(budget: Budget, *, symbolic_proof_eq28_term: ProofReco
     ring = next((c for _, c in breaks if c.config == "twisted-ring"), None)
     details["twisted_ring_example"] = None if ring is None else saved(ring)
     verdict = "proved" if all(r.proved for r in recs) else "holds-on-samples"
+    if verdict == "holds-on-samples":
+        details["sampling_kind"] = "random"      # independent draws of the equilibrium family
     return claim.result(verdict, samples=len(cfgs), seed=budget.seed, worst_margin=1e-9 - worst, tolerance=1e-9,
                         details=details,
                         message=f"under Theorem 2's hypothesis: at (24) the left side of (28) is 0, and (28) "
