@@ -6,8 +6,10 @@ General statements, each by an argument that covers every graph (not a list of t
 - ``proof.eq14.edge`` / ``proof.eq16.edge``: dV/dt of (13) equals the right side of (14) (and of (16)).
   Both sides are sums of *node terms* (one per body i) and *ordered-pair terms* (one per
   ``(i, j in N_i)``); every ordered pair belongs to exactly one undirected edge, so
-  ``dV/dt - rhs = sum_i node_i + sum_{edges {i, j}} (pair_ij + pair_ji)``. The node terms cancel
-  for any matrix ``K_D,i + P_i`` (generic 3x3 symbols), and each edge's two pair terms sum to exactly
+  ``dV/dt - rhs = sum_i node_i + sum_{edges {i, j}} (pair_ij + pair_ji)``. A node term is the kinetic-energy
+  rate from (2) with the node's damping torque minus the right side's damping term: what is left is the
+  gyroscopic work ``w^T S(H w) w`` (generic symmetric H, generic 3x3 ``K_D,i + P_i``), which reduces to 0;
+  each edge's two pair terms sum to exactly
   0 with free quaternions for the relative rotations ``R_j^T R_i``, ``R_i^T R_j(t-T)``,
   ``R_j^T R_i(t-T)`` and free vectors for the four velocities. Hence the identity holds on every graph, for
   matrix-valued gains.
@@ -33,9 +35,10 @@ from typing import Any
 
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-from .ring import KINEMATICS_SUBST, ROTATION_SUBST, Ctx, hat, prove, vee_skew
+from .ring import KINEMATICS_SUBST, ROTATION_SUBST, Ctx, SymMatrix, hat, prove, vee_skew
+from .trees import tree_induction
 
-__all__ = ["STEP_PROOFS", "eq26_reindex"]
+__all__ = ["STEP_PROOFS", "eq26_reindex", "eq28_term"]
 
 
 def _pair_terms(c: Ctx, i: str, j: str, form: str):
@@ -64,12 +67,20 @@ def _pair_terms(c: Ctx, i: str, j: str, form: str):
 
 
 def _node_term(c: Ctx, i: str):
+    """Node i's share of ``dV/dt - rhs``, derived from the dynamics (2): ``d/dt (1/2 w^T H w) = w^T H dw/dt`` with
+    ``H dw/dt = S(H w) w + tau`` and, of (6), the node's own torque ``-(K_D,i + P_i) w_i`` (the pair torques are in
+    the pair terms, which use ``w_i^T tau``); minus the right side's ``-w_i^T (K_D,i + P_i) w_i``. What is left is
+    the gyroscopic work ``w^T S(H w) w``, which vanishes for every symmetric H (step ``kinetic``): a derivation,
+    not the same expression written twice (the damping term itself is copied by (14)/(16) and proves nothing)."""
     wi, G = c.vector(f"w{i}"), c.generic(f"G{i}")
-    return wi.dot(G * wi) * (-1) - wi.dot(G * wi) * (-1)   # dV/dt's -w_i^T G_i w_i minus the rhs's
+    Hg = c.generic(f"H{i}")
+    H = (Hg + Hg.T) / 2                                               # a generic symmetric inertia
+    H_wdot = hat(H * wi) * wi - G * wi                                # (2): H dw/dt = S(H w) w + tau_node
+    return wi.dot(H_wdot) - wi.dot(G * wi) * (-1)
 
 
 def _dV_edge(form: str) -> dict:
-    c = Ctx(["Q", "Dij", "Dji"], ["Gi"], ["wi", "wj", "wid", "wjd"], scalars=("k_v", "k_P"))
+    c = Ctx(["Q", "Dij", "Dji"], ["Gi", "Hi"], ["wi", "wj", "wid", "wjd"], scalars=("k_v", "k_P"))
     if form == "14":
         # (15) applied to the printed (14) gives (16); here (14) itself (Lemma 1's term unexpanded)
         statement = ("(14): dV/dt of (13) = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i) w_i - k_P sum w_i^T "
@@ -81,12 +92,14 @@ def _dV_edge(form: str) -> dict:
     res = _pair_terms(c, "i", "j", form) + _pair_terms(c, "j", "i", form)
     node = _node_term(c, "i")
     rec = prove(res + node, statement=statement + ": per undirected edge the two ordered-pair terms sum to 0 and "
-                "per node the damping terms cancel; dV/dt - rhs is a sum of such edge and node terms on any graph",
+                "per node the kinetic-energy rate from (2) with the damping torque leaves the gyroscopic work "
+                "w^T S(H w) w = 0; dV/dt - rhs is a sum of such edge and node terms on any graph",
                 substitutions=[ROTATION_SUBST + " for R_j^T R_i, R_i^T R_j(t-T), R_j^T R_i(t-T) (independent: every "
                                "product of rotations is a rotation; no relation among them is used)",
                                KINEMATICS_SUBST + ": d/dt(R_j^T R_i) = -S(w_j) R_j^T R_i + R_j^T R_i S(w_i)",
                                "K_D,i + P_i = G_i a generic 3x3 matrix (matrix-valued gains)",
-                               "d/dt (1/2 w^T H w) = w^T tau (the gyroscopic term does no work: step `kinetic`)",
+                               "d/dt (1/2 w^T H w) = w^T H dw/dt with (2), H a generic symmetric matrix (the "
+                               "gyroscopic term's work w^T S(H w) w is part of the node residual)",
                                "d/dt int_(t-T)^t |w_j|^2 = |w_j(t)|^2 - |w_j(t-T)|^2 (Leibniz; step `leibniz`)"])
     single = prove(_pair_terms(c, "i", "j", form), statement="one ordered pair alone", substitutions=[])
     rec["single_pair_is_not_zero"] = single["verdict"] == "inconclusive"   # the edge pairing is needed
@@ -203,6 +216,38 @@ def _eq8_constant_any_shape() -> dict:
     return rec
 
 
+def eq28_term(*, eigenvalue: str = "min") -> dict:
+    """(28) term by term: with ``S = R_l^T R_i + R_i^T R_l``, ``J = R_j^T R_i``,
+    ``tr(S (I - J)) - lambda_min(S) tr(I - J) = 8 |u x v|^2 / (|q|^2 |p|^2) >= 0``, where ``R_l^T R_i = R(q)``,
+    ``J = R(p)`` are free-quaternion rotations with vector parts u, v (independent: R_l and R_j are free given
+    R_i). Two residuals: (i) ``S - lambda I = 4 u u^T / |q|^2`` with ``lambda = 2 (a^2 - |u|^2)/|q|^2 = 2 cos
+    theta``: PSD and singular (any x orthogonal to u), so lambda IS lambda_min(S); (ii) the term identity, whose
+    right side is a square over a positive denominator. ``eigenvalue="max"`` (a MUTANT: ``lambda = 2``, the
+    largest eigenvalue) fails both."""
+    c = Ctx(["Q", "P"], [], [])
+    Q, J = c.rotation("Q"), c.rotation("P")
+    g = c.gens
+    a, u = g["Q_a"], [g["Q_b"], g["Q_c"], g["Q_d"]]
+    v = [g["P_b"], g["P_c"], g["P_d"]]
+    S = Q + Q.T
+    lam = c.scalar(2 * (a ** 2 - sum(x ** 2 for x in u)), (1, 0)) if eigenvalue == "min" else c.scalar(c.ring(2))
+    eye = c.eye()
+    uu = SymMatrix([[c.scalar(4 * x * y, (1, 0)) for y in u] for x in u])
+    psd = (S - eye * lam) - uu
+    cross = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    square = c.scalar(8 * sum(x ** 2 for x in cross), (1, 1))
+    term = (S * (eye - J)).trace() - lam * (eye - J).trace() - square
+    rec = prove(SymMatrix(psd.rows + [[term, term * 0, term * 0]]),
+                statement="(28) term by term: tr(S (I - J)) - lambda_min(S) tr(I - J) = 8 |u x v|^2/(|q|^2 |p|^2) >= 0 "
+                          "for S = R_l^T R_i + R_i^T R_l, J = R_j^T R_i (R_l^T R_i = R(q), J = R(p), u, v their vector "
+                          "parts); and S - lambda_min(S) I = 4 u u^T/|q|^2 (PSD, singular), lambda_min(S) = 2 cos "
+                          "theta(R_l^T R_i)" + ("" if eigenvalue == "min" else " [MUTANT: lambda_max = 2]"),
+                substitutions=[ROTATION_SUBST + " for R_l^T R_i and R_j^T R_i (independent)",
+                               "tr(S (I - J)) = tr(S - S J): with (27) reading a (proof.eq27.a_term) and (26), "
+                               "(1/4) sum tr[S - S J] is the left side of (25), so the sum of the terms gives (28)"])
+    return rec
+
+
 #: name -> proof function (plain-data records). ``proof.eq23.counterexample`` returns
 #: ``"violated"`` when the printed (23) fails exactly.
 STEP_PROOFS = {
@@ -213,4 +258,6 @@ STEP_PROOFS = {
     "proof.eq23.counterexample": lambda: _eq23("printed"),
     "proof.eq23.integral_form": lambda: _eq23("integral"),
     "lemma2.eq8_constant": _eq8_constant_any_shape,
+    "proof.eq28.term": eq28_term,
+    "proof.eq24.tree_induction": tree_induction,
 }
