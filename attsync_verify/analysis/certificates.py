@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..core.network import Network
-from ..core.system import System
+from ..core.system import System, require_uniform_delay
 from ..errors import ConfigError, ShapeError
 from .histories import HistoryBound
 from .history_integrals import HistoryIntegrals, history_integrals
@@ -138,6 +138,7 @@ def w_rule(system: System, *, rtol: float = 1e-12) -> WRule:
     >>> r.status, r.least_margin
     ('strict', 5.0)
     """
+    require_uniform_delay(system, "the a-priori certificate")
     g = system.gains
     need = g.k_P * system.delay * system.network.degrees.astype(float)
     margins = np.linalg.eigvalsh(g.K_D + g.P)[:, 0] - need
@@ -229,6 +230,7 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest
     >>> round(initial_W(sc.system, sc.R0, sc.w0).W0, 2)
     93.26
     """
+    require_uniform_delay(system, "the a-priori certificate")
     net = system.network
     if assume_valid:
         R0, w0 = np.asarray(R0, dtype=float), np.asarray(w0, dtype=float)
@@ -563,6 +565,7 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest",
     >>> certify(sc.system, small, sc.w0, frozen, history_bound=HistoryBound(sup=0.0)).certified
     True
     """
+    require_uniform_delay(system, "the a-priori certificate")
     gb = graph_bounds(system.network) if bounds is None else bounds
     Wi = initial_W(system, R0, w0, history, history_bound=history_bound)
     rule = w_rule(system)

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.system import System
+from ..core.system import System, require_uniform_delay
 from ..errors import ConfigError
 from .equilibria import ring_order, unit_axis
 
@@ -173,6 +173,7 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
     >>> [(b.size, b.copies) for b in ball_blocks(preset("paper-sim1").system)]
     [(6, 1), (6, 1), (6, 1)]
     """
+    require_uniform_delay(system, "the ball-arithmetic root count")
     from flint import acb, acb_mat, arb
 
     net, g = system.network, system.gains

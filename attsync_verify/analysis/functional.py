@@ -359,6 +359,9 @@ def functional_series(traj: Trajectory, history: Any = None) -> FunctionalSeries
     if t.size < 3:
         raise ShapeError(f"need at least 3 samples, got {t.size}")
     h = float(t[1] - t[0])
+    if traj.link_delays is not None:
+        raise ConfigError("the functional V, W takes one delay on every link; this trajectory has per-link delays, "
+                          "which it does not support yet")
     delay = traj.delay
     m = int(round(delay / h))
     if m < 2 or abs(m * h - delay) > 1e-9 * delay:

@@ -35,7 +35,7 @@ import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
-from ..core.system import System
+from ..core.system import System, require_uniform_delay
 from ..errors import ConfigError, ShapeError
 from .equilibria import coupling_jacobian, ring_order, unit_axis
 
@@ -121,6 +121,7 @@ class QuasiPolynomial:
 def _check_system(system) -> None:
     if not isinstance(system, System):
         raise ConfigError(f"`system` must be a System, got {type(system).__name__}")
+    require_uniform_delay(system, "the linearization")
 
 
 def linearize(system: System) -> QuasiPolynomial:

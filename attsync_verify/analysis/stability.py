@@ -360,8 +360,10 @@ def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: fl
         delay = system.delay
     elif not (np.isfinite(delay) and delay > 0):
         raise ConfigError(f"`delay` must be a positive finite number, got {delay!r}")
+    if system.link_delays is not None and float(delay) != system.delay:
+        raise ConfigError("`variant` changes one delay; this system has per-link delays")
     return System(network=system.network, inertia=system.inertia, gains=Gains(k_v=g.k_v, k_P=g.k_P, P=g.P, K_D=K_D),
-                  delay=float(delay))
+                  delay=float(delay), link_delays=system.link_delays)
 
 
 def theorem1_scale(system: System, scaling: str) -> float:

@@ -24,7 +24,7 @@ from . import so3
 from .network import Network
 from .system import System
 
-__all__ = ["ControlParams", "control_torque", "angular_acceleration", "cross"]
+__all__ = ["ControlParams", "control_torque", "control_torque_from_sums", "angular_acceleration", "cross"]
 
 FloatArray = NDArray[np.float64]
 
@@ -179,6 +179,28 @@ def control_torque(params: ControlParams, R: FloatArray, w: FloatArray, Rd: Floa
     net = params.network
     sum_R = net.neighbour_sum(Rd, axis=-3)  # sum_j R_j(t-T)
     sum_v = net.neighbour_sum(vd, axis=-2)  # sum_j R_j(t-T) w_j(t-T)
+    return control_torque_from_sums(params, R, w, sum_R, sum_v)
+
+
+def control_torque_from_sums(params: ControlParams, R: FloatArray, w: FloatArray, sum_R: FloatArray,
+                             sum_v: FloatArray) -> FloatArray:
+    """Eq. (6) from the neighbour sums of the delayed values, which is how per-link delays enter:
+    ``sum_R[i] = sum_{j in N_i} R_j(t - T_ij)``, ``sum_v[i] = sum_{j in N_i} (R_j w_j)(t - T_ij)``.
+
+    Parameters
+    ----------
+    params : ControlParams
+        per-run parameters.
+    R, w : ndarray, shapes (B, n, 3, 3), (B, n, 3)
+        state at t.
+    sum_R, sum_v : ndarray, shapes (B, n, 3, 3), (B, n, 3)
+        the neighbour sums of the delayed attitudes and inertial-frame velocities.
+
+    Returns
+    -------
+    tau : ndarray, shape (B, n, 3)
+    """
+    params = _runs(params)
     RT = np.swapaxes(R, -1, -2)
     coupling_v = params.degrees[None, :, None] * w - np.einsum("bnij,bnj->bni", RT, sum_v)
     M = np.einsum("bnki,bnkj->bnij", sum_R, R)  # (sum_j R_j(t-T))^T R_i

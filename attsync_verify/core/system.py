@@ -1,8 +1,17 @@
-"""Bodies, gains and delay: the closed loop (1), (2), (6) of Wang & Xie (2011), and
-Theorem 1's gain rule ``K_D,i >= T k_P |N_i| I``."""
+"""Bodies, gains and delays: the closed loop (1), (2), (6) of Wang & Xie (2011), and
+Theorem 1's gain rule ``K_D,i >= T k_P |N_i| I``.
+
+Delays are constant. The paper's one delay ``T`` on every link is the special case of per-link
+delays ``T_ij`` (body i receives body j's data ``T_ij`` late, one value per ordered pair, symmetric
+or not): a :class:`System` keeps ``delay`` (the largest delay, which sizes every history) and
+``link_delays`` (None when every link has the one delay ``delay``, else one value per ordered pair in
+the network's ``src``/``dst`` order). Per-link delays that are all equal are stored as one delay, so
+a uniform system written per link is the uniform system, bitwise.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,7 +37,15 @@ __all__ = [
     "meets_theorem1",
     "fastest_rate",
     "RK4_STABILITY_LIMIT",
+    "DelayInput",
+    "link_delays_from",
+    "require_uniform_delay",
 ]
+
+#: What ``System.build(delay=...)`` takes: one delay for every link, a mapping ``{(i, j): T_ij}``
+#: over every ordered pair (zero-based), or an (n, n) array with ``T_ij`` on the ordered pairs and 0
+#: elsewhere.
+DelayInput = float | int | Mapping[tuple[int, int], float] | ArrayLike
 
 #: RK4's stability interval on the negative real axis is [-2.785, 0]: a step with
 #: ``dt * fastest_rate(system) > RK4_STABILITY_LIMIT`` is numerically unstable.
@@ -154,7 +171,11 @@ class System:
     K_D : array_like or "theorem1"
         ``K_D,i`` (SPD or zero); ``"theorem1"`` means ``delay * k_P * |N_i| * I``.
     delay : float
-        the communication delay ``T > 0`` (named ``delay`` in code).
+        the communication delay ``T > 0`` (named ``delay`` in code); with per-link delays, the
+        largest of them (``T_max``, the length of every history).
+    link_delays : ndarray, shape (2E,), or None
+        None: one delay on every link. Else ``T_ij`` per ordered pair in the network's ``src``/``dst``
+        order (read-only; not all equal).
 
     Examples
     --------
@@ -169,6 +190,7 @@ class System:
     inertia: NDArray[np.float64]
     gains: Gains
     delay: float
+    link_delays: NDArray[np.float64] | None = None
     H_inv: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -176,7 +198,7 @@ class System:
 
     @classmethod
     def build(cls, network: Network, *, inertia: ArrayLike, k_v: float, k_P: float, P: ArrayLike,
-              K_D: ArrayLike | str, delay: float) -> System:
+              K_D: ArrayLike | str, delay: DelayInput) -> System:
         """Validate and bind gains, inertia and delay to ``network``.
 
         Parameters
@@ -184,10 +206,13 @@ class System:
         network : Network
         inertia, P : array_like
             see :func:`per_body_matrices` (SPD).
-        k_v, k_P, delay : float
+        k_v, k_P : float
             positive.
+        delay : float, mapping or (n, n) array_like
+            one delay ``T > 0`` on every link, or per-link delays (see :func:`link_delays_from`).
         K_D : array_like or "theorem1"
-            SPD or zero; ``"theorem1"``: ``delay * k_P * |N_i| * I``.
+            SPD or zero; ``"theorem1"``: ``delay * k_P * |N_i| * I`` (with per-link delays, ``delay``
+            is the largest, ``T_max``).
 
         Returns
         -------
@@ -208,7 +233,7 @@ class System:
         if not isinstance(network, Network):
             raise ConfigError(f"`network` must be a Network, got {type(network).__name__}")
         n = network.n
-        delay = positive_number(delay, "`delay`")
+        T_max, links = link_delays_from(network, delay)
         k_v = positive_number(k_v, "`k_v`")
         k_P = positive_number(k_P, "`k_P`")
         H = per_body_matrices(inertia, n, "inertia")
@@ -216,10 +241,11 @@ class System:
         if isinstance(K_D, str):
             if K_D != "theorem1":
                 raise ConfigError(f"`K_D` must be a number, matrix, list or 'theorem1', got {K_D!r}")
-            KD = theorem1_K_D(network, k_P=k_P, delay=delay)
+            KD = theorem1_K_D(network, k_P=k_P, delay=T_max)
         else:
             KD = per_body_matrices(K_D, n, "K_D", allow_zero=True)
-        return cls(network=network, inertia=H, gains=Gains(k_v=k_v, k_P=k_P, P=P_, K_D=KD), delay=delay)
+        return cls(network=network, inertia=H, gains=Gains(k_v=k_v, k_P=k_P, P=P_, K_D=KD), delay=T_max,
+                   link_delays=links)
 
     def with_gains(self, **changes: Any) -> System:
         """A copy with some of ``k_v``, ``k_P``, ``P``, ``K_D``, ``delay`` replaced (validated).
@@ -241,7 +267,8 @@ class System:
         2.0
         """
         kw: dict[str, Any] = dict(inertia=self.inertia, k_v=self.gains.k_v, k_P=self.gains.k_P, P=self.gains.P,
-                                  K_D=self.gains.K_D, delay=self.delay)
+                                  K_D=self.gains.K_D, delay=self.delay if self.link_delays is None else
+                                  self.delay_matrix())
         unknown = set(changes) - set(kw)
         if unknown:
             raise ConfigError(f"unknown field(s) {sorted(unknown)}")
@@ -252,6 +279,38 @@ class System:
     def n(self) -> int:
         """Number of bodies."""
         return self.network.n
+
+    @property
+    def uniform_delay(self) -> bool:
+        """Whether every link has the one delay ``delay`` (the paper's case)."""
+        return self.link_delays is None
+
+    @property
+    def pair_delays(self) -> NDArray[np.float64]:
+        """``T_ij`` per ordered pair (network ``src``/``dst`` order), shape (2E,), for uniform delays too.
+
+        Examples
+        --------
+        >>> from attsync_verify.core.network import named_topology
+        >>> s = System.build(named_topology("path:3"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0,
+        ...                  delay={(0, 1): 0.5, (1, 0): 0.5, (1, 2): 1.0, (2, 1): 2.0})
+        >>> s.delay, s.pair_delays.tolist()
+        (2.0, [0.5, 0.5, 1.0, 2.0])
+        """
+        if self.link_delays is None:
+            return np.full(self.network.src.size, self.delay)
+        return self.link_delays.copy()
+
+    def delay_matrix(self) -> NDArray[np.float64]:
+        """The (n, n) matrix of ``T_ij`` on the ordered pairs (0 elsewhere).
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+        """
+        D = np.zeros((self.n, self.n))
+        D[self.network.src, self.network.dst] = self.pair_delays
+        return D
 
     def describe(self) -> dict:
         """Plain-data description (1-based edge labels), for JSON output.
@@ -267,12 +326,117 @@ class System:
         >>> s.describe()["network"]
         {'name': 'path:2', 'n': 2, 'edges': [[1, 2]]}
         """
-        return {
+        out = {
             "network": {"name": self.network.name, "n": self.n, "edges": self.network.edge_labels()},
             "inertia": self.inertia.tolist(),
             "gains": self.gains.as_dict(),
             "delay": self.delay,
         }
+        if self.link_delays is not None:  # [i, j, T_ij], 1-based: body i receives body j's data T_ij late
+            out["link_delays"] = [[int(i) + 1, int(j) + 1, float(t)] for i, j, t in
+                                  zip(self.network.src, self.network.dst, self.link_delays, strict=True)]
+        return out
+
+
+def link_delays_from(network: Network, delay: DelayInput) -> tuple[float, NDArray[np.float64] | None]:
+    """Validate a delay argument: ``(T_max, per-pair delays or None)``.
+
+    Parameters
+    ----------
+    network : Network
+    delay : number, mapping or (n, n) array_like
+        one delay ``T > 0`` for every link; a mapping ``{(i, j): T_ij}`` (zero-based, body i receives
+        body j's data ``T_ij`` late) with one entry per ordered pair of the network; or an (n, n) array
+        with ``T_ij > 0`` on every ordered pair and 0 elsewhere.
+
+    Returns
+    -------
+    (float, ndarray of shape (2E,) or None)
+        the largest delay and the per-pair delays in ``src``/``dst`` order; None when all are equal
+        (then the first value is the one delay, bitwise).
+
+    Raises
+    ------
+    ConfigError, ShapeError
+        a non-positive or non-finite delay, a pair that is not an edge, a missing pair.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> link_delays_from(named_topology("path:2"), 1.5)
+    (1.5, None)
+    >>> link_delays_from(named_topology("path:2"), [[0, 0.5], [1.0, 0]])[1].tolist()
+    [0.5, 1.0]
+    """
+    if isinstance(delay, Mapping):
+        D = np.zeros((network.n, network.n))
+        given = np.zeros((network.n, network.n), dtype=bool)
+        for key, value in delay.items():
+            if not (isinstance(key, tuple) and len(key) == 2 and all(isinstance(k, (int, np.integer)) for k in key)):
+                raise ConfigError(f"`delay` mapping keys must be (i, j) pairs of body indices, got {key!r}")
+            i, j = int(key[0]), int(key[1])
+            if not (0 <= i < network.n and 0 <= j < network.n) or j not in network.neighbours(i):
+                raise ConfigError(f"`delay` entry {key!r}: ({i}, {j}) is not an ordered pair of the network")
+            D[i, j] = positive_number(value, f"`delay` of pair ({i}, {j})")
+            given[i, j] = True
+        missing = ~given[network.src, network.dst]
+        if np.any(missing):
+            e = int(np.flatnonzero(missing)[0])
+            raise ConfigError(f"`delay` mapping has no entry for the pair ({int(network.src[e])}, "
+                              f"{int(network.dst[e])}); give every ordered pair, or one number")
+        return _pairs(D[network.src, network.dst])
+    if isinstance(delay, bool):
+        raise ConfigError(f"`delay` must be a positive number, got {delay!r}")
+    if isinstance(delay, (int, float, np.integer, np.floating)):
+        return positive_number(delay, "`delay`"), None
+    try:
+        D = np.asarray(delay, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ConfigError(f"`delay` must be a number, a mapping {{(i, j): T_ij}} or an (n, n) array, got "
+                          f"{delay!r}") from None
+    if D.ndim == 0:
+        return positive_number(float(D), "`delay`"), None
+    if D.shape != (network.n, network.n):
+        raise ShapeError(f"Expected per-link `delay` of shape ({network.n}, {network.n}), got {D.shape}")
+    if not np.all(np.isfinite(D)):
+        raise ConfigError("`delay` contains NaN or inf")
+    off = np.ones((network.n, network.n), dtype=bool)
+    off[network.src, network.dst] = False
+    if np.any(D[off] != 0):
+        i, j = (int(x) for x in np.argwhere(off & (D != 0))[0])
+        raise ConfigError(f"`delay`[{i}, {j}] = {D[i, j]!r}, but ({i}, {j}) is not an ordered pair of the network")
+    vals = D[network.src, network.dst]
+    for e in np.flatnonzero(vals <= 0)[:1]:
+        raise ConfigError(f"`delay` of pair ({int(network.src[e])}, {int(network.dst[e])}) must be positive, got "
+                          f"{float(vals[e])!r}")
+    return _pairs(vals)
+
+
+def _pairs(vals: NDArray[np.float64]) -> tuple[float, NDArray[np.float64] | None]:
+    if vals.size == 0 or np.all(vals == vals[0]):
+        return (float(vals[0]) if vals.size else 1.0), None
+    out = np.array(vals, dtype=np.float64)
+    out.setflags(write=False)
+    return float(out.max()), out
+
+
+def require_uniform_delay(system: System, what: str) -> None:
+    """Refuse per-link delays where only the one-delay case is implemented (a ConfigError naming ``what``).
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0,
+    ...                  delay=[[0, 1], [2, 0]])
+    >>> require_uniform_delay(s, "this analysis")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    attsync_verify.errors.ConfigError: this analysis takes one delay on every link; ... (1 to 2 s), ...
+    """
+    if system.link_delays is not None:
+        lo, hi = float(system.link_delays.min()), float(system.link_delays.max())
+        raise ConfigError(f"{what} takes one delay on every link; this system has per-link delays ({lo:g} to "
+                          f"{hi:g} s), which it does not support yet")
 
 
 def theorem1_K_D(network: Network, *, k_P: float, delay: float) -> NDArray[np.float64]:

@@ -5,6 +5,12 @@ and the quadrature of :mod:`attsync_verify.sim.quadrature`.
 The compiled loop (:mod:`attsync_verify.sim.kernel`) is the same algorithm on scalars; the two
 agree to rounding (tests/test_fast.py). Memory: the ring of half-step values ``(2 T/dt + 4, B, n)``,
 the sampled outputs and O(B (n + |E|)) per stage (neighbour sums through the network's CSR rows).
+
+Per-link delays (``problem.pair_m``): the ring covers the largest delay; each ordered pair (i, j)
+reads body j's slot at its own ``t - T_ij`` (a gather over the 2E pairs, then the CSR pair sum),
+and takes the left limit at ``t - T_ij = 0`` where the uniform loop takes it at ``t - T = 0``
+(the end derivative of the interval ending at ``T_ij``, stage 4 of the step ending there). Only
+this loop runs per-link delays; one delay on every link keeps the uniform code path.
 """
 
 from __future__ import annotations
@@ -12,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core import so3
-from ..core.control import angular_acceleration, control_torque
+from ..core.control import angular_acceleration, control_torque, control_torque_from_sums
 from ..errors import IntegrationError
 from .problem import LoopResult, Problem, Progress
 from .quadrature import simpson_panel
@@ -85,19 +91,46 @@ def integrate(problem: Problem, progress: Progress | None = None) -> LoopResult:
     diverged_time = np.full(B, np.nan)
     orth = np.zeros(B)
 
-    def rhs(R, w, slot, left0=False):
+    pair_m = problem.pair_m
+    net = params.network
+
+    def rhs_uniform(R, w, slot, left0=False):
         Rd, vd = (R_left0, v_left0) if left0 else (bufR[slot], bufv[slot])
         tau = control_torque(params, R, w, Rd, vd)
+        return angular_acceleration(params, w, tau), tau
+
+    if pair_m is not None:
+        two_m = 2 * np.asarray(pair_m, dtype=np.int64)
+        dst = net.dst
+        left_ends = {int(x) for x in pair_m}
+
+    def rhs(R, w, h, left=False):
+        """The law at half-step ``h`` (time ``h dt / 2``); ``left``: delayed times at 0 from the left."""
+        if pair_m is None:
+            return rhs_uniform(R, w, (h - 2 * m) % L, left and h == 2 * m)
+        rel = h - two_m  # each pair's delayed half-step
+        slots = rel % L
+        Rd = bufR[slots, :, dst]  # (2E, B, 3, 3): body j at t - T_ij, per pair (i, j)
+        vd = bufv[slots, :, dst]
+        if left:
+            at0 = np.flatnonzero(rel == 0)
+            if at0.size:
+                Rd[at0] = np.moveaxis(R_left0[:, dst[at0]], 0, 1)
+                vd[at0] = np.moveaxis(v_left0[:, dst[at0]], 0, 1)
+        sum_R = np.moveaxis(net.pair_sum(Rd, axis=0), 0, 1)
+        sum_v = np.moveaxis(net.pair_sum(vd, axis=0), 0, 1)
+        tau = control_torque_from_sums(params, R, w, sum_R, sum_v)
         return angular_acceleration(params, w, tau), tau
 
     R, w = R0.copy(), w0.copy()
     prev = None  # (R_k-1, w_k-1, a_k-1) for the Hermite midpoint of interval k-1
     for k in range(N + 1):
         d0 = (2 * (k - m)) % L
-        a0, tau0 = rhs(R, w, d0)
+        a0, tau0 = rhs(R, w, 2 * k)
         if prev is not None:
             Rp, wp, ap = prev
-            a_end = rhs(R, w, d0, left0=True)[0] if k == m else a0
+            ends_here = k == m if pair_m is None else k in left_ends
+            a_end = rhs(R, w, 2 * k, left=True)[0] if ends_here else a0
             R_mid, w_mid = hermite_midpoint(Rp, wp, ap, R, w, a_end, dt)
             s = (2 * (k - 1) + 1) % L
             bufR[s], bufw[s] = R_mid, w_mid
@@ -114,19 +147,17 @@ def integrate(problem: Problem, progress: Progress | None = None) -> LoopResult:
             out_I[alive, j] = (Q[k % LQ] - Q[(k - m) % LQ])[alive]
         if k == N:
             break
-        dh = (2 * (k - m) + 1) % L
-        d1 = (2 * (k + 1 - m)) % L
         acc = [a0]
 
         # the closed loop's stage velocity: w + c dt a_(stage-1), then its a_stage. It reads this
-        # iteration's w, R, acc, dh, d1 and k on purpose, and rkmk4_step calls it within this iteration
+        # iteration's w, R, acc and k on purpose, and rkmk4_step calls it within this iteration
         # only (hence the noqa: B023 below: no call outlives the loop variables it reads).
         def velocity(stage, u):
             if stage == 0:
                 return w  # noqa: B023
             ws = w + (half if stage < 3 else dt) * acc[-1]  # noqa: B023
-            left0 = stage == 3 and k + 1 - m == 0  # noqa: B023
-            acc.append(rhs(R @ so3.exp(u), ws, dh if stage < 3 else d1, left0=left0)[0])  # noqa: B023
+            h = 2 * k + 1 if stage < 3 else 2 * k + 2  # noqa: B023  (the midpoint, then t_k+1 from the left)
+            acc.append(rhs(R @ so3.exp(u), ws, h, left=stage == 3)[0])  # noqa: B023
             return ws
 
         R_new = rkmk4_step(R, dt, velocity)

@@ -39,3 +39,7 @@ class Problem(NamedTuple):
     N: int
     sample_every: int
     divergence_omega: float
+    # per-link delays: steps T_ij / dt per ordered pair (network src/dst order), None for one delay m on every
+    # link; with per-link delays m is the largest of them (it sizes the history, the ring and the outputs'
+    # delayed values R_delayed, w_delayed, delay_integral, which refer to t - T_max)
+    pair_m: NDArray[np.int64] | None = None

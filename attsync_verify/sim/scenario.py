@@ -28,14 +28,14 @@ from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
 
 __all__ = ["load_scenario", "load_scenario_file", "scenario_from_dict", "resolve_scenario", "random_initial_attitudes",
-           "DEFAULTS", "VerifySpec", "verify_spec_from_dict", "DISTRIBUTIONS", "MAX_STARTS"]
+           "DEFAULTS", "VerifySpec", "verify_spec_from_dict", "DISTRIBUTIONS", "MAX_STARTS", "delay_from_table"]
 
 SCHEMA: dict[str, set[str]] = {
     "name": set(),
     "network": {"topology", "edges"},
     "bodies": {"inertia"},
     "gains": {"k_v", "k_P", "P", "K_D"},
-    "delay": {"T"},
+    "delay": {"T", "links", "directed"},
     "initial": {"rotation_vectors", "seed", "max_angle_deg", "omega", "history"},
     "integration": {"dt", "t_end", "sample_dt"},
     "verify": {"delays", "starts", "distribution", "cone_deg"},
@@ -165,6 +165,75 @@ def _number(section: str, key: str, value) -> float:
     return v
 
 
+def _delay_value(where: str, value) -> float:
+    """One constant delay [s] > 0; a string, table or list (a delay that varies) is refused by name."""
+    if isinstance(value, (str, dict, list)):
+        raise ConfigError(f"{where} must be a constant number of seconds, got {value!r}: time-varying delays are not "
+                          "supported")
+    return positive_number(value, where)
+
+
+def delay_from_table(table: dict, network, dt: float) -> float | np.ndarray:
+    """The ``[delay]`` table as ``System.build``'s ``delay``: ``T`` alone, or an (n, n) array of ``T_ij``.
+
+    ``T`` is the delay of every link not listed; ``links = [[i, j, T_ij], ...]`` sets both directions of
+    the edge i-j; ``directed = [[i, j, T_ij], ...]`` sets one direction (body i receives body j's data
+    ``T_ij`` late) and takes precedence over ``links``. Labels are 1-based. Every delay is constant,
+    positive and divided by ``dt``.
+
+    Raises
+    ------
+    ConfigError
+        one line naming the entry: not an edge, a duplicate, a non-positive or non-constant delay,
+        a delay that ``dt`` does not divide.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> delay_from_table({"T": 1.0, "links": [[1, 2, 0.5]], "directed": [[3, 2, 2.0]]}, named_topology("path:3"),
+    ...                  0.5).tolist()
+    [[0.0, 0.5, 0.0], [0.5, 0.0, 1.0], [0.0, 2.0, 0.0]]
+    """
+    T = _delay_value("[delay] T", table["T"])
+    _delay_divides(T, dt, "[delay] T")
+    if "links" not in table and "directed" not in table:
+        return T
+    n = network.n
+    D = np.zeros((n, n))
+    D[network.src, network.dst] = T
+    for key, directed in (("links", False), ("directed", True)):
+        entries = table.get(key, [])
+        if not isinstance(entries, list):
+            raise ConfigError(f"[delay] {key} must be a list of [i, j, T] entries, got {entries!r}")
+        seen: dict[tuple[int, int], object] = {}
+        for entry in entries:
+            where = f"[delay] {key} entry {entry!r}"
+            if not (isinstance(entry, list) and len(entry) == 3 and all(isinstance(x, int) and not isinstance(x, bool)
+                                                                         for x in entry[:2])):
+                raise ConfigError(f"{where}: expected [i, j, T] with body labels i, j (1..{n}) and a delay T in s")
+            i, j = entry[0] - 1, entry[1] - 1
+            if not (0 <= i < n and 0 <= j < n) or j not in network.neighbours(i):
+                raise ConfigError(f"{where}: {entry[0]}-{entry[1]} is not an edge of the network")
+            t = _delay_value(where, entry[2])
+            _delay_divides(t, dt, where)
+            pair = (i, j) if directed else (min(i, j), max(i, j))
+            if pair in seen:
+                raise ConfigError(f"{where}: {'conflicts with' if seen[pair] != entry[2] else 'repeats'} the earlier "
+                                  f"entry for {pair[0] + 1}-{pair[1] + 1}")
+            seen[pair] = entry[2]
+            D[i, j] = t
+            if not directed:
+                D[j, i] = t
+    return D
+
+
+def _delay_divides(delay: float, dt: float, where: str) -> None:
+    try:
+        dt_divides(delay, dt)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+
+
 def _check_keys(data: dict) -> None:
     if not isinstance(data, dict):
         raise ConfigError("a scenario must be a table")
@@ -179,7 +248,8 @@ def _check_keys(data: dict) -> None:
             raise ConfigError(f"[{key}] must be a table, got {val!r}")
         for k in val:
             if k not in SCHEMA[key]:
-                raise ConfigError(f"unknown key {k!r} in [{key}]; known: {', '.join(sorted(SCHEMA[key]))}")
+                hint = " (delays are constant: time-varying delays are not supported)" if key == "delay" else ""
+                raise ConfigError(f"unknown key {k!r} in [{key}]; known: {', '.join(sorted(SCHEMA[key]))}{hint}")
 
 
 def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | None = None) -> Scenario:
@@ -203,7 +273,9 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
         raise type(exc)(f"[network] {exc}") from None
     n = network.n
     g = sec["gains"]
-    delay = positive_number(sec["delay"]["T"], "[delay] T")
+    integ = {**sec["integration"], **(overrides or {})}
+    dt = positive_number(integ["dt"], "[integration] dt")
+    delay = delay_from_table(sec["delay"], network, dt)
     try:
         system = System.build(network, inertia=sec["bodies"]["inertia"], k_v=positive_number(g["k_v"], "[gains] k_v"),
                               k_P=positive_number(g["k_P"], "[gains] k_P"), P=g["P"], K_D=g["K_D"], delay=delay)
@@ -236,11 +308,8 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
     history = ini["history"]
     if history not in HISTORIES:
         raise ConfigError(f"[initial] history must be one of {', '.join(HISTORIES)}, got {history!r}")
-    integ = {**sec["integration"], **(overrides or {})}
-    dt = positive_number(integ["dt"], "[integration] dt")
     t_end = positive_number(integ["t_end"], "[integration] t_end")
     sample_dt = positive_number(integ["sample_dt"], "[integration] sample_dt")
-    dt_divides(delay, dt)
     return Scenario(name=data.get("name", name), system=system, R0=R0, w0=w0, history=history, dt=dt,
                     t_end=t_end, sample_dt=sample_dt)
 

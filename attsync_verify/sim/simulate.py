@@ -94,12 +94,17 @@ def numba_available() -> bool:
     return True
 
 
-def _integrator(backend: object) -> tuple[str, Callable[..., LoopResult]]:
-    """The time loop for ``backend``: ``numpy_loop.integrate`` or ``kernel.integrate`` (numba)."""
+def _integrator(backend: object, *, per_link: bool = False) -> tuple[str, Callable[..., LoopResult]]:
+    """The time loop for ``backend``: ``numpy_loop.integrate`` or ``kernel.integrate`` (numba).
+
+    Per-link delays run on the numpy loop only ("auto" picks it; "numba" is refused)."""
     if not isinstance(backend, str) or backend not in BACKENDS:
         raise ConfigError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if backend == "numpy":
+    if backend == "numpy" or (per_link and backend == "auto"):
         return "numpy", numpy_loop.integrate
+    if per_link:
+        raise ConfigError("backend='numba' takes one delay on every link; per-link delays run on backend='numpy' "
+                          "(or 'auto')")
     try:
         from . import kernel as _fast
     except ImportError as exc:
@@ -135,6 +140,21 @@ def dt_divides(delay: float, dt: float) -> int:
     if mi < 1 or abs(m - mi) > 1e-9 * max(1.0, m):
         raise ConfigError(f"dt={dt!r} does not divide the delay T={delay!r} (T/dt = {m:.12g}); choose dt = T/m")
     return mi
+
+
+def _pair_steps(system: System, dt: float) -> NDArray[np.int64] | None:
+    """Steps ``T_ij / dt`` per ordered pair (None for one delay on every link); ``dt`` must divide each."""
+    if system.link_delays is None:
+        return None
+    net = system.network
+    out = np.empty(system.link_delays.size, dtype=np.int64)
+    for e, T in enumerate(system.link_delays):
+        try:
+            out[e] = dt_divides(float(T), dt)
+        except ConfigError as exc:
+            raise ConfigError(f"link {int(net.src[e]) + 1} <- {int(net.dst[e]) + 1}: {exc}") from None
+    out.setflags(write=False)
+    return out
 
 
 def step_counts(delay: float, dt: float, t_end: float, sample_dt: float | None) -> tuple[int, int, int, int]:
@@ -201,10 +221,11 @@ class Trajectory:
     w, tau : ndarray, shape (batch..., S, n, 3)
         body-frame velocities and the control torques (6) applied at the sample times.
     R_delayed, w_delayed : ndarray
-        values at ``t - T`` used by the controller at the sample times.
+        values at ``t - T`` used by the controller at the sample times (per-link delays: at
+        ``t - T_max``, the largest delay; each link reads its own ``t - T_ij``).
     delay_integral : ndarray, shape (batch..., S, n)
-        ``int_{t-T}^{t} w_j^T w_j dr`` per body (Simpson on the half-step grid, including the
-        history part before t = 0).
+        ``int_{t-T}^{t} w_j^T w_j dr`` per body (per-link delays: over ``[t - T_max, t]``); Simpson
+        on the half-step grid, including the history part before t = 0.
     diverged : ndarray of bool, shape batch
         whether the run blew up (samples after ``diverged_time`` are NaN).
     diverged_time : ndarray of float, shape batch
@@ -279,6 +300,11 @@ class Trajectory:
         """The delay ``T``, shared by every run of the batch."""
         return self._first_system().delay
 
+    @property
+    def link_delays(self) -> FloatArray | None:
+        """The per-link delays ``T_ij`` (network pair order) shared by the batch, None for one delay."""
+        return self._first_system().link_delays
+
     def __getitem__(self, index: BatchIndex | tuple[BatchIndex, ...]) -> Trajectory:
         idx = index if isinstance(index, tuple) else (index,)
         if len([i for i in idx if i is not Ellipsis and i is not None]) > len(self.batch_shape):
@@ -350,6 +376,9 @@ def _systems(system, batch: tuple[int, ...]) -> NDArray[np.object_]:
             raise ConfigError("all systems of a batch must share one network")
         if s.delay != s0.delay:
             raise ConfigError(f"all systems of a batch must share one delay ({s.delay} != {s0.delay})")
+        a, b = s.link_delays, s0.link_delays
+        if (a is None) != (b is None) or (a is not None and b is not None and not np.array_equal(a, b)):
+            raise ConfigError("all systems of a batch must share one delay on every link (per-link delays differ)")
     return arr
 
 
@@ -395,7 +424,8 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     Parameters
     ----------
     system : System, or a (nested) sequence of Systems broadcasting to the batch shape
-        (one network and one delay; gains may differ).
+        (one network and one delay, or the same per-link delays; gains may differ). Per-link delays
+        run on the numpy loop.
     R0 : array_like, shape (..., n, 3, 3)
         initial attitudes ``R_i(0)``; the leading dimensions are the batch shape.
     w0 : array_like, shape broadcasting to (..., n, 3)
@@ -405,7 +435,7 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
         ``R_i(s) = R_i(0) exp(s S(w_i(0)))``, ``w_i(s) = w_i(0)``; a callable ``s -> (R(s), w(s))``
         on ``[-T, 0]``.
     dt : float
-        integration step; must divide the delay.
+        integration step; must divide the delay (every link's delay).
     t_end : float
         final time, a multiple of ``dt`` and of ``sample_dt``.
     sample_dt : float, optional
@@ -448,7 +478,6 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     >>> batch.batch_shape, bool(np.array_equal(batch[1].R, tr.R))
     ((2,), True)
     """
-    kind, integrator = _integrator(backend)
     R0 = np.asarray(R0, dtype=np.float64)
     if R0.ndim < 3 or R0.shape[-2:] != (3, 3):
         raise ShapeError(f"Expected `R0` to have shape (..., n, 3, 3), got {R0.shape}")
@@ -461,6 +490,8 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
     if R0.shape[-3] != n:
         raise ShapeError(f"Expected `R0` to have shape (..., {n}, 3, 3) for the system's {n} bodies, got {R0.shape}")
     m, N, sample_every, S = step_counts(sys0.delay, dt, t_end, sample_dt)
+    pair_m = _pair_steps(sys0, float(dt))
+    kind, integrator = _integrator(backend, per_link=pair_m is not None)
     dt, t_end = float(dt), float(t_end)
     divergence_omega = positive_number(divergence_omega, "divergence_omega")
     hists = _object_array(history, batch, "history", scalar=lambda h: isinstance(h, str) or callable(h))
@@ -507,13 +538,14 @@ def simulate(system: System | Sequence[System], R0: ArrayLike, w0: ArrayLike, *,
         res = _empty(n, S)
     else:
         problem = Problem(ControlParams.from_systems(sys_flat), R0b, w0b, hidx, HR, Hw, m, dt, N, sample_every,
-                          divergence_omega)
+                          divergence_omega, pair_m)
         res = integrator(problem, coarse_progress, **kw)
         if error_estimate:
             fine_grid = (np.arange(-4 * m, 1) * 0.25 * dt).astype(np.float64)
             fhidx, fHR, fHw = _history_tables(hist_flat, R0b, w0b, fine_grid)
             fine = integrator(problem._replace(hidx=fhidx, HR=fHR, Hw=fHw, m=2 * m, dt=dt / 2, N=2 * N,
-                                               sample_every=2 * sample_every), fine_progress, **kw)
+                                               sample_every=2 * sample_every,
+                                               pair_m=None if pair_m is None else 2 * pair_m), fine_progress, **kw)
             ee = {k: v.reshape(batch) for k, v in _richardson(res, fine, net).items()}
     per_sample = {k: res[k].reshape(batch + res[k].shape[1:]) for k in
                   ("R", "w", "tau", "R_delayed", "w_delayed", "delay_integral")}

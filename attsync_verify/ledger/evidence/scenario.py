@@ -53,7 +53,7 @@ from ...analysis.functional import functional_series
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
 from ...analysis.theorem2 import DEFAULT_CRITERIA, pair_margins
 from ...core.metrics import edge_angles
-from ...core.system import meets_theorem1, theorem1_margin
+from ...core.system import meets_theorem1, require_uniform_delay, theorem1_margin
 from ...errors import ConfigError
 from ...sim.presets import Scenario
 from ...sim.scenario import VerifySpec
@@ -357,7 +357,9 @@ def work_estimate(scenario: Scenario, spec: VerifySpec) -> int:
 
 def validate_for_report(scenario: Scenario, spec: VerifySpec) -> None:
     """What a scenario report needs beyond a valid scenario; raises ConfigError (one line)
-    before any work: W needs at least two samples per delay, and the runs must fit in memory."""
+    before any work: W needs at least two samples per delay, and the runs must fit in memory.
+    Per-link delays are refused here until the report's analyses (stability, W, certificate) take them."""
+    require_uniform_delay(scenario.system, "the scenario report")
     m = int(round(scenario.system.delay / scenario.dt))
     if m < 2:
         raise ConfigError(f"[integration] dt = {scenario.dt:g} must be at most T/2 = {scenario.system.delay / 2:g} "
