@@ -94,6 +94,16 @@ class BallBlock:
     delay: Any  # flint arb (a ball around the delay)
     copies: int
     label: str
+    extra: tuple = ()  # per-link delays: (arb tau_k, B1_k, B0_k) of the other delays' terms
+
+    @staticmethod
+    def from_quasi_polynomial(qp: Any, copies: int, label: str) -> BallBlock:
+        """The ball block of a float :class:`~attsync_verify.analysis.linearize.QuasiPolynomial` (its
+        binary64 entries are exact balls), every delay term included."""
+        from flint import arb
+
+        return BallBlock(_mat(qp.M2), _mat(qp.M1), _mat(qp.M0), _mat(qp.B1), _mat(qp.B0), arb(float(qp.delay)),
+                         copies, label, tuple((arb(float(tau)), _mat(B1), _mat(B0)) for tau, B1, B0 in qp.extra))
 
     @property
     def size(self) -> int:
@@ -102,12 +112,18 @@ class BallBlock:
     def matrix(self, s: Any) -> Any:
         """``Delta_b(s)`` for an acb ``s`` (ball or point)."""
         z = (-s * self.delay).exp()
-        return s * s * self.M2 + s * self.M1 + self.M0 - z * (s * self.B1 + self.B0)
+        out = s * s * self.M2 + s * self.M1 + self.M0 - z * (s * self.B1 + self.B0)
+        for tau, B1, B0 in self.extra:
+            out = out - (-s * tau).exp() * (s * B1 + B0)
+        return out
 
     def dmatrix(self, s: Any) -> Any:
         """``Delta_b'(s)``."""
         z = (-s * self.delay).exp()
-        return 2 * s * self.M2 + self.M1 - z * (self.B1 - self.delay * (s * self.B1 + self.B0))
+        out = 2 * s * self.M2 + self.M1 - z * (self.B1 - self.delay * (s * self.B1 + self.B0))
+        for tau, B1, B0 in self.extra:
+            out = out - (-s * tau).exp() * (B1 - tau * (s * B1 + B0))
+        return out
 
     def f(self, s: Any) -> Any:
         """``det Delta_b(s)``."""
@@ -173,7 +189,6 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
     >>> [(b.size, b.copies) for b in ball_blocks(preset("paper-sim1").system)]
     [(6, 1), (6, 1), (6, 1)]
     """
-    require_uniform_delay(system, "the ball-arithmetic root count")
     from flint import acb, acb_mat, arb
 
     net, g = system.network, system.gains
@@ -183,6 +198,7 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
     equal = all(np.array_equal(system.inertia[0], h) for h in system.inertia) and \
         all(np.array_equal(KP[0], k) for k in KP)
     if twisted is not None:
+        require_uniform_delay(system, "the certified twisted-state Fourier blocks")
         if not equal or ring_order(net) != list(range(n)):
             raise ConfigError("certified twisted blocks need a ring in label order with equal bodies")
         q = int(twisted["q"])
@@ -212,11 +228,20 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
         from .linearize import linearize_about
 
         qp = linearize_about(system, R)
-        return [BallBlock(_mat(qp.M2), _mat(qp.M1), _mat(qp.M0), _mat(qp.B1), _mat(qp.B0), T, 1,
-                          "about the equilibrium")]
+        return [BallBlock.from_quasi_polynomial(qp, 1, "about the equilibrium")]
     Adj = net.adjacency.toarray()
     deg = net.degrees.astype(float)
     same_H = all(np.array_equal(system.inertia[0], h) for h in system.inertia)
+    if same_H and all(_scalar_identity(k) for k in KP) and not system.uniform_delay:
+        from .linearize import delay_adjacencies
+
+        (tau0, A0), rest = delay_adjacencies(system)[0], delay_adjacencies(system)[1:]
+        M1 = _mat(g.k_v * np.diag(deg) + np.diag(KP[:, 0, 0]))
+        M0 = _mat(g.k_P * np.diag(deg))
+        Id = _mat(np.eye(n))
+        extra = tuple((arb(tau), _mat(g.k_v * A), _mat(g.k_P * A)) for tau, A in rest)
+        return [BallBlock(lam * Id, M1, M0, _mat(g.k_v * A0), _mat(g.k_P * A0), arb(tau0), 1, f"principal axis {a + 1}",
+                          extra) for a, lam in enumerate(_moments(system.inertia[0]))]
     if same_H and all(_scalar_identity(k) for k in KP):
         M1 = _mat(g.k_v * np.diag(deg) + np.diag(KP[:, 0, 0]))
         M0, B1, B0 = _mat(g.k_P * np.diag(deg)), _mat(g.k_v * Adj), _mat(g.k_P * Adj)
@@ -226,7 +251,7 @@ def ball_blocks(system: System, *, twisted: dict | None = None, R: ArrayLike | N
     from .linearize import linearize
 
     qp = linearize(system)
-    return [BallBlock(_mat(qp.M2), _mat(qp.M1), _mat(qp.M0), _mat(qp.B1), _mat(qp.B0), T, 1, "full")]
+    return [BallBlock.from_quasi_polynomial(qp, 1, "full")]
 
 
 def _box(m: complex, r: float):
@@ -338,6 +363,10 @@ def root_bound(block: BallBlock, delta: float) -> float:
             (arb(float(delta)) * block.delay).exp()
         a = inv * (fro(block.M1) + ez * fro(block.B1))
         b = inv * (fro(block.M0) + ez * fro(block.B0))
+        for tau, B1, B0 in block.extra:  # |exp(-s tau)| <= exp(delta tau) on Re s >= -delta
+            ek = (arb(float(delta)) * tau).exp()
+            a += inv * ek * fro(B1)
+            b += inv * ek * fro(B0)
         rho = (a + (a * a + 4 * b).sqrt()) / 2
         return float(rho.upper())
 

@@ -81,7 +81,8 @@ def equilibrium_blocks(system: System, R: ArrayLike, *, twisted: dict | None = N
     >>> len(equilibrium_blocks(s, twisted_state(5, 1), twisted={"q": 1, "axis": [0, 0, 1]}))
     3
     """
-    if twisted is not None and ring_order(system.network) == list(range(system.n)) and _is_equal_bodies(system):
+    if twisted is not None and ring_order(system.network) == list(range(system.n)) and _is_equal_bodies(system) \
+            and system.uniform_delay:  # per-link delays break the circulant structure: the unsplit matrix
         return twisted_blocks(system, int(twisted["q"]), twisted["axis"])
     return [linearize_about(system, R)]
 

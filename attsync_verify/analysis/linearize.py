@@ -20,6 +20,11 @@ Stacked body-major, the linear DDE ``M2 x'' + M1 x' + M0 x = B1 x'(t-T) + B0 x(t
 and the characteristic matrix ``Delta(s) = s^2 M2 + s M1 + M0 - exp(-s T) (s B1 + B0)``. At
 synchronization (``Q_ij = I``, ``G(I) = I``) this is the matrix of :func:`linearize`.
 
+Per-link delays (issue 22): the pair (i, j) reads body j at ``t - T_ij``, so its entries of ``B1``,
+``B0`` carry ``exp(-s T_ij)``: ``Delta(s) = s^2 M2 + s M1 + M0 - sum_tau exp(-s tau) (s B1_tau + B0_tau)``
+over the distinct delays, ``B_tau`` holding the pairs with ``T_ij = tau``. A :class:`QuasiPolynomial`
+keeps the largest delay's term in ``B1``, ``B0``, ``delay`` and the others in ``extra``.
+
 Splits (exact similarity transforms, each compared with the unsplit problem in the tests):
 :func:`characteristic_blocks` (synchronization, equal inertias: principal axes, and adjacency
 eigenvalues on regular graphs) and :func:`twisted_blocks` (a twisted state on a ring with equal
@@ -40,15 +45,17 @@ from ..errors import ConfigError, ShapeError
 from .equilibria import coupling_jacobian, ring_order, unit_axis
 
 __all__ = ["QuasiPolynomial", "linearize", "linearize_about", "characteristic_blocks", "twisted_blocks",
-           "symmetry_directions"]
+           "symmetry_directions", "delay_adjacencies"]
 
 ComplexArray = NDArray[np.complex128]
 
 
 @dataclass(frozen=True, eq=False)
 class QuasiPolynomial:
-    """The characteristic matrix ``Delta(s) = s^2 M2 + s M1 + M0 - exp(-s delay) (s B1 + B0)``
-    of the linear DDE ``M2 x'' + M1 x' + M0 x = B1 x'(t - delay) + B0 x(t - delay)``.
+    """The characteristic matrix ``Delta(s) = s^2 M2 + s M1 + M0 - exp(-s delay) (s B1 + B0)
+    - sum_k exp(-s tau_k) (s B1_k + B0_k)`` of the linear DDE ``M2 x'' + M1 x' + M0 x = B1 x'(t - delay)
+    + B0 x(t - delay) + sum_k (B1_k x'(t - tau_k) + B0_k x(t - tau_k))``; ``extra`` holds the
+    ``(tau_k, B1_k, B0_k)`` of the other delays (per-link delays), each ``0 < tau_k < delay``.
 
     The matrices may be complex (a Fourier block of a circulant problem). ``multiplicity`` counts
     identical copies (a block of a split problem that occurs several times); ``conjugate_pair``
@@ -71,11 +78,17 @@ class QuasiPolynomial:
     multiplicity: int = 1
     label: str = "full"
     conjugate_pair: bool = False
+    extra: tuple = ()
     _A0A1: tuple = field(init=False, repr=False, default=())
+    _extra_A: tuple = field(init=False, repr=False, default=())
 
     def __post_init__(self) -> None:
         m = self.size
-        dtype = np.result_type(self.M2, self.M1, self.M0, self.B1, self.B0, np.float64)
+        for tau, _, _ in self.extra:
+            if not 0 < tau < self.delay:
+                raise ConfigError(f"an extra delay must lie in (0, {self.delay!r}), got {tau!r}")
+        dtype = np.result_type(self.M2, self.M1, self.M0, self.B1, self.B0, np.float64,
+                               *(M for _, B1, B0 in self.extra for M in (B1, B0)))
         Minv = np.linalg.inv(self.M2)
         A0 = np.zeros((2 * m, 2 * m), dtype=dtype)
         A0[:m, m:] = np.eye(m)
@@ -85,6 +98,13 @@ class QuasiPolynomial:
         A1[m:, :m] = Minv @ self.B0
         A1[m:, m:] = Minv @ self.B1
         object.__setattr__(self, "_A0A1", (A0, A1))
+        extra_A = []
+        for tau, B1, B0 in self.extra:
+            Ak = np.zeros((2 * m, 2 * m), dtype=dtype)
+            Ak[m:, :m] = Minv @ B0
+            Ak[m:, m:] = Minv @ B1
+            extra_A.append((float(tau), Ak))
+        object.__setattr__(self, "_extra_A", tuple(extra_A))
 
     @property
     def size(self) -> int:
@@ -95,33 +115,47 @@ class QuasiPolynomial:
     def is_real(self) -> bool:
         """Whether every coefficient matrix is real (roots then come in conjugate pairs)."""
         return not any(np.iscomplexobj(M) and np.abs(np.imag(M)).max() > 0
-                       for M in (self.M2, self.M1, self.M0, self.B1, self.B0))
+                       for M in (self.M2, self.M1, self.M0, self.B1, self.B0,
+                                 *(M for _, B1, B0 in self.extra for M in (B1, B0))))
 
     @property
     def first_order(self) -> tuple[NDArray, NDArray]:
-        """``(A0, A1)`` of ``y' = A0 y + A1 y(t - delay)``, ``y = (x, x')``."""
+        """``(A0, A1)`` of ``y' = A0 y + A1 y(t - delay) + sum_k A_k y(t - tau_k)``, ``y = (x, x')``
+        (the ``(tau_k, A_k)`` are :attr:`extra_first_order`)."""
         return self._A0A1
+
+    @property
+    def extra_first_order(self) -> tuple[tuple[float, NDArray], ...]:
+        """``(tau_k, A_k)`` of the other delays' terms of the first-order form (empty for one delay)."""
+        return self._extra_A
 
     def __call__(self, s: complex) -> ComplexArray:
         """``Delta(s)``."""
         e = np.exp(-s * self.delay)
-        return s * s * self.M2 + s * self.M1 + self.M0 - e * (s * self.B1 + self.B0)
+        out = s * s * self.M2 + s * self.M1 + self.M0 - e * (s * self.B1 + self.B0)
+        for tau, B1, B0 in self.extra:
+            out = out - np.exp(-s * tau) * (s * B1 + B0)
+        return out
 
     def derivative(self, s: complex) -> ComplexArray:
-        """``Delta'(s) = 2 s M2 + M1 - exp(-s T) (B1 - T (s B1 + B0))``."""
+        """``Delta'(s) = 2 s M2 + M1 - sum_tau exp(-s tau) (B1 - tau (s B1 + B0))``."""
         e = np.exp(-s * self.delay)
-        return 2 * s * self.M2 + self.M1 - e * (self.B1 - self.delay * (s * self.B1 + self.B0))
+        out = 2 * s * self.M2 + self.M1 - e * (self.B1 - self.delay * (s * self.B1 + self.B0))
+        for tau, B1, B0 in self.extra:
+            out = out - np.exp(-s * tau) * (B1 - tau * (s * B1 + B0))
+        return out
 
     def with_delayed_sign(self, sign: float) -> QuasiPolynomial:
         """A copy with the delayed coupling multiplied by ``sign`` (used only by mutant tests)."""
         return QuasiPolynomial(self.M2, self.M1, self.M0, sign * self.B1, sign * self.B0, self.delay,
-                               self.multiplicity, self.label, self.conjugate_pair)
+                               self.multiplicity, self.label, self.conjugate_pair,
+                               tuple((tau, sign * B1, sign * B0) for tau, B1, B0 in self.extra))
 
 
 def _check_system(system) -> None:
     if not isinstance(system, System):
         raise ConfigError(f"`system` must be a System, got {type(system).__name__}")
-    require_uniform_delay(system, "the linearization")
+
 
 
 def linearize(system: System) -> QuasiPolynomial:
@@ -149,13 +183,37 @@ def linearize(system: System) -> QuasiPolynomial:
     """
     _check_system(system)
     net, g = system.network, system.gains
-    Adj = net.adjacency.toarray()
     D = np.diag(net.degrees.astype(float))
     I3 = np.eye(3)
     M2 = sla.block_diag(*system.inertia)
     M1 = g.k_v * np.kron(D, I3) + sla.block_diag(*(g.K_D + g.P))
-    return QuasiPolynomial(M2=M2, M1=M1, M0=g.k_P * np.kron(D, I3), B1=g.k_v * np.kron(Adj, I3),
-                           B0=g.k_P * np.kron(Adj, I3), delay=system.delay)
+    terms = [(tau, g.k_v * np.kron(A, I3), g.k_P * np.kron(A, I3)) for tau, A in delay_adjacencies(system)]
+    (tau0, B1, B0), extra = terms[0], tuple(terms[1:])
+    return QuasiPolynomial(M2=M2, M1=M1, M0=g.k_P * np.kron(D, I3), B1=B1, B0=B0, delay=tau0, extra=extra)
+
+
+def delay_adjacencies(system: System) -> list[tuple[float, NDArray[np.float64]]]:
+    """``(tau, A_tau)`` per distinct delay, the largest first: ``A_tau[i, j] = 1`` for the ordered pairs
+    with ``T_ij = tau`` (one delay: the adjacency matrix). ``sum_tau A_tau`` is the adjacency matrix.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:2"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0,
+    ...                  delay=[[0, 0.5], [2.0, 0]])
+    >>> [(tau, A.tolist()) for tau, A in delay_adjacencies(s)]
+    [(2.0, [[0.0, 0.0], [1.0, 0.0]]), (0.5, [[0.0, 1.0], [0.0, 0.0]])]
+    """
+    net = system.network
+    if system.link_delays is None:
+        return [(float(system.delay), net.adjacency.toarray())]
+    out = []
+    for tau in sorted({float(t) for t in system.link_delays}, reverse=True):
+        A = np.zeros((net.n, net.n))
+        sel = system.link_delays == tau
+        A[net.src[sel], net.dst[sel]] = 1.0
+        out.append((tau, A))
+    return out
 
 
 def _check_equilibrium_shape(system: System, R: ArrayLike) -> NDArray[np.float64]:
@@ -195,17 +253,19 @@ def linearize_about(system: System, R: ArrayLike) -> QuasiPolynomial:
     net, g = system.network, system.gains
     n = net.n
     M0 = np.zeros((3 * n, 3 * n))
-    B0 = np.zeros((3 * n, 3 * n))
-    B1 = np.zeros((3 * n, 3 * n))
-    for i, j in zip(net.src.tolist(), net.dst.tolist(), strict=True):  # setup only, not a time loop
+    taus = sorted({float(t) for t in system.pair_delays}, reverse=True)  # one delay, or per link
+    Bs = {tau: (np.zeros((3 * n, 3 * n)), np.zeros((3 * n, 3 * n))) for tau in taus}
+    for i, j, tau in zip(net.src.tolist(), net.dst.tolist(), system.pair_delays.tolist(), strict=True):  # setup only
         Q = R[j].T @ R[i]
+        B1, B0 = Bs[tau]
         M0[3 * i:3 * i + 3, 3 * i:3 * i + 3] += g.k_P * coupling_jacobian(Q)
         B0[3 * i:3 * i + 3, 3 * j:3 * j + 3] = g.k_P * coupling_jacobian(Q.T)
         B1[3 * i:3 * i + 3, 3 * j:3 * j + 3] = g.k_v * Q.T
     D = np.diag(net.degrees.astype(float))
     M1 = g.k_v * np.kron(D, np.eye(3)) + sla.block_diag(*(g.K_D + g.P))
-    return QuasiPolynomial(M2=sla.block_diag(*system.inertia), M1=M1, M0=M0, B1=B1, B0=B0, delay=system.delay,
-                           label="about the equilibrium")
+    B1, B0 = Bs[taus[0]]
+    return QuasiPolynomial(M2=sla.block_diag(*system.inertia), M1=M1, M0=M0, B1=B1, B0=B0, delay=taus[0],
+                           label="about the equilibrium", extra=tuple((tau, *Bs[tau]) for tau in taus[1:]))
 
 
 def symmetry_directions(R: ArrayLike) -> tuple[NDArray[np.float64], dict]:
@@ -287,6 +347,14 @@ def characteristic_blocks(system: System, *, split: bool = True) -> list[QuasiPo
     M1 = g.k_v * np.diag(deg) + np.diag(kappa)
     M0 = g.k_P * np.diag(deg)
     blocks: list[QuasiPolynomial] = []
+    if not system.uniform_delay:  # per-link delays: the principal axes split, the adjacency eigenvectors do not
+        (tau0, A0), rest = delay_adjacencies(system)[0], delay_adjacencies(system)[1:]
+        for a, la in enumerate(lam):
+            blocks.append(QuasiPolynomial(
+                M2=la * np.eye(n), M1=M1, M0=M0, B1=g.k_v * A0, B0=g.k_P * A0, delay=tau0,
+                label=f"principal axis {a + 1} (moment {la:.6g})",
+                extra=tuple((tau, g.k_v * A, g.k_P * A) for tau, A in rest)))
+        return blocks
     if _is_scalar_identity(M1) and _is_scalar_identity(M0):
         mu = np.linalg.eigvalsh(Adj)
         groups: list[list[float]] = []
@@ -342,6 +410,7 @@ def twisted_blocks(system: System, q: int, axis: ArrayLike = (0.0, 0.0, 1.0)) ->
     >>> [b.label for b in twisted_blocks(paper_system(named_topology("ring:5")), 1)]
     ['Fourier mode 0', 'Fourier mode 1 (and 4)', 'Fourier mode 2 (and 3)']
     """
+    require_uniform_delay(system, "the twisted-state Fourier blocks")
     _check_system(system)
     n = system.n
     if ring_order(system.network) != list(range(n)):

@@ -51,6 +51,7 @@ __all__ = [
     "linearize",
     "characteristic_blocks",
     "cheb",
+    "cheb_interpolation_row",
     "collocation_eigenvalues",
     "refine_root",
     "RootSet",
@@ -87,16 +88,46 @@ def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray:
     Nodes ``theta_k = T (x_k - 1) / 2`` (``theta_0 = 0``, ``theta_N = -T``); rows ``k >= 1``
     are ``phi'(theta_k)`` by Chebyshev differentiation, row 0 is the DDE
     ``phi'(0) = A0 phi(0) + A1 phi(-T)`` (Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 2005).
+    Several delays (per-link): ``T`` is the largest, and each other delay's term
+    ``A_k phi(-tau_k)`` reads the collocation polynomial at ``-tau_k`` (barycentric interpolation
+    through the nodes, :func:`cheb_interpolation_row`).
     """
     A0, A1 = block.first_order
+    extra = block.extra_first_order
     d = A0.shape[0]
     _, Dx = cheb(N)
     Dt = (2.0 / block.delay) * Dx
-    G = np.kron(Dt, np.eye(d)).astype(np.result_type(A0, A1))
+    G = np.kron(Dt, np.eye(d)).astype(np.result_type(A0, A1, *(A for _, A in extra)))
     G[:d, :] = 0.0
     G[:d, :d] = A0
     G[:d, N * d:] += A1
+    for tau, Ak in extra:
+        G[:d, :] += np.kron(cheb_interpolation_row(N, 1.0 - 2.0 * tau / block.delay)[None, :], Ak)
     return G
+
+
+def cheb_interpolation_row(N: int, x: float) -> NDArray[np.float64]:
+    """The values ``l_k(x)`` of the Lagrange basis on the Chebyshev points of :func:`cheb` (barycentric
+    formula, weights ``(-1)^k``, halved at both ends), so that ``p(x) = sum_k l_k(x) p(x_k)``.
+
+    Examples
+    --------
+    >>> xs, _ = cheb(4)
+    >>> row = cheb_interpolation_row(4, 0.3)
+    >>> round(float(row @ xs ** 3), 12), round(float(row.sum()), 12)
+    (0.027, 1.0)
+    """
+    xs, _ = cheb(N)
+    hit = np.flatnonzero(xs == x)
+    if hit.size:
+        out = np.zeros(N + 1)
+        out[hit[0]] = 1.0
+        return out
+    w = (-1.0) ** np.arange(N + 1)
+    w[0] *= 0.5
+    w[-1] *= 0.5
+    q = w / (x - xs)
+    return q / q.sum()
 
 
 @contextlib.contextmanager
@@ -282,7 +313,8 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
     zero_count = 0
     for b in blocks:
         ev = collocation_eigenvalues(b, N)
-        scale = max(1.0, np.abs(b.first_order[0]).max() + np.abs(b.first_order[1]).max())
+        scale = max(1.0, np.abs(b.first_order[0]).max() + np.abs(b.first_order[1]).max()
+                    + sum(np.abs(A).max() for _, A in b.extra_first_order))
         is_zero = np.abs(ev) < zero_tol * scale
         zero_count += int(np.sum(is_zero)) * _copies(b)
         # a real block's roots come in conjugate pairs: keep Im >= 0; a paired complex block's roots
@@ -341,6 +373,9 @@ def system_with_scale(system: System, c: float, scaling: str) -> System:
 def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: float | None = None) -> System:
     """``system`` with a new ``K_D`` (n, 3, 3, symmetric positive semidefinite) and/or delay.
 
+    With per-link delays, ``delay`` is the new largest delay: every link's delay is scaled by one
+    factor, ``delay / T_max`` (the stability chart's delay axis).
+
     Skips :meth:`System.build`'s re-validation of the unchanged fields (measured: a third of a
     chart's time); the new values are checked here.
     """
@@ -360,10 +395,12 @@ def variant(system: System, *, K_D: NDArray[np.float64] | None = None, delay: fl
         delay = system.delay
     elif not (np.isfinite(delay) and delay > 0):
         raise ConfigError(f"`delay` must be a positive finite number, got {delay!r}")
-    if system.link_delays is not None and float(delay) != system.delay:
-        raise ConfigError("`variant` changes one delay; this system has per-link delays")
+    links = system.link_delays
+    if links is not None and float(delay) != system.delay:
+        links = links * (float(delay) / system.delay)
+        links.setflags(write=False)
     return System(network=system.network, inertia=system.inertia, gains=Gains(k_v=g.k_v, k_P=g.k_P, P=g.P, K_D=K_D),
-                  delay=float(delay), link_delays=system.link_delays)
+                  delay=float(delay), link_delays=links)
 
 
 def theorem1_scale(system: System, scaling: str) -> float:
@@ -487,6 +524,8 @@ def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: ND
     """
     if qp is None:
         qp = linearize(system)
+    if qp.extra:
+        raise ConfigError("the modal amplitude takes one delay on every link; this linearization has per-link delays")
     A0, A1 = qp.first_order
     S = len(t)
     Y = np.concatenate([np.reshape(X, (S, -1)), np.reshape(V, (S, -1))], axis=1)

@@ -20,7 +20,7 @@ from ..sim.simulate import simulate
 from . import stability as st
 
 __all__ = ["DEFAULT_DELAYS", "QUICK_DELAYS", "chart_c_values", "uniform_grid", "Evaluator", "nonlinear_markers",
-           "pick_markers", "stability_chart", "decisive", "stability_summary"]
+           "pick_markers", "stability_chart", "decisive", "stability_summary", "common_step"]
 
 DEFAULT_DELAYS = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0)
 QUICK_DELAYS = (0.5, 1.0, 2.0)
@@ -62,6 +62,33 @@ class Evaluator:
         return self._cmin[key]
 
 
+def common_step(system: System) -> float:
+    """The largest step dividing every link's delay (the delay itself for one delay): per-link delays
+    are read as fractions (denominators up to 10^6) and their greatest common divisor taken.
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:3"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0,
+    ...                  delay=[[0, 0.5, 0], [0.5, 0, 0.75], [0, 0.75, 0]])
+    >>> common_step(s)
+    0.25
+    """
+    if system.link_delays is None:
+        return float(system.delay)
+    from fractions import Fraction
+    from math import gcd
+
+    fr = [Fraction(float(t)).limit_denominator(10 ** 6) for t in set(system.link_delays.tolist())]
+    den = 1
+    for f in fr:
+        den = den * f.denominator // gcd(den, f.denominator)
+    num = 0
+    for f in fr:
+        num = gcd(num, f.numerator * (den // f.denominator))
+    return num / den
+
+
 def decisive(alpha: float, t_span: float) -> bool:
     """Whether the linear prediction ``exp(alpha * t_span)`` differs from 1 by more than ``e^1.5``."""
     return abs(alpha) * t_span >= 1.5
@@ -80,12 +107,13 @@ def nonlinear_markers(system: System, delay: float, c_values: Sequence[float], a
     """
     if len(c_values) == 0:
         return []
-    base = system.with_gains(delay=delay)
+    base = st.variant(system, delay=delay)
     systems = [st.system_with_scale(base, float(c), scaling) for c in c_values]
     rng = np.random.default_rng(seed)
     x0 = rng.standard_normal((system.n, 3))
     x0 *= amplitude / np.abs(x0).max()
-    dt = delay / int(np.ceil(delay / 0.05))
+    step = common_step(base)
+    dt = step / int(np.ceil(step / 0.05))
     W = max(2.0 * delay, 5.0)
     slow = min(abs(a) for a in alphas)
     t_end = float(np.clip(2.0 * W + delay + 3.0 / max(slow, 1e-9), 30.0, t_max))
@@ -154,7 +182,7 @@ def stability_chart(system: System, delays: Sequence[float], *, c_values: Sequen
         Z[:, j] = [ev.at(T, c, "degree") for c in cs]
         deg = ev.c_min(T, "degree", cs)
         uni = ev.c_min(T, "uniform", uniform_grid(cs)) if uniform else None
-        sysT = system.with_gains(delay=T)
+        sysT = st.variant(system, delay=T)
         thm1 = st.rightmost_roots(st.system_with_scale(sysT, T * k_P, "degree"), count=3)
         row = {
             "delay": T, "theorem1_c": T * k_P, "theorem1_c_uniform": T * k_P * dmax,
