@@ -499,7 +499,8 @@ def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: ND
     With ``q`` the left eigenvector, ``q (A0 + A1 e^{-lambda T}) = lambda q``, the functional
     ``p(t) = q y(t) + int_{t-T}^{t} e^{lambda (t - T - r)} q A1 y(r) dr`` satisfies
     ``p' = lambda p`` exactly along every solution ``y = (x, x')`` of the linear DDE, so
-    ``d/dt log|p| = Re(lambda)``; along the nonlinear loop it holds to first order.
+    ``d/dt log|p| = Re(lambda)``; along the nonlinear loop it holds to first order. Per-link delays:
+    ``q (A0 + sum_k A_k e^{-lambda tau_k}) = lambda q`` and one such integral per delay ``tau_k``.
 
     Parameters
     ----------
@@ -524,25 +525,27 @@ def modal_amplitude(system: System, root: complex, t: NDArray[np.float64], X: ND
     """
     if qp is None:
         qp = linearize(system)
-    if qp.extra:
-        raise ConfigError("the modal amplitude takes one delay on every link; this linearization has per-link delays")
     A0, A1 = qp.first_order
+    terms = [(float(qp.delay), A1), *qp.extra_first_order]  # per-link delays: one integral per delay
     S = len(t)
     Y = np.concatenate([np.reshape(X, (S, -1)), np.reshape(V, (S, -1))], axis=1)
-    M = root * np.eye(A0.shape[0]) - A0 - A1 * np.exp(-root * qp.delay)
+    M = root * np.eye(A0.shape[0]) - A0 - sum(A * np.exp(-root * tau) for tau, A in terms)
     q = np.linalg.svd(M)[0][:, -1].conj()  # left null vector: q M = 0
     h = float(t[1] - t[0])
     m = dt_steps(qp.delay, h)
-    qA1y = Y @ (A1.T @ q)  # q A1 y(r) at every sample
-    if m % 2 == 0:  # composite Simpson weights on the m + 1 samples of [t - T, t]: the rule applied to e_k
-        wts = simpson(np.eye(m + 1), h)
-    else:
-        wts = np.full(m + 1, h)
-        wts[0] = wts[-1] = 0.5 * h
-    # r = t - T + k h  ->  t - T - r = -k h
-    kern = wts * np.exp(-root * np.arange(m + 1) * h)
-    windows = np.lib.stride_tricks.sliding_window_view(qA1y, m + 1)  # (S - m, m + 1)
-    p = Y[m:] @ q + windows @ kern
+    p = Y[m:] @ q
+    for tau, A in terms:
+        mk = dt_steps(tau, h)
+        qAy = Y @ (A.T @ q)  # q A_k y(r) at every sample
+        if mk % 2 == 0:  # composite Simpson weights on the mk + 1 samples of [t - tau, t]: the rule applied to e_k
+            wts = simpson(np.eye(mk + 1), h)
+        else:
+            wts = np.full(mk + 1, h)
+            wts[0] = wts[-1] = 0.5 * h
+        # r = t - tau + k h  ->  t - tau - r = -k h
+        kern = wts * np.exp(-root * np.arange(mk + 1) * h)
+        windows = np.lib.stride_tricks.sliding_window_view(qAy, mk + 1)  # (S - mk, mk + 1)
+        p = p + windows[m - mk:] @ kern
     return t[m:], p
 
 
