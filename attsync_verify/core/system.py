@@ -40,6 +40,7 @@ __all__ = [
     "DelayInput",
     "link_delays_from",
     "require_uniform_delay",
+    "per_link_rule",
 ]
 
 #: What ``System.build(delay=...)`` takes: one delay for every link, a mapping ``{(i, j): T_ij}``
@@ -458,6 +459,48 @@ def theorem1_K_D(network: Network, *, k_P: float, delay: float) -> NDArray[np.fl
     [20.0, 10.0, 10.0]
     """
     return (delay * k_P * network.degrees.astype(float))[:, None, None] * np.eye(3)
+
+
+def per_link_rule(system: System, alpha: ArrayLike | None = None) -> NDArray[np.float64]:
+    """Per-link delays: each body's required damping
+    ``c_i = (k_P/2) sum_{j in N_i} (alpha_ij T_ij + T_ji / alpha_ji)``.
+
+    ``K_D,i + P_i >= c_i I`` makes the per-link W non-increasing for every history, and ``K_D,i >= c_i I``
+    gives Theorem 1's (20) with the per-link V for the rest history (the derivation and its sympy
+    assembly: :func:`attsync_verify.analysis.symbolic.functional.dW_per_link_step`). ``alpha_ij > 0`` is
+    the Young weight of the ordered pair (i, j) (body i receives body j's data ``T_ij`` late): a free
+    choice that moves load between the receiver (``alpha_ij T_ij``) and the sender (``T_ij / alpha_ij``)
+    at a fixed product ``T_ij^2``. ``alpha = 1`` gives the average of the delays body i receives and sends
+    with, ``(k_P/2) sum_j (T_ij + T_ji)``; one delay T gives Theorem 1's ``k_P T |N_i|`` (exactly: the
+    uniform case is computed as Theorem 1 computes it).
+
+    Parameters
+    ----------
+    system : System
+    alpha : array_like, shape (2E,), optional
+        positive weights per ordered pair in the network's ``src``/``dst`` order (default 1).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+
+    Examples
+    --------
+    >>> from attsync_verify.core.network import named_topology
+    >>> s = System.build(named_topology("path:3"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=0.0,
+    ...                  delay=[[0, 0.5, 0], [1.5, 0, 1.0], [0, 1.0, 0]])
+    >>> per_link_rule(s).tolist()  # body 2 receives with 1.5 and 1, sends with 0.5 and 1
+    [20.0, 40.0, 20.0]
+    """
+    net, k_P = system.network, system.gains.k_P
+    if alpha is None and system.link_delays is None:
+        return k_P * system.delay * net.degrees.astype(float)
+    T = system.pair_delays
+    a = np.ones(T.size) if alpha is None else np.asarray(alpha, dtype=np.float64)
+    if a.shape != T.shape or not np.all(np.isfinite(a)) or not np.all(a > 0):
+        raise ConfigError(f"`alpha` must be {T.size} positive finite weights (one per ordered pair)")
+    # the receiver's share on the pair's source, the sender's share on its destination
+    return 0.5 * k_P * (net.pair_sum((a * T)[:, None])[:, 0] + np.bincount(net.dst, weights=T / a, minlength=net.n))
 
 
 def theorem1_margin(system: System) -> NDArray[np.float64]:

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import sympy as sp  # type: ignore[import-untyped]  # sympy ships no type information
 
-__all__ = ["DW_STEP_NAMES", "dW_step", "dW_steps"]
+__all__ = ["DW_STEP_NAMES", "dW_step", "dW_steps", "dW_per_link_step", "PER_LINK_SHARES"]
 
 
 def _hat(v):
@@ -210,3 +210,89 @@ def dW_steps() -> list[dict]:
     """Every algebraic step with its sympy residual (a string; ``"0"`` means proved), in the order of
     :data:`DW_STEP_NAMES`; computed afresh on every call (the report computes each step once, as evidence)."""
     return [dW_step(name) for name in DW_STEP_NAMES]
+
+
+#: how the per-link rule's c_i is split over an ordered pair (a, b), b in N_a, delay T_ab, Young weight alpha:
+#: ``"young"`` is the derived split (receiver ``alpha T/2``, sender ``T/(2 alpha)``); the others are mutants
+PER_LINK_SHARES = ("young", "receiver", "sender", "mean")
+
+
+def _per_link_shares(share, T, al):
+    if share == "young":
+        return al * T / 2, T / (2 * al)
+    if share == "receiver":          # the whole delay on the receiving body
+        return T, 0
+    if share == "sender":            # the whole delay on the sending body
+        return 0, T
+    if share == "mean":              # half and half, ignoring the weight
+        return T / 2, T / 2
+    raise ValueError(f"unknown share {share!r}; known: {', '.join(PER_LINK_SHARES)}")
+
+
+def dW_per_link_step(share: str = "young", *, graphs: bool = True) -> dict:
+    """Per-link delays: the assembly of dW/dt for ``W = V + sum_ij (k_P/(2 alpha_ij)) Q_ij``, with
+    ``V``'s delay term ``(k_v/2) sum_ij J_ij``, ``J_ij = int_{t-T_ij}^t |w_j|^2``,
+    ``Q_ij = int_{t-T_ij}^t (s - t + T_ij) |w_j|^2 ds`` (so ``dQ_ij/dt = T_ij |w_j|^2 - J_ij``, ``leibniz_Q``
+    with ``T_ij``), against the claim
+
+    ``dW/dt = -(k_v/2) sum|e|^2 - sum_i w_i^T (G_i - c_i I) w_i - k_P sum_ij [(a_ij - b_ij)^2/2 + (a_ij b_ij - X_ij)]``
+
+    with ``a_ij = sqrt(alpha_ij T_ij |w_i|^2)``, ``b_ij = sqrt(J_ij / alpha_ij)`` and
+    ``c_i = (k_P/2) sum_{j in N_i} (alpha_ij T_ij + T_ji / alpha_ji)``. Since
+    ``|X_ij| <= |w_i| (T_ij J_ij)^(1/2) = a_ij b_ij`` (Cauchy-Schwarz, as for one delay), the identity gives
+    ``dW/dt <= -(k_v/2) sum|e|^2 - sum_i w_i^T (G_i - c_i I) w_i`` for every history.
+
+    The residual is a sum of node terms (``-w_i^T G_i w_i`` on both sides, a generic 3x3 ``G_i``) and, per
+    undirected edge, the two ordered pairs with their own delays ``T_ij``, ``T_ji`` and weights: every graph
+    is covered. A cross-check on named graphs assembles ``c_i`` per body from its neighbours exactly as
+    :func:`attsync_verify.core.system.per_link_rule` does. ``share`` other than ``"young"`` splits ``c_i``
+    otherwise (a mutant: the residual is not 0); ``graphs=False`` skips the named-graph cross-check.
+
+    Returns
+    -------
+    dict ``{"name", "statement", "residual"}`` (``"0"``: proved)
+    """
+    k_v, k_P = sp.symbols("k_v k_P", positive=True)
+    w = {k: _vec(f"w{k}_") for k in "ij"}
+    nsq = {k: (w[k].T * w[k])[0] for k in "ij"}
+    G = sp.Matrix(3, 3, sp.symbols("G0:9", real=True))
+    wi = w["i"]
+    res = -(wi.T * G * wi)[0] - (-(wi.T * G * wi)[0])
+    for p in ("ij", "ji"):                                              # the two ordered pairs of one edge
+        a_, b_ = p[0], p[1]
+        T, al = sp.Symbol(f"T_{p}", positive=True), sp.Symbol(f"alpha_{p}", positive=True)
+        J, X, E = sp.Symbol(f"J_{p}", nonnegative=True), sp.Symbol(f"X_{p}", real=True), \
+            sp.Symbol(f"E_{p}", nonnegative=True)
+        dW = -k_v / 2 * E + k_P * X + k_P / (2 * al) * (T * nsq[b_] - J)
+        a, b = sp.sqrt(al * T * nsq[a_]), sp.sqrt(J / al)
+        recv, send = _per_link_shares(share, T, al)
+        claimed = -k_v / 2 * E + k_P * (recv * nsq[a_] + send * nsq[b_]) - k_P * ((a - b) ** 2 / 2 + (a * b - X))
+        res += dW - claimed
+    for name, edges in (_GRAPHS if graphs else {}).items():             # c_i assembled per body, on named graphs
+        tag = name.replace(":", "_").replace("-", "_").replace("+", "_")
+        n = 1 + max(max(e) for e in edges)
+        nn = sp.symbols(f"pl_nsq_{tag}_0:{n}", nonnegative=True)
+        g = sp.symbols(f"pl_g_{tag}_0:{n}", positive=True)
+        pairs = _pairs(edges)
+        T = {p: sp.Symbol(f"pl_T_{tag}_{p[0]}_{p[1]}", positive=True) for p in pairs}
+        al = {p: sp.Symbol(f"pl_alpha_{tag}_{p[0]}_{p[1]}", positive=True) for p in pairs}
+        J = {p: sp.Symbol(f"pl_J_{tag}_{p[0]}_{p[1]}", nonnegative=True) for p in pairs}
+        X = {p: sp.Symbol(f"pl_X_{tag}_{p[0]}_{p[1]}", real=True) for p in pairs}
+        E = {p: sp.Symbol(f"pl_E_{tag}_{p[0]}_{p[1]}", nonnegative=True) for p in pairs}
+        dW = (-k_v / 2 * sum(E.values()) - sum(g[i] * nn[i] for i in range(n)) + k_P * sum(X.values())
+              + sum(k_P / (2 * al[p]) * (T[p] * nn[p[1]] - J[p]) for p in pairs))
+        c = [0] * n
+        for (i, j) in pairs:   # body i receives with T_ij (its share) and sends with T_ji (the share of pair (j, i))
+            recv, _ = _per_link_shares(share, T[(i, j)], al[(i, j)])
+            _, send = _per_link_shares(share, T[(j, i)], al[(j, i)])
+            c[i] += k_P * (recv + send)
+        a = {p: sp.sqrt(al[p] * T[p] * nn[p[0]]) for p in pairs}
+        b = {p: sp.sqrt(J[p] / al[p]) for p in pairs}
+        claimed = (-k_v / 2 * sum(E.values()) - sum((g[i] - c[i]) * nn[i] for i in range(n))
+                   - k_P * sum((a[p] - b[p]) ** 2 / 2 + (a[p] * b[p] - X[p]) for p in pairs))
+        res += dW - claimed
+    return _step("dW_assembly_per_link", "per-link delays: dW/dt = -(k_v/2) sum|e|^2 - sum w_i^T (G_i - c_i I) w_i - "
+                 "k_P sum_ij [(a_ij - b_ij)^2/2 + (a_ij b_ij - X_ij)], "
+                 "c_i = (k_P/2) sum_j (alpha_ij T_ij + T_ji/alpha_ji), "
+                 f"on every graph (node terms and per-edge pairs with their own delays; cross-checked on "
+                 f"{', '.join(_GRAPHS)}); split: {share}", res)

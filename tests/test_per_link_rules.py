@@ -1,0 +1,113 @@
+"""The per-link rules (issue 22, steps 4-5): c_i = (k_P/2) sum_j (alpha_ij T_ij + T_ji / alpha_ji), the sympy
+assembly of the per-link dW/dt, and the a-priori certificate with per-link delays (W(0), ``rule_required``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from attsync_verify.analysis.certificates import certify, initial_W, w_rule
+from attsync_verify.analysis.symbolic.functional import dW_per_link_step
+from attsync_verify.core.network import named_topology
+from attsync_verify.core.system import paper_system, per_link_rule, theorem1_K_D
+from attsync_verify.errors import ConfigError
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.scenario import scenario_from_dict
+
+TREE = {"T": 1.0, "links": [[1, 2, 0.5], [1, 5, 1.0], [5, 6, 2.0], [2, 3, 0.25], [2, 4, 1.5]],
+        "directed": [[2, 1, 1.5]]}
+
+
+def _tree(**gains):
+    return scenario_from_dict({"network": {"topology": "paper-tree"}, "delay": TREE, "gains": gains})
+
+
+def test_per_link_rule_values_and_the_uniform_case():
+    s = _tree().system
+    c = per_link_rule(s)
+    D = s.delay_matrix()
+    by_hand = [10.0 * sum(D[i, j] + D[j, i] for j in s.network.neighbours(i)) for i in range(6)]
+    assert np.allclose(c, by_hand, rtol=0, atol=1e-12)
+    assert c.tolist() == [40.0, 55.0, 5.0, 30.0, 60.0, 40.0]
+    # the T_max rule (Theorem 1 at T = max T_ij) is never below the per-link rule; it saves here
+    assert np.all(theorem1_K_D(s.network, k_P=20.0, delay=s.delay)[:, 0, 0] >= c)
+    # one delay: Theorem 1's k_P T |N_i|, bitwise
+    u = paper_system(named_topology("paper-tree"), delay=1.0)
+    assert per_link_rule(u).tolist() == (20.0 * 1.0 * u.network.degrees).tolist()
+    # the Young weight moves load between receiver and sender at a fixed product: alpha = 2 on every pair
+    a = per_link_rule(s, np.full(s.network.src.size, 2.0))
+    recv = np.array([sum(D[i, j] for j in s.network.neighbours(i)) for i in range(6)])
+    send = np.array([sum(D[j, i] for j in s.network.neighbours(i)) for i in range(6)])
+    assert np.allclose(a, 10.0 * (2 * recv + send / 2))
+    with pytest.raises(ConfigError, match="positive finite weights"):
+        per_link_rule(s, np.zeros(s.network.src.size))
+
+
+def test_per_link_dW_assembly_is_an_identity_and_other_splits_are_not():
+    """sympy: the derived split (receiver alpha T/2, sender T/(2 alpha)) makes dW/dt - claim exactly 0 on every
+    graph (per edge, own delays and weights) and on the named graphs; receiving-only, sending-only and the
+    weight-blind mean are mutants with a non-zero residual. Measured: ~5 s for the proof, ~4 s per mutant."""
+    assert dW_per_link_step("young")["residual"] == "0"
+    for share in ("receiver", "sender", "mean"):
+        assert dW_per_link_step(share, graphs=False)["residual"] != "0", share
+
+
+def test_w_rule_and_W0_with_per_link_delays():
+    sc = _tree()
+    s = sc.system
+    r = w_rule(s)
+    assert list(r.required) == per_link_rule(s).tolist()
+    assert np.allclose(r.margins, np.linalg.eigvalsh(s.gains.K_D + s.gains.P)[:, 0] - per_link_rule(s))
+    # the paper's gains at T_max = 2 (K_D = theorem1 at T_max) meet the per-link rule with room to spare
+    assert r.status == "strict" and r.least_margin > 0
+    # W(0) for a constant-velocity history: each pair integrates over its own window [-T_ij, 0]
+    w0 = 0.1 * np.random.default_rng(3).standard_normal((6, 3))
+    Wi = initial_W(s, sc.R0, w0, "constant-velocity")
+    sq = np.sum(w0 * w0, axis=1)
+    T = s.pair_delays
+    dst = s.network.dst
+    J = float(np.sum(T * sq[dst]))                   # int_{-T_ij}^0 |w_j|^2 = T_ij |w_j|^2
+    Q = float(np.sum(T * T / 2 * sq[dst]))           # int_{-T_ij}^0 (s + T_ij) |w_j|^2 = T_ij^2/2 |w_j|^2
+    assert Wi.delay_term == pytest.approx(2.5 * J, rel=1e-12) and Wi.history_term == pytest.approx(10.0 * Q, rel=1e-12)
+    assert Wi.enclosed
+    with pytest.raises(ConfigError, match="per-link delays takes the history"):
+        initial_W(s, sc.R0, w0, {"kind": "axis-profile"})
+
+
+def test_uniform_certificate_is_unchanged():
+    sc = preset("paper-sim2")
+    d = certify(sc.system, sc.R0, sc.w0).as_dict()
+    assert round(d["W0"], 2) == 93.26 and d["rule_required"] == (20.0 * sc.system.network.degrees).tolist()
+
+
+def test_certify_command_reads_per_link_delays(tmp_path, capsys):
+    from attsync_verify.cli import main
+
+    f = tmp_path / "tree.toml"
+    f.write_text('[network]\ntopology = "paper-tree"\n[delay]\nT = 1.0\n'
+                 'links = [[1, 2, 0.5], [1, 5, 1.0], [5, 6, 2.0], [2, 3, 0.25], [2, 4, 1.5]]\n'
+                 'directed = [[2, 1, 1.5]]\n[initial]\nmax_angle_deg = 10.0\n[integration]\ndt = 0.05\n')
+    out = tmp_path / "c.json"
+    assert main(["certify", "--config", str(f), "--json", str(out)]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["rule_required"] == [40.0, 55.0, 5.0, 30.0, 60.0, 40.0]
+    assert rec["scenario"]["link_delays"][1] == [1, 5, 1.0]
+    assert "(k_P/2) sum_j (T_ij + T_ji) I: strict" in capsys.readouterr().out
+
+
+def test_ledger_finding_W_per_link_and_its_mutants():
+    from attsync_verify.ledger.checks import delays
+    from attsync_verify.ledger.claims import all_claims
+    from attsync_verify.ledger.evidence import gather, registry
+    from attsync_verify.report.config import resolve_config
+
+    claim = delays.W_PER_LINK
+    assert claim in all_claims()
+    budget = resolve_config(level="quick", seed=0, jobs=1).budget()
+    ev = gather(list(claim.requires), budget, registry())
+    res = claim.check(budget, **{k: ev[k] for k in claim.requires})
+    assert res.verdict == "proved" and res.source == "finding"
+    for m in claim.mutants:
+        assert claim.check(budget, **{k: ev[k] for k in claim.requires}, **m.variant).verdict in m.expect, m.name
