@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import so3
 from ..core.network import Network
-from ..core.system import System, require_uniform_delay
+from ..core.system import System, per_link_rule
 from ..errors import ConfigError, ShapeError
 from .histories import HistoryBound
 from .history_integrals import HistoryIntegrals, history_integrals
@@ -97,7 +97,8 @@ def guarantee_key(guarantee: str, root: int | None) -> str:
 # ----------------------------------------------------------------------------- the gain rule and W(0)
 @dataclass(frozen=True)
 class WRule:
-    """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body (:func:`w_rule`).
+    """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body (:func:`w_rule`); with per-link delays
+    ``K_D,i + P_i >= c_i I``, ``c_i = (k_P/2) sum_{j in N_i} (T_ij + T_ji)`` (``required``: the c_i).
 
     ``margins``: per body ``lambda_min(K_D,i + P_i) - k_P T |N_i|``; ``worst_body``: 1-based; ``status``:
     ``"strict"`` (every margin > 0: W non-increasing and w in L2), ``"equality"`` (W non-increasing; w in L2
@@ -107,6 +108,7 @@ class WRule:
     margins: tuple[float, ...]
     worst_body: int
     status: str
+    required: tuple[float, ...] = ()
 
     @property
     def least_margin(self) -> float:
@@ -119,7 +121,9 @@ class WRule:
 
 
 def w_rule(system: System, *, rtol: float = 1e-12) -> WRule:
-    """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body.
+    """The W rule ``K_D,i + P_i >= k_P T |N_i| I`` per body; with per-link delays ``K_D,i + P_i >= c_i I``,
+    ``c_i`` from :func:`attsync_verify.core.system.per_link_rule` (Young weights 1: the per-link W's
+    extra term is ``(k_P/2) sum_ij Q_ij``).
 
     Parameters
     ----------
@@ -138,14 +142,14 @@ def w_rule(system: System, *, rtol: float = 1e-12) -> WRule:
     >>> r.status, r.least_margin
     ('strict', 5.0)
     """
-    require_uniform_delay(system, "the a-priori certificate")
     g = system.gains
-    need = g.k_P * system.delay * system.network.degrees.astype(float)
+    need = per_link_rule(system)   # k_P T |N_i| for one delay; (k_P/2) sum_j (T_ij + T_ji) per link
     margins = np.linalg.eigvalsh(g.K_D + g.P)[:, 0] - need
     tol = rtol * max(1.0, float(need.max()))
     worst = int(np.argmin(margins))
     status = "strict" if margins.min() > tol else "equality" if margins.min() >= -tol else "below"
-    return WRule(margins=tuple(float(m) for m in margins), worst_body=worst + 1, status=status)
+    return WRule(margins=tuple(float(m) for m in margins), worst_body=worst + 1, status=status,
+                 required=tuple(float(x) for x in need))
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,7 +234,6 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest
     >>> round(initial_W(sc.system, sc.R0, sc.w0).W0, 2)
     93.26
     """
-    require_uniform_delay(system, "the a-priori certificate")
     net = system.network
     if assume_valid:
         R0, w0 = np.asarray(R0, dtype=float), np.asarray(w0, dtype=float)
@@ -239,24 +242,38 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest
         w0 = so3.validate_vectors(w0, "w0")
         if R0.shape != (net.n, 3, 3) or w0.shape != (net.n, 3):
             raise ShapeError(f"Expected `R0` ({net.n}, 3, 3) and `w0` ({net.n}, 3), got {R0.shape} and {w0.shape}")
-    hi = history_integrals(history, R0, w0, system.delay, assume_valid=assume_valid, bound=history_bound)
     g = system.gains
-    deg = net.degrees.astype(float)
     kinetic = 0.5 * float(np.einsum("ni,nij,nj->", w0, system.inertia, w0))
     e = net.edges
     potential = g.k_P * float(np.sum(so3.phi(np.swapaxes(R0[e[:, 1]], -1, -2) @ R0[e[:, 0]])))
-    delay_term = 0.5 * g.k_v * float(np.sum(deg * hi.J))
-    history_term = 0.5 * g.k_P * float(np.sum(deg * hi.Q))
+    # each pair (i, j) integrates body j's history over its own window [-T_ij, 0]: one delay weights body j's
+    # integrals by |N_j| (the pairs reading it), per-link delays sum them pair by pair, window by window
+    windows = [(system.delay, net.degrees.astype(float))] if system.link_delays is None else \
+        [(tau, np.bincount(net.dst[system.link_delays == tau], minlength=net.n).astype(float))
+         for tau in sorted({float(t) for t in system.link_delays})]
+    if system.link_delays is not None and not isinstance(history, str):
+        raise ConfigError("W(0) with per-link delays takes the history 'rest' or 'constant-velocity' (its windows "
+                          "[-T_ij, 0] differ per link); got a history description")
+    parts = [(history_integrals(history, R0, w0, tau, assume_valid=assume_valid, bound=history_bound), weight)
+             for tau, weight in windows]
+    hi = parts[-1][0]  # the longest window (the whole history)
+    enclosure = all(h.enclosure for h, _ in parts)
+    delay_term = 0.5 * g.k_v * sum(float(np.sum(wt * h.J)) for h, wt in parts)
+    history_term = 0.5 * g.k_P * sum(float(np.sum(wt * h.Q)) for h, wt in parts)
     W0 = kinetic + potential + delay_term + history_term
-    Ju, Qu = hi.upper
-    upper = kinetic + potential + 0.5 * g.k_v * float(np.sum(deg * Ju)) + 0.5 * g.k_P * float(np.sum(deg * Qu))
-    if hi.enclosure and np.isfinite(upper):
+    upper = kinetic + potential
+    for h, wt in parts:  # term by term, in the order of the one-delay sum (bitwise as before for one delay)
+        upper += 0.5 * g.k_v * float(np.sum(wt * h.upper[0]))
+        upper += 0.5 * g.k_P * float(np.sum(wt * h.upper[1]))
+    if enclosure and np.isfinite(upper):
         upper += ROUNDING * max(1.0, upper)          # rounding of the sums (a generous 1e-12 relative)
         err = upper - W0
     else:   # an estimate: the quadrature's own a-posteriori change, for information only
         upper = float("inf")
-        err = (ROUNDING * max(1.0, W0) + 0.5 * g.k_v * float(np.sum(deg * hi.J_error))
-               + 0.5 * g.k_P * float(np.sum(deg * hi.Q_error)))
+        err = ROUNDING * max(1.0, W0)
+        for h, wt in parts:
+            err += 0.5 * g.k_v * float(np.sum(wt * h.J_error))
+            err += 0.5 * g.k_P * float(np.sum(wt * h.Q_error))
     return InitialW(W0=W0, V0=W0 - history_term, kinetic=kinetic, potential=potential, delay_term=delay_term,
                     history_term=history_term, error=err, integrals=hi, W0_upper=upper)
 
@@ -514,6 +531,7 @@ class Certification:
         """
         gb = self.bounds
         return {"W0": self.W.W0, "W0_terms": self.W.as_dict(), "rule": self.rule.as_dict(),
+                "rule_required": list(self.rule.required),
                 "certificates": [e.as_dict() for e in self.entries], "certified": self.certified,
                 "reason": self.reason, "largest_certified_cone_deg": self.cone.alpha_deg, "cone": self.cone.as_dict(),
                 "graph": {"n": gb.n, "edges": gb.n_edges, "tree": gb.is_tree, "bipartite": gb.bipartite,
@@ -565,7 +583,6 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest",
     >>> certify(sc.system, small, sc.w0, frozen, history_bound=HistoryBound(sup=0.0)).certified
     True
     """
-    require_uniform_delay(system, "the a-priori certificate")
     gb = graph_bounds(system.network) if bounds is None else bounds
     Wi = initial_W(system, R0, w0, history, history_bound=history_bound)
     rule = w_rule(system)
@@ -573,7 +590,8 @@ def certify(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest",
     upper = Wi.W0_upper if Wi.enclosed else Wi.W0 + Wi.error
     common = ""
     if rule.status == "below":
-        common = (f"gains below the W rule: K_D,i + P_i < k_P T |N_i| I at body {rule.worst_body} (margin "
+        words = "k_P T |N_i| I" if system.uniform_delay else "(k_P/2) sum_j (T_ij + T_ji) I"
+        common = (f"gains below the W rule: K_D,i + P_i < {words} at body {rule.worst_body} (margin "
                   f"{rule.least_margin:.6g}); W need not decrease, no certificate applies")
     elif not Wi.consistent:
         common = (f"the history is not consistent with the kinematics (1) (defect "

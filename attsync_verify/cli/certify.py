@@ -112,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
           f"{W.potential:.6g}, delay {W.delay_term:.6g}; history term {W.history_term:.6g}; "
           f"{scenario.history} history, {W.integrals.method}, error <= {W.error:.1e})")
     rule = c.rule
-    print(f"  W rule K_D,i + P_i >= k_P T |N_i| I: {rule.status} (least margin {rule.least_margin:.6g} at body "
+    words = "k_P T |N_i| I" if scenario.system.uniform_delay else "(k_P/2) sum_j (T_ij + T_ji) I"
+    print(f"  W rule K_D,i + P_i >= {words}: {rule.status} (least margin {rule.least_margin:.6g} at body "
           f"{rule.worst_body})")
     for e in c.entries:
         verdict = "certified" if e.certified else "not certified"
