@@ -133,7 +133,7 @@ class Claim:
 #: The modules of :mod:`attsync_verify.ledger.checks` whose ``CLAIMS`` make up the ledger (an explicit
 #: list: no discovery by file name).
 CHECK_MODULES = ("lemmas", "proof_steps", "functional", "convergence", "theorem1", "theorem2", "cyclic",
-                 "simulation", "conclusion", "certificates", "stability")
+                 "simulation", "conclusion", "certificates", "stability", "delays")
 
 #: The paper's claims in reading order (PAPER.md: the model, Lemmas 1-2, every step of both proofs, the
 #: theorems, the simulation section, the conclusion): the ledger opens with them. Readings of garbled print

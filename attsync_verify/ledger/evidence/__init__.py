@@ -14,7 +14,7 @@ __all__ = ["EvidenceError", "EvidenceKind", "FrozenDict", "FrozenList", "closure
 
 #: The modules whose ``KINDS`` make up the built-in registry.
 MODULES = ("simulation", "searches", "theorem2", "functional", "functional_targets", "stability", "convergence",
-           "conclusion", "cyclic", "certificates", "symbolic")
+           "conclusion", "cyclic", "certificates", "symbolic", "delays")
 
 
 def registry() -> dict[str, EvidenceKind]:
