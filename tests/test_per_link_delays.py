@@ -266,8 +266,10 @@ def test_simulate_reads_per_link_delays(tmp_path, capsys, delay, code, words):
         assert words in err and len(err.strip().splitlines()) == 1, err
 
 
-@pytest.mark.parametrize("command", [["stability", "--config"], ["certify", "--config"], ["report", "--scenario"]])
+@pytest.mark.parametrize("command", [["report", "--scenario"]])
 def test_commands_without_per_link_support_refuse_before_work(tmp_path, capsys, command):
+    """stability and certify take per-link delays (tests/test_per_link_stability.py, tests/test_per_link_rules.py);
+    the scenario report does not yet, and says so before any work."""
     from attsync_verify.cli import main
 
     f = tmp_path / "s.toml"
