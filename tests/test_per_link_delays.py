@@ -266,7 +266,7 @@ def test_simulate_reads_per_link_delays(tmp_path, capsys, delay, code, words):
         assert words in err and len(err.strip().splitlines()) == 1, err
 
 
-@pytest.mark.parametrize("command", [["report", "--scenario"]])
+@pytest.mark.parametrize("command", [["report", "--scenario"], ["simulate", "--functional", "--config"]])
 def test_commands_without_per_link_support_refuse_before_work(tmp_path, capsys, command):
     """stability and certify take per-link delays (tests/test_per_link_stability.py, tests/test_per_link_rules.py);
     the scenario report does not yet, and says so before any work."""
@@ -275,5 +275,6 @@ def test_commands_without_per_link_support_refuse_before_work(tmp_path, capsys, 
     f = tmp_path / "s.toml"
     f.write_text(_FILE.format(delay="T = 1.0\nlinks = [[1, 2, 0.5]]"))
     assert main(command + [str(f)] + (["--out", str(tmp_path / "r")] if command[0] == "report" else [])) == 2
+    assert not (tmp_path / "r").exists()
     err = capsys.readouterr().err
     assert "per-link delays" in err and len(err.strip().splitlines()) == 1, err
