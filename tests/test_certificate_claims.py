@@ -14,6 +14,7 @@ from attsync_verify.cli import main
 from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import certificates as cc
 from attsync_verify.ledger.evidence import certificates as ec
+from attsync_verify.ledger.schema import sampling_words
 
 pytestmark = pytest.mark.xdist_group("quick")   # the session's quick evidence (tests/conftest.py)
 
@@ -162,14 +163,20 @@ def test_section_marks_the_paper_start_and_draws_thresholds(quick_runs):
     from attsync_verify.ledger.sections import certificates as sec
 
     verdicts = {c.id: c.result("holds-on-samples", samples=1, message="m") for c in cc.CLAIMS}
-    verdicts[SOUND.id] = cc.check_soundness(SOUND, QUICK, quick_runs)
+    from attsync_verify.ledger.claims import annotate_sampled
+
+    verdicts[SOUND.id] = annotate_sampled(cc.check_soundness(SOUND, QUICK, quick_runs), SOUND)   # as in the ledger
     verdicts[cc.CONSERVATISM.id] = cc.check_conservatism(QUICK, certificate_runs=quick_runs)
     content = sec.compute(QUICK, lambda _f: None, verdicts=verdicts, certificate_runs=quick_runs,
                           paper_bounds=ec.compute_paper_bounds(QUICK, lambda _f: None))
     SectionContent.from_dict(content)  # raises SchemaError naming the field when invalid
     v = content["values"]
     assert v["paper_W0"] == pytest.approx(93.2579) and v["paper_certified"] is False and v["paper_T1"] == 40.0
-    assert v["certified_runs"] == verdicts[SOUND.id].samples and v["soundness_bound"] == pytest.approx(0.12)
+    assert v["certified_runs"] == verdicts[SOUND.id].samples and "soundness_bound" not in v
+    # the ledger's wording of how the row was sampled: 3/N per random family only, none pooled
+    assert v["soundness_sampling"] == sampling_words(verdicts[SOUND.id].details["sampling"])
+    assert v["soundness_sampling"].startswith(f"[N = {verdicts[SOUND.id].samples} in ") and "no pooled" in \
+        v["soundness_sampling"]
     fig = content["figures"][0]
     assert [p["ylabel"].split(" ")[0] for p in fig["panels"]] == list(ec.FAMILIES)
     paper_panel = fig["panels"][0]["series"]

@@ -12,8 +12,9 @@ section that needs it.
 
 Verdicts (DESIGN.md): ``proved`` (a symbolic or exact argument covering the general statement:
 every rotation, every graph, matrix-valued gains where the claim allows them),
-``holds-on-samples`` (N samples, the sampled space, the seed, the worst margin and the 95% upper
-bound 3/N on the failure rate; :func:`run_claim` writes them into the details and the message),
+``holds-on-samples`` (how it was sampled, N samples, the sampled space, the seed, the worst margin, and a
+failure-rate bound for random draws only: :func:`annotate_sampled` writes them into the details and the
+message with :func:`~.schema.sampling_record` and :func:`~.schema.sampling_words`),
 ``violated`` (a replayable counterexample with a certificate), ``conditional`` (holds only under a
 named extra assumption), ``inconclusive``, ``not-checked``, and ``error`` (the check crashed;
 never shown as a pass).

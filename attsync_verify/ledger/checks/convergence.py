@@ -72,8 +72,8 @@ def _runs(budget: Budget, convergence_runs: ConvergenceRuns, closed_loop: Closed
 def runs_sampling(runs: list[ConvergenceRun]) -> dict[str, Any]:
     """How the runs of a convergence row were sampled: one random family per (tree, delay) group of the evidence
     (the tree and the delay are fixed points of the group; its runs draw inertias, gains and starts independently,
-    the start families and histories in turn), so each family's 3/N bounds the failure rate on that tree and delay
-    only, and none is pooled over trees or delays."""
+    the start families and histories in turn), so a family's bound (:func:`~..schema.sampling_record`) is on that tree
+    and delay only, and none is pooled over trees or delays."""
     counts: dict[str, int] = {}
     for r in runs:
         name = f"{r.graph}, T = {r.delay:g}"

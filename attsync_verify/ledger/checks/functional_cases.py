@@ -363,8 +363,8 @@ def sampling_of_groups(groups: Sequence[tuple[str, Group, str]], counts: Sequenc
     one family per group with runs in the row, ``(name, group, kind)``, ``counts[i]`` runs of group ``i``. The
     runs of a sampled group share its network and delay, drawn once for the group, and are independent given
     them (gains, inertia, start drawn per run, the histories in turn): the random draws of a family are the
-    runs of ONE group, and its 3/N bounds the failure rate on that network and delay only; a hard family is a
-    fixed set of points (grid)."""
+    runs of ONE group, and its bound (:func:`~..schema.sampling_record`) is on that network and delay only; a hard
+    family is a fixed set of points (grid)."""
     fams = [{"family": name, "kind": kind, "N": int(n)} for (name, _, kind), n in zip(groups, counts, strict=True)
             if n > 0]
     if len(fams) == 1:

@@ -165,7 +165,7 @@ def check_optimizer(budget: Budget, *, theorem2_optimizer: Theorem2Optimizer,
                                 "t_end": o.config.t_end, "held_throughout": len(per[o.objective]),
                                 "best_index": o.best.index, "best_value": o.fun} for o in ev.optimizations}
     N = len(held)
-    # the optimizer's runs are not independent draws: each objective is a family of optimized runs, no 3/N bound
+    # the optimizer's runs are not independent draws: each objective is a family of optimized runs (no bound)
     families = [{"family": f"objective {o.objective} (a Latin-hypercube generation, then generations bred from the "
                            "best)", "kind": "optimized", "N": len(per[o.objective])} for o in ev.optimizations]
     sampling: dict[str, Any] = ({"sampling_kind": "mixed", "families": families} if len(families) > 1

@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping
 
 from ..budget import Budget
 from ..evidence.certificates import FAMILIES, CertificateRuns, FamilyTally, PaperBounds, RunRecord
-from ..schema import LedgerRow, failure_rate_bound, round_sig
+from ..schema import LedgerRow, round_sig, sampling_words
 
 SECTION_ID = "certificates"
 TITLE = "A-priori bounds on synchronization from the corrected functional W"
@@ -121,7 +121,8 @@ def compute(budget: Budget, progress: Callable[[float], None], *, verdicts: Mapp
         "cone_ring5": round_sig(paper_bounds.row("ring:5").cone_deg),
         "cone_ring8": round_sig(paper_bounds.row("ring:8").cone_deg),
         "runs": runs.N, "certified_runs": sound.samples, "soundness_verdict": sound.verdict,
-        "soundness_bound": round_sig(failure_rate_bound(sound.samples), 3) if sound.samples else None,
+        # how the soundness row was sampled, in the ledger's one wording (a 3/N only for its random families)
+        "soundness_sampling": sampling_words(sound.details["sampling"]) if "sampling" in sound.details else None,
         "conservatism_verdict": cons.verdict, "uncertified": total.uncertified,
         "uncertified_synchronized": total.synchronized, "uncertified_kept": total.kept_assumption,
         "level": budget.level, "space": runs.space,
