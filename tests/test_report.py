@@ -157,7 +157,8 @@ def test_renderer_imports_no_simulator_search_or_sympy():
 # -- computation with injected sections and claims ------------------------------------------------
 
 def _claim(cid, fn=None):
-    return Claim(cid, "demo", "(1)", f"statement of {cid}", "demo", fn)
+    # a sampled row says how it was sampled (issue 20): the demo claims' samples are random draws
+    return Claim(cid, "demo", "(1)", f"statement of {cid}", "demo", fn, sampling="random")
 
 
 def _ok_section(budget, progress, *, verdicts):
