@@ -196,6 +196,56 @@ def test_exact_nullity_of_the_90_degree_twisted_state():
     assert ce.exact_nullity_at_zero(ce.ball_blocks(ring(5), twisted={"q": 1, "axis": [0, 0, 1]})) is None
 
 
+def test_kernel_lemma_of_delta0_is_proved_and_its_mutant_fails():
+    from attsync_verify.analysis.symbolic.equilibria import twisted_kernel_proof
+
+    good, bad = twisted_kernel_proof(), twisted_kernel_proof(mutant=True)
+    assert good["verdict"] == "proved" and all(s["zero"] for s in good["steps"])
+    assert bad["verdict"] == "inconclusive" and not bad["steps"][0]["zero"]
+
+
+@pytest.mark.parametrize("n", range(3, 13))
+def test_twisted_nullity_is_the_nullity_of_delta0(n):
+    """The lemma's integer nullity per Fourier block against the SVD of the unsplit Delta(0), every winding,
+    about a tilted axis and at anisotropic inertia (the lemma says none of them matters at s = 0)."""
+    s = ring(n)
+    for q in [q for q in range(1, n) if 2 * q < n]:
+        blocks = ce.ball_blocks(s, twisted={"q": q, "axis": [0, 0, 1]})
+        per = ce.twisted_nullity(n, q)
+        total = sum(m * b.copies for m, b in zip(per, blocks, strict=True))
+        z = es.zero_root_reasons(s, eq.twisted_state(n, q, (1.0, -2.0, 0.5)))
+        assert z["nullity_of_Delta0"] == total == 5 + (n - 1) * (n == 4 * q)
+    assert ce.twisted_nullity(n, 0) == (3,) + (0,) * (n // 2)
+
+
+def test_twisted_nullity_agrees_with_the_exact_rank_at_ring4():
+    blocks = ce.ball_blocks(ring(4), twisted={"q": 1, "axis": [0, 0, 1]})
+    assert sum(m * b.copies for m, b in zip(ce.twisted_nullity(4, 1), blocks, strict=True)) == \
+        ce.exact_nullity_at_zero(blocks) == 8
+
+
+def test_stable_twisted_certificate_counts_the_exact_nullity_at_zero():
+    s = ring(5)
+    sp_ = es.twisted_spectrum(s, 1, count=1)
+    blocks = ce.ball_blocks(s, twisted={"q": 1, "axis": [0, 0, 1]})
+    ok = ce.certify_at_nullity(blocks, sp_["spectral_abscissa"], ce.twisted_nullity(5, 1))
+    assert ok["certified"] and ok["origin_per_block"] == [3, 1, 0] and ok["nullity"] == 5
+    # mutant: one zero root more expected in mode 0 than Delta(0)'s kernel has: not certified, and says why
+    wrong = ce.certify_at_nullity(blocks, sp_["spectral_abscissa"], (4, 1, 0))
+    assert not wrong["certified"] and "expected 6" in wrong["reason"]
+    cert = ec.twisted_certificate(s, 1, sp_)
+    assert cert["certified"] and cert["nullity"] == 5 and cert["kernel_lemma"] == "proved"
+    assert cert["axis"] == [0.0, 0.0, 1.0]
+    lemma = {"verdict": "inconclusive"}
+    assert not ec.twisted_certificate(s, 1, sp_, lemma=lemma)["certified"]
+    # another coordinate axis is exactly unit in binary64: certified; (1, 1, 1)/sqrt(3) is not, so not certified
+    ey = es.twisted_spectrum(s, 1, (0.0, 1.0, 0.0), count=1)
+    assert ec.twisted_certificate(s, 1, ey, (0.0, 1.0, 0.0))["certified"]
+    diag = es.twisted_spectrum(s, 1, (1.0, 1.0, 1.0), count=1)
+    out = ec.twisted_certificate(s, 1, diag, (1.0, 1.0, 1.0))
+    assert diag["verdict"] == "stable" and not out["certified"] and "not exactly of norm 1" in out["reason"]
+
+
 # ------------------------------------------------------------------ CLI
 
 def _ring5_config(tmp_path):
@@ -266,6 +316,9 @@ def test_cyclic_claims_at_the_quick_level(quick_claims):
     assert set(sm.details["smallest_n_per_delay"].values()) == {5}
     rem = quick_claims["theorem2.remark_restrictive"]
     assert rem.source == "paper" and rem.verdict == "holds-on-samples"
+    assert "synchronize (" not in rem.message     # the remark's words only: how often it holds at t = 0
+    anyway = quick_claims["cyclic.sync_without_assumption"]
+    assert anyway.source == "finding" and anyway.verdict == "holds-on-samples"
 
 
 def _mutant(claim, name):
@@ -276,14 +329,19 @@ def _mutant(claim, name):
 def test_remark_mutant_nothing_synchronizes_is_violated_and_replayable(quick_config, quick_evidence, mutant_run):
     """The spec's mutant: a sync classification that is deliberately wrong (no run counts as synchronized)."""
     b, ev = quick_config.budget(), quick_evidence["basins"]
-    mutant = _mutant(cc.REMARK, "nothing synchronizes")
-    res = mutant_run(cc.REMARK, mutant)
+    mutant = _mutant(cc.SYNC_ANYWAY, "nothing synchronizes")
+    res = mutant_run(cc.SYNC_ANYWAY, mutant)
     assert res.verdict in mutant.expect and res.verdict == "violated" and res.counterexample["kind"] == "cyclic.basin"
     assert res.counterexample["expected"]["synchronized"] == 0
     small = {**res.counterexample, "samples": 2}
     out = cc.replay_basin_case(json.loads(json.dumps(small)))
     assert out["samples"] == 2 and "synchronized" in out
     # the right classification on the same evidence holds
+    assert cc.check_sync_anyway(b, basins=ev).verdict == "holds-on-samples"
+    # the remark's own mutant: every start counted as meeting the assumption makes it not restrictive
+    always = _mutant(cc.REMARK, "every start counted as meeting the assumption")
+    bad = mutant_run(cc.REMARK, always)
+    assert bad.verdict == "violated" and bad.counterexample["kind"] == "cyclic.basin"
     assert cc.check_remark(b, basins=ev).verdict == "holds-on-samples"
 
 
@@ -335,3 +393,74 @@ def test_section_schema_at_the_quick_level(quick_report):
     assert content["values"]["ring4_nullity"] == 8 and content["cases"]
 
 
+
+
+# ------------------------------------------------------------------ the twisted claims on their own evidence
+
+@pytest.fixture(scope="module")
+def classification():
+    from attsync_verify.ledger.budget import Budget
+
+    return ec.compute_classification(Budget(), lambda f: None)
+
+
+@pytest.fixture(scope="module")
+def ring4_evidence():
+    from attsync_verify.ledger.budget import Budget
+
+    return ec.compute_ring4(Budget(), lambda f: None)
+
+
+def test_smallest_stable_states_its_axis_and_checks_the_nullity(classification):
+    from attsync_verify.ledger.budget import Budget
+
+    b = Budget()
+    res = cc.check_smallest_stable(b, twisted_classification=classification)
+    assert res.verdict == "proved" and res.certificate == "exact"
+    assert res.message.startswith("for the twist axis e_z") and "linearization decides" in res.message
+    assert "e_z" in cc.SMALLEST.statement and "linearization" in cc.SMALLEST.statement
+    r5 = classification.at(5, 1, 1.0)
+    assert r5.certificate.origin_per_block == (3, 1, 0) and r5.certificate.nullity == 5
+    for m in cc.SMALLEST.mutants:
+        out = cc.check_smallest_stable(b, twisted_classification=classification, **m.variant)
+        assert out.verdict in m.expect, m.name
+    miscount = cc.check_smallest_stable(b, twisted_classification=classification, nullity_offset=1)
+    assert "exact nullity of Delta(0) is [4, 1, 0]" in miscount.message
+
+
+def test_ring4_curve_lowers_the_potential_exactly_and_its_runs_leave(ring4_evidence):
+    from attsync_verify.ledger.budget import Budget
+    from attsync_verify.ledger.claims import run_claim
+
+    for t in (-0.3, -0.01, 0.2):
+        R = ec.ring4_curve_state(t)
+        rel = np.swapaxes(R[[1, 2, 3, 0]], -1, -2) @ R
+        assert 20.0 * so3.phi(rel).sum() - 80.0 == pytest.approx(80.0 * np.sin(t) ** 3, abs=1e-12)
+    res = run_claim(cc.RING4, Budget(), {"ring4_nonlinear": ring4_evidence})
+    assert res.verdict == "holds-on-samples" and res.samples == 12
+    assert res.details["sampling"]["kind"] == "grid" and res.details["sampling"]["failure_rate_upper_95"] is None
+    assert all(r["synchronized"] and r["leaves_at"] is not None for r in res.details["runs"])
+    (m,) = cc.RING4.mutants
+    assert cc.check_ring4_unstable(Budget(), ring4_nonlinear=ring4_evidence, **m.variant).verdict in m.expect
+    # a run that never leaves makes it inconclusive, never a silent pass
+    from dataclasses import replace
+
+    stuck = replace(ring4_evidence, runs=(replace(ring4_evidence.runs[0], leaves_at=None),) + ring4_evidence.runs[1:])
+    assert cc.check_ring4_unstable(Budget(), ring4_nonlinear=stuck).verdict == "inconclusive"
+
+
+def test_only_q1_states_its_range_and_what_is_certified(classification):
+    from attsync_verify.ledger.budget import Budget
+    from attsync_verify.ledger.claims import run_claim
+
+    table = ec.compute_table(Budget(level="quick"), lambda f: None)
+    ev = {"twisted_table": table, "twisted_classification": classification}
+    res = run_claim(cc.ONLY_Q1, Budget(level="quick"), ev)
+    assert res.verdict == "holds-on-samples" and res.samples == 60
+    assert res.details["sampling"]["kind"] == "grid" and res.details["sampling"]["failure_rate_upper_95"] is None
+    assert "ring:3..12 at T = 0.5, 1 s" in res.message and "for the twist axis e_z" in res.message
+    assert "ring:5 q=1 T=1" in res.details["certified"] and res.details["degenerate"] == ["ring:4 q=1"]
+    assert "n > 12" in res.details["not_covered"] and "nothing is claimed for n > 12" in cc.ONLY_Q1.statement
+    for m in cc.ONLY_Q1.mutants:
+        out = cc.check_only_q1(Budget(), twisted_table=table, twisted_classification=classification, **m.variant)
+        assert out.verdict in m.expect, m.name

@@ -12,8 +12,9 @@ section that needs it.
 
 Verdicts (DESIGN.md): ``proved`` (a symbolic or exact argument covering the general statement:
 every rotation, every graph, matrix-valued gains where the claim allows them),
-``holds-on-samples`` (N samples, the sampled space, the seed, the worst margin and the 95% upper
-bound 3/N on the failure rate; :func:`run_claim` writes them into the details and the message),
+``holds-on-samples`` (how it was sampled, N samples, the sampled space, the seed, the worst margin, and a
+failure-rate bound for random draws only: :func:`annotate_sampled` writes them into the details and the
+message with :func:`~.schema.sampling_record` and :func:`~.schema.sampling_words`),
 ``violated`` (a replayable counterexample with a certificate), ``conditional`` (holds only under a
 named extra assumption), ``inconclusive``, ``not-checked``, and ``error`` (the check crashed;
 never shown as a pass).
@@ -133,7 +134,7 @@ class Claim:
 #: The modules of :mod:`attsync_verify.ledger.checks` whose ``CLAIMS`` make up the ledger (an explicit
 #: list: no discovery by file name).
 CHECK_MODULES = ("lemmas", "proof_steps", "functional", "convergence", "theorem1", "theorem2", "cyclic",
-                 "simulation", "conclusion", "certificates", "stability")
+                 "simulation", "conclusion", "certificates", "stability", "delays")
 
 #: The paper's claims in reading order (PAPER.md: the model, Lemmas 1-2, every step of both proofs, the
 #: theorems, the simulation section, the conclusion): the ledger opens with them. Readings of garbled print
@@ -146,7 +147,7 @@ PAPER_ORDER: tuple[str, ...] = (
     "proof.barbalat.uniform_continuity", "proof.barbalat.L2", "proof.barbalat.w_to_0", "proof.barbalat.dw_to_0",
     "proof.eq21", "proof.eq22", "proof.eq23", "proof.eq23.limit", "proof.eq24", "proof.eq24.tree",
     "proof.tree.all_pairs", "proof.eq25", "proof.eq26", "proof.eq27", "proof.eq28", "proof.eq28.conclusion",
-    "theorem1", "theorem2", "theorem2.remark_restrictive", "simulation.sim1.kd_spd", "simulation.sim1",
+    "theorem1", "theorem2", "theorem2.remark_restrictive", "simulation.sim1",
     "simulation.sim2", "conclusion.stable", "conclusion.any_delay",
 )
 

@@ -8,7 +8,9 @@ Document layout (``schema_version`` :data:`~attsync_verify.ledger.schema.REPORT_
      "header": {title, citation, doi, toolkit_version, git {revision, dirty}, date, machine {...},
                 level, budget {samples, seed, level}, seeds {...}, jobs, runtime_s,
                 summary {verdict: count}, summary_by_source {paper|reading|finding: {verdict: count}},
-                sections_summary {ok, error, skipped}, exit_code},
+                sections_summary {ok, error, skipped},
+                counterexamples {rows, distinct, by_source {src: {rows, distinct}}, shared [[claim, ...]]},
+                distinct_counterexamples, exit_code},
      "findings": [{claim, question, section}, ...] (the page opens with them: ledger/headlines.py),
      "ledger": {"claims": [ClaimResult.as_dict() + runtime_s, ...]},
      "sections": [{id, title, order, status "ok"|"error"|"skipped", runtime_s, error, traceback,
@@ -40,6 +42,7 @@ from ..io import dumps
 from ..ledger.claims import SOURCES, VERDICTS, Claim, all_claims, select_claims
 from ..ledger.evidence import EvidenceKind
 from ..ledger.evidence import registry as evidence_registry
+from ..ledger.headlines import counterexample_counts
 from ..ledger.headlines import findings as headline_findings
 from ..ledger.planner import StatusLine, execute, plan, section_result_row
 from ..ledger.schema import REPORT_SCHEMA_VERSION, ReportDocument, SchemaError
@@ -158,6 +161,8 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
         summary[r["verdict"]] += 1
         by_source[r.get("source") or "paper"][r["verdict"]] += 1
     sec_summary = {k: sum(1 for s in sections if s["status"] == k) for k in ("ok", "error", "skipped")}
+    # violated rows and the distinct counterexamples behind them (one saved case refuting two claims counts once)
+    counterexamples = counterexample_counts(ledger, SOURCES)
     exit_code = 1 if (summary["error"] or sec_summary["error"]) else 0
     runtime = time.perf_counter() - t_start
     report = {
@@ -173,6 +178,7 @@ def build_report(config: ReportConfig, *, date: str | None = None, section_modul
                       "note": "every check and section derives its random draws from the budget seed"},
             "jobs": config.jobs, "runtime_s": runtime, "summary": summary, "summary_by_source": by_source,
             "sections_summary": sec_summary,
+            "counterexamples": counterexamples, "distinct_counterexamples": counterexamples["distinct"],
             "exit_code": exit_code,
         },
         "findings": headline_findings([r["claim"] for r in ledger if r["verdict"] != "not-checked"],
