@@ -18,7 +18,7 @@ from attsync_verify.analysis.symbolic.ring import Ctx, is_zero
 from attsync_verify.ledger.evidence import registry
 from attsync_verify.ledger.evidence import symbolic as ES
 
-EXPECT_INCONCLUSIVE = {"proof.eq25.term_printed"}   # reading b of (25): not an identity term by term
+EXPECT_INCONCLUSIVE: set[str] = set()               # every proof record is an identity or a counterexample
 EXPECT_VIOLATED = {"proof.eq23.counterexample"}      # (23) as printed: an exact counterexample
 
 

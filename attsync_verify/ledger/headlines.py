@@ -58,8 +58,8 @@ HEADLINES: tuple[Headline, ...] = (
              "before any run?", "certificates"),
     Headline("theorem2.without_assumption", "Can Theorem 2's positive-definiteness assumption be dropped?",
              "theorem2"),
-    Headline("cyclic.smallest_stable_twisted", "On which rings is an unsynchronized (twisted) equilibrium "
-             "locally stable?", "cyclic"),
+    Headline("cyclic.smallest_stable_twisted", "On which rings is an unsynchronized (twisted) equilibrium locally "
+             "stable, where its linearization decides, for the twist axis e_z?", "cyclic"),
     Headline("stability.kd0_destabilizes", "Is synchronization locally unstable with K_D,i = 0 at T = 1 s?",
              "stability"),
     Headline("stability.conservatism", "How conservative is Theorem 1's gain rule K_D,i >= T k_P |N_i| I?",

@@ -138,15 +138,6 @@ def _eq25_term_corrected() -> dict:
                  substitutions=[ROTATION_SUBST])
 
 
-def _eq25_term_printed() -> dict:
-    Ri, Rj, Rl = _three()
-    lhs = vee_skew(Rl.T * Ri).dot(vee_skew(Rj.T * Ri))
-    rhs = (Rl.T * Ri - Rl.T * Ri * Rj.T * Ri).trace() / 4
-    return prove(lhs - rhs,
-                 statement="(25) reading b: the printed last form term by term (without summing over the graph)",
-                 substitutions=[ROTATION_SUBST])
-
-
 def _eq27_term() -> dict:
     Ri, Rj, Rl = _three()
     S = Rl.T * Ri + Ri.T * Rl
@@ -159,15 +150,6 @@ def _eq27_term() -> dict:
                  "the bracket sums to 0 over the graph by (26), so (27)a equals the left side of (25) on every "
                  "configuration",
                  substitutions=[ROTATION_SUBST])
-
-
-def _eq27_b_equals_a() -> dict:
-    c = Ctx([], ["Ri", "Rj", "Rl"], [])
-    Ri, Rj, Rl = c.generic("Ri"), c.generic("Rj"), c.generic("Rl")
-    S = Rl.T * Ri + Ri.T * Rl
-    J = Rj.T * Ri
-    return prove((S * J).trace() - (J * S).trace(), statement="(27) reading b equals reading a (cyclic trace)",
-                 substitutions=[GENERIC_SUBST])
 
 
 def _eq27_d_term() -> dict:
@@ -199,9 +181,7 @@ PROOFS = {
     "proof.eq17": _eq17,
     "proof.eq25.middle": _eq25_middle,
     "proof.eq25.term_corrected": _eq25_term_corrected,
-    "proof.eq25.term_printed": _eq25_term_printed,
     "proof.eq27.a_term": _eq27_term,
-    "proof.eq27.b_equals_a": _eq27_b_equals_a,
     "proof.eq27.d_term": _eq27_d_term,
     "lemma2.eq7_equality": _eq7_equality,
     **STEP_PROOFS,

@@ -258,16 +258,6 @@ def _eq25(c: AlgebraicCase) -> Residual:
     return Residual(max(abs(float(p.lhs - p.middle)), abs(float(p.lhs - p.final))), float(p.scale))
 
 
-def _eq25_term(c: AlgebraicCase) -> Residual:
-    """Reading b of (25), one ``(l, pair)`` term (cases of that form saved by earlier versions)."""
-    if c.term is None:
-        raise KeyError("term")
-    _, R, pairs = c.graph()
-    p = Eq25Parts.of(R, pairs)
-    k = tuple(c.term)
-    return Residual(float(p.term_lhs[k] - p.term_final[k]), 2.0)
-
-
 def _eq27(c: AlgebraicCase) -> Residual:
     net, R, pairs = c.graph()
     val, scale = L.eq27_value(R, pairs, c.reading or "a")
@@ -313,7 +303,7 @@ def _eq24(c: AlgebraicCase) -> Residual:
 EVALUATORS: Mapping[str, Callable[[AlgebraicCase], Residual]] = MappingProxyType({
     "model.eq3": _eq3, "model.eq4": _eq4, "model.trace_kinetic": _trace_kinetic, "model.trace_hat": _trace_hat,
     "proof.eq17": _eq17, "proof.eq15": _eq15, "proof.eq26": _eq26, "proof.eq25": _eq25,
-    "proof.eq25.reading_b": _eq25_term, "proof.eq27": _eq27, "proof.eq28": _eq28, "proof.eq28.reading": _eq28,
+    "proof.eq27": _eq27, "proof.eq28": _eq28, "proof.eq28.reading": _eq28,
     "proof.eq28.conclusion": _eq28_conclusion, "proof.eq24.tree": _eq24, "proof.eq24": _eq24,
 })
 

@@ -1,8 +1,9 @@
 """Exact equilibrium cases (kind ``exact-equilibrium``): a rational configuration with w = 0 and the
 rest history, its torques (6), the rule and a named pair recomputed in exact arithmetic, and a
 float simulation as a cross-check. Shared by the checks of ``theorem1``, ``proof.tree.all_pairs``,
-``definition.synchronization`` (:mod:`.theorem1`) and ``theorem2.without_assumption``
-(:mod:`.theorem2`); ``attsync-verify replay`` re-runs a saved case through
+``definition.synchronization`` (:mod:`.theorem1`), ``theorem2.without_assumption`` (:mod:`.theorem2`) and
+``conclusion.stable``, ``conclusion.any_delay`` (:mod:`.conclusion`: the antipodal path 1-2-3 equilibrium, the
+latter at T = 1, 0.1 and 20 s); ``attsync-verify replay`` re-runs a saved case through
 :func:`replay_exact_equilibrium`.
 
 A case says what it refutes (``refutes``, one of :data:`REFUTES`), and :func:`exact_violation` is the one

@@ -13,6 +13,9 @@ definition of synchronization.
   histories) and ``search_trees`` (the paper's gains and inertia at T = 1).
 * ``proof.tree.all_pairs`` (paper): "skew_vee = 0 on every edge, hence for all i, j by connectedness":
   violated exactly by the same configuration.
+* ``conclusion.stable`` and ``conclusion.any_delay`` (paper, :mod:`.conclusion`) are refuted by the same
+  antipodal path 1-2-3 equilibrium (:func:`antipodal_path3`; for ``conclusion.any_delay`` recomputed exactly at
+  T = 1, 0.1 and 20 s): the configuration behind theorem1 refutes four paper rows.
 * ``definition.synchronization`` (finding): the paper's definition ``skew_vee(R_j^T R_i) -> 0`` does not
   mean ``R_j^T R_i -> I``: two bodies at a half turn have ``skew_vee = 0`` exactly (and are an exact
   equilibrium); sympy: ``skew_vee(R) = 0`` iff ``R = I`` or ``R`` is a half turn.

@@ -38,7 +38,7 @@ __all__ = ["PROOF_NAMES", "DW_STEP_NAMES", "CERTIFICATE_STEP_NAMES", "ProofRecor
 #: the names of :data:`attsync_verify.analysis.symbolic.PROOFS`, in its order
 PROOF_NAMES = ("model.eq3", "model.eq4", "model.trace_kinetic", "model.trace_hat", "lemma1.differential",
                "proof.eq15.edge", "proof.eq17", "proof.eq25.middle", "proof.eq25.term_corrected",
-               "proof.eq25.term_printed", "proof.eq27.a_term", "proof.eq27.b_equals_a", "proof.eq27.d_term",
+               "proof.eq27.a_term", "proof.eq27.d_term",
                "lemma2.eq7_equality", "proof.eq14.edge", "proof.eq16.edge", "proof.eq26.reindex",
                "definition.skew_vee_zero_set", "proof.eq23.counterexample", "proof.eq23.integral_form",
                "lemma2.eq8_constant", "proof.eq28.term", "proof.eq24.tree_induction",

@@ -21,7 +21,7 @@ ORDER = 45
 REQUIRES = ("twisted_table", "twisted_classification", "basins", "equilibrium_catalogue")
 READS = ("cyclic.twisted_equilibrium", "cyclic.smallest_stable_twisted", "cyclic.ring4_twisted_unstable",
          "cyclic.only_q1_stable",
-         "theorem2.remark_restrictive",
+         "theorem2.remark_restrictive", "cyclic.sync_without_assumption",
          "theorem2.without_assumption", "stability.kd0_destabilizes")
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
