@@ -12,10 +12,13 @@
   the rule for that delay (recomputed exactly at T = 1/10, 1, 20): *violated, exactly*.
 * ``conclusion.stable.generic``, ``conclusion.any_delay.generic`` (findings): what does hold, away from those
   equilibria: (a) LOCALLY, every non-zero characteristic root of the linearization about synchronization has
-  ``Re s < 0`` (paper's gains, paper's tree, ``path:2``, ``ring:5``, delays up to 20 s; the three zero roots are
-  the common rotation); (b) nonlinear runs from Haar attitudes are bounded and synchronized at the horizon. Only
-  (a) is a stability statement, and only a local one; (b) is a finite sample. The rate degrades with the delay
-  (on the paper's tree the abscissa is about ``-0.13 / T``), and "known" matters: with the gains designed for
+  ``Re s < 0`` (paper's gains, paper's tree, ``path:2``, ``ring:5``, on the level's grid of delays from
+  :data:`attsync_verify.ledger.evidence.conclusion.SIZES` (quick T = 1, 5, 20 s; default 7 delays from 0.1 to 20 s;
+  thorough 9), not every delay up to 20 s; the three zero roots are the common rotation); (b) nonlinear runs from
+  Haar attitudes (at quick T = 1 and 20 s, one each) are bounded and synchronized at the horizon. Only (a) is a
+  stability statement, and only a local one; (b) is a finite sample. The rate degrades with the delay: on the
+  paper's tree the abscissa times T is -0.121, -0.127, -0.129 at T = 1, 5, 20 s (quick; about ``-0.13 / T`` at
+  these points, no law in T is proved), and "known" matters: with the gains designed for
   ``T = 1`` and an actual delay of 5 or 20 s the linearization is unstable (the mutant ``design_delay=1``).
   A paper claim none of whose exact objects refutes it (the mutant that removes a half turn) falls back to
   this same decision.
