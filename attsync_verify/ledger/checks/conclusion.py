@@ -187,8 +187,9 @@ def _verdict(claim: Claim, budget: Budget, ev: LongDelays, what: str) -> ClaimRe
     return claim.result(
         "holds-on-samples", worst_margin=-worst.abscissa, tolerance=worst.error_estimate,
         message=(f"{what}: every non-zero characteristic root has Re s < 0 at all {len(rows)} (network, delay) points "
-                 f"up to T = 20 s (largest {worst.abscissa:.3g} on {worst.topology} at T = {worst.delay:g}; paper's "
-                 f"tree: {tree_rates}; the rate degrades like 1/T), and all {len(runs)} nonlinear runs synchronize "
+                 f"(delays {sorted({r.delay for r in rows})} s; largest {worst.abscissa:.3g} on {worst.topology} at "
+                 f"T = {worst.delay:g}; abscissa on the paper's tree: {tree_rates}, smaller in magnitude at longer "
+                 f"delays), and all {len(runs)} nonlinear runs synchronize "
                  f"(worst final pair angle {worst_angle:.2g} deg). This is "
                  "LOCAL stability plus samples, not a global proof"), **kw)
 
@@ -358,7 +359,8 @@ STABLE_GENERIC = Claim(
 ANY_DELAY_GENERIC = Claim(
     id="conclusion.any_delay.generic", source="finding", group="conclusion", equation="Sec. 5",
     statement="with K_D,i set by the rule for the known delay T, synchronization is locally stable at every delay "
-              "checked (up to 20 s) and runs from Haar-random attitudes converge; the rate degrades like 1/T, and an "
+              "checked (a grid of delays up to 20 s) and runs from Haar-random attitudes converge; the decay rate "
+              "falls as the delay grows (at the delays checked), and an "
               "unknown delay (gains designed for T = 1) breaks it (" + _LOCAL + ")",
     latex=r"T \text{ known}:\ K_{D,i} = T k_P \left|\mathcal{N}_i\right| I \Rightarrow R_j^\top R_i\to I"
           r"\ \text{(locally; a.e. start)}",
