@@ -27,6 +27,7 @@ estimate. Only rest and constant-velocity histories are supported (``E(0)`` in c
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 
@@ -39,10 +40,28 @@ from ..errors import ConfigError
 from ..sim.quadrature import simpson
 from ..sim.simulate import Trajectory
 
-__all__ = ["chain_quantities", "accelerations", "eq21_rhs", "eq21_residuals", "CHAIN_HISTORIES", "simpson_piecewise"]
+__all__ = ["settle_time", "chain_quantities", "accelerations", "eq21_rhs", "eq21_residuals", "CHAIN_HISTORIES",
+           "simpson_piecewise"]
 
 FloatArray = NDArray[np.float64]
 CHAIN_HISTORIES = ("rest", "constant-velocity")
+
+
+def settle_time(abscissa: float, gap: float, tol: float) -> float:
+    """The time a mode decaying as ``exp(abscissa t)`` takes to shrink a gap ``gap`` to ``tol``:
+    ``log(gap / tol) / (-abscissa)`` for ``abscissa < 0``, ``math.inf`` otherwise (0 when the gap is
+    already within ``tol``). A linear estimate: the slowest mode of the linearization, nothing more.
+
+    Examples
+    --------
+    >>> round(settle_time(-0.5, 10.0, 1.0), 6)
+    4.60517
+    >>> settle_time(0.1, 10.0, 1.0)
+    inf
+    """
+    if not abscissa < 0:
+        return math.inf
+    return max(0.0, math.log(gap / tol)) / (-abscissa)
 
 
 def simpson_piecewise(f: FloatArray, t: FloatArray, breaks: Sequence[float] = ()) -> tuple[FloatArray, FloatArray]:

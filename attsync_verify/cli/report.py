@@ -1,7 +1,11 @@
 """``attsync-verify report``: run every claim and section, write ``index.html`` and ``report.json``.
 
 With ``--scenario FILE.toml`` the report verifies the user's own system instead of the paper's
-(:func:`attsync_verify.report.assemble.build_scenario_report`): the same page, schema and exit codes.
+(:func:`attsync_verify.report.assemble.build_scenario_report`): the same page, schema and exit codes, and
+the verdict box (:mod:`attsync_verify.ledger.verdict_box`) printed last. ``--require ITEM,...`` makes it a
+CI gate: exit 3 when a required item of the box fails, with one line per failed item saying by how much.
+Python warnings raised while the report is built are printed as one-line ``warning:`` messages (each
+once), never as raw warnings with source lines.
 """
 
 from __future__ import annotations
@@ -9,9 +13,15 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import sys
+import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import ConfigError
+
+if TYPE_CHECKING:
+    from ..ledger.verdict_box import VerdictBox
 
 NAME = "report"
 HELP = "run every claim and report section and write the HTML verification report (+ report.json)"
@@ -32,6 +42,31 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"output directory (default {DEFAULT_OUT}; with --scenario reports/scenario-NAME)")
     p.add_argument("--seed", type=int, default=None, metavar="S", help="seed of every random draw (default 0)")
     p.add_argument("--jobs", type=int, default=None, metavar="N", help="worker processes (default 2)")
+    p.add_argument("--require", type=_require_list, default=None, metavar="ITEM[,ITEM...]",
+                   help="with --scenario: exit 3 unless every listed item of the verdict box holds; items: "
+                        + ", ".join(_requirable()))
+
+
+def _requirable() -> tuple[str, ...]:
+    from ..ledger.verdict_box import REQUIRABLE
+
+    return REQUIRABLE
+
+
+def _require_list(text: str) -> tuple[str, ...]:
+    """``--require a,b``: known verdict-box items, each once (argparse error otherwise: exit 2)."""
+    import difflib
+
+    items = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not items:
+        raise argparse.ArgumentTypeError("give at least one item")
+    known = _requirable()
+    for x in items:
+        if x not in known:
+            near = difflib.get_close_matches(x, known, n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise argparse.ArgumentTypeError(f"unknown item {x!r}{hint}; known: {', '.join(known)}")
+    return tuple(dict.fromkeys(items))
 
 
 def check_out_dir(path: str, *, parents: bool = False) -> Path:
@@ -72,6 +107,8 @@ def _argv(args) -> list[str]:
         flags += ["--seed", str(args.seed)]
     if args.jobs is not None:
         flags += ["--jobs", str(args.jobs)]
+    if getattr(args, "require", None):
+        flags += ["--require", ",".join(args.require)]
     if args.out is not None:
         flags += ["--out", args.out]
     return flags
@@ -99,14 +136,20 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--scenario: [run] claims and sections select parts of the paper's report; a scenario "
                               "report has its own (remove them from --config)")
         inp = _scenario_input(args.scenario)
+    if args.require and inp is None:
+        raise ConfigError("--require gates on the verdict box of a scenario report: give --scenario FILE.toml")
     default_out = args.out is None
     out_path = args.out if args.out is not None else (
         DEFAULT_OUT if inp is None else f"reports/scenario-{re.sub(r'[^A-Za-z0-9_.-]+', '-', inp.scenario.name)}")
     out = check_out_dir(out_path, parents=default_out)  # a default directory is created wherever we run
-    if inp is None:
-        report = build_report(cfg, argv=_argv(args), out_dir=out_path)
-    else:
-        report = build_scenario_report(cfg, inp, argv=_argv(args), out_dir=out_path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if inp is None:
+            report = build_report(cfg, argv=_argv(args), out_dir=out_path)
+        else:
+            report = build_scenario_report(cfg, inp, argv=_argv(args), out_dir=out_path)
+    for text in dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught):
+        print(f"attsync-verify: warning: {text}", file=sys.stderr)
     from ..report.render import write_site
 
     out.mkdir(parents=default_out, exist_ok=True)
@@ -125,4 +168,47 @@ def run(args: argparse.Namespace) -> int:
     for key, msg in fig_errors.items():
         print(f"  figure {key} could not be drawn: {msg}")
     print(f"wrote {page} and {out / 'report.json'}")
-    return 1 if fig_errors else int(h["exit_code"])
+    code = 1 if fig_errors else int(h["exit_code"])
+    box = _verdict(report)
+    if box is not None:
+        print(verdict_lines(box))
+    if args.require:
+        if box is None:
+            print("--require: the scenario section did not run, so no verdict box to gate on", file=sys.stderr)
+            return 1
+        lines = gate(box, args.require)
+        for line in lines:
+            print(line)
+        if lines and code == 0:
+            return 3
+    return code
+
+
+def gate(box: VerdictBox, required: tuple[str, ...]) -> list[str]:
+    """One line per required item of the verdict box that did not pass (what failed and by how much); [] when
+    every one passed."""
+    return [f"required item {it.key!r} failed: {it.shortfall or it.text}"
+            for it in (box.item(k) for k in required) if not it.passed]
+
+
+def _verdict(report: dict) -> VerdictBox | None:
+    """The scenario report's verdict box (None for the paper's report or a crashed section)."""
+    from ..ledger.verdict_box import VerdictBox
+
+    for s in report["sections"]:
+        if s["id"] == "scenario" and s["status"] == "ok" and "verdict" in s["content"]["values"]:
+            return VerdictBox.from_dict(s["content"]["values"]["verdict"])
+    return None
+
+
+#: The terminal's marks for the tones of the verdict box (the page's colours, in words).
+MARKS = {"guaranteed": "[ok]  ", "sampled": "[~]   ", "fails": "[FAIL]", "not-applicable": "[n/a] "}
+
+
+def verdict_lines(box: VerdictBox) -> str:
+    """The verdict box as terminal lines: the headline, then one line per item with its tone's mark."""
+    out = [f"verdict: {box.headline}"]
+    out += [f"  {MARKS[it.tone]} {it.label}: {it.text}" for it in box.items]
+    out.append("  ([ok] guaranteed, [~] holds on the runs or locally, [FAIL] fails, [n/a] the guarantee does not "
+               "apply)")
+    return "\n".join(out)

@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 
+from ..analysis.step_limit import check_step
 from ..core import so3
 from ..errors import ConfigError, StiffnessWarning
 from ..io import check_writable, dumps, output_kind, write_atomic
@@ -75,6 +76,7 @@ def preflight(scenario: Scenario, *, error_estimate: bool, functional: bool, jso
 def run(args: argparse.Namespace) -> int:
     # validate everything before any work
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=_overrides(args))
+    check_step(scenario.system, scenario.dt)  # before any run: a step RK4 cannot take is bad input
     json_path = check_writable(args.json) if args.json else None
     plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
     if plot_path is not None and args.functional and output_kind(plot_path) in ("stdout", "stream"):

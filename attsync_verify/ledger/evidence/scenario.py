@@ -21,6 +21,8 @@ Kinds
   ``attsync-verify certify --config FILE``) and of every run (:class:`ScenarioCertificate`);
 - ``scenario_recommendation``: the smallest locally stabilizing ``K_D`` against both rules, and what the
   W rule certifies (:class:`Recommendation`);
+- ``scenario_margins``: the delay margin of the user's gains (certified on both sides), the gain margins on
+  ``K_D`` and the decay rate (:class:`~.scenario_margins.ScenarioMargins`);
 - ``scenario_equilibria``: on a ring, every twisted state about ``e_z`` with its spectrum (the numbers of
   ``attsync-verify stability --config FILE --equilibrium twisted:Q``) and a ball-arithmetic enclosure;
   on any graph, the equilibria the unsynchronized runs settled at, polished and classified, and a basin
@@ -51,6 +53,7 @@ from ...analysis.certificates import Certification, certify
 from ...analysis.equilibria import ring_order
 from ...analysis.functional import functional_series
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
+from ...analysis.step_limit import check_step
 from ...analysis.theorem2 import DEFAULT_CRITERIA, pair_margins
 from ...core.metrics import edge_angles
 from ...core.system import meets_theorem1, theorem1_margin
@@ -78,6 +81,7 @@ from .scenario_equilibria import (
     twisted_rows,
     twisted_summary,
 )
+from .scenario_margins import ScenarioMargins, scenario_margins
 from .scenario_runs import ScenarioRuns, basin, draw_starts, runs_space, runs_summary, saved_runs, scenario_run
 
 __all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "ChartFigure", "ScenarioStability",
@@ -357,7 +361,9 @@ def work_estimate(scenario: Scenario, spec: VerifySpec) -> int:
 
 def validate_for_report(scenario: Scenario, spec: VerifySpec) -> None:
     """What a scenario report needs beyond a valid scenario; raises ConfigError (one line)
-    before any work: W needs at least two samples per delay, and the runs must fit in memory."""
+    before any work: dt within RK4's stability limit (:func:`~attsync_verify.analysis.step_limit.check_step`),
+    W needs at least two samples per delay, and the runs must fit in memory."""
+    check_step(scenario.system, scenario.dt)
     m = int(round(scenario.system.delay / scenario.dt))
     if m < 2:
         raise ConfigError(f"[integration] dt = {scenario.dt:g} must be at most T/2 = {scenario.system.delay / 2:g} "
@@ -711,6 +717,11 @@ def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
                               basins=_basins(scenario_runs, reached_rows, classes))
 
 
+def compute_margins(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
+                    scenario_stability: ScenarioStability) -> ScenarioMargins:
+    return scenario_margins(scenario_input.scenario.system, scenario_stability.spectral_abscissa, progress=progress)
+
+
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).
 KINDS = (
     EvidenceKind("scenario_conditions", compute_conditions, ("scenario_input",),
@@ -726,6 +737,9 @@ KINDS = (
                  title="the smallest locally stabilizing K_D against Theorem 1's rule and the W rule", cost=0.0),
     EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs"),
                  title="twisted states of the ring and the equilibria the runs reached, with spectra", cost=0.5),
+    EvidenceKind("scenario_margins", compute_margins, ("scenario_input", "scenario_stability"),
+                 title="the delay margin (certified on both sides), the gain margins on K_D and the decay rate of "
+                       "the scenario's own gains", cost=1.0),
 )
 
 
@@ -734,7 +748,7 @@ def scenario_registry(inp: ScenarioInput) -> dict[str, EvidenceKind]:
 
     >>> from attsync_verify.sim.presets import preset
     >>> sorted(scenario_registry(ScenarioInput.build(preset("paper-sim2"))))  # doctest: +NORMALIZE_WHITESPACE
-    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input',
+    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input', 'scenario_margins',
      'scenario_recommendation', 'scenario_runs', 'scenario_stability']
     """
     bound = EvidenceKind("scenario_input", compute_input_factory(inp), title=f"the scenario {inp.scenario.name!r}",

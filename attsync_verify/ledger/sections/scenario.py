@@ -32,15 +32,17 @@ from ..evidence.scenario import (
     ScenarioStability,
 )
 from ..evidence.scenario_equilibria import E_Z
+from ..evidence.scenario_margins import ScenarioMargins
 from ..evidence.scenario_runs import FIGURE_RUNS, ScenarioRuns, search_case
 from ..schema import round_sig
+from ..verdict_box import verdict_box
 
 SECTION_ID = "scenario"
 TITLE = "The scenario: preconditions, certificates, local stability, equilibria, gain recommendation, trajectories"
 ORDER = 10
 REPORT = "scenario"
 REQUIRES = ("scenario_input", "scenario_conditions", "scenario_stability", "scenario_runs", "scenario_certificate",
-            "scenario_recommendation", "scenario_equilibria")
+            "scenario_recommendation", "scenario_equilibria", "scenario_margins")
 READS = CLAIM_IDS
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REPORT", "REQUIRES", "READS", "compute"]
@@ -206,11 +208,15 @@ def _basins_table(eq: ScenarioEquilibria) -> dict:
 def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Mapping[str, ClaimResult],
             scenario_input: ScenarioInput, scenario_conditions: Conditions, scenario_stability: ScenarioStability,
             scenario_runs: ScenarioRuns, scenario_certificate: ScenarioCertificate,
-            scenario_recommendation: Recommendation, scenario_equilibria: ScenarioEquilibria) -> dict:
+            scenario_recommendation: Recommendation, scenario_equilibria: ScenarioEquilibria,
+            scenario_margins: ScenarioMargins) -> dict:
     inp, cond, stab, runs = scenario_input, scenario_conditions, scenario_stability, scenario_runs
     cert, rec, eq = scenario_certificate, scenario_recommendation, scenario_equilibria
     sc = inp.scenario
+    box = verdict_box(delay=sc.system.delay, stability=stab, runs=runs, certificate=cert, equilibria=eq,
+                      margins=scenario_margins, verdicts=verdicts)
     values = {
+        "verdict": box.as_dict(), "margins": scenario_margins.as_dict(),
         "name": sc.name, "file": inp.path, "history": sc.history, "dt": sc.dt, "t_end": sc.t_end,
         "conditions": cond.as_dict(), "stability": {"delays": list(stab.delays), **stab.json},
         "recommendation": rec.as_dict(), "runs": runs.summary.as_dict(), "basin": runs.basin.as_dict(),

@@ -1,0 +1,225 @@
+"""The engineer's answer (issue 23): the verdict box that opens a scenario page and ends the terminal output,
+the ``--require`` CI gate, the delay and gain margins behind it, the settling-time estimate and the RK4 step
+limit refused before any run."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from attsync_verify.analysis import stability as st
+from attsync_verify.analysis.convergence import settle_time
+from attsync_verify.analysis.step_limit import RK4_REAL_LIMIT, check_step, local_eigenvalues, rk4_dt_bound, rk4_growth
+from attsync_verify.cli import main
+from attsync_verify.cli.report import gate, verdict_lines
+from attsync_verify.errors import ConfigError
+from attsync_verify.ledger.evidence.scenario_margins import delay_margin, gain_margin
+from attsync_verify.ledger.verdict_box import REQUIRABLE, TONES, VerdictBox, VerdictItem
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.simulate import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "ring7.toml"
+
+pytestmark = pytest.mark.xdist_group("scenario")   # one worker builds the module fixture once
+
+
+# ----------------------------------------------------------------------------- settle_time
+
+@pytest.mark.parametrize("abscissa, gap, tol, expected", [
+    (-0.5, 10.0, 1.0, math.log(10.0) / 0.5),
+    (-0.034, 30.0, 1.0, math.log(30.0) / 0.034),
+    (-1.0, 0.5, 1.0, 0.0),               # already within tol
+    (0.0, 10.0, 1.0, math.inf),
+    (0.2, 10.0, 1.0, math.inf),
+])
+def test_settle_time_known_values(abscissa, gap, tol, expected):
+    assert settle_time(abscissa, gap, tol) == pytest.approx(expected, rel=1e-15)
+
+
+# ----------------------------------------------------------------------------- the RK4 step limit
+
+def test_rk4_limit_is_the_real_stability_interval_of_rk4():
+    z = -RK4_REAL_LIMIT
+    assert abs(1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24) == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", ["paper-sim1", "paper-sim2"])
+def test_the_bound_is_sharp_a_step_above_it_blows_up_and_one_below_does_not(name):
+    """Within the first delay (rest history at the identity) the local modes decay at 0.97 x the bound and
+    grow at 1.03 x: the bound is RK4's limit, not a conservative estimate."""
+    import warnings
+
+    import numpy as np
+
+    system = preset(name).system
+    bound = rk4_dt_bound(system)
+    R0 = np.broadcast_to(np.eye(3), (system.n, 3, 3)).copy()
+    w0 = 1e-4 * np.random.default_rng(0).standard_normal((system.n, 3))
+    growth = {}
+    for f in (0.97, 1.03):
+        dt = f * bound
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the simulator's own (sufficient, smaller) bound warns at both
+            traj = simulate(system.with_gains(delay=400 * dt), R0, w0, history="rest", dt=dt, t_end=300 * dt,
+                            sample_dt=dt)
+        growth[f] = float(np.abs(traj.w[-1]).max() / np.abs(w0).max())
+    assert growth[0.97] < 1e-6
+    assert not growth[1.03] < 1e3   # grows (or diverges: nan)
+
+
+def test_rk4_limit_is_checked_on_every_eigenvalue():
+    system = preset("paper-sim2").system
+    lam = local_eigenvalues(system)
+    assert lam.shape == (system.n, 6) and np.all(lam.real < 0)
+    b = rk4_dt_bound(system)
+    assert np.all(rk4_growth(lam * b) <= 1 + 1e-9) and np.any(rk4_growth(lam * b * (1 + 1e-9)) > 1 - 1e-9)
+
+
+def test_check_step_refuses_a_step_above_the_bound_with_the_bound():
+    system = preset("paper-sim2").system
+    check_step(system, 0.69)
+    with pytest.raises(ConfigError, match=r"dt = 1 is beyond RK4's stability limit.*need dt <= 0\.6914 s"):
+        check_step(system, 1.0)
+
+
+UNITS_MISTAKE = """\
+name = "ms-typo"
+[network]
+topology = "ring:6"
+[gains]
+k_v = 4
+k_P = 15
+K_D = "theorem1"
+[delay]
+T = 1000
+[integration]
+dt = 1
+t_end = 4000
+"""
+
+
+@pytest.mark.parametrize("command", [["report", "--scenario"], ["simulate", "--config"]])
+def test_a_delay_in_milliseconds_is_refused_before_any_run_with_the_bound(command, tmp_path, capsys):
+    f = tmp_path / "ms.toml"
+    f.write_text(UNITS_MISTAKE)
+    rc = main([*command, str(f), "--out" if command[0] == "report" else "--json", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert "beyond RK4's stability limit" in err and "need dt <= " in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+# ----------------------------------------------------------------------------- margins
+
+@pytest.fixture(scope="module")
+def paper_delay_margin():
+    return delay_margin(preset("paper-sim2").system)
+
+
+def test_delay_margin_of_the_paper_tree_is_the_charts_crossing(paper_delay_margin):
+    """At the paper's gains (K_D,i = 20 |N_i| I, k_P = 20, k_v = 5) the delay margin T* is where the chart's
+    c_min(T) passes the user's c = 20 (to 1e-6), stable at T* - 1e-3 and unstable at T* + 1e-3, and both sides
+    are certified in ball arithmetic."""
+    d = paper_delay_margin
+    system = preset("paper-sim2").system
+    assert d.status == "crossing" and d.delay_star == pytest.approx(4.1839, abs=1e-4)
+    cm = st.c_min(st.variant(system, delay=d.delay_star), tol=1e-8)
+    assert abs(cm["c_min"] - 20.0) < 1e-6
+    assert st.spectral_abscissa(st.variant(system, delay=d.delay_star - 1e-3)) < 0
+    assert st.spectral_abscissa(st.variant(system, delay=d.delay_star + 1e-3)) > 0
+    assert d.certified_below and d.certified_above and d.certified and d.reason is None
+    assert d.margin == pytest.approx(d.delay_star - 1.0) and d.crossing_frequency == pytest.approx(0.5616, abs=1e-3)
+
+
+def test_gain_margin_lower_end_is_c_min_and_an_unstable_gain_has_none():
+    system = preset("paper-sim2").system
+    g = gain_margin(system)
+    assert g.shape == "c |N_i| I" and g.c == 20.0 and g.stable
+    assert g.c_low == pytest.approx(st.c_min(system, tol=1e-7)["c_min"], abs=1e-5)
+    assert g.c_high is None and g.searched_up_to == pytest.approx(2000.0)
+    low = gain_margin(st.system_with_scale(system, 1.0, "degree"))
+    assert not low.stable and low.c_low is None and low.c_high is None
+
+
+# ----------------------------------------------------------------------------- the verdict box
+
+def test_a_verdict_item_refuses_an_unknown_tone_and_the_box_round_trips():
+    with pytest.raises(ValueError, match="tone"):
+        VerdictItem("x", "X", "text", "green", True)
+    box = VerdictBox("h", "fails", (VerdictItem("synchronized", "Synchronizes", "t", "fails", False, "3 of 16"),))
+    assert VerdictBox.from_dict(json.loads(json.dumps(box.as_dict()))) == box
+    assert gate(box, ("synchronized",)) == ["required item 'synchronized' failed: 3 of 16"]
+    assert "[FAIL] Synchronizes: t" in verdict_lines(box)
+
+
+@pytest.fixture(scope="module")
+def ring7_gated(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ring7-gate")
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(["report", "--scenario", str(EXAMPLE), "--quick", "--out", str(out),
+                   "--require", "synchronized,locally-stable"])
+    return rc, buf.getvalue(), out
+
+
+def test_ring7_verdict_box_answers_the_users_question(ring7_gated):
+    _rc, _text, out = ring7_gated
+    doc = json.loads((out / "report.json").read_text())
+    (sec,) = doc["sections"]
+    box = VerdictBox.from_dict(sec["content"]["values"]["verdict"])
+    assert [it.key for it in box.items] == ["synchronized", "locally-stable", "delay-margin", "gain-margin",
+                                            "certified", "cone", "no-stable-unsynchronized"]
+    assert {it.tone for it in box.items} <= set(TONES)
+    assert {k for k in REQUIRABLE} <= {it.key for it in box.items}
+    sync = box.item("synchronized")
+    assert sync.tone == "fails" and not sync.passed and "random starts" in sync.text and "Wilson 95%" in sync.text
+    local = box.item("locally-stable")
+    assert local.passed and "decay rate 0.107 1/s" in local.text and "settles to 2% in 37.5 s" in local.text
+    twisted = box.item("no-stable-unsynchronized")
+    assert twisted.tone == "fails" and "twisted q = 1" in twisted.text and "basin" in twisted.text
+    cert = box.item("certified")
+    assert cert.tone == "not-applicable" and cert.text.startswith("the guarantee does not apply")
+    m = sec["content"]["values"]["margins"]
+    assert m["settling_time_2pct"] == pytest.approx(4.0 / abs(m["abscissa"]))
+
+
+def test_the_page_opens_with_the_verdict_box(ring7_gated):
+    _rc, _text, out = ring7_gated
+    page = (out / "index.html").read_text()
+    assert page.index('id="verdict"') < page.index('id="ledger"') < page.index('id="section-scenario"')
+    assert 'data-item="synchronized"' in page and "tone-fails" in page
+
+
+def test_require_exits_3_and_says_which_item_failed_and_by_how_much(ring7_gated):
+    rc, text, _out = ring7_gated
+    lines = text.splitlines()
+    assert any(line.startswith("verdict: ") for line in lines)
+    failed = [line for line in lines if line.startswith("required item")]
+    assert len(failed) == 1 and failed[0].startswith("required item 'synchronized' failed: ")
+    assert "random starts did not synchronize" in failed[0]
+    # exit 3 for a failed requirement (1 wins if a check crashed: the report is then not clean)
+    doc = json.loads((_out / "report.json").read_text())
+    assert rc == (3 if doc["header"]["exit_code"] == 0 else 1)
+
+
+@pytest.mark.parametrize("items, hint", [("synchronised", "did you mean 'synchronized'?"),
+                                         ("locally-stabel", "did you mean 'locally-stable'?"), (",", "at least one")])
+def test_require_refuses_an_unknown_item_with_a_hint(items, hint, tmp_path, capsys):
+    try:
+        rc = main(["report", "--scenario", str(EXAMPLE), "--out", str(tmp_path / "o"), "--require", items])
+    except SystemExit as exc:
+        rc = exc.code
+    assert rc == 2 and hint in capsys.readouterr().err
+
+
+def test_require_needs_a_scenario(tmp_path, capsys):
+    assert main(["report", "--quick", "--out", str(tmp_path / "o"), "--require", "synchronized"]) == 2
+    assert "--require gates on the verdict box" in capsys.readouterr().err
