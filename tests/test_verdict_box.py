@@ -223,3 +223,142 @@ def test_require_refuses_an_unknown_item_with_a_hint(items, hint, tmp_path, caps
 def test_require_needs_a_scenario(tmp_path, capsys):
     assert main(["report", "--quick", "--out", str(tmp_path / "o"), "--require", "synchronized"]) == 2
     assert "--require gates on the verdict box" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- runs approaching an equilibrium
+
+RING12 = """\
+name = "ring12-short"
+[network]
+topology = "ring:12"
+[bodies]
+inertia = [[30, 8, 9], [8, 21, 6], [9, 6, 25]]
+[gains]
+k_v = 4
+k_P = 15
+P = 5
+K_D = "theorem1"
+[delay]
+T = 2.0
+[initial]
+seed = 0
+max_angle_deg = 40
+[integration]
+dt = 0.05
+t_end = 80
+sample_dt = 0.5
+[verify]
+starts = 6
+delays = [2]
+"""
+
+
+@pytest.fixture(scope="module")
+def ring12_evidence(tmp_path_factory):
+    from attsync_verify.ledger.budget import Budget
+    from attsync_verify.ledger.evidence import gather
+    from attsync_verify.ledger.evidence.scenario import ScenarioInput, scenario_registry
+    from attsync_verify.sim.scenario import load_scenario_file
+
+    f = tmp_path_factory.mktemp("ring12") / "ring12.toml"
+    f.write_text(RING12)
+    sc, spec = load_scenario_file(f)
+    inp = ScenarioInput.build(sc, spec)
+    return inp, gather(["scenario_equilibria"], Budget(samples=7, seed=0, level="quick"), scenario_registry(inp))
+
+
+def test_unsettled_runs_heading_to_the_twisted_state_are_approaching_it(ring12_evidence):
+    """ring:12 at T = 2 s, t_end = 80 s: the starts that end within a few degrees of twisted q = 1 (30 deg per
+    edge) and closer than 10 s earlier are 'approaching twisted q = 1', with t_end from the twisted state's
+    abscissa (settle_time of the final |w| and residual of (24) down to the criteria's 1e-3)."""
+    from attsync_verify.ledger.evidence.scenario import APPROACH_DEG
+
+    _inp, ev = ring12_evidence
+    eq, runs = ev["scenario_equilibria"], ev["scenario_runs"]
+    moving = [a for a in eq.approaching if a.target == "twisted q = 1"]
+    assert len(moving) >= 3
+    q1 = next(t for t in eq.twisted if t.q == 1)
+    for a in moving:
+        run = runs.runs[a.run]
+        assert not run.sync.synchronized and not run.sync.settled_unsynchronized
+        assert a.distance_deg <= APPROACH_DEG and a.distance_deg < a.distance_before_deg
+        assert a.abscissa == q1.spectrum.spectral_abscissa < 0
+        assert a.settle_s == pytest.approx(max(settle_time(a.abscissa, run.sync.max_omega, 1e-3),
+                                               settle_time(a.abscissa, run.sync.residual24, 1e-3)))
+        assert a.suggested_t_end is not None and a.suggested_t_end >= 80 + a.settle_s
+    keys = {r.key: r.count for r in eq.basins.rows}
+    assert keys["approaching twisted q = 1"] == sum(1 for a in moving if a.run > 0)
+
+
+def test_a_rerun_at_the_suggested_t_end_settles_at_the_twisted_state(ring12_evidence):
+    """Every suggestion checked: each run approaching twisted q = 1, rerun to its suggested t_end, settles there."""
+    from attsync_verify.analysis.theorem2 import DEFAULT_CRITERIA, sync_report
+
+    inp, ev = ring12_evidence
+    eq, runs = ev["scenario_equilibria"], ev["scenario_runs"]
+    sc = inp.scenario
+    for a in (a for a in eq.approaching if a.target == "twisted q = 1"):
+        run = runs.runs[a.run]
+        traj = simulate(sc.system, run.R0, run.w0, history="rest", dt=sc.dt, t_end=a.suggested_t_end,
+                        sample_dt=sc.dt)
+        rep = sync_report(traj.t, traj.R, traj.w, sc.system.network, criteria=DEFAULT_CRITERIA,
+                          status=str(traj.status))
+        assert rep["settled_unsynchronized"], (a, rep["max_omega"], rep["residual24"])
+        assert max(rep["edge_angles_deg_final"]) == pytest.approx(30.0, abs=1.0)
+
+
+# ----------------------------------------------------------------------------- one interface
+
+SMALL = """\
+name = "small"
+[network]
+topology = "path:3"
+[delay]
+T = 0.5
+[integration]
+dt = 0.05
+t_end = 10
+[verify]
+delays = [0.5, 1]
+"""
+
+
+def test_stability_honours_the_verify_delays_and_takes_scenario(tmp_path, capsys):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    js = tmp_path / "s.json"
+    assert main(["stability", "--scenario", str(f), "--json", str(js)]) == 0
+    rec = json.loads(js.read_text())
+    assert [r["delay"] for r in rec["chart"]] == [0.5, 1.0]
+    js2 = tmp_path / "s2.json"
+    assert main(["stability", "--config", str(f), "--delays", "0.5", "--json", str(js2)]) == 0  # alias; flag wins
+    assert [r["delay"] for r in json.loads(js2.read_text())["chart"]] == [0.5]
+
+
+@pytest.mark.parametrize("command", ["simulate", "certify"])
+def test_scenario_is_accepted_by_every_command_that_reads_one(command, tmp_path, capsys):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    a = tmp_path / "a.json"
+    b = tmp_path / "b.json"
+    assert main([command, "--scenario", str(f), "--json", str(a)]) == 0
+    assert main([command, "--config", str(f), "--json", str(b)]) == 0
+    strip = {"runtime_s", "created", "date", "elapsed_s"}
+    da, db = json.loads(a.read_text()), json.loads(b.read_text())
+    assert {k: v for k, v in da.items() if k not in strip}.keys() == {k: v for k, v in db.items()
+                                                                      if k not in strip}.keys()
+
+
+def test_report_config_given_a_scenario_file_says_use_scenario(tmp_path, capsys):
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    assert main(["report", "--config", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "is a scenario file" in err and f"use --scenario {f}" in err and "Traceback" not in err
+
+
+def test_a_misspelt_report_config_table_gets_a_hint(tmp_path, capsys):
+    f = tmp_path / "cfg.toml"
+    f.write_text("[budgte]\nseed = 1\n")
+    assert main(["report", "--config", str(f), "--out", str(tmp_path / "o")]) == 2
+    assert "unknown table 'budgte'" in (err := capsys.readouterr().err) and "did you mean [budget]?" in err

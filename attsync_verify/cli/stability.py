@@ -13,7 +13,7 @@ from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
 from ..sim.presets import Scenario
 from ..sim.records import SCHEMA_VERSION
-from ..sim.scenario import resolve_scenario
+from ..sim.scenario import load_scenario_file, resolve_scenario
 from .common import add_scenario_source
 from .progress import ProgressBar
 
@@ -24,8 +24,9 @@ HELP = ("characteristic roots of the linearization about synchronization (c_min,
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_scenario_source(p)
-    p.add_argument("--delays", metavar="T1,T2,...", default=",".join(f"{d:g}" for d in DEFAULT_DELAYS),
-                   help="chart delays in seconds, comma separated (default %(default)s)")
+    p.add_argument("--delays", metavar="T1,T2,...", default=None,
+                   help="chart delays in seconds, comma separated (default: the scenario file's [verify] delays, "
+                        "else " + ",".join(f"{d:g}" for d in DEFAULT_DELAYS) + ")")
     p.add_argument("--equilibrium", metavar="twisted:Q[:AX,AY,AZ] | CASE.json",
                    help="analyse an unsynchronized equilibrium instead of synchronization: the twisted ring state "
                         "of winding Q about the axis (default e_z, in the frame of the inertias), or the final "
@@ -111,8 +112,11 @@ def equilibrium_record(scenario: Scenario, eq: dict) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     # validate everything before any work
-    delays = parse_delays(args.delays)
+    delays = parse_delays(args.delays) if args.delays is not None else None
     scenario = resolve_scenario(preset_name=args.preset, config=args.config, overrides=None)
+    if delays is None:  # precedence: default < the file's [verify] delays < --delays (what the scenario report charts)
+        spec = load_scenario_file(args.config)[1] if args.config else None
+        delays = list(spec.delays) if spec is not None and spec.delays is not None else list(DEFAULT_DELAYS)
     json_path = check_writable(args.json) if args.json else None
     plot_path = check_writable(args.plot, suffix=".svg") if args.plot else None
     if args.equilibrium is not None:

@@ -84,19 +84,34 @@ def _pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.0f}%"
 
 
-def _sync_item(runs: ScenarioRuns, cert: ScenarioCertificate) -> VerdictItem:
+def _sync_item(runs: ScenarioRuns, cert: ScenarioCertificate, eq: ScenarioEquilibria) -> VerdictItem:
     b, ic = runs.basin, runs.runs[0]
     failed = b.starts - b.synchronized
     ic_ok = bool(ic.sync.synchronized)
+    moving = {a.run: a for a in eq.approaching}
+    ic_state = f"approaching {moving[0].target} (unsettled)" if 0 in moving else ic.final_state
     share = (f"from {b.synchronized} of {b.starts} random starts ({_pct(b.fraction)}, Wilson 95% "
              f"[{_pct(b.wilson_lo)}, {_pct(b.wilson_hi)}])" if b.starts else "no random starts ([verify] starts = 0)")
-    text = f"{share}; your initial condition ends {ic.final_state} by t_end = {runs.t_end:g} s"
+    text = f"{share}; your initial condition ends {ic_state} by t_end = {runs.t_end:g} s"
+    groups: dict[str, list] = {}
+    for a in eq.approaching:
+        groups.setdefault(a.target, []).append(a)
+    for target, group in groups.items():
+        ends = [a.suggested_t_end for a in group]
+        tip = (f"rerun with t_end >= {max(e for e in ends if e is not None):g} s (a linear estimate from the "
+               f"abscissa {group[0].abscissa:.3g} 1/s)" if all(e is not None for e in ends)
+               else "it is not stable there: it will move on")
+        text += (f"; {len(group)} run(s) still approaching {target} (within {max(a.distance_deg for a in group):.2g} "
+                 f"deg, not settled): {tip}")
     passed = ic_ok and failed == 0
     short = []
     if not ic_ok:
-        short.append(f"your initial condition ends {ic.final_state}")
+        short.append(f"your initial condition ends {ic_state}")
     if failed:
-        short.append(f"{failed} of {b.starts} random starts did not synchronize ({_pct(failed / b.starts)})")
+        starts_moving = {t: sum(1 for a in g if a.run > 0) for t, g in groups.items()}
+        how = ", ".join(f"{k} still approaching {t}" for t, k in starts_moving.items() if k)
+        short.append(f"{failed} of {b.starts} random starts did not synchronize by t_end ({_pct(failed / b.starts)}"
+                     + (f"; {how}" if how else "") + ")")
     tone = ("guaranteed" if cert.initial.certified and failed == 0 and ic_ok else "sampled") if passed else "fails"
     return VerdictItem("synchronized", "Synchronizes", text, tone, passed, "; ".join(short) or None)
 
@@ -176,8 +191,10 @@ def _unsync_item(eq: ScenarioEquilibria) -> VerdictItem:
     for t in eq.twisted:
         if t.spectrum.verdict == "stable":
             row = next((r for r in eq.basins.rows if r.q == t.q), None)
-            share = "" if row is None or not eq.basins.starts else \
-                f", basin {row.count} of {eq.basins.starts} starts ({_pct(row.fraction)})"
+            moving = sum(1 for a in eq.approaching if a.q == t.q and a.run > 0)
+            share = "" if not eq.basins.starts else \
+                (f", basin: {0 if row is None else row.count} of {eq.basins.starts} starts settled there"
+                 + (f", {moving} more approaching it" if moving else ""))
             cert = " (certified)" if t.certificate.certified else ""
             found.append(f"twisted q = {t.q} ({t.edge_angle_deg:.3g} deg per edge): stable, abscissa "
                          f"{t.spectrum.spectral_abscissa:.3g} 1/s{cert}{share}")
@@ -198,8 +215,8 @@ def verdict_box(*, delay: float, stability: ScenarioStability, runs: ScenarioRun
                 equilibria: ScenarioEquilibria, margins: ScenarioMargins,
                 verdicts: Mapping[str, ClaimResult]) -> VerdictBox:
     """The :class:`VerdictBox` of a scenario from its evidence and its claims' verdicts."""
-    items = (_sync_item(runs, certificate), _local_item(stability, margins, verdicts.get("scenario.local_stability"),
-                                                         delay),
+    local = verdicts.get("scenario.local_stability")
+    items = (_sync_item(runs, certificate, equilibria), _local_item(stability, margins, local, delay),
              _delay_item(margins), _gain_item(margins), _certified_item(certificate), _cone_item(certificate),
              _unsync_item(equilibria))
     sync = items[0]

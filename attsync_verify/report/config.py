@@ -88,7 +88,7 @@ def load_config(path: str | Path) -> dict:
     data = read_toml(p)
     for key, val in data.items():
         if key not in CONFIG_SCHEMA:
-            raise ConfigError(f"unknown table {key!r} in {str(p)!r}; known: {', '.join(sorted(CONFIG_SCHEMA))}")
+            raise ConfigError(_unknown_table(key, data, p))
         if not isinstance(val, dict):
             raise ConfigError(f"[{key}] in {str(p)!r} must be a table, got {val!r}")
         for k in val:
@@ -96,6 +96,21 @@ def load_config(path: str | Path) -> dict:
                 raise ConfigError(f"unknown key {k!r} in [{key}] of {str(p)!r}; known: "
                                   f"{', '.join(sorted(CONFIG_SCHEMA[key]))}")
     return data
+
+
+def _unknown_table(key: str, data: dict, path: Path) -> str:
+    """The message for an unknown table: a scenario file named as a report config says so (use --scenario);
+    otherwise the nearest known table, if one is close."""
+    import difflib
+
+    from ..sim.scenario import SCHEMA as SCENARIO_SCHEMA
+
+    if key in SCENARIO_SCHEMA and all(k in SCENARIO_SCHEMA for k in data):
+        return (f"{str(path)!r} is a scenario file (it has {', '.join(repr(k) for k in data)}), not a report config; "
+                f"use --scenario {path}")
+    near = difflib.get_close_matches(key, sorted(CONFIG_SCHEMA), n=1)
+    hint = f" (did you mean [{near[0]}]?)" if near else ""
+    return f"unknown table {key!r} in {str(path)!r}{hint}; known: {', '.join(sorted(CONFIG_SCHEMA))}"
 
 
 def resolve_config(*, config_file: str | Path | None = None, level: str | None = None, seed: int | None = None,

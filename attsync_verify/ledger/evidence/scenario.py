@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...analysis.certificates import Certification, certify
+from ...analysis.convergence import settle_time
 from ...analysis.equilibria import ring_order
 from ...analysis.functional import functional_series
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
@@ -86,7 +87,8 @@ from .scenario_runs import ScenarioRuns, basin, draw_starts, runs_space, runs_su
 
 __all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "ChartFigure", "ScenarioStability",
            "CertificateEntry", "InitialCertificate", "ScenarioCertificate", "Scaling", "Recommendation", "BasinRow",
-           "EquilibriumBasins", "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
+           "EquilibriumBasins", "APPROACH_DEG", "Approach", "approaches",
+           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
            "conditions", "work_estimate", "validate_for_report", "stability_of", "initial_certificate",
            "run_certificates", "recommendation", "scenario_registry", "KINDS"]
 
@@ -656,8 +658,8 @@ class EquilibriumBasins:
         return as_json(self)
 
 
-def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...],
-            classes: tuple[EquilibriumClass, ...]) -> EquilibriumBasins:
+def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...], classes: tuple[EquilibriumClass, ...],
+            approaching: tuple[Approach, ...] = ()) -> EquilibriumBasins:
     starts = [r for r in runs.runs if r.index > 0]
     K = len(starts)
     where = {r.index: r.key for r in reached}
@@ -673,12 +675,87 @@ def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...],
         out.append(row(c.kind, c.key, sum(1 for i in c.runs if i > 0), q=c.q, edge_angles_deg=c.edge_angles_deg,
                        spectra=len(c.spectra), verdicts=tuple(sorted({x.verdict for x in c.spectra})),
                        abscissa_min=min(ab) if ab else None, abscissa_max=max(ab) if ab else None))
-    other = sum(1 for r in starts if not r.sync.synchronized and r.index not in where)
+    moving = {a.run: a.target for a in approaching}
+    for target in dict.fromkeys(a.target for a in approaching if a.run > 0):
+        out.append(row(f"approaching {target} (unsettled at t_end)", f"approaching {target}",
+                       sum(1 for r in starts if moving.get(r.index) == target)))
+    other = sum(1 for r in starts if not r.sync.synchronized and r.index not in where and r.index not in moving)
     out.append(row("not settled by t_end (or diverged)", "unsettled", other))
     ic = runs.runs[0]
-    return EquilibriumBasins(starts=K, rows=tuple(out),
-                             initial_condition="synchronized" if ic.sync.synchronized else where.get(0, "unsettled"),
+    ic_state = "synchronized" if ic.sync.synchronized else where.get(0, f"approaching {moving[0]}" if 0 in moving
+                                                                      else "unsettled")
+    return EquilibriumBasins(starts=K, rows=tuple(out), initial_condition=ic_state,
                              equilibria=len(classes), seed=runs.seed)
+
+
+#: An unsettled run "approaches E" when every edge angle is within this many degrees of E's.
+APPROACH_DEG = 5.0
+
+
+@dataclass(frozen=True)
+class Approach:
+    """An unsettled run (neither synchronized nor settled at an equilibrium by ``t_end``) that is within
+    :data:`APPROACH_DEG` of a known equilibrium ``target`` (``synchronized`` or ``twisted q = Q``, every edge at
+    ``target_angle_deg``) and still moving toward it: its largest edge-angle distance to the target at the start
+    of the final window (``distance_before_deg``) and at ``t_end`` (``distance_deg``, smaller), the target's
+    spectral ``abscissa``, the run's largest ``|w|`` over the final window against the criterion ``eps_omega``,
+    and the linear estimate of the time still needed: the largest
+    :func:`~attsync_verify.analysis.convergence.settle_time` ``(abscissa, gap, tol)`` over the criteria the run
+    must still meet (``|w|`` against ``eps_omega``; the residual of (24) against ``eps_residual`` for a twisted
+    state, the largest edge angle against ``eps_angle_deg`` for synchronization), each gap the final window's
+    largest; inf unless the target is stable. The ``t_end`` it suggests is ``t_end + settle + window``, rounded
+    up to 10 s (None when inf)."""
+
+    run: int
+    label: str
+    target: str
+    q: int | None
+    target_angle_deg: float
+    distance_before_deg: float
+    distance_deg: float
+    abscissa: float | None
+    max_omega: float | None
+    eps_omega: float
+    settle_s: float
+    suggested_t_end: float | None
+
+    def as_dict(self) -> dict:
+        out = as_json(self)
+        out["settle_s"] = None if not math.isfinite(self.settle_s) else self.settle_s
+        return out
+
+
+def approaches(runs: ScenarioRuns, twisted: tuple[TwistedState, ...], sync_abscissa: float, *,
+               is_cycle: bool, n: int) -> tuple[Approach, ...]:
+    """Every unsettled, non-diverged run that approaches synchronization or (on a cycle graph) a twisted state
+    (:class:`Approach`)."""
+    crit = runs.criteria
+    targets: list[tuple[str, int | None, float, float | None]] = [("synchronized", None, 0.0, sync_abscissa)]
+    if is_cycle:
+        ab = {t.q: t.spectrum.spectral_abscissa for t in twisted}
+        targets += [(f"twisted q = {q}", q, 360.0 * q / n, ab.get(q)) for q in range(1, (n + 1) // 2)]
+    out = []
+    for r in runs.runs:
+        if r.sync.synchronized or r.sync.settled_unsynchronized or r.status != "ok" or not r.edge_angles_deg_before:
+            continue
+        now = np.asarray(r.sync.edge_angles_deg_final, dtype=float)
+        before = np.asarray(r.edge_angles_deg_before, dtype=float)
+        for name, q, angle, a in targets:
+            d_now, d_before = float(np.abs(now - angle).max()), float(np.abs(before - angle).max())
+            if d_now <= APPROACH_DEG and d_now < d_before:
+                w = r.sync.max_omega
+                # the criteria the run still misses, each a gap decaying at the target's rate: |w| and, for an
+                # equilibrium, the residual of (24); for synchronization, the edge angle
+                gaps = [(w, crit.eps_omega), (r.sync.residual24, crit.eps_residual) if q is not None else
+                        (r.sync.max_edge_angle_deg, crit.eps_angle_deg)]
+                t = max((settle_time(a, g, tol) for g, tol in gaps if g is not None and g > 0), default=0.0) \
+                    if a is not None and w is not None else math.inf
+                sug = None if not math.isfinite(t) else 10.0 * math.ceil((runs.t_end + t + crit.window) / 10.0)
+                out.append(Approach(run=r.index, label=r.label, target=name, q=q, target_angle_deg=angle,
+                                    distance_before_deg=d_before, distance_deg=d_now, abscissa=a, max_omega=w,
+                                    eps_omega=crit.eps_omega, settle_s=t, suggested_t_end=sug))
+                break
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -690,7 +767,7 @@ class ScenarioEquilibria:
     ``1 <= q < n/2`` about ``e_z`` (spectrum and enclosure), and their ``twisted_summary``; ``reached``: one
     :class:`~.scenario_equilibria.ReachedEquilibrium` per run that settled unsynchronized (without the
     attitudes); ``classes``: the distinct equilibria reached, with spectra; ``basins``: the basin estimate per
-    final state.
+    final state; ``approaching``: the unsettled runs that approach a known equilibrium (:func:`approaches`).
     """
 
     order: tuple[int, ...] | None
@@ -700,10 +777,11 @@ class ScenarioEquilibria:
     reached: tuple[ReachedEquilibrium, ...]
     classes: tuple[EquilibriumClass, ...]
     basins: EquilibriumBasins
+    approaching: tuple[Approach, ...] = ()
 
 
-def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
-                       scenario_input: ScenarioInput, scenario_runs: ScenarioRuns) -> ScenarioEquilibria:
+def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
+                       scenario_runs: ScenarioRuns, scenario_stability: ScenarioStability) -> ScenarioEquilibria:
     system = scenario_input.scenario.system
     order = ring_order(system.network)
     rows = tuple(twisted_rows(system, progress=lambda f: progress(0.5 * f)))
@@ -711,10 +789,12 @@ def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
     reached = reached_equilibria(system, settled)
     classes = tuple(equilibrium_classes(system, reached, progress=lambda f: progress(0.5 + 0.5 * f)))
     reached_rows = tuple(replace(r, R=None) for r in reached)
+    moving = approaches(scenario_runs, rows, scenario_stability.spectral_abscissa, is_cycle=order is not None,
+                        n=system.n)
     return ScenarioEquilibria(order=None if order is None else tuple(order),
                               label_order=order == list(range(system.n)), twisted=rows,
                               twisted_summary=twisted_summary(rows), reached=reached_rows, classes=classes,
-                              basins=_basins(scenario_runs, reached_rows, classes))
+                              basins=_basins(scenario_runs, reached_rows, classes, moving), approaching=moving)
 
 
 def compute_margins(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
@@ -735,7 +815,7 @@ KINDS = (
     EvidenceKind("scenario_recommendation", compute_recommendation,
                  ("scenario_conditions", "scenario_stability", "scenario_certificate"),
                  title="the smallest locally stabilizing K_D against Theorem 1's rule and the W rule", cost=0.0),
-    EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs"),
+    EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs", "scenario_stability"),
                  title="twisted states of the ring and the equilibria the runs reached, with spectra", cost=0.5),
     EvidenceKind("scenario_margins", compute_margins, ("scenario_input", "scenario_stability"),
                  title="the delay margin (certified on both sides), the gain margins on K_D and the decay rate of "

@@ -145,7 +145,9 @@ class ScenarioRun:
     """One run of the scenario (run 0: its own initial condition; run k: random start k): the start
     (``R0``, its rotation vectors, ``w0``), the simulator's status, Theorem 2's assumption and the sync
     verdict, V and W, ``twisted_q`` (a settled equilibrium of a cycle graph whose edges all turn by
-    ``360 q / n`` degrees, else None), the thinned ``series`` and the attitudes ``R_final`` at ``t_end``."""
+    ``360 q / n`` degrees, else None), the thinned ``series``, the attitudes ``R_final`` at ``t_end`` and the edge
+    angles at the start of the final window (``edge_angles_deg_before``, ``edges`` order: whether an unsettled
+    run still moves toward an equilibrium)."""
 
     label: str
     index: int
@@ -160,6 +162,7 @@ class ScenarioRun:
     twisted_q: int | None
     series: RunSeries = field(repr=False)
     R_final: NDArray[np.float64] = field(repr=False)
+    edge_angles_deg_before: tuple[float, ...] = ()
 
     @property
     def final_state(self) -> str:
@@ -359,10 +362,13 @@ def scenario_run(label: str, k: int, group: Group, b: int, traj: Trajectory, fs:
         series = replace(series, min_pair_margin=_readonly(M), V=_readonly(V[idx]), W=_readonly(W[idx]),
                          dVdt=_readonly(fs.dVdt[b][idx]), dWdt=_readonly(fs.dWdt[b][idx]))
     q = _twisted_q(syn.edge_angles_deg_final, group.network.n, is_cycle) if syn.settled_unsynchronized else None
+    k0 = int(np.searchsorted(t, t[-1] - DEFAULT_CRITERIA.window))
+    before = np.degrees(edge_angles(R[k0], group.network))
     return ScenarioRun(label=label, index=k, R0=_readonly(group.R0[b]),
                        rotation_vectors=_readonly(so3.log(group.R0[b])), w0=_readonly(group.w0[b]), status=status,
                        diverged_time=None if status == "ok" else float(traj.diverged_time[b]), sync=syn, assumption=asm,
-                       functional=func, twisted_q=q, series=series, R_final=_readonly(R[-1]))
+                       functional=func, twisted_q=q, series=series, R_final=_readonly(R[-1]),
+                       edge_angles_deg_before=tuple(float(a) for a in before))
 
 
 def runs_summary(runs: tuple[ScenarioRun, ...], spec: VerifySpec, sc: Scenario, seed: int) -> RunsSummary:

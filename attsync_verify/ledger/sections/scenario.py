@@ -160,8 +160,9 @@ def _recommendation_table(rec: Recommendation) -> dict:
             "rows": [row("K_D,i = c |N_i| I", rec.degree), row("K_D,i = c I", rec.uniform)]}
 
 
-def _runs_table(runs: ScenarioRuns) -> dict:
-    rows = [[r.label, r.final_state, round_sig(r.sync.max_edge_angle_deg, 4), r.assumption.holds,
+def _runs_table(runs: ScenarioRuns, eq: ScenarioEquilibria) -> dict:
+    moving = {a.run: f"approaching {a.target} (unsettled)" for a in eq.approaching}
+    rows = [[r.label, moving.get(r.index, r.final_state), round_sig(r.sync.max_edge_angle_deg, 4), r.assumption.holds,
              round_sig(r.assumption.min_margin, 4), round_sig(r.assumption.first_failure_time, 4),
              round_sig(r.functional.V0, 6), round_sig(r.functional.max_V_minus_V0, 3),
              round_sig(r.functional.max_dVdt_t_gt_0, 3), round_sig(r.functional.max_dWdt_t_gt_0, 3)]
@@ -221,7 +222,8 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         "conditions": cond.as_dict(), "stability": {"delays": list(stab.delays), **stab.json},
         "recommendation": rec.as_dict(), "runs": runs.summary.as_dict(), "basin": runs.basin.as_dict(),
         "certificate": _certificate_values(cert), "twisted_stability": _twisted_values(eq),
-        "equilibria": eq.basins.as_dict(), "verify": inp.spec.as_dict(), "scenario": sc.describe(),
+        "equilibria": eq.basins.as_dict(), "approaching": [a.as_dict() for a in eq.approaching],
+        "verify": inp.spec.as_dict(), "scenario": sc.describe(),
     }
     progress(0.5)
     figures = [_chart_figure(sc.name, cond, stab), _ic_figure(sc.name, runs)]
@@ -233,7 +235,7 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         tables.append(_twisted_table(eq))
     if eq.basins.starts:
         tables.append(_basins_table(eq))
-    tables.append(_runs_table(runs))
+    tables.append(_runs_table(runs, eq))
     verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
                     for r in (verdicts.get(cid) for cid in READS) if r is not None]
     cases = [{"title": f"{r.label}: {r.final_state}",
