@@ -98,7 +98,7 @@ def test_bad_config_is_one_line_exit_2(name, tmp_path, capsys):
     pytest.param(["simulate", "--preset", "paper-sim2", "--dt", "0.3"], "does not divide", id="dt"),
     pytest.param(["simulate", "--preset", "paper-sim2", "--dt", "-0.01"], "dt must be positive", id="dt-negative"),
     pytest.param(["simulate", "--preset", "nope"], "invalid choice", id="preset"),
-    pytest.param(["simulate"], "one of the arguments --preset --config is required", id="no-source"),
+    pytest.param(["simulate"], "one of the arguments --preset --scenario/--config is required", id="no-source"),
     pytest.param(["simulate", "--preset", "paper-sim2", "--plot", "x.png"], "must end in .svg", id="plot-suffix"),
     pytest.param(["simulate", "--preset", "paper-sim2", "--json", "/nonexistent/dir/x.json"], "does not exist",
                  id="json-dir"),
@@ -146,11 +146,18 @@ def test_check_unknown_claim_is_bad_input(capsys):
 
 
 def test_simulate_warns_on_a_step_beyond_rk4_stability(tmp_path, capsys):
+    """A step beyond RK4's sharp limit on the undelayed modes (issue 23) is refused before any run, with the
+    bound; a step below it but beyond the simulator's sufficient bound (``core.system.fastest_rate``) runs and
+    warns, one line."""
     cfg = tmp_path / "stiff.toml"
-    cfg.write_text("[network]\ntopology='star:4'\n[bodies]\ninertia=3\n[gains]\nK_D=400\n"
-                   "[integration]\ndt=0.1\nt_end=1\nsample_dt=0.1\n")
+    body = "[network]\ntopology='star:4'\n[bodies]\ninertia=3\n[gains]\nK_D=400\n[integration]\n"
+    cfg.write_text(body + "dt=0.1\nt_end=1\nsample_dt=0.1\n")
     js = tmp_path / "s.json"
+    assert main(["simulate", "--config", str(cfg), "--json", str(js)]) == 2
+    err = capsys.readouterr().err
+    assert "dt = 0.1 is beyond RK4's stability limit" in err and "need dt <= 0.01991 s" in err and not js.exists()
+    cfg.write_text(body + f"dt={1 / 52!r}\nt_end=1\nsample_dt={1 / 52!r}\n")
     assert main(["simulate", "--config", str(cfg), "--json", str(js)]) == 0
     err = capsys.readouterr().err
-    assert "warning: dt=0.1 is beyond RK4's stability limit" in err
+    assert "warning: dt=0.0192308 is beyond RK4's stability limit" in err
     assert json.loads(js.read_text())["step_ratio"] > 2.785

@@ -176,7 +176,7 @@ def test_ring7_verdict_box_answers_the_users_question(ring7_gated):
     (sec,) = doc["sections"]
     box = VerdictBox.from_dict(sec["content"]["values"]["verdict"])
     assert [it.key for it in box.items] == ["synchronized", "locally-stable", "delay-margin", "gain-margin",
-                                            "certified", "cone", "no-stable-unsynchronized"]
+                                            "certified", "cone", "no-stable-unsynchronized", "what-to-change"]
     assert {it.tone for it in box.items} <= set(TONES)
     assert {k for k in REQUIRABLE} <= {it.key for it in box.items}
     sync = box.item("synchronized")
@@ -189,6 +189,22 @@ def test_ring7_verdict_box_answers_the_users_question(ring7_gated):
     assert cert.tone == "not-applicable" and cert.text.startswith("the guarantee does not apply")
     m = sec["content"]["values"]["margins"]
     assert m["settling_time_2pct"] == pytest.approx(4.0 / abs(m["abscissa"]))
+
+
+def test_ring7_link_recommendation_is_a_rerun_that_synchronizes_every_start(ring7_gated):
+    """Each trial is the recomputation: the starts rerun on the changed graph; the recommended set is the first
+    whose rerun synchronizes every start, keeps synchronization locally stable and breaks the twisted states."""
+    _rc, _text, out = ring7_gated
+    doc = json.loads((out / "report.json").read_text())
+    (sec,) = doc["sections"]
+    ch = sec["content"]["values"]["changes"]
+    assert ch["links"] and ch["link"] == ch["links"][-1]
+    t = ch["link"]
+    assert t["works"] and t["synchronized"] == t["starts"] == 16 and t["initial_synchronized"]
+    assert t["abscissa"] < 0 and all(r > 1e-6 for _, r in t["twisted_residuals"])
+    assert all(not x["works"] for x in ch["links"][:-1])
+    item = VerdictBox.from_dict(sec["content"]["values"]["verdict"]).item("what-to-change")
+    assert "every start synchronizes (16 of 16" in item.text
 
 
 def test_the_page_opens_with_the_verdict_box(ring7_gated):
@@ -362,3 +378,38 @@ def test_a_misspelt_report_config_table_gets_a_hint(tmp_path, capsys):
     f.write_text("[budgte]\nseed = 1\n")
     assert main(["report", "--config", str(f), "--out", str(tmp_path / "o")]) == 2
     assert "unknown table 'budgte'" in (err := capsys.readouterr().err) and "did you mean [budget]?" in err
+
+
+# ----------------------------------------------------------------------------- what to change
+
+def test_sensitivity_agrees_with_the_margins(paper_delay_margin):
+    """On the paper's tree the K_D range's lower end is the gain margin's and the delay's upper end is the
+    delay margin: two searches, one boundary; each boundary recomputed stable inside, unstable outside."""
+    from attsync_verify.ledger.evidence.scenario_changes import sensitivity
+
+    system = preset("paper-sim2").system
+    rows = {g.name: g for g in sensitivity(system)}
+    assert set(rows) == {"k_v", "k_P", "K_D", "P", "delay"} and all(g.checked for g in rows.values())
+    assert rows["K_D"].low == pytest.approx(gain_margin(system).low_ratio, abs=1e-6)
+    assert rows["delay"].high == pytest.approx(paper_delay_margin.delay_star / system.delay, abs=1e-6)
+    for g in rows.values():
+        for inside, outside in ((g.inside_low, g.outside_low), (g.inside_high, g.outside_high)):
+            assert (inside is None) == (outside is None)
+            if inside is not None:
+                assert inside < 0 <= outside
+
+
+def test_candidate_links_and_the_twisted_residual():
+    from attsync_verify.analysis.equilibria import twisted_state
+    from attsync_verify.core.network import named_topology, network_from
+    from attsync_verify.ledger.evidence.scenario_changes import candidate_links, twisted_residual
+
+    ring = named_topology("ring:6")
+    links = candidate_links(ring, list(range(6)))
+    assert links == [(0, 2), (0, 4), (1, 3), (1, 5), (2, 4), (3, 5), (0, 3), (1, 4), (2, 5)]  # shortest first
+    R = twisted_state(6, 1)
+    assert twisted_residual(ring, R) < 1e-12
+    chord = network_from([tuple(e) for e in ring.edge_labels()] + [(1, 3)], n=6)
+    assert twisted_residual(chord, R) == pytest.approx(math.sin(math.radians(120)))  # no longer an equilibrium
+    diameter = network_from([tuple(e) for e in ring.edge_labels()] + [(1, 4)], n=6)
+    assert twisted_residual(diameter, R) < 1e-12   # a half turn has no skew part: still an equilibrium

@@ -23,7 +23,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
 from .claims import ClaimResult
-from .evidence.scenario import ScenarioCertificate, ScenarioEquilibria, ScenarioStability
+from .evidence.scenario import ScenarioCertificate, ScenarioChanges, ScenarioEquilibria, ScenarioStability
 from .evidence.scenario_margins import ScenarioMargins
 from .evidence.scenario_runs import ScenarioRuns
 
@@ -211,14 +211,36 @@ def _unsync_item(eq: ScenarioEquilibria) -> VerdictItem:
     return VerdictItem("no-stable-unsynchronized", "Stable unsynchronized states", f"none found ({what})", tone, True)
 
 
+def _change_item(ch: ScenarioChanges) -> VerdictItem | None:
+    if not ch.links:
+        return None
+    t = ch.link
+    if t is not None:
+        links = ", ".join(f"{i}-{j}" for i, j in t.links)
+        return VerdictItem("what-to-change", "What to change",
+                           f"add link(s) {links}: rerun on the changed graph, every start synchronizes "
+                           f"({t.synchronized} of {t.starts}, Wilson 95% [{_pct(t.wilson_lo)}, {_pct(t.wilson_hi)}]) "
+                           "and no twisted state of the old ring is an equilibrium", "sampled", None)
+    best = max(ch.links, key=lambda x: x.synchronized)
+    links = ", ".join(f"{i}-{j}" for i, j in best.links)
+    return VerdictItem("what-to-change", "What to change",
+                       f"no link set tried ({len(ch.links)} trials) made every start synchronize; the best, {links}, "
+                       f"synchronizes {best.synchronized} of {best.starts} starts on rerun (the tables below list "
+                       "every trial and how far each gain can move)", "not-applicable", None)
+
+
 def verdict_box(*, delay: float, stability: ScenarioStability, runs: ScenarioRuns, certificate: ScenarioCertificate,
-                equilibria: ScenarioEquilibria, margins: ScenarioMargins,
+                equilibria: ScenarioEquilibria, margins: ScenarioMargins, changes: ScenarioChanges,
                 verdicts: Mapping[str, ClaimResult]) -> VerdictBox:
     """The :class:`VerdictBox` of a scenario from its evidence and its claims' verdicts."""
     local = verdicts.get("scenario.local_stability")
-    items = (_sync_item(runs, certificate, equilibria), _local_item(stability, margins, local, delay),
-             _delay_item(margins), _gain_item(margins), _certified_item(certificate), _cone_item(certificate),
+    items: tuple[VerdictItem, ...] = (
+        _sync_item(runs, certificate, equilibria), _local_item(stability, margins, local, delay),
+        _delay_item(margins), _gain_item(margins), _certified_item(certificate), _cone_item(certificate),
              _unsync_item(equilibria))
+    change = _change_item(changes)
+    if change is not None:
+        items = (*items, change)
     sync = items[0]
     if sync.passed and items[1].passed:
         head, tone = ("Synchronizes: certified from your initial condition" if sync.tone == "guaranteed" else

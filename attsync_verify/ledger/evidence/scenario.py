@@ -67,6 +67,7 @@ from .base import EvidenceKind, FrozenDict, freeze
 from .certificates import CertGroup, CertificateRuns, RunRecord, evaluate_run
 from .cyclic import wilson
 from .functional import FunctionalRuns, Group, GroupRun
+from .scenario_changes import GainRange, LinkTrial, link_recommendation, sensitivity
 from .scenario_equilibria import (
     EquilibriumClass,
     ReachedEquilibrium,
@@ -87,7 +88,7 @@ from .scenario_runs import ScenarioRuns, basin, draw_starts, runs_space, runs_su
 
 __all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "ChartFigure", "ScenarioStability",
            "CertificateEntry", "InitialCertificate", "ScenarioCertificate", "Scaling", "Recommendation", "BasinRow",
-           "EquilibriumBasins", "APPROACH_DEG", "Approach", "approaches",
+           "EquilibriumBasins", "APPROACH_DEG", "Approach", "approaches", "ScenarioChanges",
            "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
            "conditions", "work_estimate", "validate_for_report", "stability_of", "initial_certificate",
            "run_certificates", "recommendation", "scenario_registry", "KINDS"]
@@ -802,6 +803,54 @@ def compute_margins(_budget: Budget, progress: Callable[[float], None], *, scena
     return scenario_margins(scenario_input.scenario.system, scenario_stability.spectral_abscissa, progress=progress)
 
 
+@dataclass(frozen=True)
+class ScenarioChanges:
+    """What to change (:mod:`.scenario_changes`): the ``sensitivity`` of local stability to each gain and the
+    delay, and, where some start did not synchronize, the ``links`` tried in turn (the last one ``works`` when a
+    link was found), rerun at ``links_t_end``."""
+
+    sensitivity: tuple[GainRange, ...]
+    links: tuple[LinkTrial, ...]
+    links_t_end: float | None
+
+    @property
+    def link(self) -> LinkTrial | None:
+        """The recommended link (the first that works), or None."""
+        return next((t for t in self.links if t.works), None)
+
+    def as_dict(self) -> dict:
+        return {"sensitivity": [g.as_dict() for g in self.sensitivity], "links": [t.as_dict() for t in self.links],
+                "links_t_end": self.links_t_end, "link": None if self.link is None else self.link.as_dict()}
+
+
+def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
+                    scenario_conditions: Conditions, scenario_runs: ScenarioRuns,
+                    scenario_equilibria: ScenarioEquilibria) -> ScenarioChanges:
+    from ...analysis.equilibria import twisted_state
+
+    sc, runs, eq = scenario_input.scenario, scenario_runs, scenario_equilibria
+    system = sc.system
+    sens = sensitivity(system, progress=lambda f: progress(0.3 * f))
+    if all(r.sync.synchronized for r in runs.runs):
+        progress(1.0)
+        return ScenarioChanges(sensitivity=sens, links=(), links_t_end=None)
+    ends = [a.suggested_t_end for a in eq.approaching if a.suggested_t_end is not None]
+    t_end = max([sc.t_end, *ends])
+    twisted: dict[int, np.ndarray] = {}
+    if eq.order is not None:
+        for t in eq.twisted:
+            R = np.empty((system.n, 3, 3))
+            R[list(eq.order)] = twisted_state(system.n, t.q, np.asarray(t.axis))
+            twisted[t.q] = R
+    R0 = np.stack([r.R0 for r in runs.runs])
+    w0 = np.stack([r.w0 for r in runs.runs])
+    links = link_recommendation(system, R0, w0, history=sc.history, dt=sc.dt, t_end=t_end,
+                                order=None if eq.order is None else list(eq.order), twisted=twisted,
+                                K_D_degree_c=scenario_conditions.K_D_c_degree,
+                                progress=lambda f: progress(0.3 + 0.7 * f))
+    return ScenarioChanges(sensitivity=sens, links=links, links_t_end=t_end)
+
+
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).
 KINDS = (
     EvidenceKind("scenario_conditions", compute_conditions, ("scenario_input",),
@@ -820,6 +869,10 @@ KINDS = (
     EvidenceKind("scenario_margins", compute_margins, ("scenario_input", "scenario_stability"),
                  title="the delay margin (certified on both sides), the gain margins on K_D and the decay rate of "
                        "the scenario's own gains", cost=1.0),
+    EvidenceKind("scenario_changes", compute_changes,
+                 ("scenario_input", "scenario_conditions", "scenario_runs", "scenario_equilibria"),
+                 title="what to change: the gains' stability ranges, and the links after which every start "
+                       "synchronizes (rerun on the changed system)", cost=3.0),
 )
 
 
@@ -828,8 +881,8 @@ def scenario_registry(inp: ScenarioInput) -> dict[str, EvidenceKind]:
 
     >>> from attsync_verify.sim.presets import preset
     >>> sorted(scenario_registry(ScenarioInput.build(preset("paper-sim2"))))  # doctest: +NORMALIZE_WHITESPACE
-    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input', 'scenario_margins',
-     'scenario_recommendation', 'scenario_runs', 'scenario_stability']
+    ['scenario_certificate', 'scenario_changes', 'scenario_conditions', 'scenario_equilibria', 'scenario_input',
+     'scenario_margins', 'scenario_recommendation', 'scenario_runs', 'scenario_stability']
     """
     bound = EvidenceKind("scenario_input", compute_input_factory(inp), title=f"the scenario {inp.scenario.name!r}",
                          cost=0.0)

@@ -27,6 +27,7 @@ from ..evidence.scenario import (
     Recommendation,
     Scaling,
     ScenarioCertificate,
+    ScenarioChanges,
     ScenarioEquilibria,
     ScenarioInput,
     ScenarioStability,
@@ -42,7 +43,7 @@ TITLE = "The scenario: preconditions, certificates, local stability, equilibria,
 ORDER = 10
 REPORT = "scenario"
 REQUIRES = ("scenario_input", "scenario_conditions", "scenario_stability", "scenario_runs", "scenario_certificate",
-            "scenario_recommendation", "scenario_equilibria", "scenario_margins")
+            "scenario_recommendation", "scenario_equilibria", "scenario_margins", "scenario_changes")
 READS = CLAIM_IDS
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REPORT", "REQUIRES", "READS", "compute"]
@@ -160,6 +161,26 @@ def _recommendation_table(rec: Recommendation) -> dict:
             "rows": [row("K_D,i = c |N_i| I", rec.degree), row("K_D,i = c I", rec.uniform)]}
 
 
+def _sensitivity_table(ch: ScenarioChanges) -> dict:
+    rows = [[g.name, g.unit, round_sig(g.value, 6), round_sig(g.low, 4), round_sig(g.low_value, 5),
+             round_sig(g.high, 4), round_sig(g.high_value, 5), "yes" if g.checked else "no"] for g in ch.sensitivity]
+    return {"title": "How far each gain can move and keep synchronization locally stable (one at a time, the others "
+                     "as given; a dash: stable over the whole scan, x 1/100 to x 100)",
+            "columns": ["gain", "unit", "yours", "lowest factor", "lowest value", "highest factor", "highest value",
+                        "boundary recomputed (stable inside, unstable outside)"], "rows": rows}
+
+
+def _links_table(ch: ScenarioChanges) -> dict:
+    rows = [[", ".join(f"{i}-{j}" for i, j in t.links), round_sig(t.abscissa, 5),
+             round_sig(min((r for _, r in t.twisted_residuals), default=None), 3),
+             f"{t.synchronized} of {t.starts}", round_sig(t.wilson_lo, 3), round_sig(t.wilson_hi, 3),
+             "yes" if t.initial_synchronized else "no", "yes" if t.works else "no"] for t in ch.links]
+    return {"title": f"Added links, each rerun on the changed system (every start, t_end = {ch.links_t_end:g} s)",
+            "columns": ["links added (1-based)", "abscissa at synchronization [1/s]",
+                        "least residual of (24) at the old twisted states", "starts synchronized", "Wilson 95% low",
+                        "Wilson 95% high", "initial condition synchronizes", "works"], "rows": rows}
+
+
 def _runs_table(runs: ScenarioRuns, eq: ScenarioEquilibria) -> dict:
     moving = {a.run: f"approaching {a.target} (unsettled)" for a in eq.approaching}
     rows = [[r.label, moving.get(r.index, r.final_state), round_sig(r.sync.max_edge_angle_deg, 4), r.assumption.holds,
@@ -210,14 +231,14 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
             scenario_input: ScenarioInput, scenario_conditions: Conditions, scenario_stability: ScenarioStability,
             scenario_runs: ScenarioRuns, scenario_certificate: ScenarioCertificate,
             scenario_recommendation: Recommendation, scenario_equilibria: ScenarioEquilibria,
-            scenario_margins: ScenarioMargins) -> dict:
+            scenario_margins: ScenarioMargins, scenario_changes: ScenarioChanges) -> dict:
     inp, cond, stab, runs = scenario_input, scenario_conditions, scenario_stability, scenario_runs
     cert, rec, eq = scenario_certificate, scenario_recommendation, scenario_equilibria
     sc = inp.scenario
     box = verdict_box(delay=sc.system.delay, stability=stab, runs=runs, certificate=cert, equilibria=eq,
-                      margins=scenario_margins, verdicts=verdicts)
+                      margins=scenario_margins, changes=scenario_changes, verdicts=verdicts)
     values = {
-        "verdict": box.as_dict(), "margins": scenario_margins.as_dict(),
+        "verdict": box.as_dict(), "margins": scenario_margins.as_dict(), "changes": scenario_changes.as_dict(),
         "name": sc.name, "file": inp.path, "history": sc.history, "dt": sc.dt, "t_end": sc.t_end,
         "conditions": cond.as_dict(), "stability": {"delays": list(stab.delays), **stab.json},
         "recommendation": rec.as_dict(), "runs": runs.summary.as_dict(), "basin": runs.basin.as_dict(),
@@ -235,6 +256,10 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         tables.append(_twisted_table(eq))
     if eq.basins.starts:
         tables.append(_basins_table(eq))
+    if scenario_changes.sensitivity:
+        tables.append(_sensitivity_table(scenario_changes))
+    if scenario_changes.links:
+        tables.append(_links_table(scenario_changes))
     tables.append(_runs_table(runs, eq))
     verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
                     for r in (verdicts.get(cid) for cid in READS) if r is not None]
