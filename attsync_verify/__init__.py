@@ -3,7 +3,8 @@ Synchronization of Multiple Rigid Bodies with Time Delays" (IFAC World Congress)
 
 Nothing runs at import time; submodules are imported explicitly below. ``verify(scenario)``
 (:mod:`attsync_verify.api`) verifies a user's own system and returns a :class:`Report`; it imports
-the report machinery only when called.
+the report machinery only when called. ``stability``, ``margins``, ``certify`` and ``simulate``
+(:mod:`attsync_verify.results`) take the same scenarios and return typed results.
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ from .core.metrics import edge_angles, max_edge_angle, max_omega, sync_error
 from .core.network import Network, named_topology, network_from
 from .core.system import PAPER_INERTIA, Gains, System, meets_theorem1, theorem1_K_D, theorem1_margin
 from .errors import AttsyncError, ConfigError, GraphError, IntegrationError, NotSO3Error, NotSPDError, ShapeError
+from .results import CertifyResult, MarginsResult, StabilityResult, certify, margins, simulate, stability
 from .sim.presets import PRESETS, Scenario, preset
-from .sim.simulate import Trajectory, simulate
+from .sim.simulate import Trajectory
 
 __all__ = [
     "__version__",
@@ -36,6 +38,12 @@ __all__ = [
     "theorem1_margin",
     "meets_theorem1",
     "simulate",
+    "stability",
+    "margins",
+    "certify",
+    "StabilityResult",
+    "MarginsResult",
+    "CertifyResult",
     "Trajectory",
     "Scenario",
     "PRESETS",

@@ -11,9 +11,12 @@ from __future__ import annotations
 import html
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .errors import ConfigError
+
+if TYPE_CHECKING:
+    from .ledger.verdict_box import VerdictBox
 
 __all__ = ["verify", "Report"]
 
@@ -78,6 +81,14 @@ class Report:
         raise KeyError(f"no figure {figure_id!r}; known: {[f.get('id') for f in figs]}")
 
     @property
+    def verdict(self) -> VerdictBox:
+        """The verdict box of a scenario report (:class:`~attsync_verify.ledger.verdict_box.VerdictBox`: will it
+        synchronize, margins with units, certified or not and why); KeyError for the paper's report."""
+        from .ledger.verdict_box import VerdictBox
+
+        return VerdictBox.from_dict(self.values["verdict"])
+
+    @property
     def exit_code(self) -> int:
         """0 when every check and section ran to completion, 1 when one crashed (as the command's)."""
         return int(self.document["header"]["exit_code"])
@@ -119,22 +130,13 @@ class Report:
 
 
 def _resolve(scenario: Any) -> tuple:
-    """(Scenario, VerifySpec, path, text) from a path, a Scenario or a dict (validated)."""
-    from .sim.presets import Scenario
-    from .sim.scenario import VerifySpec, load_scenario_file, scenario_from_dict, verify_spec_from_dict
+    """(Scenario, VerifySpec, path, text): :func:`attsync_verify.results.resolve`."""
+    from .results import resolve
 
-    if isinstance(scenario, (str, os.PathLike)):
-        sc, spec = load_scenario_file(Path(scenario))
-        return sc, spec, str(scenario), Path(scenario).read_text(encoding="utf-8")
-    if isinstance(scenario, Scenario):
-        return scenario, VerifySpec(), None, None
-    if isinstance(scenario, dict):
-        return scenario_from_dict(scenario, name=str(scenario.get("name", "scenario"))), \
-            verify_spec_from_dict(scenario.get("verify")), None, None
-    raise ConfigError(f"scenario must be a path to a TOML file, a Scenario or a dict, got {type(scenario).__name__}")
+    return resolve(scenario)
 
 
-def verify(scenario: Any, level: str = "quick", *, seed: int = 0, verify_table: dict | None = None,
+def verify(scenario: Any, level: str = "default", *, seed: int = 0, verify_table: dict | None = None,
            progress: bool = False) -> Report:
     """Verify one system: what ``attsync-verify report --scenario FILE.toml`` computes.
 
@@ -145,8 +147,8 @@ def verify(scenario: Any, level: str = "quick", *, seed: int = 0, verify_table: 
         resolved :class:`~attsync_verify.sim.presets.Scenario` (e.g. ``preset("paper-sim2")``), or
         the same tables as a dict.
     level : str
-        Budget level recorded in the report (``quick``, ``default`` or ``thorough``); the work is
-        set by the ``[verify]`` table, so every level gives the same verdicts.
+        Budget level recorded in the report (``quick``, ``default`` (the CLI's default too) or
+        ``thorough``); the work is set by the ``[verify]`` table, so every level gives the same verdicts.
     seed : int
         Seed of the random starts.
     verify_table : dict, optional

@@ -413,3 +413,61 @@ def test_candidate_links_and_the_twisted_residual():
     assert twisted_residual(chord, R) == pytest.approx(math.sin(math.radians(120)))  # no longer an equilibrium
     diameter = network_from([tuple(e) for e in ring.edge_labels()] + [(1, 4)], n=6)
     assert twisted_residual(diameter, R) < 1e-12   # a half turn has no skew part: still an equilibrium
+
+
+# ----------------------------------------------------------------------------- the typed API
+
+def test_typed_stability_result_has_complex_roots_and_raw_chart_data(tmp_path):
+    import attsync_verify as av
+
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    r = av.stability(str(f))
+    assert isinstance(r, av.StabilityResult) and r.roots.dtype == np.complex128 and r.roots.ndim == 1
+    assert r.spectral_abscissa == pytest.approx(float(r.roots.real.max()))
+    assert list(r.delays) == [0.5, 1.0] and r.abscissa.shape == (r.c_values.size, r.delays.size)
+    assert r.c_values[0] == 0.0    # raw gains, not log10(0.1 + c)
+    js = tmp_path / "s.json"
+    assert main(["stability", "--scenario", str(f), "--json", str(js)]) == 0
+    cli = json.loads(js.read_text())
+    mine = json.loads(r.to_json())
+    assert {k: v for k, v in mine.items() if k != "version"} == {k: v for k, v in cli.items() if k != "version"}
+    ax = r.plot()
+    assert ax.get_xscale() == "log" and ax.get_yscale() == "symlog"
+    assert any("your gains" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_typed_certify_simulate_and_missing_files(tmp_path):
+    import attsync_verify as av
+
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    c = av.certify(str(f))
+    js = tmp_path / "c.json"
+    assert main(["certify", "--scenario", str(f), "--json", str(js)]) == 0
+    assert c.W0 == pytest.approx(json.loads(js.read_text())["W0"], rel=1e-12)
+    assert c.thresholds.shape == c.certified_each.shape == (len(c.names),)
+    c.plot()
+    sc = preset("paper-sim2")
+    tr = av.simulate(sc, t_end=2.0)
+    ref = simulate(sc.system, sc.R0, sc.w0, history=sc.history, dt=sc.dt, t_end=2.0)
+    assert np.array_equal(tr.R, ref.R)
+    assert np.array_equal(av.simulate(sc.system, sc.R0, sc.w0, dt=sc.dt, t_end=2.0).R, ref.R)
+    with pytest.raises(FileNotFoundError):
+        av.stability(str(tmp_path / "missing.toml"))
+    with pytest.raises(FileNotFoundError):
+        av.verify(str(tmp_path / "missing.toml"))
+    with pytest.raises(ConfigError, match=r"need dt <= "):
+        av.simulate(sc, dt=1.0)
+
+
+def test_typed_margins_and_the_reports_verdict_object(ring7_gated):
+    import attsync_verify as av
+
+    m = av.margins(preset("paper-sim2"))
+    assert m.delay_star == pytest.approx(4.1839, abs=1e-4) and m.delay_certified
+    assert m.settling_time_2pct == pytest.approx(4 / abs(m.abscissa)) and m.c == 20.0
+    m.plot()
+    _rc, _text, out = ring7_gated
+    box = av.Report.load(out / "report.json").verdict
+    assert isinstance(box, VerdictBox) and box.item("locally-stable").passed

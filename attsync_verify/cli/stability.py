@@ -7,7 +7,7 @@ import math
 from collections.abc import Callable, Sequence
 
 from .._version import __version__
-from ..analysis.stability_chart import DEFAULT_DELAYS, stability_summary
+from ..analysis.stability_chart import DEFAULT_DELAYS
 from ..core.system import System
 from ..errors import ConfigError
 from ..io import check_writable, dumps, write_atomic
@@ -60,9 +60,10 @@ def parse_delays(text: str) -> list[float]:
 
 def stability_record(scenario: Scenario, delays: Sequence[float], *,
                      progress: Callable[[float], None] | None = None) -> dict:
-    """The ``stability --json`` document (plain data): :func:`stability_summary` plus its scenario."""
-    return {"schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
-            **stability_summary(scenario.system, delays, progress=progress)}
+    """The ``stability --json`` document: :func:`attsync_verify.results.stability_record` (the API's)."""
+    from ..results import stability_record as record
+
+    return record(scenario, delays, progress=progress)
 
 
 def resolve_equilibrium(spec: str, system: System) -> dict:
