@@ -34,7 +34,7 @@ def test_verify_returns_a_report(report):
                                "scenario.W_nonincreasing": "holds-on-samples",
                                "scenario.certificate": "holds-on-samples"}
     assert report.exit_code == 0
-    assert report.document["header"]["level"] == "quick"
+    assert report.document["header"]["level"] == "default"   # the CLI's default level (issue 23)
     assert report.values["name"] == "small" and report.values["basin"]["starts"] == 2
     assert report.figure("scenario-initial-condition")["kind"] == "lines"
     with pytest.raises(KeyError, match="no figure"):
@@ -113,12 +113,17 @@ def test_a_preset_scenario_with_a_verify_table():
     ({**SMALL, "verify": {"starts": -3}}, "[verify] starts"),
     ({**SMALL, "gains": {"k_P": -1}}, "[gains] k_P must be positive"),
     ({**SMALL, "extra": {}}, "unknown section or key 'extra'"),
-    ("/nonexistent/scenario.toml", "scenario.toml"),
-], ids=["type", "verify", "gain", "unknown", "missing-file"])
+], ids=["type", "verify", "gain", "unknown"])
 def test_bad_input_is_refused(bad, error):
     with pytest.raises(AttsyncError) as exc:
         av.verify(bad)
     assert error in str(exc.value)
+
+
+def test_a_missing_file_is_file_not_found():
+    """A missing scenario file is the builtin FileNotFoundError (issue 23), naming the path."""
+    with pytest.raises(FileNotFoundError, match="scenario.toml"):
+        av.verify("/nonexistent/scenario.toml")
 
 
 def test_bad_level_and_table_are_refused():

@@ -471,3 +471,30 @@ def test_typed_margins_and_the_reports_verdict_object(ring7_gated):
     _rc, _text, out = ring7_gated
     box = av.Report.load(out / "report.json").verdict
     assert isinstance(box, VerdictBox) and box.item("locally-stable").passed
+
+
+# ----------------------------------------------------------------------------- JSON Schema of report.json
+
+def test_the_shipped_report_schema_is_the_generated_one_and_validates_reports(ring7_gated):
+    import jsonschema
+
+    from attsync_verify.report.json_schema import SHIPPED, dumps_schema, report_schema
+
+    assert SHIPPED.read_text() == dumps_schema(), "regenerate: python -m attsync_verify.report.json_schema"
+    schema = report_schema()
+    jsonschema.Draft202012Validator.check_schema(schema)
+    v = jsonschema.Draft202012Validator(schema)
+    _rc, _text, out = ring7_gated
+    doc = json.loads((out / "report.json").read_text())
+    assert list(v.iter_errors(doc)) == []
+    box = doc["sections"][0]["content"]["values"]["verdict"]
+    box_schema = {"$defs": schema["$defs"], "$ref": "#/$defs/VerdictBox"}
+    assert list(jsonschema.Draft202012Validator(box_schema).iter_errors(box)) == []
+    # the schema can fail: a verdict outside the vocabulary, a missing field, an unknown key
+    bad = json.loads(json.dumps(doc))
+    bad["ledger"]["claims"][0]["verdict"] = "maybe"
+    del bad["header"]["citation"]
+    bad["sections"][0]["content"]["surprise"] = 1
+    paths = {tuple(e.absolute_path)[:4] for e in v.iter_errors(bad)}
+    assert ("ledger", "claims", 0, "verdict") in paths and ("header",) in paths
+    assert any(p[:3] == ("sections", 0, "content") for p in paths)
