@@ -498,3 +498,54 @@ def test_the_shipped_report_schema_is_the_generated_one_and_validates_reports(ri
     paths = {tuple(e.absolute_path)[:4] for e in v.iter_errors(bad)}
     assert ("ledger", "claims", 0, "verdict") in paths and ("header",) in paths
     assert any(p[:3] == ("sections", 0, "content") for p in paths)
+
+
+# ----------------------------------------------------------------------------- the first screen, in Chromium
+
+CHROMIUM = Path("/usr/bin/chromium")
+BOX_MEASURE = """<script>
+(function () {
+  var b = document.getElementById("verdict").getBoundingClientRect();
+  var pre = document.createElement("pre"); pre.id = "measured";
+  pre.textContent = JSON.stringify({top: b.top, bottom: b.bottom, width: b.width, height: window.innerHeight});
+  document.body.appendChild(pre);
+})();
+</script>"""
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="headless Chromium not installed at /usr/bin/chromium")
+def test_the_verdict_box_is_in_the_first_screen_at_1280_by_800(ring7_gated, tmp_path):
+    import re
+    import subprocess
+
+    _rc, _text, out = ring7_gated
+    html = (out / "index.html").read_text(encoding="utf-8")
+    html = html.replace("default-src 'none';", "default-src 'none'; script-src 'unsafe-inline';", 1)
+    copy = tmp_path / "measure.html"
+    copy.write_text(html.replace("</body>", BOX_MEASURE + "\n</body>", 1), encoding="utf-8")
+    cmd = [str(CHROMIUM), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--hide-scrollbars",
+           f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1280,800", "--dump-dom", copy.as_uri()]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr[-2000:]
+    found = re.search(r'<pre id="measured">(.*?)</pre>', res.stdout, flags=re.S)
+    assert found, "the measuring script did not run"
+    box = json.loads(found.group(1).replace("&quot;", '"'))
+    assert box["height"] == 800 and 0 < box["top"] and box["bottom"] <= 800, box
+
+
+def test_the_shipped_stability_schema_is_generated_and_validates_the_commands_json(tmp_path):
+    import jsonschema
+
+    from attsync_verify.report.json_schema import SHIPPED_STABILITY, dumps_schema, stability_schema
+
+    assert SHIPPED_STABILITY.read_text() == dumps_schema("stability")
+    schema = stability_schema()
+    jsonschema.Draft202012Validator.check_schema(schema)
+    js = tmp_path / "s.json"
+    assert main(["stability", "--preset", "paper-sim1", "--delays", "0.5,1", "--json", str(js)]) == 0
+    doc = json.loads(js.read_text())
+    v = jsonschema.Draft202012Validator(schema)
+    assert list(v.iter_errors(doc)) == []
+    doc["rightmost_roots"][0]["re"] = {"re": 1}          # a root must be numbers, not a dict
+    doc["surprise"] = 1
+    assert {tuple(e.absolute_path)[:3] for e in v.iter_errors(doc)} == {("rightmost_roots", 0, "re"), ()}

@@ -1,4 +1,5 @@
-"""JSON Schema (draft 2020-12) of ``report.json``, generated from the schema dataclasses (issue 23).
+"""JSON Schema (draft 2020-12) of ``report.json`` and of ``stability --json``, generated from dataclasses
+(issue 23).
 
 :func:`report_schema` walks :class:`~attsync_verify.ledger.schema.ReportDocument` and the dataclasses its
 fields name (type hints: ``str`` / ``int`` / ``float`` / ``bool``, ``X | None``, ``tuple[X, ...]``, ``Mapping``,
@@ -27,10 +28,11 @@ from typing import Any
 from ..ledger import schema as sch
 from ..ledger.verdict_box import TONES, VerdictBox, VerdictItem
 
-__all__ = ["SHIPPED", "report_schema", "dumps_schema", "main"]
+__all__ = ["SHIPPED", "SHIPPED_STABILITY", "report_schema", "stability_schema", "dumps_schema", "main"]
 
-#: The shipped schema file (package data).
+#: The shipped schema files (package data).
 SHIPPED = Path(__file__).with_name("schemas") / "report.schema.json"
+SHIPPED_STABILITY = Path(__file__).with_name("schemas") / "stability.schema.json"
 
 #: Enumerations of the schema's vocabularies, by (class, field).
 ENUMS: dict[tuple[str, str], tuple] = {
@@ -125,18 +127,34 @@ def report_schema() -> dict:
             "$defs": dict(sorted(defs.items()))}
 
 
-def dumps_schema() -> str:
-    """The schema as the text of the shipped file."""
-    return json.dumps(report_schema(), indent=1, sort_keys=False) + "\n"
+def stability_schema() -> dict:
+    """The JSON Schema of ``attsync-verify stability --json`` (about synchronization), generated from
+    :class:`~attsync_verify.report.stability_document.StabilityDocument`."""
+    from .stability_document import StabilityDocument
+
+    defs: dict = {}
+    _define(StabilityDocument, defs)
+    doc = defs.pop("StabilityDocument")
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema",
+            "$id": "urn:attsync-verify:stability-schema:1", "title": "attsync-verify stability --json",
+            **{k: v for k, v in doc.items() if k != "description"},
+            "description": "Generated from attsync_verify.report.stability_document.StabilityDocument by "
+                           "attsync_verify.report.json_schema.", "$defs": dict(sorted(defs.items()))}
+
+
+def dumps_schema(which: str = "report") -> str:
+    """A schema (``report`` or ``stability``) as the text of its shipped file."""
+    return json.dumps(report_schema() if which == "report" else stability_schema(), indent=1) + "\n"
 
 
 def main() -> int:
-    """Write :data:`SHIPPED` (``python -m attsync_verify.report.json_schema``)."""
+    """Write :data:`SHIPPED` and :data:`SHIPPED_STABILITY` (``python -m attsync_verify.report.json_schema``)."""
     from ..io import write_atomic
 
     SHIPPED.parent.mkdir(exist_ok=True)
-    write_atomic(SHIPPED, dumps_schema())
-    print(f"wrote {SHIPPED}")
+    for which, path in (("report", SHIPPED), ("stability", SHIPPED_STABILITY)):
+        write_atomic(path, dumps_schema(which))
+        print(f"wrote {path}")
     return 0
 
 
