@@ -60,8 +60,9 @@ def parse_delays(text: str) -> list[float]:
 
 def stability_record(scenario: Scenario, delays: Sequence[float], *,
                      progress: Callable[[float], None] | None = None) -> dict:
-    """The ``stability --json`` document: :func:`attsync_verify.results.stability_record` (the API's)."""
-    from ..results import stability_record as record
+    """The ``stability --json`` document: :func:`attsync_verify.report.stability_document.stability_record`
+    (the API's too)."""
+    from ..report.stability_document import stability_record as record
 
     return record(scenario, delays, progress=progress)
 

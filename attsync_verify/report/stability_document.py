@@ -1,14 +1,16 @@
 """The ``attsync-verify stability --json`` document as dataclasses: what its JSON Schema is generated from
 (:func:`attsync_verify.report.json_schema.stability_schema`). The document itself is built by
-:func:`attsync_verify.results.stability_record` (``analysis.stability_chart.stability_summary`` plus the
-scenario); these classes describe it, field by field, for the schema and its test."""
+:func:`stability_record` (``analysis.stability_chart.stability_summary`` plus the scenario); these classes
+describe it, field by field, for the schema and its test."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["StabilityRoot", "StabilityZeroRoots", "StabilityConvergence", "StabilityChartRow", "StabilityChartGrid",
+__all__ = ["stability_record", "StabilityRoot",
+           "StabilityZeroRoots", "StabilityConvergence", "StabilityChartRow", "StabilityChartGrid",
            "StabilityMarker", "StabilityDocument"]
 
 
@@ -116,3 +118,14 @@ class StabilityDocument:
     chart: tuple[StabilityChartRow, ...]
     chart_grid: StabilityChartGrid
     markers: tuple[StabilityMarker, ...]
+
+
+def stability_record(scenario: Any, delays: Any, *, progress: Any = None) -> dict:
+    """The ``stability --json`` document (plain data) of a resolved Scenario: ``stability_summary`` plus the
+    scenario; the one composition behind the command and :func:`attsync_verify.api.stability`."""
+    from .._version import __version__
+    from ..analysis.stability_chart import stability_summary
+    from ..sim.records import SCHEMA_VERSION
+
+    return {"schema_version": SCHEMA_VERSION, "version": __version__, "scenario": scenario.describe(),
+            **stability_summary(scenario.system, delays, progress=progress)}
