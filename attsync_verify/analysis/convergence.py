@@ -63,7 +63,7 @@ def settle_time(abscissa: float, gap: float, tol: float) -> float:
     Returns
     -------
     float
-        ``log(gap / tol) / (-abscissa)`` [s] for ``abscissa < 0`` (negative when ``gap < tol``: settled
+        ``log(gap / tol) / (-abscissa)`` [s] for ``abscissa < 0`` (0 when ``gap <= tol``: settled
         already); ``math.inf`` otherwise (the linearization gives no decay).
 
     Notes
@@ -78,9 +78,9 @@ def settle_time(abscissa: float, gap: float, tol: float) -> float:
     >>> settle_time(0.0, 1.0, 0.1)
     inf
     """
-    if abscissa < 0.0:
-        return math.log(gap / tol) / (-abscissa)
-    return math.inf
+    if not abscissa < 0.0:
+        return math.inf
+    return max(0.0, math.log(gap / tol)) / (-abscissa)
 
 
 def simpson_piecewise(f: FloatArray, t: FloatArray, breaks: Sequence[float] = ()) -> tuple[FloatArray, FloatArray]:

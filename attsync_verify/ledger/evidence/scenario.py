@@ -21,6 +21,8 @@ Kinds
   ``attsync-verify certify --config FILE``) and of every run (:class:`ScenarioCertificate`);
 - ``scenario_recommendation``: the smallest locally stabilizing ``K_D`` against both rules, and what the
   W rule certifies (:class:`Recommendation`);
+- ``scenario_margins``: the delay margin of the user's gains (certified on both sides), the gain margins on
+  ``K_D`` and the decay rate (:class:`~.scenario_margins.ScenarioMargins`);
 - ``scenario_equilibria``: on a ring, every twisted state about ``e_z`` with its spectrum (the numbers of
   ``attsync-verify stability --config FILE --equilibrium twisted:Q``) and a ball-arithmetic enclosure;
   on any graph, the equilibria the unsynchronized runs settled at, polished and classified, and a basin
@@ -48,9 +50,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...analysis.certificates import Certification, certify
+from ...analysis.convergence import settle_time
 from ...analysis.equilibria import ring_order
 from ...analysis.functional import functional_series
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
+from ...analysis.step_limit import check_step
 from ...analysis.theorem2 import DEFAULT_CRITERIA, pair_margins
 from ...core.metrics import edge_angles
 from ...core.system import meets_theorem1, require_uniform_delay, theorem1_margin
@@ -63,6 +67,7 @@ from .base import EvidenceKind, FrozenDict, freeze
 from .certificates import CertGroup, CertificateRuns, RunRecord, evaluate_run
 from .cyclic import wilson
 from .functional import FunctionalRuns, Group, GroupRun
+from .scenario_changes import GainRange, LinkTrial, link_recommendation, sensitivity
 from .scenario_equilibria import (
     EquilibriumClass,
     ReachedEquilibrium,
@@ -78,11 +83,13 @@ from .scenario_equilibria import (
     twisted_rows,
     twisted_summary,
 )
+from .scenario_margins import ScenarioMargins, scenario_margins
 from .scenario_runs import ScenarioRuns, basin, draw_starts, runs_space, runs_summary, saved_runs, scenario_run
 
 __all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "ChartFigure", "ScenarioStability",
            "CertificateEntry", "InitialCertificate", "ScenarioCertificate", "Scaling", "Recommendation", "BasinRow",
-           "EquilibriumBasins", "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
+           "EquilibriumBasins", "APPROACH_DEG", "Approach", "approaches", "ScenarioChanges",
+           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
            "conditions", "work_estimate", "validate_for_report", "stability_of", "initial_certificate",
            "run_certificates", "recommendation", "scenario_registry", "KINDS"]
 
@@ -357,9 +364,11 @@ def work_estimate(scenario: Scenario, spec: VerifySpec) -> int:
 
 def validate_for_report(scenario: Scenario, spec: VerifySpec) -> None:
     """What a scenario report needs beyond a valid scenario; raises ConfigError (one line)
-    before any work: W needs at least two samples per delay, and the runs must fit in memory.
-    Per-link delays are refused here until the report's analyses (stability, W, certificate) take them."""
+    before any work: dt within RK4's stability limit (:func:`~attsync_verify.analysis.step_limit.check_step`),
+    W needs at least two samples per delay, and the runs must fit in memory. Per-link delays are refused here
+    until the report's analyses (stability, W, certificate) take them."""
     require_uniform_delay(scenario.system, "the scenario report")
+    check_step(scenario.system, scenario.dt)
     m = int(round(scenario.system.delay / scenario.dt))
     if m < 2:
         raise ConfigError(f"[integration] dt = {scenario.dt:g} must be at most T/2 = {scenario.system.delay / 2:g} "
@@ -652,8 +661,8 @@ class EquilibriumBasins:
         return as_json(self)
 
 
-def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...],
-            classes: tuple[EquilibriumClass, ...]) -> EquilibriumBasins:
+def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...], classes: tuple[EquilibriumClass, ...],
+            approaching: tuple[Approach, ...] = ()) -> EquilibriumBasins:
     starts = [r for r in runs.runs if r.index > 0]
     K = len(starts)
     where = {r.index: r.key for r in reached}
@@ -669,12 +678,87 @@ def _basins(runs: ScenarioRuns, reached: tuple[ReachedEquilibrium, ...],
         out.append(row(c.kind, c.key, sum(1 for i in c.runs if i > 0), q=c.q, edge_angles_deg=c.edge_angles_deg,
                        spectra=len(c.spectra), verdicts=tuple(sorted({x.verdict for x in c.spectra})),
                        abscissa_min=min(ab) if ab else None, abscissa_max=max(ab) if ab else None))
-    other = sum(1 for r in starts if not r.sync.synchronized and r.index not in where)
+    moving = {a.run: a.target for a in approaching}
+    for target in dict.fromkeys(a.target for a in approaching if a.run > 0):
+        out.append(row(f"approaching {target} (unsettled at t_end)", f"approaching {target}",
+                       sum(1 for r in starts if moving.get(r.index) == target)))
+    other = sum(1 for r in starts if not r.sync.synchronized and r.index not in where and r.index not in moving)
     out.append(row("not settled by t_end (or diverged)", "unsettled", other))
     ic = runs.runs[0]
-    return EquilibriumBasins(starts=K, rows=tuple(out),
-                             initial_condition="synchronized" if ic.sync.synchronized else where.get(0, "unsettled"),
+    ic_state = "synchronized" if ic.sync.synchronized else where.get(0, f"approaching {moving[0]}" if 0 in moving
+                                                                      else "unsettled")
+    return EquilibriumBasins(starts=K, rows=tuple(out), initial_condition=ic_state,
                              equilibria=len(classes), seed=runs.seed)
+
+
+#: An unsettled run "approaches E" when every edge angle is within this many degrees of E's.
+APPROACH_DEG = 5.0
+
+
+@dataclass(frozen=True)
+class Approach:
+    """An unsettled run (neither synchronized nor settled at an equilibrium by ``t_end``) that is within
+    :data:`APPROACH_DEG` of a known equilibrium ``target`` (``synchronized`` or ``twisted q = Q``, every edge at
+    ``target_angle_deg``) and still moving toward it: its largest edge-angle distance to the target at the start
+    of the final window (``distance_before_deg``) and at ``t_end`` (``distance_deg``, smaller), the target's
+    spectral ``abscissa``, the run's largest ``|w|`` over the final window against the criterion ``eps_omega``,
+    and the linear estimate of the time still needed: the largest
+    :func:`~attsync_verify.analysis.convergence.settle_time` ``(abscissa, gap, tol)`` over the criteria the run
+    must still meet (``|w|`` against ``eps_omega``; the residual of (24) against ``eps_residual`` for a twisted
+    state, the largest edge angle against ``eps_angle_deg`` for synchronization), each gap the final window's
+    largest; inf unless the target is stable. The ``t_end`` it suggests is ``t_end + settle + window``, rounded
+    up to 10 s (None when inf)."""
+
+    run: int
+    label: str
+    target: str
+    q: int | None
+    target_angle_deg: float
+    distance_before_deg: float
+    distance_deg: float
+    abscissa: float | None
+    max_omega: float | None
+    eps_omega: float
+    settle_s: float
+    suggested_t_end: float | None
+
+    def as_dict(self) -> dict:
+        out = as_json(self)
+        out["settle_s"] = None if not math.isfinite(self.settle_s) else self.settle_s
+        return out
+
+
+def approaches(runs: ScenarioRuns, twisted: tuple[TwistedState, ...], sync_abscissa: float, *,
+               is_cycle: bool, n: int) -> tuple[Approach, ...]:
+    """Every unsettled, non-diverged run that approaches synchronization or (on a cycle graph) a twisted state
+    (:class:`Approach`)."""
+    crit = runs.criteria
+    targets: list[tuple[str, int | None, float, float | None]] = [("synchronized", None, 0.0, sync_abscissa)]
+    if is_cycle:
+        ab = {t.q: t.spectrum.spectral_abscissa for t in twisted}
+        targets += [(f"twisted q = {q}", q, 360.0 * q / n, ab.get(q)) for q in range(1, (n + 1) // 2)]
+    out = []
+    for r in runs.runs:
+        if r.sync.synchronized or r.sync.settled_unsynchronized or r.status != "ok" or not r.edge_angles_deg_before:
+            continue
+        now = np.asarray(r.sync.edge_angles_deg_final, dtype=float)
+        before = np.asarray(r.edge_angles_deg_before, dtype=float)
+        for name, q, angle, a in targets:
+            d_now, d_before = float(np.abs(now - angle).max()), float(np.abs(before - angle).max())
+            if d_now <= APPROACH_DEG and d_now < d_before:
+                w = r.sync.max_omega
+                # the criteria the run still misses, each a gap decaying at the target's rate: |w| and, for an
+                # equilibrium, the residual of (24); for synchronization, the edge angle
+                gaps = [(w, crit.eps_omega), (r.sync.residual24, crit.eps_residual) if q is not None else
+                        (r.sync.max_edge_angle_deg, crit.eps_angle_deg)]
+                t = max((settle_time(a, g, tol) for g, tol in gaps if g is not None and g > 0), default=0.0) \
+                    if a is not None and w is not None else math.inf
+                sug = None if not math.isfinite(t) else 10.0 * math.ceil((runs.t_end + t + crit.window) / 10.0)
+                out.append(Approach(run=r.index, label=r.label, target=name, q=q, target_angle_deg=angle,
+                                    distance_before_deg=d_before, distance_deg=d_now, abscissa=a, max_omega=w,
+                                    eps_omega=crit.eps_omega, settle_s=t, suggested_t_end=sug))
+                break
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -686,7 +770,7 @@ class ScenarioEquilibria:
     ``1 <= q < n/2`` about ``e_z`` (spectrum and enclosure), and their ``twisted_summary``; ``reached``: one
     :class:`~.scenario_equilibria.ReachedEquilibrium` per run that settled unsynchronized (without the
     attitudes); ``classes``: the distinct equilibria reached, with spectra; ``basins``: the basin estimate per
-    final state.
+    final state; ``approaching``: the unsettled runs that approach a known equilibrium (:func:`approaches`).
     """
 
     order: tuple[int, ...] | None
@@ -696,10 +780,11 @@ class ScenarioEquilibria:
     reached: tuple[ReachedEquilibrium, ...]
     classes: tuple[EquilibriumClass, ...]
     basins: EquilibriumBasins
+    approaching: tuple[Approach, ...] = ()
 
 
-def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
-                       scenario_input: ScenarioInput, scenario_runs: ScenarioRuns) -> ScenarioEquilibria:
+def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
+                       scenario_runs: ScenarioRuns, scenario_stability: ScenarioStability) -> ScenarioEquilibria:
     system = scenario_input.scenario.system
     order = ring_order(system.network)
     rows = tuple(twisted_rows(system, progress=lambda f: progress(0.5 * f)))
@@ -707,10 +792,65 @@ def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
     reached = reached_equilibria(system, settled)
     classes = tuple(equilibrium_classes(system, reached, progress=lambda f: progress(0.5 + 0.5 * f)))
     reached_rows = tuple(replace(r, R=None) for r in reached)
+    moving = approaches(scenario_runs, rows, scenario_stability.spectral_abscissa, is_cycle=order is not None,
+                        n=system.n)
     return ScenarioEquilibria(order=None if order is None else tuple(order),
                               label_order=order == list(range(system.n)), twisted=rows,
                               twisted_summary=twisted_summary(rows), reached=reached_rows, classes=classes,
-                              basins=_basins(scenario_runs, reached_rows, classes))
+                              basins=_basins(scenario_runs, reached_rows, classes, moving), approaching=moving)
+
+
+def compute_margins(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
+                    scenario_stability: ScenarioStability) -> ScenarioMargins:
+    return scenario_margins(scenario_input.scenario.system, scenario_stability.spectral_abscissa, progress=progress)
+
+
+@dataclass(frozen=True)
+class ScenarioChanges:
+    """What to change (:mod:`.scenario_changes`): the ``sensitivity`` of local stability to each gain and the
+    delay, and, where some start did not synchronize, the ``links`` tried in turn (the last one ``works`` when a
+    link was found), rerun at ``links_t_end``."""
+
+    sensitivity: tuple[GainRange, ...]
+    links: tuple[LinkTrial, ...]
+    links_t_end: float | None
+
+    @property
+    def link(self) -> LinkTrial | None:
+        """The recommended link (the first that works), or None."""
+        return next((t for t in self.links if t.works), None)
+
+    def as_dict(self) -> dict:
+        return {"sensitivity": [g.as_dict() for g in self.sensitivity], "links": [t.as_dict() for t in self.links],
+                "links_t_end": self.links_t_end, "link": None if self.link is None else self.link.as_dict()}
+
+
+def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
+                    scenario_conditions: Conditions, scenario_runs: ScenarioRuns,
+                    scenario_equilibria: ScenarioEquilibria) -> ScenarioChanges:
+    from ...analysis.equilibria import twisted_state
+
+    sc, runs, eq = scenario_input.scenario, scenario_runs, scenario_equilibria
+    system = sc.system
+    sens = sensitivity(system, progress=lambda f: progress(0.3 * f))
+    if all(r.sync.synchronized for r in runs.runs):
+        progress(1.0)
+        return ScenarioChanges(sensitivity=sens, links=(), links_t_end=None)
+    ends = [a.suggested_t_end for a in eq.approaching if a.suggested_t_end is not None]
+    t_end = max([sc.t_end, *ends])
+    twisted: dict[int, np.ndarray] = {}
+    if eq.order is not None:
+        for t in eq.twisted:
+            R = np.empty((system.n, 3, 3))
+            R[list(eq.order)] = twisted_state(system.n, t.q, np.asarray(t.axis))
+            twisted[t.q] = R
+    R0 = np.stack([r.R0 for r in runs.runs])
+    w0 = np.stack([r.w0 for r in runs.runs])
+    links = link_recommendation(system, R0, w0, history=sc.history, dt=sc.dt, t_end=t_end,
+                                order=None if eq.order is None else list(eq.order), twisted=twisted,
+                                K_D_degree_c=scenario_conditions.K_D_c_degree,
+                                progress=lambda f: progress(0.3 + 0.7 * f))
+    return ScenarioChanges(sensitivity=sens, links=links, links_t_end=t_end)
 
 
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).
@@ -726,8 +866,15 @@ KINDS = (
     EvidenceKind("scenario_recommendation", compute_recommendation,
                  ("scenario_conditions", "scenario_stability", "scenario_certificate"),
                  title="the smallest locally stabilizing K_D against Theorem 1's rule and the W rule", cost=0.0),
-    EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs"),
+    EvidenceKind("scenario_equilibria", compute_equilibria, ("scenario_input", "scenario_runs", "scenario_stability"),
                  title="twisted states of the ring and the equilibria the runs reached, with spectra", cost=0.5),
+    EvidenceKind("scenario_margins", compute_margins, ("scenario_input", "scenario_stability"),
+                 title="the delay margin (certified on both sides), the gain margins on K_D and the decay rate of "
+                       "the scenario's own gains", cost=1.0),
+    EvidenceKind("scenario_changes", compute_changes,
+                 ("scenario_input", "scenario_conditions", "scenario_runs", "scenario_equilibria"),
+                 title="what to change: the gains' stability ranges, and the links after which every start "
+                       "synchronizes (rerun on the changed system)", cost=3.0),
 )
 
 
@@ -736,8 +883,8 @@ def scenario_registry(inp: ScenarioInput) -> dict[str, EvidenceKind]:
 
     >>> from attsync_verify.sim.presets import preset
     >>> sorted(scenario_registry(ScenarioInput.build(preset("paper-sim2"))))  # doctest: +NORMALIZE_WHITESPACE
-    ['scenario_certificate', 'scenario_conditions', 'scenario_equilibria', 'scenario_input',
-     'scenario_recommendation', 'scenario_runs', 'scenario_stability']
+    ['scenario_certificate', 'scenario_changes', 'scenario_conditions', 'scenario_equilibria', 'scenario_input',
+     'scenario_margins', 'scenario_recommendation', 'scenario_runs', 'scenario_stability']
     """
     bound = EvidenceKind("scenario_input", compute_input_factory(inp), title=f"the scenario {inp.scenario.name!r}",
                          cost=0.0)
