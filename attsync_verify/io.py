@@ -25,7 +25,8 @@ from .errors import ConfigError
 #: human-readable lines to stderr (``--json -``); unset means ``sys.stdout``.
 STDOUT: ContextVar[Any] = ContextVar("attsync_stdout", default=None)
 
-__all__ = ["STDOUT", "write_atomic", "output_kind", "to_jsonable", "dumps", "check_writable", "read_toml", "submodules"]
+__all__ = ["STDOUT", "write_atomic", "output_kind", "to_jsonable", "dumps", "check_writable", "read_toml", "read_json",
+           "submodules"]
 
 
 def to_jsonable(x: Any) -> Any:
@@ -188,15 +189,51 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
 
 def read_toml(path: str | Path, *, what: str = "config file") -> dict:
     """Read a TOML file; unreadable or malformed files raise ConfigError naming the path."""
+    from .limits import clip, read_input
+
     p = Path(path)
-    try:
-        text = p.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"cannot read {what} {str(p)!r}: {exc.strerror}") from None
+    text = read_input(p, what=what)  # a regular file below the size cap, else one line
     try:
         return tomllib.loads(text.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"malformed TOML in {str(p)!r}: {exc}") from None
+        raise ConfigError(f"malformed TOML in {clip(str(p))}: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"malformed TOML in {clip(str(p))}: nested too deeply") from None
+
+
+def read_json(path: str | Path, *, what: str) -> Any:
+    """Read a JSON file (a regular file below the size cap); unreadable, malformed, deeply nested
+    or out-of-range files raise a one-line ConfigError naming the path."""
+    from .limits import clip, read_input
+
+    p = Path(path)
+    raw = read_input(p, what=what)
+    try:
+        return json.loads(raw.decode("utf-8"), parse_constant=_no_constant, parse_int=_bounded_int,
+                          parse_float=_finite_float)
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{what} {clip(str(p))} is not UTF-8 text: {exc}") from None
+    except (json.JSONDecodeError, ValueError) as exc:
+        raise ConfigError(f"malformed JSON in {clip(str(p))}: {' '.join(str(exc).split())[:200]}") from None
+    except RecursionError:
+        raise ConfigError(f"malformed JSON in {clip(str(p))}: nested too deeply") from None
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not JSON")
+
+
+def _finite_float(text: str) -> float:
+    v = float(text)
+    if not math.isfinite(v):
+        raise ValueError(f"{text[:40]} is beyond float64")
+    return v
+
+
+def _bounded_int(text: str) -> int:
+    if len(text.lstrip("-")) > 300:  # beyond float64 anyway; also int()'s digit limit
+        raise ValueError(f"an integer of {len(text)} digits")
+    return int(text)
 
 
 def submodules(package: ModuleType) -> list[ModuleType]:

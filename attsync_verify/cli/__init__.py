@@ -30,8 +30,32 @@ def _command_modules():
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:  # one line, exit code 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
+    def error(self, message: str) -> NoReturn:  # one line, exit code 2, with a "did you mean"
+        from ..limits import cut
+
+        self.exit(2, f"{self.prog}: error: {cut(message + _suggestion(self, message), 300)}\n")
+
+
+def _suggestion(parser: argparse.ArgumentParser, message: str) -> str:
+    """"; did you mean '--t-end'?" for an unrecognized option or an invalid choice (difflib)."""
+    import re
+
+    from ..limits import did_you_mean
+
+    m = re.match(r"unrecognized arguments: (\S+)", message)
+    if m:
+        parsers, options = [parser], list[str]()
+        while parsers:  # this parser's options and its subcommands' (unknown options reach the top parser)
+            p = parsers.pop()
+            for a in p._actions:
+                options += a.option_strings
+                if isinstance(a, argparse._SubParsersAction):
+                    parsers += list(a.choices.values())
+        return did_you_mean(m.group(1).split("=")[0], options)
+    m = re.match(r"argument [^:]+: invalid choice: '([^']*)' \(choose from (.*)\)", message)
+    if m:
+        return did_you_mean(m.group(1), re.findall(r"'([^']*)'", m.group(2)))
+    return ""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,10 +80,19 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
+    from ..limits import ALLOW_LONG, MEMORY_LIMIT
+
+    tokens = (MEMORY_LIMIT.set(getattr(args, "memory_limit", None)), ALLOW_LONG.set(bool(getattr(args, "yes", False))))
     try:
+        from .common import validate_args
+
+        validate_args(args)  # every numeric option, before any work
         return _run(args)
     except AttsyncError as exc:
-        print(f"attsync-verify: error: {exc}", file=sys.stderr)
+        print(f"attsync-verify: error: {' '.join(str(exc).split())}", file=sys.stderr)  # one line
+        return 2
+    except RecursionError:  # a deeply nested input that slipped past its reader
+        print("attsync-verify: error: input nested too deeply", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("attsync-verify: interrupted", file=sys.stderr)
@@ -70,6 +103,9 @@ def main(argv: list[str] | None = None) -> int:
         traceback.print_exc()
         print(f"attsync-verify: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
+    finally:
+        MEMORY_LIMIT.reset(tokens[0])
+        ALLOW_LONG.reset(tokens[1])
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..io import dumps
+from ..io import dumps, read_json
 from ..ledger.claims import replayers
+from ..limits import clip, did_you_mean
 
 NAME = "replay"
 HELP = "re-run a saved counterexample / case (JSON with a 'kind') and print its classification"
@@ -21,14 +21,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def load_case(path: str) -> dict:
     p = Path(path)
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ConfigError(f"cannot read case file {str(p)!r}: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"malformed JSON in {str(p)!r}: {exc}") from None
+    data = read_json(p, what="case file")  # a regular file below the size cap; one line otherwise
     if not isinstance(data, dict) or "kind" not in data:
-        raise ConfigError(f"case file {str(p)!r} has no 'kind' field")
+        raise ConfigError(f"case file {clip(str(p))} has no 'kind' field")
+    if not isinstance(data["kind"], str):
+        raise ConfigError(f"case file {clip(str(p))}: 'kind' must be a string, got {clip(data['kind'])}")
     return data
 
 
@@ -37,7 +34,8 @@ def run(args: argparse.Namespace) -> int:
     table = replayers()
     kind = case["kind"]
     if kind not in table:
-        raise ConfigError(f"unknown case kind {kind!r}; known: {', '.join(sorted(table)) or '(none)'}")
+        raise ConfigError(f"unknown case kind {clip(kind)}{did_you_mean(kind, table)}; known: "
+                          f"{', '.join(sorted(table)) or '(none)'}")
     result = table[kind](case)
     if args.json:
         print(dumps(result, indent=1))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 
 from ..analysis.theorem2 import SyncCriteria
 from ..errors import ConfigError
@@ -75,6 +76,10 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--seed must be non-negative, got {args.seed}")
     if args.workers < 1:
         raise ConfigError(f"--workers must be a positive integer, got {args.workers}")
+    cores = os.cpu_count() or 1
+    if args.executor == "local" and args.workers > 4 * cores:
+        raise ConfigError(f"--workers {args.workers}: more than 4 per core on this machine ({cores} cores); "
+                          f"use --workers {cores}")
     if args.scheduler is not None and args.executor != "dask":
         raise ConfigError(f"--scheduler needs --executor dask (got --executor {args.executor})")
     config = SearchConfig(graphs=parse_graphs(args.graphs), samples=args.samples, seed=args.seed, t_end=args.t_end,
@@ -85,6 +90,17 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--resume works with --strategy random only (rerun an optimization with the same seed)")
     if args.generations < 1:
         raise ConfigError(f"--generations must be a positive integer, got {args.generations}")
+    from ..core.network import named_topology
+    from ..limits import check_run_time
+    from ..search.space import check_search_memory
+
+    if args.executor != "dask":  # memory first, then the time (run_search checks the memory again, cheaply)
+        check_search_memory(config, workers=args.workers, memory_limit=args.memory_limit)
+
+    n, steps = max(named_topology(g).n for g in config.graphs), int(round(config.t_end / config.dt))
+    runs = config.samples * (args.generations if args.strategy == "optimize" else 1)
+    check_run_time(runs * n * steps, threads=min(args.workers, os.cpu_count() or 1),
+                   what=f"search ({runs} runs x {steps} steps x up to {n} bodies)")
     with ProgressBar(f"search ({args.strategy})") as bar:
         if args.strategy == "random":
             outcome = run_search(config, args.out, executor=args.executor, workers=args.workers,

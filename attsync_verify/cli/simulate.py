@@ -11,6 +11,7 @@ import numpy as np
 from ..core import so3
 from ..errors import ConfigError, StiffnessWarning
 from ..io import check_writable, dumps, output_kind, write_atomic
+from ..limits import check_run_time
 from ..sim.presets import Scenario
 from ..sim.records import record_bytes, simulation_record
 from ..sim.resources import check_memory, format_bytes, remedy_for, simulation_bytes
@@ -69,6 +70,8 @@ def preflight(scenario: Scenario, *, error_estimate: bool, functional: bool, jso
         need += functional_bytes(n=n, edges=E, samples=N + 1)
         size += f"; --functional: a dense rerun of {N + 1} samples"
     check_memory(need, memory_limit, what=f"simulate {scenario.name} (n = {n})", size=size, remedy=remedy_for(parts))
+    # the run time: the run, the dt/2 rerun of --error-estimate (2x the steps), the dense rerun of --functional
+    check_run_time(n * N * (1 + 2 * error_estimate + functional), what=f"simulate {scenario.name} (n = {n}, {N} steps)")
     return need
 
 

@@ -303,11 +303,41 @@ def _apply(op, x: NDArray[np.float64], ax: int) -> NDArray[np.float64]:
     return y.transpose(tuple(range(1, ax + 1)) + (0,) + tuple(range(ax + 1, x.ndim)))
 
 
+def _label(v: object, k: int, pair: object) -> int:
+    """An edge label: an integer (not a bool, a float or a string), naming the entry otherwise."""
+    from ..limits import CAPS, clip
+
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise GraphError(f"edge {k + 1} {clip(pair)}: labels must be integers, got {clip(v)}")
+    if abs(int(v)) > CAPS["bodies"]:
+        raise GraphError(f"edge {k + 1} {clip(pair)}: label {clip(v)} is beyond the supported {CAPS['bodies']} bodies")
+    return int(v)
+
+
 def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: str) -> Network:
+    from ..limits import CAPS, clip
+
+    if isinstance(edges, (str, bytes)):
+        raise GraphError(f"edges must be a list of [i, j] integer pairs, got {clip(edges)}")
+    rows: list[list[int]] = []
     try:
-        e = np.array([[int(a), int(b)] for a, b in (tuple(x) for x in edges)], dtype=np.int64).reshape(-1, 2)
-    except (TypeError, ValueError) as exc:
-        raise GraphError(f"edges must be a list of [i, j] integer pairs ({exc})") from None
+        for k, x in enumerate(edges):
+            if len(rows) >= CAPS["edges"]:
+                raise GraphError(f"more than the supported {CAPS['edges']} edges")
+            if isinstance(x, (str, bytes, dict)) or len(x) != 2:
+                raise GraphError(f"edge {k + 1} must be an [i, j] pair, got {clip(x)}")
+            a, b = tuple(x)
+            rows.append([_label(a, k, x), _label(b, k, x)])
+    except TypeError:
+        raise GraphError(f"edges must be a list of [i, j] integer pairs, got {clip(edges)}") from None
+    e = np.array(rows, dtype=np.int64).reshape(-1, 2)
+    if not one_based and e.size and e.min() < 0:
+        raise GraphError(f"node indices are 0..n-1; got index {int(e.min())}")
+    top_label = int(e.max()) + (0 if one_based else 1) if e.size else 0
+    if n is None and top_label > e.shape[0] + 1 and top_label > 1000:  # refused before an n x n allocation
+        top = int(e.max())
+        raise GraphError(f"the graph is disconnected: label {top} needs at least {top - 1} edges to reach it, "
+                         f"and there are {e.shape[0]} (labels are 1..n)")
     if one_based:
         if e.size and e.min() < 1:
             raise GraphError(f"node labels are 1..n; got label {int(e.min())}")
@@ -327,7 +357,13 @@ def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: st
     und = np.stack([lo, hi], axis=1)
     uniq = np.unique(und, axis=0)
     if uniq.shape[0] != und.shape[0]:
-        raise GraphError("duplicate edge in the edge list (an undirected edge may appear once)")
+        seen: set[tuple[int, int]] = set()
+        for a, b in und.tolist():
+            if (a, b) in seen:
+                o = 1 if one_based else 0
+                raise GraphError(f"duplicate edge [{a + o}, {b + o}] in the edge list (an undirected edge may "
+                                 f"appear once)")
+            seen.add((a, b))
     if nn < 2:
         raise GraphError("a network needs at least 2 bodies")
     adj = sp.coo_matrix((np.ones(uniq.shape[0]), (uniq[:, 0], uniq[:, 1])), shape=(nn, nn))
@@ -336,7 +372,10 @@ def _from_edge_list(edges: Iterable, *, n: int | None, one_based: bool, name: st
         first: dict[int, list[int]] = {}
         for node, c in enumerate(label.tolist()):
             first.setdefault(c, []).append(node + (1 if one_based else 0))
-        raise GraphError(f"the graph is disconnected: components {list(first.values())}")
+        from ..limits import cut
+
+        raise GraphError(cut(f"the graph is disconnected (labels are 1..n): components {list(first.values())}",
+                             240))
     return Network(n=nn, edges=uniq, name=name)
 
 
@@ -373,7 +412,7 @@ def network_from(spec: str | Network | nx.Graph | Iterable[Iterable[int]], *, n:
     >>> network_from([(1, 2), (3, 4)])
     Traceback (most recent call last):
     ...
-    attsync_verify.errors.GraphError: the graph is disconnected: components [[1, 2], [3, 4]]
+    attsync_verify.errors.GraphError: the graph is disconnected (labels are 1..n): components [[1, 2], [3, 4]]
     """
     if isinstance(spec, Network):
         return spec
@@ -394,12 +433,18 @@ def network_from(spec: str | Network | nx.Graph | Iterable[Iterable[int]], *, n:
 
 
 def _parse_int(text: str, what: str, spec: str, minimum: int) -> int:
+    from ..limits import CAPS, clip
+
+    if len(text) > 30:
+        raise GraphError(f"topology {clip(spec)}: {what} has {len(text)} digits, more than any supported size")
     try:
         v = int(text)
     except ValueError:
-        raise GraphError(f"topology {spec!r}: {what} must be an integer, got {text!r}") from None
+        raise GraphError(f"topology {clip(spec)}: {what} must be an integer, got {clip(text)}") from None
     if v < minimum:
-        raise GraphError(f"topology {spec!r}: {what} must be >= {minimum}, got {v}")
+        raise GraphError(f"topology {clip(spec)}: {what} must be >= {minimum}, got {v}")
+    if what == "n" and v > CAPS["bodies"]:
+        raise GraphError(f"topology {clip(spec)}: {v} bodies, more than the supported {CAPS['bodies']}")
     return v
 
 
@@ -480,8 +525,13 @@ def named_topology(spec: str, *, rng: np.random.Generator | int | None = None) -
     >>> net.n, net.n_edges, net.degrees.tolist()
     (5, 8, [4, 3, 3, 3, 3])
     """
+    from ..limits import check_network_size, clip, did_you_mean, topology_size
+
     parts = spec.strip().split(":")
     kind = parts[0]
+    size = topology_size(spec)
+    if size is not None and kind != "paper-tree" and size[0] >= 2 and size[1] >= 0:
+        check_network_size(*size, what=f"topology {spec}")  # before any edge is built
     if kind == "paper-tree":
         if len(parts) != 1:
             raise GraphError(f"topology {spec!r}: paper-tree takes no parameters")
@@ -515,4 +565,7 @@ def named_topology(spec: str, *, rng: np.random.Generator | int | None = None) -
             rng = 0
         edges = random_connected(n, c, rng)
         return Network(n=n, edges=np.array(edges, dtype=np.int64), name=spec)
-    raise GraphError(f"unknown topology {spec!r}; known: {TOPOLOGY_HELP}")
+    raise GraphError(f"unknown topology {clip(spec)}{did_you_mean(kind, _KINDS)}; known: {TOPOLOGY_HELP}")
+
+
+_KINDS = ("paper-tree", "path", "star", "ring", "complete", "wheel", "random")

@@ -40,14 +40,19 @@ def positive_number(value: object, name: str) -> float:
     ...
     attsync_verify.errors.ConfigError: [delay] T must be positive, got -1
     """
+    from ..limits import clip
+
     a = value
     if isinstance(a, np.ndarray) and a.ndim == 0:
         a = a[()]
     if isinstance(a, (bool, np.bool_)) or not isinstance(a, numbers.Real):
-        raise ConfigError(f"{name} must be a number, got {value!r}")
-    v = float(a)
+        raise ConfigError(f"{name} must be a number, got {clip(value)}")
+    try:
+        v = float(a)
+    except OverflowError:  # an integer beyond float64
+        v = float("inf")
     if not np.isfinite(v):
-        raise ConfigError(f"{name} must be finite, got {value!r}")
+        raise ConfigError(f"{name} must be finite, got {clip(value)}")
     if v <= 0:
-        raise ConfigError(f"{name} must be positive, got {value!r}")
+        raise ConfigError(f"{name} must be positive, got {clip(value)}")
     return v

@@ -44,17 +44,10 @@ def validate_report(data: Any, *, source: str = "report") -> ReportDocument:
 
 def load_report(path: str | Path) -> dict:
     """Read ``report.json`` and validate it (ConfigError for unreadable, malformed or foreign files)."""
+    from ..io import read_json
+
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        _fail(f"cannot read report file {str(p)!r}: {exc.strerror}")
-    except UnicodeDecodeError as exc:
-        _fail(f"report file {str(p)!r} is not UTF-8 text: {exc}")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        _fail(f"malformed JSON in {str(p)!r}: {exc}")
+    data = read_json(p, what="report file")  # a regular file below the size cap; one line otherwise
     validate_report(data, source=str(p))
     return data
 

@@ -61,12 +61,14 @@ def parse_graphs(text: str) -> tuple[str, ...]:
     A range ``a-b`` is allowed in the node-count field. Every name is validated by
     :func:`~attsync_verify.core.network.named_topology`.
     """
+    from ..limits import CAPS, clip
+
     if not isinstance(text, str) or not text.strip():
         raise ConfigError(f"--graphs must be a comma-separated list of topologies, got {text!r}")
     out: list[str] = []
     for token in (s.strip() for s in text.split(",")):
         if not token:
-            raise ConfigError(f"--graphs {text!r} has an empty entry")
+            raise ConfigError(f"--graphs {clip(text)} has an empty entry")
         parts = token.split(":")
         if len(parts) >= 2 and "-" in parts[1]:
             lo, _, hi = parts[1].partition("-")
@@ -76,6 +78,9 @@ def parse_graphs(text: str) -> tuple[str, ...]:
                 raise GraphError(f"topology {token!r}: range {parts[1]!r} must be a-b with integers") from None
             if a > b:
                 raise GraphError(f"topology {token!r}: range {parts[1]!r} is empty")
+            if b - a + 1 + len(out) > CAPS["graphs"]:
+                raise ConfigError(f"--graphs: {clip(token)} expands to {b - a + 1} topologies, more than the "
+                                  f"supported {CAPS['graphs']} per search")
             names = [":".join([parts[0], str(m)] + parts[2:]) for m in range(a, b + 1)]
         else:
             names = [token]
@@ -135,11 +140,14 @@ class SearchConfig:
             positive_number(d, "every delay")
             dt_divides(float(d), self.dt)
             dt_divides(float(d), self.dt / 2)
-        ratio = self.sample_dt / self.dt
+        from ..limits import step_ratio
+
+        ratio = step_ratio(self.sample_dt, self.dt, "sample_dt/dt")
+        step_ratio(self.t_end * self.confirm_factor, self.dt / 2, "t_end/dt (with the confirmation at dt/2)")
         if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
             raise ConfigError(f"sample_dt={self.sample_dt!r} must be a multiple of dt={self.dt!r}")
         for horizon in (self.t_end, self.t_end * self.confirm_factor):
-            r = horizon / self.sample_dt
+            r = step_ratio(horizon, self.sample_dt, "t_end/sample_dt")
             if abs(r - round(r)) > 1e-9 * max(1.0, r):
                 raise ConfigError(f"t_end={horizon!r} must be a multiple of sample_dt={self.sample_dt!r} "
                                   f"(confirm_factor={self.confirm_factor!r} applies too)")
@@ -336,7 +344,7 @@ def search_bytes(config: SearchConfig, *, workers: int = 1, window: int | None =
     -------
     dict
         ``batch`` (one batch), ``batch_outputs`` (its sampled arrays), ``batch_state``,
-        ``driver``, ``total``.
+        ``driver``, ``workers`` (:data:`WORKER_BYTES` per busy worker), ``total``.
 
     Examples
     --------
@@ -360,7 +368,13 @@ def search_bytes(config: SearchConfig, *, workers: int = 1, window: int | None =
     in_flight = min(n_batches, window if window is not None else 2 * workers)
     driver = (1.0 + MARGIN) * (config.samples * RESULT_BYTES + in_flight * payload)
     return {"batch": batch, "batch_outputs": main["outputs"] + confirm["outputs"], "batch_state": main["state"]
-            + confirm["state"], "driver": driver, "total": busy * batch + driver}
+            + confirm["state"], "driver": driver, "workers": busy * WORKER_BYTES,
+            "total": busy * (batch + WORKER_BYTES) + driver}
+
+
+#: Resident bytes of one worker process before its first batch (the interpreter, numpy, scipy and the
+#: compiled kernel; the issue measured about 185 MB each).
+WORKER_BYTES = 185e6
 
 
 def check_search_memory(config: SearchConfig, *, workers: int = 1,
@@ -391,7 +405,8 @@ def check_search_memory(config: SearchConfig, *, workers: int = 1,
     B = min(config.batch_size, config.samples)
     S = int(round(config.t_end / config.sample_dt)) + 1
     size = (f"batches of {B} runs x {S} samples x {n} bodies: {format_bytes(parts['batch'])} each on "
-            f"{min(workers, -(-config.samples // B))} worker(s); {config.samples} result lines: "
+            f"{min(workers, -(-config.samples // B))} worker(s) of {format_bytes(WORKER_BYTES)}; "
+            f"{config.samples} result lines: "
             f"{format_bytes(parts['driver'])}")
     remedy = REMEDY if parts["driver"] < parts["batch"] else "use fewer samples per search (and --resume to extend it)"
     check_memory(parts["total"], memory_limit, what="search", size=size, remedy=remedy)

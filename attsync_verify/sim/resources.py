@@ -30,6 +30,8 @@ REMEDY = "use a larger sample_dt, a shorter t_end or a smaller batch"
 #: When the delay buffers (2 T/dt + 4 half-step slots per body) dominate instead of the samples.
 REMEDY_STATE = "use a larger dt (fewer steps per delay T/dt), fewer bodies or a smaller batch"
 _F = 8  # bytes per float64
+#: The largest memory limit accepted (1 EB): anything above is no limit and is refused as a typo.
+MAX_MEMORY_LIMIT = 10**18
 
 
 def available_memory() -> int:
@@ -112,9 +114,16 @@ def parse_memory_size(text: str) -> int:
     if m is None or (m.group(2) not in _UNITS and m.group(2) != "%"):
         raise ConfigError(f"--memory-limit must be a size like 4G, 512M or 50%, got {text!r}")
     v = float(m.group(1))
-    out = v / 100.0 * available_memory() if m.group(2) == "%" else v * _UNITS[m.group(2)]
-    if not out > 0:
-        raise ConfigError(f"--memory-limit must be positive, got {text!r}")
+    if m.group(2) == "%":
+        if not 0 < v <= 100:
+            raise ConfigError(f"--memory-limit must be a percentage in (0, 100], got {text!r}")
+        from ..limits import memory_headroom
+
+        out = v / 100.0 * memory_headroom()[0]
+    else:
+        out = v * _UNITS[m.group(2)]
+    if not 1 <= out <= MAX_MEMORY_LIMIT:
+        raise ConfigError(f"--memory-limit must be between 1 byte and {format_bytes(MAX_MEMORY_LIMIT)}, got {text!r}")
     return int(out)
 
 
@@ -136,13 +145,14 @@ def memory_limit(limit: int | float | str | None) -> tuple[int, str]:
     >>> memory_limit(2e9)
     (2000000000, 'the limit 2 GB')
     """
-    if limit is None:
-        avail = available_memory()
-        return int(MEMORY_FRACTION * avail), f"{MEMORY_FRACTION:.0%} of the {format_bytes(avail)} available"
+    if limit is None:  # the smallest of the available memory, RLIMIT_AS and the cgroup's memory.max
+        from ..limits import default_memory_limit
+
+        return default_memory_limit(None)
     if isinstance(limit, str):
         v = parse_memory_size(limit)
     else:
-        if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
+        if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not 1 <= limit <= MAX_MEMORY_LIMIT:
             raise ConfigError(f"memory_limit must be a positive number of bytes, a size like '4G', or None, "
                               f"got {limit!r}")
         v = int(limit)

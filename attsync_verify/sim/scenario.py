@@ -24,6 +24,7 @@ from ..core.system import PAPER_INERTIA, System
 from ..core.validation import positive_number
 from ..errors import AttsyncError, ConfigError
 from ..io import read_toml
+from ..limits import check_initial_values, check_scenario_types, check_system_values, clip, did_you_mean
 from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
 
@@ -170,7 +171,8 @@ def _check_keys(data: dict) -> None:
         raise ConfigError("a scenario must be a table")
     for key, val in data.items():
         if key not in SCHEMA:
-            raise ConfigError(f"unknown section or key {key!r}; known: {', '.join(SCHEMA)}")
+            raise ConfigError(f"unknown section or key {clip(key)}{did_you_mean(key, SCHEMA)}; known: "
+                              f"{', '.join(SCHEMA)}")
         if key == "name":
             if not isinstance(val, str):
                 raise ConfigError(f"name must be a string, got {val!r}")
@@ -179,12 +181,14 @@ def _check_keys(data: dict) -> None:
             raise ConfigError(f"[{key}] must be a table, got {val!r}")
         for k in val:
             if k not in SCHEMA[key]:
-                raise ConfigError(f"unknown key {k!r} in [{key}]; known: {', '.join(sorted(SCHEMA[key]))}")
+                raise ConfigError(f"unknown key {clip(k)} in [{key}]{did_you_mean(k, SCHEMA[key])}; known: "
+                                  f"{', '.join(sorted(SCHEMA[key]))}")
 
 
 def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | None = None) -> Scenario:
     """Build a :class:`Scenario` from the TOML table ``data`` (validated)."""
     _check_keys(data)
+    check_scenario_types(data)  # limits: no bool where a number goes
     verify_spec_from_dict(data.get("verify"))  # validated here too: a bad [verify] is a bad file
     if "network" not in data:
         raise ConfigError("[network] is required (topology = \"ring:5\" or edges = [[1, 2], ...])")
@@ -204,11 +208,19 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
     n = network.n
     g = sec["gains"]
     delay = positive_number(sec["delay"]["T"], "[delay] T")
+    if isinstance(g["K_D"], str) and g["K_D"] != "theorem1":
+        raise ConfigError(f"[gains] K_D must be a number, matrix, list or \"theorem1\", got {clip(g['K_D'])}"
+                          f"{did_you_mean(g['K_D'], ['theorem1'])}")
     try:
-        system = System.build(network, inertia=sec["bodies"]["inertia"], k_v=positive_number(g["k_v"], "[gains] k_v"),
-                              k_P=positive_number(g["k_P"], "[gains] k_P"), P=g["P"], K_D=g["K_D"], delay=delay)
+        with np.errstate(all="raise"):  # an overflow is a bad input, never a raw numpy warning
+            system = System.build(network, inertia=sec["bodies"]["inertia"],
+                                  k_v=positive_number(g["k_v"], "[gains] k_v"),
+                                  k_P=positive_number(g["k_P"], "[gains] k_P"), P=g["P"], K_D=g["K_D"], delay=delay)
     except AttsyncError as exc:
         raise type(exc)(f"[gains]/[bodies] {exc}") from None
+    except FloatingPointError:
+        raise ConfigError("[gains]/[bodies]: the gains, inertia or delay overflow float64") from None
+    check_system_values(system)  # limits: gains, inertia and stiffness in the supported range
     ini = sec["initial"]
     if "rotation_vectors" in data.get("initial", {}):
         if "seed" in data["initial"] or "max_angle_deg" in data["initial"]:
@@ -217,12 +229,13 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
         if rv is None or rv.shape != (n, 3) or not np.all(np.isfinite(rv)):
             raise ConfigError(f"[initial] rotation_vectors must be {n} finite [x, y, z] triples (radians), "
                               f"got {ini['rotation_vectors']!r}")
+        check_initial_values(rv, None)
         R0 = so3.exp(rv)
     else:
         seed = ini["seed"]
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= 2**63 - 1:
             raise ConfigError(f"[initial] seed must be a non-negative integer, got {seed!r}")
-        max_angle = _number("initial", "max_angle_deg", ini["max_angle_deg"])
+        max_angle = _number("initial", "max_angle_deg", ini["max_angle_deg"]) + 0.0  # -0.0 is 0
         if not 0 <= max_angle <= 180:
             raise ConfigError(f"[initial] max_angle_deg must be in [0, 180], got {max_angle!r}")
         R0 = random_initial_attitudes(n, seed=seed, max_angle_deg=max_angle)
@@ -230,6 +243,7 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
         om = np.asarray(ini["omega"], dtype=float) if _is_numeric_list(ini["omega"]) else None
         if om is None or om.shape != (n, 3) or not np.all(np.isfinite(om)):
             raise ConfigError(f"[initial] omega must be {n} finite [x, y, z] triples (rad/s), got {ini['omega']!r}")
+        check_initial_values(None, om)
         w0 = om
     else:
         w0 = np.zeros((n, 3))

@@ -130,7 +130,9 @@ def dt_divides(delay: float, dt: float) -> int:
     >>> dt_divides(1.0, 0.01)
     100
     """
-    m = delay / dt
+    from ..limits import step_ratio
+
+    m = step_ratio(delay, dt, "T/dt")  # finite and representable before it is rounded
     mi = int(round(m))
     if mi < 1 or abs(m - mi) > 1e-9 * max(1.0, m):
         raise ConfigError(f"dt={dt!r} does not divide the delay T={delay!r} (T/dt = {m:.12g}); choose dt = T/m")
@@ -161,6 +163,8 @@ def step_counts(delay: float, dt: float, t_end: float, sample_dt: float | None) 
     >>> step_counts(1.0, 0.01, 80.0, 0.1)
     (100, 8000, 10, 801)
     """
+    from ..limits import step_ratio
+
     dt = positive_number(dt, "dt")
     t_end = positive_number(t_end, "t_end")
     m = dt_divides(delay, dt)
@@ -168,11 +172,13 @@ def step_counts(delay: float, dt: float, t_end: float, sample_dt: float | None) 
         sample_every = max(1, int(round(0.1 / dt)))
     else:
         sample_dt = positive_number(sample_dt, "sample_dt")
-        ratio = sample_dt / dt
+        ratio = step_ratio(sample_dt, dt, "sample_dt/dt")
         sample_every = int(round(ratio))
         if sample_every < 1 or abs(ratio - sample_every) > 1e-9 * max(1.0, ratio):
             raise ConfigError(f"sample_dt={sample_dt!r} must be a multiple of dt={dt!r}")
-    N = int(round(t_end / dt))
+    N = int(round(step_ratio(t_end, dt, "t_end/dt")))
+    if N < 1:
+        raise ConfigError(f"t_end={t_end!r} is shorter than one step dt={dt!r}")
     if abs(N * dt - t_end) > 1e-9 * max(1.0, t_end):
         raise ConfigError(f"t_end={t_end!r} must be a multiple of dt={dt!r}")
     if N % sample_every:

@@ -1,0 +1,175 @@
+"""Every bad input is one line, exit 2, before any work (issue 25): absurd option values, absurd scenario
+fields, special and oversized input files, misspelled names (with a "did you mean")."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from attsync_verify.cli import main
+
+SIM = ["simulate", "--preset", "paper-sim1"]
+SEARCH = ["search", "--graphs", "ring:5", "--samples", "4"]
+
+
+def _one_line_exit_2(capsys, argv):
+    code = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err and "internal error" not in err, err
+    assert len(err) < 400, err
+    return err
+
+
+OPTIONS = [
+    # (id, argv, a substring of the message)
+    ("dt-subnormal", SIM + ["--dt", "5e-324"], "T/dt = inf steps"),
+    ("dt-nan", SIM + ["--dt", "nan"], "--dt must be finite"),
+    ("dt-inf", SIM + ["--dt", "1e400"], "--dt must be finite"),
+    ("dt-zero", SIM + ["--dt", "0"], "--dt must be positive"),
+    ("t-end-1e308", SIM + ["--t-end", "1e308"], "t_end/dt"),
+    ("t-end-below-a-step", SIM + ["--t-end", "5e-324"], "shorter than one step"),
+    ("t-end-negative", SIM + ["--t-end", "-1"], "--t-end must be positive"),
+    ("sample-dt-1e308", SIM + ["--sample-dt", "1e308"], "sample_dt/dt"),
+    ("memory-limit-1e400", SIM + ["--memory-limit", "1e400"], "--memory-limit must be between"),
+    ("memory-limit-subnormal", SIM + ["--memory-limit", "5e-324"], "--memory-limit must be between"),
+    ("memory-limit-200%", SIM + ["--memory-limit", "200%"], "percentage"),
+    ("t-end-1e7-long", SIM + ["--t-end", "1e7", "--sample-dt", "1e5", "--memory-limit", "1000G"],
+     "give --yes"),
+    ("w-max-1e308", ["certify", "--preset", "paper-sim1", "--w-max", "1e308"], "in [0, 1e+06]"),
+    ("w-max-nan", ["certify", "--preset", "paper-sim1", "--w-max", "nan"], "--w-max"),
+    ("delays-subnormal", ["stability", "--preset", "paper-sim1", "--delays", "5e-324"], "at least 0.001 s"),
+    ("budget-huge", ["check", "lemma1", "--budget", "9" * 30], "--budget must be an integer in 1..10000000"),
+    ("seed-huge", ["check", "lemma1", "--seed", "9" * 30], "--seed must be an integer in 0..9223372036854775807"),
+    ("seed-negative", ["check", "lemma1", "--seed", "-1"], "--seed"),
+    ("samples-huge", ["search", "--graphs", "ring:5", "--samples", "9" * 30], "--samples must be an integer"),
+    ("workers-200", SEARCH + ["--workers", "200"], "more than 4 per core"),
+    ("workers-huge", SEARCH + ["--workers", "9" * 30], "--workers must be an integer"),
+    ("search-t-end-1e308", SEARCH + ["--t-end", "1e308"], "steps"),
+    ("search-dt-subnormal", SEARCH + ["--dt", "5e-324"], "T/dt = inf steps"),
+    ("search-delays-1e308", SEARCH + ["--delays", "1e308"], "steps"),
+    ("search-alpha-nan", SEARCH + ["--strategy", "optimize", "--alpha", "nan"], "--alpha must be in (0, 180)"),
+    ("search-long", SEARCH[:3] + ["--samples", "100000", "--t-end", "2000"], "give --yes"),
+    ("typo-option", SIM + ["--t-ned", "3"], "did you mean '--t-end'?"),
+    ("typo-command", ["serch"], "did you mean 'search'?"),
+    ("typo-preset", ["simulate", "--preset", "paper-sm1"], "did you mean 'paper-sim1'?"),
+    ("typo-topology", ["search", "--graphs", "rng:5", "--samples", "4"], "did you mean 'ring'?"),
+]
+
+
+@pytest.mark.parametrize("argv, text", [pytest.param(a, t, id=i) for i, a, t in OPTIONS])
+def test_bad_option_is_one_line_exit_2(tmp_path, capsys, argv, text):
+    if argv[0] == "search":
+        argv = argv + ["--out", str(tmp_path / "s")]
+    err = _one_line_exit_2(capsys, argv)
+    assert text in err, err
+    assert not (tmp_path / "s").exists()  # refused before anything was written
+
+
+HUGE_TOPOLOGIES = ["ring:50000000", "complete:100000", "complete:20000", "star:20000000", "wheel:30000000",
+                   "ring:99999999999999999999", "random:100000:4999850000", "random:2000000000:1", "ring:5-200000",
+                   "ring:" + "9" * 100]
+
+
+@pytest.mark.parametrize("topology", HUGE_TOPOLOGIES, ids=lambda t: t[:24])
+def test_huge_topologies_are_refused_before_the_graph_is_built(tmp_path, capsys, topology):
+    import resource
+    import time
+
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t0 = time.perf_counter()
+    err = _one_line_exit_2(capsys, ["search", "--graphs", topology, "--samples", "4", "--out", str(tmp_path / "s")])
+    assert time.perf_counter() - t0 < 5.0
+    grown_mb = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
+    assert grown_mb < 300, grown_mb
+    assert "9" * 81 not in err  # the echo is cut
+
+
+def _toml(tmp_path, text: str | bytes) -> str:
+    p = tmp_path / "s.toml"
+    p.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return str(p)
+
+
+RING = '[network]\ntopology = "ring:5"\n'
+SCENARIOS = [
+    ("dt-subnormal", RING + "[integration]\ndt = 5e-324\n", "T/dt = inf steps"),
+    ("dt-huge-int", RING + "[integration]\ndt = " + "9" * 400 + "\n", "dt must be finite"),
+    ("edges-inf", "[network]\nedges = [[1, inf]]\n", "labels must be integers"),
+    ("edges-float", "[network]\nedges = [[1, 2.5], [2, 3], [3, 1]]\n", "edge 1 [1, 2.5]: labels must be integers"),
+    ("edges-bool", "[network]\nedges = [[true, 2], [2, 3], [3, 1]]\n", "must be a number or a list of numbers"),
+    ("edges-string", '[network]\nedges = [["1", 2], [2, 3]]\n', "labels must be integers"),
+    ("edges-1e9", "[network]\nedges = [[1, 1000000000], [1, 2]]\n", "beyond the supported"),
+    ("edges-2**62", "[network]\nedges = [[1, 4611686018427387904]]\n", "beyond the supported"),
+    ("edges-2**63-1", "[network]\nedges = [[1, 9223372036854775807]]\n", "beyond the supported"),
+    ("edges-duplicate", "[network]\nedges = [[1, 2], [2, 1], [2, 3]]\n", "duplicate edge [1, 2]"),
+    ("edges-disconnected", "[network]\nedges = [[1, 2], [3, 4]]\n", "labels are 1..n"),
+    ("edges-triple", "[network]\nedges = [[1, 2, 3]]\n", "must be an [i, j] pair"),
+    ("k_P-1e308-rule", RING + "[gains]\nk_P = 1e308\n", "[gains]"),
+    ("k_v-subnormal", RING + "[gains]\nk_v = 5e-324\n", "outside the supported range"),
+    ("K_D-typo", RING + '[gains]\nK_D = "theorm1"\n', "did you mean 'theorem1'?"),
+    ("topolgy", '[network]\ntopolgy = "ring:5"\n', "did you mean 'topology'?"),
+    ("netwrk", '[netwrk]\ntopology = "ring:5"\n', "did you mean 'network'?"),
+    ("inertia-true", RING + "[bodies]\ninertia = true\n", "[bodies] inertia must be a number"),
+    ("inertia-nested", RING + "[bodies]\ninertia = " + "[" * 3000 + "1" + "]" * 3000 + "\n", "nested too deeply"),
+    ("inertia-condition", RING + "[bodies]\ninertia = [[1e9, 0, 0], [0, 1e-3, 0], [0, 0, 1]]\n", "condition number"),
+    ("P-inf", RING + "[gains]\nP = inf\n", "overflow float64"),
+    ("max-angle-minus-zero-ok", None, None),
+    ("rotation-vectors-1e300", '[network]\ntopology = "ring:3"\n[initial]\n'
+     "rotation_vectors = [[1e300, 0, 0], [0, 0, 0], [0, 0, 0]]\n", "rotation_vectors: a norm"),
+    ("omega-1e300", '[network]\ntopology = "ring:3"\n[initial]\nomega = [[1e300, 0, 0], [0, 0, 0], [0, 0, 0]]\n',
+     "omega: a norm"),
+    ("ring-huge", '[network]\ntopology = "ring:50000000"\n', "bodies"),
+    ("seed-2**64", RING + "[initial]\nseed = 18446744073709551616\n", "seed"),
+    ("empty", "", "[network] is required"),
+    ("binary", bytes(range(256)) * 4, "malformed TOML"),
+]
+
+
+@pytest.mark.parametrize("text, message", [pytest.param(t, m, id=i) for i, t, m in SCENARIOS if t is not None])
+def test_bad_scenario_is_one_line_exit_2(tmp_path, capsys, recwarn, text, message):
+    err = _one_line_exit_2(capsys, ["simulate", "--config", _toml(tmp_path, text)])
+    assert message in err, err
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]  # no raw numpy warning
+
+
+def test_max_angle_minus_zero_is_zero(tmp_path):
+    from attsync_verify.sim.scenario import load_scenario
+
+    sc = load_scenario(_toml(tmp_path, RING + "[initial]\nmax_angle_deg = -0.0\n"))
+    assert sc.R0.shape == (5, 3, 3)
+
+
+@pytest.mark.parametrize("command", ["simulate --config", "render", "replay", "report --config"])
+@pytest.mark.parametrize("path", ["/dev/zero", "/dev/null", "DIR", "FIFO", "BIG", "/nonexistent/x"])
+def test_special_and_oversized_input_files_are_refused_before_reading(tmp_path, capsys, monkeypatch, command, path):
+    if path == "DIR":
+        path = str(tmp_path)
+    elif path == "FIFO":  # a FIFO with no writer would hang a plain read
+        path = str(tmp_path / "fifo")
+        os.mkfifo(path)
+    elif path == "BIG":
+        monkeypatch.setenv("ATTSYNC_MAX_INPUT", "1000")
+        big = tmp_path / "big"
+        with open(big, "wb") as fh:  # sparse: 3 GB of holes cost nothing
+            fh.truncate(3 * 10**9)
+        path = str(big)
+    argv = command.split() + [path]
+    if command == "render":
+        argv += ["--out", str(tmp_path / "o")]
+    err = _one_line_exit_2(capsys, argv)
+    assert "Traceback" not in err
+
+
+def test_deep_json_case_is_one_line(tmp_path, capsys):
+    p = tmp_path / "case.json"
+    p.write_text("[" * 100_000 + "]" * 100_000)
+    err = _one_line_exit_2(capsys, ["replay", str(p)])
+    assert "nested too deeply" in err or "no 'kind'" in err
+
+
+def test_case_kind_as_a_list_is_one_line(tmp_path, capsys):
+    p = tmp_path / "case.json"
+    p.write_text('{"kind": ["search"]}')
+    assert "'kind' must be a string" in _one_line_exit_2(capsys, ["replay", str(p)])
