@@ -738,3 +738,92 @@ def test_check_draws_no_progress_off_a_terminal(capsys):
     assert main(["check", "model.trace_hat", "--level", "quick"]) == 0
     out, err = capsys.readouterr()
     assert "model.trace_hat" in out and err == ""
+
+
+# -- a report is replaced as a whole (issue 25) -------------------------------------------------------
+
+_KILLER = r"""
+import os, signal, sys
+sys.path.insert(0, {root!r})
+from tests.test_report import small_report
+from attsync_verify.report import render
+
+calls = [0]
+real = render._stage_file
+def stage(staging, rel, data):
+    calls[0] += 1
+    if calls[0] == {at}:
+        os.kill(os.getpid(), signal.SIGKILL)  # kill -9 mid-write
+    real(staging, rel, data)
+render._stage_file = stage
+if {commit}:
+    real_replace = os.replace
+    def replace(a, b):
+        if str(b).endswith("index.html") and ".attsync-staging" not in str(b):
+            os.kill(os.getpid(), signal.SIGKILL)  # kill -9 during the renames, after the journal
+        real_replace(a, b)
+    os.replace = replace
+report = small_report()
+report["header"]["level"] = "second-run"
+render.write_site(report, {out!r}, report_json=True)
+"""
+
+
+def _kill_mid_write(tmp_path, *, at: int, commit: bool) -> None:
+    import subprocess
+    import sys
+
+    root = str(Path(__file__).resolve().parent.parent)
+    code = _KILLER.format(root=root, at=at, commit=commit, out=str(tmp_path))
+    proc = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, timeout=300)
+    assert proc.returncode == -9, proc.stderr.decode()[-2000:]
+
+
+@pytest.mark.parametrize("at", [1, 2, 3])
+def test_kill_9_while_staging_leaves_the_old_report_whole(tmp_path, at):
+    write_site(small_report(), tmp_path, report_json=True)
+    before = {p.relative_to(tmp_path): p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()
+              and ".attsync-staging" not in p.parts}
+    _kill_mid_write(tmp_path, at=at, commit=False)
+    after = {p.relative_to(tmp_path): p.read_bytes() for p in tmp_path.rglob("*") if p.is_file()
+             and ".attsync-staging" not in p.parts}
+    assert after == before  # the old report, byte for byte
+    write_site(small_report(), tmp_path, report_json=True)  # the next run drops the dead run's staging
+    assert not (tmp_path / ".attsync-staging").exists() and not list(tmp_path.rglob("*.tmp"))
+
+
+def test_kill_9_during_the_renames_is_finished_by_the_next_run(tmp_path):
+    write_site(small_report(), tmp_path, report_json=True)
+    _kill_mid_write(tmp_path, at=10**9, commit=True)
+    assert (tmp_path / ".attsync-commit.json").exists()  # the journal of the interrupted commit
+    from attsync_verify.report.render import _roll_forward
+
+    _roll_forward(tmp_path)  # what the next run does first, under the lock
+    data = json.loads((tmp_path / "report.json").read_text())
+    assert data["header"]["level"] == "second-run"  # the new report, whole: page, cases, json, manifest
+    manifest = json.loads((tmp_path / ".attsync-manifest.json").read_text())
+    assert all((tmp_path / f).is_file() for f in manifest["files"])
+    assert not (tmp_path / ".attsync-commit.json").exists() and not (tmp_path / ".attsync-staging").exists()
+
+
+def test_two_reports_into_one_out_do_not_interleave(tmp_path):
+    import threading
+
+    errors: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            for _ in range(5):
+                write_site(small_report(), tmp_path, report_json=True)
+        except BaseException as exc:  # noqa: BLE001 (reported below)
+            errors.append(exc)
+
+    threads = [threading.Thread(target=run) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    manifest = json.loads((tmp_path / ".attsync-manifest.json").read_text())
+    assert all((tmp_path / f).is_file() for f in manifest["files"])
+    assert not (tmp_path / ".attsync-staging").exists() and not list(tmp_path.rglob("*.tmp"))

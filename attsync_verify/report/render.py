@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -243,36 +244,97 @@ def _safe_relative(rel: str) -> bool:
     return bool(rel) and not p.is_absolute() and ".." not in p.parts and p.parts[0] != MANIFEST
 
 
+#: The lock a report run holds on its directory (fcntl, advisory): two runs into one OUT never interleave.
+LOCK = ".attsync-lock"
+#: The staging directory of a run inside OUT (same filesystem, so its files are renamed into place), and the
+#: journal that marks a commit in progress: a run that finds one finishes the commit it describes.
+STAGING = ".attsync-staging"
+JOURNAL = ".attsync-commit.json"
+
+
+def _stage_file(staging: Path, rel: str, data: str) -> None:
+    """Write one file of the new report into the staging directory (complete and fsynced)."""
+    from ..io import write_atomic
+
+    write_atomic(staging / rel, data)
+
+
+def _roll_forward(out: Path) -> None:
+    """Finish a commit that a killed run started (its journal lists the staged files), or drop the
+    staging files of a run that was killed before its commit: either way the report is whole again."""
+    import shutil
+
+    journal = out / JOURNAL
+    try:
+        todo = json.loads(journal.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        todo = None
+    staging = out / STAGING
+    if isinstance(todo, dict) and isinstance(todo.get("files"), list):
+        for rel in [f for f in todo["files"] if isinstance(f, str) and _safe_relative(f)] + [MANIFEST]:
+            src = staging / rel
+            if src.is_file():
+                (out / rel).parent.mkdir(parents=True, exist_ok=True)
+                os.replace(src, out / rel)
+        _remove_stale(out, todo.get("remove", []), keep=set(todo["files"]))
+    shutil.rmtree(staging, ignore_errors=True)
+    journal.unlink(missing_ok=True)
+    for pattern in (".index.html.*.tmp", ".report.json.*.tmp", f"{MANIFEST}.*.tmp", f"{JOURNAL}.*.tmp"):
+        for tmp in out.glob("." + pattern.lstrip(".")):  # write_atomic's temporaries of a killed run
+            if tmp.is_file() and not tmp.is_symlink():
+                tmp.unlink(missing_ok=True)
+
+
+def _remove_stale(out: Path, before: list, *, keep: set) -> None:
+    for rel in before:
+        if isinstance(rel, str) and _safe_relative(rel) and rel not in keep:
+            stale = out / rel
+            if stale.is_file() and not stale.is_symlink():
+                stale.unlink()
+
+
 def write_site(report: dict | ReportDocument, out_dir: str | Path, *, report_json: bool = False,
                errors: dict | None = None) -> Path:
     """Write ``index.html`` (and the ``cases/*.json`` files; ``report.json`` too when asked) into
-    ``out_dir``, each atomically, and the manifest of what was written. Returns the page's path; figure
+    ``out_dir`` as a whole, and the manifest of what was written. Returns the page's path; figure
     errors go to ``errors``.
+
+    The run holds an fcntl lock on ``OUT/.attsync-lock`` (a second run into the same OUT waits), builds
+    every file in ``OUT/.attsync-staging/``, writes a journal listing them, then renames them into place
+    (cases, report.json, index.html, the manifest) and removes the journal. A run killed while staging
+    leaves the old report untouched (the next run drops the staging files); a run killed during the
+    renames leaves its journal, and the next run finishes the commit first. Stale temporaries of a
+    dead run are removed by the next run.
 
     A file that an earlier run listed in its manifest and this run no longer writes (a case of a claim
     that is not violated any more) is removed; no other file is ever removed."""
+    import fcntl
+
     from ..io import dumps, write_atomic
 
     out = Path(out_dir)
     doc = report if isinstance(report, ReportDocument) else validate_report(report)
     html = render_html(doc, errors=errors)
     cases = case_files(doc)
-    before = _previous_outputs(out)
-    written = [write_atomic(out / rel, dumps(case, indent=1) + "\n") for rel, case in cases.items()]
-    names = list(cases)
-    if report_json:
-        data = report if isinstance(report, dict) else doc.as_dict()
-        written.append(write_atomic(out / "report.json", dumps(data) + "\n"))
-        names.append("report.json")
-    page = write_atomic(out / "index.html", html)
-    names.append("index.html")
-    if not report_json and "report.json" in before:  # render keeps (and still owns) the report.json it read
-        names.append("report.json")
-    keep = set(names)
-    write_atomic(out / MANIFEST, json.dumps({"written_by": "attsync-verify", "files": sorted(names)}, indent=1) + "\n")
-    for rel in before:
-        if rel not in keep:
-            stale = out / rel
-            if stale.is_file() and not stale.is_symlink():
-                stale.unlink()
-    return page
+    with open(out / LOCK, "a+b") as lock:
+        fcntl.flock(lock.fileno(), fcntl.LOCK_EX)  # released when the file closes, also when the process dies
+        _roll_forward(out)  # a dead run's commit is finished (or its staging dropped) before ours starts
+        before = _previous_outputs(out)
+        staging = out / STAGING
+        names = list(cases)
+        for rel, case in cases.items():
+            _stage_file(staging, rel, dumps(case, indent=1) + "\n")
+        if report_json:
+            data = report if isinstance(report, dict) else doc.as_dict()
+            _stage_file(staging, "report.json", dumps(data) + "\n")
+            names.append("report.json")
+        _stage_file(staging, "index.html", html)
+        names.append("index.html")
+        if not report_json and "report.json" in before:  # render keeps (and still owns) the report.json it read
+            names.append("report.json")
+        _stage_file(staging, MANIFEST, json.dumps({"written_by": "attsync-verify", "files": sorted(names)},
+                                                  indent=1) + "\n")
+        staged = [n for n in names if (staging / n).is_file()]
+        write_atomic(out / JOURNAL, json.dumps({"files": staged, "remove": before}) + "\n")  # the commit point
+        _roll_forward(out)  # the renames: cases, report.json, index.html, then the manifest
+    return out / "index.html"
