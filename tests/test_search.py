@@ -320,3 +320,24 @@ def test_same_results_on_a_process_dask_cluster(tmp_path):
                       dashboard_address=None) as cluster:
         run_search(cfg, tmp_path / "dask", executor="dask", scheduler=cluster.scheduler_address)
     assert _lines(tmp_path / "dask" / RESULTS_FILE) == _lines(tmp_path / "inline" / RESULTS_FILE)
+
+
+def test_the_line_is_the_commit_record_resume_redoes_a_lost_case_and_reports_orphans(tmp_path):
+    """Issue 25: a line whose case file is missing (a kill between case and line cannot leave one, but a
+    lost or tampered file can) is re-run on resume and its case rewritten; a case no line commits is
+    reported as an orphan and left in place."""
+    cfg = SearchConfig(graphs=("ring:5", "ring:6"), samples=8, seed=0, t_end=50.0, dt=0.05, delays=(1.0,),
+                       below_rule_fraction=0.0, batch_size=4, criteria=SyncCriteria(window=5.0))
+    run_search(cfg, tmp_path / "s")
+    cases = sorted((tmp_path / "s" / "cases").glob("*.json"))
+    assert cases
+    lost = cases[0]
+    text = lost.read_text()
+    lost.unlink()
+    (tmp_path / "s" / "cases" / "stray-ring_5-000999.json").write_text("{}")
+    want = _lines(tmp_path / "s" / RESULTS_FILE)
+    again = run_search(cfg, tmp_path / "s", resume=True)
+    assert len(again.redone) == 1 and again.new_runs == 1
+    assert lost.read_text() == text  # the same case, rewritten by the re-run
+    assert again.orphans == ("stray-ring_5-000999.json",)
+    assert _lines(tmp_path / "s" / RESULTS_FILE) == want  # sorted by index

@@ -121,6 +121,12 @@ def run(args: argparse.Namespace) -> int:
                   f"{r.classification.cell}, final max edge angle {r.sync.max_edge_angle_deg:.3g} deg, "
                   f"assumption min margin {r.assumption.min_margin:.3g} ({r.assumption.holds}, "
                   f"first failure {r.assumption.first_failure_time})")
+    if outcome.redone:
+        print(f"resume: {len(outcome.redone)} line(s) had no matching case file and were re-run: "
+              f"{', '.join(map(str, outcome.redone[:10]))}")
+    if outcome.orphans:
+        print(f"resume: {len(outcome.orphans)} case file(s) in cases/ are committed by no line (orphans of a "
+              f"crash, left in place): {', '.join(outcome.orphans[:5])}")
     if outcome.interrupted:
         print(f"interrupted: {len(outcome.results)} of {config.samples} runs done "
               f"(continue with --resume --out {args.out})")

@@ -25,7 +25,7 @@ from types import TracebackType
 from typing import Any
 
 from ..errors import ConfigError
-from .cases import case_label, make_case
+from .cases import CASE_KIND, case_label, make_case
 from .runs import (
     CASES_DIR,
     CONFIG_FILE,
@@ -219,6 +219,46 @@ class SearchOutcome:
     seconds: float
     new_runs: int
     best: Mapping[str, BestRun] | None = None
+    #: On resume: lines whose case file was missing or did not match (those runs were re-run), and case
+    #: files that no line commits (orphans of a crash, left in place; a re-run rewrites its own).
+    redone: tuple[int, ...] = ()
+    orphans: tuple[str, ...] = ()
+
+
+def case_name(line: RunRow) -> str:
+    """The case file of a non-synchronizing run, relative to ``cases/``."""
+    return f"{case_label(line)}-{line.graph.replace(':', '_')}-{line.index:06d}.json"
+
+
+def _case_matches(path: Path, line: RunRow) -> bool:
+    """The committed case of ``line`` exists, parses and names the same run."""
+    import json
+
+    try:
+        case = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    if not isinstance(case, dict) or case.get("kind") != CASE_KIND or not isinstance(case.get("expected"), dict):
+        return False
+    return json.dumps(case["expected"].get("classification"), sort_keys=True) == \
+        json.dumps(line.classification.to_json(), sort_keys=True)
+
+
+def _check_cases(d: Path, done: list[Row]) -> tuple[list[Row], tuple[int, ...], tuple[str, ...]]:
+    """The line is the commit record: keep a non-synchronizing line only when its case file exists and
+    matches (else its run is redone); list case files no line commits (orphans of a crash)."""
+    keep, redone, named = [], [], set()
+    for row in done:
+        if isinstance(row, RunRow) and row.classification.non_synchronizing:
+            name = case_name(row)
+            if not _case_matches(d / CASES_DIR / name, row):
+                redone.append(row.index)
+                continue
+            named.add(name)
+        keep.append(row)
+    cases = d / CASES_DIR
+    orphans = tuple(sorted(p.name for p in cases.glob("*.json") if p.name not in named)) if cases.is_dir() else ()
+    return keep, tuple(redone), orphans
 
 
 def _read_done(path: Path, config: SearchConfig) -> list[Row]:
@@ -238,7 +278,9 @@ def _read_done(path: Path, config: SearchConfig) -> list[Row]:
     return list(done.values())
 
 
-def _prepare_dir(out_dir: str | Path, config: SearchConfig, resume: bool) -> tuple[Path, list[Row]]:
+def _prepare_dir(out_dir: str | Path, config: SearchConfig,
+                 resume: bool) -> tuple[Path, list[Row], tuple[tuple[int, ...], tuple[str, ...]]]:
+    """The output directory, the committed rows, and on resume (runs redone, orphan case files)."""
     import json
     from pathlib import Path
 
@@ -261,15 +303,15 @@ def _prepare_dir(out_dir: str | Path, config: SearchConfig, resume: bool) -> tup
         if diff:
             raise ConfigError(f"--resume: {str(cfg_path)!r} was written by a different search "
                               f"(differs in {', '.join(diff)}: saved {[saved.get(k) for k in diff]!r})")
-        done = _read_done(results, config)
+        done, redone, orphans = _check_cases(d, _read_done(results, config))
         write_atomic(results, "".join(dumps(x.to_json()) + "\n" for x in done))  # drops a half-written last line
-        return d, done
+        return d, done, (redone, orphans)
     if results.exists() and results.stat().st_size > 0:
         raise ConfigError(f"{str(results)!r} already holds results; use --resume or another --out")
     d.mkdir(parents=True, exist_ok=True)
     write_atomic(cfg_path, dumps({"schema_version": 1, "version": __version__, "config": config.as_dict()}, indent=1))
     write_atomic(results, "")
-    return d, []
+    return d, [], ((), ())
 
 
 class _Stream:
@@ -293,12 +335,12 @@ class _Stream:
 
         if self.fh is None or self.d is None:
             return
-        self.fh.write(dumps(line.to_json()) + "\n")
-        self.fh.flush()
-        if isinstance(line, RunRow) and line.classification.non_synchronizing:
+        if isinstance(line, RunRow) and line.classification.non_synchronizing:  # the case first (fsynced) ...
             case = make_case(self.config, spec, line)
-            name = f"{case_label(line)}-{line.graph.replace(':', '_')}-{line.index:06d}.json"
-            self.cases.append(str(write_atomic(self.d / CASES_DIR / name, dumps(case, indent=1))))
+            self.cases.append(str(write_atomic(self.d / CASES_DIR / case_name(line), dumps(case, indent=1))))
+        self.fh.write(dumps(line.to_json()) + "\n")  # ... then the line, which commits the run
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
 
     def __enter__(self) -> _Stream:
         return self
@@ -345,8 +387,10 @@ def run_search(config: SearchConfig, out_dir: str | Path | None = None, *, execu
     check_search_memory(config, workers=getattr(executor, "workers", workers), memory_limit=memory_limit)
     done: list[Row] = []
     d = None
+    redone: tuple[int, ...] = ()
+    orphans: tuple[str, ...] = ()
     if out_dir is not None:
-        d, done = _prepare_dir(out_dir, config, resume)
+        d, done, (redone, orphans) = _prepare_dir(out_dir, config, resume)
     elif resume:
         raise ConfigError("resume needs an output directory")
     done_idx = {r.index for r in done}
@@ -391,9 +435,11 @@ def run_search(config: SearchConfig, out_dir: str | Path | None = None, *, execu
             if progress is not None:
                 progress(len(results) / total)
     results.sort(key=lambda r: r.index)
+    rewritten = {Path(c).name for c in stream.cases}
     return SearchOutcome(config=config, results=results, summary=summarize(results),
                          interrupted=stream.interrupted, out_dir=None if d is None else str(d), cases=stream.cases,
-                         seconds=time.perf_counter() - t0, new_runs=new)
+                         seconds=time.perf_counter() - t0, new_runs=new, redone=redone,
+                         orphans=tuple(o for o in orphans if o not in rewritten))
 
 
 def run_optimize(config: SearchConfig, out_dir: str | Path | None, *, objective: str = "sync", generations: int = 4,
@@ -412,7 +458,7 @@ def run_optimize(config: SearchConfig, out_dir: str | Path | None, *, objective:
     check_search_memory(replace(config, batch_size=population, samples=runs), workers=1, memory_limit=memory_limit)
     d = None
     if out_dir is not None:
-        d, _ = _prepare_dir(out_dir, config, resume=False)
+        d, _, _ = _prepare_dir(out_dir, config, resume=False)
     results: list[Row] = []
     specs: dict[int, dict] = {}
     best: dict[str, BestRun] = {}
