@@ -173,3 +173,17 @@ def test_case_kind_as_a_list_is_one_line(tmp_path, capsys):
     p = tmp_path / "case.json"
     p.write_text('{"kind": ["search"]}')
     assert "'kind' must be a string" in _one_line_exit_2(capsys, ["replay", str(p)])
+
+
+@pytest.mark.parametrize("case", [
+    {"kind": "search-case"},
+    {"kind": "search-case", "graph": 5, "dt": "x"},
+    {"kind": "serch-case"},
+], ids=["missing-fields", "retyped-fields", "typo-kind"])
+def test_a_tampered_case_is_one_line(tmp_path, capsys, case):
+    import json
+
+    p = tmp_path / "case.json"
+    p.write_text(json.dumps(case))
+    err = _one_line_exit_2(capsys, ["replay", str(p)])
+    assert "not a valid 'search-case' case" in err or "did you mean 'search-case'?" in err, err

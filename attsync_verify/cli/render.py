@@ -22,7 +22,16 @@ def run(args: argparse.Namespace) -> int:
     out = check_out_dir(args.out if args.out is not None else str(Path(args.report).parent))
     out.mkdir(parents=False, exist_ok=True)
     fig_errors: dict = {}
-    page = write_site(report, out, errors=fig_errors)
+    import jinja2
+
+    from ..errors import ConfigError
+    from ..limits import clip, cut
+
+    try:
+        page = write_site(report, out, errors=fig_errors)
+    except (jinja2.UndefinedError, KeyError, TypeError) as exc:  # a tampered report the schema let through
+        raise ConfigError(f"report file {clip(args.report)}: a value the page needs is missing or has the wrong "
+                          f"type ({cut(str(exc), 160)}); no file was written") from None
     for key, msg in fig_errors.items():
         print(f"  figure {key} could not be drawn: {msg}")
     print(f"wrote {page}")

@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import ConfigError
 from ..io import dumps, read_json
 from ..ledger.claims import replayers
-from ..limits import clip, did_you_mean
+from ..limits import clip, cut, did_you_mean
 
 NAME = "replay"
 HELP = "re-run a saved counterexample / case (JSON with a 'kind') and print its classification"
@@ -36,7 +38,13 @@ def run(args: argparse.Namespace) -> int:
     if kind not in table:
         raise ConfigError(f"unknown case kind {clip(kind)}{did_you_mean(kind, table)}; known: "
                           f"{', '.join(sorted(table)) or '(none)'}")
-    result = table[kind](case)
+    try:
+        with np.errstate(all="raise"):
+            result = table[kind](case)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, FloatingPointError) as exc:
+        # the case is untrusted input: a missing or retyped field is a bad case, one line, not a traceback
+        what = f"missing field {exc}" if isinstance(exc, KeyError) else f"{type(exc).__name__}: {exc}"
+        raise ConfigError(f"case file {clip(args.case)} is not a valid {kind!r} case ({cut(what, 160)})") from None
     if args.json:
         print(dumps(result, indent=1))
     else:

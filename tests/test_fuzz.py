@@ -1,0 +1,172 @@
+"""Fuzz properties of the input boundary (issue 25), with hypothesis: on any generated argv or scenario
+the command line never shows a traceback and exits 0, 2 or 3; a scenario document, valid or mutated,
+builds or raises the package's input error with one line; a case is replayed or refused with one line.
+
+The work itself (simulation, search, charts) is replaced by a stub that records it was reached: the
+property is about validation before any work. A short profile runs by default (40 examples each);
+``--thorough`` (or ``ATTSYNC_THOROUGH=1``) runs 2000 each.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import sys
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from attsync_verify.cli import main
+from attsync_verify.errors import AttsyncError
+
+THOROUGH = os.environ.get("ATTSYNC_THOROUGH") == "1" or "--thorough" in sys.argv
+FUZZ = settings(max_examples=2000 if THOROUGH else 40, deadline=None, derandomize=not THOROUGH, database=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+
+
+class _Reached(BaseException):
+    """The stubbed work was reached: the input passed validation."""
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    import attsync_verify.cli.certify as ccert
+    import attsync_verify.cli.check as ccheck
+    import attsync_verify.cli.search as csearch
+    import attsync_verify.cli.simulate as csim
+    import attsync_verify.cli.stability as cstab
+
+    def stop(*a, **k):
+        raise _Reached
+
+    for mod, name in ((csim, "simulate"), (csearch, "run_search"), (csearch, "run_optimize"),
+                      (cstab, "stability_summary"), (ccert, "certify"), (ccheck, "run_claims")):
+        monkeypatch.setattr(mod, name, stop)
+
+
+NUMBERS = st.one_of(st.sampled_from(["0", "-1", "nan", "inf", "-inf", "1e400", "5e-324", "1e308", "-0.0", "x", "",
+                                     "9" * 40, "1.5", "0.25", "1", "0.01", "2"]),
+                    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                    st.integers(min_value=-(10**30), max_value=10**30).map(str))
+OPTIONS = {"simulate": ["--t-end", "--dt", "--sample-dt", "--memory-limit"],
+           "search": ["--samples", "--seed", "--t-end", "--dt", "--sample-dt", "--batch-size", "--window",
+                      "--workers", "--generations", "--alpha", "--delays", "--memory-limit", "--graphs"],
+           "certify": ["--w-max"], "stability": ["--delays", "--equilibrium"], "check": ["--budget", "--seed"]}
+BASE = {"simulate": ["--preset", "paper-sim1"], "search": ["--graphs", "ring:5", "--samples", "4"],
+        "certify": ["--preset", "paper-sim1"], "stability": ["--preset", "paper-sim1"], "check": ["lemma1"]}
+
+
+@st.composite
+def argvs(draw):
+    cmd = draw(st.sampled_from(sorted(OPTIONS)))
+    argv = [cmd] + BASE[cmd]
+    for opt in draw(st.lists(st.sampled_from(OPTIONS[cmd]), max_size=3, unique=True)):
+        argv += [opt, draw(NUMBERS) if opt != "--graphs" else draw(TOPOLOGIES)]
+    if draw(st.booleans()):
+        argv.append(draw(st.sampled_from(["--t-ned", "--yes", "--json", "-x", "--preset"])))
+    return argv
+
+
+TOPOLOGIES = st.one_of(
+    st.builds(lambda k, n: f"{k}:{n}", st.sampled_from(["ring", "path", "star", "complete", "wheel", "rng"]),
+              st.one_of(st.integers(min_value=-5, max_value=10**25), st.text(max_size=5))),
+    st.builds(lambda n, c: f"random:{n}:{c}", st.integers(min_value=-1, max_value=10**12),
+              st.integers(min_value=-1, max_value=10**12)),
+    st.text(max_size=12))
+
+
+def _run(argv):
+    err = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            code = main(argv)
+    except _Reached:
+        return "reached", ""
+    return code, err.getvalue()
+
+
+@FUZZ
+@given(argv=argvs())
+def test_the_cli_never_shows_a_traceback_on_generated_argv(no_work, tmp_path, argv):
+    if argv[0] == "search":
+        argv = argv + ["--out", str(tmp_path / "s")]
+    code, err = _run(argv)
+    assert code in ("reached", 0, 2, 3), (argv, err[-600:])
+    assert "Traceback" not in err and "internal error" not in err, (argv, err[-600:])
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1, (argv, err)
+
+
+SCALARS = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(min_value=-(2**70), max_value=2**70),
+                    st.booleans(), st.text(max_size=6), st.just([]), st.just({}))
+VALUES = st.recursive(SCALARS, lambda inner: st.lists(inner, max_size=4), max_leaves=12)
+FIELDS = {"network": ["topology", "edges", "topolgy"], "bodies": ["inertia"], "gains": ["k_v", "k_P", "P", "K_D"],
+          "delay": ["T"], "initial": ["rotation_vectors", "seed", "max_angle_deg", "omega", "history"],
+          "integration": ["dt", "t_end", "sample_dt"], "verify": ["delays", "starts", "distribution", "cone_deg"],
+          "netwrk": ["x"]}
+
+
+@st.composite
+def scenario_documents(draw):
+    doc: dict = {"network": {"topology": draw(st.sampled_from(["ring:5", "paper-tree", "wheel:6"]))}}
+    for _ in range(draw(st.integers(min_value=0, max_value=4))):
+        sec = draw(st.sampled_from(sorted(FIELDS)))
+        key = draw(st.sampled_from(FIELDS[sec]))
+        table = doc.setdefault(sec, {})
+        if isinstance(table, dict):
+            table[key] = draw(VALUES)
+    if draw(st.booleans()):
+        doc[draw(st.sampled_from(sorted(FIELDS)))] = draw(VALUES)  # a section replaced by a value
+    return doc
+
+
+@FUZZ
+@given(doc=scenario_documents())
+def test_a_scenario_document_builds_or_is_one_line_input_error(doc):
+    import warnings
+
+    from attsync_verify.cli.simulate import preflight
+    from attsync_verify.sim.scenario import scenario_from_dict
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no raw numpy warning may reach the user
+        try:
+            sc = scenario_from_dict(doc)
+            preflight(sc, error_estimate=False, functional=False, json=False, memory_limit=None)
+        except AttsyncError as exc:
+            assert "\n" not in str(exc) or len(" ".join(str(exc).split())) < 2000
+
+
+CASE_FIELDS = st.dictionaries(st.sampled_from(["kind", "graph", "dt", "t_end", "sample_dt", "history", "system",
+                                               "init", "expected", "delay", "R0", "w0", "schema_version"]),
+                              VALUES, max_size=6)
+
+
+@FUZZ
+@given(case=CASE_FIELDS, kind=st.sampled_from(["search-case", "x", "equilibrium"]))
+def test_a_tampered_case_is_replayed_or_refused_with_one_line(tmp_path, case, kind):
+    import json
+
+    from attsync_verify.ledger.claims import replayers
+
+    kinds = sorted(replayers())
+    case = {**case, "kind": kind if kind in kinds or kind == "x" else kinds[0]}
+    p = tmp_path / "case.json"
+    p.write_text(json.dumps(case, allow_nan=False, default=str) if _finite(case) else '{"kind": 1}')
+    code, err = _run(["replay", str(p)])
+    assert code in (0, 2, 3), err[-600:]
+    assert "Traceback" not in err and "internal error" not in err, err[-600:]
+
+
+def _finite(x) -> bool:
+    import math
+
+    if isinstance(x, float):
+        return math.isfinite(x)
+    if isinstance(x, list):
+        return all(_finite(v) for v in x)
+    if isinstance(x, dict):
+        return all(_finite(v) for v in x.values())
+    return True
