@@ -187,3 +187,25 @@ def test_a_tampered_case_is_one_line(tmp_path, capsys, case):
     p.write_text(json.dumps(case))
     err = _one_line_exit_2(capsys, ["replay", str(p)])
     assert "not a valid 'search-case' case" in err or "did you mean 'search-case'?" in err, err
+
+
+def test_a_full_disk_is_one_line_exit_1_and_the_old_file_is_intact(tmp_path, capsys, monkeypatch):
+    import errno
+
+    import attsync_verify.io as aio
+
+    out = tmp_path / "r.json"
+    out.write_text("old")
+    real = aio.os.fsync
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(aio.os, "fsync", full)
+    try:
+        code = main(["stability", "--preset", "paper-sim1", "--delays", "1", "--json", str(out)])
+    finally:
+        monkeypatch.setattr(aio.os, "fsync", real)
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and len(err.splitlines()) == 1 and "No space left" in err, err
+    assert out.read_text() == "old" and not list(tmp_path.glob("*.tmp"))

@@ -98,7 +98,15 @@ def main(argv: list[str] | None = None) -> int:
         print("attsync-verify: interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # internal error: keep the traceback for a bug report
+        import errno
         import traceback
+
+        if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG):
+            # the disk or the filesystem refused an output: one line, exit 1 (outputs are written
+            # atomically, so what was there before is intact)
+            print(f"attsync-verify: error: cannot write {exc.filename or 'an output'}: {exc.strerror}",
+                  file=sys.stderr)
+            return 1
 
         traceback.print_exc()
         print(f"attsync-verify: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
