@@ -111,3 +111,95 @@ def test_ledger_finding_W_per_link_and_its_mutants():
     assert res.verdict == "proved" and res.source == "finding"
     for m in claim.mutants:
         assert claim.check(budget, **{k: ev[k] for k in claim.requires}, **m.variant).verdict in m.expect, m.name
+
+
+def test_per_link_series_reduces_to_the_uniform_functional():
+    """With one delay the per-link W and dW/dt are the uniform functional's (independent code: the uniform
+    series takes the simulator's window integral, the per-link one its own quadrature)."""
+    from attsync_verify.analysis.functional import functional_series
+    from attsync_verify.analysis.functional_per_link import per_link_series
+    from attsync_verify.core import so3
+    from attsync_verify.core.system import PAPER_INERTIA, System
+    from attsync_verify.sim.simulate import simulate
+
+    s = System.build(named_topology("paper-tree"), inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D="theorem1",
+                     delay=0.5)
+    rng = np.random.default_rng(0)
+    R0, w0 = so3.exp(rng.normal(size=(1, 6, 3))), 0.3 * rng.normal(size=(1, 6, 3))
+    for hist, w in (("rest", np.zeros_like(w0)), ("constant-velocity", w0)):
+        fs = per_link_series(s, R0, w, history=hist, dt=0.05, t_end=3.0)
+        u = functional_series(simulate(s, R0, w, history=hist, dt=0.05, t_end=3.0, sample_dt=0.05, backend="numpy"))
+        assert np.abs(fs.W - u.W).max() <= 1e-5 * np.abs(u.W).max(), hist
+        assert np.abs(fs.dWdt - u.dWdt).max() <= 1e-4 * np.abs(u.dWdt).max(), hist
+        assert fs.margins()["fd"][0] < 2e-2 and fs.margins()["bound_gap"][0] <= 1e-9
+
+
+def test_per_link_series_W_decreases_and_the_bound_holds_on_an_asymmetric_path():
+    from attsync_verify.analysis.functional_per_link import per_link_series
+    from attsync_verify.core import so3
+    from attsync_verify.core.system import PAPER_INERTIA, System
+
+    s = System.build(named_topology("path:3"), inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D=35.0,
+                     delay=[[0, 0.5, 0], [1.5, 0, 1.0], [0, 1.0, 0]])
+    R0 = so3.exp(np.array([[[0.0, 0.0, 0.8], [0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]]))
+    fs = per_link_series(s, R0, 0.2 * np.ones((1, 3, 3)), history="constant-velocity", dt=0.05, t_end=6.0)
+    m = fs.margins()
+    assert m["increase"][0] < 0 and m["dWdt"][0] < 0 and m["bound_gap"][0] < 0
+    # c_i dropped from the bound: the bound no longer holds
+    fs0 = per_link_series(s, R0, 0.2 * np.ones((1, 3, 3)), history="constant-velocity", dt=0.05, t_end=6.0,
+                          rule=np.zeros(3))
+    assert fs0.margins()["bound_gap"][0] > 0
+    with pytest.raises(ConfigError, match="divide every delay"):
+        per_link_series(s, R0, np.zeros((1, 3, 3)), dt=0.3, t_end=1.2)
+
+
+@pytest.fixture(scope="module")
+def per_link_evidence():
+    from attsync_verify.ledger.checks import delays
+    from attsync_verify.ledger.evidence import gather, registry
+    from attsync_verify.report.config import resolve_config
+
+    budget = resolve_config(level="quick", seed=0, jobs=1).budget()
+    names = sorted({k for c in delays.CLAIMS[1:] for k in c.requires})
+    return budget, gather(names, budget, registry())
+
+
+EXPECTED = {"delays.uniform_rule_tmax": "holds-on-samples", "delays.per_link_rule": "holds-on-samples",
+            "delays.asymmetric": "holds-on-samples", "delays.average_not_enough": "holds-on-samples"}
+
+
+def test_ledger_per_link_findings_their_mutants_and_replays(per_link_evidence):
+    from attsync_verify.ledger.checks import delays
+    from attsync_verify.ledger.claims import all_claims, annotate_sampled
+
+    budget, ev = per_link_evidence
+    ids = [c.id for c in all_claims()]
+    for claim in delays.CLAIMS[1:]:
+        assert claim.id in ids and claim.source == "finding"
+        kw = {k: ev[k] for k in claim.requires}
+        res = annotate_sampled(claim.check(budget, **kw), claim)
+        assert res.verdict == EXPECTED[claim.id], (claim.id, res.message)
+        assert res.details["sampling"]["kind"] == "mixed" and res.samples == res.details["sampling"]["N"]
+        for m in claim.mutants:
+            bad = claim.check(budget, **kw, **m.variant)
+            assert bad.verdict in m.expect, (claim.id, m.name, bad.message)
+            if bad.verdict == "violated":
+                case = json.loads(json.dumps(bad.counterexample))
+                out = claim.replayers[case["kind"]](case)
+                assert out.get("locally_stable") is False or out["bound_gap"] > 0, (claim.id, m.name, out)
+
+
+def test_per_link_numbers(per_link_evidence):
+    """What the findings measure: the K_D the per-link rule saves against T_max (43-75 % on the quick
+    systems), the mean-delay rule below c_i on every sampled system, and no local failure of any rule but
+    K_D = 0."""
+    from attsync_verify.ledger.checks import delays
+
+    budget, ev = per_link_evidence
+    local = ev["per_link_local"]
+    r = delays.check_uniform_rule_tmax(budget, per_link_local=local, per_link_runs=ev["per_link_runs"])
+    assert 0.4 < r.details["saved_fraction"]["min"] <= r.details["saved_fraction"]["max"] <= 0.75
+    tree = local.rows[0]
+    assert tree.rules["per_link"] == (40.0, 55.0, 5.0, 30.0, 60.0, 40.0)
+    assert all(row.abscissa[k] < 0 for row in local.rows for k in ("tmax", "per_link", "mean", "receiver", "sender"))
+    assert tree.abscissa["zero"] > tree.error["zero"] > 0
