@@ -8,6 +8,8 @@ step (0.5 s), so every breakpoint of the solution (sums of delays) is a segment 
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -266,15 +268,22 @@ def test_simulate_reads_per_link_delays(tmp_path, capsys, delay, code, words):
         assert words in err and len(err.strip().splitlines()) == 1, err
 
 
-@pytest.mark.parametrize("command", [["report", "--scenario"], ["simulate", "--functional", "--config"]])
-def test_commands_without_per_link_support_refuse_before_work(tmp_path, capsys, command):
-    """stability and certify take per-link delays (tests/test_per_link_stability.py, tests/test_per_link_rules.py);
-    the scenario report does not yet, and says so before any work."""
+def test_simulate_functional_takes_per_link_delays(tmp_path, capsys):
+    """stability, certify, the scenario report (tests/test_per_link_stability.py, tests/test_per_link_rules.py,
+    tests/test_per_link_scenario.py) and simulate --functional take per-link delays: V and W with one window per
+    ordered pair; a step the per-pair windows cannot take is refused in one line before any work."""
     from attsync_verify.cli import main
 
     f = tmp_path / "s.toml"
     f.write_text(_FILE.format(delay="T = 1.0\nlinks = [[1, 2, 0.5]]"))
-    assert main(command + [str(f)] + (["--out", str(tmp_path / "r")] if command[0] == "report" else [])) == 2
-    assert not (tmp_path / "r").exists()
+    out = tmp_path / "s.json"
+    assert main(["simulate", "--functional", "--config", str(f), "--json", str(out)]) == 0
+    rec = json.loads(out.read_text())
+    assert len(rec["W"]) == len(rec["t"]) and rec["functional_summary"]["note"].startswith("per-link delays")
+    assert rec["functional_summary"]["max_dWdt_t_gt_0"] <= 1e-9
+    capsys.readouterr()
+    f.write_text(_FILE.format(delay="T = 1.0\nlinks = [[1, 2, 0.15]]"))     # 3 and 20 steps: common divisor 1
+    assert main(["simulate", "--functional", "--config", str(f), "--json", str(tmp_path / "t.json")]) == 2
+    assert not (tmp_path / "t.json").exists()
     err = capsys.readouterr().err
-    assert "per-link delays" in err and len(err.strip().splitlines()) == 1, err
+    assert "common divisor" in err and len(err.strip().splitlines()) == 1, err

@@ -29,6 +29,7 @@ bound ``F(p) - gap(p)``, rigorous for a convex problem. Trees: ``u(i, l) = h(dis
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -251,6 +252,9 @@ def initial_W(system: System, R0: ArrayLike, w0: ArrayLike, history: Any = "rest
     windows = [(system.delay, net.degrees.astype(float))] if system.link_delays is None else \
         [(tau, np.bincount(net.dst[system.link_delays == tau], minlength=net.n).astype(float))
          for tau in sorted({float(t) for t in system.link_delays})]
+    if system.link_delays is not None and isinstance(history, Mapping) and set(history) == {"type"} and \
+            history["type"] in ("rest", "constant-velocity"):
+        history = str(history["type"])   # a description that names only a built-in history is that history
     if system.link_delays is not None and not isinstance(history, str):
         raise ConfigError("W(0) with per-link delays takes the history 'rest' or 'constant-velocity' (its windows "
                           "[-T_ij, 0] differ per link); got a history description")

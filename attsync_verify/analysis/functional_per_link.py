@@ -23,6 +23,7 @@ compared by central differences.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,7 +37,7 @@ from ..sim.quadrature import cumulative_integral
 from ..sim.simulate import simulate
 from .functional import history_samples
 
-__all__ = ["PerLinkSeries", "per_link_series"]
+__all__ = ["PerLinkSeries", "per_link_series", "per_link_series_of", "check_per_link_series"]
 
 FloatArray = NDArray[np.float64]
 
@@ -46,12 +47,21 @@ class PerLinkSeries:
     """W, dW/dt and the per-link bound along a batch of runs: arrays of shape ``(B, S)``."""
 
     t: FloatArray
+    kinetic: FloatArray      # 1/2 sum w_i^T H_i w_i
+    potential: FloatArray    # (k_P/2) sum_p phi(R_j^T R_i)
+    delay_term: FloatArray   # (k_v/2) sum_p J_p
+    dV_kv: FloatArray        # -(k_v/2) sum_p |e_p|^2
+    dV_damping: FloatArray   # -sum_i w_i^T (K_D,i + P_i) w_i
+    dV_X: FloatArray         # k_P sum_p X_p
+    balance: FloatArray      # V(t) + int_0^t [(k_v/2) sum|e_p|^2 + sum w^T P w + sum w^T (K_D - c_i I) w] - V(0)
+    V: FloatArray            # kinetic + potential + (k_v/2) sum_p J_p (the per-link V)
+    dVdt: FloatArray         # -(k_v/2) sum_p |e_p|^2 - sum_i w_i^T (K_D,i + P_i) w_i + k_P sum_p X_p
     W: FloatArray            # measured from the states and the per-pair window integrals
     dWdt: FloatArray         # the closed-loop formula
     bound: FloatArray        # -(k_v/2) sum|e_p|^2 - sum w_i^T (K_D,i + P_i - c_i I) w_i
     wsq: FloatArray          # |w_i|^2 per body, shape (B, S, n): the bound with another c is bound + wsq @ (c' - c)
     rule: FloatArray         # c_i per body, shape (n,)
-    scale: FloatArray        # W(0) + max kinetic + 1 per run, shape (B,)
+    scale: FloatArray        # V(0) + max kinetic + 1 per run, shape (B,) (as the uniform series)
     fd_mismatch: FloatArray  # max |central difference of W - dW/dt| per run, shape (B,)
 
     def margins(self) -> dict[str, FloatArray]:
@@ -95,7 +105,8 @@ def per_link_series(system: System, R0: ArrayLike, w0: ArrayLike, *, history: st
     Examples
     --------
     >>> from attsync_verify.core.network import named_topology
-    >>> s = System.build(named_topology("path:3"), inertia=1.0, k_v=5.0, k_P=20.0, P=5.0, K_D=35.0,
+    >>> from attsync_verify.core.system import PAPER_INERTIA
+    >>> s = System.build(named_topology("path:3"), inertia=PAPER_INERTIA, k_v=5.0, k_P=20.0, P=5.0, K_D=35.0,
     ...                  delay=[[0, 0.5, 0], [1.5, 0, 1.0], [0, 1.0, 0]])
     >>> R0 = so3.exp(np.array([[[0.0, 0.0, 0.8], [0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]]))
     >>> fs = per_link_series(s, R0, np.zeros((1, 3, 3)), dt=0.05, t_end=4.0)
@@ -106,19 +117,56 @@ def per_link_series(system: System, R0: ArrayLike, w0: ArrayLike, *, history: st
     w0 = np.broadcast_to(np.asarray(w0, dtype=float), R0.shape[:-1]).copy()
     if R0.ndim != 4:
         raise ConfigError(f"R0 must have shape (B, n, 3, 3), got {R0.shape}")
-    h = float(dt)
+    _steps(system, float(dt))
+    traj = simulate(system, R0, w0, history=history, dt=float(dt), t_end=t_end, sample_dt=float(dt), backend="numpy")
+    return per_link_series_of(traj, [history] * R0.shape[0], rule=rule)
+
+
+def check_per_link_series(system: System, dt: float, history: object) -> None:
+    """Raise ConfigError (one line, before any work) unless :func:`per_link_series` can take ``system`` at the
+    step ``dt`` with ``history``: every delay at least two steps, their common divisor too, and the history
+    "rest" or "constant-velocity"."""
+    _steps(system, float(dt))
+    if not isinstance(history, str) or history not in ("rest", "constant-velocity"):
+        raise ConfigError("the per-link functional takes the history 'rest' or 'constant-velocity' (its windows "
+                          "[-T_ij, 0] differ per link)")
+
+
+def _steps(system: System, h: float) -> tuple[NDArray[np.int64], int]:
     T = system.pair_delays
     steps = np.rint(T / h).astype(np.int64)
     if np.any(steps < 2) or np.any(np.abs(steps * h - T) > 1e-9 * T):
         raise ConfigError(f"the step {h!r} must divide every delay (at least twice)")
-    M = int(steps.max())
     seg = int(np.gcd.reduce(steps))
     if seg < 2:
-        raise ConfigError("the delays' common step must be at least two steps (refine dt)")
-    traj = simulate(system, R0, w0, history=history, dt=h, t_end=t_end, sample_dt=h, backend="numpy")
-    R, w = np.asarray(traj.R), np.asarray(traj.w)            # (B, S, n, 3, 3), (B, S, n, 3)
-    B, S = R.shape[:2]
+        raise ConfigError(f"the delays' common divisor must be at least two steps of {h!r} (refine dt)")
+    return steps, seg
+
+
+def per_link_series_of(traj: Any, histories: Sequence[str], *, rule: ArrayLike | None = None) -> PerLinkSeries:
+    """:func:`per_link_series` of a batched trajectory ``(B,)`` sampled at every step (one system, its
+    per-link or one delay), with one history ("rest" or "constant-velocity") per run.
+
+    Parameters
+    ----------
+    traj : Trajectory, batch shape (B,)
+    histories : sequence of str, one per run
+    rule : array_like, shape (n,), optional
+
+    Returns
+    -------
+    PerLinkSeries
+    """
+    system = traj.systems.reshape(-1)[0]
     t = np.asarray(traj.t, dtype=float)
+    h = float(t[1] - t[0])
+    T = system.pair_delays
+    steps, seg = _steps(system, h)
+    M = int(steps.max())
+    R, w = np.asarray(traj.R), np.asarray(traj.w)            # (B, S, n, 3, 3), (B, S, n, 3)
+    if R.ndim != 5:
+        raise ConfigError("per_link_series_of takes a trajectory with one batch axis")
+    B, S = R.shape[:2]
     net = system.network
     src, dst = net.src, net.dst
     g = system.gains
@@ -128,7 +176,7 @@ def per_link_series(system: System, R0: ArrayLike, w0: ArrayLike, *, history: st
     Rx = np.empty((B, M + S) + R.shape[2:])
     wx = np.empty((B, M + S) + w.shape[2:])
     for b in range(B):
-        hR, hw = history_samples(history, R0[b], w0[b], system.delay, h)
+        hR, hw = history_samples(histories[b], R[b, 0], w[b, 0], system.delay, h)
         Rx[b, :M], wx[b, :M] = hR[:-1], hw[:-1]
     Rx[:, M:], wx[:, M:] = R, w
     k = np.arange(S)
@@ -148,19 +196,27 @@ def per_link_series(system: System, R0: ArrayLike, w0: ArrayLike, *, history: st
     Ri, Rj = R[:, :, src], R[:, :, dst]
     Rrel = np.swapaxes(Rj, -1, -2) @ Ri
     potential = 0.5 * g.k_P * so3.phi(Rrel).sum(-1)
-    W = kinetic + potential + (0.5 * g.k_v * J + 0.5 * g.k_P * Q).sum(-1)
+    V = kinetic + potential + 0.5 * g.k_v * J.sum(-1)
+    W = V + 0.5 * g.k_P * Q.sum(-1)
 
     wi = w[:, :, src]
     e = wi - np.einsum("bspij,bspj->bspi", np.swapaxes(Ri, -1, -2) @ Rd, wd)
     ekv = 0.5 * g.k_v * np.sum(e * e, axis=(-1, -2))
     X = np.einsum("...i,...i->...", wi, so3.skew_vee(Rrel) - so3.skew_vee(np.swapaxes(Rd, -1, -2) @ Ri))
     wj2 = np.sum(w[:, :, dst] ** 2, -1)
-    dWdt = -ekv - _quad(w, G, w).sum(-1) + g.k_P * X.sum(-1) + 0.5 * g.k_P * (T * wj2 - J).sum(-1)
+    damping = -_quad(w, G, w).sum(-1)
+    dVdt = -ekv + damping + g.k_P * X.sum(-1)
+    dWdt = dVdt + 0.5 * g.k_P * (T * wj2 - J).sum(-1)
     bound = -ekv - _quad(w, G - c[:, None, None] * np.eye(3), w).sum(-1)
 
-    scale = W[:, 0] + kinetic.max(-1) + 1.0
+    D = g.K_D - c[:, None, None] * np.eye(3)
+    f = ekv + _quad(w, g.P, w).sum(-1) + _quad(w, D, w).sum(-1)
+    balance = V + cumulative_integral(f, h, seg, axis=1) - V[:, :1]
+    scale = V[:, 0] + np.max(np.where(np.isfinite(kinetic), kinetic, -np.inf), axis=-1, initial=0.0) + 1.0
     fd = np.abs((W[:, 2:] - W[:, :-2]) / (2 * h) - dWdt[:, 1:-1]).max(-1) if S > 2 else np.zeros(B)
-    return PerLinkSeries(t=t, W=W, dWdt=dWdt, bound=bound, wsq=np.sum(w * w, -1), rule=c, scale=scale, fd_mismatch=fd)
+    return PerLinkSeries(t=t, kinetic=kinetic, potential=potential, delay_term=0.5 * g.k_v * J.sum(-1), dV_kv=-ekv,
+                         dV_damping=damping, dV_X=g.k_P * X.sum(-1), balance=balance, V=V, dVdt=dVdt, W=W,
+                         dWdt=dWdt, bound=bound, wsq=np.sum(w * w, -1), rule=c, scale=scale, fd_mismatch=fd)
 
 
 def describe_series(fs: PerLinkSeries) -> dict[str, Any]:

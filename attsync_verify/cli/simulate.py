@@ -9,7 +9,6 @@ import warnings
 import numpy as np
 
 from ..core import so3
-from ..core.system import require_uniform_delay
 from ..errors import ConfigError, StiffnessWarning
 from ..io import check_writable, dumps, output_kind, write_atomic
 from ..sim.presets import Scenario
@@ -56,8 +55,10 @@ def preflight(scenario: Scenario, *, error_estimate: bool, functional: bool, jso
     (:func:`~attsync_verify.analysis.functional.functional_bytes`).
     """
     system = scenario.system
-    if functional:  # before any work: the functional's series take one delay (per-link W along runs: not yet)
-        require_uniform_delay(system, "--functional (the series of V and W)")
+    if functional and system.link_delays is not None:  # before any work: what the per-link series can take
+        from ..analysis.functional_per_link import check_per_link_series
+
+        check_per_link_series(system, scenario.dt, scenario.history)
     n, E = system.n, system.network.n_edges
     m, N, _, S = step_counts(system.delay, scenario.dt, scenario.t_end, scenario.sample_dt)
     tab = 0 if scenario.history == "rest" else 1

@@ -109,10 +109,16 @@ class LinearCase:
     P: Any
     K_D: Any
     delay: float
+    link_delays: Any = None   # per-link delays: [[i, j, T_ij], ...] (1-based, every ordered pair); absent: one delay
 
     def system(self) -> System:
+        delay: Any = self.delay
+        if self.link_delays is not None:
+            delay = np.zeros((int(self.n), int(self.n)))
+            for i, j, T in self.link_delays:
+                delay[int(i) - 1, int(j) - 1] = float(T)
         return System.build(network_from(self.edges, n=int(self.n)), inertia=self.inertia, k_v=self.k_v,
-                            k_P=self.k_P, P=self.P, K_D=self.K_D, delay=self.delay)
+                            k_P=self.k_P, P=self.P, K_D=self.K_D, delay=delay)
 
 
 def linear_case(system: System, *, claim: str, model: LinearModel = PAPER_MODEL) -> dict:
@@ -120,6 +126,10 @@ def linear_case(system: System, *, claim: str, model: LinearModel = PAPER_MODEL)
     out = {"kind": LINEAR_KIND, "claim": claim, **asdict(LinearCase(
         edges=system.network.edge_labels(), n=system.n, inertia=system.inertia.tolist(), k_v=system.gains.k_v,
         k_P=system.gains.k_P, P=system.gains.P.tolist(), K_D=system.gains.K_D.tolist(), delay=system.delay))}
+    if system.link_delays is None:
+        del out["link_delays"]   # one delay: the case as before per-link delays existed
+    else:
+        out["link_delays"] = system.describe()["link_delays"]
     if not model.is_paper:
         out["linear_model"] = model.as_json()
     return out
@@ -127,7 +137,8 @@ def linear_case(system: System, *, claim: str, model: LinearModel = PAPER_MODEL)
 
 def _case(case: dict) -> tuple[System, LinearModel]:
     try:
-        fields_ = {f.name: case[f.name] for f in fields(LinearCase)}
+        fields_ = {f.name: case[f.name] for f in fields(LinearCase) if f.name != "link_delays"}
+        fields_["link_delays"] = case.get("link_delays")
     except KeyError as exc:
         raise ConfigError(f"stability case is missing the field {exc.args[0]!r}") from None
     try:

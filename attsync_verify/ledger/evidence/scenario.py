@@ -50,10 +50,11 @@ from numpy.typing import NDArray
 from ...analysis.certificates import Certification, certify
 from ...analysis.equilibria import ring_order
 from ...analysis.functional import functional_series
+from ...analysis.functional_per_link import per_link_series_of
 from ...analysis.stability_chart import DEFAULT_DELAYS, stability_summary
 from ...analysis.theorem2 import DEFAULT_CRITERIA, pair_margins
 from ...core.metrics import edge_angles
-from ...core.system import meets_theorem1, require_uniform_delay, theorem1_margin
+from ...core.system import meets_theorem1, per_link_rule, theorem1_margin
 from ...errors import ConfigError
 from ...sim.presets import Scenario
 from ...sim.scenario import VerifySpec
@@ -144,6 +145,11 @@ class Conditions:
     ``W_c_uniform``); the current ``K_D``'s scale where it has one of the two shapes (``K_D_c_degree`` /
     ``K_D_c_uniform``, else None); Theorem 2's assumption at t = 0 (``initial_assumption_margin``,
     ``initial_assumption_holds``, ``initial_max_pair_angle_deg``) and the largest initial edge angle.
+
+    With per-link delays (``link_delays``: ``(i, j, T_ij)``, 1-based, body i receiving body j's data ``T_ij``
+    late), ``delay`` is the largest one: ``theorem1_*`` are Theorem 1's rule at ``T_max`` (sufficient:
+    ``delays.uniform_rule_tmax``), and the W rule is the per-link one, ``K_D,i + P_i >= c_i I`` with
+    ``rule_required`` = ``c_i`` (:func:`~attsync_verify.core.system.per_link_rule`, ``delays.per_link_rule``).
     """
 
     n: int
@@ -179,13 +185,23 @@ class Conditions:
     initial_max_pair_angle_deg: float
     initial_max_edge_angle_deg: float
     theorem: str
+    rule_required: tuple[float, ...] | None = None
+    link_delays: tuple[tuple[int, int, float], ...] | None = None
 
     def W_c_at(self, delay: float) -> float:
-        """The W rule's smallest ``c`` (``K_D,i = c |N_i| I``) at another delay."""
+        """The W rule's smallest ``c`` (``K_D,i = c |N_i| I``) at another delay (with per-link delays: the
+        largest delay, every delay scaled by one factor, as the chart does)."""
+        if self.rule_required is not None:
+            f = delay / self.delay
+            return max(0.0, max((f * r - p) / d for r, p, d in
+                                zip(self.rule_required, self.P_min_eig, self.degrees, strict=True)))
         return max(0.0, max(delay * self.k_P - p / d for p, d in zip(self.P_min_eig, self.degrees, strict=True)))
 
     def as_dict(self) -> dict:
-        return as_json(self)
+        out = as_json(self)
+        if self.link_delays is None:  # one delay: the record as before per-link delays existed
+            del out["rule_required"], out["link_delays"]
+        return out
 
 
 def _scale_of(K_D: np.ndarray, weights: np.ndarray) -> float | None:
@@ -203,7 +219,9 @@ def conditions(scenario: Scenario) -> Conditions:
     eye = np.eye(3)
     kd_min = np.linalg.eigvalsh(g.K_D)[:, 0]
     p_min = np.linalg.eigvalsh(g.P)[:, 0]
-    w_margin = np.linalg.eigvalsh(g.K_D + g.P - (T * g.k_P * deg)[:, None, None] * eye)[:, 0]
+    per_link = system.link_delays is not None
+    need = per_link_rule(system) if per_link else T * g.k_P * deg
+    w_margin = np.linalg.eigvalsh(g.K_D + g.P - need[:, None, None] * eye)[:, 0]
     scale = g.k_P * T * max(1.0, float(deg.max()))
     t1 = theorem1_margin(system)
     M = pair_margins(scenario.R0)
@@ -221,13 +239,18 @@ def conditions(scenario: Scenario) -> Conditions:
         W_margin=tuple(w_margin.tolist()), W_margin_min=float(w_margin.min()),
         W_worst_body=int(np.argmin(w_margin)) + 1, W_rule_met=bool(np.all(w_margin >= -1e-12 * scale)),
         theorem1_c_degree=T * g.k_P, theorem1_c_uniform=T * g.k_P * float(deg.max()),
-        W_c_degree=max(0.0, float(np.max(T * g.k_P - p_min / deg))),
-        W_c_uniform=max(0.0, float(np.max(T * g.k_P * deg - p_min))),
+        W_c_degree=max(0.0, float(np.max((need - p_min) / deg))) if per_link else
+        max(0.0, float(np.max(T * g.k_P - p_min / deg))),
+        W_c_uniform=max(0.0, float(np.max(need - p_min))) if per_link else
+        max(0.0, float(np.max(T * g.k_P * deg - p_min))),
         K_D_c_degree=_scale_of(g.K_D, deg), K_D_c_uniform=_scale_of(g.K_D, np.ones(system.n)),
         initial_assumption_margin=m0, initial_assumption_holds=bool(m0 > 0),
         initial_max_pair_angle_deg=float(np.degrees(np.arccos(np.clip(m0 / 2.0, -1.0, 1.0)))),
         initial_max_edge_angle_deg=float(angles0.max()),
-        theorem="Theorem 1" if net.is_tree else "Theorem 2")
+        theorem="Theorem 1" if net.is_tree else "Theorem 2",
+        rule_required=tuple(need.tolist()) if per_link else None,
+        link_delays=tuple((int(i) + 1, int(j) + 1, float(x)) for i, j, x in
+                          zip(net.src, net.dst, system.pair_delays, strict=True)) if per_link else None)
 
 
 # ----------------------------------------------------------------------------- local stability
@@ -357,12 +380,22 @@ def work_estimate(scenario: Scenario, spec: VerifySpec) -> int:
 
 def validate_for_report(scenario: Scenario, spec: VerifySpec) -> None:
     """What a scenario report needs beyond a valid scenario; raises ConfigError (one line)
-    before any work: W needs at least two samples per delay, and the runs must fit in memory.
-    Per-link delays are refused here until the report's analyses (stability, W, certificate) take them."""
-    require_uniform_delay(scenario.system, "the scenario report")
-    m = int(round(scenario.system.delay / scenario.dt))
+    before any work: W needs at least two samples per delay, and the runs must fit in memory. With per-link
+    delays every delay needs two samples, and so does their common divisor (W's integrals break there);
+    the histories must be "rest" or "constant-velocity"."""
+    system = scenario.system
+    if system.link_delays is not None:
+        steps = np.rint(system.pair_delays / scenario.dt).astype(np.int64)
+        small = float(system.pair_delays.min())
+        if steps.min() < 2 or int(np.gcd.reduce(steps)) < 2:
+            raise ConfigError(f"[integration] dt = {scenario.dt:g} must be at most half the smallest delay "
+                              f"({small / 2:g}) and half of the delays' common divisor, for the per-link W")
+        if not isinstance(scenario.history, str) or scenario.history not in ("rest", "constant-velocity"):
+            raise ConfigError("with per-link delays the scenario report takes the history \"rest\" or "
+                              "\"constant-velocity\"")
+    m = int(round(system.delay / scenario.dt))
     if m < 2:
-        raise ConfigError(f"[integration] dt = {scenario.dt:g} must be at most T/2 = {scenario.system.delay / 2:g} "
+        raise ConfigError(f"[integration] dt = {scenario.dt:g} must be at most T/2 = {system.delay / 2:g} "
                           "for the functional W (its integrals need two samples per delay)")
     need = work_estimate(scenario, spec)
     if need > MEMORY_LIMIT:
@@ -418,7 +451,10 @@ def compute_runs(budget: Budget, progress: Callable[[float], None], *, scenario_
                       histories=({"type": sc.history},) * B, kinds=(sc.history,) * B, dt=sc.dt, t_end=sc.t_end)
         traj = simulate(list(group.systems), group.R0, group.w0, history=list(group.history_args()), dt=sc.dt,
                         t_end=sc.t_end, sample_dt=sc.dt)
-        fs = functional_series(traj, list(group.history_args()))
+        if system.link_delays is None:
+            fs: Any = functional_series(traj, list(group.history_args()))
+        else:   # the per-link V, W and their closed-loop derivatives (analysis.functional_per_link)
+            fs = per_link_series_of(traj, [sc.history] * B)
         _freeze_arrays(traj, fs)
         for b in range(B):
             rows.append(scenario_run(labels[lo + b], lo + b, group, b, traj, fs, is_cycle=is_cycle,
@@ -702,7 +738,8 @@ def compute_equilibria(_budget: Budget, progress: Callable[[float], None], *,
                        scenario_input: ScenarioInput, scenario_runs: ScenarioRuns) -> ScenarioEquilibria:
     system = scenario_input.scenario.system
     order = ring_order(system.network)
-    rows = tuple(twisted_rows(system, progress=lambda f: progress(0.5 * f)))
+    # twisted states are computed for one delay on every link (their Fourier blocks take one delay)
+    rows = tuple(twisted_rows(system, progress=lambda f: progress(0.5 * f))) if system.link_delays is None else ()
     settled = [SettledRun(r.index, r.label, r.R_final) for r in scenario_runs.runs if r.sync.settled_unsynchronized]
     reached = reached_equilibria(system, settled)
     classes = tuple(equilibrium_classes(system, reached, progress=lambda f: progress(0.5 + 0.5 * f)))
