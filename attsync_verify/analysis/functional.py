@@ -26,7 +26,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
-from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -511,21 +510,9 @@ def functional_record(scenario: Scenario, t_samples: ArrayLike | None = None) ->
     """
     from ..sim.simulate import simulate
 
-    per_link = scenario.system.link_delays is not None
-    if per_link:  # one window per ordered pair (analysis.functional_per_link), on a batch of one run
-        from .functional_per_link import check_per_link_series, per_link_series_of
-
-        check_per_link_series(scenario.system, scenario.dt, scenario.history)
-        traj = simulate(scenario.system, np.asarray(scenario.R0)[None], np.asarray(scenario.w0)[None],
-                        history=scenario.history, dt=scenario.dt, t_end=scenario.t_end, sample_dt=scenario.dt)
-        pl = per_link_series_of(traj, [str(scenario.history)])
-        # the one run's series, shaped as functional_series shapes an unbatched run
-        fs: Any = SimpleNamespace(**{f.name: getattr(pl, f.name) if f.name in ("t", "rule") else getattr(pl, f.name)[0]
-                                     for f in fields(pl)})
-    else:
-        traj = simulate(scenario.system, scenario.R0, scenario.w0, history=scenario.history, dt=scenario.dt,
-                        t_end=scenario.t_end, sample_dt=scenario.dt)
-        fs = functional_series(traj, scenario.history)
+    traj = simulate(scenario.system, scenario.R0, scenario.w0, history=scenario.history, dt=scenario.dt,
+                    t_end=scenario.t_end, sample_dt=scenario.dt)
+    fs = functional_series(traj, scenario.history)
     if t_samples is None:
         every = max(1, int(round(scenario.sample_dt / scenario.dt)))
         idx = np.arange(0, fs.t.size, every)
@@ -546,11 +533,7 @@ def functional_record(scenario: Scenario, t_samples: ArrayLike | None = None) ->
             "max_dVdt_t_gt_0": float(np.nanmax(fs.dVdt[1:])), "fraction_dVdt_positive": float(np.mean(pos)),
             "max_dWdt_t_gt_0": float(np.nanmax(fs.dWdt[1:])), "max_balance20": float(np.nanmax(fs.balance)),
             "dense_dt": scenario.dt,
-            "note": ("per-link delays: V = kinetic + potential + (k_v/2) sum_ij int_(t-T_ij)^t |w_j|^2, W = V + "
-                     "(k_P/2) sum_ij int_(t-T_ij)^t (s-t+T_ij)|w_j|^2 ds, dV/dt and dW/dt from the closed loop, "
-                     "balance20 with K_D,i - c_i I, c_i = (k_P/2) sum_j (T_ij + T_ji); computed from a dense rerun "
-                     "(sample_dt = dt)") if per_link else
-                    "V of (13), dV/dt of (16), W = V + (k_P/2) sum_i sum_(j in N_i) int_(t-T)^t (s-t+T)|w_j|^2 ds; "
+            "note": "V of (13), dV/dt of (16), W = V + (k_P/2) sum_i sum_(j in N_i) int_(t-T)^t (s-t+T)|w_j|^2 ds; "
                     "computed from a dense rerun (sample_dt = dt)",
         },
     }

@@ -37,7 +37,8 @@ from ..sim.quadrature import cumulative_integral
 from ..sim.simulate import simulate
 from .functional import history_samples
 
-__all__ = ["PerLinkSeries", "per_link_series", "per_link_series_of", "check_per_link_series"]
+__all__ = ["PerLinkSeries", "per_link_series", "per_link_series_of", "check_per_link_series",
+           "per_link_functional_record"]
 
 FloatArray = NDArray[np.float64]
 
@@ -227,3 +228,55 @@ def describe_series(fs: PerLinkSeries) -> dict[str, Any]:
     dict
     """
     return {k: float(v.max()) for k, v in fs.margins().items()}
+
+
+def per_link_functional_record(scenario: Any, t_samples: ArrayLike | None = None) -> dict[str, Any]:
+    """The ``simulate --functional`` JSON fields of a scenario with per-link delays: those of
+    :func:`attsync_verify.analysis.functional.functional_record` (``V``, ``V_terms``, ``dVdt``, ``dV_terms``,
+    ``W``, ``dWdt``, ``functional_summary``), each with one window per ordered pair.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        a resolved scenario with per-link delays, a "rest" or "constant-velocity" history.
+    t_samples : array_like, optional
+        times on the scenario's grid (default: every sample of ``scenario.sample_dt``).
+
+    Returns
+    -------
+    dict
+    """
+    from ..errors import ShapeError
+
+    check_per_link_series(scenario.system, scenario.dt, scenario.history)
+    traj = simulate(scenario.system, np.asarray(scenario.R0)[None], np.asarray(scenario.w0)[None],
+                    history=scenario.history, dt=scenario.dt, t_end=scenario.t_end, sample_dt=scenario.dt)
+    fs = per_link_series_of(traj, [str(scenario.history)])
+    if t_samples is None:
+        idx = np.arange(0, fs.t.size, max(1, int(round(scenario.sample_dt / scenario.dt))))
+    else:
+        idx = np.rint(np.asarray(t_samples, dtype=float) / scenario.dt).astype(int)
+        if idx.min() < 0 or idx.max() >= fs.t.size:
+            raise ShapeError("t_samples must lie on the scenario's time grid")
+    one = {k: getattr(fs, k)[0] for k in ("kinetic", "potential", "delay_term", "dV_kv", "dV_damping", "dV_X", "V",
+                                          "dVdt", "W", "dWdt", "balance")}
+    pos = one["dVdt"][1:] > 1e-9 * fs.scale[0]  # NaN (after a divergence) counts as not positive
+    return {
+        "V": one["V"][idx],
+        "V_terms": {"kinetic": one["kinetic"][idx], "potential": one["potential"][idx],
+                    "delay": one["delay_term"][idx]},
+        "dVdt": one["dVdt"][idx],
+        "dV_terms": {"kv_square": one["dV_kv"][idx], "damping": one["dV_damping"][idx], "k_P_X": one["dV_X"][idx]},
+        "W": one["W"][idx],
+        "dWdt": one["dWdt"][idx],
+        "functional_summary": {
+            "V0": float(one["V"][0]), "max_V_minus_V0": float(np.nanmax(one["V"] - one["V"][0])),
+            "max_dVdt_t_gt_0": float(np.nanmax(one["dVdt"][1:])), "fraction_dVdt_positive": float(np.mean(pos)),
+            "max_dWdt_t_gt_0": float(np.nanmax(one["dWdt"][1:])), "max_balance20": float(np.nanmax(one["balance"])),
+            "dense_dt": scenario.dt,
+            "note": "per-link delays: V = kinetic + potential + (k_v/2) sum_ij int_(t-T_ij)^t |w_j|^2, W = V + "
+                    "(k_P/2) sum_ij int_(t-T_ij)^t (s-t+T_ij)|w_j|^2 ds, dV/dt and dW/dt from the closed loop, "
+                    "balance20 with K_D,i - c_i I, c_i = (k_P/2) sum_j (T_ij + T_ji); computed from a dense rerun "
+                    "(sample_dt = dt)",
+        },
+    }

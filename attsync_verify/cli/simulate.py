@@ -96,7 +96,11 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.theorem2 import simulate_json_object
 
     rec["theorem2"] = simulate_json_object(traj)  # Theorem 2's assumption and the sync verdict (theorem2.py)
-    if args.functional:
+    if args.functional and scenario.system.link_delays is not None:
+        from ..analysis.functional_per_link import per_link_functional_record
+
+        rec.update(per_link_functional_record(scenario, rec["t"]))  # one window per ordered pair
+    elif args.functional:
         from ..analysis.functional import functional_record
 
         rec.update(functional_record(scenario, rec["t"]))  # a dense rerun (sample_dt = dt); functional.py
