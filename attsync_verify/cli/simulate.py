@@ -10,7 +10,6 @@ import numpy as np
 
 from ..analysis.step_limit import check_step
 from ..core import so3
-from ..core.system import require_uniform_delay
 from ..errors import ConfigError, StiffnessWarning
 from ..io import check_writable, dumps, output_kind, write_atomic
 from ..limits import check_run_time
@@ -58,8 +57,10 @@ def preflight(scenario: Scenario, *, error_estimate: bool, functional: bool, jso
     (:func:`~attsync_verify.analysis.functional.functional_bytes`).
     """
     system = scenario.system
-    if functional:  # before any work: the functional's series take one delay (per-link W along runs: not yet)
-        require_uniform_delay(system, "--functional (the series of V and W)")
+    if functional and system.link_delays is not None:  # before any work: what the per-link series can take
+        from ..analysis.functional_per_link import check_per_link_series
+
+        check_per_link_series(system, scenario.dt, scenario.history)
     n, E = system.n, system.network.n_edges
     m, N, _, S = step_counts(system.delay, scenario.dt, scenario.t_end, scenario.sample_dt)
     tab = 0 if scenario.history == "rest" else 1
@@ -100,7 +101,11 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.theorem2 import simulate_json_object
 
     rec["theorem2"] = simulate_json_object(traj)  # Theorem 2's assumption and the sync verdict (theorem2.py)
-    if args.functional:
+    if args.functional and scenario.system.link_delays is not None:
+        from ..analysis.functional_per_link import per_link_functional_record
+
+        rec.update(per_link_functional_record(scenario, rec["t"]))  # one window per ordered pair
+    elif args.functional:
         from ..analysis.functional import functional_record
 
         rec.update(functional_record(scenario, rec["t"]))  # a dense rerun (sample_dt = dt); functional.py
