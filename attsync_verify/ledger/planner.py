@@ -242,9 +242,23 @@ def _ignore_notice(_kind: str, _key: str, _frac: float) -> None:
 _WORKER_QUEUE = None  # set in each spawned worker by its initializer (progress messages to the parent)
 
 
-def _init_worker(queue) -> None:
+def _init_worker(queue, parent: int | None = None) -> None:
+    """Worker initializer: the progress queue, and the worker dies with its parent (a killed
+    ``report`` leaves no orphaned worker)."""
     global _WORKER_QUEUE
+    if parent is not None:
+        from ..search.executors import die_with_parent
+
+        die_with_parent(parent)
     _WORKER_QUEUE = queue
+
+
+def _open_pool(workers: int, ctx: Any, queue: Any) -> Any:
+    """The planner's process pool: ``workers`` spawned processes that die with this one."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                               initargs=(queue, os.getpid()))
 
 
 def _worker_notify(kind: str, key: str, frac: float) -> None:
@@ -288,7 +302,7 @@ def execute(p: Plan, budget: Budget, *, claims: list[Claim], sections: list, reg
 def _run_parallel(p: Plan, budget: Budget, jobs: int, notify) -> dict:
     import multiprocessing as mp
     import queue as _queue
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures import FIRST_COMPLETED, wait
 
     ctx = mp.get_context("spawn")  # never fork: numba's threading layer (OpenMP) is not fork-safe
     q = ctx.Queue()
@@ -298,8 +312,7 @@ def _run_parallel(p: Plan, budget: Budget, jobs: int, notify) -> dict:
     if saved is None:  # the spawned workers inherit the environment: share the cores, do not oversubscribe
         os.environ["NUMBA_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // workers))
     try:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                                 initargs=(q,)) as pool:
+        with _open_pool(workers, ctx, q) as pool:
             futures = {pool.submit(_worker_unit, unit, budget): unit for unit in p.units}
             pending = set(futures)
             while pending:

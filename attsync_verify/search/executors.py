@@ -17,6 +17,7 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
@@ -41,8 +42,8 @@ from .runs import (
 )
 from .space import SearchConfig, build_payload, check_search_memory, plan_batches
 
-__all__ = ["EXECUTORS", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor", "Executor",
-           "run_search", "run_optimize", "SearchOutcome", "BestRun"]
+__all__ = ["EXECUTORS", "die_with_parent", "open_executor", "InlineExecutor", "LocalExecutor", "DaskExecutor",
+           "Executor", "run_search", "run_optimize", "SearchOutcome", "BestRun"]
 
 EXECUTORS = ("inline", "local", "dask")
 
@@ -51,11 +52,49 @@ def _local_threads(workers: int) -> int:
     return max(1, (os.cpu_count() or 1) // workers)
 
 
-def _worker_init(threads: int) -> None:
-    """Worker initializer: Ctrl-C is handled by the parent only, and the compiled time loop
+#: prctl(2) option: the signal the kernel sends this process when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+
+
+def die_with_parent(parent: int, *, poll: float = 1.0) -> None:
+    """Make the calling worker process end when its parent (process id ``parent``) dies.
+
+    On Linux the kernel is asked (``prctl(PR_SET_PDEATHSIG, SIGKILL)`` through ctypes) to kill this
+    process when the parent goes, even a parent killed with SIGKILL and even while this worker runs
+    compiled code that holds the GIL. If the parent died before the request took effect, the worker
+    exits at once. Everywhere, a daemon thread also checks ``os.getppid()`` every ``poll`` seconds
+    and exits when the worker has been re-parented (the fallback off Linux). The kernel signal
+    follows the *thread* that started the worker: pools here are created and fed from the caller's
+    main thread, which lives as long as the parent.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no usable libc: the thread below still watches
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="attsync-parent-watch", daemon=True).start()
+
+
+def _worker_init(threads: int, parent: int | None = None) -> None:
+    """Worker initializer: the worker dies with its parent (:func:`die_with_parent`), Ctrl-C is
+    handled by the parent only, and the compiled time loop
     (which shares a batch among ``NUMBA_NUM_THREADS`` threads) gets ``cpu_count // workers``
     threads so that workers do not oversubscribe the cores. Results do not depend on it: each
     run of a batch is integrated by one thread."""
+    if parent is not None:
+        die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if "numba" not in sys.modules and "NUMBA_NUM_THREADS" not in os.environ:
         os.environ["NUMBA_NUM_THREADS"] = str(threads)
@@ -98,7 +137,9 @@ class LocalExecutor:
     """A ``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes.
 
     Workers are started with ``spawn``: forking a parent whose compiled time loop already
-    runs an OpenMP thread pool (numba's threading layer) is unsafe and aborts the child.
+    runs an OpenMP thread pool (numba's threading layer) is unsafe and aborts the child. They
+    die with this process (:func:`die_with_parent`), so a parent killed with SIGKILL leaves no
+    orphaned worker behind.
     """
 
     kind = "local"
@@ -107,7 +148,8 @@ class LocalExecutor:
         self.workers = workers
         self.threads_per_worker = _local_threads(workers)
         self._pool = cf.ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
-                                            initargs=(self.threads_per_worker,), mp_context=mp.get_context("spawn"))
+                                            initargs=(self.threads_per_worker, os.getpid()),
+                                            mp_context=mp.get_context("spawn"))
 
     def submit(self, fn: Callable, arg: Any) -> cf.Future:
         return self._pool.submit(fn, arg)
