@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 
 from attsync_verify.cli import main
@@ -187,6 +188,49 @@ def test_a_tampered_case_is_one_line(tmp_path, capsys, case):
     p.write_text(json.dumps(case))
     err = _one_line_exit_2(capsys, ["replay", str(p)])
     assert "not a valid 'search-case' case" in err or "did you mean 'search-case'?" in err, err
+
+
+TREE = [[1, 2], [1, 3], [1, 4], [1, 5], [1, 6]]
+
+
+def test_a_tree_run_case_replays_with_its_own_t_end_sample_dt_and_history():
+    """The tree-run replayer honours every field the case stores (it used to run 80 s, rest, w = 0
+    whatever the case said): the replay of a tampered field equals a direct run with that field."""
+    from attsync_verify.core.network import network_from
+    from attsync_verify.ledger.checks.simulation import replay_tree_run
+    from attsync_verify.ledger.evidence.simulation import MAX_ANGLE_DEG, gain_system, run_batch, run_summary, tree_case
+    from attsync_verify.sim.scenario import random_initial_attitudes
+
+    base = tree_case(TREE, "sim2", seed=3, dt=0.1)
+    net = network_from(TREE)
+    R0 = random_initial_attitudes(6, seed=3, max_angle_deg=MAX_ANGLE_DEG)[None]
+    for change, kw in [({"t_end": 6.0, "sample_dt": 0.5}, dict(t_end=6.0, sample_dt=0.5)),
+                       ({"t_end": 6.0, "history": "constant-velocity", "omega0": 0.3},
+                        dict(t_end=6.0, history="constant-velocity", w0=np.full((1, 6, 3), 0.3)))]:
+        res = replay_tree_run({**base, **change})
+        s = run_summary(run_batch(net, [gain_system(net, "sim2")], R0, dt=0.1, **kw), net, 0)
+        assert res["final_sync_error"] == s.final_sync_error and res["t_end"] == kw["t_end"]
+        assert res["final_sync_error"] != replay_tree_run(base)["final_sync_error"]
+
+
+@pytest.mark.parametrize("change, text", [
+    ({"t_end": -1}, "'t_end' must be a positive finite number"),
+    ({"t_end": "80"}, "'t_end' must be a positive finite number"),
+    ({"sample_dt": True}, "'sample_dt' must be a positive finite number"),
+    ({"sample_dt": 90.0}, "longer than t_end"),
+    ({"history": "rets"}, "did you mean 'rest'?"),
+    ({"t_end": 1e9}, "give --yes"),
+    ({"omega0": [1.0, 2.0]}, "not a valid 'simulation.tree-run' case"),
+], ids=["t_end-negative", "t_end-string", "sample_dt-bool", "sample_dt-long", "history-typo", "t_end-long",
+        "omega0-ragged"])
+def test_a_tampered_tree_run_case_is_one_line(tmp_path, capsys, change, text):
+    import json
+
+    from attsync_verify.ledger.evidence.simulation import tree_case
+
+    p = tmp_path / "case.json"
+    p.write_text(json.dumps({**tree_case(TREE, "sim2", seed=3, dt=0.1), **change}))
+    assert text in _one_line_exit_2(capsys, ["replay", str(p)])
 
 
 def test_a_full_disk_is_one_line_exit_1_and_the_old_file_is_intact(tmp_path, capsys, monkeypatch):

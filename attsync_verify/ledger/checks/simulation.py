@@ -9,19 +9,23 @@ runs, which must not pass (the rule's runs synchronize, the K_D = 0 runs do not)
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from typing import Any, cast
 
 import numpy as np
 
 from ...core.network import network_from
 from ...errors import ConfigError
+from ...limits import check_run_time, clip, did_you_mean, step_ratio
 from ...sim.scenario import random_initial_attitudes
+from ...sim.simulate import HISTORIES
 from ..budget import Budget
 from ..claims import Claim, ClaimResult, Mutant
 from ..evidence.simulation import (
     GAINS,
     MAX_ANGLE_DEG,
     NOSYNC_DEG,
+    SAMPLE_DT,
     SYNC_DEG,
     T_END,
     TAIL_S,
@@ -39,21 +43,49 @@ TREE_RUN_KIND = "simulation.tree-run"
 REQUIRES = ("paper_runs", "tree_runs")
 
 
+def _case_number(case: dict, key: str, default: float | None = None) -> float:
+    """A positive finite number of a tree-run case (one line naming the field otherwise)."""
+    v = case.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise ConfigError(f"simulation.tree-run case: {key!r} must be a positive finite number, got {clip(v)}")
+    return float(v)
+
+
 def replay_tree_run(case: dict) -> dict:
-    """Re-run a ``simulation.tree-run`` case exactly and classify it."""
+    """Re-run a ``simulation.tree-run`` case exactly and classify it.
+
+    Every field the case stores is honoured: ``edges``, ``gains``, ``seed``, ``max_angle_deg``, ``dt``,
+    ``t_end``, ``sample_dt``, ``history`` and ``omega0`` (a number for every component, or an n x 3
+    array); an older case without the last four gets the values every tree run uses. A run estimated
+    above the long-run limit is refused as ``simulate`` refuses it (``--yes`` allows it)."""
     missing = [key for key in ("edges", "gains", "seed", "dt") if key not in case]
     if missing:
         raise ConfigError(f"simulation.tree-run case needs {missing[0]!r}")
     which = case["gains"]
-    if which not in GAINS:
-        raise ConfigError(f"case gains must be one of {', '.join(GAINS)}, got {which!r}")
+    if not isinstance(which, str) or which not in GAINS:
+        raise ConfigError(f"case gains must be one of {', '.join(GAINS)}, got {clip(which)}")
+    dt, t_end = _case_number(case, "dt"), _case_number(case, "t_end", T_END)
+    sample_dt = _case_number(case, "sample_dt", SAMPLE_DT)
+    if sample_dt > t_end:
+        raise ConfigError(f"simulation.tree-run case: sample_dt = {sample_dt:g} is longer than t_end = {t_end:g}")
+    history = case.get("history", "rest")
+    if not isinstance(history, str) or history not in HISTORIES:
+        raise ConfigError(f"simulation.tree-run case: history must be one of {', '.join(HISTORIES)}, "
+                          f"got {clip(history)}{did_you_mean(history, HISTORIES)}")
     net = network_from(case["edges"])
+    omega0 = case.get("omega0", 0.0)
+    w0 = np.broadcast_to(np.asarray(omega0, dtype=float), (net.n, 3)).copy()
+    if not np.all(np.isfinite(w0)):
+        raise ConfigError("simulation.tree-run case: omega0 must be finite")
+    check_run_time(net.n * step_ratio(t_end, dt, "t_end/dt"), what="replaying this tree run")
     R0 = random_initial_attitudes(net.n, seed=int(case["seed"]),
                                   max_angle_deg=float(case.get("max_angle_deg", MAX_ANGLE_DEG)))
-    s = run_summary(run_batch(net, [gain_system(net, which)], R0[None], dt=float(case["dt"])), net, 0)
+    traj = run_batch(net, [gain_system(net, cast(Gains, which))], R0[None], dt=dt, t_end=t_end, sample_dt=sample_dt,
+                     history=history, w0=w0[None])
+    s = run_summary(traj, net, 0)
     return {"classification": s.classification, "status": s.status, "final_sync_error": s.final_sync_error,
             "final_angle_deg": s.final_angle_deg, "tail_min_angle_deg": s.tail_min_angle_deg,
-            "tail_max_angle_deg": s.tail_max_angle_deg}
+            "tail_max_angle_deg": s.tail_max_angle_deg, "t_end": t_end, "sample_dt": sample_dt, "history": history}
 
 
 def _robustness(tree_runs: TreeRuns, which: Gains) -> dict[str, Any]:

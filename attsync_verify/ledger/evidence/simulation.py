@@ -157,12 +157,16 @@ def run_summary(traj: Trajectory, network: Network, b: int) -> RunSummary:
 
 
 def run_batch(network: Network, systems: Sequence[System], R0: NDArray[np.float64], *, dt: float,
-              error_estimate: bool = False, progress: Callable[[float], None] | None = None) -> Trajectory:
+              error_estimate: bool = False, progress: Callable[[float], None] | None = None,
+              t_end: float = T_END, sample_dt: float = SAMPLE_DT, history: str = "rest",
+              w0: NDArray[np.float64] | None = None) -> Trajectory:
     """Every system of ``systems`` on ``network`` from ``R0`` (B, n, 3, 3), rest history, w(0) = 0, over
-    :data:`T_END` seconds sampled every :data:`SAMPLE_DT`: one batched simulate call."""
+    :data:`T_END` seconds sampled every :data:`SAMPLE_DT`: one batched simulate call. A replayed case
+    passes its own ``t_end``, ``sample_dt``, ``history`` and ``w0`` (B, n, 3)."""
     B = len(systems)
-    return simulate(list(systems), np.asarray(R0), np.zeros((B, network.n, 3)), history="rest", dt=dt,
-                    t_end=T_END, sample_dt=SAMPLE_DT, error_estimate=error_estimate, progress=progress)
+    w = np.zeros((B, network.n, 3)) if w0 is None else np.asarray(w0, dtype=float)
+    return simulate(list(systems), np.asarray(R0), w, history=history, dt=dt,
+                    t_end=t_end, sample_dt=sample_dt, error_estimate=error_estimate, progress=progress)
 
 
 def initial_conditions(budget: Budget, count: int) -> tuple[int, ...]:
