@@ -38,6 +38,7 @@ Every claim sets it explicitly.
 from __future__ import annotations
 
 import importlib
+import re
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -60,6 +61,8 @@ __all__ = [
     "CHECK_MODULES",
     "PAPER_ORDER",
     "all_claims",
+    "case_slug",
+    "check_case_slugs",
     "select_claims",
     "run_claim",
     "run_claims",
@@ -161,11 +164,32 @@ def _check_modules() -> list:
     return [importlib.import_module(f"{__package__}.checks.{name}") for name in CHECK_MODULES]
 
 
+def case_slug(text: str) -> str:
+    """The file-name form of an id: a claim's counterexample is saved as ``cases/<slug>.json``.
+
+    >>> case_slug("theorem1/rule (a)")
+    'theorem1-rule-a'
+    """
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", str(text)).strip("-") or "item"
+
+
+def check_case_slugs(ids: list[str]) -> None:
+    """Refuse (ValueError naming both) two ids whose case files would be one file: the same slug,
+    or slugs equal but for case (one file on a case-insensitive filesystem)."""
+    seen: dict[str, str] = {}
+    for i in ids:
+        key = case_slug(i).casefold()
+        if key in seen:
+            raise ValueError(f"claim ids {seen[key]!r} and {i!r} name one case file, cases/{case_slug(i)}.json: "
+                             "give one of them another id")
+        seen[key] = i
+
+
 def all_claims() -> list[Claim]:
     """Every claim of the ledger: the paper's in :data:`PAPER_ORDER`, then the others in the order of
     :data:`CHECK_MODULES` and of each module's ``CLAIMS``. An id defined by two modules, a paper claim
     missing from the order or a claim of the order that no module defines is an error, and so is a claim
-    without its source or LaTeX statement."""
+    without its source or LaTeX statement, and two ids naming one case file (:func:`check_case_slugs`)."""
     by_id: dict[str, Claim] = {}
     for mod in _check_modules():
         for c in getattr(mod, "CLAIMS", ()):
@@ -174,6 +198,10 @@ def all_claims() -> list[Claim]:
             if c.source not in SOURCES or not c.latex.strip():
                 raise RuntimeError(f"claim {c.id}: a spec sets its source (one of {SOURCES}) and its LaTeX")
             by_id[c.id] = c
+    try:
+        check_case_slugs(list(by_id))
+    except ValueError as exc:
+        raise RuntimeError(str(exc)) from None
     missing = [i for i in PAPER_ORDER if i not in by_id]
     unlisted = [i for i, c in by_id.items() if c.source == "paper" and i not in PAPER_ORDER]
     if missing or unlisted:

@@ -15,12 +15,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..ledger.schema import SOURCES, ReportDocument
+from ..ledger.claims import case_slug, check_case_slugs
+from ..ledger.schema import SOURCES, ReportDocument, SchemaError
 from .mathml import latex_to_mathml, safe_mathml
 
 __all__ = ["render_html", "write_site", "load_report", "validate_report", "case_files"]
@@ -40,7 +40,13 @@ def _fail(msg: str):
 def validate_report(data: Any, *, source: str = "report") -> ReportDocument:
     """The document as typed objects; a foreign ``schema_version`` or any field that does not match the
     schema raises :class:`~attsync_verify.ledger.schema.SchemaError` (a ConfigError) naming the field."""
-    return ReportDocument.from_dict(data, source=source)
+    doc = ReportDocument.from_dict(data, source=source)
+    ids = [c.claim for c in doc.ledger]
+    try:
+        check_case_slugs(ids)
+    except ValueError as exc:  # a tampered report: two rows would overwrite each other's case file
+        raise SchemaError([f"ledger: {exc}"], source=source) from None
+    return doc
 
 
 def load_report(path: str | Path) -> dict:
@@ -55,8 +61,7 @@ def load_report(path: str | Path) -> dict:
 
 # -- helpers used by the template ------------------------------------------------------------------
 
-def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", str(text)).strip("-") or "item"
+_slug = case_slug
 
 
 def _plain(obj: Any) -> Any:
