@@ -123,6 +123,8 @@ SCENARIOS = [
      "omega: a norm"),
     ("ring-huge", '[network]\ntopology = "ring:50000000"\n', "bodies"),
     ("seed-2**64", RING + "[initial]\nseed = 18446744073709551616\n", "seed"),
+    ("verify-delays-subnormal", RING + "[verify]\ndelays = [5e-324, 1]\n", "at least 0.001 s"),
+    ("verify-delays-tiny", RING + "[verify]\ndelays = [0.0009]\n", "at least 0.001 s"),
     ("empty", "", "[network] is required"),
     ("binary", bytes(range(256)) * 4, "malformed TOML"),
 ]
@@ -133,6 +135,16 @@ def test_bad_scenario_is_one_line_exit_2(tmp_path, capsys, recwarn, text, messag
     err = _one_line_exit_2(capsys, ["simulate", "--config", _toml(tmp_path, text)])
     assert message in err, err
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]  # no raw numpy warning
+
+
+def test_verify_delays_have_the_floor_of_the_delays_option(tmp_path):
+    """[verify] delays and stability --delays accept the same delays: 0.001 s is the floor of both."""
+    from attsync_verify.cli.stability import parse_delays
+    from attsync_verify.sim.scenario import MIN_CHART_DELAY, load_scenario_file
+
+    assert MIN_CHART_DELAY == 1e-3
+    _, verify = load_scenario_file(_toml(tmp_path, RING + "[verify]\ndelays = [0.001, 0.5]\n"))
+    assert verify.delays == (0.001, 0.5) and parse_delays("0.001,0.5") == [0.001, 0.5]
 
 
 def test_max_angle_minus_zero_is_zero(tmp_path):

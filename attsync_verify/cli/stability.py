@@ -14,7 +14,7 @@ from ..io import check_writable, dumps, write_atomic
 from ..limits import clip
 from ..sim.presets import Scenario
 from ..sim.records import SCHEMA_VERSION
-from ..sim.scenario import load_scenario_file, resolve_scenario
+from ..sim.scenario import MIN_CHART_DELAY, load_scenario_file, resolve_scenario
 from .common import add_scenario_source
 from .progress import ProgressBar
 
@@ -47,8 +47,8 @@ def parse_delays(text: str) -> list[float]:
             v = float(p)
         except ValueError:
             raise ConfigError(f"--delays: {p!r} is not a number") from None
-        if not math.isfinite(v) or v < 1e-3:  # below 1 ms the chart's collocation is ill-conditioned
-            raise ConfigError(f"--delays: every delay must be finite and at least 0.001 s, got {clip(p)}")
+        if not math.isfinite(v) or v < MIN_CHART_DELAY:  # below 1 ms the chart's collocation is ill-conditioned
+            raise ConfigError(f"--delays: every delay must be finite and at least {MIN_CHART_DELAY:g} s, got {clip(p)}")
         if v > 20:  # the collocation order is validated up to T = 16 s (thorough tests)
             raise ConfigError(f"--delays: {p!r} s is beyond the supported range (0, 20] s")
         out.append(v)

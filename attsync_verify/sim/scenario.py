@@ -48,6 +48,7 @@ DISTRIBUTIONS = ("haar", "cone")
 MAX_STARTS = 1000
 MAX_CHART_DELAYS = 24
 MAX_CHART_DELAY = 20.0  # s; the collocation order is validated up to T = 16 s (thorough tests)
+MIN_CHART_DELAY = 1e-3  # s; below 1 ms the chart's collocation is ill-conditioned (``--delays`` has the same floor)
 
 
 @dataclass(frozen=True)
@@ -118,8 +119,10 @@ def _chart_delays(value) -> tuple[float, ...]:
     out = []
     for v in value:
         d = positive_number(v, "[verify] delays")
+        if d < MIN_CHART_DELAY:
+            raise ConfigError(f"[verify] delays: every delay must be at least {MIN_CHART_DELAY:g} s, got {clip(v)}")
         if d > MAX_CHART_DELAY:
-            raise ConfigError(f"[verify] delays: {v!r} s is beyond the supported range (0, {MAX_CHART_DELAY:g}] s")
+            raise ConfigError(f"[verify] delays: {clip(v)} s is beyond the supported range (0, {MAX_CHART_DELAY:g}] s")
         out.append(d)
     if len(set(out)) != len(out):
         raise ConfigError(f"[verify] delays: duplicate delay in {value!r}")
