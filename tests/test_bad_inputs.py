@@ -125,6 +125,8 @@ SCENARIOS = [
     ("seed-2**64", RING + "[initial]\nseed = 18446744073709551616\n", "seed"),
     ("verify-delays-subnormal", RING + "[verify]\ndelays = [5e-324, 1]\n", "at least 0.001 s"),
     ("verify-delays-tiny", RING + "[verify]\ndelays = [0.0009]\n", "at least 0.001 s"),
+    ("allow-long-int", RING + "[integration]\nallow_long = 1\n", "allow_long must be true or false"),
+    ("allow-long-string", RING + '[integration]\nallow_long = "yes"\n', "allow_long must be true or false"),
     ("empty", "", "[network] is required"),
     ("binary", bytes(range(256)) * 4, "malformed TOML"),
 ]
@@ -145,6 +147,25 @@ def test_verify_delays_have_the_floor_of_the_delays_option(tmp_path):
     assert MIN_CHART_DELAY == 1e-3
     _, verify = load_scenario_file(_toml(tmp_path, RING + "[verify]\ndelays = [0.001, 0.5]\n"))
     assert verify.delays == (0.001, 0.5) and parse_delays("0.001,0.5") == [0.001, 0.5]
+
+
+def test_allow_long_in_the_file_is_its_yes(tmp_path, capsys):
+    """[integration] allow_long = true lets a run estimated above the long-run limit go ahead, as --yes does;
+    without it (or with false) the same file is refused with the estimate."""
+    from attsync_verify.cli.simulate import preflight
+    from attsync_verify.errors import ConfigError
+    from attsync_verify.sim.scenario import load_scenario
+
+    long = RING + "[integration]\nt_end = 1e7\nsample_dt = 1e5\n"
+    for flag in ("", "allow_long = false\n"):
+        with pytest.raises(ConfigError, match="give --yes"):
+            preflight(load_scenario(_toml(tmp_path, long + flag)), error_estimate=False, functional=False,
+                      json=False, memory_limit="1000G")
+    sc = load_scenario(_toml(tmp_path, long + "allow_long = true\n"))
+    assert sc.allow_long is True
+    assert preflight(sc, error_estimate=False, functional=False, json=False, memory_limit="1000G") > 0
+    assert "give --yes" in _one_line_exit_2(capsys, ["simulate", "--config", _toml(tmp_path, long),
+                                                     "--memory-limit", "1000G"])
 
 
 def test_max_angle_minus_zero_is_zero(tmp_path):

@@ -75,7 +75,8 @@ def preflight(scenario: Scenario, *, error_estimate: bool, functional: bool, jso
         size += f"; --functional: a dense rerun of {N + 1} samples"
     check_memory(need, memory_limit, what=f"simulate {scenario.name} (n = {n})", size=size, remedy=remedy_for(parts))
     # the run time: the run, the dt/2 rerun of --error-estimate (2x the steps), the dense rerun of --functional
-    check_run_time(n * N * (1 + 2 * error_estimate + functional), what=f"simulate {scenario.name} (n = {n}, {N} steps)")
+    check_run_time(n * N * (1 + 2 * error_estimate + functional), what=f"simulate {scenario.name} (n = {n}, {N} steps)",
+                   allow_long=True if scenario.allow_long else None)  # the file's allow_long, else --yes
     return need
 
 

@@ -32,7 +32,9 @@ PAPER_ROTATION_VECTORS = np.array([
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """One fully resolved simulation scenario."""
+    """One fully resolved simulation scenario; ``allow_long`` is a scenario file's
+    ``[integration] allow_long = true``, the file's ``--yes`` (a run estimated above the long-run
+    limit goes ahead)."""
 
     name: str
     system: System
@@ -42,6 +44,7 @@ class Scenario:
     dt: float
     t_end: float
     sample_dt: float
+    allow_long: bool = False
 
     def describe(self) -> dict:
         d = {"name": self.name, **self.system.describe()}

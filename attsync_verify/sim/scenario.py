@@ -38,7 +38,7 @@ SCHEMA: dict[str, set[str]] = {
     "gains": {"k_v", "k_P", "P", "K_D"},
     "delay": {"T", "links", "directed"},
     "initial": {"rotation_vectors", "seed", "max_angle_deg", "omega", "history"},
-    "integration": {"dt", "t_end", "sample_dt"},
+    "integration": {"dt", "t_end", "sample_dt", "allow_long"},
     "verify": {"delays", "starts", "distribution", "cone_deg"},
 }
 
@@ -135,7 +135,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "gains": {"k_v": 5.0, "k_P": 20.0, "P": 5.0, "K_D": "theorem1"},
     "delay": {"T": 1.0},
     "initial": {"seed": 0, "max_angle_deg": 120.0, "history": "rest"},
-    "integration": {"dt": 0.01, "t_end": 80.0, "sample_dt": 0.1},
+    "integration": {"dt": 0.01, "t_end": 80.0, "sample_dt": 0.1, "allow_long": False},
 }
 
 
@@ -327,8 +327,11 @@ def scenario_from_dict(data: dict, *, name: str = "config", overrides: dict | No
         raise ConfigError(f"[initial] history must be one of {', '.join(HISTORIES)}, got {history!r}")
     t_end = positive_number(integ["t_end"], "[integration] t_end")
     sample_dt = positive_number(integ["sample_dt"], "[integration] sample_dt")
+    allow_long = integ["allow_long"]
+    if not isinstance(allow_long, bool):  # the file's --yes: only true or false, never a truthy 1 or "no"
+        raise ConfigError(f"[integration] allow_long must be true or false, got {clip(allow_long)}")
     return Scenario(name=data.get("name", name), system=system, R0=R0, w0=w0, history=history, dt=dt,
-                    t_end=t_end, sample_dt=sample_dt)
+                    t_end=t_end, sample_dt=sample_dt, allow_long=allow_long)
 
 
 def _is_numeric_list(x) -> bool:

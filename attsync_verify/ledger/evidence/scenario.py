@@ -122,7 +122,7 @@ class ScenarioInput:
         """An input holding read-only copies of the scenario's arrays (evidence is frozen)."""
         sc = Scenario(name=scenario.name, system=scenario.system, R0=_readonly(scenario.R0),
                       w0=_readonly(scenario.w0), history=scenario.history, dt=scenario.dt, t_end=scenario.t_end,
-                      sample_dt=scenario.sample_dt)
+                      sample_dt=scenario.sample_dt, allow_long=scenario.allow_long)
         return cls(scenario=sc, spec=spec if spec is not None else VerifySpec(), path=path, text=text)
 
 
