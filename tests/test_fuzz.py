@@ -1,6 +1,8 @@
 """Fuzz properties of the input boundary (issue 25), with hypothesis: on any generated argv or scenario
 the command line never shows a traceback and exits 0, 2 or 3; a scenario document, valid or mutated,
-builds or raises the package's input error with one line; a case is replayed or refused with one line.
+builds or raises the package's input error with one line; a case is replayed or refused with one line;
+``render`` of a mutated report.json renders (exit 0), or refuses with one line (exit 2) writing nothing, or
+reports a write failure (exit 1), never with a traceback (this one really renders: about 1 s an example).
 
 The work itself (simulation, search, charts) is replaced by a stub that records it was reached: the
 property is about validation before any work. A short profile runs by default (40 examples each);
@@ -170,3 +172,70 @@ def _finite(x) -> bool:
     if isinstance(x, dict):
         return all(_finite(v) for v in x.values())
     return True
+
+
+# ---------------------------------------------------------------------------- render over report.json mutations
+
+REPORT_FIXTURE = os.path.join(os.path.dirname(__file__), "data", "report_fixture.json")
+REPORT_VALUES = st.one_of(VALUES, st.just(10**400), st.just("x" * 300), st.just({"kind": "x"}),
+                          st.just([[[[[[[[[[]]]]]]]]]]), st.just("<script>alert(1)</script>"))
+
+
+def _paths(obj, prefix=()):
+    """Every key path of a JSON document (the root excluded)."""
+    items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) else ()
+    for k, v in items:
+        yield prefix + (k,)
+        yield from _paths(v, prefix + (k,))
+
+
+@st.composite
+def report_mutations(draw):
+    """The fixture report.json with one to three mutations: a key deleted, a value replaced (wrong type,
+    huge, nested, hostile), a claim id renamed, or a key renamed."""
+    import copy
+    import json
+
+    with open(REPORT_FIXTURE, encoding="utf-8") as f:
+        doc = json.load(f)
+    for _ in range(draw(st.integers(min_value=1, max_value=3))):
+        paths = list(_paths(doc))
+        path = paths[draw(st.integers(min_value=0, max_value=len(paths) - 1))]
+        parent = doc
+        for k in path[:-1]:
+            parent = parent[k]
+        key = path[-1]
+        op = draw(st.sampled_from(["delete", "replace", "replace", "rename-claim", "rename-key"]))
+        if op == "delete":
+            del parent[key]
+        elif op == "replace":
+            parent[key] = copy.deepcopy(draw(REPORT_VALUES))
+        elif op == "rename-claim" and doc.get("ledger", {}).get("claims"):
+            rows = doc["ledger"]["claims"]
+            row = rows[draw(st.integers(min_value=0, max_value=len(rows) - 1))]
+            if isinstance(row, dict):
+                row["claim"] = draw(st.sampled_from(["", "x/../../y", "lemma1", str(row.get("claim")) + " "]))
+        elif op == "rename-key" and isinstance(parent, dict):
+            parent[str(key) + "_"] = parent.pop(key)
+    return doc
+
+
+_RENDERS = iter(range(10**9))
+
+
+@FUZZ
+@given(doc=report_mutations())
+def test_render_of_a_mutated_report_renders_or_refuses_and_writes_nothing(tmp_path, doc):
+    import json
+
+    src = tmp_path / f"report-{next(_RENDERS)}.json"
+    src.write_text(json.dumps(doc))
+    out = tmp_path / (src.stem + "-site")
+    code, err = _run(["render", str(src), "--out", str(out)])
+    assert code in (0, 1, 2), err[-600:]
+    assert "Traceback" not in err and "internal error" not in err, err[-600:]
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1, err
+        assert not out.exists() or not any(out.iterdir()), sorted(p.name for p in out.rglob("*"))
+    if code == 0:
+        assert (out / "index.html").is_file()
