@@ -44,7 +44,8 @@ def no_work(monkeypatch):
         raise _Reached
 
     for mod, name in ((csim, "simulate"), (csearch, "run_search"), (csearch, "run_optimize"),
-                      (cstab, "stability_summary"), (ccert, "certify"), (ccheck, "run_claims")):
+                      (cstab, "stability_record"), (cstab, "equilibrium_record"), (ccert, "certify"),
+                      (ccheck, "run_claims")):
         monkeypatch.setattr(mod, name, stop)
 
 
