@@ -36,8 +36,9 @@ def run(args: argparse.Namespace) -> int:
     table = replayers()
     kind = case["kind"]
     if kind not in table:
-        raise ConfigError(f"unknown case kind {clip(kind)}{did_you_mean(kind, table)}; known: "
-                          f"{', '.join(sorted(table)) or '(none)'}")
+        hint = did_you_mean(kind, table)  # with a suggestion the list is noise; without one it is cut, one short line
+        known = "" if hint else f"; known: {cut(', '.join(sorted(table)), 240) or '(none)'}"
+        raise ConfigError(f"unknown case kind {clip(kind)}{hint}{known}")
     try:
         with np.errstate(all="raise"):
             result = table[kind](case)
