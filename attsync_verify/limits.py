@@ -369,6 +369,8 @@ _NUMERIC = {"bodies": {"inertia"}, "gains": {"k_v", "k_P", "P", "K_D"}, "delay":
             "initial": {"rotation_vectors", "omega", "seed", "max_angle_deg"},
             "integration": {"dt", "t_end", "sample_dt"}, "network": {"edges"},
             "verify": {"delays", "starts", "cone_deg"}}
+#: The fields of :data:`_NUMERIC` that take an integer (a bool is refused as "must be an integer").
+_INTEGER = {("initial", "seed"), ("verify", "starts")}
 
 
 def check_scenario_types(data: object) -> None:
@@ -387,7 +389,8 @@ def check_scenario_types(data: object) -> None:
             continue
         for key in keys & set(table):
             if _has_bool(table[key]):
-                raise ConfigError(f"[{sec}] {key} must be a number or a list of numbers, got {clip(table[key])}")
+                what = "an integer" if (sec, key) in _INTEGER else "a number or a list of numbers"
+                raise ConfigError(f"[{sec}] {key} must be {what}, got {clip(table[key])}")
 
 
 def _has_bool(x: object, depth: int = 0) -> bool:
