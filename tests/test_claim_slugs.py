@@ -60,3 +60,18 @@ def test_render_refuses_a_report_whose_claim_ids_share_a_case_file(tmp_path, cap
         from attsync_verify.report.render import validate_report
 
         validate_report(data)
+
+
+def test_render_refuses_a_section_case_file_that_is_a_claims_case_file(tmp_path, capsys):
+    """Section "demo"'s first case is cases/demo-1.json: a claim "demo-1" with a counterexample would
+    overwrite it (or it the claim's)."""
+    from attsync_verify.cli import main
+
+    text = FIXTURE.read_text(encoding="utf-8").replace('"demo.refined"', '"demo-1"')  # the row and its findings
+    p = tmp_path / "report.json"
+    p.write_text(text)
+    out = tmp_path / "site"
+    assert main(["render", str(p), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "both write cases/demo-1.json" in err, err
+    assert not out.exists()

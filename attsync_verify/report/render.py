@@ -46,7 +46,23 @@ def validate_report(data: Any, *, source: str = "report") -> ReportDocument:
         check_case_slugs(ids)
     except ValueError as exc:  # a tampered report: two rows would overwrite each other's case file
         raise SchemaError([f"ledger: {exc}"], source=source) from None
+    owner: dict[str, str] = {}  # a section's cases/<id>-<k>.json must not be a claim's cases/<id>.json either
+    for path, who in _case_owners(doc):
+        key = path.casefold()
+        if key in owner:
+            raise SchemaError([f"{who} and {owner[key]} both write {path}"], source=source)
+        owner[key] = who
     return doc
+
+
+def _case_owners(doc: ReportDocument) -> list[tuple[str, str]]:
+    """(case file path, who writes it) for every case file of the page, as :func:`case_files` names them."""
+    out = [(f"cases/{_slug(c.claim)}.json", f"claim {c.claim!r}") for c in doc.ledger if c.counterexample is not None]
+    for s in doc.sections:
+        for k, case in enumerate(s.content.cases if s.content else ()):
+            if "kind" in case.json:
+                out.append((f"cases/{_slug(s.id)}-{k + 1}.json", f"section {s.id!r} case {k + 1}"))
+    return out
 
 
 def load_report(path: str | Path) -> dict:
