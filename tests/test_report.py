@@ -557,6 +557,15 @@ BAD_CONTENT = {
                   "series[0].style: 'dots' is not one of line, dashed, markers"),
     "heatmap-shape": ({"figures": [{"kind": "heatmap", "x": [1, 2], "y": [1], "z": [[1.0]], "xlabel": "T [s]",
                                     "ylabel": "c", "zlabel": "a [1/s]"}]}, "figures[0].z[0]: has 1 values for 2 x"),
+    "heatmap-cmap": ({"figures": [{"kind": "heatmap", "x": [1], "y": [1], "z": [[1.0]], "xlabel": "T [s]",
+                                   "ylabel": "c", "zlabel": "a [1/s]", "cmap": "jet"}]},
+                     "figures[0].cmap: 'jet' is not one of viridis, RdBu_r"),
+    "heatmap-center": ({"figures": [{"kind": "heatmap", "x": [1], "y": [1], "z": [[1.0]], "xlabel": "T [s]",
+                                     "ylabel": "c", "zlabel": "a [1/s]", "center": "0"}]},
+                       "figures[0].center: must be a number or null, got a string"),
+    "heatmap-scale": ({"figures": [{"kind": "heatmap", "x": [1], "y": [1], "z": [[1.0]], "xlabel": "T [s]",
+                                    "ylabel": "c", "zlabel": "a [1/s]", "xscale": "log10"}]},
+                      "figures[0].xscale: 'log10' is not one of linear, log, symlog"),
     "table-row-length": ({"tables": [{"columns": ["a", "b"], "rows": [[1]]}]}, "tables[0].rows[0]: has 1 cells for 2"),
     "table-cell": ({"tables": [{"columns": ["a"], "rows": [[[1, 2]]]}]}, "tables[0].rows[0][0]: must be a number"),
     "verdict": ({"verdicts": [{"claim": "x", "verdict": "maybe"}]}, "verdicts[0].verdict: 'maybe' is not one of"),
@@ -828,3 +837,31 @@ def test_two_reports_into_one_out_do_not_interleave(tmp_path):
     manifest = json.loads((tmp_path / ".attsync-manifest.json").read_text())
     assert all((tmp_path / f).is_file() for f in manifest["files"])
     assert not (tmp_path / ".attsync-staging").exists() and not list(tmp_path.rglob("*.tmp"))
+
+
+def test_heatmap_true_log_axes_and_a_norm_centred_on_zero():
+    """A stability-chart-like heatmap (issue 23): raw values on a log x and a symlog y axis (c = 0 keeps its row),
+    RdBu_r on a norm centred on 0 reaching as far both sides, the zero contour drawn and named in the legend."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    from attsync_verify.report.figures import draw_heatmap
+
+    x, y = [0.1, 0.5, 1.0, 2.0, 4.0], [0.0, 1.0, 4.0, 16.0]
+    z = [[round(0.3 * T - 0.1 * c - 0.5, 6) for T in x] for c in y]
+    spec = {"kind": "heatmap", "x": x, "y": y, "z": z, "xlabel": "delay T [s]", "ylabel": "c [N m s/rad]",
+            "zlabel": "spectral abscissa [1/s]", "xscale": "log", "yscale": "symlog", "cmap": "RdBu_r", "center": 0.0,
+            "overlays": [{"label": "your gains", "x": [1.0], "y": [4.0], "style": "markers"}]}
+    ax = draw_heatmap(spec).axes[0]
+    assert ax.get_xscale() == "log" and ax.get_yscale() == "symlog"
+    mesh = ax.collections[0]
+    assert isinstance(mesh.norm, TwoSlopeNorm) and mesh.norm.vcenter == 0.0
+    assert mesh.norm.vmax == pytest.approx(-mesh.norm.vmin) and mesh.cmap.name == "RdBu_r"
+    assert any(type(c).__name__ == "QuadContourSet" for c in ax.collections)
+    labels = ax.get_legend_handles_labels()[1]
+    assert labels[0] == "boundary: spectral abscissa [1/s] = 0" and "your gains" in labels
+    lo, hi = ax.get_ylim()
+    assert lo < 0.0 < 1.0 < hi  # c = 0 is on the axis
+    # the defaults draw as before: linear axes, viridis, no boundary
+    plain = draw_heatmap({k: v for k, v in spec.items() if k not in ("xscale", "yscale", "cmap", "center")}).axes[0]
+    assert plain.get_xscale() == "linear" and plain.collections[0].cmap.name == "viridis"
+    assert not any(type(c).__name__ == "QuadContourSet" for c in plain.collections)

@@ -44,7 +44,8 @@ from .schema_reader import (
 )
 
 __all__ = ["SCHEMA_VERSION", "REPORT_SCHEMA_VERSION", "KIND", "VERDICTS", "SOURCES", "CERTIFICATES", "SAMPLINGS",
-           "SECTION_KEYS", "STYLES", "YSCALES", "STATUSES", "round_sig", "failure_rate_bound", "failure_rate_words",
+           "SECTION_KEYS", "STYLES", "YSCALES", "CMAPS", "STATUSES", "round_sig", "failure_rate_bound",
+           "failure_rate_words",
            "sampling_record", "sampling_words",
            "SchemaError", "Series", "Panel", "LinesFigure", "HeatmapFigure", "Figure", "Table",
            "VerdictRow", "Case", "SectionContent", "LedgerRow", "SectionRow", "Finding", "Header",
@@ -71,6 +72,8 @@ SAMPLINGS = ("random", "grid", "optimized", "mixed")
 SECTION_KEYS = ("values", "figures", "tables", "verdicts", "cases")
 STYLES = ("line", "dashed", "markers")
 YSCALES = ("linear", "log", "symlog")
+#: the colormaps a heatmap may name: sequential ``viridis``, diverging ``RdBu_r`` (for a ``center``)
+CMAPS = ("viridis", "RdBu_r")
 STATUSES = ("ok", "error", "skipped")
 
 
@@ -233,7 +236,12 @@ class LinesFigure(Plain):
 @dataclass(frozen=True)
 class HeatmapFigure(Plain):
     """``z`` (``len(y)`` rows of ``len(x)`` values, null = blank) over ``x`` and ``y``, with overlays
-    (``kind: heatmap``); the three labels are required."""
+    (``kind: heatmap``); the three labels are required.
+
+    ``xscale``/``yscale`` (:data:`YSCALES`) are the axes' scales, the values staying raw (``symlog``: linear
+    below the smallest positive value, so that 0 keeps its row); ``cmap`` (:data:`CMAPS`) the colormap;
+    ``center`` (a number or null) centres a diverging norm on that value of ``z`` (equal reach both sides) and
+    draws its contour, the boundary between the two signs."""
 
     x: tuple
     y: tuple
@@ -245,11 +253,16 @@ class HeatmapFigure(Plain):
     id: str = ""
     title: str = ""
     caption: str = ""
+    xscale: str = "linear"
+    yscale: str = "linear"
+    cmap: str = "viridis"
+    center: float | None = None
     kind: str = "heatmap"
 
     @classmethod
     def read(cls, r: Reader, d: dict, path: str) -> HeatmapFigure:
-        r.obj(d, path, ("kind", "id", "title", "caption", "x", "y", "z", "xlabel", "ylabel", "zlabel", "overlays"))
+        r.obj(d, path, ("kind", "id", "title", "caption", "x", "y", "z", "xlabel", "ylabel", "zlabel", "overlays",
+                        "xscale", "yscale", "cmap", "center"))
         x = r.axis(r.seq(d, "x", path, required=True), join_path(path, "x"), allow_text=True)
         y = r.axis(r.seq(d, "y", path, required=True), join_path(path, "y"), allow_text=True)
         rows = r.seq(d, "z", path, required=True)
@@ -267,7 +280,16 @@ class HeatmapFigure(Plain):
         return cls(x=x, y=y, z=tuple(z), xlabel=r.text(d, "xlabel", path, nonempty=True),
                    ylabel=r.text(d, "ylabel", path, nonempty=True), zlabel=r.text(d, "zlabel", path, nonempty=True),
                    overlays=overlays, id=r.text(d, "id", path, default=""), title=r.text(d, "title", path, default=""),
-                   caption=r.text(d, "caption", path, default=""))
+                   caption=r.text(d, "caption", path, default=""),
+                   xscale=r.choice(d, "xscale", path, YSCALES, default="linear"),
+                   yscale=r.choice(d, "yscale", path, YSCALES, default="linear"),
+                   cmap=r.choice(d, "cmap", path, CMAPS, default="viridis"), center=_center(r, d, path))
+
+
+def _center(r: Reader, d: dict, path: str) -> float | None:
+    """A heatmap's ``center``: a finite number (``Reader.number``) or null."""
+    v = r.number(d, "center", path)
+    return None if v is None else float(v)
 
 
 Figure = LinesFigure | HeatmapFigure

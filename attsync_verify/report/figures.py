@@ -122,6 +122,8 @@ _STYLES: dict[str, dict[str, Any]] = {"line": {"ls": "-"}, "dashed": {"ls": "--"
 _TAB = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
         "#17becf")
 MAX_LEGEND = 12
+#: overlay colours on a diverging (blue-white-red) heatmap: none of them white, blue or red
+_DIVERGING_OVERLAYS = ("k", "#2e7d32", "#6a1b9a", "#e65100", "#00838f", "#5d4037", "#c2185b", "#827717")
 #: every page figure is this wide (inches; 8 in = 576 pt = 768 CSS px), laid out with fixed margins
 #: (:func:`page_figure`): legends sit inside the axes and never widen the figure (a wider canvas
 #: is what squeezed the plot area when the page scaled it down)
@@ -236,19 +238,35 @@ def draw_heatmap(spec: HeatmapFigure | dict[str, Any]) -> Figure:
     text_x = any(isinstance(v, str) for v in spec.x)
     # right: room for the colour bar's labels
     fig, (ax,) = page_figure(1, panel_height=4.2, right=1.2, bottom=0.85 if text_x else 0.55)
+    xscale = spec.xscale if not text_x else "linear"
+    yscale = spec.yscale if not any(isinstance(v, str) for v in spec.y) else "linear"
     if z.size and np.any(np.isfinite(z)):
-        mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), shading="flat", cmap="viridis")
+        norm = None
+        if spec.center is not None:
+            from matplotlib.colors import TwoSlopeNorm
+
+            reach = max(float(np.nanmax(np.abs(z - spec.center))), 1e-12)
+            norm = TwoSlopeNorm(vmin=spec.center - reach, vcenter=spec.center, vmax=spec.center + reach)
+        mesh = ax.pcolormesh(_edges(x, xscale), _edges(y, yscale), np.ma.masked_invalid(z), shading="flat",
+                             cmap=spec.cmap, norm=norm)
         cb = fig.colorbar(mesh, ax=ax, fraction=0.05, pad=0.02)  # taken from the axes, labels inside the margin
         cb.set_label(_text(spec.zlabel))
+        if spec.center is not None and len(x) > 1 and len(y) > 1 and np.nanmin(z) < spec.center < np.nanmax(z):
+            ax.contour(x, y, np.ma.masked_invalid(z), levels=[spec.center], colors="k", linewidths=1.0)
+            ax.plot([], [], color="k", lw=1.0, label=f"boundary: {_text(spec.zlabel)} = {spec.center:g}")
     else:
         ax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=ax.transAxes)
     for k, ov in enumerate(spec.overlays):
         ox, oy = _floats(ov.x), _floats(ov.y)
         m = min(len(ox), len(oy))
         style = dict(_STYLES.get(ov.style, _STYLES["line"]))
-        ax.plot(ox[:m], oy[:m], color=("w", "r", "k", "m")[k % 4], lw=1.2, label=_legend_label(ov.label), **style)
-    if spec.overlays:
-        _legend(ax, len(spec.overlays), [ov.label for ov in spec.overlays], face="0.75")  # white overlays show
+        colours = _DIVERGING_OVERLAYS if spec.cmap == "RdBu_r" else ("w", "r", "k", "m")  # seen on white too
+        ax.plot(ox[:m], oy[:m], color=colours[k % len(colours)], lw=1.2, label=_legend_label(ov.label), **style)
+    _heatmap_scale(ax, "x", xscale, x)
+    _heatmap_scale(ax, "y", yscale, y)
+    labels = [h for h in ax.get_legend_handles_labels()[1] if not h.startswith("_")]
+    if labels:
+        _legend(ax, len(labels), labels, face="0.75")  # white overlays show
     ax.set_xlabel(_text(spec.xlabel))
     ax.set_ylabel(_text(spec.ylabel))
     _categories(ax, list(spec.x), "x")
@@ -265,14 +283,40 @@ def _typed(spec: LinesFigure | HeatmapFigure | dict[str, Any]) -> LinesFigure | 
     return spec
 
 
-def _edges(c: np.ndarray) -> np.ndarray:
-    """Cell edges around centres ``c`` (midpoints; unit width for a single cell)."""
+def _edges(c: np.ndarray, scale: str = "linear") -> np.ndarray:
+    """Cell edges around centres ``c``: midpoints on the axis' scale (geometric on ``log``, arithmetic in
+    the linear part of ``symlog`` and geometric between positive centres beyond it); unit width (a factor
+    of 10 on ``log``) for a single cell."""
     if c.size == 0:
         return np.array([0.0, 1.0])
+    if scale == "log" and np.all(c > 0):
+        return 10.0 ** _edges(np.log10(c))
     if c.size == 1:
         return np.array([c[0] - 0.5, c[0] + 0.5])
     mid = (c[1:] + c[:-1]) / 2
-    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+    if scale == "symlog":
+        both = (c[1:] > 0) & (c[:-1] > 0) & (c[:-1] >= _linthresh(c))
+        mid = np.where(both, np.sqrt(np.abs(c[1:] * c[:-1])), mid)
+    first = c[0] - (mid[0] - c[0])
+    last = c[-1] + (c[-1] - mid[-1])
+    if scale == "symlog" and c[-1] > 0 and mid[-1] > 0:
+        last = c[-1] * c[-1] / mid[-1]
+    return np.concatenate([[first], mid, [last]])
+
+
+def _linthresh(c: np.ndarray) -> float:
+    """A ``symlog`` axis' linear range: its smallest positive value (so that 0 has a row of its own)."""
+    pos = c[np.isfinite(c) & (c > 0)]
+    return float(pos.min()) if pos.size else 1.0
+
+
+def _heatmap_scale(ax, which: str, scale: str, c: np.ndarray) -> None:
+    """Set a heatmap axis' scale on raw values (``log`` only when every value is positive)."""
+    setter = ax.set_xscale if which == "x" else ax.set_yscale
+    if scale == "log" and c.size and np.all(np.isfinite(c) & (c > 0)):
+        setter("log")
+    elif scale == "symlog":
+        setter("symlog", linthresh=_linthresh(c))
 
 
 def _categories(ax, values, which: str) -> None:

@@ -40,6 +40,9 @@ ENUMS: dict[tuple[str, str], tuple] = {
     ("VerdictRow", "verdict"): sch.VERDICTS,
     ("Series", "style"): sch.STYLES,
     ("Panel", "yscale"): sch.YSCALES,
+    ("HeatmapFigure", "xscale"): sch.YSCALES,
+    ("HeatmapFigure", "yscale"): sch.YSCALES,
+    ("HeatmapFigure", "cmap"): sch.CMAPS,
     ("VerdictItem", "tone"): TONES,
     ("VerdictBox", "tone"): TONES,
 }

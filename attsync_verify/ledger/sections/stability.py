@@ -34,17 +34,13 @@ READS = ("stability.theorem1_sufficient_local", "stability.kd0_destabilizes", "s
 
 __all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
 
-C_OFFSET = 0.1  # the heatmap's c axis is log10(C_OFFSET + c), so that c = 0 has a row
 #: the gains of the roots evidence (``ROOT_GAINS``): (name in the roots table, name in the convergence figure)
 GAIN_LABELS = {"sim1": ("K_D = 0 (paper-sim1)", "K_D = 0"),
                "sim2": ("Theorem 1, K_D,i = T k_P |N_i| I (paper-sim2)", "Theorem 1 gains")}
 
-def _lc(c: float | None) -> float | None:
-    return None if c is None or not math.isfinite(float(c)) else round_sig(math.log10(C_OFFSET + float(c)), 6)
-
-
-def _lt(T: float) -> float | None:
-    return round_sig(math.log10(float(T)), 6)
+def _raw(v: float | None) -> float | None:
+    """A figure value, raw (the chart's axes are logarithmic, not its data); None for None and non-finite."""
+    return None if v is None or not math.isfinite(float(v)) else round_sig(float(v), 6)
 
 
 def _chart_id(topo: str) -> str:
@@ -53,23 +49,26 @@ def _chart_id(topo: str) -> str:
 
 
 def _heatmap(topo: str, chart: StabilityChart, markers: tuple[Marker, ...]) -> dict:
-    """Log axes (the generic renderer draws linear ones): x = log10 T, y = log10(0.1 + c)."""
+    """True log T and symlog c axes (c = 0 keeps its row) on raw values, the abscissa on a diverging scale
+    centred on 0 (blue: locally stable) with the boundary drawn."""
     rows = chart.rows
-    x = [_lt(T) for T in chart.delays]
+    x = [_raw(T) for T in chart.delays]
     overlays = [
-        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_lc(r.theorem1_c) for r in rows], "style": "dashed"},
-        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_lc(r.c_min_degree_scaled) for r in rows],
+        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_raw(r.theorem1_c) for r in rows], "style": "dashed"},
+        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_raw(r.c_min_degree_scaled) for r in rows],
          "style": "line"},
     ]
     for verdict in ("decays", "grows", "diverged"):
         pts = [m for m in markers if m.verdict == verdict]
         if pts:
             overlays.append({"label": f"nonlinear run {verdict} ({sum(m.agrees for m in pts)}/{len(pts)} agree)",
-                             "x": [_lt(m.delay) for m in pts], "y": [_lc(m.c) for m in pts], "style": "markers"})
+                             "x": [_raw(m.delay) for m in pts], "y": [_raw(m.c) for m in pts], "style": "markers"})
     return {"id": _chart_id(topo), "title": f"Stability chart, {topo}", "kind": "heatmap", "x": x,
-            "y": [_lc(c) for c in chart.c_values],
-            "z": [[round_sig(v, 7) for v in row] for row in chart.abscissa.tolist()], "xlabel": "log10 (delay T [s])",
-            "ylabel": "log10 (0.1 + gain scale c)", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
+            "y": [_raw(c) for c in chart.c_values],
+            "z": [[round_sig(v, 7) for v in row] for row in chart.abscissa.tolist()], "xlabel": "delay T [s]",
+            "ylabel": "gain scale c (K_D,i = c |N_i| I) [N m s/rad]",
+            "zlabel": "spectral abscissa [1/s] (blue: locally stable)", "overlays": overlays,
+            "xscale": "log", "yscale": "symlog", "cmap": "RdBu_r", "center": 0.0}
 
 
 def _ratio_rows(topo: str, chart: StabilityChart) -> list[list]:
