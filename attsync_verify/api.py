@@ -202,8 +202,9 @@ def verify(scenario: Any, level: str = "default", *, seed: int = 0, verify_table
     sc, spec, path, text = _resolve(scenario)
     if verify_table is not None:
         spec = verify_spec_from_dict(verify_table)
-    validate_for_report(sc, spec)
     cfg = resolve_config(level=level, seed=seed, jobs=1)
+    spec = spec.at_level(cfg.level)  # [verify] starts from the level unless the table sets it
+    validate_for_report(sc, spec)
     doc = build_scenario_report(cfg, ScenarioInput.build(sc, spec, path=path, text=text), progress=progress)
     return Report(doc)
 

@@ -79,6 +79,19 @@ def test_stability_numbers_equal_the_stability_command(ring7_report, tmp_path):
         assert f"{st[key]:.6g}" in page, key
     heat = next(f for f in _section(doc)["figures"] if f["kind"] == "heatmap")
     assert len(heat["z"]) == len(st["chart_grid"]["c_values"]) and len(heat["x"]) == len(st["chart_grid"]["delays"])
+    # issue 23: raw values on true log axes, a diverging scale centred on 0, the user's gains and T* marked
+    assert heat["x"] == pytest.approx(st["chart_grid"]["delays"], rel=1e-5)
+    assert heat["y"] == pytest.approx(st["chart_grid"]["c_values"], rel=1e-5)
+    assert (heat["xscale"], heat["yscale"], heat["cmap"], heat["center"]) == ("log", "symlog", "RdBu_r", 0.0)
+    assert all("[" in heat[k] for k in ("xlabel", "ylabel", "zlabel"))
+    labels = {o["label"].split(" (")[0]: o for o in heat["overlays"]}
+    assert labels["ring7's gains"]["x"] == [2.0]
+    margin = _section(doc)["values"]["margins"]["delay"]["delay_star"]
+    stars = [o for o in heat["overlays"] if o["label"].startswith("delay margin T*")]
+    if margin is None:  # ring7 at its gains: no crossing on the scan (tests/test_scenario_targets.py has one)
+        assert stars == []
+    else:
+        assert stars[0]["x"] == [pytest.approx(margin, rel=1e-5)] * 2 and f"{margin:.6g}" in stars[0]["label"]
 
 
 CERTIFY_KEYS = ("W0", "W0_terms", "rule", "certificates", "certified", "reason", "largest_certified_cone_deg", "cone",

@@ -114,12 +114,14 @@ def _argv(args) -> list[str]:
     return flags
 
 
-def _scenario_input(path: str):
-    """The scenario file, validated for a report (one-line ConfigError before any work)."""
+def _scenario_input(path: str, level: str):
+    """The scenario file at budget ``level`` (``[verify] starts`` from the level unless the file sets it),
+    validated for a report (one-line ConfigError before any work)."""
     from ..ledger.evidence.scenario import ScenarioInput, validate_for_report
     from ..sim.scenario import load_scenario_file
 
     scenario, spec = load_scenario_file(path)
+    spec = spec.at_level(level)
     validate_for_report(scenario, spec)
     return ScenarioInput.build(scenario, spec, path=path, text=Path(path).read_text(encoding="utf-8"))
 
@@ -135,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         if cfg.claims is not None or cfg.sections is not None:
             raise ConfigError("--scenario: [run] claims and sections select parts of the paper's report; a scenario "
                               "report has its own (remove them from --config)")
-        inp = _scenario_input(args.scenario)
+        inp = _scenario_input(args.scenario, cfg.level)
     if args.require and inp is None:
         raise ConfigError("--require gates on the verdict box of a scenario report: give --scenario FILE.toml")
     default_out = args.out is None

@@ -229,6 +229,36 @@ def _change_item(ch: ScenarioChanges) -> VerdictItem | None:
                        "every trial and how far each gain can move)", "not-applicable", None)
 
 
+def _target_items(ch: ScenarioChanges) -> tuple[VerdictItem, ...]:
+    """One line per ``[verify] target_decay`` / ``delay_margin``: the smallest K_D scale that reaches it,
+    recomputed on the changed system (amber: a local, scanned result), or why none was found."""
+    out = []
+    for t in ch.targets:
+        what = (f"decay rate {t.wanted:g} 1/s at your delay" if t.target == "decay"
+                else f"delay margin {t.wanted:g} s (locally stable for every delay up to it)")
+        yours = "" if t.yours is None else \
+            f"; yours, c = {t.yours:.4g}, {'reaches' if t.yours_reach else 'does not reach'} it"
+        key, label = f"target-{t.target.replace('_', '-')}", f"What to change: {what.split(' (')[0]}"
+        if t.c is None:
+            best = "" if t.best_scanned is None else f" (the best decay rate on the scan: {t.best_scanned:.4g} 1/s)"
+            out.append(VerdictItem(key, label, f"no K_D,i = c |N_i| I with c up to {t.searched_up_to:.4g} reaches the "
+                                   f"{what}{best}: change another gain or the delay{yours}", "not-applicable", None))
+            continue
+        if t.target == "decay":
+            check = f"recomputed: decay rate {t.above:.4g} 1/s at c (1 + 1e-3)" + (
+                "" if t.below is None else f", {t.below:.4g} 1/s at c (1 - 1e-3)")
+        else:
+            star = (f"T* = {t.above:.6g} s" if t.above is not None
+                    else f"no crossing up to {t.margin_searched_up_to:.4g} s")
+            check = f"recomputed: {star} at c (1 + 1e-3)" + (
+                "" if t.below is None else f", unstable at T = {t.below:.4g} s at c (1 - 1e-3)")
+        ok = "" if t.checked else " (the recomputation does not confirm it: see the table)"
+        out.append(VerdictItem(key, label, f"K_D,i = c |N_i| I with c >= {t.c:.6g} N m s/rad reaches the {what} "
+                               f"({check}; local, on a scan of c){ok}{yours}",
+                               "sampled" if t.checked else "not-applicable", None))
+    return tuple(out)
+
+
 def verdict_box(*, delay: float, stability: ScenarioStability, runs: ScenarioRuns, certificate: ScenarioCertificate,
                 equilibria: ScenarioEquilibria, margins: ScenarioMargins, changes: ScenarioChanges,
                 verdicts: Mapping[str, ClaimResult]) -> VerdictBox:
@@ -241,6 +271,7 @@ def verdict_box(*, delay: float, stability: ScenarioStability, runs: ScenarioRun
     change = _change_item(changes)
     if change is not None:
         items = (*items, change)
+    items = (*items, *_target_items(changes))
     sync = items[0]
     if sync.passed and items[1].passed:
         head, tone = ("Synchronizes: certified from your initial condition" if sync.tone == "guaranteed" else

@@ -217,6 +217,7 @@ def build_scenario_report(config: ReportConfig, scenario_input: ScenarioInput, *
     from ..ledger.sections import scenario as scenario_section
 
     inp = scenario_input
+    inp = replace(inp, spec=inp.spec.at_level(config.level))  # [verify] starts from the level unless set
     if config.claims is not None or config.sections is not None:
         raise ConfigError("[run] claims and sections select parts of the paper's report; a scenario report has "
                           "its own")

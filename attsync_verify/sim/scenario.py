@@ -12,7 +12,7 @@ distribution); ``simulate`` and ``stability`` validate it and otherwise ignore i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +29,8 @@ from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
 
 __all__ = ["load_scenario", "load_scenario_file", "scenario_from_dict", "resolve_scenario", "random_initial_attitudes",
-           "DEFAULTS", "VerifySpec", "verify_spec_from_dict", "DISTRIBUTIONS", "MAX_STARTS", "delay_from_table"]
+           "DEFAULTS", "VerifySpec", "verify_spec_from_dict", "DISTRIBUTIONS", "MAX_STARTS", "LEVEL_STARTS",
+           "delay_from_table"]
 
 SCHEMA: dict[str, set[str]] = {
     "name": set(),
@@ -39,15 +40,19 @@ SCHEMA: dict[str, set[str]] = {
     "delay": {"T", "links", "directed"},
     "initial": {"rotation_vectors", "seed", "max_angle_deg", "omega", "history"},
     "integration": {"dt", "t_end", "sample_dt"},
-    "verify": {"delays", "starts", "distribution", "cone_deg"},
+    "verify": {"delays", "starts", "distribution", "cone_deg", "target_decay", "delay_margin"},
 }
 
 #: How ``[verify]`` random starts are drawn: independent Haar-uniform attitudes, or attitudes
 #: within ``cone_deg`` of a random common centre (axis uniform, angle uniform in [0, cone_deg]).
 DISTRIBUTIONS = ("haar", "cone")
 MAX_STARTS = 1000
+#: ``[verify] starts`` when the table does not set it, by budget level (``report --scenario F --quick`` /
+#: ``--thorough``, ``verify(level=...)``); a ``starts`` in the table wins at every level
+LEVEL_STARTS = {"quick": 8, "default": 16, "thorough": 64}
 MAX_CHART_DELAYS = 24
 MAX_CHART_DELAY = 20.0  # s; the collocation order is validated up to T = 16 s (thorough tests)
+MAX_TARGET_DECAY = 100.0  # 1/s; a 40 ms settling time to 2 %
 
 
 @dataclass(frozen=True)
@@ -65,21 +70,45 @@ class VerifySpec:
         ``"haar"`` or ``"cone"`` (see :data:`DISTRIBUTIONS`).
     cone_deg : float
         Half-angle [deg] of the cone for ``distribution = "cone"``.
+    target_decay : float or None
+        A decay rate [1/s] the user wants of synchronization (the spectral abscissa at most ``-target_decay``):
+        "what to change" gives the smallest K_D scale reaching it at the scenario's delay.
+    delay_margin : float or None
+        A delay [s] up to which the user wants synchronization locally stable: "what to change" gives the
+        smallest K_D scale whose delay margin T* is at least this.
+    starts_given : bool
+        Whether ``starts`` was chosen (a table without ``starts`` gives False: :meth:`at_level` then takes
+        :data:`LEVEL_STARTS`; a spec built in Python keeps its ``starts``); not compared.
 
     Examples
     --------
     >>> verify_spec_from_dict({"starts": 8, "distribution": "cone", "cone_deg": 40})
-    VerifySpec(delays=None, starts=8, distribution='cone', cone_deg=40.0)
+    VerifySpec(delays=None, starts=8, distribution='cone', cone_deg=40.0, target_decay=None, delay_margin=None)
+    >>> verify_spec_from_dict({}).at_level("thorough").starts
+    64
+    >>> verify_spec_from_dict({"starts": 3}).at_level("thorough").starts
+    3
     """
 
     delays: tuple[float, ...] | None = None
     starts: int = 16
     distribution: str = "haar"
     cone_deg: float = 60.0
+    target_decay: float | None = None
+    delay_margin: float | None = None
+    starts_given: bool = field(default=True, repr=False, compare=False)
+
+    def at_level(self, level: str) -> VerifySpec:
+        """This spec at budget ``level``: ``starts`` from :data:`LEVEL_STARTS` unless the table set it
+        (idempotent; an unknown level leaves it as it is)."""
+        if self.starts_given or level not in LEVEL_STARTS:
+            return self
+        return replace(self, starts=LEVEL_STARTS[level])
 
     def as_dict(self) -> dict:
         return {"delays": None if self.delays is None else list(self.delays), "starts": self.starts,
-                "distribution": self.distribution, "cone_deg": self.cone_deg}
+                "distribution": self.distribution, "cone_deg": self.cone_deg, "target_decay": self.target_decay,
+                "delay_margin": self.delay_margin}
 
 
 def verify_spec_from_dict(table: dict | None) -> VerifySpec:
@@ -98,6 +127,7 @@ def verify_spec_from_dict(table: dict | None) -> VerifySpec:
         if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_STARTS:
             raise ConfigError(f"[verify] starts must be an integer in 0..{MAX_STARTS}, got {k!r}")
         kw["starts"] = k
+    kw["starts_given"] = "starts" in table
     dist = table.get("distribution", "haar")
     if dist not in DISTRIBUTIONS:
         raise ConfigError(f"[verify] distribution must be one of {', '.join(DISTRIBUTIONS)}, got {dist!r}")
@@ -109,6 +139,18 @@ def verify_spec_from_dict(table: dict | None) -> VerifySpec:
         if not 0 < c <= 180:
             raise ConfigError(f"[verify] cone_deg must be in (0, 180], got {table['cone_deg']!r}")
         kw["cone_deg"] = c
+    if "target_decay" in table:
+        a = _number("verify", "target_decay", table["target_decay"])
+        if not 0 < a <= MAX_TARGET_DECAY:
+            raise ConfigError(f"[verify] target_decay [1/s] must be in (0, {MAX_TARGET_DECAY:g}], "
+                              f"got {table['target_decay']!r}")
+        kw["target_decay"] = a
+    if "delay_margin" in table:
+        d = _number("verify", "delay_margin", table["delay_margin"])
+        if not 0 < d <= MAX_CHART_DELAY:
+            raise ConfigError(f"[verify] delay_margin [s] must be in (0, {MAX_CHART_DELAY:g}] (the delays the "
+                              f"analysis is validated for), got {table['delay_margin']!r}")
+        kw["delay_margin"] = d
     return VerifySpec(**kw)
 
 

@@ -67,7 +67,7 @@ from .base import EvidenceKind, FrozenDict, freeze
 from .certificates import CertGroup, CertificateRuns, RunRecord, evaluate_run
 from .cyclic import wilson
 from .functional import FunctionalRuns, Group, GroupRun
-from .scenario_changes import GainRange, LinkTrial, link_recommendation, sensitivity
+from .scenario_changes import GainRange, KDTarget, LinkTrial, kd_for_target, link_recommendation, sensitivity
 from .scenario_equilibria import (
     EquilibriumClass,
     ReachedEquilibrium,
@@ -89,7 +89,7 @@ from .scenario_runs import ScenarioRuns, basin, draw_starts, runs_space, runs_su
 __all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "ChartFigure", "ScenarioStability",
            "CertificateEntry", "InitialCertificate", "ScenarioCertificate", "Scaling", "Recommendation", "BasinRow",
            "EquilibriumBasins", "APPROACH_DEG", "Approach", "approaches", "ScenarioChanges",
-           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "C_OFFSET", "STABILITY_FIELDS",
+           "ScenarioEquilibria", "CHUNK", "MEMORY_LIMIT", "STABILITY_FIELDS",
            "conditions", "work_estimate", "validate_for_report", "stability_of", "initial_certificate",
            "run_certificates", "recommendation", "scenario_registry", "KINDS"]
 
@@ -97,8 +97,6 @@ __all__ = ["ScenarioInput", "Conditions", "ChartRow", "Marker", "MarkerGroup", "
 CHUNK = 8
 #: Refuse scenario reports whose runs would hold more than this many bytes.
 MEMORY_LIMIT = 4 * 1024 ** 3
-#: The stability chart's y axis is log10(C_OFFSET + c), so that c = 0 has a row.
-C_OFFSET = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,9 +130,10 @@ def _readonly(a: Any) -> NDArray[np.float64]:
     return b
 
 
-def _log(x: float | None, offset: float = 0.0) -> float | None:
-    """``log10(offset + x)`` (None for None and non-finite x): the stability figure's axes."""
-    return None if x is None or not math.isfinite(float(x)) else math.log10(offset + float(x))
+def _raw(x: float | None) -> float | None:
+    """``x`` as a float (None for None and non-finite x): the stability figure's values, raw (its axes are
+    logarithmic, not its data)."""
+    return None if x is None or not math.isfinite(float(x)) else float(x)
 
 
 # ----------------------------------------------------------------------------- preconditions
@@ -287,8 +286,8 @@ class MarkerGroup:
 
 @dataclass(frozen=True)
 class ChartFigure:
-    """The stability chart on its figure's logarithmic axes: ``x = log10 T`` over the grid's delays, ``y =
-    log10(C_OFFSET + c)`` over its gains, the ``abscissa`` grid (rows: c, columns: T), the lines of Theorem 1's
+    """The stability chart's figure data, raw (the figure draws log T and symlog c axes): ``x`` the grid's
+    delays [s], ``y`` its gain scales c, the ``abscissa`` grid [1/s] (rows: c, columns: T), the lines of Theorem 1's
     ``c = T k_P``, the W rule's smallest ``c`` and the bisected ``c_min`` per delay, the markers by verdict,
     and the scenario's own gains (``scenario``: ``(x, y)``, None unless ``K_D,i = c |N_i| I``)."""
 
@@ -332,15 +331,15 @@ def stability_of(record: Mapping[str, Any], delays: tuple, cond: Conditions) -> 
     chart = tuple(from_record(ChartRow, r) for r in record["chart"])
     markers = tuple(from_record(Marker, m) for m in record["markers"])
     groups = tuple(MarkerGroup(verdict=v, agree=sum(m.agrees for m in pts), total=len(pts),
-                               x=tuple(_log(m.delay) for m in pts), y=tuple(_log(m.c, C_OFFSET) for m in pts))
+                               x=tuple(_raw(m.delay) for m in pts), y=tuple(_raw(m.c) for m in pts))
                    for v in ("decays", "grows", "diverged") if (pts := [m for m in markers if m.verdict == v]))
-    x = tuple(_log(T) for T in grid["delays"])
+    x = tuple(_raw(T) for T in grid["delays"])
     figure = ChartFigure(
-        x=x, y=tuple(_log(c, C_OFFSET) for c in grid["c_values"]), abscissa=freeze(grid["abscissa"]),
-        theorem1=tuple(_log(r.theorem1_c, C_OFFSET) for r in chart),
-        W_rule=tuple(_log(cond.W_c_at(T), C_OFFSET) for T in grid["delays"]),
-        c_min=tuple(_log(r.c_min_degree_scaled, C_OFFSET) for r in chart), markers=groups,
-        scenario=None if cond.K_D_c_degree is None else (_log(cond.delay), _log(cond.K_D_c_degree, C_OFFSET)))
+        x=x, y=tuple(_raw(c) for c in grid["c_values"]), abscissa=freeze(grid["abscissa"]),
+        theorem1=tuple(_raw(r.theorem1_c) for r in chart),
+        W_rule=tuple(_raw(cond.W_c_at(T)) for T in grid["delays"]),
+        c_min=tuple(_raw(r.c_min_degree_scaled) for r in chart), markers=groups,
+        scenario=None if cond.K_D_c_degree is None else (_raw(cond.delay), _raw(cond.K_D_c_degree)))
     return from_record(ScenarioStability, record, delays=tuple(delays),
                        rightmost_roots=tuple(from_record(Root, r) for r in record["rightmost_roots"]),
                        zero_roots=ZeroRoots.of(record["zero_roots"]),
@@ -809,11 +808,13 @@ def compute_margins(_budget: Budget, progress: Callable[[float], None], *, scena
 class ScenarioChanges:
     """What to change (:mod:`.scenario_changes`): the ``sensitivity`` of local stability to each gain and the
     delay, and, where some start did not synchronize, the ``links`` tried in turn (the last one ``works`` when a
-    link was found), rerun at ``links_t_end``."""
+    link was found), rerun at ``links_t_end``; ``targets``: the smallest K_D scale for ``[verify] target_decay``
+    and ``delay_margin`` (:class:`~.scenario_changes.KDTarget`, in that order, those the table sets)."""
 
     sensitivity: tuple[GainRange, ...]
     links: tuple[LinkTrial, ...]
     links_t_end: float | None
+    targets: tuple[KDTarget, ...] = ()
 
     @property
     def link(self) -> LinkTrial | None:
@@ -822,7 +823,8 @@ class ScenarioChanges:
 
     def as_dict(self) -> dict:
         return {"sensitivity": [g.as_dict() for g in self.sensitivity], "links": [t.as_dict() for t in self.links],
-                "links_t_end": self.links_t_end, "link": None if self.link is None else self.link.as_dict()}
+                "links_t_end": self.links_t_end, "link": None if self.link is None else self.link.as_dict(),
+                "targets": [t.as_dict() for t in self.targets]}
 
 
 def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
@@ -832,10 +834,18 @@ def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scena
 
     sc, runs, eq = scenario_input.scenario, scenario_runs, scenario_equilibria
     system = sc.system
-    sens = sensitivity(system, progress=lambda f: progress(0.3 * f))
+    spec = scenario_input.spec
+    sens = sensitivity(system, progress=lambda f: progress(0.2 * f))
+    wanted = [(t, w) for t, w in (("decay", spec.target_decay), ("delay_margin", spec.delay_margin)) if w is not None]
+    targets = []
+    for k, (name, w) in enumerate(wanted):
+        def part(f: float, k: int = k) -> None:
+            progress(0.2 + 0.1 * (k + f) / len(wanted))
+
+        targets.append(kd_for_target(system, name, w, yours=scenario_conditions.K_D_c_degree, progress=part))
     if all(r.sync.synchronized for r in runs.runs):
         progress(1.0)
-        return ScenarioChanges(sensitivity=sens, links=(), links_t_end=None)
+        return ScenarioChanges(sensitivity=sens, links=(), links_t_end=None, targets=tuple(targets))
     ends = [a.suggested_t_end for a in eq.approaching if a.suggested_t_end is not None]
     t_end = max([sc.t_end, *ends])
     twisted: dict[int, np.ndarray] = {}
@@ -850,7 +860,7 @@ def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scena
                                 order=None if eq.order is None else list(eq.order), twisted=twisted,
                                 K_D_degree_c=scenario_conditions.K_D_c_degree,
                                 progress=lambda f: progress(0.3 + 0.7 * f))
-    return ScenarioChanges(sensitivity=sens, links=links, links_t_end=t_end)
+    return ScenarioChanges(sensitivity=sens, links=links, links_t_end=t_end, targets=tuple(targets))
 
 
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).

@@ -14,6 +14,14 @@
   on the changed system, synchronizes: the basin re-estimated on the same starts (:class:`LinkTrial`).
   Sampled, not a proof: no other unsynchronized equilibrium was found on these starts. ``K_D`` keeps the
   user's shape (``c |N_i| I`` follows the new degrees).
+- :func:`kd_for_target`: the smallest K_D scale ``c`` (``K_D,i = c |N_i| I``, the other gains and the delay as
+  given) that reaches ``[verify] target_decay`` (abscissa <= -target at the user's delay) or ``[verify]
+  delay_margin`` (locally stable at every delay from the delay-margin scan's first, T/32, up to the wanted
+  margin): ``c = 0`` first, then a geometric scan of :data:`TARGET_GRID` scales up to ``SPAN x max(c, T k_P, 1)``,
+  the first scale that reaches it bisected to a relative 1e-4, and then recomputed on the changed system just above
+  (reached) and just below (not reached); for the delay margin the recomputation above is the report's own
+  :func:`~.scenario_margins.delay_margin` (``T* >= wanted``, or no crossing up to it). A scan: a scale below the
+  first scanned one that reaches the target, inside an unstable gap, is not seen (:class:`KDTarget`).
 """
 
 from __future__ import annotations
@@ -33,14 +41,19 @@ from ...sim.simulate import simulate
 from .cyclic import wilson
 from .scenario_equilibria import as_json
 
-__all__ = ["SPAN", "GRID", "MAX_LINKS", "GainRange", "LinkTrial", "sensitivity", "candidate_links", "twisted_residual",
-           "link_recommendation"]
+__all__ = ["SPAN", "GRID", "MAX_LINKS", "TARGET_GRID", "TARGET_DELAYS", "GainRange", "LinkTrial", "KDTarget",
+           "sensitivity", "candidate_links", "twisted_residual", "link_recommendation", "kd_for_target"]
 
 #: Factors scanned: geometric from 1/SPAN to SPAN, GRID points each side of 1.
 SPAN = 100.0
 GRID = 8
 #: At most this many candidate links are tried (one at a time).
 MAX_LINKS = 3
+#: K_D scales scanned for a target (geometric, after c = 0), and delays checked per scale for a delay margin.
+TARGET_GRID = 16
+TARGET_DELAYS = 12
+#: Relative step of the recomputation on either side of a target's scale.
+TARGET_STEP = 1e-3
 
 
 def _abscissa(system: System) -> float:
@@ -231,3 +244,109 @@ def link_recommendation(system: System, R0: np.ndarray, w0: np.ndarray, *, histo
         if hits > best:
             best, kept = hits, [*kept, link]
     return tuple(trials)
+
+
+@dataclass(frozen=True)
+class KDTarget:
+    """The smallest K_D scale ``c`` (``K_D,i = c |N_i| I``) reaching one ``target`` (``"decay"``: the decay rate
+    ``wanted`` [1/s] at the user's delay; ``"delay_margin"``: locally stable up to the delay ``wanted`` [s]), the
+    user's own ``c`` (None unless their K_D has that shape) and whether it reaches it, ``status`` (``"reached"``,
+    ``"reached at c = 0"``, ``"not reached"`` up to ``searched_up_to``), and the recomputation on the changed system:
+    ``above`` (at ``c (1 + 1e-3)``: the decay rate, or the delay margin T* [s], None = no crossing up to
+    ``margin_searched_up_to``) and ``below`` (at ``c (1 - 1e-3)``: the decay rate, or the smallest scanned delay
+    [s] that is not locally stable), ``checked`` when above reaches and below does not; ``best_scanned`` the
+    largest decay rate [1/s] over the scanned scales (``"decay"`` only: how close K_D alone gets)."""
+
+    target: str
+    wanted: float
+    unit: str
+    yours: float | None
+    yours_reach: bool | None
+    status: str
+    c: float | None
+    searched_up_to: float
+    above: float | None
+    below: float | None
+    margin_searched_up_to: float | None
+    checked: bool
+    best_scanned: float | None = None
+
+    def as_dict(self) -> dict:
+        return as_json(self)
+
+
+def _scaled(system: System, c: float) -> System:
+    deg = system.network.degrees.astype(float)
+    return variant(system, K_D=(c * deg)[:, None, None] * np.eye(3))
+
+
+def _first_unstable_delay(system: System, wanted: float) -> float | None:
+    """The first delay of a geometric scan from ``T/32`` to ``wanted`` at which ``system`` is not locally stable
+    (None: stable at every scanned delay)."""
+    for d in np.geomspace(system.delay / 32.0, wanted, TARGET_DELAYS):
+        if _abscissa(variant(system, delay=float(d))) >= 0:
+            return float(d)
+    return None
+
+
+def kd_for_target(system: System, target: str, wanted: float, *, yours: float | None,
+                  progress: Callable[[float], None] = lambda _f: None) -> KDTarget:
+    """The :class:`KDTarget` of ``target`` (``"decay"`` or ``"delay_margin"``) at ``wanted`` (see the module
+    docstring); ``yours``: the user's K_D scale when ``K_D,i = c |N_i| I``, else None."""
+    from .scenario_margins import DELAY_GRID, delay_margin
+
+    decays: list[float] = []
+    if target == "decay":
+        def reach(c: float) -> bool:
+            decays.append(-_abscissa(_scaled(system, c)))
+            return decays[-1] >= wanted
+        unit = "1/s"
+    elif target == "delay_margin":
+        def reach(c: float) -> bool:
+            return _first_unstable_delay(_scaled(system, c), wanted) is None
+        unit = "s"
+    else:
+        raise ValueError(f"target must be 'decay' or 'delay_margin', got {target!r}")
+    ref = max(yours or 0.0, system.delay * system.gains.k_P, 1.0)
+    scales = [0.0, *np.geomspace(ref / SPAN, ref * SPAN, TARGET_GRID).tolist()]
+    top = scales[-1]
+    base = dict(target=target, wanted=float(wanted), unit=unit, yours=yours,
+                yours_reach=None if yours is None else reach(yours), searched_up_to=top)
+    prev = None
+    found = None
+    for k, c in enumerate(scales):
+        progress(0.7 * (k + 1) / len(scales))
+        if reach(c):
+            found = c
+            break
+        prev = c
+    if found is None:
+        return KDTarget(**base, status="not reached", c=None, above=None, below=None, margin_searched_up_to=None,
+                        checked=False, best_scanned=max(decays) if decays else None)
+    if prev is None:  # c = 0 reaches it: nothing smaller to bisect
+        c = 0.0
+        status = "reached at c = 0"
+    else:
+        lo, hi = prev, found  # reach(lo) is False, reach(hi) True: bisect on the predicate to a relative 1e-4
+        while hi - lo > 1e-4 * hi:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if reach(mid) else (mid, hi)
+        c = hi
+        status = "reached"
+    up, down = c * (1 + TARGET_STEP), c * (1 - TARGET_STEP)
+    progress(0.8)
+    if target == "decay":
+        above = -_abscissa(_scaled(system, up))
+        below = None if status == "reached at c = 0" else -_abscissa(_scaled(system, down))
+        checked = above >= wanted and (below is None or below < wanted)
+        return KDTarget(**base, status=status, c=c, above=above, below=below, margin_searched_up_to=None,
+                        checked=checked, best_scanned=max(decays))
+    changed = _scaled(system, up)
+    span = max(1.5 * wanted / system.delay, 2.0)
+    dm = delay_margin(changed, grid=DELAY_GRID, span=span)
+    star = dm.delay_star
+    star_ok = (star is not None and star >= wanted) or (dm.status == "no crossing" and dm.searched_up_to >= wanted)
+    first = None if status == "reached at c = 0" else _first_unstable_delay(_scaled(system, down), wanted)
+    progress(1.0)
+    return KDTarget(**base, status=status, c=c, above=star, below=first, margin_searched_up_to=dm.searched_up_to,
+                    checked=star_ok and (status == "reached at c = 0" or first is not None))

@@ -80,7 +80,9 @@ def _twisted_values(eq: ScenarioEquilibria) -> dict:
 
 # ----------------------------------------------------------------------------- figures (captions: the template)
 
-def _chart_figure(name: str, cond: Conditions, stab: ScenarioStability) -> dict:
+def _chart_figure(name: str, cond: Conditions, stab: ScenarioStability, margins: ScenarioMargins) -> dict:
+    """The stability chart on true log T / symlog c axes, coloured by the abscissa on a diverging scale centred
+    on 0 (blue: locally stable) with the boundary drawn, the user's gains and the delay margin T* marked."""
     f = stab.figure
     overlays = [_series("Theorem 1: c = T k_P", f.x, f.theorem1, "dashed"),
                 _series("W rule: K_D + P >= k_P T |N_i| I", f.x, f.W_rule, "dashed"),
@@ -88,12 +90,19 @@ def _chart_figure(name: str, cond: Conditions, stab: ScenarioStability) -> dict:
     overlays += [_series(f"nonlinear run {g.verdict} ({g.agree}/{g.total} agree)", g.x, g.y, "markers")
                  for g in f.markers]
     if f.scenario is not None:
-        overlays.append(_series(f"{name}'s gains (K_D,i = {cond.K_D_c_degree:.4g} |N_i| I)", [f.scenario[0]],
-                                [f.scenario[1]], "markers"))
+        overlays.append(_series(f"{name}'s gains (T = {cond.delay:g} s, K_D,i = {cond.K_D_c_degree:.4g} |N_i| I)",
+                                [f.scenario[0]], [f.scenario[1]], "markers"))
+    T_star = margins.delay.delay_star
+    ys = [c for c in f.y if c is not None]
+    if T_star is not None and ys:
+        overlays.append(_series(f"delay margin T* = {T_star:.6g} s (your gains)", [T_star, T_star],
+                                [min(ys), max(ys)], "dashed"))
     return {"id": "scenario-stability-chart", "title": f"Stability chart of {name} (K_D,i = c |N_i| I)",
             "kind": "heatmap", "x": [round_sig(a, 6) for a in f.x], "y": [round_sig(a, 6) for a in f.y],
-            "z": [[round_sig(a, 7) for a in row] for row in f.abscissa], "xlabel": "log10 (delay T [s])",
-            "ylabel": "log10 (0.1 + gain scale c)", "zlabel": "spectral abscissa [1/s]", "overlays": overlays}
+            "z": [[round_sig(a, 7) for a in row] for row in f.abscissa], "xlabel": "delay T [s]",
+            "ylabel": "gain scale c (K_D,i = c |N_i| I) [N m s/rad]",
+            "zlabel": "spectral abscissa [1/s] (blue: locally stable)", "overlays": overlays,
+            "xscale": "log", "yscale": "symlog", "cmap": "RdBu_r", "center": 0.0}
 
 
 def _ic_figure(name: str, runs: ScenarioRuns) -> dict:
@@ -168,6 +177,20 @@ def _sensitivity_table(ch: ScenarioChanges) -> dict:
                      "as given; a dash: stable over the whole scan, x 1/100 to x 100)",
             "columns": ["gain", "unit", "yours", "lowest factor", "lowest value", "highest factor", "highest value",
                         "boundary recomputed (stable inside, unstable outside)"], "rows": rows}
+
+
+def _targets_table(ch: ScenarioChanges) -> dict:
+    rows = [["decay rate [1/s]" if t.target == "decay" else "delay margin [s]", round_sig(t.wanted, 6),
+             round_sig(t.yours, 6), "-" if t.yours_reach is None else ("yes" if t.yours_reach else "no"), t.status,
+             round_sig(t.c, 7), round_sig(t.above, 6), round_sig(t.below, 6), round_sig(t.searched_up_to, 4),
+             "yes" if t.checked else "no"] for t in ch.targets]
+    return {"title": "What to change: the smallest K_D,i = c |N_i| I reaching each [verify] target (other gains and "
+                     "the delay as given), recomputed on the changed system at c (1 +/- 1e-3)",
+            "columns": ["target", "wanted", "your c [N m s/rad]", "yours reaches it", "status",
+                        "smallest c [N m s/rad]",
+                        "at c (1 + 1e-3): decay rate [1/s] or T* [s]",
+                        "at c (1 - 1e-3): decay rate [1/s] or first unstable delay [s]", "c scanned up to",
+                        "recomputation confirms"], "rows": rows}
 
 
 def _links_table(ch: ScenarioChanges) -> dict:
@@ -247,7 +270,7 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         "verify": inp.spec.as_dict(), "scenario": sc.describe(),
     }
     progress(0.5)
-    figures = [_chart_figure(sc.name, cond, stab), _ic_figure(sc.name, runs)]
+    figures = [_chart_figure(sc.name, cond, stab, scenario_margins), _ic_figure(sc.name, runs)]
     if len(runs.runs) > 1:
         figures.append(_starts_figure(sc.name, runs))
     tables = [_body_table(cond), _certificate_table(cert), _recommendation_table(rec),
@@ -260,6 +283,8 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         tables.append(_sensitivity_table(scenario_changes))
     if scenario_changes.links:
         tables.append(_links_table(scenario_changes))
+    if scenario_changes.targets:
+        tables.append(_targets_table(scenario_changes))
     tables.append(_runs_table(runs, eq))
     verdict_rows = [{"claim": r.claim, "verdict": r.verdict, "text": r.message}
                     for r in (verdicts.get(cid) for cid in READS) if r is not None]

@@ -1,0 +1,155 @@
+"""Issue 23: "what to change" for a target decay rate or delay margin (``[verify] target_decay``,
+``delay_margin``), each checked by recomputation on the changed system, and the scenario's budget following
+``--quick``/``--thorough``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from attsync_verify.analysis.stability import rightmost_roots, variant
+from attsync_verify.cli import main
+from attsync_verify.errors import ConfigError
+from attsync_verify.ledger.evidence.scenario_changes import kd_for_target
+from attsync_verify.ledger.evidence.scenario_margins import delay_margin
+from attsync_verify.sim.presets import preset
+from attsync_verify.sim.scenario import LEVEL_STARTS, verify_spec_from_dict
+
+
+def _scaled(system, c):
+    """K_D,i = c |N_i| I, built here (not the module's helper)."""
+    deg = np.asarray(system.network.degrees, dtype=float)
+    return variant(system, K_D=np.einsum("i,jk->ijk", c * deg, np.eye(3)))
+
+
+def _decay(system) -> float:
+    return -float(rightmost_roots(system, count=1).abscissa)
+
+
+# ----------------------------------------------------------------------------- the [verify] keys
+
+def test_target_keys_are_read_and_validated():
+    spec = verify_spec_from_dict({"target_decay": 0.1, "delay_margin": 2})
+    assert (spec.target_decay, spec.delay_margin) == (0.1, 2.0)
+    assert spec.as_dict()["target_decay"] == 0.1 and spec.as_dict()["delay_margin"] == 2.0
+    assert verify_spec_from_dict({}).target_decay is None
+    for table, words in (({"target_decay": 0}, "target_decay"), ({"target_decay": -1.0}, "target_decay"),
+                         ({"target_decay": "fast"}, "target_decay"), ({"delay_margin": 0.0}, "delay_margin"),
+                         ({"delay_margin": 25.0}, "delay_margin"), ({"delay_margin": True}, "delay_margin")):
+        with pytest.raises(ConfigError, match=words):
+            verify_spec_from_dict(table)
+
+
+# ----------------------------------------------------------------------------- the smallest K_D, recomputed
+
+@pytest.fixture(scope="module")
+def tree():
+    return preset("paper-sim2").system  # the paper's tree at T = 1 s, K_D,i = T k_P |N_i| I (c = 20)
+
+
+def test_smallest_kd_for_a_decay_rate_is_checked_on_the_changed_system(tree):
+    r = kd_for_target(tree, "decay", 0.1, yours=20.0)
+    assert r.status == "reached" and r.checked and r.yours_reach
+    assert r.c == pytest.approx(8.1204, rel=1e-3)  # far below Theorem 1's c = T k_P = 20
+    # independently: just above reaches 0.1 1/s, just below does not
+    assert _decay(_scaled(tree, r.c * 1.001)) >= 0.1 > _decay(_scaled(tree, r.c * 0.999))
+    # out of reach of K_D alone on this system: said so, with the best the scan saw
+    far = kd_for_target(tree, "decay", 0.2, yours=20.0)
+    assert far.status == "not reached" and far.c is None and not far.checked
+    assert 0.1 < far.best_scanned < 0.2
+
+
+def test_smallest_kd_for_a_delay_margin_is_checked_by_the_delay_margin(tree):
+    r = kd_for_target(tree, "delay_margin", 1.2, yours=20.0)
+    assert r.status == "reached" and r.checked and r.c == pytest.approx(5.2011, rel=1e-3)
+    above = delay_margin(_scaled(tree, r.c * 1.001), span=3.0)
+    assert above.delay_star is not None and above.delay_star >= 1.2
+    below = delay_margin(_scaled(tree, r.c * 0.999), span=3.0)
+    assert below.delay_star is not None and below.delay_star < 1.2
+
+
+def test_an_unknown_target_is_refused(tree):
+    with pytest.raises(ValueError, match="target"):
+        kd_for_target(tree, "settling", 1.0, yours=None)
+
+
+# ----------------------------------------------------------------------------- --quick / --thorough
+
+SCENARIO = """name = "lvl"
+[network]
+topology = "path:3"
+[delay]
+T = 0.5
+[integration]
+dt = 0.05
+t_end = 20
+"""
+
+
+@pytest.mark.parametrize(("flag", "table", "starts"), [
+    ("--quick", "", LEVEL_STARTS["quick"]), (None, "", LEVEL_STARTS["default"]),
+    ("--thorough", "", LEVEL_STARTS["thorough"]), ("--thorough", "[verify]\nstarts = 3\n", 3),
+    ("--quick", "[verify]\nstarts = 30\n", 30)])
+def test_level_flags_set_the_scenario_budget(tmp_path, monkeypatch, flag, table, starts):
+    """``report --scenario F --quick/--thorough``: the random starts follow the level unless the file sets them."""
+    from attsync_verify.report import assemble
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake(config, inp, **_kw):
+        seen["starts"], seen["level"] = inp.spec.starts, config.level
+        raise Stop
+
+    monkeypatch.setattr(assemble, "build_scenario_report", fake)
+    f = tmp_path / "lvl.toml"
+    f.write_text(SCENARIO + table)
+    argv = ["report", "--scenario", str(f), "--out", str(tmp_path / "out"), *([flag] if flag else [])]
+    assert main(argv) != 0  # stopped (an internal error line) once the input is seen: no report is computed
+    assert seen == {"starts": starts, "level": (flag or "--default")[2:]}
+
+
+def test_the_level_is_applied_once_and_an_explicit_starts_wins():
+    spec = verify_spec_from_dict({})
+    assert spec.at_level("quick").starts == 8 and spec.at_level("quick").at_level("thorough").starts == 64
+    assert verify_spec_from_dict({"starts": 5}).at_level("quick").starts == 5
+
+
+# ----------------------------------------------------------------------------- the report, end to end
+
+@pytest.fixture(scope="module")
+def tree_report():
+    import attsync_verify as av
+
+    data = {"network": {"topology": "paper-tree"}, "gains": {"K_D": "theorem1"}, "delay": {"T": 1.0},
+            "integration": {"dt": 0.01, "t_end": 30}}
+    table = {"delays": [0.5, 1.0, 2.0, 4.0, 8.0], "starts": 0, "target_decay": 0.1, "delay_margin": 1.2}
+    return av.verify(data, level="quick", verify_table=table)
+
+
+def _content(report) -> dict:
+    (sec,) = report.document["sections"]
+    return sec["content"]
+
+
+def test_the_report_gives_both_targets_and_marks_the_delay_margin(tree_report):
+    content = _content(tree_report)
+    targets = content["values"]["changes"]["targets"]
+    assert [t["target"] for t in targets] == ["decay", "delay_margin"]
+    assert all(t["checked"] and t["status"] == "reached" for t in targets)
+    assert targets[0]["c"] == pytest.approx(8.1204, rel=1e-3) and targets[1]["c"] == pytest.approx(5.2011, rel=1e-3)
+    box = tree_report.verdict
+    assert "c >= 8.12" in box.item("target-decay").text and box.item("target-decay").tone == "sampled"
+    assert "c >= 5.20" in box.item("target-delay-margin").text
+    assert any(t["title"].startswith("What to change: the smallest K_D") for t in content["tables"])
+    # the chart: raw delays on a log axis, the user's gain point and the certified delay margin T*
+    heat = next(f for f in content["figures"] if f["id"] == "scenario-stability-chart")
+    assert heat["x"] == [0.5, 1.0, 2.0, 4.0, 8.0] and (heat["xscale"], heat["center"]) == ("log", 0.0)
+    star = content["values"]["margins"]["delay"]["delay_star"]
+    assert star == pytest.approx(4.1839, rel=1e-3)  # the paper's gains: T* = 4.18 s, inside the chart
+    line = next(o for o in heat["overlays"] if o["label"].startswith("delay margin T*"))
+    assert line["x"] == [pytest.approx(star, rel=1e-5)] * 2
+    gains = next(o for o in heat["overlays"] if "'s gains" in o["label"])
+    assert gains["x"] == [1.0] and gains["y"] == [pytest.approx(20.0)]
