@@ -253,7 +253,8 @@ def draw_heatmap(spec: HeatmapFigure | dict[str, Any]) -> Figure:
         cb.set_label(_text(spec.zlabel))
         if spec.center is not None and len(x) > 1 and len(y) > 1 and np.nanmin(z) < spec.center < np.nanmax(z):
             ax.contour(x, y, np.ma.masked_invalid(z), levels=[spec.center], colors="k", linewidths=1.0)
-            ax.plot([], [], color="k", lw=1.0, label=f"boundary: {_text(spec.zlabel)} = {spec.center:g}")
+            name = _text(spec.zlabel.split(" (")[0])  # the quantity and its unit, without the colour key
+            ax.plot([], [], color="k", lw=1.0, label=f"boundary: {name} = {spec.center:g}")
     else:
         ax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=ax.transAxes)
     for k, ov in enumerate(spec.overlays):
