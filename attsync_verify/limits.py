@@ -26,6 +26,7 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import re
 import resource
 import stat
 from collections.abc import Iterable
@@ -37,6 +38,8 @@ from .errors import ConfigError, MemoryLimitError
 __all__ = ["ECHO", "CAPS", "MAX_INPUT_BYTES", "MAX_STEPS", "LONG_RUN_S", "KERNEL_RATE",
            "MEMORY_LIMIT", "ALLOW_LONG", "clip", "cut", "did_you_mean", "count", "step_ratio", "topology_size",
            "network_bytes", "check_network_size", "memory_headroom", "default_memory_limit", "run_seconds",
+           "MEMORY_FRACTION", "MAX_MEMORY_LIMIT", "available_memory", "format_bytes", "parse_memory_size",
+           "memory_limit",
            "check_run_time", "read_input"]
 
 #: Characters of a value echoed in a message.
@@ -202,10 +205,135 @@ def check_network_size(n: int, edges: int, *, what: str) -> None:
         return
     limit, how = default_memory_limit(MEMORY_LIMIT.get())
     if need > limit:
-        from .sim.resources import format_bytes
-
         raise MemoryLimitError(f"{cut(what)} needs about {format_bytes(need)} to build ({n} bodies, {edges} "
                                f"edges), more than {how}: use a smaller network")
+
+
+#: Default limit: this fraction of the memory available when the work starts.
+MEMORY_FRACTION = 0.8
+#: The largest memory limit accepted (1 EB): anything above is no limit and is refused as a typo.
+MAX_MEMORY_LIMIT = 10**18
+
+
+def available_memory() -> int:
+    """Bytes of memory available to new work now.
+
+    Returns
+    -------
+    int
+        ``MemAvailable`` from ``/proc/meminfo``, else the physical memory (``os.sysconf``),
+        else 8 GiB.
+
+    Examples
+    --------
+    >>> available_memory() > 0
+    True
+    """
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 8 * 1024**3
+
+
+def format_bytes(x: float) -> str:
+    """``1.5 GB``-style text (powers of 1000, like ``free -h --si``).
+
+    Parameters
+    ----------
+    x : float
+        bytes.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> format_bytes(3.2e15), format_bytes(1536e6), format_bytes(512)
+    ('3.2 PB', '1.5 GB', '512 B')
+    """
+    for unit, scale in (("EB", 1e18), ("PB", 1e15), ("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if abs(x) >= scale:
+            return f"{x / scale:.3g} {unit}"
+    return f"{int(x)} B"
+
+
+_UNITS = {"": 1, "B": 1, "K": 1e3, "KB": 1e3, "M": 1e6, "MB": 1e6, "G": 1e9, "GB": 1e9, "T": 1e12, "TB": 1e12,
+          "KIB": 1024, "MIB": 1024**2, "GIB": 1024**3, "TIB": 1024**4}
+
+
+def parse_memory_size(text: str) -> int:
+    """Bytes from ``"4G"``, ``"512MB"``, ``"2.5GiB"``, ``"1e9"`` or ``"50%"`` (of the available memory).
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ConfigError
+        for anything else, or a size that is not positive.
+
+    Examples
+    --------
+    >>> parse_memory_size("4G"), parse_memory_size("512MB"), parse_memory_size("1GiB")
+    (4000000000, 512000000, 1073741824)
+    """
+    t = str(text).strip().upper()
+    m = re.fullmatch(r"([0-9]*\.?[0-9]+(?:E[+-]?[0-9]+)?)\s*(%|[KMGT]?I?B?)", t)
+    if m is None or (m.group(2) not in _UNITS and m.group(2) != "%"):
+        raise ConfigError(f"--memory-limit must be a size like 4G, 512M or 50%, got {text!r}")
+    v = float(m.group(1))
+    if m.group(2) == "%":
+        if not 0 < v <= 100:
+            raise ConfigError(f"--memory-limit must be a percentage in (0, 100], got {text!r}")
+        out = v / 100.0 * memory_headroom()[0]
+    else:
+        out = v * _UNITS[m.group(2)]
+    if not 1 <= out <= MAX_MEMORY_LIMIT:
+        raise ConfigError(f"--memory-limit must be between 1 byte and {format_bytes(MAX_MEMORY_LIMIT)}, got {text!r}")
+    return int(out)
+
+
+def memory_limit(limit: int | float | str | None) -> tuple[int, str]:
+    """The limit in bytes and how it was set.
+
+    Parameters
+    ----------
+    limit : int, float, str or None
+        bytes, a size text (:func:`parse_memory_size`), or None for the default
+        (:data:`MEMORY_FRACTION` of :func:`available_memory`).
+
+    Returns
+    -------
+    (int, str)
+
+    Examples
+    --------
+    >>> memory_limit(2e9)
+    (2000000000, 'the limit 2 GB')
+    """
+    if limit is None:  # the smallest of the available memory, RLIMIT_AS and the cgroup's memory.max
+        return default_memory_limit(None)
+    if isinstance(limit, str):
+        v = parse_memory_size(limit)
+    else:
+        if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not 1 <= limit <= MAX_MEMORY_LIMIT:
+            raise ConfigError(f"memory_limit must be a positive number of bytes, a size like '4G', or None, "
+                              f"got {limit!r}")
+        v = int(limit)
+    return v, f"the limit {format_bytes(v)}"
 
 
 def _read_int(path: str) -> int | None:
@@ -248,8 +376,6 @@ def memory_headroom() -> tuple[int, str]:
     >>> b > 0 and name in ("available", "RLIMIT_AS", "cgroup memory.max")
     True
     """
-    from .sim.resources import available_memory
-
     options = [(available_memory(), "available")]
     soft, _hard = resource.getrlimit(resource.RLIMIT_AS)
     if soft not in (resource.RLIM_INFINITY, -1) and soft > 0:
@@ -266,9 +392,7 @@ def memory_headroom() -> tuple[int, str]:
 
 def default_memory_limit(limit: int | float | str | None = None) -> tuple[int, str]:
     """The limit in bytes and how it was set: the user's ``limit`` (bytes or a size text), else
-    :data:`~attsync_verify.sim.resources.MEMORY_FRACTION` of :func:`memory_headroom`."""
-    from .sim.resources import MEMORY_FRACTION, format_bytes, memory_limit
-
+    :data:`MEMORY_FRACTION` of :func:`memory_headroom`."""
     if limit is not None:
         return memory_limit(limit)
     b, name = memory_headroom()
@@ -399,36 +523,6 @@ def _has_bool(x: object, depth: int = 0) -> bool:
     if isinstance(x, list) and depth < 8:
         return any(_has_bool(v, depth + 1) for v in x)
     return False
-
-
-def check_system_values(system: object, *, where: str = "[gains]/[bodies]") -> None:
-    """Refuse gains, delay and inertia outside :data:`VALUE_RANGE`, an inertia whose condition number is
-    above :data:`MAX_INERTIA_CONDITION`, and a stiffness rate that is not finite (one line each)."""
-    import numpy as np
-
-    lo, hi = VALUE_RANGE
-    g = system.gains  # type: ignore[attr-defined]
-    scalars = {"k_v": g.k_v, "k_P": g.k_P, "T": system.delay}  # type: ignore[attr-defined]
-    for name, v in scalars.items():
-        if not lo <= v <= hi:
-            raise ConfigError(f"{where} {name} = {v:.3g} is outside the supported range [{lo:g}, {hi:g}]")
-    with np.errstate(all="ignore"):
-        for name, mats, zero_ok in (("P", g.P, False), ("K_D", g.K_D, True), ("inertia", system.inertia, False)):  # type: ignore[attr-defined]
-            lam = np.linalg.eigvalsh(mats)
-            top, bottom = float(lam[:, -1].max()), float(lam[:, 0].min())
-            if top > hi or (not zero_ok and bottom < lo) or (zero_ok and 0 < top < lo):
-                raise ConfigError(f"{where} {name}: eigenvalues from {bottom:.3g} to {top:.3g}, outside the supported "
-                                  f"range [{lo:g}, {hi:g}]")
-        lam = np.linalg.eigvalsh(system.inertia)  # type: ignore[attr-defined]
-        cond = float((lam[:, -1] / lam[:, 0]).max())
-        if not cond <= MAX_INERTIA_CONDITION:
-            raise ConfigError(f"{where} inertia: condition number {cond:.3g}, above the supported "
-                              f"{MAX_INERTIA_CONDITION:g}")
-        from .core.system import fastest_rate
-
-        rate = fastest_rate(system)  # type: ignore[arg-type]
-    if not np.isfinite(rate):
-        raise ConfigError(f"{where}: the gains make the stiffness rate {rate} (not finite)")
 
 
 def check_initial_values(R0_vectors: object | None, omega: object | None) -> None:

@@ -17,7 +17,7 @@ PKG = "attsync_verify"
 
 #: The pipeline, left to right: a module may import only from its own layer or layers to its left.
 LAYERS = ("base", "core", "sim", "analysis", "search", "ledger", "report", "testing", "cli", "api")
-BASE = {"errors", "io", "_version"}
+BASE = {"errors", "io", "_version", "limits"}
 
 
 def _modules() -> dict[str, Path]:

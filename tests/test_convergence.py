@@ -165,6 +165,6 @@ def test_settle_time_is_the_linear_decay_time():
     from attsync_verify.analysis.convergence import settle_time
     assert settle_time(-0.5, 1.0, math.exp(-2.0)) == pytest.approx(4.0, rel=1e-12)
     assert settle_time(-2.0, 0.1, 0.1) == 0.0
-    assert settle_time(-1.0, 0.01, 0.1) < 0.0          # already within tol
+    assert settle_time(-1.0, 0.01, 0.1) == 0.0         # already within tol: nothing to wait for
     assert settle_time(0.0, 1.0, 0.1) == math.inf      # no decay: no finite time
     assert settle_time(0.3, 1.0, 0.1) == math.inf

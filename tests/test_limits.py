@@ -11,12 +11,11 @@ import pytest
 from attsync_verify import limits
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, MemoryLimitError
-from attsync_verify.sim import resources
 
 
 @pytest.fixture
 def sixteen_gb(monkeypatch):
-    monkeypatch.setattr(resources, "available_memory", lambda: 16 * 10**9)
+    monkeypatch.setattr(limits, "available_memory", lambda: 16 * 10**9)
     monkeypatch.setattr(limits, "_read_int", lambda path: None)  # no cgroup limit
     monkeypatch.setattr(resource, "getrlimit", lambda which: (resource.RLIM_INFINITY, resource.RLIM_INFINITY))
 
@@ -41,11 +40,11 @@ def test_cgroup_memory_max_is_read(sixteen_gb, monkeypatch):
     assert limits.memory_headroom() == (6 * 10**8, "cgroup memory.max")
 
 
-def test_ring_600000_under_a_small_rlimit_is_refused_naming_it(sixteen_gb, monkeypatch, tmp_path, capsys):
+def test_a_ring_under_a_small_rlimit_is_refused_naming_it(sixteen_gb, monkeypatch, tmp_path, capsys):
     monkeypatch.setattr(resource, "getrlimit", lambda which: (10**9, resource.RLIM_INFINITY))
     monkeypatch.setattr(limits, "_vm_size", lambda: 0)
     cfg = tmp_path / "big.toml"
-    cfg.write_text('[network]\ntopology = "ring:600000"\n')
+    cfg.write_text('[network]\ntopology = "ring:20000"\n')
     assert main(["simulate", "--config", str(cfg)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "RLIMIT_AS" in err, err

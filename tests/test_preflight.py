@@ -6,6 +6,7 @@ import tracemalloc
 import numpy as np
 import pytest
 
+from attsync_verify import limits
 from attsync_verify.cli import main
 from attsync_verify.errors import ConfigError, MemoryLimitError
 from attsync_verify.search import SearchConfig, run_search
@@ -19,7 +20,7 @@ REMEDY = "use a larger sample_dt, a shorter t_end or a smaller batch"
 @pytest.fixture
 def sixteen_gb(monkeypatch):
     """A machine with 16 GB available, whatever this one has: the default limit is 12.8 GB."""
-    monkeypatch.setattr(resources, "available_memory", lambda: 16 * 10**9)
+    monkeypatch.setattr(limits, "available_memory", lambda: 16 * 10**9)
 
 
 def _one_line_exit_2(capsys, argv):

@@ -228,11 +228,11 @@ def test_cli_json_fields_and_plot(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, fragment", [
-    (["--delays", "0,1"], "positive"),
+    (["--delays", "0,1"], "at least 0.001 s"),
     (["--delays", "a,1"], "not a number"),
     (["--delays", "1,,2"], "comma-separated"),
     (["--delays", "1,1"], "duplicate"),
-    (["--delays", "inf"], "positive and finite"),
+    (["--delays", "inf"], "must be finite"),
     (["--delays", "1,25"], "supported range"),
     (["--plot", "chart.png"], "must end in .svg"),
     (["--json", "/nonexistent-dir/x.json"], "does not exist"),

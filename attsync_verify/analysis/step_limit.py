@@ -58,7 +58,9 @@ def rk4_dt_bound(system: System) -> float:
     0.6914
     """
     lam = local_eigenvalues(system).ravel()
-    lam = lam[np.abs(lam) > 0]
+    # bodies with the same inertia, gains and degree have bitwise the same eigenvalues (one LAPACK call per
+    # identical matrix): the distinct ones decide the same bound (ring:200000 has 6, in 0.1 s instead of 23 s)
+    lam = np.unique(lam[np.abs(lam) > 0])
     if lam.size == 0:
         return float("inf")
 

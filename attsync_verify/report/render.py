@@ -337,6 +337,7 @@ def write_site(report: dict | ReportDocument, out_dir: str | Path, *, report_jso
     doc = report if isinstance(report, ReportDocument) else validate_report(report)
     html = render_html(doc, errors=errors)
     cases = case_files(doc)
+    out.mkdir(parents=True, exist_ok=True)
     with open(out / LOCK, "a+b") as lock:
         fcntl.flock(lock.fileno(), fcntl.LOCK_EX)  # released when the file closes, also when the process dies
         _roll_forward(out)  # a dead run's commit is finished (or its staging dropped) before ours starts

@@ -14,149 +14,24 @@ add :data:`MARGIN`; they are upper bounds of the same order as the measured peak
 
 from __future__ import annotations
 
-import os
-import re
-
-from ..errors import ConfigError, MemoryLimitError
+from ..errors import MemoryLimitError
+from ..limits import (  # the memory limits live in the base module limits (a core network checks them too)
+    MEMORY_FRACTION,
+    available_memory,
+    format_bytes,
+    memory_limit,
+    parse_memory_size,
+)
 
 __all__ = ["MEMORY_FRACTION", "MARGIN", "available_memory", "memory_limit", "parse_memory_size", "format_bytes",
            "simulation_bytes", "check_memory", "REMEDY", "REMEDY_STATE", "remedy_for"]
 
-#: Default limit: this fraction of the memory available when the work starts.
-MEMORY_FRACTION = 0.8
 #: Relative margin added to every estimate (temporaries, allocator slack).
 MARGIN = 0.15
 REMEDY = "use a larger sample_dt, a shorter t_end or a smaller batch"
 #: When the delay buffers (2 T/dt + 4 half-step slots per body) dominate instead of the samples.
 REMEDY_STATE = "use a larger dt (fewer steps per delay T/dt), fewer bodies or a smaller batch"
 _F = 8  # bytes per float64
-#: The largest memory limit accepted (1 EB): anything above is no limit and is refused as a typo.
-MAX_MEMORY_LIMIT = 10**18
-
-
-def available_memory() -> int:
-    """Bytes of memory available to new work now.
-
-    Returns
-    -------
-    int
-        ``MemAvailable`` from ``/proc/meminfo``, else the physical memory (``os.sysconf``),
-        else 8 GiB.
-
-    Examples
-    --------
-    >>> available_memory() > 0
-    True
-    """
-    try:
-        with open("/proc/meminfo", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    try:
-        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    except (ValueError, OSError, AttributeError):
-        return 8 * 1024**3
-
-
-def format_bytes(x: float) -> str:
-    """``1.5 GB``-style text (powers of 1000, like ``free -h --si``).
-
-    Parameters
-    ----------
-    x : float
-        bytes.
-
-    Returns
-    -------
-    str
-
-    Examples
-    --------
-    >>> format_bytes(3.2e15), format_bytes(1536e6), format_bytes(512)
-    ('3.2 PB', '1.5 GB', '512 B')
-    """
-    for unit, scale in (("EB", 1e18), ("PB", 1e15), ("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
-        if abs(x) >= scale:
-            return f"{x / scale:.3g} {unit}"
-    return f"{int(x)} B"
-
-
-_UNITS = {"": 1, "B": 1, "K": 1e3, "KB": 1e3, "M": 1e6, "MB": 1e6, "G": 1e9, "GB": 1e9, "T": 1e12, "TB": 1e12,
-          "KIB": 1024, "MIB": 1024**2, "GIB": 1024**3, "TIB": 1024**4}
-
-
-def parse_memory_size(text: str) -> int:
-    """Bytes from ``"4G"``, ``"512MB"``, ``"2.5GiB"``, ``"1e9"`` or ``"50%"`` (of the available memory).
-
-    Parameters
-    ----------
-    text : str
-
-    Returns
-    -------
-    int
-
-    Raises
-    ------
-    ConfigError
-        for anything else, or a size that is not positive.
-
-    Examples
-    --------
-    >>> parse_memory_size("4G"), parse_memory_size("512MB"), parse_memory_size("1GiB")
-    (4000000000, 512000000, 1073741824)
-    """
-    t = str(text).strip().upper()
-    m = re.fullmatch(r"([0-9]*\.?[0-9]+(?:E[+-]?[0-9]+)?)\s*(%|[KMGT]?I?B?)", t)
-    if m is None or (m.group(2) not in _UNITS and m.group(2) != "%"):
-        raise ConfigError(f"--memory-limit must be a size like 4G, 512M or 50%, got {text!r}")
-    v = float(m.group(1))
-    if m.group(2) == "%":
-        if not 0 < v <= 100:
-            raise ConfigError(f"--memory-limit must be a percentage in (0, 100], got {text!r}")
-        from ..limits import memory_headroom
-
-        out = v / 100.0 * memory_headroom()[0]
-    else:
-        out = v * _UNITS[m.group(2)]
-    if not 1 <= out <= MAX_MEMORY_LIMIT:
-        raise ConfigError(f"--memory-limit must be between 1 byte and {format_bytes(MAX_MEMORY_LIMIT)}, got {text!r}")
-    return int(out)
-
-
-def memory_limit(limit: int | float | str | None) -> tuple[int, str]:
-    """The limit in bytes and how it was set.
-
-    Parameters
-    ----------
-    limit : int, float, str or None
-        bytes, a size text (:func:`parse_memory_size`), or None for the default
-        (:data:`MEMORY_FRACTION` of :func:`available_memory`).
-
-    Returns
-    -------
-    (int, str)
-
-    Examples
-    --------
-    >>> memory_limit(2e9)
-    (2000000000, 'the limit 2 GB')
-    """
-    if limit is None:  # the smallest of the available memory, RLIMIT_AS and the cgroup's memory.max
-        from ..limits import default_memory_limit
-
-        return default_memory_limit(None)
-    if isinstance(limit, str):
-        v = parse_memory_size(limit)
-    else:
-        if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not 1 <= limit <= MAX_MEMORY_LIMIT:
-            raise ConfigError(f"memory_limit must be a positive number of bytes, a size like '4G', or None, "
-                              f"got {limit!r}")
-        v = int(limit)
-    return v, f"the limit {format_bytes(v)}"
 
 
 def simulation_bytes(*, n: int, runs: int, samples: int, m: int, tabulated: int = 0, backend: str = "numba",

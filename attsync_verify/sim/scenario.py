@@ -19,12 +19,19 @@ from typing import Any
 import numpy as np
 
 from ..core import so3
-from ..core.network import network_from
-from ..core.system import PAPER_INERTIA, System
+from ..core.network import Network, network_from
+from ..core.system import PAPER_INERTIA, System, fastest_rate
 from ..core.validation import positive_number
 from ..errors import AttsyncError, ConfigError
 from ..io import read_toml
-from ..limits import check_initial_values, check_scenario_types, check_system_values, clip, did_you_mean
+from ..limits import (
+    MAX_INERTIA_CONDITION,
+    VALUE_RANGE,
+    check_initial_values,
+    check_scenario_types,
+    clip,
+    did_you_mean,
+)
 from .presets import Scenario, preset
 from .simulate import HISTORIES, dt_divides
 
@@ -219,7 +226,7 @@ def _delay_value(where: str, value) -> float:
     return positive_number(value, where)
 
 
-def delay_from_table(table: dict, network, dt: float) -> float | np.ndarray:
+def delay_from_table(table: dict, network: Network, dt: float) -> float | np.ndarray:
     """The ``[delay]`` table as ``System.build``'s ``delay``: ``T`` alone, or an (n, n) array of ``T_ij``.
 
     ``T`` is the delay of every link not listed; ``links = [[i, j, T_ij], ...]`` sets both directions of
@@ -399,3 +406,31 @@ def resolve_scenario(*, preset_name: str | None, config: str | None, overrides: 
         sc = Scenario(name=sc.name, system=sc.system, R0=sc.R0, w0=sc.w0, history=sc.history, dt=float(vals["dt"]),
                       t_end=float(vals["t_end"]), sample_dt=float(vals["sample_dt"]))
     return sc
+
+
+def check_system_values(system: object, *, where: str = "[gains]/[bodies]") -> None:
+    """Refuse gains, delay and inertia outside :data:`VALUE_RANGE`, an inertia whose condition number is
+    above :data:`MAX_INERTIA_CONDITION`, and a stiffness rate that is not finite (one line each)."""
+    import numpy as np
+
+    lo, hi = VALUE_RANGE
+    g = system.gains  # type: ignore[attr-defined]
+    scalars = {"k_v": g.k_v, "k_P": g.k_P, "T": system.delay}  # type: ignore[attr-defined]
+    for name, v in scalars.items():
+        if not lo <= v <= hi:
+            raise ConfigError(f"{where} {name} = {v:.3g} is outside the supported range [{lo:g}, {hi:g}]")
+    with np.errstate(all="ignore"):
+        for name, mats, zero_ok in (("P", g.P, False), ("K_D", g.K_D, True), ("inertia", system.inertia, False)):  # type: ignore[attr-defined]
+            lam = np.linalg.eigvalsh(mats)
+            top, bottom = float(lam[:, -1].max()), float(lam[:, 0].min())
+            if top > hi or (not zero_ok and bottom < lo) or (zero_ok and 0 < top < lo):
+                raise ConfigError(f"{where} {name}: eigenvalues from {bottom:.3g} to {top:.3g}, outside the supported "
+                                  f"range [{lo:g}, {hi:g}]")
+        lam = np.linalg.eigvalsh(system.inertia)  # type: ignore[attr-defined]
+        cond = float((lam[:, -1] / lam[:, 0]).max())
+        if not cond <= MAX_INERTIA_CONDITION:
+            raise ConfigError(f"{where} inertia: condition number {cond:.3g}, above the supported "
+                              f"{MAX_INERTIA_CONDITION:g}")
+        rate = fastest_rate(system)  # type: ignore[arg-type]
+    if not np.isfinite(rate):
+        raise ConfigError(f"{where}: the gains make the stiffness rate {rate} (not finite)")
