@@ -131,7 +131,8 @@ def test_every_row_obeys_the_verdict_rules(quick_report):
             s = r["details"]["sampling"]
             assert s["N"] == r["samples"] >= 1 and s["seed"] == 0 and s["space"] and s["kind"] in SAMPLINGS, cid
             assert f"N = {r['samples']}" in r["message"], cid
-            assert ("3/N" in r["message"]) == (s["kind"] == "random" or any(
+            zero_failure = s["kind"] == "random" and s.get("estimate") != "proportion"
+            assert ("3/N = " in r["message"]) == (zero_failure or any(
                 f["kind"] == "random" and f["N"] >= 3 for f in s.get("families", ()))), cid
 
 

@@ -44,7 +44,8 @@ def sampling_problems(res: ClaimResult | dict[str, Any]) -> list[str]:
         out.append(f"record N = {s['N']}, row N = {r['samples']}")
     fams = [{k: f[k] for k in ("family", "kind", "N")} for f in s.get("families", ())]
     try:
-        again = sampling_record(s["kind"], s["N"], s["seed"], s["space"], fams)
+        again = sampling_record(s["kind"], s["N"], s["seed"], s["space"], fams,
+                                proportion=s.get("estimate") == "proportion")
     except ValueError as exc:
         return [*out, f"not a valid record: {exc}"]
     if again != s:
@@ -54,6 +55,8 @@ def sampling_problems(res: ClaimResult | dict[str, Any]) -> list[str]:
     bounds = len(BOUND.findall(r["message"]))
     if s["kind"] in ("grid", "optimized") and ("3/N" in r["message"] or s["failure_rate_upper_95"] is not None):
         out.append(f"a {s['kind']} row with a failure-rate bound")
+    if s.get("estimate") == "proportion" and (bounds or s["failure_rate_upper_95"] is not None):
+        out.append("a proportion estimate with a zero-failure (3/N) bound")
     if s["kind"] == "mixed":
         random_fams = sum(1 for f in fams if f["kind"] == "random" and f["N"] >= 3)
         if s["failure_rate_upper_95"] is not None or bounds != random_fams:

@@ -113,11 +113,14 @@ def failure_rate_words(N: int) -> str:
 
 
 def sampling_record(kind: str, N: int, seed: int | None, space: str,
-                    families: tuple[Mapping[str, Any], ...] | list[Mapping[str, Any]] = ()) -> dict[str, Any]:
+                    families: tuple[Mapping[str, Any], ...] | list[Mapping[str, Any]] = (), *,
+                    proportion: bool = False) -> dict[str, Any]:
     """How a sampled row was sampled (``details["sampling"]`` of the ledger): its kind (:data:`SAMPLINGS`), N, the
     seed, the sampled space and, for ``mixed``, each family (``{"family", "kind", "N"}``, the Ns adding up to N).
     The 95% bound 3/N on the failure rate is given for random draws only (``failure_rate_upper_95``; per random
-    family for ``mixed``, never pooled); grid points and optimized runs get none.
+    family for ``mixed``, never pooled); grid points and optimized runs get none. A row that estimates a
+    proportion (``proportion=True``: some draws go each way, its message gives the Wilson interval) is no
+    zero-failure check and gets no 3/N bound either.
 
     >>> sampling_record("grid", 27, 0, "c in {1, 1.5, 2} x 9 delays")["failure_rate_upper_95"] is None
     True
@@ -143,7 +146,12 @@ def sampling_record(kind: str, N: int, seed: int | None, space: str,
         raise ValueError(f"only a mixed sampling lists families, got {kind!r} with {len(fams)}")
     out: dict[str, Any] = {"kind": kind, "N": N, "seed": seed, "space": space,
                            "failure_rate_upper_95": failure_rate_bound(N) if kind == "random" else None}
-    if kind == "random":
+    if kind == "random" and proportion:
+        out["failure_rate_upper_95"] = None
+        out["estimate"] = "proportion"
+        out["rule"] = ("a proportion over N independent draws, with its Wilson 95% interval (in the message); not a "
+                       "zero-failure check, so no 3/N bound")
+    elif kind == "random":
         out["rule"] = "zero failures in N independent draws: the failure rate is below 3/N with 95% confidence"
     if fams:
         out["families"] = fams
@@ -159,6 +167,9 @@ def sampling_words(record: Mapping[str, Any]) -> str:
     '[N = 27 grid points, seed 0; sampled: 27 points; not random draws: no failure-rate bound]'
     """
     kind, N, seed, space = record["kind"], record["N"], record["seed"], record["space"]
+    if kind == "random" and record.get("estimate") == "proportion":
+        return (f"[N = {N} random draws, seed {seed}; sampled: {space}; a proportion with its Wilson 95% interval, "
+                "not a zero-failure check: no failure-rate bound]")
     if kind == "random":
         return f"[N = {N} random draws, seed {seed}; sampled: {space}; {failure_rate_words(N)}]"
     if kind == "grid":

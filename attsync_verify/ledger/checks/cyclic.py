@@ -71,7 +71,7 @@ from ..evidence.cyclic import (
     pool_basins,
 )
 from ..notation import skew_vee
-from ..schema import sampling_record
+from ..schema import sampling_record, sampling_words
 
 __all__ = ["CLAIMS", "TWISTED", "SMALLEST", "RING4", "ONLY_Q1", "REMARK", "SYNC_ANYWAY", "BASIN_CASE",
            "RING4_ARGUMENT", "check_only_q1", "check_twisted_equilibrium", "check_smallest_stable",
@@ -205,7 +205,7 @@ RING4_ARGUMENT = (
 def check_ring4_unstable(budget: Budget, *, ring4_nonlinear: Ring4Nonlinear, power: int = 3) -> ClaimResult:
     """``power``: the exponent of the closed-form potential drop ``4 k_P sin^power t`` the starts are held to (a
     mutant: ``power = 2`` is not the drop of these states, so they are not the states the argument is about)."""
-    del budget  # the same runs at every level
+    seed = budget.seed  # the same runs at every level; the row records the run's seed like every sampled row
     claim = RING4
     ev = ring4_nonlinear
     runs = ev.runs
@@ -235,7 +235,8 @@ def check_ring4_unstable(budget: Budget, *, ring4_nonlinear: Ring4Nonlinear, pow
             f"{r0.t_end:g} s (ends: {r0.state})"))
     last = max(r.leaves_at for r in runs if r.leaves_at is not None)
     closest = min(r.start_deviation_deg for r in runs)
-    return claim.result("holds-on-samples", samples=len(runs), worst_margin=runs[0].t_end - last, details=details,
+    return claim.result("holds-on-samples", samples=len(runs), seed=seed, worst_margin=runs[0].t_end - last,
+                        details=details,
                         message=(f"ring:4's twisted state (q = 1, 90 deg edges, twist axis e_z) is not stable: rest "
                                  "states on a curve into it have potential exactly 4 k_P sin^3 t below it (t < 0), "
                                  f"and every run from them ({closest:.3g} to "
@@ -251,7 +252,7 @@ def check_only_q1(budget: Budget, *, twisted_table: TwistedTable, twisted_classi
                   relabel: tuple[tuple[int, int, str], ...] = ()) -> ClaimResult:
     """``relabel``: ``(n, q, verdict)`` triples that replace the table's verdict of ``twisted:q`` on ``ring:n`` at
     every delay (a mutant: a stable state with q >= 2 must not pass)."""
-    del budget  # a fixed grid: no random stream
+    seed = budget.seed  # a fixed grid, no random stream; the row records the run's seed like every sampled row
     claim = ONLY_Q1
     table, cls = twisted_table, twisted_classification
     swap = {(n, q): v for n, q, v in relabel}
@@ -286,7 +287,7 @@ def check_only_q1(budget: Budget, *, twisted_table: TwistedTable, twisted_classi
     worst = min(abs(r.spectral_abscissa) for r in rows if r.verdict != "degenerate")
     n_cert = len(keys)
     return claim.result(
-        "holds-on-samples", samples=len(rows), worst_margin=worst, details=details,
+        "holds-on-samples", samples=len(rows), seed=seed, worst_margin=worst, details=details,
         message=(f"for the twist axis e_z, at the paper's gains with K_D,i = T k_P |N_i| I: on ring:{table.ns[0]}.."
                  f"{table.ns[-1]} at T = {', '.join(f'{t:g}' for t in table.delays)} s the only locally stable "
                  f"twisted states are q = 1 on n >= 5 (smallest |abscissa| {worst:.3g}; "
@@ -339,11 +340,8 @@ def _proportion(res: ClaimResult, claim: Claim) -> ClaimResult:
     if res.verdict != "holds-on-samples":
         return res
     N = int(res.samples or 0)
-    record = {**sampling_record("random", N, res.seed, claim.method), "failure_rate_upper_95": None,
-              "rule": "a proportion over N independent draws, with its Wilson 95% interval (in the message); not a "
-                      "zero-failure check, so no 3/N bound"}
-    msg = (f"{res.message.rstrip().rstrip('.')}. [N = {N} random draws, seed {res.seed}; sampled: {claim.method}; a "
-           "proportion with its Wilson 95% interval, not a zero-failure check: no 3/N bound]")
+    record = sampling_record("random", N, res.seed, claim.method, proportion=True)
+    msg = f"{res.message.rstrip().rstrip('.')}. {sampling_words(record)}"
     return replace(res, details={**res.details, "sampling": record}, message=msg)
 
 
