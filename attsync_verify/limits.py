@@ -36,7 +36,8 @@ from pathlib import Path
 from .errors import ConfigError, MemoryLimitError
 
 __all__ = ["ECHO", "CAPS", "MAX_INPUT_BYTES", "MAX_STEPS", "LONG_RUN_S", "KERNEL_RATE",
-           "MEMORY_LIMIT", "ALLOW_LONG", "clip", "cut", "did_you_mean", "count", "step_ratio", "topology_size",
+           "MEMORY_LIMIT", "ALLOW_LONG", "clip", "cut", "did_you_mean", "closest", "count", "step_ratio",
+           "topology_size",
            "network_bytes", "check_network_size", "memory_headroom", "default_memory_limit", "run_seconds",
            "MEMORY_FRACTION", "MAX_MEMORY_LIMIT", "available_memory", "format_bytes", "parse_memory_size",
            "memory_limit",
@@ -115,10 +116,21 @@ def did_you_mean(word: object, choices: Iterable[str]) -> str:
     >>> did_you_mean("zzz", ["topology"])
     ''
     """
+    near = closest(word, choices)
+    return f"; did you mean {near!r}?" if near is not None else ""
+
+
+def closest(word: object, choices: Iterable[str]) -> str | None:
+    """The closest of ``choices`` to ``word`` (difflib, cutoff 0.6), or None: the one spelling suggester, which
+    :func:`did_you_mean` and the messages that word their hint otherwise use.
+
+    >>> closest("theorm1", ["theorem1"]), closest("zzz", ["topology"])
+    ('theorem1', None)
+    """
     if not isinstance(word, str):
-        return ""
+        return None
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
+    return close[0] if close else None
 
 
 def count(value: object, name: str, *, lo: int = 1, cap: str | int) -> int:

@@ -55,7 +55,7 @@ def _requirable() -> tuple[str, ...]:
 
 def _require_list(text: str) -> tuple[str, ...]:
     """``--require a,b``: known verdict-box items, each once (argparse error otherwise: exit 2)."""
-    import difflib
+    from ..limits import closest
 
     items = tuple(x.strip() for x in text.split(",") if x.strip())
     if not items:
@@ -63,8 +63,8 @@ def _require_list(text: str) -> tuple[str, ...]:
     known = _requirable()
     for x in items:
         if x not in known:
-            near = difflib.get_close_matches(x, known, n=1)
-            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            near = closest(x, known)
+            hint = f" (did you mean {near!r}?)" if near is not None else ""
             raise argparse.ArgumentTypeError(f"unknown item {x!r}{hint}; known: {', '.join(known)}")
     return tuple(dict.fromkeys(items))
 

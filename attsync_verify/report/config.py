@@ -101,15 +101,14 @@ def load_config(path: str | Path) -> dict:
 def _unknown_table(key: str, data: dict, path: Path) -> str:
     """The message for an unknown table: a scenario file named as a report config says so (use --scenario);
     otherwise the nearest known table, if one is close."""
-    import difflib
-
+    from ..limits import closest
     from ..sim.scenario import SCHEMA as SCENARIO_SCHEMA
 
     if key in SCENARIO_SCHEMA and all(k in SCENARIO_SCHEMA for k in data):
         return (f"{str(path)!r} is a scenario file (it has {', '.join(repr(k) for k in data)}), not a report config; "
                 f"use --scenario {path}")
-    near = difflib.get_close_matches(key, sorted(CONFIG_SCHEMA), n=1)
-    hint = f" (did you mean [{near[0]}]?)" if near else ""
+    near = closest(key, sorted(CONFIG_SCHEMA))
+    hint = f" (did you mean [{near}]?)" if near is not None else ""
     return f"unknown table {key!r} in {str(path)!r}{hint}; known: {', '.join(sorted(CONFIG_SCHEMA))}"
 
 

@@ -491,8 +491,12 @@ def check_V_le_V0_below_rule(budget: Budget, *, functional_below: FunctionalRuns
                              families=("below",), mutant=mutant)
 
 
-def _W_chain(records: tuple[StepRecord | ProofRecord, ...], mutated_step: str) -> dict:
-    return proof_chain(records, mutated_step=mutated_step)
+def _W_proved(claim: Claim, budget: Budget, runs: FunctionalRuns, records: tuple[StepRecord | ProofRecord, ...],
+              mutant: SeriesMutant | None, mutated_step: str) -> ClaimResult:
+    """The W inequality's row: the sampled runs of ``runs`` and, beside them, the proof by ``records`` (the
+    steps of ``functional.dW_symbolic`` and the bound X_ij <= a_ij b_j); both W rules share it."""
+    res = check_nonpositive(claim, budget, runs, DWDT, mutant=mutant)
+    return with_proof(res, proof_chain(records, mutated_step=mutated_step), mutant=mutant, what=_W_WHAT)
 
 
 _W_WHAT = ("dW/dt = -(k_v/2) sum|e_ij|^2 - sum w_i^T (K_D,i + P_i - k_P T |N_i| I) w_i - k_P sum_ij [(a_ij - "
@@ -512,13 +516,12 @@ def check_W_monotone(budget: Budget, *, functional_meets: FunctionalRuns, symbol
                      mutated_step: str = "") -> ClaimResult:
     """dW/dt <= 0 under Theorem 1's rule: ``proved`` by the identity (the steps of ``functional.dW_symbolic``) and the
     bound X_ij <= a_ij b_j, with the sampled runs beside it. ``mutated_step`` (a MUTANT) re-runs one step altered."""
-    res = check_nonpositive(W_MONOTONE, budget, functional_meets, DWDT, mutant=mutant)
-    chain = _W_chain((symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_kinetic, symbolic_dW_kv_square,
+    return _W_proved(W_MONOTONE, budget, functional_meets,
+                     (symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_kinetic, symbolic_dW_kv_square,
                       symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q, symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius,
                       symbolic_dW_young, symbolic_dW_dW_assembly, symbolic_dW_cauchy_schwarz_vec,
                       symbolic_dW_frobenius_invariance, symbolic_dW_cauchy_schwarz_time, symbolic_dW_X_bound),
-                     mutated_step)
-    return with_proof(res, chain, mutant=mutant, what=_W_WHAT)
+                     mutant, mutated_step)
 
 
 def check_W_balance(budget: Budget, *, functional_meets: FunctionalRuns,
@@ -537,13 +540,12 @@ def check_W_sum_rule(budget: Budget, *, functional_sum: FunctionalRuns, symbolic
                      mutated_step: str = "") -> ClaimResult:
     """dW/dt <= 0 under the sum rule K_D,i + P_i >= T k_P |N_i| I: the same proof as :func:`check_W_monotone` (its
     assembly uses K_D,i + P_i only), with the sampled runs of the sum rule beside it."""
-    res = check_nonpositive(W_SUM_RULE, budget, functional_sum, DWDT, mutant=mutant)
-    chain = _W_chain((symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_kinetic, symbolic_dW_kv_square,
+    return _W_proved(W_SUM_RULE, budget, functional_sum,
+                     (symbolic_proof_eq17, symbolic_model_trace_kinetic, symbolic_dW_kinetic, symbolic_dW_kv_square,
                       symbolic_dW_kv_symmetry, symbolic_dW_leibniz_Q, symbolic_dW_fubini_Q, symbolic_dW_skew_frobenius,
                       symbolic_dW_young, symbolic_dW_dW_assembly, symbolic_dW_cauchy_schwarz_vec,
                       symbolic_dW_frobenius_invariance, symbolic_dW_cauchy_schwarz_time, symbolic_dW_X_bound),
-                     mutated_step)
-    return with_proof(res, chain, mutant=mutant, what=_W_WHAT)
+                     mutant, mutated_step)
 
 
 # --------------------------------------------------------------------------- the claims
