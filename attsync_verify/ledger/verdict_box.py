@@ -217,8 +217,13 @@ def _change_item(ch: ScenarioChanges) -> VerdictItem | None:
     t = ch.link
     if t is not None:
         links = ", ".join(f"{i}-{j}" for i, j in t.links)
+        why = ""
+        if t.method == "dissection" and ch.faces is not None and ch.faces.stable_ring is not None:
+            why = (f" ({len(t.links)} link(s): the fewest non-crossing links leaving no cycle face longer than "
+                   f"{ch.faces.max_face} nodes; ring:{ch.faces.stable_ring} is the shortest ring with a stable "
+                   "twisted state at these gains)")
         return VerdictItem("what-to-change", "What to change",
-                           f"add link(s) {links}: rerun on the changed graph, every start synchronizes "
+                           f"add link(s) {links}{why}: rerun on the changed graph, every start synchronizes "
                            f"({t.synchronized} of {t.starts}, Wilson 95% [{_pct(t.wilson_lo)}, {_pct(t.wilson_hi)}]) "
                            "and no twisted state of the old ring is an equilibrium", "sampled", None)
     best = max(ch.links, key=lambda x: x.synchronized)

@@ -68,7 +68,16 @@ from .base import EvidenceKind, FrozenDict, freeze
 from .certificates import CertGroup, CertificateRuns, RunRecord, evaluate_run
 from .cyclic import wilson
 from .functional import FunctionalRuns, Group, GroupRun
-from .scenario_changes import GainRange, KDTarget, LinkTrial, kd_for_target, link_recommendation, sensitivity
+from .scenario_changes import (
+    FaceLimit,
+    GainRange,
+    KDTarget,
+    LinkTrial,
+    face_limit,
+    kd_for_target,
+    link_recommendation,
+    sensitivity,
+)
 from .scenario_equilibria import (
     EquilibriumClass,
     ReachedEquilibrium,
@@ -846,12 +855,15 @@ class ScenarioChanges:
     """What to change (:mod:`.scenario_changes`): the ``sensitivity`` of local stability to each gain and the
     delay, and, where some start did not synchronize, the ``links`` tried in turn (the last one ``works`` when a
     link was found), rerun at ``links_t_end``; ``targets``: the smallest K_D scale for ``[verify] target_decay``
-    and ``delay_margin`` (:class:`~.scenario_changes.KDTarget`, in that order, those the table sets)."""
+    and ``delay_margin`` (:class:`~.scenario_changes.KDTarget`, in that order, those the table sets); ``faces``:
+    on a cycle graph (one delay) whose starts did not all synchronize, the shortest ring with a stable twisted
+    state, which sets the dissections tried (:class:`~.scenario_changes.FaceLimit`; None otherwise)."""
 
     sensitivity: tuple[GainRange, ...]
     links: tuple[LinkTrial, ...]
     links_t_end: float | None
     targets: tuple[KDTarget, ...] = ()
+    faces: FaceLimit | None = None
 
     @property
     def link(self) -> LinkTrial | None:
@@ -861,7 +873,8 @@ class ScenarioChanges:
     def as_dict(self) -> dict:
         return {"sensitivity": [g.as_dict() for g in self.sensitivity], "links": [t.as_dict() for t in self.links],
                 "links_t_end": self.links_t_end, "link": None if self.link is None else self.link.as_dict(),
-                "targets": [t.as_dict() for t in self.targets]}
+                "targets": [t.as_dict() for t in self.targets],
+                "faces": None if self.faces is None else self.faces.as_dict()}
 
 
 def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scenario_input: ScenarioInput,
@@ -893,11 +906,16 @@ def compute_changes(_budget: Budget, progress: Callable[[float], None], *, scena
             twisted[t.q] = R
     R0 = np.stack([r.R0 for r in runs.runs])
     w0 = np.stack([r.w0 for r in runs.runs])
+    faces = None
+    if eq.order is not None and system.link_delays is None:
+        c = scenario_conditions.K_D_c_degree
+        faces = face_limit(system, list(eq.order), shape="degree" if c is not None else "per-body", c=c or 0.0)
+    progress(0.35)
     links = link_recommendation(system, R0, w0, history=sc.history, dt=sc.dt, t_end=t_end,
                                 order=None if eq.order is None else list(eq.order), twisted=twisted,
-                                K_D_degree_c=scenario_conditions.K_D_c_degree,
-                                progress=lambda f: progress(0.3 + 0.7 * f))
-    return ScenarioChanges(sensitivity=sens, links=links, links_t_end=t_end, targets=tuple(targets))
+                                K_D_degree_c=scenario_conditions.K_D_c_degree, faces=faces,
+                                progress=lambda f: progress(0.35 + 0.65 * f))
+    return ScenarioChanges(sensitivity=sens, links=links, links_t_end=t_end, targets=tuple(targets), faces=faces)
 
 
 #: The kinds that take the scenario as evidence (``scenario_input`` is bound by :func:`scenario_registry`).

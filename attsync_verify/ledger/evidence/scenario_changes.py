@@ -5,14 +5,26 @@
   from ``1/SPAN`` to ``SPAN``, the first factor below and above 1 at which the spectral abscissa reaches 0,
   bisected (Brent) and then recomputed on the changed system just inside (stable) and just outside (unstable)
   the boundary (:class:`GainRange`). A grid: a stability island between two grid factors is not seen.
-- :func:`link_recommendation`: on a graph where the random starts did not all synchronize, links are added
-  one at a time (greedy: a link is kept when it raises the number of synchronized starts), at most
-  :data:`MAX_LINKS` trials. Candidates are the non-edges; on a ring, the link that breaks every twisted state
-  most comes first (the largest least residual of (24) at them on the new graph), then the shortest (ring
-  distance on a cycle graph, else graph distance). A set works when synchronization stays locally stable,
-  no twisted state of the old ring is an equilibrium of the new graph, and every start of the report, rerun
-  on the changed system, synchronizes: the basin re-estimated on the same starts (:class:`LinkTrial`).
-  Sampled, not a proof: no other unsynchronized equilibrium was found on these starts. ``K_D`` keeps the
+- :func:`link_recommendation`: on a graph where the random starts did not all synchronize, link sets are tried
+  in turn, each rerun on the changed system. On a cycle graph with a stable twisted state, the first candidates
+  are **dissections** (:func:`dissection`): non-crossing chords that cut the ring into faces of at most
+  ``max_face`` nodes, where ``ring:(max_face + 1)`` is the shortest ring whose twisted state is locally stable at
+  the user's gains and delay (:func:`face_limit`; a ring of ``4q`` nodes, whose linearization does not decide,
+  counts as not stable: ``cyclic.ring4_twisted_unstable``). Such a set needs at least
+  ``ceil((n - max_face) / (max_face - 2))`` chords (Euler: ``k`` chords make ``k + 1`` faces whose sizes add up
+  to ``n + 2k``); :func:`dissection` finds one with that many and the least total ring distance (dynamic
+  programming over sub-polygons) and :func:`dissections` lists the alternatives, shortest total ring distance
+  first; those after which no old twisted state is still an equilibrium (a symmetric set, such as a square
+  inside ring:12, keeps them all) come first, and at most :data:`MAX_DISSECTIONS` are rerun. Otherwise (or
+  when no dissection works) links are added greedily, one at a time (a link is kept when it raises the number
+  of synchronized starts), at most :data:`MAX_LINKS` trials: the link that breaks every twisted state most
+  first (the largest least residual of (24) at them on the new graph), then the shortest (ring distance on a
+  cycle graph, else graph distance). A set works when synchronization stays locally stable, every twisted state
+  of the old ring is either no equilibrium of the new graph or a linearly unstable one, and every start of the
+  report, rerun on the changed system, synchronizes; a rerun that ends unsettled (neither synchronized nor at
+  an equilibrium) is run once more to twice the ``t_end`` before it counts against the set: the basin
+  re-estimated on the same starts (:class:`LinkTrial`). Sampled, not a proof: no other unsynchronized
+  equilibrium was found on these starts, and the face rule only orders the candidates. ``K_D`` keeps the
   user's shape (``c |N_i| I`` follows the new degrees).
 - :func:`kd_for_target`: the smallest K_D scale ``c`` (``K_D,i = c |N_i| I``, the other gains and the delay as
   given) that reaches ``[verify] target_decay`` (abscissa <= -target at the user's delay) or ``[verify]
@@ -26,12 +38,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from ...analysis.equilibrium_stability import equilibrium_spectrum, twisted_spectrum
 from ...analysis.stability import rightmost_roots, variant
 from ...analysis.theorem2 import DEFAULT_CRITERIA, sync_report
 from ...core import so3
@@ -41,14 +55,19 @@ from ...sim.simulate import simulate
 from .cyclic import wilson
 from .scenario_equilibria import as_json
 
-__all__ = ["SPAN", "GRID", "MAX_LINKS", "TARGET_GRID", "TARGET_DELAYS", "GainRange", "LinkTrial", "KDTarget",
-           "sensitivity", "candidate_links", "twisted_residual", "link_recommendation", "kd_for_target"]
+__all__ = ["SPAN", "GRID", "MAX_LINKS", "MAX_DISSECTIONS", "MAX_SCREENED", "TARGET_GRID", "TARGET_DELAYS",
+           "GainRange", "LinkTrial", "FaceLimit", "KDTarget", "sensitivity", "candidate_links", "twisted_residual",
+           "face_limit", "dissection", "all_dissections", "dissections", "MAX_DISSECTION_RING",
+           "MAX_ENUMERATED_RING", "MAX_ENUMERATED", "TooManyDissections", "link_recommendation", "kd_for_target"]
 
 #: Factors scanned: geometric from 1/SPAN to SPAN, GRID points each side of 1.
 SPAN = 100.0
 GRID = 8
-#: At most this many candidate links are tried (one at a time).
+#: At most this many candidate links are tried greedily (one at a time).
 MAX_LINKS = 3
+#: At most this many dissections are tried (rerun) on a cycle graph, of the first MAX_SCREENED screened.
+MAX_DISSECTIONS = 3
+MAX_SCREENED = 2000
 #: K_D scales scanned for a target (geometric, after c = 0), and delays checked per scale for a delay margin.
 TARGET_GRID = 16
 TARGET_DELAYS = 12
@@ -169,11 +188,13 @@ def twisted_residual(network: Network, R: np.ndarray) -> float:
 
 @dataclass(frozen=True)
 class LinkTrial:
-    """One trial: the ``links`` added to the user's graph (1-based pairs; each trial adds one more to the best
-    set so far), whether synchronization stays locally stable (its abscissa), the residual of (24) on the new
-    graph at each old twisted state (``q`` -> residual; none is an equilibrium when all are above 1e-6), and the
-    starts rerun at ``t_end``: how many synchronized, with the Wilson 95% interval (the initial condition apart),
-    and ``works`` when all hold."""
+    """One trial: the ``links`` added to the user's graph (1-based pairs), how they were chosen (``method``:
+    ``"dissection"``, one of :func:`dissections`, or ``"greedy"``, one more link added to the best set so far),
+    whether synchronization stays locally stable (its abscissa), the residual of (24) on the new graph at each old
+    twisted state (``q`` -> residual; none is an equilibrium when all are above 1e-6), and the starts rerun at
+    ``t_end``: how many synchronized, with the Wilson 95% interval (the initial condition apart), ``extended``
+    how many runs ended unsettled and were run again to ``2 t_end`` (counted by that second run), and ``works``
+    when all hold."""
 
     links: tuple[tuple[int, int], ...]
     abscissa: float
@@ -185,9 +206,222 @@ class LinkTrial:
     wilson_hi: float | None
     t_end: float
     works: bool
+    method: str = "greedy"
+    extended: int = 0
+    still_equilibria: tuple[tuple[int, str, float], ...] = ()
 
     def as_dict(self) -> dict:
         return as_json(self)
+
+
+@dataclass(frozen=True)
+class FaceLimit:
+    """The rings ``ring:m``, ``m = 3, 4, ...``, checked at the user's gains and delay (the bodies of the first
+    ``m`` ring positions): ``abscissas`` ``(m, q, spectral abscissa)`` of every twisted state ``1 <= q < m/2``
+    about ``e_z`` up to the first locally stable one (``m != 4q``: there the linearization does not decide and
+    the state counts as not stable, ``cyclic.ring4_twisted_unstable``); ``stable_ring`` that ``m`` (None: none up
+    to ``n``), and ``max_face = stable_ring - 1`` the largest face a dissection may leave (None when no ring up to
+    ``n`` has a stable twisted state, or the shortest one is ``ring:3``)."""
+
+    abscissas: tuple[tuple[int, int, float], ...]
+    stable_ring: int | None
+    max_face: int | None
+
+    def as_dict(self) -> dict:
+        return as_json(self)
+
+
+def _ring_system(system: System, order: list[int], m: int, shape: str, c: float) -> System:
+    """``ring:m`` with the bodies, ``P`` and (per-body) ``K_D`` of the first ``m`` ring positions of ``system``;
+    a ``c |N_i| I`` K_D keeps its scale (``2c I`` on a ring)."""
+    idx = order[:m]
+    net = network_from([(k + 1, (k + 1) % m + 1) for k in range(m)], n=m)
+    g = system.gains
+    K_D = 2.0 * c * np.broadcast_to(np.eye(3), (m, 3, 3)) if shape == "degree" else g.K_D[idx]
+    return System.build(net, inertia=system.inertia[idx], k_v=g.k_v, k_P=g.k_P, P=g.P[idx], K_D=K_D,
+                        delay=system.delay)
+
+
+def face_limit(system: System, order: list[int], *, shape: str = "degree", c: float = 0.0) -> FaceLimit:
+    """The :class:`FaceLimit` of ``system``'s ring (``order``: its nodes in ring order)."""
+    rows: list[tuple[int, int, float]] = []
+    for m in range(3, system.n + 1):
+        ring = _ring_system(system, order, m, shape, c)
+        stable = False
+        for q in (q for q in range(1, m) if 2 * q < m):
+            a = float(twisted_spectrum(ring, q, (0.0, 0.0, 1.0), count=6, tol=1e-9)["spectral_abscissa"])
+            rows.append((m, q, a))
+            stable = stable or (a < 0 and m != 4 * q)
+        if stable:
+            return FaceLimit(abscissas=tuple(rows), stable_ring=m, max_face=m - 1 if m > 3 else None)
+    return FaceLimit(abscissas=tuple(rows), stable_ring=None, max_face=None)
+
+
+#: Dissections are searched on rings of at most this many nodes (the search is O(n^3 max_face)).
+MAX_DISSECTION_RING = 64
+
+
+def dissection(n: int, max_face: int) -> list[tuple[int, int]]:
+    """The fewest non-crossing chords (pairs ``i < j`` of polygon positions ``0..n-1``) that cut an ``n``-gon into
+    faces of at most ``max_face >= 3`` nodes, and among those the least total ring distance (ties: the smallest
+    pairs), by dynamic programming over the polygon's sub-polygons. The count is
+    ``ceil((n - max_face) / (max_face - 2))``: Euler's bound, and the optimum reaches it.
+
+    >>> dissection(12, 4)
+    [(0, 3), (0, 9), (3, 6), (6, 9)]
+    >>> dissection(7, 4)  # faces 0-1-2, 0-2-3-4, 0-4-5-6: ring distances 2 + 3
+    [(0, 2), (0, 4)]
+    >>> len(dissection(9, 3))  # a triangulation: n - 3 chords
+    6
+    """
+    if max_face < 3:
+        raise ValueError(f"a face has at least 3 nodes, got max_face = {max_face}")
+    Cost = tuple[int, int, tuple[tuple[int, int], ...]]
+
+    def dist(a: int, b: int) -> int:
+        return min(b - a, n - (b - a))
+
+    none: Cost = (10 ** 9, 0, ())
+
+    def add(x: Cost, y: Cost) -> Cost:
+        return x[0] + y[0], x[1] + y[1], tuple(sorted(x[2] + y[2]))
+
+    memo: dict[tuple[str, int, int, int], Cost] = {}  # this call's sub-polygons, solved once each
+
+    def step(a: int, b: int) -> Cost:
+        """One side ``(a, b)`` of a face: a polygon edge, or a chord with the sub-polygon ``a..b`` behind it."""
+        if b - a == 1:
+            return 0, 0, ()
+        key = ("step", a, b, 0)
+        if key not in memo:
+            k, d, ch = face(a, b, max_face - 1)
+            memo[key] = k + 1, d + dist(a, b), tuple(sorted(((a, b), *ch)))
+        return memo[key]
+
+    def chain(a: int, b: int, sides: int) -> Cost:
+        """At most ``sides`` face sides from ``a`` to ``b`` (the last may be the side ``(a, b)`` itself)."""
+        key = ("chain", a, b, sides)
+        if key not in memo:
+            best = step(a, b)
+            if sides > 1:
+                for m in range(a + 1, b):
+                    best = min(best, add(step(a, m), chain(m, b, sides - 1)))
+            memo[key] = best
+        return memo[key]
+
+    def face(a: int, b: int, sides: int) -> Cost:
+        """The face on the base ``(a, b)``: 2 to ``sides`` sides from ``a`` to ``b`` through the positions
+        between them, each with what lies behind it."""
+        key = ("face", a, b, sides)
+        if key not in memo:
+            best = none
+            for m in range(a + 1, b):
+                best = min(best, add(step(a, m), chain(m, b, sides - 1)))
+            memo[key] = best
+        return memo[key]
+
+    if n <= max_face:
+        return []
+    return list(face(0, n - 1, max_face - 1)[2])
+
+
+#: Every fewest-chord dissection is listed on rings of at most this many nodes (more: the rotations of one).
+MAX_ENUMERATED_RING = 16
+#: ... and only while a sub-polygon has at most this many of them (triangulations grow like 4^n).
+MAX_ENUMERATED = 20000
+
+
+class TooManyDissections(ValueError):
+    """More than :data:`MAX_ENUMERATED` fewest-chord dissections of one sub-polygon."""
+
+
+def all_dissections(n: int, max_face: int) -> list[tuple[tuple[int, int], ...]]:
+    """Every set of the fewest non-crossing chords cutting an ``n``-gon into faces of at most ``max_face`` nodes
+    (as :func:`dissection`), least total ring distance first (ties: the smallest pairs). In a fewest-chord
+    dissection every sub-polygon is itself cut with the fewest chords, so only those are kept on the way.
+
+    >>> len(all_dissections(6, 4))  # the three diagonals of a hexagon
+    3
+    >>> all_dissections(12, 4)[0] == tuple(dissection(12, 4))
+    True
+
+    Raises
+    ------
+    TooManyDissections
+        when a sub-polygon has more than :data:`MAX_ENUMERATED` of them.
+    """
+    Opts = tuple[int, tuple[tuple[tuple[int, int], ...], ...]]
+    memo: dict[tuple[str, int, int, int], Opts] = {}
+    inf: Opts = (10 ** 9, ())
+
+    def best(options: list[Opts]) -> Opts:
+        k = min((o[0] for o in options), default=inf[0])
+        if k >= inf[0]:
+            return inf
+        sets = tuple(dict.fromkeys(c for o in options if o[0] == k for c in o[1]))
+        if len(sets) > MAX_ENUMERATED:
+            raise TooManyDissections(f"more than {MAX_ENUMERATED} dissections of one sub-polygon")
+        return k, sets
+
+    def join(x: Opts, y: Opts) -> Opts:
+        if x[0] >= inf[0] or y[0] >= inf[0]:
+            return inf
+        if len(x[1]) * len(y[1]) > MAX_ENUMERATED:
+            raise TooManyDissections(f"more than {MAX_ENUMERATED} dissections of one sub-polygon")
+        return x[0] + y[0], tuple(tuple(sorted(a + b)) for a in x[1] for b in y[1])
+
+    def step(a: int, b: int) -> Opts:
+        if b - a == 1:
+            return 0, ((),)
+        key = ("step", a, b, 0)
+        if key not in memo:
+            k, sets = face(a, b, max_face - 1)
+            memo[key] = inf if k >= inf[0] else (k + 1, tuple(tuple(sorted(((a, b), *c))) for c in sets))
+        return memo[key]
+
+    def chain(a: int, b: int, sides: int) -> Opts:
+        key = ("chain", a, b, sides)
+        if key not in memo:
+            opts = [step(a, b)]
+            if sides > 1:
+                opts += [join(step(a, m), chain(m, b, sides - 1)) for m in range(a + 1, b)]
+            memo[key] = best(opts)
+        return memo[key]
+
+    def face(a: int, b: int, sides: int) -> Opts:
+        key = ("face", a, b, sides)
+        if key not in memo:
+            memo[key] = best([join(step(a, m), chain(m, b, sides - 1)) for m in range(a + 1, b)])
+        return memo[key]
+
+    if max_face < 3:
+        raise ValueError(f"a face has at least 3 nodes, got max_face = {max_face}")
+    if n <= max_face:
+        return [()]
+
+    def cost(ch: tuple[tuple[int, int], ...]) -> tuple[int, tuple[tuple[int, int], ...]]:
+        return sum(min(j - i, n - (j - i)) for i, j in ch), ch
+
+    return sorted(set(face(0, n - 1, max_face - 1)[1]), key=cost)
+
+
+def dissections(order: list[int], max_face: int) -> list[list[tuple[int, int]]]:
+    """The fewest-chord dissections of the ring ``order`` (its nodes in ring order) as sets of node pairs
+    ``(i, j)``, ``i < j``: every one (:func:`all_dissections`) on a ring of at most :data:`MAX_ENUMERATED_RING`
+    nodes while there are not too many, else :func:`dissection` and its rotations along the ring ([] on a ring of
+    more than :data:`MAX_DISSECTION_RING` nodes); least total ring distance first."""
+    n = len(order)
+    if n > MAX_DISSECTION_RING:
+        return []
+    sets: list[tuple[tuple[int, int], ...]] = []
+    if n <= MAX_ENUMERATED_RING:
+        with contextlib.suppress(TooManyDissections):
+            sets = all_dissections(n, max_face)
+    if not sets:
+        base = dissection(n, max_face)
+        sets = list(dict.fromkeys(tuple(sorted((min((i + off) % n, (j + off) % n), max((i + off) % n, (j + off) % n))
+                                               for i, j in base)) for off in range(n)))
+    return [sorted((min(order[i], order[j]), max(order[i], order[j])) for i, j in ch) for ch in sets if ch]
 
 
 def _with_links(system: System, links: list[tuple[int, int]], shape: str, c: float) -> System:
@@ -199,15 +433,77 @@ def _with_links(system: System, links: list[tuple[int, int]], shape: str, c: flo
     return System.build(net, inertia=system.inertia, k_v=g.k_v, k_P=g.k_P, P=g.P, K_D=K_D, delay=system.delay)
 
 
+def _rerun(s: System, R0: np.ndarray, w0: np.ndarray, *, history: str, dt: float,
+           t_end: float) -> tuple[list[bool], int]:
+    """Every start rerun on ``s`` to ``t_end``; a run that ends unsettled (status ok, neither synchronized nor at
+    an equilibrium) is run again to ``2 t_end`` and counted by that run. Returns (synchronized per run, number
+    extended)."""
+    B = R0.shape[0]
+
+    def reports(idx: list[int], until: float) -> list[tuple[dict, str]]:
+        traj = simulate([s] * len(idx), R0[idx], w0[idx], history=[history] * len(idx), dt=dt, t_end=until,
+                        sample_dt=dt)
+        return [(sync_report(traj.t, traj.R[k], traj.w[k], s.network, criteria=DEFAULT_CRITERIA,
+                             status=str(traj.status[k])), str(traj.status[k])) for k in range(len(idx))]
+
+    reps = reports(list(range(B)), t_end)
+    sync = [bool(r["synchronized"]) for r, _ in reps]
+    again = [b for b, (r, status) in enumerate(reps) if not r["synchronized"] and not r["settled_unsynchronized"]
+             and status == "ok"]
+    if again:
+        for b, (r, _) in zip(again, reports(again, 2.0 * t_end), strict=True):
+            sync[b] = bool(r["synchronized"])
+    return sync, len(again)
+
+
 def link_recommendation(system: System, R0: np.ndarray, w0: np.ndarray, *, history: str, dt: float, t_end: float,
                         order: list[int] | None, twisted: dict[int, np.ndarray], K_D_degree_c: float | None,
+                        faces: FaceLimit | None = None,
                         progress: Callable[[float], None] = lambda _f: None) -> tuple[LinkTrial, ...]:
-    """Add candidate links one at a time (greedy: a link that does not raise the number of synchronized starts
-    is dropped again), up to :data:`MAX_LINKS` trials, stopping at the first set that works (see the module
-    docstring). ``R0``, ``w0``: every run's start (run 0 the initial condition), shape ``(K + 1, n, 3, 3)``."""
+    """Try link sets (see the module docstring): the :func:`dissections` of ``faces.max_face`` first on a cycle
+    graph (``order``) with a stable twisted state, then greedy, stopping at the first set that works. ``R0``,
+    ``w0``: every run's start (run 0 the initial condition), shape ``(K + 1, n, 3, 3)``."""
     shape = "degree" if K_D_degree_c is not None else "per-body"
     c = K_D_degree_c or 0.0
     trials: list[LinkTrial] = []
+
+    def trial(links: list[tuple[int, int]], method: str) -> LinkTrial:
+        s = _with_links(system, links, shape, c)
+        a = _abscissa(s)
+        res = tuple((q, twisted_residual(s.network, R)) for q, R in sorted(twisted.items()))
+        still = []
+        for q, r in res:
+            if r <= 1e-6:
+                out = equilibrium_spectrum(s, twisted[q], count=6, tol=1e-6)
+                still.append((q, str(out["verdict"]), float(out["spectral_abscissa"])))
+        sync, extended = _rerun(s, R0, w0, history=history, dt=dt, t_end=t_end)
+        K = len(sync) - 1
+        hits = sum(sync[1:])
+        lo, hi = wilson(hits, K) if K else (None, None)
+        works = a < 0 and all(v == "unstable" for _, v, _ in still) and all(sync)
+        t = LinkTrial(links=tuple((i + 1, j + 1) for i, j in links), abscissa=a, twisted_residuals=res, starts=K,
+                      synchronized=hits, initial_synchronized=sync[0], wilson_lo=lo, wilson_hi=hi, t_end=t_end,
+                      works=works, method=method, extended=extended, still_equilibria=tuple(still))
+        trials.append(t)
+        return t
+
+    cuts = dissections(order, faces.max_face)[:MAX_SCREENED] if order is not None and faces is not None and \
+        faces.max_face is not None else []
+    if twisted:  # those that leave no old twisted state an equilibrium first (a symmetric set can keep one)
+        def keeps(links: list[tuple[int, int]]) -> bool:
+            net = _with_links(system, links, shape, c).network
+            return any(twisted_residual(net, R) <= 1e-6 for R in twisted.values())
+
+        kept_eq = [keeps(ch) for ch in cuts]
+        cuts = [ch for ch, k in zip(cuts, kept_eq, strict=True) if not k] + \
+            [ch for ch, k in zip(cuts, kept_eq, strict=True) if k]
+    cuts = cuts[:MAX_DISSECTIONS]
+    total = len(cuts) + MAX_LINKS
+    for k, links in enumerate(cuts):
+        done = trial(links, "dissection").works
+        progress((k + 1) / total)
+        if done:
+            return tuple(trials)
     kept: list[tuple[int, int]] = []
     best = -1
     tried: set[tuple[int, int]] = set()
@@ -224,25 +520,12 @@ def link_recommendation(system: System, R0: np.ndarray, w0: np.ndarray, *, histo
             cands = sorted(cands, key=lambda p: -round(breaks(p), 9))
         link = cands[0]
         tried.add(link)
-        s = _with_links(system, [*kept, link], shape, c)
-        a = _abscissa(s)
-        res = tuple((q, twisted_residual(s.network, R)) for q, R in sorted(twisted.items()))
-        B = R0.shape[0]
-        traj = simulate([s] * B, R0, w0, history=[history] * B, dt=dt, t_end=t_end, sample_dt=dt)
-        sync = [bool(sync_report(traj.t, traj.R[b], traj.w[b], s.network, criteria=DEFAULT_CRITERIA,
-                                 status=str(traj.status[b]))["synchronized"]) for b in range(B)]
-        K = B - 1
-        hits = sum(sync[1:])
-        lo, hi = wilson(hits, K) if K else (None, None)
-        works = a < 0 and all(r > 1e-6 for _, r in res) and all(sync)
-        trials.append(LinkTrial(links=tuple((i + 1, j + 1) for i, j in [*kept, link]), abscissa=a,
-                                twisted_residuals=res, starts=K, synchronized=hits, initial_synchronized=sync[0],
-                                wilson_lo=lo, wilson_hi=hi, t_end=t_end, works=works))
-        progress((k + 1) / MAX_LINKS)
-        if works:
+        t = trial([*kept, link], "greedy")
+        progress((len(cuts) + k + 1) / total)
+        if t.works:
             break
-        if hits > best:
-            best, kept = hits, [*kept, link]
+        if t.synchronized > best:
+            best, kept = t.synchronized, [*kept, link]
     return tuple(trials)
 
 

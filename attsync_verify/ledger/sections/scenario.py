@@ -197,11 +197,26 @@ def _links_table(ch: ScenarioChanges) -> dict:
     rows = [[", ".join(f"{i}-{j}" for i, j in t.links), round_sig(t.abscissa, 5),
              round_sig(min((r for _, r in t.twisted_residuals), default=None), 3),
              f"{t.synchronized} of {t.starts}", round_sig(t.wilson_lo, 3), round_sig(t.wilson_hi, 3),
-             "yes" if t.initial_synchronized else "no", "yes" if t.works else "no"] for t in ch.links]
+             "yes" if t.initial_synchronized else "no", t.method, t.extended,
+             "yes" if t.works else "no"] for t in ch.links]
     return {"title": f"Added links, each rerun on the changed system (every start, t_end = {ch.links_t_end:g} s)",
             "columns": ["links added (1-based)", "abscissa at synchronization [1/s]",
                         "least residual of (24) at the old twisted states", "starts synchronized", "Wilson 95% low",
-                        "Wilson 95% high", "initial condition synchronizes", "works"], "rows": rows}
+                        "Wilson 95% high", "initial condition synchronizes", "chosen by",
+                        "runs extended to 2 t_end", "works"], "rows": rows}
+
+
+def _faces_table(ch: ScenarioChanges) -> dict:
+    f = ch.faces
+    assert f is not None
+    rows = [[f"ring:{m}", q, round_sig(a, 5), "no (4q nodes: the linearization does not decide)" if m == 4 * q
+             else ("yes" if a < 0 else "no")] for m, q, a in f.abscissas]
+    limit = "no ring up to the scenario's has a stable twisted state" if f.stable_ring is None else (
+        f"ring:{f.stable_ring} is the shortest with a stable twisted state: dissections leave faces of at most "
+        f"{f.max_face} nodes" if f.max_face is not None else "ring:3 already has a stable twisted state: no "
+        "dissection can help")
+    return {"title": f"Twisted states of shorter rings at these gains and delay ({limit})",
+            "columns": ["ring", "q", "spectral abscissa [1/s]", "locally stable"], "rows": rows}
 
 
 def _runs_table(runs: ScenarioRuns, eq: ScenarioEquilibria) -> dict:
@@ -281,6 +296,8 @@ def compute(_budget: Budget, progress: Callable[[float], None], *, verdicts: Map
         tables.append(_basins_table(eq))
     if scenario_changes.sensitivity:
         tables.append(_sensitivity_table(scenario_changes))
+    if scenario_changes.faces is not None:
+        tables.append(_faces_table(scenario_changes))
     if scenario_changes.links:
         tables.append(_links_table(scenario_changes))
     if scenario_changes.targets:
