@@ -224,10 +224,12 @@ def heatmap_figure(spec: HeatmapFigure | dict[str, Any], *, salt: str | None = N
     return svg_from_figure(draw_heatmap(typed), salt=salt or f"attsync-{typed.id}", tight=False)
 
 
-def draw_heatmap(spec: HeatmapFigure | dict[str, Any]) -> Figure:
+def draw_heatmap(spec: HeatmapFigure | dict[str, Any], ax: Any = None) -> Figure:
     """A ``kind: heatmap`` figure (:class:`~attsync_verify.ledger.schema.HeatmapFigure`, or its dict):
     ``z`` (len(y) rows x len(x) cols, null = blank) over x and y, a colour bar labelled ``zlabel`` and
-    optional overlay lines/markers, with their legend inside the axes. :data:`PAGE_WIDTH` wide."""
+    optional overlay lines/markers, with their legend inside the axes. :data:`PAGE_WIDTH` wide, or on the
+    caller's ``ax`` (matplotlib axes; its figure is returned). The one heatmap drawer: the report's charts,
+    ``stability --plot`` and the API's ``.plot()`` all draw through it."""
     spec = cast("HeatmapFigure", _typed(spec))  # the caller's contract (figure_svg dispatches on the kind)
     x = _axis_values(spec.x)
     y = _axis_values(spec.y)
@@ -236,8 +238,10 @@ def draw_heatmap(spec: HeatmapFigure | dict[str, Any]) -> Figure:
         vals = _floats(list(row)[:len(x)])
         z[r, :len(vals)] = vals
     text_x = any(isinstance(v, str) for v in spec.x)
-    # right: room for the colour bar's labels
-    fig, (ax,) = page_figure(1, panel_height=4.2, right=1.2, bottom=0.85 if text_x else 0.55)
+    if ax is None:  # right: room for the colour bar's labels
+        fig, (ax,) = page_figure(1, panel_height=4.2, right=1.2, bottom=0.85 if text_x else 0.55)
+    else:
+        fig = ax.figure
     xscale = spec.xscale if not text_x else "linear"
     yscale = spec.yscale if not any(isinstance(v, str) for v in spec.y) else "linear"
     if z.size and np.any(np.isfinite(z)):
