@@ -422,8 +422,8 @@ def _runs_strided(start, stride, model, init, out, failed, orth):
 def default_threads() -> int:
     """Threads of the compiled loop: ``numba.config.NUMBA_NUM_THREADS`` (the CPU count, or the
     environment variable ``NUMBA_NUM_THREADS``; the executors set it per worker)."""
-    # set at import time by numba's config reloader, so its module has no static attribute for mypy
-    return max(1, int(numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
+    # set at import time by numba's config reloader (mypy does not follow numba: pyproject.toml)
+    return max(1, int(numba.config.NUMBA_NUM_THREADS))
 
 
 def _c(x, dtype=np.float64):
