@@ -31,6 +31,9 @@ def _modules() -> dict[str, Path]:
 
 
 MODULES = _modules()
+#: every module's text and syntax tree, read and parsed once for the whole module (each test walks these)
+SOURCES = {m: p.read_text() for m, p in MODULES.items()}
+TREES = {m: ast.parse(text) for m, text in SOURCES.items()}
 
 
 def layer_of(mod: str) -> str:
@@ -54,9 +57,8 @@ def _resolve(mod: str, is_pkg: bool, node: ast.ImportFrom) -> str:
 
 def imports_of(mod: str) -> list[tuple[str, str, int]]:
     """(imported module, imported name or '', line) for every import of ``mod`` into the package."""
-    path = MODULES[mod]
-    tree = ast.parse(path.read_text())
-    is_pkg = path.name == "__init__.py"
+    tree = TREES[mod]
+    is_pkg = MODULES[mod].name == "__init__.py"
     out = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -163,10 +165,9 @@ def test_no_private_name_is_imported_from_another_module():
 @pytest.mark.parametrize("layer", ["core", "sim", "analysis"])
 def test_lower_layers_do_not_import_plotting_or_hypothesis(layer):
     offenders = []
-    for mod, path in MODULES.items():
+    for mod, tree in TREES.items():
         if layer_of(mod) != layer:
             continue
-        tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
                 [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
@@ -187,11 +188,10 @@ MEMO_ALLOWED = {
 MEMO_NAMES = {"cache", "lru_cache"}
 
 
-def memo_uses(source: str) -> list[tuple[str, int]]:
-    """(function, line) of every ``functools.cache`` / ``functools.lru_cache`` in ``source``: as a decorator
-    (bare or called, through ``functools``, an alias of it, or a name imported from it) on a function or
-    class, and as an expression anywhere else (``memo = lru_cache()(f)``), reported as ``<expression>``."""
-    tree = ast.parse(source)
+def memo_uses(tree: ast.Module) -> list[tuple[str, int]]:
+    """(function, line) of every ``functools.cache`` / ``functools.lru_cache`` in a module's ``tree``: as a
+    decorator (bare or called, through ``functools``, an alias of it, or a name imported from it) on a function
+    or class, and as an expression anywhere else (``memo = lru_cache()(f)``), reported as ``<expression>``."""
     modules, names = set(), set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -216,11 +216,12 @@ def memo_uses(source: str) -> list[tuple[str, int]]:
     return out
 
 
-def _memo_offenders(sources: dict[str, str]) -> tuple[list[str], set[tuple[str, str]]]:
-    """Every memo of ``sources`` (module -> text) not in :data:`MEMO_ALLOWED`, and the allowed ones found."""
+def _memo_offenders(uses: dict[str, list[tuple[str, int]]]) -> tuple[list[str], set[tuple[str, str]]]:
+    """Every memo of ``uses`` (module -> its :func:`memo_uses`) not in :data:`MEMO_ALLOWED`, and the allowed
+    ones found."""
     bad, allowed = [], set()
-    for mod, text in sources.items():
-        for name, line in memo_uses(text):
+    for mod, found in uses.items():
+        for name, line in found:
             if (mod, name) in MEMO_ALLOWED:
                 allowed.add((mod, name))
             else:
@@ -228,11 +229,13 @@ def _memo_offenders(sources: dict[str, str]) -> tuple[list[str], set[tuple[str, 
     return bad, allowed
 
 
-SOURCES = {m: p.read_text() for m, p in MODULES.items()}
+#: the memos of every module, found once (memo_uses reads one module at a time, so a mutant of one module
+#: needs only that module found again)
+USES = {m: memo_uses(tree) for m, tree in TREES.items()}
 
 
 def test_no_module_level_cache():
-    bad, allowed = _memo_offenders(SOURCES)
+    bad, allowed = _memo_offenders(USES)
     assert bad == []
     assert allowed == MEMO_ALLOWED   # a stale entry of the allow-list would let a new memo of that name in
 
@@ -248,5 +251,5 @@ def test_no_module_level_cache():
 def test_the_cache_finder_finds_a_module_cache(added):
     """Mutant: the symbolic package memoizing a proof again (in any spelling) must show up."""
     mod = f"{PKG}.analysis.symbolic"
-    bad, _ = _memo_offenders({**SOURCES, mod: SOURCES[mod] + "\n\n" + added})
+    bad, _ = _memo_offenders({**USES, mod: memo_uses(ast.parse(SOURCES[mod] + "\n\n" + added))})
     assert len(bad) == 1 and bad[0].startswith(f"{mod}:"), bad
