@@ -5,6 +5,10 @@ whose verdict rests on random draws (their evidence is drawn from the seed's str
 trees (``theorem1.generic``), the cone starts of the Theorem 2 search (``theorem2``) and the runs on trees
 behind the Barbalat chain and (22)-(24) (``convergence_runs``), where a slow run used to reach its horizon
 unsettled at some seeds and is now extended by its linearization's decay time.
+
+Seed 0 is the gold report's own: ``tests/test_gold_report.py::test_quick_report_matches_its_gold`` holds every
+quick verdict of seed 0 (these claims' among them) to the gold in the default tier, so the fast test re-draws
+seeds 1..5 against it; the thorough test runs every claim at seeds 0..5.
 """
 
 from __future__ import annotations
@@ -18,6 +22,8 @@ from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.claims import all_claims, run_claims
 
 SEEDS = range(6)
+#: the seeds the fast test re-draws: seed 0 is the gold's (held verdict by verdict by test_gold_report.py)
+FAST_SEEDS = range(1, 6)
 #: the evidence kinds drawn from the seed's random streams that the fast test re-draws
 RANDOM_EVIDENCE = frozenset({"theorem1_random_trees", "search_assumption", "convergence_runs"})
 #: the quick report of seed 0 (regenerated with the code: tests/regenerate_gold.py)
@@ -42,7 +48,7 @@ def test_the_random_draw_claims_are_the_ones_the_issue_names():
             "proof.barbalat.dw_to_0"} <= ids
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", FAST_SEEDS)
 def test_the_random_draw_claims_read_at_each_seed_as_at_seed_0(seed):
     assert not _differ(random_draw_claims(), seed)
 
