@@ -7,8 +7,9 @@ that copy relaxed to allow it; the page itself stays script-free): every ``<math
 non-zero rendered size, every figure is at least 640 px wide and its plot area (the widest axes
 of its SVG) is at least half the figure's width.
 
-Chromium is driven from the command line: ``--dump-dom`` for the DOM after load and
-``--enable-logging=stderr --v=0`` for the console (each console message is an ``INFO:CONSOLE`` line).
+Chromium is driven from the command line: ``--dump-dom`` for the DOM after load (with ``--screenshot`` in
+the same start, for the PNG) and ``--enable-logging=stderr --v=0`` for the console (each console message is an
+``INFO:CONSOLE`` line).
 """
 
 from __future__ import annotations
@@ -38,19 +39,14 @@ def _chromium(tmp: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
 
-def open_page(page: Path, tmp: Path) -> tuple[str, list[str]]:
-    """The DOM after load and the console messages of ``page`` opened from file://."""
-    res = _chromium(tmp, "--dump-dom", page.resolve().as_uri())
+def open_page(page: Path, tmp: Path, *, screenshot: Path | None = None) -> tuple[str, list[str]]:
+    """The DOM after load and the console messages of ``page`` opened from file://; with ``screenshot``, the
+    same load also writes a PNG of a 1280 x 3000 px window there (one Chromium start for both)."""
+    shot = [f"--screenshot={screenshot}", "--window-size=1280,3000"] if screenshot is not None else []
+    res = _chromium(tmp, "--dump-dom", *shot, page.resolve().as_uri())
     assert res.returncode == 0, res.stderr[-2000:]
     console = [line for line in res.stderr.splitlines() if ":CONSOLE" in line]
     return res.stdout, console
-
-
-def screenshot(page: Path, tmp: Path) -> Path:
-    png = tmp / f"{page.parent.name}.png"
-    res = _chromium(tmp, f"--screenshot={png}", "--window-size=1280,3000", page.resolve().as_uri())
-    assert res.returncode == 0, res.stderr[-2000:]
-    return png
 
 
 def expected_figures(report: dict) -> int:
@@ -119,7 +115,8 @@ def check_layout(page: Path, tmp: Path) -> dict:
 
 
 def check_page(page: Path, report: dict, tmp: Path) -> None:
-    dom, console = open_page(page, tmp)
+    png = tmp / f"{page.parent.name}.png"
+    dom, console = open_page(page, tmp, screenshot=png)
     assert console == [], "console messages:\n" + "\n".join(console)
     figures = re.findall(r'<figure class="fig"[^>]*>(.*?)</figure>', dom, flags=re.S)
     with_svg = [f for f in figures if "<svg" in f]
@@ -130,14 +127,19 @@ def check_page(page: Path, report: dict, tmp: Path) -> None:
     assert "figure could not be drawn" not in dom
     sizes = check_layout(page, tmp)
     assert len(sizes["figures"]) == want
-    png = screenshot(page, tmp)
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
 
 
-def test_fixture_page_in_chromium(tmp_path):
+@pytest.fixture(scope="module")
+def fixture_site(tmp_path_factory) -> tuple[Path, dict]:
+    """The fixture report rendered once for the module: (its page, the report). Tests read it, never write it."""
     report = json.loads(FIXTURE.read_text())
-    page = write_site(report, tmp_path / "fixture")
+    return write_site(report, tmp_path_factory.mktemp("fixture") / "fixture"), report
+
+
+def test_fixture_page_in_chromium(tmp_path, fixture_site):
+    page, report = fixture_site
     check_page(page, report, tmp_path)
 
 
@@ -153,12 +155,13 @@ def test_generated_simulation_page_in_chromium(tmp_path):
     check_page(page, report, tmp_path)
 
 
-def test_layout_checks_can_fail(tmp_path):
+def test_layout_checks_can_fail(tmp_path, fixture_site):
     """The size checks can fail (mutants of the fixture page): a <math> element with no size, a figure
-    whose plot is a fifth of its width (what a legend widening the canvas did), a figure shown 300 px wide."""
-    report = json.loads(FIXTURE.read_text())
-    good = write_site(report, tmp_path / "page").read_text()
+    whose plot is a fifth of its width (what a legend widening the canvas did), a figure shown 300 px wide.
+    The page is self-contained (inline SVG, no other file), so a mutant is a copy of its text anywhere."""
+    good = fixture_site[0].read_text()
     page = tmp_path / "page" / "index.html"
+    page.parent.mkdir()
     mutants = {"zero size": good.replace("<math ", '<math style="display: none" ', 1),
                "plot area": good.replace('<g id="', '<g transform="scale(0.2)" id="', 1),
                "px wide": good.replace("<svg ", '<svg style="width: 300px" ', 1)}
