@@ -6,9 +6,11 @@ trees (``theorem1.generic``), the cone starts of the Theorem 2 search (``theorem
 behind the Barbalat chain and (22)-(24) (``convergence_runs``), where a slow run used to reach its horizon
 unsettled at some seeds and is now extended by its linearization's decay time.
 
-Seed 0 is the gold report's own: ``tests/test_gold_report.py::test_quick_report_matches_its_gold`` holds every
-quick verdict of seed 0 (these claims' among them) to the gold in the default tier, so the fast test re-draws
-seeds 1..5 against it; the thorough test runs every claim at seeds 0..5.
+The fast test re-draws seeds 1 and 5: the seeds at which issue 20 saw these verdicts move (``proof.eq22`` and
+``proof.eq24`` inconclusive at seeds 1 and 5, ``proof.barbalat.w_to_0`` and ``.dw_to_0`` at seed 5). Seed 0 is
+the gold report's own: ``tests/test_gold_report.py::test_quick_report_matches_its_gold`` holds every quick
+verdict of seed 0 (these claims' among them) to the gold in the default tier. Seeds 2..4 (and every claim at
+seeds 0..5) run under ``--thorough``, which CI runs too.
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.claims import all_claims, run_claims
 
 SEEDS = range(6)
-#: the seeds the fast test re-draws: seed 0 is the gold's (held verdict by verdict by test_gold_report.py)
-FAST_SEEDS = range(1, 6)
+#: the seeds the fast test re-draws: the two at which issue 20 saw verdicts move (seed 0 is the gold's, held
+#: verdict by verdict by test_gold_report.py; the other seeds run under --thorough)
+FAST_SEEDS = (1, 5)
 #: the evidence kinds drawn from the seed's random streams that the fast test re-draws
 RANDOM_EVIDENCE = frozenset({"theorem1_random_trees", "search_assumption", "convergence_runs"})
 #: the quick report of seed 0 (regenerated with the code: tests/regenerate_gold.py)
