@@ -5,8 +5,8 @@ builds or raises the package's input error with one line; a case is replayed or 
 reports a write failure (exit 1), never with a traceback (this one really renders: about 1 s an example).
 
 The work itself (simulation, search, charts) is replaced by a stub that records it was reached: the
-property is about validation before any work. A short profile runs by default (40 examples each);
-``--thorough`` (or ``ATTSYNC_THOROUGH=1``) runs 2000 each.
+property is about validation before any work. A short profile runs by default (40 examples each; 20 for
+``render``, whose examples really render); ``--thorough`` (or ``ATTSYNC_THOROUGH=1``) runs 2000 each.
 """
 
 from __future__ import annotations
@@ -26,6 +26,10 @@ from attsync_verify.errors import AttsyncError
 THOROUGH = os.environ.get("ATTSYNC_THOROUGH") == "1" or "--thorough" in sys.argv
 FUZZ = settings(max_examples=2000 if THOROUGH else 40, deadline=None, derandomize=not THOROUGH, database=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+#: render's default is 20 examples (about 1 s each when they render): its derandomized draws reach both outcomes
+#: (3 renders, 17 one-line refusals that write nothing), and no affordable default count finds a known bug:
+#: with render's guard against template errors removed, 150 derandomized examples still all passed
+FUZZ_RENDER = settings(FUZZ, max_examples=2000 if THOROUGH else 20)
 
 
 class _Reached(BaseException):
@@ -224,7 +228,7 @@ def report_mutations(draw):
 _RENDERS = iter(range(10**9))
 
 
-@FUZZ
+@FUZZ_RENDER
 @given(doc=report_mutations())
 def test_render_of_a_mutated_report_renders_or_refuses_and_writes_nothing(tmp_path, doc):
     import json
