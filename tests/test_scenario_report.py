@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import json
 import tracemalloc
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from attsync_verify.cli import main
+from attsync_verify.io import dumps
 from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks.scenario import REFERENCE_SCENARIO, SPECS, claims_for
 from attsync_verify.ledger.claims import run_claim
@@ -23,6 +26,8 @@ from attsync_verify.ledger.evidence.cyclic import wilson as wilson_interval
 from attsync_verify.ledger.evidence.scenario import ScenarioInput, scenario_registry, work_estimate
 from attsync_verify.ledger.evidence.scenario_runs import draw_starts
 from attsync_verify.ledger.sections import section_modules
+from attsync_verify.report import assemble
+from attsync_verify.report.config import resolve_config
 from attsync_verify.report.render import load_report
 from attsync_verify.sim.scenario import VerifySpec, load_scenario_file
 
@@ -47,11 +52,82 @@ t_end = 40
 pytestmark = pytest.mark.xdist_group("scenario")   # one worker builds each module fixture once
 
 
+#: The example with a smaller [verify] table: two chart delays instead of six (T = 2 among them), and the first 4
+#: of its 16 random starts (seed 0: starts 1-3 synchronize, start 4 settles at twisted:1, as starts 12 and 16 do in
+#: the full table), so every kind of outcome the report shows is still there. Everything else is the example's.
+RING7 = EXAMPLE.read_text().split("[verify]")[0] + "[verify]\ndelays = [1, 2]\nstarts = 4\n"
+STARTS = 4
+
+
 @pytest.fixture(scope="module")
-def ring7_report(tmp_path_factory):
+def ring7_file(tmp_path_factory):
+    f = tmp_path_factory.mktemp("ring7-file") / "ring7.toml"
+    f.write_text(RING7)
+    return f
+
+
+@pytest.fixture(scope="module")
+def ring7_evidence(ring7_file):
+    """Every kind of the example's evidence at the quick level (the report command's input and budget), computed
+    once; the runs under tracemalloc, for :func:`test_work_estimate_bounds_the_measured_peak`."""
+    sc, spec = load_scenario_file(ring7_file)
+    inp = ScenarioInput.build(sc, spec.at_level("quick"), path=str(ring7_file), text=ring7_file.read_text())
+    budget = resolve_config(level="quick", seed=0, jobs=1).budget()
+    reg = scenario_registry(inp)
+    ev = gather(["scenario_conditions"], budget, reg)
+    tracemalloc.start()
+    try:
+        ev = gather(["scenario_runs"], budget, reg, have=ev)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return inp, budget, gather(sorted(reg), budget, reg, have=ev), peak
+
+
+@contextmanager
+def _handed(ev: dict):
+    """Report builds (``report --scenario`` and :func:`attsync_verify.verify`) handed the evidence ``ev``
+    (``build_report(..., evidence=)``): they run the claims, the section and the page on it instead of computing
+    it again. Only for the input ``ev`` was computed for: the build's own ``scenario_input`` must equal it."""
+    build = assemble.build_report
+    mine = ev["scenario_input"]
+
+    def build_report(config, **kw):
+        theirs = kw["registry"]["scenario_input"].compute(config.budget(), lambda _f: None)
+        assert (theirs.spec, theirs.path, theirs.text) == (mine.spec, mine.path, mine.text)
+        assert dumps(theirs.scenario.describe()) == dumps(mine.scenario.describe())
+        assert np.array_equal(theirs.scenario.R0, mine.scenario.R0)
+        assert np.array_equal(theirs.scenario.w0, mine.scenario.w0)
+        return build(config, evidence=ev, **kw)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(assemble, "build_report", build_report)
+        yield
+
+
+@pytest.fixture(scope="module")
+def ring7_report(ring7_file, ring7_evidence, tmp_path_factory):
+    """``attsync-verify report --scenario ring7.toml --quick``, on the module's evidence."""
     out = tmp_path_factory.mktemp("ring7")
-    rc = main(["report", "--scenario", str(EXAMPLE), "--quick", "--out", str(out)])
+    with _handed(ring7_evidence[2]):
+        rc = main(["report", "--scenario", str(ring7_file), "--quick", "--out", str(out)])
     return rc, out, load_report(out / "report.json")
+
+
+@pytest.fixture(scope="module")
+def commands(ring7_file, tmp_path_factory):
+    """``commands(*args)``: the JSON of ``attsync-verify ARGS --config ring7.toml --json F``, run once per args."""
+    done: dict = {}
+    tmp = tmp_path_factory.mktemp("commands")
+
+    def run(*args: str) -> dict:
+        if args not in done:
+            f = tmp / f"{len(done)}.json"
+            assert main([args[0], "--config", str(ring7_file), *args[1:], "--json", str(f)]) == 0
+            done[args] = json.loads(f.read_text())
+        return done[args]
+
+    return run
 
 
 def _section(doc: dict) -> dict:
@@ -62,12 +138,10 @@ def _section(doc: dict) -> dict:
 
 # ----------------------------------------------------------------------------- the done-criterion
 
-def test_stability_numbers_equal_the_stability_command(ring7_report, tmp_path):
+def test_stability_numbers_equal_the_stability_command(ring7_report, commands):
     rc, out, doc = ring7_report
     assert rc == 0
-    f = tmp_path / "stability.json"
-    assert main(["stability", "--config", str(EXAMPLE), "--json", str(f)]) == 0
-    st = json.loads(f.read_text())
+    st = commands("stability")
     vals = _section(doc)["values"]["stability"]
     for key in STABILITY_KEYS:
         assert vals[key] == st[key], key
@@ -98,13 +172,11 @@ CERTIFY_KEYS = ("W0", "W0_terms", "rule", "certificates", "certified", "reason",
                 "graph")
 
 
-def test_certificate_numbers_equal_the_certify_command(ring7_report, tmp_path):
+def test_certificate_numbers_equal_the_certify_command(ring7_report, commands):
     """Done-criterion of the wiring: the scenario section's a-priori certificate is the one that
     ``attsync-verify certify --config FILE`` prints for the same file, field for field."""
     _, out, doc = ring7_report
-    f = tmp_path / "certify.json"
-    assert main(["certify", "--config", str(EXAMPLE), "--json", str(f)]) == 0
-    ce = json.loads(f.read_text())
+    ce = commands("certify")
     vals = _section(doc)["values"]["certificate"]
     for key in CERTIFY_KEYS:
         assert vals[key] == ce[key], key
@@ -117,13 +189,11 @@ def test_certificate_numbers_equal_the_certify_command(ring7_report, tmp_path):
 
 
 @pytest.mark.parametrize("q", [1, 2, 3])
-def test_twisted_numbers_equal_the_stability_command(ring7_report, q, tmp_path):
+def test_twisted_numbers_equal_the_stability_command(ring7_report, q, commands):
     """Every twisted state of the section is the one of ``attsync-verify stability --config FILE
     --equilibrium twisted:Q``: the same spectrum, zero roots and verdict."""
     _, out, doc = ring7_report
-    f = tmp_path / "twisted.json"
-    assert main(["stability", "--config", str(EXAMPLE), "--equilibrium", f"twisted:{q}", "--json", str(f)]) == 0
-    st = json.loads(f.read_text())
+    st = commands("stability", "--equilibrium", f"twisted:{q}")
     tw = _section(doc)["values"]["twisted_stability"]
     (row,) = [r for r in tw["rows"] if r["q"] == q]
     for key in ("spectral_abscissa", "rightmost_roots", "zero_roots", "verdict", "error_estimate", "split"):
@@ -133,15 +203,11 @@ def test_twisted_numbers_equal_the_stability_command(ring7_report, q, tmp_path):
     assert f"{st['spectral_abscissa']:.6g}" in (out / "index.html").read_text()
 
 
-def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence, tmp_path):
+def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence, commands):
     """The evidence keeps the whole spectrum record: every field the command prints from it."""
-    inp, budget, ev, _ = ring7_evidence
-    eq = gather(["scenario_equilibria"], budget, scenario_registry(inp), have=ev)["scenario_equilibria"]
-    f = tmp_path / "twisted.json"
-    assert main(["stability", "--config", str(EXAMPLE), "--equilibrium", "twisted:1", "--json", str(f)]) == 0
-    st = json.loads(f.read_text())
-    from attsync_verify.io import dumps
-
+    _, _, ev, _ = ring7_evidence
+    eq = ev["scenario_equilibria"]
+    st = commands("stability", "--equilibrium", "twisted:1")
     spectrum = json.loads(dumps(eq.twisted[0].spectrum.as_dict()))
     assert spectrum == {k: v for k, v in st.items()
                         if k not in ("schema_version", "version", "scenario", "equilibrium", "locally_stable")}
@@ -150,12 +216,12 @@ def test_the_evidence_spectrum_is_the_stability_commands_in_full(ring7_evidence,
     assert [r.index for r in eq.reached] == [r.index for r in runs if r.sync.settled_unsynchronized]
 
 
-def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_report, tmp_path):
+def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_report, ring7_file, tmp_path):
     rc, out, doc = ring7_report
     h = doc["header"]
     assert h["title"] == "attsync-verify: scenario report, ring7" and h["exit_code"] == 0
-    assert h["scenario"] == {"name": "ring7", "file": str(EXAMPLE)}
-    assert h["budget"]["samples"] == 17 and h["jobs"] == 1
+    assert h["scenario"] == {"name": "ring7", "file": str(ring7_file)}
+    assert h["budget"]["samples"] == STARTS + 1 and h["jobs"] == 1
     assert [c["claim"] for c in doc["ledger"]["claims"]] == ["scenario.local_stability", "scenario.theorem2",
                                                              "scenario.W_nonincreasing", "scenario.certificate",
                                                              "scenario.no_stable_twisted"]
@@ -169,11 +235,12 @@ def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_rep
                                                      "scenario-random-starts"]
     assert {t["title"].split(":")[0] for t in content["tables"]} >= {
         "A-priori certificates of the initial condition", "Twisted states R_i = exp(2 pi q i / n S(e_z)), w = 0",
-        "Basin estimate per final state of the 16 random starts (Wilson 95% intervals)"}
-    assert doc["reproducibility"]["scenario_file"]["text"] == EXAMPLE.read_text()
-    assert f"attsync-verify report --quick --scenario {EXAMPLE} --out {out}" in doc["reproducibility"]["commands"]
+        f"Basin estimate per final state of the {STARTS} random starts (Wilson 95% intervals)"}
+    assert doc["reproducibility"]["scenario_file"]["text"] == RING7
+    assert f"attsync-verify report --quick --scenario {ring7_file} --out {out}" in doc["reproducibility"]["commands"]
     page = (out / "index.html").read_text()
     assert "<h3>Recommendation</h3>" in page and "Not available" not in page and "not available" not in page
+    assert "not a single cycle" not in page  # a ring is one: its twisted states apply
     assert "<h3>A-priori certificate of the initial condition</h3>" in page
     assert "<h3>Twisted equilibria and the basin of each final state</h3>" in page
     # the page is rebuilt from its JSON alone, byte for byte
@@ -190,7 +257,7 @@ def test_ring7_content(ring7_report):
     assert c["initial_assumption_holds"] and c["initial_max_pair_angle_deg"] < 80
     assert r["degree"]["theorem1_c"] == 40.0 and r["degree"]["W_c"] == 37.5 and r["degree"]["current_c"] == 40.0
     assert r["degree"]["c_min"] < r["degree"]["W_c"] < r["degree"]["theorem1_c"]
-    assert b["starts"] == 16 and b["synchronized"] + b["twisted"] == 16
+    assert b["starts"] == STARTS and b["synchronized"] + b["twisted"] == STARTS
     assert b["wilson_lo"] < b["fraction"] < b["wilson_hi"]
     assert v["runs"]["ic_synchronized"]
     # the a-priori certificate: W(0) = V(0) at rest, above every threshold; the cone by the level set
@@ -210,7 +277,7 @@ def test_ring7_content(ring7_report):
     # where the starts went: the basin per final state adds up, and the twisted starts reached twisted:1
     eq = v["equilibria"]
     counts = {row["key"]: row["count"] for row in eq["rows"]}
-    assert sum(counts.values()) == 16 and counts["synchronized"] == b["synchronized"]
+    assert sum(counts.values()) == STARTS and counts["synchronized"] == b["synchronized"]
     assert counts["twisted:1"] == b["twisted"] and counts["unsettled"] == 0
     t1 = next(row for row in eq["rows"] if row["key"] == "twisted:1")
     assert t1["wilson_lo"] < t1["fraction"] < t1["wilson_hi"] and t1["verdicts"] == ["stable"]
@@ -233,11 +300,32 @@ def test_the_paper_report_never_lists_the_scenario_section():
 
 
 def test_quick_and_default_verdicts_agree():
+    """The scenario's evidence reads only the budget's seed (never its level or samples: watched here while it is
+    computed), so it is computed once; the report is then built at quick and at default from it, and what
+    depends on the level (the [verify] starts, the checks, the section) must agree."""
     import attsync_verify as av
+    from attsync_verify.api import resolve
 
     data = {"network": {"topology": "ring:4"}, "delay": {"T": 0.5}, "integration": {"dt": 0.05, "t_end": 40},
-            "verify": {"delays": [0.5, 1.0], "starts": 3}}
-    q, d = av.verify(data, level="quick"), av.verify(data, level="default")
+            "verify": {"delays": [0.5], "starts": 3}}
+    sc, spec, _, _ = resolve(data)
+    inp = ScenarioInput.build(sc, spec.at_level("quick"))
+    assert spec.at_level("default") == inp.spec  # the table sets the starts
+    read: set = set()
+
+    class Watched(Budget):
+        def __getattribute__(self, name):
+            read.add(name)
+            return super().__getattribute__(name)
+
+    budget = Watched(samples=10, seed=0, level="quick")
+    read.clear()
+    reg = scenario_registry(inp)
+    ev = gather(sorted(reg), budget, reg)
+    assert {x for x in read if not x.startswith("__")} <= {"seed", "rng"}, read
+    with _handed(ev):
+        q, d = av.verify(data, level="quick"), av.verify(data, level="default")
+    assert (q.document["header"]["level"], d.document["header"]["level"]) == ("quick", "default")
     assert q.verdicts == d.verdicts
     assert q.values["stability"] == d.values["stability"] and q.values["basin"] == d.values["basin"]
     for key in ("certificate", "twisted_stability", "equilibria"):
@@ -364,41 +452,37 @@ def test_work_estimate_bounds_the_measured_peak(ring7_evidence):
 
 # ----------------------------------------------------------------------------- mutants: each claim can fail
 
-@pytest.fixture(scope="module")
-def ring7_evidence():
-    sc, spec = load_scenario_file(EXAMPLE)
-    inp = ScenarioInput.build(sc, spec, path=str(EXAMPLE))
-    budget = Budget(samples=17, seed=0, level="quick")
-    reg = scenario_registry(inp)
-    ev = gather(["scenario_conditions"], budget, reg)
-    gather(["scenario_input"], budget, reg)
-    tracemalloc.start()
-    try:
-        ev = gather(["scenario_runs"], budget, reg, have=ev)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-    return inp, budget, ev, peak
-
-
 def _claim(inp, cid):
     return next(c for c in claims_for(inp) if c.id == cid)
 
 
-@pytest.fixture(scope="module")
-def ring7_all(ring7_evidence):
-    """Every kind of the example's evidence (the runs' shared with :func:`ring7_evidence`)."""
-    inp, budget, ev, _ = ring7_evidence
-    return inp, budget, gather(sorted(scenario_registry(inp)), budget, scenario_registry(inp), have=ev)
+def _ledger(scenario, *kinds: str, verify_table: dict | None = None):
+    """What :func:`attsync_verify.verify` (default level, seed 0) puts in the ledger, without the section and the
+    page: the input it builds, the evidence its claims require (plus ``kinds``) and each claim's result, by id.
+    The other kinds (margins, what to change) feed the section only."""
+    from attsync_verify.api import resolve
+    from attsync_verify.ledger.evidence.scenario import validate_for_report
+    from attsync_verify.sim.scenario import verify_spec_from_dict
+
+    sc, spec, path, text = resolve(scenario)
+    if verify_table is not None:
+        spec = verify_spec_from_dict(verify_table)
+    spec = spec.at_level("default")
+    validate_for_report(sc, spec)
+    inp = ScenarioInput.build(sc, spec, path=path, text=text)
+    budget = resolve_config(level="default", seed=0, jobs=1).budget()
+    claims = claims_for(inp)
+    ev = gather(sorted({n for c in claims for n in c.requires} | set(kinds)), budget, scenario_registry(inp))
+    return inp, ev, {c.id: run_claim(c, budget, ev) for c in claims}
 
 
 MUTANTS = [(c.id, m.name) for c in SPECS for m in c.mutants]
 
 
 @pytest.fixture(scope="module")
-def mutant_results(ring7_all):
+def mutant_results(ring7_evidence):
     """Each declared mutant's result on the reference scenario, computed once (claim id, mutant name) -> result."""
-    inp, budget, ev = ring7_all
+    inp, budget, ev, _ = ring7_evidence
     out = {}
     for c in claims_for(inp):
         for m in c.mutants:
@@ -430,10 +514,10 @@ def test_every_proved_claim_of_the_example_has_a_mutant_that_breaks_it(ring7_rep
                        for m in next(c for c in SPECS if c.id == row["claim"]).mutants), row["claim"]
 
 
-def test_theorem2_check_flags_a_twisted_run_whose_assumption_is_said_to_hold(ring7_all, mutant_results):
+def test_theorem2_check_flags_a_twisted_run_whose_assumption_is_said_to_hold(ring7_evidence, mutant_results):
     """Mutant: a twisted run relabelled as keeping Theorem 2's assumption is a counterexample to
     Theorem 2; the check must confirm it at dt, dt/2, dt/4 and say violated (with a replayable case)."""
-    inp, budget, ev = ring7_all
+    inp, budget, ev, _ = ring7_evidence
     claim = _claim(inp, "scenario.theorem2")
     assert run_claim(claim, budget, ev).verdict == "holds-on-samples"
     res = mutant_results["scenario.theorem2", "a run that settled at a twisted state said to keep the assumption"]
@@ -452,31 +536,31 @@ def test_theorem2_check_does_not_call_an_unconfirmed_failure_a_violation(mutant_
 
 def test_gains_below_c_min_are_locally_unstable_and_W_increases(tmp_path, capsys):
     """K_D,i = 8 |N_i| I on the example (c_min = 12.09): local stability is violated with a
-    stability.linear counterexample and W increases (the W rule fails): both replay."""
-    import tomllib
-
-    import attsync_verify as av
-
-    data = tomllib.loads(EXAMPLE.read_text())
+    stability.linear counterexample and W increases (the W rule fails): the saved case replays.
+    (40 s of the example's 120: W rises within it.)"""
+    data = _ring7_data()
     data["gains"]["K_D"] = 16.0
-    r = av.verify(data, verify_table={"delays": [2.0], "starts": 0})
-    local, thm, w, cert = r.claims[:4]
-    assert local["verdict"] == "violated" and local["counterexample"]["kind"] == "stability.linear"
-    assert thm["verdict"] == "not-checked" and "does not apply" in thm["message"]
-    assert w["verdict"] == "violated" and w["counterexample"]["kind"] == "functional-case"
-    assert "miss the W rule" in w["message"]
+    data["integration"]["t_end"] = 40
+    _, ev, res = _ledger(data, "scenario_recommendation", verify_table={"delays": [2.0], "starts": 0})
+    local, thm, w, cert = list(res.values())[:4]  # in ledger order; on a ring the second is Theorem 2's
+    assert local.verdict == "violated" and local.counterexample["kind"] == "stability.linear"
+    assert thm.verdict == "not-checked" and "does not apply" in thm.message
+    assert w.verdict == "violated" and w.counterexample["kind"] == "functional-case"
+    assert "miss the W rule" in w.message
     # gains below the W rule are not an error: no certificate applies, and the report says why
-    assert cert["verdict"] == "not-checked" and "gains below the W rule" in cert["message"]
-    c = r.values["certificate"]
-    assert c["rule"]["status"] == "below" and not c["certified"] and c["largest_certified_cone_deg"] is None
-    assert "gains below the W rule" in c["reason"] and r.values["recommendation"]["certified_cone_deg"] is None
-    page = r.save(tmp_path / "low")
+    assert cert.verdict == "not-checked" and "gains below the W rule" in cert.message
+    c = ev["scenario_certificate"].initial
+    assert c.rule_status == "below" and not c.certified and c.largest_certified_cone_deg is None
+    assert "gains below the W rule" in c.reason and ev["scenario_recommendation"].certified_cone_deg is None
+    case = tmp_path / "scenario.local_stability.json"  # what the report saves as cases/scenario.local_stability.json
+    case.write_text(dumps(local.counterexample))
     capsys.readouterr()
-    assert main(["replay", str(page.parent / "cases" / "scenario.local_stability.json")]) == 0
+    assert main(["replay", str(case)]) == 0
     assert "locally_stable: False" in capsys.readouterr().out
 
 
 def _ring7_data(**initial):
+    """The example's tables (``initial`` replacing its seed and cone)."""
     import tomllib
 
     data = tomllib.loads(EXAMPLE.read_text())
@@ -514,10 +598,10 @@ def test_twisted_check_mutants(mutant_results):
     assert res.verdict == "proved" and res.certificate == "exact" and "anisotropic" in res.message
 
 
-def test_local_stability_mutant_is_not_certified(ring7_all, mutant_results):
+def test_local_stability_mutant_is_not_certified(ring7_evidence, mutant_results):
     """The ball-arithmetic count can fail: asked to confirm an abscissa 3x further left than the spectrum's, it
     counts the six rightmost roots too and the claim is not proved."""
-    inp, budget, ev = ring7_all
+    inp, budget, ev, _ = ring7_evidence
     assert run_claim(_claim(inp, "scenario.local_stability"), budget, ev).verdict == "proved"
     res = mutant_results["scenario.local_stability", "the abscissa claimed 3x further left"]
     assert res.verdict == "holds-on-samples" and "not certified in ball arithmetic" in res.message
@@ -525,28 +609,28 @@ def test_local_stability_mutant_is_not_certified(ring7_all, mutant_results):
 
 
 def test_twisted_claim_holds_on_a_ring_without_a_stable_twisted_state():
-    import attsync_verify as av
-
-    r = av.verify({"network": {"topology": "ring:3"}, "delay": {"T": 1.0}, "integration": {"dt": 0.05, "t_end": 20},
-                   "verify": {"delays": [1.0], "starts": 0}})
-    assert r.verdicts["scenario.no_stable_twisted"] == "proved"
-    (row,) = r.values["twisted_stability"]["rows"]
-    assert row["verdict"] == "unstable" and row["certificate"]["certified"]
-    assert "not a single cycle" not in r.html()
+    """ring:3's one twisted state is unstable, certified: the claim is proved, and a triangle is a single cycle (the
+    page's twisted part applies; the ring7 page shows that the page follows ``applies``)."""
+    _, ev, res = _ledger({"network": {"topology": "ring:3"}, "delay": {"T": 1.0},
+                          "integration": {"dt": 0.05, "t_end": 20}, "verify": {"delays": [1.0], "starts": 0}})
+    assert res["scenario.no_stable_twisted"].verdict == "proved"
+    eq = ev["scenario_equilibria"]
+    (row,) = eq.twisted
+    assert row.spectrum.verdict == "unstable" and row.certificate.certified
+    assert eq.order is not None  # the section's "applies"
 
 
 def test_a_certified_initial_condition_holds():
     """Every body within 10 deg of the identity: W(0) is below the level-set threshold, the initial
     condition is certified, and its run keeps the assumption and synchronizes."""
-    import attsync_verify as av
-
-    r = av.verify(_ring7_data(seed=0, max_angle_deg=10), verify_table={"delays": [2.0], "starts": 0})
-    cert = next(c for c in r.claims if c["claim"] == "scenario.certificate")
-    assert cert["verdict"] == "holds-on-samples" and cert["samples"] == 1
-    assert cert["message"].startswith("the initial condition is certified")
-    v = r.values["certificate"]
-    assert v["certified"] and v["W0"] < v["best_threshold"] and v["runs_certified"] == 1
-    assert r.values["recommendation"]["initial_condition_certified"]
+    _, ev, res = _ledger(_ring7_data(seed=0, max_angle_deg=10), "scenario_recommendation",
+                         verify_table={"delays": [2.0], "starts": 0})
+    cert = res["scenario.certificate"]
+    assert cert.verdict == "holds-on-samples" and cert.samples == 1
+    assert cert.message.startswith("the initial condition is certified")
+    c = ev["scenario_certificate"]
+    assert c.initial.certified and c.initial.W0 < c.initial.best.threshold and c.runs_certified == 1
+    assert ev["scenario_recommendation"].initial_condition_certified
 
 
 def _near_threshold_scenario():
@@ -583,25 +667,26 @@ def test_certificate_check_catches_a_threshold_twice_too_large():
 
 
 def test_theorem1_on_a_tree():
-    import attsync_verify as av
-
-    met = av.verify({"network": {"edges": [[1, 2], [2, 3], [2, 4]]}, "delay": {"T": 0.5},
-                     "integration": {"dt": 0.05, "t_end": 80}, "verify": {"delays": [0.5], "starts": 3}})
-    assert met.verdicts == {"scenario.local_stability": "proved", "scenario.theorem1": "holds-on-samples",
-                            "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "not-checked"}
+    _, ev, res = _ledger({"network": {"edges": [[1, 2], [2, 3], [2, 4]]}, "delay": {"T": 0.5},
+                          "integration": {"dt": 0.05, "t_end": 80}, "verify": {"delays": [0.5], "starts": 3}},
+                         "scenario_equilibria")
+    assert {k: r.verdict for k, r in res.items()} == {
+        "scenario.local_stability": "proved", "scenario.theorem1": "holds-on-samples",
+        "scenario.W_nonincreasing": "holds-on-samples", "scenario.certificate": "not-checked"}
     # a tree has no twisted states; its certificate is T1-tree's 2 k_P, which W(0) = 44.7 exceeds
-    c = met.values["certificate"]
-    assert c["best_certificate"] == "T1-tree" and c["best_threshold"] == 40.0 and c["W0"] > 40.0
-    assert not met.values["twisted_stability"]["applies"] and met.values["twisted_stability"]["rows"] == []
+    c = ev["scenario_certificate"].initial
+    assert c.best.name == "T1-tree" and c.best.threshold == 40.0 and c.W0 > 40.0
+    assert ev["scenario_equilibria"].order is None and ev["scenario_equilibria"].twisted == ()
     # the initial condition is one fixed point, the 3 random starts i.i.d. draws: a 3/N for those only
-    msg = met.claims[1]["message"]
-    assert met.claims[1]["samples"] == 4 and met.claims[1]["details"]["sampling"]["kind"] == "mixed"
+    thm = res["scenario.theorem1"]
+    msg = thm.message
+    assert thm.samples == 4 and thm.details["sampling"]["kind"] == "mixed"
     assert "initial condition: 1 grid points" in msg and "3 random draws (3/N = 1)" in msg and "no pooled" in msg
-    below = av.verify({"network": {"topology": "path:3"}, "delay": {"T": 0.5}, "gains": {"K_D": 1.0},
-                       "integration": {"dt": 0.05, "t_end": 40}, "verify": {"delays": [0.5], "starts": 0}})
-    assert below.verdicts["scenario.theorem1"] == "not-checked"
-    assert "Theorem 1 does not apply" in below.claims[1]["message"]
-    assert below.values["basin"]["starts"] == 0 and below.values["basin"]["fraction"] is None
+    _, ev, res = _ledger({"network": {"topology": "path:3"}, "delay": {"T": 0.5}, "gains": {"K_D": 1.0},
+                          "integration": {"dt": 0.05, "t_end": 40}, "verify": {"delays": [0.5], "starts": 0}})
+    assert res["scenario.theorem1"].verdict == "not-checked"
+    assert "Theorem 1 does not apply" in res["scenario.theorem1"].message
+    assert ev["scenario_runs"].basin.starts == 0 and ev["scenario_runs"].basin.fraction is None
 
 
 def test_an_edge_list_network_gives_replayable_cases():
@@ -741,7 +826,8 @@ def test_the_certificate_twisted_states_and_basins_of_a_short_ring_run():
     sc = scenario_from_dict({"network": {"topology": "ring:5"}, "delay": {"T": 0.5},
                              "integration": {"dt": 0.05, "t_end": 5}})
     ev = gather(["scenario_certificate", "scenario_equilibria", "scenario_conditions"],
-                Budget(samples=1, level="quick"), scenario_registry(ScenarioInput.build(sc, VerifySpec(starts=2))))
+                Budget(samples=1, level="quick"),
+                scenario_registry(ScenarioInput.build(sc, VerifySpec(delays=(0.5,), starts=2))))
     c = ev["scenario_certificate"]
     assert (c.initial.certified, c.initial.best.name, c.runs.N) == (False, "T2-level", 3)
     eq = ev["scenario_equilibria"]
