@@ -9,9 +9,11 @@ import json
 import re
 import subprocess
 import sys
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import attsync_verify as av
@@ -70,20 +72,56 @@ def test_repr_html_is_the_same_page_in_a_frame(report, saved):
     assert '"' not in m.group(1)  # the page is fully escaped inside the attribute
 
 
-def test_verify_takes_a_path_a_scenario_or_a_dict(tmp_path):
+@contextmanager
+def _inputs(stand_in: dict):
+    """Record what :func:`attsync_verify.verify` hands its builder (``build_scenario_report(config, input)``)
+    instead of building: the list of (config, ScenarioInput), one per call; each returns ``stand_in``."""
+    from attsync_verify.report import assemble
+
+    seen: list = []
+
+    def record(config, scenario_input, **_kw):
+        seen.append((config, scenario_input))
+        return stand_in
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(assemble, "build_scenario_report", record)
+        yield seen
+
+
+def _same_input(a, b) -> bool:
+    """Two ScenarioInputs describe the same system, arrays, table and file."""
+    from attsync_verify.io import dumps
+
+    return ((a.spec, a.path, a.text) == (b.spec, b.path, b.text)
+            and dumps(a.scenario.describe()) == dumps(b.scenario.describe())
+            and np.array_equal(a.scenario.R0, b.scenario.R0) and np.array_equal(a.scenario.w0, b.scenario.w0))
+
+
+def test_verify_takes_a_path_a_scenario_or_a_dict(report, tmp_path):
+    """A path builds what the dict builds (the same verdicts and numbers, and the file in the header); a str path
+    hands the builder what the path does, a Scenario with a [verify] table what the dict does (the report is a
+    function of that input and the level and seed: built once each, by the path and by the fixture)."""
     toml = tmp_path / "small.toml"
     toml.write_text('name = "small"\n[network]\ntopology = "path:3"\n[delay]\nT = 0.5\n[integration]\ndt = 0.05\n'
                     't_end = 40\n[verify]\ndelays = [0.5]\nstarts = 2\n')
     from_path = av.verify(toml)
-    from_str = av.verify(str(toml), seed=0)
-    sc = scenario_from_dict(SMALL, name="small")
-    from_scenario = av.verify(sc, verify_table={"delays": [0.5], "starts": 2})
-    assert from_path.verdicts == from_str.verdicts == from_scenario.verdicts
-    assert from_path.values["stability"] == from_scenario.values["stability"]
-    assert from_path.values["basin"] == from_scenario.values["basin"]
+    assert from_path.verdicts == report.verdicts
+    assert from_path.values["stability"] == report.values["stability"]
+    assert from_path.values["basin"] == report.values["basin"]
     assert from_path.document["header"]["scenario"]["file"] == str(toml)
-    assert from_scenario.document["header"]["scenario"]["file"] is None
-    assert any("built in Python" in c for c in from_scenario.document["reproducibility"]["commands"])
+    assert report.document["header"]["scenario"]["file"] is None
+    assert any("built in Python" in c for c in report.document["reproducibility"]["commands"])
+    sc = scenario_from_dict(SMALL, name="small")
+    with _inputs(report.document) as seen:
+        av.verify(toml)
+        av.verify(str(toml), seed=0)
+        av.verify(SMALL)
+        av.verify(sc, verify_table={"delays": [0.5], "starts": 2})
+    (c_path, i_path), (c_str, i_str), (c_dict, i_dict), (c_sc, i_sc) = seen
+    assert c_path == c_str == c_dict == c_sc
+    assert _same_input(i_str, i_path) and i_path.path == str(toml) and i_path.text == toml.read_text()
+    assert _same_input(i_sc, i_dict) and i_sc.path is None
 
 
 def test_the_certificate_is_the_certify_commands(report):
@@ -101,11 +139,24 @@ def test_the_certificate_is_the_certify_commands(report):
     assert report.values["twisted_stability"] == {**report.values["twisted_stability"], "applies": False, "rows": []}
 
 
-def test_a_preset_scenario_with_a_verify_table():
-    r = av.verify(replace(preset("paper-sim1"), t_end=20.0), verify_table={"delays": [1.0], "starts": 0})
+def test_a_preset_scenario_with_a_verify_table(report):
+    """A preset Scenario with a [verify] table: the table replaces the preset's, and the ledger's two first claims
+    (run on the input verify builds) say what K_D = 0 does."""
+    from attsync_verify.ledger.checks.scenario import claims_for
+    from attsync_verify.ledger.claims import run_claim
+    from attsync_verify.ledger.evidence import gather
+    from attsync_verify.ledger.evidence.scenario import scenario_registry
+
+    with _inputs(report.document) as seen:
+        av.verify(replace(preset("paper-sim1"), t_end=20.0), verify_table={"delays": [1.0], "starts": 0})
+    ((config, inp),) = seen
+    assert inp.spec.delays == (1.0,) and inp.spec.starts == 0 and inp.scenario.t_end == 20.0
+    budget = config.budget()
+    local, thm = claims_for(inp)[:2]
+    ev = gather(sorted({*local.requires, *thm.requires}), budget, scenario_registry(inp))
     # K_D = 0 on the paper's tree at T = 1: locally unstable, Theorem 1 does not apply
-    assert r.verdicts["scenario.local_stability"] == "violated"
-    assert r.verdicts["scenario.theorem1"] == "not-checked"
+    assert (local.id, run_claim(local, budget, ev).verdict) == ("scenario.local_stability", "violated")
+    assert (thm.id, run_claim(thm, budget, ev).verdict) == ("scenario.theorem1", "not-checked")
 
 
 @pytest.mark.parametrize("bad, error", [
