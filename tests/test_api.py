@@ -89,39 +89,35 @@ def _inputs(stand_in: dict):
         yield seen
 
 
-def _same_input(a, b) -> bool:
-    """Two ScenarioInputs describe the same system, arrays, table and file."""
+def _same_system(a, b) -> bool:
+    """Two ScenarioInputs describe the same system, arrays and [verify] table."""
     from attsync_verify.io import dumps
 
-    return ((a.spec, a.path, a.text) == (b.spec, b.path, b.text)
-            and dumps(a.scenario.describe()) == dumps(b.scenario.describe())
+    return (a.spec == b.spec and dumps(a.scenario.describe()) == dumps(b.scenario.describe())
             and np.array_equal(a.scenario.R0, b.scenario.R0) and np.array_equal(a.scenario.w0, b.scenario.w0))
 
 
 def test_verify_takes_a_path_a_scenario_or_a_dict(report, tmp_path):
-    """A path builds what the dict builds (the same verdicts and numbers, and the file in the header); a str path
-    hands the builder what the path does, a Scenario with a [verify] table what the dict does (the report is a
-    function of that input and the level and seed: built once each, by the path and by the fixture)."""
+    """A path, a str path, a Scenario with a [verify] table and the dict hand verify's builder the same system and
+    table under the same config (the report is a function of them: the fixture builds it from the dict), the two
+    paths with the file and its text, the Scenario and the dict with none (so the header names no file, and the
+    reproducibility commands say the scenario was built in Python: the fixture's)."""
     toml = tmp_path / "small.toml"
     toml.write_text('name = "small"\n[network]\ntopology = "path:3"\n[delay]\nT = 0.5\n[integration]\ndt = 0.05\n'
                     't_end = 40\n[verify]\ndelays = [0.5]\nstarts = 2\n')
-    from_path = av.verify(toml)
-    assert from_path.verdicts == report.verdicts
-    assert from_path.values["stability"] == report.values["stability"]
-    assert from_path.values["basin"] == report.values["basin"]
-    assert from_path.document["header"]["scenario"]["file"] == str(toml)
-    assert report.document["header"]["scenario"]["file"] is None
-    assert any("built in Python" in c for c in report.document["reproducibility"]["commands"])
     sc = scenario_from_dict(SMALL, name="small")
     with _inputs(report.document) as seen:
-        av.verify(toml)
-        av.verify(str(toml), seed=0)
-        av.verify(SMALL)
-        av.verify(sc, verify_table={"delays": [0.5], "starts": 2})
-    (c_path, i_path), (c_str, i_str), (c_dict, i_dict), (c_sc, i_sc) = seen
-    assert c_path == c_str == c_dict == c_sc
-    assert _same_input(i_str, i_path) and i_path.path == str(toml) and i_path.text == toml.read_text()
-    assert _same_input(i_sc, i_dict) and i_sc.path is None
+        reports = [av.verify(toml), av.verify(str(toml), seed=0), av.verify(sc, verify_table={"delays": [0.5],
+                                                                                                   "starts": 2}),
+                   av.verify(SMALL)]
+    assert all(isinstance(r, av.Report) for r in reports)
+    (c_path, i_path), (c_str, i_str), (c_sc, i_sc), (c_dict, i_dict) = seen
+    assert c_path == c_str == c_sc == c_dict
+    assert all(_same_system(i, i_dict) for i in (i_path, i_str, i_sc))
+    assert (i_path.path, i_path.text) == (i_str.path, i_str.text) == (str(toml), toml.read_text())
+    assert (i_sc.path, i_sc.text) == (i_dict.path, i_dict.text) == (None, None)
+    assert report.document["header"]["scenario"] == {"name": "small", "file": None}
+    assert any("built in Python" in c for c in report.document["reproducibility"]["commands"])
 
 
 def test_the_certificate_is_the_certify_commands(report):

@@ -52,10 +52,11 @@ t_end = 40
 pytestmark = pytest.mark.xdist_group("scenario")   # one worker builds each module fixture once
 
 
-#: The example with a smaller [verify] table: two chart delays instead of six (T = 2 among them), and the first 4
-#: of its 16 random starts (seed 0: starts 1-3 synchronize, start 4 settles at twisted:1, as starts 12 and 16 do in
-#: the full table), so every kind of outcome the report shows is still there. Everything else is the example's.
-RING7 = EXAMPLE.read_text().split("[verify]")[0] + "[verify]\ndelays = [1, 2]\nstarts = 4\n"
+#: The example with a smaller [verify] table: its own delay T = 2 as the chart's one column instead of six delays,
+#: and the first 4 of its 16 random starts (seed 0: starts 1-3 synchronize, start 4 settles at twisted:1, as starts
+#: 12 and 16 do in the full table), so every kind of outcome the report shows is still there. Everything else is
+#: the example's.
+RING7 = EXAMPLE.read_text().split("[verify]")[0] + "[verify]\ndelays = [2]\nstarts = 4\n"
 STARTS = 4
 
 
@@ -456,10 +457,11 @@ def _claim(inp, cid):
     return next(c for c in claims_for(inp) if c.id == cid)
 
 
-def _ledger(scenario, *kinds: str, verify_table: dict | None = None):
+def _ledger(scenario, *kinds: str, verify_table: dict | None = None, first: int | None = None):
     """What :func:`attsync_verify.verify` (default level, seed 0) puts in the ledger, without the section and the
-    page: the input it builds, the evidence its claims require (plus ``kinds``) and each claim's result, by id.
-    The other kinds (margins, what to change) feed the section only."""
+    page: the input it builds, the evidence its claims require (plus ``kinds``) and each claim's result, by id, in
+    ledger order (``first``: the first claims only). The other kinds (margins, what to change) feed the section
+    only."""
     from attsync_verify.api import resolve
     from attsync_verify.ledger.evidence.scenario import validate_for_report
     from attsync_verify.sim.scenario import verify_spec_from_dict
@@ -471,7 +473,7 @@ def _ledger(scenario, *kinds: str, verify_table: dict | None = None):
     validate_for_report(sc, spec)
     inp = ScenarioInput.build(sc, spec, path=path, text=text)
     budget = resolve_config(level="default", seed=0, jobs=1).budget()
-    claims = claims_for(inp)
+    claims = claims_for(inp)[:first]
     ev = gather(sorted({n for c in claims for n in c.requires} | set(kinds)), budget, scenario_registry(inp))
     return inp, ev, {c.id: run_claim(c, budget, ev) for c in claims}
 
@@ -541,8 +543,8 @@ def test_gains_below_c_min_are_locally_unstable_and_W_increases(tmp_path, capsys
     data = _ring7_data()
     data["gains"]["K_D"] = 16.0
     data["integration"]["t_end"] = 40
-    _, ev, res = _ledger(data, "scenario_recommendation", verify_table={"delays": [2.0], "starts": 0})
-    local, thm, w, cert = list(res.values())[:4]  # in ledger order; on a ring the second is Theorem 2's
+    _, ev, res = _ledger(data, "scenario_recommendation", verify_table={"delays": [2.0], "starts": 0}, first=4)
+    local, thm, w, cert = res.values()  # in ledger order; on a ring the second is Theorem 2's
     assert local.verdict == "violated" and local.counterexample["kind"] == "stability.linear"
     assert thm.verdict == "not-checked" and "does not apply" in thm.message
     assert w.verdict == "violated" and w.counterexample["kind"] == "functional-case"
@@ -624,7 +626,7 @@ def test_a_certified_initial_condition_holds():
     """Every body within 10 deg of the identity: W(0) is below the level-set threshold, the initial
     condition is certified, and its run keeps the assumption and synchronizes."""
     _, ev, res = _ledger(_ring7_data(seed=0, max_angle_deg=10), "scenario_recommendation",
-                         verify_table={"delays": [2.0], "starts": 0})
+                         verify_table={"delays": [2.0], "starts": 0}, first=4)
     cert = res["scenario.certificate"]
     assert cert.verdict == "holds-on-samples" and cert.samples == 1
     assert cert.message.startswith("the initial condition is certified")
