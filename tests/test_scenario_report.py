@@ -250,7 +250,8 @@ def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_rep
 
 
 def test_ring7_content(ring7_report):
-    """What the example shows (seed 0): locally stable, c_min against both rules, a basin estimate."""
+    """What the example shows (seed 0, its first STARTS random starts): locally stable, c_min against both rules, a
+    basin estimate."""
     _, _, doc = ring7_report
     v = _section(doc)["values"]
     c, r, b = v["conditions"], v["recommendation"], v["basin"]
