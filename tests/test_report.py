@@ -14,6 +14,7 @@ import re
 import stat
 import subprocess
 import sys
+import time
 import types
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -54,15 +55,23 @@ def scrub(html: str) -> str:
 
 # -- rendering from a fixed report.json -----------------------------------------------------------
 
-def test_gold_page_from_fixed_json():
-    html = scrub(render_html(fixture_report()))
+@pytest.fixture(scope="module")
+def fixture_html() -> str:
+    """The page rendered from the fixed report.json, once for every test of the module that reads it (each render
+    draws the fixture's five figures); a test that needs a render of its own (determinism, a patched renderer)
+    makes it."""
+    return render_html(fixture_report())
+
+
+def test_gold_page_from_fixed_json(fixture_html):
+    html = scrub(fixture_html)
     if os.environ.get("ATTSYNC_UPDATE_GOLD") == "1":
         GOLD.write_text(html, encoding="utf-8")
     assert html == GOLD.read_text(encoding="utf-8")
 
 
-def test_render_is_deterministic_and_figures_are_wellformed_svg():
-    a, b = render_html(fixture_report()), render_html(fixture_report())
+def test_render_is_deterministic_and_figures_are_wellformed_svg(fixture_html):
+    a, b = fixture_html, render_html(fixture_report())
     assert a == b
     svgs = re.findall(r"<svg\b.*?</svg>", a, flags=re.S)
     assert len(svgs) == 5  # lines, heatmap, the case and counterexample trajectories, a refinement figure
@@ -72,8 +81,8 @@ def test_render_is_deterministic_and_figures_are_wellformed_svg():
     assert len(ids) == len(set(ids)), "element ids must be unique across the page"
 
 
-def test_script_in_a_claim_name_renders_escaped():
-    html = render_html(fixture_report())
+def test_script_in_a_claim_name_renders_escaped(fixture_html):
+    html = fixture_html
     assert "&lt;script&gt;alert(1)&lt;/script&gt;" in html
     assert "<script" not in html.lower()
     assert "<b>not bold</b>" not in html and "&lt;b&gt;not bold&lt;/b&gt;" in html
@@ -81,8 +90,8 @@ def test_script_in_a_claim_name_renders_escaped():
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", html)
 
 
-def test_error_rows_and_badges():
-    html = render_html(fixture_report())
+def test_error_rows_and_badges(fixture_html):
+    html = fixture_html
     assert 'class="badge v-violated"' in html and 'class="badge v-error"' in html
     assert 'class="error-row section-error"' in html
     assert "RuntimeError: this section crashes on purpose" in html
@@ -276,11 +285,11 @@ def test_bad_input_exits_2(name, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_render_command_rebuilds_the_fixture_page(tmp_path):
+def test_render_command_rebuilds_the_fixture_page(tmp_path, fixture_html):
     src = tmp_path / "report.json"
     src.write_text(FIXTURE.read_text())
     assert main(["render", str(src)]) == 0  # default --out: the JSON's directory
-    assert (tmp_path / "index.html").read_text() == render_html(fixture_report())
+    assert (tmp_path / "index.html").read_text() == fixture_html
 
 
 # -- the real report: the session's quick report (tests/conftest.py), built once ---------------------------
@@ -590,11 +599,11 @@ def test_schema_lists_every_problem_and_accepts_good_content():
     assert good.figures[0].panels[0].series[0].style == "line" and good.values["pairs"] == [[0, 1]]
 
 
-def test_document_round_trip_and_producer_renderer_agree():
+def test_document_round_trip_and_producer_renderer_agree(fixture_html):
     doc = ReportDocument.from_dict(fixture_report())
     again = ReportDocument.from_dict(json.loads(json.dumps(doc.as_dict())))
     assert again == doc and again.as_dict() == doc.as_dict()
-    assert render_html(doc) == render_html(fixture_report())
+    assert render_html(doc) == fixture_html
 
 
 def test_foreign_and_old_schema_versions_are_refused():
@@ -752,41 +761,56 @@ def test_check_draws_no_progress_off_a_terminal(capsys):
 
 # -- a report is replaced as a whole (issue 25) -------------------------------------------------------
 
-_KILLER = r"""
-import os, signal, sys
-sys.path.insert(0, {root!r})
-from tests.test_report import small_report
-from attsync_verify.report import render
-
-calls = [0]
-real = render._stage_file
-def stage(staging, rel, data):
-    calls[0] += 1
-    if calls[0] == {at}:
-        os.kill(os.getpid(), signal.SIGKILL)  # kill -9 mid-write
-    real(staging, rel, data)
-render._stage_file = stage
-if {commit}:
-    real_replace = os.replace
-    def replace(a, b):
-        if str(b).endswith("index.html") and ".attsync-staging" not in str(b):
-            os.kill(os.getpid(), signal.SIGKILL)  # kill -9 during the renames, after the journal
-        real_replace(a, b)
-    os.replace = replace
-report = small_report()
-report["header"]["level"] = "second-run"
-render.write_site(report, {out!r}, report_json=True)
-"""
-
-
 def _kill_mid_write(tmp_path, *, at: int, commit: bool) -> None:
-    import subprocess
-    import sys
+    """A second report run into ``tmp_path`` that is killed with SIGKILL (kill -9, no cleanup of any kind) at its
+    ``at``-th staged file or, with ``commit``, during the renames after the journal. The run is a forked child of
+    this process (it has the package imported already: a fresh interpreter would spend its time importing); the
+    child never returns into pytest: it dies by the signal or leaves with ``os._exit``."""
+    import signal
+    import traceback
 
-    root = str(Path(__file__).resolve().parent.parent)
-    code = _KILLER.format(root=root, at=at, commit=commit, out=str(tmp_path))
-    proc = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, timeout=300)
-    assert proc.returncode == -9, proc.stderr.decode()[-2000:]
+    from attsync_verify.report import render
+
+    pid = os.fork()
+    if pid == 0:  # the child
+        code = 0
+        try:
+            calls = [0]
+            real = render._stage_file
+
+            def stage(staging, rel, data):
+                calls[0] += 1
+                if calls[0] == at:
+                    os.kill(os.getpid(), signal.SIGKILL)  # kill -9 mid-write
+                real(staging, rel, data)
+
+            render._stage_file = stage
+            if commit:
+                real_replace = os.replace
+
+                def replace(a, b):
+                    if str(b).endswith("index.html") and ".attsync-staging" not in str(b):
+                        os.kill(os.getpid(), signal.SIGKILL)  # kill -9 during the renames, after the journal
+                    real_replace(a, b)
+
+                os.replace = replace
+            report = small_report()
+            report["header"]["level"] = "second-run"
+            render.write_site(report, tmp_path, report_json=True)
+        except BaseException:  # noqa: BLE001 (shown to the parent's assertion through stderr and the exit code)
+            traceback.print_exc()
+            code = 1
+        finally:
+            os._exit(code)  # reached only when the kill did not come
+    deadline = time.monotonic() + 300
+    while (done := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    if done[0] == 0:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        pytest.fail("the killed report run hung")
+    status = done[1]
+    assert os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL, f"wait status {status}"
 
 
 @pytest.mark.parametrize("at", [1, 2, 3])
@@ -817,13 +841,15 @@ def test_kill_9_during_the_renames_is_finished_by_the_next_run(tmp_path):
 
 
 def test_two_reports_into_one_out_do_not_interleave(tmp_path):
+    """Four threads, two report runs each, into one OUT. Without the lock (fcntl.flock made a no-op) one run per
+    thread already leaves a broken OUT every time; two make each thread's second run meet the others' runs."""
     import threading
 
     errors: list[BaseException] = []
 
     def run() -> None:
         try:
-            for _ in range(5):
+            for _ in range(2):
                 write_site(small_report(), tmp_path, report_json=True)
         except BaseException as exc:  # noqa: BLE001 (reported below)
             errors.append(exc)
