@@ -1,7 +1,9 @@
 """``render --format latex`` (issue 24): the ledger as a booktabs longtable, the figures as PDF, a standalone
 main.tex; balanced environments and escaped user strings always, a compile where a TeX engine is installed."""
 
+import contextlib
 import copy
+import io
 import re
 import shutil
 import subprocess
@@ -10,7 +12,7 @@ import pytest
 
 from attsync_verify.ledger.schema import ReportDocument
 from attsync_verify.report import latex
-from attsync_verify.report.latex import balanced, escape, ledger_tex, main_tex, safe_math, write_latex
+from attsync_verify.report.latex import balanced, escape, ledger_tex, main_tex, safe_math
 
 pytestmark = pytest.mark.xdist_group("quick")
 
@@ -18,16 +20,27 @@ TEX = shutil.which("pdflatex") or shutil.which("lualatex")
 
 
 @pytest.fixture(scope="module")
-def latex_dir(quick_report, tmp_path_factory):
-    out = tmp_path_factory.mktemp("latex")
-    errors: dict = {}
-    main = write_latex(quick_report, out, errors=errors)
-    return out, main, errors
+def latex_dir(quick_site, tmp_path_factory):
+    """The quick report's LaTeX, written ONCE by the render command (``render report.json --format latex``, the
+    way a user writes it) into a directory that holds a file of the user's own: ``(out, exit code, stdout)``.
+    The command exits 1 and prints a line per figure that could not be drawn, so exit 0 means every figure
+    was drawn (what ``write_latex(..., errors=errors)`` reports in ``errors``)."""
+    from attsync_verify.cli import main
+
+    src, _ = quick_site
+    out = tmp_path_factory.mktemp("latex") / "tex"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine", encoding="utf-8")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(["render", str(src / "report.json"), "--format", "latex", "--out", str(out)])
+    return out, code, buf.getvalue()
 
 
 def test_every_claim_is_a_row_with_its_statement_as_mathematics(quick_report, latex_dir):
-    out, main, errors = latex_dir
-    assert main == out / "main.tex" and not errors
+    out, code, printed = latex_dir
+    assert code == 0 and "could not be drawn" not in printed, printed   # no figure error
+    assert printed.strip().splitlines()[-1] == f"wrote {out / 'main.tex'}"
     tex = (out / "ledger.tex").read_text(encoding="utf-8")
     rows = quick_report["ledger"]["claims"]
     for r in rows:
@@ -40,7 +53,8 @@ def test_every_claim_is_a_row_with_its_statement_as_mathematics(quick_report, la
 
 
 def test_environments_balance_and_the_document_is_standalone(latex_dir):
-    out, main, _ = latex_dir
+    out, _, _ = latex_dir
+    main = out / "main.tex"
     for name in ("ledger.tex", "figures.tex", "main.tex"):
         assert balanced((out / name).read_text(encoding="utf-8")), name
     text = main.read_text(encoding="utf-8")
@@ -52,14 +66,20 @@ def test_environments_balance_and_the_document_is_standalone(latex_dir):
         assert f"figures/{p.name}" in (out / "figures.tex").read_text(encoding="utf-8")
 
 
-def test_pdf_figures_are_deterministic(quick_report, tmp_path):
-    a, b = tmp_path / "a", tmp_path / "b"
-    a.mkdir()
-    b.mkdir()
-    write_latex(quick_report, a)
-    write_latex(quick_report, b)
-    for p in sorted((a / "figures").glob("*.pdf"))[:3]:
-        assert p.read_bytes() == (b / "figures" / p.name).read_bytes()
+def test_pdf_figures_are_deterministic(quick_report, latex_dir):
+    """A figure drawn again from its spec is the PDF the command wrote, byte for byte: shown on the first line
+    figure and the first heatmap of the page (the two drawing paths of ``figure_pdf``) rather than on every figure
+    (each one costs a matplotlib drawing)."""
+    from attsync_verify.report.figures import figure_pdf
+
+    out, _, _ = latex_dir
+    first = {}
+    for s in quick_report["sections"]:
+        for k, fig in enumerate(s["content"]["figures"] if s.get("content") else []):
+            first.setdefault(fig["kind"], (f"{s['id']}-fig-{k + 1}", fig))
+    assert set(first) == {"lines", "heatmap"}
+    for key, fig in first.values():
+        assert figure_pdf(fig) == (out / "figures" / f"{key}.pdf").read_bytes(), key
 
 
 HOSTILE = "x}\\input{/etc/passwd} $$ 100% & #1 _^~ \\\\ \\end{longtable} ≤ \u2603"
@@ -103,22 +123,18 @@ def test_balanced_sees_environments_and_braces():
 
 @pytest.mark.skipif(TEX is None, reason="no TeX engine (pdflatex or lualatex) installed")
 def test_main_tex_compiles(latex_dir):
-    out, main, _ = latex_dir
-    proc = subprocess.run([TEX, "-interaction=nonstopmode", "-halt-on-error", main.name], cwd=out,
+    out, _, _ = latex_dir
+    proc = subprocess.run([TEX, "-interaction=nonstopmode", "-halt-on-error", "main.tex"], cwd=out,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:]
     assert (out / "main.pdf").exists()
 
 
-def test_render_cli_latex(quick_site, tmp_path, capsys):
-    from attsync_verify.cli import main
-
-    src, _ = quick_site
-    out = tmp_path / "tex"
-    out.mkdir()
-    keep = out / "notes.txt"
-    keep.write_text("mine", encoding="utf-8")
-    assert main(["render", str(src / "report.json"), "--format", "latex", "--out", str(out)]) == 0
+def test_render_cli_latex(latex_dir):
+    """The render command wrote the LaTeX into a directory of the user's (the module's one run of it) and left
+    the user's own file alone."""
+    out, code, printed = latex_dir
+    assert code == 0
     assert (out / "main.tex").exists() and (out / "ledger.tex").exists()
-    assert keep.read_text(encoding="utf-8") == "mine"
-    assert re.search(r"wrote .*main\.tex", capsys.readouterr().out)
+    assert (out / "notes.txt").read_text(encoding="utf-8") == "mine"
+    assert re.search(r"wrote .*main\.tex", printed)
