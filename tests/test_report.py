@@ -18,6 +18,7 @@ import time
 import types
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -311,12 +312,51 @@ def test_quick_report_runs_every_claim_and_section(quick_site):
     assert (out / "index.html").stat().st_size > 10_000
 
 
+#: a figure of a page and its inline SVG: ``(key, svg)`` (report.html puts each in a ``data-figure-id`` element)
+_PAGE_SVG = re.compile(r'data-figure-id="([^"]+)">(?:(?!data-figure-id=).)*?'
+                       r'<div class="svg">(<svg\b.*?</svg>\n?)</div>', flags=re.S)
+
+
 @pytest.mark.xdist_group("quick")
-def test_render_equals_report_output(quick_site, tmp_path):
+def test_render_equals_report_output(quick_site, tmp_path, monkeypatch):
+    """``render report.json`` rebuilds the report command's page byte for byte, and its case files.
+
+    Drawing is nearly all of a render's cost (the quick page has 37 figures), and drawing the same data twice is
+    shown to give the same SVG, so: the render is asked for every figure of the page by its key (the same keys,
+    each once) and is handed the SVG the report command drew for it, every byte around the figures is compared;
+    and one figure of each drawing path (section lines, section heatmap, a case's time series, a step refinement)
+    is drawn again from the render's own data (report.json) and compared with the report page's SVG."""
+    import attsync_verify.report.figures as F
+
     out, _ = quick_site
+    page = (out / "index.html").read_text(encoding="utf-8")
+    svgs = dict(_PAGE_SVG.findall(page))
+    assert len(svgs) == page.count("<svg") >= 30
+    real = {"section": F.figure_svg, "case": F.case_figure}
+    asked: dict[str, tuple[str, Any]] = {}
+
+    def from_page(kind):
+        def draw(data, *, salt):
+            key = salt.removeprefix("attsync-")
+            assert key not in asked, key
+            asked[key] = (kind, data)
+            return svgs.get(key, "" if kind == "section" else None)
+        return draw
+
+    monkeypatch.setattr(F, "figure_svg", from_page("section"))
+    monkeypatch.setattr(F, "case_figure", from_page("case"))
     assert main(["render", str(out / "report.json"), "--out", str(tmp_path)]) == 0
+    monkeypatch.undo()
     assert (tmp_path / "index.html").read_bytes() == (out / "index.html").read_bytes()
     assert sorted(p.name for p in (tmp_path / "cases").iterdir()) == sorted(p.name for p in (out / "cases").iterdir())
+    assert set(svgs) <= set(asked)   # every figure of the page was asked for (the render's own figure tasks)
+    first: dict[tuple[str, str], str] = {}
+    for key, (kind, data) in asked.items():
+        path = data.kind if kind == "section" else "trajectory" if F.has_trajectory(data) else "refinement"
+        first.setdefault((kind, path), key)
+    assert set(first) == {("section", "lines"), ("section", "heatmap"), ("case", "trajectory"), ("case", "refinement")}
+    for (kind, _), key in first.items():
+        assert real[kind](asked[key][1], salt=f"attsync-{key}") == svgs[key], key
 
 
 @pytest.mark.xdist_group("quick")
