@@ -114,8 +114,9 @@ def test_the_2x_mutant_is_caught_at_default_too(default_runs):
     assert cc.check_soundness(SOUND, DEFAULT, default_runs, threshold_factor=2.0).verdict == "violated"
 
 
-def test_a_saved_counterexample_replays(quick_runs, tmp_path, capsys):
-    res = cc.check_soundness(SOUND, QUICK, quick_runs, threshold_factor={"T2-level": 2.0})
+def test_a_saved_counterexample_replays(mutant_run, tmp_path, capsys):
+    (mutant,) = [m for m in SOUND.mutants if m.variant["threshold_factor"] == {"T2-level": 2.0}]
+    res = mutant_run(SOUND, mutant)   # the session's run of check_soundness(..., threshold_factor={"T2-level": 2.0})
     path = tmp_path / "case.json"
     path.write_text(json.dumps(res.counterexample))
     assert main(["replay", str(path), "--json"]) == 0
