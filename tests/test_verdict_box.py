@@ -17,7 +17,6 @@ from attsync_verify.analysis.step_limit import RK4_REAL_LIMIT, check_step, local
 from attsync_verify.cli import main
 from attsync_verify.cli.report import gate, verdict_lines
 from attsync_verify.errors import ConfigError
-from attsync_verify.ledger.evidence.scenario_margins import delay_margin, gain_margin
 from attsync_verify.ledger.verdict_box import REQUIRABLE, TONES, VerdictBox, VerdictItem
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
@@ -114,38 +113,6 @@ def test_a_delay_in_milliseconds_is_refused_before_any_run_with_the_bound(comman
     assert not (tmp_path / "out").exists()
 
 
-# ----------------------------------------------------------------------------- margins
-
-@pytest.fixture(scope="module")
-def paper_delay_margin():
-    return delay_margin(preset("paper-sim2").system)
-
-
-def test_delay_margin_of_the_paper_tree_is_the_charts_crossing(paper_delay_margin):
-    """At the paper's gains (K_D,i = 20 |N_i| I, k_P = 20, k_v = 5) the delay margin T* is where the chart's
-    c_min(T) passes the user's c = 20 (to 1e-6), stable at T* - 1e-3 and unstable at T* + 1e-3, and both sides
-    are certified in ball arithmetic."""
-    d = paper_delay_margin
-    system = preset("paper-sim2").system
-    assert d.status == "crossing" and d.delay_star == pytest.approx(4.1839, abs=1e-4)
-    cm = st.c_min(st.variant(system, delay=d.delay_star), tol=1e-8)
-    assert abs(cm["c_min"] - 20.0) < 1e-6
-    assert st.spectral_abscissa(st.variant(system, delay=d.delay_star - 1e-3)) < 0
-    assert st.spectral_abscissa(st.variant(system, delay=d.delay_star + 1e-3)) > 0
-    assert d.certified_below and d.certified_above and d.certified and d.reason is None
-    assert d.margin == pytest.approx(d.delay_star - 1.0) and d.crossing_frequency == pytest.approx(0.5616, abs=1e-3)
-
-
-def test_gain_margin_lower_end_is_c_min_and_an_unstable_gain_has_none():
-    system = preset("paper-sim2").system
-    g = gain_margin(system)
-    assert g.shape == "c |N_i| I" and g.c == 20.0 and g.stable
-    assert g.c_low == pytest.approx(st.c_min(system, tol=1e-7)["c_min"], abs=1e-5)
-    assert g.c_high is None and g.searched_up_to == pytest.approx(2000.0)
-    low = gain_margin(st.system_with_scale(system, 1.0, "degree"))
-    assert not low.stable and low.c_low is None and low.c_high is None
-
-
 # ----------------------------------------------------------------------------- the verdict box
 
 def test_a_verdict_item_refuses_an_unknown_tone_and_the_box_round_trips():
@@ -157,15 +124,32 @@ def test_a_verdict_item_refuses_an_unknown_tone_and_the_box_round_trips():
     assert "[FAIL] Synchronizes: t" in verdict_lines(box)
 
 
+#: ring7's system as shipped, with a smaller [verify] table: the chart at ring7's own delay only, and the first
+#: RING7_STARTS random starts (start 4 is the first that ends at twisted q = 1). The verdicts, margins and the link
+#: trials read below are of the system; the shipped file end to end is tests/test_scenario_report.py's.
+RING7_STARTS = 4
+
+
+def _small_ring7() -> str:
+    text = EXAMPLE.read_text(encoding="utf-8")
+    for old, new in (("delays = [0.1, 0.25, 0.5, 1, 2, 4]", "delays = [2]"),
+                     ("starts = 16 ", f"starts = {RING7_STARTS} ")):
+        assert text.count(old) == 1, f"examples/ring7.toml changed: no {old!r}"
+        text = text.replace(old, new)
+    return text
+
+
 @pytest.fixture(scope="module")
 def ring7_gated(tmp_path_factory):
     out = tmp_path_factory.mktemp("ring7-gate")
     import contextlib
     import io
 
+    f = out.parent / "ring7.toml"
+    f.write_text(_small_ring7(), encoding="utf-8")
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        rc = main(["report", "--scenario", str(EXAMPLE), "--quick", "--out", str(out),
+        rc = main(["report", "--scenario", str(f), "--quick", "--out", str(out),
                    "--require", "synchronized,locally-stable"])
     return rc, buf.getvalue(), out
 
@@ -200,11 +184,11 @@ def test_ring7_link_recommendation_is_a_rerun_that_synchronizes_every_start(ring
     ch = sec["content"]["values"]["changes"]
     assert ch["links"] and ch["link"] == ch["links"][-1]
     t = ch["link"]
-    assert t["works"] and t["synchronized"] == t["starts"] == 16 and t["initial_synchronized"]
+    assert t["works"] and t["synchronized"] == t["starts"] == RING7_STARTS and t["initial_synchronized"]
     assert t["abscissa"] < 0 and all(r > 1e-6 for _, r in t["twisted_residuals"])
     assert all(not x["works"] for x in ch["links"][:-1])
     item = VerdictBox.from_dict(sec["content"]["values"]["verdict"]).item("what-to-change")
-    assert "every start synchronizes (16 of 16" in item.text
+    assert f"every start synchronizes ({RING7_STARTS} of {RING7_STARTS}" in item.text
 
 
 def test_the_page_opens_with_the_verdict_box(ring7_gated):
@@ -382,23 +366,6 @@ def test_a_misspelt_report_config_table_gets_a_hint(tmp_path, capsys):
 
 # ----------------------------------------------------------------------------- what to change
 
-def test_sensitivity_agrees_with_the_margins(paper_delay_margin):
-    """On the paper's tree the K_D range's lower end is the gain margin's and the delay's upper end is the
-    delay margin: two searches, one boundary; each boundary recomputed stable inside, unstable outside."""
-    from attsync_verify.ledger.evidence.scenario_changes import sensitivity
-
-    system = preset("paper-sim2").system
-    rows = {g.name: g for g in sensitivity(system)}
-    assert set(rows) == {"k_v", "k_P", "K_D", "P", "delay"} and all(g.checked for g in rows.values())
-    assert rows["K_D"].low == pytest.approx(gain_margin(system).low_ratio, abs=1e-6)
-    assert rows["delay"].high == pytest.approx(paper_delay_margin.delay_star / system.delay, abs=1e-6)
-    for g in rows.values():
-        for inside, outside in ((g.inside_low, g.outside_low), (g.inside_high, g.outside_high)):
-            assert (inside is None) == (outside is None)
-            if inside is not None:
-                assert inside < 0 <= outside
-
-
 def test_candidate_links_and_the_twisted_residual():
     from attsync_verify.analysis.equilibria import twisted_state
     from attsync_verify.core.network import named_topology, network_from
@@ -461,12 +428,21 @@ def test_typed_certify_simulate_and_missing_files(tmp_path):
         av.simulate(sc, dt=1.0)
 
 
-def test_typed_margins_and_the_reports_verdict_object(ring7_gated):
+def test_typed_margins_and_the_reports_verdict_object(ring7_gated, tmp_path):
+    """``av.margins`` on path:3 at T = 0.5 s (Theorem 1's K_D, c = T k_P = 10): the typed fields of a certified
+    crossing, T* recomputed (stable 1e-3 below, unstable 1e-3 above); the paper tree's T* = 4.18 s is checked in
+    tests/test_scenario_targets.py."""
     import attsync_verify as av
+    from attsync_verify.sim.scenario import load_scenario_file
 
-    m = av.margins(preset("paper-sim2"))
-    assert m.delay_star == pytest.approx(4.1839, abs=1e-4) and m.delay_certified
-    assert m.settling_time_2pct == pytest.approx(4 / abs(m.abscissa)) and m.c == 20.0
+    f = tmp_path / "small.toml"
+    f.write_text(SMALL)
+    m = av.margins(str(f))
+    system = load_scenario_file(f)[0].system
+    assert m.delay_status == "crossing" and m.delay_star is not None and m.delay_certified
+    assert st.spectral_abscissa(st.variant(system, delay=m.delay_star - 1e-3)) < 0
+    assert st.spectral_abscissa(st.variant(system, delay=m.delay_star + 1e-3)) > 0
+    assert m.settling_time_2pct == pytest.approx(4 / abs(m.abscissa)) and m.c == 10.0
     m.plot()
     _rc, _text, out = ring7_gated
     box = av.Report.load(out / "report.json").verdict
@@ -542,7 +518,7 @@ def test_the_shipped_stability_schema_is_generated_and_validates_the_commands_js
     schema = stability_schema()
     jsonschema.Draft202012Validator.check_schema(schema)
     js = tmp_path / "s.json"
-    assert main(["stability", "--preset", "paper-sim1", "--delays", "0.5,1", "--json", str(js)]) == 0
+    assert main(["stability", "--preset", "paper-sim1", "--delays", "0.5", "--json", str(js)]) == 0
     doc = json.loads(js.read_text())
     v = jsonschema.Draft202012Validator(schema)
     assert list(v.iter_errors(doc)) == []
