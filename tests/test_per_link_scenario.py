@@ -13,9 +13,11 @@ from attsync_verify.errors import ConfigError
 from attsync_verify.ledger.evidence.scenario import conditions, validate_for_report
 from attsync_verify.sim.scenario import VerifySpec, scenario_from_dict
 
+#: dt = 0.125 (half the links' common divisor 0.25, the largest the per-link W takes) and t_end = 30 s: every run
+#: settles within it, so no slow run is re-run longer (per-link delays run on the numpy loop); the chart at 0.5 s.
 PER_LINK = {"name": "small-per-link", "network": {"topology": "path:3"},
             "delay": {"T": 0.5, "links": [[1, 2, 0.25]], "directed": [[3, 2, 1.0]]},
-            "integration": {"dt": 0.05, "t_end": 20}, "verify": {"delays": [1.0], "starts": 2}}
+            "integration": {"dt": 0.125, "t_end": 30}, "verify": {"delays": [0.5], "starts": 2}}
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +25,15 @@ def report():
     return av.verify(PER_LINK)
 
 
-def test_verify_takes_per_link_delays(report):
+@pytest.fixture(scope="module")
+def page(report, tmp_path_factory):
+    """The page ``report.save`` writes (rendered once for the module: Report.html() is the same renderer, and
+    tests/test_api.py holds the two pages equal)."""
+    out = report.save(tmp_path_factory.mktemp("per-link") / "r")
+    return (out / "index.html").read_text(encoding="utf-8") if out.is_dir() else out.read_text(encoding="utf-8")
+
+
+def test_verify_takes_per_link_delays(report, page):
     v = report.verdicts
     assert v["scenario.local_stability"] == "proved"          # the per-link roots, certified
     assert v["scenario.W_nonincreasing"] == "holds-on-samples"  # the per-link W along the runs
@@ -33,13 +43,10 @@ def test_verify_takes_per_link_delays(report):
     assert c["rule_required"] == [5.0, 20.0, 15.0]
     assert c["link_delays"] == [[1, 2, 0.25], [2, 1, 0.25], [2, 3, 0.5], [3, 2, 1.0]]
     assert c["delay"] == 1.0 and c["W_margin"] == [20.0, 25.0, 10.0]   # K_D = Theorem 1 at T_max, P = 5
-    html = report.html()
-    assert "Per-link delays" in html and "rule_required" in html
+    assert "Per-link delays" in page and "rule_required" in page
 
 
-def test_scenario_page_shows_the_per_link_table(report, tmp_path):
-    out = report.save(tmp_path / "r")
-    page = (out / "index.html").read_text(encoding="utf-8") if out.is_dir() else out.read_text(encoding="utf-8")
+def test_scenario_page_shows_the_per_link_table(page):
     assert "Per-link delays" in page and 'class="per-link-delays"' in page
     assert "<td>20</td>" in page          # body 2's rule_required
 
