@@ -323,12 +323,19 @@ delays = [0.5, 1]
 """
 
 
-def test_stability_honours_the_verify_delays_and_takes_scenario(tmp_path, capsys):
-    f = tmp_path / "small.toml"
+@pytest.fixture(scope="module")
+def small_stability(tmp_path_factory):
+    """``stability --scenario small.toml --json`` once for the module: (the file, its JSON record)."""
+    d = tmp_path_factory.mktemp("small-stability")
+    f = d / "small.toml"
     f.write_text(SMALL)
-    js = tmp_path / "s.json"
+    js = d / "s.json"
     assert main(["stability", "--scenario", str(f), "--json", str(js)]) == 0
-    rec = json.loads(js.read_text())
+    return f, json.loads(js.read_text())
+
+
+def test_stability_honours_the_verify_delays_and_takes_scenario(small_stability, tmp_path, capsys):
+    f, rec = small_stability
     assert [r["delay"] for r in rec["chart"]] == [0.5, 1.0]
     js2 = tmp_path / "s2.json"
     assert main(["stability", "--config", str(f), "--delays", "0.5", "--json", str(js2)]) == 0  # alias; flag wins
@@ -384,19 +391,15 @@ def test_candidate_links_and_the_twisted_residual():
 
 # ----------------------------------------------------------------------------- the typed API
 
-def test_typed_stability_result_has_complex_roots_and_raw_chart_data(tmp_path):
+def test_typed_stability_result_has_complex_roots_and_raw_chart_data(small_stability):
     import attsync_verify as av
 
-    f = tmp_path / "small.toml"
-    f.write_text(SMALL)
+    f, cli = small_stability   # the command's JSON for the same file
     r = av.stability(str(f))
     assert isinstance(r, av.StabilityResult) and r.roots.dtype == np.complex128 and r.roots.ndim == 1
     assert r.spectral_abscissa == pytest.approx(float(r.roots.real.max()))
     assert list(r.delays) == [0.5, 1.0] and r.abscissa.shape == (r.c_values.size, r.delays.size)
     assert r.c_values[0] == 0.0    # raw gains, not log10(0.1 + c)
-    js = tmp_path / "s.json"
-    assert main(["stability", "--scenario", str(f), "--json", str(js)]) == 0
-    cli = json.loads(js.read_text())
     mine = json.loads(r.to_json())
     assert {k: v for k, v in mine.items() if k != "version"} == {k: v for k, v in cli.items() if k != "version"}
     ax = r.plot()
