@@ -13,6 +13,8 @@ from attsync_verify.errors import ConfigError
 from attsync_verify.ledger.evidence.scenario import conditions, validate_for_report
 from attsync_verify.sim.scenario import VerifySpec, scenario_from_dict
 
+pytestmark = pytest.mark.xdist_group("per-link")   # one worker builds the module's report once (xdist loadgroup)
+
 #: dt = 0.125 (half the links' common divisor 0.25, the largest the per-link W takes) and t_end = 30 s: every run
 #: settles within it, so no slow run is re-run longer (per-link delays run on the numpy loop); the chart at 0.5 s.
 PER_LINK = {"name": "small-per-link", "network": {"topology": "path:3"},

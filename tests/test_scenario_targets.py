@@ -19,6 +19,8 @@ from attsync_verify.ledger.evidence.scenario_margins import delay_margin, gain_m
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.scenario import LEVEL_STARTS, scenario_from_dict, verify_spec_from_dict
 
+pytestmark = pytest.mark.xdist_group("scenario-targets")   # one worker builds the module's tree evidence once
+
 
 def _scaled(system, c):
     """K_D,i = c |N_i| I, built here (not the module's helper)."""
