@@ -244,3 +244,40 @@ def test_render_of_a_mutated_report_renders_or_refuses_and_writes_nothing(tmp_pa
         assert not out.exists() or not any(out.iterdir()), sorted(p.name for p in out.rglob("*"))
     if code == 0:
         assert (out / "index.html").is_file()
+
+
+# ------------------------------------------------- render of a real report whose template values were tampered with
+
+@pytest.mark.xdist_group("quick")
+@pytest.mark.parametrize("section, key", [("cyclic", "table_rings"), ("functional", None)],
+                         ids=["cyclic-value-deleted", "functional-values-emptied"])
+def test_render_refuses_a_report_missing_a_value_its_template_reads(quick_site, tmp_path, monkeypatch, section, key):
+    """The guard the random mutations above cannot reach (they rarely hit a value a section template reads: U4
+    measured 150 examples passing with the guard removed): the session's quick report with one value a section's
+    prose reads deleted renders nothing and says so in one line (exit 2), naming the value. Figures are stubbed
+    (their drawing is not what this checks, and each real one costs a second)."""
+    import json
+
+    import attsync_verify.report.render as R
+
+    monkeypatch.setattr(R, "_draw", lambda task: (task[0], "<svg></svg>", None))
+    doc = json.loads((quick_site[0] / "report.json").read_text(encoding="utf-8"))
+    values = next(s for s in doc["sections"] if s["id"] == section)["content"]["values"]
+    if key is None:
+        key = "the section's values"
+        values.clear()
+    else:
+        del values[key]
+    src = tmp_path / "report.json"
+    src.write_text(json.dumps(doc), encoding="utf-8")
+    out = tmp_path / "site"
+    code, err = _run(["render", str(src), "--out", str(out)])
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "a value the page needs is missing" in err and "no file was written" in err
+    if key != "the section's values":
+        assert key in err
+    assert not out.exists() or not any(out.iterdir())
+    # the same document untampered renders (the stub is not what refuses)
+    ok = tmp_path / "ok"
+    code, err = _run(["render", str(quick_site[0] / "report.json"), "--out", str(ok)])
+    assert code == 0 and (ok / "index.html").is_file(), err
