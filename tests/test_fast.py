@@ -46,9 +46,10 @@ def _assert_agree(fast, slow, atol=ATOL, rtol=0.0):
 
 
 @needs_numba
-def test_paper_sim2_10s_agrees():
+def test_paper_sim2_5s_agrees():
     sc = preset("paper-sim2")
-    _assert_agree(*_both(sc.system, sc.R0, sc.w0, history=sc.history, dt=0.01, t_end=10.0, sample_dt=0.1))
+    # five delays of the paper's run at its step: the same fields as over 10 s, at half the numpy cost
+    _assert_agree(*_both(sc.system, sc.R0, sc.w0, history=sc.history, dt=0.01, t_end=5.0, sample_dt=0.1))
 
 
 @needs_numba

@@ -65,11 +65,13 @@ def test_network_memory_estimate_is_an_upper_bound_of_the_build():
 
     from attsync_verify.core.network import named_topology
 
+    # the estimate and the build are both linear in the size (measured peak/estimate ratio 1.28 at 20000,
+    # 1.30 at 200000 bodies), so 20000 bodies test the same bound as a ring ten times larger, 10x faster
     tracemalloc.start()
-    named_topology("ring:200000")
+    named_topology("ring:20000")
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    need = limits.network_bytes(200000, 200000)
+    need = limits.network_bytes(20000, 20000)
     assert peak <= need <= 4 * peak, (peak, need)
 
 

@@ -32,12 +32,14 @@ def _one_line_exit_2(capsys, argv):
 
 
 @pytest.mark.usefixtures("sixteen_gb")
-def test_cli_refuses_ring_200000_at_the_default_limit(tmp_path, capsys):
+def test_cli_refuses_a_large_ring_at_the_default_limit(tmp_path, capsys):
+    # 20000 bodies x 8001 samples need what 200000 x 801 need (~85 GB); the CLI builds the scenario's system
+    # and its step limit before it refuses, in time linear in the bodies, so the smaller ring is 10x faster
     cfg = tmp_path / "big.toml"
-    cfg.write_text('[network]\ntopology = "ring:200000"\n')
+    cfg.write_text('[network]\ntopology = "ring:20000"\n')
     out = tmp_path / "out.json"
-    err = _one_line_exit_2(capsys, ["simulate", "--config", str(cfg), "--json", str(out)])
-    assert "200000 bodies" in err and "801 samples" in err and "80% of the 16 GB available" in err and REMEDY in err
+    err = _one_line_exit_2(capsys, ["simulate", "--config", str(cfg), "--t-end", "800", "--json", str(out)])
+    assert "20000 bodies" in err and "8001 samples" in err and "80% of the 16 GB available" in err and REMEDY in err
     assert not out.exists()
 
 
