@@ -31,7 +31,7 @@ from attsync_verify.core.metrics import sync_error
 from attsync_verify.sim.presets import preset
 from attsync_verify.sim.simulate import simulate
 
-T_END = 10.0
+T_END = 5.0  # five delay segments: every kink t = kT of the method of steps, at half the cost of 10 s
 RTOL, ATOL = 1e-11, 1e-12
 SYNC_TOL = 1e-7  # on max |sync_error(sim) - sync_error(ref)| over the sample times
 # every time-loop backend of simulate, if it has the (optional) `backend` argument
@@ -188,7 +188,7 @@ def _compare(references, history: str, w0: np.ndarray, backend=None):
     d_w = np.abs(traj.w - w_ref).max()
     print(f"\n[{history}, backend={backend}] sim {t_sim:.2f}s CPU, reference {t_ref:.2f}s CPU; "
           f"max|d sync_error| = {d_sync:.3e}, max|d R| = {d_R:.3e}, max|d w| = {d_w:.3e}, "
-          f"reference | |q|-1 | = {qnorm:.1e}; sync_error(10 s) = {se_ref[-1]:.6f}")
+          f"reference | |q|-1 | = {qnorm:.1e}; sync_error({T_END:g} s) = {se_ref[-1]:.6f}")
     return d_sync, d_R, d_w, se_ref
 
 
@@ -205,15 +205,15 @@ W0_SEEDED = 0.3 * np.random.default_rng(7).standard_normal((6, 3))
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_simulate_matches_reference(history, w0, backend, references):
     """simulate (RKMK4, dt = 0.01; every backend) against the quaternion method-of-steps
-    reference, 0-10 s.
+    reference, 0-5 s (five delay segments).
 
-    Measured (2-core shared machine): each case ~0.3 s CPU for the reference (~1500 rhs
-    evaluations) + ~0.6 s for simulate with the numpy backend (numba: ms once compiled);
-    whole file ~13 s wall including imports and numba's cache load.
+    Measured (2-core shared machine, CPU): each case ~0.7-0.9 s for the reference + ~1.4 s
+    for simulate with the numpy backend (numba: ms once compiled).
     Both backends give the same differences to the digits shown.
-    Measured max differences over the 101 samples (sync_error, R entries, w entries):
-    constvel-seeded-w0 1.1e-10, 6.1e-10, 2.0e-9; rest-w0=0 1.3e-10, 3.3e-10, 1.2e-9;
-    rest-seeded-w0 1.4e-10, 6.1e-10, 2.0e-9 (all consistent with RKMK4's O(dt^4) error).
+    Measured max differences over the 51 samples (sync_error, R entries, w entries):
+    constvel-seeded-w0 1.1e-10, 6.1e-10, 2.0e-9; rest-w0=0 1.0e-10, 3.3e-10, 1.2e-9;
+    rest-seeded-w0 1.2e-10, 6.1e-10, 2.0e-9 (all consistent with RKMK4's O(dt^4) error; the same
+    R and w maxima as over 0-10 s: the largest differences arise in the first seconds).
     """
     d_sync, d_R, d_w, se = _compare(references, history, w0, backend)
     assert np.all(np.isfinite(se)) and se.max() > 1e-2  # a non-trivial run
@@ -224,9 +224,9 @@ def test_simulate_matches_reference(history, w0, backend, references):
 def test_simulate_converges_at_order_4_to_reference(references):
     """Halving dt must shrink the distance to the reference ~16x (RKMK4 is order 4; the
     reference at rtol 1e-11 agrees with rtol 1e-13 to 5e-12 in R, 2e-11 in w).
-    Measured: ratios 16.2 (R) and 16.1 (w); ~1.5 s CPU."""
+    Measured (0-5 s): ratios 16.2 (R) and 16.1 (w); ~1.5 s CPU."""
     sc = preset("paper-sim2")
-    t = np.arange(101) * 0.1
+    t = np.arange(round(T_END / 0.1) + 1) * 0.1
     R_ref, w_ref, _, _ = references("constant-velocity", W0_SEEDED, t)
     err = []
     for dt in (0.01, 0.005):
