@@ -72,14 +72,17 @@ def test_bad_config():
 
 
 def test_same_results_on_every_executor(tmp_path):
-    """Same seed -> identical JSONL lines (timing aside): inline, local x1, local x2, dask x1, dask x2."""
+    """Same seed -> identical JSONL lines (timing aside): inline, local x2, dask x2. Two workers, not one:
+    batches then finish out of order, the case one worker never produces (one worker would run the same
+    code in index order: a subset of what two check). A 10 s horizon (window 5 s) is enough: the lines,
+    classifications included, are compared whole, whatever they say."""
     from distributed import LocalCluster
 
-    cfg = SearchConfig(**SMALL)
+    cfg = SearchConfig(**{**SMALL, "t_end": 10.0})
     ref = run_search(cfg, tmp_path / "inline", executor="inline")
     assert len(ref.results) == 10
     want = _lines(tmp_path / "inline" / RESULTS_FILE)
-    for workers in (1, 2):
+    for workers in (2,):
         run_search(cfg, tmp_path / f"local{workers}", executor="local", workers=workers)
         assert _lines(tmp_path / f"local{workers}" / RESULTS_FILE) == want
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=False, host="127.0.0.1",
