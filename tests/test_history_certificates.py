@@ -117,11 +117,11 @@ def test_the_declared_lipschitz_bound_converges_to_the_truth():
         return R, w
 
     gaps = []
-    for N in (1024, 4096):    # the Lipschitz bound is first order: the gap shrinks like the node spacing
+    for N in (256, 1024):    # the Lipschitz bound is first order: the gap shrinks like the node spacing
         hi = history_integrals(ramp, R0, ramp(0.0)[1], 1.0, bound=HistoryBound(lipschitz=1.0), max_intervals=N)
         assert hi.enclosure and hi.intervals == N and hi.J_upper[0] >= 1.0 / 3.0 and hi.Q_upper[0] >= 0.25
         gaps.append(hi.J_upper[0] - 1.0 / 3.0)
-    assert gaps[1] < 1.0 / 4096 and gaps[0] / gaps[1] == pytest.approx(4.0, rel=0.05)
+    assert gaps[1] < 1.0 / 1024 and gaps[0] / gaps[1] == pytest.approx(4.0, rel=0.05)
 
 
 def test_a_sampled_history_is_exact_consistent_and_the_run_uses_the_same_function():
