@@ -210,27 +210,31 @@ class PerLinkReference:
         return _quat_to_rot(out[:, :4 * self.n].reshape(-1, self.n, 4)), out[:, 4 * self.n:].reshape(-1, self.n, 3)
 
 
+T_REF = 3.0  # past the largest delay (2 s): every link's delayed values, and the jump at 0 echoed by each
+
+
 @pytest.fixture(scope="module")
 def reference():
     sc = _scenario(PAPER_TREE_DELAYS)
     s = sc.system.with_gains(K_D=0.0)  # simulation 1's gains: a lively run
     w0 = 0.3 * np.random.default_rng(7).standard_normal((6, 3))  # rest history: w jumps at 0
-    t = np.arange(0, 6.0 + 1e-9, 0.1)
-    R_ref, w_ref = PerLinkReference(s, sc.R0, w0, 0.5).solve(6.0, t)
+    t = np.arange(0, T_REF + 1e-9, 0.1)
+    R_ref, w_ref = PerLinkReference(s, sc.R0, w0, 0.5).solve(T_REF, t)
     return s, sc.R0, w0, R_ref, w_ref
 
 
 @pytest.mark.xdist_group("per_link_reference")
 def test_per_link_simulation_matches_the_independent_reference_at_order_4(reference):
-    """Paper tree, delays 0.5/1.5 (1-2 asymmetric), 1, 2, 0.5, 1.5 s, rest history with w0 != 0, 0-6 s:
+    """Paper tree, delays 0.5/1.5 (1-2 asymmetric), 1, 2, 0.5, 1.5 s, rest history with w0 != 0, 0-3 s:
     the error against the reference shrinks ~16x when dt halves (RKMK4 with per-link delays stays order 4).
     Measured: max errors (R, w) 1.2e-8, 2.3e-8 at dt = 0.02 and 8.0e-10, 1.5e-9 at dt = 0.01 (ratios 15.4,
-    15.6); about 20 s on the shared machine, mostly the reference's per-pair Python loop.
+    15.6), the same maxima over 0-3 s as over 0-6 s (they arise early); ~6 s CPU, mostly the reference's
+    per-pair Python loop.
     """
     s, R0, w0, R_ref, w_ref = reference
     err = []
     for dt in (0.02, 0.01):
-        tr = simulate(s, R0, w0, dt=dt, t_end=6.0, sample_dt=0.1)
+        tr = simulate(s, R0, w0, dt=dt, t_end=T_REF, sample_dt=0.1)
         err.append((np.abs(tr.R - R_ref).max(), np.abs(tr.w - w_ref).max()))
     print(f"\nper-link errors (R, w): dt=0.02 {err[0]}, dt=0.01 {err[1]}")
     assert err[1][0] < 1e-7 and err[1][1] < 1e-7, err
