@@ -180,7 +180,8 @@ def test_stability_command_on_per_link_delays(tmp_path, capsys):
 def test_nonlinear_decay_rate_matches_the_abscissa():
     """Paper tree with per-link delays, K_D = 5 I (abscissa -0.0579, next root -0.0774): a run from attitudes
     1e-4 off synchronization, at rest; the modal amplitude of the rightmost root (one integral per delay)
-    decays at the abscissa's rate to 1e-3 (relative). Measured: about 15 s (the numpy per-link loop)."""
+    decays at the abscissa's rate to 1e-3 (relative). Measured: relative error 6.6e-5 over (5, 20) s (9.4e-6
+    over (5, 40) s); ~1.2 s CPU for the 20 s run (the numpy per-link loop), half of the 40 s one."""
     from attsync_verify.analysis.stability import growth_rate, modal_amplitude
     from attsync_verify.core import so3
     from attsync_verify.sim.simulate import simulate
@@ -189,7 +190,7 @@ def test_nonlinear_decay_rate_matches_the_abscissa():
     rs = rightmost_roots(s, count=2)
     x0 = np.random.default_rng(2).standard_normal((6, 3))
     x0 *= 1e-4 / np.abs(x0).max()
-    run = simulate(s, so3.exp(x0), np.zeros((6, 3)), dt=0.05, t_end=40.0, sample_dt=0.05)
+    run = simulate(s, so3.exp(x0), np.zeros((6, 3)), dt=0.05, t_end=20.0, sample_dt=0.05)
     t, p = modal_amplitude(s, rs.roots[0], run.t, so3.log(run.R), run.w, qp=linearize(s))
-    rate = growth_rate(t, p, (5.0, 40.0))
+    rate = growth_rate(t, p, (5.0, 20.0))
     assert rate == pytest.approx(rs.abscissa, rel=1e-3), (rate, rs.abscissa)
