@@ -38,6 +38,9 @@ def test_twisted_states_are_equilibria_numerically(n, q):
     assert eq.equilibrium_residual(R, named_topology(f"ring:{n}")) < 1e-14
 
 
+# thorough: test_cyclic_claims_at_the_quick_level asserts the proof (the session's evidence runs it) and
+# test_twisted_equilibrium_mutant_fails_the_proof the mutant's failure with its non-zero residual
+@pytest.mark.thorough
 def test_sympy_proof_and_its_mutant():
     assert twisted_equilibrium_proof()["verdict"] == "proved"
     bad = twisted_equilibrium_proof(mutant=True)
@@ -397,20 +400,19 @@ def test_section_schema_at_the_quick_level(quick_report):
 
 # ------------------------------------------------------------------ the twisted claims on their own evidence
 
+# Both kinds are "the same at every level" (they decide verdicts), so the session's quick evidence holds
+# exactly what ec.compute_classification(Budget(), ...) and ec.compute_ring4(Budget(), ...) compute.
 @pytest.fixture(scope="module")
-def classification():
-    from attsync_verify.ledger.budget import Budget
-
-    return ec.compute_classification(Budget(), lambda f: None)
+def classification(quick_evidence):
+    return quick_evidence["twisted_classification"]
 
 
 @pytest.fixture(scope="module")
-def ring4_evidence():
-    from attsync_verify.ledger.budget import Budget
-
-    return ec.compute_ring4(Budget(), lambda f: None)
+def ring4_evidence(quick_evidence):
+    return quick_evidence["ring4_nonlinear"]
 
 
+@pytest.mark.xdist_group("quick")
 def test_smallest_stable_states_its_axis_and_checks_the_nullity(classification):
     from attsync_verify.ledger.budget import Budget
 
@@ -428,6 +430,7 @@ def test_smallest_stable_states_its_axis_and_checks_the_nullity(classification):
     assert "exact nullity of Delta(0) is [4, 1, 0]" in miscount.message
 
 
+@pytest.mark.xdist_group("quick")
 def test_ring4_curve_lowers_the_potential_exactly_and_its_runs_leave(ring4_evidence):
     from attsync_verify.ledger.budget import Budget
     from attsync_verify.ledger.claims import run_claim
@@ -449,11 +452,13 @@ def test_ring4_curve_lowers_the_potential_exactly_and_its_runs_leave(ring4_evide
     assert cc.check_ring4_unstable(Budget(), ring4_nonlinear=stuck).verdict == "inconclusive"
 
 
-def test_only_q1_states_its_range_and_what_is_certified(classification):
+@pytest.mark.xdist_group("quick")
+def test_only_q1_states_its_range_and_what_is_certified(classification, quick_evidence):
     from attsync_verify.ledger.budget import Budget
     from attsync_verify.ledger.claims import run_claim
 
-    table = ec.compute_table(Budget(level="quick"), lambda f: None)
+    table = quick_evidence["twisted_table"]  # ec.compute_table at the quick level, as the session computed it
+    assert table.ns == tuple(range(3, 13)) and table.delays == ec.TABLE_LEVELS["quick"].delays
     ev = {"twisted_table": table, "twisted_classification": classification}
     res = run_claim(cc.ONLY_Q1, Budget(level="quick"), ev)
     assert res.verdict == "holds-on-samples" and res.samples == 60
