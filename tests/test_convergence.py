@@ -16,17 +16,18 @@ from attsync_verify.cli import main
 from attsync_verify.ledger.budget import Budget
 from attsync_verify.ledger.checks import conclusion as K
 from attsync_verify.ledger.checks import convergence as C
-from attsync_verify.ledger.evidence import gather, registry
 from attsync_verify.ledger.evidence.conclusion import SIZES as LONG_DELAY_SIZES
-from attsync_verify.ledger.evidence.conclusion import long_delays
 from attsync_verify.ledger.evidence.convergence import SIZES, ChainQuantities, below_rule_runs, run_case
 
 QUICK = Budget(samples=10, seed=0, level="quick")
 
 
 @pytest.fixture(scope="module")
-def ev():
-    return gather(["convergence_runs", "functional_meets", "functional_meets_fine"], QUICK, registry())
+def ev(quick_evidence, quick_config):
+    """The evidence at QUICK: the session's quick budget, so the session's evidence objects (gathered once,
+    tests/conftest.py) are the ones ``gather(names, QUICK, registry())`` would compute again here."""
+    assert quick_config.budget() == QUICK
+    return {k: quick_evidence[k] for k in ("convergence_runs", "functional_meets", "functional_meets_fine")}
 
 
 def _mutant(claim, **evidence):
@@ -34,6 +35,7 @@ def _mutant(claim, **evidence):
     return claim.check(QUICK, **evidence, **m.variant)
 
 
+@pytest.mark.xdist_group("quick")
 def test_the_evidence_is_typed_and_sized_by_its_table(ev):
     runs = ev["convergence_runs"]
     cfg = QUICK.pick(SIZES)
@@ -44,6 +46,7 @@ def test_the_evidence_is_typed_and_sized_by_its_table(ev):
     assert r.case["init"] == r.init and r.case["kind"] == "convergence-run"
 
 
+@pytest.mark.xdist_group("quick")
 def test_a_saved_run_replays_to_the_same_quantities(ev):
     r = ev["convergence_runs"].runs[0]
     again = run_case(json.loads(json.dumps(dict(r.case))))
@@ -56,6 +59,7 @@ def test_a_new_random_stream_per_evidence_name():
     assert np.allclose(a, below_rule_runs(QUICK).runs[0].case["R0"])
 
 
+@pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("claim", C.BOUND_CLAIMS, ids=[c.id for c in C.BOUND_CLAIMS])
 def test_bound_link_holds_under_the_rule_and_is_violated_below_it(claim, ev):
     ok = claim.check(QUICK, convergence_runs=ev["convergence_runs"])
@@ -67,6 +71,7 @@ def test_bound_link_holds_under_the_rule_and_is_violated_below_it(claim, ev):
     assert bad.details["evidence_rule"] == "below"
 
 
+@pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("claim", C.LIMIT_CLAIMS, ids=[c.id for c in C.LIMIT_CLAIMS])
 def test_limit_link_holds_under_the_rule_and_not_below_it(claim, ev):
     assert claim.check(QUICK, convergence_runs=ev["convergence_runs"]).verdict == "holds-on-samples"
@@ -74,6 +79,7 @@ def test_limit_link_holds_under_the_rule_and_not_below_it(claim, ev):
     assert bad.verdict == "inconclusive" and bad.details["runs_not_yet_converged"]  # a finite run never refutes it
 
 
+@pytest.mark.xdist_group("quick")
 def test_a_violated_bound_link_replays(ev, tmp_path, capsys):
     bad = _mutant(C.W_BOUNDED, convergence_runs=ev["convergence_runs"])
     f = tmp_path / "case.json"
@@ -85,6 +91,7 @@ def test_a_violated_bound_link_replays(ev, tmp_path, capsys):
         bad.counterexample["confirmation"]["ratios_dt_dt2_dt4"][2], rel=1e-9)
 
 
+@pytest.mark.xdist_group("quick")
 def test_uniform_continuity_is_conditional_with_an_exact_jump(ev):
     r = C.check_uniform_continuity(QUICK, convergence_runs=ev["convergence_runs"])
     assert r.verdict == "conditional" and r.certificate == "exact"
@@ -93,6 +100,7 @@ def test_uniform_continuity_is_conditional_with_an_exact_jump(ev):
     assert rep["violated"] and rep["jump_norm_squared"] == "1/4"
 
 
+@pytest.mark.xdist_group("quick")
 def test_eq21_holds_and_rejects_a_flipped_gyroscopic_term(ev):
     kw = {k: ev[k] for k in ("functional_meets", "functional_meets_fine")}
     ok = C.check_eq21(QUICK, **kw)
@@ -115,10 +123,13 @@ def test_eq23_printed_is_violated_exactly_and_its_integral_form_is_proved(quick_
 
 # ----------------------------------------------------------------------------- the conclusion
 @pytest.fixture(scope="module")
-def delays():
-    return long_delays(QUICK)
+def delays(quick_evidence, quick_config):
+    """``long_delays(QUICK)``, as the session's quick evidence holds it."""
+    assert quick_config.budget() == QUICK
+    return quick_evidence["long_delays"]
 
 
+@pytest.mark.xdist_group("quick")
 def test_conclusion_generic_holds_locally_up_to_20s_and_fails_for_an_unknown_delay(delays):
     cfg = QUICK.pick(LONG_DELAY_SIZES)
     assert max(r.delay for r in delays.roots) == max(cfg.roots) == 20.0
@@ -133,6 +144,7 @@ def test_conclusion_generic_holds_locally_up_to_20s_and_fails_for_an_unknown_del
         assert claim.replayers["stability-roots"](bad.counterexample)["violated"]
 
 
+@pytest.mark.xdist_group("quick")
 def test_conclusion_as_worded_is_violated_exactly_and_falls_back_to_the_generic_decision(delays):
     for claim in (K.STABLE, K.ANY_DELAY):
         r = claim.check(QUICK, long_delays=delays)
