@@ -97,16 +97,15 @@ def test_certify_command_reads_per_link_delays(tmp_path, capsys):
     assert "(k_P/2) sum_j (T_ij + T_ji) I: strict" in capsys.readouterr().out
 
 
-def test_ledger_finding_W_per_link_and_its_mutants():
+@pytest.mark.xdist_group("quick")
+def test_ledger_finding_W_per_link_and_its_mutants(quick_config, quick_evidence):
     from attsync_verify.ledger.checks import delays
     from attsync_verify.ledger.claims import all_claims
-    from attsync_verify.ledger.evidence import gather, registry
-    from attsync_verify.report.config import resolve_config
 
     claim = delays.W_PER_LINK
     assert claim in all_claims()
-    budget = resolve_config(level="quick", seed=0, jobs=1).budget()
-    ev = gather(list(claim.requires), budget, registry())
+    budget = quick_config.budget()   # quick, seed 0: the session gathered this claim's evidence at it
+    ev = quick_evidence
     res = claim.check(budget, **{k: ev[k] for k in claim.requires})
     assert res.verdict == "proved" and res.source == "finding"
     for m in claim.mutants:
@@ -154,20 +153,20 @@ def test_per_link_series_W_decreases_and_the_bound_holds_on_an_asymmetric_path()
 
 
 @pytest.fixture(scope="module")
-def per_link_evidence():
+def per_link_evidence(quick_config, quick_evidence):
+    """The findings' evidence at the quick level, seed 0: the session's (tests/conftest.py), which is what
+    ``gather(names, budget, registry())`` would compute again here."""
     from attsync_verify.ledger.checks import delays
-    from attsync_verify.ledger.evidence import gather, registry
-    from attsync_verify.report.config import resolve_config
 
-    budget = resolve_config(level="quick", seed=0, jobs=1).budget()
     names = sorted({k for c in delays.CLAIMS[1:] for k in c.requires})
-    return budget, gather(names, budget, registry())
+    return quick_config.budget(), {k: quick_evidence[k] for k in names}
 
 
 EXPECTED = {"delays.uniform_rule_tmax": "holds-on-samples", "delays.per_link_rule": "holds-on-samples",
             "delays.asymmetric": "holds-on-samples", "delays.average_not_enough": "holds-on-samples"}
 
 
+@pytest.mark.xdist_group("quick")
 def test_ledger_per_link_findings_their_mutants_and_replays(per_link_evidence):
     from attsync_verify.ledger.checks import delays
     from attsync_verify.ledger.claims import all_claims, annotate_sampled
@@ -189,6 +188,7 @@ def test_ledger_per_link_findings_their_mutants_and_replays(per_link_evidence):
                 assert out.get("locally_stable") is False or out["bound_gap"] > 0, (claim.id, m.name, out)
 
 
+@pytest.mark.xdist_group("quick")
 def test_per_link_numbers(per_link_evidence):
     """What the findings measure: the K_D the per-link rule saves against T_max (43-75 % on the quick
     systems), the mean-delay rule below c_i on every sampled system, and no local failure of any rule but
