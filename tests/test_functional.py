@@ -154,14 +154,18 @@ def _claim(cid):
 
 
 @pytest.fixture(scope="module")
-def ev():
-    """The functional evidence at BUDGET (sampled runs, hard families, exact cases), computed once here."""
+def ev(quick_evidence):
+    """The functional evidence at BUDGET: the sampled runs computed once here (BUDGET's 16 samples are not the
+    session's 10); the hard families, the exact cases and the sympy records are the same at every budget
+    (their computes ignore it), so they are the session's quick objects (tests/conftest.py)."""
     from attsync_verify.ledger.evidence import gather, registry
 
     proofs = {n for cid in ("functional.W_monotone", "proof.eq18.rest", "proof.eq20.rest") for n in CLAIMS[cid].requires
               if n.startswith("symbolic_")}
-    return gather(["functional_meets", "functional_meets_fine", "functional_hard", "functional_exact",
-                   "symbolic_proof_eq14_edge", "symbolic_proof_eq16_edge", *sorted(proofs)], BUDGET, registry())
+    same = ["functional_hard", "functional_exact", "symbolic_proof_eq14_edge", "symbolic_proof_eq16_edge",
+            *sorted(proofs)]
+    return {**gather(["functional_meets", "functional_meets_fine"], BUDGET, registry()),
+            **{n: quick_evidence[n] for n in same}}
 
 
 def _run(cid, ev, **variant):
@@ -187,6 +191,7 @@ def test_every_proved_claim_has_a_mutant():
         assert CLAIMS[cid].mutants, cid
 
 
+@pytest.mark.xdist_group("quick")
 def test_eq16_holds_and_its_kv_mutant_fails(ev):
     res = chk.check_identity(CLAIMS["proof.eq16"], BUDGET, ev["functional_meets"], ev["functional_meets_fine"])
     assert res.verdict == "holds-on-samples", res.message
@@ -195,6 +200,7 @@ def test_eq16_holds_and_its_kv_mutant_fails(ev):
     assert bad.counterexample["kind"] == "functional-case"
 
 
+@pytest.mark.xdist_group("quick")
 def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone(ev):
     res = _run("functional.W_monotone", ev)
     assert res.verdict == "proved", res.message                     # sympy steps + the samples agree
@@ -205,6 +211,7 @@ def test_W_monotone_holds_and_V_in_its_place_is_not_called_monotone(ev):
     assert without_extra.verdict == "violated"
 
 
+@pytest.mark.xdist_group("quick")
 def test_rest_and_nonrest_split_of_eq18_eq20(ev):
     meets = ev["functional_meets"]
     assert chk.check_nonpositive(CLAIMS["proof.eq20.rest"], BUDGET, meets, "balance20",
@@ -218,12 +225,14 @@ def test_rest_and_nonrest_split_of_eq18_eq20(ev):
     assert _run("proof.eq18.corrected", ev, mutant=chk.eq18_without_remainder).verdict == "violated"
 
 
+@pytest.mark.xdist_group("quick")
 def test_eq18_rest_mutant_with_quarter_T_fails(ev):
     res = chk.check_nonpositive(CLAIMS["proof.eq18.rest"], BUDGET, ev["functional_meets"], "eq18",
                                 kinds=chk.REST_KINDS, mutant=chk.eq18_quarter_T)
     assert res.verdict == "violated"
 
 
+@pytest.mark.xdist_group("quick")
 def test_balance20_rest_mutant_without_delay_correction_fails(ev):
     """(20) with D_i = K_D,i (the k_P T |N_i| I correction dropped) must fail for rest histories:
     int_D grows by k_P T sum_i |N_i| int |w_i|^2 = k_P sum_ij (int X_ij - margin_ij)."""
@@ -232,6 +241,7 @@ def test_balance20_rest_mutant_without_delay_correction_fails(ev):
     assert res.verdict == "violated"
 
 
+@pytest.mark.xdist_group("quick")
 def test_violation_replays(ev):
     res = chk.check_nonpositive(CLAIMS["proof.eq18.nonrest"], BUDGET, ev["functional_meets"], "eq18",
                                 kinds=chk.NONREST_KINDS)
@@ -241,6 +251,7 @@ def test_violation_replays(ev):
     assert out["value_dt4"] == pytest.approx(case["violation"]["value_dt4"], rel=1e-9)
 
 
+@pytest.mark.xdist_group("quick")
 def test_a_case_file_round_trips_through_its_dataclass(ev):
     case = _run("functional.monotone", ev).counterexample
     assert fc.FunctionalCase.from_json(case).as_json() == case
@@ -250,6 +261,7 @@ def test_a_case_file_round_trips_through_its_dataclass(ev):
         fc.FunctionalCase.from_json({k: v for k, v in case.items() if k != "gains"})
 
 
+@pytest.mark.xdist_group("quick")
 def test_runs_are_rows_with_named_fields(ev):
     meets = ev["functional_meets"]
     assert all(isinstance(r, GroupRun) for r in meets.runs)
@@ -299,11 +311,21 @@ def test_simulate_cli_functional(tmp_path):
     assert (tmp_path / "run-functional.svg").read_text().startswith("<svg")
 
 
-def test_section_shape():
+@pytest.mark.xdist_group("quick")
+def test_section_shape(quick_config, quick_evidence):
+    """The section run on its own by the planner (its claims and evidence included); each evidence kind's
+    compute hands over the session's quick object of that name instead of building it again."""
+    from dataclasses import replace
+
+    from attsync_verify.ledger.evidence import registry
     from attsync_verify.ledger.planner import section_row
     from attsync_verify.ledger.sections import functional as sec
 
-    row = section_row(sec, Budget(samples=8, seed=0, level="quick"))
+    def ready(name):
+        return lambda budget, progress, **_: quick_evidence[name]
+
+    reg = {n: replace(k, compute=ready(n), requires=()) for n, k in registry().items()}
+    row = section_row(sec, quick_config.budget(), registry=reg)
     assert row["status"] == "ok", row["error"]
     d = row["content"]
     assert d["figures"] and d["tables"][0]["rows"][1][0] == "paper-sim2"
@@ -331,6 +353,7 @@ def test_rule_sharpness_case_and_its_control():
 
 
 # ----------------------------------------------------------------------------- exact cases, hard families, (14)
+@pytest.mark.xdist_group("quick")
 @pytest.mark.parametrize("name,value", [("dVdt", "10/3"), ("V-V0", "10/3"), ("balance20", "5"), ("eq18", "1/2")])
 def test_exact_nonrest_case_values_and_their_float_twin(name, value, ev):
     """The exact right derivatives at 0+ with the paper's gains; the float group simulates the same
@@ -345,6 +368,7 @@ def test_exact_nonrest_case_values_and_their_float_twin(name, value, ev):
     assert slope == pytest.approx(float(Fraction(value)), rel=0.02)
 
 
+@pytest.mark.xdist_group("quick")
 def test_exact_case_is_the_counterexample_and_replays(ev):
     res = _run("functional.monotone", ev)
     assert res.verdict == "violated" and res.certificate == "exact" and res.counterexample["exact"]["value"] == "10/3"
@@ -359,6 +383,7 @@ def test_exact_case_is_the_counterexample_and_replays(ev):
     ("functional.monotone.rest0", "dVdt", ("rest0",), ("rest0",)),
     ("functional.monotone.rest", "dVdt", ("rest0", "rest"), ("rest", "rest0")),
 ])
+@pytest.mark.xdist_group("quick")
 def test_rest_histories_are_violated_by_the_hard_family_at_any_budget(cid, name, kinds, families, ev):
     empty = FunctionalRuns(rule="meets", factor=1, groups=(), runs=())   # no sampled runs at all
     res = chk.check_nonpositive(CLAIMS[cid], BUDGET, empty, name, kinds=kinds, hard=ev["functional_hard"],
@@ -368,6 +393,7 @@ def test_rest_histories_are_violated_by_the_hard_family_at_any_budget(cid, name,
     assert ev["functional_hard"].find(fc.group_from_case(res.counterexample)) is not None
 
 
+@pytest.mark.xdist_group("quick")
 def test_paper_gains_two_body_case_of_the_issue(ev):
     res = chk.check_paper_gains(CLAIMS["functional.monotone.paper_gains_two_bodies"], BUDGET, ev["functional_hard"],
                                 family="rest", sampled=False)
@@ -376,6 +402,7 @@ def test_paper_gains_two_body_case_of_the_issue(ev):
     assert v["value_dt4"] > 0.2 and 0.5 < v["t"] < 1.0      # dV/dt about +0.22 near t = 0.74 s (w(0) = +-0.5 v)
 
 
+@pytest.mark.xdist_group("quick")
 def test_eq14_is_proved_and_its_kv_mutant_fails(ev):
     res = _run("proof.eq14", ev)
     assert res.verdict == "proved" and res.details["symbolic"]["single_pair_is_not_zero"]
@@ -399,6 +426,7 @@ def test_eq14_edge_proof_rejects_a_wrong_coupling_factor():
     assert prove(ok - extra, statement="", substitutions=[])["verdict"] == "inconclusive"
 
 
+@pytest.mark.xdist_group("quick")
 def test_eq19_is_conditional_and_its_mutant_without_the_delay_correction_fails(ev):
     """(19) is (20) before D_i is named: conditional (rest histories hold, the exact non-rest case fails);
     with K_D,i in place of K_D,i - k_P T |N_i| I (the correction dropped) it fails even for rest histories."""
