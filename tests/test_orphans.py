@@ -1,9 +1,10 @@
 """Worker processes die with their parent (issue 25): a parent killed with SIGKILL while its
-workers run leaves none of them behind, for the search's local executor and for the report
+workers run leaves none of them behind, for the search's local and dask executors and for the report
 planner's pool. The parent is a real process started here; the workers are found by pid."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
 import subprocess
@@ -33,6 +34,9 @@ PARENT = textwrap.dedent("""
         if which == "local":
             from attsync_verify.search.executors import LocalExecutor
             pool = LocalExecutor(2)
+        elif which == "dask":
+            from attsync_verify.search.executors import DaskExecutor
+            pool = DaskExecutor(2)
         else:
             import multiprocessing as mp
             from attsync_verify.ledger.planner import _open_pool
@@ -60,7 +64,8 @@ def _alive(pid: int) -> bool:
         return True
 
 
-@pytest.mark.parametrize("which", ["local", "planner"])
+@pytest.mark.parametrize("which", ["local", "planner", pytest.param("dask", marks=pytest.mark.skipif(
+    importlib.util.find_spec("distributed") is None, reason="dask.distributed is optional"))])
 def test_workers_do_not_outlive_a_killed_parent(tmp_path, which):
     script = tmp_path / "parent.py"
     script.write_text(PARENT)
