@@ -528,3 +528,19 @@ def test_the_shipped_stability_schema_is_generated_and_validates_the_commands_js
     doc["rightmost_roots"][0]["re"] = {"re": 1}          # a root must be numbers, not a dict
     doc["surprise"] = 1
     assert {tuple(e.absolute_path)[:3] for e in v.iter_errors(doc)} == {("rightmost_roots", 0, "re"), ()}
+
+
+def test_docs_list_every_key_of_a_scenario_reports_values(ring7_gated):
+    """docs/api.md's table of ``Report.values`` names exactly the keys a scenario report writes (issue 23:
+    the docs list every key of ``values``); a key added or dropped without the docs fails here."""
+    import re
+    from pathlib import Path
+
+    _rc, _text, out = ring7_gated
+    doc = json.loads((out / "report.json").read_text())
+    (sec,) = doc["sections"]
+    api = (Path(__file__).resolve().parents[1] / "docs" / "api.md").read_text(encoding="utf-8")
+    table = api.split("### `Report.values` of a scenario report", 1)[1].split("\n## ", 1)[0]
+    documented = {k for row in table.splitlines() if row.startswith("| `")
+                  for k in re.findall(r"`([a-z_0-9]+)`", row.split("|")[1])}
+    assert documented == set(sec["content"]["values"])
