@@ -30,6 +30,7 @@ from attsync_verify.report import assemble
 from attsync_verify.report.config import resolve_config
 from attsync_verify.report.render import load_report
 from attsync_verify.sim.scenario import VerifySpec, load_scenario_file
+from attsync_verify.sim.simulate import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "ring7.toml"
@@ -76,6 +77,11 @@ def ring7_evidence(ring7_file):
     budget = resolve_config(level="quick", seed=0, jobs=1).budget()
     reg = scenario_registry(inp)
     ev = gather(["scenario_conditions"], budget, reg)
+    # the compiled loop first, untraced: on a fresh clone its JIT compile (about 200 MB traced) happens in the
+    # first run and is not what the estimate bounds, the runs' own arrays
+    B = 2
+    simulate([sc.system] * B, np.stack([sc.R0] * B), np.stack([sc.w0] * B), history=[sc.history] * B, dt=sc.dt,
+             t_end=4 * sc.dt, sample_dt=sc.dt)
     tracemalloc.start()
     try:
         ev = gather(["scenario_runs"], budget, reg, have=ev)
