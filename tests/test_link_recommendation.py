@@ -149,3 +149,47 @@ def test_ring12_gets_four_links_that_a_rerun_confirms(ring12):
     for b in range(2):
         rep = sync_report(old.t, old.R[b], old.w[b], s.network, criteria=DEFAULT_CRITERIA, status=str(old.status[b]))
         assert not rep["synchronized"]
+
+
+RING12 = """\
+name = "ring12"
+[network]
+topology = "ring:12"
+[gains]
+k_v = 4
+k_P = 15
+K_D = "theorem1"
+[delay]
+T = 2.0
+"""
+
+
+@pytest.mark.thorough
+def test_the_ring12_verdict_box_of_the_issue(tmp_path):
+    """Issue 23's done-when, end to end (`report --scenario`, default level, 16 random starts, about 45 s of CPU):
+    the box shows the random-start share with its interval, the decay rate, the settling time, the delay-margin
+    line, the stable twisted state, and a link recommendation that the rerun confirms."""
+    import contextlib
+    import io
+    import json
+
+    from attsync_verify.cli import main
+    from attsync_verify.ledger.verdict_box import VerdictBox
+
+    f = tmp_path / "ring12.toml"
+    f.write_text(RING12)
+    with contextlib.redirect_stdout(io.StringIO()):
+        main(["report", "--scenario", str(f), "--out", str(tmp_path / "out")])
+    doc = json.loads((tmp_path / "out" / "report.json").read_text())
+    values = doc["sections"][0]["content"]["values"]
+    box = VerdictBox.from_dict(values["verdict"])
+    assert "random starts" in box.item("synchronized").text and "Wilson 95%" in box.item("synchronized").text
+    local = box.item("locally-stable").text
+    assert "decay rate" in local and "settles to 2%" in local
+    assert box.item("delay-margin").text
+    twisted = box.item("no-stable-unsynchronized")
+    assert twisted.tone == "fails" and "twisted q = 1" in twisted.text
+    link = values["changes"]["link"]
+    assert link is not None and link["works"] and link["method"] == "dissection" and len(link["links"]) == 4
+    assert link["synchronized"] == link["starts"] == 16 and link["initial_synchronized"]
+    assert "add link(s)" in box.item("what-to-change").text and "16 of 16" in box.item("what-to-change").text
