@@ -281,3 +281,22 @@ def test_render_refuses_a_report_missing_a_value_its_template_reads(quick_site, 
     ok = tmp_path / "ok"
     code, err = _run(["render", str(quick_site[0] / "report.json"), "--out", str(ok)])
     assert code == 0 and (ok / "index.html").is_file(), err
+
+
+@pytest.mark.parametrize("kind", [{"kind": "x"}, ["lines"], None], ids=["object", "list", "null"])
+def test_render_refuses_a_figure_whose_kind_is_not_a_string(tmp_path, kind):
+    """Found by the render fuzz at 2000 examples (--thorough): a figure whose ``kind`` was an object crashed the
+    schema's reader with "unhashable type: 'dict'" (a traceback, exit 1). It is refused in one line, naming the
+    figure, and nothing is written."""
+    import json
+
+    with open(REPORT_FIXTURE, encoding="utf-8") as f:
+        doc = json.load(f)
+    doc["sections"][0]["content"]["figures"][1]["kind"] = kind
+    src = tmp_path / "report.json"
+    src.write_text(json.dumps(doc))
+    out = tmp_path / "site"
+    code, err = _run(["render", str(src), "--out", str(out)])
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err and "figures[1]" in err and "kind 'lines' or 'heatmap'" in err
+    assert not out.exists() or not any(out.iterdir())

@@ -308,7 +308,8 @@ _FIGURES: dict[str, type[LinesFigure] | type[HeatmapFigure]] = {"lines": LinesFi
 
 
 def _read_figure(r: Reader, data: Any, path: str):
-    if not isinstance(data, dict) or data.get("kind") not in _FIGURES:
+    # the kind is checked as a string first: a tampered one (a list, an object) is not hashable
+    if not isinstance(data, dict) or not isinstance(data.get("kind"), str) or data["kind"] not in _FIGURES:
         got = data.get("kind") if isinstance(data, dict) else kind_of(data)
         r.fail(path, f"must be an object with kind 'lines' or 'heatmap', got {got!r}")
         return None
