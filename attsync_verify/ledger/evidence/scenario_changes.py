@@ -563,10 +563,15 @@ def _scaled(system: System, c: float) -> System:
     return variant(system, K_D=(c * deg)[:, None, None] * np.eye(3))
 
 
+def _target_delays(system: System, wanted: float) -> np.ndarray:
+    """The delays a delay-margin target is checked at: geometric from ``T/32`` to ``wanted``."""
+    return np.geomspace(system.delay / 32.0, wanted, TARGET_DELAYS)
+
+
 def _first_unstable_delay(system: System, wanted: float) -> float | None:
     """The first delay of a geometric scan from ``T/32`` to ``wanted`` at which ``system`` is not locally stable
     (None: stable at every scanned delay)."""
-    for d in np.geomspace(system.delay / 32.0, wanted, TARGET_DELAYS):
+    for d in _target_delays(system, wanted):
         if _abscissa(variant(system, delay=float(d))) >= 0:
             return float(d)
     return None
@@ -585,8 +590,9 @@ def kd_for_target(system: System, target: str, wanted: float, *, yours: float | 
             return decays[-1] >= wanted
         unit = "1/s"
     elif target == "delay_margin":
-        def reach(c: float) -> bool:
-            return _first_unstable_delay(_scaled(system, c), wanted) is None
+        def reach(c: float) -> bool:  # stable at every scanned delay: the largest first (where it fails first)
+            changed = _scaled(system, c)
+            return all(_abscissa(variant(changed, delay=float(d))) < 0 for d in _target_delays(system, wanted)[::-1])
         unit = "s"
     else:
         raise ValueError(f"target must be 'decay' or 'delay_margin', got {target!r}")
