@@ -264,7 +264,7 @@ MAX_DISSECTION_RING = 64
 def dissection(n: int, max_face: int) -> list[tuple[int, int]]:
     """The fewest non-crossing chords (pairs ``i < j`` of polygon positions ``0..n-1``) that cut an ``n``-gon into
     faces of at most ``max_face >= 3`` nodes, and among those the least total ring distance (ties: the smallest
-    pairs), by dynamic programming over the polygon's sub-polygons. The count is
+    pairs), by dynamic programming over the polygon's sub-polygons (:func:`_fewest_chords`). The count is
     ``ceil((n - max_face) / (max_face - 2))``: Euler's bound, and the optimum reaches it.
 
     >>> dissection(12, 4)
@@ -274,55 +274,7 @@ def dissection(n: int, max_face: int) -> list[tuple[int, int]]:
     >>> len(dissection(9, 3))  # a triangulation: n - 3 chords
     6
     """
-    if max_face < 3:
-        raise ValueError(f"a face has at least 3 nodes, got max_face = {max_face}")
-    Cost = tuple[int, int, tuple[tuple[int, int], ...]]
-
-    def dist(a: int, b: int) -> int:
-        return min(b - a, n - (b - a))
-
-    none: Cost = (10 ** 9, 0, ())
-
-    def add(x: Cost, y: Cost) -> Cost:
-        return x[0] + y[0], x[1] + y[1], tuple(sorted(x[2] + y[2]))
-
-    memo: dict[tuple[str, int, int, int], Cost] = {}  # this call's sub-polygons, solved once each
-
-    def step(a: int, b: int) -> Cost:
-        """One side ``(a, b)`` of a face: a polygon edge, or a chord with the sub-polygon ``a..b`` behind it."""
-        if b - a == 1:
-            return 0, 0, ()
-        key = ("step", a, b, 0)
-        if key not in memo:
-            k, d, ch = face(a, b, max_face - 1)
-            memo[key] = k + 1, d + dist(a, b), tuple(sorted(((a, b), *ch)))
-        return memo[key]
-
-    def chain(a: int, b: int, sides: int) -> Cost:
-        """At most ``sides`` face sides from ``a`` to ``b`` (the last may be the side ``(a, b)`` itself)."""
-        key = ("chain", a, b, sides)
-        if key not in memo:
-            best = step(a, b)
-            if sides > 1:
-                for m in range(a + 1, b):
-                    best = min(best, add(step(a, m), chain(m, b, sides - 1)))
-            memo[key] = best
-        return memo[key]
-
-    def face(a: int, b: int, sides: int) -> Cost:
-        """The face on the base ``(a, b)``: 2 to ``sides`` sides from ``a`` to ``b`` through the positions
-        between them, each with what lies behind it."""
-        key = ("face", a, b, sides)
-        if key not in memo:
-            best = none
-            for m in range(a + 1, b):
-                best = min(best, add(step(a, m), chain(m, b, sides - 1)))
-            memo[key] = best
-        return memo[key]
-
-    if n <= max_face:
-        return []
-    return list(face(0, n - 1, max_face - 1)[2])
+    return list(_fewest_chords(n, max_face, every=False)[0])
 
 
 #: Every fewest-chord dissection is listed on rings of at most this many nodes (more: the rotations of one).
@@ -337,8 +289,7 @@ class TooManyDissections(ValueError):
 
 def all_dissections(n: int, max_face: int) -> list[tuple[tuple[int, int], ...]]:
     """Every set of the fewest non-crossing chords cutting an ``n``-gon into faces of at most ``max_face`` nodes
-    (as :func:`dissection`), least total ring distance first (ties: the smallest pairs). In a fewest-chord
-    dissection every sub-polygon is itself cut with the fewest chords, so only those are kept on the way.
+    (as :func:`dissection`), least total ring distance first (ties: the smallest pairs).
 
     >>> len(all_dissections(6, 4))  # the three diagonals of a hexagon
     3
@@ -350,15 +301,34 @@ def all_dissections(n: int, max_face: int) -> list[tuple[tuple[int, int], ...]]:
     TooManyDissections
         when a sub-polygon has more than :data:`MAX_ENUMERATED` of them.
     """
-    Opts = tuple[int, tuple[tuple[tuple[int, int], ...], ...]]
-    memo: dict[tuple[str, int, int, int], Opts] = {}
+    return _fewest_chords(n, max_face, every=True)
+
+
+def _fewest_chords(n: int, max_face: int, *, every: bool) -> list[tuple[tuple[int, int], ...]]:
+    """The one dynamic program of :func:`dissection` and :func:`all_dissections`: over the sub-polygons
+    ``a, a+1, .., b`` closed by a chord ``(a, b)``, the chord sets with the fewest chords. In a fewest-chord
+    dissection every sub-polygon is itself cut with the fewest chords, so only those are kept on the way: all of
+    them (``every``) or the one of least total ring distance (ties: the smallest pairs; distance adds up over the
+    parts, so the best whole is made of best parts). Returns those of the whole polygon, least distance first."""
+    if max_face < 3:
+        raise ValueError(f"a face has at least 3 nodes, got max_face = {max_face}")
+    if n <= max_face:
+        return [()]
+    Sets = tuple[tuple[tuple[int, int], ...], ...]
+    Opts = tuple[int, Sets]
+    memo: dict[tuple[str, int, int, int], Opts] = {}  # this call's sub-polygons, solved once each
     inf: Opts = (10 ** 9, ())
+
+    def cost(ch: tuple[tuple[int, int], ...]) -> tuple[int, tuple[tuple[int, int], ...]]:
+        return sum(min(j - i, n - (j - i)) for i, j in ch), ch
 
     def best(options: list[Opts]) -> Opts:
         k = min((o[0] for o in options), default=inf[0])
         if k >= inf[0]:
             return inf
         sets = tuple(dict.fromkeys(c for o in options if o[0] == k for c in o[1]))
+        if not every:
+            return k, (min(sets, key=cost),)
         if len(sets) > MAX_ENUMERATED:
             raise TooManyDissections(f"more than {MAX_ENUMERATED} dissections of one sub-polygon")
         return k, sets
@@ -371,6 +341,7 @@ def all_dissections(n: int, max_face: int) -> list[tuple[tuple[int, int], ...]]:
         return x[0] + y[0], tuple(tuple(sorted(a + b)) for a in x[1] for b in y[1])
 
     def step(a: int, b: int) -> Opts:
+        """One side ``(a, b)`` of a face: a polygon edge, or a chord with the sub-polygon ``a..b`` behind it."""
         if b - a == 1:
             return 0, ((),)
         key = ("step", a, b, 0)
@@ -380,6 +351,7 @@ def all_dissections(n: int, max_face: int) -> list[tuple[tuple[int, int], ...]]:
         return memo[key]
 
     def chain(a: int, b: int, sides: int) -> Opts:
+        """At most ``sides`` face sides from ``a`` to ``b`` (the last may be the side ``(a, b)`` itself)."""
         key = ("chain", a, b, sides)
         if key not in memo:
             opts = [step(a, b)]
@@ -389,18 +361,12 @@ def all_dissections(n: int, max_face: int) -> list[tuple[tuple[int, int], ...]]:
         return memo[key]
 
     def face(a: int, b: int, sides: int) -> Opts:
+        """The face on the base ``(a, b)``: 2 to ``sides`` sides from ``a`` to ``b`` through the positions
+        between them, each with what lies behind it."""
         key = ("face", a, b, sides)
         if key not in memo:
             memo[key] = best([join(step(a, m), chain(m, b, sides - 1)) for m in range(a + 1, b)])
         return memo[key]
-
-    if max_face < 3:
-        raise ValueError(f"a face has at least 3 nodes, got max_face = {max_face}")
-    if n <= max_face:
-        return [()]
-
-    def cost(ch: tuple[tuple[int, int], ...]) -> tuple[int, tuple[tuple[int, int], ...]]:
-        return sum(min(j - i, n - (j - i)) for i, j in ch), ch
 
     return sorted(set(face(0, n - 1, max_face - 1)[1]), key=cost)
 
