@@ -1,6 +1,6 @@
-"""The stability chart of ``stability --plot`` and the API's ``StabilityResult.plot()`` as a
-:class:`~attsync_verify.ledger.schema.HeatmapFigure` spec, drawn by the one heatmap drawer,
-:func:`~attsync_verify.report.figures.draw_heatmap`, exactly as the report's charts: spectral abscissa over delay
+"""The stability chart of ``stability --plot`` and the API's ``StabilityResult.plot()``: the report's chart spec
+(:func:`~attsync_verify.ledger.sections.stability.chart_heatmap`) drawn by the one heatmap drawer,
+:func:`~attsync_verify.report.figures.draw_heatmap`: spectral abscissa over delay
 and gain scale on true log / symlog axes, a diverging colormap centred on 0 with the boundary drawn, Theorem 1's
 line ``c = T k_P``, the computed ``c_min``, nonlinear-simulation markers, the user's gains and the delay margin."""
 
@@ -13,37 +13,26 @@ from .figures import draw_heatmap, svg_from_figure
 __all__ = ["stability_chart_spec", "stability_chart_figure", "draw_stability_chart"]
 
 
-def _series(label: str, x: list, y: list, style: str = "line") -> dict:
-    return {"label": label, "x": x, "y": y, "style": style}
-
-
 def stability_chart_spec(chart: dict, *, title: str = "", point: tuple[float, float] | None = None,
                          delay_margin: float | None = None) -> dict:
     """The heatmap spec of a chart dict of :func:`attsync_verify.analysis.stability_chart.stability_chart`
-    (``delays``, ``c_values``, ``abscissa``, ``rows``, ``markers``); ``point``: the user's own ``(T, c)``;
-    ``delay_margin``: a vertical line at ``T*``."""
-    x = [float(v) for v in chart["delays"]]
-    y = [float(v) for v in chart["c_values"]]
+    (``delays``, ``c_values``, ``abscissa``, ``rows``, ``markers``): the report's own chart
+    (:func:`~attsync_verify.ledger.sections.stability.chart_heatmap`), plus ``point``, the user's own ``(T, c)``,
+    and ``delay_margin``, a vertical line at ``T*``."""
+    from ..ledger.sections.stability import chart_heatmap
+
     rows = chart["rows"]
-    overlays = [_series("Theorem 1: c = T k_P", x, [r["theorem1_c"] for r in rows], "dashed"),
-                _series("c_min (K_D,i = c |N_i| I)", x, [r["c_min_degree_scaled"] for r in rows])]
-    for verdict in ("decays", "grows", "diverged"):
-        pts = [m for m in chart.get("markers", []) if m["verdict"] == verdict]
-        if pts:
-            agree = sum(1 for m in pts if m["agrees"])
-            overlays.append(_series(f"nonlinear run {verdict} ({agree}/{len(pts)} agree)", [m["delay"] for m in pts],
-                                    [m["c"] for m in pts], "markers"))
+    spec = chart_heatmap("stability-chart", title, chart["delays"], chart["c_values"], chart["abscissa"],
+                         [r["theorem1_c"] for r in rows], [r["c_min_degree_scaled"] for r in rows],
+                         [(m["delay"], m["c"], m["verdict"], m["agrees"]) for m in chart.get("markers", [])])
     if point is not None:
-        overlays.append(_series(f"your gains (T = {point[0]:g} s, c = {point[1]:.4g})", [point[0]], [point[1]],
-                                "markers"))
-    if delay_margin is not None and y:
-        overlays.append(_series(f"delay margin T* = {delay_margin:.4g} s", [delay_margin, delay_margin],
-                                [min(y), max(y)], "dashed"))
-    return {"id": "stability-chart", "title": title, "kind": "heatmap", "x": x, "y": y,
-            "z": [[float(v) for v in row] for row in chart["abscissa"]], "xlabel": "delay T [s]",
-            "ylabel": "gain scale c (K_D,i = c |N_i| I) [N m s/rad]",
-            "zlabel": "spectral abscissa [1/s] (blue: locally stable)", "overlays": overlays,
-            "xscale": "log", "yscale": "symlog", "cmap": "RdBu_r", "center": 0.0}
+        spec["overlays"].append({"label": f"your gains (T = {point[0]:g} s, c = {point[1]:.4g})",
+                                 "x": [point[0]], "y": [point[1]], "style": "markers"})
+    ys = [c for c in spec["y"] if c is not None]
+    if delay_margin is not None and ys:
+        spec["overlays"].append({"label": f"delay margin T* = {delay_margin:.4g} s", "x": [delay_margin, delay_margin],
+                                 "y": [min(ys), max(ys)], "style": "dashed"})
+    return spec
 
 
 def stability_chart_figure(chart: dict, *, title: str = "", point: tuple[float, float] | None = None,

@@ -32,7 +32,7 @@ ORDER = 50
 REQUIRES = ("stability_charts", "stability_markers", "stability_roots")
 READS = ("stability.theorem1_sufficient_local", "stability.kd0_destabilizes", "stability.conservatism")
 
-__all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute"]
+__all__ = ["SECTION_ID", "TITLE", "ORDER", "REQUIRES", "READS", "compute", "chart_heatmap"]
 
 #: the gains of the roots evidence (``ROOT_GAINS``): (name in the roots table, name in the convergence figure)
 GAIN_LABELS = {"sim1": ("K_D = 0 (paper-sim1)", "K_D = 0"),
@@ -48,27 +48,37 @@ def _chart_id(topo: str) -> str:
     return f"stability-chart-{topo.replace(':', '')}"
 
 
-def _heatmap(topo: str, chart: StabilityChart, markers: tuple[Marker, ...]) -> dict:
-    """True log T and symlog c axes (c = 0 keeps its row) on raw values, the abscissa on a diverging scale
-    centred on 0 (blue: locally stable) with the boundary drawn."""
-    rows = chart.rows
-    x = [_raw(T) for T in chart.delays]
+def chart_heatmap(figure_id: str, title: str, delays: Any, c_values: Any, abscissa: Any, theorem1_c: Any,
+                  c_min: Any, markers: Any) -> dict:
+    """The stability chart as a heatmap figure spec (:class:`~attsync_verify.ledger.schema.HeatmapFigure`'s
+    dict): true log T and symlog c axes (c = 0 keeps its row) on raw values, the abscissa
+    (``len(c_values)`` rows of ``len(delays)``) on a diverging scale centred on 0 (blue: locally stable) with the
+    boundary drawn, Theorem 1's line and ``c_min`` per delay, and the nonlinear ``markers``
+    (``(delay, c, verdict, agrees)`` each). The report's charts and ``stability --plot`` both draw it."""
+    x = [_raw(T) for T in delays]
     overlays = [
-        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_raw(r.theorem1_c) for r in rows], "style": "dashed"},
-        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_raw(r.c_min_degree_scaled) for r in rows],
-         "style": "line"},
+        {"label": "Theorem 1: c = T k_P", "x": x, "y": [_raw(c) for c in theorem1_c], "style": "dashed"},
+        {"label": "c_min (bisection, 1e-6)", "x": x, "y": [_raw(c) for c in c_min], "style": "line"},
     ]
+    marks = list(markers)
     for verdict in ("decays", "grows", "diverged"):
-        pts = [m for m in markers if m.verdict == verdict]
+        pts = [m for m in marks if m[2] == verdict]
         if pts:
-            overlays.append({"label": f"nonlinear run {verdict} ({sum(m.agrees for m in pts)}/{len(pts)} agree)",
-                             "x": [_raw(m.delay) for m in pts], "y": [_raw(m.c) for m in pts], "style": "markers"})
-    return {"id": _chart_id(topo), "title": f"Stability chart, {topo}", "kind": "heatmap", "x": x,
-            "y": [_raw(c) for c in chart.c_values],
-            "z": [[round_sig(v, 7) for v in row] for row in chart.abscissa.tolist()], "xlabel": "delay T [s]",
+            overlays.append({"label": f"nonlinear run {verdict} ({sum(bool(m[3]) for m in pts)}/{len(pts)} agree)",
+                             "x": [_raw(m[0]) for m in pts], "y": [_raw(m[1]) for m in pts], "style": "markers"})
+    return {"id": figure_id, "title": title, "kind": "heatmap", "x": x,
+            "y": [_raw(c) for c in c_values],
+            "z": [[round_sig(v, 7) for v in row] for row in abscissa], "xlabel": "delay T [s]",
             "ylabel": "gain scale c (K_D,i = c |N_i| I) [N m s/rad]",
             "zlabel": "spectral abscissa [1/s] (blue: locally stable)", "overlays": overlays,
             "xscale": "log", "yscale": "symlog", "cmap": "RdBu_r", "center": 0.0}
+
+
+def _heatmap(topo: str, chart: StabilityChart, markers: tuple[Marker, ...]) -> dict:
+    return chart_heatmap(_chart_id(topo), f"Stability chart, {topo}", chart.delays, chart.c_values,
+                         chart.abscissa.tolist(), [r.theorem1_c for r in chart.rows],
+                         [r.c_min_degree_scaled for r in chart.rows],
+                         [(m.delay, m.c, m.verdict, m.agrees) for m in markers])
 
 
 def _ratio_rows(topo: str, chart: StabilityChart) -> list[list]:
