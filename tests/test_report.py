@@ -931,3 +931,41 @@ def test_heatmap_true_log_axes_and_a_norm_centred_on_zero():
     plain = draw_heatmap({k: v for k, v in spec.items() if k not in ("xscale", "yscale", "cmap", "center")}).axes[0]
     assert plain.get_xscale() == "linear" and plain.collections[0].cmap.name == "viridis"
     assert not any(type(c).__name__ == "QuadContourSet" for c in plain.collections)
+
+
+def test_log_axis_tick_labels_are_plain_text_with_matplotlibs_choice_of_ticks():
+    """Log and symlog tick labels are written as text (``10⁻²``), not mathtext, on the same ticks matplotlib
+    labels: the labels of a page figure equal matplotlib's own labels passed through plain_log_label, and the
+    SVG holds no mathtext. Mutant: a formatter that labels every tick (minor ones too) fails the comparison."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    from attsync_verify.report import figures as F
+
+    def labels(fig):
+        fig.canvas.draw()
+        return [[t.get_text() for t in ax.get_yticklabels(which="both")] for ax in fig.axes]
+
+    spec = {"kind": "lines", "id": "log", "title": "", "xlabel": "t", "caption": "",
+            "panels": [{"ylabel": "a", "yscale": "log", "series": [
+                {"label": "e", "x": [0.0, 1.0, 2.0, 3.0], "y": [1e-6, 3e-4, 2e-2, 0.5]}]},
+                {"ylabel": "b", "yscale": "symlog", "series": [
+                    {"label": "d", "x": [0.0, 1.0, 2.0, 3.0], "y": [-10.0, -1e-3, 1e-2, 100.0]}]}]}
+    typed = F._typed(spec)
+    want = [[F.plain_log_label(s) for s in ax] for ax in labels(F.draw_lines(typed))]
+    assert any("$" in s for ax in labels(F.draw_lines(typed)) for s in ax), "matplotlib's own labels are mathtext"
+    fig = F.draw_lines(typed)
+    F._plain_log_labels(fig)
+    got = labels(fig)
+    assert got == want and any(s for ax in got for s in ax)
+    assert "10⁻²" in sum(got, []) and "−10¹" in sum(got, [])
+    svg = F.svg_from_figure(F.draw_lines(typed), salt="t", tight=False)
+    assert "mathdefault" not in svg and "10⁻²" in svg
+
+    class EveryTick(LogFormatterSciNotation):  # the mutant: minor ticks labelled as well
+        def __call__(self, x, pos=None):
+            return F.plain_log_label(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(1e9, 1e9))(x, pos))
+
+    bad = F.draw_lines(typed)
+    for ax in bad.axes:
+        ax.yaxis.set_minor_formatter(EveryTick())
+    assert labels(bad) != want

@@ -51,12 +51,57 @@ def page_figure(panels: int, *, panel_height: float, right: float = 0.3,
     return fig, axes
 
 
+_SUPERSCRIPT = str.maketrans("0123456789-", "\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079\u207b")
+_LOG_LABEL = re.compile(r"^\$\\mathdefault\{(-?)(?:(\d+)\\times)?(\d+)(?:\^\{(-?\d+)\})?\}\$$")
+
+
+def plain_log_label(label: str) -> str:
+    r"""A log axis' tick label written as plain text, ``10⁻²`` and ``6×10⁻³`` and ``−10¹``, instead of
+    matplotlib's mathtext ``$\mathdefault{10^{-2}}$`` (the same glyphs; parsing mathtext was a third of
+    the time of drawing a report's figures). A label outside that form is returned unchanged.
+
+    Examples
+    --------
+    >>> plain_log_label(r"$\mathdefault{6\times10^{-3}}$"), plain_log_label(r"$\mathdefault{-10^{2}}$")
+    ('6×10⁻³', '−10²')
+    >>> plain_log_label(r"$\mathdefault{0}$"), plain_log_label("1e-5")
+    ('0', '1e-5')
+    """
+    m = _LOG_LABEL.match(label)
+    if m is None:
+        return label
+    sign, coeff, base, exp = m.groups()
+    text = (f"{coeff}\u00d7" if coeff else "") + base + (exp.translate(_SUPERSCRIPT) if exp is not None else "")
+    return ("\u2212" if sign else "") + text
+
+
+def _plain_log_labels(fig: Figure) -> None:
+    """Give every log and symlog axis of ``fig`` tick labels as plain text (:func:`plain_log_label`),
+    keeping each formatter's settings (which ticks are labelled)."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x: float, pos: int | None = None) -> str:
+            return plain_log_label(super().__call__(x, pos))
+
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            for get, put in ((axis.get_major_formatter, axis.set_major_formatter),
+                             (axis.get_minor_formatter, axis.set_minor_formatter)):
+                f = get()
+                if type(f) is LogFormatterSciNotation:
+                    plain = PlainLogFormatter.__new__(PlainLogFormatter)
+                    plain.__dict__.update(vars(f))  # the same base, thresholds and linthresh
+                    put(plain)
+
+
 def svg_from_figure(fig: Figure, *, salt: str = "attsync-verify", tight: bool = True) -> str:
     """The figure as an inline ``<svg>`` string, deterministic: no date in the metadata, text kept
     as text (``svg.fonttype = none``), element ids hashed from ``salt`` (give each figure of a page
     its own salt so ids stay unique)."""
     import matplotlib
 
+    _plain_log_labels(fig)
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "none"}):
         fig.savefig(buf, format="svg", bbox_inches="tight" if tight else None, metadata={"Date": None})
@@ -347,6 +392,7 @@ def figure_pdf(spec: LinesFigure | HeatmapFigure | dict[str, Any]) -> bytes:
     typed = _typed(spec)
     fig = draw_lines(cast("LinesFigure", typed)) if typed.kind == "lines" else \
         draw_heatmap(cast("HeatmapFigure", typed))
+    _plain_log_labels(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format="pdf", metadata={"CreationDate": None, "ModDate": None})
     return buf.getvalue()
