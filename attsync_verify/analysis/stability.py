@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
@@ -82,7 +83,8 @@ def cheb(N: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return x, Dm
 
 
-def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray:
+def generator_matrix(block: QuasiPolynomial, N: int, *,
+                     nodes: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None) -> NDArray:
     """The collocation matrix of the infinitesimal generator on ``[-T, 0]`` (size ``2m (N+1)``).
 
     Nodes ``theta_k = T (x_k - 1) / 2`` (``theta_0 = 0``, ``theta_N = -T``); rows ``k >= 1``
@@ -90,23 +92,26 @@ def generator_matrix(block: QuasiPolynomial, N: int) -> NDArray:
     ``phi'(0) = A0 phi(0) + A1 phi(-T)`` (Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 2005).
     Several delays (per-link): ``T`` is the largest, and each other delay's term
     ``A_k phi(-tau_k)`` reads the collocation polynomial at ``-tau_k`` (barycentric interpolation
-    through the nodes, :func:`cheb_interpolation_row`).
+    through the nodes, :func:`cheb_interpolation_row`). ``nodes``: ``cheb(N)``, when the caller has it
+    (:func:`rightmost_roots` builds it once for all its blocks).
     """
     A0, A1 = block.first_order
     extra = block.extra_first_order
     d = A0.shape[0]
-    _, Dx = cheb(N)
+    xs, Dx = cheb(N) if nodes is None else nodes
     Dt = (2.0 / block.delay) * Dx
-    G = np.kron(Dt, np.eye(d)).astype(np.result_type(A0, A1, *(A for _, A in extra)))
+    G = np.zeros(((N + 1) * d, (N + 1) * d), dtype=np.result_type(A0, A1, *(A for _, A in extra)))
+    for i in range(d):  # kron(Dt, I_d): Dt on every d-th row and column
+        G[i::d, i::d] = Dt
     G[:d, :] = 0.0
     G[:d, :d] = A0
     G[:d, N * d:] += A1
     for tau, Ak in extra:
-        G[:d, :] += np.kron(cheb_interpolation_row(N, 1.0 - 2.0 * tau / block.delay)[None, :], Ak)
+        G[:d, :] += np.kron(cheb_interpolation_row(N, 1.0 - 2.0 * tau / block.delay, xs=xs)[None, :], Ak)
     return G
 
 
-def cheb_interpolation_row(N: int, x: float) -> NDArray[np.float64]:
+def cheb_interpolation_row(N: int, x: float, *, xs: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """The values ``l_k(x)`` of the Lagrange basis on the Chebyshev points of :func:`cheb` (barycentric
     formula, weights ``(-1)^k``, halved at both ends), so that ``p(x) = sum_k l_k(x) p(x_k)``.
 
@@ -117,7 +122,7 @@ def cheb_interpolation_row(N: int, x: float) -> NDArray[np.float64]:
     >>> round(float(row @ xs ** 3), 12), round(float(row.sum()), 12)
     (0.027, 1.0)
     """
-    xs, _ = cheb(N)
+    xs = cheb(N)[0] if xs is None else xs
     hit = np.flatnonzero(xs == x)
     if hit.size:
         out = np.zeros(N + 1)
@@ -143,8 +148,19 @@ def single_threaded_blas() -> Iterator[None]:
     ...     float(np.linalg.eigvals(np.diag([1.0, 2.0])).sum())
     3.0
     """
-    with _blas_controller().limit(limits=1, user_api="blas"):
-        yield
+    depth = getattr(_nesting, "depth", 0)
+    _nesting.depth = depth + 1
+    try:
+        if depth:  # nested (collocation_eigenvalues inside rightmost_roots): the limit is already in force
+            yield
+        else:
+            with _blas_controller().limit(limits=1, user_api="blas"):
+                yield
+    finally:
+        _nesting.depth = depth
+
+
+_nesting = threading.local()  # how deep this thread is inside single_threaded_blas (entering costs 65 us)
 
 
 @functools.lru_cache(maxsize=1)
@@ -157,10 +173,11 @@ def _blas_controller():
     return ThreadpoolController()
 
 
-def collocation_eigenvalues(block: QuasiPolynomial, N: int) -> ComplexArray:
+def collocation_eigenvalues(block: QuasiPolynomial, N: int, *,
+                            nodes: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None) -> ComplexArray:
     """Eigenvalues of :func:`generator_matrix` (approximate characteristic roots), by real part."""
-    G = generator_matrix(block, N)
-    with single_threaded_blas():
+    G = generator_matrix(block, N, nodes=nodes)
+    with single_threaded_blas():  # nested in rightmost_roots' own: then it costs a counter
         ev = sla.eigvals(G, check_finite=False, overwrite_a=True)
     return ev[np.argsort(-ev.real, kind="stable")]
 
@@ -307,12 +324,19 @@ def rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None
     >>> round(rs.abscissa, 9), rs.zero_roots["count"]
     (0.099722029, 3)
     """
+    with single_threaded_blas():
+        return _rightmost_roots(system, order=order, count=count, split=split, zero_tol=zero_tol)
+
+
+def _rightmost_roots(system: System | list[QuasiPolynomial], *, order: int | None, count: int, split: bool,
+                     zero_tol: float) -> RootSet:
     blocks = characteristic_blocks(system, split=split) if isinstance(system, System) else list(system)
     N = default_order(blocks[0].delay) if order is None else int(order)
+    nodes = cheb(N)
     cand = []
     zero_count = 0
     for b in blocks:
-        ev = collocation_eigenvalues(b, N)
+        ev = collocation_eigenvalues(b, N, nodes=nodes)
         scale = max(1.0, np.abs(b.first_order[0]).max() + np.abs(b.first_order[1]).max()
                     + sum(np.abs(A).max() for _, A in b.extra_first_order))
         is_zero = np.abs(ev) < zero_tol * scale
