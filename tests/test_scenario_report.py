@@ -8,8 +8,6 @@ wrong variant."""
 from __future__ import annotations
 
 import json
-import tracemalloc
-from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -26,11 +24,9 @@ from attsync_verify.ledger.evidence.cyclic import wilson as wilson_interval
 from attsync_verify.ledger.evidence.scenario import ScenarioInput, scenario_registry, work_estimate
 from attsync_verify.ledger.evidence.scenario_runs import draw_starts
 from attsync_verify.ledger.sections import section_modules
-from attsync_verify.report import assemble
 from attsync_verify.report.config import resolve_config
 from attsync_verify.report.render import load_report
 from attsync_verify.sim.scenario import VerifySpec, load_scenario_file
-from attsync_verify.sim.simulate import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "ring7.toml"
@@ -53,70 +49,25 @@ t_end = 40
 pytestmark = pytest.mark.xdist_group("scenario")   # one worker builds each module fixture once
 
 
-#: The example with a smaller [verify] table: its own delay T = 2 as the chart's one column instead of six delays,
-#: and the first 4 of its 16 random starts (seed 0: starts 1-3 synchronize, start 4 settles at twisted:1, as starts
-#: 12 and 16 do in the full table), so every kind of outcome the report shows is still there. Everything else is
-#: the example's.
-RING7 = EXAMPLE.read_text().split("[verify]")[0] + "[verify]\ndelays = [2]\nstarts = 4\n"
-STARTS = 4
+STARTS = 4   # the small ring7's random starts (tests/conftest.py: ring7_small)
 
 
 @pytest.fixture(scope="module")
-def ring7_file(tmp_path_factory):
-    f = tmp_path_factory.mktemp("ring7-file") / "ring7.toml"
-    f.write_text(RING7)
-    return f
+def ring7_file(ring7_small):
+    return ring7_small.file
 
 
 @pytest.fixture(scope="module")
-def ring7_evidence(ring7_file):
-    """Every kind of the example's evidence at the quick level (the report command's input and budget), computed
-    once; the runs under tracemalloc, for :func:`test_work_estimate_bounds_the_measured_peak`."""
-    sc, spec = load_scenario_file(ring7_file)
-    inp = ScenarioInput.build(sc, spec.at_level("quick"), path=str(ring7_file), text=ring7_file.read_text())
-    budget = resolve_config(level="quick", seed=0, jobs=1).budget()
-    reg = scenario_registry(inp)
-    ev = gather(["scenario_conditions"], budget, reg)
-    # the compiled loop first, untraced: on a fresh clone its JIT compile (about 200 MB traced) happens in the
-    # first run and is not what the estimate bounds, the runs' own arrays
-    B = 2
-    simulate([sc.system] * B, np.stack([sc.R0] * B), np.stack([sc.w0] * B), history=[sc.history] * B, dt=sc.dt,
-             t_end=4 * sc.dt, sample_dt=sc.dt)
-    tracemalloc.start()
-    try:
-        ev = gather(["scenario_runs"], budget, reg, have=ev)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-    return inp, budget, gather(sorted(reg), budget, reg, have=ev), peak
-
-
-@contextmanager
-def _handed(ev: dict):
-    """Report builds (``report --scenario`` and :func:`attsync_verify.verify`) handed the evidence ``ev``
-    (``build_report(..., evidence=)``): they run the claims, the section and the page on it instead of computing
-    it again. Only for the input ``ev`` was computed for: the build's own ``scenario_input`` must equal it."""
-    build = assemble.build_report
-    mine = ev["scenario_input"]
-
-    def build_report(config, **kw):
-        theirs = kw["registry"]["scenario_input"].compute(config.budget(), lambda _f: None)
-        assert (theirs.spec, theirs.path, theirs.text) == (mine.spec, mine.path, mine.text)
-        assert dumps(theirs.scenario.describe()) == dumps(mine.scenario.describe())
-        assert np.array_equal(theirs.scenario.R0, mine.scenario.R0)
-        assert np.array_equal(theirs.scenario.w0, mine.scenario.w0)
-        return build(config, evidence=ev, **kw)
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(assemble, "build_report", build_report)
-        yield
+def ring7_evidence(ring7_small):
+    """The session's small-ring7 evidence (tests/conftest.py): (input, budget, evidence, traced peak)."""
+    return ring7_small.input, ring7_small.budget, ring7_small.evidence, ring7_small.peak
 
 
 @pytest.fixture(scope="module")
-def ring7_report(ring7_file, ring7_evidence, tmp_path_factory):
-    """``attsync-verify report --scenario ring7.toml --quick``, on the module's evidence."""
+def ring7_report(ring7_file, ring7_evidence, tmp_path_factory, hand_over):
+    """``attsync-verify report --scenario ring7.toml --quick``, on the session's evidence."""
     out = tmp_path_factory.mktemp("ring7")
-    with _handed(ring7_evidence[2]):
+    with hand_over(ring7_evidence[2]):
         rc = main(["report", "--scenario", str(ring7_file), "--quick", "--out", str(out)])
     return rc, out, load_report(out / "report.json")
 
@@ -243,7 +194,7 @@ def test_the_page_has_the_report_schema_and_reads_as_a_scenario_report(ring7_rep
     assert {t["title"].split(":")[0] for t in content["tables"]} >= {
         "A-priori certificates of the initial condition", "Twisted states R_i = exp(2 pi q i / n S(e_z)), w = 0",
         f"Basin estimate per final state of the {STARTS} random starts (Wilson 95% intervals)"}
-    assert doc["reproducibility"]["scenario_file"]["text"] == RING7
+    assert doc["reproducibility"]["scenario_file"]["text"] == ring7_file.read_text()
     assert f"attsync-verify report --quick --scenario {ring7_file} --out {out}" in doc["reproducibility"]["commands"]
     page = (out / "index.html").read_text()
     assert "<h3>Recommendation</h3>" in page and "Not available" not in page and "not available" not in page
@@ -307,7 +258,7 @@ def test_the_paper_report_never_lists_the_scenario_section():
     assert [m.SECTION_ID for m in section_modules("scenario")] == ["scenario"]
 
 
-def test_quick_and_default_verdicts_agree():
+def test_quick_and_default_verdicts_agree(hand_over):
     """The scenario's evidence reads only the budget's seed (never its level or samples: watched here while it is
     computed), so it is computed once; the report is then built at quick and at default from it, and what
     depends on the level (the [verify] starts, the checks, the section) must agree."""
@@ -331,7 +282,7 @@ def test_quick_and_default_verdicts_agree():
     reg = scenario_registry(inp)
     ev = gather(sorted(reg), budget, reg)
     assert {x for x in read if not x.startswith("__")} <= {"seed", "rng"}, read
-    with _handed(ev):
+    with hand_over(ev):
         q, d = av.verify(data, level="quick"), av.verify(data, level="default")
     assert (q.document["header"]["level"], d.document["header"]["level"]) == ("quick", "default")
     assert q.verdicts == d.verdicts
@@ -429,7 +380,6 @@ def test_a_valid_verify_table_leaves_simulate_unchanged(tmp_path):
 # ----------------------------------------------------------------------------- the parts
 
 def test_starts_are_seeded_per_index_and_respect_the_cone():
-    import numpy as np
 
     from attsync_verify.analysis.theorem2 import pair_margins
 
@@ -646,7 +596,6 @@ def _near_threshold_scenario():
     """ring7 at rest with every attitude about e_z: bodies 0 and 3 at 95 deg (Theorem 2's assumption broken
     at t = 0), the rest spread evenly along both arcs, so W(0) = k_P U is just above the level-set threshold
     k_P U_A and below twice it."""
-    import numpy as np
 
     p = np.radians([0.0, 95 / 3, 190 / 3, 95.0, 71.25, 47.5, 23.75])
     data = _ring7_data(rotation_vectors=[[0.0, 0.0, float(x)] for x in p], history="rest")
@@ -745,7 +694,6 @@ def test_a_cycle_in_another_labelling_has_the_rings_twisted_states():
 def test_an_equilibrium_that_is_not_twisted_is_classified_and_linearized():
     """On a tree the antipodal state (the middle body turned by 180 deg) is an equilibrium: a settled run near
     it is polished onto it, classified by its edge angles and linearized unsplit (a saddle: unstable)."""
-    import numpy as np
 
     from attsync_verify.core import so3
     from attsync_verify.ledger.evidence.scenario_equilibria import SettledRun, equilibrium_classes, reached_equilibria
@@ -801,7 +749,6 @@ def test_twisted_rows_and_the_replay_of_a_twisted_case():
 
 
 def test_a_run_near_a_twisted_state_is_classified_as_it():
-    import numpy as np
 
     from attsync_verify.analysis.equilibria import twisted_state
     from attsync_verify.core import so3

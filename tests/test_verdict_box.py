@@ -124,32 +124,24 @@ def test_a_verdict_item_refuses_an_unknown_tone_and_the_box_round_trips():
     assert "[FAIL] Synchronizes: t" in verdict_lines(box)
 
 
-#: ring7's system as shipped, with a smaller [verify] table: the chart at ring7's own delay only, and the first
+#: ring7's system as shipped, with a smaller [verify] table (tests/conftest.py: ring7_small, whose evidence this
+#: module shares with tests/test_scenario_report.py): the chart at ring7's own delay only, and the first
 #: RING7_STARTS random starts (start 4 is the first that ends at twisted q = 1). The verdicts, margins and the link
-#: trials read below are of the system; the shipped file end to end is tests/test_scenario_report.py's.
+#: trials read below are of the system; the shipped file runs end to end in tests/test_tutorial.py.
 RING7_STARTS = 4
 
 
-def _small_ring7() -> str:
-    text = EXAMPLE.read_text(encoding="utf-8")
-    for old, new in (("delays = [0.1, 0.25, 0.5, 1, 2, 4]", "delays = [2]"),
-                     ("starts = 16 ", f"starts = {RING7_STARTS} ")):
-        assert text.count(old) == 1, f"examples/ring7.toml changed: no {old!r}"
-        text = text.replace(old, new)
-    return text
-
-
 @pytest.fixture(scope="module")
-def ring7_gated(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ring7-gate")
+def ring7_gated(tmp_path_factory, ring7_small, hand_over):
+    """``report --scenario ring7.toml --quick --require synchronized,locally-stable`` on the session's evidence."""
     import contextlib
     import io
 
-    f = out.parent / "ring7.toml"
-    f.write_text(_small_ring7(), encoding="utf-8")
+    assert ring7_small.input.spec.starts == RING7_STARTS
+    out = tmp_path_factory.mktemp("ring7-gate")
     buf = io.StringIO()
-    with contextlib.redirect_stdout(buf):
-        rc = main(["report", "--scenario", str(f), "--quick", "--out", str(out),
+    with contextlib.redirect_stdout(buf), hand_over(ring7_small.evidence):
+        rc = main(["report", "--scenario", str(ring7_small.file), "--quick", "--out", str(out),
                    "--require", "synchronized,locally-stable"])
     return rc, buf.getvalue(), out
 
