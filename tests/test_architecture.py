@@ -8,6 +8,7 @@ too: a lazy import is still a dependency), resolved to a module of the package, 
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -31,9 +32,15 @@ def _modules() -> dict[str, Path]:
 
 
 MODULES = _modules()
-#: every module's text and syntax tree, read and parsed once for the whole module (each test walks these)
+#: every module's text, read once for the whole module
 SOURCES = {m: p.read_text() for m, p in MODULES.items()}
-TREES = {m: ast.parse(text) for m, text in SOURCES.items()}
+
+
+@functools.cache
+def trees() -> dict[str, ast.Module]:
+    """Every module's syntax tree, parsed once, when a test first walks them (not at import: collection runs on
+    every xdist worker, and parsing 142 modules and walking them for imports and memos took about 4 s there)."""
+    return {m: ast.parse(text) for m, text in SOURCES.items()}
 
 
 def layer_of(mod: str) -> str:
@@ -57,7 +64,7 @@ def _resolve(mod: str, is_pkg: bool, node: ast.ImportFrom) -> str:
 
 def imports_of(mod: str) -> list[tuple[str, str, int]]:
     """(imported module, imported name or '', line) for every import of ``mod`` into the package."""
-    tree = TREES[mod]
+    tree = trees()[mod]
     is_pkg = MODULES[mod].name == "__init__.py"
     out = []
     for node in ast.walk(tree):
@@ -78,7 +85,10 @@ def imports_of(mod: str) -> list[tuple[str, str, int]]:
     return out
 
 
-GRAPH = {m: imports_of(m) for m in MODULES}
+@functools.cache
+def graph() -> dict[str, list[tuple[str, str, int]]]:
+    """Every module's imports into the package (:func:`imports_of`), found once."""
+    return {m: imports_of(m) for m in MODULES}
 
 
 def test_every_module_is_in_a_layer():
@@ -89,7 +99,7 @@ def test_every_module_is_in_a_layer():
 
 def test_imports_point_left_along_the_pipeline():
     bad = []
-    for mod, deps in GRAPH.items():
+    for mod, deps in graph().items():
         lm = LAYERS.index(layer_of(mod))
         for dep, _name, line in deps:
             ld = LAYERS.index(layer_of(dep))
@@ -99,7 +109,7 @@ def test_imports_point_left_along_the_pipeline():
 
 
 def _cycles() -> list[list[str]]:
-    edges = {m: sorted({d for d, _, _ in deps if d in MODULES and d != m}) for m, deps in GRAPH.items()}
+    edges = {m: sorted({d for d, _, _ in deps if d in MODULES and d != m}) for m, deps in graph().items()}
     # a package __init__ that re-exports its submodules is not a cycle with them: edges from a
     # submodule to its own parent package would be, so they are kept
     index, low, stack, on, out = {}, {}, [], set(), []
@@ -140,8 +150,8 @@ def test_no_import_cycles():
 def test_the_cycle_finder_finds_a_cycle(monkeypatch):
     """Mutant: a back edge from core.so3 to core.metrics (which imports so3) must show up as a cycle."""
     a, b = f"{PKG}.core.so3", f"{PKG}.core.metrics"
-    assert any(d == a for d, _, _ in GRAPH[b])
-    monkeypatch.setitem(GRAPH, a, GRAPH[a] + [(b, "", 0)])
+    assert any(d == a for d, _, _ in graph()[b])
+    monkeypatch.setitem(graph(), a, graph()[a] + [(b, "", 0)])
     assert [a, b] in [sorted(c) for c in _cycles()] or any({a, b} <= set(c) for c in _cycles())
 
 
@@ -151,7 +161,7 @@ def _private(name: str) -> bool:
 
 def test_no_private_name_is_imported_from_another_module():
     bad = []
-    for mod, deps in GRAPH.items():
+    for mod, deps in graph().items():
         for dep, name, line in deps:
             if name and _private(name) and dep != mod:
                 bad.append(f"{mod}:{line} imports {name} from {dep}")
@@ -165,7 +175,7 @@ def test_no_private_name_is_imported_from_another_module():
 @pytest.mark.parametrize("layer", ["core", "sim", "analysis"])
 def test_lower_layers_do_not_import_plotting_or_hypothesis(layer):
     offenders = []
-    for mod, tree in TREES.items():
+    for mod, tree in trees().items():
         if layer_of(mod) != layer:
             continue
         for node in ast.walk(tree):
@@ -229,13 +239,15 @@ def _memo_offenders(uses: dict[str, list[tuple[str, int]]]) -> tuple[list[str], 
     return bad, allowed
 
 
-#: the memos of every module, found once (memo_uses reads one module at a time, so a mutant of one module
-#: needs only that module found again)
-USES = {m: memo_uses(tree) for m, tree in TREES.items()}
+@functools.cache
+def uses() -> dict[str, list[tuple[str, int]]]:
+    """The memos of every module, found once (memo_uses reads one module at a time, so a mutant of one module
+    needs only that module found again)."""
+    return {m: memo_uses(tree) for m, tree in trees().items()}
 
 
 def test_no_module_level_cache():
-    bad, allowed = _memo_offenders(USES)
+    bad, allowed = _memo_offenders(uses())
     assert bad == []
     assert allowed == MEMO_ALLOWED   # a stale entry of the allow-list would let a new memo of that name in
 
@@ -251,5 +263,5 @@ def test_no_module_level_cache():
 def test_the_cache_finder_finds_a_module_cache(added):
     """Mutant: the symbolic package memoizing a proof again (in any spelling) must show up."""
     mod = f"{PKG}.analysis.symbolic"
-    bad, _ = _memo_offenders({**USES, mod: memo_uses(ast.parse(SOURCES[mod] + "\n\n" + added))})
+    bad, _ = _memo_offenders({**uses(), mod: memo_uses(ast.parse(SOURCES[mod] + "\n\n" + added))})
     assert len(bad) == 1 and bad[0].startswith(f"{mod}:"), bad
