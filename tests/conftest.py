@@ -21,29 +21,7 @@ def pytest_addoption(parser):
     parser.addoption("--thorough", action="store_true", default=False, help="run tests marked thorough")
 
 
-#: xdist's work units (an xdist_group, else a module) that take longest, longest first (seconds of one worker,
-#: measured on this machine at the quick level): they are handed out first, so the last unit a worker picks up
-#: is a short one and neither worker idles at the end (xdist's own reorder sorts units by their number of
-#: tests, which put the 3-test, 27 s tutorial last). A scheduling hint only: every test runs either way.
-HEAVY_FIRST = ("quick",                          # 95 s: the session's quick evidence and report
-               "scenario",                       # 31 s: ring7 reports (test_scenario_report, test_verdict_box)
-               "tests/test_tutorial.py",         # 27 s: the notebook in a kernel
-               "scenario-targets",               # 21 s: the paper tree's targets and margins
-               "tests/test_browser.py",          # 17 s: Chromium
-               "tests/test_per_link_stability.py", "tests/test_seeds.py", "per-link", "tests/test_search.py",
-               "tests/test_orphans.py")
-
-
-def _work_unit(item) -> str:
-    mark = item.get_closest_marker("xdist_group")
-    if mark is not None:
-        return str(mark.args[0] if mark.args else mark.kwargs.get("name"))
-    return item.nodeid.split("::")[0]
-
-
 def pytest_collection_modifyitems(config, items):
-    rank = {unit: k for k, unit in enumerate(HEAVY_FIRST)}
-    items.sort(key=lambda item: rank.get(_work_unit(item), len(rank)))  # stable: the rest keep their order
     if config.getoption("--thorough") or os.environ.get("ATTSYNC_THOROUGH") == "1":
         return
     skip = pytest.mark.skip(reason="thorough-only (use --thorough or ATTSYNC_THOROUGH=1)")
