@@ -55,7 +55,8 @@ from ...sim.simulate import simulate
 from .cyclic import wilson
 from .scenario_equilibria import as_json
 
-__all__ = ["SPAN", "GRID", "MAX_LINKS", "MAX_DISSECTIONS", "MAX_SCREENED", "TARGET_GRID", "TARGET_DELAYS",
+__all__ = ["SPAN", "GRID", "MAX_LINKS", "MAX_DISSECTIONS", "MAX_SCREENED", "EQUILIBRIUM_RESIDUAL", "TARGET_GRID",
+           "TARGET_DELAYS",
            "GainRange", "LinkTrial", "FaceLimit", "KDTarget", "sensitivity", "candidate_links", "twisted_residual",
            "face_limit", "dissection", "all_dissections", "dissections", "MAX_DISSECTION_RING",
            "MAX_ENUMERATED_RING", "MAX_ENUMERATED", "TooManyDissections", "link_recommendation", "kd_for_target"]
@@ -68,6 +69,8 @@ MAX_LINKS = 3
 #: At most this many dissections are tried (rerun) on a cycle graph, of the first MAX_SCREENED screened.
 MAX_DISSECTIONS = 3
 MAX_SCREENED = 2000
+#: An old twisted state whose residual of (24) on the new graph is at most this is still an equilibrium there.
+EQUILIBRIUM_RESIDUAL = 1e-6
 #: K_D scales scanned for a target (geometric, after c = 0), and delays checked per scale for a delay margin.
 TARGET_GRID = 16
 TARGET_DELAYS = 12
@@ -191,10 +194,11 @@ class LinkTrial:
     """One trial: the ``links`` added to the user's graph (1-based pairs), how they were chosen (``method``:
     ``"dissection"``, one of :func:`dissections`, or ``"greedy"``, one more link added to the best set so far),
     whether synchronization stays locally stable (its abscissa), the residual of (24) on the new graph at each old
-    twisted state (``q`` -> residual; none is an equilibrium when all are above 1e-6), and the starts rerun at
-    ``t_end``: how many synchronized, with the Wilson 95% interval (the initial condition apart), ``extended``
-    how many runs ended unsettled and were run again to ``2 t_end`` (counted by that second run), and ``works``
-    when all hold."""
+    twisted state (``q`` -> residual; none is an equilibrium when all are above :data:`EQUILIBRIUM_RESIDUAL`;
+    ``still_equilibria``: ``(q, verdict, abscissa)`` of those that are, judged by their linearization on the new
+    graph), and the starts rerun at ``t_end``: how many synchronized, with the Wilson 95% interval (the initial
+    condition apart), ``extended`` how many runs ended unsettled and were run again to ``2 t_end`` (counted by
+    that second run), and ``works`` when all hold."""
 
     links: tuple[tuple[int, int], ...]
     abscissa: float
@@ -390,9 +394,14 @@ def dissections(order: list[int], max_face: int) -> list[list[tuple[int, int]]]:
     return [sorted((min(order[i], order[j]), max(order[i], order[j])) for i, j in ch) for ch in sets if ch]
 
 
-def _with_links(system: System, links: list[tuple[int, int]], shape: str, c: float) -> System:
+def _links_network(system: System, links: list[tuple[int, int]]) -> Network:
+    """``system``'s graph with the ``links`` (0-based pairs) added."""
     edges = [tuple(e) for e in system.network.edge_labels()] + [(i + 1, j + 1) for i, j in links]
-    net = network_from(edges, n=system.n)
+    return network_from(edges, n=system.n)
+
+
+def _with_links(system: System, links: list[tuple[int, int]], shape: str, c: float) -> System:
+    net = _links_network(system, links)
     deg = net.degrees.astype(float)
     K_D = (c * deg)[:, None, None] * np.eye(3) if shape == "degree" else system.gains.K_D
     g = system.gains
@@ -439,7 +448,7 @@ def link_recommendation(system: System, R0: np.ndarray, w0: np.ndarray, *, histo
         res = tuple((q, twisted_residual(s.network, R)) for q, R in sorted(twisted.items()))
         still = []
         for q, r in res:
-            if r <= 1e-6:
+            if r <= EQUILIBRIUM_RESIDUAL:
                 out = equilibrium_spectrum(s, twisted[q], count=6, tol=1e-6)
                 still.append((q, str(out["verdict"]), float(out["spectral_abscissa"])))
         sync, extended = _rerun(s, R0, w0, history=history, dt=dt, t_end=t_end)
@@ -457,8 +466,8 @@ def link_recommendation(system: System, R0: np.ndarray, w0: np.ndarray, *, histo
         faces.max_face is not None else []
     if twisted:  # those that leave no old twisted state an equilibrium first (a symmetric set can keep one)
         def keeps(links: list[tuple[int, int]]) -> bool:
-            net = _with_links(system, links, shape, c).network
-            return any(twisted_residual(net, R) <= 1e-6 for R in twisted.values())
+            net = _links_network(system, links)
+            return any(twisted_residual(net, R) <= EQUILIBRIUM_RESIDUAL for R in twisted.values())
 
         kept_eq = [keeps(ch) for ch in cuts]
         cuts = [ch for ch, k in zip(cuts, kept_eq, strict=True) if not k] + \
@@ -474,13 +483,13 @@ def link_recommendation(system: System, R0: np.ndarray, w0: np.ndarray, *, histo
     best = -1
     tried: set[tuple[int, int]] = set()
     for k in range(MAX_LINKS):
-        cands = [p for p in candidate_links(_with_links(system, kept, shape, c).network, order) if p not in tried]
+        cands = [p for p in candidate_links(_links_network(system, kept), order) if p not in tried]
         if not cands:
             break
         if twisted:  # the link that breaks the twisted states most first: the largest least residual of (24)
 
             def breaks(link: tuple[int, int], kept: list[tuple[int, int]] = kept) -> float:
-                net = _with_links(system, [*kept, link], shape, c).network
+                net = _links_network(system, [*kept, link])
                 return min(twisted_residual(net, R) for R in twisted.values())
 
             cands = sorted(cands, key=lambda p: -round(breaks(p), 9))
