@@ -536,3 +536,24 @@ def test_docs_list_every_key_of_a_scenario_reports_values(ring7_gated):
     documented = {k for row in table.splitlines() if row.startswith("| `")
                   for k in re.findall(r"`([a-z_0-9]+)`", row.split("|")[1])}
     assert documented == set(sec["content"]["values"])
+
+
+def test_the_change_item_names_old_twisted_states_that_stay_unstable_equilibria():
+    """A link set works when each old twisted state is no equilibrium of the new graph or a linearly unstable one:
+    the box says which of the two it is, not "no equilibrium" for both."""
+    from attsync_verify.ledger.evidence.scenario import ScenarioChanges
+    from attsync_verify.ledger.evidence.scenario_changes import LinkTrial
+    from attsync_verify.ledger.verdict_box import _change_item
+
+    def text(still, residuals):
+        t = LinkTrial(links=((1, 4),), abscissa=-0.05, twisted_residuals=residuals, starts=4, synchronized=4,
+                      initial_synchronized=True, wilson_lo=0.5, wilson_hi=1.0, t_end=80.0, works=True,
+                      still_equilibria=still)
+        item = _change_item(ScenarioChanges(sensitivity=(), links=(t,), links_t_end=80.0))
+        assert item is not None
+        return item.text
+
+    assert text((), ((1, 0.3),)).endswith("and no twisted state of the old ring is an equilibrium")
+    said = text(((1, "unstable", 0.02),), ((1, 1e-15),))
+    assert "q = 1 are still equilibria, linearly unstable on the new graph" in said
+    assert "no twisted state of the old ring is an equilibrium" not in said

@@ -222,10 +222,14 @@ def _change_item(ch: ScenarioChanges) -> VerdictItem | None:
             why = (f" ({len(t.links)} link(s): the fewest non-crossing links leaving no cycle face longer than "
                    f"{ch.faces.max_face} nodes; ring:{ch.faces.stable_ring} is the shortest ring with a stable "
                    "twisted state at these gains)")
+        # a set works when each old twisted state is no equilibrium of the new graph or a linearly unstable one
+        still = ", ".join(str(q) for q, _, _ in t.still_equilibria)
+        twisted = (f"the old twisted states q = {still} are still equilibria, linearly unstable on the new graph"
+                   if still else "no twisted state of the old ring is an equilibrium")
         return VerdictItem("what-to-change", "What to change",
                            f"add link(s) {links}{why}: rerun on the changed graph, every start synchronizes "
                            f"({t.synchronized} of {t.starts}, Wilson 95% [{_pct(t.wilson_lo)}, {_pct(t.wilson_hi)}]) "
-                           "and no twisted state of the old ring is an equilibrium", "sampled", None)
+                           f"and {twisted}", "sampled", None)
     best = max(ch.links, key=lambda x: x.synchronized)
     links = ", ".join(f"{i}-{j}" for i, j in best.links)
     return VerdictItem("what-to-change", "What to change",
