@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import functools
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -62,7 +61,7 @@ class Tree(NamedTuple):
 
 
 @pytest.fixture(scope="module")
-def tree_case() -> Tree:
+def tree_case(hand_over) -> Tree:
     """The paper's tree at T = 1 s with Theorem 1's K_D,i = T k_P |N_i| I (c = 20): its scenario evidence, computed
     ONCE for the module, and the scenario report assembled from it by ``build_scenario_report`` (what
     ``av.verify`` and ``report --scenario`` run). The K_D targets, the delay and gain margins and the sensitivity
@@ -84,9 +83,7 @@ def tree_case() -> Tree:
     assert np.array_equal(system.inertia, paper.inertia)
     registry = scenario_registry(inp)
     evidence = gather(sorted(registry), config.budget(), registry)
-    real = assemble.build_report
-    with pytest.MonkeyPatch.context() as mp:   # the real composition, with the module's evidence handed in
-        mp.setattr(assemble, "build_report", functools.partial(real, evidence=evidence))
+    with hand_over(evidence):   # the real composition, with the module's evidence handed in (tests/conftest.py)
         doc = assemble.build_scenario_report(config, inp, progress=False)
     return Tree(inp, evidence, av.Report(doc))
 
